@@ -1,0 +1,252 @@
+"""Command line ``sleigh-mj``: a thin layer over the public API.
+
+Every sub-command takes the seven parameter flags and ``--preset``; those that
+compute numbers take ``--json`` and then print exactly one JSON object.  Bad
+input exits with status 2 and one line on stderr naming the flag and its
+allowed range; no output file is written.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+
+import numpy as np
+
+from . import _io, reduced
+from .params import PARAM_NAMES, PARAM_RANGES, PRESET_NOTES, PRESETS, SleighParams, preset
+
+__all__ = ["main"]
+
+
+class UsageError(Exception):
+    """Bad command-line input: exit status 2, one line."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line, status 2, no usage dump
+        raise UsageError(f"{self.prog}: {message}")
+
+
+def _number(name):
+    def conv(text):
+        try:
+            v = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"--{name} must be a number, got {text!r}") from None
+        return v
+    return conv
+
+
+def _int_range(name, lo, hi=None):
+    def conv(text):
+        try:
+            v = int(text)
+        except ValueError:
+            v = None
+        if v is None or v < lo or (hi is not None and v > hi):
+            rng = f">= {lo}" if hi is None else f"in {lo}..{hi}"
+            raise argparse.ArgumentTypeError(f"--{name} must be an integer {rng}, got {text!r}")
+        return v
+    return conv
+
+
+def _finite(name):
+    def conv(text):
+        v = _number(name)(text)
+        if not math.isfinite(v):
+            raise argparse.ArgumentTypeError(f"--{name} must be a finite number, got {text!r}")
+        return v
+    return conv
+
+
+def add_param_flags(p: argparse.ArgumentParser) -> None:
+    g = p.add_argument_group("parameters (override --preset)")
+    g.add_argument("--preset", help="named parameter set (see `sleigh-mj presets`)")
+    for name in PARAM_NAMES:
+        g.add_argument(f"--{name}", type=_number(name), default=None, help=PARAM_RANGES[name])
+
+
+def params_from(args) -> SleighParams:
+    base = preset(args.preset) if args.preset else SleighParams()
+    changes = {n: getattr(args, n) for n in PARAM_NAMES if getattr(args, n) is not None}
+    return base.replace(**changes) if changes else base
+
+
+def _state_flags(p, p0=0.0, q0=0.0):
+    p.add_argument("--p0", type=_finite("p0"), default=p0, help="initial momentum p")
+    p.add_argument("--q0", type=_finite("q0"), default=q0, help="initial angular momentum q")
+
+
+def _json_default(o):
+    if isinstance(o, np.generic):
+        return o.item()
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    raise TypeError(type(o))
+
+
+def _clean(o):
+    """Replace non-finite floats by None so the output is strict JSON."""
+    if isinstance(o, dict):
+        return {k: _clean(v) for k, v in o.items()}
+    if isinstance(o, (list, tuple)):
+        return [_clean(v) for v in o]
+    if isinstance(o, (float, np.floating)):
+        return float(o) if math.isfinite(o) else None
+    if isinstance(o, np.ndarray):
+        return _clean(o.tolist())
+    return o
+
+
+def emit(obj: dict) -> None:
+    print(json.dumps(_clean(obj), default=_json_default))
+
+
+def _out_path(path, suffix, flag="--out"):
+    if not str(path).endswith(suffix):
+        raise UsageError(f"{flag} must name a {suffix} file, got {path!r}")
+    return path
+
+
+# --- sub-commands -------------------------------------------------------------------
+
+
+def cmd_presets(args):
+    rows = {name: {**prm.as_dict(), "D": prm.D, "J": prm.J, "description": PRESET_NOTES[name]}
+            for name, prm in PRESETS.items()}
+    if args.json:
+        emit(rows)
+        return
+    head = "".join(f"{n:>8}" for n in PARAM_NAMES)
+    print(f"{'preset':<8}{head}  description")
+    for name, prm in PRESETS.items():
+        vals = "".join(f"{v:>8.4g}" for v in prm.as_tuple())
+        print(f"{name:<8}{vals}  {PRESET_NOTES[name]}")
+
+
+def cmd_simulate(args):
+    prm = params_from(args)
+    _out_path(args.out, ".npz")
+    if args.engine == "reduced":
+        tr = reduced.trajectory(prm, args.p0, args.q0, args.periods, samples=args.samples)
+        arrays = tr.arrays()
+    else:
+        from . import crossval
+
+        arrays = crossval.simulate_fullbody(prm, p0=args.p0, q0=args.q0, periods=args.periods,
+                                            samples=args.samples, quiet=args.json)
+    meta = {"engine": args.engine, "p0": args.p0, "q0": args.q0, "periods": args.periods,
+            "samples_per_period": args.samples}
+    _io.save_npz(args.out, arrays, params=prm, meta=meta, command=args.command_line)
+    summary = {"path": args.out, "engine": args.engine, "periods": args.periods,
+               "p_final": float(arrays["p"][-1]), "q_final": float(arrays["q"][-1]),
+               "params": prm.as_dict()}
+    if args.json:
+        emit(summary)
+    else:
+        print(f"wrote {args.out}: {args.engine} engine, {args.periods} periods, "
+              f"p = {summary['p_final']:.6g}, q = {summary['q_final']:.6g} at the end")
+
+
+def cmd_momentum(args):
+    prm = params_from(args)
+    tau_end = 2 * np.pi * args.periods
+    pm = reduced.poincare_map(prm, 0.0, 0.0, args.periods)
+    p_avg = float(reduced.integrate_averaged(prm, [tau_end])[0])
+    try:
+        p22 = reduced.steady_momentum(prm)
+    except ValueError:
+        p22 = math.inf
+    out = {"p_final_numeric": float(pm[-1, 0]), "p_final_averaged": p_avg,
+           "p_steady_eq22": p22, "accelerating": reduced.accelerating(prm),
+           **{k: v for k, v in reduced.steady_asymptotes(prm).items()},
+           "periods": args.periods, "params": prm.as_dict()}
+    if args.json:
+        emit(out)
+    else:
+        print(f"after {args.periods} periods from rest: p = {out['p_final_numeric']:.6g} (eq 12), "
+              f"{p_avg:.6g} (averaged eq 18); steady eq 22: {p22:.6g}; "
+              f"conditions 19 {'hold' if out['accelerating'] else 'fail'}")
+
+
+def cmd_bench(args):
+    from . import bench
+
+    prm = params_from(args)
+    out = bench.run_all(prm, quick=args.quick, quiet=args.json)
+    if args.json:
+        emit(out)
+    else:
+        for k, v in out.items():
+            print(f"{k:>34}: {v:.6g}" if isinstance(v, float) else f"{k:>34}: {v}")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    top = _Parser(prog="sleigh-mj", description="Chaplygin sleigh with friction and an "
+                  "oscillating internal mass: MuJoCo against the paper's reduced equations.")
+    sub = top.add_subparsers(dest="command", parser_class=_Parser, required=True)
+
+    p = sub.add_parser("presets", help="list the named parameter sets")
+    add_param_flags(p)
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=cmd_presets)
+
+    p = sub.add_parser("simulate", help="integrate one trajectory and write it to .npz")
+    add_param_flags(p)
+    _state_flags(p)
+    p.add_argument("--engine", choices=("reduced", "mujoco"), default="reduced")
+    p.add_argument("--periods", type=_int_range("periods", 1), required=True)
+    p.add_argument("--samples", type=_int_range("samples", 2), default=16,
+                   help="samples per period (even, divides 64; default 16)")
+    p.add_argument("--out", required=True, help="output .npz")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=cmd_simulate)
+
+    p = sub.add_parser("momentum", help="momentum growth from rest: numerics, eq 18, eq 22")
+    add_param_flags(p)
+    p.add_argument("--periods", type=_int_range("periods", 1), default=1000)
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=cmd_momentum)
+
+    p = sub.add_parser("bench", help="throughput benchmarks (ratios within one run)")
+    add_param_flags(p)
+    p.add_argument("--quick", action="store_true", help="short timings (for tests)")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=cmd_bench)
+
+    for extra in _EXTRA:
+        extra(sub)
+    return top
+
+
+#: Functions that add more sub-commands (filled by later modules).
+_EXTRA: list = []
+
+
+def main(argv=None) -> int:
+    parser = build_parser()
+    argv = sys.argv[1:] if argv is None else list(argv)
+    try:
+        args = parser.parse_args(argv)
+        args.command_line = _io.command_line(["sleigh-mj"] + argv)
+        args.func(args)
+    except UsageError as e:
+        print(str(e), file=sys.stderr)
+        return 2
+    except ValueError as e:
+        print(f"sleigh-mj {argv[0] if argv else ''}: {e}".replace("  ", " "), file=sys.stderr)
+        return 2
+    except reduced.DivergenceError as e:
+        print(f"sleigh-mj {argv[0]}: error: {e}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print("sleigh-mj: interrupted; finished work is kept, rerun to resume", file=sys.stderr)
+        return 130
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,171 @@
+"""Parameters of the sleigh: the single source of truth.
+
+Implements the dimensionless parameter set of Section 1 of the paper
+(``m = m0 + mp = 1``, ``Omega = 1``) and the derived constants of eqs 7-8:
+``D = a - mu*a + mu*s`` and ``J = I0 + a**2 + mu*(s**2 - a**2)``, together with
+named presets for every parameter set in the paper's figure captions.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+__all__ = ["SleighParams", "PRESETS", "PRESET_NOTES", "preset", "PARAM_NAMES", "PARAM_RANGES"]
+
+#: The seven parameters, in the order of DESIGN.md.
+PARAM_NAMES = ("mu", "I0", "a", "s", "eps", "nu1", "nu3")
+
+#: Allowed range of each parameter, as text used in every error message.
+PARAM_RANGES = {
+    "mu": "0 < mu < 1",
+    "I0": "I0 > 0",
+    "a": "any finite number",
+    "s": "any finite number",
+    "eps": "eps >= 0",
+    "nu1": "nu1 >= 0",
+    "nu3": "nu3 >= 0",
+}
+
+
+def _check(name: str, value: float) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"--{name} must be a number ({PARAM_RANGES[name]}), got {value!r}") from None
+    ok = math.isfinite(v)
+    if ok and name == "mu":
+        ok = 0.0 < v < 1.0
+    elif ok and name == "I0":
+        ok = v > 0.0
+    elif ok and name in ("eps", "nu1", "nu3"):
+        ok = v >= 0.0
+    if not ok:
+        raise ValueError(f"--{name} must satisfy {PARAM_RANGES[name]}, got {value!r}")
+    return v
+
+
+@dataclasses.dataclass(frozen=True)
+class SleighParams:
+    """Dimensionless parameters of the Chaplygin sleigh with an oscillating mass.
+
+    Parameters
+    ----------
+    mu : float
+        ``mp/m``, share of the oscillating mass, ``0 < mu < 1``.
+    I0 : float
+        ``J0/m``, platform moment of inertia about its own centre of mass, ``> 0``.
+    a : float
+        Distance from the knife point R to the platform's centre of mass C along xi.
+    s : float
+        xi coordinate of the line along which the mass oscillates.
+    eps : float
+        Oscillation amplitude, ``eta_p = eps*sin(tau)``, ``>= 0``.
+    nu1 : float
+        Translational viscous friction ``c1/m``, ``>= 0``.
+    nu3 : float
+        Rotational viscous friction ``c3/m``, ``>= 0``.
+
+    Raises
+    ------
+    ValueError
+        If a value is not finite or out of its range; the message names the
+        command-line flag and the allowed range.
+    """
+
+    mu: float = 0.2
+    I0: float = 1.0
+    a: float = 1.0
+    s: float = 3.0
+    eps: float = 0.3
+    nu1: float = 0.001
+    nu3: float = 0.0
+
+    def __post_init__(self) -> None:
+        for name in PARAM_NAMES:
+            object.__setattr__(self, name, _check(name, getattr(self, name)))
+
+    @property
+    def D(self) -> float:
+        """``D = a - mu*a + mu*s`` (eq 7): xi of the centre of mass of the whole system."""
+        return self.a - self.mu * self.a + self.mu * self.s
+
+    @property
+    def J(self) -> float:
+        """``J = I0 + a**2 + mu*(s**2 - a**2)`` (eq 8): inertia about R with ``eta_p = 0``."""
+        return self.I0 + self.a**2 + self.mu * (self.s**2 - self.a**2)
+
+    def replace(self, **changes: float) -> "SleighParams":
+        """Return a copy with some parameters changed (validated again)."""
+        return dataclasses.replace(self, **changes)
+
+    def as_dict(self) -> dict[str, float]:
+        """The seven parameters as a plain ``dict`` (JSON-ready)."""
+        return {name: getattr(self, name) for name in PARAM_NAMES}
+
+    def as_tuple(self) -> tuple[float, ...]:
+        """The seven parameters in the order of :data:`PARAM_NAMES`."""
+        return tuple(getattr(self, name) for name in PARAM_NAMES)
+
+
+_FIG2 = dict(I0=1.0, a=1.0, eps=0.3, nu1=0.001, nu3=0.0)
+_PARAMETRIC = dict(I0=0.15, a=0.0, mu=0.85, nu1=0.35, nu3=0.1, eps=1.0)
+_FIG8 = dict(I0=0.15, nu3=0.1, eps=1.0, a=0.0, s=0.1, nu1=0.35)
+_FRICTIONLESS = dict(eps=1.0, a=0.5, I0=0.05, nu3=0.0)
+
+PRESETS: dict[str, SleighParams] = {}
+PRESET_NOTES: dict[str, str] = {}
+
+
+def _add(name: str, note: str, **values: float) -> None:
+    PRESETS[name] = SleighParams(**values)
+    PRESET_NOTES[name] = note
+
+
+_add("fig2", "Fig 2: acceleration stabilised by friction. The caption leaves s, mu open: "
+     "chosen s=3, mu=0.2 (conditions 19 hold: D=1.4, s(Ds-J)=1.8).", mu=0.2, s=3.0, **_FIG2)
+_add("fig3", "Fig 3: (s, mu) chart of acceleration regions; the point is the Fig 2 choice "
+     "s=3, mu=0.2, the chart axes are s and mu.", mu=0.2, s=3.0, **_FIG2)
+_add("fig4", "Fig 4: parametric instability on (nu1, mu) with J=0.15, eps=1. Chosen a=0, s=0 "
+     "(so D=0 and J=I0=0.15), mu=0.85, nu1=0.35, nu3=0.1 (one of the caption's nu3 levels).",
+     s=0.0, **_PARAMETRIC)
+_add("fig5a", "Fig 5a: unbounded parametric acceleration, s=0 (mass on the line through the "
+     "centre of mass).", s=0.0, **_PARAMETRIC)
+_add("fig5b", "Fig 5b: bounded acceleration to a chaotic attractor. The caption gives s only "
+     "in the missing figure: chosen s=0.0011, the value of Fig 6b.", s=0.0011, **_PARAMETRIC)
+_add("fig5c", "Fig 5c: bounded acceleration to a chaotic attractor, larger offset. The caption "
+     "gives s only in the missing figure: chosen s=0.01.", s=0.01, **_PARAMETRIC)
+_add("fig6a", "Fig 6a: unbounded reaction force at s=0.", s=0.0, **_PARAMETRIC)
+_add("fig6b", "Fig 6b: bounded reaction force at s=0.0011.", s=0.0011, **_PARAMETRIC)
+_add("fig8", "Fig 8: charts on (mu, nu1); the point is the midline nu1=0.35 at mu=0.85.",
+     mu=0.85, **_FIG8)
+_add("fig9", "Fig 9: orbit diagram over mu along nu1=0.35; base mu=0.8.", mu=0.8, **_FIG8)
+for _letter, _mu in zip("abcdefghi", (0.75, 0.78, 0.81, 0.816, 0.825, 0.83, 0.89, 0.9, 0.92)):
+    _add(f"fig10{_letter}", f"Fig 10{_letter}: attractor at mu={_mu}, nu1=0.35 (Fig 9's midline).",
+         mu=_mu, **_FIG8)
+_add("fig11a", "Fig 11a: frictionless, fat attractor, mu=0.25, s=0.25 (from p=5, q=0).",
+     mu=0.25, s=0.25, nu1=0.0, **_FRICTIONLESS)
+_add("fig11b", "Fig 11b: frictionless, fat attractor, mu=0.25, s=0.75 (from p=5, q=0).",
+     mu=0.25, s=0.75, nu1=0.0, **_FRICTIONLESS)
+_add("fig11c", "Fig 11c: frictionless, thin attractor, mu=0.75, s=0.25 (from p=5, q=0).",
+     mu=0.75, s=0.25, nu1=0.0, **_FRICTIONLESS)
+for _letter, _nu1 in zip("abc", (0.0, 0.05, 0.1)):
+    _add(f"fig12{_letter}", f"Fig 12{_letter}: Lyapunov chart on (mu, s) with nu1={_nu1}; the "
+         "caption leaves the point open: chosen mu=0.6, s=0.2 (Fig 13's point).",
+         mu=0.6, s=0.2, nu1=_nu1, **_FRICTIONLESS)
+    _add(f"fig13{_letter}", f"Fig 13{_letter}: attractor at mu=0.6, s=0.2, nu1={_nu1}.",
+         mu=0.6, s=0.2, nu1=_nu1, **_FRICTIONLESS)
+
+
+def preset(name: str) -> SleighParams:
+    """Return the named preset.
+
+    Raises
+    ------
+    ValueError
+        If ``name`` is not a preset; the message lists the allowed names.
+    """
+    try:
+        return PRESETS[name]
+    except KeyError:
+        raise ValueError(f"--preset must be one of {', '.join(PRESETS)}; got {name!r}") from None

@@ -1,0 +1,105 @@
+"""Command line: JSON keys, files written, and bad input (status 2, one line, no file)."""
+
+import json
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from sleigh_mj import _io, preset, reduced
+from sleigh_mj.cli import main
+
+
+def run(args, capsys):
+    code = main(args)
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def test_simulate_reduced_writes_arrays_and_provenance(tmp_path, capsys):
+    f = tmp_path / "run.npz"
+    code, out, err = run(["simulate", "--engine", "reduced", "--preset", "fig10g", "--p0", "1",
+                          "--q0", "0.2", "--periods", "3", "--out", str(f), "--json"], capsys)
+    assert code == 0, err
+    js = json.loads(out)
+    assert js["path"] == str(f)
+    d = _io.load_npz(f)
+    for k in ("tau", "p", "q", "x", "y", "phi", "F", "poincare_p", "poincare_q"):
+        assert k in d
+    assert len(d["tau"]) == 3 * 16 + 1
+    assert d["params"] == preset("fig10g").as_dict()
+    assert "--preset fig10g" in d["command"]
+    ref = reduced.poincare_map(preset("fig10g"), 1, 0.2, 3)
+    assert np.allclose(d["poincare_p"], ref[:, 0], atol=1e-14)
+
+
+def test_momentum_keys_and_values(capsys):
+    code, out, _ = run(["momentum", "--preset", "fig2", "--periods", "1000", "--json"], capsys)
+    assert code == 0
+    js = json.loads(out)
+    for k in ("p_final_numeric", "p_final_averaged", "p_steady_eq22", "accelerating"):
+        assert k in js
+    assert js["accelerating"] is True
+    assert abs(js["p_final_numeric"] - js["p_final_averaged"]) < 0.02 * js["p_final_averaged"]
+    assert js["p_steady_eq22"] == pytest.approx(reduced.steady_momentum(preset("fig2")))
+
+
+def test_flags_override_preset(capsys):
+    code, out, _ = run(["momentum", "--preset", "fig2", "--mu", "0.25", "--periods", "2",
+                        "--json"], capsys)
+    js = json.loads(out)
+    assert js["params"]["mu"] == 0.25 and js["params"]["s"] == 3.0
+
+
+def test_presets_lists_all(capsys):
+    code, out, _ = run(["presets", "--json"], capsys)
+    js = json.loads(out)
+    assert "fig13c" in js and "description" in js["fig5b"]
+
+
+@pytest.mark.parametrize("args,flag", [
+    (["--mu", "1.5"], "--mu"),
+    (["--mu", "nan"], "--mu"),
+    (["--I0", "-1"], "--I0"),
+    (["--eps", "inf"], "--eps"),
+    (["--nu1", "-0.1"], "--nu1"),
+    (["--nu3", "abc"], "--nu3"),
+    (["--preset", "nope"], "--preset"),
+    (["--periods", "0"], "--periods"),
+    (["--periods", "-3"], "--periods"),
+])
+def test_bad_input_exit_2_one_line_no_file(tmp_path, capsys, args, flag):
+    f = tmp_path / "x.npz"
+    base = ["simulate", "--periods", "2", "--out", str(f)]
+    code, out, err = run(base + args, capsys)
+    assert code == 2
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and flag in lines[0]
+    assert "Traceback" not in err
+    assert not f.exists() and not list(tmp_path.iterdir())
+
+
+def test_console_script_bad_input_has_no_traceback(tmp_path):
+    r = subprocess.run([sys.executable, "-m", "sleigh_mj.cli", "momentum", "--mu", "2",
+                        "--json"], capture_output=True, text=True)
+    assert r.returncode == 2
+    assert r.stdout == ""
+    assert r.stderr.count("\n") == 1 and "0 < mu < 1" in r.stderr
+
+
+def test_escape_is_a_clear_error(tmp_path, capsys):
+    f = tmp_path / "x.npz"
+    code, out, err = run(["simulate", "--preset", "fig5a", "--p0", "0.1", "--q0", "0.1",
+                          "--periods", "100000", "--out", str(f)], capsys)
+    assert code == 1 and "escaped" in err and len(err.strip().splitlines()) == 1
+    assert not f.exists()
+
+
+def test_bench_quick_json(capsys):
+    code, out, _ = run(["bench", "--quick", "--json"], capsys)
+    js = json.loads(out)
+    assert js["reduced_periods_per_s"] > 0 and js["scipy_periods_per_s"] > 0
+    # matched accuracy: ours is at least as accurate as scipy's rtol=1e-10 run
+    assert js["reduced_err"] <= max(js["scipy_err"], 1e-12)

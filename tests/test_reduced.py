@@ -1,0 +1,230 @@
+"""Reduced model (eqs 7-22): physics and accuracy, each against a stated tolerance."""
+
+import math
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from sleigh_mj import SleighParams, preset, reduced
+
+REGULAR = SleighParams(mu=0.2, I0=1, a=1, s=3, eps=0.3, nu1=0.001, nu3=0)
+CHAOTIC = preset("fig10g")  # mu = 0.89: chaotic attractor (Fig 10g)
+
+
+def test_pq_and_z_forms_agree():
+    # eq 7 with eq 8 and eq 12 describe the same flow: dq/dtau = dz/dtau - d(p*mu*eps*sin)/dtau
+    rng = np.random.default_rng(1)
+    for prm in (REGULAR, CHAOTIC, preset("fig11c")):
+        for _ in range(20):
+            tau, p, q = rng.uniform(-3, 3, 3)
+            z = reduced.pq_to_z(tau, p, q, prm)
+            dp, dq = reduced.rhs_pq(tau, [p, q], prm)
+            dp2, dz = reduced.rhs_z(tau, [p, z], prm)
+            me = prm.mu * prm.eps
+            dq_from_z = dz - dp2 * me * math.sin(tau) - p * me * math.cos(tau)
+            assert dp == pytest.approx(dp2, rel=1e-12, abs=1e-12)
+            assert dq == pytest.approx(dq_from_z, rel=1e-12, abs=1e-12)
+            assert reduced.z_to_pq(tau, p, z, prm) == pytest.approx(q, abs=1e-13)
+
+
+def test_velocities_solve_eq8():
+    prm = CHAOTIC
+    tau, p, q = 0.7, 1.3, -0.4
+    u, w = reduced.velocities(tau, p, q, prm)
+    S, C = math.sin(tau), math.cos(tau)
+    me = prm.mu * prm.eps
+    assert u - w * me * S == pytest.approx(p, abs=1e-14)
+    assert -u * me * S + (prm.J + prm.mu * prm.eps**2 * S**2) * w == pytest.approx(
+        q - prm.mu * prm.s * prm.eps * C, abs=1e-14)
+
+
+@pytest.mark.parametrize("prm,start", [(REGULAR, (0.1, 0.0)), (CHAOTIC, (3.0, 0.2)),
+                                       (preset("fig11c"), (5.0, 0.0))])
+def test_accuracy_against_dop853_reference(prm, start):
+    # Claim of reduced.py: 1e-9 relative per period against DOP853 at rtol=1e-12.
+    pts = reduced.poincare_map(prm, *start, 50)  # go onto the attractor
+    p0, q0 = pts[-1]
+    z0 = reduced.pq_to_z(0.0, p0, q0, prm)
+    ref = solve_ivp(lambda t, y: reduced.rhs_z(t, y, prm), (0, 2 * np.pi), [p0, z0],
+                    method="DOP853", rtol=1e-12, atol=1e-14)
+    p1, z1 = ref.y[:, -1]
+    ours = reduced.poincare_map(prm, p0, q0, 1)[-1]
+    refpq = np.array([p1, reduced.z_to_pq(2 * np.pi, p1, z1, prm)])
+    err = np.abs(ours - refpq).max() / np.abs(refpq).max()
+    assert err < 1e-9
+
+
+def test_fig2_numerics_averaged_and_eq22_agree():
+    # Fig 2: numerical p and eq 18 within 2 % after 1000 periods; both approach eq 22.
+    prm = preset("fig2")
+    assert reduced.accelerating(prm)
+    n = 1000
+    p_num = reduced.poincare_map(prm, 0.0, 0.0, n)[-1, 0]
+    p_avg = reduced.integrate_averaged(prm, [2 * np.pi * n])[0]
+    p22 = reduced.steady_momentum(prm)
+    assert abs(p_num - p_avg) / abs(p_avg) < 0.02
+    # relaxation time ~ 1/nu1 = 1000: after 2*pi*1000 the gap is a few e-3 of p22
+    assert abs(p_avg - p22) / p22 < 0.02
+    assert abs(p_num - p22) / p22 < 0.03
+
+
+def test_eq22_root_and_asymptotic_laws():
+    prm = preset("fig2")
+    p = reduced.steady_momentum(prm)
+    K = 0.5 * prm.mu**2 * prm.eps**2 * prm.s * (prm.D * prm.s - prm.J)
+    assert p * prm.J**2 + prm.D**2 * p**3 == pytest.approx(K / prm.nu1, rel=1e-13)
+    nuc = reduced.steady_asymptotes(prm)["nu1_crossover"]
+    big, small = prm.replace(nu1=100 * nuc), prm.replace(nu1=1e-5 * nuc)
+    # far above the crossover the nu1**-1 law holds, far below the nu1**(-1/3) law
+    assert reduced.steady_momentum(big) == pytest.approx(
+        reduced.steady_asymptotes(big)["p_linear"], rel=0.02)
+    assert reduced.steady_momentum(small) == pytest.approx(
+        reduced.steady_asymptotes(small)["p_cuberoot"], rel=0.02)
+    # and eq 22 is the fixed point of the leading-order eq 21, close to eq 18's zero
+    # (the neglected terms of eq 21 are O(nu1*p) relative: here 2.5e-4)
+    assert abs(reduced.averaged_rhs(p, prm)) < 5e-3 * prm.nu1 * p
+
+
+def test_frictionless_growth_is_tau_one_third():
+    # nu1 = nu3 = 0, small eps: eq 18 integrates to D**2*p**3/3 + J**2*p = c*tau with
+    # c = mu**2*s*eps**2*(D*s - J)/2, so p ~ tau**(1/3) once the cubic term dominates.
+    prm = SleighParams(mu=0.2, I0=1, a=1, s=3, eps=0.3, nu1=0, nu3=0)
+    n = 200000
+    pts = reduced.poincare_map(prm, 0.0, 0.0, n)
+    k = np.unique(np.geomspace(n // 10, n, 30).astype(int))
+    slope = np.polyfit(np.log(k), np.log(pts[k, 0]), 1)[0]
+    c = 0.5 * prm.mu**2 * prm.s * prm.eps**2 * (prm.D * prm.s - prm.J)
+    # The law's own exponent over this window, (X + Y)/(3X + Y) with X = D**2 p**3/3 and
+    # Y = J**2 p, is about 0.36: it tends to 1/3 only as p grows.
+    law = [np.roots([prm.D**2 / 3, 0, prm.J**2, -c * 2 * np.pi * kk]) for kk in k]
+    law = np.array([r[np.abs(r.imag) < 1e-9].real.max() for r in law])
+    slope_law = np.polyfit(np.log(k), np.log(law), 1)[0]
+    assert slope == pytest.approx(slope_law, abs=0.01)
+    assert slope == pytest.approx(1 / 3, abs=0.04)
+    p = pts[k, 0]
+    invariant = prm.D**2 * p**3 / 3 + prm.J**2 * p
+    rate = np.polyfit(2 * np.pi * k, invariant, 1)[0]
+    assert rate == pytest.approx(c, rel=0.05)
+
+
+def test_d_zero_frictionless_z_is_constant():
+    prm = SleighParams(mu=0.85, I0=0.15, a=0, s=0, eps=1, nu1=0, nu3=0)
+    assert prm.D == 0
+    tr = reduced.trajectory(prm, 0.7, 0.3, 20)
+    z = reduced.pq_to_z(tr.tau, tr.p, tr.q, prm)
+    assert np.ptp(z) < 1e-13
+    assert np.ptp(tr.p) > 1e-2  # p itself does move
+
+
+def test_symmetry_eq9_half_period_shift():
+    # tau -> tau + pi, q -> -q, p -> p maps solutions onto solutions
+    prm = CHAOTIC
+    a = reduced.trajectory(prm, 1.2, 0.4, 3, tau0=0.0)
+    b = reduced.trajectory(prm, 1.2, -0.4, 3, tau0=np.pi)
+    assert np.abs(a.p - b.p).max() < 1e-11
+    assert np.abs(a.q + b.q).max() < 1e-11
+
+
+def test_time_reversal_eq27_without_friction():
+    # forward to T, apply the involution (p -> -p, q -> q, tau -> -tau) and run forward
+    # again from -T: the trajectory comes back to the involuted start.
+    # The reversed run lies on the repeller (q relaxes forward by a factor ~16 per period in
+    # this regular frictionless regime, the Fig 2 point with nu1 = 0), so round-off grows by
+    # that factor each period: 4 periods keep the error near 1e-10.
+    prm = SleighParams(mu=0.2, I0=1, a=1, s=3, eps=0.3, nu1=0, nu3=0)
+    T = 4
+    fwd = reduced.poincare_map(prm, 1.5, 0.2, T)
+    back = reduced.poincare_map(prm, -fwd[-1, 0], fwd[-1, 1], T, tau0=-2 * np.pi * T)
+    assert back[-1, 0] == pytest.approx(-1.5, abs=1e-9)
+    assert back[-1, 1] == pytest.approx(0.2, abs=1e-9)
+    # with friction the symmetry is broken
+    prm_f = prm.replace(nu1=0.05, nu3=0.05)
+    fwd = reduced.poincare_map(prm_f, 1.5, 0.2, T)
+    back = reduced.poincare_map(prm_f, -fwd[-1, 0], fwd[-1, 1], T, tau0=-2 * np.pi * T)
+    assert abs(back[-1, 0] + 1.5) > 1e-3
+
+
+def test_nu3_shift_for_nu1_zero():
+    # nu1 = 0: p = p' - nu3/D maps the nu3 system onto the nu3 = 0 one (same z)
+    prm = SleighParams(mu=0.6, I0=0.05, a=0.5, s=0.2, eps=1, nu1=0, nu3=0.07)
+    prm0 = prm.replace(nu3=0.0)
+    p0, q0 = 0.4, 0.1
+    z0 = reduced.pq_to_z(0, p0, q0, prm)
+    # 6 periods: this frictionless regime is chaotic and amplifies round-off beyond that
+    a = reduced.poincare_map(prm, p0, q0, 6)
+    shift = prm.nu3 / prm.D
+    b = reduced.poincare_map(prm0, p0 + shift, reduced.z_to_pq(0, p0 + shift, z0, prm0), 6)
+    za = reduced.pq_to_z(0, a[:, 0], a[:, 1], prm)
+    zb = reduced.pq_to_z(0, b[:, 0], b[:, 1], prm0)
+    assert np.abs(a[:, 0] - (b[:, 0] - shift)).max() < 1e-11
+    assert np.abs(za - zb).max() < 1e-11
+
+
+def test_reaction_force_matches_finite_difference_of_w():
+    # eq 10a uses dw/dtau: compare the exact form with a central difference along a run
+    prm = CHAOTIC
+    tr = reduced.trajectory(prm, 1.0, 0.3, 2, samples=64, steps=256)
+    u, w = reduced.velocities(tr.tau, tr.p, tr.q, prm)
+    h = tr.tau[1] - tr.tau[0]
+    wdot = np.gradient(w, h, edge_order=2)
+    S = np.sin(tr.tau)
+    F_fd = u * w - prm.eps * prm.mu * (1 + w**2) * S + prm.D * wdot
+    assert np.abs(F_fd - tr.F)[2:-2].max() / np.abs(tr.F).max() < 2e-3
+
+
+def test_configuration_quadratures():
+    # eq 10 for a frictionless, no-drive sleigh: straight line at speed p
+    prm = SleighParams(mu=0.3, I0=0.5, a=0.2, s=0.4, eps=0.0, nu1=0, nu3=0)
+    tr = reduced.trajectory(prm, 2.0, 0.0, 3, phi0=0.3)
+    assert np.allclose(tr.x, 2.0 * tr.tau * math.cos(0.3), atol=1e-11)
+    assert np.allclose(tr.y, 2.0 * tr.tau * math.sin(0.3), atol=1e-11)
+    assert np.allclose(tr.phi, 0.3, atol=1e-14)
+
+
+def test_grid_contains_strobe_and_half_period():
+    tr = reduced.trajectory(REGULAR, 0.0, 0.0, 3, samples=16)
+    assert len(tr.tau) == 49
+    for n in range(4):
+        assert np.isclose(tr.tau, 2 * np.pi * n, atol=1e-12).any()
+    for n in range(3):
+        assert np.isclose(tr.tau, 2 * np.pi * n + np.pi, atol=1e-12).any()
+    pm = reduced.poincare_map(REGULAR, 0.0, 0.0, 3)
+    assert np.allclose(pm[:, 0], tr.poincare_p, atol=1e-14)
+    assert np.allclose(pm[:, 1], tr.poincare_q, atol=1e-14)
+
+
+def test_parametric_case_escapes_with_clear_error():
+    prm = preset("fig5a")
+    with pytest.raises(reduced.DivergenceError, match="escaped"):
+        reduced.poincare_map(prm, 0.1, 0.1, 100000)
+    part = reduced.poincare_map(prm, 0.1, 0.1, 100000, on_escape="truncate")
+    assert np.isfinite(part).all() and len(part) < 100001
+
+
+def test_params_validation_messages():
+    with pytest.raises(ValueError, match=r"--mu must satisfy 0 < mu < 1"):
+        SleighParams(mu=1.0)
+    with pytest.raises(ValueError, match=r"--I0 must satisfy I0 > 0"):
+        SleighParams(I0=0)
+    with pytest.raises(ValueError, match=r"--eps"):
+        SleighParams(eps=-1)
+    with pytest.raises(ValueError, match=r"--nu1"):
+        SleighParams(nu1=float("nan"))
+    with pytest.raises(ValueError, match=r"--a"):
+        SleighParams(a=float("inf"))
+    with pytest.raises(ValueError, match=r"--preset must be one of"):
+        preset("fig99")
+    p = SleighParams(mu=0.5, I0=0.1, a=0.3, s=0.7)
+    assert p.D == pytest.approx(0.3 - 0.15 + 0.35)
+    assert p.J == pytest.approx(0.1 + 0.09 + 0.5 * (0.49 - 0.09))
+
+
+def test_every_caption_has_a_preset():
+    from sleigh_mj.params import PRESETS
+
+    names = ["fig2", "fig3", "fig4", "fig5a", "fig5b", "fig5c", "fig6a", "fig6b", "fig8", "fig9"]
+    names += [f"fig10{c}" for c in "abcdefghi"] + [f"fig11{c}" for c in "abc"]
+    names += [f"fig12{c}" for c in "abc"] + [f"fig13{c}" for c in "abc"]
+    assert set(names) <= set(PRESETS)
+    assert preset("fig4").J == pytest.approx(0.15)
