@@ -21,6 +21,20 @@ from .params import PARAM_NAMES, PARAM_RANGES, PRESET_NOTES, PRESETS, SleighPara
 __all__ = ["main"]
 
 
+class _SimulationError(RuntimeError):
+    """Stand-in until the MuJoCo layer is imported (keeps `presets` free of mujoco)."""
+
+
+def _simulation_errors():
+    global _SimulationError
+    try:
+        from .fullbody import MuJoCoWarning
+
+        _SimulationError = MuJoCoWarning
+    except ImportError:  # pragma: no cover
+        pass
+
+
 class UsageError(Exception):
     """Bad command-line input: exit status 2, one line."""
 
@@ -137,9 +151,12 @@ def cmd_simulate(args):
         from . import crossval
 
         arrays = crossval.simulate_fullbody(prm, p0=args.p0, q0=args.q0, periods=args.periods,
-                                            samples=args.samples, quiet=args.json)
+                                            samples=args.samples, quiet=args.json,
+                                            steps_per_period=args.steps_per_period)
     meta = {"engine": args.engine, "p0": args.p0, "q0": args.q0, "periods": args.periods,
             "samples_per_period": args.samples}
+    if "steps_per_period" in arrays:
+        meta["steps_per_period"] = int(arrays["steps_per_period"])
     _io.save_npz(args.out, arrays, params=prm, meta=meta, command=args.command_line)
     summary = {"path": args.out, "engine": args.engine, "periods": args.periods,
                "p_final": float(arrays["p"][-1]), "q_final": float(arrays["q"][-1]),
@@ -172,6 +189,43 @@ def cmd_momentum(args):
               f"conditions 19 {'hold' if out['accelerating'] else 'fail'}")
 
 
+def cmd_validate(args):
+    from . import crossval
+
+    if args.statistics:
+        from . import statistics
+
+        prm = params_from(args)
+        out = statistics.validate_statistics(prm, p0=args.p0, q0=args.q0, periods=args.periods,
+                                             transient=args.transient, workers=args.workers,
+                                             quiet=args.json)
+        if args.json:
+            emit(out)
+        else:
+            print(statistics.summary(out))
+        return
+    prm = params_from(args)
+    out = crossval.validate(prm, p0=args.p0, q0=args.q0, periods=args.periods,
+                            steps_per_period=args.steps_per_period, quiet=args.json)
+    if args.json:
+        emit(out)
+        return
+    print(f"MuJoCo full body against the reduced model, {out['periods']} periods from "
+          f"p0={out['p0']:g}, q0={out['q0']:g} (RK4, {out['steps_per_period']} steps/period)")
+    print("  parameters: " + ", ".join(f"{k}={v:g}" for k, v in out["params"].items()))
+    for k, label in (("p_rel_err", "momentum p (eq 4 vs eq 12)"),
+                     ("q_rel_err", "angular momentum q"),
+                     ("F_rel_err", "knife reaction F (multiplier vs eq 10a)"),
+                     ("xy_rel_err", "path of R (joints vs eq 10)")):
+        print(f"  {label:<42} relative error {out[k]:.2e}")
+    print(f"  {'knife edge: largest lateral speed of R':<42} {out['constraint_residual_max']:.2e}")
+    print(f"  {'drive: largest |eta - eps sin tau|':<42} {out['drive_residual_max']:.2e}")
+    ok = max(out[k] for k in ("p_rel_err", "q_rel_err", "F_rel_err", "xy_rel_err")) <= 1e-6 and \
+        max(out["constraint_residual_max"], out["drive_residual_max"]) <= 1e-9
+    print("  verdict: " + ("agree (errors <= 1e-6, residuals <= 1e-9)" if ok else
+                           "DIFFER beyond 1e-6 / 1e-9; see the numbers above"))
+
+
 def cmd_bench(args):
     from . import bench
 
@@ -201,6 +255,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--periods", type=_int_range("periods", 1), required=True)
     p.add_argument("--samples", type=_int_range("samples", 2), default=16,
                    help="samples per period (even, divides 64; default 16)")
+    p.add_argument("--steps-per-period", type=_int_range("steps-per-period", 16), default=None,
+                   help="MuJoCo RK4 steps per period (mujoco engine; default: chosen from the run)")
     p.add_argument("--out", required=True, help="output .npz")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_simulate)
@@ -210,6 +266,22 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--periods", type=_int_range("periods", 1), default=1000)
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_momentum)
+
+    p = sub.add_parser("validate", help="MuJoCo full body against the reduced model")
+    add_param_flags(p)
+    _state_flags(p)
+    p.add_argument("--periods", type=_int_range("periods", 1), default=None,
+                   help="periods (default 100; 2000 with --statistics)")
+    p.add_argument("--steps-per-period", type=_int_range("steps-per-period", 16), default=None,
+                   help="MuJoCo RK4 steps per period (default: chosen from the run, >= 400)")
+    p.add_argument("--statistics", action="store_true",
+                   help="compare attractor statistics instead of trajectories")
+    p.add_argument("--transient", type=_int_range("transient", 0), default=200,
+                   help="periods discarded before statistics (with --statistics)")
+    p.add_argument("--workers", type=_int_range("workers", 1, 256), default=None,
+                   help="processes for --statistics (default: all cores)")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=cmd_validate)
 
     p = sub.add_parser("bench", help="throughput benchmarks (ratios within one run)")
     add_param_flags(p)
@@ -229,9 +301,12 @@ _EXTRA: list = []
 def main(argv=None) -> int:
     parser = build_parser()
     argv = sys.argv[1:] if argv is None else list(argv)
+    _simulation_errors()
     try:
         args = parser.parse_args(argv)
         args.command_line = _io.command_line(["sleigh-mj"] + argv)
+        if getattr(args, "func", None) is cmd_validate and args.periods is None:
+            args.periods = 2000 if args.statistics else 100
         args.func(args)
     except UsageError as e:
         print(str(e), file=sys.stderr)
@@ -239,7 +314,7 @@ def main(argv=None) -> int:
     except ValueError as e:
         print(f"sleigh-mj {argv[0] if argv else ''}: {e}".replace("  ", " "), file=sys.stderr)
         return 2
-    except reduced.DivergenceError as e:
+    except (reduced.DivergenceError, _SimulationError) as e:
         print(f"sleigh-mj {argv[0]}: error: {e}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:

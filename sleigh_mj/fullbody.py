@@ -1,0 +1,466 @@
+"""Full-body MuJoCo model of the sleigh, with the knife edge as a velocity equality.
+
+MuJoCo sees only bodies, joints, damping and two actuators (``models/sleigh.xml``):
+
+* the platform on slides ``x``, ``y`` and hinge ``phi``, all anchored at the knife
+  point R (frame origin of the platform); damping ``nu1`` on the slides is a force
+  ``-nu1 * v_R`` at R, damping ``nu3`` on the hinge a torque ``-nu3 * omega``
+  (the Rayleigh function of eq 2 with ``c2 = c1``; ``c2`` does no work since
+  ``u2 = 0``);
+* the internal mass on slide ``eta`` at ``xi = s``.
+
+Two constraints are added by a compiled MuJoCo control callback, at every
+forward evaluation (so at every RK4 stage):
+
+* the knife edge, "lateral velocity of R is zero": ``G1 qvel = 0`` with
+  ``G1 = e_eta^T Jp(knife)`` from MuJoCo's site Jacobian;
+* the drive, ``eta = eps*sin(tau)``: ``G2 qvel = eps*cos(tau)``.
+
+They are imposed at acceleration level with stabilisation (``G1 qacc =
+-dG1/dt qvel - beta*G1 qvel`` and a critically damped correction of ``eta``),
+from MuJoCo's own factorised mass matrix (``mj_solveM``), bias force
+``qfrc_bias`` and passive force ``qfrc_passive``:
+``(G M^-1 G^T) lambda = b - G M^-1 f``, ``f = qfrc_passive - qfrc_bias +
+qfrc_applied``.  ``lambda_1`` goes to the actuator ``knife`` (a force along the
+platform's eta axis at R, so its moment arm is ``G1``) and is the reaction force
+``F`` of eq 10a; ``lambda_2`` goes to the actuator ``drive``.  ``xfrc_applied``
+is not included and must stay zero.
+
+The callback is a numba ``cfunc`` handed to ``mujoco.set_mjcb_control``; it
+reads ``mjModel``/``mjData`` through byte offsets from :mod:`._layout`, keeps
+its scratch in ``mjData.userdata`` (so any number of models and data may be
+used at once, in threads), and returns at once for any model whose first
+custom numeric is not ``sleigh_constraint`` with its magic number.
+
+Momenta are read back through MuJoCo's own quantities (``mj_subtreeVel``):
+``p`` is the total linear momentum along the knife, ``q`` the angular momentum
+about R, so eq 4 is checked rather than assumed.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import glob
+import math
+import os
+import threading
+
+import mujoco
+import numba as nb
+import numpy as np
+from numba import types
+from numba.extending import intrinsic
+
+from . import _layout
+from .params import SleighParams
+
+__all__ = ["SleighModel", "SleighSim", "MODEL_DIR", "MuJoCoWarning", "constraint_installed",
+           "install_constraint", "uninstall_constraint"]
+
+MODEL_DIR = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "models")
+
+#: Inertia given to the particle body (MuJoCo needs a positive one); taken off the platform.
+PARTICLE_INERTIA = 1e-6
+#: Knife-edge stabilisation rate ``beta`` (1/tau) and drive correction frequency.
+KNIFE_BETA = 2.0
+DRIVE_OMEGA_C = 1.0  # larger gains raise the RK4 error of the corrected eta (measured)
+
+# Layout of the `sleigh_constraint` custom numeric.
+_MAGIC = 7105.1917  # marks a model whose constraint is live
+(_C_MAGIC, _C_EPS, _C_BETA, _C_KP, _C_KD, _C_SITE, _C_ACT_KNIFE, _C_ACT_DRIVE, _C_ETA_Q,
+ _C_ETA_V, _C_OMEGA, _C_NV) = range(12)
+_NCONST = 12
+
+
+class MuJoCoWarning(RuntimeError):
+    """MuJoCo reported a warning (instability, bad values) during stepping."""
+
+
+# --- pointer helpers for the compiled callback ------------------------------------------
+
+@intrinsic
+def _f64p(typingctx, addr):
+    sig = types.CPointer(types.float64)(types.int64)
+
+    def codegen(context, builder, signature, args):
+        return builder.inttoptr(args[0], context.get_value_type(types.CPointer(types.float64)))
+    return sig, codegen
+
+
+@intrinsic
+def _i64p(typingctx, addr):
+    sig = types.CPointer(types.int64)(types.int64)
+
+    def codegen(context, builder, signature, args):
+        return builder.inttoptr(args[0], context.get_value_type(types.CPointer(types.int64)))
+    return sig, codegen
+
+
+@intrinsic
+def _i32p(typingctx, addr):
+    sig = types.CPointer(types.int32)(types.int64)
+
+    def codegen(context, builder, signature, args):
+        return builder.inttoptr(args[0], context.get_value_type(types.CPointer(types.int32)))
+    return sig, codegen
+
+
+def _libmujoco():
+    here = os.path.dirname(mujoco.__file__)
+    cands = sorted(glob.glob(os.path.join(here, "libmujoco.so*")) +
+                   glob.glob(os.path.join(here, "libmujoco*.dylib")) +
+                   glob.glob(os.path.join(here, "mujoco.dll")))
+    if not cands:
+        raise ImportError(f"libmujoco not found beside {mujoco.__file__}; reinstall mujoco")
+    return ctypes.CDLL(cands[0])
+
+
+_lib = _libmujoco()
+_mj_solveM = _lib.mj_solveM
+_mj_solveM.argtypes = [ctypes.c_int64] * 4 + [ctypes.c_int]
+_mj_solveM.restype = None
+_mj_jacSite = _lib.mj_jacSite
+_mj_jacSite.argtypes = [ctypes.c_int64] * 4 + [ctypes.c_int]
+_mj_jacSite.restype = None
+
+_OM, _OD = _layout.offsets()
+_M_NV, _M_NNUM, _M_NUMADR, _M_NUMDATA = _OM["nv"], _OM["nnumeric"], _OM["numeric_adr"], _OM["numeric_data"]
+_M_NUD = _OM["nuserdata"]
+(_D_QPOS, _D_QVEL, _D_CTRL, _D_BIAS, _D_PASS, _D_APPL, _D_SXMAT, _D_UD, _D_TIME) = (
+    _OD["qpos"], _OD["qvel"], _OD["ctrl"], _OD["qfrc_bias"], _OD["qfrc_passive"],
+    _OD["qfrc_applied"], _OD["site_xmat"], _OD["userdata"], _OD["time"])
+
+
+@nb.cfunc(types.void(types.int64, types.int64), nopython=True)
+def _constraint_cb(m, d):
+    if nb.carray(_i64p(m + _M_NNUM), 1)[0] < 1:
+        return
+    adr = nb.carray(_i32p(nb.carray(_i64p(m + _M_NUMADR), 1)[0]), 1)[0]
+    c = nb.carray(_f64p(nb.carray(_i64p(m + _M_NUMDATA), 1)[0] + 8 * adr), _NCONST)
+    if c[_C_MAGIC] != _MAGIC:
+        return
+    nv = nb.carray(_i64p(m + _M_NV), 1)[0]
+    if nv != c[_C_NV] or nb.carray(_i64p(m + _M_NUD), 1)[0] < 12 * nv:
+        return
+    qpos = nb.carray(_f64p(nb.carray(_i64p(d + _D_QPOS), 1)[0]), nv + 1)
+    qvel = nb.carray(_f64p(nb.carray(_i64p(d + _D_QVEL), 1)[0]), nv)
+    ctrl = nb.carray(_f64p(nb.carray(_i64p(d + _D_CTRL), 1)[0]), 2)
+    bias = nb.carray(_f64p(nb.carray(_i64p(d + _D_BIAS), 1)[0]), nv)
+    pasv = nb.carray(_f64p(nb.carray(_i64p(d + _D_PASS), 1)[0]), nv)
+    appl = nb.carray(_f64p(nb.carray(_i64p(d + _D_APPL), 1)[0]), nv)
+    site = int(c[_C_SITE])
+    xmat = nb.carray(_f64p(nb.carray(_i64p(d + _D_SXMAT), 1)[0] + 72 * site), 9)
+    udp = nb.carray(_i64p(d + _D_UD), 1)[0]
+    ud = nb.carray(_f64p(udp), 12 * nv)
+    tau = nb.carray(_f64p(d + _D_TIME), 1)[0]
+    # site Jacobian: jacp = ud[0:3nv], jacr = ud[3nv:6nv] (row-major 3 x nv)
+    _mj_jacSite(m, d, udp, udp + 8 * 3 * nv, site)
+    # e_xi, e_eta: first and second columns of the site frame
+    ex0, ex1, ex2 = xmat[0], xmat[3], xmat[6]
+    ey0, ey1, ey2 = xmat[1], xmat[4], xmat[7]
+    v0 = 0.0
+    v1 = 0.0
+    v2 = 0.0
+    w0 = 0.0
+    w1 = 0.0
+    w2 = 0.0
+    for j in range(nv):
+        v0 += ud[j] * qvel[j]
+        v1 += ud[nv + j] * qvel[j]
+        v2 += ud[2 * nv + j] * qvel[j]
+        w0 += ud[3 * nv + j] * qvel[j]
+        w1 += ud[4 * nv + j] * qvel[j]
+        w2 += ud[5 * nv + j] * qvel[j]
+    vlat = ey0 * v0 + ey1 * v1 + ey2 * v2
+    # d(e_eta)/dt = omega x e_eta; R is the frame origin of the body that carries it, so the
+    # velocity-product part of its acceleration, omega x (omega x r), vanishes (r = 0).
+    dey0 = w1 * ey2 - w2 * ey1
+    dey1 = w2 * ey0 - w0 * ey2
+    dey2 = w0 * ey1 - w1 * ey0
+    b1 = -(dey0 * v0 + dey1 * v1 + dey2 * v2) - c[_C_BETA] * vlat
+    eps = c[_C_EPS]
+    om = c[_C_OMEGA]
+    ieq = int(c[_C_ETA_Q])
+    iev = int(c[_C_ETA_V])
+    sn = math.sin(om * tau)
+    cs = math.cos(om * tau)
+    b2 = (-eps * om * om * sn - c[_C_KD] * (qvel[iev] - eps * om * cs)
+          - c[_C_KP] * (qpos[ieq] - eps * sn))
+    # right-hand sides [f, G1^T, G2^T] in ud[6nv:9nv]; M^-1 of them in ud[9nv:12nv]
+    for j in range(nv):
+        ud[6 * nv + j] = pasv[j] - bias[j] + appl[j]
+        ud[7 * nv + j] = ey0 * ud[j] + ey1 * ud[nv + j] + ey2 * ud[2 * nv + j]
+        ud[8 * nv + j] = 0.0
+    ud[8 * nv + iev] = 1.0
+    _mj_solveM(m, d, udp + 8 * 9 * nv, udp + 8 * 6 * nv, 3)
+    a11 = 0.0
+    a12 = 0.0
+    a22 = 0.0
+    g1f = 0.0
+    for j in range(nv):
+        g1 = ud[7 * nv + j]
+        a11 += g1 * ud[10 * nv + j]
+        a12 += g1 * ud[11 * nv + j]
+        g1f += g1 * ud[9 * nv + j]
+    a22 = ud[11 * nv + iev]
+    g2f = ud[9 * nv + iev]
+    r1 = b1 - g1f
+    r2 = b2 - g2f
+    det = a11 * a22 - a12 * a12
+    ctrl[int(c[_C_ACT_KNIFE])] = (a22 * r1 - a12 * r2) / det
+    ctrl[int(c[_C_ACT_DRIVE])] = (a11 * r2 - a12 * r1) / det
+
+
+_install_lock = threading.Lock()
+
+
+def constraint_installed() -> bool:
+    """Whether the compiled knife-edge callback is MuJoCo's control callback now."""
+    cb = mujoco.get_mjcb_control()
+    return cb is not None and ctypes.cast(cb, ctypes.c_void_p).value == _constraint_cb.address \
+        if not isinstance(cb, int) else cb == _constraint_cb.address
+
+
+def install_constraint() -> None:
+    """Make the compiled constraint MuJoCo's control callback (idempotent).
+
+    Raises
+    ------
+    RuntimeError
+        If another control callback is installed; sleigh_mj will not replace it.
+    """
+    with _install_lock:
+        cur = mujoco.get_mjcb_control()
+        if cur is None:
+            mujoco.set_mjcb_control(_constraint_cb.ctypes)
+        elif not _is_ours(cur):
+            raise RuntimeError("another mjcb_control callback is installed; sleigh_mj needs the "
+                               "control callback for the knife edge: call "
+                               "mujoco.set_mjcb_control(None) first")
+
+
+def uninstall_constraint() -> None:
+    """Remove the compiled constraint from MuJoCo's control callback (bare MuJoCo)."""
+    with _install_lock:
+        if _is_ours(mujoco.get_mjcb_control()):
+            mujoco.set_mjcb_control(None)
+
+
+def _is_ours(cb) -> bool:
+    if cb is None:
+        return False
+    if cb is _constraint_cb.ctypes:
+        return True
+    try:
+        return ctypes.cast(cb, ctypes.c_void_p).value == _constraint_cb.address
+    except (TypeError, ctypes.ArgumentError):
+        return False
+
+
+# --- the model -----------------------------------------------------------------------
+
+class SleighModel:
+    """The compiled MJCF model of the sleigh for one :class:`SleighParams`.
+
+    Parameters
+    ----------
+    params : SleighParams
+    steps_per_period : int, keyword-only
+        RK4 steps per period of the drive (timestep ``2*pi/steps_per_period``).
+    scene : bool, keyword-only
+        Compile ``models/scene.xml`` (floor, lights, cameras) instead of
+        ``models/sleigh.xml``; the physics is the same.
+    constrained : bool, keyword-only
+        Mark the model for the knife-edge callback (``False`` gives the same model
+        with free lateral sliding and an undriven mass).
+
+    Attributes
+    ----------
+    model : mujoco.MjModel
+    params : SleighParams
+    """
+
+    def __init__(self, params: SleighParams, *, steps_per_period: int = 400,
+                 scene: bool = False, constrained: bool = True):
+        if int(steps_per_period) != steps_per_period or steps_per_period < 8:
+            raise ValueError(f"--steps-per-period must be an integer >= 8, got {steps_per_period!r}")
+        self.params = params
+        self.steps_per_period = int(steps_per_period)
+        self.spec = mujoco.MjSpec.from_file(
+            os.path.join(MODEL_DIR, "scene.xml" if scene else "sleigh.xml"))
+        self._apply(self.spec, params)
+        self.model = self.spec.compile()
+        m = self.model
+        self.ids = {
+            "platform": m.body("platform").id, "mass": m.body("mass").id,
+            "knife_site": m.site("knife").id, "knife": m.actuator("knife").id,
+            "drive": m.actuator("drive").id,
+        }
+        self.qpos_adr = {j: int(m.joint(j).qposadr[0]) for j in ("x", "y", "phi", "eta")}
+        self.dof_adr = {j: int(m.joint(j).dofadr[0]) for j in ("x", "y", "phi", "eta")}
+        c = np.zeros(_NCONST)
+        c[_C_MAGIC] = _MAGIC if constrained else 0.0
+        c[_C_EPS] = params.eps
+        c[_C_BETA] = KNIFE_BETA
+        c[_C_KP] = DRIVE_OMEGA_C**2
+        c[_C_KD] = 2 * DRIVE_OMEGA_C
+        c[_C_SITE] = self.ids["knife_site"]
+        c[_C_ACT_KNIFE] = self.ids["knife"]
+        c[_C_ACT_DRIVE] = self.ids["drive"]
+        c[_C_ETA_Q] = self.qpos_adr["eta"]
+        c[_C_ETA_V] = self.dof_adr["eta"]
+        c[_C_OMEGA] = 1.0
+        c[_C_NV] = m.nv
+        nid = m.numeric("sleigh_constraint").id
+        if nid != 0 or m.numeric_size[0] != _NCONST:
+            raise ValueError("models/sleigh.xml: `sleigh_constraint` must be the first custom "
+                             f"numeric, of size {_NCONST}")
+        a = m.numeric_adr[0]
+        m.numeric_data[a:a + _NCONST] = c
+        self.constrained = constrained
+        if constrained:
+            install_constraint()
+
+    def _apply(self, spec, prm: SleighParams) -> None:
+        spec.option.timestep = 2 * math.pi / self.steps_per_period
+        ip = PARTICLE_INERTIA
+        if prm.I0 <= 2 * ip:
+            raise ValueError(f"--I0 must be > {2 * ip:g} for the MuJoCo model (the particle body "
+                             "carries a rotational inertia of 1e-6), got {prm.I0!r}")
+        plat = spec.body("platform")
+        plat.mass = 1.0 - prm.mu
+        plat.ipos = [prm.a, 0.0, 0.0]
+        plat.inertia = [prm.I0 - ip] * 3
+        part = spec.body("mass")
+        part.pos = [prm.s, 0.0, 0.0]
+        part.mass = prm.mu
+        part.inertia = [ip] * 3
+        for j in ("x", "y"):
+            spec.joint(j).damping = [prm.nu1, 0.0, 0.0]  # linear term only
+        spec.joint("phi").damping = [prm.nu3, 0.0, 0.0]
+        # geometry only (massless): deck over the span of R, C and the rail, rail over +-eps
+        lo, hi = min(0.0, prm.a, prm.s) - 0.4, max(0.0, prm.a, prm.s) + 0.4
+        width = max(0.45, 1.15 * prm.eps + 0.15)
+        deck = spec.geom("deck")
+        deck.pos = [(lo + hi) / 2, 0.0, 0.06]
+        deck.size = [(hi - lo) / 2, width, 0.03]
+        rail = spec.geom("rail")
+        half = max(prm.eps, 0.05) + 0.1
+        rail.fromto = [prm.s, -half, 0.1, prm.s, half, 0.1]
+
+    def inertia_about_R(self, eta: float = 0.0) -> float:
+        """Total moment of inertia about R (vertical axis) of the compiled model."""
+        m = self.model
+        pb, mb = self.ids["platform"], self.ids["mass"]
+        a = m.body_ipos[pb]
+        s = m.body_pos[mb] + m.body_ipos[mb]
+        return float(m.body_inertia[pb, 2] + m.body_mass[pb] * (a[0]**2 + a[1]**2)
+                     + m.body_inertia[mb, 2] + m.body_mass[mb] * (s[0]**2 + (s[1] + eta)**2))
+
+
+class SleighSim:
+    """One simulation of a :class:`SleighModel`: state in and out by name.
+
+    Parameters
+    ----------
+    model : SleighModel
+    p0, q0 : float, keyword-only
+        Momenta at phase ``tau0``, mapped to platform velocities by eq 8.
+    tau0 : float, keyword-only
+    x0, y0, phi0 : float, keyword-only
+        Initial position of R and heading.
+    """
+
+    def __init__(self, model: SleighModel, *, p0: float = 0.0, q0: float = 0.0,
+                 tau0: float = 0.0, x0: float = 0.0, y0: float = 0.0, phi0: float = 0.0):
+        self.sm = model
+        self.model = model.model
+        self.data = mujoco.MjData(self.model)
+        self.set_state(p0=p0, q0=q0, tau0=tau0, x0=x0, y0=y0, phi0=phi0)
+
+    # state in
+    def set_state(self, *, p0: float, q0: float, tau0: float = 0.0, x0: float = 0.0,
+                  y0: float = 0.0, phi0: float = 0.0) -> None:
+        """Set the state from ``(p0, q0)`` at phase ``tau0`` through eq 8."""
+        prm = self.sm.params
+        mu, eps, s, J = prm.mu, prm.eps, prm.s, prm.J
+        S, C = math.sin(tau0), math.cos(tau0)
+        w = (q0 + p0 * mu * eps * S - mu * s * eps * C) / (J + mu * (1 - mu) * eps**2 * S**2)
+        u = p0 + w * mu * eps * S
+        d, qa, da = self.data, self.sm.qpos_adr, self.sm.dof_adr
+        mujoco.mj_resetData(self.model, d)
+        d.time = tau0
+        d.qpos[[qa["x"], qa["y"], qa["phi"], qa["eta"]]] = [x0, y0, phi0, eps * S]
+        d.qvel[[da["x"], da["y"], da["phi"], da["eta"]]] = [u * math.cos(phi0),
+                                                            u * math.sin(phi0), w, eps * C]
+        mujoco.mj_forward(self.model, d)
+
+    # stepping
+    def step(self, n: int = 1) -> None:
+        """Advance ``n`` RK4 steps natively, then evaluate the state (forward, momenta).
+
+        Raises
+        ------
+        MuJoCoWarning
+            If MuJoCo reported a warning or the state is not finite.
+        """
+        mujoco.mj_step(self.model, self.data, nstep=int(n))
+        mujoco.mj_forward(self.model, self.data)
+        self._check()
+
+    def _check(self) -> None:
+        d = self.data
+        for i, w in enumerate(d.warning):
+            if w.number > 0:
+                name = mujoco.mjtWarning(i).name
+                raise MuJoCoWarning(f"MuJoCo warning {name} at tau = {d.time:.6g} "
+                                    f"(info {w.lastinfo}); the run is unstable, reduce the "
+                                    "timestep (--steps-per-period) or the horizon")
+        if not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()):
+            raise MuJoCoWarning(f"non-finite state at tau = {d.time:.6g}")
+
+    # state out, by name
+    @property
+    def tau(self) -> float:
+        """Current phase ``tau`` (MuJoCo time)."""
+        return float(self.data.time)
+
+    def position(self) -> tuple[float, float, float]:
+        """``(x, y, phi)``: position of R and heading, from the joints."""
+        qa = self.sm.qpos_adr
+        q = self.data.qpos
+        return float(q[qa["x"]]), float(q[qa["y"]]), float(q[qa["phi"]])
+
+    def eta(self) -> float:
+        """Position of the internal mass along the platform's eta axis."""
+        return float(self.data.qpos[self.sm.qpos_adr["eta"]])
+
+    def platform_velocity(self) -> tuple[float, float, float]:
+        """``(u1, u2, w)``: velocity of R along and across the knife, and angular velocity."""
+        d, m = self.data, self.model
+        sid = self.sm.ids["knife_site"]
+        vel = np.zeros(6)
+        mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_SITE, sid, vel, 1)
+        return float(vel[3]), float(vel[4]), float(vel[2])
+
+    def momenta(self) -> tuple[float, float]:
+        """``(p, q)`` from MuJoCo's momenta: linear momentum along the knife, angular about R."""
+        m, d = self.model, self.data
+        mujoco.mj_subtreeVel(m, d)
+        b = self.sm.ids["platform"]
+        mass = m.body_subtreemass[b]
+        com = d.subtree_com[b]
+        P = mass * d.subtree_linvel[b]
+        R = d.site_xpos[self.sm.ids["knife_site"]]
+        e_xi = d.site_xmat[self.sm.ids["knife_site"]].reshape(3, 3)[:, 0]
+        r = com - R
+        L = d.subtree_angmom[b] + np.cross(r, P)
+        return float(P @ e_xi), float(L[2])
+
+    def knife_force(self) -> float:
+        """Reaction force ``F`` of the knife: the multiplier, as the `knife` actuator's force."""
+        return float(self.data.actuator_force[self.sm.ids["knife"]])
+
+    def drive_force(self) -> float:
+        """Force of the `drive` actuator on the internal mass."""
+        return float(self.data.actuator_force[self.sm.ids["drive"]])
