@@ -34,36 +34,99 @@ def _scipy_map(params, p0, q0, n, rtol, atol):
     return np.column_stack([sol.y[0], reduced.z_to_pq(t_eval, sol.y[0], sol.y[1], prm)])
 
 
-def bench_reduced(params: SleighParams, *, p0: float = 0.1, q0: float = 0.0,
+def _one_period_errors(params, starts, steps_list):
+    """Largest one-period error, relative to the state's size, of scipy (rtol=1e-10) and of
+    this package at each step count, against DOP853 at rtol=1e-13, over ``starts``."""
+    err_sp = 0.0
+    err = {s: 0.0 for s in steps_list}
+    for p0, q0 in starts:
+        ref = _scipy_map(params, p0, q0, 1, 1e-13, 1e-14)[-1]
+        sc = max(np.abs(ref).max(), 1e-300)
+        err_sp = max(err_sp, np.abs(_scipy_map(params, p0, q0, 1, 1e-10, 1e-12)[-1] - ref).max() / sc)
+        for s in steps_list:
+            ours = reduced.poincare_map(params, p0, q0, 1, steps=s)[-1]
+            err[s] = max(err[s], np.abs(ours - ref).max() / sc)
+    return err_sp, err
+
+
+def bench_reduced(params: SleighParams, *, p0: float = 0.5, q0: float = 0.0,
                   scipy_periods: int = 20, reduced_periods: int = 20000) -> dict:
     """Poincare-map periods per second of this package and of scipy's DOP853.
+
+    The orbit is first run 200 periods onto its attractor.  Accuracy is the
+    largest one-period error over 10 points of the orbit, against DOP853 at
+    ``rtol=1e-13``, relative to the size of the state.
 
     Returns
     -------
     dict
-        ``reduced_periods_per_s``, ``scipy_periods_per_s``, ``reduced_speedup``
-        and ``reduced_err``/``scipy_err``: the largest error over
-        ``scipy_periods`` periods against DOP853 at ``rtol=1e-13``, relative
-        to the largest ``|p|, |q|``.
+        ``reduced_periods_per_s`` (default 64 steps per period),
+        ``scipy_periods_per_s`` (``solve_ivp``, DOP853, ``rtol=1e-10,
+        atol=1e-12``), ``reduced_speedup``; ``reduced_err`` and ``scipy_err``;
+        ``matched_steps``, the fewest steps per period whose error is at most
+        scipy's, with ``reduced_periods_per_s_matched`` and ``speedup_matched``.
     """
-    reduced.poincare_map(params, p0, q0, 2)  # compile
+    start = reduced.poincare_map(params, p0, q0, 200, on_escape="truncate")[-1]
+    p0, q0 = float(start[0]), float(start[1])
+    starts = reduced.poincare_map(params, p0, q0, 9)
+    ladder = (16, 24, 32, 40, 48, reduced.DEFAULT_STEPS)
+    err_sp, err = _one_period_errors(params, starts, ladder)
+    matched = next((s for s in ladder if err[s] <= err_sp), reduced.DEFAULT_STEPS)
+
+    def rate(steps):
+        reduced.poincare_map(params, p0, q0, 2, steps=steps)
+        t = time.perf_counter()
+        reduced.poincare_map(params, p0, q0, reduced_periods, steps=steps, on_escape="truncate")
+        return reduced_periods / (time.perf_counter() - t)
+
     t = time.perf_counter()
-    reduced.poincare_map(params, p0, q0, reduced_periods)
-    t_red = time.perf_counter() - t
-    t = time.perf_counter()
-    sp = _scipy_map(params, p0, q0, scipy_periods, 1e-10, 1e-12)
-    t_sp = time.perf_counter() - t
-    ref = _scipy_map(params, p0, q0, scipy_periods, 1e-13, 1e-14)
-    ours = reduced.poincare_map(params, p0, q0, scipy_periods)
-    scale = np.abs(ref).max()
-    out = {
-        "reduced_periods_per_s": reduced_periods / t_red,
-        "scipy_periods_per_s": scipy_periods / t_sp,
-        "reduced_err": float(np.abs(ours - ref).max() / scale),
-        "scipy_err": float(np.abs(sp - ref).max() / scale),
+    _scipy_map(params, p0, q0, scipy_periods, 1e-10, 1e-12)
+    sp = scipy_periods / (time.perf_counter() - t)
+    ours = rate(reduced.DEFAULT_STEPS)
+    ours_m = rate(matched)
+    return {
+        "reduced_periods_per_s": ours,
+        "scipy_periods_per_s": sp,
+        "reduced_speedup": ours / sp,
+        "reduced_err": float(err[reduced.DEFAULT_STEPS]),
+        "scipy_err": float(err_sp),
+        "matched_steps": int(matched),
+        "reduced_periods_per_s_matched": ours_m,
+        "speedup_matched": ours_m / sp,
     }
-    out["reduced_speedup"] = out["reduced_periods_per_s"] / out["scipy_periods_per_s"]
-    return out
+
+
+def bench_mujoco(params: SleighParams, *, steps: int = 200000) -> dict:
+    """MuJoCo RK4 steps per second with and without the knife edge and drive.
+
+    Same compiled model, integrator and timestep (400 steps per period); the bare
+    run has MuJoCo's control callback removed, so it is plain ``mj_step``.
+    """
+    import mujoco
+
+    from .fullbody import SleighModel, SleighSim, install_constraint, uninstall_constraint
+
+    sm = SleighModel(params, steps_per_period=400)
+    sim = SleighSim(sm, p0=0.5, q0=0.05)
+    m, d = sm.model, sim.data
+    state0 = (d.time, d.qpos.copy(), d.qvel.copy())
+
+    def timed():
+        d.time, d.qpos[:], d.qvel[:] = state0[0], state0[1], state0[2]
+        mujoco.mj_step(m, d, nstep=1000)
+        t = time.perf_counter()
+        mujoco.mj_step(m, d, nstep=steps)
+        return steps / (time.perf_counter() - t)
+
+    install_constraint()
+    constrained = timed()
+    uninstall_constraint()
+    try:
+        bare = timed()
+    finally:
+        install_constraint()
+    return {"mujoco_constrained_steps_per_s": constrained, "mujoco_bare_steps_per_s": bare,
+            "mujoco_constrained_over_bare": constrained / bare}
 
 
 def run_all(params: SleighParams, *, quick: bool = False, quiet: bool = False) -> dict:
@@ -75,13 +138,10 @@ def run_all(params: SleighParams, *, quick: bool = False, quiet: bool = False) -
         Parameters for the reduced-model and MuJoCo timings.
     quick : bool
         Short timings (seconds in all), for tests; the figures are noisier.
+    quiet : bool
+        No progress output.
     """
     out = bench_reduced(params, scipy_periods=5 if quick else 20,
                         reduced_periods=2000 if quick else 20000)
-    for name in _EXTRA:
-        out.update(name(params, quick=quick, quiet=quiet))
+    out.update(bench_mujoco(params, steps=20000 if quick else 200000))
     return out
-
-
-#: Further benchmark functions ``f(params, *, quick, quiet) -> dict`` (added by other modules).
-_EXTRA: list = []

@@ -23,151 +23,21 @@ import numpy as np
 
 from . import reduced
 from .params import SleighParams
-from .reduced import _A, _B, _D, _EPS, _MU, _NST, _NU1, _NU3, _S, P_ESCAPE, _tables, pack
+from . import _generated as _gen
+from .reduced import MODE_TANGENT, _NST, _advance, _tables, pack, tables_batch
 
-__all__ = ["monodromy", "lyapunov", "LyapunovResult", "kaplan_yorke", "classify", "Regime",
-           "REGIMES"]
-
-
-@nb.njit(cache=True)
-def _tangent_periods(p, z, n, tS, tC, tI, prm, T, logs, hist, every):
-    """Advance ``(p, z)`` and the tangent matrix ``T`` (2 x 2, columns = vectors) ``n`` periods.
-
-    The columns of ``T`` are orthonormalised (Gram-Schmidt) 16 times per period (so
-    also at every period's end); per period, the logarithms of the stretching factors
-    are added to ``logs[0:2]`` and the integral of the divergence to ``logs[2]``.  Every ``every`` periods the running sums go to ``hist``
-    (if it has rows).  Returns ``(p, z, periods_done)``.
-    """
-    D, nu1, nu3 = prm[_D], prm[_NU1], prm[_NU3]
-    me = prm[_MU] * prm[_EPS]
-    mse = me * prm[_S]
-    steps = tS.shape[0]
-    h = 2.0 * math.pi / steps
-    K = np.empty((_NST, 7))
-    Ah = _A * h
-    Bh = _B * h
-    a11, a21, a12, a22 = T[0, 0], T[1, 0], T[0, 1], T[1, 1]
-    nh = 0
-    sub = max(1, steps // 16)
-    for it in range(n):
-        div = 0.0
-        l1 = 0.0
-        l2 = 0.0
-        for k in range(steps):
-            for i in range(_NST):
-                pp = p
-                zz = z
-                b11 = a11
-                b21 = a21
-                b12 = a12
-                b22 = a22
-                for j in range(i):
-                    c = Ah[i, j]
-                    pp += c * K[j, 0]
-                    zz += c * K[j, 1]
-                    b11 += c * K[j, 2]
-                    b21 += c * K[j, 3]
-                    b12 += c * K[j, 4]
-                    b22 += c * K[j, 5]
-                S = tS[k, i]
-                C = tC[k, i]
-                I = tI[k, i]
-                w = (zz - mse * C) * I
-                u = pp + w * me * S
-                K[i, 0] = (D * w + me * C) * w - nu1 * u
-                K[i, 1] = -(D * pp + nu3) * w - nu1 * u * me * S
-                j11 = -nu1
-                j12 = (2.0 * D * w + me * C - nu1 * me * S) * I
-                j21 = -D * w - nu1 * me * S
-                j22 = -(D * pp + nu3 + nu1 * me * me * S * S) * I
-                K[i, 2] = j11 * b11 + j12 * b21
-                K[i, 3] = j21 * b11 + j22 * b21
-                K[i, 4] = j11 * b12 + j12 * b22
-                K[i, 5] = j21 * b12 + j22 * b22
-                K[i, 6] = j11 + j22
-            for i in range(_NST):
-                c = Bh[i]
-                p += c * K[i, 0]
-                z += c * K[i, 1]
-                a11 += c * K[i, 2]
-                a21 += c * K[i, 3]
-                a12 += c * K[i, 4]
-                a22 += c * K[i, 5]
-                div += c * K[i, 6]
-            if (k + 1) % sub == 0:
-                # Gram-Schmidt on the columns, several times a period: one period can
-                # contract by exp(-40) (frictionless Fig 11), below double precision.
-                r11 = math.sqrt(a11 * a11 + a21 * a21)
-                if not (r11 > 0.0 and r11 < math.inf):
-                    T[0, 0], T[1, 0], T[0, 1], T[1, 1] = a11, a21, a12, a22
-                    return p, z, it
-                a11 /= r11
-                a21 /= r11
-                r12 = a11 * a12 + a21 * a22
-                a12 -= r12 * a11
-                a22 -= r12 * a21
-                r22 = math.sqrt(a12 * a12 + a22 * a22)
-                if not (r22 > 0.0 and r22 < math.inf):
-                    T[0, 0], T[1, 0], T[0, 1], T[1, 1] = a11, a21, a12, a22
-                    return p, z, it
-                a12 /= r22
-                a22 /= r22
-                l1 += math.log(r11)
-                l2 += math.log(r22)
-        if not (abs(p) < P_ESCAPE and abs(z) < P_ESCAPE) or not (div == div):
-            T[0, 0], T[1, 0], T[0, 1], T[1, 1] = a11, a21, a12, a22
-            return p, z, it
-        logs[0] += l1
-        logs[1] += l2
-        logs[2] += div
-        if hist.shape[0] > 0 and (it + 1) % every == 0 and nh < hist.shape[0]:
-            hist[nh, 0] = logs[0]
-            hist[nh, 1] = logs[1]
-            hist[nh, 2] = logs[2]
-            nh += 1
-    T[0, 0], T[1, 0], T[0, 1], T[1, 1] = a11, a21, a12, a22
-    return p, z, n
+__all__ = ["monodromy", "lyapunov", "lyapunov_batch", "LyapunovResult", "kaplan_yorke",
+           "classify", "Regime", "REGIMES"]
 
 
 @nb.njit(cache=True)
 def _monodromy_kernel(p, z, tau0, steps, prm):
+    """One period of eq 12 with the tangent matrix started at the identity (no QR)."""
     tS, tC, tI = _tables(tau0, steps, prm)
-    D, nu1, nu3 = prm[_D], prm[_NU1], prm[_NU3]
-    # one period without re-orthonormalisation: integrate T from the identity
-    me = prm[_MU] * prm[_EPS]
-    mse = me * prm[_S]
-    h = 2.0 * math.pi / steps
-    K = np.empty((_NST, 7))
     y = np.array([p, z, 1.0, 0.0, 0.0, 1.0, 0.0])
-    yt = np.empty(7)
-    for k in range(steps):
-        for i in range(_NST):
-            for c in range(7):
-                acc = y[c]
-                for j in range(i):
-                    acc += h * _A[i, j] * K[j, c]
-                yt[c] = acc
-            S = tS[k, i]
-            C = tC[k, i]
-            I = tI[k, i]
-            w = (yt[1] - mse * C) * I
-            u = yt[0] + w * me * S
-            K[i, 0] = (D * w + me * C) * w - nu1 * u
-            K[i, 1] = -(D * yt[0] + nu3) * w - nu1 * u * me * S
-            j11 = -nu1
-            j12 = (2.0 * D * w + me * C - nu1 * me * S) * I
-            j21 = -D * w - nu1 * me * S
-            j22 = -(D * yt[0] + nu3 + nu1 * me * me * S * S) * I
-            K[i, 2] = j11 * yt[2] + j12 * yt[3]
-            K[i, 3] = j21 * yt[2] + j22 * yt[3]
-            K[i, 4] = j11 * yt[4] + j12 * yt[5]
-            K[i, 5] = j21 * yt[4] + j22 * yt[5]
-            K[i, 6] = j11 + j22
-        for c in range(7):
-            acc = 0.0
-            for i in range(_NST):
-                acc += _B[i] * K[i, c]
-            y[c] += h * acc
+    K = np.empty((_NST, 7))
+    ytmp = np.empty(7)
+    _advance(y, 0, steps, tS, tC, tI, prm, MODE_TANGENT, K, ytmp)
     return y
 
 
@@ -235,65 +105,105 @@ class LyapunovResult:
         return kaplan_yorke(self.exponents)
 
 
+def lyapunov_batch(prms: np.ndarray, p0, z0, *, transient: int = 1000, periods: int = 1000,
+                   batches: int = 10, steps: int = reduced.DEFAULT_STEPS, tau0: float = 0.0,
+                   history: bool = False) -> dict:
+    """Lyapunov spectra of a batch of orbits (the engine of charts and diagrams).
+
+    The transient runs on the map alone except for its last ``min(transient, 50)``
+    periods, during which the tangent matrices (started at the identity) align with
+    the orbit's Lyapunov vectors before averaging starts.
+
+    Parameters
+    ----------
+    prms : ndarray, shape (9, B)
+        Packed parameters (:func:`reduced.pack`), one column per orbit.
+    p0, z0 : ndarray, shape (B,)
+        Starts, ``(p, z)`` of eq 12 at ``tau0``.
+
+    Returns
+    -------
+    dict of ndarray
+        ``exponents`` (2, B), ``stderr`` (2, B), ``divergence`` (B,), ``p, z``
+        (B,) at the end, ``alive`` (B,) and, with ``history``, ``hist`` (periods, 3, B)
+        running sums of the logs.  Escaped orbits have NaN exponents.
+    """
+    prms = np.ascontiguousarray(prms, dtype=np.float64)
+    B = prms.shape[1]
+    per_batch = -(-int(periods) // max(2, int(batches)))
+    nb_ = max(2, int(batches))
+    periods = per_batch * nb_
+    p = np.array(p0, dtype=np.float64).reshape(B).copy()
+    z = np.array(z0, dtype=np.float64).reshape(B).copy()
+    alive = np.isfinite(p) & np.isfinite(z)
+    tS, tC, tI = tables_batch(prms, tau0, steps)
+    warm = min(int(transient), 50)
+    _gen.map_pz(p, z, alive, int(transient) - warm, tS, tC, tI, prms, np.empty((0, 2, B)))
+    T = np.zeros((4, B))
+    T[0] = T[3] = 1.0
+    logs = np.zeros((3, B))
+    _gen.tangent_pz(p, z, T, alive, warm, tS, tC, tI, prms, logs, np.empty((0, 3, B)))
+    logs[:] = 0.0
+    hist = np.empty((periods, 3, B))
+    _gen.tangent_pz(p, z, T, alive, periods, tS, tC, tI, prms, logs, hist)
+    ends = hist[per_batch - 1::per_batch, :2, :]
+    means = np.diff(np.concatenate([np.zeros((1, 2, B)), ends]), axis=0) / per_batch
+    exps = logs[:2] / periods
+    se = means.std(axis=0, ddof=1) / math.sqrt(nb_)
+    exps[:, ~alive] = np.nan
+    se[:, ~alive] = np.nan
+    out = {"exponents": exps, "stderr": se, "divergence": np.where(alive, logs[2] / periods,
+                                                                   np.nan),
+           "p": p, "z": z, "alive": alive, "periods": periods}
+    if history:
+        out["hist"] = hist
+    return out
+
+
 def lyapunov(params: SleighParams, p0: float = 0.0, q0: float = 0.0, *, transient: int = 1000,
              periods: int = 1000, batches: int = 10, steps: int = reduced.DEFAULT_STEPS,
              tau0: float = 0.0) -> LyapunovResult:
-    """Lyapunov spectrum of the map from the variational equations, with QR every period.
+    """Lyapunov spectrum of the map from the variational equations (exact Jacobian of eq 12).
 
     Parameters
     ----------
     params : SleighParams
     p0, q0 : float
-        Start of the orbit.
+        Start of the orbit at ``tau0``.
     transient : int
-        Periods discarded first (the tangent vectors are aligned during them).
+        Periods discarded first.
     periods : int
-        Periods averaged; must be a multiple of ``batches`` (rounded up).
+        Periods averaged; rounded up to a multiple of ``batches``.
     batches : int
-        Batches for the batch-means standard error.
+        Batches for the batch-means standard error (at least 2).
 
     Returns
     -------
     LyapunovResult
     """
-    transient, periods, batches = int(transient), int(periods), int(batches)
+    transient, periods = int(transient), int(periods)
     if transient < 0:
         raise ValueError(f"--transient must be >= 0, got {transient}")
     if periods <= 0:
         raise ValueError(f"--periods must be > 0, got {periods}")
-    if batches < 2:
-        batches = 2
-    per_batch = -(-periods // batches)
-    periods = per_batch * batches
-    prm = pack(params)
-    tS, tC, tI = _tables(float(tau0), int(steps), prm)
-    z = float(reduced.pq_to_z(tau0, p0, q0, params))
-    p = float(p0)
-    T = np.eye(2)
-    logs = np.zeros(3)
-    nohist = np.empty((0, 3))
-    p, z, done = _tangent_periods(p, z, transient, tS, tC, tI, prm, T, logs, nohist, 1)
-    nan2 = np.full(2, np.nan)
-    if done < transient:
-        return LyapunovResult(nan2, nan2, np.empty((0, 2)), np.empty(0, int), math.nan,
-                              np.array([p, math.nan]), True, 0)
-    logs[:] = 0.0
-    hist = np.empty((periods, 3))
-    p, z, done = _tangent_periods(p, z, periods, tS, tC, tI, prm, T, logs, hist, 1)
-    if done < periods:
-        return LyapunovResult(nan2, nan2, np.empty((0, 2)), np.empty(0, int), math.nan,
-                              np.array([p, math.nan]), True, done)
-    k = np.arange(1, periods + 1)
-    running = hist[:, :2] / k[:, None]
-    ends = hist[per_batch - 1::per_batch, :2]
-    batch = np.diff(np.vstack([np.zeros(2), ends]), axis=0) / per_batch
-    exps = logs[:2] / periods
-    se = batch.std(axis=0, ddof=1) / math.sqrt(batches)
-    pick = np.unique(np.geomspace(1, periods, min(periods, 200)).astype(int)) - 1
+    z0 = float(reduced.pq_to_z(tau0, p0, q0, params))
+    r = lyapunov_batch(pack(params)[:, None], [p0], [z0], transient=transient, periods=periods,
+                       batches=batches, steps=steps, tau0=tau0, history=True)
+    n = r["periods"]
+    p, z = float(r["p"][0]), float(r["z"][0])
     q = float(reduced.z_to_pq(tau0, p, z, params))
-    return LyapunovResult(exponents=exps, stderr=se, history=running[pick],
-                          periods_at=pick + 1, divergence=float(logs[2] / periods),
-                          final_state=np.array([p, q]), escaped=False, periods=periods)
+    if not r["alive"][0]:
+        nan2 = np.full(2, np.nan)
+        return LyapunovResult(nan2, nan2, np.empty((0, 2)), np.empty(0, int), math.nan,
+                              np.array([p, q]), True, n)
+    hist = r["hist"][:, :, 0]
+    k = np.arange(1, n + 1)
+    pick = np.unique(np.geomspace(1, n, min(n, 200)).astype(int)) - 1
+    running = hist[:, :2] / k[:, None]
+    return LyapunovResult(exponents=r["exponents"][:, 0], stderr=r["stderr"][:, 0],
+                          history=running[pick], periods_at=pick + 1,
+                          divergence=float(r["divergence"][0]), final_state=np.array([p, q]),
+                          escaped=False, periods=n)
 
 
 def kaplan_yorke(exponents) -> float:

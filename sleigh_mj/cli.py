@@ -229,6 +229,8 @@ def cmd_validate(args):
 def cmd_bench(args):
     from . import bench
 
+    if args.preset is None and all(getattr(args, n) is None for n in PARAM_NAMES):
+        args.preset = "fig10g"  # the bench's default: a chaotic attractor (Fig 10g)
     prm = params_from(args)
     out = bench.run_all(prm, quick=args.quick, quiet=args.json)
     if args.json:

@@ -14,7 +14,9 @@ Implements, in the paper's numbering:
 Method: every trajectory is integrated in the ``z`` form (eq 12) with the
 8th-order explicit Runge-Kutta scheme of Dormand and Prince (the DOP853
 tableau, 12 stages) at a *fixed* step ``h = 2*pi/steps`` (default
-``steps = 64`` per period).  A period is an integer number of steps, so the
+``steps = 64`` per period).  The map runs in the batched kernels of
+``_generated.py`` (written out by ``_kernelgen.py``), which advance many orbits
+together, vectorised across orbits and bit-identical to a batch of one.  A period is an integer number of steps, so the
 strobe instants are hit exactly, and ``sin``/``cos`` at the stage nodes are
 tabulated once per call (they repeat every period).  Against scipy's adaptive
 DOP853 at ``rtol=1e-13`` the default reaches about 1e-13 relative per period
@@ -31,6 +33,7 @@ import numba as nb
 import numpy as np
 from scipy.integrate._ivp import dop853_coefficients as _dop
 
+from . import _generated as _gen
 from .params import SleighParams
 
 __all__ = [
@@ -50,6 +53,8 @@ __all__ = [
     "steady_asymptotes",
     "accelerating",
     "DivergenceError",
+    "poincare_batch",
+    "tables_batch",
     "DEFAULT_STEPS",
     "P_ESCAPE",
 ]
@@ -169,56 +174,54 @@ def _advance(y, k0, nsteps, tS, tC, tI, prm, mode, K, ytmp):
     return True
 
 
-@nb.njit(cache=True)
-def _map_pz(p, z, n, tS, tC, tI, prm, out):
-    """``n`` periods of eq 12 for ``(p, z)`` alone (the hot loop of the map); writes the
-    strobe points to ``out`` (shape ``(n + 1, 2)`` or ``(0, 2)`` for none) and returns
-    ``(p, z, periods_done)``; ``periods_done < n`` means the state escaped.
+def tables_batch(prms: np.ndarray, tau0: float, steps: int):
+    """Stage tables for a batch: ``tS, tC`` (steps, 12) and ``tI`` (steps, 12, B).
+
+    Parameters
+    ----------
+    prms : ndarray, shape (9, B)
+        Packed parameters (columns from :func:`pack`).
     """
-    D, nu1, nu3 = prm[_D], prm[_NU1], prm[_NU3]
-    me = prm[_MU] * prm[_EPS]
-    mse = me * prm[_S]
-    steps = tS.shape[0]
-    h = 2.0 * math.pi / steps
-    kp = np.empty(_NST)
-    kz = np.empty(_NST)
-    Ah = _A * h
-    Bh = _B * h
-    keep = out.shape[0] > 0
-    if keep:
-        out[0, 0] = p
-        out[0, 1] = z
-    for it in range(n):
-        for k in range(steps):
-            for i in range(_NST):
-                pp = p
-                zz = z
-                for j in range(i):
-                    pp += Ah[i, j] * kp[j]
-                    zz += Ah[i, j] * kz[j]
-                S = tS[k, i]
-                C = tC[k, i]
-                w = (zz - mse * C) * tI[k, i]
-                u = pp + w * me * S
-                kp[i] = (D * w + me * C) * w - nu1 * u
-                kz[i] = -(D * pp + nu3) * w - nu1 * u * me * S
-            for i in range(_NST):
-                p += Bh[i] * kp[i]
-                z += Bh[i] * kz[i]
-        if not (abs(p) < P_ESCAPE and abs(z) < P_ESCAPE):
-            return p, z, it
-        if keep:
-            out[it + 1, 0] = p
-            out[it + 1, 1] = z
-    return p, z, n
+    B = prms.shape[1]
+    tI = np.empty((steps, _NST, B))
+    for b in range(B):
+        tS, tC, tI[:, :, b] = _tables(tau0, steps, np.ascontiguousarray(prms[:, b]))
+    if B == 0:
+        tS, tC, _ = _tables(tau0, steps, pack(SleighParams()))
+    return tS, tC, tI
 
 
-@nb.njit(cache=True)
-def _poincare_kernel(p0, z0, n, tau0, steps, prm):
-    out = np.empty((n + 1, 2))
-    tS, tC, tI = _tables(tau0, steps, prm)
-    _, _, reached = _map_pz(p0, z0, n, tS, tC, tI, prm, out)
-    return out, reached
+def poincare_batch(prms: np.ndarray, p0, z0, n: int, *, tau0: float = 0.0,
+                   steps: int = DEFAULT_STEPS, keep: bool = True):
+    """Iterate the map for a batch of orbits at once (the engine of charts and diagrams).
+
+    Parameters
+    ----------
+    prms : ndarray, shape (9, B)
+        Packed parameters, one column per orbit.
+    p0, z0 : ndarray, shape (B,)
+        Start in the ``(p, z)`` variables of eq 12 at ``tau0``.
+    n : int
+        Periods.
+    keep : bool
+        Return every strobe point (else only the last).
+
+    Returns
+    -------
+    points : ndarray, shape (n + 1, 2, B) if ``keep`` else (2, B)
+        ``(p, z)`` at ``tau0 + 2*pi*k``; escaped orbits are frozen at their last value.
+    alive : ndarray of bool, shape (B,)
+        False for orbits that escaped.
+    """
+    prms = np.ascontiguousarray(prms, dtype=np.float64)
+    B = prms.shape[1]
+    p = np.array(p0, dtype=np.float64).reshape(B).copy()
+    z = np.array(z0, dtype=np.float64).reshape(B).copy()
+    alive = np.isfinite(p) & np.isfinite(z)
+    tS, tC, tI = tables_batch(prms, tau0, steps)
+    out = np.empty((n + 1, 2, B) if keep else (0, 2, B))
+    _gen.map_pz(p, z, alive, int(n), tS, tC, tI, prms, out)
+    return (out if keep else np.vstack([p, z])), alive
 
 
 @nb.njit(cache=True)
@@ -380,9 +383,14 @@ def poincare_map(params: SleighParams, p0: float, q0: float, n: int, *, tau0: fl
         raise ValueError(f"--periods must be >= 0, got {n}")
     tau0 = _tau0_check(tau0)
     steps = _steps_check(steps)
-    prm = pack(params)
     z0 = float(pq_to_z(tau0, p0, q0, params))
-    out, reached = _poincare_kernel(float(p0), z0, n, tau0, steps, prm)
+    pts, alive = poincare_batch(pack(params)[:, None], [float(p0)], [z0], n, tau0=tau0,
+                                steps=steps)
+    out = pts[:, :, 0]
+    reached = n
+    if not alive[0]:
+        bad = ~(np.abs(out) < P_ESCAPE).all(axis=1)
+        reached = int(np.argmax(bad)) - 1
     out = out[: reached + 1]
     if reached < n or not np.isfinite(out).all():
         if on_escape == "raise":

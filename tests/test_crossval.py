@@ -1,0 +1,96 @@
+"""Cross-validation: MuJoCo full body against the reduced model, with stated tolerances."""
+
+import json
+
+import numpy as np
+import pytest
+
+from sleigh_mj import SleighParams, _io, chaos, crossval, preset, reduced
+from sleigh_mj.cli import main
+
+REL = 1e-6  # targets of the full-body issue: every *_rel_err <= 1e-6 ...
+RES = 1e-9  # ... and both residuals <= 1e-9
+
+
+def _assert_agree(r):
+    for k in ("p_rel_err", "q_rel_err", "F_rel_err", "xy_rel_err"):
+        assert r[k] <= REL, (k, r[k])
+    assert r["constraint_residual_max"] <= RES
+    assert r["drive_residual_max"] <= RES
+
+
+def test_regular_regime_100_periods():
+    prm = SleighParams(mu=0.2, I0=1, a=1, s=3, eps=0.3, nu1=0.001, nu3=0)
+    _assert_agree(crossval.validate(prm, p0=0.0, q0=0.0, periods=100))
+
+
+@pytest.mark.parametrize("name,p0,q0,periods", [
+    ("fig10g", 1.0, 0.2, 5),   # chaotic attractor, short horizon
+    ("fig11c", 5.0, 0.0, 3),   # frictionless, thin chaotic attractor
+    ("fig13b", 1.0, 0.0, 5),
+    ("fig5b", 0.3, 0.1, 5),
+])
+def test_chaotic_and_other_regimes_short_horizon(name, p0, q0, periods):
+    _assert_agree(crossval.validate(preset(name), p0=p0, q0=q0, periods=periods))
+
+
+def test_parametric_growth_rate_is_the_monodromy_multiplier():
+    # s = 0 (D = 0): the reduced system is linear (eq 23); MuJoCo's momentum must grow by
+    # the dominant multiplier of eq 25 per period.
+    prm = preset("fig5a")
+    lam = chaos.monodromy(prm)["multipliers"]
+    assert abs(lam[0]) > 1 > abs(lam[1])
+    full = crossval.simulate_fullbody(prm, p0=0.1, q0=0.1, periods=20)  # steps: auto_steps
+    pp = full["poincare_p"]
+    ratio = pp[3:] / pp[2:-1]  # the second multiplier, 1.6e-4, is gone after two periods
+    assert np.abs(ratio - lam[0].real).max() < 1e-6 * abs(lam[0])
+
+
+def test_parametric_growth_saturates_off_the_centre_line():
+    # s = 0.01 (Fig 5c): the same start stays bounded, as in the reduced model
+    prm = preset("fig5c")
+    full = crossval.simulate_fullbody(prm, p0=0.1, q0=0.1, periods=40, steps_per_period=4000)
+    red = reduced.poincare_map(prm, 0.1, 0.1, 3000)
+    bound = np.abs(red[:, 0]).max()
+    assert np.abs(full["p"]).max() < 1.2 * bound
+    assert np.abs(full["poincare_p"][20:]).max() > 0.3 * bound  # it did accelerate
+    # ... whereas s = 0 from there is past 100x that bound within 60 periods
+    lin = reduced.poincare_map(preset("fig5a"), 0.1, 0.1, 60)
+    assert np.abs(lin[:, 0]).max() > 100 * bound
+
+
+def test_long_run_has_no_mujoco_warnings():
+    # 1000 periods (400k RK4 steps) of the Fig 2 regime: stepping raises on any warning
+    full = crossval.simulate_fullbody(SleighParams(), p0=0.0, q0=0.0, periods=1000, samples=2)
+    assert np.isfinite(full["p"]).all()
+    p22 = reduced.steady_momentum(SleighParams())
+    assert abs(full["p"][-1] - p22) < 0.03 * p22
+
+
+def test_validate_cli_json_keys(capsys):
+    code = main(["validate", "--preset", "fig13b", "--p0", "1", "--periods", "3", "--json"])
+    out = json.loads(capsys.readouterr().out)
+    assert code == 0
+    for k in ("p_rel_err", "q_rel_err", "F_rel_err", "xy_rel_err", "constraint_residual_max",
+              "drive_residual_max", "periods", "params"):
+        assert k in out
+    assert out["params"] == preset("fig13b").as_dict()
+
+
+def test_validate_default_prints_summary(capsys):
+    assert main(["validate", "--periods", "20"]) == 0
+    out = capsys.readouterr().out
+    assert "verdict: agree" in out
+
+
+def test_simulate_mujoco_has_the_reduced_arrays_plus_drive_force(tmp_path, capsys):
+    fa, fb = tmp_path / "a.npz", tmp_path / "b.npz"
+    for eng, f in (("reduced", fa), ("mujoco", fb)):
+        assert main(["simulate", "--engine", eng, "--preset", "fig13b", "--p0", "1",
+                     "--periods", "2", "--out", str(f)]) == 0
+    a, b = _io.load_npz(fa), _io.load_npz(fb)
+    keys = {"tau", "p", "q", "x", "y", "phi", "F", "poincare_p", "poincare_q"}
+    assert keys <= set(a) and keys | {"drive_force"} <= set(b)
+    assert np.array_equal(a["tau"], b["tau"])
+    assert np.abs(a["p"] - b["p"]).max() < 1e-6 * np.abs(a["p"]).max()
+    assert b["meta"]["engine"] == "mujoco" and b["meta"]["steps_per_period"] >= 400
