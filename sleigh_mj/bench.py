@@ -64,7 +64,9 @@ def bench_reduced(params: SleighParams, *, p0: float = 0.5, q0: float = 0.0,
         ``scipy_periods_per_s`` (``solve_ivp``, DOP853, ``rtol=1e-10,
         atol=1e-12``), ``reduced_speedup``; ``reduced_err`` and ``scipy_err``;
         ``matched_steps``, the fewest steps per period whose error is at most
-        scipy's, with ``reduced_periods_per_s_matched`` and ``speedup_matched``.
+        scipy's, with ``reduced_periods_per_s_matched`` and ``speedup_matched``;
+        ``reduced_batch_periods_per_s`` and ``reduced_batch_speedup`` for 32 orbits
+        advanced together on one core (the way charts and diagrams run).
     """
     start = reduced.poincare_map(params, p0, q0, 200, on_escape="truncate")[-1]
     p0, q0 = float(start[0]), float(start[1])
@@ -84,6 +86,15 @@ def bench_reduced(params: SleighParams, *, p0: float = 0.5, q0: float = 0.0,
     sp = scipy_periods / (time.perf_counter() - t)
     ours = rate(reduced.DEFAULT_STEPS)
     ours_m = rate(matched)
+    # a batch of 32 orbits at once (as charts, diagrams and statistics run them)
+    B = 32
+    prms = np.repeat(reduced.pack(params)[:, None], B, axis=1)
+    zs = np.full(B, float(reduced.pq_to_z(0.0, p0, q0, params)))
+    nb_periods = max(1, reduced_periods // 8)
+    reduced.poincare_batch(prms, np.full(B, p0), zs, 2, keep=False)
+    t = time.perf_counter()
+    reduced.poincare_batch(prms, np.full(B, p0), zs, nb_periods, keep=False)
+    batch = B * nb_periods / (time.perf_counter() - t)
     return {
         "reduced_periods_per_s": ours,
         "scipy_periods_per_s": sp,
@@ -93,6 +104,8 @@ def bench_reduced(params: SleighParams, *, p0: float = 0.5, q0: float = 0.0,
         "matched_steps": int(matched),
         "reduced_periods_per_s_matched": ours_m,
         "speedup_matched": ours_m / sp,
+        "reduced_batch_periods_per_s": batch,
+        "reduced_batch_speedup": batch / sp,
     }
 
 
@@ -129,6 +142,72 @@ def bench_mujoco(params: SleighParams, *, steps: int = 200000) -> dict:
             "mujoco_constrained_over_bare": constrained / bare}
 
 
+def bench_lyapunov(params: SleighParams, *, periods: int = 20000, scipy_periods: int = 10) -> dict:
+    """Map periods per second with the tangent dynamics, one core, against scipy.
+
+    scipy integrates the same 6-dimensional system (state and two tangent vectors,
+    exact Jacobian of eq 12) with DOP853 at ``rtol=1e-10, atol=1e-12``.
+    """
+    from . import chaos
+
+    start = reduced.poincare_map(params, 0.5, 0.0, 200, on_escape="truncate")[-1]
+    chaos.lyapunov(params, *start, transient=0, periods=20)
+    t = time.perf_counter()
+    chaos.lyapunov(params, *start, transient=0, periods=periods)
+    ours = periods / (time.perf_counter() - t)
+    prm = reduced.pack(params)
+    S0 = np.zeros(7)
+
+    def f(t, y):
+        dy = np.empty(7)
+        S = np.sin(t)
+        inv = 1.0 / (params.J + params.mu * (1 - params.mu) * params.eps**2 * S * S)
+        y7 = np.concatenate([y, [0.0]])
+        reduced._rhs(S, np.cos(t), inv, y7, dy, prm, reduced.MODE_TANGENT)
+        return dy[:6]
+
+    y0 = np.array([start[0], start[1], 1.0, 0.0, 0.0, 1.0])
+    t = time.perf_counter()
+    solve_ivp(f, (0, 2 * np.pi * scipy_periods), y0, method="DOP853", rtol=1e-10, atol=1e-12)
+    sp = scipy_periods / (time.perf_counter() - t)
+    del S0
+    return {"lyapunov_periods_per_s": ours, "scipy_lyapunov_periods_per_s": sp,
+            "lyapunov_speedup": ours / sp}
+
+
+def bench_chart(params: SleighParams, *, nx: int = 32, ny: int = 16, transient: int = 200,
+                periods: int = 200) -> dict:
+    """Lyapunov-chart throughput on all cores, and the parallel efficiency against one.
+
+    Returns ``chart_periods_per_s`` (all cores), ``chart_periods_per_s_1worker``,
+    ``chart_parallel_efficiency`` (speed-up divided by the number of workers) and
+    ``chart_100x100_projected_s``: the time of a 100 x 100 chart of 1000 transient
+    + 1000 averaged periods per point at the measured rate.
+    """
+    import os
+    import tempfile
+
+    from . import charts
+
+    workers = os.cpu_count() or 1
+    x = ("mu", max(params.mu - 0.05, 0.01), min(params.mu + 0.05, 0.99), nx)
+    y = ("nu1", params.nu1, params.nu1 + 0.1, ny)
+    work = nx * ny * (transient + periods)
+    rates = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        charts.chart("lyapunov", params, x, y, out=os.path.join(tmp, "warm.npz"), workers=1,
+                     transient=2, periods=2)
+        for w in sorted({1, workers}):
+            t = time.perf_counter()
+            charts.chart("lyapunov", params, x, y, out=os.path.join(tmp, f"w{w}.npz"), workers=w,
+                         transient=transient, periods=periods)
+            rates[w] = work / (time.perf_counter() - t)
+    return {"chart_periods_per_s": rates[workers], "chart_periods_per_s_1worker": rates[1],
+            "chart_workers": workers,
+            "chart_parallel_efficiency": rates[workers] / rates[1] / workers,
+            "chart_100x100_projected_s": 100 * 100 * 2000 / rates[workers]}
+
+
 def run_all(params: SleighParams, *, quick: bool = False, quiet: bool = False) -> dict:
     """Every benchmark of the package, in one run.
 
@@ -144,4 +223,8 @@ def run_all(params: SleighParams, *, quick: bool = False, quiet: bool = False) -
     out = bench_reduced(params, scipy_periods=5 if quick else 20,
                         reduced_periods=2000 if quick else 20000)
     out.update(bench_mujoco(params, steps=20000 if quick else 200000))
+    out.update(bench_lyapunov(params, periods=2000 if quick else 20000,
+                              scipy_periods=3 if quick else 10))
+    out.update(bench_chart(params, nx=8 if quick else 32, ny=8 if quick else 16,
+                           transient=50 if quick else 200, periods=50 if quick else 200))
     return out

@@ -41,13 +41,23 @@ def _monodromy_kernel(p, z, tau0, steps, prm):
     return y
 
 
+def _eq24(prm: np.ndarray) -> np.ndarray:
+    """Packed parameters for the homogeneous linear system of eq 24: ``D = 0`` and the
+    forcing ``mu*s*eps*cos(tau)`` removed, with ``J`` kept."""
+    out = prm.copy()
+    out[reduced._D] = 0.0
+    out[reduced._S] = 0.0
+    return out
+
+
 def monodromy(params: SleighParams, p: float = 0.0, q: float = 0.0, *, tau0: float = 0.0,
-              steps: int = reduced.DEFAULT_STEPS) -> dict:
+              steps: int = reduced.DEFAULT_STEPS, eq24: bool = False) -> dict:
     """Monodromy matrix of the map's linearisation over one period.
 
-    For ``D = 0`` (eq 23) the system is linear and this is the matrix of eq 25,
-    computed from the homogeneous eq 24; it does not depend on ``(p, q)`` when
-    also ``s = 0``.  Otherwise it is the Jacobian of the map at ``(p, q)``.  The
+    For ``D = 0`` (eq 23) the system is linear and this is the matrix of eq 25;
+    with ``eq24=True`` the homogeneous system of eq 24 is used whatever ``D`` and
+    ``s`` (``J`` as given), which is the matrix of Fig 4.  Otherwise it is the
+    Jacobian of the map at ``(p, q)``.  The
     matrix acts on ``(p, z)``, which equals ``(p, q)`` at ``tau = 2*pi*n``.  The
     system is forced (periodic in ``tau``), so both multipliers are genuine: none
     is a "flow direction" to discard.
@@ -60,7 +70,9 @@ def monodromy(params: SleighParams, p: float = 0.0, q: float = 0.0, *, tau0: flo
         ``log_det`` (the integrated divergence, Liouville's ``log|det|``).
     """
     prm = pack(params)
-    z = float(reduced.pq_to_z(tau0, p, q, params))
+    if eq24:
+        prm, p, q = _eq24(prm), 0.0, 0.0
+    z = float(reduced.pq_to_z(tau0, p, q, params)) if not eq24 else 0.0
     y = _monodromy_kernel(float(p), z, float(tau0), int(steps), prm)
     M = np.array([[y[2], y[4]], [y[3], y[5]]])
     ev = np.linalg.eigvals(M)
@@ -260,7 +272,8 @@ def classify(orbit: np.ndarray, exponents=None, *, max_period: int = 16,
     Parameters
     ----------
     orbit : ndarray, shape (n, 2)
-        Successive points ``(p, q)`` on the attractor, ``n > 2*max_period``.
+        Successive points ``(p, q)`` on the attractor; cycles up to
+        ``min(max_period, (n - 1)//2)`` are looked for.
     exponents : array_like, shape (2,), optional
         Lyapunov exponents, used to tell quasi-periodic (``|L1| <
         ZERO_EXPONENT_TOL``) from chaotic (``L1 >= ZERO_EXPONENT_TOL``).
@@ -279,6 +292,7 @@ def classify(orbit: np.ndarray, exponents=None, *, max_period: int = 16,
     """
     if escaped or not np.isfinite(orbit).all():
         return Regime("escape", 0, REGIMES["escape"])
+    max_period = max(1, min(max_period, (len(orbit) - 1) // 2))
     tail = orbit[-(2 * max_period + 2):]
     scale = 1.0 + np.abs(orbit).max()
     for k in range(1, max_period + 1):

@@ -226,6 +226,97 @@ def cmd_validate(args):
                            "DIFFER beyond 1e-6 / 1e-9; see the numbers above"))
 
 
+def cmd_lyapunov(args):
+    from . import chaos
+
+    prm = params_from(args)
+    r = chaos.lyapunov(prm, args.p0, args.q0, transient=args.transient, periods=args.periods)
+    if r.escaped:
+        regime = chaos.Regime("escape", 0, chaos.REGIMES["escape"])
+    else:
+        tail = reduced.poincare_map(prm, *r.final_state, 2 * 16 + 1, on_escape="truncate")
+        regime = chaos.classify(tail, r.exponents, escaped=len(tail) < 34)
+    out = {"exponents": r.exponents, "stderr": r.stderr, "kaplan_yorke": r.kaplan_yorke,
+           "regime": regime.kind, "final_state": r.final_state,
+           "divergence": r.divergence, "transient": args.transient, "periods": r.periods,
+           "p0": args.p0, "q0": args.q0, "params": prm.as_dict()}
+    if args.json:
+        emit(out)
+    elif r.escaped:
+        print("the orbit escaped (unbounded growth): no exponents")
+    else:
+        print(f"Lyapunov exponents of the map: {r.exponents[0]:.5f} +- {r.stderr[0]:.1e}, "
+              f"{r.exponents[1]:.5f} +- {r.stderr[1]:.1e} (per period); Kaplan-Yorke "
+              f"dimension {r.kaplan_yorke:.4f}; regime: {regime.kind}")
+
+
+def cmd_monodromy(args):
+    from . import chaos
+
+    prm = params_from(args)
+    eq24 = args.eq24 or prm.D == 0
+    r = chaos.monodromy(prm, args.p0, args.q0, eq24=args.eq24)
+    out = {"matrix": r["matrix"], "multipliers": [[z.real, z.imag] for z in r["multipliers"]],
+           "multipliers_abs": np.abs(r["multipliers"]), "unstable": r["unstable"],
+           "log_det": r["log_det"], "system": "eq24" if eq24 else "linearisation",
+           "params": prm.as_dict()}
+    if args.json:
+        emit(out)
+    else:
+        m = r["matrix"]
+        print(f"monodromy ({out['system']}): [[{m[0,0]:.6g}, {m[0,1]:.6g}], [{m[1,0]:.6g}, "
+              f"{m[1,1]:.6g}]]; |multipliers| = {out['multipliers_abs'][0]:.6g}, "
+              f"{out['multipliers_abs'][1]:.6g}: {'unstable' if r['unstable'] else 'stable'}")
+
+
+def cmd_orbit_diagram(args):
+    from . import charts
+
+    prm = params_from(args)
+    vary = charts.parse_range(args.vary, "--vary")
+    _out_path(args.out, ".npz")
+    if args.png:
+        _out_path(args.png, ".png", "--png")
+    res = charts.orbit_diagram(prm, vary, p0=args.p0, q0=args.q0, transient=args.transient,
+                               keep=args.keep, lyap_periods=args.lyap_periods, quiet=args.json)
+    meta = {"vary": list(vary), "transient": args.transient, "keep": args.keep}
+    _io.save_npz(args.out, res, params=prm, meta=meta, command=args.command_line)
+    if args.png:
+        charts.plot_orbit_diagram(res, name=vary[0], path=args.png,
+                                  title=f"orbit diagram over {vary[0]}")
+    summary = {"path": args.out, "png": args.png, "values": len(res["values"]),
+               "escaped": int(res["escaped"].sum()), "params": prm.as_dict()}
+    if args.json:
+        emit(summary)
+    else:
+        print(f"wrote {args.out}" + (f" and {args.png}" if args.png else ""))
+
+
+def cmd_chart(args):
+    from . import charts
+
+    prm = params_from(args)
+    x = charts.parse_range(args.x, "--x")
+    y = charts.parse_range(args.y, "--y")
+    _out_path(args.out, ".npz")
+    if args.png:
+        _out_path(args.png, ".png", "--png")
+    res = charts.chart(args.kind, prm, x, y, out=args.out, p0=args.p0, q0=args.q0,
+                       transient=args.transient, periods=args.periods, workers=args.workers,
+                       quiet=args.json, command=args.command_line)
+    if args.png:
+        charts.plot_chart(res, kind=args.kind, x_name=x[0], y_name=y[0], path=args.png,
+                          title=f"{args.kind} chart")
+    summary = {"path": args.out, "png": args.png, "kind": args.kind,
+               "shape": [len(res["y"]), len(res["x"])], "params": prm.as_dict()}
+    if "escaped" in res:
+        summary["escaped"] = int(res["escaped"].sum())
+    if args.json:
+        emit(summary)
+    else:
+        print(f"wrote {args.out}" + (f" and {args.png}" if args.png else ""))
+
+
 def cmd_bench(args):
     from . import bench
 
@@ -284,6 +375,48 @@ def build_parser() -> argparse.ArgumentParser:
                    help="processes for --statistics (default: all cores)")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_validate)
+
+    p = sub.add_parser("lyapunov", help="Lyapunov spectrum of the stroboscopic map")
+    add_param_flags(p)
+    _state_flags(p)
+    p.add_argument("--transient", type=_int_range("transient", 0), default=1000)
+    p.add_argument("--periods", type=_int_range("periods", 2), default=10000)
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=cmd_lyapunov)
+
+    p = sub.add_parser("monodromy", help="monodromy matrix over one period (eqs 24-25)")
+    add_param_flags(p)
+    _state_flags(p)
+    p.add_argument("--eq24", action="store_true",
+                   help="the homogeneous system of eq 24 (D = 0, no forcing) whatever D, s")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=cmd_monodromy)
+
+    p = sub.add_parser("orbit-diagram", help="q on the attractor against one parameter")
+    add_param_flags(p)
+    _state_flags(p)
+    p.add_argument("--vary", required=True, help="NAME:START:STOP:COUNT")
+    p.add_argument("--transient", type=_int_range("transient", 0), default=500)
+    p.add_argument("--keep", type=_int_range("keep", 1), default=100)
+    p.add_argument("--lyap-periods", type=_int_range("lyap-periods", 0), default=500)
+    p.add_argument("--out", required=True)
+    p.add_argument("--png")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=cmd_orbit_diagram)
+
+    p = sub.add_parser("chart", help="chart over two parameters (resumable, all cores)")
+    add_param_flags(p)
+    _state_flags(p)
+    p.add_argument("--kind", choices=("lyapunov", "regime", "instability"), required=True)
+    p.add_argument("--x", required=True, help="NAME:START:STOP:COUNT (horizontal axis)")
+    p.add_argument("--y", required=True, help="NAME:START:STOP:COUNT (vertical axis)")
+    p.add_argument("--transient", type=_int_range("transient", 0), default=1000)
+    p.add_argument("--periods", type=_int_range("periods", 2), default=1000)
+    p.add_argument("--workers", type=_int_range("workers", 1, 256), default=None)
+    p.add_argument("--out", required=True)
+    p.add_argument("--png")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=cmd_chart)
 
     p = sub.add_parser("bench", help="throughput benchmarks (ratios within one run)")
     add_param_flags(p)

@@ -1,0 +1,394 @@
+"""Orbit diagrams and parameter charts of the stroboscopic map (Figs 4, 8, 9, 11, 12).
+
+* :func:`orbit_diagram`: ``q`` on the attractor against one parameter, the
+  attractor continued from each value to the next (Fig 9), with the largest
+  Lyapunov exponent and the asymmetry of the orbit under eq 9 beside it.
+* :func:`chart`: a grid over two parameters of the largest Lyapunov exponent
+  (Figs 8b, 11, 12), the regime by period (Fig 8a) or the parametric
+  instability of eq 24 from its monodromy multipliers (Fig 4).  Every point
+  starts from the same state, points are computed in fixed chunks of
+  :data:`CHUNK` (a batch for the vectorised kernels), the chunks are spread
+  over worker processes, and each finished chunk is written to disk at once
+  (atomically) beside the output, so an interrupted run resumes where it
+  stopped.  The numbers do not depend on the number of workers.
+
+Escaped points (unbounded growth) are a category of their own (regime code
+-1, exponent NaN with ``escaped`` True), never a colour of the exponent map.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import multiprocessing as mp
+import os
+import shutil
+
+import numpy as np
+
+from . import _io, chaos, reduced
+from .params import PARAM_NAMES, SleighParams
+
+__all__ = ["orbit_diagram", "chart", "parse_range", "CHART_KINDS", "CHUNK", "plot_chart",
+           "plot_orbit_diagram"]
+
+CHUNK = 32
+CHART_KINDS = ("lyapunov", "regime", "instability")
+
+
+def parse_range(text: str, flag: str) -> tuple[str, float, float, int]:
+    """Parse ``NAME:START:STOP:COUNT`` (``COUNT >= 1``; ``NAME`` one of the seven parameters).
+
+    Raises
+    ------
+    ValueError
+        With the flag named and the expected form.
+    """
+    parts = str(text).split(":")
+    form = f"{flag} must be NAME:START:STOP:COUNT with NAME in {', '.join(PARAM_NAMES)} and COUNT >= 1"
+    if len(parts) != 4 or parts[0] not in PARAM_NAMES:
+        raise ValueError(f"{form}, got {text!r}")
+    try:
+        a, b, n = float(parts[1]), float(parts[2]), int(parts[3])
+    except ValueError:
+        raise ValueError(f"{form}, got {text!r}") from None
+    if n < 1 or not (math.isfinite(a) and math.isfinite(b)):
+        raise ValueError(f"{form}, got {text!r}")
+    return parts[0], a, b, n
+
+
+def _values(rng):
+    name, a, b, n = rng
+    return np.linspace(a, b, n) if n > 1 else np.array([a])
+
+
+def _check_grid(params, rngs, flags):
+    """Validate every parameter value of the grid before any work (clear message, no file)."""
+    for rng, flag in zip(rngs, flags):
+        vals = _values(rng)
+        for v in (vals.min(), vals.max()):
+            try:
+                params.replace(**{rng[0]: float(v)})
+            except ValueError as e:
+                raise ValueError(f"{flag}: {e}") from None
+
+
+# --- orbit diagram -------------------------------------------------------------------
+
+def orbit_diagram(params: SleighParams, vary: tuple, *, p0: float = 0.0, q0: float = 0.0,
+                  transient: int = 500, keep: int = 100, lyap_periods: int = 500,
+                  quiet: bool = True) -> dict:
+    """``q`` on the attractor of the map against one parameter, by continuation.
+
+    Parameters
+    ----------
+    params : SleighParams
+        The fixed parameters.
+    vary : tuple
+        ``(name, start, stop, count)`` (see :func:`parse_range`).
+    p0, q0 : float
+        Start at the first value; each later value starts where the previous ended.
+    transient, keep : int
+        Periods discarded and kept at each value.
+    lyap_periods : int
+        Periods averaged for the exponents at each value (0: none).
+
+    Returns
+    -------
+    dict of ndarray
+        ``values`` (n,), ``p``, ``q`` (n, keep), ``exponents`` (n, 2),
+        ``asymmetry`` (n,): the distance between the half-period image of the last
+        strobe point and its mirror ``(p, -q)`` (zero for orbits symmetric under eq 9),
+        ``regime`` (n,) codes of :func:`chaos.classify`, ``escaped`` (n,).
+    """
+    name = vary[0]
+    vals = _values(vary)
+    _check_grid(params, [vary], ["--vary"])
+    n = len(vals)
+    P = np.full((n, keep), np.nan)
+    Q = np.full((n, keep), np.nan)
+    ex = np.full((n, 2), np.nan)
+    asym = np.full(n, np.nan)
+    regime = np.full(n, chaos.REGIMES["escape"], dtype=np.int16)
+    escaped = np.zeros(n, bool)
+    p, q = float(p0), float(q0)
+    with _io.progress(n, desc="orbit diagram", quiet=quiet) as bar:
+        for i, v in enumerate(vals):
+            prm = params.replace(**{name: float(v)})
+            pts = reduced.poincare_map(prm, p, q, transient + keep, on_escape="truncate")
+            if len(pts) < transient + keep + 1:
+                escaped[i] = True
+                p, q = float(p0), float(q0)  # restart the continuation from the start
+                bar.update()
+                continue
+            P[i], Q[i] = pts[-keep:, 0], pts[-keep:, 1]
+            p, q = float(pts[-1, 0]), float(pts[-1, 1])
+            half = reduced.trajectory(prm, p, q, 1, samples=2)
+            asym[i] = math.hypot(half.p[1] - p, half.q[1] + q)
+            if lyap_periods > 0:
+                r = chaos.lyapunov(prm, p, q, transient=0, periods=lyap_periods, batches=5)
+                ex[i] = r.exponents
+            regime[i] = chaos.classify(pts[-keep:], ex[i] if lyap_periods > 0 else None).code
+            bar.update()
+    return {"values": vals, "p": P, "q": Q, "exponents": ex, "asymmetry": asym,
+            "regime": regime, "escaped": escaped}
+
+
+# --- charts --------------------------------------------------------------------------
+
+def _chunk_work(task):
+    """Compute one chunk of a chart: ``task = (kind, base, xname, yname, xs, ys, opts)``."""
+    kind, base, xname, yname, xs, ys, opts = task
+    base = SleighParams(**base)
+    prms = np.empty((9, len(xs)))
+    for b, (x, y) in enumerate(zip(xs, ys)):
+        prms[:, b] = reduced.pack(base.replace(**{xname: float(x), yname: float(y)}))
+    B = len(xs)
+    p0, q0 = opts["p0"], opts["q0"]
+    z0 = np.full(B, q0)  # tau0 = 0: z = q
+    out = {}
+    if kind == "instability":
+        mods = np.empty((2, B))
+        for b in range(B):
+            m = chaos._monodromy_kernel(0.0, 0.0, 0.0, reduced.DEFAULT_STEPS,
+                                        chaos._eq24(prms[:, b]))
+            ev = np.linalg.eigvals(np.array([[m[2], m[4]], [m[3], m[5]]]))
+            mods[:, b] = np.sort(np.abs(ev))[::-1]
+        out["multiplier_abs"] = mods
+        out["unstable"] = mods[0] > 1.0
+        return out
+    r = chaos.lyapunov_batch(prms, np.full(B, p0), z0, transient=opts["transient"],
+                             periods=opts["periods"], batches=5)
+    out["exponents"] = r["exponents"]
+    out["escaped"] = ~r["alive"]
+    if kind == "regime":
+        tail = 2 * 16 + 2
+        pts, alive = reduced.poincare_batch(prms, r["p"], r["z"], tail - 1)
+        codes = np.empty(B, np.int16)
+        for b in range(B):
+            orbit = pts[:, :, b]
+            codes[b] = chaos.classify(orbit, r["exponents"][:, b],
+                                      escaped=not (alive[b] and r["alive"][b])).code
+        out["regime"] = codes
+        out["escaped"] = codes == chaos.REGIMES["escape"]
+    return out
+
+
+def _signature(kind, params, x, y, opts):
+    d = {"kind": kind, "params": params.as_dict(), "x": list(x), "y": list(y), "opts": opts,
+         "chunk": CHUNK, "steps": reduced.DEFAULT_STEPS}
+    return d, hashlib.sha256(json.dumps(d, sort_keys=True).encode()).hexdigest()[:16]
+
+
+def chart(kind: str, params: SleighParams, x: tuple, y: tuple, *, out: str,
+          p0: float = 0.0, q0: float = 0.0, transient: int = 1000, periods: int = 1000,
+          workers: int | None = None, quiet: bool = True, command: str | None = None) -> dict:
+    """Compute a chart over two parameters, resumable, on all cores.
+
+    Parameters
+    ----------
+    kind : {"lyapunov", "regime", "instability"}
+    params : SleighParams
+        The fixed parameters.
+    x, y : tuple
+        ``(name, start, stop, count)`` for the horizontal and vertical axes.
+    out : str
+        The ``.npz`` to write; finished chunks are kept in ``out + ".parts/"`` until
+        the chart is complete, and a rerun with the same arguments resumes from them.
+    p0, q0 : float
+        Start of every orbit (at ``tau = 0``).
+    transient, periods : int
+        Periods discarded, and averaged for the exponents.
+    workers : int, optional
+        Processes (default: all cores).  The result does not depend on it.
+
+    Returns
+    -------
+    dict of ndarray
+        ``x``, ``y`` (the axis values); ``L1``, ``L2`` (ny, nx) or, for
+        ``instability``, ``multiplier_abs`` (2, ny, nx) and ``unstable``;
+        ``regime`` (ny, nx) for ``regime``; ``escaped`` (ny, nx) (not for
+        ``instability``).
+    """
+    if kind not in CHART_KINDS:
+        raise ValueError(f"--kind must be one of {', '.join(CHART_KINDS)}, got {kind!r}")
+    if x[0] == y[0]:
+        raise ValueError(f"--x and --y must vary different parameters, both are {x[0]!r}")
+    _check_grid(params, [x, y], ["--x", "--y"])
+    if int(transient) < 0:
+        raise ValueError(f"--transient must be >= 0, got {transient}")
+    if int(periods) < 2:
+        raise ValueError(f"--periods must be >= 2, got {periods}")
+    opts = {"p0": float(p0), "q0": float(q0), "transient": int(transient),
+            "periods": int(periods)}
+    sig, digest = _signature(kind, params, x, y, opts)
+    xs, ys = _values(x), _values(y)
+    X, Y = np.meshgrid(xs, ys)
+    fx, fy = X.ravel(), Y.ravel()
+    nchunks = -(-fx.size // CHUNK)
+    parts = os.fspath(out) + ".parts"
+    os.makedirs(parts, exist_ok=True)
+    manifest = os.path.join(parts, "manifest.json")
+    if os.path.exists(manifest):
+        with open(manifest) as f:
+            old = json.load(f)
+        if old.get("digest") != digest:
+            raise ValueError(f"--out {out!r} has an unfinished chart made with other arguments "
+                             f"(in {parts}); remove that folder or choose another --out")
+    else:
+        tmp = manifest + ".tmp"
+        with open(tmp, "w") as f:
+            json.dump({"digest": digest, **sig}, f)
+        os.replace(tmp, manifest)
+
+    def part(i):
+        return os.path.join(parts, f"chunk{i:06d}.npz")
+
+    todo = [i for i in range(nchunks) if not os.path.exists(part(i))]
+    tasks = {i: (kind, params.as_dict(), x[0], y[0], fx[i * CHUNK:(i + 1) * CHUNK],
+                 fy[i * CHUNK:(i + 1) * CHUNK], opts) for i in todo}
+    workers = max(1, int(workers or os.cpu_count() or 1))
+    with _io.progress(nchunks, desc=f"{kind} chart", quiet=quiet) as bar:
+        bar.update(nchunks - len(todo))
+
+        def save(i, res):
+            tmp = part(i) + ".tmp.npz"
+            np.savez(tmp, **res)
+            os.replace(tmp, part(i))
+            bar.update()
+
+        if workers == 1 or len(todo) <= 1:
+            for i in todo:
+                save(i, _chunk_work(tasks[i]))
+        else:
+            ctx = mp.get_context("fork") if "fork" in mp.get_all_start_methods() else mp
+            with ctx.Pool(workers) as pool:
+                for i, res in zip(todo, pool.imap(_chunk_work, [tasks[i] for i in todo])):
+                    save(i, res)
+    chunks = []
+    for i in range(nchunks):
+        with np.load(part(i)) as f:
+            chunks.append({k: f[k] for k in f.files})
+    res = {"x": xs, "y": ys}
+    shape = X.shape
+    if kind == "instability":
+        mods = np.concatenate([c["multiplier_abs"] for c in chunks], axis=1)
+        res["multiplier_abs"] = mods.reshape(2, *shape)
+        res["unstable"] = res["multiplier_abs"][0] > 1.0
+    else:
+        e = np.concatenate([c["exponents"] for c in chunks], axis=1)
+        res["L1"], res["L2"] = e[0].reshape(shape), e[1].reshape(shape)
+        res["escaped"] = np.concatenate([c["escaped"] for c in chunks]).reshape(shape)
+        if kind == "regime":
+            res["regime"] = np.concatenate([c["regime"] for c in chunks]).reshape(shape)
+    meta = {"kind": kind, "x_name": x[0], "y_name": y[0], **opts}
+    _io.save_npz(out, res, params=params, meta=meta, command=command)
+    shutil.rmtree(parts, ignore_errors=True)
+    return res
+
+
+# --- plots ---------------------------------------------------------------------------
+
+_SYMBOL = {"mu": r"$\mu$", "I0": r"$I_0$", "a": r"$a$", "s": r"$s$", "eps": r"$\varepsilon$",
+           "nu1": r"$\nu_1$", "nu3": r"$\nu_3$"}
+
+
+def plot_chart(res: dict, *, kind: str, x_name: str, y_name: str, path: str, title: str = ""):
+    """Write a chart as a PNG: labelled axes, colour bar or legend, escape as its own colour."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.colors import BoundaryNorm, ListedColormap, TwoSlopeNorm
+    from matplotlib.patches import Patch
+
+    xs, ys = res["x"], res["y"]
+    ext = [xs[0], xs[-1], ys[0], ys[-1]]
+    fig, ax = plt.subplots(figsize=(6.4, 4.8), dpi=120)
+    handles = []
+    if kind == "lyapunov":
+        L1 = np.ma.masked_invalid(np.where(res["escaped"], np.nan, res["L1"]))
+        lo, hi = float(np.nanmin(L1)) if L1.count() else -1, float(np.nanmax(L1)) if L1.count() else 1
+        norm = TwoSlopeNorm(vcenter=0.0, vmin=min(lo, -1e-3), vmax=max(hi, 1e-3))
+        im = ax.imshow(L1, origin="lower", extent=ext, aspect="auto", cmap="RdYlBu_r", norm=norm,
+                       interpolation="nearest")
+        fig.colorbar(im, ax=ax, label=r"largest Lyapunov exponent $\Lambda_1$ (per period)")
+    elif kind == "regime":
+        codes = res["regime"]
+        labels = {-1: "escape", 0: "chaos", 17: "quasi-periodic"}
+        present = sorted(set(np.unique(codes).tolist()))
+        colors = plt.get_cmap("tab20")
+        cmap_list, bounds, names = [], [], []
+        for j, c in enumerate(present):
+            if c == -1:
+                col = (0.35, 0.35, 0.35, 1)
+            elif c == 0:
+                col = (1, 1, 1, 1)
+            elif c == 17:
+                col = (0.95, 0.85, 0.3, 1)
+            else:
+                col = colors((c - 1) % 20)
+            cmap_list.append(col)
+            names.append(labels.get(c, "fixed point" if c == 1 else f"period {c}"))
+        idx = np.searchsorted(present, codes)
+        cmap = ListedColormap(cmap_list)
+        norm = BoundaryNorm(np.arange(len(present) + 1) - 0.5, len(present))
+        ax.imshow(idx, origin="lower", extent=ext, aspect="auto", cmap=cmap, norm=norm,
+                  interpolation="nearest")
+        handles = [Patch(facecolor=c, edgecolor="k", label=n) for c, n in zip(cmap_list, names)]
+        ax.legend(handles=handles, loc="center left", bbox_to_anchor=(1.01, 0.5), fontsize=8,
+                  title="regime")
+    else:
+        m = np.log(res["multiplier_abs"][0])
+        norm = TwoSlopeNorm(vcenter=0.0, vmin=min(m.min(), -1e-3), vmax=max(m.max(), 1e-3))
+        im = ax.imshow(m, origin="lower", extent=ext, aspect="auto", cmap="PuOr_r", norm=norm,
+                       interpolation="nearest")
+        fig.colorbar(im, ax=ax, label=r"$\ln\max|\lambda|$ of the monodromy matrix (eq 25)")
+        if m.min() < 0 < m.max():
+            ax.contour(xs, ys, m, levels=[0.0], colors="k", linewidths=1.0)
+        handles = [Patch(facecolor="none", edgecolor="k", label=r"$|\lambda|=1$: instability border")]
+        ax.legend(handles=handles, loc="upper right", fontsize=8)
+    if kind == "lyapunov" and res["escaped"].any():
+        ax.contourf(xs, ys, res["escaped"].astype(float), levels=[0.5, 1.5], colors=["0.35"])
+        ax.legend(handles=[Patch(facecolor="0.35", label="escape (unbounded)")],
+                  loc="upper right", fontsize=8)
+    ax.set_xlabel(_SYMBOL.get(x_name, x_name))
+    ax.set_ylabel(_SYMBOL.get(y_name, y_name))
+    if title:
+        ax.set_title(title, fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+    return path
+
+
+def plot_orbit_diagram(res: dict, *, name: str, path: str, title: str = ""):
+    """Write an orbit diagram with the exponents below it as a PNG."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    v = res["values"]
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(6.4, 6), dpi=120, sharex=True,
+                                 gridspec_kw={"height_ratios": [2, 1]})
+    keep = res["q"].shape[1]
+    a1.plot(np.repeat(v, keep), res["q"].ravel(), ",", color="k", alpha=0.6)
+    if res["escaped"].any():
+        a1.plot(v[res["escaped"]], np.zeros(res["escaped"].sum()), "x", color="r",
+                label="escape (unbounded)")
+        a1.legend(fontsize=8)
+    a1.set_ylabel(r"$q$ on the attractor (stroboscopic map)")
+    a2.plot(v, res["exponents"][:, 0], "-", lw=1, label=r"$\Lambda_1$")
+    a2.plot(v, res["exponents"][:, 1], "-", lw=1, label=r"$\Lambda_2$", alpha=0.6)
+    a2.axhline(0, color="k", lw=0.6)
+    a2.set_ylabel("Lyapunov exponents\n(per period)")
+    a2.set_xlabel(_SYMBOL.get(name, name))
+    a2.legend(fontsize=8)
+    if title:
+        a1.set_title(title, fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+    return path

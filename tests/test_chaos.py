@@ -1,0 +1,202 @@
+"""Chaos analysis: exponents against closed forms, an independent method and paper values."""
+
+import json
+import math
+import os
+
+import numpy as np
+import pytest
+from scipy.integrate import quad
+
+from sleigh_mj import charts, chaos, preset, reduced
+from sleigh_mj.cli import main
+
+
+def test_fixed_point_exponents_are_log_multipliers():
+    prm = preset("fig10a")  # attractive fixed point of the map (Fig 10a)
+    r = chaos.lyapunov(prm, 0.5, 0.0, transient=1000, periods=500)
+    m = chaos.monodromy(prm, *r.final_state)
+    assert np.allclose(r.exponents, np.log(np.abs(m["multipliers"])), atol=1e-9)
+    assert r.kaplan_yorke == 0.0
+
+
+def test_sum_of_exponents_is_the_mean_divergence():
+    for name, p0 in (("fig10g", 0.5), ("fig11c", 5.0), ("fig13b", 0.5)):
+        r = chaos.lyapunov(preset(name), p0, 0.0, transient=500, periods=2000)
+        assert r.exponents.sum() == pytest.approx(r.divergence, abs=1e-9)
+
+
+def test_linear_case_divergence_closed_form():
+    # D = 0 (eq 23): the divergence -nu1 - (nu3 + nu1*mu**2*eps**2*sin**2)/den does not
+    # depend on the state, so log|det| of the monodromy is a quadrature (Liouville)
+    prm = preset("fig5a")
+    mu, eps, J, nu1, nu3 = prm.mu, prm.eps, prm.J, prm.nu1, prm.nu3
+
+    def div(t):
+        S = math.sin(t)
+        return -nu1 - (nu3 + nu1 * mu**2 * eps**2 * S**2) / (J + mu * (1 - mu) * eps**2 * S**2)
+
+    exact = quad(div, 0, 2 * math.pi, epsabs=1e-13, epsrel=1e-13, limit=200)[0]
+    m = chaos.monodromy(prm)
+    assert math.log(abs(np.linalg.det(m["matrix"]))) == pytest.approx(exact, abs=1e-11)
+    assert m["log_det"] == pytest.approx(exact, abs=1e-11)
+    # and the multipliers of the map's linearisation equal eq 24's since the system is linear
+    m24 = chaos.monodromy(prm, eq24=True)
+    assert np.allclose(m["matrix"], m24["matrix"], atol=1e-13)
+
+
+def test_largest_exponent_against_two_nearby_trajectories():
+    prm = preset("fig10g")
+    r = chaos.lyapunov(prm, 0.5, 0.0, transient=500, periods=4000)
+    a = r.final_state.copy()
+    d0 = 1e-8
+    b = a + np.array([d0, 0.0])
+    logs = []
+    for _ in range(4000):
+        a = reduced.poincare_map(prm, *a, 1)[-1]
+        b = reduced.poincare_map(prm, *b, 1)[-1]
+        d = np.linalg.norm(b - a)
+        logs.append(math.log(d / d0))
+        b = a + (b - a) * (d0 / d)
+    fd = np.mean(logs[50:])
+    assert fd == pytest.approx(r.exponents[0], abs=max(4 * r.stderr[0], 0.03))
+
+
+def test_kaplan_yorke_paper_values_fig11():
+    # Paper: 1.54 (Fig 11a) and 1.17 (Fig 11c), frictionless, from p = 5, q = 0
+    a = chaos.lyapunov(preset("fig11a"), 5.0, 0.0, transient=1000, periods=20000)
+    c = chaos.lyapunov(preset("fig11c"), 5.0, 0.0, transient=1000, periods=20000)
+    assert a.kaplan_yorke == pytest.approx(1.54, abs=0.05)
+    assert c.kaplan_yorke == pytest.approx(1.17, abs=0.02)
+    assert a.stderr.max() < 0.05 and c.stderr.max() < 0.05
+
+
+def test_kaplan_yorke_conventions():
+    assert chaos.kaplan_yorke([-0.1, -0.5]) == 0.0
+    assert chaos.kaplan_yorke([0.2, -0.4]) == pytest.approx(1.5)
+    assert chaos.kaplan_yorke([0.0, -1.0]) == 1.0
+    assert chaos.kaplan_yorke([0.1, 0.05]) == 2.0
+    assert math.isnan(chaos.kaplan_yorke([math.nan, 1.0]))
+
+
+def test_classify_synthetic_orbits():
+    k = np.arange(100)
+    fixed = np.tile([[0.3, -0.2]], (100, 1))
+    assert chaos.classify(fixed).kind == "fixed point"
+    cyc = np.column_stack([np.cos(2 * np.pi * k / 3), np.sin(2 * np.pi * k / 3)])
+    assert chaos.classify(cyc).period == 3
+    cyc16 = np.column_stack([np.cos(2 * np.pi * k / 16), k % 16])
+    assert chaos.classify(cyc16).period == 16
+    g = (math.sqrt(5) - 1) / 2
+    qp = np.column_stack([np.cos(2 * np.pi * g * k), np.sin(2 * np.pi * g * k)])
+    assert chaos.classify(qp, [1e-5, -1e-5]).kind == "quasiperiodic"
+    rng = np.random.default_rng(0)
+    assert chaos.classify(rng.normal(size=(100, 2)), [0.5, -1.0]).kind == "chaotic"
+    assert chaos.classify(np.full((100, 2), np.nan)).kind == "escape"
+
+
+def test_fig9_symmetry_loss_near_0_765_then_period_doubling():
+    od = charts.orbit_diagram(preset("fig9"), ("mu", 0.755, 0.775, 21), transient=600,
+                              keep=40, lyap_periods=0)
+    onset = od["values"][np.argmax(od["asymmetry"] > 1e-6)]
+    assert 0.762 <= onset <= 0.768
+    assert (od["regime"] == 1).all()  # still a fixed point on both sides
+    # period doubling further on: 1 -> 2 -> 4
+    codes = [chaos.classify(reduced.poincare_map(preset("fig9").replace(mu=m), 0.5, 0, 3000)
+                            [-40:]).period for m in (0.79, 0.806, 0.811)]
+    assert codes == [1, 2, 4]
+
+
+def test_fig10_regularity_window_and_chaos():
+    f = chaos.lyapunov(preset("fig10f"), 0.5, 0, transient=2000, periods=2000)  # mu = 0.83
+    g = chaos.lyapunov(preset("fig10g"), 0.5, 0, transient=2000, periods=2000)  # mu = 0.89
+    assert f.exponents[0] < -0.05
+    assert g.exponents[0] > 0.5
+
+
+def test_chart_workers_do_not_change_numbers_and_resume(tmp_path, monkeypatch):
+    args = ("lyapunov", preset("fig8"), ("mu", 0.78, 0.9, 9), ("nu1", 0.3, 0.4, 8))
+    kw = dict(transient=200, periods=200)
+    one = charts.chart(*args, out=str(tmp_path / "one.npz"), workers=1, **kw)
+    two = charts.chart(*args, out=str(tmp_path / "two.npz"), workers=2, **kw)
+    assert np.array_equal(one["L1"], two["L1"], equal_nan=True)
+    assert np.array_equal(one["L2"], two["L2"], equal_nan=True)
+    # interrupt after the first chunk, then resume: same numbers, finished chunk reused
+    calls = {"n": 0}
+    real = charts._chunk_work
+
+    def flaky(task):
+        calls["n"] += 1
+        if calls["n"] == 2:
+            raise KeyboardInterrupt
+        return real(task)
+
+    out = str(tmp_path / "three.npz")
+    monkeypatch.setattr(charts, "_chunk_work", flaky)
+    with pytest.raises(KeyboardInterrupt):
+        charts.chart(*args, out=out, workers=1, **kw)
+    assert not os.path.exists(out)
+    assert len([f for f in os.listdir(out + ".parts") if f.startswith("chunk")]) == 1
+    seen = []
+    monkeypatch.setattr(charts, "_chunk_work", lambda t: seen.append(1) or real(t))
+    three = charts.chart(*args, out=out, workers=1, **kw)
+    assert len(seen) == 2  # 72 points = 3 chunks of 32; one was done before the interrupt
+    assert np.array_equal(one["L1"], three["L1"], equal_nan=True)
+    assert not os.path.exists(out + ".parts")
+    with pytest.raises(ValueError, match="other arguments"):
+        os.makedirs(out + "x.parts")
+        with open(out + "x.parts/manifest.json", "w") as f:
+            json.dump({"digest": "0"}, f)
+        charts.chart(*args, out=out + "x", workers=1, **kw)
+
+
+def test_chart_escape_is_its_own_category(tmp_path):
+    prm = preset("fig5a")
+    res = charts.chart("regime", prm, ("s", 0.0, 0.02, 3), ("nu1", 0.35, 0.36, 2),
+                       out=str(tmp_path / "r.npz"), p0=0.1, q0=0.1, transient=300, periods=50,
+                       workers=1)
+    assert res["escaped"][:, 0].all()  # s = 0: unbounded
+    assert (res["regime"][:, 0] == chaos.REGIMES["escape"]).all()
+    assert not res["escaped"][:, 1:].any()
+    assert np.isnan(res["L1"][:, 0]).all() and np.isfinite(res["L1"][:, 1:]).all()
+    png = tmp_path / "r.png"
+    charts.plot_chart(res, kind="regime", x_name="s", y_name="nu1", path=str(png))
+    assert png.stat().st_size > 1000
+
+
+def test_instability_chart_fig4_needs_friction(tmp_path):
+    res = charts.chart("instability", preset("fig4"), ("nu1", 0.0, 0.6, 7),
+                       ("mu", 0.6, 0.95, 8), out=str(tmp_path / "i.npz"), workers=2)
+    assert not res["unstable"][:, 0].any()  # nu1 = 0: z = const, no parametric growth
+    assert res["unstable"].any()
+    assert res["multiplier_abs"][0, 0, 0] == pytest.approx(1.0, abs=1e-9)
+
+
+def test_cli_lyapunov_and_monodromy_keys(capsys):
+    assert main(["lyapunov", "--preset", "fig13b", "--p0", "0.5", "--transient", "200",
+                 "--periods", "500", "--json"]) == 0
+    js = json.loads(capsys.readouterr().out)
+    for k in ("exponents", "stderr", "kaplan_yorke", "regime", "final_state"):
+        assert k in js
+    assert len(js["exponents"]) == 2 and len(js["stderr"]) == 2 and js["regime"] == "chaotic"
+    assert main(["monodromy", "--preset", "fig5a", "--json"]) == 0
+    js = json.loads(capsys.readouterr().out)
+    assert len(js["matrix"]) == 2 and js["unstable"] is True and len(js["multipliers"]) == 2
+
+
+def test_cli_chart_and_orbit_diagram_write_files(tmp_path, capsys):
+    out, png = tmp_path / "c.npz", tmp_path / "c.png"
+    assert main(["chart", "--kind", "regime", "--preset", "fig8", "--x", "mu:0.8:0.9:4",
+                 "--y", "nu1:0.3:0.4:3", "--transient", "100", "--periods", "50",
+                 "--out", str(out), "--png", str(png), "--workers", "1", "--json"]) == 0
+    assert out.exists() and png.exists()
+    od, odpng = tmp_path / "o.npz", tmp_path / "o.png"
+    assert main(["orbit-diagram", "--preset", "fig9", "--vary", "mu:0.8:0.82:3",
+                 "--transient", "100", "--keep", "10", "--lyap-periods", "50", "--out", str(od),
+                 "--png", str(odpng), "--json"]) == 0
+    assert od.exists() and odpng.exists()
+    capsys.readouterr()
+    assert main(["chart", "--kind", "lyapunov", "--x", "mu:0.8:1.2:4", "--y", "nu1:0:1:2",
+                 "--out", str(tmp_path / "bad.npz")]) == 2
+    assert "--x" in capsys.readouterr().err
+    assert not (tmp_path / "bad.npz").exists() and not (tmp_path / "bad.npz.parts").exists()
