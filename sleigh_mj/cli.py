@@ -317,6 +317,25 @@ def cmd_chart(args):
         print(f"wrote {args.out}" + (f" and {args.png}" if args.png else ""))
 
 
+def cmd_derive(args):
+    from . import derivation
+
+    if not (args.check or args.latex):
+        raise UsageError("sleigh-mj derive: give --check and/or --latex")
+    if args.latex and not args.json:
+        print(derivation.latex())
+    if args.check:
+        out = derivation.check()
+        if args.json:
+            emit(out)
+        else:
+            for k, v in out.items():
+                if k != "notes":
+                    print(f"{k:<22} {'agrees' if v else 'DIFFERS'}")
+            for n in out["notes"]:
+                print(f"note: {n}")
+
+
 def cmd_bench(args):
     from . import bench
 
@@ -417,6 +436,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--png")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_chart)
+
+    p = sub.add_parser("derive", help="independent symbolic derivation of the equations")
+    add_param_flags(p)
+    p.add_argument("--check", action="store_true", help="compare each step with the paper")
+    p.add_argument("--latex", action="store_true", help="print the derived equations")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=cmd_derive)
 
     p = sub.add_parser("bench", help="throughput benchmarks (ratios within one run)")
     add_param_flags(p)
