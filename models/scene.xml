@@ -8,7 +8,7 @@
     <headlight diffuse="0.6 0.6 0.6" ambient="0.3 0.3 0.3" specular="0 0 0"/>
     <rgba haze="0.15 0.25 0.35 1"/>
     <global azimuth="120" elevation="-25" offwidth="1920" offheight="1080"/>
-    <quality shadowsize="4096"/>
+    <quality shadowsize="2048"/>
   </visual>
 
   <asset>

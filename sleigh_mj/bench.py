@@ -208,6 +208,27 @@ def bench_chart(params: SleighParams, *, nx: int = 32, ny: int = 16, transient: 
             "chart_100x100_projected_s": 100 * 100 * 2000 / rates[workers]}
 
 
+def bench_render(params: SleighParams, *, frames: int = 60) -> dict:
+    """Frames per second of ``sleigh-mj render`` at 640 x 480 (EGL), encoding included."""
+    import os
+    import tempfile
+
+    from . import render
+
+    if os.environ.get("MUJOCO_GL", "egl") != "egl":
+        return {"render_fps": None, "render_note": "MUJOCO_GL is not egl"}
+    with tempfile.TemporaryDirectory() as tmp:
+        try:
+            t = time.perf_counter()
+            r = render.render_video(params, out=os.path.join(tmp, "b.mp4"), p0=0.5, q0=0.05,
+                                    periods=frames / 30, width=640, height=480, camera="track",
+                                    trail=True, steps_per_period=600)
+            dt = time.perf_counter() - t
+        except render.RenderError as e:
+            return {"render_fps": None, "render_note": str(e)}
+    return {"render_fps": r["frames"] / dt}
+
+
 def run_all(params: SleighParams, *, quick: bool = False, quiet: bool = False) -> dict:
     """Every benchmark of the package, in one run.
 
@@ -227,4 +248,5 @@ def run_all(params: SleighParams, *, quick: bool = False, quiet: bool = False) -
                               scipy_periods=3 if quick else 10))
     out.update(bench_chart(params, nx=8 if quick else 32, ny=8 if quick else 16,
                            transient=50 if quick else 200, periods=50 if quick else 200))
+    out.update(bench_render(params, frames=15 if quick else 60))
     return out

@@ -16,6 +16,7 @@ import sys
 import numpy as np
 
 from . import _io, reduced
+from . import render as _render  # noqa: F401  (sets MUJOCO_GL=egl unless set: headless)
 from .params import PARAM_NAMES, PARAM_RANGES, PRESET_NOTES, PRESETS, SleighParams, preset
 
 __all__ = ["main"]
@@ -336,6 +337,20 @@ def cmd_derive(args):
                 print(f"note: {n}")
 
 
+def cmd_render(args):
+    prm = params_from(args)
+    res = _render.render_video(prm, out=args.out, p0=args.p0, q0=args.q0, periods=args.periods,
+                               fps=args.fps, frames_per_period=args.frames_per_period,
+                               width=args.width, height=args.height, camera=args.camera,
+                               trail=args.trail, quiet=args.json)
+    if args.json:
+        emit({k: res[k] for k in ("frames", "seconds", "fps", "path", "periods",
+                                  "periods_per_second", "backend", "camera")})
+    else:
+        print(f"wrote {res['path']}: {res['frames']} frames, {res['seconds']:.2f} s at "
+              f"{res['fps']} fps ({res['periods_per_second']:g} periods per second of video)")
+
+
 def cmd_bench(args):
     from . import bench
 
@@ -444,6 +459,22 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_derive)
 
+    p = sub.add_parser("render", help="offscreen MP4 video of the full-body run")
+    add_param_flags(p)
+    _state_flags(p)
+    p.add_argument("--periods", type=_finite("periods"), required=True)
+    p.add_argument("--out", required=True, help="output .mp4")
+    p.add_argument("--fps", type=_int_range("fps", 1, 240), default=30)
+    p.add_argument("--frames-per-period", type=_int_range("frames-per-period", 1, 1000),
+                   default=30, help="frames per period of the drive (video speed = "
+                   "fps/frames-per-period periods per second)")
+    p.add_argument("--width", type=_int_range("width", 16, 3840), default=640)
+    p.add_argument("--height", type=_int_range("height", 16, 3840), default=480)
+    p.add_argument("--camera", choices=("track", "top", "fixed"), default="track")
+    p.add_argument("--trail", action="store_true", help="draw the path of R on the floor")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=cmd_render)
+
     p = sub.add_parser("bench", help="throughput benchmarks (ratios within one run)")
     add_param_flags(p)
     p.add_argument("--quick", action="store_true", help="short timings (for tests)")
@@ -475,7 +506,7 @@ def main(argv=None) -> int:
     except ValueError as e:
         print(f"sleigh-mj {argv[0] if argv else ''}: {e}".replace("  ", " "), file=sys.stderr)
         return 2
-    except (reduced.DivergenceError, _SimulationError) as e:
+    except (reduced.DivergenceError, _SimulationError, _render.RenderError) as e:
         print(f"sleigh-mj {argv[0]}: error: {e}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:

@@ -1,0 +1,244 @@
+"""Offscreen videos of the full-body simulation (the only module that touches OpenGL).
+
+Renders a :class:`~sleigh_mj.fullbody.SleighSim` of ``models/scene.xml`` with
+``mujoco.Renderer`` and encodes H.264 MP4 through ``imageio-ffmpeg``.  Frames are
+taken at fixed instants of simulation time, ``frames_per_period`` per period of the
+drive, while the physics advances with its own RK4 step (a whole number of steps
+per frame), so the video's speed is exact: ``fps/frames_per_period`` periods per
+second of video.  Rendering only reads ``mjData``: a run with and without
+rendering gives bit-identical states.
+
+Headless by default: ``MUJOCO_GL`` is set to ``egl`` unless the caller set it
+(``osmesa`` works too) -- it must be set before MuJoCo is first imported.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+if os.environ["MUJOCO_GL"] in ("egl", "osmesa"):  # PyOpenGL must agree with MuJoCo
+    os.environ["PYOPENGL_PLATFORM"] = os.environ["MUJOCO_GL"]
+
+import numpy as np  # noqa: E402
+
+from . import _io  # noqa: E402
+from .params import SleighParams  # noqa: E402
+
+__all__ = ["render_video", "Trail", "RenderError", "CAMERAS"]
+
+CAMERAS = ("track", "top", "fixed")
+
+
+class RenderError(RuntimeError):
+    """No usable OpenGL backend, or the encoder failed."""
+
+
+_BACKEND_HELP = ("no OpenGL backend for offscreen rendering (MUJOCO_GL={gl}): on Debian "
+                 "install libegl1 libegl-mesa0 for MUJOCO_GL=egl, or libosmesa6 for "
+                 "MUJOCO_GL=osmesa")
+
+
+class Trail:
+    """Path of R on the floor, bounded in memory.
+
+    Keeps at most ``max_points`` points: when full, every second point is dropped
+    and the sampling stride doubles, so the whole path stays drawn, more coarsely.
+    """
+
+    def __init__(self, max_points: int = 1024):
+        self.max_points = int(max_points)
+        self.points: list[tuple[float, float]] = []
+        self.stride = 1
+        self._count = 0
+
+    def add(self, x: float, y: float) -> None:
+        self._count += 1
+        if (self._count - 1) % self.stride:
+            return
+        self.points.append((x, y))
+        if len(self.points) >= self.max_points:
+            self.points = self.points[::2]
+            self.stride *= 2
+
+    def bounds(self):
+        a = np.asarray(self.points)
+        return a.min(axis=0), a.max(axis=0)
+
+
+def _check_size(name, v):
+    if int(v) != v or v < 16 or v > 3840 or v % 2:
+        raise ValueError(f"--{name} must be an even integer in 16..3840, got {v!r}")
+    return int(v)
+
+
+def _overlay(img: np.ndarray, lines: list[str]) -> np.ndarray:
+    from PIL import Image, ImageDraw, ImageFont
+
+    im = Image.fromarray(img)
+    draw = ImageDraw.Draw(im)
+    size = max(12, img.shape[0] // 30)
+    try:
+        font = ImageFont.load_default(size=size)
+    except TypeError:  # Pillow < 10.1
+        font = ImageFont.load_default()
+    x, y = 8, 6
+    for ln in lines:
+        draw.text((x + 1, y + 1), ln, fill=(0, 0, 0), font=font)
+        draw.text((x, y), ln, fill=(255, 255, 255), font=font)
+        y += int(size * 1.25)
+    return np.asarray(im)
+
+
+def _add_trail(scene, trail: Trail, mujoco):
+    pts = trail.points
+    n = min(len(pts) - 1, scene.maxgeom - scene.ngeom)
+    rgba = np.array([1.0, 0.85, 0.1, 1.0], dtype=np.float32)
+    for i in range(max(0, n)):
+        g = scene.geoms[scene.ngeom]
+        mujoco.mjv_initGeom(g, mujoco.mjtGeom.mjGEOM_LINE, np.zeros(3), np.zeros(3),
+                            np.zeros(9), rgba)
+        a = np.array([pts[i][0], pts[i][1], 0.004])
+        b = np.array([pts[i + 1][0], pts[i + 1][1], 0.004])
+        mujoco.mjv_connector(g, mujoco.mjtGeom.mjGEOM_LINE, 3.0, a, b)
+        scene.ngeom += 1
+
+
+def render_video(params: SleighParams, *, out: str, p0: float = 0.0, q0: float = 0.0,
+                 periods: float = 5, fps: int = 30, frames_per_period: int = 30,
+                 width: int = 640, height: int = 480, camera: str = "track",
+                 trail: bool = True, steps_per_period: int | None = None, quiet: bool = True,
+                 return_states: bool = False) -> dict:
+    """Render the full-body run to an MP4 file.
+
+    Parameters
+    ----------
+    params : SleighParams
+    out : str
+        ``.mp4`` path, written atomically.
+    p0, q0 : float
+        Initial momenta (eq 8 gives the velocities).
+    periods : float
+        Length in periods of the drive; ``periods*frames_per_period`` frames.
+    fps : int
+        Frames per second of video.
+    frames_per_period : int
+        Frames per period of the drive (video speed: ``fps/frames_per_period``
+        periods per second).
+    width, height : int
+        Even, 16..3840.
+    camera : {"track", "top", "fixed"}
+        ``track`` follows the platform; ``top`` looks down and zooms out to keep the
+        whole path in view; ``fixed`` is the scene's fixed camera.
+    trail : bool
+        Draw the path of R on the floor (bounded, see :class:`Trail`).
+    steps_per_period : int, optional
+        RK4 steps per period (default: :func:`crossval.auto_steps`, rounded up to a
+        multiple of ``frames_per_period``).
+    return_states : bool
+        Also return the state ``(qpos, qvel)`` after each frame (for tests).
+
+    Returns
+    -------
+    dict
+        ``frames``, ``seconds`` (of video), ``fps``, ``path``, ``periods``,
+        ``periods_per_second``, ``backend``, ``steps_per_period``.
+    """
+    import mujoco
+
+    from .crossval import auto_steps
+    from .fullbody import SleighModel, SleighSim
+
+    width, height = _check_size("width", width), _check_size("height", height)
+    if camera not in CAMERAS:
+        raise ValueError(f"--camera must be one of {', '.join(CAMERAS)}, got {camera!r}")
+    if int(fps) != fps or not 1 <= fps <= 240:
+        raise ValueError(f"--fps must be an integer in 1..240, got {fps!r}")
+    if not (periods > 0 and math.isfinite(periods)):
+        raise ValueError(f"--periods must be > 0, got {periods!r}")
+    if not str(out).endswith(".mp4"):
+        raise ValueError(f"--out must name a .mp4 file, got {out!r}")
+    fpp = int(frames_per_period)
+    nframes = max(1, int(round(periods * fpp)))
+    if steps_per_period is None:
+        steps_per_period = auto_steps(params, p0, q0, max(1, math.ceil(periods)), multiple=fpp)
+    steps_per_period = fpp * math.ceil(steps_per_period / fpp)
+    sm = SleighModel(params, steps_per_period=steps_per_period, scene=True)
+    m = sm.model
+    m.vis.global_.offwidth = max(m.vis.global_.offwidth, width)
+    m.vis.global_.offheight = max(m.vis.global_.offheight, height)
+    sim = SleighSim(sm, p0=p0, q0=q0)
+    gl = os.environ.get("MUJOCO_GL", "")
+    try:
+        renderer = mujoco.Renderer(m, height, width, max_geom=4000)
+    except Exception as e:  # the GL libraries are missing or broken
+        raise RenderError(_BACKEND_HELP.format(gl=gl or "unset") + f" ({type(e).__name__})") \
+            from None
+    import imageio_ffmpeg
+
+    cam = mujoco.MjvCamera()
+    if camera == "track":
+        cam.type = mujoco.mjtCamera.mjCAMERA_TRACKING
+        cam.trackbodyid = sm.ids["platform"]
+        cam.distance = 3.0 + 1.5 * max(abs(params.s), abs(params.a), 1.0)
+        cam.elevation, cam.azimuth = -35.0, 120.0
+    elif camera == "top":
+        cam.type = mujoco.mjtCamera.mjCAMERA_FREE
+        cam.elevation, cam.azimuth = -89.9, 90.0
+    tr = Trail()
+    per = steps_per_period // fpp
+    sub = min(8, per)
+    folder = os.path.dirname(os.path.abspath(out))
+    os.makedirs(folder, exist_ok=True)
+    tmp = os.path.join(folder, f".tmp-{os.getpid()}-{os.path.basename(out)}")
+    states = []
+    writer = imageio_ffmpeg.write_frames(tmp, (width, height), fps=int(fps), codec="libx264",
+                                         pix_fmt_in="rgb24", pix_fmt_out="yuv420p", quality=7,
+                                         macro_block_size=2, ffmpeg_log_level="error")
+    try:
+        writer.send(None)
+        with _io.progress(nframes, desc="render", quiet=quiet) as bar:
+            chunks = [per // sub + (1 if i < per % sub else 0) for i in range(sub)]
+            for k in range(nframes + 1):
+                if k:
+                    for c in chunks:  # trail points between frames too
+                        if c:
+                            sim.step(c)
+                            x, y, _ = sim.position()
+                            tr.add(x, y)
+                else:
+                    x, y, _ = sim.position()
+                    tr.add(x, y)
+                if return_states:
+                    states.append((sim.data.qpos.copy(), sim.data.qvel.copy()))
+                if camera == "top":
+                    lo, hi = tr.bounds()
+                    c = (lo + hi) / 2
+                    cam.lookat[:] = [c[0], c[1], 0.0]
+                    cam.distance = 6.0 + 1.3 * float(np.max(hi - lo))
+                renderer.update_scene(sim.data, camera=cam if camera != "fixed" else "fixed")
+                if trail and len(tr.points) > 1:
+                    _add_trail(renderer.scene, tr, mujoco)
+                img = renderer.render()
+                pq = sim.momenta()
+                img = _overlay(img, [f"tau = {sim.tau:9.3f}   ({sim.tau / (2 * math.pi):.2f} periods)",
+                                     f"p = {pq[0]: .4f}   q = {pq[1]: .4f}",
+                                     f"F = {sim.knife_force(): .4f}"])
+                writer.send(np.ascontiguousarray(img))
+                bar.update()
+        writer.close()
+        os.replace(tmp, out)
+    except BaseException:
+        writer.close()
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+    finally:
+        renderer.close()
+    res = {"frames": nframes + 1, "seconds": (nframes + 1) / fps, "fps": int(fps),
+           "path": out, "periods": nframes / fpp, "periods_per_second": fps / fpp,
+           "backend": gl, "steps_per_period": steps_per_period, "camera": camera}
+    if return_states:
+        res["states"] = states
+    return res

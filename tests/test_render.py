@@ -1,0 +1,100 @@
+"""Rendering: both headless backends, decoded frames, and physics untouched by rendering."""
+
+import json
+import os
+import subprocess
+import sys
+
+import av
+import numpy as np
+import pytest
+
+from sleigh_mj import preset
+from sleigh_mj.fullbody import SleighModel, SleighSim
+
+
+def _decode(path):
+    with av.open(str(path)) as c:
+        return [f.to_ndarray(format="rgb24") for f in c.decode(video=0)]
+
+
+def _red_centroid(img):
+    m = (img[..., 0] > 150) & (img[..., 1] < 90) & (img[..., 2] < 90)
+    ys, xs = np.nonzero(m)
+    return np.array([xs.mean(), ys.mean()]) if len(xs) > 20 else None
+
+
+@pytest.mark.parametrize("backend", ["egl", "osmesa"])
+def test_render_clip_with_each_backend(tmp_path, backend):
+    out = tmp_path / f"clip_{backend}.mp4"
+    env = {**os.environ, "MUJOCO_GL": backend, "PYOPENGL_PLATFORM": backend}
+    r = subprocess.run([sys.executable, "-m", "sleigh_mj.cli", "render", "--preset", "fig13b",
+                        "--p0", "0.5", "--periods", "1", "--frames-per-period", "12",
+                        "--fps", "12", "--width", "320", "--height", "240", "--camera", "track",
+                        "--trail", "--out", str(out), "--json"],
+                       capture_output=True, text=True, env=env, timeout=300)
+    assert r.returncode == 0, r.stderr
+    js = json.loads(r.stdout)
+    assert js["frames"] == 13 and js["fps"] == 12 and js["backend"] == backend
+    frames = _decode(out)
+    assert len(frames) == 13
+    assert frames[0].shape == (240, 320, 3)
+    for f in frames:
+        assert f.std() > 10  # not blank
+    # the internal mass (the red sphere) moves between frames: eta = sin(tau) over a period
+    cents = [_red_centroid(f) for f in frames]
+    cents = np.array([c for c in cents if c is not None])
+    assert len(cents) >= 10
+    assert np.ptp(cents, axis=0).max() > 5  # pixels
+    assert np.abs(np.diff(cents, axis=0)).max() > 1
+
+
+def test_rendering_does_not_change_the_physics(tmp_path):
+    from sleigh_mj.render import render_video
+
+    prm = preset("fig5c")
+    res = render_video(prm, out=str(tmp_path / "x.mp4"), p0=0.1, q0=0.1, periods=0.5,
+                       frames_per_period=8, width=160, height=120, steps_per_period=640,
+                       camera="top", return_states=True)
+    sim = SleighSim(SleighModel(prm, steps_per_period=640), p0=0.1, q0=0.1)
+    per = 640 // 8
+    chunks = [per // 8] * 8
+    for k, (qpos, qvel) in enumerate(res["states"]):
+        if k:
+            for c in chunks:
+                sim.step(c)
+        assert np.array_equal(qpos, sim.data.qpos) and np.array_equal(qvel, sim.data.qvel)
+
+
+def test_trail_is_bounded():
+    from sleigh_mj.render import Trail
+
+    t = Trail(max_points=64)
+    for i in range(100000):
+        t.add(float(i), 0.0)
+    assert len(t.points) < 64 and t.points[0] == (0.0, 0.0)
+    assert t.points[-1][0] > 90000  # the whole path is kept, coarsely
+
+
+def test_render_bad_input(tmp_path, capsys):
+    from sleigh_mj.cli import main
+
+    out = tmp_path / "x.mp4"
+    assert main(["render", "--periods", "1", "--width", "15", "--out", str(out)]) == 2
+    assert "--width" in capsys.readouterr().err
+    assert main(["render", "--periods", "1", "--out", str(tmp_path / "x.avi")]) == 2
+    assert "--out" in capsys.readouterr().err
+    assert not list(tmp_path.iterdir())
+
+
+def test_missing_backend_is_one_clear_line(tmp_path):
+    env = {**os.environ, "MUJOCO_GL": "osmesa", "PYOPENGL_PLATFORM": "osmesa"}
+    r = subprocess.run([sys.executable, "-c",
+                        "import sys\n"
+                        "sys.modules['OpenGL'] = None  # as if PyOpenGL's GL libraries were absent\n"
+                        "from sleigh_mj.cli import main\n"
+                        f"sys.exit(main(['render', '--periods', '0.1', '--out', r'{tmp_path}/y.mp4']))"],
+                       capture_output=True, text=True, env=env, timeout=120)
+    assert r.returncode == 1
+    assert r.stderr.count("\n") == 1 and "libosmesa6" in r.stderr
+    assert not (tmp_path / "y.mp4").exists()
