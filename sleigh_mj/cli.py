@@ -199,6 +199,7 @@ def cmd_validate(args):
         prm = params_from(args)
         out = statistics.validate_statistics(prm, p0=args.p0, q0=args.q0, periods=args.periods,
                                              transient=args.transient, workers=args.workers,
+                                             steps_per_period=args.steps_per_period or 1600,
                                              quiet=args.json)
         if args.json:
             emit(out)

@@ -1,0 +1,270 @@
+"""Attractor statistics of the full body against the reduced model.
+
+On a chaotic attractor two simulations part after a few periods, so agreement is
+measured on statistics instead of points:
+
+* the largest Lyapunov exponent of the stroboscopic map, on MuJoCo from two
+  full-body states ``d0`` apart in ``(p, q)``, renormalised every period (the
+  perturbed state is rebuilt from ``(p, q)`` through eq 8), and on the reduced
+  model from its variational equations (:func:`chaos.lyapunov`);
+* the Poincare-section clouds: mean and RMS of ``p`` and ``q``, histograms, and the
+  energy distance between the clouds (each scaled by the reduced cloud's standard
+  deviations), with its value for two independent reduced runs as the noise floor;
+* the random walk of Fig 7: displacements of R over windows of ``window`` periods,
+  ``sigma**2`` (half the summed variances of the two components), and
+  Kolmogorov-Smirnov tests of the distances against the Rayleigh law with that
+  ``sigma`` and of the angles against the uniform law.
+
+The run is cut into a fixed number of independent segments, each started at a
+point of the reduced attractor (the same for both engines); segments run in
+parallel processes, and the numbers do not depend on the number of workers.
+"""
+
+from __future__ import annotations
+
+import math
+import multiprocessing as mp
+import os
+
+import numpy as np
+from scipy import stats as _st
+from scipy.spatial.distance import cdist
+
+from . import _io, chaos, reduced
+from .params import SleighParams
+
+__all__ = ["validate_statistics", "energy_distance", "random_walk", "fullbody_segment",
+           "summary", "same_cycle"]
+
+SEGMENTS = 8
+D0 = 1e-6
+
+
+def energy_distance(X: np.ndarray, Y: np.ndarray, scale=None) -> float:
+    """Energy distance ``2E|X-Y| - E|X-X'| - E|Y-Y'|`` between two clouds.
+
+    Parameters
+    ----------
+    X, Y : ndarray, shape (n, d) and (m, d)
+    scale : array_like, shape (d,), optional
+        Coordinates are divided by it first (e.g. the reference cloud's std).
+    """
+    X = np.asarray(X, float)
+    Y = np.asarray(Y, float)
+    if scale is not None:
+        X, Y = X / scale, Y / scale
+    return float(2 * cdist(X, Y).mean() - cdist(X, X).mean() - cdist(Y, Y).mean())
+
+
+def random_walk(x: np.ndarray, y: np.ndarray, window: int) -> dict:
+    """Displacements over consecutive windows of a strobed path (Fig 7).
+
+    Parameters
+    ----------
+    x, y : ndarray, shape (n,)
+        Position of R at the strobe instants.
+    window : int
+        Periods per window ``N``.
+
+    Returns
+    -------
+    dict
+        ``r`` and ``theta`` (the windows' distances and angles), ``sigma2``
+        (half the sum of the variances of the two displacement components),
+        ``ks_rayleigh_p`` and ``ks_angle_p`` (Kolmogorov-Smirnov p-values against
+        the Rayleigh law with that ``sigma`` and the uniform law on ``(-pi, pi]``).
+    """
+    idx = np.arange(0, len(x), window)
+    return _walk(np.diff(x[idx]), np.diff(y[idx]))
+
+
+def _walk(dx, dy) -> dict:
+    r, th = np.hypot(dx, dy), np.arctan2(dy, dx)
+    if len(dx) < 3:
+        return {"r": r, "theta": th, "sigma2": math.nan, "ks_rayleigh_p": math.nan,
+                "ks_angle_p": math.nan}
+    s2 = 0.5 * (dx.var(ddof=1) + dy.var(ddof=1))
+    if s2 > 0:
+        ks_r = _st.kstest(r, _st.rayleigh(scale=math.sqrt(s2)).cdf).pvalue
+        ks_t = _st.kstest(th, _st.uniform(loc=-math.pi, scale=2 * math.pi).cdf).pvalue
+    else:
+        ks_r = ks_t = math.nan
+    return {"r": r, "theta": th, "sigma2": float(s2), "ks_rayleigh_p": float(ks_r),
+            "ks_angle_p": float(ks_t)}
+
+
+def fullbody_segment(task) -> dict:
+    """One full-body segment: reference and perturbed MuJoCo runs, renormalised each period.
+
+    ``task = (params_dict, p0, q0, periods, steps_per_period)``; the start is on the
+    attractor already.  Returns the strobed ``p, q, x, y`` of the reference run and
+    the summed ``log(d/d0)``.
+    """
+    from .fullbody import SleighModel, SleighSim
+
+    prm, p0, q0, periods, steps = task
+    prm = SleighParams(**prm)
+    sm = SleighModel(prm, steps_per_period=steps)
+    A = SleighSim(sm, p0=p0, q0=q0)
+    B = SleighSim(sm, p0=p0 + D0, q0=q0)
+    out = np.empty((periods + 1, 4))
+    out[0] = (*A.momenta(), *A.position()[:2])
+    logs = 0.0
+    for k in range(periods):
+        A.step(steps)
+        B.step(steps)
+        pa, qa = A.momenta()
+        pb, qb = B.momenta()
+        d = math.hypot(pb - pa, qb - qa)
+        logs += math.log(d / D0)
+        x, y, phi = A.position()
+        B.set_state(p0=pa + (pb - pa) * D0 / d, q0=qa + (qb - qa) * D0 / d, tau0=A.tau,
+                    x0=x, y0=y, phi0=phi)
+        out[k + 1] = (pa, qa, x, y)
+    return {"pqxy": out, "logs": logs}
+
+
+def _reduced_segment(prm, p0, q0, periods):
+    tr = reduced.trajectory(prm, p0, q0, periods, samples=2)
+    return np.column_stack([tr.poincare_p, tr.poincare_q, tr.x[::2], tr.y[::2]])
+
+
+def same_cycle(a: np.ndarray, b: np.ndarray) -> float:
+    """Largest distance from a point of cloud ``a`` to the nearest point of ``b`` (and back)."""
+    d = cdist(a, b)
+    return float(max(d.min(axis=1).max(), d.min(axis=0).max()))
+
+
+def validate_statistics(params: SleighParams, *, p0: float = 0.5, q0: float = 0.0,
+                        periods: int = 2000, transient: int = 200,
+                        steps_per_period: int = 1600, window: int = 20,
+                        segments: int = SEGMENTS, workers: int | None = None,
+                        quiet: bool = True, keep_clouds: bool = False) -> dict:
+    """Compare the attractor statistics of both engines.
+
+    Parameters
+    ----------
+    params : SleighParams
+    p0, q0 : float
+        Start of the reduced transient that finds the attractor.
+    periods : int
+        Periods of each engine in all (split over ``segments``).
+    transient : int
+        Periods of the reduced model discarded before the first segment.
+    steps_per_period : int
+        MuJoCo RK4 steps per period (1600: ~1e-7 per period at Fig 10's ``eps = 1``).
+    window : int
+        Periods per random-walk window (at most a quarter of a segment).
+    segments : int
+        Independent segments (fixed, so the numbers do not depend on ``workers``).
+    workers : int, optional
+        Processes (default: all cores).
+
+    Returns
+    -------
+    dict
+        ``lyap_fullbody``, ``lyap_reduced``, ``p_rms_*``, ``q_rms_*``, ``p_mean_*``,
+        ``q_mean_*`` (``*`` = ``fullbody`` / ``reduced``), ``energy_distance``,
+        ``energy_distance_floor``, ``sigma2_*``, ``ks_angle_p`` (full body),
+        ``ks_angle_p_reduced``, ``ks_rayleigh_p_*``, ``cycle_distance`` (for periodic
+        attractors: how far apart the two engines' cycles are), ``regime``,
+        ``periods``, ``segments``, ``steps_per_period``, ``params``; with
+        ``keep_clouds`` also the clouds and histograms.
+    """
+    periods, transient, segments = int(periods), int(transient), int(segments)
+    if periods < 2 * segments:
+        raise ValueError(f"--periods must be >= {2 * segments}, got {periods}")
+    per_seg = periods // segments
+    start = reduced.poincare_map(params, p0, q0, transient, on_escape="truncate")
+    if len(start) < transient + 1:
+        raise reduced.DivergenceError("the orbit escapes: no attractor to take statistics of")
+    # segment starts: points of the reduced attractor, 37 periods apart
+    along = reduced.poincare_map(params, *start[-1], 37 * (2 * segments))
+    starts = along[::37][: 2 * segments]
+    fb_tasks = [(params.as_dict(), float(s[0]), float(s[1]), per_seg, int(steps_per_period))
+                for s in starts[:segments]]
+    workers = max(1, int(workers or os.cpu_count() or 1))
+    results = []
+    with _io.progress(segments, desc="full body", quiet=quiet) as bar:
+        if workers == 1:
+            for t in fb_tasks:
+                results.append(fullbody_segment(t))
+                bar.update()
+        else:
+            ctx = mp.get_context("fork") if "fork" in mp.get_all_start_methods() else mp
+            with ctx.Pool(min(workers, segments)) as pool:
+                for r in pool.imap(fullbody_segment, fb_tasks):
+                    results.append(r)
+                    bar.update()
+    full = [r["pqxy"] for r in results]
+    red = [_reduced_segment(params, s[0], s[1], per_seg) for s in starts[:segments]]
+    red2 = [_reduced_segment(params, s[0], s[1], per_seg) for s in starts[segments:]]
+    # reduced Lyapunov exponent: variational equations, same segments
+    lr = [chaos.lyapunov(params, s[0], s[1], transient=0, periods=per_seg, batches=5).exponents[0]
+          for s in starts[:segments]]
+    lf = [r["logs"] / per_seg for r in results]
+    F = np.vstack([f[1:, :2] for f in full])
+    R = np.vstack([r[1:, :2] for r in red])
+    R2 = np.vstack([r[1:, :2] for r in red2])
+    scale = R.std(axis=0)
+    scale[scale == 0] = 1.0
+    window = max(1, min(int(window), per_seg // 4))
+
+    def pooled(segs):  # windows of every segment together
+        d = [np.diff(x[::window, 2:], axis=0) for x in segs]
+        return _walk(np.concatenate([a[:, 0] for a in d]), np.concatenate([a[:, 1] for a in d]))
+
+    wf, wr = pooled(full), pooled(red)
+    tail_f = full[0][-34:, :2]
+    tail_r = red[0][-34:, :2]
+    regime = chaos.classify(tail_r, [float(np.mean(lr)), -1.0])
+    out = {
+        "lyap_fullbody": float(np.mean(lf)), "lyap_fullbody_stderr": float(np.std(lf, ddof=1) / math.sqrt(segments)),
+        "lyap_reduced": float(np.mean(lr)), "lyap_reduced_stderr": float(np.std(lr, ddof=1) / math.sqrt(segments)),
+        "p_rms_fullbody": float(np.sqrt((F[:, 0] ** 2).mean())),
+        "p_rms_reduced": float(np.sqrt((R[:, 0] ** 2).mean())),
+        "q_rms_fullbody": float(np.sqrt((F[:, 1] ** 2).mean())),
+        "q_rms_reduced": float(np.sqrt((R[:, 1] ** 2).mean())),
+        "p_mean_fullbody": float(F[:, 0].mean()), "p_mean_reduced": float(R[:, 0].mean()),
+        "q_mean_fullbody": float(F[:, 1].mean()), "q_mean_reduced": float(R[:, 1].mean()),
+        "energy_distance": energy_distance(F, R, scale),
+        "energy_distance_floor": energy_distance(R2, R, scale),
+        "sigma2_fullbody": wf["sigma2"], "sigma2_reduced": wr["sigma2"],
+        "ks_angle_p": wf["ks_angle_p"], "ks_angle_p_reduced": wr["ks_angle_p"],
+        "ks_rayleigh_p_fullbody": wf["ks_rayleigh_p"], "ks_rayleigh_p_reduced": wr["ks_rayleigh_p"],
+        "cycle_distance": same_cycle(tail_f, tail_r) if regime.period else None,
+        "regime": regime.kind, "window": int(window),
+        "periods": per_seg * segments, "segments": segments,
+        "steps_per_period": int(steps_per_period), "params": params.as_dict(),
+    }
+    if keep_clouds:
+        edges_p = np.histogram_bin_edges(np.concatenate([F[:, 0], R[:, 0]]), 40)
+        edges_q = np.histogram_bin_edges(np.concatenate([F[:, 1], R[:, 1]]), 40)
+        out.update(cloud_fullbody=F, cloud_reduced=R, cloud_reduced2=R2,
+                   hist_p_edges=edges_p, hist_q_edges=edges_q,
+                   hist_p_fullbody=np.histogram(F[:, 0], edges_p)[0],
+                   hist_p_reduced=np.histogram(R[:, 0], edges_p)[0],
+                   hist_q_fullbody=np.histogram(F[:, 1], edges_q)[0],
+                   hist_q_reduced=np.histogram(R[:, 1], edges_q)[0],
+                   path_fullbody=np.vstack([f[:, 2:] for f in full]),
+                   walk_r_fullbody=wf["r"], walk_theta_fullbody=wf["theta"],
+                   walk_r_reduced=wr["r"], walk_theta_reduced=wr["theta"])
+    return out
+
+
+def summary(out: dict) -> str:
+    """A short human-readable report of :func:`validate_statistics`."""
+    rows = [f"attractor statistics, {out['periods']} periods per engine in {out['segments']} "
+            f"segments (MuJoCo RK4 {out['steps_per_period']} steps/period); regime: {out['regime']}"]
+    for k, lab in (("lyap", "largest Lyapunov exponent"), ("p_rms", "RMS p"), ("q_rms", "RMS q"),
+                   ("sigma2", "random-walk sigma^2")):
+        a, b = out[f"{k}_fullbody"], out[f"{k}_reduced"]
+        rel = abs(a - b) / abs(b) if b else math.nan
+        rows.append(f"  {lab:<28} full body {a: .5g}   reduced {b: .5g}   (rel. diff {rel:.1%})")
+    rows.append(f"  energy distance {out['energy_distance']:.3g} (noise floor "
+                f"{out['energy_distance_floor']:.3g})")
+    rows.append(f"  uniform angles: KS p = {out['ks_angle_p']:.3g} (full body), "
+                f"{out['ks_angle_p_reduced']:.3g} (reduced)")
+    if out.get("cycle_distance") is not None:
+        rows.append(f"  distance between the two engines' cycles: {out['cycle_distance']:.2e}")
+    return "\n".join(rows)
