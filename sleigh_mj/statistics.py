@@ -9,7 +9,8 @@ measured on statistics instead of points:
   model from its variational equations (:func:`chaos.lyapunov`);
 * the Poincare-section clouds: mean and RMS of ``p`` and ``q``, histograms, and the
   energy distance between the clouds (each scaled by the reduced cloud's standard
-  deviations), with its value for two independent reduced runs as the noise floor;
+  deviations), with its mean and spread over four independent reduced runs as the
+  noise floor;
 * the random walk of Fig 7: displacements of R over windows of ``window`` periods,
   ``sigma**2`` (half the summed variances of the two components), and
   Kolmogorov-Smirnov tests of the distances against the Rayleigh law with that
@@ -179,8 +180,9 @@ def validate_statistics(params: SleighParams, *, p0: float = 0.5, q0: float = 0.
     if len(start) < transient + 1:
         raise reduced.DivergenceError("the orbit escapes: no attractor to take statistics of")
     # segment starts: points of the reduced attractor, 37 periods apart
-    along = reduced.poincare_map(params, *start[-1], 37 * (2 * segments))
-    starts = along[::37][: 2 * segments]
+    nfloor = 4  # independent reduced runs for the energy-distance noise floor
+    along = reduced.poincare_map(params, *start[-1], 37 * ((1 + nfloor) * segments))
+    starts = along[::37][: (1 + nfloor) * segments]
     fb_tasks = [(params.as_dict(), float(s[0]), float(s[1]), per_seg, int(steps_per_period))
                 for s in starts[:segments]]
     workers = max(1, int(workers or os.cpu_count() or 1))
@@ -198,14 +200,16 @@ def validate_statistics(params: SleighParams, *, p0: float = 0.5, q0: float = 0.
                     bar.update()
     full = [r["pqxy"] for r in results]
     red = [_reduced_segment(params, s[0], s[1], per_seg) for s in starts[:segments]]
-    red2 = [_reduced_segment(params, s[0], s[1], per_seg) for s in starts[segments:]]
+    floors = [np.vstack([_reduced_segment(params, s[0], s[1], per_seg)[1:, :2]
+                         for s in starts[segments * (j + 1):segments * (j + 2)]])
+              for j in range(nfloor)]
     # reduced Lyapunov exponent: variational equations, same segments
     lr = [chaos.lyapunov(params, s[0], s[1], transient=0, periods=per_seg, batches=5).exponents[0]
           for s in starts[:segments]]
     lf = [r["logs"] / per_seg for r in results]
     F = np.vstack([f[1:, :2] for f in full])
     R = np.vstack([r[1:, :2] for r in red])
-    R2 = np.vstack([r[1:, :2] for r in red2])
+    R2 = floors[0]
     scale = R.std(axis=0)
     scale[scale == 0] = 1.0
     window = max(1, min(int(window), per_seg // 4))
@@ -228,7 +232,9 @@ def validate_statistics(params: SleighParams, *, p0: float = 0.5, q0: float = 0.
         "p_mean_fullbody": float(F[:, 0].mean()), "p_mean_reduced": float(R[:, 0].mean()),
         "q_mean_fullbody": float(F[:, 1].mean()), "q_mean_reduced": float(R[:, 1].mean()),
         "energy_distance": energy_distance(F, R, scale),
-        "energy_distance_floor": energy_distance(R2, R, scale),
+        "energy_distance_floor": float(np.mean(fl := [energy_distance(X, R, scale)
+                                                          for X in floors])),
+        "energy_distance_floor_sd": float(np.std(fl, ddof=1)),
         "sigma2_fullbody": wf["sigma2"], "sigma2_reduced": wr["sigma2"],
         "ks_angle_p": wf["ks_angle_p"], "ks_angle_p_reduced": wr["ks_angle_p"],
         "ks_rayleigh_p_fullbody": wf["ks_rayleigh_p"], "ks_rayleigh_p_reduced": wr["ks_rayleigh_p"],
@@ -262,7 +268,7 @@ def summary(out: dict) -> str:
         rel = abs(a - b) / abs(b) if b else math.nan
         rows.append(f"  {lab:<28} full body {a: .5g}   reduced {b: .5g}   (rel. diff {rel:.1%})")
     rows.append(f"  energy distance {out['energy_distance']:.3g} (noise floor "
-                f"{out['energy_distance_floor']:.3g})")
+                f"{out['energy_distance_floor']:.3g} +- {out['energy_distance_floor_sd']:.2g})")
     rows.append(f"  uniform angles: KS p = {out['ks_angle_p']:.3g} (full body), "
                 f"{out['ks_angle_p_reduced']:.3g} (reduced)")
     if out.get("cycle_distance") is not None:

@@ -40,8 +40,8 @@ def test_chaotic_attractor_fig10g_ci_size():
     assert out["regime"] == "chaotic"
     for k in ("p_rms", "q_rms"):
         assert out[f"{k}_fullbody"] == pytest.approx(out[f"{k}_reduced"], rel=0.05)
-    # energy distance at the noise floor (two independent reduced runs)
-    assert out["energy_distance"] <= 3 * out["energy_distance_floor"] + 1e-3
+    # energy distance at the noise floor (four independent reduced runs)
+    assert out["energy_distance"] <= out["energy_distance_floor"] + 3 * out["energy_distance_floor_sd"]
     # exponents: statistically compatible at this size (the 5 % target needs longer runs)
     se = math.hypot(out["lyap_fullbody_stderr"], out["lyap_reduced_stderr"])
     assert abs(out["lyap_fullbody"] - out["lyap_reduced"]) < 3 * se + 0.02
@@ -70,7 +70,7 @@ def test_chaotic_attractor_fig10g_paper_size():
     assert out["lyap_fullbody"] == pytest.approx(out["lyap_reduced"], rel=0.05)
     for k in ("p_rms", "q_rms"):
         assert out[f"{k}_fullbody"] == pytest.approx(out[f"{k}_reduced"], rel=0.05)
-    assert out["energy_distance"] <= 2 * out["energy_distance_floor"]
+    assert out["energy_distance"] <= out["energy_distance_floor"] + 3 * out["energy_distance_floor_sd"]
 
 
 def test_cli_validate_statistics_keys(capsys):

@@ -1,0 +1,147 @@
+"""Runner of the paper's figure scripts (``analysis/figNN_*.py``) and the reproduction report.
+
+Each script is thin: constants at the top, the public API of :mod:`sleigh_mj` only,
+and a ``main(out_dir, *, quick=False, workers=None)`` that writes its PNG into
+``out_dir`` and returns the rows of the report it can fill: one per quantitative
+claim of the paper, with the paper's value, the computed value, the full-body
+value where there is one, and a verdict (``reproduced``, ``differs`` or ``not
+reproduced``).  This module finds the scripts, runs them and writes
+``reproduction_report.md``; it also holds the shared figure style.
+"""
+
+from __future__ import annotations
+
+import datetime
+import importlib.util
+import os
+import time
+
+__all__ = ["FIGURES", "run_figures", "style", "save", "SYMBOL", "row", "verdict",
+           "analysis_dir"]
+
+FIGURES = [f"fig{n:02d}" for n in range(2, 14)]
+
+SYMBOL = {"mu": r"$\mu$", "I0": r"$I_0$", "a": r"$a$", "s": r"$s$", "eps": r"$\varepsilon$",
+          "nu1": r"$\nu_1$", "nu3": r"$\nu_3$", "p": r"$p$", "q": r"$q$", "tau": r"$\tau$",
+          "F": r"$F$", "x": r"$x$", "y": r"$y$"}
+
+
+def analysis_dir() -> str:
+    """The ``analysis/`` folder of the source checkout."""
+    d = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "analysis")
+    if not os.path.isdir(d):
+        raise ValueError("analysis/ not found beside the package: install from a source "
+                         "checkout with `pip install -e .`")
+    return d
+
+
+def style():
+    """The figures' common matplotlib style (headless Agg backend)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    plt.rcParams.update({"figure.dpi": 110, "savefig.dpi": 150, "font.size": 9,
+                         "axes.titlesize": 9, "axes.labelsize": 10, "legend.fontsize": 8,
+                         "axes.grid": True, "grid.alpha": 0.25, "lines.linewidth": 1.2})
+    return plt
+
+
+def save(fig, out_dir: str, name: str) -> str:
+    """Save ``fig`` as ``out_dir/name.png`` atomically and close it."""
+    os.makedirs(out_dir, exist_ok=True)
+    path = os.path.join(out_dir, f"{name}.png")
+    tmp = os.path.join(out_dir, f".tmp-{name}.png")
+    fig.savefig(tmp, bbox_inches="tight")
+    os.replace(tmp, path)
+    import matplotlib.pyplot as plt
+
+    plt.close(fig)
+    return path
+
+
+def verdict(ok: bool | None, *, differs: bool = False) -> str:
+    """``reproduced`` if ``ok``; else ``differs`` (numbers given) or ``not reproduced``."""
+    if ok:
+        return "reproduced"
+    return "differs" if differs else "not reproduced"
+
+
+def row(figure: str, claim: str, paper: str, computed: str, verdict: str, *,
+        fullbody: str = "", conditions: str = "", value: float | None = None) -> dict:
+    """One row of the reproduction report (``value``: the number tests check)."""
+    return {"figure": figure, "claim": claim, "paper": paper, "computed": computed,
+            "fullbody": fullbody, "verdict": verdict, "conditions": conditions, "value": value}
+
+
+def _load(name: str):
+    d = analysis_dir()
+    files = [f for f in os.listdir(d) if f.startswith(name + "_") and f.endswith(".py")]
+    if not files:
+        raise ValueError(f"--only: no script analysis/{name}_*.py")
+    spec = importlib.util.spec_from_file_location(f"analysis_{name}", os.path.join(d, files[0]))
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def run_figures(out_dir: str, *, only=None, quick: bool = False, workers=None,
+                quiet: bool = True, command: str = "") -> dict:
+    """Run the figure scripts and write ``out_dir/reproduction_report.md``.
+
+    Returns
+    -------
+    dict
+        ``pngs`` (paths), ``rows`` (the report's rows), ``report`` (its path),
+        ``seconds`` (per figure).
+    """
+    from . import _io
+
+    names = list(only) if only else FIGURES
+    for n in names:
+        if n not in FIGURES:
+            raise ValueError(f"--only must name figures among {', '.join(FIGURES)}, got {n!r}")
+    mods = {n: _load(n) for n in names}
+    os.makedirs(out_dir, exist_ok=True)
+    rows, pngs, secs = [], [], {}
+    with _io.progress(len(names), desc="figures", quiet=quiet) as bar:
+        for n in names:
+            t = time.perf_counter()
+            res = mods[n].main(out_dir, quick=quick, workers=workers)
+            secs[n] = time.perf_counter() - t
+            pngs.append(res["png"])
+            rows.extend(res["rows"])
+            bar.update()
+    report = os.path.join(out_dir, "reproduction_report.md")
+    _write_report(report, rows, secs, quick=quick, command=command)
+    return {"pngs": pngs, "rows": rows, "report": report, "seconds": secs}
+
+
+def _write_report(path, rows, secs, *, quick, command):
+    counts = {}
+    for r in rows:
+        counts[r["verdict"]] = counts.get(r["verdict"], 0) + 1
+    lines = ["# Reproduction report",
+             "",
+             "Bizyaev, Borisov, Kuznetsov: *The Chaplygin sleigh with friction moving due to "
+             "periodic oscillations of an internal mass*, checked by sleigh-mj.",
+             "",
+             f"- made: {datetime.datetime.now().isoformat(timespec='seconds')}",
+             f"- command: `{command}`",
+             f"- resolution: {'quick (coarse grids, short runs)' if quick else 'paper quality'}",
+             "- verdicts: " + ", ".join(f"{k}: {v}" for k, v in sorted(counts.items())),
+             "- time per figure: " + ", ".join(f"{k} {v:.0f} s" for k, v in secs.items()),
+             "",
+             "| figure | claim | paper | computed (reduced model) | full body (MuJoCo) | "
+             "verdict | parameters, initial conditions |",
+             "| --- | --- | --- | --- | --- | --- | --- |"]
+    for r in rows:
+        cells = [r["figure"], r["claim"], r["paper"], r["computed"], r["fullbody"] or "-",
+                 f"**{r['verdict']}**", r["conditions"]]
+        lines.append("| " + " | ".join(str(c).replace("|", "/") for c in cells) + " |")
+    lines.append("")
+    tmp = path + ".tmp"
+    with open(tmp, "w") as f:
+        f.write("\n".join(lines))
+    os.replace(tmp, path)
