@@ -352,6 +352,22 @@ def cmd_render(args):
               f"{res['fps']} fps ({res['periods_per_second']:g} periods per second of video)")
 
 
+def cmd_figures(args):
+    from . import figures
+
+    res = figures.run_figures(args.out_dir, only=args.only, quick=args.quick,
+                              workers=args.workers, quiet=args.json, command=args.command_line)
+    counts = {}
+    for r in res["rows"]:
+        counts[r["verdict"]] = counts.get(r["verdict"], 0) + 1
+    if args.json:
+        emit({"pngs": res["pngs"], "report": res["report"], "verdicts": counts,
+              "seconds": res["seconds"]})
+    else:
+        print(f"wrote {len(res['pngs'])} figures and {res['report']}: " +
+              ", ".join(f"{v} {k}" for k, v in sorted(counts.items())))
+
+
 def cmd_bench(args):
     from . import bench
 
@@ -475,6 +491,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--trail", action="store_true", help="draw the path of R on the floor")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_render)
+
+    p = sub.add_parser("figures", help="the paper's figures 2-13 and the reproduction report")
+    add_param_flags(p)
+    p.add_argument("--only", nargs="+", metavar="figNN", help="only these figures")
+    p.add_argument("--quick", action="store_true", help="coarse grids and short runs")
+    p.add_argument("--workers", type=_int_range("workers", 1, 256), default=None)
+    p.add_argument("--out-dir", required=True)
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=cmd_figures)
 
     p = sub.add_parser("bench", help="throughput benchmarks (ratios within one run)")
     add_param_flags(p)

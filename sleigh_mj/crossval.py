@@ -87,7 +87,8 @@ def simulate_fullbody(params: SleighParams, *, p0: float = 0.0, q0: float = 0.0,
     if model is not None:
         steps_per_period = model.steps_per_period
     elif steps_per_period is None:
-        steps_per_period = auto_steps(params, p0, q0, periods, tau0=tau0)
+        steps_per_period = auto_steps(params, p0, q0, periods, tau0=tau0,
+                                      multiple=math.lcm(80, int(samples)))
     if samples < 2 or samples % 2 or steps_per_period % samples:
         raise ValueError(f"--samples must be even and divide steps_per_period={steps_per_period}, "
                          f"got {samples}")

@@ -139,7 +139,8 @@ def _write_report(path, rows, secs, *, quick, command):
     for r in rows:
         cells = [r["figure"], r["claim"], r["paper"], r["computed"], r["fullbody"] or "-",
                  f"**{r['verdict']}**", r["conditions"]]
-        lines.append("| " + " | ".join(str(c).replace("|", "/") for c in cells) + " |")
+        lines.append("| " + " | ".join(str(c).replace("|", "\\|").replace("\n", " ")
+                                       for c in cells) + " |")
     lines.append("")
     tmp = path + ".tmp"
     with open(tmp, "w") as f:

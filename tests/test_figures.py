@@ -1,0 +1,72 @@
+"""The paper's figures in --quick mode: all twelve PNGs, the report, and its numbers."""
+
+import json
+import os
+import re
+
+import pytest
+
+from sleigh_mj.cli import main
+from sleigh_mj.figures import FIGURES
+
+
+@pytest.fixture(scope="module")
+def quick_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("figures")
+    from sleigh_mj import figures
+
+    res = figures.run_figures(str(out), quick=True, workers=2, command="test")
+    return out, res
+
+
+def _row(res, figure, start):
+    rows = [r for r in res["rows"] if r["figure"] == figure and r["claim"].startswith(start)]
+    assert rows, (figure, start)
+    return rows[0]
+
+
+def test_all_twelve_pngs_and_the_report(quick_run):
+    out, res = quick_run
+    for name in FIGURES:
+        png = out / f"{name}.png"
+        assert png.exists() and png.stat().st_size > 10000, name
+    rep = (out / "reproduction_report.md").read_text()
+    table = [ln for ln in rep.splitlines() if re.match(r"^\| fig\d\d \|", ln)]
+    assert len(table) == len(res["rows"]) >= 20
+    for r in res["rows"]:
+        assert r["verdict"] in ("reproduced", "differs", "not reproduced")
+        assert r["paper"] and r["computed"] and r["conditions"]
+
+
+def test_report_numbers(quick_run):
+    _, res = quick_run
+    # Fig 2: eq 18 within 2 % of the numerics after 1000 periods; eq 22 level
+    assert _row(res, "fig02", "eq 18 agrees")["value"] < 0.02
+    assert _row(res, "fig02", "the momentum stabilises")["value"] < 0.03
+    # eq 22's laws
+    assert _row(res, "fig03", "eq 22: p ~")["value"] == pytest.approx(-1 / 3, abs=0.05)
+    # Fig 5: growth per period equals the monodromy multiplier
+    from sleigh_mj import chaos, preset
+
+    lam = chaos.monodromy(preset("fig5a"))["multipliers"][0].real
+    assert _row(res, "fig05", "s = 0: unbounded")["value"] == pytest.approx(lam, rel=1e-6)
+    # Fig 9: symmetry loss near 0.765
+    assert _row(res, "fig09", "symmetry-loss")["value"] == pytest.approx(0.765, abs=0.005)
+    # Fig 11: Kaplan-Yorke dimensions 1.54 (a) and 1.17 (c); (b) reported as found
+    assert _row(res, "fig11", "Kaplan-Yorke dimension, Fig 11a")["value"] == pytest.approx(1.54, abs=0.05)
+    assert _row(res, "fig11", "Kaplan-Yorke dimension, Fig 11c")["value"] == pytest.approx(1.17, abs=0.02)
+    b = _row(res, "fig11", "Kaplan-Yorke dimension, Fig 11b")
+    assert (b["verdict"] == "reproduced") == (abs(b["value"] - 1.84) < 0.05)
+    # Fig 13: nearly constant dimension under friction
+    assert _row(res, "fig13", "the Kaplan-Yorke")["value"] < 0.1
+    # Fig 10: every panel's regular/chaotic character as the paper describes
+    assert _row(res, "fig10", "Lyapunov exponents")["value"] == 1.0
+
+
+def test_cli_figures_only_and_bad_name(tmp_path, capsys):
+    assert main(["figures", "--only", "fig04", "--quick", "--out-dir", str(tmp_path), "--json"]) == 0
+    js = json.loads(capsys.readouterr().out)
+    assert js["pngs"] == [os.path.join(str(tmp_path), "fig04.png")]
+    assert (tmp_path / "reproduction_report.md").exists()
+    assert main(["figures", "--only", "fig99", "--out-dir", str(tmp_path / "x")]) == 2
+    assert "--only" in capsys.readouterr().err
