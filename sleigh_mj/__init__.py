@@ -3,13 +3,37 @@
 Public API
 ----------
 SleighParams, PRESETS, preset
-    Parameters (:mod:`sleigh_mj.params`).
+    Parameters, the single source of truth (:mod:`sleigh_mj.params`).
 reduced
-    The paper's reduced equations (:mod:`sleigh_mj.reduced`).
+    The paper's reduced equations: eqs 7-12, the map (11), quadratures (10),
+    reaction force (10a), averaging (18), steady momentum (22).
+chaos, charts
+    Lyapunov spectra, Kaplan-Yorke, monodromy, classification; orbit diagrams and
+    parameter charts.
+fullbody, crossval, statistics
+    The MuJoCo model with the knife edge; point-by-point and statistical
+    comparison with the reduced model.
+render, derivation, figures
+    Offscreen videos; the symbolic derivation; the paper's figures and report.
+
+Submodules that need MuJoCo are imported on first use, so ``import sleigh_mj``
+stays light and rendering can still choose its OpenGL backend.
 """
+
+import importlib
 
 from . import reduced
 from .params import PRESETS, SleighParams, preset
 
-__all__ = ["SleighParams", "PRESETS", "preset", "reduced"]
+__all__ = ["SleighParams", "PRESETS", "preset", "reduced", "chaos", "charts", "fullbody",
+           "crossval", "statistics", "render", "derivation", "figures"]
 __version__ = "0.1.0"
+
+_LAZY = {"chaos", "charts", "fullbody", "crossval", "statistics", "render", "derivation",
+         "figures", "bench"}
+
+
+def __getattr__(name):
+    if name in _LAZY:
+        return importlib.import_module(f"{__name__}.{name}")
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

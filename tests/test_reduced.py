@@ -228,3 +228,22 @@ def test_every_caption_has_a_preset():
     names += [f"fig12{c}" for c in "abc"] + [f"fig13{c}" for c in "abc"]
     assert set(names) <= set(PRESETS)
     assert preset("fig4").J == pytest.approx(0.15)
+
+
+def test_generated_kernels_are_current():
+    # _generated.py is written by _kernelgen.py; the committed file must match it
+    from sleigh_mj import _kernelgen
+
+    with open(_kernelgen.PATH) as f:
+        assert f.read() == _kernelgen.source()
+
+
+def test_batch_is_bit_identical_to_single_orbits():
+    from sleigh_mj.reduced import pack, poincare_batch
+
+    prms = [preset("fig10g"), preset("fig13b"), preset("fig2"), preset("fig11c")]
+    P = np.column_stack([pack(p) for p in prms])
+    pts, alive = poincare_batch(P, [0.5, 0.5, 0.1, 5.0], [0.0, 0.1, 0.0, 0.0], 200)
+    for b, prm in enumerate(prms):
+        one, _ = poincare_batch(pack(prm)[:, None], [pts[0, 0, b]], [pts[0, 1, b]], 200)
+        assert np.array_equal(one[:, :, 0], pts[:, :, b])
