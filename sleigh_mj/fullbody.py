@@ -78,31 +78,22 @@ class MuJoCoWarning(RuntimeError):
 
 # --- pointer helpers for the compiled callback ------------------------------------------
 
-@intrinsic
-def _f64p(typingctx, addr):
-    sig = types.CPointer(types.float64)(types.int64)
+def _pointer_cast(ty):
+    """A numba intrinsic that turns an integer address into a ``ty*`` (for ``nb.carray``)."""
 
-    def codegen(context, builder, signature, args):
-        return builder.inttoptr(args[0], context.get_value_type(types.CPointer(types.float64)))
-    return sig, codegen
+    @intrinsic
+    def cast(typingctx, addr):
+        sig = types.CPointer(ty)(types.int64)
 
-
-@intrinsic
-def _i64p(typingctx, addr):
-    sig = types.CPointer(types.int64)(types.int64)
-
-    def codegen(context, builder, signature, args):
-        return builder.inttoptr(args[0], context.get_value_type(types.CPointer(types.int64)))
-    return sig, codegen
+        def codegen(context, builder, signature, args):
+            return builder.inttoptr(args[0], context.get_value_type(types.CPointer(ty)))
+        return sig, codegen
+    return cast
 
 
-@intrinsic
-def _i32p(typingctx, addr):
-    sig = types.CPointer(types.int32)(types.int64)
-
-    def codegen(context, builder, signature, args):
-        return builder.inttoptr(args[0], context.get_value_type(types.CPointer(types.int32)))
-    return sig, codegen
+_f64p = _pointer_cast(types.float64)
+_i64p = _pointer_cast(types.int64)
+_i32p = _pointer_cast(types.int32)
 
 
 def _libmujoco():
