@@ -113,3 +113,25 @@ def test_instability_raises_instead_of_carrying_nans():
     sim.data.qvel[0] = np.nan
     with pytest.raises(MuJoCoWarning, match="MuJoCo warning|non-finite"):
         sim.step(10)
+
+
+def test_native_multithreaded_rollout_keeps_the_constraint():
+    # mujoco.rollout steps in its own threads; the compiled callback runs there too
+    from mujoco import rollout
+
+    sm = SleighModel(preset("fig13b"), steps_per_period=800)
+    spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
+    starts = []
+    for i in range(4):
+        sim = SleighSim(sm, p0=0.5 + 0.1 * i, q0=0.0)
+        s = np.empty(mujoco.mj_stateSize(sm.model, spec))
+        mujoco.mj_getState(sm.model, sim.data, s, spec)
+        starts.append(s)
+    datas = [mujoco.MjData(sm.model) for _ in range(2)]
+    state, _ = rollout.rollout(sm.model, datas, np.array(starts), nstep=800)
+    for i in range(4):
+        ref = SleighSim(sm, p0=0.5 + 0.1 * i, q0=0.0)
+        ref.step(800)
+        s = np.empty(mujoco.mj_stateSize(sm.model, spec))
+        mujoco.mj_getState(sm.model, ref.data, s, spec)
+        assert np.array_equal(state[i, -1], s)
