@@ -28,8 +28,11 @@ def main(out_dir, *, quick=False, workers=None):
                        out=f"{out_dir}/fig11.npz", p0=START[0], q0=START[1],
                        transient=c["TRANSIENT"], periods=c["PERIODS"], workers=workers)
     plt = style()
-    fig = plt.figure(figsize=(11, 7.5))
-    ax = fig.add_subplot(2, 2, 1)
+    fig = plt.figure(figsize=(12, 8.5))
+    gs = fig.add_gridspec(2, 3, height_ratios=[1.1, 1])
+    ax = fig.add_subplot(gs[0, 0:2])
+    axt = fig.add_subplot(gs[0, 2])
+    axt.axis("off")
     from matplotlib.colors import TwoSlopeNorm
 
     L1 = np.ma.masked_invalid(np.where(res["escaped"], np.nan, res["L1"]))
@@ -45,13 +48,13 @@ def main(out_dir, *, quick=False, workers=None):
         prm = preset(name)
         ax.plot(prm.mu, prm.s, "k*", ms=9)
         ax.annotate(f"({name[-1]})", (prm.mu, prm.s), textcoords="offset points", xytext=(5, 5))
-        axp = fig.add_subplot(2, 3, 4 + k)
+        axp = fig.add_subplot(gs[1, k])
         for j, st in enumerate(PORTRAIT_STARTS):
             pts = reduced.poincare_map(prm, *st, c["PORTRAIT_POINTS"], on_escape="truncate")
             axp.plot(pts[50:, 0], pts[50:, 1], ".", ms=0.8, color=f"C{j}")
         ly = chaos.lyapunov(prm, *START, transient=1000, periods=c["KY_PERIODS"])
         ky = ly.kaplan_yorke
-        axp.set_title(f"({name[-1]}) $\\mu={prm.mu:g}, s={prm.s:g}$: $\\Lambda$ = "
+        axp.set_title(f"({name[-1]}) $\\mu={prm.mu:g}, s={prm.s:g}$\n$\\Lambda$ = "
                       f"{ly.exponents[0]:.3f}, {ly.exponents[1]:.3f}; $D_{{KY}}$ = {ky:.2f}")
         axp.set_xlabel(r"$p$")
         axp.set_ylabel(r"$q$")
@@ -72,6 +75,9 @@ def main(out_dir, *, quick=False, workers=None):
                                                   "regular (non-chaotic) attractor") + extra,
                         verdict(good, differs=ky > 0), conditions=f"{name}: {prm.as_dict()}, "
                         f"from (p, q) = {START}, 1000 + {c['KY_PERIODS']} periods", value=ky))
+    axt.text(0.0, 0.9, "Kaplan-Yorke dimension\n(from p = 5, q = 0)\n\n" + "\n".join(
+        f"({r['claim'][-1]})  paper {r['paper']},  here {r['value']:.3f}" for r in rows),
+        va="top", fontsize=9, family="monospace")
     fig.suptitle("Fig 11: frictionless sleigh, $\\varepsilon=1, a=0.5, I_0=0.05$", fontsize=9)
     fig.subplots_adjust(hspace=0.35, wspace=0.3)
     png = save(fig, out_dir, "fig11")
