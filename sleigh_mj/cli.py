@@ -397,8 +397,8 @@ def build_parser() -> argparse.ArgumentParser:
     _state_flags(p)
     p.add_argument("--engine", choices=("reduced", "mujoco"), default="reduced")
     p.add_argument("--periods", type=_int_range("periods", 1), required=True)
-    p.add_argument("--samples", type=_int_range("samples", 2), default=16,
-                   help="samples per period (even, divides 64; default 16)")
+    p.add_argument("--samples", type=_int_range("samples", 16), default=16,
+                   help="samples per period: 16, 32 or 64 (default 16)")
     p.add_argument("--steps-per-period", type=_int_range("steps-per-period", 16), default=None,
                    help="MuJoCo RK4 steps per period (mujoco engine; default: chosen from the run)")
     p.add_argument("--out", required=True, help="output .npz")
