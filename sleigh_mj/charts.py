@@ -294,8 +294,11 @@ _SYMBOL = {"mu": r"$\mu$", "I0": r"$I_0$", "a": r"$a$", "s": r"$s$", "eps": r"$\
            "nu1": r"$\nu_1$", "nu3": r"$\nu_3$"}
 
 
-def plot_chart(res: dict, *, kind: str, x_name: str, y_name: str, path: str, title: str = ""):
-    """Write a chart as a PNG: labelled axes, colour bar or legend, escape as its own colour."""
+def plot_chart(res: dict, *, kind: str, x_name: str, y_name: str, path: str, title: str = "",
+               description: str = ""):
+    """Write a chart as a PNG: labelled axes, colour bar or legend, escape as its own colour.
+
+    ``description`` (e.g. the command line) goes into the PNG's metadata."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -358,12 +361,13 @@ def plot_chart(res: dict, *, kind: str, x_name: str, y_name: str, path: str, tit
     if title:
         ax.set_title(title, fontsize=10)
     fig.tight_layout()
-    fig.savefig(path)
+    fig.savefig(path, metadata={"Software": "sleigh-mj", "Description": description})
     plt.close(fig)
     return path
 
 
-def plot_orbit_diagram(res: dict, *, name: str, path: str, title: str = ""):
+def plot_orbit_diagram(res: dict, *, name: str, path: str, title: str = "",
+                       description: str = ""):
     """Write an orbit diagram with the exponents below it as a PNG."""
     import matplotlib
 
@@ -389,6 +393,6 @@ def plot_orbit_diagram(res: dict, *, name: str, path: str, title: str = ""):
     if title:
         a1.set_title(title, fontsize=10)
     fig.tight_layout()
-    fig.savefig(path)
+    fig.savefig(path, metadata={"Software": "sleigh-mj", "Description": description})
     plt.close(fig)
     return path

@@ -241,6 +241,8 @@ def cmd_lyapunov(args):
     out = {"exponents": r.exponents, "stderr": r.stderr, "kaplan_yorke": r.kaplan_yorke,
            "regime": regime.kind, "final_state": r.final_state,
            "divergence": r.divergence, "transient": args.transient, "periods": r.periods,
+           "history": [[int(n), float(a), float(b)] for n, (a, b) in
+                       zip(r.periods_at, r.history)],
            "p0": args.p0, "q0": args.q0, "params": prm.as_dict()}
     if args.json:
         emit(out)
@@ -285,7 +287,8 @@ def cmd_orbit_diagram(args):
     _io.save_npz(args.out, res, params=prm, meta=meta, command=args.command_line)
     if args.png:
         charts.plot_orbit_diagram(res, name=vary[0], path=args.png,
-                                  title=f"orbit diagram over {vary[0]}")
+                                  title=f"orbit diagram over {vary[0]}",
+                                  description=args.command_line)
     summary = {"path": args.out, "png": args.png, "values": len(res["values"]),
                "escaped": int(res["escaped"].sum()), "params": prm.as_dict()}
     if args.json:
@@ -308,7 +311,7 @@ def cmd_chart(args):
                        quiet=args.json, command=args.command_line)
     if args.png:
         charts.plot_chart(res, kind=args.kind, x_name=x[0], y_name=y[0], path=args.png,
-                          title=f"{args.kind} chart")
+                          title=f"{args.kind} chart", description=args.command_line)
     summary = {"path": args.out, "png": args.png, "kind": args.kind,
                "shape": [len(res["y"]), len(res["x"])], "params": prm.as_dict()}
     if "escaped" in res:
@@ -343,7 +346,7 @@ def cmd_render(args):
     res = _render.render_video(prm, out=args.out, p0=args.p0, q0=args.q0, periods=args.periods,
                                fps=args.fps, frames_per_period=args.frames_per_period,
                                width=args.width, height=args.height, camera=args.camera,
-                               trail=args.trail, quiet=args.json)
+                               trail=args.trail, quiet=args.json, command=args.command_line)
     if args.json:
         emit({k: res[k] for k in ("frames", "seconds", "fps", "path", "periods",
                                   "periods_per_second", "backend", "camera")})

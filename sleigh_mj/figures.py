@@ -48,12 +48,16 @@ def style():
     return plt
 
 
+#: Text stored in every PNG's metadata (the command line; set by :func:`run_figures`).
+PROVENANCE = {"Software": "sleigh-mj"}
+
+
 def save(fig, out_dir: str, name: str) -> str:
-    """Save ``fig`` as ``out_dir/name.png`` atomically and close it."""
+    """Save ``fig`` as ``out_dir/name.png`` atomically (with :data:`PROVENANCE`) and close it."""
     os.makedirs(out_dir, exist_ok=True)
     path = os.path.join(out_dir, f"{name}.png")
     tmp = os.path.join(out_dir, f".tmp-{name}.png")
-    fig.savefig(tmp, bbox_inches="tight")
+    fig.savefig(tmp, bbox_inches="tight", metadata=dict(PROVENANCE))
     os.replace(tmp, path)
     import matplotlib.pyplot as plt
 
@@ -104,6 +108,7 @@ def run_figures(out_dir: str, *, only=None, quick: bool = False, workers=None,
             raise ValueError(f"--only must name figures among {', '.join(FIGURES)}, got {n!r}")
     mods = {n: _load(n) for n in names}
     os.makedirs(out_dir, exist_ok=True)
+    PROVENANCE["Description"] = f"made by: {command}" + (" (quick)" if quick else "")
     rows, pngs, secs = [], [], {}
     with _io.progress(len(names), desc="figures", quiet=quiet) as bar:
         for n in names:

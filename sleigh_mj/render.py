@@ -14,6 +14,7 @@ Headless by default: ``MUJOCO_GL`` is set to ``egl`` unless the caller set it
 
 from __future__ import annotations
 
+import json
 import math
 import os
 
@@ -109,7 +110,7 @@ def render_video(params: SleighParams, *, out: str, p0: float = 0.0, q0: float =
                  periods: float = 5, fps: int = 30, frames_per_period: int = 30,
                  width: int = 640, height: int = 480, camera: str = "track",
                  trail: bool = True, steps_per_period: int | None = None, quiet: bool = True,
-                 return_states: bool = False) -> dict:
+                 return_states: bool = False, command: str = "") -> dict:
     """Render the full-body run to an MP4 file.
 
     Parameters
@@ -138,6 +139,8 @@ def render_video(params: SleighParams, *, out: str, p0: float = 0.0, q0: float =
         multiple of ``frames_per_period``).
     return_states : bool
         Also return the state ``(qpos, qvel)`` after each frame (for tests).
+    command : str
+        Command line stored, with the parameters, in the file's ``comment`` metadata.
 
     Returns
     -------
@@ -195,7 +198,10 @@ def render_video(params: SleighParams, *, out: str, p0: float = 0.0, q0: float =
     states = []
     writer = imageio_ffmpeg.write_frames(tmp, (width, height), fps=int(fps), codec="libx264",
                                          pix_fmt_in="rgb24", pix_fmt_out="yuv420p", quality=7,
-                                         macro_block_size=2, ffmpeg_log_level="error")
+                                         macro_block_size=2, ffmpeg_log_level="error",
+                                         output_params=["-metadata", "comment=" + json.dumps(
+                                             {"params": params.as_dict(), "p0": p0, "q0": q0,
+                                              "command": command})])
     try:
         writer.send(None)
         with _io.progress(nframes, desc="render", quiet=quiet) as bar:

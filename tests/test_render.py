@@ -38,6 +38,9 @@ def test_render_clip_with_each_backend(tmp_path, backend):
     assert js["frames"] == 13 and js["fps"] == 12 and js["backend"] == backend
     frames = _decode(out)
     assert len(frames) == 13
+    with av.open(str(out)) as c:  # the parameters and the command line travel in the file
+        meta = json.loads(c.metadata["comment"])
+    assert meta["params"]["mu"] == 0.6 and "render" in meta["command"]
     assert frames[0].shape == (240, 320, 3)
     for f in frames:
         assert f.std() > 10  # not blank
