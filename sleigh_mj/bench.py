@@ -246,7 +246,7 @@ def run_all(params: SleighParams, *, quick: bool = False, quiet: bool = False) -
     out.update(bench_mujoco(params, steps=20000 if quick else 200000))
     out.update(bench_lyapunov(params, periods=2000 if quick else 20000,
                               scipy_periods=3 if quick else 10))
-    out.update(bench_chart(params, nx=8 if quick else 32, ny=8 if quick else 16,
+    out.update(bench_chart(params, nx=8 if quick else 64, ny=8 if quick else 32,
                            transient=50 if quick else 200, periods=50 if quick else 200))
     out.update(bench_render(params, frames=15 if quick else 60))
     return out
