@@ -1,7 +1,6 @@
 """Fig 7: the sleigh's random walk on the chaotic attractor of Fig 5c; Rayleigh and uniform laws."""
 
 import numpy as np
-from scipy import stats
 
 from sleigh_mj import crossval, preset, reduced, statistics
 from sleigh_mj.figures import row, save, style, verdict

@@ -3,7 +3,7 @@
 import numpy as np
 
 from sleigh_mj import charts, preset
-from sleigh_mj.figures import row, save, style, verdict
+from sleigh_mj.figures import row, verdict
 
 PRESET = "fig8"  # I0=0.15, nu3=0.1, eps=1, a=0, s=0.1
 MU_RANGE, NU1_RANGE = (0.7, 0.99), (0.1, 0.6)
@@ -44,9 +44,6 @@ def main(out_dir, *, quick=False, workers=None):
                 verdict(chaos_frac > 0.05 and periodic > 0.05 and consistent > 0.95, differs=True),
                 conditions=f"{PRESET}: {prm.as_dict()}, from {START}, transient {tr}, "
                 f"{per} periods", value=consistent)]
-    fig = None
-    del fig
-    style()
     return {"png": png, "rows": rows}
 
 

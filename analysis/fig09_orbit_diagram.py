@@ -3,7 +3,7 @@
 import numpy as np
 
 from sleigh_mj import charts, preset
-from sleigh_mj.figures import row, save, style, verdict
+from sleigh_mj.figures import row, verdict
 
 PRESET = "fig9"  # I0=0.15, nu3=0.1, eps=1, a=0, s=0.1, nu1=0.35
 MU_RANGE = (0.74, 0.93)
@@ -44,7 +44,6 @@ def main(out_dir, *, quick=False, workers=None):
             verdict(len(p2) > 0 and len(p4) > 0 and p4.min() > p2.min()),
             conditions="as above", value=float(p2.min()) if len(p2) else None),
     ]
-    style()
     return {"png": png, "rows": rows}
 
 

@@ -156,7 +156,6 @@ def bench_lyapunov(params: SleighParams, *, periods: int = 20000, scipy_periods:
     chaos.lyapunov(params, *start, transient=0, periods=periods)
     ours = periods / (time.perf_counter() - t)
     prm = reduced.pack(params)
-    S0 = np.zeros(7)
 
     def f(t, y):
         dy = np.empty(7)
@@ -170,7 +169,6 @@ def bench_lyapunov(params: SleighParams, *, periods: int = 20000, scipy_periods:
     t = time.perf_counter()
     solve_ivp(f, (0, 2 * np.pi * scipy_periods), y0, method="DOP853", rtol=1e-10, atol=1e-12)
     sp = scipy_periods / (time.perf_counter() - t)
-    del S0
     return {"lyapunov_periods_per_s": ours, "scipy_lyapunov_periods_per_s": sp,
             "lyapunov_speedup": ours / sp}
 

@@ -322,7 +322,7 @@ def plot_chart(res: dict, *, kind: str, x_name: str, y_name: str, path: str, tit
         labels = {-1: "escape", 0: "chaos", 17: "quasi-periodic"}
         present = sorted(set(np.unique(codes).tolist()))
         colors = plt.get_cmap("tab20")
-        cmap_list, bounds, names = [], [], []
+        cmap_list, names = [], []
         for j, c in enumerate(present):
             if c == -1:
                 col = (0.35, 0.35, 0.35, 1)

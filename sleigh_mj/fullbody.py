@@ -146,8 +146,7 @@ def _constraint_cb(m, d):
     tau = nb.carray(_f64p(d + _D_TIME), 1)[0]
     # site Jacobian: jacp = ud[0:3nv], jacr = ud[3nv:6nv] (row-major 3 x nv)
     _mj_jacSite(m, d, udp, udp + 8 * 3 * nv, site)
-    # e_xi, e_eta: first and second columns of the site frame
-    ex0, ex1, ex2 = xmat[0], xmat[3], xmat[6]
+    # e_eta: second column of the site frame (the knife's lateral direction)
     ey0, ey1, ey2 = xmat[1], xmat[4], xmat[7]
     v0 = 0.0
     v1 = 0.0

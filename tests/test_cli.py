@@ -1,7 +1,6 @@
 """Command line: JSON keys, files written, and bad input (status 2, one line, no file)."""
 
 import json
-import os
 import subprocess
 import sys
 

@@ -1,6 +1,5 @@
 """The knife edge and the drive: multiplier = eq 10a, MuJoCo momenta = eq 4, safety."""
 
-import math
 import threading
 
 import mujoco
@@ -37,8 +36,7 @@ def test_momenta_eq4_from_joint_velocities():
     # against eq 4 written with the joint velocities: checks eq 4 itself
     prm = preset("fig13b")
     r = _run(prm, 1.0, -0.3, 32, 50)
-    tau, p, q, u1, u2, w, eta, etad = r[:, 0], r[:, 1], r[:, 2], r[:, 4], r[:, 5], r[:, 6], \
-        r[:, 7], r[:, 8]
+    p, q, u1, u2, w, eta, etad = r[:, 1], r[:, 2], r[:, 4], r[:, 5], r[:, 6], r[:, 7], r[:, 8]
     mu, s, a, I0 = prm.mu, prm.s, prm.a, prm.I0
     P = u1 + mu * (0.0 - eta * w)
     M = ((1 - mu) * a**2 + I0 + mu * (s**2 + eta**2)) * w - mu * u1 * eta + mu * (s * etad)
