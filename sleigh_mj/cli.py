@@ -541,6 +541,9 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         print("sleigh-mj: interrupted; finished work is kept, rerun to resume", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # e.g. `sleigh-mj presets | head`
+        sys.stderr.close()
+        return 0
     return 0
 
 
