@@ -510,13 +510,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_bench)
 
-    for extra in _EXTRA:
-        extra(sub)
     return top
-
-
-#: Functions that add more sub-commands (filled by later modules).
-_EXTRA: list = []
 
 
 def main(argv=None) -> int:
