@@ -28,7 +28,8 @@ DEFAULT_VALIDATE = dict(params=SleighParams(), p0=0.0, q0=0.0, periods=100)
 
 
 def auto_steps(params: SleighParams, p0: float, q0: float, periods: int, *,
-               tau0: float = 0.0, minimum: int = 400, multiple: int = 80) -> int:
+               tau0: float = 0.0, minimum: int = 400, multiple: int = 80,
+               trajectory: reduced.Trajectory | None = None) -> int:
     """RK4 steps per period for the full body, from the platform's angular speed.
 
     MuJoCo integrates world-frame velocities, which turn with the platform, so
@@ -39,12 +40,15 @@ def auto_steps(params: SleighParams, p0: float, q0: float, periods: int, *,
     drive's own RK4 error grows like ``eps*h**4`` (measured 1.3e-9 at ``eps = 1``
     and 400 steps), so the step is also kept below the one that gives 5e-10.
 
+    ``trajectory``, if given, is that reduced run (16 samples per period) and is
+    not computed again.
+
     Returns
     -------
     int
         A multiple of ``multiple``, at least ``minimum``.
     """
-    pts = reduced.trajectory(params, p0, q0, periods, tau0=tau0, samples=16)
+    pts = trajectory or reduced.trajectory(params, p0, q0, periods, tau0=tau0, samples=16)
     _, w = reduced.velocities(pts.tau, pts.p, pts.q, params)
     need = max(2 * math.pi * float(np.abs(w).max()) / HW_MAX,
                400 * (params.eps * 2.63) ** 0.25, minimum)
@@ -142,6 +146,9 @@ def validate(params: SleighParams, *, p0: float = 0.0, q0: float = 0.0, periods:
         :func:`auto_steps`) and ``params``.
     """
     red = reduced.trajectory(params, p0, q0, periods, samples=samples)
+    if steps_per_period is None:  # reuse the reduced run for the step choice
+        steps_per_period = auto_steps(params, p0, q0, periods, multiple=math.lcm(80, samples),
+                                      trajectory=red if samples == 16 else None)
     full = simulate_fullbody(params, p0=p0, q0=q0, periods=periods, samples=samples,
                              steps_per_period=steps_per_period, quiet=quiet)
     xy_full = np.concatenate([full["x"], full["y"]])

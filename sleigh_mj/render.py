@@ -14,6 +14,7 @@ Headless by default: ``MUJOCO_GL`` is set to ``egl`` unless the caller set it
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 import os
@@ -74,16 +75,23 @@ def _check_size(name, v):
     return int(v)
 
 
+@functools.lru_cache(maxsize=4)
+def _font(size: int):
+    from PIL import ImageFont
+
+    try:
+        return ImageFont.load_default(size=size)
+    except TypeError:  # Pillow < 10.1
+        return ImageFont.load_default()
+
+
 def _overlay(img: np.ndarray, lines: list[str]) -> np.ndarray:
-    from PIL import Image, ImageDraw, ImageFont
+    from PIL import Image, ImageDraw
 
     im = Image.fromarray(img)
     draw = ImageDraw.Draw(im)
     size = max(12, img.shape[0] // 30)
-    try:
-        font = ImageFont.load_default(size=size)
-    except TypeError:  # Pillow < 10.1
-        font = ImageFont.load_default()
+    font = _font(size)
     x, y = 8, 6
     for ln in lines:
         draw.text((x + 1, y + 1), ln, fill=(0, 0, 0), font=font)
