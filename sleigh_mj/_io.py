@@ -16,7 +16,7 @@ import tempfile
 
 import numpy as np
 
-__all__ = ["save_npz", "load_npz", "command_line", "progress"]
+__all__ = ["save_npz", "load_npz", "save_png", "command_line", "progress"]
 
 
 def command_line(argv=None) -> str:
@@ -64,6 +64,27 @@ def save_npz(path, arrays: dict, *, params=None, command: str | None = None, met
         if os.path.exists(tmp):
             os.unlink(tmp)
         raise
+    return path
+
+
+def save_png(fig, path, *, description: str = "", **savefig_kw) -> str:
+    """Write a matplotlib figure as a PNG atomically (creating its folder) and close it.
+
+    ``description`` (e.g. the command line) goes into the PNG's metadata.
+    """
+    import matplotlib.pyplot as plt
+
+    folder = os.path.dirname(os.path.abspath(path))
+    os.makedirs(folder, exist_ok=True)
+    tmp = os.path.join(folder, f".tmp-{os.getpid()}-{os.path.basename(path)}")
+    try:
+        fig.savefig(tmp, format="png", metadata={"Software": "sleigh-mj",
+                                                 "Description": description}, **savefig_kw)
+        os.replace(tmp, path)
+    finally:
+        plt.close(fig)
+        if os.path.exists(tmp):
+            os.unlink(tmp)
     return path
 
 

@@ -361,25 +361,7 @@ def plot_chart(res: dict, *, kind: str, x_name: str, y_name: str, path: str, tit
     if title:
         ax.set_title(title, fontsize=10)
     fig.tight_layout()
-    return _savefig(fig, path, description)
-
-
-def _savefig(fig, path, description):
-    """Write a PNG atomically (creating its folder), with provenance in its metadata."""
-    import matplotlib.pyplot as plt
-
-    folder = os.path.dirname(os.path.abspath(path))
-    os.makedirs(folder, exist_ok=True)
-    tmp = os.path.join(folder, f".tmp-{os.getpid()}-{os.path.basename(path)}")
-    try:
-        fig.savefig(tmp, format="png",
-                    metadata={"Software": "sleigh-mj", "Description": description})
-        os.replace(tmp, path)
-    finally:
-        plt.close(fig)
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-    return path
+    return _io.save_png(fig, path, description=description)
 
 
 def plot_orbit_diagram(res: dict, *, name: str, path: str, title: str = "",
@@ -409,4 +391,4 @@ def plot_orbit_diagram(res: dict, *, name: str, path: str, title: str = "",
     if title:
         a1.set_title(title, fontsize=10)
     fig.tight_layout()
-    return _savefig(fig, path, description)
+    return _io.save_png(fig, path, description=description)

@@ -49,20 +49,15 @@ def style():
 
 
 #: Text stored in every PNG's metadata (the command line; set by :func:`run_figures`).
-PROVENANCE = {"Software": "sleigh-mj"}
+PROVENANCE = {"Description": ""}
 
 
 def save(fig, out_dir: str, name: str) -> str:
     """Save ``fig`` as ``out_dir/name.png`` atomically (with :data:`PROVENANCE`) and close it."""
-    os.makedirs(out_dir, exist_ok=True)
-    path = os.path.join(out_dir, f"{name}.png")
-    tmp = os.path.join(out_dir, f".tmp-{name}.png")
-    fig.savefig(tmp, bbox_inches="tight", metadata=dict(PROVENANCE))
-    os.replace(tmp, path)
-    import matplotlib.pyplot as plt
+    from . import _io
 
-    plt.close(fig)
-    return path
+    return _io.save_png(fig, os.path.join(out_dir, f"{name}.png"),
+                        description=PROVENANCE["Description"], bbox_inches="tight")
 
 
 def verdict(ok: bool | None, *, differs: bool = False) -> str:
