@@ -247,13 +247,13 @@ def map_pz(p, z, alive, n, tS, tC, tI, prm, out):
 
 
 @nb.njit(cache=True)
-def tangent_pz(p, z, T, alive, n, tS, tC, tI, prm, logs, hist):
+def tangent_pz8(p, z, T, alive, n, tS, tC, tI, prm, logs, hist):
     """Advance ``n`` periods of the orbits and their 2 x 2 tangent matrices ``T`` (4, B)
-    (rows ``t11, t21, t12, t22``; columns of T are the tangent vectors), with
-    Gram-Schmidt 16 times per period.  ``logs`` (3, B) accumulates the log stretching
-    of both vectors and the integrated divergence; ``hist`` (n, 3, B), if it has rows,
-    gets the running sums after each period.  Escaped orbits are frozen with
-    ``alive[b] = False``."""
+    (rows ``t11, t21, t12, t22``; columns of T are the tangent vectors), 8 orbit(s)
+    at a time, with Gram-Schmidt 16 times per period.  ``logs`` (3, B) accumulates the
+    log stretching of both vectors and the integrated divergence; ``hist`` (n, 3, B), if
+    it has rows, gets the running sums after each period.  Escaped orbits are frozen
+    with ``alive[b] = False``.  Returns the periods done by the last orbit alive."""
     nb_ = p.shape[0]
     steps = tS.shape[0]
     h = 2.0 * math.pi / steps
@@ -316,335 +316,927 @@ def tangent_pz(p, z, T, alive, n, tS, tC, tI, prm, logs, hist):
     b9 = -0.1521609496625161 * h
     b10 = 0.20136540080403034 * h
     b11 = 0.04471061572777259 * h
-    D = prm[7]
-    nu1 = prm[5]
-    nu3 = prm[6]
-    me = prm[0] * prm[4]
-    mse = me * prm[3]
-    K = np.empty((12, 7, nb_))
-    div = np.zeros(nb_)
-    for it in range(n):
-        for b in range(nb_):
-            div[b] = 0.0
-        for k in range(steps):
-            S = tS[k, 0]
-            C = tC[k, 0]
-            for b in range(nb_):
-                pp = p[b]
-                zz = z[b]
-                t11 = T[0, b]
-                t21 = T[1, b]
-                t12 = T[2, b]
-                t22 = T[3, b]
-                I = tI[k, 0, b]
-                w = (zz - mse[b] * C) * I
-                u = pp + w * me[b] * S
-                K[0, 0, b] = (D[b] * w + me[b] * C) * w - nu1[b] * u
-                K[0, 1, b] = -(D[b] * pp + nu3[b]) * w - nu1[b] * u * me[b] * S
-                j11 = -nu1[b]
-                j12 = (2.0 * D[b] * w + me[b] * C - nu1[b] * me[b] * S) * I
-                j21 = -D[b] * w - nu1[b] * me[b] * S
-                j22 = -(D[b] * pp + nu3[b] + nu1[b] * me[b] * me[b] * S * S) * I
-                K[0, 2, b] = j11 * t11 + j12 * t21
-                K[0, 3, b] = j21 * t11 + j22 * t21
-                K[0, 4, b] = j11 * t12 + j12 * t22
-                K[0, 5, b] = j21 * t12 + j22 * t22
-                K[0, 6, b] = j11 + j22
-            S = tS[k, 1]
-            C = tC[k, 1]
-            for b in range(nb_):
-                pp = p[b] + a1_0 * K[0, 0, b]
-                zz = z[b] + a1_0 * K[0, 1, b]
-                t11 = T[0, b] + a1_0 * K[0, 2, b]
-                t21 = T[1, b] + a1_0 * K[0, 3, b]
-                t12 = T[2, b] + a1_0 * K[0, 4, b]
-                t22 = T[3, b] + a1_0 * K[0, 5, b]
-                I = tI[k, 1, b]
-                w = (zz - mse[b] * C) * I
-                u = pp + w * me[b] * S
-                K[1, 0, b] = (D[b] * w + me[b] * C) * w - nu1[b] * u
-                K[1, 1, b] = -(D[b] * pp + nu3[b]) * w - nu1[b] * u * me[b] * S
-                j11 = -nu1[b]
-                j12 = (2.0 * D[b] * w + me[b] * C - nu1[b] * me[b] * S) * I
-                j21 = -D[b] * w - nu1[b] * me[b] * S
-                j22 = -(D[b] * pp + nu3[b] + nu1[b] * me[b] * me[b] * S * S) * I
-                K[1, 2, b] = j11 * t11 + j12 * t21
-                K[1, 3, b] = j21 * t11 + j22 * t21
-                K[1, 4, b] = j11 * t12 + j12 * t22
-                K[1, 5, b] = j21 * t12 + j22 * t22
-                K[1, 6, b] = j11 + j22
-            S = tS[k, 2]
-            C = tC[k, 2]
-            for b in range(nb_):
-                pp = p[b] + a2_0 * K[0, 0, b] + a2_1 * K[1, 0, b]
-                zz = z[b] + a2_0 * K[0, 1, b] + a2_1 * K[1, 1, b]
-                t11 = T[0, b] + a2_0 * K[0, 2, b] + a2_1 * K[1, 2, b]
-                t21 = T[1, b] + a2_0 * K[0, 3, b] + a2_1 * K[1, 3, b]
-                t12 = T[2, b] + a2_0 * K[0, 4, b] + a2_1 * K[1, 4, b]
-                t22 = T[3, b] + a2_0 * K[0, 5, b] + a2_1 * K[1, 5, b]
-                I = tI[k, 2, b]
-                w = (zz - mse[b] * C) * I
-                u = pp + w * me[b] * S
-                K[2, 0, b] = (D[b] * w + me[b] * C) * w - nu1[b] * u
-                K[2, 1, b] = -(D[b] * pp + nu3[b]) * w - nu1[b] * u * me[b] * S
-                j11 = -nu1[b]
-                j12 = (2.0 * D[b] * w + me[b] * C - nu1[b] * me[b] * S) * I
-                j21 = -D[b] * w - nu1[b] * me[b] * S
-                j22 = -(D[b] * pp + nu3[b] + nu1[b] * me[b] * me[b] * S * S) * I
-                K[2, 2, b] = j11 * t11 + j12 * t21
-                K[2, 3, b] = j21 * t11 + j22 * t21
-                K[2, 4, b] = j11 * t12 + j12 * t22
-                K[2, 5, b] = j21 * t12 + j22 * t22
-                K[2, 6, b] = j11 + j22
-            S = tS[k, 3]
-            C = tC[k, 3]
-            for b in range(nb_):
-                pp = p[b] + a3_0 * K[0, 0, b] + a3_2 * K[2, 0, b]
-                zz = z[b] + a3_0 * K[0, 1, b] + a3_2 * K[2, 1, b]
-                t11 = T[0, b] + a3_0 * K[0, 2, b] + a3_2 * K[2, 2, b]
-                t21 = T[1, b] + a3_0 * K[0, 3, b] + a3_2 * K[2, 3, b]
-                t12 = T[2, b] + a3_0 * K[0, 4, b] + a3_2 * K[2, 4, b]
-                t22 = T[3, b] + a3_0 * K[0, 5, b] + a3_2 * K[2, 5, b]
-                I = tI[k, 3, b]
-                w = (zz - mse[b] * C) * I
-                u = pp + w * me[b] * S
-                K[3, 0, b] = (D[b] * w + me[b] * C) * w - nu1[b] * u
-                K[3, 1, b] = -(D[b] * pp + nu3[b]) * w - nu1[b] * u * me[b] * S
-                j11 = -nu1[b]
-                j12 = (2.0 * D[b] * w + me[b] * C - nu1[b] * me[b] * S) * I
-                j21 = -D[b] * w - nu1[b] * me[b] * S
-                j22 = -(D[b] * pp + nu3[b] + nu1[b] * me[b] * me[b] * S * S) * I
-                K[3, 2, b] = j11 * t11 + j12 * t21
-                K[3, 3, b] = j21 * t11 + j22 * t21
-                K[3, 4, b] = j11 * t12 + j12 * t22
-                K[3, 5, b] = j21 * t12 + j22 * t22
-                K[3, 6, b] = j11 + j22
-            S = tS[k, 4]
-            C = tC[k, 4]
-            for b in range(nb_):
-                pp = p[b] + a4_0 * K[0, 0, b] + a4_2 * K[2, 0, b] + a4_3 * K[3, 0, b]
-                zz = z[b] + a4_0 * K[0, 1, b] + a4_2 * K[2, 1, b] + a4_3 * K[3, 1, b]
-                t11 = T[0, b] + a4_0 * K[0, 2, b] + a4_2 * K[2, 2, b] + a4_3 * K[3, 2, b]
-                t21 = T[1, b] + a4_0 * K[0, 3, b] + a4_2 * K[2, 3, b] + a4_3 * K[3, 3, b]
-                t12 = T[2, b] + a4_0 * K[0, 4, b] + a4_2 * K[2, 4, b] + a4_3 * K[3, 4, b]
-                t22 = T[3, b] + a4_0 * K[0, 5, b] + a4_2 * K[2, 5, b] + a4_3 * K[3, 5, b]
-                I = tI[k, 4, b]
-                w = (zz - mse[b] * C) * I
-                u = pp + w * me[b] * S
-                K[4, 0, b] = (D[b] * w + me[b] * C) * w - nu1[b] * u
-                K[4, 1, b] = -(D[b] * pp + nu3[b]) * w - nu1[b] * u * me[b] * S
-                j11 = -nu1[b]
-                j12 = (2.0 * D[b] * w + me[b] * C - nu1[b] * me[b] * S) * I
-                j21 = -D[b] * w - nu1[b] * me[b] * S
-                j22 = -(D[b] * pp + nu3[b] + nu1[b] * me[b] * me[b] * S * S) * I
-                K[4, 2, b] = j11 * t11 + j12 * t21
-                K[4, 3, b] = j21 * t11 + j22 * t21
-                K[4, 4, b] = j11 * t12 + j12 * t22
-                K[4, 5, b] = j21 * t12 + j22 * t22
-                K[4, 6, b] = j11 + j22
-            S = tS[k, 5]
-            C = tC[k, 5]
-            for b in range(nb_):
-                pp = p[b] + a5_0 * K[0, 0, b] + a5_3 * K[3, 0, b] + a5_4 * K[4, 0, b]
-                zz = z[b] + a5_0 * K[0, 1, b] + a5_3 * K[3, 1, b] + a5_4 * K[4, 1, b]
-                t11 = T[0, b] + a5_0 * K[0, 2, b] + a5_3 * K[3, 2, b] + a5_4 * K[4, 2, b]
-                t21 = T[1, b] + a5_0 * K[0, 3, b] + a5_3 * K[3, 3, b] + a5_4 * K[4, 3, b]
-                t12 = T[2, b] + a5_0 * K[0, 4, b] + a5_3 * K[3, 4, b] + a5_4 * K[4, 4, b]
-                t22 = T[3, b] + a5_0 * K[0, 5, b] + a5_3 * K[3, 5, b] + a5_4 * K[4, 5, b]
-                I = tI[k, 5, b]
-                w = (zz - mse[b] * C) * I
-                u = pp + w * me[b] * S
-                K[5, 0, b] = (D[b] * w + me[b] * C) * w - nu1[b] * u
-                K[5, 1, b] = -(D[b] * pp + nu3[b]) * w - nu1[b] * u * me[b] * S
-                j11 = -nu1[b]
-                j12 = (2.0 * D[b] * w + me[b] * C - nu1[b] * me[b] * S) * I
-                j21 = -D[b] * w - nu1[b] * me[b] * S
-                j22 = -(D[b] * pp + nu3[b] + nu1[b] * me[b] * me[b] * S * S) * I
-                K[5, 2, b] = j11 * t11 + j12 * t21
-                K[5, 3, b] = j21 * t11 + j22 * t21
-                K[5, 4, b] = j11 * t12 + j12 * t22
-                K[5, 5, b] = j21 * t12 + j22 * t22
-                K[5, 6, b] = j11 + j22
-            S = tS[k, 6]
-            C = tC[k, 6]
-            for b in range(nb_):
-                pp = p[b] + a6_0 * K[0, 0, b] + a6_3 * K[3, 0, b] + a6_4 * K[4, 0, b] + a6_5 * K[5, 0, b]
-                zz = z[b] + a6_0 * K[0, 1, b] + a6_3 * K[3, 1, b] + a6_4 * K[4, 1, b] + a6_5 * K[5, 1, b]
-                t11 = T[0, b] + a6_0 * K[0, 2, b] + a6_3 * K[3, 2, b] + a6_4 * K[4, 2, b] + a6_5 * K[5, 2, b]
-                t21 = T[1, b] + a6_0 * K[0, 3, b] + a6_3 * K[3, 3, b] + a6_4 * K[4, 3, b] + a6_5 * K[5, 3, b]
-                t12 = T[2, b] + a6_0 * K[0, 4, b] + a6_3 * K[3, 4, b] + a6_4 * K[4, 4, b] + a6_5 * K[5, 4, b]
-                t22 = T[3, b] + a6_0 * K[0, 5, b] + a6_3 * K[3, 5, b] + a6_4 * K[4, 5, b] + a6_5 * K[5, 5, b]
-                I = tI[k, 6, b]
-                w = (zz - mse[b] * C) * I
-                u = pp + w * me[b] * S
-                K[6, 0, b] = (D[b] * w + me[b] * C) * w - nu1[b] * u
-                K[6, 1, b] = -(D[b] * pp + nu3[b]) * w - nu1[b] * u * me[b] * S
-                j11 = -nu1[b]
-                j12 = (2.0 * D[b] * w + me[b] * C - nu1[b] * me[b] * S) * I
-                j21 = -D[b] * w - nu1[b] * me[b] * S
-                j22 = -(D[b] * pp + nu3[b] + nu1[b] * me[b] * me[b] * S * S) * I
-                K[6, 2, b] = j11 * t11 + j12 * t21
-                K[6, 3, b] = j21 * t11 + j22 * t21
-                K[6, 4, b] = j11 * t12 + j12 * t22
-                K[6, 5, b] = j21 * t12 + j22 * t22
-                K[6, 6, b] = j11 + j22
-            S = tS[k, 7]
-            C = tC[k, 7]
-            for b in range(nb_):
-                pp = p[b] + a7_0 * K[0, 0, b] + a7_3 * K[3, 0, b] + a7_4 * K[4, 0, b] + a7_5 * K[5, 0, b] + a7_6 * K[6, 0, b]
-                zz = z[b] + a7_0 * K[0, 1, b] + a7_3 * K[3, 1, b] + a7_4 * K[4, 1, b] + a7_5 * K[5, 1, b] + a7_6 * K[6, 1, b]
-                t11 = T[0, b] + a7_0 * K[0, 2, b] + a7_3 * K[3, 2, b] + a7_4 * K[4, 2, b] + a7_5 * K[5, 2, b] + a7_6 * K[6, 2, b]
-                t21 = T[1, b] + a7_0 * K[0, 3, b] + a7_3 * K[3, 3, b] + a7_4 * K[4, 3, b] + a7_5 * K[5, 3, b] + a7_6 * K[6, 3, b]
-                t12 = T[2, b] + a7_0 * K[0, 4, b] + a7_3 * K[3, 4, b] + a7_4 * K[4, 4, b] + a7_5 * K[5, 4, b] + a7_6 * K[6, 4, b]
-                t22 = T[3, b] + a7_0 * K[0, 5, b] + a7_3 * K[3, 5, b] + a7_4 * K[4, 5, b] + a7_5 * K[5, 5, b] + a7_6 * K[6, 5, b]
-                I = tI[k, 7, b]
-                w = (zz - mse[b] * C) * I
-                u = pp + w * me[b] * S
-                K[7, 0, b] = (D[b] * w + me[b] * C) * w - nu1[b] * u
-                K[7, 1, b] = -(D[b] * pp + nu3[b]) * w - nu1[b] * u * me[b] * S
-                j11 = -nu1[b]
-                j12 = (2.0 * D[b] * w + me[b] * C - nu1[b] * me[b] * S) * I
-                j21 = -D[b] * w - nu1[b] * me[b] * S
-                j22 = -(D[b] * pp + nu3[b] + nu1[b] * me[b] * me[b] * S * S) * I
-                K[7, 2, b] = j11 * t11 + j12 * t21
-                K[7, 3, b] = j21 * t11 + j22 * t21
-                K[7, 4, b] = j11 * t12 + j12 * t22
-                K[7, 5, b] = j21 * t12 + j22 * t22
-                K[7, 6, b] = j11 + j22
-            S = tS[k, 8]
-            C = tC[k, 8]
-            for b in range(nb_):
-                pp = p[b] + a8_0 * K[0, 0, b] + a8_3 * K[3, 0, b] + a8_4 * K[4, 0, b] + a8_5 * K[5, 0, b] + a8_6 * K[6, 0, b] + a8_7 * K[7, 0, b]
-                zz = z[b] + a8_0 * K[0, 1, b] + a8_3 * K[3, 1, b] + a8_4 * K[4, 1, b] + a8_5 * K[5, 1, b] + a8_6 * K[6, 1, b] + a8_7 * K[7, 1, b]
-                t11 = T[0, b] + a8_0 * K[0, 2, b] + a8_3 * K[3, 2, b] + a8_4 * K[4, 2, b] + a8_5 * K[5, 2, b] + a8_6 * K[6, 2, b] + a8_7 * K[7, 2, b]
-                t21 = T[1, b] + a8_0 * K[0, 3, b] + a8_3 * K[3, 3, b] + a8_4 * K[4, 3, b] + a8_5 * K[5, 3, b] + a8_6 * K[6, 3, b] + a8_7 * K[7, 3, b]
-                t12 = T[2, b] + a8_0 * K[0, 4, b] + a8_3 * K[3, 4, b] + a8_4 * K[4, 4, b] + a8_5 * K[5, 4, b] + a8_6 * K[6, 4, b] + a8_7 * K[7, 4, b]
-                t22 = T[3, b] + a8_0 * K[0, 5, b] + a8_3 * K[3, 5, b] + a8_4 * K[4, 5, b] + a8_5 * K[5, 5, b] + a8_6 * K[6, 5, b] + a8_7 * K[7, 5, b]
-                I = tI[k, 8, b]
-                w = (zz - mse[b] * C) * I
-                u = pp + w * me[b] * S
-                K[8, 0, b] = (D[b] * w + me[b] * C) * w - nu1[b] * u
-                K[8, 1, b] = -(D[b] * pp + nu3[b]) * w - nu1[b] * u * me[b] * S
-                j11 = -nu1[b]
-                j12 = (2.0 * D[b] * w + me[b] * C - nu1[b] * me[b] * S) * I
-                j21 = -D[b] * w - nu1[b] * me[b] * S
-                j22 = -(D[b] * pp + nu3[b] + nu1[b] * me[b] * me[b] * S * S) * I
-                K[8, 2, b] = j11 * t11 + j12 * t21
-                K[8, 3, b] = j21 * t11 + j22 * t21
-                K[8, 4, b] = j11 * t12 + j12 * t22
-                K[8, 5, b] = j21 * t12 + j22 * t22
-                K[8, 6, b] = j11 + j22
-            S = tS[k, 9]
-            C = tC[k, 9]
-            for b in range(nb_):
-                pp = p[b] + a9_0 * K[0, 0, b] + a9_3 * K[3, 0, b] + a9_4 * K[4, 0, b] + a9_5 * K[5, 0, b] + a9_6 * K[6, 0, b] + a9_7 * K[7, 0, b] + a9_8 * K[8, 0, b]
-                zz = z[b] + a9_0 * K[0, 1, b] + a9_3 * K[3, 1, b] + a9_4 * K[4, 1, b] + a9_5 * K[5, 1, b] + a9_6 * K[6, 1, b] + a9_7 * K[7, 1, b] + a9_8 * K[8, 1, b]
-                t11 = T[0, b] + a9_0 * K[0, 2, b] + a9_3 * K[3, 2, b] + a9_4 * K[4, 2, b] + a9_5 * K[5, 2, b] + a9_6 * K[6, 2, b] + a9_7 * K[7, 2, b] + a9_8 * K[8, 2, b]
-                t21 = T[1, b] + a9_0 * K[0, 3, b] + a9_3 * K[3, 3, b] + a9_4 * K[4, 3, b] + a9_5 * K[5, 3, b] + a9_6 * K[6, 3, b] + a9_7 * K[7, 3, b] + a9_8 * K[8, 3, b]
-                t12 = T[2, b] + a9_0 * K[0, 4, b] + a9_3 * K[3, 4, b] + a9_4 * K[4, 4, b] + a9_5 * K[5, 4, b] + a9_6 * K[6, 4, b] + a9_7 * K[7, 4, b] + a9_8 * K[8, 4, b]
-                t22 = T[3, b] + a9_0 * K[0, 5, b] + a9_3 * K[3, 5, b] + a9_4 * K[4, 5, b] + a9_5 * K[5, 5, b] + a9_6 * K[6, 5, b] + a9_7 * K[7, 5, b] + a9_8 * K[8, 5, b]
-                I = tI[k, 9, b]
-                w = (zz - mse[b] * C) * I
-                u = pp + w * me[b] * S
-                K[9, 0, b] = (D[b] * w + me[b] * C) * w - nu1[b] * u
-                K[9, 1, b] = -(D[b] * pp + nu3[b]) * w - nu1[b] * u * me[b] * S
-                j11 = -nu1[b]
-                j12 = (2.0 * D[b] * w + me[b] * C - nu1[b] * me[b] * S) * I
-                j21 = -D[b] * w - nu1[b] * me[b] * S
-                j22 = -(D[b] * pp + nu3[b] + nu1[b] * me[b] * me[b] * S * S) * I
-                K[9, 2, b] = j11 * t11 + j12 * t21
-                K[9, 3, b] = j21 * t11 + j22 * t21
-                K[9, 4, b] = j11 * t12 + j12 * t22
-                K[9, 5, b] = j21 * t12 + j22 * t22
-                K[9, 6, b] = j11 + j22
-            S = tS[k, 10]
-            C = tC[k, 10]
-            for b in range(nb_):
-                pp = p[b] + a10_0 * K[0, 0, b] + a10_3 * K[3, 0, b] + a10_4 * K[4, 0, b] + a10_5 * K[5, 0, b] + a10_6 * K[6, 0, b] + a10_7 * K[7, 0, b] + a10_8 * K[8, 0, b] + a10_9 * K[9, 0, b]
-                zz = z[b] + a10_0 * K[0, 1, b] + a10_3 * K[3, 1, b] + a10_4 * K[4, 1, b] + a10_5 * K[5, 1, b] + a10_6 * K[6, 1, b] + a10_7 * K[7, 1, b] + a10_8 * K[8, 1, b] + a10_9 * K[9, 1, b]
-                t11 = T[0, b] + a10_0 * K[0, 2, b] + a10_3 * K[3, 2, b] + a10_4 * K[4, 2, b] + a10_5 * K[5, 2, b] + a10_6 * K[6, 2, b] + a10_7 * K[7, 2, b] + a10_8 * K[8, 2, b] + a10_9 * K[9, 2, b]
-                t21 = T[1, b] + a10_0 * K[0, 3, b] + a10_3 * K[3, 3, b] + a10_4 * K[4, 3, b] + a10_5 * K[5, 3, b] + a10_6 * K[6, 3, b] + a10_7 * K[7, 3, b] + a10_8 * K[8, 3, b] + a10_9 * K[9, 3, b]
-                t12 = T[2, b] + a10_0 * K[0, 4, b] + a10_3 * K[3, 4, b] + a10_4 * K[4, 4, b] + a10_5 * K[5, 4, b] + a10_6 * K[6, 4, b] + a10_7 * K[7, 4, b] + a10_8 * K[8, 4, b] + a10_9 * K[9, 4, b]
-                t22 = T[3, b] + a10_0 * K[0, 5, b] + a10_3 * K[3, 5, b] + a10_4 * K[4, 5, b] + a10_5 * K[5, 5, b] + a10_6 * K[6, 5, b] + a10_7 * K[7, 5, b] + a10_8 * K[8, 5, b] + a10_9 * K[9, 5, b]
-                I = tI[k, 10, b]
-                w = (zz - mse[b] * C) * I
-                u = pp + w * me[b] * S
-                K[10, 0, b] = (D[b] * w + me[b] * C) * w - nu1[b] * u
-                K[10, 1, b] = -(D[b] * pp + nu3[b]) * w - nu1[b] * u * me[b] * S
-                j11 = -nu1[b]
-                j12 = (2.0 * D[b] * w + me[b] * C - nu1[b] * me[b] * S) * I
-                j21 = -D[b] * w - nu1[b] * me[b] * S
-                j22 = -(D[b] * pp + nu3[b] + nu1[b] * me[b] * me[b] * S * S) * I
-                K[10, 2, b] = j11 * t11 + j12 * t21
-                K[10, 3, b] = j21 * t11 + j22 * t21
-                K[10, 4, b] = j11 * t12 + j12 * t22
-                K[10, 5, b] = j21 * t12 + j22 * t22
-                K[10, 6, b] = j11 + j22
-            S = tS[k, 11]
-            C = tC[k, 11]
-            for b in range(nb_):
-                pp = p[b] + a11_0 * K[0, 0, b] + a11_3 * K[3, 0, b] + a11_4 * K[4, 0, b] + a11_5 * K[5, 0, b] + a11_6 * K[6, 0, b] + a11_7 * K[7, 0, b] + a11_8 * K[8, 0, b] + a11_9 * K[9, 0, b] + a11_10 * K[10, 0, b]
-                zz = z[b] + a11_0 * K[0, 1, b] + a11_3 * K[3, 1, b] + a11_4 * K[4, 1, b] + a11_5 * K[5, 1, b] + a11_6 * K[6, 1, b] + a11_7 * K[7, 1, b] + a11_8 * K[8, 1, b] + a11_9 * K[9, 1, b] + a11_10 * K[10, 1, b]
-                t11 = T[0, b] + a11_0 * K[0, 2, b] + a11_3 * K[3, 2, b] + a11_4 * K[4, 2, b] + a11_5 * K[5, 2, b] + a11_6 * K[6, 2, b] + a11_7 * K[7, 2, b] + a11_8 * K[8, 2, b] + a11_9 * K[9, 2, b] + a11_10 * K[10, 2, b]
-                t21 = T[1, b] + a11_0 * K[0, 3, b] + a11_3 * K[3, 3, b] + a11_4 * K[4, 3, b] + a11_5 * K[5, 3, b] + a11_6 * K[6, 3, b] + a11_7 * K[7, 3, b] + a11_8 * K[8, 3, b] + a11_9 * K[9, 3, b] + a11_10 * K[10, 3, b]
-                t12 = T[2, b] + a11_0 * K[0, 4, b] + a11_3 * K[3, 4, b] + a11_4 * K[4, 4, b] + a11_5 * K[5, 4, b] + a11_6 * K[6, 4, b] + a11_7 * K[7, 4, b] + a11_8 * K[8, 4, b] + a11_9 * K[9, 4, b] + a11_10 * K[10, 4, b]
-                t22 = T[3, b] + a11_0 * K[0, 5, b] + a11_3 * K[3, 5, b] + a11_4 * K[4, 5, b] + a11_5 * K[5, 5, b] + a11_6 * K[6, 5, b] + a11_7 * K[7, 5, b] + a11_8 * K[8, 5, b] + a11_9 * K[9, 5, b] + a11_10 * K[10, 5, b]
-                I = tI[k, 11, b]
-                w = (zz - mse[b] * C) * I
-                u = pp + w * me[b] * S
-                K[11, 0, b] = (D[b] * w + me[b] * C) * w - nu1[b] * u
-                K[11, 1, b] = -(D[b] * pp + nu3[b]) * w - nu1[b] * u * me[b] * S
-                j11 = -nu1[b]
-                j12 = (2.0 * D[b] * w + me[b] * C - nu1[b] * me[b] * S) * I
-                j21 = -D[b] * w - nu1[b] * me[b] * S
-                j22 = -(D[b] * pp + nu3[b] + nu1[b] * me[b] * me[b] * S * S) * I
-                K[11, 2, b] = j11 * t11 + j12 * t21
-                K[11, 3, b] = j21 * t11 + j22 * t21
-                K[11, 4, b] = j11 * t12 + j12 * t22
-                K[11, 5, b] = j21 * t12 + j22 * t22
-                K[11, 6, b] = j11 + j22
-            for b in range(nb_):
-                if alive[b]:
-                    p[b] += b0 * K[0, 0, b] + b5 * K[5, 0, b] + b6 * K[6, 0, b] + b7 * K[7, 0, b] + b8 * K[8, 0, b] + b9 * K[9, 0, b] + b10 * K[10, 0, b] + b11 * K[11, 0, b]
-                    z[b] += b0 * K[0, 1, b] + b5 * K[5, 1, b] + b6 * K[6, 1, b] + b7 * K[7, 1, b] + b8 * K[8, 1, b] + b9 * K[9, 1, b] + b10 * K[10, 1, b] + b11 * K[11, 1, b]
-                    T[0, b] += b0 * K[0, 2, b] + b5 * K[5, 2, b] + b6 * K[6, 2, b] + b7 * K[7, 2, b] + b8 * K[8, 2, b] + b9 * K[9, 2, b] + b10 * K[10, 2, b] + b11 * K[11, 2, b]
-                    T[1, b] += b0 * K[0, 3, b] + b5 * K[5, 3, b] + b6 * K[6, 3, b] + b7 * K[7, 3, b] + b8 * K[8, 3, b] + b9 * K[9, 3, b] + b10 * K[10, 3, b] + b11 * K[11, 3, b]
-                    T[2, b] += b0 * K[0, 4, b] + b5 * K[5, 4, b] + b6 * K[6, 4, b] + b7 * K[7, 4, b] + b8 * K[8, 4, b] + b9 * K[9, 4, b] + b10 * K[10, 4, b] + b11 * K[11, 4, b]
-                    T[3, b] += b0 * K[0, 5, b] + b5 * K[5, 5, b] + b6 * K[6, 5, b] + b7 * K[7, 5, b] + b8 * K[8, 5, b] + b9 * K[9, 5, b] + b10 * K[10, 5, b] + b11 * K[11, 5, b]
-                    div[b] += b0 * K[0, 6, b] + b5 * K[5, 6, b] + b6 * K[6, 6, b] + b7 * K[7, 6, b] + b8 * K[8, 6, b] + b9 * K[9, 6, b] + b10 * K[10, 6, b] + b11 * K[11, 6, b]
-            if (k + 1) % sub == 0:
-                for b in range(nb_):
-                    if not alive[b]:
-                        continue
-                    r11 = math.sqrt(T[0, b] * T[0, b] + T[1, b] * T[1, b])
-                    if not (r11 > 0.0 and r11 < math.inf):
+    W = np.zeros((108, 8))
+    grow = np.ones((2, 8))
+    live = np.zeros(8, dtype=np.bool_)
+    done = 0
+    for c0 in range(0, nb_, 8):
+        for l in range(8):
+            b = min(c0 + l, nb_ - 1)
+            W[0, l] = p[b]
+            W[1, l] = z[b]
+            W[2, l] = T[0, b]
+            W[3, l] = T[1, b]
+            W[4, l] = T[2, b]
+            W[5, l] = T[3, b]
+            W[7, l] = prm[7, b]
+            W[8, l] = prm[5, b]
+            W[9, l] = prm[6, b]
+            W[10, l] = prm[0, b] * prm[4, b]
+            W[11, l] = prm[0, b] * prm[4, b] * prm[3, b]
+            live[l] = alive[b] and c0 + l < nb_
+        for it in range(n):
+            for l in range(8):
+                W[6, l] = 0.0
+            for k in range(steps):
+                for i in range(12):
+                    for l in range(8):
+                        W[96 + i, l] = tI[k, i, min(c0 + l, nb_ - 1)]
+                S = tS[k, 0]
+                C = tC[k, 0]
+                for l in range(8):
+                    pp = W[0, l]
+                    zz = W[1, l]
+                    t11 = W[2, l]
+                    t21 = W[3, l]
+                    t12 = W[4, l]
+                    t22 = W[5, l]
+                    I = W[96, l]
+                    D = W[7, l]
+                    nu1 = W[8, l]
+                    nu3 = W[9, l]
+                    me = W[10, l]
+                    w = (zz - W[11, l] * C) * I
+                    u = pp + w * me * S
+                    W[12, l] = (D * w + me * C) * w - nu1 * u
+                    W[13, l] = -(D * pp + nu3) * w - nu1 * u * me * S
+                    j11 = -nu1
+                    j12 = (2.0 * D * w + me * C - nu1 * me * S) * I
+                    j21 = -D * w - nu1 * me * S
+                    j22 = -(D * pp + nu3 + nu1 * me * me * S * S) * I
+                    W[14, l] = j11 * t11 + j12 * t21
+                    W[15, l] = j21 * t11 + j22 * t21
+                    W[16, l] = j11 * t12 + j12 * t22
+                    W[17, l] = j21 * t12 + j22 * t22
+                    W[18, l] = j11 + j22
+                S = tS[k, 1]
+                C = tC[k, 1]
+                for l in range(8):
+                    pp = W[0, l] + a1_0 * W[12, l]
+                    zz = W[1, l] + a1_0 * W[13, l]
+                    t11 = W[2, l] + a1_0 * W[14, l]
+                    t21 = W[3, l] + a1_0 * W[15, l]
+                    t12 = W[4, l] + a1_0 * W[16, l]
+                    t22 = W[5, l] + a1_0 * W[17, l]
+                    I = W[97, l]
+                    D = W[7, l]
+                    nu1 = W[8, l]
+                    nu3 = W[9, l]
+                    me = W[10, l]
+                    w = (zz - W[11, l] * C) * I
+                    u = pp + w * me * S
+                    W[19, l] = (D * w + me * C) * w - nu1 * u
+                    W[20, l] = -(D * pp + nu3) * w - nu1 * u * me * S
+                    j11 = -nu1
+                    j12 = (2.0 * D * w + me * C - nu1 * me * S) * I
+                    j21 = -D * w - nu1 * me * S
+                    j22 = -(D * pp + nu3 + nu1 * me * me * S * S) * I
+                    W[21, l] = j11 * t11 + j12 * t21
+                    W[22, l] = j21 * t11 + j22 * t21
+                    W[23, l] = j11 * t12 + j12 * t22
+                    W[24, l] = j21 * t12 + j22 * t22
+                    W[25, l] = j11 + j22
+                S = tS[k, 2]
+                C = tC[k, 2]
+                for l in range(8):
+                    pp = W[0, l] + a2_0 * W[12, l] + a2_1 * W[19, l]
+                    zz = W[1, l] + a2_0 * W[13, l] + a2_1 * W[20, l]
+                    t11 = W[2, l] + a2_0 * W[14, l] + a2_1 * W[21, l]
+                    t21 = W[3, l] + a2_0 * W[15, l] + a2_1 * W[22, l]
+                    t12 = W[4, l] + a2_0 * W[16, l] + a2_1 * W[23, l]
+                    t22 = W[5, l] + a2_0 * W[17, l] + a2_1 * W[24, l]
+                    I = W[98, l]
+                    D = W[7, l]
+                    nu1 = W[8, l]
+                    nu3 = W[9, l]
+                    me = W[10, l]
+                    w = (zz - W[11, l] * C) * I
+                    u = pp + w * me * S
+                    W[26, l] = (D * w + me * C) * w - nu1 * u
+                    W[27, l] = -(D * pp + nu3) * w - nu1 * u * me * S
+                    j11 = -nu1
+                    j12 = (2.0 * D * w + me * C - nu1 * me * S) * I
+                    j21 = -D * w - nu1 * me * S
+                    j22 = -(D * pp + nu3 + nu1 * me * me * S * S) * I
+                    W[28, l] = j11 * t11 + j12 * t21
+                    W[29, l] = j21 * t11 + j22 * t21
+                    W[30, l] = j11 * t12 + j12 * t22
+                    W[31, l] = j21 * t12 + j22 * t22
+                    W[32, l] = j11 + j22
+                S = tS[k, 3]
+                C = tC[k, 3]
+                for l in range(8):
+                    pp = W[0, l] + a3_0 * W[12, l] + a3_2 * W[26, l]
+                    zz = W[1, l] + a3_0 * W[13, l] + a3_2 * W[27, l]
+                    t11 = W[2, l] + a3_0 * W[14, l] + a3_2 * W[28, l]
+                    t21 = W[3, l] + a3_0 * W[15, l] + a3_2 * W[29, l]
+                    t12 = W[4, l] + a3_0 * W[16, l] + a3_2 * W[30, l]
+                    t22 = W[5, l] + a3_0 * W[17, l] + a3_2 * W[31, l]
+                    I = W[99, l]
+                    D = W[7, l]
+                    nu1 = W[8, l]
+                    nu3 = W[9, l]
+                    me = W[10, l]
+                    w = (zz - W[11, l] * C) * I
+                    u = pp + w * me * S
+                    W[33, l] = (D * w + me * C) * w - nu1 * u
+                    W[34, l] = -(D * pp + nu3) * w - nu1 * u * me * S
+                    j11 = -nu1
+                    j12 = (2.0 * D * w + me * C - nu1 * me * S) * I
+                    j21 = -D * w - nu1 * me * S
+                    j22 = -(D * pp + nu3 + nu1 * me * me * S * S) * I
+                    W[35, l] = j11 * t11 + j12 * t21
+                    W[36, l] = j21 * t11 + j22 * t21
+                    W[37, l] = j11 * t12 + j12 * t22
+                    W[38, l] = j21 * t12 + j22 * t22
+                    W[39, l] = j11 + j22
+                S = tS[k, 4]
+                C = tC[k, 4]
+                for l in range(8):
+                    pp = W[0, l] + a4_0 * W[12, l] + a4_2 * W[26, l] + a4_3 * W[33, l]
+                    zz = W[1, l] + a4_0 * W[13, l] + a4_2 * W[27, l] + a4_3 * W[34, l]
+                    t11 = W[2, l] + a4_0 * W[14, l] + a4_2 * W[28, l] + a4_3 * W[35, l]
+                    t21 = W[3, l] + a4_0 * W[15, l] + a4_2 * W[29, l] + a4_3 * W[36, l]
+                    t12 = W[4, l] + a4_0 * W[16, l] + a4_2 * W[30, l] + a4_3 * W[37, l]
+                    t22 = W[5, l] + a4_0 * W[17, l] + a4_2 * W[31, l] + a4_3 * W[38, l]
+                    I = W[100, l]
+                    D = W[7, l]
+                    nu1 = W[8, l]
+                    nu3 = W[9, l]
+                    me = W[10, l]
+                    w = (zz - W[11, l] * C) * I
+                    u = pp + w * me * S
+                    W[40, l] = (D * w + me * C) * w - nu1 * u
+                    W[41, l] = -(D * pp + nu3) * w - nu1 * u * me * S
+                    j11 = -nu1
+                    j12 = (2.0 * D * w + me * C - nu1 * me * S) * I
+                    j21 = -D * w - nu1 * me * S
+                    j22 = -(D * pp + nu3 + nu1 * me * me * S * S) * I
+                    W[42, l] = j11 * t11 + j12 * t21
+                    W[43, l] = j21 * t11 + j22 * t21
+                    W[44, l] = j11 * t12 + j12 * t22
+                    W[45, l] = j21 * t12 + j22 * t22
+                    W[46, l] = j11 + j22
+                S = tS[k, 5]
+                C = tC[k, 5]
+                for l in range(8):
+                    pp = W[0, l] + a5_0 * W[12, l] + a5_3 * W[33, l] + a5_4 * W[40, l]
+                    zz = W[1, l] + a5_0 * W[13, l] + a5_3 * W[34, l] + a5_4 * W[41, l]
+                    t11 = W[2, l] + a5_0 * W[14, l] + a5_3 * W[35, l] + a5_4 * W[42, l]
+                    t21 = W[3, l] + a5_0 * W[15, l] + a5_3 * W[36, l] + a5_4 * W[43, l]
+                    t12 = W[4, l] + a5_0 * W[16, l] + a5_3 * W[37, l] + a5_4 * W[44, l]
+                    t22 = W[5, l] + a5_0 * W[17, l] + a5_3 * W[38, l] + a5_4 * W[45, l]
+                    I = W[101, l]
+                    D = W[7, l]
+                    nu1 = W[8, l]
+                    nu3 = W[9, l]
+                    me = W[10, l]
+                    w = (zz - W[11, l] * C) * I
+                    u = pp + w * me * S
+                    W[47, l] = (D * w + me * C) * w - nu1 * u
+                    W[48, l] = -(D * pp + nu3) * w - nu1 * u * me * S
+                    j11 = -nu1
+                    j12 = (2.0 * D * w + me * C - nu1 * me * S) * I
+                    j21 = -D * w - nu1 * me * S
+                    j22 = -(D * pp + nu3 + nu1 * me * me * S * S) * I
+                    W[49, l] = j11 * t11 + j12 * t21
+                    W[50, l] = j21 * t11 + j22 * t21
+                    W[51, l] = j11 * t12 + j12 * t22
+                    W[52, l] = j21 * t12 + j22 * t22
+                    W[53, l] = j11 + j22
+                S = tS[k, 6]
+                C = tC[k, 6]
+                for l in range(8):
+                    pp = W[0, l] + a6_0 * W[12, l] + a6_3 * W[33, l] + a6_4 * W[40, l] + a6_5 * W[47, l]
+                    zz = W[1, l] + a6_0 * W[13, l] + a6_3 * W[34, l] + a6_4 * W[41, l] + a6_5 * W[48, l]
+                    t11 = W[2, l] + a6_0 * W[14, l] + a6_3 * W[35, l] + a6_4 * W[42, l] + a6_5 * W[49, l]
+                    t21 = W[3, l] + a6_0 * W[15, l] + a6_3 * W[36, l] + a6_4 * W[43, l] + a6_5 * W[50, l]
+                    t12 = W[4, l] + a6_0 * W[16, l] + a6_3 * W[37, l] + a6_4 * W[44, l] + a6_5 * W[51, l]
+                    t22 = W[5, l] + a6_0 * W[17, l] + a6_3 * W[38, l] + a6_4 * W[45, l] + a6_5 * W[52, l]
+                    I = W[102, l]
+                    D = W[7, l]
+                    nu1 = W[8, l]
+                    nu3 = W[9, l]
+                    me = W[10, l]
+                    w = (zz - W[11, l] * C) * I
+                    u = pp + w * me * S
+                    W[54, l] = (D * w + me * C) * w - nu1 * u
+                    W[55, l] = -(D * pp + nu3) * w - nu1 * u * me * S
+                    j11 = -nu1
+                    j12 = (2.0 * D * w + me * C - nu1 * me * S) * I
+                    j21 = -D * w - nu1 * me * S
+                    j22 = -(D * pp + nu3 + nu1 * me * me * S * S) * I
+                    W[56, l] = j11 * t11 + j12 * t21
+                    W[57, l] = j21 * t11 + j22 * t21
+                    W[58, l] = j11 * t12 + j12 * t22
+                    W[59, l] = j21 * t12 + j22 * t22
+                    W[60, l] = j11 + j22
+                S = tS[k, 7]
+                C = tC[k, 7]
+                for l in range(8):
+                    pp = W[0, l] + a7_0 * W[12, l] + a7_3 * W[33, l] + a7_4 * W[40, l] + a7_5 * W[47, l] + a7_6 * W[54, l]
+                    zz = W[1, l] + a7_0 * W[13, l] + a7_3 * W[34, l] + a7_4 * W[41, l] + a7_5 * W[48, l] + a7_6 * W[55, l]
+                    t11 = W[2, l] + a7_0 * W[14, l] + a7_3 * W[35, l] + a7_4 * W[42, l] + a7_5 * W[49, l] + a7_6 * W[56, l]
+                    t21 = W[3, l] + a7_0 * W[15, l] + a7_3 * W[36, l] + a7_4 * W[43, l] + a7_5 * W[50, l] + a7_6 * W[57, l]
+                    t12 = W[4, l] + a7_0 * W[16, l] + a7_3 * W[37, l] + a7_4 * W[44, l] + a7_5 * W[51, l] + a7_6 * W[58, l]
+                    t22 = W[5, l] + a7_0 * W[17, l] + a7_3 * W[38, l] + a7_4 * W[45, l] + a7_5 * W[52, l] + a7_6 * W[59, l]
+                    I = W[103, l]
+                    D = W[7, l]
+                    nu1 = W[8, l]
+                    nu3 = W[9, l]
+                    me = W[10, l]
+                    w = (zz - W[11, l] * C) * I
+                    u = pp + w * me * S
+                    W[61, l] = (D * w + me * C) * w - nu1 * u
+                    W[62, l] = -(D * pp + nu3) * w - nu1 * u * me * S
+                    j11 = -nu1
+                    j12 = (2.0 * D * w + me * C - nu1 * me * S) * I
+                    j21 = -D * w - nu1 * me * S
+                    j22 = -(D * pp + nu3 + nu1 * me * me * S * S) * I
+                    W[63, l] = j11 * t11 + j12 * t21
+                    W[64, l] = j21 * t11 + j22 * t21
+                    W[65, l] = j11 * t12 + j12 * t22
+                    W[66, l] = j21 * t12 + j22 * t22
+                    W[67, l] = j11 + j22
+                S = tS[k, 8]
+                C = tC[k, 8]
+                for l in range(8):
+                    pp = W[0, l] + a8_0 * W[12, l] + a8_3 * W[33, l] + a8_4 * W[40, l] + a8_5 * W[47, l] + a8_6 * W[54, l] + a8_7 * W[61, l]
+                    zz = W[1, l] + a8_0 * W[13, l] + a8_3 * W[34, l] + a8_4 * W[41, l] + a8_5 * W[48, l] + a8_6 * W[55, l] + a8_7 * W[62, l]
+                    t11 = W[2, l] + a8_0 * W[14, l] + a8_3 * W[35, l] + a8_4 * W[42, l] + a8_5 * W[49, l] + a8_6 * W[56, l] + a8_7 * W[63, l]
+                    t21 = W[3, l] + a8_0 * W[15, l] + a8_3 * W[36, l] + a8_4 * W[43, l] + a8_5 * W[50, l] + a8_6 * W[57, l] + a8_7 * W[64, l]
+                    t12 = W[4, l] + a8_0 * W[16, l] + a8_3 * W[37, l] + a8_4 * W[44, l] + a8_5 * W[51, l] + a8_6 * W[58, l] + a8_7 * W[65, l]
+                    t22 = W[5, l] + a8_0 * W[17, l] + a8_3 * W[38, l] + a8_4 * W[45, l] + a8_5 * W[52, l] + a8_6 * W[59, l] + a8_7 * W[66, l]
+                    I = W[104, l]
+                    D = W[7, l]
+                    nu1 = W[8, l]
+                    nu3 = W[9, l]
+                    me = W[10, l]
+                    w = (zz - W[11, l] * C) * I
+                    u = pp + w * me * S
+                    W[68, l] = (D * w + me * C) * w - nu1 * u
+                    W[69, l] = -(D * pp + nu3) * w - nu1 * u * me * S
+                    j11 = -nu1
+                    j12 = (2.0 * D * w + me * C - nu1 * me * S) * I
+                    j21 = -D * w - nu1 * me * S
+                    j22 = -(D * pp + nu3 + nu1 * me * me * S * S) * I
+                    W[70, l] = j11 * t11 + j12 * t21
+                    W[71, l] = j21 * t11 + j22 * t21
+                    W[72, l] = j11 * t12 + j12 * t22
+                    W[73, l] = j21 * t12 + j22 * t22
+                    W[74, l] = j11 + j22
+                S = tS[k, 9]
+                C = tC[k, 9]
+                for l in range(8):
+                    pp = W[0, l] + a9_0 * W[12, l] + a9_3 * W[33, l] + a9_4 * W[40, l] + a9_5 * W[47, l] + a9_6 * W[54, l] + a9_7 * W[61, l] + a9_8 * W[68, l]
+                    zz = W[1, l] + a9_0 * W[13, l] + a9_3 * W[34, l] + a9_4 * W[41, l] + a9_5 * W[48, l] + a9_6 * W[55, l] + a9_7 * W[62, l] + a9_8 * W[69, l]
+                    t11 = W[2, l] + a9_0 * W[14, l] + a9_3 * W[35, l] + a9_4 * W[42, l] + a9_5 * W[49, l] + a9_6 * W[56, l] + a9_7 * W[63, l] + a9_8 * W[70, l]
+                    t21 = W[3, l] + a9_0 * W[15, l] + a9_3 * W[36, l] + a9_4 * W[43, l] + a9_5 * W[50, l] + a9_6 * W[57, l] + a9_7 * W[64, l] + a9_8 * W[71, l]
+                    t12 = W[4, l] + a9_0 * W[16, l] + a9_3 * W[37, l] + a9_4 * W[44, l] + a9_5 * W[51, l] + a9_6 * W[58, l] + a9_7 * W[65, l] + a9_8 * W[72, l]
+                    t22 = W[5, l] + a9_0 * W[17, l] + a9_3 * W[38, l] + a9_4 * W[45, l] + a9_5 * W[52, l] + a9_6 * W[59, l] + a9_7 * W[66, l] + a9_8 * W[73, l]
+                    I = W[105, l]
+                    D = W[7, l]
+                    nu1 = W[8, l]
+                    nu3 = W[9, l]
+                    me = W[10, l]
+                    w = (zz - W[11, l] * C) * I
+                    u = pp + w * me * S
+                    W[75, l] = (D * w + me * C) * w - nu1 * u
+                    W[76, l] = -(D * pp + nu3) * w - nu1 * u * me * S
+                    j11 = -nu1
+                    j12 = (2.0 * D * w + me * C - nu1 * me * S) * I
+                    j21 = -D * w - nu1 * me * S
+                    j22 = -(D * pp + nu3 + nu1 * me * me * S * S) * I
+                    W[77, l] = j11 * t11 + j12 * t21
+                    W[78, l] = j21 * t11 + j22 * t21
+                    W[79, l] = j11 * t12 + j12 * t22
+                    W[80, l] = j21 * t12 + j22 * t22
+                    W[81, l] = j11 + j22
+                S = tS[k, 10]
+                C = tC[k, 10]
+                for l in range(8):
+                    pp = W[0, l] + a10_0 * W[12, l] + a10_3 * W[33, l] + a10_4 * W[40, l] + a10_5 * W[47, l] + a10_6 * W[54, l] + a10_7 * W[61, l] + a10_8 * W[68, l] + a10_9 * W[75, l]
+                    zz = W[1, l] + a10_0 * W[13, l] + a10_3 * W[34, l] + a10_4 * W[41, l] + a10_5 * W[48, l] + a10_6 * W[55, l] + a10_7 * W[62, l] + a10_8 * W[69, l] + a10_9 * W[76, l]
+                    t11 = W[2, l] + a10_0 * W[14, l] + a10_3 * W[35, l] + a10_4 * W[42, l] + a10_5 * W[49, l] + a10_6 * W[56, l] + a10_7 * W[63, l] + a10_8 * W[70, l] + a10_9 * W[77, l]
+                    t21 = W[3, l] + a10_0 * W[15, l] + a10_3 * W[36, l] + a10_4 * W[43, l] + a10_5 * W[50, l] + a10_6 * W[57, l] + a10_7 * W[64, l] + a10_8 * W[71, l] + a10_9 * W[78, l]
+                    t12 = W[4, l] + a10_0 * W[16, l] + a10_3 * W[37, l] + a10_4 * W[44, l] + a10_5 * W[51, l] + a10_6 * W[58, l] + a10_7 * W[65, l] + a10_8 * W[72, l] + a10_9 * W[79, l]
+                    t22 = W[5, l] + a10_0 * W[17, l] + a10_3 * W[38, l] + a10_4 * W[45, l] + a10_5 * W[52, l] + a10_6 * W[59, l] + a10_7 * W[66, l] + a10_8 * W[73, l] + a10_9 * W[80, l]
+                    I = W[106, l]
+                    D = W[7, l]
+                    nu1 = W[8, l]
+                    nu3 = W[9, l]
+                    me = W[10, l]
+                    w = (zz - W[11, l] * C) * I
+                    u = pp + w * me * S
+                    W[82, l] = (D * w + me * C) * w - nu1 * u
+                    W[83, l] = -(D * pp + nu3) * w - nu1 * u * me * S
+                    j11 = -nu1
+                    j12 = (2.0 * D * w + me * C - nu1 * me * S) * I
+                    j21 = -D * w - nu1 * me * S
+                    j22 = -(D * pp + nu3 + nu1 * me * me * S * S) * I
+                    W[84, l] = j11 * t11 + j12 * t21
+                    W[85, l] = j21 * t11 + j22 * t21
+                    W[86, l] = j11 * t12 + j12 * t22
+                    W[87, l] = j21 * t12 + j22 * t22
+                    W[88, l] = j11 + j22
+                S = tS[k, 11]
+                C = tC[k, 11]
+                for l in range(8):
+                    pp = W[0, l] + a11_0 * W[12, l] + a11_3 * W[33, l] + a11_4 * W[40, l] + a11_5 * W[47, l] + a11_6 * W[54, l] + a11_7 * W[61, l] + a11_8 * W[68, l] + a11_9 * W[75, l] + a11_10 * W[82, l]
+                    zz = W[1, l] + a11_0 * W[13, l] + a11_3 * W[34, l] + a11_4 * W[41, l] + a11_5 * W[48, l] + a11_6 * W[55, l] + a11_7 * W[62, l] + a11_8 * W[69, l] + a11_9 * W[76, l] + a11_10 * W[83, l]
+                    t11 = W[2, l] + a11_0 * W[14, l] + a11_3 * W[35, l] + a11_4 * W[42, l] + a11_5 * W[49, l] + a11_6 * W[56, l] + a11_7 * W[63, l] + a11_8 * W[70, l] + a11_9 * W[77, l] + a11_10 * W[84, l]
+                    t21 = W[3, l] + a11_0 * W[15, l] + a11_3 * W[36, l] + a11_4 * W[43, l] + a11_5 * W[50, l] + a11_6 * W[57, l] + a11_7 * W[64, l] + a11_8 * W[71, l] + a11_9 * W[78, l] + a11_10 * W[85, l]
+                    t12 = W[4, l] + a11_0 * W[16, l] + a11_3 * W[37, l] + a11_4 * W[44, l] + a11_5 * W[51, l] + a11_6 * W[58, l] + a11_7 * W[65, l] + a11_8 * W[72, l] + a11_9 * W[79, l] + a11_10 * W[86, l]
+                    t22 = W[5, l] + a11_0 * W[17, l] + a11_3 * W[38, l] + a11_4 * W[45, l] + a11_5 * W[52, l] + a11_6 * W[59, l] + a11_7 * W[66, l] + a11_8 * W[73, l] + a11_9 * W[80, l] + a11_10 * W[87, l]
+                    I = W[107, l]
+                    D = W[7, l]
+                    nu1 = W[8, l]
+                    nu3 = W[9, l]
+                    me = W[10, l]
+                    w = (zz - W[11, l] * C) * I
+                    u = pp + w * me * S
+                    W[89, l] = (D * w + me * C) * w - nu1 * u
+                    W[90, l] = -(D * pp + nu3) * w - nu1 * u * me * S
+                    j11 = -nu1
+                    j12 = (2.0 * D * w + me * C - nu1 * me * S) * I
+                    j21 = -D * w - nu1 * me * S
+                    j22 = -(D * pp + nu3 + nu1 * me * me * S * S) * I
+                    W[91, l] = j11 * t11 + j12 * t21
+                    W[92, l] = j21 * t11 + j22 * t21
+                    W[93, l] = j11 * t12 + j12 * t22
+                    W[94, l] = j21 * t12 + j22 * t22
+                    W[95, l] = j11 + j22
+                for l in range(8):
+                    W[0, l] += b0 * W[12, l] + b5 * W[47, l] + b6 * W[54, l] + b7 * W[61, l] + b8 * W[68, l] + b9 * W[75, l] + b10 * W[82, l] + b11 * W[89, l]
+                    W[1, l] += b0 * W[13, l] + b5 * W[48, l] + b6 * W[55, l] + b7 * W[62, l] + b8 * W[69, l] + b9 * W[76, l] + b10 * W[83, l] + b11 * W[90, l]
+                    W[2, l] += b0 * W[14, l] + b5 * W[49, l] + b6 * W[56, l] + b7 * W[63, l] + b8 * W[70, l] + b9 * W[77, l] + b10 * W[84, l] + b11 * W[91, l]
+                    W[3, l] += b0 * W[15, l] + b5 * W[50, l] + b6 * W[57, l] + b7 * W[64, l] + b8 * W[71, l] + b9 * W[78, l] + b10 * W[85, l] + b11 * W[92, l]
+                    W[4, l] += b0 * W[16, l] + b5 * W[51, l] + b6 * W[58, l] + b7 * W[65, l] + b8 * W[72, l] + b9 * W[79, l] + b10 * W[86, l] + b11 * W[93, l]
+                    W[5, l] += b0 * W[17, l] + b5 * W[52, l] + b6 * W[59, l] + b7 * W[66, l] + b8 * W[73, l] + b9 * W[80, l] + b10 * W[87, l] + b11 * W[94, l]
+                    W[6, l] += b0 * W[18, l] + b5 * W[53, l] + b6 * W[60, l] + b7 * W[67, l] + b8 * W[74, l] + b9 * W[81, l] + b10 * W[88, l] + b11 * W[95, l]
+                if (k + 1) % sub == 0:
+                    for l in range(8):
+                        r11 = math.sqrt(W[2, l] * W[2, l] + W[3, l] * W[3, l])
+                        W[2, l] /= r11
+                        W[3, l] /= r11
+                        r12 = W[2, l] * W[4, l] + W[3, l] * W[5, l]
+                        W[4, l] -= r12 * W[2, l]
+                        W[5, l] -= r12 * W[3, l]
+                        r22 = math.sqrt(W[4, l] * W[4, l] + W[5, l] * W[5, l])
+                        W[4, l] /= r22
+                        W[5, l] /= r22
+                        grow[0, l] *= r11
+                        grow[1, l] *= r22
+                        # logs taken once a period, or sooner before the products leave range
+                        if not (1e-150 < grow[0, l] < 1e150 and 1e-150 < grow[1, l] < 1e150):
+                            if live[l] and c0 + l < nb_:
+                                logs[0, c0 + l] += math.log(grow[0, l])
+                                logs[1, c0 + l] += math.log(grow[1, l])
+                            grow[0, l] = 1.0
+                            grow[1, l] = 1.0
+            anylive = False
+            for l in range(8):
+                b = c0 + l
+                if b >= nb_:
+                    break
+                if live[l]:
+                    g1 = math.log(grow[0, l])
+                    g2 = math.log(grow[1, l])
+                    if (abs(W[0, l]) < P_ESCAPE and abs(W[1, l]) < P_ESCAPE
+                            and abs(g1) < math.inf and abs(g2) < math.inf
+                            and abs(W[6, l]) < math.inf):
+                        logs[0, b] += g1
+                        logs[1, b] += g2
+                        logs[2, b] += W[6, l]
+                        p[b] = W[0, l]
+                        z[b] = W[1, l]
+                        anylive = True
+                    else:
+                        # escaped: frozen at the last good period; the lane idles on
+                        # a harmless state until the chunk ends
+                        live[l] = False
                         alive[b] = False
-                        continue
-                    T[0, b] /= r11
-                    T[1, b] /= r11
-                    r12 = T[0, b] * T[2, b] + T[1, b] * T[3, b]
-                    T[2, b] -= r12 * T[0, b]
-                    T[3, b] -= r12 * T[1, b]
-                    r22 = math.sqrt(T[2, b] * T[2, b] + T[3, b] * T[3, b])
-                    if not (r22 > 0.0 and r22 < math.inf):
+                        W[0, l] = 0.0
+                        W[1, l] = 0.0
+                        W[2, l] = 1.0
+                        W[3, l] = 0.0
+                        W[4, l] = 0.0
+                        W[5, l] = 1.0
+                grow[0, l] = 1.0
+                grow[1, l] = 1.0
+                if hist.shape[0] > 0:
+                    hist[it, 0, b] = logs[0, b]
+                    hist[it, 1, b] = logs[1, b]
+                    hist[it, 2, b] = logs[2, b]
+            if anylive:
+                done = max(done, it + 1)
+            else:
+                break
+        for l in range(min(8, nb_ - c0)):
+            T[0, c0 + l] = W[2, l]
+            T[1, c0 + l] = W[3, l]
+            T[2, c0 + l] = W[4, l]
+            T[3, c0 + l] = W[5, l]
+    return done
+
+
+
+@nb.njit(cache=True)
+def tangent_pz1(p, z, T, alive, n, tS, tC, tI, prm, logs, hist):
+    """Advance ``n`` periods of the orbits and their 2 x 2 tangent matrices ``T`` (4, B)
+    (rows ``t11, t21, t12, t22``; columns of T are the tangent vectors), 1 orbit(s)
+    at a time, with Gram-Schmidt 16 times per period.  ``logs`` (3, B) accumulates the
+    log stretching of both vectors and the integrated divergence; ``hist`` (n, 3, B), if
+    it has rows, gets the running sums after each period.  Escaped orbits are frozen
+    with ``alive[b] = False``.  Returns the periods done by the last orbit alive."""
+    nb_ = p.shape[0]
+    steps = tS.shape[0]
+    h = 2.0 * math.pi / steps
+    sub = max(1, steps // 16)
+    a1_0 = 0.05260015195876773 * h
+    a2_0 = 0.0197250569845379 * h
+    a2_1 = 0.0591751709536137 * h
+    a3_0 = 0.02958758547680685 * h
+    a3_2 = 0.08876275643042054 * h
+    a4_0 = 0.2413651341592667 * h
+    a4_2 = -0.8845494793282861 * h
+    a4_3 = 0.924834003261792 * h
+    a5_0 = 0.037037037037037035 * h
+    a5_3 = 0.17082860872947386 * h
+    a5_4 = 0.12546768756682242 * h
+    a6_0 = 0.037109375 * h
+    a6_3 = 0.17025221101954405 * h
+    a6_4 = 0.06021653898045596 * h
+    a6_5 = -0.017578125 * h
+    a7_0 = 0.03709200011850479 * h
+    a7_3 = 0.17038392571223998 * h
+    a7_4 = 0.10726203044637328 * h
+    a7_5 = -0.015319437748624402 * h
+    a7_6 = 0.008273789163814023 * h
+    a8_0 = 0.6241109587160757 * h
+    a8_3 = -3.3608926294469414 * h
+    a8_4 = -0.868219346841726 * h
+    a8_5 = 27.59209969944671 * h
+    a8_6 = 20.154067550477894 * h
+    a8_7 = -43.48988418106996 * h
+    a9_0 = 0.47766253643826434 * h
+    a9_3 = -2.4881146199716677 * h
+    a9_4 = -0.590290826836843 * h
+    a9_5 = 21.230051448181193 * h
+    a9_6 = 15.279233632882423 * h
+    a9_7 = -33.28821096898486 * h
+    a9_8 = -0.020331201708508627 * h
+    a10_0 = -0.9371424300859873 * h
+    a10_3 = 5.186372428844064 * h
+    a10_4 = 1.0914373489967295 * h
+    a10_5 = -8.149787010746927 * h
+    a10_6 = -18.52006565999696 * h
+    a10_7 = 22.739487099350505 * h
+    a10_8 = 2.4936055526796523 * h
+    a10_9 = -3.0467644718982196 * h
+    a11_0 = 2.273310147516538 * h
+    a11_3 = -10.53449546673725 * h
+    a11_4 = -2.0008720582248625 * h
+    a11_5 = -17.9589318631188 * h
+    a11_6 = 27.94888452941996 * h
+    a11_7 = -2.8589982771350235 * h
+    a11_8 = -8.87285693353063 * h
+    a11_9 = 12.360567175794303 * h
+    a11_10 = 0.6433927460157636 * h
+    b0 = 0.054293734116568765 * h
+    b5 = 4.450312892752409 * h
+    b6 = 1.8915178993145003 * h
+    b7 = -5.801203960010585 * h
+    b8 = 0.3111643669578199 * h
+    b9 = -0.1521609496625161 * h
+    b10 = 0.20136540080403034 * h
+    b11 = 0.04471061572777259 * h
+    W = np.zeros((108, 1))
+    grow = np.ones((2, 1))
+    live = np.zeros(1, dtype=np.bool_)
+    done = 0
+    for c0 in range(0, nb_, 1):
+        for l in range(1):
+            b = min(c0 + l, nb_ - 1)
+            W[0, l] = p[b]
+            W[1, l] = z[b]
+            W[2, l] = T[0, b]
+            W[3, l] = T[1, b]
+            W[4, l] = T[2, b]
+            W[5, l] = T[3, b]
+            W[7, l] = prm[7, b]
+            W[8, l] = prm[5, b]
+            W[9, l] = prm[6, b]
+            W[10, l] = prm[0, b] * prm[4, b]
+            W[11, l] = prm[0, b] * prm[4, b] * prm[3, b]
+            live[l] = alive[b] and c0 + l < nb_
+        for it in range(n):
+            for l in range(1):
+                W[6, l] = 0.0
+            for k in range(steps):
+                for i in range(12):
+                    for l in range(1):
+                        W[96 + i, l] = tI[k, i, min(c0 + l, nb_ - 1)]
+                S = tS[k, 0]
+                C = tC[k, 0]
+                for l in range(1):
+                    pp = W[0, l]
+                    zz = W[1, l]
+                    t11 = W[2, l]
+                    t21 = W[3, l]
+                    t12 = W[4, l]
+                    t22 = W[5, l]
+                    I = W[96, l]
+                    D = W[7, l]
+                    nu1 = W[8, l]
+                    nu3 = W[9, l]
+                    me = W[10, l]
+                    w = (zz - W[11, l] * C) * I
+                    u = pp + w * me * S
+                    W[12, l] = (D * w + me * C) * w - nu1 * u
+                    W[13, l] = -(D * pp + nu3) * w - nu1 * u * me * S
+                    j11 = -nu1
+                    j12 = (2.0 * D * w + me * C - nu1 * me * S) * I
+                    j21 = -D * w - nu1 * me * S
+                    j22 = -(D * pp + nu3 + nu1 * me * me * S * S) * I
+                    W[14, l] = j11 * t11 + j12 * t21
+                    W[15, l] = j21 * t11 + j22 * t21
+                    W[16, l] = j11 * t12 + j12 * t22
+                    W[17, l] = j21 * t12 + j22 * t22
+                    W[18, l] = j11 + j22
+                S = tS[k, 1]
+                C = tC[k, 1]
+                for l in range(1):
+                    pp = W[0, l] + a1_0 * W[12, l]
+                    zz = W[1, l] + a1_0 * W[13, l]
+                    t11 = W[2, l] + a1_0 * W[14, l]
+                    t21 = W[3, l] + a1_0 * W[15, l]
+                    t12 = W[4, l] + a1_0 * W[16, l]
+                    t22 = W[5, l] + a1_0 * W[17, l]
+                    I = W[97, l]
+                    D = W[7, l]
+                    nu1 = W[8, l]
+                    nu3 = W[9, l]
+                    me = W[10, l]
+                    w = (zz - W[11, l] * C) * I
+                    u = pp + w * me * S
+                    W[19, l] = (D * w + me * C) * w - nu1 * u
+                    W[20, l] = -(D * pp + nu3) * w - nu1 * u * me * S
+                    j11 = -nu1
+                    j12 = (2.0 * D * w + me * C - nu1 * me * S) * I
+                    j21 = -D * w - nu1 * me * S
+                    j22 = -(D * pp + nu3 + nu1 * me * me * S * S) * I
+                    W[21, l] = j11 * t11 + j12 * t21
+                    W[22, l] = j21 * t11 + j22 * t21
+                    W[23, l] = j11 * t12 + j12 * t22
+                    W[24, l] = j21 * t12 + j22 * t22
+                    W[25, l] = j11 + j22
+                S = tS[k, 2]
+                C = tC[k, 2]
+                for l in range(1):
+                    pp = W[0, l] + a2_0 * W[12, l] + a2_1 * W[19, l]
+                    zz = W[1, l] + a2_0 * W[13, l] + a2_1 * W[20, l]
+                    t11 = W[2, l] + a2_0 * W[14, l] + a2_1 * W[21, l]
+                    t21 = W[3, l] + a2_0 * W[15, l] + a2_1 * W[22, l]
+                    t12 = W[4, l] + a2_0 * W[16, l] + a2_1 * W[23, l]
+                    t22 = W[5, l] + a2_0 * W[17, l] + a2_1 * W[24, l]
+                    I = W[98, l]
+                    D = W[7, l]
+                    nu1 = W[8, l]
+                    nu3 = W[9, l]
+                    me = W[10, l]
+                    w = (zz - W[11, l] * C) * I
+                    u = pp + w * me * S
+                    W[26, l] = (D * w + me * C) * w - nu1 * u
+                    W[27, l] = -(D * pp + nu3) * w - nu1 * u * me * S
+                    j11 = -nu1
+                    j12 = (2.0 * D * w + me * C - nu1 * me * S) * I
+                    j21 = -D * w - nu1 * me * S
+                    j22 = -(D * pp + nu3 + nu1 * me * me * S * S) * I
+                    W[28, l] = j11 * t11 + j12 * t21
+                    W[29, l] = j21 * t11 + j22 * t21
+                    W[30, l] = j11 * t12 + j12 * t22
+                    W[31, l] = j21 * t12 + j22 * t22
+                    W[32, l] = j11 + j22
+                S = tS[k, 3]
+                C = tC[k, 3]
+                for l in range(1):
+                    pp = W[0, l] + a3_0 * W[12, l] + a3_2 * W[26, l]
+                    zz = W[1, l] + a3_0 * W[13, l] + a3_2 * W[27, l]
+                    t11 = W[2, l] + a3_0 * W[14, l] + a3_2 * W[28, l]
+                    t21 = W[3, l] + a3_0 * W[15, l] + a3_2 * W[29, l]
+                    t12 = W[4, l] + a3_0 * W[16, l] + a3_2 * W[30, l]
+                    t22 = W[5, l] + a3_0 * W[17, l] + a3_2 * W[31, l]
+                    I = W[99, l]
+                    D = W[7, l]
+                    nu1 = W[8, l]
+                    nu3 = W[9, l]
+                    me = W[10, l]
+                    w = (zz - W[11, l] * C) * I
+                    u = pp + w * me * S
+                    W[33, l] = (D * w + me * C) * w - nu1 * u
+                    W[34, l] = -(D * pp + nu3) * w - nu1 * u * me * S
+                    j11 = -nu1
+                    j12 = (2.0 * D * w + me * C - nu1 * me * S) * I
+                    j21 = -D * w - nu1 * me * S
+                    j22 = -(D * pp + nu3 + nu1 * me * me * S * S) * I
+                    W[35, l] = j11 * t11 + j12 * t21
+                    W[36, l] = j21 * t11 + j22 * t21
+                    W[37, l] = j11 * t12 + j12 * t22
+                    W[38, l] = j21 * t12 + j22 * t22
+                    W[39, l] = j11 + j22
+                S = tS[k, 4]
+                C = tC[k, 4]
+                for l in range(1):
+                    pp = W[0, l] + a4_0 * W[12, l] + a4_2 * W[26, l] + a4_3 * W[33, l]
+                    zz = W[1, l] + a4_0 * W[13, l] + a4_2 * W[27, l] + a4_3 * W[34, l]
+                    t11 = W[2, l] + a4_0 * W[14, l] + a4_2 * W[28, l] + a4_3 * W[35, l]
+                    t21 = W[3, l] + a4_0 * W[15, l] + a4_2 * W[29, l] + a4_3 * W[36, l]
+                    t12 = W[4, l] + a4_0 * W[16, l] + a4_2 * W[30, l] + a4_3 * W[37, l]
+                    t22 = W[5, l] + a4_0 * W[17, l] + a4_2 * W[31, l] + a4_3 * W[38, l]
+                    I = W[100, l]
+                    D = W[7, l]
+                    nu1 = W[8, l]
+                    nu3 = W[9, l]
+                    me = W[10, l]
+                    w = (zz - W[11, l] * C) * I
+                    u = pp + w * me * S
+                    W[40, l] = (D * w + me * C) * w - nu1 * u
+                    W[41, l] = -(D * pp + nu3) * w - nu1 * u * me * S
+                    j11 = -nu1
+                    j12 = (2.0 * D * w + me * C - nu1 * me * S) * I
+                    j21 = -D * w - nu1 * me * S
+                    j22 = -(D * pp + nu3 + nu1 * me * me * S * S) * I
+                    W[42, l] = j11 * t11 + j12 * t21
+                    W[43, l] = j21 * t11 + j22 * t21
+                    W[44, l] = j11 * t12 + j12 * t22
+                    W[45, l] = j21 * t12 + j22 * t22
+                    W[46, l] = j11 + j22
+                S = tS[k, 5]
+                C = tC[k, 5]
+                for l in range(1):
+                    pp = W[0, l] + a5_0 * W[12, l] + a5_3 * W[33, l] + a5_4 * W[40, l]
+                    zz = W[1, l] + a5_0 * W[13, l] + a5_3 * W[34, l] + a5_4 * W[41, l]
+                    t11 = W[2, l] + a5_0 * W[14, l] + a5_3 * W[35, l] + a5_4 * W[42, l]
+                    t21 = W[3, l] + a5_0 * W[15, l] + a5_3 * W[36, l] + a5_4 * W[43, l]
+                    t12 = W[4, l] + a5_0 * W[16, l] + a5_3 * W[37, l] + a5_4 * W[44, l]
+                    t22 = W[5, l] + a5_0 * W[17, l] + a5_3 * W[38, l] + a5_4 * W[45, l]
+                    I = W[101, l]
+                    D = W[7, l]
+                    nu1 = W[8, l]
+                    nu3 = W[9, l]
+                    me = W[10, l]
+                    w = (zz - W[11, l] * C) * I
+                    u = pp + w * me * S
+                    W[47, l] = (D * w + me * C) * w - nu1 * u
+                    W[48, l] = -(D * pp + nu3) * w - nu1 * u * me * S
+                    j11 = -nu1
+                    j12 = (2.0 * D * w + me * C - nu1 * me * S) * I
+                    j21 = -D * w - nu1 * me * S
+                    j22 = -(D * pp + nu3 + nu1 * me * me * S * S) * I
+                    W[49, l] = j11 * t11 + j12 * t21
+                    W[50, l] = j21 * t11 + j22 * t21
+                    W[51, l] = j11 * t12 + j12 * t22
+                    W[52, l] = j21 * t12 + j22 * t22
+                    W[53, l] = j11 + j22
+                S = tS[k, 6]
+                C = tC[k, 6]
+                for l in range(1):
+                    pp = W[0, l] + a6_0 * W[12, l] + a6_3 * W[33, l] + a6_4 * W[40, l] + a6_5 * W[47, l]
+                    zz = W[1, l] + a6_0 * W[13, l] + a6_3 * W[34, l] + a6_4 * W[41, l] + a6_5 * W[48, l]
+                    t11 = W[2, l] + a6_0 * W[14, l] + a6_3 * W[35, l] + a6_4 * W[42, l] + a6_5 * W[49, l]
+                    t21 = W[3, l] + a6_0 * W[15, l] + a6_3 * W[36, l] + a6_4 * W[43, l] + a6_5 * W[50, l]
+                    t12 = W[4, l] + a6_0 * W[16, l] + a6_3 * W[37, l] + a6_4 * W[44, l] + a6_5 * W[51, l]
+                    t22 = W[5, l] + a6_0 * W[17, l] + a6_3 * W[38, l] + a6_4 * W[45, l] + a6_5 * W[52, l]
+                    I = W[102, l]
+                    D = W[7, l]
+                    nu1 = W[8, l]
+                    nu3 = W[9, l]
+                    me = W[10, l]
+                    w = (zz - W[11, l] * C) * I
+                    u = pp + w * me * S
+                    W[54, l] = (D * w + me * C) * w - nu1 * u
+                    W[55, l] = -(D * pp + nu3) * w - nu1 * u * me * S
+                    j11 = -nu1
+                    j12 = (2.0 * D * w + me * C - nu1 * me * S) * I
+                    j21 = -D * w - nu1 * me * S
+                    j22 = -(D * pp + nu3 + nu1 * me * me * S * S) * I
+                    W[56, l] = j11 * t11 + j12 * t21
+                    W[57, l] = j21 * t11 + j22 * t21
+                    W[58, l] = j11 * t12 + j12 * t22
+                    W[59, l] = j21 * t12 + j22 * t22
+                    W[60, l] = j11 + j22
+                S = tS[k, 7]
+                C = tC[k, 7]
+                for l in range(1):
+                    pp = W[0, l] + a7_0 * W[12, l] + a7_3 * W[33, l] + a7_4 * W[40, l] + a7_5 * W[47, l] + a7_6 * W[54, l]
+                    zz = W[1, l] + a7_0 * W[13, l] + a7_3 * W[34, l] + a7_4 * W[41, l] + a7_5 * W[48, l] + a7_6 * W[55, l]
+                    t11 = W[2, l] + a7_0 * W[14, l] + a7_3 * W[35, l] + a7_4 * W[42, l] + a7_5 * W[49, l] + a7_6 * W[56, l]
+                    t21 = W[3, l] + a7_0 * W[15, l] + a7_3 * W[36, l] + a7_4 * W[43, l] + a7_5 * W[50, l] + a7_6 * W[57, l]
+                    t12 = W[4, l] + a7_0 * W[16, l] + a7_3 * W[37, l] + a7_4 * W[44, l] + a7_5 * W[51, l] + a7_6 * W[58, l]
+                    t22 = W[5, l] + a7_0 * W[17, l] + a7_3 * W[38, l] + a7_4 * W[45, l] + a7_5 * W[52, l] + a7_6 * W[59, l]
+                    I = W[103, l]
+                    D = W[7, l]
+                    nu1 = W[8, l]
+                    nu3 = W[9, l]
+                    me = W[10, l]
+                    w = (zz - W[11, l] * C) * I
+                    u = pp + w * me * S
+                    W[61, l] = (D * w + me * C) * w - nu1 * u
+                    W[62, l] = -(D * pp + nu3) * w - nu1 * u * me * S
+                    j11 = -nu1
+                    j12 = (2.0 * D * w + me * C - nu1 * me * S) * I
+                    j21 = -D * w - nu1 * me * S
+                    j22 = -(D * pp + nu3 + nu1 * me * me * S * S) * I
+                    W[63, l] = j11 * t11 + j12 * t21
+                    W[64, l] = j21 * t11 + j22 * t21
+                    W[65, l] = j11 * t12 + j12 * t22
+                    W[66, l] = j21 * t12 + j22 * t22
+                    W[67, l] = j11 + j22
+                S = tS[k, 8]
+                C = tC[k, 8]
+                for l in range(1):
+                    pp = W[0, l] + a8_0 * W[12, l] + a8_3 * W[33, l] + a8_4 * W[40, l] + a8_5 * W[47, l] + a8_6 * W[54, l] + a8_7 * W[61, l]
+                    zz = W[1, l] + a8_0 * W[13, l] + a8_3 * W[34, l] + a8_4 * W[41, l] + a8_5 * W[48, l] + a8_6 * W[55, l] + a8_7 * W[62, l]
+                    t11 = W[2, l] + a8_0 * W[14, l] + a8_3 * W[35, l] + a8_4 * W[42, l] + a8_5 * W[49, l] + a8_6 * W[56, l] + a8_7 * W[63, l]
+                    t21 = W[3, l] + a8_0 * W[15, l] + a8_3 * W[36, l] + a8_4 * W[43, l] + a8_5 * W[50, l] + a8_6 * W[57, l] + a8_7 * W[64, l]
+                    t12 = W[4, l] + a8_0 * W[16, l] + a8_3 * W[37, l] + a8_4 * W[44, l] + a8_5 * W[51, l] + a8_6 * W[58, l] + a8_7 * W[65, l]
+                    t22 = W[5, l] + a8_0 * W[17, l] + a8_3 * W[38, l] + a8_4 * W[45, l] + a8_5 * W[52, l] + a8_6 * W[59, l] + a8_7 * W[66, l]
+                    I = W[104, l]
+                    D = W[7, l]
+                    nu1 = W[8, l]
+                    nu3 = W[9, l]
+                    me = W[10, l]
+                    w = (zz - W[11, l] * C) * I
+                    u = pp + w * me * S
+                    W[68, l] = (D * w + me * C) * w - nu1 * u
+                    W[69, l] = -(D * pp + nu3) * w - nu1 * u * me * S
+                    j11 = -nu1
+                    j12 = (2.0 * D * w + me * C - nu1 * me * S) * I
+                    j21 = -D * w - nu1 * me * S
+                    j22 = -(D * pp + nu3 + nu1 * me * me * S * S) * I
+                    W[70, l] = j11 * t11 + j12 * t21
+                    W[71, l] = j21 * t11 + j22 * t21
+                    W[72, l] = j11 * t12 + j12 * t22
+                    W[73, l] = j21 * t12 + j22 * t22
+                    W[74, l] = j11 + j22
+                S = tS[k, 9]
+                C = tC[k, 9]
+                for l in range(1):
+                    pp = W[0, l] + a9_0 * W[12, l] + a9_3 * W[33, l] + a9_4 * W[40, l] + a9_5 * W[47, l] + a9_6 * W[54, l] + a9_7 * W[61, l] + a9_8 * W[68, l]
+                    zz = W[1, l] + a9_0 * W[13, l] + a9_3 * W[34, l] + a9_4 * W[41, l] + a9_5 * W[48, l] + a9_6 * W[55, l] + a9_7 * W[62, l] + a9_8 * W[69, l]
+                    t11 = W[2, l] + a9_0 * W[14, l] + a9_3 * W[35, l] + a9_4 * W[42, l] + a9_5 * W[49, l] + a9_6 * W[56, l] + a9_7 * W[63, l] + a9_8 * W[70, l]
+                    t21 = W[3, l] + a9_0 * W[15, l] + a9_3 * W[36, l] + a9_4 * W[43, l] + a9_5 * W[50, l] + a9_6 * W[57, l] + a9_7 * W[64, l] + a9_8 * W[71, l]
+                    t12 = W[4, l] + a9_0 * W[16, l] + a9_3 * W[37, l] + a9_4 * W[44, l] + a9_5 * W[51, l] + a9_6 * W[58, l] + a9_7 * W[65, l] + a9_8 * W[72, l]
+                    t22 = W[5, l] + a9_0 * W[17, l] + a9_3 * W[38, l] + a9_4 * W[45, l] + a9_5 * W[52, l] + a9_6 * W[59, l] + a9_7 * W[66, l] + a9_8 * W[73, l]
+                    I = W[105, l]
+                    D = W[7, l]
+                    nu1 = W[8, l]
+                    nu3 = W[9, l]
+                    me = W[10, l]
+                    w = (zz - W[11, l] * C) * I
+                    u = pp + w * me * S
+                    W[75, l] = (D * w + me * C) * w - nu1 * u
+                    W[76, l] = -(D * pp + nu3) * w - nu1 * u * me * S
+                    j11 = -nu1
+                    j12 = (2.0 * D * w + me * C - nu1 * me * S) * I
+                    j21 = -D * w - nu1 * me * S
+                    j22 = -(D * pp + nu3 + nu1 * me * me * S * S) * I
+                    W[77, l] = j11 * t11 + j12 * t21
+                    W[78, l] = j21 * t11 + j22 * t21
+                    W[79, l] = j11 * t12 + j12 * t22
+                    W[80, l] = j21 * t12 + j22 * t22
+                    W[81, l] = j11 + j22
+                S = tS[k, 10]
+                C = tC[k, 10]
+                for l in range(1):
+                    pp = W[0, l] + a10_0 * W[12, l] + a10_3 * W[33, l] + a10_4 * W[40, l] + a10_5 * W[47, l] + a10_6 * W[54, l] + a10_7 * W[61, l] + a10_8 * W[68, l] + a10_9 * W[75, l]
+                    zz = W[1, l] + a10_0 * W[13, l] + a10_3 * W[34, l] + a10_4 * W[41, l] + a10_5 * W[48, l] + a10_6 * W[55, l] + a10_7 * W[62, l] + a10_8 * W[69, l] + a10_9 * W[76, l]
+                    t11 = W[2, l] + a10_0 * W[14, l] + a10_3 * W[35, l] + a10_4 * W[42, l] + a10_5 * W[49, l] + a10_6 * W[56, l] + a10_7 * W[63, l] + a10_8 * W[70, l] + a10_9 * W[77, l]
+                    t21 = W[3, l] + a10_0 * W[15, l] + a10_3 * W[36, l] + a10_4 * W[43, l] + a10_5 * W[50, l] + a10_6 * W[57, l] + a10_7 * W[64, l] + a10_8 * W[71, l] + a10_9 * W[78, l]
+                    t12 = W[4, l] + a10_0 * W[16, l] + a10_3 * W[37, l] + a10_4 * W[44, l] + a10_5 * W[51, l] + a10_6 * W[58, l] + a10_7 * W[65, l] + a10_8 * W[72, l] + a10_9 * W[79, l]
+                    t22 = W[5, l] + a10_0 * W[17, l] + a10_3 * W[38, l] + a10_4 * W[45, l] + a10_5 * W[52, l] + a10_6 * W[59, l] + a10_7 * W[66, l] + a10_8 * W[73, l] + a10_9 * W[80, l]
+                    I = W[106, l]
+                    D = W[7, l]
+                    nu1 = W[8, l]
+                    nu3 = W[9, l]
+                    me = W[10, l]
+                    w = (zz - W[11, l] * C) * I
+                    u = pp + w * me * S
+                    W[82, l] = (D * w + me * C) * w - nu1 * u
+                    W[83, l] = -(D * pp + nu3) * w - nu1 * u * me * S
+                    j11 = -nu1
+                    j12 = (2.0 * D * w + me * C - nu1 * me * S) * I
+                    j21 = -D * w - nu1 * me * S
+                    j22 = -(D * pp + nu3 + nu1 * me * me * S * S) * I
+                    W[84, l] = j11 * t11 + j12 * t21
+                    W[85, l] = j21 * t11 + j22 * t21
+                    W[86, l] = j11 * t12 + j12 * t22
+                    W[87, l] = j21 * t12 + j22 * t22
+                    W[88, l] = j11 + j22
+                S = tS[k, 11]
+                C = tC[k, 11]
+                for l in range(1):
+                    pp = W[0, l] + a11_0 * W[12, l] + a11_3 * W[33, l] + a11_4 * W[40, l] + a11_5 * W[47, l] + a11_6 * W[54, l] + a11_7 * W[61, l] + a11_8 * W[68, l] + a11_9 * W[75, l] + a11_10 * W[82, l]
+                    zz = W[1, l] + a11_0 * W[13, l] + a11_3 * W[34, l] + a11_4 * W[41, l] + a11_5 * W[48, l] + a11_6 * W[55, l] + a11_7 * W[62, l] + a11_8 * W[69, l] + a11_9 * W[76, l] + a11_10 * W[83, l]
+                    t11 = W[2, l] + a11_0 * W[14, l] + a11_3 * W[35, l] + a11_4 * W[42, l] + a11_5 * W[49, l] + a11_6 * W[56, l] + a11_7 * W[63, l] + a11_8 * W[70, l] + a11_9 * W[77, l] + a11_10 * W[84, l]
+                    t21 = W[3, l] + a11_0 * W[15, l] + a11_3 * W[36, l] + a11_4 * W[43, l] + a11_5 * W[50, l] + a11_6 * W[57, l] + a11_7 * W[64, l] + a11_8 * W[71, l] + a11_9 * W[78, l] + a11_10 * W[85, l]
+                    t12 = W[4, l] + a11_0 * W[16, l] + a11_3 * W[37, l] + a11_4 * W[44, l] + a11_5 * W[51, l] + a11_6 * W[58, l] + a11_7 * W[65, l] + a11_8 * W[72, l] + a11_9 * W[79, l] + a11_10 * W[86, l]
+                    t22 = W[5, l] + a11_0 * W[17, l] + a11_3 * W[38, l] + a11_4 * W[45, l] + a11_5 * W[52, l] + a11_6 * W[59, l] + a11_7 * W[66, l] + a11_8 * W[73, l] + a11_9 * W[80, l] + a11_10 * W[87, l]
+                    I = W[107, l]
+                    D = W[7, l]
+                    nu1 = W[8, l]
+                    nu3 = W[9, l]
+                    me = W[10, l]
+                    w = (zz - W[11, l] * C) * I
+                    u = pp + w * me * S
+                    W[89, l] = (D * w + me * C) * w - nu1 * u
+                    W[90, l] = -(D * pp + nu3) * w - nu1 * u * me * S
+                    j11 = -nu1
+                    j12 = (2.0 * D * w + me * C - nu1 * me * S) * I
+                    j21 = -D * w - nu1 * me * S
+                    j22 = -(D * pp + nu3 + nu1 * me * me * S * S) * I
+                    W[91, l] = j11 * t11 + j12 * t21
+                    W[92, l] = j21 * t11 + j22 * t21
+                    W[93, l] = j11 * t12 + j12 * t22
+                    W[94, l] = j21 * t12 + j22 * t22
+                    W[95, l] = j11 + j22
+                for l in range(1):
+                    W[0, l] += b0 * W[12, l] + b5 * W[47, l] + b6 * W[54, l] + b7 * W[61, l] + b8 * W[68, l] + b9 * W[75, l] + b10 * W[82, l] + b11 * W[89, l]
+                    W[1, l] += b0 * W[13, l] + b5 * W[48, l] + b6 * W[55, l] + b7 * W[62, l] + b8 * W[69, l] + b9 * W[76, l] + b10 * W[83, l] + b11 * W[90, l]
+                    W[2, l] += b0 * W[14, l] + b5 * W[49, l] + b6 * W[56, l] + b7 * W[63, l] + b8 * W[70, l] + b9 * W[77, l] + b10 * W[84, l] + b11 * W[91, l]
+                    W[3, l] += b0 * W[15, l] + b5 * W[50, l] + b6 * W[57, l] + b7 * W[64, l] + b8 * W[71, l] + b9 * W[78, l] + b10 * W[85, l] + b11 * W[92, l]
+                    W[4, l] += b0 * W[16, l] + b5 * W[51, l] + b6 * W[58, l] + b7 * W[65, l] + b8 * W[72, l] + b9 * W[79, l] + b10 * W[86, l] + b11 * W[93, l]
+                    W[5, l] += b0 * W[17, l] + b5 * W[52, l] + b6 * W[59, l] + b7 * W[66, l] + b8 * W[73, l] + b9 * W[80, l] + b10 * W[87, l] + b11 * W[94, l]
+                    W[6, l] += b0 * W[18, l] + b5 * W[53, l] + b6 * W[60, l] + b7 * W[67, l] + b8 * W[74, l] + b9 * W[81, l] + b10 * W[88, l] + b11 * W[95, l]
+                if (k + 1) % sub == 0:
+                    for l in range(1):
+                        r11 = math.sqrt(W[2, l] * W[2, l] + W[3, l] * W[3, l])
+                        W[2, l] /= r11
+                        W[3, l] /= r11
+                        r12 = W[2, l] * W[4, l] + W[3, l] * W[5, l]
+                        W[4, l] -= r12 * W[2, l]
+                        W[5, l] -= r12 * W[3, l]
+                        r22 = math.sqrt(W[4, l] * W[4, l] + W[5, l] * W[5, l])
+                        W[4, l] /= r22
+                        W[5, l] /= r22
+                        grow[0, l] *= r11
+                        grow[1, l] *= r22
+                        # logs taken once a period, or sooner before the products leave range
+                        if not (1e-150 < grow[0, l] < 1e150 and 1e-150 < grow[1, l] < 1e150):
+                            if live[l] and c0 + l < nb_:
+                                logs[0, c0 + l] += math.log(grow[0, l])
+                                logs[1, c0 + l] += math.log(grow[1, l])
+                            grow[0, l] = 1.0
+                            grow[1, l] = 1.0
+            anylive = False
+            for l in range(1):
+                b = c0 + l
+                if b >= nb_:
+                    break
+                if live[l]:
+                    g1 = math.log(grow[0, l])
+                    g2 = math.log(grow[1, l])
+                    if (abs(W[0, l]) < P_ESCAPE and abs(W[1, l]) < P_ESCAPE
+                            and abs(g1) < math.inf and abs(g2) < math.inf
+                            and abs(W[6, l]) < math.inf):
+                        logs[0, b] += g1
+                        logs[1, b] += g2
+                        logs[2, b] += W[6, l]
+                        p[b] = W[0, l]
+                        z[b] = W[1, l]
+                        anylive = True
+                    else:
+                        # escaped: frozen at the last good period; the lane idles on
+                        # a harmless state until the chunk ends
+                        live[l] = False
                         alive[b] = False
-                        continue
-                    T[2, b] /= r22
-                    T[3, b] /= r22
-                    logs[0, b] += math.log(r11)
-                    logs[1, b] += math.log(r22)
-        anyalive = False
-        for b in range(nb_):
-            if alive[b]:
-                logs[2, b] += div[b]
-                if not (abs(p[b]) < P_ESCAPE and abs(z[b]) < P_ESCAPE and div[b] == div[b]):
-                    alive[b] = False
-            if alive[b]:
-                anyalive = True
-            if hist.shape[0] > 0:
-                hist[it, 0, b] = logs[0, b]
-                hist[it, 1, b] = logs[1, b]
-                hist[it, 2, b] = logs[2, b]
-        if not anyalive:
-            return it + 1
-    return n
+                        W[0, l] = 0.0
+                        W[1, l] = 0.0
+                        W[2, l] = 1.0
+                        W[3, l] = 0.0
+                        W[4, l] = 0.0
+                        W[5, l] = 1.0
+                grow[0, l] = 1.0
+                grow[1, l] = 1.0
+                if hist.shape[0] > 0:
+                    hist[it, 0, b] = logs[0, b]
+                    hist[it, 1, b] = logs[1, b]
+                    hist[it, 2, b] = logs[2, b]
+            if anylive:
+                done = max(done, it + 1)
+            else:
+                break
+        for l in range(min(1, nb_ - c0)):
+            T[0, c0 + l] = W[2, l]
+            T[1, c0 + l] = W[3, l]
+            T[2, c0 + l] = W[4, l]
+            T[3, c0 + l] = W[5, l]
+    return done
+
+
+def tangent_pz(p, z, T, alive, n, tS, tC, tI, prm, logs, hist):
+    """:func:`tangent_pz8` for batches of at least 8 orbits (vectorised across
+    them), :func:`tangent_pz1` otherwise; the same numbers either way."""
+    f = tangent_pz8 if p.shape[0] >= 8 else tangent_pz1
+    return f(p, z, T, alive, n, tS, tC, tI, prm, logs, hist)

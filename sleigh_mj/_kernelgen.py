@@ -116,114 +116,194 @@ def map_pz(p, z, alive, n, tS, tC, tI, prm, out):
     return "\n".join(L)
 
 
-def _ksum(base, c, i):
-    terms = "".join(f" + a{i}_{j} * K[{j}, {c}, b]" for j in range(i) if A[i, j] != 0)
-    return f"{base}{terms}"
+# Work-array rows of the tangent kernel: state (p, z, t11, t21, t12, t22), the
+# divergence integrated over the current period, per-lane parameters, the stage
+# derivatives K[i][c] and the step's 12 values of tI.
+_W_DIV = 6
+_W_PRM = 7  # D, nu1, nu3, me, mse
+_W_K = 12
+_W_I = _W_K + 7 * NST
+_W_ROWS = _W_I + NST
+LANES = 8
 
 
-def _kbsum(c):
-    return " + ".join(f"b{i} * K[{i}, {c}, b]" for i in range(NST) if B[i] != 0)
+def _wk(i, c):
+    return _W_K + 7 * i + c
 
 
-def gen_tangent() -> str:
-    L = ['''
+def _wsum(c, i):
+    terms = "".join(f" + a{i}_{j} * W[{_wk(j, c)}, l]" for j in range(i) if A[i, j] != 0)
+    return f"W[{c}, l]{terms}"
+
+
+def _wbsum(c):
+    return " + ".join(f"b{i} * W[{_wk(i, c)}, l]" for i in range(NST) if B[i] != 0)
+
+
+def gen_tangent(lanes: int) -> str:
+    """The tangent kernel for chunks of ``lanes`` orbits.
+
+    All arithmetic reads and writes one local work array ``W`` (rows, lanes) whose
+    shape is a compile-time constant, so the compiler sees that rows do not
+    overlap and vectorises the lane loops without runtime alias checks (which it
+    refuses for loops this short).  The lanes of a chunk past the end of the batch
+    repeat its last orbit and are never written back.
+    """
+    name = f"tangent_pz{lanes}"
+    L = [f'''
 
 @nb.njit(cache=True)
-def tangent_pz(p, z, T, alive, n, tS, tC, tI, prm, logs, hist):
+def {name}(p, z, T, alive, n, tS, tC, tI, prm, logs, hist):
     """Advance ``n`` periods of the orbits and their 2 x 2 tangent matrices ``T`` (4, B)
-    (rows ``t11, t21, t12, t22``; columns of T are the tangent vectors), with
-    Gram-Schmidt 16 times per period.  ``logs`` (3, B) accumulates the log stretching
-    of both vectors and the integrated divergence; ``hist`` (n, 3, B), if it has rows,
-    gets the running sums after each period.  Escaped orbits are frozen with
-    ``alive[b] = False``."""
+    (rows ``t11, t21, t12, t22``; columns of T are the tangent vectors), {lanes} orbit(s)
+    at a time, with Gram-Schmidt 16 times per period.  ``logs`` (3, B) accumulates the
+    log stretching of both vectors and the integrated divergence; ``hist`` (n, 3, B), if
+    it has rows, gets the running sums after each period.  Escaped orbits are frozen
+    with ``alive[b] = False``.  Returns the periods done by the last orbit alive."""
     nb_ = p.shape[0]
     steps = tS.shape[0]
     h = 2.0 * math.pi / steps
     sub = max(1, steps // 16)''']
     L += _coef()
-    L.append("    D = prm[7]\n    nu1 = prm[5]\n    nu3 = prm[6]\n    me = prm[0] * prm[4]\n"
-             "    mse = me * prm[3]")
-    L.append("    K = np.empty((12, 7, nb_))")
-    L.append('''    div = np.zeros(nb_)
-    for it in range(n):
-        for b in range(nb_):
-            div[b] = 0.0
-        for k in range(steps):''')
+    L.append(f'''    W = np.zeros(({_W_ROWS}, {lanes}))
+    grow = np.ones((2, {lanes}))
+    live = np.zeros({lanes}, dtype=np.bool_)
+    done = 0
+    for c0 in range(0, nb_, {lanes}):
+        for l in range({lanes}):
+            b = min(c0 + l, nb_ - 1)
+            W[0, l] = p[b]
+            W[1, l] = z[b]
+            W[2, l] = T[0, b]
+            W[3, l] = T[1, b]
+            W[4, l] = T[2, b]
+            W[5, l] = T[3, b]
+            W[{_W_PRM}, l] = prm[7, b]
+            W[{_W_PRM + 1}, l] = prm[5, b]
+            W[{_W_PRM + 2}, l] = prm[6, b]
+            W[{_W_PRM + 3}, l] = prm[0, b] * prm[4, b]
+            W[{_W_PRM + 4}, l] = prm[0, b] * prm[4, b] * prm[3, b]
+            live[l] = alive[b] and c0 + l < nb_
+        for it in range(n):
+            for l in range({lanes}):
+                W[{_W_DIV}, l] = 0.0
+            for k in range(steps):
+                for i in range({NST}):
+                    for l in range({lanes}):
+                        W[{_W_I} + i, l] = tI[k, i, min(c0 + l, nb_ - 1)]''')
     for i in range(NST):
-        L.append(f'''            S = tS[k, {i}]
-            C = tC[k, {i}]
-            for b in range(nb_):
-                pp = {_ksum('p[b]', 0, i)}
-                zz = {_ksum('z[b]', 1, i)}
-                t11 = {_ksum('T[0, b]', 2, i)}
-                t21 = {_ksum('T[1, b]', 3, i)}
-                t12 = {_ksum('T[2, b]', 4, i)}
-                t22 = {_ksum('T[3, b]', 5, i)}
-                I = tI[k, {i}, b]
-                w = (zz - mse[b] * C) * I
-                u = pp + w * me[b] * S
-                K[{i}, 0, b] = (D[b] * w + me[b] * C) * w - nu1[b] * u
-                K[{i}, 1, b] = -(D[b] * pp + nu3[b]) * w - nu1[b] * u * me[b] * S
-                j11 = -nu1[b]
-                j12 = (2.0 * D[b] * w + me[b] * C - nu1[b] * me[b] * S) * I
-                j21 = -D[b] * w - nu1[b] * me[b] * S
-                j22 = -(D[b] * pp + nu3[b] + nu1[b] * me[b] * me[b] * S * S) * I
-                K[{i}, 2, b] = j11 * t11 + j12 * t21
-                K[{i}, 3, b] = j21 * t11 + j22 * t21
-                K[{i}, 4, b] = j11 * t12 + j12 * t22
-                K[{i}, 5, b] = j21 * t12 + j22 * t22
-                K[{i}, 6, b] = j11 + j22''')
-    L.append(f'''            for b in range(nb_):
-                if alive[b]:
-                    p[b] += {_kbsum(0)}
-                    z[b] += {_kbsum(1)}
-                    T[0, b] += {_kbsum(2)}
-                    T[1, b] += {_kbsum(3)}
-                    T[2, b] += {_kbsum(4)}
-                    T[3, b] += {_kbsum(5)}
-                    div[b] += {_kbsum(6)}
-            if (k + 1) % sub == 0:
-                for b in range(nb_):
-                    if not alive[b]:
-                        continue
-                    r11 = math.sqrt(T[0, b] * T[0, b] + T[1, b] * T[1, b])
-                    if not (r11 > 0.0 and r11 < math.inf):
+        L.append(f'''                S = tS[k, {i}]
+                C = tC[k, {i}]
+                for l in range({lanes}):
+                    pp = {_wsum(0, i)}
+                    zz = {_wsum(1, i)}
+                    t11 = {_wsum(2, i)}
+                    t21 = {_wsum(3, i)}
+                    t12 = {_wsum(4, i)}
+                    t22 = {_wsum(5, i)}
+                    I = W[{_W_I + i}, l]
+                    D = W[{_W_PRM}, l]
+                    nu1 = W[{_W_PRM + 1}, l]
+                    nu3 = W[{_W_PRM + 2}, l]
+                    me = W[{_W_PRM + 3}, l]
+                    w = (zz - W[{_W_PRM + 4}, l] * C) * I
+                    u = pp + w * me * S
+                    W[{_wk(i, 0)}, l] = (D * w + me * C) * w - nu1 * u
+                    W[{_wk(i, 1)}, l] = -(D * pp + nu3) * w - nu1 * u * me * S
+                    j11 = -nu1
+                    j12 = (2.0 * D * w + me * C - nu1 * me * S) * I
+                    j21 = -D * w - nu1 * me * S
+                    j22 = -(D * pp + nu3 + nu1 * me * me * S * S) * I
+                    W[{_wk(i, 2)}, l] = j11 * t11 + j12 * t21
+                    W[{_wk(i, 3)}, l] = j21 * t11 + j22 * t21
+                    W[{_wk(i, 4)}, l] = j11 * t12 + j12 * t22
+                    W[{_wk(i, 5)}, l] = j21 * t12 + j22 * t22
+                    W[{_wk(i, 6)}, l] = j11 + j22''')
+    L.append(f"                for l in range({lanes}):")
+    for c in range(7):
+        L.append(f"                    W[{c}, l] += {_wbsum(c)}")
+    L.append(f'''                if (k + 1) % sub == 0:
+                    for l in range({lanes}):
+                        r11 = math.sqrt(W[2, l] * W[2, l] + W[3, l] * W[3, l])
+                        W[2, l] /= r11
+                        W[3, l] /= r11
+                        r12 = W[2, l] * W[4, l] + W[3, l] * W[5, l]
+                        W[4, l] -= r12 * W[2, l]
+                        W[5, l] -= r12 * W[3, l]
+                        r22 = math.sqrt(W[4, l] * W[4, l] + W[5, l] * W[5, l])
+                        W[4, l] /= r22
+                        W[5, l] /= r22
+                        grow[0, l] *= r11
+                        grow[1, l] *= r22
+                        # logs taken once a period, or sooner before the products leave range
+                        if not (1e-150 < grow[0, l] < 1e150 and 1e-150 < grow[1, l] < 1e150):
+                            if live[l] and c0 + l < nb_:
+                                logs[0, c0 + l] += math.log(grow[0, l])
+                                logs[1, c0 + l] += math.log(grow[1, l])
+                            grow[0, l] = 1.0
+                            grow[1, l] = 1.0
+            anylive = False
+            for l in range({lanes}):
+                b = c0 + l
+                if b >= nb_:
+                    break
+                if live[l]:
+                    g1 = math.log(grow[0, l])
+                    g2 = math.log(grow[1, l])
+                    if (abs(W[0, l]) < P_ESCAPE and abs(W[1, l]) < P_ESCAPE
+                            and abs(g1) < math.inf and abs(g2) < math.inf
+                            and abs(W[{_W_DIV}, l]) < math.inf):
+                        logs[0, b] += g1
+                        logs[1, b] += g2
+                        logs[2, b] += W[{_W_DIV}, l]
+                        p[b] = W[0, l]
+                        z[b] = W[1, l]
+                        anylive = True
+                    else:
+                        # escaped: frozen at the last good period; the lane idles on
+                        # a harmless state until the chunk ends
+                        live[l] = False
                         alive[b] = False
-                        continue
-                    T[0, b] /= r11
-                    T[1, b] /= r11
-                    r12 = T[0, b] * T[2, b] + T[1, b] * T[3, b]
-                    T[2, b] -= r12 * T[0, b]
-                    T[3, b] -= r12 * T[1, b]
-                    r22 = math.sqrt(T[2, b] * T[2, b] + T[3, b] * T[3, b])
-                    if not (r22 > 0.0 and r22 < math.inf):
-                        alive[b] = False
-                        continue
-                    T[2, b] /= r22
-                    T[3, b] /= r22
-                    logs[0, b] += math.log(r11)
-                    logs[1, b] += math.log(r22)
-        anyalive = False
-        for b in range(nb_):
-            if alive[b]:
-                logs[2, b] += div[b]
-                if not (abs(p[b]) < P_ESCAPE and abs(z[b]) < P_ESCAPE and div[b] == div[b]):
-                    alive[b] = False
-            if alive[b]:
-                anyalive = True
-            if hist.shape[0] > 0:
-                hist[it, 0, b] = logs[0, b]
-                hist[it, 1, b] = logs[1, b]
-                hist[it, 2, b] = logs[2, b]
-        if not anyalive:
-            return it + 1
-    return n
+                        W[0, l] = 0.0
+                        W[1, l] = 0.0
+                        W[2, l] = 1.0
+                        W[3, l] = 0.0
+                        W[4, l] = 0.0
+                        W[5, l] = 1.0
+                grow[0, l] = 1.0
+                grow[1, l] = 1.0
+                if hist.shape[0] > 0:
+                    hist[it, 0, b] = logs[0, b]
+                    hist[it, 1, b] = logs[1, b]
+                    hist[it, 2, b] = logs[2, b]
+            if anylive:
+                done = max(done, it + 1)
+            else:
+                break
+        for l in range(min({lanes}, nb_ - c0)):
+            T[0, c0 + l] = W[2, l]
+            T[1, c0 + l] = W[3, l]
+            T[2, c0 + l] = W[4, l]
+            T[3, c0 + l] = W[5, l]
+    return done
 ''')
     return "\n".join(L)
 
 
+def gen_tangent_dispatch() -> str:
+    return f'''
+
+def tangent_pz(p, z, T, alive, n, tS, tC, tI, prm, logs, hist):
+    """:func:`tangent_pz{LANES}` for batches of at least {LANES} orbits (vectorised across
+    them), :func:`tangent_pz1` otherwise; the same numbers either way."""
+    f = tangent_pz{LANES} if p.shape[0] >= {LANES} else tangent_pz1
+    return f(p, z, T, alive, n, tS, tC, tI, prm, logs, hist)
+'''
+
+
 def source() -> str:
-    return HEADER + gen_map() + "\n" + gen_tangent()
+    return (HEADER + gen_map() + "\n" + gen_tangent(LANES) + "\n" + gen_tangent(1)
+            + gen_tangent_dispatch())
 
 
 PATH = os.path.join(os.path.dirname(os.path.abspath(__file__)), "_generated.py")

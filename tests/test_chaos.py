@@ -62,6 +62,38 @@ def test_largest_exponent_against_two_nearby_trajectories():
     assert fd == pytest.approx(r.exponents[0], abs=max(4 * r.stderr[0], 0.03))
 
 
+def test_tangent_lanes_bit_identical_to_single_orbits_and_to_monodromy_products():
+    # 11 orbits = one full chunk of the vectorised kernel and a partial one, mixed
+    # parameters, one escaping (s = 0 grows without bound): each lane must give exactly
+    # the numbers of its orbit run alone (the scalar kernel)
+    names = ["fig10g", "fig11c", "fig13b", "fig5a", "fig10a", "fig11a"]  # fig5a: s = 0
+    prms = np.stack([reduced.pack(preset(n)) for n in (names * 2)[:11]], axis=1)
+    p0 = np.linspace(0.2, 0.6, 11)
+    z0 = np.linspace(-0.1, 0.1, 11)
+    kw = dict(transient=60, periods=100, batches=5, history=True)
+    r = chaos.lyapunov_batch(prms, p0, z0, **kw)
+    assert list(r["alive"]) == [i % 6 != 3 for i in range(11)]
+    for b in range(11):
+        one = chaos.lyapunov_batch(prms[:, b:b + 1], p0[b:b + 1], z0[b:b + 1], **kw)
+        assert one["alive"][0] == r["alive"][b]
+        for key in ("exponents", "stderr", "divergence", "p", "z"):
+            np.testing.assert_array_equal(one[key][..., 0], r[key][..., b])
+        if r["alive"][b]:
+            np.testing.assert_array_equal(one["hist"][:, :, 0], r["hist"][:, :, b])
+    # independent path: product of one-period monodromy matrices along the orbit (the
+    # generic integrator, QR once a period) gives the same exponents
+    prm = preset("fig10g")
+    a = reduced.poincare_map(prm, 0.5, 0.0, 200)[-1]
+    ours = chaos.lyapunov_batch(reduced.pack(prm)[:, None], [a[0]], [a[1]], transient=0,
+                                periods=200, batches=2)["exponents"][:, 0]
+    Q, logs = np.eye(2), np.zeros(2)
+    for _ in range(200):
+        Q, R = np.linalg.qr(chaos.monodromy(prm, *a)["matrix"] @ Q)
+        logs += np.log(np.abs(np.diag(R)))
+        a = reduced.poincare_map(prm, *a, 1)[-1]
+    np.testing.assert_allclose(ours, logs / 200, rtol=0, atol=1e-10)
+
+
 def test_kaplan_yorke_paper_values_fig11():
     # Paper: 1.54 (Fig 11a) and 1.17 (Fig 11c), frictionless, from p = 5, q = 0
     a = chaos.lyapunov(preset("fig11a"), 5.0, 0.0, transient=1000, periods=20000)
