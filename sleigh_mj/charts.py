@@ -126,11 +126,25 @@ def orbit_diagram(params: SleighParams, vary: tuple, *, p0: float = 0.0, q0: flo
             p, q = float(pts[-1, 0]), float(pts[-1, 1])
             half = reduced.trajectory(prm, p, q, 1, samples=2)
             asym[i] = math.hypot(half.p[1] - p, half.q[1] + q)
-            if lyap_periods > 0:
-                r = chaos.lyapunov(prm, p, q, transient=0, periods=lyap_periods, batches=5)
-                ex[i] = r.exponents
-            regime[i] = chaos.classify(pts[-keep:], ex[i] if lyap_periods > 0 else None).code
             bar.update()
+    # exponents from the continued points, CHUNK values at a time through the vectorised
+    # kernel (the numbers of chaos.lyapunov run on each value alone)
+    ok = np.flatnonzero(~escaped)
+    if lyap_periods > 0:
+        bar = _io.progress(ok.size, desc="exponents", quiet=quiet)
+        for c in range(0, ok.size, CHUNK):
+            idx = ok[c:c + CHUNK]
+            prms = np.stack([reduced.pack(params.replace(**{name: float(vals[i])}))
+                             for i in idx], axis=1)
+            # z = q at tau = 0
+            r = chaos.lyapunov_batch(prms, P[idx, -1], Q[idx, -1], transient=0,
+                                     periods=lyap_periods, batches=5)
+            ex[idx] = r["exponents"].T
+            bar.update(idx.size)
+        bar.close()
+    for i in ok:
+        regime[i] = chaos.classify(np.column_stack([P[i], Q[i]]),
+                                   ex[i] if lyap_periods > 0 else None).code
     return {"values": vals, "p": P, "q": Q, "exponents": ex, "asymmetry": asym,
             "regime": regime, "escaped": escaped}
 

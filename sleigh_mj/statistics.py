@@ -204,8 +204,12 @@ def validate_statistics(params: SleighParams, *, p0: float = 0.5, q0: float = 0.
                          for s in starts[segments * (j + 1):segments * (j + 2)]])
               for j in range(nfloor)]
     # reduced Lyapunov exponent: variational equations, same segments
-    lr = [chaos.lyapunov(params, s[0], s[1], transient=0, periods=per_seg, batches=5).exponents[0]
-          for s in starts[:segments]]
+    # (one batch: the numbers of chaos.lyapunov run on each segment alone)
+    seg = starts[:segments]
+    lr = list(chaos.lyapunov_batch(
+        np.repeat(reduced.pack(params)[:, None], segments, axis=1), seg[:, 0],
+        reduced.pq_to_z(0.0, seg[:, 0], seg[:, 1], params), transient=0, periods=per_seg,
+        batches=5)["exponents"][0])
     lf = [r["logs"] / per_seg for r in results]
     F = np.vstack([f[1:, :2] for f in full])
     R = np.vstack([r[1:, :2] for r in red])
