@@ -142,39 +142,95 @@ def bench_mujoco(params: SleighParams, *, steps: int = 200000) -> dict:
             "mujoco_constrained_over_bare": constrained / bare}
 
 
-def bench_lyapunov(params: SleighParams, *, periods: int = 20000, scipy_periods: int = 10) -> dict:
-    """Map periods per second with the tangent dynamics, one core, against scipy.
-
-    scipy integrates the same 6-dimensional system (state and two tangent vectors,
-    exact Jacobian of eq 12) with DOP853 at ``rtol=1e-10, atol=1e-12``.
-    """
-    from . import chaos
-
-    start = reduced.poincare_map(params, 0.5, 0.0, 200, on_escape="truncate")[-1]
-    chaos.lyapunov(params, *start, transient=0, periods=20)
-    t = time.perf_counter()
-    chaos.lyapunov(params, *start, transient=0, periods=periods)
-    ours = periods / (time.perf_counter() - t)
+def _tangent_rhs(params):
     prm = reduced.pack(params)
+    c2 = params.mu * (1 - params.mu) * params.eps**2
 
     def f(t, y):
         dy = np.empty(7)
         S = np.sin(t)
-        inv = 1.0 / (params.J + params.mu * (1 - params.mu) * params.eps**2 * S * S)
         y7 = np.concatenate([y, [0.0]])
-        reduced._rhs(S, np.cos(t), inv, y7, dy, prm, reduced.MODE_TANGENT)
+        reduced._rhs(S, np.cos(t), 1.0 / (params.J + c2 * S * S), y7, dy, prm,
+                     reduced.MODE_TANGENT)
         return dy[:6]
 
-    y0 = np.array([start[0], start[1], 1.0, 0.0, 0.0, 1.0])
+    return f
+
+
+def _scipy_tangent(params, p, q, periods, rtol, atol):
+    """State and tangent matrix (identity at the start) after ``periods`` with scipy."""
+    z = float(reduced.pq_to_z(0.0, p, q, params))
+    y0 = np.array([p, z, 1.0, 0.0, 0.0, 1.0])
+    sol = solve_ivp(_tangent_rhs(params), (0, 2 * np.pi * periods), y0, method="DOP853",
+                    rtol=rtol, atol=atol)
+    return sol.y[:, -1]
+
+
+def bench_lyapunov(params: SleighParams, *, periods: int = 20000, scipy_periods: int = 10) -> dict:
+    """Map periods per second with the tangent dynamics, one core, against scipy.
+
+    scipy integrates the same 6-dimensional system (state and two tangent vectors,
+    exact Jacobian of eq 12) with DOP853 at ``rtol=1e-10, atol=1e-12``.  This
+    package runs 32 orbits on the attractor together on one core (as charts,
+    orbit diagrams and the statistics do: the kernel is vectorised across them)
+    and, separately, one orbit alone (:func:`chaos.lyapunov`; its speed is bounded
+    by the latency of one orbit's arithmetic, not by the core's throughput).
+
+    Accuracy: the largest one-period error of the state and of the tangent matrix
+    (:func:`chaos.monodromy`, the same scheme and step), each relative to its largest
+    entry, over 10 points of the orbit, against DOP853 at ``rtol=1e-13``.
+
+    Returns
+    -------
+    dict
+        ``lyapunov_periods_per_s`` (32 orbits, one core), ``lyapunov_speedup``;
+        ``lyapunov_single_orbit_periods_per_s``, ``lyapunov_single_orbit_speedup``;
+        ``scipy_lyapunov_periods_per_s``; ``lyapunov_err``, ``scipy_lyapunov_err``.
+    """
+    from . import chaos
+
+    start = reduced.poincare_map(params, 0.5, 0.0, 200, on_escape="truncate")[-1]
+    orbit = reduced.poincare_map(params, *start, 31)
+    err, err_sp = 0.0, 0.0
+    for p, q in orbit[:10]:
+        ref = _scipy_tangent(params, p, q, 1, 1e-13, 1e-14)
+        sp_ = _scipy_tangent(params, p, q, 1, 1e-10, 1e-12)
+        # z = q at tau = 2*pi*n, so the map's end point is (p, z) there
+        ours = np.concatenate([reduced.poincare_map(params, p, q, 1)[-1],
+                               chaos.monodromy(params, p, q)["matrix"].T.ravel()])
+        for a in (ours, sp_):
+            d = max(np.abs(a[:2] - ref[:2]).max() / np.abs(ref[:2]).max(),
+                    np.abs(a[2:] - ref[2:]).max() / np.abs(ref[2:]).max())
+            if a is ours:
+                err = max(err, d)
+            else:
+                err_sp = max(err_sp, d)
+    # one orbit
+    chaos.lyapunov(params, *start, transient=0, periods=20)
     t = time.perf_counter()
-    solve_ivp(f, (0, 2 * np.pi * scipy_periods), y0, method="DOP853", rtol=1e-10, atol=1e-12)
+    chaos.lyapunov(params, *start, transient=0, periods=periods)
+    single = periods / (time.perf_counter() - t)
+    # 32 orbits on one core
+    B = 32
+    prms = np.repeat(reduced.pack(params)[:, None], B, axis=1)
+    z0 = reduced.pq_to_z(0.0, orbit[:, 0], orbit[:, 1], params)
+    chaos.lyapunov_batch(prms, orbit[:, 0], z0, transient=0, periods=4)
+    nb_periods = max(2, periods // 8)
+    t = time.perf_counter()
+    chaos.lyapunov_batch(prms, orbit[:, 0], z0, transient=0, periods=nb_periods)
+    batch = B * nb_periods / (time.perf_counter() - t)
+    t = time.perf_counter()
+    _scipy_tangent(params, *start, scipy_periods, 1e-10, 1e-12)
     sp = scipy_periods / (time.perf_counter() - t)
-    return {"lyapunov_periods_per_s": ours, "scipy_lyapunov_periods_per_s": sp,
-            "lyapunov_speedup": ours / sp}
+    return {"lyapunov_periods_per_s": batch, "lyapunov_speedup": batch / sp,
+            "lyapunov_single_orbit_periods_per_s": single,
+            "lyapunov_single_orbit_speedup": single / sp,
+            "scipy_lyapunov_periods_per_s": sp,
+            "lyapunov_err": float(err), "scipy_lyapunov_err": float(err_sp)}
 
 
-def bench_chart(params: SleighParams, *, nx: int = 32, ny: int = 16, transient: int = 200,
-                periods: int = 200) -> dict:
+def bench_chart(params: SleighParams, *, nx: int = 32, ny: int = 16, transient: int = 500,
+                periods: int = 500) -> dict:
     """Lyapunov-chart throughput on all cores, and the parallel efficiency against one.
 
     Returns ``chart_periods_per_s`` (all cores), ``chart_periods_per_s_1worker``,
@@ -245,6 +301,6 @@ def run_all(params: SleighParams, *, quick: bool = False, quiet: bool = False) -
     out.update(bench_lyapunov(params, periods=2000 if quick else 20000,
                               scipy_periods=3 if quick else 10))
     out.update(bench_chart(params, nx=8 if quick else 64, ny=8 if quick else 32,
-                           transient=50 if quick else 200, periods=50 if quick else 200))
+                           transient=50 if quick else 500, periods=50 if quick else 500))
     out.update(bench_render(params, frames=15 if quick else 60))
     return out

@@ -102,3 +102,8 @@ def test_bench_quick_json(capsys):
     assert js["reduced_periods_per_s"] > 0 and js["scipy_periods_per_s"] > 0
     # matched accuracy: ours is at least as accurate as scipy's rtol=1e-10 run
     assert js["reduced_err"] <= max(js["scipy_err"], 1e-12)
+    # and with the tangent dynamics (state and one-period tangent matrix)
+    assert js["lyapunov_err"] <= max(js["scipy_lyapunov_err"], 1e-12)
+    for key in ("lyapunov_periods_per_s", "lyapunov_single_orbit_periods_per_s",
+                "scipy_lyapunov_periods_per_s", "chart_periods_per_s"):
+        assert js[key] > 0
