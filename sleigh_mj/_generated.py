@@ -246,18 +246,19 @@ def map_pz(p, z, alive, n, tS, tC, tI, prm, out):
 
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def tangent_pz8(p, z, T, alive, n, tS, tC, tI, prm, logs, hist):
     """Advance ``n`` periods of the orbits and their 2 x 2 tangent matrices ``T`` (4, B)
     (rows ``t11, t21, t12, t22``; columns of T are the tangent vectors), 8 orbit(s)
-    at a time, with Gram-Schmidt 16 times per period.  ``logs`` (3, B) accumulates the
-    log stretching of both vectors and the integrated divergence; ``hist`` (n, 3, B), if
-    it has rows, gets the running sums after each period.  Escaped orbits are frozen
-    with ``alive[b] = False``.  Returns the periods done by the last orbit alive."""
+    at a time, with Gram-Schmidt every 4 steps and at the end of each period.  ``logs``
+    (3, B) accumulates the log stretching of both vectors and the integrated divergence;
+    ``hist`` (n, 3, B), if it has rows, gets the running sums after each period.  Escaped
+    orbits are frozen with ``alive[b] = False``.  Returns the periods done by the last
+    orbit alive."""
     nb_ = p.shape[0]
     steps = tS.shape[0]
     h = 2.0 * math.pi / steps
-    sub = max(1, steps // 16)
+    sub = 4
     a1_0 = 0.05260015195876773 * h
     a2_0 = 0.0197250569845379 * h
     a2_1 = 0.0591751709536137 * h
@@ -674,7 +675,7 @@ def tangent_pz8(p, z, T, alive, n, tS, tC, tI, prm, logs, hist):
                     W[4, l] += b0 * W[16, l] + b5 * W[51, l] + b6 * W[58, l] + b7 * W[65, l] + b8 * W[72, l] + b9 * W[79, l] + b10 * W[86, l] + b11 * W[93, l]
                     W[5, l] += b0 * W[17, l] + b5 * W[52, l] + b6 * W[59, l] + b7 * W[66, l] + b8 * W[73, l] + b9 * W[80, l] + b10 * W[87, l] + b11 * W[94, l]
                     W[6, l] += b0 * W[18, l] + b5 * W[53, l] + b6 * W[60, l] + b7 * W[67, l] + b8 * W[74, l] + b9 * W[81, l] + b10 * W[88, l] + b11 * W[95, l]
-                if (k + 1) % sub == 0:
+                if (k + 1) % sub == 0 or k + 1 == steps:
                     for l in range(8):
                         r11 = math.sqrt(W[2, l] * W[2, l] + W[3, l] * W[3, l])
                         W[2, l] /= r11
@@ -741,18 +742,19 @@ def tangent_pz8(p, z, T, alive, n, tS, tC, tI, prm, logs, hist):
 
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def tangent_pz1(p, z, T, alive, n, tS, tC, tI, prm, logs, hist):
     """Advance ``n`` periods of the orbits and their 2 x 2 tangent matrices ``T`` (4, B)
     (rows ``t11, t21, t12, t22``; columns of T are the tangent vectors), 1 orbit(s)
-    at a time, with Gram-Schmidt 16 times per period.  ``logs`` (3, B) accumulates the
-    log stretching of both vectors and the integrated divergence; ``hist`` (n, 3, B), if
-    it has rows, gets the running sums after each period.  Escaped orbits are frozen
-    with ``alive[b] = False``.  Returns the periods done by the last orbit alive."""
+    at a time, with Gram-Schmidt every 4 steps and at the end of each period.  ``logs``
+    (3, B) accumulates the log stretching of both vectors and the integrated divergence;
+    ``hist`` (n, 3, B), if it has rows, gets the running sums after each period.  Escaped
+    orbits are frozen with ``alive[b] = False``.  Returns the periods done by the last
+    orbit alive."""
     nb_ = p.shape[0]
     steps = tS.shape[0]
     h = 2.0 * math.pi / steps
-    sub = max(1, steps // 16)
+    sub = 4
     a1_0 = 0.05260015195876773 * h
     a2_0 = 0.0197250569845379 * h
     a2_1 = 0.0591751709536137 * h
@@ -1169,7 +1171,7 @@ def tangent_pz1(p, z, T, alive, n, tS, tC, tI, prm, logs, hist):
                     W[4, l] += b0 * W[16, l] + b5 * W[51, l] + b6 * W[58, l] + b7 * W[65, l] + b8 * W[72, l] + b9 * W[79, l] + b10 * W[86, l] + b11 * W[93, l]
                     W[5, l] += b0 * W[17, l] + b5 * W[52, l] + b6 * W[59, l] + b7 * W[66, l] + b8 * W[73, l] + b9 * W[80, l] + b10 * W[87, l] + b11 * W[94, l]
                     W[6, l] += b0 * W[18, l] + b5 * W[53, l] + b6 * W[60, l] + b7 * W[67, l] + b8 * W[74, l] + b9 * W[81, l] + b10 * W[88, l] + b11 * W[95, l]
-                if (k + 1) % sub == 0:
+                if (k + 1) % sub == 0 or k + 1 == steps:
                     for l in range(1):
                         r11 = math.sqrt(W[2, l] * W[2, l] + W[3, l] * W[3, l])
                         W[2, l] /= r11

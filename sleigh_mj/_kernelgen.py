@@ -152,18 +152,19 @@ def gen_tangent(lanes: int) -> str:
     name = f"tangent_pz{lanes}"
     L = [f'''
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def {name}(p, z, T, alive, n, tS, tC, tI, prm, logs, hist):
     """Advance ``n`` periods of the orbits and their 2 x 2 tangent matrices ``T`` (4, B)
     (rows ``t11, t21, t12, t22``; columns of T are the tangent vectors), {lanes} orbit(s)
-    at a time, with Gram-Schmidt 16 times per period.  ``logs`` (3, B) accumulates the
-    log stretching of both vectors and the integrated divergence; ``hist`` (n, 3, B), if
-    it has rows, gets the running sums after each period.  Escaped orbits are frozen
-    with ``alive[b] = False``.  Returns the periods done by the last orbit alive."""
+    at a time, with Gram-Schmidt every 4 steps and at the end of each period.  ``logs``
+    (3, B) accumulates the log stretching of both vectors and the integrated divergence;
+    ``hist`` (n, 3, B), if it has rows, gets the running sums after each period.  Escaped
+    orbits are frozen with ``alive[b] = False``.  Returns the periods done by the last
+    orbit alive."""
     nb_ = p.shape[0]
     steps = tS.shape[0]
     h = 2.0 * math.pi / steps
-    sub = max(1, steps // 16)''']
+    sub = 4''']
     L += _coef()
     L.append(f'''    W = np.zeros(({_W_ROWS}, {lanes}))
     grow = np.ones((2, {lanes}))
@@ -222,7 +223,7 @@ def {name}(p, z, T, alive, n, tS, tC, tI, prm, logs, hist):
     L.append(f"                for l in range({lanes}):")
     for c in range(7):
         L.append(f"                    W[{c}, l] += {_wbsum(c)}")
-    L.append(f'''                if (k + 1) % sub == 0:
+    L.append(f'''                if (k + 1) % sub == 0 or k + 1 == steps:
                     for l in range({lanes}):
                         r11 = math.sqrt(W[2, l] * W[2, l] + W[3, l] * W[3, l])
                         W[2, l] /= r11

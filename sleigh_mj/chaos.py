@@ -4,7 +4,9 @@ dimension, monodromy (eqs 24-25), attractor classification.
 The tangent dynamics use the exact Jacobian of eq 12 (see ``reduced._rhs``),
 integrated with the same fixed-step 8th-order scheme and step as the map
 itself, so the state and the 2 x 2 tangent matrix advance together.  The
-tangent matrix is re-orthonormalised (Gram-Schmidt QR) after every period, and
+tangent matrix is re-orthonormalised (Gram-Schmidt QR) every 4 Runge-Kutta steps
+(16 times a period at the default 64: a frictionless period can contract by
+``exp(-40)``, and :func:`reduced.steps_for` keeps a step's contraction near ``exp(-0.5)``), and
 the exponents are per period of the map (multiply by ``1/(2*pi)`` for per unit
 ``tau``).  The divergence of the flow is integrated alongside: by Liouville's
 formula its integral over a period is ``log|det|`` of the monodromy, and its
@@ -26,7 +28,7 @@ from .params import SleighParams
 from . import _generated as _gen
 from .reduced import MODE_TANGENT, _NST, _advance, _tables, pack, tables_batch
 
-__all__ = ["monodromy", "lyapunov", "lyapunov_batch", "LyapunovResult", "kaplan_yorke",
+__all__ = ["monodromy", "multipliers", "lyapunov", "lyapunov_batch", "LyapunovResult", "kaplan_yorke",
            "classify", "Regime", "REGIMES"]
 
 
@@ -51,7 +53,7 @@ def _eq24(prm: np.ndarray) -> np.ndarray:
 
 
 def monodromy(params: SleighParams, p: float = 0.0, q: float = 0.0, *, tau0: float = 0.0,
-              steps: int = reduced.DEFAULT_STEPS, eq24: bool = False) -> dict:
+              steps: int | None = None, eq24: bool = False) -> dict:
     """Monodromy matrix of the map's linearisation over one period.
 
     For ``D = 0`` (eq 23) the system is linear and this is the matrix of eq 25;
@@ -60,7 +62,8 @@ def monodromy(params: SleighParams, p: float = 0.0, q: float = 0.0, *, tau0: flo
     Jacobian of the map at ``(p, q)``.  The
     matrix acts on ``(p, z)``, which equals ``(p, q)`` at ``tau = 2*pi*n``.  The
     system is forced (periodic in ``tau``), so both multipliers are genuine: none
-    is a "flow direction" to discard.
+    is a "flow direction" to discard.  ``steps`` defaults to
+    :func:`reduced.steps_for`.
 
     Returns
     -------
@@ -73,12 +76,42 @@ def monodromy(params: SleighParams, p: float = 0.0, q: float = 0.0, *, tau0: flo
     if eq24:
         prm, p, q = _eq24(prm), 0.0, 0.0
     z = float(reduced.pq_to_z(tau0, p, q, params)) if not eq24 else 0.0
-    y = _monodromy_kernel(float(p), z, float(tau0), int(steps), prm)
+    steps = reduced._steps_or_auto(steps, prm)
+    y = _monodromy_kernel(float(p), z, float(tau0), steps, prm)
     M = np.array([[y[2], y[4]], [y[3], y[5]]])
-    ev = np.linalg.eigvals(M)
-    ev = ev[np.argsort(-np.abs(ev))]
+    ev = multipliers(M, float(y[6]))
     return {"matrix": M, "multipliers": ev, "unstable": bool(np.abs(ev).max() > 1.0),
             "log_det": float(y[6])}
+
+
+def multipliers(M: np.ndarray, log_det: float) -> np.ndarray:
+    """Eigenvalues of a 2 x 2 monodromy matrix, by decreasing modulus.
+
+    The determinant is taken from Liouville's formula, ``exp(log_det)`` (exact for a
+    flow, and positive), not from the entries: under strong contraction
+    ``M11*M22 - M12*M21`` is all cancellation (at ``nu1 = nu3 = 30``, entries near
+    1e-63 and a true determinant of ``exp(-1180)``), and so is an eigen-solver's
+    small multiplier.  The small root is ``det/large`` (no cancellation).
+
+    Parameters
+    ----------
+    M : ndarray, shape (2, 2)
+    log_det : float
+        The integrated divergence over the period.
+
+    Returns
+    -------
+    ndarray, shape (2,), complex
+    """
+    tr = float(M[0, 0] + M[1, 1])
+    det = math.exp(log_det)
+    disc = tr * tr - 4.0 * det
+    if disc >= 0.0:
+        big = 0.5 * (tr + math.copysign(math.sqrt(disc), tr))
+        small = det / big if big != 0.0 else 0.0
+        return np.array([big, small], dtype=complex)
+    im = 0.5 * math.sqrt(-disc)
+    return np.array([complex(0.5 * tr, im), complex(0.5 * tr, -im)])
 
 
 @dataclasses.dataclass
@@ -118,7 +151,7 @@ class LyapunovResult:
 
 
 def lyapunov_batch(prms: np.ndarray, p0, z0, *, transient: int = 1000, periods: int = 1000,
-                   batches: int = 10, steps: int = reduced.DEFAULT_STEPS, tau0: float = 0.0,
+                   batches: int = 10, steps: int | None = None, tau0: float = 0.0,
                    history: bool = False) -> dict:
     """Lyapunov spectra of a batch of orbits (the engine of charts and diagrams).
 
@@ -132,6 +165,9 @@ def lyapunov_batch(prms: np.ndarray, p0, z0, *, transient: int = 1000, periods: 
         Packed parameters (:func:`reduced.pack`), one column per orbit.
     p0, z0 : ndarray, shape (B,)
         Starts, ``(p, z)`` of eq 12 at ``tau0``.
+    steps : int, optional
+        Runge-Kutta steps per period, the same for the whole batch; default
+        :func:`reduced.steps_for` of the batch.
 
     Returns
     -------
@@ -148,6 +184,7 @@ def lyapunov_batch(prms: np.ndarray, p0, z0, *, transient: int = 1000, periods: 
     p = np.array(p0, dtype=np.float64).reshape(B).copy()
     z = np.array(z0, dtype=np.float64).reshape(B).copy()
     alive = np.isfinite(p) & np.isfinite(z)
+    steps = reduced._steps_or_auto(steps, prms)
     tS, tC, tI = tables_batch(prms, tau0, steps)
     warm = min(int(transient), 50)
     _gen.map_pz(p, z, alive, int(transient) - warm, tS, tC, tI, prms, np.empty((0, 2, B)))
@@ -173,7 +210,7 @@ def lyapunov_batch(prms: np.ndarray, p0, z0, *, transient: int = 1000, periods: 
 
 
 def lyapunov(params: SleighParams, p0: float = 0.0, q0: float = 0.0, *, transient: int = 1000,
-             periods: int = 1000, batches: int = 10, steps: int = reduced.DEFAULT_STEPS,
+             periods: int = 1000, batches: int = 10, steps: int | None = None,
              tau0: float = 0.0) -> LyapunovResult:
     """Lyapunov spectrum of the map from the variational equations (exact Jacobian of eq 12).
 
@@ -188,6 +225,8 @@ def lyapunov(params: SleighParams, p0: float = 0.0, q0: float = 0.0, *, transien
         Periods averaged; rounded up to a multiple of ``batches``.
     batches : int
         Batches for the batch-means standard error (at least 2).
+    steps : int, optional
+        Runge-Kutta steps per period; default :func:`reduced.steps_for`.
 
     Returns
     -------

@@ -113,10 +113,13 @@ def orbit_diagram(params: SleighParams, vary: tuple, *, p0: float = 0.0, q0: flo
     regime = np.full(n, chaos.REGIMES["escape"], dtype=np.int16)
     escaped = np.zeros(n, bool)
     p, q = float(p0), float(q0)
+    packed = np.stack([reduced.pack(params.replace(**{name: float(v)})) for v in vals], axis=1)
+    steps = reduced.steps_for(packed)  # one step for the whole diagram
     with _io.progress(n, desc="orbit diagram", quiet=quiet) as bar:
         for i, v in enumerate(vals):
             prm = params.replace(**{name: float(v)})
-            pts = reduced.poincare_map(prm, p, q, transient + keep, on_escape="truncate")
+            pts = reduced.poincare_map(prm, p, q, transient + keep, on_escape="truncate",
+                                       steps=steps)
             if len(pts) < transient + keep + 1:
                 escaped[i] = True
                 p, q = float(p0), float(q0)  # restart the continuation from the start
@@ -124,7 +127,7 @@ def orbit_diagram(params: SleighParams, vary: tuple, *, p0: float = 0.0, q0: flo
                 continue
             P[i], Q[i] = pts[-keep:, 0], pts[-keep:, 1]
             p, q = float(pts[-1, 0]), float(pts[-1, 1])
-            half = reduced.trajectory(prm, p, q, 1, samples=2)
+            half = reduced.trajectory(prm, p, q, 1, samples=2, steps=steps)
             asym[i] = math.hypot(half.p[1] - p, half.q[1] + q)
             bar.update()
     # exponents from the continued points, CHUNK values at a time through the vectorised
@@ -134,11 +137,9 @@ def orbit_diagram(params: SleighParams, vary: tuple, *, p0: float = 0.0, q0: flo
         bar = _io.progress(ok.size, desc="exponents", quiet=quiet)
         for c in range(0, ok.size, CHUNK):
             idx = ok[c:c + CHUNK]
-            prms = np.stack([reduced.pack(params.replace(**{name: float(vals[i])}))
-                             for i in idx], axis=1)
             # z = q at tau = 0
-            r = chaos.lyapunov_batch(prms, P[idx, -1], Q[idx, -1], transient=0,
-                                     periods=lyap_periods, batches=5)
+            r = chaos.lyapunov_batch(packed[:, idx], P[idx, -1], Q[idx, -1], transient=0,
+                                     periods=lyap_periods, batches=5, steps=steps)
             ex[idx] = r["exponents"].T
             bar.update(idx.size)
         bar.close()
@@ -159,26 +160,25 @@ def _chunk_work(task):
     for b, (x, y) in enumerate(zip(xs, ys)):
         prms[:, b] = reduced.pack(base.replace(**{xname: float(x), yname: float(y)}))
     B = len(xs)
-    p0, q0 = opts["p0"], opts["q0"]
+    p0, q0, steps = opts["p0"], opts["q0"], opts["steps"]
     z0 = np.full(B, q0)  # tau0 = 0: z = q
     out = {}
     if kind == "instability":
         mods = np.empty((2, B))
         for b in range(B):
-            m = chaos._monodromy_kernel(0.0, 0.0, 0.0, reduced.DEFAULT_STEPS,
-                                        chaos._eq24(prms[:, b]))
-            ev = np.linalg.eigvals(np.array([[m[2], m[4]], [m[3], m[5]]]))
-            mods[:, b] = np.sort(np.abs(ev))[::-1]
+            m = chaos._monodromy_kernel(0.0, 0.0, 0.0, steps, chaos._eq24(prms[:, b]))
+            ev = chaos.multipliers(np.array([[m[2], m[4]], [m[3], m[5]]]), m[6])
+            mods[:, b] = np.abs(ev)
         out["multiplier_abs"] = mods
         out["unstable"] = mods[0] > 1.0
         return out
     r = chaos.lyapunov_batch(prms, np.full(B, p0), z0, transient=opts["transient"],
-                             periods=opts["periods"], batches=5)
+                             periods=opts["periods"], batches=5, steps=steps)
     out["exponents"] = r["exponents"]
     out["escaped"] = ~r["alive"]
     if kind == "regime":
         tail = 2 * 16 + 2
-        pts, alive = reduced.poincare_batch(prms, r["p"], r["z"], tail - 1)
+        pts, alive = reduced.poincare_batch(prms, r["p"], r["z"], tail - 1, steps=steps)
         codes = np.empty(B, np.int16)
         for b in range(B):
             orbit = pts[:, :, b]
@@ -189,9 +189,9 @@ def _chunk_work(task):
     return out
 
 
-def _signature(kind, params, x, y, opts):
+def _signature(kind, params, x, y, opts, steps):
     d = {"kind": kind, "params": params.as_dict(), "x": list(x), "y": list(y), "opts": opts,
-         "chunk": CHUNK, "steps": reduced.DEFAULT_STEPS}
+         "chunk": CHUNK, "steps": int(steps)}
     return d, hashlib.sha256(json.dumps(d, sort_keys=True).encode()).hexdigest()[:16]
 
 
@@ -236,10 +236,15 @@ def chart(kind: str, params: SleighParams, x: tuple, y: tuple, *, out: str,
         raise ValueError(f"--periods must be >= 2, got {periods}")
     opts = {"p0": float(p0), "q0": float(q0), "transient": int(transient),
             "periods": int(periods)}
-    sig, digest = _signature(kind, params, x, y, opts)
     xs, ys = _values(x), _values(y)
     X, Y = np.meshgrid(xs, ys)
     fx, fy = X.ravel(), Y.ravel()
+    # one Runge-Kutta step for the whole grid (reduced.steps_for: 64 unless friction is stiff)
+    steps = max(reduced.steps_for(np.stack(
+        [reduced.pack(params.replace(**{x[0]: float(a), y[0]: float(b)}))
+         for a, b in zip(fx[i:i + 4096], fy[i:i + 4096])], axis=1))
+        for i in range(0, fx.size, 4096))
+    sig, digest = _signature(kind, params, x, y, opts, steps)
     nchunks = -(-fx.size // CHUNK)
     parts = os.fspath(out) + ".parts"
     os.makedirs(parts, exist_ok=True)
@@ -261,7 +266,7 @@ def chart(kind: str, params: SleighParams, x: tuple, y: tuple, *, out: str,
 
     todo = [i for i in range(nchunks) if not os.path.exists(part(i))]
     tasks = {i: (kind, params.as_dict(), x[0], y[0], fx[i * CHUNK:(i + 1) * CHUNK],
-                 fy[i * CHUNK:(i + 1) * CHUNK], opts) for i in todo}
+                 fy[i * CHUNK:(i + 1) * CHUNK], dict(opts, steps=steps)) for i in todo}
     workers = max(1, int(workers or os.cpu_count() or 1))
     with _io.progress(nchunks, desc=f"{kind} chart", quiet=quiet) as bar:
         bar.update(nchunks - len(todo))
@@ -296,7 +301,7 @@ def chart(kind: str, params: SleighParams, x: tuple, y: tuple, *, out: str,
         res["escaped"] = np.concatenate([c["escaped"] for c in chunks]).reshape(shape)
         if kind == "regime":
             res["regime"] = np.concatenate([c["regime"] for c in chunks]).reshape(shape)
-    meta = {"kind": kind, "x_name": x[0], "y_name": y[0], **opts}
+    meta = {"kind": kind, "x_name": x[0], "y_name": y[0], **opts, "steps": int(steps)}
     _io.save_npz(out, res, params=params, meta=meta, command=command)
     shutil.rmtree(parts, ignore_errors=True)
     return res

@@ -56,6 +56,7 @@ __all__ = [
     "poincare_batch",
     "tables_batch",
     "DEFAULT_STEPS",
+    "steps_for",
     "P_ESCAPE",
 ]
 
@@ -192,7 +193,7 @@ def tables_batch(prms: np.ndarray, tau0: float, steps: int):
 
 
 def poincare_batch(prms: np.ndarray, p0, z0, n: int, *, tau0: float = 0.0,
-                   steps: int = DEFAULT_STEPS, keep: bool = True):
+                   steps: int | None = None, keep: bool = True):
     """Iterate the map for a batch of orbits at once (the engine of charts and diagrams).
 
     Parameters
@@ -203,6 +204,8 @@ def poincare_batch(prms: np.ndarray, p0, z0, n: int, *, tau0: float = 0.0,
         Start in the ``(p, z)`` variables of eq 12 at ``tau0``.
     n : int
         Periods.
+    steps : int, optional
+        Runge-Kutta steps per period; default :func:`steps_for` of the batch.
     keep : bool
         Return every strobe point (else only the last).
 
@@ -218,6 +221,7 @@ def poincare_batch(prms: np.ndarray, p0, z0, n: int, *, tau0: float = 0.0,
     p = np.array(p0, dtype=np.float64).reshape(B).copy()
     z = np.array(z0, dtype=np.float64).reshape(B).copy()
     alive = np.isfinite(p) & np.isfinite(z)
+    steps = _steps_or_auto(steps, prms)
     tS, tC, tI = tables_batch(prms, tau0, steps)
     out = np.empty((n + 1, 2, B) if keep else (0, 2, B))
     _gen.map_pz(p, z, alive, int(n), tS, tC, tI, prms, out)
@@ -252,6 +256,49 @@ def _steps_check(steps, name="steps"):
     if int(steps) != steps or steps < 4:
         raise ValueError(f"--{name} must be an integer >= 4, got {steps!r}")
     return int(steps)
+
+
+#: Largest ``h*rho`` (step times the friction's decay rate, see :func:`steps_for`).
+H_RHO_MAX = 0.5
+
+
+def _damping_rate(prm) -> np.ndarray:
+    """Largest decay rate of eq 12's friction terms over a period, from packed parameters
+    (9,) or (9, B): ``max(nu1, (nu3 + nu1*mu**2*eps**2*sin**2)/(J + mu*(1-mu)*eps**2*sin**2))``,
+    the diagonal of the Jacobian at ``p = 0`` (monotone in ``sin**2``, so an endpoint)."""
+    prm = np.asarray(prm, dtype=float)
+    me2 = (prm[_MU] * prm[_EPS]) ** 2
+    c2 = prm[_MU] * (1.0 - prm[_MU]) * prm[_EPS] ** 2
+    return np.maximum(np.maximum(prm[_NU1], prm[_NU3] / prm[_J]),
+                      (prm[_NU3] + prm[_NU1] * me2) / (prm[_J] + c2))
+
+
+def steps_for(params) -> int:
+    """Runge-Kutta steps per period for eq 12: :data:`DEFAULT_STEPS`, or a multiple of it
+    where strong friction makes the equations stiff.
+
+    The fixed-step DOP853 scheme is stable for decay rates up to ``6.39/h`` and, for
+    the 1e-9-per-period accuracy the package promises, needs ``h*rho <=``
+    :data:`H_RHO_MAX`, ``rho`` the friction's largest decay rate over the period
+    (``nu1``, ``nu3/J`` and ``(nu3 + nu1*mu**2*eps**2)/(J + mu*(1-mu)*eps**2)``).
+    Every preset of the paper has ``rho <= 1.71``, so 64 steps (they hold up to
+    ``rho = 5.09``); Fig 10a with ``nu1 = nu3 = 30`` (``rho = 190``) needs 2432.  The state-dependent term ``D*p/J`` of the Jacobian is not
+    included: it matters only for ``|p|`` in the tens and more.
+
+    Parameters
+    ----------
+    params : SleighParams or ndarray, shape (9,) or (9, B)
+        Parameters, or packed parameters (:func:`pack`), a column per orbit; for a
+        batch the largest step count of its orbits.
+    """
+    prm = pack(params) if isinstance(params, SleighParams) else np.asarray(params, dtype=float)
+    rho = float(np.max(_damping_rate(prm.reshape(9, -1)), initial=0.0))
+    k = max(1, math.ceil(2 * math.pi * rho / (H_RHO_MAX * DEFAULT_STEPS)))
+    return DEFAULT_STEPS * k
+
+
+def _steps_or_auto(steps, params):
+    return steps_for(params) if steps is None else _steps_check(steps)
 
 
 def _sc(tau):
@@ -355,7 +402,7 @@ def reaction_force(tau, p, q, params: SleighParams):
 
 
 def poincare_map(params: SleighParams, p0: float, q0: float, n: int, *, tau0: float = 0.0,
-                 steps: int = DEFAULT_STEPS, on_escape: str = "raise") -> np.ndarray:
+                 steps: int | None = None, on_escape: str = "raise") -> np.ndarray:
     """Iterate the stroboscopic map of eq 11.
 
     Parameters
@@ -368,7 +415,7 @@ def poincare_map(params: SleighParams, p0: float, q0: float, n: int, *, tau0: fl
     tau0 : float, optional
         Phase of the strobe; the points are at ``tau0 + 2*pi*k``.
     steps : int, optional
-        Runge-Kutta steps per period.
+        Runge-Kutta steps per period; default :func:`steps_for`.
     on_escape : {"raise", "truncate"}
         What to do when ``|p|`` or ``|z|`` exceeds :data:`P_ESCAPE`: raise
         :class:`DivergenceError`, or return the points reached so far.
@@ -382,7 +429,7 @@ def poincare_map(params: SleighParams, p0: float, q0: float, n: int, *, tau0: fl
     if n < 0:
         raise ValueError(f"--periods must be >= 0, got {n}")
     tau0 = _tau0_check(tau0)
-    steps = _steps_check(steps)
+    steps = _steps_or_auto(steps, params)
     z0 = float(pq_to_z(tau0, p0, q0, params))
     pts, alive = poincare_batch(pack(params)[:, None], [float(p0)], [z0], n, tau0=tau0,
                                 steps=steps)
@@ -429,7 +476,7 @@ class Trajectory:
 
 
 def trajectory(params: SleighParams, p0: float = 0.0, q0: float = 0.0, periods: int = 1, *,
-               tau0: float = 0.0, samples: int = 16, steps: int = DEFAULT_STEPS,
+               tau0: float = 0.0, samples: int = 16, steps: int | None = None,
                x0: float = 0.0, y0: float = 0.0, phi0: float = 0.0) -> Trajectory:
     """Integrate eqs 12 and 10 together and sample the result.
 
@@ -446,7 +493,7 @@ def trajectory(params: SleighParams, p0: float = 0.0, q0: float = 0.0, periods: 
         Samples per period; must be even and divide ``steps``, so every
         ``tau0 + 2*pi*n`` and ``tau0 + 2*pi*n + pi`` is on the grid.
     steps : int, optional
-        Runge-Kutta steps per period.
+        Runge-Kutta steps per period; default :func:`steps_for`.
     x0, y0, phi0 : float, optional
         Initial configuration.
 
@@ -464,7 +511,7 @@ def trajectory(params: SleighParams, p0: float = 0.0, q0: float = 0.0, periods: 
     if periods <= 0:
         raise ValueError(f"--periods must be > 0, got {periods}")
     tau0 = _tau0_check(tau0)
-    steps = _steps_check(steps)
+    steps = _steps_or_auto(steps, params)
     if samples < 2 or samples % 2 or steps % samples:
         raise ValueError(f"--samples must be even and divide steps={steps}, got {samples}")
     prm = pack(params)

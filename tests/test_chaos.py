@@ -45,6 +45,29 @@ def test_linear_case_divergence_closed_form():
     assert np.allclose(m["matrix"], m24["matrix"], atol=1e-13)
 
 
+def test_strong_friction_exponents_closed_forms():
+    # D = 0 (a = s = 0) with nu1 = nu3 = 30: linear and very stiff.  L1 + L2 is the
+    # Liouville integral (closed form), L1 the log of the larger multiplier, the smaller
+    # multiplier exp(-1257) underflows to 0 (from trace and Liouville's determinant,
+    # not from the cancelling entries), and nothing is called an escape
+    prm = preset("fig5a").replace(nu1=30.0, nu3=30.0)
+    mu, eps, J, nu1, nu3 = prm.mu, prm.eps, prm.J, prm.nu1, prm.nu3
+
+    def div(t):
+        S = math.sin(t)
+        return -nu1 - (nu3 + nu1 * mu**2 * eps**2 * S**2) / (J + mu * (1 - mu) * eps**2 * S**2)
+
+    exact = quad(div, 0, 2 * math.pi, epsabs=1e-12, epsrel=1e-13, limit=200)[0]
+    r = chaos.lyapunov(prm, 0.5, 0.1, transient=20, periods=40)
+    m = chaos.monodromy(prm)
+    assert not r.escaped
+    assert r.exponents.sum() == pytest.approx(exact, rel=1e-9)
+    assert m["log_det"] == pytest.approx(exact, rel=1e-12)
+    assert r.exponents[0] == pytest.approx(math.log(abs(m["multipliers"][0])), rel=1e-10)
+    assert m["multipliers"][1] == 0.0 and not m["unstable"]
+    assert chaos.lyapunov(prm, 0.5, 0.1, transient=20, periods=40, steps=64).escaped
+
+
 def test_largest_exponent_against_two_nearby_trajectories():
     prm = preset("fig10g")
     r = chaos.lyapunov(prm, 0.5, 0.0, transient=500, periods=4000)
@@ -194,6 +217,17 @@ def test_chart_escape_is_its_own_category(tmp_path):
     png = tmp_path / "r.png"
     charts.plot_chart(res, kind="regime", x_name="s", y_name="nu1", path=str(png))
     assert png.stat().st_size > 1000
+
+
+def test_chart_into_strong_friction_has_no_false_escapes(tmp_path):
+    # up to nu1 = nu3 = 30 the attractor stays a fixed point; with 64 steps these points
+    # blew up and were charted as escapes.  The grid's step count is stored.
+    res = charts.chart("regime", preset("fig10a"), ("nu1", 0.35, 30.0, 3), ("nu3", 0.1, 30.0, 2),
+                       out=str(tmp_path / "f.npz"), transient=100, periods=50, workers=1)
+    assert (res["regime"] == 1).all() and not res["escaped"].any()
+    assert res["L1"][1, 2] == pytest.approx(-144.73, abs=0.01)  # = log|multiplier|
+    with np.load(tmp_path / "f.npz") as z:
+        assert json.loads(str(z["meta_json"]))["steps"] == 2432
 
 
 def test_instability_chart_fig4_needs_friction(tmp_path):

@@ -7,6 +7,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from sleigh_mj import SleighParams, preset, reduced
+from sleigh_mj.params import PRESETS
 
 REGULAR = SleighParams(mu=0.2, I0=1, a=1, s=3, eps=0.3, nu1=0.001, nu3=0)
 CHAOTIC = preset("fig10g")  # mu = 0.89: chaotic attractor (Fig 10g)
@@ -53,6 +54,23 @@ def test_accuracy_against_dop853_reference(prm, start):
     refpq = np.array([p1, reduced.z_to_pq(2 * np.pi, p1, z1, prm)])
     err = np.abs(ours - refpq).max() / np.abs(refpq).max()
     assert err < 1e-9
+
+
+def test_strong_friction_gets_more_steps_and_stays_accurate():
+    # nu1 = nu3 = 30 (decay rate rho = 190): 64 fixed steps blow up (h*rho = 18.7, beyond
+    # DOP853's stability interval 6.39) and would be reported as an escape; steps_for
+    # picks 2432, and one period then agrees with a Radau reference to 1e-9
+    assert {reduced.steps_for(p) for p in PRESETS.values()} == {reduced.DEFAULT_STEPS}
+    prm = preset("fig10a").replace(nu1=30.0, nu3=30.0)
+    assert reduced.steps_for(prm) == 2432
+    with pytest.raises(reduced.DivergenceError):
+        reduced.poincare_map(prm, 0.5, 0.1, 3, steps=64)
+    p0, q0 = 0.5, 0.1
+    ref = solve_ivp(lambda t, y: reduced.rhs_z(t, y, prm), (0, 2 * np.pi),
+                    [p0, reduced.pq_to_z(0.0, p0, q0, prm)], method="Radau", rtol=1e-13,
+                    atol=1e-15)
+    ours = reduced.poincare_map(prm, p0, q0, 1)[-1]
+    assert np.abs(ours - ref.y[:, -1]).max() < 1e-9 * np.abs(ref.y[:, -1]).max() + 1e-15
 
 
 def test_fig2_numerics_averaged_and_eq22_agree():
