@@ -7,6 +7,7 @@ import pytest
 
 from sleigh_mj import SleighParams, _io, chaos, crossval, preset, reduced
 from sleigh_mj.cli import main
+from sleigh_mj.params import PRESETS
 
 REL = 1e-6  # targets of the full-body issue: every *_rel_err <= 1e-6 ...
 RES = 1e-9  # ... and both residuals <= 1e-9
@@ -32,6 +33,17 @@ def test_regular_regime_100_periods():
 ])
 def test_chaotic_and_other_regimes_short_horizon(name, p0, q0, periods):
     _assert_agree(crossval.validate(preset(name), p0=p0, q0=q0, periods=periods))
+
+
+def test_strong_friction_steps_keep_rk4_stable():
+    # nu1 = nu3 = 30: at 400 RK4 steps MuJoCo is unstable (h*rho = 3.0 > 2.79) and errs
+    # by O(1); auto_steps adds the friction's rate and the engines agree again
+    prm = preset("fig10a").replace(nu1=30.0, nu3=30.0)
+    assert crossval.auto_steps(prm, 0.5, 0.1, 1) == 24000
+    # for every preset the friction needs fewer than the 400-step minimum: unchanged
+    rho = max(float(reduced._damping_rate(reduced.pack(p))) for p in PRESETS.values())
+    assert 2 * np.pi * rho / crossval.H_RHO_MAX < 400
+    _assert_agree(crossval.validate(prm, p0=0.5, q0=0.1, periods=1))
 
 
 def test_parametric_growth_rate_is_the_monodromy_multiplier():
