@@ -14,9 +14,11 @@ Implements, in the paper's numbering:
 Method: every trajectory is integrated in the ``z`` form (eq 12) with the
 8th-order explicit Runge-Kutta scheme of Dormand and Prince (the DOP853
 tableau, 12 stages) at a *fixed* step ``h = 2*pi/steps`` (default
-``steps = 64`` per period).  The map runs in the batched kernels of
-``_generated.py`` (written out by ``_kernelgen.py``), which advance many orbits
-together, vectorised across orbits and bit-identical to a batch of one.  A period is an integer number of steps, so the
+``steps = 64`` per period, more where strong friction makes eq 12 stiff: see
+:func:`steps_for`).  The map runs in the batched kernels of ``_generated.py``
+(written out by ``_kernelgen.py``), which advance many orbits together,
+vectorised across orbits and bit-identical to a batch of one.  A period is an
+integer number of steps, so the
 strobe instants are hit exactly, and ``sin``/``cos`` at the stage nodes are
 tabulated once per call (they repeat every period).  Against scipy's adaptive
 DOP853 at ``rtol=1e-13`` the default reaches about 1e-13 relative per period
@@ -60,7 +62,7 @@ __all__ = [
     "P_ESCAPE",
 ]
 
-#: Default Runge-Kutta steps per period of the drive.
+#: Runge-Kutta steps per period of the drive unless friction is stiff (:func:`steps_for`).
 DEFAULT_STEPS = 64
 #: ``|p|`` or ``|z|`` beyond which a trajectory counts as escaped (unbounded growth).
 P_ESCAPE = 1e8
