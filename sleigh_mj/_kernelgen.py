@@ -4,8 +4,13 @@ The kernels advance a batch of ``B`` independent orbits of eq 12 (each with its
 own parameters) through whole periods with the fixed-step DOP853 tableau.  The
 stage arithmetic is written out with the tableau's non-zero coefficients (50 of
 66 in ``A``, 8 of 12 in ``B``), and the innermost loop runs over the batch, so
-the compiler vectorises across orbits.  No fast-math: every orbit's numbers
-are bit-identical whatever the batch size or its position in the batch.
+the compiler vectorises across orbits.  The map kernel loops over the whole
+batch; the tangent kernel (state, 2 x 2 tangent matrix and divergence: too many
+arrays for the compiler's runtime alias checks, which it refuses on short loops)
+works on chunks of ``LANES`` orbits in one local array of constant shape, and a
+one-lane variant serves batches under ``LANES``.  No fast-math: every orbit's
+numbers are bit-identical whatever the batch size or its position in the batch
+(``tests/test_chaos.py``, ``tests/test_reduced.py``).
 
 Run ``python -m sleigh_mj._kernelgen`` to rewrite ``_generated.py``;
 ``tests/test_reduced.py`` checks that the committed file is current.
