@@ -243,7 +243,8 @@ def cmd_lyapunov(args):
            "divergence": r.divergence, "transient": args.transient, "periods": r.periods,
            "history": [[int(n), float(a), float(b)] for n, (a, b) in
                        zip(r.periods_at, r.history)],
-           "p0": args.p0, "q0": args.q0, "params": prm.as_dict()}
+           "p0": args.p0, "q0": args.q0, "steps": reduced.steps_for(prm),
+           "params": prm.as_dict()}
     if args.json:
         emit(out)
     elif r.escaped:
@@ -263,7 +264,7 @@ def cmd_monodromy(args):
     out = {"matrix": r["matrix"], "multipliers": [[z.real, z.imag] for z in r["multipliers"]],
            "multipliers_abs": np.abs(r["multipliers"]), "unstable": r["unstable"],
            "log_det": r["log_det"], "system": "eq24" if eq24 else "linearisation",
-           "params": prm.as_dict()}
+           "steps": reduced.steps_for(prm), "params": prm.as_dict()}
     if args.json:
         emit(out)
     else:

@@ -245,9 +245,13 @@ def test_cli_lyapunov_and_monodromy_keys(capsys):
     for k in ("exponents", "stderr", "kaplan_yorke", "regime", "final_state"):
         assert k in js
     assert len(js["exponents"]) == 2 and len(js["stderr"]) == 2 and js["regime"] == "chaotic"
+    assert js["steps"] == 64
     assert main(["monodromy", "--preset", "fig5a", "--json"]) == 0
     js = json.loads(capsys.readouterr().out)
     assert len(js["matrix"]) == 2 and js["unstable"] is True and len(js["multipliers"]) == 2
+    assert main(["monodromy", "--preset", "fig10a", "--nu1", "30", "--nu3", "30", "--json"]) == 0
+    js = json.loads(capsys.readouterr().out)  # strong friction: finite, stable, more steps
+    assert js["steps"] == 2432 and js["unstable"] is False and js["multipliers_abs"][0] > 0
 
 
 def test_cli_chart_and_orbit_diagram_write_files(tmp_path, capsys):
