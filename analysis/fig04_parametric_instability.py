@@ -22,13 +22,14 @@ def main(out_dir, *, quick=False, workers=None):
         res = charts.chart("instability", prm, ("nu1", *NU1_RANGE, nx), ("mu", *MU_RANGE, ny),
                            out=f"{out_dir}/fig04_nu3_{nu3:g}.npz", workers=workers)
         lam = np.log(res["multiplier_abs"][0])
+        bad = res["unstable"]
         color = f"C{k}"
-        if (lam > 0).any():
-            ax.contourf(res["x"], res["y"], (lam > 0).astype(float), levels=[0.5, 1.5],
+        if bad.any():
+            ax.contourf(res["x"], res["y"], bad.astype(float), levels=[0.5, 1.5],
                         colors=[color], alpha=0.18)
             cs = ax.contour(res["x"], res["y"], lam, levels=[0.0], colors=[color])
             ax.clabel(cs, fmt={0.0: f"{nu3:g}"}, fontsize=8)
-            mu_min[nu3] = float(res["y"][np.nonzero((lam > 0).any(axis=1))[0][0]])
+            mu_min[nu3] = float(res["y"][np.nonzero(bad.any(axis=1))[0][0]])
         ax.plot([], [], color=color, label=rf"$\nu_3={nu3:g}$")
         if nu3 == 0.1:
             at_zero = bool(res["unstable"][:, 0].any())

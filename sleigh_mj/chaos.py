@@ -28,8 +28,13 @@ from .params import SleighParams
 from . import _generated as _gen
 from .reduced import MODE_TANGENT, _NST, _advance, _tables, pack, tables_batch
 
-__all__ = ["monodromy", "multipliers", "lyapunov", "lyapunov_batch", "LyapunovResult", "kaplan_yorke",
-           "classify", "Regime", "REGIMES"]
+__all__ = ["monodromy", "multipliers", "lyapunov", "lyapunov_batch", "LyapunovResult",
+           "kaplan_yorke", "classify", "Regime", "REGIMES", "UNSTABLE_TOL"]
+
+
+#: Tolerance of "unstable" (a multiplier's modulus above ``1 + UNSTABLE_TOL``); the
+#: one-period integration error is about 1e-11.
+UNSTABLE_TOL = 1e-9
 
 
 @nb.njit(cache=True)
@@ -69,7 +74,9 @@ def monodromy(params: SleighParams, p: float = 0.0, q: float = 0.0, *, tau0: flo
     -------
     dict
         ``matrix`` (ndarray, shape (2, 2)), ``multipliers`` (ndarray, shape (2,),
-        complex, sorted by decreasing modulus), ``unstable`` (any modulus > 1),
+        complex, sorted by decreasing modulus), ``unstable`` (a modulus above
+        ``1 + UNSTABLE_TOL``: a multiplier that is 1 in theory, as at ``nu1 = 0``, must not
+        count through rounding),
         ``log_det`` (the integrated divergence, Liouville's ``log|det|``).
     """
     prm = pack(params)
@@ -80,7 +87,7 @@ def monodromy(params: SleighParams, p: float = 0.0, q: float = 0.0, *, tau0: flo
     y = _monodromy_kernel(float(p), z, float(tau0), steps, prm)
     M = np.array([[y[2], y[4]], [y[3], y[5]]])
     ev = multipliers(M, float(y[6]))
-    return {"matrix": M, "multipliers": ev, "unstable": bool(np.abs(ev).max() > 1.0),
+    return {"matrix": M, "multipliers": ev, "unstable": bool(np.abs(ev).max() > 1.0 + UNSTABLE_TOL),
             "log_det": float(y[6])}
 
 

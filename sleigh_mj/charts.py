@@ -170,7 +170,7 @@ def _chunk_work(task):
             ev = chaos.multipliers(np.array([[m[2], m[4]], [m[3], m[5]]]), m[6])
             mods[:, b] = np.abs(ev)
         out["multiplier_abs"] = mods
-        out["unstable"] = mods[0] > 1.0
+        out["unstable"] = mods[0] > 1.0 + chaos.UNSTABLE_TOL
         return out
     r = chaos.lyapunov_batch(prms, np.full(B, p0), z0, transient=opts["transient"],
                              periods=opts["periods"], batches=5, steps=steps)
@@ -294,7 +294,7 @@ def chart(kind: str, params: SleighParams, x: tuple, y: tuple, *, out: str,
     if kind == "instability":
         mods = np.concatenate([c["multiplier_abs"] for c in chunks], axis=1)
         res["multiplier_abs"] = mods.reshape(2, *shape)
-        res["unstable"] = res["multiplier_abs"][0] > 1.0
+        res["unstable"] = res["multiplier_abs"][0] > 1.0 + chaos.UNSTABLE_TOL
     else:
         e = np.concatenate([c["exponents"] for c in chunks], axis=1)
         res["L1"], res["L2"] = e[0].reshape(shape), e[1].reshape(shape)

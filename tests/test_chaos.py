@@ -236,6 +236,11 @@ def test_instability_chart_fig4_needs_friction(tmp_path):
     assert not res["unstable"][:, 0].any()  # nu1 = 0: z = const, no parametric growth
     assert res["unstable"].any()
     assert res["multiplier_abs"][0, 0, 0] == pytest.approx(1.0, abs=1e-9)
+    # nu1 = 0 has a multiplier of exactly 1 in theory; rounding (1 + 2e-16 at Fig 4's
+    # mu = 0.4523, nu3 = 0.1) must not make it unstable
+    for mu in np.linspace(0.3, 0.99, 300):
+        m = chaos.monodromy(preset("fig4").replace(mu=float(mu), nu1=0.0), eq24=True)
+        assert abs(abs(m["multipliers"][0]) - 1.0) < 1e-12 and not m["unstable"]
 
 
 def test_cli_lyapunov_and_monodromy_keys(capsys):
