@@ -50,7 +50,8 @@ def main(out_dir, *, quick=False, workers=None):
             value=min(mu_min.values()) if mu_min else None),
         row("fig04", "without friction there is no parametric growth (z = const)",
             "dissipation is necessary", f"max|lambda| at nu1 = nu3 = 0: {free:.12f}; unstable "
-            f"points at nu1 = 0 (nu3 = 0.1): {at_zero}", verdict(abs(free - 1) < 1e-9),
+            f"points at nu1 = 0 (nu3 = 0.1): {at_zero}",
+            verdict(abs(free - 1) < 1e-9 and not at_zero),
             conditions="mu = 0.85", value=free),
     ]
     return {"png": png, "rows": rows}
