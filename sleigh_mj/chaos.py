@@ -6,7 +6,8 @@ integrated with the same fixed-step 8th-order scheme and step as the map
 itself, so the state and the 2 x 2 tangent matrix advance together.  The
 tangent matrix is re-orthonormalised (Gram-Schmidt QR) every 4 Runge-Kutta steps
 (16 times a period at the default 64: a frictionless period can contract by
-``exp(-40)``, and :func:`reduced.steps_for` keeps a step's contraction near ``exp(-0.5)``), and
+``exp(-40)``, and :func:`reduced.steps_for` keeps a step's contraction near
+``exp(-0.5)``), and
 the exponents are per period of the map (multiply by ``1/(2*pi)`` for per unit
 ``tau``).  The divergence of the flow is integrated alongside: by Liouville's
 formula its integral over a period is ``log|det|`` of the monodromy, and its
@@ -87,8 +88,8 @@ def monodromy(params: SleighParams, p: float = 0.0, q: float = 0.0, *, tau0: flo
     y = _monodromy_kernel(float(p), z, float(tau0), steps, prm)
     M = np.array([[y[2], y[4]], [y[3], y[5]]])
     ev = multipliers(M, float(y[6]))
-    return {"matrix": M, "multipliers": ev, "unstable": bool(np.abs(ev).max() > 1.0 + UNSTABLE_TOL),
-            "log_det": float(y[6])}
+    return {"matrix": M, "multipliers": ev,
+            "unstable": bool(np.abs(ev).max() > 1.0 + UNSTABLE_TOL), "log_det": float(y[6])}
 
 
 def multipliers(M: np.ndarray, log_det: float) -> np.ndarray:

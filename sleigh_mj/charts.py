@@ -240,10 +240,9 @@ def chart(kind: str, params: SleighParams, x: tuple, y: tuple, *, out: str,
     X, Y = np.meshgrid(xs, ys)
     fx, fy = X.ravel(), Y.ravel()
     # one Runge-Kutta step for the whole grid (reduced.steps_for: 64 unless friction is stiff)
-    steps = max(reduced.steps_for(np.stack(
-        [reduced.pack(params.replace(**{x[0]: float(a), y[0]: float(b)}))
-         for a, b in zip(fx[i:i + 4096], fy[i:i + 4096])], axis=1))
-        for i in range(0, fx.size, 4096))
+    steps = reduced.steps_for(np.stack(
+        [reduced.pack(params.replace(**{x[0]: float(a), y[0]: float(b)})) for a, b in zip(fx, fy)],
+        axis=1))
     sig, digest = _signature(kind, params, x, y, opts, steps)
     nchunks = -(-fx.size // CHUNK)
     parts = os.fspath(out) + ".parts"

@@ -59,6 +59,7 @@ __all__ = [
     "tables_batch",
     "DEFAULT_STEPS",
     "steps_for",
+    "damping_rate",
     "P_ESCAPE",
 ]
 
@@ -264,11 +265,22 @@ def _steps_check(steps, name="steps"):
 H_RHO_MAX = 0.5
 
 
-def _damping_rate(prm) -> np.ndarray:
-    """Largest decay rate of eq 12's friction terms over a period, from packed parameters
-    (9,) or (9, B): ``max(nu1, (nu3 + nu1*mu**2*eps**2*sin**2)/(J + mu*(1-mu)*eps**2*sin**2))``,
-    the diagonal of the Jacobian at ``p = 0`` (monotone in ``sin**2``, so an endpoint)."""
-    prm = np.asarray(prm, dtype=float)
+def damping_rate(params):
+    """Largest decay rate ``rho`` of eq 12's friction terms over a period.
+
+    ``max(nu1, (nu3 + nu1*mu**2*eps**2*sin**2)/(J + mu*(1-mu)*eps**2*sin**2))``, the
+    diagonal of the Jacobian at ``p = 0`` (monotone in ``sin**2``, so an endpoint).
+
+    Parameters
+    ----------
+    params : SleighParams or ndarray, shape (9,) or (9, B)
+        Parameters, or packed parameters (:func:`pack`).
+
+    Returns
+    -------
+    float or ndarray, shape (B,)
+    """
+    prm = pack(params) if isinstance(params, SleighParams) else np.asarray(params, dtype=float)
     me2 = (prm[_MU] * prm[_EPS]) ** 2
     c2 = prm[_MU] * (1.0 - prm[_MU]) * prm[_EPS] ** 2
     return np.maximum(np.maximum(prm[_NU1], prm[_NU3] / prm[_J]),
@@ -282,10 +294,10 @@ def steps_for(params) -> int:
     The fixed-step DOP853 scheme is stable for decay rates up to ``6.39/h`` and, for
     the 1e-9-per-period accuracy the package promises, needs ``h*rho <=``
     :data:`H_RHO_MAX`, ``rho`` the friction's largest decay rate over the period
-    (``nu1``, ``nu3/J`` and ``(nu3 + nu1*mu**2*eps**2)/(J + mu*(1-mu)*eps**2)``).
-    Every preset of the paper has ``rho <= 1.71``, so 64 steps (they hold up to
-    ``rho = 5.09``); Fig 10a with ``nu1 = nu3 = 30`` (``rho = 190``) needs 2432.  The state-dependent term ``D*p/J`` of the Jacobian is not
-    included: it matters only for ``|p|`` in the tens and more.
+    (:func:`damping_rate`).  Every preset of the paper has ``rho <= 1.71``, so 64
+    steps (they hold up to ``rho = 5.09``); Fig 10a with ``nu1 = nu3 = 30``
+    (``rho = 190``) needs 2432.  The state-dependent term ``D*p/J`` of the Jacobian
+    is not included: it matters only for ``|p|`` in the tens and more.
 
     Parameters
     ----------
@@ -294,7 +306,7 @@ def steps_for(params) -> int:
         batch the largest step count of its orbits.
     """
     prm = pack(params) if isinstance(params, SleighParams) else np.asarray(params, dtype=float)
-    rho = float(np.max(_damping_rate(prm.reshape(9, -1)), initial=0.0))
+    rho = float(np.max(damping_rate(prm.reshape(9, -1)), initial=0.0))
     k = max(1, math.ceil(2 * math.pi * rho / (H_RHO_MAX * DEFAULT_STEPS)))
     return DEFAULT_STEPS * k
 

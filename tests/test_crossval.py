@@ -41,7 +41,7 @@ def test_strong_friction_steps_keep_rk4_stable():
     prm = preset("fig10a").replace(nu1=30.0, nu3=30.0)
     assert crossval.auto_steps(prm, 0.5, 0.1, 1) == 24000
     # for every preset the friction needs fewer than the 400-step minimum: unchanged
-    rho = max(float(reduced._damping_rate(reduced.pack(p))) for p in PRESETS.values())
+    rho = max(float(reduced.damping_rate(p)) for p in PRESETS.values())
     assert 2 * np.pi * rho / crossval.H_RHO_MAX < 400
     _assert_agree(crossval.validate(prm, p0=0.5, q0=0.1, periods=1))
 
