@@ -732,6 +732,12 @@ def tangent_pz8(p, z, T, alive, n, tS, tC, tI, prm, logs, hist):
             if anylive:
                 done = max(done, it + 1)
             else:
+                # every orbit of the chunk escaped: their sums stay frozen to the end
+                for it2 in range(it + 1, hist.shape[0]):
+                    for l in range(min(8, nb_ - c0)):
+                        hist[it2, 0, c0 + l] = logs[0, c0 + l]
+                        hist[it2, 1, c0 + l] = logs[1, c0 + l]
+                        hist[it2, 2, c0 + l] = logs[2, c0 + l]
                 break
         for l in range(min(8, nb_ - c0)):
             T[0, c0 + l] = W[2, l]
@@ -1228,6 +1234,12 @@ def tangent_pz1(p, z, T, alive, n, tS, tC, tI, prm, logs, hist):
             if anylive:
                 done = max(done, it + 1)
             else:
+                # every orbit of the chunk escaped: their sums stay frozen to the end
+                for it2 in range(it + 1, hist.shape[0]):
+                    for l in range(min(1, nb_ - c0)):
+                        hist[it2, 0, c0 + l] = logs[0, c0 + l]
+                        hist[it2, 1, c0 + l] = logs[1, c0 + l]
+                        hist[it2, 2, c0 + l] = logs[2, c0 + l]
                 break
         for l in range(min(1, nb_ - c0)):
             T[0, c0 + l] = W[2, l]

@@ -101,8 +101,8 @@ def test_tangent_lanes_bit_identical_to_single_orbits_and_to_monodromy_products(
         assert one["alive"][0] == r["alive"][b]
         for key in ("exponents", "stderr", "divergence", "p", "z"):
             np.testing.assert_array_equal(one[key][..., 0], r[key][..., b])
-        if r["alive"][b]:
-            np.testing.assert_array_equal(one["hist"][:, :, 0], r["hist"][:, :, b])
+        # (escaped orbits: the sums frozen from the period of escape to the end)
+        np.testing.assert_array_equal(one["hist"][:, :, 0], r["hist"][:, :, b])
     # independent path: product of one-period monodromy matrices along the orbit (the
     # generic integrator, QR once a period) gives the same exponents
     prm = preset("fig10g")
