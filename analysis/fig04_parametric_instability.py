@@ -32,7 +32,7 @@ def main(out_dir, *, quick=False, workers=None):
             mu_min[nu3] = float(res["y"][np.nonzero(bad.any(axis=1))[0][0]])
         ax.plot([], [], color=color, label=rf"$\nu_3={nu3:g}$")
         if nu3 == 0.1:
-            at_zero = bool(res["unstable"][:, 0].any())
+            at_zero = bool(bad[:, 0].any())
     ax.set_xlabel(r"$\nu_1$")
     ax.set_ylabel(r"$\mu$")
     ax.set_title(r"Fig 4: $\max|\lambda|>1$ of the monodromy matrix, $J=0.15, \varepsilon=1$")

@@ -113,11 +113,11 @@ def orbit_diagram(params: SleighParams, vary: tuple, *, p0: float = 0.0, q0: flo
     regime = np.full(n, chaos.REGIMES["escape"], dtype=np.int16)
     escaped = np.zeros(n, bool)
     p, q = float(p0), float(q0)
-    packed = np.stack([reduced.pack(params.replace(**{name: float(v)})) for v in vals], axis=1)
+    prm_at = [params.replace(**{name: float(v)}) for v in vals]
+    packed = np.stack([reduced.pack(prm) for prm in prm_at], axis=1)
     steps = reduced.steps_for(packed)  # one step for the whole diagram
     with _io.progress(n, desc="orbit diagram", quiet=quiet) as bar:
-        for i, v in enumerate(vals):
-            prm = params.replace(**{name: float(v)})
+        for i, prm in enumerate(prm_at):
             pts = reduced.poincare_map(prm, p, q, transient + keep, on_escape="truncate",
                                        steps=steps)
             if len(pts) < transient + keep + 1:
@@ -153,13 +153,10 @@ def orbit_diagram(params: SleighParams, vary: tuple, *, p0: float = 0.0, q0: flo
 # --- charts --------------------------------------------------------------------------
 
 def _chunk_work(task):
-    """Compute one chunk of a chart: ``task = (kind, base, xname, yname, xs, ys, opts)``."""
-    kind, base, xname, yname, xs, ys, opts = task
-    base = SleighParams(**base)
-    prms = np.empty((9, len(xs)))
-    for b, (x, y) in enumerate(zip(xs, ys)):
-        prms[:, b] = reduced.pack(base.replace(**{xname: float(x), yname: float(y)}))
-    B = len(xs)
+    """Compute one chunk of a chart: ``task = (kind, prms, opts)``, ``prms`` (9, B) the
+    packed parameters of its points."""
+    kind, prms, opts = task
+    B = prms.shape[1]
     p0, q0, steps = opts["p0"], opts["q0"], opts["steps"]
     z0 = np.full(B, q0)  # tau0 = 0: z = q
     out = {}
@@ -239,10 +236,10 @@ def chart(kind: str, params: SleighParams, x: tuple, y: tuple, *, out: str,
     xs, ys = _values(x), _values(y)
     X, Y = np.meshgrid(xs, ys)
     fx, fy = X.ravel(), Y.ravel()
+    packed = np.stack([reduced.pack(params.replace(**{x[0]: float(a), y[0]: float(b)}))
+                       for a, b in zip(fx, fy)], axis=1)
     # one Runge-Kutta step for the whole grid (reduced.steps_for: 64 unless friction is stiff)
-    steps = reduced.steps_for(np.stack(
-        [reduced.pack(params.replace(**{x[0]: float(a), y[0]: float(b)})) for a, b in zip(fx, fy)],
-        axis=1))
+    steps = reduced.steps_for(packed)
     sig, digest = _signature(kind, params, x, y, opts, steps)
     nchunks = -(-fx.size // CHUNK)
     parts = os.fspath(out) + ".parts"
@@ -264,8 +261,8 @@ def chart(kind: str, params: SleighParams, x: tuple, y: tuple, *, out: str,
         return os.path.join(parts, f"chunk{i:06d}.npz")
 
     todo = [i for i in range(nchunks) if not os.path.exists(part(i))]
-    tasks = {i: (kind, params.as_dict(), x[0], y[0], fx[i * CHUNK:(i + 1) * CHUNK],
-                 fy[i * CHUNK:(i + 1) * CHUNK], dict(opts, steps=steps)) for i in todo}
+    tasks = {i: (kind, packed[:, i * CHUNK:(i + 1) * CHUNK], dict(opts, steps=steps))
+             for i in todo}
     workers = max(1, int(workers or os.cpu_count() or 1))
     with _io.progress(nchunks, desc=f"{kind} chart", quiet=quiet) as bar:
         bar.update(nchunks - len(todo))
