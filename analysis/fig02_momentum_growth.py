@@ -2,8 +2,8 @@
 
 import numpy as np
 
-from sleigh_mj import SleighParams, crossval, reduced
-from sleigh_mj.figures import row, save, style, verdict
+from sleigh_mj import SleighParams, averaging, crossval, reduced
+from sleigh_mj.figkit import row, save, style, verdict
 
 BASE = dict(I0=1.0, a=1.0, eps=0.3, nu1=0.001, nu3=0.0)
 CASES = [(3.0, 0.2), (4.0, 0.2), (4.0, 0.3), (3.0, 0.1)]  # (s, mu), all satisfy conditions 19
@@ -23,14 +23,14 @@ def main(out_dir, *, quick=False, workers=None):
         tr = reduced.trajectory(prm, 0.0, 0.0, PERIODS, samples=2)
         tau = tr.tau[::2]
         p_num = tr.poincare_p
-        p_avg = reduced.integrate_averaged(prm, tau)
+        p_avg = averaging.integrate_averaged(prm, tau)
         line, = ax.plot(tau, p_num, label=f"$s={s:g},\\ \\mu={mu:g}$ (eq 12)")
         ax.plot(tau[::40], p_avg[::40], "o", ms=3, color=line.get_color())
         rel = abs(p_num[-1] - p_avg[-1]) / abs(p_avg[-1])
         worst = max(worst, rel)
-        worst22 = max(worst22, abs(p_num[-1] - reduced.steady_momentum(prm)) /
-                      reduced.steady_momentum(prm))
-        ax.axhline(reduced.steady_momentum(prm), color=line.get_color(), lw=0.6, ls=":")
+        worst22 = max(worst22, abs(p_num[-1] - averaging.steady_momentum(prm)) /
+                      averaging.steady_momentum(prm))
+        ax.axhline(averaging.steady_momentum(prm), color=line.get_color(), lw=0.6, ls=":")
         if k == 0:
             fb = crossval.simulate_fullbody(prm, periods=mj_periods, samples=2,
                                             steps_per_period=400)

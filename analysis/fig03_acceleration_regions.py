@@ -2,8 +2,8 @@
 
 import numpy as np
 
-from sleigh_mj import SleighParams, reduced
-from sleigh_mj.figures import row, save, style, verdict
+from sleigh_mj import SleighParams, averaging, kernels, reduced
+from sleigh_mj.figkit import row, save, style, verdict
 
 BASE = dict(I0=1.0, a=1.0, eps=0.3, nu1=0.001, nu3=0.0)
 S_RANGE, MU_RANGE = (-1.0, 6.0), (0.01, 0.99)
@@ -19,12 +19,11 @@ def main(out_dir, *, quick=False, workers=None):
     mu_vals = np.linspace(*MU_RANGE, nm)
     S, MU = np.meshgrid(s_vals, mu_vals)
     grid = [SleighParams(mu=m, s=s, **BASE) for m, s in zip(MU.ravel(), S.ravel())]
-    prms = np.column_stack([reduced.pack(g) for g in grid])
-    pts, alive = reduced.poincare_batch(prms, np.zeros(len(grid)), np.zeros(len(grid)), PERIODS,
+    pts, alive = reduced.poincare_batch(kernels.pack_batch(grid), 0.0, 0.0, periods=PERIODS,
                                         keep=False)
     p_end = pts[0].reshape(S.shape)
-    acc = np.array([reduced.accelerating(g) for g in grid]).reshape(S.shape)
-    p22 = np.array([reduced.steady_momentum(g) if reduced.accelerating(g) else np.nan
+    acc = np.array([averaging.accelerating(g) for g in grid]).reshape(S.shape)
+    p22 = np.array([averaging.steady_momentum(g) if averaging.accelerating(g) else np.nan
                     for g in grid]).reshape(S.shape)
     Dgrid = np.array([g.D for g in grid]).reshape(S.shape)
     # agreement: where conditions 19 hold p reaches at least half the eq 22 level; where they
@@ -44,11 +43,11 @@ def main(out_dir, *, quick=False, workers=None):
     a1.set_title(f"acceleration (white, conditions 19) and p after {PERIODS} periods")
     # eq 22: steady momentum against nu1 at the Fig 2 point, with its two laws
     base = SleighParams(mu=0.2, s=3.0, **BASE)
-    p22 = np.array([reduced.steady_momentum(base.replace(nu1=v)) for v in NU1_SWEEP])
-    lin = np.array([reduced.steady_asymptotes(base.replace(nu1=v))["p_linear"] for v in NU1_SWEEP])
-    cub = np.array([reduced.steady_asymptotes(base.replace(nu1=v))["p_cuberoot"] for v in NU1_SWEEP])
+    p22 = np.array([averaging.steady_momentum(base.replace(nu1=v)) for v in NU1_SWEEP])
+    lin = np.array([averaging.steady_asymptotes(base.replace(nu1=v))["p_linear"] for v in NU1_SWEEP])
+    cub = np.array([averaging.steady_asymptotes(base.replace(nu1=v))["p_cuberoot"] for v in NU1_SWEEP])
     # steady level of the averaged eq 18 (integrated to 8/nu1) and of eq 12 where affordable
-    p18 = np.array([reduced.integrate_averaged(base.replace(nu1=v), [8.0 / v])[0]
+    p18 = np.array([averaging.integrate_averaged(base.replace(nu1=v), [8.0 / v])[0]
                     for v in NU1_SWEEP])
     num_nu = [v for v in NU1_SWEEP if v >= 1e-3]
     p12 = [reduced.poincare_map(base.replace(nu1=v), 0, 0, int(8.0 / v / (2 * np.pi)) + 1)[-1, 0]
@@ -58,7 +57,7 @@ def main(out_dir, *, quick=False, workers=None):
     a2.loglog(NU1_SWEEP, cub, "--", label=r"$\nu_1^{-1/3}$ law")
     a2.loglog(NU1_SWEEP, p18, "o", ms=4, label="eq 18 at $\\tau = 8/\\nu_1$")
     a2.loglog(num_nu, p12, "s", ms=4, mfc="none", label="eq 12 at $\\tau = 8/\\nu_1$")
-    nuc = reduced.steady_asymptotes(base)["nu1_crossover"]
+    nuc = averaging.steady_asymptotes(base)["nu1_crossover"]
     a2.axvline(nuc, color="gray", lw=0.8, ls=":", label="crossover")
     a2.set_xlabel(r"$\nu_1$")
     a2.set_ylabel(r"steady momentum $p$")

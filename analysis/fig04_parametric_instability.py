@@ -2,10 +2,10 @@
 
 import numpy as np
 
-from sleigh_mj import SleighParams, charts, chaos
-from sleigh_mj.figures import row, save, style, verdict
+from sleigh_mj import chaos, charts, preset
+from sleigh_mj.figkit import row, save, style, verdict
 
-BASE = dict(I0=0.15, a=0.0, s=0.0, eps=1.0)  # a = s = 0: D = 0 and J = I0 = 0.15
+BASE = preset("fig4")  # a = s = 0: D = 0 and J = I0 = 0.15, eps = 1
 NU3_LEVELS = [0.0, 0.1, 0.2, 0.4]
 NU1_RANGE, MU_RANGE = (0.0, 1.0), (0.3, 0.99)
 GRID = (300, 300)
@@ -18,7 +18,7 @@ def main(out_dir, *, quick=False, workers=None):
     fig, ax = plt.subplots(figsize=(6.4, 4.6))
     mu_min = {}
     for k, nu3 in enumerate(NU3_LEVELS):
-        prm = SleighParams(mu=0.85, nu1=0.35, nu3=nu3, **BASE)
+        prm = BASE.replace(nu3=nu3)
         res = charts.chart("instability", prm, ("nu1", *NU1_RANGE, nx), ("mu", *MU_RANGE, ny),
                            out=f"{out_dir}/fig04_nu3_{nu3:g}.npz", workers=workers)
         lam = np.log(res["multiplier_abs"][0])
@@ -38,7 +38,7 @@ def main(out_dir, *, quick=False, workers=None):
     ax.set_title(r"Fig 4: $\max|\lambda|>1$ of the monodromy matrix, $J=0.15, \varepsilon=1$")
     ax.legend(title="instability border", loc="lower right")
     png = save(fig, out_dir, "fig04")
-    m0 = chaos.monodromy(SleighParams(mu=0.85, nu1=0.0, nu3=0.0, **BASE))
+    m0 = chaos.monodromy(BASE.replace(nu1=0.0, nu3=0.0))
     free = float(np.abs(m0["multipliers"]).max())
     rows = [
         row("fig04", "parametric instability needs a large oscillating mass",
@@ -46,7 +46,7 @@ def main(out_dir, *, quick=False, workers=None):
             "smallest unstable mu: " + ", ".join(f"{mu_min.get(v, float('nan')):.3f} (nu3={v:g})"
                                                  for v in NU3_LEVELS),
             verdict(bool(mu_min) and min(mu_min.values()) > 0.5, differs=True),
-            conditions=f"{BASE}, nu1 in {NU1_RANGE}, grid {nx} x {ny}",
+            conditions=f"{BASE.as_dict()}, nu1 in {NU1_RANGE}, grid {nx} x {ny}",
             value=min(mu_min.values()) if mu_min else None),
         row("fig04", "without friction there is no parametric growth (z = const)",
             "dissipation is necessary", f"max|lambda| at nu1 = nu3 = 0: {free:.12f}; unstable "

@@ -2,8 +2,8 @@
 
 import numpy as np
 
-from sleigh_mj import crossval, preset, reduced
-from sleigh_mj.figures import row, save, style, verdict
+from sleigh_mj import crossval, kernels, preset, reduced
+from sleigh_mj.figkit import row, save, style, verdict
 
 CASES = ["fig6a", "fig6b"]
 START = (0.1, 0.1)
@@ -23,7 +23,7 @@ def main(out_dir, *, quick=False, workers=None):
             tr = reduced.trajectory(prm, *START, n, samples=32)
             tau, F = tr.tau, tr.F
         except reduced.DivergenceError:
-            m = int(np.log(reduced.P_ESCAPE / 1e3) / np.log(1.17)) // 2
+            m = int(np.log(kernels.P_ESCAPE / 1e3) / np.log(1.17)) // 2
             tr = reduced.trajectory(prm, *START, m, samples=32)
             tau, F = tr.tau, tr.F
         fb = crossval.simulate_fullbody(prm, p0=START[0], q0=START[1], periods=MUJOCO_PERIODS,

@@ -3,7 +3,7 @@
 import numpy as np
 
 from sleigh_mj import crossval, preset, reduced, statistics
-from sleigh_mj.figures import row, save, style, verdict
+from sleigh_mj.figkit import row, save, style, verdict
 
 PRESET = "fig5c"  # the paper's Fig 5c parameters (its s is our choice, see `sleigh-mj presets`)
 WINDOW = 1000  # N, periods per window

@@ -4,17 +4,21 @@ Public API
 ----------
 SleighParams, PRESETS, preset
     Parameters, the single source of truth (:mod:`sleigh_mj.params`).
-reduced
+reduced, averaging
     The paper's reduced equations: eqs 7-12, the map (11), quadratures (10),
-    reaction force (10a), averaging (18), steady momentum (22).
+    reaction force (10a); the averaged equation (18) and steady momentum (22).
+kernels
+    The compiled numerics every engine above runs on: packed layout, step policy,
+    eq 12 written once and the kernels generated from it.
 chaos, charts
     Lyapunov spectra, Kaplan-Yorke, monodromy, classification; orbit diagrams and
     parameter charts.
 fullbody, crossval, statistics
     The MuJoCo model with the knife edge; point-by-point and statistical
     comparison with the reduced model.
-render, derivation, figures
-    Offscreen videos; the symbolic derivation; the paper's figures and report.
+render, derivation, figures, figkit
+    Offscreen videos; the symbolic derivation; the paper's figures and report, and
+    the helpers the figure scripts use.
 
 Submodules that need MuJoCo are imported on first use, so ``import sleigh_mj``
 stays light and rendering can still choose its OpenGL backend.
@@ -22,15 +26,16 @@ stays light and rendering can still choose its OpenGL backend.
 
 import importlib
 
-from . import reduced
+from . import averaging, kernels, reduced
 from .params import PRESETS, SleighParams, preset
 
-__all__ = ["SleighParams", "PRESETS", "preset", "reduced", "chaos", "charts", "fullbody",
-           "crossval", "statistics", "render", "derivation", "figures"]
+__all__ = ["SleighParams", "PRESETS", "preset", "kernels", "reduced", "averaging", "chaos",
+           "charts", "fullbody", "crossval", "statistics", "render", "derivation", "figures",
+           "figkit"]
 __version__ = "0.1.0"
 
 _LAZY = {"chaos", "charts", "fullbody", "crossval", "statistics", "render", "derivation",
-         "figures", "bench"}
+         "figures", "figkit", "bench"}
 
 
 def __getattr__(name):

@@ -15,7 +15,7 @@ import time
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from . import reduced
+from . import kernels, reduced
 from .params import SleighParams
 
 __all__ = ["bench_reduced"]
@@ -71,9 +71,9 @@ def bench_reduced(params: SleighParams, *, p0: float = 0.5, q0: float = 0.0,
     start = reduced.poincare_map(params, p0, q0, 200, on_escape="truncate")[-1]
     p0, q0 = float(start[0]), float(start[1])
     starts = reduced.poincare_map(params, p0, q0, 9)
-    ladder = (16, 24, 32, 40, 48, reduced.DEFAULT_STEPS)
+    ladder = (16, 24, 32, 40, 48, kernels.DEFAULT_STEPS)
     err_sp, err = _one_period_errors(params, starts, ladder)
-    matched = next((s for s in ladder if err[s] <= err_sp), reduced.DEFAULT_STEPS)
+    matched = next((s for s in ladder if err[s] <= err_sp), kernels.DEFAULT_STEPS)
 
     def rate(steps):
         reduced.poincare_map(params, p0, q0, 2, steps=steps)
@@ -84,22 +84,21 @@ def bench_reduced(params: SleighParams, *, p0: float = 0.5, q0: float = 0.0,
     t = time.perf_counter()
     _scipy_map(params, p0, q0, scipy_periods, 1e-10, 1e-12)
     sp = scipy_periods / (time.perf_counter() - t)
-    ours = rate(reduced.DEFAULT_STEPS)
+    ours = rate(kernels.DEFAULT_STEPS)
     ours_m = rate(matched)
     # a batch of 32 orbits at once (as charts, diagrams and statistics run them)
     B = 32
-    prms = np.repeat(reduced.pack(params)[:, None], B, axis=1)
-    zs = np.full(B, float(reduced.pq_to_z(0.0, p0, q0, params)))
+    prms = np.repeat(kernels.pack(params)[:, None], B, axis=1)
     nb_periods = max(1, reduced_periods // 8)
-    reduced.poincare_batch(prms, np.full(B, p0), zs, 2, keep=False)
+    reduced.poincare_batch(prms, p0, q0, periods=2, keep=False)
     t = time.perf_counter()
-    reduced.poincare_batch(prms, np.full(B, p0), zs, nb_periods, keep=False)
+    reduced.poincare_batch(prms, p0, q0, periods=nb_periods, keep=False)
     batch = B * nb_periods / (time.perf_counter() - t)
     return {
         "reduced_periods_per_s": ours,
         "scipy_periods_per_s": sp,
         "reduced_speedup": ours / sp,
-        "reduced_err": float(err[reduced.DEFAULT_STEPS]),
+        "reduced_err": float(err[kernels.DEFAULT_STEPS]),
         "scipy_err": float(err_sp),
         "matched_steps": int(matched),
         "reduced_periods_per_s_matched": ours_m,
@@ -143,15 +142,13 @@ def bench_mujoco(params: SleighParams, *, steps: int = 200000) -> dict:
 
 
 def _tangent_rhs(params):
-    prm = reduced.pack(params)
-    c2 = params.mu * (1 - params.mu) * params.eps**2
+    prm = kernels.pack(params)
 
     def f(t, y):
         dy = np.empty(7)
         S = np.sin(t)
         y7 = np.concatenate([y, [0.0]])
-        reduced._rhs(S, np.cos(t), 1.0 / (params.J + c2 * S * S), y7, dy, prm,
-                     reduced.MODE_TANGENT)
+        kernels.rhs(S, np.cos(t), kernels.inverse(S, prm), y7, dy, prm, kernels.MODE_TANGENT)
         return dy[:6]
 
     return f
@@ -212,12 +209,11 @@ def bench_lyapunov(params: SleighParams, *, periods: int = 20000, scipy_periods:
     single = periods / (time.perf_counter() - t)
     # 32 orbits on one core
     B = 32
-    prms = np.repeat(reduced.pack(params)[:, None], B, axis=1)
-    z0 = reduced.pq_to_z(0.0, orbit[:, 0], orbit[:, 1], params)
-    chaos.lyapunov_batch(prms, orbit[:, 0], z0, transient=0, periods=4)
+    prms = np.repeat(kernels.pack(params)[:, None], B, axis=1)
+    chaos.lyapunov_batch(prms, orbit[:, 0], orbit[:, 1], transient=0, periods=4)
     nb_periods = max(2, periods // 8)
     t = time.perf_counter()
-    chaos.lyapunov_batch(prms, orbit[:, 0], z0, transient=0, periods=nb_periods)
+    chaos.lyapunov_batch(prms, orbit[:, 0], orbit[:, 1], transient=0, periods=nb_periods)
     batch = B * nb_periods / (time.perf_counter() - t)
     t = time.perf_counter()
     _scipy_tangent(params, *start, scipy_periods, 1e-10, 1e-12)
@@ -283,7 +279,7 @@ def bench_render(params: SleighParams, *, frames: int = 60) -> dict:
     return {"render_fps": r["frames"] / dt}
 
 
-def run_all(params: SleighParams, *, quick: bool = False, quiet: bool = False) -> dict:
+def run_all(params: SleighParams, *, quick: bool = False) -> dict:
     """Every benchmark of the package, in one run.
 
     Parameters
@@ -292,8 +288,6 @@ def run_all(params: SleighParams, *, quick: bool = False, quiet: bool = False) -
         Parameters for the reduced-model and MuJoCo timings.
     quick : bool
         Short timings (seconds in all), for tests; the figures are noisier.
-    quiet : bool
-        No progress output.
     """
     out = bench_reduced(params, scipy_periods=5 if quick else 20,
                         reduced_periods=2000 if quick else 20000)

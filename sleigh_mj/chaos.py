@@ -1,17 +1,18 @@
 """Chaos analysis of the stroboscopic map (eq 11): Lyapunov spectrum, Kaplan-Yorke
 dimension, monodromy (eqs 24-25), attractor classification.
 
-The tangent dynamics use the exact Jacobian of eq 12 (see ``reduced._rhs``),
-integrated with the same fixed-step 8th-order scheme and step as the map
-itself, so the state and the 2 x 2 tangent matrix advance together.  The
-tangent matrix is re-orthonormalised (Gram-Schmidt QR) every 4 Runge-Kutta steps
-(16 times a period at the default 64: a frictionless period can contract by
-``exp(-40)``, and :func:`reduced.steps_for` keeps a step's contraction near
-``exp(-0.5)``), and
-the exponents are per period of the map (multiply by ``1/(2*pi)`` for per unit
-``tau``).  The divergence of the flow is integrated alongside: by Liouville's
-formula its integral over a period is ``log|det|`` of the monodromy, and its
-average along an orbit is the sum of the exponents.
+The tangent dynamics use the exact Jacobian of eq 12 (:mod:`sleigh_mj.kernels.eq12`),
+integrated by one kernel (``kernels.tangent_pz``) with the same fixed-step 8th-order
+scheme and step as the map itself, so the state and the 2 x 2 tangent matrix advance
+together.  For the Lyapunov spectrum the tangent matrix is re-orthonormalised
+(Gram-Schmidt QR) every 4 Runge-Kutta steps (16 times a period at the default 64: a
+frictionless period can contract by ``exp(-40)``, and
+:func:`sleigh_mj.kernels.steps_for` keeps a step's contraction near ``exp(-0.5)``);
+for the monodromy matrix the same kernel runs one period without QR.  The exponents
+are per period of the map (multiply by ``1/(2*pi)`` for per unit ``tau``).  The
+divergence of the flow is integrated alongside: by Liouville's formula its integral
+over a period is ``log|det|`` of the monodromy, and its average along an orbit is the
+sum of the exponents.
 
 Charts and orbit diagrams over parameters live in :mod:`sleigh_mj.charts`.
 """
@@ -21,16 +22,15 @@ from __future__ import annotations
 import dataclasses
 import math
 
-import numba as nb
 import numpy as np
 
+from . import kernels as K
 from . import reduced
 from .params import SleighParams
-from . import _generated as _gen
-from .reduced import MODE_TANGENT, _NST, _advance, _tables, pack, tables_batch
 
-__all__ = ["monodromy", "multipliers", "lyapunov", "lyapunov_batch", "LyapunovResult",
-           "kaplan_yorke", "classify", "Regime", "REGIMES", "UNSTABLE_TOL"]
+__all__ = ["monodromy", "monodromy_batch", "eq24_params", "multipliers", "lyapunov",
+           "lyapunov_batch", "LyapunovResult", "kaplan_yorke", "classify", "Regime",
+           "REGIMES", "UNSTABLE_TOL", "CLASSIFY_TAIL", "MAX_PERIOD"]
 
 
 #: Tolerance of "unstable" (a multiplier's modulus above ``1 + UNSTABLE_TOL``); the
@@ -38,24 +38,65 @@ __all__ = ["monodromy", "multipliers", "lyapunov", "lyapunov_batch", "LyapunovRe
 UNSTABLE_TOL = 1e-9
 
 
-@nb.njit(cache=True)
-def _monodromy_kernel(p, z, tau0, steps, prm):
-    """One period of eq 12 with the tangent matrix started at the identity (no QR)."""
-    tS, tC, tI = _tables(tau0, steps, prm)
-    y = np.array([p, z, 1.0, 0.0, 0.0, 1.0, 0.0])
-    K = np.empty((_NST, 7))
-    ytmp = np.empty(7)
-    _advance(y, 0, steps, tS, tC, tI, prm, MODE_TANGENT, K, ytmp)
-    return y
-
-
-def _eq24(prm: np.ndarray) -> np.ndarray:
+def eq24_params(prms: np.ndarray) -> np.ndarray:
     """Packed parameters for the homogeneous linear system of eq 24: ``D = 0`` and the
-    forcing ``mu*s*eps*cos(tau)`` removed, with ``J`` kept."""
-    out = prm.copy()
-    out[reduced._D] = 0.0
-    out[reduced._S] = 0.0
+    forcing ``mu*s*eps*cos(tau)`` removed (``s = 0``), with ``J`` kept.
+
+    Parameters
+    ----------
+    prms : ndarray, shape (9,) or (9, B)
+
+    Returns
+    -------
+    ndarray, the shape of ``prms`` (a copy)
+    """
+    out = np.array(prms, dtype=np.float64)
+    out[K.D] = 0.0
+    out[K.S] = 0.0
     return out
+
+
+def monodromy_batch(prms, p0=0.0, q0=0.0, *, tau0: float = 0.0,
+                    steps: int | None = None) -> dict:
+    """Monodromy matrices of a batch of orbits over one period, with their multipliers.
+
+    Parameters
+    ----------
+    prms : array_like, shape (9, B), or sequence of SleighParams
+        Packed parameters (use :func:`eq24_params` for eq 24).
+    p0, q0 : float or array_like, shape (B,)
+        Points at ``tau0`` where the map is linearised.
+    steps : int, optional
+        Runge-Kutta steps per period; default :func:`sleigh_mj.kernels.steps_for`.
+
+    Returns
+    -------
+    dict
+        ``matrix`` (B, 2, 2) acting on ``(p, z)`` (``(p, q)`` at ``tau0 = 0``),
+        ``log_det`` (B,), ``multipliers`` (B, 2) complex by decreasing modulus,
+        ``finite`` (B,) bool: False where the period overflowed (no multipliers then,
+        NaN).
+    """
+    prms = K.check_prms(prms)
+    B = prms.shape[1]
+    p = K.check_starts(p0, B, name="p0")
+    q = K.check_starts(q0, B, name="q0")
+    tau0 = reduced.check_tau0(tau0)
+    z = K.z_of_q(math.sin(tau0), p, q, prms)
+    steps = K.resolve_steps(steps, prms)
+    tS, tC, tI = K.stage_tables(prms, tau0, steps)
+    T = np.zeros((4, B))
+    T[0] = T[3] = 1.0
+    logs = np.zeros((3, B))
+    alive = np.isfinite(p) & np.isfinite(z)
+    K.tangent_pz(p, z, T, alive, 1, tS, tC, tI, prms, logs, np.empty((0, 3, B)), False)
+    M = T.T.reshape(B, 2, 2).transpose(0, 2, 1)
+    finite = alive & np.isfinite(T).all(axis=0) & np.isfinite(logs[2])
+    ev = np.full((B, 2), np.nan, dtype=complex)
+    for b in np.flatnonzero(finite):
+        ev[b] = multipliers(M[b], float(logs[2, b]))
+    return {"matrix": M, "log_det": np.where(finite, logs[2], np.nan), "multipliers": ev,
+            "finite": finite}
 
 
 def monodromy(params: SleighParams, p: float = 0.0, q: float = 0.0, *, tau0: float = 0.0,
@@ -69,7 +110,7 @@ def monodromy(params: SleighParams, p: float = 0.0, q: float = 0.0, *, tau0: flo
     matrix acts on ``(p, z)``, which equals ``(p, q)`` at ``tau = 2*pi*n``.  The
     system is forced (periodic in ``tau``), so both multipliers are genuine: none
     is a "flow direction" to discard.  ``steps`` defaults to
-    :func:`reduced.steps_for`.
+    :func:`sleigh_mj.kernels.steps_for`.
 
     Returns
     -------
@@ -80,16 +121,15 @@ def monodromy(params: SleighParams, p: float = 0.0, q: float = 0.0, *, tau0: flo
         count through rounding),
         ``log_det`` (the integrated divergence, Liouville's ``log|det|``).
     """
-    prm = pack(params)
+    prm = K.pack(params)
     if eq24:
-        prm, p, q = _eq24(prm), 0.0, 0.0
-    z = float(reduced.pq_to_z(tau0, p, q, params)) if not eq24 else 0.0
-    steps = reduced._steps_or_auto(steps, prm)
-    y = _monodromy_kernel(float(p), z, float(tau0), steps, prm)
-    M = np.array([[y[2], y[4]], [y[3], y[5]]])
-    ev = multipliers(M, float(y[6]))
-    return {"matrix": M, "multipliers": ev,
-            "unstable": bool(np.abs(ev).max() > 1.0 + UNSTABLE_TOL), "log_det": float(y[6])}
+        prm, p, q = eq24_params(prm), 0.0, 0.0
+    steps = K.resolve_steps(steps, prm)
+    r = monodromy_batch(prm[:, None], float(p), float(q), tau0=tau0, steps=steps)
+    ev = r["multipliers"][0]
+    return {"matrix": r["matrix"][0], "multipliers": ev,
+            "unstable": bool(np.abs(ev).max() > 1.0 + UNSTABLE_TOL),
+            "log_det": float(r["log_det"][0])}
 
 
 def multipliers(M: np.ndarray, log_det: float) -> np.ndarray:
@@ -158,7 +198,7 @@ class LyapunovResult:
         return kaplan_yorke(self.exponents)
 
 
-def lyapunov_batch(prms: np.ndarray, p0, z0, *, transient: int = 1000, periods: int = 1000,
+def lyapunov_batch(prms, p0, q0, *, transient: int = 1000, periods: int = 1000,
                    batches: int = 10, steps: int | None = None, tau0: float = 0.0,
                    history: bool = False) -> dict:
     """Lyapunov spectra of a batch of orbits (the engine of charts and diagrams).
@@ -169,40 +209,51 @@ def lyapunov_batch(prms: np.ndarray, p0, z0, *, transient: int = 1000, periods: 
 
     Parameters
     ----------
-    prms : ndarray, shape (9, B)
-        Packed parameters (:func:`reduced.pack`), one column per orbit.
-    p0, z0 : ndarray, shape (B,)
-        Starts, ``(p, z)`` of eq 12 at ``tau0``.
+    prms : array_like, shape (9, B), or sequence of SleighParams
+        Packed parameters (:func:`sleigh_mj.kernels.pack_batch`), one column per orbit.
+    p0, q0 : float or array_like, shape (B,)
+        Starts ``(p, q)`` at ``tau0``.
+    transient : int
+        Periods discarded first, ``>= 0``.
+    periods : int
+        Periods averaged, ``>= 1``; rounded up to a multiple of ``batches``.
+    batches : int
+        Batches for the batch-means standard error, ``>= 2``.
     steps : int, optional
         Runge-Kutta steps per period, the same for the whole batch; default
-        :func:`reduced.steps_for` of the batch.
+        :func:`sleigh_mj.kernels.steps_for` of the batch.
 
     Returns
     -------
     dict of ndarray
-        ``exponents`` (2, B), ``stderr`` (2, B), ``divergence`` (B,), ``p, z``
-        (B,) at the end, ``alive`` (B,) and, with ``history``, ``hist`` (periods, 3, B)
-        running sums of the logs.  Escaped orbits have NaN exponents.
+        ``exponents`` (2, B), ``stderr`` (2, B), ``divergence`` (B,), ``p, q``
+        (B,) at the end, ``alive`` (B,), ``periods`` (int) and, with ``history``,
+        ``hist`` (periods, 3, B) running sums of the logs.  Escaped orbits have NaN
+        exponents.
     """
-    prms = np.ascontiguousarray(prms, dtype=np.float64)
+    prms = K.check_prms(prms)
     B = prms.shape[1]
-    per_batch = -(-int(periods) // max(2, int(batches)))
-    nb_ = max(2, int(batches))
+    p = K.check_starts(p0, B, name="p0")
+    q = K.check_starts(q0, B, name="q0")
+    transient = K.check_count(transient, 0, "transient")
+    nb_ = K.check_count(batches, 2, "batches")
+    per_batch = -(-K.check_count(periods, 1, "periods") // nb_)
     periods = per_batch * nb_
-    p = np.array(p0, dtype=np.float64).reshape(B).copy()
-    z = np.array(z0, dtype=np.float64).reshape(B).copy()
+    tau0 = reduced.check_tau0(tau0)
+    S = math.sin(tau0)
+    z = K.z_of_q(S, p, q, prms)
     alive = np.isfinite(p) & np.isfinite(z)
-    steps = reduced._steps_or_auto(steps, prms)
-    tS, tC, tI = tables_batch(prms, tau0, steps)
+    steps = K.resolve_steps(steps, prms)
+    tS, tC, tI = K.stage_tables(prms, tau0, steps)
     warm = min(int(transient), 50)
-    _gen.map_pz(p, z, alive, int(transient) - warm, tS, tC, tI, prms, np.empty((0, 2, B)))
+    K.map_pz(p, z, alive, int(transient) - warm, tS, tC, tI, prms, np.empty((0, 2, B)))
     T = np.zeros((4, B))
     T[0] = T[3] = 1.0
     logs = np.zeros((3, B))
-    _gen.tangent_pz(p, z, T, alive, warm, tS, tC, tI, prms, logs, np.empty((0, 3, B)))
+    K.tangent_pz(p, z, T, alive, warm, tS, tC, tI, prms, logs, np.empty((0, 3, B)))
     logs[:] = 0.0
     hist = np.empty((periods, 3, B))
-    _gen.tangent_pz(p, z, T, alive, periods, tS, tC, tI, prms, logs, hist)
+    K.tangent_pz(p, z, T, alive, periods, tS, tC, tI, prms, logs, hist)
     ends = hist[per_batch - 1::per_batch, :2, :]
     means = np.diff(np.concatenate([np.zeros((1, 2, B)), ends]), axis=0) / per_batch
     exps = logs[:2] / periods
@@ -211,7 +262,7 @@ def lyapunov_batch(prms: np.ndarray, p0, z0, *, transient: int = 1000, periods: 
     se[:, ~alive] = np.nan
     out = {"exponents": exps, "stderr": se, "divergence": np.where(alive, logs[2] / periods,
                                                                    np.nan),
-           "p": p, "z": z, "alive": alive, "periods": periods}
+           "p": p, "q": K.q_of_z(S, p, z, prms), "alive": alive, "periods": periods}
     if history:
         out["hist"] = hist
     return out
@@ -234,7 +285,7 @@ def lyapunov(params: SleighParams, p0: float = 0.0, q0: float = 0.0, *, transien
     batches : int
         Batches for the batch-means standard error (at least 2).
     steps : int, optional
-        Runge-Kutta steps per period; default :func:`reduced.steps_for`.
+        Runge-Kutta steps per period; default :func:`sleigh_mj.kernels.steps_for`.
 
     Returns
     -------
@@ -245,12 +296,10 @@ def lyapunov(params: SleighParams, p0: float = 0.0, q0: float = 0.0, *, transien
         raise ValueError(f"--transient must be >= 0, got {transient}")
     if periods <= 0:
         raise ValueError(f"--periods must be > 0, got {periods}")
-    z0 = float(reduced.pq_to_z(tau0, p0, q0, params))
-    r = lyapunov_batch(pack(params)[:, None], [p0], [z0], transient=transient, periods=periods,
-                       batches=batches, steps=steps, tau0=tau0, history=True)
+    r = lyapunov_batch(K.pack(params)[:, None], float(p0), float(q0), transient=transient,
+                       periods=periods, batches=batches, steps=steps, tau0=tau0, history=True)
     n = r["periods"]
-    p, z = float(r["p"][0]), float(r["z"][0])
-    q = float(reduced.z_to_pq(tau0, p, z, params))
+    p, q = float(r["p"][0]), float(r["q"][0])
     if not r["alive"][0]:
         nan2 = np.full(2, np.nan)
         return LyapunovResult(nan2, nan2, np.empty((0, 2)), np.empty(0, int), math.nan,
@@ -283,6 +332,11 @@ def kaplan_yorke(exponents) -> float:
     return 1.0 + L1 / abs(L2)
 
 
+#: Longest cycle :func:`classify` looks for by default.
+MAX_PERIOD = 16
+#: Strobe points :func:`classify` needs to find every cycle up to :data:`MAX_PERIOD`.
+CLASSIFY_TAIL = 2 * MAX_PERIOD + 2
+
 #: Regime codes used in charts (``regime`` arrays hold these integers).
 REGIMES = {"escape": -1, "chaotic": 0, "quasiperiodic": 17}
 # Codes 1..16: period-k cycle (1 = fixed point).  REGIMES maps the rest.
@@ -312,7 +366,7 @@ CYCLE_TOL = 1e-6
 ZERO_EXPONENT_TOL = 2e-3
 
 
-def classify(orbit: np.ndarray, exponents=None, *, max_period: int = 16,
+def classify(orbit: np.ndarray, exponents=None, *, max_period: int = MAX_PERIOD,
              escaped: bool = False) -> Regime:
     """Classify an orbit of the map (after its transient).
 

@@ -27,8 +27,8 @@ import shutil
 
 import numpy as np
 
-from . import _io, chaos, reduced
-from .params import PARAM_NAMES, SleighParams
+from . import _io, chaos, kernels, reduced
+from .params import PARAM_NAMES, PARAM_SYMBOLS, SleighParams
 
 __all__ = ["orbit_diagram", "chart", "parse_range", "CHART_KINDS", "CHUNK", "plot_chart",
            "plot_orbit_diagram"]
@@ -114,8 +114,8 @@ def orbit_diagram(params: SleighParams, vary: tuple, *, p0: float = 0.0, q0: flo
     escaped = np.zeros(n, bool)
     p, q = float(p0), float(q0)
     prm_at = [params.replace(**{name: float(v)}) for v in vals]
-    packed = np.stack([reduced.pack(prm) for prm in prm_at], axis=1)
-    steps = reduced.steps_for(packed)  # one step for the whole diagram
+    packed = kernels.pack_batch(prm_at)
+    steps = kernels.steps_for(packed)  # one step for the whole diagram
     with _io.progress(n, desc="orbit diagram", quiet=quiet) as bar:
         for i, prm in enumerate(prm_at):
             pts = reduced.poincare_map(prm, p, q, transient + keep, on_escape="truncate",
@@ -137,7 +137,6 @@ def orbit_diagram(params: SleighParams, vary: tuple, *, p0: float = 0.0, q0: flo
         bar = _io.progress(ok.size, desc="exponents", quiet=quiet)
         for c in range(0, ok.size, CHUNK):
             idx = ok[c:c + CHUNK]
-            # z = q at tau = 0
             r = chaos.lyapunov_batch(packed[:, idx], P[idx, -1], Q[idx, -1], transient=0,
                                      periods=lyap_periods, batches=5, steps=steps)
             ex[idx] = r["exponents"].T
@@ -158,24 +157,20 @@ def _chunk_work(task):
     kind, prms, opts = task
     B = prms.shape[1]
     p0, q0, steps = opts["p0"], opts["q0"], opts["steps"]
-    z0 = np.full(B, q0)  # tau0 = 0: z = q
     out = {}
     if kind == "instability":
-        mods = np.empty((2, B))
-        for b in range(B):
-            m = chaos._monodromy_kernel(0.0, 0.0, 0.0, steps, chaos._eq24(prms[:, b]))
-            ev = chaos.multipliers(np.array([[m[2], m[4]], [m[3], m[5]]]), m[6])
-            mods[:, b] = np.abs(ev)
+        m = chaos.monodromy_batch(chaos.eq24_params(prms), 0.0, 0.0, steps=steps)
+        mods = np.abs(m["multipliers"]).T
         out["multiplier_abs"] = mods
         out["unstable"] = mods[0] > 1.0 + chaos.UNSTABLE_TOL
         return out
-    r = chaos.lyapunov_batch(prms, np.full(B, p0), z0, transient=opts["transient"],
+    r = chaos.lyapunov_batch(prms, p0, q0, transient=opts["transient"],
                              periods=opts["periods"], batches=5, steps=steps)
     out["exponents"] = r["exponents"]
     out["escaped"] = ~r["alive"]
     if kind == "regime":
-        tail = 2 * 16 + 2
-        pts, alive = reduced.poincare_batch(prms, r["p"], r["z"], tail - 1, steps=steps)
+        pts, alive = reduced.poincare_batch(prms, r["p"], r["q"],
+                                            periods=chaos.CLASSIFY_TAIL - 1, steps=steps)
         codes = np.empty(B, np.int16)
         for b in range(B):
             orbit = pts[:, :, b]
@@ -236,10 +231,10 @@ def chart(kind: str, params: SleighParams, x: tuple, y: tuple, *, out: str,
     xs, ys = _values(x), _values(y)
     X, Y = np.meshgrid(xs, ys)
     fx, fy = X.ravel(), Y.ravel()
-    packed = np.stack([reduced.pack(params.replace(**{x[0]: float(a), y[0]: float(b)}))
-                       for a, b in zip(fx, fy)], axis=1)
-    # one Runge-Kutta step for the whole grid (reduced.steps_for: 64 unless friction is stiff)
-    steps = reduced.steps_for(packed)
+    packed = kernels.pack_batch(params.replace(**{x[0]: float(a), y[0]: float(b)})
+                                for a, b in zip(fx, fy))
+    # one Runge-Kutta step for the whole grid (kernels.steps_for: 64 unless friction is stiff)
+    steps = kernels.steps_for(packed)
     sig, digest = _signature(kind, params, x, y, opts, steps)
     nchunks = -(-fx.size // CHUNK)
     parts = os.fspath(out) + ".parts"
@@ -305,9 +300,6 @@ def chart(kind: str, params: SleighParams, x: tuple, y: tuple, *, out: str,
 
 # --- plots ---------------------------------------------------------------------------
 
-_SYMBOL = {"mu": r"$\mu$", "I0": r"$I_0$", "a": r"$a$", "s": r"$s$", "eps": r"$\varepsilon$",
-           "nu1": r"$\nu_1$", "nu3": r"$\nu_3$"}
-
 
 def plot_chart(res: dict, *, kind: str, x_name: str, y_name: str, path: str, title: str = "",
                description: str = ""):
@@ -334,7 +326,8 @@ def plot_chart(res: dict, *, kind: str, x_name: str, y_name: str, path: str, tit
         fig.colorbar(im, ax=ax, label=r"largest Lyapunov exponent $\Lambda_1$ (per period)")
     elif kind == "regime":
         codes = res["regime"]
-        labels = {-1: "escape", 0: "chaos", 17: "quasi-periodic"}
+        labels = {chaos.REGIMES["escape"]: "escape", chaos.REGIMES["chaotic"]: "chaos",
+                  chaos.REGIMES["quasiperiodic"]: "quasi-periodic"}
         present = sorted(set(np.unique(codes).tolist()))
         colors = plt.get_cmap("tab20")
         cmap_list, names = [], []
@@ -371,8 +364,8 @@ def plot_chart(res: dict, *, kind: str, x_name: str, y_name: str, path: str, tit
         ax.contourf(xs, ys, res["escaped"].astype(float), levels=[0.5, 1.5], colors=["0.35"])
         ax.legend(handles=[Patch(facecolor="0.35", label="escape (unbounded)")],
                   loc="upper right", fontsize=8)
-    ax.set_xlabel(_SYMBOL.get(x_name, x_name))
-    ax.set_ylabel(_SYMBOL.get(y_name, y_name))
+    ax.set_xlabel(PARAM_SYMBOLS.get(x_name, x_name))
+    ax.set_ylabel(PARAM_SYMBOLS.get(y_name, y_name))
     if title:
         ax.set_title(title, fontsize=10)
     fig.tight_layout()
@@ -401,7 +394,7 @@ def plot_orbit_diagram(res: dict, *, name: str, path: str, title: str = "",
     a2.plot(v, res["exponents"][:, 1], "-", lw=1, label=r"$\Lambda_2$", alpha=0.6)
     a2.axhline(0, color="k", lw=0.6)
     a2.set_ylabel("Lyapunov exponents\n(per period)")
-    a2.set_xlabel(_SYMBOL.get(name, name))
+    a2.set_xlabel(PARAM_SYMBOLS.get(name, name))
     a2.legend(fontsize=8)
     if title:
         a1.set_title(title, fontsize=10)

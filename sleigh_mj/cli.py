@@ -15,8 +15,9 @@ import sys
 
 import numpy as np
 
-from . import _io, reduced
-from . import render as _render  # noqa: F401  (sets MUJOCO_GL=egl unless set: headless)
+from . import _io, averaging, kernels, reduced
+from . import render as _render  # (sets MUJOCO_GL=egl unless set: headless)
+from .charts import CHART_KINDS
 from .params import PARAM_NAMES, PARAM_RANGES, PRESET_NOTES, PRESETS, SleighParams, preset
 
 __all__ = ["main"]
@@ -173,14 +174,14 @@ def cmd_momentum(args):
     prm = params_from(args)
     tau_end = 2 * np.pi * args.periods
     pm = reduced.poincare_map(prm, 0.0, 0.0, args.periods)
-    p_avg = float(reduced.integrate_averaged(prm, [tau_end])[0])
+    p_avg = float(averaging.integrate_averaged(prm, [tau_end])[0])
     try:
-        p22 = reduced.steady_momentum(prm)
+        p22 = averaging.steady_momentum(prm)
     except ValueError:
         p22 = math.inf
     out = {"p_final_numeric": float(pm[-1, 0]), "p_final_averaged": p_avg,
-           "p_steady_eq22": p22, "accelerating": reduced.accelerating(prm),
-           **{k: v for k, v in reduced.steady_asymptotes(prm).items()},
+           "p_steady_eq22": p22, "accelerating": averaging.accelerating(prm),
+           **{k: v for k, v in averaging.steady_asymptotes(prm).items()},
            "periods": args.periods, "params": prm.as_dict()}
     if args.json:
         emit(out)
@@ -236,14 +237,15 @@ def cmd_lyapunov(args):
     if r.escaped:
         regime = chaos.Regime("escape", 0, chaos.REGIMES["escape"])
     else:
-        tail = reduced.poincare_map(prm, *r.final_state, 2 * 16 + 1, on_escape="truncate")
-        regime = chaos.classify(tail, r.exponents, escaped=len(tail) < 34)
+        tail = reduced.poincare_map(prm, *r.final_state, chaos.CLASSIFY_TAIL - 1,
+                                    on_escape="truncate")
+        regime = chaos.classify(tail, r.exponents, escaped=len(tail) < chaos.CLASSIFY_TAIL)
     out = {"exponents": r.exponents, "stderr": r.stderr, "kaplan_yorke": r.kaplan_yorke,
            "regime": regime.kind, "final_state": r.final_state,
            "divergence": r.divergence, "transient": args.transient, "periods": r.periods,
            "history": [[int(n), float(a), float(b)] for n, (a, b) in
                        zip(r.periods_at, r.history)],
-           "p0": args.p0, "q0": args.q0, "steps": reduced.steps_for(prm),
+           "p0": args.p0, "q0": args.q0, "steps": kernels.steps_for(prm),
            "params": prm.as_dict()}
     if args.json:
         emit(out)
@@ -264,7 +266,7 @@ def cmd_monodromy(args):
     out = {"matrix": r["matrix"], "multipliers": [[z.real, z.imag] for z in r["multipliers"]],
            "multipliers_abs": np.abs(r["multipliers"]), "unstable": r["unstable"],
            "log_det": r["log_det"], "system": "eq24" if eq24 else "linearisation",
-           "steps": reduced.steps_for(prm), "params": prm.as_dict()}
+           "steps": kernels.steps_for(prm), "params": prm.as_dict()}
     if args.json:
         emit(out)
     else:
@@ -378,7 +380,7 @@ def cmd_bench(args):
     if args.preset is None and all(getattr(args, n) is None for n in PARAM_NAMES):
         args.preset = "fig10g"  # the bench's default: a chaotic attractor (Fig 10g)
     prm = params_from(args)
-    out = bench.run_all(prm, quick=args.quick, quiet=args.json)
+    out = bench.run_all(prm, quick=args.quick)
     if args.json:
         emit(out)
     else:
@@ -462,7 +464,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("chart", help="chart over two parameters (resumable, all cores)")
     add_param_flags(p)
     _state_flags(p)
-    p.add_argument("--kind", choices=("lyapunov", "regime", "instability"), required=True)
+    p.add_argument("--kind", choices=CHART_KINDS, required=True)
     p.add_argument("--x", required=True, help="NAME:START:STOP:COUNT (horizontal axis)")
     p.add_argument("--y", required=True, help="NAME:START:STOP:COUNT (vertical axis)")
     p.add_argument("--transient", type=_int_range("transient", 0), default=1000)
@@ -491,7 +493,7 @@ def build_parser() -> argparse.ArgumentParser:
                    "fps/frames-per-period periods per second)")
     p.add_argument("--width", type=_int_range("width", 16, 3840), default=640)
     p.add_argument("--height", type=_int_range("height", 16, 3840), default=480)
-    p.add_argument("--camera", choices=("track", "top", "fixed"), default="track")
+    p.add_argument("--camera", choices=_render.CAMERAS, default="track")
     p.add_argument("--trail", action="store_true", help="draw the path of R on the floor")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_render)

@@ -14,21 +14,17 @@ import math
 
 import numpy as np
 
-from . import _io, reduced
+from . import _io, kernels, reduced
 from .fullbody import SleighModel, SleighSim
 from .params import SleighParams
 
-__all__ = ["simulate_fullbody", "validate", "auto_steps", "DEFAULT_VALIDATE"]
+__all__ = ["simulate_fullbody", "validate", "auto_steps"]
 
 #: Largest ``h*|w|`` (timestep times angular speed) allowed by :func:`auto_steps`.
 HW_MAX = 0.005
 
 #: Largest ``h*rho`` (timestep times the friction's decay rate) allowed by :func:`auto_steps`.
 H_RHO_MAX = 0.05
-
-#: The built-in default of ``sleigh-mj validate``: the Fig 2 point, accelerating from rest.
-DEFAULT_VALIDATE = dict(params=SleighParams(), p0=0.0, q0=0.0, periods=100)
-
 
 def auto_steps(params: SleighParams, p0: float, q0: float, periods: int, *,
                tau0: float = 0.0, minimum: int = 400, multiple: int = 80,
@@ -43,7 +39,7 @@ def auto_steps(params: SleighParams, p0: float, q0: float, periods: int, *,
     drive's own RK4 error grows like ``eps*h**4`` (measured 1.3e-9 at ``eps = 1``
     and 400 steps), so the step is also kept below the one that gives 5e-10.  Strong
     friction makes the equations stiff: ``h*rho <= H_RHO_MAX`` too, ``rho`` the
-    friction's decay rate (:func:`reduced.damping_rate`; every preset has ``rho <= 1.71``,
+    friction's decay rate (:func:`sleigh_mj.kernels.damping_rate`; every preset has ``rho <= 1.71``,
     which needs fewer than 400 steps; at ``nu1 = nu3 = 30``, 24000).
 
     ``trajectory``, if given, is that reduced run (16 samples per period) and is
@@ -56,7 +52,7 @@ def auto_steps(params: SleighParams, p0: float, q0: float, periods: int, *,
     """
     pts = trajectory or reduced.trajectory(params, p0, q0, periods, tau0=tau0, samples=16)
     _, w = reduced.velocities(pts.tau, pts.p, pts.q, params)
-    rho = float(reduced.damping_rate(params))
+    rho = float(kernels.damping_rate(params))
     need = max(2 * math.pi * float(np.abs(w).max()) / HW_MAX,
                400 * (params.eps * 2.63) ** 0.25, 2 * math.pi * rho / H_RHO_MAX, minimum)
     return int(multiple * math.ceil(need / multiple))

@@ -6,7 +6,8 @@ and a ``main(out_dir, *, quick=False, workers=None)`` that writes its PNG into
 claim of the paper, with the paper's value, the computed value, the full-body
 value where there is one, and a verdict (``reproduced``, ``differs`` or ``not
 reproduced``).  This module finds the scripts, runs them and writes
-``reproduction_report.md``; it also holds the shared figure style.
+``reproduction_report.md``; the scripts' own helpers (style, saving, rows) are in
+:mod:`sleigh_mj.figkit`, which the scripts import instead of this runner.
 """
 
 from __future__ import annotations
@@ -16,15 +17,12 @@ import importlib.util
 import os
 import time
 
-__all__ = ["FIGURES", "run_figures", "style", "save", "SYMBOL", "row", "verdict",
-           "analysis_dir"]
+from . import figkit
+
+__all__ = ["FIGURES", "run_figures", "analysis_dir"]
+
 
 FIGURES = [f"fig{n:02d}" for n in range(2, 14)]
-
-SYMBOL = {"mu": r"$\mu$", "I0": r"$I_0$", "a": r"$a$", "s": r"$s$", "eps": r"$\varepsilon$",
-          "nu1": r"$\nu_1$", "nu3": r"$\nu_3$", "p": r"$p$", "q": r"$q$", "tau": r"$\tau$",
-          "F": r"$F$", "x": r"$x$", "y": r"$y$"}
-
 
 def analysis_dir() -> str:
     """The ``analysis/`` folder of the source checkout."""
@@ -33,45 +31,6 @@ def analysis_dir() -> str:
         raise ValueError("analysis/ not found beside the package: install from a source "
                          "checkout with `pip install -e .`")
     return d
-
-
-def style():
-    """The figures' common matplotlib style (headless Agg backend)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    plt.rcParams.update({"figure.dpi": 110, "savefig.dpi": 150, "font.size": 9,
-                         "axes.titlesize": 9, "axes.labelsize": 10, "legend.fontsize": 8,
-                         "axes.grid": True, "grid.alpha": 0.25, "lines.linewidth": 1.2})
-    return plt
-
-
-#: Text stored in every PNG's metadata (the command line; set by :func:`run_figures`).
-PROVENANCE = {"Description": ""}
-
-
-def save(fig, out_dir: str, name: str) -> str:
-    """Save ``fig`` as ``out_dir/name.png`` atomically (with :data:`PROVENANCE`) and close it."""
-    from . import _io
-
-    return _io.save_png(fig, os.path.join(out_dir, f"{name}.png"),
-                        description=PROVENANCE["Description"], bbox_inches="tight")
-
-
-def verdict(ok: bool | None, *, differs: bool = False) -> str:
-    """``reproduced`` if ``ok``; else ``differs`` (numbers given) or ``not reproduced``."""
-    if ok:
-        return "reproduced"
-    return "differs" if differs else "not reproduced"
-
-
-def row(figure: str, claim: str, paper: str, computed: str, verdict: str, *,
-        fullbody: str = "", conditions: str = "", value: float | None = None) -> dict:
-    """One row of the reproduction report (``value``: the number tests check)."""
-    return {"figure": figure, "claim": claim, "paper": paper, "computed": computed,
-            "fullbody": fullbody, "verdict": verdict, "conditions": conditions, "value": value}
 
 
 def _load(name: str):
@@ -103,7 +62,7 @@ def run_figures(out_dir: str, *, only=None, quick: bool = False, workers=None,
             raise ValueError(f"--only must name figures among {', '.join(FIGURES)}, got {n!r}")
     mods = {n: _load(n) for n in names}
     os.makedirs(out_dir, exist_ok=True)
-    PROVENANCE["Description"] = f"made by: {command}" + (" (quick)" if quick else "")
+    figkit.PROVENANCE["Description"] = f"made by: {command}" + (" (quick)" if quick else "")
     rows, pngs, secs = [], [], {}
     with _io.progress(len(names), desc="figures", quiet=quiet) as bar:
         for n in names:

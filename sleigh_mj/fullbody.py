@@ -51,10 +51,10 @@ import numpy as np
 from numba import types
 from numba.extending import intrinsic
 
-from . import _layout
+from . import _layout, reduced
 from .params import SleighParams
 
-__all__ = ["SleighModel", "SleighSim", "MODEL_DIR", "MuJoCoWarning", "constraint_installed",
+__all__ = ["SleighModel", "SleighSim", "MODEL_DIR", "MuJoCoWarning",
            "install_constraint", "uninstall_constraint"]
 
 MODEL_DIR = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "models")
@@ -204,13 +204,6 @@ def _constraint_cb(m, d):
 _install_lock = threading.Lock()
 
 
-def constraint_installed() -> bool:
-    """Whether the compiled knife-edge callback is MuJoCo's control callback now."""
-    cb = mujoco.get_mjcb_control()
-    return cb is not None and ctypes.cast(cb, ctypes.c_void_p).value == _constraint_cb.address \
-        if not isinstance(cb, int) else cb == _constraint_cb.address
-
-
 def install_constraint() -> None:
     """Make the compiled constraint MuJoCo's control callback (idempotent).
 
@@ -316,7 +309,7 @@ class SleighModel:
         ip = PARTICLE_INERTIA
         if prm.I0 <= 2 * ip:
             raise ValueError(f"--I0 must be > {2 * ip:g} for the MuJoCo model (the particle body "
-                             "carries a rotational inertia of 1e-6), got {prm.I0!r}")
+                             f"carries a rotational inertia of 1e-6), got {prm.I0!r}")
         plat = spec.body("platform")
         plat.mass = 1.0 - prm.mu
         plat.ipos = [prm.a, 0.0, 0.0]
@@ -372,11 +365,9 @@ class SleighSim:
     def set_state(self, *, p0: float, q0: float, tau0: float = 0.0, x0: float = 0.0,
                   y0: float = 0.0, phi0: float = 0.0) -> None:
         """Set the state from ``(p0, q0)`` at phase ``tau0`` through eq 8."""
-        prm = self.sm.params
-        mu, eps, s, J = prm.mu, prm.eps, prm.s, prm.J
+        eps = self.sm.params.eps
         S, C = math.sin(tau0), math.cos(tau0)
-        w = (q0 + p0 * mu * eps * S - mu * s * eps * C) / (J + mu * (1 - mu) * eps**2 * S**2)
-        u = p0 + w * mu * eps * S
+        u, w = map(float, reduced.velocities(tau0, p0, q0, self.sm.params))
         d, qa, da = self.data, self.sm.qpos_adr, self.sm.dof_adr
         mujoco.mj_resetData(self.model, d)
         d.time = tau0

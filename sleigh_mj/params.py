@@ -11,10 +11,15 @@ from __future__ import annotations
 import dataclasses
 import math
 
-__all__ = ["SleighParams", "PRESETS", "PRESET_NOTES", "preset", "PARAM_NAMES", "PARAM_RANGES"]
+__all__ = ["SleighParams", "PRESETS", "PRESET_NOTES", "preset", "PARAM_NAMES", "PARAM_RANGES",
+           "PARAM_SYMBOLS"]
 
-#: The seven parameters, in the order of DESIGN.md.
+#: The seven parameters, in the paper's order (Section 1).
 PARAM_NAMES = ("mu", "I0", "a", "s", "eps", "nu1", "nu3")
+
+#: The paper's symbol of each parameter, for axis labels (matplotlib mathtext).
+PARAM_SYMBOLS = {"mu": r"$\mu$", "I0": r"$I_0$", "a": r"$a$", "s": r"$s$",
+                 "eps": r"$\varepsilon$", "nu1": r"$\nu_1$", "nu3": r"$\nu_3$"}
 
 #: Allowed range of each parameter, as text used in every error message.
 PARAM_RANGES = {

@@ -31,7 +31,7 @@ import numpy as np
 from scipy import stats as _st
 from scipy.spatial.distance import cdist
 
-from . import _io, chaos, reduced
+from . import _io, chaos, kernels, reduced
 from .params import SleighParams
 
 __all__ = ["validate_statistics", "energy_distance", "random_walk", "fullbody_segment",
@@ -207,9 +207,8 @@ def validate_statistics(params: SleighParams, *, p0: float = 0.5, q0: float = 0.
     # (one batch: the numbers of chaos.lyapunov run on each segment alone)
     seg = starts[:segments]
     lr = list(chaos.lyapunov_batch(
-        np.repeat(reduced.pack(params)[:, None], segments, axis=1), seg[:, 0],
-        reduced.pq_to_z(0.0, seg[:, 0], seg[:, 1], params), transient=0, periods=per_seg,
-        batches=5)["exponents"][0])
+        np.repeat(kernels.pack(params)[:, None], segments, axis=1), seg[:, 0], seg[:, 1],
+        transient=0, periods=per_seg, batches=5)["exponents"][0])
     lf = [r["logs"] / per_seg for r in results]
     F = np.vstack([f[1:, :2] for f in full])
     R = np.vstack([r[1:, :2] for r in red])
@@ -223,8 +222,8 @@ def validate_statistics(params: SleighParams, *, p0: float = 0.5, q0: float = 0.
         return _walk(np.concatenate([a[:, 0] for a in d]), np.concatenate([a[:, 1] for a in d]))
 
     wf, wr = pooled(full), pooled(red)
-    tail_f = full[0][-34:, :2]
-    tail_r = red[0][-34:, :2]
+    tail_f = full[0][-chaos.CLASSIFY_TAIL:, :2]
+    tail_r = red[0][-chaos.CLASSIFY_TAIL:, :2]
     regime = chaos.classify(tail_r, [float(np.mean(lr)), -1.0])
     out = {
         "lyap_fullbody": float(np.mean(lf)), "lyap_fullbody_stderr": float(np.std(lf, ddof=1) / math.sqrt(segments)),

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from sleigh_mj import charts, chaos, preset, reduced
+from sleigh_mj import charts, chaos, kernels, preset, reduced
 from sleigh_mj.cli import main
 
 
@@ -90,7 +90,7 @@ def test_tangent_lanes_bit_identical_to_single_orbits_and_to_monodromy_products(
     # parameters, one escaping (s = 0 grows without bound): each lane must give exactly
     # the numbers of its orbit run alone (the scalar kernel)
     names = ["fig10g", "fig11c", "fig13b", "fig5a", "fig10a", "fig11a"]  # fig5a: s = 0
-    prms = np.stack([reduced.pack(preset(n)) for n in (names * 2)[:11]], axis=1)
+    prms = kernels.pack_batch([preset(n) for n in (names * 2)[:11]])
     p0 = np.linspace(0.2, 0.6, 11)
     z0 = np.linspace(-0.1, 0.1, 11)
     kw = dict(transient=60, periods=100, batches=5, history=True)
@@ -99,19 +99,31 @@ def test_tangent_lanes_bit_identical_to_single_orbits_and_to_monodromy_products(
     for b in range(11):
         one = chaos.lyapunov_batch(prms[:, b:b + 1], p0[b:b + 1], z0[b:b + 1], **kw)
         assert one["alive"][0] == r["alive"][b]
-        for key in ("exponents", "stderr", "divergence", "p", "z"):
+        for key in ("exponents", "stderr", "divergence", "p", "q"):
             np.testing.assert_array_equal(one[key][..., 0], r[key][..., b])
         # (escaped orbits: the sums frozen from the period of escape to the end)
         np.testing.assert_array_equal(one["hist"][:, :, 0], r["hist"][:, :, b])
     # independent path: product of one-period monodromy matrices along the orbit (the
-    # generic integrator, QR once a period) gives the same exponents
+    # generic single-orbit stepper over the tangent right-hand side, QR once a period)
+    # gives the same exponents
     prm = preset("fig10g")
+    pk = kernels.pack(prm)
+    tabs = kernels.tables(0.0, kernels.DEFAULT_STEPS, pk)
+
+    def monodromy_generic(p, q):  # z = q at tau = 0
+        y = np.array([p, q, 1.0, 0.0, 0.0, 1.0, 0.0])
+        kernels.advance(y, 0, kernels.DEFAULT_STEPS, *tabs, pk, kernels.MODE_TANGENT,
+                        np.empty((kernels.NST, 7)), np.empty(7), kernels.P_ESCAPE)
+        return np.array([[y[2], y[4]], [y[3], y[5]]])
+
     a = reduced.poincare_map(prm, 0.5, 0.0, 200)[-1]
-    ours = chaos.lyapunov_batch(reduced.pack(prm)[:, None], [a[0]], [a[1]], transient=0,
+    ours = chaos.lyapunov_batch(pk[:, None], [a[0]], [a[1]], transient=0,
                                 periods=200, batches=2)["exponents"][:, 0]
     Q, logs = np.eye(2), np.zeros(2)
     for _ in range(200):
-        Q, R = np.linalg.qr(chaos.monodromy(prm, *a)["matrix"] @ Q)
+        np.testing.assert_allclose(chaos.monodromy(prm, *a)["matrix"], monodromy_generic(*a),
+                                   rtol=1e-12, atol=1e-12)
+        Q, R = np.linalg.qr(monodromy_generic(*a) @ Q)
         logs += np.log(np.abs(np.diag(R)))
         a = reduced.poincare_map(prm, *a, 1)[-1]
     np.testing.assert_allclose(ours, logs / 200, rtol=0, atol=1e-10)

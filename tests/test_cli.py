@@ -7,7 +7,7 @@ import sys
 import numpy as np
 import pytest
 
-from sleigh_mj import _io, preset, reduced
+from sleigh_mj import _io, averaging, preset, reduced
 from sleigh_mj.cli import main
 
 
@@ -42,7 +42,7 @@ def test_momentum_keys_and_values(capsys):
         assert k in js
     assert js["accelerating"] is True
     assert abs(js["p_final_numeric"] - js["p_final_averaged"]) < 0.02 * js["p_final_averaged"]
-    assert js["p_steady_eq22"] == pytest.approx(reduced.steady_momentum(preset("fig2")))
+    assert js["p_steady_eq22"] == pytest.approx(averaging.steady_momentum(preset("fig2")))
 
 
 def test_flags_override_preset(capsys):

@@ -5,7 +5,7 @@ import json
 import numpy as np
 import pytest
 
-from sleigh_mj import SleighParams, _io, chaos, crossval, preset, reduced
+from sleigh_mj import SleighParams, _io, averaging, chaos, crossval, kernels, preset, reduced
 from sleigh_mj.cli import main
 from sleigh_mj.params import PRESETS
 
@@ -41,7 +41,7 @@ def test_strong_friction_steps_keep_rk4_stable():
     prm = preset("fig10a").replace(nu1=30.0, nu3=30.0)
     assert crossval.auto_steps(prm, 0.5, 0.1, 1) == 24000
     # for every preset the friction needs fewer than the 400-step minimum: unchanged
-    rho = max(float(reduced.damping_rate(p)) for p in PRESETS.values())
+    rho = max(float(kernels.damping_rate(p)) for p in PRESETS.values())
     assert 2 * np.pi * rho / crossval.H_RHO_MAX < 400
     _assert_agree(crossval.validate(prm, p0=0.5, q0=0.1, periods=1))
 
@@ -75,7 +75,7 @@ def test_long_run_has_no_mujoco_warnings():
     # 1000 periods (400k RK4 steps) of the Fig 2 regime: stepping raises on any warning
     full = crossval.simulate_fullbody(SleighParams(), p0=0.0, q0=0.0, periods=1000, samples=2)
     assert np.isfinite(full["p"]).all()
-    p22 = reduced.steady_momentum(SleighParams())
+    p22 = averaging.steady_momentum(SleighParams())
     assert abs(full["p"][-1] - p22) < 0.03 * p22
 
 

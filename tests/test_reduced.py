@@ -1,12 +1,13 @@
 """Reduced model (eqs 7-22): physics and accuracy, each against a stated tolerance."""
 
 import math
+import re
 
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from sleigh_mj import SleighParams, preset, reduced
+from sleigh_mj import SleighParams, averaging, kernels, preset, reduced
 from sleigh_mj.params import PRESETS
 
 REGULAR = SleighParams(mu=0.2, I0=1, a=1, s=3, eps=0.3, nu1=0.001, nu3=0)
@@ -60,9 +61,9 @@ def test_strong_friction_gets_more_steps_and_stays_accurate():
     # nu1 = nu3 = 30 (decay rate rho = 190): 64 fixed steps blow up (h*rho = 18.7, beyond
     # DOP853's stability interval 6.39) and would be reported as an escape; steps_for
     # picks 2432, and one period then agrees with a Radau reference to 1e-9
-    assert {reduced.steps_for(p) for p in PRESETS.values()} == {reduced.DEFAULT_STEPS}
+    assert {kernels.steps_for(p) for p in PRESETS.values()} == {kernels.DEFAULT_STEPS}
     prm = preset("fig10a").replace(nu1=30.0, nu3=30.0)
-    assert reduced.steps_for(prm) == 2432
+    assert kernels.steps_for(prm) == 2432
     with pytest.raises(reduced.DivergenceError):
         reduced.poincare_map(prm, 0.5, 0.1, 3, steps=64)
     p0, q0 = 0.5, 0.1
@@ -76,11 +77,11 @@ def test_strong_friction_gets_more_steps_and_stays_accurate():
 def test_fig2_numerics_averaged_and_eq22_agree():
     # Fig 2: numerical p and eq 18 within 2 % after 1000 periods; both approach eq 22.
     prm = preset("fig2")
-    assert reduced.accelerating(prm)
+    assert averaging.accelerating(prm)
     n = 1000
     p_num = reduced.poincare_map(prm, 0.0, 0.0, n)[-1, 0]
-    p_avg = reduced.integrate_averaged(prm, [2 * np.pi * n])[0]
-    p22 = reduced.steady_momentum(prm)
+    p_avg = averaging.integrate_averaged(prm, [2 * np.pi * n])[0]
+    p22 = averaging.steady_momentum(prm)
     assert abs(p_num - p_avg) / abs(p_avg) < 0.02
     # relaxation time ~ 1/nu1 = 1000: after 2*pi*1000 the gap is a few e-3 of p22
     assert abs(p_avg - p22) / p22 < 0.02
@@ -89,19 +90,19 @@ def test_fig2_numerics_averaged_and_eq22_agree():
 
 def test_eq22_root_and_asymptotic_laws():
     prm = preset("fig2")
-    p = reduced.steady_momentum(prm)
+    p = averaging.steady_momentum(prm)
     K = 0.5 * prm.mu**2 * prm.eps**2 * prm.s * (prm.D * prm.s - prm.J)
     assert p * prm.J**2 + prm.D**2 * p**3 == pytest.approx(K / prm.nu1, rel=1e-13)
-    nuc = reduced.steady_asymptotes(prm)["nu1_crossover"]
+    nuc = averaging.steady_asymptotes(prm)["nu1_crossover"]
     big, small = prm.replace(nu1=100 * nuc), prm.replace(nu1=1e-5 * nuc)
     # far above the crossover the nu1**-1 law holds, far below the nu1**(-1/3) law
-    assert reduced.steady_momentum(big) == pytest.approx(
-        reduced.steady_asymptotes(big)["p_linear"], rel=0.02)
-    assert reduced.steady_momentum(small) == pytest.approx(
-        reduced.steady_asymptotes(small)["p_cuberoot"], rel=0.02)
+    assert averaging.steady_momentum(big) == pytest.approx(
+        averaging.steady_asymptotes(big)["p_linear"], rel=0.02)
+    assert averaging.steady_momentum(small) == pytest.approx(
+        averaging.steady_asymptotes(small)["p_cuberoot"], rel=0.02)
     # and eq 22 is the fixed point of the leading-order eq 21, close to eq 18's zero
     # (the neglected terms of eq 21 are O(nu1*p) relative: here 2.5e-4)
-    assert abs(reduced.averaged_rhs(p, prm)) < 5e-3 * prm.nu1 * p
+    assert abs(averaging.averaged_rhs(p, prm)) < 5e-3 * prm.nu1 * p
 
 
 def test_frictionless_growth_is_tau_one_third():
@@ -249,19 +250,139 @@ def test_every_caption_has_a_preset():
 
 
 def test_generated_kernels_are_current():
-    # _generated.py is written by _kernelgen.py; the committed file must match it
-    from sleigh_mj import _kernelgen
+    # kernels/_generated.py is written by kernels/codegen.py from kernels/eq12.py; the
+    # committed file must match it
+    from sleigh_mj.kernels import codegen
 
-    with open(_kernelgen.PATH) as f:
-        assert f.read() == _kernelgen.source()
+    with open(codegen.PATH) as f:
+        assert f.read() == codegen.source()
 
 
 def test_batch_is_bit_identical_to_single_orbits():
-    from sleigh_mj.reduced import pack, poincare_batch
+    from sleigh_mj.kernels import pack, pack_batch
+    from sleigh_mj.reduced import poincare_batch
 
     prms = [preset("fig10g"), preset("fig13b"), preset("fig2"), preset("fig11c")]
-    P = np.column_stack([pack(p) for p in prms])
-    pts, alive = poincare_batch(P, [0.5, 0.5, 0.1, 5.0], [0.0, 0.1, 0.0, 0.0], 200)
+    P = pack_batch(prms)
+    pts, alive = poincare_batch(P, [0.5, 0.5, 0.1, 5.0], [0.0, 0.1, 0.0, 0.0], periods=200)
     for b, prm in enumerate(prms):
-        one, _ = poincare_batch(pack(prm)[:, None], [pts[0, 0, b]], [pts[0, 1, b]], 200)
+        one, _ = poincare_batch(pack(prm)[:, None], [pts[0, 0, b]], [pts[0, 1, b]],
+                                periods=200)
         assert np.array_equal(one[:, :, 0], pts[:, :, b])
+
+
+# Outputs of the kernels as they were before the numerics moved into sleigh_mj.kernels
+# (commit 5562e5b): the batched map after 30 periods (11 orbits, mixed presets), the
+# Lyapunov batch (20 + 40 periods, 4 batches) and a sampled trajectory.  The generated
+# kernels must keep giving these bits.
+_GOLD_MAP = [
+    "-0x1.f66023fa993f8p-2", "0x1.d20ce78b14b7fp-2", "-0x1.47c12b7ee7e5dp-2",
+    "0x1.4e17580c3e7c4p+4", "-0x1.25837f37cd355p+1", "0x1.e21858cabd743p-2",
+    "-0x1.9fc251e0e1b32p-1", "-0x1.e7b45873074a2p-2", "0x1.b1da3be225887p-3",
+    "0x1.181cec26ea6ddp+6", "-0x1.25837f3cef1afp+1", "0x1.c2af0d76a3897p-5",
+    "0x1.28a60538bc350p-2", "0x1.2ecdba9503acbp-3", "0x1.3713924d7c09ap+1",
+    "-0x1.ea039b1440668p-2", "0x1.317ae84c3a0f3p-6", "-0x1.eb6ada9d50202p-5",
+    "-0x1.224c7832d9b39p-3", "0x1.39de40380f2f9p-6", "0x1.04d1115848606p+3",
+    "-0x1.ea039b372f78dp-2",
+]
+_GOLD_L = [
+    "0x1.cde136d5fbd73p-1", "0x1.991feb6d56e11p-1", "0x1.d3e3c0fbaa402p-2",
+    "0x1.465601fda103ep-3", "-0x1.08e7b56343319p-1", "0x1.ee9ce6653aa60p-3",
+    "0x1.6b7a62583b25dp-1", "0x1.8a1325252e5bep-1", "0x1.f6ed0558204dep-2",
+    "0x1.465601fda103ep-3", "-0x1.08e7afba500e7p-1", "-0x1.8ed137b497135p+2",
+    "-0x1.640cce60e893ep+2", "-0x1.96a50cbfe3381p+0", "-0x1.179be7983a7cbp+3",
+    "-0x1.18adfc3e09e34p+1", "-0x1.a5f0696e31195p-1", "-0x1.82434f57380cep+2",
+    "-0x1.4465b31568d65p+2", "-0x1.02704d4b49cd9p+1", "-0x1.179be7983a7cbp+3",
+    "-0x1.18adfda1d4262p+1",
+]
+_GOLD_DIV = [
+    "-0x1.551510d9d68f3p+2", "-0x1.30e8d0f33d44bp+2", "-0x1.21ac1c80f0d31p+0",
+    "-0x1.12828f9043f1dp+3", "-0x1.5ae7e996da9e6p+1", "-0x1.2a492fd4e2362p-1",
+    "-0x1.54d4030c2f928p+2", "-0x1.13234e70bed02p+2", "-0x1.872559407f7f4p+0",
+    "-0x1.12828f9043f1dp+3", "-0x1.5ae7e99068186p+1",
+]
+_GOLD_TRAJ = [
+    "-0x1.50f4927d5d370p+1", "-0x1.545e242d7e646p-1", "-0x1.3dea2603e4b1dp-2",
+    "-0x1.7cbe641e2b960p+0", "-0x1.589c71ca2d2e0p+0", "0x1.8430901434779p+3",
+]
+
+def _hex(v):
+    return np.array([float.fromhex(x) for x in v])
+
+
+def test_kernels_bit_identical_to_before_the_restructure():
+    from sleigh_mj import chaos
+
+    names = ["fig10g", "fig11c", "fig13b", "fig5a", "fig10a", "fig11a"]
+    prms = kernels.pack_batch([preset(n) for n in (names * 2)[:11]])
+    p0, q0 = np.linspace(0.2, 0.6, 11), np.linspace(-0.1, 0.1, 11)
+    pts, alive = reduced.poincare_batch(prms, p0, q0, periods=30)
+    assert alive.all()  # fig5a (s = 0) grows, but has not escaped yet
+    assert np.array_equal(pts[-1].ravel(), _hex(_GOLD_MAP), equal_nan=True)
+    r = chaos.lyapunov_batch(prms, p0, q0, transient=20, periods=40, batches=4)
+    assert np.array_equal(r["exponents"].ravel(), _hex(_GOLD_L), equal_nan=True)
+    assert np.array_equal(r["divergence"], _hex(_GOLD_DIV), equal_nan=True)
+    tr = reduced.trajectory(preset("fig10g"), 0.5, 0.1, 3)
+    assert np.array_equal([tr.p[-1], tr.q[-1], tr.x[-1], tr.y[-1], tr.phi[-1], tr.F[-1]],
+                          _hex(_GOLD_TRAJ))
+
+
+def test_numpy_formulas_and_compiled_rhs_are_the_same_arithmetic():
+    # reduced.velocities / reaction_force / rhs_z evaluate the generated NumPy code and the
+    # kernels the generated numba code, both from kernels/eq12.py: they agree to the bit
+    rng = np.random.default_rng(7)
+    for name in ("fig2", "fig10g", "fig11c", "fig13b"):
+        prm = preset(name)
+        pk = kernels.pack(prm)
+        for tau, p, z in rng.uniform(-3, 3, size=(20, 3)):
+            S, C = math.sin(tau), math.cos(tau)
+            dy = np.empty(5)
+            kernels.rhs(S, C, kernels.inverse(S, pk), np.array([p, z, 0.0, 0.0, 0.3]), dy, pk,
+                        kernels.MODE_CONF)
+            u, w, dp, dz, dq, F = kernels.flow(S, C, p, z, pk)
+            assert (dy[0], dy[1], dy[4]) == (dp, dz, w)
+            assert dy[2] == u * math.cos(0.3)
+            assert tuple(reduced.rhs_z(tau, [p, z], prm)) == (dp, dz)
+        tS, tC, tI = kernels.tables(0.0, 64, pk)
+        assert np.array_equal(tI, kernels.inverse(tS, pk))
+
+
+def test_batch_api_checks_shapes_before_compiled_code():
+    good = kernels.pack_batch([preset("fig2")] * 2)
+    cases = [
+        (lambda: reduced.poincare_batch(np.ones((3, 2)), [0, 0], [0, 0], periods=5),
+         "leading dimension of prms must be 9"),
+        (lambda: reduced.poincare_batch(np.ones(9), 0, 0, periods=5), "2 dimensions"),
+        (lambda: reduced.poincare_batch(good, [0, 0, 0], [0, 0], periods=5),
+         "p0 must have shape (2,)"),
+        (lambda: reduced.poincare_batch(good, [0, 0], [[0, 0]], periods=5),
+         "q0 must have shape (2,)"),
+        (lambda: reduced.poincare_batch(good.astype(complex), 0, 0, periods=5), "real array"),
+        (lambda: reduced.poincare_batch(good, 0, 0, periods=-1), "--periods"),
+        (lambda: reduced.poincare_batch(np.full((9, 1), np.nan), 0, 0, periods=1), "finite"),
+    ]
+    from sleigh_mj import chaos
+
+    cases += [
+        (lambda: chaos.lyapunov_batch(np.ones((3, 1)), [0], [0]), "leading dimension of prms"),
+        (lambda: chaos.lyapunov_batch(good, 0, 0, periods=0), "--periods"),
+        (lambda: chaos.lyapunov_batch(good, 0, 0, transient=-1), "--transient"),
+        (lambda: chaos.monodromy_batch(np.ones((2, 9))), "leading dimension of prms"),
+    ]
+    for call, msg in cases:
+        with pytest.raises(ValueError, match=re.escape(msg)):
+            call()
+    # a sequence of SleighParams is packed for the caller; scalar starts are broadcast
+    a, _ = reduced.poincare_batch([preset("fig2")] * 2, 0.1, 0.0, periods=3)
+    b, _ = reduced.poincare_batch(good, [0.1, 0.1], [0.0, 0.0], periods=3)
+    assert np.array_equal(a, b)
+
+
+def test_batch_api_takes_p_q_at_any_phase():
+    prm = preset("fig10g")
+    one = reduced.poincare_map(prm, 0.4, 0.2, 5, tau0=0.9)
+    pts, _ = reduced.poincare_batch([prm], 0.4, 0.2, periods=5, tau0=0.9)
+    np.testing.assert_array_equal(pts[:, :, 0], one)
+    ref = solve_ivp(lambda t, y: reduced.rhs_pq(t, y, prm), (0.9, 0.9 + 10 * np.pi), [0.4, 0.2],
+                    method="DOP853", rtol=1e-12, atol=1e-13).y[:, -1]
+    np.testing.assert_allclose(one[-1], ref, rtol=0, atol=1e-9)

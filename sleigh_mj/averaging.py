@@ -1,0 +1,145 @@
+"""The averaging theory of Section 2: the averaged equation and the steady momentum.
+
+Implements, in the paper's numbering:
+
+* eq 18, the averaged equation for ``p`` (the result of eqs 13-17, derived again
+  symbolically in :mod:`sleigh_mj.derivation`), its right-hand side
+  (:func:`averaged_rhs`) and its integration (:func:`integrate_averaged`);
+* conditions 19 for acceleration (:func:`accelerating`);
+* eq 22, the steady momentum (:func:`steady_momentum`) with its two asymptotic laws
+  ``nu1**-1`` and ``nu1**(-1/3)`` and their crossover (:func:`steady_asymptotes`).
+
+Nothing here integrates eq 12; the reduced model itself is :mod:`sleigh_mj.reduced`.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+
+from .params import SleighParams
+
+__all__ = ["averaged_rhs", "integrate_averaged", "accelerating", "steady_momentum",
+           "steady_asymptotes"]
+
+def averaged_rhs(p, params: SleighParams):
+    """Right-hand side of the averaged equation 18, ``dp/dtau`` as a function of ``p``.
+
+    Parameters
+    ----------
+    p : float or ndarray
+
+    Returns
+    -------
+    float or ndarray, the shape of ``p``
+    """
+    mu, eps, s, D, J, nu1, nu3 = (params.mu, params.eps, params.s, params.D, params.J,
+                                   params.nu1, params.nu3)
+    g = D * p + nu3
+    return -nu1 * p + 0.5 * mu**2 * eps**2 * (s - nu1 * p) * (D * s - J - (2 * D * p + nu3) * nu1) / (
+        J**2 + g**2)
+
+
+@nb.njit(cache=True)
+def _averaged_kernel(p0, h, n, c):
+    mu2e2, s, D, J, nu1, nu3 = c[0], c[1], c[2], c[3], c[4], c[5]
+    out = np.empty(n + 1)
+    out[0] = p0
+    p = p0
+    for i in range(n):
+        k = np.empty(4)
+        for st in range(4):
+            pp = p
+            if st == 1 or st == 2:
+                pp = p + 0.5 * h * k[st - 1]
+            elif st == 3:
+                pp = p + h * k[2]
+            g = D * pp + nu3
+            k[st] = -nu1 * pp + 0.5 * mu2e2 * (s - nu1 * pp) * (D * s - J - (2 * D * pp + nu3) * nu1) / (
+                J * J + g * g)
+        p += h * (k[0] + 2 * k[1] + 2 * k[2] + k[3]) / 6.0
+        out[i + 1] = p
+    return out
+
+
+def integrate_averaged(params: SleighParams, tau, p0: float = 0.0) -> np.ndarray:
+    """Integrate eq 18 from ``p(0) = p0`` and sample it at ``tau``.
+
+    Classical RK4 with 16 steps per period of the drive; eq 18 varies on the
+    slow scale ``1/nu1``, so this is converged to round-off.
+
+    Parameters
+    ----------
+    tau : array_like, shape (m,)
+        Non-negative, increasing times; each must be a multiple of ``2*pi/16``
+        (as on the grids of :func:`trajectory`), otherwise the nearest is used.
+
+    Returns
+    -------
+    ndarray, shape (m,)
+    """
+    tau = np.atleast_1d(np.asarray(tau, dtype=float))
+    h = 2 * np.pi / 16
+    idx = np.rint(tau / h).astype(np.int64)
+    if (idx < 0).any() or (np.diff(idx) < 0).any():
+        raise ValueError("tau must be non-negative and increasing")
+    c = np.array([params.mu**2 * params.eps**2, params.s, params.D, params.J, params.nu1,
+                  params.nu3])
+    full = _averaged_kernel(float(p0), h, int(idx[-1]), c)
+    return full[idx]
+
+
+def accelerating(params: SleighParams) -> bool:
+    """Conditions 19: ``D > 0`` and ``s*(D*s - J) > 0``."""
+    return bool(params.D > 0 and params.s * (params.D * params.s - params.J) > 0)
+
+
+def steady_momentum(params: SleighParams) -> float:
+    """Steady momentum of eq 22: the real root of ``p*J**2 + D**2*p**3 = K/nu1``.
+
+    ``K = mu**2*eps**2*s*(D*s - J)/2``.  The cubic is monotonic, so the root is
+    unique; it is computed in closed form (Cardano) and polished by Newton.
+
+    Raises
+    ------
+    ValueError
+        If ``nu1 == 0`` (no friction: the momentum grows without bound).
+    """
+    if params.nu1 <= 0:
+        raise ValueError("--nu1 must be > 0 for a steady momentum (eq 22); without friction "
+                         "p grows like tau**(1/3)")
+    J2, D2 = params.J**2, params.D**2
+    rhs = 0.5 * params.mu**2 * params.eps**2 * params.s * (params.D * params.s - params.J) / params.nu1
+    if D2 == 0.0:
+        return rhs / J2
+    # depressed cubic p**3 + P*p - Q = 0
+    P, Q = J2 / D2, rhs / D2
+    disc = math.sqrt((Q / 2) ** 2 + (P / 3) ** 3)
+    p = math.copysign(abs(Q / 2 + disc) ** (1 / 3), Q / 2 + disc) + \
+        math.copysign(abs(Q / 2 - disc) ** (1 / 3), Q / 2 - disc)
+    for _ in range(3):
+        p -= (D2 * p**3 + J2 * p - rhs) / (3 * D2 * p**2 + J2)
+    return p
+
+
+def steady_asymptotes(params: SleighParams) -> dict[str, float]:
+    """The two asymptotic laws of eq 22 and their crossover.
+
+    Returns
+    -------
+    dict
+        ``p_linear`` (``nu1**-1`` law, ``J**2`` term dominant), ``p_cuberoot``
+        (``nu1**(-1/3)`` law, ``D**2`` term dominant) and ``nu1_crossover``
+        ``= mu**2*eps**2*s*(D*s - J)*D/J**3``.
+    """
+    K = 0.5 * params.mu**2 * params.eps**2 * params.s * (params.D * params.s - params.J)
+    nu1 = params.nu1
+    out = {"nu1_crossover": 2 * K * params.D / params.J**3}
+    out["p_linear"] = K / (params.J**2 * nu1) if nu1 > 0 else math.inf
+    if params.D != 0 and nu1 > 0:
+        out["p_cuberoot"] = math.copysign(abs(K / params.D**2) ** (1 / 3), K) * nu1 ** (-1 / 3)
+    else:
+        out["p_cuberoot"] = math.inf
+    return out

@@ -1,0 +1,123 @@
+"""Single-orbit stepping and the stage tables of a batch.
+
+:func:`advance` is the generic fixed-step DOP853 stepper of one orbit over the
+generated right-hand side ``rhs`` (eq 12, optionally with the configuration
+quadratures of eq 10); :func:`trajectory_conf` samples eqs 12 and 10 on a dense
+grid with it.  :func:`stage_tables` tabulates ``sin``, ``cos`` and ``I`` at the
+stage nodes of one period for a batch (they repeat every period), as the batched
+kernels ``map_pz`` and ``tangent_pz`` read them.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+
+from . import _generated as gen
+from .layout import NPRM
+from .tableau import A, B, C, NST
+
+__all__ = ["advance", "trajectory_conf", "tables", "stage_tables"]
+
+_A, _B, _C = A, B, C
+
+
+def tables(tau0: float, steps: int, prm: np.ndarray):
+    """Stage tables of one orbit.
+
+    Parameters
+    ----------
+    prm : ndarray, shape (9,)
+
+    Returns
+    -------
+    tS, tC, tI : ndarray, shape (steps, 12)
+    """
+    return gen.tables(float(tau0), int(steps), prm, _C)
+
+
+def stage_tables(prms: np.ndarray, tau0: float, steps: int):
+    """Stage tables for a batch: ``tS, tC`` (steps, 12) and ``tI`` (steps, 12, B).
+
+    Parameters
+    ----------
+    prms : ndarray, shape (9, B)
+        Packed parameters, already checked (:func:`~.layout.check_prms`).
+    """
+    Bn = prms.shape[1]
+    tI = np.empty((steps, NST, Bn))
+    if Bn == 0:
+        tS, tC, _ = gen.tables(float(tau0), int(steps), np.ones(NPRM), _C)
+    for b in range(Bn):
+        tS, tC, tI[:, :, b] = gen.tables(float(tau0), int(steps),
+                                         np.ascontiguousarray(prms[:, b]), _C)
+    return tS, tC, tI
+
+
+@nb.njit(cache=True)
+def advance(y, k0, nsteps, tS, tC, tI, prm, mode, K, ytmp, p_escape):
+    """Advance ``y`` in place by ``nsteps`` steps starting at step index ``k0`` of the period.
+
+    ``K`` (12, n) and ``ytmp`` (n,) are scratch.  Returns False if the state escaped
+    (``|p|`` or ``|z|`` >= ``p_escape``) or became non-finite.
+    """
+    steps = tS.shape[0]
+    h = 2.0 * math.pi / steps
+    n = y.shape[0]
+    for st in range(nsteps):
+        k = (k0 + st) % steps
+        for i in range(12):
+            for c in range(n):
+                acc = y[c]
+                for j in range(i):
+                    acc += h * _A[i, j] * K[j, c]
+                ytmp[c] = acc
+            gen.rhs(tS[k, i], tC[k, i], tI[k, i], ytmp, K[i], prm, mode)
+        for c in range(n):
+            acc = 0.0
+            for i in range(12):
+                acc += _B[i] * K[i, c]
+            y[c] += h * acc
+        if not (abs(y[0]) < p_escape and abs(y[1]) < p_escape):
+            return False
+    return True
+
+
+@nb.njit(cache=True)
+def _trajectory(y0, periods, samples, tS, tC, tI, prm, p_escape):
+    steps = tS.shape[0]
+    per = steps // samples
+    m = periods * samples + 1
+    out = np.empty((m, 5))
+    out[0, :] = y0
+    y = y0.copy()
+    K = np.empty((12, 5))
+    ytmp = np.empty(5)
+    for i in range(1, m):
+        k0 = ((i - 1) % samples) * per
+        if not advance(y, k0, per, tS, tC, tI, prm, gen.MODE_CONF, K, ytmp, p_escape):
+            return out, i - 1
+        out[i, :] = y
+    return out, m - 1
+
+
+def trajectory_conf(y0: np.ndarray, periods: int, samples: int, tau0: float, steps: int,
+                    prm: np.ndarray):
+    """Eqs 12 and 10 of one orbit, sampled ``samples`` times a period.
+
+    Parameters
+    ----------
+    y0 : ndarray, shape (5,)
+        ``[p, z, x, y, phi]`` at ``tau0``.
+    prm : ndarray, shape (9,)
+
+    Returns
+    -------
+    out : ndarray, shape (periods*samples + 1, 5)
+    reached : int
+        Index of the last good sample (less than the last row if the orbit escaped).
+    """
+    tS, tC, tI = tables(tau0, steps, prm)
+    return _trajectory(y0, int(periods), int(samples), tS, tC, tI, prm, gen.P_ESCAPE)
