@@ -25,7 +25,6 @@ import math
 import numpy as np
 
 from . import kernels as K
-from . import reduced
 from .params import SleighParams
 
 __all__ = ["monodromy", "monodromy_batch", "eq24_params", "multipliers", "lyapunov",
@@ -77,24 +76,18 @@ def monodromy_batch(prms, p0=0.0, q0=0.0, *, tau0: float = 0.0,
         ``finite`` (B,) bool: False where the period overflowed (no multipliers then,
         NaN).
     """
-    prms = K.check_prms(prms)
-    B = prms.shape[1]
-    p = K.check_starts(p0, B, name="p0")
-    q = K.check_starts(q0, B, name="q0")
-    tau0 = reduced.check_tau0(tau0)
-    z = K.z_of_q(math.sin(tau0), p, q, prms)
-    steps = K.resolve_steps(steps, prms)
-    tS, tC, tI = K.stage_tables(prms, tau0, steps)
+    b = K.prepare(prms, p0, q0, tau0=tau0, steps=steps)
+    B = b.size
     T = np.zeros((4, B))
     T[0] = T[3] = 1.0
     logs = np.zeros((3, B))
-    alive = np.isfinite(p) & np.isfinite(z)
-    K.tangent_pz(p, z, T, alive, 1, tS, tC, tI, prms, logs, np.empty((0, 3, B)), False)
+    K.tangent_pz(b.p, b.z, T, b.alive, 1, b.tS, b.tC, b.tI, b.prms, logs, np.empty((0, 3, B)),
+                 False)
     M = T.T.reshape(B, 2, 2).transpose(0, 2, 1)
-    finite = alive & np.isfinite(T).all(axis=0) & np.isfinite(logs[2])
+    finite = b.alive & np.isfinite(T).all(axis=0) & np.isfinite(logs[2])
     ev = np.full((B, 2), np.nan, dtype=complex)
-    for b in np.flatnonzero(finite):
-        ev[b] = multipliers(M[b], float(logs[2, b]))
+    for i in np.flatnonzero(finite):
+        ev[i] = multipliers(M[i], float(logs[2, i]))
     return {"matrix": M, "log_det": np.where(finite, logs[2], np.nan), "multipliers": ev,
             "finite": finite}
 
@@ -231,20 +224,13 @@ def lyapunov_batch(prms, p0, q0, *, transient: int = 1000, periods: int = 1000,
         ``hist`` (periods, 3, B) running sums of the logs.  Escaped orbits have NaN
         exponents.
     """
-    prms = K.check_prms(prms)
-    B = prms.shape[1]
-    p = K.check_starts(p0, B, name="p0")
-    q = K.check_starts(q0, B, name="q0")
     transient = K.check_count(transient, 0, "transient")
     nb_ = K.check_count(batches, 2, "batches")
     per_batch = -(-K.check_count(periods, 1, "periods") // nb_)
     periods = per_batch * nb_
-    tau0 = reduced.check_tau0(tau0)
-    S = math.sin(tau0)
-    z = K.z_of_q(S, p, q, prms)
-    alive = np.isfinite(p) & np.isfinite(z)
-    steps = K.resolve_steps(steps, prms)
-    tS, tC, tI = K.stage_tables(prms, tau0, steps)
+    b = K.prepare(prms, p0, q0, tau0=tau0, steps=steps)
+    B, prms, p, z, alive = b.size, b.prms, b.p, b.z, b.alive
+    tS, tC, tI = b.tS, b.tC, b.tI
     warm = min(int(transient), 50)
     K.map_pz(p, z, alive, int(transient) - warm, tS, tC, tI, prms, np.empty((0, 2, B)))
     T = np.zeros((4, B))
@@ -262,7 +248,7 @@ def lyapunov_batch(prms, p0, q0, *, transient: int = 1000, periods: int = 1000,
     se[:, ~alive] = np.nan
     out = {"exponents": exps, "stderr": se, "divergence": np.where(alive, logs[2] / periods,
                                                                    np.nan),
-           "p": p, "q": K.q_of_z(S, p, z, prms), "alive": alive, "periods": periods}
+           "p": p, "q": b.q(), "alive": alive, "periods": periods}
     if history:
         out["hist"] = hist
     return out

@@ -49,19 +49,11 @@ __all__ = [
     "trajectory",
     "Trajectory",
     "DivergenceError",
-    "check_tau0",
 ]
 
 
 class DivergenceError(RuntimeError):
     """A trajectory left every bounded region (``|p|`` or ``|z|`` > ``P_ESCAPE``) or became NaN."""
-
-
-def check_tau0(tau0) -> float:
-    """``tau0`` as a float, or ``ValueError`` naming ``--tau0`` unless it is finite."""
-    if not math.isfinite(tau0):
-        raise ValueError(f"--tau0 must be a finite number, got {tau0!r}")
-    return float(tau0)
 
 
 def _flow(tau, p, q, params: SleighParams):
@@ -177,23 +169,14 @@ def poincare_batch(prms, p0, q0, *, periods: int, tau0: float = 0.0, steps: int 
     alive : ndarray of bool, shape (B,)
         False for orbits that escaped.
     """
-    prms = K.check_prms(prms)
-    B = prms.shape[1]
-    p = K.check_starts(p0, B, name="p0")
-    q = K.check_starts(q0, B, name="q0")
     n = K.check_count(periods, 0, "periods")
-    tau0 = check_tau0(tau0)
-    S = math.sin(tau0)
-    z = K.z_of_q(S, p, q, prms)
-    alive = np.isfinite(p) & np.isfinite(z)
-    steps = K.resolve_steps(steps, prms)
-    tS, tC, tI = K.stage_tables(prms, tau0, steps)
-    out = np.empty((n + 1, 2, B) if keep else (0, 2, B))
-    K.map_pz(p, z, alive, n, tS, tC, tI, prms, out)
+    b = K.prepare(prms, p0, q0, tau0=tau0, steps=steps)
+    out = np.empty((n + 1, 2, b.size) if keep else (0, 2, b.size))
+    K.map_pz(b.p, b.z, b.alive, n, b.tS, b.tC, b.tI, b.prms, out)
     if keep:
-        out[:, 1, :] = K.q_of_z(S, out[:, 0, :], out[:, 1, :], prms)
-        return out, alive
-    return np.vstack([p, K.q_of_z(S, p, z, prms)]), alive
+        out[:, 1, :] = b.q(out[:, 0, :], out[:, 1, :])
+        return out, b.alive
+    return np.vstack([b.p, b.q()]), b.alive
 
 
 def poincare_map(params: SleighParams, p0: float, q0: float, n: int, *, tau0: float = 0.0,
@@ -302,7 +285,7 @@ def trajectory(params: SleighParams, p0: float = 0.0, q0: float = 0.0, periods: 
     periods = int(periods)
     if periods <= 0:
         raise ValueError(f"--periods must be > 0, got {periods}")
-    tau0 = check_tau0(tau0)
+    tau0 = K.check_tau0(tau0)
     steps = K.resolve_steps(steps, params)
     if samples < 2 or samples % 2 or steps % samples:
         raise ValueError(f"--samples must be even and divide steps={steps}, got {samples}")

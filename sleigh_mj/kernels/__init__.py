@@ -19,13 +19,13 @@ from ._generated import (MODE_CONF, MODE_PZ, MODE_TANGENT, flow, inverse, map_pz
                          rhs, tangent_pz, z_of_q)
 from .layout import (EPS, I0, MU, NPRM, NU1, NU3, ROWS, A, D, J, S, check_prms, check_starts,
                      pack, pack_batch)
-from .policy import (DEFAULT_STEPS, H_RHO_MAX, P_ESCAPE, check_count, check_steps,
+from .policy import (DEFAULT_STEPS, H_RHO_MAX, P_ESCAPE, check_count, check_steps, check_tau0,
                      damping_rate, resolve_steps, steps_for)
-from .stepper import advance, stage_tables, tables, trajectory_conf
+from .stepper import Batch, advance, prepare, stage_tables, tables, trajectory_conf
 from .tableau import NST
 
 __all__ = ["ROWS", "NPRM", "MU", "I0", "A", "S", "EPS", "NU1", "NU3", "D", "J", "pack",
            "pack_batch", "check_prms", "check_starts", "DEFAULT_STEPS", "H_RHO_MAX",
-           "P_ESCAPE", "damping_rate", "steps_for", "check_steps", "check_count", "resolve_steps", "NST",
+           "P_ESCAPE", "damping_rate", "steps_for", "check_steps", "check_count", "check_tau0", "resolve_steps", "NST",
            "MODE_PZ", "MODE_CONF", "MODE_TANGENT", "rhs", "map_pz", "tangent_pz", "flow", "inverse",
-           "z_of_q", "q_of_z", "advance", "tables", "stage_tables", "trajectory_conf"]
+           "z_of_q", "q_of_z", "advance", "tables", "stage_tables", "trajectory_conf", "Batch", "prepare"]

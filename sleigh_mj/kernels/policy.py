@@ -18,7 +18,8 @@ from ..params import SleighParams
 from .layout import EPS, J, MU, NPRM, NU1, NU3, pack
 
 __all__ = ["DEFAULT_STEPS", "H_RHO_MAX", "P_ESCAPE", "damping_rate", "steps_for",
-           "check_steps", "check_count", "resolve_steps"]
+           "check_steps", "check_count", "check_tau0",
+           "resolve_steps"]
 
 #: Runge-Kutta steps per period of the drive unless friction is stiff (:func:`steps_for`).
 DEFAULT_STEPS = 64
@@ -89,6 +90,13 @@ def check_steps(steps, name: str = "steps") -> int:
     if int(steps) != steps or steps < 4:
         raise ValueError(f"--{name} must be an integer >= 4, got {steps!r}")
     return int(steps)
+
+
+def check_tau0(tau0) -> float:
+    """``tau0`` as a float, or ``ValueError`` naming ``--tau0`` unless it is finite."""
+    if not math.isfinite(tau0):
+        raise ValueError(f"--tau0 must be a finite number, got {tau0!r}")
+    return float(tau0)
 
 
 def check_count(n, lo: int, name: str) -> int:

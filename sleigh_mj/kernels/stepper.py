@@ -3,23 +3,26 @@
 :func:`advance` is the generic fixed-step DOP853 stepper of one orbit over the
 generated right-hand side ``rhs`` (eq 12, optionally with the configuration
 quadratures of eq 10); :func:`trajectory_conf` samples eqs 12 and 10 on a dense
-grid with it.  :func:`stage_tables` tabulates ``sin``, ``cos`` and ``I`` at the
+grid with it.  :func:`prepare` is the common front of every batch entry point: it
+checks shapes and values, converts ``q`` to ``z`` and tabulates the period.  :func:`stage_tables` tabulates ``sin``, ``cos`` and ``I`` at the
 stage nodes of one period for a batch (they repeat every period), as the batched
 kernels ``map_pz`` and ``tangent_pz`` read them.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numba as nb
 import numpy as np
 
 from . import _generated as gen
-from .layout import NPRM
+from .layout import NPRM, check_prms, check_starts
+from .policy import check_tau0, resolve_steps
 from .tableau import A, B, C, NST
 
-__all__ = ["advance", "trajectory_conf", "tables", "stage_tables"]
+__all__ = ["advance", "trajectory_conf", "tables", "stage_tables", "Batch", "prepare"]
 
 _A, _B, _C = A, B, C
 
@@ -54,6 +57,71 @@ def stage_tables(prms: np.ndarray, tau0: float, steps: int):
         tS, tC, tI[:, :, b] = gen.tables(float(tau0), int(steps),
                                          np.ascontiguousarray(prms[:, b]), _C)
     return tS, tC, tI
+
+
+@dataclasses.dataclass
+class Batch:
+    """Checked inputs of a batch, ready for ``map_pz`` and ``tangent_pz``.
+
+    Attributes
+    ----------
+    prms : ndarray, shape (9, B)
+    p, z : ndarray, shape (B,)
+        Fresh copies of the starts (``z`` of eq 12), which the kernels advance in place.
+    alive : ndarray of bool, shape (B,)
+    steps : int
+    S : float
+        ``sin(tau0)``, for :func:`q` (``z`` back to ``q``).
+    tS, tC, tI : ndarray
+        The stage tables (:func:`stage_tables`).
+    """
+
+    prms: np.ndarray
+    p: np.ndarray
+    z: np.ndarray
+    alive: np.ndarray
+    steps: int
+    S: float
+    tS: np.ndarray
+    tC: np.ndarray
+    tI: np.ndarray
+
+    @property
+    def size(self) -> int:
+        return self.prms.shape[1]
+
+    def q(self, p=None, z=None) -> np.ndarray:
+        """``q`` from ``(p, z)`` (default: the batch's current state)."""
+        return gen.q_of_z(self.S, self.p if p is None else p, self.z if z is None else z,
+                          self.prms)
+
+
+def prepare(prms, p0, q0, *, tau0: float = 0.0, steps=None) -> Batch:
+    """Check a batch's inputs before any compiled code runs, and tabulate its period.
+
+    Parameters
+    ----------
+    prms : array_like, shape (9, B), or sequence of SleighParams
+    p0, q0 : float or array_like, shape (B,)
+        Starts ``(p, q)`` at ``tau0``.
+    tau0 : float
+    steps : int, optional
+        Default :func:`~.policy.steps_for` of the batch.
+
+    Returns
+    -------
+    Batch
+    """
+    prms = check_prms(prms)
+    Bn = prms.shape[1]
+    p = check_starts(p0, Bn, name="p0")
+    q = check_starts(q0, Bn, name="q0")
+    tau0 = check_tau0(tau0)
+    S = math.sin(tau0)
+    z = gen.z_of_q(S, p, q, prms)
+    steps = resolve_steps(steps, prms)
+    tS, tC, tI = stage_tables(prms, tau0, steps)
+    return Batch(prms, p, z, np.isfinite(p) & np.isfinite(z), steps, S, tS, tC, tI)
 
 
 @nb.njit(cache=True)
