@@ -25,12 +25,17 @@ import math
 import numpy as np
 
 from . import kernels as K
+from . import limits
 from .params import SleighParams
 
 __all__ = ["monodromy", "monodromy_batch", "eq24_params", "multipliers", "lyapunov",
            "lyapunov_batch", "LyapunovResult", "kaplan_yorke", "classify", "Regime",
            "REGIMES", "UNSTABLE_TOL", "CLASSIFY_TAIL", "MAX_PERIOD"]
 
+
+#: Points of the running estimate kept by :func:`lyapunov` (log-spaced periods): the
+#: history is thinned while it runs, so memory does not grow with ``periods``.
+HISTORY_POINTS = 200
 
 #: Tolerance of "unstable" (a multiplier's modulus above ``1 + UNSTABLE_TOL``); the
 #: one-period integration error is about 1e-11.
@@ -221,8 +226,14 @@ def lyapunov_batch(prms, p0, q0, *, transient: int = 1000, periods: int = 1000,
     dict of ndarray
         ``exponents`` (2, B), ``stderr`` (2, B), ``divergence`` (B,), ``p, q``
         (B,) at the end, ``alive`` (B,), ``periods`` (int) and, with ``history``,
-        ``hist`` (periods, 3, B) running sums of the logs.  Escaped orbits have NaN
-        exponents.
+        ``hist`` (k, 3, B) running sums of the logs after ``hist_at`` (k,) periods, at most
+        :data:`HISTORY_POINTS` log-spaced periods (the run is streamed: it holds no
+        per-period history).  Escaped orbits have NaN exponents.
+
+    Raises
+    ------
+    ValueError
+        For bad counts or shapes, or a run beyond :data:`sleigh_mj.limits.MAX_RK_STEPS`.
     """
     transient = K.check_count(transient, 0, "transient")
     nb_ = K.check_count(batches, 2, "batches")
@@ -230,6 +241,7 @@ def lyapunov_batch(prms, p0, q0, *, transient: int = 1000, periods: int = 1000,
     periods = per_batch * nb_
     b = K.prepare(prms, p0, q0, tau0=tau0, steps=steps)
     B, prms, p, z, alive = b.size, b.prms, b.p, b.z, b.alive
+    limits.check_run(transient + periods, b.steps, B, flags="--transient/--periods")
     tS, tC, tI = b.tS, b.tC, b.tI
     warm = min(int(transient), 50)
     K.map_pz(p, z, alive, int(transient) - warm, tS, tC, tI, prms, np.empty((0, 2, B)))
@@ -238,9 +250,22 @@ def lyapunov_batch(prms, p0, q0, *, transient: int = 1000, periods: int = 1000,
     logs = np.zeros((3, B))
     K.tangent_pz(p, z, T, alive, warm, tS, tC, tI, prms, logs, np.empty((0, 3, B)))
     logs[:] = 0.0
-    hist = np.empty((periods, 3, B))
-    K.tangent_pz(p, z, T, alive, periods, tS, tC, tI, prms, logs, hist)
-    ends = hist[per_batch - 1::per_batch, :2, :]
+    # run from mark to mark (batch ends and history points): each period is complete in
+    # itself (Gram-Schmidt at its end), so the numbers are those of one call
+    ends = set(range(per_batch, periods + 1, per_batch))
+    picks = set(np.unique(np.geomspace(1, periods, min(periods, HISTORY_POINTS))
+                          .astype(np.int64)).tolist()) if history else set()
+    none = np.empty((0, 3, B))
+    done, end_logs, hist, hist_at = 0, [], [], []
+    for m in sorted(ends | picks):
+        K.tangent_pz(p, z, T, alive, m - done, tS, tC, tI, prms, logs, none)
+        done = m
+        if m in ends:
+            end_logs.append(logs[:2].copy())
+        if m in picks:
+            hist.append(logs.copy())
+            hist_at.append(m)
+    ends = np.array(end_logs)
     means = np.diff(np.concatenate([np.zeros((1, 2, B)), ends]), axis=0) / per_batch
     exps = logs[:2] / periods
     se = means.std(axis=0, ddof=1) / math.sqrt(nb_)
@@ -250,7 +275,8 @@ def lyapunov_batch(prms, p0, q0, *, transient: int = 1000, periods: int = 1000,
                                                                    np.nan),
            "p": p, "q": b.q(), "alive": alive, "periods": periods}
     if history:
-        out["hist"] = hist
+        out["hist"] = np.array(hist).reshape(len(hist), 3, B)
+        out["hist_at"] = np.array(hist_at, dtype=np.int64)
     return out
 
 
@@ -277,11 +303,8 @@ def lyapunov(params: SleighParams, p0: float = 0.0, q0: float = 0.0, *, transien
     -------
     LyapunovResult
     """
-    transient, periods = int(transient), int(periods)
-    if transient < 0:
-        raise ValueError(f"--transient must be >= 0, got {transient}")
-    if periods <= 0:
-        raise ValueError(f"--periods must be > 0, got {periods}")
+    transient = K.check_count(transient, 0, "transient")
+    periods = K.check_count(periods, 1, "periods")
     r = lyapunov_batch(K.pack(params)[:, None], float(p0), float(q0), transient=transient,
                        periods=periods, batches=batches, steps=steps, tau0=tau0, history=True)
     n = r["periods"]
@@ -290,12 +313,10 @@ def lyapunov(params: SleighParams, p0: float = 0.0, q0: float = 0.0, *, transien
         nan2 = np.full(2, np.nan)
         return LyapunovResult(nan2, nan2, np.empty((0, 2)), np.empty(0, int), math.nan,
                               np.array([p, q]), True, n)
-    hist = r["hist"][:, :, 0]
-    k = np.arange(1, n + 1)
-    pick = np.unique(np.geomspace(1, n, min(n, 200)).astype(int)) - 1
-    running = hist[:, :2] / k[:, None]
+    k = r["hist_at"]
+    running = r["hist"][:, :2, 0] / k[:, None]
     return LyapunovResult(exponents=r["exponents"][:, 0], stderr=r["stderr"][:, 0],
-                          history=running[pick], periods_at=pick + 1,
+                          history=running, periods_at=k,
                           divergence=float(r["divergence"][0]), final_state=np.array([p, q]),
                           escaped=False, periods=n)
 

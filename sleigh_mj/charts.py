@@ -9,8 +9,13 @@
   starts from the same state, points are computed in fixed chunks of
   :data:`CHUNK` (a batch for the vectorised kernels), the chunks are spread
   over worker processes, and each finished chunk is written to disk at once
-  (atomically) beside the output, so an interrupted run resumes where it
-  stopped.  The numbers do not depend on the number of workers.
+  (atomically, under a name unique to the process) beside the output, so an
+  interrupted run resumes where it stopped.  The numbers do not depend on the
+  number of workers.  The folder of parts holds a lock file with the process
+  id: a second run on the same ``out`` while the first is alive is refused with
+  one line naming it; a damaged part is recomputed (with a note on stderr); a
+  damaged manifest is reported with what to do.  The work and memory of a grid
+  are estimated first and refused beyond :mod:`sleigh_mj.limits`.
 
 Escaped points (unbounded growth) are a category of their own (regime code
 -1, exponent NaN with ``escaped`` True), never a colour of the exponent map.
@@ -24,10 +29,11 @@ import math
 import multiprocessing as mp
 import os
 import shutil
+import zipfile
 
 import numpy as np
 
-from . import _io, chaos, kernels, reduced
+from . import _io, chaos, kernels, limits, reduced
 from .params import PARAM_NAMES, PARAM_SYMBOLS, SleighParams
 
 __all__ = ["orbit_diagram", "chart", "parse_range", "CHART_KINDS", "CHUNK", "plot_chart",
@@ -46,16 +52,35 @@ def parse_range(text: str, flag: str) -> tuple[str, float, float, int]:
         With the flag named and the expected form.
     """
     parts = str(text).split(":")
-    form = f"{flag} must be NAME:START:STOP:COUNT with NAME in {', '.join(PARAM_NAMES)} and COUNT >= 1"
-    if len(parts) != 4 or parts[0] not in PARAM_NAMES:
-        raise ValueError(f"{form}, got {text!r}")
+    if len(parts) != 4:
+        raise ValueError(f"{_form(flag)}, got {text!r}")
     try:
-        a, b, n = float(parts[1]), float(parts[2]), int(parts[3])
+        n = float(parts[3])
+        n = int(n) if math.isfinite(n) and n == int(n) else parts[3]
+        rng = (parts[0], float(parts[1]), float(parts[2]), n)
     except ValueError:
-        raise ValueError(f"{form}, got {text!r}") from None
-    if n < 1 or not (math.isfinite(a) and math.isfinite(b)):
-        raise ValueError(f"{form}, got {text!r}")
-    return parts[0], a, b, n
+        raise ValueError(f"{_form(flag)}, got {text!r}") from None
+    return _check_range(rng, flag, text)
+
+
+def _form(flag):
+    return (f"{flag} must be NAME:START:STOP:COUNT with NAME in {', '.join(PARAM_NAMES)} "
+            "and COUNT an integer >= 1")
+
+
+def _check_range(rng, flag, text=None):
+    """Validate a ``(name, start, stop, count)`` tuple (from the command line or a caller)."""
+    shown = repr(text if text is not None else rng)
+    try:
+        name, a, b, n = rng
+        a, b = float(a), float(b)
+        ok = name in PARAM_NAMES and math.isfinite(a) and math.isfinite(b) and \
+            not isinstance(n, bool) and int(n) == n and n >= 1
+    except (TypeError, ValueError, OverflowError):
+        ok = False
+    if not ok:
+        raise ValueError(f"{_form(flag)}, got {shown}")
+    return name, a, b, int(n)
 
 
 def _values(rng):
@@ -64,14 +89,19 @@ def _values(rng):
 
 
 def _check_grid(params, rngs, flags):
-    """Validate every parameter value of the grid before any work (clear message, no file)."""
+    """Validate every parameter value of the grid before any work (clear message, no file).
+
+    Returns the ranges as checked tuples."""
+    out = []
     for rng, flag in zip(rngs, flags):
-        vals = _values(rng)
-        for v in (vals.min(), vals.max()):
+        rng = _check_range(rng, flag)
+        for v in (rng[1], rng[2]):  # the ends, before any array of values is made
             try:
                 params.replace(**{rng[0]: float(v)})
             except ValueError as e:
                 raise ValueError(f"{flag}: {e}") from None
+        out.append(rng)
+    return out
 
 
 # --- orbit diagram -------------------------------------------------------------------
@@ -90,7 +120,7 @@ def orbit_diagram(params: SleighParams, vary: tuple, *, p0: float = 0.0, q0: flo
     p0, q0 : float
         Start at the first value; each later value starts where the previous ended.
     transient, keep : int
-        Periods discarded and kept at each value.
+        Periods discarded and kept (``>= 2``) at each value.
     lyap_periods : int
         Periods averaged for the exponents at each value (0: none).
 
@@ -102,10 +132,16 @@ def orbit_diagram(params: SleighParams, vary: tuple, *, p0: float = 0.0, q0: flo
         strobe point and its mirror ``(p, -q)`` (zero for orbits symmetric under eq 9),
         ``regime`` (n,) codes of :func:`chaos.classify`, ``escaped`` (n,).
     """
-    name = vary[0]
+    (vary,) = _check_grid(params, [vary], ["--vary"])
+    transient = kernels.check_count(transient, 0, "transient")
+    keep = kernels.check_count(keep, 2, "keep")
+    lyap_periods = kernels.check_count(lyap_periods, 0, "lyap-periods")
+    name, n = vary[0], vary[3]
+    flags = "--vary count/--transient/--keep/--lyap-periods"
+    limits.check_memory(8.0 * n * (2 * keep + 12), flags=flags)
+    per_value = transient + keep + 1 + (-(-lyap_periods // 5) * 5 if lyap_periods else 0)
+    limits.check_run(per_value, kernels.DEFAULT_STEPS, n, flags=flags)  # at least
     vals = _values(vary)
-    _check_grid(params, [vary], ["--vary"])
-    n = len(vals)
     P = np.full((n, keep), np.nan)
     Q = np.full((n, keep), np.nan)
     ex = np.full((n, 2), np.nan)
@@ -116,6 +152,7 @@ def orbit_diagram(params: SleighParams, vary: tuple, *, p0: float = 0.0, q0: flo
     prm_at = [params.replace(**{name: float(v)}) for v in vals]
     packed = kernels.pack_batch(prm_at)
     steps = kernels.steps_for(packed)  # one step for the whole diagram
+    limits.check_run(per_value, steps, n, flags=flags)
     with _io.progress(n, desc="orbit diagram", quiet=quiet) as bar:
         for i, prm in enumerate(prm_at):
             pts = reduced.poincare_map(prm, p, q, transient + keep, on_escape="truncate",
@@ -219,15 +256,22 @@ def chart(kind: str, params: SleighParams, x: tuple, y: tuple, *, out: str,
     """
     if kind not in CHART_KINDS:
         raise ValueError(f"--kind must be one of {', '.join(CHART_KINDS)}, got {kind!r}")
+    x, y = _check_grid(params, [x, y], ["--x", "--y"])
     if x[0] == y[0]:
         raise ValueError(f"--x and --y must vary different parameters, both are {x[0]!r}")
-    _check_grid(params, [x, y], ["--x", "--y"])
-    if int(transient) < 0:
-        raise ValueError(f"--transient must be >= 0, got {transient}")
-    if int(periods) < 2:
-        raise ValueError(f"--periods must be >= 2, got {periods}")
-    opts = {"p0": float(p0), "q0": float(q0), "transient": int(transient),
-            "periods": int(periods)}
+    transient = kernels.check_count(transient, 0, "transient")
+    periods = kernels.check_count(periods, 2, "periods")
+    if not (math.isfinite(p0) and math.isfinite(q0)):
+        raise ValueError(f"--p0 and --q0 must be finite numbers, got {p0!r}, {q0!r}")
+    opts = {"p0": float(p0), "q0": float(q0), "transient": transient, "periods": periods}
+    points = float(x[3]) * y[3]
+    flags = "--x/--y counts" if kind == "instability" else "--x/--y counts/--transient/--periods"
+    # the packed grid (9 rows), the axes' mesh and the results: about 120 bytes a point
+    limits.check_memory(120.0 * points, flags="--x/--y counts")
+    per_point = 1 if kind == "instability" else \
+        transient + -(-periods // 5) * 5 + (chaos.CLASSIFY_TAIL - 1 if kind == "regime" else 0)
+    limits.check_run(per_point, kernels.DEFAULT_STEPS, points, flags=flags)  # at least
+    _io.check_writable(out, "--out")
     xs, ys = _values(x), _values(y)
     X, Y = np.meshgrid(xs, ys)
     fx, fy = X.ravel(), Y.ravel()
@@ -235,27 +279,136 @@ def chart(kind: str, params: SleighParams, x: tuple, y: tuple, *, out: str,
                                 for a, b in zip(fx, fy))
     # one Runge-Kutta step for the whole grid (kernels.steps_for: 64 unless friction is stiff)
     steps = kernels.steps_for(packed)
+    limits.check_run(per_point, steps, points, flags=flags)
     sig, digest = _signature(kind, params, x, y, opts, steps)
     nchunks = -(-fx.size // CHUNK)
     parts = os.fspath(out) + ".parts"
-    os.makedirs(parts, exist_ok=True)
+    lock = _lock(parts, out)
+    try:
+        chunks = _resume(parts, out, kind, digest, sig, nchunks, fx.size)
+        _compute(chunks, parts, kind, packed, opts, steps, nchunks, workers, quiet)
+        res = _assemble(kind, [chunks[i] for i in range(nchunks)], xs, ys, X.shape)
+        meta = {"kind": kind, "x_name": x[0], "y_name": y[0], **opts, "steps": int(steps)}
+        _io.save_npz(out, res, params=params, meta=meta, command=command)
+    except BaseException:
+        _unlock(lock)
+        raise
+    shutil.rmtree(parts, ignore_errors=True)
+    return res
+
+
+def _lock(parts, out):
+    """Take the lock file of a chart's parts folder (holding this process's id).
+
+    Raises
+    ------
+    ValueError
+        If another live process holds it: one line naming that process.
+    """
+    path = os.path.join(parts, "lock")
+    for _ in range(3):
+        os.makedirs(parts, exist_ok=True)
+        try:
+            fd = os.open(path, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644)
+        except FileNotFoundError:  # the other run just finished and removed the folder
+            continue
+        except FileExistsError:
+            try:
+                with open(path) as f:
+                    pid = int(f.read().strip() or 0)
+            except (OSError, ValueError):
+                pid = 0
+            if pid > 0 and pid != os.getpid() and _alive(pid):
+                raise ValueError(f"--out {os.fspath(out)!r} is in use by process {pid} (lock "
+                                 f"{path}); wait for it to finish, or remove the lock if that "
+                                 "process is gone") from None
+            try:  # a stale lock (its process has ended): take it over
+                os.unlink(path)
+            except FileNotFoundError:
+                pass
+            continue
+        with os.fdopen(fd, "w") as f:
+            f.write(f"{os.getpid()}\n")
+        return path
+    raise ValueError(f"--out {os.fspath(out)!r}: could not take the lock {path}; "
+                     "another run is starting on it, retry")
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # someone else's process
+        return True
+    return True
+
+
+def _unlock(path):
+    try:
+        with open(path) as f:
+            mine = f.read().strip() == str(os.getpid())
+        if mine:
+            os.unlink(path)
+    except OSError:
+        pass
+
+
+_PART_KEYS = {"instability": ("multiplier_abs", "unstable"),
+              "lyapunov": ("exponents", "escaped"), "regime": ("exponents", "escaped", "regime")}
+
+
+def _part(parts, i):
+    return os.path.join(parts, f"chunk{i:06d}.npz")
+
+
+def _resume(parts, out, kind, digest, sig, nchunks, npoints) -> dict:
+    """Read (or write) the manifest and the finished parts; damaged parts are dropped,
+    with a note, to be recomputed.  Returns the parts read, by chunk index."""
     manifest = os.path.join(parts, "manifest.json")
     if os.path.exists(manifest):
-        with open(manifest) as f:
-            old = json.load(f)
+        try:
+            with open(manifest) as f:
+                old = json.load(f)
+            if not isinstance(old, dict):
+                raise ValueError("not a JSON object")
+        except (OSError, ValueError) as e:  # JSONDecodeError is a ValueError
+            reason = " ".join(str(e).split()) or type(e).__name__
+            raise ValueError(f"--out {os.fspath(out)!r}: the chart's manifest {manifest} is "
+                             f"damaged ({reason}); remove the folder {parts} (its finished "
+                             "parts are lost) and run again") from None
         if old.get("digest") != digest:
-            raise ValueError(f"--out {out!r} has an unfinished chart made with other arguments "
-                             f"(in {parts}); remove that folder or choose another --out")
+            raise ValueError(f"--out {os.fspath(out)!r} has an unfinished chart made with other "
+                             f"arguments (in {parts}); remove that folder or choose another --out")
     else:
-        tmp = manifest + ".tmp"
+        tmp = f"{manifest}.{os.getpid()}.tmp"
         with open(tmp, "w") as f:
             json.dump({"digest": digest, **sig}, f)
         os.replace(tmp, manifest)
+    chunks = {}
+    for i in range(nchunks):
+        path = _part(parts, i)
+        if not os.path.exists(path):
+            continue
+        size = min(CHUNK, npoints - i * CHUNK)
+        try:
+            with np.load(path, allow_pickle=False) as f:
+                c = {k: f[k] for k in f.files}
+            for k in _PART_KEYS[kind]:
+                if k not in c or c[k].shape[-1] != size:
+                    raise ValueError(f"no {k!r} of {size} points")
+        except (OSError, ValueError, EOFError, KeyError, zipfile.BadZipFile) as e:
+            reason = " ".join(str(e).split()) or type(e).__name__
+            _io.note(f"chart part {path} was damaged ({reason}); recomputing it")
+            os.unlink(path)
+            continue
+        chunks[i] = c
+    return chunks
 
-    def part(i):
-        return os.path.join(parts, f"chunk{i:06d}.npz")
 
-    todo = [i for i in range(nchunks) if not os.path.exists(part(i))]
+def _compute(chunks, parts, kind, packed, opts, steps, nchunks, workers, quiet):
+    """Compute the missing chunks, writing each at once; fills ``chunks`` in place."""
+    todo = [i for i in range(nchunks) if i not in chunks]
     tasks = {i: (kind, packed[:, i * CHUNK:(i + 1) * CHUNK], dict(opts, steps=steps))
              for i in todo}
     workers = max(1, int(workers or os.cpu_count() or 1))
@@ -263,9 +416,15 @@ def chart(kind: str, params: SleighParams, x: tuple, y: tuple, *, out: str,
         bar.update(nchunks - len(todo))
 
         def save(i, res):
-            tmp = part(i) + ".tmp.npz"
-            np.savez(tmp, **res)
-            os.replace(tmp, part(i))
+            path = _part(parts, i)
+            tmp = f"{path}.{os.getpid()}.tmp.npz"  # unique per process
+            try:
+                np.savez(tmp, **res)
+                os.replace(tmp, path)
+            finally:
+                if os.path.exists(tmp):
+                    os.unlink(tmp)
+            chunks[i] = res
             bar.update()
 
         if workers == 1 or len(todo) <= 1:
@@ -273,15 +432,13 @@ def chart(kind: str, params: SleighParams, x: tuple, y: tuple, *, out: str,
                 save(i, _chunk_work(tasks[i]))
         else:
             ctx = mp.get_context("fork") if "fork" in mp.get_all_start_methods() else mp
-            with ctx.Pool(workers) as pool:
+            with ctx.Pool(workers, initializer=_io.worker_init) as pool:
                 for i, res in zip(todo, pool.imap(_chunk_work, [tasks[i] for i in todo])):
                     save(i, res)
-    chunks = []
-    for i in range(nchunks):
-        with np.load(part(i)) as f:
-            chunks.append({k: f[k] for k in f.files})
+
+
+def _assemble(kind, chunks, xs, ys, shape) -> dict:
     res = {"x": xs, "y": ys}
-    shape = X.shape
     if kind == "instability":
         mods = np.concatenate([c["multiplier_abs"] for c in chunks], axis=1)
         res["multiplier_abs"] = mods.reshape(2, *shape)
@@ -292,9 +449,6 @@ def chart(kind: str, params: SleighParams, x: tuple, y: tuple, *, out: str,
         res["escaped"] = np.concatenate([c["escaped"] for c in chunks]).reshape(shape)
         if kind == "regime":
             res["regime"] = np.concatenate([c["regime"] for c in chunks]).reshape(shape)
-    meta = {"kind": kind, "x_name": x[0], "y_name": y[0], **opts, "steps": int(steps)}
-    _io.save_npz(out, res, params=params, meta=meta, command=command)
-    shutil.rmtree(parts, ignore_errors=True)
     return res
 
 

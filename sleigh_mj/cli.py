@@ -1,9 +1,15 @@
 """Command line ``sleigh-mj``: a thin layer over the public API.
 
-Every sub-command takes the seven parameter flags and ``--preset``; those that
+Every sub-command takes only the flags it uses: those that compute with the
+sleigh's parameters take the seven parameter flags and ``--preset``; those that
 compute numbers take ``--json`` and then print exactly one JSON object.  Bad
-input exits with status 2 and one line on stderr naming the flag and its
-allowed range; no output file is written.
+input (a value out of range, an empty value, an output path that cannot be
+written, a run beyond the limits of :mod:`sleigh_mj.limits`) exits with status 2
+and one line on stderr naming the flag, before any work; no output file is
+written.  A failure during the run (escape, MuJoCo instability, a write that
+fails at the end) exits with status 1 and one line; SIGINT exits with 130 and
+SIGTERM with 143, temporary files removed.  Negative numbers, ``-inf`` and
+``-nan`` are taken as values (``--a -inf`` is then refused by the range).
 """
 
 from __future__ import annotations
@@ -11,6 +17,9 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
+import re
+import signal
 import sys
 
 import numpy as np
@@ -18,6 +27,7 @@ import numpy as np
 from . import _io, averaging, kernels, reduced
 from . import render as _render  # (sets MUJOCO_GL=egl unless set: headless)
 from .charts import CHART_KINDS
+from .limits import MAX_FRAMES
 from .params import PARAM_NAMES, PARAM_RANGES, PRESET_NOTES, PRESETS, SleighParams, preset
 
 __all__ = ["main"]
@@ -41,9 +51,27 @@ class UsageError(Exception):
     """Bad command-line input: exit status 2, one line."""
 
 
+# A value that starts with "-" and reads as a number (-1, -1e5, -.5, -inf, -nan) is a value.
+_NEGATIVE = re.compile(r"^-(\d+\.?\d*([eE][-+]?\d+)?|\.\d+([eE][-+]?\d+)?|inf(inity)?|nan)$",
+                       re.IGNORECASE)
+
+
 class _Parser(argparse.ArgumentParser):
+    def __init__(self, *a, **kw):
+        super().__init__(*a, **kw)
+        self._negative_number_matcher = _NEGATIVE
+
     def error(self, message):  # one line, status 2, no usage dump
         raise UsageError(f"{self.prog}: {message}")
+
+
+def _text(name):
+    """A string flag that must not be empty."""
+    def conv(text):
+        if text.strip() == "":
+            raise argparse.ArgumentTypeError(f"--{name} must not be empty")
+        return text
+    return conv
 
 
 def _number(name):
@@ -61,7 +89,11 @@ def _int_range(name, lo, hi=None):
         try:
             v = int(text)
         except ValueError:
-            v = None
+            try:  # "1e6" is an integer too
+                f = float(text)
+                v = int(f) if math.isfinite(f) and f == int(f) else None
+            except ValueError:
+                v = None
         if v is None or v < lo or (hi is not None and v > hi):
             rng = f">= {lo}" if hi is None else f"in {lo}..{hi}"
             raise argparse.ArgumentTypeError(f"--{name} must be an integer {rng}, got {text!r}")
@@ -80,13 +112,14 @@ def _finite(name):
 
 def add_param_flags(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("parameters (override --preset)")
-    g.add_argument("--preset", help="named parameter set (see `sleigh-mj presets`)")
+    g.add_argument("--preset", type=_text("preset"),
+                   help="named parameter set (see `sleigh-mj presets`)")
     for name in PARAM_NAMES:
         g.add_argument(f"--{name}", type=_number(name), default=None, help=PARAM_RANGES[name])
 
 
 def params_from(args) -> SleighParams:
-    base = preset(args.preset) if args.preset else SleighParams()
+    base = preset(args.preset) if args.preset is not None else SleighParams()
     changes = {n: getattr(args, n) for n in PARAM_NAMES if getattr(args, n) is not None}
     return base.replace(**changes) if changes else base
 
@@ -121,31 +154,39 @@ def emit(obj: dict) -> None:
     print(json.dumps(_clean(obj), default=_json_default))
 
 
-def _out_path(path, suffix, flag="--out"):
-    if not str(path).endswith(suffix):
-        raise UsageError(f"{flag} must name a {suffix} file, got {path!r}")
-    return path
+def _out_path(path, suffix, flag="--out", nbytes=0):
+    """Check an output path before any work (exit 2, one line, on failure)."""
+    return _io.check_writable(path, flag, suffix=suffix, nbytes=nbytes)
 
 
 # --- sub-commands -------------------------------------------------------------------
 
 
 def cmd_presets(args):
-    rows = {name: {**prm.as_dict(), "D": prm.D, "J": prm.J, "description": PRESET_NOTES[name]}
-            for name, prm in PRESETS.items()}
+    names = list(PRESETS) if args.preset is None else [args.preset]
+    for n in names:
+        preset(n)  # an unknown name: one line naming --preset and the choices
+    rows = {name: {**PRESETS[name].as_dict(), "D": PRESETS[name].D, "J": PRESETS[name].J,
+                   "description": PRESET_NOTES[name]} for name in names}
     if args.json:
         emit(rows)
         return
     head = "".join(f"{n:>8}" for n in PARAM_NAMES)
     print(f"{'preset':<8}{head}  description")
-    for name, prm in PRESETS.items():
+    for name in names:
+        prm = PRESETS[name]
         vals = "".join(f"{v:>8.4g}" for v in prm.as_tuple())
         print(f"{name:<8}{vals}  {PRESET_NOTES[name]}")
 
 
 def cmd_simulate(args):
     prm = params_from(args)
-    _out_path(args.out, ".npz")
+    if args.engine == "mujoco":  # its step and work limits first: they are what matters
+        from . import crossval
+
+        crossval.check_fullbody_run(args.periods, args.samples, args.steps_per_period)
+    # about 12 float64 columns of periods*samples + 1 rows (compressed: never larger)
+    _out_path(args.out, ".npz", nbytes=12 * 8 * (float(args.periods) * args.samples + 1))
     if args.engine == "reduced":
         tr = reduced.trajectory(prm, args.p0, args.q0, args.periods, samples=args.samples)
         arrays = tr.arrays()
@@ -173,13 +214,13 @@ def cmd_simulate(args):
 def cmd_momentum(args):
     prm = params_from(args)
     tau_end = 2 * np.pi * args.periods
-    pm = reduced.poincare_map(prm, 0.0, 0.0, args.periods)
+    p_num = reduced.final_point(prm, 0.0, 0.0, args.periods)[0]  # streams: holds no history
     p_avg = float(averaging.integrate_averaged(prm, [tau_end])[0])
     try:
         p22 = averaging.steady_momentum(prm)
     except ValueError:
         p22 = math.inf
-    out = {"p_final_numeric": float(pm[-1, 0]), "p_final_averaged": p_avg,
+    out = {"p_final_numeric": float(p_num), "p_final_averaged": p_avg,
            "p_steady_eq22": p22, "accelerating": averaging.accelerating(prm),
            **{k: v for k, v in averaging.steady_asymptotes(prm).items()},
            "periods": args.periods, "params": prm.as_dict()}
@@ -282,7 +323,7 @@ def cmd_orbit_diagram(args):
     prm = params_from(args)
     vary = charts.parse_range(args.vary, "--vary")
     _out_path(args.out, ".npz")
-    if args.png:
+    if args.png is not None:
         _out_path(args.png, ".png", "--png")
     res = charts.orbit_diagram(prm, vary, p0=args.p0, q0=args.q0, transient=args.transient,
                                keep=args.keep, lyap_periods=args.lyap_periods, quiet=args.json)
@@ -307,7 +348,7 @@ def cmd_chart(args):
     x = charts.parse_range(args.x, "--x")
     y = charts.parse_range(args.y, "--y")
     _out_path(args.out, ".npz")
-    if args.png:
+    if args.png is not None:
         _out_path(args.png, ".png", "--png")
     res = charts.chart(args.kind, prm, x, y, out=args.out, p0=args.p0, q0=args.q0,
                        transient=args.transient, periods=args.periods, workers=args.workers,
@@ -330,22 +371,26 @@ def cmd_derive(args):
 
     if not (args.check or args.latex):
         raise UsageError("sleigh-mj derive: give --check and/or --latex")
-    if args.latex and not args.json:
+    if args.json:
+        out = derivation.check() if args.check else {}
+        if args.latex:
+            out["latex"] = derivation.latex()
+        emit(out)
+        return
+    if args.latex:
         print(derivation.latex())
     if args.check:
         out = derivation.check()
-        if args.json:
-            emit(out)
-        else:
-            for k, v in out.items():
-                if k != "notes":
-                    print(f"{k:<22} {'agrees' if v else 'DIFFERS'}")
-            for n in out["notes"]:
-                print(f"note: {n}")
+        for k, v in out.items():
+            if k != "notes":
+                print(f"{k:<22} {'agrees' if v else 'DIFFERS'}")
+        for n in out["notes"]:
+            print(f"note: {n}")
 
 
 def cmd_render(args):
     prm = params_from(args)
+    _out_path(args.out, ".mp4")
     res = _render.render_video(prm, out=args.out, p0=args.p0, q0=args.q0, periods=args.periods,
                                fps=args.fps, frames_per_period=args.frames_per_period,
                                width=args.width, height=args.height, camera=args.camera,
@@ -361,6 +406,7 @@ def cmd_render(args):
 def cmd_figures(args):
     from . import figures
 
+    _io.check_writable(args.out_dir, "--out-dir", directory=True)
     res = figures.run_figures(args.out_dir, only=args.only, quick=args.quick,
                               workers=args.workers, quiet=args.json, command=args.command_line)
     counts = {}
@@ -394,7 +440,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub = top.add_subparsers(dest="command", parser_class=_Parser, required=True)
 
     p = sub.add_parser("presets", help="list the named parameter sets")
-    add_param_flags(p)
+    p.add_argument("--preset", type=_text("preset"), help="only this one")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_presets)
 
@@ -407,7 +453,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="samples per period: 16, 32 or 64 (default 16)")
     p.add_argument("--steps-per-period", type=_int_range("steps-per-period", 16), default=None,
                    help="MuJoCo RK4 steps per period (mujoco engine; default: chosen from the run)")
-    p.add_argument("--out", required=True, help="output .npz")
+    p.add_argument("--out", type=_text("out"), required=True, help="output .npz")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_simulate)
 
@@ -452,12 +498,13 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("orbit-diagram", help="q on the attractor against one parameter")
     add_param_flags(p)
     _state_flags(p)
-    p.add_argument("--vary", required=True, help="NAME:START:STOP:COUNT")
+    p.add_argument("--vary", type=_text("vary"), required=True, help="NAME:START:STOP:COUNT")
     p.add_argument("--transient", type=_int_range("transient", 0), default=500)
-    p.add_argument("--keep", type=_int_range("keep", 1), default=100)
+    p.add_argument("--keep", type=_int_range("keep", 2), default=100,
+                   help="periods kept at each value (>= 2: the classification compares points)")
     p.add_argument("--lyap-periods", type=_int_range("lyap-periods", 0), default=500)
-    p.add_argument("--out", required=True)
-    p.add_argument("--png")
+    p.add_argument("--out", type=_text("out"), required=True)
+    p.add_argument("--png", type=_text("png"))
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_orbit_diagram)
 
@@ -465,18 +512,19 @@ def build_parser() -> argparse.ArgumentParser:
     add_param_flags(p)
     _state_flags(p)
     p.add_argument("--kind", choices=CHART_KINDS, required=True)
-    p.add_argument("--x", required=True, help="NAME:START:STOP:COUNT (horizontal axis)")
-    p.add_argument("--y", required=True, help="NAME:START:STOP:COUNT (vertical axis)")
+    p.add_argument("--x", type=_text("x"), required=True,
+                   help="NAME:START:STOP:COUNT (horizontal axis)")
+    p.add_argument("--y", type=_text("y"), required=True,
+                   help="NAME:START:STOP:COUNT (vertical axis)")
     p.add_argument("--transient", type=_int_range("transient", 0), default=1000)
     p.add_argument("--periods", type=_int_range("periods", 2), default=1000)
     p.add_argument("--workers", type=_int_range("workers", 1, 256), default=None)
-    p.add_argument("--out", required=True)
-    p.add_argument("--png")
+    p.add_argument("--out", type=_text("out"), required=True)
+    p.add_argument("--png", type=_text("png"))
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_chart)
 
     p = sub.add_parser("derive", help="independent symbolic derivation of the equations")
-    add_param_flags(p)
     p.add_argument("--check", action="store_true", help="compare each step with the paper")
     p.add_argument("--latex", action="store_true", help="print the derived equations")
     p.add_argument("--json", action="store_true")
@@ -485,8 +533,9 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("render", help="offscreen MP4 video of the full-body run")
     add_param_flags(p)
     _state_flags(p)
-    p.add_argument("--periods", type=_finite("periods"), required=True)
-    p.add_argument("--out", required=True, help="output .mp4")
+    p.add_argument("--periods", type=_finite("periods"), required=True,
+                   help=f"length in periods (> 0; at most {MAX_FRAMES} frames)")
+    p.add_argument("--out", type=_text("out"), required=True, help="output .mp4")
     p.add_argument("--fps", type=_int_range("fps", 1, 240), default=30)
     p.add_argument("--frames-per-period", type=_int_range("frames-per-period", 1, 1000),
                    default=30, help="frames per period of the drive (video speed = "
@@ -499,11 +548,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_render)
 
     p = sub.add_parser("figures", help="the paper's figures 2-13 and the reproduction report")
-    add_param_flags(p)
-    p.add_argument("--only", nargs="+", metavar="figNN", help="only these figures")
+    p.add_argument("--only", nargs="+", type=_text("only"), metavar="figNN",
+                   help="only these figures")
     p.add_argument("--quick", action="store_true", help="coarse grids and short runs")
     p.add_argument("--workers", type=_int_range("workers", 1, 256), default=None)
-    p.add_argument("--out-dir", required=True)
+    p.add_argument("--out-dir", type=_text("out-dir"), required=True)
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_figures)
 
@@ -516,13 +565,34 @@ def build_parser() -> argparse.ArgumentParser:
     return top
 
 
+def _on_sigterm(signum, frame):
+    raise _io.Terminated()
+
+
 def main(argv=None) -> int:
     parser = build_parser()
     argv = sys.argv[1:] if argv is None else list(argv)
-    _simulation_errors()
+    # SIGTERM like SIGINT: the exception unwinds every writer, which removes its
+    # temporary file (only in the main thread: signal handlers cannot be set elsewhere)
+    old = None
+    try:
+        old = signal.signal(signal.SIGTERM, _on_sigterm)
+    except ValueError:
+        pass
+    try:
+        return _main(parser, argv)
+    finally:
+        if old is not None:
+            signal.signal(signal.SIGTERM, old)
+
+
+def _main(parser, argv) -> int:
+    name = f"sleigh-mj {argv[0]}" if argv and not argv[0].startswith("-") else "sleigh-mj"
     try:
         args = parser.parse_args(argv)
         args.command_line = _io.command_line(["sleigh-mj"] + argv)
+        if args.func in (cmd_simulate, cmd_validate, cmd_render, cmd_figures, cmd_bench):
+            _simulation_errors()  # MuJoCo's errors, imported only where MuJoCo may run
         if getattr(args, "func", None) is cmd_validate and args.periods is None:
             args.periods = 2000 if args.statistics else 100
         args.func(args)
@@ -530,18 +600,41 @@ def main(argv=None) -> int:
         print(str(e), file=sys.stderr)
         return 2
     except ValueError as e:
-        print(f"sleigh-mj {argv[0] if argv else ''}: {e}".replace("  ", " "), file=sys.stderr)
+        print(f"{name}: {_one_line(e)}", file=sys.stderr)
         return 2
     except (reduced.DivergenceError, _SimulationError, _render.RenderError) as e:
-        print(f"sleigh-mj {argv[0]}: error: {e}", file=sys.stderr)
+        print(f"{name}: error: {_one_line(e)}", file=sys.stderr)
         return 1
+    except _io.Terminated:
+        print(f"{name}: terminated (SIGTERM); temporary files removed, finished work is kept, "
+              "rerun to resume", file=sys.stderr)
+        return 143
     except KeyboardInterrupt:
-        print("sleigh-mj: interrupted; finished work is kept, rerun to resume", file=sys.stderr)
+        print(f"{name}: interrupted; finished work is kept, rerun to resume", file=sys.stderr)
         return 130
+    except MemoryError:
+        print(f"{name}: error: out of memory; lower --periods or the grid's counts",
+              file=sys.stderr)
+        return 1
     except BrokenPipeError:  # e.g. `sleigh-mj presets | head`
+        try:
+            sys.stdout = open(os.devnull, "w")  # no second error when Python flushes stdout
+        except OSError:  # pragma: no cover
+            pass
         sys.stderr.close()
         return 0
+    except OSError as e:  # a write that fails at the end (disk full): no partial file is left
+        what = f" {e.filename}" if e.filename else ""
+        print(f"{name}: error: cannot write{what}: {e.strerror or _one_line(e)}",
+              file=sys.stderr)
+        return 1
     return 0
+
+
+def _one_line(e) -> str:
+    """An exception's message on one line (the first, for multi-line library texts)."""
+    text = str(e).strip().splitlines()
+    return " ".join(text[0].split()) if text else type(e).__name__
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -14,11 +14,11 @@ import math
 
 import numpy as np
 
-from . import _io, kernels, reduced
-from .fullbody import SleighModel, SleighSim
+from . import _io, kernels, limits, reduced
+from .fullbody import SleighModel, SleighSim, check_params
 from .params import SleighParams
 
-__all__ = ["simulate_fullbody", "validate", "auto_steps"]
+__all__ = ["simulate_fullbody", "validate", "auto_steps", "check_fullbody_run"]
 
 #: Largest ``h*|w|`` (timestep times angular speed) allowed by :func:`auto_steps`.
 HW_MAX = 0.005
@@ -49,13 +49,60 @@ def auto_steps(params: SleighParams, p0: float, q0: float, periods: int, *,
     -------
     int
         A multiple of ``multiple``, at least ``minimum``.
+
+    Raises
+    ------
+    ValueError
+        If that is more than :data:`limits.MAX_MUJOCO_STEPS_PER_PERIOD` (checked for the
+        friction before the reduced run, and again after it).
     """
+    rho = float(kernels.damping_rate(params))
+    _check_steps(max(2 * math.pi * rho / H_RHO_MAX, 400 * (params.eps * 2.63) ** 0.25),
+                 f"friction decay rate {rho:.3g}; lower --nu1 or --nu3")
     pts = trajectory or reduced.trajectory(params, p0, q0, periods, tau0=tau0, samples=16)
     _, w = reduced.velocities(pts.tau, pts.p, pts.q, params)
-    rho = float(kernels.damping_rate(params))
-    need = max(2 * math.pi * float(np.abs(w).max()) / HW_MAX,
+    wmax = float(np.abs(w).max())
+    need = max(2 * math.pi * wmax / HW_MAX,
                400 * (params.eps * 2.63) ** 0.25, 2 * math.pi * rho / H_RHO_MAX, minimum)
+    _check_steps(need, f"angular speed up to {wmax:.3g}; lower --eps or start slower")
     return int(multiple * math.ceil(need / multiple))
+
+
+def _check_steps(need, why):
+    if not need <= limits.MAX_MUJOCO_STEPS_PER_PERIOD:
+        raise ValueError(f"--steps-per-period: the MuJoCo run would need {need:.3g} RK4 steps a "
+                         f"period ({why}), more than the limit "
+                         f"{limits.MAX_MUJOCO_STEPS_PER_PERIOD}")
+
+
+def check_fullbody_run(periods, samples, steps_per_period=None):
+    """Refuse a full-body run beyond the limits, before any work (O(1)).
+
+    Raises
+    ------
+    ValueError
+        For ``periods < 1``, ``samples`` not even and ``>= 2``, ``steps_per_period`` out of
+        ``8..MAX_MUJOCO_STEPS_PER_PERIOD``, more than :data:`limits.MAX_MUJOCO_STEPS` steps or
+        more memory than :data:`limits.MAX_BYTES`.
+    """
+    periods = kernels.check_count(periods, 1, "periods")
+    samples = kernels.check_count(samples, 2, "samples")
+    if samples % 2:
+        raise ValueError(f"--samples must be even, got {samples}")
+    if steps_per_period is not None:
+        spp = kernels.check_count(steps_per_period, 8, "steps-per-period")
+        if spp > limits.MAX_MUJOCO_STEPS_PER_PERIOD:
+            raise ValueError(f"--steps-per-period must be <= "
+                             f"{limits.MAX_MUJOCO_STEPS_PER_PERIOD}, got {spp}")
+        limits.check_work(float(periods) * spp, flags="--periods/--steps-per-period",
+                          what="MuJoCo steps", limit=limits.MAX_MUJOCO_STEPS,
+                          detail=f"{spp} a period")
+    else:  # at least the default 400 a period
+        limits.check_work(float(periods) * 400, flags="--periods", what="MuJoCo steps",
+                          limit=limits.MAX_MUJOCO_STEPS, detail="at least 400 a period")
+    # eleven sampled columns, and the reduced run beside them
+    limits.check_memory(8.0 * 25 * (float(periods) * samples + 1), flags="--periods")
+    return periods, samples
 
 
 def simulate_fullbody(params: SleighParams, *, p0: float = 0.0, q0: float = 0.0,
@@ -88,9 +135,8 @@ def simulate_fullbody(params: SleighParams, *, p0: float = 0.0, q0: float = 0.0,
         ``(periods*samples + 1,)`` (``poincare_*``: ``(periods + 1,)``), and
         ``steps_per_period`` (0-d).
     """
-    periods = int(periods)
-    if periods <= 0:
-        raise ValueError(f"--periods must be > 0, got {periods}")
+    periods, samples = check_fullbody_run(periods, samples, steps_per_period)
+    check_params(params)
     if model is not None:
         steps_per_period = model.steps_per_period
     elif steps_per_period is None:
@@ -99,6 +145,7 @@ def simulate_fullbody(params: SleighParams, *, p0: float = 0.0, q0: float = 0.0,
     if samples < 2 or samples % 2 or steps_per_period % samples:
         raise ValueError(f"--samples must be even and divide steps_per_period={steps_per_period}, "
                          f"got {samples}")
+    check_fullbody_run(periods, samples, steps_per_period)
     sm = model or SleighModel(params, steps_per_period=steps_per_period)
     sim = SleighSim(sm, p0=p0, q0=q0, tau0=tau0)
     n = periods * samples + 1
@@ -148,6 +195,8 @@ def validate(params: SleighParams, *, p0: float = 0.0, q0: float = 0.0, periods:
         ``steps_per_period`` (MuJoCo's RK4 steps per period; by default
         :func:`auto_steps`) and ``params``.
     """
+    periods, samples = check_fullbody_run(periods, samples, steps_per_period)
+    check_params(params)
     red = reduced.trajectory(params, p0, q0, periods, samples=samples)
     if steps_per_period is None:  # reuse the reduced run for the step choice
         steps_per_period = auto_steps(params, p0, q0, periods, multiple=math.lcm(80, samples),

@@ -56,6 +56,7 @@ def run_figures(out_dir: str, *, only=None, quick: bool = False, workers=None,
     """
     from . import _io
 
+    _io.check_writable(out_dir, "--out-dir", directory=True)
     names = list(only) if only else FIGURES
     for n in names:
         if n not in FIGURES:

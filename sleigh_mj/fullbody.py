@@ -52,9 +52,10 @@ from numba import types
 from numba.extending import intrinsic
 
 from . import _layout, reduced
-from .params import SleighParams
+from .params import MUJOCO_LIMITS, SleighParams, in_range, range_text
 
-__all__ = ["SleighModel", "SleighSim", "MODEL_DIR", "MuJoCoWarning",
+__all__ = ["SleighModel", "SleighSim", "MODEL_DIR", "MuJoCoWarning", "ConstraintLost",
+           "check_params",
            "install_constraint", "uninstall_constraint"]
 
 MODEL_DIR = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "models")
@@ -74,6 +75,17 @@ _NCONST = 12
 
 class MuJoCoWarning(RuntimeError):
     """MuJoCo reported a warning (instability, bad values) during stepping."""
+
+
+class ConstraintLost(MuJoCoWarning):
+    """The knife-edge callback is no longer MuJoCo's control callback (someone called
+    ``mujoco.set_mjcb_control``): stepping would run the sleigh unconstrained."""
+
+
+_LOST = ("the knife-edge constraint is not MuJoCo's control callback any more "
+         "(mujoco.set_mjcb_control was called): the sleigh would slide sideways; restore it "
+         "with sleigh_mj.fullbody.install_constraint() (after mujoco.set_mjcb_control(None) "
+         "if another callback is set)")
 
 
 # --- pointer helpers for the compiled callback ------------------------------------------
@@ -242,6 +254,21 @@ def _is_ours(cb) -> bool:
 
 # --- the model -----------------------------------------------------------------------
 
+def check_params(params: SleighParams) -> None:
+    """Refuse parameters the MuJoCo model cannot hold (:data:`params.MUJOCO_LIMITS`: its
+    compiler needs every moving mass above ``mjMINVAL``), before any work.
+
+    Raises
+    ------
+    ValueError
+        ``"--mu must satisfy 1e-06 <= mu <= 0.999999 for the MuJoCo model, got ..."``.
+    """
+    for name in MUJOCO_LIMITS:
+        if not in_range(name, getattr(params, name), MUJOCO_LIMITS):
+            raise ValueError(f"--{name} must satisfy {range_text(name, MUJOCO_LIMITS)} for "
+                             f"the MuJoCo model, got {getattr(params, name)!r}")
+
+
 class SleighModel:
     """The compiled MJCF model of the sleigh for one :class:`SleighParams`.
 
@@ -272,7 +299,12 @@ class SleighModel:
         self.spec = mujoco.MjSpec.from_file(
             os.path.join(MODEL_DIR, "scene.xml" if scene else "sleigh.xml"))
         self._apply(self.spec, params)
-        self.model = self.spec.compile()
+        try:
+            self.model = self.spec.compile()
+        except ValueError as e:  # MuJoCo's compiler text is several lines: keep the first
+            first = (str(e).strip().splitlines() or [""])[0]
+            raise ValueError(f"the MuJoCo model does not compile for these parameters: "
+                             f"{first}") from None
         m = self.model
         self.ids = {
             "platform": m.body("platform").id, "mass": m.body("mass").id,
@@ -307,9 +339,7 @@ class SleighModel:
     def _apply(self, spec, prm: SleighParams) -> None:
         spec.option.timestep = 2 * math.pi / self.steps_per_period
         ip = PARTICLE_INERTIA
-        if prm.I0 <= 2 * ip:
-            raise ValueError(f"--I0 must be > {2 * ip:g} for the MuJoCo model (the particle body "
-                             f"carries a rotational inertia of 1e-6), got {prm.I0!r}")
+        check_params(prm)
         plat = spec.body("platform")
         plat.mass = 1.0 - prm.mu
         plat.ipos = [prm.a, 0.0, 0.0]
@@ -382,9 +412,16 @@ class SleighSim:
 
         Raises
         ------
+        ConstraintLost
+            If the model is constrained and the knife-edge callback is not installed
+            (checked before stepping: an identity test, ~0.1 us).
         MuJoCoWarning
             If MuJoCo reported a warning or the state is not finite.
         """
+        if self.sm.constrained:
+            cb = mujoco.get_mjcb_control()
+            if cb is not _constraint_cb.ctypes and not _is_ours(cb):
+                raise ConstraintLost(_LOST)
         mujoco.mj_step(self.model, self.data, nstep=int(n))
         mujoco.mj_forward(self.model, self.data)
         self._check()

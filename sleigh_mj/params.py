@@ -12,7 +12,7 @@ import dataclasses
 import math
 
 __all__ = ["SleighParams", "PRESETS", "PRESET_NOTES", "preset", "PARAM_NAMES", "PARAM_RANGES",
-           "PARAM_SYMBOLS"]
+           "PARAM_SYMBOLS", "PARAM_LIMITS", "MUJOCO_LIMITS", "range_text", "in_range"]
 
 #: The seven parameters, in the paper's order (Section 1).
 PARAM_NAMES = ("mu", "I0", "a", "s", "eps", "nu1", "nu3")
@@ -21,31 +21,53 @@ PARAM_NAMES = ("mu", "I0", "a", "s", "eps", "nu1", "nu3")
 PARAM_SYMBOLS = {"mu": r"$\mu$", "I0": r"$I_0$", "a": r"$a$", "s": r"$s$",
                  "eps": r"$\varepsilon$", "nu1": r"$\nu_1$", "nu3": r"$\nu_3$"}
 
-#: Allowed range of each parameter, as text used in every error message.
-PARAM_RANGES = {
-    "mu": "0 < mu < 1",
-    "I0": "I0 > 0",
-    "a": "any finite number",
-    "s": "any finite number",
-    "eps": "eps >= 0",
-    "nu1": "nu1 >= 0",
-    "nu3": "nu3 >= 0",
+#: Range of each parameter in which the model is computable: ``(low, high, low_open,
+#: high_open)``.  Lengths (``a, s, eps``) and the inertia ``I0`` are kept within 1e6 of the
+#: paper's units (the figures use values of order 1), so ``J``, ``J**2`` and ``D**3`` stay
+#: far from overflow; ``I0 >= 1e-6`` keeps ``J`` (``>= I0``) away from underflow; frictions
+#: within 1e6 (stiffness beyond what the step policy allows is refused by
+#: :func:`sleigh_mj.kernels.steps_for`).  The README's table is this one.
+PARAM_LIMITS = {
+    "mu": (0.0, 1.0, True, True),
+    "I0": (1e-6, 1e6, False, False),
+    "a": (-1e6, 1e6, False, False),
+    "s": (-1e6, 1e6, False, False),
+    "eps": (0.0, 1e6, False, False),
+    "nu1": (0.0, 1e6, False, False),
+    "nu3": (0.0, 1e6, False, False),
 }
+
+
+def range_text(name: str, limits=None) -> str:
+    """The allowed range of a parameter as text, e.g. ``"1e-06 <= I0 <= 1e+06"``."""
+    lo, hi, lo_open, hi_open = (limits or PARAM_LIMITS)[name]
+    return f"{lo:g} {'<' if lo_open else '<='} {name} {'<' if hi_open else '<='} {hi:g}"
+
+
+def in_range(name: str, v: float, limits=None) -> bool:
+    """Whether ``v`` is finite and inside the range of ``name`` (:data:`PARAM_LIMITS`)."""
+    lo, hi, lo_open, hi_open = (limits or PARAM_LIMITS)[name]
+    return math.isfinite(v) and (v > lo if lo_open else v >= lo) and (v < hi if hi_open else v <= hi)
+
+
+#: Narrower ranges for the MuJoCo full body (``SleighModel``): its compiler needs every
+#: moving body's mass above ``mjMINVAL``, and the particle body carries a rotational
+#: inertia of 1e-6, which ``I0`` must exceed.
+MUJOCO_LIMITS = {
+    "mu": (1e-6, 1.0 - 1e-6, False, False),
+    "I0": (2e-6, 1e6, True, False),
+}
+
+#: Allowed range of each parameter, as text used in every error message.
+PARAM_RANGES = {name: range_text(name) for name in PARAM_NAMES}
 
 
 def _check(name: str, value: float) -> float:
     try:
         v = float(value)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         raise ValueError(f"--{name} must be a number ({PARAM_RANGES[name]}), got {value!r}") from None
-    ok = math.isfinite(v)
-    if ok and name == "mu":
-        ok = 0.0 < v < 1.0
-    elif ok and name == "I0":
-        ok = v > 0.0
-    elif ok and name in ("eps", "nu1", "nu3"):
-        ok = v >= 0.0
-    if not ok:
+    if not in_range(name, v):
         raise ValueError(f"--{name} must satisfy {PARAM_RANGES[name]}, got {value!r}")
     return v
 
@@ -59,7 +81,7 @@ class SleighParams:
     mu : float
         ``mp/m``, share of the oscillating mass, ``0 < mu < 1``.
     I0 : float
-        ``J0/m``, platform moment of inertia about its own centre of mass, ``> 0``.
+        ``J0/m``, platform moment of inertia about its own centre of mass, ``1e-6..1e6``.
     a : float
         Distance from the knife point R to the platform's centre of mass C along xi.
     s : float
@@ -74,7 +96,8 @@ class SleighParams:
     Raises
     ------
     ValueError
-        If a value is not finite or out of its range; the message names the
+        If a value is not finite or out of its range (:data:`PARAM_LIMITS`: lengths
+        and ``I0`` within 1e6, frictions in ``0..1e6``); the message names the
         command-line flag and the allowed range.
     """
 

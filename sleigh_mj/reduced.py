@@ -35,6 +35,7 @@ import math
 import numpy as np
 
 from . import kernels as K
+from . import limits
 from .params import SleighParams
 
 __all__ = [
@@ -45,6 +46,7 @@ __all__ = [
     "velocities",
     "reaction_force",
     "poincare_map",
+    "final_point",
     "poincare_batch",
     "trajectory",
     "Trajectory",
@@ -171,6 +173,9 @@ def poincare_batch(prms, p0, q0, *, periods: int, tau0: float = 0.0, steps: int 
     """
     n = K.check_count(periods, 0, "periods")
     b = K.prepare(prms, p0, q0, tau0=tau0, steps=steps)
+    limits.check_run(n, b.steps, b.size)
+    if keep:
+        limits.check_memory(16.0 * (n + 1) * b.size, flags="--periods")
     out = np.empty((n + 1, 2, b.size) if keep else (0, 2, b.size))
     K.map_pz(b.p, b.z, b.alive, n, b.tS, b.tC, b.tI, b.prms, out)
     if keep:
@@ -203,9 +208,12 @@ def poincare_map(params: SleighParams, p0: float, q0: float, n: int, *, tau0: fl
     ndarray, shape (n + 1, 2)
         ``[p_k, q_k]`` for ``k = 0..n`` (fewer rows if truncated).
     """
-    if int(n) < 0:
-        raise ValueError(f"--periods must be >= 0, got {int(n)}")
+    n = K.check_count(n, 0, "periods")
+    if on_escape not in ("raise", "truncate"):
+        raise ValueError(f"on_escape must be 'raise' or 'truncate', got {on_escape!r}")
     steps = K.resolve_steps(steps, params)
+    limits.check_run(n, steps)
+    limits.check_memory(16.0 * (n + 1), flags="--periods")
     pts, alive = poincare_batch(K.pack(params)[:, None], float(p0), float(q0), periods=int(n),
                                 tau0=tau0, steps=steps)
     out = pts[:, :, 0]
@@ -221,6 +229,33 @@ def poincare_map(params: SleighParams, p0: float, q0: float, n: int, *, tau0: fl
                 f"trajectory escaped (|p| or |z| > {K.P_ESCAPE:g}) after {reached} periods; "
                 "this regime grows without bound (e.g. the parametric case s = 0)")
     return out
+
+
+def final_point(params: SleighParams, p0: float, q0: float, n: int, *, tau0: float = 0.0,
+                steps: int | None = None) -> np.ndarray:
+    """The map's ``n``-th point only (:func:`poincare_map`'s last row, the same numbers),
+    streamed: memory does not grow with ``n``.
+
+    Returns
+    -------
+    ndarray, shape (2,)
+        ``[p_n, q_n]``.
+
+    Raises
+    ------
+    DivergenceError
+        If the orbit escapes.
+    """
+    n = K.check_count(n, 0, "periods")
+    pq, alive = poincare_batch(K.pack(params)[:, None], float(p0), float(q0), periods=n,
+                               tau0=tau0, steps=steps, keep=False)
+    p, q = float(pq[0, 0]), float(pq[1, 0])
+    z = float(K.z_of_q(math.sin(tau0), p, q, K.pack(params)))
+    if not (alive[0] and abs(p) < K.P_ESCAPE and abs(z) < K.P_ESCAPE):
+        raise DivergenceError(
+            f"trajectory escaped (|p| or |z| > {K.P_ESCAPE:g}) within {n} periods; "
+            "this regime grows without bound (e.g. the parametric case s = 0)")
+    return np.array([p, q])
 
 
 @dataclasses.dataclass
@@ -282,13 +317,14 @@ def trajectory(params: SleighParams, p0: float = 0.0, q0: float = 0.0, periods: 
     DivergenceError
         If the trajectory escapes.
     """
-    periods = int(periods)
-    if periods <= 0:
-        raise ValueError(f"--periods must be > 0, got {periods}")
+    periods = K.check_count(periods, 1, "periods")
     tau0 = K.check_tau0(tau0)
     steps = K.resolve_steps(steps, params)
-    if samples < 2 or samples % 2 or steps % samples:
+    if int(samples) != samples or samples < 2 or samples % 2 or steps % samples:
         raise ValueError(f"--samples must be even and divide steps={steps}, got {samples}")
+    limits.check_run(periods, steps)
+    # the kernel's (m, 5) array and the nine result columns
+    limits.check_memory(8.0 * 14 * (periods * samples + 1), flags="--periods")
     prm = K.pack(params)
     z0 = float(K.z_of_q(math.sin(tau0), p0, q0, prm))
     Y0 = np.array([p0, z0, x0, y0, phi0], dtype=float)

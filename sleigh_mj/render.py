@@ -8,6 +8,10 @@ per frame), so the video's speed is exact: ``fps/frames_per_period`` periods per
 second of video.  Rendering only reads ``mjData``: a run with and without
 rendering gives bit-identical states.
 
+The encoder's result is checked: a video that ffmpeg could not finish (disk
+full, folder removed) is an error (:class:`RenderError`), and neither it nor
+its temporary file is left behind.
+
 Headless by default: ``MUJOCO_GL`` is set to ``egl`` unless the caller set it
 (``osmesa`` works too) -- it must be set before MuJoCo is first imported.
 """
@@ -25,7 +29,7 @@ if os.environ["MUJOCO_GL"] in ("egl", "osmesa"):  # PyOpenGL must agree with MuJ
 
 import numpy as np  # noqa: E402
 
-from . import _io  # noqa: E402
+from . import _io, limits  # noqa: E402
 from .params import SleighParams  # noqa: E402
 
 __all__ = ["render_video", "Trail", "RenderError", "CAMERAS"]
@@ -114,6 +118,42 @@ def _add_trail(scene, trail: Trail, mujoco):
         scene.ngeom += 1
 
 
+def _complete_mp4(path) -> bool:
+    """Whether ``path`` is a whole MP4: its top-level boxes tile the file and include the
+    ``moov`` index, which ffmpeg writes last (a disk-full or killed encoder leaves none,
+    or a box cut short)."""
+    try:
+        size = os.path.getsize(path)
+        seen, pos = set(), 0
+        with open(path, "rb") as f:
+            while pos < size:
+                f.seek(pos)
+                head = f.read(16)
+                if len(head) < 8:
+                    return False
+                n, kind = int.from_bytes(head[:4], "big"), head[4:8]
+                if n == 1:
+                    n = int.from_bytes(head[8:16], "big")
+                elif n == 0:
+                    n = size - pos
+                if n < 8 or pos + n > size:
+                    return False
+                seen.add(kind)
+                pos += n
+        return b"moov" in seen and b"mdat" in seen
+    except OSError:
+        return False
+
+
+def _encoder_failed(out, folder) -> str:
+    try:
+        free = _io.free_bytes(folder)
+        room = f"{limits.size_text(free)} free in {folder!r}"
+    except OSError:
+        room = f"{folder!r} is not readable"
+    return f"the video encoder (ffmpeg) could not write {out!r} ({room}); no file was written"
+
+
 def render_video(params: SleighParams, *, out: str, p0: float = 0.0, q0: float = 0.0,
                  periods: float = 5, fps: int = 30, frames_per_period: int = 30,
                  width: int = 640, height: int = 480, camera: str = "track",
@@ -168,13 +208,22 @@ def render_video(params: SleighParams, *, out: str, p0: float = 0.0, q0: float =
         raise ValueError(f"--fps must be an integer in 1..240, got {fps!r}")
     if not (periods > 0 and math.isfinite(periods)):
         raise ValueError(f"--periods must be > 0, got {periods!r}")
-    if not str(out).endswith(".mp4"):
-        raise ValueError(f"--out must name a .mp4 file, got {out!r}")
+    if int(frames_per_period) != frames_per_period or not 1 <= frames_per_period <= 1000:
+        raise ValueError(f"--frames-per-period must be an integer in 1..1000, "
+                         f"got {frames_per_period!r}")
     fpp = int(frames_per_period)
+    limits.check_work(float(periods) * fpp, flags="--periods/--frames-per-period",
+                      what="video frames", limit=limits.MAX_FRAMES)
+    from .fullbody import check_params
+
+    check_params(params)
+    _io.check_writable(out, "--out", suffix=".mp4")
     nframes = max(1, int(round(periods * fpp)))
     if steps_per_period is None:
         steps_per_period = auto_steps(params, p0, q0, max(1, math.ceil(periods)), multiple=fpp)
     steps_per_period = fpp * math.ceil(steps_per_period / fpp)
+    limits.check_work(float(periods) * steps_per_period, flags="--periods", what="MuJoCo steps",
+                      limit=limits.MAX_MUJOCO_STEPS, detail=f"{steps_per_period} a period")
     sm = SleighModel(params, steps_per_period=steps_per_period, scene=True)
     m = sm.model
     m.vis.global_.offwidth = max(m.vis.global_.offwidth, width)
@@ -206,7 +255,7 @@ def render_video(params: SleighParams, *, out: str, p0: float = 0.0, q0: float =
     states = []
     writer = imageio_ffmpeg.write_frames(tmp, (width, height), fps=int(fps), codec="libx264",
                                          pix_fmt_in="rgb24", pix_fmt_out="yuv420p", quality=7,
-                                         macro_block_size=2, ffmpeg_log_level="error",
+                                         macro_block_size=2, ffmpeg_log_level="quiet",
                                          output_params=["-metadata", "comment=" + json.dumps(
                                              {"params": params.as_dict(), "p0": p0, "q0": q0,
                                               "command": command})])
@@ -239,9 +288,14 @@ def render_video(params: SleighParams, *, out: str, p0: float = 0.0, q0: float =
                 img = _overlay(img, [f"tau = {sim.tau:9.3f}   ({sim.tau / (2 * math.pi):.2f} periods)",
                                      f"p = {pq[0]: .4f}   q = {pq[1]: .4f}",
                                      f"F = {sim.knife_force(): .4f}"])
-                writer.send(np.ascontiguousarray(img))
+                try:
+                    writer.send(np.ascontiguousarray(img))
+                except OSError:  # ffmpeg has stopped (its pipe is closed)
+                    raise RenderError(_encoder_failed(out, folder)) from None
                 bar.update()
         writer.close()
+        if not _complete_mp4(tmp):
+            raise RenderError(_encoder_failed(out, folder))
         os.replace(tmp, out)
     except BaseException:
         writer.close()

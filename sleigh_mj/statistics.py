@@ -172,9 +172,15 @@ def validate_statistics(params: SleighParams, *, p0: float = 0.5, q0: float = 0.
         ``periods``, ``segments``, ``steps_per_period``, ``params``; with
         ``keep_clouds`` also the clouds and histograms.
     """
-    periods, transient, segments = int(periods), int(transient), int(segments)
+    from . import crossval, fullbody
+
+    periods = kernels.check_count(periods, 1, "periods")
+    transient = kernels.check_count(transient, 0, "transient")
+    segments = kernels.check_count(segments, 1, "segments")
     if periods < 2 * segments:
         raise ValueError(f"--periods must be >= {2 * segments}, got {periods}")
+    crossval.check_fullbody_run(periods, 16, steps_per_period)
+    fullbody.check_params(params)
     per_seg = periods // segments
     start = reduced.poincare_map(params, p0, q0, transient, on_escape="truncate")
     if len(start) < transient + 1:
@@ -194,7 +200,7 @@ def validate_statistics(params: SleighParams, *, p0: float = 0.5, q0: float = 0.
                 bar.update()
         else:
             ctx = mp.get_context("fork") if "fork" in mp.get_all_start_methods() else mp
-            with ctx.Pool(min(workers, segments)) as pool:
+            with ctx.Pool(min(workers, segments), initializer=_io.worker_init) as pool:
                 for r in pool.imap(fullbody_segment, fb_tasks):
                     results.append(r)
                     bar.update()

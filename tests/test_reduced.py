@@ -224,7 +224,7 @@ def test_parametric_case_escapes_with_clear_error():
 def test_params_validation_messages():
     with pytest.raises(ValueError, match=r"--mu must satisfy 0 < mu < 1"):
         SleighParams(mu=1.0)
-    with pytest.raises(ValueError, match=r"--I0 must satisfy I0 > 0"):
+    with pytest.raises(ValueError, match=r"--I0 must satisfy 1e-06 <= I0 <= 1e\+06"):
         SleighParams(I0=0)
     with pytest.raises(ValueError, match=r"--eps"):
         SleighParams(eps=-1)

@@ -4,7 +4,8 @@ Every trajectory of eq 12 is integrated at a fixed step ``h = 2*pi/steps`` so th
 the strobe instants of the map (eq 11) are hit exactly.  ``steps`` is
 :data:`DEFAULT_STEPS` unless the friction terms of eq 12 make the equations stiff;
 then it rises to keep ``h*rho <= H_RHO_MAX``, ``rho`` the friction's largest decay
-rate (:func:`damping_rate`).  An orbit whose ``|p|`` or ``|z|`` passes
+rate (:func:`damping_rate`), up to :data:`~sleigh_mj.limits.MAX_STEPS`: a stiffer case
+is refused, saying how many steps it would need.  An orbit whose ``|p|`` or ``|z|`` passes
 :data:`P_ESCAPE` has escaped (unbounded growth) and is frozen by the kernels.
 """
 
@@ -14,6 +15,7 @@ import math
 
 import numpy as np
 
+from ..limits import MAX_STEPS
 from ..params import SleighParams
 from .layout import EPS, J, MU, NPRM, NU1, NU3, pack
 
@@ -78,17 +80,34 @@ def steps_for(params) -> int:
     Returns
     -------
     int
+
+    Raises
+    ------
+    ValueError
+        If the friction needs more than :data:`~sleigh_mj.limits.MAX_STEPS` steps a
+        period (a decay rate above about 5200); the message says how many.
     """
     prm = _packed(params)
     rho = float(np.max(damping_rate(prm.reshape(NPRM, -1)), initial=0.0))
-    k = max(1, math.ceil(2 * math.pi * rho / (H_RHO_MAX * DEFAULT_STEPS)))
+    need = 2 * math.pi * rho / (H_RHO_MAX * DEFAULT_STEPS)
+    if not need <= MAX_STEPS // DEFAULT_STEPS:
+        raise ValueError(f"--nu1/--nu3: friction this strong (decay rate {rho:.3g} per unit "
+                         f"tau) needs {DEFAULT_STEPS * need:.3g} Runge-Kutta steps a period, "
+                         f"more than the limit {MAX_STEPS}; lower --nu1 or --nu3 "
+                         "(or raise I0, a, s)")
+    k = max(1, math.ceil(need))
     return DEFAULT_STEPS * k
 
 
 def check_steps(steps, name: str = "steps") -> int:
-    """``steps`` as an int, or ``ValueError`` naming ``--name`` unless it is an integer >= 4."""
-    if int(steps) != steps or steps < 4:
-        raise ValueError(f"--{name} must be an integer >= 4, got {steps!r}")
+    """``steps`` as an int, or ``ValueError`` naming ``--name`` unless it is an integer in
+    ``4..MAX_STEPS``."""
+    try:
+        ok = int(steps) == steps and 4 <= steps <= MAX_STEPS
+    except (TypeError, ValueError, OverflowError):
+        ok = False
+    if not ok:
+        raise ValueError(f"--{name} must be an integer in 4..{MAX_STEPS}, got {steps!r}")
     return int(steps)
 
 

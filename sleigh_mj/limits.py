@@ -1,0 +1,80 @@
+"""Limits on the work and memory of one run, checked before the work starts.
+
+No equation of the paper is implemented here.  Every long command estimates, at
+its entry and in O(1) Python, what it will need -- Runge-Kutta steps of eq 12,
+MuJoCo steps, bytes held in memory, video frames -- and refuses with one line
+naming the flag and the limit when that is more than the limits below (the
+README's table "Limits" lists the same numbers).  The limits are far above every
+run of the paper (the paper-resolution figure run needs at most about 1e10
+Runge-Kutta steps in one chart) and below what would exhaust a workstation.
+"""
+
+from __future__ import annotations
+
+__all__ = ["MAX_STEPS", "MAX_RK_STEPS", "MAX_MUJOCO_STEPS_PER_PERIOD", "MAX_MUJOCO_STEPS",
+           "MAX_BYTES", "MAX_FRAMES", "check_work", "check_run", "check_memory", "size_text"]
+
+#: Runge-Kutta steps per period of the drive for eq 12 (the step policy's upper bound;
+#: it allows a friction decay rate up to about 5200).
+MAX_STEPS = 65536
+#: Runge-Kutta steps of eq 12 (or 18) in one run, all orbits together (about 14 h on one core).
+MAX_RK_STEPS = 1e12
+#: MuJoCo RK4 steps per period of the drive.
+MAX_MUJOCO_STEPS_PER_PERIOD = 1_000_000
+#: MuJoCo RK4 steps in one run (several hours).
+MAX_MUJOCO_STEPS = 1e10
+#: Bytes a run may hold in memory for its results (8 GiB).
+MAX_BYTES = 8 * 2**30
+#: Frames of one video (9 h at 30 fps).
+MAX_FRAMES = 1_000_000
+
+
+def size_text(nbytes: float) -> str:
+    """``nbytes`` as text with a binary unit, e.g. ``"15 TiB"``."""
+    v = float(nbytes)
+    for unit in ("B", "KiB", "MiB", "GiB", "TiB", "PiB", "EiB"):
+        if v < 1024 or unit == "EiB":
+            return f"{v:.3g} {unit}"
+        v /= 1024
+    return f"{v:.3g} EiB"  # pragma: no cover
+
+
+def check_work(total: float, *, flags: str, what: str = "Runge-Kutta steps",
+               limit: float = MAX_RK_STEPS, detail: str = "") -> None:
+    """Refuse a run that needs more than ``limit`` units of work.
+
+    Parameters
+    ----------
+    total : float
+        The estimate (a float: products of huge counts must not overflow).
+    flags : str
+        The flags that set the work, named in the message (``"--periods"``).
+    what : str
+        The unit of work.
+    detail : str
+        How the estimate is made up, e.g. ``"64 steps a period"``.
+
+    Raises
+    ------
+    ValueError
+        ``"{flags}: the run needs N {what} (detail), more than the limit L; lower {flags}"``.
+    """
+    if not float(total) <= limit:
+        d = f" ({detail})" if detail else ""
+        raise ValueError(f"{flags}: the run needs {float(total):.3g} {what}{d}, more than the "
+                         f"limit {limit:.3g}; lower {flags}")
+
+
+def check_memory(nbytes: float, *, flags: str, limit: float = MAX_BYTES) -> None:
+    """Refuse a run that would hold more than ``limit`` bytes (same message form)."""
+    if not float(nbytes) <= limit:
+        raise ValueError(f"{flags}: the run needs {size_text(nbytes)} of memory, more than the "
+                         f"limit {size_text(limit)}; lower {flags}")
+
+
+def check_run(periods: float, steps: int, orbits: float = 1, *, flags: str = "--periods") -> None:
+    """Refuse a run of eq 12 of more than :data:`MAX_RK_STEPS` Runge-Kutta steps
+    (``periods*steps*orbits``)."""
+    check_work(float(periods) * steps * orbits, flags=flags,
+               detail=f"{steps} a period" + (f", {orbits:.3g} orbits" if orbits > 1 else ""))
+
