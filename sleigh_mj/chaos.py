@@ -118,12 +118,22 @@ def monodromy(params: SleighParams, p: float = 0.0, q: float = 0.0, *, tau0: flo
         ``1 + UNSTABLE_TOL``: a multiplier that is 1 in theory, as at ``nu1 = 0``, must not
         count through rounding),
         ``log_det`` (the integrated divergence, Liouville's ``log|det|``).
+
+    Raises
+    ------
+    DivergenceError
+        If the orbit escapes or overflows within the period.
     """
     prm = K.pack(params)
     if eq24:
         prm, p, q = eq24_params(prm), 0.0, 0.0
     steps = K.resolve_steps(steps, prm)
     r = monodromy_batch(prm[:, None], float(p), float(q), tau0=tau0, steps=steps)
+    if not r["finite"][0]:  # no matrix to report: an identity or NaN would be nonsense
+        from .reduced import DivergenceError
+
+        raise DivergenceError(f"the orbit escapes (|p| or |z| > {K.P_ESCAPE:g}) or overflows "
+                              "within the period: no monodromy matrix")
     ev = r["multipliers"][0]
     return {"matrix": r["matrix"][0], "multipliers": ev,
             "unstable": bool(np.abs(ev).max() > 1.0 + UNSTABLE_TOL),

@@ -108,6 +108,10 @@ def test_each_parameter_at_its_range_is_computed(capfd, name):
             refused((code, out, err), match=r"needs .* Runge-Kutta steps a period, more than "
                     r"the limit 65536")
             continue
+        if name == "eps" and v == hi:  # the drive is violent enough to escape at once
+            refused((code, out, err), status=1, match=r"escapes .* within the period: no "
+                    r"monodromy matrix")
+            continue
         assert code == 0, err
         js = json.loads(out)
         assert np.isfinite(js["matrix"]).all() and np.isfinite(js["multipliers_abs"]).all()
