@@ -9,6 +9,13 @@ Implements, in the paper's numbering:
 * eq 22, the steady momentum (:func:`steady_momentum`) with its two asymptotic laws
   ``nu1**-1`` and ``nu1**(-1/3)`` and their crossover (:func:`steady_asymptotes`).
 
+Eq 18 is integrated with classical RK4 at ``16*k`` steps a period: ``k = 1`` (the
+slow scale ``1/nu1``) unless friction makes it stiff; then, following the step policy of
+eq 12 (:mod:`sleigh_mj.kernels.policy`), ``h*rho <= H_RHO_MAX`` with ``rho`` the larger of
+eq 12's decay rate and the largest ``|d(dp/dtau)/dp|`` of eq 18 (:func:`averaged_rate`),
+up to :data:`sleigh_mj.limits.MAX_STEPS` a period.  The run is streamed (only the
+requested samples are kept) and stops at ``|p| >= P_ESCAPE`` (unbounded growth).
+
 Nothing here integrates eq 12; the reduced model itself is :mod:`sleigh_mj.reduced`.
 """
 
@@ -19,10 +26,56 @@ import math
 import numba as nb
 import numpy as np
 
+from . import kernels, limits
 from .params import SleighParams
 
-__all__ = ["averaged_rhs", "integrate_averaged", "accelerating", "steady_momentum",
-           "steady_asymptotes"]
+__all__ = ["averaged_rhs", "averaged_rate", "averaged_steps", "integrate_averaged",
+           "accelerating", "steady_momentum", "steady_asymptotes"]
+
+
+def averaged_rate(params: SleighParams) -> float:
+    """Stiffness rate of eq 18: the largest ``|f'(p)|`` of its right-hand side ``f``.
+
+    ``f`` is ``-nu1*p`` plus a rational term whose features lie within a few ``J/|D|`` of
+    ``p = -nu3/D`` (the Lorentzian ``J**2 + (D*p + nu3)**2``); ``f'`` is evaluated in
+    closed form on 401 points over ``+-64 J/|D|`` around it, and at ``p = 0``.
+
+    Returns
+    -------
+    float
+    """
+    mu, eps, s, D, J, nu1, nu3 = (params.mu, params.eps, params.s, params.D, params.J,
+                                   params.nu1, params.nu3)
+    c = 0.5 * mu**2 * eps**2
+    A = D * s - J - nu3 * nu1
+    if D != 0:
+        p = np.append(-nu3 / D + (J / abs(D)) * np.linspace(-64, 64, 401), 0.0)
+    else:
+        p = np.array([0.0])
+    N = (s - nu1 * p) * (A - 2 * D * nu1 * p)
+    dN = -nu1 * (A - 2 * D * nu1 * p) - 2 * D * nu1 * (s - nu1 * p)
+    Q = J**2 + (D * p + nu3) ** 2
+    dQ = 2 * D * (D * p + nu3)
+    d = -nu1 + c * (dN * Q - N * dQ) / Q**2
+    return float(np.max(np.abs(d)))
+
+
+def averaged_steps(params: SleighParams) -> int:
+    """RK4 steps a period for eq 18: 16, or ``16*k`` where friction makes it stiff.
+
+    Raises
+    ------
+    ValueError
+        If that is more than :data:`sleigh_mj.limits.MAX_STEPS`, saying what it would need.
+    """
+    rho = max(float(kernels.damping_rate(params)), averaged_rate(params))
+    need = 2 * math.pi * rho / (kernels.H_RHO_MAX * 16)
+    if not need <= limits.MAX_STEPS // 16:
+        raise ValueError(f"--nu1/--nu3: eq 18 is this stiff (rate {rho:.3g} per unit tau): "
+                         f"its RK4 would need {16 * need:.3g} steps a period, more than the "
+                         f"limit {limits.MAX_STEPS}; lower --nu1 or --nu3")
+    return 16 * max(1, math.ceil(need))
+
 
 def averaged_rhs(p, params: SleighParams):
     """Right-hand side of the averaged equation 18, ``dp/dtau`` as a function of ``p``.
@@ -43,12 +96,18 @@ def averaged_rhs(p, params: SleighParams):
 
 
 @nb.njit(cache=True)
-def _averaged_kernel(p0, h, n, c):
+def _averaged_kernel(p0, h, idx, c, p_escape):
+    """RK4 of eq 18 from ``p0`` at step ``h``; ``p`` after ``idx[j]`` steps (``idx``
+    increasing), ``+-inf`` once ``|p| >= p_escape``."""
     mu2e2, s, D, J, nu1, nu3 = c[0], c[1], c[2], c[3], c[4], c[5]
-    out = np.empty(n + 1)
-    out[0] = p0
+    out = np.empty(idx.shape[0])
     p = p0
-    for i in range(n):
+    j = 0
+    while j < idx.shape[0] and idx[j] == 0:
+        out[j] = p
+        j += 1
+    i = 0
+    while j < idx.shape[0]:
         k = np.empty(4)
         for st in range(4):
             pp = p
@@ -60,15 +119,25 @@ def _averaged_kernel(p0, h, n, c):
             k[st] = -nu1 * pp + 0.5 * mu2e2 * (s - nu1 * pp) * (D * s - J - (2 * D * pp + nu3) * nu1) / (
                 J * J + g * g)
         p += h * (k[0] + 2 * k[1] + 2 * k[2] + k[3]) / 6.0
-        out[i + 1] = p
+        i += 1
+        if not abs(p) < p_escape:
+            while j < idx.shape[0]:
+                out[j] = math.copysign(math.inf, p) if p == p else math.nan
+                j += 1
+            break
+        while j < idx.shape[0] and idx[j] == i:
+            out[j] = p
+            j += 1
     return out
 
 
 def integrate_averaged(params: SleighParams, tau, p0: float = 0.0) -> np.ndarray:
     """Integrate eq 18 from ``p(0) = p0`` and sample it at ``tau``.
 
-    Classical RK4 with 16 steps per period of the drive; eq 18 varies on the
-    slow scale ``1/nu1``, so this is converged to round-off.
+    Classical RK4 with :func:`averaged_steps` steps per period of the drive (16
+    unless friction makes eq 18 stiff); eq 18 varies on the slow scale ``1/nu1``, so
+    this is converged to round-off.  Only the samples are kept (memory does not grow
+    with the length of the run).
 
     Parameters
     ----------
@@ -79,16 +148,27 @@ def integrate_averaged(params: SleighParams, tau, p0: float = 0.0) -> np.ndarray
     Returns
     -------
     ndarray, shape (m,)
+        ``p`` at ``tau``; ``+-inf`` after ``|p|`` passed ``P_ESCAPE`` (eq 18 growing
+        without bound).
+
+    Raises
+    ------
+    ValueError
+        For bad ``tau`` or a run beyond the limits (:mod:`sleigh_mj.limits`).
     """
     tau = np.atleast_1d(np.asarray(tau, dtype=float))
-    h = 2 * np.pi / 16
-    idx = np.rint(tau / h).astype(np.int64)
+    if tau.size == 0 or not np.isfinite(tau).all():
+        raise ValueError("tau must be finite, non-negative and increasing")
+    steps = averaged_steps(params)
+    sub = steps // 16
+    limits.check_work(float(tau[-1]) / (2 * np.pi) * steps, flags="--periods",
+                      what="RK4 steps of eq 18", detail=f"{steps} a period")
+    idx = np.rint(tau / (2 * np.pi / 16)).astype(np.int64)
     if (idx < 0).any() or (np.diff(idx) < 0).any():
         raise ValueError("tau must be non-negative and increasing")
     c = np.array([params.mu**2 * params.eps**2, params.s, params.D, params.J, params.nu1,
                   params.nu3])
-    full = _averaged_kernel(float(p0), h, int(idx[-1]), c)
-    return full[idx]
+    return _averaged_kernel(float(p0), 2 * np.pi / steps, idx * sub, c, kernels.P_ESCAPE)
 
 
 def accelerating(params: SleighParams) -> bool:

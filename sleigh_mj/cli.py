@@ -214,8 +214,15 @@ def cmd_simulate(args):
 def cmd_momentum(args):
     prm = params_from(args)
     tau_end = 2 * np.pi * args.periods
+    try:  # eq 18 beyond its step limit is reported, not a reason to drop eq 12's answer
+        averaging.averaged_steps(prm)
+        note = None
+    except ValueError as e:
+        note = str(e).split(": ", 1)[-1]
     p_num = reduced.final_point(prm, 0.0, 0.0, args.periods)[0]  # streams: holds no history
-    p_avg = float(averaging.integrate_averaged(prm, [tau_end])[0])
+    p_avg = math.nan if note else float(averaging.integrate_averaged(prm, [tau_end])[0])
+    if note is None and not math.isfinite(p_avg):
+        note = f"eq 18 grows without bound (|p| > {kernels.P_ESCAPE:g})"
     try:
         p22 = averaging.steady_momentum(prm)
     except ValueError:
@@ -224,11 +231,14 @@ def cmd_momentum(args):
            "p_steady_eq22": p22, "accelerating": averaging.accelerating(prm),
            **{k: v for k, v in averaging.steady_asymptotes(prm).items()},
            "periods": args.periods, "params": prm.as_dict()}
+    if note:
+        out["averaged_note"] = note
     if args.json:
         emit(out)
     else:
+        avg = f"{p_avg:.6g}" if not note else f"none: {note}"
         print(f"after {args.periods} periods from rest: p = {out['p_final_numeric']:.6g} (eq 12), "
-              f"{p_avg:.6g} (averaged eq 18); steady eq 22: {p22:.6g}; "
+              f"{avg} (averaged eq 18); steady eq 22: {p22:.6g}; "
               f"conditions 19 {'hold' if out['accelerating'] else 'fail'}")
 
 

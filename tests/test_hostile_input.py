@@ -239,7 +239,47 @@ def test_mujoco_mass_range_row6(capfd):
         assert np.isfinite(sim.momenta()).all()
 
 
-# --- row 7: eq 18 at strong friction (in test_averaging, with the step policy) --------
+# --- row 7: eq 18 integrated stably at strong friction ---------------------------------
+
+@pytest.mark.parametrize("nu1", [8.0, 30.0])
+def test_eq18_stable_at_strong_friction_row7(capfd, nu1):
+    """Against an independent stiff integrator (scipy's Radau at rtol 1e-12) and the
+    steady state, the root of eq 18's right-hand side."""
+    from scipy.integrate import solve_ivp
+    from scipy.optimize import brentq
+
+    from sleigh_mj import averaging
+
+    prm = preset("fig2").replace(nu1=nu1)
+    assert averaging.averaged_steps(prm) > 16  # the step follows the stiffness
+    tau = 2 * np.pi * np.array([0.0, 0.25, 1.0, 3.0, 50.0])
+    p = averaging.integrate_averaged(prm, tau)
+    ref = solve_ivp(lambda t, y: averaging.averaged_rhs(y, prm), (0, tau[-1]), [0.0],
+                    method="Radau", t_eval=tau, rtol=1e-12, atol=1e-18).y[0]
+    assert np.isfinite(p).all()
+    assert np.allclose(p, ref, rtol=1e-6, atol=1e-12)
+    root = brentq(lambda x: averaging.averaged_rhs(x, prm), -1, 1, xtol=1e-16)
+    assert p[-1] == pytest.approx(root, rel=1e-9)
+    code, out, err = cli(["momentum", "--preset", "fig2", "--nu1", repr(nu1), "--periods", "50",
+                          "--json"], capfd)
+    assert code == 0 and err == ""
+    assert json.loads(out)["p_final_averaged"] == pytest.approx(root, rel=1e-9)
+
+
+def test_eq18_default_step_unchanged_and_streamed():
+    """Non-stiff: 16 steps a period, the samples of one long run equal separate runs."""
+    from sleigh_mj import averaging
+
+    prm = preset("fig2")
+    assert averaging.averaged_steps(prm) == 16
+    tau = 2 * np.pi * np.array([0.0, 10.0, 1000.0])
+    p = averaging.integrate_averaged(prm, tau)
+    assert p[1] == averaging.integrate_averaged(prm, tau[1:2])[0]
+    assert p[0] == 0.0 and 0 < p[1] < p[2]
+    grow = averaging.integrate_averaged(preset("fig4"), 2 * np.pi * np.array([1.0, 100.0]), 0.1)
+    assert np.isfinite(grow[0]) and grow[1] == np.inf  # eq 18 escaping: inf, not overflow
+
+
 
 # --- row 10: only the flags a sub-command uses, no empty values -----------------------
 
