@@ -797,3 +797,22 @@ def test_sigterm_during_chart_keeps_finished_parts_row14(tmp_path):
     left = files(tmp_path)
     assert not [f for f in left if ".tmp" in f or f.endswith("/lock")], left
     assert "c.npz.parts/manifest.json" in left and "c.npz" not in left
+
+
+# --- the README's tables are the code's ----------------------------------------------
+
+def test_readme_tables_match_the_limits():
+    from sleigh_mj.params import range_text
+
+    text = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    sec = text.split("## Ranges and limits", 1)[1].split("\n## ", 1)[0]
+    rows = {m[0]: m[1:] for m in re.findall(r"^\| `(\w+)` \| `?([^|`]+)`? \| (.*?) \|$", sec,
+                                            re.M)}
+    for name in PARAM_NAMES:
+        assert rows[name][0] == range_text(name)
+        mj = rows[name][1]
+        assert (range_text(name, MUJOCO_LIMITS) in mj) if name in MUJOCO_LIMITS else mj == "same"
+    for key in ("MAX_STEPS", "MAX_RK_STEPS", "MAX_MUJOCO_STEPS_PER_PERIOD", "MAX_MUJOCO_STEPS",
+                "MAX_FRAMES"):
+        assert float(rows[key][0]) == getattr(limits, key), key
+    assert rows["MAX_BYTES"][0] == limits.size_text(limits.MAX_BYTES).replace(".0", "")
