@@ -254,7 +254,8 @@ def lyapunov_batch(prms, p0, q0, *, transient: int = 1000, periods: int = 1000,
     limits.check_run(transient + periods, b.steps, B, flags="--transient/--periods")
     tS, tC, tI = b.tS, b.tC, b.tI
     warm = min(int(transient), 50)
-    K.map_pz(p, z, alive, int(transient) - warm, tS, tC, tI, prms, np.empty((0, 2, B)))
+    for m in limits.segments(transient - warm, B):  # segments: signals are handled
+        K.map_pz(p, z, alive, m, tS, tC, tI, prms, np.empty((0, 2, B)))
     T = np.zeros((4, B))
     T[0] = T[3] = 1.0
     logs = np.zeros((3, B))
@@ -268,7 +269,8 @@ def lyapunov_batch(prms, p0, q0, *, transient: int = 1000, periods: int = 1000,
     none = np.empty((0, 3, B))
     done, end_logs, hist, hist_at = 0, [], [], []
     for m in sorted(ends | picks):
-        K.tangent_pz(p, z, T, alive, m - done, tS, tC, tI, prms, logs, none)
+        for seg in limits.segments(m - done, B):
+            K.tangent_pz(p, z, T, alive, seg, tS, tC, tI, prms, logs, none)
         done = m
         if m in ends:
             end_logs.append(logs[:2].copy())

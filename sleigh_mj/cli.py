@@ -185,7 +185,7 @@ def cmd_simulate(args):
         from . import crossval
 
         crossval.check_fullbody_run(args.periods, args.samples, args.steps_per_period)
-    # about 12 float64 columns of periods*samples + 1 rows (compressed: never larger)
+    # at most 12 float64 columns of periods*samples + 1 rows (np.savez, uncompressed)
     _out_path(args.out, ".npz", nbytes=12 * 8 * (float(args.periods) * args.samples + 1))
     if args.engine == "reduced":
         tr = reduced.trajectory(prm, args.p0, args.q0, args.periods, samples=args.samples)

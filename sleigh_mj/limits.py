@@ -12,7 +12,8 @@ Runge-Kutta steps in one chart) and below what would exhaust a workstation.
 from __future__ import annotations
 
 __all__ = ["MAX_STEPS", "MAX_RK_STEPS", "MAX_MUJOCO_STEPS_PER_PERIOD", "MAX_MUJOCO_STEPS",
-           "MAX_BYTES", "MAX_FRAMES", "check_work", "check_run", "check_memory", "size_text"]
+           "MAX_BYTES", "MAX_FRAMES", "check_work", "check_run", "check_memory", "size_text",
+           "segments"]
 
 #: Runge-Kutta steps per period of the drive for eq 12 (the step policy's upper bound;
 #: it allows a friction decay rate up to about 5200).
@@ -27,6 +28,9 @@ MAX_MUJOCO_STEPS = 1e10
 MAX_BYTES = 8 * 2**30
 #: Frames of one video (9 h at 30 fps).
 MAX_FRAMES = 1_000_000
+#: Orbit-periods a compiled kernel runs before it returns to Python (under a second), so
+#: that Ctrl-C and SIGTERM are handled during long runs.
+SEGMENT = 65536
 
 
 def size_text(nbytes: float) -> str:
@@ -78,3 +82,14 @@ def check_run(periods: float, steps: int, orbits: float = 1, *, flags: str = "--
     check_work(float(periods) * steps * orbits, flags=flags,
                detail=f"{steps} a period" + (f", {orbits:.3g} orbits" if orbits > 1 else ""))
 
+
+
+def segments(n: int, orbits: int = 1):
+    """Split ``n`` periods of ``orbits`` orbits into pieces of at most :data:`SEGMENT`
+    orbit-periods (at least 16 periods each); yields the lengths (none for ``n = 0``)."""
+    seg = max(16, SEGMENT // max(1, int(orbits)))
+    done = 0
+    while done < n:
+        m = min(seg, n - done)
+        yield m
+        done += m

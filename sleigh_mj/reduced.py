@@ -177,7 +177,16 @@ def poincare_batch(prms, p0, q0, *, periods: int, tau0: float = 0.0, steps: int 
     if keep:
         limits.check_memory(16.0 * (n + 1) * b.size, flags="--periods")
     out = np.empty((n + 1, 2, b.size) if keep else (0, 2, b.size))
-    K.map_pz(b.p, b.z, b.alive, n, b.tS, b.tC, b.tI, b.prms, out)
+    # in segments (the same numbers: each period is complete in itself), so that a
+    # signal is handled within a segment
+    K.map_pz(b.p, b.z, b.alive, 0, b.tS, b.tC, b.tI, b.prms, out)
+    done = 0
+    for m in limits.segments(n, b.size):
+        K.map_pz(b.p, b.z, b.alive, m, b.tS, b.tC, b.tI, b.prms,
+                 out[done:done + m + 1] if keep else out)
+        done += m
+        if not b.alive.any():
+            break
     if keep:
         out[:, 1, :] = b.q(out[:, 0, :], out[:, 1, :])
         return out, b.alive

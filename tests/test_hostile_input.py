@@ -607,7 +607,7 @@ def test_two_identical_charts_at_once_row8(tmp_path):
     out = tmp_path / "conc.npz"
     args = PY + ["chart", "--kind", "lyapunov", "--x", "mu:0.8:0.85:8", "--y", "nu1:0.3:0.4:16",
                  "--preset", "fig8", "--transient", "10", "--periods", "200000", "--workers",
-                 "1", "--out", str(out), "--json"]
+                 "1", "--out", str(out), "--json"]  # minutes: stopped by SIGTERM below
     a = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         lock = Path(str(out) + ".parts/lock")
@@ -782,6 +782,17 @@ def test_sigterm_during_render_row14(tmp_path):
                                          "--out", "v.mp4", "--json"], tmp_path,
                                    lambda: any(".tmp-" in f for f in os.listdir(tmp_path)))
     refused((code, out, err), status=143, match=r"terminated \(SIGTERM\); temporary files removed")
+    assert files(tmp_path) == []
+
+
+def test_sigterm_inside_a_long_kernel_run_row14(tmp_path):
+    """One long compiled run (momentum over 1e9 periods) still answers SIGTERM at once:
+    the kernels return to Python every segment of periods."""
+    t = time.time()
+    code, out, err = _sigterm_when(PY + ["momentum", "--periods", "1e9", "--json"], tmp_path,
+                                   lambda: time.time() - t > 3)
+    refused((code, out, err), status=143, match=r"terminated \(SIGTERM\)")
+    assert time.time() - t < 20
     assert files(tmp_path) == []
 
 
