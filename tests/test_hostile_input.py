@@ -358,6 +358,29 @@ def test_other_flags_beyond_their_range(tmp_path, capfd, cmd, flag, bad):
     assert files(tmp_path) == []
 
 
+@pytest.mark.parametrize("cmd,flag,ok", [
+    ("simulate", "--periods", ["1", "1e6"]), ("simulate", "--samples", ["16", "64"]),
+    ("simulate", "--steps-per-period", ["16"]), ("validate", "--workers", ["1", "256"]),
+    ("validate", "--transient", ["0"]), ("lyapunov", "--periods", ["2"]),
+    ("orbit-diagram", "--keep", ["2"]), ("orbit-diagram", "--lyap-periods", ["0"]),
+    ("chart", "--periods", ["2"]), ("chart", "--workers", ["1", "256"]),
+    ("render", "--fps", ["1", "240"]), ("render", "--frames-per-period", ["1", "1000"]),
+    ("render", "--width", ["16", "3840"]), ("render", "--height", ["16", "3840"]),
+    ("render", "--periods", ["1e-3", "1e4"]),
+])
+def test_other_flags_at_their_range_ends_are_accepted(tmp_path, cmd, flag, ok):
+    """Parsed as given (the run itself is tested at the lower ends below)."""
+    from sleigh_mj.cli import build_parser
+
+    for v in ok:
+        argv = [str(a) for a in base(cmd, tmp_path)]
+        if flag in argv:
+            i = argv.index(flag)
+            argv = argv[:i] + argv[i + 2:]
+        args = build_parser().parse_args(argv + [flag, v])
+        assert getattr(args, flag[2:].replace("-", "_")) == float(v)
+
+
 @pytest.mark.parametrize("argv", [
     ["simulate", "--periods", "1", "--samples", "16", "--p0", "-1", "--out", "{d}/s.npz"],
     ["lyapunov", "--transient", "0", "--periods", "2"],
