@@ -784,7 +784,7 @@ def _sigterm_when(args, cwd, ready, *, timeout=120):
     p = subprocess.Popen(args, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     t = time.time()
     try:
-        while not ready() and p.poll() is None and time.time() - t < timeout:
+        while not ready(p) and p.poll() is None and time.time() - t < timeout:
             time.sleep(0.02)
         if p.poll() is not None:
             out, err = p.communicate()
@@ -803,7 +803,7 @@ def test_sigterm_during_render_row14(tmp_path):
     code, out, err = _sigterm_when(PY + ["render", "--preset", "fig13b", "--p0", "0.5",
                                          "--periods", "200", "--width", "64", "--height", "48",
                                          "--out", "v.mp4", "--json"], tmp_path,
-                                   lambda: any(".tmp-" in f for f in os.listdir(tmp_path)))
+                                   lambda p: any(".tmp-" in f for f in os.listdir(tmp_path)))
     refused((code, out, err), status=143, match=r"terminated \(SIGTERM\); temporary files removed")
     assert files(tmp_path) == []
 
@@ -811,11 +811,22 @@ def test_sigterm_during_render_row14(tmp_path):
 def test_sigterm_inside_a_long_kernel_run_row14(tmp_path):
     """One long compiled run (momentum over 1e9 periods) still answers SIGTERM at once:
     the kernels return to Python every segment of periods."""
-    t = time.time()
+    caught = []
+
+    def ready(p):  # SIGTERM is caught (the CLI's handler is in place), then 1 s in the kernel
+        try:
+            with open(f"/proc/{p.pid}/status") as f:
+                mask = int(next(ln for ln in f if ln.startswith("SigCgt:")).split()[1], 16)
+        except (OSError, StopIteration):
+            return False
+        if mask & (1 << (signal.SIGTERM - 1)) and not caught:
+            caught.append(time.time())
+        return bool(caught) and time.time() - caught[0] > 1.0
+
     code, out, err = _sigterm_when(PY + ["momentum", "--periods", "1e9", "--json"], tmp_path,
-                                   lambda: time.time() - t > 3)
+                                   ready)
     refused((code, out, err), status=143, match=r"terminated \(SIGTERM\)")
-    assert time.time() - t < 20
+    assert time.time() - caught[0] < 15
     assert files(tmp_path) == []
 
 
@@ -825,8 +836,8 @@ def test_sigterm_during_chart_keeps_finished_parts_row14(tmp_path):
         PY + ["chart", "--kind", "lyapunov", "--x", "mu:0.8:0.85:8", "--y", "nu1:0.3:0.4:16",
               "--preset", "fig8", "--transient", "10", "--periods", "3000", "--workers", "2",
               "--out", "c.npz", "--json"], tmp_path,
-        lambda: parts.is_dir() and any(f.startswith("chunk") and f.endswith("0.npz")
-                                        for f in os.listdir(parts)))
+        lambda p: parts.is_dir() and any(f.startswith("chunk") and f.endswith("0.npz")
+                                          for f in os.listdir(parts)))
     refused((code, out, err), status=143, match=r"terminated \(SIGTERM\)")
     left = files(tmp_path)
     assert not [f for f in left if ".tmp" in f or f.endswith("/lock")], left
