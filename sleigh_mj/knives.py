@@ -1,0 +1,551 @@
+"""Physical knife edges and drives: the sleigh made by MuJoCo's own physics.
+
+The reference model (``models/sleigh.xml`` with the compiled callback of
+:mod:`.fullbody`) imposes the knife edge and the drive exactly.  Here both are
+realized by MuJoCo elements instead, with no sleigh_mj code in the step:
+
+* ``knife="damper"``: a velocity actuator at R along the platform's lateral axis,
+  force ``-k * v_lat`` (``models/sleigh_native.xml``), integrated by
+  ``implicitfast``, which treats the actuator's velocity derivative implicitly;
+* ``knife="skate"``: a tilted capsule whose lower end touches the floor at R
+  (``models/sleigh_skate.xml``); one contact, an explicit ``<pair>`` with an
+  elliptic cone, lateral friction ``friction`` and MuJoCo's minimum 1e-5 along
+  the blade; pressed by gravity through a vertical slide;
+* ``knife="wheel"``: a sphere at R on an axle along the lateral axis rolling on
+  the floor (``models/sleigh_wheel.xml``), isotropic friction, condim 3;
+* ``drive="yoke"``: a Scotch yoke: a crank at ``(s, 0)`` held at ``theta = tau``
+  by a servo (an ``intvelocity`` actuator with ``ctrl = 1`` plus a critically
+  damping ``velocity`` actuator), a pin block sliding along xi on the mass, and a
+  ``connect`` equality pin-to-crank, so that ``eta = eps*sin(theta)``.
+
+Every physical knife runs with the yoke (the exact drive of :mod:`.fullbody`
+needs the callback, whose multiplier would ignore the implicit integrator's
+correction and the contact forces).  The crank's rotational inertia, the crank's,
+pin block's and wheel's masses are taken off the platform and the mass so that
+total mass, centre of mass and inertia about R are those of the
+:class:`SleighParams` (eqs 7-8); what cannot be compensated (the pin block's
+motion along xi, ``1e-5``; the wheel's spin inertia, ``I_w/r**2 = 4e-5`` of the
+longitudinal mass) is below the errors measured.  Momenta are read from MuJoCo
+(``mj_subtreeVel``) as in :mod:`.fullbody`, less the crank's own spin
+``I_c*theta'`` (eq 4's ``q`` is the angular momentum of the paper's bodies).
+The reaction ``F`` (eq 10a) is the damper's actuator force, or the lateral
+component of the contact force from ``mj_contactForce``.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import time
+
+import mujoco
+import numpy as np
+
+from . import _io, reduced
+from .fullbody import MODEL_DIR, PARTICLE_INERTIA, MuJoCoWarning, uninstall_constraint
+from .params import SleighParams
+
+__all__ = ["KNIVES", "DRIVES", "SWEEPS", "MODEL_FILES", "NativeModel", "NativeSim",
+           "simulate", "validate", "check_knife", "DEFAULTS", "SATURATION"]
+
+#: Knife-edge realizations (``ideal`` is :mod:`.fullbody`'s exact multiplier).
+KNIVES = ("ideal", "damper", "skate", "wheel")
+#: Drive realizations.
+DRIVES = ("prescribed", "yoke")
+#: Sweepable stiffness parameters of each physical knife.
+SWEEPS = {"damper": ("k",), "skate": ("friction", "solref", "impratio", "noslip"),
+          "wheel": ("friction",)}
+#: The MJCF file of each physical knife.
+MODEL_FILES = {"damper": "sleigh_native.xml", "skate": "sleigh_skate.xml",
+               "wheel": "sleigh_wheel.xml"}
+#: Recommended settings (README): lateral damping ``k``; lateral / isotropic friction;
+#: steps per period.
+DEFAULTS = {
+    "damper": dict(k=1000.0, steps_per_period=1600),
+    "skate": dict(friction=10.0, solref=0.008, impratio=1.0, noslip=0, steps_per_period=1600),
+    "wheel": dict(friction=10.0, solref=0.008, impratio=1.0, noslip=0, steps_per_period=1600),
+}
+#: A contact is counted as sliding when its lateral friction uses this share of the cone.
+SATURATION = 0.99
+
+CRANK_INERTIA = 0.01   # about its own axis; compensated in the platform's inertia
+CRANK_MASS = 1e-6
+FOLLOWER_MASS = 1e-5
+WHEEL_MASS = 1e-4
+WHEEL_RADIUS = 0.05
+SERVO_KP = 100.0
+GRAVITY = 0.1          # normal load N = GRAVITY (total mass 1)
+
+
+def check_knife(knife: str, drive: str | None = None, knife_k: float | None = None) -> str:
+    """Validate a ``(knife, drive, knife_k)`` choice; return the drive (defaulted).
+
+    Raises
+    ------
+    ValueError
+        With the flag and the allowed values.
+    """
+    if knife not in KNIVES:
+        raise ValueError(f"--knife must be one of {', '.join(KNIVES)}; got {knife!r}")
+    if drive is None:
+        drive = "prescribed" if knife == "ideal" else "yoke"
+    if drive not in DRIVES:
+        raise ValueError(f"--drive must be one of {', '.join(DRIVES)}; got {drive!r}")
+    if knife == "ideal" and drive != "prescribed":
+        raise ValueError("--drive yoke needs a physical knife (--knife damper, skate or wheel)")
+    if knife != "ideal" and drive != "yoke":
+        raise ValueError("--drive prescribed needs --knife ideal (a physical knife runs with "
+                         "the native Scotch yoke)")
+    if knife_k is not None:
+        if knife == "ideal":
+            raise ValueError("--knife-k needs a physical knife (damper, skate or wheel)")
+        if not (math.isfinite(knife_k) and knife_k > 0):
+            raise ValueError(f"--knife-k must be > 0 (damping k, or friction coefficient), "
+                             f"got {knife_k!r}")
+    return drive
+
+
+def _positive(name, v, integer=False, zero=False):
+    ok = v is not None and math.isfinite(v) and (v >= 0 if zero else v > 0)
+    if ok and integer:
+        ok = float(v).is_integer()
+    if not ok:
+        raise ValueError(f"--{name} must be {'>= 0' if zero else '> 0'}"
+                         f"{' (an integer)' if integer else ''}, got {v!r}")
+    return v
+
+
+class NativeModel:
+    """A compiled physical-knife model for one :class:`SleighParams`.
+
+    Parameters
+    ----------
+    params : SleighParams
+    knife : {"damper", "skate", "wheel"}
+    k : float, keyword-only
+        Damper: lateral damping ``k`` (force ``-k*v_lat``).
+    friction : float, keyword-only
+        Skate: lateral friction coefficient (the longitudinal one is MuJoCo's
+        minimum, 1e-5); wheel: the isotropic coefficient.
+    solref : float, keyword-only
+        Contact time constant (damping ratio 1).
+    impratio : float, keyword-only
+        Ratio of frictional to normal constraint impedance (elliptic cones).
+    noslip : int, keyword-only
+        ``noslip_iterations`` of MuJoCo's post-solver that removes slip.
+    steps_per_period : int, keyword-only
+        ``implicitfast`` steps per period of the drive.
+    scene : bool, keyword-only
+        Add lights, sky and cameras (``render``).
+
+    Attributes
+    ----------
+    model : mujoco.MjModel
+    spec : mujoco.MjSpec
+    settings : dict
+        The knife's settings, as used.
+    """
+
+    def __init__(self, params: SleighParams, knife: str = "damper", *, k: float | None = None,
+                 friction: float | None = None, solref: float | None = None,
+                 impratio: float | None = None, noslip: int | None = None,
+                 steps_per_period: int | None = None, scene: bool = False):
+        if knife not in MODEL_FILES:
+            raise ValueError(f"--knife must be one of {', '.join(MODEL_FILES)} for a native "
+                             f"model; got {knife!r}")
+        st = dict(DEFAULTS[knife])
+        for name, v in (("k", k), ("friction", friction), ("solref", solref),
+                        ("impratio", impratio), ("noslip", noslip),
+                        ("steps_per_period", steps_per_period)):
+            if v is not None:
+                st[name] = v
+        _positive("steps-per-period", st["steps_per_period"], integer=True)
+        if st["steps_per_period"] < 16:
+            raise ValueError(f"--steps-per-period must be >= 16, got {st['steps_per_period']!r}")
+        st["steps_per_period"] = int(st["steps_per_period"])
+        if knife == "damper":
+            _positive("knife-k", st["k"])
+        else:
+            _positive("friction", st["friction"])
+            _positive("solref", st["solref"])
+            _positive("impratio", st["impratio"])
+            _positive("noslip", st["noslip"], integer=True, zero=True)
+            st["noslip"] = int(st["noslip"])
+        self.params, self.knife, self.settings = params, knife, st
+        self.steps_per_period = st["steps_per_period"]
+        self.spec = mujoco.MjSpec.from_file(os.path.join(MODEL_DIR, MODEL_FILES[knife]))
+        self._apply(self.spec, params)
+        if scene:
+            _add_scene(self.spec)
+        self.model = self.spec.compile()
+        m = self.model
+        self.qadr = {m.joint(j).name: int(m.joint(j).qposadr[0]) for j in range(m.njnt)}
+        self.dadr = {m.joint(j).name: int(m.joint(j).dofadr[0]) for j in range(m.njnt)}
+        self.ids = {"platform": m.body("platform").id, "knife_site": m.site("knife").id,
+                    "crank": m.body("crank").id, "servo": m.actuator("crank").id}
+        if knife == "damper":
+            self.ids["knife"] = m.actuator("knife").id
+        self.crank_inertia = float(m.body_inertia[self.ids["crank"], 2])
+
+    def _apply(self, spec, prm: SleighParams) -> None:
+        st = self.settings
+        spec.option.timestep = 2 * math.pi / st["steps_per_period"]
+        mu, a, s, eps = prm.mu, prm.a, prm.s, prm.eps
+        mw = WHEEL_MASS if self.knife == "wheel" else 0.0
+        iw = 0.4 * mw * WHEEL_RADIUS**2
+        mp = 1.0 - mu - CRANK_MASS - mw
+        cp = ((1.0 - mu) * a - CRANK_MASS * s) / mp
+        # inertia about C of everything rigid with the platform equals I0 (the particle's
+        # own 1e-6 counted in, as in models/sleigh.xml)
+        ip = (prm.I0 - PARTICLE_INERTIA - CRANK_INERTIA - CRANK_MASS * (s - a)**2
+              - mp * (cp - a)**2 - mw * a**2 - iw)
+        if ip <= 0 or mp <= 0 or mu <= FOLLOWER_MASS:
+            raise ValueError(f"--I0 must be > {prm.I0 - ip:.6g} and --mu > {FOLLOWER_MASS:g} for "
+                             f"the native model (crank inertia {CRANK_INERTIA:g}), got "
+                             f"I0={prm.I0!r}, mu={mu!r}")
+        plat = spec.body("platform")
+        plat.mass, plat.ipos, plat.inertia = mp, [cp, 0.0, 0.0], [ip] * 3
+        body = spec.body("mass")
+        body.pos, body.mass, body.inertia = [s, 0.0, 0.0], mu - FOLLOWER_MASS, [PARTICLE_INERTIA] * 3
+        fol = spec.body("follower")
+        fol.pos, fol.mass = [eps, 0.0, 0.0], FOLLOWER_MASS
+        crank = spec.body("crank")
+        crank.pos, crank.mass, crank.inertia = [s, 0.0, 0.0], CRANK_MASS, [CRANK_INERTIA] * 3
+        spec.site("crank_pin").pos = [eps, 0.0, 0.0]
+        spec.geom("crank_arm").fromto = [0, 0, 0.2, max(eps, 1e-3), 0, 0.2]
+        for j in ("x", "y"):
+            spec.joint(j).damping = [prm.nu1, 0.0, 0.0]
+        spec.joint("phi").damping = [prm.nu3, 0.0, 0.0]
+        kv = 2 * math.sqrt(SERVO_KP * CRANK_INERTIA)
+        servo, damp = spec.actuator("crank"), spec.actuator("crank_damper")
+        servo.gainprm[0], servo.biasprm[1] = SERVO_KP, -SERVO_KP
+        damp.gainprm[0], damp.biasprm[2] = kv, -kv
+        if self.knife == "damper":
+            act = spec.actuator("knife")
+            act.gainprm[0], act.biasprm[2] = st["k"], -st["k"]
+        else:
+            spec.option.gravity = [0.0, 0.0, -GRAVITY]
+            spec.option.impratio = st["impratio"]
+            spec.option.noslip_iterations = st["noslip"]
+            pair = spec.pair(self.knife)
+            f = st["friction"]
+            pair.friction = [mujoco.mjMINMU, f, 0, 0, 0] if self.knife == "skate" else [f, f, 0, 0, 0]
+            pair.solref = [st["solref"], 1.0]
+        if self.knife == "wheel":
+            w = spec.body("wheel")
+            w.mass, w.inertia = mw, [iw] * 3
+        lo, hi = min(0.0, a, s) - 0.4, max(0.0, a, s) + 0.4
+        width = max(0.45, 1.15 * eps + 0.15)
+        deck = spec.geom("deck")
+        deck.pos, deck.size = [(lo + hi) / 2, 0.0, 0.06], [(hi - lo) / 2, width, 0.03]
+        half = max(eps, 0.05) + 0.1
+        spec.geom("rail").fromto = [s, -half, 0.1, s, half, 0.1]
+        # the keyframe: eq 8 from rest at tau = 0
+        key = spec.key("start")
+        w0 = -mu * s * eps / prm.J
+        qvel = np.zeros(len(key.qvel))
+        names = [j.name for j in spec.joints]
+        qvel[names.index("phi")], qvel[names.index("eta")] = w0, eps
+        qvel[names.index("theta")] = 1.0
+        key.qvel = qvel
+
+    def total_mass(self) -> float:
+        """Total mass of the moving bodies (1 for every :class:`SleighParams`)."""
+        return float(self.model.body_subtreemass[self.ids["platform"]])
+
+    def inertia_about_R(self) -> float:
+        """Moment of inertia about R of the compiled model at ``eta = 0`` (should be ``J``)."""
+        m = self.model
+        d = mujoco.MjData(m)
+        mujoco.mj_forward(m, d)
+        tot = 0.0
+        for b in range(1, m.nbody):
+            r = d.xipos[b] - d.site_xpos[self.ids["knife_site"]]
+            tot += m.body_inertia[b, 2] + m.body_mass[b] * (r[0]**2 + r[1]**2)
+        return float(tot)
+
+    def centre_of_mass(self) -> np.ndarray:
+        """xi, eta of the centre of mass at ``eta = 0`` (should be ``(D, 0)``)."""
+        m = self.model
+        d = mujoco.MjData(m)
+        mujoco.mj_forward(m, d)
+        return d.subtree_com[self.ids["platform"], :2].copy()
+
+
+def _add_scene(spec) -> None:
+    """Lights, sky and the cameras of ``models/scene.xml`` (for rendering)."""
+    scene = mujoco.MjSpec.from_file(os.path.join(MODEL_DIR, "scene.xml"))
+    wb = spec.worldbody
+    for cam in scene.cameras:
+        c = wb.add_camera(name=cam.name, pos=cam.pos, mode=cam.mode)
+        c.alt.type = cam.alt.type
+        c.alt.xyaxes = cam.alt.xyaxes
+    wb.add_light(name="sun", pos=[0, 0, 30], dir=[0, 0, -1])
+    spec.visual.global_.offwidth, spec.visual.global_.offheight = 1920, 1080
+    if not any(g.name == "floor" for g in spec.geoms):
+        wb.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0, 0, 0.05],
+                    contype=0, conaffinity=0, rgba=[0.2, 0.3, 0.4, 1])
+
+
+class NativeSim:
+    """One simulation of a :class:`NativeModel`, state in and out by name.
+
+    Parameters
+    ----------
+    model : NativeModel
+    p0, q0, tau0, x0, y0, phi0 : float, keyword-only
+        As :class:`.fullbody.SleighSim`: momenta at phase ``tau0`` through eq 8.
+    """
+
+    def __init__(self, model: NativeModel, *, p0: float = 0.0, q0: float = 0.0,
+                 tau0: float = 0.0, x0: float = 0.0, y0: float = 0.0, phi0: float = 0.0):
+        uninstall_constraint()  # plain MuJoCo: no sleigh_mj callback in the step
+        self.sm, self.model = model, model.model
+        self.data = mujoco.MjData(self.model)
+        self._contact = model.knife in ("skate", "wheel")
+        self.set_state(p0=p0, q0=q0, tau0=tau0, x0=x0, y0=y0, phi0=phi0, fresh=True)
+
+    def set_state(self, *, p0: float, q0: float, tau0: float = 0.0, x0: float = 0.0,
+                  y0: float = 0.0, phi0: float = 0.0, fresh: bool = False) -> None:
+        """Set the state from ``(p0, q0)`` at ``tau0`` (eq 8) and the yoke at ``theta = tau0``.
+
+        With ``fresh=False`` the vertical slide (contact settling) is kept as it is.
+        """
+        prm = self.sm.params
+        mu, eps, s, J = prm.mu, prm.eps, prm.s, prm.J
+        S, C = math.sin(tau0), math.cos(tau0)
+        w = (q0 + p0 * mu * eps * S - mu * s * eps * C) / (J + mu * (1 - mu) * eps**2 * S**2)
+        u = p0 + w * mu * eps * S
+        d, qa, da = self.data, self.sm.qadr, self.sm.dadr
+        z = (float(d.qpos[qa["z"]]), float(d.qvel[da["z"]])) if "z" in qa and not fresh else None
+        if fresh:
+            mujoco.mj_resetData(self.model, d)
+        else:
+            d.qpos[:] = 0.0
+            d.qvel[:] = 0.0
+            d.act[:] = 0.0
+        d.time = tau0
+        d.qpos[qa["x"]], d.qpos[qa["y"]], d.qpos[qa["phi"]] = x0, y0, phi0
+        d.qpos[qa["eta"]] = eps * S
+        d.qpos[qa["follow"]] = eps * (C - 1.0)
+        d.qpos[qa["theta"]] = tau0
+        d.qvel[da["x"]], d.qvel[da["y"]], d.qvel[da["phi"]] = u * math.cos(phi0), u * math.sin(phi0), w
+        d.qvel[da["eta"]], d.qvel[da["follow"]], d.qvel[da["theta"]] = eps * C, -eps * S, 1.0
+        if "spin" in da:
+            d.qvel[da["spin"]] = u / WHEEL_RADIUS
+        if z is not None:
+            d.qpos[qa["z"]], d.qvel[da["z"]] = z
+        d.act[self.model.actuator_actadr[self.sm.ids["servo"]]] = tau0
+        d.ctrl[:] = self.model.key_ctrl[0]
+        mujoco.mj_forward(self.model, d)
+
+    def step(self, n: int = 1) -> None:
+        """Advance ``n`` native steps, then evaluate the state.
+
+        Raises
+        ------
+        MuJoCoWarning
+            If MuJoCo reported a warning or the state is not finite.
+        """
+        mujoco.mj_step(self.model, self.data, nstep=int(n))
+        mujoco.mj_forward(self.model, self.data)
+        d = self.data
+        for i, w in enumerate(d.warning):
+            if w.number > 0 and mujoco.mjtWarning(i) != mujoco.mjtWarning.mjWARN_CONTACTFULL:
+                raise MuJoCoWarning(f"MuJoCo warning {mujoco.mjtWarning(i).name} at tau = "
+                                    f"{d.time:.6g}; the run is unstable, raise "
+                                    "--steps-per-period or soften the knife")
+        if not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()):
+            raise MuJoCoWarning(f"non-finite state at tau = {d.time:.6g}")
+
+    @property
+    def tau(self) -> float:
+        """Current phase ``tau`` (MuJoCo time)."""
+        return float(self.data.time)
+
+    def position(self) -> tuple[float, float, float]:
+        """``(x, y, phi)``."""
+        q, qa = self.data.qpos, self.sm.qadr
+        return float(q[qa["x"]]), float(q[qa["y"]]), float(q[qa["phi"]])
+
+    def eta(self) -> float:
+        """Position of the internal mass along the platform's eta axis."""
+        return float(self.data.qpos[self.sm.qadr["eta"]])
+
+    def crank(self) -> float:
+        """Crank angle ``theta`` (should follow ``tau``)."""
+        return float(self.data.qpos[self.sm.qadr["theta"]])
+
+    def platform_velocity(self) -> tuple[float, float, float]:
+        """``(u1, u2, w)``: velocity of R along and across the knife, angular velocity."""
+        vel = np.zeros(6)
+        mujoco.mj_objectVelocity(self.model, self.data, mujoco.mjtObj.mjOBJ_SITE,
+                                 self.sm.ids["knife_site"], vel, 1)
+        return float(vel[3]), float(vel[4]), float(vel[2])
+
+    def momenta(self) -> tuple[float, float]:
+        """``(p, q)``: MuJoCo's momenta along the knife and about R, less the crank's spin."""
+        m, d = self.model, self.data
+        mujoco.mj_subtreeVel(m, d)
+        b, sid = self.sm.ids["platform"], self.sm.ids["knife_site"]
+        P = m.body_subtreemass[b] * d.subtree_linvel[b]
+        e_xi = d.site_xmat[sid].reshape(3, 3)[:, 0]
+        L = d.subtree_angmom[b] + np.cross(d.subtree_com[b] - d.site_xpos[sid], P)
+        spin = self.sm.crank_inertia * d.qvel[self.sm.dadr["theta"]]
+        return float(P @ e_xi), float(L[2] - spin)
+
+    def contact(self) -> tuple[float, float, float, int]:
+        """``(F, N, use, n)``: lateral force on the platform, normal force, the share of the
+        lateral friction cone in use, and the number of contacts (damper: ``(F, nan, nan, 0)``).
+        """
+        d, m = self.data, self.model
+        if not self._contact:
+            return float(d.actuator_force[self.sm.ids["knife"]]), math.nan, math.nan, 0
+        # the floor is the only external body: its force on the platform is the constraint
+        # force on the world-frame slides x, y, z (the yoke's connect is internal)
+        e_eta = d.site_xmat[self.sm.ids["knife_site"]].reshape(3, 3)[:, 1]
+        da = self.sm.dadr
+        fx, fy, N = (float(d.qfrc_constraint[da[j]]) for j in ("x", "y", "z"))
+        F = fx * e_eta[0] + fy * e_eta[1]
+        use = 0.0
+        f6 = np.zeros(6)
+        for i in range(d.ncon):
+            mujoco.mj_contactForce(m, d, i, f6)
+            c = d.contact[i]
+            if f6[0] > 0:
+                lat = abs(f6[2]) / c.friction[1] if self.sm.knife == "skate" \
+                    else math.hypot(f6[1], f6[2]) / c.friction[0]
+                use = max(use, lat / f6[0])
+        return F, N, use, int(d.ncon)
+
+
+def simulate(params: SleighParams, knife: str, *, p0: float = 0.0, q0: float = 0.0,
+             periods: int = 1, samples: int = 16, quiet: bool = True,
+             model: NativeModel | None = None, **settings) -> dict:
+    """Run a physical-knife model and sample it like :func:`reduced.trajectory`.
+
+    Parameters
+    ----------
+    params : SleighParams
+    knife : {"damper", "skate", "wheel"}
+    p0, q0 : float
+        Momenta from which it starts at ``tau = 0``.
+    periods, samples : int
+        Length, and samples per period (must divide the steps per period).
+    model : NativeModel, optional
+        Reuse a compiled model.
+    **settings
+        :class:`NativeModel`'s keywords (``k``, ``friction``, ``solref``, ...).
+
+    Returns
+    -------
+    dict
+        ``tau, p, q, x, y, phi, F, N, use, ncon, slip, eta_error, crank_error`` of
+        shape ``(periods*samples + 1,)``, ``poincare_p, poincare_q`` of shape
+        ``(periods + 1,)``, ``steps_per_period`` and ``mujoco_steps_per_s``.
+    """
+    periods = int(periods)
+    if periods <= 0:
+        raise ValueError(f"--periods must be > 0, got {periods}")
+    sm = model or NativeModel(params, knife, **settings)
+    if samples < 2 or sm.steps_per_period % samples:
+        raise ValueError(f"--samples must divide steps_per_period={sm.steps_per_period}, "
+                         f"got {samples}")
+    sim = NativeSim(sm, p0=p0, q0=q0)
+    n = periods * samples + 1
+    keys = ("p", "q", "x", "y", "phi", "F", "N", "use", "ncon", "slip", "eta_error",
+            "crank_error")
+    cols = {k: np.empty(n) for k in keys}
+    per = sm.steps_per_period // samples
+
+    def record(i):
+        cols["p"][i], cols["q"][i] = sim.momenta()
+        cols["x"][i], cols["y"][i], cols["phi"][i] = sim.position()
+        cols["F"][i], cols["N"][i], cols["use"][i], cols["ncon"][i] = sim.contact()
+        cols["slip"][i] = sim.platform_velocity()[1]
+        cols["eta_error"][i] = sim.eta() - params.eps * math.sin(sim.tau)
+        cols["crank_error"][i] = sim.crank() - sim.tau
+
+    record(0)
+    spent = 0.0
+    with _io.progress(n - 1, desc=f"mujoco {knife}", quiet=quiet) as bar:
+        for i in range(1, n):
+            t0 = time.perf_counter()
+            mujoco.mj_step(sm.model, sim.data, nstep=per - 1)
+            spent += time.perf_counter() - t0
+            sim.step(1)
+            record(i)
+            bar.update()
+    cols["tau"] = 2 * np.pi * np.arange(n) / samples
+    cols["poincare_p"] = cols["p"][::samples].copy()
+    cols["poincare_q"] = cols["q"][::samples].copy()
+    cols["steps_per_period"] = sm.steps_per_period
+    cols["mujoco_steps_per_s"] = (periods * (per - 1) * samples) / spent if spent > 0 else math.nan
+    return cols
+
+
+def _rel(a, b):
+    scale = np.abs(b).max()
+    return float(np.abs(a - b).max() / scale) if scale > 0 else float(np.abs(a - b).max())
+
+
+def summarize(full: dict, red, knife: str) -> dict:
+    """The comparison keys of one physical-knife run against the reduced trajectory ``red``."""
+    contact = knife in ("skate", "wheel")
+    slip = np.abs(full["slip"])
+    late = slice(1, None)  # contact statistics after the first step (the contact loads then)
+    out = {
+        "p_rel_err": _rel(full["p"], red.p),
+        "q_rel_err": _rel(full["q"], red.q),
+        "F_rel_err": _rel(full["F"], red.F),
+        "xy_rel_err": _rel(np.concatenate([full["x"], full["y"]]), np.concatenate([red.x, red.y])),
+        "p_end": float(full["p"][-1]), "p_end_reduced": float(red.p[-1]),
+        "slip_speed_max": float(slip.max()),
+        "slip_speed_rms": float(np.sqrt((slip ** 2).mean())),
+        "constraint_residual_max": float(slip.max()),
+        "drive_residual_max": float(np.abs(full["eta_error"]).max()),
+        "crank_lag_max": float(np.abs(full["crank_error"]).max()),
+        "normal_force_min": float(np.where(full["ncon"] > 0, full["N"], 0.0)[late].min()) if contact else None,
+        "friction_saturated_fraction": float((full["use"][late] >= SATURATION).mean()) if contact else None,
+        "friction_use_max": float(np.nanmax(full["use"][late])) if contact else None,
+        "steps_per_period": int(full["steps_per_period"]),
+        "mujoco_steps_per_s": float(full["mujoco_steps_per_s"]),
+    }
+    lifted = contact and bool((full["ncon"][late] == 0).any() or out["normal_force_min"] <= 0)
+    sliding = contact and out["friction_saturated_fraction"] > 0
+    out["lifted_off"] = lifted
+    out["sliding"] = sliding
+    out["knife_verdict"] = ("lifted off (no contact in "
+                            f"{(full['ncon'][late] == 0).mean():.1%} of samples)" if lifted else
+                            f"slides (lateral friction saturated in "
+                            f"{out['friction_saturated_fraction']:.1%} of samples)" if sliding else
+                            "holds")
+    return out
+
+
+def validate(params: SleighParams, knife: str, *, p0: float = 0.0, q0: float = 0.0,
+             periods: int = 100, samples: int = 16, quiet: bool = True,
+             knife_k: float | None = None, **settings) -> dict:
+    """A physical knife against the reduced model: :func:`crossval.validate`'s keys and more.
+
+    ``knife_k`` is the damper's ``k`` or the contact's friction coefficient.
+
+    Returns
+    -------
+    dict
+        ``p_rel_err, q_rel_err, F_rel_err, xy_rel_err, slip_speed_max, slip_speed_rms,
+        normal_force_min, friction_saturated_fraction, lifted_off, sliding,
+        knife_verdict, drive_residual_max, crank_lag_max, steps_per_period,
+        mujoco_steps_per_s, knife, drive, settings, periods, p0, q0, params``.
+    """
+    check_knife(knife, "yoke", knife_k)
+    if knife_k is not None:
+        settings["k" if knife == "damper" else "friction"] = knife_k
+    sm = NativeModel(params, knife, **settings)
+    red = reduced.trajectory(params, p0, q0, periods, samples=samples)
+    full = simulate(params, knife, p0=p0, q0=q0, periods=periods, samples=samples,
+                    quiet=quiet, model=sm)
+    out = summarize(full, red, knife)
+    out.update(knife=knife, drive="yoke", settings=dict(sm.settings), periods=int(periods),
+               p0=float(p0), q0=float(q0), params=params.as_dict())
+    return out
