@@ -10,7 +10,7 @@ SleighParams through mujoco.MjSpec (see models/README.md).
   <!-- timestep = 2*pi/1600 -->
   <!-- gravity 0.1: the normal load N = 0.1 keeps MuJoCo's minimum friction (1e-5 N) far below
        the drag nu1*u -->
-  <option timestep="0.003926990816987241" integrator="implicitfast" gravity="0 0 -0.1"
+  <option timestep="0.003926990816987241" integrator="implicit" gravity="0 0 -0.1"
     cone="elliptic" impratio="1" noslip_iterations="0"/>
 
   <default>
@@ -55,9 +55,10 @@ SleighParams through mujoco.MjSpec (see models/README.md).
       <joint name="y" class="planar" axis="0 1 0"/>
       <joint name="phi" class="yaw"/>
       <joint name="z" type="slide" axis="0 0 1"/>
-      <!-- mass 0.8 - crank 1e-6; inertia I0 - crank 0.01 - particle 1e-6 - the crank's
-           parallel-axis term 1e-6*(3 - 1)^2 (centre of mass moved by the crank: 1.0000025) -->
-      <inertial pos="1.0000025 0 0" mass="0.799999" diaginertia="0.989995 0.989995 0.989995"/>
+      <!-- mass 0.8 - crank 1e-6 - wheel 1e-4, centre of mass placed so that with the crank and wheel it
+           is at a; inertia I0 - crank 0.01 - particle 1e-6 - parallel-axis terms
+           (sleigh_mj.knives.NativeModel computes these) -->
+      <inertial pos="1.00012251547 0 0" mass="0.799899" diaginertia="0.989894887993 0.989894887993 0.989894887993"/>
       <site name="knife" pos="0 0 0" size="0.02"/>
       <geom name="deck" class="deck" pos="1.5 0 0.06" size="1.9 0.45 0.03"/>
       <!-- axle along eta at height r, so the wheel touches the floor at R -->

@@ -248,11 +248,15 @@ def cmd_validate(args):
     if args.statistics:
         from . import statistics
 
+        from . import knives
+
+        knives.check_knife(args.knife, args.drive, args.knife_k)
         prm = params_from(args)
         out = statistics.validate_statistics(prm, p0=args.p0, q0=args.q0, periods=args.periods,
                                              transient=args.transient, workers=args.workers,
                                              steps_per_period=args.steps_per_period or 1600,
-                                             quiet=args.json)
+                                             quiet=args.json, knife=args.knife,
+                                             knife_k=args.knife_k)
         if args.json:
             emit(out)
         else:
@@ -260,9 +264,13 @@ def cmd_validate(args):
         return
     prm = params_from(args)
     out = crossval.validate(prm, p0=args.p0, q0=args.q0, periods=args.periods,
-                            steps_per_period=args.steps_per_period, quiet=args.json)
+                            steps_per_period=args.steps_per_period, quiet=args.json,
+                            knife=args.knife, knife_k=args.knife_k, drive=args.drive)
     if args.json:
         emit(out)
+        return
+    if out["knife"] != "ideal":
+        _print_knife(out)
         return
     print(f"MuJoCo full body against the reduced model, {out['periods']} periods from "
           f"p0={out['p0']:g}, q0={out['q0']:g} (RK4, {out['steps_per_period']} steps/period)")
@@ -278,6 +286,44 @@ def cmd_validate(args):
         max(out["constraint_residual_max"], out["drive_residual_max"]) <= 1e-9
     print("  verdict: " + ("agree (errors <= 1e-6, residuals <= 1e-9)" if ok else
                            "DIFFER beyond 1e-6 / 1e-9; see the numbers above"))
+
+
+def _print_knife(out):
+    print(f"MuJoCo physical knife '{out['knife']}' with drive '{out['drive']}' against the "
+          f"reduced model, {out['periods']} periods from p0={out['p0']:g}, q0={out['q0']:g} "
+          f"(implicitfast, {out['steps_per_period']} steps/period, "
+          f"{out['mujoco_steps_per_s']:.3g} steps/s)")
+    print("  settings: " + ", ".join(f"{k}={v:g}" for k, v in out["settings"].items()))
+    for k in ("p_rel_err", "q_rel_err", "F_rel_err", "xy_rel_err"):
+        print(f"  {k:<28} {out[k]:.2e}")
+    print(f"  {'lateral slip speed of R':<28} max {out['slip_speed_max']:.2e}, "
+          f"rms {out['slip_speed_rms']:.2e}")
+    if out["normal_force_min"] is not None:
+        print(f"  {'normal force':<28} min {out['normal_force_min']:.3g}; lateral friction "
+              f"saturated in {out['friction_saturated_fraction']:.1%} of samples "
+              f"(largest use of the cone {out['friction_use_max']:.2f})")
+    print(f"  {'drive: |eta - eps sin tau|':<28} {out['drive_residual_max']:.2e} "
+          f"(crank lag {out['crank_lag_max']:.2e})")
+    print(f"  knife: {out['knife_verdict']}")
+
+
+def cmd_realize(args):
+    from . import knives
+
+    prm = params_from(args) if (args.preset or any(getattr(args, n) is not None
+                                                   for n in PARAM_NAMES)) else None
+    out = knives.realize(args.knife, args.sweep, params=prm, periods=args.periods,
+                         out=args.out, quiet=args.json, command=args.command_line)
+    if args.json:
+        emit(out)
+        return
+    print(f"convergence of knife '{out['knife']}' in {out['sweep']['name']} "
+          f"(order {out['order']:.3g} over {out['order_points']} points above the floor)")
+    for v, pt in zip(out["sweep"]["values"], out["points"]):
+        sat = pt["friction_saturated_fraction"]
+        print(f"  {out['sweep']['name']}={v:<10.4g} p {pt['p_rel_err']:.2e}  q {pt['q_rel_err']:.2e}"
+              f"  F {pt['F_rel_err']:.2e}  slip {pt['slip_speed_max']:.2e}"
+              + ("" if sat is None else f"  saturated {sat:.1%}"))
 
 
 def cmd_lyapunov(args):
@@ -486,8 +532,25 @@ def build_parser() -> argparse.ArgumentParser:
                    help="periods discarded before statistics (with --statistics)")
     p.add_argument("--workers", type=_int_range("workers", 1, 256), default=None,
                    help="processes for --statistics (default: all cores)")
+    p.add_argument("--knife", default="ideal", help="ideal (exact multiplier), damper, skate, wheel")
+    p.add_argument("--knife-k", type=_number("knife-k"), default=None,
+                   help="damper: lateral damping k; skate, wheel: friction coefficient (> 0)")
+    p.add_argument("--drive", default=None,
+                   help="prescribed (exact, with --knife ideal) or yoke (physical knives)")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_validate)
+
+    p = sub.add_parser("realize", help="convergence of a physical knife edge as it stiffens")
+    add_param_flags(p)
+    p.add_argument("--knife", required=True, help="damper, skate or wheel")
+    p.add_argument("--sweep", required=True,
+                   help="NAME:LO:HI:N, a log grid (damper: k; skate: friction, solref, "
+                        "impratio, noslip; wheel: friction)")
+    p.add_argument("--periods", type=_int_range("periods", 1), default=None,
+                   help="periods of the run (default 100 at Fig 2, 5 at Fig 10g)")
+    p.add_argument("--out", default=None, help="result .json (resumable: parts beside it)")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=cmd_realize)
 
     p = sub.add_parser("lyapunov", help="Lyapunov spectrum of the stroboscopic map")
     add_param_flags(p)

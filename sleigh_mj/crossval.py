@@ -11,6 +11,7 @@ constraints held (largest lateral speed of R, largest ``|eta - eps*sin(tau)|``).
 from __future__ import annotations
 
 import math
+import time
 
 import numpy as np
 
@@ -181,8 +182,15 @@ def _rel(a, b):
 
 def validate(params: SleighParams, *, p0: float = 0.0, q0: float = 0.0, periods: int = 100,
              samples: int = 16, steps_per_period: int | None = None,
-             quiet: bool = True) -> dict:
+             quiet: bool = True, knife: str = "ideal", knife_k: float | None = None,
+             drive: str | None = None) -> dict:
     """Run both engines from the same state and compare them.
+
+    ``knife`` picks the realization of the knife edge (:data:`knives.KNIVES`:
+    ``ideal``, the exact multiplier, or the physical ``damper``, ``skate``,
+    ``wheel`` of :mod:`.knives`, with ``knife_k`` their damping or friction), and
+    ``drive`` that of the drive (``prescribed`` for ``ideal``, ``yoke`` for the
+    others); a physical knife's run is :func:`knives.validate`.
 
     Returns
     -------
@@ -193,16 +201,29 @@ def validate(params: SleighParams, *, p0: float = 0.0, q0: float = 0.0, periods:
         lateral speed of R), ``drive_residual_max`` (largest
         ``|eta - eps*sin(tau)|``), ``periods``, ``p0``, ``q0``,
         ``steps_per_period`` (MuJoCo's RK4 steps per period; by default
-        :func:`auto_steps`) and ``params``.
+        :func:`auto_steps`) and ``params``; also ``knife``, ``drive``,
+        ``slip_speed_max``, ``slip_speed_rms`` (lateral speed of R),
+        ``normal_force_min`` and ``friction_saturated_fraction`` (contacts only,
+        else None) and ``mujoco_steps_per_s``.
     """
     periods, samples = check_fullbody_run(periods, samples, steps_per_period)
     check_params(params)
+    from . import knives
+
+    drive = knives.check_knife(knife, drive, knife_k)
+    if knife != "ideal":
+        kw = {} if steps_per_period is None else {"steps_per_period": steps_per_period}
+        return knives.validate(params, knife, p0=p0, q0=q0, periods=periods, samples=samples,
+                               quiet=quiet, knife_k=knife_k, **kw)
     red = reduced.trajectory(params, p0, q0, periods, samples=samples)
     if steps_per_period is None:  # reuse the reduced run for the step choice
         steps_per_period = auto_steps(params, p0, q0, periods, multiple=math.lcm(80, samples),
                                       trajectory=red if samples == 16 else None)
+    t0 = time.perf_counter()
     full = simulate_fullbody(params, p0=p0, q0=q0, periods=periods, samples=samples,
                              steps_per_period=steps_per_period, quiet=quiet)
+    spent = time.perf_counter() - t0
+    slip = np.abs(full["lateral_speed"])
     xy_full = np.concatenate([full["x"], full["y"]])
     xy_red = np.concatenate([red.x, red.y])
     return {
@@ -217,4 +238,9 @@ def validate(params: SleighParams, *, p0: float = 0.0, q0: float = 0.0, periods:
         "q0": float(q0),
         "steps_per_period": int(full["steps_per_period"]),
         "params": params.as_dict(),
+        "knife": "ideal", "drive": "prescribed",
+        "slip_speed_max": float(slip.max()), "slip_speed_rms": float(np.sqrt((slip**2).mean())),
+        "normal_force_min": None, "friction_saturated_fraction": None,
+        # whole loop (stepping, forward evaluations, sampling): a lower bound of the step rate
+        "mujoco_steps_per_s": periods * int(full["steps_per_period"]) / spent,
     }

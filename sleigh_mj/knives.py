@@ -515,11 +515,14 @@ def summarize(full: dict, red, knife: str) -> dict:
     sliding = contact and out["friction_saturated_fraction"] > 0
     out["lifted_off"] = lifted
     out["sliding"] = sliding
-    out["knife_verdict"] = ("lifted off (no contact in "
-                            f"{(full['ncon'][late] == 0).mean():.1%} of samples)" if lifted else
-                            f"slides (lateral friction saturated in "
-                            f"{out['friction_saturated_fraction']:.1%} of samples)" if sliding else
-                            "holds")
+    bad = []
+    if sliding:
+        bad.append(f"slides (lateral friction saturated in "
+                   f"{out['friction_saturated_fraction']:.1%} of samples)")
+    if lifted:
+        bad.append(f"lifts off (no contact in {(full['ncon'][late] == 0).mean():.1%} of "
+                   f"samples, normal force down to {out['normal_force_min']:.3g})")
+    out["knife_verdict"] = " and ".join(bad) if bad else "holds"
     return out
 
 
@@ -549,3 +552,168 @@ def validate(params: SleighParams, knife: str, *, p0: float = 0.0, q0: float = 0
     out.update(knife=knife, drive="yoke", settings=dict(sm.settings), periods=int(periods),
                p0=float(p0), q0=float(q0), params=params.as_dict())
     return out
+
+
+def parse_sweep(knife: str, text: str) -> tuple[str, np.ndarray]:
+    """``NAME:LO:HI:N`` -> ``(name, values)`` on a log grid (``noslip``: rounded integers).
+
+    Raises
+    ------
+    ValueError
+        Unknown name for that knife, a bound <= 0 (``noslip`` >= 1), ``N < 2``.
+    """
+    if knife not in SWEEPS:
+        raise ValueError(f"--knife must be one of {', '.join(SWEEPS)} for --sweep; got {knife!r}")
+    parts = str(text).split(":")
+    if len(parts) != 4:
+        raise ValueError(f"--sweep must be NAME:LO:HI:N, got {text!r}")
+    name = parts[0]
+    if name not in SWEEPS[knife]:
+        raise ValueError(f"--sweep NAME must be one of {', '.join(SWEEPS[knife])} for "
+                         f"--knife {knife}; got {name!r}")
+    try:
+        lo, hi, n = float(parts[1]), float(parts[2]), int(parts[3])
+    except ValueError:
+        raise ValueError(f"--sweep must be NAME:LO:HI:N with numbers, got {text!r}") from None
+    least = 1.0 if name == "noslip" else 0.0
+    if not (math.isfinite(lo) and math.isfinite(hi) and lo >= least and hi > lo
+            and (lo > 0) and 2 <= n <= 64):
+        raise ValueError(f"--sweep needs {least if name == 'noslip' else 0:g} < LO < HI and "
+                         f"2 <= N <= 64, got {text!r}")
+    vals = np.geomspace(lo, hi, n)
+    if name == "noslip":
+        vals = np.unique(np.round(vals))
+    return name, vals
+
+
+#: The two cases of a convergence study: Fig 2 from rest, Fig 10g from p = 0.5.
+REALIZE_CASES = {"fig2": (0.0, 0.0, 100), "fig10g": (0.5, 0.0, 5)}
+
+_POINT_KEYS = ("p_rel_err", "q_rel_err", "F_rel_err", "slip_speed_max", "slip_speed_rms",
+               "normal_force_min", "friction_saturated_fraction", "knife_verdict",
+               "drive_residual_max", "p_end", "p_end_reduced", "steps_per_period",
+               "mujoco_steps_per_s")
+
+
+def fit_order(values, errors, *, floor_factor: float = 3.0) -> tuple[float, int, float]:
+    """Slope of ``-log(error)`` against ``log(value)`` over the points above the floor.
+
+    The floor is the smallest error of the sweep; points within ``floor_factor`` of it
+    are left out (they have reached MuJoCo's own error, the time step's).
+
+    Returns
+    -------
+    order : float
+        nan when fewer than two points are left.
+    used : int
+    floor : float
+    """
+    v, e = np.asarray(values, float), np.asarray(errors, float)
+    ok = np.isfinite(e) & (e > 0)
+    if ok.sum() < 2:
+        return math.nan, 0, math.nan
+    floor = float(e[ok].min())
+    use = ok & (e > floor_factor * floor)
+    # a point above the floor that follows a floor point is noise, not convergence
+    if use.sum() < 2:
+        return math.nan, int(use.sum()), floor
+    slope = np.polyfit(np.log(v[use]), np.log(e[use]), 1)[0]
+    return float(-slope), int(use.sum()), floor
+
+
+def _atomic_json(path, obj) -> None:
+    import json
+
+    tmp = f"{path}.tmp{os.getpid()}"
+    with open(tmp, "w") as f:
+        json.dump(obj, f, default=float)
+    os.replace(tmp, path)
+
+
+def realize(knife: str, sweep: str, *, params: SleighParams | None = None,
+            periods: int | None = None, out: str | None = None, quiet: bool = True,
+            command: str = "") -> dict:
+    """Convergence study: one stiffness parameter of a physical knife on a log grid.
+
+    Each point runs the knife's native model and the reduced model from the same
+    state, by default at the Fig 2 point from rest over 100 periods (keys at the top
+    of each point) and at Fig 10g over 5 periods from ``p = 0.5, q = 0`` (the
+    point's ``fig10g``); with ``params`` only that one case, from rest (or
+    ``p = 0.5`` if the parameters are those of Fig 10g).  With ``out`` every point is
+    saved atomically in ``<out>.parts/`` as it finishes, and a rerun skips the points
+    found there.
+
+    Returns
+    -------
+    dict
+        ``knife``, ``sweep`` (``name``, ``values``), ``points`` (list of dicts with
+        ``p_rel_err, q_rel_err, F_rel_err, slip_speed_max,
+        friction_saturated_fraction, steps_per_period, mujoco_steps_per_s`` ...),
+        ``order`` (fitted slope of ``log p_rel_err`` against ``log value``, sign
+        turned so that convergence is positive), ``order_points``, ``floor``,
+        ``cases``, ``command``.
+    """
+    from .params import PRESETS
+
+    name, values = parse_sweep(knife, sweep)
+    if params is None:
+        cases = {c: (PRESETS[c], *REALIZE_CASES[c]) for c in REALIZE_CASES}
+    else:
+        c = next((k for k in REALIZE_CASES if PRESETS[k] == params), "fig2")
+        cases = {"run": (params, *REALIZE_CASES[c])}
+    if periods is not None:
+        cases = {c: (v[0], v[1], v[2], int(periods)) for c, v in cases.items()}
+    parts = None
+    if out:
+        parts = f"{out}.parts"
+        os.makedirs(parts, exist_ok=True)
+    points = []
+    key = "k" if name == "k" else name
+    with _io.progress(len(values), desc=f"realize {knife}", quiet=quiet) as bar:
+        for i, v in enumerate(values):
+            path = os.path.join(parts, f"{i:03d}.json") if parts else None
+            if path and os.path.exists(path):
+                import json
+
+                with open(path) as f:
+                    pt = json.load(f)
+                if pt.get("value") == float(v):
+                    points.append(pt)
+                    bar.update()
+                    continue
+            pt = {"value": float(v)}
+            for cname, (prm, p0, q0, per) in cases.items():
+                steps = max(DEFAULTS[knife]["steps_per_period"],
+                            _steps_for(prm, p0, q0, per))
+                settings = {key: int(v) if name == "noslip" else float(v),
+                            "steps_per_period": steps}
+                try:
+                    r = validate(prm, knife, p0=p0, q0=q0, periods=per, **settings)
+                    res = {k: r[k] for k in _POINT_KEYS}
+                except MuJoCoWarning as e:
+                    res = {k: math.nan for k in _POINT_KEYS}
+                    res["knife_verdict"] = f"unstable: {e}"
+                if cname in ("fig2", "run"):
+                    pt.update(res)
+                else:
+                    pt[cname] = res
+            if path:
+                _atomic_json(path, pt)
+            points.append(pt)
+            bar.update()
+    order, used, floor = fit_order(values, [p["p_rel_err"] for p in points])
+    result = {"knife": knife, "drive": "yoke", "sweep": {"name": name, "values": values.tolist()},
+              "points": points, "order": order, "order_points": used, "floor": floor,
+              "cases": {c: {"params": v[0].as_dict(), "p0": v[1], "q0": v[2], "periods": v[3]}
+                        for c, v in cases.items()},
+              "command": command}
+    if out:
+        _atomic_json(out, result)
+    return result
+
+
+def _steps_for(prm, p0, q0, periods) -> int:
+    """Steps per period from the reduced run's angular speed (as :func:`crossval.auto_steps`)."""
+    from .crossval import auto_steps
+
+    return auto_steps(prm, p0, q0, min(periods, 50), minimum=16, multiple=160)

@@ -97,17 +97,27 @@ def _walk(dx, dy) -> dict:
 def fullbody_segment(task) -> dict:
     """One full-body segment: reference and perturbed MuJoCo runs, renormalised each period.
 
-    ``task = (params_dict, p0, q0, periods, steps_per_period)``; the start is on the
-    attractor already.  Returns the strobed ``p, q, x, y`` of the reference run and
+    ``task = (params_dict, p0, q0, periods, steps_per_period[, knife, settings])``; the
+    start is on the attractor already.  With a physical ``knife`` (:mod:`.knives`) the
+    run is the native model with those settings, its perturbed copy rebuilt the same way
+    (the contact's vertical settling is kept).  Returns the strobed ``p, q, x, y`` of the reference run and
     the summed ``log(d/d0)``.
     """
     from .fullbody import SleighModel, SleighSim
 
-    prm, p0, q0, periods, steps = task
+    prm, p0, q0, periods, steps = task[:5]
+    knife, settings = (task[5], task[6]) if len(task) > 5 else ("ideal", {})
     prm = SleighParams(**prm)
-    sm = SleighModel(prm, steps_per_period=steps)
-    A = SleighSim(sm, p0=p0, q0=q0)
-    B = SleighSim(sm, p0=p0 + D0, q0=q0)
+    if knife == "ideal":
+        sm = SleighModel(prm, steps_per_period=steps)
+        A = SleighSim(sm, p0=p0, q0=q0)
+        B = SleighSim(sm, p0=p0 + D0, q0=q0)
+    else:
+        from .knives import NativeModel, NativeSim
+
+        sm = NativeModel(prm, knife, steps_per_period=steps, **settings)
+        A = NativeSim(sm, p0=p0, q0=q0)
+        B = NativeSim(sm, p0=p0 + D0, q0=q0)
     out = np.empty((periods + 1, 4))
     out[0] = (*A.momenta(), *A.position()[:2])
     logs = 0.0
@@ -140,7 +150,8 @@ def validate_statistics(params: SleighParams, *, p0: float = 0.5, q0: float = 0.
                         periods: int = 2000, transient: int = 200,
                         steps_per_period: int = 1600, window: int = 20,
                         segments: int = SEGMENTS, workers: int | None = None,
-                        quiet: bool = True, keep_clouds: bool = False) -> dict:
+                        quiet: bool = True, keep_clouds: bool = False,
+                        knife: str = "ideal", knife_k: float | None = None) -> dict:
     """Compare the attractor statistics of both engines.
 
     Parameters
@@ -160,6 +171,9 @@ def validate_statistics(params: SleighParams, *, p0: float = 0.5, q0: float = 0.
         Independent segments (fixed, so the numbers do not depend on ``workers``).
     workers : int, optional
         Processes (default: all cores).
+    knife, knife_k : str, float, optional
+        The knife edge's realization (:data:`knives.KNIVES`) and its damping or
+        friction coefficient; physical knives run with the Scotch yoke.
 
     Returns
     -------
@@ -172,8 +186,11 @@ def validate_statistics(params: SleighParams, *, p0: float = 0.5, q0: float = 0.
         ``periods``, ``segments``, ``steps_per_period``, ``params``; with
         ``keep_clouds`` also the clouds and histograms.
     """
-    from . import crossval, fullbody
+    from . import crossval, fullbody, knives
 
+    knives.check_knife(knife, None, knife_k)
+    settings = {} if knife_k is None else {"k" if knife == "damper" else "friction": knife_k}
+    extra = () if knife == "ideal" else (knife, settings)
     periods = kernels.check_count(periods, 1, "periods")
     transient = kernels.check_count(transient, 0, "transient")
     segments = kernels.check_count(segments, 1, "segments")
@@ -190,7 +207,7 @@ def validate_statistics(params: SleighParams, *, p0: float = 0.5, q0: float = 0.
     along = reduced.poincare_map(params, *start[-1], 37 * ((1 + nfloor) * segments))
     starts = along[::37][: (1 + nfloor) * segments]
     fb_tasks = [(params.as_dict(), float(s[0]), float(s[1]), per_seg, int(steps_per_period))
-                for s in starts[:segments]]
+                + extra for s in starts[:segments]]
     workers = max(1, int(workers or os.cpu_count() or 1))
     results = []
     with _io.progress(segments, desc="full body", quiet=quiet) as bar:
@@ -251,6 +268,8 @@ def validate_statistics(params: SleighParams, *, p0: float = 0.5, q0: float = 0.
         "regime": regime.kind, "window": int(window),
         "periods": per_seg * segments, "segments": segments,
         "steps_per_period": int(steps_per_period), "params": params.as_dict(),
+        "knife": knife, "drive": "prescribed" if knife == "ideal" else "yoke",
+        "knife_settings": settings,
     }
     if keep_clouds:
         edges_p = np.histogram_bin_edges(np.concatenate([F[:, 0], R[:, 0]]), 40)

@@ -1,0 +1,126 @@
+"""Physical knife edges (sleigh_mj.knives, models/sleigh_native.xml, _skate, _wheel)."""
+
+import math
+import os
+import subprocess
+import sys
+
+import mujoco
+import numpy as np
+import pytest
+
+from sleigh_mj import crossval, fullbody, knives, reduced
+from sleigh_mj.params import SleighParams, preset
+
+FIG2 = SleighParams()
+
+
+@pytest.mark.parametrize("knife", ["damper", "skate", "wheel"])
+@pytest.mark.parametrize("prm", [FIG2, preset("fig10g")], ids=["fig2", "fig10g"])
+def test_compiled_model_matches_params(knife, prm):
+    sm = knives.NativeModel(prm, knife)
+    assert sm.total_mass() == pytest.approx(1.0, abs=1e-12)
+    # the pin block (1e-5) sits at xi = s + eps cos(theta), not s: the one uncompensated part
+    mf = knives.FOLLOWER_MASS
+    assert sm.centre_of_mass() == pytest.approx([prm.D + mf * prm.eps, 0.0], abs=2e-7)
+    assert sm.inertia_about_R() == pytest.approx(
+        prm.J + mf * ((prm.s + prm.eps)**2 - prm.s**2)
+        + sm.model.body_inertia[sm.model.body("follower").id, 2], abs=1e-6)
+    m = sm.model
+    assert m.dof_damping[sm.dadr["x"]] == m.dof_damping[sm.dadr["y"]] == prm.nu1
+    assert m.dof_damping[sm.dadr["phi"]] == prm.nu3
+    assert m.opt.timestep == pytest.approx(2 * math.pi / sm.steps_per_period)
+    assert m.site_pos[m.site("crank_pin").id][0] == prm.eps
+    if knife == "wheel":  # the uncompensated spin inertia is negligible: I_w/r^2 <= 1e-4
+        b = m.body("wheel").id
+        assert m.body_inertia[b, 1] / knives.WHEEL_RADIUS**2 <= 1e-4
+
+
+def test_files_load_in_plain_mujoco_with_fig2_values():
+    for f in knives.MODEL_FILES.values():
+        m = mujoco.MjModel.from_xml_path(os.path.join(fullbody.MODEL_DIR, f))
+        sm = knives.NativeModel(FIG2, next(k for k, v in knives.MODEL_FILES.items() if v == f))
+        assert m.body_mass == pytest.approx(sm.model.body_mass, abs=1e-12)
+        assert m.key_qvel == pytest.approx(sm.model.key_qvel, abs=1e-12)
+
+
+def test_sleigh_native_runs_forward_without_callback():
+    """Plain MuJoCo, keyframe start, 10 periods: momentum tracks the reduced model."""
+    fullbody.uninstall_constraint()
+    assert not fullbody.constraint_installed()
+    m = mujoco.MjModel.from_xml_path(os.path.join(fullbody.MODEL_DIR, "sleigh_native.xml"))
+    d = mujoco.MjData(m)
+    mujoco.mj_resetDataKeyframe(m, d, 0)
+    spp = round(2 * math.pi / m.opt.timestep)
+    mujoco.mj_step(m, d, nstep=10 * spp)
+    assert mujoco.get_mjcb_control() is None
+    red = reduced.trajectory(FIG2, 0.0, 0.0, 10, samples=16)
+    phi = d.qpos[m.joint("phi").qposadr[0]]
+    e_xi = np.array([math.cos(phi), math.sin(phi)])
+    xy = d.qpos[[m.joint("x").qposadr[0], m.joint("y").qposadr[0]]]
+    assert xy @ e_xi > 0.05  # moved forward along the knife
+    mujoco.mj_subtreeVel(m, d)
+    p = d.subtree_linvel[1, :2] @ e_xi  # total mass 1
+    # measured 1.8e-5 relative (implicit, 1600 steps, k = 1000)
+    assert p == pytest.approx(red.poincare_p[-1], rel=2e-4)
+
+
+def test_damper_converges_at_first_order():
+    """Eldering's 1/k: error ratio between k = 10 and k = 100 (measured 6.8 at 10 periods)."""
+    e = [knives.validate(FIG2, "damper", periods=10, knife_k=k)["p_rel_err"] for k in (10, 100)]
+    order = math.log10(e[0] / e[1])
+    assert 0.7 <= order <= 1.6, (e, order)
+
+
+def test_wheel_holds_and_skate_with_small_friction_slides():
+    w = knives.validate(FIG2, "wheel", periods=5)
+    assert w["knife_verdict"] == "holds" and not w["sliding"] and not w["lifted_off"]
+    assert w["normal_force_min"] > 0.05 and w["friction_saturated_fraction"] == 0.0
+    assert w["p_rel_err"] < 1e-3 and w["F_rel_err"] < 1e-2
+    s = knives.validate(FIG2, "skate", periods=5, knife_k=0.05)
+    assert s["sliding"] and s["friction_saturated_fraction"] > 0.1
+    assert "slides" in s["knife_verdict"]
+
+
+def test_repeated_runs_bit_identical():
+    a = knives.simulate(FIG2, "skate", periods=2)
+    b = knives.simulate(FIG2, "skate", periods=2)
+    for k in ("p", "q", "F", "x", "y", "slip"):
+        assert np.array_equal(a[k], b[k])
+
+
+def test_validate_keys_for_ideal_and_physical():
+    out = crossval.validate(FIG2, periods=2)
+    for k in ("knife", "drive", "slip_speed_max", "slip_speed_rms", "normal_force_min",
+              "friction_saturated_fraction", "steps_per_period", "mujoco_steps_per_s"):
+        assert k in out
+    assert out["knife"] == "ideal" and out["drive"] == "prescribed"
+    out = crossval.validate(FIG2, periods=2, knife="damper", knife_k=1000)
+    assert out["drive"] == "yoke" and out["settings"]["k"] == 1000
+
+
+def test_realize_resumes_and_fits_order(tmp_path):
+    path = str(tmp_path / "r.json")
+    a = knives.realize("damper", "k:10:100:2", params=FIG2, periods=3, out=path)
+    b = knives.realize("damper", "k:10:100:2", params=FIG2, periods=3, out=path)
+    assert a["points"] == b["points"] and len(os.listdir(path + ".parts")) == 2
+    assert a["points"][0]["p_rel_err"] > a["points"][1]["p_rel_err"]
+    assert knives.fit_order([1, 10, 100, 1000], [1e-1, 1e-2, 1e-3, 1e-3])[:2] == \
+        (pytest.approx(1.0), 2)
+
+
+@pytest.mark.parametrize("argv, flag", [
+    (["validate", "--knife", "damper", "--knife-k", "0"], "--knife-k"),
+    (["validate", "--knife", "wheel", "--knife-k", "-1"], "--knife-k"),
+    (["validate", "--knife", "sled"], "--knife"),
+    (["validate", "--knife", "damper", "--drive", "prescribed"], "--drive"),
+    (["realize", "--knife", "skate", "--sweep", "friction:-1:10:3"], "--sweep"),
+    (["realize", "--knife", "wheel", "--sweep", "k:1:10:3"], "--sweep"),
+])
+def test_bad_values_exit_2_one_line(argv, flag):
+    r = subprocess.run([sys.executable, "-m", "sleigh_mj.cli", *argv], capture_output=True,
+                       text=True, timeout=120)
+    assert r.returncode == 2
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and flag in lines[0], r.stderr
+    assert r.stdout == ""
