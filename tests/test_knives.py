@@ -47,7 +47,7 @@ def test_files_load_in_plain_mujoco_with_fig2_values():
 def test_sleigh_native_runs_forward_without_callback():
     """Plain MuJoCo, keyframe start, 10 periods: momentum tracks the reduced model."""
     fullbody.uninstall_constraint()
-    assert not fullbody.constraint_installed()
+    assert mujoco.get_mjcb_control() is None
     m = mujoco.MjModel.from_xml_path(os.path.join(fullbody.MODEL_DIR, "sleigh_native.xml"))
     d = mujoco.MjData(m)
     mujoco.mj_resetDataKeyframe(m, d, 0)
