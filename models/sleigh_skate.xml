@@ -10,10 +10,12 @@ applies a SleighParams through mujoco.MjSpec (see models/README.md).
   <compiler angle="radian" autolimits="true"/>
 
   <!-- timestep = 2*pi/1600 -->
-  <!-- gravity 0.1: the normal load N = 0.1 keeps MuJoCo's minimum friction (1e-5 N) far below
-       the drag nu1*u -->
-  <option timestep="0.003926990816987241" integrator="implicit" gravity="0 0 -0.1"
-    cone="elliptic" impratio="1" noslip_iterations="0"/>
+  <!-- gravity 0.01: the normal load N = 0.01 makes the dry drag of MuJoCo's minimum friction,
+       1e-5*N, 2.5e-4 of the viscous drag nu1*u at Fig 2's steady speed; the solver's tolerance
+       1e-15: the cone is 1e6 times longer across than along the blade, and at the default
+       1e-8 the lateral force chatters (measured: 30 times eq 10a's amplitude) -->
+  <option timestep="0.003926990816987241" integrator="implicit" gravity="0 0 -0.01"
+    cone="elliptic" impratio="1" noslip_iterations="0" tolerance="1e-15" iterations="1000"/>
 
   <default>
     <default class="sleigh">

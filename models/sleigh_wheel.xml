@@ -8,10 +8,10 @@ SleighParams through mujoco.MjSpec (see models/README.md).
   <compiler angle="radian" autolimits="true"/>
 
   <!-- timestep = 2*pi/1600 -->
-  <!-- gravity 0.1: the normal load N = 0.1 keeps MuJoCo's minimum friction (1e-5 N) far below
-       the drag nu1*u -->
+  <!-- gravity 0.1: the normal load N = 0.1 (a rolling wheel has no dry drag); the solver's
+       tolerance as the skate's -->
   <option timestep="0.003926990816987241" integrator="implicit" gravity="0 0 -0.1"
-    cone="elliptic" impratio="1" noslip_iterations="0"/>
+    cone="elliptic" impratio="1" noslip_iterations="0" tolerance="1e-15" iterations="1000"/>
 
   <default>
     <default class="sleigh">

@@ -62,8 +62,10 @@ MODEL_FILES = {"damper": "sleigh_native.xml", "skate": "sleigh_skate.xml",
 #: steps per period.
 DEFAULTS = {
     "damper": dict(k=1000.0, steps_per_period=1600),
-    "skate": dict(friction=10.0, solref=0.008, impratio=1.0, noslip=0, steps_per_period=1600),
-    "wheel": dict(friction=10.0, solref=0.008, impratio=1.0, noslip=0, steps_per_period=1600),
+    "skate": dict(friction=10.0, solref=0.008, impratio=1.0, noslip=0, load=0.01,
+                  steps_per_period=1600),
+    "wheel": dict(friction=10.0, solref=0.008, impratio=1.0, noslip=0, load=0.1,
+                  steps_per_period=1600),
 }
 #: A contact is counted as sliding when its lateral friction uses this share of the cone.
 SATURATION = 0.99
@@ -74,7 +76,6 @@ FOLLOWER_MASS = 1e-5
 WHEEL_MASS = 1e-4
 WHEEL_RADIUS = 0.05
 SERVO_KP = 100.0
-GRAVITY = 0.1          # normal load N = GRAVITY (total mass 1)
 
 
 def check_knife(knife: str, drive: str | None = None, knife_k: float | None = None) -> str:
@@ -133,6 +134,9 @@ class NativeModel:
         Ratio of frictional to normal constraint impedance (elliptic cones).
     noslip : int, keyword-only
         ``noslip_iterations`` of MuJoCo's post-solver that removes slip.
+    load : float, keyword-only
+        Normal load ``N`` (gravity on the total mass 1).  The skate's dry drag along the
+        blade is ``1e-5*N`` (MuJoCo's minimum friction coefficient ``mjMINMU``).
     steps_per_period : int, keyword-only
         ``implicitfast`` steps per period of the drive.
     scene : bool, keyword-only
@@ -149,13 +153,14 @@ class NativeModel:
     def __init__(self, params: SleighParams, knife: str = "damper", *, k: float | None = None,
                  friction: float | None = None, solref: float | None = None,
                  impratio: float | None = None, noslip: int | None = None,
-                 steps_per_period: int | None = None, scene: bool = False):
+                 load: float | None = None, steps_per_period: int | None = None,
+                 scene: bool = False):
         if knife not in MODEL_FILES:
             raise ValueError(f"--knife must be one of {', '.join(MODEL_FILES)} for a native "
                              f"model; got {knife!r}")
         st = dict(DEFAULTS[knife])
         for name, v in (("k", k), ("friction", friction), ("solref", solref),
-                        ("impratio", impratio), ("noslip", noslip),
+                        ("impratio", impratio), ("noslip", noslip), ("load", load),
                         ("steps_per_period", steps_per_period)):
             if v is not None:
                 st[name] = v
@@ -169,6 +174,7 @@ class NativeModel:
             _positive("friction", st["friction"])
             _positive("solref", st["solref"])
             _positive("impratio", st["impratio"])
+            _positive("load", st["load"])
             _positive("noslip", st["noslip"], integer=True, zero=True)
             st["noslip"] = int(st["noslip"])
         self.params, self.knife, self.settings = params, knife, st
@@ -224,7 +230,7 @@ class NativeModel:
             act = spec.actuator("knife")
             act.gainprm[0], act.biasprm[2] = st["k"], -st["k"]
         else:
-            spec.option.gravity = [0.0, 0.0, -GRAVITY]
+            spec.option.gravity = [0.0, 0.0, -st["load"]]  # total mass 1: N = load
             spec.option.impratio = st["impratio"]
             spec.option.noslip_iterations = st["noslip"]
             pair = spec.pair(self.knife)
