@@ -60,9 +60,9 @@ applies a SleighParams through mujoco.MjSpec (see models/README.md).
       <joint name="phi" class="yaw"/>
       <joint name="z" type="slide" axis="0 0 1"/>
       <!-- mass 0.8 - crank 1e-6, centre of mass placed so that with the crank it
-           is at a; inertia I0 - crank 0.01 - particle 1e-6 - parallel-axis terms
+           is at a; inertia I0 - crank 0.1 - particle 1e-6 - parallel-axis terms
            (sleigh_mj.knives.NativeModel computes these) -->
-      <inertial pos="0.999997499997 0 0" mass="0.799999" diaginertia="0.989994999995 0.989994999995 0.989994999995"/>
+      <inertial pos="0.999997499997 0 0" mass="0.799999" diaginertia="0.899994999995 0.899994999995 0.899994999995"/>
       <site name="knife" pos="0 0 0" size="0.02"/>
       <geom name="deck" class="deck" pos="1.5 0 0.06" size="1.9 0.45 0.03"/>
       <!-- lower end's centre 0.03 above R: the contact point is R -->
@@ -82,7 +82,7 @@ applies a SleighParams through mujoco.MjSpec (see models/README.md).
       </body>
       <body name="crank" pos="3 0 0">
         <joint name="theta" type="hinge" axis="0 0 1"/>
-        <inertial pos="0 0 0" mass="1e-6" diaginertia="0.01 0.01 0.01"/>
+        <inertial pos="0 0 0" mass="1e-6" diaginertia="0.1 0.1 0.1"/>
         <!-- crank pin at radius eps -->
         <site name="crank_pin" pos="0.3 0 0"/>
         <geom name="crank_arm" class="crank" fromto="0 0 0.2 0.3 0 0.2" size="0.02"/>
@@ -100,10 +100,11 @@ applies a SleighParams through mujoco.MjSpec (see models/README.md).
   </equality>
 
   <actuator>
-    <!-- the crank's servo: angle held to the integral of ctrl (Omega = 1) ... -->
-    <intvelocity name="crank" joint="theta" kp="100" actrange="-1e9 1e9"/>
-    <!-- ... damped critically about the commanded speed: kv = 2*sqrt(kp*0.01) -->
-    <velocity name="crank_damper" joint="theta" kv="2"/>
+    <!-- the crank's servo: angle held to the integral of ctrl (Omega = 1), natural frequency
+         200: kp = 0.1*200^2 ... -->
+    <intvelocity name="crank" joint="theta" kp="4000" actrange="-1e9 1e9"/>
+    <!-- ... damped critically about the commanded speed: kv = 2*0.1*200 -->
+    <velocity name="crank_damper" joint="theta" kv="40"/>
   </actuator>
 
   <keyframe>

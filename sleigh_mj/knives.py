@@ -70,12 +70,12 @@ DEFAULTS = {
 #: A contact is counted as sliding when its lateral friction uses this share of the cone.
 SATURATION = 0.99
 
-CRANK_INERTIA = 0.01   # about its own axis; compensated in the platform's inertia
+CRANK_INERTIA = 0.1    # about its own axis (at most I0/2); compensated in the platform's inertia
 CRANK_MASS = 1e-6
 FOLLOWER_MASS = 1e-5
 WHEEL_MASS = 1e-4
 WHEEL_RADIUS = 0.05
-SERVO_KP = 100.0
+SERVO_OMEGA = 200.0    # the servo's natural frequency: kp = I_c*SERVO_OMEGA**2
 
 
 def check_knife(knife: str, drive: str | None = None, knife_k: float | None = None) -> str:
@@ -191,19 +191,19 @@ class NativeModel:
                     "crank": m.body("crank").id, "servo": m.actuator("crank").id}
         if knife == "damper":
             self.ids["knife"] = m.actuator("knife").id
-        self.crank_inertia = float(m.body_inertia[self.ids["crank"], 2])
 
     def _apply(self, spec, prm: SleighParams) -> None:
         st = self.settings
         spec.option.timestep = 2 * math.pi / st["steps_per_period"]
         mu, a, s, eps = prm.mu, prm.a, prm.s, prm.eps
+        ic = self.crank_inertia = min(CRANK_INERTIA, prm.I0 / 2)
         mw = WHEEL_MASS if self.knife == "wheel" else 0.0
         iw = 0.4 * mw * WHEEL_RADIUS**2
         mp = 1.0 - mu - CRANK_MASS - mw
         cp = ((1.0 - mu) * a - CRANK_MASS * s) / mp
         # inertia about C of everything rigid with the platform equals I0 (the particle's
         # own 1e-6 counted in, as in models/sleigh.xml)
-        ip = (prm.I0 - PARTICLE_INERTIA - CRANK_INERTIA - CRANK_MASS * (s - a)**2
+        ip = (prm.I0 - PARTICLE_INERTIA - ic - CRANK_MASS * (s - a)**2
               - mp * (cp - a)**2 - mw * a**2 - iw)
         if ip <= 0 or mp <= 0 or mu <= FOLLOWER_MASS:
             raise ValueError(f"--I0 must be > {prm.I0 - ip:.6g} and --mu > {FOLLOWER_MASS:g} for "
@@ -216,15 +216,15 @@ class NativeModel:
         fol = spec.body("follower")
         fol.pos, fol.mass = [eps, 0.0, 0.0], FOLLOWER_MASS
         crank = spec.body("crank")
-        crank.pos, crank.mass, crank.inertia = [s, 0.0, 0.0], CRANK_MASS, [CRANK_INERTIA] * 3
+        crank.pos, crank.mass, crank.inertia = [s, 0.0, 0.0], CRANK_MASS, [ic] * 3
         spec.site("crank_pin").pos = [eps, 0.0, 0.0]
         spec.geom("crank_arm").fromto = [0, 0, 0.2, max(eps, 1e-3), 0, 0.2]
         for j in ("x", "y"):
             spec.joint(j).damping = [prm.nu1, 0.0, 0.0]
         spec.joint("phi").damping = [prm.nu3, 0.0, 0.0]
-        kv = 2 * math.sqrt(SERVO_KP * CRANK_INERTIA)
+        kp, kv = ic * SERVO_OMEGA**2, 2 * ic * SERVO_OMEGA  # critically damped
         servo, damp = spec.actuator("crank"), spec.actuator("crank_damper")
-        servo.gainprm[0], servo.biasprm[1] = SERVO_KP, -SERVO_KP
+        servo.gainprm[0], servo.biasprm[1] = kp, -kp
         damp.gainprm[0], damp.biasprm[2] = kv, -kv
         if self.knife == "damper":
             act = spec.actuator("knife")
@@ -249,8 +249,8 @@ class NativeModel:
         # the keyframe: eq 8 from rest at tau = 0
         key = spec.key("start")
         w0 = -mu * s * eps / prm.J
-        qvel = np.zeros(len(key.qvel))
-        names = [j.name for j in spec.joints]
+        names = [j.name for j in spec.joints]  # every joint has one degree of freedom
+        qvel = np.zeros(len(names))
         qvel[names.index("phi")], qvel[names.index("eta")] = w0, eps
         qvel[names.index("theta")] = 1.0
         key.qvel = qvel
