@@ -19,10 +19,12 @@ import time
 
 from . import figkit
 
-__all__ = ["FIGURES", "run_figures", "analysis_dir"]
+__all__ = ["FIGURES", "EXTRAS", "run_figures", "analysis_dir"]
 
 
 FIGURES = [f"fig{n:02d}" for n in range(2, 14)]
+#: Scripts beyond the paper's figures, run after them (``analysis/<name>.py``).
+EXTRAS = ["realizations"]
 
 def analysis_dir() -> str:
     """The ``analysis/`` folder of the source checkout."""
@@ -35,7 +37,8 @@ def analysis_dir() -> str:
 
 def _load(name: str):
     d = analysis_dir()
-    files = [f for f in os.listdir(d) if f.startswith(name + "_") and f.endswith(".py")]
+    files = [f for f in os.listdir(d) if f.endswith(".py") and (f.startswith(name + "_")
+                                                                 or f == name + ".py")]
     if not files:
         raise ValueError(f"--only: no script analysis/{name}_*.py")
     spec = importlib.util.spec_from_file_location(f"analysis_{name}", os.path.join(d, files[0]))
@@ -57,10 +60,11 @@ def run_figures(out_dir: str, *, only=None, quick: bool = False, workers=None,
     from . import _io
 
     _io.check_writable(out_dir, "--out-dir", directory=True)
-    names = list(only) if only else FIGURES
+    names = list(only) if only else FIGURES + EXTRAS
     for n in names:
-        if n not in FIGURES:
-            raise ValueError(f"--only must name figures among {', '.join(FIGURES)}, got {n!r}")
+        if n not in FIGURES + EXTRAS:
+            raise ValueError(f"--only must name figures among {', '.join(FIGURES + EXTRAS)}, "
+                             f"got {n!r}")
     mods = {n: _load(n) for n in names}
     os.makedirs(out_dir, exist_ok=True)
     figkit.PROVENANCE["Description"] = f"made by: {command}" + (" (quick)" if quick else "")

@@ -500,12 +500,16 @@ def summarize(full: dict, red, knife: str) -> dict:
     contact = knife in ("skate", "wheel")
     slip = np.abs(full["slip"])
     late = slice(1, None)  # contact statistics after the first step (the contact loads then)
+    tail = max(1, (len(full["poincare_p"]) - 1) // 10)
     out = {
         "p_rel_err": _rel(full["p"], red.p),
         "q_rel_err": _rel(full["q"], red.q),
         "F_rel_err": _rel(full["F"], red.F),
         "xy_rel_err": _rel(np.concatenate([full["x"], full["y"]]), np.concatenate([red.x, red.y])),
         "p_end": float(full["p"][-1]), "p_end_reduced": float(red.p[-1]),
+        # the strobed p averaged over the last tenth of the run (the steady level at Fig 2)
+        "p_steady": float(full["poincare_p"][-tail:].mean()),
+        "p_steady_reduced": float(red.poincare_p[-tail:].mean()),
         "slip_speed_max": float(slip.max()),
         "slip_speed_rms": float(np.sqrt((slip ** 2).mean())),
         "constraint_residual_max": float(slip.max()),

@@ -31,7 +31,7 @@ def test_all_twelve_pngs_and_the_report(quick_run):
         png = out / f"{name}.png"
         assert png.exists() and png.stat().st_size > 10000, name
     rep = (out / "reproduction_report.md").read_text()
-    table = [ln for ln in rep.splitlines() if re.match(r"^\| fig\d\d \|", ln)]
+    table = [ln for ln in rep.splitlines() if re.match(r"^\| (fig\d\d|realizations) \|", ln)]
     assert len(table) == len(res["rows"]) >= 20
     for r in res["rows"]:
         assert r["verdict"] in ("reproduced", "differs", "not reproduced")
@@ -59,6 +59,10 @@ def test_report_numbers(quick_run):
     assert (b["verdict"] == "reproduced") == (abs(b["value"] - 1.84) < 0.05)
     # Fig 13: nearly constant dimension under friction
     assert _row(res, "fig13", "the Kaplan-Yorke")["value"] < 0.1
+    # physical knives: one row per realization for acceleration and for chaos
+    for kn in ("damper", "skate", "wheel"):
+        assert _row(res, "realizations", f"{kn}: acceleration")
+        assert _row(res, "realizations", f"{kn}: Fig 10g")
     # Fig 10: every panel's regular/chaotic character as the paper describes
     assert _row(res, "fig10", "Lyapunov exponents")["value"] == 1.0
 
