@@ -141,6 +141,42 @@ def bench_mujoco(params: SleighParams, *, steps: int = 200000) -> dict:
             "mujoco_constrained_over_bare": constrained / bare}
 
 
+def bench_knives(params: SleighParams, *, steps: int = 100000) -> dict:
+    """Native steps per second of each physical knife at its recommended settings.
+
+    ``mujoco_<knife>_steps_per_s`` (plain ``mj_step`` on ``models/sleigh_native.xml`` etc.,
+    :data:`knives.DEFAULTS`) and ``mujoco_<knife>_over_bare``: against the bare model of
+    :func:`bench_mujoco` (``models/sleigh.xml``, RK4, no callback), in this run.
+    """
+    import mujoco
+
+    from . import knives
+    from .fullbody import SleighModel, SleighSim, install_constraint, uninstall_constraint
+
+    sm = SleighModel(params, steps_per_period=400)
+    sim = SleighSim(sm, p0=0.5, q0=0.05)
+    uninstall_constraint()
+    try:
+        mujoco.mj_step(sm.model, sim.data, nstep=1000)
+        t = time.perf_counter()
+        mujoco.mj_step(sm.model, sim.data, nstep=steps)
+        bare = steps / (time.perf_counter() - t)
+        out = {}
+        for kn in ("damper", "skate", "wheel"):
+            nm = knives.NativeModel(params, kn)
+            ns = knives.NativeSim(nm, p0=0.0, q0=0.0)
+            mujoco.mj_step(nm.model, ns.data, nstep=1000)
+            t = time.perf_counter()
+            mujoco.mj_step(nm.model, ns.data, nstep=steps)
+            r = steps / (time.perf_counter() - t)
+            out[f"mujoco_{kn}_steps_per_s"] = r
+            out[f"mujoco_{kn}_over_bare"] = r / bare
+    finally:
+        install_constraint()
+    out["mujoco_knives_bare_steps_per_s"] = bare
+    return out
+
+
 def _tangent_rhs(params):
     prm = kernels.pack(params)
 
@@ -292,6 +328,7 @@ def run_all(params: SleighParams, *, quick: bool = False) -> dict:
     out = bench_reduced(params, scipy_periods=5 if quick else 20,
                         reduced_periods=2000 if quick else 20000)
     out.update(bench_mujoco(params, steps=20000 if quick else 200000))
+    out.update(bench_knives(params, steps=10000 if quick else 100000))
     out.update(bench_lyapunov(params, periods=2000 if quick else 20000,
                               scipy_periods=3 if quick else 10))
     out.update(bench_chart(params, nx=8 if quick else 64, ny=8 if quick else 32,
