@@ -450,7 +450,8 @@ def cmd_render(args):
     res = _render.render_video(prm, out=args.out, p0=args.p0, q0=args.q0, periods=args.periods,
                                fps=args.fps, frames_per_period=args.frames_per_period,
                                width=args.width, height=args.height, camera=args.camera,
-                               trail=args.trail, quiet=args.json, command=args.command_line)
+                               trail=args.trail, quiet=args.json, command=args.command_line,
+                               knife=args.knife)
     if args.json:
         emit({k: res[k] for k in ("frames", "seconds", "fps", "path", "periods",
                                   "periods_per_second", "backend", "camera")})
@@ -617,6 +618,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--height", type=_int_range("height", 16, 3840), default=480)
     p.add_argument("--camera", choices=_render.CAMERAS, default="track")
     p.add_argument("--trail", action="store_true", help="draw the path of R on the floor")
+    p.add_argument("--knife", default="ideal",
+                   help="ideal, or a physical knife (damper, skate, wheel: contacts drawn)")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_render)
 

@@ -722,8 +722,13 @@ def realize(knife: str, sweep: str, *, params: SleighParams | None = None,
     return result
 
 
-def _steps_for(prm, p0, q0, periods) -> int:
-    """Steps per period from the reduced run's angular speed (as :func:`crossval.auto_steps`)."""
-    from .crossval import auto_steps
+#: Largest ``h*|w|`` (timestep times the platform's angular speed) of :func:`_steps_for`,
+#: as ``crossval.HW_MAX`` for the ideal model.
+HW_MAX = 0.005
 
-    return auto_steps(prm, p0, q0, min(periods, 50), minimum=16, multiple=160)
+
+def _steps_for(prm, p0, q0, periods) -> int:
+    """Steps per period that keep ``h*max|w| <= HW_MAX`` along the reduced run (multiple of 160)."""
+    tr = reduced.trajectory(prm, p0, q0, min(int(periods), 50), samples=16)
+    _, w = reduced.velocities(tr.tau, tr.p, tr.q, prm)
+    return int(160 * math.ceil(2 * math.pi * float(np.abs(w).max()) / HW_MAX / 160))

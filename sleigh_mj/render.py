@@ -158,7 +158,7 @@ def render_video(params: SleighParams, *, out: str, p0: float = 0.0, q0: float =
                  periods: float = 5, fps: int = 30, frames_per_period: int = 30,
                  width: int = 640, height: int = 480, camera: str = "track",
                  trail: bool = True, steps_per_period: int | None = None, quiet: bool = True,
-                 return_states: bool = False, command: str = "") -> dict:
+                 return_states: bool = False, command: str = "", knife: str = "ideal") -> dict:
     """Render the full-body run to an MP4 file.
 
     Parameters
@@ -189,6 +189,11 @@ def render_video(params: SleighParams, *, out: str, p0: float = 0.0, q0: float =
         Also return the state ``(qpos, qvel)`` after each frame (for tests).
     command : str
         Command line stored, with the parameters, in the file's ``comment`` metadata.
+    knife : str
+        ``ideal`` (the exact constraint) or a physical knife of :mod:`.knives`
+        (``damper``, ``skate``, ``wheel``, with the Scotch yoke, at their recommended
+        settings); for ``skate`` and ``wheel`` the contact points and forces are drawn
+        (MuJoCo's ``mjVIS_CONTACTPOINT`` and ``mjVIS_CONTACTFORCE``).
 
     Returns
     -------
@@ -201,6 +206,9 @@ def render_video(params: SleighParams, *, out: str, p0: float = 0.0, q0: float =
     from .crossval import auto_steps
     from .fullbody import SleighModel, SleighSim
 
+    from . import knives
+
+    knives.check_knife(knife)
     width, height = _check_size("width", width), _check_size("height", height)
     if camera not in CAMERAS:
         raise ValueError(f"--camera must be one of {', '.join(CAMERAS)}, got {camera!r}")
@@ -220,15 +228,29 @@ def render_video(params: SleighParams, *, out: str, p0: float = 0.0, q0: float =
     _io.check_writable(out, "--out", suffix=".mp4")
     nframes = max(1, int(round(periods * fpp)))
     if steps_per_period is None:
-        steps_per_period = auto_steps(params, p0, q0, max(1, math.ceil(periods)), multiple=fpp)
+        steps_per_period = (auto_steps(params, p0, q0, max(1, math.ceil(periods)), multiple=fpp)
+                            if knife == "ideal" else knives.DEFAULTS[knife]["steps_per_period"])
     steps_per_period = fpp * math.ceil(steps_per_period / fpp)
     limits.check_work(float(periods) * steps_per_period, flags="--periods", what="MuJoCo steps",
                       limit=limits.MAX_MUJOCO_STEPS, detail=f"{steps_per_period} a period")
-    sm = SleighModel(params, steps_per_period=steps_per_period, scene=True)
+    opt = mujoco.MjvOption()
+    if knife == "ideal":
+        sm = SleighModel(params, steps_per_period=steps_per_period, scene=True)
+        sim = SleighSim(sm, p0=p0, q0=q0)
+        force = sim.knife_force
+    else:
+        sm = knives.NativeModel(params, knife, steps_per_period=steps_per_period, scene=True)
+        sim = knives.NativeSim(sm, p0=p0, q0=q0)
+
+        def force():
+            return sim.contact()[0]
+        if knife in ("skate", "wheel"):
+            opt.flags[mujoco.mjtVisFlag.mjVIS_CONTACTPOINT] = True
+            opt.flags[mujoco.mjtVisFlag.mjVIS_CONTACTFORCE] = True
+            sm.model.vis.map.force = 5.0 / max(1e-3, sm.settings["load"])  # N drawn ~5 long
     m = sm.model
     m.vis.global_.offwidth = max(m.vis.global_.offwidth, width)
     m.vis.global_.offheight = max(m.vis.global_.offheight, height)
-    sim = SleighSim(sm, p0=p0, q0=q0)
     gl = os.environ.get("MUJOCO_GL", "")
     try:
         renderer = mujoco.Renderer(m, height, width, max_geom=4000)
@@ -280,14 +302,15 @@ def render_video(params: SleighParams, *, out: str, p0: float = 0.0, q0: float =
                     c = (lo + hi) / 2
                     cam.lookat[:] = [c[0], c[1], 0.0]
                     cam.distance = 6.0 + 1.3 * float(np.max(hi - lo))
-                renderer.update_scene(sim.data, camera=cam if camera != "fixed" else "fixed")
+                renderer.update_scene(sim.data, camera=cam if camera != "fixed" else "fixed",
+                                      scene_option=opt)
                 if trail and len(tr.points) > 1:
                     _add_trail(renderer.scene, tr, mujoco)
                 img = renderer.render()
                 pq = sim.momenta()
                 img = _overlay(img, [f"tau = {sim.tau:9.3f}   ({sim.tau / (2 * math.pi):.2f} periods)",
                                      f"p = {pq[0]: .4f}   q = {pq[1]: .4f}",
-                                     f"F = {sim.knife_force(): .4f}"])
+                                     f"F = {force(): .4f}"])
                 try:
                     writer.send(np.ascontiguousarray(img))
                 except OSError:  # ffmpeg has stopped (its pipe is closed)

@@ -126,3 +126,13 @@ def test_bad_values_exit_2_one_line(argv, flag):
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1 and flag in lines[0], r.stderr
     assert r.stdout == ""
+
+
+def test_render_skate_with_contacts(tmp_path):
+    from sleigh_mj import render
+
+    out = str(tmp_path / "skate.mp4")
+    res = render.render_video(FIG2, out=out, periods=0.25, frames_per_period=8, width=64,
+                              height=48, knife="skate", return_states=True)
+    assert os.path.getsize(out) > 0 and res["frames"] == 3
+    assert res["states"][-1][1][0] != 0.0  # the platform moved
