@@ -99,10 +99,15 @@ def fullbody_segment(task) -> dict:
 
     ``task = (params_dict, p0, q0, periods, steps_per_period[, knife, settings])``; the
     start is on the attractor already.  With a physical ``knife`` (:mod:`.knives`) the
-    run is the native model with those settings, its perturbed copy rebuilt the same way
-    (the contact's vertical settling is kept).  Returns the strobed ``p, q, x, y`` of the reference run and
+    run is the native model with those settings, and the perturbed copy is renormalised in
+    the full state (``qpos``, ``qvel``, ``act``): rebuilding it from ``(p, q)`` through eq 8
+    would put it on the ideal constraint manifold, off the soft one that the reference run
+    is on, and that distance (not the dynamics) would set the exponent (measured: 9.1
+    against 0.93 at Fig 10g).  Returns the strobed ``p, q, x, y`` of the reference run and
     the summed ``log(d/d0)``.
     """
+    import mujoco
+
     from .fullbody import SleighModel, SleighSim
 
     prm, p0, q0, periods, steps = task[:5]
@@ -129,8 +134,16 @@ def fullbody_segment(task) -> dict:
         d = math.hypot(pb - pa, qb - qa)
         logs += math.log(d / D0)
         x, y, phi = A.position()
-        B.set_state(p0=pa + (pb - pa) * D0 / d, q0=qa + (qb - qa) * D0 / d, tau0=A.tau,
-                    x0=x, y0=y, phi0=phi)
+        if knife == "ideal":
+            B.set_state(p0=pa + (pb - pa) * D0 / d, q0=qa + (qb - qa) * D0 / d, tau0=A.tau,
+                        x0=x, y0=y, phi0=phi)
+        else:  # renormalise in the full state: a native model is not exactly on eq 8's manifold
+            c = D0 / d
+            for f in ("qpos", "qvel", "act"):
+                a, b = getattr(A.data, f), getattr(B.data, f)
+                b[:] = a + (b - a) * c
+            B.data.time = A.data.time
+            mujoco.mj_forward(B.model, B.data)
         out[k + 1] = (pa, qa, x, y)
     return {"pqxy": out, "logs": logs}
 

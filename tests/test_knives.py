@@ -136,3 +136,15 @@ def test_render_skate_with_contacts(tmp_path):
                               height=48, knife="skate", return_states=True)
     assert os.path.getsize(out) > 0 and res["frames"] == 3
     assert res["states"][-1][1][0] != 0.0  # the platform moved
+
+
+def test_statistics_on_a_physical_knife():
+    """Fig 10g, wheel: the two-run exponent is the dynamics', not the soft constraint's."""
+    from sleigh_mj import statistics
+
+    o = statistics.validate_statistics(preset("fig10g"), periods=16, transient=50, workers=1,
+                                       knife="wheel", knife_k=1000)
+    assert o["knife"] == "wheel" and o["drive"] == "yoke"
+    # rebuilding the perturbed run from (p, q) gave 9.1 (measured); the reduced value is 0.93
+    assert 0.3 < o["lyap_fullbody"] < 2.0
+    assert o["p_rms_fullbody"] == pytest.approx(o["p_rms_reduced"], rel=0.3)
