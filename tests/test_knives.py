@@ -66,10 +66,15 @@ def test_sleigh_native_runs_forward_without_callback():
 
 
 def test_damper_converges_at_first_order():
-    """Eldering's 1/k: error ratio between k = 10 and k = 100 (measured 6.8 at 10 periods)."""
-    e = [knives.validate(FIG2, "damper", periods=10, knife_k=k)["p_rel_err"] for k in (10, 100)]
+    """Eldering's 1/k: one decade of k above the time step's floor (6400 steps a period).
+
+    Measured: errors 5.2e-4 and 2.6e-5 at k = 30 and 300 over 10 periods, an order of 1.30
+    (1.23-1.28 between k = 30 and 1000 over 20 periods).
+    """
+    e = [knives.validate(FIG2, "damper", periods=10, knife_k=k, steps_per_period=6400)["p_rel_err"]
+         for k in (30, 300)]
     order = math.log10(e[0] / e[1])
-    assert 0.7 <= order <= 1.6, (e, order)
+    assert 0.9 <= order <= 1.5, (e, order)
 
 
 def test_wheel_holds_and_skate_with_small_friction_slides():
