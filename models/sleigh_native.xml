@@ -1,8 +1,9 @@
 <!-- The Chaplygin sleigh made entirely of MuJoCo's own physics (no sleigh_mj callback):
 the knife edge is a lateral damper at R (a velocity actuator), the drive a Scotch yoke
 turned by a servo.  `python -m mujoco.viewer --mjcf models/sleigh_native.xml`, then load
-the keyframe `start` (or it starts there: the keyframe is the initial state of eq 8 from
-rest).  Values are the Fig 2 point; sleigh_mj.knives applies a SleighParams through
+the keyframe `start` (Simulation panel: Key 0, "Load key"; the viewer opens at rest with the
+servo off): eq 8's state from rest with the crank turning, after which the sleigh
+accelerates along its knife.  Values are the Fig 2 point; sleigh_mj.knives applies a SleighParams through
 mujoco.MjSpec (see models/README.md).
 -->
 <mujoco model="sleigh native">
