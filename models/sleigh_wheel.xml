@@ -92,8 +92,10 @@ SleighParams through mujoco.MjSpec (see models/README.md).
   </worldbody>
 
   <contact>
-    <!-- isotropic friction, condim 3: no torsional friction, so yaw is free -->
-    <pair name="wheel" geom1="wheel" geom2="floor" condim="3" friction="10 10 0 0 0"/>
+    <!-- isotropic friction, condim 3: no torsional friction, so yaw is free; impedance 0.9999
+         (at the default 0.9 the momentum error at Fig 10g was 4.6 times larger, measured) -->
+    <pair name="wheel" geom1="wheel" geom2="floor" condim="3" friction="10 10 0 0 0"
+      solimp="0.9999 0.9999 0.001"/>
   </contact>
 
   <equality>

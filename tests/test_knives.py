@@ -2,8 +2,6 @@
 
 import math
 import os
-import subprocess
-import sys
 
 import mujoco
 import numpy as np
@@ -124,13 +122,14 @@ def test_realize_resumes_and_fits_order(tmp_path):
     (["realize", "--knife", "skate", "--sweep", "friction:-1:10:3"], "--sweep"),
     (["realize", "--knife", "wheel", "--sweep", "k:1:10:3"], "--sweep"),
 ])
-def test_bad_values_exit_2_one_line(argv, flag):
-    r = subprocess.run([sys.executable, "-m", "sleigh_mj.cli", *argv], capture_output=True,
-                       text=True, timeout=120)
-    assert r.returncode == 2
-    lines = r.stderr.strip().splitlines()
-    assert len(lines) == 1 and flag in lines[0], r.stderr
-    assert r.stdout == ""
+def test_bad_values_exit_2_one_line(argv, flag, capsys):
+    from sleigh_mj.cli import main
+
+    assert main(argv + ["--json"]) == 2
+    cap = capsys.readouterr()
+    lines = cap.err.strip().splitlines()
+    assert len(lines) == 1 and flag in lines[0], cap.err
+    assert cap.out == ""
 
 
 def test_render_skate_with_contacts(tmp_path):
