@@ -108,3 +108,9 @@ def main(out_dir, *, quick=False, workers=None):
     ax.set_title(f"Fig 10g: {n10} periods on the attractor")
     ax.legend(fontsize=8)
     return {"png": save(fig, out_dir, "realizations"), "rows": rows}
+
+
+if __name__ == "__main__":
+    import sys
+
+    print(main(sys.argv[1] if len(sys.argv) > 1 else "out", quick="--quick" in sys.argv))
