@@ -291,7 +291,7 @@ def cmd_validate(args):
 def _print_knife(out):
     print(f"MuJoCo physical knife '{out['knife']}' with drive '{out['drive']}' against the "
           f"reduced model, {out['periods']} periods from p0={out['p0']:g}, q0={out['q0']:g} "
-          f"(implicitfast, {out['steps_per_period']} steps/period, "
+          f"(implicit, {out['steps_per_period']} steps/period, "
           f"{out['mujoco_steps_per_s']:.3g} steps/s)")
     print("  settings: " + ", ".join(f"{k}={v:g}" for k, v in out["settings"].items()))
     for k in ("p_rel_err", "q_rel_err", "F_rel_err", "xy_rel_err"):

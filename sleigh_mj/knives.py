@@ -6,7 +6,8 @@ realized by MuJoCo elements instead, with no sleigh_mj code in the step:
 
 * ``knife="damper"``: a velocity actuator at R along the platform's lateral axis,
   force ``-k * v_lat`` (``models/sleigh_native.xml``), integrated by
-  ``implicitfast``, which treats the actuator's velocity derivative implicitly;
+  ``implicit``, which treats the actuator's velocity derivative (and the rotating
+  frame's) implicitly;
 * ``knife="skate"``: a tilted capsule whose lower end touches the floor at R
   (``models/sleigh_skate.xml``); one contact, an explicit ``<pair>`` with an
   elliptic cone, lateral friction ``friction`` and MuJoCo's minimum 1e-5 along
@@ -28,8 +29,10 @@ motion along xi, ``1e-5``; the wheel's spin inertia, ``I_w/r**2 = 4e-5`` of the
 longitudinal mass) is below the errors measured.  Momenta are read from MuJoCo
 (``mj_subtreeVel``) as in :mod:`.fullbody`, less the crank's own spin
 ``I_c*theta'`` (eq 4's ``q`` is the angular momentum of the paper's bodies).
-The reaction ``F`` (eq 10a) is the damper's actuator force, or the lateral
-component of the contact force from ``mj_contactForce``.
+The reaction ``F`` (eq 10a) is the damper's actuator force, or the floor's force on
+the platform (the constraint force on the world-frame slides ``x, y``) along the
+knife's lateral axis; ``mj_contactForce`` gives the share of the friction cone in
+use.  States are set from ``(p, q)`` by eq 8.
 """
 
 from __future__ import annotations
@@ -138,7 +141,7 @@ class NativeModel:
         Normal load ``N`` (gravity on the total mass 1).  The skate's dry drag along the
         blade is ``1e-5*N`` (MuJoCo's minimum friction coefficient ``mjMINMU``).
     steps_per_period : int, keyword-only
-        ``implicitfast`` steps per period of the drive.
+        ``implicit`` steps per period of the drive.
     scene : bool, keyword-only
         Add lights, sky and cameras (``render``).
 
