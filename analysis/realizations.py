@@ -12,7 +12,8 @@ from sleigh_mj import knives, preset, reduced
 from sleigh_mj.figkit import row, save, style, verdict
 
 KNIVES = ["damper", "skate", "wheel"]
-SWEEPS = {"damper": "k:1:10000:9", "skate": "friction:0.3:3000:5", "wheel": "friction:0.3:3000:5"}
+# the contacts' stiffness is their time constant (friction is a capacity: README)
+SWEEPS = {"damper": "k:1:10000:9", "skate": "solref:0.008:0.128:5", "wheel": "solref:0.008:0.128:5"}
 SWEEP_PERIODS = 100
 FIG2_PERIODS = 1500        # Fig 2's steady level needs ~1000 periods at nu1 = 0.001
 FIG10_TRANSIENT = 300
@@ -20,7 +21,8 @@ FIG10_PERIODS = 300
 FIG10_SETTINGS = {"damper": dict(k=1000.0, steps_per_period=4000),
                   "skate": dict(friction=1e4, steps_per_period=4000),
                   "wheel": dict(friction=1e3, steps_per_period=4000)}
-QUICK = dict(SWEEPS={"damper": "k:10:1000:3", "skate": "friction:1:100:2", "wheel": "friction:1:100:2"},
+QUICK = dict(SWEEPS={"damper": "k:10:1000:3", "skate": "solref:0.008:0.032:2",
+                     "wheel": "solref:0.008:0.032:2"},
              SWEEP_PERIODS=5, FIG2_PERIODS=20, FIG10_TRANSIENT=50, FIG10_PERIODS=20)
 
 
@@ -40,7 +42,9 @@ def main(out_dir, *, quick=False, workers=None):
         r = knives.realize(kn, sweeps[kn], params=fig2, periods=sp)
         v = np.array(r["sweep"]["values"])
         e = np.array([p["p_rel_err"] for p in r["points"]])
-        ax.loglog(v, e, "o-", label=f"{kn} ({r['sweep']['name']}), order {r['order']:.2f}")
+        solref = r["sweep"]["name"] == "solref"
+        x, order = (1 / v, -r["order"]) if solref else (v, r["order"])
+        ax.loglog(x, e, "o-", label=f"{kn} ({'1/solref' if solref else 'k'}), order {order:.2f}")
         if kn == "damper":
             ax.loglog(v, e[0] * v[0] / v, "k--", lw=0.8, label="1/k")
             rows.append(row("realizations", "damper: momentum error falls like 1/k (Eldering)",
@@ -50,7 +54,7 @@ def main(out_dir, *, quick=False, workers=None):
                             fullbody=f"order {r['order']:.2f} over {r['order_points']} points, "
                             f"floor {r['floor']:.1e}", conditions=f"fig2 from rest, {sp} "
                             f"periods, {sweeps[kn]}", value=r["order"]))
-    ax.set_xlabel("stiffness: k (damper), lateral friction coefficient (skate, wheel)")
+    ax.set_xlabel("stiffness: k (damper), 1/contact time constant (skate, wheel)")
     ax.set_ylabel("relative error of p at Fig 2")
     ax.set_title(f"convergence, Fig 2, {sp} periods from rest")
     ax.legend(fontsize=7)
