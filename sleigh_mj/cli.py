@@ -546,7 +546,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--knife", required=True, help="damper, skate or wheel")
     p.add_argument("--sweep", required=True,
                    help="NAME:LO:HI:N, a log grid (damper: k; skate: friction, solref, "
-                        "impratio, noslip; wheel: friction)")
+                        "impratio, noslip; wheel: friction, solref)")
     p.add_argument("--periods", type=_int_range("periods", 1), default=None,
                    help="periods of the run (default 100 at Fig 2, 5 at Fig 10g)")
     p.add_argument("--out", default=None, help="result .json (resumable: parts beside it)")

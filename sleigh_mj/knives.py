@@ -57,7 +57,7 @@ KNIVES = ("ideal", "damper", "skate", "wheel")
 DRIVES = ("prescribed", "yoke")
 #: Sweepable stiffness parameters of each physical knife.
 SWEEPS = {"damper": ("k",), "skate": ("friction", "solref", "impratio", "noslip"),
-          "wheel": ("friction",)}
+          "wheel": ("friction", "solref")}
 #: The MJCF file of each physical knife.
 MODEL_FILES = {"damper": "sleigh_native.xml", "skate": "sleigh_skate.xml",
                "wheel": "sleigh_wheel.xml"}
