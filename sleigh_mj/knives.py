@@ -359,7 +359,12 @@ class NativeSim:
         MuJoCoWarning
             If MuJoCo reported a warning or the state is not finite.
         """
-        mujoco.mj_step(self.model, self.data, nstep=int(n))
+        if int(n) > 1:
+            mujoco.mj_step(self.model, self.data, nstep=int(n) - 1)
+        # the lateral axis at the start of the last step: the implicit step holds the slip
+        # along it (the platform turns by w*h during the step), see contact()
+        self._e_eta = self.data.site_xmat[self.sm.ids["knife_site"]].reshape(3, 3)[:, 1].copy()
+        mujoco.mj_step(self.model, self.data)
         mujoco.mj_forward(self.model, self.data)
         d = self.data
         for i, w in enumerate(d.warning):
@@ -412,7 +417,20 @@ class NativeSim:
         """
         d, m = self.data, self.model
         if not self._contact:
-            return float(d.actuator_force[self.sm.ids["knife"]]), math.nan, math.nan, 0
+            # the force over the last step: -k*v_lat with v_lat on the lateral axis halfway
+            # through the step.  The platform turns by w*h in a step, which adds +-k*u*w*h to
+            # the slip read on the axis at its end or its start (measured at Fig 2, k = 1000,
+            # 20 periods: F error +0.59 and -0.59 of max |F|; halfway: see README)
+            e = getattr(self, "_e_eta", None)
+            if e is None:
+                return float(d.actuator_force[self.sm.ids["knife"]]), math.nan, math.nan, 0
+            v = np.zeros(6)
+            mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_SITE, self.sm.ids["knife_site"],
+                                     v, 0)
+            k = float(m.actuator_gainprm[self.sm.ids["knife"], 0])
+            e_mid = e + d.site_xmat[self.sm.ids["knife_site"]].reshape(3, 3)[:, 1]
+            e_mid /= np.linalg.norm(e_mid)
+            return -k * float(v[3:] @ e_mid), math.nan, math.nan, 0
         # the floor is the only external body: its force on the platform is the constraint
         # force on the world-frame slides x, y, z (the yoke's connect is internal)
         e_eta = d.site_xmat[self.sm.ids["knife_site"]].reshape(3, 3)[:, 1]
