@@ -44,12 +44,13 @@ import time
 import mujoco
 import numpy as np
 
-from . import _io, reduced
+from . import _io, limits, reduced
 from .fullbody import MODEL_DIR, PARTICLE_INERTIA, MuJoCoWarning, uninstall_constraint
 from .params import SleighParams
 
 __all__ = ["KNIVES", "DRIVES", "SWEEPS", "MODEL_FILES", "NativeModel", "NativeSim",
-           "simulate", "validate", "check_knife", "DEFAULTS", "SATURATION"]
+           "simulate", "validate", "check_knife", "check_run", "realize", "parse_sweep",
+           "fit_order", "summarize", "DEFAULTS", "SATURATION", "REALIZE_CASES"]
 
 #: Knife-edge realizations (``ideal`` is :mod:`.fullbody`'s exact multiplier).
 KNIVES = ("ideal", "damper", "skate", "wheel")
@@ -474,9 +475,9 @@ def simulate(params: SleighParams, knife: str, *, p0: float = 0.0, q0: float = 0
         shape ``(periods*samples + 1,)``, ``poincare_p, poincare_q`` of shape
         ``(periods + 1,)``, ``steps_per_period`` and ``mujoco_steps_per_s``.
     """
-    periods = int(periods)
-    if periods <= 0:
-        raise ValueError(f"--periods must be > 0, got {periods}")
+    periods = check_run(periods, samples, (model.steps_per_period if model else
+                                            settings.get("steps_per_period")
+                                            or DEFAULTS[knife]["steps_per_period"]))
     sm = model or NativeModel(params, knife, **settings)
     if samples < 2 or sm.steps_per_period % samples:
         raise ValueError(f"--samples must divide steps_per_period={sm.steps_per_period}, "
@@ -512,6 +513,23 @@ def simulate(params: SleighParams, knife: str, *, p0: float = 0.0, q0: float = 0
     cols["steps_per_period"] = sm.steps_per_period
     cols["mujoco_steps_per_s"] = (periods * (per - 1) * samples) / spent if spent > 0 else math.nan
     return cols
+
+
+def check_run(periods, samples: int = 16, steps_per_period: int = 1600, *,
+              flags: str = "--periods") -> int:
+    """Refuse a native run beyond :mod:`.limits` (MuJoCo steps, sampled memory), in O(1).
+
+    Returns
+    -------
+    int
+        ``periods``.
+    """
+    if not (float(periods) >= 1 and float(periods).is_integer()):
+        raise ValueError(f"{flags} must be an integer >= 1, got {periods!r}")
+    limits.check_work(float(periods) * steps_per_period, flags=flags, what="MuJoCo steps",
+                      limit=limits.MAX_MUJOCO_STEPS, detail=f"{steps_per_period} a period")
+    limits.check_memory(8.0 * 30 * (float(periods) * samples + 1), flags=flags)
+    return int(periods)
 
 
 def _rel(a, b):
@@ -577,6 +595,8 @@ def validate(params: SleighParams, knife: str, *, p0: float = 0.0, q0: float = 0
         mujoco_steps_per_s, knife, drive, settings, periods, p0, q0, params``.
     """
     check_knife(knife, "yoke", knife_k)
+    check_run(periods, samples, settings.get("steps_per_period")
+              or DEFAULTS.get(knife, {}).get("steps_per_period", 1600))
     if knife_k is not None:
         settings["k" if knife == "damper" else "friction"] = knife_k
     sm = NativeModel(params, knife, **settings)
@@ -691,6 +711,8 @@ def realize(knife: str, sweep: str, *, params: SleighParams | None = None,
     from .params import PRESETS
 
     name, values = parse_sweep(knife, sweep)
+    if periods is not None:
+        check_run(periods, 16, 6400 * len(values))  # Fig 10g's step count is about 6400
     if params is None:
         cases = {c: (PRESETS[c], *REALIZE_CASES[c]) for c in REALIZE_CASES}
     else:
