@@ -59,7 +59,7 @@ def test_sleigh_native_runs_forward_without_callback():
     assert xy @ e_xi > 0.05  # moved forward along the knife
     mujoco.mj_subtreeVel(m, d)
     p = d.subtree_linvel[1, :2] @ e_xi  # total mass 1
-    # measured 1.8e-5 relative (implicit, 1600 steps, k = 1000)
+    # measured 2.5e-5 relative (implicit, 1600 steps, k = 1000)
     assert p == pytest.approx(red.poincare_p[-1], rel=2e-4)
 
 
