@@ -294,6 +294,39 @@ def bench_chart(params: SleighParams, *, nx: int = 32, ny: int = 16, transient: 
             "chart_100x100_projected_s": 100 * 100 * 2000 / rates[workers]}
 
 
+def bench_basins(params: SleighParams, *, nx: int = 32, ny: int = 16, transient: int = 500,
+                 periods: int = 500) -> dict:
+    """Basin-chart throughput on all cores (starts over ``p0``, ``q0``), labels included.
+
+    Returns ``basins_periods_per_s`` (transient + averaged periods per second, all
+    cores), ``basins_100x100_projected_s`` (a 100 x 100 basin chart of 1000 + 1000
+    periods at that rate) and ``basins_over_chart`` (its time over a Lyapunov chart of
+    the same size in the same run: the cost of the attractor tails and the labels).
+    """
+    import os
+    import tempfile
+
+    from . import charts
+
+    workers = os.cpu_count() or 1
+    work = nx * ny * (transient + periods)
+    px, qy = (-1.0, 1.0, nx), (-0.5, 0.5, ny)
+    with tempfile.TemporaryDirectory() as tmp:
+        charts.basins(params, px, qy, out=os.path.join(tmp, "warm.npz"), workers=1,
+                      transient=2, periods=2)
+        t = time.perf_counter()
+        charts.basins(params, px, qy, out=os.path.join(tmp, "b.npz"), workers=workers,
+                      transient=transient, periods=periods)
+        tb = time.perf_counter() - t
+        t = time.perf_counter()
+        charts.chart("lyapunov", params, ("p0", *px), ("q0", *qy), out=os.path.join(tmp, "l.npz"),
+                     workers=workers, transient=transient, periods=periods)
+        tl = time.perf_counter() - t
+    return {"basins_periods_per_s": work / tb,
+            "basins_100x100_projected_s": 100 * 100 * 2000 * tb / work,
+            "basins_over_chart": tb / tl}
+
+
 def bench_render(params: SleighParams, *, frames: int = 60) -> dict:
     """Frames per second of ``sleigh-mj render`` at 640 x 480 (EGL), encoding included."""
     import os
@@ -333,5 +366,7 @@ def run_all(params: SleighParams, *, quick: bool = False) -> dict:
                               scipy_periods=3 if quick else 10))
     out.update(bench_chart(params, nx=8 if quick else 64, ny=8 if quick else 32,
                            transient=50 if quick else 500, periods=50 if quick else 500))
+    out.update(bench_basins(params, nx=8 if quick else 64, ny=8 if quick else 32,
+                            transient=50 if quick else 500, periods=50 if quick else 500))
     out.update(bench_render(params, frames=15 if quick else 60))
     return out

@@ -14,6 +14,11 @@ divergence of the flow is integrated alongside: by Liouville's formula its integ
 over a period is ``log|det|`` of the monodromy, and its average along an orbit is the
 sum of the exponents.
 
+Ensembles of starts (:func:`lyapunov_ensemble`: within- and between-start errors)
+and the rule that tells which attractor an orbit ended on
+(:func:`identify_attractors`: cycles by their points, other orbits by regime,
+location and exponents) are here too; basin charts over starts use them.
+
 Charts and orbit diagrams over parameters live in :mod:`sleigh_mj.charts`.
 """
 
@@ -25,12 +30,14 @@ import math
 import numpy as np
 
 from . import kernels as K
-from . import limits
+from . import limits, reduced
 from .params import SleighParams
 
 __all__ = ["monodromy", "monodromy_batch", "eq24_params", "multipliers", "lyapunov",
            "lyapunov_batch", "LyapunovResult", "kaplan_yorke", "classify", "Regime",
-           "REGIMES", "UNSTABLE_TOL", "CLASSIFY_TAIL", "MAX_PERIOD"]
+           "REGIMES", "UNSTABLE_TOL", "CLASSIFY_TAIL", "MAX_PERIOD", "lyapunov_ensemble",
+           "identify_attractors", "attractor_tails", "classify_batch", "ATTRACTOR_TAIL",
+           "ENSEMBLE_ORIGINS"]
 
 
 #: Points of the running estimate kept by :func:`lyapunov` (log-spaced periods): the
@@ -122,7 +129,8 @@ def monodromy(params: SleighParams, p: float = 0.0, q: float = 0.0, *, tau0: flo
     Raises
     ------
     DivergenceError
-        If the orbit escapes or overflows within the period.
+        If the orbit escapes or overflows within the period: a non-finite matrix is
+        never called stable or unstable.
     """
     prm = K.pack(params)
     if eq24:
@@ -234,11 +242,15 @@ def lyapunov_batch(prms, p0, q0, *, transient: int = 1000, periods: int = 1000,
     Returns
     -------
     dict of ndarray
-        ``exponents`` (2, B), ``stderr`` (2, B), ``divergence`` (B,), ``p, q``
-        (B,) at the end, ``alive`` (B,), ``periods`` (int) and, with ``history``,
-        ``hist`` (k, 3, B) running sums of the logs after ``hist_at`` (k,) periods, at most
-        :data:`HISTORY_POINTS` log-spaced periods (the run is streamed: it holds no
-        per-period history).  Escaped orbits have NaN exponents.
+        ``exponents`` (2, B) in descending order (``L1 >= L2``), ``stderr`` (2, B)
+        (in the same order), ``divergence`` (B,), ``p, q`` (B,) at the end, ``alive``
+        (B,), ``tangent_failed`` (B,), ``periods`` (int) and, with ``history``,
+        ``hist`` (k, 3, B) running sums of the logs (in the kernel's Gram-Schmidt order)
+        after ``hist_at`` (k,) periods, at most :data:`HISTORY_POINTS` log-spaced periods
+        (the run is streamed: it holds no per-period history).  Escaped orbits have NaN
+        exponents; an orbit whose tangent dynamics overflowed (non-finite sums, e.g. at a
+        vanishing ``J``) counts as escaped too (``alive`` False, ``tangent_failed``
+        True): a non-finite result is never a regime.
 
     Raises
     ------
@@ -281,11 +293,20 @@ def lyapunov_batch(prms, p0, q0, *, transient: int = 1000, periods: int = 1000,
     means = np.diff(np.concatenate([np.zeros((1, 2, B)), ends]), axis=0) / per_batch
     exps = logs[:2] / periods
     se = means.std(axis=0, ddof=1) / math.sqrt(nb_)
+    # a tangent that overflowed (non-finite sums) is no regime: the orbit counts as escaped
+    failed = alive & ~(np.isfinite(logs).all(axis=0) & np.isfinite(se).all(axis=0))
+    alive &= ~failed
+    # descending order, L1 >= L2 (over short runs the first Gram-Schmidt column need not
+    # carry the larger exponent yet); each stderr follows its exponent
+    order = np.argsort(-np.where(np.isfinite(exps), exps, 0.0), axis=0, kind="stable")
+    exps = np.take_along_axis(exps, order, axis=0)
+    se = np.take_along_axis(se, order, axis=0)
     exps[:, ~alive] = np.nan
     se[:, ~alive] = np.nan
     out = {"exponents": exps, "stderr": se, "divergence": np.where(alive, logs[2] / periods,
                                                                    np.nan),
-           "p": p, "q": b.q(), "alive": alive, "periods": periods}
+           "p": p, "q": b.q(), "alive": alive, "tangent_failed": failed,
+           "periods": periods}
     if history:
         out["hist"] = np.array(hist).reshape(len(hist), 3, B)
         out["hist_at"] = np.array(hist_at, dtype=np.int64)
@@ -314,6 +335,13 @@ def lyapunov(params: SleighParams, p0: float = 0.0, q0: float = 0.0, *, transien
     Returns
     -------
     LyapunovResult
+        Exponents in descending order.
+
+    Raises
+    ------
+    reduced.DivergenceError
+        When the tangent dynamics overflow while the orbit stays bounded (NaN exponents
+        are an error, not a regime).
     """
     transient = K.check_count(transient, 0, "transient")
     periods = K.check_count(periods, 1, "periods")
@@ -321,12 +349,16 @@ def lyapunov(params: SleighParams, p0: float = 0.0, q0: float = 0.0, *, transien
                        periods=periods, batches=batches, steps=steps, tau0=tau0, history=True)
     n = r["periods"]
     p, q = float(r["p"][0]), float(r["q"][0])
+    if r["tangent_failed"][0]:
+        raise reduced.DivergenceError(
+            f"the tangent dynamics overflowed (non-finite exponents) while the orbit stayed "
+            f"bounded at (p, q) = ({p:g}, {q:g}): no exponents (parameters too stiff?)")
     if not r["alive"][0]:
         nan2 = np.full(2, np.nan)
         return LyapunovResult(nan2, nan2, np.empty((0, 2)), np.empty(0, int), math.nan,
                               np.array([p, q]), True, n)
     k = r["hist_at"]
-    running = r["hist"][:, :2, 0] / k[:, None]
+    running = -np.sort(-(r["hist"][:, :2, 0] / k[:, None]), axis=1)  # each row L1 >= L2
     return LyapunovResult(exponents=r["exponents"][:, 0], stderr=r["stderr"][:, 0],
                           history=running, periods_at=k,
                           divergence=float(r["divergence"][0]), final_state=np.array([p, q]),
@@ -334,19 +366,21 @@ def lyapunov(params: SleighParams, p0: float = 0.0, q0: float = 0.0, *, transien
 
 
 def kaplan_yorke(exponents) -> float:
-    """Kaplan-Yorke dimension of a 2-D map from its exponents ``(L1, L2)``, ``L1 >= L2``.
+    """Kaplan-Yorke dimension of a 2-D map from its two exponents (any order).
 
-    ``D_KY = 1 + L1/|L2|`` for ``L1 >= 0 > L2`` (a chaotic attractor, or 1 for an
-    invariant curve with ``L1 = 0``); ``0`` when ``L1 < 0`` (a stable fixed point
-    or cycle); ``2`` when both are ``>= 0`` (no contraction: area-filling or
-    growing); NaN for NaN exponents (escape).
+    The exponents are sorted, ``L1 >= L2``; with ``j`` the largest index whose partial
+    sum ``L1 + ... + Lj`` is non-negative, ``D_KY = j + (L1 + ... + Lj)/|L(j+1)|``:
+    ``0`` when ``L1 < 0`` (a stable fixed point or cycle), ``1 + L1/|L2|`` when
+    ``L1 >= 0 > L1 + L2`` (a chaotic attractor, or 1 for an invariant curve with
+    ``L1 = 0``), and ``2`` (the map's dimension, never more) when ``L1 + L2 >= 0`` (no
+    contraction of area); NaN for NaN exponents (escape).
     """
     L1, L2 = sorted((float(exponents[0]), float(exponents[1])), reverse=True)
     if math.isnan(L1) or math.isnan(L2):
         return math.nan
     if L1 < 0:
         return 0.0
-    if L2 >= 0:
+    if L1 + L2 >= 0:
         return 2.0
     return 1.0 + L1 / abs(L2)
 
@@ -357,8 +391,10 @@ MAX_PERIOD = 16
 CLASSIFY_TAIL = 2 * MAX_PERIOD + 2
 
 #: Regime codes used in charts (``regime`` arrays hold these integers).
-REGIMES = {"escape": -1, "chaotic": 0, "quasiperiodic": 17}
-# Codes 1..16: period-k cycle (1 = fixed point).  REGIMES maps the rest.
+REGIMES = {"escape": -1, "chaotic": 0, "quasiperiodic": 17, "periodic": 18}
+# Codes 1..16: period-k cycle (1 = fixed point).  REGIMES maps the rest; "periodic" is a
+# contracting orbit (L1 < 0) whose cycle was not resolved: longer than max_period, or
+# not yet converged to CYCLE_TOL.
 
 
 @dataclasses.dataclass
@@ -368,7 +404,8 @@ class Regime:
     Attributes
     ----------
     kind : str
-        ``"fixed point"``, ``"period-k"``, ``"quasiperiodic"``, ``"chaotic"`` or ``"escape"``.
+        ``"fixed point"``, ``"period-k"``, ``"periodic"`` (contracting, cycle not
+        resolved), ``"quasiperiodic"``, ``"chaotic"`` or ``"escape"``.
     period : int
         The cycle's period (1 for a fixed point), 0 otherwise.
     code : int
@@ -395,8 +432,11 @@ def classify(orbit: np.ndarray, exponents=None, *, max_period: int = MAX_PERIOD,
         Successive points ``(p, q)`` on the attractor; cycles up to
         ``min(max_period, (n - 1)//2)`` are looked for.
     exponents : array_like, shape (2,), optional
-        Lyapunov exponents, used to tell quasi-periodic (``|L1| <
-        ZERO_EXPONENT_TOL``) from chaotic (``L1 >= ZERO_EXPONENT_TOL``).
+        Lyapunov exponents (any order; ``L1`` is the larger), used to tell
+        quasi-periodic (``|L1| < ZERO_EXPONENT_TOL``) from chaotic (``L1 >=
+        ZERO_EXPONENT_TOL``) and from a contracting orbit whose cycle is not resolved
+        (``L1 <= -ZERO_EXPONENT_TOL``: ``"periodic"``, never chaotic).  Non-finite
+        exponents make the orbit an escape: a NaN is never a regime.
     max_period : int
         Longest cycle looked for.
     escaped : bool
@@ -410,7 +450,8 @@ def classify(orbit: np.ndarray, exponents=None, *, max_period: int = MAX_PERIOD,
         such ``k``; otherwise quasi-periodic or chaotic by ``L1``; without
         exponents, non-periodic orbits are called chaotic.
     """
-    if escaped or not np.isfinite(orbit).all():
+    if escaped or not np.isfinite(orbit).all() or (
+            exponents is not None and not np.isfinite(np.asarray(exponents, float)).all()):
         return Regime("escape", 0, REGIMES["escape"])
     max_period = max(1, min(max_period, (len(orbit) - 1) // 2))
     tail = orbit[-(2 * max_period + 2):]
@@ -418,6 +459,373 @@ def classify(orbit: np.ndarray, exponents=None, *, max_period: int = MAX_PERIOD,
     for k in range(1, max_period + 1):
         if np.abs(tail[k:] - tail[:-k]).max() <= CYCLE_TOL * scale:
             return Regime("fixed point" if k == 1 else f"period-{k}", k, k)
-    if exponents is not None and abs(float(np.max(exponents))) < ZERO_EXPONENT_TOL:
-        return Regime("quasiperiodic", 0, REGIMES["quasiperiodic"])
+    if exponents is not None:
+        L1 = float(np.max(exponents))
+        if L1 <= -ZERO_EXPONENT_TOL:  # both exponents negative: contracting, not chaos
+            return Regime("periodic", 0, REGIMES["periodic"])
+        if L1 < ZERO_EXPONENT_TOL:
+            return Regime("quasiperiodic", 0, REGIMES["quasiperiodic"])
     return Regime("chaotic", 0, REGIMES["chaotic"])
+
+
+# --- attractors reached from many starts (ensembles, basins) ---------------------------
+
+#: Strobe points kept after the averaging to classify an orbit and locate its attractor
+#: (cycles up to period 16 need CLASSIFY_TAIL = 34; a chaotic orbit of the frictionless sleigh lingers
+#: for tens of periods in parts of its attractor, so its location needs a longer look).
+ATTRACTOR_TAIL = 256
+#: Two cycles of one period are one attractor when every point of one lies within
+#: ``CYCLE_MATCH_TOL * (1 + |point|)`` of a point of the other (cycles are resolved to
+#: ``CYCLE_TOL``, a hundred times finer).
+CYCLE_MATCH_TOL = 1e-4
+#: A non-periodic orbit sits on an attractor when the median distance from its tail's
+#: points to the nearest point of the attractor's cloud (the tails of its first
+#: ``CLOUD_MEMBERS`` orbits) is at most ``LOCATION_FRACTION`` of the cloud's size (the
+#: diagonal of its bounding box).
+LOCATION_FRACTION = 0.05
+CLOUD_MEMBERS = 8
+#: ... and its exponents lie within ``EXPONENT_Z`` combined errors of the attractor's
+#: mean (the orbit's batch-means stderr and the attractor's per-start spread, in
+#: quadrature).
+EXPONENT_Z = 5.0
+
+
+def _same_cycle(a, b):
+    """Every point of cycle ``a`` (k, 2) within tolerance of a point of cycle ``b``, and back."""
+    if len(a) != len(b):
+        return False
+    d = np.hypot(a[:, None, 0] - b[None, :, 0], a[:, None, 1] - b[None, :, 1])
+    tol = CYCLE_MATCH_TOL * (1.0 + np.abs(a).max())
+    return bool((d.min(axis=1) <= tol).all() and (d.min(axis=0) <= tol).all())
+
+
+def attractor_tails(prms: np.ndarray, p, q, *, steps: int | None = None) -> tuple:
+    """The next ``ATTRACTOR_TAIL`` strobe points of a batch of orbits (at ``tau0 = 0``).
+
+    Parameters
+    ----------
+    prms : ndarray, shape (9, B)
+    p, q : ndarray, shape (B,)
+        Where the orbits are (``z = q`` at ``tau = 0``).
+
+    Returns
+    -------
+    tails : ndarray, shape (ATTRACTOR_TAIL, 2, B)
+        NaN for orbits that had escaped already.
+    alive : ndarray of bool, shape (B,)
+    """
+    p, q = np.asarray(p, dtype=np.float64), np.asarray(q, dtype=np.float64)
+    # orbits that already escaped (frozen beyond P_ESCAPE, or non-finite) are not iterated
+    bad = ~(np.isfinite(p) & np.isfinite(q)) | (np.abs(p) >= K.P_ESCAPE) | \
+        (np.abs(q) >= K.P_ESCAPE)
+    with np.errstate(invalid="ignore", over="ignore"):  # an orbit escaping now: alive False
+        pts, alive = reduced.poincare_batch(prms, np.where(bad, 0.0, p), np.where(bad, 0.0, q),
+                                            periods=ATTRACTOR_TAIL - 1, steps=steps)
+    pts[:, :, bad] = np.nan
+    return pts, alive & ~bad & np.isfinite(pts).all(axis=(0, 1))
+
+
+def classify_batch(tails: np.ndarray, exponents: np.ndarray, escaped: np.ndarray) -> np.ndarray:
+    """:func:`classify` of each orbit of a batch: regime codes, shape (B,).
+
+    ``tails`` (M, 2, B), ``exponents`` (2, B), ``escaped`` (B,)."""
+    B = tails.shape[2]
+    codes = np.empty(B, np.int16)
+    for b in range(B):
+        codes[b] = classify(tails[:, :, b], exponents[:, b], escaped=bool(escaped[b])).code
+    return codes
+
+
+def _kind(code):
+    code = int(code)
+    for k, v in REGIMES.items():
+        if v == code:
+            return k
+    return "fixed point" if code == 1 else f"period-{code}"
+
+
+def identify_attractors(tails: np.ndarray, exponents: np.ndarray, stderr: np.ndarray,
+                        escaped: np.ndarray, *, codes: np.ndarray | None = None
+                        ) -> tuple[np.ndarray, list]:
+    """Label each orbit by the attractor it ended on (the rule of ``lyapunov --starts``
+    and of basin charts).
+
+    The rule, in orbit order (so the labels do not depend on how the orbits were split
+    into chunks or workers):
+
+    * an escaped orbit (or one with non-finite exponents) is label ``-1``, no attractor;
+    * each other orbit is classified by :func:`classify` from its tail and exponents;
+      different regimes are different attractors;
+    * a cycle (fixed point, period-k) joins an attractor of the same period whose points
+      match its points within ``CYCLE_MATCH_TOL`` (relative); its representative point
+      is the cycle's point of smallest ``p`` (the canonical point);
+    * a non-periodic orbit (quasi-periodic, chaotic, or contracting without a resolved
+      cycle) joins an attractor of the same regime when it *sits* there (median distance
+      of its tail to the attractor's cloud at most ``LOCATION_FRACTION`` of the cloud's
+      size) and both its exponents lie within ``EXPONENT_Z`` combined errors of the
+      attractor's mean so far (the orbit's stderr and the attractor's per-start spread,
+      the larger of its members' standard deviation and their rms stderr, in
+      quadrature); otherwise it starts a new attractor.
+
+    Attractors are then numbered by decreasing number of orbits (ties: first seen).
+
+    Parameters
+    ----------
+    tails : ndarray, shape (M, 2, B)
+        ``(p, q)`` after the averaging (:func:`attractor_tails`), ``M >= 34``.
+    exponents, stderr : ndarray, shape (2, B)
+    escaped : ndarray of bool, shape (B,)
+    codes : ndarray of int, shape (B,), optional
+        Regime codes if already classified (:func:`classify_batch`).
+
+    Returns
+    -------
+    labels : ndarray of int, shape (B,)
+        Index into ``attractors``, ``-1`` for escaped orbits.
+    attractors : list of dict
+        ``regime`` (kind), ``code``, ``period``, ``count``, ``share`` (of all ``B``
+        orbits, escaped ones included), ``exponents`` (2,) the members' mean,
+        ``exponents_spread`` (2,) their standard deviation (NaN for one member),
+        ``point`` (2,) a representative point, ``points`` (k, 2) the cycle (cycles
+        only, else None), ``centre`` and ``extent`` (2,) the mean and the half-range of
+        the attractor's cloud (where it sits), ``first`` (the first orbit's index) and
+        ``label`` (a short description).
+    """
+    from scipy.spatial import cKDTree
+
+    M, _, B = tails.shape
+    if codes is None:
+        codes = classify_batch(tails, exponents, escaped)
+    labels = np.full(B, -1, dtype=np.int64)
+    groups = []
+    for b in range(B):
+        e, se = exponents[:, b], stderr[:, b]
+        code = int(codes[b])
+        if escaped[b] or code == REGIMES["escape"] or not np.isfinite(e).all():
+            continue
+        tail = np.asarray(tails[:, :, b], dtype=np.float64)
+        period = code if 1 <= code <= MAX_PERIOD else 0
+        cyc = tail[-period:] if period else None
+        found = -1
+        for g, G in enumerate(groups):
+            if G["code"] != code:
+                continue
+            if cyc is not None:
+                if _same_cycle(cyc, G["points"]):
+                    found = g
+                    break
+                continue
+            lo, hi = G["lo"], G["hi"]
+            size = float(np.hypot(*(hi - lo)))
+            d = float(np.median(G["tree"].query(tail, k=1)[0]))
+            if d > LOCATION_FRACTION * size:
+                continue
+            n = G["n"]
+            mean = G["s1"] / n
+            spread = np.sqrt(G["se2"] / n)
+            if n >= 3:
+                spread = np.maximum(spread, np.sqrt(np.maximum(G["s2"] / n - mean**2, 0.0)
+                                                    * n / (n - 1)))
+            if (np.abs(e - mean) <= EXPONENT_Z * np.sqrt(se**2 + spread**2)).all():
+                found = g
+                break
+        if found < 0:
+            G = {"code": code, "period": period, "first": b, "cloud": [tail], "n": 0,
+                 "s1": np.zeros(2), "s2": np.zeros(2), "se2": np.zeros(2)}
+            if cyc is not None:
+                G["points"] = cyc
+            groups.append(G)
+            found = len(groups) - 1
+        elif cyc is None and len(groups[found]["cloud"]) < CLOUD_MEMBERS:
+            groups[found]["cloud"].append(tail)
+        G = groups[found]
+        if cyc is None and len(G["cloud"]) != G.get("ncloud"):
+            pts = np.concatenate(G["cloud"])
+            G["tree"], G["ncloud"] = cKDTree(pts), len(G["cloud"])
+            G["lo"], G["hi"] = pts.min(axis=0), pts.max(axis=0)
+        G["n"] += 1
+        G["s1"] = G["s1"] + e
+        G["s2"] = G["s2"] + e * e
+        G["se2"] = G["se2"] + np.where(np.isfinite(se), se, 0.0) ** 2
+        labels[b] = found
+    order = sorted(range(len(groups)), key=lambda g: (-groups[g]["n"], groups[g]["first"]))
+    new = np.full(max(len(groups), 1), -1, dtype=np.int64)
+    new[order] = np.arange(len(groups))
+    labels = np.where(labels >= 0, new[np.maximum(labels, 0)], -1)
+    out = []
+    for g in order:
+        G = groups[g]
+        n = G["n"]
+        mean = G["s1"] / n
+        sd = (np.sqrt(np.maximum(G["s2"] / n - mean**2, 0.0) * n / (n - 1)) if n > 1
+              else np.full(2, np.nan))
+        cloud = np.concatenate(G["cloud"])
+        kind = _kind(G["code"])
+        if "points" in G:
+            pts = G["points"]
+            point = pts[np.lexsort((pts[:, 1], pts[:, 0]))[0]]
+            where = f"({point[0]:.4g}, {point[1]:.4g})"
+            label = (f"fixed point {where}" if G["period"] == 1 else
+                     f"period-{G['period']} through {where}")
+        else:
+            pts = None
+            point = G["cloud"][0][-1]
+            c = cloud.mean(axis=0)
+            label = f"{kind}, L1 = {mean[0]:.3g}, around ({c[0]:.3g}, {c[1]:.3g})"
+        out.append({"regime": kind, "code": int(G["code"]), "period": int(G["period"]),
+                    "count": int(n), "share": n / B, "exponents": mean,
+                    "exponents_spread": sd, "point": np.array(point, float),
+                    "points": pts, "centre": cloud.mean(axis=0),
+                    "extent": 0.5 * (cloud.max(axis=0) - cloud.min(axis=0)),
+                    "first": int(G["first"]), "label": label})
+    return labels, out
+
+
+#: Where the starts of :func:`lyapunov_ensemble` are centred.
+ENSEMBLE_ORIGINS = ("attractor", "given")
+
+
+def _ky_error(L, se):
+    """First-order error of ``1 + L1/|L2|`` from independent errors ``se`` of ``L``."""
+    L1, L2 = L
+    if not (L1 >= 0 > L1 + L2):
+        return 0.0
+    return float(math.hypot(se[0] / abs(L2), L1 * se[1] / L2**2))
+
+
+def lyapunov_ensemble(params: SleighParams, p0: float = 0.0, q0: float = 0.0, *,
+                      starts: int = 32, spread: float = 0.1, origin: str = "attractor",
+                      transient: int = 1000, periods: int = 1000, batches: int = 10,
+                      steps: int | None = None, seed: int = 0) -> dict:
+    """Lyapunov spectrum from an ensemble of starts, with between-start error bars.
+
+    ``starts`` orbits run together in the vectorised kernel (:func:`lyapunov_batch`).
+    They start at a centre perturbed by independent uniform offsets in
+    ``[-spread, spread]`` in ``p`` and in ``q`` (the first start unperturbed), drawn
+    with ``numpy.random.default_rng(seed)``: the centre is ``(p0, q0)`` itself
+    (``origin="given"``) or the point the orbit from ``(p0, q0)`` reaches after
+    ``transient`` periods (``origin="attractor"``).  Every orbit then discards
+    ``transient`` periods and averages ``periods``.  Each orbit is classified and the
+    orbits are grouped into attractors by :func:`identify_attractors`; escaped orbits
+    are counted and listed, never averaged in.
+
+    The headline statistics are those of the attractor reached by most starts
+    (``attractors[0]``; each attractor carries its own mean):
+
+    * ``stderr_within``: the batch-means errors of the ``n`` member orbits,
+      ``sqrt(mean(stderr_i**2) / n)`` (their rms, as an error of the mean of ``n``);
+    * ``stderr_between``: ``std(L_i, ddof=1) / sqrt(n)``, the spread of the orbits'
+      estimates (NaN for ``n < 2``);
+    * ``stderr``: the larger of the two.  The between-start spread of independent
+      orbits already contains each orbit's own fluctuation, so adding the two in
+      quadrature would count that twice; the within estimate misses the slow
+      wandering that batch means of one orbit cannot see (it is a lower bound), while
+      the between estimate is itself uncertain by ``1/sqrt(2(n-1))``.  Taking the
+      larger keeps whichever is more honest; it is never smaller than either.
+
+    Parameters
+    ----------
+    params : SleighParams
+    p0, q0 : float
+        The given start (at ``tau = 0``).
+    starts : int
+        Number of orbits ``N`` (>= 1).
+    spread : float
+        ``R``, the largest offset in ``p`` and in ``q`` (> 0 when ``starts > 1``).
+    origin : {"attractor", "given"}
+    transient, periods, batches, steps
+        As in :func:`lyapunov`.
+    seed : int
+        Seed of the offsets (fixed: same inputs, same numbers).
+
+    Returns
+    -------
+    dict
+        ``exponents`` (2,) the members' mean (``L1 >= L2``), ``stderr``,
+        ``stderr_within``, ``stderr_between`` (2,), ``kaplan_yorke`` (of the mean
+        exponents), ``kaplan_yorke_stderr`` (the larger of the between-start error
+        ``std(D_i)/sqrt(n)`` and the within error propagated to first order),
+        ``kaplan_yorke_stderr_between``, ``kaplan_yorke_stderr_within``,
+        ``regime``, ``divergence``, ``final_state`` (2,) (of the first member),
+        ``history`` (k, 3) ``[periods, L1, L2]`` running means over the members,
+        ``members`` (``n``), ``starts`` (``N``), ``start_spread``, ``origin``,
+        ``centre`` (2,), ``seed``, ``periods``, ``escaped`` (count),
+        ``escaped_starts`` (their indices), ``per_start`` (``N`` dicts: ``start``,
+        ``exponents``, ``stderr``, ``kaplan_yorke``, ``regime``, ``final_state``,
+        ``escaped``, ``attractor``: index or None) and ``attractors`` (as
+        :func:`identify_attractors` returns them).
+    """
+    starts, transient, periods = int(starts), int(transient), int(periods)
+    if starts < 1:
+        raise ValueError(f"--starts must be an integer >= 1, got {starts}")
+    if not (math.isfinite(spread) and spread >= 0.0) or (starts > 1 and spread <= 0.0):
+        raise ValueError(f"--start-spread must be a finite number > 0 with --starts > 1, "
+                         f"got {spread}")
+    if origin not in ENSEMBLE_ORIGINS:
+        raise ValueError(f"--start-from must be one of {', '.join(ENSEMBLE_ORIGINS)}, "
+                         f"got {origin!r}")
+    if transient < 0:
+        raise ValueError(f"--transient must be >= 0, got {transient}")
+    if periods < 2:
+        raise ValueError(f"--periods must be >= 2, got {periods}")
+    prm = K.pack(params)
+    steps = K.resolve_steps(steps, prm)
+    centre = np.array([float(p0), float(q0)])
+    if origin == "attractor":
+        end, alive = reduced.poincare_batch(prm[:, None], [centre[0]], [centre[1]],
+                                            periods=transient, steps=steps, keep=False)
+        if not alive[0]:
+            raise reduced.DivergenceError(
+                f"the orbit from (p0, q0) = ({p0:g}, {q0:g}) escaped during the transient: "
+                f"no attractor point to centre the starts on (use --start-from given)")
+        centre = end[:, 0].copy()
+    rng = np.random.default_rng(int(seed))
+    off = rng.uniform(-spread, spread, size=(starts, 2))
+    off[0] = 0.0
+    st = centre[None, :] + off
+    prms = np.repeat(prm[:, None], starts, axis=1)
+    r = lyapunov_batch(prms, st[:, 0], st[:, 1], transient=transient, periods=periods,
+                       batches=batches, steps=steps, history=True)
+    tails, alive_t = attractor_tails(prms, r["p"], r["q"], steps=steps)
+    escaped = ~(r["alive"] & alive_t)
+    labels, atts = identify_attractors(tails, r["exponents"], r["stderr"], escaped)
+    E, SE = r["exponents"], r["stderr"]
+    ky = np.array([kaplan_yorke(E[:, b]) for b in range(starts)])
+    per = []
+    for b in range(starts):
+        reg = (atts[labels[b]]["regime"] if labels[b] >= 0 else "escape")
+        per.append({"start": st[b], "exponents": E[:, b], "stderr": SE[:, b],
+                    "kaplan_yorke": ky[b], "regime": reg,
+                    "final_state": np.array([r["p"][b], r["q"][b]]),
+                    "escaped": bool(escaped[b]),
+                    "attractor": int(labels[b]) if labels[b] >= 0 else None})
+    nan2 = np.full(2, np.nan)
+    out = {"starts": starts, "start_spread": float(spread), "origin": origin, "centre": centre,
+           "seed": int(seed), "periods": r["periods"], "transient": transient,
+           "escaped": int(escaped.sum()), "escaped_starts": np.flatnonzero(escaped).tolist(),
+           "per_start": per, "attractors": atts}
+    m = np.flatnonzero(labels == 0)
+    n = m.size
+    if n == 0:
+        out.update(exponents=nan2, stderr=nan2, stderr_within=nan2, stderr_between=nan2,
+                   kaplan_yorke=math.nan, kaplan_yorke_stderr=math.nan,
+                   kaplan_yorke_stderr_between=math.nan, kaplan_yorke_stderr_within=math.nan,
+                   regime="escape", divergence=math.nan, members=0,
+                   final_state=np.array([r["p"][0], r["q"][0]]), history=np.empty((0, 3)))
+        return out
+    mean = E[:, m].mean(axis=1)
+    within = np.sqrt((SE[:, m] ** 2).mean(axis=1) / n)
+    between = E[:, m].std(axis=1, ddof=1) / math.sqrt(n) if n > 1 else nan2
+    ky_mean = kaplan_yorke(mean)
+    ky_b = float(ky[m].std(ddof=1) / math.sqrt(n)) if n > 1 else math.nan
+    ky_w = _ky_error(mean, within)
+    k = r["hist_at"]
+    running = -np.sort(-(r["hist"][:, :2, m] / k[:, None, None]), axis=1).mean(axis=2)
+    out.update(exponents=mean, stderr_within=within, stderr_between=between,
+               stderr=np.fmax(within, between), kaplan_yorke=ky_mean,
+               kaplan_yorke_stderr=float(np.fmax(ky_w, ky_b)),
+               kaplan_yorke_stderr_between=ky_b, kaplan_yorke_stderr_within=ky_w,
+               regime=atts[0]["regime"], divergence=float(r["divergence"][m].mean()),
+               members=int(n), final_state=np.array([r["p"][m[0]], r["q"][m[0]]]),
+               history=np.column_stack([k, running]))
+    return out

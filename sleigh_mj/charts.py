@@ -5,8 +5,9 @@
   Lyapunov exponent and the asymmetry of the orbit under eq 9 beside it.
 * :func:`chart`: a grid over two parameters of the largest Lyapunov exponent
   (Figs 8b, 11, 12), the regime by period (Fig 8a) or the parametric
-  instability of eq 24 from its monodromy multipliers (Fig 4).  Every point
-  starts from the same state, points are computed in fixed chunks of
+  instability of eq 24 from its monodromy multipliers (Fig 4).  Axes may also
+  run over the initial conditions ``p0``, ``q0``; every other point starts from
+  the same state.  Points are computed in fixed chunks of
   :data:`CHUNK` (a batch for the vectorised kernels), the chunks are spread
   over worker processes, and each finished chunk is written to disk at once
   (atomically, under a name unique to the process) beside the output, so an
@@ -16,6 +17,9 @@
   one line naming it; a damaged part is recomputed (with a note on stderr); a
   damaged manifest is reported with what to do.  The work and memory of a grid
   are estimated first and refused beyond :mod:`sleigh_mj.limits`.
+
+* :func:`basins`: a grid over starts ``(p0, q0)`` labelled by the attractor each
+  reaches (:func:`chaos.identify_attractors`), with ``basin_fractions`` (Fig 11b).
 
 Escaped points (unbounded growth) are a category of their own (regime code
 -1, exponent NaN with ``escaped`` True), never a colour of the exponent map.
@@ -36,15 +40,20 @@ import numpy as np
 from . import _io, chaos, kernels, limits, reduced
 from .params import PARAM_NAMES, PARAM_SYMBOLS, SleighParams
 
-__all__ = ["orbit_diagram", "chart", "parse_range", "CHART_KINDS", "CHUNK", "plot_chart",
-           "plot_orbit_diagram"]
+__all__ = ["orbit_diagram", "chart", "basins", "parse_range", "CHART_KINDS", "CHUNK",
+           "START_NAMES", "plot_chart", "plot_orbit_diagram"]
 
 CHUNK = 32
-CHART_KINDS = ("lyapunov", "regime", "instability")
+CHART_KINDS = ("lyapunov", "regime", "instability", "basins")
+#: Axes over initial conditions (at ``tau = 0``) rather than parameters.
+START_NAMES = ("p0", "q0")
+_AXIS_LABELS = {**PARAM_SYMBOLS, "p0": r"$p_0$ (initial momentum)",
+                "q0": r"$q_0$ (initial angular momentum)"}
 
 
 def parse_range(text: str, flag: str) -> tuple[str, float, float, int]:
-    """Parse ``NAME:START:STOP:COUNT`` (``COUNT >= 1``; ``NAME`` one of the seven parameters).
+    """Parse ``NAME:START:STOP:COUNT`` (``COUNT >= 1``; ``NAME`` one of the seven parameters,
+    or ``p0``/``q0`` for an axis over initial conditions).
 
     Raises
     ------
@@ -64,8 +73,8 @@ def parse_range(text: str, flag: str) -> tuple[str, float, float, int]:
 
 
 def _form(flag):
-    return (f"{flag} must be NAME:START:STOP:COUNT with NAME in {', '.join(PARAM_NAMES)} "
-            "and COUNT an integer >= 1")
+    return (f"{flag} must be NAME:START:STOP:COUNT with NAME in "
+            f"{', '.join(PARAM_NAMES + START_NAMES)} and COUNT an integer >= 1")
 
 
 def _check_range(rng, flag, text=None):
@@ -74,7 +83,7 @@ def _check_range(rng, flag, text=None):
     try:
         name, a, b, n = rng
         a, b = float(a), float(b)
-        ok = name in PARAM_NAMES and math.isfinite(a) and math.isfinite(b) and \
+        ok = name in PARAM_NAMES + START_NAMES and math.isfinite(a) and math.isfinite(b) and \
             not isinstance(n, bool) and int(n) == n and n >= 1
     except (TypeError, ValueError, OverflowError):
         ok = False
@@ -95,7 +104,7 @@ def _check_grid(params, rngs, flags):
     out = []
     for rng, flag in zip(rngs, flags):
         rng = _check_range(rng, flag)
-        for v in (rng[1], rng[2]):  # the ends, before any array of values is made
+        for v in (rng[1], rng[2]) if rng[0] not in START_NAMES else ():  # the ends first
             try:
                 params.replace(**{rng[0]: float(v)})
             except ValueError as e:
@@ -133,6 +142,9 @@ def orbit_diagram(params: SleighParams, vary: tuple, *, p0: float = 0.0, q0: flo
         ``regime`` (n,) codes of :func:`chaos.classify`, ``escaped`` (n,).
     """
     (vary,) = _check_grid(params, [vary], ["--vary"])
+    if vary[0] in START_NAMES:
+        raise ValueError(f"--vary must name a parameter among {', '.join(PARAM_NAMES)}, "
+                         f"got {vary[0]!r}")
     transient = kernels.check_count(transient, 0, "transient")
     keep = kernels.check_count(keep, 2, "keep")
     lyap_periods = kernels.check_count(lyap_periods, 0, "lyap-periods")
@@ -189,22 +201,33 @@ def orbit_diagram(params: SleighParams, vary: tuple, *, p0: float = 0.0, q0: flo
 # --- charts --------------------------------------------------------------------------
 
 def _chunk_work(task):
-    """Compute one chunk of a chart: ``task = (kind, prms, opts)``, ``prms`` (9, B) the
-    packed parameters of its points."""
-    kind, prms, opts = task
+    """Compute one chunk of a chart: ``task = (kind, prms, starts, opts)``, ``prms`` (9, B)
+    the packed parameters of its points and ``starts`` (2, B) their ``(p0, q0)``."""
+    kind, prms, starts, opts = task
     B = prms.shape[1]
-    p0, q0, steps = opts["p0"], opts["q0"], opts["steps"]
+    steps = opts["steps"]
+    p0, q0 = starts[0], starts[1]
     out = {}
     if kind == "instability":
         m = chaos.monodromy_batch(chaos.eq24_params(prms), 0.0, 0.0, steps=steps)
         mods = np.abs(m["multipliers"]).T
         out["multiplier_abs"] = mods
         out["unstable"] = mods[0] > 1.0 + chaos.UNSTABLE_TOL
+        out["finite"] = m["finite"]  # a non-finite matrix is neither stable nor unstable
         return out
     r = chaos.lyapunov_batch(prms, p0, q0, transient=opts["transient"],
                              periods=opts["periods"], batches=5, steps=steps)
     out["exponents"] = r["exponents"]
     out["escaped"] = ~r["alive"]
+    if kind == "basins":
+        tails, alive = chaos.attractor_tails(prms, r["p"], r["q"], steps=steps)
+        escaped = ~(alive & r["alive"])
+        codes = chaos.classify_batch(tails, r["exponents"], escaped)
+        out["stderr"] = r["stderr"]
+        out["regime"] = codes
+        out["escaped"] = codes == chaos.REGIMES["escape"]
+        out["tails"] = tails.astype(np.float32)  # where each orbit sits (for the labels)
+        return out
     if kind == "regime":
         pts, alive = reduced.poincare_batch(prms, r["p"], r["q"],
                                             periods=chaos.CLASSIFY_TAIL - 1, steps=steps)
@@ -221,6 +244,8 @@ def _chunk_work(task):
 def _signature(kind, params, x, y, opts, steps):
     d = {"kind": kind, "params": params.as_dict(), "x": list(x), "y": list(y), "opts": opts,
          "chunk": CHUNK, "steps": int(steps)}
+    if kind == "basins":
+        d["tail"] = chaos.ATTRACTOR_TAIL
     return d, hashlib.sha256(json.dumps(d, sort_keys=True).encode()).hexdigest()[:16]
 
 
@@ -231,16 +256,20 @@ def chart(kind: str, params: SleighParams, x: tuple, y: tuple, *, out: str,
 
     Parameters
     ----------
-    kind : {"lyapunov", "regime", "instability"}
+    kind : {"lyapunov", "regime", "instability", "basins"}
+        ``basins``: the attractor each start reaches (see :func:`basins`).
     params : SleighParams
         The fixed parameters.
     x, y : tuple
-        ``(name, start, stop, count)`` for the horizontal and vertical axes.
+        ``(name, start, stop, count)`` for the horizontal and vertical axes; ``name``
+        a parameter, or ``p0``/``q0`` for an axis over initial conditions (then that
+        coordinate of the start varies and ``p0``/``q0`` below is ignored for it).
+        ``basins`` needs both axes over initial conditions; ``instability`` none.
     out : str
         The ``.npz`` to write; finished chunks are kept in ``out + ".parts/"`` until
         the chart is complete, and a rerun with the same arguments resumes from them.
     p0, q0 : float
-        Start of every orbit (at ``tau = 0``).
+        Start of every orbit (at ``tau = 0``) where an axis does not vary it.
     transient, periods : int
         Periods discarded, and averaged for the exponents.
     workers : int, optional
@@ -250,15 +279,24 @@ def chart(kind: str, params: SleighParams, x: tuple, y: tuple, *, out: str,
     -------
     dict of ndarray
         ``x``, ``y`` (the axis values); ``L1``, ``L2`` (ny, nx) or, for
-        ``instability``, ``multiplier_abs`` (2, ny, nx) and ``unstable``;
-        ``regime`` (ny, nx) for ``regime``; ``escaped`` (ny, nx) (not for
-        ``instability``).
+        ``instability``, ``multiplier_abs`` (2, ny, nx), ``unstable`` and ``finite``
+        (False where the one-period matrix overflowed: neither stable nor unstable);
+        ``regime`` (ny, nx) for ``regime`` and ``basins``; ``escaped`` (ny, nx) (not
+        for ``instability``); for ``basins`` also ``basin`` (ny, nx) the attractor's
+        index (-1: escape), ``attractors`` (list of dict, :func:`chaos.identify_attractors`)
+        and ``basin_fractions`` (dict: label -> share of the starts, ``escape`` included).
     """
     if kind not in CHART_KINDS:
         raise ValueError(f"--kind must be one of {', '.join(CHART_KINDS)}, got {kind!r}")
     x, y = _check_grid(params, [x, y], ["--x", "--y"])
     if x[0] == y[0]:
         raise ValueError(f"--x and --y must vary different parameters, both are {x[0]!r}")
+    if kind == "basins" and not (x[0] in START_NAMES and y[0] in START_NAMES):
+        raise ValueError(f"--kind basins needs --x and --y over the starts p0 and q0, got "
+                         f"{x[0]!r} and {y[0]!r}")
+    if kind == "instability" and (x[0] in START_NAMES or y[0] in START_NAMES):
+        raise ValueError("--kind instability (eq 24, no state) needs parameter axes, not "
+                         "p0 or q0")
     transient = kernels.check_count(transient, 0, "transient")
     periods = kernels.check_count(periods, 2, "periods")
     if not (math.isfinite(p0) and math.isfinite(q0)):
@@ -267,16 +305,29 @@ def chart(kind: str, params: SleighParams, x: tuple, y: tuple, *, out: str,
     points = float(x[3]) * y[3]
     flags = "--x/--y counts" if kind == "instability" else "--x/--y counts/--transient/--periods"
     # the packed grid (9 rows), the axes' mesh and the results: about 120 bytes a point
-    limits.check_memory(120.0 * points, flags="--x/--y counts")
-    per_point = 1 if kind == "instability" else \
-        transient + -(-periods // 5) * 5 + (chaos.CLASSIFY_TAIL - 1 if kind == "regime" else 0)
+    # basins also keep each point's tail of ATTRACTOR_TAIL (p, q) points in float32
+    limits.check_memory((120.0 + (8.0 * chaos.ATTRACTOR_TAIL if kind == "basins" else 0.0))
+                        * points, flags="--x/--y counts")
+    tail = {"regime": chaos.CLASSIFY_TAIL - 1, "basins": chaos.ATTRACTOR_TAIL - 1}.get(kind, 0)
+    per_point = 1 if kind == "instability" else transient + -(-periods // 5) * 5 + tail
     limits.check_run(per_point, kernels.DEFAULT_STEPS, points, flags=flags)  # at least
     _io.check_writable(out, "--out")
     xs, ys = _values(x), _values(y)
     X, Y = np.meshgrid(xs, ys)
     fx, fy = X.ravel(), Y.ravel()
-    packed = kernels.pack_batch(params.replace(**{x[0]: float(a), y[0]: float(b)})
-                                for a, b in zip(fx, fy))
+    starts = np.empty((2, fx.size))
+    starts[0], starts[1] = float(p0), float(q0)
+    changes = []
+    for (name, *_), vals in ((x, fx), (y, fy)):
+        if name in START_NAMES:
+            starts[START_NAMES.index(name)] = vals
+        else:
+            changes.append((name, vals))
+    if changes:
+        packed = kernels.pack_batch(params.replace(**{n: float(v[i]) for n, v in changes})
+                                    for i in range(fx.size))
+    else:  # both axes over starts: one parameter set
+        packed = np.repeat(kernels.pack(params)[:, None], fx.size, axis=1)
     # one Runge-Kutta step for the whole grid (kernels.steps_for: 64 unless friction is stiff)
     steps = kernels.steps_for(packed)
     limits.check_run(per_point, steps, points, flags=flags)
@@ -286,10 +337,16 @@ def chart(kind: str, params: SleighParams, x: tuple, y: tuple, *, out: str,
     lock = _lock(parts, out)
     try:
         chunks = _resume(parts, out, kind, digest, sig, nchunks, fx.size)
-        _compute(chunks, parts, kind, packed, opts, steps, nchunks, workers, quiet)
+        _compute(chunks, parts, kind, packed, starts, opts, steps, nchunks, workers, quiet)
         res = _assemble(kind, [chunks[i] for i in range(nchunks)], xs, ys, X.shape)
         meta = {"kind": kind, "x_name": x[0], "y_name": y[0], **opts, "steps": int(steps)}
+        extra = {}
+        if kind == "basins":
+            extra = _label_basins(res, [chunks[i] for i in range(nchunks)], X.shape)
+            meta.update(basin_fractions=extra["basin_fractions"],
+                        attractors=[_jsonable(a) for a in extra["attractors"]])
         _io.save_npz(out, res, params=params, meta=meta, command=command)
+        res.update(extra)
     except BaseException:
         _unlock(lock)
         raise
@@ -354,8 +411,9 @@ def _unlock(path):
         pass
 
 
-_PART_KEYS = {"instability": ("multiplier_abs", "unstable"),
-              "lyapunov": ("exponents", "escaped"), "regime": ("exponents", "escaped", "regime")}
+_PART_KEYS = {"instability": ("multiplier_abs", "unstable", "finite"),
+              "lyapunov": ("exponents", "escaped"), "regime": ("exponents", "escaped", "regime"),
+              "basins": ("exponents", "escaped", "regime", "stderr", "tails")}
 
 
 def _part(parts, i):
@@ -406,11 +464,11 @@ def _resume(parts, out, kind, digest, sig, nchunks, npoints) -> dict:
     return chunks
 
 
-def _compute(chunks, parts, kind, packed, opts, steps, nchunks, workers, quiet):
+def _compute(chunks, parts, kind, packed, starts, opts, steps, nchunks, workers, quiet):
     """Compute the missing chunks, writing each at once; fills ``chunks`` in place."""
     todo = [i for i in range(nchunks) if i not in chunks]
-    tasks = {i: (kind, packed[:, i * CHUNK:(i + 1) * CHUNK], dict(opts, steps=steps))
-             for i in todo}
+    tasks = {i: (kind, packed[:, i * CHUNK:(i + 1) * CHUNK], starts[:, i * CHUNK:(i + 1) * CHUNK],
+                 dict(opts, steps=steps)) for i in todo}
     workers = max(1, int(workers or os.cpu_count() or 1))
     with _io.progress(nchunks, desc=f"{kind} chart", quiet=quiet) as bar:
         bar.update(nchunks - len(todo))
@@ -443,13 +501,74 @@ def _assemble(kind, chunks, xs, ys, shape) -> dict:
         mods = np.concatenate([c["multiplier_abs"] for c in chunks], axis=1)
         res["multiplier_abs"] = mods.reshape(2, *shape)
         res["unstable"] = res["multiplier_abs"][0] > 1.0 + chaos.UNSTABLE_TOL
+        res["finite"] = np.concatenate([c["finite"] for c in chunks]).reshape(shape)
     else:
         e = np.concatenate([c["exponents"] for c in chunks], axis=1)
         res["L1"], res["L2"] = e[0].reshape(shape), e[1].reshape(shape)
         res["escaped"] = np.concatenate([c["escaped"] for c in chunks]).reshape(shape)
-        if kind == "regime":
+        if kind in ("regime", "basins"):
             res["regime"] = np.concatenate([c["regime"] for c in chunks]).reshape(shape)
     return res
+
+
+def _label_basins(res, chunks, shape) -> dict:
+    """The attractor of every point of a basin chart, in point order (workers-independent)."""
+    tails = np.concatenate([c["tails"] for c in chunks], axis=2)
+    se = np.concatenate([c["stderr"] for c in chunks], axis=1)
+    e = np.concatenate([c["exponents"] for c in chunks], axis=1)
+    flat_esc = res["escaped"].ravel()
+    labels, atts = chaos.identify_attractors(tails, e, se, flat_esc, codes=res["regime"].ravel())
+    res["basin"] = labels.reshape(shape).astype(np.int32)
+    fr = {"escape": float(flat_esc.mean())}
+    for i, a in enumerate(atts):
+        fr[f"A{i + 1}: {a['label']}"] = a["share"]
+    return {"attractors": atts, "basin_fractions": fr}
+
+
+def _jsonable(o):
+    if isinstance(o, dict):
+        return {k: _jsonable(v) for k, v in o.items()}
+    if isinstance(o, np.ndarray):
+        return _jsonable(o.tolist())
+    if isinstance(o, (list, tuple)):
+        return [_jsonable(v) for v in o]
+    if isinstance(o, (float, np.floating)):
+        return float(o) if math.isfinite(o) else None
+    if isinstance(o, np.integer):
+        return int(o)
+    return o
+
+
+def basins(params: SleighParams, p0: tuple, q0: tuple, *, out: str, transient: int = 1000,
+           periods: int = 1000, workers: int | None = None, quiet: bool = True,
+           command: str | None = None) -> dict:
+    """Basins of attraction: which attractor each start ``(p0, q0)`` of a grid reaches.
+
+    Every start runs ``transient`` periods, then ``periods`` with the tangent dynamics
+    (exponents and their batch-means errors), then ``chaos.ATTRACTOR_TAIL`` strobe
+    points; it is labelled escape, fixed point or period-k (identified by its points),
+    quasi-periodic, contracting without a resolved cycle, or chaotic (identified by its
+    exponents and where it sits), by the rule of :func:`chaos.identify_attractors`,
+    applied over the whole grid in point order after every chunk is done (so the labels
+    do not depend on the workers).  Same chunks, resume and files as :func:`chart`.
+
+    Parameters
+    ----------
+    params : SleighParams
+    p0, q0 : tuple
+        ``(start, stop, count)`` of the horizontal (``p0``) and vertical (``q0``) axes.
+    out : str
+        The ``.npz`` (resumable as in :func:`chart`).
+
+    Returns
+    -------
+    dict
+        ``x`` (nx,), ``y`` (ny,), ``basin`` (ny, nx) attractor index (-1 escape),
+        ``regime`` (ny, nx) codes, ``L1``, ``L2``, ``escaped`` (ny, nx),
+        ``attractors`` (list of dict) and ``basin_fractions`` (dict label -> share).
+    """
+    return chart("basins", params, ("p0", *p0), ("q0", *q0), out=out, transient=transient,
+                 periods=periods, workers=workers, quiet=quiet, command=command)
 
 
 # --- plots ---------------------------------------------------------------------------
@@ -469,7 +588,9 @@ def plot_chart(res: dict, *, kind: str, x_name: str, y_name: str, path: str, tit
 
     xs, ys = res["x"], res["y"]
     ext = [xs[0], xs[-1], ys[0], ys[-1]]
-    fig, ax = plt.subplots(figsize=(6.4, 4.8), dpi=120)
+    tall = kind == "basins" and len(res.get("attractors", ())) > 3
+    fig, ax = plt.subplots(figsize=(6.4, 6.4 if tall else 5.6 if kind == "basins" else 4.8),
+                           dpi=120)
     handles = []
     if kind == "lyapunov":
         L1 = np.ma.masked_invalid(np.where(res["escaped"], np.nan, res["L1"]))
@@ -481,7 +602,8 @@ def plot_chart(res: dict, *, kind: str, x_name: str, y_name: str, path: str, tit
     elif kind == "regime":
         codes = res["regime"]
         labels = {chaos.REGIMES["escape"]: "escape", chaos.REGIMES["chaotic"]: "chaos",
-                  chaos.REGIMES["quasiperiodic"]: "quasi-periodic"}
+                  chaos.REGIMES["quasiperiodic"]: "quasi-periodic",
+                  chaos.REGIMES["periodic"]: "periodic (k > 16 or unconverged)"}
         present = sorted(set(np.unique(codes).tolist()))
         colors = plt.get_cmap("tab20")
         cmap_list, names = [], []
@@ -492,6 +614,8 @@ def plot_chart(res: dict, *, kind: str, x_name: str, y_name: str, path: str, tit
                 col = (1, 1, 1, 1)
             elif c == 17:
                 col = (0.95, 0.85, 0.3, 1)
+            elif c == chaos.REGIMES["periodic"]:
+                col = (0.6, 0.8, 0.6, 1)
             else:
                 col = colors((c - 1) % 20)
             cmap_list.append(col)
@@ -504,26 +628,66 @@ def plot_chart(res: dict, *, kind: str, x_name: str, y_name: str, path: str, tit
         handles = [Patch(facecolor=c, edgecolor="k", label=n) for c, n in zip(cmap_list, names)]
         ax.legend(handles=handles, loc="center left", bbox_to_anchor=(1.01, 0.5), fontsize=8,
                   title="regime")
+    elif kind == "basins":
+        handles = _plot_basins(ax, res, ext)
     else:
-        m = np.log(res["multiplier_abs"][0])
-        norm = TwoSlopeNorm(vcenter=0.0, vmin=min(m.min(), -1e-3), vmax=max(m.max(), 1e-3))
+        m = np.ma.masked_invalid(np.log(res["multiplier_abs"][0]))
+        lo, hi = (float(m.min()), float(m.max())) if m.count() else (-1e-3, 1e-3)
+        norm = TwoSlopeNorm(vcenter=0.0, vmin=min(lo, -1e-3), vmax=max(hi, 1e-3))
         im = ax.imshow(m, origin="lower", extent=ext, aspect="auto", cmap="PuOr_r", norm=norm,
                        interpolation="nearest")
         fig.colorbar(im, ax=ax, label=r"$\ln\max|\lambda|$ of the monodromy matrix (eq 25)")
-        if m.min() < 0 < m.max():
+        if lo < 0 < hi and not np.ma.is_masked(m):
             ax.contour(xs, ys, m, levels=[0.0], colors="k", linewidths=1.0)
         handles = [Patch(facecolor="none", edgecolor="k", label=r"$|\lambda|=1$: instability border")]
+        if np.ma.is_masked(m):  # non-finite matrices: blank, neither stable nor unstable
+            handles.append(Patch(facecolor="white", edgecolor="k", label="no finite matrix"))
         ax.legend(handles=handles, loc="upper right", fontsize=8)
     if kind == "lyapunov" and res["escaped"].any():
         ax.contourf(xs, ys, res["escaped"].astype(float), levels=[0.5, 1.5], colors=["0.35"])
         ax.legend(handles=[Patch(facecolor="0.35", label="escape (unbounded)")],
                   loc="upper right", fontsize=8)
-    ax.set_xlabel(PARAM_SYMBOLS.get(x_name, x_name))
-    ax.set_ylabel(PARAM_SYMBOLS.get(y_name, y_name))
+    ax.set_xlabel(_AXIS_LABELS.get(x_name, x_name))
+    ax.set_ylabel(_AXIS_LABELS.get(y_name, y_name))
     if title:
         ax.set_title(title, fontsize=10)
     fig.tight_layout()
     return _io.save_png(fig, path, description=description)
+
+
+#: Attractors drawn in colours of their own in a basin chart; the rest share one.
+BASIN_COLOURS = 12
+
+
+def _plot_basins(ax, res, ext):
+    from matplotlib.colors import BoundaryNorm, ListedColormap
+    from matplotlib.patches import Patch
+    import matplotlib.pyplot as plt
+
+    basin = res["basin"]
+    atts = res["attractors"]
+    n = basin.size
+    pal = plt.get_cmap("tab20")
+    cols = [(0.35, 0.35, 0.35, 1)]  # index 0: escape
+    names = [f"escape ({100 * (basin < 0).sum() / n:.1f} %)"]
+    shown = min(len(atts), BASIN_COLOURS)
+    tab = [c for j, c in enumerate(pal.colors) if j not in (14, 15)]  # no greys
+    for i in range(shown):
+        cols.append(tuple(tab[i % len(tab)]) + (1,))
+        names.append(f"A{i + 1}: {atts[i]['label']} ({100 * atts[i]['share']:.1f} %)")
+    rest = sum(a["share"] for a in atts[shown:])
+    if len(atts) > shown:
+        cols.append((0, 0, 0, 1))
+        names.append(f"{len(atts) - shown} other attractors ({100 * rest:.1f} %)")
+    idx = np.where(basin < 0, 0, np.minimum(basin, shown) + 1)
+    ax.imshow(idx, origin="lower", extent=ext, aspect="auto", cmap=ListedColormap(cols),
+              norm=BoundaryNorm(np.arange(len(cols) + 1) - 0.5, len(cols)),
+              interpolation="nearest")
+    keep = [j for j in range(len(cols)) if (idx == j).any()]
+    handles = [Patch(facecolor=cols[j], edgecolor="k", label=names[j]) for j in keep]
+    ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.15), fontsize=7,
+              title="attractor (share of starts)", ncol=1)
+    return handles
 
 
 def plot_orbit_diagram(res: dict, *, name: str, path: str, title: str = "",

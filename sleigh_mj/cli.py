@@ -26,6 +26,7 @@ import numpy as np
 
 from . import _io, averaging, kernels, reduced
 from . import render as _render  # (sets MUJOCO_GL=egl unless set: headless)
+from .chaos import ENSEMBLE_ORIGINS
 from .charts import CHART_KINDS
 from .limits import MAX_FRAMES
 from .params import PARAM_NAMES, PARAM_RANGES, PRESET_NOTES, PRESETS, SleighParams, preset
@@ -106,6 +107,16 @@ def _finite(name):
         v = _number(name)(text)
         if not math.isfinite(v):
             raise argparse.ArgumentTypeError(f"--{name} must be a finite number, got {text!r}")
+        return v
+    return conv
+
+
+def _positive(name):
+    def conv(text):
+        v = _number(name)(text)
+        if not (math.isfinite(v) and v > 0):
+            raise argparse.ArgumentTypeError(f"--{name} must be a finite number > 0, "
+                                             f"got {text!r}")
         return v
     return conv
 
@@ -326,10 +337,51 @@ def cmd_realize(args):
               + ("" if sat is None else f"  saturated {sat:.1%}"))
 
 
+def _attractor_summary(a):
+    return {k: a[k] for k in ("label", "regime", "period", "count", "share", "exponents",
+                              "exponents_spread", "point", "points", "centre", "extent")}
+
+
+def cmd_lyapunov_ensemble(args, prm):
+    from . import chaos
+
+    r = chaos.lyapunov_ensemble(prm, args.p0, args.q0, starts=args.starts,
+                                spread=args.start_spread, origin=args.start_from,
+                                transient=args.transient, periods=args.periods, seed=args.seed)
+    out = {k: r[k] for k in ("exponents", "stderr", "stderr_within", "stderr_between",
+                             "kaplan_yorke", "kaplan_yorke_stderr", "kaplan_yorke_stderr_between",
+                             "kaplan_yorke_stderr_within", "regime", "final_state",
+                             "divergence", "transient", "periods", "starts", "start_spread",
+                             "origin", "centre", "seed", "members", "escaped",
+                             "escaped_starts")}
+    out["history"] = [[int(n), float(a), float(b)] for n, a, b in r["history"]]
+    out["per_start"] = r["per_start"]
+    out["attractors"] = [_attractor_summary(a) for a in r["attractors"]]
+    out.update(p0=args.p0, q0=args.q0, steps=kernels.steps_for(prm), params=prm.as_dict())
+    if args.json:
+        emit(out)
+        return
+    if r["members"] == 0:
+        print(f"all {r['starts']} orbits escaped (unbounded growth): no exponents")
+        return
+    L, se = r["exponents"], r["stderr"]
+    print(f"Lyapunov exponents of the map from {r['starts']} starts ({r['members']} on the "
+          f"main attractor, {r['escaped']} escaped): {L[0]:.5f} +- {se[0]:.1e}, "
+          f"{L[1]:.5f} +- {se[1]:.1e} (per period; between starts "
+          f"{r['stderr_between'][0]:.1e}, {r['stderr_between'][1]:.1e}; within "
+          f"{r['stderr_within'][0]:.1e}, {r['stderr_within'][1]:.1e}); Kaplan-Yorke "
+          f"dimension {r['kaplan_yorke']:.4f} +- {r['kaplan_yorke_stderr']:.4f}; regime: "
+          f"{r['regime']}")
+    for i, a in enumerate(r["attractors"]):
+        print(f"  attractor {i + 1}: {a['label']}, {a['count']} of {r['starts']} starts")
+
+
 def cmd_lyapunov(args):
     from . import chaos
 
     prm = params_from(args)
+    if args.starts is not None:
+        return cmd_lyapunov_ensemble(args, prm)
     r = chaos.lyapunov(prm, args.p0, args.q0, transient=args.transient, periods=args.periods)
     if r.escaped:
         regime = chaos.Regime("escape", 0, chaos.REGIMES["escape"])
@@ -416,10 +468,17 @@ def cmd_chart(args):
                "shape": [len(res["y"]), len(res["x"])], "params": prm.as_dict()}
     if "escaped" in res:
         summary["escaped"] = int(res["escaped"].sum())
+    if "finite" in res:
+        summary["non_finite"] = int((~res["finite"]).sum())
+    if args.kind == "basins":
+        summary["basin_fractions"] = res["basin_fractions"]
+        summary["attractors"] = [_attractor_summary(a) for a in res["attractors"]]
     if args.json:
         emit(summary)
     else:
         print(f"wrote {args.out}" + (f" and {args.png}" if args.png else ""))
+        for k, v in summary.get("basin_fractions", {}).items():
+            print(f"  {100 * v:6.2f} %  {k}")
 
 
 def cmd_derive(args):
@@ -558,6 +617,15 @@ def build_parser() -> argparse.ArgumentParser:
     _state_flags(p)
     p.add_argument("--transient", type=_int_range("transient", 0), default=1000)
     p.add_argument("--periods", type=_int_range("periods", 2), default=10000)
+    p.add_argument("--starts", type=_int_range("starts", 1, 100000), default=None,
+                   help="an ensemble of N orbits run together, with between-start errors")
+    p.add_argument("--start-spread", type=_positive("start-spread"), default=0.1,
+                   help="largest offset R of the starts in p and in q (default 0.1)")
+    p.add_argument("--start-from", choices=ENSEMBLE_ORIGINS, default="attractor",
+                   help="centre of the starts: the point reached after the transient "
+                   "(default) or --p0 --q0 themselves")
+    p.add_argument("--seed", type=_int_range("seed", 0), default=0,
+                   help="seed of the start offsets (default 0)")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_lyapunov)
 
@@ -587,7 +655,8 @@ def build_parser() -> argparse.ArgumentParser:
     _state_flags(p)
     p.add_argument("--kind", choices=CHART_KINDS, required=True)
     p.add_argument("--x", type=_text("x"), required=True,
-                   help="NAME:START:STOP:COUNT (horizontal axis)")
+                   help="NAME:START:STOP:COUNT (horizontal axis; NAME a parameter, or p0/q0 "
+                   "for initial conditions)")
     p.add_argument("--y", type=_text("y"), required=True,
                    help="NAME:START:STOP:COUNT (vertical axis)")
     p.add_argument("--transient", type=_int_range("transient", 0), default=1000)

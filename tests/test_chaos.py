@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from sleigh_mj import charts, chaos, kernels, preset, reduced
+from sleigh_mj import SleighParams, charts, chaos, kernels, preset, reduced
 from sleigh_mj.cli import main
 
 
@@ -287,3 +287,87 @@ def test_cli_chart_and_orbit_diagram_write_files(tmp_path, capsys):
                  "--out", str(tmp_path / "bad.npz")]) == 2
     assert "--x" in capsys.readouterr().err
     assert not (tmp_path / "bad.npz").exists() and not (tmp_path / "bad.npz.parts").exists()
+
+
+# --- issue 14: correctness fixes ---------------------------------------------------------
+
+def test_kaplan_yorke_follows_the_definition_and_never_exceeds_two():
+    # sorted first; D = n = 2 once the sum of all exponents is non-negative
+    assert chaos.kaplan_yorke([-0.1, 0.5]) == 2.0
+    assert chaos.kaplan_yorke([-0.4, 0.2]) == pytest.approx(1.5)  # order does not matter
+    assert chaos.kaplan_yorke([0.3, -0.3]) == 2.0  # partial sum exactly 0: j = 2
+    rng = np.random.default_rng(14)
+    for L in rng.normal(scale=1.0, size=(2000, 2)):
+        d = chaos.kaplan_yorke(L)
+        assert 0.0 <= d <= 2.0
+        a, b = sorted(L, reverse=True)
+        if a >= 0 > a + b:
+            assert d == pytest.approx(1 + a / abs(b))
+
+
+def test_lyapunov_exponents_descending_over_a_short_run():
+    # mu = 0.999999 from rest, 10 periods: the kernel's first Gram-Schmidt column carried
+    # -0.00635 and the second 0.078 (dimension 13.3 was printed)
+    r = chaos.lyapunov(SleighParams(mu=0.999999), 0.0, 0.0, transient=0, periods=10)
+    assert r.exponents[0] >= r.exponents[1]
+    assert r.exponents[0] == pytest.approx(0.0781, abs=1e-3)  # the larger one, now first
+    assert 1.0 <= r.kaplan_yorke <= 2.0
+    assert (r.history[:, 0] >= r.history[:, 1]).all()
+    # the stderr follows its exponent: the batch engine returns the same pairs, sorted
+    b = chaos.lyapunov_batch(kernels.pack(SleighParams(mu=0.999999))[:, None], [0.0], [0.0],
+                             transient=0, periods=10)
+    np.testing.assert_array_equal(b["exponents"][:, 0], r.exponents)
+    np.testing.assert_array_equal(b["stderr"][:, 0], r.stderr)
+
+
+def test_classify_never_calls_two_negative_exponents_chaotic():
+    prm = SleighParams(mu=0.999999)
+    r = chaos.lyapunov(prm, 0.0, 0.0, transient=1000, periods=1000)
+    assert (r.exponents < 0).all()  # about -0.0025 and -0.0038
+    tail = reduced.poincare_map(prm, *r.final_state, 33)
+    reg = chaos.classify(tail, r.exponents)
+    assert reg.kind != "chaotic"
+    assert reg.kind == "periodic" and reg.code == chaos.REGIMES["periodic"]
+    # synthetic: an unresolved orbit with both exponents negative, in either order
+    rng = np.random.default_rng(1)
+    noise = rng.normal(size=(100, 2))
+    assert chaos.classify(noise, [-0.01, -0.5]).kind == "periodic"
+    assert chaos.classify(noise, [-0.5, 0.3]).kind == "chaotic"
+    # NaN exponents are an escape, never a regime (even on a fixed point)
+    assert chaos.classify(np.zeros((40, 2)), [math.nan, math.nan]).kind == "escape"
+
+
+def test_non_finite_monodromy_and_exponents_are_errors_not_regimes(capsys):
+    # an orbit that leaves the floating-point range within the period: no "stable"
+    with pytest.raises(reduced.DivergenceError, match="no monodromy matrix"):
+        chaos.monodromy(SleighParams(), 1e308, 0.0)
+    assert main(["monodromy", "--p0", "1e308", "--json"]) == 1
+    io = capsys.readouterr()
+    assert io.out == "" and "error" in io.err and "stable" not in io.err
+    assert len(io.err.strip().splitlines()) == 1
+    # J = 1e-300 (the issue's --a 0 --s 0 --I0 1e-300, now below the I0 range: exit 2): the
+    # orbit sits at rest but the tangent overflows -> in a batch an escape with
+    # tangent_failed, never "fixed point"
+    assert main(["lyapunov", "--a", "0", "--s", "0", "--I0", "1e-300", "--transient", "10",
+                 "--periods", "10", "--json"]) == 2
+    io = capsys.readouterr()
+    assert io.out == "" and "--I0" in io.err and "fixed point" not in io.err
+    prm = kernels.pack(SleighParams(a=0.0, s=0.0))
+    prm[kernels.I0] = prm[kernels.J] = 1e-300
+    b = chaos.lyapunov_batch(prm[:, None], [0.0], [0.0], transient=10, periods=10)
+    assert not b["alive"][0] and b["tangent_failed"][0] and np.isnan(b["exponents"]).all()
+    assert (b["p"][0], b["q"][0]) == (0.0, 0.0)  # the orbit itself stayed at rest
+    assert not chaos.monodromy_batch(prm[:, None], 0.0, 0.0)["finite"][0]
+
+
+def test_instability_chart_marks_non_finite_matrices(tmp_path):
+    # every point of a normal chart is finite; a non-finite one (reachable only outside the
+    # parameter ranges now) is drawn blank with its own legend entry, never as stable
+    res = charts.chart("instability", preset("fig4"), ("nu1", 0.0, 0.6, 3), ("mu", 0.6, 0.9, 2),
+                       out=str(tmp_path / "i.npz"), workers=1)
+    assert res["finite"].all() and res["finite"].shape == (2, 3)
+    res["multiplier_abs"][:, 0, 0] = np.nan
+    res["finite"][0, 0] = False
+    png = tmp_path / "i.png"
+    charts.plot_chart(res, kind="instability", x_name="nu1", y_name="mu", path=str(png))
+    assert png.stat().st_size > 1000

@@ -105,5 +105,6 @@ def test_bench_quick_json(capsys):
     # and with the tangent dynamics (state and one-period tangent matrix)
     assert js["lyapunov_err"] <= max(js["scipy_lyapunov_err"], 1e-12)
     for key in ("lyapunov_periods_per_s", "lyapunov_single_orbit_periods_per_s",
-                "scipy_lyapunov_periods_per_s", "chart_periods_per_s"):
+                "scipy_lyapunov_periods_per_s", "chart_periods_per_s", "basins_periods_per_s",
+                "basins_100x100_projected_s"):
         assert js[key] > 0
