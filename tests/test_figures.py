@@ -57,6 +57,13 @@ def test_report_numbers(quick_run):
     assert _row(res, "fig11", "Kaplan-Yorke dimension, Fig 11c")["value"] == pytest.approx(1.17, abs=0.02)
     b = _row(res, "fig11", "Kaplan-Yorke dimension, Fig 11b")
     assert (b["verdict"] == "reproduced") == (abs(b["value"] - 1.84) < 0.05)
+    # Fig 11b: backed by a basin chart over starts (quick: 30 x 30), shares per attractor;
+    # the Kaplan-Yorke rows carry the ensemble's between-start error
+    basin = _row(res, "fig11", "attractors reached from a grid of starts, Fig 11b")
+    assert 0.0 <= basin["value"] <= 1.0 and "A1 fixed point" in basin["computed"]
+    assert "30 x 30" in basin["conditions"] and "quick" in basin["conditions"]
+    assert (basin["verdict"] == "reproduced") == (basin["value"] > 0)
+    assert "between-start error" in _row(res, "fig11", "Kaplan-Yorke dimension, Fig 11a")["computed"]
     # Fig 13: nearly constant dimension under friction
     assert _row(res, "fig13", "the Kaplan-Yorke")["value"] < 0.1
     # physical knives: one row per realization for acceleration and for chaos
