@@ -18,7 +18,8 @@ def main(out_dir, *, quick=False, workers=None):
     c = QUICK if quick else dict(COUNT=COUNT, TRANSIENT=TRANSIENT, KEEP=KEEP, LYAP=LYAP)
     prm = preset(PRESET)
     od = charts.orbit_diagram(prm, ("mu", *MU_RANGE, c["COUNT"]), p0=START[0], q0=START[1],
-                              transient=c["TRANSIENT"], keep=c["KEEP"], lyap_periods=c["LYAP"])
+                              transient=c["TRANSIENT"], keep=c["KEEP"], lyap_periods=c["LYAP"],
+                              workers=workers)
     png = f"{out_dir}/fig09.png"
     charts.plot_orbit_diagram(od, name="mu", path=png,
                               title="Fig 9: $I_0=0.15, \\nu_1=0.35, \\nu_3=0.1, \\varepsilon=1, a=0, s=0.1$")

@@ -18,7 +18,8 @@ from scipy.integrate import solve_ivp
 from . import kernels, reduced
 from .params import SleighParams
 
-__all__ = ["bench_reduced"]
+__all__ = ["bench_reduced", "bench_dask", "bench_rollout",
+           "bench_fullbody_point"]
 
 
 def _scipy_map(params, p0, q0, n, rtol, atol):
@@ -327,6 +328,134 @@ def bench_basins(params: SleighParams, *, nx: int = 32, ny: int = 16, transient:
             "basins_over_chart": tb / tl}
 
 
+def bench_dask(params: SleighParams, *, nx: int = 100, ny: int = 100, transient: int = 100,
+               periods: int = 100, workers: int = 2, repeats: int = 2) -> dict:
+    """Reduced-chart throughput on a Dask ``LocalCluster`` against the local pool.
+
+    Both run the same ``nx x ny`` Lyapunov chart with ``workers`` processes (the
+    cluster's one-thread workers, the pool's forked processes); each is warmed up
+    first (the cluster's start-up is not timed) and the best of ``repeats`` runs
+    counts.  Returns ``chart_dask_local_periods_per_s``, ``chart_pool_periods_per_s``,
+    ``chart_dask_local_efficiency`` (the first over the second; target >= 0.85) and
+    ``chart_dask_identical`` (the two charts' arrays equal bit for bit).
+    """
+    import os
+    import tempfile
+
+    from . import charts, executor
+
+    try:
+        import distributed  # noqa: F401
+    except ImportError:
+        return {"chart_dask_local_periods_per_s": None,
+                "chart_dask_note": "dask[distributed] is not installed (the cluster extra)"}
+    x = ("mu", max(params.mu - 0.05, 0.01), min(params.mu + 0.05, 0.99), nx)
+    y = ("nu1", params.nu1, params.nu1 + 0.1, ny)
+    work = nx * ny * (transient + periods)
+    best, res = {"pool": 0.0, "dask": 0.0}, {}
+    with tempfile.TemporaryDirectory() as tmp:
+        def run(name, **kw):
+            out = os.path.join(tmp, f"{name}.npz")
+            t = time.perf_counter()
+            r = charts.chart("lyapunov", params, x, y, out=out, transient=transient,
+                             periods=periods, **kw)
+            dt = time.perf_counter() - t
+            os.unlink(out)
+            return r, work / dt
+
+        charts.chart("lyapunov", params, x, y, out=os.path.join(tmp, "w.npz"), workers=workers,
+                     transient=2, periods=2)
+        with executor.executor(scheduler=f"local:{workers}") as ex:
+            kw = {"scheduler": ex.address}
+            charts.chart("lyapunov", params, x, y, out=os.path.join(tmp, "dw.npz"),
+                         transient=2, periods=2, **kw)
+            for _ in range(repeats):
+                res["pool"], r = run("pool", workers=workers)
+                best["pool"] = max(best["pool"], r)
+                res["dask"], r = run("dask", **kw)
+                best["dask"] = max(best["dask"], r)
+    same = all(np.array_equal(res["pool"][k], res["dask"][k], equal_nan=True)
+               for k in res["pool"])
+    return {"chart_dask_local_periods_per_s": best["dask"],
+            "chart_pool_periods_per_s": best["pool"],
+            "chart_dask_local_efficiency": best["dask"] / best["pool"],
+            "chart_dask_identical": bool(same), "chart_dask_workers": workers,
+            "chart_dask_grid": f"{nx}x{ny}, {transient}+{periods} periods"}
+
+
+def bench_rollout(params: SleighParams, *, points: int = 8, periods: int = 2,
+                  steps_per_period: int = 800) -> dict:
+    """``mujoco.rollout`` of a full-body chart chunk on 2 threads against 1.
+
+    ``2 * points`` trajectories (a chunk's pairs), ``periods`` one-period rollouts
+    each, as :func:`fullbody_charts.chunk` runs them.  Returns
+    ``mujoco_rollout_steps_per_s_1thread``, ``..._2threads`` and
+    ``mujoco_rollout_threads_speedup`` (target >= 1.7 on two free cores).
+    """
+    import mujoco
+    from mujoco import rollout
+
+    from . import fullbody_charts
+    from .fullbody import SleighSim
+
+    spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
+    models, starts = [], []
+    for i in range(points):
+        prm = params.replace(mu=min(0.99, params.mu + 0.002 * i))
+        sm = fullbody_charts.build_model(prm, steps_per_period=steps_per_period)
+        for dp in (0.0, fullbody_charts.D0):
+            sim = SleighSim(sm, p0=0.5 + dp, q0=0.05)
+            st = np.empty(mujoco.mj_stateSize(sm.model, spec))
+            mujoco.mj_getState(sm.model, sim.data, st, spec)
+            models.append(sm.model)
+            starts.append(st)
+    starts = np.array(starts)
+    rates, finals = {}, {}
+    for n in (1, 2):
+        datas = [mujoco.MjData(models[0]) for _ in range(n)]
+        with rollout.Rollout(nthread=n) as pool:
+            pool.rollout(models, datas, starts, nstep=10)  # warm-up
+            t = time.perf_counter()
+            for _ in range(periods):
+                out, _ = pool.rollout(models, datas, starts, nstep=steps_per_period)
+            rates[n] = len(models) * periods * steps_per_period / (time.perf_counter() - t)
+            finals[n] = out[:, -1].copy()
+    return {"mujoco_rollout_steps_per_s_1thread": rates[1],
+            "mujoco_rollout_steps_per_s_2threads": rates[2],
+            "mujoco_rollout_threads_speedup": rates[2] / rates[1],
+            "mujoco_rollout_identical": bool(np.array_equal(finals[1], finals[2]))}
+
+
+def bench_fullbody_point(params: SleighParams, *, points: int = 2, periods: int = 100,
+                         transient: int = 1000, averaged: int = 1000) -> dict:
+    """Seconds per grid point of a full-body Lyapunov chart (one process, one thread).
+
+    A chunk of ``points`` points runs ``periods`` transient + ``periods`` averaged
+    periods at the default 800 RK4 steps a period; the cost is linear in the
+    one-period runs (``A`` over transient + averaged periods, ``B`` over the last
+    ``min(transient, 50)`` transient periods and the averaged ones), so it is scaled
+    to ``transient + averaged`` (the chart's defaults 1000 + 1000).  Returns
+    ``fullbody_chart_point_s`` (at those defaults), ``fullbody_chart_point_s_500_500``
+    (at Fig 10g's 500 + 500) and ``fullbody_period_run_s`` (one period of one run).
+    """
+    from . import fullbody_charts as fc
+
+    pts = [params.replace(mu=min(0.99, params.mu + 0.002 * i)).as_dict() for i in range(points)]
+    opts = dict(p0=0.0, q0=0.0, transient=periods, periods=periods,
+                steps_per_period=fc.DEFAULT_STEPS_PER_PERIOD, threads=1)
+    fc.chunk("lyapunov", pts[:1], dict(opts, transient=1, periods=2))  # warm-up
+
+    def runs(t, p):
+        return t + min(t, fc.WARM) + 2 * p
+
+    t0 = time.perf_counter()
+    fc.chunk("lyapunov", pts, opts)
+    per_run = (time.perf_counter() - t0) / points / runs(periods, periods)
+    return {"fullbody_chart_point_s": per_run * runs(transient, averaged),
+            "fullbody_chart_point_s_500_500": per_run * runs(500, 500),
+            "fullbody_period_run_s": per_run}
+
+
 def bench_render(params: SleighParams, *, frames: int = 60) -> dict:
     """Frames per second of ``sleigh-mj render`` at 640 x 480 (EGL), encoding included."""
     import os
@@ -368,5 +497,12 @@ def run_all(params: SleighParams, *, quick: bool = False) -> dict:
                            transient=50 if quick else 500, periods=50 if quick else 500))
     out.update(bench_basins(params, nx=8 if quick else 64, ny=8 if quick else 32,
                             transient=50 if quick else 500, periods=50 if quick else 500))
+    out.update(bench_dask(params, nx=12 if quick else 100, ny=12 if quick else 100,
+                          transient=20 if quick else 100, periods=20 if quick else 100,
+                          repeats=1 if quick else 2))
+    out.update(bench_rollout(params, points=2 if quick else 8, periods=1 if quick else 2,
+                             steps_per_period=200 if quick else 800))
+    out.update(bench_fullbody_point(params, points=1 if quick else 2,
+                                    periods=5 if quick else 100))
     out.update(bench_render(params, frames=15 if quick else 60))
     return out

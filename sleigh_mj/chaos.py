@@ -391,10 +391,11 @@ MAX_PERIOD = 16
 CLASSIFY_TAIL = 2 * MAX_PERIOD + 2
 
 #: Regime codes used in charts (``regime`` arrays hold these integers).
-REGIMES = {"escape": -1, "chaotic": 0, "quasiperiodic": 17, "periodic": 18}
+REGIMES = {"warning": -2, "escape": -1, "chaotic": 0, "quasiperiodic": 17, "periodic": 18}
 # Codes 1..16: period-k cycle (1 = fixed point).  REGIMES maps the rest; "periodic" is a
 # contracting orbit (L1 < 0) whose cycle was not resolved: longer than max_period, or
-# not yet converged to CYCLE_TOL.
+# not yet converged to CYCLE_TOL; "warning": a full-body (MuJoCo) run that MuJoCo
+# stopped (full-body charts only).
 
 
 @dataclasses.dataclass

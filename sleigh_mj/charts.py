@@ -9,10 +9,13 @@
   run over the initial conditions ``p0``, ``q0``; every other point starts from
   the same state.  Points are computed in fixed chunks of
   :data:`CHUNK` (a batch for the vectorised kernels), the chunks are spread
-  over worker processes, and each finished chunk is written to disk at once
-  (atomically, under a name unique to the process) beside the output, so an
-  interrupted run resumes where it stopped.  The numbers do not depend on the
-  number of workers.  The folder of parts holds a lock file with the process
+  over the sweep executor (:mod:`executor`: local processes or a Dask
+  cluster), and each finished chunk is written to disk at once (atomically,
+  under a name unique to the process) beside the output, so an interrupted run
+  resumes where it stopped.  The numbers do not depend on the executor or the
+  number of workers.  With ``engine="mujoco"`` the lyapunov and regime charts
+  are computed from full-body MuJoCo runs instead (:mod:`fullbody_charts`).
+  The folder of parts holds a lock file with the process
   id: a second run on the same ``out`` while the first is alive is refused with
   one line naming it; a damaged part is recomputed (with a note on stderr); a
   damaged manifest is reported with what to do.  The work and memory of a grid
@@ -22,7 +25,8 @@
   reaches (:func:`chaos.identify_attractors`), with ``basin_fractions`` (Fig 11b).
 
 Escaped points (unbounded growth) are a category of their own (regime code
--1, exponent NaN with ``escaped`` True), never a colour of the exponent map.
+-1, exponent NaN with ``escaped`` True), never a colour of the exponent map;
+so are full-body runs that MuJoCo stopped (regime code -2, ``warned``).
 """
 
 from __future__ import annotations
@@ -30,7 +34,6 @@ from __future__ import annotations
 import hashlib
 import json
 import math
-import multiprocessing as mp
 import os
 import shutil
 import zipfile
@@ -41,9 +44,13 @@ from . import _io, chaos, kernels, limits, reduced
 from .params import PARAM_NAMES, PARAM_SYMBOLS, SleighParams
 
 __all__ = ["orbit_diagram", "chart", "basins", "parse_range", "CHART_KINDS", "CHUNK",
+           "FULLBODY_CHUNK", "ENGINES",
            "START_NAMES", "plot_chart", "plot_orbit_diagram"]
 
 CHUNK = 32
+#: Points per chunk of a full-body chart (each point costs seconds; see the README).
+FULLBODY_CHUNK = 8
+ENGINES = ("reduced", "mujoco")
 CHART_KINDS = ("lyapunov", "regime", "instability", "basins")
 #: Axes over initial conditions (at ``tau = 0``) rather than parameters.
 START_NAMES = ("p0", "q0")
@@ -117,6 +124,7 @@ def _check_grid(params, rngs, flags):
 
 def orbit_diagram(params: SleighParams, vary: tuple, *, p0: float = 0.0, q0: float = 0.0,
                   transient: int = 500, keep: int = 100, lyap_periods: int = 500,
+                  workers: int | None = None, scheduler: str | None = None,
                   quiet: bool = True) -> dict:
     """``q`` on the attractor of the map against one parameter, by continuation.
 
@@ -132,6 +140,9 @@ def orbit_diagram(params: SleighParams, vary: tuple, *, p0: float = 0.0, q0: flo
         Periods discarded and kept (``>= 2``) at each value.
     lyap_periods : int
         Periods averaged for the exponents at each value (0: none).
+    workers, scheduler
+        Where the exponents' chunks run (see :func:`chart`); the continuation
+        itself is sequential.
 
     Returns
     -------
@@ -165,37 +176,54 @@ def orbit_diagram(params: SleighParams, vary: tuple, *, p0: float = 0.0, q0: flo
     packed = kernels.pack_batch(prm_at)
     steps = kernels.steps_for(packed)  # one step for the whole diagram
     limits.check_run(per_value, steps, n, flags=flags)
-    with _io.progress(n, desc="orbit diagram", quiet=quiet) as bar:
-        for i, prm in enumerate(prm_at):
-            pts = reduced.poincare_map(prm, p, q, transient + keep, on_escape="truncate",
-                                       steps=steps)
-            if len(pts) < transient + keep + 1:
-                escaped[i] = True
-                p, q = float(p0), float(q0)  # restart the continuation from the start
+    from . import executor as _ex
+
+    # opened first, so a bad or unreachable scheduler fails before any work
+    pool = _ex.executor(workers=workers if n > CHUNK else 1, scheduler=scheduler)
+    try:
+        with _io.progress(n, desc="orbit diagram", quiet=quiet) as bar:
+            for i, prm in enumerate(prm_at):
+                pts = reduced.poincare_map(prm, p, q, transient + keep, on_escape="truncate",
+                                           steps=steps)
+                if len(pts) < transient + keep + 1:
+                    escaped[i] = True
+                    p, q = float(p0), float(q0)  # restart the continuation from the start
+                    bar.update()
+                    continue
+                P[i], Q[i] = pts[-keep:, 0], pts[-keep:, 1]
+                p, q = float(pts[-1, 0]), float(pts[-1, 1])
+                half = reduced.trajectory(prm, p, q, 1, samples=2, steps=steps)
+                asym[i] = math.hypot(half.p[1] - p, half.q[1] + q)
                 bar.update()
-                continue
-            P[i], Q[i] = pts[-keep:, 0], pts[-keep:, 1]
-            p, q = float(pts[-1, 0]), float(pts[-1, 1])
-            half = reduced.trajectory(prm, p, q, 1, samples=2, steps=steps)
-            asym[i] = math.hypot(half.p[1] - p, half.q[1] + q)
-            bar.update()
-    # exponents from the continued points, CHUNK values at a time through the vectorised
-    # kernel (the numbers of chaos.lyapunov run on each value alone)
+        # exponents from the continued points, CHUNK values a chunk through the vectorised
+        # kernel (the numbers of chaos.lyapunov run on each value alone), on the executor
+        ok = np.flatnonzero(~escaped)
+        if lyap_periods > 0 and ok.size:
+            tasks = {c // CHUNK: (packed[:, ok[c:c + CHUNK]], P[ok[c:c + CHUNK], -1],
+                                  Q[ok[c:c + CHUNK], -1], int(lyap_periods), int(steps))
+                     for c in range(0, ok.size, CHUNK)}
+
+            def done(j, e):
+                ex[ok[j * CHUNK:(j + 1) * CHUNK]] = e.T
+
+            with _io.progress(len(tasks), desc="exponents", quiet=quiet) as bar:
+                _ex.run_chunks(pool, _diagram_exponents, tasks, done, bar=bar)
+    finally:
+        pool.shutdown()
     ok = np.flatnonzero(~escaped)
-    if lyap_periods > 0:
-        bar = _io.progress(ok.size, desc="exponents", quiet=quiet)
-        for c in range(0, ok.size, CHUNK):
-            idx = ok[c:c + CHUNK]
-            r = chaos.lyapunov_batch(packed[:, idx], P[idx, -1], Q[idx, -1], transient=0,
-                                     periods=lyap_periods, batches=5, steps=steps)
-            ex[idx] = r["exponents"].T
-            bar.update(idx.size)
-        bar.close()
     for i in ok:
         regime[i] = chaos.classify(np.column_stack([P[i], Q[i]]),
                                    ex[i] if lyap_periods > 0 else None).code
     return {"values": vals, "p": P, "q": Q, "exponents": ex, "asymmetry": asym,
             "regime": regime, "escaped": escaped}
+
+
+def _diagram_exponents(task):
+    """Exponents of one chunk of an orbit diagram: ``(prms, p, q, periods, steps)``."""
+    prms, p, q, periods, steps = task
+    # z = q at tau = 0
+    return chaos.lyapunov_batch(prms, p, q, transient=0, periods=periods, batches=5,
+                                steps=steps)["exponents"]
 
 
 # --- charts --------------------------------------------------------------------------
@@ -218,6 +246,7 @@ def _chunk_work(task):
     r = chaos.lyapunov_batch(prms, p0, q0, transient=opts["transient"],
                              periods=opts["periods"], batches=5, steps=steps)
     out["exponents"] = r["exponents"]
+    out["stderr"] = r["stderr"]
     out["escaped"] = ~r["alive"]
     if kind == "basins":
         tails, alive = chaos.attractor_tails(prms, r["p"], r["q"], steps=steps)
@@ -241,18 +270,30 @@ def _chunk_work(task):
     return out
 
 
-def _signature(kind, params, x, y, opts, steps):
+def _signature(kind, params, x, y, opts, steps, engine="reduced"):
     d = {"kind": kind, "params": params.as_dict(), "x": list(x), "y": list(y), "opts": opts,
-         "chunk": CHUNK, "steps": int(steps)}
+         "chunk": FULLBODY_CHUNK if engine == "mujoco" else CHUNK, "steps": int(steps)}
     if kind == "basins":
         d["tail"] = chaos.ATTRACTOR_TAIL
+    if engine != "reduced":  # (keeps the digests of unfinished reduced charts valid)
+        d["engine"] = engine
     return d, hashlib.sha256(json.dumps(d, sort_keys=True).encode()).hexdigest()[:16]
+
+
+def _fullbody_chunk_work(task):
+    """One chunk of a full-body chart: ``task = (kind, params_dicts, opts)``."""
+    from . import fullbody_charts
+
+    kind, prms, opts = task
+    return fullbody_charts.chunk(kind, prms, opts)
 
 
 def chart(kind: str, params: SleighParams, x: tuple, y: tuple, *, out: str,
           p0: float = 0.0, q0: float = 0.0, transient: int = 1000, periods: int = 1000,
-          workers: int | None = None, quiet: bool = True, command: str | None = None) -> dict:
-    """Compute a chart over two parameters, resumable, on all cores.
+          workers: int | None = None, scheduler: str | None = None, engine: str = "reduced",
+          knife: str = "ideal", steps_per_period: int | None = None, threads: int = 1,
+          quiet: bool = True, command: str | None = None) -> dict:
+    """Compute a chart over two parameters, resumable, on all cores or a Dask cluster.
 
     Parameters
     ----------
@@ -267,28 +308,59 @@ def chart(kind: str, params: SleighParams, x: tuple, y: tuple, *, out: str,
         ``basins`` needs both axes over initial conditions; ``instability`` none.
     out : str
         The ``.npz`` to write; finished chunks are kept in ``out + ".parts/"`` until
-        the chart is complete, and a rerun with the same arguments resumes from them.
+        the chart is complete, and a rerun with the same arguments resumes from them
+        (whatever executor runs it).  ``parts/runs.json`` records the executor of
+        each run (scheduler address, workers).
     p0, q0 : float
         Start of every orbit (at ``tau = 0``) where an axis does not vary it.
     transient, periods : int
         Periods discarded, and averaged for the exponents.
     workers : int, optional
-        Processes (default: all cores).  The result does not depend on it.
+        Local processes (default: all cores).  The result does not depend on it.
+    scheduler : str, optional
+        A Dask scheduler (``local:N``, ``tcp://HOST:PORT``; see
+        :func:`executor.executor`); default ``SLEIGH_MJ_SCHEDULER`` or the local pool.
+    engine : {"reduced", "mujoco"}
+        ``mujoco``: every point from full-body MuJoCo runs (:mod:`fullbody_charts`;
+        ``lyapunov`` and ``regime`` over parameter axes), :data:`FULLBODY_CHUNK`
+        points a chunk, in one :mod:`mujoco.rollout` batch.
+    knife : str
+        Knife edge of the full-body model (:data:`fullbody_charts.KNIVES`).
+    steps_per_period : int, optional
+        MuJoCo RK4 steps per period (default
+        :data:`fullbody_charts.DEFAULT_STEPS_PER_PERIOD`).
+    threads : int
+        Rollout threads inside each full-body chunk (the numbers do not depend on it).
 
     Returns
     -------
     dict of ndarray
-        ``x``, ``y`` (the axis values); ``L1``, ``L2`` (ny, nx) or, for
+        ``x``, ``y`` (the axis values); ``L1``, ``L2``, ``L1_err`` (the standard
+        error of ``L1`` from batch means) (ny, nx) or, for
         ``instability``, ``multiplier_abs`` (2, ny, nx), ``unstable`` and ``finite``
         (False where the one-period matrix overflowed: neither stable nor unstable);
         ``regime`` (ny, nx) for ``regime`` and ``basins``; ``escaped`` (ny, nx) (not
         for ``instability``); for ``basins`` also ``basin`` (ny, nx) the attractor's
         index (-1: escape), ``attractors`` (list of dict, :func:`chaos.identify_attractors`)
-        and ``basin_fractions`` (dict: label -> share of the starts, ``escape`` included).
+        and ``basin_fractions`` (dict: label -> share of the starts, ``escape`` included);
+        for the ``mujoco`` engine also ``warned`` (ny, nx) (MuJoCo stopped the run;
+        regime code -2) and ``L2`` all NaN (the pair measures the largest exponent only).
     """
+    from . import executor as _ex
+
     if kind not in CHART_KINDS:
         raise ValueError(f"--kind must be one of {', '.join(CHART_KINDS)}, got {kind!r}")
+    if engine not in ENGINES:
+        raise ValueError(f"--engine must be one of {', '.join(ENGINES)}, got {engine!r}")
+    if engine == "reduced" and knife != "ideal":
+        raise ValueError(f"--knife {knife} needs --engine mujoco (the reduced model has the "
+                         "ideal knife edge only)")
+    if engine == "mujoco" and kind not in ("lyapunov", "regime"):
+        raise ValueError(f"--kind {kind} is a reduced-model chart; with --engine mujoco use "
+                         "lyapunov or regime")
     x, y = _check_grid(params, [x, y], ["--x", "--y"])
+    if engine == "mujoco" and (x[0] in START_NAMES or y[0] in START_NAMES):
+        raise ValueError("--engine mujoco charts run over parameters, not p0 or q0")
     if x[0] == y[0]:
         raise ValueError(f"--x and --y must vary different parameters, both are {x[0]!r}")
     if kind == "basins" and not (x[0] in START_NAMES and y[0] in START_NAMES):
@@ -299,8 +371,11 @@ def chart(kind: str, params: SleighParams, x: tuple, y: tuple, *, out: str,
                          "p0 or q0")
     transient = kernels.check_count(transient, 0, "transient")
     periods = kernels.check_count(periods, 2, "periods")
+    threads = kernels.check_count(threads, 1, "threads")
     if not (math.isfinite(p0) and math.isfinite(q0)):
         raise ValueError(f"--p0 and --q0 must be finite numbers, got {p0!r}, {q0!r}")
+    if scheduler is not None:
+        _ex.parse_scheduler(scheduler)  # a malformed value fails before anything else
     opts = {"p0": float(p0), "q0": float(q0), "transient": transient, "periods": periods}
     points = float(x[3]) * y[3]
     flags = "--x/--y counts" if kind == "instability" else "--x/--y counts/--transient/--periods"
@@ -310,7 +385,25 @@ def chart(kind: str, params: SleighParams, x: tuple, y: tuple, *, out: str,
                         * points, flags="--x/--y counts")
     tail = {"regime": chaos.CLASSIFY_TAIL - 1, "basins": chaos.ATTRACTOR_TAIL - 1}.get(kind, 0)
     per_point = 1 if kind == "instability" else transient + -(-periods // 5) * 5 + tail
-    limits.check_run(per_point, kernels.DEFAULT_STEPS, points, flags=flags)  # at least
+    if engine == "mujoco":
+        from . import fullbody_charts
+
+        if knife not in fullbody_charts.KNIVES:
+            raise ValueError(f"--knife must be one of {', '.join(fullbody_charts.KNIVES)} "
+                             f"with --engine mujoco, got {knife!r}")
+        spp = fullbody_charts.DEFAULT_STEPS_PER_PERIOD if steps_per_period is None \
+            else kernels.check_count(steps_per_period, 16, "steps-per-period")
+        if spp > limits.MAX_MUJOCO_STEPS_PER_PERIOD:
+            raise ValueError(f"--steps-per-period must be <= "
+                             f"{limits.MAX_MUJOCO_STEPS_PER_PERIOD}, got {spp}")
+        runs = transient + min(transient, fullbody_charts.WARM) + 2 * (-(-periods // 5) * 5)
+        if scheduler is None and not os.environ.get(_ex.ENV):  # a cluster has no such limit
+            limits.check_work(float(runs) * spp * points, flags=flags + "/--steps-per-period",
+                              what="MuJoCo RK4 steps", limit=limits.MAX_MUJOCO_STEPS,
+                              detail=f"{spp} a period, {points:.3g} points")
+        opts.update(steps_per_period=spp, knife=knife)
+    else:
+        limits.check_run(per_point, kernels.DEFAULT_STEPS, points, flags=flags)  # at least
     _io.check_writable(out, "--out")
     xs, ys = _values(x), _values(y)
     X, Y = np.meshgrid(xs, ys)
@@ -323,33 +416,48 @@ def chart(kind: str, params: SleighParams, x: tuple, y: tuple, *, out: str,
             starts[START_NAMES.index(name)] = vals
         else:
             changes.append((name, vals))
-    if changes:
+    if engine == "mujoco":
+        packed = None
+    elif changes:
         packed = kernels.pack_batch(params.replace(**{n: float(v[i]) for n, v in changes})
                                     for i in range(fx.size))
     else:  # both axes over starts: one parameter set
         packed = np.repeat(kernels.pack(params)[:, None], fx.size, axis=1)
-    # one Runge-Kutta step for the whole grid (kernels.steps_for: 64 unless friction is stiff)
-    steps = kernels.steps_for(packed)
-    limits.check_run(per_point, steps, points, flags=flags)
-    sig, digest = _signature(kind, params, x, y, opts, steps)
-    nchunks = -(-fx.size // CHUNK)
+    if engine == "mujoco":
+        grid = [params.replace(**{n: float(v[i]) for n, v in changes}) for i in range(fx.size)]
+        for prm in (grid[0], grid[-1]):  # the model builder's own checks, before any work
+            fullbody_charts.build_model(prm, steps_per_period=spp, knife=knife)
+        work, steps, size = [prm.as_dict() for prm in grid], spp, FULLBODY_CHUNK
+    else:
+        # one Runge-Kutta step for the whole grid (kernels.steps_for: 64 unless friction
+        # is stiff)
+        work, steps, size = packed, kernels.steps_for(packed), CHUNK
+        limits.check_run(per_point, steps, points, flags=flags)
+    sig, digest = _signature(kind, params, x, y, opts, steps, engine)
+    nchunks = -(-fx.size // size)
     parts = os.fspath(out) + ".parts"
-    lock = _lock(parts, out)
-    try:
-        chunks = _resume(parts, out, kind, digest, sig, nchunks, fx.size)
-        _compute(chunks, parts, kind, packed, starts, opts, steps, nchunks, workers, quiet)
-        res = _assemble(kind, [chunks[i] for i in range(nchunks)], xs, ys, X.shape)
-        meta = {"kind": kind, "x_name": x[0], "y_name": y[0], **opts, "steps": int(steps)}
-        extra = {}
-        if kind == "basins":
-            extra = _label_basins(res, [chunks[i] for i in range(nchunks)], X.shape)
-            meta.update(basin_fractions=extra["basin_fractions"],
-                        attractors=[_jsonable(a) for a in extra["attractors"]])
-        _io.save_npz(out, res, params=params, meta=meta, command=command)
-        res.update(extra)
-    except BaseException:
-        _unlock(lock)
-        raise
+    # the executor opens before the parts folder exists: a bad or unreachable scheduler
+    # leaves nothing behind
+    with _ex.executor(workers=workers, scheduler=scheduler) as ex:
+        lock = _lock(parts, out)
+        try:
+            chunks = _resume(parts, out, kind, digest, sig, nchunks, fx.size, size, engine)
+            runs = _compute(chunks, parts, kind, engine, work, starts, opts, steps, size,
+                            nchunks, ex, threads, quiet, command)
+            res = _assemble(kind, engine, [chunks[i] for i in range(nchunks)], xs, ys,
+                            X.shape)
+            meta = {"kind": kind, "engine": engine, "x_name": x[0], "y_name": y[0], **opts,
+                    "steps": int(steps), "executor_runs": runs}
+            extra = {}
+            if kind == "basins":
+                extra = _label_basins(res, [chunks[i] for i in range(nchunks)], X.shape)
+                meta.update(basin_fractions=extra["basin_fractions"],
+                            attractors=[_jsonable(a) for a in extra["attractors"]])
+            _io.save_npz(out, res, params=params, meta=meta, command=command)
+            res.update(extra)
+        except BaseException:
+            _unlock(lock)
+            raise
     shutil.rmtree(parts, ignore_errors=True)
     return res
 
@@ -412,7 +520,8 @@ def _unlock(path):
 
 
 _PART_KEYS = {"instability": ("multiplier_abs", "unstable", "finite"),
-              "lyapunov": ("exponents", "escaped"), "regime": ("exponents", "escaped", "regime"),
+              "lyapunov": ("exponents", "stderr", "escaped"),
+              "regime": ("exponents", "stderr", "escaped", "regime"),
               "basins": ("exponents", "escaped", "regime", "stderr", "tails")}
 
 
@@ -420,7 +529,8 @@ def _part(parts, i):
     return os.path.join(parts, f"chunk{i:06d}.npz")
 
 
-def _resume(parts, out, kind, digest, sig, nchunks, npoints) -> dict:
+def _resume(parts, out, kind, digest, sig, nchunks, npoints, size=CHUNK,
+            engine="reduced") -> dict:
     """Read (or write) the manifest and the finished parts; damaged parts are dropped,
     with a note, to be recomputed.  Returns the parts read, by chunk index."""
     manifest = os.path.join(parts, "manifest.json")
@@ -448,13 +558,14 @@ def _resume(parts, out, kind, digest, sig, nchunks, npoints) -> dict:
         path = _part(parts, i)
         if not os.path.exists(path):
             continue
-        size = min(CHUNK, npoints - i * CHUNK)
+        n = min(size, npoints - i * size)
+        keys = _PART_KEYS[kind] + (("warned",) if engine == "mujoco" else ())
         try:
             with np.load(path, allow_pickle=False) as f:
                 c = {k: f[k] for k in f.files}
-            for k in _PART_KEYS[kind]:
-                if k not in c or c[k].shape[-1] != size:
-                    raise ValueError(f"no {k!r} of {size} points")
+            for k in keys:
+                if k not in c or c[k].shape[-1] != n:
+                    raise ValueError(f"no {k!r} of {n} points")
         except (OSError, ValueError, EOFError, KeyError, zipfile.BadZipFile) as e:
             reason = " ".join(str(e).split()) or type(e).__name__
             _io.note(f"chart part {path} was damaged ({reason}); recomputing it")
@@ -464,12 +575,30 @@ def _resume(parts, out, kind, digest, sig, nchunks, npoints) -> dict:
     return chunks
 
 
-def _compute(chunks, parts, kind, packed, starts, opts, steps, nchunks, workers, quiet):
-    """Compute the missing chunks, writing each at once; fills ``chunks`` in place."""
+def _compute(chunks, parts, kind, engine, work, starts, opts, steps, size, nchunks, ex,
+             threads, quiet, command) -> list:
+    """Compute the missing chunks on the executor ``ex``, writing each at once; fills
+    ``chunks`` in place.  Returns the executor runs recorded in ``parts/runs.json``."""
+    from . import executor as _ex
+
     todo = [i for i in range(nchunks) if i not in chunks]
-    tasks = {i: (kind, packed[:, i * CHUNK:(i + 1) * CHUNK], starts[:, i * CHUNK:(i + 1) * CHUNK],
-                 dict(opts, steps=steps)) for i in todo}
-    workers = max(1, int(workers or os.cpu_count() or 1))
+    if engine == "mujoco":
+        fn = _fullbody_chunk_work
+        tasks = {i: (kind, work[i * size:(i + 1) * size], dict(opts, threads=threads))
+                 for i in todo}
+    else:
+        fn = _chunk_work
+        tasks = {i: (kind, work[:, i * size:(i + 1) * size], starts[:, i * size:(i + 1) * size],
+                     dict(opts, steps=steps)) for i in todo}
+    path = os.path.join(parts, "runs.json")
+    if not todo:
+        try:
+            with open(path) as f:
+                return json.load(f)
+        except (OSError, ValueError):
+            return []
+    if len(todo) == 1 and not ex.is_dask:  # one chunk: in this process
+        ex = _ex.executor(workers=1)
     with _io.progress(nchunks, desc=f"{kind} chart", quiet=quiet) as bar:
         bar.update(nchunks - len(todo))
 
@@ -483,19 +612,13 @@ def _compute(chunks, parts, kind, packed, starts, opts, steps, nchunks, workers,
                 if os.path.exists(tmp):
                     os.unlink(tmp)
             chunks[i] = res
-            bar.update()
 
-        if workers == 1 or len(todo) <= 1:
-            for i in todo:
-                save(i, _chunk_work(tasks[i]))
-        else:
-            ctx = mp.get_context("fork") if "fork" in mp.get_all_start_methods() else mp
-            with ctx.Pool(workers, initializer=_io.worker_init) as pool:
-                for i, res in zip(todo, pool.imap(_chunk_work, [tasks[i] for i in todo])):
-                    save(i, res)
+        runs = _ex.record_run(parts, ex, todo=len(todo), total=nchunks, command=command)
+        _ex.run_chunks(ex, fn, tasks, save, bar=bar)
+    return runs
 
 
-def _assemble(kind, chunks, xs, ys, shape) -> dict:
+def _assemble(kind, engine, chunks, xs, ys, shape) -> dict:
     res = {"x": xs, "y": ys}
     if kind == "instability":
         mods = np.concatenate([c["multiplier_abs"] for c in chunks], axis=1)
@@ -505,7 +628,10 @@ def _assemble(kind, chunks, xs, ys, shape) -> dict:
     else:
         e = np.concatenate([c["exponents"] for c in chunks], axis=1)
         res["L1"], res["L2"] = e[0].reshape(shape), e[1].reshape(shape)
+        res["L1_err"] = np.concatenate([c["stderr"][0] for c in chunks]).reshape(shape)
         res["escaped"] = np.concatenate([c["escaped"] for c in chunks]).reshape(shape)
+        if engine == "mujoco":
+            res["warned"] = np.concatenate([c["warned"] for c in chunks]).reshape(shape)
         if kind in ("regime", "basins"):
             res["regime"] = np.concatenate([c["regime"] for c in chunks]).reshape(shape)
     return res
@@ -593,7 +719,8 @@ def plot_chart(res: dict, *, kind: str, x_name: str, y_name: str, path: str, tit
                            dpi=120)
     handles = []
     if kind == "lyapunov":
-        L1 = np.ma.masked_invalid(np.where(res["escaped"], np.nan, res["L1"]))
+        gone = res["escaped"] | res.get("warned", np.zeros_like(res["escaped"]))
+        L1 = np.ma.masked_invalid(np.where(gone, np.nan, res["L1"]))
         lo, hi = float(np.nanmin(L1)) if L1.count() else -1, float(np.nanmax(L1)) if L1.count() else 1
         norm = TwoSlopeNorm(vcenter=0.0, vmin=min(lo, -1e-3), vmax=max(hi, 1e-3))
         im = ax.imshow(L1, origin="lower", extent=ext, aspect="auto", cmap="RdYlBu_r", norm=norm,
@@ -601,14 +728,17 @@ def plot_chart(res: dict, *, kind: str, x_name: str, y_name: str, path: str, tit
         fig.colorbar(im, ax=ax, label=r"largest Lyapunov exponent $\Lambda_1$ (per period)")
     elif kind == "regime":
         codes = res["regime"]
-        labels = {chaos.REGIMES["escape"]: "escape", chaos.REGIMES["chaotic"]: "chaos",
+        labels = {chaos.REGIMES["warning"]: "MuJoCo warning",
+                  chaos.REGIMES["escape"]: "escape", chaos.REGIMES["chaotic"]: "chaos",
                   chaos.REGIMES["quasiperiodic"]: "quasi-periodic",
                   chaos.REGIMES["periodic"]: "periodic (k > 16 or unconverged)"}
         present = sorted(set(np.unique(codes).tolist()))
         colors = plt.get_cmap("tab20")
         cmap_list, names = [], []
         for j, c in enumerate(present):
-            if c == -1:
+            if c == chaos.REGIMES["warning"]:
+                col = (0.8, 0.1, 0.1, 1)
+            elif c == -1:
                 col = (0.35, 0.35, 0.35, 1)
             elif c == 0:
                 col = (1, 1, 1, 1)
@@ -643,10 +773,19 @@ def plot_chart(res: dict, *, kind: str, x_name: str, y_name: str, path: str, tit
         if np.ma.is_masked(m):  # non-finite matrices: blank, neither stable nor unstable
             handles.append(Patch(facecolor="white", edgecolor="k", label="no finite matrix"))
         ax.legend(handles=handles, loc="upper right", fontsize=8)
-    if kind == "lyapunov" and res["escaped"].any():
-        ax.contourf(xs, ys, res["escaped"].astype(float), levels=[0.5, 1.5], colors=["0.35"])
-        ax.legend(handles=[Patch(facecolor="0.35", label="escape (unbounded)")],
-                  loc="upper right", fontsize=8)
+    if kind == "lyapunov":
+        cats = [(res["escaped"], (0.35, 0.35, 0.35, 1), "escape (unbounded)")]
+        if "warned" in res:
+            cats.append((res["warned"], (0.8, 0.1, 0.1, 1), "MuJoCo warning (run stopped)"))
+        handles = []
+        for mask, col, lab in cats:
+            if mask.any():
+                ax.imshow(np.ma.masked_where(~mask, np.ones(mask.shape)), origin="lower",
+                          extent=ext, aspect="auto", cmap=ListedColormap([col]),
+                          interpolation="nearest")
+                handles.append(Patch(facecolor=col, label=lab))
+        if handles:
+            ax.legend(handles=handles, loc="upper right", fontsize=8)
     ax.set_xlabel(_AXIS_LABELS.get(x_name, x_name))
     ax.set_ylabel(_AXIS_LABELS.get(y_name, y_name))
     if title:

@@ -21,6 +21,7 @@ import os
 import re
 import signal
 import sys
+from concurrent.futures.process import BrokenProcessPool
 
 import numpy as np
 
@@ -265,6 +266,7 @@ def cmd_validate(args):
         prm = params_from(args)
         out = statistics.validate_statistics(prm, p0=args.p0, q0=args.q0, periods=args.periods,
                                              transient=args.transient, workers=args.workers,
+                                             scheduler=args.scheduler,
                                              steps_per_period=args.steps_per_period or 1600,
                                              quiet=args.json, knife=args.knife,
                                              knife_k=args.knife_k)
@@ -324,7 +326,8 @@ def cmd_realize(args):
     prm = params_from(args) if (args.preset or any(getattr(args, n) is not None
                                                    for n in PARAM_NAMES)) else None
     out = knives.realize(args.knife, args.sweep, params=prm, periods=args.periods,
-                         out=args.out, quiet=args.json, command=args.command_line)
+                         out=args.out, quiet=args.json, command=args.command_line,
+                         workers=args.workers, scheduler=args.scheduler)
     if args.json:
         emit(out)
         return
@@ -434,7 +437,8 @@ def cmd_orbit_diagram(args):
     if args.png is not None:
         _out_path(args.png, ".png", "--png")
     res = charts.orbit_diagram(prm, vary, p0=args.p0, q0=args.q0, transient=args.transient,
-                               keep=args.keep, lyap_periods=args.lyap_periods, quiet=args.json)
+                               keep=args.keep, lyap_periods=args.lyap_periods,
+                               workers=args.workers, scheduler=args.scheduler, quiet=args.json)
     meta = {"vary": list(vary), "transient": args.transient, "keep": args.keep}
     _io.save_npz(args.out, res, params=prm, meta=meta, command=args.command_line)
     if args.png:
@@ -460,11 +464,13 @@ def cmd_chart(args):
         _out_path(args.png, ".png", "--png")
     res = charts.chart(args.kind, prm, x, y, out=args.out, p0=args.p0, q0=args.q0,
                        transient=args.transient, periods=args.periods, workers=args.workers,
+                       scheduler=args.scheduler, engine=args.engine, knife=args.knife,
+                       steps_per_period=args.steps_per_period, threads=args.threads,
                        quiet=args.json, command=args.command_line)
     if args.png:
         charts.plot_chart(res, kind=args.kind, x_name=x[0], y_name=y[0], path=args.png,
                           title=f"{args.kind} chart", description=args.command_line)
-    summary = {"path": args.out, "png": args.png, "kind": args.kind,
+    summary = {"path": args.out, "png": args.png, "kind": args.kind, "engine": args.engine,
                "shape": [len(res["y"]), len(res["x"])], "params": prm.as_dict()}
     if "escaped" in res:
         summary["escaped"] = int(res["escaped"].sum())
@@ -473,6 +479,8 @@ def cmd_chart(args):
     if args.kind == "basins":
         summary["basin_fractions"] = res["basin_fractions"]
         summary["attractors"] = [_attractor_summary(a) for a in res["attractors"]]
+    if "warned" in res:
+        summary["warned"] = int(res["warned"].sum())
     if args.json:
         emit(summary)
     else:
@@ -524,7 +532,8 @@ def cmd_figures(args):
 
     _io.check_writable(args.out_dir, "--out-dir", directory=True)
     res = figures.run_figures(args.out_dir, only=args.only, quick=args.quick,
-                              workers=args.workers, quiet=args.json, command=args.command_line)
+                              workers=args.workers, scheduler=args.scheduler, quiet=args.json,
+                              command=args.command_line)
     counts = {}
     for r in res["rows"]:
         counts[r["verdict"]] = counts.get(r["verdict"], 0) + 1
@@ -548,6 +557,16 @@ def cmd_bench(args):
     else:
         for k, v in out.items():
             print(f"{k:>34}: {v:.6g}" if isinstance(v, float) else f"{k:>34}: {v}")
+
+
+def _executor_flags(p, what="processes"):
+    p.add_argument("--workers", type=_int_range("workers", 1, 256), default=None,
+                   help=f"local {what} (default: all cores)")
+    p.add_argument("--scheduler", type=_text("scheduler"), default=None, metavar="ADDRESS",
+                   help="run the chunks on a Dask cluster: tcp://HOST:PORT, HOST:PORT, or "
+                   "local:N (a LocalCluster of N worker processes); default "
+                   "$SLEIGH_MJ_SCHEDULER, else a local process pool (needs the `cluster` "
+                   "extra)")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -590,8 +609,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="compare attractor statistics instead of trajectories")
     p.add_argument("--transient", type=_int_range("transient", 0), default=200,
                    help="periods discarded before statistics (with --statistics)")
-    p.add_argument("--workers", type=_int_range("workers", 1, 256), default=None,
-                   help="processes for --statistics (default: all cores)")
+    _executor_flags(p, "processes for --statistics")
     p.add_argument("--knife", default="ideal", help="ideal (exact multiplier), damper, skate, wheel")
     p.add_argument("--knife-k", type=_number("knife-k"), default=None,
                    help="damper: lateral damping k; skate, wheel: friction coefficient (> 0)")
@@ -609,6 +627,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--periods", type=_int_range("periods", 1), default=None,
                    help="periods of the run (default 100 at Fig 2, 5 at Fig 10g)")
     p.add_argument("--out", default=None, help="result .json (resumable: parts beside it)")
+    _executor_flags(p, "processes, one sweep point each")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_realize)
 
@@ -645,6 +664,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--keep", type=_int_range("keep", 2), default=100,
                    help="periods kept at each value (>= 2: the classification compares points)")
     p.add_argument("--lyap-periods", type=_int_range("lyap-periods", 0), default=500)
+    _executor_flags(p, "processes for the exponents")
     p.add_argument("--out", type=_text("out"), required=True)
     p.add_argument("--png", type=_text("png"))
     p.add_argument("--json", action="store_true")
@@ -661,7 +681,16 @@ def build_parser() -> argparse.ArgumentParser:
                    help="NAME:START:STOP:COUNT (vertical axis)")
     p.add_argument("--transient", type=_int_range("transient", 0), default=1000)
     p.add_argument("--periods", type=_int_range("periods", 2), default=1000)
-    p.add_argument("--workers", type=_int_range("workers", 1, 256), default=None)
+    _executor_flags(p)
+    p.add_argument("--engine", choices=("reduced", "mujoco"), default="reduced",
+                   help="reduced: eqs 12/24 (default); mujoco: every point from full-body "
+                   "MuJoCo runs (lyapunov, regime)")
+    p.add_argument("--knife", type=_text("knife"), default="ideal",
+                   help="knife edge of the full-body model (--engine mujoco)")
+    p.add_argument("--steps-per-period", type=_int_range("steps-per-period", 16), default=None,
+                   help="MuJoCo RK4 steps per period (--engine mujoco; default 800)")
+    p.add_argument("--threads", type=_int_range("threads", 1, 256), default=1,
+                   help="mujoco.rollout threads inside each full-body chunk (default 1)")
     p.add_argument("--out", type=_text("out"), required=True)
     p.add_argument("--png", type=_text("png"))
     p.add_argument("--json", action="store_true")
@@ -696,7 +725,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--only", nargs="+", type=_text("only"), metavar="figNN",
                    help="only these figures")
     p.add_argument("--quick", action="store_true", help="coarse grids and short runs")
-    p.add_argument("--workers", type=_int_range("workers", 1, 256), default=None)
+    _executor_flags(p)
     p.add_argument("--out-dir", type=_text("out-dir"), required=True)
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_figures)
@@ -754,6 +783,10 @@ def _main(parser, argv) -> int:
         print(f"{name}: terminated (SIGTERM); temporary files removed, finished work is kept, "
               "rerun to resume", file=sys.stderr)
         return 143
+    except BrokenProcessPool:
+        print(f"{name}: error: a worker process died; finished chunks are kept, rerun the "
+              "same command to resume", file=sys.stderr)
+        return 1
     except KeyboardInterrupt:
         print(f"{name}: interrupted; finished work is kept, rerun to resume", file=sys.stderr)
         return 130

@@ -12,6 +12,7 @@ reproduced``).  This module finds the scripts, runs them and writes
 
 from __future__ import annotations
 
+import contextlib
 import datetime
 import importlib.util
 import os
@@ -48,8 +49,12 @@ def _load(name: str):
 
 
 def run_figures(out_dir: str, *, only=None, quick: bool = False, workers=None,
-                quiet: bool = True, command: str = "") -> dict:
+                scheduler: str | None = None, quiet: bool = True, command: str = "") -> dict:
     """Run the figure scripts and write ``out_dir/reproduction_report.md``.
+
+    ``workers`` and ``scheduler`` say where the figures' sweeps run (see
+    :func:`executor.executor`); with a scheduler (or ``SLEIGH_MJ_SCHEDULER``) one
+    Dask client (and ``LocalCluster`` for ``local:N``) serves every figure.
 
     Returns
     -------
@@ -58,6 +63,7 @@ def run_figures(out_dir: str, *, only=None, quick: bool = False, workers=None,
         ``seconds`` (per figure).
     """
     from . import _io
+    from . import executor as _executor
 
     _io.check_writable(out_dir, "--out-dir", directory=True)
     names = list(only) if only else FIGURES + EXTRAS
@@ -69,7 +75,9 @@ def run_figures(out_dir: str, *, only=None, quick: bool = False, workers=None,
     os.makedirs(out_dir, exist_ok=True)
     figkit.PROVENANCE["Description"] = f"made by: {command}" + (" (quick)" if quick else "")
     rows, pngs, secs = [], [], {}
-    with _io.progress(len(names), desc="figures", quiet=quiet) as bar:
+    sched = scheduler or os.environ.get(_executor.ENV) or None
+    with (_executor.session(scheduler=sched) if sched else contextlib.nullcontext()), \
+            _io.progress(len(names), desc="figures", quiet=quiet) as bar:
         for n in names:
             t = time.perf_counter()
             res = mods[n].main(out_dir, quick=quick, workers=workers)

@@ -50,7 +50,7 @@ from .params import SleighParams
 
 __all__ = ["KNIVES", "DRIVES", "SWEEPS", "MODEL_FILES", "NativeModel", "NativeSim",
            "simulate", "validate", "check_knife", "check_run", "realize", "parse_sweep",
-           "fit_order", "summarize", "DEFAULTS", "SATURATION", "REALIZE_CASES"]
+           "fit_order", "summarize", "DEFAULTS", "SATURATION", "REALIZE_CASES", "realize_point"]
 
 #: Knife-edge realizations (``ideal`` is :mod:`.fullbody`'s exact multiplier).
 KNIVES = ("ideal", "damper", "skate", "wheel")
@@ -685,9 +685,31 @@ def _atomic_json(path, obj) -> None:
     os.replace(tmp, path)
 
 
+def realize_point(task) -> dict:
+    """One point of :func:`realize`: ``task = (knife, name, key, value, cases)``; every case
+    run with the knife's setting ``key = value`` (a chunk of the sweep executor)."""
+    knife, name, key, v, cases = task
+    pt = {"value": float(v)}
+    for cname, (prm, p0, q0, per) in cases.items():
+        steps = max(DEFAULTS[knife]["steps_per_period"], _steps_for(prm, p0, q0, per))
+        settings = {key: int(v) if name == "noslip" else float(v), "steps_per_period": steps}
+        try:
+            r = validate(prm, knife, p0=p0, q0=q0, periods=per, **settings)
+            res = {k: r[k] for k in _POINT_KEYS}
+        except MuJoCoWarning as e:
+            res = {k: math.nan for k in _POINT_KEYS}
+            res["knife_verdict"] = f"unstable: {e}"
+        if cname in ("fig2", "run"):
+            pt.update(res)
+        else:
+            pt[cname] = res
+    return pt
+
+
 def realize(knife: str, sweep: str, *, params: SleighParams | None = None,
             periods: int | None = None, out: str | None = None, quiet: bool = True,
-            command: str = "") -> dict:
+            command: str = "", workers: int | None = None,
+            scheduler: str | None = None) -> dict:
     """Convergence study: one stiffness parameter of a physical knife on a log grid.
 
     Each point runs the knife's native model and the reduced model from the same
@@ -696,7 +718,9 @@ def realize(knife: str, sweep: str, *, params: SleighParams | None = None,
     point's ``fig10g``); with ``params`` only that one case, from rest (or
     ``p = 0.5`` if the parameters are those of Fig 10g).  With ``out`` every point is
     saved atomically in ``<out>.parts/`` as it finishes, and a rerun skips the points
-    found there.
+    found there.  The points are chunks of the sweep executor (:mod:`executor`:
+    ``workers`` local processes or the Dask ``scheduler``); the numbers do not
+    depend on which runs them, and ``<out>.parts/runs.json`` records each run's.
 
     Returns
     -------
@@ -720,13 +744,16 @@ def realize(knife: str, sweep: str, *, params: SleighParams | None = None,
         cases = {"run": (params, *REALIZE_CASES[c])}
     if periods is not None:
         cases = {c: (v[0], v[1], v[2], int(periods)) for c, v in cases.items()}
-    parts = None
-    if out:
-        parts = f"{out}.parts"
-        os.makedirs(parts, exist_ok=True)
-    points = []
+    from . import executor as _executor
+
     key = "k" if name == "k" else name
-    with _io.progress(len(values), desc=f"realize {knife}", quiet=quiet) as bar:
+    # the executor opens first: a bad or unreachable scheduler leaves nothing behind
+    with _executor.executor(workers=workers, scheduler=scheduler) as ex:
+        parts = None
+        if out:
+            parts = f"{out}.parts"
+            os.makedirs(parts, exist_ok=True)
+        got, tasks = {}, {}
         for i, v in enumerate(values):
             path = os.path.join(parts, f"{i:03d}.json") if parts else None
             if path and os.path.exists(path):
@@ -735,29 +762,24 @@ def realize(knife: str, sweep: str, *, params: SleighParams | None = None,
                 with open(path) as f:
                     pt = json.load(f)
                 if pt.get("value") == float(v):
-                    points.append(pt)
-                    bar.update()
+                    got[i] = pt
                     continue
-            pt = {"value": float(v)}
-            for cname, (prm, p0, q0, per) in cases.items():
-                steps = max(DEFAULTS[knife]["steps_per_period"],
-                            _steps_for(prm, p0, q0, per))
-                settings = {key: int(v) if name == "noslip" else float(v),
-                            "steps_per_period": steps}
-                try:
-                    r = validate(prm, knife, p0=p0, q0=q0, periods=per, **settings)
-                    res = {k: r[k] for k in _POINT_KEYS}
-                except MuJoCoWarning as e:
-                    res = {k: math.nan for k in _POINT_KEYS}
-                    res["knife_verdict"] = f"unstable: {e}"
-                if cname in ("fig2", "run"):
-                    pt.update(res)
-                else:
-                    pt[cname] = res
-            if path:
-                _atomic_json(path, pt)
-            points.append(pt)
-            bar.update()
+            tasks[i] = (knife, name, key, float(v), cases)
+
+        def done(i, pt):
+            if parts:
+                _atomic_json(os.path.join(parts, f"{i:03d}.json"), pt)
+            got[i] = pt
+
+        with _io.progress(len(values), desc=f"realize {knife}", quiet=quiet) as bar:
+            bar.update(len(got))
+            if parts and tasks:
+                _executor.record_run(parts, ex, todo=len(tasks), total=len(values),
+                                     command=command)
+            if len(tasks) == 1 and not ex.is_dask:
+                ex = _executor.executor(workers=1)
+            _executor.run_chunks(ex, realize_point, tasks, done, bar=bar)
+    points = [got[i] for i in range(len(values))]
     order, used, floor = fit_order(values, [p["p_rel_err"] for p in points])
     result = {"knife": knife, "drive": "yoke", "sweep": {"name": name, "values": values.tolist()},
               "points": points, "order": order, "order_points": used, "floor": floor,

@@ -17,14 +17,14 @@ measured on statistics instead of points:
   ``sigma`` and of the angles against the uniform law.
 
 The run is cut into a fixed number of independent segments, each started at a
-point of the reduced attractor (the same for both engines); segments run in
-parallel processes, and the numbers do not depend on the number of workers.
+point of the reduced attractor (the same for both engines); segments run on the
+sweep executor (:mod:`executor`: local processes or a Dask cluster), and the
+numbers do not depend on the executor or the number of workers.
 """
 
 from __future__ import annotations
 
 import math
-import multiprocessing as mp
 import os
 
 import numpy as np
@@ -32,6 +32,7 @@ from scipy import stats as _st
 from scipy.spatial.distance import cdist
 
 from . import _io, chaos, kernels, reduced
+from . import executor as _executor
 from .params import SleighParams
 
 __all__ = ["validate_statistics", "energy_distance", "random_walk", "fullbody_segment",
@@ -163,8 +164,9 @@ def validate_statistics(params: SleighParams, *, p0: float = 0.5, q0: float = 0.
                         periods: int = 2000, transient: int = 200,
                         steps_per_period: int = 1600, window: int = 20,
                         segments: int = SEGMENTS, workers: int | None = None,
-                        quiet: bool = True, keep_clouds: bool = False,
-                        knife: str = "ideal", knife_k: float | None = None) -> dict:
+                        scheduler: str | None = None, quiet: bool = True,
+                        keep_clouds: bool = False, knife: str = "ideal",
+                        knife_k: float | None = None) -> dict:
     """Compare the attractor statistics of both engines.
 
     Parameters
@@ -187,6 +189,8 @@ def validate_statistics(params: SleighParams, *, p0: float = 0.5, q0: float = 0.
     knife, knife_k : str, float, optional
         The knife edge's realization (:data:`knives.KNIVES`) and its damping or
         friction coefficient; physical knives run with the Scotch yoke.
+    scheduler : str, optional
+        Run the segments on a Dask cluster (see :func:`executor.executor`).
 
     Returns
     -------
@@ -221,19 +225,13 @@ def validate_statistics(params: SleighParams, *, p0: float = 0.5, q0: float = 0.
     starts = along[::37][: (1 + nfloor) * segments]
     fb_tasks = [(params.as_dict(), float(s[0]), float(s[1]), per_seg, int(steps_per_period))
                 + extra for s in starts[:segments]]
-    workers = max(1, int(workers or os.cpu_count() or 1))
-    results = []
-    with _io.progress(segments, desc="full body", quiet=quiet) as bar:
-        if workers == 1:
-            for t in fb_tasks:
-                results.append(fullbody_segment(t))
-                bar.update()
-        else:
-            ctx = mp.get_context("fork") if "fork" in mp.get_all_start_methods() else mp
-            with ctx.Pool(min(workers, segments), initializer=_io.worker_init) as pool:
-                for r in pool.imap(fullbody_segment, fb_tasks):
-                    results.append(r)
-                    bar.update()
+    workers = max(1, min(int(workers or os.cpu_count() or 1), segments))
+    got = {}
+    with _executor.executor(workers=workers, scheduler=scheduler) as ex, \
+            _io.progress(segments, desc="full body", quiet=quiet) as bar:
+        _executor.run_chunks(ex, fullbody_segment, dict(enumerate(fb_tasks)),
+                             got.__setitem__, bar=bar)
+    results = [got[i] for i in range(segments)]
     full = [r["pqxy"] for r in results]
     red = [_reduced_segment(params, s[0], s[1], per_seg) for s in starts[:segments]]
     floors = [np.vstack([_reduced_segment(params, s[0], s[1], per_seg)[1:, :2]

@@ -106,5 +106,9 @@ def test_bench_quick_json(capsys):
     assert js["lyapunov_err"] <= max(js["scipy_lyapunov_err"], 1e-12)
     for key in ("lyapunov_periods_per_s", "lyapunov_single_orbit_periods_per_s",
                 "scipy_lyapunov_periods_per_s", "chart_periods_per_s", "basins_periods_per_s",
-                "basins_100x100_projected_s"):
+                "basins_100x100_projected_s", "chart_dask_local_periods_per_s",
+                "chart_dask_local_efficiency", "mujoco_rollout_threads_speedup",
+                "fullbody_chart_point_s"):
         assert js[key] > 0
+    # the same chart on the Dask LocalCluster and the local pool; rollout threads
+    assert js["chart_dask_identical"] is True and js["mujoco_rollout_identical"] is True

@@ -108,7 +108,8 @@ def test_realize_resumes_and_fits_order(tmp_path):
     path = str(tmp_path / "r.json")
     a = knives.realize("damper", "k:10:100:2", params=FIG2, periods=3, out=path)
     b = knives.realize("damper", "k:10:100:2", params=FIG2, periods=3, out=path)
-    assert a["points"] == b["points"] and len(os.listdir(path + ".parts")) == 2
+    assert a["points"] == b["points"]
+    assert sorted(os.listdir(path + ".parts")) == ["000.json", "001.json", "runs.json"]
     assert a["points"][0]["p_rel_err"] > a["points"][1]["p_rel_err"]
     assert knives.fit_order([1, 10, 100, 1000], [1e-1, 1e-2, 1e-3, 1e-3])[:2] == \
         (pytest.approx(1.0), 2)

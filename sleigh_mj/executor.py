@@ -1,0 +1,361 @@
+"""One execution interface for every sweep: a local process pool or a Dask cluster.
+
+Every sweep (charts, orbit-diagram exponents, the segments of ``validate
+--statistics``, the figures that call them) cuts its work into fixed chunks and
+submits them to the :class:`concurrent.futures.Executor` that :func:`executor`
+returns:
+
+* by default a local process pool of ``workers`` processes (all cores; one
+  worker runs the chunks in the calling process);
+* ``scheduler="ADDRESS"`` (or the environment variable ``SLEIGH_MJ_SCHEDULER``):
+  a running Dask distributed scheduler, ``tcp://HOST:PORT`` or ``HOST:PORT``,
+  through ``dask.distributed.Client(ADDRESS).get_executor()``;
+* ``scheduler="local:N"``: a Dask ``LocalCluster`` of ``N`` worker processes with
+  one thread each, started here and closed at the end.
+
+The chunks are what they are whatever runs them, so the numbers do not depend on
+the executor or the number of workers.  Dask runs a chunk again when the worker
+that had it dies, so a killed worker loses nothing.  Dask is the optional extra
+``pip install 'sleigh-mj[cluster]'``; without it, or when the scheduler does not
+answer within :data:`CONNECT_TIMEOUT` seconds, :func:`executor` raises
+:class:`SchedulerError` (a ``ValueError``: exit status 2 on the command line).
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import contextlib
+import datetime
+import json
+import multiprocessing as mp
+import os
+import re
+import threading
+
+from . import _io
+
+__all__ = ["executor", "session", "run_chunks", "SchedulerError", "SweepExecutor",
+           "parse_scheduler", "record_run", "ENV", "TIMEOUT_ENV", "CONNECT_TIMEOUT",
+           "LOCAL_POOL"]
+
+#: Environment variable naming the default scheduler.
+ENV = "SLEIGH_MJ_SCHEDULER"
+#: Seconds to wait for a scheduler (and its first worker) before giving up (the
+#: environment variable ``SLEIGH_MJ_CONNECT_TIMEOUT`` overrides it).
+CONNECT_TIMEOUT = 10.0
+TIMEOUT_ENV = "SLEIGH_MJ_CONNECT_TIMEOUT"
+#: The ``scheduler`` recorded for the local process pool.
+LOCAL_POOL = "local-pool"
+
+_ADDRESS = re.compile(r"^(?:(tcp|tls|ws|wss|ucx)://)?(\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9_.-]+):(\d{1,5})$")
+_INSTALL = "pip install 'sleigh-mj[cluster]' (or pip install 'dask[distributed]')"
+
+
+class SchedulerError(ValueError):
+    """A bad, unreachable or unavailable ``--scheduler`` (one line, exit status 2)."""
+
+
+def parse_scheduler(text: str) -> tuple[str, int | str]:
+    """Check a ``--scheduler`` value.
+
+    Parameters
+    ----------
+    text : str
+        ``local:N`` (``N >= 1``), ``tcp://HOST:PORT`` or ``HOST:PORT``.
+
+    Returns
+    -------
+    tuple
+        ``("local", N)`` or ``("address", "tcp://HOST:PORT")``.
+
+    Raises
+    ------
+    SchedulerError
+        For a malformed value, naming the forms allowed.
+    """
+    t = str(text).strip()
+    form = ("--scheduler must be local:N with N >= 1, tcp://HOST:PORT or HOST:PORT "
+            f"(port 1..65535), got {text!r}")
+    if t.startswith("local:"):
+        try:
+            n = int(t[6:])
+        except ValueError:
+            raise SchedulerError(form) from None
+        if n < 1:
+            raise SchedulerError(form)
+        return "local", n
+    m = _ADDRESS.match(t)
+    if not m or not 1 <= int(m.group(3)) <= 65535:
+        raise SchedulerError(form)
+    return "address", t if m.group(1) else f"tcp://{t}"
+
+
+class _Inline(cf.Executor):
+    """Runs each submitted call at once in the calling process (one worker)."""
+
+    def submit(self, fn, /, *args, **kwargs):
+        f = cf.Future()
+        try:
+            f.set_result(fn(*args, **kwargs))
+        except Exception as e:  # handed to the caller through the future (not Ctrl-C)
+            f.set_exception(e)
+        return f
+
+
+class SweepExecutor(cf.Executor):
+    """The executor of a sweep, with its provenance.
+
+    Attributes
+    ----------
+    scheduler : str
+        :data:`LOCAL_POOL`, ``local:N`` or the scheduler's address.
+    workers : int
+        Worker processes (for Dask: those connected when the sweep started).
+    threads : int
+        Threads per worker (for Dask: the largest).
+    address : str or None
+        The Dask scheduler's address (also for ``local:N``); None for the local pool.
+    """
+
+    def __init__(self, inner, *, scheduler: str, workers: int, threads: int = 1,
+                 closers=(), owner: bool = True, address: str | None = None):
+        self._inner = inner
+        self.scheduler, self.workers, self.threads = scheduler, int(workers), int(threads)
+        self.address = address
+        self._closers = list(closers)
+        self._owner = owner
+
+    @property
+    def is_dask(self) -> bool:
+        return self.scheduler != LOCAL_POOL
+
+    def provenance(self) -> dict:
+        """``scheduler``, ``workers``, ``threads_per_worker`` (JSON-ready)."""
+        return {"scheduler": self.scheduler, "workers": self.workers,
+                "threads_per_worker": self.threads}
+
+    def submit(self, fn, /, *args, **kwargs):
+        return self._inner.submit(fn, *args, **kwargs)
+
+    def shutdown(self, wait: bool = True, *, cancel_futures: bool = False):
+        if not self._owner:
+            return
+        try:
+            self._inner.shutdown(wait=wait, cancel_futures=cancel_futures)
+        except TypeError:  # executors without cancel_futures
+            self._inner.shutdown(wait=wait)
+        for c in reversed(self._closers):
+            with contextlib.suppress(Exception):
+                c()
+        self._closers = []
+
+    def __exit__(self, exc_type, exc, tb):
+        if exc_type is None:
+            self.shutdown(wait=True)
+        else:  # interrupted or failed: drop queued chunks, stop the local workers at once
+            procs = list((getattr(self._inner, "_processes", None) or {}).values()) \
+                if self._owner else []
+            self.shutdown(wait=False, cancel_futures=True)
+            for pr in procs:
+                with contextlib.suppress(Exception):
+                    pr.terminate()
+        return False
+
+    def view(self) -> "SweepExecutor":
+        """The same executor, not closed by the ``with`` of a sweep (see :func:`session`)."""
+        return SweepExecutor(self._inner, scheduler=self.scheduler, workers=self.workers,
+                             threads=self.threads, owner=False, address=self.address)
+
+
+_CURRENT: list[SweepExecutor] = []
+_lock = threading.Lock()
+
+
+def _distributed():
+    try:
+        import distributed  # noqa: F401
+        from dask import config  # noqa: F401
+    except ImportError:
+        raise SchedulerError(f"--scheduler needs Dask distributed: {_INSTALL}") from None
+    return distributed
+
+
+def _dask_executor(kind, value, timeout):
+    distributed = _distributed()
+    import logging
+
+    closers = []
+    try:
+        if kind == "local":
+            try:
+                cluster = distributed.LocalCluster(n_workers=value, threads_per_worker=1,
+                                                   processes=True, dashboard_address=":0",
+                                                   silence_logs=logging.ERROR)
+            except Exception as e:  # e.g. workers that cannot re-import a stdin __main__
+                raise SchedulerError(f"--scheduler local:{value}: the LocalCluster did not "
+                                     f"start ({type(e).__name__}: {e})") from None
+            closers.append(cluster.close)
+            client = distributed.Client(cluster, timeout=timeout, set_as_default=False)
+            name = f"local:{value}"
+        else:
+            client = _connect(distributed, value, timeout)
+            name = value
+        closers.append(client.close)
+        try:
+            client.wait_for_workers(1, timeout=timeout)
+        except (OSError, TimeoutError):
+            raise SchedulerError(f"--scheduler {name}: the scheduler has no worker after "
+                                 f"{timeout:g} s; start one with `dask worker ADDRESS "
+                                 "--nworkers N --nthreads 1`") from None
+        info = client.scheduler_info()["workers"]
+        threads = max((w.get("nthreads", 1) for w in info.values()), default=1)
+        return SweepExecutor(client.get_executor(pure=False), scheduler=name,
+                             workers=len(info), threads=threads, closers=closers,
+                             address=client.scheduler.address)
+    except BaseException:
+        for c in reversed(closers):
+            with contextlib.suppress(Exception):
+                c()
+        raise
+
+
+def _timeout(timeout):
+    if timeout is not None:
+        return float(timeout)
+    text = os.environ.get(TIMEOUT_ENV)
+    if not text:
+        return CONNECT_TIMEOUT
+    try:
+        t = float(text)
+    except ValueError:
+        t = -1.0
+    if not t > 0:
+        raise SchedulerError(f"{TIMEOUT_ENV} must be a positive number of seconds, got {text!r}")
+    return t
+
+
+def _connect(distributed, address, timeout):
+    """A Client of the scheduler at ``address``, or one SchedulerError line."""
+    import gc
+    import sys
+
+    try:
+        return distributed.Client(address, timeout=timeout, set_as_default=False)
+    except Exception as e:  # refused, timed out, or not a Dask scheduler at all
+        why = type(e).__name__
+    # the half-made client's finaliser would print its own failure; keep to one line
+    hook, sys.unraisablehook = sys.unraisablehook, lambda *a: None
+    try:
+        gc.collect()
+    finally:
+        sys.unraisablehook = hook
+    raise SchedulerError(f"--scheduler {address}: no Dask scheduler answered within "
+                         f"{timeout:g} s ({why}); start one with `dask scheduler` or check "
+                         "the address")
+
+
+def executor(*, workers: int | None = None, scheduler: str | None = None,
+             timeout: float | None = None) -> SweepExecutor:
+    """The executor a sweep submits its chunks to.
+
+    Parameters
+    ----------
+    workers : int, optional
+        Local processes (default: all cores); ignored with a scheduler.
+    scheduler : str, optional
+        ``local:N``, ``tcp://HOST:PORT`` or ``HOST:PORT``; default: the variable
+        ``SLEIGH_MJ_SCHEDULER``, else the local pool (or the executor of an open
+        :func:`session`).
+    timeout : float, optional
+        Seconds to wait for the scheduler and its first worker (default
+        ``SLEIGH_MJ_CONNECT_TIMEOUT``, else :data:`CONNECT_TIMEOUT`).
+
+    Returns
+    -------
+    SweepExecutor
+        Use it in a ``with`` block (it closes the pool, client and cluster).
+
+    Raises
+    ------
+    SchedulerError
+        Malformed value, ``local:0``, Dask not installed, no scheduler or no
+        worker within ``timeout``.
+    """
+    if scheduler is None and _CURRENT:
+        return _CURRENT[-1].view()
+    if scheduler is None:
+        scheduler = os.environ.get(ENV) or None
+    if scheduler is not None:
+        kind, value = parse_scheduler(scheduler)
+        return _dask_executor(kind, value, _timeout(timeout))
+    n = max(1, int(workers or os.cpu_count() or 1))
+    if n == 1:
+        return SweepExecutor(_Inline(), scheduler=LOCAL_POOL, workers=1)
+    ctx = mp.get_context("fork") if "fork" in mp.get_all_start_methods() else None
+    return SweepExecutor(cf.ProcessPoolExecutor(n, mp_context=ctx, initializer=_io.worker_init),
+                         scheduler=LOCAL_POOL, workers=n)
+
+
+@contextlib.contextmanager
+def session(*, workers: int | None = None, scheduler: str | None = None,
+            timeout: float | None = None):
+    """Open one executor for several sweeps (e.g. the figures): sweeps started inside
+    without a scheduler of their own use it, so a ``LocalCluster`` starts once."""
+    ex = executor(workers=workers, scheduler=scheduler, timeout=timeout)
+    with _lock:
+        _CURRENT.append(ex)
+    try:
+        yield ex
+    finally:
+        with _lock:
+            _CURRENT.remove(ex)
+        ex.shutdown()
+
+
+def run_chunks(ex: cf.Executor, fn, tasks: dict, done, *, bar=None) -> None:
+    """Submit ``fn(task)`` for every ``tasks[i]`` and call ``done(i, result)`` as each ends.
+
+    Results are handed over in the order they finish (each chunk is written on its
+    own, so the order does not matter); the first failure cancels the rest and is
+    raised.
+    """
+    if not tasks:
+        return
+    if isinstance(getattr(ex, "_inner", ex), _Inline):  # one worker: one chunk at a time
+        for i, t in tasks.items():
+            done(i, fn(t))
+            if bar is not None:
+                bar.update()
+        return
+    futs = {ex.submit(fn, t): i for i, t in tasks.items()}
+    try:
+        for f in cf.as_completed(futs):
+            done(futs[f], f.result())
+            if bar is not None:
+                bar.update()
+    except BaseException:
+        for f in futs:
+            f.cancel()
+        raise
+
+
+def record_run(parts: str, ex: SweepExecutor, *, todo: int, total: int,
+               command: str | None = None) -> list:
+    """Append this run's executor to ``parts/runs.json`` (atomically) and return all runs.
+
+    Each run: ``scheduler``, ``workers``, ``threads_per_worker``, ``chunks_todo``,
+    ``chunks``, ``started`` (UTC, ISO 8601), ``command``.
+    """
+    path = os.path.join(parts, "runs.json")
+    runs = []
+    if os.path.exists(path):
+        with open(path) as f:
+            runs = json.load(f)
+    runs.append({**ex.provenance(), "chunks_todo": int(todo), "chunks": int(total),
+                 "started": datetime.datetime.now(datetime.timezone.utc).isoformat(
+                     timespec="seconds"), "command": command or ""})
+    tmp = path + ".tmp"
+    with open(tmp, "w") as f:
+        json.dump(runs, f, indent=1)
+    os.replace(tmp, path)
+    return runs

@@ -1,0 +1,211 @@
+"""Full-body (MuJoCo) charts: the chart of :mod:`charts` computed from MuJoCo runs.
+
+For each grid point the largest Lyapunov exponent of the stroboscopic map is
+measured as :mod:`statistics` does (``validate --statistics``): a reference run
+``A`` and a perturbed run ``B`` started ``D0`` apart in ``(p, q)``, both strobed
+every period (eq 11); after each period the distance ``d`` in ``(p, q)`` is
+read from MuJoCo's own momenta (eq 4), ``log(d / D0)`` is summed, and ``B`` is
+rebuilt ``D0`` from ``A`` along the same direction through eq 8.  The exponent
+is the mean of the logs over ``periods`` periods; its standard error comes from
+batch means (``BATCHES`` batches), as in :func:`chaos.lyapunov_batch`.  The
+regime is classified from the last :data:`TAIL` strobe points of ``A``
+(:func:`chaos.classify`, cycles up to period 16; :data:`chaos.CLASSIFY_TAIL`).
+
+A chunk's grid points are one batch of :func:`mujoco.rollout.Rollout.rollout`
+calls, one period per call (``2B`` trajectories: ``A`` and ``B`` of each
+point), stepped natively by MuJoCo's thread pool; Python only touches the
+state between periods.  The numbers do not depend on the number of threads.
+
+Categories, never colours of the exponent map:
+
+* ``escape`` (regime code -1): ``|p|`` or ``|q|`` above :data:`kernels.P_ESCAPE`, or
+  the platform turning by more than :data:`TURN_PER_STEP` radians a step.  A
+  growing orbit reaches the second first: past it MuJoCo's fixed RK4 step no longer
+  resolves the rotation, and the run settles on a spurious cycle instead of
+  growing (measured at Fig 5a with ``s = 0``: ``p`` stalled at 38.9, the platform
+  turning 0.49 rad a step at 400 steps a period, where the reduced orbit grows past
+  1e8).  Bounded attractors stay well below it: across Fig 10g's neighbourhood
+  ``|w| <= 12`` on the reduced attractor, 0.094 rad a step at the default 800
+  steps a period;
+* ``mujoco warning`` (regime code -2, ``warned`` True): MuJoCo stopped the run
+  (a warning such as a bad ``qacc``; :func:`mujoco.rollout` then freezes the
+  trajectory, seen as its time falling short) or the state is not finite.
+"""
+
+from __future__ import annotations
+
+import math
+
+import mujoco
+import numpy as np
+
+from . import chaos, kernels
+from .fullbody import SleighModel, SleighSim
+from .params import SleighParams
+
+__all__ = ["chunk", "KNIVES", "DEFAULT_STEPS_PER_PERIOD", "BATCHES", "TAIL", "D0",
+           "WARNED", "TURN_PER_STEP", "build_model"]
+
+#: Knife edges a full-body chart can use ('ideal': the velocity constraint of
+#: :mod:`fullbody`).  The physical knives of :mod:`knives` are not wired in yet: their
+#: state is not eq 8's, so the pair would have to be renormalised in the full state.
+KNIVES = ("ideal",)
+#: RK4 steps per period of a full-body chart (see the README for the measured effect).
+DEFAULT_STEPS_PER_PERIOD = 800
+#: Batches for the standard error of the exponent (as the reduced charts use).
+BATCHES = 5
+#: Strobe points classified for the regime (cycles up to 16).
+TAIL = chaos.CLASSIFY_TAIL
+#: Separation of the pair in ``(p, q)`` (that of ``validate --statistics``).
+D0 = 1e-6
+#: Largest rotation of the platform per RK4 step (rad) before a run counts as an escape.
+TURN_PER_STEP = 0.3
+#: Regime code of a point whose MuJoCo run stopped on a warning.
+WARNED = chaos.REGIMES["warning"]
+#: Periods at the end of the transient during which the pair aligns (not averaged),
+#: as the reduced charts' tangent vectors do.
+WARM = 50
+
+_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
+
+
+def build_model(params: SleighParams, *, steps_per_period: int, knife: str = "ideal"):
+    """The full-body model of one grid point.
+
+    Parameters
+    ----------
+    params : SleighParams
+    steps_per_period : int
+    knife : str
+        One of :data:`KNIVES`.
+
+    Raises
+    ------
+    ValueError
+        For an unknown knife.
+    """
+    if knife not in KNIVES:
+        raise ValueError(f"--knife must be one of {', '.join(KNIVES)}, got {knife!r}")
+    return SleighModel(params, steps_per_period=steps_per_period)
+
+
+def _state(sim) -> np.ndarray:
+    s = np.empty(mujoco.mj_stateSize(sim.model, _SPEC))
+    mujoco.mj_getState(sim.model, sim.data, s, _SPEC)
+    return s
+
+
+def _load(sim, s) -> None:
+    mujoco.mj_setState(sim.model, sim.data, s, _SPEC)
+    mujoco.mj_forward(sim.model, sim.data)
+
+
+def chunk(kind: str, params: list, opts: dict) -> dict:
+    """One chunk of a full-body chart.
+
+    Parameters
+    ----------
+    kind : {"lyapunov", "regime"}
+    params : list of dict
+        The grid points' parameters (:meth:`SleighParams.as_dict`), ``B`` of them.
+    opts : dict
+        ``p0, q0`` (start of every orbit at ``tau = 0``), ``transient``, ``periods``,
+        ``steps_per_period``, ``knife``, ``threads`` (rollout threads; the numbers
+        do not depend on it).
+
+    Returns
+    -------
+    dict of ndarray
+        ``exponents`` (2, B): ``L1`` and NaN (the pair measures the largest only);
+        ``stderr`` (2, B); ``escaped``, ``warned`` (B,); ``regime`` (B,) codes of
+        :func:`chaos.classify` with -1 for escape and :data:`WARNED` for a MuJoCo
+        warning; ``tail`` (TAIL, 2, B) the last strobe points ``(p, q)`` of ``A``.
+    """
+    from mujoco import rollout
+
+    if kind not in ("lyapunov", "regime"):
+        raise ValueError(f"--kind must be lyapunov or regime with --engine mujoco, got {kind!r}")
+    B = len(params)
+    transient, periods = int(opts["transient"]), int(opts["periods"])
+    spp, threads = int(opts["steps_per_period"]), max(1, int(opts.get("threads", 1)))
+    nb_ = BATCHES
+    per_batch = -(-periods // nb_)
+    periods = per_batch * nb_
+    warm = min(transient, WARM)
+    models = [build_model(SleighParams(**p), steps_per_period=spp,
+                          knife=opts.get("knife", "ideal")) for p in params]
+    A = [SleighSim(m, p0=opts["p0"], q0=opts["q0"]) for m in models]
+    Bs = [SleighSim(m) for m in models]
+    alive = np.ones(B, bool)
+    warned = np.zeros(B, bool)
+    escaped = np.zeros(B, bool)
+    logs = np.zeros(B)
+    batch_logs = np.zeros((nb_, B))
+    tail = np.full((TAIL, 2, B), np.nan)
+    total = transient + periods
+    datas = [mujoco.MjData(models[0].model) for _ in range(threads)]
+    pool = rollout.Rollout(nthread=threads if threads > 1 else 0)
+    try:
+        for k in range(total):
+            pairs = k >= transient - warm
+            idx = np.flatnonzero(alive)
+            if idx.size == 0:
+                break
+            if k == max(0, transient - warm):  # the pair starts D0 from A along p
+                for i in idx:
+                    pa, qa = A[i].momenta()
+                    x, y, phi = A[i].position()
+                    Bs[i].set_state(p0=pa + D0, q0=qa, tau0=A[i].tau, x0=x, y0=y, phi0=phi)
+            sims = [A[i] for i in idx] + ([Bs[i] for i in idx] if pairs else [])
+            start = np.array([_state(s) for s in sims])
+            t_end = start[:, 0] + spp * np.array([s.model.opt.timestep for s in sims])
+            out, _ = pool.rollout([s.model for s in sims], datas, start, nstep=spp)
+            final = out[:, -1]
+            # rollout freezes a run at a MuJoCo warning: its time falls short
+            bad = ~np.isfinite(final).all(axis=1) | (final[:, 0] < t_end - 0.5 * np.array(
+                [s.model.opt.timestep for s in sims]))
+            n = idx.size
+            for j, i in enumerate(idx):
+                if bad[j] or (pairs and bad[n + j]):
+                    alive[i], warned[i] = False, True
+                    continue
+                _load(A[i], final[j])
+                pa, qa = A[i].momenta()
+                turn = abs(A[i].data.qvel[A[i].sm.dof_adr["phi"]]) * A[i].model.opt.timestep
+                if not (abs(pa) < kernels.P_ESCAPE and abs(qa) < kernels.P_ESCAPE
+                        and turn < TURN_PER_STEP):
+                    alive[i], escaped[i] = False, True
+                    continue
+                if k >= total - TAIL:
+                    tail[k - (total - TAIL), :, i] = (pa, qa)
+                if not pairs:
+                    continue
+                _load(Bs[i], final[n + j])
+                pb, qb = Bs[i].momenta()
+                d = math.hypot(pb - pa, qb - qa)
+                if not (math.isfinite(d) and d > 0):
+                    alive[i], warned[i] = False, True
+                    continue
+                if k >= transient:
+                    lg = math.log(d / D0)
+                    logs[i] += lg
+                    batch_logs[(k - transient) // per_batch, i] += lg
+                x, y, phi = A[i].position()
+                Bs[i].set_state(p0=pa + (pb - pa) * D0 / d, q0=qa + (qb - qa) * D0 / d,
+                                tau0=A[i].tau, x0=x, y0=y, phi0=phi)
+    finally:
+        pool.close()
+    L1 = np.where(alive, logs / periods, np.nan)
+    se = np.where(alive, (batch_logs / per_batch).std(axis=0, ddof=1) / math.sqrt(nb_), np.nan)
+    exps = np.vstack([L1, np.full(B, np.nan)])
+    stderr = np.vstack([se, np.full(B, np.nan)])
+    codes = np.empty(B, np.int16)
+    for b in range(B):
+        if warned[b]:
+            codes[b] = WARNED
+        elif escaped[b]:
+            codes[b] = chaos.REGIMES["escape"]
+        else:
+            codes[b] = chaos.classify(tail[:, :, b], [L1[b]]).code
+    return {"exponents": exps, "stderr": stderr, "escaped": escaped, "warned": warned,
+            "regime": codes, "tail": tail}

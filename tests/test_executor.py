@@ -1,0 +1,260 @@
+"""The sweep executor: local pool against a Dask LocalCluster, killed workers and clients,
+bad --scheduler values.
+
+One LocalCluster of two single-threaded worker processes serves the whole module (its
+start-up takes seconds)."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+
+import numpy as np
+import pytest
+
+from sleigh_mj import charts, executor, statistics
+from sleigh_mj.cli import main
+from sleigh_mj.params import preset
+
+distributed = pytest.importorskip("distributed")
+
+
+@pytest.fixture(scope="module")
+def cluster():
+    import logging
+
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=":0", silence_logs=logging.ERROR) as c, \
+            distributed.Client(c, set_as_default=False) as client:
+        client.wait_for_workers(2, timeout=60)
+        yield c.scheduler_address, client
+
+
+ARGS = ("regime", preset("fig8"), ("mu", 0.78, 0.9, 10), ("nu1", 0.3, 0.4, 10))
+KW = dict(transient=100, periods=100)
+
+
+def _same(a, b):
+    assert a.keys() == b.keys()
+    for k in a:
+        assert np.array_equal(a[k], b[k], equal_nan=True), k
+
+
+def test_chart_on_dask_equals_local_pool_bit_for_bit(cluster, tmp_path):
+    address, _ = cluster
+    one = charts.chart(*ARGS, out=str(tmp_path / "one.npz"), workers=1, **KW)
+    pool = charts.chart(*ARGS, out=str(tmp_path / "pool.npz"), workers=2, **KW)
+    dask = charts.chart(*ARGS, out=str(tmp_path / "dask.npz"), scheduler=address, **KW)
+    _same(one, pool)
+    _same(one, dask)
+    assert np.isfinite(one["L1"]).all() and (one["regime"] >= 0).all()
+    # provenance: the executor of each run is stored with the result
+    with np.load(tmp_path / "dask.npz") as z:
+        runs = json.loads(str(z["meta_json"]))["executor_runs"]
+    assert [(r["scheduler"], r["workers"], r["chunks_todo"]) for r in runs] == [(address, 2, 4)]
+    with np.load(tmp_path / "pool.npz") as z:
+        runs = json.loads(str(z["meta_json"]))["executor_runs"]
+    assert [(r["scheduler"], r["workers"]) for r in runs] == [("local-pool", 2)]
+
+
+def test_environment_variable_names_the_scheduler(cluster, tmp_path, monkeypatch):
+    address, _ = cluster
+    monkeypatch.setenv("SLEIGH_MJ_SCHEDULER", address)
+    out = tmp_path / "env.npz"
+    assert main(["chart", "--kind", "lyapunov", "--preset", "fig8", "--x", "mu:0.8:0.9:3",
+                 "--y", "nu1:0.3:0.4:2", "--transient", "50", "--periods", "50",
+                 "--out", str(out), "--json"]) == 0
+    with np.load(out) as z:
+        assert json.loads(str(z["meta_json"]))["executor_runs"][0]["scheduler"] == address
+
+
+def test_orbit_diagram_and_statistics_on_dask_are_identical(cluster):
+    address, _ = cluster
+    vary = ("mu", 0.8, 0.84, 40)  # 40 values: two chunks of exponents
+    a = charts.orbit_diagram(preset("fig9"), vary, transient=50, keep=10, lyap_periods=40,
+                             workers=1)
+    b = charts.orbit_diagram(preset("fig9"), vary, transient=50, keep=10, lyap_periods=40,
+                             scheduler=address)
+    _same(a, b)
+    kw = dict(p0=0.5, periods=16, transient=20, steps_per_period=400, segments=4)
+    s1 = statistics.validate_statistics(preset("fig13b"), workers=1, **kw)
+    s2 = statistics.validate_statistics(preset("fig13b"), scheduler=address, **kw)
+    assert s1 == s2
+
+
+def _worker_pids(client):
+    return list(client.run(os.getpid).values())
+
+
+LONG = ("lyapunov", preset("fig8"), ("mu", 0.78, 0.9, 16), ("nu1", 0.3, 0.4, 16))
+LONG_KW = dict(transient=200, periods=3000)  # 8 chunks of about a second each
+
+
+@pytest.fixture(scope="module")
+def long_ref(tmp_path_factory):
+    return charts.chart(*LONG, out=str(tmp_path_factory.mktemp("ref") / "ref.npz"), workers=2,
+                        **LONG_KW)
+
+
+def test_killed_worker_loses_nothing(cluster, long_ref, tmp_path):
+    address, client = cluster
+    args, kw, ref = LONG, LONG_KW, long_ref
+    out = str(tmp_path / "kill.npz")
+    box = {}
+    th = threading.Thread(target=lambda: box.update(
+        res=charts.chart(*args, out=out, scheduler=address, **kw)))
+    th.start()
+    deadline = time.time() + 120
+    while time.time() < deadline and not any(client.processing().values()):
+        time.sleep(0.05)
+    busy = [a for a, t in client.processing().items() if t]
+    pid = client.run(os.getpid, workers=[busy[0]])[busy[0]]
+    os.kill(pid, signal.SIGKILL)  # a worker dies holding a chunk
+    killed_midway = th.is_alive()
+    th.join(300)
+    assert killed_midway and not th.is_alive()
+    _same(ref, box["res"])
+    client.wait_for_workers(2, timeout=60)  # the nanny restarts it
+    assert pid not in _worker_pids(client)
+
+
+def test_killed_client_resumes_from_its_parts(cluster, long_ref, tmp_path):
+    address, _ = cluster
+    spec = ["--kind", "lyapunov", "--preset", "fig8", "--x", "mu:0.78:0.9:16",
+            "--y", "nu1:0.3:0.4:16", "--transient", "200", "--periods", "3000"]
+    out = tmp_path / "client.npz"
+    proc = subprocess.Popen([sys.executable, "-m", "sleigh_mj.cli", "chart", *spec,
+                             "--scheduler", address, "--out", str(out), "--json"],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    parts = tmp_path / "client.npz.parts"
+    deadline = time.time() + 120
+    while time.time() < deadline and proc.poll() is None and \
+            len(list(parts.glob("chunk*.npz"))) < 2:
+        time.sleep(0.05)
+    proc.kill()
+    proc.wait()
+    done = len(list(parts.glob("chunk*.npz")))
+    assert 2 <= done < 8 and not out.exists()
+    assert main(["chart", *spec, "--scheduler", address, "--out", str(out), "--json"]) == 0
+    with np.load(out) as z:
+        res = {k: z[k] for k in ("L1", "L2", "L1_err", "escaped")}
+        runs = json.loads(str(z["meta_json"]))["executor_runs"]
+    assert [r["chunks_todo"] for r in runs] == [8, 8 - done]
+    for k in res:
+        assert np.array_equal(long_ref[k], res[k], equal_nan=True), k
+
+
+@pytest.mark.parametrize("value, words", [
+    ("nonsense", "--scheduler must be local:N"),
+    ("local:0", "--scheduler must be local:N with N >= 1"),
+    ("local:two", "--scheduler must be local:N"),
+    ("tcp://127.0.0.1:70000", "port 1..65535"),
+    ("http://127.0.0.1:8786", "--scheduler must be"),
+])
+def test_bad_scheduler_values_exit_2_with_one_line(value, words, tmp_path, capsys):
+    out = tmp_path / "c.npz"
+    rc = main(["chart", "--kind", "lyapunov", "--x", "mu:0.8:0.9:2", "--y", "nu1:0.3:0.4:2",
+               "--scheduler", value, "--out", str(out)])
+    err = capsys.readouterr().err
+    assert rc == 2 and words in err and len(err.strip().splitlines()) == 1
+    assert not out.exists() and not os.path.exists(str(out) + ".parts")
+
+
+def test_unreachable_scheduler_fails_fast_with_the_address(tmp_path, capsys, monkeypatch):
+    import socket
+
+    with socket.socket() as s:  # a port nobody listens on
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    monkeypatch.setenv("SLEIGH_MJ_CONNECT_TIMEOUT", "1.5")
+    out = tmp_path / "c.npz"
+    t = time.perf_counter()
+    rc = main(["chart", "--kind", "lyapunov", "--x", "mu:0.8:0.9:2", "--y", "nu1:0.3:0.4:2",
+               "--scheduler", f"127.0.0.1:{port}", "--out", str(out)])
+    took = time.perf_counter() - t
+    err = capsys.readouterr().err
+    assert rc == 2 and f"tcp://127.0.0.1:{port}" in err and "1.5 s" in err
+    assert len(err.strip().splitlines()) == 1 and took < 30
+    assert not out.exists() and not os.path.exists(str(out) + ".parts")
+
+
+def test_a_service_that_is_not_dask_is_one_line(tmp_path, capsys, monkeypatch):
+    import socket
+
+    srv = socket.socket()
+    srv.bind(("127.0.0.1", 0))
+    srv.listen(4)
+    port = srv.getsockname()[1]
+
+    def answer():  # whatever connects gets bytes that are no Dask handshake
+        with srv:
+            while True:
+                try:
+                    c, _ = srv.accept()
+                except OSError:
+                    return
+                with c:
+                    c.sendall(b"\xff" * 64)
+                    time.sleep(0.2)
+
+    threading.Thread(target=answer, daemon=True).start()
+    monkeypatch.setenv("SLEIGH_MJ_CONNECT_TIMEOUT", "1.5")
+    rc = main(["chart", "--kind", "lyapunov", "--x", "mu:0.8:0.9:2", "--y", "nu1:0.3:0.4:2",
+               "--scheduler", f"127.0.0.1:{port}", "--out", str(tmp_path / "c.npz")])
+    err = capsys.readouterr().err
+    srv.close()
+    assert rc == 2 and f"tcp://127.0.0.1:{port}" in err
+    assert len(err.strip().splitlines()) == 1, err
+
+
+def test_missing_extra_says_what_to_install(monkeypatch, tmp_path, capsys):
+    monkeypatch.setitem(sys.modules, "distributed", None)  # import fails
+    rc = main(["chart", "--kind", "lyapunov", "--x", "mu:0.8:0.9:2", "--y", "nu1:0.3:0.4:2",
+               "--scheduler", "local:2", "--out", str(tmp_path / "c.npz")])
+    err = capsys.readouterr().err
+    assert rc == 2 and "pip install 'sleigh-mj[cluster]'" in err
+    assert len(err.strip().splitlines()) == 1
+
+
+def test_local_n_starts_and_closes_a_cluster():
+    with executor.executor(scheduler="local:1") as ex:
+        assert ex.provenance() == {"scheduler": "local:1", "workers": 1,
+                                   "threads_per_worker": 1}
+        assert ex.submit(pow, 2, 10).result() == 1024
+        assert ex.address.startswith("tcp://")
+    assert executor.parse_scheduler("host:8786") == ("address", "tcp://host:8786")
+    with pytest.raises(ValueError, match="local:N"):
+        executor.parse_scheduler("local:-1")
+
+
+def test_figures_run_their_sweeps_on_the_scheduler(cluster, tmp_path):
+    from sleigh_mj import figures
+
+    address, _ = cluster
+    res = figures.run_figures(str(tmp_path), only=["fig08"], quick=True, scheduler=address)
+    assert os.path.exists(res["pngs"][0]) and res["rows"]
+    with np.load(tmp_path / "fig08.npz") as z:
+        runs = json.loads(str(z["meta_json"]))["executor_runs"]
+    assert [(r["scheduler"], r["workers"]) for r in runs] == [(address, 2)]
+
+
+def test_realize_on_dask_equals_one_process(cluster, tmp_path):
+    from sleigh_mj import knives
+
+    address, _ = cluster
+    kw = dict(params=preset("fig2"), periods=3)
+    one = knives.realize("damper", "k:10:100:2", workers=1, **kw)
+    out = str(tmp_path / "r.json")
+    dask = knives.realize("damper", "k:10:100:2", scheduler=address, out=out, **kw)
+    def numbers(points):  # the timing of each point is not a result
+        return json.dumps([{k: v for k, v in p.items() if not k.endswith("_per_s")}
+                           for p in points])
+
+    assert numbers(one["points"]) == numbers(dask["points"])
+    assert json.dumps([one["order"], one["floor"]]) == json.dumps([dask["order"], dask["floor"]])
+    with open(out + ".parts/runs.json") as f:
+        runs = json.load(f)
+    assert [(r["scheduler"], r["chunks_todo"]) for r in runs] == [(address, 2)]

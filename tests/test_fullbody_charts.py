@@ -1,0 +1,83 @@
+"""Full-body (MuJoCo) charts: deterministic, and in agreement with the reduced charts."""
+
+import json
+
+import numpy as np
+import pytest
+
+from sleigh_mj import chaos, charts, fullbody_charts
+from sleigh_mj.cli import main
+from sleigh_mj.params import preset
+
+
+def _same(a, b):
+    assert a.keys() == b.keys()
+    for k in a:
+        assert np.array_equal(a[k], b[k], equal_nan=True), k
+
+
+def test_fullbody_chart_of_a_few_points_runs_and_is_deterministic(tmp_path):
+    # 9 points = 2 chunks of FULLBODY_CHUNK: one process, two processes, two rollout threads
+    args = ("regime", preset("fig10g"), ("mu", 0.85, 0.93, 3), ("nu1", 0.3, 0.4, 3))
+    kw = dict(engine="mujoco", transient=10, periods=10, steps_per_period=400)
+    one = charts.chart(*args, out=str(tmp_path / "a.npz"), workers=1, **kw)
+    two = charts.chart(*args, out=str(tmp_path / "b.npz"), workers=2, **kw)
+    thr = charts.chart(*args, out=str(tmp_path / "c.npz"), workers=1, threads=2, **kw)
+    _same(one, two)
+    _same(one, thr)
+    assert np.isfinite(one["L1"]).all() and np.isnan(one["L2"]).all()
+    assert np.isfinite(one["L1_err"]).all() and (one["L1_err"] > 0).all()
+    assert not one["escaped"].any() and not one["warned"].any()
+    with np.load(tmp_path / "a.npz") as z:
+        meta = json.loads(str(z["meta_json"]))
+    assert meta["engine"] == "mujoco" and meta["knife"] == "ideal"
+    assert meta["steps_per_period"] == 400
+
+
+def test_engines_agree_on_regime_and_exponent_sign(tmp_path):
+    # nu1 = 0.35 across Fig 10: a fixed point (mu 0.80), a period-5 cycle (0.83), chaos
+    args = ("regime", preset("fig10g"), ("mu", 0.80, 0.89, 4), ("nu1", 0.35, 0.35, 1))
+    kw = dict(transient=300, periods=100, workers=1)
+    red = charts.chart(*args, out=str(tmp_path / "r.npz"), **kw)
+    fb = charts.chart(*args, out=str(tmp_path / "m.npz"), engine="mujoco", steps_per_period=400,
+                      **kw)
+    assert red["regime"].tolist() == [[1, 5, 0, 0]]  # the reduced chart's own regimes
+    assert np.array_equal(fb["regime"], red["regime"])
+    clear = np.abs(red["L1"]) > 3 * red["L1_err"] + 0.05
+    assert clear.all()
+    assert np.array_equal(np.sign(fb["L1"][clear]), np.sign(red["L1"][clear]))
+
+
+def test_fullbody_escape_and_warning_are_categories():
+    # s = 0 (Fig 5a): unbounded growth (the reduced orbit passes 1e8 in 124 periods), an
+    # escape once the platform turns faster than the RK4 step resolves; a NaN start:
+    # MuJoCo stops the run
+    prm = preset("fig5a")
+    opts = dict(p0=0.1, q0=0.1, transient=5, periods=4, steps_per_period=400, threads=1)
+    grow = prm.replace(s=0.0, nu1=0.35)
+    assert len(charts.reduced.poincare_map(grow, 0.1, 0.1, 300, on_escape="truncate")) < 300
+    r = fullbody_charts.chunk("regime", [grow.as_dict()], dict(opts, transient=100))
+    assert r["escaped"].tolist() == [True] and r["regime"].tolist() == [chaos.REGIMES["escape"]]
+    r = fullbody_charts.chunk("lyapunov", [prm.as_dict()], dict(opts, p0=float("nan")))
+    assert r["warned"].tolist() == [True] and r["regime"].tolist() == [fullbody_charts.WARNED]
+    assert np.isnan(r["exponents"]).all()
+
+
+def test_cli_fullbody_chart_and_its_bad_input(tmp_path, capsys):
+    out, png = tmp_path / "f.npz", tmp_path / "f.png"
+    assert main(["chart", "--engine", "mujoco", "--kind", "lyapunov", "--preset", "fig10g",
+                 "--x", "mu:0.85:0.9:2", "--y", "nu1:0.3:0.4:2", "--transient", "5",
+                 "--periods", "5", "--steps-per-period", "200", "--workers", "1",
+                 "--out", str(out), "--png", str(png), "--json"]) == 0
+    js = json.loads(capsys.readouterr().out)
+    assert js["engine"] == "mujoco" and js["shape"] == [2, 2] and js["warned"] == 0
+    assert out.exists() and png.stat().st_size > 1000
+    for extra, words in ((["--kind", "instability"], "--kind instability"),
+                         (["--kind", "lyapunov", "--knife", "blade"], "--knife"),
+                         (["--kind", "lyapunov", "--threads", "0"], "--threads")):
+        bad = tmp_path / "bad.npz"
+        assert main(["chart", "--engine", "mujoco", *extra, "--x", "mu:0.85:0.9:2",
+                     "--y", "nu1:0.3:0.4:1", "--out", str(bad)]) == 2
+        err = capsys.readouterr().err
+        assert words in err and len(err.strip().splitlines()) == 1
+        assert not bad.exists() and not (tmp_path / "bad.npz.parts").exists()
