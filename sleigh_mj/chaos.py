@@ -519,9 +519,8 @@ def attractor_tails(prms: np.ndarray, p, q, *, steps: int | None = None) -> tupl
     # orbits that already escaped (frozen beyond P_ESCAPE, or non-finite) are not iterated
     bad = ~(np.isfinite(p) & np.isfinite(q)) | (np.abs(p) >= K.P_ESCAPE) | \
         (np.abs(q) >= K.P_ESCAPE)
-    with np.errstate(invalid="ignore", over="ignore"):  # an orbit escaping now: alive False
-        pts, alive = reduced.poincare_batch(prms, np.where(bad, 0.0, p), np.where(bad, 0.0, q),
-                                            periods=ATTRACTOR_TAIL - 1, steps=steps)
+    pts, alive = reduced.poincare_batch(prms, np.where(bad, 0.0, p), np.where(bad, 0.0, q),
+                                        periods=ATTRACTOR_TAIL - 1, steps=steps)
     pts[:, :, bad] = np.nan
     return pts, alive & ~bad & np.isfinite(pts).all(axis=(0, 1))
 

@@ -91,9 +91,12 @@ class Batch:
         return self.prms.shape[1]
 
     def q(self, p=None, z=None) -> np.ndarray:
-        """``q`` from ``(p, z)`` (default: the batch's current state)."""
-        return gen.q_of_z(self.S, self.p if p is None else p, self.z if z is None else z,
-                          self.prms)
+        """``q`` from ``(p, z)`` (default: the batch's current state).  An escaped orbit's
+        frozen state may be infinite; its ``q`` is then NaN or infinite, without a warning
+        (``alive`` says the orbit escaped)."""
+        with np.errstate(invalid="ignore", over="ignore"):
+            return gen.q_of_z(self.S, self.p if p is None else p,
+                              self.z if z is None else z, self.prms)
 
 
 def prepare(prms, p0, q0, *, tau0: float = 0.0, steps=None) -> Batch:
