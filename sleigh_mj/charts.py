@@ -291,8 +291,8 @@ def _fullbody_chunk_work(task):
 def chart(kind: str, params: SleighParams, x: tuple, y: tuple, *, out: str,
           p0: float = 0.0, q0: float = 0.0, transient: int = 1000, periods: int = 1000,
           workers: int | None = None, scheduler: str | None = None, engine: str = "reduced",
-          knife: str = "ideal", steps_per_period: int | None = None, threads: int = 1,
-          quiet: bool = True, command: str | None = None) -> dict:
+          knife: str = "ideal", knife_k: float | None = None,
+          steps_per_period: int | None = None, threads: int = 1, quiet: bool = True, command: str | None = None) -> dict:
     """Compute a chart over two parameters, resumable, on all cores or a Dask cluster.
 
     Parameters
@@ -325,7 +325,12 @@ def chart(kind: str, params: SleighParams, x: tuple, y: tuple, *, out: str,
         ``lyapunov`` and ``regime`` over parameter axes), :data:`FULLBODY_CHUNK`
         points a chunk, in one :mod:`mujoco.rollout` batch.
     knife : str
-        Knife edge of the full-body model (:data:`fullbody_charts.KNIVES`).
+        Knife edge of the full-body model (:data:`fullbody_charts.KNIVES`): ``ideal``
+        (the exact multiplier, RK4) or a physical knife of :mod:`knives` (``damper``,
+        ``skate``, ``wheel``; implicit, at its recommended settings).
+    knife_k : float, optional
+        A physical knife's damping ``k`` (damper) or friction coefficient (contacts);
+        default the recommended one (:data:`knives.DEFAULTS`).
     steps_per_period : int, optional
         MuJoCo RK4 steps per period (default
         :data:`fullbody_charts.DEFAULT_STEPS_PER_PERIOD`).
@@ -352,6 +357,9 @@ def chart(kind: str, params: SleighParams, x: tuple, y: tuple, *, out: str,
         raise ValueError(f"--kind must be one of {', '.join(CHART_KINDS)}, got {kind!r}")
     if engine not in ENGINES:
         raise ValueError(f"--engine must be one of {', '.join(ENGINES)}, got {engine!r}")
+    from . import knives
+
+    knives.check_knife(knife, None, knife_k)  # names the flag and the allowed values
     if engine == "reduced" and knife != "ideal":
         raise ValueError(f"--knife {knife} needs --engine mujoco (the reduced model has the "
                          "ideal knife edge only)")
@@ -388,10 +396,7 @@ def chart(kind: str, params: SleighParams, x: tuple, y: tuple, *, out: str,
     if engine == "mujoco":
         from . import fullbody_charts
 
-        if knife not in fullbody_charts.KNIVES:
-            raise ValueError(f"--knife must be one of {', '.join(fullbody_charts.KNIVES)} "
-                             f"with --engine mujoco, got {knife!r}")
-        spp = fullbody_charts.DEFAULT_STEPS_PER_PERIOD if steps_per_period is None \
+        spp = fullbody_charts.steps_for_knife(knife) if steps_per_period is None \
             else kernels.check_count(steps_per_period, 16, "steps-per-period")
         if spp > limits.MAX_MUJOCO_STEPS_PER_PERIOD:
             raise ValueError(f"--steps-per-period must be <= "
@@ -402,6 +407,8 @@ def chart(kind: str, params: SleighParams, x: tuple, y: tuple, *, out: str,
                               what="MuJoCo RK4 steps", limit=limits.MAX_MUJOCO_STEPS,
                               detail=f"{spp} a period, {points:.3g} points")
         opts.update(steps_per_period=spp, knife=knife)
+        if knife != "ideal":  # (keeps the digests of unfinished ideal charts valid)
+            opts["knife_settings"] = knives.settings_for(knife, knife_k)
     else:
         limits.check_run(per_point, kernels.DEFAULT_STEPS, points, flags=flags)  # at least
     _io.check_writable(out, "--out")
@@ -426,7 +433,8 @@ def chart(kind: str, params: SleighParams, x: tuple, y: tuple, *, out: str,
     if engine == "mujoco":
         grid = [params.replace(**{n: float(v[i]) for n, v in changes}) for i in range(fx.size)]
         for prm in (grid[0], grid[-1]):  # the model builder's own checks, before any work
-            fullbody_charts.build_model(prm, steps_per_period=spp, knife=knife)
+            fullbody_charts.build_model(prm, steps_per_period=spp, knife=knife,
+                                        settings=opts.get("knife_settings"))
         work, steps, size = [prm.as_dict() for prm in grid], spp, FULLBODY_CHUNK
     else:
         # one Runge-Kutta step for the whole grid (kernels.steps_for: 64 unless friction

@@ -465,7 +465,8 @@ def cmd_chart(args):
     res = charts.chart(args.kind, prm, x, y, out=args.out, p0=args.p0, q0=args.q0,
                        transient=args.transient, periods=args.periods, workers=args.workers,
                        scheduler=args.scheduler, engine=args.engine, knife=args.knife,
-                       steps_per_period=args.steps_per_period, threads=args.threads,
+                       knife_k=args.knife_k, steps_per_period=args.steps_per_period,
+                       threads=args.threads,
                        quiet=args.json, command=args.command_line)
     if args.png:
         charts.plot_chart(res, kind=args.kind, x_name=x[0], y_name=y[0], path=args.png,
@@ -686,9 +687,14 @@ def build_parser() -> argparse.ArgumentParser:
                    help="reduced: eqs 12/24 (default); mujoco: every point from full-body "
                    "MuJoCo runs (lyapunov, regime)")
     p.add_argument("--knife", type=_text("knife"), default="ideal",
-                   help="knife edge of the full-body model (--engine mujoco)")
+                   help="knife edge of the full-body model (--engine mujoco): ideal, damper, "
+                   "skate, wheel")
+    p.add_argument("--knife-k", type=_number("knife-k"), default=None,
+                   help="a physical knife's damping k (damper) or friction (skate, wheel); "
+                   "default the recommended one")
     p.add_argument("--steps-per-period", type=_int_range("steps-per-period", 16), default=None,
-                   help="MuJoCo RK4 steps per period (--engine mujoco; default 800)")
+                   help="MuJoCo steps per period (--engine mujoco; default 800 with the ideal "
+                   "knife, 1600 with a physical one)")
     p.add_argument("--threads", type=_int_range("threads", 1, 256), default=1,
                    help="mujoco.rollout threads inside each full-body chunk (default 1)")
     p.add_argument("--out", type=_text("out"), required=True)

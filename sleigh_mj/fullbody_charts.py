@@ -5,7 +5,12 @@ measured as :mod:`statistics` does (``validate --statistics``): a reference run
 ``A`` and a perturbed run ``B`` started ``D0`` apart in ``(p, q)``, both strobed
 every period (eq 11); after each period the distance ``d`` in ``(p, q)`` is
 read from MuJoCo's own momenta (eq 4), ``log(d / D0)`` is summed, and ``B`` is
-rebuilt ``D0`` from ``A`` along the same direction through eq 8.  The exponent
+rebuilt ``D0`` from ``A`` along the same direction: through eq 8 for the ideal knife,
+in the full state (``qpos``, ``qvel``, ``act``: :func:`knives.renormalise`, as
+``validate --statistics --knife K`` does) for the physical knives of :mod:`knives`
+(``damper``, ``skate``, ``wheel``; native MJCF models run with the Scotch yoke and
+MuJoCo's ``implicit`` integrator at their recommended settings, :data:`knives.DEFAULTS`),
+whose state is not eq 8's (yoke crank, vertical slide, wheel spin).  The exponent
 is the mean of the logs over ``periods`` periods; its standard error comes from
 batch means (``BATCHES`` batches), as in :func:`chaos.lyapunov_batch`.  The
 regime is classified from the last :data:`TAIL` strobe points of ``A``
@@ -39,18 +44,19 @@ import math
 import mujoco
 import numpy as np
 
-from . import chaos, kernels
+from . import chaos, kernels, knives
 from .fullbody import SleighModel, SleighSim
 from .params import SleighParams
 
 __all__ = ["chunk", "KNIVES", "DEFAULT_STEPS_PER_PERIOD", "BATCHES", "TAIL", "D0",
-           "WARNED", "TURN_PER_STEP", "build_model"]
+           "WARNED", "TURN_PER_STEP", "build_model", "steps_for_knife"]
 
 #: Knife edges a full-body chart can use ('ideal': the velocity constraint of
-#: :mod:`fullbody`).  The physical knives of :mod:`knives` are not wired in yet: their
-#: state is not eq 8's, so the pair would have to be renormalised in the full state.
-KNIVES = ("ideal",)
-#: RK4 steps per period of a full-body chart (see the README for the measured effect).
+#: :mod:`fullbody`, RK4; the physical knives of :mod:`knives`, implicit).
+KNIVES = knives.KNIVES
+#: RK4 steps per period of a full-body chart with the ideal knife (see the README for the
+#: measured effect); a physical knife's default is its recommended
+#: ``knives.DEFAULTS[knife]["steps_per_period"]``.
 DEFAULT_STEPS_PER_PERIOD = 800
 #: Batches for the standard error of the exponent (as the reduced charts use).
 BATCHES = 5
@@ -69,7 +75,15 @@ WARM = 50
 _SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
 
 
-def build_model(params: SleighParams, *, steps_per_period: int, knife: str = "ideal"):
+def steps_for_knife(knife: str) -> int:
+    """Default steps per period of a full-body chart with ``knife`` (:data:`KNIVES`)."""
+    knives.check_knife(knife)
+    return DEFAULT_STEPS_PER_PERIOD if knife == "ideal" else \
+        int(knives.DEFAULTS[knife]["steps_per_period"])
+
+
+def build_model(params: SleighParams, *, steps_per_period: int, knife: str = "ideal",
+                settings: dict | None = None):
     """The full-body model of one grid point.
 
     Parameters
@@ -78,15 +92,37 @@ def build_model(params: SleighParams, *, steps_per_period: int, knife: str = "id
     steps_per_period : int
     knife : str
         One of :data:`KNIVES`.
+    settings : dict, optional
+        A physical knife's settings (:func:`knives.settings_for`; default: recommended).
+
+    Returns
+    -------
+    SleighModel or knives.NativeModel
 
     Raises
     ------
     ValueError
-        For an unknown knife.
+        For an unknown knife or settings the model refuses.
     """
-    if knife not in KNIVES:
-        raise ValueError(f"--knife must be one of {', '.join(KNIVES)}, got {knife!r}")
-    return SleighModel(params, steps_per_period=steps_per_period)
+    knives.check_knife(knife)
+    if knife == "ideal":
+        if settings:
+            raise ValueError("--knife-k needs a physical knife (damper, skate or wheel)")
+        return SleighModel(params, steps_per_period=steps_per_period)
+    return knives.NativeModel(params, knife, steps_per_period=steps_per_period,
+                              **(settings or {}))
+
+
+def _sims(models, knife, p0, q0):
+    """Reference and (unset) perturbed simulations of each model."""
+    if knife == "ideal":
+        return [SleighSim(m, p0=p0, q0=q0) for m in models], [SleighSim(m) for m in models]
+    return ([knives.NativeSim(m, p0=p0, q0=q0) for m in models],
+            [knives.NativeSim(m) for m in models])
+
+
+def _omega_adr(sim) -> int:
+    return sim.sm.dof_adr["phi"] if isinstance(sim, SleighSim) else sim.sm.dadr["phi"]
 
 
 def _state(sim) -> np.ndarray:
@@ -110,8 +146,9 @@ def chunk(kind: str, params: list, opts: dict) -> dict:
         The grid points' parameters (:meth:`SleighParams.as_dict`), ``B`` of them.
     opts : dict
         ``p0, q0`` (start of every orbit at ``tau = 0``), ``transient``, ``periods``,
-        ``steps_per_period``, ``knife``, ``threads`` (rollout threads; the numbers
-        do not depend on it).
+        ``steps_per_period``, ``knife``, ``knife_settings`` (a physical knife's, see
+        :func:`knives.settings_for`), ``threads`` (rollout threads; the numbers do not
+        depend on it).
 
     Returns
     -------
@@ -132,10 +169,11 @@ def chunk(kind: str, params: list, opts: dict) -> dict:
     per_batch = -(-periods // nb_)
     periods = per_batch * nb_
     warm = min(transient, WARM)
-    models = [build_model(SleighParams(**p), steps_per_period=spp,
-                          knife=opts.get("knife", "ideal")) for p in params]
-    A = [SleighSim(m, p0=opts["p0"], q0=opts["q0"]) for m in models]
-    Bs = [SleighSim(m) for m in models]
+    knife = opts.get("knife", "ideal")
+    models = [build_model(SleighParams(**p), steps_per_period=spp, knife=knife,
+                          settings=opts.get("knife_settings")) for p in params]
+    A, Bs = _sims(models, knife, opts["p0"], opts["q0"])
+    native = knife != "ideal"
     alive = np.ones(B, bool)
     warned = np.zeros(B, bool)
     escaped = np.zeros(B, bool)
@@ -153,13 +191,28 @@ def chunk(kind: str, params: list, opts: dict) -> dict:
                 break
             if k == max(0, transient - warm):  # the pair starts D0 from A along p
                 for i in idx:
+                    if native:  # A's full state, R moved D0 faster along the knife
+                        _load(Bs[i], _state(A[i]))
+                        d, da = Bs[i].data, Bs[i].sm.dadr
+                        phi = d.qpos[Bs[i].sm.qadr["phi"]]
+                        d.qvel[da["x"]] += D0 * math.cos(phi)
+                        d.qvel[da["y"]] += D0 * math.sin(phi)
+                        if "spin" in da:  # rolling
+                            d.qvel[da["spin"]] += D0 / knives.WHEEL_RADIUS
+                        mujoco.mj_forward(Bs[i].model, d)
+                        continue
                     pa, qa = A[i].momenta()
                     x, y, phi = A[i].position()
                     Bs[i].set_state(p0=pa + D0, q0=qa, tau0=A[i].tau, x0=x, y0=y, phi0=phi)
             sims = [A[i] for i in idx] + ([Bs[i] for i in idx] if pairs else [])
             start = np.array([_state(s) for s in sims])
             t_end = start[:, 0] + spp * np.array([s.model.opt.timestep for s in sims])
-            out, _ = pool.rollout([s.model for s in sims], datas, start, nstep=spp)
+            kw = {}
+            if native:  # the yoke's servo command (not part of the state), and a cold solver
+                # start for every run: the same numbers whichever thread's MjData runs it
+                kw = dict(control=sims[0].model.key_ctrl[0][None, None, :],
+                          initial_warmstart=np.zeros((len(sims), sims[0].model.nv)))
+            out, _ = pool.rollout([s.model for s in sims], datas, start, nstep=spp, **kw)
             final = out[:, -1]
             # rollout freezes a run at a MuJoCo warning: its time falls short
             bad = ~np.isfinite(final).all(axis=1) | (final[:, 0] < t_end - 0.5 * np.array(
@@ -171,7 +224,7 @@ def chunk(kind: str, params: list, opts: dict) -> dict:
                     continue
                 _load(A[i], final[j])
                 pa, qa = A[i].momenta()
-                turn = abs(A[i].data.qvel[A[i].sm.dof_adr["phi"]]) * A[i].model.opt.timestep
+                turn = abs(A[i].data.qvel[_omega_adr(A[i])]) * A[i].model.opt.timestep
                 if not (abs(pa) < kernels.P_ESCAPE and abs(qa) < kernels.P_ESCAPE
                         and turn < TURN_PER_STEP):
                     alive[i], escaped[i] = False, True
@@ -190,6 +243,9 @@ def chunk(kind: str, params: list, opts: dict) -> dict:
                     lg = math.log(d / D0)
                     logs[i] += lg
                     batch_logs[(k - transient) // per_batch, i] += lg
+                if native:  # in the full state (a soft knife is off eq 8's manifold)
+                    knives.renormalise(Bs[i].model, A[i].data, Bs[i].data, D0 / d)
+                    continue
                 x, y, phi = A[i].position()
                 Bs[i].set_state(p0=pa + (pb - pa) * D0 / d, q0=qa + (qb - qa) * D0 / d,
                                 tau0=A[i].tau, x0=x, y0=y, phi0=phi)

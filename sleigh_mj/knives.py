@@ -50,7 +50,8 @@ from .params import SleighParams
 
 __all__ = ["KNIVES", "DRIVES", "SWEEPS", "MODEL_FILES", "NativeModel", "NativeSim",
            "simulate", "validate", "check_knife", "check_run", "realize", "parse_sweep",
-           "fit_order", "summarize", "DEFAULTS", "SATURATION", "REALIZE_CASES", "realize_point"]
+           "fit_order", "summarize", "DEFAULTS", "SATURATION", "REALIZE_CASES", "realize_point",
+           "renormalise", "settings_for"]
 
 #: Knife-edge realizations (``ideal`` is :mod:`.fullbody`'s exact multiplier).
 KNIVES = ("ideal", "damper", "skate", "wheel")
@@ -108,6 +109,45 @@ def check_knife(knife: str, drive: str | None = None, knife_k: float | None = No
             raise ValueError(f"--knife-k must be > 0 (damping k, or friction coefficient), "
                              f"got {knife_k!r}")
     return drive
+
+
+def settings_for(knife: str, knife_k: float | None = None) -> dict:
+    """The recommended settings of a physical knife (:data:`DEFAULTS`, README), less the steps
+    per period, with ``knife_k`` (damping ``k`` of the damper, friction of a contact) applied.
+
+    Returns ``{}`` for ``ideal``.  Raises ValueError as :func:`check_knife`.
+    """
+    check_knife(knife, None, knife_k)
+    if knife == "ideal":
+        return {}
+    st = {n: v for n, v in DEFAULTS[knife].items() if n != "steps_per_period"}
+    if knife_k is not None:
+        st["k" if knife == "damper" else "friction"] = float(knife_k)
+    return st
+
+
+def renormalise(model, a, b, c: float) -> None:
+    """Put ``b`` back ``c`` times its distance from ``a`` in the full state, in place.
+
+    ``b <- a + c (b - a)`` in ``qpos``, ``qvel`` and ``act``, ``b``'s time set to ``a``'s,
+    then ``mj_forward``.  A physical knife's state is not eq 8's (yoke crank, vertical
+    slide, wheel spin, the soft knife's lateral slip): rebuilding a perturbed copy from
+    ``(p, q)`` would put it on the ideal constraint manifold, off the soft one the reference
+    run is on (measured at Fig 10g: exponent 9.1 against 0.93).
+
+    Parameters
+    ----------
+    model : mujoco.MjModel
+    a, b : mujoco.MjData
+        Reference and perturbed runs of ``model``.
+    c : float
+        Scale of the separation (``d0 / d``).
+    """
+    for f in ("qpos", "qvel", "act"):
+        x, y = getattr(a, f), getattr(b, f)
+        y[:] = x + (y - x) * c
+    b.time = a.time
+    mujoco.mj_forward(model, b)
 
 
 def _positive(name, v, integer=False, zero=False):

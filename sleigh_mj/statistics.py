@@ -107,8 +107,7 @@ def fullbody_segment(task) -> dict:
     against 0.93 at Fig 10g).  Returns the strobed ``p, q, x, y`` of the reference run and
     the summed ``log(d/d0)``.
     """
-    import mujoco
-
+    from . import knives
     from .fullbody import SleighModel, SleighSim
 
     prm, p0, q0, periods, steps = task[:5]
@@ -139,12 +138,7 @@ def fullbody_segment(task) -> dict:
             B.set_state(p0=pa + (pb - pa) * D0 / d, q0=qa + (qb - qa) * D0 / d, tau0=A.tau,
                         x0=x, y0=y, phi0=phi)
         else:  # renormalise in the full state: a native model is not exactly on eq 8's manifold
-            c = D0 / d
-            for f in ("qpos", "qvel", "act"):
-                a, b = getattr(A.data, f), getattr(B.data, f)
-                b[:] = a + (b - a) * c
-            B.data.time = A.data.time
-            mujoco.mj_forward(B.model, B.data)
+            knives.renormalise(B.model, A.data, B.data, D0 / d)
         out[k + 1] = (pa, qa, x, y)
     return {"pqxy": out, "logs": logs}
 

@@ -1,11 +1,12 @@
 """Full-body (MuJoCo) charts: deterministic, and in agreement with the reduced charts."""
 
 import json
+import math
 
 import numpy as np
 import pytest
 
-from sleigh_mj import chaos, charts, fullbody_charts
+from sleigh_mj import chaos, charts, fullbody_charts, knives
 from sleigh_mj.cli import main
 from sleigh_mj.params import preset
 
@@ -80,4 +81,57 @@ def test_cli_fullbody_chart_and_its_bad_input(tmp_path, capsys):
                      "--y", "nu1:0.3:0.4:1", "--out", str(bad)]) == 2
         err = capsys.readouterr().err
         assert words in err and len(err.strip().splitlines()) == 1
+        assert not bad.exists() and not (tmp_path / "bad.npz.parts").exists()
+
+
+def test_physical_knife_charts_are_deterministic_and_record_their_settings(tmp_path):
+    # damper (implicit, 1600 steps a period) at two chaotic points; skate (a contact) at one:
+    # twice the same, 1 and 2 rollout threads the same, the knife's settings in the file
+    kw = dict(engine="mujoco", transient=10, periods=10, workers=1)
+    for knife, ys, nx in (("damper", ("nu1", 0.35, 0.35, 1), 2), ("skate", ("nu1", 0.35, 0.35, 1), 1)):
+        args = ("lyapunov", preset("fig10g"), ("mu", 0.86, 0.89, nx), ys)
+        one = charts.chart(*args, out=str(tmp_path / f"{knife}1.npz"), knife=knife, **kw)
+        again = charts.chart(*args, out=str(tmp_path / f"{knife}2.npz"), knife=knife, **kw)
+        thr = charts.chart(*args, out=str(tmp_path / f"{knife}3.npz"), knife=knife, threads=2,
+                           **kw)
+        _same(one, again)
+        _same(one, thr)
+        assert np.isfinite(one["L1"]).all() and (one["L1_err"] > 0).all()
+        assert not one["escaped"].any() and not one["warned"].any()
+        with np.load(tmp_path / f"{knife}1.npz") as z:
+            meta = json.loads(str(z["meta_json"]))
+        assert meta["knife"] == knife and meta["steps_per_period"] == 1600
+        assert meta["knife_settings"] == {k: v for k, v in knives.DEFAULTS[knife].items()
+                                          if k != "steps_per_period"}
+    # another k is another chart: the resume signature holds the settings
+    other = charts.chart(*args, out=str(tmp_path / "skate1.npz"), knife="skate", knife_k=5.0,
+                         **kw)
+    assert not np.array_equal(other["L1"], one["L1"])
+
+
+def test_damper_chart_exponent_sign_agrees_with_the_reduced_chart(tmp_path):
+    # Fig 10g's neighbourhood, mu 0.89, nu1 0.35: chaos on the reduced chart (L1 ~ 0.9); the
+    # damper's exponent from the pair renormalised in the full state has the same sign
+    # (and, measured, 0.92 +- 0.05 from 100 periods)
+    args = ("lyapunov", preset("fig10g"), ("mu", 0.89, 0.89, 1), ("nu1", 0.35, 0.35, 1))
+    kw = dict(transient=100, periods=100, workers=1)
+    red = charts.chart(*args, out=str(tmp_path / "r.npz"), **kw)
+    fb = charts.chart(*args, out=str(tmp_path / "d.npz"), engine="mujoco", knife="damper", **kw)
+    assert red["L1"][0, 0] > 3 * red["L1_err"][0, 0] + 0.05
+    assert fb["L1"][0, 0] > 3 * fb["L1_err"][0, 0]
+    assert abs(fb["L1"][0, 0] - red["L1"][0, 0]) < 3 * math.hypot(fb["L1_err"][0, 0],
+                                                                   red["L1_err"][0, 0]) + 0.1
+
+
+def test_cli_physical_knife_chart_bad_combinations(tmp_path, capsys):
+    for extra, words in ((["--knife", "damper"], "--knife damper needs --engine mujoco"),
+                         (["--engine", "mujoco", "--knife", "blade"], "--knife must be one of"),
+                         (["--engine", "mujoco", "--knife-k", "5"], "--knife-k needs a physical"),
+                         (["--engine", "mujoco", "--knife", "damper", "--knife-k", "-1"],
+                          "--knife-k must be > 0")):
+        bad = tmp_path / "bad.npz"
+        assert main(["chart", "--kind", "lyapunov", *extra, "--x", "mu:0.85:0.9:2",
+                     "--y", "nu1:0.3:0.4:1", "--out", str(bad)]) == 2, extra
+        err = capsys.readouterr().err
+        assert words in err and len(err.strip().splitlines()) == 1, err
         assert not bad.exists() and not (tmp_path / "bad.npz.parts").exists()
