@@ -427,7 +427,8 @@ def bench_rollout(params: SleighParams, *, points: int = 8, periods: int = 2,
 
 
 def bench_fullbody_point(params: SleighParams, *, points: int = 2, periods: int = 100,
-                         transient: int = 1000, averaged: int = 1000) -> dict:
+                         transient: int = 1000, averaged: int = 1000,
+                         knife: str = "ideal") -> dict:
     """Seconds per grid point of a full-body Lyapunov chart (one process, one thread).
 
     A chunk of ``points`` points runs ``periods`` transient + ``periods`` averaged
@@ -436,13 +437,18 @@ def bench_fullbody_point(params: SleighParams, *, points: int = 2, periods: int 
     ``min(transient, 50)`` transient periods and the averaged ones), so it is scaled
     to ``transient + averaged`` (the chart's defaults 1000 + 1000).  Returns
     ``fullbody_chart_point_s`` (at those defaults), ``fullbody_chart_point_s_500_500``
-    (at Fig 10g's 500 + 500) and ``fullbody_period_run_s`` (one period of one run).
+    (at Fig 10g's 500 + 500) and ``fullbody_period_run_s`` (one period of one run); with a
+    physical ``knife`` (its recommended settings and steps a period) the keys end in
+    ``_<knife>``.
     """
     from . import fullbody_charts as fc
+    from . import knives
 
     pts = [params.replace(mu=min(0.99, params.mu + 0.002 * i)).as_dict() for i in range(points)]
     opts = dict(p0=0.0, q0=0.0, transient=periods, periods=periods,
-                steps_per_period=fc.DEFAULT_STEPS_PER_PERIOD, threads=1)
+                steps_per_period=fc.steps_for_knife(knife), threads=1, knife=knife)
+    if knife != "ideal":
+        opts["knife_settings"] = knives.settings_for(knife)
     fc.chunk("lyapunov", pts[:1], dict(opts, transient=1, periods=2))  # warm-up
 
     def runs(t, p):
@@ -451,9 +457,10 @@ def bench_fullbody_point(params: SleighParams, *, points: int = 2, periods: int 
     t0 = time.perf_counter()
     fc.chunk("lyapunov", pts, opts)
     per_run = (time.perf_counter() - t0) / points / runs(periods, periods)
-    return {"fullbody_chart_point_s": per_run * runs(transient, averaged),
-            "fullbody_chart_point_s_500_500": per_run * runs(500, 500),
-            "fullbody_period_run_s": per_run}
+    end = "" if knife == "ideal" else f"_{knife}"
+    return {f"fullbody_chart_point_s{end}": per_run * runs(transient, averaged),
+            f"fullbody_chart_point_s_500_500{end}": per_run * runs(500, 500),
+            f"fullbody_period_run_s{end}": per_run}
 
 
 def bench_render(params: SleighParams, *, frames: int = 60) -> dict:
@@ -504,5 +511,7 @@ def run_all(params: SleighParams, *, quick: bool = False) -> dict:
                              steps_per_period=200 if quick else 800))
     out.update(bench_fullbody_point(params, points=1 if quick else 2,
                                     periods=5 if quick else 100))
+    out.update(bench_fullbody_point(params, points=1, periods=5 if quick else 50,
+                                    knife="damper"))
     out.update(bench_render(params, frames=15 if quick else 60))
     return out
