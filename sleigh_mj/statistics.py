@@ -104,8 +104,9 @@ def fullbody_segment(task) -> dict:
     the full state (``qpos``, ``qvel``, ``act``): rebuilding it from ``(p, q)`` through eq 8
     would put it on the ideal constraint manifold, off the soft one that the reference run
     is on, and that distance (not the dynamics) would set the exponent (measured: 9.1
-    against 0.93 at Fig 10g).  Returns the strobed ``p, q, x, y`` of the reference run and
-    the summed ``log(d/d0)``.
+    against 0.93 at Fig 10g).  Returns the strobed ``p, q, x, y`` of the reference run, the
+    summed ``log(d/d0)`` and, for a contact knife, ``use`` and ``ncon`` (the share of the
+    lateral friction cone in use and the number of contacts, once a period).
     """
     from . import knives
     from .fullbody import SleighModel, SleighSim
@@ -125,6 +126,8 @@ def fullbody_segment(task) -> dict:
         B = NativeSim(sm, p0=p0 + D0, q0=q0)
     out = np.empty((periods + 1, 4))
     out[0] = (*A.momenta(), *A.position()[:2])
+    contact = knife in ("skate", "wheel")
+    use, ncon = np.full(periods, np.nan), np.zeros(periods, int)
     logs = 0.0
     for k in range(periods):
         A.step(steps)
@@ -140,7 +143,12 @@ def fullbody_segment(task) -> dict:
         else:  # renormalise in the full state: a native model is not exactly on eq 8's manifold
             knives.renormalise(B.model, A.data, B.data, D0 / d)
         out[k + 1] = (pa, qa, x, y)
-    return {"pqxy": out, "logs": logs}
+        if contact:
+            _, _, use[k], ncon[k] = A.contact()
+    res = {"pqxy": out, "logs": logs}
+    if contact:
+        res.update(use=use, ncon=ncon)
+    return res
 
 
 def _reduced_segment(prm, p0, q0, periods):
@@ -276,6 +284,18 @@ def validate_statistics(params: SleighParams, *, p0: float = 0.5, q0: float = 0.
         "knife": knife, "drive": "prescribed" if knife == "ideal" else "yoke",
         "knife_settings": settings,
     }
+    if "use" in results[0]:
+        # a blade that slides or lifts off is reported as such, not as a small error
+        use = np.concatenate([r["use"] for r in results])
+        ncon = np.concatenate([r["ncon"] for r in results])
+        sat = float((use >= knives.SATURATION).mean())
+        out.update(friction_saturated_fraction=sat, friction_use_max=float(np.nanmax(use)),
+                   lifted_off_fraction=float((ncon == 0).mean()), sliding=sat > 0,
+                   lifted_off=bool((ncon == 0).any()))
+        bad = ([f"slides (lateral friction saturated in {sat:.1%} of the periods)"] if sat else [])
+        bad += ([f"lifts off ({(ncon == 0).mean():.1%} of the periods)"]
+                if (ncon == 0).any() else [])
+        out["knife_verdict"] = "; ".join(bad) if bad else "holds"
     if keep_clouds:
         edges_p = np.histogram_bin_edges(np.concatenate([F[:, 0], R[:, 0]]), 40)
         edges_q = np.histogram_bin_edges(np.concatenate([F[:, 1], R[:, 1]]), 40)

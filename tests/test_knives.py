@@ -153,3 +153,17 @@ def test_statistics_on_a_physical_knife():
     # rebuilding the perturbed run from (p, q) gave 9.1 (measured); the reduced value is 0.93
     assert 0.3 < o["lyap_fullbody"] < 2.0
     assert o["p_rms_fullbody"] == pytest.approx(o["p_rms_reduced"], rel=0.3)
+
+
+def test_statistics_report_a_blade_that_lifts_off_at_fig10g():
+    # the skate at its Fig 2 setting (lateral friction 10) cannot hold the fast-turning
+    # Fig 10g orbit: it lifts off, and the statistics say so instead of reporting the
+    # lifted-off sleigh's exponent as the knife's (measured over 400 periods: lifted in
+    # every strobe sample, RMS p 0.054 against the reduced 1.96, exponent 6.4)
+    from sleigh_mj import statistics
+
+    out = statistics.validate_statistics(preset("fig10g"), periods=80, transient=50, workers=1,
+                                         knife="skate")
+    assert out["lifted_off"] and out["lifted_off_fraction"] > 0.5
+    assert out["knife_verdict"].startswith("lifts off")
+    assert out["p_rms_fullbody"] < 0.2 * out["p_rms_reduced"]
