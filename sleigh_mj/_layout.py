@@ -68,7 +68,7 @@ def _verify(off_m, off_d):
         "<mujoco><custom><numeric name='n' data='1 2 3'/></custom><worldbody><body>"
         "<joint name='j0' type='slide'/><joint type='hinge'/><geom size='.1'/><site name='s'/></body>"
         "</worldbody><actuator><motor joint='j0'/></actuator>"
-        "<size nuserdata='3'/></mujoco>")
+        "<size nuserdata='3'/><option timestep='0.00123' integrator='implicitfast'/></mujoco>")
     d = mujoco.MjData(m)
     d.time = 1.25
 
@@ -94,6 +94,16 @@ def _verify(off_m, off_d):
         (i64(m._address, off_m["nuserdata"]), m.nuserdata),
         (ptr(m._address, off_m["numeric_adr"]), m.numeric_adr.ctypes.data),
         (ptr(m._address, off_m["numeric_data"]), m.numeric_data.ctypes.data),
+        (ptr(m._address, off_m["actuator_gainprm"]), m.actuator_gainprm.ctypes.data),
+        (ptr(m._address, off_m["actuator_biasprm"]), m.actuator_biasprm.ctypes.data),
+        (ptr(m._address, off_m["D_rownnz"]), m.D_rownnz.ctypes.data),
+        (ptr(m._address, off_m["D_rowadr"]), m.D_rowadr.ctypes.data),
+        (ptr(m._address, off_m["D_colind"]), m.D_colind.ctypes.data),
+        (ptr(d._address, off_d["qDeriv"]), d.qDeriv.ctypes.data),
+        (ctypes.c_double.from_address(m._address + off_m["opt.timestep"]).value,
+         m.opt.timestep),
+        (ctypes.c_int.from_address(m._address + off_m["opt.integrator"]).value,
+         int(m.opt.integrator)),
     ]
     bad = [i for i, (a, b) in enumerate(checks) if a != b]
     if bad:
@@ -104,11 +114,17 @@ def _verify(off_m, off_d):
 
 
 def offsets() -> tuple[dict, dict]:
-    """Byte offsets of every field, ``(mjModel, mjData)``, verified on live objects."""
+    """Byte offsets of every field, ``(mjModel, mjData)``, verified on live objects.
+
+    ``mjModel``'s options appear as ``"opt.<name>"`` (e.g. ``"opt.timestep"``)."""
     if "offsets" not in _cache:
         M, Dt = _struct("mjModel"), _struct("mjData")
         off_m = {f[0]: getattr(M, f[0]).offset for f in M._fields_}
         off_d = {f[0]: getattr(Dt, f[0]).offset for f in Dt._fields_}
+        # nested: the physics options (``opt.timestep`` ...)
+        O = _struct("mjOption")
+        off_m.update({f"opt.{f[0]}": off_m["opt"] + getattr(O, f[0]).offset
+                      for f in O._fields_})
         _verify(off_m, off_d)
         _cache["offsets"] = (off_m, off_d)
     return _cache["offsets"]

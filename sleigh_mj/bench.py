@@ -147,7 +147,9 @@ def bench_knives(params: SleighParams, *, steps: int = 100000) -> dict:
 
     ``mujoco_<knife>_steps_per_s`` (plain ``mj_step`` on ``models/sleigh_native.xml`` etc.,
     :data:`knives.DEFAULTS`) and ``mujoco_<knife>_over_bare``: against the bare model of
-    :func:`bench_mujoco` (``models/sleigh.xml``, RK4, no callback), in this run.
+    :func:`bench_mujoco` (``models/sleigh.xml``, RK4, no callback), in this run; also
+    ``mujoco_damper_prescribed_*``: the damper with the exact drive
+    (``models/sleigh_damper.xml``, ``implicit``, the drive callback).
     """
     import mujoco
 
@@ -172,6 +174,17 @@ def bench_knives(params: SleighParams, *, steps: int = 100000) -> dict:
             r = steps / (time.perf_counter() - t)
             out[f"mujoco_{kn}_steps_per_s"] = r
             out[f"mujoco_{kn}_over_bare"] = r / bare
+        # the damper with the exact drive (models/sleigh_damper.xml: implicit, the compiled
+        # drive callback solving with the integrator's matrix)
+        sm = SleighModel(params, steps_per_period=knives.DEFAULTS["damper"]["steps_per_period"],
+                         knife_k=knives.DEFAULTS["damper"]["k"])
+        ps = SleighSim(sm, p0=0.0, q0=0.0)
+        mujoco.mj_step(sm.model, ps.data, nstep=1000)
+        t = time.perf_counter()
+        mujoco.mj_step(sm.model, ps.data, nstep=steps)
+        r = steps / (time.perf_counter() - t)
+        out["mujoco_damper_prescribed_steps_per_s"] = r
+        out["mujoco_damper_prescribed_over_bare"] = r / bare
     finally:
         install_constraint()
     out["mujoco_knives_bare_steps_per_s"] = bare

@@ -269,7 +269,7 @@ def cmd_validate(args):
                                              scheduler=args.scheduler,
                                              steps_per_period=args.steps_per_period or 1600,
                                              quiet=args.json, knife=args.knife,
-                                             knife_k=args.knife_k)
+                                             knife_k=args.knife_k, drive=args.drive)
         if args.json:
             emit(out)
         else:
@@ -327,7 +327,8 @@ def cmd_realize(args):
                                                    for n in PARAM_NAMES)) else None
     out = knives.realize(args.knife, args.sweep, params=prm, periods=args.periods,
                          out=args.out, quiet=args.json, command=args.command_line,
-                         workers=args.workers, scheduler=args.scheduler)
+                         workers=args.workers, scheduler=args.scheduler,
+                         drive=args.drive, steps_per_period=args.steps_per_period)
     if args.json:
         emit(out)
         return
@@ -615,7 +616,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--knife-k", type=_number("knife-k"), default=None,
                    help="damper: lateral damping k; skate, wheel: friction coefficient (> 0)")
     p.add_argument("--drive", default=None,
-                   help="prescribed (exact, with --knife ideal) or yoke (physical knives)")
+                   help="prescribed (exact; --knife ideal or damper) or yoke (physical "
+                        "knives' default)")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_validate)
 
@@ -627,6 +629,11 @@ def build_parser() -> argparse.ArgumentParser:
                         "impratio, noslip; wheel: friction, solref)")
     p.add_argument("--periods", type=_int_range("periods", 1), default=None,
                    help="periods of the run (default 100 at Fig 2, 5 at Fig 10g)")
+    p.add_argument("--drive", default=None,
+                   help="yoke (default) or prescribed (the exact drive, --knife damper only)")
+    p.add_argument("--steps-per-period", type=_int_range("steps-per-period", 16), default=None,
+                   help="steps per period of every point (default: the knife's recommended "
+                        "steps, more where the platform turns fast)")
     p.add_argument("--out", default=None, help="result .json (resumable: parts beside it)")
     _executor_flags(p, "processes, one sweep point each")
     p.add_argument("--json", action="store_true")

@@ -189,8 +189,9 @@ def validate(params: SleighParams, *, p0: float = 0.0, q0: float = 0.0, periods:
     ``knife`` picks the realization of the knife edge (:data:`knives.KNIVES`:
     ``ideal``, the exact multiplier, or the physical ``damper``, ``skate``,
     ``wheel`` of :mod:`.knives`, with ``knife_k`` their damping or friction), and
-    ``drive`` that of the drive (``prescribed`` for ``ideal``, ``yoke`` for the
-    others); a physical knife's run is :func:`knives.validate`.
+    ``drive`` that of the drive (``prescribed`` for ``ideal``; ``yoke``, the default,
+    or for ``damper`` also ``prescribed``); a physical knife's run is
+    :func:`knives.validate`.
 
     Returns
     -------
@@ -214,7 +215,7 @@ def validate(params: SleighParams, *, p0: float = 0.0, q0: float = 0.0, periods:
     if knife != "ideal":
         kw = {} if steps_per_period is None else {"steps_per_period": steps_per_period}
         return knives.validate(params, knife, p0=p0, q0=q0, periods=periods, samples=samples,
-                               quiet=quiet, knife_k=knife_k, **kw)
+                               quiet=quiet, knife_k=knife_k, drive=drive, **kw)
     red = reduced.trajectory(params, p0, q0, periods, samples=samples)
     if steps_per_period is None:  # reuse the reduced run for the step choice
         steps_per_period = auto_steps(params, p0, q0, periods, multiple=math.lcm(80, samples),

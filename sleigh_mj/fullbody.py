@@ -68,6 +68,7 @@ DRIVE_OMEGA_C = 1.0  # larger gains raise the RK4 error of the corrected eta (me
 
 # Layout of the `sleigh_constraint` custom numeric.
 _MAGIC = 7105.1917  # marks a model whose constraint is live
+_MAGIC_DAMPER = 7105.2917  # ... a model with a native lateral damper: the drive only
 (_C_MAGIC, _C_EPS, _C_BETA, _C_KP, _C_KD, _C_SITE, _C_ACT_KNIFE, _C_ACT_DRIVE, _C_ETA_Q,
  _C_ETA_V, _C_OMEGA, _C_NV) = range(12)
 _NCONST = 12
@@ -125,13 +126,125 @@ _mj_solveM.restype = None
 _mj_jacSite = _lib.mj_jacSite
 _mj_jacSite.argtypes = [ctypes.c_int64] * 4 + [ctypes.c_int]
 _mj_jacSite.restype = None
+_mj_mulM = _lib.mj_mulM
+_mj_mulM.argtypes = [ctypes.c_int64] * 4
+_mj_mulM.restype = None
+_mjd_smooth_vel = _lib.mjd_smooth_vel
+_mjd_smooth_vel.argtypes = [ctypes.c_int64, ctypes.c_int64, ctypes.c_int]
+_mjd_smooth_vel.restype = None
 
 _OM, _OD = _layout.offsets()
 _M_NV, _M_NNUM, _M_NUMADR, _M_NUMDATA = _OM["nv"], _OM["nnumeric"], _OM["numeric_adr"], _OM["numeric_data"]
 _M_NUD = _OM["nuserdata"]
+_M_GAIN, _M_BIASP, _M_TSTEP, _M_INTEG = (_OM["actuator_gainprm"], _OM["actuator_biasprm"],
+                                         _OM["opt.timestep"], _OM["opt.integrator"])
+_M_DNNZ, _M_DADR, _M_DCOL, _D_QDERIV = (_OM["D_rownnz"], _OM["D_rowadr"], _OM["D_colind"],
+                                        _OD["qDeriv"])
+_INT_IMPLICIT = int(mujoco.mjtIntegrator.mjINT_IMPLICIT)
+_INT_IMPLICITFAST = int(mujoco.mjtIntegrator.mjINT_IMPLICITFAST)
 (_D_QPOS, _D_QVEL, _D_CTRL, _D_BIAS, _D_PASS, _D_APPL, _D_SXMAT, _D_UD, _D_TIME) = (
     _OD["qpos"], _OD["qvel"], _OD["ctrl"], _OD["qfrc_bias"], _OD["qfrc_passive"],
     _OD["qfrc_applied"], _OD["site_xmat"], _OD["userdata"], _OD["time"])
+
+
+@nb.njit(nogil=True)
+def _damper_drive(m, d, c):
+    """The exact drive of a model whose knife edge is a native lateral damper, solved with
+    the implicit integrator's own matrix (``models/sleigh_damper.xml``).
+
+    ``implicit`` and ``implicitfast`` advance ``v' = v + h*Mt^-1 f``, ``qpos' = qpos +
+    h*v'`` with ``Mt = M - h*qDeriv`` and ``f = qfrc_passive - qfrc_bias + qfrc_applied +
+    qfrc_actuator`` (MuJoCo's ``mj_implicitSkip``).  ``qDeriv`` is MuJoCo's own
+    ``mjd_smooth_vel`` at this state (the damper's ``-k*G1^T G1``, the joint damping and,
+    for ``implicit``, the bias forces' derivative), called here as the integrator will call
+    it.  The damper's force ``(gain*ctrl + bias_v*G1 v) G1^T`` is not in any ``qfrc`` yet
+    when the control callback runs (actuation comes after it), so it is added here.  The
+    drive force ``lambda`` along ``eta`` makes the step end exactly on the drive,
+    ``eta' = eps*sin(Omega*(tau + h))``: ``(Mt^-1 (f + lambda e_eta))_eta =
+    (eps*sin(Omega*(tau+h)) - eta - h*eta_dot)/h**2``.  ``Mt`` (``nv x nv``, dense, from
+    ``mj_mulM`` and ``qDeriv``) is LU-factorised without pivoting (as MuJoCo's own
+    ``implicit``) in ``mjData.userdata``.  Other integrators: nothing is done.
+    """
+    nv = nb.carray(_i64p(m + _M_NV), 1)[0]
+    integ = nb.carray(_i32p(m + _M_INTEG), 1)[0]
+    if nv != c[_C_NV] or nb.carray(_i64p(m + _M_NUD), 1)[0] < nv * nv + 5 * nv \
+            or nb.carray(_i64p(m + _M_NUD), 1)[0] < 3 * nv \
+            or (integ != _INT_IMPLICIT and integ != _INT_IMPLICITFAST):
+        return
+    qpos = nb.carray(_f64p(nb.carray(_i64p(d + _D_QPOS), 1)[0]), nv + 1)
+    qvel = nb.carray(_f64p(nb.carray(_i64p(d + _D_QVEL), 1)[0]), nv)
+    ctrl = nb.carray(_f64p(nb.carray(_i64p(d + _D_CTRL), 1)[0]), 2)
+    bias = nb.carray(_f64p(nb.carray(_i64p(d + _D_BIAS), 1)[0]), nv)
+    pasv = nb.carray(_f64p(nb.carray(_i64p(d + _D_PASS), 1)[0]), nv)
+    appl = nb.carray(_f64p(nb.carray(_i64p(d + _D_APPL), 1)[0]), nv)
+    ka = int(c[_C_ACT_KNIFE])
+    kd = int(c[_C_ACT_DRIVE])
+    gain = nb.carray(_f64p(nb.carray(_i64p(m + _M_GAIN), 1)[0] + 8 * 10 * ka), 1)[0]
+    bv = nb.carray(_f64p(nb.carray(_i64p(m + _M_BIASP), 1)[0] + 8 * (10 * ka + 2)), 1)[0]
+    h = nb.carray(_f64p(m + _M_TSTEP), 1)[0]
+    site = int(c[_C_SITE])
+    xmat = nb.carray(_f64p(nb.carray(_i64p(d + _D_SXMAT), 1)[0] + 72 * site), 9)
+    udp = nb.carray(_i64p(d + _D_UD), 1)[0]
+    ud = nb.carray(_f64p(udp), nv * nv + 5 * nv)
+    tau = nb.carray(_f64p(d + _D_TIME), 1)[0]
+    # G1 = e_eta^T Jp(knife) into ud[0:nv] (over the Jacobian's first row, read first)
+    _mj_jacSite(m, d, udp, 0, site)
+    ey0, ey1, ey2 = xmat[1], xmat[4], xmat[7]
+    vlat = 0.0
+    for j in range(nv):
+        g = ey0 * ud[j] + ey1 * ud[nv + j] + ey2 * ud[2 * nv + j]
+        ud[j] = g
+        vlat += g * qvel[j]
+    fk = gain * ctrl[ka] + bv * vlat  # the damper's force, as mj_fwdActuation will compute it
+    # f in ud[nv:2nv], e_eta in ud[2nv:3nv]
+    iev = int(c[_C_ETA_V])
+    for j in range(nv):
+        ud[nv + j] = pasv[j] - bias[j] + appl[j] + fk * ud[j]
+        ud[2 * nv + j] = 0.0
+    ud[2 * nv + iev] = 1.0
+    # Mt = M - h*qDeriv in ud[3nv:3nv+nv^2] (row-major): M column by column, then qDeriv
+    _mjd_smooth_vel(m, d, 1 if integ == _INT_IMPLICIT else 0)
+    a0 = 3 * nv
+    u0 = a0 + nv * nv
+    for j in range(nv):
+        for i in range(nv):
+            ud[u0 + i] = 0.0
+        ud[u0 + j] = 1.0
+        _mj_mulM(m, d, udp + 8 * (u0 + nv), udp + 8 * u0)
+        for i in range(nv):
+            ud[a0 + i * nv + j] = ud[u0 + nv + i]
+    rownnz = nb.carray(_i32p(nb.carray(_i64p(m + _M_DNNZ), 1)[0]), nv)
+    rowadr = nb.carray(_i32p(nb.carray(_i64p(m + _M_DADR), 1)[0]), nv)
+    nD = rowadr[nv - 1] + rownnz[nv - 1]
+    colind = nb.carray(_i32p(nb.carray(_i64p(m + _M_DCOL), 1)[0]), nD)
+    qd = nb.carray(_f64p(nb.carray(_i64p(d + _D_QDERIV), 1)[0]), nD)
+    for i in range(nv):
+        for p in range(rowadr[i], rowadr[i] + rownnz[i]):
+            ud[a0 + i * nv + colind[p]] -= h * qd[p]
+    # LU without pivoting, in place (unit lower L below the diagonal, U on and above)
+    for j in range(nv):
+        piv = ud[a0 + j * nv + j]
+        for i in range(j + 1, nv):
+            l = ud[a0 + i * nv + j] / piv
+            ud[a0 + i * nv + j] = l
+            for p in range(j + 1, nv):
+                ud[a0 + i * nv + p] -= l * ud[a0 + j * nv + p]
+    # solve for f and e_eta (forward, then backward substitution)
+    for r in (nv, 2 * nv):
+        for i in range(nv):
+            s = ud[r + i]
+            for p in range(i):
+                s -= ud[a0 + i * nv + p] * ud[r + p]
+            ud[r + i] = s
+        for i in range(nv - 1, -1, -1):
+            s = ud[r + i]
+            for p in range(i + 1, nv):
+                s -= ud[a0 + i * nv + p] * ud[r + p]
+            ud[r + i] = s / ud[a0 + i * nv + i]
+    om = c[_C_OMEGA]
+    ieq = int(c[_C_ETA_Q])
+    b2 = (c[_C_EPS] * math.sin(om * (tau + h)) - qpos[ieq] - h * qvel[iev]) / (h * h)
+    ctrl[kd] = (b2 - ud[nv + iev]) / ud[2 * nv + iev]
 
 
 @nb.cfunc(types.void(types.int64, types.int64), nopython=True)
@@ -140,6 +253,9 @@ def _constraint_cb(m, d):
         return
     adr = nb.carray(_i32p(nb.carray(_i64p(m + _M_NUMADR), 1)[0]), 1)[0]
     c = nb.carray(_f64p(nb.carray(_i64p(m + _M_NUMDATA), 1)[0] + 8 * adr), _NCONST)
+    if c[_C_MAGIC] == _MAGIC_DAMPER:
+        _damper_drive(m, d, c)
+        return
     if c[_C_MAGIC] != _MAGIC:
         return
     nv = nb.carray(_i64p(m + _M_NV), 1)[0]
@@ -283,6 +399,12 @@ class SleighModel:
     constrained : bool, keyword-only
         Mark the model for the knife-edge callback (``False`` gives the same model
         with free lateral sliding and an undriven mass).
+    knife_k : float, optional, keyword-only
+        A physical knife instead of the exact one: ``models/sleigh_damper.xml``, a
+        native lateral damper at R (force ``-knife_k * v_lat``) integrated by
+        ``implicitfast``, with the drive still exact (computed with implicitfast's own
+        matrix, see :func:`_damper_drive`); ``steps_per_period`` are then
+        ``implicit`` steps.
 
     Attributes
     ----------
@@ -291,14 +413,24 @@ class SleighModel:
     """
 
     def __init__(self, params: SleighParams, *, steps_per_period: int = 400,
-                 scene: bool = False, constrained: bool = True):
+                 scene: bool = False, constrained: bool = True,
+                 knife_k: float | None = None):
         if int(steps_per_period) != steps_per_period or steps_per_period < 8:
             raise ValueError(f"--steps-per-period must be an integer >= 8, got {steps_per_period!r}")
+        if knife_k is not None and not (math.isfinite(knife_k) and knife_k > 0):
+            raise ValueError(f"--knife-k must be > 0 (damping k), got {knife_k!r}")
+        if knife_k is not None and scene:
+            raise ValueError("scene=True needs the ideal knife (knife_k=None)")
         self.params = params
+        self.knife_k = None if knife_k is None else float(knife_k)
         self.steps_per_period = int(steps_per_period)
         self.spec = mujoco.MjSpec.from_file(
-            os.path.join(MODEL_DIR, "scene.xml" if scene else "sleigh.xml"))
+            os.path.join(MODEL_DIR, "scene.xml" if scene else
+                         "sleigh.xml" if knife_k is None else "sleigh_damper.xml"))
         self._apply(self.spec, params)
+        if knife_k is not None:
+            act = self.spec.actuator("knife")
+            act.gainprm[0], act.biasprm[2] = self.knife_k, -self.knife_k
         try:
             self.model = self.spec.compile()
         except ValueError as e:  # MuJoCo's compiler text is several lines: keep the first
@@ -314,7 +446,8 @@ class SleighModel:
         self.qpos_adr = {j: int(m.joint(j).qposadr[0]) for j in ("x", "y", "phi", "eta")}
         self.dof_adr = {j: int(m.joint(j).dofadr[0]) for j in ("x", "y", "phi", "eta")}
         c = np.zeros(_NCONST)
-        c[_C_MAGIC] = _MAGIC if constrained else 0.0
+        c[_C_MAGIC] = (0.0 if not constrained else _MAGIC if knife_k is None
+                       else _MAGIC_DAMPER)
         c[_C_EPS] = params.eps
         c[_C_BETA] = KNIFE_BETA
         c[_C_KP] = DRIVE_OMEGA_C**2

@@ -19,9 +19,14 @@ realized by MuJoCo elements instead, with no sleigh_mj code in the step:
   damping ``velocity`` actuator), a pin block sliding along xi on the mass, and a
   ``connect`` equality pin-to-crank, so that ``eta = eps*sin(theta)``.
 
-Every physical knife runs with the yoke (the exact drive of :mod:`.fullbody`
-needs the callback, whose multiplier would ignore the implicit integrator's
-correction and the contact forces).  The crank's rotational inertia, the crank's,
+* ``knife="damper", drive="prescribed"``: the damper with the exact drive of
+  :mod:`.fullbody` (``models/sleigh_damper.xml``): the compiled control callback
+  computes the drive force from the implicit integrator's own matrix ``M - h*qDeriv``
+  and adds the damper's force, which MuJoCo computes only after the callback, so that
+  each step ends on ``eta = eps*sin(tau)`` (:func:`.fullbody.SleighModel`,
+  ``knife_k``).  The skate and the wheel run with the yoke only: their forces come
+  from the constraint solver, after the control callback, so a drive computed there
+  cannot be consistent with them.  The crank's rotational inertia, the crank's,
 pin block's and wheel's masses are taken off the platform and the mass so that
 total mass, centre of mass and inertia about R are those of the
 :class:`SleighParams` (eqs 7-8); what cannot be compensated (the pin block's
@@ -99,9 +104,10 @@ def check_knife(knife: str, drive: str | None = None, knife_k: float | None = No
         raise ValueError(f"--drive must be one of {', '.join(DRIVES)}; got {drive!r}")
     if knife == "ideal" and drive != "prescribed":
         raise ValueError("--drive yoke needs a physical knife (--knife damper, skate or wheel)")
-    if knife != "ideal" and drive != "yoke":
-        raise ValueError("--drive prescribed needs --knife ideal (a physical knife runs with "
-                         "the native Scotch yoke)")
+    if knife in ("skate", "wheel") and drive != "yoke":
+        raise ValueError(f"--drive prescribed works with --knife ideal or damper, not {knife}: "
+                         "its contact force is known only after MuJoCo's constraint solver, "
+                         "after the drive is computed (use --drive yoke)")
     if knife_k is not None:
         if knife == "ideal":
             raise ValueError("--knife-k needs a physical knife (damper, skate or wheel)")
@@ -492,7 +498,7 @@ class NativeSim:
 
 def simulate(params: SleighParams, knife: str, *, p0: float = 0.0, q0: float = 0.0,
              periods: int = 1, samples: int = 16, quiet: bool = True,
-             model: NativeModel | None = None, **settings) -> dict:
+             model: NativeModel | None = None, drive: str = "yoke", **settings) -> dict:
     """Run a physical-knife model and sample it like :func:`reduced.trajectory`.
 
     Parameters
@@ -504,7 +510,9 @@ def simulate(params: SleighParams, knife: str, *, p0: float = 0.0, q0: float = 0
     periods, samples : int
         Length, and samples per period (must divide the steps per period).
     model : NativeModel, optional
-        Reuse a compiled model.
+        Reuse a compiled model (``drive="yoke"`` only).
+    drive : {"yoke", "prescribed"}
+        ``prescribed`` (damper only): :func:`.fullbody.SleighModel` with ``knife_k``.
     **settings
         :class:`NativeModel`'s keywords (``k``, ``friction``, ``solref``, ...).
 
@@ -518,6 +526,9 @@ def simulate(params: SleighParams, knife: str, *, p0: float = 0.0, q0: float = 0
     periods = check_run(periods, samples, (model.steps_per_period if model else
                                             settings.get("steps_per_period")
                                             or DEFAULTS[knife]["steps_per_period"]))
+    if drive == "prescribed":
+        return _simulate_prescribed(params, knife, p0=p0, q0=q0, periods=periods,
+                                    samples=samples, quiet=quiet, **settings)
     sm = model or NativeModel(params, knife, **settings)
     if samples < 2 or sm.steps_per_period % samples:
         raise ValueError(f"--samples must divide steps_per_period={sm.steps_per_period}, "
@@ -552,6 +563,72 @@ def simulate(params: SleighParams, knife: str, *, p0: float = 0.0, q0: float = 0
     cols["poincare_q"] = cols["q"][::samples].copy()
     cols["steps_per_period"] = sm.steps_per_period
     cols["mujoco_steps_per_s"] = (periods * (per - 1) * samples) / spent if spent > 0 else math.nan
+    return cols
+
+
+def _simulate_prescribed(params, knife, *, p0, q0, periods, samples, quiet, k=None,
+                         steps_per_period=None):
+    """:func:`simulate` for the damper with the exact drive (``models/sleigh_damper.xml``)."""
+    from .fullbody import SleighModel, SleighSim
+
+    if knife != "damper":
+        check_knife(knife, "prescribed")
+    st = dict(DEFAULTS["damper"])
+    if k is not None:
+        st["k"] = k
+    if steps_per_period is not None:
+        st["steps_per_period"] = steps_per_period
+    _positive("knife-k", st["k"])
+    _positive("steps-per-period", st["steps_per_period"], integer=True)
+    if st["steps_per_period"] < 16:
+        raise ValueError(f"--steps-per-period must be >= 16, got {st['steps_per_period']!r}")
+    steps = int(st["steps_per_period"])
+    if samples < 2 or steps % samples:
+        raise ValueError(f"--samples must divide steps_per_period={steps}, got {samples}")
+    sm = SleighModel(params, steps_per_period=steps, knife_k=float(st["k"]))
+    sim = SleighSim(sm, p0=p0, q0=q0)
+    m, d = sm.model, sim.data
+    sid, kid = sm.ids["knife_site"], sm.ids["knife"]
+    kv = float(m.actuator_gainprm[kid, 0])
+    n = periods * samples + 1
+    keys = ("p", "q", "x", "y", "phi", "F", "N", "use", "ncon", "slip", "eta_error",
+            "crank_error")
+    cols = {key: np.zeros(n) for key in keys}
+    cols["N"][:], cols["use"][:] = math.nan, math.nan
+    per = steps // samples
+    v6 = np.zeros(6)
+    e = None
+
+    def record(i):
+        cols["p"][i], cols["q"][i] = sim.momenta()
+        cols["x"][i], cols["y"][i], cols["phi"][i] = sim.position()
+        slip = sim.platform_velocity()[1]
+        if e is None:
+            cols["F"][i] = float(d.actuator_force[kid])
+        else:  # as NativeSim.contact: -k*v_lat on the lateral axis halfway through the step
+            mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_SITE, sid, v6, 0)
+            em = e + d.site_xmat[sid].reshape(3, 3)[:, 1]
+            cols["F"][i] = -kv * float(v6[3:] @ (em / np.linalg.norm(em)))
+        cols["slip"][i] = slip
+        cols["eta_error"][i] = sim.eta() - params.eps * math.sin(sim.tau)
+
+    record(0)
+    spent = 0.0
+    with _io.progress(n - 1, desc=f"mujoco {knife}+prescribed", quiet=quiet) as bar:
+        for i in range(1, n):
+            t0 = time.perf_counter()
+            mujoco.mj_step(m, d, nstep=per - 1)
+            spent += time.perf_counter() - t0
+            e = d.site_xmat[sid].reshape(3, 3)[:, 1].copy()
+            sim.step(1)
+            record(i)
+            bar.update()
+    cols["tau"] = 2 * np.pi * np.arange(n) / samples
+    cols["poincare_p"] = cols["p"][::samples].copy()
+    cols["poincare_q"] = cols["q"][::samples].copy()
+    cols["steps_per_period"] = steps
+    cols["mujoco_steps_per_s"] = (periods * (per - 1) * samples) / spent if spent > 0 else math.nan
+    cols["settings"] = {"k": float(st["k"]), "steps_per_period": steps}
     return cols
 
 
@@ -621,10 +698,11 @@ def summarize(full: dict, red, knife: str) -> dict:
 
 def validate(params: SleighParams, knife: str, *, p0: float = 0.0, q0: float = 0.0,
              periods: int = 100, samples: int = 16, quiet: bool = True,
-             knife_k: float | None = None, **settings) -> dict:
+             knife_k: float | None = None, drive: str | None = None, **settings) -> dict:
     """A physical knife against the reduced model: :func:`crossval.validate`'s keys and more.
 
-    ``knife_k`` is the damper's ``k`` or the contact's friction coefficient.
+    ``knife_k`` is the damper's ``k`` or the contact's friction coefficient; ``drive``
+    is ``yoke`` (the default) or, for the damper, ``prescribed``.
 
     Returns
     -------
@@ -634,17 +712,25 @@ def validate(params: SleighParams, knife: str, *, p0: float = 0.0, q0: float = 0
         knife_verdict, drive_residual_max, crank_lag_max, steps_per_period,
         mujoco_steps_per_s, knife, drive, settings, periods, p0, q0, params``.
     """
-    check_knife(knife, "yoke", knife_k)
+    if knife == "ideal":
+        raise ValueError("--knife must be damper, skate or wheel here; got 'ideal'")
+    drive = check_knife(knife, drive, knife_k)
     check_run(periods, samples, settings.get("steps_per_period")
               or DEFAULTS.get(knife, {}).get("steps_per_period", 1600))
     if knife_k is not None:
         settings["k" if knife == "damper" else "friction"] = knife_k
-    sm = NativeModel(params, knife, **settings)
     red = reduced.trajectory(params, p0, q0, periods, samples=samples)
-    full = simulate(params, knife, p0=p0, q0=q0, periods=periods, samples=samples,
-                    quiet=quiet, model=sm)
+    if drive == "prescribed":
+        full = simulate(params, knife, p0=p0, q0=q0, periods=periods, samples=samples,
+                        quiet=quiet, drive=drive, **settings)
+        used = full["settings"]
+    else:
+        sm = NativeModel(params, knife, **settings)
+        full = simulate(params, knife, p0=p0, q0=q0, periods=periods, samples=samples,
+                        quiet=quiet, model=sm)
+        used = dict(sm.settings)
     out = summarize(full, red, knife)
-    out.update(knife=knife, drive="yoke", settings=dict(sm.settings), periods=int(periods),
+    out.update(knife=knife, drive=drive, settings=used, periods=int(periods),
                p0=float(p0), q0=float(q0), params=params.as_dict())
     return out
 
@@ -726,15 +812,19 @@ def _atomic_json(path, obj) -> None:
 
 
 def realize_point(task) -> dict:
-    """One point of :func:`realize`: ``task = (knife, name, key, value, cases)``; every case
-    run with the knife's setting ``key = value`` (a chunk of the sweep executor)."""
-    knife, name, key, v, cases = task
-    pt = {"value": float(v)}
+    """One point of :func:`realize`: ``task = (knife, name, key, value, cases[, drive,
+    steps_per_period])``; every case run with the knife's setting ``key = value`` (a chunk
+    of the sweep executor)."""
+    knife, name, key, v, cases = task[:5]
+    drive = task[5] if len(task) > 5 else "yoke"
+    spp = task[6] if len(task) > 6 else None
+    pt = {"value": float(v), "drive": drive, "steps": spp}
     for cname, (prm, p0, q0, per) in cases.items():
-        steps = max(DEFAULTS[knife]["steps_per_period"], _steps_for(prm, p0, q0, per))
+        steps = int(spp) if spp else max(DEFAULTS[knife]["steps_per_period"],
+                                         _steps_for(prm, p0, q0, per))
         settings = {key: int(v) if name == "noslip" else float(v), "steps_per_period": steps}
         try:
-            r = validate(prm, knife, p0=p0, q0=q0, periods=per, **settings)
+            r = validate(prm, knife, p0=p0, q0=q0, periods=per, drive=drive, **settings)
             res = {k: r[k] for k in _POINT_KEYS}
         except MuJoCoWarning as e:
             res = {k: math.nan for k in _POINT_KEYS}
@@ -749,7 +839,8 @@ def realize_point(task) -> dict:
 def realize(knife: str, sweep: str, *, params: SleighParams | None = None,
             periods: int | None = None, out: str | None = None, quiet: bool = True,
             command: str = "", workers: int | None = None,
-            scheduler: str | None = None) -> dict:
+            scheduler: str | None = None, drive: str | None = None,
+            steps_per_period: int | None = None) -> dict:
     """Convergence study: one stiffness parameter of a physical knife on a log grid.
 
     Each point runs the knife's native model and the reduced model from the same
@@ -761,6 +852,9 @@ def realize(knife: str, sweep: str, *, params: SleighParams | None = None,
     found there.  The points are chunks of the sweep executor (:mod:`executor`:
     ``workers`` local processes or the Dask ``scheduler``); the numbers do not
     depend on which runs them, and ``<out>.parts/runs.json`` records each run's.
+    ``drive`` is ``yoke`` (default) or ``prescribed`` (damper only);
+    ``steps_per_period`` fixes the steps of every point (default: the knife's
+    recommended steps, or more where the platform turns fast).
 
     Returns
     -------
@@ -775,6 +869,9 @@ def realize(knife: str, sweep: str, *, params: SleighParams | None = None,
     from .params import PRESETS
 
     name, values = parse_sweep(knife, sweep)
+    drive = check_knife(knife, drive)
+    if steps_per_period is not None:
+        _positive("steps-per-period", steps_per_period, integer=True)
     if periods is not None:
         check_run(periods, 16, 6400 * len(values))  # Fig 10g's step count is about 6400
     if params is None:
@@ -801,10 +898,11 @@ def realize(knife: str, sweep: str, *, params: SleighParams | None = None,
 
                 with open(path) as f:
                     pt = json.load(f)
-                if pt.get("value") == float(v):
+                if pt.get("value") == float(v) and pt.get("drive", "yoke") == drive \
+                        and pt.get("steps") == steps_per_period:
                     got[i] = pt
                     continue
-            tasks[i] = (knife, name, key, float(v), cases)
+            tasks[i] = (knife, name, key, float(v), cases, drive, steps_per_period)
 
         def done(i, pt):
             if parts:
@@ -821,7 +919,7 @@ def realize(knife: str, sweep: str, *, params: SleighParams | None = None,
             _executor.run_chunks(ex, realize_point, tasks, done, bar=bar)
     points = [got[i] for i in range(len(values))]
     order, used, floor = fit_order(values, [p["p_rel_err"] for p in points])
-    result = {"knife": knife, "drive": "yoke", "sweep": {"name": name, "values": values.tolist()},
+    result = {"knife": knife, "drive": drive, "sweep": {"name": name, "values": values.tolist()},
               "points": points, "order": order, "order_points": used, "floor": floor,
               "cases": {c: {"params": v[0].as_dict(), "p0": v[1], "q0": v[2], "periods": v[3]}
                         for c, v in cases.items()},

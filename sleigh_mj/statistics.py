@@ -98,7 +98,7 @@ def _walk(dx, dy) -> dict:
 def fullbody_segment(task) -> dict:
     """One full-body segment: reference and perturbed MuJoCo runs, renormalised each period.
 
-    ``task = (params_dict, p0, q0, periods, steps_per_period[, knife, settings])``; the
+    ``task = (params_dict, p0, q0, periods, steps_per_period[, knife, settings[, drive]])``; the
     start is on the attractor already.  With a physical ``knife`` (:mod:`.knives`) the
     run is the native model with those settings, and the perturbed copy is renormalised in
     the full state (``qpos``, ``qvel``, ``act``): rebuilding it from ``(p, q)`` through eq 8
@@ -113,9 +113,13 @@ def fullbody_segment(task) -> dict:
 
     prm, p0, q0, periods, steps = task[:5]
     knife, settings = (task[5], task[6]) if len(task) > 5 else ("ideal", {})
+    drive = task[7] if len(task) > 7 else ("prescribed" if knife == "ideal" else "yoke")
     prm = SleighParams(**prm)
-    if knife == "ideal":
-        sm = SleighModel(prm, steps_per_period=steps)
+    if knife == "ideal" or drive == "prescribed":
+        from .knives import DEFAULTS
+
+        sm = SleighModel(prm, steps_per_period=steps, knife_k=None if knife == "ideal" else
+                         settings.get("k", DEFAULTS["damper"]["k"]))
         A = SleighSim(sm, p0=p0, q0=q0)
         B = SleighSim(sm, p0=p0 + D0, q0=q0)
     else:
@@ -168,7 +172,7 @@ def validate_statistics(params: SleighParams, *, p0: float = 0.5, q0: float = 0.
                         segments: int = SEGMENTS, workers: int | None = None,
                         scheduler: str | None = None, quiet: bool = True,
                         keep_clouds: bool = False, knife: str = "ideal",
-                        knife_k: float | None = None) -> dict:
+                        knife_k: float | None = None, drive: str | None = None) -> dict:
     """Compare the attractor statistics of both engines.
 
     Parameters
@@ -190,7 +194,11 @@ def validate_statistics(params: SleighParams, *, p0: float = 0.5, q0: float = 0.
         Processes (default: all cores).
     knife, knife_k : str, float, optional
         The knife edge's realization (:data:`knives.KNIVES`) and its damping or
-        friction coefficient; physical knives run with the Scotch yoke.
+        friction coefficient.
+    drive : str, optional
+        ``prescribed`` (the exact drive: ``ideal``, and ``damper`` on
+        ``models/sleigh_damper.xml``) or ``yoke`` (the Scotch yoke, the physical knives'
+        default).
     scheduler : str, optional
         Run the segments on a Dask cluster (see :func:`executor.executor`).
 
@@ -207,9 +215,9 @@ def validate_statistics(params: SleighParams, *, p0: float = 0.5, q0: float = 0.
     """
     from . import crossval, fullbody, knives
 
-    knives.check_knife(knife, None, knife_k)
+    drive = knives.check_knife(knife, drive, knife_k)
     settings = {} if knife_k is None else {"k" if knife == "damper" else "friction": knife_k}
-    extra = () if knife == "ideal" else (knife, settings)
+    extra = () if knife == "ideal" else (knife, settings, drive)
     periods = kernels.check_count(periods, 1, "periods")
     transient = kernels.check_count(transient, 0, "transient")
     segments = kernels.check_count(segments, 1, "segments")
@@ -281,7 +289,7 @@ def validate_statistics(params: SleighParams, *, p0: float = 0.5, q0: float = 0.
         "regime": regime.kind, "window": int(window),
         "periods": per_seg * segments, "segments": segments,
         "steps_per_period": int(steps_per_period), "params": params.as_dict(),
-        "knife": knife, "drive": "prescribed" if knife == "ideal" else "yoke",
+        "knife": knife, "drive": drive,
         "knife_settings": settings,
     }
     if "use" in results[0]:

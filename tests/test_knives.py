@@ -119,7 +119,10 @@ def test_realize_resumes_and_fits_order(tmp_path):
     (["validate", "--knife", "damper", "--knife-k", "0"], "--knife-k"),
     (["validate", "--knife", "wheel", "--knife-k", "-1"], "--knife-k"),
     (["validate", "--knife", "sled"], "--knife"),
-    (["validate", "--knife", "damper", "--drive", "prescribed"], "--drive"),
+    (["validate", "--knife", "skate", "--drive", "prescribed"], "--drive"),
+    (["validate", "--knife", "wheel", "--drive", "prescribed"], "--drive"),
+    (["realize", "--knife", "skate", "--drive", "prescribed", "--sweep", "friction:1:10:2"],
+     "--drive"),
     (["realize", "--knife", "skate", "--sweep", "friction:-1:10:3"], "--sweep"),
     (["realize", "--knife", "wheel", "--sweep", "k:1:10:3"], "--sweep"),
 ])
@@ -167,3 +170,49 @@ def test_statistics_report_a_blade_that_lifts_off_at_fig10g():
     assert out["lifted_off"] and out["lifted_off_fraction"] > 0.5
     assert out["knife_verdict"].startswith("lifts off")
     assert out["p_rms_fullbody"] < 0.2 * out["p_rms_reduced"]
+
+
+# --- the damper with the exact drive (models/sleigh_damper.xml) ---------------------------
+
+def test_damper_prescribed_converges_at_order_one():
+    """Eldering's 1/k: Fig 2 from rest, 100 periods, 1600 implicit steps; k = 10 and 100 are
+    both above the time step's floor (1.8e-4, reached from k ~ 3000).  Measured: p errors
+    9.85e-3 and 9.60e-4, order 1.01."""
+    e = [knives.validate(FIG2, "damper", drive="prescribed", knife_k=k, periods=100)
+         for k in (10.0, 100.0)]
+    assert all(r["drive"] == "prescribed" and r["knife_verdict"] == "holds" for r in e)
+    order = math.log10(e[0]["p_rel_err"] / e[1]["p_rel_err"])
+    assert 0.9 <= order <= 1.12, order
+    # the slip falls like 1/k too (measured 1.03e-3, 1.12e-4)
+    assert 0.9 <= math.log10(e[0]["slip_speed_max"] / e[1]["slip_speed_max"]) <= 1.1
+
+
+def test_damper_prescribed_drive_is_exact_and_runs_repeat_bit_identically():
+    ideal = crossval.validate(FIG2, periods=2)
+    a = knives.simulate(FIG2, "damper", drive="prescribed", periods=2, k=1000.0)
+    # another model in between (its own mjData scratch), then the same run again
+    knives.simulate(preset("fig10g"), "damper", drive="prescribed", periods=1, k=300.0)
+    b = knives.simulate(FIG2, "damper", drive="prescribed", periods=2, k=1000.0)
+    for key in ("p", "q", "x", "y", "phi", "F", "slip", "eta_error"):
+        assert np.array_equal(a[key], b[key]), key
+    # every step ends on eta = eps*sin(tau): at the ideal drive's level (3.9e-10 over 20
+    # periods, RK4) or below (measured 3e-19)
+    res = np.abs(a["eta_error"]).max()
+    assert res <= max(ideal["drive_residual_max"], 1e-15)
+    assert res <= 1e-15
+
+
+@pytest.mark.parametrize("integrator", ["mjINT_IMPLICIT", "mjINT_IMPLICITFAST"])
+def test_damper_drive_uses_the_integrators_own_matrix(integrator):
+    """The drive force is solved with M - h*qDeriv of the integrator in use: one step lands
+    on eta = eps*sin(tau + h); with M^-1 alone (the ideal knife's multiplier) it would miss
+    by h^2 * (the damper's implicit correction)."""
+    sm = fullbody.SleighModel(preset("fig10g"), steps_per_period=800, knife_k=3000.0)
+    sm.model.opt.integrator = getattr(mujoco.mjtIntegrator, integrator)
+    sim = fullbody.SleighSim(sm, p0=0.5, q0=0.1)
+    worst = 0.0
+    for _ in range(50):
+        sim.step(8)
+        worst = max(worst, abs(sim.eta() - sm.params.eps * math.sin(sim.tau)))
+    assert worst <= 1e-14
+    assert np.isfinite(sim.momenta()).all()
