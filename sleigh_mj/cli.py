@@ -315,8 +315,9 @@ def _print_knife(out):
         print(f"  {'normal force':<28} min {out['normal_force_min']:.3g}; lateral friction "
               f"saturated in {out['friction_saturated_fraction']:.1%} of samples "
               f"(largest use of the cone {out['friction_use_max']:.2f})")
-    print(f"  {'drive: |eta - eps sin tau|':<28} {out['drive_residual_max']:.2e} "
-          f"(crank lag {out['crank_lag_max']:.2e})")
+    print(f"  {'drive: |eta - eps sin tau|':<28} {out['drive_residual_max']:.2e}"
+          + (f" (crank lag {out['crank_lag_max']:.2e})" if out["drive"] == "yoke" else
+             " (exact drive, solved with the implicit integrator's matrix)"))
     print(f"  knife: {out['knife_verdict']}")
 
 
@@ -332,7 +333,7 @@ def cmd_realize(args):
     if args.json:
         emit(out)
         return
-    print(f"convergence of knife '{out['knife']}' in {out['sweep']['name']} "
+    print(f"convergence of knife '{out['knife']}' (drive '{out['drive']}') in {out['sweep']['name']} "
           f"(order {out['order']:.3g} over {out['order_points']} points above the floor)")
     for v, pt in zip(out["sweep"]["values"], out["points"]):
         sat = pt["friction_saturated_fraction"]

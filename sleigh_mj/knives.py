@@ -872,8 +872,12 @@ def realize(knife: str, sweep: str, *, params: SleighParams | None = None,
     drive = check_knife(knife, drive)
     if steps_per_period is not None:
         _positive("steps-per-period", steps_per_period, integer=True)
+        if not 16 <= steps_per_period <= limits.MAX_MUJOCO_STEPS_PER_PERIOD:
+            raise ValueError(f"--steps-per-period must satisfy 16 <= steps <= "
+                             f"{limits.MAX_MUJOCO_STEPS_PER_PERIOD}, got {steps_per_period!r}")
     if periods is not None:
-        check_run(periods, 16, 6400 * len(values))  # Fig 10g's step count is about 6400
+        # Fig 10g's step count is about 6400
+        check_run(periods, 16, (steps_per_period or 6400) * len(values))
     if params is None:
         cases = {c: (PRESETS[c], *REALIZE_CASES[c]) for c in REALIZE_CASES}
     else:
