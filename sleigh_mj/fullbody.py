@@ -548,6 +548,9 @@ class SleighSim:
         ConstraintLost
             If the model is constrained and the knife-edge callback is not installed
             (checked before stepping: an identity test, ~0.1 us).
+        ValueError
+            If the model has a damper (``knife_k``) and an integrator other than
+            ``implicit`` or ``implicitfast`` (its drive would not be applied).
         MuJoCoWarning
             If MuJoCo reported a warning or the state is not finite.
         """
@@ -555,6 +558,10 @@ class SleighSim:
             cb = mujoco.get_mjcb_control()
             if cb is not _constraint_cb.ctypes and not _is_ours(cb):
                 raise ConstraintLost(_LOST)
+            if self.sm.knife_k is not None and \
+                    self.model.opt.integrator not in (_INT_IMPLICIT, _INT_IMPLICITFAST):
+                raise ValueError("the damper model's exact drive is solved for the implicit "
+                                 "integrators: set opt.integrator to implicit or implicitfast")
         mujoco.mj_step(self.model, self.data, nstep=int(n))
         mujoco.mj_forward(self.model, self.data)
         self._check()

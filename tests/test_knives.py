@@ -216,3 +216,6 @@ def test_damper_drive_uses_the_integrators_own_matrix(integrator):
         worst = max(worst, abs(sim.eta() - sm.params.eps * math.sin(sim.tau)))
     assert worst <= 1e-14
     assert np.isfinite(sim.momenta()).all()
+    sm.model.opt.integrator = mujoco.mjtIntegrator.mjINT_RK4  # no drive would be applied
+    with pytest.raises(ValueError, match="implicit"):
+        sim.step(1)
