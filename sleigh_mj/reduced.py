@@ -106,8 +106,13 @@ def rhs_z(tau: float, y, params: SleighParams) -> np.ndarray:
         ``[dp/dtau, dz/dtau]``.
     """
     prm = K.pack(params)
-    dp, dz = K.flow(math.sin(tau), math.cos(tau), float(y[0]), float(y[1]), prm)[2:4]
-    return np.array([dp, dz])
+    # the compiled single-orbit rhs (the same arithmetic as K.flow, tested), so that
+    # reference integrations through scipy run at compiled speed
+    S = math.sin(tau)
+    dy = np.empty(2)
+    K.rhs(S, math.cos(tau), K.inverse(S, prm), np.asarray(y, dtype=np.float64), dy, prm,
+          K.MODE_PZ)
+    return dy
 
 
 def rhs_pq(tau: float, y, params: SleighParams) -> np.ndarray:
