@@ -55,7 +55,7 @@ from . import _layout, reduced
 from .params import MUJOCO_LIMITS, SleighParams, in_range, range_text
 
 __all__ = ["SleighModel", "SleighSim", "MODEL_DIR", "MuJoCoWarning", "ConstraintLost",
-           "check_params",
+           "check_health", "check_params",
            "install_constraint", "uninstall_constraint"]
 
 MODEL_DIR = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "models")
@@ -76,6 +76,18 @@ _NCONST = 12
 
 class MuJoCoWarning(RuntimeError):
     """MuJoCo reported a warning (instability, bad values) during stepping."""
+
+
+def check_health(d, *, advice: str, ignore=()) -> None:
+    """Raise :class:`MuJoCoWarning` if MuJoCo warned (other than ``ignore``) or the state of
+    ``d`` (an ``mjData``) is not finite; ``advice`` says what to change."""
+    for i, w in enumerate(d.warning):
+        if w.number > 0 and mujoco.mjtWarning(i) not in ignore:
+            raise MuJoCoWarning(f"MuJoCo warning {mujoco.mjtWarning(i).name} at tau = "
+                                f"{d.time:.6g} (info {w.lastinfo}); the run is unstable, "
+                                f"{advice}")
+    if not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()):
+        raise MuJoCoWarning(f"non-finite state at tau = {d.time:.6g}")
 
 
 class ConstraintLost(MuJoCoWarning):
@@ -567,15 +579,7 @@ class SleighSim:
         self._check()
 
     def _check(self) -> None:
-        d = self.data
-        for i, w in enumerate(d.warning):
-            if w.number > 0:
-                name = mujoco.mjtWarning(i).name
-                raise MuJoCoWarning(f"MuJoCo warning {name} at tau = {d.time:.6g} "
-                                    f"(info {w.lastinfo}); the run is unstable, reduce the "
-                                    "timestep (--steps-per-period) or the horizon")
-        if not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()):
-            raise MuJoCoWarning(f"non-finite state at tau = {d.time:.6g}")
+        check_health(self.data, advice="reduce the timestep (--steps-per-period) or the horizon")
 
     # state out, by name
     @property

@@ -50,7 +50,8 @@ import mujoco
 import numpy as np
 
 from . import _io, limits, reduced
-from .fullbody import MODEL_DIR, PARTICLE_INERTIA, MuJoCoWarning, uninstall_constraint
+from .fullbody import (MODEL_DIR, PARTICLE_INERTIA, MuJoCoWarning, check_health,
+                       uninstall_constraint)
 from .params import SleighParams
 
 __all__ = ["KNIVES", "DRIVES", "SWEEPS", "MODEL_FILES", "NativeModel", "NativeSim",
@@ -413,14 +414,8 @@ class NativeSim:
         self._e_eta = self.data.site_xmat[self.sm.ids["knife_site"]].reshape(3, 3)[:, 1].copy()
         mujoco.mj_step(self.model, self.data)
         mujoco.mj_forward(self.model, self.data)
-        d = self.data
-        for i, w in enumerate(d.warning):
-            if w.number > 0 and mujoco.mjtWarning(i) != mujoco.mjtWarning.mjWARN_CONTACTFULL:
-                raise MuJoCoWarning(f"MuJoCo warning {mujoco.mjtWarning(i).name} at tau = "
-                                    f"{d.time:.6g}; the run is unstable, raise "
-                                    "--steps-per-period or soften the knife")
-        if not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()):
-            raise MuJoCoWarning(f"non-finite state at tau = {d.time:.6g}")
+        check_health(self.data, advice="raise --steps-per-period or soften the knife",
+                     ignore=(mujoco.mjtWarning.mjWARN_CONTACTFULL,))
 
     @property
     def tau(self) -> float:

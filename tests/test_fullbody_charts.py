@@ -4,7 +4,6 @@ import json
 import math
 
 import numpy as np
-import pytest
 
 from sleigh_mj import chaos, charts, fullbody_charts, knives
 from sleigh_mj.cli import main
