@@ -463,16 +463,9 @@ class NativeSim:
             # through the step.  The platform turns by w*h in a step, which adds +-k*u*w*h to
             # the slip read on the axis at its end or its start (measured at Fig 2, k = 1000,
             # 20 periods: F error +0.59 and -0.59 of max |F|; halfway: see README)
-            e = getattr(self, "_e_eta", None)
-            if e is None:
-                return float(d.actuator_force[self.sm.ids["knife"]]), math.nan, math.nan, 0
-            v = np.zeros(6)
-            mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_SITE, self.sm.ids["knife_site"],
-                                     v, 0)
-            k = float(m.actuator_gainprm[self.sm.ids["knife"], 0])
-            e_mid = e + d.site_xmat[self.sm.ids["knife_site"]].reshape(3, 3)[:, 1]
-            e_mid /= np.linalg.norm(e_mid)
-            return -k * float(v[3:] @ e_mid), math.nan, math.nan, 0
+            F = damper_force(m, d, self.sm.ids["knife_site"], self.sm.ids["knife"],
+                             getattr(self, "_e_eta", None))
+            return F, math.nan, math.nan, 0
         # the floor is the only external body: its force on the platform is the constraint
         # force on the world-frame slides x, y, z (the yoke's connect is internal)
         e_eta = d.site_xmat[self.sm.ids["knife_site"]].reshape(3, 3)[:, 1]
@@ -489,6 +482,65 @@ class NativeSim:
                     else math.hypot(f6[1], f6[2]) / c.friction[0]
                 use = max(use, lat / f6[0])
         return F, N, use, int(d.ncon)
+
+
+def damper_force(m, d, site: int, act: int, e_start) -> float:
+    """The damper's lateral force over the last step, ``-k*v_lat``, with ``v_lat`` read on the
+    lateral axis halfway through the step (the mean of ``e_start``, the axis at the step's
+    start, and the axis now), or the actuator's own force when ``e_start`` is None.
+
+    Parameters
+    ----------
+    m, d : mujoco.MjModel, mujoco.MjData
+    site, act : int
+        Ids of the knife site and of the damper actuator (its ``gainprm[0]`` is ``k``).
+    e_start : ndarray, shape (3,), or None
+    """
+    if e_start is None:
+        return float(d.actuator_force[act])
+    v = np.zeros(6)
+    mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_SITE, site, v, 0)
+    e_mid = e_start + d.site_xmat[site].reshape(3, 3)[:, 1]
+    e_mid /= np.linalg.norm(e_mid)
+    return -float(m.actuator_gainprm[act, 0]) * float(v[3:] @ e_mid)
+
+
+_SAMPLE_KEYS = ("p", "q", "x", "y", "phi", "F", "N", "use", "ncon", "slip", "eta_error",
+                "crank_error")
+
+
+def _run_sampled(m, d, sim, *, periods: int, samples: int, steps: int, record, desc: str,
+                 quiet: bool, before_last=None) -> float:
+    """Step ``sim`` ``periods`` periods, calling ``record(i)`` at each of the ``samples``
+    points a period (``before_last()`` just before the last step of each interval); the
+    steps between samples run natively.  Returns the seconds spent in the native
+    ``mj_step`` calls."""
+    n = periods * samples + 1
+    per = steps // samples
+    record(0)
+    spent = 0.0
+    with _io.progress(n - 1, desc=desc, quiet=quiet) as bar:
+        for i in range(1, n):
+            t0 = time.perf_counter()
+            mujoco.mj_step(m, d, nstep=per - 1)
+            spent += time.perf_counter() - t0
+            if before_last is not None:
+                before_last()
+            sim.step(1)
+            record(i)
+            bar.update()
+    return spent
+
+
+def _finish(cols: dict, *, periods: int, samples: int, steps: int, spent: float) -> dict:
+    n = periods * samples + 1
+    per = steps // samples
+    cols["tau"] = 2 * np.pi * np.arange(n) / samples
+    cols["poincare_p"] = cols["p"][::samples].copy()
+    cols["poincare_q"] = cols["q"][::samples].copy()
+    cols["steps_per_period"] = steps
+    cols["mujoco_steps_per_s"] = (periods * (per - 1) * samples) / spent if spent > 0 else math.nan
+    return cols
 
 
 def simulate(params: SleighParams, knife: str, *, p0: float = 0.0, q0: float = 0.0,
@@ -529,11 +581,7 @@ def simulate(params: SleighParams, knife: str, *, p0: float = 0.0, q0: float = 0
         raise ValueError(f"--samples must divide steps_per_period={sm.steps_per_period}, "
                          f"got {samples}")
     sim = NativeSim(sm, p0=p0, q0=q0)
-    n = periods * samples + 1
-    keys = ("p", "q", "x", "y", "phi", "F", "N", "use", "ncon", "slip", "eta_error",
-            "crank_error")
-    cols = {k: np.empty(n) for k in keys}
-    per = sm.steps_per_period // samples
+    cols = {k: np.empty(periods * samples + 1) for k in _SAMPLE_KEYS}
 
     def record(i):
         cols["p"][i], cols["q"][i] = sim.momenta()
@@ -543,21 +591,10 @@ def simulate(params: SleighParams, knife: str, *, p0: float = 0.0, q0: float = 0
         cols["eta_error"][i] = sim.eta() - params.eps * math.sin(sim.tau)
         cols["crank_error"][i] = sim.crank() - sim.tau
 
-    record(0)
-    spent = 0.0
-    with _io.progress(n - 1, desc=f"mujoco {knife}", quiet=quiet) as bar:
-        for i in range(1, n):
-            t0 = time.perf_counter()
-            mujoco.mj_step(sm.model, sim.data, nstep=per - 1)
-            spent += time.perf_counter() - t0
-            sim.step(1)
-            record(i)
-            bar.update()
-    cols["tau"] = 2 * np.pi * np.arange(n) / samples
-    cols["poincare_p"] = cols["p"][::samples].copy()
-    cols["poincare_q"] = cols["q"][::samples].copy()
-    cols["steps_per_period"] = sm.steps_per_period
-    cols["mujoco_steps_per_s"] = (periods * (per - 1) * samples) / spent if spent > 0 else math.nan
+    spent = _run_sampled(sm.model, sim.data, sim, periods=periods, samples=samples,
+                         steps=sm.steps_per_period, record=record, desc=f"mujoco {knife}",
+                         quiet=quiet)
+    _finish(cols, periods=periods, samples=samples, steps=sm.steps_per_period, spent=spent)
     return cols
 
 
@@ -584,45 +621,25 @@ def _simulate_prescribed(params, knife, *, p0, q0, periods, samples, quiet, k=No
     sim = SleighSim(sm, p0=p0, q0=q0)
     m, d = sm.model, sim.data
     sid, kid = sm.ids["knife_site"], sm.ids["knife"]
-    kv = float(m.actuator_gainprm[kid, 0])
-    n = periods * samples + 1
-    keys = ("p", "q", "x", "y", "phi", "F", "N", "use", "ncon", "slip", "eta_error",
-            "crank_error")
-    cols = {key: np.zeros(n) for key in keys}
+    cols = {key: np.zeros(periods * samples + 1) for key in _SAMPLE_KEYS}
     cols["N"][:], cols["use"][:] = math.nan, math.nan
-    per = steps // samples
-    v6 = np.zeros(6)
-    e = None
+    axis = {"e": None}  # the lateral axis at the start of the last step
+
+    def before_last():
+        axis["e"] = d.site_xmat[sid].reshape(3, 3)[:, 1].copy()
 
     def record(i):
         cols["p"][i], cols["q"][i] = sim.momenta()
         cols["x"][i], cols["y"][i], cols["phi"][i] = sim.position()
         slip = sim.platform_velocity()[1]
-        if e is None:
-            cols["F"][i] = float(d.actuator_force[kid])
-        else:  # as NativeSim.contact: -k*v_lat on the lateral axis halfway through the step
-            mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_SITE, sid, v6, 0)
-            em = e + d.site_xmat[sid].reshape(3, 3)[:, 1]
-            cols["F"][i] = -kv * float(v6[3:] @ (em / np.linalg.norm(em)))
+        cols["F"][i] = damper_force(m, d, sid, kid, axis["e"])
         cols["slip"][i] = slip
         cols["eta_error"][i] = sim.eta() - params.eps * math.sin(sim.tau)
 
-    record(0)
-    spent = 0.0
-    with _io.progress(n - 1, desc=f"mujoco {knife}+prescribed", quiet=quiet) as bar:
-        for i in range(1, n):
-            t0 = time.perf_counter()
-            mujoco.mj_step(m, d, nstep=per - 1)
-            spent += time.perf_counter() - t0
-            e = d.site_xmat[sid].reshape(3, 3)[:, 1].copy()
-            sim.step(1)
-            record(i)
-            bar.update()
-    cols["tau"] = 2 * np.pi * np.arange(n) / samples
-    cols["poincare_p"] = cols["p"][::samples].copy()
-    cols["poincare_q"] = cols["q"][::samples].copy()
-    cols["steps_per_period"] = steps
-    cols["mujoco_steps_per_s"] = (periods * (per - 1) * samples) / spent if spent > 0 else math.nan
+    spent = _run_sampled(m, d, sim, periods=periods, samples=samples, steps=steps,
+                         record=record, desc=f"mujoco {knife}+prescribed", quiet=quiet,
+                         before_last=before_last)
+    _finish(cols, periods=periods, samples=samples, steps=steps, spent=spent)
     cols["settings"] = {"k": float(st["k"]), "steps_per_period": steps}
     return cols
 
