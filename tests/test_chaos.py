@@ -181,7 +181,8 @@ def test_fig10_regularity_window_and_chaos():
     assert g.exponents[0] > 0.5
 
 
-def test_chart_workers_do_not_change_numbers_and_resume(tmp_path, monkeypatch):
+def test_chart_workers_do_not_change_numbers_and_resume(tmp_path, monkeypatch,
+                                                       interrupt_second_chunk):
     args = ("lyapunov", preset("fig8"), ("mu", 0.78, 0.9, 9), ("nu1", 0.3, 0.4, 8))
     kw = dict(transient=200, periods=200)
     one = charts.chart(*args, out=str(tmp_path / "one.npz"), workers=1, **kw)
@@ -189,18 +190,9 @@ def test_chart_workers_do_not_change_numbers_and_resume(tmp_path, monkeypatch):
     assert np.array_equal(one["L1"], two["L1"], equal_nan=True)
     assert np.array_equal(one["L2"], two["L2"], equal_nan=True)
     # interrupt after the first chunk, then resume: same numbers, finished chunk reused
-    calls = {"n": 0}
-    real = charts._chunk_work
-
-    def flaky(task):
-        calls["n"] += 1
-        if calls["n"] == 2:
-            raise KeyboardInterrupt
-        return real(task)
-
     out = str(tmp_path / "three.npz")
-    monkeypatch.setattr(charts, "_chunk_work", flaky)
-    with pytest.raises(KeyboardInterrupt):
+    real = charts._chunk_work
+    with interrupt_second_chunk(), pytest.raises(KeyboardInterrupt):
         charts.chart(*args, out=out, workers=1, **kw)
     assert not os.path.exists(out)
     assert len([f for f in os.listdir(out + ".parts") if f.startswith("chunk")]) == 1

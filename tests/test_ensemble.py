@@ -144,7 +144,7 @@ def test_identify_attractors_rules():
     assert labels2[5] != labels2[3]
 
 
-def test_basin_chart_labels_resume_and_workers(tmp_path, monkeypatch):
+def test_basin_chart_labels_resume_and_workers(tmp_path, interrupt_second_chunk):
     prm = preset("fig10d")
     kw = dict(transient=300, periods=300)
     one = charts.basins(prm, (-3.0, -1.0, 8), (-1.0, 0.5, 5), out=str(tmp_path / "a.npz"),
@@ -165,20 +165,9 @@ def test_basin_chart_labels_resume_and_workers(tmp_path, monkeypatch):
                              batches=5, **kw)
     assert one["L1"][j, i] == r["exponents"][0, 0]
     # resume after an interrupt: same labels
-    calls = {"n": 0}
-    real = charts._chunk_work
-
-    def flaky(task):
-        calls["n"] += 1
-        if calls["n"] == 2:
-            raise KeyboardInterrupt
-        return real(task)
-
     out = str(tmp_path / "c.npz")
-    monkeypatch.setattr(charts, "_chunk_work", flaky)
-    with pytest.raises(KeyboardInterrupt):
+    with interrupt_second_chunk(), pytest.raises(KeyboardInterrupt):
         charts.basins(prm, (-3.0, -1.0, 8), (-1.0, 0.5, 5), out=out, workers=1, **kw)
-    monkeypatch.setattr(charts, "_chunk_work", real)
     three = charts.basins(prm, (-3.0, -1.0, 8), (-1.0, 0.5, 5), out=out, workers=1, **kw)
     np.testing.assert_array_equal(one["basin"], three["basin"])
     with np.load(out) as z:

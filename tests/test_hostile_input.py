@@ -651,31 +651,21 @@ def test_two_identical_charts_at_once_row8(tmp_path):
     assert not [f for f in left if ".tmp" in f or f.endswith("lock")], left
 
 
-def _interrupted_chart(tmp_path, monkeypatch, capfd):
+def _interrupted_chart(tmp_path, interrupt_second_chunk, capfd):
     out = tmp_path / "c.npz"
-    real = charts._chunk_work
-    calls = []
-
-    def flaky(task):
-        if calls:
-            raise KeyboardInterrupt
-        calls.append(1)
-        return real(task)
-
-    monkeypatch.setattr(charts, "_chunk_work", flaky)
-    code, o, err = cli(CHART + ["--out", out], capfd)
+    with interrupt_second_chunk():
+        code, o, err = cli(CHART + ["--out", out], capfd)
     assert code == 130
-    monkeypatch.setattr(charts, "_chunk_work", real)
     return out, Path(str(out) + ".parts")
 
 
-def test_damaged_part_is_recomputed_with_a_note_row9(tmp_path, capfd, monkeypatch):
+def test_damaged_part_is_recomputed_with_a_note_row9(tmp_path, capfd, interrupt_second_chunk):
     clean = tmp_path / "clean"
     clean.mkdir()
     assert cli(CHART + ["--out", clean / "c.npz", "--json"], capfd)[0] == 0
     ref = np.load(clean / "c.npz")["L1"]
     for damage in (b"", b"PK\x03\x04garbage"):
-        out, parts = _interrupted_chart(tmp_path, monkeypatch, capfd)
+        out, parts = _interrupted_chart(tmp_path, interrupt_second_chunk, capfd)
         part = parts / "chunk000000.npz"
         part.write_bytes(damage)
         code, o, err = cli(CHART + ["--out", out, "--json"], capfd)
@@ -687,8 +677,9 @@ def test_damaged_part_is_recomputed_with_a_note_row9(tmp_path, capfd, monkeypatc
         out.unlink()
 
 
-def test_damaged_manifest_is_one_line_saying_what_to_do_row9(tmp_path, capfd, monkeypatch):
-    out, parts = _interrupted_chart(tmp_path, monkeypatch, capfd)
+def test_damaged_manifest_is_one_line_saying_what_to_do_row9(tmp_path, capfd,
+                                                            interrupt_second_chunk):
+    out, parts = _interrupted_chart(tmp_path, interrupt_second_chunk, capfd)
     for text in ("{not json", "[1, 2]"):
         (parts / "manifest.json").write_text(text)
         before = files(tmp_path)
