@@ -247,12 +247,14 @@ def validate_statistics(params: SleighParams, *, p0: float = 0.5, q0: float = 0.
     floors = [np.vstack([_reduced_segment(params, s[0], s[1], per_seg)[1:, :2]
                          for s in starts[segments * (j + 1):segments * (j + 2)]])
               for j in range(nfloor)]
-    # reduced Lyapunov exponent: variational equations, same segments
+    # reduced Lyapunov exponent: variational equations, same segments and the same number
+    # of periods (lyapunov_batch rounds its periods up to a multiple of the batch count)
     # (one batch: the numbers of chaos.lyapunov run on each segment alone)
     seg = starts[:segments]
+    nbatch = next((b for b in (5, 4, 3, 2) if per_seg % b == 0), per_seg)
     lr = list(chaos.lyapunov_batch(
         np.repeat(kernels.pack(params)[:, None], segments, axis=1), seg[:, 0], seg[:, 1],
-        transient=0, periods=per_seg, batches=5)["exponents"][0])
+        transient=0, periods=per_seg, batches=nbatch)["exponents"][0])
     lf = [r["logs"] / per_seg for r in results]
     F = np.vstack([f[1:, :2] for f in full])
     R = np.vstack([r[1:, :2] for r in red])

@@ -6,7 +6,7 @@ import os
 
 import numpy as np
 import pytest
-from scipy.integrate import quad
+from scipy.integrate import quad, solve_ivp
 
 from sleigh_mj import SleighParams, charts, chaos, kernels, preset, reduced
 from sleigh_mj.cli import main
@@ -68,21 +68,90 @@ def test_strong_friction_exponents_closed_forms():
     assert chaos.lyapunov(prm, 0.5, 0.1, transient=20, periods=40, steps=64).escaped
 
 
+def _map_jacobian_exponents(prm, p0, q0, transient, periods, h=1e-6):
+    """Lyapunov exponents from central differences of the stroboscopic map along the orbit
+    (no JACOBIAN, no tangent kernel: only the map itself), Gram-Schmidt every period from
+    the start of the transient, logs summed after it (the tangent kernel's convention)."""
+    n = transient + periods
+    orb = reduced.poincare_map(prm, p0, q0, n)[:n]
+    sc = np.maximum(np.abs(orb), 1.0) * h
+    P = np.repeat(orb[:, 0], 4) + np.tile([1, -1, 0, 0], n) * np.repeat(sc[:, 0], 4)
+    Q = np.repeat(orb[:, 1], 4) + np.tile([0, 0, 1, -1], n) * np.repeat(sc[:, 1], 4)
+    img = reduced.poincare_batch(np.repeat(kernels.pack(prm)[:, None], 4 * n, axis=1), P, Q,
+                                 periods=1)[0][-1].reshape(2, n, 4)
+    a = ((img[:, :, 0] - img[:, :, 1]) / (2 * sc[:, 0])).T.tolist()  # columns d/dp, d/dq
+    b = ((img[:, :, 2] - img[:, :, 3]) / (2 * sc[:, 1])).T.tolist()
+    q1, q2, logs = (1.0, 0.0), (0.0, 1.0), [0.0, 0.0]
+    for k in range(n):
+        (a0, a1), (b0, b1) = a[k], b[k]
+        v1 = (a0 * q1[0] + b0 * q1[1], a1 * q1[0] + b1 * q1[1])
+        v2 = (a0 * q2[0] + b0 * q2[1], a1 * q2[0] + b1 * q2[1])
+        r11 = math.hypot(*v1)
+        q1 = (v1[0] / r11, v1[1] / r11)
+        c = q1[0] * v2[0] + q1[1] * v2[1]
+        v2 = (v2[0] - c * q1[0], v2[1] - c * q1[1])
+        r22 = math.hypot(*v2)
+        q2 = (v2[0] / r22, v2[1] / r22)
+        if k >= transient:
+            logs[0] += math.log(r11)
+            logs[1] += math.log(r22)
+    return np.array(logs) / periods
+
+
+@pytest.mark.parametrize("name,p0", [("fig10g", 0.5), ("fig11a", 5.0), ("fig11c", 5.0)])
+def test_exponents_against_the_map_differentiated_numerically(name, p0):
+    # L1 and L2 of the tangent kernel (JACOBIAN) against the same orbit's exponents from
+    # central differences of the map; same orbit and same alignment, so the comparison is
+    # not limited by sampling.  Measured relative differences: 5e-11 (fig10g), 2.2e-6
+    # (fig11a), 2.8e-8 (fig11c): 1e-5 here; a 10 % error in one term of j21 moves L1 by 5 %.
+    prm = preset(name)
+    r = chaos.lyapunov(prm, p0, 0.0, transient=1000, periods=3000)
+    ref = _map_jacobian_exponents(prm, p0, 0.0, 1000, 3000)
+    np.testing.assert_allclose(r.exponents, ref, rtol=1e-5, atol=0)
+
+
+def test_monodromy_against_scipy_variational_equations_with_a_numerical_jacobian():
+    # one period of the variational equations integrated by scipy's DOP853, the Jacobian of
+    # eq 12 taken by central differences of its right-hand side (independent of JACOBIAN);
+    # measured agreement 1e-11 relative: 1e-9 here
+    rng = np.random.default_rng(19)
+    for name in ("fig10g", "fig11c", "fig13b", "fig5b"):
+        prm = preset(name)
+        start = reduced.poincare_map(prm, 0.5, 0.1, 20)[-1]
+        p0, q0 = start + rng.normal(scale=0.1, size=2)
+
+        def f(t, y):
+            h = 1e-6 * max(1.0, abs(y[0]), abs(y[1]))
+            jac = np.column_stack([(reduced.rhs_z(t, y[:2] + e, prm)
+                                    - reduced.rhs_z(t, y[:2] - e, prm)) / (2 * h)
+                                   for e in (np.array([h, 0.0]), np.array([0.0, h]))])
+            return np.concatenate([reduced.rhs_z(t, y[:2], prm),
+                                   (jac @ y[2:].reshape(2, 2)).ravel()])
+
+        ref = solve_ivp(f, (0, 2 * np.pi), [p0, q0, 1.0, 0.0, 0.0, 1.0], method="DOP853",
+                        rtol=1e-12, atol=1e-13).y[2:, -1].reshape(2, 2)
+        got = chaos.monodromy(prm, p0, q0)["matrix"]
+        assert np.abs(got - ref).max() <= 1e-9 * np.abs(ref).max(), (name, got, ref)
+
+
 def test_largest_exponent_against_two_nearby_trajectories():
+    # the two-trajectory algorithm (a reference and a copy 1e-8 away, renormalised every
+    # period) along the tangent kernel's own orbit and alignment: the estimates agree to
+    # O(d0) (measured 1e-8 relative); 1e-6 here
     prm = preset("fig10g")
-    r = chaos.lyapunov(prm, 0.5, 0.0, transient=500, periods=4000)
-    a = r.final_state.copy()
-    d0 = 1e-8
+    T, N, d0 = 100, 1000, 1e-8
+    r = chaos.lyapunov(prm, 0.5, 0.0, transient=T, periods=N)
+    a = np.array([0.5, 0.0])
     b = a + np.array([d0, 0.0])
-    logs = []
-    for _ in range(4000):
+    logs = 0.0
+    for k in range(T + N):
         a = reduced.poincare_map(prm, *a, 1)[-1]
         b = reduced.poincare_map(prm, *b, 1)[-1]
         d = np.linalg.norm(b - a)
-        logs.append(math.log(d / d0))
+        if k >= T:
+            logs += math.log(d / d0)
         b = a + (b - a) * (d0 / d)
-    fd = np.mean(logs[50:])
-    assert fd == pytest.approx(r.exponents[0], abs=max(4 * r.stderr[0], 0.03))
+    assert logs / N == pytest.approx(r.exponents[0], rel=1e-6)
 
 
 def test_tangent_lanes_bit_identical_to_single_orbits_and_to_monodromy_products():
@@ -229,7 +298,10 @@ def test_chart_into_strong_friction_has_no_false_escapes(tmp_path):
     res = charts.chart("regime", preset("fig10a"), ("nu1", 0.35, 30.0, 3), ("nu3", 0.1, 30.0, 2),
                        out=str(tmp_path / "f.npz"), transient=100, periods=50, workers=1)
     assert (res["regime"] == 1).all() and not res["escaped"].any()
-    assert res["L1"][1, 2] == pytest.approx(-144.73, abs=0.01)  # = log|multiplier|
+    # the fixed point's exponent is the log of the monodromy's larger multiplier there
+    strong = preset("fig10a").replace(nu1=30.0, nu3=30.0)
+    m = chaos.monodromy(strong, *reduced.poincare_map(strong, 0.5, 0.0, 150)[-1])
+    assert res["L1"][1, 2] == pytest.approx(math.log(abs(m["multipliers"][0])), rel=1e-9)
     with np.load(tmp_path / "f.npz") as z:
         assert json.loads(str(z["meta_json"]))["steps"] == 2432
 

@@ -9,8 +9,11 @@ from sleigh_mj import SleighParams, _io, averaging, chaos, crossval, kernels, pr
 from sleigh_mj.cli import main
 from sleigh_mj.params import PRESETS
 
-REL = 1e-6  # targets of the full-body issue: every *_rel_err <= 1e-6 ...
-RES = 1e-9  # ... and both residuals <= 1e-9
+# measured on the cases below: every *_rel_err 3.9e-15 .. 5.0e-9 (fig2, 100 periods: 5.0e-9),
+# constraint residual <= 3.1e-10, drive residual <= 4.0e-10 (README, "Does the derivation
+# hold"): the tolerances are 10x the largest
+REL = 5e-8
+RES = 5e-9
 
 
 def _assert_agree(r):
@@ -104,5 +107,5 @@ def test_simulate_mujoco_has_the_reduced_arrays_plus_drive_force(tmp_path, capsy
     keys = {"tau", "p", "q", "x", "y", "phi", "F", "poincare_p", "poincare_q"}
     assert keys <= set(a) and keys | {"drive_force"} <= set(b)
     assert np.array_equal(a["tau"], b["tau"])
-    assert np.abs(a["p"] - b["p"]).max() < 1e-6 * np.abs(a["p"]).max()
+    assert np.abs(a["p"] - b["p"]).max() < REL * np.abs(a["p"]).max()
     assert b["meta"]["engine"] == "mujoco" and b["meta"]["steps_per_period"] >= 400

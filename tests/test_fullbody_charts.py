@@ -48,6 +48,25 @@ def test_engines_agree_on_regime_and_exponent_sign(tmp_path):
     assert np.array_equal(np.sign(fb["L1"][clear]), np.sign(red["L1"][clear]))
 
 
+def test_fullbody_chart_exponents_agree_with_the_reduced_chart(tmp_path):
+    # 3 x 3 chaotic points around Fig 10g, both charts from (1.0, 0.2) and aligned from the
+    # first period (transient 2 < WARM), 10 measured periods: the MuJoCo orbit follows the
+    # reduced one (1600 steps a period), so the pair's exponent and the tangent's are the
+    # same number up to the engines' small difference, not two samples of the attractor.
+    # Measured: largest difference 0.021, mean 0.002 (the exponents 0.04-1.34); the
+    # tolerances 0.05 a point, 0.01 in the mean, would catch a 20 % bias (0.17 in the mean)
+    args = ("lyapunov", preset("fig10g"), ("mu", 0.86, 0.92, 3), ("nu1", 0.3, 0.4, 3))
+    kw = dict(transient=2, periods=10, workers=1, p0=1.0, q0=0.2)
+    red = charts.chart(*args, out=str(tmp_path / "r.npz"), **kw)
+    fb = charts.chart(*args, out=str(tmp_path / "m.npz"), engine="mujoco",
+                      steps_per_period=1600, **kw)
+    assert (red["L1"] > 0).all() and np.isfinite(fb["L1"]).all()
+    d = fb["L1"] - red["L1"]
+    assert (np.abs(d) <= 3 * np.hypot(fb["L1_err"], red["L1_err"])).all(), d
+    assert np.abs(d).max() <= 0.05, d
+    assert abs(d.mean()) < 0.01, d.mean()
+
+
 def test_fullbody_escape_and_warning_are_categories():
     # s = 0 (Fig 5a): unbounded growth (the reduced orbit passes 1e8 in 124 periods), an
     # escape once the platform turns faster than the RK4 step resolves; a NaN start:

@@ -212,11 +212,12 @@ def test_long_runs_stream_row5():
     r = chaos.lyapunov(prm, 0.5, 0.1, transient=20, periods=4000)
     assert len(r.periods_at) <= chaos.HISTORY_POINTS and r.periods_at[-1] == 4000
     assert np.array_equal(r.history[-1], r.exponents)
-    # an independent run of the same length gives the same running estimate at 1000 periods
-    i = int(np.flatnonzero(r.periods_at == 1000)[0]) if 1000 in r.periods_at else None
-    if i is not None:
-        short = chaos.lyapunov(prm, 0.5, 0.1, transient=20, periods=1000, batches=10)
-        assert np.allclose(short.exponents, r.history[i], rtol=0, atol=1e-15)
+    # an independent run as long as a kept history point gives that running estimate (the
+    # first kept point from 500 periods on that is a whole number of 10 batches: 820)
+    i = next(k for k, n in enumerate(r.periods_at) if n >= 500 and n % 10 == 0)
+    short = chaos.lyapunov(prm, 0.5, 0.1, transient=20, periods=int(r.periods_at[i]),
+                           batches=10)
+    assert np.allclose(short.exponents, r.history[i], rtol=0, atol=1e-15)
     full = reduced.poincare_map(preset("fig2"), 0.0, 0.0, 500)
     assert np.array_equal(reduced.final_point(preset("fig2"), 0.0, 0.0, 500), full[-1])
 
@@ -772,6 +773,10 @@ def test_step_checks_the_constraint_is_live_row13():
 # --- row 14: SIGTERM like SIGINT ------------------------------------------------------
 
 def _sigterm_when(args, cwd, ready, *, timeout=120):
+    return _signal_when(args, cwd, ready, signal.SIGTERM, timeout=timeout)
+
+
+def _signal_when(args, cwd, ready, sig, *, timeout=120):
     p = subprocess.Popen(args, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     t = time.time()
     try:
@@ -779,8 +784,8 @@ def _sigterm_when(args, cwd, ready, *, timeout=120):
             time.sleep(0.02)
         if p.poll() is not None:
             out, err = p.communicate()
-            pytest.fail(f"finished before SIGTERM: {p.returncode} {err}")
-        p.send_signal(signal.SIGTERM)
+            pytest.fail(f"finished before the signal: {p.returncode} {err}")
+        os.kill(p.pid, sig)
         out, err = p.communicate(timeout=60)
     finally:
         p.kill()
@@ -799,24 +804,39 @@ def test_sigterm_during_render_row14(tmp_path):
     assert files(tmp_path) == []
 
 
-def test_sigterm_inside_a_long_kernel_run_row14(tmp_path):
-    """One long compiled run (momentum over 1e9 periods) still answers SIGTERM at once:
-    the kernels return to Python every segment of periods."""
-    caught = []
-
-    def ready(p):  # SIGTERM is caught (the CLI's handler is in place), then 1 s in the kernel
+def _handler_then(sig, seconds, caught):
+    """A readiness test: ``sig`` is caught in the child (its handler is in place, read from
+    /proc), then ``seconds`` more inside the run.  Python catches SIGINT from its start, so
+    the CLI's own SIGTERM handler is what says that the command has started."""
+    def ready(p):
         try:
             with open(f"/proc/{p.pid}/status") as f:
                 mask = int(next(ln for ln in f if ln.startswith("SigCgt:")).split()[1], 16)
         except (OSError, StopIteration):
             return False
-        if mask & (1 << (signal.SIGTERM - 1)) and not caught:
+        if mask & (1 << (sig - 1)) and not caught:
             caught.append(time.time())
-        return bool(caught) and time.time() - caught[0] > 1.0
+        return bool(caught) and time.time() - caught[0] > seconds
+    return ready
 
-    code, out, err = _sigterm_when(PY + ["momentum", "--periods", "1e9", "--json"], tmp_path,
-                                   ready)
-    refused((code, out, err), status=143, match=r"terminated \(SIGTERM\)")
+
+@pytest.mark.parametrize("sig, status, words", [
+    (signal.SIGTERM, 143, r"terminated \(SIGTERM\)"),
+    (signal.SIGINT, 130, r"interrupted"),
+], ids=["SIGTERM", "SIGINT"])
+@pytest.mark.parametrize("argv", [
+    ["momentum", "--periods", "1e9", "--json"],
+    ["lyapunov", "--preset", "fig10g", "--p0", "0.5", "--transient", "0", "--periods", "1e9",
+     "--json"],
+], ids=["momentum", "lyapunov"])
+def test_real_signal_inside_a_long_kernel_run_row14(tmp_path, sig, status, words, argv):
+    """One long compiled run (1e9 periods) answers a real SIGINT (Ctrl-C) or SIGTERM sent by
+    os.kill within seconds, 1 s into the kernel: the kernels return to Python every segment
+    of periods, and the CLI maps the signal to its status and one line."""
+    caught = []
+    code, out, err = _signal_when(PY + argv, tmp_path, _handler_then(signal.SIGTERM, 1.0, caught),
+                                  sig)
+    refused((code, out, err), status=status, match=words)
     assert time.time() - caught[0] < 15
     assert files(tmp_path) == []
 

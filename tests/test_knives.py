@@ -73,6 +73,8 @@ def test_damper_converges_at_first_order():
          for k in (30, 300)]
     order = math.log10(e[0] / e[1])
     assert 0.9 <= order <= 1.5, (e, order)
+    # the levels themselves, not only the slope: within 20 % of the measured values
+    assert e[0] == pytest.approx(5.2e-4, rel=0.2) and e[1] == pytest.approx(2.6e-5, rel=0.2), e
 
 
 def test_wheel_holds_and_skate_with_small_friction_slides():
@@ -153,9 +155,11 @@ def test_statistics_on_a_physical_knife():
     o = statistics.validate_statistics(preset("fig10g"), periods=16, transient=50, workers=1,
                                        knife="wheel", knife_k=1000)
     assert o["knife"] == "wheel" and o["drive"] == "yoke"
-    # rebuilding the perturbed run from (p, q) gave 9.1 (measured); the reduced value is 0.93
-    assert 0.3 < o["lyap_fullbody"] < 2.0
-    assert o["p_rms_fullbody"] == pytest.approx(o["p_rms_reduced"], rel=0.3)
+    # on the same 8 segments of 2 periods the reduced model gives 0.548 and the wheel 0.409
+    # (-25 %: the wheel slips by about u*w*tc/2 at Fig 10g, so the orbits part within the
+    # segment), RMS p -3.7 %; rebuilding the perturbed run from (p, q) gave 9.1 (measured)
+    assert o["lyap_fullbody"] == pytest.approx(o["lyap_reduced"], rel=0.35)
+    assert o["p_rms_fullbody"] == pytest.approx(o["p_rms_reduced"], rel=0.06)
 
 
 def test_statistics_report_a_blade_that_lifts_off_at_fig10g():
@@ -183,6 +187,9 @@ def test_damper_prescribed_converges_at_order_one():
     assert all(r["drive"] == "prescribed" and r["knife_verdict"] == "holds" for r in e)
     order = math.log10(e[0]["p_rel_err"] / e[1]["p_rel_err"])
     assert 0.9 <= order <= 1.12, order
+    # the levels of the README's table (prescribed, 1600 steps), within 20 %
+    assert e[0]["p_rel_err"] == pytest.approx(9.85e-3, rel=0.2)
+    assert e[1]["p_rel_err"] == pytest.approx(9.60e-4, rel=0.2)
     # the slip falls like 1/k too (measured 1.03e-3, 1.12e-4)
     assert 0.9 <= math.log10(e[0]["slip_speed_max"] / e[1]["slip_speed_max"]) <= 1.1
 

@@ -30,6 +30,41 @@ def test_pq_and_z_forms_agree():
             assert reduced.z_to_pq(tau, p, z, prm) == pytest.approx(q, abs=1e-13)
 
 
+def test_jacobian_against_central_differences_of_the_rhs():
+    # the JACOBIAN strings (as compiled into the tangent mode of kernels.rhs) against
+    # central differences of eq 12's right-hand side at random states, phases and
+    # parameters; measured 3.6e-11 relative to the largest entry (the differences' own error
+    # at h = 1e-5): 3e-10 here.  The divergence
+    # (the tangent mode's last entry) is the trace of the numerical Jacobian too.
+    rng = np.random.default_rng(12)
+    worst = 0.0
+    for _ in range(300):
+        prm = SleighParams(mu=rng.uniform(0.05, 0.95), I0=rng.uniform(0.05, 2),
+                           a=rng.uniform(-1, 1), s=rng.uniform(-1, 3), eps=rng.uniform(0, 1.2),
+                           nu1=rng.uniform(0, 0.5), nu3=rng.uniform(0, 0.5))
+        pk = kernels.pack(prm)
+        tau, p, z = rng.uniform(-4, 4), rng.uniform(-3, 3), rng.uniform(-3, 3)
+        S, C = math.sin(tau), math.cos(tau)
+        I = float(kernels.inverse(S, pk))
+        dy = np.empty(7)
+        kernels.rhs(S, C, I, np.array([p, z, 1.0, 0.0, 0.0, 1.0, 0.0]), dy, pk,
+                    kernels.MODE_TANGENT)
+        jac = np.array([[dy[2], dy[4]], [dy[3], dy[5]]])
+
+        def f(y):
+            out = np.empty(2)
+            kernels.rhs(S, C, I, np.asarray(y, float), out, pk, kernels.MODE_PZ)
+            return out
+
+        h = 1e-5
+        num = np.column_stack([(f([p + h, z]) - f([p - h, z])) / (2 * h),
+                               (f([p, z + h]) - f([p, z - h])) / (2 * h)])
+        err = np.abs(jac - num).max() / max(1.0, np.abs(num).max())
+        worst = max(worst, err)
+        assert dy[6] == pytest.approx(np.trace(num), abs=3e-10 * max(1.0, np.abs(num).max()))
+    assert worst < 3e-10, worst
+
+
 def test_velocities_solve_eq8():
     prm = CHAOTIC
     tau, p, q = 0.7, 1.3, -0.4
@@ -310,6 +345,7 @@ def _hex(v):
     return np.array([float.fromhex(x) for x in v])
 
 
+@pytest.mark.golden
 def test_kernels_bit_identical_to_before_the_restructure():
     from sleigh_mj import chaos
 

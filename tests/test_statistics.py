@@ -35,24 +35,32 @@ def test_random_walk_statistics_on_a_known_walk():
     assert st.random_walk(drift[:, 0], drift[:, 1], 20)["ks_angle_p"] < 1e-6
 
 
-def test_chaotic_attractor_fig10g_ci_size():
-    out = st.validate_statistics(preset("fig10g"), periods=800, workers=2)
-    assert out["regime"] == "chaotic"
-    for k in ("p_rms", "q_rms"):
-        assert out[f"{k}_fullbody"] == pytest.approx(out[f"{k}_reduced"], rel=0.05)
-    # energy distance at the noise floor (four independent reduced runs)
-    assert out["energy_distance"] <= out["energy_distance_floor"] + 3 * out["energy_distance_floor_sd"]
-    # exponents: statistically compatible at this size (the 5 % target needs longer runs)
-    se = math.hypot(out["lyap_fullbody_stderr"], out["lyap_reduced_stderr"])
-    assert abs(out["lyap_fullbody"] - out["lyap_reduced"]) < 3 * se + 0.02
-    assert out["lyap_fullbody"] > 0.5 and out["lyap_reduced"] > 0.5
+def test_chaotic_attractor_fig10g_on_common_segments():
+    """Fig 10g, 50 segments of 16 periods started on the reduced attractor (800 periods per
+    engine): on segments this short the full body stays close to the reduced orbit from the
+    same start, so the two engines' statistics are compared on nearly the same points and
+    the comparison is not limited by the attractor's sampling noise.  Measured (1600 RK4
+    steps): exponent -0.24 %, RMS p +0.12 %, RMS q +0.48 %, sigma**2 +0.10 %, energy
+    distance 7.0e-5 against a floor of 1.8e-3 (the floor is four independent reduced runs'
+    distance, on other points).  Tolerances: 2.4 % on the exponent, 1 % on the RMS and
+    sigma**2, 7e-4 on the energy distance."""
+    out = st.validate_statistics(preset("fig10g"), periods=800, segments=50, workers=2)
+    assert out["regime"] == "chaotic" and out["segments"] == 50 and out["periods"] == 800
+    assert out["lyap_fullbody"] == pytest.approx(out["lyap_reduced"], rel=0.024)
+    assert out["lyap_reduced"] > 0.5
+    for k in ("p_rms", "q_rms", "sigma2"):
+        assert out[f"{k}_fullbody"] == pytest.approx(out[f"{k}_reduced"], rel=0.01), k
+    assert out["energy_distance"] <= 7e-4
+    assert out["energy_distance_floor"] > out["energy_distance"]
     assert out["ks_angle_p"] > 1e-3  # no preferred direction (Fig 7)
 
 
 def test_periodic_window_same_cycle():
     out = st.validate_statistics(preset("fig10f"), periods=160, transient=1500, workers=2)
     assert out["regime"].startswith("period") or out["regime"] == "fixed point"
-    assert out["cycle_distance"] < 1e-6
+    # measured: the same period-5 cycle to 5.2e-8; exponents -0.91244 and -0.91292
+    assert out["regime"] == "period-5"
+    assert out["cycle_distance"] < 5e-7
     assert out["lyap_fullbody"] == pytest.approx(out["lyap_reduced"], abs=1e-3)
 
 
