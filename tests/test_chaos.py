@@ -374,7 +374,10 @@ def test_lyapunov_exponents_descending_over_a_short_run():
     # -0.00635 and the second 0.078 (dimension 13.3 was printed)
     r = chaos.lyapunov(SleighParams(mu=0.999999), 0.0, 0.0, transient=0, periods=10)
     assert r.exponents[0] >= r.exponents[1]
-    assert r.exponents[0] == pytest.approx(0.0781, abs=1e-3)  # the larger one, now first
+    # the larger one, now first: the map differentiated numerically along the same orbit
+    ref = np.sort(_map_jacobian_exponents(SleighParams(mu=0.999999), 0.0, 0.0, 0, 10))[::-1]
+    np.testing.assert_allclose(r.exponents, ref, rtol=1e-6)
+    assert r.exponents[0] == pytest.approx(0.0781, abs=1e-3)
     assert 1.0 <= r.kaplan_yorke <= 2.0
     assert (r.history[:, 0] >= r.history[:, 1]).all()
     # the stderr follows its exponent: the batch engine returns the same pairs, sorted

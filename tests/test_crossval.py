@@ -13,7 +13,7 @@ from sleigh_mj.params import PRESETS
 # constraint residual <= 3.1e-10, drive residual <= 4.0e-10 (README, "Does the derivation
 # hold"): the tolerances are 10x the largest
 REL = 5e-8
-RES = 5e-9
+RES = 4e-9
 
 
 def _assert_agree(r):
@@ -25,7 +25,13 @@ def _assert_agree(r):
 
 def test_regular_regime_100_periods():
     prm = SleighParams(mu=0.2, I0=1, a=1, s=3, eps=0.3, nu1=0.001, nu3=0)
-    _assert_agree(crossval.validate(prm, p0=0.0, q0=0.0, periods=100))
+    r = crossval.validate(prm, p0=0.0, q0=0.0, periods=100)
+    _assert_agree(r)
+    # and not smaller than measured by more than 10x (1.9e-9 .. 5.0e-9; residuals 3.5e-13,
+    # 4.0e-10): an error that reads zero is a broken comparison, not a perfect one
+    for k in ("p_rel_err", "q_rel_err", "F_rel_err", "xy_rel_err"):
+        assert r[k] >= 1.9e-10, (k, r[k])
+    assert r["drive_residual_max"] >= 4e-11 and r["constraint_residual_max"] >= 3.5e-14
 
 
 @pytest.mark.parametrize("name,p0,q0,periods", [

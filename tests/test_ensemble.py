@@ -21,8 +21,15 @@ def test_ensemble_spread_agrees_with_independent_runs_fig11a():
     assert e["escaped"] == 0 and e["regime"] == "chaotic"
     m = e["members"]
     assert m >= 24  # nearly all on the one chaotic attractor
-    singles = np.array([chaos.lyapunov(prm, p0, 0.0, transient=1000, periods=periods).exponents
-                        for p0 in (5, 4, 3, 2, 1, -1, -2, -3)])
+    runs = [chaos.lyapunov(prm, p0, 0.0, transient=1000, periods=periods)
+            for p0 in (5, 4, 3, 2, 1, -1, -2, -3)]
+    singles = np.array([r.exponents for r in runs])
+    # each single run's own batch-means error (README: 0.0016 to 0.0066; most below the
+    # spread of 0.0040 between them)
+    se_own = [r.stderr[0] for r in runs]
+    assert min(se_own) == pytest.approx(0.0016, rel=0.2)
+    assert max(se_own) == pytest.approx(0.0066, rel=0.2)
+    assert sorted(se_own)[5:7] == pytest.approx([0.0027, 0.0048], rel=0.2)
     spread_singles = singles.std(axis=0, ddof=1)
     spread_ens = e["stderr_between"] * math.sqrt(m)
     ratio = spread_ens / spread_singles
@@ -32,6 +39,18 @@ def test_ensemble_spread_agrees_with_independent_runs_fig11a():
     assert (np.abs(e["exponents"] - singles.mean(axis=0))
             <= 3 * np.hypot(e["stderr"], se_singles)).all()
     assert abs(e["kaplan_yorke"] - 1.54) <= 3 * e["kaplan_yorke_stderr"] + 0.01
+    # the README's numbers for this run (`lyapunov --preset fig11a --p0 5 --starts 32
+    # --transient 1000 --periods 20000`), each within its stated error or 10 % of a spread
+    assert m == 32
+    assert e["exponents"][0] == pytest.approx(0.22907, abs=0.00075)
+    assert e["exponents"][1] == pytest.approx(-0.4261, abs=0.0027)
+    assert e["kaplan_yorke"] == pytest.approx(1.5376, abs=0.0038)
+    assert spread_ens == pytest.approx([0.0042, 0.0142], rel=0.1)
+    assert spread_singles == pytest.approx([0.0040, 0.0137], rel=0.1)
+    se1 = np.array([s["stderr"][0] for s in e["per_start"]])
+    assert np.median(se1) == pytest.approx(0.0026, rel=0.2)
+    assert se1.max() == pytest.approx(0.017, rel=0.2)
+    assert np.sqrt((se1**2).mean()) == pytest.approx(0.0043, rel=0.2)
 
 
 def test_ensemble_statistics_follow_their_definitions():
@@ -83,7 +102,7 @@ def test_ensemble_finds_the_two_coexisting_asymmetric_attractors_fig10d():
     atts = e["attractors"]
     assert len(atts) == 2 and all(a["regime"] == "chaotic" for a in atts)
     assert sum(a["count"] for a in atts) == 32 and sum(a["share"] for a in atts) == 1.0
-    assert atts[0]["count"] >= atts[1]["count"]
+    assert atts[0]["count"] == atts[1]["count"] == 16  # the README's 16/16 split
     assert np.hypot(*(atts[0]["centre"] - atts[1]["centre"])) > 0.3
     # same exponents within errors: the mirror images of one another
     assert abs(atts[0]["exponents"][0] - atts[1]["exponents"][0]) < 0.02
@@ -216,3 +235,34 @@ def test_cli_lyapunov_starts_and_chart_basins(tmp_path, capsys):
         assert not bad.exists() and not os.path.exists(str(bad) + ".parts")
     assert main(["lyapunov", "--starts", "4", "--start-spread", "0"]) == 2
     assert "--start-spread" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_fig11b_basin_shares_at_full_size(tmp_path):
+    """The README's Fig 11b basin chart (100 x 100 starts, p0 in [-6, 6], q0 in [-2, 2],
+    1000 + 1000 periods, about 30 s): 96.93 % on the fixed point (0.2487, 0.0158), 2.77 %
+    quasi-periodic, 0.30 % chaotic with L1 = 0.00205, no escape (each share within two
+    starts, 0.02 %); the 307 starts off the fixed point, continued 20000 periods, all reach
+    it."""
+    prm = preset("fig11b")
+    bas = charts.basins(prm, (-6.0, 6.0, 100), (-2.0, 2.0, 100), out=str(tmp_path / "b.npz"),
+                        transient=1000, periods=1000, workers=2)
+    atts = bas["attractors"]
+    shares = {a["regime"]: 0.0 for a in atts}
+    for a in atts:
+        shares[a["regime"]] += a["share"]
+    assert not bas["escaped"].any()
+    assert atts[0]["regime"] == "fixed point"
+    assert atts[0]["point"] == pytest.approx([0.2487, 0.0158], abs=1e-4)
+    assert shares["fixed point"] == pytest.approx(0.9693, abs=2e-4)
+    assert shares["quasiperiodic"] == pytest.approx(0.0277, abs=2e-4)
+    assert shares["chaotic"] == pytest.approx(0.0030, abs=2e-4)
+    L1 = [a["exponents"][0] for a in atts if a["regime"] == "chaotic"]
+    assert max(L1) == pytest.approx(0.00205, abs=1e-4)
+    X, Y = np.meshgrid(bas["x"], bas["y"])
+    off = bas["basin"] != 0
+    assert int(off.sum()) == 307
+    end, alive = reduced.poincare_batch(np.repeat(kernels.pack(prm)[:, None], 307, axis=1),
+                                        X[off], Y[off], periods=20000)
+    assert alive.all()
+    assert np.abs(end[-1] - np.array(atts[0]["point"])[:, None]).max() < 1e-3

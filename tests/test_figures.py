@@ -4,6 +4,7 @@ import json
 import os
 import re
 
+import numpy as np
 import pytest
 
 from sleigh_mj.cli import main
@@ -39,7 +40,7 @@ def test_all_twelve_pngs_and_the_report(quick_run):
 
 
 def test_report_numbers(quick_run):
-    _, res = quick_run
+    out, res = quick_run
     # Fig 2: eq 18 within 2 % of the numerics after 1000 periods; eq 22 level
     assert _row(res, "fig02", "eq 18 agrees")["value"] < 0.02
     assert _row(res, "fig02", "the momentum stabilises")["value"] < 0.03
@@ -60,16 +61,29 @@ def test_report_numbers(quick_run):
     # Fig 11b: backed by a basin chart over starts (quick: 30 x 30), shares per attractor;
     # the Kaplan-Yorke rows carry the ensemble's between-start error
     basin = _row(res, "fig11", "attractors reached from a grid of starts, Fig 11b")
-    assert 0.0 <= basin["value"] <= 1.0 and "A1 fixed point" in basin["computed"]
     assert "30 x 30" in basin["conditions"] and "quick" in basin["conditions"]
     assert (basin["verdict"] == "reproduced") == (basin["value"] > 0)
+    # the row's shares are those of the basin chart it wrote, and they add up to all starts
+    shares = [float(x) for x in re.findall(r"A\d+ [^:]*: ([\d.]+) %", basin["computed"])]
+    assert shares and sum(shares) == pytest.approx(100.0, abs=0.05 * len(shares) + 1e-9)
+    with np.load(out / "fig11b_basins.npz") as z:
+        lab = z["basin"]
+    assert lab.shape == (30, 30)
+    assert 100 * (lab == 0).mean() == pytest.approx(shares[0], abs=0.05)
+    assert "A1 fixed point" in basin["computed"] and basin["value"] == 0.0
     assert "between-start error" in _row(res, "fig11", "Kaplan-Yorke dimension, Fig 11a")["computed"]
     # Fig 13: nearly constant dimension under friction
     assert _row(res, "fig13", "the Kaplan-Yorke")["value"] < 0.1
     # physical knives: one row per realization for acceleration and for chaos
-    for kn in ("damper", "skate", "wheel"):
-        assert _row(res, "realizations", f"{kn}: acceleration")
-        assert _row(res, "realizations", f"{kn}: Fig 10g")
+    # physical knives: the steady level over the quick 20 periods, as in the README's
+    # 20-period numbers (within 10x), and the force within 1 % of eq 10a's largest
+    for kn, level in (("damper", 1.6e-4), ("skate", 3.8e-3), ("wheel", 3.8e-4)):
+        acc = _row(res, "realizations", f"{kn}: acceleration")
+        assert abs(acc["value"]) <= level and acc["verdict"] == "reproduced", acc
+        ferr = float(re.search(r"F error ([\d.]+)%", acc["fullbody"]).group(1))
+        assert ferr <= 1.0
+        cloud = _row(res, "realizations", f"{kn}: Fig 10g")
+        assert 0 <= cloud["value"] < 0.5, cloud  # RMS p, q of the cloud: the same size
     # Fig 10: every panel's regular/chaotic character as the paper describes
     assert _row(res, "fig10", "Lyapunov exponents")["value"] == 1.0
 

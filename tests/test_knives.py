@@ -206,7 +206,7 @@ def test_damper_prescribed_drive_is_exact_and_runs_repeat_bit_identically():
     # periods, RK4) or below (measured 3e-19)
     res = np.abs(a["eta_error"]).max()
     assert res <= max(ideal["drive_residual_max"], 1e-15)
-    assert res <= 1e-15
+    assert res <= 3e-18
 
 
 @pytest.mark.parametrize("integrator", ["mjINT_IMPLICIT", "mjINT_IMPLICITFAST"])
@@ -226,3 +226,178 @@ def test_damper_drive_uses_the_integrators_own_matrix(integrator):
     sm.model.opt.integrator = mujoco.mjtIntegrator.mjINT_RK4  # no drive would be applied
     with pytest.raises(ValueError, match="implicit"):
         sim.step(1)
+
+
+# --- the documented levels at Fig 2 (README, "Physical knife edges") ---------------------
+
+@pytest.mark.parametrize("knife, p_err, q_err, F_err", [
+    ("damper", 1.58e-5, 1.05e-2, 4.75e-3), ("skate", 3.83e-4, 1.09e-2, 5.84e-3),
+    ("wheel", 3.76e-5, 1.05e-2, 2.07e-4)])
+def test_fig2_twenty_periods_at_the_recommended_settings(knife, p_err, q_err, F_err):
+    # Fig 2 from rest, 20 periods, each knife at its default settings (1600 implicit steps,
+    # the yoke): the measured errors, within 20 % (q's 1 % is the yoke's: the exact drive
+    # reads q to 2e-3, below)
+    r = knives.validate(FIG2, knife, periods=20)
+    assert r["knife_verdict"] == "holds"
+    assert r["p_rel_err"] == pytest.approx(p_err, rel=0.2)
+    assert r["q_rel_err"] == pytest.approx(q_err, rel=0.2)
+    assert r["F_rel_err"] == pytest.approx(F_err, rel=0.2)
+
+
+def test_damper_error_against_k():
+    # the damper's p error against k, Fig 2, 20 periods (README's table): 1/k and faster above
+    # the step's floor (1.6e-5 at 1600 steps, reached at k ~ 1000; 1e-5 at 6400); and the
+    # 100-period default at k = 1000, 1600 and 4000 steps; each within 20 %
+    table = {(3, 1600): 2.83e-2, (10, 1600): 3.85e-3, (30, 1600): 8.24e-4,
+             (100, 1600): 1.97e-4, (1000, 1600): 1.58e-5, (10000, 1600): 1.66e-5,
+             (30, 6400): 7.94e-4, (100, 6400): 1.80e-4, (300, 6400): 4.61e-5,
+             (1000, 6400): 9.74e-6, (3000, 6400): 1.13e-5}
+    got = {(k, n): knives.validate(FIG2, "damper", periods=20, knife_k=k,
+                                   steps_per_period=n)["p_rel_err"] for k, n in table}
+    for key, v in table.items():
+        assert got[key] == pytest.approx(v, rel=0.2), (key, got)
+    for n, v in ((1600, 2.77e-4), (4000, 1.53e-4)):
+        r = knives.validate(FIG2, "damper", periods=100, knife_k=1000, steps_per_period=n)
+        assert r["p_rel_err"] == pytest.approx(v, rel=0.2), (n, r["p_rel_err"])
+
+
+def test_damper_prescribed_at_fig10g_falls_with_k():
+    # Fig 10g, 5 periods from p = 0.5, 9920 steps: 0.20, 0.099, 0.065 at k = 1000, 3162,
+    # 10000 (README), each within 20 %
+    got = [knives.validate(preset("fig10g"), "damper", drive="prescribed", p0=0.5, periods=5,
+                           knife_k=k, steps_per_period=9920)["p_rel_err"]
+           for k in (1000.0, 3162.0, 10000.0)]
+    for g, w in zip(got, (0.20, 0.099, 0.065)):
+        assert g == pytest.approx(w, rel=0.2), got
+
+
+def test_damper_prescribed_q_error_is_first_order_in_the_step():
+    # the exact drive's eta' is the secant over the step, so q is read with an error first
+    # order in h: q_rel_err 2.04e-3 and 8.12e-4 at 1600 and 4000 steps (Fig 2, 100 periods,
+    # k = 3162), and every step ends on eta = eps*sin(tau) (measured 3.2e-19 and 8e-20)
+    r = [knives.validate(FIG2, "damper", drive="prescribed", periods=100, knife_k=3162.0,
+                         steps_per_period=n) for n in (1600, 4000)]
+    assert r[0]["q_rel_err"] == pytest.approx(2.04e-3, rel=0.2)
+    assert r[1]["q_rel_err"] == pytest.approx(8.12e-4, rel=0.2)
+    assert max(x["drive_residual_max"] for x in r) <= 3e-18
+
+
+# --- long runs behind the README's tables (slow: run with -m slow) ------------------------
+
+@pytest.mark.slow
+def test_realize_damper_table_at_fig2():
+    """`realize --knife damper --sweep k:1:10000:9` (Fig 2 from rest, 100 periods, 1600
+    steps): the errors of the README's yoke row, its order and floor, within 20 % (order
+    within 0.1)."""
+    r = knives.realize("damper", "k:1:10000:9", params=FIG2, periods=100)
+    got = [pt["p_rel_err"] for pt in r["points"]]
+    want = [2.3e-1, 4.4e-2, 9.9e-3, 2.8e-3, 9.9e-4, 4.4e-4, 2.8e-4, 2.3e-4, 2.1e-4]
+    for g, w in zip(got, want):
+        assert g == pytest.approx(w, rel=0.2), (got, want)
+    assert r["order"] == pytest.approx(1.18, abs=0.1) and r["order_points"] == 5
+    assert r["floor"] == pytest.approx(2.1e-4, rel=0.2)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("steps, want, order, npts", [
+    (1600, [2.26e-1, 4.37e-2, 9.85e-3, 2.80e-3, 9.60e-4, 4.18e-4, 2.51e-4, 1.99e-4, 1.82e-4],
+     1.19, 5),
+    (4000, [2.25e-1, 4.35e-2, 9.73e-3, 2.70e-3, 8.70e-4, 3.31e-4, 1.64e-4, 1.12e-4, 9.5e-5],
+     1.13, 6),
+    (16000, [2.25e-1, 4.34e-2, 9.64e-3, 2.63e-3, 8.04e-4, 2.66e-4, 1.00e-4, 4.83e-5, 3.18e-5],
+     1.11, 7),
+])
+def test_damper_prescribed_table_at_fig2(steps, want, order, npts):
+    """The exact drive's rows of the README's table (`realize --knife damper --drive
+    prescribed --sweep k:1:10000:9 --preset fig2 --steps-per-period N`, 100 periods from
+    rest): each error within 20 %, the fitted order within 0.1."""
+    r = knives.realize("damper", "k:1:10000:9", params=FIG2, periods=100, drive="prescribed",
+                       steps_per_period=steps)
+    got = [pt["p_rel_err"] for pt in r["points"]]
+    for g, w in zip(got, want):
+        assert g == pytest.approx(w, rel=0.2), (got, want)
+    assert r["order"] == pytest.approx(order, abs=0.1) and r["order_points"] == npts
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("knife, p_steady, p_err, F_err, slip, normal", [
+    ("damper", 0.24531, 1.1e-3, 5.5e-3, 5.5e-5, None),
+    ("skate", 0.24529, 1.2e-3, 4.8e-3, 4.6e-5, 0.0100),
+    ("wheel", 0.24536, 8.8e-4, 1.0e-3, 4.9e-5, 0.100)])
+def test_fig2_steady_level_over_2000_periods(knife, p_steady, p_err, F_err, slip, normal):
+    """The README's 2000-period table (Fig 2 from rest, default settings): the steady
+    strobed p to 5e-5 (0.02 %), the errors and the slip within 20 %, the smallest normal
+    force within 2 %, never saturated."""
+    r = knives.validate(FIG2, knife, periods=2000)
+    assert r["slip_speed_max"] == pytest.approx(slip, rel=0.2)
+    if normal is not None:
+        assert r["normal_force_min"] == pytest.approx(normal, rel=0.02)
+        assert r["friction_saturated_fraction"] == 0.0
+    assert r["knife_verdict"] == "holds"
+    assert r["p_steady"] == pytest.approx(p_steady, abs=5e-5)
+    assert r["p_steady_reduced"] == pytest.approx(0.24558, abs=5e-5)
+    assert r["p_rel_err"] == pytest.approx(p_err, rel=0.2)
+    assert r["F_rel_err"] == pytest.approx(F_err, rel=0.2)
+
+
+@pytest.mark.slow
+def test_realize_contacts_friction_is_a_capacity_and_solref_the_stiffness():
+    """The README's contact sweeps at Fig 2 (100 periods): the wheel slides at friction 0.1
+    and holds with an unchanged error from 1 to 1000; the skate slides at 0.1 and 1 and holds
+    from 10; the skate's error against 1/solref has order 0.98 (each number within 20 %,
+    the order within 0.1)."""
+    w = knives.realize("wheel", "friction:0.1:1000:5", params=FIG2, periods=100)["points"]
+    assert w[0]["friction_saturated_fraction"] > 0
+    held = [pt["p_rel_err"] for pt in w[1:]]
+    assert all(pt["friction_saturated_fraction"] == 0 for pt in w[1:])
+    for e in held:
+        assert e == pytest.approx(2.6e-4, rel=0.2), held
+    sk = knives.realize("skate", "friction:0.1:1000:5", params=FIG2, periods=100)["points"]
+    assert sk[0]["friction_saturated_fraction"] > 0 and sk[1]["friction_saturated_fraction"] > 0
+    assert sk[1]["F_rel_err"] == pytest.approx(2.9, rel=0.2)
+    assert sk[2]["p_rel_err"] == pytest.approx(5.8e-4, rel=0.2)
+    assert sk[2]["F_rel_err"] == pytest.approx(5.6e-3, rel=0.2)
+    sr = knives.realize("skate", "solref:0.008:0.128:3", params=FIG2, periods=100)
+    for pt, e in zip(sr["points"], (5.8e-4, 2.1e-3, 8.1e-3)):
+        assert pt["p_rel_err"] == pytest.approx(e, rel=0.2)
+    assert sr["order"] == pytest.approx(0.98, abs=0.1) or sr["order"] == pytest.approx(-0.98, abs=0.1)
+
+
+@pytest.mark.slow
+def test_damper_prescribed_meets_the_fig10g_targets():
+    """`validate --statistics --preset fig10g --knife damper --drive prescribed --knife-k
+    100000 --steps-per-period 48000 --periods 2000` (about 11 minutes on 2 cores): the README's
+    numbers (exponent 0.871 against the reduced 0.912, RMS p 1.918, RMS q 0.468, energy
+    distance 7.9e-4, floor 4.6e-4), each within 2 % (the energy distance within 20 %), and
+    so the targets: exponent within 5 %, RMS within 2 %."""
+    from sleigh_mj import statistics
+
+    o = statistics.validate_statistics(preset("fig10g"), periods=2000, knife="damper",
+                                       drive="prescribed", knife_k=1e5, steps_per_period=48000,
+                                       workers=2)
+    assert o["lyap_reduced"] == pytest.approx(0.912, rel=0.02)
+    assert o["lyap_fullbody"] == pytest.approx(0.871, rel=0.02)
+    assert o["p_rms_fullbody"] == pytest.approx(1.918, rel=0.02)
+    assert o["q_rms_fullbody"] == pytest.approx(0.468, rel=0.02)
+    assert o["energy_distance"] == pytest.approx(7.9e-4, rel=0.2)
+    assert abs(o["lyap_fullbody"] / o["lyap_reduced"] - 1) <= 0.05
+    for k in ("p_rms", "q_rms"):
+        assert abs(o[f"{k}_fullbody"] / o[f"{k}_reduced"] - 1) <= 0.02
+
+
+def test_renormalise_scales_the_full_state_separation():
+    # b <- a + c (b - a) in qpos, qvel and act, b's time set to a's: the separation in the
+    # full state, and so (to first order) in (p, q), scales by exactly c
+    sm = knives.NativeModel(preset("fig10g"), "wheel")
+    A = knives.NativeSim(sm, p0=0.5, q0=0.1)
+    B = knives.NativeSim(sm, p0=0.5 + 1e-6, q0=0.1 - 2e-6)
+    A.step(37)
+    B.step(37)
+    before = {f: getattr(B.data, f) - getattr(A.data, f) for f in ("qpos", "qvel", "act")}
+    dpq = np.subtract(B.momenta(), A.momenta())
+    knives.renormalise(sm.model, A.data, B.data, 0.25)
+    for f, d in before.items():
+        np.testing.assert_allclose(getattr(B.data, f) - getattr(A.data, f), 0.25 * d,
+                                   rtol=1e-9, atol=1e-15)
+    assert B.data.time == A.data.time
+    np.testing.assert_allclose(np.subtract(B.momenta(), A.momenta()), 0.25 * dpq, rtol=1e-4)

@@ -79,7 +79,8 @@ def test_velocities_solve_eq8():
 @pytest.mark.parametrize("prm,start", [(REGULAR, (0.1, 0.0)), (CHAOTIC, (3.0, 0.2)),
                                        (preset("fig11c"), (5.0, 0.0))])
 def test_accuracy_against_dop853_reference(prm, start):
-    # Claim of reduced.py: 1e-9 relative per period against DOP853 at rtol=1e-12.
+    # one period against DOP853 at rtol=1e-12 (itself converged: rtol 1e-14 gives the same
+    # difference): measured 2.3e-14, 3.6e-12, 1.7e-12 relative; 4e-11 here
     pts = reduced.poincare_map(prm, *start, 50)  # go onto the attractor
     p0, q0 = pts[-1]
     z0 = reduced.pq_to_z(0.0, p0, q0, prm)
@@ -89,7 +90,7 @@ def test_accuracy_against_dop853_reference(prm, start):
     ours = reduced.poincare_map(prm, p0, q0, 1)[-1]
     refpq = np.array([p1, reduced.z_to_pq(2 * np.pi, p1, z1, prm)])
     err = np.abs(ours - refpq).max() / np.abs(refpq).max()
-    assert err < 1e-9
+    assert err < 4e-11
 
 
 def test_strong_friction_gets_more_steps_and_stays_accurate():
@@ -121,6 +122,11 @@ def test_fig2_numerics_averaged_and_eq22_agree():
     # relaxation time ~ 1/nu1 = 1000: after 2*pi*1000 the gap is a few e-3 of p22
     assert abs(p_avg - p22) / p22 < 0.02
     assert abs(p_num - p22) / p22 < 0.03
+    # the README's levels: 0.2452 after 1000 periods, 0.24558 after 2000-3000, eq 22 0.24770
+    assert p_num == pytest.approx(0.24517, abs=5e-6)
+    steady = reduced.poincare_map(prm, 0.0, 0.0, 3000)[[2000, 3000], 0]
+    assert steady == pytest.approx([0.24558, 0.24558], abs=5e-6)
+    assert p22 == pytest.approx(0.24770, abs=5e-6)
 
 
 def test_eq22_root_and_asymptotic_laws():

@@ -25,11 +25,13 @@ def test_energy_distance_properties():
 
 def test_random_walk_statistics_on_a_known_walk():
     rng = np.random.default_rng(1)
-    steps = rng.normal(scale=0.7, size=(20000, 2))
+    steps = rng.normal(scale=0.7, size=(400000, 2))
     path = np.vstack([[0, 0], np.cumsum(steps, axis=0)])
     rw = st.random_walk(path[:, 0], path[:, 1], 20)
-    # over 20 steps each component has variance 20 * 0.49
-    assert rw["sigma2"] == pytest.approx(20 * 0.49, rel=0.1)
+    # over 20 steps each component has variance 20 * 0.49; 20000 windows estimate it to
+    # about 1 % (sqrt(1/20000) for the mean of two variances): 4 % here
+    assert rw["sigma2"] == pytest.approx(20 * 0.49, rel=0.04)
+    assert len(rw["r"]) == 20000
     assert rw["ks_rayleigh_p"] > 1e-3 and rw["ks_angle_p"] > 1e-3
     drift = path + np.arange(len(path))[:, None] * [0.5, 0.0]
     assert st.random_walk(drift[:, 0], drift[:, 1], 20)["ks_angle_p"] < 1e-6
@@ -73,12 +75,20 @@ def test_workers_do_not_change_numbers():
 
 @pytest.mark.slow
 def test_chaotic_attractor_fig10g_paper_size():
-    # the issue's targets: exponents within 5 %, RMS within 5 %, energy distance at the floor
+    """The README's 8000-period run (about 2 minutes on 2 cores): exponents 0.913 (full body)
+    and 0.889 (reduced), RMS p 1.936 and 1.943, RMS q 0.4735 and 0.4764, sigma**2 146.9 and
+    145.4, energy distance 1.2e-4 (floor 1.0e-4): each value within 1 % (the energy
+    distance within 50 %), the engines within 5 % (exponent) and 2 % (RMS, sigma**2)."""
     out = st.validate_statistics(preset("fig10g"), periods=8000, workers=2)
+    for k, fb, red in (("lyap", 0.913, 0.889), ("p_rms", 1.936, 1.943),
+                       ("q_rms", 0.4735, 0.4764), ("sigma2", 146.9, 145.4)):
+        assert out[f"{k}_fullbody"] == pytest.approx(fb, rel=0.01), k
+        assert out[f"{k}_reduced"] == pytest.approx(red, rel=0.01), k
     assert out["lyap_fullbody"] == pytest.approx(out["lyap_reduced"], rel=0.05)
-    for k in ("p_rms", "q_rms"):
-        assert out[f"{k}_fullbody"] == pytest.approx(out[f"{k}_reduced"], rel=0.05)
-    assert out["energy_distance"] <= out["energy_distance_floor"] + 3 * out["energy_distance_floor_sd"]
+    for k in ("p_rms", "q_rms", "sigma2"):
+        assert out[f"{k}_fullbody"] == pytest.approx(out[f"{k}_reduced"], rel=0.02)
+    assert out["energy_distance"] == pytest.approx(1.2e-4, rel=0.5)
+    assert out["energy_distance_floor"] == pytest.approx(1.0e-4, rel=0.5)
 
 
 def test_cli_validate_statistics_keys(capsys):

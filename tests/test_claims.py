@@ -1,0 +1,77 @@
+"""Every number the README states as measured, the test that checks it, and at what tolerance.
+
+Each row: the claim (where it is stated), the test (``module::function``; ``[slow]`` runs
+only with ``-m slow``), the tolerance as asserted, and the value measured when the row was
+written.  A tolerance sits within 10x of the stated number (an error bound at most 10x the
+error, a value within 10x of its stated precision); a number that no test checks is not
+stated.  The test below checks that every test named here exists, so the table cannot point
+at a test that was renamed or removed.  Performance numbers (``bench``'s steps and periods a
+second, wall times) are measurements of the machine, not claims of the physics, and are not
+listed.
+
+=======================================================================  ==============================================================================  =========================  ==========================
+claim (README section)                                                   test                                                                            tolerance                  measured
+=======================================================================  ==============================================================================  =========================  ==========================
+reduced one-period error on the attractors (Ranges and limits)           test_reduced::test_accuracy_against_dop853_reference                           4e-11 relative             2.3e-14 .. 3.6e-12
+JACOBIAN against central differences of eq 12                            test_reduced::test_jacobian_against_central_differences_of_the_rhs             3e-10 relative             3.6e-11
+Fig 2 reduced p: 0.24517 after 1000 periods, 0.24558 after 2000-3000     test_reduced::test_fig2_numerics_averaged_and_eq22_agree                        5e-6 absolute              0.245170, 0.245581
+eq 22's steady p 0.24770, 0.86 % above the numerics                      test_reduced::test_fig2_numerics_averaged_and_eq22_agree                        5e-6 absolute              0.247700
+eq 18 = the sympy-derived averaged equation                              test_derivation::test_averaged_rhs_is_the_derived_eq18                          1e-12 of the terms         2e-16
+eq 18 integrated = scipy on the derived equation, 1000 periods           test_derivation::test_integrated_eq18_against_scipy_on_the_derived_equation    1e-9 relative              1.6e-12 .. 1.5e-10
+eq 22's residual in eq 18 = the terms eq 21 neglects                     test_derivation::test_eq22_residual_is_the_neglected_terms_of_eq21             1e-9 relative              round-off
+full body vs reduced: every *_rel_err (validate)                         test_crossval::test_regular_regime_100_periods                                  5e-8                       3.9e-15 .. 5.0e-9
+full body vs reduced, Fig 5b/10g/11c/13b, strong friction                test_crossval::test_chaotic_and_other_regimes_short_horizon                     5e-8                       4.6e-11 .. 1.9e-9
+constraint residual <= 3.1e-10, drive residual <= 4.0e-10                test_crossval::test_regular_regime_100_periods                                  4e-9                       3.1e-10, 4.0e-10
+period-5 cycle at mu = 0.83: the same cycle to 5.2e-8                    test_statistics::test_periodic_window_same_cycle                                5e-7                       5.19e-8
+Fig 10g statistics on 50 common segments (exp., RMS p, q, sigma**2)      test_statistics::test_chaotic_attractor_fig10g_on_common_segments               2.4 %, 1 %, 1 %, 1 %       -0.24 %, +0.12 %, +0.48 %, +0.10 %
+Fig 10g statistics, energy distance on common segments                   test_statistics::test_chaotic_attractor_fig10g_on_common_segments               7e-4                       7.0e-5
+Fig 10g, 8000 periods: 0.913/0.889, 1.936/1.943, 0.4735/0.4764, s2       test_statistics::test_chaotic_attractor_fig10g_paper_size [slow]               1 % a value                as stated
+Fig 10g, 8000 periods: energy distance 1.2e-4, floor 1.0e-4              test_statistics::test_chaotic_attractor_fig10g_paper_size [slow]               50 %                       as stated
+full-body chart vs reduced chart, 3 x 3 around Fig 10g, common segment   test_fullbody_charts::test_fullbody_chart_exponents_agree_with_the_reduced_chart 0.05 a point, 0.01 mean   0.021, 0.002
+exponents at Fig 10g/11a/11c = the map differentiated numerically        test_chaos::test_exponents_against_the_map_differentiated_numerically          1e-5 relative              5e-11, 4.5e-7, 2.8e-8
+monodromy = scipy's variational equations with a numerical Jacobian      test_chaos::test_monodromy_against_scipy_variational_equations_with_a_numerical_jacobian  1e-9 relative   1e-11
+two-trajectory exponent = tangent exponent on the same orbit             test_chaos::test_largest_exponent_against_two_nearby_trajectories               1e-6 relative              1e-8
+Kaplan-Yorke 1.54 (Fig 11a), 1.17 (Fig 11c), the paper's                 test_chaos::test_kaplan_yorke_paper_values_fig11                                0.05, 0.02                 1.527, 1.165
+Fig 11a ensemble: L1 0.22907(75), L2 -0.4261(27), D_KY 1.5376(38), 32    test_ensemble::test_ensemble_spread_agrees_with_independent_runs_fig11a          the stated errors          as stated
+Fig 11a: spreads 0.0042/0.0142 (ensemble), 0.0040/0.0137 (8 runs)        test_ensemble::test_ensemble_spread_agrees_with_independent_runs_fig11a          10 %                       as stated
+Fig 11a: single runs' stderr 0.0016-0.0027 (six), 0.0048, 0.0066         test_ensemble::test_ensemble_spread_agrees_with_independent_runs_fig11a          20 %                       0.00158 .. 0.00657
+Fig 11a: per-start batch-means error median 0.0026, max 0.017, rms       test_ensemble::test_ensemble_spread_agrees_with_independent_runs_fig11a          20 %                       as stated
+Fig 10d: starts split 16/16 between two chaotic attractors 0.3 apart     test_ensemble::test_ensemble_finds_the_two_coexisting_asymmetric_attractors_fig10d exact counts          16, 16
+Fig 11b basins: 96.93 / 2.77 / 0.30 %, L1 0.00205, 307 continued         test_ensemble::test_fig11b_basin_shares_at_full_size [slow]                     2e-4 a share               as stated
+Fig 9: symmetry loss near mu = 0.765, period 2 at 0.806, 4 at 0.811      test_chaos::test_fig9_symmetry_loss_near_0_765_then_period_doubling              0.003                      0.7649-0.7669
+native model, plain MuJoCo, 10 periods: momentum 2.5e-5 relative         test_knives::test_sleigh_native_runs_forward_without_callback                   2e-4                       2.5e-5
+knives at Fig 2, 20 periods: p 1.6e-5/3.8e-4/3.8e-5, F, q                test_knives::test_fig2_twenty_periods_at_the_recommended_settings               20 %                       as stated
+damper p error against k, 1600 and 6400 steps; 100 periods at k = 1000   test_knives::test_damper_error_against_k                                        20 %                       as stated
+damper order 1.0-1.5 between k = 30 and 300 (5.2e-4, 2.6e-5)             test_knives::test_damper_converges_at_first_order                               20 % a level               5.2e-4, 2.6e-5
+Fig 2, 2000 periods: steady p, p and F errors, slip, normal force        test_knives::test_fig2_steady_level_over_2000_periods [slow]                    5e-5 / 20 % / 2 %          as stated
+realize damper (yoke): 9 errors, order 1.18 over 5 points, floor 2.1e-4  test_knives::test_realize_damper_table_at_fig2 [slow]                           20 %, 0.1                  as stated
+contacts: friction a capacity (wheel 2.6e-4), skate solref order 0.98   test_knives::test_realize_contacts_friction_is_a_capacity_and_solref_the_stiffness [slow]  20 %, 0.1     as stated
+exact drive: k = 10 and 100 at 1600 steps, 9.85e-3 and 9.60e-4           test_knives::test_damper_prescribed_converges_at_order_one                      20 %                       9.85e-3, 9.60e-4
+exact drive table (1600, 4000, 16000 steps) and its orders               test_knives::test_damper_prescribed_table_at_fig2 [slow]                        20 %, 0.1                  as stated
+exact drive: drive residual 3e-19                                        test_knives::test_damper_prescribed_drive_is_exact_and_runs_repeat_bit_identically  3e-18              3e-19
+exact drive: q error 2.0e-3 / 8.1e-4 at 1600 / 4000 steps                test_knives::test_damper_prescribed_q_error_is_first_order_in_the_step          20 %                       2.04e-3, 8.12e-4
+exact drive at Fig 10g, 5 periods: 0.20, 0.099, 0.065                    test_knives::test_damper_prescribed_at_fig10g_falls_with_k                      20 %                       as stated
+exact drive at Fig 10g, 2000 periods, k = 1e5, 48000 steps: targets met  test_knives::test_damper_prescribed_meets_the_fig10g_targets [slow]            2 % a value                as stated
+wheel at Fig 10g, 8 x 2 periods: exponent -25 %, RMS p -3.7 %            test_knives::test_statistics_on_a_physical_knife                               35 %, 6 %                  -25 %, -3.7 %
+skate at its Fig 2 setting lifts off at Fig 10g                          test_knives::test_statistics_report_a_blade_that_lifts_off_at_fig10g            > 1/2 lifted, < 1/5 RMS p  as stated
+=======================================================================  ==============================================================================  =========================  ==========================
+"""
+
+import ast
+import os
+import re
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+
+
+def _tests_in(module: str) -> set[str]:
+    with open(os.path.join(HERE, f"{module}.py")) as f:
+        tree = ast.parse(f.read())
+    return {n.name for n in tree.body if isinstance(n, ast.FunctionDef)}
+
+
+def test_every_test_in_the_table_exists():
+    named = re.findall(r"\b(test_\w+)::(test_\w+)", __doc__)
+    assert len(named) >= 40
+    missing = [f"{m}::{t}" for m, t in named if t not in _tests_in(m)]
+    assert not missing, missing
