@@ -347,7 +347,7 @@ def test_realize_contacts_friction_is_a_capacity_and_solref_the_stiffness():
     from 10; the skate's error against 1/solref has order 0.98 (each number within 20 %,
     the order within 0.1)."""
     w = knives.realize("wheel", "friction:0.1:1000:5", params=FIG2, periods=100)["points"]
-    assert w[0]["friction_saturated_fraction"] > 0
+    assert w[0]["friction_saturated_fraction"] == pytest.approx(0.04, rel=0.2)
     held = [pt["p_rel_err"] for pt in w[1:]]
     assert all(pt["friction_saturated_fraction"] == 0 for pt in w[1:])
     for e in held:
@@ -357,9 +357,12 @@ def test_realize_contacts_friction_is_a_capacity_and_solref_the_stiffness():
     assert sk[1]["F_rel_err"] == pytest.approx(2.9, rel=0.2)
     assert sk[2]["p_rel_err"] == pytest.approx(5.8e-4, rel=0.2)
     assert sk[2]["F_rel_err"] == pytest.approx(5.6e-3, rel=0.2)
+    assert sk[3]["F_rel_err"] == pytest.approx(3.5e-2, rel=0.2)
+    assert sk[4]["F_rel_err"] == pytest.approx(1.2, rel=0.2)
     sr = knives.realize("skate", "solref:0.008:0.128:3", params=FIG2, periods=100)
-    for pt, e in zip(sr["points"], (5.8e-4, 2.1e-3, 8.1e-3)):
+    for pt, e, v in zip(sr["points"], (5.8e-4, 2.1e-3, 8.1e-3), (2.2e-5, 8.8e-5, 3.5e-4)):
         assert pt["p_rel_err"] == pytest.approx(e, rel=0.2)
+        assert pt["slip_speed_max"] == pytest.approx(v, rel=0.2)
     assert sr["order"] == pytest.approx(0.98, abs=0.1) or sr["order"] == pytest.approx(-0.98, abs=0.1)
 
 
@@ -401,3 +404,12 @@ def test_renormalise_scales_the_full_state_separation():
                                    rtol=1e-9, atol=1e-15)
     assert B.data.time == A.data.time
     np.testing.assert_allclose(np.subtract(B.momenta(), A.momenta()), 0.25 * dpq, rtol=1e-4)
+
+
+def test_skate_drag_along_the_blade_grows_with_the_load():
+    # MuJoCo's minimum friction 1e-5 along the blade drags with 1e-5 of the normal load: the
+    # skate's p error after 10 periods at Fig 2 is 3.7e-2, 3.7e-3 and 3e-4 at N = 1, 0.1 and
+    # 0.01 (models/README.md), each within 20 %
+    for load, e in ((1.0, 3.75e-2), (0.1, 3.72e-3), (0.01, 3.42e-4)):
+        r = knives.validate(FIG2, "skate", periods=10, load=load)
+        assert r["p_rel_err"] == pytest.approx(e, rel=0.2), (load, r["p_rel_err"])

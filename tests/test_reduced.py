@@ -136,11 +136,12 @@ def test_eq22_root_and_asymptotic_laws():
     assert p * prm.J**2 + prm.D**2 * p**3 == pytest.approx(K / prm.nu1, rel=1e-13)
     nuc = averaging.steady_asymptotes(prm)["nu1_crossover"]
     big, small = prm.replace(nu1=100 * nuc), prm.replace(nu1=1e-5 * nuc)
-    # far above the crossover the nu1**-1 law holds, far below the nu1**(-1/3) law
+    # far above the crossover the nu1**-1 law holds, far below the nu1**(-1/3) law: the
+    # laws' relative errors there are 2.5e-5 (100x above) and 2.5e-4 (1e-5 below)
     assert averaging.steady_momentum(big) == pytest.approx(
-        averaging.steady_asymptotes(big)["p_linear"], rel=0.02)
+        averaging.steady_asymptotes(big)["p_linear"], rel=2.5e-4)
     assert averaging.steady_momentum(small) == pytest.approx(
-        averaging.steady_asymptotes(small)["p_cuberoot"], rel=0.02)
+        averaging.steady_asymptotes(small)["p_cuberoot"], rel=2.5e-3)
     # and eq 22 is the fixed point of the leading-order eq 21, close to eq 18's zero
     # (the neglected terms of eq 21 are O(nu1*p) relative: here 2.5e-4)
     assert abs(averaging.averaged_rhs(p, prm)) < 5e-3 * prm.nu1 * p

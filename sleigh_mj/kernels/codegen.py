@@ -38,7 +38,7 @@ from .layout import S as S_ROW
 from .policy import P_ESCAPE
 from .tableau import A, B, NST
 
-__all__ = ["source", "PATH", "LANES"]
+__all__ = ["source", "PATH", "LANES", "clear_numba_cache"]
 
 #: Orbits per chunk of the vectorised tangent kernel.
 LANES = 8
@@ -460,7 +460,28 @@ def source() -> str:
 
 PATH = os.path.join(os.path.dirname(os.path.abspath(__file__)), "_generated.py")
 
+
+def clear_numba_cache() -> list[str]:
+    """Remove the package's numba caches (``__pycache__/*.nbi``, ``*.nbc``).
+
+    numba keys a cached function on its own file only: ``stepper.advance`` and
+    ``stepper._trajectory`` call the generated ``rhs``, and after ``_generated.py`` changes
+    their cached machine code would still run the old one.  Returns the removed paths.
+    """
+    top = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    gone = []
+    for folder, _, files in os.walk(top):
+        if os.path.basename(folder) != "__pycache__":
+            continue
+        for f in files:
+            if f.endswith((".nbi", ".nbc")):
+                os.remove(os.path.join(folder, f))
+                gone.append(os.path.join(folder, f))
+    return gone
+
+
 if __name__ == "__main__":  # pragma: no cover
     with open(PATH, "w") as f:
         f.write(source())
-    print(f"wrote {PATH}")
+    n = len(clear_numba_cache())
+    print(f"wrote {PATH}; removed {n} numba cache files (they are rebuilt on first use)")
