@@ -776,8 +776,13 @@ def _sigterm_when(args, cwd, ready, *, timeout=120):
     return _signal_when(args, cwd, ready, signal.SIGTERM, timeout=timeout)
 
 
+def _default_sigint():  # as from a terminal: a suite run in the background ignores SIGINT,
+    signal.signal(signal.SIGINT, signal.SIG_DFL)  # and a child would inherit that
+
+
 def _signal_when(args, cwd, ready, sig, *, timeout=120):
-    p = subprocess.Popen(args, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    p = subprocess.Popen(args, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                         preexec_fn=_default_sigint)
     t = time.time()
     try:
         while not ready(p) and p.poll() is None and time.time() - t < timeout:
