@@ -37,7 +37,7 @@ __all__ = ["monodromy", "monodromy_batch", "eq24_params", "multipliers", "lyapun
            "lyapunov_batch", "LyapunovResult", "kaplan_yorke", "classify", "Regime",
            "REGIMES", "UNSTABLE_TOL", "CLASSIFY_TAIL", "MAX_PERIOD", "lyapunov_ensemble",
            "identify_attractors", "attractor_tails", "classify_batch", "ATTRACTOR_TAIL",
-           "ENSEMBLE_ORIGINS"]
+           "ENSEMBLE_ORIGINS", "MAX_START_SPREAD"]
 
 
 #: Points of the running estimate kept by :func:`lyapunov` (log-spaced periods): the
@@ -683,6 +683,10 @@ def identify_attractors(tails: np.ndarray, exponents: np.ndarray, stderr: np.nda
 
 #: Where the starts of :func:`lyapunov_ensemble` are centred.
 ENSEMBLE_ORIGINS = ("attractor", "given")
+#: Largest ``spread`` of :func:`lyapunov_ensemble`: the escape bound of the map
+#: (``|p|, |z| < P_ESCAPE``); a start offset by more has escaped before it begins, and
+#: the uniform offsets of a wider (e.g. 1e308) interval overflow.
+MAX_START_SPREAD = float(K.P_ESCAPE)
 
 
 def _ky_error(L, se):
@@ -731,7 +735,8 @@ def lyapunov_ensemble(params: SleighParams, p0: float = 0.0, q0: float = 0.0, *,
     starts : int
         Number of orbits ``N`` (>= 1).
     spread : float
-        ``R``, the largest offset in ``p`` and in ``q`` (> 0 when ``starts > 1``).
+        ``R``, the largest offset in ``p`` and in ``q``: ``0 < R <= MAX_START_SPREAD``
+        (1e8, the escape bound; ``0`` is also accepted when ``starts == 1``).
     origin : {"attractor", "given"}
     transient, periods, batches, steps
         As in :func:`lyapunov`.
@@ -758,9 +763,10 @@ def lyapunov_ensemble(params: SleighParams, p0: float = 0.0, q0: float = 0.0, *,
     starts, transient, periods = int(starts), int(transient), int(periods)
     if starts < 1:
         raise ValueError(f"--starts must be an integer >= 1, got {starts}")
-    if not (math.isfinite(spread) and spread >= 0.0) or (starts > 1 and spread <= 0.0):
-        raise ValueError(f"--start-spread must be a finite number > 0 with --starts > 1, "
-                         f"got {spread}")
+    if not (math.isfinite(spread) and 0.0 <= spread <= MAX_START_SPREAD) or \
+            (starts > 1 and spread <= 0.0):
+        raise ValueError(f"--start-spread must be a finite number with 0 < R <= "
+                         f"{MAX_START_SPREAD:g}, got {spread}")
     if origin not in ENSEMBLE_ORIGINS:
         raise ValueError(f"--start-from must be one of {', '.join(ENSEMBLE_ORIGINS)}, "
                          f"got {origin!r}")

@@ -27,7 +27,7 @@ import numpy as np
 
 from . import _io, averaging, kernels, reduced
 from . import render as _render  # (sets MUJOCO_GL=egl unless set: headless)
-from .chaos import ENSEMBLE_ORIGINS
+from .chaos import ENSEMBLE_ORIGINS, MAX_START_SPREAD
 from .charts import CHART_KINDS
 from .limits import MAX_FRAMES
 from .params import PARAM_NAMES, PARAM_RANGES, PRESET_NOTES, PRESETS, SleighParams, preset
@@ -112,11 +112,13 @@ def _finite(name):
     return conv
 
 
-def _positive(name):
+def _positive(name, hi=None, symbol="x"):
+    """A finite number > 0 (and <= ``hi`` when given)."""
     def conv(text):
         v = _number(name)(text)
-        if not (math.isfinite(v) and v > 0):
-            raise argparse.ArgumentTypeError(f"--{name} must be a finite number > 0, "
+        if not (math.isfinite(v) and v > 0 and (hi is None or v <= hi)):
+            rng = "> 0" if hi is None else f"with 0 < {symbol} <= {hi:g}"
+            raise argparse.ArgumentTypeError(f"--{name} must be a finite number {rng}, "
                                              f"got {text!r}")
         return v
     return conv
@@ -647,8 +649,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--periods", type=_int_range("periods", 2), default=10000)
     p.add_argument("--starts", type=_int_range("starts", 1, 100000), default=None,
                    help="an ensemble of N orbits run together, with between-start errors")
-    p.add_argument("--start-spread", type=_positive("start-spread"), default=0.1,
-                   help="largest offset R of the starts in p and in q (default 0.1)")
+    p.add_argument("--start-spread", type=_positive("start-spread", MAX_START_SPREAD, "R"),
+                   default=0.1, help=f"largest offset R of the starts in p and in q, "
+                   f"0 < R <= {MAX_START_SPREAD:g} (default 0.1)")
     p.add_argument("--start-from", choices=ENSEMBLE_ORIGINS, default="attractor",
                    help="centre of the starts: the point reached after the transient "
                    "(default) or --p0 --q0 themselves")

@@ -363,3 +363,19 @@ def test_instability_chart_marks_non_finite_matrices(tmp_path):
     png = tmp_path / "i.png"
     charts.plot_chart(res, kind="instability", x_name="nu1", y_name="mu", path=str(png))
     assert png.stat().st_size > 1000
+
+
+def test_start_spread_is_bounded_so_the_offsets_cannot_overflow(capsys):
+    prm = preset("fig2")
+    for bad in (1e308, 1.0000001e8, math.inf, -1.0):
+        with pytest.raises(ValueError, match=r"--start-spread must be a finite number with "
+                                             r"0 < R <= 1e\+08"):
+            chaos.lyapunov_ensemble(prm, starts=2, spread=bad, transient=0, periods=2)
+    assert main(["lyapunov", "--starts", "2", "--start-spread", "1e308", "--transient", "0",
+                 "--periods", "2", "--json"]) == 2
+    io = capsys.readouterr()
+    assert io.out == "" and "Traceback" not in io.err
+    assert io.err.count("\n") == 1 and "--start-spread" in io.err and "1e+08" in io.err
+    r = chaos.lyapunov_ensemble(prm, starts=2, spread=1e8, origin="given", transient=0,
+                                periods=2)  # the upper end runs (its offset start escapes)
+    assert r["starts"] == 2
