@@ -52,7 +52,7 @@ import numpy as np
 from . import _io, limits, reduced
 from .fullbody import (MODEL_DIR, PARTICLE_INERTIA, MuJoCoWarning, check_health,
                        uninstall_constraint)
-from .params import SleighParams
+from .params import PARAM_LIMITS, SleighParams
 
 __all__ = ["KNIVES", "DRIVES", "SWEEPS", "MODEL_FILES", "NativeModel", "NativeSim",
            "simulate", "validate", "check_knife", "check_run", "realize", "parse_sweep",
@@ -87,6 +87,72 @@ FOLLOWER_MASS = 1e-5
 WHEEL_MASS = 1e-4
 WHEEL_RADIUS = 0.05
 SERVO_OMEGA = 200.0    # the servo's natural frequency: kp = I_c*SERVO_OMEGA**2
+
+
+def _inner(x: float, up: bool) -> float:
+    """``x`` to 4 significant digits, rounded up (``up``) or down: a printed bound that
+    still lies inside a strict range."""
+    if x == 0 or not math.isfinite(x):
+        return x
+    step = 10.0 ** (math.floor(math.log10(abs(x))) - 3)
+    return (math.ceil if up else math.floor)(x / step) * step
+
+
+def _quad_interval(A: float, B: float, C: float) -> tuple | None:
+    """The open interval where ``A x**2 + B x + C < 0`` (``A > 0``), rounded inwards and
+    clipped to the lengths' range; None if empty."""
+    disc = B * B - 4 * A * C
+    if disc <= 0:
+        return None
+    r = math.sqrt(disc)
+    lo, hi = (-B - r) / (2 * A), (-B + r) / (2 * A)
+    lim = PARAM_LIMITS["a"][1]
+    lo, hi = max(_inner(lo, True), -lim), min(_inner(hi, False), lim)
+    return (lo, hi) if lo < hi else None
+
+
+def _native_misfit(knife: str, prm: SleighParams, mw: float, iw: float) -> str:
+    """The message for a geometry whose added bodies do not fit inside ``I0``.
+
+    The platform's own inertia is what is left of ``I0`` after the crank's inertia
+    (``min(CRANK_INERTIA, I0/2)``), the particle's, the crank mass at ``s``, the
+    wheel at ``R`` and the platform's shifted centre: a quadratic in ``a`` and in ``s``.
+    It names ``--I0`` only when an ``I0`` of its range fits, and the lengths (``--a``,
+    ``--s``) with the interval in which each fits at the other values as given.
+    """
+    mu, I0, a, s = prm.mu, prm.I0, prm.a, prm.s
+    cm = CRANK_MASS
+    mp = 1.0 - mu - cm - mw
+    const = PARTICLE_INERTIA + iw
+    # rest(a, s) = cm (s - a)^2 + ((cm + mw) a - cm s)^2 / mp + mw a^2 + const
+    rest = cm * (s - a)**2 + ((cm + mw) * a - cm * s)**2 / mp + mw * a**2 + const
+    need = rest + CRANK_INERTIA if rest > CRANK_INERTIA else 2.0 * rest  # I0 > need
+    room = I0 - min(CRANK_INERTIA, I0 / 2)  # rest < room fits
+    ka = cm + (cm + mw)**2 / mp + mw
+    a_int = _quad_interval(ka, -2 * cm * s * (1 + (cm + mw) / mp),
+                           cm * s * s * (1 + cm / mp) + const - room)
+    ks = cm * (1 + cm / mp)
+    s_int = _quad_interval(ks, -2 * cm * a * (1 + (cm + mw) / mp),
+                           ka * a * a + const - room)
+    i0_max = PARAM_LIMITS["I0"][1]
+    offers = []
+    if need < i0_max:
+        offers.append(("I0", f"> {_inner(need, True):.4g}"))
+    for name, iv in (("a", a_int), ("s", s_int)):
+        if iv is not None:
+            offers.append((name, f"in [{iv[0]:.4g}, {iv[1]:.4g}]"))
+    where = f"at I0={I0:g}, a={a:g}, s={s:g}, mu={mu:g}"
+    why = (f"the crank's inertia ({min(CRANK_INERTIA, I0 / 2):g}) and the "
+           f"{'wheel, ' if mw else ''}crank and follower masses sit inside I0, which "
+           f"would have to be > {need:.6g}")
+    if need >= i0_max:
+        why += f", beyond its range (I0 <= {i0_max:g})"
+    if not offers:
+        return (f"--a and --s are too far from C for the native {knife} model {where}: "
+                f"{why}; bring both towards 0")
+    (n0, r0), more = offers[0], offers[1:]
+    text = f"--{n0} must be {r0}" + "".join(f" or --{n} {r}" for n, r in more)
+    return f"{text} for the native {knife} model {where} (each with the others as given): {why}"
 
 
 def check_knife(knife: str, drive: str | None = None, knife_k: float | None = None) -> str:
@@ -256,10 +322,13 @@ class NativeModel:
         # own 1e-6 counted in, as in models/sleigh.xml)
         ip = (prm.I0 - PARTICLE_INERTIA - ic - CRANK_MASS * (s - a)**2
               - mp * (cp - a)**2 - mw * a**2 - iw)
-        if ip <= 0 or mp <= 0 or mu <= FOLLOWER_MASS:
-            raise ValueError(f"--I0 must be > {prm.I0 - ip:.6g} and --mu > {FOLLOWER_MASS:g} for "
-                             f"the native model (crank inertia {CRANK_INERTIA:g}), got "
-                             f"I0={prm.I0!r}, mu={mu!r}")
+        if mp <= 0 or mu <= FOLLOWER_MASS:
+            raise ValueError(f"--mu must satisfy {FOLLOWER_MASS:g} < mu < "
+                             f"{1.0 - CRANK_MASS - mw:.6g} for the native {self.knife} model "
+                             f"(its follower, crank{' and wheel' if mw else ''} masses), "
+                             f"got mu={mu!r}")
+        if ip <= 0:
+            raise ValueError(_native_misfit(self.knife, prm, mw, iw))
         plat = spec.body("platform")
         plat.mass, plat.ipos, plat.inertia = mp, [cp, 0.0, 0.0], [ip] * 3
         body = spec.body("mass")

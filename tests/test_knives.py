@@ -219,3 +219,26 @@ def test_damper_drive_uses_the_integrators_own_matrix(integrator):
     sm.model.opt.integrator = mujoco.mjtIntegrator.mjINT_RK4  # no drive would be applied
     with pytest.raises(ValueError, match="implicit"):
         sim.step(1)
+
+
+def test_native_model_out_of_reach_names_the_flags_that_cause_it():
+    """A geometry whose added bodies cannot fit inside any I0 of the range names the length
+    that is too far (--a here) and a range of it that works, never an I0 beyond I0's range."""
+    with pytest.raises(ValueError) as e:
+        knives.NativeModel(SleighParams(a=-1e5), "wheel")
+    msg = str(e.value)
+    assert msg.startswith("--a must be in [") and "--I0 must be" not in msg, msg
+    lo, hi = (float(v) for v in msg.split("[", 1)[1].split("]", 1)[0].split(", "))
+    assert lo < 0 < hi
+    for a in (lo, hi, 0.5 * lo, 0.5 * hi):  # the bounds given are met: the model compiles
+        knives.NativeModel(SleighParams(a=a), "wheel")
+    # reachable by raising I0: then --I0 and the length are both offered
+    with pytest.raises(ValueError, match=r"^--I0 must be > [\d.e+]+ or --a in \[") as e:
+        knives.NativeModel(SleighParams(a=500.0), "wheel")
+    need = float(str(e.value).split("> ", 1)[1].split(" ", 1)[0])
+    assert need < 1e6
+    knives.NativeModel(SleighParams(a=500.0, I0=need), "wheel")
+    with pytest.raises(ValueError, match=r"--mu must satisfy 1e-05 < mu"):
+        knives.NativeModel(SleighParams(mu=1e-6), "damper")
+    with pytest.raises(ValueError, match=r"--mu must satisfy .* mu < 0.99989"):
+        knives.NativeModel(SleighParams(mu=0.99995), "wheel")
