@@ -158,6 +158,10 @@ def orbit_diagram(params: SleighParams, vary: tuple, *, p0: float = 0.0, q0: flo
                          f"got {vary[0]!r}")
     transient = kernels.check_count(transient, 0, "transient")
     keep = kernels.check_count(keep, 2, "keep")
+    from . import executor as _ex
+
+    workers = _ex.check_workers(workers)
+    _ex.check_scheduler(scheduler)
     lyap_periods = kernels.check_count(lyap_periods, 0, "lyap-periods")
     name, n = vary[0], vary[3]
     flags = "--vary count/--transient/--keep/--lyap-periods"
@@ -176,8 +180,6 @@ def orbit_diagram(params: SleighParams, vary: tuple, *, p0: float = 0.0, q0: flo
     packed = kernels.pack_batch(prm_at)
     steps = kernels.steps_for(packed)  # one step for the whole diagram
     limits.check_run(per_value, steps, n, flags=flags)
-    from . import executor as _ex
-
     # opened first, so a bad or unreachable scheduler fails before any work
     pool = _ex.executor(workers=workers if n > CHUNK else 1, scheduler=scheduler)
     try:
@@ -382,8 +384,9 @@ def chart(kind: str, params: SleighParams, x: tuple, y: tuple, *, out: str,
     threads = kernels.check_count(threads, 1, "threads")
     if not (math.isfinite(p0) and math.isfinite(q0)):
         raise ValueError(f"--p0 and --q0 must be finite numbers, got {p0!r}, {q0!r}")
-    if scheduler is not None:
-        _ex.parse_scheduler(scheduler)  # a malformed value fails before anything else
+    # a malformed scheduler (given or from SLEIGH_MJ_SCHEDULER) fails before anything else
+    _ex.check_scheduler(scheduler)
+    workers = _ex.check_workers(workers)
     opts = {"p0": float(p0), "q0": float(q0), "transient": transient, "periods": periods}
     points = float(x[3]) * y[3]
     flags = "--x/--y counts" if kind == "instability" else "--x/--y counts/--transient/--periods"

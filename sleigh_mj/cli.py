@@ -569,7 +569,7 @@ def _executor_flags(p, what="processes"):
                    help=f"local {what} (default: all cores)")
     p.add_argument("--scheduler", type=_text("scheduler"), default=None, metavar="ADDRESS",
                    help="run the chunks on a Dask cluster: tcp://HOST:PORT, HOST:PORT, or "
-                   "local:N (a LocalCluster of N worker processes); default "
+                   "local:N (a LocalCluster of N worker processes, N in 1..256); default "
                    "$SLEIGH_MJ_SCHEDULER, else a local process pool (needs the `cluster` "
                    "extra)")
 

@@ -16,7 +16,7 @@ returns:
 The chunks are what they are whatever runs them, so the numbers do not depend on
 the executor or the number of workers.  Dask runs a chunk again when the worker
 that had it dies, so a killed worker loses nothing.  Dask is the optional extra
-``pip install 'sleigh-mj[cluster]'``; without it, or when the scheduler does not
+``cluster`` (``pip install -e '.[cluster]'`` in a clone); without it, or when the scheduler does not
 answer within :data:`CONNECT_TIMEOUT` seconds, :func:`executor` raises
 :class:`SchedulerError` (a ``ValueError``: exit status 2 on the command line).
 """
@@ -35,8 +35,8 @@ import threading
 from . import _io
 
 __all__ = ["executor", "session", "run_chunks", "SchedulerError", "SweepExecutor",
-           "parse_scheduler", "record_run", "ENV", "TIMEOUT_ENV", "CONNECT_TIMEOUT",
-           "LOCAL_POOL"]
+           "parse_scheduler", "check_scheduler", "check_workers", "record_run", "ENV",
+           "TIMEOUT_ENV", "CONNECT_TIMEOUT", "LOCAL_POOL", "MAX_WORKERS"]
 
 #: Environment variable naming the default scheduler.
 ENV = "SLEIGH_MJ_SCHEDULER"
@@ -46,22 +46,50 @@ CONNECT_TIMEOUT = 10.0
 TIMEOUT_ENV = "SLEIGH_MJ_CONNECT_TIMEOUT"
 #: The ``scheduler`` recorded for the local process pool.
 LOCAL_POOL = "local-pool"
+#: Most local worker processes (``workers``, and the ``N`` of ``local:N``).
+MAX_WORKERS = 256
 
 _ADDRESS = re.compile(r"^(?:(tcp|tls|ws|wss|ucx)://)?(\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9_.-]+):(\d{1,5})$")
-_INSTALL = "pip install 'sleigh-mj[cluster]' (or pip install 'dask[distributed]')"
+_INSTALL = ("install the cluster extra: pip install -e '.[cluster]' in a clone of sleigh-mj "
+            "(or pip install 'dask[distributed]')")
 
 
 class SchedulerError(ValueError):
     """A bad, unreachable or unavailable ``--scheduler`` (one line, exit status 2)."""
 
 
-def parse_scheduler(text: str) -> tuple[str, int | str]:
+def check_workers(workers) -> int | None:
+    """``workers`` as an int (None stays None: all cores).
+
+    Raises
+    ------
+    ValueError
+        Unless it is an integer in ``1..MAX_WORKERS``.
+    """
+    if workers is None:
+        return None
+    ok = isinstance(workers, int) and not isinstance(workers, bool) or \
+        (isinstance(workers, float) and workers.is_integer())
+    if not ok or not 1 <= workers <= MAX_WORKERS:
+        raise ValueError(f"--workers must be an integer in 1..{MAX_WORKERS}, got {workers!r}")
+    return int(workers)
+
+
+def _name(flag: str, value) -> str:
+    """How an error names a scheduler: ``--scheduler VALUE`` or ``SLEIGH_MJ_SCHEDULER=VALUE``."""
+    return f"{flag}={value}" if flag == ENV else f"{flag} {value}"
+
+
+def parse_scheduler(text: str, *, flag: str = "--scheduler") -> tuple[str, int | str]:
     """Check a ``--scheduler`` value.
 
     Parameters
     ----------
     text : str
-        ``local:N`` (``N >= 1``), ``tcp://HOST:PORT`` or ``HOST:PORT``.
+        ``local:N`` (``N`` in ``1..MAX_WORKERS``), ``tcp://HOST:PORT`` or ``HOST:PORT``.
+    flag : str
+        What the messages name: ``--scheduler``, or :data:`ENV` for a value read from
+        the environment.
 
     Returns
     -------
@@ -74,14 +102,14 @@ def parse_scheduler(text: str) -> tuple[str, int | str]:
         For a malformed value, naming the forms allowed.
     """
     t = str(text).strip()
-    form = ("--scheduler must be local:N with N >= 1, tcp://HOST:PORT or HOST:PORT "
-            f"(port 1..65535), got {text!r}")
+    form = (f"{flag} must be local:N with N in 1..{MAX_WORKERS}, tcp://HOST:PORT or "
+            f"HOST:PORT (port 1..65535), got {text!r}")
     if t.startswith("local:"):
         try:
             n = int(t[6:])
         except ValueError:
             raise SchedulerError(form) from None
-        if n < 1:
+        if not 1 <= n <= MAX_WORKERS:
             raise SchedulerError(form)
         return "local", n
     m = _ADDRESS.match(t)
@@ -171,17 +199,33 @@ _CURRENT: list[SweepExecutor] = []
 _lock = threading.Lock()
 
 
-def _distributed():
+def check_scheduler(scheduler: str | None = None) -> tuple[str, str] | None:
+    """The scheduler a sweep will use, checked before any work: ``(value, flag)``.
+
+    ``scheduler`` if given (``flag`` ``--scheduler``), else ``SLEIGH_MJ_SCHEDULER``
+    (``flag`` :data:`ENV`), else None (the local pool).  Raises
+    :class:`SchedulerError` naming whichever was malformed.
+    """
+    flag = "--scheduler"
+    if scheduler is None:
+        scheduler, flag = os.environ.get(ENV) or None, ENV
+    if scheduler is None:
+        return None
+    parse_scheduler(scheduler, flag=flag)
+    return scheduler, flag
+
+
+def _distributed(flag="--scheduler"):
     try:
         import distributed  # noqa: F401
         from dask import config  # noqa: F401
     except ImportError:
-        raise SchedulerError(f"--scheduler needs Dask distributed: {_INSTALL}") from None
+        raise SchedulerError(f"{flag} needs Dask distributed: {_INSTALL}") from None
     return distributed
 
 
-def _dask_executor(kind, value, timeout):
-    distributed = _distributed()
+def _dask_executor(kind, value, timeout, flag="--scheduler"):
+    distributed = _distributed(flag)
     import logging
 
     closers = []
@@ -192,19 +236,19 @@ def _dask_executor(kind, value, timeout):
                                                    processes=True, dashboard_address=":0",
                                                    silence_logs=logging.ERROR)
             except Exception as e:  # e.g. workers that cannot re-import a stdin __main__
-                raise SchedulerError(f"--scheduler local:{value}: the LocalCluster did not "
-                                     f"start ({type(e).__name__}: {e})") from None
+                raise SchedulerError(f"{_name(flag, f'local:{value}')}: the LocalCluster did "
+                                     f"not start ({type(e).__name__}: {e})") from None
             closers.append(cluster.close)
             client = distributed.Client(cluster, timeout=timeout, set_as_default=False)
             name = f"local:{value}"
         else:
-            client = _connect(distributed, value, timeout)
+            client = _connect(distributed, value, timeout, flag)
             name = value
         closers.append(client.close)
         try:
             client.wait_for_workers(1, timeout=timeout)
         except (OSError, TimeoutError):
-            raise SchedulerError(f"--scheduler {name}: the scheduler has no worker after "
+            raise SchedulerError(f"{_name(flag, name)}: the scheduler has no worker after "
                                  f"{timeout:g} s; start one with `dask worker ADDRESS "
                                  "--nworkers N --nthreads 1`") from None
         info = client.scheduler_info()["workers"]
@@ -234,7 +278,7 @@ def _timeout(timeout):
     return t
 
 
-def _connect(distributed, address, timeout):
+def _connect(distributed, address, timeout, flag="--scheduler"):
     """A Client of the scheduler at ``address``, or one SchedulerError line."""
     import gc
     import sys
@@ -249,7 +293,7 @@ def _connect(distributed, address, timeout):
         gc.collect()
     finally:
         sys.unraisablehook = hook
-    raise SchedulerError(f"--scheduler {address}: no Dask scheduler answered within "
+    raise SchedulerError(f"{_name(flag, address)}: no Dask scheduler answered within "
                          f"{timeout:g} s ({why}); start one with `dask scheduler` or check "
                          "the address")
 
@@ -261,7 +305,8 @@ def executor(*, workers: int | None = None, scheduler: str | None = None,
     Parameters
     ----------
     workers : int, optional
-        Local processes (default: all cores); ignored with a scheduler.
+        Local processes, ``1..MAX_WORKERS`` (default: all cores); ignored with a
+        scheduler.
     scheduler : str, optional
         ``local:N``, ``tcp://HOST:PORT`` or ``HOST:PORT``; default: the variable
         ``SLEIGH_MJ_SCHEDULER``, else the local pool (or the executor of an open
@@ -278,17 +323,20 @@ def executor(*, workers: int | None = None, scheduler: str | None = None,
     Raises
     ------
     SchedulerError
-        Malformed value, ``local:0``, Dask not installed, no scheduler or no
-        worker within ``timeout``.
+        Malformed value (``local:0``, ``local:257``; naming ``SLEIGH_MJ_SCHEDULER`` when
+        the value came from there), Dask not installed, no scheduler or no worker
+        within ``timeout``.
+    ValueError
+        ``workers`` not an integer in ``1..MAX_WORKERS``.
     """
+    workers = check_workers(workers)
     if scheduler is None and _CURRENT:
         return _CURRENT[-1].view()
-    if scheduler is None:
-        scheduler = os.environ.get(ENV) or None
-    if scheduler is not None:
-        kind, value = parse_scheduler(scheduler)
-        return _dask_executor(kind, value, _timeout(timeout))
-    n = max(1, int(workers or os.cpu_count() or 1))
+    chosen = check_scheduler(scheduler)
+    if chosen is not None:
+        kind, value = parse_scheduler(*chosen[:1], flag=chosen[1])
+        return _dask_executor(kind, value, _timeout(timeout), chosen[1])
+    n = min(MAX_WORKERS, workers or os.cpu_count() or 1)
     if n == 1:
         return SweepExecutor(_Inline(), scheduler=LOCAL_POOL, workers=1)
     ctx = mp.get_context("fork") if "fork" in mp.get_all_start_methods() else None

@@ -71,12 +71,14 @@ def run_figures(out_dir: str, *, only=None, quick: bool = False, workers=None,
         if n not in FIGURES + EXTRAS:
             raise ValueError(f"--only must name figures among {', '.join(FIGURES + EXTRAS)}, "
                              f"got {n!r}")
+    # the scheduler given, else SLEIGH_MJ_SCHEDULER (each named as such in its errors)
+    sched = _executor.check_scheduler(scheduler)
+    _executor.check_workers(workers)
     mods = {n: _load(n) for n in names}
     os.makedirs(out_dir, exist_ok=True)
     figkit.PROVENANCE["Description"] = f"made by: {command}" + (" (quick)" if quick else "")
     rows, pngs, secs = [], [], {}
-    sched = scheduler or os.environ.get(_executor.ENV) or None
-    with (_executor.session(scheduler=sched) if sched else contextlib.nullcontext()), \
+    with (_executor.session(scheduler=scheduler) if sched else contextlib.nullcontext()), \
             _io.progress(len(names), desc="figures", quiet=quiet) as bar:
         for n in names:
             t = time.perf_counter()

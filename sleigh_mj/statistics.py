@@ -221,6 +221,8 @@ def validate_statistics(params: SleighParams, *, p0: float = 0.5, q0: float = 0.
     periods = kernels.check_count(periods, 1, "periods")
     transient = kernels.check_count(transient, 0, "transient")
     segments = kernels.check_count(segments, 1, "segments")
+    workers = _executor.check_workers(workers)
+    _executor.check_scheduler(scheduler)
     if periods < 2 * segments:
         raise ValueError(f"--periods must be >= {2 * segments}, got {periods}")
     crossval.check_fullbody_run(periods, 16, steps_per_period)

@@ -149,7 +149,7 @@ def test_killed_client_resumes_from_its_parts(cluster, long_ref, tmp_path):
 
 @pytest.mark.parametrize("value, words", [
     ("nonsense", "--scheduler must be local:N"),
-    ("local:0", "--scheduler must be local:N with N >= 1"),
+    ("local:0", "--scheduler must be local:N with N in 1..256"),
     ("local:two", "--scheduler must be local:N"),
     ("tcp://127.0.0.1:70000", "port 1..65535"),
     ("http://127.0.0.1:8786", "--scheduler must be"),
@@ -215,7 +215,7 @@ def test_missing_extra_says_what_to_install(monkeypatch, tmp_path, capsys):
     rc = main(["chart", "--kind", "lyapunov", "--x", "mu:0.8:0.9:2", "--y", "nu1:0.3:0.4:2",
                "--scheduler", "local:2", "--out", str(tmp_path / "c.npz")])
     err = capsys.readouterr().err
-    assert rc == 2 and "pip install 'sleigh-mj[cluster]'" in err
+    assert rc == 2 and "pip install -e '.[cluster]'" in err
     assert len(err.strip().splitlines()) == 1
 
 
@@ -258,3 +258,56 @@ def test_realize_on_dask_equals_one_process(cluster, tmp_path):
     with open(out + ".parts/runs.json") as f:
         runs = json.load(f)
     assert [(r["scheduler"], r["chunks_todo"]) for r in runs] == [(address, 2)]
+
+
+CHART = ["chart", "--kind", "lyapunov", "--x", "mu:0.8:0.9:2", "--y", "nu1:0.3:0.4:2",
+         "--transient", "0", "--periods", "2"]
+
+
+def test_a_bad_environment_scheduler_names_the_variable(tmp_path, capsys, monkeypatch):
+    monkeypatch.setenv("SLEIGH_MJ_SCHEDULER", "garbage")
+    out = tmp_path / "c.npz"
+    rc = main(CHART + ["--out", str(out)])
+    err = capsys.readouterr().err
+    assert rc == 2 and len(err.strip().splitlines()) == 1, err
+    assert "SLEIGH_MJ_SCHEDULER must be local:N" in err and "--scheduler" not in err
+    assert not out.exists() and not os.path.exists(str(out) + ".parts")
+    with pytest.raises(ValueError, match=r"^SLEIGH_MJ_SCHEDULER must be"):
+        executor.executor()
+    monkeypatch.setenv("SLEIGH_MJ_SCHEDULER", "local:0")
+    with pytest.raises(ValueError, match=r"^SLEIGH_MJ_SCHEDULER must be local:N"):
+        charts.chart(*ARGS, out=str(out), **KW)
+    assert not os.path.exists(str(out) + ".parts")
+
+
+@pytest.mark.parametrize("value", ["local:0", "local:257", "local:999", "local:-1"])
+def test_local_n_is_bounded_like_workers(value, tmp_path, capsys):
+    rc = main(CHART + ["--scheduler", value, "--out", str(tmp_path / "c.npz")])
+    err = capsys.readouterr().err
+    assert rc == 2 and "--scheduler must be local:N with N in 1..256" in err, err
+    assert executor.parse_scheduler("local:256") == ("local", 256)
+
+
+def test_workers_are_checked_by_the_library(tmp_path):
+    for bad in (0, -3, 10**6, 2.5, True):
+        with pytest.raises(ValueError, match=r"^--workers must be an integer in 1\.\.256, got"):
+            executor.executor(workers=bad)
+    with pytest.raises(ValueError, match=r"^--workers must be an integer in 1\.\.256"):
+        charts.chart(*ARGS, out=str(tmp_path / "c.npz"), workers=0, **KW)
+    with pytest.raises(ValueError, match=r"^--workers must be"):
+        charts.orbit_diagram(preset("fig9"), ("mu", 0.8, 0.81, 2), transient=0, keep=2,
+                             lyap_periods=0, workers=0)
+    assert os.listdir(tmp_path) == []
+    with executor.executor(workers=1) as ex:
+        assert ex.workers == 1
+
+
+def test_missing_extra_hint_is_the_readmes(monkeypatch, tmp_path, capsys):
+    from pathlib import Path
+
+    monkeypatch.setitem(sys.modules, "distributed", None)  # import fails
+    rc = main(CHART + ["--scheduler", "local:2", "--out", str(tmp_path / "c.npz")])
+    err = capsys.readouterr().err
+    assert rc == 2 and "pip install -e '.[cluster]'" in err, err
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    assert "pip install -e '.[cluster]'" in readme
