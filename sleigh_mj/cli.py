@@ -756,6 +756,50 @@ def build_parser() -> argparse.ArgumentParser:
     return top
 
 
+#: Flags a sub-command uses only in one mode: (command, is the mode off?, the flags' dests,
+#: what turns the mode on).  Given explicitly outside their mode they are refused.
+_MODE_FLAGS = (
+    ("lyapunov", lambda a: a.starts is None, ("start_spread", "start_from", "seed"),
+     "--starts N (an ensemble of orbits)"),
+    ("validate", lambda a: not a.statistics, ("transient", "workers", "scheduler"),
+     "--statistics"),
+    ("chart", lambda a: a.engine == "reduced", ("steps_per_period", "threads"),
+     "--engine mujoco"),
+    ("simulate", lambda a: a.engine == "reduced", ("steps_per_period",), "--engine mujoco"),
+)
+
+
+def _given_flags(argv) -> dict:
+    """The flags given explicitly on the command line: ``{dest: option}``.
+
+    The line is parsed again by a parser whose flags have no defaults, so what is set
+    was given (a default never is); abbreviations resolve as in the real parse."""
+    parser = build_parser()
+    options = {}
+    subs = [a for a in parser._actions if isinstance(a, argparse._SubParsersAction)]
+    for sub in subs[0].choices.values():
+        for a in sub._actions:
+            if a.option_strings and a.dest != "help":
+                a.default = argparse.SUPPRESS
+                options[a.dest] = max(a.option_strings, key=len)
+    ns = parser.parse_args(argv)
+    return {d: options[d] for d in vars(ns) if d in options}
+
+
+def _refuse_unused(args, argv) -> None:
+    """Refuse, before any work, flags that the chosen mode of the sub-command ignores."""
+    rules = [r for r in _MODE_FLAGS if r[0] == args.command and r[1](args)]
+    if not rules:
+        return
+    given = _given_flags(argv)
+    for cmd, _, dests, needs in rules:
+        bad = [given[d] for d in dests if d in given]
+        if bad:
+            one = len(bad) == 1
+            raise UsageError(f"sleigh-mj {cmd}: {', '.join(bad)} {'is' if one else 'are'} "
+                             f"used only with {needs}; drop {'it' if one else 'them'}")
+
+
 def _on_sigterm(signum, frame):
     raise _io.Terminated()
 
@@ -782,6 +826,7 @@ def _main(parser, argv) -> int:
     try:
         args = parser.parse_args(argv)
         args.command_line = _io.command_line(["sleigh-mj"] + argv)
+        _refuse_unused(args, argv)
         if args.func in (cmd_simulate, cmd_validate, cmd_render, cmd_figures, cmd_bench):
             _simulation_errors()  # MuJoCo's errors, imported only where MuJoCo may run
         if getattr(args, "func", None) is cmd_validate and args.periods is None:

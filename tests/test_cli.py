@@ -112,3 +112,37 @@ def test_bench_quick_json(capsys):
         assert js[key] > 0
     # the same chart on the Dask LocalCluster and the local pool; rollout threads
     assert js["chart_dask_identical"] is True and js["mujoco_rollout_identical"] is True
+
+
+@pytest.mark.parametrize("args,flags,needs", [
+    (["lyapunov", "--start-spread", "0.5", "--seed", "5"], "--start-spread, --seed", "--starts"),
+    (["lyapunov", "--start-from", "given"], "--start-from", "--starts"),
+    (["validate", "--scheduler", "local:2", "--workers", "3", "--transient", "5"],
+     "--transient, --workers, --scheduler", "--statistics"),
+    (["chart", "--engine", "reduced", "--steps-per-period", "100", "--threads", "4", "--kind",
+      "lyapunov", "--x", "mu:0.1:0.2:1", "--y", "s:0:1:1", "--out", "{d}/c.npz"],
+     "--steps-per-period, --threads", "--engine mujoco"),
+    (["chart", "--steps-per-period", "100", "--kind", "lyapunov", "--x", "mu:0.1:0.2:1", "--y",
+      "s:0:1:1", "--out", "{d}/c.npz"], "--steps-per-period", "--engine mujoco"),
+    (["simulate", "--steps-per-period", "100", "--periods", "1", "--out", "{d}/s.npz"],
+     "--steps-per-period", "--engine mujoco"),
+])
+def test_flags_unused_in_the_mode_given_are_refused(tmp_path, capsys, args, flags, needs):
+    code, out, err = run([a.format(d=tmp_path) for a in args] + ["--json"], capsys)
+    assert code == 2 and out == "" and len(err.strip().splitlines()) == 1, err
+    assert f": {flags} " in err and f"only with {needs}" in err, err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_defaults_of_mode_flags_are_not_refused(tmp_path, capsys):
+    # the same modes with the flags left at their defaults run (and the flags where they
+    # are used are accepted)
+    code, out, err = run(["lyapunov", "--transient", "0", "--periods", "2", "--json"], capsys)
+    assert code == 0, err
+    code, out, err = run(["lyapunov", "--starts", "2", "--start-spread", "0.5", "--seed", "5",
+                          "--transient", "0", "--periods", "2", "--json"], capsys)
+    assert code == 0 and json.loads(out)["seed"] == 5, err
+    code, out, err = run(["chart", "--kind", "lyapunov", "--x", "mu:0.1:0.2:1", "--y",
+                          "s:0:1:1", "--transient", "0", "--periods", "2", "--workers", "1",
+                          "--out", str(tmp_path / "c.npz"), "--json"], capsys)
+    assert code == 0, err
