@@ -374,8 +374,20 @@ def kaplan_yorke(exponents) -> float:
     ``L1 >= 0 > L1 + L2`` (a chaotic attractor, or 1 for an invariant curve with
     ``L1 = 0``), and ``2`` (the map's dimension, never more) when ``L1 + L2 >= 0`` (no
     contraction of area); NaN for NaN exponents (escape).
+
+    Raises
+    ------
+    ValueError
+        Unless ``exponents`` holds exactly two real numbers.
     """
-    L1, L2 = sorted((float(exponents[0]), float(exponents[1])), reverse=True)
+    try:
+        e = np.asarray(exponents, dtype=np.float64).ravel()
+    except (TypeError, ValueError):
+        e = None
+    if e is None or e.size != 2 or np.ndim(exponents) != 1:
+        raise ValueError(f"exponents must be the two exponents (L1, L2) of the 2-D map, "
+                         f"got {exponents!r}")
+    L1, L2 = sorted((float(e[0]), float(e[1])), reverse=True)
     if math.isnan(L1) or math.isnan(L2):
         return math.nan
     if L1 < 0:
@@ -593,7 +605,18 @@ def identify_attractors(tails: np.ndarray, exponents: np.ndarray, stderr: np.nda
     """
     from scipy.spatial import cKDTree
 
+    tails = np.asarray(tails)
+    if tails.ndim != 3 or tails.shape[1] != 2:
+        raise ValueError(f"tails must have shape (M, 2, B), got shape {tails.shape}")
     M, _, B = tails.shape
+    exponents, stderr = np.asarray(exponents), np.asarray(stderr)
+    escaped = np.asarray(escaped)
+    for name, a, shape in (("exponents", exponents, (2, B)), ("stderr", stderr, (2, B)),
+                           ("escaped", escaped, (B,))) + \
+            ((("codes", np.asarray(codes), (B,)),) if codes is not None else ()):
+        if a.shape != shape:
+            raise ValueError(f"{name} must have shape {shape} (B = {B} orbits, from tails), "
+                             f"got shape {a.shape}")
     if codes is None:
         codes = classify_batch(tails, exponents, escaped)
     labels = np.full(B, -1, dtype=np.int64)

@@ -415,6 +415,11 @@ def chart(kind: str, params: SleighParams, x: tuple, y: tuple, *, out: str,
     else:
         limits.check_run(per_point, kernels.DEFAULT_STEPS, points, flags=flags)  # at least
     _io.check_writable(out, "--out")
+    parts = os.fspath(out) + ".parts"
+    if os.path.lexists(parts) and not os.path.isdir(parts):
+        raise ValueError(f"--out {os.fspath(out)!r}: {parts!r} is a file, not a folder (the "
+                         "chart keeps its finished chunks there); remove it or choose "
+                         "another --out")
     xs, ys = _values(x), _values(y)
     X, Y = np.meshgrid(xs, ys)
     fx, fy = X.ravel(), Y.ravel()

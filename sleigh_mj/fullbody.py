@@ -430,7 +430,7 @@ class SleighModel:
         if int(steps_per_period) != steps_per_period or steps_per_period < 8:
             raise ValueError(f"--steps-per-period must be an integer >= 8, got {steps_per_period!r}")
         if knife_k is not None and not (math.isfinite(knife_k) and knife_k > 0):
-            raise ValueError(f"--knife-k must be > 0 (damping k), got {knife_k!r}")
+            raise ValueError(f"--knife-k must be finite and > 0 (damping k), got {knife_k!r}")
         if knife_k is not None and scene:
             raise ValueError("scene=True needs the ideal knife (knife_k=None)")
         self.params = params

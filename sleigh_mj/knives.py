@@ -80,6 +80,9 @@ DEFAULTS = {
 }
 #: A contact is counted as sliding when its lateral friction uses this share of the cone.
 SATURATION = 0.99
+#: Most noslip iterations of a contact model (MuJoCo's post-solver, each one a pass over
+#: the contacts every step).
+MAX_NOSLIP = 1000
 
 CRANK_INERTIA = 0.1    # about its own axis (at most I0/2); compensated in the platform's inertia
 CRANK_MASS = 1e-6
@@ -179,8 +182,8 @@ def check_knife(knife: str, drive: str | None = None, knife_k: float | None = No
         if knife == "ideal":
             raise ValueError("--knife-k needs a physical knife (damper, skate or wheel)")
         if not (math.isfinite(knife_k) and knife_k > 0):
-            raise ValueError(f"--knife-k must be > 0 (damping k, or friction coefficient), "
-                             f"got {knife_k!r}")
+            raise ValueError(f"--knife-k must be finite and > 0 (damping k, or friction "
+                             f"coefficient), got {knife_k!r}")
     return drive
 
 
@@ -223,12 +226,19 @@ def renormalise(model, a, b, c: float) -> None:
     mujoco.mj_forward(model, b)
 
 
-def _positive(name, v, integer=False, zero=False):
-    ok = v is not None and math.isfinite(v) and (v >= 0 if zero else v > 0)
+def _positive(name, v, integer=False, zero=False, hi=None):
+    try:
+        ok = v is not None and not isinstance(v, bool) and math.isfinite(v) and \
+            (v >= 0 if zero else v > 0) and (hi is None or v <= hi)
+    except TypeError:
+        ok = False
     if ok and integer:
         ok = float(v).is_integer()
     if not ok:
-        raise ValueError(f"--{name} must be {'>= 0' if zero else '> 0'}"
+        if hi is not None:
+            raise ValueError(f"--{name} must be {'an integer' if integer else 'a number'} in "
+                             f"{'0..' if zero else '(0, '}{hi:g}{'' if zero else ']'}, got {v!r}")
+        raise ValueError(f"--{name} must be finite and {'>= 0' if zero else '> 0'}"
                          f"{' (an integer)' if integer else ''}, got {v!r}")
     return v
 
@@ -292,7 +302,7 @@ class NativeModel:
             _positive("solref", st["solref"])
             _positive("impratio", st["impratio"])
             _positive("load", st["load"])
-            _positive("noslip", st["noslip"], integer=True, zero=True)
+            _positive("noslip", st["noslip"], integer=True, zero=True, hi=MAX_NOSLIP)
             st["noslip"] = int(st["noslip"])
         self.params, self.knife, self.settings = params, knife, st
         self.steps_per_period = st["steps_per_period"]
@@ -638,7 +648,20 @@ def simulate(params: SleighParams, knife: str, *, p0: float = 0.0, q0: float = 0
         ``tau, p, q, x, y, phi, F, N, use, ncon, slip, eta_error, crank_error`` of
         shape ``(periods*samples + 1,)``, ``poincare_p, poincare_q`` of shape
         ``(periods + 1,)``, ``steps_per_period`` and ``mujoco_steps_per_s``.
+
+    Raises
+    ------
+    ValueError
+        A knife other than damper, skate, wheel, a drive other than yoke, prescribed (or
+        one the knife cannot run), ``model`` with the exact drive, or settings out of
+        range.
     """
+    if knife not in MODEL_FILES:
+        raise ValueError(f"--knife must be one of {', '.join(MODEL_FILES)} for a physical "
+                         f"knife; got {knife!r}")
+    check_knife(knife, drive)
+    if model is not None and drive != "yoke":
+        raise ValueError("model= reuses a yoke model: it works with drive='yoke' only")
     periods = check_run(periods, samples, (model.steps_per_period if model else
                                             settings.get("steps_per_period")
                                             or DEFAULTS[knife]["steps_per_period"]))
@@ -842,6 +865,8 @@ def parse_sweep(knife: str, text: str) -> tuple[str, np.ndarray]:
             and (lo > 0) and 2 <= n <= 64):
         raise ValueError(f"--sweep needs {least if name == 'noslip' else 0:g} < LO < HI and "
                          f"2 <= N <= 64, got {text!r}")
+    if name == "noslip" and hi > MAX_NOSLIP:
+        raise ValueError(f"--sweep noslip needs HI <= {MAX_NOSLIP} (iterations), got {text!r}")
     vals = np.geomspace(lo, hi, n)
     if name == "noslip":
         vals = np.unique(np.round(vals))

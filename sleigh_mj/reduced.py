@@ -128,8 +128,19 @@ def rhs_pq(tau: float, y, params: SleighParams) -> np.ndarray:
     -------
     ndarray, shape (2,)
         ``[dp/dtau, dq/dtau]``.
+
+    Raises
+    ------
+    ValueError
+        Unless ``y`` is two real numbers.
     """
-    f = _flow(tau, float(y[0]), float(y[1]), params)
+    try:
+        a = None if np.iscomplexobj(y) else np.asarray(y, dtype=np.float64)
+    except (TypeError, ValueError):
+        a = None
+    if a is None or a.shape != (2,):
+        raise ValueError(f"y must be [p, q], two real numbers (shape (2,)), got {y!r}")
+    f = _flow(tau, float(a[0]), float(a[1]), params)
     return np.array([float(f[2]), float(f[4])])
 
 

@@ -379,3 +379,23 @@ def test_start_spread_is_bounded_so_the_offsets_cannot_overflow(capsys):
     r = chaos.lyapunov_ensemble(prm, starts=2, spread=1e8, origin="given", transient=0,
                                 periods=2)  # the upper end runs (its offset start escapes)
     assert r["starts"] == 2
+
+
+def test_kaplan_yorke_and_identify_attractors_refuse_bad_shapes():
+    for bad in ([], [0.5], [0.1, -0.2, -0.3]):
+        with pytest.raises(ValueError, match=r"^exponents must be the two exponents"):
+            chaos.kaplan_yorke(bad)
+    assert chaos.kaplan_yorke([0.1, -0.2]) == 1.5
+    tails = np.zeros((chaos.ATTRACTOR_TAIL, 2, 3))
+    e, se, esc = np.zeros((2, 3)), np.zeros((2, 3)), np.zeros(3, bool)
+    cases = [
+        ((tails, e[:, :2], se, esc), r"^exponents must have shape \(2, 3\)"),
+        ((tails, e, se[:, :2], esc), r"^stderr must have shape \(2, 3\)"),
+        ((tails, e, se, esc[:2]), r"^escaped must have shape \(3,\)"),
+        ((tails[:, :1], e, se, esc), r"^tails must have shape \(M, 2, B\)"),
+    ]
+    for args, match in cases:
+        with pytest.raises(ValueError, match=match):
+            chaos.identify_attractors(*args)
+    with pytest.raises(ValueError, match=r"^codes must have shape \(3,\)"):
+        chaos.identify_attractors(tails, e, se, esc, codes=np.zeros(2, int))

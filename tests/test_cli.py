@@ -146,3 +146,13 @@ def test_defaults_of_mode_flags_are_not_refused(tmp_path, capsys):
                           "s:0:1:1", "--transient", "0", "--periods", "2", "--workers", "1",
                           "--out", str(tmp_path / "c.npz"), "--json"], capsys)
     assert code == 0, err
+
+
+def test_a_file_in_the_way_of_the_chart_parts_is_exit_2(tmp_path, capsys):
+    (tmp_path / "c.npz.parts").write_text("x")
+    code, out, err = run(["chart", "--kind", "lyapunov", "--x", "mu:0.1:0.2:1", "--y",
+                          "s:0:1:1", "--transient", "0", "--periods", "2", "--workers", "1",
+                          "--out", str(tmp_path / "c.npz"), "--json"], capsys)
+    assert code == 2 and out == "" and len(err.strip().splitlines()) == 1, err
+    assert "--out" in err and "c.npz.parts" in err and "is a file" in err, err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["c.npz.parts"]

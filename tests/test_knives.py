@@ -242,3 +242,19 @@ def test_native_model_out_of_reach_names_the_flags_that_cause_it():
         knives.NativeModel(SleighParams(mu=1e-6), "damper")
     with pytest.raises(ValueError, match=r"--mu must satisfy .* mu < 0.99989"):
         knives.NativeModel(SleighParams(mu=0.99995), "wheel")
+
+
+def test_native_settings_and_drive_refused_in_the_librarys_words():
+    with pytest.raises(ValueError, match=r"^--noslip must be an integer in 0\.\.1000, got"):
+        knives.NativeModel(FIG2, "skate", noslip=10**12)
+    with pytest.raises(ValueError, match=r"^--sweep noslip needs HI <= 1000"):
+        knives.parse_sweep("skate", "noslip:1:1e12:3")
+    with pytest.raises(ValueError, match=r"^--drive must be one of prescribed, yoke; got 'bogus'"):
+        knives.simulate(FIG2, "damper", drive="bogus", periods=1)
+    with pytest.raises(ValueError, match=r"^--knife must be one of damper, skate, wheel"):
+        knives.simulate(FIG2, "bogus", periods=1)
+    for v in (math.inf, -math.inf, math.nan, 0.0):
+        with pytest.raises(ValueError, match=r"^--knife-k must be finite and > 0"):
+            knives.check_knife("damper", None, v)
+        with pytest.raises(ValueError, match=r"^--knife-k must be finite and > 0"):
+            knives.NativeModel(FIG2, "damper", k=v)

@@ -386,3 +386,11 @@ def test_batch_api_takes_p_q_at_any_phase():
     ref = solve_ivp(lambda t, y: reduced.rhs_pq(t, y, prm), (0.9, 0.9 + 10 * np.pi), [0.4, 0.2],
                     method="DOP853", rtol=1e-12, atol=1e-13).y[:, -1]
     np.testing.assert_allclose(one[-1], ref, rtol=0, atol=1e-9)
+
+
+def test_rhs_pq_needs_two_real_numbers():
+    prm = SleighParams()
+    for bad in ([1.0, 2.0, 3.0], [1.0], [1 + 1j, 2.0], [[1.0, 2.0]], "ab"):
+        with pytest.raises(ValueError, match=r"^y must be \[p, q\], two real numbers"):
+            reduced.rhs_pq(0.0, bad, prm)
+    assert reduced.rhs_pq(0.0, np.array([1.0, 2.0]), prm).shape == (2,)
