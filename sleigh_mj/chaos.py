@@ -37,7 +37,7 @@ __all__ = ["monodromy", "monodromy_batch", "eq24_params", "multipliers", "lyapun
            "lyapunov_batch", "LyapunovResult", "kaplan_yorke", "classify", "Regime",
            "REGIMES", "UNSTABLE_TOL", "CLASSIFY_TAIL", "MAX_PERIOD", "lyapunov_ensemble",
            "identify_attractors", "attractor_tails", "classify_batch", "ATTRACTOR_TAIL",
-           "ENSEMBLE_ORIGINS", "MAX_START_SPREAD"]
+           "ENSEMBLE_ORIGINS", "MAX_START_SPREAD", "REGIME_NAMES", "regime_names_json"]
 
 
 #: Points of the running estimate kept by :func:`lyapunov` (log-spaced periods): the
@@ -408,6 +408,19 @@ REGIMES = {"warning": -2, "escape": -1, "chaotic": 0, "quasiperiodic": 17, "peri
 # contracting orbit (L1 < 0) whose cycle was not resolved: longer than max_period, or
 # not yet converged to CYCLE_TOL; "warning": a full-body (MuJoCo) run that MuJoCo
 # stopped (full-body charts only).
+
+#: Every regime code with its name, ``-2 .. 18`` (what result files store as
+#: ``regime_names``).
+REGIME_NAMES = dict(sorted({**{v: k for k, v in REGIMES.items()}, 1: "fixed point",
+                            **{k: f"period-{k}" for k in range(2, MAX_PERIOD + 1)}}.items()))
+
+
+def regime_names_json() -> str:
+    """:data:`REGIME_NAMES` as a JSON object (code as text -> name), the ``regime_names``
+    entry of every result file that stores regime codes."""
+    import json
+
+    return json.dumps({str(k): v for k, v in REGIME_NAMES.items()})
 
 
 @dataclasses.dataclass

@@ -469,7 +469,8 @@ def chart(kind: str, params: SleighParams, x: tuple, y: tuple, *, out: str,
                 extra = _label_basins(res, [chunks[i] for i in range(nchunks)], X.shape)
                 meta.update(basin_fractions=extra["basin_fractions"],
                             attractors=[_jsonable(a) for a in extra["attractors"]])
-            _io.save_npz(out, res, params=params, meta=meta, command=command)
+            _io.save_npz(out, _with_regime_names(res), params=params, meta=meta,
+                         command=command)
             res.update(extra)
         except BaseException:
             _unlock(lock)
@@ -539,6 +540,13 @@ _PART_KEYS = {"instability": ("multiplier_abs", "unstable", "finite"),
               "lyapunov": ("exponents", "stderr", "escaped"),
               "regime": ("exponents", "stderr", "escaped", "regime"),
               "basins": ("exponents", "escaped", "regime", "stderr", "tails")}
+
+
+def _with_regime_names(arrays: dict) -> dict:
+    """``arrays`` plus ``regime_names`` (code -> name, JSON) when they hold regime codes."""
+    if "regime" not in arrays:
+        return arrays
+    return {**arrays, "regime_names": np.array(chaos.regime_names_json())}
 
 
 def _part(parts, i):
@@ -622,7 +630,7 @@ def _compute(chunks, parts, kind, engine, work, starts, opts, steps, size, nchun
             path = _part(parts, i)
             tmp = f"{path}.{os.getpid()}.tmp.npz"  # unique per process
             try:
-                np.savez(tmp, **res)
+                np.savez(tmp, **_with_regime_names(res))
                 os.replace(tmp, path)
             finally:
                 if os.path.exists(tmp):

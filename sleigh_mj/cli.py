@@ -25,6 +25,8 @@ from concurrent.futures.process import BrokenProcessPool
 
 import numpy as np
 
+import sleigh_mj
+
 from . import _io, averaging, kernels, reduced
 from . import render as _render  # (sets MUJOCO_GL=egl unless set: headless)
 from .chaos import ENSEMBLE_ORIGINS, MAX_START_SPREAD
@@ -58,8 +60,21 @@ _NEGATIVE = re.compile(r"^-(\d+\.?\d*([eE][-+]?\d+)?|\.\d+([eE][-+]?\d+)?|inf(in
                        re.IGNORECASE)
 
 
+class _HelpFormatter(argparse.HelpFormatter):
+    """Help that shows the default of every flag that has one (unless its text already
+    says it)."""
+
+    def _get_help_string(self, action):
+        text = action.help or ""
+        if (action.option_strings and not action.required and "default" not in text
+                and action.default not in (None, False, argparse.SUPPRESS)):
+            text += " (default: %(default)s)"
+        return text
+
+
 class _Parser(argparse.ArgumentParser):
     def __init__(self, *a, **kw):
+        kw.setdefault("formatter_class", _HelpFormatter)
         super().__init__(*a, **kw)
         self._negative_number_matcher = _NEGATIVE
 
@@ -444,7 +459,10 @@ def cmd_orbit_diagram(args):
                                keep=args.keep, lyap_periods=args.lyap_periods,
                                workers=args.workers, scheduler=args.scheduler, quiet=args.json)
     meta = {"vary": list(vary), "transient": args.transient, "keep": args.keep}
-    _io.save_npz(args.out, res, params=prm, meta=meta, command=args.command_line)
+    from . import chaos
+
+    _io.save_npz(args.out, {**res, "regime_names": np.array(chaos.regime_names_json())},
+                 params=prm, meta=meta, command=args.command_line)
     if args.png:
         charts.plot_orbit_diagram(res, name=vary[0], path=args.png,
                                   title=f"orbit diagram over {vary[0]}",
@@ -574,9 +592,22 @@ def _executor_flags(p, what="processes"):
                    "extra)")
 
 
+def _regime_text() -> str:
+    from .chaos import MAX_PERIOD, REGIME_NAMES
+
+    named = [f"{c} {n}" for c, n in REGIME_NAMES.items() if not 1 < c <= MAX_PERIOD]
+    i = next(i for i, t in enumerate(named) if t.startswith("1 "))
+    named.insert(i + 1, f"2..{MAX_PERIOD} period-k")
+    return ", ".join(named)
+
+
+_REGIME_TEXT = _regime_text()
+
+
 def build_parser() -> argparse.ArgumentParser:
     top = _Parser(prog="sleigh-mj", description="Chaplygin sleigh with friction and an "
                   "oscillating internal mass: MuJoCo against the paper's reduced equations.")
+    top.add_argument("--version", action="version", version=f"sleigh-mj {sleigh_mj.__version__}")
     sub = top.add_subparsers(dest="command", parser_class=_Parser, required=True)
 
     p = sub.add_parser("presets", help="list the named parameter sets")
@@ -587,10 +618,12 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("simulate", help="integrate one trajectory and write it to .npz")
     add_param_flags(p)
     _state_flags(p)
-    p.add_argument("--engine", choices=("reduced", "mujoco"), default="reduced")
+    p.add_argument("--engine", choices=("reduced", "mujoco"), default="reduced",
+                   help="reduced: eqs 7-12; mujoco: the full body")
     p.add_argument("--periods", type=_int_range("periods", 1), required=True)
     p.add_argument("--samples", type=_int_range("samples", 16), default=16,
-                   help="samples per period: 16, 32 or 64 (default 16)")
+                   help="samples per period, even and dividing the steps of a period: "
+                   "16, 32 or 64 at the reduced model's usual 64 steps (default 16)")
     p.add_argument("--steps-per-period", type=_int_range("steps-per-period", 16), default=None,
                    help="MuJoCo RK4 steps per period (mujoco engine; default: chosen from the run)")
     p.add_argument("--out", type=_text("out"), required=True, help="output .npz")
@@ -599,7 +632,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("momentum", help="momentum growth from rest: numerics, eq 18, eq 22")
     add_param_flags(p)
-    p.add_argument("--periods", type=_int_range("periods", 1), default=1000)
+    p.add_argument("--periods", type=_int_range("periods", 1), default=1000,
+                   help="periods from rest")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_momentum)
 
@@ -645,16 +679,18 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("lyapunov", help="Lyapunov spectrum of the stroboscopic map")
     add_param_flags(p)
     _state_flags(p)
-    p.add_argument("--transient", type=_int_range("transient", 0), default=1000)
-    p.add_argument("--periods", type=_int_range("periods", 2), default=10000)
+    p.add_argument("--transient", type=_int_range("transient", 0), default=1000,
+                   help="periods discarded first")
+    p.add_argument("--periods", type=_int_range("periods", 2), default=10000,
+                   help="periods averaged (>= 2)")
     p.add_argument("--starts", type=_int_range("starts", 1, 100000), default=None,
                    help="an ensemble of N orbits run together, with between-start errors")
     p.add_argument("--start-spread", type=_positive("start-spread", MAX_START_SPREAD, "R"),
                    default=0.1, help=f"largest offset R of the starts in p and in q, "
                    f"0 < R <= {MAX_START_SPREAD:g} (default 0.1)")
     p.add_argument("--start-from", choices=ENSEMBLE_ORIGINS, default="attractor",
-                   help="centre of the starts: the point reached after the transient "
-                   "(default) or --p0 --q0 themselves")
+                   help="centre of the starts: attractor, the point reached after the "
+                   "transient (default), or given, --p0 --q0 themselves")
     p.add_argument("--seed", type=_int_range("seed", 0), default=0,
                    help="seed of the start offsets (default 0)")
     p.add_argument("--json", action="store_true")
@@ -672,10 +708,12 @@ def build_parser() -> argparse.ArgumentParser:
     add_param_flags(p)
     _state_flags(p)
     p.add_argument("--vary", type=_text("vary"), required=True, help="NAME:START:STOP:COUNT")
-    p.add_argument("--transient", type=_int_range("transient", 0), default=500)
+    p.add_argument("--transient", type=_int_range("transient", 0), default=500,
+                   help="periods discarded at each value")
     p.add_argument("--keep", type=_int_range("keep", 2), default=100,
                    help="periods kept at each value (>= 2: the classification compares points)")
-    p.add_argument("--lyap-periods", type=_int_range("lyap-periods", 0), default=500)
+    p.add_argument("--lyap-periods", type=_int_range("lyap-periods", 0), default=500,
+                   help="periods averaged for the exponents at each value (0: none)")
     _executor_flags(p, "processes for the exponents")
     p.add_argument("--out", type=_text("out"), required=True)
     p.add_argument("--png", type=_text("png"))
@@ -685,14 +723,19 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("chart", help="chart over two parameters (resumable, all cores)")
     add_param_flags(p)
     _state_flags(p)
-    p.add_argument("--kind", choices=CHART_KINDS, required=True)
+    p.add_argument("--kind", choices=CHART_KINDS, required=True,
+                   help="lyapunov (largest exponent), regime, instability (eq 24's "
+                   "multipliers) or basins (the attractor of each start). Regime codes "
+                   "(the .npz's regime, named in its regime_names): " + _REGIME_TEXT)
     p.add_argument("--x", type=_text("x"), required=True,
                    help="NAME:START:STOP:COUNT (horizontal axis; NAME a parameter, or p0/q0 "
                    "for initial conditions)")
     p.add_argument("--y", type=_text("y"), required=True,
                    help="NAME:START:STOP:COUNT (vertical axis)")
-    p.add_argument("--transient", type=_int_range("transient", 0), default=1000)
-    p.add_argument("--periods", type=_int_range("periods", 2), default=1000)
+    p.add_argument("--transient", type=_int_range("transient", 0), default=1000,
+                   help="periods discarded at each point")
+    p.add_argument("--periods", type=_int_range("periods", 2), default=1000,
+                   help="periods averaged at each point (>= 2)")
     _executor_flags(p)
     p.add_argument("--engine", choices=("reduced", "mujoco"), default="reduced",
                    help="reduced: eqs 12/24 (default); mujoco: every point from full-body "
@@ -722,16 +765,22 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("render", help="offscreen MP4 video of the full-body run")
     add_param_flags(p)
     _state_flags(p)
-    p.add_argument("--periods", type=_finite("periods"), required=True,
-                   help=f"length in periods (> 0; at most {MAX_FRAMES} frames)")
+    p.add_argument("--periods", type=_positive("periods"), required=True,
+                   help=f"length in periods, any number > 0 (fractions of a period too; at "
+                   f"most {MAX_FRAMES} frames)")
     p.add_argument("--out", type=_text("out"), required=True, help="output .mp4")
-    p.add_argument("--fps", type=_int_range("fps", 1, 240), default=30)
+    p.add_argument("--fps", type=_int_range("fps", 1, 240), default=30,
+                   help="frames per second of video (1..240)")
     p.add_argument("--frames-per-period", type=_int_range("frames-per-period", 1, 1000),
                    default=30, help="frames per period of the drive (video speed = "
                    "fps/frames-per-period periods per second)")
-    p.add_argument("--width", type=_int_range("width", 16, 3840), default=640)
-    p.add_argument("--height", type=_int_range("height", 16, 3840), default=480)
-    p.add_argument("--camera", choices=_render.CAMERAS, default="track")
+    p.add_argument("--width", type=_int_range("width", 16, 3840), default=640,
+                   help="pixels, even, 16..3840")
+    p.add_argument("--height", type=_int_range("height", 16, 3840), default=480,
+                   help="pixels, even, 16..3840")
+    p.add_argument("--camera", choices=_render.CAMERAS, default="track",
+                   help="track follows the platform, top looks down on the whole path, "
+                   "fixed is the scene's camera")
     p.add_argument("--trail", action="store_true", help="draw the path of R on the floor")
     p.add_argument("--knife", default="ideal",
                    help="ideal, or a physical knife (damper, skate, wheel: contacts drawn)")
@@ -827,6 +876,9 @@ def _main(parser, argv) -> int:
         args = parser.parse_args(argv)
         args.command_line = _io.command_line(["sleigh-mj"] + argv)
         _refuse_unused(args, argv)
+        if args.func in (cmd_simulate, cmd_validate, cmd_realize, cmd_chart, cmd_render,
+                         cmd_figures, cmd_bench):  # MuJoCo refuses a bad MUJOCO_GL at import
+            _render.check_backend(rendering=args.func is cmd_render)
         if args.func in (cmd_simulate, cmd_validate, cmd_render, cmd_figures, cmd_bench):
             _simulation_errors()  # MuJoCo's errors, imported only where MuJoCo may run
         if getattr(args, "func", None) is cmd_validate and args.periods is None:
@@ -835,6 +887,8 @@ def _main(parser, argv) -> int:
     except UsageError as e:
         print(str(e), file=sys.stderr)
         return 2
+    except SystemExit as e:  # --version, --help: printed, status 0
+        return e.code if isinstance(e.code, int) else 0
     except ValueError as e:
         print(f"{name}: {_one_line(e)}", file=sys.stderr)
         return 2

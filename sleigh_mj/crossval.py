@@ -144,8 +144,8 @@ def simulate_fullbody(params: SleighParams, *, p0: float = 0.0, q0: float = 0.0,
         steps_per_period = auto_steps(params, p0, q0, periods, tau0=tau0,
                                       multiple=math.lcm(80, int(samples)))
     if samples < 2 or samples % 2 or steps_per_period % samples:
-        raise ValueError(f"--samples must be even and divide steps_per_period={steps_per_period}, "
-                         f"got {samples}")
+        raise ValueError(f"--samples must be even and divide the {steps_per_period} MuJoCo steps "
+                         f"of a period ({reduced.sample_counts(steps_per_period)}), got {samples}")
     check_fullbody_run(periods, samples, steps_per_period)
     sm = model or SleighModel(params, steps_per_period=steps_per_period)
     sim = SleighSim(sm, p0=p0, q0=q0, tau0=tau0)

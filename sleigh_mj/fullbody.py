@@ -531,6 +531,9 @@ class SleighSim:
 
     def __init__(self, model: SleighModel, *, p0: float = 0.0, q0: float = 0.0,
                  tau0: float = 0.0, x0: float = 0.0, y0: float = 0.0, phi0: float = 0.0):
+        if not isinstance(model, SleighModel):
+            raise TypeError(f"SleighSim needs a compiled SleighModel, got "
+                            f"{type(model).__name__}: use SleighSim(SleighModel(params))")
         self.sm = model
         self.model = model.model
         self.data = mujoco.MjData(self.model)

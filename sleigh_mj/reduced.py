@@ -40,6 +40,7 @@ from .params import SleighParams
 
 __all__ = [
     "rhs_pq",
+    "sample_counts",
     "rhs_z",
     "pq_to_z",
     "z_to_pq",
@@ -113,6 +114,17 @@ def rhs_z(tau: float, y, params: SleighParams) -> np.ndarray:
     K.rhs(S, math.cos(tau), K.inverse(S, prm), np.asarray(y, dtype=np.float64), dy, prm,
           K.MODE_PZ)
     return dy
+
+
+def sample_counts(steps: int, least: int = 16) -> str:
+    """The sample counts a period of ``steps`` steps allows, as text: its even divisors
+    ``>= least`` (``"16, 32 or 64"`` at 64 steps; the first six, then "...")."""
+    ok = [n for n in range(max(2, least), int(steps) + 1, 2) if steps % n == 0]
+    if not ok:
+        return f"none >= {least}"
+    if len(ok) > 6:
+        return ", ".join(map(str, ok[:6])) + ", ..."
+    return ", ".join(map(str, ok[:-1])) + (" or " if len(ok) > 1 else "") + str(ok[-1])
 
 
 def rhs_pq(tau: float, y, params: SleighParams) -> np.ndarray:
@@ -346,7 +358,8 @@ def trajectory(params: SleighParams, p0: float = 0.0, q0: float = 0.0, periods: 
     tau0 = K.check_tau0(tau0)
     steps = K.resolve_steps(steps, params)
     if int(samples) != samples or samples < 2 or samples % 2 or steps % samples:
-        raise ValueError(f"--samples must be even and divide steps={steps}, got {samples}")
+        raise ValueError(f"--samples must divide the {steps} Runge-Kutta steps of a period "
+                         f"({sample_counts(steps)}), got {samples}")
     limits.check_run(periods, steps)
     # the kernel's (m, 5) array and the nine result columns
     limits.check_memory(8.0 * 14 * (periods * samples + 1), flags="--periods")

@@ -22,6 +22,7 @@ import functools
 import json
 import math
 import os
+import platform
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 if os.environ["MUJOCO_GL"] in ("egl", "osmesa"):  # PyOpenGL must agree with MuJoCo
@@ -32,9 +33,18 @@ import numpy as np  # noqa: E402
 from . import _io, limits  # noqa: E402
 from .params import SleighParams  # noqa: E402
 
-__all__ = ["render_video", "Trail", "RenderError", "CAMERAS"]
+__all__ = ["render_video", "Trail", "RenderError", "CAMERAS", "BACKENDS", "check_backend"]
 
 CAMERAS = ("track", "top", "fixed")
+
+#: The ``MUJOCO_GL`` values that render on this system (egl and osmesa headless, glfw
+#: with a display; cgl, wgl on macOS, Windows).
+BACKENDS = {"Linux": ("egl", "osmesa", "glfw"), "Darwin": ("cgl", "glfw"),
+            "Windows": ("wgl", "glfw")}.get(platform.system(), ("glfw",))
+# what MuJoCo also accepts: its names for its default (glfw) and for no rendering at all
+_GL_DEFAULT = ("", "enable", "enabled", "on", "true", "1") + \
+    (("glx",) if platform.system() == "Linux" else ())
+_GL_OFF = ("disable", "disabled", "off", "false", "0")
 
 
 class RenderError(RuntimeError):
@@ -71,6 +81,33 @@ class Trail:
     def bounds(self):
         a = np.asarray(self.points)
         return a.min(axis=0), a.max(axis=0)
+
+
+def check_backend(*, rendering: bool = True) -> str:
+    """Check ``MUJOCO_GL`` before MuJoCo is imported (it refuses unknown values at import).
+
+    Parameters
+    ----------
+    rendering : bool
+        The run renders: a value that turns rendering off is refused too.
+
+    Returns
+    -------
+    str
+        The value, lower case.
+
+    Raises
+    ------
+    ValueError
+        Naming ``MUJOCO_GL`` and the values that work here.
+    """
+    raw = os.environ.get("MUJOCO_GL", "")
+    gl = raw.lower().strip()
+    if gl in BACKENDS or gl in _GL_DEFAULT or (gl in _GL_OFF and not rendering):
+        return gl
+    off = "" if rendering else ", or disable (no rendering)"
+    raise ValueError(f"MUJOCO_GL must be one of {', '.join(BACKENDS)} (egl and osmesa render "
+                     f"headless, glfw needs a display){off}, got {raw!r}")
 
 
 def _check_size(name, v):

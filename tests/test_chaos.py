@@ -399,3 +399,21 @@ def test_kaplan_yorke_and_identify_attractors_refuse_bad_shapes():
             chaos.identify_attractors(*args)
     with pytest.raises(ValueError, match=r"^codes must have shape \(3,\)"):
         chaos.identify_attractors(tails, e, se, esc, codes=np.zeros(2, int))
+
+
+def test_result_files_with_regime_codes_name_them(tmp_path):
+    from sleigh_mj import _io
+
+    names = chaos.REGIME_NAMES
+    assert names[-1] == "escape" and names[0] == "chaotic" and names[1] == "fixed point"
+    assert names[5] == "period-5" and names[17] == "quasiperiodic" and names[18] == "periodic"
+    out = tmp_path / "r.npz"
+    charts.chart("regime", preset("fig8"), ("mu", 0.8, 0.8, 1), ("nu1", 0.3, 0.3, 1),
+                 out=str(out), transient=0, periods=2, workers=1)
+    d = _io.load_npz(out)
+    assert {int(k): v for k, v in json.loads(str(d["regime_names"])).items()} == names
+    od = tmp_path / "o.npz"
+    assert main(["orbit-diagram", "--vary", "mu:0.8:0.81:2", "--transient", "0", "--keep", "2",
+                 "--lyap-periods", "0", "--out", str(od), "--json"]) == 0
+    d = _io.load_npz(od)
+    assert "regime" in d and json.loads(str(d["regime_names"]))["-1"] == "escape"

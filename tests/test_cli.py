@@ -156,3 +156,68 @@ def test_a_file_in_the_way_of_the_chart_parts_is_exit_2(tmp_path, capsys):
     assert code == 2 and out == "" and len(err.strip().splitlines()) == 1, err
     assert "--out" in err and "c.npz.parts" in err and "is a file" in err, err
     assert sorted(p.name for p in tmp_path.iterdir()) == ["c.npz.parts"]
+
+
+README = __import__("pathlib").Path(__file__).resolve().parents[1] / "README.md"
+
+
+def test_version_prints_and_exits_0(capsys):
+    import sleigh_mj
+
+    code, out, err = run(["--version"], capsys)
+    assert code == 0 and out.strip() == f"sleigh-mj {sleigh_mj.__version__}" and err == ""
+
+
+def test_samples_message_and_readme_say_it_divides_the_steps(tmp_path, capsys):
+    code, out, err = run(["simulate", "--periods", "1", "--samples", "48", "--out",
+                          str(tmp_path / "s.npz")], capsys)
+    assert code == 2 and len(err.strip().splitlines()) == 1
+    assert "--samples must divide the 64 Runge-Kutta steps of a period (16, 32 or 64)" in err, err
+    assert "(16, 32 or 64 at 64 steps" in " ".join(README.read_text().split())
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_readme_cites_only_files_of_the_repository():
+    import re
+
+    root = README.parent
+    for name in set(re.findall(r"`([A-Z][A-Za-z_]*\.md)`", README.read_text())):
+        assert (root / name).exists(), name
+
+
+def _helps():
+    from sleigh_mj.cli import build_parser
+
+    top = build_parser()
+    sub = next(a for a in top._actions if a.__class__.__name__ == "_SubParsersAction")
+    return sub.choices
+
+
+def test_help_of_each_sub_command_shows_every_default():
+    import argparse
+    import re
+
+    for cmd, p in _helps().items():
+        text = p.format_help()
+        for a in p._actions:
+            if not a.option_strings or a.default in (None, False, argparse.SUPPRESS) \
+                    or a.required or a.dest == "help":
+                continue
+            flag = max(a.option_strings, key=len)
+            at = re.search(r"\n  " + re.escape(flag) + r"[ \n]", text)  # its own entry
+            part = text[at.end():].split("\n  -", 1)[0]
+            assert "default" in part, (cmd, flag, part)
+            assert str(a.default) in part.replace("'", ""), (cmd, flag, part)
+
+
+def test_regime_codes_named_in_chart_help_and_readme():
+    from sleigh_mj import chaos
+
+    text = " ".join(_helps()["chart"].format_help().split())
+    readme = " ".join(README.read_text().split())
+    for code, name in chaos.REGIME_NAMES.items():
+        if code > 1 and code <= chaos.MAX_PERIOD:
+            continue  # period-k, named once as a range
+        assert f"{code} {name}" in text, (code, name)
+        assert f"`{code}` {name}" in readme, (code, name)
+    assert "2..16 period-k" in text and "`2..16` period-k" in readme

@@ -73,3 +73,10 @@ def test_model_rejects_bad_input():
         SleighModel(SleighParams(), steps_per_period=3)
     with pytest.raises(ValueError, match="--I0"):
         SleighModel(SleighParams(I0=1e-7))
+
+
+def test_sim_of_params_says_to_build_the_model():
+    from sleigh_mj.fullbody import SleighSim
+
+    with pytest.raises(TypeError, match=r"SleighSim\(SleighModel\(params\)\)"):
+        SleighSim(SleighParams())

@@ -101,3 +101,28 @@ def test_missing_backend_is_one_clear_line(tmp_path):
     assert r.returncode == 1
     assert r.stderr.count("\n") == 1 and "libosmesa6" in r.stderr
     assert not (tmp_path / "y.mp4").exists()
+
+
+@pytest.mark.parametrize("cmd", [["render", "--periods", "0.1"], ["simulate", "--periods", "1"]])
+def test_bad_mujoco_gl_is_one_line_naming_it(tmp_path, cmd):
+    env = {**os.environ, "MUJOCO_GL": "bogus"}
+    out = tmp_path / ("v.mp4" if cmd[0] == "render" else "s.npz")
+    r = subprocess.run([sys.executable, "-m", "sleigh_mj.cli", *cmd, "--out", str(out)],
+                       capture_output=True, text=True, env=env, timeout=120)
+    assert r.returncode == 2, r.stderr
+    assert r.stderr.count("\n") == 1 and "Traceback" not in r.stderr, r.stderr
+    assert "MUJOCO_GL must be one of egl, osmesa, glfw" in r.stderr and "'bogus'" in r.stderr
+    assert not list(tmp_path.iterdir())
+
+
+def test_render_periods_may_be_a_fraction_on_the_command_line_and_in_the_readme(capsys):
+    from pathlib import Path
+
+    from sleigh_mj.cli import build_parser, main
+
+    args = build_parser().parse_args(["render", "--periods", "0.25", "--out", "v.mp4"])
+    assert args.periods == 0.25
+    assert main(["render", "--periods", "-1", "--out", "v.mp4"]) == 2
+    assert "--periods must be a finite number > 0" in capsys.readouterr().err
+    text = " ".join((Path(__file__).resolve().parents[1] / "README.md").read_text().split())
+    assert "for `render` any number `> 0` (fractions of a period)" in text
