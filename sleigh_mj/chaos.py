@@ -37,7 +37,7 @@ __all__ = ["monodromy", "monodromy_batch", "eq24_params", "multipliers", "lyapun
            "lyapunov_batch", "LyapunovResult", "kaplan_yorke", "classify", "Regime",
            "REGIMES", "UNSTABLE_TOL", "CLASSIFY_TAIL", "MAX_PERIOD", "lyapunov_ensemble",
            "identify_attractors", "attractor_tails", "classify_batch", "ATTRACTOR_TAIL",
-           "ENSEMBLE_ORIGINS"]
+           "ENSEMBLE_ORIGINS", "MAX_START_SPREAD", "REGIME_NAMES", "regime_names_json"]
 
 
 #: Points of the running estimate kept by :func:`lyapunov` (log-spaced periods): the
@@ -374,8 +374,20 @@ def kaplan_yorke(exponents) -> float:
     ``L1 >= 0 > L1 + L2`` (a chaotic attractor, or 1 for an invariant curve with
     ``L1 = 0``), and ``2`` (the map's dimension, never more) when ``L1 + L2 >= 0`` (no
     contraction of area); NaN for NaN exponents (escape).
+
+    Raises
+    ------
+    ValueError
+        Unless ``exponents`` holds exactly two real numbers.
     """
-    L1, L2 = sorted((float(exponents[0]), float(exponents[1])), reverse=True)
+    try:
+        e = np.asarray(exponents, dtype=np.float64).ravel()
+    except (TypeError, ValueError):
+        e = None
+    if e is None or e.size != 2 or np.ndim(exponents) != 1:
+        raise ValueError(f"exponents must be the two exponents (L1, L2) of the 2-D map, "
+                         f"got {exponents!r}")
+    L1, L2 = sorted((float(e[0]), float(e[1])), reverse=True)
     if math.isnan(L1) or math.isnan(L2):
         return math.nan
     if L1 < 0:
@@ -396,6 +408,19 @@ REGIMES = {"warning": -2, "escape": -1, "chaotic": 0, "quasiperiodic": 17, "peri
 # contracting orbit (L1 < 0) whose cycle was not resolved: longer than max_period, or
 # not yet converged to CYCLE_TOL; "warning": a full-body (MuJoCo) run that MuJoCo
 # stopped (full-body charts only).
+
+#: Every regime code with its name, ``-2 .. 18`` (what result files store as
+#: ``regime_names``).
+REGIME_NAMES = dict(sorted({**{v: k for k, v in REGIMES.items()}, 1: "fixed point",
+                            **{k: f"period-{k}" for k in range(2, MAX_PERIOD + 1)}}.items()))
+
+
+def regime_names_json() -> str:
+    """:data:`REGIME_NAMES` as a JSON object (code as text -> name), the ``regime_names``
+    entry of every result file that stores regime codes."""
+    import json
+
+    return json.dumps({str(k): v for k, v in REGIME_NAMES.items()})
 
 
 @dataclasses.dataclass
@@ -593,7 +618,18 @@ def identify_attractors(tails: np.ndarray, exponents: np.ndarray, stderr: np.nda
     """
     from scipy.spatial import cKDTree
 
+    tails = np.asarray(tails)
+    if tails.ndim != 3 or tails.shape[1] != 2:
+        raise ValueError(f"tails must have shape (M, 2, B), got shape {tails.shape}")
     M, _, B = tails.shape
+    exponents, stderr = np.asarray(exponents), np.asarray(stderr)
+    escaped = np.asarray(escaped)
+    for name, a, shape in (("exponents", exponents, (2, B)), ("stderr", stderr, (2, B)),
+                           ("escaped", escaped, (B,))) + \
+            ((("codes", np.asarray(codes), (B,)),) if codes is not None else ()):
+        if a.shape != shape:
+            raise ValueError(f"{name} must have shape {shape} (B = {B} orbits, from tails), "
+                             f"got shape {a.shape}")
     if codes is None:
         codes = classify_batch(tails, exponents, escaped)
     labels = np.full(B, -1, dtype=np.int64)
@@ -683,6 +719,10 @@ def identify_attractors(tails: np.ndarray, exponents: np.ndarray, stderr: np.nda
 
 #: Where the starts of :func:`lyapunov_ensemble` are centred.
 ENSEMBLE_ORIGINS = ("attractor", "given")
+#: Largest ``spread`` of :func:`lyapunov_ensemble`: the escape bound of the map
+#: (``|p|, |z| < P_ESCAPE``); a start offset by more has escaped before it begins, and
+#: the uniform offsets of a wider (e.g. 1e308) interval overflow.
+MAX_START_SPREAD = float(K.P_ESCAPE)
 
 
 def _ky_error(L, se):
@@ -731,7 +771,8 @@ def lyapunov_ensemble(params: SleighParams, p0: float = 0.0, q0: float = 0.0, *,
     starts : int
         Number of orbits ``N`` (>= 1).
     spread : float
-        ``R``, the largest offset in ``p`` and in ``q`` (> 0 when ``starts > 1``).
+        ``R``, the largest offset in ``p`` and in ``q``: ``0 < R <= MAX_START_SPREAD``
+        (1e8, the escape bound; ``0`` is also accepted when ``starts == 1``).
     origin : {"attractor", "given"}
     transient, periods, batches, steps
         As in :func:`lyapunov`.
@@ -758,9 +799,10 @@ def lyapunov_ensemble(params: SleighParams, p0: float = 0.0, q0: float = 0.0, *,
     starts, transient, periods = int(starts), int(transient), int(periods)
     if starts < 1:
         raise ValueError(f"--starts must be an integer >= 1, got {starts}")
-    if not (math.isfinite(spread) and spread >= 0.0) or (starts > 1 and spread <= 0.0):
-        raise ValueError(f"--start-spread must be a finite number > 0 with --starts > 1, "
-                         f"got {spread}")
+    if not (math.isfinite(spread) and 0.0 <= spread <= MAX_START_SPREAD) or \
+            (starts > 1 and spread <= 0.0):
+        raise ValueError(f"--start-spread must be a finite number with 0 < R <= "
+                         f"{MAX_START_SPREAD:g}, got {spread}")
     if origin not in ENSEMBLE_ORIGINS:
         raise ValueError(f"--start-from must be one of {', '.join(ENSEMBLE_ORIGINS)}, "
                          f"got {origin!r}")

@@ -158,6 +158,10 @@ def orbit_diagram(params: SleighParams, vary: tuple, *, p0: float = 0.0, q0: flo
                          f"got {vary[0]!r}")
     transient = kernels.check_count(transient, 0, "transient")
     keep = kernels.check_count(keep, 2, "keep")
+    from . import executor as _ex
+
+    workers = _ex.check_workers(workers)
+    _ex.check_scheduler(scheduler)
     lyap_periods = kernels.check_count(lyap_periods, 0, "lyap-periods")
     name, n = vary[0], vary[3]
     flags = "--vary count/--transient/--keep/--lyap-periods"
@@ -176,8 +180,6 @@ def orbit_diagram(params: SleighParams, vary: tuple, *, p0: float = 0.0, q0: flo
     packed = kernels.pack_batch(prm_at)
     steps = kernels.steps_for(packed)  # one step for the whole diagram
     limits.check_run(per_value, steps, n, flags=flags)
-    from . import executor as _ex
-
     # opened first, so a bad or unreachable scheduler fails before any work
     pool = _ex.executor(workers=workers if n > CHUNK else 1, scheduler=scheduler)
     try:
@@ -382,8 +384,9 @@ def chart(kind: str, params: SleighParams, x: tuple, y: tuple, *, out: str,
     threads = kernels.check_count(threads, 1, "threads")
     if not (math.isfinite(p0) and math.isfinite(q0)):
         raise ValueError(f"--p0 and --q0 must be finite numbers, got {p0!r}, {q0!r}")
-    if scheduler is not None:
-        _ex.parse_scheduler(scheduler)  # a malformed value fails before anything else
+    # a malformed scheduler (given or from SLEIGH_MJ_SCHEDULER) fails before anything else
+    _ex.check_scheduler(scheduler)
+    workers = _ex.check_workers(workers)
     opts = {"p0": float(p0), "q0": float(q0), "transient": transient, "periods": periods}
     points = float(x[3]) * y[3]
     flags = "--x/--y counts" if kind == "instability" else "--x/--y counts/--transient/--periods"
@@ -412,6 +415,11 @@ def chart(kind: str, params: SleighParams, x: tuple, y: tuple, *, out: str,
     else:
         limits.check_run(per_point, kernels.DEFAULT_STEPS, points, flags=flags)  # at least
     _io.check_writable(out, "--out")
+    parts = os.fspath(out) + ".parts"
+    if os.path.lexists(parts) and not os.path.isdir(parts):
+        raise ValueError(f"--out {os.fspath(out)!r}: {parts!r} is a file, not a folder (the "
+                         "chart keeps its finished chunks there); remove it or choose "
+                         "another --out")
     xs, ys = _values(x), _values(y)
     X, Y = np.meshgrid(xs, ys)
     fx, fy = X.ravel(), Y.ravel()
@@ -461,7 +469,8 @@ def chart(kind: str, params: SleighParams, x: tuple, y: tuple, *, out: str,
                 extra = _label_basins(res, [chunks[i] for i in range(nchunks)], X.shape)
                 meta.update(basin_fractions=extra["basin_fractions"],
                             attractors=[_jsonable(a) for a in extra["attractors"]])
-            _io.save_npz(out, res, params=params, meta=meta, command=command)
+            _io.save_npz(out, _with_regime_names(res), params=params, meta=meta,
+                         command=command)
             res.update(extra)
         except BaseException:
             _unlock(lock)
@@ -531,6 +540,13 @@ _PART_KEYS = {"instability": ("multiplier_abs", "unstable", "finite"),
               "lyapunov": ("exponents", "stderr", "escaped"),
               "regime": ("exponents", "stderr", "escaped", "regime"),
               "basins": ("exponents", "escaped", "regime", "stderr", "tails")}
+
+
+def _with_regime_names(arrays: dict) -> dict:
+    """``arrays`` plus ``regime_names`` (code -> name, JSON) when they hold regime codes."""
+    if "regime" not in arrays:
+        return arrays
+    return {**arrays, "regime_names": np.array(chaos.regime_names_json())}
 
 
 def _part(parts, i):
@@ -614,7 +630,7 @@ def _compute(chunks, parts, kind, engine, work, starts, opts, steps, size, nchun
             path = _part(parts, i)
             tmp = f"{path}.{os.getpid()}.tmp.npz"  # unique per process
             try:
-                np.savez(tmp, **res)
+                np.savez(tmp, **_with_regime_names(res))
                 os.replace(tmp, path)
             finally:
                 if os.path.exists(tmp):

@@ -430,7 +430,7 @@ class SleighModel:
         if int(steps_per_period) != steps_per_period or steps_per_period < 8:
             raise ValueError(f"--steps-per-period must be an integer >= 8, got {steps_per_period!r}")
         if knife_k is not None and not (math.isfinite(knife_k) and knife_k > 0):
-            raise ValueError(f"--knife-k must be > 0 (damping k), got {knife_k!r}")
+            raise ValueError(f"--knife-k must be finite and > 0 (damping k), got {knife_k!r}")
         if knife_k is not None and scene:
             raise ValueError("scene=True needs the ideal knife (knife_k=None)")
         self.params = params
@@ -531,6 +531,9 @@ class SleighSim:
 
     def __init__(self, model: SleighModel, *, p0: float = 0.0, q0: float = 0.0,
                  tau0: float = 0.0, x0: float = 0.0, y0: float = 0.0, phi0: float = 0.0):
+        if not isinstance(model, SleighModel):
+            raise TypeError(f"SleighSim needs a compiled SleighModel, got "
+                            f"{type(model).__name__}: use SleighSim(SleighModel(params))")
         self.sm = model
         self.model = model.model
         self.data = mujoco.MjData(self.model)

@@ -40,6 +40,7 @@ from .params import SleighParams
 
 __all__ = [
     "rhs_pq",
+    "sample_counts",
     "rhs_z",
     "pq_to_z",
     "z_to_pq",
@@ -115,6 +116,17 @@ def rhs_z(tau: float, y, params: SleighParams) -> np.ndarray:
     return dy
 
 
+def sample_counts(steps: int, least: int = 16) -> str:
+    """The sample counts a period of ``steps`` steps allows, as text: its even divisors
+    ``>= least`` (``"16, 32 or 64"`` at 64 steps; the first six, then "...")."""
+    ok = [n for n in range(max(2, least), int(steps) + 1, 2) if steps % n == 0]
+    if not ok:
+        return f"none >= {least}"
+    if len(ok) > 6:
+        return ", ".join(map(str, ok[:6])) + ", ..."
+    return ", ".join(map(str, ok[:-1])) + (" or " if len(ok) > 1 else "") + str(ok[-1])
+
+
 def rhs_pq(tau: float, y, params: SleighParams) -> np.ndarray:
     """Right-hand side of eq 7, with ``u, w`` from eq 8.
 
@@ -128,8 +140,19 @@ def rhs_pq(tau: float, y, params: SleighParams) -> np.ndarray:
     -------
     ndarray, shape (2,)
         ``[dp/dtau, dq/dtau]``.
+
+    Raises
+    ------
+    ValueError
+        Unless ``y`` is two real numbers.
     """
-    f = _flow(tau, float(y[0]), float(y[1]), params)
+    try:
+        a = None if np.iscomplexobj(y) else np.asarray(y, dtype=np.float64)
+    except (TypeError, ValueError):
+        a = None
+    if a is None or a.shape != (2,):
+        raise ValueError(f"y must be [p, q], two real numbers (shape (2,)), got {y!r}")
+    f = _flow(tau, float(a[0]), float(a[1]), params)
     return np.array([float(f[2]), float(f[4])])
 
 
@@ -335,7 +358,8 @@ def trajectory(params: SleighParams, p0: float = 0.0, q0: float = 0.0, periods: 
     tau0 = K.check_tau0(tau0)
     steps = K.resolve_steps(steps, params)
     if int(samples) != samples or samples < 2 or samples % 2 or steps % samples:
-        raise ValueError(f"--samples must be even and divide steps={steps}, got {samples}")
+        raise ValueError(f"--samples must divide the {steps} Runge-Kutta steps of a period "
+                         f"({sample_counts(steps)}), got {samples}")
     limits.check_run(periods, steps)
     # the kernel's (m, 5) array and the nine result columns
     limits.check_memory(8.0 * 14 * (periods * samples + 1), flags="--periods")

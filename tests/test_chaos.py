@@ -438,3 +438,57 @@ def test_instability_chart_marks_non_finite_matrices(tmp_path):
     png = tmp_path / "i.png"
     charts.plot_chart(res, kind="instability", x_name="nu1", y_name="mu", path=str(png))
     assert png.stat().st_size > 1000
+
+
+def test_start_spread_is_bounded_so_the_offsets_cannot_overflow(capsys):
+    prm = preset("fig2")
+    for bad in (1e308, 1.0000001e8, math.inf, -1.0):
+        with pytest.raises(ValueError, match=r"--start-spread must be a finite number with "
+                                             r"0 < R <= 1e\+08"):
+            chaos.lyapunov_ensemble(prm, starts=2, spread=bad, transient=0, periods=2)
+    assert main(["lyapunov", "--starts", "2", "--start-spread", "1e308", "--transient", "0",
+                 "--periods", "2", "--json"]) == 2
+    io = capsys.readouterr()
+    assert io.out == "" and "Traceback" not in io.err
+    assert io.err.count("\n") == 1 and "--start-spread" in io.err and "1e+08" in io.err
+    r = chaos.lyapunov_ensemble(prm, starts=2, spread=1e8, origin="given", transient=0,
+                                periods=2)  # the upper end runs (its offset start escapes)
+    assert r["starts"] == 2
+
+
+def test_kaplan_yorke_and_identify_attractors_refuse_bad_shapes():
+    for bad in ([], [0.5], [0.1, -0.2, -0.3]):
+        with pytest.raises(ValueError, match=r"^exponents must be the two exponents"):
+            chaos.kaplan_yorke(bad)
+    assert chaos.kaplan_yorke([0.1, -0.2]) == 1.5
+    tails = np.zeros((chaos.ATTRACTOR_TAIL, 2, 3))
+    e, se, esc = np.zeros((2, 3)), np.zeros((2, 3)), np.zeros(3, bool)
+    cases = [
+        ((tails, e[:, :2], se, esc), r"^exponents must have shape \(2, 3\)"),
+        ((tails, e, se[:, :2], esc), r"^stderr must have shape \(2, 3\)"),
+        ((tails, e, se, esc[:2]), r"^escaped must have shape \(3,\)"),
+        ((tails[:, :1], e, se, esc), r"^tails must have shape \(M, 2, B\)"),
+    ]
+    for args, match in cases:
+        with pytest.raises(ValueError, match=match):
+            chaos.identify_attractors(*args)
+    with pytest.raises(ValueError, match=r"^codes must have shape \(3,\)"):
+        chaos.identify_attractors(tails, e, se, esc, codes=np.zeros(2, int))
+
+
+def test_result_files_with_regime_codes_name_them(tmp_path):
+    from sleigh_mj import _io
+
+    names = chaos.REGIME_NAMES
+    assert names[-1] == "escape" and names[0] == "chaotic" and names[1] == "fixed point"
+    assert names[5] == "period-5" and names[17] == "quasiperiodic" and names[18] == "periodic"
+    out = tmp_path / "r.npz"
+    charts.chart("regime", preset("fig8"), ("mu", 0.8, 0.8, 1), ("nu1", 0.3, 0.3, 1),
+                 out=str(out), transient=0, periods=2, workers=1)
+    d = _io.load_npz(out)
+    assert {int(k): v for k, v in json.loads(str(d["regime_names"])).items()} == names
+    od = tmp_path / "o.npz"
+    assert main(["orbit-diagram", "--vary", "mu:0.8:0.81:2", "--transient", "0", "--keep", "2",
+                 "--lyap-periods", "0", "--out", str(od), "--json"]) == 0
+    d = _io.load_npz(od)
+    assert "regime" in d and json.loads(str(d["regime_names"]))["-1"] == "escape"

@@ -413,3 +413,41 @@ def test_skate_drag_along_the_blade_grows_with_the_load():
     for load, e in ((1.0, 3.75e-2), (0.1, 3.72e-3), (0.01, 3.42e-4)):
         r = knives.validate(FIG2, "skate", periods=10, load=load)
         assert r["p_rel_err"] == pytest.approx(e, rel=0.2), (load, r["p_rel_err"])
+
+def test_native_model_out_of_reach_names_the_flags_that_cause_it():
+    """A geometry whose added bodies cannot fit inside any I0 of the range names the length
+    that is too far (--a here) and a range of it that works, never an I0 beyond I0's range."""
+    with pytest.raises(ValueError) as e:
+        knives.NativeModel(SleighParams(a=-1e5), "wheel")
+    msg = str(e.value)
+    assert msg.startswith("--a must be in [") and "--I0 must be" not in msg, msg
+    lo, hi = (float(v) for v in msg.split("[", 1)[1].split("]", 1)[0].split(", "))
+    assert lo < 0 < hi
+    for a in (lo, hi, 0.5 * lo, 0.5 * hi):  # the bounds given are met: the model compiles
+        knives.NativeModel(SleighParams(a=a), "wheel")
+    # reachable by raising I0: then --I0 and the length are both offered
+    with pytest.raises(ValueError, match=r"^--I0 must be > [\d.e+]+ or --a in \[") as e:
+        knives.NativeModel(SleighParams(a=500.0), "wheel")
+    need = float(str(e.value).split("> ", 1)[1].split(" ", 1)[0])
+    assert need < 1e6
+    knives.NativeModel(SleighParams(a=500.0, I0=need), "wheel")
+    with pytest.raises(ValueError, match=r"--mu must satisfy 1e-05 < mu"):
+        knives.NativeModel(SleighParams(mu=1e-6), "damper")
+    with pytest.raises(ValueError, match=r"--mu must satisfy .* mu < 0.99989"):
+        knives.NativeModel(SleighParams(mu=0.99995), "wheel")
+
+
+def test_native_settings_and_drive_refused_in_the_librarys_words():
+    with pytest.raises(ValueError, match=r"^--noslip must be an integer in 0\.\.1000, got"):
+        knives.NativeModel(FIG2, "skate", noslip=10**12)
+    with pytest.raises(ValueError, match=r"^--sweep noslip needs HI <= 1000"):
+        knives.parse_sweep("skate", "noslip:1:1e12:3")
+    with pytest.raises(ValueError, match=r"^--drive must be one of prescribed, yoke; got 'bogus'"):
+        knives.simulate(FIG2, "damper", drive="bogus", periods=1)
+    with pytest.raises(ValueError, match=r"^--knife must be one of damper, skate, wheel"):
+        knives.simulate(FIG2, "bogus", periods=1)
+    for v in (math.inf, -math.inf, math.nan, 0.0):
+        with pytest.raises(ValueError, match=r"^--knife-k must be finite and > 0"):
+            knives.check_knife("damper", None, v)
+        with pytest.raises(ValueError, match=r"^--knife-k must be finite and > 0"):
+            knives.NativeModel(FIG2, "damper", k=v)
