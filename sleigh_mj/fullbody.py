@@ -41,6 +41,7 @@ from __future__ import annotations
 
 import ctypes
 import glob
+import contextlib
 import math
 import os
 import threading
@@ -55,7 +56,7 @@ from . import _layout, reduced
 from .params import MUJOCO_LIMITS, SleighParams, in_range, range_text
 
 __all__ = ["SleighModel", "SleighSim", "MODEL_DIR", "MuJoCoWarning", "ConstraintLost",
-           "check_health", "check_params",
+           "check_health", "check_params", "mujoco_warnings",
            "install_constraint", "uninstall_constraint"]
 
 MODEL_DIR = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "models")
@@ -78,13 +79,55 @@ class MuJoCoWarning(RuntimeError):
     """MuJoCo reported a warning (instability, bad values) during stepping."""
 
 
+_captured: list[str] = []
+_capture_depth = [0]
+
+
+def _record_warning(text) -> None:  # never raises: an exception here would abort MuJoCo
+    if len(_captured) < 64:
+        _captured.append(" ".join(str(text).split()))
+
+
+@contextlib.contextmanager
+def mujoco_warnings():
+    """While sleigh_mj steps MuJoCo, MuJoCo's warnings are kept instead of printed.
+
+    MuJoCo's default handler prints ``WARNING: ...`` and appends it to ``MUJOCO_LOG.TXT``
+    in the current folder, and after a bad acceleration it resets the state, so the time
+    read afterwards is not the time of the warning.  Inside this context the handler only
+    records the text (which carries MuJoCo's own ``Time = ...``), and :func:`check_health`
+    puts the first such text into its one-line :class:`MuJoCoWarning`.  The previous
+    handler is restored on leaving; the texts are cleared on entering.
+    """
+    if _capture_depth[0]:  # nested: the outer context keeps the texts
+        _capture_depth[0] += 1
+        try:
+            yield _captured
+        finally:
+            _capture_depth[0] -= 1
+        return
+    prev = mujoco.get_mju_user_warning()
+    _captured.clear()
+    mujoco.set_mju_user_warning(_record_warning)
+    _capture_depth[0] = 1
+    try:
+        yield _captured
+    finally:
+        _capture_depth[0] = 0
+        mujoco.set_mju_user_warning(prev)
+
+
 def check_health(d, *, advice: str, ignore=()) -> None:
     """Raise :class:`MuJoCoWarning` if MuJoCo warned (other than ``ignore``) or the state of
-    ``d`` (an ``mjData``) is not finite; ``advice`` says what to change."""
+    ``d`` (an ``mjData``) is not finite; ``advice`` says what to change.  Where MuJoCo's own
+    text was kept (:func:`mujoco_warnings`) the message quotes it, with the time of the
+    warning (MuJoCo resets the state after an instability, so ``d.time`` is later)."""
     for i, w in enumerate(d.warning):
         if w.number > 0 and mujoco.mjtWarning(i) not in ignore:
-            raise MuJoCoWarning(f"MuJoCo warning {mujoco.mjtWarning(i).name} at tau = "
-                                f"{d.time:.6g} (info {w.lastinfo}); the run is unstable, "
+            name = mujoco.mjtWarning(i).name
+            said = next((t for t in _captured if t), "")
+            where = f"MuJoCo: {said.rstrip('.')}" if said else f"at tau = {d.time:.6g}"
+            raise MuJoCoWarning(f"MuJoCo warning {name} ({where}); the run is unstable, "
                                 f"{advice}")
     if not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()):
         raise MuJoCoWarning(f"non-finite state at tau = {d.time:.6g}")
@@ -159,7 +202,10 @@ _INT_IMPLICITFAST = int(mujoco.mjtIntegrator.mjINT_IMPLICITFAST)
     _OD["qfrc_applied"], _OD["site_xmat"], _OD["userdata"], _OD["time"])
 
 
-@nb.njit(nogil=True)
+# error_model="numpy": a division by zero in the callback gives inf/nan (which MuJoCo's
+# acceleration check then reports as one warning) instead of a Python exception, which a
+# cfunc cannot raise and numba would print as "Exception ignored" at every call
+@nb.njit(nogil=True, error_model="numpy")
 def _damper_drive(m, d, c):
     """The exact drive of a model whose knife edge is a native lateral damper, solved with
     the implicit integrator's own matrix (``models/sleigh_damper.xml``).
@@ -259,7 +305,7 @@ def _damper_drive(m, d, c):
     ctrl[kd] = (b2 - ud[nv + iev]) / ud[2 * nv + iev]
 
 
-@nb.cfunc(types.void(types.int64, types.int64), nopython=True)
+@nb.cfunc(types.void(types.int64, types.int64), nopython=True, error_model="numpy")
 def _constraint_cb(m, d):
     if nb.carray(_i64p(m + _M_NNUM), 1)[0] < 1:
         return
@@ -574,11 +620,13 @@ class SleighSim:
                     self.model.opt.integrator not in (_INT_IMPLICIT, _INT_IMPLICITFAST):
                 raise ValueError("the damper model's exact drive is solved for the implicit "
                                  "integrators: set opt.integrator to implicit or implicitfast")
-        mujoco.mj_step(self.model, self.data, nstep=int(n))
-        mujoco.mj_forward(self.model, self.data)
-        self._check()
+        with mujoco_warnings():
+            mujoco.mj_step(self.model, self.data, nstep=int(n))
+            mujoco.mj_forward(self.model, self.data)
+            self.health_check()
 
-    def _check(self) -> None:
+    def health_check(self) -> None:
+        """Raise :class:`MuJoCoWarning` if MuJoCo warned or the state is not finite."""
         check_health(self.data, advice="reduce the timestep (--steps-per-period) or the horizon")
 
     # state out, by name

@@ -45,7 +45,7 @@ import mujoco
 import numpy as np
 
 from . import chaos, kernels, knives
-from .fullbody import SleighModel, SleighSim
+from .fullbody import SleighModel, SleighSim, mujoco_warnings
 from .params import SleighParams
 
 __all__ = ["chunk", "KNIVES", "DEFAULT_STEPS_PER_PERIOD", "BATCHES", "TAIL", "D0",
@@ -212,7 +212,8 @@ def chunk(kind: str, params: list, opts: dict) -> dict:
                 # start for every run: the same numbers whichever thread's MjData runs it
                 kw = dict(control=sims[0].model.key_ctrl[0][None, None, :],
                           initial_warmstart=np.zeros((len(sims), sims[0].model.nv)))
-            out, _ = pool.rollout([s.model for s in sims], datas, start, nstep=spp, **kw)
+            with mujoco_warnings():  # a warned run is a category: MuJoCo's text not printed
+                out, _ = pool.rollout([s.model for s in sims], datas, start, nstep=spp, **kw)
             final = out[:, -1]
             # rollout freezes a run at a MuJoCo warning: its time falls short
             bad = ~np.isfinite(final).all(axis=1) | (final[:, 0] < t_end - 0.5 * np.array(

@@ -50,11 +50,11 @@ import mujoco
 import numpy as np
 
 from . import _io, limits, reduced
-from .fullbody import (MODEL_DIR, PARTICLE_INERTIA, MuJoCoWarning, check_health,
+from .fullbody import (MODEL_DIR, PARTICLE_INERTIA, MuJoCoWarning, check_health, mujoco_warnings,
                        uninstall_constraint)
 from .params import SleighParams
 
-__all__ = ["KNIVES", "DRIVES", "SWEEPS", "MODEL_FILES", "NativeModel", "NativeSim",
+__all__ = ["KNIVES", "DRIVES", "KNIFE_K_LIMITS", "SWEEPS", "MODEL_FILES", "NativeModel", "NativeSim",
            "simulate", "validate", "check_knife", "check_run", "realize", "parse_sweep",
            "fit_order", "summarize", "DEFAULTS", "SATURATION", "REALIZE_CASES", "realize_point",
            "renormalise", "settings_for"]
@@ -89,6 +89,16 @@ WHEEL_RADIUS = 0.05
 SERVO_OMEGA = 200.0    # the servo's natural frequency: kp = I_c*SERVO_OMEGA**2
 
 
+#: ``--knife-k`` of each physical knife: the damper's ``k`` and a contact's friction
+#: coefficient, ``(lo, hi)`` with ``lo < k <= hi`` for the damper (any ``k > 0``; up to 1e12
+#: the exact drive's matrix ``M - h*qDeriv`` stays far from overflow, at 1e308 its solve
+#: divides by inf) and ``lo <= f <= hi`` for the contacts (MuJoCo clamps a friction
+#: coefficient below ``mjMINMU``; above 1e6 the cone's anisotropy is beyond what the solver
+#: resolves at tolerance 1e-15).
+KNIFE_K_LIMITS = {"damper": (0.0, 1e12), "skate": (mujoco.mjMINMU, 1e6),
+                  "wheel": (mujoco.mjMINMU, 1e6)}
+
+
 def check_knife(knife: str, drive: str | None = None, knife_k: float | None = None) -> str:
     """Validate a ``(knife, drive, knife_k)`` choice; return the drive (defaulted).
 
@@ -112,8 +122,13 @@ def check_knife(knife: str, drive: str | None = None, knife_k: float | None = No
     if knife_k is not None:
         if knife == "ideal":
             raise ValueError("--knife-k needs a physical knife (damper, skate or wheel)")
-        if not (math.isfinite(knife_k) and knife_k > 0):
-            raise ValueError(f"--knife-k must be > 0 (damping k, or friction coefficient), "
+        lo, hi = KNIFE_K_LIMITS[knife]
+        if knife == "damper":
+            ok, rng = lo < knife_k <= hi, f"{lo:g} < k <= {hi:g} (the damping k)"
+        else:
+            ok, rng = lo <= knife_k <= hi, f"{lo:g} <= friction <= {hi:g}"
+        if not (isinstance(knife_k, (int, float)) and math.isfinite(knife_k) and ok):
+            raise ValueError(f"--knife-k must be finite and satisfy {rng} for --knife {knife}, "
                              f"got {knife_k!r}")
     return drive
 
@@ -407,13 +422,19 @@ class NativeSim:
         MuJoCoWarning
             If MuJoCo reported a warning or the state is not finite.
         """
-        if int(n) > 1:
-            mujoco.mj_step(self.model, self.data, nstep=int(n) - 1)
-        # the lateral axis at the start of the last step: the implicit step holds the slip
-        # along it (the platform turns by w*h during the step), see contact()
-        self._e_eta = self.data.site_xmat[self.sm.ids["knife_site"]].reshape(3, 3)[:, 1].copy()
-        mujoco.mj_step(self.model, self.data)
-        mujoco.mj_forward(self.model, self.data)
+        with mujoco_warnings():
+            if int(n) > 1:
+                mujoco.mj_step(self.model, self.data, nstep=int(n) - 1)
+            # the lateral axis at the start of the last step: the implicit step holds the
+            # slip along it (the platform turns by w*h during the step), see contact()
+            self._e_eta = self.data.site_xmat[self.sm.ids["knife_site"]].reshape(3, 3)[:, 1].copy()
+            mujoco.mj_step(self.model, self.data)
+            mujoco.mj_forward(self.model, self.data)
+            self.health_check()
+
+    def health_check(self) -> None:
+        """Raise :class:`MuJoCoWarning` if MuJoCo warned (a full contact buffer aside) or the
+        state is not finite."""
         check_health(self.data, advice="raise --steps-per-period or soften the knife",
                      ignore=(mujoco.mjtWarning.mjWARN_CONTACTFULL,))
 
@@ -522,8 +543,10 @@ def _run_sampled(m, d, sim, *, periods: int, samples: int, steps: int, record, d
     with _io.progress(n - 1, desc=desc, quiet=quiet) as bar:
         for i in range(1, n):
             t0 = time.perf_counter()
-            mujoco.mj_step(m, d, nstep=per - 1)
-            spent += time.perf_counter() - t0
+            with mujoco_warnings():
+                mujoco.mj_step(m, d, nstep=per - 1)
+                spent += time.perf_counter() - t0
+                sim.health_check()  # MuJoCo's own text and time, before more steps
             if before_last is not None:
                 before_last()
             sim.step(1)

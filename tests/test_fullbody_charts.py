@@ -146,7 +146,7 @@ def test_cli_physical_knife_chart_bad_combinations(tmp_path, capsys):
                          (["--engine", "mujoco", "--knife", "blade"], "--knife must be one of"),
                          (["--engine", "mujoco", "--knife-k", "5"], "--knife-k needs a physical"),
                          (["--engine", "mujoco", "--knife", "damper", "--knife-k", "-1"],
-                          "--knife-k must be > 0")):
+                          "--knife-k must be finite and satisfy 0 < k <= 1e+12")):
         bad = tmp_path / "bad.npz"
         assert main(["chart", "--kind", "lyapunov", *extra, "--x", "mu:0.85:0.9:2",
                      "--y", "nu1:0.3:0.4:1", "--out", str(bad)]) == 2, extra

@@ -2,6 +2,7 @@
 
 import math
 import os
+import re
 
 import mujoco
 import numpy as np
@@ -413,3 +414,63 @@ def test_skate_drag_along_the_blade_grows_with_the_load():
     for load, e in ((1.0, 3.75e-2), (0.1, 3.72e-3), (0.01, 3.42e-4)):
         r = knives.validate(FIG2, "skate", periods=10, load=load)
         assert r["p_rel_err"] == pytest.approx(e, rel=0.2), (load, r["p_rel_err"])
+
+
+# --- hardening: a knife's k that the model can compute, MuJoCo's warnings as one line ------
+
+@pytest.mark.parametrize("knife, drive, k", [
+    ("damper", "prescribed", 1e308), ("damper", "yoke", 1e13), ("damper", "yoke", 0.0),
+    ("skate", "yoke", 1e7), ("wheel", "yoke", 1e-6), ("wheel", "yoke", math.inf),
+    ("skate", "yoke", math.nan)])
+def test_knife_k_beyond_what_the_model_computes_is_refused(knife, drive, k, capsys):
+    from sleigh_mj.cli import main
+
+    lo, hi = knives.KNIFE_K_LIMITS[knife]
+    with pytest.raises(ValueError, match="--knife-k must be finite and satisfy .*" + re.escape(f"{hi:g}")):
+        knives.validate(FIG2, knife, drive=drive, knife_k=k, periods=1)
+    assert main(["validate", "--knife", knife, "--drive", drive, "--knife-k", repr(k),
+                 "--periods", "1", "--json"]) == 2
+    cap = capsys.readouterr()
+    lines = cap.err.strip().splitlines()
+    assert len(lines) == 1 and "--knife-k" in lines[0] and f"{hi:g}" in lines[0], cap.err
+    assert cap.out == ""
+
+
+def test_knife_k_at_its_bounds_computes():
+    for knife, k in (("damper", knives.KNIFE_K_LIMITS["damper"][1]),
+                     ("wheel", knives.KNIFE_K_LIMITS["wheel"][1]),
+                     ("skate", knives.KNIFE_K_LIMITS["skate"][0])):
+        drive = "prescribed" if knife == "damper" else "yoke"
+        r = knives.validate(FIG2, knife, drive=drive, knife_k=k, periods=1)
+        assert math.isfinite(r["p_rel_err"]), (knife, k)
+
+
+def test_no_exception_escapes_the_compiled_callback(capfd):
+    # k = 1e308 makes the exact drive's solve divide by inf: the callback gives nan (numba's
+    # numpy error model), MuJoCo's acceleration check sees it, and the step raises one
+    # MuJoCoWarning; nothing is printed ("Exception ignored" tracebacks were, at every call)
+    sm = fullbody.SleighModel(FIG2, steps_per_period=400, knife_k=1e308)
+    sim = fullbody.SleighSim(sm)
+    with pytest.raises(fullbody.MuJoCoWarning, match=r"MuJoCo: Nan, Inf or huge value"):
+        sim.step(400)
+    out, err = capfd.readouterr()
+    assert "Exception ignored" not in err and "Traceback" not in err and "WARNING" not in out
+
+
+def test_mujoco_instability_is_one_line_with_mujocos_text_and_time(tmp_path):
+    # a damper too stiff for the default step: MuJoCo warns of a bad acceleration and resets
+    # the state; the error quotes MuJoCo's text, with the time it happened, MuJoCo's own
+    # WARNING line is not printed, and no MUJOCO_LOG.TXT appears in the current folder
+    import subprocess
+    import sys
+
+    p = subprocess.run([sys.executable, "-m", "sleigh_mj.cli", "validate", "--knife", "damper",
+                        "--knife-k", "1e10", "--periods", "2", "--json"], cwd=tmp_path,
+                       capture_output=True, text=True, timeout=300)
+    assert p.returncode == 1, p.stderr
+    lines = p.stderr.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in p.stderr, p.stderr
+    m = re.search(r"MuJoCo: Nan, Inf or huge value in \w+ .*Time = ([\d.]+)", lines[0])
+    assert m and 0 < float(m.group(1)) < 4 * math.pi, lines[0]
+    assert "WARNING" not in p.stdout and p.stdout == ""
+    assert not (tmp_path / "MUJOCO_LOG.TXT").exists()
