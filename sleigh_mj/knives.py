@@ -54,7 +54,7 @@ from .fullbody import (MODEL_DIR, PARTICLE_INERTIA, MuJoCoWarning, check_health,
                        uninstall_constraint)
 from .params import SleighParams
 
-__all__ = ["KNIVES", "DRIVES", "KNIFE_K_LIMITS", "SWEEPS", "MODEL_FILES", "NativeModel", "NativeSim",
+__all__ = ["KNIVES", "DRIVES", "KNIFE_K_LIMITS", "FOLLOW_TOL", "SWEEPS", "MODEL_FILES", "NativeModel", "NativeSim",
            "simulate", "validate", "check_knife", "check_run", "realize", "parse_sweep",
            "fit_order", "summarize", "DEFAULTS", "SATURATION", "REALIZE_CASES", "realize_point",
            "renormalise", "settings_for"]
@@ -80,6 +80,9 @@ DEFAULTS = {
 }
 #: A contact is counted as sliding when its lateral friction uses this share of the cone.
 SATURATION = 0.99
+#: A knife "holds" only if its sleigh follows the reduced model: ``p_rel_err`` at most this
+#: (a sleigh that does not move at all has 1; the damper at ``k = 1`` has 0.23 at Fig 2).
+FOLLOW_TOL = 0.5
 
 CRANK_INERTIA = 0.1    # about its own axis (at most I0/2); compensated in the platform's inertia
 CRANK_MASS = 1e-6
@@ -727,6 +730,9 @@ def summarize(full: dict, red, knife: str) -> dict:
     if lifted:
         bad.append(f"lifts off (no contact in {(full['ncon'][late] == 0).mean():.1%} of "
                    f"samples, normal force down to {out['normal_force_min']:.3g})")
+    if not out["p_rel_err"] <= FOLLOW_TOL:  # nan included
+        bad.insert(0, f"does not follow the reduced model (p error {out['p_rel_err']:.3g} > "
+                      f"{FOLLOW_TOL:g})")
     out["knife_verdict"] = " and ".join(bad) if bad else "holds"
     return out
 
@@ -776,7 +782,8 @@ def parse_sweep(knife: str, text: str) -> tuple[str, np.ndarray]:
     Raises
     ------
     ValueError
-        Unknown name for that knife, a bound <= 0 (``noslip`` >= 1), ``N < 2``.
+        Unknown name for that knife, a bound <= 0 (``noslip`` >= 1), ``N < 2``, or ``noslip``
+        counts that round to repeated integers.
     """
     if knife not in SWEEPS:
         raise ValueError(f"--knife must be one of {', '.join(SWEEPS)} for --sweep; got {knife!r}")
@@ -798,7 +805,11 @@ def parse_sweep(knife: str, text: str) -> tuple[str, np.ndarray]:
                          f"2 <= N <= 64, got {text!r}")
     vals = np.geomspace(lo, hi, n)
     if name == "noslip":
-        vals = np.unique(np.round(vals))
+        vals = np.round(vals)
+        if len(np.unique(vals)) < n:
+            shown = ", ".join(f"{v:g}" for v in vals)
+            raise ValueError(f"--sweep {text}: the iteration counts round to repeated values "
+                             f"({shown}); widen LO:HI or lower N")
     return name, vals
 
 

@@ -474,3 +474,34 @@ def test_mujoco_instability_is_one_line_with_mujocos_text_and_time(tmp_path):
     assert m and 0 < float(m.group(1)) < 4 * math.pi, lines[0]
     assert "WARNING" not in p.stdout and p.stdout == ""
     assert not (tmp_path / "MUJOCO_LOG.TXT").exists()
+
+
+def test_a_sleigh_that_does_not_follow_is_never_said_to_hold(monkeypatch):
+    # the verdict reads the error, not only saturation and lift-off: a skate whose friction
+    # is far beyond what the solver resolves "held" with p_rel_err 28.7 (1e8; refused now), so
+    # a sleigh that stays at rest is made here by stopping its drive: p error 1, never "holds"
+    r = knives.validate(FIG2, "skate", periods=2)
+    assert r["knife_verdict"] == "holds" and r["p_rel_err"] <= knives.FOLLOW_TOL
+    real = knives.simulate
+
+    def frozen(*a, **kw):
+        out = real(*a, **kw)
+        out["p"] = np.zeros_like(out["p"])
+        return out
+
+    monkeypatch.setattr(knives, "simulate", frozen)
+    r = knives.validate(FIG2, "skate", periods=2)
+    assert r["p_rel_err"] == pytest.approx(1.0)
+    assert r["knife_verdict"].startswith("does not follow the reduced model (p error 1 > 0.5)")
+
+
+def test_noslip_sweep_whose_counts_repeat_is_refused(capsys):
+    from sleigh_mj.cli import main
+
+    with pytest.raises(ValueError, match=r"round to repeated values \(1, 1, 1\)"):
+        knives.parse_sweep("skate", "noslip:1:1.4:3")
+    assert main(["realize", "--knife", "skate", "--sweep", "noslip:1:1.4:3", "--preset",
+                 "fig2", "--periods", "1", "--json"]) == 2
+    cap = capsys.readouterr()
+    assert len(cap.err.strip().splitlines()) == 1 and "--sweep" in cap.err and cap.out == ""
+    assert knives.parse_sweep("skate", "noslip:1:4:2")[1].tolist() == [1.0, 4.0]
