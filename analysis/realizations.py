@@ -43,7 +43,7 @@ def main(out_dir, *, quick=False, workers=None):
         v = np.array(r["sweep"]["values"])
         e = np.array([p["p_rel_err"] for p in r["points"]])
         solref = r["sweep"]["name"] == "solref"
-        x, order = (1 / v, -r["order"]) if solref else (v, r["order"])
+        x, order = (1 / v if solref else v), r["order"]  # realize fits against 1/solref
         ax.loglog(x, e, "o-", label=f"{kn} ({'1/solref' if solref else 'k'}), order {order:.2f}")
         if kn == "damper":
             ax.loglog(v, e[0] * v[0] / v, "k--", lw=0.8, label="1/k")

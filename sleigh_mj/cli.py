@@ -333,13 +333,23 @@ def cmd_realize(args):
     if args.json:
         emit(out)
         return
-    print(f"convergence of knife '{out['knife']}' (drive '{out['drive']}') in {out['sweep']['name']} "
-          f"(order {out['order']:.3g} over {out['order_points']} points above the floor)")
-    for v, pt in zip(out["sweep"]["values"], out["points"]):
-        sat = pt["friction_saturated_fraction"]
-        print(f"  {out['sweep']['name']}={v:<10.4g} p {pt['p_rel_err']:.2e}  q {pt['q_rel_err']:.2e}"
-              f"  F {pt['F_rel_err']:.2e}  slip {pt['slip_speed_max']:.2e}"
-              + ("" if sat is None else f"  saturated {sat:.1%}"))
+    name = out["sweep"]["name"]
+    print(f"convergence of knife '{out['knife']}' (drive '{out['drive']}') in {name} "
+          f"(order {out['order']:.3g} against {out['order_against']}, positive where the error "
+          f"falls as the knife stiffens, over {out['order_points']} points above the floor)")
+    for case, spec in out["cases"].items():
+        print(f"  {case}: {spec['periods']} periods from p = {spec['p0']:g}, q = {spec['q0']:g}")
+        for v, pt in zip(out["sweep"]["values"], out["points"]):
+            r = pt if case in ("fig2", "run") else pt[case]
+            head = f"    {name}={v:<10.4g}"
+            if not math.isfinite(r["p_rel_err"]):
+                print(f"{head} {r['knife_verdict']}")
+                continue
+            sat = r["friction_saturated_fraction"]
+            verdict = "" if r["knife_verdict"] == "holds" else f"  ({r['knife_verdict']})"
+            print(f"{head} p {r['p_rel_err']:.2e}  q {r['q_rel_err']:.2e}"
+                  f"  F {r['F_rel_err']:.2e}  slip {r['slip_speed_max']:.2e}"
+                  + ("" if sat is None else f"  saturated {sat:.1%}") + verdict)
 
 
 def _attractor_summary(a):
@@ -627,7 +637,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--knife", required=True, help="damper, skate or wheel")
     p.add_argument("--sweep", required=True,
                    help="NAME:LO:HI:N, a log grid (damper: k; skate: friction, solref, "
-                        "impratio, noslip; wheel: friction, solref)")
+                        "impratio, noslip; wheel: friction, solref); the fitted order is "
+                        "against the stiffness (1/solref for solref, the value otherwise), "
+                        "positive where the error falls as the knife stiffens")
     p.add_argument("--periods", type=_int_range("periods", 1), default=None,
                    help="periods of the run (default 100 at Fig 2, 5 at Fig 10g)")
     p.add_argument("--drive", default=None,

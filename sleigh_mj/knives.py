@@ -894,8 +894,9 @@ def realize(knife: str, sweep: str, *, params: SleighParams | None = None,
     of each point) and at Fig 10g over 5 periods from ``p = 0.5, q = 0`` (the
     point's ``fig10g``); with ``params`` only that one case, from rest (or
     ``p = 0.5`` if the parameters are those of Fig 10g).  With ``out`` every point is
-    saved atomically in ``<out>.parts/`` as it finishes, and a rerun skips the points
-    found there.  The points are chunks of the sweep executor (:mod:`executor`:
+    saved atomically in ``<out>.parts/`` as it finishes, and a rerun after an interruption
+    skips the points found there; once the result is written the parts are removed (as a
+    chart's), and the result keeps every run's executor (``executor_runs``).  The points are chunks of the sweep executor (:mod:`executor`:
     ``workers`` local processes or the Dask ``scheduler``); the numbers do not
     depend on which runs them, and ``<out>.parts/runs.json`` records each run's.
     ``drive`` is ``yoke`` (default) or ``prescribed`` (damper only);
@@ -908,8 +909,9 @@ def realize(knife: str, sweep: str, *, params: SleighParams | None = None,
         ``knife``, ``sweep`` (``name``, ``values``), ``points`` (list of dicts with
         ``p_rel_err, q_rel_err, F_rel_err, slip_speed_max,
         friction_saturated_fraction, steps_per_period, mujoco_steps_per_s`` ...),
-        ``order`` (fitted slope of ``log p_rel_err`` against ``log value``, sign
-        turned so that convergence is positive), ``order_points``, ``floor``,
+        ``order`` (fitted slope of ``-log p_rel_err`` against the log of the stiffness,
+        ``1/solref`` for a ``solref`` sweep and the value otherwise: positive where the error
+        falls as the knife stiffens), ``order_against``, ``order_points``, ``floor``,
         ``cases``, ``command``.
     """
     from .params import PRESETS
@@ -959,23 +961,34 @@ def realize(knife: str, sweep: str, *, params: SleighParams | None = None,
                 _atomic_json(os.path.join(parts, f"{i:03d}.json"), pt)
             got[i] = pt
 
+        runs = []
         with _io.progress(len(values), desc=f"realize {knife}", quiet=quiet) as bar:
             bar.update(len(got))
             if parts and tasks:
-                _executor.record_run(parts, ex, todo=len(tasks), total=len(values),
-                                     command=command)
+                runs = _executor.record_run(parts, ex, todo=len(tasks), total=len(values),
+                                            command=command)
             if len(tasks) == 1 and not ex.is_dask:
                 ex = _executor.executor(workers=1)
             _executor.run_chunks(ex, realize_point, tasks, done, bar=bar)
     points = [got[i] for i in range(len(values))]
-    order, used, floor = fit_order(values, [p["p_rel_err"] for p in points])
+    # the order against the knife's stiffness: a contact's time constant solref is its
+    # inverse, so the order is positive where the error falls as the knife stiffens
+    against = "1/solref" if name == "solref" else name
+    stiffness = 1.0 / values if name == "solref" else values
+    order, used, floor = fit_order(stiffness, [p["p_rel_err"] for p in points])
     result = {"knife": knife, "drive": drive, "sweep": {"name": name, "values": values.tolist()},
-              "points": points, "order": order, "order_points": used, "floor": floor,
+              "points": points, "order": order, "order_against": against,
+              "order_points": used, "floor": floor,
               "cases": {c: {"params": v[0].as_dict(), "p0": v[1], "q0": v[2], "periods": v[3]}
                         for c, v in cases.items()},
               "command": command}
     if out:
+        # like a chart: the finished file keeps every run's executor, the parts go
+        result["executor_runs"] = runs
         _atomic_json(out, result)
+        import shutil
+
+        shutil.rmtree(f"{out}.parts", ignore_errors=True)
     return result
 
 

@@ -255,6 +255,6 @@ def test_realize_on_dask_equals_one_process(cluster, tmp_path):
 
     assert numbers(one["points"]) == numbers(dask["points"])
     assert json.dumps([one["order"], one["floor"]]) == json.dumps([dask["order"], dask["floor"]])
-    with open(out + ".parts/runs.json") as f:
-        runs = json.load(f)
+    with open(out) as f:
+        runs = json.load(f)["executor_runs"]
     assert [(r["scheduler"], r["chunks_todo"]) for r in runs] == [(address, 2)]

@@ -1,5 +1,6 @@
 """Physical knife edges (sleigh_mj.knives, models/sleigh_native.xml, _skate, _wheel)."""
 
+import json
 import math
 import os
 import re
@@ -107,12 +108,33 @@ def test_validate_keys_for_ideal_and_physical():
     assert out["drive"] == "yoke" and out["settings"]["k"] == 1000
 
 
-def test_realize_resumes_and_fits_order(tmp_path):
+def test_realize_resumes_and_fits_order(tmp_path, monkeypatch):
+    # interrupted after its first point, a rerun computes only the second; once the result
+    # is written the parts are gone (as a chart's) and the result names both runs
     path = str(tmp_path / "r.json")
-    a = knives.realize("damper", "k:10:100:2", params=FIG2, periods=3, out=path)
-    b = knives.realize("damper", "k:10:100:2", params=FIG2, periods=3, out=path)
-    assert a["points"] == b["points"]
-    assert sorted(os.listdir(path + ".parts")) == ["000.json", "001.json", "runs.json"]
+    real, calls = knives.realize_point, []
+
+    def flaky(task):
+        calls.append(task[3])
+        if len(calls) == 2:
+            raise KeyboardInterrupt
+        return real(task)
+
+    monkeypatch.setattr(knives, "realize_point", flaky)
+    with pytest.raises(KeyboardInterrupt):
+        knives.realize("damper", "k:10:100:2", params=FIG2, periods=3, out=path, workers=1)
+    assert sorted(os.listdir(path + ".parts")) == ["000.json", "runs.json"]
+    monkeypatch.setattr(knives, "realize_point", lambda t: calls.append(t[3]) or real(t))
+    a = knives.realize("damper", "k:10:100:2", params=FIG2, periods=3, out=path, workers=1)
+    assert calls == [10.0, 100.0, 100.0]
+    assert not os.path.exists(path + ".parts")
+    with open(path) as f:
+        saved = json.load(f)
+    assert [r["chunks_todo"] for r in saved["executor_runs"]] == [2, 1]
+    b = knives.realize("damper", "k:10:100:2", params=FIG2, periods=3, workers=1)
+    strip = [{k: v for k, v in p.items() if not k.endswith("_per_s")} for p in a["points"]]
+    assert strip == [{k: v for k, v in p.items() if not k.endswith("_per_s")}
+                     for p in b["points"]]
     assert a["points"][0]["p_rel_err"] > a["points"][1]["p_rel_err"]
     assert knives.fit_order([1, 10, 100, 1000], [1e-1, 1e-2, 1e-3, 1e-3])[:2] == \
         (pytest.approx(1.0), 2)
@@ -364,7 +386,7 @@ def test_realize_contacts_friction_is_a_capacity_and_solref_the_stiffness():
     for pt, e, v in zip(sr["points"], (5.8e-4, 2.1e-3, 8.1e-3), (2.2e-5, 8.8e-5, 3.5e-4)):
         assert pt["p_rel_err"] == pytest.approx(e, rel=0.2)
         assert pt["slip_speed_max"] == pytest.approx(v, rel=0.2)
-    assert sr["order"] == pytest.approx(0.98, abs=0.1) or sr["order"] == pytest.approx(-0.98, abs=0.1)
+    assert sr["order"] == pytest.approx(0.98, abs=0.1) and sr["order_against"] == "1/solref"
 
 
 @pytest.mark.slow
@@ -505,3 +527,23 @@ def test_noslip_sweep_whose_counts_repeat_is_refused(capsys):
     cap = capsys.readouterr()
     assert len(cap.err.strip().splitlines()) == 1 and "--sweep" in cap.err and cap.out == ""
     assert knives.parse_sweep("skate", "noslip:1:4:2")[1].tolist() == [1.0, 4.0]
+
+
+def test_realize_order_is_against_the_stiffness_for_every_knife(capsys):
+    # a contact's solref is a time constant, its stiffness 1/solref: a contact's order is
+    # positive where the error falls as it stiffens (the skate's printed "order -0.976");
+    # the human output lists every case, Fig 10g's too, with a verdict where the knife fails
+    from sleigh_mj.cli import main
+
+    r = knives.realize("wheel", "solref:0.008:0.128:3", params=FIG2, periods=5)
+    assert r["order_against"] == "1/solref"
+    v = np.array(r["sweep"]["values"])
+    e = [p["p_rel_err"] for p in r["points"]]
+    assert e[0] < e[1] < e[2]  # the stiffer contact (smaller solref) errs less ...
+    assert r["order"] == knives.fit_order(1 / v, e)[0] and r["order_points"] >= 2
+    assert r["order"] > 0.5  # ... so the order is positive (measured 1.19)
+    assert knives.realize("damper", "k:10:100:2", params=FIG2, periods=3)["order_against"] == "k"
+    assert main(["realize", "--knife", "damper", "--sweep", "k:10:100:2", "--periods", "2"]) == 0
+    out = capsys.readouterr().out
+    assert "against k" in out and "fig2:" in out and "fig10g:" in out
+    assert len([ln for ln in out.splitlines() if ln.startswith("    k=")]) == 4
