@@ -494,12 +494,39 @@ def cmd_chart(args):
         summary["attractors"] = [_attractor_summary(a) for a in res["attractors"]]
     if "warned" in res:
         summary["warned"] = int(res["warned"].sum())
+    counts = _chart_counts(res, args.kind)
+    if counts:
+        summary["counts"] = counts
     if args.json:
         emit(summary)
     else:
         print(f"wrote {args.out}" + (f" and {args.png}" if args.png else ""))
+        if counts:
+            print("  points: " + ", ".join(f"{v} {k}" for k, v in counts.items()))
         for k, v in summary.get("basin_fractions", {}).items():
             print(f"  {100 * v:6.2f} %  {k}")
+
+
+def _chart_counts(res, kind) -> dict:
+    """Points of a Lyapunov or regime chart by category: ``chaotic``, ``regular``,
+    ``escaped`` and ``warned`` (a MuJoCo run stopped by a warning); ``{}`` for other kinds.
+    A regime chart counts its codes (chaotic: 0); a Lyapunov chart its largest exponent
+    (chaotic above :data:`chaos.ZERO_EXPONENT_TOL`)."""
+    from . import chaos
+
+    warned = np.asarray(res.get("warned", np.zeros(np.shape(res["escaped"]), bool)))
+    escaped = np.asarray(res["escaped"]) & ~warned
+    if kind == "regime":
+        codes = np.asarray(res["regime"])
+        chaotic = codes == chaos.REGIMES["chaotic"]
+    elif kind == "lyapunov":
+        L1 = np.asarray(res["L1"])
+        chaotic = np.isfinite(L1) & (L1 > chaos.ZERO_EXPONENT_TOL) & ~escaped & ~warned
+    else:
+        return {}
+    regular = ~(chaotic | escaped | warned)
+    return {"chaotic": int(chaotic.sum()), "regular": int(regular.sum()),
+            "escaped": int(escaped.sum()), "warned": int(warned.sum())}
 
 
 def cmd_derive(args):

@@ -32,7 +32,7 @@ import numpy as np  # noqa: E402
 from . import _io, limits  # noqa: E402
 from .params import SleighParams  # noqa: E402
 
-__all__ = ["render_video", "Trail", "RenderError", "CAMERAS"]
+__all__ = ["render_video", "Trail", "RenderError", "CAMERAS", "force_scale", "FORCE_ARROW"]
 
 CAMERAS = ("track", "top", "fixed")
 
@@ -154,6 +154,27 @@ def _encoder_failed(out, folder) -> str:
     return f"the video encoder (ffmpeg) could not write {out!r} ({room}); no file was written"
 
 
+#: Length of the largest contact force drawn, as a share of the model's extent.
+FORCE_ARROW = 0.2
+
+
+def force_scale(model, params, p0: float, q0: float, periods: float, load: float) -> float:
+    """``vis.map.force`` for a contact knife's video: the largest force expected over the run
+    (the normal load, or the knife's reaction force of eq 10a along the reduced orbit,
+    whichever is larger) is drawn :data:`FORCE_ARROW` of the model's extent long (MuJoCo
+    draws a force ``f`` as ``f * map.force / stat.meanmass``).
+
+    Returns
+    -------
+    float
+    """
+    from . import reduced
+
+    tr = reduced.trajectory(params, p0, q0, max(1, math.ceil(periods)), samples=16)
+    fmax = max(float(load), float(np.nanmax(np.abs(tr.F))))
+    return FORCE_ARROW * float(model.stat.extent) * float(model.stat.meanmass) / fmax
+
+
 def render_video(params: SleighParams, *, out: str, p0: float = 0.0, q0: float = 0.0,
                  periods: float = 5, fps: int = 30, frames_per_period: int = 30,
                  width: int = 640, height: int = 480, camera: str = "track",
@@ -247,7 +268,8 @@ def render_video(params: SleighParams, *, out: str, p0: float = 0.0, q0: float =
         if knife in ("skate", "wheel"):
             opt.flags[mujoco.mjtVisFlag.mjVIS_CONTACTPOINT] = True
             opt.flags[mujoco.mjtVisFlag.mjVIS_CONTACTFORCE] = True
-            sm.model.vis.map.force = 5.0 / max(1e-3, sm.settings["load"])  # N drawn ~5 long
+            sm.model.vis.map.force = force_scale(sm.model, params, p0, q0, periods,
+                                                 sm.settings["load"])
     m = sm.model
     m.vis.global_.offwidth = max(m.vis.global_.offwidth, width)
     m.vis.global_.offheight = max(m.vis.global_.offheight, height)

@@ -2,6 +2,7 @@
 
 import json
 import math
+import re
 
 import numpy as np
 
@@ -153,3 +154,19 @@ def test_cli_physical_knife_chart_bad_combinations(tmp_path, capsys):
         err = capsys.readouterr().err
         assert words in err and len(err.strip().splitlines()) == 1, err
         assert not bad.exists() and not (tmp_path / "bad.npz.parts").exists()
+
+
+def test_cli_chart_prints_the_counts_of_each_category(tmp_path, capsys):
+    # a chart's human output says how many points are chaotic, regular, escaped and stopped
+    # by a MuJoCo warning (the full-body chart printed only "wrote ..."); --json has them too
+    base = ["chart", "--kind", "lyapunov", "--preset", "fig10g", "--x", "mu:0.80:0.89:2",
+            "--y", "nu1:0.35:0.35:1", "--transient", "5", "--periods", "5", "--workers", "1"]
+    for engine in ("mujoco", "reduced"):
+        extra = ["--engine", engine] + (["--steps-per-period", "200"] if engine == "mujoco" else [])
+        assert main(base + extra + ["--out", str(tmp_path / f"{engine}.npz")]) == 0
+        out = capsys.readouterr().out
+        m = re.search(r"points: (\d+) chaotic, (\d+) regular, (\d+) escaped, (\d+) warned", out)
+        assert m and sum(map(int, m.groups())) == 2, out
+        assert main(base + extra + ["--out", str(tmp_path / f"{engine}2.npz"), "--json"]) == 0
+        js = json.loads(capsys.readouterr().out)
+        assert list(js["counts"].values()) == [int(g) for g in m.groups()]

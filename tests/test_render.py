@@ -101,3 +101,18 @@ def test_missing_backend_is_one_clear_line(tmp_path):
     assert r.returncode == 1
     assert r.stderr.count("\n") == 1 and "libosmesa6" in r.stderr
     assert not (tmp_path / "y.mp4").exists()
+
+
+def test_contact_force_arrow_fits_the_frame():
+    # the wheel's contact-force arrow dominated the frame (map.force = 5/load drew the load
+    # 50 long): the largest force expected over the run, the load or eq 10a's reaction force,
+    # is now drawn a fifth of the model's extent long, at Fig 2 and at Fig 10g
+    from sleigh_mj import knives, reduced, render
+
+    for name, p0 in (("fig2", 0.0), ("fig10g", 0.5)):
+        prm = preset(name)
+        sm = knives.NativeModel(prm, "wheel", scene=True)
+        scale = render.force_scale(sm.model, prm, p0, 0.0, 2, sm.settings["load"])
+        F = np.abs(reduced.trajectory(prm, p0, 0.0, 2, samples=16).F).max()
+        longest = max(F, sm.settings["load"]) * scale / sm.model.stat.meanmass
+        assert longest == pytest.approx(render.FORCE_ARROW * sm.model.stat.extent, rel=1e-12)
