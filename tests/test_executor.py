@@ -258,3 +258,60 @@ def test_realize_on_dask_equals_one_process(cluster, tmp_path):
     with open(out) as f:
         runs = json.load(f)["executor_runs"]
     assert [(r["scheduler"], r["chunks_todo"]) for r in runs] == [(address, 2)]
+
+
+def test_ctrl_c_ends_a_dask_run_at_once(tmp_path):
+    # a real SIGINT (as Ctrl-C) to a chart on a local Dask cluster once a chunk is done:
+    # status 130 within seconds, the cluster closed (no worker left), the finished part kept
+    def default_sigint():
+        signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+    p = subprocess.Popen([sys.executable, "-m", "sleigh_mj.cli", "chart", "--kind", "lyapunov",
+                          "--x", "mu:0.8:0.85:8", "--y", "nu1:0.3:0.4:8", "--preset", "fig8",
+                          "--transient", "10", "--periods", "2000", "--scheduler", "local:2",
+                          "--out", "c.npz", "--json"], cwd=tmp_path, stdout=subprocess.PIPE,
+                         stderr=subprocess.PIPE, text=True, preexec_fn=default_sigint)
+    parts = tmp_path / "c.npz.parts"
+    try:
+        t = time.time()
+        while time.time() - t < 180 and p.poll() is None:
+            if parts.is_dir() and any(f.startswith("chunk") for f in os.listdir(parts)):
+                break
+            time.sleep(0.05)
+        assert p.poll() is None, p.communicate()
+        workers = _descendants(p.pid)
+        assert workers  # the cluster's nannies and workers
+        t = time.time()
+        os.kill(p.pid, signal.SIGINT)
+        out, err = p.communicate(timeout=60)
+        assert time.time() - t < 15
+    finally:
+        p.kill()
+    assert p.returncode == 130 and "interrupted" in err and len(err.strip().splitlines()) == 1
+    left = sorted(os.listdir(parts))
+    assert "manifest.json" in left and any(f.startswith("chunk") for f in left), left
+    assert not (tmp_path / "c.npz").exists()
+    t = time.time()
+    while time.time() - t < 10 and [w for w in workers if os.path.exists(f"/proc/{w}")]:
+        time.sleep(0.1)
+    alive = [w for w in workers if os.path.exists(f"/proc/{w}")
+             and open(f"/proc/{w}/stat").read().split(")")[-1].split()[0] != "Z"]
+    assert not alive, alive
+
+
+def _descendants(pid: int) -> list[int]:
+    """Every process below ``pid`` (from /proc)."""
+    kids = {}
+    for d in os.listdir("/proc"):
+        if d.isdigit():
+            try:
+                ppid = int(open(f"/proc/{d}/stat").read().split(")")[-1].split()[1])
+            except (OSError, ValueError, IndexError):
+                continue
+            kids.setdefault(ppid, []).append(int(d))
+    out, todo = [], [pid]
+    while todo:
+        for c in kids.get(todo.pop(), []):
+            out.append(c)
+            todo.append(c)
+    return out
