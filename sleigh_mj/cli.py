@@ -350,13 +350,23 @@ def cmd_realize(args):
     if args.json:
         emit(out)
         return
-    print(f"convergence of knife '{out['knife']}' (drive '{out['drive']}') in {out['sweep']['name']} "
-          f"(order {out['order']:.3g} over {out['order_points']} points above the floor)")
-    for v, pt in zip(out["sweep"]["values"], out["points"]):
-        sat = pt["friction_saturated_fraction"]
-        print(f"  {out['sweep']['name']}={v:<10.4g} p {pt['p_rel_err']:.2e}  q {pt['q_rel_err']:.2e}"
-              f"  F {pt['F_rel_err']:.2e}  slip {pt['slip_speed_max']:.2e}"
-              + ("" if sat is None else f"  saturated {sat:.1%}"))
+    name = out["sweep"]["name"]
+    print(f"convergence of knife '{out['knife']}' (drive '{out['drive']}') in {name} "
+          f"(order {out['order']:.3g} against {out['order_against']}, positive where the error "
+          f"falls as the knife stiffens, over {out['order_points']} points above the floor)")
+    for case, spec in out["cases"].items():
+        print(f"  {case}: {spec['periods']} periods from p = {spec['p0']:g}, q = {spec['q0']:g}")
+        for v, pt in zip(out["sweep"]["values"], out["points"]):
+            r = pt if case in ("fig2", "run") else pt[case]
+            head = f"    {name}={v:<10.4g}"
+            if not math.isfinite(r["p_rel_err"]):
+                print(f"{head} {r['knife_verdict']}")
+                continue
+            sat = r["friction_saturated_fraction"]
+            verdict = "" if r["knife_verdict"] == "holds" else f"  ({r['knife_verdict']})"
+            print(f"{head} p {r['p_rel_err']:.2e}  q {r['q_rel_err']:.2e}"
+                  f"  F {r['F_rel_err']:.2e}  slip {r['slip_speed_max']:.2e}"
+                  + ("" if sat is None else f"  saturated {sat:.1%}") + verdict)
 
 
 def _attractor_summary(a):
@@ -504,12 +514,39 @@ def cmd_chart(args):
         summary["attractors"] = [_attractor_summary(a) for a in res["attractors"]]
     if "warned" in res:
         summary["warned"] = int(res["warned"].sum())
+    counts = _chart_counts(res, args.kind)
+    if counts:
+        summary["counts"] = counts
     if args.json:
         emit(summary)
     else:
         print(f"wrote {args.out}" + (f" and {args.png}" if args.png else ""))
+        if counts:
+            print("  points: " + ", ".join(f"{v} {k}" for k, v in counts.items()))
         for k, v in summary.get("basin_fractions", {}).items():
             print(f"  {100 * v:6.2f} %  {k}")
+
+
+def _chart_counts(res, kind) -> dict:
+    """Points of a Lyapunov or regime chart by category: ``chaotic``, ``regular``,
+    ``escaped`` and ``warned`` (a MuJoCo run stopped by a warning); ``{}`` for other kinds.
+    A regime chart counts its codes (chaotic: 0); a Lyapunov chart its largest exponent
+    (chaotic above :data:`chaos.ZERO_EXPONENT_TOL`)."""
+    from . import chaos
+
+    warned = np.asarray(res.get("warned", np.zeros(np.shape(res["escaped"]), bool)))
+    escaped = np.asarray(res["escaped"]) & ~warned
+    if kind == "regime":
+        codes = np.asarray(res["regime"])
+        chaotic = codes == chaos.REGIMES["chaotic"]
+    elif kind == "lyapunov":
+        L1 = np.asarray(res["L1"])
+        chaotic = np.isfinite(L1) & (L1 > chaos.ZERO_EXPONENT_TOL) & ~escaped & ~warned
+    else:
+        return {}
+    regular = ~(chaotic | escaped | warned)
+    return {"chaotic": int(chaotic.sum()), "regular": int(regular.sum()),
+            "escaped": int(escaped.sum()), "warned": int(warned.sum())}
 
 
 def cmd_derive(args):
@@ -663,7 +700,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--knife", required=True, help="damper, skate or wheel")
     p.add_argument("--sweep", required=True,
                    help="NAME:LO:HI:N, a log grid (damper: k; skate: friction, solref, "
-                        "impratio, noslip; wheel: friction, solref)")
+                        "impratio, noslip; wheel: friction, solref); the fitted order is "
+                        "against the stiffness (1/solref for solref, the value otherwise), "
+                        "positive where the error falls as the knife stiffens")
     p.add_argument("--periods", type=_int_range("periods", 1), default=None,
                    help="periods of the run (default 100 at Fig 2, 5 at Fig 10g)")
     p.add_argument("--drive", default=None,

@@ -50,11 +50,11 @@ import mujoco
 import numpy as np
 
 from . import _io, limits, reduced
-from .fullbody import (MODEL_DIR, PARTICLE_INERTIA, MuJoCoWarning, check_health,
+from .fullbody import (MODEL_DIR, PARTICLE_INERTIA, MuJoCoWarning, check_health, mujoco_warnings,
                        uninstall_constraint)
 from .params import PARAM_LIMITS, SleighParams
 
-__all__ = ["KNIVES", "DRIVES", "SWEEPS", "MODEL_FILES", "NativeModel", "NativeSim",
+__all__ = ["KNIVES", "DRIVES", "KNIFE_K_LIMITS", "FOLLOW_TOL", "SWEEPS", "MODEL_FILES", "NativeModel", "NativeSim",
            "simulate", "validate", "check_knife", "check_run", "realize", "parse_sweep",
            "fit_order", "summarize", "DEFAULTS", "SATURATION", "REALIZE_CASES", "realize_point",
            "renormalise", "settings_for"]
@@ -83,6 +83,10 @@ SATURATION = 0.99
 #: Most noslip iterations of a contact model (MuJoCo's post-solver, each one a pass over
 #: the contacts every step).
 MAX_NOSLIP = 1000
+
+#: A knife "holds" only if its sleigh follows the reduced model: ``p_rel_err`` at most this
+#: (a sleigh that does not move at all has 1; the damper at ``k = 1`` has 0.23 at Fig 2).
+FOLLOW_TOL = 0.5
 
 CRANK_INERTIA = 0.1    # about its own axis (at most I0/2); compensated in the platform's inertia
 CRANK_MASS = 1e-6
@@ -157,6 +161,15 @@ def _native_misfit(knife: str, prm: SleighParams, mw: float, iw: float) -> str:
     text = f"--{n0} must be {r0}" + "".join(f" or --{n} {r}" for n, r in more)
     return f"{text} for the native {knife} model {where} (each with the others as given): {why}"
 
+#: ``--knife-k`` of each physical knife: the damper's ``k`` and a contact's friction
+#: coefficient, ``(lo, hi)`` with ``lo < k <= hi`` for the damper (any ``k > 0``; up to 1e12
+#: the exact drive's matrix ``M - h*qDeriv`` stays far from overflow, at 1e308 its solve
+#: divides by inf) and ``lo <= f <= hi`` for the contacts (MuJoCo clamps a friction
+#: coefficient below ``mjMINMU``; above 1e6 the cone's anisotropy is beyond what the solver
+#: resolves at tolerance 1e-15).
+KNIFE_K_LIMITS = {"damper": (0.0, 1e12), "skate": (mujoco.mjMINMU, 1e6),
+                  "wheel": (mujoco.mjMINMU, 1e6)}
+
 
 def check_knife(knife: str, drive: str | None = None, knife_k: float | None = None) -> str:
     """Validate a ``(knife, drive, knife_k)`` choice; return the drive (defaulted).
@@ -181,9 +194,14 @@ def check_knife(knife: str, drive: str | None = None, knife_k: float | None = No
     if knife_k is not None:
         if knife == "ideal":
             raise ValueError("--knife-k needs a physical knife (damper, skate or wheel)")
-        if not (math.isfinite(knife_k) and knife_k > 0):
-            raise ValueError(f"--knife-k must be finite and > 0 (damping k, or friction "
-                             f"coefficient), got {knife_k!r}")
+        lo, hi = KNIFE_K_LIMITS[knife]
+        if knife == "damper":
+            ok, rng = lo < knife_k <= hi, f"{lo:g} < k <= {hi:g} (the damping k)"
+        else:
+            ok, rng = lo <= knife_k <= hi, f"{lo:g} <= friction <= {hi:g}"
+        if not (isinstance(knife_k, (int, float)) and math.isfinite(knife_k) and ok):
+            raise ValueError(f"--knife-k must be finite and satisfy {rng} for --knife {knife}, "
+                             f"got {knife_k!r}")
     return drive
 
 
@@ -296,9 +314,9 @@ class NativeModel:
             raise ValueError(f"--steps-per-period must be >= 16, got {st['steps_per_period']!r}")
         st["steps_per_period"] = int(st["steps_per_period"])
         if knife == "damper":
-            _positive("knife-k", st["k"])
+            check_knife(knife, None, st["k"])  # the range of KNIFE_K_LIMITS
         else:
-            _positive("friction", st["friction"])
+            check_knife(knife, None, st["friction"])
             _positive("solref", st["solref"])
             _positive("impratio", st["impratio"])
             _positive("load", st["load"])
@@ -486,13 +504,19 @@ class NativeSim:
         MuJoCoWarning
             If MuJoCo reported a warning or the state is not finite.
         """
-        if int(n) > 1:
-            mujoco.mj_step(self.model, self.data, nstep=int(n) - 1)
-        # the lateral axis at the start of the last step: the implicit step holds the slip
-        # along it (the platform turns by w*h during the step), see contact()
-        self._e_eta = self.data.site_xmat[self.sm.ids["knife_site"]].reshape(3, 3)[:, 1].copy()
-        mujoco.mj_step(self.model, self.data)
-        mujoco.mj_forward(self.model, self.data)
+        with mujoco_warnings():
+            if int(n) > 1:
+                mujoco.mj_step(self.model, self.data, nstep=int(n) - 1)
+            # the lateral axis at the start of the last step: the implicit step holds the
+            # slip along it (the platform turns by w*h during the step), see contact()
+            self._e_eta = self.data.site_xmat[self.sm.ids["knife_site"]].reshape(3, 3)[:, 1].copy()
+            mujoco.mj_step(self.model, self.data)
+            mujoco.mj_forward(self.model, self.data)
+            self.health_check()
+
+    def health_check(self) -> None:
+        """Raise :class:`MuJoCoWarning` if MuJoCo warned (a full contact buffer aside) or the
+        state is not finite."""
         check_health(self.data, advice="raise --steps-per-period or soften the knife",
                      ignore=(mujoco.mjtWarning.mjWARN_CONTACTFULL,))
 
@@ -601,8 +625,10 @@ def _run_sampled(m, d, sim, *, periods: int, samples: int, steps: int, record, d
     with _io.progress(n - 1, desc=desc, quiet=quiet) as bar:
         for i in range(1, n):
             t0 = time.perf_counter()
-            mujoco.mj_step(m, d, nstep=per - 1)
-            spent += time.perf_counter() - t0
+            with mujoco_warnings():
+                mujoco.mj_step(m, d, nstep=per - 1)
+                spent += time.perf_counter() - t0
+                sim.health_check()  # MuJoCo's own text and time, before more steps
             if before_last is not None:
                 before_last()
             sim.step(1)
@@ -702,7 +728,7 @@ def _simulate_prescribed(params, knife, *, p0, q0, periods, samples, quiet, k=No
         st["k"] = k
     if steps_per_period is not None:
         st["steps_per_period"] = steps_per_period
-    _positive("knife-k", st["k"])
+    check_knife("damper", "prescribed", st["k"])
     _positive("steps-per-period", st["steps_per_period"], integer=True)
     if st["steps_per_period"] < 16:
         raise ValueError(f"--steps-per-period must be >= 16, got {st['steps_per_period']!r}")
@@ -796,6 +822,9 @@ def summarize(full: dict, red, knife: str) -> dict:
     if lifted:
         bad.append(f"lifts off (no contact in {(full['ncon'][late] == 0).mean():.1%} of "
                    f"samples, normal force down to {out['normal_force_min']:.3g})")
+    if not out["p_rel_err"] <= FOLLOW_TOL:  # nan included
+        bad.insert(0, f"does not follow the reduced model (p error {out['p_rel_err']:.3g} > "
+                      f"{FOLLOW_TOL:g})")
     out["knife_verdict"] = " and ".join(bad) if bad else "holds"
     return out
 
@@ -845,7 +874,8 @@ def parse_sweep(knife: str, text: str) -> tuple[str, np.ndarray]:
     Raises
     ------
     ValueError
-        Unknown name for that knife, a bound <= 0 (``noslip`` >= 1), ``N < 2``.
+        Unknown name for that knife, a bound <= 0 (``noslip`` >= 1), ``N < 2``, or ``noslip``
+        counts that round to repeated integers.
     """
     if knife not in SWEEPS:
         raise ValueError(f"--knife must be one of {', '.join(SWEEPS)} for --sweep; got {knife!r}")
@@ -869,7 +899,11 @@ def parse_sweep(knife: str, text: str) -> tuple[str, np.ndarray]:
         raise ValueError(f"--sweep noslip needs HI <= {MAX_NOSLIP} (iterations), got {text!r}")
     vals = np.geomspace(lo, hi, n)
     if name == "noslip":
-        vals = np.unique(np.round(vals))
+        vals = np.round(vals)
+        if len(np.unique(vals)) < n:
+            shown = ", ".join(f"{v:g}" for v in vals)
+            raise ValueError(f"--sweep {text}: the iteration counts round to repeated values "
+                             f"({shown}); widen LO:HI or lower N")
     return name, vals
 
 
@@ -954,8 +988,9 @@ def realize(knife: str, sweep: str, *, params: SleighParams | None = None,
     of each point) and at Fig 10g over 5 periods from ``p = 0.5, q = 0`` (the
     point's ``fig10g``); with ``params`` only that one case, from rest (or
     ``p = 0.5`` if the parameters are those of Fig 10g).  With ``out`` every point is
-    saved atomically in ``<out>.parts/`` as it finishes, and a rerun skips the points
-    found there.  The points are chunks of the sweep executor (:mod:`executor`:
+    saved atomically in ``<out>.parts/`` as it finishes, and a rerun after an interruption
+    skips the points found there; once the result is written the parts are removed (as a
+    chart's), and the result keeps every run's executor (``executor_runs``).  The points are chunks of the sweep executor (:mod:`executor`:
     ``workers`` local processes or the Dask ``scheduler``); the numbers do not
     depend on which runs them, and ``<out>.parts/runs.json`` records each run's.
     ``drive`` is ``yoke`` (default) or ``prescribed`` (damper only);
@@ -968,8 +1003,9 @@ def realize(knife: str, sweep: str, *, params: SleighParams | None = None,
         ``knife``, ``sweep`` (``name``, ``values``), ``points`` (list of dicts with
         ``p_rel_err, q_rel_err, F_rel_err, slip_speed_max,
         friction_saturated_fraction, steps_per_period, mujoco_steps_per_s`` ...),
-        ``order`` (fitted slope of ``log p_rel_err`` against ``log value``, sign
-        turned so that convergence is positive), ``order_points``, ``floor``,
+        ``order`` (fitted slope of ``-log p_rel_err`` against the log of the stiffness,
+        ``1/solref`` for a ``solref`` sweep and the value otherwise: positive where the error
+        falls as the knife stiffens), ``order_against``, ``order_points``, ``floor``,
         ``cases``, ``command``.
     """
     from .params import PRESETS
@@ -1019,23 +1055,34 @@ def realize(knife: str, sweep: str, *, params: SleighParams | None = None,
                 _atomic_json(os.path.join(parts, f"{i:03d}.json"), pt)
             got[i] = pt
 
+        runs = []
         with _io.progress(len(values), desc=f"realize {knife}", quiet=quiet) as bar:
             bar.update(len(got))
             if parts and tasks:
-                _executor.record_run(parts, ex, todo=len(tasks), total=len(values),
-                                     command=command)
+                runs = _executor.record_run(parts, ex, todo=len(tasks), total=len(values),
+                                            command=command)
             if len(tasks) == 1 and not ex.is_dask:
                 ex = _executor.executor(workers=1)
             _executor.run_chunks(ex, realize_point, tasks, done, bar=bar)
     points = [got[i] for i in range(len(values))]
-    order, used, floor = fit_order(values, [p["p_rel_err"] for p in points])
+    # the order against the knife's stiffness: a contact's time constant solref is its
+    # inverse, so the order is positive where the error falls as the knife stiffens
+    against = "1/solref" if name == "solref" else name
+    stiffness = 1.0 / values if name == "solref" else values
+    order, used, floor = fit_order(stiffness, [p["p_rel_err"] for p in points])
     result = {"knife": knife, "drive": drive, "sweep": {"name": name, "values": values.tolist()},
-              "points": points, "order": order, "order_points": used, "floor": floor,
+              "points": points, "order": order, "order_against": against,
+              "order_points": used, "floor": floor,
               "cases": {c: {"params": v[0].as_dict(), "p0": v[1], "q0": v[2], "periods": v[3]}
                         for c, v in cases.items()},
               "command": command}
     if out:
+        # like a chart: the finished file keeps every run's executor, the parts go
+        result["executor_runs"] = runs
         _atomic_json(out, result)
+        import shutil
+
+        shutil.rmtree(f"{out}.parts", ignore_errors=True)
     return result
 
 

@@ -1,7 +1,9 @@
 """Physical knife edges (sleigh_mj.knives, models/sleigh_native.xml, _skate, _wheel)."""
 
+import json
 import math
 import os
+import re
 
 import mujoco
 import numpy as np
@@ -106,12 +108,33 @@ def test_validate_keys_for_ideal_and_physical():
     assert out["drive"] == "yoke" and out["settings"]["k"] == 1000
 
 
-def test_realize_resumes_and_fits_order(tmp_path):
+def test_realize_resumes_and_fits_order(tmp_path, monkeypatch):
+    # interrupted after its first point, a rerun computes only the second; once the result
+    # is written the parts are gone (as a chart's) and the result names both runs
     path = str(tmp_path / "r.json")
-    a = knives.realize("damper", "k:10:100:2", params=FIG2, periods=3, out=path)
-    b = knives.realize("damper", "k:10:100:2", params=FIG2, periods=3, out=path)
-    assert a["points"] == b["points"]
-    assert sorted(os.listdir(path + ".parts")) == ["000.json", "001.json", "runs.json"]
+    real, calls = knives.realize_point, []
+
+    def flaky(task):
+        calls.append(task[3])
+        if len(calls) == 2:
+            raise KeyboardInterrupt
+        return real(task)
+
+    monkeypatch.setattr(knives, "realize_point", flaky)
+    with pytest.raises(KeyboardInterrupt):
+        knives.realize("damper", "k:10:100:2", params=FIG2, periods=3, out=path, workers=1)
+    assert sorted(os.listdir(path + ".parts")) == ["000.json", "runs.json"]
+    monkeypatch.setattr(knives, "realize_point", lambda t: calls.append(t[3]) or real(t))
+    a = knives.realize("damper", "k:10:100:2", params=FIG2, periods=3, out=path, workers=1)
+    assert calls == [10.0, 100.0, 100.0]
+    assert not os.path.exists(path + ".parts")
+    with open(path) as f:
+        saved = json.load(f)
+    assert [r["chunks_todo"] for r in saved["executor_runs"]] == [2, 1]
+    b = knives.realize("damper", "k:10:100:2", params=FIG2, periods=3, workers=1)
+    strip = [{k: v for k, v in p.items() if not k.endswith("_per_s")} for p in a["points"]]
+    assert strip == [{k: v for k, v in p.items() if not k.endswith("_per_s")}
+                     for p in b["points"]]
     assert a["points"][0]["p_rel_err"] > a["points"][1]["p_rel_err"]
     assert knives.fit_order([1, 10, 100, 1000], [1e-1, 1e-2, 1e-3, 1e-3])[:2] == \
         (pytest.approx(1.0), 2)
@@ -363,7 +386,7 @@ def test_realize_contacts_friction_is_a_capacity_and_solref_the_stiffness():
     for pt, e, v in zip(sr["points"], (5.8e-4, 2.1e-3, 8.1e-3), (2.2e-5, 8.8e-5, 3.5e-4)):
         assert pt["p_rel_err"] == pytest.approx(e, rel=0.2)
         assert pt["slip_speed_max"] == pytest.approx(v, rel=0.2)
-    assert sr["order"] == pytest.approx(0.98, abs=0.1) or sr["order"] == pytest.approx(-0.98, abs=0.1)
+    assert sr["order"] == pytest.approx(0.98, abs=0.1) and sr["order_against"] == "1/solref"
 
 
 @pytest.mark.slow
@@ -447,7 +470,118 @@ def test_native_settings_and_drive_refused_in_the_librarys_words():
     with pytest.raises(ValueError, match=r"^--knife must be one of damper, skate, wheel"):
         knives.simulate(FIG2, "bogus", periods=1)
     for v in (math.inf, -math.inf, math.nan, 0.0):
-        with pytest.raises(ValueError, match=r"^--knife-k must be finite and > 0"):
+        with pytest.raises(ValueError, match=r"^--knife-k must be finite and satisfy 0 < k"):
             knives.check_knife("damper", None, v)
-        with pytest.raises(ValueError, match=r"^--knife-k must be finite and > 0"):
+        with pytest.raises(ValueError, match=r"^--knife-k must be finite and satisfy 0 < k"):
             knives.NativeModel(FIG2, "damper", k=v)
+
+
+# --- hardening: a knife's k that the model can compute, MuJoCo's warnings as one line ------
+
+@pytest.mark.parametrize("knife, drive, k", [
+    ("damper", "prescribed", 1e308), ("damper", "yoke", 1e13), ("damper", "yoke", 0.0),
+    ("skate", "yoke", 1e7), ("wheel", "yoke", 1e-6), ("wheel", "yoke", math.inf),
+    ("skate", "yoke", math.nan)])
+def test_knife_k_beyond_what_the_model_computes_is_refused(knife, drive, k, capsys):
+    from sleigh_mj.cli import main
+
+    lo, hi = knives.KNIFE_K_LIMITS[knife]
+    with pytest.raises(ValueError, match="--knife-k must be finite and satisfy .*" + re.escape(f"{hi:g}")):
+        knives.validate(FIG2, knife, drive=drive, knife_k=k, periods=1)
+    assert main(["validate", "--knife", knife, "--drive", drive, "--knife-k", repr(k),
+                 "--periods", "1", "--json"]) == 2
+    cap = capsys.readouterr()
+    lines = cap.err.strip().splitlines()
+    assert len(lines) == 1 and "--knife-k" in lines[0] and f"{hi:g}" in lines[0], cap.err
+    assert cap.out == ""
+
+
+def test_knife_k_at_its_bounds_computes():
+    for knife, k in (("damper", knives.KNIFE_K_LIMITS["damper"][1]),
+                     ("wheel", knives.KNIFE_K_LIMITS["wheel"][1]),
+                     ("skate", knives.KNIFE_K_LIMITS["skate"][0])):
+        drive = "prescribed" if knife == "damper" else "yoke"
+        r = knives.validate(FIG2, knife, drive=drive, knife_k=k, periods=1)
+        assert math.isfinite(r["p_rel_err"]), (knife, k)
+
+
+def test_no_exception_escapes_the_compiled_callback(capfd):
+    # k = 1e308 makes the exact drive's solve divide by inf: the callback gives nan (numba's
+    # numpy error model), MuJoCo's acceleration check sees it, and the step raises one
+    # MuJoCoWarning; nothing is printed ("Exception ignored" tracebacks were, at every call)
+    sm = fullbody.SleighModel(FIG2, steps_per_period=400, knife_k=1e308)
+    sim = fullbody.SleighSim(sm)
+    with pytest.raises(fullbody.MuJoCoWarning, match=r"MuJoCo: Nan, Inf or huge value"):
+        sim.step(400)
+    out, err = capfd.readouterr()
+    assert "Exception ignored" not in err and "Traceback" not in err and "WARNING" not in out
+
+
+def test_mujoco_instability_is_one_line_with_mujocos_text_and_time(tmp_path):
+    # a damper too stiff for the default step: MuJoCo warns of a bad acceleration and resets
+    # the state; the error quotes MuJoCo's text, with the time it happened, MuJoCo's own
+    # WARNING line is not printed, and no MUJOCO_LOG.TXT appears in the current folder
+    import subprocess
+    import sys
+
+    p = subprocess.run([sys.executable, "-m", "sleigh_mj.cli", "validate", "--knife", "damper",
+                        "--knife-k", "1e10", "--periods", "2", "--json"], cwd=tmp_path,
+                       capture_output=True, text=True, timeout=300)
+    assert p.returncode == 1, p.stderr
+    lines = p.stderr.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in p.stderr, p.stderr
+    m = re.search(r"MuJoCo: Nan, Inf or huge value in \w+ .*Time = ([\d.]+)", lines[0])
+    assert m and 0 < float(m.group(1)) < 4 * math.pi, lines[0]
+    assert "WARNING" not in p.stdout and p.stdout == ""
+    assert not (tmp_path / "MUJOCO_LOG.TXT").exists()
+
+
+def test_a_sleigh_that_does_not_follow_is_never_said_to_hold(monkeypatch):
+    # the verdict reads the error, not only saturation and lift-off: a skate whose friction
+    # is far beyond what the solver resolves "held" with p_rel_err 28.7 (1e8; refused now), so
+    # a sleigh that stays at rest is made here by stopping its drive: p error 1, never "holds"
+    r = knives.validate(FIG2, "skate", periods=2)
+    assert r["knife_verdict"] == "holds" and r["p_rel_err"] <= knives.FOLLOW_TOL
+    real = knives.simulate
+
+    def frozen(*a, **kw):
+        out = real(*a, **kw)
+        out["p"] = np.zeros_like(out["p"])
+        return out
+
+    monkeypatch.setattr(knives, "simulate", frozen)
+    r = knives.validate(FIG2, "skate", periods=2)
+    assert r["p_rel_err"] == pytest.approx(1.0)
+    assert r["knife_verdict"].startswith("does not follow the reduced model (p error 1 > 0.5)")
+
+
+def test_noslip_sweep_whose_counts_repeat_is_refused(capsys):
+    from sleigh_mj.cli import main
+
+    with pytest.raises(ValueError, match=r"round to repeated values \(1, 1, 1\)"):
+        knives.parse_sweep("skate", "noslip:1:1.4:3")
+    assert main(["realize", "--knife", "skate", "--sweep", "noslip:1:1.4:3", "--preset",
+                 "fig2", "--periods", "1", "--json"]) == 2
+    cap = capsys.readouterr()
+    assert len(cap.err.strip().splitlines()) == 1 and "--sweep" in cap.err and cap.out == ""
+    assert knives.parse_sweep("skate", "noslip:1:4:2")[1].tolist() == [1.0, 4.0]
+
+
+def test_realize_order_is_against_the_stiffness_for_every_knife(capsys):
+    # a contact's solref is a time constant, its stiffness 1/solref: a contact's order is
+    # positive where the error falls as it stiffens (the skate's printed "order -0.976");
+    # the human output lists every case, Fig 10g's too, with a verdict where the knife fails
+    from sleigh_mj.cli import main
+
+    r = knives.realize("wheel", "solref:0.008:0.128:3", params=FIG2, periods=5)
+    assert r["order_against"] == "1/solref"
+    v = np.array(r["sweep"]["values"])
+    e = [p["p_rel_err"] for p in r["points"]]
+    assert e[0] < e[1] < e[2]  # the stiffer contact (smaller solref) errs less ...
+    assert r["order"] == knives.fit_order(1 / v, e)[0] and r["order_points"] >= 2
+    assert r["order"] > 0.5  # ... so the order is positive (measured 1.19)
+    assert knives.realize("damper", "k:10:100:2", params=FIG2, periods=3)["order_against"] == "k"
+    assert main(["realize", "--knife", "damper", "--sweep", "k:10:100:2", "--periods", "2"]) == 0
+    out = capsys.readouterr().out
+    assert "against k" in out and "fig2:" in out and "fig10g:" in out
+    assert len([ln for ln in out.splitlines() if ln.startswith("    k=")]) == 4
