@@ -319,7 +319,7 @@ def test_ctrl_c_ends_a_dask_run_at_once(tmp_path):
         signal.signal(signal.SIGINT, signal.SIG_DFL)
 
     p = subprocess.Popen([sys.executable, "-m", "sleigh_mj.cli", "chart", "--kind", "lyapunov",
-                          "--x", "mu:0.8:0.85:8", "--y", "nu1:0.3:0.4:8", "--preset", "fig8",
+                          "--x", "mu:0.8:0.85:8", "--y", "nu1:0.3:0.4:24", "--preset", "fig8",
                           "--transient", "10", "--periods", "2000", "--scheduler", "local:2",
                           "--out", "c.npz", "--json"], cwd=tmp_path, stdout=subprocess.PIPE,
                          stderr=subprocess.PIPE, text=True, preexec_fn=default_sigint)
