@@ -27,6 +27,7 @@ import concurrent.futures as cf
 import contextlib
 import datetime
 import json
+import logging
 import multiprocessing as mp
 import os
 import re
@@ -181,6 +182,11 @@ class SweepExecutor(cf.Executor):
         if exc_type is None:
             self.shutdown(wait=True)
         else:  # interrupted or failed: drop queued chunks, stop the local workers at once
+            if self.is_dask and self._owner:
+                # the client's streams close under chunks still running: Dask and tornado
+                # log each as a traceback, which is not the one line the user is owed
+                for name in ("distributed", "tornado", "asyncio"):
+                    logging.getLogger(name).setLevel(logging.CRITICAL + 1)
             procs = list((getattr(self._inner, "_processes", None) or {}).values()) \
                 if self._owner else []
             self.shutdown(wait=False, cancel_futures=True)
@@ -234,7 +240,7 @@ def _dask_executor(kind, value, timeout, flag="--scheduler"):
             try:
                 cluster = distributed.LocalCluster(n_workers=value, threads_per_worker=1,
                                                    processes=True, dashboard_address=":0",
-                                                   silence_logs=logging.ERROR)
+                                                   silence_logs=logging.CRITICAL)
             except Exception as e:  # e.g. workers that cannot re-import a stdin __main__
                 raise SchedulerError(f"{_name(flag, f'local:{value}')}: the LocalCluster did "
                                      f"not start ({type(e).__name__}: {e})") from None

@@ -312,9 +312,12 @@ def test_missing_extra_hint_is_the_readmes(monkeypatch, tmp_path, capsys):
     readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
     assert "pip install -e '.[cluster]'" in readme
 
-def test_ctrl_c_ends_a_dask_run_at_once(tmp_path):
-    # a real SIGINT (as Ctrl-C) to a chart on a local Dask cluster once a chunk is done:
-    # status 130 within seconds, the cluster closed (no worker left), the finished part kept
+@pytest.mark.parametrize("group", [False, True], ids=["process", "process-group"])
+def test_ctrl_c_ends_a_dask_run_at_once(tmp_path, group):
+    # a real SIGINT (as Ctrl-C) to a chart on a local Dask cluster once a chunk is done, to
+    # the command alone or, as a terminal sends it, to its whole process group (the workers
+    # too): status 130 within seconds and one line, the cluster closed (no worker left), the
+    # finished part kept
     def default_sigint():
         signal.signal(signal.SIGINT, signal.SIG_DFL)
 
@@ -322,7 +325,8 @@ def test_ctrl_c_ends_a_dask_run_at_once(tmp_path):
                           "--x", "mu:0.8:0.85:8", "--y", "nu1:0.3:0.4:24", "--preset", "fig8",
                           "--transient", "10", "--periods", "2000", "--scheduler", "local:2",
                           "--out", "c.npz", "--json"], cwd=tmp_path, stdout=subprocess.PIPE,
-                         stderr=subprocess.PIPE, text=True, preexec_fn=default_sigint)
+                         stderr=subprocess.PIPE, text=True, preexec_fn=default_sigint,
+                         start_new_session=group)
     parts = tmp_path / "c.npz.parts"
     try:
         t = time.time()
@@ -334,7 +338,7 @@ def test_ctrl_c_ends_a_dask_run_at_once(tmp_path):
         workers = _descendants(p.pid)
         assert workers  # the cluster's nannies and workers
         t = time.time()
-        os.kill(p.pid, signal.SIGINT)
+        (os.killpg if group else os.kill)(p.pid, signal.SIGINT)
         out, err = p.communicate(timeout=60)
         assert time.time() - t < 15
     finally:
