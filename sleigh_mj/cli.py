@@ -534,16 +534,16 @@ def _chart_counts(res, kind) -> dict:
     (chaotic above :data:`chaos.ZERO_EXPONENT_TOL`)."""
     from . import chaos
 
+    if kind not in ("regime", "lyapunov"):
+        return {}
     warned = np.asarray(res.get("warned", np.zeros(np.shape(res["escaped"]), bool)))
     escaped = np.asarray(res["escaped"]) & ~warned
     if kind == "regime":
         codes = np.asarray(res["regime"])
         chaotic = codes == chaos.REGIMES["chaotic"]
-    elif kind == "lyapunov":
+    else:
         L1 = np.asarray(res["L1"])
         chaotic = np.isfinite(L1) & (L1 > chaos.ZERO_EXPONENT_TOL) & ~escaped & ~warned
-    else:
-        return {}
     regular = ~(chaotic | escaped | warned)
     return {"chaotic": int(chaotic.sum()), "regular": int(regular.sum()),
             "escaped": int(escaped.sum()), "warned": int(warned.sum())}
