@@ -96,18 +96,16 @@ def averaged_rhs(p, params: SleighParams):
 
 
 @nb.njit(cache=True)
-def _averaged_kernel(p0, h, idx, c, p_escape):
-    """RK4 of eq 18 from ``p0`` at step ``h``; ``p`` after ``idx[j]`` steps (``idx``
-    increasing), ``+-inf`` once ``|p| >= p_escape``."""
+def _averaged_kernel(p, i, stop, h, idx, j, out, c, p_escape):
+    """RK4 of eq 18 at step ``h`` from ``p`` after ``i`` steps on to ``stop`` steps;
+    writes ``out[j] = p`` after ``idx[j]`` steps for the ``idx[j]`` (increasing) it passes.
+    Returns ``(p, j)``: the state and the next sample to write; ``p`` is no longer below
+    ``p_escape`` (or NaN) if eq 18 escaped, and then the caller fills the samples left."""
     mu2e2, s, D, J, nu1, nu3 = c[0], c[1], c[2], c[3], c[4], c[5]
-    out = np.empty(idx.shape[0])
-    p = p0
-    j = 0
-    while j < idx.shape[0] and idx[j] == 0:
+    while j < idx.shape[0] and idx[j] == i:
         out[j] = p
         j += 1
-    i = 0
-    while j < idx.shape[0]:
+    while i < stop:
         k = np.empty(4)
         for st in range(4):
             pp = p
@@ -121,14 +119,11 @@ def _averaged_kernel(p0, h, idx, c, p_escape):
         p += h * (k[0] + 2 * k[1] + 2 * k[2] + k[3]) / 6.0
         i += 1
         if not abs(p) < p_escape:
-            while j < idx.shape[0]:
-                out[j] = math.copysign(math.inf, p) if p == p else math.nan
-                j += 1
-            break
+            return p, j
         while j < idx.shape[0] and idx[j] == i:
             out[j] = p
             j += 1
-    return out
+    return p, j
 
 
 def integrate_averaged(params: SleighParams, tau, p0: float = 0.0) -> np.ndarray:
@@ -168,7 +163,20 @@ def integrate_averaged(params: SleighParams, tau, p0: float = 0.0) -> np.ndarray
         raise ValueError("tau must be non-negative and increasing")
     c = np.array([params.mu**2 * params.eps**2, params.s, params.D, params.J, params.nu1,
                   params.nu3])
-    return _averaged_kernel(float(p0), 2 * np.pi / steps, idx * sub, c, kernels.P_ESCAPE)
+    idx = idx * sub
+    out = np.empty(idx.shape[0])
+    # in segments of at most limits.STEP_SEGMENT steps (the same numbers: each step depends
+    # only on p), so that a signal is handled within a segment
+    p, j, done, h = float(p0), 0, 0, 2 * np.pi / steps
+    while True:
+        stop = min(int(idx[-1]), done + limits.STEP_SEGMENT)
+        p, j = _averaged_kernel(p, done, stop, h, idx, j, out, c, kernels.P_ESCAPE)
+        if not abs(p) < kernels.P_ESCAPE:
+            out[j:] = math.copysign(math.inf, p) if p == p else math.nan
+            return out
+        if stop == idx[-1]:
+            return out
+        done = stop
 
 
 def accelerating(params: SleighParams) -> bool:

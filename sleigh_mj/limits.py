@@ -13,7 +13,7 @@ from __future__ import annotations
 
 __all__ = ["MAX_STEPS", "MAX_RK_STEPS", "MAX_MUJOCO_STEPS_PER_PERIOD", "MAX_MUJOCO_STEPS",
            "MAX_BYTES", "MAX_FRAMES", "check_work", "check_run", "check_memory", "size_text",
-           "segments"]
+           "segments", "step_segments"]
 
 #: Runge-Kutta steps per period of the drive for eq 12 (the step policy's upper bound;
 #: it allows a friction decay rate up to about 5200).
@@ -31,6 +31,9 @@ MAX_FRAMES = 1_000_000
 #: Orbit-periods a compiled kernel runs before it returns to Python (under a second), so
 #: that Ctrl-C and SIGTERM are handled during long runs.
 SEGMENT = 65536
+#: Runge-Kutta steps a single-orbit compiled loop (a trajectory with eq 10, eq 18's RK4)
+#: runs before it returns to Python: about 0.4 s of a trajectory with eq 10, the slowest.
+STEP_SEGMENT = 2**19
 
 
 def size_text(nbytes: float) -> str:
@@ -83,11 +86,22 @@ def check_run(periods: float, steps: int, orbits: float = 1, *, flags: str = "--
                detail=f"{steps} a period" + (f", {orbits:.3g} orbits" if orbits > 1 else ""))
 
 
-
 def segments(n: int, orbits: int = 1):
     """Split ``n`` periods of ``orbits`` orbits into pieces of at most :data:`SEGMENT`
     orbit-periods (at least 16 periods each); yields the lengths (none for ``n = 0``)."""
     seg = max(16, SEGMENT // max(1, int(orbits)))
+    done = 0
+    while done < n:
+        m = min(seg, n - done)
+        yield m
+        done += m
+
+
+def step_segments(n: int, steps: int):
+    """Split ``n`` periods of one orbit at ``steps`` Runge-Kutta steps a period into pieces
+    of at most :data:`STEP_SEGMENT` steps (at least one period each); yields the lengths
+    (none for ``n = 0``)."""
+    seg = max(1, STEP_SEGMENT // max(1, int(steps)))
     done = 0
     while done < n:
         m = min(seg, n - done)

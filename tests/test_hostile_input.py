@@ -872,3 +872,22 @@ def test_readme_tables_match_the_limits():
                 "MAX_FRAMES"):
         assert float(rows[key][0]) == getattr(limits, key), key
     assert rows["MAX_BYTES"][0] == limits.size_text(limits.MAX_BYTES).replace(".0", "")
+
+
+@pytest.mark.parametrize("sig, status, words, argv", [
+    (signal.SIGINT, 130, r"interrupted", ["simulate", "--periods", "1e6", "--out", "si.npz"]),
+    (signal.SIGTERM, 143, r"terminated \(SIGTERM\)",
+     ["validate", "--periods", "1e6", "--json"]),
+], ids=["simulate-SIGINT", "validate-SIGTERM"])
+def test_real_signal_inside_a_long_trajectory_with_eq10(tmp_path, sig, status, words, argv):
+    """A trajectory with eq 10 (``simulate``, ``validate``'s reduced leg: 1e6 periods, about a
+    minute of compiled loop) answers a real signal sent inside that loop at once, with its
+    status and one line, and leaves no file: the loop returns to Python every segment of
+    steps.  The handler is in place before MuJoCo's import (about 2 s), so the signal is sent
+    4 s after it."""
+    caught = []
+    code, out, err = _signal_when(PY + argv, tmp_path, _handler_then(signal.SIGTERM, 4.0, caught),
+                                  sig)
+    refused((code, out, err), status=status, match=words)
+    assert time.time() - caught[0] < 4.0 + 10
+    assert files(tmp_path) == []

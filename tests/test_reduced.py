@@ -429,3 +429,55 @@ def test_batch_api_takes_p_q_at_any_phase():
     ref = solve_ivp(lambda t, y: reduced.rhs_pq(t, y, prm), (0.9, 0.9 + 10 * np.pi), [0.4, 0.2],
                     method="DOP853", rtol=1e-12, atol=1e-13).y[:, -1]
     np.testing.assert_allclose(one[-1], ref, rtol=0, atol=1e-9)
+
+
+def test_trajectory_and_eq18_return_to_python_every_step_segment(monkeypatch):
+    """Trajectories with eq 10 (``simulate``, ``validate``'s reduced leg, the statistics) and
+    eq 18's RK4 (``momentum``) run their compiled loops in segments of at most
+    ``limits.STEP_SEGMENT`` Runge-Kutta steps, so that a signal is acted on within one; the
+    numbers are bit for bit those of one uninterrupted loop (an escape included)."""
+    from sleigh_mj import limits
+    from sleigh_mj.kernels import stepper
+
+    cases = [(REGULAR, 0.0, 0.0, 40, 16), (CHAOTIC, 1.0, 0.2, 40, 16), (CHAOTIC, 0.5, 0.0, 41, 2),
+             (preset("fig5a"), 0.1, 0.1, 130, 16)]  # fig5a escapes after 123 periods
+    tau = 2 * np.pi * np.arange(0, 16 * 300 + 1) / 16
+
+    def run():
+        out = []
+        for prm, p0, q0, n, samples in cases:
+            try:
+                tr = reduced.trajectory(prm, p0, q0, n, samples=samples)
+                out.append(np.vstack([tr.p, tr.q, tr.x, tr.y, tr.phi, tr.F]))
+            except reduced.DivergenceError as e:
+                out.append(str(e))
+            out.append(averaging.integrate_averaged(prm, tau))
+        return out
+
+    whole = run()  # 130 periods of 64 steps are one segment
+    calls = []
+    real = stepper._trajectory
+
+    def counted(y, out, i0, i1, samples, tS, *rest):
+        calls.append((i1 - i0) // samples * tS.shape[0])
+        return real(y, out, i0, i1, samples, tS, *rest)
+
+    real_avg = averaging._averaged_kernel
+
+    def counted_avg(p, i, stop, *rest):
+        calls.append(stop - i)
+        return real_avg(p, i, stop, *rest)
+
+    monkeypatch.setattr(stepper, "_trajectory", counted)
+    monkeypatch.setattr(averaging, "_averaged_kernel", counted_avg)
+    monkeypatch.setattr(limits, "STEP_SEGMENT", 3 * 64 + 5)
+    cut = run()
+    # trajectories: 14 + 14 + 14 + 42 segments of 3 periods; eq 18: 25 + 49 + 49 + 25 (4800
+    # steps at 16 a period, 9600 at Fig 10g's 32)
+    assert len(calls) == 84 + 148 and max(calls) <= limits.STEP_SEGMENT
+    assert "escaped" in whole[-2] and whole[-2] == cut[-2]
+    for a, b in zip(whole, cut):
+        if not isinstance(a, str):
+            assert a.tobytes() == b.tobytes()
+    assert list(limits.step_segments(10, 64)) == [3, 3, 3, 1]
+    assert list(limits.step_segments(2, 10**6)) == [1, 1]  # at least one period each

@@ -17,6 +17,7 @@ import math
 import numba as nb
 import numpy as np
 
+from ..limits import step_segments
 from . import _generated as gen
 from .layout import NPRM, check_prms, check_starts
 from .policy import check_tau0, resolve_steps
@@ -157,26 +158,30 @@ def advance(y, k0, nsteps, tS, tC, tI, prm, mode, K, ytmp, p_escape):
 
 
 @nb.njit(cache=True)
-def _trajectory(y0, periods, samples, tS, tC, tI, prm, p_escape):
+def _trajectory(y, out, i0, i1, samples, tS, tC, tI, prm, p_escape, K, ytmp):
+    """Advance ``y`` in place and write rows ``i0 + 1 .. i1`` of ``out`` (``samples`` a
+    period; row ``i`` is the state after ``i`` sample intervals).  Returns the index of
+    the last good row (less than ``i1`` if the orbit escaped).  Writes in place and
+    returns one integer, so that a signal that arrived during the call is raised by
+    Python when it returns."""
     steps = tS.shape[0]
     per = steps // samples
-    m = periods * samples + 1
-    out = np.empty((m, 5))
-    out[0, :] = y0
-    y = y0.copy()
-    K = np.empty((12, 5))
-    ytmp = np.empty(5)
-    for i in range(1, m):
+    for i in range(i0 + 1, i1 + 1):
         k0 = ((i - 1) % samples) * per
         if not advance(y, k0, per, tS, tC, tI, prm, gen.MODE_CONF, K, ytmp, p_escape):
-            return out, i - 1
+            return i - 1
         out[i, :] = y
-    return out, m - 1
+    return i1
 
 
 def trajectory_conf(y0: np.ndarray, periods: int, samples: int, tau0: float, steps: int,
                     prm: np.ndarray):
     """Eqs 12 and 10 of one orbit, sampled ``samples`` times a period.
+
+    The compiled loop runs in segments of whole periods, at most
+    :data:`~sleigh_mj.limits.STEP_SEGMENT` Runge-Kutta steps each, and returns to Python
+    between them, so that Ctrl-C and SIGTERM act within a segment (under a second); the
+    numbers are those of one uninterrupted loop (each step depends only on the state).
 
     Parameters
     ----------
@@ -188,7 +193,21 @@ def trajectory_conf(y0: np.ndarray, periods: int, samples: int, tau0: float, ste
     -------
     out : ndarray, shape (periods*samples + 1, 5)
     reached : int
-        Index of the last good sample (less than the last row if the orbit escaped).
+        Index of the last good sample (less than the last row if the orbit escaped; the
+        rows after it are not set).
     """
     tS, tC, tI = tables(tau0, steps, prm)
-    return _trajectory(y0, int(periods), int(samples), tS, tC, tI, prm, gen.P_ESCAPE)
+    periods, samples = int(periods), int(samples)
+    out = np.empty((periods * samples + 1, 5))
+    y = np.array(y0, dtype=np.float64)
+    out[0, :] = y
+    K = np.empty((12, 5))
+    ytmp = np.empty(5)
+    done = 0
+    for m in step_segments(periods, steps):
+        i0, i1 = done * samples, (done + m) * samples
+        reached = _trajectory(y, out, i0, i1, samples, tS, tC, tI, prm, gen.P_ESCAPE, K, ytmp)
+        if reached < i1:
+            return out, int(reached)
+        done += m
+    return out, periods * samples
