@@ -277,6 +277,11 @@ def _signature(kind, params, x, y, opts, steps, engine="reduced"):
         d["tail"] = chaos.ATTRACTOR_TAIL
     if engine != "reduced":  # (keeps the digests of unfinished reduced charts valid)
         d["engine"] = engine
+        from . import fullbody_charts
+
+        total, ref = fullbody_charts.run_periods(kind, opts["transient"], opts["periods"])
+        if ref > total:  # the reference runs on for its regime's tail (parts of before: NaN)
+            d["reference_periods"] = ref
     return d, hashlib.sha256(json.dumps(d, sort_keys=True).encode()).hexdigest()[:16]
 
 
@@ -401,7 +406,9 @@ def chart(kind: str, params: SleighParams, x: tuple, y: tuple, *, out: str,
         if spp > limits.MAX_MUJOCO_STEPS_PER_PERIOD:
             raise ValueError(f"--steps-per-period must be <= "
                              f"{limits.MAX_MUJOCO_STEPS_PER_PERIOD}, got {spp}")
-        runs = transient + min(transient, fullbody_charts.WARM) + 2 * (-(-periods // 5) * 5)
+        total, ref = fullbody_charts.run_periods(kind, transient, periods)
+        # the reference run (ref periods, total or more) and the pair's partner
+        runs = ref + min(transient, fullbody_charts.WARM) + (total - transient)
         if scheduler is None and not os.environ.get(_ex.ENV):  # a cluster has no such limit
             limits.check_work(float(runs) * spp * points, flags=flags + "/--steps-per-period",
                               what="MuJoCo RK4 steps", limit=limits.MAX_MUJOCO_STEPS,

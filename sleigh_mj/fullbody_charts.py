@@ -14,7 +14,9 @@ whose state is not eq 8's (yoke crank, vertical slide, wheel spin).  The exponen
 is the mean of the logs over ``periods`` periods; its standard error comes from
 batch means (``BATCHES`` batches), as in :func:`chaos.lyapunov_batch`.  The
 regime is classified from the last :data:`TAIL` strobe points of ``A``
-(:func:`chaos.classify`, cycles up to period 16; :data:`chaos.CLASSIFY_TAIL`).
+(:func:`chaos.classify`, cycles up to period 16; :data:`chaos.CLASSIFY_TAIL`); a regime
+chunk whose ``transient + periods`` is shorter runs ``A`` alone on to :data:`TAIL` periods
+(:func:`run_periods`), so that its regime is the orbit's, never a tail of NaN.
 
 A chunk's grid points are one batch of :func:`mujoco.rollout.Rollout.rollout`
 calls, one period per call (``2B`` trajectories: ``A`` and ``B`` of each
@@ -49,7 +51,7 @@ from .fullbody import SleighModel, SleighSim
 from .params import SleighParams
 
 __all__ = ["chunk", "KNIVES", "DEFAULT_STEPS_PER_PERIOD", "BATCHES", "TAIL", "D0",
-           "WARNED", "TURN_PER_STEP", "build_model", "steps_for_knife"]
+           "WARNED", "TURN_PER_STEP", "build_model", "steps_for_knife", "run_periods"]
 
 #: Knife edges a full-body chart can use ('ideal': the velocity constraint of
 #: :mod:`fullbody`, RK4; the physical knives of :mod:`knives`, implicit).
@@ -73,6 +75,17 @@ WARNED = chaos.REGIMES["warning"]
 WARM = 50
 
 _SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
+
+
+def run_periods(kind: str, transient: int, periods: int) -> tuple[int, int]:
+    """Periods of a chunk's runs: ``(total, reference)``.
+
+    ``total`` is ``transient`` plus ``periods`` rounded up to a multiple of
+    :data:`BATCHES` (the pair runs that long); the reference run ``A`` of a ``regime``
+    chunk runs at least :data:`TAIL` periods, the points its regime is classified from.
+    """
+    total = int(transient) + -(-int(periods) // BATCHES) * BATCHES
+    return total, max(total, TAIL) if kind == "regime" else total
 
 
 def steps_for_knife(knife: str) -> int:
@@ -180,12 +193,12 @@ def chunk(kind: str, params: list, opts: dict) -> dict:
     logs = np.zeros(B)
     batch_logs = np.zeros((nb_, B))
     tail = np.full((TAIL, 2, B), np.nan)
-    total = transient + periods
+    total, run = run_periods(kind, transient, periods)
     datas = [mujoco.MjData(models[0].model) for _ in range(threads)]
     pool = rollout.Rollout(nthread=threads if threads > 1 else 0)
     try:
-        for k in range(total):
-            pairs = k >= transient - warm
+        for k in range(run):
+            pairs = transient - warm <= k < total  # past total: A alone, for its tail
             idx = np.flatnonzero(alive)
             if idx.size == 0:
                 break
@@ -229,8 +242,8 @@ def chunk(kind: str, params: list, opts: dict) -> dict:
                         and turn < TURN_PER_STEP):
                     alive[i], escaped[i] = False, True
                     continue
-                if k >= total - TAIL:
-                    tail[k - (total - TAIL), :, i] = (pa, qa)
+                if k >= run - TAIL:
+                    tail[k - (run - TAIL), :, i] = (pa, qa)
                 if not pairs:
                     continue
                 _load(Bs[i], final[n + j])

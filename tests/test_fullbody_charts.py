@@ -153,3 +153,28 @@ def test_cli_physical_knife_chart_bad_combinations(tmp_path, capsys):
         err = capsys.readouterr().err
         assert words in err and len(err.strip().splitlines()) == 1, err
         assert not bad.exists() and not (tmp_path / "bad.npz.parts").exists()
+
+
+def test_short_fullbody_regime_chart_classifies_the_orbit(tmp_path, capsys):
+    # transient + periods (2 + 5 after rounding) < CLASSIFY_TAIL = 34: the reference run goes
+    # on alone to 34 periods for its tail (it used to classify a tail of NaN: every point
+    # "escape" while escaped was False).  At the Fig 2 point both engines call the slowly
+    # contracting orbit "periodic" (unconverged), and the exponents are the pair's over the
+    # 5 periods asked for
+    out = tmp_path / "r.npz"
+    assert main(["chart", "--engine", "mujoco", "--kind", "regime", "--x", "mu:0.2:0.25:2",
+                 "--y", "nu1:0.001:0.002:1", "--transient", "2", "--periods", "2",
+                 "--steps-per-period", "400", "--workers", "1", "--out", str(out),
+                 "--json"]) == 0
+    js = json.loads(capsys.readouterr().out)
+    assert js["escaped"] == 0 and js["warned"] == 0
+    with np.load(out) as z:
+        regime, escaped, L1 = z["regime"], z["escaped"], z["L1"]
+    red = charts.chart("regime", preset("fig2"), ("mu", 0.2, 0.25, 2), ("nu1", 0.001, 0.002, 1),
+                       out=str(tmp_path / "red.npz"), transient=2, periods=2, workers=1)
+    assert not escaped.any() and (regime != chaos.REGIMES["escape"]).all()
+    assert regime.tolist() == red["regime"].tolist() == [[chaos.REGIMES["periodic"]] * 2]
+    assert np.isfinite(L1).all()
+    assert fullbody_charts.run_periods("regime", 2, 2) == (7, 34)
+    assert fullbody_charts.run_periods("lyapunov", 2, 2) == (7, 7)
+    assert fullbody_charts.run_periods("regime", 30, 10) == (40, 40)  # long enough: as before
