@@ -728,7 +728,8 @@ def plot_chart(res: dict, *, kind: str, x_name: str, y_name: str, path: str, tit
     from matplotlib.patches import Patch
 
     xs, ys = res["x"], res["y"]
-    ext = [xs[0], xs[-1], ys[0], ys[-1]]
+    (x0, x1), (y0, y1) = _span(xs), _span(ys)
+    ext = [x0, x1, y0, y1]
     tall = kind == "basins" and len(res.get("attractors", ())) > 3
     fig, ax = plt.subplots(figsize=(6.4, 6.4 if tall else 5.6 if kind == "basins" else 4.8),
                            dpi=120)
@@ -782,8 +783,8 @@ def plot_chart(res: dict, *, kind: str, x_name: str, y_name: str, path: str, tit
         im = ax.imshow(m, origin="lower", extent=ext, aspect="auto", cmap="PuOr_r", norm=norm,
                        interpolation="nearest")
         fig.colorbar(im, ax=ax, label=r"$\ln\max|\lambda|$ of the monodromy matrix (eq 25)")
-        if lo < 0 < hi and not np.ma.is_masked(m):
-            ax.contour(xs, ys, m, levels=[0.0], colors="k", linewidths=1.0)
+        if lo < 0 < hi and not np.ma.is_masked(m) and min(m.shape) >= 2:  # (a contour needs
+            ax.contour(xs, ys, m, levels=[0.0], colors="k", linewidths=1.0)  # a 2 x 2 grid)
         handles = [Patch(facecolor="none", edgecolor="k", label=r"$|\lambda|=1$: instability border")]
         if np.ma.is_masked(m):  # non-finite matrices: blank, neither stable nor unstable
             handles.append(Patch(facecolor="white", edgecolor="k", label="no finite matrix"))
@@ -801,12 +802,27 @@ def plot_chart(res: dict, *, kind: str, x_name: str, y_name: str, path: str, tit
                 handles.append(Patch(facecolor=col, label=lab))
         if handles:
             ax.legend(handles=handles, loc="upper right", fontsize=8)
+    for vals, (lo, hi), ticks in ((xs, (x0, x1), ax.set_xticks), (ys, (y0, y1), ax.set_yticks)):
+        if lo != vals[0] or hi != vals[-1]:  # one value on this axis: its tick, in the middle
+            ticks([float(vals[0])])
     ax.set_xlabel(_AXIS_LABELS.get(x_name, x_name))
     ax.set_ylabel(_AXIS_LABELS.get(y_name, y_name))
     if title:
         ax.set_title(title, fontsize=10)
     fig.tight_layout()
     return _io.save_png(fig, path, description=description)
+
+
+def _span(vals) -> tuple[float, float]:
+    """The drawn extent of an axis: its first and last value, or, where they are one value
+    (``COUNT`` 1, or ``START == STOP``), a band of 1/8 of it (1 at 0 or where 1/8 of it
+    underflows) around it, so that a one-row or one-column chart is drawn as such."""
+    lo, hi = float(vals[0]), float(vals[-1])
+    if lo != hi:
+        return lo, hi
+    half = abs(lo) / 16 or 0.5
+    a, b = lo - half, lo + half
+    return (a if math.isfinite(a) else lo), (b if math.isfinite(b) else lo)
 
 
 #: Attractors drawn in colours of their own in a basin chart; the rest share one.
@@ -862,8 +878,9 @@ def plot_orbit_diagram(res: dict, *, name: str, path: str, title: str = "",
                 label="escape (unbounded)")
         a1.legend(fontsize=8)
     a1.set_ylabel(r"$q$ on the attractor (stroboscopic map)")
-    a2.plot(v, res["exponents"][:, 0], "-", lw=1, label=r"$\Lambda_1$")
-    a2.plot(v, res["exponents"][:, 1], "-", lw=1, label=r"$\Lambda_2$", alpha=0.6)
+    line = "-" if len(v) > 1 else "o"  # one value: a line of one point would not show
+    a2.plot(v, res["exponents"][:, 0], line, lw=1, label=r"$\Lambda_1$")
+    a2.plot(v, res["exponents"][:, 1], line, lw=1, label=r"$\Lambda_2$", alpha=0.6)
     a2.axhline(0, color="k", lw=0.6)
     a2.set_ylabel("Lyapunov exponents\n(per period)")
     a2.set_xlabel(PARAM_SYMBOLS.get(name, name))

@@ -1,0 +1,106 @@
+"""Charts (``sleigh_mj.charts``): the grids, their checks and their pictures."""
+
+import json
+import warnings
+
+import numpy as np
+import pytest
+
+from sleigh_mj import _io, charts
+from sleigh_mj.cli import main
+
+
+def _drawn(monkeypatch):
+    """Record, for every PNG ``plot_chart`` writes, the pixels inside its main axes (their
+    frame left out) and the axes' limits."""
+    seen = []
+    real = _io.save_png
+
+    def capture(fig, path, **kw):
+        fig.canvas.draw()
+        rgba = np.asarray(fig.canvas.buffer_rgba())[:, :, :3].astype(float)
+        ax = fig.axes[0]
+        (x0, y0), (x1, y1) = ax.get_window_extent().get_points()
+        h = rgba.shape[0]
+        inner = rgba[int(h - y1) + 3:int(h - y0) - 3, int(x0) + 3:int(x1) - 3]
+        seen.append({"pixels": inner, "xlim": ax.get_xlim(), "ylim": ax.get_ylim(),
+                     "xticks": list(ax.get_xticks()), "yticks": list(ax.get_yticks())})
+        return real(fig, path, **kw)
+
+    monkeypatch.setattr(_io, "save_png", capture)
+    return seen
+
+
+def _result(kind, xs, ys):
+    shape = (len(ys), len(xs))
+    res = {"x": np.asarray(xs, float), "y": np.asarray(ys, float)}
+    if kind == "instability":
+        res["multiplier_abs"] = np.stack([np.geomspace(0.5, 2, shape[0] * shape[1]).reshape(shape),
+                                          np.full(shape, 0.5)])
+        res["unstable"] = res["multiplier_abs"][0] > 1
+        res["finite"] = np.ones(shape, bool)
+        return res
+    res["L1"] = np.linspace(-0.5, 0.5, shape[0] * shape[1]).reshape(shape)
+    res["L2"] = res["L1"] - 1
+    res["L1_err"] = np.full(shape, 0.01)
+    res["escaped"] = np.zeros(shape, bool)
+    if kind == "regime":
+        res["regime"] = np.arange(shape[0] * shape[1]).reshape(shape).astype(np.int16) % 5
+    if kind == "basins":
+        res["regime"] = np.ones(shape, np.int16)
+        res["basin"] = np.arange(shape[0] * shape[1]).reshape(shape) % 2
+        res["attractors"] = [{"label": f"fixed point {i}", "share": 0.5} for i in range(2)]
+    return res
+
+
+@pytest.mark.parametrize("kind", ["lyapunov", "regime", "instability", "basins"])
+@pytest.mark.parametrize("xs, ys", [([0.2], [0.001, 0.0015, 0.002]),
+                                    ([0.2, 0.225, 0.25], [0.001]),
+                                    ([0.0], [-2.0, 2.0]), ([0.3, 0.3], [1e308, 1e308])],
+                         ids=["one-column", "one-row", "at-zero", "start-equals-stop"])
+def test_a_chart_with_one_value_on_an_axis_is_drawn(tmp_path, monkeypatch, kind, xs, ys):
+    """COUNT 1 (or START == STOP) on an axis: a one-row or one-column image around the
+    value, with its tick, and no warning (the extent used to be singular: a blank plot and
+    matplotlib's warning)."""
+    seen = _drawn(monkeypatch)
+    res = _result(kind, xs, ys)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        charts.plot_chart(res, kind=kind, x_name="mu", y_name="nu1", path=str(tmp_path / "c.png"))
+    got = seen[0]
+    assert got["pixels"].std(axis=(0, 1)).max() > 20  # the cells are drawn, not a blank
+    for vals, lim, ticks in ((xs, got["xlim"], got["xticks"]), (ys, got["ylim"], got["yticks"])):
+        assert np.isfinite(lim).all() and lim[0] < lim[1]
+        assert lim[0] <= vals[0] <= lim[1]
+        if vals[0] == vals[-1]:
+            assert ticks == [vals[0]]
+    assert (tmp_path / "c.png").stat().st_size > 1000
+
+
+def test_cli_chart_with_count_one_writes_a_one_column_picture(tmp_path, monkeypatch, capsys):
+    seen = _drawn(monkeypatch)
+    png = tmp_path / "c.png"
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert main(["chart", "--kind", "lyapunov", "--preset", "fig10g", "--x", "mu:0.2:0.25:1",
+                     "--y", "nu1:0.001:0.002:3", "--transient", "2", "--periods", "10",
+                     "--workers", "1", "--out", str(tmp_path / "c.npz"), "--png", str(png),
+                     "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["shape"] == [3, 1]
+    assert seen[0]["pixels"].std(axis=(0, 1)).max() > 20 and seen[0]["xticks"] == [0.2]
+    assert png.stat().st_size > 1000
+
+
+def test_orbit_diagram_of_one_value_shows_its_exponents(tmp_path, monkeypatch):
+    # one value of the varied parameter: the exponents are drawn as points (a line through
+    # one point draws nothing), and no warning
+    seen = []
+    real = _io.save_png
+    monkeypatch.setattr(_io, "save_png", lambda fig, path, **kw: (
+        seen.append([ln.get_marker() for ln in fig.axes[1].lines[:2]]), real(fig, path, **kw))[1])
+    res = {"values": np.array([0.8]), "q": np.array([[0.1, 0.2, 0.3]]),
+           "escaped": np.array([False]), "exponents": np.array([[-0.1, -0.5]])}
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        charts.plot_orbit_diagram(res, name="mu", path=str(tmp_path / "o.png"))
+    assert seen == [["o", "o"]]
