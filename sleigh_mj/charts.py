@@ -36,6 +36,7 @@ import json
 import math
 import os
 import shutil
+import sys
 import zipfile
 
 import numpy as np
@@ -96,6 +97,9 @@ def _check_range(rng, flag, text=None):
         ok = False
     if not ok:
         raise ValueError(f"{_form(flag)}, got {shown}")
+    if not math.isfinite(b - a):  # the grid's step would overflow: values inf and NaN
+        raise ValueError(f"{flag}: START and STOP must be less than {sys.float_info.max:.3g} "
+                         f"apart (STOP - START finite), got {a:g} and {b:g}")
     return name, a, b, int(n)
 
 
@@ -727,7 +731,7 @@ def plot_chart(res: dict, *, kind: str, x_name: str, y_name: str, path: str, tit
     from matplotlib.colors import BoundaryNorm, ListedColormap, TwoSlopeNorm
     from matplotlib.patches import Patch
 
-    xs, ys = res["x"], res["y"]
+    (xs, xunit), (ys, yunit) = _in_units(res["x"]), _in_units(res["y"])
     (x0, x1), (y0, y1) = _span(xs), _span(ys)
     ext = [x0, x1, y0, y1]
     tall = kind == "basins" and len(res.get("attractors", ())) > 3
@@ -805,12 +809,24 @@ def plot_chart(res: dict, *, kind: str, x_name: str, y_name: str, path: str, tit
     for vals, (lo, hi), ticks in ((xs, (x0, x1), ax.set_xticks), (ys, (y0, y1), ax.set_yticks)):
         if lo != vals[0] or hi != vals[-1]:  # one value on this axis: its tick, in the middle
             ticks([float(vals[0])])
-    ax.set_xlabel(_AXIS_LABELS.get(x_name, x_name))
-    ax.set_ylabel(_AXIS_LABELS.get(y_name, y_name))
+    ax.set_xlabel(_AXIS_LABELS.get(x_name, x_name) + xunit)
+    ax.set_ylabel(_AXIS_LABELS.get(y_name, y_name) + yunit)
     if title:
         ax.set_title(title, fontsize=10)
     fig.tight_layout()
     return _io.save_png(fig, path, description=description)
+
+
+def _in_units(vals):
+    """An axis's values as drawn, and the unit for its label: themselves, or where they
+    reach 1e300 (``p0``/``q0`` axes may run to the largest float, where matplotlib's tick
+    arithmetic overflows) in units of a power of ten, e.g. ``" (x 1e+308)"``."""
+    vals = np.asarray(vals, dtype=float)
+    top = float(np.abs(vals).max())
+    if not top >= 1e300:
+        return vals, ""
+    unit = 10.0 ** math.floor(math.log10(top))
+    return vals / unit, f" (x {unit:.0e})"
 
 
 def _span(vals) -> tuple[float, float]:

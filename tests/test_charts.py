@@ -6,7 +6,7 @@ import warnings
 import numpy as np
 import pytest
 
-from sleigh_mj import _io, charts
+from sleigh_mj import _io, charts, preset
 from sleigh_mj.cli import main
 
 
@@ -104,3 +104,58 @@ def test_orbit_diagram_of_one_value_shows_its_exponents(tmp_path, monkeypatch):
         warnings.simplefilter("error")
         charts.plot_orbit_diagram(res, name="mu", path=str(tmp_path / "o.png"))
     assert seen == [["o", "o"]]
+
+
+def _one_line_refusal(capsys, argv, words):
+    assert main(argv) == 2
+    cap = capsys.readouterr()
+    lines = cap.err.strip().splitlines()
+    assert len(lines) == 1 and words in lines[0], cap.err
+    assert cap.out == ""
+    return lines[0]
+
+
+@pytest.mark.parametrize("png", [False, True], ids=["npz", "npz+png"])
+def test_axis_whose_span_overflows_is_refused_before_any_work(tmp_path, capsys, png):
+    # p0 from -1e308 to 1e308: STOP - START is inf, so the grid was [nan, inf, 1e308] and
+    # every start an "escape" (exit 0), or exit 2 from the picture after b.npz was written
+    argv = ["chart", "--kind", "basins", "--preset", "fig11b", "--x", "p0:-1e308:1e308:3",
+            "--y", "q0:-2:2:2", "--out", str(tmp_path / "b.npz")]
+    argv += ["--png", str(tmp_path / "b.png")] if png else []
+    line = _one_line_refusal(capsys, argv, "--x: START and STOP must be less than 1.8e+308 "
+                                           "apart (STOP - START finite), got -1e+308 and 1e+308")
+    assert line.startswith("sleigh-mj chart: ")
+    assert list(tmp_path.iterdir()) == []
+    with pytest.raises(ValueError, match=r"^--y: START and STOP must be less than 1\.8e\+308"):
+        charts.chart("basins", preset("fig11b"), ("p0", -2.0, 2.0, 2),
+                     ("q0", 1.7e308, -1.7e308, 3), out=str(tmp_path / "c.npz"))
+    with pytest.raises(ValueError, match=r"^--x: START and STOP"):
+        charts.basins(preset("fig11b"), (-1e308, 1e308, 3), (-2.0, 2.0, 2),
+                      out=str(tmp_path / "d.npz"))
+    assert list(tmp_path.iterdir()) == []
+    # the picture's path is checked before the run as well: nothing is computed or written
+    (tmp_path / "dir.png").mkdir()
+    _one_line_refusal(capsys, ["chart", "--kind", "lyapunov", "--x", "mu:0.2:0.3:2", "--y",
+                               "nu1:0.1:0.2:2", "--out", str(tmp_path / "e.npz"), "--png",
+                               str(tmp_path / "dir.png")], "--png")
+    assert [p.name for p in tmp_path.iterdir()] == ["dir.png"]
+
+
+def test_axis_up_to_the_largest_float_is_charted_and_drawn(tmp_path, monkeypatch, capsys):
+    # a finite span next to the largest float: computed (those starts escape) and drawn in
+    # units of 1e308 (matplotlib's tick arithmetic overflowed there), without a warning
+    seen = _drawn(monkeypatch)
+    labels = []
+    real = _io.save_png
+    monkeypatch.setattr(_io, "save_png", lambda fig, path, **kw: (
+        labels.append(fig.axes[0].get_xlabel()), real(fig, path, **kw))[1])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert main(["chart", "--kind", "basins", "--preset", "fig11b", "--x",
+                     "p0:0:1.7e308:3", "--y", "q0:-2:2:2", "--transient", "2", "--periods", "2",
+                     "--workers", "1", "--out", str(tmp_path / "b.npz"), "--png",
+                     str(tmp_path / "b.png"), "--json"]) == 0
+    js = json.loads(capsys.readouterr().out)
+    assert js["escaped"] == 4  # the starts at 8.5e307 and 1.7e308
+    assert labels[0].endswith("(x 1e+308)") and seen[0]["xlim"] == (0.0, 1.7)
+    assert seen[0]["pixels"].std(axis=(0, 1)).max() > 20
