@@ -19,7 +19,7 @@ from . import kernels, reduced
 from .params import SleighParams
 
 __all__ = ["bench_reduced", "bench_dask", "bench_rollout",
-           "bench_fullbody_point"]
+           "bench_fullbody_point", "bench_ensemble"]
 
 
 def _scipy_map(params, p0, q0, n, rtol, atol):
@@ -341,6 +341,30 @@ def bench_basins(params: SleighParams, *, nx: int = 32, ny: int = 16, transient:
             "basins_over_chart": tb / tl}
 
 
+def bench_ensemble(params: SleighParams, *, small: int = 2000, large: int = 20000,
+                   transient: int = 2, periods: int = 2) -> dict:
+    """``lyapunov --starts N`` at two sizes, short runs, so that the tails and the labels
+    dominate.
+
+    Returns ``ensemble_starts_per_s_small`` and ``ensemble_starts_per_s_large`` (starts a
+    second of :func:`chaos.lyapunov_ensemble` at ``small`` and ``large`` starts, one core),
+    ``ensemble_starts_small``/``_large`` (the sizes) and ``ensemble_scaling`` (the time a
+    start at ``large`` over that at ``small``: 1 for a cost linear in the starts).
+    """
+    from . import chaos
+
+    p0 = 5.0
+    chaos.lyapunov_ensemble(params, p0, 0.0, starts=16, transient=2, periods=2)  # compile
+    rate = {}
+    for n in (small, large):
+        t = time.process_time()
+        chaos.lyapunov_ensemble(params, p0, 0.0, starts=n, transient=transient, periods=periods)
+        rate[n] = n / (time.process_time() - t)
+    return {"ensemble_starts_small": small, "ensemble_starts_large": large,
+            "ensemble_starts_per_s_small": rate[small], "ensemble_starts_per_s_large": rate[large],
+            "ensemble_scaling": rate[small] / rate[large]}
+
+
 def bench_dask(params: SleighParams, *, nx: int = 100, ny: int = 100, transient: int = 100,
                periods: int = 100, workers: int = 2, repeats: int = 2) -> dict:
     """Reduced-chart throughput on a Dask ``LocalCluster`` against the local pool.
@@ -517,6 +541,8 @@ def run_all(params: SleighParams, *, quick: bool = False) -> dict:
                            transient=50 if quick else 500, periods=50 if quick else 500))
     out.update(bench_basins(params, nx=8 if quick else 64, ny=8 if quick else 32,
                             transient=50 if quick else 500, periods=50 if quick else 500))
+    out.update(bench_ensemble(params, small=256 if quick else 2000,
+                              large=2048 if quick else 20000))
     out.update(bench_dask(params, nx=12 if quick else 100, ny=12 if quick else 100,
                           transient=20 if quick else 100, periods=20 if quick else 100,
                           repeats=1 if quick else 2))

@@ -500,6 +500,97 @@ def _same_cycle(a, b):
     return bool((d.min(axis=1) <= tol).all() and (d.min(axis=0) <= tol).all())
 
 
+def _median_distance(tree, tail) -> float:
+    """Median distance from the points of ``tail`` (M, 2) to the nearest point of the cloud
+    held by the k-d tree ``tree`` (the location test of :func:`identify_attractors`)."""
+    return float(np.median(tree.query(tail, k=1)[0]))
+
+
+#: Orbits iterated together by :func:`attractor_tails` (the kernel's working set, about 250
+#: bytes an orbit, then fits the cache).
+TAIL_BLOCK = 1024
+#: Smallest cell of :class:`_BoxIndex` (a power of two): boxes smaller than it share its cells.
+_MIN_LEVEL = -40
+
+
+class _BoxIndex:
+    """Axis-aligned boxes in the plane, found by the boxes that may meet a query box.
+
+    A box whose larger side is at most ``2**k`` is kept in the cells of level ``k`` (side
+    ``2**k``) that it overlaps, at most 2 x 2 of them.  A query looks, on each level in
+    use, at the cells that overlap the query box and their neighbours, or at the level's
+    occupied cells where there are fewer of those.  :meth:`candidates` returns a superset
+    of the keys whose boxes meet the query box (never fewer): the caller tests them
+    exactly.  Keys are the attractors' indices (a key may own several boxes: a cycle's
+    points)."""
+
+    def __init__(self):
+        self.grid = {}  # level -> {(i, j): set of keys}
+        self.spread = set()  # keys with a box that fits no grid (non-finite or huge)
+        self.mine = {}  # key -> [(level, cell), ...]
+
+    @staticmethod
+    def _cells(lo, hi, W):
+        c = np.floor(np.array([lo[0], lo[1], hi[0], hi[1]], dtype=np.float64) / W)
+        if not (np.isfinite(c).all() and np.abs(c).max() < 2.0**62):
+            return None
+        return int(c[0]), int(c[1]), int(c[2]), int(c[3])
+
+    def put(self, key, lo, hi):
+        """Add a box ``[lo, hi]`` (each (2,)) for ``key``."""
+        side = max(float(hi[0] - lo[0]), float(hi[1] - lo[1]))
+        k = max(math.frexp(side)[1], _MIN_LEVEL) if math.isfinite(side) and side > 0 \
+            else _MIN_LEVEL
+        mine = self.mine.setdefault(key, [])
+        c = self._cells(lo, hi, 2.0**k)
+        if c is None:
+            self.spread.add(key)
+            return
+        level = self.grid.setdefault(k, {})
+        for i in range(c[0], c[2] + 1):
+            for j in range(c[1], c[3] + 1):
+                level.setdefault((i, j), set()).add(key)
+                mine.append((k, (i, j)))
+
+    def drop(self, key):
+        """Remove every box of ``key``."""
+        for k, cell in self.mine.pop(key, []):
+            level = self.grid[k]
+            level[cell].discard(key)
+            if not level[cell]:
+                del level[cell]
+        self.spread.discard(key)
+
+    def candidates(self, lo, hi) -> set:
+        """Keys whose boxes may meet the box ``[lo, hi]``."""
+        out = set(self.spread)
+        for k, level in self.grid.items():
+            if not level:
+                continue
+            c = self._cells(lo, hi, 2.0**k)
+            if c is None:
+                for keys in level.values():
+                    out |= keys
+                continue
+            i0, j0, i1, j1 = c[0] - 1, c[1] - 1, c[2] + 1, c[3] + 1
+            if (i1 - i0 + 1) * (j1 - j0 + 1) <= len(level):
+                for i in range(i0, i1 + 1):
+                    for j in range(j0, j1 + 1):
+                        got = level.get((i, j))
+                        if got:
+                            out |= got
+            else:
+                for (i, j), keys in level.items():
+                    if i0 <= i <= i1 and j0 <= j <= j1:
+                        out |= keys
+        return out
+
+
+#: Relative margin by which the boxes of :func:`identify_attractors`' candidate search are
+#: widened beyond its tolerances (rounding of the distances it bounds).
+_BOX_MARGIN = 1e-6
+
+
 def attractor_tails(prms: np.ndarray, p, q, *, steps: int | None = None) -> tuple:
     """The next ``ATTRACTOR_TAIL`` strobe points of a batch of orbits (at ``tau0 = 0``).
 
@@ -515,12 +606,25 @@ def attractor_tails(prms: np.ndarray, p, q, *, steps: int | None = None) -> tupl
         NaN for orbits that had escaped already.
     alive : ndarray of bool, shape (B,)
     """
-    p, q = np.asarray(p, dtype=np.float64), np.asarray(q, dtype=np.float64)
+    prms = K.check_prms(prms)
+    B = prms.shape[1]
+    p, q = K.check_starts(p, B, name="p0"), K.check_starts(q, B, name="q0")
     # orbits that already escaped (frozen beyond P_ESCAPE, or non-finite) are not iterated
     bad = ~(np.isfinite(p) & np.isfinite(q)) | (np.abs(p) >= K.P_ESCAPE) | \
         (np.abs(q) >= K.P_ESCAPE)
-    pts, alive = reduced.poincare_batch(prms, np.where(bad, 0.0, p), np.where(bad, 0.0, q),
-                                        periods=ATTRACTOR_TAIL - 1, steps=steps)
+    steps = K.resolve_steps(steps, prms)  # one step count for the whole batch, as before
+    limits.check_run(ATTRACTOR_TAIL - 1, steps, B)
+    limits.check_memory(16.0 * ATTRACTOR_TAIL * B, flags="--periods")
+    pts = np.empty((ATTRACTOR_TAIL, 2, B))
+    alive = np.empty(B, dtype=bool)
+    p0, q0 = np.where(bad, 0.0, p), np.where(bad, 0.0, q)
+    # in blocks of TAIL_BLOCK orbits (the same numbers: the orbits are independent), so that
+    # the batched kernel's working set stays in the cache: a batch of 20000 cost 2.6 times
+    # as much per orbit as one of 2000
+    for c0 in range(0, B, TAIL_BLOCK):
+        c = slice(c0, c0 + TAIL_BLOCK)
+        pts[:, :, c], alive[c] = reduced.poincare_batch(
+            prms[:, c], p0[c], q0[c], periods=ATTRACTOR_TAIL - 1, steps=steps)
     pts[:, :, bad] = np.nan
     return pts, alive & ~bad & np.isfinite(pts).all(axis=(0, 1))
 
@@ -568,6 +672,11 @@ def identify_attractors(tails: np.ndarray, exponents: np.ndarray, stderr: np.nda
       quadrature); otherwise it starts a new attractor.
 
     Attractors are then numbered by decreasing number of orbits (ties: first seen).
+    Each orbit is tested only against the attractors of its regime that an index of
+    boxes (:class:`_BoxIndex`: a cycle's points, a cloud's box widened by the location
+    tolerance) names as candidates, in the order above; an attractor it leaves out could
+    not pass the tests, so the labels are those of testing every attractor, and the work
+    grows about linearly with ``B`` however many attractors there are.
 
     Parameters
     ----------
@@ -598,6 +707,16 @@ def identify_attractors(tails: np.ndarray, exponents: np.ndarray, stderr: np.nda
         codes = classify_batch(tails, exponents, escaped)
     labels = np.full(B, -1, dtype=np.int64)
     groups = []
+    # Candidate search (the labels are those of testing every attractor in order: an
+    # attractor that is not a candidate cannot pass the tests below).  A cycle matches
+    # only if its first point lies within tol of a point of the attractor's cycle, and
+    # the two tolerances differ by a factor 1 +- 2e-4 at most (their largest coordinates
+    # differ by at most tol): each attractor's points are kept as boxes of half-side
+    # 1.001 tol.  A non-periodic orbit sits on an attractor only if the median, hence
+    # at least one, of its points' distances to the cloud is at most r = 5 % of the
+    # cloud's size: its tail's bounding box then meets the cloud's box widened by r.
+    index = {}  # regime code -> _BoxIndex
+    boxes = {}  # attractor -> (lo, hi) of its widened box (non-periodic attractors)
     for b in range(B):
         e, se = exponents[:, b], stderr[:, b]
         code = int(codes[b])
@@ -606,10 +725,16 @@ def identify_attractors(tails: np.ndarray, exponents: np.ndarray, stderr: np.nda
         tail = np.asarray(tails[:, :, b], dtype=np.float64)
         period = code if 1 <= code <= MAX_PERIOD else 0
         cyc = tail[-period:] if period else None
+        idx = index.setdefault(code, _BoxIndex())
+        if cyc is not None:
+            cands = idx.candidates(cyc[0], cyc[0])
+        else:
+            tlo, thi = tail.min(axis=0), tail.max(axis=0)
+            cands = [g for g in idx.candidates(tlo, thi)
+                     if (tlo <= boxes[g][1]).all() and (thi >= boxes[g][0]).all()]
         found = -1
-        for g, G in enumerate(groups):
-            if G["code"] != code:
-                continue
+        for g in sorted(cands):
+            G = groups[g]
             if cyc is not None:
                 if _same_cycle(cyc, G["points"]):
                     found = g
@@ -617,7 +742,7 @@ def identify_attractors(tails: np.ndarray, exponents: np.ndarray, stderr: np.nda
                 continue
             lo, hi = G["lo"], G["hi"]
             size = float(np.hypot(*(hi - lo)))
-            d = float(np.median(G["tree"].query(tail, k=1)[0]))
+            d = _median_distance(G["tree"], tail)
             if d > LOCATION_FRACTION * size:
                 continue
             n = G["n"]
@@ -636,6 +761,10 @@ def identify_attractors(tails: np.ndarray, exponents: np.ndarray, stderr: np.nda
                 G["points"] = cyc
             groups.append(G)
             found = len(groups) - 1
+            if cyc is not None:
+                half = 1.001 * CYCLE_MATCH_TOL * (1.0 + np.abs(cyc).max())
+                for pt in cyc:
+                    idx.put(found, pt - half, pt + half)
         elif cyc is None and len(groups[found]["cloud"]) < CLOUD_MEMBERS:
             groups[found]["cloud"].append(tail)
         G = groups[found]
@@ -643,6 +772,11 @@ def identify_attractors(tails: np.ndarray, exponents: np.ndarray, stderr: np.nda
             pts = np.concatenate(G["cloud"])
             G["tree"], G["ncloud"] = cKDTree(pts), len(G["cloud"])
             G["lo"], G["hi"] = pts.min(axis=0), pts.max(axis=0)
+            r = LOCATION_FRACTION * float(np.hypot(*(G["hi"] - G["lo"]))) * (1 + _BOX_MARGIN)
+            r += _BOX_MARGIN * float(np.abs(pts).max())  # (the distances' own rounding)
+            boxes[found] = (G["lo"] - r, G["hi"] + r)
+            idx.drop(found)
+            idx.put(found, *boxes[found])
         G["n"] += 1
         G["s1"] = G["s1"] + e
         G["s2"] = G["s2"] + e * e
@@ -770,6 +904,11 @@ def lyapunov_ensemble(params: SleighParams, p0: float = 0.0, q0: float = 0.0, *,
         raise ValueError(f"--periods must be >= 2, got {periods}")
     prm = K.pack(params)
     steps = K.resolve_steps(steps, prm)
+    # the whole run before any of it: the centre's transient, every start's transient,
+    # periods and tail, and the labels
+    limits.check_work(float(transient if origin == "attractor" else 0) * steps, flags="--transient")
+    limits.check_run(transient + periods + ATTRACTOR_TAIL - 1, steps, starts,
+                     flags="--starts/--transient/--periods", labelled=True)
     centre = np.array([float(p0), float(q0)])
     if origin == "attractor":
         end, alive = reduced.poincare_batch(prm[:, None], [centre[0]], [centre[1]],

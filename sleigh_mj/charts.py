@@ -421,7 +421,8 @@ def chart(kind: str, params: SleighParams, x: tuple, y: tuple, *, out: str,
         if knife != "ideal":  # (keeps the digests of unfinished ideal charts valid)
             opts["knife_settings"] = knives.settings_for(knife, knife_k)
     else:
-        limits.check_run(per_point, kernels.DEFAULT_STEPS, points, flags=flags)  # at least
+        limits.check_run(per_point, kernels.DEFAULT_STEPS, points, flags=flags,  # at least
+                         labelled=kind == "basins")
     _io.check_writable(out, "--out")
     xs, ys = _values(x), _values(y)
     X, Y = np.meshgrid(xs, ys)
@@ -451,7 +452,7 @@ def chart(kind: str, params: SleighParams, x: tuple, y: tuple, *, out: str,
         # one Runge-Kutta step for the whole grid (kernels.steps_for: 64 unless friction
         # is stiff)
         work, steps, size = packed, kernels.steps_for(packed), CHUNK
-        limits.check_run(per_point, steps, points, flags=flags)
+        limits.check_run(per_point, steps, points, flags=flags, labelled=kind == "basins")
     sig, digest = _signature(kind, params, x, y, opts, steps, engine)
     nchunks = -(-fx.size // size)
     parts = os.fspath(out) + ".parts"

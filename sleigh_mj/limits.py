@@ -13,7 +13,7 @@ from __future__ import annotations
 
 __all__ = ["MAX_STEPS", "MAX_RK_STEPS", "MAX_MUJOCO_STEPS_PER_PERIOD", "MAX_MUJOCO_STEPS",
            "MAX_BYTES", "MAX_FRAMES", "check_work", "check_run", "check_memory", "size_text",
-           "segments", "step_segments"]
+           "segments", "step_segments", "LABEL_STEPS"]
 
 #: Runge-Kutta steps per period of the drive for eq 12 (the step policy's upper bound;
 #: it allows a friction decay rate up to about 5200).
@@ -31,6 +31,11 @@ MAX_FRAMES = 1_000_000
 #: Orbit-periods a compiled kernel runs before it returns to Python (under a second), so
 #: that Ctrl-C and SIGTERM are handled during long runs.
 SEGMENT = 65536
+#: Work of labelling one orbit by its attractor (``chaos.identify_attractors``: its regime
+#: from its strobe points, then the few candidate attractors it is compared with), counted
+#: as Runge-Kutta steps of eq 12: a little more than it costs (measured: two thirds of the
+#: 256 periods of its tail at 64 steps a period).  The labelling is linear in the orbits.
+LABEL_STEPS = 256 * 64
 #: Runge-Kutta steps a single-orbit compiled loop (a trajectory with eq 10, eq 18's RK4)
 #: runs before it returns to Python: about 0.4 s of a trajectory with eq 10, the slowest.
 STEP_SEGMENT = 2**19
@@ -79,11 +84,15 @@ def check_memory(nbytes: float, *, flags: str, limit: float = MAX_BYTES) -> None
                          f"limit {size_text(limit)}; lower {flags}")
 
 
-def check_run(periods: float, steps: int, orbits: float = 1, *, flags: str = "--periods") -> None:
+def check_run(periods: float, steps: int, orbits: float = 1, *, flags: str = "--periods",
+              labelled: bool = False) -> None:
     """Refuse a run of eq 12 of more than :data:`MAX_RK_STEPS` Runge-Kutta steps
-    (``periods*steps*orbits``)."""
-    check_work(float(periods) * steps * orbits, flags=flags,
-               detail=f"{steps} a period" + (f", {orbits:.3g} orbits" if orbits > 1 else ""))
+    (``periods*steps*orbits``, and :data:`LABEL_STEPS` an orbit where the orbits are then
+    ``labelled`` by their attractors)."""
+    total = float(periods) * steps * orbits + (float(LABEL_STEPS) * orbits if labelled else 0.0)
+    check_work(total, flags=flags,
+               detail=f"{steps} a period" + (f", {orbits:.3g} orbits" if orbits > 1 else "")
+               + (f", {LABEL_STEPS} an orbit for its attractor's label" if labelled else ""))
 
 
 def segments(n: int, orbits: int = 1):

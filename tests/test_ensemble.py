@@ -7,7 +7,7 @@ import os
 import numpy as np
 import pytest
 
-from sleigh_mj import charts, chaos, kernels, preset, reduced
+from sleigh_mj import charts, chaos, kernels, limits, preset, reduced
 from sleigh_mj.cli import main
 
 
@@ -266,3 +266,277 @@ def test_fig11b_basin_shares_at_full_size(tmp_path):
                                         X[off], Y[off], periods=20000)
     assert alive.all()
     assert np.abs(end[-1] - np.array(atts[0]["point"])[:, None]).max() < 1e-3
+
+
+# --- the attractor labelling: its candidate search against the rule it replaces ---------
+
+def _identify_before(tails: np.ndarray, exponents: np.ndarray, stderr: np.ndarray,
+                        escaped: np.ndarray, *, codes: np.ndarray | None = None
+                        ) -> tuple[np.ndarray, list]:
+    """The rule as it was before the candidate search (the reference: every earlier
+    attractor of the regime tested in order)."""
+    from scipy.spatial import cKDTree
+
+    M, _, B = tails.shape
+    if codes is None:
+        codes = chaos.classify_batch(tails, exponents, escaped)
+    labels = np.full(B, -1, dtype=np.int64)
+    groups = []
+    for b in range(B):
+        e, se = exponents[:, b], stderr[:, b]
+        code = int(codes[b])
+        if escaped[b] or code == chaos.REGIMES["escape"] or not np.isfinite(e).all():
+            continue
+        tail = np.asarray(tails[:, :, b], dtype=np.float64)
+        period = code if 1 <= code <= chaos.MAX_PERIOD else 0
+        cyc = tail[-period:] if period else None
+        found = -1
+        for g, G in enumerate(groups):
+            if G["code"] != code:
+                continue
+            if cyc is not None:
+                if chaos._same_cycle(cyc, G["points"]):
+                    found = g
+                    break
+                continue
+            lo, hi = G["lo"], G["hi"]
+            size = float(np.hypot(*(hi - lo)))
+            d = float(np.median(G["tree"].query(tail, k=1)[0]))
+            if d > chaos.LOCATION_FRACTION * size:
+                continue
+            n = G["n"]
+            mean = G["s1"] / n
+            spread = np.sqrt(G["se2"] / n)
+            if n >= 3:
+                spread = np.maximum(spread, np.sqrt(np.maximum(G["s2"] / n - mean**2, 0.0)
+                                                    * n / (n - 1)))
+            if (np.abs(e - mean) <= chaos.EXPONENT_Z * np.sqrt(se**2 + spread**2)).all():
+                found = g
+                break
+        if found < 0:
+            G = {"code": code, "period": period, "first": b, "cloud": [tail], "n": 0,
+                 "s1": np.zeros(2), "s2": np.zeros(2), "se2": np.zeros(2)}
+            if cyc is not None:
+                G["points"] = cyc
+            groups.append(G)
+            found = len(groups) - 1
+        elif cyc is None and len(groups[found]["cloud"]) < chaos.CLOUD_MEMBERS:
+            groups[found]["cloud"].append(tail)
+        G = groups[found]
+        if cyc is None and len(G["cloud"]) != G.get("ncloud"):
+            pts = np.concatenate(G["cloud"])
+            G["tree"], G["ncloud"] = cKDTree(pts), len(G["cloud"])
+            G["lo"], G["hi"] = pts.min(axis=0), pts.max(axis=0)
+        G["n"] += 1
+        G["s1"] = G["s1"] + e
+        G["s2"] = G["s2"] + e * e
+        G["se2"] = G["se2"] + np.where(np.isfinite(se), se, 0.0) ** 2
+        labels[b] = found
+    order = sorted(range(len(groups)), key=lambda g: (-groups[g]["n"], groups[g]["first"]))
+    new = np.full(max(len(groups), 1), -1, dtype=np.int64)
+    new[order] = np.arange(len(groups))
+    labels = np.where(labels >= 0, new[np.maximum(labels, 0)], -1)
+    out = []
+    for g in order:
+        G = groups[g]
+        n = G["n"]
+        mean = G["s1"] / n
+        sd = (np.sqrt(np.maximum(G["s2"] / n - mean**2, 0.0) * n / (n - 1)) if n > 1
+              else np.full(2, np.nan))
+        cloud = np.concatenate(G["cloud"])
+        kind = chaos._kind(G["code"])
+        if "points" in G:
+            pts = G["points"]
+            point = pts[np.lexsort((pts[:, 1], pts[:, 0]))[0]]
+            where = f"({point[0]:.4g}, {point[1]:.4g})"
+            label = (f"fixed point {where}" if G["period"] == 1 else
+                     f"period-{G['period']} through {where}")
+        else:
+            pts = None
+            point = G["cloud"][0][-1]
+            c = cloud.mean(axis=0)
+            label = f"{kind}, L1 = {mean[0]:.3g}, around ({c[0]:.3g}, {c[1]:.3g})"
+        out.append({"regime": kind, "code": int(G["code"]), "period": int(G["period"]),
+                    "count": int(n), "share": n / B, "exponents": mean,
+                    "exponents_spread": sd, "point": np.array(point, float),
+                    "points": pts, "centre": cloud.mean(axis=0),
+                    "extent": 0.5 * (cloud.max(axis=0) - cloud.min(axis=0)),
+                    "first": int(G["first"]), "label": label})
+    return labels, out
+
+
+def _same_labelling(a, b):
+    assert np.array_equal(a[0], b[0])
+    assert len(a[1]) == len(b[1])
+    for x, y in zip(a[1], b[1]):
+        assert x.keys() == y.keys()
+        for k in x:
+            if isinstance(x[k], np.ndarray) or isinstance(y[k], np.ndarray):
+                assert np.array_equal(x[k], y[k], equal_nan=True), k
+            else:
+                assert x[k] == y[k] or (x[k] != x[k] and y[k] != y[k]), k
+
+
+def _synthetic_orbits(rng, B, M=64, *, centres=6, spread=1.0):
+    """Tails, codes, exponents, errors and escapes of ``B`` made-up orbits on a few
+    attractors each of cycles (periods 1 and 3) and of clouds (codes 0, 17, 18), placed
+    about the tolerances of the rule so that both sides of each test occur: cycle points
+    moved by 0 to 2 tolerances, clouds moved by 0 to 10 % of their size and exponents by
+    0 to 8 combined errors, and small clusters 0 to 12 % of a cloud's size beyond its
+    bounding box."""
+    tails = np.empty((M, 2, B))
+    codes = np.empty(B, np.int16)
+    ex = np.empty((2, B))
+    se = rng.uniform(0.001, 0.01, (2, B))
+    cyc_c = rng.uniform(-spread, spread, (centres, 3, 2)) * 10.0 ** rng.integers(-2, 3, (centres, 1, 1))
+    cloud_c = rng.uniform(-spread, spread, (centres, 2))
+    cloud_r = rng.uniform(0.05, 0.5, centres)
+    cloud_e = rng.uniform(-0.5, 0.5, (centres, 2))
+    for b in range(B):
+        j = rng.integers(centres)
+        kind = rng.integers(6)
+        if kind == 5:  # a small cluster just beyond the cloud's box: it may sit on the cloud
+            codes[b] = 0
+            edge = cloud_c[j] + [cloud_r[j] * (1 + rng.uniform(0, 0.25)), 0.0]
+            tails[:, :, b] = edge + 0.005 * cloud_r[j] * rng.normal(size=(M, 2))
+            ex[:, b] = cloud_e[j] + rng.normal(size=2) * se[:, b]
+        elif kind < 2:  # a fixed point or a period-3 cycle, started at any of its points
+            k = 1 if kind == 0 else 3
+            pts = cyc_c[j, :k]
+            tol = chaos.CYCLE_MATCH_TOL * (1 + np.abs(pts).max())
+            pts = pts + rng.normal(size=(k, 2)) * tol * rng.uniform(0, 2) / 1.4
+            pts = np.roll(pts, rng.integers(k), axis=0)
+            tails[:, :, b] = pts[np.arange(M) % k]
+            codes[b] = k
+            ex[:, b] = rng.uniform(-2, -0.1, 2)
+        else:
+            codes[b] = (0, 17, 18)[kind - 2]
+            t = rng.uniform(0, 2 * np.pi, M)
+            rad = cloud_r[j] * rng.uniform(0.8, 1.0, M)
+            shift = rng.normal(size=2) * cloud_r[j] * rng.uniform(0, 0.1)
+            tails[:, 0, b] = cloud_c[j, 0] + shift[0] + rad * np.cos(t)
+            tails[:, 1, b] = cloud_c[j, 1] + shift[1] + 0.3 * rad * np.sin(t)
+            ex[:, b] = cloud_e[j] + rng.normal(size=2) * se[:, b] * rng.uniform(0, 8)
+    escaped = rng.uniform(size=B) < 0.05
+    ex[:, rng.uniform(size=B) < 0.02] = np.nan
+    se[:, rng.uniform(size=B) < 0.02] = np.nan
+    return tails, codes, ex, se, escaped
+
+
+def test_candidate_search_gives_the_labels_of_testing_every_attractor():
+    """identify_attractors finds its candidates through an index of boxes instead of
+    testing every earlier attractor of the regime; the labels and attractors are the same
+    as the rule's (the function as it was, above) on made-up orbits placed about every
+    tolerance of the rule and on real tails (Fig 11a and Fig 10d after short runs, many
+    attractors; Fig 11b's basins)."""
+    rng = np.random.default_rng(23)
+    for B, centres, spread in ((300, 6, 1.0), (300, 40, 1.0), (200, 5, 1e-3), (200, 8, 1e5)):
+        tails, codes, ex, se, esc = _synthetic_orbits(rng, B, centres=centres, spread=spread)
+        new = chaos.identify_attractors(tails, ex, se, esc, codes=codes)
+        _same_labelling(new, _identify_before(tails, ex, se, esc, codes=codes))
+        assert 3 < len(new[1]) < B  # orbits both join and found attractors
+    for name, p0, n, transient in (("fig11a", 5.0, 300, 2), ("fig10d", 0.5, 200, 30),
+                                    ("fig11b", 0.0, 200, 20)):
+        prm = preset(name)
+        prms = np.repeat(kernels.pack(prm)[:, None], n, axis=1)
+        st = np.random.default_rng(1).uniform(-3, 3, (2, n)) + [[p0], [0.0]]
+        r = chaos.lyapunov_batch(prms, st[0], st[1], transient=transient, periods=10)
+        tails, ok = chaos.attractor_tails(prms, r["p"], r["q"])
+        esc = ~(ok & r["alive"])
+        new = chaos.identify_attractors(tails, r["exponents"], r["stderr"], esc)
+        _same_labelling(new, _identify_before(tails, r["exponents"], r["stderr"], esc))
+        assert len(new[1]) >= 2, name
+
+
+def test_labelling_20000_orbits_on_many_attractors_is_near_linear(monkeypatch):
+    """20000 orbits on 5000 attractors (fixed points and small clouds on a lattice): the
+    rule used to test each orbit against every earlier attractor of its regime (about 2e7
+    cycle comparisons and location queries here); the candidate search makes at most a
+    few per orbit.  Counted, not timed (``sleigh-mj bench`` times things)."""
+    rng = np.random.default_rng(2)
+    B, G, M = 20000, 5000, 34
+    centre = np.stack(np.meshgrid(np.arange(50.0), np.arange(G // 50.0)), -1).reshape(-1, 2)
+    which = np.concatenate([np.arange(G), rng.integers(G, size=B - G)])
+    tails = np.empty((M, 2, B))
+    codes = np.where(which % 2 == 0, 1, 0).astype(np.int16)
+    fixed = codes == 1
+    tails[:, :, fixed] = (centre[which[fixed]].T + 1e-6 * rng.normal(size=(2, fixed.sum())))
+    t = rng.uniform(0, 2 * np.pi, (M, (~fixed).sum()))
+    tails[:, 0, ~fixed] = centre[which[~fixed], 0] + 0.1 * np.cos(t)
+    tails[:, 1, ~fixed] = centre[which[~fixed], 1] + 0.1 * np.sin(t)
+    ex = np.vstack([np.full(B, -0.1), np.full(B, -0.2)])
+    se = np.full((2, B), 0.01)
+    calls = {"n": 0}
+    for name in ("_same_cycle", "_median_distance"):
+        real = getattr(chaos, name)
+
+        def counted(*a, _real=real):
+            calls["n"] += 1
+            return _real(*a)
+
+        monkeypatch.setattr(chaos, name, counted)
+    labels, atts = chaos.identify_attractors(tails, ex, se, np.zeros(B, bool), codes=codes)
+    assert G <= len(atts) <= G + 100 and (labels >= 0).all()
+    # the rule's own count, at least: an orbit after the first G (which found the G
+    # attractors, the regimes alternating) was tested against every attractor of its
+    # regime found before its own, which // 2 of them
+    assert (which[G:] // 2).sum() > 1.5e7
+    assert calls["n"] <= 2 * B
+
+
+def test_box_index_candidates_hold_every_box_that_meets_the_query():
+    # the candidate search's index, against testing every box: random boxes of sizes over
+    # ten decades, sides within a factor 10 of each other as the widened boxes of
+    # attractors (a key may own several; some boxes points), random query boxes and points
+    rng = np.random.default_rng(4)
+    idx = chaos._BoxIndex()
+    boxes = []
+    for key in range(400):
+        for _ in range(rng.integers(1, 3)):
+            lo = rng.uniform(-10, 10, 2)
+            hi = lo + 10.0 ** rng.uniform(-9, 1) * rng.uniform(0.1, 1, 2) * (rng.uniform() > 0.05)
+            idx.put(key, lo, hi)
+            boxes.append((key, lo, hi))
+    for key in range(0, 400, 7):  # moved boxes
+        idx.drop(key)
+        boxes = [b for b in boxes if b[0] != key]
+        lo = rng.uniform(-10, 10, 2)
+        idx.put(key, lo, lo + 0.01)
+        boxes.append((key, lo, lo + 0.01))
+    extra = []
+    for _ in range(300):
+        lo = rng.uniform(-11, 11, 2)
+        hi = lo + (10.0 ** rng.uniform(-6, 1, 2) if rng.uniform() < 0.7 else 0.0)
+        meet = {k for k, a, b in boxes if (lo <= b).all() and (hi >= a).all()}
+        got = idx.candidates(lo, hi)
+        assert meet <= got
+        extra.append(len(got - meet))
+    assert np.median(extra) <= 40 and np.mean(extra) < 60  # a search, not all 400 keys
+
+
+def test_ensemble_and_basins_work_estimates_count_tails_and_labels(tmp_path, capsys):
+    # runs whose transient + periods alone were just inside the limit of 1e12 steps: with
+    # every start's 255 tail periods and its label (limits.LABEL_STEPS) they are not, and
+    # are refused before any work
+    for argv, words in (
+            (["lyapunov", "--starts", "100000", "--transient", "0", "--periods", "156000"],
+             "--starts/--transient/--periods: the run needs 1e+12 Runge-Kutta steps (64 a "
+             "period, 1e+05 orbits, 16384 an orbit for its attractor's label)"),
+            (["chart", "--kind", "basins", "--x", "p0:0:1:1000", "--y", "q0:0:1:1000",
+              "--transient", "0", "--periods", "15300", "--out", str(tmp_path / "b.npz")],
+             "16384 an orbit for its attractor's label), more than the limit 1e+12")):
+        assert main(argv + ["--json"]) == 2
+        cap = capsys.readouterr()
+        assert words in cap.err and len(cap.err.strip().splitlines()) == 1, cap.err
+    assert list(tmp_path.iterdir()) == []
+    assert limits.LABEL_STEPS == 256 * 64
+
+
+def test_bench_ensemble_keys():
+    # sleigh-mj bench's ensemble timing (its keys; what it measures is not asserted)
+    from sleigh_mj import bench
+
+    out = bench.bench_ensemble(preset("fig10g"), small=16, large=64)
+    assert out["ensemble_starts_small"] == 16 and out["ensemble_starts_large"] == 64
+    for k in ("ensemble_starts_per_s_small", "ensemble_starts_per_s_large", "ensemble_scaling"):
+        assert out[k] > 0
