@@ -36,6 +36,7 @@ import json
 import math
 import os
 import shutil
+import sys
 import zipfile
 
 import numpy as np
@@ -96,6 +97,9 @@ def _check_range(rng, flag, text=None):
         ok = False
     if not ok:
         raise ValueError(f"{_form(flag)}, got {shown}")
+    if not math.isfinite(b - a):  # the grid's step would overflow: values inf and NaN
+        raise ValueError(f"{flag}: START and STOP must be less than {sys.float_info.max:.3g} "
+                         f"apart (STOP - START finite), got {a:g} and {b:g}")
     return name, a, b, int(n)
 
 
@@ -279,6 +283,11 @@ def _signature(kind, params, x, y, opts, steps, engine="reduced"):
         d["tail"] = chaos.ATTRACTOR_TAIL
     if engine != "reduced":  # (keeps the digests of unfinished reduced charts valid)
         d["engine"] = engine
+        from . import fullbody_charts
+
+        total, ref = fullbody_charts.run_periods(kind, opts["transient"], opts["periods"])
+        if ref > total:  # the reference runs on for its regime's tail (parts of before: NaN)
+            d["reference_periods"] = ref
     return d, hashlib.sha256(json.dumps(d, sort_keys=True).encode()).hexdigest()[:16]
 
 
@@ -404,7 +413,9 @@ def chart(kind: str, params: SleighParams, x: tuple, y: tuple, *, out: str,
         if spp > limits.MAX_MUJOCO_STEPS_PER_PERIOD:
             raise ValueError(f"--steps-per-period must be <= "
                              f"{limits.MAX_MUJOCO_STEPS_PER_PERIOD}, got {spp}")
-        runs = transient + min(transient, fullbody_charts.WARM) + 2 * (-(-periods // 5) * 5)
+        total, ref = fullbody_charts.run_periods(kind, transient, periods)
+        # the reference run (ref periods, total or more) and the pair's partner
+        runs = ref + min(transient, fullbody_charts.WARM) + (total - transient)
         if scheduler is None and not os.environ.get(_ex.ENV):  # a cluster has no such limit
             limits.check_work(float(runs) * spp * points, flags=flags + "/--steps-per-period",
                               what="MuJoCo RK4 steps", limit=limits.MAX_MUJOCO_STEPS,
@@ -413,7 +424,8 @@ def chart(kind: str, params: SleighParams, x: tuple, y: tuple, *, out: str,
         if knife != "ideal":  # (keeps the digests of unfinished ideal charts valid)
             opts["knife_settings"] = knives.settings_for(knife, knife_k)
     else:
-        limits.check_run(per_point, kernels.DEFAULT_STEPS, points, flags=flags)  # at least
+        limits.check_run(per_point, kernels.DEFAULT_STEPS, points, flags=flags,  # at least
+                         labelled=kind == "basins")
     _io.check_writable(out, "--out")
     parts = os.fspath(out) + ".parts"
     if os.path.lexists(parts) and not os.path.isdir(parts):
@@ -448,7 +460,7 @@ def chart(kind: str, params: SleighParams, x: tuple, y: tuple, *, out: str,
         # one Runge-Kutta step for the whole grid (kernels.steps_for: 64 unless friction
         # is stiff)
         work, steps, size = packed, kernels.steps_for(packed), CHUNK
-        limits.check_run(per_point, steps, points, flags=flags)
+        limits.check_run(per_point, steps, points, flags=flags, labelled=kind == "basins")
     sig, digest = _signature(kind, params, x, y, opts, steps, engine)
     nchunks = -(-fx.size // size)
     parts = os.fspath(out) + ".parts"
@@ -736,8 +748,9 @@ def plot_chart(res: dict, *, kind: str, x_name: str, y_name: str, path: str, tit
     from matplotlib.colors import BoundaryNorm, ListedColormap, TwoSlopeNorm
     from matplotlib.patches import Patch
 
-    xs, ys = res["x"], res["y"]
-    ext = [xs[0], xs[-1], ys[0], ys[-1]]
+    (xs, xunit), (ys, yunit) = _in_units(res["x"]), _in_units(res["y"])
+    (x0, x1), (y0, y1) = _span(xs), _span(ys)
+    ext = [x0, x1, y0, y1]
     tall = kind == "basins" and len(res.get("attractors", ())) > 3
     fig, ax = plt.subplots(figsize=(6.4, 6.4 if tall else 5.6 if kind == "basins" else 4.8),
                            dpi=120)
@@ -791,8 +804,8 @@ def plot_chart(res: dict, *, kind: str, x_name: str, y_name: str, path: str, tit
         im = ax.imshow(m, origin="lower", extent=ext, aspect="auto", cmap="PuOr_r", norm=norm,
                        interpolation="nearest")
         fig.colorbar(im, ax=ax, label=r"$\ln\max|\lambda|$ of the monodromy matrix (eq 25)")
-        if lo < 0 < hi and not np.ma.is_masked(m):
-            ax.contour(xs, ys, m, levels=[0.0], colors="k", linewidths=1.0)
+        if lo < 0 < hi and not np.ma.is_masked(m) and min(m.shape) >= 2:  # (a contour needs
+            ax.contour(xs, ys, m, levels=[0.0], colors="k", linewidths=1.0)  # a 2 x 2 grid)
         handles = [Patch(facecolor="none", edgecolor="k", label=r"$|\lambda|=1$: instability border")]
         if np.ma.is_masked(m):  # non-finite matrices: blank, neither stable nor unstable
             handles.append(Patch(facecolor="white", edgecolor="k", label="no finite matrix"))
@@ -810,12 +823,39 @@ def plot_chart(res: dict, *, kind: str, x_name: str, y_name: str, path: str, tit
                 handles.append(Patch(facecolor=col, label=lab))
         if handles:
             ax.legend(handles=handles, loc="upper right", fontsize=8)
-    ax.set_xlabel(_AXIS_LABELS.get(x_name, x_name))
-    ax.set_ylabel(_AXIS_LABELS.get(y_name, y_name))
+    for vals, (lo, hi), ticks in ((xs, (x0, x1), ax.set_xticks), (ys, (y0, y1), ax.set_yticks)):
+        if lo != vals[0] or hi != vals[-1]:  # one value on this axis: its tick, in the middle
+            ticks([float(vals[0])])
+    ax.set_xlabel(_AXIS_LABELS.get(x_name, x_name) + xunit)
+    ax.set_ylabel(_AXIS_LABELS.get(y_name, y_name) + yunit)
     if title:
         ax.set_title(title, fontsize=10)
     fig.tight_layout()
     return _io.save_png(fig, path, description=description)
+
+
+def _in_units(vals):
+    """An axis's values as drawn, and the unit for its label: themselves, or where they
+    reach 1e300 (``p0``/``q0`` axes may run to the largest float, where matplotlib's tick
+    arithmetic overflows) in units of a power of ten, e.g. ``" (x 1e+308)"``."""
+    vals = np.asarray(vals, dtype=float)
+    top = float(np.abs(vals).max())
+    if not top >= 1e300:
+        return vals, ""
+    unit = 10.0 ** math.floor(math.log10(top))
+    return vals / unit, f" (x {unit:.0e})"
+
+
+def _span(vals) -> tuple[float, float]:
+    """The drawn extent of an axis: its first and last value, or, where they are one value
+    (``COUNT`` 1, or ``START == STOP``), a band of 1/8 of it (1 at 0 or where 1/8 of it
+    underflows) around it, so that a one-row or one-column chart is drawn as such."""
+    lo, hi = float(vals[0]), float(vals[-1])
+    if lo != hi:
+        return lo, hi
+    half = abs(lo) / 16 or 0.5
+    a, b = lo - half, lo + half
+    return (a if math.isfinite(a) else lo), (b if math.isfinite(b) else lo)
 
 
 #: Attractors drawn in colours of their own in a basin chart; the rest share one.
@@ -871,8 +911,9 @@ def plot_orbit_diagram(res: dict, *, name: str, path: str, title: str = "",
                 label="escape (unbounded)")
         a1.legend(fontsize=8)
     a1.set_ylabel(r"$q$ on the attractor (stroboscopic map)")
-    a2.plot(v, res["exponents"][:, 0], "-", lw=1, label=r"$\Lambda_1$")
-    a2.plot(v, res["exponents"][:, 1], "-", lw=1, label=r"$\Lambda_2$", alpha=0.6)
+    line = "-" if len(v) > 1 else "o"  # one value: a line of one point would not show
+    a2.plot(v, res["exponents"][:, 0], line, lw=1, label=r"$\Lambda_1$")
+    a2.plot(v, res["exponents"][:, 1], line, lw=1, label=r"$\Lambda_2$", alpha=0.6)
     a2.axhline(0, color="k", lw=0.6)
     a2.set_ylabel("Lyapunov exponents\n(per period)")
     a2.set_xlabel(PARAM_SYMBOLS.get(name, name))
