@@ -97,7 +97,9 @@ def _check_range(rng, flag, text=None):
         ok = False
     if not ok:
         raise ValueError(f"{_form(flag)}, got {shown}")
-    if not math.isfinite(b - a):  # the grid's step would overflow: values inf and NaN
+    # the grid's step would overflow (values inf and NaN); a parameter's own range, checked
+    # next (_check_grid), keeps its ends far closer and names the parameter
+    if name in START_NAMES and not math.isfinite(b - a):
         raise ValueError(f"{flag}: START and STOP must be less than {sys.float_info.max:.3g} "
                          f"apart (STOP - START finite), got {a:g} and {b:g}")
     return name, a, b, int(n)

@@ -1,6 +1,7 @@
 """Charts (``sleigh_mj.charts``): the grids, their checks and their pictures."""
 
 import json
+import math
 import warnings
 
 import numpy as np
@@ -70,10 +71,12 @@ def test_a_chart_with_one_value_on_an_axis_is_drawn(tmp_path, monkeypatch, kind,
     got = seen[0]
     assert got["pixels"].std(axis=(0, 1)).max() > 20  # the cells are drawn, not a blank
     for vals, lim, ticks in ((xs, got["xlim"], got["xticks"]), (ys, got["ylim"], got["yticks"])):
+        top = max(abs(v) for v in vals)  # (values from 1e300 on are drawn in powers of ten)
+        unit = 10.0 ** math.floor(math.log10(top)) if top >= 1e300 else 1.0
         assert np.isfinite(lim).all() and lim[0] < lim[1]
-        assert lim[0] <= vals[0] <= lim[1]
+        assert lim[0] <= vals[0] / unit <= lim[1]
         if vals[0] == vals[-1]:
-            assert ticks == [vals[0]]
+            assert ticks == [vals[0] / unit]
     assert (tmp_path / "c.png").stat().st_size > 1000
 
 
