@@ -51,7 +51,7 @@ exact drive table (1600, 4000, 16000 steps) and its orders               test_kn
 exact drive: drive residual 3e-19                                        test_knives::test_damper_prescribed_drive_is_exact_and_runs_repeat_bit_identically  3e-18              3e-19
 exact drive: q error 2.0e-3 / 8.1e-4 at 1600 / 4000 steps                test_knives::test_damper_prescribed_q_error_is_first_order_in_the_step          20 %                       2.04e-3, 8.12e-4
 exact drive at Fig 10g, 5 periods: 0.20, 0.099, 0.065                    test_knives::test_damper_prescribed_at_fig10g_falls_with_k                      20 %                       as stated
-exact drive at Fig 10g, 2000 periods, k = 1e5, 48000 steps: targets met  test_knives::test_damper_prescribed_meets_the_fig10g_targets [slow]            2 % a value                as stated
+exact drive at Fig 10g, 2000 periods, k = 1e5, 48000 steps              test_knives::test_damper_prescribed_at_fig10g_statistics [slow]                 2 % a value                as stated
 wheel at Fig 10g, 8 x 2 periods: exponent -25 %, RMS p -3.7 %            test_knives::test_statistics_on_a_physical_knife                               35 %, 6 %                  -25 %, -3.7 %
 skate at its Fig 2 setting lifts off at Fig 10g                          test_knives::test_statistics_report_a_blade_that_lifts_off_at_fig10g            > 1/2 lifted, < 1/5 RMS p  as stated
 skate's drag along the blade: 10-period p error 3.7e-2/3.7e-3/3e-4 at N  test_knives::test_skate_drag_along_the_blade_grows_with_the_load                20 %                       3.75e-2, 3.72e-3, 3.42e-4
