@@ -31,6 +31,7 @@ import logging
 import multiprocessing as mp
 import os
 import re
+import signal
 import threading
 
 from . import _io
@@ -237,6 +238,11 @@ def _dask_executor(kind, value, timeout, flag="--scheduler"):
     closers = []
     try:
         if kind == "local":
+            # the workers start with SIGINT ignored: a terminal's Ctrl-C reaches the whole
+            # process group, and the client, not each worker, ends the run (a worker's
+            # KeyboardInterrupt was a traceback on the user's terminal)
+            main = threading.current_thread() is threading.main_thread()
+            prev = signal.signal(signal.SIGINT, signal.SIG_IGN) if main else None
             try:
                 cluster = distributed.LocalCluster(n_workers=value, threads_per_worker=1,
                                                    processes=True, dashboard_address=":0",
@@ -244,6 +250,9 @@ def _dask_executor(kind, value, timeout, flag="--scheduler"):
             except Exception as e:  # e.g. workers that cannot re-import a stdin __main__
                 raise SchedulerError(f"{_name(flag, f'local:{value}')}: the LocalCluster did "
                                      f"not start ({type(e).__name__}: {e})") from None
+            finally:
+                if main:
+                    signal.signal(signal.SIGINT, prev)
             closers.append(cluster.close)
             client = distributed.Client(cluster, timeout=timeout, set_as_default=False)
             name = f"local:{value}"

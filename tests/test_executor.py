@@ -336,7 +336,11 @@ def test_ctrl_c_ends_a_dask_run_at_once(tmp_path, group):
             time.sleep(0.05)
         assert p.poll() is None, p.communicate()
         workers = _descendants(p.pid)
-        assert workers  # the cluster's nannies and workers
+        assert workers  # the cluster's nannies and workers, which ignore SIGINT (the client
+        for w in workers:  # ends the run; a worker's KeyboardInterrupt was a traceback)
+            with open(f"/proc/{w}/status") as f:
+                ign = int(next(ln for ln in f if ln.startswith("SigIgn:")).split()[1], 16)
+            assert ign & (1 << (signal.SIGINT - 1)), w
         t = time.time()
         (os.killpg if group else os.kill)(p.pid, signal.SIGINT)
         out, err = p.communicate(timeout=60)
