@@ -95,24 +95,23 @@ def check_run(periods: float, steps: int, orbits: float = 1, *, flags: str = "--
                + (f", {LABEL_STEPS} an orbit for its attractor's label" if labelled else ""))
 
 
-def segments(n: int, orbits: int = 1):
-    """Split ``n`` periods of ``orbits`` orbits into pieces of at most :data:`SEGMENT`
-    orbit-periods (at least 16 periods each); yields the lengths (none for ``n = 0``)."""
-    seg = max(16, SEGMENT // max(1, int(orbits)))
+def _pieces(n: int, seg: int):
+    """``n`` cut into pieces of ``seg`` (the last one shorter); none for ``n = 0``."""
     done = 0
     while done < n:
         m = min(seg, n - done)
         yield m
         done += m
+
+
+def segments(n: int, orbits: int = 1):
+    """Split ``n`` periods of ``orbits`` orbits into pieces of at most :data:`SEGMENT`
+    orbit-periods (at least 16 periods each); yields the lengths (none for ``n = 0``)."""
+    return _pieces(n, max(16, SEGMENT // max(1, int(orbits))))
 
 
 def step_segments(n: int, steps: int):
     """Split ``n`` periods of one orbit at ``steps`` Runge-Kutta steps a period into pieces
     of at most :data:`STEP_SEGMENT` steps (at least one period each); yields the lengths
     (none for ``n = 0``)."""
-    seg = max(1, STEP_SEGMENT // max(1, int(steps)))
-    done = 0
-    while done < n:
-        m = min(seg, n - done)
-        yield m
-        done += m
+    return _pieces(n, max(1, STEP_SEGMENT // max(1, int(steps))))
