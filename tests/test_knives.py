@@ -394,14 +394,15 @@ def test_damper_prescribed_at_fig10g_statistics():
     """`validate --statistics --preset fig10g --knife damper --drive prescribed --knife-k
     100000 --steps-per-period 48000 --periods 2000` (about 9 minutes on 2 cores): the README's
     numbers (exponent 0.920 against the reduced 0.832, RMS p 1.936 and 1.923, RMS q 0.472 and
-    0.470, energy distance 6.8e-4, floor 1.1e-3), each value within 2 % (the energy distance
-    within 20 %): the RMS within 2 % of the reduced model's, the exponent not within 5 %."""
+    0.470, sigma**2 181 and 152, energy distance 6.8e-4, floor 1.1e-3), each value within 2 %
+    (the energy distance within 20 %): the RMS within 2 % of the reduced model's, the exponent not within 5 %."""
     from sleigh_mj import statistics
 
     o = statistics.validate_statistics(preset("fig10g"), periods=2000, knife="damper",
                                        drive="prescribed", knife_k=1e5, steps_per_period=48000,
                                        workers=2)
-    for k, fb, red in (("lyap", 0.920, 0.832), ("p_rms", 1.936, 1.923), ("q_rms", 0.472, 0.470)):
+    for k, fb, red in (("lyap", 0.920, 0.832), ("p_rms", 1.936, 1.923), ("q_rms", 0.472, 0.470),
+                       ("sigma2", 181.4, 152.3)):
         assert o[f"{k}_fullbody"] == pytest.approx(fb, rel=0.02), k
         assert o[f"{k}_reduced"] == pytest.approx(red, rel=0.02), k
     assert o["energy_distance"] == pytest.approx(6.8e-4, rel=0.2)
