@@ -305,8 +305,7 @@ def _damper_drive(m, d, c):
     ctrl[kd] = (b2 - ud[nv + iev]) / ud[2 * nv + iev]
 
 
-@nb.cfunc(types.void(types.int64, types.int64), nopython=True, error_model="numpy")
-def _constraint_cb(m, d):
+def _constraint_body(m, d):
     if nb.carray(_i64p(m + _M_NNUM), 1)[0] < 1:
         return
     adr = nb.carray(_i32p(nb.carray(_i64p(m + _M_NUMADR), 1)[0]), 1)[0]
@@ -390,6 +389,26 @@ def _constraint_cb(m, d):
 _install_lock = threading.Lock()
 
 
+_compiled: list = []
+_compile_lock = threading.Lock()
+
+
+def _callback():
+    """The compiled control callback (a numba ``cfunc``), compiled on first use.
+
+    Compiling it takes about 1.5 s, so it is done where a model that needs it is built
+    (:class:`SleighModel` with the constraint or the exact drive), not when the module is
+    imported: the physical knives with the yoke, a refused command and a Dask worker that
+    steps nothing never pay it.
+    """
+    if not _compiled:
+        with _compile_lock:
+            if not _compiled:
+                _compiled.append(nb.cfunc(types.void(types.int64, types.int64), nopython=True,
+                                          error_model="numpy")(_constraint_body))
+    return _compiled[0]
+
+
 def install_constraint() -> None:
     """Make the compiled constraint MuJoCo's control callback (idempotent).
 
@@ -401,7 +420,7 @@ def install_constraint() -> None:
     with _install_lock:
         cur = mujoco.get_mjcb_control()
         if cur is None:
-            mujoco.set_mjcb_control(_constraint_cb.ctypes)
+            mujoco.set_mjcb_control(_callback().ctypes)
         elif not _is_ours(cur):
             raise RuntimeError("another mjcb_control callback is installed; sleigh_mj needs the "
                                "control callback for the knife edge: call "
@@ -416,12 +435,12 @@ def uninstall_constraint() -> None:
 
 
 def _is_ours(cb) -> bool:
-    if cb is None:
+    if cb is None or not _compiled:  # never compiled here: it cannot be ours
         return False
-    if cb is _constraint_cb.ctypes:
+    if cb is _compiled[0].ctypes:
         return True
     try:
-        return ctypes.cast(cb, ctypes.c_void_p).value == _constraint_cb.address
+        return ctypes.cast(cb, ctypes.c_void_p).value == _compiled[0].address
     except (TypeError, ctypes.ArgumentError):
         return False
 
@@ -617,7 +636,7 @@ class SleighSim:
         """
         if self.sm.constrained:
             cb = mujoco.get_mjcb_control()
-            if cb is not _constraint_cb.ctypes and not _is_ours(cb):
+            if not _is_ours(cb):
                 raise ConstraintLost(_LOST)
             if self.sm.knife_k is not None and \
                     self.model.opt.integrator not in (_INT_IMPLICIT, _INT_IMPLICITFAST):

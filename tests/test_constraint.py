@@ -133,3 +133,22 @@ def test_native_multithreaded_rollout_keeps_the_constraint():
         s = np.empty(mujoco.mj_stateSize(sm.model, spec))
         mujoco.mj_getState(sm.model, ref.data, s, spec)
         assert np.array_equal(state[i, -1], s)
+
+
+def test_the_callback_is_compiled_where_a_model_needs_it_not_on_import():
+    # compiling the cfunc takes about 1.5 s: importing the full body (and the physical knives,
+    # which run with the yoke and need no callback) does not compile it; building a model with
+    # the constraint does, once
+    import subprocess
+    import sys
+
+    code = ("import sleigh_mj.fullbody as f, sleigh_mj.knives as k\n"
+            "from sleigh_mj import SleighParams\n"
+            "k.NativeSim(k.NativeModel(SleighParams(), 'damper')).step(10)\n"
+            "print(len(f._compiled))\n"
+            "f.SleighModel(SleighParams()); f.SleighModel(SleighParams())\n"
+            "print(len(f._compiled), f._is_ours(__import__('mujoco').get_mjcb_control()))\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=300)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.split() == ["0", "1", "True"]
