@@ -31,6 +31,7 @@ from . import _io, averaging, kernels, reduced
 from . import render as _render  # (sets MUJOCO_GL=egl unless set: headless)
 from .chaos import ENSEMBLE_ORIGINS, MAX_START_SPREAD
 from .charts import CHART_KINDS
+from .executor import MAX_WORKERS
 from .limits import MAX_FRAMES
 from .params import PARAM_NAMES, PARAM_RANGES, PRESET_NOTES, PRESETS, SleighParams, preset
 
@@ -620,11 +621,11 @@ def cmd_bench(args):
 
 
 def _executor_flags(p, what="processes"):
-    p.add_argument("--workers", type=_int_range("workers", 1, 256), default=None,
+    p.add_argument("--workers", type=_int_range("workers", 1, MAX_WORKERS), default=None,
                    help=f"local {what} (default: all cores)")
     p.add_argument("--scheduler", type=_text("scheduler"), default=None, metavar="ADDRESS",
                    help="run the chunks on a Dask cluster: tcp://HOST:PORT, HOST:PORT, or "
-                   "local:N (a LocalCluster of N worker processes, N in 1..256); default "
+                   f"local:N (a LocalCluster of N worker processes, N in 1..{MAX_WORKERS}); default "
                    "$SLEIGH_MJ_SCHEDULER, else a local process pool (needs the `cluster` "
                    "extra)")
 
