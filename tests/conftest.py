@@ -1,4 +1,12 @@
-"""Test set-up: headless rendering (must be set before MuJoCo is first imported)."""
+"""Test set-up: headless rendering (must be set before MuJoCo is first imported), and the
+helpers that the hostile-input cases of several modules share.
+
+The helpers check the command line's refusal contract: exactly one line on stderr (captured
+at the file-descriptor level, so MuJoCo's or ffmpeg's own text would count), nothing on
+stdout under ``--json``, and no file or temporary file left.  Filesystem cases run on small
+``tmpfs`` mounts; where that is not possible (not root, no mount) they are skipped with the
+reason (``NO_MOUNT``).  Test modules import them with ``from conftest import ...``.
+"""
 
 import os
 
@@ -6,8 +14,17 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 
 
 import contextlib  # noqa: E402
+import re  # noqa: E402
+import signal  # noqa: E402
+import subprocess  # noqa: E402
+import sys  # noqa: E402
+import tempfile  # noqa: E402
+import time  # noqa: E402
+from pathlib import Path  # noqa: E402
 
 import pytest  # noqa: E402
+
+PY = [sys.executable, "-m", "sleigh_mj.cli"]
 
 
 @pytest.fixture
@@ -35,3 +52,114 @@ def interrupt_second_chunk(monkeypatch):
             monkeypatch.setattr(charts, "_chunk_work", real)
 
     return interrupted
+
+
+# --- the command line's refusal contract ----------------------------------------------
+
+def cli(argv, capfd):
+    """``main(argv)`` in this process; returns ``(status, stdout, stderr)``."""
+    from sleigh_mj.cli import main
+
+    code = main([str(a) for a in argv])
+    out, err = capfd.readouterr()
+    return code, out, err
+
+
+def files(d):
+    """Every file and folder under ``d`` (temporary ones included)."""
+    return sorted(str(p.relative_to(d)) for p in Path(d).rglob("*"))
+
+
+def refused(res, *, status=2, match=None, json_out=True):
+    """Assert that ``res = (status, stdout, stderr)`` is a refusal: the status, one line on
+    stderr and no traceback, nothing on stdout (``json_out``), the line matching ``match``;
+    returns the line."""
+    code, out, err = res
+    assert code == status, (code, err)
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err
+    assert "Traceback" not in err
+    if json_out:
+        assert out == ""
+    if match:
+        assert re.search(match, lines[0]), lines[0]
+    return lines[0]
+
+
+# --- small filesystems ----------------------------------------------------------------
+
+def _can_mount():
+    if os.geteuid() != 0:
+        return "not root: cannot mount a small tmpfs"
+    d = tempfile.mkdtemp()
+    try:
+        r = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=64k", "tmpfs", d],
+                           capture_output=True, timeout=20)
+        if r.returncode:
+            return f"mount -t tmpfs failed: {r.stderr.decode().strip()}"
+        subprocess.run(["umount", d], timeout=20)
+        return None
+    except (OSError, subprocess.SubprocessError) as e:
+        return f"no mount: {e}"
+    finally:
+        os.rmdir(d)
+
+
+NO_MOUNT = _can_mount()  # None, or why no tmpfs can be mounted here
+
+
+@contextlib.contextmanager
+def tmpfs(size="64k", *, full=False, leave=0, ro=False):
+    """A small tmpfs, optionally filled (leaving ``leave`` bytes) or read-only."""
+    d = tempfile.mkdtemp()
+    subprocess.run(["mount", "-t", "tmpfs", "-o", f"size={size}", "tmpfs", d], check=True,
+                   timeout=20)
+    try:
+        if full or leave:
+            with open(os.path.join(d, "filler"), "wb") as f:
+                try:
+                    while True:
+                        st = os.statvfs(d)
+                        free = st.f_bavail * st.f_frsize
+                        if free <= leave:
+                            break
+                        f.write(b"\0" * min(4096, max(1, free - leave)))
+                        f.flush()
+                except OSError:
+                    pass
+        if ro:
+            subprocess.run(["mount", "-o", "remount,ro", d], check=True, timeout=20)
+        yield Path(d)
+    finally:
+        subprocess.run(["umount", "-l", d], timeout=20)
+        os.rmdir(d)
+
+
+# --- real signals to a command in a subprocess ----------------------------------------
+
+def _default_sigint():  # as from a terminal: a suite run in the background ignores SIGINT,
+    signal.signal(signal.SIGINT, signal.SIG_DFL)  # and a child would inherit that
+
+
+def signal_when(args, cwd, ready, sig, *, timeout=120):
+    """Start ``args`` in ``cwd``, wait until ``ready(process)`` (at most ``timeout`` s), send
+    ``sig``; returns ``(status, stdout, stderr)``.  Fails if the command ends first."""
+    p = subprocess.Popen(args, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                         preexec_fn=_default_sigint)
+    t = time.time()
+    try:
+        while not ready(p) and p.poll() is None and time.time() - t < timeout:
+            time.sleep(0.02)
+        if p.poll() is not None:
+            out, err = p.communicate()
+            pytest.fail(f"finished before the signal: {p.returncode} {err}")
+        os.kill(p.pid, sig)
+        out, err = p.communicate(timeout=60)
+    finally:
+        p.kill()
+    return p.returncode, out, err
+
+
+def sigterm_when(args, cwd, ready, *, timeout=120):
+    """:func:`signal_when` with SIGTERM."""
+    return signal_when(args, cwd, ready, signal.SIGTERM, timeout=timeout)
