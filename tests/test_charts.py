@@ -1,13 +1,20 @@
-"""Charts (``sleigh_mj.charts``): the grids, their checks and their pictures."""
+"""Charts (``sleigh_mj.charts``): the grids, their checks and their pictures, and a chart's
+parts under hostile use (a second run, a signal, damaged parts or manifest)."""
 
 import json
 import math
+import os
+import signal
+import subprocess
+import time
 import warnings
+from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import PY, cli, files, refused, sigterm_when
 
-from sleigh_mj import _io, charts, preset
+from sleigh_mj import SleighParams, _io, chaos, charts, kernels, preset, reduced
 from sleigh_mj.cli import main
 
 
@@ -162,3 +169,157 @@ def test_axis_up_to_the_largest_float_is_charted_and_drawn(tmp_path, monkeypatch
     assert js["escaped"] == 4  # the starts at 8.5e307 and 1.7e308
     assert labels[0].endswith("(x 1e+308)") and seen[0]["xlim"] == (0.0, 1.7)
     assert seen[0]["pixels"].std(axis=(0, 1)).max() > 20
+
+
+# --- hostile input (moved from test_hostile_input.py) ---
+# A chart in use, stopped, or with damaged parts or manifest, through ``main`` or a
+# subprocess; the library's ValueErrors.  Refusals are one line (``conftest.refused``) and
+# leave no file (``conftest.files``).  Docstrings name the row of the hostile-input table.
+
+CHART = ["chart", "--kind", "lyapunov", "--x", "mu:0.8:0.85:5", "--y", "nu1:0.3:0.4:7",
+         "--preset", "fig8", "--transient", "5", "--periods", "10", "--workers", "1"]
+
+
+def test_chart_in_use_is_refused_naming_the_process(tmp_path, capfd):
+    """Row 8: a live process's lock refuses the run, naming it; a dead one's is taken over."""
+    out = tmp_path / "conc.npz"
+    parts = Path(str(out) + ".parts")
+    parts.mkdir()
+    other = subprocess.Popen(["sleep", "60"])
+    try:
+        (parts / "lock").write_text(f"{other.pid}\n")
+        line = refused(cli(CHART + ["--out", out, "--json"], capfd),
+                       match=rf"--out .* is in use by process {other.pid} \(lock .*lock\)")
+        assert "wait for it" in line
+        assert files(tmp_path) == ["conc.npz.parts", "conc.npz.parts/lock"]
+    finally:
+        other.kill()
+        other.wait()
+    # a lock left by a process that has ended is taken over
+    code, o, err = cli(CHART + ["--out", out, "--json"], capfd)
+    assert code == 0, err
+    assert files(tmp_path) == ["conc.npz"]
+
+
+def test_two_identical_charts_at_once_second_refused_first_stops_clean(tmp_path):
+    """Row 8: the second of two identical runs is refused, naming the first; the first,
+    stopped by SIGTERM, leaves its finished parts and no temporary file or lock."""
+    out = tmp_path / "conc.npz"
+    args = PY + ["chart", "--kind", "lyapunov", "--x", "mu:0.8:0.85:8", "--y", "nu1:0.3:0.4:16",
+                 "--preset", "fig8", "--transient", "10", "--periods", "200000", "--workers",
+                 "1", "--out", str(out), "--json"]  # minutes: stopped by SIGTERM below
+    a = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        lock = Path(str(out) + ".parts/lock")
+        t = time.time()
+        while not lock.exists() and a.poll() is None and time.time() - t < 60:
+            time.sleep(0.05)
+        b = subprocess.run(args, capture_output=True, text=True, timeout=120)
+        alive = a.poll() is None
+        a.send_signal(signal.SIGTERM)
+        ra = a.communicate(timeout=60)
+    finally:
+        a.kill()
+    assert alive, ra[1]
+    refused((b.returncode, b.stdout, b.stderr), match=rf"in use by process {a.pid}")
+    refused((a.returncode, *ra), status=143, match=r"terminated \(SIGTERM\)")
+    left = files(tmp_path)
+    assert "conc.npz.parts/manifest.json" in left
+    assert not [f for f in left if ".tmp" in f or f.endswith("lock")], left
+
+
+def _interrupted_chart(tmp_path, interrupt_second_chunk, capfd):
+    out = tmp_path / "c.npz"
+    with interrupt_second_chunk():
+        code, o, err = cli(CHART + ["--out", out], capfd)
+    assert code == 130
+    return out, Path(str(out) + ".parts")
+
+
+def test_damaged_part_is_recomputed_with_a_note(tmp_path, capfd, interrupt_second_chunk):
+    """Row 9: an empty or corrupt part is recomputed, with one line saying so; the chart
+    equals an undisturbed one."""
+    clean = tmp_path / "clean"
+    clean.mkdir()
+    assert cli(CHART + ["--out", clean / "c.npz", "--json"], capfd)[0] == 0
+    ref = np.load(clean / "c.npz")["L1"]
+    for damage in (b"", b"PK\x03\x04garbage"):
+        out, parts = _interrupted_chart(tmp_path, interrupt_second_chunk, capfd)
+        part = parts / "chunk000000.npz"
+        part.write_bytes(damage)
+        code, o, err = cli(CHART + ["--out", out, "--json"], capfd)
+        assert code == 0, err
+        assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
+        assert f"chart part {part} was damaged" in err and "recomputing it" in err
+        assert np.array_equal(np.load(out)["L1"], ref, equal_nan=True)
+        assert files(tmp_path) == sorted(["c.npz", "clean", "clean/c.npz"])
+        out.unlink()
+
+
+def test_damaged_manifest_is_one_line_saying_what_to_do(tmp_path, capfd, interrupt_second_chunk):
+    """Row 9: a manifest that is not the chart's JSON object is one line naming the folder
+    to remove; nothing is touched."""
+    out, parts = _interrupted_chart(tmp_path, interrupt_second_chunk, capfd)
+    for text in ("{not json", "[1, 2]"):
+        (parts / "manifest.json").write_text(text)
+        before = files(tmp_path)
+        refused(cli(CHART + ["--out", out, "--json"], capfd),
+                match=rf"the chart's manifest {parts}/manifest.json is damaged .*remove the "
+                      rf"folder {parts}")
+        assert files(tmp_path) == before
+
+
+def test_sigterm_during_chart_keeps_finished_parts(tmp_path):
+    """Row 14: SIGTERM during a chart is status 143 and one line; the finished parts and the
+    manifest stay, no temporary file, lock or chart."""
+    parts = tmp_path / "c.npz.parts"
+    code, out, err = sigterm_when(
+        PY + ["chart", "--kind", "lyapunov", "--x", "mu:0.8:0.85:8", "--y", "nu1:0.3:0.4:16",
+              "--preset", "fig8", "--transient", "10", "--periods", "3000", "--workers", "2",
+              "--out", "c.npz", "--json"], tmp_path,
+        lambda p: parts.is_dir() and any(f.startswith("chunk") and f.endswith("0.npz")
+                                          for f in os.listdir(parts)))
+    refused((code, out, err), status=143, match=r"terminated \(SIGTERM\)")
+    left = files(tmp_path)
+    assert not [f for f in left if ".tmp" in f or f.endswith("/lock")], left
+    assert "c.npz.parts/manifest.json" in left and "c.npz" not in left
+
+
+def test_library_value_errors_are_one_line(tmp_path):
+    """Row 12: the library's entry points (charts, chaos, reduced, crossval, params) raise
+    one-line ValueErrors naming the flag, and write nothing."""
+    from sleigh_mj import crossval
+
+    prm = preset("fig10g")
+    prms = kernels.pack(prm)[:, None]
+    cases = [
+        (lambda: crossval.simulate_fullbody(prm, samples=0), r"--samples must be an integer >= 2"),
+        (lambda: crossval.simulate_fullbody(prm, samples=3), r"--samples must be even"),
+        (lambda: SleighParams(a=1e200).J, r"--a must satisfy"),
+        (lambda: chaos.lyapunov_batch(prms, [0], [0], periods=0), r"--periods must be an integer >= 1"),
+        (lambda: chaos.lyapunov_batch(prms, [0], [0], transient=-1), r"--transient must be"),
+        (lambda: chaos.lyapunov_batch(prms, [0], [0], batches=1), r"--batches must be"),
+        (lambda: chaos.lyapunov(prm, transient=-1), r"--transient must be an integer >= 0"),
+        (lambda: reduced.poincare_map(prm, 0, 0, 3, on_escape="bogus"), r"on_escape must be"),
+        (lambda: reduced.poincare_batch(prms, [0], [0], periods=-1),
+         r"--periods must be an integer >= 0"),
+    ]
+    for count in (0, -2, 1.5, True):
+        cases.append((lambda c=count: charts.orbit_diagram(prm, ("mu", 0.7, 0.8, c)),
+                      r"--vary must be NAME:START:STOP:COUNT"))
+        cases.append((lambda c=count: charts.chart("lyapunov", prm, ("mu", 0.7, 0.8, c),
+                                                   ("s", 0, 1, 2), out=str(tmp_path / "c.npz")),
+                      r"--x must be NAME:START:STOP:COUNT"))
+    cases += [
+        (lambda: charts.orbit_diagram(prm, ("mu", 0.7, 0.8, 2), transient=-1), r"--transient"),
+        (lambda: charts.orbit_diagram(prm, ("bogus", 0.7, 0.8, 2)), r"--vary must be"),
+        (lambda: charts.chart("lyapunov", prm, ("mu", 0.7, 0.8, 2), ("s", 0, 1, 2),
+                              out=str(tmp_path / "c.npz"), transient=-1), r"--transient"),
+        (lambda: charts.chart("bogus", prm, ("mu", 0.7, 0.8, 2), ("s", 0, 1, 2),
+                              out=str(tmp_path / "c.npz")), r"--kind must be one of"),
+    ]
+    for f, match in cases:
+        with pytest.raises(ValueError, match=match) as e:
+            f()
+        assert "\n" not in str(e.value)
+    assert files(tmp_path) == []

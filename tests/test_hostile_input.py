@@ -246,96 +246,6 @@ def test_render_into_a_full_disk_is_an_error_row2(capfd, monkeypatch):
         assert files(d) == before
 
 
-# --- rows 8 and 9: charts in use, damaged parts and manifests --------------------------
-
-CHART = ["chart", "--kind", "lyapunov", "--x", "mu:0.8:0.85:5", "--y", "nu1:0.3:0.4:7",
-         "--preset", "fig8", "--transient", "5", "--periods", "10", "--workers", "1"]
-
-
-def test_chart_in_use_is_refused_naming_the_process_row8(tmp_path, capfd):
-    out = tmp_path / "conc.npz"
-    parts = Path(str(out) + ".parts")
-    parts.mkdir()
-    other = subprocess.Popen(["sleep", "60"])
-    try:
-        (parts / "lock").write_text(f"{other.pid}\n")
-        line = refused(cli(CHART + ["--out", out, "--json"], capfd),
-                       match=rf"--out .* is in use by process {other.pid} \(lock .*lock\)")
-        assert "wait for it" in line
-        assert files(tmp_path) == ["conc.npz.parts", "conc.npz.parts/lock"]
-    finally:
-        other.kill()
-        other.wait()
-    # a lock left by a process that has ended is taken over
-    code, o, err = cli(CHART + ["--out", out, "--json"], capfd)
-    assert code == 0, err
-    assert files(tmp_path) == ["conc.npz"]
-
-
-def test_two_identical_charts_at_once_row8(tmp_path):
-    """The second of two identical runs is refused, naming the first; the first, stopped by
-    SIGTERM, leaves its finished parts and no temporary file or lock."""
-    out = tmp_path / "conc.npz"
-    args = PY + ["chart", "--kind", "lyapunov", "--x", "mu:0.8:0.85:8", "--y", "nu1:0.3:0.4:16",
-                 "--preset", "fig8", "--transient", "10", "--periods", "200000", "--workers",
-                 "1", "--out", str(out), "--json"]  # minutes: stopped by SIGTERM below
-    a = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    try:
-        lock = Path(str(out) + ".parts/lock")
-        t = time.time()
-        while not lock.exists() and a.poll() is None and time.time() - t < 60:
-            time.sleep(0.05)
-        b = subprocess.run(args, capture_output=True, text=True, timeout=120)
-        alive = a.poll() is None
-        a.send_signal(signal.SIGTERM)
-        ra = a.communicate(timeout=60)
-    finally:
-        a.kill()
-    assert alive, ra[1]
-    refused((b.returncode, b.stdout, b.stderr), match=rf"in use by process {a.pid}")
-    refused((a.returncode, *ra), status=143, match=r"terminated \(SIGTERM\)")
-    left = files(tmp_path)
-    assert "conc.npz.parts/manifest.json" in left
-    assert not [f for f in left if ".tmp" in f or f.endswith("lock")], left
-
-
-def _interrupted_chart(tmp_path, interrupt_second_chunk, capfd):
-    out = tmp_path / "c.npz"
-    with interrupt_second_chunk():
-        code, o, err = cli(CHART + ["--out", out], capfd)
-    assert code == 130
-    return out, Path(str(out) + ".parts")
-
-
-def test_damaged_part_is_recomputed_with_a_note_row9(tmp_path, capfd, interrupt_second_chunk):
-    clean = tmp_path / "clean"
-    clean.mkdir()
-    assert cli(CHART + ["--out", clean / "c.npz", "--json"], capfd)[0] == 0
-    ref = np.load(clean / "c.npz")["L1"]
-    for damage in (b"", b"PK\x03\x04garbage"):
-        out, parts = _interrupted_chart(tmp_path, interrupt_second_chunk, capfd)
-        part = parts / "chunk000000.npz"
-        part.write_bytes(damage)
-        code, o, err = cli(CHART + ["--out", out, "--json"], capfd)
-        assert code == 0, err
-        assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
-        assert f"chart part {part} was damaged" in err and "recomputing it" in err
-        assert np.array_equal(np.load(out)["L1"], ref, equal_nan=True)
-        assert files(tmp_path) == sorted(["c.npz", "clean", "clean/c.npz"])
-        out.unlink()
-
-
-def test_damaged_manifest_is_one_line_saying_what_to_do_row9(tmp_path, capfd,
-                                                            interrupt_second_chunk):
-    out, parts = _interrupted_chart(tmp_path, interrupt_second_chunk, capfd)
-    for text in ("{not json", "[1, 2]"):
-        (parts / "manifest.json").write_text(text)
-        before = files(tmp_path)
-        refused(cli(CHART + ["--out", out, "--json"], capfd),
-                match=rf"the chart's manifest {parts}/manifest.json is damaged .*remove the "
-                      rf"folder {parts}")
-        assert files(tmp_path) == before
-
 
 # --- rows 11 and 12: library ValueErrors ----------------------------------------------
 
@@ -357,43 +267,6 @@ def test_batch_shapes_checked_before_compiled_code_row11():
     with pytest.raises(ValueError, match=r"prms must be finite"):
         reduced.poincare_batch(np.full((9, 1), np.nan), [0], [0], periods=5)
 
-
-def test_library_value_errors_row12(tmp_path):
-    from sleigh_mj import crossval
-
-    prm = preset("fig10g")
-    prms = kernels.pack(prm)[:, None]
-    cases = [
-        (lambda: crossval.simulate_fullbody(prm, samples=0), r"--samples must be an integer >= 2"),
-        (lambda: crossval.simulate_fullbody(prm, samples=3), r"--samples must be even"),
-        (lambda: SleighParams(a=1e200).J, r"--a must satisfy"),
-        (lambda: chaos.lyapunov_batch(prms, [0], [0], periods=0), r"--periods must be an integer >= 1"),
-        (lambda: chaos.lyapunov_batch(prms, [0], [0], transient=-1), r"--transient must be"),
-        (lambda: chaos.lyapunov_batch(prms, [0], [0], batches=1), r"--batches must be"),
-        (lambda: chaos.lyapunov(prm, transient=-1), r"--transient must be an integer >= 0"),
-        (lambda: reduced.poincare_map(prm, 0, 0, 3, on_escape="bogus"), r"on_escape must be"),
-        (lambda: reduced.poincare_batch(prms, [0], [0], periods=-1),
-         r"--periods must be an integer >= 0"),
-    ]
-    for count in (0, -2, 1.5, True):
-        cases.append((lambda c=count: charts.orbit_diagram(prm, ("mu", 0.7, 0.8, c)),
-                      r"--vary must be NAME:START:STOP:COUNT"))
-        cases.append((lambda c=count: charts.chart("lyapunov", prm, ("mu", 0.7, 0.8, c),
-                                                   ("s", 0, 1, 2), out=str(tmp_path / "c.npz")),
-                      r"--x must be NAME:START:STOP:COUNT"))
-    cases += [
-        (lambda: charts.orbit_diagram(prm, ("mu", 0.7, 0.8, 2), transient=-1), r"--transient"),
-        (lambda: charts.orbit_diagram(prm, ("bogus", 0.7, 0.8, 2)), r"--vary must be"),
-        (lambda: charts.chart("lyapunov", prm, ("mu", 0.7, 0.8, 2), ("s", 0, 1, 2),
-                              out=str(tmp_path / "c.npz"), transient=-1), r"--transient"),
-        (lambda: charts.chart("bogus", prm, ("mu", 0.7, 0.8, 2), ("s", 0, 1, 2),
-                              out=str(tmp_path / "c.npz")), r"--kind must be one of"),
-    ]
-    for f, match in cases:
-        with pytest.raises(ValueError, match=match) as e:
-            f()
-        assert "\n" not in str(e.value)
-    assert files(tmp_path) == []
 
 
 # --- row 13: the constraint callback must be live -------------------------------------
@@ -456,18 +329,5 @@ def test_sigterm_during_render_row14(tmp_path):
     assert files(tmp_path) == []
 
 
-
-def test_sigterm_during_chart_keeps_finished_parts_row14(tmp_path):
-    parts = tmp_path / "c.npz.parts"
-    code, out, err = _sigterm_when(
-        PY + ["chart", "--kind", "lyapunov", "--x", "mu:0.8:0.85:8", "--y", "nu1:0.3:0.4:16",
-              "--preset", "fig8", "--transient", "10", "--periods", "3000", "--workers", "2",
-              "--out", "c.npz", "--json"], tmp_path,
-        lambda p: parts.is_dir() and any(f.startswith("chunk") and f.endswith("0.npz")
-                                          for f in os.listdir(parts)))
-    refused((code, out, err), status=143, match=r"terminated \(SIGTERM\)")
-    left = files(tmp_path)
-    assert not [f for f in left if ".tmp" in f or f.endswith("/lock")], left
-    assert "c.npz.parts/manifest.json" in left and "c.npz" not in left
 
 
