@@ -492,3 +492,22 @@ def test_result_files_with_regime_codes_name_them(tmp_path):
                  "--lyap-periods", "0", "--out", str(od), "--json"]) == 0
     d = _io.load_npz(od)
     assert "regime" in d and json.loads(str(d["regime_names"]))["-1"] == "escape"
+
+
+# --- hostile input (moved from test_hostile_input.py) ---
+
+def test_long_runs_keep_a_thinned_history_and_stream():
+    """Row 5: the Lyapunov run keeps a thinned history (not one row a period) with the same
+    numbers as the running sums; the momentum run's last point equals the full map's."""
+    prm = preset("fig10g")
+    r = chaos.lyapunov(prm, 0.5, 0.1, transient=20, periods=4000)
+    assert len(r.periods_at) <= chaos.HISTORY_POINTS and r.periods_at[-1] == 4000
+    assert np.array_equal(r.history[-1], r.exponents)
+    # an independent run as long as a kept history point gives that running estimate (the
+    # first kept point from 500 periods on that is a whole number of 10 batches: 820)
+    i = next(k for k, n in enumerate(r.periods_at) if n >= 500 and n % 10 == 0)
+    short = chaos.lyapunov(prm, 0.5, 0.1, transient=20, periods=int(r.periods_at[i]),
+                           batches=10)
+    assert np.allclose(short.exponents, r.history[i], rtol=0, atol=1e-15)
+    full = reduced.poincare_map(preset("fig2"), 0.0, 0.0, 500)
+    assert np.array_equal(reduced.final_point(preset("fig2"), 0.0, 0.0, 500), full[-1])

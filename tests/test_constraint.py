@@ -1,5 +1,6 @@
 """The knife edge and the drive: multiplier = eq 10a, MuJoCo momenta = eq 4, safety."""
 
+import math
 import threading
 
 import mujoco
@@ -152,3 +153,24 @@ def test_the_callback_is_compiled_where_a_model_needs_it_not_on_import():
                          timeout=300)
     assert out.returncode == 0, out.stderr
     assert out.stdout.split() == ["0", "1", "True"]
+
+
+# --- hostile input (moved from test_hostile_input.py) ---
+
+def test_step_checks_the_constraint_is_live():
+    """Row 13: a step with the knife-edge callback removed raises ``ConstraintLost`` before
+    stepping unconstrained; reinstalled, the knife edge holds again."""
+    from sleigh_mj import fullbody
+
+    sim = fullbody.SleighSim(fullbody.SleighModel(preset("fig10g"), steps_per_period=400),
+                             p0=0.5)
+    sim.step(10)
+    mujoco.set_mjcb_control(None)
+    try:
+        with pytest.raises(fullbody.ConstraintLost, match=r"install_constraint\(\)"):
+            sim.step(400)
+        assert sim.data.time < 11 * 2 * math.pi / 400  # it did not step unconstrained
+    finally:
+        fullbody.install_constraint()
+    sim.step(400)
+    assert abs(sim.platform_velocity()[1]) < 1e-9  # the knife edge holds again

@@ -80,3 +80,26 @@ def test_sim_of_params_says_to_build_the_model():
 
     with pytest.raises(TypeError, match=r"SleighSim\(SleighModel\(params\)\)"):
         SleighSim(SleighParams())
+
+
+# --- hostile input (moved from test_hostile_input.py) ---
+
+def test_mujoco_mass_range_is_one_line_and_computed_at_its_ends(capfd):
+    """Row 6: a mass ratio beyond MuJoCo's own range is refused in one line (not MuJoCo's
+    mjMINVAL text); at the ends of that range the model compiles and steps."""
+    from conftest import cli, refused
+
+    from sleigh_mj.fullbody import SleighSim
+    from sleigh_mj.params import MUJOCO_LIMITS
+
+    lo, hi = MUJOCO_LIMITS["mu"][:2]
+    for v in ("1e-300", repr(float(np.nextafter(lo, 0))), repr(float(np.nextafter(hi, 1)))):
+        line = refused(cli(["validate", "--mu", v, "--json"], capfd), match=r"--mu must satisfy "
+                       r"1e-06 <= mu <= 0\.999999 for the MuJoCo model")
+        assert "mjMINVAL" not in line
+    refused(cli(["simulate", "--engine", "mujoco", "--mu", "1e-300", "--periods", "1", "--out",
+                 "/nonexistent-dir-x/s.npz"], capfd), match="--out|--mu")
+    for v in (lo, hi):  # at the ends: compiles and steps
+        sim = SleighSim(SleighModel(SleighParams(mu=v), steps_per_period=80))
+        sim.step(80)
+        assert np.isfinite(sim.momenta()).all()

@@ -1,13 +1,15 @@
 """Reduced model (eqs 7-22): physics and accuracy, each against a stated tolerance."""
 
+import json
 import math
 import re
 
 import numpy as np
 import pytest
+from conftest import cli, refused
 from scipy.integrate import solve_ivp
 
-from sleigh_mj import SleighParams, averaging, kernels, preset, reduced
+from sleigh_mj import SleighParams, averaging, kernels, limits, preset, reduced
 from sleigh_mj.params import PRESETS
 
 REGULAR = SleighParams(mu=0.2, I0=1, a=1, s=3, eps=0.3, nu1=0.001, nu3=0)
@@ -489,3 +491,95 @@ def test_trajectory_and_eq18_return_to_python_every_step_segment(monkeypatch):
             assert a.tobytes() == b.tobytes()
     assert list(limits.step_segments(10, 64)) == [3, 3, 3, 1]
     assert list(limits.step_segments(2, 10**6)) == [1, 1]  # at least one period each
+
+
+# --- hostile input (moved from test_hostile_input.py) ---
+# The step policy's and the work limits' bounds, eq 18 at strong friction, and the batch
+# API's checks.  Docstrings name the row of the hostile-input table.
+
+def test_step_policy_has_an_upper_bound(capfd):
+    """Row 4: ``steps_for`` refuses more than ``MAX_STEPS`` steps a period in one line naming
+    the flag that causes it, in the library and through the command line."""
+    # nu1 dominates the decay rate: 64*ceil(2*pi*nu1/32) steps, at most 65536
+    ok = 1024 * 32 / (2 * math.pi)
+    assert kernels.steps_for(SleighParams(nu1=ok * (1 - 1e-12))) == limits.MAX_STEPS
+    with pytest.raises(ValueError, match=r"needs 6\.5\de\+04 Runge-Kutta steps a period"):
+        kernels.steps_for(SleighParams(nu1=ok * (1 + 1e-9)))
+    for args in (["lyapunov", "--nu1", "1e5"], ["monodromy", "--nu1", "1e6"],
+                 ["validate", "--nu1", "1e6"], ["momentum", "--nu3", "1e5", "--I0", "1e-6",
+                                                "--a", "0", "--s", "0"]):
+        line = refused(cli(args + ["--json"], capfd))
+        assert "more than the limit 65536" in line and "--nu1" in line
+    refused(cli(["momentum", "--a", "0", "--s", "0", "--I0", "1e-300", "--json"], capfd),
+            match=r"--I0 must satisfy 1e-06 <= I0")
+    with pytest.raises(ValueError, match=r"--steps must be an integer in 4\.\.65536"):
+        reduced.poincare_map(SleighParams(), 0, 0, 1, steps=2**20)
+
+
+def test_limits_at_and_beyond():
+    limits.check_work(limits.MAX_RK_STEPS, flags="--periods")
+    with pytest.raises(ValueError, match="--periods: the run needs 1e\\+12"):
+        limits.check_work(np.nextafter(limits.MAX_RK_STEPS, np.inf), flags="--periods")
+    limits.check_memory(limits.MAX_BYTES, flags="--x")
+    with pytest.raises(ValueError, match="8 GiB"):
+        limits.check_memory(limits.MAX_BYTES + 1, flags="--x")
+    with pytest.raises(ValueError, match="--periods"):
+        limits.check_work(float("nan"), flags="--periods")
+
+
+@pytest.mark.parametrize("nu1", [8.0, 30.0], ids=["row7-nu1=8", "row7-nu1=30"])
+def test_eq18_stable_at_strong_friction(capfd, nu1):
+    """Against an independent stiff integrator (scipy's Radau at rtol 1e-12) and the
+    steady state, the root of eq 18's right-hand side."""
+    from scipy.optimize import brentq
+
+    prm = preset("fig2").replace(nu1=nu1)
+    assert averaging.averaged_steps(prm) > 16  # the step follows the stiffness
+    tau = 2 * np.pi * np.array([0.0, 0.25, 1.0, 3.0, 50.0])
+    p = averaging.integrate_averaged(prm, tau)
+    ref = solve_ivp(lambda t, y: averaging.averaged_rhs(y, prm), (0, tau[-1]), [0.0],
+                    method="Radau", t_eval=tau, rtol=1e-12, atol=1e-18).y[0]
+    assert np.isfinite(p).all()
+    assert np.allclose(p, ref, rtol=1e-6, atol=1e-12)
+    root = brentq(lambda x: averaging.averaged_rhs(x, prm), -1, 1, xtol=1e-16)
+    assert p[-1] == pytest.approx(root, rel=1e-9)
+    code, out, err = cli(["momentum", "--preset", "fig2", "--nu1", repr(nu1), "--periods", "50",
+                          "--json"], capfd)
+    assert code == 0 and err == ""
+    assert json.loads(out)["p_final_averaged"] == pytest.approx(root, rel=1e-9)
+
+
+def test_eq18_default_step_unchanged_and_streamed():
+    """Row 7, non-stiff: 16 steps a period, the samples of one long run equal separate
+    runs."""
+    prm = preset("fig2")
+    assert averaging.averaged_steps(prm) == 16
+    tau = 2 * np.pi * np.array([0.0, 10.0, 1000.0])
+    p = averaging.integrate_averaged(prm, tau)
+    assert p[1] == averaging.integrate_averaged(prm, tau[1:2])[0]
+    assert p[0] == 0.0 and 0 < p[1] < p[2]
+    grow = averaging.integrate_averaged(preset("fig4"), 2 * np.pi * np.array([1.0, 100.0]), 0.1)
+    assert np.isfinite(grow[0]) and grow[1] == np.inf  # eq 18 escaping: inf, not overflow
+
+
+def test_batch_shapes_and_values_checked_before_compiled_code():
+    """Row 11: the map's and the exponents' batch entry points name the bad shape, type or
+    value of ``prms`` and the starts before any compiled code runs."""
+    from sleigh_mj import chaos
+
+    with pytest.raises(ValueError, match=r"leading dimension of prms must be 9 .*got shape "
+                                         r"\(3, 2\)"):
+        reduced.poincare_batch(np.ones((3, 2)), [0, 0], [0, 0], periods=5, steps=64)
+    with pytest.raises(ValueError, match=r"leading dimension of prms must be 9 .*\(3, 1\)"):
+        chaos.lyapunov_batch(np.ones((3, 1)), [0], [0], transient=0, periods=10)
+    prms = kernels.pack_batch([preset("fig2")] * 2)
+    with pytest.raises(ValueError, match=r"p0 must have shape \(2,\)"):
+        reduced.poincare_batch(prms, [0, 0, 0], [0, 0], periods=5)
+    with pytest.raises(ValueError, match=r"q0 must have shape \(2,\)"):
+        chaos.lyapunov_batch(prms, [0, 0], [0], transient=0, periods=10)
+    with pytest.raises(ValueError, match=r"prms must have 2 dimensions"):
+        reduced.poincare_batch(np.ones(9), [0], [0], periods=5)
+    with pytest.raises(ValueError, match=r"prms must be a real array"):
+        chaos.lyapunov_batch(np.full((9, 1), "x"), [0], [0])
+    with pytest.raises(ValueError, match=r"prms must be finite"):
+        reduced.poincare_batch(np.full((9, 1), np.nan), [0], [0], periods=5)

@@ -140,3 +140,58 @@ def test_contact_force_arrow_fits_the_frame():
         F = np.abs(reduced.trajectory(prm, p0, 0.0, 2, samples=16).F).max()
         longest = max(F, sm.settings["load"]) * scale / sm.model.stat.meanmass
         assert longest == pytest.approx(render.FORCE_ARROW * sm.model.stat.extent, rel=1e-12)
+
+
+# --- hostile input (moved from test_hostile_input.py) ---
+
+from conftest import NO_MOUNT, PY, cli, files, refused, sigterm_when, tmpfs  # noqa: E402
+
+
+def _render_ok():
+    """None where a short video can be rendered here, else why not."""
+    import tempfile
+
+    try:
+        from sleigh_mj import SleighParams, render
+
+        with tempfile.TemporaryDirectory() as d:
+            render.render_video(SleighParams(), out=os.path.join(d, "t.mp4"), periods=0.1,
+                                frames_per_period=10, width=16, height=16,
+                                steps_per_period=400)
+        return None
+    except Exception as e:  # no GL backend here
+        return f"offscreen rendering unavailable: {type(e).__name__}: {e}"
+
+
+@pytest.mark.skipif(NO_MOUNT is not None, reason=str(NO_MOUNT))
+def test_render_into_a_full_disk_is_an_error(capfd, monkeypatch):
+    """Row 2: ffmpeg's failure to write (a full disk past the free-space check) is exit 1,
+    one line, and no file."""
+    why = _render_ok()
+    if why:
+        pytest.skip(why)
+    from sleigh_mj import _io
+
+    with tmpfs("128k", leave=12 * 1024) as d:
+        before = files(d)
+        monkeypatch.setattr(_io, "free_bytes", lambda folder: 10**12)  # past the pre-check
+        code, out, err = cli(["render", "--preset", "fig13b", "--p0", "0.5", "--periods", "2",
+                              "--width", "320", "--height", "240", "--out", d / "v.mp4",
+                              "--json"], capfd)
+        refused((code, out, err), status=1, match=r"error: the video encoder \(ffmpeg\) could not "
+                r"write .*no file was written")
+        assert files(d) == before
+
+
+def test_sigterm_during_render_removes_its_temporary_files(tmp_path):
+    """Row 14: SIGTERM while a video is being written is status 143 and one line, and no
+    temporary file stays."""
+    why = _render_ok()
+    if why:
+        pytest.skip(why)
+    code, out, err = sigterm_when(PY + ["render", "--preset", "fig13b", "--p0", "0.5",
+                                        "--periods", "200", "--width", "64", "--height", "48",
+                                        "--out", "v.mp4", "--json"], tmp_path,
+                                  lambda p: any(".tmp-" in f for f in os.listdir(tmp_path)))
+    refused((code, out, err), status=143, match=r"terminated \(SIGTERM\); temporary files removed")
+    assert files(tmp_path) == []
