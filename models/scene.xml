@@ -1,29 +1,6 @@
 <!-- The sleigh on a floor, with lights and cameras, for rendering. -->
 <mujoco model="sleigh scene">
   <include file="sleigh.xml"/>
-
-  <statistic center="1.5 0 0" extent="5"/>
-
-  <visual>
-    <headlight diffuse="0.6 0.6 0.6" ambient="0.3 0.3 0.3" specular="0 0 0"/>
-    <rgba haze="0.15 0.25 0.35 1"/>
-    <global azimuth="120" elevation="-25" offwidth="1920" offheight="1080"/>
-    <quality shadowsize="2048"/>
-  </visual>
-
-  <asset>
-    <texture type="skybox" builtin="gradient" rgb1="0.3 0.5 0.7" rgb2="0 0 0" width="512" height="3072"/>
-    <texture type="2d" name="groundplane" builtin="checker" mark="edge" rgb1="0.2 0.3 0.4"
-      rgb2="0.1 0.2 0.3" markrgb="0.8 0.8 0.8" width="300" height="300"/>
-    <material name="groundplane" texture="groundplane" texuniform="true" texrepeat="1 1"
-      reflectance="0.1"/>
-  </asset>
-
-  <worldbody>
-    <light name="sun" pos="0 0 30" dir="0 0 -1" directional="true"/>
-    <geom name="floor" size="0 0 0.05" type="plane" material="groundplane" contype="0"
-      conaffinity="0"/>
-    <camera name="top" pos="1.5 0 14" xyaxes="1 0 0 0 1 0" mode="trackcom"/>
-    <camera name="fixed" pos="1.5 -9 7" xyaxes="1 0 0 0 0.6 0.8"/>
-  </worldbody>
+  <include file="parts/view.xml"/>
+  <include file="parts/floor.xml"/>
 </mujoco>

@@ -324,10 +324,10 @@ class NativeModel:
             st["noslip"] = int(st["noslip"])
         self.params, self.knife, self.settings = params, knife, st
         self.steps_per_period = st["steps_per_period"]
-        self.spec = mujoco.MjSpec.from_file(os.path.join(MODEL_DIR, MODEL_FILES[knife]))
+        name = MODEL_FILES[knife]  # scene: models/scene_<model>.xml includes it, lights, cameras
+        self.spec = mujoco.MjSpec.from_file(
+            os.path.join(MODEL_DIR, name.replace("sleigh_", "scene_") if scene else name))
         self._apply(self.spec, params)
-        if scene:
-            _add_scene(self.spec)
         self.model = self.spec.compile()
         m = self.model
         self.qadr = {m.joint(j).name: int(m.joint(j).qposadr[0]) for j in range(m.njnt)}
@@ -424,21 +424,6 @@ class NativeModel:
         d = mujoco.MjData(m)
         mujoco.mj_forward(m, d)
         return d.subtree_com[self.ids["platform"], :2].copy()
-
-
-def _add_scene(spec) -> None:
-    """Lights, sky and the cameras of ``models/scene.xml`` (for rendering)."""
-    scene = mujoco.MjSpec.from_file(os.path.join(MODEL_DIR, "scene.xml"))
-    wb = spec.worldbody
-    for cam in scene.cameras:
-        c = wb.add_camera(name=cam.name, pos=cam.pos, mode=cam.mode)
-        c.alt.type = cam.alt.type
-        c.alt.xyaxes = cam.alt.xyaxes
-    wb.add_light(name="sun", pos=[0, 0, 30], dir=[0, 0, -1])
-    spec.visual.global_.offwidth, spec.visual.global_.offheight = 1920, 1080
-    if not any(g.name == "floor" for g in spec.geoms):
-        wb.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0, 0, 0.05],
-                    contype=0, conaffinity=0, rgba=[0.2, 0.3, 0.4, 1])
 
 
 class NativeSim:

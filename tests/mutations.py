@@ -155,7 +155,7 @@ MUTATIONS: tuple[Mutation, ...] = (
        'spec.joint("phi").damping = [prm.nu3, 0.0, 0.0]\n        # geometry',
        'spec.joint("phi").damping = [1.01 * prm.nu3, 0.0, 0.0]\n        # geometry',
        first=(T_MOD, T_CV)),
-    _m("knife_site", "the knife's site 0.01 ahead of R", "models/sleigh.xml",
+    _m("knife_site", "the knife's site 0.01 ahead of R", "models/parts/platform.xml",
        '<site name="knife" pos="0 0 0" size="0.02"/>', '<site name="knife" pos="0.01 0 0" size="0.02"/>',
        first=(T_CON, T_CV)),
     # --- the physical knives (models/sleigh_native.xml etc. through knives.NativeModel) --
