@@ -140,3 +140,28 @@ def test_contact_force_arrow_fits_the_frame():
         F = np.abs(reduced.trajectory(prm, p0, 0.0, 2, samples=16).F).max()
         longest = max(F, sm.settings["load"]) * scale / sm.model.stat.meanmass
         assert longest == pytest.approx(render.FORCE_ARROW * sm.model.stat.extent, rel=1e-12)
+
+
+def test_knife_scene_renders_with_the_shared_view_and_the_same_physics(tmp_path):
+    # a physical knife renders from models/scene_native.xml (its model, the floor and
+    # parts/view.xml: the scene's own `fixed` camera), and rendering leaves its physics as
+    # the plain model's, to the bit
+    from sleigh_mj import knives
+    from sleigh_mj.render import render_video
+
+    prm = preset("fig2")
+    res = render_video(prm, out=str(tmp_path / "k.mp4"), p0=0.2, periods=0.5,
+                       frames_per_period=4, width=160, height=120, camera="fixed",
+                       knife="damper", return_states=True)
+    frames = _decode(tmp_path / "k.mp4")
+    assert len(frames) == res["frames"] == 3
+    assert all(f.std() > 10 for f in frames)  # not blank
+    spp = res["steps_per_period"]
+    sim = knives.NativeSim(knives.NativeModel(prm, "damper", steps_per_period=spp), p0=0.2)
+    per = spp // 4
+    chunks = [per // 8 + (1 if i < per % 8 else 0) for i in range(8)]
+    for k, (qpos, qvel) in enumerate(res["states"]):
+        if k:
+            for c in chunks:
+                sim.step(c)
+        assert np.array_equal(qpos, sim.data.qpos) and np.array_equal(qvel, sim.data.qvel)
