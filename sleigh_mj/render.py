@@ -2,12 +2,12 @@
 
 Renders a :class:`~sleigh_mj.fullbody.SleighSim` of ``models/scene.xml`` (a physical
 knife's :class:`~sleigh_mj.knives.NativeSim` of ``models/scene_native.xml``, ``_skate``,
-``_wheel``: the same floor, lights and cameras) with ``mujoco.Renderer`` and encodes H.264 MP4 through ``imageio-ffmpeg``.  Frames are
-taken at fixed instants of simulation time, ``frames_per_period`` per period of the
-drive, while the physics advances with its own RK4 step (a whole number of steps
-per frame), so the video's speed is exact: ``fps/frames_per_period`` periods per
-second of video.  Rendering only reads ``mjData``: a run with and without
-rendering gives bit-identical states.
+``_wheel``: the same floor, lights and cameras) with ``mujoco.Renderer`` and encodes
+H.264 MP4 through ``imageio-ffmpeg``.  Frames are taken at fixed instants of simulation
+time, ``frames_per_period`` per period of the drive, while the physics advances with its
+own RK4 step (a whole number of steps per frame), so the video's speed is exact:
+``fps/frames_per_period`` periods per second of video.  Rendering only reads ``mjData``:
+a run with and without rendering gives bit-identical states.
 
 The encoder's result is checked: a video that ffmpeg could not finish (disk
 full, folder removed) is an error (:class:`RenderError`), and neither it nor

@@ -98,9 +98,9 @@ def test_model_file_loads_alone_and_matches_params(name):
     assert (m.nv, m.nu) == (nv, nu)
     via_spec = mujoco.MjSpec.from_file(path).compile()
     for f in ("body_mass", "body_inertia", "body_ipos", "body_pos", "jnt_type", "dof_damping",
-              "geom_size", "actuator_gainprm", "actuator_biasprm", "opt.timestep"):
-        obj_a, obj_b, attr = (m.opt, via_spec.opt, f[4:]) if f.startswith("opt.") else (m, via_spec, f)
-        assert np.array_equal(getattr(obj_a, attr), getattr(obj_b, attr)), f
+              "geom_size", "actuator_gainprm", "actuator_biasprm"):
+        assert np.array_equal(getattr(m, f), getattr(via_spec, f)), f
+    assert m.opt.timestep == via_spec.opt.timestep
     # the file's own numbers: total mass 1, centre of mass at (D, 0), inertia J about R
     d = mujoco.MjData(m)
     mujoco.mj_forward(m, d)
@@ -115,8 +115,8 @@ def test_model_file_loads_alone_and_matches_params(name):
     Jf = mf * ((FIG2.s + FIG2.eps)**2 - FIG2.s**2) + (m.body_inertia[m.body("follower").id, 2]
                                                        if yoke else 0.0)
     assert J == pytest.approx(FIG2.J + Jf, rel=1e-11)
-    assert m.dof_damping[m.joint("x").dofadr[0]] == m.dof_damping[m.joint("y").dofadr[0]] == FIG2.nu1
-    assert m.dof_damping[m.joint("phi").dofadr[0]] == FIG2.nu3
+    damping = {j: m.dof_damping[m.joint(j).dofadr[0]] for j in ("x", "y", "phi")}
+    assert damping == {"x": FIG2.nu1, "y": FIG2.nu1, "phi": FIG2.nu3}
     # ... and sleigh_mj's model from SleighParams() has the same inertial values and keyframe
     b = build().model
     for f in ("body_mass", "body_inertia", "body_ipos", "body_pos", "key_qvel"):
