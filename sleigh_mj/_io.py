@@ -1,11 +1,19 @@
-"""Result files: atomic ``.npz`` writing with provenance, output checks, progress bars.
+"""Result files: the one atomic writer, ``.npz``/PNG with provenance, output checks, progress.
 
-Every file stores the parameters (``params_json``) and the command line
-(``command``) beside its arrays.  Files are written to a temporary name, unique
-to the process and the call, in the same folder and renamed into place, so an
-interrupted or failed run (disk full) never leaves a half-written result.
-:func:`check_writable` checks an output path before any work: not empty, not a
-folder, its folder creatable and writable, with room for the result.
+:func:`write_atomic` is the only way the package writes a file it keeps (results,
+PNGs, reports, the parts, manifests and ``runs.json`` of :mod:`.store`): the
+content goes to a temporary file made by :func:`tempfile.mkstemp` in the target's
+folder (``.tmp-PID-XXXXXXXX``, unique to the process and the call), which gets the
+mode the umask gives a new file and is renamed into place; on every failure
+(a full disk, the target a folder, Ctrl-C, SIGTERM as :class:`Terminated`) the
+temporary file is removed and an ``OSError`` names the target.  So an interrupted
+or failed run never leaves a half-written result or a temporary file.
+:func:`write_json` and :func:`write_text` are its JSON and text forms.
+
+Every ``.npz`` stores the parameters (``params_json``) and the command line
+(``command``) beside its arrays.  :func:`check_writable` checks an output path
+before any work: not empty, not a folder, its folder creatable and writable, with
+room for the result.
 """
 
 from __future__ import annotations
@@ -19,7 +27,8 @@ import tempfile
 import numpy as np
 
 __all__ = ["save_npz", "load_npz", "save_png", "command_line", "progress", "check_writable",
-           "free_bytes", "MIN_FREE", "Terminated", "worker_init", "note"]
+           "free_bytes", "MIN_FREE", "Terminated", "worker_init", "note", "write_atomic",
+           "write_json", "write_text"]
 
 #: Free space an output's folder must have, at least, before a run starts (bytes).
 MIN_FREE = 256 * 1024
@@ -119,8 +128,66 @@ def command_line(argv=None) -> str:
     return " ".join(shlex.quote(a) for a in ["sleigh-mj"] + list(argv[1:]))
 
 
+def write_atomic(path, write) -> str:
+    """Write a file atomically: ``write(fh)`` fills a temporary file, renamed to ``path``.
+
+    Parameters
+    ----------
+    path : str or PathLike
+        The file to write; its folder is created if missing.
+    write : callable
+        Called with the temporary file open for binary writing.
+
+    Returns
+    -------
+    str
+        ``path``.
+
+    Raises
+    ------
+    OSError
+        When writing or renaming fails (disk full, ``path`` a folder, no permission),
+        naming ``path``; the temporary file is removed first, as it is on every other
+        exception (``KeyboardInterrupt`` and :class:`Terminated` included).
+    """
+    path = os.fspath(path)
+    folder = os.path.dirname(os.path.abspath(path))
+    tmp = None
+    try:
+        os.makedirs(folder, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".tmp-{os.getpid()}-",
+                                   suffix=os.path.splitext(path)[1], dir=folder)
+        with os.fdopen(fd, "wb") as fh:
+            write(fh)
+        os.chmod(tmp, 0o666 & ~_umask())
+        os.replace(tmp, path)
+        tmp = None
+    except BaseException as e:
+        if tmp is not None:
+            try:
+                os.unlink(tmp)
+            except OSError:
+                pass
+        if isinstance(e, OSError) and e.filename != path:  # name the target, not the temporary
+            raise OSError(e.errno, e.strerror or str(e), path) from None
+        raise
+    return path
+
+
+def write_text(path, text: str) -> str:
+    """Write ``text`` (UTF-8) to ``path`` with :func:`write_atomic`."""
+    data = text.encode("utf-8")
+    return write_atomic(path, lambda fh: fh.write(data))
+
+
+def write_json(path, obj, **dump_kw) -> str:
+    """Write ``obj`` as JSON to ``path`` with :func:`write_atomic` (``dump_kw`` to
+    :func:`json.dumps`); the text is made before the file is opened."""
+    return write_text(path, json.dumps(obj, **dump_kw))
+
+
 def save_npz(path, arrays: dict, *, params=None, command: str | None = None, meta=None) -> str:
-    """Write ``arrays`` to ``path`` atomically, with provenance.
+    """Write ``arrays`` to ``path`` atomically (:func:`write_atomic`), with provenance.
 
     Parameters
     ----------
@@ -138,9 +205,6 @@ def save_npz(path, arrays: dict, *, params=None, command: str | None = None, met
     str
         The path written.
     """
-    path = os.fspath(path)
-    folder = os.path.dirname(os.path.abspath(path))
-    os.makedirs(folder, exist_ok=True)
     if params is not None and hasattr(params, "as_dict"):
         params = params.as_dict()
     extra = {
@@ -148,19 +212,8 @@ def save_npz(path, arrays: dict, *, params=None, command: str | None = None, met
         "command": np.array(command if command is not None else command_line()),
         "meta_json": np.array(json.dumps(meta or {})),
     }
-    fd, tmp = tempfile.mkstemp(prefix=f".tmp-{os.getpid()}-", suffix=".npz", dir=folder)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            np.savez(fh, **{k: np.asarray(v) for k, v in arrays.items()}, **extra)
-        os.chmod(tmp, 0o666 & ~_umask())
-        os.replace(tmp, path)
-    except BaseException as e:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        if isinstance(e, OSError) and e.filename is None:  # name the file in the message
-            raise OSError(e.errno, e.strerror, path) from None
-        raise
-    return path
+    return write_atomic(path, lambda fh: np.savez(
+        fh, **{k: np.asarray(v) for k, v in arrays.items()}, **extra))
 
 
 def save_png(fig, path, *, description: str = "", **savefig_kw) -> str:
@@ -170,24 +223,12 @@ def save_png(fig, path, *, description: str = "", **savefig_kw) -> str:
     """
     import matplotlib.pyplot as plt
 
-    folder = os.path.dirname(os.path.abspath(path))
-    os.makedirs(folder, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".tmp-{os.getpid()}-", suffix=".png", dir=folder)
-    os.close(fd)
     try:
-        fig.savefig(tmp, format="png", metadata={"Software": "sleigh-mj",
-                                                 "Description": description}, **savefig_kw)
-        os.chmod(tmp, 0o666 & ~_umask())
-        os.replace(tmp, path)
-    except OSError as e:
-        if e.filename is None:
-            raise OSError(e.errno, e.strerror, path) from None
-        raise
+        return write_atomic(path, lambda fh: fig.savefig(
+            fh, format="png", metadata={"Software": "sleigh-mj", "Description": description},
+            **savefig_kw))
     finally:
         plt.close(fig)
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-    return path
 
 
 def _umask() -> int:

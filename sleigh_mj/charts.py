@@ -15,11 +15,13 @@
   resumes where it stopped.  The numbers do not depend on the executor or the
   number of workers.  With ``engine="mujoco"`` the lyapunov and regime charts
   are computed from full-body MuJoCo runs instead (:mod:`fullbody_charts`).
-  The folder of parts holds a lock file with the process
-  id: a second run on the same ``out`` while the first is alive is refused with
-  one line naming it; a damaged part is recomputed (with a note on stderr); a
-  damaged manifest is reported with what to do.  The work and memory of a grid
-  are estimated first and refused beyond :mod:`sleigh_mj.limits`.
+  The folder of parts is a :class:`.store.SweepStore`: a lock file with the
+  process id (a second run on the same ``out`` while the first is alive is
+  refused with one line naming it), a manifest whose digest covers the chart's
+  arguments and the kernels' code (another chart's folder is refused), parts
+  with that digest inside (a damaged or foreign part is recomputed, with a note
+  on stderr naming it).  The work and memory of a grid are estimated first and
+  refused beyond :mod:`sleigh_mj.limits`.
 
 * :func:`basins`: a grid over starts ``(p0, q0)`` labelled by the attractor each
   reaches (:func:`chaos.identify_attractors`), with ``basin_fractions`` (Fig 11b).
@@ -31,17 +33,13 @@ so are full-body runs that MuJoCo stopped (regime code -2, ``warned``).
 
 from __future__ import annotations
 
-import hashlib
-import json
 import math
 import os
-import shutil
 import sys
-import zipfile
 
 import numpy as np
 
-from . import _io, chaos, kernels, limits, reduced
+from . import _io, chaos, kernels, limits, reduced, store
 from .params import PARAM_NAMES, PARAM_SYMBOLS, SleighParams
 
 __all__ = ["orbit_diagram", "chart", "basins", "parse_range", "CHART_KINDS", "CHUNK",
@@ -290,7 +288,7 @@ def _signature(kind, params, x, y, opts, steps, engine="reduced"):
         total, ref = fullbody_charts.run_periods(kind, opts["transient"], opts["periods"])
         if ref > total:  # the reference runs on for its regime's tail (parts of before: NaN)
             d["reference_periods"] = ref
-    return d, hashlib.sha256(json.dumps(d, sort_keys=True).encode()).hexdigest()[:16]
+    return d, store.digest_of(d)
 
 
 def _fullbody_chunk_work(task):
@@ -428,12 +426,7 @@ def chart(kind: str, params: SleighParams, x: tuple, y: tuple, *, out: str,
     else:
         limits.check_run(per_point, kernels.DEFAULT_STEPS, points, flags=flags,  # at least
                          labelled=kind == "basins")
-    _io.check_writable(out, "--out")
-    parts = os.fspath(out) + ".parts"
-    if os.path.lexists(parts) and not os.path.isdir(parts):
-        raise ValueError(f"--out {os.fspath(out)!r}: {parts!r} is a file, not a folder (the "
-                         "chart keeps its finished chunks there); remove it or choose "
-                         "another --out")
+    store.check_out(out, what="chart")
     xs, ys = _values(x), _values(y)
     X, Y = np.meshgrid(xs, ys)
     fx, fy = X.ravel(), Y.ravel()
@@ -463,91 +456,41 @@ def chart(kind: str, params: SleighParams, x: tuple, y: tuple, *, out: str,
         # is stiff)
         work, steps, size = packed, kernels.steps_for(packed), CHUNK
         limits.check_run(per_point, steps, points, flags=flags, labelled=kind == "basins")
-    sig, digest = _signature(kind, params, x, y, opts, steps, engine)
+    sig, legacy = _signature(kind, params, x, y, opts, steps, engine)
+    if engine == "mujoco":  # (the digest of before, legacy, had no MuJoCo version)
+        import mujoco
+
+        sig = {**sig, "mujoco": mujoco.__version__}
     nchunks = -(-fx.size // size)
-    parts = os.fspath(out) + ".parts"
+    keys = _PART_KEYS[kind] + (("warned",) if engine == "mujoco" else ())
+
+    def check(i, part):  # every key of the chunk, with its number of points
+        n = min(size, fx.size - i * size)
+        for k in keys:
+            if k not in part or part[k].shape[-1] != n:
+                raise ValueError(f"no {k!r} of {n} points")
+
     # the executor opens before the parts folder exists: a bad or unreachable scheduler
     # leaves nothing behind
-    with _ex.executor(workers=workers, scheduler=scheduler) as ex:
-        lock = _lock(parts, out)
-        try:
-            chunks = _resume(parts, out, kind, digest, sig, nchunks, fx.size, size, engine)
-            runs = _compute(chunks, parts, kind, engine, work, starts, opts, steps, size,
-                            nchunks, ex, threads, quiet, command)
-            res = _assemble(kind, engine, [chunks[i] for i in range(nchunks)], xs, ys,
-                            X.shape)
-            meta = {"kind": kind, "engine": engine, "x_name": x[0], "y_name": y[0], **opts,
-                    "steps": int(steps), "executor_runs": runs}
-            extra = {}
-            if kind == "basins":
-                extra = _label_basins(res, [chunks[i] for i in range(nchunks)], X.shape)
-                meta.update(basin_fractions=extra["basin_fractions"],
-                            attractors=[_jsonable(a) for a in extra["attractors"]])
-            _io.save_npz(out, _with_regime_names(res), params=params, meta=meta,
-                         command=command)
-            res.update(extra)
-        except BaseException:
-            _unlock(lock)
-            raise
-    shutil.rmtree(parts, ignore_errors=True)
+    with _ex.executor(workers=workers, scheduler=scheduler) as ex, \
+            store.SweepStore(out, sig, what="chart", legacy_digest=legacy) as st:
+        chunks = st.done(nchunks, check)
+        runs = _compute(chunks, st, kind, engine, work, starts, opts, steps, size,
+                        nchunks, ex, threads, quiet, command)
+        res = _assemble(kind, engine, [chunks[i] for i in range(nchunks)], xs, ys,
+                        X.shape)
+        meta = {"kind": kind, "engine": engine, "x_name": x[0], "y_name": y[0], **opts,
+                "steps": int(steps), "executor_runs": runs}
+        extra = {}
+        if kind == "basins":
+            extra = _label_basins(res, [chunks[i] for i in range(nchunks)], X.shape)
+            meta.update(basin_fractions=extra["basin_fractions"],
+                        attractors=[_jsonable(a) for a in extra["attractors"]])
+        _io.save_npz(out, _with_regime_names(res), params=params, meta=meta,
+                     command=command)
+        res.update(extra)
+    st.finish()
     return res
-
-
-def _lock(parts, out):
-    """Take the lock file of a chart's parts folder (holding this process's id).
-
-    Raises
-    ------
-    ValueError
-        If another live process holds it: one line naming that process.
-    """
-    path = os.path.join(parts, "lock")
-    for _ in range(3):
-        os.makedirs(parts, exist_ok=True)
-        try:
-            fd = os.open(path, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644)
-        except FileNotFoundError:  # the other run just finished and removed the folder
-            continue
-        except FileExistsError:
-            try:
-                with open(path) as f:
-                    pid = int(f.read().strip() or 0)
-            except (OSError, ValueError):
-                pid = 0
-            if pid > 0 and pid != os.getpid() and _alive(pid):
-                raise ValueError(f"--out {os.fspath(out)!r} is in use by process {pid} (lock "
-                                 f"{path}); wait for it to finish, or remove the lock if that "
-                                 "process is gone") from None
-            try:  # a stale lock (its process has ended): take it over
-                os.unlink(path)
-            except FileNotFoundError:
-                pass
-            continue
-        with os.fdopen(fd, "w") as f:
-            f.write(f"{os.getpid()}\n")
-        return path
-    raise ValueError(f"--out {os.fspath(out)!r}: could not take the lock {path}; "
-                     "another run is starting on it, retry")
-
-
-def _alive(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:  # someone else's process
-        return True
-    return True
-
-
-def _unlock(path):
-    try:
-        with open(path) as f:
-            mine = f.read().strip() == str(os.getpid())
-        if mine:
-            os.unlink(path)
-    except OSError:
-        pass
 
 
 _PART_KEYS = {"instability": ("multiplier_abs", "unstable", "finite"),
@@ -563,60 +506,11 @@ def _with_regime_names(arrays: dict) -> dict:
     return {**arrays, "regime_names": np.array(chaos.regime_names_json())}
 
 
-def _part(parts, i):
-    return os.path.join(parts, f"chunk{i:06d}.npz")
-
-
-def _resume(parts, out, kind, digest, sig, nchunks, npoints, size=CHUNK,
-            engine="reduced") -> dict:
-    """Read (or write) the manifest and the finished parts; damaged parts are dropped,
-    with a note, to be recomputed.  Returns the parts read, by chunk index."""
-    manifest = os.path.join(parts, "manifest.json")
-    if os.path.exists(manifest):
-        try:
-            with open(manifest) as f:
-                old = json.load(f)
-            if not isinstance(old, dict):
-                raise ValueError("not a JSON object")
-        except (OSError, ValueError) as e:  # JSONDecodeError is a ValueError
-            reason = " ".join(str(e).split()) or type(e).__name__
-            raise ValueError(f"--out {os.fspath(out)!r}: the chart's manifest {manifest} is "
-                             f"damaged ({reason}); remove the folder {parts} (its finished "
-                             "parts are lost) and run again") from None
-        if old.get("digest") != digest:
-            raise ValueError(f"--out {os.fspath(out)!r} has an unfinished chart made with other "
-                             f"arguments (in {parts}); remove that folder or choose another --out")
-    else:
-        tmp = f"{manifest}.{os.getpid()}.tmp"
-        with open(tmp, "w") as f:
-            json.dump({"digest": digest, **sig}, f)
-        os.replace(tmp, manifest)
-    chunks = {}
-    for i in range(nchunks):
-        path = _part(parts, i)
-        if not os.path.exists(path):
-            continue
-        n = min(size, npoints - i * size)
-        keys = _PART_KEYS[kind] + (("warned",) if engine == "mujoco" else ())
-        try:
-            with np.load(path, allow_pickle=False) as f:
-                c = {k: f[k] for k in f.files}
-            for k in keys:
-                if k not in c or c[k].shape[-1] != n:
-                    raise ValueError(f"no {k!r} of {n} points")
-        except (OSError, ValueError, EOFError, KeyError, zipfile.BadZipFile) as e:
-            reason = " ".join(str(e).split()) or type(e).__name__
-            _io.note(f"chart part {path} was damaged ({reason}); recomputing it")
-            os.unlink(path)
-            continue
-        chunks[i] = c
-    return chunks
-
-
-def _compute(chunks, parts, kind, engine, work, starts, opts, steps, size, nchunks, ex,
+def _compute(chunks, st, kind, engine, work, starts, opts, steps, size, nchunks, ex,
              threads, quiet, command) -> list:
-    """Compute the missing chunks on the executor ``ex``, writing each at once; fills
-    ``chunks`` in place.  Returns the executor runs recorded in ``parts/runs.json``."""
+    """Compute the missing chunks on the executor ``ex``, writing each at once in the
+    store ``st``; fills ``chunks`` in place.  Returns the executor runs recorded in its
+    ``runs.json``."""
     from . import executor as _ex
 
     todo = [i for i in range(nchunks) if i not in chunks]
@@ -628,30 +522,18 @@ def _compute(chunks, parts, kind, engine, work, starts, opts, steps, size, nchun
         fn = _chunk_work
         tasks = {i: (kind, work[:, i * size:(i + 1) * size], starts[:, i * size:(i + 1) * size],
                      dict(opts, steps=steps)) for i in todo}
-    path = os.path.join(parts, "runs.json")
     if not todo:
-        try:
-            with open(path) as f:
-                return json.load(f)
-        except (OSError, ValueError):
-            return []
+        return st.runs
     if len(todo) == 1 and not ex.is_dask:  # one chunk: in this process
         ex = _ex.executor(workers=1)
     with _io.progress(nchunks, desc=f"{kind} chart", quiet=quiet) as bar:
         bar.update(nchunks - len(todo))
 
         def save(i, res):
-            path = _part(parts, i)
-            tmp = f"{path}.{os.getpid()}.tmp.npz"  # unique per process
-            try:
-                np.savez(tmp, **_with_regime_names(res))
-                os.replace(tmp, path)
-            finally:
-                if os.path.exists(tmp):
-                    os.unlink(tmp)
+            st.save(i, _with_regime_names(res))
             chunks[i] = res
 
-        runs = _ex.record_run(parts, ex, todo=len(todo), total=nchunks, command=command)
+        runs = st.record_run(ex, todo=len(todo), total=nchunks, command=command)
         _ex.run_chunks(ex, fn, tasks, save, bar=bar)
     return runs
 

@@ -25,8 +25,6 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import contextlib
-import datetime
-import json
 import logging
 import multiprocessing as mp
 import os
@@ -404,21 +402,12 @@ def run_chunks(ex: cf.Executor, fn, tasks: dict, done, *, bar=None) -> None:
 
 def record_run(parts: str, ex: SweepExecutor, *, todo: int, total: int,
                command: str | None = None) -> list:
-    """Append this run's executor to ``parts/runs.json`` (atomically) and return all runs.
+    """Append this run's executor to ``parts/runs.json`` (atomically) and return all runs
+    (:func:`.store.record_run`, which the sweep store's parts folders use).
 
     Each run: ``scheduler``, ``workers``, ``threads_per_worker``, ``chunks_todo``,
     ``chunks``, ``started`` (UTC, ISO 8601), ``command``.
     """
-    path = os.path.join(parts, "runs.json")
-    runs = []
-    if os.path.exists(path):
-        with open(path) as f:
-            runs = json.load(f)
-    runs.append({**ex.provenance(), "chunks_todo": int(todo), "chunks": int(total),
-                 "started": datetime.datetime.now(datetime.timezone.utc).isoformat(
-                     timespec="seconds"), "command": command or ""})
-    tmp = path + ".tmp"
-    with open(tmp, "w") as f:
-        json.dump(runs, f, indent=1)
-    os.replace(tmp, path)
-    return runs
+    from . import store
+
+    return store.record_run(parts, ex, todo=todo, total=total, command=command)

@@ -66,6 +66,9 @@ def run_figures(out_dir: str, *, only=None, quick: bool = False, workers=None,
     from . import executor as _executor
 
     _io.check_writable(out_dir, "--out-dir", directory=True)
+    if os.path.isdir(os.path.join(out_dir, "reproduction_report.md")):  # before any figure
+        raise ValueError(f"--out-dir {os.fspath(out_dir)!r}: reproduction_report.md there is a "
+                         "folder; remove it or choose another --out-dir")
     names = list(only) if only else FIGURES + EXTRAS
     for n in names:
         if n not in FIGURES + EXTRAS:
@@ -116,7 +119,6 @@ def _write_report(path, rows, secs, *, quick, command):
         lines.append("| " + " | ".join(str(c).replace("|", "\\|").replace("\n", " ")
                                        for c in cells) + " |")
     lines.append("")
-    tmp = path + ".tmp"
-    with open(tmp, "w") as f:
-        f.write("\n".join(lines))
-    os.replace(tmp, path)
+    from . import _io
+
+    _io.write_text(path, "\n".join(lines))

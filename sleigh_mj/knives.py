@@ -42,9 +42,11 @@ use.  States are set from ``(p, q)`` by eq 8.
 
 from __future__ import annotations
 
+import contextlib
 import math
 import os
 import time
+from dataclasses import dataclass
 
 import mujoco
 import numpy as np
@@ -57,7 +59,7 @@ from .params import PARAM_LIMITS, SleighParams
 __all__ = ["KNIVES", "DRIVES", "KNIFE_K_LIMITS", "FOLLOW_TOL", "SWEEPS", "MODEL_FILES", "NativeModel", "NativeSim",
            "simulate", "validate", "check_knife", "check_run", "realize", "parse_sweep",
            "fit_order", "summarize", "DEFAULTS", "SATURATION", "REALIZE_CASES", "realize_point",
-           "renormalise", "settings_for"]
+           "renormalise", "settings_for", "RealizeTask"]
 
 #: Knife-edge realizations (``ideal`` is :mod:`.fullbody`'s exact multiplier).
 KNIVES = ("ideal", "damper", "skate", "wheel")
@@ -942,22 +944,44 @@ def fit_order(values, errors, *, floor_factor: float = 3.0) -> tuple[float, int,
     return float(-slope), int(use.sum()), floor
 
 
-def _atomic_json(path, obj) -> None:
-    import json
+@dataclass(frozen=True)
+class RealizeTask:
+    """One point of :func:`realize`, a chunk of the sweep executor (picklable).
 
-    tmp = f"{path}.tmp{os.getpid()}"
-    with open(tmp, "w") as f:
-        json.dump(obj, f, default=float)
-    os.replace(tmp, path)
+    Attributes
+    ----------
+    knife : str
+        ``damper``, ``skate`` or ``wheel``.
+    name : str
+        The swept setting (``--sweep NAME``).
+    key : str
+        The model setting it sets (the same name).
+    value : float
+        Its value at this point.
+    cases : dict
+        Case name -> ``(params, p0, q0, periods)``; ``fig2`` or ``run`` is the point's top
+        level, any other case a key of its own.
+    drive : str
+        ``yoke`` or ``prescribed``.
+    steps_per_period : int or None
+        Steps of every case (None: the knife's recommended ones, or more where the
+        platform turns fast).
+    """
+
+    knife: str
+    name: str
+    key: str
+    value: float
+    cases: dict
+    drive: str = "yoke"
+    steps_per_period: int | None = None
 
 
-def realize_point(task) -> dict:
-    """One point of :func:`realize`: ``task = (knife, name, key, value, cases[, drive,
-    steps_per_period])``; every case run with the knife's setting ``key = value`` (a chunk
-    of the sweep executor)."""
-    knife, name, key, v, cases = task[:5]
-    drive = task[5] if len(task) > 5 else "yoke"
-    spp = task[6] if len(task) > 6 else None
+def realize_point(task: RealizeTask) -> dict:
+    """One point of :func:`realize`: every case of ``task`` run with the knife's setting
+    ``task.key = task.value``."""
+    knife, name, key, v, cases = task.knife, task.name, task.key, task.value, task.cases
+    drive, spp = task.drive, task.steps_per_period
     pt = {"value": float(v), "drive": drive, "steps": spp}
     for cname, (prm, p0, q0, per) in cases.items():
         steps = int(spp) if spp else max(DEFAULTS[knife]["steps_per_period"],
@@ -987,12 +1011,20 @@ def realize(knife: str, sweep: str, *, params: SleighParams | None = None,
     state, by default at the Fig 2 point from rest over 100 periods (keys at the top
     of each point) and at Fig 10g over 5 periods from ``p = 0.5, q = 0`` (the
     point's ``fig10g``); with ``params`` only that one case, from rest (or
-    ``p = 0.5`` if the parameters are those of Fig 10g).  With ``out`` every point is
-    saved atomically in ``<out>.parts/`` as it finishes, and a rerun after an interruption
-    skips the points found there; once the result is written the parts are removed (as a
-    chart's), and the result keeps every run's executor (``executor_runs``).  The points are chunks of the sweep executor (:mod:`executor`:
-    ``workers`` local processes or the Dask ``scheduler``); the numbers do not
-    depend on which runs them, and ``<out>.parts/runs.json`` records each run's.
+    ``p = 0.5`` if the parameters are those of Fig 10g).  The points are chunks of the
+    sweep executor (:mod:`executor`: ``workers`` local processes or the Dask
+    ``scheduler``); the numbers do not depend on which runs them.
+
+    With ``out`` (a ``.json`` file, checked before any work as every output is) the
+    study is resumable like a chart (:class:`.store.SweepStore`): every point is saved
+    atomically in ``<out>.parts/`` as it finishes, under a lock and a manifest whose
+    digest covers the knife, the drive, the sweep, the steps, the cases (parameters or
+    preset, starts, periods) and the code (kernels, MuJoCo); a rerun after an
+    interruption skips the points found there, a damaged or foreign point is recomputed
+    with a note naming its file, and a rerun with other arguments into the same ``out``
+    is refused (one line; remove the folder or choose another ``out``), never mixed.
+    Once the result is written the parts are removed, and the result keeps every run's
+    executor (``executor_runs``, from ``<out>.parts/runs.json``).
     ``drive`` is ``yoke`` (default) or ``prescribed`` (damper only);
     ``steps_per_period`` fixes the steps of every point (default: the knife's
     recommended steps, or more where the platform turns fast).
@@ -1007,7 +1039,15 @@ def realize(knife: str, sweep: str, *, params: SleighParams | None = None,
         ``1/solref`` for a ``solref`` sweep and the value otherwise: positive where the error
         falls as the knife stiffens), ``order_against``, ``order_points``, ``floor``,
         ``cases``, ``command``.
+
+    Raises
+    ------
+    ValueError
+        Bad arguments, a bad ``out`` (empty, a folder, not ``.json``, not writable, too
+        little room), ``out`` in use by another process, or its parts made by another
+        study.
     """
+    from . import store
     from .params import PRESETS
 
     name, values = parse_sweep(knife, sweep)
@@ -1020,6 +1060,8 @@ def realize(knife: str, sweep: str, *, params: SleighParams | None = None,
     if periods is not None:
         # Fig 10g's step count is about 6400
         check_run(periods, 16, (steps_per_period or 6400) * len(values))
+    if out is not None:
+        out = store.check_out(out, suffix=".json", what="realize study")
     if params is None:
         cases = {c: (PRESETS[c], *REALIZE_CASES[c]) for c in REALIZE_CASES}
     else:
@@ -1030,59 +1072,63 @@ def realize(knife: str, sweep: str, *, params: SleighParams | None = None,
     from . import executor as _executor
 
     key = "k" if name == "k" else name
-    # the executor opens first: a bad or unreachable scheduler leaves nothing behind
-    with _executor.executor(workers=workers, scheduler=scheduler) as ex:
-        parts = None
-        if out:
-            parts = f"{out}.parts"
-            os.makedirs(parts, exist_ok=True)
-        got, tasks = {}, {}
-        for i, v in enumerate(values):
-            path = os.path.join(parts, f"{i:03d}.json") if parts else None
-            if path and os.path.exists(path):
-                import json
+    spec = {c: {"params": v[0].as_dict(), "p0": v[1], "q0": v[2], "periods": v[3]}
+            for c, v in cases.items()}
+    tasks = {i: RealizeTask(knife, name, key, float(v), cases, drive, steps_per_period)
+             for i, v in enumerate(values)}
 
-                with open(path) as f:
-                    pt = json.load(f)
-                if pt.get("value") == float(v) and pt.get("drive", "yoke") == drive \
-                        and pt.get("steps") == steps_per_period:
-                    got[i] = pt
-                    continue
-            tasks[i] = (knife, name, key, float(v), cases, drive, steps_per_period)
+    def check(i, pt):  # a point of this sweep with every case's numbers
+        if pt.get("value") != float(values[i]):
+            raise ValueError(f"its value {pt.get('value')!r} is not {name} = "
+                             f"{float(values[i])!r}")
+        for c in cases:
+            r = pt if c in ("fig2", "run") else pt.get(c)
+            miss = [k for k in _POINT_KEYS if k not in r] if isinstance(r, dict) else ["all"]
+            if miss:
+                raise ValueError(f"no {', '.join(miss)} of case {c}")
+
+    st = None
+    if out is not None:
+        sig = {"command": "realize", "knife": knife, "drive": drive,
+               "sweep": {"name": name, "values": values.tolist()},
+               "steps_per_period": steps_per_period, "defaults": DEFAULTS[knife],
+               "cases": spec, "mujoco": mujoco.__version__}
+        st = store.SweepStore(out, sig, what="realize study", part="{:03d}.json")
+    # the executor opens first: a bad or unreachable scheduler leaves nothing behind
+    with _executor.executor(workers=workers, scheduler=scheduler) as ex, \
+            (st if st is not None else contextlib.nullcontext()):
+        got = st.done(len(values), check) if st is not None else {}
+        todo = {i: t for i, t in tasks.items() if i not in got}
 
         def done(i, pt):
-            if parts:
-                _atomic_json(os.path.join(parts, f"{i:03d}.json"), pt)
+            if st is not None:
+                st.save(i, pt)
             got[i] = pt
 
-        runs = []
+        runs = st.runs if st is not None and not todo else []
         with _io.progress(len(values), desc=f"realize {knife}", quiet=quiet) as bar:
             bar.update(len(got))
-            if parts and tasks:
-                runs = _executor.record_run(parts, ex, todo=len(tasks), total=len(values),
-                                            command=command)
-            if len(tasks) == 1 and not ex.is_dask:
+            if st is not None and todo:
+                runs = st.record_run(ex, todo=len(todo), total=len(values), command=command)
+            if len(todo) == 1 and not ex.is_dask:
                 ex = _executor.executor(workers=1)
-            _executor.run_chunks(ex, realize_point, tasks, done, bar=bar)
-    points = [got[i] for i in range(len(values))]
-    # the order against the knife's stiffness: a contact's time constant solref is its
-    # inverse, so the order is positive where the error falls as the knife stiffens
-    against = "1/solref" if name == "solref" else name
-    stiffness = 1.0 / values if name == "solref" else values
-    order, used, floor = fit_order(stiffness, [p["p_rel_err"] for p in points])
-    result = {"knife": knife, "drive": drive, "sweep": {"name": name, "values": values.tolist()},
-              "points": points, "order": order, "order_against": against,
-              "order_points": used, "floor": floor,
-              "cases": {c: {"params": v[0].as_dict(), "p0": v[1], "q0": v[2], "periods": v[3]}
-                        for c, v in cases.items()},
-              "command": command}
-    if out:
-        # like a chart: the finished file keeps every run's executor, the parts go
-        result["executor_runs"] = runs
-        _atomic_json(out, result)
-        import shutil
-
-        shutil.rmtree(f"{out}.parts", ignore_errors=True)
+            _executor.run_chunks(ex, realize_point, todo, done, bar=bar)
+        points = [got[i] for i in range(len(values))]
+        # the order against the knife's stiffness: a contact's time constant solref is its
+        # inverse, so the order is positive where the error falls as the knife stiffens
+        against = "1/solref" if name == "solref" else name
+        stiffness = 1.0 / values if name == "solref" else values
+        order, used, floor = fit_order(stiffness, [p["p_rel_err"] for p in points])
+        result = {"knife": knife, "drive": drive,
+                  "sweep": {"name": name, "values": values.tolist()},
+                  "points": points, "order": order, "order_against": against,
+                  "order_points": used, "floor": floor, "cases": spec, "command": command}
+        if st is not None:
+            # like a chart: the finished file keeps every run's executor, the parts go
+            result["executor_runs"] = runs
+            _io.write_json(out, result, default=float)
+    if st is not None:
+        st.finish()
     return result
 
 

@@ -115,7 +115,7 @@ def test_realize_resumes_and_fits_order(tmp_path, monkeypatch):
     real, calls = knives.realize_point, []
 
     def flaky(task):
-        calls.append(task[3])
+        calls.append(task.value)
         if len(calls) == 2:
             raise KeyboardInterrupt
         return real(task)
@@ -123,8 +123,8 @@ def test_realize_resumes_and_fits_order(tmp_path, monkeypatch):
     monkeypatch.setattr(knives, "realize_point", flaky)
     with pytest.raises(KeyboardInterrupt):
         knives.realize("damper", "k:10:100:2", params=FIG2, periods=3, out=path, workers=1)
-    assert sorted(os.listdir(path + ".parts")) == ["000.json", "runs.json"]
-    monkeypatch.setattr(knives, "realize_point", lambda t: calls.append(t[3]) or real(t))
+    assert sorted(os.listdir(path + ".parts")) == ["000.json", "manifest.json", "runs.json"]
+    monkeypatch.setattr(knives, "realize_point", lambda t: calls.append(t.value) or real(t))
     a = knives.realize("damper", "k:10:100:2", params=FIG2, periods=3, out=path, workers=1)
     assert calls == [10.0, 100.0, 100.0]
     assert not os.path.exists(path + ".parts")
