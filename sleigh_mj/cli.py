@@ -287,7 +287,8 @@ def cmd_validate(args):
                                              scheduler=args.scheduler,
                                              steps_per_period=args.steps_per_period or 1600,
                                              quiet=args.json, knife=args.knife,
-                                             knife_k=args.knife_k, drive=args.drive)
+                                             knife_k=args.knife_k, drive=args.drive,
+                                             out=args.out, command=args.command_line)
         if args.json:
             emit(out)
         else:
@@ -687,6 +688,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--transient", type=_int_range("transient", 0), default=200,
                    help="periods discarded before statistics (with --statistics)")
     _executor_flags(p, "processes for --statistics")
+    p.add_argument("--out", default=None,
+                   help="with --statistics: result .json (resumable: finished segments beside it)")
     p.add_argument("--knife", default="ideal", help="ideal (exact multiplier), damper, skate, wheel")
     p.add_argument("--knife-k", type=_number("knife-k"), default=None,
                    help="damper: lateral damping k; skate, wheel: friction coefficient (> 0)")
@@ -850,7 +853,7 @@ def build_parser() -> argparse.ArgumentParser:
 _MODE_FLAGS = (
     ("lyapunov", lambda a: a.starts is None, ("start_spread", "start_from", "seed"),
      "--starts N (an ensemble of orbits)"),
-    ("validate", lambda a: not a.statistics, ("transient", "workers", "scheduler"),
+    ("validate", lambda a: not a.statistics, ("transient", "workers", "scheduler", "out"),
      "--statistics"),
     ("chart", lambda a: a.engine == "reduced", ("steps_per_period", "threads"),
      "--engine mujoco"),

@@ -19,11 +19,15 @@ measured on statistics instead of points:
 The run is cut into a fixed number of independent segments, each started at a
 point of the reduced attractor (the same for both engines); segments run on the
 sweep executor (:mod:`executor`: local processes or a Dask cluster), and the
-numbers do not depend on the executor or the number of workers.
+numbers do not depend on the executor or the number of workers.  With an output
+file the finished segments are kept in a :class:`.store.SweepStore` beside it (a
+lock, a digest of the segments' tasks and the code, one part a segment), so an
+interrupted run resumes and a run with other arguments into the same file is refused.
 """
 
 from __future__ import annotations
 
+import contextlib
 import math
 import os
 
@@ -172,7 +176,8 @@ def validate_statistics(params: SleighParams, *, p0: float = 0.5, q0: float = 0.
                         segments: int = SEGMENTS, workers: int | None = None,
                         scheduler: str | None = None, quiet: bool = True,
                         keep_clouds: bool = False, knife: str = "ideal",
-                        knife_k: float | None = None, drive: str | None = None) -> dict:
+                        knife_k: float | None = None, drive: str | None = None,
+                        out: str | None = None, command: str = "") -> dict:
     """Compare the attractor statistics of both engines.
 
     Parameters
@@ -201,6 +206,13 @@ def validate_statistics(params: SleighParams, *, p0: float = 0.5, q0: float = 0.
         default).
     scheduler : str, optional
         Run the segments on a Dask cluster (see :func:`executor.executor`).
+    out : str, optional
+        A ``.json`` file for the result (checked before any work); the finished segments
+        are kept in ``out + ".parts/"`` (:class:`.store.SweepStore`: locked, with a digest
+        of every segment's task, the kernels' code and MuJoCo's version) until it is
+        written, so a rerun resumes; the result then has ``executor_runs``.
+    command : str
+        The command line, recorded with each run.
 
     Returns
     -------
@@ -227,6 +239,11 @@ def validate_statistics(params: SleighParams, *, p0: float = 0.5, q0: float = 0.
         raise ValueError(f"--periods must be >= {2 * segments}, got {periods}")
     crossval.check_fullbody_run(periods, 16, steps_per_period)
     fullbody.check_params(params)
+    from . import store
+
+    # (``out`` names the result file until the result dict, below, takes the name)
+    path = None if out is None else store.check_out(out, suffix=".json",
+                                                    what="statistics run")
     per_seg = periods // segments
     start = reduced.poincare_map(params, p0, q0, transient, on_escape="truncate")
     if len(start) < transient + 1:
@@ -238,11 +255,38 @@ def validate_statistics(params: SleighParams, *, p0: float = 0.5, q0: float = 0.
     fb_tasks = [(params.as_dict(), float(s[0]), float(s[1]), per_seg, int(steps_per_period))
                 + extra for s in starts[:segments]]
     workers = max(1, min(int(workers or os.cpu_count() or 1), segments))
+    st, runs = None, []
+    if path is not None:
+        import mujoco
+
+        st = store.SweepStore(path, {"command": "validate --statistics", "tasks": fb_tasks,
+                                     "mujoco": mujoco.__version__},
+                              what="statistics run", part="segment{:04d}.npz")
+
+    def check(i, r):  # a segment of per_seg periods
+        if r["pqxy"].shape != (per_seg + 1, 4) or r["logs"].shape != ():
+            raise ValueError(f"its p, q, x, y are {r['pqxy'].shape}, not {(per_seg + 1, 4)}")
+
     got = {}
+    # the executor opens first: a bad or unreachable scheduler leaves nothing behind
     with _executor.executor(workers=workers, scheduler=scheduler) as ex, \
+            (st if st is not None else contextlib.nullcontext()), \
             _io.progress(segments, desc="full body", quiet=quiet) as bar:
-        _executor.run_chunks(ex, fullbody_segment, dict(enumerate(fb_tasks)),
-                             got.__setitem__, bar=bar)
+        if st is not None:  # 0-d arrays back to the numbers they were
+            got.update({i: {k: v.item() if v.ndim == 0 else v for k, v in r.items()}
+                        for i, r in st.done(segments, check).items()})
+            bar.update(len(got))
+        todo = {i: t for i, t in enumerate(fb_tasks) if i not in got}
+        if st is not None:
+            runs = st.record_run(ex, todo=len(todo), total=segments, command=command) \
+                if todo else st.runs
+
+        def done(i, r):
+            if st is not None:
+                st.save(i, r)
+            got[i] = r
+
+        _executor.run_chunks(ex, fullbody_segment, todo, done, bar=bar)
     results = [got[i] for i in range(segments)]
     full = [r["pqxy"] for r in results]
     red = [_reduced_segment(params, s[0], s[1], per_seg) for s in starts[:segments]]
@@ -320,6 +364,11 @@ def validate_statistics(params: SleighParams, *, p0: float = 0.5, q0: float = 0.
                    path_fullbody=np.vstack([f[:, 2:] for f in full]),
                    walk_r_fullbody=wf["r"], walk_theta_fullbody=wf["theta"],
                    walk_r_reduced=wr["r"], walk_theta_reduced=wr["theta"])
+    if st is not None:  # the segments' provenance, then the file; the parts go
+        out["executor_runs"] = runs
+        _io.write_json(path, out, default=lambda o: o.tolist() if hasattr(o, "tolist")
+                       else float(o))
+        st.finish()
     return out
 
 

@@ -515,3 +515,60 @@ def test_a_foreign_chart_part_is_recomputed_with_a_note(tmp_path, interrupt_seco
     assert len(err) == 1 and f"chart part {out}.parts/chunk000000.npz belongs to another " \
         "chart" in err[0], err
     assert np.array_equal(res["L1"], ref["L1"], equal_nan=True)
+
+
+# --- validate --statistics on the store -------------------------------------------------
+
+STATS = ["validate", "--statistics", "--preset", "fig10g", "--periods", "16", "--transient",
+         "10", "--steps-per-period", "160", "--workers", "1"]
+
+
+def test_statistics_resume_from_their_segments_and_refuse_another_run(tmp_path, capfd,
+                                                                      monkeypatch):
+    from sleigh_mj import statistics
+
+    code, ref, err = cli(STATS + ["--json"], capfd)
+    assert code == 0, err
+    ref = json.loads(ref)
+    out = tmp_path / "s.json"
+    real, calls = statistics.fullbody_segment, []
+
+    def flaky(task):
+        calls.append(task[1])
+        if len(calls) == 2:
+            raise KeyboardInterrupt
+        return real(task)
+
+    monkeypatch.setattr(statistics, "fullbody_segment", flaky)
+    assert cli(STATS + ["--out", out, "--json"], capfd)[0] == 130
+    assert sorted(os.listdir(f"{out}.parts")) == ["manifest.json", "runs.json",
+                                                  "segment0000.npz"]
+    before = files(tmp_path)
+    line = one_line(cli([a if a != "16" else "24" for a in STATS] + ["--out", out, "--json"],
+                        capfd))
+    assert "has an unfinished statistics run made with other arguments" in line, line
+    assert files(tmp_path) == before
+    monkeypatch.setattr(statistics, "fullbody_segment", lambda t: calls.append(t[1]) or real(t))
+    code, o, err = cli(STATS + ["--out", out, "--json"], capfd)
+    assert code == 0, err
+    assert len(calls) == 2 + 7  # 8 segments: the first was kept
+    got = json.loads(o)
+    assert [r["chunks_todo"] for r in got.pop("executor_runs")] == [8, 7]
+    assert json.dumps(got) == json.dumps(ref)  # the same numbers, to the bit
+    saved = json.loads(out.read_text())
+    saved.pop("executor_runs")
+    assert json.dumps(saved) == json.dumps(ref)
+    assert files(tmp_path) == ["s.json"]
+
+
+@pytest.mark.parametrize("argv, match", [
+    (STATS + ["--out", "{d}/s.npz"], r"--out must name a \.json file"),
+    (STATS + ["--out", ""], r"--out must not be empty"),
+    (STATS[:1] + STATS[2:6] + ["--out", "{d}/s.json"], r"--out is used only with --statistics"),
+], ids=["stats-out-npz", "stats-out-empty", "out-without-statistics"])
+def test_statistics_out_is_checked_before_any_work(tmp_path, capfd, argv, match):
+    import re
+
+    line = one_line(cli([a.format(d=tmp_path) for a in argv] + ["--json"], capfd))
+    assert re.search(match, line), line
+    assert files(tmp_path) == []
