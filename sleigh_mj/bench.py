@@ -117,11 +117,11 @@ def bench_mujoco(params: SleighParams, *, steps: int = 200000) -> dict:
     """
     import mujoco
 
-    from .fullbody import SleighModel, SleighSim, install_constraint, uninstall_constraint
+    from .fullbody import install_constraint, uninstall_constraint
+    from .simulation import make_sim
 
-    sm = SleighModel(params, steps_per_period=400)
-    sim = SleighSim(sm, p0=0.5, q0=0.05)
-    m, d = sm.model, sim.data
+    sim = make_sim(params, steps_per_period=400, p0=0.5, q0=0.05)
+    m, d = sim.model, sim.data
     state0 = (d.time, d.qpos.copy(), d.qvel.copy())
 
     def timed():
@@ -153,35 +153,31 @@ def bench_knives(params: SleighParams, *, steps: int = 100000) -> dict:
     """
     import mujoco
 
-    from . import knives
-    from .fullbody import SleighModel, SleighSim, install_constraint, uninstall_constraint
+    from .fullbody import install_constraint, uninstall_constraint
+    from .simulation import make_sim
 
-    sm = SleighModel(params, steps_per_period=400)
-    sim = SleighSim(sm, p0=0.5, q0=0.05)
+    sim = make_sim(params, steps_per_period=400, p0=0.5, q0=0.05)
     uninstall_constraint()
     try:
-        mujoco.mj_step(sm.model, sim.data, nstep=1000)
+        mujoco.mj_step(sim.model, sim.data, nstep=1000)
         t = time.perf_counter()
-        mujoco.mj_step(sm.model, sim.data, nstep=steps)
+        mujoco.mj_step(sim.model, sim.data, nstep=steps)
         bare = steps / (time.perf_counter() - t)
         out = {}
         for kn in ("damper", "skate", "wheel"):
-            nm = knives.NativeModel(params, kn)
-            ns = knives.NativeSim(nm, p0=0.0, q0=0.0)
-            mujoco.mj_step(nm.model, ns.data, nstep=1000)
+            ns = make_sim(params, knife=kn, drive="yoke")
+            mujoco.mj_step(ns.model, ns.data, nstep=1000)
             t = time.perf_counter()
-            mujoco.mj_step(nm.model, ns.data, nstep=steps)
+            mujoco.mj_step(ns.model, ns.data, nstep=steps)
             r = steps / (time.perf_counter() - t)
             out[f"mujoco_{kn}_steps_per_s"] = r
             out[f"mujoco_{kn}_over_bare"] = r / bare
         # the damper with the exact drive (models/sleigh_damper.xml: implicit, the compiled
         # drive callback solving with the integrator's matrix)
-        sm = SleighModel(params, steps_per_period=knives.DEFAULTS["damper"]["steps_per_period"],
-                         knife_k=knives.DEFAULTS["damper"]["k"])
-        ps = SleighSim(sm, p0=0.0, q0=0.0)
-        mujoco.mj_step(sm.model, ps.data, nstep=1000)
+        ps = make_sim(params, knife="damper", drive="prescribed")
+        mujoco.mj_step(ps.model, ps.data, nstep=1000)
         t = time.perf_counter()
-        mujoco.mj_step(sm.model, ps.data, nstep=steps)
+        mujoco.mj_step(ps.model, ps.data, nstep=steps)
         r = steps / (time.perf_counter() - t)
         out["mujoco_damper_prescribed_steps_per_s"] = r
         out["mujoco_damper_prescribed_over_bare"] = r / bare
@@ -433,19 +429,15 @@ def bench_rollout(params: SleighParams, *, points: int = 8, periods: int = 2,
     from mujoco import rollout
 
     from . import fullbody_charts
-    from .fullbody import SleighSim
 
-    spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
     models, starts = [], []
     for i in range(points):
         prm = params.replace(mu=min(0.99, params.mu + 0.002 * i))
-        sm = fullbody_charts.build_model(prm, steps_per_period=steps_per_period)
         for dp in (0.0, fullbody_charts.D0):
-            sim = SleighSim(sm, p0=0.5 + dp, q0=0.05)
-            st = np.empty(mujoco.mj_stateSize(sm.model, spec))
-            mujoco.mj_getState(sm.model, sim.data, st, spec)
-            models.append(sm.model)
-            starts.append(st)
+            sim = fullbody_charts.build_sim(prm, steps_per_period=steps_per_period, p0=0.5 + dp,
+                                            q0=0.05)
+            models.append(sim.model)
+            starts.append(sim.state())
     starts = np.array(starts)
     rates, finals = {}, {}
     for n in (1, 2):
@@ -483,9 +475,8 @@ def bench_fullbody_point(params: SleighParams, *, points: int = 2, periods: int 
 
     pts = [params.replace(mu=min(0.99, params.mu + 0.002 * i)).as_dict() for i in range(points)]
     opts = dict(p0=0.0, q0=0.0, transient=periods, periods=periods,
-                steps_per_period=fc.steps_for_knife(knife), threads=1, knife=knife)
-    if knife != "ideal":
-        opts["knife_settings"] = knives.settings_for(knife)
+                steps_per_period=fc.steps_for_knife(knife), threads=1, knife=knife,
+                knife_settings=knives.settings_for(knife))
     fc.chunk("lyapunov", pts[:1], dict(opts, transient=1, periods=2))  # warm-up
 
     def runs(t, p):

@@ -11,15 +11,17 @@ constraints held (largest lateral speed of R, largest ``|eta - eps*sin(tau)|``).
 from __future__ import annotations
 
 import math
-import time
 
 import numpy as np
 
-from . import _io, kernels, limits, reduced
+from . import kernels, limits, reduced
 from .fullbody import SleighModel, SleighSim, check_params
+from .knives import FOLLOW_TOL, SATURATION
 from .params import SleighParams
+from .simulation import make_sim, sample
 
-__all__ = ["simulate_fullbody", "validate", "auto_steps", "check_fullbody_run"]
+__all__ = ["simulate_fullbody", "validate", "auto_steps", "check_fullbody_run", "default_steps",
+           "compare"]
 
 #: Largest ``h*|w|`` (timestep times angular speed) allowed by :func:`auto_steps`.
 HW_MAX = 0.005
@@ -110,7 +112,8 @@ def simulate_fullbody(params: SleighParams, *, p0: float = 0.0, q0: float = 0.0,
                       periods: int = 1, tau0: float = 0.0, samples: int = 16,
                       steps_per_period: int | None = None, quiet: bool = True,
                       model: SleighModel | None = None) -> dict:
-    """Run the MuJoCo full body and sample it like :func:`reduced.trajectory`.
+    """Run the MuJoCo full body with the ideal knife and sample it like
+    :func:`reduced.trajectory` (:func:`.simulation.sample`).
 
     Parameters
     ----------
@@ -147,31 +150,13 @@ def simulate_fullbody(params: SleighParams, *, p0: float = 0.0, q0: float = 0.0,
         raise ValueError(f"--samples must be even and divide the {steps_per_period} MuJoCo steps "
                          f"of a period ({reduced.sample_counts(steps_per_period)}), got {samples}")
     check_fullbody_run(periods, samples, steps_per_period)
-    sm = model or SleighModel(params, steps_per_period=steps_per_period)
-    sim = SleighSim(sm, p0=p0, q0=q0, tau0=tau0)
-    n = periods * samples + 1
-    cols = {k: np.empty(n) for k in ("p", "q", "x", "y", "phi", "F", "drive_force",
-                                     "lateral_speed", "eta_error")}
-    per = sm.steps_per_period // samples
-
-    def record(i):
-        cols["p"][i], cols["q"][i] = sim.momenta()
-        cols["x"][i], cols["y"][i], cols["phi"][i] = sim.position()
-        cols["F"][i] = sim.knife_force()
-        cols["drive_force"][i] = sim.drive_force()
-        cols["lateral_speed"][i] = sim.platform_velocity()[1]
-        cols["eta_error"][i] = sim.eta() - params.eps * math.sin(sim.tau)
-
-    record(0)
-    with _io.progress(n - 1, desc="mujoco", quiet=quiet) as bar:
-        for i in range(1, n):
-            sim.step(per)
-            record(i)
-            bar.update()
-    cols["tau"] = tau0 + 2 * np.pi * np.arange(n) / samples
-    cols["poincare_p"] = cols["p"][::samples].copy()
-    cols["poincare_q"] = cols["q"][::samples].copy()
-    cols["steps_per_period"] = np.array(sm.steps_per_period)
+    sim = SleighSim(model or SleighModel(params, steps_per_period=steps_per_period), p0=p0,
+                    q0=q0, tau0=tau0)
+    full = sample(sim, periods=periods, samples=samples, quiet=quiet, desc="mujoco")
+    cols = {k: full[k] for k in ("tau", "p", "q", "x", "y", "phi", "F", "drive_force",
+                                 "eta_error", "poincare_p", "poincare_q")}
+    cols["lateral_speed"] = full["slip"]
+    cols["steps_per_period"] = np.array(sim.steps_per_period)
     return cols
 
 
@@ -180,18 +165,82 @@ def _rel(a, b):
     return float(np.abs(a - b).max() / scale) if scale > 0 else float(np.abs(a - b).max())
 
 
+def compare(full: dict, red, *, contact: bool, force_from_start: bool = False) -> dict:
+    """The comparison keys of one full-body run (:func:`.simulation.sample`) against the
+    reduced trajectory ``red``.
+
+    ``contact``: the knife is a contact (normal force and friction cone are reported);
+    ``force_from_start``: the reaction force is compared from the first sample (an exact
+    multiplier) rather than the second (a physical knife's force builds up in the first
+    step).
+    """
+    slip = np.abs(full["slip"])
+    late = slice(1, None)  # contact statistics after the first step (the contact loads then)
+    tail = max(1, (len(full["poincare_p"]) - 1) // 10)
+    out = {
+        "p_rel_err": _rel(full["p"], red.p),
+        "q_rel_err": _rel(full["q"], red.q),
+        # from the second sample on: a physical knife's force builds up from 0 in the first step
+        "F_rel_err": _rel(full["F"], red.F) if force_from_start else
+        _rel(full["F"][1:], red.F[1:]),
+        "xy_rel_err": _rel(np.concatenate([full["x"], full["y"]]), np.concatenate([red.x, red.y])),
+        "p_end": float(full["p"][-1]), "p_end_reduced": float(red.p[-1]),
+        # the strobed p averaged over the last tenth of the run (the steady level at Fig 2)
+        "p_steady": float(full["poincare_p"][-tail:].mean()),
+        "p_steady_reduced": float(red.poincare_p[-tail:].mean()),
+        "slip_speed_max": float(slip.max()),
+        "slip_speed_rms": float(np.sqrt((slip ** 2).mean())),
+        "constraint_residual_max": float(slip.max()),
+        "drive_residual_max": float(np.abs(full["eta_error"]).max()),
+        "crank_lag_max": float(np.abs(full["crank_error"]).max()),
+        "normal_force_min": float(np.where(full["ncon"] > 0, full["N"], 0.0)[late].min()) if contact else None,
+        "friction_saturated_fraction": float((full["use"][late] >= SATURATION).mean()) if contact else None,
+        "friction_use_max": float(np.nanmax(full["use"][late])) if contact else None,
+        "steps_per_period": int(full["steps_per_period"]),
+        "mujoco_steps_per_s": float(full["mujoco_steps_per_s"]),
+    }
+    lifted = contact and bool((full["ncon"][late] == 0).any() or out["normal_force_min"] <= 0)
+    sliding = contact and out["friction_saturated_fraction"] > 0
+    out["lifted_off"] = lifted
+    out["sliding"] = sliding
+    bad = []
+    if sliding:
+        bad.append(f"slides (lateral friction saturated in "
+                   f"{out['friction_saturated_fraction']:.1%} of samples)")
+    if lifted:
+        bad.append(f"lifts off (no contact in {(full['ncon'][late] == 0).mean():.1%} of "
+                   f"samples, normal force down to {out['normal_force_min']:.3g})")
+    if not out["p_rel_err"] <= FOLLOW_TOL:  # nan included
+        bad.insert(0, f"does not follow the reduced model (p error {out['p_rel_err']:.3g} > "
+                      f"{FOLLOW_TOL:g})")
+    out["knife_verdict"] = " and ".join(bad) if bad else "holds"
+    return out
+
+
+def default_steps(params: SleighParams, *, knife: str, p0: float, q0: float, periods: int,
+                  samples: int = 16, trajectory=None, multiple: int | None = None) -> int:
+    """Steps per period of a run when none are given: :func:`auto_steps` for the ideal
+    knife (from the run itself, a multiple of ``multiple``, by default of
+    ``lcm(80, samples)``), a physical knife's recommended ones (:data:`knives.DEFAULTS`)."""
+    if knife == "ideal":
+        return auto_steps(params, p0, q0, periods, multiple=multiple or math.lcm(80, samples),
+                          trajectory=trajectory if samples == 16 else None)
+    from .knives import DEFAULTS
+
+    return int(DEFAULTS[knife]["steps_per_period"])
+
+
 def validate(params: SleighParams, *, p0: float = 0.0, q0: float = 0.0, periods: int = 100,
              samples: int = 16, steps_per_period: int | None = None,
              quiet: bool = True, knife: str = "ideal", knife_k: float | None = None,
-             drive: str | None = None) -> dict:
-    """Run both engines from the same state and compare them.
+             drive: str | None = None, **settings) -> dict:
+    """Run the full body and the reduced model from the same state and compare them.
 
-    ``knife`` picks the realization of the knife edge (:data:`knives.KNIVES`:
-    ``ideal``, the exact multiplier, or the physical ``damper``, ``skate``,
-    ``wheel`` of :mod:`.knives`, with ``knife_k`` their damping or friction), and
-    ``drive`` that of the drive (``prescribed`` for ``ideal``; ``yoke``, the default,
-    or for ``damper`` also ``prescribed``); a physical knife's run is
-    :func:`knives.validate`.
+    ``knife`` and ``drive`` pick the realization (:func:`.simulation.make_sim`: the
+    ``ideal`` knife, the exact multiplier, or the physical ``damper``, ``skate``,
+    ``wheel`` of :mod:`.knives`, with ``knife_k`` their damping or friction and
+    ``settings`` their other settings; the drive ``prescribed`` for ``ideal``; ``yoke``,
+    the default, or for ``damper`` also ``prescribed``).
 
     Returns
     -------
@@ -201,47 +250,35 @@ def validate(params: SleighParams, *, p0: float = 0.0, q0: float = 0.0, periods:
         quantity in the reduced run), ``constraint_residual_max`` (largest
         lateral speed of R), ``drive_residual_max`` (largest
         ``|eta - eps*sin(tau)|``), ``periods``, ``p0``, ``q0``,
-        ``steps_per_period`` (MuJoCo's RK4 steps per period; by default
-        :func:`auto_steps`) and ``params``; also ``knife``, ``drive``,
-        ``slip_speed_max``, ``slip_speed_rms`` (lateral speed of R),
-        ``normal_force_min`` and ``friction_saturated_fraction`` (contacts only,
-        else None) and ``mujoco_steps_per_s``.
+        ``steps_per_period`` (MuJoCo's steps per period; by default
+        :func:`default_steps`) and ``params``; also ``knife``, ``drive``,
+        ``settings``, ``slip_speed_max``, ``slip_speed_rms`` (lateral speed of R),
+        ``normal_force_min``, ``friction_saturated_fraction``, ``friction_use_max``
+        (contacts only, else None), ``lifted_off``, ``sliding``, ``knife_verdict``,
+        ``crank_lag_max``, ``p_end``, ``p_steady`` (and their ``_reduced``) and
+        ``mujoco_steps_per_s`` (steps over the seconds spent stepping).
     """
-    periods, samples = check_fullbody_run(periods, samples, steps_per_period)
-    check_params(params)
     from . import knives
 
+    periods, samples = check_fullbody_run(periods, samples, steps_per_period)
+    check_params(params)
     drive = knives.check_knife(knife, drive, knife_k)
-    if knife != "ideal":
-        kw = {} if steps_per_period is None else {"steps_per_period": steps_per_period}
-        return knives.validate(params, knife, p0=p0, q0=q0, periods=periods, samples=samples,
-                               quiet=quiet, knife_k=knife_k, drive=drive, **kw)
+    steps = settings.pop("steps_per_period", None) or steps_per_period
+    if steps is not None:
+        knives.check_run(periods, samples, steps)
     red = reduced.trajectory(params, p0, q0, periods, samples=samples)
-    if steps_per_period is None:  # reuse the reduced run for the step choice
-        steps_per_period = auto_steps(params, p0, q0, periods, multiple=math.lcm(80, samples),
-                                      trajectory=red if samples == 16 else None)
-    t0 = time.perf_counter()
-    full = simulate_fullbody(params, p0=p0, q0=q0, periods=periods, samples=samples,
-                             steps_per_period=steps_per_period, quiet=quiet)
-    spent = time.perf_counter() - t0
-    slip = np.abs(full["lateral_speed"])
-    xy_full = np.concatenate([full["x"], full["y"]])
-    xy_red = np.concatenate([red.x, red.y])
-    return {
-        "p_rel_err": _rel(full["p"], red.p),
-        "q_rel_err": _rel(full["q"], red.q),
-        "F_rel_err": _rel(full["F"], red.F),
-        "xy_rel_err": _rel(xy_full, xy_red),
-        "constraint_residual_max": float(np.abs(full["lateral_speed"]).max()),
-        "drive_residual_max": float(np.abs(full["eta_error"]).max()),
-        "periods": int(periods),
-        "p0": float(p0),
-        "q0": float(q0),
-        "steps_per_period": int(full["steps_per_period"]),
-        "params": params.as_dict(),
-        "knife": "ideal", "drive": "prescribed",
-        "slip_speed_max": float(slip.max()), "slip_speed_rms": float(np.sqrt((slip**2).mean())),
-        "normal_force_min": None, "friction_saturated_fraction": None,
-        # whole loop (stepping, forward evaluations, sampling): a lower bound of the step rate
-        "mujoco_steps_per_s": periods * int(full["steps_per_period"]) / spent,
-    }
+    if steps is None:  # reuse the reduced run for the step choice
+        steps = default_steps(params, knife=knife, p0=p0, q0=q0, periods=periods,
+                              samples=samples, trajectory=red)
+        knives.check_run(periods, samples, steps)
+    sim = make_sim(params, knife=knife, drive=drive, knife_k=knife_k, steps_per_period=steps,
+                   p0=p0, q0=q0, **settings)
+    if samples < 2 or sim.steps_per_period % samples:
+        raise ValueError(f"--samples must divide steps_per_period={sim.steps_per_period}, "
+                         f"got {samples}")
+    full = sample(sim, periods=periods, samples=samples, quiet=quiet)
+    out = compare(full, red, contact=sim.contact_knife,
+                           force_from_start=sim.force_from_start)
+    out.update(knife=knife, drive=drive, settings=sim.settings, periods=int(periods),
+               p0=float(p0), q0=float(q0), params=params.as_dict())
+    return out

@@ -52,8 +52,9 @@ import numpy as np
 from numba import types
 from numba.extending import intrinsic
 
-from . import _layout, reduced
+from . import _layout
 from .params import MUJOCO_LIMITS, SleighParams, in_range, range_text
+from .simulation import Simulation
 
 __all__ = ["SleighModel", "SleighSim", "MODEL_DIR", "MuJoCoWarning", "ConstraintLost",
            "check_health", "check_params", "mujoco_warnings",
@@ -501,6 +502,8 @@ class SleighModel:
         self.params = params
         self.knife_k = None if knife_k is None else float(knife_k)
         self.steps_per_period = int(steps_per_period)
+        self.settings = {} if knife_k is None else {"k": self.knife_k,
+                                                    "steps_per_period": self.steps_per_period}
         self.spec = mujoco.MjSpec.from_file(
             os.path.join(MODEL_DIR, "scene.xml" if scene else
                          "sleigh.xml" if knife_k is None else "sleigh_damper.xml"))
@@ -581,8 +584,11 @@ class SleighModel:
                      + m.body_inertia[mb, 2] + m.body_mass[mb] * (s[0]**2 + (s[1] + eta)**2))
 
 
-class SleighSim:
-    """One simulation of a :class:`SleighModel`: state in and out by name.
+class SleighSim(Simulation):
+    """The ideal knife with the exact drive: one simulation of a :class:`SleighModel`.
+
+    A :class:`.simulation.Simulation` (build it with :func:`.simulation.make_sim`, or from a
+    model here).
 
     Parameters
     ----------
@@ -594,100 +600,40 @@ class SleighSim:
         Initial position of R and heading.
     """
 
+    knife, drive = "ideal", "prescribed"
+    force_from_start = True
+
     def __init__(self, model: SleighModel, *, p0: float = 0.0, q0: float = 0.0,
                  tau0: float = 0.0, x0: float = 0.0, y0: float = 0.0, phi0: float = 0.0):
         if not isinstance(model, SleighModel):
             raise TypeError(f"SleighSim needs a compiled SleighModel, got "
                             f"{type(model).__name__}: use SleighSim(SleighModel(params))")
-        self.sm = model
-        self.model = model.model
-        self.data = mujoco.MjData(self.model)
+        if model.knife_k is not None and type(self) is SleighSim:
+            raise TypeError("a SleighModel with knife_k is the damper with the exact drive: "
+                            "use sleigh_mj.knives.DamperSim(model) or "
+                            "sleigh_mj.simulation.make_sim(params, knife='damper', "
+                            "drive='prescribed')")
+        super().__init__(model)
         self.set_state(p0=p0, q0=q0, tau0=tau0, x0=x0, y0=y0, phi0=phi0)
 
     # state in
     def set_state(self, *, p0: float, q0: float, tau0: float = 0.0, x0: float = 0.0,
                   y0: float = 0.0, phi0: float = 0.0) -> None:
         """Set the state from ``(p0, q0)`` at phase ``tau0`` through eq 8."""
-        eps = self.sm.params.eps
-        S, C = math.sin(tau0), math.cos(tau0)
-        u, w = map(float, reduced.velocities(tau0, p0, q0, self.sm.params))
-        d, qa, da = self.data, self.sm.qpos_adr, self.sm.dof_adr
-        mujoco.mj_resetData(self.model, d)
-        d.time = tau0
-        d.qpos[[qa["x"], qa["y"], qa["phi"], qa["eta"]]] = [x0, y0, phi0, eps * S]
-        d.qvel[[da["x"], da["y"], da["phi"], da["eta"]]] = [u * math.cos(phi0),
-                                                            u * math.sin(phi0), w, eps * C]
-        mujoco.mj_forward(self.model, d)
+        mujoco.mj_resetData(self.model, self.data)
+        self._e_start = None
+        self._set_platform(p0=p0, q0=q0, tau0=tau0, x0=x0, y0=y0, phi0=phi0)
+        mujoco.mj_forward(self.model, self.data)
 
-    # stepping
-    def step(self, n: int = 1) -> None:
-        """Advance ``n`` RK4 steps natively, then evaluate the state (forward, momenta).
+    def _check_step(self) -> None:
+        """Raise :class:`ConstraintLost` if the model is constrained and the knife-edge
+        callback is not installed (an identity test, ~0.1 us)."""
+        if self.sm.constrained and not _is_ours(mujoco.get_mjcb_control()):
+            raise ConstraintLost(_LOST)
 
-        Raises
-        ------
-        ConstraintLost
-            If the model is constrained and the knife-edge callback is not installed
-            (checked before stepping: an identity test, ~0.1 us).
-        ValueError
-            If the model has a damper (``knife_k``) and an integrator other than
-            ``implicit`` or ``implicitfast`` (its drive would not be applied).
-        MuJoCoWarning
-            If MuJoCo reported a warning or the state is not finite.
-        """
-        if self.sm.constrained:
-            cb = mujoco.get_mjcb_control()
-            if not _is_ours(cb):
-                raise ConstraintLost(_LOST)
-            if self.sm.knife_k is not None and \
-                    self.model.opt.integrator not in (_INT_IMPLICIT, _INT_IMPLICITFAST):
-                raise ValueError("the damper model's exact drive is solved for the implicit "
-                                 "integrators: set opt.integrator to implicit or implicitfast")
-        with mujoco_warnings():
-            mujoco.mj_step(self.model, self.data, nstep=int(n))
-            mujoco.mj_forward(self.model, self.data)
-            self.health_check()
-
-    def health_check(self) -> None:
-        """Raise :class:`MuJoCoWarning` if MuJoCo warned or the state is not finite."""
-        check_health(self.data, advice="reduce the timestep (--steps-per-period) or the horizon")
-
-    # state out, by name
-    @property
-    def tau(self) -> float:
-        """Current phase ``tau`` (MuJoCo time)."""
-        return float(self.data.time)
-
-    def position(self) -> tuple[float, float, float]:
-        """``(x, y, phi)``: position of R and heading, from the joints."""
-        qa = self.sm.qpos_adr
-        q = self.data.qpos
-        return float(q[qa["x"]]), float(q[qa["y"]]), float(q[qa["phi"]])
-
-    def eta(self) -> float:
-        """Position of the internal mass along the platform's eta axis."""
-        return float(self.data.qpos[self.sm.qpos_adr["eta"]])
-
-    def platform_velocity(self) -> tuple[float, float, float]:
-        """``(u1, u2, w)``: velocity of R along and across the knife, and angular velocity."""
-        d, m = self.data, self.model
-        sid = self.sm.ids["knife_site"]
-        vel = np.zeros(6)
-        mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_SITE, sid, vel, 1)
-        return float(vel[3]), float(vel[4]), float(vel[2])
-
-    def momenta(self) -> tuple[float, float]:
-        """``(p, q)`` from MuJoCo's momenta: linear momentum along the knife, angular about R."""
-        m, d = self.model, self.data
-        mujoco.mj_subtreeVel(m, d)
-        b = self.sm.ids["platform"]
-        mass = m.body_subtreemass[b]
-        com = d.subtree_com[b]
-        P = mass * d.subtree_linvel[b]
-        R = d.site_xpos[self.sm.ids["knife_site"]]
-        e_xi = d.site_xmat[self.sm.ids["knife_site"]].reshape(3, 3)[:, 0]
-        r = com - R
-        L = d.subtree_angmom[b] + np.cross(r, P)
-        return float(P @ e_xi), float(L[2])
+    def contact(self) -> tuple[float, float, float, int]:
+        """``(F, nan, nan, 0)``: the multiplier ``F`` of eq 10a (the knife is not a contact)."""
+        return self.knife_force(), math.nan, math.nan, 0
 
     def knife_force(self) -> float:
         """Reaction force ``F`` of the knife: the multiplier, as the `knife` actuator's force."""

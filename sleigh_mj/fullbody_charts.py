@@ -5,12 +5,13 @@ measured as :mod:`statistics` does (``validate --statistics``): a reference run
 ``A`` and a perturbed run ``B`` started ``D0`` apart in ``(p, q)``, both strobed
 every period (eq 11); after each period the distance ``d`` in ``(p, q)`` is
 read from MuJoCo's own momenta (eq 4), ``log(d / D0)`` is summed, and ``B`` is
-rebuilt ``D0`` from ``A`` along the same direction: through eq 8 for the ideal knife,
-in the full state (``qpos``, ``qvel``, ``act``: :func:`knives.renormalise`, as
-``validate --statistics --knife K`` does) for the physical knives of :mod:`knives`
-(``damper``, ``skate``, ``wheel``; native MJCF models run with the Scotch yoke and
-MuJoCo's ``implicit`` integrator at their recommended settings, :data:`knives.DEFAULTS`),
-whose state is not eq 8's (yoke crank, vertical slide, wheel spin).  The exponent
+put back ``D0`` from ``A`` along the same direction in the full state (``qpos``,
+``qvel``, ``act``), for every knife: the estimator is :func:`.estimator.pair_lyapunov`
+(its ``mujoco.rollout`` stepper), the one ``validate --statistics`` uses, on the
+simulation of :func:`.simulation.make_sim` (the ideal knife, or the physical knives of
+:mod:`knives`: ``damper``, ``skate``, ``wheel``; native MJCF models run with the Scotch
+yoke and MuJoCo's ``implicit`` integrator at their recommended settings,
+:data:`knives.DEFAULTS`).  The exponent
 is the mean of the logs over ``periods`` periods; its standard error comes from
 batch means (``BATCHES`` batches), as in :func:`chaos.lyapunov_batch`.  The
 regime is classified from the last :data:`TAIL` strobe points of ``A``
@@ -42,16 +43,18 @@ Categories, never colours of the exponent map:
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass, field
 
-import mujoco
 import numpy as np
 
 from . import chaos, kernels, knives
-from .fullbody import SleighModel, SleighSim, mujoco_warnings
+from .estimator import D0, pair_lyapunov
 from .params import SleighParams
+from .simulation import Simulation, make_sim
 
 __all__ = ["chunk", "KNIVES", "DEFAULT_STEPS_PER_PERIOD", "BATCHES", "TAIL", "D0",
-           "WARNED", "TURN_PER_STEP", "build_model", "steps_for_knife", "run_periods"]
+           "WARNED", "TURN_PER_STEP", "build_model", "build_sim", "steps_for_knife", "run_periods",
+           "ChunkOptions"]
 
 #: Knife edges a full-body chart can use ('ideal': the velocity constraint of
 #: :mod:`fullbody`, RK4; the physical knives of :mod:`knives`, implicit).
@@ -64,8 +67,6 @@ DEFAULT_STEPS_PER_PERIOD = 800
 BATCHES = 5
 #: Strobe points classified for the regime (cycles up to 16).
 TAIL = chaos.CLASSIFY_TAIL
-#: Separation of the pair in ``(p, q)`` (that of ``validate --statistics``).
-D0 = 1e-6
 #: Largest rotation of the platform per RK4 step (rad) before a run counts as an escape.
 TURN_PER_STEP = 0.3
 #: Regime code of a point whose MuJoCo run stopped on a warning.
@@ -73,8 +74,6 @@ WARNED = chaos.REGIMES["warning"]
 #: Periods at the end of the transient during which the pair aligns (not averaged),
 #: as the reduced charts' tangent vectors do.
 WARM = 50
-
-_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
 
 
 def run_periods(kind: str, transient: int, periods: int) -> tuple[int, int]:
@@ -95,9 +94,10 @@ def steps_for_knife(knife: str) -> int:
         int(knives.DEFAULTS[knife]["steps_per_period"])
 
 
-def build_model(params: SleighParams, *, steps_per_period: int, knife: str = "ideal",
-                settings: dict | None = None):
-    """The full-body model of one grid point.
+def build_sim(params: SleighParams, *, steps_per_period: int, knife: str = "ideal",
+              settings: dict | None = None, p0: float = 0.0, q0: float = 0.0) -> Simulation:
+    """The full-body simulation of one grid point (:func:`.simulation.make_sim`, the knife's
+    drive by default: the exact one for ``ideal``, the yoke for a physical knife).
 
     Parameters
     ----------
@@ -107,49 +107,70 @@ def build_model(params: SleighParams, *, steps_per_period: int, knife: str = "id
         One of :data:`KNIVES`.
     settings : dict, optional
         A physical knife's settings (:func:`knives.settings_for`; default: recommended).
-
-    Returns
-    -------
-    SleighModel or knives.NativeModel
+    p0, q0 : float
+        Start at ``tau = 0``.
 
     Raises
     ------
     ValueError
         For an unknown knife or settings the model refuses.
     """
-    knives.check_knife(knife)
-    if knife == "ideal":
-        if settings:
-            raise ValueError("--knife-k needs a physical knife (damper, skate or wheel)")
-        return SleighModel(params, steps_per_period=steps_per_period)
-    return knives.NativeModel(params, knife, steps_per_period=steps_per_period,
-                              **(settings or {}))
+    return make_sim(params, knife=knife, steps_per_period=steps_per_period, p0=p0, q0=q0,
+                    **(settings or {}))
 
 
-def _sims(models, knife, p0, q0):
-    """Reference and (unset) perturbed simulations of each model."""
-    if knife == "ideal":
-        return [SleighSim(m, p0=p0, q0=q0) for m in models], [SleighSim(m) for m in models]
-    return ([knives.NativeSim(m, p0=p0, q0=q0) for m in models],
-            [knives.NativeSim(m) for m in models])
+def build_model(params: SleighParams, *, steps_per_period: int, knife: str = "ideal",
+                settings: dict | None = None):
+    """The compiled model of one grid point (:func:`build_sim`'s)."""
+    return build_sim(params, steps_per_period=steps_per_period, knife=knife,
+                     settings=settings).sm
 
 
-def _omega_adr(sim) -> int:
-    return sim.sm.dof_adr["phi"] if isinstance(sim, SleighSim) else sim.sm.dadr["phi"]
+@dataclass(frozen=True)
+class ChunkOptions:
+    """What every point of a full-body chart chunk shares.
+
+    Attributes
+    ----------
+    p0, q0 : float
+        Start of every orbit at ``tau = 0``.
+    transient, periods, steps_per_period : int
+    knife : str
+    knife_settings : dict
+        A physical knife's settings (:func:`knives.settings_for`).
+    threads : int
+        ``mujoco.rollout`` threads (the numbers do not depend on it).
+    """
+
+    p0: float
+    q0: float
+    transient: int
+    periods: int
+    steps_per_period: int
+    knife: str = "ideal"
+    knife_settings: dict = field(default_factory=dict)
+    threads: int = 1
+
+    @classmethod
+    def of(cls, opts) -> "ChunkOptions":
+        """From a :class:`ChunkOptions` or a dict with its fields."""
+        if isinstance(opts, cls):
+            return opts
+        return cls(p0=float(opts["p0"]), q0=float(opts["q0"]),
+                   transient=int(opts["transient"]), periods=int(opts["periods"]),
+                   steps_per_period=int(opts["steps_per_period"]),
+                   knife=opts.get("knife", "ideal"),
+                   knife_settings=dict(opts.get("knife_settings") or {}),
+                   threads=max(1, int(opts.get("threads", 1))))
 
 
-def _state(sim) -> np.ndarray:
-    s = np.empty(mujoco.mj_stateSize(sim.model, _SPEC))
-    mujoco.mj_getState(sim.model, sim.data, s, _SPEC)
-    return s
+def _escaped(sim: Simulation, p: float, q: float) -> bool:
+    turn = abs(sim.angular_velocity()) * sim.model.opt.timestep
+    return not (abs(p) < kernels.P_ESCAPE and abs(q) < kernels.P_ESCAPE
+                and turn < TURN_PER_STEP)
 
 
-def _load(sim, s) -> None:
-    mujoco.mj_setState(sim.model, sim.data, s, _SPEC)
-    mujoco.mj_forward(sim.model, sim.data)
-
-
-def chunk(kind: str, params: list, opts: dict) -> dict:
+def chunk(kind: str, params: list, opts) -> dict:
     """One chunk of a full-body chart.
 
     Parameters
@@ -157,11 +178,9 @@ def chunk(kind: str, params: list, opts: dict) -> dict:
     kind : {"lyapunov", "regime"}
     params : list of dict
         The grid points' parameters (:meth:`SleighParams.as_dict`), ``B`` of them.
-    opts : dict
-        ``p0, q0`` (start of every orbit at ``tau = 0``), ``transient``, ``periods``,
-        ``steps_per_period``, ``knife``, ``knife_settings`` (a physical knife's, see
-        :func:`knives.settings_for`), ``threads`` (rollout threads; the numbers do not
-        depend on it).
+    opts : ChunkOptions or dict
+        ``p0, q0``, ``transient``, ``periods``, ``steps_per_period``, ``knife``,
+        ``knife_settings``, ``threads`` (:class:`ChunkOptions`).
 
     Returns
     -------
@@ -171,100 +190,28 @@ def chunk(kind: str, params: list, opts: dict) -> dict:
         :func:`chaos.classify` with -1 for escape and :data:`WARNED` for a MuJoCo
         warning; ``tail`` (TAIL, 2, B) the last strobe points ``(p, q)`` of ``A``.
     """
-    from mujoco import rollout
-
     if kind not in ("lyapunov", "regime"):
         raise ValueError(f"--kind must be lyapunov or regime with --engine mujoco, got {kind!r}")
+    o = ChunkOptions.of(opts)
     B = len(params)
-    transient, periods = int(opts["transient"]), int(opts["periods"])
-    spp, threads = int(opts["steps_per_period"]), max(1, int(opts.get("threads", 1)))
     nb_ = BATCHES
-    per_batch = -(-periods // nb_)
+    per_batch = -(-o.periods // nb_)
     periods = per_batch * nb_
-    warm = min(transient, WARM)
-    knife = opts.get("knife", "ideal")
-    models = [build_model(SleighParams(**p), steps_per_period=spp, knife=knife,
-                          settings=opts.get("knife_settings")) for p in params]
-    A, Bs = _sims(models, knife, opts["p0"], opts["q0"])
-    native = knife != "ideal"
-    alive = np.ones(B, bool)
-    warned = np.zeros(B, bool)
-    escaped = np.zeros(B, bool)
-    logs = np.zeros(B)
-    batch_logs = np.zeros((nb_, B))
+    warm = min(o.transient, WARM)
+    A = [build_sim(SleighParams(**p), steps_per_period=o.steps_per_period, knife=o.knife,
+                   settings=o.knife_settings, p0=o.p0, q0=o.q0) for p in params]
+    total, run = run_periods(kind, o.transient, periods)
     tail = np.full((TAIL, 2, B), np.nan)
-    total, run = run_periods(kind, transient, periods)
-    datas = [mujoco.MjData(models[0].model) for _ in range(threads)]
-    pool = rollout.Rollout(nthread=threads if threads > 1 else 0)
-    try:
-        for k in range(run):
-            pairs = transient - warm <= k < total  # past total: A alone, for its tail
-            idx = np.flatnonzero(alive)
-            if idx.size == 0:
-                break
-            if k == max(0, transient - warm):  # the pair starts D0 from A along p
-                for i in idx:
-                    if native:  # A's full state, R moved D0 faster along the knife
-                        _load(Bs[i], _state(A[i]))
-                        d, da = Bs[i].data, Bs[i].sm.dadr
-                        phi = d.qpos[Bs[i].sm.qadr["phi"]]
-                        d.qvel[da["x"]] += D0 * math.cos(phi)
-                        d.qvel[da["y"]] += D0 * math.sin(phi)
-                        if "spin" in da:  # rolling
-                            d.qvel[da["spin"]] += D0 / knives.WHEEL_RADIUS
-                        mujoco.mj_forward(Bs[i].model, d)
-                        continue
-                    pa, qa = A[i].momenta()
-                    x, y, phi = A[i].position()
-                    Bs[i].set_state(p0=pa + D0, q0=qa, tau0=A[i].tau, x0=x, y0=y, phi0=phi)
-            sims = [A[i] for i in idx] + ([Bs[i] for i in idx] if pairs else [])
-            start = np.array([_state(s) for s in sims])
-            t_end = start[:, 0] + spp * np.array([s.model.opt.timestep for s in sims])
-            kw = {}
-            if native:  # the yoke's servo command (not part of the state), and a cold solver
-                # start for every run: the same numbers whichever thread's MjData runs it
-                kw = dict(control=sims[0].model.key_ctrl[0][None, None, :],
-                          initial_warmstart=np.zeros((len(sims), sims[0].model.nv)))
-            with mujoco_warnings():  # a warned run is a category: MuJoCo's text not printed
-                out, _ = pool.rollout([s.model for s in sims], datas, start, nstep=spp, **kw)
-            final = out[:, -1]
-            # rollout freezes a run at a MuJoCo warning: its time falls short
-            bad = ~np.isfinite(final).all(axis=1) | (final[:, 0] < t_end - 0.5 * np.array(
-                [s.model.opt.timestep for s in sims]))
-            n = idx.size
-            for j, i in enumerate(idx):
-                if bad[j] or (pairs and bad[n + j]):
-                    alive[i], warned[i] = False, True
-                    continue
-                _load(A[i], final[j])
-                pa, qa = A[i].momenta()
-                turn = abs(A[i].data.qvel[_omega_adr(A[i])]) * A[i].model.opt.timestep
-                if not (abs(pa) < kernels.P_ESCAPE and abs(qa) < kernels.P_ESCAPE
-                        and turn < TURN_PER_STEP):
-                    alive[i], escaped[i] = False, True
-                    continue
-                if k >= run - TAIL:
-                    tail[k - (run - TAIL), :, i] = (pa, qa)
-                if not pairs:
-                    continue
-                _load(Bs[i], final[n + j])
-                pb, qb = Bs[i].momenta()
-                d = math.hypot(pb - pa, qb - qa)
-                if not (math.isfinite(d) and d > 0):
-                    alive[i], warned[i] = False, True
-                    continue
-                if k >= transient:
-                    lg = math.log(d / D0)
-                    logs[i] += lg
-                    batch_logs[(k - transient) // per_batch, i] += lg
-                if native:  # in the full state (a soft knife is off eq 8's manifold)
-                    knives.renormalise(Bs[i].model, A[i].data, Bs[i].data, D0 / d)
-                    continue
-                x, y, phi = A[i].position()
-                Bs[i].set_state(p0=pa + (pb - pa) * D0 / d, q0=qa + (qb - qa) * D0 / d,
-                                tau0=A[i].tau, x0=x, y0=y, phi0=phi)
-    finally:
-        pool.close()
+
+    def observe(k, i, a, p, q):
+        if k >= run - TAIL:
+            tail[k - (run - TAIL), :, i] = (p, q)
+
+    r = pair_lyapunov(A, periods=periods, transient=o.transient, warm=warm, batches=nb_,
+                      extra=run - total, d0=D0, stepper="rollout", threads=o.threads,
+                      on_warning="flag", escape=_escaped, observe=observe)
+    alive = ~(r["warned"] | r["escaped"])
+    logs, batch_logs, warned, escaped = r["logs"], r["batch_logs"], r["warned"], r["escaped"]
     L1 = np.where(alive, logs / periods, np.nan)
     se = np.where(alive, (batch_logs / per_batch).std(axis=0, ddof=1) / math.sqrt(nb_), np.nan)
     exps = np.vstack([L1, np.full(B, np.nan)])

@@ -44,20 +44,20 @@ from __future__ import annotations
 
 import math
 import os
-import time
 
 import mujoco
 import numpy as np
 
 from . import _io, limits, reduced
-from .fullbody import (MODEL_DIR, PARTICLE_INERTIA, MuJoCoWarning, check_health, mujoco_warnings,
-                       uninstall_constraint)
+from .fullbody import MODEL_DIR, PARTICLE_INERTIA, MuJoCoWarning, SleighModel, SleighSim
 from .params import PARAM_LIMITS, SleighParams
+from .simulation import Simulation, make_sim, renormalise, sample
 
 __all__ = ["KNIVES", "DRIVES", "KNIFE_K_LIMITS", "FOLLOW_TOL", "SWEEPS", "MODEL_FILES", "NativeModel", "NativeSim",
            "simulate", "validate", "check_knife", "check_run", "realize", "parse_sweep",
-           "fit_order", "summarize", "DEFAULTS", "SATURATION", "REALIZE_CASES", "realize_point",
-           "renormalise", "settings_for"]
+           "fit_order", "DEFAULTS", "SATURATION", "REALIZE_CASES", "realize_point",
+           "renormalise", "settings_for", "DamperSim", "DamperYokeSim", "SkateSim", "WheelSim",
+           "damper_model", "YOKE_SIMS"]
 
 #: Knife-edge realizations (``ideal`` is :mod:`.fullbody`'s exact multiplier).
 KNIVES = ("ideal", "damper", "skate", "wheel")
@@ -220,30 +220,6 @@ def settings_for(knife: str, knife_k: float | None = None) -> dict:
     return st
 
 
-def renormalise(model, a, b, c: float) -> None:
-    """Put ``b`` back ``c`` times its distance from ``a`` in the full state, in place.
-
-    ``b <- a + c (b - a)`` in ``qpos``, ``qvel`` and ``act``, ``b``'s time set to ``a``'s,
-    then ``mj_forward``.  A physical knife's state is not eq 8's (yoke crank, vertical
-    slide, wheel spin, the soft knife's lateral slip): rebuilding a perturbed copy from
-    ``(p, q)`` would put it on the ideal constraint manifold, off the soft one the reference
-    run is on (measured at Fig 10g: exponent 9.1 against 0.93).
-
-    Parameters
-    ----------
-    model : mujoco.MjModel
-    a, b : mujoco.MjData
-        Reference and perturbed runs of ``model``.
-    c : float
-        Scale of the separation (``d0 / d``).
-    """
-    for f in ("qpos", "qvel", "act"):
-        x, y = getattr(a, f), getattr(b, f)
-        y[:] = x + (y - x) * c
-    b.time = a.time
-    mujoco.mj_forward(model, b)
-
-
 def _positive(name, v, integer=False, zero=False, hi=None):
     try:
         ok = v is not None and not isinstance(v, bool) and math.isfinite(v) and \
@@ -330,8 +306,8 @@ class NativeModel:
             _add_scene(self.spec)
         self.model = self.spec.compile()
         m = self.model
-        self.qadr = {m.joint(j).name: int(m.joint(j).qposadr[0]) for j in range(m.njnt)}
-        self.dadr = {m.joint(j).name: int(m.joint(j).dofadr[0]) for j in range(m.njnt)}
+        self.qpos_adr = {m.joint(j).name: int(m.joint(j).qposadr[0]) for j in range(m.njnt)}
+        self.dof_adr = {m.joint(j).name: int(m.joint(j).dofadr[0]) for j in range(m.njnt)}
         self.ids = {"platform": m.body("platform").id, "knife_site": m.site("knife").id,
                     "crank": m.body("crank").id, "servo": m.actuator("crank").id}
         if knife == "damper":
@@ -396,7 +372,7 @@ class NativeModel:
         spec.geom("rail").fromto = [s, -half, 0.1, s, half, 0.1]
         # the keyframe: eq 8 from rest at tau = 0
         key = spec.key("start")
-        w0 = -mu * s * eps / prm.J
+        w0 = float(reduced.velocities(0.0, 0.0, 0.0, prm)[1])
         names = [j.name for j in spec.joints]  # every joint has one degree of freedom
         qvel = np.zeros(len(names))
         qvel[names.index("phi")], qvel[names.index("eta")] = w0, eps
@@ -441,8 +417,11 @@ def _add_scene(spec) -> None:
                     contype=0, conaffinity=0, rgba=[0.2, 0.3, 0.4, 1])
 
 
-class NativeSim:
-    """One simulation of a :class:`NativeModel`, state in and out by name.
+class NativeSim(Simulation):
+    """A physical knife with the Scotch yoke: one simulation of a :class:`NativeModel`.
+
+    A :class:`.simulation.Simulation`; ``NativeSim(model)`` gives the knife's own subclass
+    (:data:`YOKE_SIMS`: :class:`DamperYokeSim`, :class:`SkateSim`, :class:`WheelSim`).
 
     Parameters
     ----------
@@ -451,12 +430,22 @@ class NativeSim:
         As :class:`.fullbody.SleighSim`: momenta at phase ``tau0`` through eq 8.
     """
 
+    drive = "yoke"
+    advice = "raise --steps-per-period or soften the knife"
+    ignore = (mujoco.mjtWarning.mjWARN_CONTACTFULL,)
+
+    def __new__(cls, model=None, **kw):
+        if cls is NativeSim:
+            if not isinstance(model, NativeModel):
+                raise TypeError(f"NativeSim needs a compiled NativeModel, got "
+                                f"{type(model).__name__}")
+            cls = YOKE_SIMS[model.knife]
+        return super().__new__(cls)
+
     def __init__(self, model: NativeModel, *, p0: float = 0.0, q0: float = 0.0,
                  tau0: float = 0.0, x0: float = 0.0, y0: float = 0.0, phi0: float = 0.0):
-        uninstall_constraint()  # plain MuJoCo: no sleigh_mj callback in the step
-        self.sm, self.model = model, model.model
-        self.data = mujoco.MjData(self.model)
-        self._contact = model.knife in ("skate", "wheel")
+        super().__init__(model)
+        self._servo_act = self.model.actuator_actadr[model.ids["servo"]]
         self.set_state(p0=p0, q0=q0, tau0=tau0, x0=x0, y0=y0, phi0=phi0, fresh=True)
 
     def set_state(self, *, p0: float, q0: float, tau0: float = 0.0, x0: float = 0.0,
@@ -468,123 +457,154 @@ class NativeSim:
         within a contact time constant; starting from a pre-settled height made the skate's
         first-period force error 3x larger, measured).
         """
-        prm = self.sm.params
-        mu, eps, s, J = prm.mu, prm.eps, prm.s, prm.J
-        S, C = math.sin(tau0), math.cos(tau0)
-        w = (q0 + p0 * mu * eps * S - mu * s * eps * C) / (J + mu * (1 - mu) * eps**2 * S**2)
-        u = p0 + w * mu * eps * S
-        d, qa, da = self.data, self.sm.qadr, self.sm.dadr
-        z = (float(d.qpos[qa["z"]]), float(d.qvel[da["z"]])) if "z" in qa and not fresh else None
+        eps = self.params.eps
+        d, qj, vj = self.data, self._q, self._v
+        z = (float(qj["z"][0]), float(vj["z"][0])) if "z" in qj and not fresh else None
         if fresh:
             mujoco.mj_resetData(self.model, d)
         else:
             d.qpos[:] = 0.0
             d.qvel[:] = 0.0
             d.act[:] = 0.0
-        d.time = tau0
-        d.qpos[qa["x"]], d.qpos[qa["y"]], d.qpos[qa["phi"]] = x0, y0, phi0
-        d.qpos[qa["eta"]] = eps * S
-        d.qpos[qa["follow"]] = eps * (C - 1.0)
-        d.qpos[qa["theta"]] = tau0
-        d.qvel[da["x"]], d.qvel[da["y"]], d.qvel[da["phi"]] = u * math.cos(phi0), u * math.sin(phi0), w
-        d.qvel[da["eta"]], d.qvel[da["follow"]], d.qvel[da["theta"]] = eps * C, -eps * S, 1.0
-        if "spin" in da:
-            d.qvel[da["spin"]] = u / WHEEL_RADIUS
+        self._e_start = None
+        u, _ = self._set_platform(p0=p0, q0=q0, tau0=tau0, x0=x0, y0=y0, phi0=phi0)
+        S, C = math.sin(tau0), math.cos(tau0)
+        qj["follow"][0], vj["follow"][0] = eps * (C - 1.0), -eps * S
+        qj["theta"][0], vj["theta"][0] = tau0, 1.0
+        self._velocity_change(u)
         if z is not None:
-            d.qpos[qa["z"]], d.qvel[da["z"]] = z
-        d.act[self.model.actuator_actadr[self.sm.ids["servo"]]] = tau0
+            qj["z"][0], vj["z"][0] = z
+        d.act[self._servo_act] = tau0
         d.ctrl[:] = self.model.key_ctrl[0]
         mujoco.mj_forward(self.model, d)
 
-    def step(self, n: int = 1) -> None:
-        """Advance ``n`` native steps, then evaluate the state.
-
-        Raises
-        ------
-        MuJoCoWarning
-            If MuJoCo reported a warning or the state is not finite.
-        """
-        with mujoco_warnings():
-            if int(n) > 1:
-                mujoco.mj_step(self.model, self.data, nstep=int(n) - 1)
-            # the lateral axis at the start of the last step: the implicit step holds the
-            # slip along it (the platform turns by w*h during the step), see contact()
-            self._e_eta = self.data.site_xmat[self.sm.ids["knife_site"]].reshape(3, 3)[:, 1].copy()
-            mujoco.mj_step(self.model, self.data)
-            mujoco.mj_forward(self.model, self.data)
-            self.health_check()
-
-    def health_check(self) -> None:
-        """Raise :class:`MuJoCoWarning` if MuJoCo warned (a full contact buffer aside) or the
-        state is not finite."""
-        check_health(self.data, advice="raise --steps-per-period or soften the knife",
-                     ignore=(mujoco.mjtWarning.mjWARN_CONTACTFULL,))
-
-    @property
-    def tau(self) -> float:
-        """Current phase ``tau`` (MuJoCo time)."""
-        return float(self.data.time)
-
-    def position(self) -> tuple[float, float, float]:
-        """``(x, y, phi)``."""
-        q, qa = self.data.qpos, self.sm.qadr
-        return float(q[qa["x"]]), float(q[qa["y"]]), float(q[qa["phi"]])
-
-    def eta(self) -> float:
-        """Position of the internal mass along the platform's eta axis."""
-        return float(self.data.qpos[self.sm.qadr["eta"]])
+    def _spin(self) -> float:
+        """The crank's own spin ``I_c*theta'`` (eq 4's ``q`` is the paper's bodies')."""
+        return self.sm.crank_inertia * self._v["theta"][0]
 
     def crank(self) -> float:
         """Crank angle ``theta`` (should follow ``tau``)."""
-        return float(self.data.qpos[self.sm.qadr["theta"]])
+        return float(self._q["theta"][0])
 
-    def platform_velocity(self) -> tuple[float, float, float]:
-        """``(u1, u2, w)``: velocity of R along and across the knife, angular velocity."""
-        vel = np.zeros(6)
-        mujoco.mj_objectVelocity(self.model, self.data, mujoco.mjtObj.mjOBJ_SITE,
-                                 self.sm.ids["knife_site"], vel, 1)
-        return float(vel[3]), float(vel[4]), float(vel[2])
+    def crank_lag(self) -> float:
+        """``theta - tau``: how far the yoke's servo lags the drive's phase."""
+        return self.crank() - self.tau
 
-    def momenta(self) -> tuple[float, float]:
-        """``(p, q)``: MuJoCo's momenta along the knife and about R, less the crank's spin."""
-        m, d = self.model, self.data
-        mujoco.mj_subtreeVel(m, d)
-        b, sid = self.sm.ids["platform"], self.sm.ids["knife_site"]
-        P = m.body_subtreemass[b] * d.subtree_linvel[b]
-        e_xi = d.site_xmat[sid].reshape(3, 3)[:, 0]
-        L = d.subtree_angmom[b] + np.cross(d.subtree_com[b] - d.site_xpos[sid], P)
-        spin = self.sm.crank_inertia * d.qvel[self.sm.dadr["theta"]]
-        return float(P @ e_xi), float(L[2] - spin)
+
+class DamperYokeSim(NativeSim):
+    """The native lateral damper with the yoke (``models/sleigh_native.xml``)."""
+
+    knife = "damper"
 
     def contact(self) -> tuple[float, float, float, int]:
-        """``(F, N, use, n)``: lateral force on the platform, normal force, the share of the
-        lateral friction cone in use, and the number of contacts (damper: ``(F, nan, nan, 0)``).
-        """
+        """``(F, nan, nan, 0)``: the damper's lateral force over the last step
+        (:func:`damper_force`)."""
+        # -k*v_lat with v_lat on the lateral axis halfway through the step.  The platform
+        # turns by w*h in a step, which adds +-k*u*w*h to the slip read on the axis at its
+        # end or its start (measured at Fig 2, k = 1000, 20 periods: F error +0.59 and -0.59
+        # of max |F|; halfway: see README)
+        F = damper_force(self.model, self.data, self._site, self.sm.ids["knife"], self._e_start)
+        return F, math.nan, math.nan, 0
+
+
+class SkateSim(NativeSim):
+    """The skate: a tilted capsule on the floor, lateral friction (``models/sleigh_skate.xml``)."""
+
+    knife = "skate"
+    contact_knife = True
+
+    def _cone_use(self, f6, c) -> float:
+        """The share of the lateral friction in use: ``|f_lat| / mu_lat``, per unit normal."""
+        return abs(f6[2]) / c.friction[1]
+
+    def contact(self) -> tuple[float, float, float, int]:
+        """``(F, N, use, n)``: the floor's lateral force on the platform, its normal force,
+        the largest share of the lateral friction cone in use, the number of contacts."""
         d, m = self.data, self.model
-        if not self._contact:
-            # the force over the last step: -k*v_lat with v_lat on the lateral axis halfway
-            # through the step.  The platform turns by w*h in a step, which adds +-k*u*w*h to
-            # the slip read on the axis at its end or its start (measured at Fig 2, k = 1000,
-            # 20 periods: F error +0.59 and -0.59 of max |F|; halfway: see README)
-            F = damper_force(m, d, self.sm.ids["knife_site"], self.sm.ids["knife"],
-                             getattr(self, "_e_eta", None))
-            return F, math.nan, math.nan, 0
         # the floor is the only external body: its force on the platform is the constraint
         # force on the world-frame slides x, y, z (the yoke's connect is internal)
-        e_eta = d.site_xmat[self.sm.ids["knife_site"]].reshape(3, 3)[:, 1]
-        da = self.sm.dadr
+        e_eta = d.site_xmat[self._site].reshape(3, 3)[:, 1]
+        da = self.sm.dof_adr
         fx, fy, N = (float(d.qfrc_constraint[da[j]]) for j in ("x", "y", "z"))
         F = fx * e_eta[0] + fy * e_eta[1]
         use = 0.0
         f6 = np.zeros(6)
         for i in range(d.ncon):
             mujoco.mj_contactForce(m, d, i, f6)
-            c = d.contact[i]
             if f6[0] > 0:
-                lat = abs(f6[2]) / c.friction[1] if self.sm.knife == "skate" \
-                    else math.hypot(f6[1], f6[2]) / c.friction[0]
-                use = max(use, lat / f6[0])
+                use = max(use, self._cone_use(f6, d.contact[i]) / f6[0])
         return F, N, use, int(d.ncon)
+
+
+class WheelSim(SkateSim):
+    """The wheel: a sphere rolling on an axle along the lateral axis
+    (``models/sleigh_wheel.xml``), isotropic friction."""
+
+    knife = "wheel"
+
+    def _cone_use(self, f6, c) -> float:
+        return math.hypot(f6[1], f6[2]) / c.friction[0]
+
+    def _velocity_change(self, du: float) -> None:
+        """Rolling: the wheel's spin follows R's longitudinal speed."""
+        self._v["spin"][0] += du / WHEEL_RADIUS
+
+
+#: The simulation class of each physical knife with the yoke.
+YOKE_SIMS = {"damper": DamperYokeSim, "skate": SkateSim, "wheel": WheelSim}
+
+
+def damper_model(params: SleighParams, *, k: float | None = None,
+                 steps_per_period: int | None = None) -> SleighModel:
+    """The damper with the exact drive: :class:`.fullbody.SleighModel` with ``knife_k``
+    (``models/sleigh_damper.xml``), at the recommended settings where not given.
+
+    Raises
+    ------
+    ValueError
+        ``k`` out of :data:`KNIFE_K_LIMITS`, fewer than 16 steps a period.
+    """
+    st = dict(DEFAULTS["damper"])
+    if k is not None:
+        st["k"] = k
+    if steps_per_period is not None:
+        st["steps_per_period"] = steps_per_period
+    check_knife("damper", "prescribed", st["k"])
+    _positive("steps-per-period", st["steps_per_period"], integer=True)
+    if st["steps_per_period"] < 16:
+        raise ValueError(f"--steps-per-period must be >= 16, got {st['steps_per_period']!r}")
+    return SleighModel(params, steps_per_period=int(st["steps_per_period"]),
+                       knife_k=float(st["k"]))
+
+
+class DamperSim(SleighSim):
+    """The damper with the exact drive: one simulation of :func:`damper_model`'s model.
+
+    The drive force comes from the compiled callback's second branch (``_damper_drive``:
+    the implicit integrator's own matrix), so each step ends on ``eta = eps*sin(tau)``.
+    """
+
+    knife = "damper"
+    force_from_start = False
+
+    def _check_step(self) -> None:
+        """The callback installed, and an implicit integrator (the drive is solved for it).
+
+        Raises
+        ------
+        ConstraintLost, ValueError
+        """
+        super()._check_step()
+        if self.model.opt.integrator not in (mujoco.mjtIntegrator.mjINT_IMPLICIT,
+                                             mujoco.mjtIntegrator.mjINT_IMPLICITFAST):
+            raise ValueError("the damper model's exact drive is solved for the implicit "
+                             "integrators: set opt.integrator to implicit or implicitfast")
+
+    def contact(self) -> tuple[float, float, float, int]:
+        """``(F, nan, nan, 0)``: the damper's lateral force over the last step
+        (:func:`damper_force`)."""
+        return (damper_force(self.model, self.data, self._site, self.sm.ids["knife"],
+                             self._e_start), math.nan, math.nan, 0)
 
 
 def damper_force(m, d, site: int, act: int, e_start) -> float:
@@ -608,46 +628,6 @@ def damper_force(m, d, site: int, act: int, e_start) -> float:
     return -float(m.actuator_gainprm[act, 0]) * float(v[3:] @ e_mid)
 
 
-_SAMPLE_KEYS = ("p", "q", "x", "y", "phi", "F", "N", "use", "ncon", "slip", "eta_error",
-                "crank_error")
-
-
-def _run_sampled(m, d, sim, *, periods: int, samples: int, steps: int, record, desc: str,
-                 quiet: bool, before_last=None) -> float:
-    """Step ``sim`` ``periods`` periods, calling ``record(i)`` at each of the ``samples``
-    points a period (``before_last()`` just before the last step of each interval); the
-    steps between samples run natively.  Returns the seconds spent in the native
-    ``mj_step`` calls."""
-    n = periods * samples + 1
-    per = steps // samples
-    record(0)
-    spent = 0.0
-    with _io.progress(n - 1, desc=desc, quiet=quiet) as bar:
-        for i in range(1, n):
-            t0 = time.perf_counter()
-            with mujoco_warnings():
-                mujoco.mj_step(m, d, nstep=per - 1)
-                spent += time.perf_counter() - t0
-                sim.health_check()  # MuJoCo's own text and time, before more steps
-            if before_last is not None:
-                before_last()
-            sim.step(1)
-            record(i)
-            bar.update()
-    return spent
-
-
-def _finish(cols: dict, *, periods: int, samples: int, steps: int, spent: float) -> dict:
-    n = periods * samples + 1
-    per = steps // samples
-    cols["tau"] = 2 * np.pi * np.arange(n) / samples
-    cols["poincare_p"] = cols["p"][::samples].copy()
-    cols["poincare_q"] = cols["q"][::samples].copy()
-    cols["steps_per_period"] = steps
-    cols["mujoco_steps_per_s"] = (periods * (per - 1) * samples) / spent if spent > 0 else math.nan
-    return cols
-
-
 def simulate(params: SleighParams, knife: str, *, p0: float = 0.0, q0: float = 0.0,
              periods: int = 1, samples: int = 16, quiet: bool = True,
              model: NativeModel | None = None, drive: str = "yoke", **settings) -> dict:
@@ -664,16 +644,17 @@ def simulate(params: SleighParams, knife: str, *, p0: float = 0.0, q0: float = 0
     model : NativeModel, optional
         Reuse a compiled model (``drive="yoke"`` only).
     drive : {"yoke", "prescribed"}
-        ``prescribed`` (damper only): :func:`.fullbody.SleighModel` with ``knife_k``.
+        ``prescribed`` (damper only): :class:`DamperSim`.
     **settings
         :class:`NativeModel`'s keywords (``k``, ``friction``, ``solref``, ...).
 
     Returns
     -------
     dict
-        ``tau, p, q, x, y, phi, F, N, use, ncon, slip, eta_error, crank_error`` of
-        shape ``(periods*samples + 1,)``, ``poincare_p, poincare_q`` of shape
-        ``(periods + 1,)``, ``steps_per_period`` and ``mujoco_steps_per_s``.
+        :func:`.simulation.sample`'s columns (``tau, p, q, x, y, phi, F, N, use, ncon,
+        slip, eta_error, crank_error`` of shape ``(periods*samples + 1,)``, ``poincare_p,
+        poincare_q`` of shape ``(periods + 1,)``, ``steps_per_period``,
+        ``mujoco_steps_per_s``) and ``settings`` (as used).
 
     Raises
     ------
@@ -691,74 +672,16 @@ def simulate(params: SleighParams, knife: str, *, p0: float = 0.0, q0: float = 0
     periods = check_run(periods, samples, (model.steps_per_period if model else
                                             settings.get("steps_per_period")
                                             or DEFAULTS[knife]["steps_per_period"]))
-    if drive == "prescribed":
-        return _simulate_prescribed(params, knife, p0=p0, q0=q0, periods=periods,
-                                    samples=samples, quiet=quiet, **settings)
-    sm = model or NativeModel(params, knife, **settings)
-    if samples < 2 or sm.steps_per_period % samples:
-        raise ValueError(f"--samples must divide steps_per_period={sm.steps_per_period}, "
+    if model is not None:
+        sim = NativeSim(model, p0=p0, q0=q0)
+    else:
+        sim = make_sim(params, knife=knife, drive=drive, p0=p0, q0=q0, **settings)
+    if samples < 2 or sim.steps_per_period % samples:
+        raise ValueError(f"--samples must divide steps_per_period={sim.steps_per_period}, "
                          f"got {samples}")
-    sim = NativeSim(sm, p0=p0, q0=q0)
-    cols = {k: np.empty(periods * samples + 1) for k in _SAMPLE_KEYS}
-
-    def record(i):
-        cols["p"][i], cols["q"][i] = sim.momenta()
-        cols["x"][i], cols["y"][i], cols["phi"][i] = sim.position()
-        cols["F"][i], cols["N"][i], cols["use"][i], cols["ncon"][i] = sim.contact()
-        cols["slip"][i] = sim.platform_velocity()[1]
-        cols["eta_error"][i] = sim.eta() - params.eps * math.sin(sim.tau)
-        cols["crank_error"][i] = sim.crank() - sim.tau
-
-    spent = _run_sampled(sm.model, sim.data, sim, periods=periods, samples=samples,
-                         steps=sm.steps_per_period, record=record, desc=f"mujoco {knife}",
-                         quiet=quiet)
-    _finish(cols, periods=periods, samples=samples, steps=sm.steps_per_period, spent=spent)
-    return cols
-
-
-def _simulate_prescribed(params, knife, *, p0, q0, periods, samples, quiet, k=None,
-                         steps_per_period=None):
-    """:func:`simulate` for the damper with the exact drive (``models/sleigh_damper.xml``)."""
-    from .fullbody import SleighModel, SleighSim
-
-    if knife != "damper":
-        check_knife(knife, "prescribed")
-    st = dict(DEFAULTS["damper"])
-    if k is not None:
-        st["k"] = k
-    if steps_per_period is not None:
-        st["steps_per_period"] = steps_per_period
-    check_knife("damper", "prescribed", st["k"])
-    _positive("steps-per-period", st["steps_per_period"], integer=True)
-    if st["steps_per_period"] < 16:
-        raise ValueError(f"--steps-per-period must be >= 16, got {st['steps_per_period']!r}")
-    steps = int(st["steps_per_period"])
-    if samples < 2 or steps % samples:
-        raise ValueError(f"--samples must divide steps_per_period={steps}, got {samples}")
-    sm = SleighModel(params, steps_per_period=steps, knife_k=float(st["k"]))
-    sim = SleighSim(sm, p0=p0, q0=q0)
-    m, d = sm.model, sim.data
-    sid, kid = sm.ids["knife_site"], sm.ids["knife"]
-    cols = {key: np.zeros(periods * samples + 1) for key in _SAMPLE_KEYS}
-    cols["N"][:], cols["use"][:] = math.nan, math.nan
-    axis = {"e": None}  # the lateral axis at the start of the last step
-
-    def before_last():
-        axis["e"] = d.site_xmat[sid].reshape(3, 3)[:, 1].copy()
-
-    def record(i):
-        cols["p"][i], cols["q"][i] = sim.momenta()
-        cols["x"][i], cols["y"][i], cols["phi"][i] = sim.position()
-        slip = sim.platform_velocity()[1]
-        cols["F"][i] = damper_force(m, d, sid, kid, axis["e"])
-        cols["slip"][i] = slip
-        cols["eta_error"][i] = sim.eta() - params.eps * math.sin(sim.tau)
-
-    spent = _run_sampled(m, d, sim, periods=periods, samples=samples, steps=steps,
-                         record=record, desc=f"mujoco {knife}+prescribed", quiet=quiet,
-                         before_last=before_last)
-    _finish(cols, periods=periods, samples=samples, steps=steps, spent=spent)
-    cols["settings"] = {"k": float(st["k"]), "steps_per_period": steps}
+    desc = f"mujoco {knife}" + ("+prescribed" if drive == "prescribed" else "")
+    cols = sample(sim, periods=periods, samples=samples, quiet=quiet, desc=desc)
+    cols["settings"] = sim.settings
     return cols
 
 
@@ -779,60 +702,11 @@ def check_run(periods, samples: int = 16, steps_per_period: int = 1600, *,
     return int(periods)
 
 
-def _rel(a, b):
-    scale = np.abs(b).max()
-    return float(np.abs(a - b).max() / scale) if scale > 0 else float(np.abs(a - b).max())
-
-
-def summarize(full: dict, red, knife: str) -> dict:
-    """The comparison keys of one physical-knife run against the reduced trajectory ``red``."""
-    contact = knife in ("skate", "wheel")
-    slip = np.abs(full["slip"])
-    late = slice(1, None)  # contact statistics after the first step (the contact loads then)
-    tail = max(1, (len(full["poincare_p"]) - 1) // 10)
-    out = {
-        "p_rel_err": _rel(full["p"], red.p),
-        "q_rel_err": _rel(full["q"], red.q),
-        # from the second sample on: a physical knife's force builds up from 0 in the first step
-        "F_rel_err": _rel(full["F"][1:], red.F[1:]),
-        "xy_rel_err": _rel(np.concatenate([full["x"], full["y"]]), np.concatenate([red.x, red.y])),
-        "p_end": float(full["p"][-1]), "p_end_reduced": float(red.p[-1]),
-        # the strobed p averaged over the last tenth of the run (the steady level at Fig 2)
-        "p_steady": float(full["poincare_p"][-tail:].mean()),
-        "p_steady_reduced": float(red.poincare_p[-tail:].mean()),
-        "slip_speed_max": float(slip.max()),
-        "slip_speed_rms": float(np.sqrt((slip ** 2).mean())),
-        "constraint_residual_max": float(slip.max()),
-        "drive_residual_max": float(np.abs(full["eta_error"]).max()),
-        "crank_lag_max": float(np.abs(full["crank_error"]).max()),
-        "normal_force_min": float(np.where(full["ncon"] > 0, full["N"], 0.0)[late].min()) if contact else None,
-        "friction_saturated_fraction": float((full["use"][late] >= SATURATION).mean()) if contact else None,
-        "friction_use_max": float(np.nanmax(full["use"][late])) if contact else None,
-        "steps_per_period": int(full["steps_per_period"]),
-        "mujoco_steps_per_s": float(full["mujoco_steps_per_s"]),
-    }
-    lifted = contact and bool((full["ncon"][late] == 0).any() or out["normal_force_min"] <= 0)
-    sliding = contact and out["friction_saturated_fraction"] > 0
-    out["lifted_off"] = lifted
-    out["sliding"] = sliding
-    bad = []
-    if sliding:
-        bad.append(f"slides (lateral friction saturated in "
-                   f"{out['friction_saturated_fraction']:.1%} of samples)")
-    if lifted:
-        bad.append(f"lifts off (no contact in {(full['ncon'][late] == 0).mean():.1%} of "
-                   f"samples, normal force down to {out['normal_force_min']:.3g})")
-    if not out["p_rel_err"] <= FOLLOW_TOL:  # nan included
-        bad.insert(0, f"does not follow the reduced model (p error {out['p_rel_err']:.3g} > "
-                      f"{FOLLOW_TOL:g})")
-    out["knife_verdict"] = " and ".join(bad) if bad else "holds"
-    return out
-
-
 def validate(params: SleighParams, knife: str, *, p0: float = 0.0, q0: float = 0.0,
              periods: int = 100, samples: int = 16, quiet: bool = True,
              knife_k: float | None = None, drive: str | None = None, **settings) -> dict:
-    """A physical knife against the reduced model: :func:`crossval.validate`'s keys and more.
+    """A physical knife against the reduced model: :func:`crossval.validate` with its
+    settings (``k``, ``friction``, ``solref``, ``steps_per_period``, ...).
 
     ``knife_k`` is the damper's ``k`` or the contact's friction coefficient; ``drive``
     is ``yoke`` (the default) or, for the damper, ``prescribed``.
@@ -845,27 +719,12 @@ def validate(params: SleighParams, knife: str, *, p0: float = 0.0, q0: float = 0
         knife_verdict, drive_residual_max, crank_lag_max, steps_per_period,
         mujoco_steps_per_s, knife, drive, settings, periods, p0, q0, params``.
     """
+    from .crossval import validate as _validate
+
     if knife == "ideal":
         raise ValueError("--knife must be damper, skate or wheel here; got 'ideal'")
-    drive = check_knife(knife, drive, knife_k)
-    check_run(periods, samples, settings.get("steps_per_period")
-              or DEFAULTS.get(knife, {}).get("steps_per_period", 1600))
-    if knife_k is not None:
-        settings["k" if knife == "damper" else "friction"] = knife_k
-    red = reduced.trajectory(params, p0, q0, periods, samples=samples)
-    if drive == "prescribed":
-        full = simulate(params, knife, p0=p0, q0=q0, periods=periods, samples=samples,
-                        quiet=quiet, drive=drive, **settings)
-        used = full["settings"]
-    else:
-        sm = NativeModel(params, knife, **settings)
-        full = simulate(params, knife, p0=p0, q0=q0, periods=periods, samples=samples,
-                        quiet=quiet, model=sm)
-        used = dict(sm.settings)
-    out = summarize(full, red, knife)
-    out.update(knife=knife, drive=drive, settings=used, periods=int(periods),
-               p0=float(p0), q0=float(q0), params=params.as_dict())
-    return out
+    return _validate(params, p0=p0, q0=q0, periods=periods, samples=samples, quiet=quiet,
+                     knife=knife, knife_k=knife_k, drive=drive, **settings)
 
 
 def parse_sweep(knife: str, text: str) -> tuple[str, np.ndarray]:

@@ -262,10 +262,9 @@ def render_video(params: SleighParams, *, out: str, p0: float = 0.0, q0: float =
     """
     import mujoco
 
-    from .crossval import auto_steps
-    from .fullbody import SleighModel, SleighSim
-
     from . import knives
+    from .crossval import default_steps
+    from .simulation import make_sim
 
     knives.check_knife(knife)
     width, height = _check_size("width", width), _check_size("height", height)
@@ -287,27 +286,23 @@ def render_video(params: SleighParams, *, out: str, p0: float = 0.0, q0: float =
     _io.check_writable(out, "--out", suffix=".mp4")
     nframes = max(1, int(round(periods * fpp)))
     if steps_per_period is None:
-        steps_per_period = (auto_steps(params, p0, q0, max(1, math.ceil(periods)), multiple=fpp)
-                            if knife == "ideal" else knives.DEFAULTS[knife]["steps_per_period"])
+        steps_per_period = default_steps(params, knife=knife, p0=p0, q0=q0,
+                                         periods=max(1, math.ceil(periods)), multiple=fpp)
     steps_per_period = fpp * math.ceil(steps_per_period / fpp)
     limits.check_work(float(periods) * steps_per_period, flags="--periods", what="MuJoCo steps",
                       limit=limits.MAX_MUJOCO_STEPS, detail=f"{steps_per_period} a period")
     opt = mujoco.MjvOption()
-    if knife == "ideal":
-        sm = SleighModel(params, steps_per_period=steps_per_period, scene=True)
-        sim = SleighSim(sm, p0=p0, q0=q0)
-        force = sim.knife_force
-    else:
-        sm = knives.NativeModel(params, knife, steps_per_period=steps_per_period, scene=True)
-        sim = knives.NativeSim(sm, p0=p0, q0=q0)
+    sim = make_sim(params, knife=knife, steps_per_period=steps_per_period, scene=True, p0=p0,
+                   q0=q0)
+    sm = sim.sm
 
-        def force():
-            return sim.contact()[0]
-        if knife in ("skate", "wheel"):
-            opt.flags[mujoco.mjtVisFlag.mjVIS_CONTACTPOINT] = True
-            opt.flags[mujoco.mjtVisFlag.mjVIS_CONTACTFORCE] = True
-            sm.model.vis.map.force = force_scale(sm.model, params, p0, q0, periods,
-                                                 sm.settings["load"])
+    def force():  # the knife's reaction force F (eq 10a)
+        return sim.contact()[0]
+    if sim.contact_knife:
+        opt.flags[mujoco.mjtVisFlag.mjVIS_CONTACTPOINT] = True
+        opt.flags[mujoco.mjtVisFlag.mjVIS_CONTACTFORCE] = True
+        sm.model.vis.map.force = force_scale(sm.model, params, p0, q0, periods,
+                                             sm.settings["load"])
     m = sm.model
     m.vis.global_.offwidth = max(m.vis.global_.offwidth, width)
     m.vis.global_.offheight = max(m.vis.global_.offheight, height)

@@ -4,9 +4,9 @@ On a chaotic attractor two simulations part after a few periods, so agreement is
 measured on statistics instead of points:
 
 * the largest Lyapunov exponent of the stroboscopic map, on MuJoCo from two
-  full-body states ``d0`` apart in ``(p, q)``, renormalised every period (the
-  perturbed state is rebuilt from ``(p, q)`` through eq 8), and on the reduced
-  model from its variational equations (:func:`chaos.lyapunov`);
+  full-body states ``d0`` apart in ``(p, q)``, renormalised every period in the full
+  state (:func:`.estimator.pair_lyapunov`), and on the reduced model from its
+  variational equations (:func:`chaos.lyapunov`);
 * the Poincare-section clouds: mean and RMS of ``p`` and ``q``, histograms, and the
   energy distance between the clouds (each scaled by the reduced cloud's standard
   deviations), with its mean and spread over four independent reduced runs as the
@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import math
 import os
+from dataclasses import dataclass, field
 
 import numpy as np
 from scipy import stats as _st
@@ -36,10 +37,38 @@ from . import executor as _executor
 from .params import SleighParams
 
 __all__ = ["validate_statistics", "energy_distance", "random_walk", "fullbody_segment",
+           "SegmentTask",
            "summary", "same_cycle"]
 
 SEGMENTS = 8
-D0 = 1e-6
+D0 = 1e-6  # the separation of the pair (estimator.D0)
+
+
+@dataclass(frozen=True)
+class SegmentTask:
+    """One full-body segment of :func:`validate_statistics` (a chunk of the sweep executor).
+
+    Attributes
+    ----------
+    params : dict
+        :meth:`SleighParams.as_dict`.
+    p0, q0 : float
+        Start at ``tau = 0``, on the attractor already.
+    periods, steps_per_period : int
+    knife, drive : str
+        The realization (:func:`.simulation.make_sim`).
+    settings : dict
+        A physical knife's settings (``k``, ``friction``, ...).
+    """
+
+    params: dict
+    p0: float
+    q0: float
+    periods: int
+    steps_per_period: int
+    knife: str = "ideal"
+    drive: str = "prescribed"
+    settings: dict = field(default_factory=dict)
 
 
 def energy_distance(X: np.ndarray, Y: np.ndarray, scale=None) -> float:
@@ -95,62 +124,39 @@ def _walk(dx, dy) -> dict:
             "ks_angle_p": float(ks_t)}
 
 
-def fullbody_segment(task) -> dict:
-    """One full-body segment: reference and perturbed MuJoCo runs, renormalised each period.
+def fullbody_segment(task: SegmentTask) -> dict:
+    """One full-body segment: a reference and a perturbed run of the task's realization,
+    renormalised every period in the full state (:func:`.estimator.pair_lyapunov`, the
+    sequential stepper; a MuJoCo warning stops the command).
 
-    ``task = (params_dict, p0, q0, periods, steps_per_period[, knife, settings[, drive]])``; the
-    start is on the attractor already.  With a physical ``knife`` (:mod:`.knives`) the
-    run is the native model with those settings, and the perturbed copy is renormalised in
-    the full state (``qpos``, ``qvel``, ``act``): rebuilding it from ``(p, q)`` through eq 8
-    would put it on the ideal constraint manifold, off the soft one that the reference run
-    is on, and that distance (not the dynamics) would set the exponent (measured: 9.1
-    against 0.93 at Fig 10g).  Returns the strobed ``p, q, x, y`` of the reference run, the
-    summed ``log(d/d0)`` and, for a contact knife, ``use`` and ``ncon`` (the share of the
-    lateral friction cone in use and the number of contacts, once a period).
+    Returns
+    -------
+    dict
+        ``pqxy`` (periods + 1, 4): the strobed ``p, q, x, y`` of the reference run;
+        ``logs``: the summed ``log(d/d0)``; for a contact knife also ``use`` and ``ncon``
+        (periods,): the share of the lateral friction cone in use and the number of
+        contacts, once a period.
     """
-    from . import knives
-    from .fullbody import SleighModel, SleighSim
+    from .estimator import pair_lyapunov
+    from .simulation import make_sim
 
-    prm, p0, q0, periods, steps = task[:5]
-    knife, settings = (task[5], task[6]) if len(task) > 5 else ("ideal", {})
-    drive = task[7] if len(task) > 7 else ("prescribed" if knife == "ideal" else "yoke")
-    prm = SleighParams(**prm)
-    if knife == "ideal" or drive == "prescribed":
-        from .knives import DEFAULTS
-
-        sm = SleighModel(prm, steps_per_period=steps, knife_k=None if knife == "ideal" else
-                         settings.get("k", DEFAULTS["damper"]["k"]))
-        A = SleighSim(sm, p0=p0, q0=q0)
-        B = SleighSim(sm, p0=p0 + D0, q0=q0)
-    else:
-        from .knives import NativeModel, NativeSim
-
-        sm = NativeModel(prm, knife, steps_per_period=steps, **settings)
-        A = NativeSim(sm, p0=p0, q0=q0)
-        B = NativeSim(sm, p0=p0 + D0, q0=q0)
+    A = make_sim(SleighParams(**task.params), knife=task.knife, drive=task.drive,
+                 steps_per_period=task.steps_per_period, p0=task.p0, q0=task.q0,
+                 **task.settings)
+    periods = int(task.periods)
     out = np.empty((periods + 1, 4))
     out[0] = (*A.momenta(), *A.position()[:2])
-    contact = knife in ("skate", "wheel")
     use, ncon = np.full(periods, np.nan), np.zeros(periods, int)
-    logs = 0.0
-    for k in range(periods):
-        A.step(steps)
-        B.step(steps)
-        pa, qa = A.momenta()
-        pb, qb = B.momenta()
-        d = math.hypot(pb - pa, qb - qa)
-        logs += math.log(d / D0)
-        x, y, phi = A.position()
-        if knife == "ideal":
-            B.set_state(p0=pa + (pb - pa) * D0 / d, q0=qa + (qb - qa) * D0 / d, tau0=A.tau,
-                        x0=x, y0=y, phi0=phi)
-        else:  # renormalise in the full state: a native model is not exactly on eq 8's manifold
-            knives.renormalise(B.model, A.data, B.data, D0 / d)
-        out[k + 1] = (pa, qa, x, y)
-        if contact:
-            _, _, use[k], ncon[k] = A.contact()
-    res = {"pqxy": out, "logs": logs}
-    if contact:
+
+    def observe(k, i, a, p, q):
+        x, y, _ = a.position()
+        out[k + 1] = (p, q, x, y)
+        if a.contact_knife:
+            _, _, use[k], ncon[k] = a.contact()
+
+    r = pair_lyapunov([A], periods=periods, d0=D0, observe=observe)
+    res = {"pqxy": out, "logs": float(r["logs"][0])}
+    if A.contact_knife:
         res.update(use=use, ncon=ncon)
     return res
 
@@ -217,7 +223,6 @@ def validate_statistics(params: SleighParams, *, p0: float = 0.5, q0: float = 0.
 
     drive = knives.check_knife(knife, drive, knife_k)
     settings = {} if knife_k is None else {"k" if knife == "damper" else "friction": knife_k}
-    extra = () if knife == "ideal" else (knife, settings, drive)
     periods = kernels.check_count(periods, 1, "periods")
     transient = kernels.check_count(transient, 0, "transient")
     segments = kernels.check_count(segments, 1, "segments")
@@ -235,8 +240,9 @@ def validate_statistics(params: SleighParams, *, p0: float = 0.5, q0: float = 0.
     nfloor = 4  # independent reduced runs for the energy-distance noise floor
     along = reduced.poincare_map(params, *start[-1], 37 * ((1 + nfloor) * segments))
     starts = along[::37][: (1 + nfloor) * segments]
-    fb_tasks = [(params.as_dict(), float(s[0]), float(s[1]), per_seg, int(steps_per_period))
-                + extra for s in starts[:segments]]
+    fb_tasks = [SegmentTask(params.as_dict(), float(s[0]), float(s[1]), per_seg,
+                            int(steps_per_period), knife, drive, settings)
+                for s in starts[:segments]]
     workers = max(1, min(int(workers or os.cpu_count() or 1), segments))
     got = {}
     with _executor.executor(workers=workers, scheduler=scheduler) as ex, \

@@ -27,8 +27,8 @@ def test_compiled_model_matches_params(knife, prm):
         prm.J + mf * ((prm.s + prm.eps)**2 - prm.s**2)
         + sm.model.body_inertia[sm.model.body("follower").id, 2], abs=1e-6)
     m = sm.model
-    assert m.dof_damping[sm.dadr["x"]] == m.dof_damping[sm.dadr["y"]] == prm.nu1
-    assert m.dof_damping[sm.dadr["phi"]] == prm.nu3
+    assert m.dof_damping[sm.dof_adr["x"]] == m.dof_damping[sm.dof_adr["y"]] == prm.nu1
+    assert m.dof_damping[sm.dof_adr["phi"]] == prm.nu3
     assert m.opt.timestep == pytest.approx(2 * math.pi / sm.steps_per_period)
     assert m.site_pos[m.site("crank_pin").id][0] == prm.eps
     if knife == "wheel":  # the uncompensated spin inertia is negligible: I_w/r^2 <= 1e-4
@@ -239,7 +239,7 @@ def test_damper_drive_uses_the_integrators_own_matrix(integrator):
     by h^2 * (the damper's implicit correction)."""
     sm = fullbody.SleighModel(preset("fig10g"), steps_per_period=800, knife_k=3000.0)
     sm.model.opt.integrator = getattr(mujoco.mjtIntegrator, integrator)
-    sim = fullbody.SleighSim(sm, p0=0.5, q0=0.1)
+    sim = knives.DamperSim(sm, p0=0.5, q0=0.1)
     worst = 0.0
     for _ in range(50):
         sim.step(8)
@@ -510,7 +510,7 @@ def test_no_exception_escapes_the_compiled_callback(capfd):
     # numpy error model), MuJoCo's acceleration check sees it, and the step raises one
     # MuJoCoWarning; nothing is printed ("Exception ignored" tracebacks were, at every call)
     sm = fullbody.SleighModel(FIG2, steps_per_period=400, knife_k=1e308)
-    sim = fullbody.SleighSim(sm)
+    sim = knives.DamperSim(sm)
     with pytest.raises(fullbody.MuJoCoWarning, match=r"MuJoCo: Nan, Inf or huge value"):
         sim.step(400)
     out, err = capfd.readouterr()
@@ -542,14 +542,16 @@ def test_a_sleigh_that_does_not_follow_is_never_said_to_hold(monkeypatch):
     # a sleigh that stays at rest is made here by stopping its drive: p error 1, never "holds"
     r = knives.validate(FIG2, "skate", periods=2)
     assert r["knife_verdict"] == "holds" and r["p_rel_err"] <= knives.FOLLOW_TOL
-    real = knives.simulate
+    from sleigh_mj import crossval
+
+    real = crossval.sample  # the sampled run validate compares
 
     def frozen(*a, **kw):
         out = real(*a, **kw)
         out["p"] = np.zeros_like(out["p"])
         return out
 
-    monkeypatch.setattr(knives, "simulate", frozen)
+    monkeypatch.setattr(crossval, "sample", frozen)
     r = knives.validate(FIG2, "skate", periods=2)
     assert r["p_rel_err"] == pytest.approx(1.0)
     assert r["knife_verdict"].startswith("does not follow the reduced model (p error 1 > 0.5)")
