@@ -118,7 +118,7 @@ def bench_mujoco(params: SleighParams, *, steps: int = 200000) -> dict:
     import mujoco
 
     from .fullbody import install_constraint, uninstall_constraint
-    from .simulation import make_sim
+    from .knives import make_sim
 
     sim = make_sim(params, steps_per_period=400, p0=0.5, q0=0.05)
     m, d = sim.model, sim.data
@@ -154,7 +154,7 @@ def bench_knives(params: SleighParams, *, steps: int = 100000) -> dict:
     import mujoco
 
     from .fullbody import install_constraint, uninstall_constraint
-    from .simulation import make_sim
+    from .knives import make_sim
 
     sim = make_sim(params, steps_per_period=400, p0=0.5, q0=0.05)
     uninstall_constraint()

@@ -10,7 +10,7 @@ is the mean of ``log(d/d0)`` per period (per period of the drive, as the reduced
 ``d0`` (:meth:`.simulation.Simulation.perturb`, the one seeding rule).
 
 :func:`pair_lyapunov` runs any number of such pairs, one per reference simulation (any
-realization of :func:`.simulation.make_sim`), with a sequential stepper (each run stepped
+realization of :func:`.knives.make_sim`), with a sequential stepper (each run stepped
 natively in turn) or a ``mujoco.rollout`` batch stepper (all runs of a period in one
 rollout, threads optional; the numbers do not depend on the threads).  It is used by
 ``validate --statistics`` (:func:`.statistics.fullbody_segment`) and by the full-body
@@ -23,7 +23,7 @@ import math
 
 import numpy as np
 
-from .simulation import Simulation
+from .simulation import MuJoCoWarning, Simulation, mujoco_warnings
 
 __all__ = ["pair_lyapunov", "D0", "STEPPERS"]
 
@@ -35,8 +35,6 @@ STEPPERS = ("sequential", "rollout")
 
 def _step_sequential(sims, steps, on_warning):
     """Step every run ``steps`` natively; returns the runs that warned."""
-    from .fullbody import MuJoCoWarning
-
     bad = np.zeros(len(sims), bool)
     for j, s in enumerate(sims):
         try:
@@ -60,8 +58,6 @@ class _Rollout:
         self.pool = rollout.Rollout(nthread=self.threads if self.threads > 1 else 0)
 
     def __call__(self, sims, steps, on_warning):
-        from .fullbody import mujoco_warnings
-
         start = np.array([s.state() for s in sims])
         h = np.array([s.model.opt.timestep for s in sims])
         t_end = start[:, 0] + steps * h
@@ -189,8 +185,6 @@ def pair_lyapunov(refs: list[Simulation], *, periods: int, transient: int = 0,
                 d = math.hypot(pb - pa, qb - qa)
                 if not (math.isfinite(d) and d > 0):
                     if on_warning == "raise":
-                        from .fullbody import MuJoCoWarning
-
                         raise MuJoCoWarning(f"the pair's separation is {d!r} at tau = "
                                             f"{A[i].tau:.6g}: the run is unstable")
                     alive[i], warned[i] = False, True

@@ -54,7 +54,7 @@ from numba.extending import intrinsic
 
 from . import _layout
 from .params import MUJOCO_LIMITS, SleighParams, in_range, range_text
-from .simulation import Simulation
+from .simulation import MuJoCoWarning, Simulation, check_health, mujoco_warnings
 
 __all__ = ["SleighModel", "SleighSim", "MODEL_DIR", "MuJoCoWarning", "ConstraintLost",
            "check_health", "check_params", "mujoco_warnings",
@@ -74,64 +74,6 @@ _MAGIC_DAMPER = 7105.2917  # ... a model with a native lateral damper: the drive
 (_C_MAGIC, _C_EPS, _C_BETA, _C_KP, _C_KD, _C_SITE, _C_ACT_KNIFE, _C_ACT_DRIVE, _C_ETA_Q,
  _C_ETA_V, _C_OMEGA, _C_NV) = range(12)
 _NCONST = 12
-
-
-class MuJoCoWarning(RuntimeError):
-    """MuJoCo reported a warning (instability, bad values) during stepping."""
-
-
-_captured: list[str] = []
-_capture_depth = [0]
-
-
-def _record_warning(text) -> None:  # never raises: an exception here would abort MuJoCo
-    if len(_captured) < 64:
-        _captured.append(" ".join(str(text).split()))
-
-
-@contextlib.contextmanager
-def mujoco_warnings():
-    """While sleigh_mj steps MuJoCo, MuJoCo's warnings are kept instead of printed.
-
-    MuJoCo's default handler prints ``WARNING: ...`` and appends it to ``MUJOCO_LOG.TXT``
-    in the current folder, and after a bad acceleration it resets the state, so the time
-    read afterwards is not the time of the warning.  Inside this context the handler only
-    records the text (which carries MuJoCo's own ``Time = ...``), and :func:`check_health`
-    puts the first such text into its one-line :class:`MuJoCoWarning`.  The previous
-    handler is restored on leaving; the texts are cleared on entering.
-    """
-    if _capture_depth[0]:  # nested: the outer context keeps the texts
-        _capture_depth[0] += 1
-        try:
-            yield _captured
-        finally:
-            _capture_depth[0] -= 1
-        return
-    prev = mujoco.get_mju_user_warning()
-    _captured.clear()
-    mujoco.set_mju_user_warning(_record_warning)
-    _capture_depth[0] = 1
-    try:
-        yield _captured
-    finally:
-        _capture_depth[0] = 0
-        mujoco.set_mju_user_warning(prev)
-
-
-def check_health(d, *, advice: str, ignore=()) -> None:
-    """Raise :class:`MuJoCoWarning` if MuJoCo warned (other than ``ignore``) or the state of
-    ``d`` (an ``mjData``) is not finite; ``advice`` says what to change.  Where MuJoCo's own
-    text was kept (:func:`mujoco_warnings`) the message quotes it, with the time of the
-    warning (MuJoCo resets the state after an instability, so ``d.time`` is later)."""
-    for i, w in enumerate(d.warning):
-        if w.number > 0 and mujoco.mjtWarning(i) not in ignore:
-            name = mujoco.mjtWarning(i).name
-            said = next((t for t in _captured if t), "")
-            where = f"MuJoCo: {said.rstrip('.')}" if said else f"at tau = {d.time:.6g}"
-            raise MuJoCoWarning(f"MuJoCo warning {name} ({where}); the run is unstable, "
-                                f"{advice}")
-    if not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()):
-        raise MuJoCoWarning(f"non-finite state at tau = {d.time:.6g}")
 
 
 class ConstraintLost(MuJoCoWarning):
@@ -587,7 +529,7 @@ class SleighModel:
 class SleighSim(Simulation):
     """The ideal knife with the exact drive: one simulation of a :class:`SleighModel`.
 
-    A :class:`.simulation.Simulation` (build it with :func:`.simulation.make_sim`, or from a
+    A :class:`.simulation.Simulation` (build it with :func:`.knives.make_sim`, or from a
     model here).
 
     Parameters
@@ -611,7 +553,7 @@ class SleighSim(Simulation):
         if model.knife_k is not None and type(self) is SleighSim:
             raise TypeError("a SleighModel with knife_k is the damper with the exact drive: "
                             "use sleigh_mj.knives.DamperSim(model) or "
-                            "sleigh_mj.simulation.make_sim(params, knife='damper', "
+                            "sleigh_mj.knives.make_sim(params, knife='damper', "
                             "drive='prescribed')")
         super().__init__(model)
         self.set_state(p0=p0, q0=q0, tau0=tau0, x0=x0, y0=y0, phi0=phi0)

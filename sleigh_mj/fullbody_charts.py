@@ -8,7 +8,7 @@ read from MuJoCo's own momenta (eq 4), ``log(d / D0)`` is summed, and ``B`` is
 put back ``D0`` from ``A`` along the same direction in the full state (``qpos``,
 ``qvel``, ``act``), for every knife: the estimator is :func:`.estimator.pair_lyapunov`
 (its ``mujoco.rollout`` stepper), the one ``validate --statistics`` uses, on the
-simulation of :func:`.simulation.make_sim` (the ideal knife, or the physical knives of
+simulation of :func:`.knives.make_sim` (the ideal knife, or the physical knives of
 :mod:`knives`: ``damper``, ``skate``, ``wheel``; native MJCF models run with the Scotch
 yoke and MuJoCo's ``implicit`` integrator at their recommended settings,
 :data:`knives.DEFAULTS`).  The exponent
@@ -50,7 +50,8 @@ import numpy as np
 from . import chaos, kernels, knives
 from .estimator import D0, pair_lyapunov
 from .params import SleighParams
-from .simulation import Simulation, make_sim
+from .knives import make_sim
+from .simulation import Simulation
 
 __all__ = ["chunk", "KNIVES", "DEFAULT_STEPS_PER_PERIOD", "BATCHES", "TAIL", "D0",
            "WARNED", "TURN_PER_STEP", "build_model", "build_sim", "steps_for_knife", "run_periods",
@@ -96,7 +97,7 @@ def steps_for_knife(knife: str) -> int:
 
 def build_sim(params: SleighParams, *, steps_per_period: int, knife: str = "ideal",
               settings: dict | None = None, p0: float = 0.0, q0: float = 0.0) -> Simulation:
-    """The full-body simulation of one grid point (:func:`.simulation.make_sim`, the knife's
+    """The full-body simulation of one grid point (:func:`.knives.make_sim`, the knife's
     drive by default: the exact one for ``ideal``, the yoke for a physical knife).
 
     Parameters

@@ -49,15 +49,15 @@ import mujoco
 import numpy as np
 
 from . import _io, limits, reduced
-from .fullbody import MODEL_DIR, PARTICLE_INERTIA, MuJoCoWarning, SleighModel, SleighSim
+from .fullbody import MODEL_DIR, PARTICLE_INERTIA, MuJoCoWarning, SleighModel, SleighSim, check_params
 from .params import PARAM_LIMITS, SleighParams
-from .simulation import Simulation, make_sim, renormalise, sample
+from .simulation import Simulation, auto_steps, check_fullbody_run, renormalise, sample
 
 __all__ = ["KNIVES", "DRIVES", "KNIFE_K_LIMITS", "FOLLOW_TOL", "SWEEPS", "MODEL_FILES", "NativeModel", "NativeSim",
            "simulate", "validate", "check_knife", "check_run", "realize", "parse_sweep",
            "fit_order", "DEFAULTS", "SATURATION", "REALIZE_CASES", "realize_point",
            "renormalise", "settings_for", "DamperSim", "DamperYokeSim", "SkateSim", "WheelSim",
-           "damper_model", "YOKE_SIMS"]
+           "damper_model", "YOKE_SIMS", "make_sim", "summarize", "default_steps"]
 
 #: Knife-edge realizations (``ideal`` is :mod:`.fullbody`'s exact multiplier).
 KNIVES = ("ideal", "damper", "skate", "wheel")
@@ -628,6 +628,66 @@ def damper_force(m, d, site: int, act: int, e_start) -> float:
     return -float(m.actuator_gainprm[act, 0]) * float(v[3:] @ e_mid)
 
 
+def make_sim(params: SleighParams, *, knife: str = "ideal", drive: str | None = None,
+             steps_per_period: int | None = None, scene: bool = False,
+             knife_k: float | None = None, p0: float = 0.0, q0: float = 0.0,
+             tau0: float = 0.0, x0: float = 0.0, y0: float = 0.0, phi0: float = 0.0,
+             **settings) -> Simulation:
+    """The one factory: a (knife, drive) pair to its simulation, built and set at ``(p0, q0)``.
+
+    Parameters
+    ----------
+    params : SleighParams
+    knife : {"ideal", "damper", "skate", "wheel"}, keyword-only
+    drive : {"prescribed", "yoke"}, optional, keyword-only
+        Default ``prescribed`` for ``ideal``, ``yoke`` otherwise.
+    steps_per_period : int, optional, keyword-only
+        Steps per period of the drive (default: 400 for the ideal knife, the physical knife's
+        recommended :data:`DEFAULTS`).
+    scene : bool, keyword-only
+        Floor, lights and cameras for rendering (not with ``damper, prescribed``).
+    knife_k : float, optional, keyword-only
+        The damper's ``k`` or a contact's friction coefficient (shorthand for ``k=`` or
+        ``friction=``).
+    p0, q0, tau0 : float, keyword-only
+        Initial momenta and phase (eq 8).
+    x0, y0, phi0 : float, keyword-only
+        Initial position of R and heading.
+    **settings
+        A physical knife's settings (:class:`NativeModel`'s keywords: ``k``,
+        ``friction``, ``solref``, ``impratio``, ``noslip``, ``load``).
+
+    Returns
+    -------
+    Simulation
+
+    Raises
+    ------
+    ValueError
+        An unknown or impossible pair, settings the realization does not have or out of
+        range, parameters the MuJoCo model cannot hold.
+    """
+    drive = check_knife(knife, drive, knife_k)
+    if knife_k is not None:
+        settings["k" if knife == "damper" else "friction"] = knife_k
+    if knife == "ideal":
+        if settings:
+            raise ValueError("--knife-k needs a physical knife (damper, skate or wheel)")
+        sm = SleighModel(params, steps_per_period=steps_per_period or 400, scene=scene)
+        sim: Simulation = SleighSim(sm)
+    elif drive == "prescribed":
+        if scene:
+            raise ValueError("--drive prescribed with --knife damper cannot be rendered: use "
+                             "--drive yoke")
+        sim = DamperSim(damper_model(params, steps_per_period=steps_per_period,
+                                                   **settings))
+    else:
+        sim = YOKE_SIMS[knife](NativeModel(params, knife, steps_per_period=steps_per_period,
+                                           scene=scene, **settings))
+    sim.set_state(p0=p0, q0=q0, tau0=tau0, x0=x0, y0=y0, phi0=phi0)
+    return sim
+
+
 def simulate(params: SleighParams, knife: str, *, p0: float = 0.0, q0: float = 0.0,
              periods: int = 1, samples: int = 16, quiet: bool = True,
              model: NativeModel | None = None, drive: str = "yoke", **settings) -> dict:
@@ -702,29 +762,124 @@ def check_run(periods, samples: int = 16, steps_per_period: int = 1600, *,
     return int(periods)
 
 
-def validate(params: SleighParams, knife: str, *, p0: float = 0.0, q0: float = 0.0,
-             periods: int = 100, samples: int = 16, quiet: bool = True,
-             knife_k: float | None = None, drive: str | None = None, **settings) -> dict:
-    """A physical knife against the reduced model: :func:`crossval.validate` with its
-    settings (``k``, ``friction``, ``solref``, ``steps_per_period``, ...).
+def _rel(a, b):
+    scale = np.abs(b).max()
+    return float(np.abs(a - b).max() / scale) if scale > 0 else float(np.abs(a - b).max())
 
-    ``knife_k`` is the damper's ``k`` or the contact's friction coefficient; ``drive``
-    is ``yoke`` (the default) or, for the damper, ``prescribed``.
+
+def summarize(full: dict, red, *, contact: bool, force_from_start: bool = False) -> dict:
+    """The comparison keys of one full-body run (:func:`.simulation.sample`) against the
+    reduced trajectory ``red``.
+
+    ``contact``: the knife is a contact (normal force and friction cone are reported);
+    ``force_from_start``: the reaction force is compared from the first sample (an exact
+    multiplier) rather than the second (a physical knife's force builds up in the first
+    step).
+    """
+    slip = np.abs(full["slip"])
+    late = slice(1, None)  # contact statistics after the first step (the contact loads then)
+    tail = max(1, (len(full["poincare_p"]) - 1) // 10)
+    out = {
+        "p_rel_err": _rel(full["p"], red.p),
+        "q_rel_err": _rel(full["q"], red.q),
+        # from the second sample on: a physical knife's force builds up from 0 in the first step
+        "F_rel_err": _rel(full["F"], red.F) if force_from_start else
+        _rel(full["F"][1:], red.F[1:]),
+        "xy_rel_err": _rel(np.concatenate([full["x"], full["y"]]), np.concatenate([red.x, red.y])),
+        "p_end": float(full["p"][-1]), "p_end_reduced": float(red.p[-1]),
+        # the strobed p averaged over the last tenth of the run (the steady level at Fig 2)
+        "p_steady": float(full["poincare_p"][-tail:].mean()),
+        "p_steady_reduced": float(red.poincare_p[-tail:].mean()),
+        "slip_speed_max": float(slip.max()),
+        "slip_speed_rms": float(np.sqrt((slip ** 2).mean())),
+        "constraint_residual_max": float(slip.max()),
+        "drive_residual_max": float(np.abs(full["eta_error"]).max()),
+        "crank_lag_max": float(np.abs(full["crank_error"]).max()),
+        "normal_force_min": float(np.where(full["ncon"] > 0, full["N"], 0.0)[late].min()) if contact else None,
+        "friction_saturated_fraction": float((full["use"][late] >= SATURATION).mean()) if contact else None,
+        "friction_use_max": float(np.nanmax(full["use"][late])) if contact else None,
+        "steps_per_period": int(full["steps_per_period"]),
+        "mujoco_steps_per_s": float(full["mujoco_steps_per_s"]),
+    }
+    lifted = contact and bool((full["ncon"][late] == 0).any() or out["normal_force_min"] <= 0)
+    sliding = contact and out["friction_saturated_fraction"] > 0
+    out["lifted_off"] = lifted
+    out["sliding"] = sliding
+    bad = []
+    if sliding:
+        bad.append(f"slides (lateral friction saturated in "
+                   f"{out['friction_saturated_fraction']:.1%} of samples)")
+    if lifted:
+        bad.append(f"lifts off (no contact in {(full['ncon'][late] == 0).mean():.1%} of "
+                   f"samples, normal force down to {out['normal_force_min']:.3g})")
+    if not out["p_rel_err"] <= FOLLOW_TOL:  # nan included
+        bad.insert(0, f"does not follow the reduced model (p error {out['p_rel_err']:.3g} > "
+                      f"{FOLLOW_TOL:g})")
+    out["knife_verdict"] = " and ".join(bad) if bad else "holds"
+    return out
+
+
+def default_steps(params: SleighParams, *, knife: str, p0: float, q0: float, periods: int,
+                  samples: int = 16, trajectory=None, multiple: int | None = None) -> int:
+    """Steps per period of a run when none are given: :func:`auto_steps` for the ideal
+    knife (from the run itself, a multiple of ``multiple``, by default of
+    ``lcm(80, samples)``), a physical knife's recommended ones (:data:`knives.DEFAULTS`)."""
+    if knife == "ideal":
+        return auto_steps(params, p0, q0, periods, multiple=multiple or math.lcm(80, samples),
+                          trajectory=trajectory if samples == 16 else None)
+    return int(DEFAULTS[knife]["steps_per_period"])
+
+
+def validate(params: SleighParams, knife: str = "ideal", *, p0: float = 0.0, q0: float = 0.0, periods: int = 100,
+             samples: int = 16, steps_per_period: int | None = None,
+             quiet: bool = True, knife_k: float | None = None,
+             drive: str | None = None, **settings) -> dict:
+    """Run the full body and the reduced model from the same state and compare them.
+
+    ``knife`` and ``drive`` pick the realization (:func:`.knives.make_sim`: the
+    ``ideal`` knife, the exact multiplier, or the physical ``damper``, ``skate``,
+    ``wheel`` of :mod:`.knives`, with ``knife_k`` their damping or friction and
+    ``settings`` their other settings; the drive ``prescribed`` for ``ideal``; ``yoke``,
+    the default, or for ``damper`` also ``prescribed``).
 
     Returns
     -------
     dict
-        ``p_rel_err, q_rel_err, F_rel_err, xy_rel_err, slip_speed_max, slip_speed_rms,
-        normal_force_min, friction_saturated_fraction, lifted_off, sliding,
-        knife_verdict, drive_residual_max, crank_lag_max, steps_per_period,
-        mujoco_steps_per_s, knife, drive, settings, periods, p0, q0, params``.
+        ``p_rel_err, q_rel_err, F_rel_err, xy_rel_err`` (largest absolute
+        difference over the run divided by the largest magnitude of that
+        quantity in the reduced run), ``constraint_residual_max`` (largest
+        lateral speed of R), ``drive_residual_max`` (largest
+        ``|eta - eps*sin(tau)|``), ``periods``, ``p0``, ``q0``,
+        ``steps_per_period`` (MuJoCo's steps per period; by default
+        :func:`default_steps`) and ``params``; also ``knife``, ``drive``,
+        ``settings``, ``slip_speed_max``, ``slip_speed_rms`` (lateral speed of R),
+        ``normal_force_min``, ``friction_saturated_fraction``, ``friction_use_max``
+        (contacts only, else None), ``lifted_off``, ``sliding``, ``knife_verdict``,
+        ``crank_lag_max``, ``p_end``, ``p_steady`` (and their ``_reduced``) and
+        ``mujoco_steps_per_s`` (steps over the seconds spent stepping).
     """
-    from .crossval import validate as _validate
-
-    if knife == "ideal":
-        raise ValueError("--knife must be damper, skate or wheel here; got 'ideal'")
-    return _validate(params, p0=p0, q0=q0, periods=periods, samples=samples, quiet=quiet,
-                     knife=knife, knife_k=knife_k, drive=drive, **settings)
+    periods, samples = check_fullbody_run(periods, samples, steps_per_period)
+    check_params(params)
+    drive = check_knife(knife, drive, knife_k)
+    steps = settings.pop("steps_per_period", None) or steps_per_period
+    if steps is not None:
+        check_run(periods, samples, steps)
+    red = reduced.trajectory(params, p0, q0, periods, samples=samples)
+    if steps is None:  # reuse the reduced run for the step choice
+        steps = default_steps(params, knife=knife, p0=p0, q0=q0, periods=periods,
+                              samples=samples, trajectory=red)
+        check_run(periods, samples, steps)
+    sim = make_sim(params, knife=knife, drive=drive, knife_k=knife_k, steps_per_period=steps,
+                   p0=p0, q0=q0, **settings)
+    if samples < 2 or sim.steps_per_period % samples:
+        raise ValueError(f"--samples must divide steps_per_period={sim.steps_per_period}, "
+                         f"got {samples}")
+    full = sample(sim, periods=periods, samples=samples, quiet=quiet)
+    out = summarize(full, red, contact=sim.contact_knife,
+                           force_from_start=sim.force_from_start)
+    out.update(knife=knife, drive=drive, settings=sim.settings, periods=int(periods),
+               p0=float(p0), q0=float(q0), params=params.as_dict())
+    return out
 
 
 def parse_sweep(knife: str, text: str) -> tuple[str, np.ndarray]:

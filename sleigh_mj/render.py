@@ -264,7 +264,7 @@ def render_video(params: SleighParams, *, out: str, p0: float = 0.0, q0: float =
 
     from . import knives
     from .crossval import default_steps
-    from .simulation import make_sim
+    from .knives import make_sim
 
     knives.check_knife(knife)
     width, height = _check_size("width", width), _check_size("height", height)

@@ -14,7 +14,7 @@ realization in the subclass):
 ``damper|skate|wheel, yoke``  :class:`.knives.NativeSim`      ``models/sleigh_{native,skate,wheel}.xml``
 ============================  ==============================  ================================
 
-:func:`make_sim` is the only place that maps a pair to a class and a model; everything that
+:func:`.knives.make_sim` is the only place that maps a pair to a class and a model; everything that
 simulates (``validate``, ``validate --statistics``, full-body charts, ``realize``, ``render``,
 ``bench``) takes its object.  A state is set from ``(p, q)`` at a phase through eq 8
 (:func:`.reduced.velocities`, the one place eq 8 is written) and read back through MuJoCo's
@@ -28,22 +28,175 @@ objects is :func:`.estimator.pair_lyapunov`.
 
 from __future__ import annotations
 
+import contextlib
 import math
 import time
 
 import mujoco
 import numpy as np
 
-from . import _io, reduced
+from . import _io, kernels, limits, reduced
 from .params import SleighParams
 
-__all__ = ["Simulation", "make_sim", "renormalise", "realization", "REALIZATIONS", "sample", "SAMPLE_KEYS"]
+__all__ = ["Simulation", "renormalise", "REALIZATIONS", "sample", "SAMPLE_KEYS", "MuJoCoWarning",
+           "mujoco_warnings", "check_health", "auto_steps", "check_fullbody_run", "HW_MAX",
+           "H_RHO_MAX"]
 
-#: Every ``(knife, drive)`` pair :func:`make_sim` builds.
+#: Every ``(knife, drive)`` pair :func:`.knives.make_sim` builds.
 REALIZATIONS = (("ideal", "prescribed"), ("damper", "prescribed"), ("damper", "yoke"),
                 ("skate", "yoke"), ("wheel", "yoke"))
 
 _FULL = mujoco.mjtState.mjSTATE_FULLPHYSICS
+
+
+# --- MuJoCo's warnings, as one-line errors ----------------------------------------------
+
+class MuJoCoWarning(RuntimeError):
+    """MuJoCo reported a warning (instability, bad values) during stepping."""
+
+
+_captured: list[str] = []
+_capture_depth = [0]
+
+
+def _record_warning(text) -> None:  # never raises: an exception here would abort MuJoCo
+    if len(_captured) < 64:
+        _captured.append(" ".join(str(text).split()))
+
+
+@contextlib.contextmanager
+def mujoco_warnings():
+    """While sleigh_mj steps MuJoCo, MuJoCo's warnings are kept instead of printed.
+
+    MuJoCo's default handler prints ``WARNING: ...`` and appends it to ``MUJOCO_LOG.TXT``
+    in the current folder, and after a bad acceleration it resets the state, so the time
+    read afterwards is not the time of the warning.  Inside this context the handler only
+    records the text (which carries MuJoCo's own ``Time = ...``), and :func:`check_health`
+    puts the first such text into its one-line :class:`MuJoCoWarning`.  The previous
+    handler is restored on leaving; the texts are cleared on entering.
+    """
+    if _capture_depth[0]:  # nested: the outer context keeps the texts
+        _capture_depth[0] += 1
+        try:
+            yield _captured
+        finally:
+            _capture_depth[0] -= 1
+        return
+    prev = mujoco.get_mju_user_warning()
+    _captured.clear()
+    mujoco.set_mju_user_warning(_record_warning)
+    _capture_depth[0] = 1
+    try:
+        yield _captured
+    finally:
+        _capture_depth[0] = 0
+        mujoco.set_mju_user_warning(prev)
+
+
+def check_health(d, *, advice: str, ignore=()) -> None:
+    """Raise :class:`MuJoCoWarning` if MuJoCo warned (other than ``ignore``) or the state of
+    ``d`` (an ``mjData``) is not finite; ``advice`` says what to change.  Where MuJoCo's own
+    text was kept (:func:`mujoco_warnings`) the message quotes it, with the time of the
+    warning (MuJoCo resets the state after an instability, so ``d.time`` is later)."""
+    for i, w in enumerate(d.warning):
+        if w.number > 0 and mujoco.mjtWarning(i) not in ignore:
+            name = mujoco.mjtWarning(i).name
+            said = next((t for t in _captured if t), "")
+            where = f"MuJoCo: {said.rstrip('.')}" if said else f"at tau = {d.time:.6g}"
+            raise MuJoCoWarning(f"MuJoCo warning {name} ({where}); the run is unstable, "
+                                f"{advice}")
+    if not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()):
+        raise MuJoCoWarning(f"non-finite state at tau = {d.time:.6g}")
+
+
+
+# --- how many steps a period a run needs --------------------------------------------------
+
+#: Largest ``h*|w|`` (timestep times angular speed) allowed by :func:`auto_steps`.
+HW_MAX = 0.005
+
+#: Largest ``h*rho`` (timestep times the friction's decay rate) allowed by :func:`auto_steps`.
+H_RHO_MAX = 0.05
+
+def auto_steps(params: SleighParams, p0: float, q0: float, periods: int, *,
+               tau0: float = 0.0, minimum: int = 400, multiple: int = 80,
+               trajectory: reduced.Trajectory | None = None) -> int:
+    """RK4 steps per period for the full body, from the platform's angular speed.
+
+    MuJoCo integrates world-frame velocities, which turn with the platform, so
+    RK4's error scales with ``(h*w)**4`` (measured: 400 steps give 1e-5 over 5
+    periods at Fig 10g, where ``|w|`` reaches 6.7, against 2e-9 at Fig 2, where it
+    stays below 0.07).  The reduced model is run first (it is cheap) to find
+    ``max |w|``, and the step is chosen so that ``h*max|w| <= HW_MAX``.  The
+    drive's own RK4 error grows like ``eps*h**4`` (measured 1.3e-9 at ``eps = 1``
+    and 400 steps), so the step is also kept below the one that gives 5e-10.  Strong
+    friction makes the equations stiff: ``h*rho <= H_RHO_MAX`` too, ``rho`` the
+    friction's decay rate (:func:`sleigh_mj.kernels.damping_rate`; every preset has ``rho <= 1.71``,
+    which needs fewer than 400 steps; at ``nu1 = nu3 = 30``, 24000).
+
+    ``trajectory``, if given, is that reduced run (16 samples per period) and is
+    not computed again.
+
+    Returns
+    -------
+    int
+        A multiple of ``multiple``, at least ``minimum``.
+
+    Raises
+    ------
+    ValueError
+        If that is more than :data:`limits.MAX_MUJOCO_STEPS_PER_PERIOD` (checked for the
+        friction before the reduced run, and again after it).
+    """
+    rho = float(kernels.damping_rate(params))
+    _check_steps(max(2 * math.pi * rho / H_RHO_MAX, 400 * (params.eps * 2.63) ** 0.25),
+                 f"friction decay rate {rho:.3g}; lower --nu1 or --nu3")
+    pts = trajectory or reduced.trajectory(params, p0, q0, periods, tau0=tau0, samples=16)
+    _, w = reduced.velocities(pts.tau, pts.p, pts.q, params)
+    wmax = float(np.abs(w).max())
+    need = max(2 * math.pi * wmax / HW_MAX,
+               400 * (params.eps * 2.63) ** 0.25, 2 * math.pi * rho / H_RHO_MAX, minimum)
+    _check_steps(need, f"angular speed up to {wmax:.3g}; lower --eps or start slower")
+    return int(multiple * math.ceil(need / multiple))
+
+
+def _check_steps(need, why):
+    if not need <= limits.MAX_MUJOCO_STEPS_PER_PERIOD:
+        raise ValueError(f"--steps-per-period: the MuJoCo run would need {need:.3g} RK4 steps a "
+                         f"period ({why}), more than the limit "
+                         f"{limits.MAX_MUJOCO_STEPS_PER_PERIOD}")
+
+
+def check_fullbody_run(periods, samples, steps_per_period=None):
+    """Refuse a full-body run beyond the limits, before any work (O(1)).
+
+    Raises
+    ------
+    ValueError
+        For ``periods < 1``, ``samples`` not even and ``>= 2``, ``steps_per_period`` out of
+        ``8..MAX_MUJOCO_STEPS_PER_PERIOD``, more than :data:`limits.MAX_MUJOCO_STEPS` steps or
+        more memory than :data:`limits.MAX_BYTES`.
+    """
+    periods = kernels.check_count(periods, 1, "periods")
+    samples = kernels.check_count(samples, 2, "samples")
+    if samples % 2:
+        raise ValueError(f"--samples must be even, got {samples}")
+    if steps_per_period is not None:
+        spp = kernels.check_count(steps_per_period, 8, "steps-per-period")
+        if spp > limits.MAX_MUJOCO_STEPS_PER_PERIOD:
+            raise ValueError(f"--steps-per-period must be <= "
+                             f"{limits.MAX_MUJOCO_STEPS_PER_PERIOD}, got {spp}")
+        limits.check_work(float(periods) * spp, flags="--periods/--steps-per-period",
+                          what="MuJoCo steps", limit=limits.MAX_MUJOCO_STEPS,
+                          detail=f"{spp} a period")
+    else:  # at least the default 400 a period
+        limits.check_work(float(periods) * 400, flags="--periods", what="MuJoCo steps",
+                          limit=limits.MAX_MUJOCO_STEPS, detail="at least 400 a period")
+    # eleven sampled columns, and the reduced run beside them
+    limits.check_memory(8.0 * 25 * (float(periods) * samples + 1), flags="--periods")
+    return periods, samples
+
+
 
 
 class Simulation:
@@ -141,8 +294,6 @@ class Simulation:
         MuJoCoWarning
             If MuJoCo reported a warning or the state is not finite.
         """
-        from .fullbody import mujoco_warnings
-
         self._check_step()
         m, d, n = self.model, self.data, int(n)
         with mujoco_warnings():
@@ -159,8 +310,6 @@ class Simulation:
     def health_check(self) -> None:
         """Raise :class:`.fullbody.MuJoCoWarning` if MuJoCo warned or the state is not
         finite."""
-        from .fullbody import check_health
-
         check_health(self.data, advice=self.advice, ignore=self.ignore)
 
     # --- state out, by name -----------------------------------------------------------
@@ -309,82 +458,6 @@ def renormalise(model, a, b, c: float) -> None:
         y[:] = x + (y - x) * c
     b.time = a.time
     mujoco.mj_forward(model, b)
-
-
-def realization(knife: str, drive: str | None = None) -> tuple[str, str]:
-    """Check a ``(knife, drive)`` pair and default the drive (``prescribed`` for the ideal
-    knife, ``yoke`` for a physical one).
-
-    Raises
-    ------
-    ValueError
-        An unknown knife or drive, or a pair that cannot run (see :func:`.knives.check_knife`).
-    """
-    from .knives import check_knife
-
-    return knife, check_knife(knife, drive)
-
-
-def make_sim(params: SleighParams, *, knife: str = "ideal", drive: str | None = None,
-             steps_per_period: int | None = None, scene: bool = False,
-             knife_k: float | None = None, p0: float = 0.0, q0: float = 0.0,
-             tau0: float = 0.0, **settings) -> Simulation:
-    """The one factory: a (knife, drive) pair to its simulation, built and set at ``(p0, q0)``.
-
-    Parameters
-    ----------
-    params : SleighParams
-    knife : {"ideal", "damper", "skate", "wheel"}, keyword-only
-    drive : {"prescribed", "yoke"}, optional, keyword-only
-        Default ``prescribed`` for ``ideal``, ``yoke`` otherwise.
-    steps_per_period : int, optional, keyword-only
-        Steps per period of the drive (default: 400 for the ideal knife, the physical knife's
-        recommended :data:`.knives.DEFAULTS`).
-    scene : bool, keyword-only
-        Floor, lights and cameras for rendering (not with ``damper, prescribed``).
-    knife_k : float, optional, keyword-only
-        The damper's ``k`` or a contact's friction coefficient (shorthand for ``k=`` or
-        ``friction=``).
-    p0, q0, tau0 : float, keyword-only
-        Initial momenta and phase (eq 8).
-    **settings
-        A physical knife's settings (:class:`.knives.NativeModel`'s keywords: ``k``,
-        ``friction``, ``solref``, ``impratio``, ``noslip``, ``load``).
-
-    Returns
-    -------
-    Simulation
-
-    Raises
-    ------
-    ValueError
-        An unknown or impossible pair, settings the realization does not have or out of
-        range, parameters the MuJoCo model cannot hold.
-    """
-    from . import knives
-
-    drive = knives.check_knife(knife, drive, knife_k)
-    if knife_k is not None:
-        settings["k" if knife == "damper" else "friction"] = knife_k
-    if knife == "ideal":
-        from .fullbody import SleighModel, SleighSim
-
-        if settings:
-            raise ValueError("--knife-k needs a physical knife (damper, skate or wheel)")
-        sm = SleighModel(params, steps_per_period=steps_per_period or 400, scene=scene)
-        sim: Simulation = SleighSim(sm)
-    elif drive == "prescribed":
-        if scene:
-            raise ValueError("--drive prescribed with --knife damper cannot be rendered: use "
-                             "--drive yoke")
-        sim = knives.DamperSim(knives.damper_model(params, steps_per_period=steps_per_period,
-                                                   **settings))
-    else:
-        sim = knives.NativeSim(knives.NativeModel(params, knife,
-                                                  steps_per_period=steps_per_period,
-                                                  scene=scene, **settings))
-    sim.set_state(p0=p0, q0=q0, tau0=tau0)
-    return sim
 
 
 #: The columns of :func:`sample`.

@@ -56,7 +56,7 @@ class SegmentTask:
         Start at ``tau = 0``, on the attractor already.
     periods, steps_per_period : int
     knife, drive : str
-        The realization (:func:`.simulation.make_sim`).
+        The realization (:func:`.knives.make_sim`).
     settings : dict
         A physical knife's settings (``k``, ``friction``, ...).
     """
@@ -138,7 +138,7 @@ def fullbody_segment(task: SegmentTask) -> dict:
         contacts, once a period.
     """
     from .estimator import pair_lyapunov
-    from .simulation import make_sim
+    from .knives import make_sim
 
     A = make_sim(SleighParams(**task.params), knife=task.knife, drive=task.drive,
                  steps_per_period=task.steps_per_period, p0=task.p0, q0=task.q0,

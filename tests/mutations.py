@@ -63,6 +63,8 @@ def _m(name, what, path, old, new, *, first=(), regen=None, more=()):
 EQ12 = "sleigh_mj/kernels/eq12.py"
 FB = "sleigh_mj/fullbody.py"
 KN = "sleigh_mj/knives.py"
+SIM = "sleigh_mj/simulation.py"
+EST = "sleigh_mj/estimator.py"
 AV = "sleigh_mj/averaging.py"
 T_RED = "tests/test_reduced.py"
 T_CHAOS = "tests/test_chaos.py"
@@ -171,21 +173,19 @@ MUTATIONS: tuple[Mutation, ...] = (
        'spec.site("crank_pin").pos = [eps, 0.0, 0.0]', 'spec.site("crank_pin").pos = [1.01 * eps, 0.0, 0.0]',
        first=(f"{T_KN}::test_compiled_model_matches_params",)),
     _m("native_momentum", "native models' q read without the crank's spin", KN,
-       "return float(P @ e_xi), float(L[2] - spin)", "return float(P @ e_xi), float(L[2])",
+       'return self.sm.crank_inertia * self._v["theta"][0]', "return 0.0",
        first=(f"{T_KN}::test_fig2_twenty_periods_at_the_recommended_settings",)),
     # --- the two-trajectory exponent (statistics, full-body charts) --------------------
-    _m("renorm_statistics", "statistics: the perturbed run put back 1.1*D0 away", "sleigh_mj/statistics.py",
-       "B.set_state(p0=pa + (pb - pa) * D0 / d, q0=qa + (qb - qa) * D0 / d,",
-       "B.set_state(p0=pa + (pb - pa) * 1.1 * D0 / d, q0=qa + (qb - qa) * 1.1 * D0 / d,",
-       first=(f"{T_ST}::test_chaotic_attractor_fig10g_on_common_segments",)),
-    _m("renorm_full_state", "knives.renormalise: b <- a + 1.1*c*(b - a)", KN,
+    _m("renorm_pair", "pair_lyapunov: the perturbed run put back 1.1*D0 away", EST,
+       "Bs[i].renormalise(A[i], d0 / d)", "Bs[i].renormalise(A[i], 1.1 * d0 / d)",
+       first=(f"{T_ST}::test_chaotic_attractor_fig10g_on_common_segments",
+              f"{T_FBC}::test_fullbody_chart_exponents_agree_with_the_reduced_chart")),
+    _m("renorm_full_state", "renormalise: b <- a + 1.1*c*(b - a)", SIM,
        "y[:] = x + (y - x) * c", "y[:] = x + (y - x) * c * 1.1",
        first=(f"{T_KN}::test_renormalise_scales_the_full_state_separation",)),
-    _m("renorm_chart", "full-body charts: the perturbed run put back 1.1*D0 away",
-       "sleigh_mj/fullbody_charts.py",
-       "Bs[i].set_state(p0=pa + (pb - pa) * D0 / d, q0=qa + (qb - qa) * D0 / d,",
-       "Bs[i].set_state(p0=pa + (pb - pa) * 1.1 * D0 / d, q0=qa + (qb - qa) * 1.1 * D0 / d,",
-       first=(f"{T_FBC}::test_fullbody_chart_exponents_agree_with_the_reduced_chart",)),
+    _m("renorm_unaligned", "Simulation.renormalise: the pair's position and heading not aligned",
+       SIM, "        self.align(ref)\n        renormalise(", "        renormalise(",
+       first=(f"{T_ST}::test_periodic_window_same_cycle",)),
     _m("chart_exponent_scale", "full-body charts: the exponent scaled by 0.8",
        "sleigh_mj/fullbody_charts.py",
        "L1 = np.where(alive, logs / periods, np.nan)", "L1 = np.where(alive, 0.8 * logs / periods, np.nan)",
@@ -220,7 +220,7 @@ MUTATIONS: tuple[Mutation, ...] = (
        first=(f"{T_RED}::test_pq_and_z_forms_agree",)),
     # --- the comparisons themselves ---------------------------------------------------
     _m("crossval_metric", "cross-validation errors divided by 10 (a comparison that reads 0)",
-       "sleigh_mj/crossval.py",
+       KN,
        "return float(np.abs(a - b).max() / scale) if scale > 0",
        "return float(np.abs(a - b).max() / scale / 10) if scale > 0",
        first=(f"{T_CV}::test_regular_regime_100_periods",)),
@@ -239,12 +239,13 @@ MUTATIONS: tuple[Mutation, ...] = (
        "pair.friction = [f, f, 0, 0, 0] if",
        first=(f"{T_KN}::test_fig2_twenty_periods_at_the_recommended_settings",)),
     # --- the momenta read from MuJoCo (cross-validation) ------------------------------
-    _m("momentum_lever_arm", "fullbody.momenta: angular momentum with r x P reversed", FB,
-       "L = d.subtree_angmom[b] + np.cross(r, P)", "L = d.subtree_angmom[b] + np.cross(P, r)",
+    _m("momentum_lever_arm", "Simulation.momenta: angular momentum with r x P reversed", SIM,
+       "L = d.subtree_angmom[b] + np.cross(d.subtree_com[b] - d.site_xpos[sid], P)",
+       "L = d.subtree_angmom[b] + np.cross(P, d.subtree_com[b] - d.site_xpos[sid])",
        first=(T_CV,)),
-    _m("momentum_axis", "fullbody.momenta: p along the site's y axis mixed in", FB,
-       "e_xi = d.site_xmat[self.sm.ids[\"knife_site\"]].reshape(3, 3)[:, 0]",
-       "e_xi = d.site_xmat[self.sm.ids[\"knife_site\"]].reshape(3, 3)[:, 0] + 1e-3 * d.site_xmat[self.sm.ids[\"knife_site\"]].reshape(3, 3)[:, 1]",
+    _m("momentum_axis", "Simulation.momenta: p along the site's y axis mixed in", SIM,
+       "e_xi = d.site_xmat[sid].reshape(3, 3)[:, 0]",
+       "e_xi = d.site_xmat[sid].reshape(3, 3)[:, 0] + 1e-3 * d.site_xmat[sid].reshape(3, 3)[:, 1]",
        first=(T_CV,)),
 )
 
