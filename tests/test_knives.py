@@ -542,16 +542,14 @@ def test_a_sleigh_that_does_not_follow_is_never_said_to_hold(monkeypatch):
     # a sleigh that stays at rest is made here by stopping its drive: p error 1, never "holds"
     r = knives.validate(FIG2, "skate", periods=2)
     assert r["knife_verdict"] == "holds" and r["p_rel_err"] <= knives.FOLLOW_TOL
-    from sleigh_mj import crossval
-
-    real = crossval.sample  # the sampled run validate compares
+    real = knives.sample  # the sampled run validate compares
 
     def frozen(*a, **kw):
         out = real(*a, **kw)
         out["p"] = np.zeros_like(out["p"])
         return out
 
-    monkeypatch.setattr(crossval, "sample", frozen)
+    monkeypatch.setattr(knives, "sample", frozen)
     r = knives.validate(FIG2, "skate", periods=2)
     assert r["p_rel_err"] == pytest.approx(1.0)
     assert r["knife_verdict"].startswith("does not follow the reduced model (p error 1 > 0.5)")
