@@ -30,6 +30,7 @@ from __future__ import annotations
 import contextlib
 import math
 import os
+import dataclasses
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -265,7 +266,8 @@ def validate_statistics(params: SleighParams, *, p0: float = 0.5, q0: float = 0.
     if path is not None:
         import mujoco
 
-        st = store.SweepStore(path, {"command": "validate --statistics", "tasks": fb_tasks,
+        st = store.SweepStore(path, {"command": "validate --statistics",
+                                     "tasks": [dataclasses.asdict(t) for t in fb_tasks],
                                      "mujoco": mujoco.__version__},
                               what="statistics run", part="segment{:04d}.npz")
 

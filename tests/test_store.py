@@ -534,7 +534,7 @@ def test_statistics_resume_from_their_segments_and_refuse_another_run(tmp_path, 
     real, calls = statistics.fullbody_segment, []
 
     def flaky(task):
-        calls.append(task[1])
+        calls.append(task.p0)
         if len(calls) == 2:
             raise KeyboardInterrupt
         return real(task)
@@ -548,7 +548,7 @@ def test_statistics_resume_from_their_segments_and_refuse_another_run(tmp_path, 
                         capfd))
     assert "has an unfinished statistics run made with other arguments" in line, line
     assert files(tmp_path) == before
-    monkeypatch.setattr(statistics, "fullbody_segment", lambda t: calls.append(t[1]) or real(t))
+    monkeypatch.setattr(statistics, "fullbody_segment", lambda t: calls.append(t.p0) or real(t))
     code, o, err = cli(STATS + ["--out", out, "--json"], capfd)
     assert code == 0, err
     assert len(calls) == 2 + 7  # 8 segments: the first was kept
