@@ -412,10 +412,12 @@ def test_the_atomic_writer_gives_the_umask_mode_and_a_unique_name(tmp_path, monk
 # --- two identical runs at once ---------------------------------------------------------
 
 def test_two_runs_lock(tmp_path, capfd):
+    # 20000 periods: long in MuJoCo steps (which check for signals between samples), short
+    # in the reduced run computed first (one compiled call that a signal cannot interrupt)
     """The second of two identical studies is refused while the first runs, naming it; the
     first, stopped by SIGTERM, keeps its manifest and leaves no temporary file or lock."""
     out = tmp_path / "r.json"
-    argv = STUDY[:5] + ["--periods", "100000"] + STUDY[7:] + ["--out", str(out), "--json"]
+    argv = STUDY[:5] + ["--periods", "20000"] + STUDY[7:] + ["--out", str(out), "--json"]
     a = subprocess.Popen(PY + argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         lock = Path(str(out) + ".parts/lock")
