@@ -27,6 +27,7 @@ import numba as nb
 import numpy as np
 
 from . import kernels, limits
+from .errors import ArgumentError
 from .params import SleighParams
 
 __all__ = ["averaged_rhs", "averaged_rate", "averaged_steps", "integrate_averaged",
@@ -65,15 +66,17 @@ def averaged_steps(params: SleighParams) -> int:
 
     Raises
     ------
-    ValueError
-        If that is more than :data:`sleigh_mj.limits.MAX_STEPS`, saying what it would need.
+    ArgumentError
+        If that is more than :data:`sleigh_mj.limits.MAX_STEPS`, saying what it would need
+        (a ``ValueError`` naming ``nu1/nu3``).
     """
     rho = max(float(kernels.damping_rate(params)), averaged_rate(params))
     need = 2 * math.pi * rho / (kernels.H_RHO_MAX * 16)
     if not need <= limits.MAX_STEPS // 16:
-        raise ValueError(f"--nu1/--nu3: eq 18 is this stiff (rate {rho:.3g} per unit tau): "
-                         f"its RK4 would need {16 * need:.3g} steps a period, more than the "
-                         f"limit {limits.MAX_STEPS}; lower --nu1 or --nu3")
+        raise ArgumentError(("nu1", "nu3"),
+                            f"{{arg}}: eq 18 is this stiff (rate {rho:.3g} per unit tau): its "
+                            f"RK4 would need {16 * need:.3g} steps a period, more than the "
+                            f"limit {limits.MAX_STEPS}; lower {{arg0}} or {{arg1}}")
     return 16 * max(1, math.ceil(need))
 
 
@@ -148,19 +151,20 @@ def integrate_averaged(params: SleighParams, tau, p0: float = 0.0) -> np.ndarray
 
     Raises
     ------
-    ValueError
-        For bad ``tau`` or a run beyond the limits (:mod:`sleigh_mj.limits`).
+    ArgumentError
+        For bad ``tau`` or a run beyond the limits (:mod:`sleigh_mj.limits`); a
+        ``ValueError`` naming ``tau`` (or ``nu1/nu3``, from :func:`averaged_steps`).
     """
     tau = np.atleast_1d(np.asarray(tau, dtype=float))
     if tau.size == 0 or not np.isfinite(tau).all():
-        raise ValueError("tau must be finite, non-negative and increasing")
+        raise ArgumentError("tau", "{arg} must be finite, non-negative and increasing")
     steps = averaged_steps(params)
     sub = steps // 16
-    limits.check_work(float(tau[-1]) / (2 * np.pi) * steps, flags="--periods",
+    limits.check_work(float(tau[-1]) / (2 * np.pi) * steps, names="tau",
                       what="RK4 steps of eq 18", detail=f"{steps} a period")
     idx = np.rint(tau / (2 * np.pi / 16)).astype(np.int64)
     if (idx < 0).any() or (np.diff(idx) < 0).any():
-        raise ValueError("tau must be non-negative and increasing")
+        raise ArgumentError("tau", "{arg} must be non-negative and increasing")
     c = np.array([params.mu**2 * params.eps**2, params.s, params.D, params.J, params.nu1,
                   params.nu3])
     idx = idx * sub
@@ -192,12 +196,13 @@ def steady_momentum(params: SleighParams) -> float:
 
     Raises
     ------
-    ValueError
-        If ``nu1 == 0`` (no friction: the momentum grows without bound).
+    ArgumentError
+        If ``nu1 == 0`` (no friction: the momentum grows without bound; a ``ValueError``
+        naming ``nu1``).
     """
     if params.nu1 <= 0:
-        raise ValueError("--nu1 must be > 0 for a steady momentum (eq 22); without friction "
-                         "p grows like tau**(1/3)")
+        raise ArgumentError("nu1", "{arg} must be > 0 for a steady momentum (eq 22); without "
+                            "friction p grows like tau**(1/3)")
     J2, D2 = params.J**2, params.D**2
     rhs = 0.5 * params.mu**2 * params.eps**2 * params.s * (params.D * params.s - params.J) / params.nu1
     if D2 == 0.0:

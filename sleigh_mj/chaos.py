@@ -31,6 +31,7 @@ import numpy as np
 
 from . import kernels as K
 from . import limits, reduced
+from .errors import ArgumentError
 from .params import SleighParams
 
 __all__ = ["monodromy", "monodromy_batch", "eq24_params", "multipliers", "lyapunov",
@@ -138,9 +139,7 @@ def monodromy(params: SleighParams, p: float = 0.0, q: float = 0.0, *, tau0: flo
     steps = K.resolve_steps(steps, prm)
     r = monodromy_batch(prm[:, None], float(p), float(q), tau0=tau0, steps=steps)
     if not r["finite"][0]:  # no matrix to report: an identity or NaN would be nonsense
-        from .reduced import DivergenceError
-
-        raise DivergenceError(f"the orbit escapes (|p| or |z| > {K.P_ESCAPE:g}) or overflows "
+        raise reduced.DivergenceError(f"the orbit escapes (|p| or |z| > {K.P_ESCAPE:g}) or overflows "
                               "within the period: no monodromy matrix")
     ev = r["multipliers"][0]
     return {"matrix": r["matrix"][0], "multipliers": ev,
@@ -254,8 +253,9 @@ def lyapunov_batch(prms, p0, q0, *, transient: int = 1000, periods: int = 1000,
 
     Raises
     ------
-    ValueError
-        For bad counts or shapes, or a run beyond :data:`sleigh_mj.limits.MAX_RK_STEPS`.
+    ArgumentError
+        For bad counts or shapes, or a run beyond :data:`sleigh_mj.limits.MAX_RK_STEPS`
+        (a ``ValueError`` naming the argument).
     """
     transient = K.check_count(transient, 0, "transient")
     nb_ = K.check_count(batches, 2, "batches")
@@ -263,7 +263,7 @@ def lyapunov_batch(prms, p0, q0, *, transient: int = 1000, periods: int = 1000,
     periods = per_batch * nb_
     b = K.prepare(prms, p0, q0, tau0=tau0, steps=steps)
     B, prms, p, z, alive = b.size, b.prms, b.p, b.z, b.alive
-    limits.check_run(transient + periods, b.steps, B, flags="--transient/--periods")
+    limits.check_run(transient + periods, b.steps, B, names=("transient", "periods"))
     tS, tC, tI = b.tS, b.tC, b.tI
     warm = min(int(transient), 50)
     for m in limits.segments(transient - warm, B):  # segments: signals are handled
@@ -377,16 +377,16 @@ def kaplan_yorke(exponents) -> float:
 
     Raises
     ------
-    ValueError
-        Unless ``exponents`` holds exactly two real numbers.
+    ArgumentError
+        Unless ``exponents`` holds exactly two real numbers (a ``ValueError``).
     """
     try:
         e = np.asarray(exponents, dtype=np.float64).ravel()
     except (TypeError, ValueError):
         e = None
     if e is None or e.size != 2 or np.ndim(exponents) != 1:
-        raise ValueError(f"exponents must be the two exponents (L1, L2) of the 2-D map, "
-                         f"got {exponents!r}")
+        raise ArgumentError("exponents", f"{{arg}} must be the two exponents (L1, L2) of the "
+                            f"2-D map, got {exponents!r}")
     L1, L2 = sorted((float(e[0]), float(e[1])), reverse=True)
     if math.isnan(L1) or math.isnan(L2):
         return math.nan
@@ -633,13 +633,13 @@ def attractor_tails(prms: np.ndarray, p, q, *, steps: int | None = None) -> tupl
     """
     prms = K.check_prms(prms)
     B = prms.shape[1]
-    p, q = K.check_starts(p, B, name="p0"), K.check_starts(q, B, name="q0")
+    p, q = K.check_starts(p, B, name="p"), K.check_starts(q, B, name="q")
     # orbits that already escaped (frozen beyond P_ESCAPE, or non-finite) are not iterated
     bad = ~(np.isfinite(p) & np.isfinite(q)) | (np.abs(p) >= K.P_ESCAPE) | \
         (np.abs(q) >= K.P_ESCAPE)
     steps = K.resolve_steps(steps, prms)  # one step count for the whole batch, as before
     limits.check_run(ATTRACTOR_TAIL - 1, steps, B)
-    limits.check_memory(16.0 * ATTRACTOR_TAIL * B, flags="--periods")
+    limits.check_memory(16.0 * ATTRACTOR_TAIL * B, names="prms")  # B, its columns
     pts = np.empty((ATTRACTOR_TAIL, 2, B))
     alive = np.empty(B, dtype=bool)
     p0, q0 = np.where(bad, 0.0, p), np.where(bad, 0.0, q)
@@ -729,7 +729,8 @@ def identify_attractors(tails: np.ndarray, exponents: np.ndarray, stderr: np.nda
 
     tails = np.asarray(tails)
     if tails.ndim != 3 or tails.shape[1] != 2:
-        raise ValueError(f"tails must have shape (M, 2, B), got shape {tails.shape}")
+        raise ArgumentError("tails", f"{{arg}} must have shape (M, 2, B), got shape "
+                            f"{tails.shape}")
     M, _, B = tails.shape
     exponents, stderr = np.asarray(exponents), np.asarray(stderr)
     escaped = np.asarray(escaped)
@@ -737,8 +738,8 @@ def identify_attractors(tails: np.ndarray, exponents: np.ndarray, stderr: np.nda
                            ("escaped", escaped, (B,))) + \
             ((("codes", np.asarray(codes), (B,)),) if codes is not None else ()):
         if a.shape != shape:
-            raise ValueError(f"{name} must have shape {shape} (B = {B} orbits, from tails), "
-                             f"got shape {a.shape}")
+            raise ArgumentError(name, f"{{arg}} must have shape {shape} (B = {B} orbits, "
+                                f"from tails), got shape {a.shape}")
     if codes is None:
         codes = classify_batch(tails, exponents, escaped)
     labels = np.full(B, -1, dtype=np.int64)
@@ -932,25 +933,26 @@ def lyapunov_ensemble(params: SleighParams, p0: float = 0.0, q0: float = 0.0, *,
     """
     starts, transient, periods = int(starts), int(transient), int(periods)
     if starts < 1:
-        raise ValueError(f"--starts must be an integer >= 1, got {starts}")
+        raise ArgumentError("starts", f"{{arg}} must be an integer >= 1, got {starts}")
     if not (math.isfinite(spread) and 0.0 <= spread <= MAX_START_SPREAD) or \
             (starts > 1 and spread <= 0.0):
-        raise ValueError(f"--start-spread must be a finite number with 0 < R <= "
-                         f"{MAX_START_SPREAD:g}, got {spread}")
+        raise ArgumentError("spread", f"{{arg}} must be a finite number with 0 < R <= "
+                            f"{MAX_START_SPREAD:g}, got {spread}")
     if origin not in ENSEMBLE_ORIGINS:
-        raise ValueError(f"--start-from must be one of {', '.join(ENSEMBLE_ORIGINS)}, "
-                         f"got {origin!r}")
+        raise ArgumentError("origin", f"{{arg}} must be one of "
+                            f"{', '.join(ENSEMBLE_ORIGINS)}, got {origin!r}")
     if transient < 0:
-        raise ValueError(f"--transient must be >= 0, got {transient}")
+        raise ArgumentError("transient", f"{{arg}} must be >= 0, got {transient}")
     if periods < 2:
-        raise ValueError(f"--periods must be >= 2, got {periods}")
+        raise ArgumentError("periods", f"{{arg}} must be >= 2, got {periods}")
     prm = K.pack(params)
     steps = K.resolve_steps(steps, prm)
     # the whole run before any of it: the centre's transient, every start's transient,
     # periods and tail, and the labels
-    limits.check_work(float(transient if origin == "attractor" else 0) * steps, flags="--transient")
+    limits.check_work(float(transient if origin == "attractor" else 0) * steps,
+                      names="transient")
     limits.check_run(transient + periods + ATTRACTOR_TAIL - 1, steps, starts,
-                     flags="--starts/--transient/--periods", labelled=True)
+                     names=("starts", "transient", "periods"), labelled=True)
     centre = np.array([float(p0), float(q0)])
     if origin == "attractor":
         end, alive = reduced.poincare_batch(prm[:, None], [centre[0]], [centre[1]],

@@ -10,6 +10,16 @@ written.  A failure during the run (escape, MuJoCo instability, a write that
 fails at the end) exits with status 1 and one line; SIGINT exits with 130 and
 SIGTERM with 143, temporary files removed.  Negative numbers, ``-inf`` and
 ``-nan`` are taken as values (``--a -inf`` is then refused by the range).
+
+Errors (:mod:`sleigh_mj.errors`): the library names its Python arguments, never flags.
+This module alone translates: :data:`ARG_FLAGS` is the one table from a Python argument
+(per command where one argument has another flag, e.g. ``spread`` -> ``--start-spread``
+in ``lyapunov``) to its flag, and an :class:`~sleigh_mj.errors.ArgumentError` is printed
+with its arguments written as those flags (an argument the command has no flag for keeps
+its Python name); a ``ValueError`` whose text names flags itself (older library texts
+start with ``--flag``) is printed as it is.  :data:`EXIT_STATUS` is the one table from
+the type of a failure to the exit status (2 bad input, 1 runtime failure, 130/143 the
+signals) and the form of its line.
 """
 
 from __future__ import annotations
@@ -29,6 +39,7 @@ import sleigh_mj
 
 from . import _io, averaging, kernels, reduced
 from . import render as _render  # (sets MUJOCO_GL=egl unless set: headless)
+from .errors import ArgumentError, ModelError, RenderError, SimulationError
 from .chaos import ENSEMBLE_ORIGINS, MAX_START_SPREAD
 from .charts import CHART_KINDS
 from .executor import MAX_WORKERS
@@ -38,22 +49,39 @@ from .params import PARAM_NAMES, PARAM_RANGES, PRESET_NOTES, PRESETS, SleighPara
 __all__ = ["main"]
 
 
-class _SimulationError(RuntimeError):
-    """Stand-in until the MuJoCo layer is imported (keeps `presets` free of mujoco)."""
-
-
-def _simulation_errors():
-    global _SimulationError
-    try:
-        from .fullbody import MuJoCoWarning
-
-        _SimulationError = MuJoCoWarning
-    except ImportError:  # pragma: no cover
-        pass
-
-
 class UsageError(Exception):
     """Bad command-line input: exit status 2, one line."""
+
+
+#: The one table from a Python argument, as the library's :class:`ArgumentError` names it,
+#: to the command-line flag that gives it: ``name`` for every command that has the flag,
+#: ``(command, name)`` where one command gives the argument by another flag.  An argument a
+#: command has no flag for keeps its Python name in the message (tests/test_errors.py
+#: checks that the library's names are all here or library-only).
+ARG_FLAGS = {
+    **{n: f"--{n}" for n in PARAM_NAMES},  # SleighParams' fields
+    "name": "--preset",  # params.preset(name)
+    "p0": "--p0", "q0": "--q0",
+    "periods": "--periods", "transient": "--transient", "samples": "--samples",
+    "steps_per_period": "--steps-per-period", "starts": "--starts", "seed": "--seed",
+    "keep": "--keep", "lyap_periods": "--lyap-periods", "threads": "--threads",
+    "workers": "--workers", "scheduler": "--scheduler",
+    "knife": "--knife", "knife_k": "--knife-k", "drive": "--drive", "sweep": "--sweep",
+    "vary": "--vary", "kind": "--kind", "engine": "--engine",
+    "fps": "--fps", "frames_per_period": "--frames-per-period", "width": "--width",
+    "height": "--height", "camera": "--camera", "out": "--out", "png": "--png",
+    "only": "--only", "out_dir": "--out-dir",
+    ("chart", "x"): "--x", ("chart", "y"): "--y",
+    ("lyapunov", "spread"): "--start-spread",  # chaos.lyapunov_ensemble(spread=)
+    ("lyapunov", "origin"): "--start-from",  # chaos.lyapunov_ensemble(origin=)
+    ("momentum", "n"): "--periods",  # reduced.final_point(n=periods)
+    ("momentum", "tau"): "--periods",  # averaging.integrate_averaged(tau=[2 pi periods])
+    ("validate", "n"): "--transient",  # statistics: reduced.poincare_map(n=transient)
+}
+
+#: Samples a period that ``validate`` and ``realize`` compare at (``crossval.validate``'s
+#: and ``knives.validate``'s default): their ``--steps-per-period`` must be a multiple.
+VALIDATE_SAMPLES = 16
 
 
 # A value that starts with "-" and reads as a number (-1, -1e5, -.5, -inf, -nan) is a value.
@@ -248,7 +276,7 @@ def cmd_momentum(args):
         averaging.averaged_steps(prm)
         note = None
     except ValueError as e:
-        note = str(e).split(": ", 1)[-1]
+        note = _message(e, "momentum").split(": ", 1)[-1]
     p_num = reduced.final_point(prm, 0.0, 0.0, args.periods)[0]  # streams: holds no history
     p_avg = math.nan if note else float(averaging.integrate_averaged(prm, [tau_end])[0])
     if note is None and not math.isfinite(p_avg):
@@ -272,9 +300,22 @@ def cmd_momentum(args):
               f"conditions 19 {'hold' if out['accelerating'] else 'fail'}")
 
 
+def _check_compared_steps(args) -> None:
+    """``--steps-per-period`` of ``validate`` and ``realize``: a multiple of the
+    :data:`VALIDATE_SAMPLES` samples a period they compare at (the library would refuse it
+    naming its ``samples``, which these commands take no flag for)."""
+    n = args.steps_per_period
+    if n is not None and n % VALIDATE_SAMPLES:
+        raise UsageError(f"sleigh-mj {args.command}: --steps-per-period must be a multiple of "
+                         f"{VALIDATE_SAMPLES} (the samples a period the comparison records), "
+                         f"got {n}")
+
+
 def cmd_validate(args):
     from . import crossval
 
+    if not args.statistics:
+        _check_compared_steps(args)
     if args.statistics:
         from . import statistics
 
@@ -342,6 +383,7 @@ def _print_knife(out):
 def cmd_realize(args):
     from . import knives
 
+    _check_compared_steps(args)
     prm = params_from(args) if (args.preset or any(getattr(args, n) is not None
                                                    for n in PARAM_NAMES)) else None
     out = knives.realize(args.knife, args.sweep, params=prm, periods=args.periods,
@@ -912,6 +954,7 @@ def main(argv=None) -> int:
 
 def _main(parser, argv) -> int:
     name = f"sleigh-mj {argv[0]}" if argv and not argv[0].startswith("-") else "sleigh-mj"
+    command = argv[0] if argv and not argv[0].startswith("-") else None
     try:
         args = parser.parse_args(argv)
         args.command_line = _io.command_line(["sleigh-mj"] + argv)
@@ -919,56 +962,123 @@ def _main(parser, argv) -> int:
         if args.func in (cmd_simulate, cmd_validate, cmd_realize, cmd_chart, cmd_render,
                          cmd_figures, cmd_bench):  # MuJoCo refuses a bad MUJOCO_GL at import
             _render.check_backend(rendering=args.func is cmd_render)
-        if args.func in (cmd_simulate, cmd_validate, cmd_render, cmd_figures, cmd_bench):
-            _simulation_errors()  # MuJoCo's errors, imported only where MuJoCo may run
         if getattr(args, "func", None) is cmd_validate and args.periods is None:
             args.periods = 2000 if args.statistics else 100
         args.func(args)
-    except UsageError as e:
-        print(str(e), file=sys.stderr)
-        return 2
     except SystemExit as e:  # --version, --help: printed, status 0
         return e.code if isinstance(e.code, int) else 0
-    except ValueError as e:
-        print(f"{name}: {_one_line(e)}", file=sys.stderr)
-        return 2
-    except (reduced.DivergenceError, _SimulationError, _render.RenderError) as e:
-        print(f"{name}: error: {_one_line(e)}", file=sys.stderr)
-        return 1
-    except _io.Terminated:
-        print(f"{name}: terminated (SIGTERM); temporary files removed, finished work is kept, "
-              "rerun to resume", file=sys.stderr)
-        return 143
-    except BrokenProcessPool:
-        print(f"{name}: error: a worker process died; finished chunks are kept, rerun the "
-              "same command to resume", file=sys.stderr)
-        return 1
-    except KeyboardInterrupt:
-        print(f"{name}: interrupted; finished work is kept, rerun to resume", file=sys.stderr)
-        return 130
-    except MemoryError:
-        print(f"{name}: error: out of memory; lower --periods or the grid's counts",
-              file=sys.stderr)
-        return 1
-    except BrokenPipeError:  # e.g. `sleigh-mj presets | head`
-        try:
-            sys.stdout = open(os.devnull, "w")  # no second error when Python flushes stdout
-        except OSError:  # pragma: no cover
-            pass
-        sys.stderr.close()
-        return 0
-    except OSError as e:  # a write that fails at the end (disk full): no partial file is left
-        what = f" {e.filename}" if e.filename else ""
-        print(f"{name}: error: cannot write{what}: {e.strerror or _one_line(e)}",
-              file=sys.stderr)
-        return 1
+    except BaseException as e:
+        row = _exit_row(e)
+        if row is None:
+            raise  # a bug, not a failure the command line knows: the traceback
+        status, line = row[1], row[2](e, name, command)
+        if line is None:  # BrokenPipeError, e.g. `sleigh-mj presets | head`
+            try:
+                sys.stdout = open(os.devnull, "w")  # no second error when Python flushes
+            except OSError:  # pragma: no cover
+                pass
+            sys.stderr.close()
+        else:
+            print(line, file=sys.stderr)
+        return status
     return 0
+
+
+def _flag_table() -> dict:
+    """``{command: set of its option strings}`` (built once)."""
+    if not _OPTIONS:
+        sub = next(a for a in build_parser()._actions
+                   if isinstance(a, argparse._SubParsersAction))
+        for cmd, p in sub.choices.items():
+            _OPTIONS[cmd] = {o for a in p._actions for o in a.option_strings}
+    return _OPTIONS
+
+
+_OPTIONS: dict = {}
+
+
+def flag_of(command: str | None, arg: str) -> str | None:
+    """The flag that gives the Python argument ``arg`` in ``command`` (:data:`ARG_FLAGS`),
+    or None where the command has no such flag."""
+    flag = ARG_FLAGS.get((command, arg)) or ARG_FLAGS.get(arg)
+    return flag if flag in _flag_table().get(command, ()) else None
+
+
+def _message(e: BaseException, command: str | None) -> str:
+    """An error's text as the command line says it: an :class:`ArgumentError`'s arguments
+    written as ``command``'s flags; a library text that quotes one (a ``ValueError`` raised
+    while handling it, whose text contains it) with the quoted part so written; any other
+    text as it is."""
+    if isinstance(e, ArgumentError):
+        return e.text(lambda arg: flag_of(command, arg))
+    text = str(e)
+    inner = e.__cause__ or e.__context__
+    if isinstance(e, ValueError) and isinstance(inner, ArgumentError) and str(inner) in text:
+        return text.replace(str(inner), _message(inner, command))
+    return text
+
+
+def _said(e, name, command):
+    return f"{name}: {_one_line_text(_message(e, command), e)}"
+
+
+def _failed(e, name, command):
+    return f"{name}: error: {_one_line_text(_message(e, command), e)}"
+
+
+def _cannot_write(e, name, command):  # a write that fails at the end: no partial file left
+    what = f" {e.filename}" if e.filename else ""
+    return f"{name}: error: cannot write{what}: {e.strerror or _one_line(e)}"
+
+
+#: The one table from the type of a failure to the exit status and its line on stderr
+#: (``(type, status, line(error, "sleigh-mj CMD", CMD))``; the first row whose type
+#: matches wins; a type written ``"module:Name"`` matches once that module is loaded, so
+#: that commands which never run MuJoCo never import it).  Bad input exits 2, a failure
+#: during the run 1; an exception of no row is a bug and keeps its traceback.
+EXIT_STATUS = (
+    (UsageError, 2, lambda e, name, cmd: str(e)),  # argparse and this module's own checks
+    (ArgumentError, 2, _said),  # a library argument out of range, named by its flag
+    (ValueError, 2, _said),  # older library texts naming the flag; SchedulerError
+    (SimulationError, 1, _failed),  # an escaping orbit (DivergenceError)
+    ("sleigh_mj.fullbody:MuJoCoWarning", 1, _failed),  # MuJoCo instability, ConstraintLost
+    (RenderError, 1, _failed),
+    (ModelError, 1, _failed),  # a model the code cannot run as configured
+    (_io.Terminated, 143, lambda e, name, cmd: f"{name}: terminated (SIGTERM); temporary "
+     "files removed, finished work is kept, rerun to resume"),
+    (BrokenProcessPool, 1, lambda e, name, cmd: f"{name}: error: a worker process died; "
+     "finished chunks are kept, rerun the same command to resume"),
+    (KeyboardInterrupt, 130, lambda e, name, cmd: f"{name}: interrupted; finished work is "
+     "kept, rerun to resume"),
+    (MemoryError, 1, lambda e, name, cmd: f"{name}: error: out of memory; lower --periods "
+     "or the grid's counts"),
+    (BrokenPipeError, 0, lambda e, name, cmd: None),  # stdout closed early: not a failure
+    (OSError, 1, _cannot_write),  # errors.WriteError and the OSError of a failed write
+)
+
+
+def _exit_row(e: BaseException):
+    """The row of :data:`EXIT_STATUS` for ``e``, or None."""
+    for row in EXIT_STATUS:
+        kind = row[0]
+        if isinstance(kind, str):
+            module, _, attr = kind.partition(":")
+            kind = getattr(sys.modules.get(module), attr, None)
+            if kind is None:
+                continue
+        if isinstance(e, kind):
+            return row
+    return None
 
 
 def _one_line(e) -> str:
     """An exception's message on one line (the first, for multi-line library texts)."""
-    text = str(e).strip().splitlines()
-    return " ".join(text[0].split()) if text else type(e).__name__
+    return _one_line_text(str(e), e)
+
+
+def _one_line_text(text: str, e) -> str:
+    lines = text.strip().splitlines()
+    return " ".join(lines[0].split()) if lines else type(e).__name__
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -3,13 +3,16 @@
 No equation of the paper is implemented here.  Every long command estimates, at
 its entry and in O(1) Python, what it will need -- Runge-Kutta steps of eq 12,
 MuJoCo steps, bytes held in memory, video frames -- and refuses with one line
-naming the flag and the limit when that is more than the limits below (the
-README's table "Limits" lists the same numbers).  The limits are far above every
+naming the arguments that set the work and the limit when that is more than the
+limits below (an :class:`~sleigh_mj.errors.ArgumentError`; the command line names
+the flags instead; the README's table "Limits" lists the same numbers).  The limits are far above every
 run of the paper (the paper-resolution figure run needs at most about 1e10
 Runge-Kutta steps in one chart) and below what would exhaust a workstation.
 """
 
 from __future__ import annotations
+
+from .errors import ArgumentError
 
 __all__ = ["MAX_STEPS", "MAX_RK_STEPS", "MAX_MUJOCO_STEPS_PER_PERIOD", "MAX_MUJOCO_STEPS",
            "MAX_BYTES", "MAX_FRAMES", "check_work", "check_run", "check_memory", "size_text",
@@ -51,46 +54,67 @@ def size_text(nbytes: float) -> str:
     return f"{v:.3g} EiB"  # pragma: no cover
 
 
-def check_work(total: float, *, flags: str, what: str = "Runge-Kutta steps",
-               limit: float = MAX_RK_STEPS, detail: str = "") -> None:
+def _refuse(names, flags, text: str) -> None:
+    """Raise the refusal ``"{who}: {text}; lower {who}"``: an :class:`ArgumentError` naming
+    the Python arguments ``names`` (a name, ``"a/b"`` or a tuple), or, from a caller that
+    still passes ``flags=`` (command-line flags such as ``"--periods"``), a plain
+    ``ValueError`` with those flags written as given."""
+    if names is None and flags is None:
+        names = ("periods",)
+    if names is not None:
+        names = tuple(names.split("/")) if isinstance(names, str) else tuple(names)
+        raise ArgumentError(names, f"{{arg}}: {text}; lower {{arg}}")
+    raise ValueError(f"{flags}: {text}; lower {flags}")
+
+
+def check_work(total: float, *, names=None, what: str = "Runge-Kutta steps",
+               limit: float = MAX_RK_STEPS, detail: str = "", flags: str | None = None) -> None:
     """Refuse a run that needs more than ``limit`` units of work.
 
     Parameters
     ----------
     total : float
         The estimate (a float: products of huge counts must not overflow).
-    flags : str
-        The flags that set the work, named in the message (``"--periods"``).
+    names : str or tuple of str
+        The Python arguments that set the work, named in the message (``"periods"``,
+        ``("transient", "periods")`` or ``"transient/periods"``); default ``"periods"``.
     what : str
         The unit of work.
     detail : str
         How the estimate is made up, e.g. ``"64 steps a period"``.
+    flags : str, optional
+        Instead of ``names``: command-line flags (``"--periods"``), for callers that
+        name flags themselves; the refusal is then a plain ``ValueError`` with them.
 
     Raises
     ------
-    ValueError
-        ``"{flags}: the run needs N {what} (detail), more than the limit L; lower {flags}"``.
+    ArgumentError
+        ``"{names}: the run needs N {what} (detail), more than the limit L; lower {names}"``
+        (``names`` joined by ``/``; a ``ValueError``).
     """
     if not float(total) <= limit:
         d = f" ({detail})" if detail else ""
-        raise ValueError(f"{flags}: the run needs {float(total):.3g} {what}{d}, more than the "
-                         f"limit {limit:.3g}; lower {flags}")
+        _refuse(names, flags, f"the run needs {float(total):.3g} {what}{d}, more than the "
+                f"limit {limit:.3g}")
 
 
-def check_memory(nbytes: float, *, flags: str, limit: float = MAX_BYTES) -> None:
-    """Refuse a run that would hold more than ``limit`` bytes (same message form)."""
+def check_memory(nbytes: float, *, names=None, limit: float = MAX_BYTES,
+                 flags: str | None = None) -> None:
+    """Refuse a run that would hold more than ``limit`` bytes (same message form and
+    arguments as :func:`check_work`)."""
     if not float(nbytes) <= limit:
-        raise ValueError(f"{flags}: the run needs {size_text(nbytes)} of memory, more than the "
-                         f"limit {size_text(limit)}; lower {flags}")
+        _refuse(names, flags, f"the run needs {size_text(nbytes)} of memory, more than the "
+                f"limit {size_text(limit)}")
 
 
-def check_run(periods: float, steps: int, orbits: float = 1, *, flags: str = "--periods",
-              labelled: bool = False) -> None:
+def check_run(periods: float, steps: int, orbits: float = 1, *, names=None,
+              labelled: bool = False, flags: str | None = None) -> None:
     """Refuse a run of eq 12 of more than :data:`MAX_RK_STEPS` Runge-Kutta steps
     (``periods*steps*orbits``, and :data:`LABEL_STEPS` an orbit where the orbits are then
-    ``labelled`` by their attractors)."""
+    ``labelled`` by their attractors); ``names`` (default ``"periods"``) and ``flags`` as
+    for :func:`check_work`."""
     total = float(periods) * steps * orbits + (float(LABEL_STEPS) * orbits if labelled else 0.0)
-    check_work(total, flags=flags,
+    check_work(total, names=names, flags=flags,
                detail=f"{steps} a period" + (f", {orbits:.3g} orbits" if orbits > 1 else "")
                + (f", {LABEL_STEPS} an orbit for its attractor's label" if labelled else ""))
 

@@ -11,6 +11,8 @@ from __future__ import annotations
 import dataclasses
 import math
 
+from .errors import ArgumentError
+
 __all__ = ["SleighParams", "PRESETS", "PRESET_NOTES", "preset", "PARAM_NAMES", "PARAM_RANGES",
            "PARAM_SYMBOLS", "PARAM_LIMITS", "MUJOCO_LIMITS", "range_text", "in_range"]
 
@@ -66,9 +68,10 @@ def _check(name: str, value: float) -> float:
     try:
         v = float(value)
     except (TypeError, ValueError, OverflowError):
-        raise ValueError(f"--{name} must be a number ({PARAM_RANGES[name]}), got {value!r}") from None
+        raise ArgumentError(name, f"{{arg}} must be a number ({PARAM_RANGES[name]}), "
+                            f"got {value!r}") from None
     if not in_range(name, v):
-        raise ValueError(f"--{name} must satisfy {PARAM_RANGES[name]}, got {value!r}")
+        raise ArgumentError(name, f"{{arg}} must satisfy {PARAM_RANGES[name]}, got {value!r}")
     return v
 
 
@@ -95,10 +98,10 @@ class SleighParams:
 
     Raises
     ------
-    ValueError
+    ArgumentError
         If a value is not finite or out of its range (:data:`PARAM_LIMITS`: lengths
         and ``I0`` within 1e6, frictions in ``0..1e6``); the message names the
-        command-line flag and the allowed range.
+        parameter and the allowed range (a ``ValueError``).
     """
 
     mu: float = 0.2
@@ -190,10 +193,12 @@ def preset(name: str) -> SleighParams:
 
     Raises
     ------
-    ValueError
-        If ``name`` is not a preset; the message lists the allowed names.
+    ArgumentError
+        If ``name`` is not a preset (a ``ValueError`` naming ``name``); the message lists
+        the allowed names.
     """
     try:
         return PRESETS[name]
     except KeyError:
-        raise ValueError(f"--preset must be one of {', '.join(PRESETS)}; got {name!r}") from None
+        raise ArgumentError("name", f"{{arg}} must be one of {', '.join(PRESETS)}; "
+                            f"got {name!r}") from None

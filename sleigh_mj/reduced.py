@@ -36,6 +36,7 @@ import numpy as np
 
 from . import kernels as K
 from . import limits
+from .errors import ArgumentError, DivergenceError
 from .params import SleighParams
 
 __all__ = [
@@ -53,10 +54,6 @@ __all__ = [
     "Trajectory",
     "DivergenceError",
 ]
-
-
-class DivergenceError(RuntimeError):
-    """A trajectory left every bounded region (``|p|`` or ``|z|`` > ``P_ESCAPE``) or became NaN."""
 
 
 def _flow(tau, p, q, params: SleighParams):
@@ -143,15 +140,16 @@ def rhs_pq(tau: float, y, params: SleighParams) -> np.ndarray:
 
     Raises
     ------
-    ValueError
-        Unless ``y`` is two real numbers.
+    ArgumentError
+        Unless ``y`` is two real numbers (a ``ValueError``).
     """
     try:
         a = None if np.iscomplexobj(y) else np.asarray(y, dtype=np.float64)
     except (TypeError, ValueError):
         a = None
     if a is None or a.shape != (2,):
-        raise ValueError(f"y must be [p, q], two real numbers (shape (2,)), got {y!r}")
+        raise ArgumentError("y", f"{{arg}} must be [p, q], two real numbers (shape (2,)), "
+                            f"got {y!r}")
     f = _flow(tau, float(a[0]), float(a[1]), params)
     return np.array([float(f[2]), float(f[4])])
 
@@ -203,7 +201,7 @@ def poincare_batch(prms, p0, q0, *, periods: int, tau0: float = 0.0, steps: int 
     b = K.prepare(prms, p0, q0, tau0=tau0, steps=steps)
     limits.check_run(n, b.steps, b.size)
     if keep:
-        limits.check_memory(16.0 * (n + 1) * b.size, flags="--periods")
+        limits.check_memory(16.0 * (n + 1) * b.size, names="periods")
     out = np.empty((n + 1, 2, b.size) if keep else (0, 2, b.size))
     # in segments (the same numbers: each period is complete in itself), so that a
     # signal is handled within a segment
@@ -245,12 +243,13 @@ def poincare_map(params: SleighParams, p0: float, q0: float, n: int, *, tau0: fl
     ndarray, shape (n + 1, 2)
         ``[p_k, q_k]`` for ``k = 0..n`` (fewer rows if truncated).
     """
-    n = K.check_count(n, 0, "periods")
+    n = K.check_count(n, 0, "n")
     if on_escape not in ("raise", "truncate"):
-        raise ValueError(f"on_escape must be 'raise' or 'truncate', got {on_escape!r}")
+        raise ArgumentError("on_escape", f"{{arg}} must be 'raise' or 'truncate', "
+                            f"got {on_escape!r}")
     steps = K.resolve_steps(steps, params)
-    limits.check_run(n, steps)
-    limits.check_memory(16.0 * (n + 1), flags="--periods")
+    limits.check_run(n, steps, names="n")
+    limits.check_memory(16.0 * (n + 1), names="n")
     pts, alive = poincare_batch(K.pack(params)[:, None], float(p0), float(q0), periods=int(n),
                                 tau0=tau0, steps=steps)
     out = pts[:, :, 0]
@@ -283,7 +282,7 @@ def final_point(params: SleighParams, p0: float, q0: float, n: int, *, tau0: flo
     DivergenceError
         If the orbit escapes.
     """
-    n = K.check_count(n, 0, "periods")
+    n = K.check_count(n, 0, "n")
     pq, alive = poincare_batch(K.pack(params)[:, None], float(p0), float(q0), periods=n,
                                tau0=tau0, steps=steps, keep=False)
     p, q = float(pq[0, 0]), float(pq[1, 0])
@@ -358,11 +357,11 @@ def trajectory(params: SleighParams, p0: float = 0.0, q0: float = 0.0, periods: 
     tau0 = K.check_tau0(tau0)
     steps = K.resolve_steps(steps, params)
     if int(samples) != samples or samples < 2 or samples % 2 or steps % samples:
-        raise ValueError(f"--samples must divide the {steps} Runge-Kutta steps of a period "
-                         f"({sample_counts(steps)}), got {samples}")
+        raise ArgumentError("samples", f"{{arg}} must divide the {steps} Runge-Kutta steps "
+                            f"of a period ({sample_counts(steps)}), got {samples}")
     limits.check_run(periods, steps)
     # the kernel's (m, 5) array and the nine result columns
-    limits.check_memory(8.0 * 14 * (periods * samples + 1), flags="--periods")
+    limits.check_memory(8.0 * 14 * (periods * samples + 1), names="periods")
     prm = K.pack(params)
     z0 = float(K.z_of_q(math.sin(tau0), p0, q0, prm))
     Y0 = np.array([p0, z0, x0, y0, phi0], dtype=float)

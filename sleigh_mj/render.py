@@ -31,6 +31,7 @@ if os.environ["MUJOCO_GL"] in ("egl", "osmesa"):  # PyOpenGL must agree with MuJ
 import numpy as np  # noqa: E402
 
 from . import _io, limits  # noqa: E402
+from .errors import ArgumentError, RenderError  # noqa: E402
 from .params import SleighParams  # noqa: E402
 
 __all__ = ["render_video", "Trail", "RenderError", "CAMERAS", "BACKENDS", "check_backend",
@@ -46,10 +47,6 @@ BACKENDS = {"Linux": ("egl", "osmesa", "glfw"), "Darwin": ("cgl", "glfw"),
 _GL_DEFAULT = ("", "enable", "enabled", "on", "true", "1") + \
     (("glx",) if platform.system() == "Linux" else ())
 _GL_OFF = ("disable", "disabled", "off", "false", "0")
-
-
-class RenderError(RuntimeError):
-    """No usable OpenGL backend, or the encoder failed."""
 
 
 _BACKEND_HELP = ("no OpenGL backend for offscreen rendering (MUJOCO_GL={gl}): on Debian "
@@ -113,7 +110,7 @@ def check_backend(*, rendering: bool = True) -> str:
 
 def _check_size(name, v):
     if int(v) != v or v < 16 or v > 3840 or v % 2:
-        raise ValueError(f"--{name} must be an even integer in 16..3840, got {v!r}")
+        raise ArgumentError(name, f"{{arg}} must be an even integer in 16..3840, got {v!r}")
     return int(v)
 
 
@@ -270,16 +267,17 @@ def render_video(params: SleighParams, *, out: str, p0: float = 0.0, q0: float =
     knives.check_knife(knife)
     width, height = _check_size("width", width), _check_size("height", height)
     if camera not in CAMERAS:
-        raise ValueError(f"--camera must be one of {', '.join(CAMERAS)}, got {camera!r}")
+        raise ArgumentError("camera", f"{{arg}} must be one of {', '.join(CAMERAS)}, "
+                            f"got {camera!r}")
     if int(fps) != fps or not 1 <= fps <= 240:
-        raise ValueError(f"--fps must be an integer in 1..240, got {fps!r}")
+        raise ArgumentError("fps", f"{{arg}} must be an integer in 1..240, got {fps!r}")
     if not (periods > 0 and math.isfinite(periods)):
-        raise ValueError(f"--periods must be > 0, got {periods!r}")
+        raise ArgumentError("periods", f"{{arg}} must be > 0, got {periods!r}")
     if int(frames_per_period) != frames_per_period or not 1 <= frames_per_period <= 1000:
-        raise ValueError(f"--frames-per-period must be an integer in 1..1000, "
-                         f"got {frames_per_period!r}")
+        raise ArgumentError("frames_per_period", f"{{arg}} must be an integer in 1..1000, "
+                            f"got {frames_per_period!r}")
     fpp = int(frames_per_period)
-    limits.check_work(float(periods) * fpp, flags="--periods/--frames-per-period",
+    limits.check_work(float(periods) * fpp, names=("periods", "frames_per_period"),
                       what="video frames", limit=limits.MAX_FRAMES)
     from .fullbody import check_params
 
@@ -290,7 +288,7 @@ def render_video(params: SleighParams, *, out: str, p0: float = 0.0, q0: float =
         steps_per_period = (auto_steps(params, p0, q0, max(1, math.ceil(periods)), multiple=fpp)
                             if knife == "ideal" else knives.DEFAULTS[knife]["steps_per_period"])
     steps_per_period = fpp * math.ceil(steps_per_period / fpp)
-    limits.check_work(float(periods) * steps_per_period, flags="--periods", what="MuJoCo steps",
+    limits.check_work(float(periods) * steps_per_period, names="periods", what="MuJoCo steps",
                       limit=limits.MAX_MUJOCO_STEPS, detail=f"{steps_per_period} a period")
     opt = mujoco.MjvOption()
     if knife == "ideal":

@@ -443,7 +443,7 @@ def test_instability_chart_marks_non_finite_matrices(tmp_path):
 def test_start_spread_is_bounded_so_the_offsets_cannot_overflow(capsys):
     prm = preset("fig2")
     for bad in (1e308, 1.0000001e8, math.inf, -1.0):
-        with pytest.raises(ValueError, match=r"--start-spread must be a finite number with "
+        with pytest.raises(ValueError, match=r"^spread must be a finite number with "
                                              r"0 < R <= 1e\+08"):
             chaos.lyapunov_ensemble(prm, starts=2, spread=bad, transient=0, periods=2)
     assert main(["lyapunov", "--starts", "2", "--start-spread", "1e308", "--transient", "0",

@@ -126,7 +126,7 @@ def test_overflowing_values_row3(tmp_path, capfd):
         line = refused(cli(args + ["--json"], capfd))
         assert flag in line
     assert files(tmp_path) == []
-    with pytest.raises(ValueError, match=r"--a must satisfy -1e\+06 <= a <= 1e\+06"):
+    with pytest.raises(ValueError, match=r"^a must satisfy -1e\+06 <= a <= 1e\+06"):
         SleighParams(a=1e200).J
 
 
@@ -160,7 +160,7 @@ def test_step_policy_bound_row4(capfd):
         assert "more than the limit 65536" in line and "--nu1" in line
     refused(cli(["momentum", "--a", "0", "--s", "0", "--I0", "1e-300", "--json"], capfd),
             match=r"--I0 must satisfy 1e-06 <= I0")
-    with pytest.raises(ValueError, match=r"--steps must be an integer in 4\.\.65536"):
+    with pytest.raises(ValueError, match=r"^steps must be an integer in 4\.\.65536"):
         reduced.poincare_map(SleighParams(), 0, 0, 1, steps=2**20)
 
 
@@ -717,16 +717,16 @@ def test_library_value_errors_row12(tmp_path):
     prm = preset("fig10g")
     prms = kernels.pack(prm)[:, None]
     cases = [
-        (lambda: crossval.simulate_fullbody(prm, samples=0), r"--samples must be an integer >= 2"),
+        (lambda: crossval.simulate_fullbody(prm, samples=0), r"^samples must be an integer >= 2"),
         (lambda: crossval.simulate_fullbody(prm, samples=3), r"--samples must be even"),
-        (lambda: SleighParams(a=1e200).J, r"--a must satisfy"),
-        (lambda: chaos.lyapunov_batch(prms, [0], [0], periods=0), r"--periods must be an integer >= 1"),
-        (lambda: chaos.lyapunov_batch(prms, [0], [0], transient=-1), r"--transient must be"),
-        (lambda: chaos.lyapunov_batch(prms, [0], [0], batches=1), r"--batches must be"),
-        (lambda: chaos.lyapunov(prm, transient=-1), r"--transient must be an integer >= 0"),
+        (lambda: SleighParams(a=1e200).J, r"^a must satisfy"),
+        (lambda: chaos.lyapunov_batch(prms, [0], [0], periods=0), r"^periods must be an integer >= 1"),
+        (lambda: chaos.lyapunov_batch(prms, [0], [0], transient=-1), r"^transient must be"),
+        (lambda: chaos.lyapunov_batch(prms, [0], [0], batches=1), r"^batches must be"),
+        (lambda: chaos.lyapunov(prm, transient=-1), r"^transient must be an integer >= 0"),
         (lambda: reduced.poincare_map(prm, 0, 0, 3, on_escape="bogus"), r"on_escape must be"),
         (lambda: reduced.poincare_batch(prms, [0], [0], periods=-1),
-         r"--periods must be an integer >= 0"),
+         r"^periods must be an integer >= 0"),
     ]
     for count in (0, -2, 1.5, True):
         cases.append((lambda c=count: charts.orbit_diagram(prm, ("mu", 0.7, 0.8, c)),
@@ -735,10 +735,12 @@ def test_library_value_errors_row12(tmp_path):
                                                    ("s", 0, 1, 2), out=str(tmp_path / "c.npz")),
                       r"--x must be NAME:START:STOP:COUNT"))
     cases += [
-        (lambda: charts.orbit_diagram(prm, ("mu", 0.7, 0.8, 2), transient=-1), r"--transient"),
+        (lambda: charts.orbit_diagram(prm, ("mu", 0.7, 0.8, 2), transient=-1),
+         r"^transient must be an integer >= 0"),
         (lambda: charts.orbit_diagram(prm, ("bogus", 0.7, 0.8, 2)), r"--vary must be"),
         (lambda: charts.chart("lyapunov", prm, ("mu", 0.7, 0.8, 2), ("s", 0, 1, 2),
-                              out=str(tmp_path / "c.npz"), transient=-1), r"--transient"),
+                              out=str(tmp_path / "c.npz"), transient=-1),
+         r"^transient must be an integer >= 0"),
         (lambda: charts.chart("bogus", prm, ("mu", 0.7, 0.8, 2), ("s", 0, 1, 2),
                               out=str(tmp_path / "c.npz")), r"--kind must be one of"),
     ]

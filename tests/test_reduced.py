@@ -264,17 +264,17 @@ def test_parametric_case_escapes_with_clear_error():
 
 
 def test_params_validation_messages():
-    with pytest.raises(ValueError, match=r"--mu must satisfy 0 < mu < 1"):
+    with pytest.raises(ValueError, match=r"^mu must satisfy 0 < mu < 1"):
         SleighParams(mu=1.0)
-    with pytest.raises(ValueError, match=r"--I0 must satisfy 1e-06 <= I0 <= 1e\+06"):
+    with pytest.raises(ValueError, match=r"^I0 must satisfy 1e-06 <= I0 <= 1e\+06"):
         SleighParams(I0=0)
-    with pytest.raises(ValueError, match=r"--eps"):
+    with pytest.raises(ValueError, match=r"^eps must satisfy"):
         SleighParams(eps=-1)
-    with pytest.raises(ValueError, match=r"--nu1"):
+    with pytest.raises(ValueError, match=r"^nu1 must satisfy"):
         SleighParams(nu1=float("nan"))
-    with pytest.raises(ValueError, match=r"--a"):
+    with pytest.raises(ValueError, match=r"^a must satisfy"):
         SleighParams(a=float("inf"))
-    with pytest.raises(ValueError, match=r"--preset must be one of"):
+    with pytest.raises(ValueError, match=r"^name must be one of fig2, "):
         preset("fig99")
     p = SleighParams(mu=0.5, I0=0.1, a=0.3, s=0.7)
     assert p.D == pytest.approx(0.3 - 0.15 + 0.35)
@@ -401,15 +401,15 @@ def test_batch_api_checks_shapes_before_compiled_code():
         (lambda: reduced.poincare_batch(good, [0, 0], [[0, 0]], periods=5),
          "q0 must have shape (2,)"),
         (lambda: reduced.poincare_batch(good.astype(complex), 0, 0, periods=5), "real array"),
-        (lambda: reduced.poincare_batch(good, 0, 0, periods=-1), "--periods"),
+        (lambda: reduced.poincare_batch(good, 0, 0, periods=-1), "periods must be an integer >= 0"),
         (lambda: reduced.poincare_batch(np.full((9, 1), np.nan), 0, 0, periods=1), "finite"),
     ]
     from sleigh_mj import chaos
 
     cases += [
         (lambda: chaos.lyapunov_batch(np.ones((3, 1)), [0], [0]), "leading dimension of prms"),
-        (lambda: chaos.lyapunov_batch(good, 0, 0, periods=0), "--periods"),
-        (lambda: chaos.lyapunov_batch(good, 0, 0, transient=-1), "--transient"),
+        (lambda: chaos.lyapunov_batch(good, 0, 0, periods=0), "periods must be an integer >= 1"),
+        (lambda: chaos.lyapunov_batch(good, 0, 0, transient=-1), "transient must be an integer >= 0"),
         (lambda: chaos.monodromy_batch(np.ones((2, 9))), "leading dimension of prms"),
     ]
     for call, msg in cases:

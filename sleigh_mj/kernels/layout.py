@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..errors import ArgumentError
 from ..params import SleighParams
 
 __all__ = ["ROWS", "NPRM", "MU", "I0", "A", "S", "EPS", "NU1", "NU3", "D", "J", "pack",
@@ -67,23 +68,23 @@ def check_prms(prms, *, name: str = "prms") -> np.ndarray:
 
     Raises
     ------
-    ValueError
+    ArgumentError
         If the leading dimension is not 9, the array is not 2-D or not real, or an
-        entry is not finite.
+        entry is not finite (a ``ValueError`` naming ``name``).
     """
     if isinstance(prms, (list, tuple)) and prms and isinstance(prms[0], SleighParams):
         prms = pack_batch(prms)
     a = np.asarray(prms)
     if a.dtype.kind not in "fiu":
-        raise ValueError(f"{name} must be a real array, got dtype {a.dtype}")
+        raise ArgumentError(name, f"{{arg}} must be a real array, got dtype {a.dtype}")
     if a.ndim != 2:
-        raise ValueError(f"{name} must have 2 dimensions (9, B), got shape {a.shape}")
+        raise ArgumentError(name, f"{{arg}} must have 2 dimensions (9, B), got shape {a.shape}")
     if a.shape[0] != NPRM:
-        raise ValueError(f"leading dimension of {name} must be {NPRM} "
-                         f"(rows {', '.join(ROWS)}), got shape {a.shape}")
+        raise ArgumentError(name, f"leading dimension of {{arg}} must be {NPRM} "
+                            f"(rows {', '.join(ROWS)}), got shape {a.shape}")
     a = np.ascontiguousarray(a, dtype=np.float64)
     if not np.isfinite(a).all():
-        raise ValueError(f"{name} must be finite (pack it from SleighParams)")
+        raise ArgumentError(name, f"{{arg}} must be finite (pack it from SleighParams)")
     return a
 
 
@@ -103,10 +104,10 @@ def check_starts(x, B: int, *, name: str) -> np.ndarray:
     """
     a = np.asarray(x)
     if a.dtype.kind not in "fiu":
-        raise ValueError(f"{name} must be real numbers, got dtype {a.dtype}")
+        raise ArgumentError(name, f"{{arg}} must be real numbers, got dtype {a.dtype}")
     if a.ndim == 0:
         return np.full(B, float(a))
     if a.shape != (B,):
-        raise ValueError(f"{name} must have shape ({B},) (one per column of prms), "
-                         f"got shape {a.shape}")
+        raise ArgumentError(name, f"{{arg}} must have shape ({B},) (one per column of "
+                            f"prms), got shape {a.shape}")
     return np.array(a, dtype=np.float64)

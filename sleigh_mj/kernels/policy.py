@@ -15,6 +15,7 @@ import math
 
 import numpy as np
 
+from ..errors import ArgumentError
 from ..limits import MAX_STEPS
 from ..params import SleighParams
 from .layout import EPS, J, MU, NPRM, NU1, NU3, pack
@@ -83,49 +84,59 @@ def steps_for(params) -> int:
 
     Raises
     ------
-    ValueError
+    ArgumentError
         If the friction needs more than :data:`~sleigh_mj.limits.MAX_STEPS` steps a
-        period (a decay rate above about 5200); the message says how many.
+        period (a decay rate above about 5200); the message names ``nu1/nu3`` and says
+        how many.
     """
     prm = _packed(params)
     rho = float(np.max(damping_rate(prm.reshape(NPRM, -1)), initial=0.0))
     need = 2 * math.pi * rho / (H_RHO_MAX * DEFAULT_STEPS)
     if not need <= MAX_STEPS // DEFAULT_STEPS:
-        raise ValueError(f"--nu1/--nu3: friction this strong (decay rate {rho:.3g} per unit "
-                         f"tau) needs {DEFAULT_STEPS * need:.3g} Runge-Kutta steps a period, "
-                         f"more than the limit {MAX_STEPS}; lower --nu1 or --nu3 "
-                         "(or raise I0, a, s)")
+        raise ArgumentError(("nu1", "nu3"),
+                            f"{{arg}}: friction this strong (decay rate {rho:.3g} per unit "
+                            f"tau) needs {DEFAULT_STEPS * need:.3g} Runge-Kutta steps a period, "
+                            f"more than the limit {MAX_STEPS}; lower {{arg0}} or {{arg1}} "
+                            "(or raise I0, a, s)")
     k = max(1, math.ceil(need))
     return DEFAULT_STEPS * k
 
 
+def _arg(name: str) -> str:
+    """A Python argument's name (``"lyap-periods"`` from an older caller: ``lyap_periods``)."""
+    return name.replace("-", "_")
+
+
 def check_steps(steps, name: str = "steps") -> int:
-    """``steps`` as an int, or ``ValueError`` naming ``--name`` unless it is an integer in
-    ``4..MAX_STEPS``."""
+    """``steps`` as an int, or :class:`~sleigh_mj.errors.ArgumentError` naming the argument
+    ``name`` unless it is an integer in ``4..MAX_STEPS``."""
     try:
         ok = int(steps) == steps and 4 <= steps <= MAX_STEPS
     except (TypeError, ValueError, OverflowError):
         ok = False
     if not ok:
-        raise ValueError(f"--{name} must be an integer in 4..{MAX_STEPS}, got {steps!r}")
+        raise ArgumentError(_arg(name), f"{{arg}} must be an integer in 4..{MAX_STEPS}, "
+                            f"got {steps!r}")
     return int(steps)
 
 
 def check_tau0(tau0) -> float:
-    """``tau0`` as a float, or ``ValueError`` naming ``--tau0`` unless it is finite."""
+    """``tau0`` as a float, or :class:`~sleigh_mj.errors.ArgumentError` naming ``tau0``
+    unless it is finite."""
     if not math.isfinite(tau0):
-        raise ValueError(f"--tau0 must be a finite number, got {tau0!r}")
+        raise ArgumentError("tau0", f"{{arg}} must be a finite number, got {tau0!r}")
     return float(tau0)
 
 
 def check_count(n, lo: int, name: str) -> int:
-    """``n`` as an int, or ``ValueError`` naming ``--name`` unless it is an integer >= ``lo``."""
+    """``n`` as an int, or :class:`~sleigh_mj.errors.ArgumentError` naming the argument
+    ``name`` (``-`` read as ``_``) unless it is an integer >= ``lo``."""
     try:
         ok = int(n) == n and n >= lo
     except (TypeError, ValueError, OverflowError):
         ok = False
     if not ok:
-        raise ValueError(f"--{name} must be an integer >= {lo}, got {n!r}")
+        raise ArgumentError(_arg(name), f"{{arg}} must be an integer >= {lo}, got {n!r}")
     return int(n)
 
 
