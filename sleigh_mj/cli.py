@@ -39,9 +39,9 @@ import sleigh_mj
 
 from . import _io, averaging, kernels, reduced
 from . import render as _render  # (sets MUJOCO_GL=egl unless set: headless)
-from .errors import ArgumentError, ModelError, RenderError, SimulationError
 from .chaos import ENSEMBLE_ORIGINS, MAX_START_SPREAD
 from .charts import CHART_KINDS
+from .errors import ArgumentError, ModelError, RenderError, SimulationError
 from .executor import MAX_WORKERS
 from .limits import MAX_FRAMES
 from .params import PARAM_NAMES, PARAM_RANGES, PRESET_NOTES, PRESETS, SleighParams, preset
@@ -314,8 +314,6 @@ def _check_compared_steps(args) -> None:
 def cmd_validate(args):
     from . import crossval
 
-    if not args.statistics:
-        _check_compared_steps(args)
     if args.statistics:
         from . import statistics
 
@@ -334,6 +332,7 @@ def cmd_validate(args):
         else:
             print(statistics.summary(out))
         return
+    _check_compared_steps(args)
     prm = params_from(args)
     out = crossval.validate(prm, p0=args.p0, q0=args.q0, periods=args.periods,
                             steps_per_period=args.steps_per_period, quiet=args.json,
