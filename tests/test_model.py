@@ -71,7 +71,7 @@ def test_xml_files_compile_standalone():
 def test_model_rejects_bad_input():
     with pytest.raises(ValueError, match="--steps-per-period"):
         SleighModel(SleighParams(), steps_per_period=3)
-    with pytest.raises(ValueError, match="--I0"):
+    with pytest.raises(ValueError, match=r"^I0 must satisfy"):
         SleighModel(SleighParams(I0=1e-7))
 
 
