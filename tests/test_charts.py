@@ -293,16 +293,16 @@ def test_library_value_errors_are_one_line(tmp_path):
     prm = preset("fig10g")
     prms = kernels.pack(prm)[:, None]
     cases = [
-        (lambda: crossval.simulate_fullbody(prm, samples=0), r"--samples must be an integer >= 2"),
+        (lambda: crossval.simulate_fullbody(prm, samples=0), r"^samples must be an integer >= 2"),
         (lambda: crossval.simulate_fullbody(prm, samples=3), r"--samples must be even"),
-        (lambda: SleighParams(a=1e200).J, r"--a must satisfy"),
-        (lambda: chaos.lyapunov_batch(prms, [0], [0], periods=0), r"--periods must be an integer >= 1"),
-        (lambda: chaos.lyapunov_batch(prms, [0], [0], transient=-1), r"--transient must be"),
-        (lambda: chaos.lyapunov_batch(prms, [0], [0], batches=1), r"--batches must be"),
-        (lambda: chaos.lyapunov(prm, transient=-1), r"--transient must be an integer >= 0"),
+        (lambda: SleighParams(a=1e200).J, r"^a must satisfy"),
+        (lambda: chaos.lyapunov_batch(prms, [0], [0], periods=0), r"^periods must be an integer >= 1"),
+        (lambda: chaos.lyapunov_batch(prms, [0], [0], transient=-1), r"^transient must be"),
+        (lambda: chaos.lyapunov_batch(prms, [0], [0], batches=1), r"^batches must be"),
+        (lambda: chaos.lyapunov(prm, transient=-1), r"^transient must be an integer >= 0"),
         (lambda: reduced.poincare_map(prm, 0, 0, 3, on_escape="bogus"), r"on_escape must be"),
         (lambda: reduced.poincare_batch(prms, [0], [0], periods=-1),
-         r"--periods must be an integer >= 0"),
+         r"^periods must be an integer >= 0"),
     ]
     for count in (0, -2, 1.5, True):
         cases.append((lambda c=count: charts.orbit_diagram(prm, ("mu", 0.7, 0.8, c)),
@@ -311,10 +311,12 @@ def test_library_value_errors_are_one_line(tmp_path):
                                                    ("s", 0, 1, 2), out=str(tmp_path / "c.npz")),
                       r"--x must be NAME:START:STOP:COUNT"))
     cases += [
-        (lambda: charts.orbit_diagram(prm, ("mu", 0.7, 0.8, 2), transient=-1), r"--transient"),
+        (lambda: charts.orbit_diagram(prm, ("mu", 0.7, 0.8, 2), transient=-1),
+         r"^transient must be an integer >= 0"),
         (lambda: charts.orbit_diagram(prm, ("bogus", 0.7, 0.8, 2)), r"--vary must be"),
         (lambda: charts.chart("lyapunov", prm, ("mu", 0.7, 0.8, 2), ("s", 0, 1, 2),
-                              out=str(tmp_path / "c.npz"), transient=-1), r"--transient"),
+                              out=str(tmp_path / "c.npz"), transient=-1),
+         r"^transient must be an integer >= 0"),
         (lambda: charts.chart("bogus", prm, ("mu", 0.7, 0.8, 2), ("s", 0, 1, 2),
                               out=str(tmp_path / "c.npz")), r"--kind must be one of"),
     ]

@@ -311,7 +311,7 @@ def test_overflowing_values_are_refused_naming_the_flag(tmp_path, capfd):
         line = refused(cli(args + ["--json"], capfd))
         assert flag in line
     assert files(tmp_path) == []
-    with pytest.raises(ValueError, match=r"--a must satisfy -1e\+06 <= a <= 1e\+06"):
+    with pytest.raises(ValueError, match=r"^a must satisfy -1e\+06 <= a <= 1e\+06"):
         SleighParams(a=1e200).J
 
 

@@ -186,7 +186,7 @@ def test_shared_parts_live_in_one_file():
 def test_model_rejects_bad_input():
     with pytest.raises(ValueError, match="--steps-per-period"):
         SleighModel(SleighParams(), steps_per_period=3)
-    with pytest.raises(ValueError, match="--I0"):
+    with pytest.raises(ValueError, match=r"^I0 must satisfy"):
         SleighModel(SleighParams(I0=1e-7))
 
 
