@@ -1042,8 +1042,7 @@ EXIT_STATUS = (
     (UsageError, 2, lambda e, name, cmd: str(e)),  # argparse and this module's own checks
     (ArgumentError, 2, _said),  # a library argument out of range, named by its flag
     (ValueError, 2, _said),  # older library texts naming the flag; SchedulerError
-    (SimulationError, 1, _failed),  # an escaping orbit (DivergenceError)
-    ("sleigh_mj.fullbody:MuJoCoWarning", 1, _failed),  # MuJoCo instability, ConstraintLost
+    (SimulationError, 1, _failed),  # an escaping orbit, MuJoCo instability, ConstraintLost
     (RenderError, 1, _failed),
     (ModelError, 1, _failed),  # a model the code cannot run as configured
     (_io.Terminated, 143, lambda e, name, cmd: f"{name}: terminated (SIGTERM); temporary "

@@ -53,6 +53,7 @@ from numba import types
 from numba.extending import intrinsic
 
 from . import _layout
+from .errors import ArgumentError
 from .params import MUJOCO_LIMITS, SleighParams, in_range, range_text
 from .simulation import MuJoCoWarning, Simulation, check_health, mujoco_warnings
 
@@ -401,8 +402,8 @@ def check_params(params: SleighParams) -> None:
     """
     for name in MUJOCO_LIMITS:
         if not in_range(name, getattr(params, name), MUJOCO_LIMITS):
-            raise ValueError(f"--{name} must satisfy {range_text(name, MUJOCO_LIMITS)} for "
-                             f"the MuJoCo model, got {getattr(params, name)!r}")
+            raise ArgumentError(name, f"{{arg}} must satisfy {range_text(name, MUJOCO_LIMITS)} "
+                                      f"for the MuJoCo model, got {getattr(params, name)!r}")
 
 
 class SleighModel:
@@ -436,9 +437,11 @@ class SleighModel:
                  scene: bool = False, constrained: bool = True,
                  knife_k: float | None = None):
         if int(steps_per_period) != steps_per_period or steps_per_period < 8:
-            raise ValueError(f"--steps-per-period must be an integer >= 8, got {steps_per_period!r}")
+            raise ArgumentError("steps_per_period", f"{{arg}} must be an integer >= 8, got "
+                                                    f"{steps_per_period!r}")
         if knife_k is not None and not (math.isfinite(knife_k) and knife_k > 0):
-            raise ValueError(f"--knife-k must be finite and > 0 (damping k), got {knife_k!r}")
+            raise ArgumentError("knife_k", f"{{arg}} must be finite and > 0 (damping k), got "
+                                           f"{knife_k!r}")
         if knife_k is not None and scene:
             raise ValueError("scene=True needs the ideal knife (knife_k=None)")
         self.params = params

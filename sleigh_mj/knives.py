@@ -51,6 +51,7 @@ import mujoco
 import numpy as np
 
 from . import _io, limits, reduced
+from .errors import ModelError
 from .fullbody import MODEL_DIR, PARTICLE_INERTIA, MuJoCoWarning, SleighModel, SleighSim, check_params
 from .params import PARAM_LIMITS, SleighParams
 from .simulation import Simulation, auto_steps, check_fullbody_run, renormalise, sample
@@ -580,12 +581,14 @@ class DamperSim(SleighSim):
 
         Raises
         ------
-        ConstraintLost, ValueError
+        ConstraintLost
+        errors.ModelError
+            The integrator was set to another one in Python.
         """
         super()._check_step()
         if self.model.opt.integrator not in (mujoco.mjtIntegrator.mjINT_IMPLICIT,
                                              mujoco.mjtIntegrator.mjINT_IMPLICITFAST):
-            raise ValueError("the damper model's exact drive is solved for the implicit "
+            raise ModelError("the damper model's exact drive is solved for the implicit "
                              "integrators: set opt.integrator to implicit or implicitfast")
 
     def contact(self) -> tuple[float, float, float, int]:

@@ -36,6 +36,7 @@ import mujoco
 import numpy as np
 
 from . import _io, kernels, limits, reduced
+from .errors import SimulationError
 from .params import SleighParams
 
 __all__ = ["Simulation", "renormalise", "REALIZATIONS", "sample", "SAMPLE_KEYS", "MuJoCoWarning",
@@ -51,7 +52,7 @@ _FULL = mujoco.mjtState.mjSTATE_FULLPHYSICS
 
 # --- MuJoCo's warnings, as one-line errors ----------------------------------------------
 
-class MuJoCoWarning(RuntimeError):
+class MuJoCoWarning(SimulationError):
     """MuJoCo reported a warning (instability, bad values) during stepping."""
 
 

@@ -36,6 +36,7 @@ VARIABLE_NAMES = {
     ("render.py", "_check_size"): {"width", "height"},
     ("limits.py", "_refuse"): set(),  # the callers' names= literals, scanned
     ("limits.py", "check_run"): set(),  # passes its names= on to check_work
+    ("fullbody.py", "check_params"): set(PARAM_NAMES),  # the MuJoCo model's narrower ranges
 }
 
 

@@ -9,6 +9,8 @@ import mujoco
 import numpy as np
 import pytest
 
+from sleigh_mj import errors
+
 from sleigh_mj import crossval, fullbody, knives, reduced
 from sleigh_mj.params import SleighParams, preset
 
@@ -247,7 +249,7 @@ def test_damper_drive_uses_the_integrators_own_matrix(integrator):
     assert worst <= 1e-14
     assert np.isfinite(sim.momenta()).all()
     sm.model.opt.integrator = mujoco.mjtIntegrator.mjINT_RK4  # no drive would be applied
-    with pytest.raises(ValueError, match="implicit"):
+    with pytest.raises(errors.ModelError, match="implicit"):
         sim.step(1)
 
 

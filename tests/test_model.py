@@ -184,7 +184,7 @@ def test_shared_parts_live_in_one_file():
 
 
 def test_model_rejects_bad_input():
-    with pytest.raises(ValueError, match="--steps-per-period"):
+    with pytest.raises(ValueError, match=r"^steps_per_period must be an integer >= 8"):
         SleighModel(SleighParams(), steps_per_period=3)
     with pytest.raises(ValueError, match=r"^I0 must satisfy"):
         SleighModel(SleighParams(I0=1e-7))

@@ -6,6 +6,8 @@ import mujoco
 import numpy as np
 import pytest
 
+from sleigh_mj import errors
+
 from sleigh_mj import fullbody, knives
 from sleigh_mj.estimator import D0, pair_lyapunov
 from sleigh_mj.params import preset
@@ -147,6 +149,6 @@ def test_pair_lyapunov_flags_or_raises_a_warning():
 def test_the_damper_step_refuses_an_explicit_integrator():
     sim = make_sim(FIG10G, knife="damper", drive="prescribed")
     sim.model.opt.integrator = mujoco.mjtIntegrator.mjINT_RK4
-    with pytest.raises(ValueError, match="implicit"):
+    with pytest.raises(errors.ModelError, match="implicit"):
         sim.step(1)
     assert isinstance(sim, knives.DamperSim)
