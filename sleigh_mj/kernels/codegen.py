@@ -36,7 +36,7 @@ from . import eq12
 from .layout import EPS, MU, NPRM, NU1, NU3, ROWS, D, J
 from .layout import S as S_ROW
 from .policy import P_ESCAPE
-from .tableau import A, B, NST
+from .tableau import NST, A, B
 
 __all__ = ["source", "PATH", "LANES", "clear_numba_cache"]
 
@@ -481,6 +481,17 @@ def clear_numba_cache() -> list[str]:
 
 
 if __name__ == "__main__":  # pragma: no cover
+    import sys
+
+    if sys.argv[1:] not in ([], ["--check"]):
+        print("usage: python -m sleigh_mj.kernels.codegen [--check]", file=sys.stderr)
+        sys.exit(2)
+    if sys.argv[1:] == ["--check"]:  # (pre-commit, CI): is the committed file current?
+        with open(PATH) as f:
+            current = f.read() == source()
+        print(f"{PATH} is current" if current else
+              f"{PATH} is stale: run python -m sleigh_mj.kernels.codegen")
+        sys.exit(0 if current else 1)
     with open(PATH, "w") as f:
         f.write(source())
     n = len(clear_numba_cache())
