@@ -76,7 +76,7 @@ ARG_FLAGS = {
     ("lyapunov", "origin"): "--start-from",  # chaos.lyapunov_ensemble(origin=)
     ("momentum", "n"): "--periods",  # reduced.final_point(n=periods)
     ("momentum", "tau"): "--periods",  # averaging.integrate_averaged(tau=[2 pi periods])
-    ("validate", "n"): "--transient",  # statistics: reduced.poincare_map(n=transient)
+    ("realize", "knife_k"): "--sweep",  # its k or friction points: knives.NativeModel
 }
 
 #: Samples a period that ``validate`` and ``realize`` compare at (``crossval.validate``'s

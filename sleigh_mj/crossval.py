@@ -15,6 +15,7 @@ import math
 import numpy as np
 
 from . import knives, reduced
+from .errors import ArgumentError
 from .fullbody import SleighModel, SleighSim, check_params
 from .params import SleighParams
 from .simulation import (H_RHO_MAX, HW_MAX, auto_steps, check_fullbody_run, sample)
@@ -61,8 +62,9 @@ def simulate_fullbody(params: SleighParams, *, p0: float = 0.0, q0: float = 0.0,
         steps_per_period = auto_steps(params, p0, q0, periods, tau0=tau0,
                                       multiple=math.lcm(80, int(samples)))
     if samples < 2 or samples % 2 or steps_per_period % samples:
-        raise ValueError(f"--samples must be even and divide the {steps_per_period} MuJoCo steps "
-                         f"of a period ({reduced.sample_counts(steps_per_period)}), got {samples}")
+        raise ArgumentError(("samples", "steps_per_period"), f"{{arg0}} must be even and divide "
+                            f"the {steps_per_period} MuJoCo steps of a period "
+                            f"({reduced.sample_counts(steps_per_period)}), got {samples}")
     check_fullbody_run(periods, samples, steps_per_period)
     sim = SleighSim(model or SleighModel(params, steps_per_period=steps_per_period), p0=p0,
                     q0=q0, tau0=tau0)

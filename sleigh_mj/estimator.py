@@ -23,6 +23,7 @@ import math
 
 import numpy as np
 
+from .errors import ArgumentError
 from .simulation import MuJoCoWarning, Simulation, mujoco_warnings
 
 __all__ = ["pair_lyapunov", "D0", "STEPPERS"]
@@ -129,21 +130,23 @@ def pair_lyapunov(refs: list[Simulation], *, periods: int, transient: int = 0,
 
     Raises
     ------
-    ValueError
+    ArgumentError
         Bad counts or stepper.
     MuJoCoWarning
         With ``on_warning="raise"`` and the sequential stepper, a run that warned.
     """
     if stepper not in STEPPERS:
-        raise ValueError(f"stepper must be one of {', '.join(STEPPERS)}, got {stepper!r}")
+        raise ArgumentError("stepper", f"{{arg}} must be one of {', '.join(STEPPERS)}, "
+                            f"got {stepper!r}")
     if on_warning not in ("raise", "flag"):
-        raise ValueError(f"on_warning must be raise or flag, got {on_warning!r}")
+        raise ArgumentError("on_warning", f"{{arg}} must be raise or flag, got {on_warning!r}")
     periods, transient, warm, batches = int(periods), int(transient), int(warm), int(batches)
     if batches < 1 or periods < batches or periods % batches:
-        raise ValueError(f"periods must be a positive multiple of batches={batches}, "
-                         f"got {periods}")
+        raise ArgumentError(("periods", "batches"), f"{{arg0}} must be a positive multiple of "
+                            f"{{arg1}}={batches}, got {periods}")
     if not 0 <= warm <= transient:
-        raise ValueError(f"warm must satisfy 0 <= warm <= transient={transient}, got {warm}")
+        raise ArgumentError(("warm", "transient"), f"{{arg0}} must satisfy 0 <= {{arg0}} <= "
+                            f"{{arg1}}={transient}, got {warm}")
     n = len(refs)
     A = list(refs)
     Bs = [a.twin() for a in A]

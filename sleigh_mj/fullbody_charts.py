@@ -48,6 +48,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import chaos, kernels, knives
+from .errors import ArgumentError
 from .estimator import D0, pair_lyapunov
 from .params import SleighParams
 from .knives import make_sim
@@ -192,7 +193,8 @@ def chunk(kind: str, params: list, opts) -> dict:
         warning; ``tail`` (TAIL, 2, B) the last strobe points ``(p, q)`` of ``A``.
     """
     if kind not in ("lyapunov", "regime"):
-        raise ValueError(f"--kind must be lyapunov or regime with --engine mujoco, got {kind!r}")
+        raise ArgumentError(("kind", "engine"), f"{{arg0}} must be lyapunov or regime with "
+                            f"{{arg1}} mujoco, got {kind!r}")
     o = ChunkOptions.of(opts)
     B = len(params)
     nb_ = BATCHES

@@ -51,7 +51,7 @@ import mujoco
 import numpy as np
 
 from . import _io, limits, reduced
-from .errors import ModelError
+from .errors import ArgumentError, ModelError
 from .fullbody import MODEL_DIR, PARTICLE_INERTIA, MuJoCoWarning, SleighModel, SleighSim, check_params
 from .params import PARAM_LIMITS, SleighParams
 from .simulation import Simulation, auto_steps, check_fullbody_run, renormalise, sample
@@ -122,14 +122,14 @@ def _quad_interval(A: float, B: float, C: float) -> tuple | None:
     return (lo, hi) if lo < hi else None
 
 
-def _native_misfit(knife: str, prm: SleighParams, mw: float, iw: float) -> str:
-    """The message for a geometry whose added bodies do not fit inside ``I0``.
+def _native_misfit(knife: str, prm: SleighParams, mw: float, iw: float) -> ArgumentError:
+    """The refusal of a geometry whose added bodies do not fit inside ``I0``.
 
     The platform's own inertia is what is left of ``I0`` after the crank's inertia
     (``min(CRANK_INERTIA, I0/2)``), the particle's, the crank mass at ``s``, the
     wheel at ``R`` and the platform's shifted centre: a quadratic in ``a`` and in ``s``.
-    It names ``--I0`` only when an ``I0`` of its range fits, and the lengths (``--a``,
-    ``--s``) with the interval in which each fits at the other values as given.
+    It names ``I0`` only when an ``I0`` of its range fits, and the lengths (``a``,
+    ``s``) with the interval in which each fits at the other values as given.
     """
     mu, I0, a, s = prm.mu, prm.I0, prm.a, prm.s
     cm = CRANK_MASS
@@ -159,13 +159,14 @@ def _native_misfit(knife: str, prm: SleighParams, mw: float, iw: float) -> str:
     if need >= i0_max:
         why += f", beyond its range (I0 <= {i0_max:g})"
     if not offers:
-        return (f"--a and --s are too far from C for the native {knife} model {where}: "
-                f"{why}; bring both towards 0")
-    (n0, r0), more = offers[0], offers[1:]
-    text = f"--{n0} must be {r0}" + "".join(f" or --{n} {r}" for n, r in more)
-    return f"{text} for the native {knife} model {where} (each with the others as given): {why}"
+        return ArgumentError(("a", "s"), f"{{arg0}} and {{arg1}} are too far from C for the "
+                             f"native {knife} model {where}: {why}; bring both towards 0")
+    text = " or ".join(f"{{arg{i}}} {r}" for i, (_, r) in enumerate(offers))
+    return ArgumentError(tuple(n for n, _ in offers),
+                         f"{text.replace(' ', ' must be ', 1)} for the native {knife} model "
+                         f"{where} (each with the others as given): {why}")
 
-#: ``--knife-k`` of each physical knife: the damper's ``k`` and a contact's friction
+#: ``knife_k`` of each physical knife: the damper's ``k`` and a contact's friction
 #: coefficient, ``(lo, hi)`` with ``lo < k <= hi`` for the damper (any ``k > 0``; up to 1e12
 #: the exact drive's matrix ``M - h*qDeriv`` stays far from overflow, at 1e308 its solve
 #: divides by inf) and ``lo <= f <= hi`` for the contacts (MuJoCo clamps a friction
@@ -180,32 +181,34 @@ def check_knife(knife: str, drive: str | None = None, knife_k: float | None = No
 
     Raises
     ------
-    ValueError
-        With the flag and the allowed values.
+    ArgumentError
+        Naming the argument (``knife``, ``drive``, ``knife_k``) and the allowed values.
     """
     if knife not in KNIVES:
-        raise ValueError(f"--knife must be one of {', '.join(KNIVES)}; got {knife!r}")
+        raise ArgumentError("knife", f"{{arg}} must be one of {', '.join(KNIVES)}; got {knife!r}")
     if drive is None:
         drive = "prescribed" if knife == "ideal" else "yoke"
     if drive not in DRIVES:
-        raise ValueError(f"--drive must be one of {', '.join(DRIVES)}; got {drive!r}")
+        raise ArgumentError("drive", f"{{arg}} must be one of {', '.join(DRIVES)}; got {drive!r}")
     if knife == "ideal" and drive != "prescribed":
-        raise ValueError("--drive yoke needs a physical knife (--knife damper, skate or wheel)")
+        raise ArgumentError(("drive", "knife"), "{arg0} yoke needs a physical knife ({arg1} "
+                            "damper, skate or wheel)")
     if knife in ("skate", "wheel") and drive != "yoke":
-        raise ValueError(f"--drive prescribed works with --knife ideal or damper, not {knife}: "
-                         "its contact force is known only after MuJoCo's constraint solver, "
-                         "after the drive is computed (use --drive yoke)")
+        raise ArgumentError(("drive", "knife"), f"{{arg0}} prescribed works with {{arg1}} ideal "
+                            f"or damper, not {knife}: its contact force is known only after "
+                            "MuJoCo's constraint solver, after the drive is computed (use "
+                            "{arg0} yoke)")
     if knife_k is not None:
         if knife == "ideal":
-            raise ValueError("--knife-k needs a physical knife (damper, skate or wheel)")
+            raise ArgumentError("knife_k", "{arg} needs a physical knife (damper, skate or wheel)")
         lo, hi = KNIFE_K_LIMITS[knife]
         if knife == "damper":
             ok, rng = lo < knife_k <= hi, f"{lo:g} < k <= {hi:g} (the damping k)"
         else:
             ok, rng = lo <= knife_k <= hi, f"{lo:g} <= friction <= {hi:g}"
         if not (isinstance(knife_k, (int, float)) and math.isfinite(knife_k) and ok):
-            raise ValueError(f"--knife-k must be finite and satisfy {rng} for --knife {knife}, "
-                             f"got {knife_k!r}")
+            raise ArgumentError(("knife_k", "knife"), f"{{arg0}} must be finite and satisfy "
+                                f"{rng} for {{arg1}} {knife}, got {knife_k!r}")
     return drive
 
 
@@ -213,7 +216,7 @@ def settings_for(knife: str, knife_k: float | None = None) -> dict:
     """The recommended settings of a physical knife (:data:`DEFAULTS`, README), less the steps
     per period, with ``knife_k`` (damping ``k`` of the damper, friction of a contact) applied.
 
-    Returns ``{}`` for ``ideal``.  Raises ValueError as :func:`check_knife`.
+    Returns ``{}`` for ``ideal``.  Raises ArgumentError as :func:`check_knife`.
     """
     check_knife(knife, None, knife_k)
     if knife == "ideal":
@@ -225,6 +228,8 @@ def settings_for(knife: str, knife_k: float | None = None) -> dict:
 
 
 def _positive(name, v, integer=False, zero=False, hi=None):
+    """``v`` if it is a finite number > 0 (``zero``: >= 0; ``integer``; ``<= hi``), else an
+    :class:`ArgumentError` naming the setting ``name``."""
     try:
         ok = v is not None and not isinstance(v, bool) and math.isfinite(v) and \
             (v >= 0 if zero else v > 0) and (hi is None or v <= hi)
@@ -234,10 +239,11 @@ def _positive(name, v, integer=False, zero=False, hi=None):
         ok = float(v).is_integer()
     if not ok:
         if hi is not None:
-            raise ValueError(f"--{name} must be {'an integer' if integer else 'a number'} in "
-                             f"{'0..' if zero else '(0, '}{hi:g}{'' if zero else ']'}, got {v!r}")
-        raise ValueError(f"--{name} must be finite and {'>= 0' if zero else '> 0'}"
-                         f"{' (an integer)' if integer else ''}, got {v!r}")
+            raise ArgumentError(name, f"{{arg}} must be {'an integer' if integer else 'a number'} "
+                                f"in {'0..' if zero else '(0, '}{hi:g}{'' if zero else ']'}, "
+                                f"got {v!r}")
+        raise ArgumentError(name, f"{{arg}} must be finite and {'>= 0' if zero else '> 0'}"
+                            f"{' (an integer)' if integer else ''}, got {v!r}")
     return v
 
 
@@ -281,17 +287,18 @@ class NativeModel:
                  load: float | None = None, steps_per_period: int | None = None,
                  scene: bool = False):
         if knife not in MODEL_FILES:
-            raise ValueError(f"--knife must be one of {', '.join(MODEL_FILES)} for a native "
-                             f"model; got {knife!r}")
+            raise ArgumentError("knife", f"{{arg}} must be one of {', '.join(MODEL_FILES)} for "
+                                f"a native model; got {knife!r}")
         st = dict(DEFAULTS[knife])
         for name, v in (("k", k), ("friction", friction), ("solref", solref),
                         ("impratio", impratio), ("noslip", noslip), ("load", load),
                         ("steps_per_period", steps_per_period)):
             if v is not None:
                 st[name] = v
-        _positive("steps-per-period", st["steps_per_period"], integer=True)
+        _positive("steps_per_period", st["steps_per_period"], integer=True)
         if st["steps_per_period"] < 16:
-            raise ValueError(f"--steps-per-period must be >= 16, got {st['steps_per_period']!r}")
+            raise ArgumentError("steps_per_period",
+                                f"{{arg}} must be >= 16, got {st['steps_per_period']!r}")
         st["steps_per_period"] = int(st["steps_per_period"])
         if knife == "damper":
             check_knife(knife, None, st["k"])  # the range of KNIFE_K_LIMITS
@@ -331,12 +338,12 @@ class NativeModel:
         ip = (prm.I0 - PARTICLE_INERTIA - ic - CRANK_MASS * (s - a)**2
               - mp * (cp - a)**2 - mw * a**2 - iw)
         if mp <= 0 or mu <= FOLLOWER_MASS:
-            raise ValueError(f"--mu must satisfy {FOLLOWER_MASS:g} < mu < "
-                             f"{1.0 - CRANK_MASS - mw:.6g} for the native {self.knife} model "
-                             f"(its follower, crank{' and wheel' if mw else ''} masses), "
-                             f"got mu={mu!r}")
+            raise ArgumentError("mu", f"{{arg}} must satisfy {FOLLOWER_MASS:g} < mu < "
+                                f"{1.0 - CRANK_MASS - mw:.6g} for the native {self.knife} model "
+                                f"(its follower, crank{' and wheel' if mw else ''} masses), "
+                                f"got mu={mu!r}")
         if ip <= 0:
-            raise ValueError(_native_misfit(self.knife, prm, mw, iw))
+            raise _native_misfit(self.knife, prm, mw, iw)
         plat = spec.body("platform")
         plat.mass, plat.ipos, plat.inertia = mp, [cp, 0.0, 0.0], [ip] * 3
         body = spec.body("mass")
@@ -559,9 +566,10 @@ def damper_model(params: SleighParams, *, k: float | None = None,
     if steps_per_period is not None:
         st["steps_per_period"] = steps_per_period
     check_knife("damper", "prescribed", st["k"])
-    _positive("steps-per-period", st["steps_per_period"], integer=True)
+    _positive("steps_per_period", st["steps_per_period"], integer=True)
     if st["steps_per_period"] < 16:
-        raise ValueError(f"--steps-per-period must be >= 16, got {st['steps_per_period']!r}")
+        raise ArgumentError("steps_per_period",
+                            f"{{arg}} must be >= 16, got {st['steps_per_period']!r}")
     return SleighModel(params, steps_per_period=int(st["steps_per_period"]),
                        knife_k=float(st["k"]))
 
@@ -663,13 +671,13 @@ def make_sim(params: SleighParams, *, knife: str = "ideal", drive: str | None = 
         settings["k" if knife == "damper" else "friction"] = knife_k
     if knife == "ideal":
         if settings:
-            raise ValueError("--knife-k needs a physical knife (damper, skate or wheel)")
+            raise ArgumentError("knife_k", "{arg} needs a physical knife (damper, skate or wheel)")
         sm = SleighModel(params, steps_per_period=steps_per_period or 400, scene=scene)
         sim: Simulation = SleighSim(sm)
     elif drive == "prescribed":
         if scene:
-            raise ValueError("--drive prescribed with --knife damper cannot be rendered: use "
-                             "--drive yoke")
+            raise ArgumentError(("drive", "knife"), "{arg0} prescribed with {arg1} damper cannot "
+                                "be rendered: use {arg0} yoke")
         sim = DamperSim(damper_model(params, steps_per_period=steps_per_period,
                                                    **settings))
     else:
@@ -715,8 +723,8 @@ def simulate(params: SleighParams, knife: str, *, p0: float = 0.0, q0: float = 0
         range.
     """
     if knife not in MODEL_FILES:
-        raise ValueError(f"--knife must be one of {', '.join(MODEL_FILES)} for a physical "
-                         f"knife; got {knife!r}")
+        raise ArgumentError("knife", f"{{arg}} must be one of {', '.join(MODEL_FILES)} for a "
+                            f"physical knife; got {knife!r}")
     check_knife(knife, drive)
     if model is not None and drive != "yoke":
         raise ValueError("model= reuses a yoke model: it works with drive='yoke' only")
@@ -728,8 +736,8 @@ def simulate(params: SleighParams, knife: str, *, p0: float = 0.0, q0: float = 0
     else:
         sim = make_sim(params, knife=knife, drive=drive, p0=p0, q0=q0, **settings)
     if samples < 2 or sim.steps_per_period % samples:
-        raise ValueError(f"--samples must divide steps_per_period={sim.steps_per_period}, "
-                         f"got {samples}")
+        raise ArgumentError(("samples", "steps_per_period"), f"{{arg0}} must divide "
+                            f"{{arg1}}={sim.steps_per_period}, got {samples}")
     desc = f"mujoco {knife}" + ("+prescribed" if drive == "prescribed" else "")
     cols = sample(sim, periods=periods, samples=samples, quiet=quiet, desc=desc)
     cols["settings"] = sim.settings
@@ -737,8 +745,11 @@ def simulate(params: SleighParams, knife: str, *, p0: float = 0.0, q0: float = 0
 
 
 def check_run(periods, samples: int = 16, steps_per_period: int = 1600, *,
-              flags: str = "--periods") -> int:
+              names="periods") -> int:
     """Refuse a native run beyond :mod:`.limits` (MuJoCo steps, sampled memory), in O(1).
+
+    ``names``: the argument(s) that set the periods, named in the refusal (an
+    :class:`ArgumentError`).
 
     Returns
     -------
@@ -746,10 +757,10 @@ def check_run(periods, samples: int = 16, steps_per_period: int = 1600, *,
         ``periods``.
     """
     if not (float(periods) >= 1 and float(periods).is_integer()):
-        raise ValueError(f"{flags} must be an integer >= 1, got {periods!r}")
-    limits.check_work(float(periods) * steps_per_period, flags=flags, what="MuJoCo steps",
+        raise ArgumentError(names, f"{{arg}} must be an integer >= 1, got {periods!r}")
+    limits.check_work(float(periods) * steps_per_period, names=names, what="MuJoCo steps",
                       limit=limits.MAX_MUJOCO_STEPS, detail=f"{steps_per_period} a period")
-    limits.check_memory(8.0 * 30 * (float(periods) * samples + 1), flags=flags)
+    limits.check_memory(8.0 * 30 * (float(periods) * samples + 1), names=names)
     return int(periods)
 
 
@@ -863,8 +874,8 @@ def validate(params: SleighParams, knife: str = "ideal", *, p0: float = 0.0, q0:
     sim = make_sim(params, knife=knife, drive=drive, knife_k=knife_k, steps_per_period=steps,
                    p0=p0, q0=q0, **settings)
     if samples < 2 or sim.steps_per_period % samples:
-        raise ValueError(f"--samples must divide steps_per_period={sim.steps_per_period}, "
-                         f"got {samples}")
+        raise ArgumentError(("samples", "steps_per_period"), f"{{arg0}} must divide "
+                            f"{{arg1}}={sim.steps_per_period}, got {samples}")
     full = sample(sim, periods=periods, samples=samples, quiet=quiet)
     out = summarize(full, red, contact=sim.contact_knife,
                            force_from_start=sim.force_from_start)
@@ -883,32 +894,35 @@ def parse_sweep(knife: str, text: str) -> tuple[str, np.ndarray]:
         counts that round to repeated integers.
     """
     if knife not in SWEEPS:
-        raise ValueError(f"--knife must be one of {', '.join(SWEEPS)} for --sweep; got {knife!r}")
+        raise ArgumentError(("knife", "sweep"), f"{{arg0}} must be one of {', '.join(SWEEPS)} "
+                            f"for {{arg1}}; got {knife!r}")
     parts = str(text).split(":")
     if len(parts) != 4:
-        raise ValueError(f"--sweep must be NAME:LO:HI:N, got {text!r}")
+        raise ArgumentError("sweep", f"{{arg}} must be NAME:LO:HI:N, got {text!r}")
     name = parts[0]
     if name not in SWEEPS[knife]:
-        raise ValueError(f"--sweep NAME must be one of {', '.join(SWEEPS[knife])} for "
-                         f"--knife {knife}; got {name!r}")
+        raise ArgumentError(("sweep", "knife"), f"{{arg0}} NAME must be one of "
+                            f"{', '.join(SWEEPS[knife])} for {{arg1}} {knife}; got {name!r}")
     try:
         lo, hi, n = float(parts[1]), float(parts[2]), int(parts[3])
     except ValueError:
-        raise ValueError(f"--sweep must be NAME:LO:HI:N with numbers, got {text!r}") from None
+        raise ArgumentError("sweep", f"{{arg}} must be NAME:LO:HI:N with numbers, "
+                            f"got {text!r}") from None
     least = 1.0 if name == "noslip" else 0.0
     if not (math.isfinite(lo) and math.isfinite(hi) and lo >= least and hi > lo
             and (lo > 0) and 2 <= n <= 64):
-        raise ValueError(f"--sweep needs {least if name == 'noslip' else 0:g} < LO < HI and "
-                         f"2 <= N <= 64, got {text!r}")
+        raise ArgumentError("sweep", f"{{arg}} needs {least if name == 'noslip' else 0:g} < LO "
+                            f"< HI and 2 <= N <= 64, got {text!r}")
     if name == "noslip" and hi > MAX_NOSLIP:
-        raise ValueError(f"--sweep noslip needs HI <= {MAX_NOSLIP} (iterations), got {text!r}")
+        raise ArgumentError("sweep", f"{{arg}} noslip needs HI <= {MAX_NOSLIP} (iterations), "
+                            f"got {text!r}")
     vals = np.geomspace(lo, hi, n)
     if name == "noslip":
         vals = np.round(vals)
         if len(np.unique(vals)) < n:
             shown = ", ".join(f"{v:g}" for v in vals)
-            raise ValueError(f"--sweep {text}: the iteration counts round to repeated values "
-                             f"({shown}); widen LO:HI or lower N")
+            raise ArgumentError("sweep", f"{{arg}} {text}: the iteration counts round to "
+                                f"repeated values ({shown}); widen LO:HI or lower N")
     return name, vals
 
 
@@ -956,7 +970,7 @@ class RealizeTask:
     knife : str
         ``damper``, ``skate`` or ``wheel``.
     name : str
-        The swept setting (``--sweep NAME``).
+        The swept setting (``sweep``'s NAME).
     key : str
         The model setting it sets (the same name).
     value : float
@@ -1056,10 +1070,10 @@ def realize(knife: str, sweep: str, *, params: SleighParams | None = None,
     name, values = parse_sweep(knife, sweep)
     drive = check_knife(knife, drive)
     if steps_per_period is not None:
-        _positive("steps-per-period", steps_per_period, integer=True)
+        _positive("steps_per_period", steps_per_period, integer=True)
         if not 16 <= steps_per_period <= limits.MAX_MUJOCO_STEPS_PER_PERIOD:
-            raise ValueError(f"--steps-per-period must satisfy 16 <= steps <= "
-                             f"{limits.MAX_MUJOCO_STEPS_PER_PERIOD}, got {steps_per_period!r}")
+            raise ArgumentError("steps_per_period", f"{{arg}} must satisfy 16 <= steps <= "
+                                f"{limits.MAX_MUJOCO_STEPS_PER_PERIOD}, got {steps_per_period!r}")
     if periods is not None:
         # Fig 10g's step count is about 6400
         check_run(periods, 16, (steps_per_period or 6400) * len(values))

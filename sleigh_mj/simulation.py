@@ -36,7 +36,7 @@ import mujoco
 import numpy as np
 
 from . import _io, kernels, limits, reduced
-from .errors import SimulationError
+from .errors import ArgumentError, SimulationError
 from .params import SleighParams
 
 __all__ = ["Simulation", "renormalise", "REALIZATIONS", "sample", "SAMPLE_KEYS", "MuJoCoWarning",
@@ -145,27 +145,31 @@ def auto_steps(params: SleighParams, p0: float, q0: float, periods: int, *,
 
     Raises
     ------
-    ValueError
+    ArgumentError
         If that is more than :data:`limits.MAX_MUJOCO_STEPS_PER_PERIOD` (checked for the
         friction before the reduced run, and again after it).
     """
     rho = float(kernels.damping_rate(params))
     _check_steps(max(2 * math.pi * rho / H_RHO_MAX, 400 * (params.eps * 2.63) ** 0.25),
-                 f"friction decay rate {rho:.3g}; lower --nu1 or --nu3")
+                 f"friction decay rate {rho:.3g}; lower {{arg1}} or {{arg2}}",
+                 names=("steps_per_period", "nu1", "nu3"))
     pts = trajectory or reduced.trajectory(params, p0, q0, periods, tau0=tau0, samples=16)
     _, w = reduced.velocities(pts.tau, pts.p, pts.q, params)
     wmax = float(np.abs(w).max())
     need = max(2 * math.pi * wmax / HW_MAX,
                400 * (params.eps * 2.63) ** 0.25, 2 * math.pi * rho / H_RHO_MAX, minimum)
-    _check_steps(need, f"angular speed up to {wmax:.3g}; lower --eps or start slower")
+    _check_steps(need, f"angular speed up to {wmax:.3g}; lower {{arg1}} or start slower",
+                 names=("steps_per_period", "eps"))
     return int(multiple * math.ceil(need / multiple))
 
 
-def _check_steps(need, why):
+def _check_steps(need, why, *, names):
+    """Refuse ``need`` steps a period beyond the limit: an :class:`ArgumentError` naming
+    ``names`` (``steps_per_period`` first, then what sets the need, ``{arg1}``... in ``why``)."""
     if not need <= limits.MAX_MUJOCO_STEPS_PER_PERIOD:
-        raise ValueError(f"--steps-per-period: the MuJoCo run would need {need:.3g} RK4 steps a "
-                         f"period ({why}), more than the limit "
-                         f"{limits.MAX_MUJOCO_STEPS_PER_PERIOD}")
+        raise ArgumentError(names, f"{{arg0}}: the MuJoCo run would need {need:.3g} RK4 steps "
+                            f"a period ({why}), more than the limit "
+                            f"{limits.MAX_MUJOCO_STEPS_PER_PERIOD}")
 
 
 def check_fullbody_run(periods, samples, steps_per_period=None):
@@ -173,7 +177,7 @@ def check_fullbody_run(periods, samples, steps_per_period=None):
 
     Raises
     ------
-    ValueError
+    ArgumentError
         For ``periods < 1``, ``samples`` not even and ``>= 2``, ``steps_per_period`` out of
         ``8..MAX_MUJOCO_STEPS_PER_PERIOD``, more than :data:`limits.MAX_MUJOCO_STEPS` steps or
         more memory than :data:`limits.MAX_BYTES`.
@@ -181,20 +185,20 @@ def check_fullbody_run(periods, samples, steps_per_period=None):
     periods = kernels.check_count(periods, 1, "periods")
     samples = kernels.check_count(samples, 2, "samples")
     if samples % 2:
-        raise ValueError(f"--samples must be even, got {samples}")
+        raise ArgumentError("samples", f"{{arg}} must be even, got {samples}")
     if steps_per_period is not None:
-        spp = kernels.check_count(steps_per_period, 8, "steps-per-period")
+        spp = kernels.check_count(steps_per_period, 8, "steps_per_period")
         if spp > limits.MAX_MUJOCO_STEPS_PER_PERIOD:
-            raise ValueError(f"--steps-per-period must be <= "
-                             f"{limits.MAX_MUJOCO_STEPS_PER_PERIOD}, got {spp}")
-        limits.check_work(float(periods) * spp, flags="--periods/--steps-per-period",
+            raise ArgumentError("steps_per_period", f"{{arg}} must be <= "
+                                f"{limits.MAX_MUJOCO_STEPS_PER_PERIOD}, got {spp}")
+        limits.check_work(float(periods) * spp, names=("periods", "steps_per_period"),
                           what="MuJoCo steps", limit=limits.MAX_MUJOCO_STEPS,
                           detail=f"{spp} a period")
     else:  # at least the default 400 a period
-        limits.check_work(float(periods) * 400, flags="--periods", what="MuJoCo steps",
+        limits.check_work(float(periods) * 400, names="periods", what="MuJoCo steps",
                           limit=limits.MAX_MUJOCO_STEPS, detail="at least 400 a period")
     # eleven sampled columns, and the reduced run beside them
-    limits.check_memory(8.0 * 25 * (float(periods) * samples + 1), flags="--periods")
+    limits.check_memory(8.0 * 25 * (float(periods) * samples + 1), names="periods")
     return periods, samples
 
 

@@ -37,8 +37,9 @@ import numpy as np
 from scipy import stats as _st
 from scipy.spatial.distance import cdist
 
-from . import _io, chaos, kernels, reduced
+from . import _io, chaos, kernels, limits, reduced
 from . import executor as _executor
+from .errors import ArgumentError
 from .params import SleighParams
 
 __all__ = ["validate_statistics", "energy_distance", "random_walk", "fullbody_segment",
@@ -242,9 +243,12 @@ def validate_statistics(params: SleighParams, *, p0: float = 0.5, q0: float = 0.
     workers = _executor.check_workers(workers)
     _executor.check_scheduler(scheduler)
     if periods < 2 * segments:
-        raise ValueError(f"--periods must be >= {2 * segments}, got {periods}")
+        raise ArgumentError("periods", f"{{arg}} must be >= {2 * segments}, got {periods}")
     crossval.check_fullbody_run(periods, 16, steps_per_period)
     fullbody.check_params(params)
+    # the reduced transient below (reduced.poincare_map's own check, in this call's words)
+    limits.check_run(transient, kernels.steps_for(params), names="transient")
+    limits.check_memory(16.0 * (transient + 1), names="transient")
     from . import store
 
     # (``out`` names the result file until the result dict, below, takes the name)

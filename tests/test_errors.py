@@ -23,7 +23,10 @@ PKG = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), 
 #: Arguments the library names that no command gives (the CLI never passes them, or
 #: passes fixed values): they need no flag.
 LIBRARY_ONLY = {"y", "on_escape", "prms", "steps", "tau0", "exponents", "stderr", "escaped",
-                "codes", "tails", "batches", "p", "q", "segments"}
+                "codes", "tails", "batches", "p", "q", "segments",
+                "stepper", "warm", "on_warning",  # estimator.pair_lyapunov: set by its callers
+                # a native knife's contact settings (realize's --sweep checks its own range)
+                "solref", "impratio", "load", "noslip"}
 
 #: Call sites whose argument name is a variable, and the names it takes there.
 VARIABLE_NAMES = {
@@ -37,6 +40,10 @@ VARIABLE_NAMES = {
     ("limits.py", "_refuse"): set(),  # the callers' names= literals, scanned
     ("limits.py", "check_run"): set(),  # passes its names= on to check_work
     ("fullbody.py", "check_params"): set(PARAM_NAMES),  # the MuJoCo model's narrower ranges
+    ("knives.py", "_positive"): {"steps_per_period", "solref", "impratio", "load", "noslip"},
+    ("knives.py", "_native_misfit"): {"I0", "a", "s"},  # the lengths and inertia that fit
+    ("knives.py", "check_run"): {"periods"},  # its default; no caller passes names=
+    ("simulation.py", "_check_steps"): set(),  # the callers' names= literals, scanned
 }
 
 

@@ -445,36 +445,38 @@ def test_native_model_out_of_reach_names_the_flags_that_cause_it():
     with pytest.raises(ValueError) as e:
         knives.NativeModel(SleighParams(a=-1e5), "wheel")
     msg = str(e.value)
-    assert msg.startswith("--a must be in [") and "--I0 must be" not in msg, msg
+    assert e.value.names == ("a",), e.value.names
+    assert msg.startswith("a must be in [") and "I0 must be" not in msg, msg
+    assert e.value.text(lambda n: f"--{n}").startswith("--a must be in [")
     lo, hi = (float(v) for v in msg.split("[", 1)[1].split("]", 1)[0].split(", "))
     assert lo < 0 < hi
     for a in (lo, hi, 0.5 * lo, 0.5 * hi):  # the bounds given are met: the model compiles
         knives.NativeModel(SleighParams(a=a), "wheel")
     # reachable by raising I0: then --I0 and the length are both offered
-    with pytest.raises(ValueError, match=r"^--I0 must be > [\d.e+]+ or --a in \[") as e:
+    with pytest.raises(ValueError, match=r"^I0 must be > [\d.e+]+ or a in \[") as e:
         knives.NativeModel(SleighParams(a=500.0), "wheel")
     need = float(str(e.value).split("> ", 1)[1].split(" ", 1)[0])
     assert need < 1e6
     knives.NativeModel(SleighParams(a=500.0, I0=need), "wheel")
-    with pytest.raises(ValueError, match=r"--mu must satisfy 1e-05 < mu"):
+    with pytest.raises(ValueError, match=r"^mu must satisfy 1e-05 < mu"):
         knives.NativeModel(SleighParams(mu=1e-6), "damper")
-    with pytest.raises(ValueError, match=r"--mu must satisfy .* mu < 0.99989"):
+    with pytest.raises(ValueError, match=r"^mu must satisfy .* mu < 0.99989"):
         knives.NativeModel(SleighParams(mu=0.99995), "wheel")
 
 
 def test_native_settings_and_drive_refused_in_the_librarys_words():
-    with pytest.raises(ValueError, match=r"^--noslip must be an integer in 0\.\.1000, got"):
+    with pytest.raises(ValueError, match=r"^noslip must be an integer in 0\.\.1000, got"):
         knives.NativeModel(FIG2, "skate", noslip=10**12)
-    with pytest.raises(ValueError, match=r"^--sweep noslip needs HI <= 1000"):
+    with pytest.raises(ValueError, match=r"^sweep noslip needs HI <= 1000"):
         knives.parse_sweep("skate", "noslip:1:1e12:3")
-    with pytest.raises(ValueError, match=r"^--drive must be one of prescribed, yoke; got 'bogus'"):
+    with pytest.raises(ValueError, match=r"^drive must be one of prescribed, yoke; got 'bogus'"):
         knives.simulate(FIG2, "damper", drive="bogus", periods=1)
-    with pytest.raises(ValueError, match=r"^--knife must be one of damper, skate, wheel"):
+    with pytest.raises(ValueError, match=r"^knife must be one of damper, skate, wheel"):
         knives.simulate(FIG2, "bogus", periods=1)
     for v in (math.inf, -math.inf, math.nan, 0.0):
-        with pytest.raises(ValueError, match=r"^--knife-k must be finite and satisfy 0 < k"):
+        with pytest.raises(ValueError, match=r"^knife_k must be finite and satisfy 0 < k"):
             knives.check_knife("damper", None, v)
-        with pytest.raises(ValueError, match=r"^--knife-k must be finite and satisfy 0 < k"):
+        with pytest.raises(ValueError, match=r"^knife_k must be finite and satisfy 0 < k"):
             knives.NativeModel(FIG2, "damper", k=v)
 
 
@@ -488,7 +490,8 @@ def test_knife_k_beyond_what_the_model_computes_is_refused(knife, drive, k, caps
     from sleigh_mj.cli import main
 
     lo, hi = knives.KNIFE_K_LIMITS[knife]
-    with pytest.raises(ValueError, match="--knife-k must be finite and satisfy .*" + re.escape(f"{hi:g}")):
+    with pytest.raises(ValueError, match="^knife_k must be finite and satisfy .*" + re.escape(f"{hi:g}")
+                       + f".* for knife {knife}, got"):
         knives.validate(FIG2, knife, drive=drive, knife_k=k, periods=1)
     assert main(["validate", "--knife", knife, "--drive", drive, "--knife-k", repr(k),
                  "--periods", "1", "--json"]) == 2

@@ -51,13 +51,13 @@ def test_every_realization_is_one_simulation_type(knife, drive):
 
 
 def test_factory_refuses_what_no_realization_has():
-    with pytest.raises(ValueError, match="--drive yoke needs a physical knife"):
+    with pytest.raises(ValueError, match="^drive yoke needs a physical knife"):
         make_sim(FIG10G, knife="ideal", drive="yoke")
-    with pytest.raises(ValueError, match="--drive prescribed works with --knife ideal or damper"):
+    with pytest.raises(ValueError, match="^drive prescribed works with knife ideal or damper"):
         make_sim(FIG10G, knife="skate", drive="prescribed")
-    with pytest.raises(ValueError, match="--knife-k needs a physical knife"):
+    with pytest.raises(ValueError, match="^knife_k needs a physical knife"):
         make_sim(FIG10G, knife="ideal", knife_k=10.0)
-    with pytest.raises(ValueError, match="--knife must be one of"):
+    with pytest.raises(ValueError, match="^knife must be one of"):
         make_sim(FIG10G, knife="bogus")
     with pytest.raises(ValueError, match="cannot be rendered"):
         make_sim(FIG10G, knife="damper", drive="prescribed", scene=True)
