@@ -35,11 +35,13 @@ from __future__ import annotations
 
 import math
 import os
+import re
 import sys
 
 import numpy as np
 
 from . import _io, chaos, kernels, limits, reduced, store
+from .errors import ArgumentError
 from .params import PARAM_NAMES, PARAM_SYMBOLS, SleighParams
 
 __all__ = ["orbit_diagram", "chart", "basins", "parse_range", "CHART_KINDS", "CHUNK",
@@ -57,50 +59,85 @@ _AXIS_LABELS = {**PARAM_SYMBOLS, "p0": r"$p_0$ (initial momentum)",
                 "q0": r"$q_0$ (initial angular momentum)"}
 
 
-def parse_range(text: str, flag: str) -> tuple[str, float, float, int]:
+def parse_range(text: str, name: str) -> tuple[str, float, float, int]:
     """Parse ``NAME:START:STOP:COUNT`` (``COUNT >= 1``; ``NAME`` one of the seven parameters,
     or ``p0``/``q0`` for an axis over initial conditions).
 
+    Parameters
+    ----------
+    text : str
+    name : str
+        The argument the range is given for (``"vary"``, ``"x"``, ``"y"``), named in a
+        refusal.
+
     Raises
     ------
-    ValueError
-        With the flag named and the expected form.
+    ArgumentError
+        Naming ``name`` and the expected form.
     """
     parts = str(text).split(":")
     if len(parts) != 4:
-        raise ValueError(f"{_form(flag)}, got {text!r}")
+        raise ArgumentError(name, f"{_FORM}, got {text!r}")
     try:
         n = float(parts[3])
         n = int(n) if math.isfinite(n) and n == int(n) else parts[3]
         rng = (parts[0], float(parts[1]), float(parts[2]), n)
     except ValueError:
-        raise ValueError(f"{_form(flag)}, got {text!r}") from None
-    return _check_range(rng, flag, text)
+        raise ArgumentError(name, f"{_FORM}, got {text!r}") from None
+    return _check_range(rng, name, text)
 
 
-def _form(flag):
-    return (f"{flag} must be NAME:START:STOP:COUNT with NAME in "
-            f"{', '.join(PARAM_NAMES + START_NAMES)} and COUNT an integer >= 1")
+#: The form of a range, for a refusal naming its argument (``{arg}``).
+_FORM = (f"{{arg}} must be NAME:START:STOP:COUNT with NAME in "
+         f"{', '.join(PARAM_NAMES + START_NAMES)} and COUNT an integer >= 1")
 
 
-def _check_range(rng, flag, text=None):
+def _within(name, e: ValueError) -> ArgumentError:
+    """The refusal ``e`` of a value of the range ``name`` quoted after it (``"x: mu must
+    satisfy ..."``), its own arguments kept (renumbered after ``name``) so that each is
+    written with the caller's names."""
+    if not isinstance(e, ArgumentError):
+        return ArgumentError(name, f"{{arg}}: {e}")
+    k = len(e.names)
+
+    def renumber(m):
+        if m.group(1) == "":
+            return "/".join(f"{{arg{i + 1}}}" for i in range(k))
+        i = int(m.group(1))
+        return f"{{arg{i + 1}}}" if i < k else m.group(0)
+
+    return ArgumentError((name, *e.names),
+                         "{arg0}: " + re.sub(r"\{arg(\d*)\}", renumber, e.template))
+
+
+def _counts(label: str, names, check, *args, **kw) -> None:
+    """``check(*args, names=names, **kw)`` (a :mod:`.limits` check) with its refusal naming
+    the arguments as ``label`` (``"{arg0}/{arg1} counts/{arg2}"``: a grid's counts)."""
+    try:
+        check(*args, names=names, **kw)
+    except ArgumentError as e:
+        raise ArgumentError(e.names, e.template.replace("{arg}", label)) from None
+
+
+def _check_range(rng, name, text=None):
     """Validate a ``(name, start, stop, count)`` tuple (from the command line or a caller)."""
     shown = repr(text if text is not None else rng)
     try:
-        name, a, b, n = rng
+        axis, a, b, n = rng
         a, b = float(a), float(b)
-        ok = name in PARAM_NAMES + START_NAMES and math.isfinite(a) and math.isfinite(b) and \
+        ok = axis in PARAM_NAMES + START_NAMES and math.isfinite(a) and math.isfinite(b) and \
             not isinstance(n, bool) and int(n) == n and n >= 1
     except (TypeError, ValueError, OverflowError):
         ok = False
     if not ok:
-        raise ValueError(f"{_form(flag)}, got {shown}")
+        raise ArgumentError(name, f"{_FORM}, got {shown}")
     # the grid's step would overflow (values inf and NaN); a parameter's own range, checked
     # next (_check_grid), keeps its ends far closer and names the parameter
-    if name in START_NAMES and not math.isfinite(b - a):
-        raise ValueError(f"{flag}: START and STOP must be less than {sys.float_info.max:.3g} "
-                         f"apart (STOP - START finite), got {a:g} and {b:g}")
-    return name, a, b, int(n)
+    if axis in START_NAMES and not math.isfinite(b - a):
+        raise ArgumentError(name, f"{{arg}}: START and STOP must be less than "
+                            f"{sys.float_info.max:.3g} apart (STOP - START finite), "
+                            f"got {a:g} and {b:g}")
+    return axis, a, b, int(n)
 
 
 def _values(rng):
@@ -108,18 +145,19 @@ def _values(rng):
     return np.linspace(a, b, n) if n > 1 else np.array([a])
 
 
-def _check_grid(params, rngs, flags):
-    """Validate every parameter value of the grid before any work (clear message, no file).
+def _check_grid(params, rngs, names):
+    """Validate every parameter value of the grid before any work (clear message, no file);
+    ``names``: the arguments that give the ranges (``"x"``, ``"y"``), named in a refusal.
 
     Returns the ranges as checked tuples."""
     out = []
-    for rng, flag in zip(rngs, flags):
-        rng = _check_range(rng, flag)
+    for rng, name in zip(rngs, names):
+        rng = _check_range(rng, name)
         for v in (rng[1], rng[2]) if rng[0] not in START_NAMES else ():  # the ends first
             try:
                 params.replace(**{rng[0]: float(v)})
             except ValueError as e:
-                raise ValueError(f"{flag}: {e}") from None
+                raise _within(name, e) from None
         out.append(rng)
     return out
 
@@ -156,10 +194,10 @@ def orbit_diagram(params: SleighParams, vary: tuple, *, p0: float = 0.0, q0: flo
         strobe point and its mirror ``(p, -q)`` (zero for orbits symmetric under eq 9),
         ``regime`` (n,) codes of :func:`chaos.classify`, ``escaped`` (n,).
     """
-    (vary,) = _check_grid(params, [vary], ["--vary"])
+    (vary,) = _check_grid(params, [vary], ["vary"])
     if vary[0] in START_NAMES:
-        raise ValueError(f"--vary must name a parameter among {', '.join(PARAM_NAMES)}, "
-                         f"got {vary[0]!r}")
+        raise ArgumentError("vary", f"{{arg}} must name a parameter among "
+                            f"{', '.join(PARAM_NAMES)}, got {vary[0]!r}")
     transient = kernels.check_count(transient, 0, "transient")
     keep = kernels.check_count(keep, 2, "keep")
     from . import executor as _ex
@@ -168,10 +206,11 @@ def orbit_diagram(params: SleighParams, vary: tuple, *, p0: float = 0.0, q0: flo
     _ex.check_scheduler(scheduler)
     lyap_periods = kernels.check_count(lyap_periods, 0, "lyap-periods")
     name, n = vary[0], vary[3]
-    flags = "--vary count/--transient/--keep/--lyap-periods"
-    limits.check_memory(8.0 * n * (2 * keep + 12), flags=flags)
+    names = ("vary", "transient", "keep", "lyap_periods")
+    label = "{arg0} count/{arg1}/{arg2}/{arg3}"
+    _counts(label, names, limits.check_memory, 8.0 * n * (2 * keep + 12))
     per_value = transient + keep + 1 + (-(-lyap_periods // 5) * 5 if lyap_periods else 0)
-    limits.check_run(per_value, kernels.DEFAULT_STEPS, n, flags=flags)  # at least
+    _counts(label, names, limits.check_run, per_value, kernels.DEFAULT_STEPS, n)  # at least
     vals = _values(vary)
     P = np.full((n, keep), np.nan)
     Q = np.full((n, keep), np.nan)
@@ -183,7 +222,7 @@ def orbit_diagram(params: SleighParams, vary: tuple, *, p0: float = 0.0, q0: flo
     prm_at = [params.replace(**{name: float(v)}) for v in vals]
     packed = kernels.pack_batch(prm_at)
     steps = kernels.steps_for(packed)  # one step for the whole diagram
-    limits.check_run(per_value, steps, n, flags=flags)
+    _counts(label, names, limits.check_run, per_value, steps, n)
     # opened first, so a bad or unreachable scheduler fails before any work
     pool = _ex.executor(workers=workers if n > CHUNK else 1, scheduler=scheduler)
     try:
@@ -365,67 +404,72 @@ def chart(kind: str, params: SleighParams, x: tuple, y: tuple, *, out: str,
     from . import executor as _ex
 
     if kind not in CHART_KINDS:
-        raise ValueError(f"--kind must be one of {', '.join(CHART_KINDS)}, got {kind!r}")
+        raise ArgumentError("kind", f"{{arg}} must be one of {', '.join(CHART_KINDS)}, "
+                            f"got {kind!r}")
     if engine not in ENGINES:
-        raise ValueError(f"--engine must be one of {', '.join(ENGINES)}, got {engine!r}")
+        raise ArgumentError("engine", f"{{arg}} must be one of {', '.join(ENGINES)}, "
+                            f"got {engine!r}")
     from . import knives
 
-    knives.check_knife(knife, None, knife_k)  # names the flag and the allowed values
+    knives.check_knife(knife, None, knife_k)  # names the argument and the allowed values
     if engine == "reduced" and knife != "ideal":
-        raise ValueError(f"--knife {knife} needs --engine mujoco (the reduced model has the "
-                         "ideal knife edge only)")
+        raise ArgumentError(("knife", "engine"), f"{{arg0}} {knife} needs {{arg1}} mujoco (the "
+                            "reduced model has the ideal knife edge only)")
     if engine == "mujoco" and kind not in ("lyapunov", "regime"):
-        raise ValueError(f"--kind {kind} is a reduced-model chart; with --engine mujoco use "
-                         "lyapunov or regime")
-    x, y = _check_grid(params, [x, y], ["--x", "--y"])
+        raise ArgumentError(("kind", "engine"), f"{{arg0}} {kind} is a reduced-model chart; "
+                            "with {arg1} mujoco use lyapunov or regime")
+    x, y = _check_grid(params, [x, y], ["x", "y"])
     if engine == "mujoco" and (x[0] in START_NAMES or y[0] in START_NAMES):
-        raise ValueError("--engine mujoco charts run over parameters, not p0 or q0")
+        raise ArgumentError("engine", "{arg} mujoco charts run over parameters, not p0 or q0")
     if x[0] == y[0]:
-        raise ValueError(f"--x and --y must vary different parameters, both are {x[0]!r}")
+        raise ArgumentError(("x", "y"), f"{{arg0}} and {{arg1}} must vary different "
+                            f"parameters, both are {x[0]!r}")
     if kind == "basins" and not (x[0] in START_NAMES and y[0] in START_NAMES):
-        raise ValueError(f"--kind basins needs --x and --y over the starts p0 and q0, got "
-                         f"{x[0]!r} and {y[0]!r}")
+        raise ArgumentError(("kind", "x", "y"), f"{{arg0}} basins needs {{arg1}} and {{arg2}} "
+                            f"over the starts p0 and q0, got {x[0]!r} and {y[0]!r}")
     if kind == "instability" and (x[0] in START_NAMES or y[0] in START_NAMES):
-        raise ValueError("--kind instability (eq 24, no state) needs parameter axes, not "
-                         "p0 or q0")
+        raise ArgumentError("kind", "{arg} instability (eq 24, no state) needs parameter "
+                            "axes, not p0 or q0")
     transient = kernels.check_count(transient, 0, "transient")
     periods = kernels.check_count(periods, 2, "periods")
     threads = kernels.check_count(threads, 1, "threads")
     if not (math.isfinite(p0) and math.isfinite(q0)):
-        raise ValueError(f"--p0 and --q0 must be finite numbers, got {p0!r}, {q0!r}")
+        raise ArgumentError(("p0", "q0"), f"{{arg0}} and {{arg1}} must be finite numbers, "
+                            f"got {p0!r}, {q0!r}")
     # a malformed scheduler (given or from SLEIGH_MJ_SCHEDULER) fails before anything else
     _ex.check_scheduler(scheduler)
     workers = _ex.check_workers(workers)
     opts = {"p0": float(p0), "q0": float(q0), "transient": transient, "periods": periods}
     points = float(x[3]) * y[3]
-    flags = "--x/--y counts" if kind == "instability" else "--x/--y counts/--transient/--periods"
+    names = ("x", "y") if kind == "instability" else ("x", "y", "transient", "periods")
+    label = "{arg0}/{arg1} counts" + "".join(f"/{{arg{i}}}" for i in range(2, len(names)))
     # the packed grid (9 rows), the axes' mesh and the results: about 120 bytes a point
     # basins also keep each point's tail of ATTRACTOR_TAIL (p, q) points in float32
-    limits.check_memory((120.0 + (8.0 * chaos.ATTRACTOR_TAIL if kind == "basins" else 0.0))
-                        * points, flags="--x/--y counts")
+    _counts("{arg0}/{arg1} counts", ("x", "y"), limits.check_memory,
+            (120.0 + (8.0 * chaos.ATTRACTOR_TAIL if kind == "basins" else 0.0)) * points)
     tail = {"regime": chaos.CLASSIFY_TAIL - 1, "basins": chaos.ATTRACTOR_TAIL - 1}.get(kind, 0)
     per_point = 1 if kind == "instability" else transient + -(-periods // 5) * 5 + tail
     if engine == "mujoco":
         from . import fullbody_charts
 
         spp = fullbody_charts.steps_for_knife(knife) if steps_per_period is None \
-            else kernels.check_count(steps_per_period, 16, "steps-per-period")
+            else kernels.check_count(steps_per_period, 16, "steps_per_period")
         if spp > limits.MAX_MUJOCO_STEPS_PER_PERIOD:
-            raise ValueError(f"--steps-per-period must be <= "
-                             f"{limits.MAX_MUJOCO_STEPS_PER_PERIOD}, got {spp}")
+            raise ArgumentError("steps_per_period", f"{{arg}} must be <= "
+                                f"{limits.MAX_MUJOCO_STEPS_PER_PERIOD}, got {spp}")
         total, ref = fullbody_charts.run_periods(kind, transient, periods)
         # the reference run (ref periods, total or more) and the pair's partner
         runs = ref + min(transient, fullbody_charts.WARM) + (total - transient)
         if scheduler is None and not os.environ.get(_ex.ENV):  # a cluster has no such limit
-            limits.check_work(float(runs) * spp * points, flags=flags + "/--steps-per-period",
-                              what="MuJoCo RK4 steps", limit=limits.MAX_MUJOCO_STEPS,
-                              detail=f"{spp} a period, {points:.3g} points")
+            _counts(label + f"/{{arg{len(names)}}}", names + ("steps_per_period",),
+                    limits.check_work, float(runs) * spp * points, what="MuJoCo RK4 steps",
+                    limit=limits.MAX_MUJOCO_STEPS, detail=f"{spp} a period, {points:.3g} points")
         opts.update(steps_per_period=spp, knife=knife)
         if knife != "ideal":  # (keeps the digests of unfinished ideal charts valid)
             opts["knife_settings"] = knives.settings_for(knife, knife_k)
     else:
-        limits.check_run(per_point, kernels.DEFAULT_STEPS, points, flags=flags,  # at least
-                         labelled=kind == "basins")
+        _counts(label, names, limits.check_run, per_point, kernels.DEFAULT_STEPS, points,
+                labelled=kind == "basins")  # at least
     store.check_out(out, what="chart")
     xs, ys = _values(x), _values(y)
     X, Y = np.meshgrid(xs, ys)
@@ -455,7 +499,8 @@ def chart(kind: str, params: SleighParams, x: tuple, y: tuple, *, out: str,
         # one Runge-Kutta step for the whole grid (kernels.steps_for: 64 unless friction
         # is stiff)
         work, steps, size = packed, kernels.steps_for(packed), CHUNK
-        limits.check_run(per_point, steps, points, flags=flags, labelled=kind == "basins")
+        _counts(label, names, limits.check_run, per_point, steps, points,
+                labelled=kind == "basins")
     sig, legacy = _signature(kind, params, x, y, opts, steps, engine)
     if engine == "mujoco":  # (the digest of before, legacy, had no MuJoCo version)
         import mujoco

@@ -504,7 +504,7 @@ def cmd_orbit_diagram(args):
     from . import charts
 
     prm = params_from(args)
-    vary = charts.parse_range(args.vary, "--vary")
+    vary = charts.parse_range(args.vary, "vary")
     _out_path(args.out, ".npz")
     if args.png is not None:
         _out_path(args.png, ".png", "--png")
@@ -532,8 +532,8 @@ def cmd_chart(args):
     from . import charts
 
     prm = params_from(args)
-    x = charts.parse_range(args.x, "--x")
-    y = charts.parse_range(args.y, "--y")
+    x = charts.parse_range(args.x, "x")
+    y = charts.parse_range(args.y, "y")
     _out_path(args.out, ".npz")
     if args.png is not None:
         _out_path(args.png, ".png", "--png")

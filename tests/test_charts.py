@@ -16,6 +16,7 @@ from conftest import PY, cli, files, refused, sigterm_when
 
 from sleigh_mj import SleighParams, _io, chaos, charts, kernels, preset, reduced
 from sleigh_mj.cli import main
+from sleigh_mj.errors import ArgumentError
 
 
 def _drawn(monkeypatch):
@@ -136,10 +137,10 @@ def test_axis_whose_span_overflows_is_refused_before_any_work(tmp_path, capsys, 
                                            "apart (STOP - START finite), got -1e+308 and 1e+308")
     assert line.startswith("sleigh-mj chart: ")
     assert list(tmp_path.iterdir()) == []
-    with pytest.raises(ValueError, match=r"^--y: START and STOP must be less than 1\.8e\+308"):
+    with pytest.raises(ValueError, match=r"^y: START and STOP must be less than 1\.8e\+308"):
         charts.chart("basins", preset("fig11b"), ("p0", -2.0, 2.0, 2),
                      ("q0", 1.7e308, -1.7e308, 3), out=str(tmp_path / "c.npz"))
-    with pytest.raises(ValueError, match=r"^--x: START and STOP"):
+    with pytest.raises(ValueError, match=r"^x: START and STOP"):
         charts.basins(preset("fig11b"), (-1e308, 1e308, 3), (-2.0, 2.0, 2),
                       out=str(tmp_path / "d.npz"))
     assert list(tmp_path.iterdir()) == []
@@ -287,14 +288,14 @@ def test_sigterm_during_chart_keeps_finished_parts(tmp_path):
 
 def test_library_value_errors_are_one_line(tmp_path):
     """Row 12: the library's entry points (charts, chaos, reduced, crossval, params) raise
-    one-line ValueErrors naming the flag, and write nothing."""
+    one-line ValueErrors naming the Python argument, and write nothing."""
     from sleigh_mj import crossval
 
     prm = preset("fig10g")
     prms = kernels.pack(prm)[:, None]
     cases = [
         (lambda: crossval.simulate_fullbody(prm, samples=0), r"^samples must be an integer >= 2"),
-        (lambda: crossval.simulate_fullbody(prm, samples=3), r"--samples must be even"),
+        (lambda: crossval.simulate_fullbody(prm, samples=3), r"^samples must be even"),
         (lambda: SleighParams(a=1e200).J, r"^a must satisfy"),
         (lambda: chaos.lyapunov_batch(prms, [0], [0], periods=0), r"^periods must be an integer >= 1"),
         (lambda: chaos.lyapunov_batch(prms, [0], [0], transient=-1), r"^transient must be"),
@@ -306,22 +307,27 @@ def test_library_value_errors_are_one_line(tmp_path):
     ]
     for count in (0, -2, 1.5, True):
         cases.append((lambda c=count: charts.orbit_diagram(prm, ("mu", 0.7, 0.8, c)),
-                      r"--vary must be NAME:START:STOP:COUNT"))
+                      r"^vary must be NAME:START:STOP:COUNT"))
         cases.append((lambda c=count: charts.chart("lyapunov", prm, ("mu", 0.7, 0.8, c),
                                                    ("s", 0, 1, 2), out=str(tmp_path / "c.npz")),
-                      r"--x must be NAME:START:STOP:COUNT"))
+                      r"^x must be NAME:START:STOP:COUNT"))
     cases += [
         (lambda: charts.orbit_diagram(prm, ("mu", 0.7, 0.8, 2), transient=-1),
          r"^transient must be an integer >= 0"),
-        (lambda: charts.orbit_diagram(prm, ("bogus", 0.7, 0.8, 2)), r"--vary must be"),
+        (lambda: charts.orbit_diagram(prm, ("bogus", 0.7, 0.8, 2)), r"^vary must be"),
+        (lambda: charts.chart("lyapunov", prm, ("mu", 0.5, 1.5, 3), ("s", 0, 1, 2),
+                              out=str(tmp_path / "c.npz")),
+         r"^x: mu must satisfy 0 < mu < 1, got 1\.5$"),
+        (lambda: charts.orbit_diagram(prm, ("mu", 0.7, 0.8, 10**8)),
+         r"^vary count/transient/keep/lyap_periods: the run needs 158 GiB of memory"),
         (lambda: charts.chart("lyapunov", prm, ("mu", 0.7, 0.8, 2), ("s", 0, 1, 2),
                               out=str(tmp_path / "c.npz"), transient=-1),
          r"^transient must be an integer >= 0"),
         (lambda: charts.chart("bogus", prm, ("mu", 0.7, 0.8, 2), ("s", 0, 1, 2),
-                              out=str(tmp_path / "c.npz")), r"--kind must be one of"),
+                              out=str(tmp_path / "c.npz")), r"^kind must be one of"),
     ]
     for f, match in cases:
-        with pytest.raises(ValueError, match=match) as e:
+        with pytest.raises(ArgumentError, match=match) as e:
             f()
-        assert "\n" not in str(e.value)
+        assert "\n" not in str(e.value) and "--" not in str(e.value)
     assert files(tmp_path) == []

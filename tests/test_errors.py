@@ -44,6 +44,11 @@ VARIABLE_NAMES = {
     ("knives.py", "_native_misfit"): {"I0", "a", "s"},  # the lengths and inertia that fit
     ("knives.py", "check_run"): {"periods"},  # its default; no caller passes names=
     ("simulation.py", "_check_steps"): set(),  # the callers' names= literals, scanned
+    ("charts.py", "parse_range"): {"vary", "x", "y"},  # the range's argument (cli's literals)
+    ("charts.py", "_check_range"): {"vary", "x", "y"},
+    ("charts.py", "_within"): {"vary", "x", "y"} | set(PARAM_NAMES),  # a value's refusal quoted
+    ("charts.py", "_counts"): {"vary", "transient", "keep", "lyap_periods", "x", "y",
+                               "periods", "steps_per_period"},  # a grid's counts and runs
 }
 
 
@@ -239,6 +244,24 @@ def test_a_quoted_argument_error_is_named_by_its_flag(tmp_path, capsys):
     code, _, err = _run(["chart", "--kind", "lyapunov", "--x", "mu:0.5:1.5:3", "--y",
                          "s:1:2:2", "--out", str(tmp_path / "c.npz")], capsys)
     assert code == 2 and err == "sleigh-mj chart: --x: --mu must satisfy 0 < mu < 1, got 1.5\n"
+    assert os.listdir(tmp_path) == []
+
+
+def test_a_quoted_refusal_keeps_every_argument(tmp_path):
+    # the axis and the parameter its value broke, each renamed by the command line's table
+    from sleigh_mj import charts
+
+    with pytest.raises(ArgumentError) as e:
+        charts.chart("lyapunov", preset("fig2"), ("mu", 0.5, 1.5, 3), ("s", 1, 2, 2),
+                     out=str(tmp_path / "c.npz"))
+    assert e.value.names == ("x", "mu") and str(e.value) == "x: mu must satisfy 0 < mu < 1, got 1.5"
+    back = pickle.loads(pickle.dumps(e.value))
+    assert back.text({"x": "--x", "mu": "--mu"}.get) == "--x: --mu must satisfy 0 < mu < 1, got 1.5"
+    with pytest.raises(ArgumentError) as e:  # a grid's counts: the label keeps "counts"
+        charts.chart("instability", preset("fig2"), ("mu", 0.1, 0.2, 2 * 10**6),
+                     ("s", 1, 2, 2 * 10**6), out=str(tmp_path / "c.npz"))
+    assert e.value.names == ("x", "y") and str(e.value) == (
+        "x/y counts: the run needs 437 TiB of memory, more than the limit 8 GiB; lower x/y counts")
     assert os.listdir(tmp_path) == []
 
 
