@@ -6,7 +6,8 @@ content goes to a temporary file made by :func:`tempfile.mkstemp` in the target'
 folder (``.tmp-PID-XXXXXXXX``, unique to the process and the call), which gets the
 mode the umask gives a new file and is renamed into place; on every failure
 (a full disk, the target a folder, Ctrl-C, SIGTERM as :class:`Terminated`) the
-temporary file is removed and an ``OSError`` names the target.  So an interrupted
+temporary file is removed and an :class:`~sleigh_mj.errors.WriteError` (an ``OSError``)
+names the target.  So an interrupted
 or failed run never leaves a half-written result or a temporary file.
 :func:`write_json` and :func:`write_text` are its JSON and text forms.
 
@@ -25,6 +26,8 @@ import sys
 import tempfile
 
 import numpy as np
+
+from .errors import ArgumentError, WriteError
 
 __all__ = ["save_npz", "load_npz", "save_png", "command_line", "progress", "check_writable",
            "free_bytes", "MIN_FREE", "Terminated", "worker_init", "note", "write_atomic",
@@ -58,7 +61,7 @@ def free_bytes(folder: str) -> int:
     return st.f_bavail * st.f_frsize
 
 
-def check_writable(path, flag: str, *, suffix: str | None = None, nbytes: float = 0,
+def check_writable(path, name: str, *, suffix: str | None = None, nbytes: float = 0,
                    directory: bool = False) -> str:
     """Check, before any work, that ``path`` can be written.
 
@@ -66,8 +69,9 @@ def check_writable(path, flag: str, *, suffix: str | None = None, nbytes: float 
     ----------
     path : str or PathLike
         The output file (or, with ``directory``, the output folder).
-    flag : str
-        The flag that gave it, named in the message (``"--out"``).
+    name : str
+        The argument that gave it, named in the message (``"out"``, ``"png"``,
+        ``"out_dir"``).
     suffix : str, optional
         The required ending (``".npz"``).
     nbytes : float
@@ -83,42 +87,43 @@ def check_writable(path, flag: str, *, suffix: str | None = None, nbytes: float 
 
     Raises
     ------
-    ValueError
-        One line naming ``flag`` and the reason: empty, a folder (or a file where a
+    ArgumentError
+        One line naming ``name`` and the reason: empty, a folder (or a file where a
         folder is wanted), a file in the way of its folder, a folder that cannot be
         written (permissions, read-only filesystem), or too little free space.
     """
     p = os.fspath(path)
     if p == "":
-        raise ValueError(f"{flag} must not be empty")
+        raise ArgumentError(name, "{arg} must not be empty")
     if suffix and not p.endswith(suffix):
-        raise ValueError(f"{flag} must name a {suffix} file, got {p!r}")
+        raise ArgumentError(name, f"{{arg}} must name a {suffix} file, got {p!r}")
     ap = os.path.abspath(p)
     if directory:
         if os.path.exists(ap) and not os.path.isdir(ap):
-            raise ValueError(f"{flag} {p!r} is a file, not a folder")
+            raise ArgumentError(name, f"{{arg}} {p!r} is a file, not a folder")
         d = ap
     else:
         if os.path.isdir(ap):
-            raise ValueError(f"{flag} {p!r} is a folder; name a file")
+            raise ArgumentError(name, f"{{arg}} {p!r} is a folder; name a file")
         d = os.path.dirname(ap)
     while not os.path.exists(d):  # the first folder that exists: it must hold the rest
         d = os.path.dirname(d)
     if not os.path.isdir(d):
-        raise ValueError(f"{flag} {p!r}: {d!r} is a file, not a folder")
+        raise ArgumentError(name, f"{{arg}} {p!r}: {d!r} is a file, not a folder")
     try:
         fd, probe = tempfile.mkstemp(prefix=".tmp-probe-", dir=d)
         os.close(fd)
         os.unlink(probe)
     except OSError as e:
-        raise ValueError(f"{flag} {p!r}: cannot write in {d!r} ({e.strerror})") from None
+        raise ArgumentError(name, f"{{arg}} {p!r}: cannot write in {d!r} "
+                            f"({e.strerror})") from None
     free = free_bytes(d)
     need = max(float(nbytes), MIN_FREE)
     if free < need:
         from .limits import size_text
 
-        raise ValueError(f"{flag} {p!r}: only {size_text(free)} free in {d!r}, the output "
-                         f"needs about {size_text(need)}")
+        raise ArgumentError(name, f"{{arg}} {p!r}: only {size_text(free)} free in {d!r}, "
+                            f"the output needs about {size_text(need)}")
     return p
 
 
@@ -145,9 +150,10 @@ def write_atomic(path, write) -> str:
 
     Raises
     ------
-    OSError
+    WriteError
         When writing or renaming fails (disk full, ``path`` a folder, no permission),
-        naming ``path``; the temporary file is removed first, as it is on every other
+        naming ``path`` (an ``OSError`` with the cause's ``errno`` and ``strerror``); the
+        temporary file is removed first, as it is on every other
         exception (``KeyboardInterrupt`` and :class:`Terminated` included).
     """
     path = os.fspath(path)
@@ -168,8 +174,9 @@ def write_atomic(path, write) -> str:
                 os.unlink(tmp)
             except OSError:
                 pass
-        if isinstance(e, OSError) and e.filename != path:  # name the target, not the temporary
-            raise OSError(e.errno, e.strerror or str(e), path) from None
+        if isinstance(e, OSError) and not (isinstance(e, WriteError) and e.filename == path):
+            # the target named, not the temporary
+            raise WriteError(e.errno, e.strerror or str(e), path) from None
         raise
     return path
 

@@ -212,9 +212,9 @@ def emit(obj: dict) -> None:
     print(json.dumps(_clean(obj), default=_json_default))
 
 
-def _out_path(path, suffix, flag="--out", nbytes=0):
+def _out_path(path, suffix, name="out", nbytes=0):
     """Check an output path before any work (exit 2, one line, on failure)."""
-    return _io.check_writable(path, flag, suffix=suffix, nbytes=nbytes)
+    return _io.check_writable(path, name, suffix=suffix, nbytes=nbytes)
 
 
 # --- sub-commands -------------------------------------------------------------------
@@ -507,7 +507,7 @@ def cmd_orbit_diagram(args):
     vary = charts.parse_range(args.vary, "vary")
     _out_path(args.out, ".npz")
     if args.png is not None:
-        _out_path(args.png, ".png", "--png")
+        _out_path(args.png, ".png", "png")
     res = charts.orbit_diagram(prm, vary, p0=args.p0, q0=args.q0, transient=args.transient,
                                keep=args.keep, lyap_periods=args.lyap_periods,
                                workers=args.workers, scheduler=args.scheduler, quiet=args.json)
@@ -536,7 +536,7 @@ def cmd_chart(args):
     y = charts.parse_range(args.y, "y")
     _out_path(args.out, ".npz")
     if args.png is not None:
-        _out_path(args.png, ".png", "--png")
+        _out_path(args.png, ".png", "png")
     res = charts.chart(args.kind, prm, x, y, out=args.out, p0=args.p0, q0=args.q0,
                        transient=args.transient, periods=args.periods, workers=args.workers,
                        scheduler=args.scheduler, engine=args.engine, knife=args.knife,
@@ -633,7 +633,7 @@ def cmd_render(args):
 def cmd_figures(args):
     from . import figures
 
-    _io.check_writable(args.out_dir, "--out-dir", directory=True)
+    _io.check_writable(args.out_dir, "out_dir", directory=True)
     res = figures.run_figures(args.out_dir, only=args.only, quick=args.quick,
                               workers=args.workers, scheduler=args.scheduler, quiet=args.json,
                               command=args.command_line)
@@ -1040,8 +1040,8 @@ def _cannot_write(e, name, command):  # a write that fails at the end: no partia
 #: during the run 1; an exception of no row is a bug and keeps its traceback.
 EXIT_STATUS = (
     (UsageError, 2, lambda e, name, cmd: str(e)),  # argparse and this module's own checks
-    (ArgumentError, 2, _said),  # a library argument out of range, named by its flag
-    (ValueError, 2, _said),  # older library texts naming the flag; SchedulerError
+    (ArgumentError, 2, _said),  # a library argument out of range (SchedulerError too), by flag
+    (ValueError, 2, _said),  # older library texts naming the flag
     (SimulationError, 1, _failed),  # an escaping orbit, MuJoCo instability, ConstraintLost
     (RenderError, 1, _failed),
     (ModelError, 1, _failed),  # a model the code cannot run as configured

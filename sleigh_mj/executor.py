@@ -18,7 +18,8 @@ the executor or the number of workers.  Dask runs a chunk again when the worker
 that had it dies, so a killed worker loses nothing.  Dask is the optional extra
 ``cluster`` (``pip install -e '.[cluster]'`` in a clone); without it, or when the scheduler does not
 answer within :data:`CONNECT_TIMEOUT` seconds, :func:`executor` raises
-:class:`SchedulerError` (a ``ValueError``: exit status 2 on the command line).
+:class:`SchedulerError` (an :class:`~sleigh_mj.errors.ArgumentError` naming ``scheduler``,
+or the variable it came from: exit status 2 on the command line).
 """
 
 from __future__ import annotations
@@ -33,6 +34,7 @@ import signal
 import threading
 
 from . import _io
+from .errors import ArgumentError
 
 __all__ = ["executor", "session", "run_chunks", "SchedulerError", "SweepExecutor",
            "parse_scheduler", "check_scheduler", "check_workers", "record_run", "ENV",
@@ -54,8 +56,12 @@ _INSTALL = ("install the cluster extra: pip install -e '.[cluster]' in a clone o
             "(or pip install 'dask[distributed]')")
 
 
-class SchedulerError(ValueError):
-    """A bad, unreachable or unavailable ``--scheduler`` (one line, exit status 2)."""
+class SchedulerError(ArgumentError):
+    """A bad, unreachable or unavailable ``scheduler`` (one line, exit status 2).
+
+    An :class:`ArgumentError` naming ``scheduler``, or :data:`ENV` (or
+    :data:`TIMEOUT_ENV`) where the value came from the environment: a variable keeps its
+    own name on the command line too."""
 
 
 def check_workers(workers) -> int | None:
@@ -63,7 +69,7 @@ def check_workers(workers) -> int | None:
 
     Raises
     ------
-    ValueError
+    ArgumentError
         Unless it is an integer in ``1..MAX_WORKERS``.
     """
     if workers is None:
@@ -71,25 +77,27 @@ def check_workers(workers) -> int | None:
     ok = isinstance(workers, int) and not isinstance(workers, bool) or \
         (isinstance(workers, float) and workers.is_integer())
     if not ok or not 1 <= workers <= MAX_WORKERS:
-        raise ValueError(f"--workers must be an integer in 1..{MAX_WORKERS}, got {workers!r}")
+        raise ArgumentError("workers", f"{{arg}} must be an integer in 1..{MAX_WORKERS}, "
+                            f"got {workers!r}")
     return int(workers)
 
 
-def _name(flag: str, value) -> str:
-    """How an error names a scheduler: ``--scheduler VALUE`` or ``SLEIGH_MJ_SCHEDULER=VALUE``."""
-    return f"{flag}={value}" if flag == ENV else f"{flag} {value}"
+def _name(source: str, value) -> str:
+    """How an error names a scheduler (``{arg}`` being ``source``): ``scheduler VALUE`` or
+    ``SLEIGH_MJ_SCHEDULER=VALUE``."""
+    return f"{{arg}}={value}" if source == ENV else f"{{arg}} {value}"
 
 
-def parse_scheduler(text: str, *, flag: str = "--scheduler") -> tuple[str, int | str]:
-    """Check a ``--scheduler`` value.
+def parse_scheduler(text: str, *, source: str = "scheduler") -> tuple[str, int | str]:
+    """Check a ``scheduler`` value.
 
     Parameters
     ----------
     text : str
         ``local:N`` (``N`` in ``1..MAX_WORKERS``), ``tcp://HOST:PORT`` or ``HOST:PORT``.
-    flag : str
-        What the messages name: ``--scheduler``, or :data:`ENV` for a value read from
-        the environment.
+    source : str
+        What the messages name: the argument ``scheduler``, or :data:`ENV` for a value
+        read from the environment.
 
     Returns
     -------
@@ -102,19 +110,19 @@ def parse_scheduler(text: str, *, flag: str = "--scheduler") -> tuple[str, int |
         For a malformed value, naming the forms allowed.
     """
     t = str(text).strip()
-    form = (f"{flag} must be local:N with N in 1..{MAX_WORKERS}, tcp://HOST:PORT or "
+    form = (f"{{arg}} must be local:N with N in 1..{MAX_WORKERS}, tcp://HOST:PORT or "
             f"HOST:PORT (port 1..65535), got {text!r}")
     if t.startswith("local:"):
         try:
             n = int(t[6:])
         except ValueError:
-            raise SchedulerError(form) from None
+            raise SchedulerError(source, form) from None
         if not 1 <= n <= MAX_WORKERS:
-            raise SchedulerError(form)
+            raise SchedulerError(source, form)
         return "local", n
     m = _ADDRESS.match(t)
     if not m or not 1 <= int(m.group(3)) <= 65535:
-        raise SchedulerError(form)
+        raise SchedulerError(source, form)
     return "address", t if m.group(1) else f"tcp://{t}"
 
 
@@ -205,32 +213,32 @@ _lock = threading.Lock()
 
 
 def check_scheduler(scheduler: str | None = None) -> tuple[str, str] | None:
-    """The scheduler a sweep will use, checked before any work: ``(value, flag)``.
+    """The scheduler a sweep will use, checked before any work: ``(value, source)``.
 
-    ``scheduler`` if given (``flag`` ``--scheduler``), else ``SLEIGH_MJ_SCHEDULER``
-    (``flag`` :data:`ENV`), else None (the local pool).  Raises
+    ``scheduler`` if given (``source`` ``"scheduler"``), else ``SLEIGH_MJ_SCHEDULER``
+    (``source`` :data:`ENV`), else None (the local pool).  Raises
     :class:`SchedulerError` naming whichever was malformed.
     """
-    flag = "--scheduler"
+    source = "scheduler"
     if scheduler is None:
-        scheduler, flag = os.environ.get(ENV) or None, ENV
+        scheduler, source = os.environ.get(ENV) or None, ENV
     if scheduler is None:
         return None
-    parse_scheduler(scheduler, flag=flag)
-    return scheduler, flag
+    parse_scheduler(scheduler, source=source)
+    return scheduler, source
 
 
-def _distributed(flag="--scheduler"):
+def _distributed(source="scheduler"):
     try:
         import distributed  # noqa: F401
         from dask import config  # noqa: F401
     except ImportError:
-        raise SchedulerError(f"{flag} needs Dask distributed: {_INSTALL}") from None
+        raise SchedulerError(source, f"{{arg}} needs Dask distributed: {_INSTALL}") from None
     return distributed
 
 
-def _dask_executor(kind, value, timeout, flag="--scheduler"):
-    distributed = _distributed(flag)
+def _dask_executor(kind, value, timeout, source="scheduler"):
+    distributed = _distributed(source)
     import logging
 
     closers = []
@@ -246,8 +254,9 @@ def _dask_executor(kind, value, timeout, flag="--scheduler"):
                                                    processes=True, dashboard_address=":0",
                                                    silence_logs=logging.CRITICAL)
             except Exception as e:  # e.g. workers that cannot re-import a stdin __main__
-                raise SchedulerError(f"{_name(flag, f'local:{value}')}: the LocalCluster did "
-                                     f"not start ({type(e).__name__}: {e})") from None
+                raise SchedulerError(source, f"{_name(source, f'local:{value}')}: the "
+                                     f"LocalCluster did not start ({type(e).__name__}: "
+                                     f"{e})") from None
             finally:
                 if main:
                     signal.signal(signal.SIGINT, prev)
@@ -255,14 +264,14 @@ def _dask_executor(kind, value, timeout, flag="--scheduler"):
             client = distributed.Client(cluster, timeout=timeout, set_as_default=False)
             name = f"local:{value}"
         else:
-            client = _connect(distributed, value, timeout, flag)
+            client = _connect(distributed, value, timeout, source)
             name = value
         closers.append(client.close)
         try:
             client.wait_for_workers(1, timeout=timeout)
         except (OSError, TimeoutError):
-            raise SchedulerError(f"{_name(flag, name)}: the scheduler has no worker after "
-                                 f"{timeout:g} s; start one with `dask worker ADDRESS "
+            raise SchedulerError(source, f"{_name(source, name)}: the scheduler has no worker "
+                                 f"after {timeout:g} s; start one with `dask worker ADDRESS "
                                  "--nworkers N --nthreads 1`") from None
         info = client.scheduler_info()["workers"]
         threads = max((w.get("nthreads", 1) for w in info.values()), default=1)
@@ -287,11 +296,12 @@ def _timeout(timeout):
     except ValueError:
         t = -1.0
     if not t > 0:
-        raise SchedulerError(f"{TIMEOUT_ENV} must be a positive number of seconds, got {text!r}")
+        raise SchedulerError(TIMEOUT_ENV, f"{{arg}} must be a positive number of seconds, "
+                             f"got {text!r}")
     return t
 
 
-def _connect(distributed, address, timeout, flag="--scheduler"):
+def _connect(distributed, address, timeout, source="scheduler"):
     """A Client of the scheduler at ``address``, or one SchedulerError line."""
     import gc
     import sys
@@ -306,9 +316,9 @@ def _connect(distributed, address, timeout, flag="--scheduler"):
         gc.collect()
     finally:
         sys.unraisablehook = hook
-    raise SchedulerError(f"{_name(flag, address)}: no Dask scheduler answered within "
-                         f"{timeout:g} s ({why}); start one with `dask scheduler` or check "
-                         "the address")
+    raise SchedulerError(source, f"{_name(source, address)}: no Dask scheduler answered "
+                         f"within {timeout:g} s ({why}); start one with `dask scheduler` or "
+                         "check the address")
 
 
 def executor(*, workers: int | None = None, scheduler: str | None = None,
@@ -339,7 +349,7 @@ def executor(*, workers: int | None = None, scheduler: str | None = None,
         Malformed value (``local:0``, ``local:257``; naming ``SLEIGH_MJ_SCHEDULER`` when
         the value came from there), Dask not installed, no scheduler or no worker
         within ``timeout``.
-    ValueError
+    ArgumentError
         ``workers`` not an integer in ``1..MAX_WORKERS``.
     """
     workers = check_workers(workers)
@@ -347,7 +357,7 @@ def executor(*, workers: int | None = None, scheduler: str | None = None,
         return _CURRENT[-1].view()
     chosen = check_scheduler(scheduler)
     if chosen is not None:
-        kind, value = parse_scheduler(*chosen[:1], flag=chosen[1])
+        kind, value = parse_scheduler(*chosen[:1], source=chosen[1])
         return _dask_executor(kind, value, _timeout(timeout), chosen[1])
     n = min(MAX_WORKERS, workers or os.cpu_count() or 1)
     if n == 1:

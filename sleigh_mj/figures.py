@@ -19,6 +19,7 @@ import os
 import time
 
 from . import figkit
+from .errors import ArgumentError
 
 __all__ = ["FIGURES", "EXTRAS", "run_figures", "analysis_dir"]
 
@@ -41,7 +42,7 @@ def _load(name: str):
     files = [f for f in os.listdir(d) if f.endswith(".py") and (f.startswith(name + "_")
                                                                  or f == name + ".py")]
     if not files:
-        raise ValueError(f"--only: no script analysis/{name}_*.py")
+        raise ArgumentError("only", f"{{arg}}: no script analysis/{name}_*.py")
     spec = importlib.util.spec_from_file_location(f"analysis_{name}", os.path.join(d, files[0]))
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
@@ -65,15 +66,15 @@ def run_figures(out_dir: str, *, only=None, quick: bool = False, workers=None,
     from . import _io
     from . import executor as _executor
 
-    _io.check_writable(out_dir, "--out-dir", directory=True)
+    _io.check_writable(out_dir, "out_dir", directory=True)
     if os.path.isdir(os.path.join(out_dir, "reproduction_report.md")):  # before any figure
-        raise ValueError(f"--out-dir {os.fspath(out_dir)!r}: reproduction_report.md there is a "
-                         "folder; remove it or choose another --out-dir")
+        raise ArgumentError("out_dir", f"{{arg}} {os.fspath(out_dir)!r}: reproduction_report.md "
+                            "there is a folder; remove it or choose another {arg}")
     names = list(only) if only else FIGURES + EXTRAS
     for n in names:
         if n not in FIGURES + EXTRAS:
-            raise ValueError(f"--only must name figures among {', '.join(FIGURES + EXTRAS)}, "
-                             f"got {n!r}")
+            raise ArgumentError("only", f"{{arg}} must name figures among "
+                                f"{', '.join(FIGURES + EXTRAS)}, got {n!r}")
     # the scheduler given, else SLEIGH_MJ_SCHEDULER (each named as such in its errors)
     sched = _executor.check_scheduler(scheduler)
     _executor.check_workers(workers)

@@ -282,7 +282,7 @@ def render_video(params: SleighParams, *, out: str, p0: float = 0.0, q0: float =
     from .fullbody import check_params
 
     check_params(params)
-    _io.check_writable(out, "--out", suffix=".mp4")
+    _io.check_writable(out, "out", suffix=".mp4")
     nframes = max(1, int(round(periods * fpp)))
     if steps_per_period is None:
         steps_per_period = default_steps(params, knife=knife, p0=p0, q0=q0,

@@ -6,8 +6,9 @@ keep their finished chunks in one kind of folder, ``OUT.parts/`` beside their ou
 ``OUT``, through :class:`SweepStore`:
 
 * ``lock``: the id of the process that works on it.  A second run on the same ``OUT``
-  while that process is alive is refused with one line naming it (``ValueError``: exit
-  status 2); a lock whose process has ended is taken over.
+  while that process is alive is refused with one line naming it (an
+  :class:`~sleigh_mj.errors.ArgumentError` naming ``out``: exit status 2); a lock whose
+  process has ended is taken over.
 * ``manifest.json``: the *signature* of the sweep (everything that changes its numbers:
   the command, the parameters, the grid or sweep, the knife and its settings, the drive,
   the periods, the steps, the cases or preset, and the code: :func:`code_version`, a hash
@@ -48,6 +49,7 @@ import zipfile
 import numpy as np
 
 from . import _io
+from .errors import ArgumentError, WriteError
 
 __all__ = ["SweepStore", "check_out", "code_version", "digest_of", "take_lock",
            "release_lock", "record_run", "DIGEST_KEY"]
@@ -74,7 +76,7 @@ def digest_of(signature: dict) -> str:
     return hashlib.sha256(json.dumps(signature, sort_keys=True).encode()).hexdigest()[:16]
 
 
-def check_out(out, *, flag: str = "--out", suffix: str | None = None, nbytes: float = 0,
+def check_out(out, *, name: str = "out", suffix: str | None = None, nbytes: float = 0,
               what: str = "chart") -> str:
     """Check, before any work, an output path of a sweep and its parts folder.
 
@@ -88,21 +90,21 @@ def check_out(out, *, flag: str = "--out", suffix: str | None = None, nbytes: fl
 
     Raises
     ------
-    ValueError
-        One line naming ``flag``.
+    ArgumentError
+        One line naming ``name`` (the argument that gave ``out``).
     """
-    _io.check_writable(out, flag, suffix=suffix, nbytes=nbytes)
+    _io.check_writable(out, name, suffix=suffix, nbytes=nbytes)
     parts = os.fspath(out) + ".parts"
     if os.path.lexists(parts) and not os.path.isdir(parts):
-        raise ValueError(f"{flag} {os.fspath(out)!r}: {parts!r} is a file, not a folder (the "
-                         f"{what} keeps its finished parts there); remove it or choose "
-                         f"another {flag}")
+        raise ArgumentError(name, f"{{arg}} {os.fspath(out)!r}: {parts!r} is a file, not a "
+                            f"folder (the {what} keeps its finished parts there); remove it "
+                            "or choose another {arg}")
     return os.fspath(out)
 
 
 # --- the lock ------------------------------------------------------------------------
 
-def take_lock(parts: str, out, flag: str = "--out") -> str:
+def take_lock(parts: str, out, name: str = "out") -> str:
     """Take the lock file of a parts folder (creating the folder), holding this process's id.
 
     Returns
@@ -112,19 +114,22 @@ def take_lock(parts: str, out, flag: str = "--out") -> str:
 
     Raises
     ------
-    ValueError
-        If another live process holds it: one line naming that process.
+    ArgumentError
+        If another live process holds it: one line naming ``name`` (the argument that
+        gave ``out``) and that process.
+    WriteError
+        The lock cannot be written (a full disk, a read-only folder), naming it.
     """
     path = os.path.join(parts, "lock")
     try:
-        return _take_lock(parts, out, flag, path)
+        return _take_lock(parts, out, name, path)
     except OSError as e:  # (a full disk, a read-only folder): name the lock
-        if e.filename is None:
-            raise OSError(e.errno, e.strerror or str(e), path) from None
+        if not isinstance(e, WriteError):
+            raise WriteError(e.errno, e.strerror or str(e), e.filename or path) from None
         raise
 
 
-def _take_lock(parts, out, flag, path):
+def _take_lock(parts, out, name, path):
     for _ in range(3):
         os.makedirs(parts, exist_ok=True)
         try:
@@ -138,9 +143,9 @@ def _take_lock(parts, out, flag, path):
             except (OSError, ValueError):
                 pid = 0
             if pid > 0 and pid != os.getpid() and _alive(pid):
-                raise ValueError(f"{flag} {os.fspath(out)!r} is in use by process {pid} (lock "
-                                 f"{path}); wait for it to finish, or remove the lock if that "
-                                 "process is gone") from None
+                raise ArgumentError(name, f"{{arg}} {os.fspath(out)!r} is in use by process "
+                                    f"{pid} (lock {path}); wait for it to finish, or remove "
+                                    "the lock if that process is gone") from None
             try:  # a stale lock (its process has ended): take it over
                 os.unlink(path)
             except FileNotFoundError:
@@ -153,8 +158,8 @@ def _take_lock(parts, out, flag, path):
             release_lock(path, force=True)
             raise
         return path
-    raise ValueError(f"{flag} {os.fspath(out)!r}: could not take the lock {path}; "
-                     "another run is starting on it, retry")
+    raise ArgumentError(name, f"{{arg}} {os.fspath(out)!r}: could not take the lock {path}; "
+                        "another run is starting on it, retry")
 
 
 def _alive(pid: int) -> bool:
@@ -196,8 +201,8 @@ class SweepStore:
     part : str
         File name of part ``i``, a format string (``"chunk{:06d}.npz"``); ``.npz`` parts
         are dicts of arrays, ``.json`` parts dicts of JSON values.
-    flag : str
-        The flag that named ``out``, in messages.
+    name : str
+        The argument that gave ``out``, named in messages (``"out"``).
     legacy_digest : str, optional
         The digest a manifest written before the store had (no ``code`` entry), accepted
         with its parts that have no digest.
@@ -207,11 +212,11 @@ class SweepStore:
     """
 
     def __init__(self, out, signature: dict, *, what: str = "chart",
-                 part: str = "chunk{:06d}.npz", flag: str = "--out",
+                 part: str = "chunk{:06d}.npz", name: str = "out",
                  legacy_digest: str | None = None):
         self.out = os.fspath(out)
         self.parts = self.out + ".parts"
-        self.what, self.flag, self._part = what, flag, part
+        self.what, self.name, self._part = what, name, part
         self.signature = {**signature, "code": code_version()}
         self.digest = digest_of(self.signature)
         self._legacy_digest = legacy_digest
@@ -233,13 +238,13 @@ class SweepStore:
 
         Raises
         ------
-        ValueError
+        ArgumentError
             The folder is in use, its manifest is damaged or made by another sweep (one
-            line, nothing changed).
+            line naming ``name``, nothing changed).
         """
         created = not os.path.isdir(self.parts)
         try:
-            self._lock = take_lock(self.parts, self.out, self.flag)
+            self._lock = take_lock(self.parts, self.out, self.name)
             self._manifest()
         except BaseException:
             self.close()
@@ -274,18 +279,19 @@ class SweepStore:
                 raise ValueError("not a JSON object")
         except (OSError, ValueError) as e:  # JSONDecodeError and UnicodeDecodeError too
             reason = " ".join(str(e).split()) or type(e).__name__
-            raise ValueError(f"{self.flag} {self.out!r}: the {self.what}'s manifest {path} is "
-                             f"damaged ({reason}); remove the folder {self.parts} (its finished "
-                             "parts are lost) and run again") from None
+            raise ArgumentError(self.name, f"{{arg}} {self.out!r}: the {self.what}'s manifest "
+                                f"{path} is damaged ({reason}); remove the folder "
+                                f"{self.parts} (its finished parts are lost) and run "
+                                "again") from None
         if old.get("digest") == self.digest:
             return
         if self._legacy_digest is not None and "code" not in old \
                 and old.get("digest") == self._legacy_digest:
             self._accept.add(None)  # its parts, written before parts had a digest
             return
-        raise ValueError(f"{self.flag} {self.out!r} has an unfinished {self.what} made with "
-                         f"other arguments (in {self.parts}); remove that folder or choose "
-                         f"another {self.flag}")
+        raise ArgumentError(self.name, f"{{arg}} {self.out!r} has an unfinished {self.what} "
+                            f"made with other arguments (in {self.parts}); remove that folder "
+                            "or choose another {arg}")
 
     # -- parts
 

@@ -44,6 +44,10 @@ VARIABLE_NAMES = {
     ("knives.py", "_native_misfit"): {"I0", "a", "s"},  # the lengths and inertia that fit
     ("knives.py", "check_run"): {"periods"},  # its default; no caller passes names=
     ("simulation.py", "_check_steps"): set(),  # the callers' names= literals, scanned
+    ("_io.py", "check_writable"): {"out", "png", "out_dir"},  # the callers' names
+    ("store.py", "check_out"): {"out"},  # its name= default; no caller passes another
+    ("store.py", "_take_lock"): {"out"},
+    ("store.py", "_manifest"): {"out"},
     ("charts.py", "parse_range"): {"vary", "x", "y"},  # the range's argument (cli's literals)
     ("charts.py", "_check_range"): {"vary", "x", "y"},
     ("charts.py", "_within"): {"vary", "x", "y"} | set(PARAM_NAMES),  # a value's refusal quoted

@@ -290,11 +290,11 @@ def test_local_n_is_bounded_like_workers(value, tmp_path, capsys):
 
 def test_workers_are_checked_by_the_library(tmp_path):
     for bad in (0, -3, 10**6, 2.5, True):
-        with pytest.raises(ValueError, match=r"^--workers must be an integer in 1\.\.256, got"):
+        with pytest.raises(ValueError, match=r"^workers must be an integer in 1\.\.256, got"):
             executor.executor(workers=bad)
-    with pytest.raises(ValueError, match=r"^--workers must be an integer in 1\.\.256"):
+    with pytest.raises(ValueError, match=r"^workers must be an integer in 1\.\.256"):
         charts.chart(*ARGS, out=str(tmp_path / "c.npz"), workers=0, **KW)
-    with pytest.raises(ValueError, match=r"^--workers must be"):
+    with pytest.raises(ValueError, match=r"^workers must be"):
         charts.orbit_diagram(preset("fig9"), ("mu", 0.8, 0.81, 2), transient=0, keep=2,
                              lyap_periods=0, workers=0)
     assert os.listdir(tmp_path) == []

@@ -25,6 +25,7 @@ import pytest
 
 from sleigh_mj import _io, charts, knives, store
 from sleigh_mj.cli import main
+from sleigh_mj.errors import ArgumentError
 from sleigh_mj.params import preset
 
 PY = [sys.executable, "-m", "sleigh_mj.cli"]
@@ -230,8 +231,9 @@ def test_bad_out_is_refused_before_any_work(tmp_path, capfd, monkeypatch, case):
 
     assert re.search(match, line), line
     assert files(tmp_path) == before
-    with pytest.raises(ValueError, match=match):
+    with pytest.raises(ArgumentError, match=match.replace("--out", "out")) as e:
         knives.realize("damper", "k:10:100:2", out=str(out), **KW)
+    assert e.value.arg == "out" and "--" not in str(e.value), str(e.value)  # the library's words
 
 
 def _as_nobody(argv, cwd):
