@@ -19,9 +19,11 @@ room for the result.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import shlex
+import signal
 import sys
 import tempfile
 
@@ -133,6 +135,21 @@ def command_line(argv=None) -> str:
     return " ".join(shlex.quote(a) for a in ["sleigh-mj"] + list(argv[1:]))
 
 
+@contextlib.contextmanager
+def _signals_held():
+    """Hold SIGINT and SIGTERM (delivered on leaving) where the platform can."""
+    held = {signal.SIGINT, signal.SIGTERM}
+    try:
+        old = signal.pthread_sigmask(signal.SIG_BLOCK, held)
+    except (AttributeError, ValueError, OSError):  # no pthread_sigmask here
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+
+
 def write_atomic(path, write) -> str:
     """Write a file atomically: ``write(fh)`` fills a temporary file, renamed to ``path``.
 
@@ -161,8 +178,11 @@ def write_atomic(path, write) -> str:
     tmp = None
     try:
         os.makedirs(folder, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=f".tmp-{os.getpid()}-",
-                                   suffix=os.path.splitext(path)[1], dir=folder)
+        # SIGINT and SIGTERM held while the temporary is created and named here: one that
+        # landed between mkstemp's return and the assignment would leave it behind
+        with _signals_held():
+            fd, tmp = tempfile.mkstemp(prefix=f".tmp-{os.getpid()}-",
+                                       suffix=os.path.splitext(path)[1], dir=folder)
         with os.fdopen(fd, "wb") as fh:
             write(fh)
         os.chmod(tmp, 0o666 & ~_umask())

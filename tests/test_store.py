@@ -416,10 +416,12 @@ def test_the_atomic_writer_gives_the_umask_mode_and_a_unique_name(tmp_path, monk
 def test_two_runs_lock(tmp_path, capfd):
     """The second of two identical studies is refused while the first runs, naming it; the
     first, stopped by SIGTERM, keeps its manifest and leaves no temporary file or lock."""
-    # 20000 periods: long in MuJoCo steps (which check for signals between samples), short
-    # in the reduced run computed first (one compiled call that a signal cannot interrupt)
+    # long in MuJoCo steps (which check for signals between samples: 50 periods of 64000
+    # steps), short in the reduced run computed first (one compiled call that a signal
+    # cannot interrupt: 20000 periods of it outlasted the test's wait)
     out = tmp_path / "r.json"
-    argv = STUDY[:5] + ["--periods", "20000"] + STUDY[7:] + ["--out", str(out), "--json"]
+    argv = (STUDY[:5] + ["--periods", "50", "--steps-per-period", "64000"] + STUDY[9:]
+            + ["--out", str(out), "--json"])
     a = subprocess.Popen(PY + argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         lock = Path(str(out) + ".parts/lock")
@@ -428,8 +430,15 @@ def test_two_runs_lock(tmp_path, capfd):
             time.sleep(0.05)
         line = one_line(cli(argv, capfd))
         alive = a.poll() is None
-        a.send_signal(signal.SIGTERM)
-        ra = a.communicate(timeout=60)
+        # a SIGTERM that lands while numba compiles is lost (llvmlite's ctypes callback
+        # prints the exception and goes on), so it is sent again until the run stops
+        for _ in range(6):
+            a.send_signal(signal.SIGTERM)
+            try:
+                ra = a.communicate(timeout=10)
+                break
+            except subprocess.TimeoutExpired:
+                continue
     finally:
         a.kill()
     assert alive, ra[1]
