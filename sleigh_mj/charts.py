@@ -36,6 +36,7 @@ from __future__ import annotations
 import math
 import os
 import sys
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -205,8 +206,9 @@ def orbit_diagram(params: SleighParams, vary: tuple, *, p0: float = 0.0, q0: flo
         # kernel (the numbers of chaos.lyapunov run on each value alone), on the executor
         ok = np.flatnonzero(~escaped)
         if lyap_periods > 0 and ok.size:
-            tasks = {c // CHUNK: (packed[:, ok[c:c + CHUNK]], P[ok[c:c + CHUNK], -1],
-                                  Q[ok[c:c + CHUNK], -1], int(lyap_periods), int(steps))
+            tasks = {c // CHUNK: DiagramTask(packed[:, ok[c:c + CHUNK]], P[ok[c:c + CHUNK], -1],
+                                             Q[ok[c:c + CHUNK], -1], int(lyap_periods),
+                                             int(steps))
                      for c in range(0, ok.size, CHUNK)}
 
             def done(j, e):
@@ -224,20 +226,53 @@ def orbit_diagram(params: SleighParams, vary: tuple, *, p0: float = 0.0, q0: flo
             "regime": regime, "escaped": escaped}
 
 
-def _diagram_exponents(task):
-    """Exponents of one chunk of an orbit diagram: ``(prms, p, q, periods, steps)``."""
-    prms, p, q, periods, steps = task
+@dataclass(frozen=True)
+class DiagramTask:
+    """One chunk of an orbit diagram's exponents: ``prms`` (9, B) packed parameters, ``p``,
+    ``q`` (B,) the continued points at ``tau = 0``, ``periods`` and ``steps`` a period."""
+
+    prms: np.ndarray
+    p: np.ndarray
+    q: np.ndarray
+    periods: int
+    steps: int
+
+
+@dataclass(frozen=True)
+class ChartTask:
+    """One chunk of a reduced chart: ``kind``, ``prms`` (9, B) the packed parameters of its
+    points, ``starts`` (2, B) their ``(p0, q0)``, ``opts`` (``transient``, ``periods``,
+    ``steps``)."""
+
+    kind: str
+    prms: np.ndarray
+    starts: np.ndarray
+    opts: dict
+
+
+@dataclass(frozen=True)
+class FullbodyChartTask:
+    """One chunk of a full-body chart: ``kind``, the points' parameters
+    (:meth:`SleighParams.as_dict` each) and the chunk's options
+    (:class:`.fullbody_charts.ChunkOptions` fields)."""
+
+    kind: str
+    params: list
+    opts: dict
+
+
+def _diagram_exponents(task: DiagramTask):
+    """Exponents of one chunk of an orbit diagram (:class:`DiagramTask`)."""
     # z = q at tau = 0
-    return chaos.lyapunov_batch(prms, p, q, transient=0, periods=periods, batches=5,
-                                steps=steps)["exponents"]
+    return chaos.lyapunov_batch(task.prms, task.p, task.q, transient=0, periods=task.periods,
+                                batches=5, steps=task.steps)["exponents"]
 
 
 # --- charts --------------------------------------------------------------------------
 
-def _chunk_work(task):
-    """Compute one chunk of a chart: ``task = (kind, prms, starts, opts)``, ``prms`` (9, B)
-    the packed parameters of its points and ``starts`` (2, B) their ``(p0, q0)``."""
-    kind, prms, starts, opts = task
+def _chunk_work(task: ChartTask):
+    """Compute one chunk of a chart (:class:`ChartTask`)."""
+    kind, prms, starts, opts = task.kind, task.prms, task.starts, task.opts
     B = prms.shape[1]
     steps = opts["steps"]
     p0, q0 = starts[0], starts[1]
@@ -291,12 +326,11 @@ def _signature(kind, params, x, y, opts, steps, engine="reduced"):
     return d, store.digest_of(d)
 
 
-def _fullbody_chunk_work(task):
-    """One chunk of a full-body chart: ``task = (kind, params_dicts, opts)``."""
+def _fullbody_chunk_work(task: FullbodyChartTask):
+    """One chunk of a full-body chart (:class:`FullbodyChartTask`)."""
     from . import fullbody_charts
 
-    kind, prms, opts = task
-    return fullbody_charts.chunk(kind, prms, opts)
+    return fullbody_charts.chunk(task.kind, task.params, task.opts)
 
 
 def chart(kind: str, params: SleighParams, x: tuple, y: tuple, *, out: str,
@@ -516,12 +550,14 @@ def _compute(chunks, st, kind, engine, work, starts, opts, steps, size, nchunks,
     todo = [i for i in range(nchunks) if i not in chunks]
     if engine == "mujoco":
         fn = _fullbody_chunk_work
-        tasks = {i: (kind, work[i * size:(i + 1) * size], dict(opts, threads=threads))
+        tasks = {i: FullbodyChartTask(kind, work[i * size:(i + 1) * size],
+                                      dict(opts, threads=threads))
                  for i in todo}
     else:
         fn = _chunk_work
-        tasks = {i: (kind, work[:, i * size:(i + 1) * size], starts[:, i * size:(i + 1) * size],
-                     dict(opts, steps=steps)) for i in todo}
+        tasks = {i: ChartTask(kind, work[:, i * size:(i + 1) * size],
+                              starts[:, i * size:(i + 1) * size], dict(opts, steps=steps))
+                 for i in todo}
     if not todo:
         return st.runs
     if len(todo) == 1 and not ex.is_dask:  # one chunk: in this process
