@@ -2,7 +2,8 @@
 
 The reference model (``models/sleigh.xml`` with the compiled callback of
 :mod:`.fullbody`) imposes the knife edge and the drive exactly.  Here both are
-realized by MuJoCo elements instead, with no sleigh_mj code in the step:
+realized by MuJoCo elements instead, with no sleigh_mj code in the step (the ideal
+knife's callback, where installed, returns at once for these models):
 
 * ``knife="damper"``: a velocity actuator at R along the platform's lateral axis,
   force ``-k * v_lat`` (``models/sleigh_native.xml``), integrated by
