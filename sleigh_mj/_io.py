@@ -239,8 +239,9 @@ def save_npz(path, arrays: dict, *, params=None, command: str | None = None, met
         "command": np.array(command if command is not None else command_line()),
         "meta_json": np.array(json.dumps(meta or {})),
     }
+    # (numpy's stub reads the unpacked arrays as its allow_pickle keyword)
     return write_atomic(path, lambda fh: np.savez(
-        fh, **{k: np.asarray(v) for k, v in arrays.items()}, **extra))
+        fh, **{k: np.asarray(v) for k, v in arrays.items()}, **extra))  # type: ignore[arg-type]
 
 
 def save_png(fig, path, *, description: str = "", **savefig_kw) -> str:

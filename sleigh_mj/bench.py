@@ -233,7 +233,7 @@ def bench_lyapunov(params: SleighParams, *, periods: int = 20000, scipy_periods:
     from . import chaos
 
     start = reduced.poincare_map(params, 0.5, 0.0, 200, on_escape="truncate")[-1]
-    orbit = reduced.poincare_map(params, *start, 31)
+    orbit = reduced.poincare_map(params, *start, 31)  # type: ignore[call-arg]  # *ndarray: (p, q)
     err, err_sp = 0.0, 0.0
     for p, q in orbit[:10]:
         ref = _scipy_tangent(params, p, q, 1, 1e-13, 1e-14)
@@ -262,7 +262,7 @@ def bench_lyapunov(params: SleighParams, *, periods: int = 20000, scipy_periods:
     chaos.lyapunov_batch(prms, orbit[:, 0], orbit[:, 1], transient=0, periods=nb_periods)
     batch = B * nb_periods / (time.perf_counter() - t)
     t = time.perf_counter()
-    _scipy_tangent(params, *start, scipy_periods, 1e-10, 1e-12)
+    _scipy_tangent(params, *start, scipy_periods, 1e-10, 1e-12)  # type: ignore[call-arg]  # (p, q)
     sp = scipy_periods / (time.perf_counter() - t)
     return {"lyapunov_periods_per_s": batch, "lyapunov_speedup": batch / sp,
             "lyapunov_single_orbit_periods_per_s": single,
@@ -399,7 +399,7 @@ def bench_dask(params: SleighParams, *, nx: int = 100, ny: int = 100, transient:
         charts.chart("lyapunov", params, x, y, out=os.path.join(tmp, "w.npz"), workers=workers,
                      transient=2, periods=2)
         with executor.executor(scheduler=f"local:{workers}") as ex:
-            kw = {"scheduler": ex.address}
+            kw: dict = {"scheduler": ex.address}
             charts.chart("lyapunov", params, x, y, out=os.path.join(tmp, "dw.npz"),
                          transient=2, periods=2, **kw)
             for _ in range(repeats):

@@ -586,7 +586,7 @@ class _BoxIndex:
                 del level[cell]
         self.spread.discard(key)
 
-    def candidates(self, lo, hi) -> set:
+    def candidates(self, lo, hi) -> set:  # noqa: C901
         """Keys whose boxes may meet the box ``[lo, hi]``."""
         out = set(self.spread)
         for k, level in self.grid.items():
@@ -673,7 +673,7 @@ def _kind(code):
     return "fixed point" if code == 1 else f"period-{code}"
 
 
-def identify_attractors(tails: np.ndarray, exponents: np.ndarray, stderr: np.ndarray,
+def identify_attractors(tails: np.ndarray, exponents: np.ndarray, stderr: np.ndarray,  # noqa: C901
                         escaped: np.ndarray, *, codes: np.ndarray | None = None
                         ) -> tuple[np.ndarray, list]:
     """Label each orbit by the attractor it ended on (the rule of ``lyapunov --starts``
@@ -743,7 +743,7 @@ def identify_attractors(tails: np.ndarray, exponents: np.ndarray, stderr: np.nda
     if codes is None:
         codes = classify_batch(tails, exponents, escaped)
     labels = np.full(B, -1, dtype=np.int64)
-    groups = []
+    groups: list[dict] = []
     # Candidate search (the labels are those of testing every attractor in order: an
     # attractor that is not a candidate cannot pass the tests below).  A cycle matches
     # only if its first point lies within tol of a point of the attractor's cycle, and
@@ -752,8 +752,8 @@ def identify_attractors(tails: np.ndarray, exponents: np.ndarray, stderr: np.nda
     # 1.001 tol.  A non-periodic orbit sits on an attractor only if the median, hence
     # at least one, of its points' distances to the cloud is at most r = 5 % of the
     # cloud's size: its tail's bounding box then meets the cloud's box widened by r.
-    index = {}  # regime code -> _BoxIndex
-    boxes = {}  # attractor -> (lo, hi) of its widened box (non-periodic attractors)
+    index: dict = {}  # regime code -> _BoxIndex
+    boxes: dict = {}  # attractor -> (lo, hi) of its widened box (non-periodic attractors)
     for b in range(B):
         e, se = exponents[:, b], stderr[:, b]
         code = int(codes[b])
@@ -771,7 +771,7 @@ def identify_attractors(tails: np.ndarray, exponents: np.ndarray, stderr: np.nda
                      if (tlo <= boxes[g][1]).all() and (thi >= boxes[g][0]).all()]
         found = -1
         for g in sorted(cands):
-            G = groups[g]
+            G: dict = groups[g]
             if cyc is not None:
                 if _same_cycle(cyc, G["points"]):
                     found = g

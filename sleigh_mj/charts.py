@@ -372,11 +372,12 @@ def _fullbody_chunk_work(task: FullbodyChartTask):
     return fullbody_charts.chunk(task.kind, task.params, task.opts)
 
 
-def chart(kind: str, params: SleighParams, x: tuple, y: tuple, *, out: str,
+def chart(kind: str, params: SleighParams, x: tuple, y: tuple, *, out: str,  # noqa: C901
           p0: float = 0.0, q0: float = 0.0, transient: int = 1000, periods: int = 1000,
           workers: int | None = None, scheduler: str | None = None, engine: str = "reduced",
           knife: str = "ideal", knife_k: float | None = None,
-          steps_per_period: int | None = None, threads: int = 1, quiet: bool = True, command: str | None = None) -> dict:
+          steps_per_period: int | None = None, threads: int = 1, quiet: bool = True,
+          command: str | None = None) -> dict:
     """Compute a chart over two parameters, resumable, on all cores or a Dask cluster.
 
     Parameters
@@ -473,7 +474,7 @@ def chart(kind: str, params: SleighParams, x: tuple, y: tuple, *, out: str,
     # a malformed scheduler (given or from SLEIGH_MJ_SCHEDULER) fails before anything else
     _ex.check_scheduler(scheduler)
     workers = _ex.check_workers(workers)
-    opts = {"p0": float(p0), "q0": float(q0), "transient": transient, "periods": periods}
+    opts: dict = {"p0": float(p0), "q0": float(q0), "transient": transient, "periods": periods}
     points = float(x[3]) * y[3]
     names = ("x", "y") if kind == "instability" else ("x", "y", "transient", "periods")
     label = "{arg0}/{arg1} counts" + "".join(f"/{{arg{i}}}" for i in range(2, len(names)))
@@ -701,7 +702,7 @@ def basins(params: SleighParams, p0: tuple, q0: tuple, *, out: str, transient: i
 # --- plots ---------------------------------------------------------------------------
 
 
-def plot_chart(res: dict, *, kind: str, x_name: str, y_name: str, path: str, title: str = "",
+def plot_chart(res: dict, *, kind: str, x_name: str, y_name: str, path: str, title: str = "",  # noqa: C901
                description: str = ""):
     """Write a chart as a PNG: labelled axes, colour bar or legend, escape as its own colour.
 
@@ -715,7 +716,7 @@ def plot_chart(res: dict, *, kind: str, x_name: str, y_name: str, path: str, tit
 
     (xs, xunit), (ys, yunit) = _in_units(res["x"]), _in_units(res["y"])
     (x0, x1), (y0, y1) = _span(xs), _span(ys)
-    ext = [x0, x1, y0, y1]
+    ext = (x0, x1, y0, y1)
     tall = kind == "basins" and len(res.get("attractors", ())) > 3
     fig, ax = plt.subplots(figsize=(6.4, 6.4 if tall else 5.6 if kind == "basins" else 4.8),
                            dpi=120)
@@ -737,7 +738,7 @@ def plot_chart(res: dict, *, kind: str, x_name: str, y_name: str, path: str, tit
         present = sorted(set(np.unique(codes).tolist()))
         colors = plt.get_cmap("tab20")
         cmap_list, names = [], []
-        for j, c in enumerate(present):
+        for c in present:
             if c == chaos.REGIMES["warning"]:
                 col = (0.8, 0.1, 0.1, 1)
             elif c == -1:
@@ -828,9 +829,9 @@ BASIN_COLOURS = 12
 
 
 def _plot_basins(ax, res, ext):
+    import matplotlib.pyplot as plt
     from matplotlib.colors import BoundaryNorm, ListedColormap
     from matplotlib.patches import Patch
-    import matplotlib.pyplot as plt
 
     basin = res["basin"]
     atts = res["attractors"]

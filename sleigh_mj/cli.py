@@ -58,7 +58,7 @@ class UsageError(Exception):
 #: ``(command, name)`` where one command gives the argument by another flag.  An argument a
 #: command has no flag for keeps its Python name in the message (tests/test_errors.py
 #: checks that the library's names are all here or library-only).
-ARG_FLAGS = {
+ARG_FLAGS: dict[str | tuple[str | None, str], str] = {
     **{n: f"--{n}" for n in PARAM_NAMES},  # SleighParams' fields
     "name": "--preset",  # params.preset(name)
     "p0": "--p0", "q0": "--q0",
@@ -315,9 +315,7 @@ def cmd_validate(args):
     from . import crossval
 
     if args.statistics:
-        from . import statistics
-
-        from . import knives
+        from . import knives, statistics
 
         knives.check_knife(args.knife, args.drive, args.knife_k)
         prm = params_from(args)
@@ -528,7 +526,7 @@ def cmd_orbit_diagram(args):
         print(f"wrote {args.out}" + (f" and {args.png}" if args.png else ""))
 
 
-def cmd_chart(args):
+def cmd_chart(args):  # noqa: C901
     from . import charts
 
     prm = params_from(args)

@@ -117,7 +117,7 @@ def derive(*, literal_nu: bool = False) -> dict:
 
 # --- the paper's printed equations --------------------------------------------------
 
-def printed(D=D, J=J) -> dict:  # noqa: N803
+def printed(D=D, J=J) -> dict:
     """The paper's equations as printed (eqs 4, 5, 7, 8, 10a, 12, 15-18), with ``D``, ``J``
     given (expressions by default, or symbols)."""
     xid, etad = xi.diff(t), eta.diff(t)
@@ -196,7 +196,7 @@ def _functions_zero(expr, n=6, seed=2) -> bool:
 def _averaging(deriv, pr):
     """Eqs 14-18 under the paper's approximations; returns (ok, notes, derived eq 18)."""
     notes = []
-    D, J = Dq, Jq  # noqa: N806 (the paper's names)
+    D, J = Dq, Jq  # the paper's names
     pr = printed(Dq, Jq)
     # eq 14: w = (z - mu s eps C)/J, u = p + mu eps S w/J-form, in eq 12's second line
     w14 = (z - mu * s * eps * Cs) / J

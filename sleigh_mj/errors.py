@@ -48,8 +48,8 @@ class ArgumentError(ValueError):
     template : str
         The message; ``{arg}`` stands for the names joined by ``/`` and ``{arg0}``,
         ``{arg1}``, ... for each one; it names them at least once, as a rule first (the
-        message leads with what is wrong).  Only these exact tokens are replaced (no other brace is read), so values quoted
-        in the text may contain anything.
+        message leads with what is wrong).  Only these exact tokens are replaced (no other
+        brace is read), so values quoted in the text may contain anything.
 
     Attributes
     ----------

@@ -20,6 +20,7 @@ charts (:func:`.fullbody_charts.chunk`).
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 
@@ -82,7 +83,7 @@ class _Rollout:
         self.pool.close()
 
 
-def pair_lyapunov(refs: list[Simulation], *, periods: int, transient: int = 0,
+def pair_lyapunov(refs: list[Simulation], *, periods: int, transient: int = 0,  # noqa: C901
                   warm: int = 0, batches: int = 1, extra: int = 0, d0: float = D0,
                   stepper: str = "sequential", threads: int = 1, on_warning: str = "raise",
                   escape=None, observe=None) -> dict:
@@ -159,7 +160,7 @@ def pair_lyapunov(refs: list[Simulation], *, periods: int, transient: int = 0,
     escaped = np.zeros(n, bool)
     logs = np.zeros(n)
     batch_logs = np.zeros((batches, n))
-    step = _Rollout(A[0].model, threads) if stepper == "rollout" else _step_sequential
+    step: Any = _Rollout(A[0].model, threads) if stepper == "rollout" else _step_sequential
     try:
         for k in range(run):
             pairs = transient - warm <= k < total  # past total: A alone

@@ -202,7 +202,7 @@ class SweepExecutor(cf.Executor):
                     pr.terminate()
         return False
 
-    def view(self) -> "SweepExecutor":
+    def view(self) -> SweepExecutor:
         """The same executor, not closed by the ``with`` of a sweep (see :func:`session`)."""
         return SweepExecutor(self._inner, scheduler=self.scheduler, workers=self.workers,
                              threads=self.threads, owner=False, address=self.address)
@@ -230,7 +230,7 @@ def check_scheduler(scheduler: str | None = None) -> tuple[str, str] | None:
 
 def _distributed(source="scheduler"):
     try:
-        import distributed  # noqa: F401
+        import distributed
         from dask import config  # noqa: F401
     except ImportError:
         raise SchedulerError(source, f"{{arg}} needs Dask distributed: {_INSTALL}") from None

@@ -44,6 +44,7 @@ def _load(name: str):
     if not files:
         raise ArgumentError("only", f"{{arg}}: no script analysis/{name}_*.py")
     spec = importlib.util.spec_from_file_location(f"analysis_{name}", os.path.join(d, files[0]))
+    assert spec is not None and spec.loader is not None  # a .py file always has a loader
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     return mod

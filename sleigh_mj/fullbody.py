@@ -41,7 +41,6 @@ from __future__ import annotations
 
 import ctypes
 import glob
-import contextlib
 import math
 import os
 import threading
@@ -150,7 +149,7 @@ _INT_IMPLICITFAST = int(mujoco.mjtIntegrator.mjINT_IMPLICITFAST)
 # acceleration check then reports as one warning) instead of a Python exception, which a
 # cfunc cannot raise and numba would print as "Exception ignored" at every call
 @nb.njit(nogil=True, error_model="numpy")
-def _damper_drive(m, d, c):
+def _damper_drive(m, d, c):  # noqa: C901
     """The exact drive of a model whose knife edge is a native lateral damper, solved with
     the implicit integrator's own matrix (``models/sleigh_damper.xml``).
 
@@ -453,7 +452,7 @@ class SleighModel:
             os.path.join(MODEL_DIR, "scene.xml" if scene else
                          "sleigh.xml" if knife_k is None else "sleigh_damper.xml"))
         self._apply(self.spec, params)
-        if knife_k is not None:
+        if self.knife_k is not None:
             act = self.spec.actuator("knife")
             act.gainprm[0], act.biasprm[2] = self.knife_k, -self.knife_k
         try:

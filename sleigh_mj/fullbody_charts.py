@@ -50,8 +50,8 @@ import numpy as np
 from . import chaos, kernels, knives
 from .errors import ArgumentError
 from .estimator import D0, pair_lyapunov
-from .params import SleighParams
 from .knives import make_sim
+from .params import SleighParams
 from .simulation import Simulation
 
 __all__ = ["chunk", "KNIVES", "DEFAULT_STEPS_PER_PERIOD", "BATCHES", "TAIL", "D0",
@@ -154,7 +154,7 @@ class ChunkOptions:
     threads: int = 1
 
     @classmethod
-    def of(cls, opts) -> "ChunkOptions":
+    def of(cls, opts) -> ChunkOptions:
         """From a :class:`ChunkOptions` or a dict with its fields."""
         if isinstance(opts, cls):
             return opts

@@ -53,7 +53,14 @@ import numpy as np
 
 from . import _io, limits, reduced
 from .errors import ArgumentError, ModelError
-from .fullbody import MODEL_DIR, PARTICLE_INERTIA, MuJoCoWarning, SleighModel, SleighSim, check_params
+from .fullbody import (
+    MODEL_DIR,
+    PARTICLE_INERTIA,
+    MuJoCoWarning,
+    SleighModel,
+    SleighSim,
+    check_params,
+)
 from .params import PARAM_LIMITS, SleighParams
 from .simulation import Simulation, auto_steps, check_fullbody_run, renormalise, sample
 
@@ -76,7 +83,7 @@ MODEL_FILES = {"damper": "sleigh_native.xml", "skate": "sleigh_skate.xml",
                "wheel": "sleigh_wheel.xml"}
 #: Recommended settings (README): lateral damping ``k``; lateral / isotropic friction;
 #: steps per period.
-DEFAULTS = {
+DEFAULTS: dict[str, dict] = {
     "damper": dict(k=1000.0, steps_per_period=1600),
     "skate": dict(friction=10.0, solref=0.008, impratio=1.0, noslip=0, load=0.01,
                   steps_per_period=1600),
@@ -1004,10 +1011,10 @@ def realize_point(task: RealizeTask) -> dict:
     for cname, (prm, p0, q0, per) in cases.items():
         steps = int(spp) if spp else max(DEFAULTS[knife]["steps_per_period"],
                                          _steps_for(prm, p0, q0, per))
-        settings = {key: int(v) if name == "noslip" else float(v), "steps_per_period": steps}
+        settings: dict = {key: int(v) if name == "noslip" else float(v), "steps_per_period": steps}
         try:
             r = validate(prm, knife, p0=p0, q0=q0, periods=per, drive=drive, **settings)
-            res = {k: r[k] for k in _POINT_KEYS}
+            res: dict = {k: r[k] for k in _POINT_KEYS}
         except MuJoCoWarning as e:
             res = {k: math.nan for k in _POINT_KEYS}
             res["knife_verdict"] = f"unstable: {e}"
@@ -1018,7 +1025,7 @@ def realize_point(task: RealizeTask) -> dict:
     return pt
 
 
-def realize(knife: str, sweep: str, *, params: SleighParams | None = None,
+def realize(knife: str, sweep: str, *, params: SleighParams | None = None,  # noqa: C901
             periods: int | None = None, out: str | None = None, quiet: bool = True,
             command: str = "", workers: int | None = None,
             scheduler: str | None = None, drive: str | None = None,

@@ -126,7 +126,7 @@ class SleighParams:
         """``J = I0 + a**2 + mu*(s**2 - a**2)`` (eq 8): inertia about R with ``eta_p = 0``."""
         return self.I0 + self.a**2 + self.mu * (self.s**2 - self.a**2)
 
-    def replace(self, **changes: float) -> "SleighParams":
+    def replace(self, **changes: float) -> SleighParams:
         """Return a copy with some parameters changed (validated again)."""
         return dataclasses.replace(self, **changes)
 

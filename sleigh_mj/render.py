@@ -29,11 +29,11 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 if os.environ["MUJOCO_GL"] in ("egl", "osmesa"):  # PyOpenGL must agree with MuJoCo
     os.environ["PYOPENGL_PLATFORM"] = os.environ["MUJOCO_GL"]
 
-import numpy as np  # noqa: E402
+import numpy as np
 
-from . import _io, limits  # noqa: E402
-from .errors import ArgumentError, RenderError  # noqa: E402
-from .params import SleighParams  # noqa: E402
+from . import _io, limits
+from .errors import ArgumentError, RenderError
+from .params import SleighParams
 
 __all__ = ["render_video", "Trail", "RenderError", "CAMERAS", "BACKENDS", "check_backend",
            "force_scale", "FORCE_ARROW"]
@@ -211,7 +211,7 @@ def force_scale(model, params, p0: float, q0: float, periods: float, load: float
     return FORCE_ARROW * float(model.stat.extent) * float(model.stat.meanmass) / fmax
 
 
-def render_video(params: SleighParams, *, out: str, p0: float = 0.0, q0: float = 0.0,
+def render_video(params: SleighParams, *, out: str, p0: float = 0.0, q0: float = 0.0,  # noqa: C901
                  periods: float = 5, fps: int = 30, frames_per_period: int = 30,
                  width: int = 640, height: int = 480, camera: str = "track",
                  trail: bool = True, steps_per_period: int | None = None, quiet: bool = True,

@@ -274,7 +274,7 @@ class Simulation:
         contacts (``nan, nan, 0`` for a knife that is not a contact)."""
         raise NotImplementedError
 
-    def twin(self) -> "Simulation":
+    def twin(self) -> Simulation:
         """A new simulation on the same compiled model (its own ``MjData``, at rest)."""
         return type(self)(self.sm)
 
@@ -381,7 +381,7 @@ class Simulation:
         mujoco.mj_setState(self.model, self.data, s, _FULL)
         mujoco.mj_forward(self.model, self.data)
 
-    def renormalise(self, ref: "Simulation", c: float) -> None:
+    def renormalise(self, ref: Simulation, c: float) -> None:
         """Put this run back ``c`` times its distance from ``ref`` in the full state, in place.
 
         ``self <- ref + c (self - ref)`` in ``qpos``, ``qvel`` and ``act``, the time set to
@@ -394,7 +394,7 @@ class Simulation:
         self.align(ref)
         renormalise(self.model, ref.data, self.data, c)
 
-    def align(self, ref: "Simulation") -> None:
+    def align(self, ref: Simulation) -> None:
         """Move this run onto ``ref``'s position and heading, its world-frame velocity of R
         turned with it: the same state up to the sleigh's symmetry (eqs 7-12 do not depend
         on ``x, y, phi``), in place.
@@ -413,7 +413,7 @@ class Simulation:
         for j in ("x", "y", "phi"):
             self._q[j][0] = ref._q[j][0]
 
-    def perturb(self, ref: "Simulation", dp: float) -> None:
+    def perturb(self, ref: Simulation, dp: float) -> None:
         """Start this run as ``ref``'s full state with the momentum ``p`` raised by ``dp``
         (``q`` kept): the platform's velocities change as eq 8 says for ``(p + dp, q)``.
 
@@ -494,7 +494,7 @@ def sample(sim: Simulation, *, periods: int, samples: int, quiet: bool = True,
         raise ValueError(f"samples must divide steps_per_period={steps}, got {samples}")
     n = periods * samples + 1
     per = steps // samples
-    cols = {k: np.empty(n) for k in SAMPLE_KEYS}
+    cols: dict = {k: np.empty(n) for k in SAMPLE_KEYS}
     tau0 = sim.tau
 
     def record(i):

@@ -28,9 +28,9 @@ interrupted run resumes and a run with other arguments into the same file is ref
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import math
 import os
-import dataclasses
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -178,7 +178,7 @@ def same_cycle(a: np.ndarray, b: np.ndarray) -> float:
     return float(max(d.min(axis=1).max(), d.min(axis=0).max()))
 
 
-def validate_statistics(params: SleighParams, *, p0: float = 0.5, q0: float = 0.0,
+def validate_statistics(params: SleighParams, *, p0: float = 0.5, q0: float = 0.0,  # noqa: C901
                         periods: int = 2000, transient: int = 200,
                         steps_per_period: int = 1600, window: int = 20,
                         segments: int = SEGMENTS, workers: int | None = None,
@@ -260,7 +260,7 @@ def validate_statistics(params: SleighParams, *, p0: float = 0.5, q0: float = 0.
         raise reduced.DivergenceError("the orbit escapes: no attractor to take statistics of")
     # segment starts: points of the reduced attractor, 37 periods apart
     nfloor = 4  # independent reduced runs for the energy-distance noise floor
-    along = reduced.poincare_map(params, *start[-1], 37 * ((1 + nfloor) * segments))
+    along = reduced.poincare_map(params, *start[-1], 37 * ((1 + nfloor) * segments))  # type: ignore[call-arg]  # *ndarray: (p, q)
     starts = along[::37][: (1 + nfloor) * segments]
     fb_tasks = [SegmentTask(params.as_dict(), float(s[0]), float(s[1]), per_seg,
                             int(steps_per_period), knife, drive, settings)
@@ -279,7 +279,7 @@ def validate_statistics(params: SleighParams, *, p0: float = 0.5, q0: float = 0.
         if r["pqxy"].shape != (per_seg + 1, 4) or r["logs"].shape != ():
             raise ValueError(f"its p, q, x, y are {r['pqxy'].shape}, not {(per_seg + 1, 4)}")
 
-    got = {}
+    got: dict = {}
     # the executor opens first: a bad or unreachable scheduler leaves nothing behind
     with _executor.executor(workers=workers, scheduler=scheduler) as ex, \
             (st if st is not None else contextlib.nullcontext()), \

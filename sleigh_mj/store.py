@@ -220,12 +220,12 @@ class SweepStore:
         self.signature = {**signature, "code": code_version()}
         self.digest = digest_of(self.signature)
         self._legacy_digest = legacy_digest
-        self._accept = {self.digest}
-        self._lock = None
+        self._accept: set[str | None] = {self.digest}
+        self._lock: str | None = None
 
     # -- opening and closing
 
-    def __enter__(self) -> "SweepStore":
+    def __enter__(self) -> SweepStore:
         self.open()
         return self
 
@@ -233,7 +233,7 @@ class SweepStore:
         self.close()
         return False
 
-    def open(self) -> "SweepStore":
+    def open(self) -> SweepStore:
         """Take the lock, then read the manifest (refusing another sweep's) or write it.
 
         Raises

@@ -13,16 +13,16 @@ import os
 os.environ.setdefault("MUJOCO_GL", "egl")
 
 
-import contextlib  # noqa: E402
-import re  # noqa: E402
-import signal  # noqa: E402
-import subprocess  # noqa: E402
-import sys  # noqa: E402
-import tempfile  # noqa: E402
-import time  # noqa: E402
-from pathlib import Path  # noqa: E402
+import contextlib
+import re
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
 
-import pytest  # noqa: E402
+import pytest
 
 PY = [sys.executable, "-m", "sleigh_mj.cli"]
 

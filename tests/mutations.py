@@ -333,7 +333,7 @@ def baseline(mutations, *, whole: bool) -> tuple[int, str]:
         shutil.rmtree(dst, ignore_errors=True)
 
 
-def main(argv=None) -> int:
+def main(argv=None) -> int:  # noqa: C901
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--jobs", type=int, default=os.cpu_count() or 1,
                     help="copies tested at once (default: the number of cores)")

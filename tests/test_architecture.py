@@ -6,7 +6,14 @@ opens with a docstring that names what it implements.
 """
 
 import ast
+import io
+import json
 import os
+import re
+import shutil
+import subprocess
+import sys
+import tokenize
 
 import pytest
 
@@ -75,8 +82,7 @@ def test_no_import_cycles():
 
 
 def _sources():
-    for path in MODS.values():
-        yield path
+    yield from MODS.values()
     for f in sorted(os.listdir(os.path.join(ROOT, "analysis"))):
         if f.endswith(".py"):
             yield os.path.join(ROOT, "analysis", f)
@@ -130,3 +136,94 @@ def test_figure_scripts_do_not_import_the_runner():
 def test_every_module_says_what_it_does(name):
     doc = ast.get_docstring(ast.parse(open(MODS[name]).read()))
     assert doc and len(doc) > 40, f"{name} has no opening docstring"
+
+
+# --- the complexity exceptions (pyproject.toml's [tool.sleigh-mj.complexity-exceptions]) ---
+
+#: The number of exceptions when the table was written; the list may only shrink.
+MAX_COMPLEXITY_EXCEPTIONS = 13
+_LINT_DIRS = ("sleigh_mj", "tests", "analysis")  # what `ruff check` lints (.ci/run)
+_GENERATED = os.path.join("sleigh_mj", "kernels", "_generated.py")
+_NOQA_C901 = re.compile(r"#\s*noqa:[^#]*\bC901\b")
+
+
+def _complexity_table():
+    """``{"path::qualname": complexity}`` from pyproject.toml (tomllib, or a plain parse)."""
+    path = os.path.join(ROOT, "pyproject.toml")
+    try:
+        import tomllib
+    except ImportError:  # Python 3.10: the table is flat `"key" = int` lines
+        text = open(path).read()
+        body = text.split("[tool.sleigh-mj.complexity-exceptions]", 1)[1].split("\n[", 1)[0]
+        return {k: int(v) for k, v in re.findall(r'^"([^"]+)"\s*=\s*(\d+)', body, re.M)}
+    with open(path, "rb") as f:
+        return tomllib.load(f)["tool"]["sleigh-mj"]["complexity-exceptions"]
+
+
+def _functions(tree):
+    """``(qualname, def node)`` of every function, methods and nested ones included."""
+    def walk(node, prefix):
+        for child in ast.iter_child_nodes(node):
+            if isinstance(child, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)):
+                name = prefix + child.name
+                if not isinstance(child, ast.ClassDef):
+                    yield name, child
+                yield from walk(child, name + ".")
+            else:
+                yield from walk(child, prefix)
+    yield from walk(tree, "")
+
+
+def _noqa_c901():
+    """``{"path::qualname"}`` of the functions whose ``def`` line says ``# noqa: C901``."""
+    marked, stray = set(), []
+    for top in _LINT_DIRS:
+        for dp, _, files in os.walk(os.path.join(ROOT, top)):
+            for f in sorted(files):
+                rel = os.path.relpath(os.path.join(dp, f), ROOT)
+                if not f.endswith(".py") or rel == _GENERATED:
+                    continue
+                src = open(os.path.join(ROOT, rel)).read()
+                defs = {}
+                for qual, node in _functions(ast.parse(src)):
+                    defs[node.lineno] = f"{rel.replace(os.sep, '/')}::{qual}"
+                for tok in tokenize.generate_tokens(io.StringIO(src).readline):
+                    if tok.type == tokenize.COMMENT and _NOQA_C901.search(tok.string):
+                        i = tok.start[0]
+                        (marked.add(defs[i]) if i in defs else stray.append(f"{rel}:{i}"))
+    return marked, stray
+
+
+def test_complexity_exceptions_only_shrink():
+    table = _complexity_table()
+    marked, stray = _noqa_c901()
+    assert not stray, f"`# noqa: C901` off a def line (ruff reports C901 there): {stray}"
+    new = sorted(marked - set(table))
+    assert not new, (f"{new} exceed the complexity limit (C901): split them; the exceptions "
+                     "in pyproject.toml may only shrink")
+    gone = sorted(set(table) - marked)
+    assert not gone, (f"{gone} no longer carry `# noqa: C901`: delete their lines from "
+                      "[tool.sleigh-mj.complexity-exceptions] in pyproject.toml")
+    assert len(table) <= MAX_COMPLEXITY_EXCEPTIONS, "the complexity exceptions grew"
+    assert all(isinstance(v, int) and v > 10 for v in table.values()), table
+
+
+def test_complexity_table_matches_ruff():
+    # with ruff at hand: no listed function got more complex than the table says, and
+    # ruff's own offenders (noqa ignored) are exactly the table's functions
+    ruff = shutil.which("ruff") or shutil.which("ruff", path=os.path.dirname(sys.executable))
+    if ruff is None:
+        pytest.skip("ruff is not installed (the dev extra)")
+    out = subprocess.run([ruff, "check", "--select", "C901", "--ignore-noqa", "--exit-zero",
+                          "--output-format", "json", *_LINT_DIRS], cwd=ROOT,
+                         capture_output=True, text=True, check=True).stdout
+    found = {}
+    for d in json.loads(out):
+        rel = os.path.relpath(d["filename"], ROOT).replace(os.sep, "/")
+        name, value = re.match(r"`(.+)` is too complex \((\d+) > \d+\)", d["message"]).groups()
+        found[(rel, name)] = int(value)
+    table = _complexity_table()
+    listed = {(k.split("::")[0], k.split("::")[1].rsplit(".", 1)[-1]): v for k, v in table.items()}
+    assert set(found) == set(listed), (sorted(set(found) ^ set(listed)))
+    grew = {k: (listed[k], v) for k, v in found.items() if v > listed[k]}
+    assert not grew, f"more complex than the table says (table, now): {grew}"

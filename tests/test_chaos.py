@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from scipy.integrate import quad, solve_ivp
 
-from sleigh_mj import SleighParams, charts, chaos, kernels, preset, reduced
+from sleigh_mj import SleighParams, chaos, charts, kernels, preset, reduced
 from sleigh_mj.cli import main
 
 

@@ -622,7 +622,7 @@ def test_unwritable_folder_as_unprivileged_user():
                  for argv, _ in OUT_CASES]
         res = _run_as_nobody(argvs, cwd=str(top))
         assert os.getuid() == 0
-        for (argv, flag), (code, out, err) in zip(OUT_CASES, res):
+        for (_argv, flag), (code, out, err) in zip(OUT_CASES, res):
             line = refused((code, out, err))
             assert flag in line and "Permission denied" in line, line
         assert files(top) == ["sub"]

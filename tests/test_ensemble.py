@@ -7,7 +7,7 @@ import os
 import numpy as np
 import pytest
 
-from sleigh_mj import charts, chaos, kernels, limits, preset, reduced
+from sleigh_mj import chaos, charts, kernels, limits, preset, reduced
 from sleigh_mj.cli import main
 
 
@@ -270,7 +270,7 @@ def test_fig11b_basin_shares_at_full_size(tmp_path):
 
 # --- the attractor labelling: its candidate search against the rule it replaces ---------
 
-def _identify_before(tails: np.ndarray, exponents: np.ndarray, stderr: np.ndarray,
+def _identify_before(tails: np.ndarray, exponents: np.ndarray, stderr: np.ndarray,  # noqa: C901
                         escaped: np.ndarray, *, codes: np.ndarray | None = None
                         ) -> tuple[np.ndarray, list]:
     """The rule as it was before the candidate search (the reference: every earlier

@@ -66,7 +66,7 @@ def _literal_names(node):
     return None
 
 
-def _scan():
+def _scan():  # noqa: C901
     """Every argument name the package's ArgumentErrors can carry: ``({name: [site]},
     {(file, function) of a call whose name is a variable})``."""
     names, variable = {}, set()

@@ -9,9 +9,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from sleigh_mj import errors
-
-from sleigh_mj import crossval, fullbody, knives, reduced
+from sleigh_mj import crossval, errors, fullbody, knives, reduced
 from sleigh_mj.params import SleighParams, preset
 
 FIG2 = SleighParams()

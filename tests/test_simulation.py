@@ -6,12 +6,10 @@ import mujoco
 import numpy as np
 import pytest
 
-from sleigh_mj import errors
-
-from sleigh_mj import fullbody, knives
+from sleigh_mj import errors, fullbody, knives
 from sleigh_mj.estimator import D0, pair_lyapunov
-from sleigh_mj.params import preset
 from sleigh_mj.knives import make_sim
+from sleigh_mj.params import preset
 from sleigh_mj.simulation import REALIZATIONS, Simulation
 
 FIG10G = preset("fig10g")

@@ -1,7 +1,6 @@
 """Attractor statistics: full body against reduced on a chaotic and a periodic attractor."""
 
 import json
-import math
 
 import numpy as np
 import pytest

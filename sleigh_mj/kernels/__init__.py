@@ -15,12 +15,46 @@ Everything else in the package (``reduced``, ``chaos``, ``charts``, ...) reaches
 numerics through the names exported here.
 """
 
-from ._generated import (MODE_CONF, MODE_PZ, MODE_TANGENT, flow, inverse, map_pz, q_of_z,
-                         rhs, tangent_pz, z_of_q)
-from .layout import (EPS, I0, MU, NPRM, NU1, NU3, ROWS, A, D, J, S, check_prms, check_starts,
-                     pack, pack_batch)
-from .policy import (DEFAULT_STEPS, H_RHO_MAX, P_ESCAPE, check_count, check_steps, check_tau0,
-                     damping_rate, resolve_steps, steps_for)
+from ._generated import (
+                         MODE_CONF,
+                         MODE_PZ,
+                         MODE_TANGENT,
+                         flow,
+                         inverse,
+                         map_pz,
+                         q_of_z,
+                         rhs,
+                         tangent_pz,
+                         z_of_q,
+)
+from .layout import (
+                         EPS,
+                         I0,
+                         MU,
+                         NPRM,
+                         NU1,
+                         NU3,
+                         ROWS,
+                         A,
+                         D,
+                         J,
+                         S,
+                         check_prms,
+                         check_starts,
+                         pack,
+                         pack_batch,
+)
+from .policy import (
+                         DEFAULT_STEPS,
+                         H_RHO_MAX,
+                         P_ESCAPE,
+                         check_count,
+                         check_steps,
+                         check_tau0,
+                         damping_rate,
+                         resolve_steps,
+                         steps_for,
+)
 from .stepper import Batch, advance, prepare, stage_tables, tables, trajectory_conf
 from .tableau import NST
 

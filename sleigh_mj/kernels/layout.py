@@ -84,7 +84,7 @@ def check_prms(prms, *, name: str = "prms") -> np.ndarray:
                             f"(rows {', '.join(ROWS)}), got shape {a.shape}")
     a = np.ascontiguousarray(a, dtype=np.float64)
     if not np.isfinite(a).all():
-        raise ArgumentError(name, f"{{arg}} must be finite (pack it from SleighParams)")
+        raise ArgumentError(name, "{arg} must be finite (pack it from SleighParams)")
     return a
 
 

@@ -18,7 +18,7 @@ import numpy as np
 from ..errors import ArgumentError
 from ..limits import MAX_STEPS
 from ..params import SleighParams
-from .layout import EPS, J, MU, NPRM, NU1, NU3, pack
+from .layout import EPS, MU, NPRM, NU1, NU3, J, pack
 
 __all__ = ["DEFAULT_STEPS", "H_RHO_MAX", "P_ESCAPE", "damping_rate", "steps_for",
            "check_steps", "check_count", "check_tau0",

@@ -4,7 +4,8 @@
 generated right-hand side ``rhs`` (eq 12, optionally with the configuration
 quadratures of eq 10); :func:`trajectory_conf` samples eqs 12 and 10 on a dense
 grid with it.  :func:`prepare` is the common front of every batch entry point: it
-checks shapes and values, converts ``q`` to ``z`` and tabulates the period.  :func:`stage_tables` tabulates ``sin``, ``cos`` and ``I`` at the
+checks shapes and values, converts ``q`` to ``z`` and tabulates the period.
+:func:`stage_tables` tabulates ``sin``, ``cos`` and ``I`` at the
 stage nodes of one period for a batch (they repeat every period), as the batched
 kernels ``map_pz`` and ``tangent_pz`` read them.
 """
@@ -21,7 +22,7 @@ from ..limits import step_segments
 from . import _generated as gen
 from .layout import NPRM, check_prms, check_starts
 from .policy import check_tau0, resolve_steps
-from .tableau import A, B, C, NST
+from .tableau import NST, A, B, C
 
 __all__ = ["advance", "trajectory_conf", "tables", "stage_tables", "Batch", "prepare"]
 
