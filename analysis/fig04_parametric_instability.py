@@ -19,14 +19,21 @@ def main(out_dir, *, quick=False, workers=None):
     mu_min = {}
     for k, nu3 in enumerate(NU3_LEVELS):
         prm = BASE.replace(nu3=nu3)
-        res = charts.chart("instability", prm, ("nu1", *NU1_RANGE, nx), ("mu", *MU_RANGE, ny),
-                           out=f"{out_dir}/fig04_nu3_{nu3:g}.npz", workers=workers)
+        res = charts.chart(
+            "instability",
+            prm,
+            ("nu1", *NU1_RANGE, nx),
+            ("mu", *MU_RANGE, ny),
+            out=f"{out_dir}/fig04_nu3_{nu3:g}.npz",
+            workers=workers,
+        )
         lam = np.log(res["multiplier_abs"][0])
         bad = res["unstable"]
         color = f"C{k}"
         if bad.any():
-            ax.contourf(res["x"], res["y"], bad.astype(float), levels=[0.5, 1.5],
-                        colors=[color], alpha=0.18)
+            ax.contourf(
+                res["x"], res["y"], bad.astype(float), levels=[0.5, 1.5], colors=[color], alpha=0.18
+            )
             cs = ax.contour(res["x"], res["y"], lam, levels=[0.0], colors=[color])
             ax.clabel(cs, fmt={0.0: f"{nu3:g}"}, fontsize=8)
             mu_min[nu3] = float(res["y"][np.nonzero(bad.any(axis=1))[0][0]])
@@ -41,18 +48,26 @@ def main(out_dir, *, quick=False, workers=None):
     m0 = chaos.monodromy(BASE.replace(nu1=0.0, nu3=0.0))
     free = float(np.abs(m0["multipliers"]).max())
     rows = [
-        row("fig04", "parametric instability needs a large oscillating mass",
+        row(
+            "fig04",
+            "parametric instability needs a large oscillating mass",
             "acceleration only when mu is large enough",
-            "smallest unstable mu: " + ", ".join(f"{mu_min.get(v, float('nan')):.3f} (nu3={v:g})"
-                                                 for v in NU3_LEVELS),
+            "smallest unstable mu: "
+            + ", ".join(f"{mu_min.get(v, float('nan')):.3f} (nu3={v:g})" for v in NU3_LEVELS),
             verdict(bool(mu_min) and min(mu_min.values()) > 0.5, differs=True),
             conditions=f"{BASE.as_dict()}, nu1 in {NU1_RANGE}, grid {nx} x {ny}",
-            value=min(mu_min.values()) if mu_min else None),
-        row("fig04", "without friction there is no parametric growth (z = const)",
-            "dissipation is necessary", f"max|lambda| at nu1 = nu3 = 0: {free:.12f}; unstable "
+            value=min(mu_min.values()) if mu_min else None,
+        ),
+        row(
+            "fig04",
+            "without friction there is no parametric growth (z = const)",
+            "dissipation is necessary",
+            f"max|lambda| at nu1 = nu3 = 0: {free:.12f}; unstable "
             f"points at nu1 = 0 (nu3 = 0.1): {at_zero}",
             verdict(abs(free - 1) < 1e-9 and not at_zero),
-            conditions="mu = 0.85", value=free),
+            conditions="mu = 0.85",
+            value=free,
+        ),
     ]
     return {"png": png, "rows": rows}
 

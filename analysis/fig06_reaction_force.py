@@ -26,8 +26,9 @@ def main(out_dir, *, quick=False, workers=None):
             m = int(np.log(kernels.P_ESCAPE / 1e3) / np.log(1.17)) // 2
             tr = reduced.trajectory(prm, *START, m, samples=32)
             tau, F = tr.tau, tr.F
-        fb = crossval.simulate_fullbody(prm, p0=START[0], q0=START[1], periods=MUJOCO_PERIODS,
-                                        samples=32)
+        fb = crossval.simulate_fullbody(
+            prm, p0=START[0], q0=START[1], periods=MUJOCO_PERIODS, samples=32
+        )
         ref = reduced.reaction_force(fb["tau"], fb["p"], fb["q"], prm)
         err = float(np.abs(fb["F"] - ref).max() / np.abs(ref).max())
         ax.plot(tau, F, lw=0.6, label="eq 10a along eq 12")
@@ -40,19 +41,36 @@ def main(out_dir, *, quick=False, workers=None):
         grow = float(np.abs(F[half:]).max() / max(np.abs(F[:half]).max(), 1e-300))
         if prm.s == 0:
             ax.set_yscale("symlog", linthresh=1.0)
-            rows.append(row("fig06", "s = 0: the reaction force oscillates without bound",
-                            "unbounded growth of F", f"max|F| in the second half / first half "
-                            f"of tau <= {tau[-1]:.0f}: {grow:.3g}", verdict(grow > 100),
-                            fullbody=f"multiplier vs eq 10a: {err:.1e} relative",
-                            conditions=f"{name}: {prm.as_dict()}, from {START}", value=grow))
+            rows.append(
+                row(
+                    "fig06",
+                    "s = 0: the reaction force oscillates without bound",
+                    "unbounded growth of F",
+                    f"max|F| in the second half / first half of tau <= {tau[-1]:.0f}: {grow:.3g}",
+                    verdict(grow > 100),
+                    fullbody=f"multiplier vs eq 10a: {err:.1e} relative",
+                    conditions=f"{name}: {prm.as_dict()}, from {START}",
+                    value=grow,
+                )
+            )
         else:
-            rows.append(row("fig06", f"s = {prm.s:g}: the reaction force stays bounded",
-                            "bounded F", f"max|F| = {np.abs(F).max():.4g}; second half / first "
-                            f"half: {grow:.3g}", verdict(grow < 3),
-                            fullbody=f"multiplier vs eq 10a: {err:.1e} relative",
-                            conditions=f"{name}: {prm.as_dict()}, from {START}", value=grow))
-    fig.suptitle("Fig 6: normalised reaction force, $a=0, I_0=0.15, \\mu=0.85, \\nu_1=0.35, "
-                 "\\nu_3=0.1, \\varepsilon=1$", fontsize=9)
+            rows.append(
+                row(
+                    "fig06",
+                    f"s = {prm.s:g}: the reaction force stays bounded",
+                    "bounded F",
+                    f"max|F| = {np.abs(F).max():.4g}; second half / first half: {grow:.3g}",
+                    verdict(grow < 3),
+                    fullbody=f"multiplier vs eq 10a: {err:.1e} relative",
+                    conditions=f"{name}: {prm.as_dict()}, from {START}",
+                    value=grow,
+                )
+            )
+    fig.suptitle(
+        "Fig 6: normalised reaction force, $a=0, I_0=0.15, \\mu=0.85, \\nu_1=0.35, "
+        "\\nu_3=0.1, \\varepsilon=1$",
+        fontsize=9,
+    )
     png = save(fig, out_dir, "fig06")
     return {"png": png, "rows": rows}
 

@@ -20,7 +20,7 @@ def _fragments(x, y, r_max):
     out, x0, y0, start = [], x[0], y[0], 0
     for i in range(len(x)):
         if np.hypot(x[i] - x0, y[i] - y0) > r_max:
-            out.append((x[start:i + 1] - x0, y[start:i + 1] - y0))
+            out.append((x[start : i + 1] - x0, y[start : i + 1] - y0))
             x0, y0, start = x[i], y[i], i
     out.append((x[start:] - x0, y[start:] - y0))
     return out
@@ -34,8 +34,9 @@ def main(out_dir, *, quick=False, workers=None):
     tr = reduced.trajectory(prm, 0.0, 0.0, N * K + 200, samples=2)
     x, y = tr.x[::2][200:], tr.y[::2][200:]
     rw = statistics.random_walk(x, y, N)
-    fb = crossval.simulate_fullbody(prm, p0=0.0, q0=0.0, periods=n_mj, samples=2,
-                                    steps_per_period=MUJOCO_STEPS)
+    fb = crossval.simulate_fullbody(
+        prm, p0=0.0, q0=0.0, periods=n_mj, samples=2, steps_per_period=MUJOCO_STEPS
+    )
     plt = style()
     fig, (a, b, c) = plt.subplots(1, 3, figsize=(12, 3.8))
     for fx, fy in _fragments(fb["x"], fb["y"], R_MAX):
@@ -46,8 +47,13 @@ def main(out_dir, *, quick=False, workers=None):
     a.set_title(f"MuJoCo path of R, {n_mj} periods (fragments restart beyond r = {R_MAX:g})")
     r = np.sort(rw["r"])
     b.plot(r, np.arange(1, len(r) + 1) / len(r), label=f"eq 12, N = {N}")
-    b.plot(r, 1 - np.exp(-r**2 / (2 * rw["sigma2"])), ".", ms=3,
-           label=rf"Rayleigh, $\sigma^2={rw['sigma2']:.3g}$")
+    b.plot(
+        r,
+        1 - np.exp(-(r**2) / (2 * rw["sigma2"])),
+        ".",
+        ms=3,
+        label=rf"Rayleigh, $\sigma^2={rw['sigma2']:.3g}$",
+    )
     b.set_xlabel(r"distance $r$ over $N$ periods")
     b.set_ylabel("cumulative distribution")
     b.legend()
@@ -62,20 +68,37 @@ def main(out_dir, *, quick=False, workers=None):
     s2_1000 = rw["sigma2"] * 1000 / N  # diffusive scaling when N differs from 1000
     mj = statistics.random_walk(fb["x"][::2], fb["y"][::2], max(1, n_mj // 8))
     rows = [
-        row("fig07", "distances over N periods follow the Rayleigh law", "Rayleigh (dots on the "
-            "line)", f"KS p = {rw['ks_rayleigh_p']:.3g} ({K} windows of N = {N})",
-            verdict(rw["ks_rayleigh_p"] > 0.01), conditions=f"{PRESET}, from rest",
-            value=rw["ks_rayleigh_p"]),
-        row("fig07", "azimuths are uniform on [0, 2 pi)", "uniform", f"KS p = "
-            f"{rw['ks_angle_p']:.3g}", verdict(rw["ks_angle_p"] > 0.01),
+        row(
+            "fig07",
+            "distances over N periods follow the Rayleigh law",
+            "Rayleigh (dots on the line)",
+            f"KS p = {rw['ks_rayleigh_p']:.3g} ({K} windows of N = {N})",
+            verdict(rw["ks_rayleigh_p"] > 0.01),
+            conditions=f"{PRESET}, from rest",
+            value=rw["ks_rayleigh_p"],
+        ),
+        row(
+            "fig07",
+            "azimuths are uniform on [0, 2 pi)",
+            "uniform",
+            f"KS p = {rw['ks_angle_p']:.3g}",
+            verdict(rw["ks_angle_p"] > 0.01),
             fullbody=f"KS p = {mj['ks_angle_p']:.3g} (8 windows of {max(1, n_mj // 8)} periods)",
-            conditions=f"{PRESET}, from rest", value=rw["ks_angle_p"]),
-        row("fig07", "sigma**2 for N = 1000", f"{PAPER_SIGMA2:.2g}",
-            f"{s2_1000:.3g}" + ("" if N == 1000 else f" (sigma^2 = {rw['sigma2']:.3g} at N = {N}, "
-                                "scaled by 1000/N)") + "; the paper's s for Fig 5c is not given, "
+            conditions=f"{PRESET}, from rest",
+            value=rw["ks_angle_p"],
+        ),
+        row(
+            "fig07",
+            "sigma**2 for N = 1000",
+            f"{PAPER_SIGMA2:.2g}",
+            f"{s2_1000:.3g}"
+            + ("" if N == 1000 else f" (sigma^2 = {rw['sigma2']:.3g} at N = {N}, scaled by 1000/N)")
+            + "; the paper's s for Fig 5c is not given, "
             f"s = {prm.s:g} is our choice",
             verdict(abs(s2_1000 / PAPER_SIGMA2 - 1) < 0.2, differs=True),
-            conditions=f"{PRESET}: {prm.as_dict()}", value=s2_1000),
+            conditions=f"{PRESET}: {prm.as_dict()}",
+            value=s2_1000,
+        ),
     ]
     return {"png": png, "rows": rows}
 

@@ -18,13 +18,34 @@ def main(out_dir, *, quick=False, workers=None):
     tr = QUICK["TRANSIENT"] if quick else TRANSIENT
     per = QUICK["PERIODS"] if quick else PERIODS
     prm = preset(PRESET)
-    res = charts.chart("regime", prm, ("mu", *MU_RANGE, nx), ("nu1", *NU1_RANGE, ny),
-                       out=f"{out_dir}/fig08.npz", p0=START[0], q0=START[1], transient=tr,
-                       periods=per, workers=workers)
-    charts.plot_chart(res, kind="regime", x_name="mu", y_name="nu1",
-                      path=f"{out_dir}/fig08a.png", title="Fig 8a: regimes")
-    charts.plot_chart(res, kind="lyapunov", x_name="mu", y_name="nu1",
-                      path=f"{out_dir}/fig08b.png", title="Fig 8b: largest Lyapunov exponent")
+    res = charts.chart(
+        "regime",
+        prm,
+        ("mu", *MU_RANGE, nx),
+        ("nu1", *NU1_RANGE, ny),
+        out=f"{out_dir}/fig08.npz",
+        p0=START[0],
+        q0=START[1],
+        transient=tr,
+        periods=per,
+        workers=workers,
+    )
+    charts.plot_chart(
+        res,
+        kind="regime",
+        x_name="mu",
+        y_name="nu1",
+        path=f"{out_dir}/fig08a.png",
+        title="Fig 8a: regimes",
+    )
+    charts.plot_chart(
+        res,
+        kind="lyapunov",
+        x_name="mu",
+        y_name="nu1",
+        path=f"{out_dir}/fig08b.png",
+        title="Fig 8b: largest Lyapunov exponent",
+    )
     from PIL import Image
 
     a, b = Image.open(f"{out_dir}/fig08a.png"), Image.open(f"{out_dir}/fig08b.png")
@@ -37,13 +58,19 @@ def main(out_dir, *, quick=False, workers=None):
     chaos_frac = float((codes == 0).mean())
     periodic = float(((codes >= 1) & (codes <= 16)).mean())
     consistent = float(np.mean((res["L1"] > 0) == (codes == 0)))
-    rows = [row("fig08", "chaos and periodic regimes share the (mu, nu1) plane; L1 > 0 where the "
-                "regime chart shows chaos", "white (chaos) beside coloured periodic regions",
-                f"{chaos_frac:.0%} chaotic, {periodic:.0%} periodic of a {nx} x {ny} grid; sign "
-                f"of L1 matches the regime on {consistent:.1%}",
-                verdict(chaos_frac > 0.05 and periodic > 0.05 and consistent > 0.95, differs=True),
-                conditions=f"{PRESET}: {prm.as_dict()}, from {START}, transient {tr}, "
-                f"{per} periods", value=consistent)]
+    rows = [
+        row(
+            "fig08",
+            "chaos and periodic regimes share the (mu, nu1) plane; L1 > 0 where the "
+            "regime chart shows chaos",
+            "white (chaos) beside coloured periodic regions",
+            f"{chaos_frac:.0%} chaotic, {periodic:.0%} periodic of a {nx} x {ny} grid; sign "
+            f"of L1 matches the regime on {consistent:.1%}",
+            verdict(chaos_frac > 0.05 and periodic > 0.05 and consistent > 0.95, differs=True),
+            conditions=f"{PRESET}: {prm.as_dict()}, from {START}, transient {tr}, {per} periods",
+            value=consistent,
+        )
+    ]
     return {"png": png, "rows": rows}
 
 

@@ -19,8 +19,11 @@ QUICK = dict(TRANSIENT=1000, POINTS=600, LYAP=2000, CURVE=20, STARTS=8)
 
 
 def main(out_dir, *, quick=False, workers=None):
-    c = QUICK if quick else dict(TRANSIENT=TRANSIENT, POINTS=POINTS, LYAP=LYAP, CURVE=CURVE,
-                                 STARTS=STARTS)
+    c = (
+        QUICK
+        if quick
+        else dict(TRANSIENT=TRANSIENT, POINTS=POINTS, LYAP=LYAP, CURVE=CURVE, STARTS=STARTS)
+    )
     plt = style()
     fig, axs = plt.subplots(3, 3, figsize=(10, 9))
     signs_ok, sym_ok, found, errs = [], [], {}, {}
@@ -31,17 +34,31 @@ def main(out_dir, *, quick=False, workers=None):
         A = np.column_stack([both.p[0::2], both.q[0::2]])  # section tau = 2 pi n
         H = np.column_stack([both.p[1::2], -both.q[1::2]])  # tau = 2 pi n + pi, mirrored (eq 9)
         tr = reduced.trajectory(prm, *A[-1], c["CURVE"], samples=64)
-        ens = chaos.lyapunov_ensemble(prm, *A[-1], starts=c["STARTS"], spread=SPREAD,
-                                      origin="given", transient=ENS_TRANSIENT,
-                                      periods=c["LYAP"])
-        ly = chaos.LyapunovResult(ens["exponents"], ens["stderr"], np.empty((0, 2)),
-                                  np.empty(0, int), ens["divergence"], ens["final_state"],
-                                  ens["members"] == 0, ens["periods"])
+        ens = chaos.lyapunov_ensemble(
+            prm,
+            *A[-1],
+            starts=c["STARTS"],
+            spread=SPREAD,
+            origin="given",
+            transient=ENS_TRANSIENT,
+            periods=c["LYAP"],
+        )
+        ly = chaos.LyapunovResult(
+            ens["exponents"],
+            ens["stderr"],
+            np.empty((0, 2)),
+            np.empty(0, int),
+            ens["divergence"],
+            ens["final_state"],
+            ens["members"] == 0,
+            ens["periods"],
+        )
         found_att = len(ens["attractors"])
         ax.plot(tr.p, tr.q, color="#7fc8f8", lw=0.5, label="continuous time")
         ax.plot(A[:, 0], A[:, 1], ".", color="r", ms=1.5, label=r"section $\tau=2\pi n$")
-        ax.set_title(f"({k}) $\\mu={prm.mu:g}$: $\\Lambda$ = {ly.exponents[0]:.3f}, "
-                     f"{ly.exponents[1]:.3f}")
+        ax.set_title(
+            f"({k}) $\\mu={prm.mu:g}$: $\\Lambda$ = {ly.exponents[0]:.3f}, {ly.exponents[1]:.3f}"
+        )
         ax.set_xlabel(r"$p$")
         ax.set_ylabel(r"$q$")
         chaotic = ly.exponents[0] > 0.01
@@ -59,28 +76,45 @@ def main(out_dir, *, quick=False, workers=None):
             sym_ok.append(sym == PAPER_SYMMETRIC[k])
             found[k] = found[k] + (sym, d_sym, d_floor)
     axs[0, 0].legend(loc="best", fontsize=7)
-    fig.suptitle("Fig 10: $I_0=0.15, \\nu_1=0.35, \\nu_3=0.1, \\varepsilon=1, a=0, s=0.1$",
-                 fontsize=9)
+    fig.suptitle(
+        "Fig 10: $I_0=0.15, \\nu_1=0.35, \\nu_3=0.1, \\varepsilon=1, a=0, s=0.1$", fontsize=9
+    )
     fig.tight_layout()
     png = save(fig, out_dir, "fig10")
-    txt = "; ".join(f"({k}) {v[0][0]:.3f} +- {errs[k][0][0]:.3f}, {v[0][1]:.3f} +- "
-                    f"{errs[k][0][1]:.3f}" + (f" ({errs[k][1]} attractors among the starts)"
-                                             if errs[k][1] > 1 else "")
-                    for k, v in found.items())
+    txt = "; ".join(
+        f"({k}) {v[0][0]:.3f} +- {errs[k][0][0]:.3f}, {v[0][1]:.3f} +- "
+        f"{errs[k][0][1]:.3f}"
+        + (f" ({errs[k][1]} attractors among the starts)" if errs[k][1] > 1 else "")
+        for k, v in found.items()
+    )
     rows = [
-        row("fig10", "Lyapunov exponents of the panels: chaos in (d), (e), (g), (h), (i); "
-            "regular (a), (b), (c) and the window (f)", "values printed in the (missing) figure; "
-            "regular/chaotic as listed", txt, verdict(all(signs_ok), differs=True),
+        row(
+            "fig10",
+            "Lyapunov exponents of the panels: chaos in (d), (e), (g), (h), (i); "
+            "regular (a), (b), (c) and the window (f)",
+            "values printed in the (missing) figure; regular/chaotic as listed",
+            txt,
+            verdict(all(signs_ok), differs=True),
             conditions=f"presets fig10a-i, from {START} after {c['TRANSIENT']} periods; "
             f"exponents: ensemble of {c['STARTS']} starts within {SPREAD} of that point, each "
             f"{ENS_TRANSIENT} + {c['LYAP']} periods (chaos.lyapunov_ensemble; +- the larger of "
-            f"the between-start and within-orbit errors)", value=float(np.mean(signs_ok))),
-        row("fig10", "symmetry of the chaotic attractors under eq 9: (d), (h) asymmetric; (e), "
-            "(g), (i) symmetric", "as listed", ", ".join(
+            f"the between-start and within-orbit errors)",
+            value=float(np.mean(signs_ok)),
+        ),
+        row(
+            "fig10",
+            "symmetry of the chaotic attractors under eq 9: (d), (h) asymmetric; (e), "
+            "(g), (i) symmetric",
+            "as listed",
+            ", ".join(
                 f"({k}) {'symmetric' if found[k][2] else 'asymmetric'} (distance {found[k][3]:.2g}, "
-            f"floor {found[k][4]:.2g})" for k in PAPER_SYMMETRIC),
-            verdict(all(sym_ok), differs=True), conditions="sections at tau = 0 and tau = pi",
-            value=float(np.mean(sym_ok))),
+                f"floor {found[k][4]:.2g})"
+                for k in PAPER_SYMMETRIC
+            ),
+            verdict(all(sym_ok), differs=True),
+            conditions="sections at tau = 0 and tau = pi",
+            value=float(np.mean(sym_ok)),
+        ),
     ]
     return {"png": png, "rows": rows}
 

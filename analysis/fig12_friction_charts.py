@@ -35,32 +35,53 @@ def main(out_dir, *, quick=False, workers=None):
     fat, thin = [], []
     for ax, nu1 in zip(axs, NU1):
         base = SleighParams(mu=0.5, s=0.5, nu1=nu1, **BASE)
-        res = charts.chart("lyapunov", base, ("mu", *MU_RANGE, nx), ("s", *S_RANGE, ny),
-                           out=f"{out_dir}/fig12_nu1_{nu1:g}.npz", p0=START[0], q0=START[1],
-                           transient=tr, periods=per, workers=workers)
+        res = charts.chart(
+            "lyapunov",
+            base,
+            ("mu", *MU_RANGE, nx),
+            ("s", *S_RANGE, ny),
+            out=f"{out_dir}/fig12_nu1_{nu1:g}.npz",
+            p0=START[0],
+            q0=START[1],
+            transient=tr,
+            periods=per,
+            workers=workers,
+        )
         L1 = np.ma.masked_invalid(np.where(res["escaped"], np.nan, res["L1"]))
-        im = ax.imshow(L1, origin="lower", aspect="auto", cmap="RdYlBu_r",
-                       extent=[*MU_RANGE, *S_RANGE], interpolation="nearest",
-                       norm=TwoSlopeNorm(0.0, -2.0, 1.5))
+        im = ax.imshow(
+            L1,
+            origin="lower",
+            aspect="auto",
+            cmap="RdYlBu_r",
+            extent=[*MU_RANGE, *S_RANGE],
+            interpolation="nearest",
+            norm=TwoSlopeNorm(0.0, -2.0, 1.5),
+        )
         ax.set_title(rf"$\nu_1={nu1:g}$")
         ax.set_xlabel(r"$\mu$")
         ax.set_ylabel(r"$s$")
         fat.append(_frac(res, FAT))
         thin.append(_frac(res, THIN))
     fig.colorbar(im, ax=axs, label=r"$\Lambda_1$ (per period)")
-    fig.suptitle("Fig 12: $\\varepsilon=1, a=0.5, I_0=0.05, \\nu_3=0$, from $p=5, q=0$",
-                 fontsize=9)
+    fig.suptitle("Fig 12: $\\varepsilon=1, a=0.5, I_0=0.05, \\nu_3=0$, from $p=5, q=0$", fontsize=9)
     png = save(fig, out_dir, "fig12")
     washed = fat[-1] < 0.5 * fat[0]
     kept = thin[-1] > 0.5 * thin[0] and thin[0] > 0.2
-    rows = [row("fig12", "friction washes out the chaos of fat attractors but keeps the thin ones",
-                "fat-attractor chaos replaced by regular motion; thin attractors survive",
-                "chaotic share (L1 > 0.01), fat region mu < 0.5: " + ", ".join(
-                    f"{f:.0%}" for f in fat) + "; thin region mu > 0.6, s < 0.4: " + ", ".join(
-                    f"{t:.0%}" for t in thin) + f" (nu1 = {', '.join(map(str, NU1))})",
-                verdict(washed and kept, differs=True),
-                conditions=f"{BASE}, from {START}, grid {nx} x {ny}, {tr} + {per} periods",
-                value=fat[-1] / max(fat[0], 1e-9))]
+    rows = [
+        row(
+            "fig12",
+            "friction washes out the chaos of fat attractors but keeps the thin ones",
+            "fat-attractor chaos replaced by regular motion; thin attractors survive",
+            "chaotic share (L1 > 0.01), fat region mu < 0.5: "
+            + ", ".join(f"{f:.0%}" for f in fat)
+            + "; thin region mu > 0.6, s < 0.4: "
+            + ", ".join(f"{t:.0%}" for t in thin)
+            + f" (nu1 = {', '.join(map(str, NU1))})",
+            verdict(washed and kept, differs=True),
+            conditions=f"{BASE}, from {START}, grid {nx} x {ny}, {tr} + {per} periods",
+            value=fat[-1] / max(fat[0], 1e-9),
+        )
+    ]
     return {"png": png, "rows": rows}
 
 

@@ -24,23 +24,40 @@ def main(out_dir, *, quick=False, workers=None):
         ly = chaos.lyapunov(prm, *st, transient=0, periods=nl)
         ax.plot(pts[:, 0], pts[:, 1], ".", ms=0.6, color="k")
         ax.set_title(f"$\\nu_1={prm.nu1:g}$")
-        ax.text(0.02, 0.02, f"$\\Lambda$ = {ly.exponents[0]:.3f}, {ly.exponents[1]:.3f}\n"
-                f"$D_{{KY}}$ = {ly.kaplan_yorke:.3f}", transform=ax.transAxes, fontsize=8,
-                va="bottom")
+        ax.text(
+            0.02,
+            0.02,
+            f"$\\Lambda$ = {ly.exponents[0]:.3f}, {ly.exponents[1]:.3f}\n"
+            f"$D_{{KY}}$ = {ly.kaplan_yorke:.3f}",
+            transform=ax.transAxes,
+            fontsize=8,
+            va="bottom",
+        )
         ax.set_xlabel(r"$p$")
         ax.set_ylabel(r"$q$")
         kys.append(ly.kaplan_yorke)
-        txt.append(f"nu1 = {prm.nu1:g}: {ly.exponents[0]:.3f}, {ly.exponents[1]:.3f}, "
-                   f"D_KY = {ly.kaplan_yorke:.3f}")
-    fig.suptitle("Fig 13: stroboscopic attractors, $\\varepsilon=1, a=0.5, I_0=0.05, s=0.2, "
-                 "\\mu=0.6, \\nu_3=0$", fontsize=9)
+        txt.append(
+            f"nu1 = {prm.nu1:g}: {ly.exponents[0]:.3f}, {ly.exponents[1]:.3f}, "
+            f"D_KY = {ly.kaplan_yorke:.3f}"
+        )
+    fig.suptitle(
+        "Fig 13: stroboscopic attractors, $\\varepsilon=1, a=0.5, I_0=0.05, s=0.2, "
+        "\\mu=0.6, \\nu_3=0$",
+        fontsize=9,
+    )
     png = save(fig, out_dir, "fig13")
     spread = float(np.max(kys) - np.min(kys))
-    rows = [row("fig13", "the Kaplan-Yorke dimension hardly changes with friction",
-                "almost unchanged (values only in the missing figure)", "; ".join(txt) +
-                f"; spread {spread:.3f}", verdict(spread < 0.1 and min(kys) > 1, differs=True),
-                conditions=f"presets {PRESETS}, from {START} after {TRANSIENT} periods",
-                value=spread)]
+    rows = [
+        row(
+            "fig13",
+            "the Kaplan-Yorke dimension hardly changes with friction",
+            "almost unchanged (values only in the missing figure)",
+            "; ".join(txt) + f"; spread {spread:.3f}",
+            verdict(spread < 0.1 and min(kys) > 1, differs=True),
+            conditions=f"presets {PRESETS}, from {START} after {TRANSIENT} periods",
+            value=spread,
+        )
+    ]
     return {"png": png, "rows": rows}
 
 

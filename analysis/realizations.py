@@ -15,15 +15,25 @@ KNIVES = ["damper", "skate", "wheel"]
 # the contacts' stiffness is their time constant (friction is a capacity: README)
 SWEEPS = {"damper": "k:1:10000:9", "skate": "solref:0.008:0.128:5", "wheel": "solref:0.008:0.128:5"}
 SWEEP_PERIODS = 100
-FIG2_PERIODS = 1500        # Fig 2's steady level needs ~1000 periods at nu1 = 0.001
+FIG2_PERIODS = 1500  # Fig 2's steady level needs ~1000 periods at nu1 = 0.001
 FIG10_TRANSIENT = 300
 FIG10_PERIODS = 300
-FIG10_SETTINGS = {"damper": dict(k=1000.0, steps_per_period=4000),
-                  "skate": dict(friction=1e4, steps_per_period=4000),
-                  "wheel": dict(friction=1e3, steps_per_period=4000)}
-QUICK = dict(SWEEPS={"damper": "k:10:1000:3", "skate": "solref:0.008:0.032:2",
-                     "wheel": "solref:0.008:0.032:2"},
-             SWEEP_PERIODS=5, FIG2_PERIODS=20, FIG10_TRANSIENT=50, FIG10_PERIODS=20)
+FIG10_SETTINGS = {
+    "damper": dict(k=1000.0, steps_per_period=4000),
+    "skate": dict(friction=1e4, steps_per_period=4000),
+    "wheel": dict(friction=1e3, steps_per_period=4000),
+}
+QUICK = dict(
+    SWEEPS={
+        "damper": "k:10:1000:3",
+        "skate": "solref:0.008:0.032:2",
+        "wheel": "solref:0.008:0.032:2",
+    },
+    SWEEP_PERIODS=5,
+    FIG2_PERIODS=20,
+    FIG10_TRANSIENT=50,
+    FIG10_PERIODS=20,
+)
 
 
 def main(out_dir, *, quick=False, workers=None):
@@ -47,13 +57,21 @@ def main(out_dir, *, quick=False, workers=None):
         ax.loglog(x, e, "o-", label=f"{kn} ({'1/solref' if solref else 'k'}), order {order:.2f}")
         if kn == "damper":
             ax.loglog(v, e[0] * v[0] / v, "k--", lw=0.8, label="1/k")
-            rows.append(row("realizations", "damper: momentum error falls like 1/k (Eldering)",
-                            "order 1 (Eldering 2016)", "reference (exact knife edge)",
-                            verdict(0.8 <= r["order"] <= 1.2 if np.isfinite(r["order"]) else None,
-                                    differs=True),
-                            fullbody=f"order {r['order']:.2f} over {r['order_points']} points, "
-                            f"floor {r['floor']:.1e}", conditions=f"fig2 from rest, {sp} "
-                            f"periods, {sweeps[kn]}", value=r["order"]))
+            rows.append(
+                row(
+                    "realizations",
+                    "damper: momentum error falls like 1/k (Eldering)",
+                    "order 1 (Eldering 2016)",
+                    "reference (exact knife edge)",
+                    verdict(
+                        0.8 <= r["order"] <= 1.2 if np.isfinite(r["order"]) else None, differs=True
+                    ),
+                    fullbody=f"order {r['order']:.2f} over {r['order_points']} points, "
+                    f"floor {r['floor']:.1e}",
+                    conditions=f"fig2 from rest, {sp} periods, {sweeps[kn]}",
+                    value=r["order"],
+                )
+            )
     ax.set_xlabel("stiffness: k (damper), 1/contact time constant (skate, wheel)")
     ax.set_ylabel("relative error of p at Fig 2")
     ax.set_title(f"convergence, Fig 2, {sp} periods from rest")
@@ -68,14 +86,21 @@ def main(out_dir, *, quick=False, workers=None):
         ps, pr = out["poincare_p"][-tail:].mean(), red.poincare_p[-tail:].mean()
         ferr = float(np.abs(out["F"] - red.F).max() / np.abs(red.F).max())
         ax.plot(out["tau"][::16], out["poincare_p"], lw=0.9, label=kn)
-        rows.append(row("realizations", f"{kn}: acceleration to the steady level (Fig 2), "
-                        "and F of eq 10a", "p grows to eq 22's level; F of eq 10a",
-                        f"p = {pr:.4f} (mean of the last {tail} periods)",
-                        verdict(abs(ps - pr) <= 0.01 * abs(pr) and ferr <= 0.01,
-                                differs=abs(ps - pr) <= 0.05 * abs(pr)),
-                        fullbody=f"p = {ps:.4f} ({(ps - pr) / pr:+.2%}); F error {ferr:.1%} "
-                        "of max |F|", conditions=f"fig2, from rest, {n2} periods, "
-                        f"{knives.DEFAULTS[kn]}", value=float((ps - pr) / pr)))
+        rows.append(
+            row(
+                "realizations",
+                f"{kn}: acceleration to the steady level (Fig 2), and F of eq 10a",
+                "p grows to eq 22's level; F of eq 10a",
+                f"p = {pr:.4f} (mean of the last {tail} periods)",
+                verdict(
+                    abs(ps - pr) <= 0.01 * abs(pr) and ferr <= 0.01,
+                    differs=abs(ps - pr) <= 0.05 * abs(pr),
+                ),
+                fullbody=f"p = {ps:.4f} ({(ps - pr) / pr:+.2%}); F error {ferr:.1%} of max |F|",
+                conditions=f"fig2, from rest, {n2} periods, {knives.DEFAULTS[kn]}",
+                value=float((ps - pr) / pr),
+            )
+        )
     ax.set_xlabel(r"$\tau$")
     ax.set_ylabel("p (strobed)")
     ax.set_title(f"Fig 2: {n2} periods from rest")
@@ -86,27 +111,43 @@ def main(out_dir, *, quick=False, workers=None):
     start = reduced.poincare_map(g, 0.5, 0.0, tr10)[-1]
     cloud = reduced.poincare_map(g, *start, n10)[1:]
     ax.plot(cloud[:, 1], cloud[:, 0], "k.", ms=3, label="reduced")
-    rr = np.sqrt((cloud ** 2).mean(axis=0))
+    rr = np.sqrt((cloud**2).mean(axis=0))
     for kn in KNIVES:
         try:
-            out = knives.simulate(g, kn, p0=float(start[0]), q0=float(start[1]), periods=n10,
-                                  **FIG10_SETTINGS[kn])
+            out = knives.simulate(
+                g, kn, p0=float(start[0]), q0=float(start[1]), periods=n10, **FIG10_SETTINGS[kn]
+            )
         except knives.MuJoCoWarning as e:
-            rows.append(row("realizations", f"{kn}: Fig 10g attractor", "chaotic",
-                            f"RMS p, q {rr[0]:.3f}, {rr[1]:.3f}", verdict(False),
-                            fullbody=f"unstable: {e}", conditions=f"fig10g, {FIG10_SETTINGS[kn]}"))
+            rows.append(
+                row(
+                    "realizations",
+                    f"{kn}: Fig 10g attractor",
+                    "chaotic",
+                    f"RMS p, q {rr[0]:.3f}, {rr[1]:.3f}",
+                    verdict(False),
+                    fullbody=f"unstable: {e}",
+                    conditions=f"fig10g, {FIG10_SETTINGS[kn]}",
+                )
+            )
             continue
         pq = np.column_stack([out["poincare_p"], out["poincare_q"]])[1:]
         ax.plot(pq[:, 1], pq[:, 0], ".", ms=3, label=kn)
-        rk = np.sqrt((pq ** 2).mean(axis=0))
+        rk = np.sqrt((pq**2).mean(axis=0))
         rel = np.abs(rk - rr) / rr
-        rows.append(row("realizations", f"{kn}: Fig 10g attractor (RMS p, q of the cloud)",
-                        "chaotic attractor", f"RMS p, q {rr[0]:.3f}, {rr[1]:.3f}",
-                        verdict(bool((rel <= 0.02).all()), differs=bool((rel <= 0.1).all())),
-                        fullbody=f"{rk[0]:.3f}, {rk[1]:.3f} ({rel[0]:+.1%}, {rel[1]:+.1%}); "
-                        f"drive error {np.abs(out['eta_error']).max():.2g}",
-                        conditions=f"fig10g, {n10} periods after {tr10} from p=0.5, q=0, "
-                        f"{FIG10_SETTINGS[kn]}", value=float(rel.max())))
+        rows.append(
+            row(
+                "realizations",
+                f"{kn}: Fig 10g attractor (RMS p, q of the cloud)",
+                "chaotic attractor",
+                f"RMS p, q {rr[0]:.3f}, {rr[1]:.3f}",
+                verdict(bool((rel <= 0.02).all()), differs=bool((rel <= 0.1).all())),
+                fullbody=f"{rk[0]:.3f}, {rk[1]:.3f} ({rel[0]:+.1%}, {rel[1]:+.1%}); "
+                f"drive error {np.abs(out['eta_error']).max():.2g}",
+                conditions=f"fig10g, {n10} periods after {tr10} from p=0.5, q=0, "
+                f"{FIG10_SETTINGS[kn]}",
+                value=float(rel.max()),
+            )
+        )
     ax.set_xlabel("q")
     ax.set_ylabel("p")
     ax.set_title(f"Fig 10g: {n10} periods on the attractor")

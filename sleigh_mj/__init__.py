@@ -29,13 +29,37 @@ import importlib
 from . import averaging, kernels, reduced
 from .params import PRESETS, SleighParams, preset
 
-__all__ = ["SleighParams", "PRESETS", "preset", "kernels", "reduced", "averaging", "chaos",
-           "charts", "fullbody", "crossval", "statistics", "render", "derivation", "figures",
-           "figkit"]
+__all__ = [
+    "SleighParams",
+    "PRESETS",
+    "preset",
+    "kernels",
+    "reduced",
+    "averaging",
+    "chaos",
+    "charts",
+    "fullbody",
+    "crossval",
+    "statistics",
+    "render",
+    "derivation",
+    "figures",
+    "figkit",
+]
 __version__ = "0.1.0"
 
-_LAZY = {"chaos", "charts", "fullbody", "crossval", "statistics", "render", "derivation",
-         "figures", "figkit", "bench"}
+_LAZY = {
+    "chaos",
+    "charts",
+    "fullbody",
+    "crossval",
+    "statistics",
+    "render",
+    "derivation",
+    "figures",
+    "figkit",
+    "bench",
+}
 
 
 def __getattr__(name):

@@ -31,9 +31,22 @@ import numpy as np
 
 from .errors import ArgumentError, WriteError
 
-__all__ = ["save_npz", "load_npz", "save_png", "command_line", "progress", "check_writable",
-           "free_bytes", "MIN_FREE", "Terminated", "worker_init", "note", "write_atomic",
-           "write_json", "write_text"]
+__all__ = [
+    "save_npz",
+    "load_npz",
+    "save_png",
+    "command_line",
+    "progress",
+    "check_writable",
+    "free_bytes",
+    "MIN_FREE",
+    "Terminated",
+    "worker_init",
+    "note",
+    "write_atomic",
+    "write_json",
+    "write_text",
+]
 
 #: Free space an output's folder must have, at least, before a run starts (bytes).
 MIN_FREE = 256 * 1024
@@ -63,8 +76,9 @@ def free_bytes(folder: str) -> int:
     return st.f_bavail * st.f_frsize
 
 
-def check_writable(path, name: str, *, suffix: str | None = None, nbytes: float = 0,
-                   directory: bool = False) -> str:
+def check_writable(
+    path, name: str, *, suffix: str | None = None, nbytes: float = 0, directory: bool = False
+) -> str:
     """Check, before any work, that ``path`` can be written.
 
     Parameters
@@ -117,15 +131,17 @@ def check_writable(path, name: str, *, suffix: str | None = None, nbytes: float 
         os.close(fd)
         os.unlink(probe)
     except OSError as e:
-        raise ArgumentError(name, f"{{arg}} {p!r}: cannot write in {d!r} "
-                            f"({e.strerror})") from None
+        raise ArgumentError(name, f"{{arg}} {p!r}: cannot write in {d!r} ({e.strerror})") from None
     free = free_bytes(d)
     need = max(float(nbytes), MIN_FREE)
     if free < need:
         from .limits import size_text
 
-        raise ArgumentError(name, f"{{arg}} {p!r}: only {size_text(free)} free in {d!r}, "
-                            f"the output needs about {size_text(need)}")
+        raise ArgumentError(
+            name,
+            f"{{arg}} {p!r}: only {size_text(free)} free in {d!r}, "
+            f"the output needs about {size_text(need)}",
+        )
     return p
 
 
@@ -181,8 +197,9 @@ def write_atomic(path, write) -> str:
         # SIGINT and SIGTERM held while the temporary is created and named here: one that
         # landed between mkstemp's return and the assignment would leave it behind
         with _signals_held():
-            fd, tmp = tempfile.mkstemp(prefix=f".tmp-{os.getpid()}-",
-                                       suffix=os.path.splitext(path)[1], dir=folder)
+            fd, tmp = tempfile.mkstemp(
+                prefix=f".tmp-{os.getpid()}-", suffix=os.path.splitext(path)[1], dir=folder
+            )
         with os.fdopen(fd, "wb") as fh:
             write(fh)
         os.chmod(tmp, 0o666 & ~_umask())
@@ -239,9 +256,13 @@ def save_npz(path, arrays: dict, *, params=None, command: str | None = None, met
         "command": np.array(command if command is not None else command_line()),
         "meta_json": np.array(json.dumps(meta or {})),
     }
-    # (numpy's stub reads the unpacked arrays as its allow_pickle keyword)
-    return write_atomic(path, lambda fh: np.savez(
-        fh, **{k: np.asarray(v) for k, v in arrays.items()}, **extra))  # type: ignore[arg-type]
+    data = {k: np.asarray(v) for k, v in arrays.items()}
+    data.update(extra)
+
+    def write(fh):
+        np.savez(fh, **data)
+
+    return write_atomic(path, write)
 
 
 def save_png(fig, path, *, description: str = "", **savefig_kw) -> str:
@@ -252,9 +273,15 @@ def save_png(fig, path, *, description: str = "", **savefig_kw) -> str:
     import matplotlib.pyplot as plt
 
     try:
-        return write_atomic(path, lambda fh: fig.savefig(
-            fh, format="png", metadata={"Software": "sleigh-mj", "Description": description},
-            **savefig_kw))
+        return write_atomic(
+            path,
+            lambda fh: fig.savefig(
+                fh,
+                format="png",
+                metadata={"Software": "sleigh-mj", "Description": description},
+                **savefig_kw,
+            ),
+        )
     finally:
         plt.close(fig)
 

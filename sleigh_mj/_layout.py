@@ -18,10 +18,18 @@ from mujoco.introspect import structs as _structs
 __all__ = ["offsets"]
 
 _SCALARS = {
-    "mjtNum": ctypes.c_double, "double": ctypes.c_double, "float": ctypes.c_float,
-    "int": ctypes.c_int, "unsigned int": ctypes.c_uint, "mjtSize": ctypes.c_int64,
-    "size_t": ctypes.c_size_t, "uintptr_t": ctypes.c_size_t, "uint64_t": ctypes.c_uint64,
-    "mjtBool": ctypes.c_ubyte, "mjtByte": ctypes.c_ubyte, "char": ctypes.c_char,
+    "mjtNum": ctypes.c_double,
+    "double": ctypes.c_double,
+    "float": ctypes.c_float,
+    "int": ctypes.c_int,
+    "unsigned int": ctypes.c_uint,
+    "mjtSize": ctypes.c_int64,
+    "size_t": ctypes.c_size_t,
+    "uintptr_t": ctypes.c_size_t,
+    "uint64_t": ctypes.c_uint64,
+    "mjtBool": ctypes.c_ubyte,
+    "mjtByte": ctypes.c_ubyte,
+    "char": ctypes.c_char,
 }
 _cache: dict = {}
 
@@ -68,7 +76,8 @@ def _verify(off_m, off_d):
         "<mujoco><custom><numeric name='n' data='1 2 3'/></custom><worldbody><body>"
         "<joint name='j0' type='slide'/><joint type='hinge'/><geom size='.1'/><site name='s'/></body>"
         "</worldbody><actuator><motor joint='j0'/></actuator>"
-        "<size nuserdata='3'/><option timestep='0.00123' integrator='implicitfast'/></mujoco>")
+        "<size nuserdata='3'/><option timestep='0.00123' integrator='implicitfast'/></mujoco>"
+    )
     d = mujoco.MjData(m)
     d.time = 1.25
 
@@ -100,17 +109,19 @@ def _verify(off_m, off_d):
         (ptr(m._address, off_m["D_rowadr"]), m.D_rowadr.ctypes.data),
         (ptr(m._address, off_m["D_colind"]), m.D_colind.ctypes.data),
         (ptr(d._address, off_d["qDeriv"]), d.qDeriv.ctypes.data),
-        (ctypes.c_double.from_address(m._address + off_m["opt.timestep"]).value,
-         m.opt.timestep),
-        (ctypes.c_int.from_address(m._address + off_m["opt.integrator"]).value,
-         int(m.opt.integrator)),
+        (ctypes.c_double.from_address(m._address + off_m["opt.timestep"]).value, m.opt.timestep),
+        (
+            ctypes.c_int.from_address(m._address + off_m["opt.integrator"]).value,
+            int(m.opt.integrator),
+        ),
     ]
     bad = [i for i, (a, b) in enumerate(checks) if a != b]
     if bad:
         raise ImportError(
             f"sleigh_mj could not map the memory layout of MuJoCo {mujoco.__version__} "
             f"(checks {bad} failed); install a MuJoCo 4.x release supported by this version "
-            "of sleigh-mj")
+            "of sleigh-mj"
+        )
 
 
 def offsets() -> tuple[dict, dict]:
@@ -123,8 +134,7 @@ def offsets() -> tuple[dict, dict]:
         off_d = {f[0]: getattr(Dt, f[0]).offset for f in Dt._fields_}
         # nested: the physics options (``opt.timestep`` ...)
         O = _struct("mjOption")
-        off_m.update({f"opt.{f[0]}": off_m["opt"] + getattr(O, f[0]).offset
-                      for f in O._fields_})
+        off_m.update({f"opt.{f[0]}": off_m["opt"] + getattr(O, f[0]).offset for f in O._fields_})
         _verify(off_m, off_d)
         _cache["offsets"] = (off_m, off_d)
     return _cache["offsets"]

@@ -30,8 +30,15 @@ from . import kernels, limits
 from .errors import ArgumentError
 from .params import SleighParams
 
-__all__ = ["averaged_rhs", "averaged_rate", "averaged_steps", "integrate_averaged",
-           "accelerating", "steady_momentum", "steady_asymptotes"]
+__all__ = [
+    "averaged_rhs",
+    "averaged_rate",
+    "averaged_steps",
+    "integrate_averaged",
+    "accelerating",
+    "steady_momentum",
+    "steady_asymptotes",
+]
 
 
 def averaged_rate(params: SleighParams) -> float:
@@ -45,8 +52,15 @@ def averaged_rate(params: SleighParams) -> float:
     -------
     float
     """
-    mu, eps, s, D, J, nu1, nu3 = (params.mu, params.eps, params.s, params.D, params.J,
-                                   params.nu1, params.nu3)
+    mu, eps, s, D, J, nu1, nu3 = (
+        params.mu,
+        params.eps,
+        params.s,
+        params.D,
+        params.J,
+        params.nu1,
+        params.nu3,
+    )
     c = 0.5 * mu**2 * eps**2
     A = D * s - J - nu3 * nu1
     if D != 0:
@@ -73,10 +87,12 @@ def averaged_steps(params: SleighParams) -> int:
     rho = max(float(kernels.damping_rate(params)), averaged_rate(params))
     need = 2 * math.pi * rho / (kernels.H_RHO_MAX * 16)
     if not need <= limits.MAX_STEPS // 16:
-        raise ArgumentError(("nu1", "nu3"),
-                            f"{{arg}}: eq 18 is this stiff (rate {rho:.3g} per unit tau): its "
-                            f"RK4 would need {16 * need:.3g} steps a period, more than the "
-                            f"limit {limits.MAX_STEPS}; lower {{arg0}} or {{arg1}}")
+        raise ArgumentError(
+            ("nu1", "nu3"),
+            f"{{arg}}: eq 18 is this stiff (rate {rho:.3g} per unit tau): its "
+            f"RK4 would need {16 * need:.3g} steps a period, more than the "
+            f"limit {limits.MAX_STEPS}; lower {{arg0}} or {{arg1}}",
+        )
     return 16 * max(1, math.ceil(need))
 
 
@@ -91,11 +107,19 @@ def averaged_rhs(p, params: SleighParams):
     -------
     float or ndarray, the shape of ``p``
     """
-    mu, eps, s, D, J, nu1, nu3 = (params.mu, params.eps, params.s, params.D, params.J,
-                                   params.nu1, params.nu3)
+    mu, eps, s, D, J, nu1, nu3 = (
+        params.mu,
+        params.eps,
+        params.s,
+        params.D,
+        params.J,
+        params.nu1,
+        params.nu3,
+    )
     g = D * p + nu3
-    return -nu1 * p + 0.5 * mu**2 * eps**2 * (s - nu1 * p) * (D * s - J - (2 * D * p + nu3) * nu1) / (
-        J**2 + g**2)
+    return -nu1 * p + 0.5 * mu**2 * eps**2 * (s - nu1 * p) * (
+        D * s - J - (2 * D * p + nu3) * nu1
+    ) / (J**2 + g**2)
 
 
 @nb.njit(cache=True)
@@ -117,8 +141,9 @@ def _averaged_kernel(p, i, stop, h, idx, j, out, c, p_escape):
             elif st == 3:
                 pp = p + h * k[2]
             g = D * pp + nu3
-            k[st] = -nu1 * pp + 0.5 * mu2e2 * (s - nu1 * pp) * (D * s - J - (2 * D * pp + nu3) * nu1) / (
-                J * J + g * g)
+            k[st] = -nu1 * pp + 0.5 * mu2e2 * (s - nu1 * pp) * (
+                D * s - J - (2 * D * pp + nu3) * nu1
+            ) / (J * J + g * g)
         p += h * (k[0] + 2 * k[1] + 2 * k[2] + k[3]) / 6.0
         i += 1
         if not abs(p) < p_escape:
@@ -160,13 +185,18 @@ def integrate_averaged(params: SleighParams, tau, p0: float = 0.0) -> np.ndarray
         raise ArgumentError("tau", "{arg} must be finite, non-negative and increasing")
     steps = averaged_steps(params)
     sub = steps // 16
-    limits.check_work(float(tau[-1]) / (2 * np.pi) * steps, names="tau",
-                      what="RK4 steps of eq 18", detail=f"{steps} a period")
+    limits.check_work(
+        float(tau[-1]) / (2 * np.pi) * steps,
+        names="tau",
+        what="RK4 steps of eq 18",
+        detail=f"{steps} a period",
+    )
     idx = np.rint(tau / (2 * np.pi / 16)).astype(np.int64)
     if (idx < 0).any() or (np.diff(idx) < 0).any():
         raise ArgumentError("tau", "{arg} must be non-negative and increasing")
-    c = np.array([params.mu**2 * params.eps**2, params.s, params.D, params.J, params.nu1,
-                  params.nu3])
+    c = np.array(
+        [params.mu**2 * params.eps**2, params.s, params.D, params.J, params.nu1, params.nu3]
+    )
     idx = idx * sub
     out = np.empty(idx.shape[0])
     # in segments of at most limits.STEP_SEGMENT steps (the same numbers: each step depends
@@ -201,17 +231,28 @@ def steady_momentum(params: SleighParams) -> float:
         naming ``nu1``).
     """
     if params.nu1 <= 0:
-        raise ArgumentError("nu1", "{arg} must be > 0 for a steady momentum (eq 22); without "
-                            "friction p grows like tau**(1/3)")
+        raise ArgumentError(
+            "nu1",
+            "{arg} must be > 0 for a steady momentum (eq 22); without "
+            "friction p grows like tau**(1/3)",
+        )
     J2, D2 = params.J**2, params.D**2
-    rhs = 0.5 * params.mu**2 * params.eps**2 * params.s * (params.D * params.s - params.J) / params.nu1
+    rhs = (
+        0.5
+        * params.mu**2
+        * params.eps**2
+        * params.s
+        * (params.D * params.s - params.J)
+        / params.nu1
+    )
     if D2 == 0.0:
         return rhs / J2
     # depressed cubic p**3 + P*p - Q = 0
     P, Q = J2 / D2, rhs / D2
     disc = math.sqrt((Q / 2) ** 2 + (P / 3) ** 3)
-    p = math.copysign(abs(Q / 2 + disc) ** (1 / 3), Q / 2 + disc) + \
-        math.copysign(abs(Q / 2 - disc) ** (1 / 3), Q / 2 - disc)
+    p = math.copysign(abs(Q / 2 + disc) ** (1 / 3), Q / 2 + disc) + math.copysign(
+        abs(Q / 2 - disc) ** (1 / 3), Q / 2 - disc
+    )
     for _ in range(3):
         p -= (D2 * p**3 + J2 * p - rhs) / (3 * D2 * p**2 + J2)
     return p

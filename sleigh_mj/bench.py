@@ -18,8 +18,7 @@ from scipy.integrate import solve_ivp
 from . import kernels, reduced
 from .params import SleighParams
 
-__all__ = ["bench_reduced", "bench_dask", "bench_rollout",
-           "bench_fullbody_point", "bench_ensemble"]
+__all__ = ["bench_reduced", "bench_dask", "bench_rollout", "bench_fullbody_point", "bench_ensemble"]
 
 
 def _scipy_map(params, p0, q0, n, rtol, atol):
@@ -30,8 +29,9 @@ def _scipy_map(params, p0, q0, n, rtol, atol):
         return reduced.rhs_z(t, y, prm)
 
     t_eval = 2 * np.pi * np.arange(n + 1)
-    sol = solve_ivp(f, (0, t_eval[-1]), [p0, z0], method="DOP853", rtol=rtol, atol=atol,
-                    t_eval=t_eval)
+    sol = solve_ivp(
+        f, (0, t_eval[-1]), [p0, z0], method="DOP853", rtol=rtol, atol=atol, t_eval=t_eval
+    )
     return np.column_stack([sol.y[0], reduced.z_to_pq(t_eval, sol.y[0], sol.y[1], prm)])
 
 
@@ -43,15 +43,23 @@ def _one_period_errors(params, starts, steps_list):
     for p0, q0 in starts:
         ref = _scipy_map(params, p0, q0, 1, 1e-13, 1e-14)[-1]
         sc = max(np.abs(ref).max(), 1e-300)
-        err_sp = max(err_sp, np.abs(_scipy_map(params, p0, q0, 1, 1e-10, 1e-12)[-1] - ref).max() / sc)
+        err_sp = max(
+            err_sp, np.abs(_scipy_map(params, p0, q0, 1, 1e-10, 1e-12)[-1] - ref).max() / sc
+        )
         for s in steps_list:
             ours = reduced.poincare_map(params, p0, q0, 1, steps=s)[-1]
             err[s] = max(err[s], np.abs(ours - ref).max() / sc)
     return err_sp, err
 
 
-def bench_reduced(params: SleighParams, *, p0: float = 0.5, q0: float = 0.0,
-                  scipy_periods: int = 20, reduced_periods: int = 20000) -> dict:
+def bench_reduced(
+    params: SleighParams,
+    *,
+    p0: float = 0.5,
+    q0: float = 0.0,
+    scipy_periods: int = 20,
+    reduced_periods: int = 20000,
+) -> dict:
     """Poincare-map periods per second of this package and of scipy's DOP853.
 
     The orbit is first run 200 periods onto its attractor.  Accuracy is the
@@ -138,8 +146,11 @@ def bench_mujoco(params: SleighParams, *, steps: int = 200000) -> dict:
         bare = timed()
     finally:
         install_constraint()
-    return {"mujoco_constrained_steps_per_s": constrained, "mujoco_bare_steps_per_s": bare,
-            "mujoco_constrained_over_bare": constrained / bare}
+    return {
+        "mujoco_constrained_steps_per_s": constrained,
+        "mujoco_bare_steps_per_s": bare,
+        "mujoco_constrained_over_bare": constrained / bare,
+    }
 
 
 def bench_knives(params: SleighParams, *, steps: int = 100000) -> dict:
@@ -204,8 +215,9 @@ def _scipy_tangent(params, p, q, periods, rtol, atol):
     """State and tangent matrix (identity at the start) after ``periods`` with scipy."""
     z = float(reduced.pq_to_z(0.0, p, q, params))
     y0 = np.array([p, z, 1.0, 0.0, 0.0, 1.0])
-    sol = solve_ivp(_tangent_rhs(params), (0, 2 * np.pi * periods), y0, method="DOP853",
-                    rtol=rtol, atol=atol)
+    sol = solve_ivp(
+        _tangent_rhs(params), (0, 2 * np.pi * periods), y0, method="DOP853", rtol=rtol, atol=atol
+    )
     return sol.y[:, -1]
 
 
@@ -239,11 +251,17 @@ def bench_lyapunov(params: SleighParams, *, periods: int = 20000, scipy_periods:
         ref = _scipy_tangent(params, p, q, 1, 1e-13, 1e-14)
         sp_ = _scipy_tangent(params, p, q, 1, 1e-10, 1e-12)
         # z = q at tau = 2*pi*n, so the map's end point is (p, z) there
-        ours = np.concatenate([reduced.poincare_map(params, p, q, 1)[-1],
-                               chaos.monodromy(params, p, q)["matrix"].T.ravel()])
+        ours = np.concatenate(
+            [
+                reduced.poincare_map(params, p, q, 1)[-1],
+                chaos.monodromy(params, p, q)["matrix"].T.ravel(),
+            ]
+        )
         for a in (ours, sp_):
-            d = max(np.abs(a[:2] - ref[:2]).max() / np.abs(ref[:2]).max(),
-                    np.abs(a[2:] - ref[2:]).max() / np.abs(ref[2:]).max())
+            d = max(
+                np.abs(a[:2] - ref[:2]).max() / np.abs(ref[:2]).max(),
+                np.abs(a[2:] - ref[2:]).max() / np.abs(ref[2:]).max(),
+            )
             if a is ours:
                 err = max(err, d)
             else:
@@ -264,15 +282,20 @@ def bench_lyapunov(params: SleighParams, *, periods: int = 20000, scipy_periods:
     t = time.perf_counter()
     _scipy_tangent(params, *start, scipy_periods, 1e-10, 1e-12)  # type: ignore[call-arg]  # (p, q)
     sp = scipy_periods / (time.perf_counter() - t)
-    return {"lyapunov_periods_per_s": batch, "lyapunov_speedup": batch / sp,
-            "lyapunov_single_orbit_periods_per_s": single,
-            "lyapunov_single_orbit_speedup": single / sp,
-            "scipy_lyapunov_periods_per_s": sp,
-            "lyapunov_err": float(err), "scipy_lyapunov_err": float(err_sp)}
+    return {
+        "lyapunov_periods_per_s": batch,
+        "lyapunov_speedup": batch / sp,
+        "lyapunov_single_orbit_periods_per_s": single,
+        "lyapunov_single_orbit_speedup": single / sp,
+        "scipy_lyapunov_periods_per_s": sp,
+        "lyapunov_err": float(err),
+        "scipy_lyapunov_err": float(err_sp),
+    }
 
 
-def bench_chart(params: SleighParams, *, nx: int = 32, ny: int = 16, transient: int = 500,
-                periods: int = 500) -> dict:
+def bench_chart(
+    params: SleighParams, *, nx: int = 32, ny: int = 16, transient: int = 500, periods: int = 500
+) -> dict:
     """Lyapunov-chart throughput on all cores, and the parallel efficiency against one.
 
     Returns ``chart_periods_per_s`` (all cores), ``chart_periods_per_s_1worker``,
@@ -291,21 +314,41 @@ def bench_chart(params: SleighParams, *, nx: int = 32, ny: int = 16, transient: 
     work = nx * ny * (transient + periods)
     rates = {}
     with tempfile.TemporaryDirectory() as tmp:
-        charts.chart("lyapunov", params, x, y, out=os.path.join(tmp, "warm.npz"), workers=1,
-                     transient=2, periods=2)
+        charts.chart(
+            "lyapunov",
+            params,
+            x,
+            y,
+            out=os.path.join(tmp, "warm.npz"),
+            workers=1,
+            transient=2,
+            periods=2,
+        )
         for w in sorted({1, workers}):
             t = time.perf_counter()
-            charts.chart("lyapunov", params, x, y, out=os.path.join(tmp, f"w{w}.npz"), workers=w,
-                         transient=transient, periods=periods)
+            charts.chart(
+                "lyapunov",
+                params,
+                x,
+                y,
+                out=os.path.join(tmp, f"w{w}.npz"),
+                workers=w,
+                transient=transient,
+                periods=periods,
+            )
             rates[w] = work / (time.perf_counter() - t)
-    return {"chart_periods_per_s": rates[workers], "chart_periods_per_s_1worker": rates[1],
-            "chart_workers": workers,
-            "chart_parallel_efficiency": rates[workers] / rates[1] / workers,
-            "chart_100x100_projected_s": 100 * 100 * 2000 / rates[workers]}
+    return {
+        "chart_periods_per_s": rates[workers],
+        "chart_periods_per_s_1worker": rates[1],
+        "chart_workers": workers,
+        "chart_parallel_efficiency": rates[workers] / rates[1] / workers,
+        "chart_100x100_projected_s": 100 * 100 * 2000 / rates[workers],
+    }
 
 
-def bench_basins(params: SleighParams, *, nx: int = 32, ny: int = 16, transient: int = 500,
-                 periods: int = 500) -> dict:
+def bench_basins(
+    params: SleighParams, *, nx: int = 32, ny: int = 16, transient: int = 500, periods: int = 500
+) -> dict:
     """Basin-chart throughput on all cores (starts over ``p0``, ``q0``), labels included.
 
     Returns ``basins_periods_per_s`` (transient + averaged periods per second, all
@@ -322,23 +365,47 @@ def bench_basins(params: SleighParams, *, nx: int = 32, ny: int = 16, transient:
     work = nx * ny * (transient + periods)
     px, qy = (-1.0, 1.0, nx), (-0.5, 0.5, ny)
     with tempfile.TemporaryDirectory() as tmp:
-        charts.basins(params, px, qy, out=os.path.join(tmp, "warm.npz"), workers=1,
-                      transient=2, periods=2)
+        charts.basins(
+            params, px, qy, out=os.path.join(tmp, "warm.npz"), workers=1, transient=2, periods=2
+        )
         t = time.perf_counter()
-        charts.basins(params, px, qy, out=os.path.join(tmp, "b.npz"), workers=workers,
-                      transient=transient, periods=periods)
+        charts.basins(
+            params,
+            px,
+            qy,
+            out=os.path.join(tmp, "b.npz"),
+            workers=workers,
+            transient=transient,
+            periods=periods,
+        )
         tb = time.perf_counter() - t
         t = time.perf_counter()
-        charts.chart("lyapunov", params, ("p0", *px), ("q0", *qy), out=os.path.join(tmp, "l.npz"),
-                     workers=workers, transient=transient, periods=periods)
+        charts.chart(
+            "lyapunov",
+            params,
+            ("p0", *px),
+            ("q0", *qy),
+            out=os.path.join(tmp, "l.npz"),
+            workers=workers,
+            transient=transient,
+            periods=periods,
+        )
         tl = time.perf_counter() - t
-    return {"basins_periods_per_s": work / tb,
-            "basins_100x100_projected_s": 100 * 100 * 2000 * tb / work,
-            "basins_over_chart": tb / tl}
+    return {
+        "basins_periods_per_s": work / tb,
+        "basins_100x100_projected_s": 100 * 100 * 2000 * tb / work,
+        "basins_over_chart": tb / tl,
+    }
 
 
-def bench_ensemble(params: SleighParams, *, small: int = 2000, large: int = 20000,
-                   transient: int = 2, periods: int = 2) -> dict:
+def bench_ensemble(
+    params: SleighParams,
+    *,
+    small: int = 2000,
+    large: int = 20000,
+    transient: int = 2,
+    periods: int = 2,
+) -> dict:
     """``lyapunov --starts N`` at two sizes, short runs, so that the tails and the labels
     dominate.
 
@@ -356,13 +423,25 @@ def bench_ensemble(params: SleighParams, *, small: int = 2000, large: int = 2000
         t = time.process_time()
         chaos.lyapunov_ensemble(params, p0, 0.0, starts=n, transient=transient, periods=periods)
         rate[n] = n / (time.process_time() - t)
-    return {"ensemble_starts_small": small, "ensemble_starts_large": large,
-            "ensemble_starts_per_s_small": rate[small], "ensemble_starts_per_s_large": rate[large],
-            "ensemble_scaling": rate[small] / rate[large]}
+    return {
+        "ensemble_starts_small": small,
+        "ensemble_starts_large": large,
+        "ensemble_starts_per_s_small": rate[small],
+        "ensemble_starts_per_s_large": rate[large],
+        "ensemble_scaling": rate[small] / rate[large],
+    }
 
 
-def bench_dask(params: SleighParams, *, nx: int = 100, ny: int = 100, transient: int = 100,
-               periods: int = 100, workers: int = 2, repeats: int = 2) -> dict:
+def bench_dask(
+    params: SleighParams,
+    *,
+    nx: int = 100,
+    ny: int = 100,
+    transient: int = 100,
+    periods: int = 100,
+    workers: int = 2,
+    repeats: int = 2,
+) -> dict:
     """Reduced-chart throughput on a Dask ``LocalCluster`` against the local pool.
 
     Both run the same ``nx x ny`` Lyapunov chart with ``workers`` processes (the
@@ -380,44 +459,67 @@ def bench_dask(params: SleighParams, *, nx: int = 100, ny: int = 100, transient:
     try:
         import distributed  # noqa: F401
     except ImportError:
-        return {"chart_dask_local_periods_per_s": None,
-                "chart_dask_note": "dask[distributed] is not installed (the cluster extra)"}
+        return {
+            "chart_dask_local_periods_per_s": None,
+            "chart_dask_note": "dask[distributed] is not installed (the cluster extra)",
+        }
     x = ("mu", max(params.mu - 0.05, 0.01), min(params.mu + 0.05, 0.99), nx)
     y = ("nu1", params.nu1, params.nu1 + 0.1, ny)
     work = nx * ny * (transient + periods)
     best, res = {"pool": 0.0, "dask": 0.0}, {}
     with tempfile.TemporaryDirectory() as tmp:
+
         def run(name, **kw):
             out = os.path.join(tmp, f"{name}.npz")
             t = time.perf_counter()
-            r = charts.chart("lyapunov", params, x, y, out=out, transient=transient,
-                             periods=periods, **kw)
+            r = charts.chart(
+                "lyapunov", params, x, y, out=out, transient=transient, periods=periods, **kw
+            )
             dt = time.perf_counter() - t
             os.unlink(out)
             return r, work / dt
 
-        charts.chart("lyapunov", params, x, y, out=os.path.join(tmp, "w.npz"), workers=workers,
-                     transient=2, periods=2)
+        charts.chart(
+            "lyapunov",
+            params,
+            x,
+            y,
+            out=os.path.join(tmp, "w.npz"),
+            workers=workers,
+            transient=2,
+            periods=2,
+        )
         with executor.executor(scheduler=f"local:{workers}") as ex:
             kw: dict = {"scheduler": ex.address}
-            charts.chart("lyapunov", params, x, y, out=os.path.join(tmp, "dw.npz"),
-                         transient=2, periods=2, **kw)
+            charts.chart(
+                "lyapunov",
+                params,
+                x,
+                y,
+                out=os.path.join(tmp, "dw.npz"),
+                transient=2,
+                periods=2,
+                **kw,
+            )
             for _ in range(repeats):
                 res["pool"], r = run("pool", workers=workers)
                 best["pool"] = max(best["pool"], r)
                 res["dask"], r = run("dask", **kw)
                 best["dask"] = max(best["dask"], r)
-    same = all(np.array_equal(res["pool"][k], res["dask"][k], equal_nan=True)
-               for k in res["pool"])
-    return {"chart_dask_local_periods_per_s": best["dask"],
-            "chart_pool_periods_per_s": best["pool"],
-            "chart_dask_local_efficiency": best["dask"] / best["pool"],
-            "chart_dask_identical": bool(same), "chart_dask_workers": workers,
-            "chart_dask_grid": f"{nx}x{ny}, {transient}+{periods} periods"}
+    same = all(np.array_equal(res["pool"][k], res["dask"][k], equal_nan=True) for k in res["pool"])
+    return {
+        "chart_dask_local_periods_per_s": best["dask"],
+        "chart_pool_periods_per_s": best["pool"],
+        "chart_dask_local_efficiency": best["dask"] / best["pool"],
+        "chart_dask_identical": bool(same),
+        "chart_dask_workers": workers,
+        "chart_dask_grid": f"{nx}x{ny}, {transient}+{periods} periods",
+    }
 
 
-def bench_rollout(params: SleighParams, *, points: int = 8, periods: int = 2,
-                  steps_per_period: int = 800) -> dict:
+def bench_rollout(
+    params: SleighParams, *, points: int = 8, periods: int = 2, steps_per_period: int = 800
+) -> dict:
     """``mujoco.rollout`` of a full-body chart chunk on 2 threads against 1.
 
     ``2 * points`` trajectories (a chunk's pairs), ``periods`` one-period rollouts
@@ -434,8 +536,9 @@ def bench_rollout(params: SleighParams, *, points: int = 8, periods: int = 2,
     for i in range(points):
         prm = params.replace(mu=min(0.99, params.mu + 0.002 * i))
         for dp in (0.0, fullbody_charts.D0):
-            sim = fullbody_charts.build_sim(prm, steps_per_period=steps_per_period, p0=0.5 + dp,
-                                            q0=0.05)
+            sim = fullbody_charts.build_sim(
+                prm, steps_per_period=steps_per_period, p0=0.5 + dp, q0=0.05
+            )
             models.append(sim.model)
             starts.append(sim.state())
     starts = np.array(starts)
@@ -449,15 +552,23 @@ def bench_rollout(params: SleighParams, *, points: int = 8, periods: int = 2,
                 out, _ = pool.rollout(models, datas, starts, nstep=steps_per_period)
             rates[n] = len(models) * periods * steps_per_period / (time.perf_counter() - t)
             finals[n] = out[:, -1].copy()
-    return {"mujoco_rollout_steps_per_s_1thread": rates[1],
-            "mujoco_rollout_steps_per_s_2threads": rates[2],
-            "mujoco_rollout_threads_speedup": rates[2] / rates[1],
-            "mujoco_rollout_identical": bool(np.array_equal(finals[1], finals[2]))}
+    return {
+        "mujoco_rollout_steps_per_s_1thread": rates[1],
+        "mujoco_rollout_steps_per_s_2threads": rates[2],
+        "mujoco_rollout_threads_speedup": rates[2] / rates[1],
+        "mujoco_rollout_identical": bool(np.array_equal(finals[1], finals[2])),
+    }
 
 
-def bench_fullbody_point(params: SleighParams, *, points: int = 2, periods: int = 100,
-                         transient: int = 1000, averaged: int = 1000,
-                         knife: str = "ideal") -> dict:
+def bench_fullbody_point(
+    params: SleighParams,
+    *,
+    points: int = 2,
+    periods: int = 100,
+    transient: int = 1000,
+    averaged: int = 1000,
+    knife: str = "ideal",
+) -> dict:
     """Seconds per grid point of a full-body Lyapunov chart (one process, one thread).
 
     A chunk of ``points`` points runs ``periods`` transient + ``periods`` averaged
@@ -474,9 +585,16 @@ def bench_fullbody_point(params: SleighParams, *, points: int = 2, periods: int 
     from . import knives
 
     pts = [params.replace(mu=min(0.99, params.mu + 0.002 * i)).as_dict() for i in range(points)]
-    opts = dict(p0=0.0, q0=0.0, transient=periods, periods=periods,
-                steps_per_period=fc.steps_for_knife(knife), threads=1, knife=knife,
-                knife_settings=knives.settings_for(knife))
+    opts = dict(
+        p0=0.0,
+        q0=0.0,
+        transient=periods,
+        periods=periods,
+        steps_per_period=fc.steps_for_knife(knife),
+        threads=1,
+        knife=knife,
+        knife_settings=knives.settings_for(knife),
+    )
     fc.chunk("lyapunov", pts[:1], dict(opts, transient=1, periods=2))  # warm-up
 
     def runs(t, p):
@@ -486,9 +604,11 @@ def bench_fullbody_point(params: SleighParams, *, points: int = 2, periods: int 
     fc.chunk("lyapunov", pts, opts)
     per_run = (time.perf_counter() - t0) / points / runs(periods, periods)
     end = "" if knife == "ideal" else f"_{knife}"
-    return {f"fullbody_chart_point_s{end}": per_run * runs(transient, averaged),
-            f"fullbody_chart_point_s_500_500{end}": per_run * runs(500, 500),
-            f"fullbody_period_run_s{end}": per_run}
+    return {
+        f"fullbody_chart_point_s{end}": per_run * runs(transient, averaged),
+        f"fullbody_chart_point_s_500_500{end}": per_run * runs(500, 500),
+        f"fullbody_period_run_s{end}": per_run,
+    }
 
 
 def bench_render(params: SleighParams, *, frames: int = 60) -> dict:
@@ -503,9 +623,18 @@ def bench_render(params: SleighParams, *, frames: int = 60) -> dict:
     with tempfile.TemporaryDirectory() as tmp:
         try:
             t = time.perf_counter()
-            r = render.render_video(params, out=os.path.join(tmp, "b.mp4"), p0=0.5, q0=0.05,
-                                    periods=frames / 30, width=640, height=480, camera="track",
-                                    trail=True, steps_per_period=600)
+            r = render.render_video(
+                params,
+                out=os.path.join(tmp, "b.mp4"),
+                p0=0.5,
+                q0=0.05,
+                periods=frames / 30,
+                width=640,
+                height=480,
+                camera="track",
+                trail=True,
+                steps_per_period=600,
+            )
             dt = time.perf_counter() - t
         except render.RenderError as e:
             return {"render_fps": None, "render_note": str(e)}
@@ -522,26 +651,52 @@ def run_all(params: SleighParams, *, quick: bool = False) -> dict:
     quick : bool
         Short timings (seconds in all), for tests; the figures are noisier.
     """
-    out = bench_reduced(params, scipy_periods=5 if quick else 20,
-                        reduced_periods=2000 if quick else 20000)
+    out = bench_reduced(
+        params, scipy_periods=5 if quick else 20, reduced_periods=2000 if quick else 20000
+    )
     out.update(bench_mujoco(params, steps=20000 if quick else 200000))
     out.update(bench_knives(params, steps=10000 if quick else 100000))
-    out.update(bench_lyapunov(params, periods=2000 if quick else 20000,
-                              scipy_periods=3 if quick else 10))
-    out.update(bench_chart(params, nx=8 if quick else 64, ny=8 if quick else 32,
-                           transient=50 if quick else 500, periods=50 if quick else 500))
-    out.update(bench_basins(params, nx=8 if quick else 64, ny=8 if quick else 32,
-                            transient=50 if quick else 500, periods=50 if quick else 500))
-    out.update(bench_ensemble(params, small=256 if quick else 2000,
-                              large=2048 if quick else 20000))
-    out.update(bench_dask(params, nx=12 if quick else 100, ny=12 if quick else 100,
-                          transient=20 if quick else 100, periods=20 if quick else 100,
-                          repeats=1 if quick else 2))
-    out.update(bench_rollout(params, points=2 if quick else 8, periods=1 if quick else 2,
-                             steps_per_period=200 if quick else 800))
-    out.update(bench_fullbody_point(params, points=1 if quick else 2,
-                                    periods=5 if quick else 100))
-    out.update(bench_fullbody_point(params, points=1, periods=5 if quick else 50,
-                                    knife="damper"))
+    out.update(
+        bench_lyapunov(params, periods=2000 if quick else 20000, scipy_periods=3 if quick else 10)
+    )
+    out.update(
+        bench_chart(
+            params,
+            nx=8 if quick else 64,
+            ny=8 if quick else 32,
+            transient=50 if quick else 500,
+            periods=50 if quick else 500,
+        )
+    )
+    out.update(
+        bench_basins(
+            params,
+            nx=8 if quick else 64,
+            ny=8 if quick else 32,
+            transient=50 if quick else 500,
+            periods=50 if quick else 500,
+        )
+    )
+    out.update(bench_ensemble(params, small=256 if quick else 2000, large=2048 if quick else 20000))
+    out.update(
+        bench_dask(
+            params,
+            nx=12 if quick else 100,
+            ny=12 if quick else 100,
+            transient=20 if quick else 100,
+            periods=20 if quick else 100,
+            repeats=1 if quick else 2,
+        )
+    )
+    out.update(
+        bench_rollout(
+            params,
+            points=2 if quick else 8,
+            periods=1 if quick else 2,
+            steps_per_period=200 if quick else 800,
+        )
+    )
+    out.update(bench_fullbody_point(params, points=1 if quick else 2, periods=5 if quick else 100))
+    out.update(bench_fullbody_point(params, points=1, periods=5 if quick else 50, knife="damper"))
     out.update(bench_render(params, frames=15 if quick else 60))
     return out

@@ -34,11 +34,31 @@ from . import limits, reduced
 from .errors import ArgumentError
 from .params import SleighParams
 
-__all__ = ["monodromy", "monodromy_batch", "eq24_params", "multipliers", "lyapunov",
-           "lyapunov_batch", "LyapunovResult", "kaplan_yorke", "classify", "Regime",
-           "REGIMES", "UNSTABLE_TOL", "CLASSIFY_TAIL", "MAX_PERIOD", "lyapunov_ensemble",
-           "identify_attractors", "attractor_tails", "classify_batch", "ATTRACTOR_TAIL",
-           "ENSEMBLE_ORIGINS", "MAX_START_SPREAD", "REGIME_NAMES", "regime_names_json"]
+__all__ = [
+    "monodromy",
+    "monodromy_batch",
+    "eq24_params",
+    "multipliers",
+    "lyapunov",
+    "lyapunov_batch",
+    "LyapunovResult",
+    "kaplan_yorke",
+    "classify",
+    "Regime",
+    "REGIMES",
+    "UNSTABLE_TOL",
+    "CLASSIFY_TAIL",
+    "MAX_PERIOD",
+    "lyapunov_ensemble",
+    "identify_attractors",
+    "attractor_tails",
+    "classify_batch",
+    "ATTRACTOR_TAIL",
+    "ENSEMBLE_ORIGINS",
+    "MAX_START_SPREAD",
+    "REGIME_NAMES",
+    "regime_names_json",
+]
 
 
 #: Points of the running estimate kept by :func:`lyapunov` (log-spaced periods): the
@@ -68,8 +88,7 @@ def eq24_params(prms: np.ndarray) -> np.ndarray:
     return out
 
 
-def monodromy_batch(prms, p0=0.0, q0=0.0, *, tau0: float = 0.0,
-                    steps: int | None = None) -> dict:
+def monodromy_batch(prms, p0=0.0, q0=0.0, *, tau0: float = 0.0, steps: int | None = None) -> dict:
     """Monodromy matrices of a batch of orbits over one period, with their multipliers.
 
     Parameters
@@ -94,19 +113,31 @@ def monodromy_batch(prms, p0=0.0, q0=0.0, *, tau0: float = 0.0,
     T = np.zeros((4, B))
     T[0] = T[3] = 1.0
     logs = np.zeros((3, B))
-    K.tangent_pz(b.p, b.z, T, b.alive, 1, b.tS, b.tC, b.tI, b.prms, logs, np.empty((0, 3, B)),
-                 False)
+    K.tangent_pz(
+        b.p, b.z, T, b.alive, 1, b.tS, b.tC, b.tI, b.prms, logs, np.empty((0, 3, B)), False
+    )
     M = T.T.reshape(B, 2, 2).transpose(0, 2, 1)
     finite = b.alive & np.isfinite(T).all(axis=0) & np.isfinite(logs[2])
     ev = np.full((B, 2), np.nan, dtype=complex)
     for i in np.flatnonzero(finite):
         ev[i] = multipliers(M[i], float(logs[2, i]))
-    return {"matrix": M, "log_det": np.where(finite, logs[2], np.nan), "multipliers": ev,
-            "finite": finite}
+    return {
+        "matrix": M,
+        "log_det": np.where(finite, logs[2], np.nan),
+        "multipliers": ev,
+        "finite": finite,
+    }
 
 
-def monodromy(params: SleighParams, p: float = 0.0, q: float = 0.0, *, tau0: float = 0.0,
-              steps: int | None = None, eq24: bool = False) -> dict:
+def monodromy(
+    params: SleighParams,
+    p: float = 0.0,
+    q: float = 0.0,
+    *,
+    tau0: float = 0.0,
+    steps: int | None = None,
+    eq24: bool = False,
+) -> dict:
     """Monodromy matrix of the map's linearisation over one period.
 
     For ``D = 0`` (eq 23) the system is linear and this is the matrix of eq 25;
@@ -139,12 +170,17 @@ def monodromy(params: SleighParams, p: float = 0.0, q: float = 0.0, *, tau0: flo
     steps = K.resolve_steps(steps, prm)
     r = monodromy_batch(prm[:, None], float(p), float(q), tau0=tau0, steps=steps)
     if not r["finite"][0]:  # no matrix to report: an identity or NaN would be nonsense
-        raise reduced.DivergenceError(f"the orbit escapes (|p| or |z| > {K.P_ESCAPE:g}) or overflows "
-                              "within the period: no monodromy matrix")
+        raise reduced.DivergenceError(
+            f"the orbit escapes (|p| or |z| > {K.P_ESCAPE:g}) or overflows "
+            "within the period: no monodromy matrix"
+        )
     ev = r["multipliers"][0]
-    return {"matrix": r["matrix"][0], "multipliers": ev,
-            "unstable": bool(np.abs(ev).max() > 1.0 + UNSTABLE_TOL),
-            "log_det": float(r["log_det"][0])}
+    return {
+        "matrix": r["matrix"][0],
+        "multipliers": ev,
+        "unstable": bool(np.abs(ev).max() > 1.0 + UNSTABLE_TOL),
+        "log_det": float(r["log_det"][0]),
+    }
 
 
 def multipliers(M: np.ndarray, log_det: float) -> np.ndarray:
@@ -213,9 +249,18 @@ class LyapunovResult:
         return kaplan_yorke(self.exponents)
 
 
-def lyapunov_batch(prms, p0, q0, *, transient: int = 1000, periods: int = 1000,
-                   batches: int = 10, steps: int | None = None, tau0: float = 0.0,
-                   history: bool = False) -> dict:
+def lyapunov_batch(
+    prms,
+    p0,
+    q0,
+    *,
+    transient: int = 1000,
+    periods: int = 1000,
+    batches: int = 10,
+    steps: int | None = None,
+    tau0: float = 0.0,
+    history: bool = False,
+) -> dict:
     """Lyapunov spectra of a batch of orbits (the engine of charts and diagrams).
 
     The transient runs on the map alone except for its last ``min(transient, 50)``
@@ -276,8 +321,15 @@ def lyapunov_batch(prms, p0, q0, *, transient: int = 1000, periods: int = 1000,
     # run from mark to mark (batch ends and history points): each period is complete in
     # itself (Gram-Schmidt at its end), so the numbers are those of one call
     ends = set(range(per_batch, periods + 1, per_batch))
-    picks = set(np.unique(np.geomspace(1, periods, min(periods, HISTORY_POINTS))
-                          .astype(np.int64)).tolist()) if history else set()
+    picks = (
+        set(
+            np.unique(
+                np.geomspace(1, periods, min(periods, HISTORY_POINTS)).astype(np.int64)
+            ).tolist()
+        )
+        if history
+        else set()
+    )
     none = np.empty((0, 3, B))
     done, end_logs, hist, hist_at = 0, [], [], []
     for m in sorted(ends | picks):
@@ -303,19 +355,33 @@ def lyapunov_batch(prms, p0, q0, *, transient: int = 1000, periods: int = 1000,
     se = np.take_along_axis(se, order, axis=0)
     exps[:, ~alive] = np.nan
     se[:, ~alive] = np.nan
-    out = {"exponents": exps, "stderr": se, "divergence": np.where(alive, logs[2] / periods,
-                                                                   np.nan),
-           "p": p, "q": b.q(), "alive": alive, "tangent_failed": failed,
-           "periods": periods}
+    out = {
+        "exponents": exps,
+        "stderr": se,
+        "divergence": np.where(alive, logs[2] / periods, np.nan),
+        "p": p,
+        "q": b.q(),
+        "alive": alive,
+        "tangent_failed": failed,
+        "periods": periods,
+    }
     if history:
         out["hist"] = np.array(hist).reshape(len(hist), 3, B)
         out["hist_at"] = np.array(hist_at, dtype=np.int64)
     return out
 
 
-def lyapunov(params: SleighParams, p0: float = 0.0, q0: float = 0.0, *, transient: int = 1000,
-             periods: int = 1000, batches: int = 10, steps: int | None = None,
-             tau0: float = 0.0) -> LyapunovResult:
+def lyapunov(
+    params: SleighParams,
+    p0: float = 0.0,
+    q0: float = 0.0,
+    *,
+    transient: int = 1000,
+    periods: int = 1000,
+    batches: int = 10,
+    steps: int | None = None,
+    tau0: float = 0.0,
+) -> LyapunovResult:
     """Lyapunov spectrum of the map from the variational equations (exact Jacobian of eq 12).
 
     Parameters
@@ -345,24 +411,41 @@ def lyapunov(params: SleighParams, p0: float = 0.0, q0: float = 0.0, *, transien
     """
     transient = K.check_count(transient, 0, "transient")
     periods = K.check_count(periods, 1, "periods")
-    r = lyapunov_batch(K.pack(params)[:, None], float(p0), float(q0), transient=transient,
-                       periods=periods, batches=batches, steps=steps, tau0=tau0, history=True)
+    r = lyapunov_batch(
+        K.pack(params)[:, None],
+        float(p0),
+        float(q0),
+        transient=transient,
+        periods=periods,
+        batches=batches,
+        steps=steps,
+        tau0=tau0,
+        history=True,
+    )
     n = r["periods"]
     p, q = float(r["p"][0]), float(r["q"][0])
     if r["tangent_failed"][0]:
         raise reduced.DivergenceError(
             f"the tangent dynamics overflowed (non-finite exponents) while the orbit stayed "
-            f"bounded at (p, q) = ({p:g}, {q:g}): no exponents (parameters too stiff?)")
+            f"bounded at (p, q) = ({p:g}, {q:g}): no exponents (parameters too stiff?)"
+        )
     if not r["alive"][0]:
         nan2 = np.full(2, np.nan)
-        return LyapunovResult(nan2, nan2, np.empty((0, 2)), np.empty(0, int), math.nan,
-                              np.array([p, q]), True, n)
+        return LyapunovResult(
+            nan2, nan2, np.empty((0, 2)), np.empty(0, int), math.nan, np.array([p, q]), True, n
+        )
     k = r["hist_at"]
     running = -np.sort(-(r["hist"][:, :2, 0] / k[:, None]), axis=1)  # each row L1 >= L2
-    return LyapunovResult(exponents=r["exponents"][:, 0], stderr=r["stderr"][:, 0],
-                          history=running, periods_at=k,
-                          divergence=float(r["divergence"][0]), final_state=np.array([p, q]),
-                          escaped=False, periods=n)
+    return LyapunovResult(
+        exponents=r["exponents"][:, 0],
+        stderr=r["stderr"][:, 0],
+        history=running,
+        periods_at=k,
+        divergence=float(r["divergence"][0]),
+        final_state=np.array([p, q]),
+        escaped=False,
+        periods=n,
+    )
 
 
 def kaplan_yorke(exponents) -> float:
@@ -385,8 +468,10 @@ def kaplan_yorke(exponents) -> float:
     except (TypeError, ValueError):
         e = None
     if e is None or e.size != 2 or np.ndim(exponents) != 1:
-        raise ArgumentError("exponents", f"{{arg}} must be the two exponents (L1, L2) of the "
-                            f"2-D map, got {exponents!r}")
+        raise ArgumentError(
+            "exponents",
+            f"{{arg}} must be the two exponents (L1, L2) of the 2-D map, got {exponents!r}",
+        )
     L1, L2 = sorted((float(e[0]), float(e[1])), reverse=True)
     if math.isnan(L1) or math.isnan(L2):
         return math.nan
@@ -411,8 +496,15 @@ REGIMES = {"warning": -2, "escape": -1, "chaotic": 0, "quasiperiodic": 17, "peri
 
 #: Every regime code with its name, ``-2 .. 18`` (what result files store as
 #: ``regime_names``).
-REGIME_NAMES = dict(sorted({**{v: k for k, v in REGIMES.items()}, 1: "fixed point",
-                            **{k: f"period-{k}" for k in range(2, MAX_PERIOD + 1)}}.items()))
+REGIME_NAMES = dict(
+    sorted(
+        {
+            **{v: k for k, v in REGIMES.items()},
+            1: "fixed point",
+            **{k: f"period-{k}" for k in range(2, MAX_PERIOD + 1)},
+        }.items()
+    )
+)
 
 
 def regime_names_json() -> str:
@@ -448,8 +540,9 @@ CYCLE_TOL = 1e-6
 ZERO_EXPONENT_TOL = 2e-3
 
 
-def classify(orbit: np.ndarray, exponents=None, *, max_period: int = MAX_PERIOD,
-             escaped: bool = False) -> Regime:
+def classify(
+    orbit: np.ndarray, exponents=None, *, max_period: int = MAX_PERIOD, escaped: bool = False
+) -> Regime:
     """Classify an orbit of the map (after its transient).
 
     Parameters
@@ -476,11 +569,14 @@ def classify(orbit: np.ndarray, exponents=None, *, max_period: int = MAX_PERIOD,
         such ``k``; otherwise quasi-periodic or chaotic by ``L1``; without
         exponents, non-periodic orbits are called chaotic.
     """
-    if escaped or not np.isfinite(orbit).all() or (
-            exponents is not None and not np.isfinite(np.asarray(exponents, float)).all()):
+    if (
+        escaped
+        or not np.isfinite(orbit).all()
+        or (exponents is not None and not np.isfinite(np.asarray(exponents, float)).all())
+    ):
         return Regime("escape", 0, REGIMES["escape"])
     max_period = max(1, min(max_period, (len(orbit) - 1) // 2))
-    tail = orbit[-(2 * max_period + 2):]
+    tail = orbit[-(2 * max_period + 2) :]
     scale = 1.0 + np.abs(orbit).max()
     for k in range(1, max_period + 1):
         if np.abs(tail[k:] - tail[:-k]).max() <= CYCLE_TOL * scale:
@@ -564,8 +660,7 @@ class _BoxIndex:
     def put(self, key, lo, hi):
         """Add a box ``[lo, hi]`` (each (2,)) for ``key``."""
         side = max(float(hi[0] - lo[0]), float(hi[1] - lo[1]))
-        k = max(math.frexp(side)[1], _MIN_LEVEL) if math.isfinite(side) and side > 0 \
-            else _MIN_LEVEL
+        k = max(math.frexp(side)[1], _MIN_LEVEL) if math.isfinite(side) and side > 0 else _MIN_LEVEL
         mine = self.mine.setdefault(key, [])
         c = self._cells(lo, hi, 2.0**k)
         if c is None:
@@ -635,8 +730,7 @@ def attractor_tails(prms: np.ndarray, p, q, *, steps: int | None = None) -> tupl
     B = prms.shape[1]
     p, q = K.check_starts(p, B, name="p"), K.check_starts(q, B, name="q")
     # orbits that already escaped (frozen beyond P_ESCAPE, or non-finite) are not iterated
-    bad = ~(np.isfinite(p) & np.isfinite(q)) | (np.abs(p) >= K.P_ESCAPE) | \
-        (np.abs(q) >= K.P_ESCAPE)
+    bad = ~(np.isfinite(p) & np.isfinite(q)) | (np.abs(p) >= K.P_ESCAPE) | (np.abs(q) >= K.P_ESCAPE)
     steps = K.resolve_steps(steps, prms)  # one step count for the whole batch, as before
     limits.check_run(ATTRACTOR_TAIL - 1, steps, B)
     limits.check_memory(16.0 * ATTRACTOR_TAIL * B, names="prms")  # B, its columns
@@ -649,7 +743,8 @@ def attractor_tails(prms: np.ndarray, p, q, *, steps: int | None = None) -> tupl
     for c0 in range(0, B, TAIL_BLOCK):
         c = slice(c0, c0 + TAIL_BLOCK)
         pts[:, :, c], alive[c] = reduced.poincare_batch(
-            prms[:, c], p0[c], q0[c], periods=ATTRACTOR_TAIL - 1, steps=steps)
+            prms[:, c], p0[c], q0[c], periods=ATTRACTOR_TAIL - 1, steps=steps
+        )
     pts[:, :, bad] = np.nan
     return pts, alive & ~bad & np.isfinite(pts).all(axis=(0, 1))
 
@@ -673,9 +768,14 @@ def _kind(code):
     return "fixed point" if code == 1 else f"period-{code}"
 
 
-def identify_attractors(tails: np.ndarray, exponents: np.ndarray, stderr: np.ndarray,  # noqa: C901
-                        escaped: np.ndarray, *, codes: np.ndarray | None = None
-                        ) -> tuple[np.ndarray, list]:
+def identify_attractors(  # noqa: C901
+    tails: np.ndarray,
+    exponents: np.ndarray,
+    stderr: np.ndarray,
+    escaped: np.ndarray,
+    *,
+    codes: np.ndarray | None = None,
+) -> tuple[np.ndarray, list]:
     """Label each orbit by the attractor it ended on (the rule of ``lyapunov --starts``
     and of basin charts).
 
@@ -729,17 +829,21 @@ def identify_attractors(tails: np.ndarray, exponents: np.ndarray, stderr: np.nda
 
     tails = np.asarray(tails)
     if tails.ndim != 3 or tails.shape[1] != 2:
-        raise ArgumentError("tails", f"{{arg}} must have shape (M, 2, B), got shape "
-                            f"{tails.shape}")
+        raise ArgumentError("tails", f"{{arg}} must have shape (M, 2, B), got shape {tails.shape}")
     M, _, B = tails.shape
     exponents, stderr = np.asarray(exponents), np.asarray(stderr)
     escaped = np.asarray(escaped)
-    for name, a, shape in (("exponents", exponents, (2, B)), ("stderr", stderr, (2, B)),
-                           ("escaped", escaped, (B,))) + \
-            ((("codes", np.asarray(codes), (B,)),) if codes is not None else ()):
+    for name, a, shape in (
+        ("exponents", exponents, (2, B)),
+        ("stderr", stderr, (2, B)),
+        ("escaped", escaped, (B,)),
+    ) + ((("codes", np.asarray(codes), (B,)),) if codes is not None else ()):
         if a.shape != shape:
-            raise ArgumentError(name, f"{{arg}} must have shape {shape} (B = {B} orbits, "
-                                f"from tails), got shape {a.shape}")
+            raise ArgumentError(
+                name,
+                f"{{arg}} must have shape {shape} (B = {B} orbits, "
+                f"from tails), got shape {a.shape}",
+            )
     if codes is None:
         codes = classify_batch(tails, exponents, escaped)
     labels = np.full(B, -1, dtype=np.int64)
@@ -767,8 +871,11 @@ def identify_attractors(tails: np.ndarray, exponents: np.ndarray, stderr: np.nda
             cands = idx.candidates(cyc[0], cyc[0])
         else:
             tlo, thi = tail.min(axis=0), tail.max(axis=0)
-            cands = [g for g in idx.candidates(tlo, thi)
-                     if (tlo <= boxes[g][1]).all() and (thi >= boxes[g][0]).all()]
+            cands = [
+                g
+                for g in idx.candidates(tlo, thi)
+                if (tlo <= boxes[g][1]).all() and (thi >= boxes[g][0]).all()
+            ]
         found = -1
         for g in sorted(cands):
             G: dict = groups[g]
@@ -786,14 +893,23 @@ def identify_attractors(tails: np.ndarray, exponents: np.ndarray, stderr: np.nda
             mean = G["s1"] / n
             spread = np.sqrt(G["se2"] / n)
             if n >= 3:
-                spread = np.maximum(spread, np.sqrt(np.maximum(G["s2"] / n - mean**2, 0.0)
-                                                    * n / (n - 1)))
+                spread = np.maximum(
+                    spread, np.sqrt(np.maximum(G["s2"] / n - mean**2, 0.0) * n / (n - 1))
+                )
             if (np.abs(e - mean) <= EXPONENT_Z * np.sqrt(se**2 + spread**2)).all():
                 found = g
                 break
         if found < 0:
-            G = {"code": code, "period": period, "first": b, "cloud": [tail], "n": 0,
-                 "s1": np.zeros(2), "s2": np.zeros(2), "se2": np.zeros(2)}
+            G = {
+                "code": code,
+                "period": period,
+                "first": b,
+                "cloud": [tail],
+                "n": 0,
+                "s1": np.zeros(2),
+                "s2": np.zeros(2),
+                "se2": np.zeros(2),
+            }
             if cyc is not None:
                 G["points"] = cyc
             groups.append(G)
@@ -828,27 +944,44 @@ def identify_attractors(tails: np.ndarray, exponents: np.ndarray, stderr: np.nda
         G = groups[g]
         n = G["n"]
         mean = G["s1"] / n
-        sd = (np.sqrt(np.maximum(G["s2"] / n - mean**2, 0.0) * n / (n - 1)) if n > 1
-              else np.full(2, np.nan))
+        sd = (
+            np.sqrt(np.maximum(G["s2"] / n - mean**2, 0.0) * n / (n - 1))
+            if n > 1
+            else np.full(2, np.nan)
+        )
         cloud = np.concatenate(G["cloud"])
         kind = _kind(G["code"])
         if "points" in G:
             pts = G["points"]
             point = pts[np.lexsort((pts[:, 1], pts[:, 0]))[0]]
             where = f"({point[0]:.4g}, {point[1]:.4g})"
-            label = (f"fixed point {where}" if G["period"] == 1 else
-                     f"period-{G['period']} through {where}")
+            label = (
+                f"fixed point {where}"
+                if G["period"] == 1
+                else f"period-{G['period']} through {where}"
+            )
         else:
             pts = None
             point = G["cloud"][0][-1]
             c = cloud.mean(axis=0)
             label = f"{kind}, L1 = {mean[0]:.3g}, around ({c[0]:.3g}, {c[1]:.3g})"
-        out.append({"regime": kind, "code": int(G["code"]), "period": int(G["period"]),
-                    "count": int(n), "share": n / B, "exponents": mean,
-                    "exponents_spread": sd, "point": np.array(point, float),
-                    "points": pts, "centre": cloud.mean(axis=0),
-                    "extent": 0.5 * (cloud.max(axis=0) - cloud.min(axis=0)),
-                    "first": int(G["first"]), "label": label})
+        out.append(
+            {
+                "regime": kind,
+                "code": int(G["code"]),
+                "period": int(G["period"]),
+                "count": int(n),
+                "share": n / B,
+                "exponents": mean,
+                "exponents_spread": sd,
+                "point": np.array(point, float),
+                "points": pts,
+                "centre": cloud.mean(axis=0),
+                "extent": 0.5 * (cloud.max(axis=0) - cloud.min(axis=0)),
+                "first": int(G["first"]),
+                "label": label,
+            }
+        )
     return labels, out
 
 
@@ -868,10 +1001,20 @@ def _ky_error(L, se):
     return float(math.hypot(se[0] / abs(L2), L1 * se[1] / L2**2))
 
 
-def lyapunov_ensemble(params: SleighParams, p0: float = 0.0, q0: float = 0.0, *,
-                      starts: int = 32, spread: float = 0.1, origin: str = "attractor",
-                      transient: int = 1000, periods: int = 1000, batches: int = 10,
-                      steps: int | None = None, seed: int = 0) -> dict:
+def lyapunov_ensemble(
+    params: SleighParams,
+    p0: float = 0.0,
+    q0: float = 0.0,
+    *,
+    starts: int = 32,
+    spread: float = 0.1,
+    origin: str = "attractor",
+    transient: int = 1000,
+    periods: int = 1000,
+    batches: int = 10,
+    steps: int | None = None,
+    seed: int = 0,
+) -> dict:
     """Lyapunov spectrum from an ensemble of starts, with between-start error bars.
 
     ``starts`` orbits run together in the vectorised kernel (:func:`lyapunov_batch`).
@@ -934,13 +1077,17 @@ def lyapunov_ensemble(params: SleighParams, p0: float = 0.0, q0: float = 0.0, *,
     starts, transient, periods = int(starts), int(transient), int(periods)
     if starts < 1:
         raise ArgumentError("starts", f"{{arg}} must be an integer >= 1, got {starts}")
-    if not (math.isfinite(spread) and 0.0 <= spread <= MAX_START_SPREAD) or \
-            (starts > 1 and spread <= 0.0):
-        raise ArgumentError("spread", f"{{arg}} must be a finite number with 0 < R <= "
-                            f"{MAX_START_SPREAD:g}, got {spread}")
+    if not (math.isfinite(spread) and 0.0 <= spread <= MAX_START_SPREAD) or (
+        starts > 1 and spread <= 0.0
+    ):
+        raise ArgumentError(
+            "spread",
+            f"{{arg}} must be a finite number with 0 < R <= {MAX_START_SPREAD:g}, got {spread}",
+        )
     if origin not in ENSEMBLE_ORIGINS:
-        raise ArgumentError("origin", f"{{arg}} must be one of "
-                            f"{', '.join(ENSEMBLE_ORIGINS)}, got {origin!r}")
+        raise ArgumentError(
+            "origin", f"{{arg}} must be one of {', '.join(ENSEMBLE_ORIGINS)}, got {origin!r}"
+        )
     if transient < 0:
         raise ArgumentError("transient", f"{{arg}} must be >= 0, got {transient}")
     if periods < 2:
@@ -949,26 +1096,40 @@ def lyapunov_ensemble(params: SleighParams, p0: float = 0.0, q0: float = 0.0, *,
     steps = K.resolve_steps(steps, prm)
     # the whole run before any of it: the centre's transient, every start's transient,
     # periods and tail, and the labels
-    limits.check_work(float(transient if origin == "attractor" else 0) * steps,
-                      names="transient")
-    limits.check_run(transient + periods + ATTRACTOR_TAIL - 1, steps, starts,
-                     names=("starts", "transient", "periods"), labelled=True)
+    limits.check_work(float(transient if origin == "attractor" else 0) * steps, names="transient")
+    limits.check_run(
+        transient + periods + ATTRACTOR_TAIL - 1,
+        steps,
+        starts,
+        names=("starts", "transient", "periods"),
+        labelled=True,
+    )
     centre = np.array([float(p0), float(q0)])
     if origin == "attractor":
-        end, alive = reduced.poincare_batch(prm[:, None], [centre[0]], [centre[1]],
-                                            periods=transient, steps=steps, keep=False)
+        end, alive = reduced.poincare_batch(
+            prm[:, None], [centre[0]], [centre[1]], periods=transient, steps=steps, keep=False
+        )
         if not alive[0]:
             raise reduced.DivergenceError(
                 f"the orbit from (p0, q0) = ({p0:g}, {q0:g}) escaped during the transient: "
-                f"no attractor point to centre the starts on (use --start-from given)")
+                f"no attractor point to centre the starts on (use --start-from given)"
+            )
         centre = end[:, 0].copy()
     rng = np.random.default_rng(int(seed))
     off = rng.uniform(-spread, spread, size=(starts, 2))
     off[0] = 0.0
     st = centre[None, :] + off
     prms = np.repeat(prm[:, None], starts, axis=1)
-    r = lyapunov_batch(prms, st[:, 0], st[:, 1], transient=transient, periods=periods,
-                       batches=batches, steps=steps, history=True)
+    r = lyapunov_batch(
+        prms,
+        st[:, 0],
+        st[:, 1],
+        transient=transient,
+        periods=periods,
+        batches=batches,
+        steps=steps,
+        history=True,
+    )
     tails, alive_t = attractor_tails(prms, r["p"], r["q"], steps=steps)
     escaped = ~(r["alive"] & alive_t)
     labels, atts = identify_attractors(tails, r["exponents"], r["stderr"], escaped)
@@ -976,25 +1137,51 @@ def lyapunov_ensemble(params: SleighParams, p0: float = 0.0, q0: float = 0.0, *,
     ky = np.array([kaplan_yorke(E[:, b]) for b in range(starts)])
     per = []
     for b in range(starts):
-        reg = (atts[labels[b]]["regime"] if labels[b] >= 0 else "escape")
-        per.append({"start": st[b], "exponents": E[:, b], "stderr": SE[:, b],
-                    "kaplan_yorke": ky[b], "regime": reg,
-                    "final_state": np.array([r["p"][b], r["q"][b]]),
-                    "escaped": bool(escaped[b]),
-                    "attractor": int(labels[b]) if labels[b] >= 0 else None})
+        reg = atts[labels[b]]["regime"] if labels[b] >= 0 else "escape"
+        per.append(
+            {
+                "start": st[b],
+                "exponents": E[:, b],
+                "stderr": SE[:, b],
+                "kaplan_yorke": ky[b],
+                "regime": reg,
+                "final_state": np.array([r["p"][b], r["q"][b]]),
+                "escaped": bool(escaped[b]),
+                "attractor": int(labels[b]) if labels[b] >= 0 else None,
+            }
+        )
     nan2 = np.full(2, np.nan)
-    out = {"starts": starts, "start_spread": float(spread), "origin": origin, "centre": centre,
-           "seed": int(seed), "periods": r["periods"], "transient": transient,
-           "escaped": int(escaped.sum()), "escaped_starts": np.flatnonzero(escaped).tolist(),
-           "per_start": per, "attractors": atts}
+    out = {
+        "starts": starts,
+        "start_spread": float(spread),
+        "origin": origin,
+        "centre": centre,
+        "seed": int(seed),
+        "periods": r["periods"],
+        "transient": transient,
+        "escaped": int(escaped.sum()),
+        "escaped_starts": np.flatnonzero(escaped).tolist(),
+        "per_start": per,
+        "attractors": atts,
+    }
     m = np.flatnonzero(labels == 0)
     n = m.size
     if n == 0:
-        out.update(exponents=nan2, stderr=nan2, stderr_within=nan2, stderr_between=nan2,
-                   kaplan_yorke=math.nan, kaplan_yorke_stderr=math.nan,
-                   kaplan_yorke_stderr_between=math.nan, kaplan_yorke_stderr_within=math.nan,
-                   regime="escape", divergence=math.nan, members=0,
-                   final_state=np.array([r["p"][0], r["q"][0]]), history=np.empty((0, 3)))
+        out.update(
+            exponents=nan2,
+            stderr=nan2,
+            stderr_within=nan2,
+            stderr_between=nan2,
+            kaplan_yorke=math.nan,
+            kaplan_yorke_stderr=math.nan,
+            kaplan_yorke_stderr_between=math.nan,
+            kaplan_yorke_stderr_within=math.nan,
+            regime="escape",
+            divergence=math.nan,
+            members=0,
+            final_state=np.array([r["p"][0], r["q"][0]]),
+            history=np.empty((0, 3)),
+        )
         return out
     mean = E[:, m].mean(axis=1)
     within = np.sqrt((SE[:, m] ** 2).mean(axis=1) / n)
@@ -1004,11 +1191,19 @@ def lyapunov_ensemble(params: SleighParams, p0: float = 0.0, q0: float = 0.0, *,
     ky_w = _ky_error(mean, within)
     k = r["hist_at"]
     running = -np.sort(-(r["hist"][:, :2, m] / k[:, None, None]), axis=1).mean(axis=2)
-    out.update(exponents=mean, stderr_within=within, stderr_between=between,
-               stderr=np.fmax(within, between), kaplan_yorke=ky_mean,
-               kaplan_yorke_stderr=float(np.fmax(ky_w, ky_b)),
-               kaplan_yorke_stderr_between=ky_b, kaplan_yorke_stderr_within=ky_w,
-               regime=atts[0]["regime"], divergence=float(r["divergence"][m].mean()),
-               members=int(n), final_state=np.array([r["p"][m[0]], r["q"][m[0]]]),
-               history=np.column_stack([k, running]))
+    out.update(
+        exponents=mean,
+        stderr_within=within,
+        stderr_between=between,
+        stderr=np.fmax(within, between),
+        kaplan_yorke=ky_mean,
+        kaplan_yorke_stderr=float(np.fmax(ky_w, ky_b)),
+        kaplan_yorke_stderr_between=ky_b,
+        kaplan_yorke_stderr_within=ky_w,
+        regime=atts[0]["regime"],
+        divergence=float(r["divergence"][m].mean()),
+        members=int(n),
+        final_state=np.array([r["p"][m[0]], r["q"][m[0]]]),
+        history=np.column_stack([k, running]),
+    )
     return out

@@ -45,9 +45,19 @@ from . import _io, chaos, kernels, limits, reduced, store
 from .errors import ArgumentError
 from .params import PARAM_NAMES, PARAM_SYMBOLS, SleighParams
 
-__all__ = ["orbit_diagram", "chart", "basins", "parse_range", "CHART_KINDS", "CHUNK",
-           "FULLBODY_CHUNK", "ENGINES",
-           "START_NAMES", "plot_chart", "plot_orbit_diagram"]
+__all__ = [
+    "orbit_diagram",
+    "chart",
+    "basins",
+    "parse_range",
+    "CHART_KINDS",
+    "CHUNK",
+    "FULLBODY_CHUNK",
+    "ENGINES",
+    "START_NAMES",
+    "plot_chart",
+    "plot_orbit_diagram",
+]
 
 CHUNK = 32
 #: Points per chunk of a full-body chart (each point costs seconds; see the README).
@@ -56,8 +66,11 @@ ENGINES = ("reduced", "mujoco")
 CHART_KINDS = ("lyapunov", "regime", "instability", "basins")
 #: Axes over initial conditions (at ``tau = 0``) rather than parameters.
 START_NAMES = ("p0", "q0")
-_AXIS_LABELS = {**PARAM_SYMBOLS, "p0": r"$p_0$ (initial momentum)",
-                "q0": r"$q_0$ (initial angular momentum)"}
+_AXIS_LABELS = {
+    **PARAM_SYMBOLS,
+    "p0": r"$p_0$ (initial momentum)",
+    "q0": r"$q_0$ (initial angular momentum)",
+}
 
 
 def parse_range(text: str, name: str) -> tuple[str, float, float, int]:
@@ -89,8 +102,10 @@ def parse_range(text: str, name: str) -> tuple[str, float, float, int]:
 
 
 #: The form of a range, for a refusal naming its argument (``{arg}``).
-_FORM = (f"{{arg}} must be NAME:START:STOP:COUNT with NAME in "
-         f"{', '.join(PARAM_NAMES + START_NAMES)} and COUNT an integer >= 1")
+_FORM = (
+    f"{{arg}} must be NAME:START:STOP:COUNT with NAME in "
+    f"{', '.join(PARAM_NAMES + START_NAMES)} and COUNT an integer >= 1"
+)
 
 
 def _within(name, e: ValueError) -> ArgumentError:
@@ -107,8 +122,9 @@ def _within(name, e: ValueError) -> ArgumentError:
         i = int(m.group(1))
         return f"{{arg{i + 1}}}" if i < k else m.group(0)
 
-    return ArgumentError((name, *e.names),
-                         "{arg0}: " + re.sub(r"\{arg(\d*)\}", renumber, e.template))
+    return ArgumentError(
+        (name, *e.names), "{arg0}: " + re.sub(r"\{arg(\d*)\}", renumber, e.template)
+    )
 
 
 def _counts(label: str, names, check, *args, **kw) -> None:
@@ -126,8 +142,14 @@ def _check_range(rng, name, text=None):
     try:
         axis, a, b, n = rng
         a, b = float(a), float(b)
-        ok = axis in PARAM_NAMES + START_NAMES and math.isfinite(a) and math.isfinite(b) and \
-            not isinstance(n, bool) and int(n) == n and n >= 1
+        ok = (
+            axis in PARAM_NAMES + START_NAMES
+            and math.isfinite(a)
+            and math.isfinite(b)
+            and not isinstance(n, bool)
+            and int(n) == n
+            and n >= 1
+        )
     except (TypeError, ValueError, OverflowError):
         ok = False
     if not ok:
@@ -135,9 +157,12 @@ def _check_range(rng, name, text=None):
     # the grid's step would overflow (values inf and NaN); a parameter's own range, checked
     # next (_check_grid), keeps its ends far closer and names the parameter
     if axis in START_NAMES and not math.isfinite(b - a):
-        raise ArgumentError(name, f"{{arg}}: START and STOP must be less than "
-                            f"{sys.float_info.max:.3g} apart (STOP - START finite), "
-                            f"got {a:g} and {b:g}")
+        raise ArgumentError(
+            name,
+            f"{{arg}}: START and STOP must be less than "
+            f"{sys.float_info.max:.3g} apart (STOP - START finite), "
+            f"got {a:g} and {b:g}",
+        )
     return axis, a, b, int(n)
 
 
@@ -165,10 +190,20 @@ def _check_grid(params, rngs, names):
 
 # --- orbit diagram -------------------------------------------------------------------
 
-def orbit_diagram(params: SleighParams, vary: tuple, *, p0: float = 0.0, q0: float = 0.0,
-                  transient: int = 500, keep: int = 100, lyap_periods: int = 500,
-                  workers: int | None = None, scheduler: str | None = None,
-                  quiet: bool = True) -> dict:
+
+def orbit_diagram(
+    params: SleighParams,
+    vary: tuple,
+    *,
+    p0: float = 0.0,
+    q0: float = 0.0,
+    transient: int = 500,
+    keep: int = 100,
+    lyap_periods: int = 500,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    quiet: bool = True,
+) -> dict:
     """``q`` on the attractor of the map against one parameter, by continuation.
 
     Parameters
@@ -197,8 +232,9 @@ def orbit_diagram(params: SleighParams, vary: tuple, *, p0: float = 0.0, q0: flo
     """
     (vary,) = _check_grid(params, [vary], ["vary"])
     if vary[0] in START_NAMES:
-        raise ArgumentError("vary", f"{{arg}} must name a parameter among "
-                            f"{', '.join(PARAM_NAMES)}, got {vary[0]!r}")
+        raise ArgumentError(
+            "vary", f"{{arg}} must name a parameter among {', '.join(PARAM_NAMES)}, got {vary[0]!r}"
+        )
     transient = kernels.check_count(transient, 0, "transient")
     keep = kernels.check_count(keep, 2, "keep")
     from . import executor as _ex
@@ -229,8 +265,9 @@ def orbit_diagram(params: SleighParams, vary: tuple, *, p0: float = 0.0, q0: flo
     try:
         with _io.progress(n, desc="orbit diagram", quiet=quiet) as bar:
             for i, prm in enumerate(prm_at):
-                pts = reduced.poincare_map(prm, p, q, transient + keep, on_escape="truncate",
-                                           steps=steps)
+                pts = reduced.poincare_map(
+                    prm, p, q, transient + keep, on_escape="truncate", steps=steps
+                )
                 if len(pts) < transient + keep + 1:
                     escaped[i] = True
                     p, q = float(p0), float(q0)  # restart the continuation from the start
@@ -245,13 +282,19 @@ def orbit_diagram(params: SleighParams, vary: tuple, *, p0: float = 0.0, q0: flo
         # kernel (the numbers of chaos.lyapunov run on each value alone), on the executor
         ok = np.flatnonzero(~escaped)
         if lyap_periods > 0 and ok.size:
-            tasks = {c // CHUNK: DiagramTask(packed[:, ok[c:c + CHUNK]], P[ok[c:c + CHUNK], -1],
-                                             Q[ok[c:c + CHUNK], -1], int(lyap_periods),
-                                             int(steps))
-                     for c in range(0, ok.size, CHUNK)}
+            tasks = {
+                c // CHUNK: DiagramTask(
+                    packed[:, ok[c : c + CHUNK]],
+                    P[ok[c : c + CHUNK], -1],
+                    Q[ok[c : c + CHUNK], -1],
+                    int(lyap_periods),
+                    int(steps),
+                )
+                for c in range(0, ok.size, CHUNK)
+            }
 
             def done(j, e):
-                ex[ok[j * CHUNK:(j + 1) * CHUNK]] = e.T
+                ex[ok[j * CHUNK : (j + 1) * CHUNK]] = e.T
 
             with _io.progress(len(tasks), desc="exponents", quiet=quiet) as bar:
                 _ex.run_chunks(pool, _diagram_exponents, tasks, done, bar=bar)
@@ -259,10 +302,18 @@ def orbit_diagram(params: SleighParams, vary: tuple, *, p0: float = 0.0, q0: flo
         pool.shutdown()
     ok = np.flatnonzero(~escaped)
     for i in ok:
-        regime[i] = chaos.classify(np.column_stack([P[i], Q[i]]),
-                                   ex[i] if lyap_periods > 0 else None).code
-    return {"values": vals, "p": P, "q": Q, "exponents": ex, "asymmetry": asym,
-            "regime": regime, "escaped": escaped}
+        regime[i] = chaos.classify(
+            np.column_stack([P[i], Q[i]]), ex[i] if lyap_periods > 0 else None
+        ).code
+    return {
+        "values": vals,
+        "p": P,
+        "q": Q,
+        "exponents": ex,
+        "asymmetry": asym,
+        "regime": regime,
+        "escaped": escaped,
+    }
 
 
 @dataclass(frozen=True)
@@ -303,11 +354,13 @@ class FullbodyChartTask:
 def _diagram_exponents(task: DiagramTask):
     """Exponents of one chunk of an orbit diagram (:class:`DiagramTask`)."""
     # z = q at tau = 0
-    return chaos.lyapunov_batch(task.prms, task.p, task.q, transient=0, periods=task.periods,
-                                batches=5, steps=task.steps)["exponents"]
+    return chaos.lyapunov_batch(
+        task.prms, task.p, task.q, transient=0, periods=task.periods, batches=5, steps=task.steps
+    )["exponents"]
 
 
 # --- charts --------------------------------------------------------------------------
+
 
 def _chunk_work(task: ChartTask):
     """Compute one chunk of a chart (:class:`ChartTask`)."""
@@ -323,8 +376,9 @@ def _chunk_work(task: ChartTask):
         out["unstable"] = mods[0] > 1.0 + chaos.UNSTABLE_TOL
         out["finite"] = m["finite"]  # a non-finite matrix is neither stable nor unstable
         return out
-    r = chaos.lyapunov_batch(prms, p0, q0, transient=opts["transient"],
-                             periods=opts["periods"], batches=5, steps=steps)
+    r = chaos.lyapunov_batch(
+        prms, p0, q0, transient=opts["transient"], periods=opts["periods"], batches=5, steps=steps
+    )
     out["exponents"] = r["exponents"]
     out["stderr"] = r["stderr"]
     out["escaped"] = ~r["alive"]
@@ -338,21 +392,30 @@ def _chunk_work(task: ChartTask):
         out["tails"] = tails.astype(np.float32)  # where each orbit sits (for the labels)
         return out
     if kind == "regime":
-        pts, alive = reduced.poincare_batch(prms, r["p"], r["q"],
-                                            periods=chaos.CLASSIFY_TAIL - 1, steps=steps)
+        pts, alive = reduced.poincare_batch(
+            prms, r["p"], r["q"], periods=chaos.CLASSIFY_TAIL - 1, steps=steps
+        )
         codes = np.empty(B, np.int16)
         for b in range(B):
             orbit = pts[:, :, b]
-            codes[b] = chaos.classify(orbit, r["exponents"][:, b],
-                                      escaped=not (alive[b] and r["alive"][b])).code
+            codes[b] = chaos.classify(
+                orbit, r["exponents"][:, b], escaped=not (alive[b] and r["alive"][b])
+            ).code
         out["regime"] = codes
         out["escaped"] = codes == chaos.REGIMES["escape"]
     return out
 
 
 def _signature(kind, params, x, y, opts, steps, engine="reduced"):
-    d = {"kind": kind, "params": params.as_dict(), "x": list(x), "y": list(y), "opts": opts,
-         "chunk": FULLBODY_CHUNK if engine == "mujoco" else CHUNK, "steps": int(steps)}
+    d = {
+        "kind": kind,
+        "params": params.as_dict(),
+        "x": list(x),
+        "y": list(y),
+        "opts": opts,
+        "chunk": FULLBODY_CHUNK if engine == "mujoco" else CHUNK,
+        "steps": int(steps),
+    }
     if kind == "basins":
         d["tail"] = chaos.ATTRACTOR_TAIL
     if engine != "reduced":  # (keeps the digests of unfinished reduced charts valid)
@@ -372,12 +435,27 @@ def _fullbody_chunk_work(task: FullbodyChartTask):
     return fullbody_charts.chunk(task.kind, task.params, task.opts)
 
 
-def chart(kind: str, params: SleighParams, x: tuple, y: tuple, *, out: str,  # noqa: C901
-          p0: float = 0.0, q0: float = 0.0, transient: int = 1000, periods: int = 1000,
-          workers: int | None = None, scheduler: str | None = None, engine: str = "reduced",
-          knife: str = "ideal", knife_k: float | None = None,
-          steps_per_period: int | None = None, threads: int = 1, quiet: bool = True,
-          command: str | None = None) -> dict:
+def chart(  # noqa: C901
+    kind: str,
+    params: SleighParams,
+    x: tuple,
+    y: tuple,
+    *,
+    out: str,
+    p0: float = 0.0,
+    q0: float = 0.0,
+    transient: int = 1000,
+    periods: int = 1000,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    engine: str = "reduced",
+    knife: str = "ideal",
+    knife_k: float | None = None,
+    steps_per_period: int | None = None,
+    threads: int = 1,
+    quiet: bool = True,
+    command: str | None = None,
+) -> dict:
     """Compute a chart over two parameters, resumable, on all cores or a Dask cluster.
 
     Parameters
@@ -439,38 +517,52 @@ def chart(kind: str, params: SleighParams, x: tuple, y: tuple, *, out: str,  # n
     from . import executor as _ex
 
     if kind not in CHART_KINDS:
-        raise ArgumentError("kind", f"{{arg}} must be one of {', '.join(CHART_KINDS)}, "
-                            f"got {kind!r}")
+        raise ArgumentError(
+            "kind", f"{{arg}} must be one of {', '.join(CHART_KINDS)}, got {kind!r}"
+        )
     if engine not in ENGINES:
-        raise ArgumentError("engine", f"{{arg}} must be one of {', '.join(ENGINES)}, "
-                            f"got {engine!r}")
+        raise ArgumentError(
+            "engine", f"{{arg}} must be one of {', '.join(ENGINES)}, got {engine!r}"
+        )
     from . import knives
 
     knives.check_knife(knife, None, knife_k)  # names the argument and the allowed values
     if engine == "reduced" and knife != "ideal":
-        raise ArgumentError(("knife", "engine"), f"{{arg0}} {knife} needs {{arg1}} mujoco (the "
-                            "reduced model has the ideal knife edge only)")
+        raise ArgumentError(
+            ("knife", "engine"),
+            f"{{arg0}} {knife} needs {{arg1}} mujoco (the "
+            "reduced model has the ideal knife edge only)",
+        )
     if engine == "mujoco" and kind not in ("lyapunov", "regime"):
-        raise ArgumentError(("kind", "engine"), f"{{arg0}} {kind} is a reduced-model chart; "
-                            "with {arg1} mujoco use lyapunov or regime")
+        raise ArgumentError(
+            ("kind", "engine"),
+            f"{{arg0}} {kind} is a reduced-model chart; "
+            "with {arg1} mujoco use lyapunov or regime",
+        )
     x, y = _check_grid(params, [x, y], ["x", "y"])
     if engine == "mujoco" and (x[0] in START_NAMES or y[0] in START_NAMES):
         raise ArgumentError("engine", "{arg} mujoco charts run over parameters, not p0 or q0")
     if x[0] == y[0]:
-        raise ArgumentError(("x", "y"), f"{{arg0}} and {{arg1}} must vary different "
-                            f"parameters, both are {x[0]!r}")
+        raise ArgumentError(
+            ("x", "y"), f"{{arg0}} and {{arg1}} must vary different parameters, both are {x[0]!r}"
+        )
     if kind == "basins" and not (x[0] in START_NAMES and y[0] in START_NAMES):
-        raise ArgumentError(("kind", "x", "y"), f"{{arg0}} basins needs {{arg1}} and {{arg2}} "
-                            f"over the starts p0 and q0, got {x[0]!r} and {y[0]!r}")
+        raise ArgumentError(
+            ("kind", "x", "y"),
+            f"{{arg0}} basins needs {{arg1}} and {{arg2}} "
+            f"over the starts p0 and q0, got {x[0]!r} and {y[0]!r}",
+        )
     if kind == "instability" and (x[0] in START_NAMES or y[0] in START_NAMES):
-        raise ArgumentError("kind", "{arg} instability (eq 24, no state) needs parameter "
-                            "axes, not p0 or q0")
+        raise ArgumentError(
+            "kind", "{arg} instability (eq 24, no state) needs parameter axes, not p0 or q0"
+        )
     transient = kernels.check_count(transient, 0, "transient")
     periods = kernels.check_count(periods, 2, "periods")
     threads = kernels.check_count(threads, 1, "threads")
     if not (math.isfinite(p0) and math.isfinite(q0)):
-        raise ArgumentError(("p0", "q0"), f"{{arg0}} and {{arg1}} must be finite numbers, "
-                            f"got {p0!r}, {q0!r}")
+        raise ArgumentError(
+            ("p0", "q0"), f"{{arg0}} and {{arg1}} must be finite numbers, got {p0!r}, {q0!r}"
+        )
     # a malformed scheduler (given or from SLEIGH_MJ_SCHEDULER) fails before anything else
     _ex.check_scheduler(scheduler)
     workers = _ex.check_workers(workers)
@@ -480,31 +572,53 @@ def chart(kind: str, params: SleighParams, x: tuple, y: tuple, *, out: str,  # n
     label = "{arg0}/{arg1} counts" + "".join(f"/{{arg{i}}}" for i in range(2, len(names)))
     # the packed grid (9 rows), the axes' mesh and the results: about 120 bytes a point
     # basins also keep each point's tail of ATTRACTOR_TAIL (p, q) points in float32
-    _counts("{arg0}/{arg1} counts", ("x", "y"), limits.check_memory,
-            (120.0 + (8.0 * chaos.ATTRACTOR_TAIL if kind == "basins" else 0.0)) * points)
+    _counts(
+        "{arg0}/{arg1} counts",
+        ("x", "y"),
+        limits.check_memory,
+        (120.0 + (8.0 * chaos.ATTRACTOR_TAIL if kind == "basins" else 0.0)) * points,
+    )
     tail = {"regime": chaos.CLASSIFY_TAIL - 1, "basins": chaos.ATTRACTOR_TAIL - 1}.get(kind, 0)
     per_point = 1 if kind == "instability" else transient + -(-periods // 5) * 5 + tail
     if engine == "mujoco":
         from . import fullbody_charts
 
-        spp = fullbody_charts.steps_for_knife(knife) if steps_per_period is None \
+        spp = (
+            fullbody_charts.steps_for_knife(knife)
+            if steps_per_period is None
             else kernels.check_count(steps_per_period, 16, "steps_per_period")
+        )
         if spp > limits.MAX_MUJOCO_STEPS_PER_PERIOD:
-            raise ArgumentError("steps_per_period", f"{{arg}} must be <= "
-                                f"{limits.MAX_MUJOCO_STEPS_PER_PERIOD}, got {spp}")
+            raise ArgumentError(
+                "steps_per_period",
+                f"{{arg}} must be <= {limits.MAX_MUJOCO_STEPS_PER_PERIOD}, got {spp}",
+            )
         total, ref = fullbody_charts.run_periods(kind, transient, periods)
         # the reference run (ref periods, total or more) and the pair's partner
         runs = ref + min(transient, fullbody_charts.WARM) + (total - transient)
         if scheduler is None and not os.environ.get(_ex.ENV):  # a cluster has no such limit
-            _counts(label + f"/{{arg{len(names)}}}", names + ("steps_per_period",),
-                    limits.check_work, float(runs) * spp * points, what="MuJoCo RK4 steps",
-                    limit=limits.MAX_MUJOCO_STEPS, detail=f"{spp} a period, {points:.3g} points")
+            _counts(
+                label + f"/{{arg{len(names)}}}",
+                names + ("steps_per_period",),
+                limits.check_work,
+                float(runs) * spp * points,
+                what="MuJoCo RK4 steps",
+                limit=limits.MAX_MUJOCO_STEPS,
+                detail=f"{spp} a period, {points:.3g} points",
+            )
         opts.update(steps_per_period=spp, knife=knife)
         if knife != "ideal":  # (keeps the digests of unfinished ideal charts valid)
             opts["knife_settings"] = knives.settings_for(knife, knife_k)
     else:
-        _counts(label, names, limits.check_run, per_point, kernels.DEFAULT_STEPS, points,
-                labelled=kind == "basins")  # at least
+        _counts(
+            label,
+            names,
+            limits.check_run,
+            per_point,
+            kernels.DEFAULT_STEPS,
+            points,
+            labelled=kind == "basins",
+        )  # at least
     store.check_out(out, what="chart")
     xs, ys = _values(x), _values(y)
     X, Y = np.meshgrid(xs, ys)
@@ -520,22 +634,23 @@ def chart(kind: str, params: SleighParams, x: tuple, y: tuple, *, out: str,  # n
     if engine == "mujoco":
         packed = None
     elif changes:
-        packed = kernels.pack_batch(params.replace(**{n: float(v[i]) for n, v in changes})
-                                    for i in range(fx.size))
+        packed = kernels.pack_batch(
+            params.replace(**{n: float(v[i]) for n, v in changes}) for i in range(fx.size)
+        )
     else:  # both axes over starts: one parameter set
         packed = np.repeat(kernels.pack(params)[:, None], fx.size, axis=1)
     if engine == "mujoco":
         grid = [params.replace(**{n: float(v[i]) for n, v in changes}) for i in range(fx.size)]
         for prm in (grid[0], grid[-1]):  # the model builder's own checks, before any work
-            fullbody_charts.build_model(prm, steps_per_period=spp, knife=knife,
-                                        settings=opts.get("knife_settings"))
+            fullbody_charts.build_model(
+                prm, steps_per_period=spp, knife=knife, settings=opts.get("knife_settings")
+            )
         work, steps, size = [prm.as_dict() for prm in grid], spp, FULLBODY_CHUNK
     else:
         # one Runge-Kutta step for the whole grid (kernels.steps_for: 64 unless friction
         # is stiff)
         work, steps, size = packed, kernels.steps_for(packed), CHUNK
-        _counts(label, names, limits.check_run, per_point, steps, points,
-                labelled=kind == "basins")
+        _counts(label, names, limits.check_run, per_point, steps, points, labelled=kind == "basins")
     sig, legacy = _signature(kind, params, x, y, opts, steps, engine)
     if engine == "mujoco":  # (the digest of before, legacy, had no MuJoCo version)
         import mujoco
@@ -552,31 +667,56 @@ def chart(kind: str, params: SleighParams, x: tuple, y: tuple, *, out: str,  # n
 
     # the executor opens before the parts folder exists: a bad or unreachable scheduler
     # leaves nothing behind
-    with _ex.executor(workers=workers, scheduler=scheduler) as ex, \
-            store.SweepStore(out, sig, what="chart", legacy_digest=legacy) as st:
+    with (
+        _ex.executor(workers=workers, scheduler=scheduler) as ex,
+        store.SweepStore(out, sig, what="chart", legacy_digest=legacy) as st,
+    ):
         chunks = st.done(nchunks, check)
-        runs = _compute(chunks, st, kind, engine, work, starts, opts, steps, size,
-                        nchunks, ex, threads, quiet, command)
-        res = _assemble(kind, engine, [chunks[i] for i in range(nchunks)], xs, ys,
-                        X.shape)
-        meta = {"kind": kind, "engine": engine, "x_name": x[0], "y_name": y[0], **opts,
-                "steps": int(steps), "executor_runs": runs}
+        runs = _compute(
+            chunks,
+            st,
+            kind,
+            engine,
+            work,
+            starts,
+            opts,
+            steps,
+            size,
+            nchunks,
+            ex,
+            threads,
+            quiet,
+            command,
+        )
+        res = _assemble(kind, engine, [chunks[i] for i in range(nchunks)], xs, ys, X.shape)
+        meta = {
+            "kind": kind,
+            "engine": engine,
+            "x_name": x[0],
+            "y_name": y[0],
+            **opts,
+            "steps": int(steps),
+            "executor_runs": runs,
+        }
         extra = {}
         if kind == "basins":
             extra = _label_basins(res, [chunks[i] for i in range(nchunks)], X.shape)
-            meta.update(basin_fractions=extra["basin_fractions"],
-                        attractors=[_jsonable(a) for a in extra["attractors"]])
-        _io.save_npz(out, _with_regime_names(res), params=params, meta=meta,
-                     command=command)
+            meta.update(
+                basin_fractions=extra["basin_fractions"],
+                attractors=[_jsonable(a) for a in extra["attractors"]],
+            )
+        _io.save_npz(out, _with_regime_names(res), params=params, meta=meta, command=command)
         res.update(extra)
     st.finish()
     return res
 
 
-_PART_KEYS = {"instability": ("multiplier_abs", "unstable", "finite"),
-              "lyapunov": ("exponents", "stderr", "escaped"),
-              "regime": ("exponents", "stderr", "escaped", "regime"),
-              "basins": ("exponents", "escaped", "regime", "stderr", "tails")}
+_PART_KEYS = {
+    "instability": ("multiplier_abs", "unstable", "finite"),
+    "lyapunov": ("exponents", "stderr", "escaped"),
+    "regime": ("exponents", "stderr", "escaped", "regime"),
+    "basins": ("exponents", "escaped", "regime", "stderr", "tails"),
+}
 
 
 def _with_regime_names(arrays: dict) -> dict:
@@ -586,8 +726,9 @@ def _with_regime_names(arrays: dict) -> dict:
     return {**arrays, "regime_names": np.array(chaos.regime_names_json())}
 
 
-def _compute(chunks, st, kind, engine, work, starts, opts, steps, size, nchunks, ex,
-             threads, quiet, command) -> list:
+def _compute(
+    chunks, st, kind, engine, work, starts, opts, steps, size, nchunks, ex, threads, quiet, command
+) -> list:
     """Compute the missing chunks on the executor ``ex``, writing each at once in the
     store ``st``; fills ``chunks`` in place.  Returns the executor runs recorded in its
     ``runs.json``."""
@@ -596,14 +737,21 @@ def _compute(chunks, st, kind, engine, work, starts, opts, steps, size, nchunks,
     todo = [i for i in range(nchunks) if i not in chunks]
     if engine == "mujoco":
         fn = _fullbody_chunk_work
-        tasks = {i: FullbodyChartTask(kind, work[i * size:(i + 1) * size],
-                                      dict(opts, threads=threads))
-                 for i in todo}
+        tasks = {
+            i: FullbodyChartTask(kind, work[i * size : (i + 1) * size], dict(opts, threads=threads))
+            for i in todo
+        }
     else:
         fn = _chunk_work
-        tasks = {i: ChartTask(kind, work[:, i * size:(i + 1) * size],
-                              starts[:, i * size:(i + 1) * size], dict(opts, steps=steps))
-                 for i in todo}
+        tasks = {
+            i: ChartTask(
+                kind,
+                work[:, i * size : (i + 1) * size],
+                starts[:, i * size : (i + 1) * size],
+                dict(opts, steps=steps),
+            )
+            for i in todo
+        }
     if not todo:
         return st.runs
     if len(todo) == 1 and not ex.is_dask:  # one chunk: in this process
@@ -667,9 +815,18 @@ def _jsonable(o):
     return o
 
 
-def basins(params: SleighParams, p0: tuple, q0: tuple, *, out: str, transient: int = 1000,
-           periods: int = 1000, workers: int | None = None, quiet: bool = True,
-           command: str | None = None) -> dict:
+def basins(
+    params: SleighParams,
+    p0: tuple,
+    q0: tuple,
+    *,
+    out: str,
+    transient: int = 1000,
+    periods: int = 1000,
+    workers: int | None = None,
+    quiet: bool = True,
+    command: str | None = None,
+) -> dict:
     """Basins of attraction: which attractor each start ``(p0, q0)`` of a grid reaches.
 
     Every start runs ``transient`` periods, then ``periods`` with the tangent dynamics
@@ -695,15 +852,33 @@ def basins(params: SleighParams, p0: tuple, q0: tuple, *, out: str, transient: i
         ``regime`` (ny, nx) codes, ``L1``, ``L2``, ``escaped`` (ny, nx),
         ``attractors`` (list of dict) and ``basin_fractions`` (dict label -> share).
     """
-    return chart("basins", params, ("p0", *p0), ("q0", *q0), out=out, transient=transient,
-                 periods=periods, workers=workers, quiet=quiet, command=command)
+    return chart(
+        "basins",
+        params,
+        ("p0", *p0),
+        ("q0", *q0),
+        out=out,
+        transient=transient,
+        periods=periods,
+        workers=workers,
+        quiet=quiet,
+        command=command,
+    )
 
 
 # --- plots ---------------------------------------------------------------------------
 
 
-def plot_chart(res: dict, *, kind: str, x_name: str, y_name: str, path: str, title: str = "",  # noqa: C901
-               description: str = ""):
+def plot_chart(  # noqa: C901
+    res: dict,
+    *,
+    kind: str,
+    x_name: str,
+    y_name: str,
+    path: str,
+    title: str = "",
+    description: str = "",
+):
     """Write a chart as a PNG: labelled axes, colour bar or legend, escape as its own colour.
 
     ``description`` (e.g. the command line) goes into the PNG's metadata."""
@@ -718,23 +893,37 @@ def plot_chart(res: dict, *, kind: str, x_name: str, y_name: str, path: str, tit
     (x0, x1), (y0, y1) = _span(xs), _span(ys)
     ext = (x0, x1, y0, y1)
     tall = kind == "basins" and len(res.get("attractors", ())) > 3
-    fig, ax = plt.subplots(figsize=(6.4, 6.4 if tall else 5.6 if kind == "basins" else 4.8),
-                           dpi=120)
+    fig, ax = plt.subplots(
+        figsize=(6.4, 6.4 if tall else 5.6 if kind == "basins" else 4.8), dpi=120
+    )
     handles = []
     if kind == "lyapunov":
         gone = res["escaped"] | res.get("warned", np.zeros_like(res["escaped"]))
         L1 = np.ma.masked_invalid(np.where(gone, np.nan, res["L1"]))
-        lo, hi = float(np.nanmin(L1)) if L1.count() else -1, float(np.nanmax(L1)) if L1.count() else 1
+        lo, hi = (
+            float(np.nanmin(L1)) if L1.count() else -1,
+            float(np.nanmax(L1)) if L1.count() else 1,
+        )
         norm = TwoSlopeNorm(vcenter=0.0, vmin=min(lo, -1e-3), vmax=max(hi, 1e-3))
-        im = ax.imshow(L1, origin="lower", extent=ext, aspect="auto", cmap="RdYlBu_r", norm=norm,
-                       interpolation="nearest")
+        im = ax.imshow(
+            L1,
+            origin="lower",
+            extent=ext,
+            aspect="auto",
+            cmap="RdYlBu_r",
+            norm=norm,
+            interpolation="nearest",
+        )
         fig.colorbar(im, ax=ax, label=r"largest Lyapunov exponent $\Lambda_1$ (per period)")
     elif kind == "regime":
         codes = res["regime"]
-        labels = {chaos.REGIMES["warning"]: "MuJoCo warning",
-                  chaos.REGIMES["escape"]: "escape", chaos.REGIMES["chaotic"]: "chaos",
-                  chaos.REGIMES["quasiperiodic"]: "quasi-periodic",
-                  chaos.REGIMES["periodic"]: "periodic (k > 16 or unconverged)"}
+        labels = {
+            chaos.REGIMES["warning"]: "MuJoCo warning",
+            chaos.REGIMES["escape"]: "escape",
+            chaos.REGIMES["chaotic"]: "chaos",
+            chaos.REGIMES["quasiperiodic"]: "quasi-periodic",
+            chaos.REGIMES["periodic"]: "periodic (k > 16 or unconverged)",
+        }
         present = sorted(set(np.unique(codes).tolist()))
         colors = plt.get_cmap("tab20")
         cmap_list, names = [], []
@@ -756,23 +945,44 @@ def plot_chart(res: dict, *, kind: str, x_name: str, y_name: str, path: str, tit
         idx = np.searchsorted(present, codes)
         cmap = ListedColormap(cmap_list)
         norm = BoundaryNorm(np.arange(len(present) + 1) - 0.5, len(present))
-        ax.imshow(idx, origin="lower", extent=ext, aspect="auto", cmap=cmap, norm=norm,
-                  interpolation="nearest")
+        ax.imshow(
+            idx,
+            origin="lower",
+            extent=ext,
+            aspect="auto",
+            cmap=cmap,
+            norm=norm,
+            interpolation="nearest",
+        )
         handles = [Patch(facecolor=c, edgecolor="k", label=n) for c, n in zip(cmap_list, names)]
-        ax.legend(handles=handles, loc="center left", bbox_to_anchor=(1.01, 0.5), fontsize=8,
-                  title="regime")
+        ax.legend(
+            handles=handles,
+            loc="center left",
+            bbox_to_anchor=(1.01, 0.5),
+            fontsize=8,
+            title="regime",
+        )
     elif kind == "basins":
         handles = _plot_basins(ax, res, ext)
     else:
         m = np.ma.masked_invalid(np.log(res["multiplier_abs"][0]))
         lo, hi = (float(m.min()), float(m.max())) if m.count() else (-1e-3, 1e-3)
         norm = TwoSlopeNorm(vcenter=0.0, vmin=min(lo, -1e-3), vmax=max(hi, 1e-3))
-        im = ax.imshow(m, origin="lower", extent=ext, aspect="auto", cmap="PuOr_r", norm=norm,
-                       interpolation="nearest")
+        im = ax.imshow(
+            m,
+            origin="lower",
+            extent=ext,
+            aspect="auto",
+            cmap="PuOr_r",
+            norm=norm,
+            interpolation="nearest",
+        )
         fig.colorbar(im, ax=ax, label=r"$\ln\max|\lambda|$ of the monodromy matrix (eq 25)")
         if lo < 0 < hi and not np.ma.is_masked(m) and min(m.shape) >= 2:  # (a contour needs
             ax.contour(xs, ys, m, levels=[0.0], colors="k", linewidths=1.0)  # a 2 x 2 grid)
-        handles = [Patch(facecolor="none", edgecolor="k", label=r"$|\lambda|=1$: instability border")]
+        handles = [
+            Patch(facecolor="none", edgecolor="k", label=r"$|\lambda|=1$: instability border")
+        ]
         if np.ma.is_masked(m):  # non-finite matrices: blank, neither stable nor unstable
             handles.append(Patch(facecolor="white", edgecolor="k", label="no finite matrix"))
         ax.legend(handles=handles, loc="upper right", fontsize=8)
@@ -783,9 +993,14 @@ def plot_chart(res: dict, *, kind: str, x_name: str, y_name: str, path: str, tit
         handles = []
         for mask, col, lab in cats:
             if mask.any():
-                ax.imshow(np.ma.masked_where(~mask, np.ones(mask.shape)), origin="lower",
-                          extent=ext, aspect="auto", cmap=ListedColormap([col]),
-                          interpolation="nearest")
+                ax.imshow(
+                    np.ma.masked_where(~mask, np.ones(mask.shape)),
+                    origin="lower",
+                    extent=ext,
+                    aspect="auto",
+                    cmap=ListedColormap([col]),
+                    interpolation="nearest",
+                )
                 handles.append(Patch(facecolor=col, label=lab))
         if handles:
             ax.legend(handles=handles, loc="upper right", fontsize=8)
@@ -849,18 +1064,29 @@ def _plot_basins(ax, res, ext):
         cols.append((0, 0, 0, 1))
         names.append(f"{len(atts) - shown} other attractors ({100 * rest:.1f} %)")
     idx = np.where(basin < 0, 0, np.minimum(basin, shown) + 1)
-    ax.imshow(idx, origin="lower", extent=ext, aspect="auto", cmap=ListedColormap(cols),
-              norm=BoundaryNorm(np.arange(len(cols) + 1) - 0.5, len(cols)),
-              interpolation="nearest")
+    ax.imshow(
+        idx,
+        origin="lower",
+        extent=ext,
+        aspect="auto",
+        cmap=ListedColormap(cols),
+        norm=BoundaryNorm(np.arange(len(cols) + 1) - 0.5, len(cols)),
+        interpolation="nearest",
+    )
     keep = [j for j in range(len(cols)) if (idx == j).any()]
     handles = [Patch(facecolor=cols[j], edgecolor="k", label=names[j]) for j in keep]
-    ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.15), fontsize=7,
-              title="attractor (share of starts)", ncol=1)
+    ax.legend(
+        handles=handles,
+        loc="upper center",
+        bbox_to_anchor=(0.5, -0.15),
+        fontsize=7,
+        title="attractor (share of starts)",
+        ncol=1,
+    )
     return handles
 
 
-def plot_orbit_diagram(res: dict, *, name: str, path: str, title: str = "",
-                       description: str = ""):
+def plot_orbit_diagram(res: dict, *, name: str, path: str, title: str = "", description: str = ""):
     """Write an orbit diagram with the exponents below it as a PNG."""
     import matplotlib
 
@@ -868,13 +1094,19 @@ def plot_orbit_diagram(res: dict, *, name: str, path: str, title: str = "",
     import matplotlib.pyplot as plt
 
     v = res["values"]
-    fig, (a1, a2) = plt.subplots(2, 1, figsize=(6.4, 6), dpi=120, sharex=True,
-                                 gridspec_kw={"height_ratios": [2, 1]})
+    fig, (a1, a2) = plt.subplots(
+        2, 1, figsize=(6.4, 6), dpi=120, sharex=True, gridspec_kw={"height_ratios": [2, 1]}
+    )
     keep = res["q"].shape[1]
     a1.plot(np.repeat(v, keep), res["q"].ravel(), ",", color="k", alpha=0.6)
     if res["escaped"].any():
-        a1.plot(v[res["escaped"]], np.zeros(res["escaped"].sum()), "x", color="r",
-                label="escape (unbounded)")
+        a1.plot(
+            v[res["escaped"]],
+            np.zeros(res["escaped"].sum()),
+            "x",
+            color="r",
+            label="escape (unbounded)",
+        )
         a1.legend(fontsize=8)
     a1.set_ylabel(r"$q$ on the attractor (stroboscopic map)")
     line = "-" if len(v) > 1 else "o"  # one value: a line of one point would not show

@@ -61,17 +61,37 @@ class UsageError(Exception):
 ARG_FLAGS: dict[str | tuple[str | None, str], str] = {
     **{n: f"--{n}" for n in PARAM_NAMES},  # SleighParams' fields
     "name": "--preset",  # params.preset(name)
-    "p0": "--p0", "q0": "--q0",
-    "periods": "--periods", "transient": "--transient", "samples": "--samples",
-    "steps_per_period": "--steps-per-period", "starts": "--starts", "seed": "--seed",
-    "keep": "--keep", "lyap_periods": "--lyap-periods", "threads": "--threads",
-    "workers": "--workers", "scheduler": "--scheduler",
-    "knife": "--knife", "knife_k": "--knife-k", "drive": "--drive", "sweep": "--sweep",
-    "vary": "--vary", "kind": "--kind", "engine": "--engine",
-    "fps": "--fps", "frames_per_period": "--frames-per-period", "width": "--width",
-    "height": "--height", "camera": "--camera", "out": "--out", "png": "--png",
-    "only": "--only", "out_dir": "--out-dir",
-    ("chart", "x"): "--x", ("chart", "y"): "--y",
+    "p0": "--p0",
+    "q0": "--q0",
+    "periods": "--periods",
+    "transient": "--transient",
+    "samples": "--samples",
+    "steps_per_period": "--steps-per-period",
+    "starts": "--starts",
+    "seed": "--seed",
+    "keep": "--keep",
+    "lyap_periods": "--lyap-periods",
+    "threads": "--threads",
+    "workers": "--workers",
+    "scheduler": "--scheduler",
+    "knife": "--knife",
+    "knife_k": "--knife-k",
+    "drive": "--drive",
+    "sweep": "--sweep",
+    "vary": "--vary",
+    "kind": "--kind",
+    "engine": "--engine",
+    "fps": "--fps",
+    "frames_per_period": "--frames-per-period",
+    "width": "--width",
+    "height": "--height",
+    "camera": "--camera",
+    "out": "--out",
+    "png": "--png",
+    "only": "--only",
+    "out_dir": "--out-dir",
+    ("chart", "x"): "--x",
+    ("chart", "y"): "--y",
     ("lyapunov", "spread"): "--start-spread",  # chaos.lyapunov_ensemble(spread=)
     ("lyapunov", "origin"): "--start-from",  # chaos.lyapunov_ensemble(origin=)
     ("momentum", "n"): "--periods",  # reduced.final_point(n=periods)
@@ -85,8 +105,9 @@ VALIDATE_SAMPLES = 16
 
 
 # A value that starts with "-" and reads as a number (-1, -1e5, -.5, -inf, -nan) is a value.
-_NEGATIVE = re.compile(r"^-(\d+\.?\d*([eE][-+]?\d+)?|\.\d+([eE][-+]?\d+)?|inf(inity)?|nan)$",
-                       re.IGNORECASE)
+_NEGATIVE = re.compile(
+    r"^-(\d+\.?\d*([eE][-+]?\d+)?|\.\d+([eE][-+]?\d+)?|inf(inity)?|nan)$", re.IGNORECASE
+)
 
 
 class _HelpFormatter(argparse.HelpFormatter):
@@ -95,8 +116,12 @@ class _HelpFormatter(argparse.HelpFormatter):
 
     def _get_help_string(self, action):
         text = action.help or ""
-        if (action.option_strings and not action.required and "default" not in text
-                and action.default not in (None, False, argparse.SUPPRESS)):
+        if (
+            action.option_strings
+            and not action.required
+            and "default" not in text
+            and action.default not in (None, False, argparse.SUPPRESS)
+        ):
             text += " (default: %(default)s)"
         return text
 
@@ -113,10 +138,12 @@ class _Parser(argparse.ArgumentParser):
 
 def _text(name):
     """A string flag that must not be empty."""
+
     def conv(text):
         if text.strip() == "":
             raise argparse.ArgumentTypeError(f"--{name} must not be empty")
         return text
+
     return conv
 
 
@@ -127,6 +154,7 @@ def _number(name):
         except ValueError:
             raise argparse.ArgumentTypeError(f"--{name} must be a number, got {text!r}") from None
         return v
+
     return conv
 
 
@@ -144,6 +172,7 @@ def _int_range(name, lo, hi=None):
             rng = f">= {lo}" if hi is None else f"in {lo}..{hi}"
             raise argparse.ArgumentTypeError(f"--{name} must be an integer {rng}, got {text!r}")
         return v
+
     return conv
 
 
@@ -153,25 +182,30 @@ def _finite(name):
         if not math.isfinite(v):
             raise argparse.ArgumentTypeError(f"--{name} must be a finite number, got {text!r}")
         return v
+
     return conv
 
 
 def _positive(name, hi=None, symbol="x"):
     """A finite number > 0 (and <= ``hi`` when given)."""
+
     def conv(text):
         v = _number(name)(text)
         if not (math.isfinite(v) and v > 0 and (hi is None or v <= hi)):
             rng = "> 0" if hi is None else f"with 0 < {symbol} <= {hi:g}"
-            raise argparse.ArgumentTypeError(f"--{name} must be a finite number {rng}, "
-                                             f"got {text!r}")
+            raise argparse.ArgumentTypeError(
+                f"--{name} must be a finite number {rng}, got {text!r}"
+            )
         return v
+
     return conv
 
 
 def add_param_flags(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("parameters (override --preset)")
-    g.add_argument("--preset", type=_text("preset"),
-                   help="named parameter set (see `sleigh-mj presets`)")
+    g.add_argument(
+        "--preset", type=_text("preset"), help="named parameter set (see `sleigh-mj presets`)"
+    )
     for name in PARAM_NAMES:
         g.add_argument(f"--{name}", type=_number(name), default=None, help=PARAM_RANGES[name])
 
@@ -224,8 +258,15 @@ def cmd_presets(args):
     names = list(PRESETS) if args.preset is None else [args.preset]
     for n in names:
         preset(n)  # an unknown name: one line naming --preset and the choices
-    rows = {name: {**PRESETS[name].as_dict(), "D": PRESETS[name].D, "J": PRESETS[name].J,
-                   "description": PRESET_NOTES[name]} for name in names}
+    rows = {
+        name: {
+            **PRESETS[name].as_dict(),
+            "D": PRESETS[name].D,
+            "J": PRESETS[name].J,
+            "description": PRESET_NOTES[name],
+        }
+        for name in names
+    }
     if args.json:
         emit(rows)
         return
@@ -251,22 +292,40 @@ def cmd_simulate(args):
     else:
         from . import crossval
 
-        arrays = crossval.simulate_fullbody(prm, p0=args.p0, q0=args.q0, periods=args.periods,
-                                            samples=args.samples, quiet=args.json,
-                                            steps_per_period=args.steps_per_period)
-    meta = {"engine": args.engine, "p0": args.p0, "q0": args.q0, "periods": args.periods,
-            "samples_per_period": args.samples}
+        arrays = crossval.simulate_fullbody(
+            prm,
+            p0=args.p0,
+            q0=args.q0,
+            periods=args.periods,
+            samples=args.samples,
+            quiet=args.json,
+            steps_per_period=args.steps_per_period,
+        )
+    meta = {
+        "engine": args.engine,
+        "p0": args.p0,
+        "q0": args.q0,
+        "periods": args.periods,
+        "samples_per_period": args.samples,
+    }
     if "steps_per_period" in arrays:
         meta["steps_per_period"] = int(arrays["steps_per_period"])
     _io.save_npz(args.out, arrays, params=prm, meta=meta, command=args.command_line)
-    summary = {"path": args.out, "engine": args.engine, "periods": args.periods,
-               "p_final": float(arrays["p"][-1]), "q_final": float(arrays["q"][-1]),
-               "params": prm.as_dict()}
+    summary = {
+        "path": args.out,
+        "engine": args.engine,
+        "periods": args.periods,
+        "p_final": float(arrays["p"][-1]),
+        "q_final": float(arrays["q"][-1]),
+        "params": prm.as_dict(),
+    }
     if args.json:
         emit(summary)
     else:
-        print(f"wrote {args.out}: {args.engine} engine, {args.periods} periods, "
-              f"p = {summary['p_final']:.6g}, q = {summary['q_final']:.6g} at the end")
+        print(
+            f"wrote {args.out}: {args.engine} engine, {args.periods} periods, "
+            f"p = {summary['p_final']:.6g}, q = {summary['q_final']:.6g} at the end"
+        )
 
 
 def cmd_momentum(args):
@@ -285,19 +344,26 @@ def cmd_momentum(args):
         p22 = averaging.steady_momentum(prm)
     except ValueError:
         p22 = math.inf
-    out = {"p_final_numeric": float(p_num), "p_final_averaged": p_avg,
-           "p_steady_eq22": p22, "accelerating": averaging.accelerating(prm),
-           **{k: v for k, v in averaging.steady_asymptotes(prm).items()},
-           "periods": args.periods, "params": prm.as_dict()}
+    out = {
+        "p_final_numeric": float(p_num),
+        "p_final_averaged": p_avg,
+        "p_steady_eq22": p22,
+        "accelerating": averaging.accelerating(prm),
+        **{k: v for k, v in averaging.steady_asymptotes(prm).items()},
+        "periods": args.periods,
+        "params": prm.as_dict(),
+    }
     if note:
         out["averaged_note"] = note
     if args.json:
         emit(out)
     else:
         avg = f"{p_avg:.6g}" if not note else f"none: {note}"
-        print(f"after {args.periods} periods from rest: p = {out['p_final_numeric']:.6g} (eq 12), "
-              f"{avg} (averaged eq 18); steady eq 22: {p22:.6g}; "
-              f"conditions 19 {'hold' if out['accelerating'] else 'fail'}")
+        print(
+            f"after {args.periods} periods from rest: p = {out['p_final_numeric']:.6g} (eq 12), "
+            f"{avg} (averaged eq 18); steady eq 22: {p22:.6g}; "
+            f"conditions 19 {'hold' if out['accelerating'] else 'fail'}"
+        )
 
 
 def _check_compared_steps(args) -> None:
@@ -306,9 +372,11 @@ def _check_compared_steps(args) -> None:
     naming its ``samples``, which these commands take no flag for)."""
     n = args.steps_per_period
     if n is not None and n % VALIDATE_SAMPLES:
-        raise UsageError(f"sleigh-mj {args.command}: --steps-per-period must be a multiple of "
-                         f"{VALIDATE_SAMPLES} (the samples a period the comparison records), "
-                         f"got {n}")
+        raise UsageError(
+            f"sleigh-mj {args.command}: --steps-per-period must be a multiple of "
+            f"{VALIDATE_SAMPLES} (the samples a period the comparison records), "
+            f"got {n}"
+        )
 
 
 def cmd_validate(args):
@@ -319,13 +387,22 @@ def cmd_validate(args):
 
         knives.check_knife(args.knife, args.drive, args.knife_k)
         prm = params_from(args)
-        out = statistics.validate_statistics(prm, p0=args.p0, q0=args.q0, periods=args.periods,
-                                             transient=args.transient, workers=args.workers,
-                                             scheduler=args.scheduler,
-                                             steps_per_period=args.steps_per_period or 1600,
-                                             quiet=args.json, knife=args.knife,
-                                             knife_k=args.knife_k, drive=args.drive,
-                                             out=args.out, command=args.command_line)
+        out = statistics.validate_statistics(
+            prm,
+            p0=args.p0,
+            q0=args.q0,
+            periods=args.periods,
+            transient=args.transient,
+            workers=args.workers,
+            scheduler=args.scheduler,
+            steps_per_period=args.steps_per_period or 1600,
+            quiet=args.json,
+            knife=args.knife,
+            knife_k=args.knife_k,
+            drive=args.drive,
+            out=args.out,
+            command=args.command_line,
+        )
         if args.json:
             emit(out)
         else:
@@ -333,48 +410,79 @@ def cmd_validate(args):
         return
     _check_compared_steps(args)
     prm = params_from(args)
-    out = crossval.validate(prm, p0=args.p0, q0=args.q0, periods=args.periods,
-                            steps_per_period=args.steps_per_period, quiet=args.json,
-                            knife=args.knife, knife_k=args.knife_k, drive=args.drive)
+    out = crossval.validate(
+        prm,
+        p0=args.p0,
+        q0=args.q0,
+        periods=args.periods,
+        steps_per_period=args.steps_per_period,
+        quiet=args.json,
+        knife=args.knife,
+        knife_k=args.knife_k,
+        drive=args.drive,
+    )
     if args.json:
         emit(out)
         return
     if out["knife"] != "ideal":
         _print_knife(out)
         return
-    print(f"MuJoCo full body against the reduced model, {out['periods']} periods from "
-          f"p0={out['p0']:g}, q0={out['q0']:g} (RK4, {out['steps_per_period']} steps/period)")
+    print(
+        f"MuJoCo full body against the reduced model, {out['periods']} periods from "
+        f"p0={out['p0']:g}, q0={out['q0']:g} (RK4, {out['steps_per_period']} steps/period)"
+    )
     print("  parameters: " + ", ".join(f"{k}={v:g}" for k, v in out["params"].items()))
-    for k, label in (("p_rel_err", "momentum p (eq 4 vs eq 12)"),
-                     ("q_rel_err", "angular momentum q"),
-                     ("F_rel_err", "knife reaction F (multiplier vs eq 10a)"),
-                     ("xy_rel_err", "path of R (joints vs eq 10)")):
+    for k, label in (
+        ("p_rel_err", "momentum p (eq 4 vs eq 12)"),
+        ("q_rel_err", "angular momentum q"),
+        ("F_rel_err", "knife reaction F (multiplier vs eq 10a)"),
+        ("xy_rel_err", "path of R (joints vs eq 10)"),
+    ):
         print(f"  {label:<42} relative error {out[k]:.2e}")
     print(f"  {'knife edge: largest lateral speed of R':<42} {out['constraint_residual_max']:.2e}")
     print(f"  {'drive: largest |eta - eps sin tau|':<42} {out['drive_residual_max']:.2e}")
-    ok = max(out[k] for k in ("p_rel_err", "q_rel_err", "F_rel_err", "xy_rel_err")) <= 1e-6 and \
-        max(out["constraint_residual_max"], out["drive_residual_max"]) <= 1e-9
-    print("  verdict: " + ("agree (errors <= 1e-6, residuals <= 1e-9)" if ok else
-                           "DIFFER beyond 1e-6 / 1e-9; see the numbers above"))
+    ok = (
+        max(out[k] for k in ("p_rel_err", "q_rel_err", "F_rel_err", "xy_rel_err")) <= 1e-6
+        and max(out["constraint_residual_max"], out["drive_residual_max"]) <= 1e-9
+    )
+    print(
+        "  verdict: "
+        + (
+            "agree (errors <= 1e-6, residuals <= 1e-9)"
+            if ok
+            else "DIFFER beyond 1e-6 / 1e-9; see the numbers above"
+        )
+    )
 
 
 def _print_knife(out):
-    print(f"MuJoCo physical knife '{out['knife']}' with drive '{out['drive']}' against the "
-          f"reduced model, {out['periods']} periods from p0={out['p0']:g}, q0={out['q0']:g} "
-          f"(implicit, {out['steps_per_period']} steps/period, "
-          f"{out['mujoco_steps_per_s']:.3g} steps/s)")
+    print(
+        f"MuJoCo physical knife '{out['knife']}' with drive '{out['drive']}' against the "
+        f"reduced model, {out['periods']} periods from p0={out['p0']:g}, q0={out['q0']:g} "
+        f"(implicit, {out['steps_per_period']} steps/period, "
+        f"{out['mujoco_steps_per_s']:.3g} steps/s)"
+    )
     print("  settings: " + ", ".join(f"{k}={v:g}" for k, v in out["settings"].items()))
     for k in ("p_rel_err", "q_rel_err", "F_rel_err", "xy_rel_err"):
         print(f"  {k:<28} {out[k]:.2e}")
-    print(f"  {'lateral slip speed of R':<28} max {out['slip_speed_max']:.2e}, "
-          f"rms {out['slip_speed_rms']:.2e}")
+    print(
+        f"  {'lateral slip speed of R':<28} max {out['slip_speed_max']:.2e}, "
+        f"rms {out['slip_speed_rms']:.2e}"
+    )
     if out["normal_force_min"] is not None:
-        print(f"  {'normal force':<28} min {out['normal_force_min']:.3g}; lateral friction "
-              f"saturated in {out['friction_saturated_fraction']:.1%} of samples "
-              f"(largest use of the cone {out['friction_use_max']:.2f})")
-    print(f"  {'drive: |eta - eps sin tau|':<28} {out['drive_residual_max']:.2e}"
-          + (f" (crank lag {out['crank_lag_max']:.2e})" if out["drive"] == "yoke" else
-             " (exact drive, solved with the implicit integrator's matrix)"))
+        print(
+            f"  {'normal force':<28} min {out['normal_force_min']:.3g}; lateral friction "
+            f"saturated in {out['friction_saturated_fraction']:.1%} of samples "
+            f"(largest use of the cone {out['friction_use_max']:.2f})"
+        )
+    print(
+        f"  {'drive: |eta - eps sin tau|':<28} {out['drive_residual_max']:.2e}"
+        + (
+            f" (crank lag {out['crank_lag_max']:.2e})"
+            if out["drive"] == "yoke"
+            else " (exact drive, solved with the implicit integrator's matrix)"
+        )
+    )
     print(f"  knife: {out['knife_verdict']}")
 
 
@@ -382,19 +490,33 @@ def cmd_realize(args):
     from . import knives
 
     _check_compared_steps(args)
-    prm = params_from(args) if (args.preset or any(getattr(args, n) is not None
-                                                   for n in PARAM_NAMES)) else None
-    out = knives.realize(args.knife, args.sweep, params=prm, periods=args.periods,
-                         out=args.out, quiet=args.json, command=args.command_line,
-                         workers=args.workers, scheduler=args.scheduler,
-                         drive=args.drive, steps_per_period=args.steps_per_period)
+    prm = (
+        params_from(args)
+        if (args.preset or any(getattr(args, n) is not None for n in PARAM_NAMES))
+        else None
+    )
+    out = knives.realize(
+        args.knife,
+        args.sweep,
+        params=prm,
+        periods=args.periods,
+        out=args.out,
+        quiet=args.json,
+        command=args.command_line,
+        workers=args.workers,
+        scheduler=args.scheduler,
+        drive=args.drive,
+        steps_per_period=args.steps_per_period,
+    )
     if args.json:
         emit(out)
         return
     name = out["sweep"]["name"]
-    print(f"convergence of knife '{out['knife']}' (drive '{out['drive']}') in {name} "
-          f"(order {out['order']:.3g} against {out['order_against']}, positive where the error "
-          f"falls as the knife stiffens, over {out['order_points']} points above the floor)")
+    print(
+        f"convergence of knife '{out['knife']}' (drive '{out['drive']}') in {name} "
+        f"(order {out['order']:.3g} against {out['order_against']}, positive where the error "
+        f"falls as the knife stiffens, over {out['order_points']} points above the floor)"
+    )
     for case, spec in out["cases"].items():
         print(f"  {case}: {spec['periods']} periods from p = {spec['p0']:g}, q = {spec['q0']:g}")
         for v, pt in zip(out["sweep"]["values"], out["points"]):
@@ -405,28 +527,73 @@ def cmd_realize(args):
                 continue
             sat = r["friction_saturated_fraction"]
             verdict = "" if r["knife_verdict"] == "holds" else f"  ({r['knife_verdict']})"
-            print(f"{head} p {r['p_rel_err']:.2e}  q {r['q_rel_err']:.2e}"
-                  f"  F {r['F_rel_err']:.2e}  slip {r['slip_speed_max']:.2e}"
-                  + ("" if sat is None else f"  saturated {sat:.1%}") + verdict)
+            print(
+                f"{head} p {r['p_rel_err']:.2e}  q {r['q_rel_err']:.2e}"
+                f"  F {r['F_rel_err']:.2e}  slip {r['slip_speed_max']:.2e}"
+                + ("" if sat is None else f"  saturated {sat:.1%}")
+                + verdict
+            )
 
 
 def _attractor_summary(a):
-    return {k: a[k] for k in ("label", "regime", "period", "count", "share", "exponents",
-                              "exponents_spread", "point", "points", "centre", "extent")}
+    return {
+        k: a[k]
+        for k in (
+            "label",
+            "regime",
+            "period",
+            "count",
+            "share",
+            "exponents",
+            "exponents_spread",
+            "point",
+            "points",
+            "centre",
+            "extent",
+        )
+    }
 
 
 def cmd_lyapunov_ensemble(args, prm):
     from . import chaos
 
-    r = chaos.lyapunov_ensemble(prm, args.p0, args.q0, starts=args.starts,
-                                spread=args.start_spread, origin=args.start_from,
-                                transient=args.transient, periods=args.periods, seed=args.seed)
-    out = {k: r[k] for k in ("exponents", "stderr", "stderr_within", "stderr_between",
-                             "kaplan_yorke", "kaplan_yorke_stderr", "kaplan_yorke_stderr_between",
-                             "kaplan_yorke_stderr_within", "regime", "final_state",
-                             "divergence", "transient", "periods", "starts", "start_spread",
-                             "origin", "centre", "seed", "members", "escaped",
-                             "escaped_starts")}
+    r = chaos.lyapunov_ensemble(
+        prm,
+        args.p0,
+        args.q0,
+        starts=args.starts,
+        spread=args.start_spread,
+        origin=args.start_from,
+        transient=args.transient,
+        periods=args.periods,
+        seed=args.seed,
+    )
+    out = {
+        k: r[k]
+        for k in (
+            "exponents",
+            "stderr",
+            "stderr_within",
+            "stderr_between",
+            "kaplan_yorke",
+            "kaplan_yorke_stderr",
+            "kaplan_yorke_stderr_between",
+            "kaplan_yorke_stderr_within",
+            "regime",
+            "final_state",
+            "divergence",
+            "transient",
+            "periods",
+            "starts",
+            "start_spread",
+            "origin",
+            "centre",
+            "seed",
+            "members",
+            "escaped",
+            "escaped_starts",
+        )
+    }
     out["history"] = [[int(n), float(a), float(b)] for n, a, b in r["history"]]
     out["per_start"] = r["per_start"]
     out["attractors"] = [_attractor_summary(a) for a in r["attractors"]]
@@ -438,13 +605,15 @@ def cmd_lyapunov_ensemble(args, prm):
         print(f"all {r['starts']} orbits escaped (unbounded growth): no exponents")
         return
     L, se = r["exponents"], r["stderr"]
-    print(f"Lyapunov exponents of the map from {r['starts']} starts ({r['members']} on the "
-          f"main attractor, {r['escaped']} escaped): {L[0]:.5f} +- {se[0]:.1e}, "
-          f"{L[1]:.5f} +- {se[1]:.1e} (per period; between starts "
-          f"{r['stderr_between'][0]:.1e}, {r['stderr_between'][1]:.1e}; within "
-          f"{r['stderr_within'][0]:.1e}, {r['stderr_within'][1]:.1e}); Kaplan-Yorke "
-          f"dimension {r['kaplan_yorke']:.4f} +- {r['kaplan_yorke_stderr']:.4f}; regime: "
-          f"{r['regime']}")
+    print(
+        f"Lyapunov exponents of the map from {r['starts']} starts ({r['members']} on the "
+        f"main attractor, {r['escaped']} escaped): {L[0]:.5f} +- {se[0]:.1e}, "
+        f"{L[1]:.5f} +- {se[1]:.1e} (per period; between starts "
+        f"{r['stderr_between'][0]:.1e}, {r['stderr_between'][1]:.1e}; within "
+        f"{r['stderr_within'][0]:.1e}, {r['stderr_within'][1]:.1e}); Kaplan-Yorke "
+        f"dimension {r['kaplan_yorke']:.4f} +- {r['kaplan_yorke_stderr']:.4f}; regime: "
+        f"{r['regime']}"
+    )
     for i, a in enumerate(r["attractors"]):
         print(f"  attractor {i + 1}: {a['label']}, {a['count']} of {r['starts']} starts")
 
@@ -459,24 +628,35 @@ def cmd_lyapunov(args):
     if r.escaped:
         regime = chaos.Regime("escape", 0, chaos.REGIMES["escape"])
     else:
-        tail = reduced.poincare_map(prm, *r.final_state, chaos.CLASSIFY_TAIL - 1,
-                                    on_escape="truncate")
+        tail = reduced.poincare_map(
+            prm, *r.final_state, chaos.CLASSIFY_TAIL - 1, on_escape="truncate"
+        )
         regime = chaos.classify(tail, r.exponents, escaped=len(tail) < chaos.CLASSIFY_TAIL)
-    out = {"exponents": r.exponents, "stderr": r.stderr, "kaplan_yorke": r.kaplan_yorke,
-           "regime": regime.kind, "final_state": r.final_state,
-           "divergence": r.divergence, "transient": args.transient, "periods": r.periods,
-           "history": [[int(n), float(a), float(b)] for n, (a, b) in
-                       zip(r.periods_at, r.history)],
-           "p0": args.p0, "q0": args.q0, "steps": kernels.steps_for(prm),
-           "params": prm.as_dict()}
+    out = {
+        "exponents": r.exponents,
+        "stderr": r.stderr,
+        "kaplan_yorke": r.kaplan_yorke,
+        "regime": regime.kind,
+        "final_state": r.final_state,
+        "divergence": r.divergence,
+        "transient": args.transient,
+        "periods": r.periods,
+        "history": [[int(n), float(a), float(b)] for n, (a, b) in zip(r.periods_at, r.history)],
+        "p0": args.p0,
+        "q0": args.q0,
+        "steps": kernels.steps_for(prm),
+        "params": prm.as_dict(),
+    }
     if args.json:
         emit(out)
     elif r.escaped:
         print("the orbit escaped (unbounded growth): no exponents")
     else:
-        print(f"Lyapunov exponents of the map: {r.exponents[0]:.5f} +- {r.stderr[0]:.1e}, "
-              f"{r.exponents[1]:.5f} +- {r.stderr[1]:.1e} (per period); Kaplan-Yorke "
-              f"dimension {r.kaplan_yorke:.4f}; regime: {regime.kind}")
+        print(
+            f"Lyapunov exponents of the map: {r.exponents[0]:.5f} +- {r.stderr[0]:.1e}, "
+            f"{r.exponents[1]:.5f} +- {r.stderr[1]:.1e} (per period); Kaplan-Yorke "
+            f"dimension {r.kaplan_yorke:.4f}; regime: {regime.kind}"
+        )
 
 
 def cmd_monodromy(args):
@@ -485,17 +665,25 @@ def cmd_monodromy(args):
     prm = params_from(args)
     eq24 = args.eq24 or prm.D == 0
     r = chaos.monodromy(prm, args.p0, args.q0, eq24=args.eq24)
-    out = {"matrix": r["matrix"], "multipliers": [[z.real, z.imag] for z in r["multipliers"]],
-           "multipliers_abs": np.abs(r["multipliers"]), "unstable": r["unstable"],
-           "log_det": r["log_det"], "system": "eq24" if eq24 else "linearisation",
-           "steps": kernels.steps_for(prm), "params": prm.as_dict()}
+    out = {
+        "matrix": r["matrix"],
+        "multipliers": [[z.real, z.imag] for z in r["multipliers"]],
+        "multipliers_abs": np.abs(r["multipliers"]),
+        "unstable": r["unstable"],
+        "log_det": r["log_det"],
+        "system": "eq24" if eq24 else "linearisation",
+        "steps": kernels.steps_for(prm),
+        "params": prm.as_dict(),
+    }
     if args.json:
         emit(out)
     else:
         m = r["matrix"]
-        print(f"monodromy ({out['system']}): [[{m[0,0]:.6g}, {m[0,1]:.6g}], [{m[1,0]:.6g}, "
-              f"{m[1,1]:.6g}]]; |multipliers| = {out['multipliers_abs'][0]:.6g}, "
-              f"{out['multipliers_abs'][1]:.6g}: {'unstable' if r['unstable'] else 'stable'}")
+        print(
+            f"monodromy ({out['system']}): [[{m[0, 0]:.6g}, {m[0, 1]:.6g}], [{m[1, 0]:.6g}, "
+            f"{m[1, 1]:.6g}]]; |multipliers| = {out['multipliers_abs'][0]:.6g}, "
+            f"{out['multipliers_abs'][1]:.6g}: {'unstable' if r['unstable'] else 'stable'}"
+        )
 
 
 def cmd_orbit_diagram(args):
@@ -506,20 +694,43 @@ def cmd_orbit_diagram(args):
     _out_path(args.out, ".npz")
     if args.png is not None:
         _out_path(args.png, ".png", "png")
-    res = charts.orbit_diagram(prm, vary, p0=args.p0, q0=args.q0, transient=args.transient,
-                               keep=args.keep, lyap_periods=args.lyap_periods,
-                               workers=args.workers, scheduler=args.scheduler, quiet=args.json)
+    res = charts.orbit_diagram(
+        prm,
+        vary,
+        p0=args.p0,
+        q0=args.q0,
+        transient=args.transient,
+        keep=args.keep,
+        lyap_periods=args.lyap_periods,
+        workers=args.workers,
+        scheduler=args.scheduler,
+        quiet=args.json,
+    )
     meta = {"vary": list(vary), "transient": args.transient, "keep": args.keep}
     from . import chaos
 
-    _io.save_npz(args.out, {**res, "regime_names": np.array(chaos.regime_names_json())},
-                 params=prm, meta=meta, command=args.command_line)
+    _io.save_npz(
+        args.out,
+        {**res, "regime_names": np.array(chaos.regime_names_json())},
+        params=prm,
+        meta=meta,
+        command=args.command_line,
+    )
     if args.png:
-        charts.plot_orbit_diagram(res, name=vary[0], path=args.png,
-                                  title=f"orbit diagram over {vary[0]}",
-                                  description=args.command_line)
-    summary = {"path": args.out, "png": args.png, "values": len(res["values"]),
-               "escaped": int(res["escaped"].sum()), "params": prm.as_dict()}
+        charts.plot_orbit_diagram(
+            res,
+            name=vary[0],
+            path=args.png,
+            title=f"orbit diagram over {vary[0]}",
+            description=args.command_line,
+        )
+    summary = {
+        "path": args.out,
+        "png": args.png,
+        "values": len(res["values"]),
+        "escaped": int(res["escaped"].sum()),
+        "params": prm.as_dict(),
+    }
     if args.json:
         emit(summary)
     else:
@@ -535,17 +746,44 @@ def cmd_chart(args):  # noqa: C901
     _out_path(args.out, ".npz")
     if args.png is not None:
         _out_path(args.png, ".png", "png")
-    res = charts.chart(args.kind, prm, x, y, out=args.out, p0=args.p0, q0=args.q0,
-                       transient=args.transient, periods=args.periods, workers=args.workers,
-                       scheduler=args.scheduler, engine=args.engine, knife=args.knife,
-                       knife_k=args.knife_k, steps_per_period=args.steps_per_period,
-                       threads=args.threads,
-                       quiet=args.json, command=args.command_line)
+    res = charts.chart(
+        args.kind,
+        prm,
+        x,
+        y,
+        out=args.out,
+        p0=args.p0,
+        q0=args.q0,
+        transient=args.transient,
+        periods=args.periods,
+        workers=args.workers,
+        scheduler=args.scheduler,
+        engine=args.engine,
+        knife=args.knife,
+        knife_k=args.knife_k,
+        steps_per_period=args.steps_per_period,
+        threads=args.threads,
+        quiet=args.json,
+        command=args.command_line,
+    )
     if args.png:
-        charts.plot_chart(res, kind=args.kind, x_name=x[0], y_name=y[0], path=args.png,
-                          title=f"{args.kind} chart", description=args.command_line)
-    summary = {"path": args.out, "png": args.png, "kind": args.kind, "engine": args.engine,
-               "shape": [len(res["y"]), len(res["x"])], "params": prm.as_dict()}
+        charts.plot_chart(
+            res,
+            kind=args.kind,
+            x_name=x[0],
+            y_name=y[0],
+            path=args.png,
+            title=f"{args.kind} chart",
+            description=args.command_line,
+        )
+    summary = {
+        "path": args.out,
+        "png": args.png,
+        "kind": args.kind,
+        "engine": args.engine,
+        "shape": [len(res["y"]), len(res["x"])],
+        "params": prm.as_dict(),
+    }
     if "escaped" in res:
         summary["escaped"] = int(res["escaped"].sum())
     if "finite" in res:
@@ -586,8 +824,12 @@ def _chart_counts(res, kind) -> dict:
         L1 = np.asarray(res["L1"])
         chaotic = np.isfinite(L1) & (L1 > chaos.ZERO_EXPONENT_TOL) & ~escaped & ~warned
     regular = ~(chaotic | escaped | warned)
-    return {"chaotic": int(chaotic.sum()), "regular": int(regular.sum()),
-            "escaped": int(escaped.sum()), "warned": int(warned.sum())}
+    return {
+        "chaotic": int(chaotic.sum()),
+        "regular": int(regular.sum()),
+        "escaped": int(escaped.sum()),
+        "warned": int(warned.sum()),
+    }
 
 
 def cmd_derive(args):
@@ -615,35 +857,75 @@ def cmd_derive(args):
 def cmd_render(args):
     prm = params_from(args)
     _out_path(args.out, ".mp4")
-    res = _render.render_video(prm, out=args.out, p0=args.p0, q0=args.q0, periods=args.periods,
-                               fps=args.fps, frames_per_period=args.frames_per_period,
-                               width=args.width, height=args.height, camera=args.camera,
-                               trail=args.trail, quiet=args.json, command=args.command_line,
-                               knife=args.knife)
+    res = _render.render_video(
+        prm,
+        out=args.out,
+        p0=args.p0,
+        q0=args.q0,
+        periods=args.periods,
+        fps=args.fps,
+        frames_per_period=args.frames_per_period,
+        width=args.width,
+        height=args.height,
+        camera=args.camera,
+        trail=args.trail,
+        quiet=args.json,
+        command=args.command_line,
+        knife=args.knife,
+    )
     if args.json:
-        emit({k: res[k] for k in ("frames", "seconds", "fps", "path", "periods",
-                                  "periods_per_second", "backend", "camera")})
+        emit(
+            {
+                k: res[k]
+                for k in (
+                    "frames",
+                    "seconds",
+                    "fps",
+                    "path",
+                    "periods",
+                    "periods_per_second",
+                    "backend",
+                    "camera",
+                )
+            }
+        )
     else:
-        print(f"wrote {res['path']}: {res['frames']} frames, {res['seconds']:.2f} s at "
-              f"{res['fps']} fps ({res['periods_per_second']:g} periods per second of video)")
+        print(
+            f"wrote {res['path']}: {res['frames']} frames, {res['seconds']:.2f} s at "
+            f"{res['fps']} fps ({res['periods_per_second']:g} periods per second of video)"
+        )
 
 
 def cmd_figures(args):
     from . import figures
 
     _io.check_writable(args.out_dir, "out_dir", directory=True)
-    res = figures.run_figures(args.out_dir, only=args.only, quick=args.quick,
-                              workers=args.workers, scheduler=args.scheduler, quiet=args.json,
-                              command=args.command_line)
+    res = figures.run_figures(
+        args.out_dir,
+        only=args.only,
+        quick=args.quick,
+        workers=args.workers,
+        scheduler=args.scheduler,
+        quiet=args.json,
+        command=args.command_line,
+    )
     counts = {}
     for r in res["rows"]:
         counts[r["verdict"]] = counts.get(r["verdict"], 0) + 1
     if args.json:
-        emit({"pngs": res["pngs"], "report": res["report"], "verdicts": counts,
-              "seconds": res["seconds"]})
+        emit(
+            {
+                "pngs": res["pngs"],
+                "report": res["report"],
+                "verdicts": counts,
+                "seconds": res["seconds"],
+            }
+        )
     else:
-        print(f"wrote {len(res['pngs'])} figures and {res['report']}: " +
-              ", ".join(f"{v} {k}" for k, v in sorted(counts.items())))
+        print(
+            f"wrote {len(res['pngs'])} figures and {res['report']}: "
+            + ", ".join(f"{v} {k}" for k, v in sorted(counts.items()))
+        )
 
 
 def cmd_bench(args):
@@ -661,13 +943,22 @@ def cmd_bench(args):
 
 
 def _executor_flags(p, what="processes"):
-    p.add_argument("--workers", type=_int_range("workers", 1, MAX_WORKERS), default=None,
-                   help=f"local {what} (default: all cores)")
-    p.add_argument("--scheduler", type=_text("scheduler"), default=None, metavar="ADDRESS",
-                   help="run the chunks on a Dask cluster: tcp://HOST:PORT, HOST:PORT, or "
-                   f"local:N (a LocalCluster of N worker processes, N in 1..{MAX_WORKERS}); default "
-                   "$SLEIGH_MJ_SCHEDULER, else a local process pool (needs the `cluster` "
-                   "extra)")
+    p.add_argument(
+        "--workers",
+        type=_int_range("workers", 1, MAX_WORKERS),
+        default=None,
+        help=f"local {what} (default: all cores)",
+    )
+    p.add_argument(
+        "--scheduler",
+        type=_text("scheduler"),
+        default=None,
+        metavar="ADDRESS",
+        help="run the chunks on a Dask cluster: tcp://HOST:PORT, HOST:PORT, or "
+        f"local:N (a LocalCluster of N worker processes, N in 1..{MAX_WORKERS}); default "
+        "$SLEIGH_MJ_SCHEDULER, else a local process pool (needs the `cluster` "
+        "extra)",
+    )
 
 
 def _regime_text() -> str:
@@ -683,8 +974,11 @@ _REGIME_TEXT = _regime_text()
 
 
 def build_parser() -> argparse.ArgumentParser:
-    top = _Parser(prog="sleigh-mj", description="Chaplygin sleigh with friction and an "
-                  "oscillating internal mass: MuJoCo against the paper's reduced equations.")
+    top = _Parser(
+        prog="sleigh-mj",
+        description="Chaplygin sleigh with friction and an "
+        "oscillating internal mass: MuJoCo against the paper's reduced equations.",
+    )
     top.add_argument("--version", action="version", version=f"sleigh-mj {sleigh_mj.__version__}")
     sub = top.add_subparsers(dest="command", parser_class=_Parser, required=True)
 
@@ -696,63 +990,116 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("simulate", help="integrate one trajectory and write it to .npz")
     add_param_flags(p)
     _state_flags(p)
-    p.add_argument("--engine", choices=("reduced", "mujoco"), default="reduced",
-                   help="reduced: eqs 7-12; mujoco: the full body")
+    p.add_argument(
+        "--engine",
+        choices=("reduced", "mujoco"),
+        default="reduced",
+        help="reduced: eqs 7-12; mujoco: the full body",
+    )
     p.add_argument("--periods", type=_int_range("periods", 1), required=True)
-    p.add_argument("--samples", type=_int_range("samples", 16), default=16,
-                   help="samples per period, even and dividing the steps of a period: "
-                   "16, 32 or 64 at the reduced model's usual 64 steps (default 16)")
-    p.add_argument("--steps-per-period", type=_int_range("steps-per-period", 16), default=None,
-                   help="MuJoCo RK4 steps per period (mujoco engine; default: chosen from the run)")
+    p.add_argument(
+        "--samples",
+        type=_int_range("samples", 16),
+        default=16,
+        help="samples per period, even and dividing the steps of a period: "
+        "16, 32 or 64 at the reduced model's usual 64 steps (default 16)",
+    )
+    p.add_argument(
+        "--steps-per-period",
+        type=_int_range("steps-per-period", 16),
+        default=None,
+        help="MuJoCo RK4 steps per period (mujoco engine; default: chosen from the run)",
+    )
     p.add_argument("--out", type=_text("out"), required=True, help="output .npz")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_simulate)
 
     p = sub.add_parser("momentum", help="momentum growth from rest: numerics, eq 18, eq 22")
     add_param_flags(p)
-    p.add_argument("--periods", type=_int_range("periods", 1), default=1000,
-                   help="periods from rest")
+    p.add_argument(
+        "--periods", type=_int_range("periods", 1), default=1000, help="periods from rest"
+    )
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_momentum)
 
     p = sub.add_parser("validate", help="MuJoCo full body against the reduced model")
     add_param_flags(p)
     _state_flags(p)
-    p.add_argument("--periods", type=_int_range("periods", 1), default=None,
-                   help="periods (default 100; 2000 with --statistics)")
-    p.add_argument("--steps-per-period", type=_int_range("steps-per-period", 16), default=None,
-                   help="MuJoCo RK4 steps per period (default: chosen from the run, >= 400)")
-    p.add_argument("--statistics", action="store_true",
-                   help="compare attractor statistics instead of trajectories")
-    p.add_argument("--transient", type=_int_range("transient", 0), default=200,
-                   help="periods discarded before statistics (with --statistics)")
+    p.add_argument(
+        "--periods",
+        type=_int_range("periods", 1),
+        default=None,
+        help="periods (default 100; 2000 with --statistics)",
+    )
+    p.add_argument(
+        "--steps-per-period",
+        type=_int_range("steps-per-period", 16),
+        default=None,
+        help="MuJoCo RK4 steps per period (default: chosen from the run, >= 400)",
+    )
+    p.add_argument(
+        "--statistics",
+        action="store_true",
+        help="compare attractor statistics instead of trajectories",
+    )
+    p.add_argument(
+        "--transient",
+        type=_int_range("transient", 0),
+        default=200,
+        help="periods discarded before statistics (with --statistics)",
+    )
     _executor_flags(p, "processes for --statistics")
-    p.add_argument("--out", default=None,
-                   help="with --statistics: result .json (resumable: finished segments beside it)")
-    p.add_argument("--knife", default="ideal", help="ideal (exact multiplier), damper, skate, wheel")
-    p.add_argument("--knife-k", type=_number("knife-k"), default=None,
-                   help="damper: lateral damping k; skate, wheel: friction coefficient (> 0)")
-    p.add_argument("--drive", default=None,
-                   help="prescribed (exact; --knife ideal or damper) or yoke (physical "
-                        "knives' default)")
+    p.add_argument(
+        "--out",
+        default=None,
+        help="with --statistics: result .json (resumable: finished segments beside it)",
+    )
+    p.add_argument(
+        "--knife", default="ideal", help="ideal (exact multiplier), damper, skate, wheel"
+    )
+    p.add_argument(
+        "--knife-k",
+        type=_number("knife-k"),
+        default=None,
+        help="damper: lateral damping k; skate, wheel: friction coefficient (> 0)",
+    )
+    p.add_argument(
+        "--drive",
+        default=None,
+        help="prescribed (exact; --knife ideal or damper) or yoke (physical knives' default)",
+    )
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_validate)
 
     p = sub.add_parser("realize", help="convergence of a physical knife edge as it stiffens")
     add_param_flags(p)
     p.add_argument("--knife", required=True, help="damper, skate or wheel")
-    p.add_argument("--sweep", required=True,
-                   help="NAME:LO:HI:N, a log grid (damper: k; skate: friction, solref, "
-                        "impratio, noslip; wheel: friction, solref); the fitted order is "
-                        "against the stiffness (1/solref for solref, the value otherwise), "
-                        "positive where the error falls as the knife stiffens")
-    p.add_argument("--periods", type=_int_range("periods", 1), default=None,
-                   help="periods of the run (default 100 at Fig 2, 5 at Fig 10g)")
-    p.add_argument("--drive", default=None,
-                   help="yoke (default) or prescribed (the exact drive, --knife damper only)")
-    p.add_argument("--steps-per-period", type=_int_range("steps-per-period", 16), default=None,
-                   help="steps per period of every point (default: the knife's recommended "
-                        "steps, more where the platform turns fast)")
+    p.add_argument(
+        "--sweep",
+        required=True,
+        help="NAME:LO:HI:N, a log grid (damper: k; skate: friction, solref, "
+        "impratio, noslip; wheel: friction, solref); the fitted order is "
+        "against the stiffness (1/solref for solref, the value otherwise), "
+        "positive where the error falls as the knife stiffens",
+    )
+    p.add_argument(
+        "--periods",
+        type=_int_range("periods", 1),
+        default=None,
+        help="periods of the run (default 100 at Fig 2, 5 at Fig 10g)",
+    )
+    p.add_argument(
+        "--drive",
+        default=None,
+        help="yoke (default) or prescribed (the exact drive, --knife damper only)",
+    )
+    p.add_argument(
+        "--steps-per-period",
+        type=_int_range("steps-per-period", 16),
+        default=None,
+        help="steps per period of every point (default: the knife's recommended "
+        "steps, more where the platform turns fast)",
+    )
     p.add_argument("--out", default=None, help="result .json (resumable: parts beside it)")
     _executor_flags(p, "processes, one sweep point each")
     p.add_argument("--json", action="store_true")
@@ -761,28 +1108,49 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("lyapunov", help="Lyapunov spectrum of the stroboscopic map")
     add_param_flags(p)
     _state_flags(p)
-    p.add_argument("--transient", type=_int_range("transient", 0), default=1000,
-                   help="periods discarded first")
-    p.add_argument("--periods", type=_int_range("periods", 2), default=10000,
-                   help="periods averaged (>= 2)")
-    p.add_argument("--starts", type=_int_range("starts", 1, 100000), default=None,
-                   help="an ensemble of N orbits run together, with between-start errors")
-    p.add_argument("--start-spread", type=_positive("start-spread", MAX_START_SPREAD, "R"),
-                   default=0.1, help=f"largest offset R of the starts in p and in q, "
-                   f"0 < R <= {MAX_START_SPREAD:g} (default 0.1)")
-    p.add_argument("--start-from", choices=ENSEMBLE_ORIGINS, default="attractor",
-                   help="centre of the starts: attractor, the point reached after the "
-                   "transient (default), or given, --p0 --q0 themselves")
-    p.add_argument("--seed", type=_int_range("seed", 0), default=0,
-                   help="seed of the start offsets (default 0)")
+    p.add_argument(
+        "--transient", type=_int_range("transient", 0), default=1000, help="periods discarded first"
+    )
+    p.add_argument(
+        "--periods", type=_int_range("periods", 2), default=10000, help="periods averaged (>= 2)"
+    )
+    p.add_argument(
+        "--starts",
+        type=_int_range("starts", 1, 100000),
+        default=None,
+        help="an ensemble of N orbits run together, with between-start errors",
+    )
+    p.add_argument(
+        "--start-spread",
+        type=_positive("start-spread", MAX_START_SPREAD, "R"),
+        default=0.1,
+        help=f"largest offset R of the starts in p and in q, "
+        f"0 < R <= {MAX_START_SPREAD:g} (default 0.1)",
+    )
+    p.add_argument(
+        "--start-from",
+        choices=ENSEMBLE_ORIGINS,
+        default="attractor",
+        help="centre of the starts: attractor, the point reached after the "
+        "transient (default), or given, --p0 --q0 themselves",
+    )
+    p.add_argument(
+        "--seed",
+        type=_int_range("seed", 0),
+        default=0,
+        help="seed of the start offsets (default 0)",
+    )
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_lyapunov)
 
     p = sub.add_parser("monodromy", help="monodromy matrix over one period (eqs 24-25)")
     add_param_flags(p)
     _state_flags(p)
-    p.add_argument("--eq24", action="store_true",
-                   help="the homogeneous system of eq 24 (D = 0, no forcing) whatever D, s")
+    p.add_argument(
+        "--eq24",
+        action="store_true",
+        help="the homogeneous system of eq 24 (D = 0, no forcing) whatever D, s",
+    )
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_monodromy)
 
@@ -790,12 +1158,24 @@ def build_parser() -> argparse.ArgumentParser:
     add_param_flags(p)
     _state_flags(p)
     p.add_argument("--vary", type=_text("vary"), required=True, help="NAME:START:STOP:COUNT")
-    p.add_argument("--transient", type=_int_range("transient", 0), default=500,
-                   help="periods discarded at each value")
-    p.add_argument("--keep", type=_int_range("keep", 2), default=100,
-                   help="periods kept at each value (>= 2: the classification compares points)")
-    p.add_argument("--lyap-periods", type=_int_range("lyap-periods", 0), default=500,
-                   help="periods averaged for the exponents at each value (0: none)")
+    p.add_argument(
+        "--transient",
+        type=_int_range("transient", 0),
+        default=500,
+        help="periods discarded at each value",
+    )
+    p.add_argument(
+        "--keep",
+        type=_int_range("keep", 2),
+        default=100,
+        help="periods kept at each value (>= 2: the classification compares points)",
+    )
+    p.add_argument(
+        "--lyap-periods",
+        type=_int_range("lyap-periods", 0),
+        default=500,
+        help="periods averaged for the exponents at each value (0: none)",
+    )
     _executor_flags(p, "processes for the exponents")
     p.add_argument("--out", type=_text("out"), required=True)
     p.add_argument("--png", type=_text("png"))
@@ -805,34 +1185,70 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("chart", help="chart over two parameters (resumable, all cores)")
     add_param_flags(p)
     _state_flags(p)
-    p.add_argument("--kind", choices=CHART_KINDS, required=True,
-                   help="lyapunov (largest exponent), regime, instability (eq 24's "
-                   "multipliers) or basins (the attractor of each start). Regime codes "
-                   "(the .npz's regime, named in its regime_names): " + _REGIME_TEXT)
-    p.add_argument("--x", type=_text("x"), required=True,
-                   help="NAME:START:STOP:COUNT (horizontal axis; NAME a parameter, or p0/q0 "
-                   "for initial conditions)")
-    p.add_argument("--y", type=_text("y"), required=True,
-                   help="NAME:START:STOP:COUNT (vertical axis)")
-    p.add_argument("--transient", type=_int_range("transient", 0), default=1000,
-                   help="periods discarded at each point")
-    p.add_argument("--periods", type=_int_range("periods", 2), default=1000,
-                   help="periods averaged at each point (>= 2)")
+    p.add_argument(
+        "--kind",
+        choices=CHART_KINDS,
+        required=True,
+        help="lyapunov (largest exponent), regime, instability (eq 24's "
+        "multipliers) or basins (the attractor of each start). Regime codes "
+        "(the .npz's regime, named in its regime_names): " + _REGIME_TEXT,
+    )
+    p.add_argument(
+        "--x",
+        type=_text("x"),
+        required=True,
+        help="NAME:START:STOP:COUNT (horizontal axis; NAME a parameter, or p0/q0 "
+        "for initial conditions)",
+    )
+    p.add_argument(
+        "--y", type=_text("y"), required=True, help="NAME:START:STOP:COUNT (vertical axis)"
+    )
+    p.add_argument(
+        "--transient",
+        type=_int_range("transient", 0),
+        default=1000,
+        help="periods discarded at each point",
+    )
+    p.add_argument(
+        "--periods",
+        type=_int_range("periods", 2),
+        default=1000,
+        help="periods averaged at each point (>= 2)",
+    )
     _executor_flags(p)
-    p.add_argument("--engine", choices=("reduced", "mujoco"), default="reduced",
-                   help="reduced: eqs 12/24 (default); mujoco: every point from full-body "
-                   "MuJoCo runs (lyapunov, regime)")
-    p.add_argument("--knife", type=_text("knife"), default="ideal",
-                   help="knife edge of the full-body model (--engine mujoco): ideal, damper, "
-                   "skate, wheel")
-    p.add_argument("--knife-k", type=_number("knife-k"), default=None,
-                   help="a physical knife's damping k (damper) or friction (skate, wheel); "
-                   "default the recommended one")
-    p.add_argument("--steps-per-period", type=_int_range("steps-per-period", 16), default=None,
-                   help="MuJoCo steps per period (--engine mujoco; default 800 with the ideal "
-                   "knife, 1600 with a physical one)")
-    p.add_argument("--threads", type=_int_range("threads", 1, 256), default=1,
-                   help="mujoco.rollout threads inside each full-body chunk (default 1)")
+    p.add_argument(
+        "--engine",
+        choices=("reduced", "mujoco"),
+        default="reduced",
+        help="reduced: eqs 12/24 (default); mujoco: every point from full-body "
+        "MuJoCo runs (lyapunov, regime)",
+    )
+    p.add_argument(
+        "--knife",
+        type=_text("knife"),
+        default="ideal",
+        help="knife edge of the full-body model (--engine mujoco): ideal, damper, skate, wheel",
+    )
+    p.add_argument(
+        "--knife-k",
+        type=_number("knife-k"),
+        default=None,
+        help="a physical knife's damping k (damper) or friction (skate, wheel); "
+        "default the recommended one",
+    )
+    p.add_argument(
+        "--steps-per-period",
+        type=_int_range("steps-per-period", 16),
+        default=None,
+        help="MuJoCo steps per period (--engine mujoco; default 800 with the ideal "
+        "knife, 1600 with a physical one)",
+    )
+    p.add_argument(
+        "--threads",
+        type=_int_range("threads", 1, 256),
+        default=1,
+        help="mujoco.rollout threads inside each full-body chunk (default 1)",
+    )
     p.add_argument("--out", type=_text("out"), required=True)
     p.add_argument("--png", type=_text("png"))
     p.add_argument("--json", action="store_true")
@@ -847,31 +1263,53 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("render", help="offscreen MP4 video of the full-body run")
     add_param_flags(p)
     _state_flags(p)
-    p.add_argument("--periods", type=_positive("periods"), required=True,
-                   help=f"length in periods, any number > 0 (fractions of a period too; at "
-                   f"most {MAX_FRAMES} frames)")
+    p.add_argument(
+        "--periods",
+        type=_positive("periods"),
+        required=True,
+        help=f"length in periods, any number > 0 (fractions of a period too; at "
+        f"most {MAX_FRAMES} frames)",
+    )
     p.add_argument("--out", type=_text("out"), required=True, help="output .mp4")
-    p.add_argument("--fps", type=_int_range("fps", 1, 240), default=30,
-                   help="frames per second of video (1..240)")
-    p.add_argument("--frames-per-period", type=_int_range("frames-per-period", 1, 1000),
-                   default=30, help="frames per period of the drive (video speed = "
-                   "fps/frames-per-period periods per second)")
-    p.add_argument("--width", type=_int_range("width", 16, 3840), default=640,
-                   help="pixels, even, 16..3840")
-    p.add_argument("--height", type=_int_range("height", 16, 3840), default=480,
-                   help="pixels, even, 16..3840")
-    p.add_argument("--camera", choices=_render.CAMERAS, default="track",
-                   help="track follows the platform, top looks down on the whole path, "
-                   "fixed is the scene's camera")
+    p.add_argument(
+        "--fps",
+        type=_int_range("fps", 1, 240),
+        default=30,
+        help="frames per second of video (1..240)",
+    )
+    p.add_argument(
+        "--frames-per-period",
+        type=_int_range("frames-per-period", 1, 1000),
+        default=30,
+        help="frames per period of the drive (video speed = "
+        "fps/frames-per-period periods per second)",
+    )
+    p.add_argument(
+        "--width", type=_int_range("width", 16, 3840), default=640, help="pixels, even, 16..3840"
+    )
+    p.add_argument(
+        "--height", type=_int_range("height", 16, 3840), default=480, help="pixels, even, 16..3840"
+    )
+    p.add_argument(
+        "--camera",
+        choices=_render.CAMERAS,
+        default="track",
+        help="track follows the platform, top looks down on the whole path, "
+        "fixed is the scene's camera",
+    )
     p.add_argument("--trail", action="store_true", help="draw the path of R on the floor")
-    p.add_argument("--knife", default="ideal",
-                   help="ideal, or a physical knife (damper, skate, wheel: contacts drawn)")
+    p.add_argument(
+        "--knife",
+        default="ideal",
+        help="ideal, or a physical knife (damper, skate, wheel: contacts drawn)",
+    )
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_render)
 
     p = sub.add_parser("figures", help="the paper's figures 2-13 and the reproduction report")
-    p.add_argument("--only", nargs="+", type=_text("only"), metavar="figNN",
-                   help="only these figures")
+    p.add_argument(
+        "--only", nargs="+", type=_text("only"), metavar="figNN", help="only these figures"
+    )
     p.add_argument("--quick", action="store_true", help="coarse grids and short runs")
     _executor_flags(p)
     p.add_argument("--out-dir", type=_text("out-dir"), required=True)
@@ -890,12 +1328,19 @@ def build_parser() -> argparse.ArgumentParser:
 #: Flags a sub-command uses only in one mode: (command, is the mode off?, the flags' dests,
 #: what turns the mode on).  Given explicitly outside their mode they are refused.
 _MODE_FLAGS = (
-    ("lyapunov", lambda a: a.starts is None, ("start_spread", "start_from", "seed"),
-     "--starts N (an ensemble of orbits)"),
-    ("validate", lambda a: not a.statistics, ("transient", "workers", "scheduler", "out"),
-     "--statistics"),
-    ("chart", lambda a: a.engine == "reduced", ("steps_per_period", "threads"),
-     "--engine mujoco"),
+    (
+        "lyapunov",
+        lambda a: a.starts is None,
+        ("start_spread", "start_from", "seed"),
+        "--starts N (an ensemble of orbits)",
+    ),
+    (
+        "validate",
+        lambda a: not a.statistics,
+        ("transient", "workers", "scheduler", "out"),
+        "--statistics",
+    ),
+    ("chart", lambda a: a.engine == "reduced", ("steps_per_period", "threads"), "--engine mujoco"),
     ("simulate", lambda a: a.engine == "reduced", ("steps_per_period",), "--engine mujoco"),
 )
 
@@ -927,8 +1372,10 @@ def _refuse_unused(args, argv) -> None:
         bad = [given[d] for d in dests if d in given]
         if bad:
             one = len(bad) == 1
-            raise UsageError(f"sleigh-mj {cmd}: {', '.join(bad)} {'is' if one else 'are'} "
-                             f"used only with {needs}; drop {'it' if one else 'them'}")
+            raise UsageError(
+                f"sleigh-mj {cmd}: {', '.join(bad)} {'is' if one else 'are'} "
+                f"used only with {needs}; drop {'it' if one else 'them'}"
+            )
 
 
 def _on_sigterm(signum, frame):
@@ -959,8 +1406,15 @@ def _main(parser, argv) -> int:
         args = parser.parse_args(argv)
         args.command_line = _io.command_line(["sleigh-mj"] + argv)
         _refuse_unused(args, argv)
-        if args.func in (cmd_simulate, cmd_validate, cmd_realize, cmd_chart, cmd_render,
-                         cmd_figures, cmd_bench):  # MuJoCo refuses a bad MUJOCO_GL at import
+        if args.func in (
+            cmd_simulate,
+            cmd_validate,
+            cmd_realize,
+            cmd_chart,
+            cmd_render,
+            cmd_figures,
+            cmd_bench,
+        ):  # MuJoCo refuses a bad MUJOCO_GL at import
             _render.check_backend(rendering=args.func is cmd_render)
         if getattr(args, "func", None) is cmd_validate and args.periods is None:
             args.periods = 2000 if args.statistics else 100
@@ -987,8 +1441,7 @@ def _main(parser, argv) -> int:
 def _flag_table() -> dict:
     """``{command: set of its option strings}`` (built once)."""
     if not _OPTIONS:
-        sub = next(a for a in build_parser()._actions
-                   if isinstance(a, argparse._SubParsersAction))
+        sub = next(a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction))
         for cmd, p in sub.choices.items():
             _OPTIONS[cmd] = {o for a in p._actions for o in a.option_strings}
     return _OPTIONS
@@ -1043,14 +1496,32 @@ EXIT_STATUS = (
     (SimulationError, 1, _failed),  # an escaping orbit, MuJoCo instability, ConstraintLost
     (RenderError, 1, _failed),
     (ModelError, 1, _failed),  # a model the code cannot run as configured
-    (_io.Terminated, 143, lambda e, name, cmd: f"{name}: terminated (SIGTERM); temporary "
-     "files removed, finished work is kept, rerun to resume"),
-    (BrokenProcessPool, 1, lambda e, name, cmd: f"{name}: error: a worker process died; "
-     "finished chunks are kept, rerun the same command to resume"),
-    (KeyboardInterrupt, 130, lambda e, name, cmd: f"{name}: interrupted; finished work is "
-     "kept, rerun to resume"),
-    (MemoryError, 1, lambda e, name, cmd: f"{name}: error: out of memory; lower --periods "
-     "or the grid's counts"),
+    (
+        _io.Terminated,
+        143,
+        lambda e, name, cmd: (
+            f"{name}: terminated (SIGTERM); temporary "
+            "files removed, finished work is kept, rerun to resume"
+        ),
+    ),
+    (
+        BrokenProcessPool,
+        1,
+        lambda e, name, cmd: (
+            f"{name}: error: a worker process died; "
+            "finished chunks are kept, rerun the same command to resume"
+        ),
+    ),
+    (
+        KeyboardInterrupt,
+        130,
+        lambda e, name, cmd: f"{name}: interrupted; finished work is kept, rerun to resume",
+    ),
+    (
+        MemoryError,
+        1,
+        lambda e, name, cmd: f"{name}: error: out of memory; lower --periods or the grid's counts",
+    ),
     (BrokenPipeError, 0, lambda e, name, cmd: None),  # stdout closed early: not a failure
     (OSError, 1, _cannot_write),  # errors.WriteError and the OSError of a failed write
 )

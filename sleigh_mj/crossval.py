@@ -20,13 +20,29 @@ from .fullbody import SleighModel, SleighSim, check_params
 from .params import SleighParams
 from .simulation import H_RHO_MAX, HW_MAX, auto_steps, check_fullbody_run, sample
 
-__all__ = ["simulate_fullbody", "validate", "auto_steps", "check_fullbody_run", "default_steps",
-           "HW_MAX", "H_RHO_MAX"]
+__all__ = [
+    "simulate_fullbody",
+    "validate",
+    "auto_steps",
+    "check_fullbody_run",
+    "default_steps",
+    "HW_MAX",
+    "H_RHO_MAX",
+]
 
-def simulate_fullbody(params: SleighParams, *, p0: float = 0.0, q0: float = 0.0,
-                      periods: int = 1, tau0: float = 0.0, samples: int = 16,
-                      steps_per_period: int | None = None, quiet: bool = True,
-                      model: SleighModel | None = None) -> dict:
+
+def simulate_fullbody(
+    params: SleighParams,
+    *,
+    p0: float = 0.0,
+    q0: float = 0.0,
+    periods: int = 1,
+    tau0: float = 0.0,
+    samples: int = 16,
+    steps_per_period: int | None = None,
+    quiet: bool = True,
+    model: SleighModel | None = None,
+) -> dict:
     """Run the MuJoCo full body with the ideal knife and sample it like
     :func:`reduced.trajectory` (:func:`.simulation.sample`).
 
@@ -59,36 +75,73 @@ def simulate_fullbody(params: SleighParams, *, p0: float = 0.0, q0: float = 0.0,
     if model is not None:
         steps_per_period = model.steps_per_period
     elif steps_per_period is None:
-        steps_per_period = auto_steps(params, p0, q0, periods, tau0=tau0,
-                                      multiple=math.lcm(80, int(samples)))
+        steps_per_period = auto_steps(
+            params, p0, q0, periods, tau0=tau0, multiple=math.lcm(80, int(samples))
+        )
     if samples < 2 or samples % 2 or steps_per_period % samples:
-        raise ArgumentError(("samples", "steps_per_period"), f"{{arg0}} must be even and divide "
-                            f"the {steps_per_period} MuJoCo steps of a period "
-                            f"({reduced.sample_counts(steps_per_period)}), got {samples}")
+        raise ArgumentError(
+            ("samples", "steps_per_period"),
+            f"{{arg0}} must be even and divide "
+            f"the {steps_per_period} MuJoCo steps of a period "
+            f"({reduced.sample_counts(steps_per_period)}), got {samples}",
+        )
     check_fullbody_run(periods, samples, steps_per_period)
-    sim = SleighSim(model or SleighModel(params, steps_per_period=steps_per_period), p0=p0,
-                    q0=q0, tau0=tau0)
+    sim = SleighSim(
+        model or SleighModel(params, steps_per_period=steps_per_period), p0=p0, q0=q0, tau0=tau0
+    )
     full = sample(sim, periods=periods, samples=samples, quiet=quiet, desc="mujoco")
-    cols = {k: full[k] for k in ("tau", "p", "q", "x", "y", "phi", "F", "drive_force",
-                                 "eta_error", "poincare_p", "poincare_q")}
+    cols = {
+        k: full[k]
+        for k in (
+            "tau",
+            "p",
+            "q",
+            "x",
+            "y",
+            "phi",
+            "F",
+            "drive_force",
+            "eta_error",
+            "poincare_p",
+            "poincare_q",
+        )
+    }
     cols["lateral_speed"] = full["slip"]
     cols["steps_per_period"] = np.array(sim.steps_per_period)
     return cols
-
-
 
 
 #: Steps per period of a run when none are given (:func:`knives.default_steps`).
 default_steps = knives.default_steps
 
 
-def validate(params: SleighParams, *, p0: float = 0.0, q0: float = 0.0, periods: int = 100,
-             samples: int = 16, steps_per_period: int | None = None,
-             quiet: bool = True, knife: str = "ideal", knife_k: float | None = None,
-             drive: str | None = None, **settings) -> dict:
+def validate(
+    params: SleighParams,
+    *,
+    p0: float = 0.0,
+    q0: float = 0.0,
+    periods: int = 100,
+    samples: int = 16,
+    steps_per_period: int | None = None,
+    quiet: bool = True,
+    knife: str = "ideal",
+    knife_k: float | None = None,
+    drive: str | None = None,
+    **settings,
+) -> dict:
     """Run the full body and the reduced model from the same state and compare them: the
     realization's run (:func:`knives.make_sim`, ``knife`` and ``drive``) through
     :func:`knives.validate`, whose keys it returns."""
-    return knives.validate(params, knife, p0=p0, q0=q0, periods=periods, samples=samples,
-                           steps_per_period=steps_per_period, quiet=quiet, knife_k=knife_k,
-                           drive=drive, **settings)
+    return knives.validate(
+        params,
+        knife,
+        p0=p0,
+        q0=q0,
+        periods=periods,
+        samples=samples,
+        steps_per_period=steps_per_period,
+        quiet=quiet,
+        knife_k=knife_k,
+        drive=drive,
+        **settings,
+    )

@@ -49,10 +49,13 @@ Dq, Jq = sp.symbols("D J", real=True)
 
 def kinetic_energy(u1_=u1, u2_=u2, om_=om):
     """Eq 1."""
-    return (sp.Rational(1, 2) * m0 * u1_**2 + sp.Rational(1, 2) * m0 * (u2_ + a * om_)**2
-            + sp.Rational(1, 2) * J0 * om_**2
-            + sp.Rational(1, 2) * mp * (u1_ + xi.diff(t) - eta * om_)**2
-            + sp.Rational(1, 2) * mp * (u2_ + eta.diff(t) + xi * om_)**2)
+    return (
+        sp.Rational(1, 2) * m0 * u1_**2
+        + sp.Rational(1, 2) * m0 * (u2_ + a * om_) ** 2
+        + sp.Rational(1, 2) * J0 * om_**2
+        + sp.Rational(1, 2) * mp * (u1_ + xi.diff(t) - eta * om_) ** 2
+        + sp.Rational(1, 2) * mp * (u2_ + eta.diff(t) + xi * om_) ** 2
+    )
 
 
 def rayleigh():
@@ -79,8 +82,11 @@ def derive(*, literal_nu: bool = False) -> dict:
     # second of eq 3 gives lambda: d/dt(dT/du2) + omega*dT/du1 + dR/du2, along u2 = 0
     Tt = kinetic_energy(U1, 0, Om_t)
     dTdu2 = sp.expand(T.diff(u2).subs(at0).subs({u1: U1, om: Om_t}))
-    lam_expr = sp.expand(dTdu2.diff(t) + (Om_t * T.diff(u1)).subs(at0).subs({u1: U1, om: Om_t})
-                         + R.diff(u2).subs(at0))
+    lam_expr = sp.expand(
+        dTdu2.diff(t)
+        + (Om_t * T.diff(u1)).subs(at0).subs({u1: U1, om: Om_t})
+        + R.diff(u2).subs(at0)
+    )
     del Tt
     # substitution xi = s, eta = eps sin(Omega t); m0 = (1-mu) m, mp = mu m, J0 = I0 m
     drive = {xi: s, eta: eps * sp.sin(Om * t)}
@@ -100,8 +106,9 @@ def derive(*, literal_nu: bool = False) -> dict:
     qdot = norm(Mdot, m * Om**2)
     # lambda: du1/dt -> Omega^2 du/dtau, domega/dt -> Omega^2 dw/dtau
     lam_n = lam_expr.subs(drive).doit().subs(masses)
-    lam_n = lam_n.subs({sp.Derivative(U1, t): Om**2 * sp.Symbol("udot"),
-                        sp.Derivative(Om_t, t): Om**2 * wdot})
+    lam_n = lam_n.subs(
+        {sp.Derivative(U1, t): Om**2 * sp.Symbol("udot"), sp.Derivative(Om_t, t): Om**2 * wdot}
+    )
     lam_n = lam_n.subs({U1: Om * u, Om_t: Om * w}).subs(t, tau / Om)
     F = sp.expand(lam_n / (m * Om**2))
     trig = {sp.sin(tau): Sn, sp.cos(tau): Cs}
@@ -110,12 +117,26 @@ def derive(*, literal_nu: bool = False) -> dict:
     sol = sp.solve([sp.Eq(p_expr, p), sp.Eq(q_expr, q)], [u, w], dict=True)[0]
     # eq 12: z = q + p mu eps sin(tau); dz/dtau = dq/dtau + d(p mu eps S)/dtau
     zdot = qdot + pdot * mu * eps * Sn + p * mu * eps * Cs
-    return {"T": T, "R": R, "P": P, "M": M, "Pdot": Pdot, "Mdot": Mdot, "lambda": lam_expr,
-            "p": p_expr, "q": q_expr, "pdot": pdot, "qdot": qdot, "F": F, "uw": sol,
-            "zdot": zdot}
+    return {
+        "T": T,
+        "R": R,
+        "P": P,
+        "M": M,
+        "Pdot": Pdot,
+        "Mdot": Mdot,
+        "lambda": lam_expr,
+        "p": p_expr,
+        "q": q_expr,
+        "pdot": pdot,
+        "qdot": qdot,
+        "F": F,
+        "uw": sol,
+        "zdot": zdot,
+    }
 
 
 # --- the paper's printed equations --------------------------------------------------
+
 
 def printed(D=D, J=J) -> dict:
     """The paper's equations as printed (eqs 4, 5, 7, 8, 10a, 12, 15-18), with ``D``, ``J``
@@ -125,7 +146,8 @@ def printed(D=D, J=J) -> dict:
     muu = mp / mm
     return {
         "eq4_P": m0 * u1 + mp * (u1 + xid - eta * om),
-        "eq4_M": (m0 * a**2 + J0 + mp * (xi**2 + eta**2)) * om - mp * u1 * eta
+        "eq4_M": (m0 * a**2 + J0 + mp * (xi**2 + eta**2)) * om
+        - mp * u1 * eta
         + mp * (xi * etad - xid * eta),
         "eq5_Pdot": mm * (a * om + muu * (etad + (xi - a) * om)) * om - c1 * u1,
         "eq5_Mdot": -mm * (a * om + muu * (etad + (xi - a) * om)) * u1 - c3 * om,
@@ -137,18 +159,37 @@ def printed(D=D, J=J) -> dict:
         "eq12_pdot": (D * w + mu * eps * Cs) * w - nu1 * u,
         "eq12_zdot": -(D * p + nu3) * w - nu1 * u * mu * eps * Sn,
         "eq12_w": (z - mu * s * eps * Cs) / (J + mu * (1 - mu) * eps**2 * Sn**2),
-        "eq15_z": mu * eps * ((D * p + nu3)**2 * s + nu1 * p * J**2) / (J**2 + (D * p + nu3)**2) * Cs
-        + mu * eps * J * (D * p + nu3) * (s - nu1 * p) / (J**2 + (D * p + nu3)**2) * Sn,
-        "eq17_w2": sp.Rational(1, 2) * mu**2 * eps**2 * (s - nu1 * p)**2 / (J**2 + (D * p + nu3)**2),
-        "eq17_u": p + sp.Rational(1, 2) * mu**2 * eps**2 * (D * p + nu3) * (s - nu1 * p)
-        / (J**2 + (D * p + nu3)**2),
-        "eq17_wcos": sp.Rational(1, 2) * mu * eps * J * (nu1 * p - s) / (J**2 + (D * p + nu3)**2),
-        "eq18_pdot": -nu1 * p + sp.Rational(1, 2) * mu**2 * eps**2 * (s - nu1 * p)
-        * (D * s - J - (2 * D * p + nu3) * nu1) / (J**2 + (D * p + nu3)**2),
+        "eq15_z": mu
+        * eps
+        * ((D * p + nu3) ** 2 * s + nu1 * p * J**2)
+        / (J**2 + (D * p + nu3) ** 2)
+        * Cs
+        + mu * eps * J * (D * p + nu3) * (s - nu1 * p) / (J**2 + (D * p + nu3) ** 2) * Sn,
+        "eq17_w2": sp.Rational(1, 2)
+        * mu**2
+        * eps**2
+        * (s - nu1 * p) ** 2
+        / (J**2 + (D * p + nu3) ** 2),
+        "eq17_u": p
+        + sp.Rational(1, 2)
+        * mu**2
+        * eps**2
+        * (D * p + nu3)
+        * (s - nu1 * p)
+        / (J**2 + (D * p + nu3) ** 2),
+        "eq17_wcos": sp.Rational(1, 2) * mu * eps * J * (nu1 * p - s) / (J**2 + (D * p + nu3) ** 2),
+        "eq18_pdot": -nu1 * p
+        + sp.Rational(1, 2)
+        * mu**2
+        * eps**2
+        * (s - nu1 * p)
+        * (D * s - J - (2 * D * p + nu3) * nu1)
+        / (J**2 + (D * p + nu3) ** 2),
     }
 
 
 # --- comparisons ---------------------------------------------------------------------
+
 
 def _rational_point(rng, names):
     """Random rationals for ``names``; S, C on the unit circle; mu in (0, 1)."""
@@ -203,8 +244,9 @@ def _averaging(deriv, pr):
     u14 = p + mu * eps * Sn * w14
     zdot14 = -(D * p + nu3) * w14 - nu1 * u14 * mu * eps * Sn
     # eq 14 as printed: the explicit eps**2 term (nu1*mu**2*eps**2*S**2*w) dropped
-    zdot14_lin = sp.Add(*[tm for tm in sp.Add.make_args(sp.expand(zdot14))
-                          if sp.degree(tm, eps) < 2])
+    zdot14_lin = sp.Add(
+        *[tm for tm in sp.Add.make_args(sp.expand(zdot14)) if sp.degree(tm, eps) < 2]
+    )
     printed14 = (D * p + nu3) / J * (-z + mu * s * eps * Cs) - nu1 * p * mu * eps * Sn
     ok14 = _zero_at_points(zdot14_lin - printed14)
     if not ok14:
@@ -215,7 +257,7 @@ def _averaging(deriv, pr):
     res = sp.expand(zt.diff(tau) - printed14.subs({Cs: sp.cos(tau), Sn: sp.sin(tau), z: zt}))
     eqs = [res.coeff(sp.cos(tau)), res.coeff(sp.sin(tau))]
     solAB = sp.solve(eqs, [A, B], dict=True)[0]
-    z15 = (solAB[A] * Cs + solAB[B] * Sn)
+    z15 = solAB[A] * Cs + solAB[B] * Sn
     ok15 = _zero_at_points(z15 - pr["eq15_z"])
     if not ok15:
         notes.append(f"eq 15: derived z = {sp.simplify(z15)}")
@@ -233,8 +275,10 @@ def _averaging(deriv, pr):
     w2 = avg(w16**2)
     wcos = avg(w16 * Cs)
     ubar = p + mu * eps * avg(w16 * Sn)
-    ok17 = all(_zero_at_points(x - y) for x, y in ((w2, pr["eq17_w2"]), (wcos, pr["eq17_wcos"]),
-                                                  (ubar, pr["eq17_u"])))
+    ok17 = all(
+        _zero_at_points(x - y)
+        for x, y in ((w2, pr["eq17_w2"]), (wcos, pr["eq17_wcos"]), (ubar, pr["eq17_u"]))
+    )
     if not ok17:
         notes.append("eq 17 averages differ from the printed ones")
     pdot18 = D * w2 + mu * eps * wcos - nu1 * ubar  # eq 13
@@ -259,9 +303,15 @@ def _numeric(deriv, rng_seed=3, n=20) -> tuple[bool, list]:
     fp, fq, fz = (sp.lambdify(args, e, "math") for e in (pd, qd, zd))
     worst = 0.0
     for _ in range(n):
-        prm = SleighParams(mu=rng.uniform(0.05, 0.95), I0=rng.uniform(0.05, 2),
-                           a=rng.uniform(-1, 1), s=rng.uniform(-1, 3), eps=rng.uniform(0, 1.2),
-                           nu1=rng.uniform(0, 0.5), nu3=rng.uniform(0, 0.5))
+        prm = SleighParams(
+            mu=rng.uniform(0.05, 0.95),
+            I0=rng.uniform(0.05, 2),
+            a=rng.uniform(-1, 1),
+            s=rng.uniform(-1, 3),
+            eps=rng.uniform(0, 1.2),
+            nu1=rng.uniform(0, 0.5),
+            nu3=rng.uniform(0, 0.5),
+        )
         th, pv, qv = rng.uniform(-4, 4), rng.uniform(-3, 3), rng.uniform(-3, 3)
         vals = prm.as_tuple() + (pv, qv, np.sin(th), np.cos(th))
         num = reduced.rhs_pq(th, [pv, qv], prm)
@@ -290,12 +340,17 @@ def check() -> dict:
     pr = printed()
     notes = []
     ok4 = _functions_zero(d["P"] - pr["eq4_P"]) and _functions_zero(d["M"] - pr["eq4_M"])
-    ok5 = _functions_zero(d["Pdot"] - pr["eq5_Pdot"]) and _functions_zero(d["Mdot"] - pr["eq5_Mdot"])
+    ok5 = _functions_zero(d["Pdot"] - pr["eq5_Pdot"]) and _functions_zero(
+        d["Mdot"] - pr["eq5_Mdot"]
+    )
     # eq 6 is eq 4 divided by m: P/m and M/m in terms of (u1, omega)
     mm = m0 + mp
     lhs1 = u1 + mp / mm * (xi.diff(t) - eta * om) - d["P"] / mm
-    lhs2 = ((m0 / mm) * a**2 + J0 / mm + mp / mm * (xi**2 + eta**2)) * om - mp / mm * eta * u1 \
+    lhs2 = (
+        ((m0 / mm) * a**2 + J0 / mm + mp / mm * (xi**2 + eta**2)) * om
+        - mp / mm * eta * u1
         - (d["M"] / mm - mp / mm * (xi * eta.diff(t) - xi.diff(t) * eta))
+    )
     ok6 = _functions_zero(lhs1) and _functions_zero(lhs2)
     if not ok4:
         notes.append(f"eq 4: derived P = {d['P']}, M = {d['M']}")
@@ -304,9 +359,14 @@ def check() -> dict:
     if not ok6:
         notes.append("eq 6 does not follow from eq 4")
     # eqs 7-8
-    ok7 = _zero_at_points(d["pdot"] - pr["eq7_pdot"]) and _zero_at_points(d["qdot"] - pr["eq7_qdot"])
-    ok8 = _zero_at_points(d["p"] - p + pr["eq8_1"] * 0 - (d["p"] - p)) and \
-        _zero_at_points((d["p"] - p) - pr["eq8_1"]) and _zero_at_points((d["q"] - q) - pr["eq8_2"])
+    ok7 = _zero_at_points(d["pdot"] - pr["eq7_pdot"]) and _zero_at_points(
+        d["qdot"] - pr["eq7_qdot"]
+    )
+    ok8 = (
+        _zero_at_points(d["p"] - p + pr["eq8_1"] * 0 - (d["p"] - p))
+        and _zero_at_points((d["p"] - p) - pr["eq8_1"])
+        and _zero_at_points((d["q"] - q) - pr["eq8_2"])
+    )
     if not ok7:
         notes.append(f"eq 7: derived dp = {d['pdot']}, dq = {d['qdot']}")
     if not ok8:
@@ -320,10 +380,12 @@ def check() -> dict:
     u_der = sol[u].subs(zsub)
     ok12 = _zero_at_points(w_der - pr["eq12_w"])
     ok12 &= _zero_at_points(u_der - (p + pr["eq12_w"] * mu * eps * Sn))
-    ok12 &= _zero_at_points(d["zdot"].subs(sol).subs(zsub)
-                            - pr["eq12_zdot"].subs({w: w_der, u: u_der}))
-    ok12 &= _zero_at_points(d["pdot"].subs(sol).subs(zsub)
-                            - pr["eq12_pdot"].subs({w: w_der, u: u_der}))
+    ok12 &= _zero_at_points(
+        d["zdot"].subs(sol).subs(zsub) - pr["eq12_zdot"].subs({w: w_der, u: u_der})
+    )
+    ok12 &= _zero_at_points(
+        d["pdot"].subs(sol).subs(zsub) - pr["eq12_pdot"].subs({w: w_der, u: u_der})
+    )
     if not ok12:
         notes.append("eq 12 does not follow from eqs 7-8 with q = z - p*mu*eps*sin(tau)")
     # eq 10a (the u-derivative drops out at u2 = 0 only if its coefficient vanishes)
@@ -337,13 +399,20 @@ def check() -> dict:
     lit = derive(literal_nu=True)
     if not _zero_at_points((lit["pdot"] - pr["eq7_pdot"]).subs(Om, sp.Rational(3, 2))):
         if _zero_at_points((lit["pdot"] - pr["eq7_pdot"]).subs(Om, 1)):
-            notes.append("eq 7 holds with the paper's nu1 = c1/m, nu3 = c3/m only when "
-                         "Omega = 1; for general Omega the friction terms need nu1 = c1/(m*Omega), "
-                         "nu3 = c3/(m*Omega) (derived dp/dtau friction term: "
-                         f"{sp.expand(lit['pdot']).coeff(nu1)}*nu1)")
-    return {"eq5_momenta": bool(ok4 and ok5 and ok6), "eq7_8_reduced": bool(ok7 and ok8 and okn),
-            "eq12_z_form": bool(ok12 and okn), "eq10a_reaction_force": bool(okF),
-            "eq18_averaged": bool(okav), "notes": notes}
+            notes.append(
+                "eq 7 holds with the paper's nu1 = c1/m, nu3 = c3/m only when "
+                "Omega = 1; for general Omega the friction terms need nu1 = c1/(m*Omega), "
+                "nu3 = c3/(m*Omega) (derived dp/dtau friction term: "
+                f"{sp.expand(lit['pdot']).coeff(nu1)}*nu1)"
+            )
+    return {
+        "eq5_momenta": bool(ok4 and ok5 and ok6),
+        "eq7_8_reduced": bool(ok7 and ok8 and okn),
+        "eq12_z_form": bool(ok12 and okn),
+        "eq10a_reaction_force": bool(okF),
+        "eq18_averaged": bool(okav),
+        "notes": notes,
+    }
 
 
 def latex() -> str:
@@ -362,10 +431,13 @@ def latex() -> str:
         ("8", r"w = " + sp.latex(sp.factor(sol[w]))),
         ("8", r"u = " + sp.latex(sp.factor(sol[u]))),
         ("10a", r"F = " + sp.latex(sp.collect(d["F"], [wdot]))),
-        ("12", r"\dot z = " + sp.latex(sp.collect(sp.expand(
-            d["zdot"].subs(u, p + w * mu * eps * Sn)), [w, nu1]))
-         + r",\quad u = p + w\mu\varepsilon S,\quad w = " + sp.latex(sp.factor(
-             sol[w].subs({q: z - p * mu * eps * Sn})))),
+        (
+            "12",
+            r"\dot z = "
+            + sp.latex(sp.collect(sp.expand(d["zdot"].subs(u, p + w * mu * eps * Sn)), [w, nu1]))
+            + r",\quad u = p + w\mu\varepsilon S,\quad w = "
+            + sp.latex(sp.factor(sol[w].subs({q: z - p * mu * eps * Sn}))),
+        ),
         ("18", r"\dot p = " + sp.latex(sp.factor(pdot18))),
     ]
     return "\n".join(f"% eq {n}\n{r}" for n, r in rows)

@@ -32,8 +32,14 @@ written ``{arg}`` (all of them, joined by ``/``) or ``{arg0}``, ``{arg1}``, ... 
 
 from __future__ import annotations
 
-__all__ = ["ArgumentError", "SimulationError", "DivergenceError", "ModelError", "RenderError",
-           "WriteError"]
+__all__ = [
+    "ArgumentError",
+    "SimulationError",
+    "DivergenceError",
+    "ModelError",
+    "RenderError",
+    "WriteError",
+]
 
 
 class ArgumentError(ValueError):
@@ -73,8 +79,9 @@ class ArgumentError(ValueError):
         if not names or not all(isinstance(n, str) and n for n in names):
             raise TypeError(f"ArgumentError needs one or more argument names, got {arg!r}")
         if "{arg" not in template:
-            raise TypeError(f"an ArgumentError's text names its argument ({{arg}}), "
-                            f"got {template!r}")
+            raise TypeError(
+                f"an ArgumentError's text names its argument ({{arg}}), got {template!r}"
+            )
         self.arg = names[0]
         self.names = names
         self.template = template

@@ -69,8 +69,14 @@ class _Rollout:
         control = np.array([s.data.ctrl for s in sims])[:, None, :]
         warm = np.zeros((len(sims), sims[0].model.nv))
         with mujoco_warnings():  # a warned run is a category: MuJoCo's text not printed
-            out, _ = self.pool.rollout([s.model for s in sims], self.datas, start, nstep=steps,
-                                       control=control, initial_warmstart=warm)
+            out, _ = self.pool.rollout(
+                [s.model for s in sims],
+                self.datas,
+                start,
+                nstep=steps,
+                control=control,
+                initial_warmstart=warm,
+            )
         final = out[:, -1]
         # rollout freezes a run at a MuJoCo warning: its time falls short
         bad = ~np.isfinite(final).all(axis=1) | (final[:, 0] < t_end - 0.5 * h)
@@ -83,10 +89,21 @@ class _Rollout:
         self.pool.close()
 
 
-def pair_lyapunov(refs: list[Simulation], *, periods: int, transient: int = 0,  # noqa: C901
-                  warm: int = 0, batches: int = 1, extra: int = 0, d0: float = D0,
-                  stepper: str = "sequential", threads: int = 1, on_warning: str = "raise",
-                  escape=None, observe=None) -> dict:
+def pair_lyapunov(  # noqa: C901
+    refs: list[Simulation],
+    *,
+    periods: int,
+    transient: int = 0,
+    warm: int = 0,
+    batches: int = 1,
+    extra: int = 0,
+    d0: float = D0,
+    stepper: str = "sequential",
+    threads: int = 1,
+    on_warning: str = "raise",
+    escape=None,
+    observe=None,
+) -> dict:
     """The largest Lyapunov exponent of each reference run, from a renormalised pair.
 
     Every reference ``A = refs[i]`` runs ``transient + periods + extra`` periods from its
@@ -137,17 +154,22 @@ def pair_lyapunov(refs: list[Simulation], *, periods: int, transient: int = 0,  
         With ``on_warning="raise"`` and the sequential stepper, a run that warned.
     """
     if stepper not in STEPPERS:
-        raise ArgumentError("stepper", f"{{arg}} must be one of {', '.join(STEPPERS)}, "
-                            f"got {stepper!r}")
+        raise ArgumentError(
+            "stepper", f"{{arg}} must be one of {', '.join(STEPPERS)}, got {stepper!r}"
+        )
     if on_warning not in ("raise", "flag"):
         raise ArgumentError("on_warning", f"{{arg}} must be raise or flag, got {on_warning!r}")
     periods, transient, warm, batches = int(periods), int(transient), int(warm), int(batches)
     if batches < 1 or periods < batches or periods % batches:
-        raise ArgumentError(("periods", "batches"), f"{{arg0}} must be a positive multiple of "
-                            f"{{arg1}}={batches}, got {periods}")
+        raise ArgumentError(
+            ("periods", "batches"),
+            f"{{arg0}} must be a positive multiple of {{arg1}}={batches}, got {periods}",
+        )
     if not 0 <= warm <= transient:
-        raise ArgumentError(("warm", "transient"), f"{{arg0}} must satisfy 0 <= {{arg0}} <= "
-                            f"{{arg1}}={transient}, got {warm}")
+        raise ArgumentError(
+            ("warm", "transient"),
+            f"{{arg0}} must satisfy 0 <= {{arg0}} <= {{arg1}}={transient}, got {warm}",
+        )
     n = len(refs)
     A = list(refs)
     Bs = [a.twin() for a in A]
@@ -189,8 +211,10 @@ def pair_lyapunov(refs: list[Simulation], *, periods: int, transient: int = 0,  
                 d = math.hypot(pb - pa, qb - qa)
                 if not (math.isfinite(d) and d > 0):
                     if on_warning == "raise":
-                        raise MuJoCoWarning(f"the pair's separation is {d!r} at tau = "
-                                            f"{A[i].tau:.6g}: the run is unstable")
+                        raise MuJoCoWarning(
+                            f"the pair's separation is {d!r} at tau = "
+                            f"{A[i].tau:.6g}: the run is unstable"
+                        )
                     alive[i], warned[i] = False, True
                     continue
                 if k >= transient:
@@ -201,6 +225,10 @@ def pair_lyapunov(refs: list[Simulation], *, periods: int, transient: int = 0,  
     finally:
         if stepper == "rollout":
             step.close()
-    return {"logs": logs, "batch_logs": batch_logs,
-            "exponent": np.where(alive, logs / periods, np.nan),
-            "warned": warned, "escaped": escaped}
+    return {
+        "logs": logs,
+        "batch_logs": batch_logs,
+        "exponent": np.where(alive, logs / periods, np.nan),
+        "warned": warned,
+        "escaped": escaped,
+    }

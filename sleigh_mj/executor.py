@@ -36,9 +36,22 @@ import threading
 from . import _io
 from .errors import ArgumentError
 
-__all__ = ["executor", "session", "run_chunks", "SchedulerError", "SweepExecutor",
-           "parse_scheduler", "check_scheduler", "check_workers", "record_run", "ENV",
-           "TIMEOUT_ENV", "CONNECT_TIMEOUT", "LOCAL_POOL", "MAX_WORKERS"]
+__all__ = [
+    "executor",
+    "session",
+    "run_chunks",
+    "SchedulerError",
+    "SweepExecutor",
+    "parse_scheduler",
+    "check_scheduler",
+    "check_workers",
+    "record_run",
+    "ENV",
+    "TIMEOUT_ENV",
+    "CONNECT_TIMEOUT",
+    "LOCAL_POOL",
+    "MAX_WORKERS",
+]
 
 #: Environment variable naming the default scheduler.
 ENV = "SLEIGH_MJ_SCHEDULER"
@@ -51,9 +64,13 @@ LOCAL_POOL = "local-pool"
 #: Most local worker processes (``workers``, and the ``N`` of ``local:N``).
 MAX_WORKERS = 256
 
-_ADDRESS = re.compile(r"^(?:(tcp|tls|ws|wss|ucx)://)?(\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9_.-]+):(\d{1,5})$")
-_INSTALL = ("install the cluster extra: pip install -e '.[cluster]' in a clone of sleigh-mj "
-            "(or pip install 'dask[distributed]')")
+_ADDRESS = re.compile(
+    r"^(?:(tcp|tls|ws|wss|ucx)://)?(\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9_.-]+):(\d{1,5})$"
+)
+_INSTALL = (
+    "install the cluster extra: pip install -e '.[cluster]' in a clone of sleigh-mj "
+    "(or pip install 'dask[distributed]')"
+)
 
 
 class SchedulerError(ArgumentError):
@@ -74,11 +91,15 @@ def check_workers(workers) -> int | None:
     """
     if workers is None:
         return None
-    ok = isinstance(workers, int) and not isinstance(workers, bool) or \
-        (isinstance(workers, float) and workers.is_integer())
+    ok = (
+        isinstance(workers, int)
+        and not isinstance(workers, bool)
+        or (isinstance(workers, float) and workers.is_integer())
+    )
     if not ok or not 1 <= workers <= MAX_WORKERS:
-        raise ArgumentError("workers", f"{{arg}} must be an integer in 1..{MAX_WORKERS}, "
-                            f"got {workers!r}")
+        raise ArgumentError(
+            "workers", f"{{arg}} must be an integer in 1..{MAX_WORKERS}, got {workers!r}"
+        )
     return int(workers)
 
 
@@ -110,8 +131,10 @@ def parse_scheduler(text: str, *, source: str = "scheduler") -> tuple[str, int |
         For a malformed value, naming the forms allowed.
     """
     t = str(text).strip()
-    form = (f"{{arg}} must be local:N with N in 1..{MAX_WORKERS}, tcp://HOST:PORT or "
-            f"HOST:PORT (port 1..65535), got {text!r}")
+    form = (
+        f"{{arg}} must be local:N with N in 1..{MAX_WORKERS}, tcp://HOST:PORT or "
+        f"HOST:PORT (port 1..65535), got {text!r}"
+    )
     if t.startswith("local:"):
         try:
             n = int(t[6:])
@@ -153,8 +176,17 @@ class SweepExecutor(cf.Executor):
         The Dask scheduler's address (also for ``local:N``); None for the local pool.
     """
 
-    def __init__(self, inner, *, scheduler: str, workers: int, threads: int = 1,
-                 closers=(), owner: bool = True, address: str | None = None):
+    def __init__(
+        self,
+        inner,
+        *,
+        scheduler: str,
+        workers: int,
+        threads: int = 1,
+        closers=(),
+        owner: bool = True,
+        address: str | None = None,
+    ):
         self._inner = inner
         self.scheduler, self.workers, self.threads = scheduler, int(workers), int(threads)
         self.address = address
@@ -167,8 +199,11 @@ class SweepExecutor(cf.Executor):
 
     def provenance(self) -> dict:
         """``scheduler``, ``workers``, ``threads_per_worker`` (JSON-ready)."""
-        return {"scheduler": self.scheduler, "workers": self.workers,
-                "threads_per_worker": self.threads}
+        return {
+            "scheduler": self.scheduler,
+            "workers": self.workers,
+            "threads_per_worker": self.threads,
+        }
 
     def submit(self, fn, /, *args, **kwargs):
         return self._inner.submit(fn, *args, **kwargs)
@@ -194,8 +229,11 @@ class SweepExecutor(cf.Executor):
                 # log each as a traceback, which is not the one line the user is owed
                 for name in ("distributed", "tornado", "asyncio"):
                     logging.getLogger(name).setLevel(logging.CRITICAL + 1)
-            procs = list((getattr(self._inner, "_processes", None) or {}).values()) \
-                if self._owner else []
+            procs = (
+                list((getattr(self._inner, "_processes", None) or {}).values())
+                if self._owner
+                else []
+            )
             self.shutdown(wait=False, cancel_futures=True)
             for pr in procs:
                 with contextlib.suppress(Exception):
@@ -204,8 +242,14 @@ class SweepExecutor(cf.Executor):
 
     def view(self) -> SweepExecutor:
         """The same executor, not closed by the ``with`` of a sweep (see :func:`session`)."""
-        return SweepExecutor(self._inner, scheduler=self.scheduler, workers=self.workers,
-                             threads=self.threads, owner=False, address=self.address)
+        return SweepExecutor(
+            self._inner,
+            scheduler=self.scheduler,
+            workers=self.workers,
+            threads=self.threads,
+            owner=False,
+            address=self.address,
+        )
 
 
 _CURRENT: list[SweepExecutor] = []
@@ -250,13 +294,20 @@ def _dask_executor(kind, value, timeout, source="scheduler"):
             main = threading.current_thread() is threading.main_thread()
             prev = signal.signal(signal.SIGINT, signal.SIG_IGN) if main else None
             try:
-                cluster = distributed.LocalCluster(n_workers=value, threads_per_worker=1,
-                                                   processes=True, dashboard_address=":0",
-                                                   silence_logs=logging.CRITICAL)
+                cluster = distributed.LocalCluster(
+                    n_workers=value,
+                    threads_per_worker=1,
+                    processes=True,
+                    dashboard_address=":0",
+                    silence_logs=logging.CRITICAL,
+                )
             except Exception as e:  # e.g. workers that cannot re-import a stdin __main__
-                raise SchedulerError(source, f"{_name(source, f'local:{value}')}: the "
-                                     f"LocalCluster did not start ({type(e).__name__}: "
-                                     f"{e})") from None
+                raise SchedulerError(
+                    source,
+                    f"{_name(source, f'local:{value}')}: the "
+                    f"LocalCluster did not start ({type(e).__name__}: "
+                    f"{e})",
+                ) from None
             finally:
                 if main:
                     signal.signal(signal.SIGINT, prev)
@@ -270,14 +321,22 @@ def _dask_executor(kind, value, timeout, source="scheduler"):
         try:
             client.wait_for_workers(1, timeout=timeout)
         except (OSError, TimeoutError):
-            raise SchedulerError(source, f"{_name(source, name)}: the scheduler has no worker "
-                                 f"after {timeout:g} s; start one with `dask worker ADDRESS "
-                                 "--nworkers N --nthreads 1`") from None
+            raise SchedulerError(
+                source,
+                f"{_name(source, name)}: the scheduler has no worker "
+                f"after {timeout:g} s; start one with `dask worker ADDRESS "
+                "--nworkers N --nthreads 1`",
+            ) from None
         info = client.scheduler_info()["workers"]
         threads = max((w.get("nthreads", 1) for w in info.values()), default=1)
-        return SweepExecutor(client.get_executor(pure=False), scheduler=name,
-                             workers=len(info), threads=threads, closers=closers,
-                             address=client.scheduler.address)
+        return SweepExecutor(
+            client.get_executor(pure=False),
+            scheduler=name,
+            workers=len(info),
+            threads=threads,
+            closers=closers,
+            address=client.scheduler.address,
+        )
     except BaseException:
         for c in reversed(closers):
             with contextlib.suppress(Exception):
@@ -296,8 +355,9 @@ def _timeout(timeout):
     except ValueError:
         t = -1.0
     if not t > 0:
-        raise SchedulerError(TIMEOUT_ENV, f"{{arg}} must be a positive number of seconds, "
-                             f"got {text!r}")
+        raise SchedulerError(
+            TIMEOUT_ENV, f"{{arg}} must be a positive number of seconds, got {text!r}"
+        )
     return t
 
 
@@ -316,13 +376,17 @@ def _connect(distributed, address, timeout, source="scheduler"):
         gc.collect()
     finally:
         sys.unraisablehook = hook
-    raise SchedulerError(source, f"{_name(source, address)}: no Dask scheduler answered "
-                         f"within {timeout:g} s ({why}); start one with `dask scheduler` or "
-                         "check the address")
+    raise SchedulerError(
+        source,
+        f"{_name(source, address)}: no Dask scheduler answered "
+        f"within {timeout:g} s ({why}); start one with `dask scheduler` or "
+        "check the address",
+    )
 
 
-def executor(*, workers: int | None = None, scheduler: str | None = None,
-             timeout: float | None = None) -> SweepExecutor:
+def executor(
+    *, workers: int | None = None, scheduler: str | None = None, timeout: float | None = None
+) -> SweepExecutor:
     """The executor a sweep submits its chunks to.
 
     Parameters
@@ -363,13 +427,17 @@ def executor(*, workers: int | None = None, scheduler: str | None = None,
     if n == 1:
         return SweepExecutor(_Inline(), scheduler=LOCAL_POOL, workers=1)
     ctx = mp.get_context("fork") if "fork" in mp.get_all_start_methods() else None
-    return SweepExecutor(cf.ProcessPoolExecutor(n, mp_context=ctx, initializer=_io.worker_init),
-                         scheduler=LOCAL_POOL, workers=n)
+    return SweepExecutor(
+        cf.ProcessPoolExecutor(n, mp_context=ctx, initializer=_io.worker_init),
+        scheduler=LOCAL_POOL,
+        workers=n,
+    )
 
 
 @contextlib.contextmanager
-def session(*, workers: int | None = None, scheduler: str | None = None,
-            timeout: float | None = None):
+def session(
+    *, workers: int | None = None, scheduler: str | None = None, timeout: float | None = None
+):
     """Open one executor for several sweeps (e.g. the figures): sweeps started inside
     without a scheduler of their own use it, so a ``LocalCluster`` starts once."""
     ex = executor(workers=workers, scheduler=scheduler, timeout=timeout)
@@ -410,8 +478,9 @@ def run_chunks(ex: cf.Executor, fn, tasks: dict, done, *, bar=None) -> None:
         raise
 
 
-def record_run(parts: str, ex: SweepExecutor, *, todo: int, total: int,
-               command: str | None = None) -> list:
+def record_run(
+    parts: str, ex: SweepExecutor, *, todo: int, total: int, command: str | None = None
+) -> list:
     """Append this run's executor to ``parts/runs.json`` (atomically) and return all runs
     (:func:`.store.record_run`, which the sweep store's parts folders use).
 

@@ -14,8 +14,15 @@ from .params import PARAM_SYMBOLS
 __all__ = ["style", "save", "SYMBOL", "row", "verdict", "PROVENANCE"]
 
 #: Axis symbols: the parameters' (:data:`sleigh_mj.params.PARAM_SYMBOLS`) and the state's.
-SYMBOL = {**PARAM_SYMBOLS, "p": r"$p$", "q": r"$q$", "tau": r"$\tau$", "F": r"$F$",
-          "x": r"$x$", "y": r"$y$"}
+SYMBOL = {
+    **PARAM_SYMBOLS,
+    "p": r"$p$",
+    "q": r"$q$",
+    "tau": r"$\tau$",
+    "F": r"$F$",
+    "x": r"$x$",
+    "y": r"$y$",
+}
 
 
 def style():
@@ -25,9 +32,19 @@ def style():
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    plt.rcParams.update({"figure.dpi": 110, "savefig.dpi": 150, "font.size": 9,
-                         "axes.titlesize": 9, "axes.labelsize": 10, "legend.fontsize": 8,
-                         "axes.grid": True, "grid.alpha": 0.25, "lines.linewidth": 1.2})
+    plt.rcParams.update(
+        {
+            "figure.dpi": 110,
+            "savefig.dpi": 150,
+            "font.size": 9,
+            "axes.titlesize": 9,
+            "axes.labelsize": 10,
+            "legend.fontsize": 8,
+            "axes.grid": True,
+            "grid.alpha": 0.25,
+            "lines.linewidth": 1.2,
+        }
+    )
     return plt
 
 
@@ -39,8 +56,12 @@ def save(fig, out_dir: str, name: str) -> str:
     """Save ``fig`` as ``out_dir/name.png`` atomically (with :data:`PROVENANCE`) and close it."""
     from . import _io
 
-    return _io.save_png(fig, os.path.join(out_dir, f"{name}.png"),
-                        description=PROVENANCE["Description"], bbox_inches="tight")
+    return _io.save_png(
+        fig,
+        os.path.join(out_dir, f"{name}.png"),
+        description=PROVENANCE["Description"],
+        bbox_inches="tight",
+    )
 
 
 def verdict(ok: bool | None, *, differs: bool = False) -> str:
@@ -50,8 +71,25 @@ def verdict(ok: bool | None, *, differs: bool = False) -> str:
     return "differs" if differs else "not reproduced"
 
 
-def row(figure: str, claim: str, paper: str, computed: str, verdict: str, *,
-        fullbody: str = "", conditions: str = "", value: float | None = None) -> dict:
+def row(
+    figure: str,
+    claim: str,
+    paper: str,
+    computed: str,
+    verdict: str,
+    *,
+    fullbody: str = "",
+    conditions: str = "",
+    value: float | None = None,
+) -> dict:
     """One row of the reproduction report (``value``: the number tests check)."""
-    return {"figure": figure, "claim": claim, "paper": paper, "computed": computed,
-            "fullbody": fullbody, "verdict": verdict, "conditions": conditions, "value": value}
+    return {
+        "figure": figure,
+        "claim": claim,
+        "paper": paper,
+        "computed": computed,
+        "fullbody": fullbody,
+        "verdict": verdict,
+        "conditions": conditions,
+        "value": value,
+    }

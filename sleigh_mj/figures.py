@@ -28,19 +28,25 @@ FIGURES = [f"fig{n:02d}" for n in range(2, 14)]
 #: Scripts beyond the paper's figures, run after them (``analysis/<name>.py``).
 EXTRAS = ["realizations"]
 
+
 def analysis_dir() -> str:
     """The ``analysis/`` folder of the source checkout."""
     d = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "analysis")
     if not os.path.isdir(d):
-        raise ValueError("analysis/ not found beside the package: install from a source "
-                         "checkout with `pip install -e .`")
+        raise ValueError(
+            "analysis/ not found beside the package: install from a source "
+            "checkout with `pip install -e .`"
+        )
     return d
 
 
 def _load(name: str):
     d = analysis_dir()
-    files = [f for f in os.listdir(d) if f.endswith(".py") and (f.startswith(name + "_")
-                                                                 or f == name + ".py")]
+    files = [
+        f
+        for f in os.listdir(d)
+        if f.endswith(".py") and (f.startswith(name + "_") or f == name + ".py")
+    ]
     if not files:
         raise ArgumentError("only", f"{{arg}}: no script analysis/{name}_*.py")
     spec = importlib.util.spec_from_file_location(f"analysis_{name}", os.path.join(d, files[0]))
@@ -50,8 +56,16 @@ def _load(name: str):
     return mod
 
 
-def run_figures(out_dir: str, *, only=None, quick: bool = False, workers=None,
-                scheduler: str | None = None, quiet: bool = True, command: str = "") -> dict:
+def run_figures(
+    out_dir: str,
+    *,
+    only=None,
+    quick: bool = False,
+    workers=None,
+    scheduler: str | None = None,
+    quiet: bool = True,
+    command: str = "",
+) -> dict:
     """Run the figure scripts and write ``out_dir/reproduction_report.md``.
 
     ``workers`` and ``scheduler`` say where the figures' sweeps run (see
@@ -69,13 +83,17 @@ def run_figures(out_dir: str, *, only=None, quick: bool = False, workers=None,
 
     _io.check_writable(out_dir, "out_dir", directory=True)
     if os.path.isdir(os.path.join(out_dir, "reproduction_report.md")):  # before any figure
-        raise ArgumentError("out_dir", f"{{arg}} {os.fspath(out_dir)!r}: reproduction_report.md "
-                            "there is a folder; remove it or choose another {arg}")
+        raise ArgumentError(
+            "out_dir",
+            f"{{arg}} {os.fspath(out_dir)!r}: reproduction_report.md "
+            "there is a folder; remove it or choose another {arg}",
+        )
     names = list(only) if only else FIGURES + EXTRAS
     for n in names:
         if n not in FIGURES + EXTRAS:
-            raise ArgumentError("only", f"{{arg}} must name figures among "
-                                f"{', '.join(FIGURES + EXTRAS)}, got {n!r}")
+            raise ArgumentError(
+                "only", f"{{arg}} must name figures among {', '.join(FIGURES + EXTRAS)}, got {n!r}"
+            )
     # the scheduler given, else SLEIGH_MJ_SCHEDULER (each named as such in its errors)
     sched = _executor.check_scheduler(scheduler)
     _executor.check_workers(workers)
@@ -83,8 +101,10 @@ def run_figures(out_dir: str, *, only=None, quick: bool = False, workers=None,
     os.makedirs(out_dir, exist_ok=True)
     figkit.PROVENANCE["Description"] = f"made by: {command}" + (" (quick)" if quick else "")
     rows, pngs, secs = [], [], {}
-    with (_executor.session(scheduler=scheduler) if sched else contextlib.nullcontext()), \
-            _io.progress(len(names), desc="figures", quiet=quiet) as bar:
+    with (
+        _executor.session(scheduler=scheduler) if sched else contextlib.nullcontext(),
+        _io.progress(len(names), desc="figures", quiet=quiet) as bar,
+    ):
         for n in names:
             t = time.perf_counter()
             res = mods[n].main(out_dir, quick=quick, workers=workers)
@@ -101,25 +121,35 @@ def _write_report(path, rows, secs, *, quick, command):
     counts = {}
     for r in rows:
         counts[r["verdict"]] = counts.get(r["verdict"], 0) + 1
-    lines = ["# Reproduction report",
-             "",
-             "Bizyaev, Borisov, Kuznetsov: *The Chaplygin sleigh with friction moving due to "
-             "periodic oscillations of an internal mass*, checked by sleigh-mj.",
-             "",
-             f"- made: {datetime.datetime.now().isoformat(timespec='seconds')}",
-             f"- command: `{command}`",
-             f"- resolution: {'quick (coarse grids, short runs)' if quick else 'paper quality'}",
-             "- verdicts: " + ", ".join(f"{k}: {v}" for k, v in sorted(counts.items())),
-             "- time per figure: " + ", ".join(f"{k} {v:.0f} s" for k, v in secs.items()),
-             "",
-             "| figure | claim | paper | computed (reduced model) | full body (MuJoCo) | "
-             "verdict | parameters, initial conditions |",
-             "| --- | --- | --- | --- | --- | --- | --- |"]
+    lines = [
+        "# Reproduction report",
+        "",
+        "Bizyaev, Borisov, Kuznetsov: *The Chaplygin sleigh with friction moving due to "
+        "periodic oscillations of an internal mass*, checked by sleigh-mj.",
+        "",
+        f"- made: {datetime.datetime.now().isoformat(timespec='seconds')}",
+        f"- command: `{command}`",
+        f"- resolution: {'quick (coarse grids, short runs)' if quick else 'paper quality'}",
+        "- verdicts: " + ", ".join(f"{k}: {v}" for k, v in sorted(counts.items())),
+        "- time per figure: " + ", ".join(f"{k} {v:.0f} s" for k, v in secs.items()),
+        "",
+        "| figure | claim | paper | computed (reduced model) | full body (MuJoCo) | "
+        "verdict | parameters, initial conditions |",
+        "| --- | --- | --- | --- | --- | --- | --- |",
+    ]
     for r in rows:
-        cells = [r["figure"], r["claim"], r["paper"], r["computed"], r["fullbody"] or "-",
-                 f"**{r['verdict']}**", r["conditions"]]
-        lines.append("| " + " | ".join(str(c).replace("|", "\\|").replace("\n", " ")
-                                       for c in cells) + " |")
+        cells = [
+            r["figure"],
+            r["claim"],
+            r["paper"],
+            r["computed"],
+            r["fullbody"] or "-",
+            f"**{r['verdict']}**",
+            r["conditions"],
+        ]
+        lines.append(
+            "| " + " | ".join(str(c).replace("|", "\\|").replace("\n", " ") for c in cells) + " |"
+        )
     lines.append("")
     from . import _io
 

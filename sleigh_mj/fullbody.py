@@ -56,9 +56,18 @@ from .errors import ArgumentError
 from .params import MUJOCO_LIMITS, SleighParams, in_range, range_text
 from .simulation import MuJoCoWarning, Simulation, check_health, mujoco_warnings
 
-__all__ = ["SleighModel", "SleighSim", "MODEL_DIR", "MuJoCoWarning", "ConstraintLost",
-           "check_health", "check_params", "mujoco_warnings",
-           "install_constraint", "uninstall_constraint"]
+__all__ = [
+    "SleighModel",
+    "SleighSim",
+    "MODEL_DIR",
+    "MuJoCoWarning",
+    "ConstraintLost",
+    "check_health",
+    "check_params",
+    "mujoco_warnings",
+    "install_constraint",
+    "uninstall_constraint",
+]
 
 MODEL_DIR = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "models")
 
@@ -71,8 +80,20 @@ DRIVE_OMEGA_C = 1.0  # larger gains raise the RK4 error of the corrected eta (me
 # Layout of the `sleigh_constraint` custom numeric.
 _MAGIC = 7105.1917  # marks a model whose constraint is live
 _MAGIC_DAMPER = 7105.2917  # ... a model with a native lateral damper: the drive only
-(_C_MAGIC, _C_EPS, _C_BETA, _C_KP, _C_KD, _C_SITE, _C_ACT_KNIFE, _C_ACT_DRIVE, _C_ETA_Q,
- _C_ETA_V, _C_OMEGA, _C_NV) = range(12)
+(
+    _C_MAGIC,
+    _C_EPS,
+    _C_BETA,
+    _C_KP,
+    _C_KD,
+    _C_SITE,
+    _C_ACT_KNIFE,
+    _C_ACT_DRIVE,
+    _C_ETA_Q,
+    _C_ETA_V,
+    _C_OMEGA,
+    _C_NV,
+) = range(12)
 _NCONST = 12
 
 
@@ -81,13 +102,16 @@ class ConstraintLost(MuJoCoWarning):
     ``mujoco.set_mjcb_control``): stepping would run the sleigh unconstrained."""
 
 
-_LOST = ("the knife-edge constraint is not MuJoCo's control callback any more "
-         "(mujoco.set_mjcb_control was called): the sleigh would slide sideways; restore it "
-         "with sleigh_mj.fullbody.install_constraint() (after mujoco.set_mjcb_control(None) "
-         "if another callback is set)")
+_LOST = (
+    "the knife-edge constraint is not MuJoCo's control callback any more "
+    "(mujoco.set_mjcb_control was called): the sleigh would slide sideways; restore it "
+    "with sleigh_mj.fullbody.install_constraint() (after mujoco.set_mjcb_control(None) "
+    "if another callback is set)"
+)
 
 
 # --- pointer helpers for the compiled callback ------------------------------------------
+
 
 def _pointer_cast(ty):
     """A numba intrinsic that turns an integer address into a ``ty*`` (for ``nb.carray``)."""
@@ -98,7 +122,9 @@ def _pointer_cast(ty):
 
         def codegen(context, builder, signature, args):
             return builder.inttoptr(args[0], context.get_value_type(types.CPointer(ty)))
+
         return sig, codegen
+
     return cast
 
 
@@ -109,9 +135,11 @@ _i32p = _pointer_cast(types.int32)
 
 def _libmujoco():
     here = os.path.dirname(mujoco.__file__)
-    cands = sorted(glob.glob(os.path.join(here, "libmujoco.so*")) +
-                   glob.glob(os.path.join(here, "libmujoco*.dylib")) +
-                   glob.glob(os.path.join(here, "mujoco.dll")))
+    cands = sorted(
+        glob.glob(os.path.join(here, "libmujoco.so*"))
+        + glob.glob(os.path.join(here, "libmujoco*.dylib"))
+        + glob.glob(os.path.join(here, "mujoco.dll"))
+    )
     if not cands:
         raise ImportError(f"libmujoco not found beside {mujoco.__file__}; reinstall mujoco")
     return ctypes.CDLL(cands[0])
@@ -132,17 +160,38 @@ _mjd_smooth_vel.argtypes = [ctypes.c_int64, ctypes.c_int64, ctypes.c_int]
 _mjd_smooth_vel.restype = None
 
 _OM, _OD = _layout.offsets()
-_M_NV, _M_NNUM, _M_NUMADR, _M_NUMDATA = _OM["nv"], _OM["nnumeric"], _OM["numeric_adr"], _OM["numeric_data"]
+_M_NV, _M_NNUM, _M_NUMADR, _M_NUMDATA = (
+    _OM["nv"],
+    _OM["nnumeric"],
+    _OM["numeric_adr"],
+    _OM["numeric_data"],
+)
 _M_NUD = _OM["nuserdata"]
-_M_GAIN, _M_BIASP, _M_TSTEP, _M_INTEG = (_OM["actuator_gainprm"], _OM["actuator_biasprm"],
-                                         _OM["opt.timestep"], _OM["opt.integrator"])
-_M_DNNZ, _M_DADR, _M_DCOL, _D_QDERIV = (_OM["D_rownnz"], _OM["D_rowadr"], _OM["D_colind"],
-                                        _OD["qDeriv"])
+_M_GAIN, _M_BIASP, _M_TSTEP, _M_INTEG = (
+    _OM["actuator_gainprm"],
+    _OM["actuator_biasprm"],
+    _OM["opt.timestep"],
+    _OM["opt.integrator"],
+)
+_M_DNNZ, _M_DADR, _M_DCOL, _D_QDERIV = (
+    _OM["D_rownnz"],
+    _OM["D_rowadr"],
+    _OM["D_colind"],
+    _OD["qDeriv"],
+)
 _INT_IMPLICIT = int(mujoco.mjtIntegrator.mjINT_IMPLICIT)
 _INT_IMPLICITFAST = int(mujoco.mjtIntegrator.mjINT_IMPLICITFAST)
 (_D_QPOS, _D_QVEL, _D_CTRL, _D_BIAS, _D_PASS, _D_APPL, _D_SXMAT, _D_UD, _D_TIME) = (
-    _OD["qpos"], _OD["qvel"], _OD["ctrl"], _OD["qfrc_bias"], _OD["qfrc_passive"],
-    _OD["qfrc_applied"], _OD["site_xmat"], _OD["userdata"], _OD["time"])
+    _OD["qpos"],
+    _OD["qvel"],
+    _OD["ctrl"],
+    _OD["qfrc_bias"],
+    _OD["qfrc_passive"],
+    _OD["qfrc_applied"],
+    _OD["site_xmat"],
+    _OD["userdata"],
+    _OD["time"],
+)
 
 
 # error_model="numpy": a division by zero in the callback gives inf/nan (which MuJoCo's
@@ -168,9 +217,12 @@ def _damper_drive(m, d, c):  # noqa: C901
     """
     nv = nb.carray(_i64p(m + _M_NV), 1)[0]
     integ = nb.carray(_i32p(m + _M_INTEG), 1)[0]
-    if nv != c[_C_NV] or nb.carray(_i64p(m + _M_NUD), 1)[0] < nv * nv + 5 * nv \
-            or nb.carray(_i64p(m + _M_NUD), 1)[0] < 3 * nv \
-            or (integ != _INT_IMPLICIT and integ != _INT_IMPLICITFAST):
+    if (
+        nv != c[_C_NV]
+        or nb.carray(_i64p(m + _M_NUD), 1)[0] < nv * nv + 5 * nv
+        or nb.carray(_i64p(m + _M_NUD), 1)[0] < 3 * nv
+        or (integ != _INT_IMPLICIT and integ != _INT_IMPLICITFAST)
+    ):
         return
     qpos = nb.carray(_f64p(nb.carray(_i64p(d + _D_QPOS), 1)[0]), nv + 1)
     qvel = nb.carray(_f64p(nb.carray(_i64p(d + _D_QVEL), 1)[0]), nv)
@@ -302,8 +354,11 @@ def _constraint_body(m, d):
     iev = int(c[_C_ETA_V])
     sn = math.sin(om * tau)
     cs = math.cos(om * tau)
-    b2 = (-eps * om * om * sn - c[_C_KD] * (qvel[iev] - eps * om * cs)
-          - c[_C_KP] * (qpos[ieq] - eps * sn))
+    b2 = (
+        -eps * om * om * sn
+        - c[_C_KD] * (qvel[iev] - eps * om * cs)
+        - c[_C_KP] * (qpos[ieq] - eps * sn)
+    )
     # right-hand sides [f, G1^T, G2^T] in ud[6nv:9nv]; M^-1 of them in ud[9nv:12nv]
     for j in range(nv):
         ud[6 * nv + j] = pasv[j] - bias[j] + appl[j]
@@ -347,8 +402,11 @@ def _callback():
     if not _compiled:
         with _compile_lock:
             if not _compiled:
-                _compiled.append(nb.cfunc(types.void(types.int64, types.int64), nopython=True,
-                                          error_model="numpy")(_constraint_body))
+                _compiled.append(
+                    nb.cfunc(
+                        types.void(types.int64, types.int64), nopython=True, error_model="numpy"
+                    )(_constraint_body)
+                )
     return _compiled[0]
 
 
@@ -365,9 +423,11 @@ def install_constraint() -> None:
         if cur is None:
             mujoco.set_mjcb_control(_callback().ctypes)
         elif not _is_ours(cur):
-            raise RuntimeError("another mjcb_control callback is installed; sleigh_mj needs the "
-                               "control callback for the knife edge: call "
-                               "mujoco.set_mjcb_control(None) first")
+            raise RuntimeError(
+                "another mjcb_control callback is installed; sleigh_mj needs the "
+                "control callback for the knife edge: call "
+                "mujoco.set_mjcb_control(None) first"
+            )
 
 
 def uninstall_constraint() -> None:
@@ -390,6 +450,7 @@ def _is_ours(cb) -> bool:
 
 # --- the model -----------------------------------------------------------------------
 
+
 def check_params(params: SleighParams) -> None:
     """Refuse parameters the MuJoCo model cannot hold (:data:`params.MUJOCO_LIMITS`: its
     compiler needs every moving mass above ``mjMINVAL``), before any work.
@@ -401,8 +462,11 @@ def check_params(params: SleighParams) -> None:
     """
     for name in MUJOCO_LIMITS:
         if not in_range(name, getattr(params, name), MUJOCO_LIMITS):
-            raise ArgumentError(name, f"{{arg}} must satisfy {range_text(name, MUJOCO_LIMITS)} "
-                                      f"for the MuJoCo model, got {getattr(params, name)!r}")
+            raise ArgumentError(
+                name,
+                f"{{arg}} must satisfy {range_text(name, MUJOCO_LIMITS)} "
+                f"for the MuJoCo model, got {getattr(params, name)!r}",
+            )
 
 
 class SleighModel:
@@ -432,25 +496,39 @@ class SleighModel:
     params : SleighParams
     """
 
-    def __init__(self, params: SleighParams, *, steps_per_period: int = 400,
-                 scene: bool = False, constrained: bool = True,
-                 knife_k: float | None = None):
+    def __init__(
+        self,
+        params: SleighParams,
+        *,
+        steps_per_period: int = 400,
+        scene: bool = False,
+        constrained: bool = True,
+        knife_k: float | None = None,
+    ):
         if int(steps_per_period) != steps_per_period or steps_per_period < 8:
-            raise ArgumentError("steps_per_period", f"{{arg}} must be an integer >= 8, got "
-                                                    f"{steps_per_period!r}")
+            raise ArgumentError(
+                "steps_per_period", f"{{arg}} must be an integer >= 8, got {steps_per_period!r}"
+            )
         if knife_k is not None and not (math.isfinite(knife_k) and knife_k > 0):
-            raise ArgumentError("knife_k", f"{{arg}} must be finite and > 0 (damping k), got "
-                                           f"{knife_k!r}")
+            raise ArgumentError(
+                "knife_k", f"{{arg}} must be finite and > 0 (damping k), got {knife_k!r}"
+            )
         if knife_k is not None and scene:
             raise ValueError("scene=True needs the ideal knife (knife_k=None)")
         self.params = params
         self.knife_k = None if knife_k is None else float(knife_k)
         self.steps_per_period = int(steps_per_period)
-        self.settings = {} if knife_k is None else {"k": self.knife_k,
-                                                    "steps_per_period": self.steps_per_period}
+        self.settings = (
+            {}
+            if knife_k is None
+            else {"k": self.knife_k, "steps_per_period": self.steps_per_period}
+        )
         self.spec = mujoco.MjSpec.from_file(
-            os.path.join(MODEL_DIR, "scene.xml" if scene else
-                         "sleigh.xml" if knife_k is None else "sleigh_damper.xml"))
+            os.path.join(
+                MODEL_DIR,
+                "scene.xml" if scene else "sleigh.xml" if knife_k is None else "sleigh_damper.xml",
+            )
+        )
         self._apply(self.spec, params)
         if self.knife_k is not None:
             act = self.spec.actuator("knife")
@@ -459,19 +537,21 @@ class SleighModel:
             self.model = self.spec.compile()
         except ValueError as e:  # MuJoCo's compiler text is several lines: keep the first
             first = (str(e).strip().splitlines() or [""])[0]
-            raise ValueError(f"the MuJoCo model does not compile for these parameters: "
-                             f"{first}") from None
+            raise ValueError(
+                f"the MuJoCo model does not compile for these parameters: {first}"
+            ) from None
         m = self.model
         self.ids = {
-            "platform": m.body("platform").id, "mass": m.body("mass").id,
-            "knife_site": m.site("knife").id, "knife": m.actuator("knife").id,
+            "platform": m.body("platform").id,
+            "mass": m.body("mass").id,
+            "knife_site": m.site("knife").id,
+            "knife": m.actuator("knife").id,
             "drive": m.actuator("drive").id,
         }
         self.qpos_adr = {j: int(m.joint(j).qposadr[0]) for j in ("x", "y", "phi", "eta")}
         self.dof_adr = {j: int(m.joint(j).dofadr[0]) for j in ("x", "y", "phi", "eta")}
         c = np.zeros(_NCONST)
-        c[_C_MAGIC] = (0.0 if not constrained else _MAGIC if knife_k is None
-                       else _MAGIC_DAMPER)
+        c[_C_MAGIC] = 0.0 if not constrained else _MAGIC if knife_k is None else _MAGIC_DAMPER
         c[_C_EPS] = params.eps
         c[_C_BETA] = KNIFE_BETA
         c[_C_KP] = DRIVE_OMEGA_C**2
@@ -485,10 +565,12 @@ class SleighModel:
         c[_C_NV] = m.nv
         nid = m.numeric("sleigh_constraint").id
         if nid != 0 or m.numeric_size[0] != _NCONST:
-            raise ValueError("models/sleigh.xml: `sleigh_constraint` must be the first custom "
-                             f"numeric, of size {_NCONST}")
+            raise ValueError(
+                "models/sleigh.xml: `sleigh_constraint` must be the first custom "
+                f"numeric, of size {_NCONST}"
+            )
         a = m.numeric_adr[0]
-        m.numeric_data[a:a + _NCONST] = c
+        m.numeric_data[a : a + _NCONST] = c
         self.constrained = constrained
         if constrained:
             install_constraint()
@@ -524,8 +606,12 @@ class SleighModel:
         pb, mb = self.ids["platform"], self.ids["mass"]
         a = m.body_ipos[pb]
         s = m.body_pos[mb] + m.body_ipos[mb]
-        return float(m.body_inertia[pb, 2] + m.body_mass[pb] * (a[0]**2 + a[1]**2)
-                     + m.body_inertia[mb, 2] + m.body_mass[mb] * (s[0]**2 + (s[1] + eta)**2))
+        return float(
+            m.body_inertia[pb, 2]
+            + m.body_mass[pb] * (a[0] ** 2 + a[1] ** 2)
+            + m.body_inertia[mb, 2]
+            + m.body_mass[mb] * (s[0] ** 2 + (s[1] + eta) ** 2)
+        )
 
 
 class SleighSim(Simulation):
@@ -547,22 +633,43 @@ class SleighSim(Simulation):
     knife, drive = "ideal", "prescribed"
     force_from_start = True
 
-    def __init__(self, model: SleighModel, *, p0: float = 0.0, q0: float = 0.0,
-                 tau0: float = 0.0, x0: float = 0.0, y0: float = 0.0, phi0: float = 0.0):
+    def __init__(
+        self,
+        model: SleighModel,
+        *,
+        p0: float = 0.0,
+        q0: float = 0.0,
+        tau0: float = 0.0,
+        x0: float = 0.0,
+        y0: float = 0.0,
+        phi0: float = 0.0,
+    ):
         if not isinstance(model, SleighModel):
-            raise TypeError(f"SleighSim needs a compiled SleighModel, got "
-                            f"{type(model).__name__}: use SleighSim(SleighModel(params))")
+            raise TypeError(
+                f"SleighSim needs a compiled SleighModel, got "
+                f"{type(model).__name__}: use SleighSim(SleighModel(params))"
+            )
         if model.knife_k is not None and type(self) is SleighSim:
-            raise TypeError("a SleighModel with knife_k is the damper with the exact drive: "
-                            "use sleigh_mj.knives.DamperSim(model) or "
-                            "sleigh_mj.knives.make_sim(params, knife='damper', "
-                            "drive='prescribed')")
+            raise TypeError(
+                "a SleighModel with knife_k is the damper with the exact drive: "
+                "use sleigh_mj.knives.DamperSim(model) or "
+                "sleigh_mj.knives.make_sim(params, knife='damper', "
+                "drive='prescribed')"
+            )
         super().__init__(model)
         self.set_state(p0=p0, q0=q0, tau0=tau0, x0=x0, y0=y0, phi0=phi0)
 
     # state in
-    def set_state(self, *, p0: float, q0: float, tau0: float = 0.0, x0: float = 0.0,
-                  y0: float = 0.0, phi0: float = 0.0) -> None:
+    def set_state(
+        self,
+        *,
+        p0: float,
+        q0: float,
+        tau0: float = 0.0,
+        x0: float = 0.0,
+        y0: float = 0.0,
+        phi0: float = 0.0,
+    ) -> None:
         """Set the state from ``(p0, q0)`` at phase ``tau0`` through eq 8."""
         mujoco.mj_resetData(self.model, self.data)
         self._e_start = None

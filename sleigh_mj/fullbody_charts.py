@@ -54,9 +54,21 @@ from .knives import make_sim
 from .params import SleighParams
 from .simulation import Simulation
 
-__all__ = ["chunk", "KNIVES", "DEFAULT_STEPS_PER_PERIOD", "BATCHES", "TAIL", "D0",
-           "WARNED", "TURN_PER_STEP", "build_model", "build_sim", "steps_for_knife", "run_periods",
-           "ChunkOptions"]
+__all__ = [
+    "chunk",
+    "KNIVES",
+    "DEFAULT_STEPS_PER_PERIOD",
+    "BATCHES",
+    "TAIL",
+    "D0",
+    "WARNED",
+    "TURN_PER_STEP",
+    "build_model",
+    "build_sim",
+    "steps_for_knife",
+    "run_periods",
+    "ChunkOptions",
+]
 
 #: Knife edges a full-body chart can use ('ideal': the velocity constraint of
 #: :mod:`fullbody`, RK4; the physical knives of :mod:`knives`, implicit).
@@ -92,12 +104,22 @@ def run_periods(kind: str, transient: int, periods: int) -> tuple[int, int]:
 def steps_for_knife(knife: str) -> int:
     """Default steps per period of a full-body chart with ``knife`` (:data:`KNIVES`)."""
     knives.check_knife(knife)
-    return DEFAULT_STEPS_PER_PERIOD if knife == "ideal" else \
-        int(knives.DEFAULTS[knife]["steps_per_period"])
+    return (
+        DEFAULT_STEPS_PER_PERIOD
+        if knife == "ideal"
+        else int(knives.DEFAULTS[knife]["steps_per_period"])
+    )
 
 
-def build_sim(params: SleighParams, *, steps_per_period: int, knife: str = "ideal",
-              settings: dict | None = None, p0: float = 0.0, q0: float = 0.0) -> Simulation:
+def build_sim(
+    params: SleighParams,
+    *,
+    steps_per_period: int,
+    knife: str = "ideal",
+    settings: dict | None = None,
+    p0: float = 0.0,
+    q0: float = 0.0,
+) -> Simulation:
     """The full-body simulation of one grid point (:func:`.knives.make_sim`, the knife's
     drive by default: the exact one for ``ideal``, the yoke for a physical knife).
 
@@ -117,15 +139,20 @@ def build_sim(params: SleighParams, *, steps_per_period: int, knife: str = "idea
     ValueError
         For an unknown knife or settings the model refuses.
     """
-    return make_sim(params, knife=knife, steps_per_period=steps_per_period, p0=p0, q0=q0,
-                    **(settings or {}))
+    return make_sim(
+        params, knife=knife, steps_per_period=steps_per_period, p0=p0, q0=q0, **(settings or {})
+    )
 
 
-def build_model(params: SleighParams, *, steps_per_period: int, knife: str = "ideal",
-                settings: dict | None = None):
+def build_model(
+    params: SleighParams,
+    *,
+    steps_per_period: int,
+    knife: str = "ideal",
+    settings: dict | None = None,
+):
     """The compiled model of one grid point (:func:`build_sim`'s)."""
-    return build_sim(params, steps_per_period=steps_per_period, knife=knife,
-                     settings=settings).sm
+    return build_sim(params, steps_per_period=steps_per_period, knife=knife, settings=settings).sm
 
 
 @dataclass(frozen=True)
@@ -158,18 +185,21 @@ class ChunkOptions:
         """From a :class:`ChunkOptions` or a dict with its fields."""
         if isinstance(opts, cls):
             return opts
-        return cls(p0=float(opts["p0"]), q0=float(opts["q0"]),
-                   transient=int(opts["transient"]), periods=int(opts["periods"]),
-                   steps_per_period=int(opts["steps_per_period"]),
-                   knife=opts.get("knife", "ideal"),
-                   knife_settings=dict(opts.get("knife_settings") or {}),
-                   threads=max(1, int(opts.get("threads", 1))))
+        return cls(
+            p0=float(opts["p0"]),
+            q0=float(opts["q0"]),
+            transient=int(opts["transient"]),
+            periods=int(opts["periods"]),
+            steps_per_period=int(opts["steps_per_period"]),
+            knife=opts.get("knife", "ideal"),
+            knife_settings=dict(opts.get("knife_settings") or {}),
+            threads=max(1, int(opts.get("threads", 1))),
+        )
 
 
 def _escaped(sim: Simulation, p: float, q: float) -> bool:
     turn = abs(sim.angular_velocity()) * sim.model.opt.timestep
-    return not (abs(p) < kernels.P_ESCAPE and abs(q) < kernels.P_ESCAPE
-                and turn < TURN_PER_STEP)
+    return not (abs(p) < kernels.P_ESCAPE and abs(q) < kernels.P_ESCAPE and turn < TURN_PER_STEP)
 
 
 def chunk(kind: str, params: list, opts) -> dict:
@@ -193,16 +223,27 @@ def chunk(kind: str, params: list, opts) -> dict:
         warning; ``tail`` (TAIL, 2, B) the last strobe points ``(p, q)`` of ``A``.
     """
     if kind not in ("lyapunov", "regime"):
-        raise ArgumentError(("kind", "engine"), f"{{arg0}} must be lyapunov or regime with "
-                            f"{{arg1}} mujoco, got {kind!r}")
+        raise ArgumentError(
+            ("kind", "engine"),
+            f"{{arg0}} must be lyapunov or regime with {{arg1}} mujoco, got {kind!r}",
+        )
     o = ChunkOptions.of(opts)
     B = len(params)
     nb_ = BATCHES
     per_batch = -(-o.periods // nb_)
     periods = per_batch * nb_
     warm = min(o.transient, WARM)
-    A = [build_sim(SleighParams(**p), steps_per_period=o.steps_per_period, knife=o.knife,
-                   settings=o.knife_settings, p0=o.p0, q0=o.q0) for p in params]
+    A = [
+        build_sim(
+            SleighParams(**p),
+            steps_per_period=o.steps_per_period,
+            knife=o.knife,
+            settings=o.knife_settings,
+            p0=o.p0,
+            q0=o.q0,
+        )
+        for p in params
+    ]
     total, run = run_periods(kind, o.transient, periods)
     tail = np.full((TAIL, 2, B), np.nan)
 
@@ -210,9 +251,20 @@ def chunk(kind: str, params: list, opts) -> dict:
         if k >= run - TAIL:
             tail[k - (run - TAIL), :, i] = (p, q)
 
-    r = pair_lyapunov(A, periods=periods, transient=o.transient, warm=warm, batches=nb_,
-                      extra=run - total, d0=D0, stepper="rollout", threads=o.threads,
-                      on_warning="flag", escape=_escaped, observe=observe)
+    r = pair_lyapunov(
+        A,
+        periods=periods,
+        transient=o.transient,
+        warm=warm,
+        batches=nb_,
+        extra=run - total,
+        d0=D0,
+        stepper="rollout",
+        threads=o.threads,
+        on_warning="flag",
+        escape=_escaped,
+        observe=observe,
+    )
     alive = ~(r["warned"] | r["escaped"])
     logs, batch_logs, warned, escaped = r["logs"], r["batch_logs"], r["warned"], r["escaped"]
     L1 = np.where(alive, logs / periods, np.nan)
@@ -227,5 +279,11 @@ def chunk(kind: str, params: list, opts) -> dict:
             codes[b] = chaos.REGIMES["escape"]
         else:
             codes[b] = chaos.classify(tail[:, :, b], [L1[b]]).code
-    return {"exponents": exps, "stderr": stderr, "escaped": escaped, "warned": warned,
-            "regime": codes, "tail": tail}
+    return {
+        "exponents": exps,
+        "stderr": stderr,
+        "escaped": escaped,
+        "warned": warned,
+        "regime": codes,
+        "tail": tail,
+    }

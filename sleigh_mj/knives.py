@@ -64,31 +64,66 @@ from .fullbody import (
 from .params import PARAM_LIMITS, SleighParams
 from .simulation import Simulation, auto_steps, check_fullbody_run, renormalise, sample
 
-__all__ = ["KNIVES", "DRIVES", "KNIFE_K_LIMITS", "FOLLOW_TOL", "SWEEPS", "MODEL_FILES", "NativeModel", "NativeSim",
-           "simulate", "validate", "check_knife", "check_run", "realize", "parse_sweep",
-           "fit_order", "DEFAULTS", "SATURATION", "REALIZE_CASES", "realize_point",
-           "renormalise", "settings_for", "DamperSim", "DamperYokeSim", "SkateSim", "WheelSim",
-           "damper_model", "YOKE_SIMS", "make_sim", "summarize", "default_steps",
-           "RealizeTask"]
+__all__ = [
+    "KNIVES",
+    "DRIVES",
+    "KNIFE_K_LIMITS",
+    "FOLLOW_TOL",
+    "SWEEPS",
+    "MODEL_FILES",
+    "NativeModel",
+    "NativeSim",
+    "simulate",
+    "validate",
+    "check_knife",
+    "check_run",
+    "realize",
+    "parse_sweep",
+    "fit_order",
+    "DEFAULTS",
+    "SATURATION",
+    "REALIZE_CASES",
+    "realize_point",
+    "renormalise",
+    "settings_for",
+    "DamperSim",
+    "DamperYokeSim",
+    "SkateSim",
+    "WheelSim",
+    "damper_model",
+    "YOKE_SIMS",
+    "make_sim",
+    "summarize",
+    "default_steps",
+    "RealizeTask",
+]
 
 #: Knife-edge realizations (``ideal`` is :mod:`.fullbody`'s exact multiplier).
 KNIVES = ("ideal", "damper", "skate", "wheel")
 #: Drive realizations.
 DRIVES = ("prescribed", "yoke")
 #: Sweepable stiffness parameters of each physical knife.
-SWEEPS = {"damper": ("k",), "skate": ("friction", "solref", "impratio", "noslip"),
-          "wheel": ("friction", "solref")}
+SWEEPS = {
+    "damper": ("k",),
+    "skate": ("friction", "solref", "impratio", "noslip"),
+    "wheel": ("friction", "solref"),
+}
 #: The MJCF file of each physical knife.
-MODEL_FILES = {"damper": "sleigh_native.xml", "skate": "sleigh_skate.xml",
-               "wheel": "sleigh_wheel.xml"}
+MODEL_FILES = {
+    "damper": "sleigh_native.xml",
+    "skate": "sleigh_skate.xml",
+    "wheel": "sleigh_wheel.xml",
+}
 #: Recommended settings (README): lateral damping ``k``; lateral / isotropic friction;
 #: steps per period.
 DEFAULTS: dict[str, dict] = {
     "damper": dict(k=1000.0, steps_per_period=1600),
-    "skate": dict(friction=10.0, solref=0.008, impratio=1.0, noslip=0, load=0.01,
-                  steps_per_period=1600),
-    "wheel": dict(friction=10.0, solref=0.008, impratio=1.0, noslip=0, load=0.1,
-                  steps_per_period=1600),
+    "skate": dict(
+        friction=10.0, solref=0.008, impratio=1.0, noslip=0, load=0.01, steps_per_period=1600
+    ),
+    "wheel": dict(
+        friction=10.0, solref=0.008, impratio=1.0, noslip=0, load=0.1, steps_per_period=1600
+    ),
 }
 #: A contact is counted as sliding when its lateral friction uses this share of the cone.
 SATURATION = 0.99
@@ -100,12 +135,12 @@ MAX_NOSLIP = 1000
 #: (a sleigh that does not move at all has 1; the damper at ``k = 1`` has 0.23 at Fig 2).
 FOLLOW_TOL = 0.5
 
-CRANK_INERTIA = 0.1    # about its own axis (at most I0/2); compensated in the platform's inertia
+CRANK_INERTIA = 0.1  # about its own axis (at most I0/2); compensated in the platform's inertia
 CRANK_MASS = 1e-6
 FOLLOWER_MASS = 1e-5
 WHEEL_MASS = 1e-4
 WHEEL_RADIUS = 0.05
-SERVO_OMEGA = 200.0    # the servo's natural frequency: kp = I_c*SERVO_OMEGA**2
+SERVO_OMEGA = 200.0  # the servo's natural frequency: kp = I_c*SERVO_OMEGA**2
 
 
 def _inner(x: float, up: bool) -> float:
@@ -144,15 +179,15 @@ def _native_misfit(knife: str, prm: SleighParams, mw: float, iw: float) -> Argum
     mp = 1.0 - mu - cm - mw
     const = PARTICLE_INERTIA + iw
     # rest(a, s) = cm (s - a)^2 + ((cm + mw) a - cm s)^2 / mp + mw a^2 + const
-    rest = cm * (s - a)**2 + ((cm + mw) * a - cm * s)**2 / mp + mw * a**2 + const
+    rest = cm * (s - a) ** 2 + ((cm + mw) * a - cm * s) ** 2 / mp + mw * a**2 + const
     need = rest + CRANK_INERTIA if rest > CRANK_INERTIA else 2.0 * rest  # I0 > need
     room = I0 - min(CRANK_INERTIA, I0 / 2)  # rest < room fits
-    ka = cm + (cm + mw)**2 / mp + mw
-    a_int = _quad_interval(ka, -2 * cm * s * (1 + (cm + mw) / mp),
-                           cm * s * s * (1 + cm / mp) + const - room)
+    ka = cm + (cm + mw) ** 2 / mp + mw
+    a_int = _quad_interval(
+        ka, -2 * cm * s * (1 + (cm + mw) / mp), cm * s * s * (1 + cm / mp) + const - room
+    )
     ks = cm * (1 + cm / mp)
-    s_int = _quad_interval(ks, -2 * cm * a * (1 + (cm + mw) / mp),
-                           ka * a * a + const - room)
+    s_int = _quad_interval(ks, -2 * cm * a * (1 + (cm + mw) / mp), ka * a * a + const - room)
     i0_max = PARAM_LIMITS["I0"][1]
     offers = []
     if need < i0_max:
@@ -161,18 +196,26 @@ def _native_misfit(knife: str, prm: SleighParams, mw: float, iw: float) -> Argum
         if iv is not None:
             offers.append((name, f"in [{iv[0]:.4g}, {iv[1]:.4g}]"))
     where = f"at I0={I0:g}, a={a:g}, s={s:g}, mu={mu:g}"
-    why = (f"the crank's inertia ({min(CRANK_INERTIA, I0 / 2):g}) and the "
-           f"{'wheel, ' if mw else ''}crank and follower masses sit inside I0, which "
-           f"would have to be > {need:.6g}")
+    why = (
+        f"the crank's inertia ({min(CRANK_INERTIA, I0 / 2):g}) and the "
+        f"{'wheel, ' if mw else ''}crank and follower masses sit inside I0, which "
+        f"would have to be > {need:.6g}"
+    )
     if need >= i0_max:
         why += f", beyond its range (I0 <= {i0_max:g})"
     if not offers:
-        return ArgumentError(("a", "s"), f"{{arg0}} and {{arg1}} are too far from C for the "
-                             f"native {knife} model {where}: {why}; bring both towards 0")
+        return ArgumentError(
+            ("a", "s"),
+            f"{{arg0}} and {{arg1}} are too far from C for the "
+            f"native {knife} model {where}: {why}; bring both towards 0",
+        )
     text = " or ".join(f"{{arg{i}}} {r}" for i, (_, r) in enumerate(offers))
-    return ArgumentError(tuple(n for n, _ in offers),
-                         f"{text.replace(' ', ' must be ', 1)} for the native {knife} model "
-                         f"{where} (each with the others as given): {why}")
+    return ArgumentError(
+        tuple(n for n, _ in offers),
+        f"{text.replace(' ', ' must be ', 1)} for the native {knife} model "
+        f"{where} (each with the others as given): {why}",
+    )
+
 
 #: ``knife_k`` of each physical knife: the damper's ``k`` and a contact's friction
 #: coefficient, ``(lo, hi)`` with ``lo < k <= hi`` for the damper (any ``k > 0``; up to 1e12
@@ -180,8 +223,11 @@ def _native_misfit(knife: str, prm: SleighParams, mw: float, iw: float) -> Argum
 #: divides by inf) and ``lo <= f <= hi`` for the contacts (MuJoCo clamps a friction
 #: coefficient below ``mjMINMU``; above 1e6 the cone's anisotropy is beyond what the solver
 #: resolves at tolerance 1e-15).
-KNIFE_K_LIMITS = {"damper": (0.0, 1e12), "skate": (mujoco.mjMINMU, 1e6),
-                  "wheel": (mujoco.mjMINMU, 1e6)}
+KNIFE_K_LIMITS = {
+    "damper": (0.0, 1e12),
+    "skate": (mujoco.mjMINMU, 1e6),
+    "wheel": (mujoco.mjMINMU, 1e6),
+}
 
 
 def check_knife(knife: str, drive: str | None = None, knife_k: float | None = None) -> str:
@@ -199,13 +245,17 @@ def check_knife(knife: str, drive: str | None = None, knife_k: float | None = No
     if drive not in DRIVES:
         raise ArgumentError("drive", f"{{arg}} must be one of {', '.join(DRIVES)}; got {drive!r}")
     if knife == "ideal" and drive != "prescribed":
-        raise ArgumentError(("drive", "knife"), "{arg0} yoke needs a physical knife ({arg1} "
-                            "damper, skate or wheel)")
+        raise ArgumentError(
+            ("drive", "knife"), "{arg0} yoke needs a physical knife ({arg1} damper, skate or wheel)"
+        )
     if knife in ("skate", "wheel") and drive != "yoke":
-        raise ArgumentError(("drive", "knife"), f"{{arg0}} prescribed works with {{arg1}} ideal "
-                            f"or damper, not {knife}: its contact force is known only after "
-                            "MuJoCo's constraint solver, after the drive is computed (use "
-                            "{arg0} yoke)")
+        raise ArgumentError(
+            ("drive", "knife"),
+            f"{{arg0}} prescribed works with {{arg1}} ideal "
+            f"or damper, not {knife}: its contact force is known only after "
+            "MuJoCo's constraint solver, after the drive is computed (use "
+            "{arg0} yoke)",
+        )
     if knife_k is not None:
         if knife == "ideal":
             raise ArgumentError("knife_k", "{arg} needs a physical knife (damper, skate or wheel)")
@@ -215,8 +265,10 @@ def check_knife(knife: str, drive: str | None = None, knife_k: float | None = No
         else:
             ok, rng = lo <= knife_k <= hi, f"{lo:g} <= friction <= {hi:g}"
         if not (isinstance(knife_k, (int, float)) and math.isfinite(knife_k) and ok):
-            raise ArgumentError(("knife_k", "knife"), f"{{arg0}} must be finite and satisfy "
-                                f"{rng} for {{arg1}} {knife}, got {knife_k!r}")
+            raise ArgumentError(
+                ("knife_k", "knife"),
+                f"{{arg0}} must be finite and satisfy {rng} for {{arg1}} {knife}, got {knife_k!r}",
+            )
     return drive
 
 
@@ -239,19 +291,30 @@ def _positive(name, v, integer=False, zero=False, hi=None):
     """``v`` if it is a finite number > 0 (``zero``: >= 0; ``integer``; ``<= hi``), else an
     :class:`ArgumentError` naming the setting ``name``."""
     try:
-        ok = v is not None and not isinstance(v, bool) and math.isfinite(v) and \
-            (v >= 0 if zero else v > 0) and (hi is None or v <= hi)
+        ok = (
+            v is not None
+            and not isinstance(v, bool)
+            and math.isfinite(v)
+            and (v >= 0 if zero else v > 0)
+            and (hi is None or v <= hi)
+        )
     except TypeError:
         ok = False
     if ok and integer:
         ok = float(v).is_integer()
     if not ok:
         if hi is not None:
-            raise ArgumentError(name, f"{{arg}} must be {'an integer' if integer else 'a number'} "
-                                f"in {'0..' if zero else '(0, '}{hi:g}{'' if zero else ']'}, "
-                                f"got {v!r}")
-        raise ArgumentError(name, f"{{arg}} must be finite and {'>= 0' if zero else '> 0'}"
-                            f"{' (an integer)' if integer else ''}, got {v!r}")
+            raise ArgumentError(
+                name,
+                f"{{arg}} must be {'an integer' if integer else 'a number'} "
+                f"in {'0..' if zero else '(0, '}{hi:g}{'' if zero else ']'}, "
+                f"got {v!r}",
+            )
+        raise ArgumentError(
+            name,
+            f"{{arg}} must be finite and {'>= 0' if zero else '> 0'}"
+            f"{' (an integer)' if integer else ''}, got {v!r}",
+        )
     return v
 
 
@@ -289,24 +352,43 @@ class NativeModel:
         The knife's settings, as used.
     """
 
-    def __init__(self, params: SleighParams, knife: str = "damper", *, k: float | None = None,
-                 friction: float | None = None, solref: float | None = None,
-                 impratio: float | None = None, noslip: int | None = None,
-                 load: float | None = None, steps_per_period: int | None = None,
-                 scene: bool = False):
+    def __init__(
+        self,
+        params: SleighParams,
+        knife: str = "damper",
+        *,
+        k: float | None = None,
+        friction: float | None = None,
+        solref: float | None = None,
+        impratio: float | None = None,
+        noslip: int | None = None,
+        load: float | None = None,
+        steps_per_period: int | None = None,
+        scene: bool = False,
+    ):
         if knife not in MODEL_FILES:
-            raise ArgumentError("knife", f"{{arg}} must be one of {', '.join(MODEL_FILES)} for "
-                                f"a native model; got {knife!r}")
+            raise ArgumentError(
+                "knife",
+                f"{{arg}} must be one of {', '.join(MODEL_FILES)} for "
+                f"a native model; got {knife!r}",
+            )
         st = dict(DEFAULTS[knife])
-        for name, v in (("k", k), ("friction", friction), ("solref", solref),
-                        ("impratio", impratio), ("noslip", noslip), ("load", load),
-                        ("steps_per_period", steps_per_period)):
+        for name, v in (
+            ("k", k),
+            ("friction", friction),
+            ("solref", solref),
+            ("impratio", impratio),
+            ("noslip", noslip),
+            ("load", load),
+            ("steps_per_period", steps_per_period),
+        ):
             if v is not None:
                 st[name] = v
         _positive("steps_per_period", st["steps_per_period"], integer=True)
         if st["steps_per_period"] < 16:
-            raise ArgumentError("steps_per_period",
-                                f"{{arg}} must be >= 16, got {st['steps_per_period']!r}")
+            raise ArgumentError(
+                "steps_per_period", f"{{arg}} must be >= 16, got {st['steps_per_period']!r}"
+            )
         st["steps_per_period"] = int(st["steps_per_period"])
         if knife == "damper":
             check_knife(knife, None, st["k"])  # the range of KNIFE_K_LIMITS
@@ -321,14 +403,19 @@ class NativeModel:
         self.steps_per_period = st["steps_per_period"]
         name = MODEL_FILES[knife]  # scene: models/scene_<model>.xml includes it, lights, cameras
         self.spec = mujoco.MjSpec.from_file(
-            os.path.join(MODEL_DIR, name.replace("sleigh_", "scene_") if scene else name))
+            os.path.join(MODEL_DIR, name.replace("sleigh_", "scene_") if scene else name)
+        )
         self._apply(self.spec, params)
         self.model = self.spec.compile()
         m = self.model
         self.qpos_adr = {m.joint(j).name: int(m.joint(j).qposadr[0]) for j in range(m.njnt)}
         self.dof_adr = {m.joint(j).name: int(m.joint(j).dofadr[0]) for j in range(m.njnt)}
-        self.ids = {"platform": m.body("platform").id, "knife_site": m.site("knife").id,
-                    "crank": m.body("crank").id, "servo": m.actuator("crank").id}
+        self.ids = {
+            "platform": m.body("platform").id,
+            "knife_site": m.site("knife").id,
+            "crank": m.body("crank").id,
+            "servo": m.actuator("crank").id,
+        }
         if knife == "damper":
             self.ids["knife"] = m.actuator("knife").id
 
@@ -343,19 +430,33 @@ class NativeModel:
         cp = ((1.0 - mu) * a - CRANK_MASS * s) / mp
         # inertia about C of everything rigid with the platform equals I0 (the particle's
         # own 1e-6 counted in, as in models/sleigh.xml)
-        ip = (prm.I0 - PARTICLE_INERTIA - ic - CRANK_MASS * (s - a)**2
-              - mp * (cp - a)**2 - mw * a**2 - iw)
+        ip = (
+            prm.I0
+            - PARTICLE_INERTIA
+            - ic
+            - CRANK_MASS * (s - a) ** 2
+            - mp * (cp - a) ** 2
+            - mw * a**2
+            - iw
+        )
         if mp <= 0 or mu <= FOLLOWER_MASS:
-            raise ArgumentError("mu", f"{{arg}} must satisfy {FOLLOWER_MASS:g} < mu < "
-                                f"{1.0 - CRANK_MASS - mw:.6g} for the native {self.knife} model "
-                                f"(its follower, crank{' and wheel' if mw else ''} masses), "
-                                f"got mu={mu!r}")
+            raise ArgumentError(
+                "mu",
+                f"{{arg}} must satisfy {FOLLOWER_MASS:g} < mu < "
+                f"{1.0 - CRANK_MASS - mw:.6g} for the native {self.knife} model "
+                f"(its follower, crank{' and wheel' if mw else ''} masses), "
+                f"got mu={mu!r}",
+            )
         if ip <= 0:
             raise _native_misfit(self.knife, prm, mw, iw)
         plat = spec.body("platform")
         plat.mass, plat.ipos, plat.inertia = mp, [cp, 0.0, 0.0], [ip] * 3
         body = spec.body("mass")
-        body.pos, body.mass, body.inertia = [s, 0.0, 0.0], mu - FOLLOWER_MASS, [PARTICLE_INERTIA] * 3
+        body.pos, body.mass, body.inertia = (
+            [s, 0.0, 0.0],
+            mu - FOLLOWER_MASS,
+            [PARTICLE_INERTIA] * 3,
+        )
         fol = spec.body("follower")
         fol.pos, fol.mass = [eps, 0.0, 0.0], FOLLOWER_MASS
         crank = spec.body("crank")
@@ -378,7 +479,9 @@ class NativeModel:
             spec.option.noslip_iterations = st["noslip"]
             pair = spec.pair(self.knife)
             f = st["friction"]
-            pair.friction = [mujoco.mjMINMU, f, 0, 0, 0] if self.knife == "skate" else [f, f, 0, 0, 0]
+            pair.friction = (
+                [mujoco.mjMINMU, f, 0, 0, 0] if self.knife == "skate" else [f, f, 0, 0, 0]
+            )
             pair.solref = [st["solref"], 1.0]
         if self.knife == "wheel":
             w = spec.body("wheel")
@@ -410,7 +513,7 @@ class NativeModel:
         tot = 0.0
         for b in range(1, m.nbody):
             r = d.xipos[b] - d.site_xpos[self.ids["knife_site"]]
-            tot += m.body_inertia[b, 2] + m.body_mass[b] * (r[0]**2 + r[1]**2)
+            tot += m.body_inertia[b, 2] + m.body_mass[b] * (r[0] ** 2 + r[1] ** 2)
         return float(tot)
 
     def centre_of_mass(self) -> np.ndarray:
@@ -441,19 +544,38 @@ class NativeSim(Simulation):
     def __new__(cls, model=None, **kw):
         if cls is NativeSim:
             if not isinstance(model, NativeModel):
-                raise TypeError(f"NativeSim needs a compiled NativeModel, got "
-                                f"{type(model).__name__}")
+                raise TypeError(
+                    f"NativeSim needs a compiled NativeModel, got {type(model).__name__}"
+                )
             cls = YOKE_SIMS[model.knife]
         return super().__new__(cls)
 
-    def __init__(self, model: NativeModel, *, p0: float = 0.0, q0: float = 0.0,
-                 tau0: float = 0.0, x0: float = 0.0, y0: float = 0.0, phi0: float = 0.0):
+    def __init__(
+        self,
+        model: NativeModel,
+        *,
+        p0: float = 0.0,
+        q0: float = 0.0,
+        tau0: float = 0.0,
+        x0: float = 0.0,
+        y0: float = 0.0,
+        phi0: float = 0.0,
+    ):
         super().__init__(model)
         self._servo_act = self.model.actuator_actadr[model.ids["servo"]]
         self.set_state(p0=p0, q0=q0, tau0=tau0, x0=x0, y0=y0, phi0=phi0, fresh=True)
 
-    def set_state(self, *, p0: float, q0: float, tau0: float = 0.0, x0: float = 0.0,
-                  y0: float = 0.0, phi0: float = 0.0, fresh: bool = False) -> None:
+    def set_state(
+        self,
+        *,
+        p0: float,
+        q0: float,
+        tau0: float = 0.0,
+        x0: float = 0.0,
+        y0: float = 0.0,
+        phi0: float = 0.0,
+        fresh: bool = False,
+    ) -> None:
         """Set the state from ``(p0, q0)`` at ``tau0`` (eq 8) and the yoke at ``theta = tau0``.
 
         With ``fresh=False`` the vertical slide (contact settling) is kept as it is; with
@@ -558,8 +680,9 @@ class WheelSim(SkateSim):
 YOKE_SIMS = {"damper": DamperYokeSim, "skate": SkateSim, "wheel": WheelSim}
 
 
-def damper_model(params: SleighParams, *, k: float | None = None,
-                 steps_per_period: int | None = None) -> SleighModel:
+def damper_model(
+    params: SleighParams, *, k: float | None = None, steps_per_period: int | None = None
+) -> SleighModel:
     """The damper with the exact drive: :class:`.fullbody.SleighModel` with ``knife_k``
     (``models/sleigh_damper.xml``), at the recommended settings where not given.
 
@@ -576,10 +699,10 @@ def damper_model(params: SleighParams, *, k: float | None = None,
     check_knife("damper", "prescribed", st["k"])
     _positive("steps_per_period", st["steps_per_period"], integer=True)
     if st["steps_per_period"] < 16:
-        raise ArgumentError("steps_per_period",
-                            f"{{arg}} must be >= 16, got {st['steps_per_period']!r}")
-    return SleighModel(params, steps_per_period=int(st["steps_per_period"]),
-                       knife_k=float(st["k"]))
+        raise ArgumentError(
+            "steps_per_period", f"{{arg}} must be >= 16, got {st['steps_per_period']!r}"
+        )
+    return SleighModel(params, steps_per_period=int(st["steps_per_period"]), knife_k=float(st["k"]))
 
 
 class DamperSim(SleighSim):
@@ -602,16 +725,24 @@ class DamperSim(SleighSim):
             The integrator was set to another one in Python.
         """
         super()._check_step()
-        if self.model.opt.integrator not in (mujoco.mjtIntegrator.mjINT_IMPLICIT,
-                                             mujoco.mjtIntegrator.mjINT_IMPLICITFAST):
-            raise ModelError("the damper model's exact drive is solved for the implicit "
-                             "integrators: set opt.integrator to implicit or implicitfast")
+        if self.model.opt.integrator not in (
+            mujoco.mjtIntegrator.mjINT_IMPLICIT,
+            mujoco.mjtIntegrator.mjINT_IMPLICITFAST,
+        ):
+            raise ModelError(
+                "the damper model's exact drive is solved for the implicit "
+                "integrators: set opt.integrator to implicit or implicitfast"
+            )
 
     def contact(self) -> tuple[float, float, float, int]:
         """``(F, nan, nan, 0)``: the damper's lateral force over the last step
         (:func:`damper_force`)."""
-        return (damper_force(self.model, self.data, self._site, self.sm.ids["knife"],
-                             self._e_start), math.nan, math.nan, 0)
+        return (
+            damper_force(self.model, self.data, self._site, self.sm.ids["knife"], self._e_start),
+            math.nan,
+            math.nan,
+            0,
+        )
 
 
 def damper_force(m, d, site: int, act: int, e_start) -> float:
@@ -635,11 +766,22 @@ def damper_force(m, d, site: int, act: int, e_start) -> float:
     return -float(m.actuator_gainprm[act, 0]) * float(v[3:] @ e_mid)
 
 
-def make_sim(params: SleighParams, *, knife: str = "ideal", drive: str | None = None,
-             steps_per_period: int | None = None, scene: bool = False,
-             knife_k: float | None = None, p0: float = 0.0, q0: float = 0.0,
-             tau0: float = 0.0, x0: float = 0.0, y0: float = 0.0, phi0: float = 0.0,
-             **settings) -> Simulation:
+def make_sim(
+    params: SleighParams,
+    *,
+    knife: str = "ideal",
+    drive: str | None = None,
+    steps_per_period: int | None = None,
+    scene: bool = False,
+    knife_k: float | None = None,
+    p0: float = 0.0,
+    q0: float = 0.0,
+    tau0: float = 0.0,
+    x0: float = 0.0,
+    y0: float = 0.0,
+    phi0: float = 0.0,
+    **settings,
+) -> Simulation:
     """The one factory: a (knife, drive) pair to its simulation, built and set at ``(p0, q0)``.
 
     Parameters
@@ -684,20 +826,32 @@ def make_sim(params: SleighParams, *, knife: str = "ideal", drive: str | None = 
         sim: Simulation = SleighSim(sm)
     elif drive == "prescribed":
         if scene:
-            raise ArgumentError(("drive", "knife"), "{arg0} prescribed with {arg1} damper cannot "
-                                "be rendered: use {arg0} yoke")
-        sim = DamperSim(damper_model(params, steps_per_period=steps_per_period,
-                                                   **settings))
+            raise ArgumentError(
+                ("drive", "knife"),
+                "{arg0} prescribed with {arg1} damper cannot be rendered: use {arg0} yoke",
+            )
+        sim = DamperSim(damper_model(params, steps_per_period=steps_per_period, **settings))
     else:
-        sim = YOKE_SIMS[knife](NativeModel(params, knife, steps_per_period=steps_per_period,
-                                           scene=scene, **settings))
+        sim = YOKE_SIMS[knife](
+            NativeModel(params, knife, steps_per_period=steps_per_period, scene=scene, **settings)
+        )
     sim.set_state(p0=p0, q0=q0, tau0=tau0, x0=x0, y0=y0, phi0=phi0)
     return sim
 
 
-def simulate(params: SleighParams, knife: str, *, p0: float = 0.0, q0: float = 0.0,
-             periods: int = 1, samples: int = 16, quiet: bool = True,
-             model: NativeModel | None = None, drive: str = "yoke", **settings) -> dict:
+def simulate(
+    params: SleighParams,
+    knife: str,
+    *,
+    p0: float = 0.0,
+    q0: float = 0.0,
+    periods: int = 1,
+    samples: int = 16,
+    quiet: bool = True,
+    model: NativeModel | None = None,
+    drive: str = "yoke",
+    **settings,
+) -> dict:
     """Run a physical-knife model and sample it like :func:`reduced.trajectory`.
 
     Parameters
@@ -731,29 +885,38 @@ def simulate(params: SleighParams, knife: str, *, p0: float = 0.0, q0: float = 0
         range.
     """
     if knife not in MODEL_FILES:
-        raise ArgumentError("knife", f"{{arg}} must be one of {', '.join(MODEL_FILES)} for a "
-                            f"physical knife; got {knife!r}")
+        raise ArgumentError(
+            "knife",
+            f"{{arg}} must be one of {', '.join(MODEL_FILES)} for a physical knife; got {knife!r}",
+        )
     check_knife(knife, drive)
     if model is not None and drive != "yoke":
         raise ValueError("model= reuses a yoke model: it works with drive='yoke' only")
-    periods = check_run(periods, samples, (model.steps_per_period if model else
-                                            settings.get("steps_per_period")
-                                            or DEFAULTS[knife]["steps_per_period"]))
+    periods = check_run(
+        periods,
+        samples,
+        (
+            model.steps_per_period
+            if model
+            else settings.get("steps_per_period") or DEFAULTS[knife]["steps_per_period"]
+        ),
+    )
     if model is not None:
         sim = NativeSim(model, p0=p0, q0=q0)
     else:
         sim = make_sim(params, knife=knife, drive=drive, p0=p0, q0=q0, **settings)
     if samples < 2 or sim.steps_per_period % samples:
-        raise ArgumentError(("samples", "steps_per_period"), f"{{arg0}} must divide "
-                            f"{{arg1}}={sim.steps_per_period}, got {samples}")
+        raise ArgumentError(
+            ("samples", "steps_per_period"),
+            f"{{arg0}} must divide {{arg1}}={sim.steps_per_period}, got {samples}",
+        )
     desc = f"mujoco {knife}" + ("+prescribed" if drive == "prescribed" else "")
     cols = sample(sim, periods=periods, samples=samples, quiet=quiet, desc=desc)
     cols["settings"] = sim.settings
     return cols
 
 
-def check_run(periods, samples: int = 16, steps_per_period: int = 1600, *,
-              names="periods") -> int:
+def check_run(periods, samples: int = 16, steps_per_period: int = 1600, *, names="periods") -> int:
     """Refuse a native run beyond :mod:`.limits` (MuJoCo steps, sampled memory), in O(1).
 
     ``names``: the argument(s) that set the periods, named in the refusal (an
@@ -766,8 +929,13 @@ def check_run(periods, samples: int = 16, steps_per_period: int = 1600, *,
     """
     if not (float(periods) >= 1 and float(periods).is_integer()):
         raise ArgumentError(names, f"{{arg}} must be an integer >= 1, got {periods!r}")
-    limits.check_work(float(periods) * steps_per_period, names=names, what="MuJoCo steps",
-                      limit=limits.MAX_MUJOCO_STEPS, detail=f"{steps_per_period} a period")
+    limits.check_work(
+        float(periods) * steps_per_period,
+        names=names,
+        what="MuJoCo steps",
+        limit=limits.MAX_MUJOCO_STEPS,
+        detail=f"{steps_per_period} a period",
+    )
     limits.check_memory(8.0 * 30 * (float(periods) * samples + 1), names=names)
     return int(periods)
 
@@ -793,20 +961,24 @@ def summarize(full: dict, red, *, contact: bool, force_from_start: bool = False)
         "p_rel_err": _rel(full["p"], red.p),
         "q_rel_err": _rel(full["q"], red.q),
         # from the second sample on: a physical knife's force builds up from 0 in the first step
-        "F_rel_err": _rel(full["F"], red.F) if force_from_start else
-        _rel(full["F"][1:], red.F[1:]),
+        "F_rel_err": _rel(full["F"], red.F) if force_from_start else _rel(full["F"][1:], red.F[1:]),
         "xy_rel_err": _rel(np.concatenate([full["x"], full["y"]]), np.concatenate([red.x, red.y])),
-        "p_end": float(full["p"][-1]), "p_end_reduced": float(red.p[-1]),
+        "p_end": float(full["p"][-1]),
+        "p_end_reduced": float(red.p[-1]),
         # the strobed p averaged over the last tenth of the run (the steady level at Fig 2)
         "p_steady": float(full["poincare_p"][-tail:].mean()),
         "p_steady_reduced": float(red.poincare_p[-tail:].mean()),
         "slip_speed_max": float(slip.max()),
-        "slip_speed_rms": float(np.sqrt((slip ** 2).mean())),
+        "slip_speed_rms": float(np.sqrt((slip**2).mean())),
         "constraint_residual_max": float(slip.max()),
         "drive_residual_max": float(np.abs(full["eta_error"]).max()),
         "crank_lag_max": float(np.abs(full["crank_error"]).max()),
-        "normal_force_min": float(np.where(full["ncon"] > 0, full["N"], 0.0)[late].min()) if contact else None,
-        "friction_saturated_fraction": float((full["use"][late] >= SATURATION).mean()) if contact else None,
+        "normal_force_min": float(np.where(full["ncon"] > 0, full["N"], 0.0)[late].min())
+        if contact
+        else None,
+        "friction_saturated_fraction": float((full["use"][late] >= SATURATION).mean())
+        if contact
+        else None,
         "friction_use_max": float(np.nanmax(full["use"][late])) if contact else None,
         "steps_per_period": int(full["steps_per_period"]),
         "mujoco_steps_per_s": float(full["mujoco_steps_per_s"]),
@@ -817,33 +989,64 @@ def summarize(full: dict, red, *, contact: bool, force_from_start: bool = False)
     out["sliding"] = sliding
     bad = []
     if sliding:
-        bad.append(f"slides (lateral friction saturated in "
-                   f"{out['friction_saturated_fraction']:.1%} of samples)")
+        bad.append(
+            f"slides (lateral friction saturated in "
+            f"{out['friction_saturated_fraction']:.1%} of samples)"
+        )
     if lifted:
-        bad.append(f"lifts off (no contact in {(full['ncon'][late] == 0).mean():.1%} of "
-                   f"samples, normal force down to {out['normal_force_min']:.3g})")
+        bad.append(
+            f"lifts off (no contact in {(full['ncon'][late] == 0).mean():.1%} of "
+            f"samples, normal force down to {out['normal_force_min']:.3g})"
+        )
     if not out["p_rel_err"] <= FOLLOW_TOL:  # nan included
-        bad.insert(0, f"does not follow the reduced model (p error {out['p_rel_err']:.3g} > "
-                      f"{FOLLOW_TOL:g})")
+        bad.insert(
+            0,
+            f"does not follow the reduced model (p error {out['p_rel_err']:.3g} > {FOLLOW_TOL:g})",
+        )
     out["knife_verdict"] = " and ".join(bad) if bad else "holds"
     return out
 
 
-def default_steps(params: SleighParams, *, knife: str, p0: float, q0: float, periods: int,
-                  samples: int = 16, trajectory=None, multiple: int | None = None) -> int:
+def default_steps(
+    params: SleighParams,
+    *,
+    knife: str,
+    p0: float,
+    q0: float,
+    periods: int,
+    samples: int = 16,
+    trajectory=None,
+    multiple: int | None = None,
+) -> int:
     """Steps per period of a run when none are given: :func:`auto_steps` for the ideal
     knife (from the run itself, a multiple of ``multiple``, by default of
     ``lcm(80, samples)``), a physical knife's recommended ones (:data:`knives.DEFAULTS`)."""
     if knife == "ideal":
-        return auto_steps(params, p0, q0, periods, multiple=multiple or math.lcm(80, samples),
-                          trajectory=trajectory if samples == 16 else None)
+        return auto_steps(
+            params,
+            p0,
+            q0,
+            periods,
+            multiple=multiple or math.lcm(80, samples),
+            trajectory=trajectory if samples == 16 else None,
+        )
     return int(DEFAULTS[knife]["steps_per_period"])
 
 
-def validate(params: SleighParams, knife: str = "ideal", *, p0: float = 0.0, q0: float = 0.0, periods: int = 100,
-             samples: int = 16, steps_per_period: int | None = None,
-             quiet: bool = True, knife_k: float | None = None,
-             drive: str | None = None, **settings) -> dict:
+def validate(
+    params: SleighParams,
+    knife: str = "ideal",
+    *,
+    p0: float = 0.0,
+    q0: float = 0.0,
+    periods: int = 100,
+    samples: int = 16,
+    steps_per_period: int | None = None,
+    quiet: bool = True,
+    knife_k: float | None = None,
+    drive: str | None = None,
+    **settings,
+) -> dict:
     """Run the full body and the reduced model from the same state and compare them.
 
     ``knife`` and ``drive`` pick the realization (:func:`.knives.make_sim`: the
@@ -876,19 +1079,36 @@ def validate(params: SleighParams, knife: str = "ideal", *, p0: float = 0.0, q0:
         check_run(periods, samples, steps)
     red = reduced.trajectory(params, p0, q0, periods, samples=samples)
     if steps is None:  # reuse the reduced run for the step choice
-        steps = default_steps(params, knife=knife, p0=p0, q0=q0, periods=periods,
-                              samples=samples, trajectory=red)
+        steps = default_steps(
+            params, knife=knife, p0=p0, q0=q0, periods=periods, samples=samples, trajectory=red
+        )
         check_run(periods, samples, steps)
-    sim = make_sim(params, knife=knife, drive=drive, knife_k=knife_k, steps_per_period=steps,
-                   p0=p0, q0=q0, **settings)
+    sim = make_sim(
+        params,
+        knife=knife,
+        drive=drive,
+        knife_k=knife_k,
+        steps_per_period=steps,
+        p0=p0,
+        q0=q0,
+        **settings,
+    )
     if samples < 2 or sim.steps_per_period % samples:
-        raise ArgumentError(("samples", "steps_per_period"), f"{{arg0}} must divide "
-                            f"{{arg1}}={sim.steps_per_period}, got {samples}")
+        raise ArgumentError(
+            ("samples", "steps_per_period"),
+            f"{{arg0}} must divide {{arg1}}={sim.steps_per_period}, got {samples}",
+        )
     full = sample(sim, periods=periods, samples=samples, quiet=quiet)
-    out = summarize(full, red, contact=sim.contact_knife,
-                           force_from_start=sim.force_from_start)
-    out.update(knife=knife, drive=drive, settings=sim.settings, periods=int(periods),
-               p0=float(p0), q0=float(q0), params=params.as_dict())
+    out = summarize(full, red, contact=sim.contact_knife, force_from_start=sim.force_from_start)
+    out.update(
+        knife=knife,
+        drive=drive,
+        settings=sim.settings,
+        periods=int(periods),
+        p0=float(p0),
+        q0=float(q0),
+        params=params.as_dict(),
+    )
     return out
 
 
@@ -902,45 +1122,75 @@ def parse_sweep(knife: str, text: str) -> tuple[str, np.ndarray]:
         counts that round to repeated integers.
     """
     if knife not in SWEEPS:
-        raise ArgumentError(("knife", "sweep"), f"{{arg0}} must be one of {', '.join(SWEEPS)} "
-                            f"for {{arg1}}; got {knife!r}")
+        raise ArgumentError(
+            ("knife", "sweep"),
+            f"{{arg0}} must be one of {', '.join(SWEEPS)} for {{arg1}}; got {knife!r}",
+        )
     parts = str(text).split(":")
     if len(parts) != 4:
         raise ArgumentError("sweep", f"{{arg}} must be NAME:LO:HI:N, got {text!r}")
     name = parts[0]
     if name not in SWEEPS[knife]:
-        raise ArgumentError(("sweep", "knife"), f"{{arg0}} NAME must be one of "
-                            f"{', '.join(SWEEPS[knife])} for {{arg1}} {knife}; got {name!r}")
+        raise ArgumentError(
+            ("sweep", "knife"),
+            f"{{arg0}} NAME must be one of "
+            f"{', '.join(SWEEPS[knife])} for {{arg1}} {knife}; got {name!r}",
+        )
     try:
         lo, hi, n = float(parts[1]), float(parts[2]), int(parts[3])
     except ValueError:
-        raise ArgumentError("sweep", f"{{arg}} must be NAME:LO:HI:N with numbers, "
-                            f"got {text!r}") from None
+        raise ArgumentError(
+            "sweep", f"{{arg}} must be NAME:LO:HI:N with numbers, got {text!r}"
+        ) from None
     least = 1.0 if name == "noslip" else 0.0
-    if not (math.isfinite(lo) and math.isfinite(hi) and lo >= least and hi > lo
-            and (lo > 0) and 2 <= n <= 64):
-        raise ArgumentError("sweep", f"{{arg}} needs {least if name == 'noslip' else 0:g} < LO "
-                            f"< HI and 2 <= N <= 64, got {text!r}")
+    if not (
+        math.isfinite(lo)
+        and math.isfinite(hi)
+        and lo >= least
+        and hi > lo
+        and (lo > 0)
+        and 2 <= n <= 64
+    ):
+        raise ArgumentError(
+            "sweep",
+            f"{{arg}} needs {least if name == 'noslip' else 0:g} < LO "
+            f"< HI and 2 <= N <= 64, got {text!r}",
+        )
     if name == "noslip" and hi > MAX_NOSLIP:
-        raise ArgumentError("sweep", f"{{arg}} noslip needs HI <= {MAX_NOSLIP} (iterations), "
-                            f"got {text!r}")
+        raise ArgumentError(
+            "sweep", f"{{arg}} noslip needs HI <= {MAX_NOSLIP} (iterations), got {text!r}"
+        )
     vals = np.geomspace(lo, hi, n)
     if name == "noslip":
         vals = np.round(vals)
         if len(np.unique(vals)) < n:
             shown = ", ".join(f"{v:g}" for v in vals)
-            raise ArgumentError("sweep", f"{{arg}} {text}: the iteration counts round to "
-                                f"repeated values ({shown}); widen LO:HI or lower N")
+            raise ArgumentError(
+                "sweep",
+                f"{{arg}} {text}: the iteration counts round to "
+                f"repeated values ({shown}); widen LO:HI or lower N",
+            )
     return name, vals
 
 
 #: The two cases of a convergence study: Fig 2 from rest, Fig 10g from p = 0.5.
 REALIZE_CASES = {"fig2": (0.0, 0.0, 100), "fig10g": (0.5, 0.0, 5)}
 
-_POINT_KEYS = ("p_rel_err", "q_rel_err", "F_rel_err", "slip_speed_max", "slip_speed_rms",
-               "normal_force_min", "friction_saturated_fraction", "knife_verdict",
-               "drive_residual_max", "p_end", "p_end_reduced", "steps_per_period",
-               "mujoco_steps_per_s")
+_POINT_KEYS = (
+    "p_rel_err",
+    "q_rel_err",
+    "F_rel_err",
+    "slip_speed_max",
+    "slip_speed_rms",
+    "normal_force_min",
+    "friction_saturated_fraction",
+    "knife_verdict",
+    "drive_residual_max",
+    "p_end",
+    "p_end_reduced",
+    "steps_per_period",
+    "mujoco_steps_per_s",
+)
 
 
 def fit_order(values, errors, *, floor_factor: float = 3.0) -> tuple[float, int, float]:
@@ -1009,8 +1259,11 @@ def realize_point(task: RealizeTask) -> dict:
     drive, spp = task.drive, task.steps_per_period
     pt = {"value": float(v), "drive": drive, "steps": spp}
     for cname, (prm, p0, q0, per) in cases.items():
-        steps = int(spp) if spp else max(DEFAULTS[knife]["steps_per_period"],
-                                         _steps_for(prm, p0, q0, per))
+        steps = (
+            int(spp)
+            if spp
+            else max(DEFAULTS[knife]["steps_per_period"], _steps_for(prm, p0, q0, per))
+        )
         settings: dict = {key: int(v) if name == "noslip" else float(v), "steps_per_period": steps}
         try:
             r = validate(prm, knife, p0=p0, q0=q0, periods=per, drive=drive, **settings)
@@ -1025,11 +1278,20 @@ def realize_point(task: RealizeTask) -> dict:
     return pt
 
 
-def realize(knife: str, sweep: str, *, params: SleighParams | None = None,  # noqa: C901
-            periods: int | None = None, out: str | None = None, quiet: bool = True,
-            command: str = "", workers: int | None = None,
-            scheduler: str | None = None, drive: str | None = None,
-            steps_per_period: int | None = None) -> dict:
+def realize(  # noqa: C901
+    knife: str,
+    sweep: str,
+    *,
+    params: SleighParams | None = None,
+    periods: int | None = None,
+    out: str | None = None,
+    quiet: bool = True,
+    command: str = "",
+    workers: int | None = None,
+    scheduler: str | None = None,
+    drive: str | None = None,
+    steps_per_period: int | None = None,
+) -> dict:
     """Convergence study: one stiffness parameter of a physical knife on a log grid.
 
     Each point runs the knife's native model and the reduced model from the same
@@ -1080,8 +1342,11 @@ def realize(knife: str, sweep: str, *, params: SleighParams | None = None,  # no
     if steps_per_period is not None:
         _positive("steps_per_period", steps_per_period, integer=True)
         if not 16 <= steps_per_period <= limits.MAX_MUJOCO_STEPS_PER_PERIOD:
-            raise ArgumentError("steps_per_period", f"{{arg}} must satisfy 16 <= steps <= "
-                                f"{limits.MAX_MUJOCO_STEPS_PER_PERIOD}, got {steps_per_period!r}")
+            raise ArgumentError(
+                "steps_per_period",
+                f"{{arg}} must satisfy 16 <= steps <= "
+                f"{limits.MAX_MUJOCO_STEPS_PER_PERIOD}, got {steps_per_period!r}",
+            )
     if periods is not None:
         # Fig 10g's step count is about 6400
         check_run(periods, 16, (steps_per_period or 6400) * len(values))
@@ -1097,15 +1362,18 @@ def realize(knife: str, sweep: str, *, params: SleighParams | None = None,  # no
     from . import executor as _executor
 
     key = "k" if name == "k" else name
-    spec = {c: {"params": v[0].as_dict(), "p0": v[1], "q0": v[2], "periods": v[3]}
-            for c, v in cases.items()}
-    tasks = {i: RealizeTask(knife, name, key, float(v), cases, drive, steps_per_period)
-             for i, v in enumerate(values)}
+    spec = {
+        c: {"params": v[0].as_dict(), "p0": v[1], "q0": v[2], "periods": v[3]}
+        for c, v in cases.items()
+    }
+    tasks = {
+        i: RealizeTask(knife, name, key, float(v), cases, drive, steps_per_period)
+        for i, v in enumerate(values)
+    }
 
     def check(i, pt):  # a point of this sweep with every case's numbers
         if pt.get("value") != float(values[i]):
-            raise ValueError(f"its value {pt.get('value')!r} is not {name} = "
-                             f"{float(values[i])!r}")
+            raise ValueError(f"its value {pt.get('value')!r} is not {name} = {float(values[i])!r}")
         for c in cases:
             r = pt if c in ("fig2", "run") else pt.get(c)
             miss = [k for k in _POINT_KEYS if k not in r] if isinstance(r, dict) else ["all"]
@@ -1114,14 +1382,22 @@ def realize(knife: str, sweep: str, *, params: SleighParams | None = None,  # no
 
     st = None
     if out is not None:
-        sig = {"command": "realize", "knife": knife, "drive": drive,
-               "sweep": {"name": name, "values": values.tolist()},
-               "steps_per_period": steps_per_period, "defaults": DEFAULTS[knife],
-               "cases": spec, "mujoco": mujoco.__version__}
+        sig = {
+            "command": "realize",
+            "knife": knife,
+            "drive": drive,
+            "sweep": {"name": name, "values": values.tolist()},
+            "steps_per_period": steps_per_period,
+            "defaults": DEFAULTS[knife],
+            "cases": spec,
+            "mujoco": mujoco.__version__,
+        }
         st = store.SweepStore(out, sig, what="realize study", part="{:03d}.json")
     # the executor opens first: a bad or unreachable scheduler leaves nothing behind
-    with _executor.executor(workers=workers, scheduler=scheduler) as ex, \
-            (st if st is not None else contextlib.nullcontext()):
+    with (
+        _executor.executor(workers=workers, scheduler=scheduler) as ex,
+        st if st is not None else contextlib.nullcontext(),
+    ):
         got = st.done(len(values), check) if st is not None else {}
         todo = {i: t for i, t in tasks.items() if i not in got}
 
@@ -1144,10 +1420,18 @@ def realize(knife: str, sweep: str, *, params: SleighParams | None = None,  # no
         against = "1/solref" if name == "solref" else name
         stiffness = 1.0 / values if name == "solref" else values
         order, used, floor = fit_order(stiffness, [p["p_rel_err"] for p in points])
-        result = {"knife": knife, "drive": drive,
-                  "sweep": {"name": name, "values": values.tolist()},
-                  "points": points, "order": order, "order_against": against,
-                  "order_points": used, "floor": floor, "cases": spec, "command": command}
+        result = {
+            "knife": knife,
+            "drive": drive,
+            "sweep": {"name": name, "values": values.tolist()},
+            "points": points,
+            "order": order,
+            "order_against": against,
+            "order_points": used,
+            "floor": floor,
+            "cases": spec,
+            "command": command,
+        }
         if st is not None:
             # like a chart: the finished file keeps every run's executor, the parts go
             result["executor_runs"] = runs

@@ -14,9 +14,21 @@ from __future__ import annotations
 
 from .errors import ArgumentError
 
-__all__ = ["MAX_STEPS", "MAX_RK_STEPS", "MAX_MUJOCO_STEPS_PER_PERIOD", "MAX_MUJOCO_STEPS",
-           "MAX_BYTES", "MAX_FRAMES", "check_work", "check_run", "check_memory", "size_text",
-           "segments", "step_segments", "LABEL_STEPS"]
+__all__ = [
+    "MAX_STEPS",
+    "MAX_RK_STEPS",
+    "MAX_MUJOCO_STEPS_PER_PERIOD",
+    "MAX_MUJOCO_STEPS",
+    "MAX_BYTES",
+    "MAX_FRAMES",
+    "check_work",
+    "check_run",
+    "check_memory",
+    "size_text",
+    "segments",
+    "step_segments",
+    "LABEL_STEPS",
+]
 
 #: Runge-Kutta steps per period of the drive for eq 12 (the step policy's upper bound;
 #: it allows a friction decay rate up to about 5200).
@@ -67,8 +79,15 @@ def _refuse(names, flags, text: str) -> None:
     raise ValueError(f"{flags}: {text}; lower {flags}")
 
 
-def check_work(total: float, *, names=None, what: str = "Runge-Kutta steps",
-               limit: float = MAX_RK_STEPS, detail: str = "", flags: str | None = None) -> None:
+def check_work(
+    total: float,
+    *,
+    names=None,
+    what: str = "Runge-Kutta steps",
+    limit: float = MAX_RK_STEPS,
+    detail: str = "",
+    flags: str | None = None,
+) -> None:
     """Refuse a run that needs more than ``limit`` units of work.
 
     Parameters
@@ -94,29 +113,48 @@ def check_work(total: float, *, names=None, what: str = "Runge-Kutta steps",
     """
     if not float(total) <= limit:
         d = f" ({detail})" if detail else ""
-        _refuse(names, flags, f"the run needs {float(total):.3g} {what}{d}, more than the "
-                f"limit {limit:.3g}")
+        _refuse(
+            names,
+            flags,
+            f"the run needs {float(total):.3g} {what}{d}, more than the limit {limit:.3g}",
+        )
 
 
-def check_memory(nbytes: float, *, names=None, limit: float = MAX_BYTES,
-                 flags: str | None = None) -> None:
+def check_memory(
+    nbytes: float, *, names=None, limit: float = MAX_BYTES, flags: str | None = None
+) -> None:
     """Refuse a run that would hold more than ``limit`` bytes (same message form and
     arguments as :func:`check_work`)."""
     if not float(nbytes) <= limit:
-        _refuse(names, flags, f"the run needs {size_text(nbytes)} of memory, more than the "
-                f"limit {size_text(limit)}")
+        _refuse(
+            names,
+            flags,
+            f"the run needs {size_text(nbytes)} of memory, more than the limit {size_text(limit)}",
+        )
 
 
-def check_run(periods: float, steps: int, orbits: float = 1, *, names=None,
-              labelled: bool = False, flags: str | None = None) -> None:
+def check_run(
+    periods: float,
+    steps: int,
+    orbits: float = 1,
+    *,
+    names=None,
+    labelled: bool = False,
+    flags: str | None = None,
+) -> None:
     """Refuse a run of eq 12 of more than :data:`MAX_RK_STEPS` Runge-Kutta steps
     (``periods*steps*orbits``, and :data:`LABEL_STEPS` an orbit where the orbits are then
     ``labelled`` by their attractors); ``names`` (default ``"periods"``) and ``flags`` as
     for :func:`check_work`."""
     total = float(periods) * steps * orbits + (float(LABEL_STEPS) * orbits if labelled else 0.0)
-    check_work(total, names=names, flags=flags,
-               detail=f"{steps} a period" + (f", {orbits:.3g} orbits" if orbits > 1 else "")
-               + (f", {LABEL_STEPS} an orbit for its attractor's label" if labelled else ""))
+    check_work(
+        total,
+        names=names,
+        flags=flags,
+        detail=f"{steps} a period"
+        + (f", {orbits:.3g} orbits" if orbits > 1 else "")
+        + (f", {LABEL_STEPS} an orbit for its attractor's label" if labelled else ""),
+    )
 
 
 def _pieces(n: int, seg: int):

@@ -13,15 +13,33 @@ import math
 
 from .errors import ArgumentError
 
-__all__ = ["SleighParams", "PRESETS", "PRESET_NOTES", "preset", "PARAM_NAMES", "PARAM_RANGES",
-           "PARAM_SYMBOLS", "PARAM_LIMITS", "MUJOCO_LIMITS", "range_text", "in_range"]
+__all__ = [
+    "SleighParams",
+    "PRESETS",
+    "PRESET_NOTES",
+    "preset",
+    "PARAM_NAMES",
+    "PARAM_RANGES",
+    "PARAM_SYMBOLS",
+    "PARAM_LIMITS",
+    "MUJOCO_LIMITS",
+    "range_text",
+    "in_range",
+]
 
 #: The seven parameters, in the paper's order (Section 1).
 PARAM_NAMES = ("mu", "I0", "a", "s", "eps", "nu1", "nu3")
 
 #: The paper's symbol of each parameter, for axis labels (matplotlib mathtext).
-PARAM_SYMBOLS = {"mu": r"$\mu$", "I0": r"$I_0$", "a": r"$a$", "s": r"$s$",
-                 "eps": r"$\varepsilon$", "nu1": r"$\nu_1$", "nu3": r"$\nu_3$"}
+PARAM_SYMBOLS = {
+    "mu": r"$\mu$",
+    "I0": r"$I_0$",
+    "a": r"$a$",
+    "s": r"$s$",
+    "eps": r"$\varepsilon$",
+    "nu1": r"$\nu_1$",
+    "nu3": r"$\nu_3$",
+}
 
 #: Range of each parameter in which the model is computable: ``(low, high, low_open,
 #: high_open)``.  Lengths (``a, s, eps``) and the inertia ``I0`` are kept within 1e6 of the
@@ -49,7 +67,9 @@ def range_text(name: str, limits=None) -> str:
 def in_range(name: str, v: float, limits=None) -> bool:
     """Whether ``v`` is finite and inside the range of ``name`` (:data:`PARAM_LIMITS`)."""
     lo, hi, lo_open, hi_open = (limits or PARAM_LIMITS)[name]
-    return math.isfinite(v) and (v > lo if lo_open else v >= lo) and (v < hi if hi_open else v <= hi)
+    return (
+        math.isfinite(v) and (v > lo if lo_open else v >= lo) and (v < hi if hi_open else v <= hi)
+    )
 
 
 #: Narrower ranges for the MuJoCo full body (``SleighModel``): its compiler needs every
@@ -68,8 +88,9 @@ def _check(name: str, value: float) -> float:
     try:
         v = float(value)
     except (TypeError, ValueError, OverflowError):
-        raise ArgumentError(name, f"{{arg}} must be a number ({PARAM_RANGES[name]}), "
-                            f"got {value!r}") from None
+        raise ArgumentError(
+            name, f"{{arg}} must be a number ({PARAM_RANGES[name]}), got {value!r}"
+        ) from None
     if not in_range(name, v):
         raise ArgumentError(name, f"{{arg}} must satisfy {PARAM_RANGES[name]}, got {value!r}")
     return v
@@ -153,39 +174,107 @@ def _add(name: str, note: str, **values: float) -> None:
     PRESET_NOTES[name] = note
 
 
-_add("fig2", "Fig 2: acceleration stabilised by friction. The caption leaves s, mu open: "
-     "chosen s=3, mu=0.2 (conditions 19 hold: D=1.4, s(Ds-J)=1.8).", mu=0.2, s=3.0, **_FIG2)
-_add("fig3", "Fig 3: (s, mu) chart of acceleration regions; the point is the Fig 2 choice "
-     "s=3, mu=0.2, the chart axes are s and mu.", mu=0.2, s=3.0, **_FIG2)
-_add("fig4", "Fig 4: parametric instability on (nu1, mu) with J=0.15, eps=1. Chosen a=0, s=0 "
-     "(so D=0 and J=I0=0.15), mu=0.85, nu1=0.35, nu3=0.1 (one of the caption's nu3 levels).",
-     s=0.0, **_PARAMETRIC)
-_add("fig5a", "Fig 5a: unbounded parametric acceleration, s=0 (mass on the line through the "
-     "centre of mass).", s=0.0, **_PARAMETRIC)
-_add("fig5b", "Fig 5b: bounded acceleration to a chaotic attractor. The caption gives s only "
-     "in the missing figure: chosen s=0.0011, the value of Fig 6b.", s=0.0011, **_PARAMETRIC)
-_add("fig5c", "Fig 5c: bounded acceleration to a chaotic attractor, larger offset. The caption "
-     "gives s only in the missing figure: chosen s=0.01.", s=0.01, **_PARAMETRIC)
+_add(
+    "fig2",
+    "Fig 2: acceleration stabilised by friction. The caption leaves s, mu open: "
+    "chosen s=3, mu=0.2 (conditions 19 hold: D=1.4, s(Ds-J)=1.8).",
+    mu=0.2,
+    s=3.0,
+    **_FIG2,
+)
+_add(
+    "fig3",
+    "Fig 3: (s, mu) chart of acceleration regions; the point is the Fig 2 choice "
+    "s=3, mu=0.2, the chart axes are s and mu.",
+    mu=0.2,
+    s=3.0,
+    **_FIG2,
+)
+_add(
+    "fig4",
+    "Fig 4: parametric instability on (nu1, mu) with J=0.15, eps=1. Chosen a=0, s=0 "
+    "(so D=0 and J=I0=0.15), mu=0.85, nu1=0.35, nu3=0.1 (one of the caption's nu3 levels).",
+    s=0.0,
+    **_PARAMETRIC,
+)
+_add(
+    "fig5a",
+    "Fig 5a: unbounded parametric acceleration, s=0 (mass on the line through the centre of mass).",
+    s=0.0,
+    **_PARAMETRIC,
+)
+_add(
+    "fig5b",
+    "Fig 5b: bounded acceleration to a chaotic attractor. The caption gives s only "
+    "in the missing figure: chosen s=0.0011, the value of Fig 6b.",
+    s=0.0011,
+    **_PARAMETRIC,
+)
+_add(
+    "fig5c",
+    "Fig 5c: bounded acceleration to a chaotic attractor, larger offset. The caption "
+    "gives s only in the missing figure: chosen s=0.01.",
+    s=0.01,
+    **_PARAMETRIC,
+)
 _add("fig6a", "Fig 6a: unbounded reaction force at s=0.", s=0.0, **_PARAMETRIC)
 _add("fig6b", "Fig 6b: bounded reaction force at s=0.0011.", s=0.0011, **_PARAMETRIC)
-_add("fig8", "Fig 8: charts on (mu, nu1); the point is the midline nu1=0.35 at mu=0.85.",
-     mu=0.85, **_FIG8)
+_add(
+    "fig8",
+    "Fig 8: charts on (mu, nu1); the point is the midline nu1=0.35 at mu=0.85.",
+    mu=0.85,
+    **_FIG8,
+)
 _add("fig9", "Fig 9: orbit diagram over mu along nu1=0.35; base mu=0.8.", mu=0.8, **_FIG8)
 for _letter, _mu in zip("abcdefghi", (0.75, 0.78, 0.81, 0.816, 0.825, 0.83, 0.89, 0.9, 0.92)):
-    _add(f"fig10{_letter}", f"Fig 10{_letter}: attractor at mu={_mu}, nu1=0.35 (Fig 9's midline).",
-         mu=_mu, **_FIG8)
-_add("fig11a", "Fig 11a: frictionless, fat attractor, mu=0.25, s=0.25 (from p=5, q=0).",
-     mu=0.25, s=0.25, nu1=0.0, **_FRICTIONLESS)
-_add("fig11b", "Fig 11b: frictionless, fat attractor, mu=0.25, s=0.75 (from p=5, q=0).",
-     mu=0.25, s=0.75, nu1=0.0, **_FRICTIONLESS)
-_add("fig11c", "Fig 11c: frictionless, thin attractor, mu=0.75, s=0.25 (from p=5, q=0).",
-     mu=0.75, s=0.25, nu1=0.0, **_FRICTIONLESS)
+    _add(
+        f"fig10{_letter}",
+        f"Fig 10{_letter}: attractor at mu={_mu}, nu1=0.35 (Fig 9's midline).",
+        mu=_mu,
+        **_FIG8,
+    )
+_add(
+    "fig11a",
+    "Fig 11a: frictionless, fat attractor, mu=0.25, s=0.25 (from p=5, q=0).",
+    mu=0.25,
+    s=0.25,
+    nu1=0.0,
+    **_FRICTIONLESS,
+)
+_add(
+    "fig11b",
+    "Fig 11b: frictionless, fat attractor, mu=0.25, s=0.75 (from p=5, q=0).",
+    mu=0.25,
+    s=0.75,
+    nu1=0.0,
+    **_FRICTIONLESS,
+)
+_add(
+    "fig11c",
+    "Fig 11c: frictionless, thin attractor, mu=0.75, s=0.25 (from p=5, q=0).",
+    mu=0.75,
+    s=0.25,
+    nu1=0.0,
+    **_FRICTIONLESS,
+)
 for _letter, _nu1 in zip("abc", (0.0, 0.05, 0.1)):
-    _add(f"fig12{_letter}", f"Fig 12{_letter}: Lyapunov chart on (mu, s) with nu1={_nu1}; the "
-         "caption leaves the point open: chosen mu=0.6, s=0.2 (Fig 13's point).",
-         mu=0.6, s=0.2, nu1=_nu1, **_FRICTIONLESS)
-    _add(f"fig13{_letter}", f"Fig 13{_letter}: attractor at mu=0.6, s=0.2, nu1={_nu1}.",
-         mu=0.6, s=0.2, nu1=_nu1, **_FRICTIONLESS)
+    _add(
+        f"fig12{_letter}",
+        f"Fig 12{_letter}: Lyapunov chart on (mu, s) with nu1={_nu1}; the "
+        "caption leaves the point open: chosen mu=0.6, s=0.2 (Fig 13's point).",
+        mu=0.6,
+        s=0.2,
+        nu1=_nu1,
+        **_FRICTIONLESS,
+    )
+    _add(
+        f"fig13{_letter}",
+        f"Fig 13{_letter}: attractor at mu=0.6, s=0.2, nu1={_nu1}.",
+        mu=0.6,
+        s=0.2,
+        nu1=_nu1,
+        **_FRICTIONLESS,
+    )
 
 
 def preset(name: str) -> SleighParams:
@@ -200,5 +289,6 @@ def preset(name: str) -> SleighParams:
     try:
         return PRESETS[name]
     except KeyError:
-        raise ArgumentError("name", f"{{arg}} must be one of {', '.join(PRESETS)}; "
-                            f"got {name!r}") from None
+        raise ArgumentError(
+            "name", f"{{arg}} must be one of {', '.join(PRESETS)}; got {name!r}"
+        ) from None

@@ -108,8 +108,7 @@ def rhs_z(tau: float, y, params: SleighParams) -> np.ndarray:
     # reference integrations through scipy run at compiled speed
     S = math.sin(tau)
     dy = np.empty(2)
-    K.rhs(S, math.cos(tau), K.inverse(S, prm), np.asarray(y, dtype=np.float64), dy, prm,
-          K.MODE_PZ)
+    K.rhs(S, math.cos(tau), K.inverse(S, prm), np.asarray(y, dtype=np.float64), dy, prm, K.MODE_PZ)
     return dy
 
 
@@ -148,8 +147,9 @@ def rhs_pq(tau: float, y, params: SleighParams) -> np.ndarray:
     except (TypeError, ValueError):
         a = None
     if a is None or a.shape != (2,):
-        raise ArgumentError("y", f"{{arg}} must be [p, q], two real numbers (shape (2,)), "
-                            f"got {y!r}")
+        raise ArgumentError(
+            "y", f"{{arg}} must be [p, q], two real numbers (shape (2,)), got {y!r}"
+        )
     f = _flow(tau, float(a[0]), float(a[1]), params)
     return np.array([float(f[2]), float(f[4])])
 
@@ -171,8 +171,9 @@ def reaction_force(tau, p, q, params: SleighParams):
     return _flow(tau, p, q, params)[5]
 
 
-def poincare_batch(prms, p0, q0, *, periods: int, tau0: float = 0.0, steps: int | None = None,
-                   keep: bool = True):
+def poincare_batch(
+    prms, p0, q0, *, periods: int, tau0: float = 0.0, steps: int | None = None, keep: bool = True
+):
     """Iterate the map for a batch of orbits at once (the engine of charts and diagrams).
 
     Parameters
@@ -208,8 +209,17 @@ def poincare_batch(prms, p0, q0, *, periods: int, tau0: float = 0.0, steps: int 
     K.map_pz(b.p, b.z, b.alive, 0, b.tS, b.tC, b.tI, b.prms, out)
     done = 0
     for m in limits.segments(n, b.size):
-        K.map_pz(b.p, b.z, b.alive, m, b.tS, b.tC, b.tI, b.prms,
-                 out[done:done + m + 1] if keep else out)
+        K.map_pz(
+            b.p,
+            b.z,
+            b.alive,
+            m,
+            b.tS,
+            b.tC,
+            b.tI,
+            b.prms,
+            out[done : done + m + 1] if keep else out,
+        )
         done += m
         if not b.alive.any():
             break
@@ -219,8 +229,16 @@ def poincare_batch(prms, p0, q0, *, periods: int, tau0: float = 0.0, steps: int 
     return np.vstack([b.p, b.q()]), b.alive
 
 
-def poincare_map(params: SleighParams, p0: float, q0: float, n: int, *, tau0: float = 0.0,
-                 steps: int | None = None, on_escape: str = "raise") -> np.ndarray:
+def poincare_map(
+    params: SleighParams,
+    p0: float,
+    q0: float,
+    n: int,
+    *,
+    tau0: float = 0.0,
+    steps: int | None = None,
+    on_escape: str = "raise",
+) -> np.ndarray:
     """Iterate the stroboscopic map of eq 11.
 
     Parameters
@@ -245,13 +263,15 @@ def poincare_map(params: SleighParams, p0: float, q0: float, n: int, *, tau0: fl
     """
     n = K.check_count(n, 0, "n")
     if on_escape not in ("raise", "truncate"):
-        raise ArgumentError("on_escape", f"{{arg}} must be 'raise' or 'truncate', "
-                            f"got {on_escape!r}")
+        raise ArgumentError(
+            "on_escape", f"{{arg}} must be 'raise' or 'truncate', got {on_escape!r}"
+        )
     steps = K.resolve_steps(steps, params)
     limits.check_run(n, steps, names="n")
     limits.check_memory(16.0 * (n + 1), names="n")
-    pts, alive = poincare_batch(K.pack(params)[:, None], float(p0), float(q0), periods=int(n),
-                                tau0=tau0, steps=steps)
+    pts, alive = poincare_batch(
+        K.pack(params)[:, None], float(p0), float(q0), periods=int(n), tau0=tau0, steps=steps
+    )
     out = pts[:, :, 0]
     reached = int(n)
     if not alive[0]:
@@ -263,12 +283,20 @@ def poincare_map(params: SleighParams, p0: float, q0: float, n: int, *, tau0: fl
         if on_escape == "raise":
             raise DivergenceError(
                 f"trajectory escaped (|p| or |z| > {K.P_ESCAPE:g}) after {reached} periods; "
-                "this regime grows without bound (e.g. the parametric case s = 0)")
+                "this regime grows without bound (e.g. the parametric case s = 0)"
+            )
     return out
 
 
-def final_point(params: SleighParams, p0: float, q0: float, n: int, *, tau0: float = 0.0,
-                steps: int | None = None) -> np.ndarray:
+def final_point(
+    params: SleighParams,
+    p0: float,
+    q0: float,
+    n: int,
+    *,
+    tau0: float = 0.0,
+    steps: int | None = None,
+) -> np.ndarray:
     """The map's ``n``-th point only (:func:`poincare_map`'s last row, the same numbers),
     streamed: memory does not grow with ``n``.
 
@@ -283,14 +311,16 @@ def final_point(params: SleighParams, p0: float, q0: float, n: int, *, tau0: flo
         If the orbit escapes.
     """
     n = K.check_count(n, 0, "n")
-    pq, alive = poincare_batch(K.pack(params)[:, None], float(p0), float(q0), periods=n,
-                               tau0=tau0, steps=steps, keep=False)
+    pq, alive = poincare_batch(
+        K.pack(params)[:, None], float(p0), float(q0), periods=n, tau0=tau0, steps=steps, keep=False
+    )
     p, q = float(pq[0, 0]), float(pq[1, 0])
     z = float(K.z_of_q(math.sin(tau0), p, q, K.pack(params)))
     if not (alive[0] and abs(p) < K.P_ESCAPE and abs(z) < K.P_ESCAPE):
         raise DivergenceError(
             f"trajectory escaped (|p| or |z| > {K.P_ESCAPE:g}) within {n} periods; "
-            "this regime grows without bound (e.g. the parametric case s = 0)")
+            "this regime grows without bound (e.g. the parametric case s = 0)"
+        )
     return np.array([p, q])
 
 
@@ -321,9 +351,19 @@ class Trajectory:
         return dataclasses.asdict(self)
 
 
-def trajectory(params: SleighParams, p0: float = 0.0, q0: float = 0.0, periods: int = 1, *,
-               tau0: float = 0.0, samples: int = 16, steps: int | None = None,
-               x0: float = 0.0, y0: float = 0.0, phi0: float = 0.0) -> Trajectory:
+def trajectory(
+    params: SleighParams,
+    p0: float = 0.0,
+    q0: float = 0.0,
+    periods: int = 1,
+    *,
+    tau0: float = 0.0,
+    samples: int = 16,
+    steps: int | None = None,
+    x0: float = 0.0,
+    y0: float = 0.0,
+    phi0: float = 0.0,
+) -> Trajectory:
     """Integrate eqs 12 and 10 together and sample the result.
 
     Parameters
@@ -357,8 +397,11 @@ def trajectory(params: SleighParams, p0: float = 0.0, q0: float = 0.0, periods: 
     tau0 = K.check_tau0(tau0)
     steps = K.resolve_steps(steps, params)
     if int(samples) != samples or samples < 2 or samples % 2 or steps % samples:
-        raise ArgumentError("samples", f"{{arg}} must divide the {steps} Runge-Kutta steps "
-                            f"of a period ({sample_counts(steps)}), got {samples}")
+        raise ArgumentError(
+            "samples",
+            f"{{arg}} must divide the {steps} Runge-Kutta steps "
+            f"of a period ({sample_counts(steps)}), got {samples}",
+        )
     limits.check_run(periods, steps)
     # the kernel's (m, 5) array and the nine result columns
     limits.check_memory(8.0 * 14 * (periods * samples + 1), names="periods")
@@ -369,11 +412,21 @@ def trajectory(params: SleighParams, p0: float = 0.0, q0: float = 0.0, periods: 
     if reached < out.shape[0] - 1 or not np.isfinite(out).all():
         raise DivergenceError(
             f"trajectory escaped (|p| or |z| > {K.P_ESCAPE:g}) at tau = "
-            f"{tau0 + 2 * np.pi * reached / samples:.6g}; shorten --periods")
+            f"{tau0 + 2 * np.pi * reached / samples:.6g}; shorten --periods"
+        )
     tau = tau0 + 2 * np.pi * np.arange(out.shape[0]) / samples
     p = out[:, 0]
     S, C = np.sin(tau), np.cos(tau)
     q = K.q_of_z(S, p, out[:, 1], prm)
     F = K.flow(S, C, p, out[:, 1], prm)[5]
-    return Trajectory(tau=tau, p=p, q=q, x=out[:, 2], y=out[:, 3], phi=out[:, 4], F=F,
-                      poincare_p=p[::samples].copy(), poincare_q=q[::samples].copy())
+    return Trajectory(
+        tau=tau,
+        p=p,
+        q=q,
+        x=out[:, 2],
+        y=out[:, 3],
+        phi=out[:, 4],
+        F=F,
+        poincare_p=p[::samples].copy(),
+        poincare_q=q[::samples].copy(),
+    )

@@ -35,24 +35,38 @@ from . import _io, limits
 from .errors import ArgumentError, RenderError
 from .params import SleighParams
 
-__all__ = ["render_video", "Trail", "RenderError", "CAMERAS", "BACKENDS", "check_backend",
-           "force_scale", "FORCE_ARROW"]
+__all__ = [
+    "render_video",
+    "Trail",
+    "RenderError",
+    "CAMERAS",
+    "BACKENDS",
+    "check_backend",
+    "force_scale",
+    "FORCE_ARROW",
+]
 
 CAMERAS = ("track", "top", "fixed")
 
 #: The ``MUJOCO_GL`` values that render on this system (egl and osmesa headless, glfw
 #: with a display; cgl, wgl on macOS, Windows).
-BACKENDS = {"Linux": ("egl", "osmesa", "glfw"), "Darwin": ("cgl", "glfw"),
-            "Windows": ("wgl", "glfw")}.get(platform.system(), ("glfw",))
+BACKENDS = {
+    "Linux": ("egl", "osmesa", "glfw"),
+    "Darwin": ("cgl", "glfw"),
+    "Windows": ("wgl", "glfw"),
+}.get(platform.system(), ("glfw",))
 # what MuJoCo also accepts: its names for its default (glfw) and for no rendering at all
-_GL_DEFAULT = ("", "enable", "enabled", "on", "true", "1") + \
-    (("glx",) if platform.system() == "Linux" else ())
+_GL_DEFAULT = ("", "enable", "enabled", "on", "true", "1") + (
+    ("glx",) if platform.system() == "Linux" else ()
+)
 _GL_OFF = ("disable", "disabled", "off", "false", "0")
 
 
-_BACKEND_HELP = ("no OpenGL backend for offscreen rendering (MUJOCO_GL={gl}): on Debian "
-                 "install libegl1 libegl-mesa0 for MUJOCO_GL=egl, or libosmesa6 for "
-                 "MUJOCO_GL=osmesa")
+_BACKEND_HELP = (
+    "no OpenGL backend for offscreen rendering (MUJOCO_GL={gl}): on Debian "
+    "install libegl1 libegl-mesa0 for MUJOCO_GL=egl, or libosmesa6 for "
+    "MUJOCO_GL=osmesa"
+)
 
 
 class Trail:
@@ -105,8 +119,10 @@ def check_backend(*, rendering: bool = True) -> str:
     if gl in BACKENDS or gl in _GL_DEFAULT or (gl in _GL_OFF and not rendering):
         return gl
     off = "" if rendering else ", or disable (no rendering)"
-    raise ValueError(f"MUJOCO_GL must be one of {', '.join(BACKENDS)} (egl and osmesa render "
-                     f"headless, glfw needs a display){off}, got {raw!r}")
+    raise ValueError(
+        f"MUJOCO_GL must be one of {', '.join(BACKENDS)} (egl and osmesa render "
+        f"headless, glfw needs a display){off}, got {raw!r}"
+    )
 
 
 def _check_size(name, v):
@@ -146,8 +162,9 @@ def _add_trail(scene, trail: Trail, mujoco):
     rgba = np.array([1.0, 0.85, 0.1, 1.0], dtype=np.float32)
     for i in range(max(0, n)):
         g = scene.geoms[scene.ngeom]
-        mujoco.mjv_initGeom(g, mujoco.mjtGeom.mjGEOM_LINE, np.zeros(3), np.zeros(3),
-                            np.zeros(9), rgba)
+        mujoco.mjv_initGeom(
+            g, mujoco.mjtGeom.mjGEOM_LINE, np.zeros(3), np.zeros(3), np.zeros(9), rgba
+        )
         a = np.array([pts[i][0], pts[i][1], 0.004])
         b = np.array([pts[i + 1][0], pts[i + 1][1], 0.004])
         mujoco.mjv_connector(g, mujoco.mjtGeom.mjGEOM_LINE, 3.0, a, b)
@@ -211,11 +228,25 @@ def force_scale(model, params, p0: float, q0: float, periods: float, load: float
     return FORCE_ARROW * float(model.stat.extent) * float(model.stat.meanmass) / fmax
 
 
-def render_video(params: SleighParams, *, out: str, p0: float = 0.0, q0: float = 0.0,  # noqa: C901
-                 periods: float = 5, fps: int = 30, frames_per_period: int = 30,
-                 width: int = 640, height: int = 480, camera: str = "track",
-                 trail: bool = True, steps_per_period: int | None = None, quiet: bool = True,
-                 return_states: bool = False, command: str = "", knife: str = "ideal") -> dict:
+def render_video(  # noqa: C901
+    params: SleighParams,
+    *,
+    out: str,
+    p0: float = 0.0,
+    q0: float = 0.0,
+    periods: float = 5,
+    fps: int = 30,
+    frames_per_period: int = 30,
+    width: int = 640,
+    height: int = 480,
+    camera: str = "track",
+    trail: bool = True,
+    steps_per_period: int | None = None,
+    quiet: bool = True,
+    return_states: bool = False,
+    command: str = "",
+    knife: str = "ideal",
+) -> dict:
     """Render the full-body run to an MP4 file.
 
     Parameters
@@ -267,41 +298,52 @@ def render_video(params: SleighParams, *, out: str, p0: float = 0.0, q0: float =
     knives.check_knife(knife)
     width, height = _check_size("width", width), _check_size("height", height)
     if camera not in CAMERAS:
-        raise ArgumentError("camera", f"{{arg}} must be one of {', '.join(CAMERAS)}, "
-                            f"got {camera!r}")
+        raise ArgumentError(
+            "camera", f"{{arg}} must be one of {', '.join(CAMERAS)}, got {camera!r}"
+        )
     if int(fps) != fps or not 1 <= fps <= 240:
         raise ArgumentError("fps", f"{{arg}} must be an integer in 1..240, got {fps!r}")
     if not (periods > 0 and math.isfinite(periods)):
         raise ArgumentError("periods", f"{{arg}} must be > 0, got {periods!r}")
     if int(frames_per_period) != frames_per_period or not 1 <= frames_per_period <= 1000:
-        raise ArgumentError("frames_per_period", f"{{arg}} must be an integer in 1..1000, "
-                            f"got {frames_per_period!r}")
+        raise ArgumentError(
+            "frames_per_period", f"{{arg}} must be an integer in 1..1000, got {frames_per_period!r}"
+        )
     fpp = int(frames_per_period)
-    limits.check_work(float(periods) * fpp, names=("periods", "frames_per_period"),
-                      what="video frames", limit=limits.MAX_FRAMES)
+    limits.check_work(
+        float(periods) * fpp,
+        names=("periods", "frames_per_period"),
+        what="video frames",
+        limit=limits.MAX_FRAMES,
+    )
     from .fullbody import check_params
 
     check_params(params)
     _io.check_writable(out, "out", suffix=".mp4")
     nframes = max(1, int(round(periods * fpp)))
     if steps_per_period is None:
-        steps_per_period = default_steps(params, knife=knife, p0=p0, q0=q0,
-                                         periods=max(1, math.ceil(periods)), multiple=fpp)
+        steps_per_period = default_steps(
+            params, knife=knife, p0=p0, q0=q0, periods=max(1, math.ceil(periods)), multiple=fpp
+        )
     steps_per_period = fpp * math.ceil(steps_per_period / fpp)
-    limits.check_work(float(periods) * steps_per_period, names="periods", what="MuJoCo steps",
-                      limit=limits.MAX_MUJOCO_STEPS, detail=f"{steps_per_period} a period")
+    limits.check_work(
+        float(periods) * steps_per_period,
+        names="periods",
+        what="MuJoCo steps",
+        limit=limits.MAX_MUJOCO_STEPS,
+        detail=f"{steps_per_period} a period",
+    )
     opt = mujoco.MjvOption()
-    sim = make_sim(params, knife=knife, steps_per_period=steps_per_period, scene=True, p0=p0,
-                   q0=q0)
+    sim = make_sim(params, knife=knife, steps_per_period=steps_per_period, scene=True, p0=p0, q0=q0)
     sm = sim.sm
 
     def force():  # the knife's reaction force F (eq 10a)
         return sim.contact()[0]
+
     if sim.contact_knife:
         opt.flags[mujoco.mjtVisFlag.mjVIS_CONTACTPOINT] = True
         opt.flags[mujoco.mjtVisFlag.mjVIS_CONTACTFORCE] = True
-        sm.model.vis.map.force = force_scale(sm.model, params, p0, q0, periods,
-                                             sm.settings["load"])
+        sm.model.vis.map.force = force_scale(sm.model, params, p0, q0, periods, sm.settings["load"])
     m = sm.model
     m.vis.global_.offwidth = max(m.vis.global_.offwidth, width)
     m.vis.global_.offheight = max(m.vis.global_.offheight, height)
@@ -309,8 +351,9 @@ def render_video(params: SleighParams, *, out: str, p0: float = 0.0, q0: float =
     try:
         renderer = mujoco.Renderer(m, height, width, max_geom=4000)
     except Exception as e:  # the GL libraries are missing or broken
-        raise RenderError(_BACKEND_HELP.format(gl=gl or "unset") + f" ({type(e).__name__})") \
-            from None
+        raise RenderError(
+            _BACKEND_HELP.format(gl=gl or "unset") + f" ({type(e).__name__})"
+        ) from None
     import imageio_ffmpeg
 
     cam = mujoco.MjvCamera()
@@ -329,12 +372,22 @@ def render_video(params: SleighParams, *, out: str, p0: float = 0.0, q0: float =
     os.makedirs(folder, exist_ok=True)
     tmp = os.path.join(folder, f".tmp-{os.getpid()}-{os.path.basename(out)}")
     states = []
-    writer = imageio_ffmpeg.write_frames(tmp, (width, height), fps=int(fps), codec="libx264",
-                                         pix_fmt_in="rgb24", pix_fmt_out="yuv420p", quality=7,
-                                         macro_block_size=2, ffmpeg_log_level="quiet",
-                                         output_params=["-metadata", "comment=" + json.dumps(
-                                             {"params": params.as_dict(), "p0": p0, "q0": q0,
-                                              "command": command})])
+    writer = imageio_ffmpeg.write_frames(
+        tmp,
+        (width, height),
+        fps=int(fps),
+        codec="libx264",
+        pix_fmt_in="rgb24",
+        pix_fmt_out="yuv420p",
+        quality=7,
+        macro_block_size=2,
+        ffmpeg_log_level="quiet",
+        output_params=[
+            "-metadata",
+            "comment="
+            + json.dumps({"params": params.as_dict(), "p0": p0, "q0": q0, "command": command}),
+        ],
+    )
     try:
         writer.send(None)
         with _io.progress(nframes, desc="render", quiet=quiet) as bar:
@@ -356,15 +409,21 @@ def render_video(params: SleighParams, *, out: str, p0: float = 0.0, q0: float =
                     c = (lo + hi) / 2
                     cam.lookat[:] = [c[0], c[1], 0.0]
                     cam.distance = 6.0 + 1.3 * float(np.max(hi - lo))
-                renderer.update_scene(sim.data, camera=cam if camera != "fixed" else "fixed",
-                                      scene_option=opt)
+                renderer.update_scene(
+                    sim.data, camera=cam if camera != "fixed" else "fixed", scene_option=opt
+                )
                 if trail and len(tr.points) > 1:
                     _add_trail(renderer.scene, tr, mujoco)
                 img = renderer.render()
                 pq = sim.momenta()
-                img = _overlay(img, [f"tau = {sim.tau:9.3f}   ({sim.tau / (2 * math.pi):.2f} periods)",
-                                     f"p = {pq[0]: .4f}   q = {pq[1]: .4f}",
-                                     f"F = {force(): .4f}"])
+                img = _overlay(
+                    img,
+                    [
+                        f"tau = {sim.tau:9.3f}   ({sim.tau / (2 * math.pi):.2f} periods)",
+                        f"p = {pq[0]: .4f}   q = {pq[1]: .4f}",
+                        f"F = {force(): .4f}",
+                    ],
+                )
                 try:
                     writer.send(np.ascontiguousarray(img))
                 except OSError:  # ffmpeg has stopped (its pipe is closed)
@@ -381,9 +440,17 @@ def render_video(params: SleighParams, *, out: str, p0: float = 0.0, q0: float =
         raise
     finally:
         renderer.close()
-    res = {"frames": nframes + 1, "seconds": (nframes + 1) / fps, "fps": int(fps),
-           "path": out, "periods": nframes / fpp, "periods_per_second": fps / fpp,
-           "backend": gl, "steps_per_period": steps_per_period, "camera": camera}
+    res = {
+        "frames": nframes + 1,
+        "seconds": (nframes + 1) / fps,
+        "fps": int(fps),
+        "path": out,
+        "periods": nframes / fpp,
+        "periods_per_second": fps / fpp,
+        "backend": gl,
+        "steps_per_period": steps_per_period,
+        "camera": camera,
+    }
     if return_states:
         res["states"] = states
     return res

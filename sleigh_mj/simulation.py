@@ -39,18 +39,35 @@ from . import _io, kernels, limits, reduced
 from .errors import ArgumentError, SimulationError
 from .params import SleighParams
 
-__all__ = ["Simulation", "renormalise", "REALIZATIONS", "sample", "SAMPLE_KEYS", "MuJoCoWarning",
-           "mujoco_warnings", "check_health", "auto_steps", "check_fullbody_run", "HW_MAX",
-           "H_RHO_MAX"]
+__all__ = [
+    "Simulation",
+    "renormalise",
+    "REALIZATIONS",
+    "sample",
+    "SAMPLE_KEYS",
+    "MuJoCoWarning",
+    "mujoco_warnings",
+    "check_health",
+    "auto_steps",
+    "check_fullbody_run",
+    "HW_MAX",
+    "H_RHO_MAX",
+]
 
 #: Every ``(knife, drive)`` pair :func:`.knives.make_sim` builds.
-REALIZATIONS = (("ideal", "prescribed"), ("damper", "prescribed"), ("damper", "yoke"),
-                ("skate", "yoke"), ("wheel", "yoke"))
+REALIZATIONS = (
+    ("ideal", "prescribed"),
+    ("damper", "prescribed"),
+    ("damper", "yoke"),
+    ("skate", "yoke"),
+    ("wheel", "yoke"),
+)
 
 _FULL = mujoco.mjtState.mjSTATE_FULLPHYSICS
 
 
 # --- MuJoCo's warnings, as one-line errors ----------------------------------------------
+
 
 class MuJoCoWarning(SimulationError):
     """MuJoCo reported a warning (instability, bad values) during stepping."""
@@ -104,11 +121,9 @@ def check_health(d, *, advice: str, ignore=()) -> None:
             name = mujoco.mjtWarning(i).name
             said = next((t for t in _captured if t), "")
             where = f"MuJoCo: {said.rstrip('.')}" if said else f"at tau = {d.time:.6g}"
-            raise MuJoCoWarning(f"MuJoCo warning {name} ({where}); the run is unstable, "
-                                f"{advice}")
+            raise MuJoCoWarning(f"MuJoCo warning {name} ({where}); the run is unstable, {advice}")
     if not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()):
         raise MuJoCoWarning(f"non-finite state at tau = {d.time:.6g}")
-
 
 
 # --- how many steps a period a run needs --------------------------------------------------
@@ -119,9 +134,18 @@ HW_MAX = 0.005
 #: Largest ``h*rho`` (timestep times the friction's decay rate) allowed by :func:`auto_steps`.
 H_RHO_MAX = 0.05
 
-def auto_steps(params: SleighParams, p0: float, q0: float, periods: int, *,
-               tau0: float = 0.0, minimum: int = 400, multiple: int = 80,
-               trajectory: reduced.Trajectory | None = None) -> int:
+
+def auto_steps(
+    params: SleighParams,
+    p0: float,
+    q0: float,
+    periods: int,
+    *,
+    tau0: float = 0.0,
+    minimum: int = 400,
+    multiple: int = 80,
+    trajectory: reduced.Trajectory | None = None,
+) -> int:
     """RK4 steps per period for the full body, from the platform's angular speed.
 
     MuJoCo integrates world-frame velocities, which turn with the platform, so
@@ -150,16 +174,25 @@ def auto_steps(params: SleighParams, p0: float, q0: float, periods: int, *,
         friction before the reduced run, and again after it).
     """
     rho = float(kernels.damping_rate(params))
-    _check_steps(max(2 * math.pi * rho / H_RHO_MAX, 400 * (params.eps * 2.63) ** 0.25),
-                 f"friction decay rate {rho:.3g}; lower {{arg1}} or {{arg2}}",
-                 names=("steps_per_period", "nu1", "nu3"))
+    _check_steps(
+        max(2 * math.pi * rho / H_RHO_MAX, 400 * (params.eps * 2.63) ** 0.25),
+        f"friction decay rate {rho:.3g}; lower {{arg1}} or {{arg2}}",
+        names=("steps_per_period", "nu1", "nu3"),
+    )
     pts = trajectory or reduced.trajectory(params, p0, q0, periods, tau0=tau0, samples=16)
     _, w = reduced.velocities(pts.tau, pts.p, pts.q, params)
     wmax = float(np.abs(w).max())
-    need = max(2 * math.pi * wmax / HW_MAX,
-               400 * (params.eps * 2.63) ** 0.25, 2 * math.pi * rho / H_RHO_MAX, minimum)
-    _check_steps(need, f"angular speed up to {wmax:.3g}; lower {{arg1}} or start slower",
-                 names=("steps_per_period", "eps"))
+    need = max(
+        2 * math.pi * wmax / HW_MAX,
+        400 * (params.eps * 2.63) ** 0.25,
+        2 * math.pi * rho / H_RHO_MAX,
+        minimum,
+    )
+    _check_steps(
+        need,
+        f"angular speed up to {wmax:.3g}; lower {{arg1}} or start slower",
+        names=("steps_per_period", "eps"),
+    )
     return int(multiple * math.ceil(need / multiple))
 
 
@@ -167,9 +200,12 @@ def _check_steps(need, why, *, names):
     """Refuse ``need`` steps a period beyond the limit: an :class:`ArgumentError` naming
     ``names`` (``steps_per_period`` first, then what sets the need, ``{arg1}``... in ``why``)."""
     if not need <= limits.MAX_MUJOCO_STEPS_PER_PERIOD:
-        raise ArgumentError(names, f"{{arg0}}: the MuJoCo run would need {need:.3g} RK4 steps "
-                            f"a period ({why}), more than the limit "
-                            f"{limits.MAX_MUJOCO_STEPS_PER_PERIOD}")
+        raise ArgumentError(
+            names,
+            f"{{arg0}}: the MuJoCo run would need {need:.3g} RK4 steps "
+            f"a period ({why}), more than the limit "
+            f"{limits.MAX_MUJOCO_STEPS_PER_PERIOD}",
+        )
 
 
 def check_fullbody_run(periods, samples, steps_per_period=None):
@@ -189,19 +225,28 @@ def check_fullbody_run(periods, samples, steps_per_period=None):
     if steps_per_period is not None:
         spp = kernels.check_count(steps_per_period, 8, "steps_per_period")
         if spp > limits.MAX_MUJOCO_STEPS_PER_PERIOD:
-            raise ArgumentError("steps_per_period", f"{{arg}} must be <= "
-                                f"{limits.MAX_MUJOCO_STEPS_PER_PERIOD}, got {spp}")
-        limits.check_work(float(periods) * spp, names=("periods", "steps_per_period"),
-                          what="MuJoCo steps", limit=limits.MAX_MUJOCO_STEPS,
-                          detail=f"{spp} a period")
+            raise ArgumentError(
+                "steps_per_period",
+                f"{{arg}} must be <= {limits.MAX_MUJOCO_STEPS_PER_PERIOD}, got {spp}",
+            )
+        limits.check_work(
+            float(periods) * spp,
+            names=("periods", "steps_per_period"),
+            what="MuJoCo steps",
+            limit=limits.MAX_MUJOCO_STEPS,
+            detail=f"{spp} a period",
+        )
     else:  # at least the default 400 a period
-        limits.check_work(float(periods) * 400, names="periods", what="MuJoCo steps",
-                          limit=limits.MAX_MUJOCO_STEPS, detail="at least 400 a period")
+        limits.check_work(
+            float(periods) * 400,
+            names="periods",
+            what="MuJoCo steps",
+            limit=limits.MAX_MUJOCO_STEPS,
+            detail="at least 400 a period",
+        )
     # eleven sampled columns, and the reduced run beside them
     limits.check_memory(8.0 * 25 * (float(periods) * samples + 1), names="periods")
     return periods, samples
-
-
 
 
 class Simulation:
@@ -262,8 +307,16 @@ class Simulation:
     def settings(self) -> dict:
         return dict(getattr(self.sm, "settings", {}))
 
-    def set_state(self, *, p0: float, q0: float, tau0: float = 0.0, x0: float = 0.0,
-                  y0: float = 0.0, phi0: float = 0.0) -> None:
+    def set_state(
+        self,
+        *,
+        p0: float,
+        q0: float,
+        tau0: float = 0.0,
+        x0: float = 0.0,
+        y0: float = 0.0,
+        phi0: float = 0.0,
+    ) -> None:
         """Set the state from ``(p0, q0)`` at phase ``tau0`` through eq 8, R at ``(x0, y0)``
         with heading ``phi0``."""
         raise NotImplementedError
@@ -334,8 +387,9 @@ class Simulation:
     def platform_velocity(self) -> tuple[float, float, float]:
         """``(u1, u2, w)``: velocity of R along and across the knife, and angular velocity."""
         vel = np.zeros(6)
-        mujoco.mj_objectVelocity(self.model, self.data, mujoco.mjtObj.mjOBJ_SITE, self._site,
-                                 vel, 1)
+        mujoco.mj_objectVelocity(
+            self.model, self.data, mujoco.mjtObj.mjOBJ_SITE, self._site, vel, 1
+        )
         return float(vel[3]), float(vel[4]), float(vel[2])
 
     def lateral_slip(self) -> float:
@@ -466,12 +520,26 @@ def renormalise(model, a, b, c: float) -> None:
 
 
 #: The columns of :func:`sample`.
-SAMPLE_KEYS = ("p", "q", "x", "y", "phi", "F", "N", "use", "ncon", "slip", "eta_error",
-               "crank_error", "drive_force")
+SAMPLE_KEYS = (
+    "p",
+    "q",
+    "x",
+    "y",
+    "phi",
+    "F",
+    "N",
+    "use",
+    "ncon",
+    "slip",
+    "eta_error",
+    "crank_error",
+    "drive_force",
+)
 
 
-def sample(sim: Simulation, *, periods: int, samples: int, quiet: bool = True,
-           desc: str | None = None) -> dict:
+def sample(
+    sim: Simulation, *, periods: int, samples: int, quiet: bool = True, desc: str | None = None
+) -> dict:
     """Step ``sim`` ``periods`` periods from its state, sampled ``samples`` times a period.
 
     The one sampled run: the steps between samples run natively (:meth:`Simulation.step`).
@@ -508,8 +576,7 @@ def sample(sim: Simulation, *, periods: int, samples: int, quiet: bool = True,
 
     record(0)
     spent = 0.0
-    with _io.progress(n - 1, desc=desc or f"mujoco {sim.knife}+{sim.drive}",
-                      quiet=quiet) as bar:
+    with _io.progress(n - 1, desc=desc or f"mujoco {sim.knife}+{sim.drive}", quiet=quiet) as bar:
         for i in range(1, n):
             t0 = time.perf_counter()
             sim.step(per)

@@ -42,9 +42,15 @@ from . import executor as _executor
 from .errors import ArgumentError
 from .params import SleighParams
 
-__all__ = ["validate_statistics", "energy_distance", "random_walk", "fullbody_segment",
-           "SegmentTask",
-           "summary", "same_cycle"]
+__all__ = [
+    "validate_statistics",
+    "energy_distance",
+    "random_walk",
+    "fullbody_segment",
+    "SegmentTask",
+    "summary",
+    "same_cycle",
+]
 
 SEGMENTS = 8
 D0 = 1e-6  # the separation of the pair (estimator.D0)
@@ -118,16 +124,26 @@ def random_walk(x: np.ndarray, y: np.ndarray, window: int) -> dict:
 def _walk(dx, dy) -> dict:
     r, th = np.hypot(dx, dy), np.arctan2(dy, dx)
     if len(dx) < 3:
-        return {"r": r, "theta": th, "sigma2": math.nan, "ks_rayleigh_p": math.nan,
-                "ks_angle_p": math.nan}
+        return {
+            "r": r,
+            "theta": th,
+            "sigma2": math.nan,
+            "ks_rayleigh_p": math.nan,
+            "ks_angle_p": math.nan,
+        }
     s2 = 0.5 * (dx.var(ddof=1) + dy.var(ddof=1))
     if s2 > 0:
         ks_r = _st.kstest(r, _st.rayleigh(scale=math.sqrt(s2)).cdf).pvalue
         ks_t = _st.kstest(th, _st.uniform(loc=-math.pi, scale=2 * math.pi).cdf).pvalue
     else:
         ks_r = ks_t = math.nan
-    return {"r": r, "theta": th, "sigma2": float(s2), "ks_rayleigh_p": float(ks_r),
-            "ks_angle_p": float(ks_t)}
+    return {
+        "r": r,
+        "theta": th,
+        "sigma2": float(s2),
+        "ks_rayleigh_p": float(ks_r),
+        "ks_angle_p": float(ks_t),
+    }
 
 
 def fullbody_segment(task: SegmentTask) -> dict:
@@ -146,9 +162,15 @@ def fullbody_segment(task: SegmentTask) -> dict:
     from .estimator import pair_lyapunov
     from .knives import make_sim
 
-    A = make_sim(SleighParams(**task.params), knife=task.knife, drive=task.drive,
-                 steps_per_period=task.steps_per_period, p0=task.p0, q0=task.q0,
-                 **task.settings)
+    A = make_sim(
+        SleighParams(**task.params),
+        knife=task.knife,
+        drive=task.drive,
+        steps_per_period=task.steps_per_period,
+        p0=task.p0,
+        q0=task.q0,
+        **task.settings,
+    )
     periods = int(task.periods)
     out = np.empty((periods + 1, 4))
     out[0] = (*A.momenta(), *A.position()[:2])
@@ -178,14 +200,26 @@ def same_cycle(a: np.ndarray, b: np.ndarray) -> float:
     return float(max(d.min(axis=1).max(), d.min(axis=0).max()))
 
 
-def validate_statistics(params: SleighParams, *, p0: float = 0.5, q0: float = 0.0,  # noqa: C901
-                        periods: int = 2000, transient: int = 200,
-                        steps_per_period: int = 1600, window: int = 20,
-                        segments: int = SEGMENTS, workers: int | None = None,
-                        scheduler: str | None = None, quiet: bool = True,
-                        keep_clouds: bool = False, knife: str = "ideal",
-                        knife_k: float | None = None, drive: str | None = None,
-                        out: str | None = None, command: str = "") -> dict:
+def validate_statistics(  # noqa: C901
+    params: SleighParams,
+    *,
+    p0: float = 0.5,
+    q0: float = 0.0,
+    periods: int = 2000,
+    transient: int = 200,
+    steps_per_period: int = 1600,
+    window: int = 20,
+    segments: int = SEGMENTS,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    quiet: bool = True,
+    keep_clouds: bool = False,
+    knife: str = "ideal",
+    knife_k: float | None = None,
+    drive: str | None = None,
+    out: str | None = None,
+    command: str = "",
+) -> dict:
     """Compare the attractor statistics of both engines.
 
     Parameters
@@ -252,8 +286,7 @@ def validate_statistics(params: SleighParams, *, p0: float = 0.5, q0: float = 0.
     from . import store
 
     # (``out`` names the result file until the result dict, below, takes the name)
-    path = None if out is None else store.check_out(out, suffix=".json",
-                                                    what="statistics run")
+    path = None if out is None else store.check_out(out, suffix=".json", what="statistics run")
     per_seg = periods // segments
     start = reduced.poincare_map(params, p0, q0, transient, on_escape="truncate")
     if len(start) < transient + 1:
@@ -262,18 +295,34 @@ def validate_statistics(params: SleighParams, *, p0: float = 0.5, q0: float = 0.
     nfloor = 4  # independent reduced runs for the energy-distance noise floor
     along = reduced.poincare_map(params, *start[-1], 37 * ((1 + nfloor) * segments))  # type: ignore[call-arg]  # *ndarray: (p, q)
     starts = along[::37][: (1 + nfloor) * segments]
-    fb_tasks = [SegmentTask(params.as_dict(), float(s[0]), float(s[1]), per_seg,
-                            int(steps_per_period), knife, drive, settings)
-                for s in starts[:segments]]
+    fb_tasks = [
+        SegmentTask(
+            params.as_dict(),
+            float(s[0]),
+            float(s[1]),
+            per_seg,
+            int(steps_per_period),
+            knife,
+            drive,
+            settings,
+        )
+        for s in starts[:segments]
+    ]
     workers = max(1, min(int(workers or os.cpu_count() or 1), segments))
     st, runs = None, []
     if path is not None:
         import mujoco
 
-        st = store.SweepStore(path, {"command": "validate --statistics",
-                                     "tasks": [dataclasses.asdict(t) for t in fb_tasks],
-                                     "mujoco": mujoco.__version__},
-                              what="statistics run", part="segment{:04d}.npz")
+        st = store.SweepStore(
+            path,
+            {
+                "command": "validate --statistics",
+                "tasks": [dataclasses.asdict(t) for t in fb_tasks],
+                "mujoco": mujoco.__version__,
+            },
+            what="statistics run",
+            part="segment{:04d}.npz",
+        )
 
     def check(i, r):  # a segment of per_seg periods
         if r["pqxy"].shape != (per_seg + 1, 4) or r["logs"].shape != ():
@@ -281,17 +330,26 @@ def validate_statistics(params: SleighParams, *, p0: float = 0.5, q0: float = 0.
 
     got: dict = {}
     # the executor opens first: a bad or unreachable scheduler leaves nothing behind
-    with _executor.executor(workers=workers, scheduler=scheduler) as ex, \
-            (st if st is not None else contextlib.nullcontext()), \
-            _io.progress(segments, desc="full body", quiet=quiet) as bar:
+    with (
+        _executor.executor(workers=workers, scheduler=scheduler) as ex,
+        st if st is not None else contextlib.nullcontext(),
+        _io.progress(segments, desc="full body", quiet=quiet) as bar,
+    ):
         if st is not None:  # 0-d arrays back to the numbers they were
-            got.update({i: {k: v.item() if v.ndim == 0 else v for k, v in r.items()}
-                        for i, r in st.done(segments, check).items()})
+            got.update(
+                {
+                    i: {k: v.item() if v.ndim == 0 else v for k, v in r.items()}
+                    for i, r in st.done(segments, check).items()
+                }
+            )
             bar.update(len(got))
         todo = {i: t for i, t in enumerate(fb_tasks) if i not in got}
         if st is not None:
-            runs = st.record_run(ex, todo=len(todo), total=segments, command=command) \
-                if todo else st.runs
+            runs = (
+                st.record_run(ex, todo=len(todo), total=segments, command=command)
+                if todo
+                else st.runs
+            )
 
         def done(i, r):
             if st is not None:
@@ -302,17 +360,30 @@ def validate_statistics(params: SleighParams, *, p0: float = 0.5, q0: float = 0.
     results = [got[i] for i in range(segments)]
     full = [r["pqxy"] for r in results]
     red = [_reduced_segment(params, s[0], s[1], per_seg) for s in starts[:segments]]
-    floors = [np.vstack([_reduced_segment(params, s[0], s[1], per_seg)[1:, :2]
-                         for s in starts[segments * (j + 1):segments * (j + 2)]])
-              for j in range(nfloor)]
+    floors = [
+        np.vstack(
+            [
+                _reduced_segment(params, s[0], s[1], per_seg)[1:, :2]
+                for s in starts[segments * (j + 1) : segments * (j + 2)]
+            ]
+        )
+        for j in range(nfloor)
+    ]
     # reduced Lyapunov exponent: variational equations, same segments and the same number
     # of periods (lyapunov_batch rounds its periods up to a multiple of the batch count)
     # (one batch: the numbers of chaos.lyapunov run on each segment alone)
     seg = starts[:segments]
     nbatch = next((b for b in (5, 4, 3, 2) if per_seg % b == 0), per_seg)
-    lr = list(chaos.lyapunov_batch(
-        np.repeat(kernels.pack(params)[:, None], segments, axis=1), seg[:, 0], seg[:, 1],
-        transient=0, periods=per_seg, batches=nbatch)["exponents"][0])
+    lr = list(
+        chaos.lyapunov_batch(
+            np.repeat(kernels.pack(params)[:, None], segments, axis=1),
+            seg[:, 0],
+            seg[:, 1],
+            transient=0,
+            periods=per_seg,
+            batches=nbatch,
+        )["exponents"][0]
+    )
     lf = [r["logs"] / per_seg for r in results]
     F = np.vstack([f[1:, :2] for f in full])
     R = np.vstack([r[1:, :2] for r in red])
@@ -326,30 +397,42 @@ def validate_statistics(params: SleighParams, *, p0: float = 0.5, q0: float = 0.
         return _walk(np.concatenate([a[:, 0] for a in d]), np.concatenate([a[:, 1] for a in d]))
 
     wf, wr = pooled(full), pooled(red)
-    tail_f = full[0][-chaos.CLASSIFY_TAIL:, :2]
-    tail_r = red[0][-chaos.CLASSIFY_TAIL:, :2]
+    tail_f = full[0][-chaos.CLASSIFY_TAIL :, :2]
+    tail_r = red[0][-chaos.CLASSIFY_TAIL :, :2]
     regime = chaos.classify(tail_r, [float(np.mean(lr)), -1.0])
     out = {
-        "lyap_fullbody": float(np.mean(lf)), "lyap_fullbody_stderr": float(np.std(lf, ddof=1) / math.sqrt(segments)),
-        "lyap_reduced": float(np.mean(lr)), "lyap_reduced_stderr": float(np.std(lr, ddof=1) / math.sqrt(segments)),
+        "lyap_fullbody": float(np.mean(lf)),
+        "lyap_fullbody_stderr": float(np.std(lf, ddof=1) / math.sqrt(segments)),
+        "lyap_reduced": float(np.mean(lr)),
+        "lyap_reduced_stderr": float(np.std(lr, ddof=1) / math.sqrt(segments)),
         "p_rms_fullbody": float(np.sqrt((F[:, 0] ** 2).mean())),
         "p_rms_reduced": float(np.sqrt((R[:, 0] ** 2).mean())),
         "q_rms_fullbody": float(np.sqrt((F[:, 1] ** 2).mean())),
         "q_rms_reduced": float(np.sqrt((R[:, 1] ** 2).mean())),
-        "p_mean_fullbody": float(F[:, 0].mean()), "p_mean_reduced": float(R[:, 0].mean()),
-        "q_mean_fullbody": float(F[:, 1].mean()), "q_mean_reduced": float(R[:, 1].mean()),
+        "p_mean_fullbody": float(F[:, 0].mean()),
+        "p_mean_reduced": float(R[:, 0].mean()),
+        "q_mean_fullbody": float(F[:, 1].mean()),
+        "q_mean_reduced": float(R[:, 1].mean()),
         "energy_distance": energy_distance(F, R, scale),
-        "energy_distance_floor": float(np.mean(fl := [energy_distance(X, R, scale)
-                                                          for X in floors])),
+        "energy_distance_floor": float(
+            np.mean(fl := [energy_distance(X, R, scale) for X in floors])
+        ),
         "energy_distance_floor_sd": float(np.std(fl, ddof=1)),
-        "sigma2_fullbody": wf["sigma2"], "sigma2_reduced": wr["sigma2"],
-        "ks_angle_p": wf["ks_angle_p"], "ks_angle_p_reduced": wr["ks_angle_p"],
-        "ks_rayleigh_p_fullbody": wf["ks_rayleigh_p"], "ks_rayleigh_p_reduced": wr["ks_rayleigh_p"],
+        "sigma2_fullbody": wf["sigma2"],
+        "sigma2_reduced": wr["sigma2"],
+        "ks_angle_p": wf["ks_angle_p"],
+        "ks_angle_p_reduced": wr["ks_angle_p"],
+        "ks_rayleigh_p_fullbody": wf["ks_rayleigh_p"],
+        "ks_rayleigh_p_reduced": wr["ks_rayleigh_p"],
         "cycle_distance": same_cycle(tail_f, tail_r) if regime.period else None,
-        "regime": regime.kind, "window": int(window),
-        "periods": per_seg * segments, "segments": segments,
-        "steps_per_period": int(steps_per_period), "params": params.as_dict(),
-        "knife": knife, "drive": drive,
+        "regime": regime.kind,
+        "window": int(window),
+        "periods": per_seg * segments,
+        "segments": segments,
+        "steps_per_period": int(steps_per_period),
+        "params": params.as_dict(),
+        "knife": knife,
+        "drive": drive,
         "knife_settings": settings,
     }
     if "use" in results[0]:
@@ -357,46 +440,67 @@ def validate_statistics(params: SleighParams, *, p0: float = 0.5, q0: float = 0.
         use = np.concatenate([r["use"] for r in results])
         ncon = np.concatenate([r["ncon"] for r in results])
         sat = float((use >= knives.SATURATION).mean())
-        out.update(friction_saturated_fraction=sat, friction_use_max=float(np.nanmax(use)),
-                   lifted_off_fraction=float((ncon == 0).mean()), sliding=sat > 0,
-                   lifted_off=bool((ncon == 0).any()))
-        bad = ([f"slides (lateral friction saturated in {sat:.1%} of the periods)"] if sat else [])
-        bad += ([f"lifts off ({(ncon == 0).mean():.1%} of the periods)"]
-                if (ncon == 0).any() else [])
+        out.update(
+            friction_saturated_fraction=sat,
+            friction_use_max=float(np.nanmax(use)),
+            lifted_off_fraction=float((ncon == 0).mean()),
+            sliding=sat > 0,
+            lifted_off=bool((ncon == 0).any()),
+        )
+        bad = [f"slides (lateral friction saturated in {sat:.1%} of the periods)"] if sat else []
+        bad += [f"lifts off ({(ncon == 0).mean():.1%} of the periods)"] if (ncon == 0).any() else []
         out["knife_verdict"] = "; ".join(bad) if bad else "holds"
     if keep_clouds:
         edges_p = np.histogram_bin_edges(np.concatenate([F[:, 0], R[:, 0]]), 40)
         edges_q = np.histogram_bin_edges(np.concatenate([F[:, 1], R[:, 1]]), 40)
-        out.update(cloud_fullbody=F, cloud_reduced=R, cloud_reduced2=R2,
-                   hist_p_edges=edges_p, hist_q_edges=edges_q,
-                   hist_p_fullbody=np.histogram(F[:, 0], edges_p)[0],
-                   hist_p_reduced=np.histogram(R[:, 0], edges_p)[0],
-                   hist_q_fullbody=np.histogram(F[:, 1], edges_q)[0],
-                   hist_q_reduced=np.histogram(R[:, 1], edges_q)[0],
-                   path_fullbody=np.vstack([f[:, 2:] for f in full]),
-                   walk_r_fullbody=wf["r"], walk_theta_fullbody=wf["theta"],
-                   walk_r_reduced=wr["r"], walk_theta_reduced=wr["theta"])
+        out.update(
+            cloud_fullbody=F,
+            cloud_reduced=R,
+            cloud_reduced2=R2,
+            hist_p_edges=edges_p,
+            hist_q_edges=edges_q,
+            hist_p_fullbody=np.histogram(F[:, 0], edges_p)[0],
+            hist_p_reduced=np.histogram(R[:, 0], edges_p)[0],
+            hist_q_fullbody=np.histogram(F[:, 1], edges_q)[0],
+            hist_q_reduced=np.histogram(R[:, 1], edges_q)[0],
+            path_fullbody=np.vstack([f[:, 2:] for f in full]),
+            walk_r_fullbody=wf["r"],
+            walk_theta_fullbody=wf["theta"],
+            walk_r_reduced=wr["r"],
+            walk_theta_reduced=wr["theta"],
+        )
     if st is not None:  # the segments' provenance, then the file; the parts go
         out["executor_runs"] = runs
-        _io.write_json(path, out, default=lambda o: o.tolist() if hasattr(o, "tolist")
-                       else float(o))
+        _io.write_json(
+            path, out, default=lambda o: o.tolist() if hasattr(o, "tolist") else float(o)
+        )
         st.finish()
     return out
 
 
 def summary(out: dict) -> str:
     """A short human-readable report of :func:`validate_statistics`."""
-    rows = [f"attractor statistics, {out['periods']} periods per engine in {out['segments']} "
-            f"segments (MuJoCo RK4 {out['steps_per_period']} steps/period); regime: {out['regime']}"]
-    for k, lab in (("lyap", "largest Lyapunov exponent"), ("p_rms", "RMS p"), ("q_rms", "RMS q"),
-                   ("sigma2", "random-walk sigma^2")):
+    rows = [
+        f"attractor statistics, {out['periods']} periods per engine in {out['segments']} "
+        f"segments (MuJoCo RK4 {out['steps_per_period']} steps/period); regime: {out['regime']}"
+    ]
+    for k, lab in (
+        ("lyap", "largest Lyapunov exponent"),
+        ("p_rms", "RMS p"),
+        ("q_rms", "RMS q"),
+        ("sigma2", "random-walk sigma^2"),
+    ):
         a, b = out[f"{k}_fullbody"], out[f"{k}_reduced"]
         rel = abs(a - b) / abs(b) if b else math.nan
         rows.append(f"  {lab:<28} full body {a: .5g}   reduced {b: .5g}   (rel. diff {rel:.1%})")
-    rows.append(f"  energy distance {out['energy_distance']:.3g} (noise floor "
-                f"{out['energy_distance_floor']:.3g} +- {out['energy_distance_floor_sd']:.2g})")
-    rows.append(f"  uniform angles: KS p = {out['ks_angle_p']:.3g} (full body), "
-                f"{out['ks_angle_p_reduced']:.3g} (reduced)")
+    rows.append(
+        f"  energy distance {out['energy_distance']:.3g} (noise floor "
+        f"{out['energy_distance_floor']:.3g} +- {out['energy_distance_floor_sd']:.2g})"
+    )
+    rows.append(
+        f"  uniform angles: KS p = {out['ks_angle_p']:.3g} (full body), "
+        f"{out['ks_angle_p_reduced']:.3g} (reduced)"
+    )
     if out.get("cycle_distance") is not None:
         rows.append(f"  distance between the two engines' cycles: {out['cycle_distance']:.2e}")
     return "\n".join(rows)

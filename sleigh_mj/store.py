@@ -51,8 +51,16 @@ import numpy as np
 from . import _io
 from .errors import ArgumentError, WriteError
 
-__all__ = ["SweepStore", "check_out", "code_version", "digest_of", "take_lock",
-           "release_lock", "record_run", "DIGEST_KEY"]
+__all__ = [
+    "SweepStore",
+    "check_out",
+    "code_version",
+    "digest_of",
+    "take_lock",
+    "release_lock",
+    "record_run",
+    "DIGEST_KEY",
+]
 
 #: The key of the digest inside each part.
 DIGEST_KEY = "store_digest"
@@ -64,8 +72,7 @@ def code_version() -> str:
     """16 hex digits of the SHA-256 of ``kernels/_generated.py``: the compiled kernels'
     code, which every sweep's numbers depend on (regenerating them changes it)."""
     if not _CODE:
-        path = os.path.join(os.path.dirname(os.path.abspath(__file__)), "kernels",
-                            "_generated.py")
+        path = os.path.join(os.path.dirname(os.path.abspath(__file__)), "kernels", "_generated.py")
         with open(path, "rb") as f:
             _CODE.append(hashlib.sha256(f.read()).hexdigest()[:16])
     return _CODE[0]
@@ -76,8 +83,9 @@ def digest_of(signature: dict) -> str:
     return hashlib.sha256(json.dumps(signature, sort_keys=True).encode()).hexdigest()[:16]
 
 
-def check_out(out, *, name: str = "out", suffix: str | None = None, nbytes: float = 0,
-              what: str = "chart") -> str:
+def check_out(
+    out, *, name: str = "out", suffix: str | None = None, nbytes: float = 0, what: str = "chart"
+) -> str:
     """Check, before any work, an output path of a sweep and its parts folder.
 
     :func:`._io.check_writable` (not empty, not a folder, the ``suffix``, a writable
@@ -96,13 +104,17 @@ def check_out(out, *, name: str = "out", suffix: str | None = None, nbytes: floa
     _io.check_writable(out, name, suffix=suffix, nbytes=nbytes)
     parts = os.fspath(out) + ".parts"
     if os.path.lexists(parts) and not os.path.isdir(parts):
-        raise ArgumentError(name, f"{{arg}} {os.fspath(out)!r}: {parts!r} is a file, not a "
-                            f"folder (the {what} keeps its finished parts there); remove it "
-                            "or choose another {arg}")
+        raise ArgumentError(
+            name,
+            f"{{arg}} {os.fspath(out)!r}: {parts!r} is a file, not a "
+            f"folder (the {what} keeps its finished parts there); remove it "
+            "or choose another {arg}",
+        )
     return os.fspath(out)
 
 
 # --- the lock ------------------------------------------------------------------------
+
 
 def take_lock(parts: str, out, name: str = "out") -> str:
     """Take the lock file of a parts folder (creating the folder), holding this process's id.
@@ -143,9 +155,12 @@ def _take_lock(parts, out, name, path):
             except (OSError, ValueError):
                 pid = 0
             if pid > 0 and pid != os.getpid() and _alive(pid):
-                raise ArgumentError(name, f"{{arg}} {os.fspath(out)!r} is in use by process "
-                                    f"{pid} (lock {path}); wait for it to finish, or remove "
-                                    "the lock if that process is gone") from None
+                raise ArgumentError(
+                    name,
+                    f"{{arg}} {os.fspath(out)!r} is in use by process "
+                    f"{pid} (lock {path}); wait for it to finish, or remove "
+                    "the lock if that process is gone",
+                ) from None
             try:  # a stale lock (its process has ended): take it over
                 os.unlink(path)
             except FileNotFoundError:
@@ -158,8 +173,11 @@ def _take_lock(parts, out, name, path):
             release_lock(path, force=True)
             raise
         return path
-    raise ArgumentError(name, f"{{arg}} {os.fspath(out)!r}: could not take the lock {path}; "
-                        "another run is starting on it, retry")
+    raise ArgumentError(
+        name,
+        f"{{arg}} {os.fspath(out)!r}: could not take the lock {path}; "
+        "another run is starting on it, retry",
+    )
 
 
 def _alive(pid: int) -> bool:
@@ -186,6 +204,7 @@ def release_lock(path: str, *, force: bool = False) -> None:
 
 # --- the store -----------------------------------------------------------------------
 
+
 class SweepStore:
     """The parts folder of one sweep: lock, manifest and digest, parts, ``runs.json``.
 
@@ -211,9 +230,16 @@ class SweepStore:
     :meth:`finish` once the result is written.
     """
 
-    def __init__(self, out, signature: dict, *, what: str = "chart",
-                 part: str = "chunk{:06d}.npz", name: str = "out",
-                 legacy_digest: str | None = None):
+    def __init__(
+        self,
+        out,
+        signature: dict,
+        *,
+        what: str = "chart",
+        part: str = "chunk{:06d}.npz",
+        name: str = "out",
+        legacy_digest: str | None = None,
+    ):
         self.out = os.fspath(out)
         self.parts = self.out + ".parts"
         self.what, self.name, self._part = what, name, part
@@ -279,19 +305,28 @@ class SweepStore:
                 raise ValueError("not a JSON object")
         except (OSError, ValueError) as e:  # JSONDecodeError and UnicodeDecodeError too
             reason = " ".join(str(e).split()) or type(e).__name__
-            raise ArgumentError(self.name, f"{{arg}} {self.out!r}: the {self.what}'s manifest "
-                                f"{path} is damaged ({reason}); remove the folder "
-                                f"{self.parts} (its finished parts are lost) and run "
-                                "again") from None
+            raise ArgumentError(
+                self.name,
+                f"{{arg}} {self.out!r}: the {self.what}'s manifest "
+                f"{path} is damaged ({reason}); remove the folder "
+                f"{self.parts} (its finished parts are lost) and run "
+                "again",
+            ) from None
         if old.get("digest") == self.digest:
             return
-        if self._legacy_digest is not None and "code" not in old \
-                and old.get("digest") == self._legacy_digest:
+        if (
+            self._legacy_digest is not None
+            and "code" not in old
+            and old.get("digest") == self._legacy_digest
+        ):
             self._accept.add(None)  # its parts, written before parts had a digest
             return
-        raise ArgumentError(self.name, f"{{arg}} {self.out!r} has an unfinished {self.what} "
-                            f"made with other arguments (in {self.parts}); remove that folder "
-                            "or choose another {arg}")
+        raise ArgumentError(
+            self.name,
+            f"{{arg}} {self.out!r} has an unfinished {self.what} "
+            f"made with other arguments (in {self.parts}); remove that folder "
+            "or choose another {arg}",
+        )
 
     # -- parts
 
@@ -313,8 +348,10 @@ class SweepStore:
             part = self._read(path)
             digest = part.pop(DIGEST_KEY, None)
             if digest not in self._accept:
-                _io.note(f"{self.what} part {path} belongs to another {self.what} (digest "
-                         f"{digest or 'none'}, this one's {self.digest}); recomputing it")
+                _io.note(
+                    f"{self.what} part {path} belongs to another {self.what} (digest "
+                    f"{digest or 'none'}, this one's {self.digest}); recomputing it"
+                )
                 _remove(path)
                 return None
             if check is not None:
@@ -373,8 +410,7 @@ class SweepStore:
             return runs
         except (OSError, ValueError) as e:
             reason = " ".join(str(e).split()) or type(e).__name__
-            _io.note(f"{self.what}'s run record {path} was damaged ({reason}); starting it "
-                     "again")
+            _io.note(f"{self.what}'s run record {path} was damaged ({reason}); starting it again")
             return []
 
     def record_run(self, ex, *, todo: int, total: int, command: str | None = None) -> list:
@@ -383,12 +419,12 @@ class SweepStore:
         Each run: ``ex.provenance()`` (``scheduler``, ``workers``, ``threads_per_worker``),
         ``chunks_todo``, ``chunks``, ``started`` (UTC, ISO 8601), ``command``.
         """
-        return record_run(self.parts, ex, todo=todo, total=total, command=command,
-                          runs=self.runs)
+        return record_run(self.parts, ex, todo=todo, total=total, command=command, runs=self.runs)
 
 
-def record_run(parts: str, ex, *, todo: int, total: int, command: str | None = None,
-               runs: list | None = None) -> list:
+def record_run(
+    parts: str, ex, *, todo: int, total: int, command: str | None = None, runs: list | None = None
+) -> list:
     """Append ``ex``'s provenance to ``parts/runs.json`` (atomically); returns all runs."""
     path = os.path.join(parts, "runs.json")
     if runs is None:
@@ -396,9 +432,15 @@ def record_run(parts: str, ex, *, todo: int, total: int, command: str | None = N
         if os.path.exists(path):
             with open(path) as f:
                 runs = json.load(f)
-    runs = list(runs) + [{**ex.provenance(), "chunks_todo": int(todo), "chunks": int(total),
-                          "started": datetime.datetime.now(datetime.timezone.utc).isoformat(
-                              timespec="seconds"), "command": command or ""}]
+    runs = list(runs) + [
+        {
+            **ex.provenance(),
+            "chunks_todo": int(todo),
+            "chunks": int(total),
+            "started": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
+            "command": command or "",
+        }
+    ]
     _io.write_json(path, runs, indent=1)
     return runs
 

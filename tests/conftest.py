@@ -56,6 +56,7 @@ def interrupt_second_chunk(monkeypatch):
 
 # --- the command line's refusal contract ----------------------------------------------
 
+
 def cli(argv, capfd):
     """``main(argv)`` in this process; returns ``(status, stdout, stderr)``."""
     from sleigh_mj.cli import main
@@ -88,13 +89,15 @@ def refused(res, *, status=2, match=None, json_out=True):
 
 # --- small filesystems ----------------------------------------------------------------
 
+
 def _can_mount():
     if os.geteuid() != 0:
         return "not root: cannot mount a small tmpfs"
     d = tempfile.mkdtemp()
     try:
-        r = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=64k", "tmpfs", d],
-                           capture_output=True, timeout=20)
+        r = subprocess.run(
+            ["mount", "-t", "tmpfs", "-o", "size=64k", "tmpfs", d], capture_output=True, timeout=20
+        )
         if r.returncode:
             return f"mount -t tmpfs failed: {r.stderr.decode().strip()}"
         subprocess.run(["umount", d], timeout=20)
@@ -112,8 +115,9 @@ NO_MOUNT = _can_mount()  # None, or why no tmpfs can be mounted here
 def tmpfs(size="64k", *, full=False, leave=0, ro=False):
     """A small tmpfs, optionally filled (leaving ``leave`` bytes) or read-only."""
     d = tempfile.mkdtemp()
-    subprocess.run(["mount", "-t", "tmpfs", "-o", f"size={size}", "tmpfs", d], check=True,
-                   timeout=20)
+    subprocess.run(
+        ["mount", "-t", "tmpfs", "-o", f"size={size}", "tmpfs", d], check=True, timeout=20
+    )
     try:
         if full or leave:
             with open(os.path.join(d, "filler"), "wb") as f:
@@ -137,6 +141,7 @@ def tmpfs(size="64k", *, full=False, leave=0, ro=False):
 
 # --- real signals to a command in a subprocess ----------------------------------------
 
+
 def _default_sigint():  # as from a terminal: a suite run in the background ignores SIGINT,
     signal.signal(signal.SIGINT, signal.SIG_DFL)  # and a child would inherit that
 
@@ -144,8 +149,14 @@ def _default_sigint():  # as from a terminal: a suite run in the background igno
 def signal_when(args, cwd, ready, sig, *, timeout=120):
     """Start ``args`` in ``cwd``, wait until ``ready(process)`` (at most ``timeout`` s), send
     ``sig``; returns ``(status, stdout, stderr)``.  Fails if the command ends first."""
-    p = subprocess.Popen(args, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                         preexec_fn=_default_sigint)
+    p = subprocess.Popen(
+        args,
+        cwd=cwd,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        preexec_fn=_default_sigint,
+    )
     t = time.time()
     try:
         while not ready(p) and p.poll() is None and time.time() - t < timeout:

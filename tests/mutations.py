@@ -38,7 +38,15 @@ from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-COPY = ("sleigh_mj", "models", "tests", "analysis", "pyproject.toml", "README.md", "ARCHITECTURE.md")
+COPY = (
+    "sleigh_mj",
+    "models",
+    "tests",
+    "analysis",
+    "pyproject.toml",
+    "README.md",
+    "ARCHITECTURE.md",
+)
 MARKERS = "not slow and not golden"
 
 
@@ -78,175 +86,389 @@ T_CON = "tests/test_constraint.py"
 
 MUTATIONS: tuple[Mutation, ...] = (
     # --- eq 8: the velocities from (p, z) ---------------------------------------------
-    _m("eq8_w", "eq 8: w = (z - 1.001*mu*s*eps*C)*I", EQ12,
-       '("w", "(z - mse * C) * I")', '("w", "(z - 1.001 * mse * C) * I")',
-       first=(f"{T_DER}::test_every_step_agrees_with_the_paper_and_the_package", T_CV)),
-    _m("eq8_u", "eq 8: u = p + 1.001*w*mu*eps*S", EQ12,
-       '("u", "p + w * me * S")', '("u", "p + 1.001 * w * me * S")',
-       first=(f"{T_DER}::test_every_step_agrees_with_the_paper_and_the_package", T_CV)),
-    _m("eq8_inverse", "eq 8's denominator: J + 1.01*mu*(1-mu)*eps**2*S**2", EQ12,
-       'INVERSE = "1.0 / (J + c2 * S * S)"', 'INVERSE = "1.0 / (J + 1.01 * c2 * S * S)"',
-       first=(f"{T_DER}::test_every_step_agrees_with_the_paper_and_the_package", T_CV)),
+    _m(
+        "eq8_w",
+        "eq 8: w = (z - 1.001*mu*s*eps*C)*I",
+        EQ12,
+        '("w", "(z - mse * C) * I")',
+        '("w", "(z - 1.001 * mse * C) * I")',
+        first=(f"{T_DER}::test_every_step_agrees_with_the_paper_and_the_package", T_CV),
+    ),
+    _m(
+        "eq8_u",
+        "eq 8: u = p + 1.001*w*mu*eps*S",
+        EQ12,
+        '("u", "p + w * me * S")',
+        '("u", "p + 1.001 * w * me * S")',
+        first=(f"{T_DER}::test_every_step_agrees_with_the_paper_and_the_package", T_CV),
+    ),
+    _m(
+        "eq8_inverse",
+        "eq 8's denominator: J + 1.01*mu*(1-mu)*eps**2*S**2",
+        EQ12,
+        'INVERSE = "1.0 / (J + c2 * S * S)"',
+        'INVERSE = "1.0 / (J + 1.01 * c2 * S * S)"',
+        first=(f"{T_DER}::test_every_step_agrees_with_the_paper_and_the_package", T_CV),
+    ),
     # --- eq 12 ------------------------------------------------------------------------
-    _m("eq12_dp_friction", "eq 12: dp/dtau with 1.01*nu1", EQ12,
-       '("dp", "(D * w + me * C) * w - nu1 * u")', '("dp", "(D * w + me * C) * w - 1.01 * nu1 * u")',
-       first=(f"{T_DER}::test_every_step_agrees_with_the_paper_and_the_package",)),
-    _m("eq12_dz_nu3", "eq 12: dz/dtau with 0.99*nu3", EQ12,
-       '("dz", "-(D * p + nu3) * w - nu1 * u * me * S")',
-       '("dz", "-(D * p + 0.99 * nu3) * w - nu1 * u * me * S")',
-       first=(f"{T_DER}::test_every_step_agrees_with_the_paper_and_the_package",)),
+    _m(
+        "eq12_dp_friction",
+        "eq 12: dp/dtau with 1.01*nu1",
+        EQ12,
+        '("dp", "(D * w + me * C) * w - nu1 * u")',
+        '("dp", "(D * w + me * C) * w - 1.01 * nu1 * u")',
+        first=(f"{T_DER}::test_every_step_agrees_with_the_paper_and_the_package",),
+    ),
+    _m(
+        "eq12_dz_nu3",
+        "eq 12: dz/dtau with 0.99*nu3",
+        EQ12,
+        '("dz", "-(D * p + nu3) * w - nu1 * u * me * S")',
+        '("dz", "-(D * p + 0.99 * nu3) * w - nu1 * u * me * S")',
+        first=(f"{T_DER}::test_every_step_agrees_with_the_paper_and_the_package",),
+    ),
     # --- the Jacobian of eq 12 (tangent dynamics, Lyapunov, monodromy) -----------------
-    _m("jac_j21_Dw", "Jacobian j21: the D*w term scaled by 0.9", EQ12,
-       '("j21", "-D * w - nu1 * me * S")', '("j21", "-0.9 * D * w - nu1 * me * S")',
-       first=(f"{T_RED}::test_jacobian_against_central_differences_of_the_rhs",)),
-    _m("jac_j12", "Jacobian j12 scaled by 1.01", EQ12,
-       '("j12", "(2.0 * D * w + me * C - nu1 * me * S) * I")',
-       '("j12", "1.01 * (2.0 * D * w + me * C - nu1 * me * S) * I")',
-       first=(f"{T_RED}::test_jacobian_against_central_differences_of_the_rhs",)),
-    _m("jac_j22_drop", "Jacobian j22 without its nu1*(mu*eps*S)**2 term", EQ12,
-       '("j22", "-(D * p + nu3 + nu1 * me * me * S * S) * I")', '("j22", "-(D * p + nu3) * I")',
-       first=(f"{T_RED}::test_jacobian_against_central_differences_of_the_rhs",)),
-    _m("jac_j11", "Jacobian j11 = -1.01*nu1", EQ12,
-       '("j11", "-nu1")', '("j11", "-1.01 * nu1")',
-       first=(f"{T_RED}::test_jacobian_against_central_differences_of_the_rhs",)),
+    _m(
+        "jac_j21_Dw",
+        "Jacobian j21: the D*w term scaled by 0.9",
+        EQ12,
+        '("j21", "-D * w - nu1 * me * S")',
+        '("j21", "-0.9 * D * w - nu1 * me * S")',
+        first=(f"{T_RED}::test_jacobian_against_central_differences_of_the_rhs",),
+    ),
+    _m(
+        "jac_j12",
+        "Jacobian j12 scaled by 1.01",
+        EQ12,
+        '("j12", "(2.0 * D * w + me * C - nu1 * me * S) * I")',
+        '("j12", "1.01 * (2.0 * D * w + me * C - nu1 * me * S) * I")',
+        first=(f"{T_RED}::test_jacobian_against_central_differences_of_the_rhs",),
+    ),
+    _m(
+        "jac_j22_drop",
+        "Jacobian j22 without its nu1*(mu*eps*S)**2 term",
+        EQ12,
+        '("j22", "-(D * p + nu3 + nu1 * me * me * S * S) * I")',
+        '("j22", "-(D * p + nu3) * I")',
+        first=(f"{T_RED}::test_jacobian_against_central_differences_of_the_rhs",),
+    ),
+    _m(
+        "jac_j11",
+        "Jacobian j11 = -1.01*nu1",
+        EQ12,
+        '("j11", "-nu1")',
+        '("j11", "-1.01 * nu1")',
+        first=(f"{T_RED}::test_jacobian_against_central_differences_of_the_rhs",),
+    ),
     # --- eq 10a: the reaction force ---------------------------------------------------
-    _m("eq10a_Dwdot", "eq 10a: F with 0.99*D*dw/dtau", EQ12,
-       '("F", "u * w - me * (1.0 + w * w) * S + D * wdot")',
-       '("F", "u * w - me * (1.0 + w * w) * S + 0.99 * D * wdot")',
-       first=(f"{T_DER}::test_every_step_agrees_with_the_paper_and_the_package", T_CV)),
-    _m("eq10a_wdot", "eq 10a: dw/dtau without the derivative of eq 8's denominator", EQ12,
-       '("wdot", "(dz + mse * S) * I - w * (2.0 * c2 * S * C) * I")',
-       '("wdot", "(dz + mse * S) * I")',
-       first=(f"{T_RED}::test_reaction_force_matches_finite_difference_of_w", T_CV)),
+    _m(
+        "eq10a_Dwdot",
+        "eq 10a: F with 0.99*D*dw/dtau",
+        EQ12,
+        '("F", "u * w - me * (1.0 + w * w) * S + D * wdot")',
+        '("F", "u * w - me * (1.0 + w * w) * S + 0.99 * D * wdot")',
+        first=(f"{T_DER}::test_every_step_agrees_with_the_paper_and_the_package", T_CV),
+    ),
+    _m(
+        "eq10a_wdot",
+        "eq 10a: dw/dtau without the derivative of eq 8's denominator",
+        EQ12,
+        '("wdot", "(dz + mse * S) * I - w * (2.0 * c2 * S * C) * I")',
+        '("wdot", "(dz + mse * S) * I")',
+        first=(f"{T_RED}::test_reaction_force_matches_finite_difference_of_w", T_CV),
+    ),
     # --- eq 18 and eq 22: averaging ---------------------------------------------------
-    _m("eq18_forcing", "eq 18: forcing coefficient 0.502 (+0.4 %), both copies", AV,
-       "return -nu1 * p + 0.5 * mu**2 * eps**2 *", "return -nu1 * p + 0.502 * mu**2 * eps**2 *",
-       more=((AV, "k[st] = -nu1 * pp + 0.5 * mu2e2", "k[st] = -nu1 * pp + 0.502 * mu2e2"),),
-       first=(f"{T_DER}::test_averaged_rhs_is_the_derived_eq18",)),
-    _m("eq18_kernel", "eq 18's compiled RK4 copy: forcing coefficient 0.502", AV,
-       "k[st] = -nu1 * pp + 0.5 * mu2e2", "k[st] = -nu1 * pp + 0.502 * mu2e2",
-       first=(f"{T_DER}::test_integrated_eq18_against_scipy_on_the_derived_equation",)),
-    _m("eq18_nu3", "eq 18: (2*D*p + 1.01*nu3) in the numerator", AV,
-       "(D * s - J - (2 * D * p + nu3) * nu1) / (", "(D * s - J - (2 * D * p + 1.01 * nu3) * nu1) / (",
-       first=(f"{T_DER}::test_averaged_rhs_is_the_derived_eq18",)),
-    _m("eq22_coefficient", "eq 22: K with 0.502 in place of 1/2", AV,
-       "rhs = 0.5 * params.mu**2 * params.eps**2 * params.s",
-       "rhs = 0.502 * params.mu**2 * params.eps**2 * params.s",
-       first=(f"{T_DER}::test_eq22_residual_is_the_neglected_terms_of_eq21",)),
+    _m(
+        "eq18_forcing",
+        "eq 18: forcing coefficient 0.502 (+0.4 %), both copies",
+        AV,
+        "return -nu1 * p + 0.5 * mu**2 * eps**2 *",
+        "return -nu1 * p + 0.502 * mu**2 * eps**2 *",
+        more=((AV, "k[st] = -nu1 * pp + 0.5 * mu2e2", "k[st] = -nu1 * pp + 0.502 * mu2e2"),),
+        first=(f"{T_DER}::test_averaged_rhs_is_the_derived_eq18",),
+    ),
+    _m(
+        "eq18_kernel",
+        "eq 18's compiled RK4 copy: forcing coefficient 0.502",
+        AV,
+        "k[st] = -nu1 * pp + 0.5 * mu2e2",
+        "k[st] = -nu1 * pp + 0.502 * mu2e2",
+        first=(f"{T_DER}::test_integrated_eq18_against_scipy_on_the_derived_equation",),
+    ),
+    _m(
+        "eq18_nu3",
+        "eq 18: (2*D*p + 1.01*nu3) in the numerator",
+        AV,
+        "D * s - J - (2 * D * p + nu3) * nu1\n",
+        "D * s - J - (2 * D * p + 1.01 * nu3) * nu1\n",
+        first=(f"{T_DER}::test_averaged_rhs_is_the_derived_eq18",),
+    ),
+    _m(
+        "eq22_coefficient",
+        "eq 22: K with 0.502 in place of 1/2",
+        AV,
+        "    rhs = (\n        0.5\n        * params.mu**2",
+        "    rhs = (\n        0.502\n        * params.mu**2",
+        first=(f"{T_DER}::test_eq22_residual_is_the_neglected_terms_of_eq21",),
+    ),
     # --- the MJCF mapping of each parameter (models/sleigh.xml through MjSpec) ----------
-    _m("mjcf_mu", "platform mass 1 - 0.999*mu", FB,
-       "plat.mass = 1.0 - prm.mu", "plat.mass = 1.0 - 0.999 * prm.mu",
-       first=(T_MOD, T_CV)),
-    _m("mjcf_I0", "platform inertia 1.001*I0", FB,
-       "plat.inertia = [prm.I0 - ip] * 3", "plat.inertia = [1.001 * prm.I0 - ip] * 3",
-       first=(T_MOD, T_CV)),
-    _m("mjcf_a", "platform centre of mass at 1.001*a", FB,
-       "plat.ipos = [prm.a, 0.0, 0.0]", "plat.ipos = [1.001 * prm.a, 0.0, 0.0]",
-       first=(T_MOD, T_CV)),
-    _m("mjcf_s", "the mass's rail at 1.001*s", FB,
-       "part.pos = [prm.s, 0.0, 0.0]", "part.pos = [1.001 * prm.s, 0.0, 0.0]",
-       first=(T_MOD, T_CV)),
-    _m("mjcf_eps", "the drive's amplitude 1.001*eps", FB,
-       "c[_C_EPS] = params.eps", "c[_C_EPS] = 1.001 * params.eps",
-       first=(T_CV,)),
-    _m("mjcf_nu1", "slide damping 1.01*nu1", FB,
-       "spec.joint(j).damping = [prm.nu1, 0.0, 0.0]  # linear term only",
-       "spec.joint(j).damping = [1.01 * prm.nu1, 0.0, 0.0]  # linear term only",
-       first=(T_MOD, T_CV)),
-    _m("mjcf_nu3", "hinge damping 1.01*nu3", FB,
-       'spec.joint("phi").damping = [prm.nu3, 0.0, 0.0]\n        # geometry',
-       'spec.joint("phi").damping = [1.01 * prm.nu3, 0.0, 0.0]\n        # geometry',
-       first=(T_MOD, T_CV)),
-    _m("knife_site", "the knife's site 0.01 ahead of R", "models/parts/platform.xml",
-       '<site name="knife" pos="0 0 0" size="0.02"/>', '<site name="knife" pos="0.01 0 0" size="0.02"/>',
-       first=(T_CON, T_CV)),
+    _m(
+        "mjcf_mu",
+        "platform mass 1 - 0.999*mu",
+        FB,
+        "plat.mass = 1.0 - prm.mu",
+        "plat.mass = 1.0 - 0.999 * prm.mu",
+        first=(T_MOD, T_CV),
+    ),
+    _m(
+        "mjcf_I0",
+        "platform inertia 1.001*I0",
+        FB,
+        "plat.inertia = [prm.I0 - ip] * 3",
+        "plat.inertia = [1.001 * prm.I0 - ip] * 3",
+        first=(T_MOD, T_CV),
+    ),
+    _m(
+        "mjcf_a",
+        "platform centre of mass at 1.001*a",
+        FB,
+        "plat.ipos = [prm.a, 0.0, 0.0]",
+        "plat.ipos = [1.001 * prm.a, 0.0, 0.0]",
+        first=(T_MOD, T_CV),
+    ),
+    _m(
+        "mjcf_s",
+        "the mass's rail at 1.001*s",
+        FB,
+        "part.pos = [prm.s, 0.0, 0.0]",
+        "part.pos = [1.001 * prm.s, 0.0, 0.0]",
+        first=(T_MOD, T_CV),
+    ),
+    _m(
+        "mjcf_eps",
+        "the drive's amplitude 1.001*eps",
+        FB,
+        "c[_C_EPS] = params.eps",
+        "c[_C_EPS] = 1.001 * params.eps",
+        first=(T_CV,),
+    ),
+    _m(
+        "mjcf_nu1",
+        "slide damping 1.01*nu1",
+        FB,
+        "spec.joint(j).damping = [prm.nu1, 0.0, 0.0]  # linear term only",
+        "spec.joint(j).damping = [1.01 * prm.nu1, 0.0, 0.0]  # linear term only",
+        first=(T_MOD, T_CV),
+    ),
+    _m(
+        "mjcf_nu3",
+        "hinge damping 1.01*nu3",
+        FB,
+        'spec.joint("phi").damping = [prm.nu3, 0.0, 0.0]\n        # geometry',
+        'spec.joint("phi").damping = [1.01 * prm.nu3, 0.0, 0.0]\n        # geometry',
+        first=(T_MOD, T_CV),
+    ),
+    _m(
+        "knife_site",
+        "the knife's site 0.01 ahead of R",
+        "models/parts/platform.xml",
+        '<site name="knife" pos="0 0 0" size="0.02"/>',
+        '<site name="knife" pos="0.01 0 0" size="0.02"/>',
+        first=(T_CON, T_CV),
+    ),
     # --- the physical knives (models/sleigh_native.xml etc. through knives.NativeModel) --
-    _m("native_nu1", "native models: slide damping 1.01*nu1", KN,
-       "spec.joint(j).damping = [prm.nu1, 0.0, 0.0]\n        spec.joint(\"phi\")",
-       "spec.joint(j).damping = [1.01 * prm.nu1, 0.0, 0.0]\n        spec.joint(\"phi\")",
-       first=(f"{T_KN}::test_compiled_model_matches_params",)),
-    _m("damper_gain", "the damper's gain k/2", KN,
-       'act.gainprm[0], act.biasprm[2] = st["k"], -st["k"]',
-       'act.gainprm[0], act.biasprm[2] = st["k"] / 2, -st["k"] / 2',
-       first=(f"{T_KN}::test_damper_converges_at_first_order",)),
-    _m("yoke_radius", "the yoke's crank radius 1.01*eps", KN,
-       'spec.site("crank_pin").pos = [eps, 0.0, 0.0]', 'spec.site("crank_pin").pos = [1.01 * eps, 0.0, 0.0]',
-       first=(f"{T_KN}::test_compiled_model_matches_params",)),
-    _m("native_momentum", "native models' q read without the crank's spin", KN,
-       'return self.sm.crank_inertia * self._v["theta"][0]', "return 0.0",
-       first=(f"{T_KN}::test_fig2_twenty_periods_at_the_recommended_settings",)),
+    _m(
+        "native_nu1",
+        "native models: slide damping 1.01*nu1",
+        KN,
+        'spec.joint(j).damping = [prm.nu1, 0.0, 0.0]\n        spec.joint("phi")',
+        'spec.joint(j).damping = [1.01 * prm.nu1, 0.0, 0.0]\n        spec.joint("phi")',
+        first=(f"{T_KN}::test_compiled_model_matches_params",),
+    ),
+    _m(
+        "damper_gain",
+        "the damper's gain k/2",
+        KN,
+        'act.gainprm[0], act.biasprm[2] = st["k"], -st["k"]',
+        'act.gainprm[0], act.biasprm[2] = st["k"] / 2, -st["k"] / 2',
+        first=(f"{T_KN}::test_damper_converges_at_first_order",),
+    ),
+    _m(
+        "yoke_radius",
+        "the yoke's crank radius 1.01*eps",
+        KN,
+        'spec.site("crank_pin").pos = [eps, 0.0, 0.0]',
+        'spec.site("crank_pin").pos = [1.01 * eps, 0.0, 0.0]',
+        first=(f"{T_KN}::test_compiled_model_matches_params",),
+    ),
+    _m(
+        "native_momentum",
+        "native models' q read without the crank's spin",
+        KN,
+        'return self.sm.crank_inertia * self._v["theta"][0]',
+        "return 0.0",
+        first=(f"{T_KN}::test_fig2_twenty_periods_at_the_recommended_settings",),
+    ),
     # --- the two-trajectory exponent (statistics, full-body charts) --------------------
-    _m("renorm_pair", "pair_lyapunov: the perturbed run put back 1.1*D0 away", EST,
-       "Bs[i].renormalise(A[i], d0 / d)", "Bs[i].renormalise(A[i], 1.1 * d0 / d)",
-       first=(f"{T_ST}::test_chaotic_attractor_fig10g_on_common_segments",
-              f"{T_FBC}::test_fullbody_chart_exponents_agree_with_the_reduced_chart")),
-    _m("renorm_full_state", "renormalise: b <- a + 1.1*c*(b - a)", SIM,
-       "y[:] = x + (y - x) * c", "y[:] = x + (y - x) * c * 1.1",
-       first=(f"{T_KN}::test_renormalise_scales_the_full_state_separation",)),
-    _m("renorm_unaligned", "Simulation.renormalise: the pair's position and heading not aligned",
-       SIM, "        self.align(ref)\n        renormalise(", "        renormalise(",
-       first=(f"{T_ST}::test_periodic_window_same_cycle",)),
-    _m("chart_exponent_scale", "full-body charts: the exponent scaled by 0.8",
-       "sleigh_mj/fullbody_charts.py",
-       "L1 = np.where(alive, logs / periods, np.nan)", "L1 = np.where(alive, 0.8 * logs / periods, np.nan)",
-       first=(f"{T_FBC}::test_fullbody_chart_exponents_agree_with_the_reduced_chart",)),
-    _m("chart_time_unit", "full-body charts: the exponent per unit tau (2*pi per period)",
-       "sleigh_mj/fullbody_charts.py",
-       "L1 = np.where(alive, logs / periods, np.nan)",
-       "L1 = np.where(alive, logs / (2 * math.pi * periods), np.nan)",
-       first=(f"{T_FBC}::test_fullbody_chart_exponents_agree_with_the_reduced_chart",)),
-    _m("statistics_cloud", "statistics: the full-body p-cloud scaled by 1.03", "sleigh_mj/statistics.py",
-       "F = np.vstack([f[1:, :2] for f in full])", "F = np.vstack([f[1:, :2] for f in full]) * [1.03, 1.0]",
-       first=(f"{T_ST}::test_chaotic_attractor_fig10g_on_common_segments",)),
-    _m("statistics_time_unit", "statistics: the full-body exponent per unit tau", "sleigh_mj/statistics.py",
-       'lf = [r["logs"] / per_seg for r in results]', 'lf = [r["logs"] / (2 * math.pi * per_seg) for r in results]',
-       first=(f"{T_ST}::test_chaotic_attractor_fig10g_on_common_segments",)),
+    _m(
+        "renorm_pair",
+        "pair_lyapunov: the perturbed run put back 1.1*D0 away",
+        EST,
+        "Bs[i].renormalise(A[i], d0 / d)",
+        "Bs[i].renormalise(A[i], 1.1 * d0 / d)",
+        first=(
+            f"{T_ST}::test_chaotic_attractor_fig10g_on_common_segments",
+            f"{T_FBC}::test_fullbody_chart_exponents_agree_with_the_reduced_chart",
+        ),
+    ),
+    _m(
+        "renorm_full_state",
+        "renormalise: b <- a + 1.1*c*(b - a)",
+        SIM,
+        "y[:] = x + (y - x) * c",
+        "y[:] = x + (y - x) * c * 1.1",
+        first=(f"{T_KN}::test_renormalise_scales_the_full_state_separation",),
+    ),
+    _m(
+        "renorm_unaligned",
+        "Simulation.renormalise: the pair's position and heading not aligned",
+        SIM,
+        "        self.align(ref)\n        renormalise(",
+        "        renormalise(",
+        first=(f"{T_ST}::test_periodic_window_same_cycle",),
+    ),
+    _m(
+        "chart_exponent_scale",
+        "full-body charts: the exponent scaled by 0.8",
+        "sleigh_mj/fullbody_charts.py",
+        "L1 = np.where(alive, logs / periods, np.nan)",
+        "L1 = np.where(alive, 0.8 * logs / periods, np.nan)",
+        first=(f"{T_FBC}::test_fullbody_chart_exponents_agree_with_the_reduced_chart",),
+    ),
+    _m(
+        "chart_time_unit",
+        "full-body charts: the exponent per unit tau (2*pi per period)",
+        "sleigh_mj/fullbody_charts.py",
+        "L1 = np.where(alive, logs / periods, np.nan)",
+        "L1 = np.where(alive, logs / (2 * math.pi * periods), np.nan)",
+        first=(f"{T_FBC}::test_fullbody_chart_exponents_agree_with_the_reduced_chart",),
+    ),
+    _m(
+        "statistics_cloud",
+        "statistics: the full-body p-cloud scaled by 1.03",
+        "sleigh_mj/statistics.py",
+        "F = np.vstack([f[1:, :2] for f in full])",
+        "F = np.vstack([f[1:, :2] for f in full]) * [1.03, 1.0]",
+        first=(f"{T_ST}::test_chaotic_attractor_fig10g_on_common_segments",),
+    ),
+    _m(
+        "statistics_time_unit",
+        "statistics: the full-body exponent per unit tau",
+        "sleigh_mj/statistics.py",
+        'lf = [r["logs"] / per_seg for r in results]',
+        'lf = [r["logs"] / (2 * math.pi * per_seg) for r in results]',
+        first=(f"{T_ST}::test_chaotic_attractor_fig10g_on_common_segments",),
+    ),
     # --- the reduced exponents and dimensions -----------------------------------------
-    _m("lyapunov_time_unit", "chaos: exponents per unit tau (2*pi per period)", "sleigh_mj/chaos.py",
-       "exps = logs[:2] / periods", "exps = logs[:2] / (2 * np.pi * periods)",
-       first=(f"{T_CHAOS}::test_fixed_point_exponents_are_log_multipliers",)),
-    _m("kaplan_yorke", "Kaplan-Yorke: 1 + L1/|L2| read as 1 + L1/|L1 + L2|", "sleigh_mj/chaos.py",
-       "return 1.0 + L1 / abs(L2)", "return 1.0 + L1 / abs(L1 + L2)",
-       first=(f"{T_CHAOS}::test_kaplan_yorke_conventions",)),
+    _m(
+        "lyapunov_time_unit",
+        "chaos: exponents per unit tau (2*pi per period)",
+        "sleigh_mj/chaos.py",
+        "exps = logs[:2] / periods",
+        "exps = logs[:2] / (2 * np.pi * periods)",
+        first=(f"{T_CHAOS}::test_fixed_point_exponents_are_log_multipliers",),
+    ),
+    _m(
+        "kaplan_yorke",
+        "Kaplan-Yorke: 1 + L1/|L2| read as 1 + L1/|L1 + L2|",
+        "sleigh_mj/chaos.py",
+        "return 1.0 + L1 / abs(L2)",
+        "return 1.0 + L1 / abs(L1 + L2)",
+        first=(f"{T_CHAOS}::test_kaplan_yorke_conventions",),
+    ),
     # --- eq 7, eq 10 and the change of variables before eq 12 --------------------------
-    _m("eq7_dq", "eq 7: dq/dtau with 1.01*nu3", EQ12,
-       '("dq", "-g * u - nu3 * w")', '("dq", "-g * u - 1.01 * nu3 * w")',
-       first=(f"{T_DER}::test_every_step_agrees_with_the_paper_and_the_package",)),
-    _m("eq10_heading", "eq 10: dx/dtau = 1.001*u*cos(phi)", EQ12,
-       '("dx", "u * math.cos(phi)")', '("dx", "1.001 * u * math.cos(phi)")',
-       first=(f"{T_CV}::test_regular_regime_100_periods",)),
-    _m("z_of_q", "z = q + 1.001*p*mu*eps*S", EQ12,
-       'Z_OF_Q = "q + p * me * S"', 'Z_OF_Q = "q + 1.001 * p * me * S"',
-       first=(f"{T_RED}::test_pq_and_z_forms_agree",)),
+    _m(
+        "eq7_dq",
+        "eq 7: dq/dtau with 1.01*nu3",
+        EQ12,
+        '("dq", "-g * u - nu3 * w")',
+        '("dq", "-g * u - 1.01 * nu3 * w")',
+        first=(f"{T_DER}::test_every_step_agrees_with_the_paper_and_the_package",),
+    ),
+    _m(
+        "eq10_heading",
+        "eq 10: dx/dtau = 1.001*u*cos(phi)",
+        EQ12,
+        '("dx", "u * math.cos(phi)")',
+        '("dx", "1.001 * u * math.cos(phi)")',
+        first=(f"{T_CV}::test_regular_regime_100_periods",),
+    ),
+    _m(
+        "z_of_q",
+        "z = q + 1.001*p*mu*eps*S",
+        EQ12,
+        'Z_OF_Q = "q + p * me * S"',
+        'Z_OF_Q = "q + 1.001 * p * me * S"',
+        first=(f"{T_RED}::test_pq_and_z_forms_agree",),
+    ),
     # --- the comparisons themselves ---------------------------------------------------
-    _m("crossval_metric", "cross-validation errors divided by 10 (a comparison that reads 0)",
-       KN,
-       "return float(np.abs(a - b).max() / scale) if scale > 0",
-       "return float(np.abs(a - b).max() / scale / 10) if scale > 0",
-       first=(f"{T_CV}::test_regular_regime_100_periods",)),
-    _m("energy_distance", "energy distance 1.9*E|X-Y| - ...", "sleigh_mj/statistics.py",
-       "return float(2 * cdist(X, Y).mean() - cdist(X, X).mean() - cdist(Y, Y).mean())",
-       "return float(1.9 * cdist(X, Y).mean() - cdist(X, X).mean() - cdist(Y, Y).mean())",
-       first=(f"{T_ST}::test_energy_distance_properties",)),
-    _m("random_walk_sigma2", "random walk: sigma**2 = 0.45*(var dx + var dy)", "sleigh_mj/statistics.py",
-       "s2 = 0.5 * (dx.var(ddof=1) + dy.var(ddof=1))", "s2 = 0.45 * (dx.var(ddof=1) + dy.var(ddof=1))",
-       first=(f"{T_ST}::test_random_walk_statistics_on_a_known_walk",)),
-    _m("eq22_asymptote", "eq 22's nu1**-1 law: K/(J**2*nu1) with J**2 -> 1.02*J**2", AV,
-       'out["p_linear"] = K / (params.J**2 * nu1)', 'out["p_linear"] = K / (1.02 * params.J**2 * nu1)',
-       first=(f"{T_RED}::test_eq22_root_and_asymptotic_laws",)),
-    _m("skate_isotropic", "the skate's friction isotropic (the blade's 1e-5 lost)", KN,
-       "pair.friction = [mujoco.mjMINMU, f, 0, 0, 0] if",
-       "pair.friction = [f, f, 0, 0, 0] if",
-       first=(f"{T_KN}::test_fig2_twenty_periods_at_the_recommended_settings",)),
+    _m(
+        "crossval_metric",
+        "cross-validation errors divided by 10 (a comparison that reads 0)",
+        KN,
+        "return float(np.abs(a - b).max() / scale) if scale > 0",
+        "return float(np.abs(a - b).max() / scale / 10) if scale > 0",
+        first=(f"{T_CV}::test_regular_regime_100_periods",),
+    ),
+    _m(
+        "energy_distance",
+        "energy distance 1.9*E|X-Y| - ...",
+        "sleigh_mj/statistics.py",
+        "return float(2 * cdist(X, Y).mean() - cdist(X, X).mean() - cdist(Y, Y).mean())",
+        "return float(1.9 * cdist(X, Y).mean() - cdist(X, X).mean() - cdist(Y, Y).mean())",
+        first=(f"{T_ST}::test_energy_distance_properties",),
+    ),
+    _m(
+        "random_walk_sigma2",
+        "random walk: sigma**2 = 0.45*(var dx + var dy)",
+        "sleigh_mj/statistics.py",
+        "s2 = 0.5 * (dx.var(ddof=1) + dy.var(ddof=1))",
+        "s2 = 0.45 * (dx.var(ddof=1) + dy.var(ddof=1))",
+        first=(f"{T_ST}::test_random_walk_statistics_on_a_known_walk",),
+    ),
+    _m(
+        "eq22_asymptote",
+        "eq 22's nu1**-1 law: K/(J**2*nu1) with J**2 -> 1.02*J**2",
+        AV,
+        'out["p_linear"] = K / (params.J**2 * nu1)',
+        'out["p_linear"] = K / (1.02 * params.J**2 * nu1)',
+        first=(f"{T_RED}::test_eq22_root_and_asymptotic_laws",),
+    ),
+    _m(
+        "skate_isotropic",
+        "the skate's friction isotropic (the blade's 1e-5 lost)",
+        KN,
+        '[mujoco.mjMINMU, f, 0, 0, 0] if self.knife == "skate"',
+        '[f, f, 0, 0, 0] if self.knife == "skate"',
+        first=(f"{T_KN}::test_fig2_twenty_periods_at_the_recommended_settings",),
+    ),
     # --- the momenta read from MuJoCo (cross-validation) ------------------------------
-    _m("momentum_lever_arm", "Simulation.momenta: angular momentum with r x P reversed", SIM,
-       "L = d.subtree_angmom[b] + np.cross(d.subtree_com[b] - d.site_xpos[sid], P)",
-       "L = d.subtree_angmom[b] + np.cross(P, d.subtree_com[b] - d.site_xpos[sid])",
-       first=(T_CV,)),
-    _m("momentum_axis", "Simulation.momenta: p along the site's y axis mixed in", SIM,
-       "e_xi = d.site_xmat[sid].reshape(3, 3)[:, 0]",
-       "e_xi = d.site_xmat[sid].reshape(3, 3)[:, 0] + 1e-3 * d.site_xmat[sid].reshape(3, 3)[:, 1]",
-       first=(T_CV,)),
+    _m(
+        "momentum_lever_arm",
+        "Simulation.momenta: angular momentum with r x P reversed",
+        SIM,
+        "L = d.subtree_angmom[b] + np.cross(d.subtree_com[b] - d.site_xpos[sid], P)",
+        "L = d.subtree_angmom[b] + np.cross(P, d.subtree_com[b] - d.site_xpos[sid])",
+        first=(T_CV,),
+    ),
+    _m(
+        "momentum_axis",
+        "Simulation.momenta: p along the site's y axis mixed in",
+        SIM,
+        "e_xi = d.site_xmat[sid].reshape(3, 3)[:, 0]",
+        "e_xi = d.site_xmat[sid].reshape(3, 3)[:, 0] + 1e-3 * d.site_xmat[sid].reshape(3, 3)[:, 1]",
+        first=(T_CV,),
+    ),
 )
 
 
@@ -254,8 +476,12 @@ def _copy(dst: str) -> None:
     for name in COPY:
         src = os.path.join(ROOT, name)
         if os.path.isdir(src):
-            shutil.copytree(src, os.path.join(dst, name), copy_function=shutil.copy2,
-                            ignore=shutil.ignore_patterns(".pytest_cache", "*.egg-info"))
+            shutil.copytree(
+                src,
+                os.path.join(dst, name),
+                copy_function=shutil.copy2,
+                ignore=shutil.ignore_patterns(".pytest_cache", "*.egg-info"),
+            )
         else:
             shutil.copy2(src, os.path.join(dst, name))
 
@@ -279,8 +505,18 @@ def _env(dst: str) -> dict:
 
 
 def _pytest(dst: str, targets) -> tuple[int, str]:
-    cmd = [sys.executable, "-m", "pytest", "-q", "-x", "-p", "no:cacheprovider",
-           "-m", MARKERS, *targets]
+    cmd = [
+        sys.executable,
+        "-m",
+        "pytest",
+        "-q",
+        "-x",
+        "-p",
+        "no:cacheprovider",
+        "-m",
+        MARKERS,
+        *targets,
+    ]
     p = subprocess.run(cmd, cwd=dst, env=_env(dst), capture_output=True, text=True)
     return p.returncode, p.stdout + p.stderr
 
@@ -299,22 +535,38 @@ def run_one(m: Mutation, *, keep: bool = False) -> dict:
         _copy(dst)
         _apply(dst, m)
         if m.regen:
-            p = subprocess.run([sys.executable, "-m", "sleigh_mj.kernels.codegen"], cwd=dst,
-                               env=_env(dst), capture_output=True, text=True)
+            p = subprocess.run(
+                [sys.executable, "-m", "sleigh_mj.kernels.codegen"],
+                cwd=dst,
+                env=_env(dst),
+                capture_output=True,
+                text=True,
+            )
             if p.returncode:
-                return dict(name=m.name, killed=True, by="codegen failed", stage="codegen",
-                            seconds=time.time() - t)
+                return dict(
+                    name=m.name,
+                    killed=True,
+                    by="codegen failed",
+                    stage="codegen",
+                    seconds=time.time() - t,
+                )
         for stage, targets in (("first", m.first), ("suite", ())):
             if stage == "first" and not targets:
                 continue
             code, out = _pytest(dst, targets)
             if code == 1:
-                return dict(name=m.name, killed=True, by=_failed(out), stage=stage,
-                            seconds=time.time() - t)
+                return dict(
+                    name=m.name, killed=True, by=_failed(out), stage=stage, seconds=time.time() - t
+                )
             if code != 0:
-                return dict(name=m.name, killed=False, by=f"pytest exit {code}: "
-                            + out.strip()[-300:], stage=stage, seconds=time.time() - t,
-                            error=True)
+                return dict(
+                    name=m.name,
+                    killed=False,
+                    by=f"pytest exit {code}: " + out.strip()[-300:],
+                    stage=stage,
+                    seconds=time.time() - t,
+                    error=True,
+                )
         return dict(name=m.name, killed=False, by="", stage="suite", seconds=time.time() - t)
     finally:
         if not keep:
@@ -335,14 +587,22 @@ def baseline(mutations, *, whole: bool) -> tuple[int, str]:
 
 def main(argv=None) -> int:  # noqa: C901
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--jobs", type=int, default=os.cpu_count() or 1,
-                    help="copies tested at once (default: the number of cores)")
+    ap.add_argument(
+        "--jobs",
+        type=int,
+        default=os.cpu_count() or 1,
+        help="copies tested at once (default: the number of cores)",
+    )
     ap.add_argument("--only", nargs="+", metavar="NAME", help="run these mutations only")
     ap.add_argument("--list", action="store_true", help="list the mutations and exit")
     ap.add_argument("--keep", action="store_true", help="keep the mutated copies")
-    ap.add_argument("--baseline", choices=("suite", "first", "none"), default="suite",
-                    help="what runs first on an unmutated copy: the whole suite (default), "
-                    "the mutations' first tests, or nothing")
+    ap.add_argument(
+        "--baseline",
+        choices=("suite", "first", "none"),
+        default="suite",
+        help="what runs first on an unmutated copy: the whole suite (default), "
+        "the mutations' first tests, or nothing",
+    )
     a = ap.parse_args(argv)
     muts = list(MUTATIONS)
     if a.list:
@@ -362,8 +622,10 @@ def main(argv=None) -> int:  # noqa: C901
     if a.baseline != "none":
         code, out = baseline(muts, whole=a.baseline == "suite")
         if code != 0:
-            print(f"mutations: the unmutated copy fails its tests ({_failed(out)}):\n"
-                  + out[-2000:], file=sys.stderr)
+            print(
+                f"mutations: the unmutated copy fails its tests ({_failed(out)}):\n" + out[-2000:],
+                file=sys.stderr,
+            )
             return 2
         what = "the suite passes" if a.baseline == "suite" else "the first tests pass"
         print(f"baseline: {what} unmutated ({time.time() - t0:.0f} s)", flush=True)
@@ -372,10 +634,11 @@ def main(argv=None) -> int:  # noqa: C901
         with ThreadPoolExecutor(max_workers=a.jobs) as ex:
             for r in ex.map(lambda m: run_one(m, keep=a.keep), muts):
                 results.append(r)
-                mark = "killed  " if r["killed"] else ("ERROR   " if r.get("error") else
-                                                       "SURVIVED")
-                print(f"{mark} {r['name']:24s} {r['seconds']:6.1f} s  {r['stage']:5s} {r['by']}",
-                      flush=True)
+                mark = "killed  " if r["killed"] else ("ERROR   " if r.get("error") else "SURVIVED")
+                print(
+                    f"{mark} {r['name']:24s} {r['seconds']:6.1f} s  {r['stage']:5s} {r['by']}",
+                    flush=True,
+                )
     except LookupError as e:
         print(f"mutations: {e}", file=sys.stderr)
         return 2

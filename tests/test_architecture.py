@@ -70,7 +70,7 @@ def test_no_import_cycles():
         state[u] = 1
         for v in sorted(edges[u]):
             if state.get(v) == 1:
-                cycles.append(stack[stack.index(v):] + [v])
+                cycles.append(stack[stack.index(v) :] + [v])
             elif not state.get(v):
                 visit(v, stack + [v])
         state[u] = 2
@@ -96,8 +96,9 @@ def test_no_module_uses_another_modules_private_names(path):
     modnames = set()
     bad = []
     for node in ast.walk(tree):
-        if isinstance(node, ast.ImportFrom) and (node.level or (node.module or "").startswith(
-                "sleigh_mj")):
+        if isinstance(node, ast.ImportFrom) and (
+            node.level or (node.module or "").startswith("sleigh_mj")
+        ):
             for a in node.names:
                 if a.name.startswith("_") and not _is_module(node, a.name, path):
                     bad.append(f"from {node.module} import {a.name}")
@@ -107,9 +108,13 @@ def test_no_module_uses_another_modules_private_names(path):
                 if a.name.startswith("sleigh_mj"):
                     modnames.add(a.asname or a.name.split(".")[0])
     for node in ast.walk(tree):
-        if (isinstance(node, ast.Attribute) and node.attr.startswith("_")
-                and not node.attr.startswith("__") and isinstance(node.value, ast.Name)
-                and node.value.id in modnames):
+        if (
+            isinstance(node, ast.Attribute)
+            and node.attr.startswith("_")
+            and not node.attr.startswith("__")
+            and isinstance(node.value, ast.Name)
+            and node.value.id in modnames
+        ):
             bad.append(f"{node.value.id}.{node.attr} (line {node.lineno})")
     assert not bad, f"{os.path.relpath(path, ROOT)} uses private names: {bad}"
 
@@ -162,6 +167,7 @@ def _complexity_table():
 
 def _functions(tree):
     """``(qualname, def node)`` of every function, methods and nested ones included."""
+
     def walk(node, prefix):
         for child in ast.iter_child_nodes(node):
             if isinstance(child, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)):
@@ -171,6 +177,7 @@ def _functions(tree):
                 yield from walk(child, name + ".")
             else:
                 yield from walk(child, prefix)
+
     yield from walk(tree, "")
 
 
@@ -199,11 +206,15 @@ def test_complexity_exceptions_only_shrink():
     marked, stray = _noqa_c901()
     assert not stray, f"`# noqa: C901` off a def line (ruff reports C901 there): {stray}"
     new = sorted(marked - set(table))
-    assert not new, (f"{new} exceed the complexity limit (C901): split them; the exceptions "
-                     "in pyproject.toml may only shrink")
+    assert not new, (
+        f"{new} exceed the complexity limit (C901): split them; the exceptions "
+        "in pyproject.toml may only shrink"
+    )
     gone = sorted(set(table) - marked)
-    assert not gone, (f"{gone} no longer carry `# noqa: C901`: delete their lines from "
-                      "[tool.sleigh-mj.complexity-exceptions] in pyproject.toml")
+    assert not gone, (
+        f"{gone} no longer carry `# noqa: C901`: delete their lines from "
+        "[tool.sleigh-mj.complexity-exceptions] in pyproject.toml"
+    )
     assert len(table) <= MAX_COMPLEXITY_EXCEPTIONS, "the complexity exceptions grew"
     assert all(isinstance(v, int) and v > 10 for v in table.values()), table
 
@@ -214,9 +225,23 @@ def test_complexity_table_matches_ruff():
     ruff = shutil.which("ruff") or shutil.which("ruff", path=os.path.dirname(sys.executable))
     if ruff is None:
         pytest.skip("ruff is not installed (the dev extra)")
-    out = subprocess.run([ruff, "check", "--select", "C901", "--ignore-noqa", "--exit-zero",
-                          "--output-format", "json", *_LINT_DIRS], cwd=ROOT,
-                         capture_output=True, text=True, check=True).stdout
+    out = subprocess.run(
+        [
+            ruff,
+            "check",
+            "--select",
+            "C901",
+            "--ignore-noqa",
+            "--exit-zero",
+            "--output-format",
+            "json",
+            *_LINT_DIRS,
+        ],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout
     found = {}
     for d in json.loads(out):
         rel = os.path.relpath(d["filename"], ROOT).replace(os.sep, "/")
@@ -224,6 +249,6 @@ def test_complexity_table_matches_ruff():
         found[(rel, name)] = int(value)
     table = _complexity_table()
     listed = {(k.split("::")[0], k.split("::")[1].rsplit(".", 1)[-1]): v for k, v in table.items()}
-    assert set(found) == set(listed), (sorted(set(found) ^ set(listed)))
+    assert set(found) == set(listed), sorted(set(found) ^ set(listed))
     grew = {k: (listed[k], v) for k, v in found.items() if v > listed[k]}
     assert not grew, f"more complex than the table says (table, now): {grew}"

@@ -77,8 +77,9 @@ def _map_jacobian_exponents(prm, p0, q0, transient, periods, h=1e-6):
     sc = np.maximum(np.abs(orb), 1.0) * h
     P = np.repeat(orb[:, 0], 4) + np.tile([1, -1, 0, 0], n) * np.repeat(sc[:, 0], 4)
     Q = np.repeat(orb[:, 1], 4) + np.tile([0, 0, 1, -1], n) * np.repeat(sc[:, 1], 4)
-    img = reduced.poincare_batch(np.repeat(kernels.pack(prm)[:, None], 4 * n, axis=1), P, Q,
-                                 periods=1)[0][-1].reshape(2, n, 4)
+    img = reduced.poincare_batch(
+        np.repeat(kernels.pack(prm)[:, None], 4 * n, axis=1), P, Q, periods=1
+    )[0][-1].reshape(2, n, 4)
     a = ((img[:, :, 0] - img[:, :, 1]) / (2 * sc[:, 0])).T.tolist()  # columns d/dp, d/dq
     b = ((img[:, :, 2] - img[:, :, 3]) / (2 * sc[:, 1])).T.tolist()
     q1, q2, logs = (1.0, 0.0), (0.0, 1.0), [0.0, 0.0]
@@ -122,14 +123,28 @@ def test_monodromy_against_scipy_variational_equations_with_a_numerical_jacobian
 
         def f(t, y):
             h = 1e-6 * max(1.0, abs(y[0]), abs(y[1]))
-            jac = np.column_stack([(reduced.rhs_z(t, y[:2] + e, prm)
-                                    - reduced.rhs_z(t, y[:2] - e, prm)) / (2 * h)
-                                   for e in (np.array([h, 0.0]), np.array([0.0, h]))])
-            return np.concatenate([reduced.rhs_z(t, y[:2], prm),
-                                   (jac @ y[2:].reshape(2, 2)).ravel()])
+            jac = np.column_stack(
+                [
+                    (reduced.rhs_z(t, y[:2] + e, prm) - reduced.rhs_z(t, y[:2] - e, prm)) / (2 * h)
+                    for e in (np.array([h, 0.0]), np.array([0.0, h]))
+                ]
+            )
+            return np.concatenate(
+                [reduced.rhs_z(t, y[:2], prm), (jac @ y[2:].reshape(2, 2)).ravel()]
+            )
 
-        ref = solve_ivp(f, (0, 2 * np.pi), [p0, q0, 1.0, 0.0, 0.0, 1.0], method="DOP853",
-                        rtol=1e-12, atol=1e-13).y[2:, -1].reshape(2, 2)
+        ref = (
+            solve_ivp(
+                f,
+                (0, 2 * np.pi),
+                [p0, q0, 1.0, 0.0, 0.0, 1.0],
+                method="DOP853",
+                rtol=1e-12,
+                atol=1e-13,
+            )
+            .y[2:, -1]
+            .reshape(2, 2)
+        )
         got = chaos.monodromy(prm, p0, q0)["matrix"]
         assert np.abs(got - ref).max() <= 1e-9 * np.abs(ref).max(), (name, got, ref)
 
@@ -166,7 +181,7 @@ def test_tangent_lanes_bit_identical_to_single_orbits_and_to_monodromy_products(
     r = chaos.lyapunov_batch(prms, p0, z0, **kw)
     assert list(r["alive"]) == [i % 6 != 3 for i in range(11)]
     for b in range(11):
-        one = chaos.lyapunov_batch(prms[:, b:b + 1], p0[b:b + 1], z0[b:b + 1], **kw)
+        one = chaos.lyapunov_batch(prms[:, b : b + 1], p0[b : b + 1], z0[b : b + 1], **kw)
         assert one["alive"][0] == r["alive"][b]
         for key in ("exponents", "stderr", "divergence", "p", "q"):
             np.testing.assert_array_equal(one[key][..., 0], r[key][..., b])
@@ -181,17 +196,28 @@ def test_tangent_lanes_bit_identical_to_single_orbits_and_to_monodromy_products(
 
     def monodromy_generic(p, q):  # z = q at tau = 0
         y = np.array([p, q, 1.0, 0.0, 0.0, 1.0, 0.0])
-        kernels.advance(y, 0, kernels.DEFAULT_STEPS, *tabs, pk, kernels.MODE_TANGENT,
-                        np.empty((kernels.NST, 7)), np.empty(7), kernels.P_ESCAPE)
+        kernels.advance(
+            y,
+            0,
+            kernels.DEFAULT_STEPS,
+            *tabs,
+            pk,
+            kernels.MODE_TANGENT,
+            np.empty((kernels.NST, 7)),
+            np.empty(7),
+            kernels.P_ESCAPE,
+        )
         return np.array([[y[2], y[4]], [y[3], y[5]]])
 
     a = reduced.poincare_map(prm, 0.5, 0.0, 200)[-1]
-    ours = chaos.lyapunov_batch(pk[:, None], [a[0]], [a[1]], transient=0,
-                                periods=200, batches=2)["exponents"][:, 0]
+    ours = chaos.lyapunov_batch(pk[:, None], [a[0]], [a[1]], transient=0, periods=200, batches=2)[
+        "exponents"
+    ][:, 0]
     Q, logs = np.eye(2), np.zeros(2)
     for _ in range(200):
-        np.testing.assert_allclose(chaos.monodromy(prm, *a)["matrix"], monodromy_generic(*a),
-                                   rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(
+            chaos.monodromy(prm, *a)["matrix"], monodromy_generic(*a), rtol=1e-12, atol=1e-12
+        )
         Q, R = np.linalg.qr(monodromy_generic(*a) @ Q)
         logs += np.log(np.abs(np.diag(R)))
         a = reduced.poincare_map(prm, *a, 1)[-1]
@@ -232,14 +258,19 @@ def test_classify_synthetic_orbits():
 
 
 def test_fig9_symmetry_loss_near_0_765_then_period_doubling():
-    od = charts.orbit_diagram(preset("fig9"), ("mu", 0.755, 0.775, 21), transient=600,
-                              keep=40, lyap_periods=0)
+    od = charts.orbit_diagram(
+        preset("fig9"), ("mu", 0.755, 0.775, 21), transient=600, keep=40, lyap_periods=0
+    )
     onset = od["values"][np.argmax(od["asymmetry"] > 1e-6)]
     assert 0.762 <= onset <= 0.768
     assert (od["regime"] == 1).all()  # still a fixed point on both sides
     # period doubling further on: 1 -> 2 -> 4
-    codes = [chaos.classify(reduced.poincare_map(preset("fig9").replace(mu=m), 0.5, 0, 3000)
-                            [-40:]).period for m in (0.79, 0.806, 0.811)]
+    codes = [
+        chaos.classify(
+            reduced.poincare_map(preset("fig9").replace(mu=m), 0.5, 0, 3000)[-40:]
+        ).period
+        for m in (0.79, 0.806, 0.811)
+    ]
     assert codes == [1, 2, 4]
 
 
@@ -250,8 +281,9 @@ def test_fig10_regularity_window_and_chaos():
     assert g.exponents[0] > 0.5
 
 
-def test_chart_workers_do_not_change_numbers_and_resume(tmp_path, monkeypatch,
-                                                       interrupt_second_chunk):
+def test_chart_workers_do_not_change_numbers_and_resume(
+    tmp_path, monkeypatch, interrupt_second_chunk
+):
     args = ("lyapunov", preset("fig8"), ("mu", 0.78, 0.9, 9), ("nu1", 0.3, 0.4, 8))
     kw = dict(transient=200, periods=200)
     one = charts.chart(*args, out=str(tmp_path / "one.npz"), workers=1, **kw)
@@ -280,9 +312,18 @@ def test_chart_workers_do_not_change_numbers_and_resume(tmp_path, monkeypatch,
 
 def test_chart_escape_is_its_own_category(tmp_path):
     prm = preset("fig5a")
-    res = charts.chart("regime", prm, ("s", 0.0, 0.02, 3), ("nu1", 0.35, 0.36, 2),
-                       out=str(tmp_path / "r.npz"), p0=0.1, q0=0.1, transient=300, periods=50,
-                       workers=1)
+    res = charts.chart(
+        "regime",
+        prm,
+        ("s", 0.0, 0.02, 3),
+        ("nu1", 0.35, 0.36, 2),
+        out=str(tmp_path / "r.npz"),
+        p0=0.1,
+        q0=0.1,
+        transient=300,
+        periods=50,
+        workers=1,
+    )
     assert res["escaped"][:, 0].all()  # s = 0: unbounded
     assert (res["regime"][:, 0] == chaos.REGIMES["escape"]).all()
     assert not res["escaped"][:, 1:].any()
@@ -295,8 +336,16 @@ def test_chart_escape_is_its_own_category(tmp_path):
 def test_chart_into_strong_friction_has_no_false_escapes(tmp_path):
     # up to nu1 = nu3 = 30 the attractor stays a fixed point; with 64 steps these points
     # blew up and were charted as escapes.  The grid's step count is stored.
-    res = charts.chart("regime", preset("fig10a"), ("nu1", 0.35, 30.0, 3), ("nu3", 0.1, 30.0, 2),
-                       out=str(tmp_path / "f.npz"), transient=100, periods=50, workers=1)
+    res = charts.chart(
+        "regime",
+        preset("fig10a"),
+        ("nu1", 0.35, 30.0, 3),
+        ("nu3", 0.1, 30.0, 2),
+        out=str(tmp_path / "f.npz"),
+        transient=100,
+        periods=50,
+        workers=1,
+    )
     assert (res["regime"] == 1).all() and not res["escaped"].any()
     # the fixed point's exponent is the log of the monodromy's larger multiplier there
     strong = preset("fig10a").replace(nu1=30.0, nu3=30.0)
@@ -307,8 +356,14 @@ def test_chart_into_strong_friction_has_no_false_escapes(tmp_path):
 
 
 def test_instability_chart_fig4_needs_friction(tmp_path):
-    res = charts.chart("instability", preset("fig4"), ("nu1", 0.0, 0.6, 7),
-                       ("mu", 0.6, 0.95, 8), out=str(tmp_path / "i.npz"), workers=2)
+    res = charts.chart(
+        "instability",
+        preset("fig4"),
+        ("nu1", 0.0, 0.6, 7),
+        ("mu", 0.6, 0.95, 8),
+        out=str(tmp_path / "i.npz"),
+        workers=2,
+    )
     assert not res["unstable"][:, 0].any()  # nu1 = 0: z = const, no parametric growth
     assert res["unstable"].any()
     assert res["multiplier_abs"][0, 0, 0] == pytest.approx(1.0, abs=1e-9)
@@ -320,8 +375,23 @@ def test_instability_chart_fig4_needs_friction(tmp_path):
 
 
 def test_cli_lyapunov_and_monodromy_keys(capsys):
-    assert main(["lyapunov", "--preset", "fig13b", "--p0", "0.5", "--transient", "200",
-                 "--periods", "500", "--json"]) == 0
+    assert (
+        main(
+            [
+                "lyapunov",
+                "--preset",
+                "fig13b",
+                "--p0",
+                "0.5",
+                "--transient",
+                "200",
+                "--periods",
+                "500",
+                "--json",
+            ]
+        )
+        == 0
+    )
     js = json.loads(capsys.readouterr().out)
     for k in ("exponents", "stderr", "kaplan_yorke", "regime", "final_state"):
         assert k in js
@@ -337,23 +407,82 @@ def test_cli_lyapunov_and_monodromy_keys(capsys):
 
 def test_cli_chart_and_orbit_diagram_write_files(tmp_path, capsys):
     out, png = tmp_path / "c.npz", tmp_path / "c.png"
-    assert main(["chart", "--kind", "regime", "--preset", "fig8", "--x", "mu:0.8:0.9:4",
-                 "--y", "nu1:0.3:0.4:3", "--transient", "100", "--periods", "50",
-                 "--out", str(out), "--png", str(png), "--workers", "1", "--json"]) == 0
+    assert (
+        main(
+            [
+                "chart",
+                "--kind",
+                "regime",
+                "--preset",
+                "fig8",
+                "--x",
+                "mu:0.8:0.9:4",
+                "--y",
+                "nu1:0.3:0.4:3",
+                "--transient",
+                "100",
+                "--periods",
+                "50",
+                "--out",
+                str(out),
+                "--png",
+                str(png),
+                "--workers",
+                "1",
+                "--json",
+            ]
+        )
+        == 0
+    )
     assert out.exists() and png.exists()
     od, odpng = tmp_path / "o.npz", tmp_path / "o.png"
-    assert main(["orbit-diagram", "--preset", "fig9", "--vary", "mu:0.8:0.82:3",
-                 "--transient", "100", "--keep", "10", "--lyap-periods", "50", "--out", str(od),
-                 "--png", str(odpng), "--json"]) == 0
+    assert (
+        main(
+            [
+                "orbit-diagram",
+                "--preset",
+                "fig9",
+                "--vary",
+                "mu:0.8:0.82:3",
+                "--transient",
+                "100",
+                "--keep",
+                "10",
+                "--lyap-periods",
+                "50",
+                "--out",
+                str(od),
+                "--png",
+                str(odpng),
+                "--json",
+            ]
+        )
+        == 0
+    )
     assert od.exists() and odpng.exists()
     capsys.readouterr()
-    assert main(["chart", "--kind", "lyapunov", "--x", "mu:0.8:1.2:4", "--y", "nu1:0:1:2",
-                 "--out", str(tmp_path / "bad.npz")]) == 2
+    assert (
+        main(
+            [
+                "chart",
+                "--kind",
+                "lyapunov",
+                "--x",
+                "mu:0.8:1.2:4",
+                "--y",
+                "nu1:0:1:2",
+                "--out",
+                str(tmp_path / "bad.npz"),
+            ]
+        )
+        == 2
+    )
     assert "--x" in capsys.readouterr().err
     assert not (tmp_path / "bad.npz").exists() and not (tmp_path / "bad.npz.parts").exists()
 
 
 # --- issue 14: correctness fixes ---------------------------------------------------------
+
 
 def test_kaplan_yorke_follows_the_definition_and_never_exceeds_two():
     # sorted first; D = n = 2 once the sum of all exponents is non-negative
@@ -381,8 +510,9 @@ def test_lyapunov_exponents_descending_over_a_short_run():
     assert 1.0 <= r.kaplan_yorke <= 2.0
     assert (r.history[:, 0] >= r.history[:, 1]).all()
     # the stderr follows its exponent: the batch engine returns the same pairs, sorted
-    b = chaos.lyapunov_batch(kernels.pack(SleighParams(mu=0.999999))[:, None], [0.0], [0.0],
-                             transient=0, periods=10)
+    b = chaos.lyapunov_batch(
+        kernels.pack(SleighParams(mu=0.999999))[:, None], [0.0], [0.0], transient=0, periods=10
+    )
     np.testing.assert_array_equal(b["exponents"][:, 0], r.exponents)
     np.testing.assert_array_equal(b["stderr"][:, 0], r.stderr)
 
@@ -415,8 +545,25 @@ def test_non_finite_monodromy_and_exponents_are_errors_not_regimes(capsys):
     # J = 1e-300 (the issue's --a 0 --s 0 --I0 1e-300, now below the I0 range: exit 2): the
     # orbit sits at rest but the tangent overflows -> in a batch an escape with
     # tangent_failed, never "fixed point"
-    assert main(["lyapunov", "--a", "0", "--s", "0", "--I0", "1e-300", "--transient", "10",
-                 "--periods", "10", "--json"]) == 2
+    assert (
+        main(
+            [
+                "lyapunov",
+                "--a",
+                "0",
+                "--s",
+                "0",
+                "--I0",
+                "1e-300",
+                "--transient",
+                "10",
+                "--periods",
+                "10",
+                "--json",
+            ]
+        )
+        == 2
+    )
     io = capsys.readouterr()
     assert io.out == "" and "--I0" in io.err and "fixed point" not in io.err
     prm = kernels.pack(SleighParams(a=0.0, s=0.0))
@@ -430,8 +577,14 @@ def test_non_finite_monodromy_and_exponents_are_errors_not_regimes(capsys):
 def test_instability_chart_marks_non_finite_matrices(tmp_path):
     # every point of a normal chart is finite; a non-finite one (reachable only outside the
     # parameter ranges now) is drawn blank with its own legend entry, never as stable
-    res = charts.chart("instability", preset("fig4"), ("nu1", 0.0, 0.6, 3), ("mu", 0.6, 0.9, 2),
-                       out=str(tmp_path / "i.npz"), workers=1)
+    res = charts.chart(
+        "instability",
+        preset("fig4"),
+        ("nu1", 0.0, 0.6, 3),
+        ("mu", 0.6, 0.9, 2),
+        out=str(tmp_path / "i.npz"),
+        workers=1,
+    )
     assert res["finite"].all() and res["finite"].shape == (2, 3)
     res["multiplier_abs"][:, 0, 0] = np.nan
     res["finite"][0, 0] = False
@@ -443,16 +596,35 @@ def test_instability_chart_marks_non_finite_matrices(tmp_path):
 def test_start_spread_is_bounded_so_the_offsets_cannot_overflow(capsys):
     prm = preset("fig2")
     for bad in (1e308, 1.0000001e8, math.inf, -1.0):
-        with pytest.raises(ValueError, match=r"^spread must be a finite number with "
-                                             r"0 < R <= 1e\+08"):
+        with pytest.raises(
+            ValueError,
+            match=r"^spread must be a finite number with "
+            r"0 < R <= 1e\+08",
+        ):
             chaos.lyapunov_ensemble(prm, starts=2, spread=bad, transient=0, periods=2)
-    assert main(["lyapunov", "--starts", "2", "--start-spread", "1e308", "--transient", "0",
-                 "--periods", "2", "--json"]) == 2
+    assert (
+        main(
+            [
+                "lyapunov",
+                "--starts",
+                "2",
+                "--start-spread",
+                "1e308",
+                "--transient",
+                "0",
+                "--periods",
+                "2",
+                "--json",
+            ]
+        )
+        == 2
+    )
     io = capsys.readouterr()
     assert io.out == "" and "Traceback" not in io.err
     assert io.err.count("\n") == 1 and "--start-spread" in io.err and "1e+08" in io.err
-    r = chaos.lyapunov_ensemble(prm, starts=2, spread=1e8, origin="given", transient=0,
-                                periods=2)  # the upper end runs (its offset start escapes)
+    r = chaos.lyapunov_ensemble(
+        prm, starts=2, spread=1e8, origin="given", transient=0, periods=2
+    )  # the upper end runs (its offset start escapes)
     assert r["starts"] == 2
 
 
@@ -483,18 +655,44 @@ def test_result_files_with_regime_codes_name_them(tmp_path):
     assert names[-1] == "escape" and names[0] == "chaotic" and names[1] == "fixed point"
     assert names[5] == "period-5" and names[17] == "quasiperiodic" and names[18] == "periodic"
     out = tmp_path / "r.npz"
-    charts.chart("regime", preset("fig8"), ("mu", 0.8, 0.8, 1), ("nu1", 0.3, 0.3, 1),
-                 out=str(out), transient=0, periods=2, workers=1)
+    charts.chart(
+        "regime",
+        preset("fig8"),
+        ("mu", 0.8, 0.8, 1),
+        ("nu1", 0.3, 0.3, 1),
+        out=str(out),
+        transient=0,
+        periods=2,
+        workers=1,
+    )
     d = _io.load_npz(out)
     assert {int(k): v for k, v in json.loads(str(d["regime_names"])).items()} == names
     od = tmp_path / "o.npz"
-    assert main(["orbit-diagram", "--vary", "mu:0.8:0.81:2", "--transient", "0", "--keep", "2",
-                 "--lyap-periods", "0", "--out", str(od), "--json"]) == 0
+    assert (
+        main(
+            [
+                "orbit-diagram",
+                "--vary",
+                "mu:0.8:0.81:2",
+                "--transient",
+                "0",
+                "--keep",
+                "2",
+                "--lyap-periods",
+                "0",
+                "--out",
+                str(od),
+                "--json",
+            ]
+        )
+        == 0
+    )
     d = _io.load_npz(od)
     assert "regime" in d and json.loads(str(d["regime_names"]))["-1"] == "escape"
 
 
 # --- hostile input (moved from test_hostile_input.py) ---
+
 
 def test_long_runs_keep_a_thinned_history_and_stream():
     """Row 5: the Lyapunov run keeps a thinned history (not one row a period) with the same
@@ -506,8 +704,7 @@ def test_long_runs_keep_a_thinned_history_and_stream():
     # an independent run as long as a kept history point gives that running estimate (the
     # first kept point from 500 periods on that is a whole number of 10 batches: 820)
     i = next(k for k, n in enumerate(r.periods_at) if n >= 500 and n % 10 == 0)
-    short = chaos.lyapunov(prm, 0.5, 0.1, transient=20, periods=int(r.periods_at[i]),
-                           batches=10)
+    short = chaos.lyapunov(prm, 0.5, 0.1, transient=20, periods=int(r.periods_at[i]), batches=10)
     assert np.allclose(short.exponents, r.history[i], rtol=0, atol=1e-15)
     full = reduced.poincare_map(preset("fig2"), 0.0, 0.0, 500)
     assert np.array_equal(reduced.final_point(preset("fig2"), 0.0, 0.0, 500), full[-1])

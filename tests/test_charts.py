@@ -31,9 +31,16 @@ def _drawn(monkeypatch):
         ax = fig.axes[0]
         (x0, y0), (x1, y1) = ax.get_window_extent().get_points()
         h = rgba.shape[0]
-        inner = rgba[int(h - y1) + 3:int(h - y0) - 3, int(x0) + 3:int(x1) - 3]
-        seen.append({"pixels": inner, "xlim": ax.get_xlim(), "ylim": ax.get_ylim(),
-                     "xticks": list(ax.get_xticks()), "yticks": list(ax.get_yticks())})
+        inner = rgba[int(h - y1) + 3 : int(h - y0) - 3, int(x0) + 3 : int(x1) - 3]
+        seen.append(
+            {
+                "pixels": inner,
+                "xlim": ax.get_xlim(),
+                "ylim": ax.get_ylim(),
+                "xticks": list(ax.get_xticks()),
+                "yticks": list(ax.get_yticks()),
+            }
+        )
         return real(fig, path, **kw)
 
     monkeypatch.setattr(_io, "save_png", capture)
@@ -44,8 +51,9 @@ def _result(kind, xs, ys):
     shape = (len(ys), len(xs))
     res = {"x": np.asarray(xs, float), "y": np.asarray(ys, float)}
     if kind == "instability":
-        res["multiplier_abs"] = np.stack([np.geomspace(0.5, 2, shape[0] * shape[1]).reshape(shape),
-                                          np.full(shape, 0.5)])
+        res["multiplier_abs"] = np.stack(
+            [np.geomspace(0.5, 2, shape[0] * shape[1]).reshape(shape), np.full(shape, 0.5)]
+        )
         res["unstable"] = res["multiplier_abs"][0] > 1
         res["finite"] = np.ones(shape, bool)
         return res
@@ -63,10 +71,16 @@ def _result(kind, xs, ys):
 
 
 @pytest.mark.parametrize("kind", ["lyapunov", "regime", "instability", "basins"])
-@pytest.mark.parametrize("xs, ys", [([0.2], [0.001, 0.0015, 0.002]),
-                                    ([0.2, 0.225, 0.25], [0.001]),
-                                    ([0.0], [-2.0, 2.0]), ([0.3, 0.3], [1e308, 1e308])],
-                         ids=["one-column", "one-row", "at-zero", "start-equals-stop"])
+@pytest.mark.parametrize(
+    "xs, ys",
+    [
+        ([0.2], [0.001, 0.0015, 0.002]),
+        ([0.2, 0.225, 0.25], [0.001]),
+        ([0.0], [-2.0, 2.0]),
+        ([0.3, 0.3], [1e308, 1e308]),
+    ],
+    ids=["one-column", "one-row", "at-zero", "start-equals-stop"],
+)
 def test_a_chart_with_one_value_on_an_axis_is_drawn(tmp_path, monkeypatch, kind, xs, ys):
     """COUNT 1 (or START == STOP) on an axis: a one-row or one-column image around the
     value, with its tick, and no warning (the extent used to be singular: a blank plot and
@@ -93,10 +107,33 @@ def test_cli_chart_with_count_one_writes_a_one_column_picture(tmp_path, monkeypa
     png = tmp_path / "c.png"
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        assert main(["chart", "--kind", "lyapunov", "--preset", "fig10g", "--x", "mu:0.2:0.25:1",
-                     "--y", "nu1:0.001:0.002:3", "--transient", "2", "--periods", "10",
-                     "--workers", "1", "--out", str(tmp_path / "c.npz"), "--png", str(png),
-                     "--json"]) == 0
+        assert (
+            main(
+                [
+                    "chart",
+                    "--kind",
+                    "lyapunov",
+                    "--preset",
+                    "fig10g",
+                    "--x",
+                    "mu:0.2:0.25:1",
+                    "--y",
+                    "nu1:0.001:0.002:3",
+                    "--transient",
+                    "2",
+                    "--periods",
+                    "10",
+                    "--workers",
+                    "1",
+                    "--out",
+                    str(tmp_path / "c.npz"),
+                    "--png",
+                    str(png),
+                    "--json",
+                ]
+            )
+            == 0
+        )
     assert json.loads(capsys.readouterr().out)["shape"] == [3, 1]
     assert seen[0]["pixels"].std(axis=(0, 1)).max() > 20 and seen[0]["xticks"] == [0.2]
     assert png.stat().st_size > 1000
@@ -107,10 +144,20 @@ def test_orbit_diagram_of_one_value_shows_its_exponents(tmp_path, monkeypatch):
     # one point draws nothing), and no warning
     seen = []
     real = _io.save_png
-    monkeypatch.setattr(_io, "save_png", lambda fig, path, **kw: (
-        seen.append([ln.get_marker() for ln in fig.axes[1].lines[:2]]), real(fig, path, **kw))[1])
-    res = {"values": np.array([0.8]), "q": np.array([[0.1, 0.2, 0.3]]),
-           "escaped": np.array([False]), "exponents": np.array([[-0.1, -0.5]])}
+    monkeypatch.setattr(
+        _io,
+        "save_png",
+        lambda fig, path, **kw: (
+            seen.append([ln.get_marker() for ln in fig.axes[1].lines[:2]]),
+            real(fig, path, **kw),
+        )[1],
+    )
+    res = {
+        "values": np.array([0.8]),
+        "q": np.array([[0.1, 0.2, 0.3]]),
+        "escaped": np.array([False]),
+        "exponents": np.array([[-0.1, -0.5]]),
+    }
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         charts.plot_orbit_diagram(res, name="mu", path=str(tmp_path / "o.png"))
@@ -130,25 +177,60 @@ def _one_line_refusal(capsys, argv, words):
 def test_axis_whose_span_overflows_is_refused_before_any_work(tmp_path, capsys, png):
     # p0 from -1e308 to 1e308: STOP - START is inf, so the grid was [nan, inf, 1e308] and
     # every start an "escape" (exit 0), or exit 2 from the picture after b.npz was written
-    argv = ["chart", "--kind", "basins", "--preset", "fig11b", "--x", "p0:-1e308:1e308:3",
-            "--y", "q0:-2:2:2", "--out", str(tmp_path / "b.npz")]
+    argv = [
+        "chart",
+        "--kind",
+        "basins",
+        "--preset",
+        "fig11b",
+        "--x",
+        "p0:-1e308:1e308:3",
+        "--y",
+        "q0:-2:2:2",
+        "--out",
+        str(tmp_path / "b.npz"),
+    ]
     argv += ["--png", str(tmp_path / "b.png")] if png else []
-    line = _one_line_refusal(capsys, argv, "--x: START and STOP must be less than 1.8e+308 "
-                                           "apart (STOP - START finite), got -1e+308 and 1e+308")
+    line = _one_line_refusal(
+        capsys,
+        argv,
+        "--x: START and STOP must be less than 1.8e+308 "
+        "apart (STOP - START finite), got -1e+308 and 1e+308",
+    )
     assert line.startswith("sleigh-mj chart: ")
     assert list(tmp_path.iterdir()) == []
     with pytest.raises(ValueError, match=r"^y: START and STOP must be less than 1\.8e\+308"):
-        charts.chart("basins", preset("fig11b"), ("p0", -2.0, 2.0, 2),
-                     ("q0", 1.7e308, -1.7e308, 3), out=str(tmp_path / "c.npz"))
+        charts.chart(
+            "basins",
+            preset("fig11b"),
+            ("p0", -2.0, 2.0, 2),
+            ("q0", 1.7e308, -1.7e308, 3),
+            out=str(tmp_path / "c.npz"),
+        )
     with pytest.raises(ValueError, match=r"^x: START and STOP"):
-        charts.basins(preset("fig11b"), (-1e308, 1e308, 3), (-2.0, 2.0, 2),
-                      out=str(tmp_path / "d.npz"))
+        charts.basins(
+            preset("fig11b"), (-1e308, 1e308, 3), (-2.0, 2.0, 2), out=str(tmp_path / "d.npz")
+        )
     assert list(tmp_path.iterdir()) == []
     # the picture's path is checked before the run as well: nothing is computed or written
     (tmp_path / "dir.png").mkdir()
-    _one_line_refusal(capsys, ["chart", "--kind", "lyapunov", "--x", "mu:0.2:0.3:2", "--y",
-                               "nu1:0.1:0.2:2", "--out", str(tmp_path / "e.npz"), "--png",
-                               str(tmp_path / "dir.png")], "--png")
+    _one_line_refusal(
+        capsys,
+        [
+            "chart",
+            "--kind",
+            "lyapunov",
+            "--x",
+            "mu:0.2:0.3:2",
+            "--y",
+            "nu1:0.1:0.2:2",
+            "--out",
+            str(tmp_path / "e.npz"),
+            "--png",
+            str(tmp_path / "dir.png"),
+        ],
+        "--png",
+    )
     assert [p.name for p in tmp_path.iterdir()] == ["dir.png"]
 
 
@@ -158,14 +240,40 @@ def test_axis_up_to_the_largest_float_is_charted_and_drawn(tmp_path, monkeypatch
     seen = _drawn(monkeypatch)
     labels = []
     real = _io.save_png
-    monkeypatch.setattr(_io, "save_png", lambda fig, path, **kw: (
-        labels.append(fig.axes[0].get_xlabel()), real(fig, path, **kw))[1])
+    monkeypatch.setattr(
+        _io,
+        "save_png",
+        lambda fig, path, **kw: (labels.append(fig.axes[0].get_xlabel()), real(fig, path, **kw))[1],
+    )
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        assert main(["chart", "--kind", "basins", "--preset", "fig11b", "--x",
-                     "p0:0:1.7e308:3", "--y", "q0:-2:2:2", "--transient", "2", "--periods", "2",
-                     "--workers", "1", "--out", str(tmp_path / "b.npz"), "--png",
-                     str(tmp_path / "b.png"), "--json"]) == 0
+        assert (
+            main(
+                [
+                    "chart",
+                    "--kind",
+                    "basins",
+                    "--preset",
+                    "fig11b",
+                    "--x",
+                    "p0:0:1.7e308:3",
+                    "--y",
+                    "q0:-2:2:2",
+                    "--transient",
+                    "2",
+                    "--periods",
+                    "2",
+                    "--workers",
+                    "1",
+                    "--out",
+                    str(tmp_path / "b.npz"),
+                    "--png",
+                    str(tmp_path / "b.png"),
+                    "--json",
+                ]
+            )
+            == 0
+        )
     js = json.loads(capsys.readouterr().out)
     assert js["escaped"] == 4  # the starts at 8.5e307 and 1.7e308
     assert labels[0].endswith("(x 1e+308)") and seen[0]["xlim"] == (0.0, 1.7)
@@ -177,8 +285,23 @@ def test_axis_up_to_the_largest_float_is_charted_and_drawn(tmp_path, monkeypatch
 # subprocess; the library's ValueErrors.  Refusals are one line (``conftest.refused``) and
 # leave no file (``conftest.files``).  Docstrings name the row of the hostile-input table.
 
-CHART = ["chart", "--kind", "lyapunov", "--x", "mu:0.8:0.85:5", "--y", "nu1:0.3:0.4:7",
-         "--preset", "fig8", "--transient", "5", "--periods", "10", "--workers", "1"]
+CHART = [
+    "chart",
+    "--kind",
+    "lyapunov",
+    "--x",
+    "mu:0.8:0.85:5",
+    "--y",
+    "nu1:0.3:0.4:7",
+    "--preset",
+    "fig8",
+    "--transient",
+    "5",
+    "--periods",
+    "10",
+    "--workers",
+    "1",
+]
 
 
 def test_chart_in_use_is_refused_naming_the_process(tmp_path, capfd):
@@ -189,8 +312,10 @@ def test_chart_in_use_is_refused_naming_the_process(tmp_path, capfd):
     other = subprocess.Popen(["sleep", "60"])
     try:
         (parts / "lock").write_text(f"{other.pid}\n")
-        line = refused(cli(CHART + ["--out", out, "--json"], capfd),
-                       match=rf"--out .* is in use by process {other.pid} \(lock .*lock\)")
+        line = refused(
+            cli(CHART + ["--out", out, "--json"], capfd),
+            match=rf"--out .* is in use by process {other.pid} \(lock .*lock\)",
+        )
         assert "wait for it" in line
         assert files(tmp_path) == ["conc.npz.parts", "conc.npz.parts/lock"]
     finally:
@@ -206,9 +331,26 @@ def test_two_identical_charts_at_once_second_refused_first_stops_clean(tmp_path)
     """Row 8: the second of two identical runs is refused, naming the first; the first,
     stopped by SIGTERM, leaves its finished parts and no temporary file or lock."""
     out = tmp_path / "conc.npz"
-    args = PY + ["chart", "--kind", "lyapunov", "--x", "mu:0.8:0.85:8", "--y", "nu1:0.3:0.4:16",
-                 "--preset", "fig8", "--transient", "10", "--periods", "200000", "--workers",
-                 "1", "--out", str(out), "--json"]  # minutes: stopped by SIGTERM below
+    args = PY + [
+        "chart",
+        "--kind",
+        "lyapunov",
+        "--x",
+        "mu:0.8:0.85:8",
+        "--y",
+        "nu1:0.3:0.4:16",
+        "--preset",
+        "fig8",
+        "--transient",
+        "10",
+        "--periods",
+        "200000",
+        "--workers",
+        "1",
+        "--out",
+        str(out),
+        "--json",
+    ]  # minutes: stopped by SIGTERM below
     a = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         lock = Path(str(out) + ".parts/lock")
@@ -264,9 +406,11 @@ def test_damaged_manifest_is_one_line_saying_what_to_do(tmp_path, capfd, interru
     for text in ("{not json", "[1, 2]"):
         (parts / "manifest.json").write_text(text)
         before = files(tmp_path)
-        refused(cli(CHART + ["--out", out, "--json"], capfd),
-                match=rf"the chart's manifest {parts}/manifest.json is damaged .*remove the "
-                      rf"folder {parts}")
+        refused(
+            cli(CHART + ["--out", out, "--json"], capfd),
+            match=rf"the chart's manifest {parts}/manifest.json is damaged .*remove the "
+            rf"folder {parts}",
+        )
         assert files(tmp_path) == before
 
 
@@ -275,11 +419,33 @@ def test_sigterm_during_chart_keeps_finished_parts(tmp_path):
     manifest stay, no temporary file, lock or chart."""
     parts = tmp_path / "c.npz.parts"
     code, out, err = sigterm_when(
-        PY + ["chart", "--kind", "lyapunov", "--x", "mu:0.8:0.85:8", "--y", "nu1:0.3:0.4:16",
-              "--preset", "fig8", "--transient", "10", "--periods", "3000", "--workers", "2",
-              "--out", "c.npz", "--json"], tmp_path,
-        lambda p: parts.is_dir() and any(f.startswith("chunk") and f.endswith("0.npz")
-                                          for f in os.listdir(parts)))
+        PY
+        + [
+            "chart",
+            "--kind",
+            "lyapunov",
+            "--x",
+            "mu:0.8:0.85:8",
+            "--y",
+            "nu1:0.3:0.4:16",
+            "--preset",
+            "fig8",
+            "--transient",
+            "10",
+            "--periods",
+            "3000",
+            "--workers",
+            "2",
+            "--out",
+            "c.npz",
+            "--json",
+        ],
+        tmp_path,
+        lambda p: (
+            parts.is_dir()
+            and any(f.startswith("chunk") and f.endswith("0.npz") for f in os.listdir(parts))
+        ),
+    )
     refused((code, out, err), status=143, match=r"terminated \(SIGTERM\)")
     left = files(tmp_path)
     assert not [f for f in left if ".tmp" in f or f.endswith("/lock")], left
@@ -297,34 +463,71 @@ def test_library_value_errors_are_one_line(tmp_path):
         (lambda: crossval.simulate_fullbody(prm, samples=0), r"^samples must be an integer >= 2"),
         (lambda: crossval.simulate_fullbody(prm, samples=3), r"^samples must be even"),
         (lambda: SleighParams(a=1e200).J, r"^a must satisfy"),
-        (lambda: chaos.lyapunov_batch(prms, [0], [0], periods=0), r"^periods must be an integer >= 1"),
+        (
+            lambda: chaos.lyapunov_batch(prms, [0], [0], periods=0),
+            r"^periods must be an integer >= 1",
+        ),
         (lambda: chaos.lyapunov_batch(prms, [0], [0], transient=-1), r"^transient must be"),
         (lambda: chaos.lyapunov_batch(prms, [0], [0], batches=1), r"^batches must be"),
         (lambda: chaos.lyapunov(prm, transient=-1), r"^transient must be an integer >= 0"),
         (lambda: reduced.poincare_map(prm, 0, 0, 3, on_escape="bogus"), r"on_escape must be"),
-        (lambda: reduced.poincare_batch(prms, [0], [0], periods=-1),
-         r"^periods must be an integer >= 0"),
+        (
+            lambda: reduced.poincare_batch(prms, [0], [0], periods=-1),
+            r"^periods must be an integer >= 0",
+        ),
     ]
     for count in (0, -2, 1.5, True):
-        cases.append((lambda c=count: charts.orbit_diagram(prm, ("mu", 0.7, 0.8, c)),
-                      r"^vary must be NAME:START:STOP:COUNT"))
-        cases.append((lambda c=count: charts.chart("lyapunov", prm, ("mu", 0.7, 0.8, c),
-                                                   ("s", 0, 1, 2), out=str(tmp_path / "c.npz")),
-                      r"^x must be NAME:START:STOP:COUNT"))
+        cases.append(
+            (
+                lambda c=count: charts.orbit_diagram(prm, ("mu", 0.7, 0.8, c)),
+                r"^vary must be NAME:START:STOP:COUNT",
+            )
+        )
+        cases.append(
+            (
+                lambda c=count: charts.chart(
+                    "lyapunov",
+                    prm,
+                    ("mu", 0.7, 0.8, c),
+                    ("s", 0, 1, 2),
+                    out=str(tmp_path / "c.npz"),
+                ),
+                r"^x must be NAME:START:STOP:COUNT",
+            )
+        )
     cases += [
-        (lambda: charts.orbit_diagram(prm, ("mu", 0.7, 0.8, 2), transient=-1),
-         r"^transient must be an integer >= 0"),
+        (
+            lambda: charts.orbit_diagram(prm, ("mu", 0.7, 0.8, 2), transient=-1),
+            r"^transient must be an integer >= 0",
+        ),
         (lambda: charts.orbit_diagram(prm, ("bogus", 0.7, 0.8, 2)), r"^vary must be"),
-        (lambda: charts.chart("lyapunov", prm, ("mu", 0.5, 1.5, 3), ("s", 0, 1, 2),
-                              out=str(tmp_path / "c.npz")),
-         r"^x: mu must satisfy 0 < mu < 1, got 1\.5$"),
-        (lambda: charts.orbit_diagram(prm, ("mu", 0.7, 0.8, 10**8)),
-         r"^vary count/transient/keep/lyap_periods: the run needs 158 GiB of memory"),
-        (lambda: charts.chart("lyapunov", prm, ("mu", 0.7, 0.8, 2), ("s", 0, 1, 2),
-                              out=str(tmp_path / "c.npz"), transient=-1),
-         r"^transient must be an integer >= 0"),
-        (lambda: charts.chart("bogus", prm, ("mu", 0.7, 0.8, 2), ("s", 0, 1, 2),
-                              out=str(tmp_path / "c.npz")), r"^kind must be one of"),
+        (
+            lambda: charts.chart(
+                "lyapunov", prm, ("mu", 0.5, 1.5, 3), ("s", 0, 1, 2), out=str(tmp_path / "c.npz")
+            ),
+            r"^x: mu must satisfy 0 < mu < 1, got 1\.5$",
+        ),
+        (
+            lambda: charts.orbit_diagram(prm, ("mu", 0.7, 0.8, 10**8)),
+            r"^vary count/transient/keep/lyap_periods: the run needs 158 GiB of memory",
+        ),
+        (
+            lambda: charts.chart(
+                "lyapunov",
+                prm,
+                ("mu", 0.7, 0.8, 2),
+                ("s", 0, 1, 2),
+                out=str(tmp_path / "c.npz"),
+                transient=-1,
+            ),
+            r"^transient must be an integer >= 0",
+        ),
+        (
+            lambda: charts.chart(
+                "bogus", prm, ("mu", 0.7, 0.8, 2), ("s", 0, 1, 2), out=str(tmp_path / "c.npz")
+            ),
+            r"^kind must be one of",
+        ),
     ]
     for f, match in cases:
         with pytest.raises(ArgumentError, match=match) as e:

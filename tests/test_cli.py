@@ -28,8 +28,25 @@ def run(args, capsys):
 
 def test_simulate_reduced_writes_arrays_and_provenance(tmp_path, capsys):
     f = tmp_path / "run.npz"
-    code, out, err = run(["simulate", "--engine", "reduced", "--preset", "fig10g", "--p0", "1",
-                          "--q0", "0.2", "--periods", "3", "--out", str(f), "--json"], capsys)
+    code, out, err = run(
+        [
+            "simulate",
+            "--engine",
+            "reduced",
+            "--preset",
+            "fig10g",
+            "--p0",
+            "1",
+            "--q0",
+            "0.2",
+            "--periods",
+            "3",
+            "--out",
+            str(f),
+            "--json",
+        ],
+        capsys,
+    )
     assert code == 0, err
     js = json.loads(out)
     assert js["path"] == str(f)
@@ -55,8 +72,9 @@ def test_momentum_keys_and_values(capsys):
 
 
 def test_flags_override_preset(capsys):
-    code, out, _ = run(["momentum", "--preset", "fig2", "--mu", "0.25", "--periods", "2",
-                        "--json"], capsys)
+    code, out, _ = run(
+        ["momentum", "--preset", "fig2", "--mu", "0.25", "--periods", "2", "--json"], capsys
+    )
     js = json.loads(out)
     assert js["params"]["mu"] == 0.25 and js["params"]["s"] == 3.0
 
@@ -67,17 +85,20 @@ def test_presets_lists_all(capsys):
     assert "fig13c" in js and "description" in js["fig5b"]
 
 
-@pytest.mark.parametrize("args,flag", [
-    (["--mu", "1.5"], "--mu"),
-    (["--mu", "nan"], "--mu"),
-    (["--I0", "-1"], "--I0"),
-    (["--eps", "inf"], "--eps"),
-    (["--nu1", "-0.1"], "--nu1"),
-    (["--nu3", "abc"], "--nu3"),
-    (["--preset", "nope"], "--preset"),
-    (["--periods", "0"], "--periods"),
-    (["--periods", "-3"], "--periods"),
-])
+@pytest.mark.parametrize(
+    "args,flag",
+    [
+        (["--mu", "1.5"], "--mu"),
+        (["--mu", "nan"], "--mu"),
+        (["--I0", "-1"], "--I0"),
+        (["--eps", "inf"], "--eps"),
+        (["--nu1", "-0.1"], "--nu1"),
+        (["--nu3", "abc"], "--nu3"),
+        (["--preset", "nope"], "--preset"),
+        (["--periods", "0"], "--periods"),
+        (["--periods", "-3"], "--periods"),
+    ],
+)
 def test_bad_input_exit_2_one_line_no_file(tmp_path, capsys, args, flag):
     f = tmp_path / "x.npz"
     base = ["simulate", "--periods", "2", "--out", str(f)]
@@ -90,8 +111,11 @@ def test_bad_input_exit_2_one_line_no_file(tmp_path, capsys, args, flag):
 
 
 def test_console_script_bad_input_has_no_traceback(tmp_path):
-    r = subprocess.run([sys.executable, "-m", "sleigh_mj.cli", "momentum", "--mu", "2",
-                        "--json"], capture_output=True, text=True)
+    r = subprocess.run(
+        [sys.executable, "-m", "sleigh_mj.cli", "momentum", "--mu", "2", "--json"],
+        capture_output=True,
+        text=True,
+    )
     assert r.returncode == 2
     assert r.stdout == ""
     assert r.stderr.count("\n") == 1 and "0 < mu < 1" in r.stderr
@@ -99,8 +123,22 @@ def test_console_script_bad_input_has_no_traceback(tmp_path):
 
 def test_escape_is_a_clear_error(tmp_path, capsys):
     f = tmp_path / "x.npz"
-    code, out, err = run(["simulate", "--preset", "fig5a", "--p0", "0.1", "--q0", "0.1",
-                          "--periods", "100000", "--out", str(f)], capsys)
+    code, out, err = run(
+        [
+            "simulate",
+            "--preset",
+            "fig5a",
+            "--p0",
+            "0.1",
+            "--q0",
+            "0.1",
+            "--periods",
+            "100000",
+            "--out",
+            str(f),
+        ],
+        capsys,
+    )
     assert code == 1 and "escaped" in err and len(err.strip().splitlines()) == 1
     assert not f.exists()
 
@@ -113,29 +151,82 @@ def test_bench_quick_json(capsys):
     assert js["reduced_err"] <= max(js["scipy_err"], 1e-12)
     # and with the tangent dynamics (state and one-period tangent matrix)
     assert js["lyapunov_err"] <= max(js["scipy_lyapunov_err"], 1e-12)
-    for key in ("lyapunov_periods_per_s", "lyapunov_single_orbit_periods_per_s",
-                "scipy_lyapunov_periods_per_s", "chart_periods_per_s", "basins_periods_per_s",
-                "basins_100x100_projected_s", "chart_dask_local_periods_per_s",
-                "chart_dask_local_efficiency", "mujoco_rollout_threads_speedup",
-                "fullbody_chart_point_s"):
+    for key in (
+        "lyapunov_periods_per_s",
+        "lyapunov_single_orbit_periods_per_s",
+        "scipy_lyapunov_periods_per_s",
+        "chart_periods_per_s",
+        "basins_periods_per_s",
+        "basins_100x100_projected_s",
+        "chart_dask_local_periods_per_s",
+        "chart_dask_local_efficiency",
+        "mujoco_rollout_threads_speedup",
+        "fullbody_chart_point_s",
+    ):
         assert js[key] > 0
     # the same chart on the Dask LocalCluster and the local pool; rollout threads
     assert js["chart_dask_identical"] is True and js["mujoco_rollout_identical"] is True
 
 
-@pytest.mark.parametrize("args,flags,needs", [
-    (["lyapunov", "--start-spread", "0.5", "--seed", "5"], "--start-spread, --seed", "--starts"),
-    (["lyapunov", "--start-from", "given"], "--start-from", "--starts"),
-    (["validate", "--scheduler", "local:2", "--workers", "3", "--transient", "5"],
-     "--transient, --workers, --scheduler", "--statistics"),
-    (["chart", "--engine", "reduced", "--steps-per-period", "100", "--threads", "4", "--kind",
-      "lyapunov", "--x", "mu:0.1:0.2:1", "--y", "s:0:1:1", "--out", "{d}/c.npz"],
-     "--steps-per-period, --threads", "--engine mujoco"),
-    (["chart", "--steps-per-period", "100", "--kind", "lyapunov", "--x", "mu:0.1:0.2:1", "--y",
-      "s:0:1:1", "--out", "{d}/c.npz"], "--steps-per-period", "--engine mujoco"),
-    (["simulate", "--steps-per-period", "100", "--periods", "1", "--out", "{d}/s.npz"],
-     "--steps-per-period", "--engine mujoco"),
-])
+@pytest.mark.parametrize(
+    "args,flags,needs",
+    [
+        (
+            ["lyapunov", "--start-spread", "0.5", "--seed", "5"],
+            "--start-spread, --seed",
+            "--starts",
+        ),
+        (["lyapunov", "--start-from", "given"], "--start-from", "--starts"),
+        (
+            ["validate", "--scheduler", "local:2", "--workers", "3", "--transient", "5"],
+            "--transient, --workers, --scheduler",
+            "--statistics",
+        ),
+        (
+            [
+                "chart",
+                "--engine",
+                "reduced",
+                "--steps-per-period",
+                "100",
+                "--threads",
+                "4",
+                "--kind",
+                "lyapunov",
+                "--x",
+                "mu:0.1:0.2:1",
+                "--y",
+                "s:0:1:1",
+                "--out",
+                "{d}/c.npz",
+            ],
+            "--steps-per-period, --threads",
+            "--engine mujoco",
+        ),
+        (
+            [
+                "chart",
+                "--steps-per-period",
+                "100",
+                "--kind",
+                "lyapunov",
+                "--x",
+                "mu:0.1:0.2:1",
+                "--y",
+                "s:0:1:1",
+                "--out",
+                "{d}/c.npz",
+            ],
+            "--steps-per-period",
+            "--engine mujoco",
+        ),
+        (
+            ["simulate", "--steps-per-period", "100", "--periods", "1", "--out", "{d}/s.npz"],
+            "--steps-per-period",
+            "--engine mujoco",
+        ),
+    ],
+)
 def test_flags_unused_in_the_mode_given_are_refused(tmp_path, capsys, args, flags, needs):
     code, out, err = run([a.format(d=tmp_path) for a in args] + ["--json"], capsys)
     assert code == 2 and out == "" and len(err.strip().splitlines()) == 1, err
@@ -148,20 +239,71 @@ def test_defaults_of_mode_flags_are_not_refused(tmp_path, capsys):
     # are used are accepted)
     code, out, err = run(["lyapunov", "--transient", "0", "--periods", "2", "--json"], capsys)
     assert code == 0, err
-    code, out, err = run(["lyapunov", "--starts", "2", "--start-spread", "0.5", "--seed", "5",
-                          "--transient", "0", "--periods", "2", "--json"], capsys)
+    code, out, err = run(
+        [
+            "lyapunov",
+            "--starts",
+            "2",
+            "--start-spread",
+            "0.5",
+            "--seed",
+            "5",
+            "--transient",
+            "0",
+            "--periods",
+            "2",
+            "--json",
+        ],
+        capsys,
+    )
     assert code == 0 and json.loads(out)["seed"] == 5, err
-    code, out, err = run(["chart", "--kind", "lyapunov", "--x", "mu:0.1:0.2:1", "--y",
-                          "s:0:1:1", "--transient", "0", "--periods", "2", "--workers", "1",
-                          "--out", str(tmp_path / "c.npz"), "--json"], capsys)
+    code, out, err = run(
+        [
+            "chart",
+            "--kind",
+            "lyapunov",
+            "--x",
+            "mu:0.1:0.2:1",
+            "--y",
+            "s:0:1:1",
+            "--transient",
+            "0",
+            "--periods",
+            "2",
+            "--workers",
+            "1",
+            "--out",
+            str(tmp_path / "c.npz"),
+            "--json",
+        ],
+        capsys,
+    )
     assert code == 0, err
 
 
 def test_a_file_in_the_way_of_the_chart_parts_is_exit_2(tmp_path, capsys):
     (tmp_path / "c.npz.parts").write_text("x")
-    code, out, err = run(["chart", "--kind", "lyapunov", "--x", "mu:0.1:0.2:1", "--y",
-                          "s:0:1:1", "--transient", "0", "--periods", "2", "--workers", "1",
-                          "--out", str(tmp_path / "c.npz"), "--json"], capsys)
+    code, out, err = run(
+        [
+            "chart",
+            "--kind",
+            "lyapunov",
+            "--x",
+            "mu:0.1:0.2:1",
+            "--y",
+            "s:0:1:1",
+            "--transient",
+            "0",
+            "--periods",
+            "2",
+            "--workers",
+            "1",
+            "--out",
+            str(tmp_path / "c.npz"),
+            "--json",
+        ],
+        capsys,
+    )
     assert code == 2 and out == "" and len(err.strip().splitlines()) == 1, err
     assert "--out" in err and "c.npz.parts" in err and "is a file" in err, err
     assert sorted(p.name for p in tmp_path.iterdir()) == ["c.npz.parts"]
@@ -178,8 +320,9 @@ def test_version_prints_and_exits_0(capsys):
 
 
 def test_samples_message_and_readme_say_it_divides_the_steps(tmp_path, capsys):
-    code, out, err = run(["simulate", "--periods", "1", "--samples", "48", "--out",
-                          str(tmp_path / "s.npz")], capsys)
+    code, out, err = run(
+        ["simulate", "--periods", "1", "--samples", "48", "--out", str(tmp_path / "s.npz")], capsys
+    )
     assert code == 2 and len(err.strip().splitlines()) == 1
     assert "--samples must divide the 64 Runge-Kutta steps of a period (16, 32 or 64)" in err, err
     assert "(16, 32 or 64 at 64 steps" in " ".join(README.read_text().split())
@@ -209,12 +352,16 @@ def test_help_of_each_sub_command_shows_every_default():
     for cmd, p in _helps().items():
         text = p.format_help()
         for a in p._actions:
-            if not a.option_strings or a.default in (None, False, argparse.SUPPRESS) \
-                    or a.required or a.dest == "help":
+            if (
+                not a.option_strings
+                or a.default in (None, False, argparse.SUPPRESS)
+                or a.required
+                or a.dest == "help"
+            ):
                 continue
             flag = max(a.option_strings, key=len)
             at = re.search(r"\n  " + re.escape(flag) + r"[ \n]", text)  # its own entry
-            part = text[at.end():].split("\n  -", 1)[0]
+            part = text[at.end() :].split("\n  -", 1)[0]
             assert "default" in part, (cmd, flag, part)
             assert str(a.default) in part.replace("'", ""), (cmd, flag, part)
 
@@ -241,6 +388,7 @@ def test_regime_codes_named_in_chart_help_and_readme():
 
 # the sub-commands with the least that reaches their checks
 
+
 def base(cmd, d):
     d = Path(d)
     return {
@@ -249,33 +397,70 @@ def base(cmd, d):
         "validate": ["validate", "--periods", 1],
         "lyapunov": ["lyapunov", "--transient", 0, "--periods", 10],
         "monodromy": ["monodromy"],
-        "orbit-diagram": ["orbit-diagram", "--vary", "mu:0.1:0.2:2", "--transient", 0,
-                          "--keep", 2, "--lyap-periods", 0, "--out", d / "o.npz"],
-        "chart": ["chart", "--kind", "lyapunov", "--x", "mu:0.1:0.2:1", "--y", "s:0:1:1",
-                  "--transient", 0, "--periods", 2, "--out", d / "c.npz"],
+        "orbit-diagram": [
+            "orbit-diagram",
+            "--vary",
+            "mu:0.1:0.2:2",
+            "--transient",
+            0,
+            "--keep",
+            2,
+            "--lyap-periods",
+            0,
+            "--out",
+            d / "o.npz",
+        ],
+        "chart": [
+            "chart",
+            "--kind",
+            "lyapunov",
+            "--x",
+            "mu:0.1:0.2:1",
+            "--y",
+            "s:0:1:1",
+            "--transient",
+            0,
+            "--periods",
+            2,
+            "--out",
+            d / "c.npz",
+        ],
         "render": ["render", "--periods", 1, "--out", d / "v.mp4"],
         "bench": ["bench", "--quick"],
     }[cmd] + ["--json"]
 
 
-PARAM_COMMANDS = ["simulate", "momentum", "validate", "lyapunov", "monodromy",
-                  "orbit-diagram", "chart", "render", "bench"]
+PARAM_COMMANDS = [
+    "simulate",
+    "momentum",
+    "validate",
+    "lyapunov",
+    "monodromy",
+    "orbit-diagram",
+    "chart",
+    "render",
+    "bench",
+]
 
 
 def _beyond(name):
     lo, hi, lo_open, hi_open = PARAM_LIMITS[name]
-    return [float(lo if lo_open else np.nextafter(lo, -np.inf)),
-            float(hi if hi_open else np.nextafter(hi, np.inf))]
+    return [
+        float(lo if lo_open else np.nextafter(lo, -np.inf)),
+        float(hi if hi_open else np.nextafter(hi, np.inf)),
+    ]
 
 
 # every parameter has a finite range (row 3); negative values are values (row 15)
+
 
 @pytest.mark.parametrize("cmd", PARAM_COMMANDS)
 @pytest.mark.parametrize("name", PARAM_NAMES, ids=[f"row3-{n}" for n in PARAM_NAMES])
 def test_each_parameter_just_beyond_its_range_is_refused(tmp_path, capfd, cmd, name):
     for v in _beyond(name) + [1e308, -1e308, "-inf", "nan"]:
-        line = refused(cli(base(cmd, tmp_path) + [f"--{name}", repr(v) if isinstance(v, float)
-                                                   else v], capfd))
+        line = refused(
+            cli(base(cmd, tmp_path) + [f"--{name}", repr(v) if isinstance(v, float) else v], capfd)
+        )
         assert f"--{name} must satisfy" in line and re.search(r"<=? " + name + " <", line)
     assert files(tmp_path) == []
 
@@ -289,12 +474,19 @@ def test_each_parameter_at_its_range_is_computed(capfd, name):
         SleighParams(**{name: v})  # accepted by the library
         code, out, err = cli(["monodromy", f"--{name}", repr(float(v)), "--json"], capfd)
         if name in ("nu1", "nu3") and v == hi:
-            refused((code, out, err), match=r"needs .* Runge-Kutta steps a period, more than "
-                    r"the limit 65536")
+            refused(
+                (code, out, err),
+                match=r"needs .* Runge-Kutta steps a period, more than "
+                r"the limit 65536",
+            )
             continue
         if name == "eps" and v == hi:  # the drive is violent enough to escape at once
-            refused((code, out, err), status=1, match=r"escapes .* within the period: no "
-                    r"monodromy matrix")
+            refused(
+                (code, out, err),
+                status=1,
+                match=r"escapes .* within the period: no "
+                r"monodromy matrix",
+            )
             continue
         assert code == 0, err
         js = json.loads(out)
@@ -303,11 +495,14 @@ def test_each_parameter_at_its_range_is_computed(capfd, name):
 
 def test_overflowing_values_are_refused_naming_the_flag(tmp_path, capfd):
     """Row 3: values whose derived quantities overflow are refused, naming the flag."""
-    for args, flag in ((["momentum", "--I0", "1e308"], "--I0"), (["momentum", "--a", "1e200"], "--a"),
-                       (["momentum", "--s", "1e160"], "--s"), (["momentum", "--nu1", "1e308"], "--nu1"),
-                       (["momentum", "--eps", "1e308"], "--eps"),
-                       (["orbit-diagram", "--vary", "a:1e308:-1e308:3", "--out",
-                         tmp_path / "o.npz"], "--a")):
+    for args, flag in (
+        (["momentum", "--I0", "1e308"], "--I0"),
+        (["momentum", "--a", "1e200"], "--a"),
+        (["momentum", "--s", "1e160"], "--s"),
+        (["momentum", "--nu1", "1e308"], "--nu1"),
+        (["momentum", "--eps", "1e308"], "--eps"),
+        (["orbit-diagram", "--vary", "a:1e308:-1e308:3", "--out", tmp_path / "o.npz"], "--a"),
+    ):
         line = refused(cli(args + ["--json"], capfd))
         assert flag in line
     assert files(tmp_path) == []
@@ -315,17 +510,23 @@ def test_overflowing_values_are_refused_naming_the_flag(tmp_path, capfd):
         SleighParams(a=1e200).J
 
 
-@pytest.mark.parametrize("v", ["-inf", "-nan", "-Infinity"],
-                         ids=["row15--inf", "row15--nan", "row15--Infinity"])
+@pytest.mark.parametrize(
+    "v", ["-inf", "-nan", "-Infinity"], ids=["row15--inf", "row15--nan", "row15--Infinity"]
+)
 def test_negative_non_finite_values_reach_the_range_check(capfd, v):
-    for flag, match in (("--p0", r"--p0 must be a finite number"),
-                        ("--a", r"--a must satisfy -1e\+06 <= a <= 1e\+06")):
+    for flag, match in (
+        ("--p0", r"--p0 must be a finite number"),
+        ("--a", r"--a must satisfy -1e\+06 <= a <= 1e\+06"),
+    ):
         line = refused(cli(["monodromy", flag, v, "--json"], capfd), match=match)
         assert "expected one argument" not in line
 
 
-@pytest.mark.parametrize("v", ["-1e5", "-.5", "-1", "-1E+2", "-0"],
-                         ids=["row15--1e5", "row15--.5", "row15--1", "row15--1E+2", "row15--0"])
+@pytest.mark.parametrize(
+    "v",
+    ["-1e5", "-.5", "-1", "-1E+2", "-0"],
+    ids=["row15--1e5", "row15--.5", "row15--1", "row15--1E+2", "row15--0"],
+)
 def test_negative_numbers_are_values(capfd, v):
     code, out, err = cli(["monodromy", "--s", v, "--p0", v, "--json"], capfd)
     assert code == 0, err
@@ -334,35 +535,95 @@ def test_negative_numbers_are_values(capfd, v):
 
 # work and memory estimated first (row 5)
 
-@pytest.mark.parametrize("args,match", [
-    pytest.param(["momentum", "--periods", "1e12"],
-                 r"--periods: the run needs 6\.4e\+13 Runge-Kutta steps", id="row5-momentum"),
-    pytest.param(["lyapunov", "--periods", "1e11"],
-                 r"--transient/--periods: .* more than the limit 1e\+12", id="row5-lyapunov"),
-    pytest.param(["simulate", "--periods", "1e9", "--out", "{d}/s.npz"],
-                 r"--out .* the output needs about 1\.4 TiB|--periods: .* of memory",
-                 id="row5-simulate-output"),
-    pytest.param(["simulate", "--engine", "mujoco", "--periods", "1e8", "--out", "{d}/s.npz"],
-                 r"--periods: .*MuJoCo steps", id="row5-simulate-mujoco"),
-    pytest.param(["chart", "--kind", "lyapunov", "--x", "mu:0.1:0.9:100000", "--y",
-                  "s:0:1:100000", "--out", "{d}/c.npz"],
-                 r"--x/--y counts: the run needs 1\.09 TiB of memory, more than the limit 8 GiB",
-                 id="row5-chart-memory"),
-    pytest.param(["chart", "--kind", "regime", "--x", "mu:0.1:0.9:1000", "--y", "s:0:1:1000",
-                  "--periods", "1000000", "--out", "{d}/c.npz"],
-                 r"--periods: .*Runge-Kutta steps", id="row5-chart-steps"),
-    pytest.param(["orbit-diagram", "--vary", "mu:0.1:0.9:1000", "--transient", "1e9", "--out",
-                  "{d}/o.npz"], r"--transient.*Runge-Kutta steps", id="row5-orbit-diagram"),
-    pytest.param(["render", "--periods", "1e308", "--out", "{d}/v.mp4"],
-                 r"--periods/--frames-per-period: the run needs inf video frames",
-                 id="row5-render-inf-frames"),
-    pytest.param(["render", "--periods", "40000", "--out", "{d}/v.mp4"],
-                 r"more than the limit 1e\+06", id="row5-render-frames"),
-    pytest.param(["validate", "--periods", "1e8"], r"--periods.*MuJoCo steps",
-                 id="row5-validate"),
-    pytest.param(["validate", "--statistics", "--periods", "1e8", "--steps-per-period", "1600"],
-                 r"--periods/--steps-per-period: .*MuJoCo steps", id="row5-validate-statistics"),
-])
+
+@pytest.mark.parametrize(
+    "args,match",
+    [
+        pytest.param(
+            ["momentum", "--periods", "1e12"],
+            r"--periods: the run needs 6\.4e\+13 Runge-Kutta steps",
+            id="row5-momentum",
+        ),
+        pytest.param(
+            ["lyapunov", "--periods", "1e11"],
+            r"--transient/--periods: .* more than the limit 1e\+12",
+            id="row5-lyapunov",
+        ),
+        pytest.param(
+            ["simulate", "--periods", "1e9", "--out", "{d}/s.npz"],
+            r"--out .* the output needs about 1\.4 TiB|--periods: .* of memory",
+            id="row5-simulate-output",
+        ),
+        pytest.param(
+            ["simulate", "--engine", "mujoco", "--periods", "1e8", "--out", "{d}/s.npz"],
+            r"--periods: .*MuJoCo steps",
+            id="row5-simulate-mujoco",
+        ),
+        pytest.param(
+            [
+                "chart",
+                "--kind",
+                "lyapunov",
+                "--x",
+                "mu:0.1:0.9:100000",
+                "--y",
+                "s:0:1:100000",
+                "--out",
+                "{d}/c.npz",
+            ],
+            r"--x/--y counts: the run needs 1\.09 TiB of memory, more than the limit 8 GiB",
+            id="row5-chart-memory",
+        ),
+        pytest.param(
+            [
+                "chart",
+                "--kind",
+                "regime",
+                "--x",
+                "mu:0.1:0.9:1000",
+                "--y",
+                "s:0:1:1000",
+                "--periods",
+                "1000000",
+                "--out",
+                "{d}/c.npz",
+            ],
+            r"--periods: .*Runge-Kutta steps",
+            id="row5-chart-steps",
+        ),
+        pytest.param(
+            [
+                "orbit-diagram",
+                "--vary",
+                "mu:0.1:0.9:1000",
+                "--transient",
+                "1e9",
+                "--out",
+                "{d}/o.npz",
+            ],
+            r"--transient.*Runge-Kutta steps",
+            id="row5-orbit-diagram",
+        ),
+        pytest.param(
+            ["render", "--periods", "1e308", "--out", "{d}/v.mp4"],
+            r"--periods/--frames-per-period: the run needs inf video frames",
+            id="row5-render-inf-frames",
+        ),
+        pytest.param(
+            ["render", "--periods", "40000", "--out", "{d}/v.mp4"],
+            r"more than the limit 1e\+06",
+            id="row5-render-frames",
+        ),
+        pytest.param(
+            ["validate", "--periods", "1e8"], r"--periods.*MuJoCo steps", id="row5-validate"
+        ),
+        pytest.param(
+            ["validate", "--statistics", "--periods", "1e8", "--steps-per-period", "1600"],
+            r"--periods/--steps-per-period: .*MuJoCo steps",
+            id="row5-validate-statistics",
+        ),
+    ],
+)
 def test_work_and_memory_refused_up_front(tmp_path, capfd, args, match):
     t = time.perf_counter()
     refused(cli([a.format(d=tmp_path) for a in args] + ["--json"], capfd), match=match)
@@ -372,36 +633,86 @@ def test_work_and_memory_refused_up_front(tmp_path, capfd, args, match):
 
 # only the flags a sub-command uses, no empty values (row 10)
 
-@pytest.mark.parametrize("args,match", [
-    pytest.param(["derive", "--check", "--mu", "5"], r"unrecognized arguments: --mu 5",
-                 id="row10-derive-mu"),
-    pytest.param(["figures", "--only", "fig02", "--mu", "5", "--out-dir", "{d}/f"],
-                 r"unrecognized", id="row10-figures-mu"),
-    pytest.param(["presets", "--mu", "2"], r"unrecognized arguments: --mu 2",
-                 id="row10-presets-mu"),
-    pytest.param(["presets", "--preset", "nope"], r"--preset must be one of fig2, .*got 'nope'",
-                 id="row10-presets-unknown"),
-    pytest.param(["presets", "--preset", ""], r"--preset must not be empty",
-                 id="row10-presets-empty"),
-    pytest.param(["momentum", "--preset", ""], r"--preset must not be empty",
-                 id="row10-momentum-preset-empty"),
-    pytest.param(["chart", "--kind", "lyapunov", "--x", "mu:0.1:0.2:1", "--y", "s:0:1:1",
-                  "--out", "{d}/c.npz", "--png", ""], r"--png must not be empty",
-                 id="row10-chart-png-empty"),
-    pytest.param(["orbit-diagram", "--vary", "", "--out", "{d}/o.npz"],
-                 r"--vary must not be empty", id="row10-orbit-diagram-vary-empty"),
-    pytest.param(["simulate", "--periods", "1", "--out", ""], r"--out must not be empty",
-                 id="row10-simulate-out-empty"),
-    pytest.param(["render", "--periods", "1", "--out", " "], r"--out must not be empty",
-                 id="row10-render-out-blank"),
-    pytest.param(["figures", "--out-dir", ""], r"--out-dir must not be empty",
-                 id="row10-figures-out-dir-empty"),
-    pytest.param(["figures", "--only", "", "--out-dir", "{d}/f"], r"--only must not be empty",
-                 id="row10-figures-only-empty"),
-    pytest.param(["figures", "--only", "fig99", "--out-dir", "{d}/f"],
-                 r"--only must name figures", id="row10-figures-only-unknown"),
-    pytest.param(["derive"], r"give --check and/or --latex", id="row10-derive-nothing"),
-])
+
+@pytest.mark.parametrize(
+    "args,match",
+    [
+        pytest.param(
+            ["derive", "--check", "--mu", "5"],
+            r"unrecognized arguments: --mu 5",
+            id="row10-derive-mu",
+        ),
+        pytest.param(
+            ["figures", "--only", "fig02", "--mu", "5", "--out-dir", "{d}/f"],
+            r"unrecognized",
+            id="row10-figures-mu",
+        ),
+        pytest.param(
+            ["presets", "--mu", "2"], r"unrecognized arguments: --mu 2", id="row10-presets-mu"
+        ),
+        pytest.param(
+            ["presets", "--preset", "nope"],
+            r"--preset must be one of fig2, .*got 'nope'",
+            id="row10-presets-unknown",
+        ),
+        pytest.param(
+            ["presets", "--preset", ""], r"--preset must not be empty", id="row10-presets-empty"
+        ),
+        pytest.param(
+            ["momentum", "--preset", ""],
+            r"--preset must not be empty",
+            id="row10-momentum-preset-empty",
+        ),
+        pytest.param(
+            [
+                "chart",
+                "--kind",
+                "lyapunov",
+                "--x",
+                "mu:0.1:0.2:1",
+                "--y",
+                "s:0:1:1",
+                "--out",
+                "{d}/c.npz",
+                "--png",
+                "",
+            ],
+            r"--png must not be empty",
+            id="row10-chart-png-empty",
+        ),
+        pytest.param(
+            ["orbit-diagram", "--vary", "", "--out", "{d}/o.npz"],
+            r"--vary must not be empty",
+            id="row10-orbit-diagram-vary-empty",
+        ),
+        pytest.param(
+            ["simulate", "--periods", "1", "--out", ""],
+            r"--out must not be empty",
+            id="row10-simulate-out-empty",
+        ),
+        pytest.param(
+            ["render", "--periods", "1", "--out", " "],
+            r"--out must not be empty",
+            id="row10-render-out-blank",
+        ),
+        pytest.param(
+            ["figures", "--out-dir", ""],
+            r"--out-dir must not be empty",
+            id="row10-figures-out-dir-empty",
+        ),
+        pytest.param(
+            ["figures", "--only", "", "--out-dir", "{d}/f"],
+            r"--only must not be empty",
+            id="row10-figures-only-empty",
+        ),
+        pytest.param(
+            ["figures", "--only", "fig99", "--out-dir", "{d}/f"],
+            r"--only must name figures",
+            id="row10-figures-only-unknown",
+        ),
+        pytest.param(["derive"], r"give --check and/or --latex", id="row10-derive-nothing"),
+    ],
+)
 def test_only_the_flags_a_sub_command_uses_and_no_empty_values(tmp_path, capfd, args, match):
     refused(cli([a.format(d=tmp_path) for a in args] + ["--json"], capfd), match=match)
     assert files(tmp_path) == []
@@ -434,9 +745,20 @@ _BEYOND = [
     ("validate", "--workers", ["0", "257"]),
     ("lyapunov", "--transient", ["-1", "1e400"]),
     ("lyapunov", "--periods", ["1", "0"]),
-    ("orbit-diagram", "--vary", ["mu:0.1:0.2:0", "mu:0.1:0.2:-2", "mu:0.1:0.2:1.5",
-                                 "bogus:0:1:2", "mu:0:1", "mu:nan:1:2", "mu:0.1:inf:2",
-                                 "mu:0:0.5:2"]),
+    (
+        "orbit-diagram",
+        "--vary",
+        [
+            "mu:0.1:0.2:0",
+            "mu:0.1:0.2:-2",
+            "mu:0.1:0.2:1.5",
+            "bogus:0:1:2",
+            "mu:0:1",
+            "mu:nan:1:2",
+            "mu:0.1:inf:2",
+            "mu:0:0.5:2",
+        ],
+    ),
     ("orbit-diagram", "--keep", ["0", "1"]),
     ("orbit-diagram", "--lyap-periods", ["-1"]),
     ("orbit-diagram", "--transient", ["-1"]),
@@ -459,20 +781,27 @@ def test_other_flags_beyond_their_range(tmp_path, capfd, cmd, flag, bad):
         argv = base(cmd, tmp_path)
         i = argv.index(flag) if flag in argv else None
         if i is not None:
-            argv = argv[:i] + argv[i + 2:]
+            argv = argv[:i] + argv[i + 2 :]
         line = refused(cli(argv + [flag, v], capfd))
         assert flag in line or (flag == "--x" and "--y" in line), line
     assert files(tmp_path) == []
 
 
 _AT_ENDS = [
-    ("simulate", "--periods", ["1", "1e6"]), ("simulate", "--samples", ["16", "64"]),
-    ("simulate", "--steps-per-period", ["16"]), ("validate", "--workers", ["1", "256"]),
-    ("validate", "--transient", ["0"]), ("lyapunov", "--periods", ["2"]),
-    ("orbit-diagram", "--keep", ["2"]), ("orbit-diagram", "--lyap-periods", ["0"]),
-    ("chart", "--periods", ["2"]), ("chart", "--workers", ["1", "256"]),
-    ("render", "--fps", ["1", "240"]), ("render", "--frames-per-period", ["1", "1000"]),
-    ("render", "--width", ["16", "3840"]), ("render", "--height", ["16", "3840"]),
+    ("simulate", "--periods", ["1", "1e6"]),
+    ("simulate", "--samples", ["16", "64"]),
+    ("simulate", "--steps-per-period", ["16"]),
+    ("validate", "--workers", ["1", "256"]),
+    ("validate", "--transient", ["0"]),
+    ("lyapunov", "--periods", ["2"]),
+    ("orbit-diagram", "--keep", ["2"]),
+    ("orbit-diagram", "--lyap-periods", ["0"]),
+    ("chart", "--periods", ["2"]),
+    ("chart", "--workers", ["1", "256"]),
+    ("render", "--fps", ["1", "240"]),
+    ("render", "--frames-per-period", ["1", "1000"]),
+    ("render", "--width", ["16", "3840"]),
+    ("render", "--height", ["16", "3840"]),
     ("render", "--periods", ["1e-3", "1e4"]),
 ]
 
@@ -486,20 +815,48 @@ def test_other_flags_at_their_range_ends_are_accepted(tmp_path, cmd, flag, ok):
         argv = [str(a) for a in base(cmd, tmp_path)]
         if flag in argv:
             i = argv.index(flag)
-            argv = argv[:i] + argv[i + 2:]
+            argv = argv[:i] + argv[i + 2 :]
         args = build_parser().parse_args(argv + [flag, v])
         assert getattr(args, flag[2:].replace("-", "_")) == float(v)
 
 
-@pytest.mark.parametrize("argv", [
-    ["simulate", "--periods", "1", "--samples", "16", "--p0", "-1", "--out", "{d}/s.npz"],
-    ["lyapunov", "--transient", "0", "--periods", "2"],
-    ["orbit-diagram", "--vary", "mu:0.1:0.2:1", "--transient", "0", "--keep", "2",
-     "--lyap-periods", "0", "--out", "{d}/o.npz"],
-    ["chart", "--kind", "instability", "--x", "mu:0.1:0.2:1", "--y", "nu1:0:0.1:1",
-     "--periods", "2", "--workers", "1", "--out", "{d}/c.npz"],
-    ["momentum", "--periods", "1e3"],  # an integer written as a float is an integer
-], ids=["simulate", "lyapunov", "orbit-diagram", "chart", "momentum-float-integer"])
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["simulate", "--periods", "1", "--samples", "16", "--p0", "-1", "--out", "{d}/s.npz"],
+        ["lyapunov", "--transient", "0", "--periods", "2"],
+        [
+            "orbit-diagram",
+            "--vary",
+            "mu:0.1:0.2:1",
+            "--transient",
+            "0",
+            "--keep",
+            "2",
+            "--lyap-periods",
+            "0",
+            "--out",
+            "{d}/o.npz",
+        ],
+        [
+            "chart",
+            "--kind",
+            "instability",
+            "--x",
+            "mu:0.1:0.2:1",
+            "--y",
+            "nu1:0:0.1:1",
+            "--periods",
+            "2",
+            "--workers",
+            "1",
+            "--out",
+            "{d}/c.npz",
+        ],
+        ["momentum", "--periods", "1e3"],  # an integer written as a float is an integer
+    ],
+    ids=["simulate", "lyapunov", "orbit-diagram", "chart", "momentum-float-integer"],
+)
 def test_flags_at_their_lower_ends_run(tmp_path, capfd, argv):
     code, out, err = cli([a.format(d=tmp_path) for a in argv] + ["--json"], capfd)
     assert code == 0, err
@@ -508,6 +865,7 @@ def test_flags_at_their_lower_ends_run(tmp_path, capfd, argv):
 
 
 # output paths checked before any work (row 1)
+
 
 def test_out_that_is_a_folder_or_under_a_file_is_refused_before_work(tmp_path, capfd):
     """Row 1: an output that is a folder, or whose folder is a file, is refused at once."""
@@ -518,15 +876,53 @@ def test_out_that_is_a_folder_or_under_a_file_is_refused_before_work(tmp_path, c
     before = files(tmp_path)
     cases = [
         (["simulate", "--periods", "2", "--out", tmp_path / "d.npz"], r"--out .* is a folder"),
-        (["simulate", "--periods", "2", "--out", tmp_path / "afile/x/s.npz"],
-         r"--out .*afile' is a file, not a folder"),
+        (
+            ["simulate", "--periods", "2", "--out", tmp_path / "afile/x/s.npz"],
+            r"--out .*afile' is a file, not a folder",
+        ),
         (["orbit-diagram", "--vary", "mu:0.1:0.2:2", "--out", tmp_path / "d.npz"], "is a folder"),
-        (["chart", "--kind", "lyapunov", "--x", "mu:0.1:0.2:1", "--y", "s:0:1:1", "--out",
-          tmp_path / "d.npz"], "is a folder"),
-        (["chart", "--kind", "lyapunov", "--x", "mu:0.1:0.2:1", "--y", "s:0:1:1", "--out",
-          tmp_path / "c.npz", "--png", tmp_path / "p.png"], r"--png .* is a folder"),
-        (["orbit-diagram", "--vary", "mu:0.1:0.2:2", "--out", tmp_path / "o.npz", "--png",
-          tmp_path / "afile/p.png"], r"--png .* is a file, not a folder"),
+        (
+            [
+                "chart",
+                "--kind",
+                "lyapunov",
+                "--x",
+                "mu:0.1:0.2:1",
+                "--y",
+                "s:0:1:1",
+                "--out",
+                tmp_path / "d.npz",
+            ],
+            "is a folder",
+        ),
+        (
+            [
+                "chart",
+                "--kind",
+                "lyapunov",
+                "--x",
+                "mu:0.1:0.2:1",
+                "--y",
+                "s:0:1:1",
+                "--out",
+                tmp_path / "c.npz",
+                "--png",
+                tmp_path / "p.png",
+            ],
+            r"--png .* is a folder",
+        ),
+        (
+            [
+                "orbit-diagram",
+                "--vary",
+                "mu:0.1:0.2:2",
+                "--out",
+                tmp_path / "o.npz",
+                "--png",
+                tmp_path / "afile/p.png",
+            ],
+            r"--png .* is a file, not a folder",
+        ),
         (["render", "--periods", "1", "--out", tmp_path / "v.mp4"], r"--out .* is a folder"),
         (["render", "--periods", "1", "--out", tmp_path / "afile/v.mp4"], "not a folder"),
         (["figures", "--out-dir", tmp_path / "afile"], r"--out-dir .* is a file, not a folder"),
@@ -542,10 +938,36 @@ def test_out_that_is_a_folder_or_under_a_file_is_refused_before_work(tmp_path, c
 OUT_CASES = [
     (["simulate", "--periods", "2", "--out", "{d}/s.npz"], "--out"),
     (["orbit-diagram", "--vary", "mu:0.1:0.2:2", "--out", "{d}/o.npz"], "--out"),
-    (["chart", "--kind", "lyapunov", "--x", "mu:0.1:0.2:1", "--y", "s:0:1:1", "--out",
-      "{d}/c.npz"], "--out"),
-    (["chart", "--kind", "lyapunov", "--x", "mu:0.1:0.2:1", "--y", "s:0:1:1", "--out",
-      "/tmp/{n}/c.npz", "--png", "{d}/c.png"], "--png"),
+    (
+        [
+            "chart",
+            "--kind",
+            "lyapunov",
+            "--x",
+            "mu:0.1:0.2:1",
+            "--y",
+            "s:0:1:1",
+            "--out",
+            "{d}/c.npz",
+        ],
+        "--out",
+    ),
+    (
+        [
+            "chart",
+            "--kind",
+            "lyapunov",
+            "--x",
+            "mu:0.1:0.2:1",
+            "--y",
+            "s:0:1:1",
+            "--out",
+            "/tmp/{n}/c.npz",
+            "--png",
+            "{d}/c.png",
+        ],
+        "--png",
+    ),
     (["render", "--periods", "1", "--out", "{d}/v.mp4"], "--out"),
     (["figures", "--only", "fig02", "--out-dir", "{d}/figs"], "--out-dir"),
 ]
@@ -561,8 +983,11 @@ def test_full_and_read_only_filesystems_refused_before_work(capfd):
             for argv, flag in OUT_CASES:
                 line = refused(cli([a.format(d=d, n=n) for a in argv] + ["--json"], capfd))
                 assert line.split(": ", 1)[1].startswith(flag), line
-                assert ("Read-only file system" in line) if kind == "ro" else \
-                    ("free in" in line or "No space left" in line), line
+                assert (
+                    ("Read-only file system" in line)
+                    if kind == "ro"
+                    else ("free in" in line or "No space left" in line)
+                ), line
             assert files(d) == before
     assert not os.path.exists(f"/tmp/{n}")
 
@@ -573,8 +998,9 @@ def test_write_that_fails_at_the_end_exit_1_no_partial_file(capfd, monkeypatch):
     with tmpfs("256k", leave=48 * 1024) as d:
         before = files(d)
         monkeypatch.setattr(_io, "free_bytes", lambda folder: 10**12)  # the check is fooled
-        code, out, err = cli(["simulate", "--periods", "200", "--out", d / "s.npz", "--json"],
-                             capfd)
+        code, out, err = cli(
+            ["simulate", "--periods", "200", "--out", d / "s.npz", "--json"], capfd
+        )
         line = refused((code, out, err), status=1, match=r"error: cannot write .*No space left")
         assert files(d) == before, line
 
@@ -609,8 +1035,10 @@ def _run_as_nobody(argvs, cwd):
     return json.loads(data)
 
 
-@pytest.mark.skipif(os.geteuid() != 0, reason="needs root to os.setuid to an unprivileged "
-                    "user (a root process ignores chmod)")
+@pytest.mark.skipif(
+    os.geteuid() != 0,
+    reason="needs root to os.setuid to an unprivileged user (a root process ignores chmod)",
+)
 def test_unwritable_folder_as_unprivileged_user():
     """Row 1: a folder the user cannot write, under every output flag: Permission denied."""
     top = Path(tempfile.mkdtemp())
@@ -618,8 +1046,7 @@ def test_unwritable_folder_as_unprivileged_user():
         os.chmod(top, 0o755)  # readable, not writable, by uid 65534
         (top / "sub").mkdir(mode=0o755)
         n = f"h13n-{os.getpid()}"
-        argvs = [[a.format(d=top / "sub", n=n) for a in argv] + ["--json"]
-                 for argv, _ in OUT_CASES]
+        argvs = [[a.format(d=top / "sub", n=n) for a in argv] + ["--json"] for argv, _ in OUT_CASES]
         res = _run_as_nobody(argvs, cwd=str(top))
         assert os.getuid() == 0
         for (_argv, flag), (code, out, err) in zip(OUT_CASES, res):
@@ -632,10 +1059,12 @@ def test_unwritable_folder_as_unprivileged_user():
 
 # SIGTERM like SIGINT (row 14)
 
+
 def _handler_then(sig, seconds, caught):
     """A readiness test: ``sig`` is caught in the child (its handler is in place, read from
     /proc), then ``seconds`` more inside the run.  Python catches SIGINT from its start, so
     the CLI's own SIGTERM handler is what says that the command has started."""
+
     def ready(p):
         try:
             with open(f"/proc/{p.pid}/status") as f:
@@ -645,35 +1074,63 @@ def _handler_then(sig, seconds, caught):
         if mask & (1 << (sig - 1)) and not caught:
             caught.append(time.time())
         return bool(caught) and time.time() - caught[0] > seconds
+
     return ready
 
 
-@pytest.mark.parametrize("sig, status, words", [
-    (signal.SIGTERM, 143, r"terminated \(SIGTERM\)"),
-    (signal.SIGINT, 130, r"interrupted"),
-], ids=["SIGTERM", "SIGINT"])
-@pytest.mark.parametrize("argv", [
-    ["momentum", "--periods", "1e9", "--json"],
-    ["lyapunov", "--preset", "fig10g", "--p0", "0.5", "--transient", "0", "--periods", "1e9",
-     "--json"],
-], ids=["row14-momentum", "row14-lyapunov"])
+@pytest.mark.parametrize(
+    "sig, status, words",
+    [
+        (signal.SIGTERM, 143, r"terminated \(SIGTERM\)"),
+        (signal.SIGINT, 130, r"interrupted"),
+    ],
+    ids=["SIGTERM", "SIGINT"],
+)
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["momentum", "--periods", "1e9", "--json"],
+        [
+            "lyapunov",
+            "--preset",
+            "fig10g",
+            "--p0",
+            "0.5",
+            "--transient",
+            "0",
+            "--periods",
+            "1e9",
+            "--json",
+        ],
+    ],
+    ids=["row14-momentum", "row14-lyapunov"],
+)
 def test_real_signal_inside_a_long_kernel_run(tmp_path, sig, status, words, argv):
     """One long compiled run (1e9 periods) answers a real SIGINT (Ctrl-C) or SIGTERM sent by
     os.kill within seconds, 1 s into the kernel: the kernels return to Python every segment
     of periods, and the CLI maps the signal to its status and one line."""
     caught = []
-    code, out, err = signal_when(PY + argv, tmp_path, _handler_then(signal.SIGTERM, 1.0, caught),
-                                 sig)
+    code, out, err = signal_when(
+        PY + argv, tmp_path, _handler_then(signal.SIGTERM, 1.0, caught), sig
+    )
     refused((code, out, err), status=status, match=words)
     assert time.time() - caught[0] < 15
     assert files(tmp_path) == []
 
 
-@pytest.mark.parametrize("sig, status, words, argv", [
-    (signal.SIGINT, 130, r"interrupted", ["simulate", "--periods", "1e6", "--out", "si.npz"]),
-    (signal.SIGTERM, 143, r"terminated \(SIGTERM\)",
-     ["validate", "--periods", "1e6", "--json"]),
-], ids=["row14-simulate-SIGINT", "row14-validate-SIGTERM"])
+@pytest.mark.parametrize(
+    "sig, status, words, argv",
+    [
+        (signal.SIGINT, 130, r"interrupted", ["simulate", "--periods", "1e6", "--out", "si.npz"]),
+        (
+            signal.SIGTERM,
+            143,
+            r"terminated \(SIGTERM\)",
+            ["validate", "--periods", "1e6", "--json"],
+        ),
+    ],
+    ids=["row14-simulate-SIGINT", "row14-validate-SIGTERM"],
+)
 def test_real_signal_inside_a_long_trajectory_with_eq10(tmp_path, sig, status, words, argv):
     """A trajectory with eq 10 (``simulate``, ``validate``'s reduced leg: 1e6 periods, about a
     minute of compiled loop) answers a real signal sent inside that loop at once, with its
@@ -681,8 +1138,9 @@ def test_real_signal_inside_a_long_trajectory_with_eq10(tmp_path, sig, status, w
     steps.  The handler is in place before MuJoCo's import (about 2 s), so the signal is sent
     4 s after it."""
     caught = []
-    code, out, err = signal_when(PY + argv, tmp_path, _handler_then(signal.SIGTERM, 4.0, caught),
-                                 sig)
+    code, out, err = signal_when(
+        PY + argv, tmp_path, _handler_then(signal.SIGTERM, 4.0, caught), sig
+    )
     refused((code, out, err), status=status, match=words)
     assert time.time() - caught[0] < 4.0 + 10
     assert files(tmp_path) == []
@@ -690,18 +1148,23 @@ def test_real_signal_inside_a_long_trajectory_with_eq10(tmp_path, sig, status, w
 
 # the README's tables are the code's
 
+
 def test_readme_tables_match_the_limits():
     from sleigh_mj.params import range_text
 
     text = (Path(__file__).resolve().parents[1] / "README.md").read_text()
     sec = text.split("## Ranges and limits", 1)[1].split("\n## ", 1)[0]
-    rows = {m[0]: m[1:] for m in re.findall(r"^\| `(\w+)` \| `?([^|`]+)`? \| (.*?) \|$", sec,
-                                            re.M)}
+    rows = {m[0]: m[1:] for m in re.findall(r"^\| `(\w+)` \| `?([^|`]+)`? \| (.*?) \|$", sec, re.M)}
     for name in PARAM_NAMES:
         assert rows[name][0] == range_text(name)
         mj = rows[name][1]
         assert (range_text(name, MUJOCO_LIMITS) in mj) if name in MUJOCO_LIMITS else mj == "same"
-    for key in ("MAX_STEPS", "MAX_RK_STEPS", "MAX_MUJOCO_STEPS_PER_PERIOD", "MAX_MUJOCO_STEPS",
-                "MAX_FRAMES"):
+    for key in (
+        "MAX_STEPS",
+        "MAX_RK_STEPS",
+        "MAX_MUJOCO_STEPS_PER_PERIOD",
+        "MAX_MUJOCO_STEPS",
+        "MAX_FRAMES",
+    ):
         assert float(rows[key][0]) == getattr(limits, key), key
     assert rows["MAX_BYTES"][0] == limits.size_text(limits.MAX_BYTES).replace(".0", "")

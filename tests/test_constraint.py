@@ -17,8 +17,18 @@ def _run(prm, p0, q0, n_samples, per):
     for _ in range(n_samples):
         sim.step(per)
         u1, u2, w = sim.platform_velocity()
-        rows.append((sim.tau, *sim.momenta(), sim.knife_force(), u1, u2, w, sim.eta(),
-                     sim.data.qvel[sim.sm.dof_adr["eta"]]))
+        rows.append(
+            (
+                sim.tau,
+                *sim.momenta(),
+                sim.knife_force(),
+                u1,
+                u2,
+                w,
+                sim.eta(),
+                sim.data.qvel[sim.sm.dof_adr["eta"]],
+            )
+        )
     return np.array(rows)
 
 
@@ -143,27 +153,28 @@ def test_the_callback_is_compiled_where_a_model_needs_it_not_on_import():
     import subprocess
     import sys
 
-    code = ("import sleigh_mj.fullbody as f, sleigh_mj.knives as k\n"
-            "from sleigh_mj import SleighParams\n"
-            "k.NativeSim(k.NativeModel(SleighParams(), 'damper')).step(10)\n"
-            "print(len(f._compiled))\n"
-            "f.SleighModel(SleighParams()); f.SleighModel(SleighParams())\n"
-            "print(len(f._compiled), f._is_ours(__import__('mujoco').get_mjcb_control()))\n")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                         timeout=300)
+    code = (
+        "import sleigh_mj.fullbody as f, sleigh_mj.knives as k\n"
+        "from sleigh_mj import SleighParams\n"
+        "k.NativeSim(k.NativeModel(SleighParams(), 'damper')).step(10)\n"
+        "print(len(f._compiled))\n"
+        "f.SleighModel(SleighParams()); f.SleighModel(SleighParams())\n"
+        "print(len(f._compiled), f._is_ours(__import__('mujoco').get_mjcb_control()))\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
     assert out.returncode == 0, out.stderr
     assert out.stdout.split() == ["0", "1", "True"]
 
 
 # --- hostile input (moved from test_hostile_input.py) ---
 
+
 def test_step_checks_the_constraint_is_live():
     """Row 13: a step with the knife-edge callback removed raises ``ConstraintLost`` before
     stepping unconstrained; reinstalled, the knife edge holds again."""
     from sleigh_mj import fullbody
 
-    sim = fullbody.SleighSim(fullbody.SleighModel(preset("fig10g"), steps_per_period=400),
-                             p0=0.5)
+    sim = fullbody.SleighSim(fullbody.SleighModel(preset("fig10g"), steps_per_period=400), p0=0.5)
     sim.step(10)
     mujoco.set_mjcb_control(None)
     try:

@@ -34,12 +34,15 @@ def test_regular_regime_100_periods():
     assert r["drive_residual_max"] >= 4e-11 and r["constraint_residual_max"] >= 3.5e-14
 
 
-@pytest.mark.parametrize("name,p0,q0,periods", [
-    ("fig10g", 1.0, 0.2, 5),   # chaotic attractor, short horizon
-    ("fig11c", 5.0, 0.0, 3),   # frictionless, thin chaotic attractor
-    ("fig13b", 1.0, 0.0, 5),
-    ("fig5b", 0.3, 0.1, 5),
-])
+@pytest.mark.parametrize(
+    "name,p0,q0,periods",
+    [
+        ("fig10g", 1.0, 0.2, 5),  # chaotic attractor, short horizon
+        ("fig11c", 5.0, 0.0, 3),  # frictionless, thin chaotic attractor
+        ("fig13b", 1.0, 0.0, 5),
+        ("fig5b", 0.3, 0.1, 5),
+    ],
+)
 def test_chaotic_and_other_regimes_short_horizon(name, p0, q0, periods):
     _assert_agree(crossval.validate(preset(name), p0=p0, q0=q0, periods=periods))
 
@@ -92,8 +95,16 @@ def test_validate_cli_json_keys(capsys):
     code = main(["validate", "--preset", "fig13b", "--p0", "1", "--periods", "3", "--json"])
     out = json.loads(capsys.readouterr().out)
     assert code == 0
-    for k in ("p_rel_err", "q_rel_err", "F_rel_err", "xy_rel_err", "constraint_residual_max",
-              "drive_residual_max", "periods", "params"):
+    for k in (
+        "p_rel_err",
+        "q_rel_err",
+        "F_rel_err",
+        "xy_rel_err",
+        "constraint_residual_max",
+        "drive_residual_max",
+        "periods",
+        "params",
+    ):
         assert k in out
     assert out["params"] == preset("fig13b").as_dict()
 
@@ -107,8 +118,24 @@ def test_validate_default_prints_summary(capsys):
 def test_simulate_mujoco_has_the_reduced_arrays_plus_drive_force(tmp_path, capsys):
     fa, fb = tmp_path / "a.npz", tmp_path / "b.npz"
     for eng, f in (("reduced", fa), ("mujoco", fb)):
-        assert main(["simulate", "--engine", eng, "--preset", "fig13b", "--p0", "1",
-                     "--periods", "2", "--out", str(f)]) == 0
+        assert (
+            main(
+                [
+                    "simulate",
+                    "--engine",
+                    eng,
+                    "--preset",
+                    "fig13b",
+                    "--p0",
+                    "1",
+                    "--periods",
+                    "2",
+                    "--out",
+                    str(f),
+                ]
+            )
+            == 0
+        )
     a, b = _io.load_npz(fa), _io.load_npz(fb)
     keys = {"tau", "p", "q", "x", "y", "phi", "F", "poincare_p", "poincare_q"}
     assert keys <= set(a) and keys | {"drive_force"} <= set(b)

@@ -11,8 +11,13 @@ from sleigh_mj.cli import main
 
 def test_every_step_agrees_with_the_paper_and_the_package():
     out = dv.check()
-    for k in ("eq5_momenta", "eq7_8_reduced", "eq12_z_form", "eq10a_reaction_force",
-              "eq18_averaged"):
+    for k in (
+        "eq5_momenta",
+        "eq7_8_reduced",
+        "eq12_z_form",
+        "eq10a_reaction_force",
+        "eq18_averaged",
+    ):
         assert out[k] is True, (k, out["notes"])
 
 
@@ -46,8 +51,14 @@ def test_momenta_are_derivatives_of_T():
 def test_cli_derive(capsys):
     assert main(["derive", "--check", "--json"]) == 0
     js = json.loads(capsys.readouterr().out)
-    assert set(js) >= {"eq5_momenta", "eq7_8_reduced", "eq12_z_form", "eq10a_reaction_force",
-                       "eq18_averaged", "notes"}
+    assert set(js) >= {
+        "eq5_momenta",
+        "eq7_8_reduced",
+        "eq12_z_form",
+        "eq10a_reaction_force",
+        "eq18_averaged",
+        "notes",
+    }
     assert main(["derive", "--latex"]) == 0
     tex = capsys.readouterr().out
     assert "% eq 18" in tex and "\\dot p" in tex
@@ -57,8 +68,9 @@ def _eq18_numeric():
     """Eq 18 as derived here (eqs 13-17 under the paper's approximations), as a function
     ``f(p, SleighParams)``: the sympy result, not the package's formula."""
     _, _, pdot18 = dv._averaging(dv.derive(), dv.printed())
-    f = sp.lambdify((dv.p, dv.mu, dv.I0, dv.a, dv.s, dv.eps, dv.nu1, dv.nu3, dv.Dq, dv.Jq),
-                    pdot18, "math")
+    f = sp.lambdify(
+        (dv.p, dv.mu, dv.I0, dv.a, dv.s, dv.eps, dv.nu1, dv.nu3, dv.Dq, dv.Jq), pdot18, "math"
+    )
     return lambda p, prm: f(p, *prm.as_tuple(), prm.D, prm.J)
 
 
@@ -73,9 +85,15 @@ def test_averaged_rhs_is_the_derived_eq18():
     f = _eq18_numeric()
     rng = np.random.default_rng(18)
     for _ in range(200):
-        prm = SleighParams(mu=rng.uniform(0.05, 0.95), I0=rng.uniform(0.05, 2),
-                           a=rng.uniform(-1, 1), s=rng.uniform(-1, 3), eps=rng.uniform(0, 1.2),
-                           nu1=rng.uniform(0, 0.5), nu3=rng.uniform(0, 0.5))
+        prm = SleighParams(
+            mu=rng.uniform(0.05, 0.95),
+            I0=rng.uniform(0.05, 2),
+            a=rng.uniform(-1, 1),
+            s=rng.uniform(-1, 3),
+            eps=rng.uniform(0, 1.2),
+            nu1=rng.uniform(0, 0.5),
+            nu3=rng.uniform(0, 0.5),
+        )
         p = rng.uniform(-5, 5)
         ref = f(p, prm)
         scale = abs(prm.nu1 * p) + prm.mu**2 * prm.eps**2 * (abs(prm.s) + 1) ** 2 + 1e-300
@@ -97,8 +115,15 @@ def test_integrated_eq18_against_scipy_on_the_derived_equation():
         prm = preset(name)
         tau = 2 * np.pi * np.array([10.0, 300.0, 1000.0])
         ours = averaging.integrate_averaged(prm, tau)
-        ref = solve_ivp(lambda t, y: [f(y[0], prm)], (0, tau[-1]), [0.0], method="DOP853",
-                        t_eval=tau, rtol=1e-13, atol=1e-15).y[0]
+        ref = solve_ivp(
+            lambda t, y: [f(y[0], prm)],
+            (0, tau[-1]),
+            [0.0],
+            method="DOP853",
+            t_eval=tau,
+            rtol=1e-13,
+            atol=1e-15,
+        ).y[0]
         assert np.abs(ours - ref).max() <= 1e-9 * np.abs(ref).max(), (name, ours, ref)
 
 
@@ -114,7 +139,8 @@ def test_eq22_residual_is_the_neglected_terms_of_eq21():
         p = averaging.steady_momentum(prm)
         D, J, s, nu1 = prm.D, prm.J, prm.s, prm.nu1
         c = 0.5 * prm.mu**2 * prm.eps**2
-        neglected = c * (-nu1 * p * (D * s - J) - 2 * D * nu1 * p * (s - nu1 * p)) / (
-            J**2 + D**2 * p**2)
+        neglected = (
+            c * (-nu1 * p * (D * s - J) - 2 * D * nu1 * p * (s - nu1 * p)) / (J**2 + D**2 * p**2)
+        )
         assert 1e-5 * nu1 * p < abs(neglected) < 1e-2 * nu1 * p
         assert averaging.averaged_rhs(p, prm) == pytest.approx(neglected, rel=1e-9)

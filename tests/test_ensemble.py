@@ -21,8 +21,10 @@ def test_ensemble_spread_agrees_with_independent_runs_fig11a():
     assert e["escaped"] == 0 and e["regime"] == "chaotic"
     m = e["members"]
     assert m >= 24  # nearly all on the one chaotic attractor
-    runs = [chaos.lyapunov(prm, p0, 0.0, transient=1000, periods=periods)
-            for p0 in (5, 4, 3, 2, 1, -1, -2, -3)]
+    runs = [
+        chaos.lyapunov(prm, p0, 0.0, transient=1000, periods=periods)
+        for p0 in (5, 4, 3, 2, 1, -1, -2, -3)
+    ]
     singles = np.array([r.exponents for r in runs])
     # each single run's own batch-means error (README: 0.0016 to 0.0066; most below the
     # spread of 0.0040 between them)
@@ -36,8 +38,9 @@ def test_ensemble_spread_agrees_with_independent_runs_fig11a():
     assert ((1 / 1.5 <= ratio) & (ratio <= 1.5)).all(), (spread_ens, spread_singles)
     # and the means agree within their combined errors; the paper's 1.54 is inside 3 errors
     se_singles = spread_singles / math.sqrt(8)
-    assert (np.abs(e["exponents"] - singles.mean(axis=0))
-            <= 3 * np.hypot(e["stderr"], se_singles)).all()
+    assert (
+        np.abs(e["exponents"] - singles.mean(axis=0)) <= 3 * np.hypot(e["stderr"], se_singles)
+    ).all()
     assert abs(e["kaplan_yorke"] - 1.54) <= 3 * e["kaplan_yorke_stderr"] + 0.01
     # the README's numbers for this run (`lyapunov --preset fig11a --p0 5 --starts 32
     # --transient 1000 --periods 20000`), each within its stated error or 10 % of a spread
@@ -55,20 +58,20 @@ def test_ensemble_spread_agrees_with_independent_runs_fig11a():
 
 def test_ensemble_statistics_follow_their_definitions():
     prm = preset("fig11a")
-    e = chaos.lyapunov_ensemble(prm, 5.0, 0.0, starts=12, spread=0.2, transient=300,
-                                periods=600, batches=10, seed=3)
+    e = chaos.lyapunov_ensemble(
+        prm, 5.0, 0.0, starts=12, spread=0.2, transient=300, periods=600, batches=10, seed=3
+    )
     mem = [s for s in e["per_start"] if s["attractor"] == 0]
     E = np.array([s["exponents"] for s in mem])
     SE = np.array([s["stderr"] for s in mem])
     k = len(mem)
     assert e["members"] == k
     np.testing.assert_allclose(e["exponents"], E.mean(axis=0), rtol=1e-14)
-    np.testing.assert_allclose(e["stderr_between"], E.std(axis=0, ddof=1) / math.sqrt(k),
-                               rtol=1e-12)
-    np.testing.assert_allclose(e["stderr_within"], np.sqrt((SE**2).mean(axis=0) / k),
-                               rtol=1e-12)
-    np.testing.assert_array_equal(e["stderr"], np.maximum(e["stderr_within"],
-                                                          e["stderr_between"]))
+    np.testing.assert_allclose(
+        e["stderr_between"], E.std(axis=0, ddof=1) / math.sqrt(k), rtol=1e-12
+    )
+    np.testing.assert_allclose(e["stderr_within"], np.sqrt((SE**2).mean(axis=0) / k), rtol=1e-12)
+    np.testing.assert_array_equal(e["stderr"], np.maximum(e["stderr_within"], e["stderr_between"]))
     ky = np.array([chaos.kaplan_yorke(x) for x in E])
     assert e["kaplan_yorke_stderr_between"] == pytest.approx(ky.std(ddof=1) / math.sqrt(k))
     assert e["kaplan_yorke_stderr"] >= e["kaplan_yorke_stderr_between"]
@@ -82,14 +85,15 @@ def test_ensemble_statistics_follow_their_definitions():
     # each start's numbers are those of its orbit run alone; fixed seed: same numbers
     one = chaos.lyapunov(prm, *st[5], transient=300, periods=600)
     np.testing.assert_array_equal(one.exponents, e["per_start"][5]["exponents"])
-    again = chaos.lyapunov_ensemble(prm, 5.0, 0.0, starts=12, spread=0.2, transient=300,
-                                    periods=600, seed=3)
+    again = chaos.lyapunov_ensemble(
+        prm, 5.0, 0.0, starts=12, spread=0.2, transient=300, periods=600, seed=3
+    )
     np.testing.assert_array_equal(again["exponents"], e["exponents"])
-    other = chaos.lyapunov_ensemble(prm, 5.0, 0.0, starts=12, spread=0.2, transient=300,
-                                    periods=600, seed=4)
+    other = chaos.lyapunov_ensemble(
+        prm, 5.0, 0.0, starts=12, spread=0.2, transient=300, periods=600, seed=4
+    )
     assert not np.array_equal(other["exponents"], e["exponents"])
-    g = chaos.lyapunov_ensemble(prm, 5.0, 0.0, starts=3, origin="given", transient=300,
-                                periods=600)
+    g = chaos.lyapunov_ensemble(prm, 5.0, 0.0, starts=3, origin="given", transient=300, periods=600)
     np.testing.assert_array_equal(g["per_start"][0]["start"], [5.0, 0.0])
 
 
@@ -112,20 +116,23 @@ def test_ensemble_finds_the_two_coexisting_asymmetric_attractors_fig10d():
 
 
 def test_escaped_orbits_are_counted_and_named_not_averaged():
-    e = chaos.lyapunov_ensemble(preset("fig5a"), 0.1, 0.1, starts=5, origin="given",
-                                transient=100, periods=50)  # s = 0: unbounded growth
+    e = chaos.lyapunov_ensemble(
+        preset("fig5a"), 0.1, 0.1, starts=5, origin="given", transient=100, periods=50
+    )  # s = 0: unbounded growth
     assert e["escaped"] == 5 and e["escaped_starts"] == [0, 1, 2, 3, 4]
     assert e["members"] == 0 and e["regime"] == "escape" and np.isnan(e["exponents"]).all()
     assert all(s["escaped"] and s["attractor"] is None for s in e["per_start"])
     with pytest.raises(reduced.DivergenceError, match="escaped during the transient"):
-        chaos.lyapunov_ensemble(preset("fig5a"), 0.1, 0.1, starts=5, transient=200,
-                                periods=50)  # the orbit escapes after 123 periods
+        chaos.lyapunov_ensemble(
+            preset("fig5a"), 0.1, 0.1, starts=5, transient=200, periods=50
+        )  # the orbit escapes after 123 periods
     # synthetic: escaped and non-finite orbits get no label and do not enter any mean
     tails = np.zeros((40, 2, 4))
     tails[:, :, 1] = 1.0
     ex = np.array([[-0.5, -0.5, math.nan, -0.2], [-1.0, -1.0, math.nan, -1.0]])
-    labels, atts = chaos.identify_attractors(tails, ex, np.zeros((2, 4)),
-                                             np.array([False, False, False, True]))
+    labels, atts = chaos.identify_attractors(
+        tails, ex, np.zeros((2, 4)), np.array([False, False, False, True])
+    )
     assert list(labels) == [0, 1, -1, -1]
     assert [a["share"] for a in atts] == [0.25, 0.25]
     assert atts[0]["exponents"].tolist() == [-0.5, -1.0]
@@ -144,8 +151,9 @@ def test_identify_attractors_rules():
     cloud2 = rng.normal(size=(64, 2))
     far = rng.normal(size=(64, 2)) + [10.0, 0.0]
     tails = np.stack([c, fixed, c_shift, cloud, far, cloud2, c_other], axis=2)
-    ex = np.array([[-0.1, -0.2, -0.1, 0.3, 0.3, 0.31, -0.1],
-                   [-0.3, -0.4, -0.3, -0.6, -0.6, -0.6, -0.3]])
+    ex = np.array(
+        [[-0.1, -0.2, -0.1, 0.3, 0.3, 0.31, -0.1], [-0.3, -0.4, -0.3, -0.6, -0.6, -0.6, -0.3]]
+    )
     se = np.full((2, 7), 0.01)
     labels, atts = chaos.identify_attractors(tails, ex, se, np.zeros(7, bool))
     L = labels.tolist()
@@ -166,10 +174,12 @@ def test_identify_attractors_rules():
 def test_basin_chart_labels_resume_and_workers(tmp_path, interrupt_second_chunk):
     prm = preset("fig10d")
     kw = dict(transient=300, periods=300)
-    one = charts.basins(prm, (-3.0, -1.0, 8), (-1.0, 0.5, 5), out=str(tmp_path / "a.npz"),
-                        workers=1, **kw)
-    two = charts.basins(prm, (-3.0, -1.0, 8), (-1.0, 0.5, 5), out=str(tmp_path / "b.npz"),
-                        workers=2, **kw)
+    one = charts.basins(
+        prm, (-3.0, -1.0, 8), (-1.0, 0.5, 5), out=str(tmp_path / "a.npz"), workers=1, **kw
+    )
+    two = charts.basins(
+        prm, (-3.0, -1.0, 8), (-1.0, 0.5, 5), out=str(tmp_path / "b.npz"), workers=2, **kw
+    )
     for key in ("basin", "regime", "L1", "escaped"):
         np.testing.assert_array_equal(one[key], two[key])
     assert one["basin"].shape == (5, 8)
@@ -180,8 +190,9 @@ def test_basin_chart_labels_resume_and_workers(tmp_path, interrupt_second_chunk)
         assert a["share"] == pytest.approx((one["basin"] == i).mean())
     # every point's numbers are those of its start run alone (the chart's axes are starts)
     j, i = 2, 3
-    r = chaos.lyapunov_batch(kernels.pack(prm)[:, None], [one["x"][i]], [one["y"][j]],
-                             batches=5, **kw)
+    r = chaos.lyapunov_batch(
+        kernels.pack(prm)[:, None], [one["x"][i]], [one["y"][j]], batches=5, **kw
+    )
     assert one["L1"][j, i] == r["exponents"][0, 0]
     # resume after an interrupt: same labels
     out = str(tmp_path / "c.npz")
@@ -198,36 +209,119 @@ def test_basin_chart_labels_resume_and_workers(tmp_path, interrupt_second_chunk)
 
 
 def test_cli_lyapunov_starts_and_chart_basins(tmp_path, capsys):
-    assert main(["lyapunov", "--preset", "fig11a", "--p0", "5", "--starts", "6",
-                 "--transient", "200", "--periods", "400", "--json"]) == 0
+    assert (
+        main(
+            [
+                "lyapunov",
+                "--preset",
+                "fig11a",
+                "--p0",
+                "5",
+                "--starts",
+                "6",
+                "--transient",
+                "200",
+                "--periods",
+                "400",
+                "--json",
+            ]
+        )
+        == 0
+    )
     js = json.loads(capsys.readouterr().out)
-    for k in ("exponents", "stderr", "kaplan_yorke", "regime", "final_state", "history",
-              "stderr_within", "stderr_between", "kaplan_yorke_stderr", "per_start",
-              "attractors", "escaped", "escaped_starts"):
+    for k in (
+        "exponents",
+        "stderr",
+        "kaplan_yorke",
+        "regime",
+        "final_state",
+        "history",
+        "stderr_within",
+        "stderr_between",
+        "kaplan_yorke_stderr",
+        "per_start",
+        "attractors",
+        "escaped",
+        "escaped_starts",
+    ):
         assert k in js, k
     assert len(js["per_start"]) == 6 and js["starts"] == 6
     assert {"exponents", "regime", "final_state", "start"} <= set(js["per_start"][0])
     assert {"share", "regime", "exponents", "point"} <= set(js["attractors"][0])
     out, png = tmp_path / "b.npz", tmp_path / "b.png"
-    assert main(["chart", "--kind", "basins", "--preset", "fig10a", "--x", "p0:-1:1:4",
-                 "--y", "q0:-0.5:0.5:3", "--transient", "100", "--periods", "50",
-                 "--out", str(out), "--png", str(png), "--workers", "1", "--json"]) == 0
+    assert (
+        main(
+            [
+                "chart",
+                "--kind",
+                "basins",
+                "--preset",
+                "fig10a",
+                "--x",
+                "p0:-1:1:4",
+                "--y",
+                "q0:-0.5:0.5:3",
+                "--transient",
+                "100",
+                "--periods",
+                "50",
+                "--out",
+                str(out),
+                "--png",
+                str(png),
+                "--workers",
+                "1",
+                "--json",
+            ]
+        )
+        == 0
+    )
     js = json.loads(capsys.readouterr().out)
     assert js["shape"] == [3, 4] and out.exists() and png.exists()
     assert sum(js["basin_fractions"].values()) == pytest.approx(1.0)
     # lyapunov and regime charts over initial conditions work too (one axis a parameter)
-    assert main(["chart", "--kind", "lyapunov", "--preset", "fig10a", "--x", "p0:-1:1:3",
-                 "--y", "mu:0.7:0.8:2", "--transient", "50", "--periods", "20",
-                 "--out", str(tmp_path / "l.npz"), "--workers", "1", "--json"]) == 0
-    reg = charts.chart("regime", preset("fig10a"), ("p0", -1.0, 1.0, 3), ("q0", -0.2, 0.2, 2),
-                       out=str(tmp_path / "r.npz"), transient=300, periods=50, workers=1)
+    assert (
+        main(
+            [
+                "chart",
+                "--kind",
+                "lyapunov",
+                "--preset",
+                "fig10a",
+                "--x",
+                "p0:-1:1:3",
+                "--y",
+                "mu:0.7:0.8:2",
+                "--transient",
+                "50",
+                "--periods",
+                "20",
+                "--out",
+                str(tmp_path / "l.npz"),
+                "--workers",
+                "1",
+                "--json",
+            ]
+        )
+        == 0
+    )
+    reg = charts.chart(
+        "regime",
+        preset("fig10a"),
+        ("p0", -1.0, 1.0, 3),
+        ("q0", -0.2, 0.2, 2),
+        out=str(tmp_path / "r.npz"),
+        transient=300,
+        periods=50,
+        workers=1,
+    )
     assert (reg["regime"] == 1).all()  # Fig 10a: every start reaches the fixed point
     capsys.readouterr()
-    for argv, flag in ((["--kind", "basins", "--x", "mu:0.7:0.8:3", "--y", "q0:0:1:2"],
-                        "--kind basins"),
-                       (["--kind", "instability", "--x", "p0:0:1:3", "--y", "mu:0.7:0.8:2"],
-                        "--kind instability"),
-                       (["--kind", "basins", "--x", "p9:0:1:3", "--y", "q0:0:1:2"], "--x")):
+    for argv, flag in (
+        (["--kind", "basins", "--x", "mu:0.7:0.8:3", "--y", "q0:0:1:2"], "--kind basins"),
+        (["--kind", "instability", "--x", "p0:0:1:3", "--y", "mu:0.7:0.8:2"], "--kind instability"),
+        (["--kind", "basins", "--x", "p9:0:1:3", "--y", "q0:0:1:2"], "--x"),
+    ):
         bad = tmp_path / "bad.npz"
         assert main(["chart", *argv, "--out", str(bad)]) == 2
         err = capsys.readouterr().err
@@ -245,8 +339,15 @@ def test_fig11b_basin_shares_at_full_size(tmp_path):
     starts, 0.02 %); the 307 starts off the fixed point, continued 20000 periods, all reach
     it."""
     prm = preset("fig11b")
-    bas = charts.basins(prm, (-6.0, 6.0, 100), (-2.0, 2.0, 100), out=str(tmp_path / "b.npz"),
-                        transient=1000, periods=1000, workers=2)
+    bas = charts.basins(
+        prm,
+        (-6.0, 6.0, 100),
+        (-2.0, 2.0, 100),
+        out=str(tmp_path / "b.npz"),
+        transient=1000,
+        periods=1000,
+        workers=2,
+    )
     atts = bas["attractors"]
     shares = {a["regime"]: 0.0 for a in atts}
     for a in atts:
@@ -262,17 +363,24 @@ def test_fig11b_basin_shares_at_full_size(tmp_path):
     X, Y = np.meshgrid(bas["x"], bas["y"])
     off = bas["basin"] != 0
     assert int(off.sum()) == 307
-    end, alive = reduced.poincare_batch(np.repeat(kernels.pack(prm)[:, None], 307, axis=1),
-                                        X[off], Y[off], periods=20000)
+    end, alive = reduced.poincare_batch(
+        np.repeat(kernels.pack(prm)[:, None], 307, axis=1), X[off], Y[off], periods=20000
+    )
     assert alive.all()
     assert np.abs(end[-1] - np.array(atts[0]["point"])[:, None]).max() < 1e-3
 
 
 # --- the attractor labelling: its candidate search against the rule it replaces ---------
 
-def _identify_before(tails: np.ndarray, exponents: np.ndarray, stderr: np.ndarray,  # noqa: C901
-                        escaped: np.ndarray, *, codes: np.ndarray | None = None
-                        ) -> tuple[np.ndarray, list]:
+
+def _identify_before(  # noqa: C901
+    tails: np.ndarray,
+    exponents: np.ndarray,
+    stderr: np.ndarray,
+    escaped: np.ndarray,
+    *,
+    codes: np.ndarray | None = None,
+) -> tuple[np.ndarray, list]:
     """The rule as it was before the candidate search (the reference: every earlier
     attractor of the regime tested in order)."""
     from scipy.spatial import cKDTree
@@ -308,14 +416,23 @@ def _identify_before(tails: np.ndarray, exponents: np.ndarray, stderr: np.ndarra
             mean = G["s1"] / n
             spread = np.sqrt(G["se2"] / n)
             if n >= 3:
-                spread = np.maximum(spread, np.sqrt(np.maximum(G["s2"] / n - mean**2, 0.0)
-                                                    * n / (n - 1)))
+                spread = np.maximum(
+                    spread, np.sqrt(np.maximum(G["s2"] / n - mean**2, 0.0) * n / (n - 1))
+                )
             if (np.abs(e - mean) <= chaos.EXPONENT_Z * np.sqrt(se**2 + spread**2)).all():
                 found = g
                 break
         if found < 0:
-            G = {"code": code, "period": period, "first": b, "cloud": [tail], "n": 0,
-                 "s1": np.zeros(2), "s2": np.zeros(2), "se2": np.zeros(2)}
+            G = {
+                "code": code,
+                "period": period,
+                "first": b,
+                "cloud": [tail],
+                "n": 0,
+                "s1": np.zeros(2),
+                "s2": np.zeros(2),
+                "se2": np.zeros(2),
+            }
             if cyc is not None:
                 G["points"] = cyc
             groups.append(G)
@@ -341,27 +458,44 @@ def _identify_before(tails: np.ndarray, exponents: np.ndarray, stderr: np.ndarra
         G = groups[g]
         n = G["n"]
         mean = G["s1"] / n
-        sd = (np.sqrt(np.maximum(G["s2"] / n - mean**2, 0.0) * n / (n - 1)) if n > 1
-              else np.full(2, np.nan))
+        sd = (
+            np.sqrt(np.maximum(G["s2"] / n - mean**2, 0.0) * n / (n - 1))
+            if n > 1
+            else np.full(2, np.nan)
+        )
         cloud = np.concatenate(G["cloud"])
         kind = chaos._kind(G["code"])
         if "points" in G:
             pts = G["points"]
             point = pts[np.lexsort((pts[:, 1], pts[:, 0]))[0]]
             where = f"({point[0]:.4g}, {point[1]:.4g})"
-            label = (f"fixed point {where}" if G["period"] == 1 else
-                     f"period-{G['period']} through {where}")
+            label = (
+                f"fixed point {where}"
+                if G["period"] == 1
+                else f"period-{G['period']} through {where}"
+            )
         else:
             pts = None
             point = G["cloud"][0][-1]
             c = cloud.mean(axis=0)
             label = f"{kind}, L1 = {mean[0]:.3g}, around ({c[0]:.3g}, {c[1]:.3g})"
-        out.append({"regime": kind, "code": int(G["code"]), "period": int(G["period"]),
-                    "count": int(n), "share": n / B, "exponents": mean,
-                    "exponents_spread": sd, "point": np.array(point, float),
-                    "points": pts, "centre": cloud.mean(axis=0),
-                    "extent": 0.5 * (cloud.max(axis=0) - cloud.min(axis=0)),
-                    "first": int(G["first"]), "label": label})
+        out.append(
+            {
+                "regime": kind,
+                "code": int(G["code"]),
+                "period": int(G["period"]),
+                "count": int(n),
+                "share": n / B,
+                "exponents": mean,
+                "exponents_spread": sd,
+                "point": np.array(point, float),
+                "points": pts,
+                "centre": cloud.mean(axis=0),
+                "extent": 0.5 * (cloud.max(axis=0) - cloud.min(axis=0)),
+                "first": int(G["first"]),
+                "label": label,
+            }
+        )
     return labels, out
 
 
@@ -388,7 +522,9 @@ def _synthetic_orbits(rng, B, M=64, *, centres=6, spread=1.0):
     codes = np.empty(B, np.int16)
     ex = np.empty((2, B))
     se = rng.uniform(0.001, 0.01, (2, B))
-    cyc_c = rng.uniform(-spread, spread, (centres, 3, 2)) * 10.0 ** rng.integers(-2, 3, (centres, 1, 1))
+    cyc_c = rng.uniform(-spread, spread, (centres, 3, 2)) * 10.0 ** rng.integers(
+        -2, 3, (centres, 1, 1)
+    )
     cloud_c = rng.uniform(-spread, spread, (centres, 2))
     cloud_r = rng.uniform(0.05, 0.5, centres)
     cloud_e = rng.uniform(-0.5, 0.5, (centres, 2))
@@ -435,8 +571,11 @@ def test_candidate_search_gives_the_labels_of_testing_every_attractor():
         new = chaos.identify_attractors(tails, ex, se, esc, codes=codes)
         _same_labelling(new, _identify_before(tails, ex, se, esc, codes=codes))
         assert 3 < len(new[1]) < B  # orbits both join and found attractors
-    for name, p0, n, transient in (("fig11a", 5.0, 300, 2), ("fig10d", 0.5, 200, 30),
-                                    ("fig11b", 0.0, 200, 20)):
+    for name, p0, n, transient in (
+        ("fig11a", 5.0, 300, 2),
+        ("fig10d", 0.5, 200, 30),
+        ("fig11b", 0.0, 200, 20),
+    ):
         prm = preset(name)
         prms = np.repeat(kernels.pack(prm)[:, None], n, axis=1)
         st = np.random.default_rng(1).uniform(-3, 3, (2, n)) + [[p0], [0.0]]
@@ -460,7 +599,7 @@ def test_labelling_20000_orbits_on_many_attractors_is_near_linear(monkeypatch):
     tails = np.empty((M, 2, B))
     codes = np.where(which % 2 == 0, 1, 0).astype(np.int16)
     fixed = codes == 1
-    tails[:, :, fixed] = (centre[which[fixed]].T + 1e-6 * rng.normal(size=(2, fixed.sum())))
+    tails[:, :, fixed] = centre[which[fixed]].T + 1e-6 * rng.normal(size=(2, fixed.sum()))
     t = rng.uniform(0, 2 * np.pi, (M, (~fixed).sum()))
     tails[:, 0, ~fixed] = centre[which[~fixed], 0] + 0.1 * np.cos(t)
     tails[:, 1, ~fixed] = centre[which[~fixed], 1] + 0.1 * np.sin(t)
@@ -519,12 +658,30 @@ def test_ensemble_and_basins_work_estimates_count_tails_and_labels(tmp_path, cap
     # every start's 255 tail periods and its label (limits.LABEL_STEPS) they are not, and
     # are refused before any work
     for argv, words in (
-            (["lyapunov", "--starts", "100000", "--transient", "0", "--periods", "156000"],
-             "--starts/--transient/--periods: the run needs 1e+12 Runge-Kutta steps (64 a "
-             "period, 1e+05 orbits, 16384 an orbit for its attractor's label)"),
-            (["chart", "--kind", "basins", "--x", "p0:0:1:1000", "--y", "q0:0:1:1000",
-              "--transient", "0", "--periods", "15300", "--out", str(tmp_path / "b.npz")],
-             "16384 an orbit for its attractor's label), more than the limit 1e+12")):
+        (
+            ["lyapunov", "--starts", "100000", "--transient", "0", "--periods", "156000"],
+            "--starts/--transient/--periods: the run needs 1e+12 Runge-Kutta steps (64 a "
+            "period, 1e+05 orbits, 16384 an orbit for its attractor's label)",
+        ),
+        (
+            [
+                "chart",
+                "--kind",
+                "basins",
+                "--x",
+                "p0:0:1:1000",
+                "--y",
+                "q0:0:1:1000",
+                "--transient",
+                "0",
+                "--periods",
+                "15300",
+                "--out",
+                str(tmp_path / "b.npz"),
+            ],
+            "16384 an orbit for its attractor's label), more than the limit 1e+12",
+        ),
+    ):
         assert main(argv + ["--json"]) == 2
         cap = capsys.readouterr()
         assert words in cap.err and len(cap.err.strip().splitlines()) == 1, cap.err

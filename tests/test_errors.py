@@ -22,11 +22,30 @@ PKG = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), 
 
 #: Arguments the library names that no command gives (the CLI never passes them, or
 #: passes fixed values): they need no flag.
-LIBRARY_ONLY = {"y", "on_escape", "prms", "steps", "tau0", "exponents", "stderr", "escaped",
-                "codes", "tails", "batches", "p", "q", "segments",
-                "stepper", "warm", "on_warning",  # estimator.pair_lyapunov: set by its callers
-                # a native knife's contact settings (realize's --sweep checks its own range)
-                "solref", "impratio", "load", "noslip"}
+LIBRARY_ONLY = {
+    "y",
+    "on_escape",
+    "prms",
+    "steps",
+    "tau0",
+    "exponents",
+    "stderr",
+    "escaped",
+    "codes",
+    "tails",
+    "batches",
+    "p",
+    "q",
+    "segments",
+    "stepper",
+    "warm",
+    "on_warning",  # estimator.pair_lyapunov: set by its callers
+    # a native knife's contact settings (realize's --sweep checks its own range)
+    "solref",
+    "impratio",
+    "load",
+    "noslip",
+}
 
 #: Call sites whose argument name is a variable, and the names it takes there.
 VARIABLE_NAMES = {
@@ -51,8 +70,16 @@ VARIABLE_NAMES = {
     ("charts.py", "parse_range"): {"vary", "x", "y"},  # the range's argument (cli's literals)
     ("charts.py", "_check_range"): {"vary", "x", "y"},
     ("charts.py", "_within"): {"vary", "x", "y"} | set(PARAM_NAMES),  # a value's refusal quoted
-    ("charts.py", "_counts"): {"vary", "transient", "keep", "lyap_periods", "x", "y",
-                               "periods", "steps_per_period"},  # a grid's counts and runs
+    ("charts.py", "_counts"): {
+        "vary",
+        "transient",
+        "keep",
+        "lyap_periods",
+        "x",
+        "y",
+        "periods",
+        "steps_per_period",
+    },  # a grid's counts and runs
 }
 
 
@@ -61,7 +88,8 @@ def _literal_names(node):
     if isinstance(node, ast.Constant) and isinstance(node.value, str):
         return {n.replace("-", "_") for n in node.value.split("/")}
     if isinstance(node, (ast.Tuple, ast.List)) and all(
-            isinstance(e, ast.Constant) and isinstance(e.value, str) for e in node.elts):
+        isinstance(e, ast.Constant) and isinstance(e.value, str) for e in node.elts
+    ):
         return {e.value for e in node.elts}
     return None
 
@@ -84,16 +112,26 @@ def _scan():  # noqa: C901
                 for node in ast.walk(fn):
                     if not isinstance(node, ast.Call):
                         continue
-                    callee = node.func.attr if isinstance(node.func, ast.Attribute) else \
-                        getattr(node.func, "id", None)
+                    callee = (
+                        node.func.attr
+                        if isinstance(node.func, ast.Attribute)
+                        else getattr(node.func, "id", None)
+                    )
                     found = []
                     if callee == "ArgumentError" and node.args:
                         found.append(node.args[0])
                     elif callee in checks and len(node.args) > checks[callee]:
                         found.append(node.args[checks[callee]])
-                    found += [k.value for k in node.keywords
-                              if k.arg == "names" or (k.arg == "name" and callee in (
-                                  "check_starts", "check_prms", "check_count", "check_steps"))]
+                    found += [
+                        k.value
+                        for k in node.keywords
+                        if k.arg == "names"
+                        or (
+                            k.arg == "name"
+                            and callee
+                            in ("check_starts", "check_prms", "check_count", "check_steps")
+                        )
+                    ]
                     for arg in found:
                         got = _literal_names(arg)
                         if got is None:
@@ -109,17 +147,31 @@ def test_the_flag_table_covers_every_argument_the_library_names():
     names, variable = _scan()
     assert variable == set(VARIABLE_NAMES), (
         "a call site names its argument through a variable: list it in VARIABLE_NAMES",
-        variable ^ set(VARIABLE_NAMES))
+        variable ^ set(VARIABLE_NAMES),
+    )
     for taken in VARIABLE_NAMES.values():
         for n in taken:
             names.setdefault(n, []).append("(variable)")
     # the scan sees the conversions (a scan that found nothing could not fail)
-    assert {"spread", "origin", "starts", "periods", "transient", "samples", "nu1", "nu3",
-            "tau", "n", "fps", "frames_per_period", "camera", "lyap_periods",
-            "steps_per_period"} <= set(names)
+    assert {
+        "spread",
+        "origin",
+        "starts",
+        "periods",
+        "transient",
+        "samples",
+        "nu1",
+        "nu3",
+        "tau",
+        "n",
+        "fps",
+        "frames_per_period",
+        "camera",
+        "lyap_periods",
+        "steps_per_period",
+    } <= set(names)
     mapped = {k if isinstance(k, str) else k[1] for k in cli.ARG_FLAGS}
-    missing = {n: sites for n, sites in names.items()
-               if n not in mapped and n not in LIBRARY_ONLY}
+    missing = {n: sites for n, sites in names.items() if n not in mapped and n not in LIBRARY_ONLY}
     assert not missing, f"arguments with no flag in cli.ARG_FLAGS: {missing}"
     # one list or the other (``y`` is reduced.rhs's state and, in ``chart``, an axis)
     assert not LIBRARY_ONLY & {k for k in cli.ARG_FLAGS if isinstance(k, str)}
@@ -147,8 +199,10 @@ def test_argument_error_keeps_names_and_renders_other_names():
     assert isinstance(e, ValueError)
     assert (e.arg, e.names) == ("transient", ("transient", "periods"))
     assert str(e) == "transient/periods: too long; lower transient or periods"
-    assert e.text({"transient": "--transient"}.get) == \
-        "--transient/periods: too long; lower --transient or periods"
+    assert (
+        e.text({"transient": "--transient"}.get)
+        == "--transient/periods: too long; lower --transient or periods"
+    )
     odd = ArgumentError("name", "{arg} must be a preset, got '{x}' and '{arg9}' {0}")
     assert str(odd) == "name must be a preset, got '{x}' and '{arg9}' {0}"
     back = pickle.loads(pickle.dumps(e))  # crosses worker processes whole
@@ -162,23 +216,37 @@ def test_argument_error_keeps_names_and_renders_other_names():
 def test_library_messages_name_python_arguments(tmp_path):
     prm = preset("fig2")
     cases = [
-        (lambda: chaos.lyapunov_ensemble(prm, starts=2, spread=-1, transient=0, periods=2),
-         "spread", "spread must be a finite number with 0 < R <= 1e+08, got -1"),
-        (lambda: chaos.lyapunov_ensemble(prm, starts=2, origin="here", transient=0,
-                                         periods=2), "origin", "origin must be one of"),
+        (
+            lambda: chaos.lyapunov_ensemble(prm, starts=2, spread=-1, transient=0, periods=2),
+            "spread",
+            "spread must be a finite number with 0 < R <= 1e+08, got -1",
+        ),
+        (
+            lambda: chaos.lyapunov_ensemble(prm, starts=2, origin="here", transient=0, periods=2),
+            "origin",
+            "origin must be one of",
+        ),
         (lambda: chaos.lyapunov_ensemble(prm, starts=0), "starts", "starts must be an integer"),
-        (lambda: chaos.lyapunov(prm, periods=1e11, transient=0), "transient",
-         "transient/periods: the run needs 6.4e+12 Runge-Kutta steps (64 a period), more than "
-         "the limit 1e+12; lower transient/periods"),
+        (
+            lambda: chaos.lyapunov(prm, periods=1e11, transient=0),
+            "transient",
+            "transient/periods: the run needs 6.4e+12 Runge-Kutta steps (64 a period), more than "
+            "the limit 1e+12; lower transient/periods",
+        ),
         (lambda: SleighParams(mu=2), "mu", "mu must satisfy 0 < mu < 1, got 2"),
         (lambda: preset("fig99"), "name", "name must be one of fig2, "),
-        (lambda: reduced.trajectory(prm, 0, 0, 1, samples=48), "samples",
-         "samples must divide the 64 Runge-Kutta steps of a period (16, 32 or 64), got 48"),
+        (
+            lambda: reduced.trajectory(prm, 0, 0, 1, samples=48),
+            "samples",
+            "samples must divide the 64 Runge-Kutta steps of a period (16, 32 or 64), got 48",
+        ),
         (lambda: reduced.poincare_map(prm, 0, 0, 1e12), "n", "n: the run needs 6.4e+13"),
-        (lambda: kernels.steps_for(SleighParams(nu1=1e6)), "nu1",
-         "nu1/nu3: friction this strong"),
-        (lambda: averaging.averaged_steps(SleighParams(nu1=5000)), "nu1",
-         "nu1/nu3: eq 18 is this stiff"),
+        (lambda: kernels.steps_for(SleighParams(nu1=1e6)), "nu1", "nu1/nu3: friction this strong"),
+        (
+            lambda: averaging.averaged_steps(SleighParams(nu1=5000)),
+            "nu1",
+            "nu1/nu3: eq 18 is this stiff",
+        ),
         (lambda: averaging.steady_momentum(SleighParams(nu1=0)), "nu1", "nu1 must be > 0"),
         (lambda: averaging.integrate_averaged(prm, [2e12]), "tau", "tau: the run needs"),
         (lambda: limits.check_memory(2.0**40, names="prms"), "prms", "prms: the run needs 1 TiB"),
@@ -193,17 +261,20 @@ def test_library_messages_name_python_arguments(tmp_path):
         limits.check_work(2e12, flags="--x/--y counts")
     assert type(e.value) is ValueError and str(e.value) == (
         "--x/--y counts: the run needs 2e+12 Runge-Kutta steps, more than the limit 1e+12; "
-        "lower --x/--y counts")
+        "lower --x/--y counts"
+    )
 
 
 def test_render_names_its_arguments(tmp_path):
     from sleigh_mj import render
 
-    for kw, start in (({"width": 17}, "width must be an even integer"),
-                      ({"camera": "side"}, "camera must be one of"),
-                      ({"fps": 0}, "fps must be an integer in 1..240"),
-                      ({"frames_per_period": 0}, "frames_per_period must be an integer"),
-                      ({"periods": 1e308}, "periods/frames_per_period: the run needs inf")):
+    for kw, start in (
+        ({"width": 17}, "width must be an even integer"),
+        ({"camera": "side"}, "camera must be one of"),
+        ({"fps": 0}, "fps must be an integer in 1..240"),
+        ({"frames_per_period": 0}, "frames_per_period must be an integer"),
+        ({"periods": 1e308}, "periods/frames_per_period: the run needs inf"),
+    ):
         with pytest.raises(ArgumentError, match="^" + start.replace("(", r"\(")):
             render.render_video(SleighParams(), out=str(tmp_path / "v.mp4"), **kw)
     assert os.listdir(tmp_path) == []
@@ -219,20 +290,38 @@ def test_start_spread_refused_by_the_library_is_named_by_its_flag(monkeypatch, c
     # the flag's own range is the library's; with the library's bound lowered the library
     # refuses, and the CLI names the flag the user gave
     monkeypatch.setattr(chaos, "MAX_START_SPREAD", 0.05)
-    code, out, err = _run(["lyapunov", "--starts", "2", "--start-spread", "0.1",
-                           "--transient", "0", "--periods", "2", "--json"], capsys)
+    code, out, err = _run(
+        [
+            "lyapunov",
+            "--starts",
+            "2",
+            "--start-spread",
+            "0.1",
+            "--transient",
+            "0",
+            "--periods",
+            "2",
+            "--json",
+        ],
+        capsys,
+    )
     assert code == 2 and out == ""
-    assert err == ("sleigh-mj lyapunov: --start-spread must be a finite number with "
-                   "0 < R <= 0.05, got 0.1\n"), err
+    assert err == (
+        "sleigh-mj lyapunov: --start-spread must be a finite number with 0 < R <= 0.05, got 0.1\n"
+    ), err
 
 
-@pytest.mark.parametrize("command", [["validate", "--periods", "1"],
-                                     ["realize", "--knife", "damper", "--sweep", "k:1:10:2"]])
+@pytest.mark.parametrize(
+    "command",
+    [["validate", "--periods", "1"], ["realize", "--knife", "damper", "--sweep", "k:1:10:2"]],
+)
 def test_steps_per_period_17_is_named_as_given(command, capsys):
     code, out, err = _run(command + ["--steps-per-period", "17", "--json"], capsys)
     assert code == 2 and out == ""
-    assert err == (f"sleigh-mj {command[0]}: --steps-per-period must be a multiple of 16 (the "
-                   "samples a period the comparison records), got 17\n"), err
+    assert err == (
+        f"sleigh-mj {command[0]}: --steps-per-period must be a multiple of 16 (the "
+        "samples a period the comparison records), got 17\n"
+    ), err
     assert "--samples" not in err
 
 
@@ -245,8 +334,20 @@ def test_the_compared_samples_are_the_libraries_defaults():
 
 def test_a_quoted_argument_error_is_named_by_its_flag(tmp_path, capsys):
     # charts quotes the parameter's refusal after the axis's flag
-    code, _, err = _run(["chart", "--kind", "lyapunov", "--x", "mu:0.5:1.5:3", "--y",
-                         "s:1:2:2", "--out", str(tmp_path / "c.npz")], capsys)
+    code, _, err = _run(
+        [
+            "chart",
+            "--kind",
+            "lyapunov",
+            "--x",
+            "mu:0.5:1.5:3",
+            "--y",
+            "s:1:2:2",
+            "--out",
+            str(tmp_path / "c.npz"),
+        ],
+        capsys,
+    )
     assert code == 2 and err == "sleigh-mj chart: --x: --mu must satisfy 0 < mu < 1, got 1.5\n"
     assert os.listdir(tmp_path) == []
 
@@ -256,16 +357,27 @@ def test_a_quoted_refusal_keeps_every_argument(tmp_path):
     from sleigh_mj import charts
 
     with pytest.raises(ArgumentError) as e:
-        charts.chart("lyapunov", preset("fig2"), ("mu", 0.5, 1.5, 3), ("s", 1, 2, 2),
-                     out=str(tmp_path / "c.npz"))
+        charts.chart(
+            "lyapunov",
+            preset("fig2"),
+            ("mu", 0.5, 1.5, 3),
+            ("s", 1, 2, 2),
+            out=str(tmp_path / "c.npz"),
+        )
     assert e.value.names == ("x", "mu") and str(e.value) == "x: mu must satisfy 0 < mu < 1, got 1.5"
     back = pickle.loads(pickle.dumps(e.value))
     assert back.text({"x": "--x", "mu": "--mu"}.get) == "--x: --mu must satisfy 0 < mu < 1, got 1.5"
     with pytest.raises(ArgumentError) as e:  # a grid's counts: the label keeps "counts"
-        charts.chart("instability", preset("fig2"), ("mu", 0.1, 0.2, 2 * 10**6),
-                     ("s", 1, 2, 2 * 10**6), out=str(tmp_path / "c.npz"))
+        charts.chart(
+            "instability",
+            preset("fig2"),
+            ("mu", 0.1, 0.2, 2 * 10**6),
+            ("s", 1, 2, 2 * 10**6),
+            out=str(tmp_path / "c.npz"),
+        )
     assert e.value.names == ("x", "y") and str(e.value) == (
-        "x/y counts: the run needs 437 TiB of memory, more than the limit 8 GiB; lower x/y counts")
+        "x/y counts: the run needs 437 TiB of memory, more than the limit 8 GiB; lower x/y counts"
+    )
     assert os.listdir(tmp_path) == []
 
 
@@ -280,24 +392,48 @@ class _Lost(RuntimeError):
     pass
 
 
-@pytest.mark.parametrize("exc,status,line", [
-    (ArgumentError("spread", "{arg} must be > 0, got -1"), 2,
-     "sleigh-mj lyapunov: --start-spread must be > 0, got -1"),
-    (ArgumentError("frames_per_period", "{arg} must be > 0"), 2,
-     "sleigh-mj lyapunov: frames_per_period must be > 0"),  # no such flag: the Python name
-    (ValueError("--knife must be one of damper, skate, wheel"), 2,
-     "sleigh-mj lyapunov: --knife must be one of damper, skate, wheel"),  # older text as it is
-    (reduced.DivergenceError("the orbit escaped\nmore"), 1,
-     "sleigh-mj lyapunov: error: the orbit escaped"),
-    (errors.SimulationError("unstable"), 1, "sleigh-mj lyapunov: error: unstable"),
-    (errors.ModelError("set opt.integrator to implicit"), 1,
-     "sleigh-mj lyapunov: error: set opt.integrator to implicit"),
-    (errors.RenderError("no OpenGL"), 1, "sleigh-mj lyapunov: error: no OpenGL"),
-    (errors.WriteError(28, "No space left on device", "x.npz"), 1,
-     "sleigh-mj lyapunov: error: cannot write x.npz: No space left on device"),
-    (MemoryError(), 1, "sleigh-mj lyapunov: error: out of memory; lower --periods or the "
-                       "grid's counts"),
-])
+@pytest.mark.parametrize(
+    "exc,status,line",
+    [
+        (
+            ArgumentError("spread", "{arg} must be > 0, got -1"),
+            2,
+            "sleigh-mj lyapunov: --start-spread must be > 0, got -1",
+        ),
+        (
+            ArgumentError("frames_per_period", "{arg} must be > 0"),
+            2,
+            "sleigh-mj lyapunov: frames_per_period must be > 0",
+        ),  # no such flag: the Python name
+        (
+            ValueError("--knife must be one of damper, skate, wheel"),
+            2,
+            "sleigh-mj lyapunov: --knife must be one of damper, skate, wheel",
+        ),  # older text as it is
+        (
+            reduced.DivergenceError("the orbit escaped\nmore"),
+            1,
+            "sleigh-mj lyapunov: error: the orbit escaped",
+        ),
+        (errors.SimulationError("unstable"), 1, "sleigh-mj lyapunov: error: unstable"),
+        (
+            errors.ModelError("set opt.integrator to implicit"),
+            1,
+            "sleigh-mj lyapunov: error: set opt.integrator to implicit",
+        ),
+        (errors.RenderError("no OpenGL"), 1, "sleigh-mj lyapunov: error: no OpenGL"),
+        (
+            errors.WriteError(28, "No space left on device", "x.npz"),
+            1,
+            "sleigh-mj lyapunov: error: cannot write x.npz: No space left on device",
+        ),
+        (
+            MemoryError(),
+            1,
+            "sleigh-mj lyapunov: error: out of memory; lower --periods or the grid's counts",
+        ),
+    ],
+)
 def test_exit_status_by_type(monkeypatch, capsys, exc, status, line):
     def fail(args):
         raise exc
@@ -310,12 +446,15 @@ def test_exit_status_by_type(monkeypatch, capsys, exc, status, line):
 def test_mujoco_instability_exits_1_and_a_bug_keeps_its_traceback(monkeypatch, capsys):
     from sleigh_mj import fullbody
 
-    for exc in (fullbody.MuJoCoWarning("MuJoCo warning mjWARN_BADQACC"),
-                fullbody.ConstraintLost("the knife edge is off")):
+    for exc in (
+        fullbody.MuJoCoWarning("MuJoCo warning mjWARN_BADQACC"),
+        fullbody.ConstraintLost("the knife edge is off"),
+    ):
         monkeypatch.setattr(cli, "cmd_monodromy", lambda args, exc=exc: (_ for _ in ()).throw(exc))
         code, _, err = _run(["monodromy"], capsys)
-        assert code == 1 and err.startswith("sleigh-mj monodromy: error: ") and \
-            err.count("\n") == 1, err
+        assert (
+            code == 1 and err.startswith("sleigh-mj monodromy: error: ") and err.count("\n") == 1
+        ), err
     monkeypatch.setattr(cli, "cmd_monodromy", lambda args: (_ for _ in ()).throw(_Lost("bug")))
     with pytest.raises(_Lost):
         main(["monodromy"])
@@ -324,5 +463,7 @@ def test_mujoco_instability_exits_1_and_a_bug_keeps_its_traceback(monkeypatch, c
 def test_a_real_runtime_failure_exits_1_with_one_line(capsys):
     code, out, err = _run(["monodromy", "--p0", "2e8", "--json"], capsys)
     assert code == 1 and out == ""
-    assert err == ("sleigh-mj monodromy: error: the orbit escapes (|p| or |z| > 1e+08) or "
-                   "overflows within the period: no monodromy matrix\n"), err
+    assert err == (
+        "sleigh-mj monodromy: error: the orbit escapes (|p| or |z| > 1e+08) or "
+        "overflows within the period: no monodromy matrix\n"
+    ), err

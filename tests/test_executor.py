@@ -26,9 +26,16 @@ distributed = pytest.importorskip("distributed")
 def cluster():
     import logging
 
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                  dashboard_address=":0", silence_logs=logging.ERROR) as c, \
-            distributed.Client(c, set_as_default=False) as client:
+    with (
+        distributed.LocalCluster(
+            n_workers=2,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=":0",
+            silence_logs=logging.ERROR,
+        ) as c,
+        distributed.Client(c, set_as_default=False) as client,
+    ):
         client.wait_for_workers(2, timeout=60)
         yield c.scheduler_address, client
 
@@ -64,9 +71,29 @@ def test_environment_variable_names_the_scheduler(cluster, tmp_path, monkeypatch
     address, _ = cluster
     monkeypatch.setenv("SLEIGH_MJ_SCHEDULER", address)
     out = tmp_path / "env.npz"
-    assert main(["chart", "--kind", "lyapunov", "--preset", "fig8", "--x", "mu:0.8:0.9:3",
-                 "--y", "nu1:0.3:0.4:2", "--transient", "50", "--periods", "50",
-                 "--out", str(out), "--json"]) == 0
+    assert (
+        main(
+            [
+                "chart",
+                "--kind",
+                "lyapunov",
+                "--preset",
+                "fig8",
+                "--x",
+                "mu:0.8:0.9:3",
+                "--y",
+                "nu1:0.3:0.4:2",
+                "--transient",
+                "50",
+                "--periods",
+                "50",
+                "--out",
+                str(out),
+                "--json",
+            ]
+        )
+        == 0
+    )
     with np.load(out) as z:
         assert json.loads(str(z["meta_json"]))["executor_runs"][0]["scheduler"] == address
 
@@ -74,10 +101,12 @@ def test_environment_variable_names_the_scheduler(cluster, tmp_path, monkeypatch
 def test_orbit_diagram_and_statistics_on_dask_are_identical(cluster):
     address, _ = cluster
     vary = ("mu", 0.8, 0.84, 40)  # 40 values: two chunks of exponents
-    a = charts.orbit_diagram(preset("fig9"), vary, transient=50, keep=10, lyap_periods=40,
-                             workers=1)
-    b = charts.orbit_diagram(preset("fig9"), vary, transient=50, keep=10, lyap_periods=40,
-                             scheduler=address)
+    a = charts.orbit_diagram(
+        preset("fig9"), vary, transient=50, keep=10, lyap_periods=40, workers=1
+    )
+    b = charts.orbit_diagram(
+        preset("fig9"), vary, transient=50, keep=10, lyap_periods=40, scheduler=address
+    )
     _same(a, b)
     kw = dict(p0=0.5, periods=16, transient=20, steps_per_period=400, segments=4)
     s1 = statistics.validate_statistics(preset("fig13b"), workers=1, **kw)
@@ -95,8 +124,9 @@ LONG_KW = dict(transient=200, periods=3000)  # 8 chunks of about a second each
 
 @pytest.fixture(scope="module")
 def long_ref(tmp_path_factory):
-    return charts.chart(*LONG, out=str(tmp_path_factory.mktemp("ref") / "ref.npz"), workers=2,
-                        **LONG_KW)
+    return charts.chart(
+        *LONG, out=str(tmp_path_factory.mktemp("ref") / "ref.npz"), workers=2, **LONG_KW
+    )
 
 
 def test_killed_worker_loses_nothing(cluster, long_ref, tmp_path):
@@ -104,8 +134,9 @@ def test_killed_worker_loses_nothing(cluster, long_ref, tmp_path):
     args, kw, ref = LONG, LONG_KW, long_ref
     out = str(tmp_path / "kill.npz")
     box = {}
-    th = threading.Thread(target=lambda: box.update(
-        res=charts.chart(*args, out=out, scheduler=address, **kw)))
+    th = threading.Thread(
+        target=lambda: box.update(res=charts.chart(*args, out=out, scheduler=address, **kw))
+    )
     th.start()
     deadline = time.time() + 120
     while time.time() < deadline and not any(client.processing().values()):
@@ -123,16 +154,42 @@ def test_killed_worker_loses_nothing(cluster, long_ref, tmp_path):
 
 def test_killed_client_resumes_from_its_parts(cluster, long_ref, tmp_path):
     address, _ = cluster
-    spec = ["--kind", "lyapunov", "--preset", "fig8", "--x", "mu:0.78:0.9:16",
-            "--y", "nu1:0.3:0.4:16", "--transient", "200", "--periods", "3000"]
+    spec = [
+        "--kind",
+        "lyapunov",
+        "--preset",
+        "fig8",
+        "--x",
+        "mu:0.78:0.9:16",
+        "--y",
+        "nu1:0.3:0.4:16",
+        "--transient",
+        "200",
+        "--periods",
+        "3000",
+    ]
     out = tmp_path / "client.npz"
-    proc = subprocess.Popen([sys.executable, "-m", "sleigh_mj.cli", "chart", *spec,
-                             "--scheduler", address, "--out", str(out), "--json"],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "sleigh_mj.cli",
+            "chart",
+            *spec,
+            "--scheduler",
+            address,
+            "--out",
+            str(out),
+            "--json",
+        ],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
     parts = tmp_path / "client.npz.parts"
     deadline = time.time() + 120
-    while time.time() < deadline and proc.poll() is None and \
-            len(list(parts.glob("chunk*.npz"))) < 2:
+    while (
+        time.time() < deadline and proc.poll() is None and len(list(parts.glob("chunk*.npz"))) < 2
+    ):
         time.sleep(0.05)
     proc.kill()
     proc.wait()
@@ -147,17 +204,33 @@ def test_killed_client_resumes_from_its_parts(cluster, long_ref, tmp_path):
         assert np.array_equal(long_ref[k], res[k], equal_nan=True), k
 
 
-@pytest.mark.parametrize("value, words", [
-    ("nonsense", "--scheduler must be local:N"),
-    ("local:0", "--scheduler must be local:N with N in 1..256"),
-    ("local:two", "--scheduler must be local:N"),
-    ("tcp://127.0.0.1:70000", "port 1..65535"),
-    ("http://127.0.0.1:8786", "--scheduler must be"),
-])
+@pytest.mark.parametrize(
+    "value, words",
+    [
+        ("nonsense", "--scheduler must be local:N"),
+        ("local:0", "--scheduler must be local:N with N in 1..256"),
+        ("local:two", "--scheduler must be local:N"),
+        ("tcp://127.0.0.1:70000", "port 1..65535"),
+        ("http://127.0.0.1:8786", "--scheduler must be"),
+    ],
+)
 def test_bad_scheduler_values_exit_2_with_one_line(value, words, tmp_path, capsys):
     out = tmp_path / "c.npz"
-    rc = main(["chart", "--kind", "lyapunov", "--x", "mu:0.8:0.9:2", "--y", "nu1:0.3:0.4:2",
-               "--scheduler", value, "--out", str(out)])
+    rc = main(
+        [
+            "chart",
+            "--kind",
+            "lyapunov",
+            "--x",
+            "mu:0.8:0.9:2",
+            "--y",
+            "nu1:0.3:0.4:2",
+            "--scheduler",
+            value,
+            "--out",
+            str(out),
+        ]
+    )
     err = capsys.readouterr().err
     assert rc == 2 and words in err and len(err.strip().splitlines()) == 1
     assert not out.exists() and not os.path.exists(str(out) + ".parts")
@@ -172,8 +245,21 @@ def test_unreachable_scheduler_fails_fast_with_the_address(tmp_path, capsys, mon
     monkeypatch.setenv("SLEIGH_MJ_CONNECT_TIMEOUT", "1.5")
     out = tmp_path / "c.npz"
     t = time.perf_counter()
-    rc = main(["chart", "--kind", "lyapunov", "--x", "mu:0.8:0.9:2", "--y", "nu1:0.3:0.4:2",
-               "--scheduler", f"127.0.0.1:{port}", "--out", str(out)])
+    rc = main(
+        [
+            "chart",
+            "--kind",
+            "lyapunov",
+            "--x",
+            "mu:0.8:0.9:2",
+            "--y",
+            "nu1:0.3:0.4:2",
+            "--scheduler",
+            f"127.0.0.1:{port}",
+            "--out",
+            str(out),
+        ]
+    )
     took = time.perf_counter() - t
     err = capsys.readouterr().err
     assert rc == 2 and f"tcp://127.0.0.1:{port}" in err and "1.5 s" in err
@@ -202,8 +288,21 @@ def test_a_service_that_is_not_dask_is_one_line(tmp_path, capsys, monkeypatch):
 
     threading.Thread(target=answer, daemon=True).start()
     monkeypatch.setenv("SLEIGH_MJ_CONNECT_TIMEOUT", "1.5")
-    rc = main(["chart", "--kind", "lyapunov", "--x", "mu:0.8:0.9:2", "--y", "nu1:0.3:0.4:2",
-               "--scheduler", f"127.0.0.1:{port}", "--out", str(tmp_path / "c.npz")])
+    rc = main(
+        [
+            "chart",
+            "--kind",
+            "lyapunov",
+            "--x",
+            "mu:0.8:0.9:2",
+            "--y",
+            "nu1:0.3:0.4:2",
+            "--scheduler",
+            f"127.0.0.1:{port}",
+            "--out",
+            str(tmp_path / "c.npz"),
+        ]
+    )
     err = capsys.readouterr().err
     srv.close()
     assert rc == 2 and f"tcp://127.0.0.1:{port}" in err
@@ -212,8 +311,21 @@ def test_a_service_that_is_not_dask_is_one_line(tmp_path, capsys, monkeypatch):
 
 def test_missing_extra_says_what_to_install(monkeypatch, tmp_path, capsys):
     monkeypatch.setitem(sys.modules, "distributed", None)  # import fails
-    rc = main(["chart", "--kind", "lyapunov", "--x", "mu:0.8:0.9:2", "--y", "nu1:0.3:0.4:2",
-               "--scheduler", "local:2", "--out", str(tmp_path / "c.npz")])
+    rc = main(
+        [
+            "chart",
+            "--kind",
+            "lyapunov",
+            "--x",
+            "mu:0.8:0.9:2",
+            "--y",
+            "nu1:0.3:0.4:2",
+            "--scheduler",
+            "local:2",
+            "--out",
+            str(tmp_path / "c.npz"),
+        ]
+    )
     err = capsys.readouterr().err
     assert rc == 2 and "pip install -e '.[cluster]'" in err
     assert len(err.strip().splitlines()) == 1
@@ -221,8 +333,7 @@ def test_missing_extra_says_what_to_install(monkeypatch, tmp_path, capsys):
 
 def test_local_n_starts_and_closes_a_cluster():
     with executor.executor(scheduler="local:1") as ex:
-        assert ex.provenance() == {"scheduler": "local:1", "workers": 1,
-                                   "threads_per_worker": 1}
+        assert ex.provenance() == {"scheduler": "local:1", "workers": 1, "threads_per_worker": 1}
         assert ex.submit(pow, 2, 10).result() == 1024
         assert ex.address.startswith("tcp://")
     assert executor.parse_scheduler("host:8786") == ("address", "tcp://host:8786")
@@ -249,9 +360,11 @@ def test_realize_on_dask_equals_one_process(cluster, tmp_path):
     one = knives.realize("damper", "k:10:100:2", workers=1, **kw)
     out = str(tmp_path / "r.json")
     dask = knives.realize("damper", "k:10:100:2", scheduler=address, out=out, **kw)
+
     def numbers(points):  # the timing of each point is not a result
-        return json.dumps([{k: v for k, v in p.items() if not k.endswith("_per_s")}
-                           for p in points])
+        return json.dumps(
+            [{k: v for k, v in p.items() if not k.endswith("_per_s")} for p in points]
+        )
 
     assert numbers(one["points"]) == numbers(dask["points"])
     assert json.dumps([one["order"], one["floor"]]) == json.dumps([dask["order"], dask["floor"]])
@@ -260,8 +373,19 @@ def test_realize_on_dask_equals_one_process(cluster, tmp_path):
     assert [(r["scheduler"], r["chunks_todo"]) for r in runs] == [(address, 2)]
 
 
-CHART = ["chart", "--kind", "lyapunov", "--x", "mu:0.8:0.9:2", "--y", "nu1:0.3:0.4:2",
-         "--transient", "0", "--periods", "2"]
+CHART = [
+    "chart",
+    "--kind",
+    "lyapunov",
+    "--x",
+    "mu:0.8:0.9:2",
+    "--y",
+    "nu1:0.3:0.4:2",
+    "--transient",
+    "0",
+    "--periods",
+    "2",
+]
 
 
 def test_a_bad_environment_scheduler_names_the_variable(tmp_path, capsys, monkeypatch):
@@ -295,8 +419,9 @@ def test_workers_are_checked_by_the_library(tmp_path):
     with pytest.raises(ValueError, match=r"^workers must be an integer in 1\.\.256"):
         charts.chart(*ARGS, out=str(tmp_path / "c.npz"), workers=0, **KW)
     with pytest.raises(ValueError, match=r"^workers must be"):
-        charts.orbit_diagram(preset("fig9"), ("mu", 0.8, 0.81, 2), transient=0, keep=2,
-                             lyap_periods=0, workers=0)
+        charts.orbit_diagram(
+            preset("fig9"), ("mu", 0.8, 0.81, 2), transient=0, keep=2, lyap_periods=0, workers=0
+        )
     assert os.listdir(tmp_path) == []
     with executor.executor(workers=1) as ex:
         assert ex.workers == 1
@@ -312,6 +437,7 @@ def test_missing_extra_hint_is_the_readmes(monkeypatch, tmp_path, capsys):
     readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
     assert "pip install -e '.[cluster]'" in readme
 
+
 @pytest.mark.parametrize("group", [False, True], ids=["process", "process-group"])
 def test_ctrl_c_ends_a_dask_run_at_once(tmp_path, group):
     # a real SIGINT (as Ctrl-C) to a chart on a local Dask cluster once a chunk is done, to
@@ -321,12 +447,37 @@ def test_ctrl_c_ends_a_dask_run_at_once(tmp_path, group):
     def default_sigint():
         signal.signal(signal.SIGINT, signal.SIG_DFL)
 
-    p = subprocess.Popen([sys.executable, "-m", "sleigh_mj.cli", "chart", "--kind", "lyapunov",
-                          "--x", "mu:0.8:0.85:8", "--y", "nu1:0.3:0.4:24", "--preset", "fig8",
-                          "--transient", "10", "--periods", "2000", "--scheduler", "local:2",
-                          "--out", "c.npz", "--json"], cwd=tmp_path, stdout=subprocess.PIPE,
-                         stderr=subprocess.PIPE, text=True, preexec_fn=default_sigint,
-                         start_new_session=group)
+    p = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "sleigh_mj.cli",
+            "chart",
+            "--kind",
+            "lyapunov",
+            "--x",
+            "mu:0.8:0.85:8",
+            "--y",
+            "nu1:0.3:0.4:24",
+            "--preset",
+            "fig8",
+            "--transient",
+            "10",
+            "--periods",
+            "2000",
+            "--scheduler",
+            "local:2",
+            "--out",
+            "c.npz",
+            "--json",
+        ],
+        cwd=tmp_path,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        preexec_fn=default_sigint,
+        start_new_session=group,
+    )
     parts = tmp_path / "c.npz.parts"
     try:
         t = time.time()
@@ -354,8 +505,12 @@ def test_ctrl_c_ends_a_dask_run_at_once(tmp_path, group):
     t = time.time()
     while time.time() - t < 10 and [w for w in workers if os.path.exists(f"/proc/{w}")]:
         time.sleep(0.1)
-    alive = [w for w in workers if os.path.exists(f"/proc/{w}")
-             and open(f"/proc/{w}/stat").read().split(")")[-1].split()[0] != "Z"]
+    alive = [
+        w
+        for w in workers
+        if os.path.exists(f"/proc/{w}")
+        and open(f"/proc/{w}/stat").read().split(")")[-1].split()[0] != "Z"
+    ]
     assert not alive, alive
 
 

@@ -54,8 +54,12 @@ def test_report_numbers(quick_run):
     # Fig 9: symmetry loss near 0.765
     assert _row(res, "fig09", "symmetry-loss")["value"] == pytest.approx(0.765, abs=0.005)
     # Fig 11: Kaplan-Yorke dimensions 1.54 (a) and 1.17 (c); (b) reported as found
-    assert _row(res, "fig11", "Kaplan-Yorke dimension, Fig 11a")["value"] == pytest.approx(1.54, abs=0.05)
-    assert _row(res, "fig11", "Kaplan-Yorke dimension, Fig 11c")["value"] == pytest.approx(1.17, abs=0.02)
+    assert _row(res, "fig11", "Kaplan-Yorke dimension, Fig 11a")["value"] == pytest.approx(
+        1.54, abs=0.05
+    )
+    assert _row(res, "fig11", "Kaplan-Yorke dimension, Fig 11c")["value"] == pytest.approx(
+        1.17, abs=0.02
+    )
     b = _row(res, "fig11", "Kaplan-Yorke dimension, Fig 11b")
     assert (b["verdict"] == "reproduced") == (abs(b["value"] - 1.84) < 0.05)
     # Fig 11b: backed by a basin chart over starts (quick: 30 x 30), shares per attractor;
@@ -71,7 +75,9 @@ def test_report_numbers(quick_run):
     assert lab.shape == (30, 30)
     assert 100 * (lab == 0).mean() == pytest.approx(shares[0], abs=0.05)
     assert "A1 fixed point" in basin["computed"] and basin["value"] == 0.0
-    assert "between-start error" in _row(res, "fig11", "Kaplan-Yorke dimension, Fig 11a")["computed"]
+    assert (
+        "between-start error" in _row(res, "fig11", "Kaplan-Yorke dimension, Fig 11a")["computed"]
+    )
     # Fig 13: nearly constant dimension under friction
     assert _row(res, "fig13", "the Kaplan-Yorke")["value"] < 0.1
     # physical knives: one row per realization for acceleration and for chaos
@@ -89,7 +95,9 @@ def test_report_numbers(quick_run):
 
 
 def test_cli_figures_only_and_bad_name(tmp_path, capsys):
-    assert main(["figures", "--only", "fig04", "--quick", "--out-dir", str(tmp_path), "--json"]) == 0
+    assert (
+        main(["figures", "--only", "fig04", "--quick", "--out-dir", str(tmp_path), "--json"]) == 0
+    )
     js = json.loads(capsys.readouterr().out)
     assert js["pngs"] == [os.path.join(str(tmp_path), "fig04.png")]
     assert (tmp_path / "reproduction_report.md").exists()

@@ -24,8 +24,11 @@ def test_compiled_model_matches_params(knife, prm):
     mf = knives.FOLLOWER_MASS
     assert sm.centre_of_mass() == pytest.approx([prm.D + mf * prm.eps, 0.0], abs=2e-7)
     assert sm.inertia_about_R() == pytest.approx(
-        prm.J + mf * ((prm.s + prm.eps)**2 - prm.s**2)
-        + sm.model.body_inertia[sm.model.body("follower").id, 2], abs=1e-6)
+        prm.J
+        + mf * ((prm.s + prm.eps) ** 2 - prm.s**2)
+        + sm.model.body_inertia[sm.model.body("follower").id, 2],
+        abs=1e-6,
+    )
     m = sm.model
     assert m.dof_damping[sm.dof_adr["x"]] == m.dof_damping[sm.dof_adr["y"]] == prm.nu1
     assert m.dof_damping[sm.dof_adr["phi"]] == prm.nu3
@@ -71,8 +74,10 @@ def test_damper_converges_at_first_order():
     Measured: errors 5.2e-4 and 2.6e-5 at k = 30 and 300 over 10 periods, an order of 1.30
     (1.23-1.28 between k = 30 and 1000 over 20 periods).
     """
-    e = [knives.validate(FIG2, "damper", periods=10, knife_k=k, steps_per_period=6400)["p_rel_err"]
-         for k in (30, 300)]
+    e = [
+        knives.validate(FIG2, "damper", periods=10, knife_k=k, steps_per_period=6400)["p_rel_err"]
+        for k in (30, 300)
+    ]
     order = math.log10(e[0] / e[1])
     assert 0.9 <= order <= 1.5, (e, order)
     # the levels themselves, not only the slope: within 20 % of the measured values
@@ -100,8 +105,16 @@ def test_repeated_runs_bit_identical():
 
 def test_validate_keys_for_ideal_and_physical():
     out = crossval.validate(FIG2, periods=2)
-    for k in ("knife", "drive", "slip_speed_max", "slip_speed_rms", "normal_force_min",
-              "friction_saturated_fraction", "steps_per_period", "mujoco_steps_per_s"):
+    for k in (
+        "knife",
+        "drive",
+        "slip_speed_max",
+        "slip_speed_rms",
+        "normal_force_min",
+        "friction_saturated_fraction",
+        "steps_per_period",
+        "mujoco_steps_per_s",
+    ):
         assert k in out
     assert out["knife"] == "ideal" and out["drive"] == "prescribed"
     out = crossval.validate(FIG2, periods=2, knife="damper", knife_k=1000)
@@ -133,24 +146,30 @@ def test_realize_resumes_and_fits_order(tmp_path, monkeypatch):
     assert [r["chunks_todo"] for r in saved["executor_runs"]] == [2, 1]
     b = knives.realize("damper", "k:10:100:2", params=FIG2, periods=3, workers=1)
     strip = [{k: v for k, v in p.items() if not k.endswith("_per_s")} for p in a["points"]]
-    assert strip == [{k: v for k, v in p.items() if not k.endswith("_per_s")}
-                     for p in b["points"]]
+    assert strip == [{k: v for k, v in p.items() if not k.endswith("_per_s")} for p in b["points"]]
     assert a["points"][0]["p_rel_err"] > a["points"][1]["p_rel_err"]
-    assert knives.fit_order([1, 10, 100, 1000], [1e-1, 1e-2, 1e-3, 1e-3])[:2] == \
-        (pytest.approx(1.0), 2)
+    assert knives.fit_order([1, 10, 100, 1000], [1e-1, 1e-2, 1e-3, 1e-3])[:2] == (
+        pytest.approx(1.0),
+        2,
+    )
 
 
-@pytest.mark.parametrize("argv, flag", [
-    (["validate", "--knife", "damper", "--knife-k", "0"], "--knife-k"),
-    (["validate", "--knife", "wheel", "--knife-k", "-1"], "--knife-k"),
-    (["validate", "--knife", "sled"], "--knife"),
-    (["validate", "--knife", "skate", "--drive", "prescribed"], "--drive"),
-    (["validate", "--knife", "wheel", "--drive", "prescribed"], "--drive"),
-    (["realize", "--knife", "skate", "--drive", "prescribed", "--sweep", "friction:1:10:2"],
-     "--drive"),
-    (["realize", "--knife", "skate", "--sweep", "friction:-1:10:3"], "--sweep"),
-    (["realize", "--knife", "wheel", "--sweep", "k:1:10:3"], "--sweep"),
-])
+@pytest.mark.parametrize(
+    "argv, flag",
+    [
+        (["validate", "--knife", "damper", "--knife-k", "0"], "--knife-k"),
+        (["validate", "--knife", "wheel", "--knife-k", "-1"], "--knife-k"),
+        (["validate", "--knife", "sled"], "--knife"),
+        (["validate", "--knife", "skate", "--drive", "prescribed"], "--drive"),
+        (["validate", "--knife", "wheel", "--drive", "prescribed"], "--drive"),
+        (
+            ["realize", "--knife", "skate", "--drive", "prescribed", "--sweep", "friction:1:10:2"],
+            "--drive",
+        ),
+        (["realize", "--knife", "skate", "--sweep", "friction:-1:10:3"], "--sweep"),
+        (["realize", "--knife", "wheel", "--sweep", "k:1:10:3"], "--sweep"),
+    ],
+)
 def test_bad_values_exit_2_one_line(argv, flag, capsys):
     from sleigh_mj.cli import main
 
@@ -165,8 +184,16 @@ def test_render_skate_with_contacts(tmp_path):
     from sleigh_mj import render
 
     out = str(tmp_path / "skate.mp4")
-    res = render.render_video(FIG2, out=out, periods=0.25, frames_per_period=8, width=64,
-                              height=48, knife="skate", return_states=True)
+    res = render.render_video(
+        FIG2,
+        out=out,
+        periods=0.25,
+        frames_per_period=8,
+        width=64,
+        height=48,
+        knife="skate",
+        return_states=True,
+    )
     assert os.path.getsize(out) > 0 and res["frames"] == 3
     assert res["states"][-1][1][0] != 0.0  # the platform moved
 
@@ -175,8 +202,9 @@ def test_statistics_on_a_physical_knife():
     """Fig 10g, wheel: the two-run exponent is the dynamics', not the soft constraint's."""
     from sleigh_mj import statistics
 
-    o = statistics.validate_statistics(preset("fig10g"), periods=16, transient=50, workers=1,
-                                       knife="wheel", knife_k=1000)
+    o = statistics.validate_statistics(
+        preset("fig10g"), periods=16, transient=50, workers=1, knife="wheel", knife_k=1000
+    )
     assert o["knife"] == "wheel" and o["drive"] == "yoke"
     # on the same 8 segments of 2 periods the reduced model gives 0.548 and the wheel 0.409
     # (-25 %: the wheel slips by about u*w*tc/2 at Fig 10g, so the orbits part within the
@@ -192,8 +220,9 @@ def test_statistics_report_a_blade_that_lifts_off_at_fig10g():
     # every strobe sample, RMS p 0.054 against the reduced 1.96, exponent 6.4)
     from sleigh_mj import statistics
 
-    out = statistics.validate_statistics(preset("fig10g"), periods=80, transient=50, workers=1,
-                                         knife="skate")
+    out = statistics.validate_statistics(
+        preset("fig10g"), periods=80, transient=50, workers=1, knife="skate"
+    )
     assert out["lifted_off"] and out["lifted_off_fraction"] > 0.5
     assert out["knife_verdict"].startswith("lifts off")
     assert out["p_rms_fullbody"] < 0.2 * out["p_rms_reduced"]
@@ -201,12 +230,15 @@ def test_statistics_report_a_blade_that_lifts_off_at_fig10g():
 
 # --- the damper with the exact drive (models/sleigh_damper.xml) ---------------------------
 
+
 def test_damper_prescribed_converges_at_order_one():
     """Eldering's 1/k: Fig 2 from rest, 100 periods, 1600 implicit steps; k = 10 and 100 are
     both above the time step's floor (1.8e-4, reached from k ~ 3000).  Measured: p errors
     9.85e-3 and 9.60e-4, order 1.01."""
-    e = [knives.validate(FIG2, "damper", drive="prescribed", knife_k=k, periods=100)
-         for k in (10.0, 100.0)]
+    e = [
+        knives.validate(FIG2, "damper", drive="prescribed", knife_k=k, periods=100)
+        for k in (10.0, 100.0)
+    ]
     assert all(r["drive"] == "prescribed" and r["knife_verdict"] == "holds" for r in e)
     order = math.log10(e[0]["p_rel_err"] / e[1]["p_rel_err"])
     assert 0.9 <= order <= 1.12, order
@@ -253,9 +285,15 @@ def test_damper_drive_uses_the_integrators_own_matrix(integrator):
 
 # --- the documented levels at Fig 2 (README, "Physical knife edges") ---------------------
 
-@pytest.mark.parametrize("knife, p_err, q_err, F_err", [
-    ("damper", 1.58e-5, 1.05e-2, 4.75e-3), ("skate", 3.83e-4, 1.09e-2, 5.84e-3),
-    ("wheel", 3.76e-5, 1.05e-2, 2.07e-4)])
+
+@pytest.mark.parametrize(
+    "knife, p_err, q_err, F_err",
+    [
+        ("damper", 1.58e-5, 1.05e-2, 4.75e-3),
+        ("skate", 3.83e-4, 1.09e-2, 5.84e-3),
+        ("wheel", 3.76e-5, 1.05e-2, 2.07e-4),
+    ],
+)
 def test_fig2_twenty_periods_at_the_recommended_settings(knife, p_err, q_err, F_err):
     # Fig 2 from rest, 20 periods, each knife at its default settings (1600 implicit steps,
     # the yoke): the measured errors, within 20 % (q's 1 % is the yoke's: the exact drive
@@ -271,12 +309,25 @@ def test_damper_error_against_k():
     # the damper's p error against k, Fig 2, 20 periods (README's table): 1/k and faster above
     # the step's floor (1.6e-5 at 1600 steps, reached at k ~ 1000; 1e-5 at 6400); and the
     # 100-period default at k = 1000, 1600 and 4000 steps; each within 20 %
-    table = {(3, 1600): 2.83e-2, (10, 1600): 3.85e-3, (30, 1600): 8.24e-4,
-             (100, 1600): 1.97e-4, (1000, 1600): 1.58e-5, (10000, 1600): 1.66e-5,
-             (30, 6400): 7.94e-4, (100, 6400): 1.80e-4, (300, 6400): 4.61e-5,
-             (1000, 6400): 9.74e-6, (3000, 6400): 1.13e-5}
-    got = {(k, n): knives.validate(FIG2, "damper", periods=20, knife_k=k,
-                                   steps_per_period=n)["p_rel_err"] for k, n in table}
+    table = {
+        (3, 1600): 2.83e-2,
+        (10, 1600): 3.85e-3,
+        (30, 1600): 8.24e-4,
+        (100, 1600): 1.97e-4,
+        (1000, 1600): 1.58e-5,
+        (10000, 1600): 1.66e-5,
+        (30, 6400): 7.94e-4,
+        (100, 6400): 1.80e-4,
+        (300, 6400): 4.61e-5,
+        (1000, 6400): 9.74e-6,
+        (3000, 6400): 1.13e-5,
+    }
+    got = {
+        (k, n): knives.validate(FIG2, "damper", periods=20, knife_k=k, steps_per_period=n)[
+            "p_rel_err"
+        ]
+        for k, n in table
+    }
     for key, v in table.items():
         assert got[key] == pytest.approx(v, rel=0.2), (key, got)
     for n, v in ((1600, 2.77e-4), (4000, 1.53e-4)):
@@ -287,9 +338,18 @@ def test_damper_error_against_k():
 def test_damper_prescribed_at_fig10g_falls_with_k():
     # Fig 10g, 5 periods from p = 0.5, 9920 steps: 0.20, 0.099, 0.065 at k = 1000, 3162,
     # 10000 (README), each within 20 %
-    got = [knives.validate(preset("fig10g"), "damper", drive="prescribed", p0=0.5, periods=5,
-                           knife_k=k, steps_per_period=9920)["p_rel_err"]
-           for k in (1000.0, 3162.0, 10000.0)]
+    got = [
+        knives.validate(
+            preset("fig10g"),
+            "damper",
+            drive="prescribed",
+            p0=0.5,
+            periods=5,
+            knife_k=k,
+            steps_per_period=9920,
+        )["p_rel_err"]
+        for k in (1000.0, 3162.0, 10000.0)
+    ]
     for g, w in zip(got, (0.20, 0.099, 0.065)):
         assert g == pytest.approx(w, rel=0.2), got
 
@@ -298,14 +358,19 @@ def test_damper_prescribed_q_error_is_first_order_in_the_step():
     # the exact drive's eta' is the secant over the step, so q is read with an error first
     # order in h: q_rel_err 2.04e-3 and 8.12e-4 at 1600 and 4000 steps (Fig 2, 100 periods,
     # k = 3162), and every step ends on eta = eps*sin(tau) (measured 3.2e-19 and 8e-20)
-    r = [knives.validate(FIG2, "damper", drive="prescribed", periods=100, knife_k=3162.0,
-                         steps_per_period=n) for n in (1600, 4000)]
+    r = [
+        knives.validate(
+            FIG2, "damper", drive="prescribed", periods=100, knife_k=3162.0, steps_per_period=n
+        )
+        for n in (1600, 4000)
+    ]
     assert r[0]["q_rel_err"] == pytest.approx(2.04e-3, rel=0.2)
     assert r[1]["q_rel_err"] == pytest.approx(8.12e-4, rel=0.2)
     assert max(x["drive_residual_max"] for x in r) <= 3e-18
 
 
 # --- long runs behind the README's tables (slow: run with -m slow) ------------------------
+
 
 @pytest.mark.slow
 def test_realize_damper_table_at_fig2():
@@ -322,20 +387,41 @@ def test_realize_damper_table_at_fig2():
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("steps, want, order, npts", [
-    (1600, [2.26e-1, 4.37e-2, 9.85e-3, 2.80e-3, 9.60e-4, 4.18e-4, 2.51e-4, 1.99e-4, 1.82e-4],
-     1.19, 5),
-    (4000, [2.25e-1, 4.35e-2, 9.73e-3, 2.70e-3, 8.70e-4, 3.31e-4, 1.64e-4, 1.12e-4, 9.5e-5],
-     1.13, 6),
-    (16000, [2.25e-1, 4.34e-2, 9.64e-3, 2.63e-3, 8.04e-4, 2.66e-4, 1.00e-4, 4.83e-5, 3.18e-5],
-     1.11, 7),
-])
+@pytest.mark.parametrize(
+    "steps, want, order, npts",
+    [
+        (
+            1600,
+            [2.26e-1, 4.37e-2, 9.85e-3, 2.80e-3, 9.60e-4, 4.18e-4, 2.51e-4, 1.99e-4, 1.82e-4],
+            1.19,
+            5,
+        ),
+        (
+            4000,
+            [2.25e-1, 4.35e-2, 9.73e-3, 2.70e-3, 8.70e-4, 3.31e-4, 1.64e-4, 1.12e-4, 9.5e-5],
+            1.13,
+            6,
+        ),
+        (
+            16000,
+            [2.25e-1, 4.34e-2, 9.64e-3, 2.63e-3, 8.04e-4, 2.66e-4, 1.00e-4, 4.83e-5, 3.18e-5],
+            1.11,
+            7,
+        ),
+    ],
+)
 def test_damper_prescribed_table_at_fig2(steps, want, order, npts):
     """The exact drive's rows of the README's table (`realize --knife damper --drive
     prescribed --sweep k:1:10000:9 --preset fig2 --steps-per-period N`, 100 periods from
     rest): each error within 20 %, the fitted order within 0.1."""
-    r = knives.realize("damper", "k:1:10000:9", params=FIG2, periods=100, drive="prescribed",
-                       steps_per_period=steps)
+    r = knives.realize(
+        "damper",
+        "k:1:10000:9",
+        params=FIG2,
+        periods=100,
+        drive="prescribed",
+        steps_per_period=steps,
+    )
     got = [pt["p_rel_err"] for pt in r["points"]]
     for g, w in zip(got, want):
         assert g == pytest.approx(w, rel=0.2), (got, want)
@@ -343,10 +429,14 @@ def test_damper_prescribed_table_at_fig2(steps, want, order, npts):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("knife, p_steady, p_err, F_err, slip, normal", [
-    ("damper", 0.24531, 1.1e-3, 5.5e-3, 5.5e-5, None),
-    ("skate", 0.24529, 1.2e-3, 4.8e-3, 4.6e-5, 0.0100),
-    ("wheel", 0.24536, 8.8e-4, 1.0e-3, 4.9e-5, 0.100)])
+@pytest.mark.parametrize(
+    "knife, p_steady, p_err, F_err, slip, normal",
+    [
+        ("damper", 0.24531, 1.1e-3, 5.5e-3, 5.5e-5, None),
+        ("skate", 0.24529, 1.2e-3, 4.8e-3, 4.6e-5, 0.0100),
+        ("wheel", 0.24536, 8.8e-4, 1.0e-3, 4.9e-5, 0.100),
+    ],
+)
 def test_fig2_steady_level_over_2000_periods(knife, p_steady, p_err, F_err, slip, normal):
     """The README's 2000-period table (Fig 2 from rest, default settings): the steady
     strobed p to 5e-5 (0.02 %), the errors and the slip within 20 %, the smallest normal
@@ -398,11 +488,21 @@ def test_damper_prescribed_at_fig10g_statistics():
     (the energy distance within 20 %): the RMS within 2 % of the reduced model's, the exponent not within 5 %."""
     from sleigh_mj import statistics
 
-    o = statistics.validate_statistics(preset("fig10g"), periods=2000, knife="damper",
-                                       drive="prescribed", knife_k=1e5, steps_per_period=48000,
-                                       workers=2)
-    for k, fb, red in (("lyap", 0.920, 0.832), ("p_rms", 1.936, 1.923), ("q_rms", 0.472, 0.470),
-                       ("sigma2", 181.4, 152.3)):
+    o = statistics.validate_statistics(
+        preset("fig10g"),
+        periods=2000,
+        knife="damper",
+        drive="prescribed",
+        knife_k=1e5,
+        steps_per_period=48000,
+        workers=2,
+    )
+    for k, fb, red in (
+        ("lyap", 0.920, 0.832),
+        ("p_rms", 1.936, 1.923),
+        ("q_rms", 0.472, 0.470),
+        ("sigma2", 181.4, 152.3),
+    ):
         assert o[f"{k}_fullbody"] == pytest.approx(fb, rel=0.02), k
         assert o[f"{k}_reduced"] == pytest.approx(red, rel=0.02), k
     assert o["energy_distance"] == pytest.approx(6.8e-4, rel=0.2)
@@ -423,8 +523,9 @@ def test_renormalise_scales_the_full_state_separation():
     dpq = np.subtract(B.momenta(), A.momenta())
     knives.renormalise(sm.model, A.data, B.data, 0.25)
     for f, d in before.items():
-        np.testing.assert_allclose(getattr(B.data, f) - getattr(A.data, f), 0.25 * d,
-                                   rtol=1e-9, atol=1e-15)
+        np.testing.assert_allclose(
+            getattr(B.data, f) - getattr(A.data, f), 0.25 * d, rtol=1e-9, atol=1e-15
+        )
     assert B.data.time == A.data.time
     np.testing.assert_allclose(np.subtract(B.momenta(), A.momenta()), 0.25 * dpq, rtol=1e-4)
 
@@ -436,6 +537,7 @@ def test_skate_drag_along_the_blade_grows_with_the_load():
     for load, e in ((1.0, 3.75e-2), (0.1, 3.72e-3), (0.01, 3.42e-4)):
         r = knives.validate(FIG2, "skate", periods=10, load=load)
         assert r["p_rel_err"] == pytest.approx(e, rel=0.2), (load, r["p_rel_err"])
+
 
 def test_native_model_out_of_reach_names_the_flags_that_cause_it():
     """A geometry whose added bodies cannot fit inside any I0 of the range names the length
@@ -480,19 +582,47 @@ def test_native_settings_and_drive_refused_in_the_librarys_words():
 
 # --- hardening: a knife's k that the model can compute, MuJoCo's warnings as one line ------
 
-@pytest.mark.parametrize("knife, drive, k", [
-    ("damper", "prescribed", 1e308), ("damper", "yoke", 1e13), ("damper", "yoke", 0.0),
-    ("skate", "yoke", 1e7), ("wheel", "yoke", 1e-6), ("wheel", "yoke", math.inf),
-    ("skate", "yoke", math.nan)])
+
+@pytest.mark.parametrize(
+    "knife, drive, k",
+    [
+        ("damper", "prescribed", 1e308),
+        ("damper", "yoke", 1e13),
+        ("damper", "yoke", 0.0),
+        ("skate", "yoke", 1e7),
+        ("wheel", "yoke", 1e-6),
+        ("wheel", "yoke", math.inf),
+        ("skate", "yoke", math.nan),
+    ],
+)
 def test_knife_k_beyond_what_the_model_computes_is_refused(knife, drive, k, capsys):
     from sleigh_mj.cli import main
 
     lo, hi = knives.KNIFE_K_LIMITS[knife]
-    with pytest.raises(ValueError, match="^knife_k must be finite and satisfy .*" + re.escape(f"{hi:g}")
-                       + f".* for knife {knife}, got"):
+    with pytest.raises(
+        ValueError,
+        match="^knife_k must be finite and satisfy .*"
+        + re.escape(f"{hi:g}")
+        + f".* for knife {knife}, got",
+    ):
         knives.validate(FIG2, knife, drive=drive, knife_k=k, periods=1)
-    assert main(["validate", "--knife", knife, "--drive", drive, "--knife-k", repr(k),
-                 "--periods", "1", "--json"]) == 2
+    assert (
+        main(
+            [
+                "validate",
+                "--knife",
+                knife,
+                "--drive",
+                drive,
+                "--knife-k",
+                repr(k),
+                "--periods",
+                "1",
+                "--json",
+            ]
+        )
+        == 2
+    )
     cap = capsys.readouterr()
     lines = cap.err.strip().splitlines()
     assert len(lines) == 1 and "--knife-k" in lines[0] and f"{hi:g}" in lines[0], cap.err
@@ -500,9 +630,11 @@ def test_knife_k_beyond_what_the_model_computes_is_refused(knife, drive, k, caps
 
 
 def test_knife_k_at_its_bounds_computes():
-    for knife, k in (("damper", knives.KNIFE_K_LIMITS["damper"][1]),
-                     ("wheel", knives.KNIFE_K_LIMITS["wheel"][1]),
-                     ("skate", knives.KNIFE_K_LIMITS["skate"][0])):
+    for knife, k in (
+        ("damper", knives.KNIFE_K_LIMITS["damper"][1]),
+        ("wheel", knives.KNIFE_K_LIMITS["wheel"][1]),
+        ("skate", knives.KNIFE_K_LIMITS["skate"][0]),
+    ):
         drive = "prescribed" if knife == "damper" else "yoke"
         r = knives.validate(FIG2, knife, drive=drive, knife_k=k, periods=1)
         assert math.isfinite(r["p_rel_err"]), (knife, k)
@@ -527,9 +659,25 @@ def test_mujoco_instability_is_one_line_with_mujocos_text_and_time(tmp_path):
     import subprocess
     import sys
 
-    p = subprocess.run([sys.executable, "-m", "sleigh_mj.cli", "validate", "--knife", "damper",
-                        "--knife-k", "1e10", "--periods", "2", "--json"], cwd=tmp_path,
-                       capture_output=True, text=True, timeout=300)
+    p = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "sleigh_mj.cli",
+            "validate",
+            "--knife",
+            "damper",
+            "--knife-k",
+            "1e10",
+            "--periods",
+            "2",
+            "--json",
+        ],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert p.returncode == 1, p.stderr
     lines = p.stderr.strip().splitlines()
     assert len(lines) == 1 and "Traceback" not in p.stderr, p.stderr
@@ -563,8 +711,23 @@ def test_noslip_sweep_whose_counts_repeat_is_refused(capsys):
 
     with pytest.raises(ValueError, match=r"round to repeated values \(1, 1, 1\)"):
         knives.parse_sweep("skate", "noslip:1:1.4:3")
-    assert main(["realize", "--knife", "skate", "--sweep", "noslip:1:1.4:3", "--preset",
-                 "fig2", "--periods", "1", "--json"]) == 2
+    assert (
+        main(
+            [
+                "realize",
+                "--knife",
+                "skate",
+                "--sweep",
+                "noslip:1:1.4:3",
+                "--preset",
+                "fig2",
+                "--periods",
+                "1",
+                "--json",
+            ]
+        )
+        == 2
+    )
     cap = capsys.readouterr()
     assert len(cap.err.strip().splitlines()) == 1 and "--sweep" in cap.err and cap.out == ""
     assert knives.parse_sweep("skate", "noslip:1:4:2")[1].tolist() == [1.0, 4.0]

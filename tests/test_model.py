@@ -13,8 +13,12 @@ import pytest
 from sleigh_mj import SleighParams, knives, preset
 from sleigh_mj.fullbody import MODEL_DIR, PARTICLE_INERTIA, SleighModel
 
-CASES = [SleighParams(), preset("fig10g"), preset("fig11c"),
-         SleighParams(mu=0.4, I0=0.3, a=-0.2, s=0.7, eps=0.5, nu1=0.2, nu3=0.05)]
+CASES = [
+    SleighParams(),
+    preset("fig10g"),
+    preset("fig11c"),
+    SleighParams(mu=0.4, I0=0.3, a=-0.2, s=0.7, eps=0.5, nu1=0.2, nu3=0.05),
+]
 
 
 @pytest.mark.parametrize("prm", CASES)
@@ -97,8 +101,17 @@ def test_model_file_loads_alone_and_matches_params(name):
     build, nv, nu = MODELS[name]
     assert (m.nv, m.nu) == (nv, nu)
     via_spec = mujoco.MjSpec.from_file(path).compile()
-    for f in ("body_mass", "body_inertia", "body_ipos", "body_pos", "jnt_type", "dof_damping",
-              "geom_size", "actuator_gainprm", "actuator_biasprm"):
+    for f in (
+        "body_mass",
+        "body_inertia",
+        "body_ipos",
+        "body_pos",
+        "jnt_type",
+        "dof_damping",
+        "geom_size",
+        "actuator_gainprm",
+        "actuator_biasprm",
+    ):
         assert np.array_equal(getattr(m, f), getattr(via_spec, f)), f
     assert m.opt.timestep == via_spec.opt.timestep
     # the file's own numbers: total mass 1, centre of mass at (D, 0), inertia J about R
@@ -110,10 +123,13 @@ def test_model_file_loads_alone_and_matches_params(name):
     assert m.body_subtreemass[pb] == pytest.approx(1.0, abs=1e-11)
     # the yoke's pin block sits at xi = s + eps: the one uncompensated part (models/README.md)
     assert d.subtree_com[pb, :2] - R[:2] == pytest.approx([FIG2.D + mf * FIG2.eps, 0.0], abs=1e-11)
-    J = sum(m.body_inertia[b, 2] + m.body_mass[b] * np.sum((d.xipos[b, :2] - R[:2])**2)
-            for b in range(1, m.nbody))
-    Jf = mf * ((FIG2.s + FIG2.eps)**2 - FIG2.s**2) + (m.body_inertia[m.body("follower").id, 2]
-                                                       if yoke else 0.0)
+    J = sum(
+        m.body_inertia[b, 2] + m.body_mass[b] * np.sum((d.xipos[b, :2] - R[:2]) ** 2)
+        for b in range(1, m.nbody)
+    )
+    Jf = mf * ((FIG2.s + FIG2.eps) ** 2 - FIG2.s**2) + (
+        m.body_inertia[m.body("follower").id, 2] if yoke else 0.0
+    )
     assert J == pytest.approx(FIG2.J + Jf, rel=1e-11)
     damping = {j: m.dof_damping[m.joint(j).dofadr[0]] for j in ("x", "y", "phi")}
     assert damping == {"x": FIG2.nu1, "y": FIG2.nu1, "phi": FIG2.nu3}
@@ -131,12 +147,30 @@ def test_scene_file_is_its_model_with_the_view(name):
     base = "sleigh.xml" if name == "scene.xml" else name.replace("scene_", "sleigh_")
     a = mujoco.MjModel.from_xml_path(os.path.join(MODEL_DIR, base))
     b = mujoco.MjModel.from_xml_path(os.path.join(MODEL_DIR, name))
-    for f in ("body_mass", "body_inertia", "body_ipos", "body_pos", "jnt_type", "jnt_axis",
-              "dof_damping", "actuator_gainprm", "actuator_biasprm", "eq_data", "pair_friction",
-              "key_qvel"):
+    for f in (
+        "body_mass",
+        "body_inertia",
+        "body_ipos",
+        "body_pos",
+        "jnt_type",
+        "jnt_axis",
+        "dof_damping",
+        "actuator_gainprm",
+        "actuator_biasprm",
+        "eq_data",
+        "pair_friction",
+        "key_qvel",
+    ):
         assert np.array_equal(getattr(a, f), getattr(b, f)), f
-    for f in ("timestep", "integrator", "gravity", "cone", "tolerance", "iterations",
-              "disableflags"):
+    for f in (
+        "timestep",
+        "integrator",
+        "gravity",
+        "cone",
+        "tolerance",
+        "iterations",
+        "disableflags",
+    ):
         assert np.array_equal(getattr(a.opt, f), getattr(b.opt, f)), f
     assert [b.camera(i).name for i in range(b.ncam)] == ["top", "fixed"]
     assert b.nlight == 1 and b.geom("floor").type == mujoco.mjtGeom.mjGEOM_PLANE
@@ -199,6 +233,7 @@ def test_sim_of_params_says_to_build_the_model():
 
 # --- hostile input (moved from test_hostile_input.py) ---
 
+
 def test_mujoco_mass_range_is_one_line_and_computed_at_its_ends(capfd):
     """Row 6: a mass ratio beyond MuJoCo's own range is refused in one line (not MuJoCo's
     mjMINVAL text); at the ends of that range the model compiles and steps."""
@@ -209,11 +244,29 @@ def test_mujoco_mass_range_is_one_line_and_computed_at_its_ends(capfd):
 
     lo, hi = MUJOCO_LIMITS["mu"][:2]
     for v in ("1e-300", repr(float(np.nextafter(lo, 0))), repr(float(np.nextafter(hi, 1)))):
-        line = refused(cli(["validate", "--mu", v, "--json"], capfd), match=r"--mu must satisfy "
-                       r"1e-06 <= mu <= 0\.999999 for the MuJoCo model")
+        line = refused(
+            cli(["validate", "--mu", v, "--json"], capfd),
+            match=r"--mu must satisfy "
+            r"1e-06 <= mu <= 0\.999999 for the MuJoCo model",
+        )
         assert "mjMINVAL" not in line
-    refused(cli(["simulate", "--engine", "mujoco", "--mu", "1e-300", "--periods", "1", "--out",
-                 "/nonexistent-dir-x/s.npz"], capfd), match="--out|--mu")
+    refused(
+        cli(
+            [
+                "simulate",
+                "--engine",
+                "mujoco",
+                "--mu",
+                "1e-300",
+                "--periods",
+                "1",
+                "--out",
+                "/nonexistent-dir-x/s.npz",
+            ],
+            capfd,
+        ),
+        match="--out|--mu",
+    )
     for v in (lo, hi):  # at the ends: compiles and steps
         sim = SleighSim(SleighModel(SleighParams(mu=v), steps_per_period=80))
         sim.step(80)

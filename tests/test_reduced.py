@@ -41,16 +41,23 @@ def test_jacobian_against_central_differences_of_the_rhs():
     rng = np.random.default_rng(12)
     worst = 0.0
     for _ in range(300):
-        prm = SleighParams(mu=rng.uniform(0.05, 0.95), I0=rng.uniform(0.05, 2),
-                           a=rng.uniform(-1, 1), s=rng.uniform(-1, 3), eps=rng.uniform(0, 1.2),
-                           nu1=rng.uniform(0, 0.5), nu3=rng.uniform(0, 0.5))
+        prm = SleighParams(
+            mu=rng.uniform(0.05, 0.95),
+            I0=rng.uniform(0.05, 2),
+            a=rng.uniform(-1, 1),
+            s=rng.uniform(-1, 3),
+            eps=rng.uniform(0, 1.2),
+            nu1=rng.uniform(0, 0.5),
+            nu3=rng.uniform(0, 0.5),
+        )
         pk = kernels.pack(prm)
         tau, p, z = rng.uniform(-4, 4), rng.uniform(-3, 3), rng.uniform(-3, 3)
         S, C = math.sin(tau), math.cos(tau)
         I = float(kernels.inverse(S, pk))
         dy = np.empty(7)
-        kernels.rhs(S, C, I, np.array([p, z, 1.0, 0.0, 0.0, 1.0, 0.0]), dy, pk,
-                    kernels.MODE_TANGENT)
+        kernels.rhs(
+            S, C, I, np.array([p, z, 1.0, 0.0, 0.0, 1.0, 0.0]), dy, pk, kernels.MODE_TANGENT
+        )
         jac = np.array([[dy[2], dy[4]], [dy[3], dy[5]]])
 
         def f(y):
@@ -59,8 +66,9 @@ def test_jacobian_against_central_differences_of_the_rhs():
             return out
 
         h = 1e-5
-        num = np.column_stack([(f([p + h, z]) - f([p - h, z])) / (2 * h),
-                               (f([p, z + h]) - f([p, z - h])) / (2 * h)])
+        num = np.column_stack(
+            [(f([p + h, z]) - f([p - h, z])) / (2 * h), (f([p, z + h]) - f([p, z - h])) / (2 * h)]
+        )
         err = np.abs(jac - num).max() / max(1.0, np.abs(num).max())
         worst = max(worst, err)
         assert dy[6] == pytest.approx(np.trace(num), abs=3e-10 * max(1.0, np.abs(num).max()))
@@ -75,19 +83,27 @@ def test_velocities_solve_eq8():
     me = prm.mu * prm.eps
     assert u - w * me * S == pytest.approx(p, abs=1e-14)
     assert -u * me * S + (prm.J + prm.mu * prm.eps**2 * S**2) * w == pytest.approx(
-        q - prm.mu * prm.s * prm.eps * C, abs=1e-14)
+        q - prm.mu * prm.s * prm.eps * C, abs=1e-14
+    )
 
 
-@pytest.mark.parametrize("prm,start", [(REGULAR, (0.1, 0.0)), (CHAOTIC, (3.0, 0.2)),
-                                       (preset("fig11c"), (5.0, 0.0))])
+@pytest.mark.parametrize(
+    "prm,start", [(REGULAR, (0.1, 0.0)), (CHAOTIC, (3.0, 0.2)), (preset("fig11c"), (5.0, 0.0))]
+)
 def test_accuracy_against_dop853_reference(prm, start):
     # one period against DOP853 at rtol=1e-12 (itself converged: rtol 1e-14 gives the same
     # difference): measured 2.3e-14, 3.6e-12, 1.7e-12 relative; 4e-11 here
     pts = reduced.poincare_map(prm, *start, 50)  # go onto the attractor
     p0, q0 = pts[-1]
     z0 = reduced.pq_to_z(0.0, p0, q0, prm)
-    ref = solve_ivp(lambda t, y: reduced.rhs_z(t, y, prm), (0, 2 * np.pi), [p0, z0],
-                    method="DOP853", rtol=1e-12, atol=1e-14)
+    ref = solve_ivp(
+        lambda t, y: reduced.rhs_z(t, y, prm),
+        (0, 2 * np.pi),
+        [p0, z0],
+        method="DOP853",
+        rtol=1e-12,
+        atol=1e-14,
+    )
     p1, z1 = ref.y[:, -1]
     ours = reduced.poincare_map(prm, p0, q0, 1)[-1]
     refpq = np.array([p1, reduced.z_to_pq(2 * np.pi, p1, z1, prm)])
@@ -105,9 +121,14 @@ def test_strong_friction_gets_more_steps_and_stays_accurate():
     with pytest.raises(reduced.DivergenceError):
         reduced.poincare_map(prm, 0.5, 0.1, 3, steps=64)
     p0, q0 = 0.5, 0.1
-    ref = solve_ivp(lambda t, y: reduced.rhs_z(t, y, prm), (0, 2 * np.pi),
-                    [p0, reduced.pq_to_z(0.0, p0, q0, prm)], method="Radau", rtol=1e-13,
-                    atol=1e-15)
+    ref = solve_ivp(
+        lambda t, y: reduced.rhs_z(t, y, prm),
+        (0, 2 * np.pi),
+        [p0, reduced.pq_to_z(0.0, p0, q0, prm)],
+        method="Radau",
+        rtol=1e-13,
+        atol=1e-15,
+    )
     ours = reduced.poincare_map(prm, p0, q0, 1)[-1]
     assert np.abs(ours - ref.y[:, -1]).max() < 1e-9 * np.abs(ref.y[:, -1]).max() + 1e-15
 
@@ -141,9 +162,11 @@ def test_eq22_root_and_asymptotic_laws():
     # far above the crossover the nu1**-1 law holds, far below the nu1**(-1/3) law: the
     # laws' relative errors there are 2.5e-5 (100x above) and 2.5e-4 (1e-5 below)
     assert averaging.steady_momentum(big) == pytest.approx(
-        averaging.steady_asymptotes(big)["p_linear"], rel=2.5e-4)
+        averaging.steady_asymptotes(big)["p_linear"], rel=2.5e-4
+    )
     assert averaging.steady_momentum(small) == pytest.approx(
-        averaging.steady_asymptotes(small)["p_cuberoot"], rel=2.5e-3)
+        averaging.steady_asymptotes(small)["p_cuberoot"], rel=2.5e-3
+    )
     # and eq 22 is the fixed point of the leading-order eq 21, close to eq 18's zero
     # (the neglected terms of eq 21 are O(nu1*p) relative: here 2.5e-4)
     assert abs(averaging.averaged_rhs(p, prm)) < 5e-3 * prm.nu1 * p
@@ -310,8 +333,7 @@ def test_batch_is_bit_identical_to_single_orbits():
     P = pack_batch(prms)
     pts, alive = poincare_batch(P, [0.5, 0.5, 0.1, 5.0], [0.0, 0.1, 0.0, 0.0], periods=200)
     for b, prm in enumerate(prms):
-        one, _ = poincare_batch(pack(prm)[:, None], [pts[0, 0, b]], [pts[0, 1, b]],
-                                periods=200)
+        one, _ = poincare_batch(pack(prm)[:, None], [pts[0, 0, b]], [pts[0, 1, b]], periods=200)
         assert np.array_equal(one[:, :, 0], pts[:, :, b])
 
 
@@ -320,35 +342,75 @@ def test_batch_is_bit_identical_to_single_orbits():
 # Lyapunov batch (20 + 40 periods, 4 batches) and a sampled trajectory.  The generated
 # kernels must keep giving these bits.
 _GOLD_MAP = [
-    "-0x1.f66023fa993f8p-2", "0x1.d20ce78b14b7fp-2", "-0x1.47c12b7ee7e5dp-2",
-    "0x1.4e17580c3e7c4p+4", "-0x1.25837f37cd355p+1", "0x1.e21858cabd743p-2",
-    "-0x1.9fc251e0e1b32p-1", "-0x1.e7b45873074a2p-2", "0x1.b1da3be225887p-3",
-    "0x1.181cec26ea6ddp+6", "-0x1.25837f3cef1afp+1", "0x1.c2af0d76a3897p-5",
-    "0x1.28a60538bc350p-2", "0x1.2ecdba9503acbp-3", "0x1.3713924d7c09ap+1",
-    "-0x1.ea039b1440668p-2", "0x1.317ae84c3a0f3p-6", "-0x1.eb6ada9d50202p-5",
-    "-0x1.224c7832d9b39p-3", "0x1.39de40380f2f9p-6", "0x1.04d1115848606p+3",
+    "-0x1.f66023fa993f8p-2",
+    "0x1.d20ce78b14b7fp-2",
+    "-0x1.47c12b7ee7e5dp-2",
+    "0x1.4e17580c3e7c4p+4",
+    "-0x1.25837f37cd355p+1",
+    "0x1.e21858cabd743p-2",
+    "-0x1.9fc251e0e1b32p-1",
+    "-0x1.e7b45873074a2p-2",
+    "0x1.b1da3be225887p-3",
+    "0x1.181cec26ea6ddp+6",
+    "-0x1.25837f3cef1afp+1",
+    "0x1.c2af0d76a3897p-5",
+    "0x1.28a60538bc350p-2",
+    "0x1.2ecdba9503acbp-3",
+    "0x1.3713924d7c09ap+1",
+    "-0x1.ea039b1440668p-2",
+    "0x1.317ae84c3a0f3p-6",
+    "-0x1.eb6ada9d50202p-5",
+    "-0x1.224c7832d9b39p-3",
+    "0x1.39de40380f2f9p-6",
+    "0x1.04d1115848606p+3",
     "-0x1.ea039b372f78dp-2",
 ]
 _GOLD_L = [
-    "0x1.cde136d5fbd73p-1", "0x1.991feb6d56e11p-1", "0x1.d3e3c0fbaa402p-2",
-    "0x1.465601fda103ep-3", "-0x1.08e7b56343319p-1", "0x1.ee9ce6653aa60p-3",
-    "0x1.6b7a62583b25dp-1", "0x1.8a1325252e5bep-1", "0x1.f6ed0558204dep-2",
-    "0x1.465601fda103ep-3", "-0x1.08e7afba500e7p-1", "-0x1.8ed137b497135p+2",
-    "-0x1.640cce60e893ep+2", "-0x1.96a50cbfe3381p+0", "-0x1.179be7983a7cbp+3",
-    "-0x1.18adfc3e09e34p+1", "-0x1.a5f0696e31195p-1", "-0x1.82434f57380cep+2",
-    "-0x1.4465b31568d65p+2", "-0x1.02704d4b49cd9p+1", "-0x1.179be7983a7cbp+3",
+    "0x1.cde136d5fbd73p-1",
+    "0x1.991feb6d56e11p-1",
+    "0x1.d3e3c0fbaa402p-2",
+    "0x1.465601fda103ep-3",
+    "-0x1.08e7b56343319p-1",
+    "0x1.ee9ce6653aa60p-3",
+    "0x1.6b7a62583b25dp-1",
+    "0x1.8a1325252e5bep-1",
+    "0x1.f6ed0558204dep-2",
+    "0x1.465601fda103ep-3",
+    "-0x1.08e7afba500e7p-1",
+    "-0x1.8ed137b497135p+2",
+    "-0x1.640cce60e893ep+2",
+    "-0x1.96a50cbfe3381p+0",
+    "-0x1.179be7983a7cbp+3",
+    "-0x1.18adfc3e09e34p+1",
+    "-0x1.a5f0696e31195p-1",
+    "-0x1.82434f57380cep+2",
+    "-0x1.4465b31568d65p+2",
+    "-0x1.02704d4b49cd9p+1",
+    "-0x1.179be7983a7cbp+3",
     "-0x1.18adfda1d4262p+1",
 ]
 _GOLD_DIV = [
-    "-0x1.551510d9d68f3p+2", "-0x1.30e8d0f33d44bp+2", "-0x1.21ac1c80f0d31p+0",
-    "-0x1.12828f9043f1dp+3", "-0x1.5ae7e996da9e6p+1", "-0x1.2a492fd4e2362p-1",
-    "-0x1.54d4030c2f928p+2", "-0x1.13234e70bed02p+2", "-0x1.872559407f7f4p+0",
-    "-0x1.12828f9043f1dp+3", "-0x1.5ae7e99068186p+1",
+    "-0x1.551510d9d68f3p+2",
+    "-0x1.30e8d0f33d44bp+2",
+    "-0x1.21ac1c80f0d31p+0",
+    "-0x1.12828f9043f1dp+3",
+    "-0x1.5ae7e996da9e6p+1",
+    "-0x1.2a492fd4e2362p-1",
+    "-0x1.54d4030c2f928p+2",
+    "-0x1.13234e70bed02p+2",
+    "-0x1.872559407f7f4p+0",
+    "-0x1.12828f9043f1dp+3",
+    "-0x1.5ae7e99068186p+1",
 ]
 _GOLD_TRAJ = [
-    "-0x1.50f4927d5d370p+1", "-0x1.545e242d7e646p-1", "-0x1.3dea2603e4b1dp-2",
-    "-0x1.7cbe641e2b960p+0", "-0x1.589c71ca2d2e0p+0", "0x1.8430901434779p+3",
+    "-0x1.50f4927d5d370p+1",
+    "-0x1.545e242d7e646p-1",
+    "-0x1.3dea2603e4b1dp-2",
+    "-0x1.7cbe641e2b960p+0",
+    "-0x1.589c71ca2d2e0p+0",
+    "0x1.8430901434779p+3",
 ]
+
 
 def _hex(v):
     return np.array([float.fromhex(x) for x in v])
@@ -368,8 +430,9 @@ def test_kernels_bit_identical_to_before_the_restructure():
     assert np.array_equal(r["exponents"].ravel(), _hex(_GOLD_L), equal_nan=True)
     assert np.array_equal(r["divergence"], _hex(_GOLD_DIV), equal_nan=True)
     tr = reduced.trajectory(preset("fig10g"), 0.5, 0.1, 3)
-    assert np.array_equal([tr.p[-1], tr.q[-1], tr.x[-1], tr.y[-1], tr.phi[-1], tr.F[-1]],
-                          _hex(_GOLD_TRAJ))
+    assert np.array_equal(
+        [tr.p[-1], tr.q[-1], tr.x[-1], tr.y[-1], tr.phi[-1], tr.F[-1]], _hex(_GOLD_TRAJ)
+    )
 
 
 def test_numpy_formulas_and_compiled_rhs_are_the_same_arithmetic():
@@ -382,8 +445,15 @@ def test_numpy_formulas_and_compiled_rhs_are_the_same_arithmetic():
         for tau, p, z in rng.uniform(-3, 3, size=(20, 3)):
             S, C = math.sin(tau), math.cos(tau)
             dy = np.empty(5)
-            kernels.rhs(S, C, kernels.inverse(S, pk), np.array([p, z, 0.0, 0.0, 0.3]), dy, pk,
-                        kernels.MODE_CONF)
+            kernels.rhs(
+                S,
+                C,
+                kernels.inverse(S, pk),
+                np.array([p, z, 0.0, 0.0, 0.3]),
+                dy,
+                pk,
+                kernels.MODE_CONF,
+            )
             u, w, dp, dz, dq, F = kernels.flow(S, C, p, z, pk)
             assert (dy[0], dy[1], dy[4]) == (dp, dz, w)
             assert dy[2] == u * math.cos(0.3)
@@ -395,13 +465,19 @@ def test_numpy_formulas_and_compiled_rhs_are_the_same_arithmetic():
 def test_batch_api_checks_shapes_before_compiled_code():
     good = kernels.pack_batch([preset("fig2")] * 2)
     cases = [
-        (lambda: reduced.poincare_batch(np.ones((3, 2)), [0, 0], [0, 0], periods=5),
-         "leading dimension of prms must be 9"),
+        (
+            lambda: reduced.poincare_batch(np.ones((3, 2)), [0, 0], [0, 0], periods=5),
+            "leading dimension of prms must be 9",
+        ),
         (lambda: reduced.poincare_batch(np.ones(9), 0, 0, periods=5), "2 dimensions"),
-        (lambda: reduced.poincare_batch(good, [0, 0, 0], [0, 0], periods=5),
-         "p0 must have shape (2,)"),
-        (lambda: reduced.poincare_batch(good, [0, 0], [[0, 0]], periods=5),
-         "q0 must have shape (2,)"),
+        (
+            lambda: reduced.poincare_batch(good, [0, 0, 0], [0, 0], periods=5),
+            "p0 must have shape (2,)",
+        ),
+        (
+            lambda: reduced.poincare_batch(good, [0, 0], [[0, 0]], periods=5),
+            "q0 must have shape (2,)",
+        ),
         (lambda: reduced.poincare_batch(good.astype(complex), 0, 0, periods=5), "real array"),
         (lambda: reduced.poincare_batch(good, 0, 0, periods=-1), "periods must be an integer >= 0"),
         (lambda: reduced.poincare_batch(np.full((9, 1), np.nan), 0, 0, periods=1), "finite"),
@@ -411,7 +487,10 @@ def test_batch_api_checks_shapes_before_compiled_code():
     cases += [
         (lambda: chaos.lyapunov_batch(np.ones((3, 1)), [0], [0]), "leading dimension of prms"),
         (lambda: chaos.lyapunov_batch(good, 0, 0, periods=0), "periods must be an integer >= 1"),
-        (lambda: chaos.lyapunov_batch(good, 0, 0, transient=-1), "transient must be an integer >= 0"),
+        (
+            lambda: chaos.lyapunov_batch(good, 0, 0, transient=-1),
+            "transient must be an integer >= 0",
+        ),
         (lambda: chaos.monodromy_batch(np.ones((2, 9))), "leading dimension of prms"),
     ]
     for call, msg in cases:
@@ -428,8 +507,14 @@ def test_batch_api_takes_p_q_at_any_phase():
     one = reduced.poincare_map(prm, 0.4, 0.2, 5, tau0=0.9)
     pts, _ = reduced.poincare_batch([prm], 0.4, 0.2, periods=5, tau0=0.9)
     np.testing.assert_array_equal(pts[:, :, 0], one)
-    ref = solve_ivp(lambda t, y: reduced.rhs_pq(t, y, prm), (0.9, 0.9 + 10 * np.pi), [0.4, 0.2],
-                    method="DOP853", rtol=1e-12, atol=1e-13).y[:, -1]
+    ref = solve_ivp(
+        lambda t, y: reduced.rhs_pq(t, y, prm),
+        (0.9, 0.9 + 10 * np.pi),
+        [0.4, 0.2],
+        method="DOP853",
+        rtol=1e-12,
+        atol=1e-13,
+    ).y[:, -1]
     np.testing.assert_allclose(one[-1], ref, rtol=0, atol=1e-9)
 
 
@@ -449,8 +534,12 @@ def test_trajectory_and_eq18_return_to_python_every_step_segment(monkeypatch):
     from sleigh_mj import limits
     from sleigh_mj.kernels import stepper
 
-    cases = [(REGULAR, 0.0, 0.0, 40, 16), (CHAOTIC, 1.0, 0.2, 40, 16), (CHAOTIC, 0.5, 0.0, 41, 2),
-             (preset("fig5a"), 0.1, 0.1, 130, 16)]  # fig5a escapes after 123 periods
+    cases = [
+        (REGULAR, 0.0, 0.0, 40, 16),
+        (CHAOTIC, 1.0, 0.2, 40, 16),
+        (CHAOTIC, 0.5, 0.0, 41, 2),
+        (preset("fig5a"), 0.1, 0.1, 130, 16),
+    ]  # fig5a escapes after 123 periods
     tau = 2 * np.pi * np.arange(0, 16 * 300 + 1) / 16
 
     def run():
@@ -497,6 +586,7 @@ def test_trajectory_and_eq18_return_to_python_every_step_segment(monkeypatch):
 # The step policy's and the work limits' bounds, eq 18 at strong friction, and the batch
 # API's checks.  Docstrings name the row of the hostile-input table.
 
+
 def test_step_policy_has_an_upper_bound(capfd):
     """Row 4: ``steps_for`` refuses more than ``MAX_STEPS`` steps a period in one line naming
     the flag that causes it, in the library and through the command line."""
@@ -505,13 +595,18 @@ def test_step_policy_has_an_upper_bound(capfd):
     assert kernels.steps_for(SleighParams(nu1=ok * (1 - 1e-12))) == limits.MAX_STEPS
     with pytest.raises(ValueError, match=r"needs 6\.5\de\+04 Runge-Kutta steps a period"):
         kernels.steps_for(SleighParams(nu1=ok * (1 + 1e-9)))
-    for args in (["lyapunov", "--nu1", "1e5"], ["monodromy", "--nu1", "1e6"],
-                 ["validate", "--nu1", "1e6"], ["momentum", "--nu3", "1e5", "--I0", "1e-6",
-                                                "--a", "0", "--s", "0"]):
+    for args in (
+        ["lyapunov", "--nu1", "1e5"],
+        ["monodromy", "--nu1", "1e6"],
+        ["validate", "--nu1", "1e6"],
+        ["momentum", "--nu3", "1e5", "--I0", "1e-6", "--a", "0", "--s", "0"],
+    ):
         line = refused(cli(args + ["--json"], capfd))
         assert "more than the limit 65536" in line and "--nu1" in line
-    refused(cli(["momentum", "--a", "0", "--s", "0", "--I0", "1e-300", "--json"], capfd),
-            match=r"--I0 must satisfy 1e-06 <= I0")
+    refused(
+        cli(["momentum", "--a", "0", "--s", "0", "--I0", "1e-300", "--json"], capfd),
+        match=r"--I0 must satisfy 1e-06 <= I0",
+    )
     with pytest.raises(ValueError, match=r"^steps must be an integer in 4\.\.65536"):
         reduced.poincare_map(SleighParams(), 0, 0, 1, steps=2**20)
 
@@ -537,14 +632,22 @@ def test_eq18_stable_at_strong_friction(capfd, nu1):
     assert averaging.averaged_steps(prm) > 16  # the step follows the stiffness
     tau = 2 * np.pi * np.array([0.0, 0.25, 1.0, 3.0, 50.0])
     p = averaging.integrate_averaged(prm, tau)
-    ref = solve_ivp(lambda t, y: averaging.averaged_rhs(y, prm), (0, tau[-1]), [0.0],
-                    method="Radau", t_eval=tau, rtol=1e-12, atol=1e-18).y[0]
+    ref = solve_ivp(
+        lambda t, y: averaging.averaged_rhs(y, prm),
+        (0, tau[-1]),
+        [0.0],
+        method="Radau",
+        t_eval=tau,
+        rtol=1e-12,
+        atol=1e-18,
+    ).y[0]
     assert np.isfinite(p).all()
     assert np.allclose(p, ref, rtol=1e-6, atol=1e-12)
     root = brentq(lambda x: averaging.averaged_rhs(x, prm), -1, 1, xtol=1e-16)
     assert p[-1] == pytest.approx(root, rel=1e-9)
-    code, out, err = cli(["momentum", "--preset", "fig2", "--nu1", repr(nu1), "--periods", "50",
-                          "--json"], capfd)
+    code, out, err = cli(
+        ["momentum", "--preset", "fig2", "--nu1", repr(nu1), "--periods", "50", "--json"], capfd
+    )
     assert code == 0 and err == ""
     assert json.loads(out)["p_final_averaged"] == pytest.approx(root, rel=1e-9)
 
@@ -567,8 +670,11 @@ def test_batch_shapes_and_values_checked_before_compiled_code():
     value of ``prms`` and the starts before any compiled code runs."""
     from sleigh_mj import chaos
 
-    with pytest.raises(ValueError, match=r"leading dimension of prms must be 9 .*got shape "
-                                         r"\(3, 2\)"):
+    with pytest.raises(
+        ValueError,
+        match=r"leading dimension of prms must be 9 .*got shape "
+        r"\(3, 2\)",
+    ):
         reduced.poincare_batch(np.ones((3, 2)), [0, 0], [0, 0], periods=5, steps=64)
     with pytest.raises(ValueError, match=r"leading dimension of prms must be 9 .*\(3, 1\)"):
         chaos.lyapunov_batch(np.ones((3, 1)), [0], [0], transient=0, periods=10)

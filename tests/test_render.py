@@ -28,11 +28,38 @@ def _red_centroid(img):
 def test_render_clip_with_each_backend(tmp_path, backend):
     out = tmp_path / f"clip_{backend}.mp4"
     env = {**os.environ, "MUJOCO_GL": backend, "PYOPENGL_PLATFORM": backend}
-    r = subprocess.run([sys.executable, "-m", "sleigh_mj.cli", "render", "--preset", "fig13b",
-                        "--p0", "0.5", "--periods", "1", "--frames-per-period", "12",
-                        "--fps", "12", "--width", "320", "--height", "240", "--camera", "track",
-                        "--trail", "--out", str(out), "--json"],
-                       capture_output=True, text=True, env=env, timeout=300)
+    r = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "sleigh_mj.cli",
+            "render",
+            "--preset",
+            "fig13b",
+            "--p0",
+            "0.5",
+            "--periods",
+            "1",
+            "--frames-per-period",
+            "12",
+            "--fps",
+            "12",
+            "--width",
+            "320",
+            "--height",
+            "240",
+            "--camera",
+            "track",
+            "--trail",
+            "--out",
+            str(out),
+            "--json",
+        ],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=300,
+    )
     assert r.returncode == 0, r.stderr
     js = json.loads(r.stdout)
     assert js["frames"] == 13 and js["fps"] == 12 and js["backend"] == backend
@@ -56,9 +83,19 @@ def test_rendering_does_not_change_the_physics(tmp_path):
     from sleigh_mj.render import render_video
 
     prm = preset("fig5c")
-    res = render_video(prm, out=str(tmp_path / "x.mp4"), p0=0.1, q0=0.1, periods=0.5,
-                       frames_per_period=8, width=160, height=120, steps_per_period=640,
-                       camera="top", return_states=True)
+    res = render_video(
+        prm,
+        out=str(tmp_path / "x.mp4"),
+        p0=0.1,
+        q0=0.1,
+        periods=0.5,
+        frames_per_period=8,
+        width=160,
+        height=120,
+        steps_per_period=640,
+        camera="top",
+        return_states=True,
+    )
     sim = SleighSim(SleighModel(prm, steps_per_period=640), p0=0.1, q0=0.1)
     per = 640 // 8
     chunks = [per // 8] * 8
@@ -92,12 +129,20 @@ def test_render_bad_input(tmp_path, capsys):
 
 def test_missing_backend_is_one_clear_line(tmp_path):
     env = {**os.environ, "MUJOCO_GL": "osmesa", "PYOPENGL_PLATFORM": "osmesa"}
-    r = subprocess.run([sys.executable, "-c",
-                        "import sys\n"
-                        "sys.modules['OpenGL'] = None  # as if PyOpenGL's GL libraries were absent\n"
-                        "from sleigh_mj.cli import main\n"
-                        f"sys.exit(main(['render', '--periods', '0.1', '--out', r'{tmp_path}/y.mp4']))"],
-                       capture_output=True, text=True, env=env, timeout=120)
+    r = subprocess.run(
+        [
+            sys.executable,
+            "-c",
+            "import sys\n"
+            "sys.modules['OpenGL'] = None  # as if PyOpenGL's GL libraries were absent\n"
+            "from sleigh_mj.cli import main\n"
+            f"sys.exit(main(['render', '--periods', '0.1', '--out', r'{tmp_path}/y.mp4']))",
+        ],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=120,
+    )
     assert r.returncode == 1
     assert r.stderr.count("\n") == 1 and "libosmesa6" in r.stderr
     assert not (tmp_path / "y.mp4").exists()
@@ -107,8 +152,13 @@ def test_missing_backend_is_one_clear_line(tmp_path):
 def test_bad_mujoco_gl_is_one_line_naming_it(tmp_path, cmd):
     env = {**os.environ, "MUJOCO_GL": "bogus"}
     out = tmp_path / ("v.mp4" if cmd[0] == "render" else "s.npz")
-    r = subprocess.run([sys.executable, "-m", "sleigh_mj.cli", *cmd, "--out", str(out)],
-                       capture_output=True, text=True, env=env, timeout=120)
+    r = subprocess.run(
+        [sys.executable, "-m", "sleigh_mj.cli", *cmd, "--out", str(out)],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=120,
+    )
     assert r.returncode == 2, r.stderr
     assert r.stderr.count("\n") == 1 and "Traceback" not in r.stderr, r.stderr
     assert "MUJOCO_GL must be one of egl, osmesa, glfw" in r.stderr and "'bogus'" in r.stderr
@@ -126,6 +176,7 @@ def test_render_periods_may_be_a_fraction_on_the_command_line_and_in_the_readme(
     assert "--periods must be a finite number > 0" in capsys.readouterr().err
     text = " ".join((Path(__file__).resolve().parents[1] / "README.md").read_text().split())
     assert "for `render` any number `> 0` (fractions of a period)" in text
+
 
 def test_contact_force_arrow_fits_the_frame():
     # the wheel's contact-force arrow dominated the frame (map.force = 5/load drew the load
@@ -150,9 +201,18 @@ def test_knife_scene_renders_with_the_shared_view_and_the_same_physics(tmp_path)
     from sleigh_mj.render import render_video
 
     prm = preset("fig2")
-    res = render_video(prm, out=str(tmp_path / "k.mp4"), p0=0.2, periods=0.5,
-                       frames_per_period=4, width=160, height=120, camera="fixed",
-                       knife="damper", return_states=True)
+    res = render_video(
+        prm,
+        out=str(tmp_path / "k.mp4"),
+        p0=0.2,
+        periods=0.5,
+        frames_per_period=4,
+        width=160,
+        height=120,
+        camera="fixed",
+        knife="damper",
+        return_states=True,
+    )
     frames = _decode(tmp_path / "k.mp4")
     assert len(frames) == res["frames"] == 3
     assert all(f.std() > 10 for f in frames)  # not blank
@@ -180,9 +240,15 @@ def _render_ok():
         from sleigh_mj import SleighParams, render
 
         with tempfile.TemporaryDirectory() as d:
-            render.render_video(SleighParams(), out=os.path.join(d, "t.mp4"), periods=0.1,
-                                frames_per_period=10, width=16, height=16,
-                                steps_per_period=400)
+            render.render_video(
+                SleighParams(),
+                out=os.path.join(d, "t.mp4"),
+                periods=0.1,
+                frames_per_period=10,
+                width=16,
+                height=16,
+                steps_per_period=400,
+            )
         return None
     except Exception as e:  # no GL backend here
         return f"offscreen rendering unavailable: {type(e).__name__}: {e}"
@@ -200,11 +266,31 @@ def test_render_into_a_full_disk_is_an_error(capfd, monkeypatch):
     with tmpfs("128k", leave=12 * 1024) as d:
         before = files(d)
         monkeypatch.setattr(_io, "free_bytes", lambda folder: 10**12)  # past the pre-check
-        code, out, err = cli(["render", "--preset", "fig13b", "--p0", "0.5", "--periods", "2",
-                              "--width", "320", "--height", "240", "--out", d / "v.mp4",
-                              "--json"], capfd)
-        refused((code, out, err), status=1, match=r"error: the video encoder \(ffmpeg\) could not "
-                r"write .*no file was written")
+        code, out, err = cli(
+            [
+                "render",
+                "--preset",
+                "fig13b",
+                "--p0",
+                "0.5",
+                "--periods",
+                "2",
+                "--width",
+                "320",
+                "--height",
+                "240",
+                "--out",
+                d / "v.mp4",
+                "--json",
+            ],
+            capfd,
+        )
+        refused(
+            (code, out, err),
+            status=1,
+            match=r"error: the video encoder \(ffmpeg\) could not "
+            r"write .*no file was written",
+        )
         assert files(d) == before
 
 
@@ -214,9 +300,26 @@ def test_sigterm_during_render_removes_its_temporary_files(tmp_path):
     why = _render_ok()
     if why:
         pytest.skip(why)
-    code, out, err = sigterm_when(PY + ["render", "--preset", "fig13b", "--p0", "0.5",
-                                        "--periods", "200", "--width", "64", "--height", "48",
-                                        "--out", "v.mp4", "--json"], tmp_path,
-                                  lambda p: any(".tmp-" in f for f in os.listdir(tmp_path)))
+    code, out, err = sigterm_when(
+        PY
+        + [
+            "render",
+            "--preset",
+            "fig13b",
+            "--p0",
+            "0.5",
+            "--periods",
+            "200",
+            "--width",
+            "64",
+            "--height",
+            "48",
+            "--out",
+            "v.mp4",
+            "--json",
+        ],
+        tmp_path,
+        lambda p: any(".tmp-" in f for f in os.listdir(tmp_path)),
+    )
     refused((code, out, err), status=143, match=r"terminated \(SIGTERM\); temporary files removed")
     assert files(tmp_path) == []

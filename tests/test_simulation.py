@@ -18,9 +18,13 @@ FIG10G = preset("fig10g")
 # models hold the paper's bodies exactly; the yoke's pin block moves along xi with the
 # crank (1e-5 of the mass, not compensated: measured 6.4e-6 in p, 2.2e-5 in q at tau = 0.7)
 ROUND_TRIP = {"prescribed": 1e-15, "yoke": 5e-5}
-CLASSES = {("ideal", "prescribed"): "SleighSim", ("damper", "prescribed"): "DamperSim",
-           ("damper", "yoke"): "DamperYokeSim", ("skate", "yoke"): "SkateSim",
-           ("wheel", "yoke"): "WheelSim"}
+CLASSES = {
+    ("ideal", "prescribed"): "SleighSim",
+    ("damper", "prescribed"): "DamperSim",
+    ("damper", "yoke"): "DamperYokeSim",
+    ("skate", "yoke"): "SkateSim",
+    ("wheel", "yoke"): "WheelSim",
+}
 
 
 @pytest.mark.parametrize("knife,drive", REALIZATIONS)
@@ -119,8 +123,9 @@ def test_pair_lyapunov_steppers_agree():
     out = {}
     for stepper in ("sequential", "rollout"):
         A = make_sim(FIG10G, p0=0.5, steps_per_period=400)
-        out[stepper] = pair_lyapunov([A], periods=6, transient=2, warm=1, batches=3,
-                                     stepper=stepper, on_warning="flag")
+        out[stepper] = pair_lyapunov(
+            [A], periods=6, transient=2, warm=1, batches=3, stepper=stepper, on_warning="flag"
+        )
     s, r = out["sequential"], out["rollout"]
     assert np.array_equal(s["logs"], r["logs"]) and np.array_equal(s["batch_logs"], r["batch_logs"])
     assert s["exponent"][0] == pytest.approx(s["logs"][0] / 6, rel=1e-15)
@@ -130,8 +135,7 @@ def test_pair_lyapunov_steppers_agree():
 
 def test_pair_lyapunov_flags_or_raises_a_warning():
     def unstable():  # k = 1e308 (beyond the factory's range) makes the drive's solve nan
-        return knives.DamperSim(fullbody.SleighModel(FIG10G, steps_per_period=400,
-                                                     knife_k=1e308))
+        return knives.DamperSim(fullbody.SleighModel(FIG10G, steps_per_period=400, knife_k=1e308))
 
     r = pair_lyapunov([unstable()], periods=2, on_warning="flag")
     assert r["warned"][0] and math.isnan(r["exponent"][0])

@@ -79,8 +79,12 @@ def test_chaotic_attractor_fig10g_paper_size():
     145.4, energy distance 1.2e-4 (floor 1.0e-4): each value within 1 % (the energy
     distance within 50 %), the engines within 5 % (exponent) and 2 % (RMS, sigma**2)."""
     out = st.validate_statistics(preset("fig10g"), periods=8000, workers=2)
-    for k, fb, red in (("lyap", 0.913, 0.889), ("p_rms", 1.936, 1.943),
-                       ("q_rms", 0.4735, 0.4764), ("sigma2", 146.9, 145.4)):
+    for k, fb, red in (
+        ("lyap", 0.913, 0.889),
+        ("p_rms", 1.936, 1.943),
+        ("q_rms", 0.4735, 0.4764),
+        ("sigma2", 146.9, 145.4),
+    ):
         assert out[f"{k}_fullbody"] == pytest.approx(fb, rel=0.01), k
         assert out[f"{k}_reduced"] == pytest.approx(red, rel=0.01), k
     assert out["lyap_fullbody"] == pytest.approx(out["lyap_reduced"], rel=0.05)
@@ -91,10 +95,37 @@ def test_chaotic_attractor_fig10g_paper_size():
 
 
 def test_cli_validate_statistics_keys(capsys):
-    assert main(["validate", "--statistics", "--preset", "fig13b", "--periods", "32",
-                 "--steps-per-period", "400", "--workers", "1", "--json"]) == 0
+    assert (
+        main(
+            [
+                "validate",
+                "--statistics",
+                "--preset",
+                "fig13b",
+                "--periods",
+                "32",
+                "--steps-per-period",
+                "400",
+                "--workers",
+                "1",
+                "--json",
+            ]
+        )
+        == 0
+    )
     js = json.loads(capsys.readouterr().out)
-    for k in ("lyap_fullbody", "lyap_reduced", "p_rms_fullbody", "p_rms_reduced",
-              "q_rms_fullbody", "q_rms_reduced", "energy_distance", "energy_distance_floor",
-              "sigma2_fullbody", "sigma2_reduced", "ks_angle_p", "params"):
+    for k in (
+        "lyap_fullbody",
+        "lyap_reduced",
+        "p_rms_fullbody",
+        "p_rms_reduced",
+        "q_rms_fullbody",
+        "q_rms_reduced",
+        "energy_distance",
+        "energy_distance_floor",
+        "sigma2_fullbody",
+        "sigma2_reduced",
+        "ks_angle_p",
+        "params",
+    ):
         assert k in js

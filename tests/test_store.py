@@ -29,8 +29,21 @@ from sleigh_mj.errors import ArgumentError
 from sleigh_mj.params import preset
 
 PY = [sys.executable, "-m", "sleigh_mj.cli"]
-STUDY = ["realize", "--knife", "damper", "--sweep", "k:10:100:2", "--periods", "1",
-         "--steps-per-period", "320", "--preset", "fig2", "--workers", "1"]
+STUDY = [
+    "realize",
+    "--knife",
+    "damper",
+    "--sweep",
+    "k:10:100:2",
+    "--periods",
+    "1",
+    "--steps-per-period",
+    "320",
+    "--preset",
+    "fig2",
+    "--workers",
+    "1",
+]
 KW = dict(params=preset("fig2"), periods=1, steps_per_period=320, workers=1)
 
 
@@ -62,8 +75,9 @@ def one_note(res):
 
 def numbers(result):
     """A study's numbers without its timings."""
-    return json.dumps([{k: v for k, v in p.items() if not k.endswith("_per_s")}
-                       for p in result["points"]])
+    return json.dumps(
+        [{k: v for k, v in p.items() if not k.endswith("_per_s")} for p in result["points"]]
+    )
 
 
 @pytest.fixture
@@ -87,8 +101,7 @@ def interrupted(monkeypatch):
                 knives.realize(knife, sweep, out=str(out), **{**KW, **kw})
         finally:
             monkeypatch.setattr(knives, "realize_point", real)
-        assert sorted(os.listdir(str(out) + ".parts")) == ["000.json", "manifest.json",
-                                                           "runs.json"]
+        assert sorted(os.listdir(str(out) + ".parts")) == ["000.json", "manifest.json", "runs.json"]
 
     return run
 
@@ -101,13 +114,17 @@ def clean():
 
 # --- another study into the same --out --------------------------------------------------
 
-@pytest.mark.parametrize("change", [
-    pytest.param(["--knife", "wheel", "--sweep", "friction:1:10:2"], id="foreign-knife"),
-    pytest.param(["--periods", "2"], id="foreign-periods"),
-    pytest.param(["--preset", "fig10g"], id="foreign-preset"),
-    pytest.param(["--steps-per-period", "640"], id="foreign-steps"),
-    pytest.param(["--drive", "prescribed"], id="foreign-drive"),
-])
+
+@pytest.mark.parametrize(
+    "change",
+    [
+        pytest.param(["--knife", "wheel", "--sweep", "friction:1:10:2"], id="foreign-knife"),
+        pytest.param(["--periods", "2"], id="foreign-periods"),
+        pytest.param(["--preset", "fig10g"], id="foreign-preset"),
+        pytest.param(["--steps-per-period", "640"], id="foreign-steps"),
+        pytest.param(["--drive", "prescribed"], id="foreign-drive"),
+    ],
+)
 def test_another_study_into_the_same_out_is_refused(tmp_path, capfd, interrupted, change):
     out = tmp_path / "r.json"
     interrupted(out)
@@ -115,7 +132,7 @@ def test_another_study_into_the_same_out_is_refused(tmp_path, capfd, interrupted
     argv = list(STUDY)
     for flag, value in zip(change[::2], change[1::2]):
         i = argv.index(flag) if flag in argv else len(argv)
-        argv[i:i + 2] = [flag, value]
+        argv[i : i + 2] = [flag, value]
     line = one_line(cli(argv + ["--out", out, "--json"], capfd))
     assert "has an unfinished realize study made with other arguments" in line, line
     assert f"{out}.parts" in line and "remove that folder or choose another --out" in line
@@ -129,8 +146,16 @@ def test_another_study_into_the_same_out_is_refused(tmp_path, capfd, interrupted
 def test_a_finished_study_then_another_overwrites_it_whole(tmp_path, capfd):
     out = tmp_path / "r.json"
     assert cli(STUDY + ["--out", out, "--json"], capfd)[0] == 0
-    assert cli(STUDY[:2] + ["wheel", "--sweep", "friction:1:10:2"] + STUDY[5:] +
-               ["--out", out, "--json"], capfd)[0] == 0
+    assert (
+        cli(
+            STUDY[:2]
+            + ["wheel", "--sweep", "friction:1:10:2"]
+            + STUDY[5:]
+            + ["--out", out, "--json"],
+            capfd,
+        )[0]
+        == 0
+    )
     saved = json.loads(out.read_text())
     assert saved["knife"] == "wheel" and [p["value"] for p in saved["points"]] == [1.0, 10.0]
     assert files(tmp_path) == ["r.json"]
@@ -138,16 +163,21 @@ def test_a_finished_study_then_another_overwrites_it_whole(tmp_path, capfd):
 
 # --- damaged and foreign parts ----------------------------------------------------------
 
-@pytest.mark.parametrize("damage, reason", [
-    pytest.param(b"", "Expecting value", id="damaged-part-empty"),
-    pytest.param(b"{not json", "Expecting property name", id="damaged-part-json"),
-    pytest.param(b"[1, 2]", "not a JSON object", id="damaged-part-list"),
-    pytest.param(b"\xff\xfe", "codec can't decode", id="damaged-part-bytes"),
-    pytest.param(None, "no p_rel_err", id="damaged-part-keys"),
-    pytest.param("other-value", "its value 55.0 is not k = 10.0", id="damaged-part-value"),
-])
-def test_damaged_part_is_recomputed_with_one_note(tmp_path, capfd, interrupted, clean,
-                                                  damage, reason):
+
+@pytest.mark.parametrize(
+    "damage, reason",
+    [
+        pytest.param(b"", "Expecting value", id="damaged-part-empty"),
+        pytest.param(b"{not json", "Expecting property name", id="damaged-part-json"),
+        pytest.param(b"[1, 2]", "not a JSON object", id="damaged-part-list"),
+        pytest.param(b"\xff\xfe", "codec can't decode", id="damaged-part-bytes"),
+        pytest.param(None, "no p_rel_err", id="damaged-part-keys"),
+        pytest.param("other-value", "its value 55.0 is not k = 10.0", id="damaged-part-value"),
+    ],
+)
+def test_damaged_part_is_recomputed_with_one_note(
+    tmp_path, capfd, interrupted, clean, damage, reason
+):
     out = tmp_path / "r.json"
     interrupted(out)
     part = Path(f"{out}.parts/000.json")
@@ -186,15 +216,16 @@ def test_foreign_part_is_recomputed_with_one_note(tmp_path, capfd, interrupted, 
     part.write_bytes(foreign)
     code, o, err = res = cli(STUDY + ["--out", out, "--json"], capfd)
     line = one_note(res)
-    assert f"note: realize study part {part} belongs to another realize study (digest " \
-        in line and line.endswith("recomputing it"), line
+    assert (
+        f"note: realize study part {part} belongs to another realize study (digest " in line
+        and line.endswith("recomputing it")
+    ), line
     assert ("digest none," in line) == (source == "no-digest"), line
     assert numbers(json.loads(o)) == numbers(clean)
     assert "r.json" in files(tmp_path) and "r.json.parts" not in files(tmp_path)
 
 
-def test_damaged_run_record_is_a_note_and_the_study_finishes(tmp_path, capfd, interrupted,
-                                                             clean):
+def test_damaged_run_record_is_a_note_and_the_study_finishes(tmp_path, capfd, interrupted, clean):
     out = tmp_path / "r.json"
     interrupted(out)
     runs = Path(f"{out}.parts/runs.json")
@@ -208,8 +239,10 @@ def test_damaged_run_record_is_a_note_and_the_study_finishes(tmp_path, capfd, in
 
 # --- the output path, checked before any work -------------------------------------------
 
-@pytest.mark.parametrize("case", ["out-empty", "out-folder", "out-npz", "out-parts-file",
-                                  "out-missing-folder-file"])
+
+@pytest.mark.parametrize(
+    "case", ["out-empty", "out-folder", "out-npz", "out-parts-file", "out-missing-folder-file"]
+)
 def test_bad_out_is_refused_before_any_work(tmp_path, capfd, monkeypatch, case):
     monkeypatch.setattr(knives, "realize_point", lambda t: pytest.fail("work was done"))
     (tmp_path / "adir.json").mkdir()
@@ -219,8 +252,10 @@ def test_bad_out_is_refused_before_any_work(tmp_path, capfd, monkeypatch, case):
         "out-empty": ("", r"--out must not be empty"),
         "out-folder": (tmp_path / "adir.json", r"--out '.*adir\.json' is a folder; name a file"),
         "out-npz": (tmp_path / "r.npz", r"--out must name a \.json file, got '.*r\.npz'"),
-        "out-parts-file": (tmp_path / "p.json",
-                           r"--out '.*p\.json': '.*p\.json\.parts' is a file, not a folder"),
+        "out-parts-file": (
+            tmp_path / "p.json",
+            r"--out '.*p\.json': '.*p\.json\.parts' is a file, not a folder",
+        ),
         "out-missing-folder-file": (tmp_path / "f" / "r.json", r"'.*f' is a file, not a folder"),
     }[case]
     before = files(tmp_path)
@@ -262,8 +297,10 @@ def _as_nobody(argv, cwd):
     return tuple(json.loads(data))
 
 
-@pytest.mark.skipif(os.geteuid() != 0, reason="needs root to os.setuid to an unprivileged "
-                    "user (a root process ignores chmod)")
+@pytest.mark.skipif(
+    os.geteuid() != 0,
+    reason="needs root to os.setuid to an unprivileged user (a root process ignores chmod)",
+)
 def test_out_readonly_is_exit_2_before_any_work():
     top = Path(tempfile.mkdtemp())
     try:
@@ -281,8 +318,9 @@ def _can_mount():
         return "not root: cannot mount a small tmpfs"
     d = tempfile.mkdtemp()
     try:
-        r = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=64k", "tmpfs", d],
-                           capture_output=True, timeout=20)
+        r = subprocess.run(
+            ["mount", "-t", "tmpfs", "-o", "size=64k", "tmpfs", d], capture_output=True, timeout=20
+        )
         if r.returncode:
             return f"mount -t tmpfs failed: {r.stderr.decode().strip()}"
         subprocess.run(["umount", d], timeout=20)
@@ -299,8 +337,9 @@ _NO_MOUNT = _can_mount()
 @contextlib.contextmanager
 def tmpfs(size="64k", *, ro=False):
     d = tempfile.mkdtemp()
-    subprocess.run(["mount", "-t", "tmpfs", "-o", f"size={size}", "tmpfs", d], check=True,
-                   timeout=20)
+    subprocess.run(
+        ["mount", "-t", "tmpfs", "-o", f"size={size}", "tmpfs", d], check=True, timeout=20
+    )
     try:
         if ro:
             subprocess.run(["mount", "-o", "remount,ro", d], check=True, timeout=20)
@@ -343,18 +382,28 @@ def test_full_disk_leaves_no_temporary_file_and_keeps_the_parts(capfd, monkeypat
         out = d / "r.json"
         monkeypatch.setattr(knives, "realize_point", lambda t: (real_point(t), fill(d))[0])
         line = one_line(cli(STUDY + ["--out", out, "--json"], capfd), status=1)
-        assert line == (f"sleigh-mj realize: error: cannot write {out}.parts/000.json: No "
-                        "space left on device")
-        assert files(d) == ["filler", "r.json.parts", "r.json.parts/manifest.json",
-                            "r.json.parts/runs.json"]
+        assert line == (
+            f"sleigh-mj realize: error: cannot write {out}.parts/000.json: No space left on device"
+        )
+        assert files(d) == [
+            "filler",
+            "r.json.parts",
+            "r.json.parts/manifest.json",
+            "r.json.parts/runs.json",
+        ]
         (d / "filler").unlink()
         monkeypatch.setattr(knives, "realize_point", real_point)
         monkeypatch.setattr(knives, "fit_order", lambda *a, **k: (fill(d), real_fit(*a, **k))[1])
         line = one_line(cli(STUDY + ["--out", out, "--json"], capfd), status=1)
         assert line == f"sleigh-mj realize: error: cannot write {out}: No space left on device"
-        assert files(d) == ["filler", "r.json.parts", "r.json.parts/000.json",
-                            "r.json.parts/001.json", "r.json.parts/manifest.json",
-                            "r.json.parts/runs.json"]
+        assert files(d) == [
+            "filler",
+            "r.json.parts",
+            "r.json.parts/000.json",
+            "r.json.parts/001.json",
+            "r.json.parts/manifest.json",
+            "r.json.parts/runs.json",
+        ]
         (d / "filler").unlink()
         monkeypatch.setattr(knives, "fit_order", real_fit)
         monkeypatch.setattr(knives, "realize_point", lambda t: pytest.fail("recomputed"))
@@ -413,6 +462,7 @@ def test_the_atomic_writer_gives_the_umask_mode_and_a_unique_name(tmp_path, monk
 
 # --- two identical runs at once ---------------------------------------------------------
 
+
 def test_two_runs_lock(tmp_path, capfd):
     """The second of two identical studies is refused while the first runs, naming it; the
     first, stopped by SIGTERM, keeps its manifest and leaves no temporary file or lock."""
@@ -420,8 +470,12 @@ def test_two_runs_lock(tmp_path, capfd):
     # steps), short in the reduced run computed first (one compiled call that a signal
     # cannot interrupt: 20000 periods of it outlasted the test's wait)
     out = tmp_path / "r.json"
-    argv = (STUDY[:5] + ["--periods", "50", "--steps-per-period", "64000"] + STUDY[9:]
-            + ["--out", str(out), "--json"])
+    argv = (
+        STUDY[:5]
+        + ["--periods", "50", "--steps-per-period", "64000"]
+        + STUDY[9:]
+        + ["--out", str(out), "--json"]
+    )
     a = subprocess.Popen(PY + argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         lock = Path(str(out) + ".parts/lock")
@@ -451,23 +505,25 @@ def test_two_runs_lock(tmp_path, capfd):
 
 # --- the figures' report ----------------------------------------------------------------
 
+
 def test_report_folder(tmp_path, capfd):
     """A folder where the report goes: refused before any figure (exit 2); the writer
     itself, reached anyway, fails naming the report and leaves no temporary file."""
     from sleigh_mj import figures
 
     (tmp_path / "reproduction_report.md").mkdir()
-    line = one_line(cli(["figures", "--only", "fig02", "--quick", "--out-dir", tmp_path],
-                        capfd))
+    line = one_line(cli(["figures", "--only", "fig02", "--quick", "--out-dir", tmp_path], capfd))
     assert "--out-dir" in line and "reproduction_report.md there is a folder" in line, line
     with pytest.raises(OSError) as e:
-        figures._write_report(str(tmp_path / "reproduction_report.md"), [], {}, quick=True,
-                              command="x")
+        figures._write_report(
+            str(tmp_path / "reproduction_report.md"), [], {}, quick=True, command="x"
+        )
     assert e.value.filename == str(tmp_path / "reproduction_report.md")
     assert files(tmp_path) == ["reproduction_report.md"]
 
 
 # --- the store itself, and the charts on it ---------------------------------------------
+
 
 def test_the_digest_covers_the_kernels_code(tmp_path, monkeypatch):
     sig = {"kind": "lyapunov"}
@@ -498,8 +554,7 @@ def test_a_chart_of_before_the_store_resumes(tmp_path, interrupt_second_chunk, m
     parts = Path(out + ".parts")
     man = json.loads((parts / "manifest.json").read_text())
     legacy = {k: v for k, v in man.items() if k not in ("digest", "code")}
-    (parts / "manifest.json").write_text(json.dumps({"digest": store.digest_of(legacy),
-                                                     **legacy}))
+    (parts / "manifest.json").write_text(json.dumps({"digest": store.digest_of(legacy), **legacy}))
     with np.load(parts / "chunk000000.npz") as f:
         old = {k: f[k] for k in f.files if k != store.DIGEST_KEY}
     np.savez(parts / "chunk000000.npz", **old)
@@ -512,8 +567,7 @@ def test_a_chart_of_before_the_store_resumes(tmp_path, interrupt_second_chunk, m
     assert not parts.exists()
 
 
-def test_a_foreign_chart_part_is_recomputed_with_a_note(tmp_path, interrupt_second_chunk,
-                                                        capfd):
+def test_a_foreign_chart_part_is_recomputed_with_a_note(tmp_path, interrupt_second_chunk, capfd):
     ref = charts.chart(*ARGS, out=str(tmp_path / "ref.npz"), **CKW)
     out = str(tmp_path / "c.npz")
     other = str(tmp_path / "o.npz")
@@ -525,19 +579,32 @@ def test_a_foreign_chart_part_is_recomputed_with_a_note(tmp_path, interrupt_seco
     capfd.readouterr()
     res = charts.chart(*ARGS, out=out, **CKW)
     err = capfd.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and f"chart part {out}.parts/chunk000000.npz belongs to another " \
-        "chart" in err[0], err
+    assert (
+        len(err) == 1
+        and f"chart part {out}.parts/chunk000000.npz belongs to another chart" in err[0]
+    ), err
     assert np.array_equal(res["L1"], ref["L1"], equal_nan=True)
 
 
 # --- validate --statistics on the store -------------------------------------------------
 
-STATS = ["validate", "--statistics", "--preset", "fig10g", "--periods", "16", "--transient",
-         "10", "--steps-per-period", "160", "--workers", "1"]
+STATS = [
+    "validate",
+    "--statistics",
+    "--preset",
+    "fig10g",
+    "--periods",
+    "16",
+    "--transient",
+    "10",
+    "--steps-per-period",
+    "160",
+    "--workers",
+    "1",
+]
 
 
-def test_statistics_resume_from_their_segments_and_refuse_another_run(tmp_path, capfd,
-                                                                      monkeypatch):
+def test_statistics_resume_from_their_segments_and_refuse_another_run(tmp_path, capfd, monkeypatch):
     from sleigh_mj import statistics
 
     code, ref, err = cli(STATS + ["--json"], capfd)
@@ -554,11 +621,11 @@ def test_statistics_resume_from_their_segments_and_refuse_another_run(tmp_path, 
 
     monkeypatch.setattr(statistics, "fullbody_segment", flaky)
     assert cli(STATS + ["--out", out, "--json"], capfd)[0] == 130
-    assert sorted(os.listdir(f"{out}.parts")) == ["manifest.json", "runs.json",
-                                                  "segment0000.npz"]
+    assert sorted(os.listdir(f"{out}.parts")) == ["manifest.json", "runs.json", "segment0000.npz"]
     before = files(tmp_path)
-    line = one_line(cli([a if a != "16" else "24" for a in STATS] + ["--out", out, "--json"],
-                        capfd))
+    line = one_line(
+        cli([a if a != "16" else "24" for a in STATS] + ["--out", out, "--json"], capfd)
+    )
     assert "has an unfinished statistics run made with other arguments" in line, line
     assert files(tmp_path) == before
     monkeypatch.setattr(statistics, "fullbody_segment", lambda t: calls.append(t.p0) or real(t))
@@ -574,11 +641,15 @@ def test_statistics_resume_from_their_segments_and_refuse_another_run(tmp_path, 
     assert files(tmp_path) == ["s.json"]
 
 
-@pytest.mark.parametrize("argv, match", [
-    (STATS + ["--out", "{d}/s.npz"], r"--out must name a \.json file"),
-    (STATS + ["--out", ""], r"--out must not be empty"),
-    (STATS[:1] + STATS[2:6] + ["--out", "{d}/s.json"], r"--out is used only with --statistics"),
-], ids=["stats-out-npz", "stats-out-empty", "out-without-statistics"])
+@pytest.mark.parametrize(
+    "argv, match",
+    [
+        (STATS + ["--out", "{d}/s.npz"], r"--out must name a \.json file"),
+        (STATS + ["--out", ""], r"--out must not be empty"),
+        (STATS[:1] + STATS[2:6] + ["--out", "{d}/s.json"], r"--out is used only with --statistics"),
+    ],
+    ids=["stats-out-npz", "stats-out-empty", "out-without-statistics"],
+)
 def test_statistics_out_is_checked_before_any_work(tmp_path, capfd, argv, match):
     import re
 

@@ -158,7 +158,8 @@ def rhs(S, C, I, y, dy, prm, mode):
 
 
 def gen_map() -> str:
-    L = ['''
+    L = [
+        '''
 
 @nb.njit(cache=True)
 def map_pz(p, z, alive, n, tS, tC, tI, prm, out):
@@ -168,36 +169,51 @@ def map_pz(p, z, alive, n, tS, tC, tI, prm, out):
     orbit to stay alive."""
     nb_ = p.shape[0]
     steps = tS.shape[0]
-    h = 2.0 * math.pi / steps''']
+    h = 2.0 * math.pi / steps'''
+    ]
     L += _coef()
     me = sub(_expr(eq12.ORBIT, "me"), {"mu": f"prm[{MU}]", "eps": f"prm[{EPS}]"})
     mse = sub(_expr(eq12.ORBIT, "mse"), {"s": f"prm[{S_ROW}]"})
-    L.append(f"    D = prm[{D}]\n    nu1 = prm[{NU1}]\n    nu3 = prm[{NU3}]\n    me = {me}\n"
-             f"    mse = {mse}")
+    L.append(
+        f"    D = prm[{D}]\n    nu1 = prm[{NU1}]\n    nu3 = prm[{NU3}]\n    me = {me}\n"
+        f"    mse = {mse}"
+    )
     for i in range(NST):
         L.append(f"    kp{i} = np.empty(nb_)\n    kz{i} = np.empty(nb_)")
-    L.append('''    keep = out.shape[0] > 0
+    L.append("""    keep = out.shape[0] > 0
     if keep:
         for b in range(nb_):
             out[0, 0, b] = p[b]
             out[0, 1, b] = z[b]
     done = 0
     for it in range(n):
-        for k in range(steps):''')
+        for k in range(steps):""")
     for i in range(NST):
-        names = {"p": "pp", "z": "zz", "I": f"tI[k, {i}, b]", "D": "D[b]", "nu1": "nu1[b]",
-                 "nu3": "nu3[b]", "me": "me[b]", "mse": "mse[b]"}
+        names = {
+            "p": "pp",
+            "z": "zz",
+            "I": f"tI[k, {i}, b]",
+            "D": "D[b]",
+            "nu1": "nu1[b]",
+            "nu3": "nu3[b]",
+            "me": "me[b]",
+            "mse": "mse[b]",
+        }
         body = [f"                {n} = {sub(e, names)}" for n, e in eq12.VELOCITIES]
-        body += [f"                {t}{i}[b] = {sub(e, names)}"
-                 for t, (n, e) in zip(("kp", "kz"), eq12.RHS)]
-        L.append(f"            S = tS[k, {i}]\n            C = tC[k, {i}]\n"
-                 f"            for b in range(nb_):\n"
-                 f"                pp = {_sum('p[b]', 'kp', i)}\n"
-                 f"                zz = {_sum('z[b]', 'kz', i)}\n" + "\n".join(body))
-    L.append(f'''            for b in range(nb_):
+        body += [
+            f"                {t}{i}[b] = {sub(e, names)}"
+            for t, (n, e) in zip(("kp", "kz"), eq12.RHS)
+        ]
+        L.append(
+            f"            S = tS[k, {i}]\n            C = tC[k, {i}]\n"
+            f"            for b in range(nb_):\n"
+            f"                pp = {_sum('p[b]', 'kp', i)}\n"
+            f"                zz = {_sum('z[b]', 'kz', i)}\n" + "\n".join(body)
+        )
+    L.append(f"""            for b in range(nb_):
                 if alive[b]:
-                    p[b] += {_bsum('kp')}
-                    z[b] += {_bsum('kz')}
+                    p[b] += {_bsum("kp")}
+                    z[b] += {_bsum("kz")}
         anyalive = False
         for b in range(nb_):
             if alive[b] and not (abs(p[b]) < P_ESCAPE and abs(z[b]) < P_ESCAPE):
@@ -212,7 +228,7 @@ def map_pz(p, z, alive, n, tS, tC, tI, prm, out):
         else:
             break
     return done
-''')
+""")
     return "\n".join(L)
 
 
@@ -251,7 +267,8 @@ def gen_tangent(lanes: int) -> str:
     name = f"tangent_pz{lanes}"
     me = sub(_expr(eq12.ORBIT, "me"), {"mu": f"prm[{MU}, b]", "eps": f"prm[{EPS}, b]"})
     mse = sub(_expr(eq12.ORBIT, "mse"), {"me": me, "s": f"prm[{S_ROW}, b]"})
-    L = [f'''
+    L = [
+        f'''
 
 @nb.njit(cache=True, error_model="numpy")
 def {name}(p, z, T, alive, n, tS, tC, tI, prm, logs, hist, orth):
@@ -266,9 +283,10 @@ def {name}(p, z, T, alive, n, tS, tC, tI, prm, logs, hist, orth):
     nb_ = p.shape[0]
     steps = tS.shape[0]
     h = 2.0 * math.pi / steps
-    sub = 4''']
+    sub = 4'''
+    ]
     L += _coef()
-    L.append(f'''    W = np.zeros(({_W_ROWS}, {lanes}))
+    L.append(f"""    W = np.zeros(({_W_ROWS}, {lanes}))
     grow = np.ones((2, {lanes}))
     live = np.zeros({lanes}, dtype=np.bool_)
     done = 0
@@ -293,14 +311,16 @@ def {name}(p, z, T, alive, n, tS, tC, tI, prm, logs, hist, orth):
             for k in range(steps):
                 for i in range({NST}):
                     for l in range({lanes}):
-                        W[{_W_I} + i, l] = tI[k, i, min(c0 + l, nb_ - 1)]''')
+                        W[{_W_I} + i, l] = tI[k, i, min(c0 + l, nb_ - 1)]""")
     for i in range(NST):
         names = {"p": "pp", "z": "zz", "mse": f"W[{_W_PRM + 4}, l]"}
         vel = "\n".join(f"                    {n} = {sub(e, names)}" for n, e in eq12.VELOCITIES)
-        rhs = "\n".join(f"                    W[{_wk(i, c)}, l] = {sub(e, names)}"
-                        for c, (n, e) in enumerate(eq12.RHS))
+        rhs = "\n".join(
+            f"                    W[{_wk(i, c)}, l] = {sub(e, names)}"
+            for c, (n, e) in enumerate(eq12.RHS)
+        )
         jac = "\n".join(f"                    {n} = {sub(e, names)}" for n, e in eq12.JACOBIAN)
-        L.append(f'''                S = tS[k, {i}]
+        L.append(f"""                S = tS[k, {i}]
                 C = tC[k, {i}]
                 for l in range({lanes}):
                     pp = {_wsum(0, i)}
@@ -321,11 +341,11 @@ def {name}(p, z, T, alive, n, tS, tC, tI, prm, logs, hist, orth):
                     W[{_wk(i, 3)}, l] = j21 * t11 + j22 * t21
                     W[{_wk(i, 4)}, l] = j11 * t12 + j12 * t22
                     W[{_wk(i, 5)}, l] = j21 * t12 + j22 * t22
-                    W[{_wk(i, 6)}, l] = {eq12.DIVERGENCE}''')
+                    W[{_wk(i, 6)}, l] = {eq12.DIVERGENCE}""")
     L.append(f"                for l in range({lanes}):")
     for c in range(7):
         L.append(f"                    W[{c}, l] += {_wbsum(c)}")
-    L.append(f'''                if orth and ((k + 1) % sub == 0 or k + 1 == steps):
+    L.append(f"""                if orth and ((k + 1) % sub == 0 or k + 1 == steps):
                     for l in range({lanes}):
                         r11 = math.sqrt(W[2, l] * W[2, l] + W[3, l] * W[3, l])
                         W[2, l] /= r11
@@ -395,7 +415,7 @@ def {name}(p, z, T, alive, n, tS, tC, tI, prm, logs, hist, orth):
             T[2, c0 + l] = W[4, l]
             T[3, c0 + l] = W[5, l]
     return done
-''')
+""")
     return "\n".join(L)
 
 
@@ -412,8 +432,9 @@ def tangent_pz(p, z, T, alive, n, tS, tC, tI, prm, logs, hist, orth=True):
 
 def gen_numpy() -> str:
     orbit = "\n".join(f"    {n} = {e}" for n, e in eq12.ORBIT)
-    body = "\n".join(f"    {n} = {e}" for n, e in eq12.VELOCITIES + eq12.RHS + eq12.EQ7
-                     + eq12.FORCE)
+    body = "\n".join(
+        f"    {n} = {e}" for n, e in eq12.VELOCITIES + eq12.RHS + eq12.EQ7 + eq12.FORCE
+    )
     used = set(re.findall(r"[A-Za-z_]\w*", orbit + eq12.INVERSE + body))
     rows = "\n".join(f"    {n} = prm[{i}]" for i, n in enumerate(ROWS) if n in used)
     me = _expr(eq12.ORBIT, "me")
@@ -454,8 +475,18 @@ def q_of_z(S, p, z, prm):
 def source() -> str:
     """The text of ``_generated.py``."""
     assert NPRM == 9
-    return (HEADER + gen_tables() + gen_rhs() + gen_map() + "\n" + gen_tangent(LANES) + "\n"
-            + gen_tangent(1) + gen_tangent_dispatch() + gen_numpy())
+    return (
+        HEADER
+        + gen_tables()
+        + gen_rhs()
+        + gen_map()
+        + "\n"
+        + gen_tangent(LANES)
+        + "\n"
+        + gen_tangent(1)
+        + gen_tangent_dispatch()
+        + gen_numpy()
+    )
 
 
 PATH = os.path.join(os.path.dirname(os.path.abspath(__file__)), "_generated.py")
@@ -489,8 +520,11 @@ if __name__ == "__main__":  # pragma: no cover
     if sys.argv[1:] == ["--check"]:  # (pre-commit, CI): is the committed file current?
         with open(PATH) as f:
             current = f.read() == source()
-        print(f"{PATH} is current" if current else
-              f"{PATH} is stale: run python -m sleigh_mj.kernels.codegen")
+        print(
+            f"{PATH} is current"
+            if current
+            else f"{PATH} is stale: run python -m sleigh_mj.kernels.codegen"
+        )
         sys.exit(0 if current else 1)
     with open(PATH, "w") as f:
         f.write(source())

@@ -21,8 +21,19 @@ the description: the kernels' bit-for-bit reproducibility depends on it.
 
 from __future__ import annotations
 
-__all__ = ["ORBIT", "INVERSE", "VELOCITIES", "RHS", "EQ7", "JACOBIAN", "DIVERGENCE", "FORCE",
-           "CONFIGURATION", "Z_OF_Q", "Q_OF_Z"]
+__all__ = [
+    "ORBIT",
+    "INVERSE",
+    "VELOCITIES",
+    "RHS",
+    "EQ7",
+    "JACOBIAN",
+    "DIVERGENCE",
+    "FORCE",
+    "CONFIGURATION",
+    "Z_OF_Q",
+    "Q_OF_Z",
+]
 
 #: Per-orbit constants, from the packed rows (names of :data:`.layout.ROWS`).
 ORBIT = (

@@ -15,8 +15,23 @@ import numpy as np
 from ..errors import ArgumentError
 from ..params import SleighParams
 
-__all__ = ["ROWS", "NPRM", "MU", "I0", "A", "S", "EPS", "NU1", "NU3", "D", "J", "pack",
-           "pack_batch", "check_prms", "check_starts"]
+__all__ = [
+    "ROWS",
+    "NPRM",
+    "MU",
+    "I0",
+    "A",
+    "S",
+    "EPS",
+    "NU1",
+    "NU3",
+    "D",
+    "J",
+    "pack",
+    "pack_batch",
+    "check_prms",
+    "check_starts",
+]
 
 #: Names of the rows of a packed parameter array, in order.
 ROWS = ("mu", "I0", "a", "s", "eps", "nu1", "nu3", "D", "J")
@@ -80,8 +95,11 @@ def check_prms(prms, *, name: str = "prms") -> np.ndarray:
     if a.ndim != 2:
         raise ArgumentError(name, f"{{arg}} must have 2 dimensions (9, B), got shape {a.shape}")
     if a.shape[0] != NPRM:
-        raise ArgumentError(name, f"leading dimension of {{arg}} must be {NPRM} "
-                            f"(rows {', '.join(ROWS)}), got shape {a.shape}")
+        raise ArgumentError(
+            name,
+            f"leading dimension of {{arg}} must be {NPRM} "
+            f"(rows {', '.join(ROWS)}), got shape {a.shape}",
+        )
     a = np.ascontiguousarray(a, dtype=np.float64)
     if not np.isfinite(a).all():
         raise ArgumentError(name, "{arg} must be finite (pack it from SleighParams)")
@@ -108,6 +126,7 @@ def check_starts(x, B: int, *, name: str) -> np.ndarray:
     if a.ndim == 0:
         return np.full(B, float(a))
     if a.shape != (B,):
-        raise ArgumentError(name, f"{{arg}} must have shape ({B},) (one per column of "
-                            f"prms), got shape {a.shape}")
+        raise ArgumentError(
+            name, f"{{arg}} must have shape ({B},) (one per column of prms), got shape {a.shape}"
+        )
     return np.array(a, dtype=np.float64)

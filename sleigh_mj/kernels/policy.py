@@ -20,9 +20,17 @@ from ..limits import MAX_STEPS
 from ..params import SleighParams
 from .layout import EPS, MU, NPRM, NU1, NU3, J, pack
 
-__all__ = ["DEFAULT_STEPS", "H_RHO_MAX", "P_ESCAPE", "damping_rate", "steps_for",
-           "check_steps", "check_count", "check_tau0",
-           "resolve_steps"]
+__all__ = [
+    "DEFAULT_STEPS",
+    "H_RHO_MAX",
+    "P_ESCAPE",
+    "damping_rate",
+    "steps_for",
+    "check_steps",
+    "check_count",
+    "check_tau0",
+    "resolve_steps",
+]
 
 #: Runge-Kutta steps per period of the drive unless friction is stiff (:func:`steps_for`).
 DEFAULT_STEPS = 64
@@ -56,8 +64,9 @@ def damping_rate(params):
     prm = _packed(params)
     me2 = (prm[MU] * prm[EPS]) ** 2
     c2 = prm[MU] * (1.0 - prm[MU]) * prm[EPS] ** 2
-    return np.maximum(np.maximum(prm[NU1], prm[NU3] / prm[J]),
-                      (prm[NU3] + prm[NU1] * me2) / (prm[J] + c2))
+    return np.maximum(
+        np.maximum(prm[NU1], prm[NU3] / prm[J]), (prm[NU3] + prm[NU1] * me2) / (prm[J] + c2)
+    )
 
 
 def steps_for(params) -> int:
@@ -93,11 +102,13 @@ def steps_for(params) -> int:
     rho = float(np.max(damping_rate(prm.reshape(NPRM, -1)), initial=0.0))
     need = 2 * math.pi * rho / (H_RHO_MAX * DEFAULT_STEPS)
     if not need <= MAX_STEPS // DEFAULT_STEPS:
-        raise ArgumentError(("nu1", "nu3"),
-                            f"{{arg}}: friction this strong (decay rate {rho:.3g} per unit "
-                            f"tau) needs {DEFAULT_STEPS * need:.3g} Runge-Kutta steps a period, "
-                            f"more than the limit {MAX_STEPS}; lower {{arg0}} or {{arg1}} "
-                            "(or raise I0, a, s)")
+        raise ArgumentError(
+            ("nu1", "nu3"),
+            f"{{arg}}: friction this strong (decay rate {rho:.3g} per unit "
+            f"tau) needs {DEFAULT_STEPS * need:.3g} Runge-Kutta steps a period, "
+            f"more than the limit {MAX_STEPS}; lower {{arg0}} or {{arg1}} "
+            "(or raise I0, a, s)",
+        )
     k = max(1, math.ceil(need))
     return DEFAULT_STEPS * k
 
@@ -115,8 +126,9 @@ def check_steps(steps, name: str = "steps") -> int:
     except (TypeError, ValueError, OverflowError):
         ok = False
     if not ok:
-        raise ArgumentError(_arg(name), f"{{arg}} must be an integer in 4..{MAX_STEPS}, "
-                            f"got {steps!r}")
+        raise ArgumentError(
+            _arg(name), f"{{arg}} must be an integer in 4..{MAX_STEPS}, got {steps!r}"
+        )
     return int(steps)
 
 

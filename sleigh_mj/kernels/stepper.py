@@ -56,8 +56,9 @@ def stage_tables(prms: np.ndarray, tau0: float, steps: int):
     if Bn == 0:
         tS, tC, _ = gen.tables(float(tau0), int(steps), np.ones(NPRM), _C)
     for b in range(Bn):
-        tS, tC, tI[:, :, b] = gen.tables(float(tau0), int(steps),
-                                         np.ascontiguousarray(prms[:, b]), _C)
+        tS, tC, tI[:, :, b] = gen.tables(
+            float(tau0), int(steps), np.ascontiguousarray(prms[:, b]), _C
+        )
     return tS, tC, tI
 
 
@@ -97,8 +98,9 @@ class Batch:
         frozen state may be infinite; its ``q`` is then NaN or infinite, without a warning
         (``alive`` says the orbit escaped)."""
         with np.errstate(invalid="ignore", over="ignore"):
-            return gen.q_of_z(self.S, self.p if p is None else p,
-                              self.z if z is None else z, self.prms)
+            return gen.q_of_z(
+                self.S, self.p if p is None else p, self.z if z is None else z, self.prms
+            )
 
 
 def prepare(prms, p0, q0, *, tau0: float = 0.0, steps=None) -> Batch:
@@ -175,8 +177,9 @@ def _trajectory(y, out, i0, i1, samples, tS, tC, tI, prm, p_escape, K, ytmp):
     return i1
 
 
-def trajectory_conf(y0: np.ndarray, periods: int, samples: int, tau0: float, steps: int,
-                    prm: np.ndarray):
+def trajectory_conf(
+    y0: np.ndarray, periods: int, samples: int, tau0: float, steps: int, prm: np.ndarray
+):
     """Eqs 12 and 10 of one orbit, sampled ``samples`` times a period.
 
     The compiled loop runs in segments of whole periods, at most
