@@ -355,9 +355,9 @@ class Simulation:
         self._check_step()
         m, d, n = self.model, self.data, int(n)
         with mujoco_warnings():
-            if n > 1:
+            if n > 1:  # (a warning in these steps is kept: MuJoCo counts it past its reset,
+                # and mujoco_warnings keeps its text with MuJoCo's time)
                 mujoco.mj_step(m, d, nstep=n - 1)
-                self.health_check()  # MuJoCo's own text and time, before more steps
             # the lateral axis at the start of the last step: the implicit step holds the
             # slip along it (the platform turns by w*h during the step)
             self._e_start = d.site_xmat[self._site].reshape(3, 3)[:, 1].copy()
