@@ -650,8 +650,7 @@ class SkateSim(NativeSim):
         # the floor is the only external body: its force on the platform is the constraint
         # force on the world-frame slides x, y, z (the yoke's connect is internal)
         e_eta = d.site_xmat[self._site].reshape(3, 3)[:, 1]
-        da = self.sm.dof_adr
-        fx, fy, N = (float(d.qfrc_constraint[da[j]]) for j in ("x", "y", "z"))
+        fx, fy, N = (float(d.joint(j).qfrc_constraint[0]) for j in ("x", "y", "z"))
         F = fx * e_eta[0] + fy * e_eta[1]
         use = 0.0
         f6 = np.zeros(6)

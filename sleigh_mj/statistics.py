@@ -270,7 +270,7 @@ def validate_statistics(  # noqa: C901
     from . import crossval, fullbody, knives
 
     drive = knives.check_knife(knife, drive, knife_k)
-    settings = {} if knife_k is None else {"k" if knife == "damper" else "friction": knife_k}
+    settings = knives.settings_for(knife, knife_k)  # the recommended ones, knife_k applied
     periods = kernels.check_count(periods, 1, "periods")
     transient = kernels.check_count(transient, 0, "transient")
     segments = kernels.check_count(segments, 1, "segments")
