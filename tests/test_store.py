@@ -22,6 +22,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import NO_MOUNT, tmpfs
 
 from sleigh_mj import _io, charts, knives, store
 from sleigh_mj.cli import main
@@ -313,42 +314,6 @@ def test_out_readonly_is_exit_2_before_any_work():
         subprocess.run(["rm", "-rf", str(top)])
 
 
-def _can_mount():
-    if os.geteuid() != 0:
-        return "not root: cannot mount a small tmpfs"
-    d = tempfile.mkdtemp()
-    try:
-        r = subprocess.run(
-            ["mount", "-t", "tmpfs", "-o", "size=64k", "tmpfs", d], capture_output=True, timeout=20
-        )
-        if r.returncode:
-            return f"mount -t tmpfs failed: {r.stderr.decode().strip()}"
-        subprocess.run(["umount", d], timeout=20)
-        return None
-    except (OSError, subprocess.SubprocessError) as e:
-        return f"no mount: {e}"
-    finally:
-        os.rmdir(d)
-
-
-_NO_MOUNT = _can_mount()
-
-
-@contextlib.contextmanager
-def tmpfs(size="64k", *, ro=False):
-    d = tempfile.mkdtemp()
-    subprocess.run(
-        ["mount", "-t", "tmpfs", "-o", f"size={size}", "tmpfs", d], check=True, timeout=20
-    )
-    try:
-        if ro:
-            subprocess.run(["mount", "-o", "remount,ro", d], check=True, timeout=20)
-        yield Path(d)
-    finally:
-        subprocess.run(["umount", "-l", d], timeout=20)
-        os.rmdir(d)
-
-
 def fill(d):
     """Fill the filesystem of ``d`` (a file ``filler``)."""
     with open(os.path.join(d, "filler"), "ab", buffering=0) as f:  # (nothing left to flush)
@@ -364,7 +329,7 @@ def fill(d):
             pass
 
 
-@pytest.mark.skipif(_NO_MOUNT is not None, reason=str(_NO_MOUNT))
+@pytest.mark.skipif(NO_MOUNT is not None, reason=str(NO_MOUNT))
 def test_out_readonly_filesystem_is_exit_2(capfd):
     with tmpfs(ro=True) as d:
         line = one_line(cli(STUDY + ["--out", d / "r.json", "--json"], capfd))
@@ -372,7 +337,7 @@ def test_out_readonly_filesystem_is_exit_2(capfd):
         assert files(d) == []
 
 
-@pytest.mark.skipif(_NO_MOUNT is not None, reason=str(_NO_MOUNT))
+@pytest.mark.skipif(NO_MOUNT is not None, reason=str(NO_MOUNT))
 def test_full_disk_leaves_no_temporary_file_and_keeps_the_parts(capfd, monkeypatch, clean):
     """The disk fills during a point, then (with room again) after the points, before the
     result: each time exit 1 naming the file, no temporary file, the finished points kept;
@@ -414,7 +379,7 @@ def test_full_disk_leaves_no_temporary_file_and_keeps_the_parts(capfd, monkeypat
         assert [r["chunks_todo"] for r in saved["executor_runs"]] == [2, 2]
 
 
-@pytest.mark.skipif(_NO_MOUNT is not None, reason=str(_NO_MOUNT))
+@pytest.mark.skipif(NO_MOUNT is not None, reason=str(NO_MOUNT))
 @pytest.mark.parametrize("kind", ["json", "npz", "png", "interrupt"])
 def test_the_atomic_writer_removes_its_temporary_file_on_every_failure(kind):
     with tmpfs("64k") as d:
