@@ -33,6 +33,7 @@ so are full-body runs that MuJoCo stopped (regime code -2, ``warned``).
 
 from __future__ import annotations
 
+import contextlib
 import math
 import os
 import re
@@ -203,6 +204,8 @@ def orbit_diagram(
     workers: int | None = None,
     scheduler: str | None = None,
     quiet: bool = True,
+    out: str | None = None,
+    command: str | None = None,
 ) -> dict:
     """``q`` on the attractor of the map against one parameter, by continuation.
 
@@ -221,6 +224,14 @@ def orbit_diagram(
     workers, scheduler
         Where the exponents' chunks run (see :func:`chart`); the continuation
         itself is sequential.
+    out : str, optional
+        Write the diagram there (``.npz``, checked before any work) and keep the work
+        in a sweep store (:class:`.store.SweepStore`, ``out + ".parts"``): the
+        continuation is part 0 and each chunk of exponents a part after it, so an
+        interrupted diagram resumes where it stopped, with the same numbers; a diagram
+        with other arguments into the same ``out`` is refused.
+    command : str, optional
+        The command line stored in ``out`` (default: this process's).
 
     Returns
     -------
@@ -242,6 +253,8 @@ def orbit_diagram(
     workers = _ex.check_workers(workers)
     _ex.check_scheduler(scheduler)
     lyap_periods = kernels.check_count(lyap_periods, 0, "lyap-periods")
+    if out is not None:
+        out = store.check_out(out, suffix=".npz", what="orbit diagram")
     name, n = vary[0], vary[3]
     names = ("vary", "transient", "keep", "lyap_periods")
     label = "{arg0} count/{arg1}/{arg2}/{arg3}"
@@ -253,53 +266,167 @@ def orbit_diagram(
     Q = np.full((n, keep), np.nan)
     ex = np.full((n, 2), np.nan)
     asym = np.full(n, np.nan)
-    regime = np.full(n, chaos.REGIMES["escape"], dtype=np.int16)
     escaped = np.zeros(n, bool)
-    p, q = float(p0), float(q0)
     prm_at = [params.replace(**{name: float(v)}) for v in vals]
     packed = kernels.pack_batch(prm_at)
     steps = kernels.steps_for(packed)  # one step for the whole diagram
     _counts(label, names, limits.check_run, per_value, steps, n)
+    vlist = [vary[0], *map(float, vary[1:3]), int(vary[3])]
+    st = _NoStore()
+    if out is not None:
+        sig = {
+            "command": "orbit-diagram",
+            "params": params.as_dict(),
+            "vary": vlist,
+            "p0": float(p0),
+            "q0": float(q0),
+            "transient": transient,
+            "keep": keep,
+            "lyap_periods": lyap_periods,
+            "steps": int(steps),
+            "chunk": CHUNK,
+        }
+        st = store.SweepStore(out, sig, what="orbit diagram", part="part{:06d}.npz")
     # opened first, so a bad or unreachable scheduler fails before any work
     pool = _ex.executor(workers=workers if n > CHUNK else 1, scheduler=scheduler)
     try:
-        with _io.progress(n, desc="orbit diagram", quiet=quiet) as bar:
-            for i, prm in enumerate(prm_at):
-                pts = reduced.poincare_map(
-                    prm, p, q, transient + keep, on_escape="truncate", steps=steps
+        with st:
+            cont = st.load(
+                0, _shapes({"p": (n, keep), "q": (n, keep), "asymmetry": (n,), "escaped": (n,)})
+            )
+            if cont is not None:
+                P, Q, asym = cont["p"], cont["q"], cont["asymmetry"]
+                escaped = cont["escaped"].astype(bool)
+            else:
+                _continue(prm_at, p0, q0, transient, keep, steps, P, Q, asym, escaped, quiet)
+                st.save(0, {"p": P, "q": Q, "asymmetry": asym, "escaped": escaped})
+            runs = st.runs
+            if lyap_periods > 0:
+                runs = _diagram_exponent_chunks(
+                    pool,
+                    st,
+                    np.flatnonzero(~escaped),
+                    packed,
+                    P,
+                    Q,
+                    ex,
+                    lyap_periods,
+                    steps,
+                    quiet,
+                    command,
                 )
-                if len(pts) < transient + keep + 1:
-                    escaped[i] = True
-                    p, q = float(p0), float(q0)  # restart the continuation from the start
-                    bar.update()
-                    continue
-                P[i], Q[i] = pts[-keep:, 0], pts[-keep:, 1]
-                p, q = float(pts[-1, 0]), float(pts[-1, 1])
-                half = reduced.trajectory(prm, p, q, 1, samples=2, steps=steps)
-                asym[i] = math.hypot(half.p[1] - p, half.q[1] + q)
-                bar.update()
-        # exponents from the continued points, CHUNK values a chunk through the vectorised
-        # kernel (the numbers of chaos.lyapunov run on each value alone), on the executor
-        ok = np.flatnonzero(~escaped)
-        if lyap_periods > 0 and ok.size:
-            tasks = {
-                c // CHUNK: DiagramTask(
-                    packed[:, ok[c : c + CHUNK]],
-                    P[ok[c : c + CHUNK], -1],
-                    Q[ok[c : c + CHUNK], -1],
-                    int(lyap_periods),
-                    int(steps),
+            res = _diagram_result(vals, P, Q, ex, asym, escaped, lyap_periods)
+            if out is not None:
+                meta = {
+                    "vary": vlist,
+                    "transient": transient,
+                    "keep": keep,
+                    "lyap_periods": lyap_periods,
+                    "steps": int(steps),
+                    "executor_runs": runs,
+                }
+                _io.save_npz(
+                    out,
+                    {**res, "regime_names": np.array(chaos.regime_names_json())},
+                    params=params,
+                    meta=meta,
+                    command=command,
                 )
-                for c in range(0, ok.size, CHUNK)
-            }
-
-            def done(j, e):
-                ex[ok[j * CHUNK : (j + 1) * CHUNK]] = e.T
-
-            with _io.progress(len(tasks), desc="exponents", quiet=quiet) as bar:
-                _ex.run_chunks(pool, _diagram_exponents, tasks, done, bar=bar)
     finally:
         pool.shutdown()
+    st.finish()
+    return res
+
+
+class _NoStore(contextlib.nullcontext):
+    """A sweep without an output file: :class:`.store.SweepStore`'s calls, keeping nothing."""
+
+    runs: list = []
+
+    def load(self, i, check=None):
+        return None
+
+    def save(self, i, result):
+        return None
+
+    def record_run(self, ex, **kw):
+        return []
+
+    def finish(self):
+        return None
+
+
+def _shapes(want: dict):
+    """A store's part check: every key of ``want`` there, with its shape."""
+
+    def check(i, part):
+        for k, shape in want.items():
+            if k not in part or part[k].shape != shape:
+                raise ValueError(f"no {k!r} of shape {shape}")
+
+    return check
+
+
+def _diagram_exponent_chunks(pool, st, ok, packed, P, Q, ex, periods, steps, quiet, command):
+    """The exponents of an orbit diagram's continued points ``ok``, in place in ``ex``:
+    CHUNK values a chunk through the vectorised kernel (the numbers of chaos.lyapunov run
+    on each value alone) on the executor, each chunk a part of the store ``st`` (part
+    ``j + 1``) kept or loaded.  Returns the store's executor runs."""
+    from . import executor as _ex
+
+    tasks = {
+        c // CHUNK: DiagramTask(
+            packed[:, ok[c : c + CHUNK]],
+            P[ok[c : c + CHUNK], -1],
+            Q[ok[c : c + CHUNK], -1],
+            int(periods),
+            int(steps),
+        )
+        for c in range(0, ok.size, CHUNK)
+    }
+    total = len(tasks)
+    for j in list(tasks):
+        m = min(CHUNK, ok.size - j * CHUNK)
+        part = st.load(j + 1, _shapes({"exponents": (2, m)}))
+        if part is not None:
+            ex[ok[j * CHUNK : (j + 1) * CHUNK]] = part["exponents"].T
+            del tasks[j]
+    runs = st.runs
+    if tasks:
+        runs = st.record_run(pool, todo=len(tasks), total=total, command=command)
+
+    def done(j, e):
+        ex[ok[j * CHUNK : (j + 1) * CHUNK]] = e.T
+        st.save(j + 1, {"exponents": e})
+
+    with _io.progress(len(tasks), desc="exponents", quiet=quiet) as bar:
+        _ex.run_chunks(pool, _diagram_exponents, tasks, done, bar=bar)
+    return runs
+
+
+def _continue(prm_at, p0, q0, transient, keep, steps, P, Q, asym, escaped, quiet):
+    """The continuation of :func:`orbit_diagram`, in place: each value starts where the
+    previous one ended (from ``(p0, q0)`` again after an escape)."""
+    p, q = float(p0), float(q0)
+    with _io.progress(len(prm_at), desc="orbit diagram", quiet=quiet) as bar:
+        for i, prm in enumerate(prm_at):
+            pts = reduced.poincare_map(
+                prm, p, q, transient + keep, on_escape="truncate", steps=steps
+            )
+            if len(pts) < transient + keep + 1:
+                escaped[i] = True
+                p, q = float(p0), float(q0)  # restart the continuation from the start
+                bar.update()
+                continue
+            P[i], Q[i] = pts[-keep:, 0], pts[-keep:, 1]
+            p, q = float(pts[-1, 0]), float(pts[-1, 1])
+            half = reduced.trajectory(prm, p, q, 1, samples=2, steps=steps)
+            asym[i] = math.hypot(half.p[1] - p, half.q[1] + q)
+            bar.update()
+
+
+def _diagram_result(vals, P, Q, ex, asym, escaped, lyap_periods) -> dict:
+    regime = np.full(len(vals), chaos.REGIMES["escape"], dtype=np.int16)
     ok = np.flatnonzero(~escaped)
     for i in ok:
         regime[i] = chaos.classify(

@@ -705,15 +705,7 @@ def cmd_orbit_diagram(args):
         workers=args.workers,
         scheduler=args.scheduler,
         quiet=args.json,
-    )
-    meta = {"vary": list(vary), "transient": args.transient, "keep": args.keep}
-    from . import chaos
-
-    _io.save_npz(
-        args.out,
-        {**res, "regime_names": np.array(chaos.regime_names_json())},
-        params=prm,
-        meta=meta,
+        out=args.out,
         command=args.command_line,
     )
     if args.png:

@@ -621,3 +621,65 @@ def test_statistics_out_is_checked_before_any_work(tmp_path, capfd, argv, match)
     line = one_line(cli([a.format(d=tmp_path) for a in argv] + ["--json"], capfd))
     assert re.search(match, line), line
     assert files(tmp_path) == []
+
+
+# --- orbit diagrams ----------------------------------------------------------------------
+
+DIAGRAM = [
+    "orbit-diagram",
+    "--preset",
+    "fig10g",
+    "--vary",
+    "mu:0.85:0.9:70",
+    "--transient",
+    "20",
+    "--keep",
+    "8",
+    "--lyap-periods",
+    "20",
+    "--workers",
+    "1",
+]
+
+
+def test_orbit_diagram_resumes_from_its_parts_and_refuses_another(tmp_path, capfd, monkeypatch):
+    """An orbit diagram keeps its continuation and each chunk of exponents in the store: a
+    run interrupted at its second chunk resumes with the same numbers (computing only the
+    chunks it lacked), and a diagram with other arguments into the same --out is refused."""
+    ref = tmp_path / "ref.npz"
+    assert cli(DIAGRAM + ["--out", ref, "--json"], capfd)[0] == 0
+    out = tmp_path / "o.npz"
+    real, calls = charts._diagram_exponents, []
+
+    def flaky(task):
+        calls.append(task.p.size)
+        if len(calls) == 2:
+            raise KeyboardInterrupt
+        return real(task)
+
+    monkeypatch.setattr(charts, "_diagram_exponents", flaky)
+    assert cli(DIAGRAM + ["--out", out, "--json"], capfd)[0] == 130
+    parts = sorted(os.listdir(f"{out}.parts"))
+    assert parts == ["manifest.json", "part000000.npz", "part000001.npz", "runs.json"], parts
+    line = one_line(cli([a if a != "20" else "21" for a in DIAGRAM] + ["--out", out], capfd))
+    assert "has an unfinished orbit diagram made with other arguments" in line, line
+    calls.clear()
+    monkeypatch.setattr(charts, "_diagram_exponents", lambda t: calls.append(t.p.size) or real(t))
+    monkeypatch.setattr(charts, "_continue", lambda *a, **k: pytest.fail("continued again"))
+    assert cli(DIAGRAM + ["--out", out, "--json"], capfd)[0] == 0
+    assert calls == [32, 6]  # 70 values: chunks of 32, 32 and 6; the first was kept
+    assert not os.path.exists(f"{out}.parts")
+    a, b = np.load(ref), np.load(out)
+    for k in ("values", "p", "q", "exponents", "asymmetry", "regime", "escaped"):
+        assert np.array_equal(a[k], b[k], equal_nan=True), k
+    meta = json.loads(str(b["meta_json"]))
+    assert [r["chunks_todo"] for r in meta["executor_runs"]] == [3, 2]
+
+
+def test_orbit_diagram_out_is_checked_before_any_work(tmp_path, capfd, monkeypatch):
+    monkeypatch.setattr(charts, "_continue", lambda *a, **k: pytest.fail("work was done"))
+    line = one_line(cli(DIAGRAM + ["--out", tmp_path], capfd))
+    assert "--out" in line, line
+    with pytest.raises(ArgumentError, match="^out "):
+        charts.orbit_diagram(preset("fig10g"), ("mu", 0.85, 0.9, 3), out=str(tmp_path))
+    assert files(tmp_path) == []
