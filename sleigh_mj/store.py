@@ -1,9 +1,9 @@
 """The sweep store: resumable, locked, digest-checked parts of every sweep that writes a file.
 
-Charts and basin charts (:func:`.charts.chart`), the convergence study of a physical knife
-(:func:`.knives.realize`) and the attractor statistics (:func:`.statistics.validate_statistics`)
-keep their finished chunks in one kind of folder, ``OUT.parts/`` beside their output
-``OUT``, through :class:`SweepStore`:
+Charts and basin charts (:func:`.charts.chart`), orbit diagrams (:func:`.charts.orbit_diagram`),
+the convergence study of a physical knife (:func:`.knives.realize`) and the attractor
+statistics (:func:`.statistics.validate_statistics`) keep their finished chunks in one kind
+of folder, ``OUT.parts/`` beside their output ``OUT``, through :class:`SweepStore`:
 
 * ``lock``: the id of the process that works on it.  A second run on the same ``OUT``
   while that process is alive is refused with one line naming it (an
