@@ -33,7 +33,6 @@ so are full-body runs that MuJoCo stopped (regime code -2, ``warned``).
 
 from __future__ import annotations
 
-import contextlib
 import math
 import os
 import re
@@ -272,7 +271,7 @@ def orbit_diagram(
     steps = kernels.steps_for(packed)  # one step for the whole diagram
     _counts(label, names, limits.check_run, per_value, steps, n)
     vlist = [vary[0], *map(float, vary[1:3]), int(vary[3])]
-    st = _NoStore()
+    st: store.SweepStore | store.NoStore = store.NoStore()
     if out is not None:
         sig = {
             "command": "orbit-diagram",
@@ -336,24 +335,6 @@ def orbit_diagram(
         pool.shutdown()
     st.finish()
     return res
-
-
-class _NoStore(contextlib.nullcontext):
-    """A sweep without an output file: :class:`.store.SweepStore`'s calls, keeping nothing."""
-
-    runs: list = []
-
-    def load(self, i, check=None):
-        return None
-
-    def save(self, i, result):
-        return None
-
-    def record_run(self, ex, **kw):
-        return []
-
-    def finish(self):
-        return None
 
 
 def _shapes(want: dict):

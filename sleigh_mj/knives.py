@@ -43,7 +43,6 @@ use.  States are set from ``(p, q)`` by eq 8.
 
 from __future__ import annotations
 
-import contextlib
 import math
 import os
 from dataclasses import dataclass
@@ -62,7 +61,7 @@ from .fullbody import (
     check_params,
 )
 from .params import PARAM_LIMITS, SleighParams
-from .simulation import Simulation, auto_steps, check_fullbody_run, renormalise, sample
+from .simulation import HW_MAX, Simulation, auto_steps, check_fullbody_run, renormalise, sample
 
 __all__ = [
     "KNIVES",
@@ -1379,7 +1378,7 @@ def realize(  # noqa: C901
             if miss:
                 raise ValueError(f"no {', '.join(miss)} of case {c}")
 
-    st = None
+    st: store.SweepStore | store.NoStore = store.NoStore()
     if out is not None:
         sig = {
             "command": "realize",
@@ -1393,23 +1392,21 @@ def realize(  # noqa: C901
         }
         st = store.SweepStore(out, sig, what="realize study", part="{:03d}.json")
     # the executor opens first: a bad or unreachable scheduler leaves nothing behind
-    with (
-        _executor.executor(workers=workers, scheduler=scheduler) as ex,
-        st if st is not None else contextlib.nullcontext(),
-    ):
-        got = st.done(len(values), check) if st is not None else {}
+    with _executor.executor(workers=workers, scheduler=scheduler) as ex, st:
+        got = st.done(len(values), check)
         todo = {i: t for i, t in tasks.items() if i not in got}
 
         def done(i, pt):
-            if st is not None:
-                st.save(i, pt)
+            st.save(i, pt)
             got[i] = pt
 
-        runs = st.runs if st is not None and not todo else []
         with _io.progress(len(values), desc=f"realize {knife}", quiet=quiet) as bar:
             bar.update(len(got))
-            if st is not None and todo:
-                runs = st.record_run(ex, todo=len(todo), total=len(values), command=command)
+            runs = (
+                st.record_run(ex, todo=len(todo), total=len(values), command=command)
+                if todo
+                else st.runs
+            )
             if len(todo) == 1 and not ex.is_dask:
                 ex = _executor.executor(workers=1)
             _executor.run_chunks(ex, realize_point, todo, done, bar=bar)
@@ -1431,22 +1428,17 @@ def realize(  # noqa: C901
             "cases": spec,
             "command": command,
         }
-        if st is not None:
+        if out is not None:
             # like a chart: the finished file keeps every run's executor, the parts go
             result["executor_runs"] = runs
             _io.write_json(out, result, default=float)
-    if st is not None:
-        st.finish()
+    st.finish()
     return result
 
 
-#: Largest ``h*|w|`` (timestep times the platform's angular speed) of :func:`_steps_for`,
-#: as ``crossval.HW_MAX`` for the ideal model.
-HW_MAX = 0.005
-
-
 def _steps_for(prm, p0, q0, periods) -> int:
-    """Steps per period that keep ``h*max|w| <= HW_MAX`` along the reduced run (multiple of 160)."""
+    """Steps per period that keep ``h*max|w| <= HW_MAX`` (:data:`.simulation.HW_MAX`, as the
+    ideal model's :func:`.simulation.auto_steps`) along the reduced run (multiple of 160)."""
     tr = reduced.trajectory(prm, p0, q0, min(int(periods), 50), samples=16)
     _, w = reduced.velocities(tr.tau, tr.p, tr.q, prm)
     return int(160 * math.ceil(2 * math.pi * float(np.abs(w).max()) / HW_MAX / 160))

@@ -27,7 +27,6 @@ interrupted run resumes and a run with other arguments into the same file is ref
 
 from __future__ import annotations
 
-import contextlib
 import dataclasses
 import math
 import os
@@ -309,7 +308,7 @@ def validate_statistics(  # noqa: C901
         for s in starts[:segments]
     ]
     workers = max(1, min(int(workers or os.cpu_count() or 1), segments))
-    st, runs = None, []
+    st: store.SweepStore | store.NoStore = store.NoStore()
     if path is not None:
         import mujoco
 
@@ -332,28 +331,23 @@ def validate_statistics(  # noqa: C901
     # the executor opens first: a bad or unreachable scheduler leaves nothing behind
     with (
         _executor.executor(workers=workers, scheduler=scheduler) as ex,
-        st if st is not None else contextlib.nullcontext(),
+        st,
         _io.progress(segments, desc="full body", quiet=quiet) as bar,
     ):
-        if st is not None:  # 0-d arrays back to the numbers they were
-            got.update(
-                {
-                    i: {k: v.item() if v.ndim == 0 else v for k, v in r.items()}
-                    for i, r in st.done(segments, check).items()
-                }
-            )
-            bar.update(len(got))
+        got.update(  # 0-d arrays back to the numbers they were
+            {
+                i: {k: v.item() if v.ndim == 0 else v for k, v in r.items()}
+                for i, r in st.done(segments, check).items()
+            }
+        )
+        bar.update(len(got))
         todo = {i: t for i, t in enumerate(fb_tasks) if i not in got}
-        if st is not None:
-            runs = (
-                st.record_run(ex, todo=len(todo), total=segments, command=command)
-                if todo
-                else st.runs
-            )
+        runs = (
+            st.record_run(ex, todo=len(todo), total=segments, command=command) if todo else st.runs
+        )
 
         def done(i, r):
-            if st is not None:
-                st.save(i, r)
+            st.save(i, r)
             got[i] = r
 
         _executor.run_chunks(ex, fullbody_segment, todo, done, bar=bar)
@@ -469,7 +463,7 @@ def validate_statistics(  # noqa: C901
             walk_r_reduced=wr["r"],
             walk_theta_reduced=wr["theta"],
         )
-    if st is not None:  # the segments' provenance, then the file; the parts go
+    if path is not None:  # the segments' provenance, then the file; the parts go
         out["executor_runs"] = runs
         _io.write_json(
             path, out, default=lambda o: o.tolist() if hasattr(o, "tolist") else float(o)

@@ -39,6 +39,7 @@ formula's, and so are its parts without a digest, so an unfinished chart resumes
 
 from __future__ import annotations
 
+import contextlib
 import datetime
 import hashlib
 import json
@@ -53,6 +54,7 @@ from .errors import ArgumentError, WriteError
 
 __all__ = [
     "SweepStore",
+    "NoStore",
     "check_out",
     "code_version",
     "digest_of",
@@ -203,6 +205,28 @@ def release_lock(path: str, *, force: bool = False) -> None:
 
 
 # --- the store -----------------------------------------------------------------------
+
+
+class NoStore(contextlib.nullcontext):
+    """A sweep without an output file: :class:`SweepStore`'s calls, keeping nothing (no
+    part is ever found, saved, or recorded)."""
+
+    runs: list = []
+
+    def load(self, i, check=None):
+        return None
+
+    def done(self, n, check=None) -> dict:
+        return {}
+
+    def save(self, i, result):
+        return None
+
+    def record_run(self, ex, **kw) -> list:
+        return []
+
+    def finish(self) -> None:
+        return None
 
 
 class SweepStore:
