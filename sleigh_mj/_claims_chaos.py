@@ -1,0 +1,3 @@
+"""Claims of the paper (stub; filled in by the scrutiny work)."""
+
+CLAIMS: list[dict] = []
