@@ -25,6 +25,7 @@ signals) and the form of its line.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import math
 import os
@@ -38,6 +39,7 @@ import numpy as np
 import sleigh_mj
 
 from . import _io, averaging, kernels, reduced
+from . import executor as _executor
 from . import render as _render  # (sets MUJOCO_GL=egl unless set: headless)
 from .chaos import ENSEMBLE_ORIGINS, MAX_START_SPREAD
 from .charts import CHART_KINDS
@@ -90,6 +92,10 @@ ARG_FLAGS: dict[str | tuple[str | None, str], str] = {
     "png": "--png",
     "only": "--only",
     "out_dir": "--out-dir",
+    "claim": "--claim",
+    "radius": "--radius",
+    "at": "--at",
+    "list": "--list",
     ("chart", "x"): "--x",
     ("chart", "y"): "--y",
     ("lyapunov", "spread"): "--start-spread",  # chaos.lyapunov_ensemble(spread=)
@@ -900,6 +906,7 @@ def cmd_figures(args):
         scheduler=args.scheduler,
         quiet=args.json,
         command=args.command_line,
+        scrutiny=args.scrutiny,
     )
     counts = {}
     for r in res["rows"]:
@@ -918,6 +925,75 @@ def cmd_figures(args):
             f"wrote {len(res['pngs'])} figures and {res['report']}: "
             + ", ".join(f"{v} {k}" for k, v in sorted(counts.items()))
         )
+
+
+def _parse_at(text):
+    """``--at mu=0.3,s=0.7`` -> {"mu": 0.3, "s": 0.7}."""
+    out = {}
+    for item in text.split(","):
+        name, eq, value = item.partition("=")
+        name = name.strip()
+        if not eq or name not in PARAM_NAMES:
+            raise ArgumentError(
+                "at",
+                f"{{arg}} must be NAME=VALUE pairs separated by commas, NAME one of "
+                f"{', '.join(PARAM_NAMES)}; got {item!r}",
+            )
+        try:
+            out[name] = float(value)
+        except ValueError:
+            raise ArgumentError(
+                "at", f"{{arg}}: {name} must be a number ({PARAM_RANGES[name]}), got {value!r}"
+            ) from None
+    return out
+
+
+def cmd_scrutinize(args):
+    from . import claims, scrutiny
+
+    if args.list:
+        if args.claim is not None:
+            raise ArgumentError("list", "{arg} lists the claims; give it without --claim")
+        rows = [
+            {"claim": c.name, "figure": c.figure, "text": c.text, "chaos": c.chaos}
+            for c in claims.CLAIMS.values()
+        ]
+        if args.json:
+            emit({"claims": rows})
+        else:
+            for r in rows:
+                print(f"{r['claim']:<22} {r['text']}")
+        return
+    if args.claim is None:
+        raise ArgumentError("claim", "{arg} NAME is required (or --list to see the names)")
+    c = claims.claim(args.claim)
+    at = _parse_at(args.at) if args.at is not None else None
+    if args.out is not None:
+        _out_path(args.out, ".json")
+    with (
+        _executor.session(workers=args.workers, scheduler=args.scheduler)
+        if (args.scheduler or os.environ.get(_executor.ENV))
+        else contextlib.nullcontext()
+    ):
+        res = scrutiny.scrutinize(
+            c,
+            radius=args.radius,
+            samples=args.samples,
+            seed=args.seed,
+            starts=args.starts,
+            search=args.search,
+            at=at,
+            out=args.out,
+            workers=args.workers,
+            command=args.command_line,
+            quiet=args.json,
+        )
+    if args.json:
+        emit(res)
+    else:
+        print(scrutiny.summary(res))
+        if args.out:
+            print(f"wrote {args.out}")
 
 
 def cmd_bench(args):
@@ -1303,10 +1379,57 @@ def build_parser() -> argparse.ArgumentParser:
         "--only", nargs="+", type=_text("only"), metavar="figNN", help="only these figures"
     )
     p.add_argument("--quick", action="store_true", help="coarse grids and short runs")
+    p.add_argument(
+        "--scrutiny",
+        action="store_true",
+        help="also scrutinize every claim (robustness, where failing claims hold): three "
+        "more report columns, results in OUT_DIR/scrutiny/",
+    )
     _executor_flags(p)
     p.add_argument("--out-dir", type=_text("out-dir"), required=True)
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_figures)
+
+    p = sub.add_parser("scrutinize", help="a claim's robustness, and where a failing claim holds")
+    p.add_argument("--claim", type=_text("claim"), default=None, help="the claim (see --list)")
+    p.add_argument("--list", action="store_true", help="list the claims by name")
+    p.add_argument(
+        "--radius",
+        type=_positive("radius", 0.5, "R"),
+        default=0.02,
+        help="relative radius of the neighbourhood (absolute 0.01 for a parameter that is 0)",
+    )
+    p.add_argument(
+        "--samples",
+        type=_int_range("samples", 2, 100000),
+        default=64,
+        help="Latin-hypercube points",
+    )
+    p.add_argument("--seed", type=_int_range("seed", 0, 2**63 - 1), default=0)
+    p.add_argument(
+        "--starts",
+        type=_int_range("starts", 1, 64),
+        default=4,
+        help="starts at each point of a chaos claim",
+    )
+    p.add_argument(
+        "--search",
+        action="store_true",
+        default=True,
+        help="for a failing claim: the nearest holding point, the misprint hypotheses",
+    )
+    p.add_argument("--no-search", dest="search", action="store_false", help="robustness only")
+    p.add_argument(
+        "--at",
+        type=_text("at"),
+        default=None,
+        metavar="NAME=V,...",
+        help="only the verdict, at these parameter values (what a search result's command runs)",
+    )
+    _executor_flags(p)
+    p.add_argument("--out", type=_text("out"), default=None, help="result .json (resumable)")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=cmd_scrutinize)
 
     p = sub.add_parser("bench", help="throughput benchmarks (ratios within one run)")
     add_param_flags(p)

@@ -65,8 +65,15 @@ def run_figures(
     scheduler: str | None = None,
     quiet: bool = True,
     command: str = "",
+    scrutiny: bool = False,
 ) -> dict:
     """Run the figure scripts and write ``out_dir/reproduction_report.md``.
+
+    With ``scrutiny`` every claim of the figures run is also scrutinized
+    (:func:`sleigh_mj.scrutiny.scrutinize`, its result in ``out_dir/scrutiny/NAME.json``,
+    resumable; :data:`SCRUTINY_SAMPLES` points, fewer in ``quick``), and the report gets
+    three more columns: the robustness share, fragile or not, and where a failing claim
+    holds.
 
     ``workers`` and ``scheduler`` say where the figures' sweeps run (see
     :func:`executor.executor`); with a scheduler (or ``SLEIGH_MJ_SCHEDULER``) one
@@ -76,7 +83,8 @@ def run_figures(
     -------
     dict
         ``pngs`` (paths), ``rows`` (the report's rows), ``report`` (its path),
-        ``seconds`` (per figure).
+        ``seconds`` (per figure, and ``scrutiny``), ``scrutiny`` (claim name -> result;
+        empty without ``scrutiny``).
     """
     from . import _io
     from . import executor as _executor
@@ -112,12 +120,82 @@ def run_figures(
             pngs.append(res["png"])
             rows.extend(res["rows"])
             bar.update()
+        if scrutiny:
+            t = time.perf_counter()
+            found = _scrutinize(out_dir, names, quick=quick, workers=workers, command=command)
+            secs["scrutiny"] = time.perf_counter() - t
+        else:
+            found = {}
     report = os.path.join(out_dir, "reproduction_report.md")
-    _write_report(report, rows, secs, quick=quick, command=command)
-    return {"pngs": pngs, "rows": rows, "report": report, "seconds": secs}
+    _write_report(report, rows, secs, quick=quick, command=command, scrutiny=found)
+    return {"pngs": pngs, "rows": rows, "report": report, "seconds": secs, "scrutiny": found}
 
 
-def _write_report(path, rows, secs, *, quick, command):
+#: Latin-hypercube points of each claim's neighbourhood in the report (``quick``: 16).
+SCRUTINY_SAMPLES = 64
+
+
+def _scrutinize(out_dir, names, *, quick, workers, command) -> dict:
+    from . import claims, scrutiny
+
+    folder = os.path.join(out_dir, "scrutiny")
+    os.makedirs(folder, exist_ok=True)
+    todo = [c for c in claims.CLAIMS.values() if c.figure in names]
+    found = {}
+    for c in todo:
+        found[c.name] = scrutiny.scrutinize(
+            c,
+            samples=16 if quick else SCRUTINY_SAMPLES,
+            out=os.path.join(folder, f"{c.name}.json"),
+            workers=workers,
+            command=command,
+        )
+    return found
+
+
+def _scrutiny_cells(row, found) -> list[str]:
+    """The three scrutiny cells of a row: robustness, fragile, where a failing claim holds."""
+    from . import scrutiny
+
+    mine = [r for r in found.values() if r["figure"] == row["figure"] and r["text"] == row["claim"]]
+    if not mine:
+        return ["-", "-", "-"]
+    if len(mine) == 1:
+        r = mine[0]
+        rob = r["robustness"]
+        share = f"{rob['share']:.0%} +- {rob['stderr']:.0%} of {rob['samples']}"
+    else:
+        worst = min(mine, key=lambda r: r["robustness"]["share"])
+        share = (
+            f"{worst['robustness']['share']:.0%} +- {worst['robustness']['stderr']:.0%} "
+            f"(lowest of {len(mine)} claims: {worst['claim']})"
+        )
+    fragile = [r["claim"] for r in mine if r["fragile"]]
+    frag = (
+        ("yes: " + ", ".join(fragile))
+        if len(mine) > 1 and fragile
+        else ("yes" if fragile else "no")
+    )
+    where = []
+    for r in mine:
+        if r["verdict"] == "reproduced":
+            continue
+        bits = []
+        if r.get("nearest_holding") is not None:
+            bits.append(scrutiny.holding_text(r))
+        if r.get("hypotheses"):
+            bits.append(scrutiny.hypotheses_text(r["hypotheses"]))
+        if r.get("open_parameter"):
+            bits.append(
+                scrutiny.summary(
+                    {**r, "robustness": None, "nearest_holding": None, "hypotheses": []}
+                ).split("; ", 1)[-1]
+            )
+        where.append(f"{r['claim']}: " + ("; ".join(bits) if bits else "no search"))
+    return [share, frag, " / ".join(where) or "-"]
+
+
+def _write_report(path, rows, secs, *, quick, command, scrutiny=None):
     counts = {}
     for r in rows:
         counts[r["verdict"]] = counts.get(r["verdict"], 0) + 1
@@ -133,10 +211,23 @@ def _write_report(path, rows, secs, *, quick, command):
         "- verdicts: " + ", ".join(f"{k}: {v}" for k, v in sorted(counts.items())),
         "- time per figure: " + ", ".join(f"{k} {v:.0f} s" for k, v in secs.items()),
         "",
-        "| figure | claim | paper | computed (reduced model) | full body (MuJoCo) | "
-        "verdict | parameters, initial conditions |",
-        "| --- | --- | --- | --- | --- | --- | --- |",
     ]
+    head = (
+        "| figure | claim | paper | computed (reduced model) | full body (MuJoCo) | "
+        "verdict | parameters, initial conditions |"
+    )
+    if scrutiny:
+        first = next(iter(scrutiny.values()))["settings"]
+        lines[-1:-1] = [
+            "- scrutiny: each claim's test on a Latin hypercube of "
+            f"{first['samples']} points within {first['radius']:.0%} of its parameters "
+            "(0.01 where a parameter is 0); robustness: the share with the same verdict, "
+            "+- its binomial error; fragile: holds but flips on more than a third; for "
+            "failing claims the nearest point where the claim holds and the misprint "
+            "hypotheses (`sleigh-mj scrutinize --claim NAME`; results in `scrutiny/`)",
+        ]
+        head += " robustness | fragile | where a failing claim holds |"
+    lines += [head, "|" + " --- |" * (head.count("|") - 1)]
     for r in rows:
         cells = [
             r["figure"],
@@ -147,6 +238,8 @@ def _write_report(path, rows, secs, *, quick, command):
             f"**{r['verdict']}**",
             r["conditions"],
         ]
+        if scrutiny:
+            cells += _scrutiny_cells(r, scrutiny)
         lines.append(
             "| " + " | ".join(str(c).replace("|", "\\|").replace("\n", " ") for c in cells) + " |"
         )

@@ -24,6 +24,7 @@ PKG = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), 
 #: passes fixed values): they need no flag.
 LIBRARY_ONLY = {
     "y",
+    "zero_radius",  # scrutiny: the CLI keeps its default 0.01
     "on_escape",
     "prms",
     "steps",

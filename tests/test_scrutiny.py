@@ -1,0 +1,296 @@
+"""Scrutiny of claims: the neighbourhood, robustness, the nearest-holding search, misprints.
+
+Synthetic claims (a threshold on a parameter) give known answers: a claim sitting on its
+boundary holds on half its neighbourhood and is fragile; a failing claim's search finds
+the boundary to the bisection's tolerance.  Real claims: Fig 4's frictionless claim holds
+on its whole neighbourhood; Fig 5b's search result reproduces through its own command.
+"""
+
+import json
+import math
+
+import numpy as np
+import pytest
+from conftest import cli
+
+from sleigh_mj import claims, scrutiny
+from sleigh_mj.params import PRESETS
+
+POINT = PRESETS["fig11b"].as_dict()  # mu = 0.25, s = 0.75, frictionless
+
+
+def below_half(prms, starts):
+    """Holds where mu <= 0.5 (value: mu)."""
+    mu = np.array([g.mu for g in prms])
+    return mu <= 0.5, mu
+
+
+def below_line(prms, starts):
+    """Holds where mu + s <= 0.8 (value: mu + s)."""
+    v = np.array([g.mu + g.s for g in prms])
+    return v <= 0.8, v
+
+
+CALLS = {"n": 0, "stop": None}
+
+
+def counting(prms, starts):
+    """below_half, counting its calls and interrupted at call number CALLS['stop']."""
+    CALLS["n"] += 1
+    if CALLS["stop"] is not None and CALLS["n"] == CALLS["stop"]:
+        raise KeyboardInterrupt
+    return below_half(prms, starts)
+
+
+def power_law(prms, starts):
+    """value = 1e5 (s / 0.01)**-2: 5.3e5 at s = 0.01 / sqrt(5.3)."""
+    v = np.array([1e5 * (g.s / 0.01) ** -2 for g in prms])
+    return v > 0, v
+
+
+def synthetic(mu=0.5, test=below_half, **kw):
+    base = dict(
+        name="synthetic",
+        figure="fig11",
+        text="synthetic threshold",
+        point={**POINT, "mu": mu},
+        test=test,
+        fixed=("nu1", "nu3"),
+        axes=(("mu", 0.02, 0.98),),
+    )
+    return claims.Claim(**{**base, **kw})
+
+
+def test_the_neighbourhood_is_a_latin_hypercube_of_the_free_parameters():
+    c = synthetic(fixed=("nu3",))
+    nb = scrutiny.neighbourhood(c, samples=32, seed=3)
+    assert nb["perturbed"] == ["mu", "I0", "a", "s", "eps", "nu1"]
+    pts = nb["points"]
+    for n in nb["perturbed"]:
+        x0, h = POINT[n] if n != "mu" else 0.5, nb["half_width"][n]
+        x = np.array([p[n] for p in pts])
+        if x0 == 0:  # nu1 = 0, a friction: one-sided [0, 0.01]
+            assert h == 0.01 and x.min() >= 0 and x.max() <= h
+            strata = np.floor(x / h * 32)
+        else:
+            assert h == pytest.approx(0.02 * abs(x0), rel=1e-15)
+            assert np.abs(x - x0).max() <= h
+            strata = np.floor((x - x0 + h) / (2 * h) * 32)
+        # a Latin hypercube: every stratum of every parameter used exactly once
+        assert sorted(strata.astype(int)) == list(range(32))
+    assert all(p["nu3"] == POINT["nu3"] for p in pts)  # a premise stays
+    again = scrutiny.neighbourhood(c, samples=32, seed=3)
+    assert again["points"] == pts
+    assert scrutiny.neighbourhood(c, samples=32, seed=4)["points"] != pts
+
+
+def test_a_chaos_claims_starts_begin_with_the_caption_start():
+    c = synthetic(chaos=True, start=(5.0, 0.0))
+    st = scrutiny.neighbourhood(c, samples=8, seed=0, starts=4)["starts"]
+    assert st.shape == (8, 4, 2)
+    assert (st[:, 0] == [5.0, 0.0]).all()
+    assert np.abs(st[:, 1:, 0] - 5.0).max() <= 0.5 and np.abs(st[:, 1:, 1]).max() <= 0.1
+    assert synthetic().chaos is False
+    assert scrutiny.neighbourhood(synthetic(), samples=8)["starts"].shape == (8, 1, 2)
+
+
+def test_a_claim_that_holds_everywhere_has_share_one():
+    """Fig 4: without friction there is no parametric growth, whatever the rest."""
+    r = scrutiny.scrutinize("fig04-frictionless", workers=1)
+    assert r["verdict"] == "reproduced"
+    assert r["robustness"]["share"] == 1.0 and r["robustness"]["stderr"] == 0.0
+    assert r["robustness"]["samples"] == scrutiny.SAMPLES == 64
+    assert r["robustness"]["flip_nearest"] is None and r["fragile"] is False
+    assert r["robustness"]["perturbed"] == ["mu", "I0", "eps"]
+    assert abs(r["value"] - 1) < 1e-9
+
+
+def test_a_claim_on_its_boundary_is_fragile_and_the_search_finds_the_boundary():
+    c = synthetic(mu=0.5)  # holds at 0.5 exactly; the neighbourhood is mu in [0.49, 0.51]
+    r = scrutiny.scrutinize(c, workers=1)
+    rob = r["robustness"]
+    assert r["verdict"] == "reproduced"
+    assert abs(rob["share"] - 0.5) <= 2 * rob["stderr"] + 1e-12
+    assert rob["stderr"] == pytest.approx(math.sqrt(rob["share"] * (1 - rob["share"]) / 64))
+    assert r["fragile"] is True
+    flip = rob["flip_nearest"]
+    assert flip["params"]["mu"] > 0.5 and flip["per_parameter"]["mu"] > 0
+    # the nearest flip in the hypercube's scaled distance
+    assert flip["distance"] == pytest.approx(
+        math.sqrt(sum(v * v for v in flip["per_parameter"].values()))
+    )
+    # the same claim failing at mu = 0.6: the search finds mu = 0.5 within its tolerance
+    r = scrutiny.scrutinize(synthetic(mu=0.6), workers=1)
+    nh = r["nearest_holding"]
+    tol = scrutiny.SEARCH_TOL * (0.98 - 0.02)
+    assert r["verdict"] == "not reproduced" and nh["verdict"] == "reproduced"
+    assert 0.5 - tol <= nh["params"]["mu"] <= 0.5
+    assert nh["distance"] == pytest.approx((0.6 - nh["params"]["mu"]) / 0.96)
+    assert nh["per_parameter"] == {"mu": pytest.approx(-nh["distance"])}
+    assert nh["region"]["bounds"]["mu"][0] == 0.02 and nh["region"]["bounds"]["mu"][1] <= 0.5
+
+
+def test_the_search_in_a_plane_ends_on_the_boundary():
+    c = synthetic(
+        mu=0.6, test=below_line, axes=(("mu", 0.02, 0.98), ("s", 0.0, 1.0)), ticks={}, panels={}
+    )
+    nh = scrutiny.nearest_holding(c, workers=1)
+    p = nh["params"]
+    assert p["mu"] + p["s"] <= 0.8  # holds, and within tol of the line along its segment
+    assert p["mu"] + p["s"] > 0.8 - 2 * scrutiny.SEARCH_TOL
+    assert nh["bisections"] >= 5 and len(nh["chart"]["holds"]) == 16
+
+
+def test_search_is_deterministic_and_resumes_after_an_interruption(tmp_path):
+    c = synthetic(mu=0.6, test=counting)
+    CALLS.update(n=0, stop=None)
+    whole = scrutiny.scrutinize(c, samples=16, workers=1, out=tmp_path / "a.json")
+    n_whole = CALLS["n"]
+    again = scrutiny.scrutinize(c, samples=16, workers=1, out=tmp_path / "b.json")
+    strip = lambda r: {k: v for k, v in r.items() if k not in ("seconds", "command")}  # noqa: E731
+    assert strip(again) == strip(whole)
+    # interrupted in the middle of the bisection, then run again
+    out = tmp_path / "c.json"
+    CALLS.update(n=0, stop=n_whole - 3)
+    with pytest.raises(KeyboardInterrupt):
+        scrutiny.scrutinize(c, samples=16, workers=1, out=out)
+    assert not out.exists() and (tmp_path / "c.json.parts").is_dir()
+    CALLS.update(n=0, stop=None)
+    resumed = scrutiny.scrutinize(c, samples=16, workers=1, out=out)
+    assert CALLS["n"] == 4  # only what was left: the three last bisection steps, hypotheses
+    assert strip(resumed) == strip(whole)
+    assert json.loads(out.read_text())["nearest_holding"] == whole["nearest_holding"]
+    assert not (tmp_path / "c.json.parts").exists()
+    # a finished result with the same arguments is returned as it is, without work
+    CALLS.update(n=0)
+    assert scrutiny.scrutinize(c, samples=16, workers=1, out=out)["seconds"] == resumed["seconds"]
+    assert CALLS["n"] == 0
+
+
+def test_the_search_results_command_reproduces_its_row(capfd):
+    r = scrutiny.scrutinize("fig05b-chaotic", workers=1)
+    nh = r["nearest_holding"]
+    assert r["verdict"] == "differs" and nh["verdict"] == "reproduced"
+    assert nh["command"].startswith("sleigh-mj scrutinize --claim fig05b-chaotic --at s=")
+    argv = nh["command"].split()[1:] + ["--json"]
+    code, out, err = cli(argv, capfd)
+    assert code == 0, err
+    at = json.loads(out)
+    assert at["verdict"] == "reproduced" and at["value"] == nh["value"]
+    assert at["params"] == nh["params"] and at["robustness"] is None
+
+
+def test_the_misprint_generator_lists_the_documented_variants():
+    c = claims.Claim(
+        name="caption",
+        figure="fig11",
+        text="a caption",
+        point={**POINT, "I0": 0.05, "a": 0.5, "eps": 1.0},
+        test=below_half,
+        fixed=("a", "eps", "nu1", "nu3"),
+        axes=(("mu", 0.02, 0.98), ("s", 0.0, 1.0)),
+        ticks={"mu": (0.0, 0.25, 0.5, 0.75, 1.0), "s": (0.0, 0.5, 1.0)},
+        panels={"fig11a": {"s": 0.25}, "fig11c": {"mu": 0.75, "s": 0.25}},
+    )
+    got = [(h["params"], h["change"]) for h in scrutiny.misprints(c)]
+    assert got == [
+        ({"mu": 0.15}, "mu = 0.25 -> 0.15 (digit 2 -> 1)"),
+        ({"mu": 0.35}, "mu = 0.25 -> 0.35 (digit 2 -> 3)"),
+        ({"mu": 0.24}, "mu = 0.25 -> 0.24 (digit 5 -> 4)"),
+        ({"mu": 0.26}, "mu = 0.25 -> 0.26 (digit 5 -> 6)"),
+        ({"mu": 0.52}, "mu = 0.25 -> 0.52 (digits 25 swapped)"),
+        ({"I0": 0.04}, "I0 = 0.05 -> 0.04 (digit 5 -> 4)"),
+        ({"I0": 0.06}, "I0 = 0.05 -> 0.06 (digit 5 -> 6)"),
+        ({"s": 0.65}, "s = 0.75 -> 0.65 (digit 7 -> 6)"),
+        ({"s": 0.85}, "s = 0.75 -> 0.85 (digit 7 -> 8)"),
+        ({"s": 0.74}, "s = 0.75 -> 0.74 (digit 5 -> 4)"),
+        ({"s": 0.76}, "s = 0.75 -> 0.76 (digit 5 -> 6)"),
+        ({"s": 0.57}, "s = 0.75 -> 0.57 (digits 75 swapped)"),
+        ({"mu": 0.75, "s": 0.25}, "mu and s exchanged (mu = 0.75, s = 0.25)"),
+        # mu = 0, the tick below 0.25, is outside 0 < mu < 1: left out
+        ({"mu": 0.5}, "mu = 0.25 -> 0.5 (the tick above)"),
+        ({"s": 0.5}, "s = 0.75 -> 0.5 (the tick below)"),
+        ({"s": 1.0}, "s = 0.75 -> 1 (the tick above)"),
+        ({"s": 0.25}, "the values of fig11a (s = 0.25)"),
+        # fig11c's values equal the exchange above: listed once
+    ]
+
+
+def test_digit_variants_of_printed_values():
+    v = scrutiny._digit_variants
+    assert v("0.0011") == [
+        ("0.0001", "digit 1 -> 0"),
+        ("0.0021", "digit 1 -> 2"),
+        ("0.0010", "digit 1 -> 0"),
+        ("0.0012", "digit 1 -> 2"),
+    ]  # two equal digits: no swap
+    assert v("1") == [("0", "digit 1 -> 0"), ("2", "digit 1 -> 2")]
+    assert [t for t, _ in v("-0.39")] == ["-0.29", "-0.49", "-0.38", "-0.93"]  # 9 + 1: none
+    assert v("0") == []
+
+
+def test_the_open_parameter_scan_finds_the_target():
+    c = synthetic(mu=0.25, test=power_law, point={**POINT, "s": 0.01})
+    r = scrutiny.open_parameter(
+        c, target=5.3e5, name="s", lo=0.001, hi=0.1, plausible=(0.0011, 0.1), workers=1
+    )
+    assert r["value"] == pytest.approx(0.01 / math.sqrt(5.3), rel=1e-9)
+    assert r["stderr"] < 1e-12 and r["plausible"] is True and len(r["crossings"]) == 1
+    assert len(r["scan"]["x"]) == scrutiny.SCAN_POINTS
+
+
+def test_the_claims_are_named_and_valid():
+    names = claims.claim_names()
+    assert len(names) == len(set(names)) >= 18
+    for n in names:
+        c = claims.claim(n)
+        assert c.name == n and c.figure == n[:5] and c.text
+        assert not set(c.fixed) & {a[0] for a in c.axes}
+    with pytest.raises(ValueError, match="claim must name a claim"):
+        claims.claim("fig99-nothing")
+
+
+def test_bad_arguments_name_their_range():
+    for kw, msg in [
+        (dict(radius=0.0), "radius must satisfy 0 < radius <= 0.5"),
+        (dict(radius=float("nan")), "radius must satisfy"),
+        (dict(samples=1), "samples must be an integer in 2..100000"),
+        (dict(seed=-1), "seed must be an integer"),
+        (dict(starts=0), "starts must be an integer in 1..64"),
+        (dict(at={"bogus": 1.0}), "at names an unknown parameter"),
+        (dict(at={"mu": 1.5}), "at: mu must satisfy 0 < mu < 1"),
+    ]:
+        with pytest.raises(ValueError, match=msg):
+            scrutiny.scrutinize("fig04-frictionless", **kw)
+
+
+def test_cli_scrutinize(tmp_path, capfd):
+    code, out, err = cli(["scrutinize", "--list"], capfd)
+    assert code == 0 and out.splitlines()[0].split()[0] == "fig02-averaging"
+    assert len(out.splitlines()) == len(claims.CLAIMS)
+    code, out, err = cli(["scrutinize", "--list", "--json"], capfd)
+    assert [r["claim"] for r in json.loads(out)["claims"]] == claims.claim_names()
+    f = tmp_path / "r.json"
+    code, out, err = cli(
+        ["scrutinize", "--claim", "fig04-frictionless", "--samples", "8", "--out", f], capfd
+    )
+    assert code == 0, err
+    assert out.startswith("fig04-frictionless: reproduced at its caption point; same verdict on")
+    r = json.loads(f.read_text())
+    assert set(r) >= {"claim", "verdict", "robustness", "fragile", "nearest_holding"}
+    assert set(r) >= {"hypotheses", "params", "command", "settings"}
+    assert set(r["robustness"]) >= {"share", "stderr", "samples", "flip_nearest"}
+    assert "scrutinize --claim fig04-frictionless" in r["command"]
+    for argv, msg in [
+        (["--claim", "nope"], "--claim must name a claim"),
+        ([], "--claim NAME is required"),
+        (["--list", "--claim", "fig04-mass"], "--list lists the claims"),
+        (["--claim", "fig04-mass", "--radius", "0"], "--radius must be a finite number"),
+        (["--claim", "fig04-mass", "--samples", "1"], "--samples must be an integer in 2..100000"),
+        (["--claim", "fig04-mass", "--at", "mu"], "--at must be NAME=VALUE pairs"),
+        (["--claim", "fig04-mass", "--at", "mu=2"], "--at: mu must satisfy 0 < mu < 1"),
+        (["--claim", "fig04-mass", "--out", str(tmp_path / "x.txt")], "--out"),
+    ]:
+        code, out, err = cli(["scrutinize", *argv], capfd)
+        assert code == 2 and msg in err and len(err.strip().splitlines()) == 1, (argv, err)
+    assert not (tmp_path / "x.txt").exists()
