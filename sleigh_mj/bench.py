@@ -641,6 +641,33 @@ def bench_render(params: SleighParams, *, frames: int = 60) -> dict:
     return {"render_fps": r["frames"] / dt}
 
 
+def bench_scrutiny(*, points: int = 8) -> dict:
+    """The cost of the report's robustness (``figures --scrutiny``): every claim's test at
+    ``points`` points of its neighbourhood, on one core, projected to the default
+    :data:`~sleigh_mj.scrutiny.SAMPLES` points a claim on all cores (the chunks of a claim
+    run in parallel)."""
+    import os
+
+    from . import _claims_growth, claims, scrutiny
+
+    _claims_growth._walk.cache_clear()  # Fig 7's three claims share a walk: time it once
+    per_point = 0.0
+    t0 = time.perf_counter()
+    for c in claims.CLAIMS.values():
+        nb = scrutiny.neighbourhood(c, samples=max(2, points))
+        t = time.perf_counter()
+        scrutiny.evaluate(c, nb["points"][:points], starts=nb["starts"][:points], workers=1)
+        per_point += (time.perf_counter() - t) / points
+    total = time.perf_counter() - t0
+    cores = os.cpu_count() or 1
+    return {
+        "scrutiny_claims": len(claims.CLAIMS),
+        "scrutiny_point_s_all_claims": per_point,
+        "scrutiny_robustness_projected_s": per_point * scrutiny.SAMPLES / cores,
+        "scrutiny_bench_s": total,
+    }
+
+
 def run_all(params: SleighParams, *, quick: bool = False) -> dict:
     """Every benchmark of the package, in one run.
 
@@ -699,4 +726,5 @@ def run_all(params: SleighParams, *, quick: bool = False) -> dict:
     out.update(bench_fullbody_point(params, points=1 if quick else 2, periods=5 if quick else 100))
     out.update(bench_fullbody_point(params, points=1, periods=5 if quick else 50, knife="damper"))
     out.update(bench_render(params, frames=15 if quick else 60))
+    out.update(bench_scrutiny(points=1 if quick else 8))
     return out

@@ -83,6 +83,9 @@ T_FBC = "tests/test_fullbody_charts.py"
 T_DER = "tests/test_derivation.py"
 T_MOD = "tests/test_model.py"
 T_CON = "tests/test_constraint.py"
+T_SCR = "tests/test_scrutiny.py"
+T_FIG = "tests/test_figures.py"
+SCR = "sleigh_mj/scrutiny.py"
 
 MUTATIONS: tuple[Mutation, ...] = (
     # --- eq 8: the velocities from (p, z) ---------------------------------------------
@@ -468,6 +471,44 @@ MUTATIONS: tuple[Mutation, ...] = (
         "e_xi = d.site_xmat[sid].reshape(3, 3)[:, 0]",
         "e_xi = d.site_xmat[sid].reshape(3, 3)[:, 0] + 1e-3 * d.site_xmat[sid].reshape(3, 3)[:, 1]",
         first=(T_CV,),
+    ),
+    # --- scrutiny of the claims ----------------------------------------------------------
+    _m(
+        "scrutiny_share",
+        "robustness: the share of neighbours where the claim holds, not where its verdict "
+        "is the point's",
+        SCR,
+        "same = holds == holds0",
+        "same = holds",
+        first=(
+            f"{T_SCR}::test_a_claim_on_its_boundary_is_fragile_and_the_search_finds_the_boundary",
+        ),
+    ),
+    _m(
+        "scrutiny_latin",
+        "the neighbourhood drawn uniformly instead of by Latin-hypercube strata",
+        SCR,
+        "u = (strata + rng.uniform(size=(samples, d))) / samples * 2 - 1",
+        "u = rng.uniform(size=(samples, d)) * 2 - 1 + 0 * strata",
+        first=(f"{T_SCR}::test_the_neighbourhood_is_a_latin_hypercube_of_the_free_parameters",),
+    ),
+    _m(
+        "scrutiny_bisection",
+        "bisection keeps the failing end of the bracket",
+        SCR,
+        "    found = at(b)\n",
+        "    found = at(a)\n",
+        first=(
+            f"{T_SCR}::test_a_claim_on_its_boundary_is_fragile_and_the_search_finds_the_boundary",
+        ),
+    ),
+    _m(
+        "claim_chaos_threshold",
+        "Fig 5's chaos claims: L1 > -0.2 counts as chaotic",
+        "sleigh_mj/_claims_growth.py",
+        "chaotic = np.nan_to_num(L1, nan=-np.inf) > 0.01",
+        "chaotic = np.nan_to_num(L1, nan=-np.inf) > -0.2",
+        first=(f"{T_FIG}::test_every_claim_of_the_report_is_a_claim_with_the_rows_verdict",),
     ),
 )
 

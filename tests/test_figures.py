@@ -103,3 +103,52 @@ def test_cli_figures_only_and_bad_name(tmp_path, capsys):
     assert (tmp_path / "reproduction_report.md").exists()
     assert main(["figures", "--only", "fig99", "--out-dir", str(tmp_path / "x")]) == 2
     assert "--only" in capsys.readouterr().err
+
+
+def test_every_claim_of_the_report_is_a_claim_with_the_rows_verdict(quick_run):
+    """The claims' tests (sleigh_mj.claims) at their caption points give the quick report's
+    verdicts, row by row: a row is reproduced when all its claims hold, and otherwise has the
+    verdict of the claims that fail; every row of the paper's figures has a claim."""
+    from sleigh_mj import claims, scrutiny
+
+    _, res = quick_run
+    by_row = {}
+    for c in claims.CLAIMS.values():
+        by_row.setdefault((c.figure, c.text), []).append(c)
+    paper_rows = [r for r in res["rows"] if r["figure"] in FIGURES]
+    assert {(r["figure"], r["claim"]) for r in paper_rows} == set(by_row)
+    for r in paper_rows:
+        mine = by_row[(r["figure"], r["claim"])]
+        holds = {c.name: bool(scrutiny.evaluate(c, [c.point], workers=1)[0][0]) for c in mine}
+        if r["verdict"] == "reproduced":
+            assert all(holds.values()), (r["claim"], holds)
+        else:
+            failing = [c for c in mine if not holds[c.name]]
+            assert failing and all(c.verdict(False) == r["verdict"] for c in failing), r["claim"]
+
+
+def test_figures_scrutiny_adds_three_columns(tmp_path, capsys):
+    argv = ["figures", "--only", "fig04", "--quick", "--scrutiny", "--out-dir", str(tmp_path)]
+    assert main(argv + ["--json"]) == 0
+    js = json.loads(capsys.readouterr().out)
+    assert "scrutiny" in js["seconds"]
+    lines = (tmp_path / "reproduction_report.md").read_text().splitlines()
+    head = next(line for line in lines if line.startswith("| figure"))
+    assert head.endswith("| robustness | fragile | where a failing claim holds |")
+    rows = [line for line in lines if line.startswith("| fig04")]
+    assert len(rows) == 2
+    for line in rows:
+        cells = [c.strip() for c in line.strip("|").split(" | ")]
+        assert len(cells) == 10 and re.fullmatch(r"\d+% \+- \d+% of 16", cells[7]), cells[7:]
+        assert cells[8] in ("yes", "no") and cells[9] == "-"  # both hold
+    assert sorted(os.listdir(tmp_path / "scrutiny")) == [
+        "fig04-frictionless.json",
+        "fig04-mass.json",
+    ]
+    r = json.loads((tmp_path / "scrutiny" / "fig04-frictionless.json").read_text())
+    assert r["robustness"]["share"] == 1.0 and r["settings"]["samples"] == 16
+    # run again: the finished results are reused as they are
+    assert main(argv + ["--json"]) == 0
+    capsys.readouterr()
+    again = json.loads((tmp_path / "scrutiny" / "fig04-frictionless.json").read_text())
+    assert again == r

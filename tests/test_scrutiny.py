@@ -121,6 +121,7 @@ def test_a_claim_on_its_boundary_is_fragile_and_the_search_finds_the_boundary():
     )
     # the same claim failing at mu = 0.6: the search finds mu = 0.5 within its tolerance
     r = scrutiny.scrutinize(synthetic(mu=0.6), workers=1)
+    assert r["robustness"]["share"] == 1.0  # every neighbour fails too: the same verdict
     nh = r["nearest_holding"]
     tol = scrutiny.SEARCH_TOL * (0.98 - 0.02)
     assert r["verdict"] == "not reproduced" and nh["verdict"] == "reproduced"
