@@ -471,9 +471,10 @@ def fig11c_ky(prms, starts):
     return _fig11_ky(prms, starts, PAPER_KY["c"])
 
 
-#: The basin chart's starts (``fig11_frictionless_chart.BASIN_P0``, ``BASIN_Q0``) on a
-#: 10 x 10 grid (the quick figure's 30 x 30), the quick 300 + 300 periods; the starts not
-#: on the main attractor are run again with a 2000-period transient (the quick 5000).
+#: The basin chart's starts (``fig11_frictionless_chart.BASIN_P0``, ``BASIN_Q0``) on
+#: an 8 x 8 grid (the quick figure's 30 x 30), the quick 300 + 300 periods; the starts not
+#: on the main attractor are run again with the quick figure's 5000-period
+#: transient (with 2000, starts in transit at the caption point still look chaotic).
 BASIN_P0, BASIN_Q0 = (-6.0, 6.0), (-2.0, 2.0)
 BASIN_GRID, BASIN_TRANSIENT, BASIN_PERIODS, BASIN_CONTINUE = (8, 8), 300, 300, 5000
 
@@ -481,11 +482,11 @@ BASIN_GRID, BASIN_TRANSIENT, BASIN_PERIODS, BASIN_CONTINUE = (8, 8), 300, 300, 5
 def fig11b_basins(prms, starts):
     """Fig 11b: a chaotic attractor is reached from some start of a grid.
 
-    At each point a 10 x 10 basin chart over starts p0 in [-6, 6], q0 in [-2, 2]
+    At each point an 8 x 8 basin chart over starts p0 in [-6, 6], q0 in [-2, 2]
     (:func:`sleigh_mj.charts.basins`' procedure: 300 + 300 periods, ``ATTRACTOR_TAIL``
     strobe points, :func:`chaos.identify_attractors` over the grid in point order on the
     tails rounded to float32 as the chart stores them); the starts not on the main
-    attractor (not escaped) are run again from their grid start with a 2000-period
+    attractor (not escaped) are run again from their grid start with a 5000-period
     transient and 300 periods, and classified.  Holds when the chart has a chaotic
     attractor and some continued start is still chaotic (the script's criterion; the
     caption's start is not used: ``starts`` is ignored).  Value: the share of the grid's
@@ -666,8 +667,9 @@ def _fig11_panels(k: str) -> dict:
 
 
 def _claims() -> list[dict]:
-    # cost: seconds a point measured over 64 points (+-2 %) on one core of a loaded machine,
-    # the attractor claims with 8 starts a point (their cost grows with the starts)
+    # cost: seconds a point, measured over 64 points of the claim's neighbourhood on one core
+    # of a loaded machine, the attractor claims with 4 starts a point (scrutiny's STARTS;
+    # their cost grows with the starts)
     fig8 = preset("fig8").as_dict()
     fig9 = preset("fig9").as_dict()
     out = [
@@ -696,7 +698,7 @@ def _claims() -> list[dict]:
             # Fig 9 is the nu1 = 0.35 line of Fig 8's plane: the test spans mu itself, so the
             # search runs along nu1 (the level the diagram is drawn at)
             axes=(("nu1", *FIG8_NU1),),
-            ticks={"nu1": _TICKS_FIG8["nu1"], "mu": _TICKS_FIG9_MU},
+            ticks={"nu1": _TICKS_FIG8["nu1"]},
             cost=0.01,
         ),
         dict(
@@ -708,7 +710,7 @@ def _claims() -> list[dict]:
             differs=False,
             start=(0.5, 0.0),
             axes=(("nu1", *FIG8_NU1),),
-            ticks={"nu1": _TICKS_FIG8["nu1"], "mu": _TICKS_FIG9_MU},
+            ticks={"nu1": _TICKS_FIG8["nu1"]},
             cost=0.03,
         ),
     ]
@@ -726,7 +728,7 @@ def _claims() -> list[dict]:
                 axes=(("mu", 0.74, 0.93),),
                 ticks={"mu": _TICKS_FIG9_MU},
                 panels=_fig10_panels(k),
-                cost=0.045,
+                cost=0.02,
             )
         )
     for k, symmetric in FIG10_SYMMETRIC.items():
@@ -743,7 +745,7 @@ def _claims() -> list[dict]:
                 axes=(("mu", 0.74, 0.93),),
                 ticks={"mu": _TICKS_FIG9_MU},
                 panels={n: v for n, v in _fig10_panels(k).items() if n[-1] in FIG10_SYMMETRIC},
-                cost=0.07,
+                cost=0.035,
             )
         )
     for k, test in (("a", fig11a_ky), ("b", fig11b_ky), ("c", fig11c_ky)):
@@ -763,7 +765,7 @@ def _claims() -> list[dict]:
                 axes=(("mu", 0.02, 0.98), ("s", 0.0, 1.0)),
                 ticks=_TICKS_FIG11,
                 panels=_fig11_panels(k),
-                cost=0.16,
+                cost=0.07,
             )
         )
         if k == "b":
@@ -814,7 +816,7 @@ def _claims() -> list[dict]:
             axes=(("nu1", 0.0, 0.1),),
             ticks=_TICKS_NU1,
             panels={"fig13b": {"nu1": 0.05}},
-            cost=0.21,  # three ensembles: 14 s per 64 points
+            cost=0.11,  # three ensembles a point
         ),
     ]
     return out
