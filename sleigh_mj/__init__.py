@@ -16,6 +16,9 @@ chaos, charts
 fullbody, crossval, statistics
     The MuJoCo model with the knife edge; point-by-point and statistical
     comparison with the reduced model.
+claims, scrutiny
+    The paper's claims as tests over parameter points; their robustness, the nearest
+    point where a failing claim holds, misprint hypotheses.
 render, derivation, figures, figkit
     Offscreen videos; the symbolic derivation; the paper's figures and report, and
     the helpers the figure scripts use.
@@ -41,6 +44,8 @@ __all__ = [
     "fullbody",
     "crossval",
     "statistics",
+    "claims",
+    "scrutiny",
     "render",
     "derivation",
     "figures",
@@ -54,6 +59,8 @@ _LAZY = {
     "fullbody",
     "crossval",
     "statistics",
+    "claims",
+    "scrutiny",
     "render",
     "derivation",
     "figures",

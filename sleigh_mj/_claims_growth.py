@@ -30,7 +30,7 @@ import numpy as np
 from . import averaging, chaos, kernels, reduced, statistics
 from .params import PRESETS, SleighParams
 
-__all__ = ["CLAIMS", "FIG5_S_RANGE", "PAPER_SIGMA2"]
+__all__ = ["CLAIMS", "FIG5_S_RANGE", "PAPER_SIGMA2", "walk", "sigma2_1000"]
 
 _FIG2 = PRESETS["fig2"].as_dict()  # I0 = 1, a = 1, eps = 0.3, nu1 = 0.001; s = 3, mu = 0.2
 _FIG2_PANELS = {  # the other three curves of Fig 2, (s, mu)
@@ -273,7 +273,7 @@ def fig06_bounded(prms, starts):
 
 
 @functools.lru_cache(maxsize=256)
-def _walk(values: tuple) -> dict:
+def walk(values: tuple) -> dict:
     """The random walk of eq 10 from rest at one point (cached: three claims share it)."""
     prm = SleighParams(*values)
     tr = reduced.trajectory(prm, 0.0, 0.0, _WALK_N * _WALK_K + 200, samples=2)
@@ -284,14 +284,14 @@ def _walk(values: tuple) -> dict:
 def fig07_rayleigh(prms, starts):
     """Distances over N = 50 periods (200 windows, from rest after 200 periods) pass the
     Kolmogorov-Smirnov test of the Rayleigh law at p > 0.01 (value: its p)."""
-    p = np.array([_walk(g.as_tuple()[:7])["ks_rayleigh_p"] for g in prms])
+    p = np.array([walk(g.as_tuple()[:7])["ks_rayleigh_p"] for g in prms])
     return _out(p > 0.01, p)
 
 
 def fig07_uniform(prms, starts):
     """Azimuths over N = 50 periods pass the Kolmogorov-Smirnov test of the uniform law at
     p > 0.01 (value: its p)."""
-    p = np.array([_walk(g.as_tuple()[:7])["ks_angle_p"] for g in prms])
+    p = np.array([walk(g.as_tuple()[:7])["ks_angle_p"] for g in prms])
     return _out(p > 0.01, p)
 
 
@@ -299,7 +299,7 @@ def sigma2_1000(prm: SleighParams) -> tuple[float, float]:
     """``sigma**2`` of the walk scaled diffusively to N = 1000, and its standard error
     (``sigma**2 / sqrt(K)`` for K windows: ``r**2`` of a Rayleigh law has the standard
     deviation of its mean ``2 sigma**2``)."""
-    rw = _walk(prm.as_tuple()[:7])
+    rw = walk(prm.as_tuple()[:7])
     s2 = float(rw["sigma2"]) * 1000 / _WALK_N
     return s2, s2 / np.sqrt(_WALK_K)
 

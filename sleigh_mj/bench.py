@@ -648,9 +648,9 @@ def bench_scrutiny(*, points: int = 8) -> dict:
     run in parallel)."""
     import os
 
-    from . import _claims_growth, claims, scrutiny
+    from . import claims, scrutiny
 
-    _claims_growth._walk.cache_clear()  # Fig 7's three claims share a walk: time it once
+    claims.clear_caches()  # Fig 7's three claims share a walk: time it once
     per_point = 0.0
     t0 = time.perf_counter()
     for c in claims.CLAIMS.values():

@@ -27,7 +27,7 @@ import numpy as np
 from .errors import ArgumentError
 from .params import PARAM_NAMES, SleighParams
 
-__all__ = ["Claim", "CLAIMS", "claim", "claim_names", "Outcome"]
+__all__ = ["Claim", "CLAIMS", "claim", "claim_names", "clear_caches", "Outcome"]
 
 #: What a test returns: ``holds`` (B,) bool and ``value`` (B,) float, one per point.
 Outcome = tuple[np.ndarray, np.ndarray]
@@ -151,3 +151,11 @@ def claim(name: str) -> Claim:
             "claim",
             f"{{arg}} must name a claim ({', '.join(CLAIMS)}; see scrutinize --list), got {name!r}",
         ) from None
+
+
+def clear_caches() -> None:
+    """Forget the results the tests share within a process (Fig 7's random walk), so that a
+    timing measures the work."""
+    from . import _claims_growth
+
+    _claims_growth.walk.cache_clear()

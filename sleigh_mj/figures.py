@@ -26,7 +26,7 @@ __all__ = ["FIGURES", "EXTRAS", "run_figures", "analysis_dir"]
 
 FIGURES = [f"fig{n:02d}" for n in range(2, 14)]
 #: Scripts beyond the paper's figures, run after them (``analysis/<name>.py``).
-EXTRAS = ["realizations"]
+EXTRAS = ["realizations", "scrutiny_fig11b"]
 
 
 def analysis_dir() -> str:

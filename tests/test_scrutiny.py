@@ -242,7 +242,7 @@ def test_the_open_parameter_scan_finds_the_target():
 
 def test_the_claims_are_named_and_valid():
     names = claims.claim_names()
-    assert len(names) == len(set(names)) >= 18
+    assert len(names) == len(set(names)) == 41
     for n in names:
         c = claims.claim(n)
         assert c.name == n and c.figure == n[:5] and c.text
