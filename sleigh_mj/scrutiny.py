@@ -82,6 +82,9 @@ SEARCH_GRID = (48, 16)
 #: Core-seconds a search chart may cost (by the claim's ``cost``): an expensive test gets a
 #: coarser chart, at least 5 points per axis.
 SEARCH_BUDGET = 120.0
+#: Finer charts around the caption point, each over the box the nearest holding point
+#: found so far spans, while they find a nearer one.
+REFINE = 2
 #: Bisection tolerance, in units of the axes' ranges.
 SEARCH_TOL = 1e-3
 #: Points of the open-parameter scan.
@@ -89,6 +92,7 @@ SCAN_POINTS = 32
 
 _PARTS = {"point": 0, "sample": 1000, "chart": 100000, "bisect": 200000, "hyp": 300000}
 _PARTS["scan"] = 400000
+_PARTS["refine"] = 20000  # refinement charts: chart + level * refine
 
 
 # --- the work: one chunk of points through a claim's test ----------------------------
@@ -385,9 +389,11 @@ def nearest_holding(
     """The nearest point of the caption's plane where a claim holds.
 
     A chart of ``grid`` points per axis (default :data:`SEARCH_GRID`, fewer where the
-    claim's ``cost`` would exceed :data:`SEARCH_BUDGET`) over ``c.axes``, then
-    bisection on the segment from the caption point to the nearest holding chart point,
-    until the bracket is shorter than ``tol`` (in the axes scaled by their ranges).
+    claim's ``cost`` would exceed :data:`SEARCH_BUDGET`) over ``c.axes``; up to
+    :data:`REFINE` charts as fine over the box around the caption point that the nearest
+    holding point found so far spans, while they find a nearer one; then bisection on the
+    segment from the caption point to the nearest holding point, until the bracket is
+    shorter than ``tol`` (in the axes scaled by their ranges).
 
     Returns
     -------
@@ -395,8 +401,10 @@ def nearest_holding(
         ``params`` (the holding end of the last bracket; None if no chart point holds),
         ``distance`` and ``per_parameter`` (changes over each axis's range), ``verdict``,
         ``value`` (the test's value there), ``command``, ``region`` (the connected set of
-        holding chart points it belongs to: ``points``, ``bounds`` per axis), ``chart``
-        (``axes``, ``x`` per axis, ``holds`` and ``value`` as nested lists), ``bisections``.
+        holding chart points it belongs to, in the chart that found it: ``points``, ``of``,
+        ``bounds`` per axis), ``chart`` (the coarse chart: ``axes``, ``x`` per axis,
+        ``holds`` nested, ``value`` flat), ``refined`` (each finer chart's ``box``,
+        ``points``, ``holding``), ``bisections``.
     """
     c = claims.claim(c) if isinstance(c, str) else c
     if not c.axes:
@@ -405,20 +413,14 @@ def nearest_holding(
         )
     d = len(c.axes)
     n = grid or min(SEARCH_GRID[d - 1], max(5, int((SEARCH_BUDGET / c.cost) ** (1 / d))))
-    xs = [np.linspace(lo, hi, n) for _, lo, hi in c.axes]
     names = [a[0] for a in c.axes]
     scale = {a[0]: a[2] - a[1] for a in c.axes}
-    mesh = np.meshgrid(*xs, indexing="ij")
-    pts = [
-        {**c.point, **{nm: float(m.flat[k]) for nm, m in zip(names, mesh)}}
-        for k in range(mesh[0].size)
-    ]
-    holds, value = evaluate(c, pts, workers=workers, st=st, base=_PARTS["chart"], bar=bar)
-    H = holds.reshape(mesh[0].shape)
+    box = [(lo, hi) for _, lo, hi in c.axes]
+    xs, pts, holds, value = _search_chart(c, box, n, workers, st, _PARTS["chart"], bar)
     chart = {
         "axes": [list(a) for a in c.axes],
         "x": [x.tolist() for x in xs],
-        "holds": H.tolist(),
+        "holds": holds.reshape((n,) * d).tolist(),
         "value": [_num(v) for v in value],
     }
     res: dict[str, Any] = {
@@ -430,24 +432,18 @@ def nearest_holding(
         "command": None,
         "region": None,
         "chart": chart,
+        "refined": [],
         "bisections": 0,
     }
     if not holds.any():
         return res
-    dists = [_scaled(p, c.point, scale)[0] for p in pts]
-    k = min(np.flatnonzero(holds), key=lambda i: dists[i])
-    from scipy import ndimage
-
-    labels, _ = ndimage.label(H)
-    member = labels == labels.flat[k]
-    idx = np.nonzero(member)
-    bounds = {
-        nm: [float(xs[j][idx[j].min()]), float(xs[j][idx[j].max()])] for j, nm in enumerate(names)
-    }
+    best = _nearest(c, pts, holds, value, xs, scale)
+    best = _refine(c, best, n, scale, res["refined"], workers, st, bar)
+    member, bounds = best["member"], best["bounds"]
     a, b = 0.0, 1.0  # fails at a (the caption point), holds at b
-    target = pts[k]
-    span = dists[k]
-    step, best_val = 0, value[k]
+    target = best["params"]
+    span = best["distance"]
+    step, best_val = 0, best["value"]
 
     def at(t):
         return {**c.point, **{nm: c.point[nm] + t * (target[nm] - c.point[nm]) for nm in names}}
@@ -473,10 +469,67 @@ def nearest_holding(
         verdict=c.verdict(True),
         value=_num(best_val),
         command=command_at(c, found),
-        region={"points": int(member.sum()), "of": int(H.size), "bounds": bounds},
+        region={"points": int(member.sum()), "of": int(member.size), "bounds": bounds},
         bisections=step,
     )
     return res
+
+
+def _refine(c, best, n, scale, log, workers, st, bar) -> dict:
+    """Finer charts over the box around the caption point that the nearest holding point
+    spans, while they find a nearer one (each logged in ``log``)."""
+    for level in range(1, REFINE + 1):
+        r = best["distance"]
+        box = [
+            (max(lo, c.point[nm] - r * scale[nm]), min(hi, c.point[nm] + r * scale[nm]))
+            for nm, lo, hi in c.axes
+        ]
+        base = _PARTS["chart"] + level * _PARTS["refine"]
+        xs, pts, holds, value = _search_chart(c, box, n, workers, st, base, bar)
+        log.append({"box": [list(b) for b in box], "points": len(pts), "holding": int(holds.sum())})
+        if not holds.any():
+            break
+        near = _nearest(c, pts, holds, value, xs, scale)
+        if near["distance"] >= best["distance"]:
+            break
+        best = near
+    return best
+
+
+def _search_chart(c, box, n, workers, st, base, bar):
+    """The claim's test on an ``n``-per-axis chart over ``box`` (one (lo, hi) per axis)."""
+    names = [a[0] for a in c.axes]
+    xs = [np.linspace(lo, hi, n) for lo, hi in box]
+    mesh = np.meshgrid(*xs, indexing="ij")
+    pts = [
+        {**c.point, **{nm: float(m.flat[k]) for nm, m in zip(names, mesh)}}
+        for k in range(mesh[0].size)
+    ]
+    holds, value = evaluate(c, pts, workers=workers, st=st, base=base, bar=bar)
+    return xs, pts, holds, value
+
+
+def _nearest(c, pts, holds, value, xs, scale) -> dict:
+    """The holding chart point nearest the caption point, and its connected region."""
+    from scipy import ndimage
+
+    names = [a[0] for a in c.axes]
+    dists = [_scaled(p, c.point, scale)[0] for p in pts]
+    k = min(np.flatnonzero(holds), key=lambda i: dists[i])
+    H = holds.reshape(tuple(len(x) for x in xs))
+    labels, _ = ndimage.label(H)
+    member = labels == labels.flat[k]
+    idx = np.nonzero(member)
+    bounds = {
+        nm: [float(xs[j][idx[j].min()]), float(xs[j][idx[j].max()])] for j, nm in enumerate(names)
+    }
+    return {
+        "params": pts[k],
+        "distance": dists[k],
+        "value": value[k],
+        "member": member,
+        "bounds": bounds,
+    }
 
 
 # --- misprint hypotheses -------------------------------------------------------------

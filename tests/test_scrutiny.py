@@ -128,7 +128,13 @@ def test_a_claim_on_its_boundary_is_fragile_and_the_search_finds_the_boundary():
     assert 0.5 - tol <= nh["params"]["mu"] <= 0.5
     assert nh["distance"] == pytest.approx((0.6 - nh["params"]["mu"]) / 0.96)
     assert nh["per_parameter"] == {"mu": pytest.approx(-nh["distance"])}
-    assert nh["region"]["bounds"]["mu"][0] == 0.02 and nh["region"]["bounds"]["mu"][1] <= 0.5
+    lo, hi = nh["region"]["bounds"]["mu"]
+    assert 0.02 <= lo < hi <= 0.5
+    # the coarse chart's nearest holding point, 0.02 + 23 * 0.96/47, spans the first finer
+    # chart's box around 0.6; the second, around a nearer point, finds none nearer
+    coarse = 0.02 + 23 * 0.96 / 47
+    assert nh["refined"][0]["box"] == [[pytest.approx(coarse), pytest.approx(1.2 - coarse)]]
+    assert len(nh["refined"]) == 2 and nh["refined"][1]["box"][0][0] > coarse
 
 
 def test_the_search_in_a_plane_ends_on_the_boundary():
