@@ -108,12 +108,27 @@ class PointsTask:
 
     def __call__(self) -> dict:
         prms = [SleighParams(**p) for p in self.points]
+        starts = np.asarray(self.starts, dtype=float)
+        errors: list[str | None] = [None] * len(prms)
+        try:
+            holds, value = self._test(prms, starts)
+        except ValueError:  # a point outside the claim's domain: each point on its own
+            holds, value = np.zeros(len(prms), dtype=bool), np.full(len(prms), np.nan)
+            for i in range(len(prms)):
+                try:
+                    h, v = self._test(prms[i : i + 1], starts[i : i + 1])
+                    holds[i], value[i] = h[0], v[0]
+                except ValueError as e:
+                    errors[i] = " ".join(str(e).split())
+        return {"holds": holds.tolist(), "value": [_num(v) for v in value], "error": errors}
+
+    def _test(self, prms, starts):
         with np.errstate(all="ignore"):  # an escaping orbit is an outcome, not a warning
-            holds, value = self.claim.test(prms, np.asarray(self.starts, dtype=float))
+            holds, value = self.claim.test(prms, starts)
         holds, value = np.asarray(holds, dtype=bool), np.asarray(value, dtype=float)
         if holds.shape != (len(prms),) or value.shape != (len(prms),):
             raise RuntimeError(f"claim {self.claim.name}: its test returned the wrong shapes")
-        return {"holds": holds.tolist(), "value": [_num(v) for v in value]}
+        return holds, value
 
 
 def _run_task(task: PointsTask) -> dict:
@@ -146,8 +161,12 @@ def evaluate(
     st=None,
     base: int = 0,
     bar=None,
-) -> tuple[np.ndarray, np.ndarray]:
+    with_errors: bool = False,
+) -> tuple:
     """The claim's test at many points, in chunks of :data:`CHUNK` on the executor.
+
+    A point where the test raises ``ValueError`` (outside the claim's domain, e.g. eq 22
+    without friction) does not hold, has no value, and keeps the error's text.
 
     Parameters
     ----------
@@ -163,6 +182,7 @@ def evaluate(
     -------
     holds : ndarray of bool, shape (len(points),)
     value : ndarray, shape (len(points),), NaN where the test gives none
+    errors : list of (str or None), only ``with_errors``
     """
     c = claims.claim(c) if isinstance(c, str) else c
     points = [dict(p) for p in points]
@@ -202,6 +222,11 @@ def evaluate(
     value = np.concatenate(
         [np.array([np.nan if v is None else v for v in got[i]["value"]]) for i in sorted(got)]
     )
+    if with_errors:
+        errors = [
+            e for i in sorted(got) for e in got[i].get("error", [None] * len(got[i]["holds"]))
+        ]
+        return holds, value, errors
     return holds, value
 
 
@@ -323,7 +348,8 @@ def robustness(
     -------
     dict
         ``share``, ``stderr`` (binomial), ``samples``, ``holds`` (the number of points where
-        the claim holds), ``flip_nearest`` (None, or ``params``, ``distance`` and
+        the claim holds), ``undefined`` (points outside the claim's domain, counted as
+        flips), ``flip_nearest`` (None, or ``params``, ``distance`` and
         ``per_parameter``: changes in units of the half-widths, and the test's ``value``),
         ``perturbed``, ``half_width``, ``fragile``.
     """
@@ -333,8 +359,15 @@ def robustness(
     )
     if holds0 is None:
         holds0 = bool(evaluate(c, [c.point], st=st, base=_PARTS["point"])[0][0])
-    holds, value = evaluate(
-        c, nb["points"], starts=nb["starts"], workers=workers, st=st, base=_PARTS["sample"], bar=bar
+    holds, value, errors = evaluate(
+        c,
+        nb["points"],
+        starts=nb["starts"],
+        workers=workers,
+        st=st,
+        base=_PARTS["sample"],
+        bar=bar,
+        with_errors=True,
     )
     same = holds == holds0
     share = float(same.mean())
@@ -354,6 +387,7 @@ def robustness(
         "stderr": float(math.sqrt(share * (1 - share) / samples)),
         "samples": samples,
         "holds": int(holds.sum()),
+        "undefined": sum(e is not None for e in errors),
         "flip_nearest": flip,
         "perturbed": nb["perturbed"],
         "half_width": nb["half_width"],
@@ -865,9 +899,10 @@ def _failing(c, res, *, workers, st, bar) -> None:
     hyps = misprints(c)
     pts = [{**c.point, **h["params"]} for h in hyps]
     if pts:
-        hh, hv = evaluate(c, pts, workers=workers, st=st, base=_PARTS["hyp"])
-        for h, p, ok, val in zip(hyps, pts, hh, hv):
-            h.update(verdict=c.verdict(bool(ok)), value=_num(val), command=command_at(c, p))
+        hh, hv, he = evaluate(c, pts, workers=workers, st=st, base=_PARTS["hyp"], with_errors=True)
+        for h, p, ok, val, err in zip(hyps, pts, hh, hv, he):
+            verdict = c.verdict(bool(ok)) if err is None else f"undefined: {err}"
+            h.update(verdict=verdict, value=_num(val), command=command_at(c, p))
     res["hypotheses"] = hyps
     spec = _open_of(c)
     if spec is not None:

@@ -48,6 +48,13 @@ def power_law(prms, starts):
     return v > 0, v
 
 
+def undefined_above(prms, starts):
+    """below_half, but a ValueError (outside the claim's domain) for mu > 0.7."""
+    if any(g.mu > 0.7 for g in prms):
+        raise ValueError("mu > 0.7: not defined")
+    return below_half(prms, starts)
+
+
 def synthetic(mu=0.5, test=below_half, **kw):
     base = dict(
         name="synthetic",
@@ -221,6 +228,18 @@ def test_the_misprint_generator_lists_the_documented_variants():
         ({"s": 0.25}, "the values of fig11a (s = 0.25)"),
         # fig11c's values equal the exchange above: listed once
     ]
+
+
+def test_a_point_outside_the_claims_domain_is_undefined_not_a_crash():
+    c = synthetic(mu=0.6, test=undefined_above, ticks={"mu": (0.4, 0.8)})
+    h, v, e = scrutiny.evaluate(
+        c, [{**c.point, "mu": m} for m in (0.3, 0.75, 0.6)], with_errors=True
+    )
+    assert h.tolist() == [True, False, False] and np.isnan(v[1]) and v[0] == 0.3
+    assert e == [None, "mu > 0.7: not defined", None]
+    hyps = {h["change"]: h["verdict"] for h in scrutiny.scrutinize(c, workers=1)["hypotheses"]}
+    assert hyps["mu = 0.6 -> 0.8 (the tick above)"] == "undefined: mu > 0.7: not defined"
+    assert hyps["mu = 0.6 -> 0.4 (the tick below)"] == "reproduced"
 
 
 def test_digit_variants_of_printed_values():
