@@ -55,6 +55,16 @@ exact drive at Fig 10g, 2000 periods, k = 1e5, 48000 steps              test_kni
 wheel at Fig 10g, 8 x 2 periods: exponent -25 %, RMS p -3.7 %            test_knives::test_statistics_on_a_physical_knife                               35 %, 6 %                  -25 %, -3.7 %
 skate at its Fig 2 setting lifts off at Fig 10g                          test_knives::test_statistics_report_a_blade_that_lifts_off_at_fig10g            > 1/2 lifted, < 1/5 RMS p  as stated
 skate's drag along the blade: 10-period p error 3.7e-2/3.7e-3/3e-4 at N  test_knives::test_skate_drag_along_the_blade_grows_with_the_load                20 %                       3.75e-2, 3.72e-3, 3.42e-4
+scrutiny: each claim's verdict at its caption point = the quick report's  test_figures::test_every_claim_of_the_report_is_a_claim_with_the_rows_verdict   exact                      41 of 41
+scrutiny shares of 64 (1 .. 0.11), fragile claims (scrutinize)           test_scrutiny::test_report_robustness_shares [slow]                            2 points of 64             as stated
+scrutiny Fig 11b: holds from mu 0.2621, s 0.7374 (0.018), D_KY 1.80      test_scrutiny::test_fig11b_holds_at_the_edge_of_the_chaotic_region             1e-3, 2e-3, 0.05           0.26207, 0.73743, 0.0178
+scrutiny Fig 11b: share 0.98, misprints s = 0.65 and s = 0.5 hold        test_scrutiny::test_fig11b_holds_at_the_edge_of_the_chaotic_region             2 points of 64, exact      0.984
+scrutiny Fig 5b: holds from s = 0.00629 (0.26), share 0.83, Fig 5c's s   test_scrutiny::test_the_search_results_command_reproduces_its_row              1e-4, 0.02, 2 of 64        0.0062918, 0.262, 0.828
+scrutiny Fig 7: s = 0.00316 +- 0.00032 gives sigma**2 = 5.3e5            test_scrutiny::test_fig7_open_parameter_gives_the_papers_sigma2                3e-4, stderr 1e-4..1e-3   0.00316, 0.00032
+scrutiny Fig 7: 4.55e5 at s = 0.00316, N = 1000 directly                 test_scrutiny::test_fig7_open_parameter_gives_the_papers_sigma2                1e4                        4.55e5
+scrutiny Fig 7: holds from s = 0.00316 (0.069); no misprint holds        test_scrutiny::test_nearest_holding_points_of_fig3_fig7_and_fig11b_basins [slow]  1e-4, 2e-3              0.0031602, 0.0691
+scrutiny Fig 3: holds from nu1 0.00113, eps 0.296 (0.014); nu1 = 0.002   test_scrutiny::test_nearest_holding_points_of_fig3_fig7_and_fig11b_basins [slow]  1e-4, 0.01, 2e-3        0.0011272, 0.2959, 0.0135
+scrutiny Fig 11b basins: mu 0.2561, s 0.7352 (0.016), 7 of 21 misprints  test_scrutiny::test_nearest_holding_points_of_fig3_fig7_and_fig11b_basins [slow]  1e-3, 2e-3, exact       0.25611, 0.73516, 0.0161
 =======================================================================  ==============================================================================  =========================  ==========================
 """
 

@@ -192,6 +192,12 @@ def test_the_search_results_command_reproduces_its_row(capfd):
     at = json.loads(out)
     assert at["verdict"] == "reproduced" and at["value"] == nh["value"]
     assert at["params"] == nh["params"] and at["robustness"] is None
+    # the README's numbers: holds from s = 0.00629 (0.26 of the axis), share 0.83
+    assert abs(nh["params"]["s"] - 0.00629) < 1e-4 and abs(nh["distance"] - 0.26) < 0.02
+    assert abs(r["robustness"]["share"] - 0.83) <= 2 / 64
+    assert [h["change"] for h in r["hypotheses"] if h["verdict"] == "reproduced"] == [
+        "the values of fig5c (s = 0.01)"
+    ]
 
 
 def test_the_misprint_generator_lists_the_documented_variants():
@@ -320,3 +326,107 @@ def test_cli_scrutinize(tmp_path, capfd):
         code, out, err = cli(["scrutinize", *argv], capfd)
         assert code == 2 and msg in err and len(err.strip().splitlines()) == 1, (argv, err)
     assert not (tmp_path / "x.txt").exists()
+
+
+# --- the numbers the README states ---------------------------------------------------
+
+#: Robustness shares at the default neighbourhood (64 points, 2 %, seed 0), as the README
+#: states them; checked to 2 points of 64.
+SHARES = {
+    **dict.fromkeys(
+        "fig02-averaging fig02-steady fig03-regions fig03-laws fig03-steady fig04-mass "
+        "fig04-frictionless fig05a-unbounded fig05b-bounded fig05c-bounded fig06a-unbounded "
+        "fig07-sigma2 fig08-regimes fig10a-regime fig10b-regime fig11c-ky fig12-friction".split(),
+        1.0,
+    ),
+    "fig05b-chaotic": 0.83,
+    "fig05c-chaotic": 0.64,
+    "fig05-rms-order": 0.91,
+    "fig06b-bounded": 0.97,
+    "fig07-rayleigh": 0.69,
+    "fig07-uniform": 0.84,
+    "fig09-symmetry-loss": 0.41,
+    "fig09-cascade": 0.84,
+    "fig10c-regime": 0.69,
+    "fig10d-regime": 0.39,
+    "fig10e-regime": 0.50,
+    "fig10f-regime": 0.41,
+    "fig10g-regime": 0.94,
+    "fig10h-regime": 0.89,
+    "fig10i-regime": 0.92,
+    "fig10d-symmetry": 0.58,
+    "fig10e-symmetry": 0.625,
+    "fig10g-symmetry": 0.95,
+    "fig10h-symmetry": 0.11,
+    "fig10i-symmetry": 0.92,
+    "fig11a-ky": 0.41,
+    "fig11b-ky": 0.98,
+    "fig11b-basins": 0.97,
+    "fig13-ky": 0.48,
+}
+FRAGILE = {n for n, v in SHARES.items() if v < 2 / 3}  # all of them hold at their points
+
+
+@pytest.mark.slow
+def test_report_robustness_shares():
+    assert set(SHARES) == set(claims.CLAIMS)
+    for name, share in SHARES.items():
+        r = scrutiny.scrutinize(name, search=False, workers=2)
+        assert abs(r["robustness"]["share"] - share) <= 2 / 64 + 0.005, (name, r["robustness"])
+        assert r["fragile"] == (name in FRAGILE), name
+
+
+def test_fig11b_holds_at_the_edge_of_the_chaotic_region():
+    r = scrutiny.scrutinize("fig11b-ky", workers=2)
+    nh = r["nearest_holding"]
+    assert r["verdict"] == "not reproduced" and r["value"] == 0.0  # a fixed point
+    assert abs(r["robustness"]["share"] - 0.98) <= 2 / 64
+    assert abs(nh["params"]["mu"] - 0.2621) < 1e-3 and abs(nh["params"]["s"] - 0.7374) < 1e-3
+    assert abs(nh["distance"] - 0.018) < 2e-3 and abs(nh["value"] - 1.80) < 0.05
+    good = [h["change"] for h in r["hypotheses"] if h["verdict"] == "reproduced"]
+    assert good == ["s = 0.75 -> 0.65 (digit 7 -> 6)", "s = 0.75 -> 0.5 (the tick below)"]
+    assert len(r["hypotheses"]) == 21
+
+
+def test_fig7_open_parameter_gives_the_papers_sigma2():
+    c = claims.claim("fig07-sigma2")
+    r = scrutiny.open_parameter(c, workers=2, **scrutiny._open_of(c))
+    assert abs(r["value"] - 0.00316) < 3e-4 and 1e-4 < r["stderr"] < 1e-3
+    assert r["plausible"] is True and r["range"] == [0.0011, 0.1]
+    # checked at the paper's N = 1000 directly (100 windows): the diffusive scaling holds
+    from sleigh_mj import preset, reduced, statistics
+
+    tr = reduced.trajectory(preset("fig5c").replace(s=0.00316), 0, 0, 100200, samples=2)
+    rw = statistics.random_walk(tr.x[::2][200:], tr.y[::2][200:], 1000)
+    assert abs(rw["sigma2"] - 4.55e5) < 1e4 and abs(rw["sigma2"] / 5.3e5 - 1) < 0.2
+
+
+@pytest.mark.slow
+def test_nearest_holding_points_of_fig3_fig7_and_fig11b_basins():
+    r = scrutiny.scrutinize("fig03-regions", workers=2)
+    nh = r["nearest_holding"]
+    assert abs(nh["params"]["nu1"] - 0.00113) < 1e-4 and abs(nh["params"]["eps"] - 0.296) < 0.01
+    assert abs(nh["distance"] - 0.014) < 2e-3
+    assert [h["change"] for h in r["hypotheses"] if h["verdict"] == "reproduced"] == [
+        "nu1 = 0.001 -> 0.002 (digit 1 -> 2)"
+    ]
+    r = scrutiny.scrutinize("fig07-sigma2", workers=2)
+    nh = r["nearest_holding"]
+    assert abs(nh["params"]["s"] - 0.00316) < 1e-4 and abs(nh["distance"] - 0.069) < 2e-3
+    assert not [h for h in r["hypotheses"] if h["verdict"] == "reproduced"]
+    assert r["open_parameter"]["plausible"] is True
+    r = scrutiny.scrutinize("fig11b-basins", workers=2)
+    nh = r["nearest_holding"]
+    assert abs(nh["params"]["mu"] - 0.2561) < 1e-3 and abs(nh["params"]["s"] - 0.7352) < 1e-3
+    assert abs(nh["distance"] - 0.016) < 2e-3 and abs(r["robustness"]["share"] - 0.97) <= 2 / 64
+    good = [h["params"] for h in r["hypotheses"] if h["verdict"] == "reproduced"]
+    assert good == [
+        {"mu": 0.35},
+        {"I0": 0.06},
+        {"a": 0.6},
+        {"s": 0.65},
+        {"s": 0.57},
+        {"s": 0.5},  # the tick below
+        {"s": 0.25},  # Fig 11a's
+    ]
+    assert len(r["hypotheses"]) == 21
