@@ -101,6 +101,12 @@ def test_a_chaos_claims_starts_begin_with_the_caption_start():
     assert scrutiny.neighbourhood(synthetic(), samples=8)["starts"].shape == (8, 1, 2)
 
 
+def test_the_numbers_do_not_depend_on_the_workers():
+    one = scrutiny.scrutinize("fig05b-chaotic", search=False, workers=1)
+    two = scrutiny.scrutinize("fig05b-chaotic", search=False, workers=2)
+    assert one["robustness"] == two["robustness"] and one["value"] == two["value"]
+
+
 def test_a_claim_that_holds_everywhere_has_share_one():
     """Fig 4: without friction there is no parametric growth, whatever the rest."""
     r = scrutiny.scrutinize("fig04-frictionless", workers=1)
