@@ -106,7 +106,7 @@ def simulate_fullbody(
             "poincare_q",
         )
     }
-    cols["lateral_speed"] = full["slip"]
+    cols["lateral_speed"] = full["slip_end_axis"]  # the ideal knife holds it on the end axis
     cols["steps_per_period"] = np.array(sim.steps_per_period)
     return cols
 

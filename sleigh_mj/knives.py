@@ -624,10 +624,12 @@ class DamperYokeSim(NativeSim):
     def contact(self) -> tuple[float, float, float, int]:
         """``(F, nan, nan, 0)``: the damper's lateral force over the last step
         (:func:`damper_force`)."""
-        # -k*v_lat with v_lat on the lateral axis halfway through the step.  The platform
-        # turns by w*h in a step, which adds +-k*u*w*h to the slip read on the axis at its
-        # end or its start (measured at Fig 2, k = 1000, 20 periods: F error +0.59 and -0.59
-        # of max |F|; halfway: see README)
+        # -k*v_lat with v_R at the step's end and the lateral axis of the last step's start
+        # (the mean of the axes at the second-to-last step's start and at the end: the
+        # implicit step's force is exactly -k times the slip on that axis).  The platform
+        # turns by w*h in a step, which adds -+k*u*w*h on the axis at the end or at the
+        # second-to-last step's start (measured at Fig 2, k = 1000, 20 periods: F error
+        # +0.59 and -0.59 of max |F|; on the mean: see README)
         F = damper_force(self.model, self.data, self._site, self.sm.ids["knife"], self._e_start)
         return F, math.nan, math.nan, 0
 
@@ -744,9 +746,18 @@ class DamperSim(SleighSim):
 
 
 def damper_force(m, d, site: int, act: int, e_start) -> float:
-    """The damper's lateral force over the last step, ``-k*v_lat``, with ``v_lat`` read on the
-    lateral axis halfway through the step (the mean of ``e_start``, the axis at the step's
-    start, and the axis now), or the actuator's own force when ``e_start`` is None.
+    """The damper's lateral force over the last step, ``-k*v_lat``: ``v_lat`` is R's world
+    velocity now (the step's end) on the mean of ``e_start`` and the lateral axis now, or the
+    actuator's own force when ``e_start`` is None.
+
+    :meth:`.simulation.Simulation.step` saves ``e_start`` after all but the last of its
+    ``n`` steps, when ``site_xmat`` still holds the kinematics of the START of the step just
+    taken (``mj_step`` evaluates, then integrates): for ``n > 1`` it is the axis at the start
+    of the second-to-last step, so the mean is the axis at the start of the last step to
+    second order in ``w*h``.  That is the axis the implicit step holds the damper along: its
+    force over the step is exactly ``-k`` times :meth:`.simulation.Simulation.slip`, which
+    this equals to ``O(k*u*(w*h)**2)``.  (Not halfway through the step; for ``n = 1`` the
+    mean is halfway, off the slip by about ``k*u*w*h/2``.)
 
     Parameters
     ----------
@@ -943,16 +954,28 @@ def _rel(a, b):
     return float(np.abs(a - b).max() / scale) if scale > 0 else float(np.abs(a - b).max())
 
 
-def summarize(full: dict, red, *, contact: bool, force_from_start: bool = False) -> dict:
+def summarize(
+    full: dict, red, *, contact: bool, force_from_start: bool = False, k: float | None = None
+) -> dict:
     """The comparison keys of one full-body run (:func:`.simulation.sample`) against the
     reduced trajectory ``red``.
 
     ``contact``: the knife is a contact (normal force and friction cone are reported);
     ``force_from_start``: the reaction force is compared from the first sample (an exact
     multiplier) rather than the second (a physical knife's force builds up in the first
-    step).
+    step); ``k``: the damper's gain, for ``slip_force_consistency``.
+
+    The slip keys: ``slip_speed_max``, ``slip_speed_rms`` of the physical slip (the sample's
+    ``slip``: R's velocity on the lateral axis at the start of the last step,
+    :meth:`.simulation.Simulation.slip`); ``slip_end_axis_max`` on the axis at its end, which
+    adds about ``u*w*h`` (the ideal knife's ``constraint_residual_max``: its multiplier holds
+    the velocity there); for the damper (``k`` given) ``slip_force_consistency``,
+    ``max|slip + F_ref/k| / max|F_ref/k|`` from the second sample on, ``F_ref`` eq 10a's
+    reaction force along the reduced run (``red.F``) at the same phases (the damper's force
+    over a step is ``-k`` times that slip), else None.
     """
     slip = np.abs(full["slip"])
+    slip_end = np.abs(full["slip_end_axis"])
     late = slice(1, None)  # contact statistics after the first step (the contact loads then)
     tail = max(1, (len(full["poincare_p"]) - 1) // 10)
     out = {
@@ -968,7 +991,9 @@ def summarize(full: dict, red, *, contact: bool, force_from_start: bool = False)
         "p_steady_reduced": float(red.poincare_p[-tail:].mean()),
         "slip_speed_max": float(slip.max()),
         "slip_speed_rms": float(np.sqrt((slip**2).mean())),
-        "constraint_residual_max": float(slip.max()),
+        "slip_end_axis_max": float(slip_end.max()),
+        "slip_force_consistency": _rel(full["slip"][1:], -red.F[1:] / k) if k else None,
+        "constraint_residual_max": float(slip_end.max()),
         "drive_residual_max": float(np.abs(full["eta_error"]).max()),
         "crank_lag_max": float(np.abs(full["crank_error"]).max()),
         "normal_force_min": float(np.where(full["ncon"] > 0, full["N"], 0.0)[late].min())
@@ -1059,11 +1084,13 @@ def validate(
         ``p_rel_err, q_rel_err, F_rel_err, xy_rel_err`` (largest absolute
         difference over the run divided by the largest magnitude of that
         quantity in the reduced run), ``constraint_residual_max`` (largest
-        lateral speed of R), ``drive_residual_max`` (largest
+        lateral speed of R on the knife's axis at the step's end), ``drive_residual_max`` (largest
         ``|eta - eps*sin(tau)|``), ``periods``, ``p0``, ``q0``,
         ``steps_per_period`` (MuJoCo's steps per period; by default
         :func:`default_steps`) and ``params``; also ``knife``, ``drive``,
-        ``settings``, ``slip_speed_max``, ``slip_speed_rms`` (lateral speed of R),
+        ``settings``, ``slip_speed_max``, ``slip_speed_rms`` (the physical slip, on the axis
+        at the last step's start), ``slip_end_axis_max``, ``slip_force_consistency`` (damper
+        only, else None; :func:`summarize`),
         ``normal_force_min``, ``friction_saturated_fraction``, ``friction_use_max``
         (contacts only, else None), ``lifted_off``, ``sliding``, ``knife_verdict``,
         ``crank_lag_max``, ``p_end``, ``p_steady`` (and their ``_reduced``) and
@@ -1097,7 +1124,13 @@ def validate(
             f"{{arg0}} must divide {{arg1}}={sim.steps_per_period}, got {samples}",
         )
     full = sample(sim, periods=periods, samples=samples, quiet=quiet)
-    out = summarize(full, red, contact=sim.contact_knife, force_from_start=sim.force_from_start)
+    out = summarize(
+        full,
+        red,
+        contact=sim.contact_knife,
+        force_from_start=sim.force_from_start,
+        k=sim.settings["k"] if knife == "damper" else None,
+    )
     out.update(
         knife=knife,
         drive=drive,

@@ -300,7 +300,11 @@ class Simulation:
         self._v = {n: d.joint(n).qvel for n in names}
         self._site = m.site("knife").id
         self._platform = m.body("platform").id
-        self._e_start = None  # the lateral axis at the start of the last step
+        # the lateral axis after the first n-1 steps of the last step(n) call (the start of
+        # its second-to-last step; the damper's F, knives.damper_force), and at the start of
+        # its last step (the true slip, slip())
+        self._e_start = None
+        self._e_last = None
 
     # --- the realization ------------------------------------------------------------
     @property
@@ -358,10 +362,16 @@ class Simulation:
             if n > 1:  # (a warning in these steps is kept: MuJoCo counts it past its reset,
                 # and mujoco_warnings keeps its text with MuJoCo's time)
                 mujoco.mj_step(m, d, nstep=n - 1)
-            # the lateral axis at the start of the last step: the implicit step holds the
-            # slip along it (the platform turns by w*h during the step)
+            # mj_step evaluates the kinematics, then integrates qpos: when it returns,
+            # site_xmat is still the state's at the START of the step it took.  Here that is
+            # the start of the second-to-last step (n > 1; for n = 1 the last's), the axis
+            # knives.damper_force averages with the end's
             self._e_start = d.site_xmat[self._site].reshape(3, 3)[:, 1].copy()
             mujoco.mj_step(m, d)
+            # the axis at the start of the last step: the implicit step holds the slip along
+            # it (the damper's force over the step is -k times v_R(end) . e_last), while the
+            # platform turns by w*h during the step (slip())
+            self._e_last = d.site_xmat[self._site].reshape(3, 3)[:, 1].copy()
             mujoco.mj_forward(m, d)
             self.health_check()
 
@@ -393,8 +403,31 @@ class Simulation:
         return float(vel[3]), float(vel[4]), float(vel[2])
 
     def lateral_slip(self) -> float:
-        """Lateral velocity of R (``u2``): zero for the ideal knife."""
+        """Lateral velocity of R (``u2``) on the knife's axis now, at the end of the last
+        step: zero for the ideal knife (its equality holds there).
+
+        For a physical knife this is not the slip: the platform turns by ``w*h`` during a
+        step, so the end's axis adds about ``u*w*h`` to it (:meth:`slip`).
+        """
         return self.platform_velocity()[1]
+
+    def slip(self) -> float:
+        """The physical slip: R's world velocity now (the end of the last step) on the
+        lateral axis at the START of the last step.
+
+        That axis is the one MuJoCo's step holds the knife along (the step evaluates the
+        kinematics, then integrates): the implicit damper's force over the step is exactly
+        ``-k`` times this slip, and a contact's friction rows hold it.  The reading on the
+        axis at the end (:meth:`lateral_slip`) differs from it by about ``u*w*h``.  Before
+        any step (just set or loaded) the two axes are the same, and this is
+        :meth:`lateral_slip`; so it is for the ideal knife, whose multiplier holds the
+        velocity on the end's axis (its slip there is its residual, below 1e-9).
+        """
+        if self._e_last is None or self.knife == "ideal":
+            return self.lateral_slip()
+        v = np.zeros(6)
+        mujoco.mj_objectVelocity(self.model, self.data, mujoco.mjtObj.mjOBJ_SITE, self._site, v, 0)
+        return float(v[3:] @ self._e_last)
 
     def angular_velocity(self) -> float:
         """``w = phi'``, from the joint."""
@@ -432,6 +465,7 @@ class Simulation:
 
     def load(self, s: np.ndarray) -> None:
         """Set the full physics state ``s`` (from :meth:`state`) and evaluate it."""
+        self._e_last = None  # no step led here: slip() reads the axis now
         mujoco.mj_setState(self.model, self.data, s, _FULL)
         mujoco.mj_forward(self.model, self.data)
 
@@ -446,6 +480,7 @@ class Simulation:
         Fig 10g: exponent 9.1 against 0.93).
         """
         self.align(ref)
+        self._e_last = None  # no step led here: slip() reads the axis now
         renormalise(self.model, ref.data, self.data, c)
 
     def align(self, ref: Simulation) -> None:
@@ -490,6 +525,7 @@ class Simulation:
         u, w = map(float, reduced.velocities(tau0, p0, q0, self.params))
         eps = self.params.eps
         d = self.data
+        self._e_last = None
         d.time = tau0
         self._q["x"][0], self._q["y"][0], self._q["phi"][0] = x0, y0, phi0
         self._q["eta"][0] = eps * math.sin(tau0)
@@ -519,7 +555,9 @@ def renormalise(model, a, b, c: float) -> None:
     mujoco.mj_forward(model, b)
 
 
-#: The columns of :func:`sample`.
+#: The columns of :func:`sample`: ``slip`` is the physical slip (:meth:`Simulation.slip`, on
+#: the axis at the start of the last step), ``slip_end_axis`` the lateral velocity on the axis
+#: at its end (:meth:`Simulation.lateral_slip`, the ideal knife's residual).
 SAMPLE_KEYS = (
     "p",
     "q",
@@ -531,6 +569,7 @@ SAMPLE_KEYS = (
     "use",
     "ncon",
     "slip",
+    "slip_end_axis",
     "eta_error",
     "crank_error",
     "drive_force",
@@ -569,7 +608,8 @@ def sample(
         cols["p"][i], cols["q"][i] = sim.momenta()
         cols["x"][i], cols["y"][i], cols["phi"][i] = sim.position()
         cols["F"][i], cols["N"][i], cols["use"][i], cols["ncon"][i] = sim.contact()
-        cols["slip"][i] = sim.lateral_slip()
+        cols["slip"][i] = sim.slip()
+        cols["slip_end_axis"][i] = sim.lateral_slip()
         cols["eta_error"][i] = sim.drive_residual()
         cols["crank_error"][i] = sim.crank_lag()
         cols["drive_force"][i] = sim.drive_force()
