@@ -473,8 +473,14 @@ def _print_knife(out):
         print(f"  {k:<28} {out[k]:.2e}")
     print(
         f"  {'lateral slip speed of R':<28} max {out['slip_speed_max']:.2e}, "
-        f"rms {out['slip_speed_rms']:.2e}"
+        f"rms {out['slip_speed_rms']:.2e} (on the axis at the step's start; "
+        f"at its end max {out['slip_end_axis_max']:.2e})"
     )
+    if out.get("slip_force_consistency") is not None:
+        print(
+            f"  {'slip against eq 10a F/k':<28} max|slip + F/k| / max|F/k| "
+            f"{out['slip_force_consistency']:.2e}"
+        )
     if out["normal_force_min"] is not None:
         print(
             f"  {'normal force':<28} min {out['normal_force_min']:.3g}; lateral friction "

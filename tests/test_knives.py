@@ -110,6 +110,8 @@ def test_validate_keys_for_ideal_and_physical():
         "drive",
         "slip_speed_max",
         "slip_speed_rms",
+        "slip_end_axis_max",
+        "slip_force_consistency",
         "normal_force_min",
         "friction_saturated_fraction",
         "steps_per_period",
@@ -117,8 +119,13 @@ def test_validate_keys_for_ideal_and_physical():
     ):
         assert k in out
     assert out["knife"] == "ideal" and out["drive"] == "prescribed"
+    # the ideal knife's multiplier holds the velocity on the end's axis: its slip is its
+    # residual, and there is no damper to compare F/k with
+    assert out["slip_speed_max"] == out["slip_end_axis_max"] == out["constraint_residual_max"]
+    assert out["slip_force_consistency"] is None
     out = crossval.validate(FIG2, periods=2, knife="damper", knife_k=1000)
     assert out["drive"] == "yoke" and out["settings"]["k"] == 1000
+    assert out["slip_force_consistency"] is not None
 
 
 def test_realize_resumes_and_fits_order(tmp_path, monkeypatch):
@@ -245,7 +252,8 @@ def test_damper_prescribed_converges_at_order_one():
     # the levels of the README's table (prescribed, 1600 steps), within 20 %
     assert e[0]["p_rel_err"] == pytest.approx(9.85e-3, rel=0.2)
     assert e[1]["p_rel_err"] == pytest.approx(9.60e-4, rel=0.2)
-    # the slip falls like 1/k too (measured 1.03e-3, 1.12e-4)
+    # the slip falls like 1/k too (measured 1.024e-3, 1.021e-4; on the end axis 1.03e-3,
+    # 1.12e-4, which the platform's turn u*w*h keeps from falling as fast)
     assert 0.9 <= math.log10(e[0]["slip_speed_max"] / e[1]["slip_speed_max"]) <= 1.1
 
 
@@ -303,6 +311,60 @@ def test_fig2_twenty_periods_at_the_recommended_settings(knife, p_err, q_err, F_
     assert r["p_rel_err"] == pytest.approx(p_err, rel=0.2)
     assert r["q_rel_err"] == pytest.approx(q_err, rel=0.2)
     assert r["F_rel_err"] == pytest.approx(F_err, rel=0.2)
+
+
+# --- where the slip is read ----------------------------------------------------------------
+
+
+@pytest.mark.parametrize("drive", ["yoke", "prescribed"])
+def test_damper_slip_equals_eq10a_force_over_k_at_fig2(drive):
+    """The damper's physical slip (on the axis at the last step's start) is eq 10a's F/k:
+    Fig 2 from rest, 100 periods, 1600 steps, k = 1000.  Measured: max|slip + F/k| /
+    max|F/k| 4.70e-3 (both drives), the slip up to 1.021e-5 = max|F|/k, against 2.79e-5 on
+    the axis at the step's end (which adds about u*w*h)."""
+    r = knives.validate(FIG2, "damper", drive=drive, periods=100)
+    assert 1e-3 <= r["slip_force_consistency"] <= 1e-2
+    assert r["slip_speed_max"] == pytest.approx(1.021e-5, rel=0.02)
+    assert r["slip_end_axis_max"] == pytest.approx(2.79e-5, rel=0.05)
+    # the knife is not the ideal one: its residual is the end-axis reading
+    assert r["constraint_residual_max"] == r["slip_end_axis_max"]
+
+
+def test_the_slip_is_read_on_the_axis_of_the_last_steps_start():
+    """``slip()`` is R's velocity at the step's end on the lateral axis at the start of the
+    last step (checked against a twin that stops before that step), ``lateral_slip()`` the
+    same velocity on the axis at the end: they differ by the platform's turn in the step,
+    -u*w*h (Fig 10g from p = 0.5, 1.3 periods: max|u*w*h| 9.5e-4, matched to 2.7e-6 of it); the
+    damper's F is -k times that slip (measured to 1.1e-3 of max|k*slip| at Fig 2: the mean
+    axis of damper_force is the last step's start's to about u*w'*h**2/2)."""
+    sim = knives.make_sim(preset("fig10g"), knife="damper", drive="prescribed", p0=0.5)
+    h = sim.model.opt.timestep
+    sim.step(37)
+    twin = sim.twin()
+    twin.load(sim.state())
+    sim.step(5)
+    twin.step(4)
+    e = twin.data.site_xmat[twin._site].reshape(3, 3)[:, 1].copy()
+    twin.step(1)
+    v = np.zeros(6)
+    mujoco.mj_objectVelocity(twin.model, twin.data, mujoco.mjtObj.mjOBJ_SITE, twin._site, v, 0)
+    assert sim.slip() == twin.slip() == pytest.approx(float(v[3:] @ e), rel=1e-12, abs=0)
+    assert sim.lateral_slip() == twin.lateral_slip()
+    diff, turn = [], []
+    for _ in range(200):
+        sim.step(10)
+        u, _, w = sim.platform_velocity()
+        diff.append(sim.lateral_slip() - sim.slip())
+        turn.append(-u * w * h)
+    diff, turn = np.array(diff), np.array(turn)
+    assert np.abs(turn).max() > 5e-4  # the turn is there (9.5e-4 measured)
+    assert np.abs(diff - turn).max() <= 1e-4 * np.abs(turn).max()
+    # the sampled columns are the two readings; F is -k times the slip, to second order
+    c = knives.simulate(FIG2, "damper", periods=20, k=1000.0)
+    slip = c["slip"][1:]
+    assert np.abs(slip + c["F"][1:] / 1000.0).max() <= 3e-3 * np.abs(slip).max()
+    assert np.abs(slip + c["F"][1:] / 1000.0).max() >= 1e-4 * np.abs(slip).max()
+    assert not np.array_equal(c["slip"], c["slip_end_axis"])
 
 
 def test_damper_error_against_k():
