@@ -43,7 +43,10 @@ native model, plain MuJoCo, 10 periods: momentum 2.5e-5 relative         test_kn
 knives at Fig 2, 20 periods: p 1.6e-5/3.8e-4/3.8e-5, F, q                test_knives::test_fig2_twenty_periods_at_the_recommended_settings               20 %                       as stated
 damper p error against k, 1600 and 6400 steps; 100 periods at k = 1000   test_knives::test_damper_error_against_k                                        20 %                       as stated
 damper order 1.0-1.5 between k = 30 and 300 (5.2e-4, 2.6e-5)             test_knives::test_damper_converges_at_first_order                               20 % a level               5.2e-4, 2.6e-5
-Fig 2, 2000 periods: steady p, p and F errors, slip, normal force        test_knives::test_fig2_steady_level_over_2000_periods [slow]                    5e-5 / 20 % / 2 %          as stated
+Fig 2, 2000 periods: steady p, p, F errors, slips, F/k, normal force     test_knives::test_fig2_steady_level_over_2000_periods [slow]                    5e-5 / 20 % / 2 %          as stated
+damper slip = F/k at Fig 2: 4.7e-3/1.5e-3 at 1600/6400, slip 1.02e-5     test_knives::test_damper_slip_equals_eq10a_force_over_k_at_fig2                 <= 1e-2; 20 %, 2 %, 5 %    4.70e-3, 1.51e-3, 1.021e-5
+damper F = -k times the slip to 1.1e-3; end axis adds u*w*h              test_knives::test_the_slip_is_read_on_the_axis_of_the_last_steps_start          3e-3; 1e-4                 1.1e-3; 2.7e-6
+contact slip -u*w*(tc/2-h): 0.02-0.03, 2.9-3.1, 13-15 h, tc 2-32 steps  test_knives::test_a_contacts_slip_is_its_time_constant_less_a_step              0.1, 0.2 abs; 10 %         0.019..0.032, 2.86..3.06, 13.2..15.0
 realize damper (yoke): 9 errors, order 1.18 over 5 points, floor 2.1e-4  test_knives::test_realize_damper_table_at_fig2 [slow]                           20 %, 0.1                  as stated
 contacts: friction a capacity (wheel 2.6e-4), skate solref order 0.98   test_knives::test_realize_contacts_friction_is_a_capacity_and_solref_the_stiffness [slow]  20 %, 0.1     as stated
 exact drive: k = 10 and 100 at 1600 steps, 9.85e-3 and 9.60e-4           test_knives::test_damper_prescribed_converges_at_order_one                      20 %                       9.85e-3, 9.60e-4

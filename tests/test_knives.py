@@ -316,16 +316,24 @@ def test_fig2_twenty_periods_at_the_recommended_settings(knife, p_err, q_err, F_
 # --- where the slip is read ----------------------------------------------------------------
 
 
-@pytest.mark.parametrize("drive", ["yoke", "prescribed"])
-def test_damper_slip_equals_eq10a_force_over_k_at_fig2(drive):
+@pytest.mark.parametrize(
+    "drive, steps, consistency, end_axis",
+    [
+        ("yoke", 1600, 4.70e-3, 2.79e-5),
+        ("prescribed", 1600, 4.70e-3, 2.79e-5),
+        ("yoke", 6400, 1.51e-3, 1.334e-5),
+    ],
+)
+def test_damper_slip_equals_eq10a_force_over_k_at_fig2(drive, steps, consistency, end_axis):
     """The damper's physical slip (on the axis at the last step's start) is eq 10a's F/k:
-    Fig 2 from rest, 100 periods, 1600 steps, k = 1000.  Measured: max|slip + F/k| /
-    max|F/k| 4.70e-3 (both drives), the slip up to 1.021e-5 = max|F|/k, against 2.79e-5 on
-    the axis at the step's end (which adds about u*w*h)."""
-    r = knives.validate(FIG2, "damper", drive=drive, periods=100)
-    assert 1e-3 <= r["slip_force_consistency"] <= 1e-2
+    Fig 2 from rest, 100 periods, k = 1000.  Measured: max|slip + F/k| / max|F/k| 4.70e-3 at
+    1600 steps (both drives), 1.51e-3 at 6400; the slip up to 1.021e-5 = max|F|/k, against
+    2.79e-5 and 1.33e-5 on the axis at the step's end (which adds about u*w*h)."""
+    r = knives.validate(FIG2, "damper", drive=drive, periods=100, steps_per_period=steps)
+    assert r["slip_force_consistency"] <= 1e-2
+    assert r["slip_force_consistency"] == pytest.approx(consistency, rel=0.2)
     assert r["slip_speed_max"] == pytest.approx(1.021e-5, rel=0.02)
-    assert r["slip_end_axis_max"] == pytest.approx(2.79e-5, rel=0.05)
+    assert r["slip_end_axis_max"] == pytest.approx(end_axis, rel=0.05)
     # the knife is not the ideal one: its residual is the end-axis reading
     assert r["constraint_residual_max"] == r["slip_end_axis_max"]
 
@@ -365,6 +373,36 @@ def test_the_slip_is_read_on_the_axis_of_the_last_steps_start():
     assert np.abs(slip + c["F"][1:] / 1000.0).max() <= 3e-3 * np.abs(slip).max()
     assert np.abs(slip + c["F"][1:] / 1000.0).max() >= 1e-4 * np.abs(slip).max()
     assert not np.array_equal(c["slip"], c["slip_end_axis"])
+
+
+def _slip_per_turn(knife, prm, p0, solref):
+    """The fit of a contact's slip against ``-u*w`` over samples 100-400 (4 steps apart),
+    in units of the step ``h``."""
+    sim = knives.make_sim(prm, knife=knife, p0=p0, solref=solref)
+    slip, uw = [], []
+    for _ in range(400):
+        sim.step(4)
+        u, _, w = sim.platform_velocity()
+        slip.append(sim.slip())
+        uw.append(-u * w)
+    slip, uw = np.array(slip[100:]), np.array(uw[100:])
+    return float(slip @ uw / (uw @ uw)) / sim.model.opt.timestep
+
+
+@pytest.mark.parametrize(
+    "knife, prm, p0",
+    [("wheel", FIG2, 0.3), ("wheel", preset("fig10g"), 0.5), ("skate", FIG2, 0.3)],
+    ids=["wheel-fig2", "wheel-fig10g", "skate-fig2"],
+)
+def test_a_contacts_slip_is_its_time_constant_less_a_step(knife, prm, p0):
+    """A contact's slip on the step-start axis is about -u*w*(tc/2 - h) (README): the fit at
+    tc = 2.04, 8.15 and 32.6 steps (solref 0.008, 0.032, 0.128 at 1600 steps; tc/2 - h = 0.02,
+    3.07, 15.3 h).  Measured: 0.019, 3.06, 15.0 (wheel, Fig 2); 0.030, 3.00, 13.2 (wheel,
+    Fig 10g); -0.032, 2.86, 14.3 (skate, Fig 2)."""
+    c = [_slip_per_turn(knife, prm, p0, sr) for sr in (0.008, 0.032, 0.128)]
+    assert abs(c[0]) <= 0.1, c
+    assert c[1] == pytest.approx(3.0, abs=0.2), c
+    assert c[2] == pytest.approx(14.1, rel=0.1), c
 
 
 def test_damper_error_against_k():
@@ -492,19 +530,23 @@ def test_damper_prescribed_table_at_fig2(steps, want, order, npts):
 
 @pytest.mark.slow
 @pytest.mark.parametrize(
-    "knife, p_steady, p_err, F_err, slip, normal",
+    "knife, p_steady, p_err, F_err, slip, end_axis, normal",
     [
-        ("damper", 0.24531, 1.1e-3, 5.5e-3, 5.5e-5, None),
-        ("skate", 0.24529, 1.2e-3, 4.8e-3, 4.6e-5, 0.0100),
-        ("wheel", 0.24536, 8.8e-4, 1.0e-3, 4.9e-5, 0.100),
+        ("damper", 0.24531, 1.1e-3, 5.5e-3, 1.17e-5, 5.53e-5, None),
+        ("skate", 0.24529, 1.2e-3, 4.8e-3, 1.53e-6, 4.62e-5, 0.0100),
+        ("wheel", 0.24536, 8.8e-4, 1.0e-3, 8.87e-7, 4.86e-5, 0.100),
     ],
 )
-def test_fig2_steady_level_over_2000_periods(knife, p_steady, p_err, F_err, slip, normal):
+def test_fig2_steady_level_over_2000_periods(knife, p_steady, p_err, F_err, slip, end_axis, normal):
     """The README's 2000-period table (Fig 2 from rest, default settings): the steady
-    strobed p to 5e-5 (0.02 %), the errors and the slip within 20 %, the smallest normal
-    force within 2 %, never saturated."""
+    strobed p to 5e-5 (0.02 %), the errors and the slip (on the step-start axis, and on the
+    end axis; the damper's slip against F/k, 4.57e-3) within 20 %, the smallest normal force
+    within 2 %, never saturated."""
     r = knives.validate(FIG2, knife, periods=2000)
     assert r["slip_speed_max"] == pytest.approx(slip, rel=0.2)
+    assert r["slip_end_axis_max"] == pytest.approx(end_axis, rel=0.2)
+    if knife == "damper":
+        assert r["slip_force_consistency"] == pytest.approx(4.57e-3, rel=0.2)
     if normal is not None:
         assert r["normal_force_min"] == pytest.approx(normal, rel=0.02)
         assert r["friction_saturated_fraction"] == 0.0
@@ -535,7 +577,7 @@ def test_realize_contacts_friction_is_a_capacity_and_solref_the_stiffness():
     assert sk[3]["F_rel_err"] == pytest.approx(3.5e-2, rel=0.2)
     assert sk[4]["F_rel_err"] == pytest.approx(1.2, rel=0.2)
     sr = knives.realize("skate", "solref:0.008:0.128:3", params=FIG2, periods=100)
-    for pt, e, v in zip(sr["points"], (5.8e-4, 2.1e-3, 8.1e-3), (2.2e-5, 8.8e-5, 3.5e-4)):
+    for pt, e, v in zip(sr["points"], (5.8e-4, 2.1e-3, 8.1e-3), (7.3e-7, 6.5e-5, 3.3e-4)):
         assert pt["p_rel_err"] == pytest.approx(e, rel=0.2)
         assert pt["slip_speed_max"] == pytest.approx(v, rel=0.2)
     assert sr["order"] == pytest.approx(0.98, abs=0.1) and sr["order_against"] == "1/solref"
