@@ -982,6 +982,11 @@ def summarize(full: dict, red, *, contact: bool, force_from_start: bool = False)
         "mujoco_steps_per_s": float(full["mujoco_steps_per_s"]),
     }
     lifted = contact and bool((full["ncon"][late] == 0).any() or out["normal_force_min"] <= 0)
+    # the share of the samples after the first with the blade off the floor: no contact, or
+    # a normal force <= 0
+    out["lifted_off_fraction"] = (
+        float(((full["ncon"][late] == 0) | (full["N"][late] <= 0)).mean()) if contact else None
+    )
     sliding = contact and out["friction_saturated_fraction"] > 0
     out["lifted_off"] = lifted
     out["sliding"] = sliding
