@@ -10,11 +10,13 @@ applies a SleighParams through mujoco.MjSpec (see models/README.md).
   <include file="parts/defaults.xml"/>
 
   <!-- timestep = 2*pi/1600 -->
-  <!-- gravity 0.01: the normal load N = 0.01 makes the dry drag of MuJoCo's minimum friction,
-       1e-5*N, 2.5e-4 of the viscous drag nu1*u at Fig 2's steady speed; the solver's tolerance
+  <!-- gravity 4: the normal load N = 4 lets the lateral cone hold friction*N = 40, above Fig 10g's
+       largest |F| (26), so the blade never slides nor lifts off; the price is the dry drag of
+       MuJoCo's minimum friction along the blade, 1e-5*N = 4e-5, 16 % of the viscous drag
+       nu1*u at Fig 2's steady speed (sleigh_mj.knives.DEFAULTS, README); the solver's tolerance
        1e-15: the cone is 1e6 times longer across than along the blade, and at the default
        1e-8 the lateral force chatters (measured: 30 times eq 10a's amplitude) -->
-  <option timestep="0.003926990816987241" integrator="implicit" gravity="0 0 -0.01"
+  <option timestep="0.003926990816987241" integrator="implicit" gravity="0 0 -4"
     cone="elliptic" impratio="1" noslip_iterations="0" tolerance="1e-15" iterations="1000"/>
 
   <include file="parts/floor.xml"/>

@@ -1146,7 +1146,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--sweep",
         required=True,
         help="NAME:LO:HI:N, a log grid (damper: k; skate: friction, solref, "
-        "impratio, noslip; wheel: friction, solref); the fitted order is "
+        "impratio; wheel: friction, solref); the fitted order is "
         "against the stiffness (1/solref for solref, the value otherwise), "
         "positive where the error falls as the knife stiffens",
     )

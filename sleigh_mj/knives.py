@@ -44,6 +44,7 @@ use.  States are set from ``(p, q)`` by eq 8.
 from __future__ import annotations
 
 import math
+import numbers
 import os
 from dataclasses import dataclass
 
@@ -104,7 +105,7 @@ DRIVES = ("prescribed", "yoke")
 #: Sweepable stiffness parameters of each physical knife.
 SWEEPS = {
     "damper": ("k",),
-    "skate": ("friction", "solref", "impratio", "noslip"),
+    "skate": ("friction", "solref", "impratio"),
     "wheel": ("friction", "solref"),
 }
 #: The MJCF file of each physical knife.
@@ -114,11 +115,14 @@ MODEL_FILES = {
     "wheel": "sleigh_wheel.xml",
 }
 #: Recommended settings (README): lateral damping ``k``; lateral / isotropic friction;
-#: steps per period.
+#: steps per period.  The skate's normal load 4 lets its cone hold ``friction * load = 40``
+#: across the blade, above Fig 10g's largest ``|F|`` (26), so that it never slides nor lifts
+#: off there; its dry drag along the blade, ``1e-5 * load``, makes Fig 2's steady ``p`` 16 %
+#: low (README).
 DEFAULTS: dict[str, dict] = {
     "damper": dict(k=1000.0, steps_per_period=1600),
     "skate": dict(
-        friction=10.0, solref=0.008, impratio=1.0, noslip=0, load=0.01, steps_per_period=1600
+        friction=10.0, solref=0.008, impratio=1.0, noslip=0, load=4.0, steps_per_period=1600
     ),
     "wheel": dict(
         friction=10.0, solref=0.008, impratio=1.0, noslip=0, load=0.1, steps_per_period=1600
@@ -126,9 +130,18 @@ DEFAULTS: dict[str, dict] = {
 }
 #: A contact is counted as sliding when its lateral friction uses this share of the cone.
 SATURATION = 0.99
-#: Most noslip iterations of a contact model (MuJoCo's post-solver, each one a pass over
-#: the contacts every step).
-MAX_NOSLIP = 1000
+#: Why each contact knife runs without MuJoCo's noslip post-solver (``noslip`` must be 0).
+#: Measured at Fig 10g over 5 periods from p = 0.5, q = 0, noslip 5, 20, 100: the skate's
+#: first step returns an along-blade force of 5.16 against a normal force of 3.89 (the cone
+#: allows 1e-5 of it) and p falls from 0.5 to -0.014; the wheel's p error moves from 0.28107
+#: to 0.28094 (Fig 2, 20 periods: 3.7629e-5 to 3.7618e-5), the same at every count.
+NOSLIP_REFUSED = {
+    "skate": "MuJoCo's noslip post-solver returns an along-blade force far outside the "
+    "blade's 1e-5 friction cone (1.3 times the normal force, in the first step at Fig 10g) "
+    "and the sleigh stops",
+    "wheel": "MuJoCo's noslip post-solver changes the wheel's errors by under 0.1 % (Fig 2, "
+    "Fig 10g): it does not help",
+}
 
 #: A knife "holds" only if its sleigh follows the reduced model: ``p_rel_err`` at most this
 #: (a sleigh that does not move at all has 1; the damper at ``k = 1`` has 0.23 at Fig 2).
@@ -334,7 +347,8 @@ class NativeModel:
     impratio : float, keyword-only
         Ratio of frictional to normal constraint impedance (elliptic cones).
     noslip : int, keyword-only
-        ``noslip_iterations`` of MuJoCo's post-solver that removes slip.
+        ``noslip_iterations`` of MuJoCo's post-solver: 0 only, anything else is refused
+        with the reason (:data:`NOSLIP_REFUSED`).
     load : float, keyword-only
         Normal load ``N`` (gravity on the total mass 1).  The skate's dry drag along the
         blade is ``1e-5*N`` (MuJoCo's minimum friction coefficient ``mjMINMU``).
@@ -396,8 +410,13 @@ class NativeModel:
             _positive("solref", st["solref"])
             _positive("impratio", st["impratio"])
             _positive("load", st["load"])
-            _positive("noslip", st["noslip"], integer=True, zero=True, hi=MAX_NOSLIP)
-            st["noslip"] = int(st["noslip"])
+            v = st["noslip"]
+            if isinstance(v, bool) or not (isinstance(v, numbers.Real) and v == 0):
+                raise ArgumentError(
+                    "noslip",
+                    f"{{arg}} must be 0 for the {knife}: {NOSLIP_REFUSED[knife]}; got {v!r}",
+                )
+            st["noslip"] = 0
         self.params, self.knife, self.settings = params, knife, st
         self.steps_per_period = st["steps_per_period"]
         name = MODEL_FILES[knife]  # scene: models/scene_<model>.xml includes it, lights, cameras
@@ -1070,7 +1089,8 @@ def validate(
         :func:`default_steps`) and ``params``; also ``knife``, ``drive``,
         ``settings``, ``slip_speed_max``, ``slip_speed_rms`` (lateral speed of R),
         ``normal_force_min``, ``friction_saturated_fraction``, ``friction_use_max``
-        (contacts only, else None), ``lifted_off``, ``sliding``, ``knife_verdict``,
+        (contacts only, else None), ``lifted_off``, ``lifted_off_fraction`` (the share of
+        the samples off the floor; contacts only), ``sliding``, ``knife_verdict``,
         ``crank_lag_max``, ``p_end``, ``p_steady`` (and their ``_reduced``) and
         ``mujoco_steps_per_s`` (steps over the seconds spent stepping).
     """
@@ -1116,13 +1136,13 @@ def validate(
 
 
 def parse_sweep(knife: str, text: str) -> tuple[str, np.ndarray]:
-    """``NAME:LO:HI:N`` -> ``(name, values)`` on a log grid (``noslip``: rounded integers).
+    """``NAME:LO:HI:N`` -> ``(name, values)`` on a log grid.
 
     Raises
     ------
     ValueError
-        Unknown name for that knife, a bound <= 0 (``noslip`` >= 1), ``N < 2``, or ``noslip``
-        counts that round to repeated integers.
+        Unknown name for that knife (``noslip`` with the reason it is refused,
+        :data:`NOSLIP_REFUSED`), a bound <= 0 or ``N < 2``.
     """
     if knife not in SWEEPS:
         raise ArgumentError(
@@ -1133,6 +1153,11 @@ def parse_sweep(knife: str, text: str) -> tuple[str, np.ndarray]:
     if len(parts) != 4:
         raise ArgumentError("sweep", f"{{arg}} must be NAME:LO:HI:N, got {text!r}")
     name = parts[0]
+    if name == "noslip" and knife in NOSLIP_REFUSED:
+        raise ArgumentError(
+            "sweep",
+            f"{{arg}} noslip is refused for the {knife}: {NOSLIP_REFUSED[knife]}; got {text!r}",
+        )
     if name not in SWEEPS[knife]:
         raise ArgumentError(
             ("sweep", "knife"),
@@ -1145,35 +1170,9 @@ def parse_sweep(knife: str, text: str) -> tuple[str, np.ndarray]:
         raise ArgumentError(
             "sweep", f"{{arg}} must be NAME:LO:HI:N with numbers, got {text!r}"
         ) from None
-    least = 1.0 if name == "noslip" else 0.0
-    if not (
-        math.isfinite(lo)
-        and math.isfinite(hi)
-        and lo >= least
-        and hi > lo
-        and (lo > 0)
-        and 2 <= n <= 64
-    ):
-        raise ArgumentError(
-            "sweep",
-            f"{{arg}} needs {least if name == 'noslip' else 0:g} < LO "
-            f"< HI and 2 <= N <= 64, got {text!r}",
-        )
-    if name == "noslip" and hi > MAX_NOSLIP:
-        raise ArgumentError(
-            "sweep", f"{{arg}} noslip needs HI <= {MAX_NOSLIP} (iterations), got {text!r}"
-        )
-    vals = np.geomspace(lo, hi, n)
-    if name == "noslip":
-        vals = np.round(vals)
-        if len(np.unique(vals)) < n:
-            shown = ", ".join(f"{v:g}" for v in vals)
-            raise ArgumentError(
-                "sweep",
-                f"{{arg}} {text}: the iteration counts round to "
-                f"repeated values ({shown}); widen LO:HI or lower N",
-            )
-    return name, vals
+    if not (math.isfinite(lo) and math.isfinite(hi) and hi > lo and lo > 0 and 2 <= n <= 64):
+        raise ArgumentError("sweep", f"{{arg}} needs 0 < LO < HI and 2 <= N <= 64, got {text!r}")
+    return name, np.geomspace(lo, hi, n)
 
 
 #: The two cases of a convergence study: Fig 2 from rest, Fig 10g from p = 0.5.
@@ -1258,7 +1257,7 @@ class RealizeTask:
 def realize_point(task: RealizeTask) -> dict:
     """One point of :func:`realize`: every case of ``task`` run with the knife's setting
     ``task.key = task.value``."""
-    knife, name, key, v, cases = task.knife, task.name, task.key, task.value, task.cases
+    knife, key, v, cases = task.knife, task.key, task.value, task.cases
     drive, spp = task.drive, task.steps_per_period
     pt = {"value": float(v), "drive": drive, "steps": spp}
     for cname, (prm, p0, q0, per) in cases.items():
@@ -1267,7 +1266,7 @@ def realize_point(task: RealizeTask) -> dict:
             if spp
             else max(DEFAULTS[knife]["steps_per_period"], _steps_for(prm, p0, q0, per))
         )
-        settings: dict = {key: int(v) if name == "noslip" else float(v), "steps_per_period": steps}
+        settings: dict = {key: float(v), "steps_per_period": steps}
         try:
             r = validate(prm, knife, p0=p0, q0=q0, periods=per, drive=drive, **settings)
             res: dict = {k: r[k] for k in _POINT_KEYS}

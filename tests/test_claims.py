@@ -40,12 +40,12 @@ Fig 10d: starts split 16/16 between two chaotic attractors 0.3 apart     test_en
 Fig 11b basins: 96.93 / 2.77 / 0.30 %, L1 0.00205, 307 continued         test_ensemble::test_fig11b_basin_shares_at_full_size [slow]                     2e-4 a share               as stated
 Fig 9: symmetry loss near mu = 0.765, period 2 at 0.806, 4 at 0.811      test_chaos::test_fig9_symmetry_loss_near_0_765_then_period_doubling              0.003                      0.7649-0.7669
 native model, plain MuJoCo, 10 periods: momentum 2.5e-5 relative         test_knives::test_sleigh_native_runs_forward_without_callback                   2e-4                       2.5e-5
-knives at Fig 2, 20 periods: p 1.6e-5/3.8e-4/3.8e-5, F, q                test_knives::test_fig2_twenty_periods_at_the_recommended_settings               20 %                       as stated
+knives at Fig 2, 20 periods: p 1.6e-5/1.6e-1/3.8e-5, F, q                test_knives::test_fig2_twenty_periods_at_the_recommended_settings               20 %                       as stated
 damper p error against k, 1600 and 6400 steps; 100 periods at k = 1000   test_knives::test_damper_error_against_k                                        20 %                       as stated
 damper order 1.0-1.5 between k = 30 and 300 (5.2e-4, 2.6e-5)             test_knives::test_damper_converges_at_first_order                               20 % a level               5.2e-4, 2.6e-5
 Fig 2, 2000 periods: steady p, p and F errors, slip, normal force        test_knives::test_fig2_steady_level_over_2000_periods [slow]                    5e-5 / 20 % / 2 %          as stated
 realize damper (yoke): 9 errors, order 1.18 over 5 points, floor 2.1e-4  test_knives::test_realize_damper_table_at_fig2 [slow]                           20 %, 0.1                  as stated
-contacts: friction a capacity (wheel 2.6e-4), skate solref order 0.98   test_knives::test_realize_contacts_friction_is_a_capacity_and_solref_the_stiffness [slow]  20 %, 0.1     as stated
+contacts: friction a capacity (wheel 2.6e-4), skate slip order 1.0     test_knives::test_realize_contacts_friction_is_a_capacity_and_solref_the_stiffness [slow]  20 %, 0.1     as stated
 exact drive: k = 10 and 100 at 1600 steps, 9.85e-3 and 9.60e-4           test_knives::test_damper_prescribed_converges_at_order_one                      20 %                       9.85e-3, 9.60e-4
 exact drive table (1600, 4000, 16000 steps) and its orders               test_knives::test_damper_prescribed_table_at_fig2 [slow]                        20 %, 0.1                  as stated
 exact drive: drive residual 3e-19                                        test_knives::test_damper_prescribed_drive_is_exact_and_runs_repeat_bit_identically  3e-18              3e-19
@@ -53,8 +53,11 @@ exact drive: q error 2.0e-3 / 8.1e-4 at 1600 / 4000 steps                test_kn
 exact drive at Fig 10g, 5 periods: 0.20, 0.099, 0.065                    test_knives::test_damper_prescribed_at_fig10g_falls_with_k                      20 %                       as stated
 exact drive at Fig 10g, 2000 periods, k = 1e5, 48000 steps              test_knives::test_damper_prescribed_at_fig10g_statistics [slow]                 2 % a value                as stated
 wheel at Fig 10g, 8 x 2 periods: exponent -25 %, RMS p -3.7 %            test_knives::test_statistics_on_a_physical_knife                               35 %, 6 %                  -25 %, -3.7 %
-skate at its Fig 2 setting lifts off at Fig 10g                          test_knives::test_statistics_report_a_blade_that_lifts_off_at_fig10g            > 1/2 lifted, < 1/5 RMS p  as stated
-skate's drag along the blade: 10-period p error 3.7e-2/3.7e-3/3e-4 at N  test_knives::test_skate_drag_along_the_blade_grows_with_the_load                20 %                       3.75e-2, 3.72e-3, 3.42e-4
+skate with a cone too small (friction 0.1) lifts off at Fig 10g          test_knives::test_statistics_report_a_blade_that_lifts_off_at_fig10g            > 1/2 lifted, < 1/4 RMS p  0.94 lifted, 0.17 x
+skate at N = 4 stays down at Fig 10g; N = 1 3.8 %, 0.01 all, wheel 56 %  test_knives::test_skate_stays_down_at_fig10g_at_its_default_load                0 / 20 % / exact / 20 %    0, 0.0375, 1, 0.5625
+skate at N = 4, 2000 periods: never lifted (Fig 2, 10g), use 0.56        test_knives::test_skate_stays_down_over_2000_periods [slow]                     0, 0.02, |F| 1 %           0, 0.560, 25.7
+noslip: skate along-blade 1.3 x N and stops; wheel p moves 1e-8          test_knives::test_why_noslip_is_refused_measured_past_the_refusal               1-2 x N, 2e-3, 5e-8        1.33, -0.014, 1.06e-8
+skate's drag: 10-period p error 0.150/3.7e-2/3.7e-3/3e-4 at N; Fig 10g   test_knives::test_skate_drag_along_the_blade_grows_with_the_load                20 %                       0.150 .. 3.42e-4, 4.66e-5
 scrutiny: each claim's verdict at its caption point = the quick report's  test_figures::test_every_claim_of_the_report_is_a_claim_with_the_rows_verdict   exact                      41 of 41
 scrutiny shares of 64 (1 .. 0.11), fragile claims (scrutinize)           test_scrutiny::test_report_robustness_shares [slow]                            2 points of 64             as stated
 scrutiny Fig 11b: holds from mu 0.2621, s 0.7374 (0.018), D_KY 1.80      test_scrutiny::test_fig11b_holds_at_the_edge_of_the_chaotic_region             1e-3, 2e-3, 0.05           0.26207, 0.73743, 0.0178

@@ -89,11 +89,11 @@ def test_wheel_holds_and_skate_with_small_friction_slides():
     assert w["knife_verdict"] == "holds" and not w["sliding"] and not w["lifted_off"]
     assert w["normal_force_min"] > 0.05 and w["friction_saturated_fraction"] == 0.0
     assert w["p_rel_err"] < 1e-3 and w["F_rel_err"] < 1e-2
-    s = knives.validate(FIG2, "skate", periods=5, knife_k=0.05)
-    # measured: saturated in 3.8 % of the samples, then lifted off (MuJoCo's convex contact
-    # pushes a sliding contact apart, by mu times the slip speed)
-    assert s["sliding"] and s["friction_saturated_fraction"] > 0 and s["p_rel_err"] > 0.1
-    assert "slides" in s["knife_verdict"]
+    # the skate's cone holds friction * N = 0.004 at N = 4, below Fig 2's largest |F| (0.0117):
+    # measured saturated in 98.8 % of the samples, p error 0.65, never off the floor
+    s = knives.validate(FIG2, "skate", periods=5, knife_k=0.001)
+    assert s["sliding"] and s["friction_saturated_fraction"] > 0.9 and s["p_rel_err"] > 0.3
+    assert "slides" in s["knife_verdict"] and s["lifted_off_fraction"] == 0.0
 
 
 def test_repeated_runs_bit_identical():
@@ -214,18 +214,59 @@ def test_statistics_on_a_physical_knife():
 
 
 def test_statistics_report_a_blade_that_lifts_off_at_fig10g():
-    # the skate at its Fig 2 setting (lateral friction 10) cannot hold the fast-turning
-    # Fig 10g orbit: it lifts off, and the statistics say so instead of reporting the
-    # lifted-off sleigh's exponent as the knife's (measured over 400 periods: lifted in
-    # every strobe sample, RMS p 0.054 against the reduced 1.96, exponent 6.4)
+    # a skate whose cone holds far less than Fig 10g's |F| (up to 26): lateral friction 0.1
+    # at N = 4 holds 0.4; it slides, lifts off, and the statistics say so instead of
+    # reporting the lifted-off sleigh's exponent as the knife's (measured: lifted in 93.8 %
+    # of the strobe samples, RMS p 0.32 against the reduced 1.84); at its default (friction
+    # 10, N = 4) it stays down (measured: use of the cone at most 0.47)
     from sleigh_mj import statistics
 
     out = statistics.validate_statistics(
-        preset("fig10g"), periods=80, transient=50, workers=1, knife="skate"
+        preset("fig10g"), periods=80, transient=50, workers=1, knife="skate", knife_k=0.1
     )
     assert out["lifted_off"] and out["lifted_off_fraction"] > 0.5
-    assert out["knife_verdict"].startswith("lifts off")
-    assert out["p_rms_fullbody"] < 0.2 * out["p_rms_reduced"]
+    assert out["knife_verdict"].startswith("slides") and "lifts off" in out["knife_verdict"]
+    assert out["p_rms_fullbody"] < 0.25 * out["p_rms_reduced"]
+
+
+def test_skate_stays_down_at_fig10g_at_its_default_load():
+    # the default normal load N = 4 holds friction * N = 40 across the blade, above Fig 10g's
+    # largest |F| (25.7 over 2000 periods of the reduced orbit): no lift-off, no sliding
+    # (measured over 3 periods from p = 0.5: normal force >= 3.999998, cone use <= 0.40;
+    # 2000 periods: 0 lifted, use <= 0.56).  The old N = 0.01 is off the floor in every sample
+    # after the first of the same run.
+    assert knives.DEFAULTS["skate"]["load"] == 4.0
+    r = knives.validate(preset("fig10g"), "skate", p0=0.5, periods=3)
+    assert r["lifted_off_fraction"] == 0.0 and not r["lifted_off"] and not r["sliding"]
+    assert r["normal_force_min"] == pytest.approx(4.0, rel=1e-4)
+    assert 0.2 < r["friction_use_max"] < 0.6 and r["knife_verdict"] == "holds"
+    # over 20 periods N = 1 slides and is off the floor in 3.75 % of the samples, N = 0.01
+    # in every one
+    one = knives.validate(preset("fig10g"), "skate", p0=0.5, periods=20, load=1.0)
+    assert one["lifted_off_fraction"] == pytest.approx(0.0375, rel=0.2) and one["sliding"]
+    old = knives.validate(preset("fig10g"), "skate", p0=0.5, periods=20, load=0.01)
+    assert old["lifted_off_fraction"] == 1.0 and old["lifted_off"]
+    # the wheel's default cone (friction 10 at N = 0.1) holds 1: off the floor in 56 % of the
+    # samples of 5 periods from p = 0.5
+    w = knives.validate(preset("fig10g"), "wheel", p0=0.5, periods=5)
+    assert w["lifted_off_fraction"] == pytest.approx(0.5625, rel=0.2) and w["sliding"]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("preset_name, p0", [("fig2", 0.0), ("fig10g", 0.0), ("fig10g", 0.5)])
+def test_skate_stays_down_over_2000_periods(preset_name, p0):
+    """`sleigh-mj validate --knife skate [--preset fig10g [--p0 0.5]] --periods 2000`: never
+    off the floor, never saturated, the normal force at least 4.00 (measured 3.999994), the
+    cone's use at Fig 10g at most 0.56 (measured 0.560, 0.560); the reduced orbit's |F| there
+    reaches 25.7, which the cone of 40 holds."""
+    prm = preset(preset_name)
+    r = knives.validate(prm, "skate", p0=p0, periods=2000)
+    assert r["lifted_off_fraction"] == 0.0 and not r["lifted_off"] and not r["sliding"]
+    assert r["normal_force_min"] >= 3.995
+    if preset_name == "fig10g":
+        assert r["friction_use_max"] == pytest.approx(0.56, abs=0.02)
+        red = reduced.trajectory(prm, p0, 0.0, 2000, samples=16)
+        assert np.abs(red.F).max() == pytest.approx(25.7, rel=0.01)
 
 
 # --- the damper with the exact drive (models/sleigh_damper.xml) ---------------------------
@@ -290,14 +331,15 @@ def test_damper_drive_uses_the_integrators_own_matrix(integrator):
     "knife, p_err, q_err, F_err",
     [
         ("damper", 1.58e-5, 1.05e-2, 4.75e-3),
-        ("skate", 3.83e-4, 1.09e-2, 5.84e-3),
+        ("skate", 1.56e-1, 1.61e-1, 1.00e-1),
         ("wheel", 3.76e-5, 1.05e-2, 2.07e-4),
     ],
 )
 def test_fig2_twenty_periods_at_the_recommended_settings(knife, p_err, q_err, F_err):
     # Fig 2 from rest, 20 periods, each knife at its default settings (1600 implicit steps,
     # the yoke): the measured errors, within 20 % (q's 1 % is the yoke's: the exact drive
-    # reads q to 2e-3, below)
+    # reads q to 2e-3, below; the skate's 16 % is its dry drag along the blade, 1e-5*N at
+    # N = 4, test_skate_drag_along_the_blade_grows_with_the_load)
     r = knives.validate(FIG2, knife, periods=20)
     assert r["knife_verdict"] == "holds"
     assert r["p_rel_err"] == pytest.approx(p_err, rel=0.2)
@@ -430,18 +472,19 @@ def test_damper_prescribed_table_at_fig2(steps, want, order, npts):
 
 @pytest.mark.slow
 @pytest.mark.parametrize(
-    "knife, p_steady, p_err, F_err, slip, normal",
+    "knife, settings, p_steady, p_err, F_err, slip, normal",
     [
-        ("damper", 0.24531, 1.1e-3, 5.5e-3, 5.5e-5, None),
-        ("skate", 0.24529, 1.2e-3, 4.8e-3, 4.6e-5, 0.0100),
-        ("wheel", 0.24536, 8.8e-4, 1.0e-3, 4.9e-5, 0.100),
+        ("damper", {}, 0.24531, 1.1e-3, 5.5e-3, 5.5e-5, None),
+        ("skate", {}, 0.20609, 1.6e-1, 8.3e-2, 3.9e-5, 4.00),  # N = 4: its drag, -16 %
+        ("skate", {"load": 0.01}, 0.24529, 1.2e-3, 4.8e-3, 4.6e-5, 0.0100),
+        ("wheel", {}, 0.24536, 8.8e-4, 1.0e-3, 4.9e-5, 0.100),
     ],
 )
-def test_fig2_steady_level_over_2000_periods(knife, p_steady, p_err, F_err, slip, normal):
-    """The README's 2000-period table (Fig 2 from rest, default settings): the steady
-    strobed p to 5e-5 (0.02 %), the errors and the slip within 20 %, the smallest normal
-    force within 2 %, never saturated."""
-    r = knives.validate(FIG2, knife, periods=2000)
+def test_fig2_steady_level_over_2000_periods(knife, settings, p_steady, p_err, F_err, slip, normal):
+    """The README's 2000-period table (Fig 2 from rest, default settings, and the skate at
+    its old load 0.01): the steady strobed p to 5e-5 (0.02 %), the errors and the slip
+    within 20 %, the smallest normal force within 2 %, never saturated."""
+    r = knives.validate(FIG2, knife, periods=2000, **settings)
     assert r["slip_speed_max"] == pytest.approx(slip, rel=0.2)
     if normal is not None:
         assert r["normal_force_min"] == pytest.approx(normal, rel=0.02)
@@ -456,27 +499,31 @@ def test_fig2_steady_level_over_2000_periods(knife, p_steady, p_err, F_err, slip
 @pytest.mark.slow
 def test_realize_contacts_friction_is_a_capacity_and_solref_the_stiffness():
     """The README's contact sweeps at Fig 2 (100 periods): the wheel slides at friction 0.1
-    and holds with an unchanged error from 1 to 1000; the skate slides at 0.1 and 1 and holds
-    from 10; the skate's error against 1/solref has order 0.98 (each number within 20 %,
-    the order within 0.1)."""
+    and holds with an unchanged error from 1 to 1000; the skate (N = 4) slides at 1e-4 and
+    1e-3 and holds from 0.01 with its drag's error, its lateral force noisy from 10 on; the
+    skate's slip against 1/solref has order 1.0, its p error the drag's (each number within
+    20 %, the order within 0.1)."""
     w = knives.realize("wheel", "friction:0.1:1000:5", params=FIG2, periods=100)["points"]
     assert w[0]["friction_saturated_fraction"] == pytest.approx(0.04, rel=0.2)
     held = [pt["p_rel_err"] for pt in w[1:]]
     assert all(pt["friction_saturated_fraction"] == 0 for pt in w[1:])
     for e in held:
         assert e == pytest.approx(2.6e-4, rel=0.2), held
-    sk = knives.realize("skate", "friction:0.1:1000:5", params=FIG2, periods=100)["points"]
-    assert sk[0]["friction_saturated_fraction"] > 0 and sk[1]["friction_saturated_fraction"] > 0
-    assert sk[1]["F_rel_err"] == pytest.approx(2.9, rel=0.2)
-    assert sk[2]["p_rel_err"] == pytest.approx(5.8e-4, rel=0.2)
-    assert sk[2]["F_rel_err"] == pytest.approx(5.6e-3, rel=0.2)
-    assert sk[3]["F_rel_err"] == pytest.approx(3.5e-2, rel=0.2)
-    assert sk[4]["F_rel_err"] == pytest.approx(1.2, rel=0.2)
+    sk = knives.realize("skate", "friction:0.0001:1000:8", params=FIG2, periods=100)["points"]
+    for pt, sat in zip(sk[:2], (0.9944, 0.9838)):
+        assert pt["friction_saturated_fraction"] == pytest.approx(sat, abs=0.02)
+    assert all(pt["friction_saturated_fraction"] == 0 for pt in sk[2:])
+    for pt in sk[2:]:
+        assert 0.158 * 0.8 <= pt["p_rel_err"] <= 0.161 * 1.2, pt["p_rel_err"]
+    for pt, F in zip(sk[3:], (4.1e-2, 4.1e-2, 9.6e-2, 0.96, 9.9)):
+        assert pt["F_rel_err"] == pytest.approx(F, rel=0.2), pt["value"]
     sr = knives.realize("skate", "solref:0.008:0.128:3", params=FIG2, periods=100)
-    for pt, e, v in zip(sr["points"], (5.8e-4, 2.1e-3, 8.1e-3), (2.2e-5, 8.8e-5, 3.5e-4)):
+    for pt, e, v in zip(sr["points"], (0.161, 0.162, 0.167), (1.84e-5, 7.36e-5, 2.93e-4)):
         assert pt["p_rel_err"] == pytest.approx(e, rel=0.2)
         assert pt["slip_speed_max"] == pytest.approx(v, rel=0.2)
-    assert sr["order"] == pytest.approx(0.98, abs=0.1) and sr["order_against"] == "1/solref"
+    v = [pt["slip_speed_max"] for pt in sr["points"]]
+    assert math.log(v[2] / v[0]) / math.log(16) == pytest.approx(1.0, abs=0.1)
+    assert math.isnan(sr["order"]) and sr["order_against"] == "1/solref"
 
 
 @pytest.mark.slow
@@ -532,11 +579,24 @@ def test_renormalise_scales_the_full_state_separation():
 
 def test_skate_drag_along_the_blade_grows_with_the_load():
     # MuJoCo's minimum friction 1e-5 along the blade drags with 1e-5 of the normal load: the
-    # skate's p error after 10 periods at Fig 2 is 3.7e-2, 3.7e-3 and 3e-4 at N = 1, 0.1 and
-    # 0.01 (models/README.md), each within 20 %
-    for load, e in ((1.0, 3.75e-2), (0.1, 3.72e-3), (0.01, 3.42e-4)):
+    # skate's p error after 10 periods at Fig 2 is 0.150, 3.75e-2, 3.72e-3 and 3.42e-4 at
+    # N = 4 (the default), 1, 0.1 and 0.01 (models/README.md), each within 20 %: linear in N
+    # (the viscous drag there is nu1*u = 2.5e-4).  At Fig 10g (nu1 = 0.35) one period from
+    # p = 0.5 moves by 4.7e-5 of max |p| from N = 3 to N = 4, against the skate's own error
+    # 7.7e-4 there (N = 0.1: 8.4e-4; the drag opposes it)
+    for load, e in ((4.0, 0.150), (1.0, 3.75e-2), (0.1, 3.72e-3), (0.01, 3.42e-4)):
         r = knives.validate(FIG2, "skate", periods=10, load=load)
         assert r["p_rel_err"] == pytest.approx(e, rel=0.2), (load, r["p_rel_err"])
+    g = preset("fig10g")
+    p3, p4 = (knives.simulate(g, "skate", p0=0.5, periods=1, load=n)["p"] for n in (3.0, 4.0))
+    shift = np.abs(p4 - p3).max() / np.abs(p3).max()  # per unit of load
+    assert shift == pytest.approx(4.66e-5, rel=0.2), shift
+    # the drag at N = 4 (4 * 4.66e-5) is a quarter of the skate's own one-period error 7.7e-4
+    red = reduced.trajectory(g, 0.5, 0.0, 1, samples=16)
+    own = np.abs(p4 - red.p).max() / np.abs(red.p).max()
+    assert own == pytest.approx(7.7e-4, rel=0.2) and 4 * shift < 0.3 * own, (shift, own)
+    light = knives.validate(g, "skate", p0=0.5, periods=1, load=0.1)["p_rel_err"]
+    assert light == pytest.approx(8.4e-4, rel=0.2) and light > own  # the drag opposes it
 
 
 def test_native_model_out_of_reach_names_the_flags_that_cause_it():
@@ -565,9 +625,11 @@ def test_native_model_out_of_reach_names_the_flags_that_cause_it():
 
 
 def test_native_settings_and_drive_refused_in_the_librarys_words():
-    with pytest.raises(ValueError, match=r"^noslip must be an integer in 0\.\.1000, got"):
+    with pytest.raises(
+        ValueError, match=r"^noslip must be 0 for the skate: .*; got 1000000000000$"
+    ):
         knives.NativeModel(FIG2, "skate", noslip=10**12)
-    with pytest.raises(ValueError, match=r"^sweep noslip needs HI <= 1000"):
+    with pytest.raises(ValueError, match=r"^sweep noslip is refused for the skate: "):
         knives.parse_sweep("skate", "noslip:1:1e12:3")
     with pytest.raises(ValueError, match=r"^drive must be one of prescribed, yoke; got 'bogus'"):
         knives.simulate(FIG2, "damper", drive="bogus", periods=1)
@@ -706,31 +768,57 @@ def test_a_sleigh_that_does_not_follow_is_never_said_to_hold(monkeypatch):
     assert r["knife_verdict"].startswith("does not follow the reduced model (p error 1 > 0.5)")
 
 
-def test_noslip_sweep_whose_counts_repeat_is_refused(capsys):
+@pytest.mark.parametrize("knife", ["skate", "wheel"])
+@pytest.mark.parametrize("value", [1, 5, 100, 2.5, -1, math.nan, True, "5"])
+def test_noslip_is_refused_for_the_contact_knives_with_the_reason(knife, value):
+    # the skate: MuJoCo's noslip post-solver returns an along-blade force of 1.3 times the
+    # normal force (the cone allows 1e-5 of it) and the sleigh stops (Fig 10g, p = 0.5:
+    # p = -0.014 after one step, noslip 5, 20 or 100); the wheel: it changes the errors by
+    # under 0.1 % (measured 0.03-0.05 %), so it is not offered either
+    why = {"skate": "far outside the blade's 1e-5 friction cone", "wheel": "does not help"}
+    with pytest.raises(ValueError, match=rf"^noslip must be 0 for the {knife}: .*{why[knife]}"):
+        knives.make_sim(FIG2, knife=knife, noslip=value)
+    for zero in (0, 0.0, np.int64(0)):  # the default, given explicitly, still runs
+        assert knives.NativeModel(FIG2, knife, noslip=zero).model.opt.noslip_iterations == 0
+
+
+def test_why_noslip_is_refused_measured_past_the_refusal():
+    # the post-solver switched on in the compiled model itself (the library refuses it):
+    # the skate, Fig 10g from p = 0.5, noslip 5: in the first step the force along the blade
+    # is 5.16 against a normal force of 3.89 (the cone allows 1e-5 of it) and p falls from
+    # 0.5 to -0.014; without it the force along the blade is nil and p is 0.4975.  The wheel,
+    # Fig 2, 20 periods: p moves by 1e-8 of its largest value (measured 1.06e-8)
+    g = preset("fig10g")
+    for ns, want_p, ratio in ((0, 0.4975, (0.0, 1e-5)), (5, -0.014, (1.0, 2.0))):
+        sm = knives.NativeModel(g, "skate")
+        sm.model.opt.noslip_iterations = ns
+        sim = knives.NativeSim(sm, p0=0.5)
+        sim.step(1)
+        f6 = np.zeros(6)
+        mujoco.mj_contactForce(sim.model, sim.data, 0, f6)
+        assert ratio[0] <= abs(f6[1]) / f6[0] <= ratio[1], (ns, f6[:3])
+        assert sim.momenta()[0] == pytest.approx(want_p, abs=2e-3), ns
+    runs = []
+    for ns in (0, 5):
+        sm = knives.NativeModel(FIG2, "wheel")
+        sm.model.opt.noslip_iterations = ns
+        runs.append(knives.simulate(FIG2, "wheel", periods=20, model=sm)["p"])
+    moved = np.abs(runs[1] - runs[0]).max() / np.abs(runs[0]).max()
+    assert 0 < moved < 5e-8, moved
+
+
+def test_noslip_sweep_is_refused_for_the_skate_on_one_line(capsys):
     from sleigh_mj.cli import main
 
-    with pytest.raises(ValueError, match=r"round to repeated values \(1, 1, 1\)"):
-        knives.parse_sweep("skate", "noslip:1:1.4:3")
-    assert (
-        main(
-            [
-                "realize",
-                "--knife",
-                "skate",
-                "--sweep",
-                "noslip:1:1.4:3",
-                "--preset",
-                "fig2",
-                "--periods",
-                "1",
-                "--json",
-            ]
-        )
-        == 2
-    )
+    with pytest.raises(ValueError, match=r"^sweep noslip is refused for the skate: .* stops"):
+        knives.parse_sweep("skate", "noslip:5:100:3")
+    argv = ["realize", "--knife", "skate", "--sweep", "noslip:5:100:3", "--preset", "fig10g"]
+    assert main([*argv, "--periods", "1", "--json"]) == 2
     cap = capsys.readouterr()
-    assert len(cap.err.strip().splitlines()) == 1 and "--sweep" in cap.err and cap.out == ""
-    assert knives.parse_sweep("skate", "noslip:1:4:2")[1].tolist() == [1.0, 4.0]
+    lines = cap.err.strip().splitlines()
+    assert len(lines) == 1 and cap.out == "", cap.err
+    assert "--sweep noslip is refused for the skate" in lines[0] and "cone" in lines[0]
+    assert "Traceback" not in cap.err
 
 
 def test_realize_order_is_against_the_stiffness_for_every_knife(capsys):
