@@ -17,6 +17,9 @@ SWEEPS = {"damper": "k:1:10000:9", "skate": "solref:0.008:0.128:5", "wheel": "so
 SWEEP_PERIODS = 100
 FIG2_PERIODS = 1500  # Fig 2's steady level needs ~1000 periods at nu1 = 0.001
 FIG10_TRANSIENT = 300
+# the skate at Fig 2 at the load 0.01, where it stays down too: its default 4 (for Fig 10g)
+# drags along the blade by 1e-5 * 4, which makes Fig 2's steady p 16 % low (README)
+FIG2_SETTINGS = {"skate": dict(load=0.01)}
 FIG10_PERIODS = 300
 FIG10_SETTINGS = {
     "damper": dict(k=1000.0, steps_per_period=4000),
@@ -81,7 +84,7 @@ def main(out_dir, *, quick=False, workers=None):
     red = reduced.trajectory(fig2, 0.0, 0.0, n2, samples=16)
     ax.plot(red.tau[::16], red.poincare_p, "k-", lw=2, label="reduced (eq 12)")
     for kn in KNIVES:
-        out = knives.simulate(fig2, kn, periods=n2)
+        out = knives.simulate(fig2, kn, periods=n2, **FIG2_SETTINGS.get(kn, {}))
         tail = max(1, n2 // 10)
         ps, pr = out["poincare_p"][-tail:].mean(), red.poincare_p[-tail:].mean()
         ferr = float(np.abs(out["F"] - red.F).max() / np.abs(red.F).max())
@@ -97,7 +100,8 @@ def main(out_dir, *, quick=False, workers=None):
                     differs=abs(ps - pr) <= 0.05 * abs(pr),
                 ),
                 fullbody=f"p = {ps:.4f} ({(ps - pr) / pr:+.2%}); F error {ferr:.1%} of max |F|",
-                conditions=f"fig2, from rest, {n2} periods, {knives.DEFAULTS[kn]}",
+                conditions=f"fig2, from rest, {n2} periods, "
+                f"{ {**knives.DEFAULTS[kn], **FIG2_SETTINGS.get(kn, {})} }",
                 value=float((ps - pr) / pr),
             )
         )
