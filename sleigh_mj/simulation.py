@@ -479,8 +479,8 @@ class Simulation:
         the ideal constraint manifold, off the soft one the reference run is on (measured at
         Fig 10g: exponent 9.1 against 0.93).
         """
-        self.align(ref)
         self._e_last = None  # no step led here: slip() reads the axis now
+        self.align(ref)
         renormalise(self.model, ref.data, self.data, c)
 
     def align(self, ref: Simulation) -> None:

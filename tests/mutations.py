@@ -472,6 +472,16 @@ MUTATIONS: tuple[Mutation, ...] = (
         "e_xi = d.site_xmat[sid].reshape(3, 3)[:, 0] + 1e-3 * d.site_xmat[sid].reshape(3, 3)[:, 1]",
         first=(T_CV,),
     ),
+    _m(
+        "slip_end_axis",
+        "Simulation.step: the slip's axis saved after mj_forward (the end axis)",
+        SIM,
+        "            self._e_last = d.site_xmat[self._site].reshape(3, 3)[:, 1].copy()\n"
+        "            mujoco.mj_forward(m, d)\n",
+        "            mujoco.mj_forward(m, d)\n"
+        "            self._e_last = d.site_xmat[self._site].reshape(3, 3)[:, 1].copy()\n",
+        first=(f"{T_KN}::test_the_slip_is_read_on_the_axis_of_the_last_steps_start",),
+    ),
     # --- scrutiny of the claims ----------------------------------------------------------
     _m(
         "scrutiny_share",
