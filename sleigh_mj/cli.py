@@ -978,7 +978,7 @@ def cmd_scrutinize(args):
         _out_path(args.out, ".json")
     with (
         _executor.session(workers=args.workers, scheduler=args.scheduler)
-        if (args.scheduler or os.environ.get(_executor.ENV))
+        if _executor.check_scheduler(args.scheduler)
         else contextlib.nullcontext()
     ):
         res = scrutiny.scrutinize(

@@ -160,16 +160,13 @@ def _scrutiny_cells(row, found) -> list[str]:
     mine = [r for r in found.values() if r["figure"] == row["figure"] and r["text"] == row["claim"]]
     if not mine:
         return ["-", "-", "-"]
-    if len(mine) == 1:
-        r = mine[0]
-        rob = r["robustness"]
-        share = f"{rob['share']:.0%} +- {rob['stderr']:.0%} of {rob['samples']}"
-    else:
-        worst = min(mine, key=lambda r: r["robustness"]["share"])
-        share = (
-            f"{worst['robustness']['share']:.0%} +- {worst['robustness']['stderr']:.0%} "
-            f"(lowest of {len(mine)} claims: {worst['claim']})"
-        )
+    worst = min(mine, key=lambda r: r["robustness"]["share"])
+    rob = worst["robustness"]
+    share = f"{rob['share']:.0%} +- {rob['stderr']:.0%}" + (
+        f" of {rob['samples']}"
+        if len(mine) == 1
+        else f" (lowest of {len(mine)} claims: {worst['claim']})"
+    )
     fragile = [r["claim"] for r in mine if r["fragile"]]
     frag = (
         ("yes: " + ", ".join(fragile))
@@ -186,11 +183,7 @@ def _scrutiny_cells(row, found) -> list[str]:
         if r.get("hypotheses"):
             bits.append(scrutiny.hypotheses_text(r["hypotheses"]))
         if r.get("open_parameter"):
-            bits.append(
-                scrutiny.summary(
-                    {**r, "robustness": None, "nearest_holding": None, "hypotheses": []}
-                ).split("; ", 1)[-1]
-            )
+            bits.append(scrutiny.open_parameter_text(r["open_parameter"]))
         where.append(f"{r['claim']}: " + ("; ".join(bits) if bits else "no search"))
     return [share, frag, " / ".join(where) or "-"]
 

@@ -289,21 +289,18 @@ def neighbourhood(
     d = len(names)
     strata = np.array([rng.permutation(samples) for _ in range(d)]).T.reshape(samples, d)
     u = (strata + rng.uniform(size=(samples, d))) / samples * 2 - 1
-    half = {}
+    x0 = {n: float(c.point[n]) for n in names}
+    half = {n: radius * abs(x0[n]) if x0[n] != 0 else zero_radius for n in names}
     pts = []
     for k in range(samples):
         p = dict(c.point)
         for j, n in enumerate(names):
-            x0 = float(c.point[n])
-            h = radius * abs(x0) if x0 != 0 else zero_radius
-            half[n] = h
-            lo = PARAM_LIMITS[n][0]
-            if x0 == 0 and lo == 0:  # frictions and eps: one-sided
-                x = (u[k, j] + 1) / 2 * h
+            if x0[n] == 0 and PARAM_LIMITS[n][0] == 0:  # frictions and eps: one-sided
+                x = (u[k, j] + 1) / 2 * half[n]
             else:
-                x = x0 + u[k, j] * h
+                x = x0[n] + u[k, j] * half[n]
             if not in_range(n, x):
-                x = 2 * x0 - x
+                x = 2 * x0[n] - x
             p[n] = float(x)
         pts.append(p)
     S = starts if c.chaos else 1
@@ -932,17 +929,20 @@ def summary(res: dict) -> str:
     hyps = res.get("hypotheses") or []
     if hyps:
         parts.append(hypotheses_text(hyps))
-    op = res.get("open_parameter")
-    if op:
-        if op["value"] is None:
-            parts.append(f"no {op['name']} in the scan reaches {op['target']:.3g}")
-        else:
-            parts.append(
-                f"{op['name']} = {op['value']:.3g} +- {op['stderr']:.2g} gives {op['target']:.3g} "
-                f"({'inside' if op['plausible'] else 'outside'} the plausible range "
-                f"{op['range'][0]:g}-{op['range'][1]:g})"
-            )
+    if res.get("open_parameter"):
+        parts.append(open_parameter_text(res["open_parameter"]))
     return "; ".join(parts)
+
+
+def open_parameter_text(op: dict) -> str:
+    """The open parameter's scan in words (:func:`open_parameter`'s result)."""
+    if op["value"] is None:
+        return f"no {op['name']} in the scan reaches {op['target']:.3g}"
+    return (
+        f"{op['name']} = {op['value']:.3g} +- {op['stderr']:.2g} gives {op['target']:.3g} "
+        f"({'inside' if op['plausible'] else 'outside'} the plausible range "
+        f"{op['range'][0]:g}-{op['range'][1]:g})"
+    )
 
 
 def robust_text(res: dict) -> str:
