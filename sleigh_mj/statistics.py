@@ -43,6 +43,9 @@ from .params import SleighParams
 
 __all__ = [
     "validate_statistics",
+    "segment_starts",
+    "reduced_statistics",
+    "cloud_statistics",
     "energy_distance",
     "random_walk",
     "fullbody_segment",
@@ -199,7 +202,148 @@ def same_cycle(a: np.ndarray, b: np.ndarray) -> float:
     return float(max(d.min(axis=1).max(), d.min(axis=0).max()))
 
 
-def validate_statistics(  # noqa: C901
+#: Statistics whose standard errors over the segments are reported (``*_fullbody_stderr``).
+_SE = ("p_rms", "q_rms", "sigma2")
+#: Independent reduced runs for the energy distance's noise floor.
+NFLOOR = 4
+#: Periods between two segments' starts along the reduced attractor.
+START_GAP = 37
+
+
+def segment_starts(
+    params: SleighParams,
+    p0: float,
+    q0: float,
+    *,
+    transient: int,
+    segments: int,
+    segment_set: int = 0,
+) -> np.ndarray:
+    """Starts of :func:`validate_statistics`' segments: points of the reduced attractor.
+
+    The reduced model runs ``transient`` periods from ``(p0, q0)``, then the starts are
+    taken :data:`START_GAP` periods apart: ``segments`` for the engines and
+    ``NFLOOR * segments`` more for the energy distance's noise floor.  Set ``j`` takes the
+    ``j``-th such stretch of the attractor (set 0 the first), so sets never share a start.
+
+    Returns
+    -------
+    ndarray, shape ((1 + NFLOOR) * segments, 2)
+        ``(p, q)`` at ``tau = 0``.
+
+    Raises
+    ------
+    reduced.DivergenceError
+        When the orbit escapes during the transient.
+    """
+    n = (1 + NFLOOR) * segments
+    start = reduced.poincare_map(params, p0, q0, transient, on_escape="truncate")
+    if len(start) < transient + 1:
+        raise reduced.DivergenceError("the orbit escapes: no attractor to take statistics of")
+    along = reduced.poincare_map(params, *start[-1], START_GAP * n * (segment_set + 1))  # type: ignore[call-arg]  # *ndarray: (p, q)
+    return along[::START_GAP][segment_set * n : (segment_set + 1) * n]
+
+
+def cloud_statistics(segs, *, window: int) -> dict:
+    """Statistics of a set of strobed segments (either engine's).
+
+    Parameters
+    ----------
+    segs : sequence of ndarray, shape (periods + 1, 4)
+        Each segment's ``p, q, x, y`` at the strobe instants (its start first).
+    window : int
+        Periods per random-walk window.
+
+    Returns
+    -------
+    dict
+        ``cloud`` (n, 2) the section points (starts left out), ``p_rms``, ``q_rms``,
+        ``p_mean``, ``q_mean``, ``sigma2`` and their standard errors over the segments
+        (``*_stderr``; NaN for one segment), ``walk`` (:func:`random_walk`'s dict, the
+        windows of every segment pooled).
+    """
+    segs = [np.asarray(x, float) for x in segs]
+    C = np.vstack([x[1:, :2] for x in segs])
+    d = [np.diff(x[::window, 2:], axis=0) for x in segs]
+    walk = _walk(np.concatenate([a[:, 0] for a in d]), np.concatenate([a[:, 1] for a in d]))
+    out = {
+        "cloud": C,
+        "p_rms": float(np.sqrt((C[:, 0] ** 2).mean())),
+        "q_rms": float(np.sqrt((C[:, 1] ** 2).mean())),
+        "p_mean": float(C[:, 0].mean()),
+        "q_mean": float(C[:, 1].mean()),
+        "sigma2": walk["sigma2"],
+        "walk": walk,
+    }
+    per = {
+        "p_rms": [np.sqrt((x[1:, 0] ** 2).mean()) for x in segs],
+        "q_rms": [np.sqrt((x[1:, 1] ** 2).mean()) for x in segs],
+        "p_mean": [x[1:, 0].mean() for x in segs],
+        "q_mean": [x[1:, 1].mean() for x in segs],
+        "sigma2": [_walk(a[:, 0], a[:, 1])["sigma2"] for a in d],
+    }
+    n = len(segs)
+    for k, v in per.items():
+        out[f"{k}_stderr"] = float(np.std(v, ddof=1) / math.sqrt(n)) if n > 1 else math.nan
+    return out
+
+
+def reduced_statistics(
+    params: SleighParams, starts: np.ndarray, periods: int, *, window: int
+) -> dict:
+    """The reduced model's side of :func:`validate_statistics` from given segment starts.
+
+    Parameters
+    ----------
+    params : SleighParams
+    starts : ndarray, shape (segments, 2)
+        ``(p, q)`` at ``tau = 0`` (:func:`segment_starts`' first rows).
+    periods : int
+        Periods of each segment.
+    window : int
+        Periods per random-walk window (at most a quarter of a segment: clipped).
+
+    Returns
+    -------
+    dict
+        :func:`cloud_statistics`' keys, and ``lyap`` (the largest Lyapunov exponent from the
+        variational equations, the segments' mean), ``lyap_stderr``, ``lyap_segments``,
+        ``scale`` (the cloud's standard deviations, the energy distance's unit),
+        ``segments_pqxy`` (the segments), ``window`` (the one used).
+    """
+    starts = np.asarray(starts, float)
+    segments = len(starts)
+    window = max(1, min(int(window), periods // 4))
+    red = [_reduced_segment(params, s[0], s[1], periods) for s in starts]
+    # reduced Lyapunov exponent: variational equations, same segments and the same number
+    # of periods (lyapunov_batch rounds its periods up to a multiple of the batch count)
+    # (one batch: the numbers of chaos.lyapunov run on each segment alone)
+    nbatch = next((b for b in (5, 4, 3, 2) if periods % b == 0), periods)
+    lr = list(
+        chaos.lyapunov_batch(
+            np.repeat(kernels.pack(params)[:, None], segments, axis=1),
+            starts[:, 0],
+            starts[:, 1],
+            transient=0,
+            periods=periods,
+            batches=nbatch,
+        )["exponents"][0]
+    )
+    out = cloud_statistics(red, window=window)
+    scale = out["cloud"].std(axis=0)
+    scale[scale == 0] = 1.0
+    out.update(
+        lyap=float(np.mean(lr)),
+        lyap_stderr=float(np.std(lr, ddof=1) / math.sqrt(segments)) if segments > 1 else math.nan,
+        lyap_segments=lr,
+        scale=scale,
+        segments_pqxy=red,
+        window=window,
+    )
+    return out
+
+
+def validate_statistics(
     params: SleighParams,
     *,
     p0: float = 0.5,
@@ -209,6 +353,7 @@ def validate_statistics(  # noqa: C901
     steps_per_period: int = 1600,
     window: int = 20,
     segments: int = SEGMENTS,
+    segment_set: int = 0,
     workers: int | None = None,
     scheduler: str | None = None,
     quiet: bool = True,
@@ -236,6 +381,9 @@ def validate_statistics(  # noqa: C901
         Periods per random-walk window (at most a quarter of a segment).
     segments : int
         Independent segments (fixed, so the numbers do not depend on ``workers``).
+    segment_set : int
+        Which set of segment starts (:func:`segment_starts`): sets 0, 1, ... start on
+        disjoint stretches of the reduced attractor, so two sets are independent samples.
     workers : int, optional
         Processes (default: all cores).
     knife, knife_k : str, float, optional
@@ -259,7 +407,8 @@ def validate_statistics(  # noqa: C901
     -------
     dict
         ``lyap_fullbody``, ``lyap_reduced``, ``p_rms_*``, ``q_rms_*``, ``p_mean_*``,
-        ``q_mean_*`` (``*`` = ``fullbody`` / ``reduced``), ``energy_distance``,
+        ``q_mean_*`` (``*`` = ``fullbody`` / ``reduced``), their standard errors over the
+        segments ``p_rms_*_stderr``, ``q_rms_*_stderr``, ``sigma2_*_stderr``, ``energy_distance``,
         ``energy_distance_floor``, ``sigma2_*``, ``ks_angle_p`` (full body),
         ``ks_angle_p_reduced``, ``ks_rayleigh_p_*``, ``cycle_distance`` (for periodic
         attractors: how far apart the two engines' cycles are), ``regime``,
@@ -273,6 +422,7 @@ def validate_statistics(  # noqa: C901
     periods = kernels.check_count(periods, 1, "periods")
     transient = kernels.check_count(transient, 0, "transient")
     segments = kernels.check_count(segments, 1, "segments")
+    segment_set = kernels.check_count(segment_set, 0, "segment_set")
     workers = _executor.check_workers(workers)
     _executor.check_scheduler(scheduler)
     if periods < 2 * segments:
@@ -287,13 +437,9 @@ def validate_statistics(  # noqa: C901
     # (``out`` names the result file until the result dict, below, takes the name)
     path = None if out is None else store.check_out(out, suffix=".json", what="statistics run")
     per_seg = periods // segments
-    start = reduced.poincare_map(params, p0, q0, transient, on_escape="truncate")
-    if len(start) < transient + 1:
-        raise reduced.DivergenceError("the orbit escapes: no attractor to take statistics of")
-    # segment starts: points of the reduced attractor, 37 periods apart
-    nfloor = 4  # independent reduced runs for the energy-distance noise floor
-    along = reduced.poincare_map(params, *start[-1], 37 * ((1 + nfloor) * segments))  # type: ignore[call-arg]  # *ndarray: (p, q)
-    starts = along[::37][: (1 + nfloor) * segments]
+    starts = segment_starts(
+        params, p0, q0, transient=transient, segments=segments, segment_set=segment_set
+    )
     fb_tasks = [
         SegmentTask(
             params.as_dict(),
@@ -353,7 +499,7 @@ def validate_statistics(  # noqa: C901
         _executor.run_chunks(ex, fullbody_segment, todo, done, bar=bar)
     results = [got[i] for i in range(segments)]
     full = [r["pqxy"] for r in results]
-    red = [_reduced_segment(params, s[0], s[1], per_seg) for s in starts[:segments]]
+    red = reduced_statistics(params, starts[:segments], per_seg, window=window)
     floors = [
         np.vstack(
             [
@@ -361,38 +507,16 @@ def validate_statistics(  # noqa: C901
                 for s in starts[segments * (j + 1) : segments * (j + 2)]
             ]
         )
-        for j in range(nfloor)
+        for j in range(NFLOOR)
     ]
-    # reduced Lyapunov exponent: variational equations, same segments and the same number
-    # of periods (lyapunov_batch rounds its periods up to a multiple of the batch count)
-    # (one batch: the numbers of chaos.lyapunov run on each segment alone)
-    seg = starts[:segments]
-    nbatch = next((b for b in (5, 4, 3, 2) if per_seg % b == 0), per_seg)
-    lr = list(
-        chaos.lyapunov_batch(
-            np.repeat(kernels.pack(params)[:, None], segments, axis=1),
-            seg[:, 0],
-            seg[:, 1],
-            transient=0,
-            periods=per_seg,
-            batches=nbatch,
-        )["exponents"][0]
-    )
+    lr = red["lyap_segments"]
     lf = [r["logs"] / per_seg for r in results]
-    F = np.vstack([f[1:, :2] for f in full])
-    R = np.vstack([r[1:, :2] for r in red])
-    R2 = floors[0]
-    scale = R.std(axis=0)
-    scale[scale == 0] = 1.0
-    window = max(1, min(int(window), per_seg // 4))
-
-    def pooled(segs):  # windows of every segment together
-        d = [np.diff(x[::window, 2:], axis=0) for x in segs]
-        return _walk(np.concatenate([a[:, 0] for a in d]), np.concatenate([a[:, 1] for a in d]))
-
-    wf, wr = pooled(full), pooled(red)
+    fb = cloud_statistics(full, window=red["window"])
+    F, R, R2 = fb["cloud"], red["cloud"], floors[0]
+    scale = red["scale"]
+    wf, wr = fb["walk"], red["walk"]
     tail_f = full[0][-chaos.CLASSIFY_TAIL :, :2]
-    tail_r = red[0][-chaos.CLASSIFY_TAIL :, :2]
+    tail_r = red["segments_pqxy"][0][-chaos.CLASSIFY_TAIL :, :2]
     regime = chaos.classify(tail_r, [float(np.mean(lr)), -1.0])
     out = {
         "lyap_fullbody": float(np.mean(lf)),
@@ -407,6 +531,11 @@ def validate_statistics(  # noqa: C901
         "p_mean_reduced": float(R[:, 0].mean()),
         "q_mean_fullbody": float(F[:, 1].mean()),
         "q_mean_reduced": float(R[:, 1].mean()),
+        **{
+            f"{k}_{e}_stderr": d[f"{k}_stderr"]
+            for k in _SE
+            for e, d in (("fullbody", fb), ("reduced", red))
+        },
         "energy_distance": energy_distance(F, R, scale),
         "energy_distance_floor": float(
             np.mean(fl := [energy_distance(X, R, scale) for X in floors])
@@ -420,8 +549,9 @@ def validate_statistics(  # noqa: C901
         "ks_rayleigh_p_reduced": wr["ks_rayleigh_p"],
         "cycle_distance": same_cycle(tail_f, tail_r) if regime.period else None,
         "regime": regime.kind,
-        "window": int(window),
+        "window": red["window"],
         "periods": per_seg * segments,
+        "segment_set": int(segment_set),
         "segments": segments,
         "steps_per_period": int(steps_per_period),
         "params": params.as_dict(),
