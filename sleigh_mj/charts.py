@@ -543,6 +543,14 @@ def _fullbody_chunk_work(task: FullbodyChartTask):
     return fullbody_charts.chunk(task.kind, task.params, task.opts)
 
 
+def _corners(params: SleighParams, x, y) -> list:
+    """The chart's four corners and centre (the parameters a full-body chart's step choice
+    probes)."""
+    xs, ys = _values(x), _values(y)
+    pick = [(0, 0), (-1, 0), (0, -1), (-1, -1), (len(xs) // 2, len(ys) // 2)]
+    return [params.replace(**{x[0]: float(xs[i]), y[0]: float(ys[j])}) for i, j in pick]
+
+
 def chart(  # noqa: C901
     kind: str,
     params: SleighParams,
@@ -692,7 +700,14 @@ def chart(  # noqa: C901
         from . import fullbody_charts
 
         spp = (
-            fullbody_charts.steps_for_knife(knife)
+            fullbody_charts.steps_for_knife(
+                knife,
+                points=_corners(params, x, y),
+                p0=p0,
+                q0=q0,
+                periods=transient + periods,
+                settings=knives.settings_for(knife, knife_k),
+            )
             if steps_per_period is None
             else kernels.check_count(steps_per_period, 16, "steps_per_period")
         )

@@ -401,7 +401,7 @@ def cmd_validate(args):
             transient=args.transient,
             workers=args.workers,
             scheduler=args.scheduler,
-            steps_per_period=args.steps_per_period or 1600,
+            steps_per_period=args.steps_per_period,
             quiet=args.json,
             knife=args.knife,
             knife_k=args.knife_k,
@@ -1109,7 +1109,9 @@ def build_parser() -> argparse.ArgumentParser:
         "--steps-per-period",
         type=_int_range("steps-per-period", 16),
         default=None,
-        help="MuJoCo RK4 steps per period (default: chosen from the run, >= 400)",
+        help="MuJoCo steps per period (default: chosen from the run, >= 400 for the ideal "
+        "knife, 1600 with --statistics; a physical knife's recommended ones, raised where a "
+        "probe of the run's states is unstable)",
     )
     p.add_argument(
         "--statistics",

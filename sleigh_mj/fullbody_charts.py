@@ -101,13 +101,37 @@ def run_periods(kind: str, transient: int, periods: int) -> tuple[int, int]:
     return total, max(total, TAIL) if kind == "regime" else total
 
 
-def steps_for_knife(knife: str) -> int:
-    """Default steps per period of a full-body chart with ``knife`` (:data:`KNIVES`)."""
+def steps_for_knife(
+    knife: str,
+    *,
+    points=(),
+    p0: float = 0.0,
+    q0: float = 0.0,
+    periods: int = 1,
+    settings: dict | None = None,
+) -> int:
+    """Default steps per period of a full-body chart with ``knife`` (:data:`KNIVES`).
+
+    The ideal knife: :data:`DEFAULT_STEPS_PER_PERIOD`.  A physical knife: its recommended
+    ones, raised by :func:`.knives.stable_steps` where a probe from ``(p0, q0)`` and along
+    the reduced orbit of ``periods`` periods is unstable at any of ``points`` (a sequence
+    of :class:`SleighParams`, e.g. the chart's corners and centre); the largest over them.
+    """
     knives.check_knife(knife)
-    return (
-        DEFAULT_STEPS_PER_PERIOD
-        if knife == "ideal"
-        else int(knives.DEFAULTS[knife]["steps_per_period"])
+    if knife == "ideal":
+        return DEFAULT_STEPS_PER_PERIOD
+    base = int(knives.DEFAULTS[knife]["steps_per_period"])
+    return max(
+        [base]
+        + [
+            knives.stable_steps(
+                prm,
+                knife=knife,
+                starts=knives.probe_states(prm, p0, q0, periods),
+                settings=settings,
+            )
+            for prm in points
+        ]
     )
 
 

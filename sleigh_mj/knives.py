@@ -95,6 +95,8 @@ __all__ = [
     "make_sim",
     "summarize",
     "default_steps",
+    "stable_steps",
+    "probe_states",
     "RealizeTask",
 ]
 
@@ -282,6 +284,10 @@ def check_knife(knife: str, drive: str | None = None, knife_k: float | None = No
                 f"{{arg0}} must be finite and satisfy {rng} for {{arg1}} {knife}, got {knife_k!r}",
             )
     return drive
+
+
+def _k_name(knife: str) -> str:
+    return "k" if knife == "damper" else "friction"
 
 
 def settings_for(knife: str, knife_k: float | None = None) -> dict:
@@ -1054,6 +1060,95 @@ def summarize(
     return out
 
 
+#: The automatic step choice of a physical knife (:func:`stable_steps`): probes of this many
+#: periods from each probe state.
+PROBE_PERIODS = 2
+#: Where the recommended steps fail a probe, the first doubling that passes is raised by this
+#: factor (to a multiple of 160): the margin over the probed states.
+PROBE_MARGIN = 1.5
+#: :func:`stable_steps` gives up above this many steps a period.
+MAX_AUTO_STEPS = 204800
+
+
+def _probe_ok(params, knife, drive, steps, p0, q0, settings) -> bool:
+    sim = make_sim(
+        params, knife=knife, drive=drive, steps_per_period=steps, p0=p0, q0=q0, **settings
+    )
+    try:
+        for _ in range(PROBE_PERIODS):
+            sim.step(steps)
+    except MuJoCoWarning:
+        return False
+    return True
+
+
+def stable_steps(
+    params: SleighParams,
+    *,
+    knife: str,
+    starts,
+    drive: str | None = None,
+    settings: dict | None = None,
+    steps: int | None = None,
+) -> int:
+    """Steps per period at which a physical knife runs stably at a point.
+
+    A knife's stiffness (the damper's ``k``, a contact's time constant) and the point's
+    rates (how fast the platform turns and slides) together bound MuJoCo's step: the damper
+    with ``k = 1000`` holds 1600 steps a period at Fig 10g but not at Fig 10i.  Starting
+    from ``steps`` (default: the knife's recommended :data:`DEFAULTS`), the count is
+    doubled until a probe of :data:`PROBE_PERIODS` periods from every state of ``starts``
+    runs without a MuJoCo warning; where the recommended count already passes it is kept,
+    otherwise the passing count is raised by :data:`PROBE_MARGIN`.
+
+    Parameters
+    ----------
+    params : SleighParams
+    knife : {"damper", "skate", "wheel"}
+    starts : sequence of (float, float)
+        States ``(p, q)`` at ``tau = 0`` that the run will pass (its start, points of the
+        reduced orbit).
+    drive, settings
+        As :func:`make_sim`.
+    steps : int, optional
+        The first count tried.
+
+    Returns
+    -------
+    int
+        A multiple of 160 (or ``steps`` itself).
+
+    Raises
+    ------
+    ArgumentError
+        Naming ``steps_per_period`` when no count up to :data:`MAX_AUTO_STEPS` passes.
+    """
+    settings = dict(settings or {})
+    settings.pop("steps_per_period", None)
+    base = int(steps or DEFAULTS[knife]["steps_per_period"])
+    n = base
+    while not all(
+        _probe_ok(params, knife, drive, n, float(p), float(q), settings) for p, q in starts
+    ):
+        n *= 2
+        if n > MAX_AUTO_STEPS:
+            raise ArgumentError(
+                "steps_per_period",
+                f"the {knife} is unstable at every step count up to {MAX_AUTO_STEPS} a period "
+                "at this point: soften the knife or give {arg}",
+            )
+    return base if n == base else int(160 * math.ceil(PROBE_MARGIN * n / 160))
+
+
+def probe_states(params: SleighParams, p0: float, q0: float, periods: int) -> list:
+    """States a run of ``periods`` from ``(p0, q0)`` passes, for :func:`stable_steps`: its
+    start and the reduced orbit at a quarter, half and three quarters of the run (at
+    ``tau = 0``).  A list of ``(p, q)``."""
+    pts = reduced.poincare_map(params, p0, q0, max(int(periods), 1), on_escape="truncate")
+    idx = sorted({0, *(len(pts) * f // 4 for f in (1, 2, 3))})
+    return [(float(pts[i][0]), float(pts[i][1])) for i in idx if i < len(pts)]
+
+
 def default_steps(
     params: SleighParams,
     *,
@@ -1064,10 +1159,13 @@ def default_steps(
     samples: int = 16,
     trajectory=None,
     multiple: int | None = None,
+    drive: str | None = None,
+    settings: dict | None = None,
 ) -> int:
     """Steps per period of a run when none are given: :func:`auto_steps` for the ideal
     knife (from the run itself, a multiple of ``multiple``, by default of
-    ``lcm(80, samples)``), a physical knife's recommended ones (:data:`knives.DEFAULTS`)."""
+    ``lcm(80, samples)``); for a physical knife its recommended ones (:data:`DEFAULTS`),
+    raised by :func:`stable_steps` where they are unstable at the run's states."""
     if knife == "ideal":
         return auto_steps(
             params,
@@ -1077,7 +1175,13 @@ def default_steps(
             multiple=multiple or math.lcm(80, samples),
             trajectory=trajectory if samples == 16 else None,
         )
-    return int(DEFAULTS[knife]["steps_per_period"])
+    return stable_steps(
+        params,
+        knife=knife,
+        starts=probe_states(params, p0, q0, periods),
+        drive=drive,
+        settings=settings,
+    )
 
 
 def validate(
@@ -1130,7 +1234,15 @@ def validate(
     red = reduced.trajectory(params, p0, q0, periods, samples=samples)
     if steps is None:  # reuse the reduced run for the step choice
         steps = default_steps(
-            params, knife=knife, p0=p0, q0=q0, periods=periods, samples=samples, trajectory=red
+            params,
+            knife=knife,
+            p0=p0,
+            q0=q0,
+            periods=periods,
+            samples=samples,
+            trajectory=red,
+            drive=drive,
+            settings=dict(settings, **({} if knife_k is None else {_k_name(knife): knife_k})),
         )
         check_run(periods, samples, steps)
     sim = make_sim(
@@ -1294,12 +1406,19 @@ def realize_point(task: RealizeTask) -> dict:
     drive, spp = task.drive, task.steps_per_period
     pt = {"value": float(v), "drive": drive, "steps": spp}
     for cname, (prm, p0, q0, per) in cases.items():
-        steps = (
-            int(spp)
-            if spp
-            else max(DEFAULTS[knife]["steps_per_period"], _steps_for(prm, p0, q0, per))
-        )
-        settings: dict = {key: float(v), "steps_per_period": steps}
+        settings: dict = {key: float(v)}
+        if spp:
+            steps = int(spp)
+        else:
+            steps = stable_steps(
+                prm,
+                knife=knife,
+                starts=probe_states(prm, p0, q0, per),
+                drive=drive,
+                settings=settings,
+                steps=max(DEFAULTS[knife]["steps_per_period"], _steps_for(prm, p0, q0, per)),
+            )
+        settings["steps_per_period"] = steps
         try:
             r = validate(prm, knife, p0=p0, q0=q0, periods=per, drive=drive, **settings)
             res: dict = {k: r[k] for k in _POINT_KEYS}

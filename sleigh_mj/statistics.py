@@ -343,6 +343,15 @@ def reduced_statistics(
     return out
 
 
+def _default_steps(params, knife, drive, settings, starts) -> int:
+    """1600 for the ideal knife; a physical knife's stable ones from the segments' starts."""
+    from . import knives
+
+    if knife == "ideal":
+        return 1600
+    return knives.stable_steps(params, knife=knife, starts=starts, drive=drive, settings=settings)
+
+
 def validate_statistics(
     params: SleighParams,
     *,
@@ -350,7 +359,7 @@ def validate_statistics(
     q0: float = 0.0,
     periods: int = 2000,
     transient: int = 200,
-    steps_per_period: int = 1600,
+    steps_per_period: int | None = None,
     window: int = 20,
     segments: int = SEGMENTS,
     segment_set: int = 0,
@@ -375,8 +384,10 @@ def validate_statistics(
         Periods of each engine in all (split over ``segments``).
     transient : int
         Periods of the reduced model discarded before the first segment.
-    steps_per_period : int
-        MuJoCo RK4 steps per period (1600: ~1e-7 per period at Fig 10's ``eps = 1``).
+    steps_per_period : int, optional
+        MuJoCo steps per period.  Default: 1600 for the ideal knife (RK4, ~1e-7 per
+        period at Fig 10's ``eps = 1``); for a physical knife its recommended ones, raised
+        where they are unstable from the segments' starts (:func:`.knives.stable_steps`).
     window : int
         Periods per random-walk window (at most a quarter of a segment).
     segments : int
@@ -440,6 +451,10 @@ def validate_statistics(
     starts = segment_starts(
         params, p0, q0, transient=transient, segments=segments, segment_set=segment_set
     )
+    steps_per_period = steps_per_period or _default_steps(
+        params, knife, drive, settings, starts[:segments]
+    )
+    crossval.check_fullbody_run(periods, 16, steps_per_period)
     fb_tasks = [
         SegmentTask(
             params.as_dict(),

@@ -41,6 +41,7 @@ LIBRARY_ONLY = {
     "stepper",
     "warm",
     "on_warning",  # estimator.pair_lyapunov: set by its callers
+    "rel",  # sensitivity.band/response: the CLI keeps the +-1 % of the verdict
     # a native knife's contact settings (realize's --sweep checks its own range)
     "solref",
     "impratio",
@@ -62,6 +63,7 @@ VARIABLE_NAMES = {
     ("fullbody.py", "check_params"): set(PARAM_NAMES),  # the MuJoCo model's narrower ranges
     ("knives.py", "_positive"): {"steps_per_period", "solref", "impratio", "load", "noslip"},
     ("knives.py", "_native_misfit"): {"I0", "a", "s"},  # the lengths and inertia that fit
+    ("sensitivity.py", "_check_rel"): {"rel", "radius"},
     ("knives.py", "check_run"): {"periods"},  # its default; no caller passes names=
     ("simulation.py", "_check_steps"): set(),  # the callers' names= literals, scanned
     ("_io.py", "check_writable"): {"out", "png", "out_dir"},  # the callers' names

@@ -821,7 +821,7 @@ def test_no_exception_escapes_the_compiled_callback(capfd):
 
 
 def test_mujoco_instability_is_one_line_with_mujocos_text_and_time(tmp_path):
-    # a damper too stiff for the default step: MuJoCo warns of a bad acceleration and resets
+    # a damper too stiff for the step given: MuJoCo warns of a bad acceleration and resets
     # the state; the error quotes MuJoCo's text, with the time it happened, MuJoCo's own
     # WARNING line is not printed, and no MUJOCO_LOG.TXT appears in the current folder
     import subprocess
@@ -839,6 +839,8 @@ def test_mujoco_instability_is_one_line_with_mujocos_text_and_time(tmp_path):
             "1e10",
             "--periods",
             "2",
+            "--steps-per-period",
+            "1600",
             "--json",
         ],
         cwd=tmp_path,
@@ -945,3 +947,43 @@ def test_realize_order_is_against_the_stiffness_for_every_knife(capsys):
     out = capsys.readouterr().out
     assert "against k" in out and "fig2:" in out and "fig10g:" in out
     assert len([ln for ln in out.splitlines() if ln.startswith("    k=")]) == 4
+
+
+def test_default_steps_suit_the_damper_at_the_point():
+    # the damper with k = 1000 holds its recommended 1600 steps a period at Fig 2 but not at
+    # Fig 10i (MuJoCo's bad-acceleration warning within a period from 5 of the 8 segment
+    # starts of validate --statistics; stable from 1920, by bisection over 30 periods): the
+    # automatic choice probes the run's states, keeps 1600 where it holds, else takes the
+    # first doubling that holds, times 1.5
+    from sleigh_mj import statistics
+    from sleigh_mj.simulation import MuJoCoWarning
+
+    def starts(name):
+        return statistics.segment_starts(preset(name), 0.5, 0.0, transient=200, segments=8)[:8]
+
+    k = {"k": 1000.0}
+    assert (
+        knives.stable_steps(preset("fig2"), knife="damper", starts=[(0.0, 0.0)], settings=k) == 1600
+    )
+    st = starts("fig10i")
+    assert knives.stable_steps(preset("fig10i"), knife="damper", starts=st, settings=k) == 4800
+    sim = knives.make_sim(
+        preset("fig10i"), knife="damper", steps_per_period=1600, p0=st[1][0], q0=st[1][1], k=1000.0
+    )
+    with pytest.raises(MuJoCoWarning, match="mjWARN_BADQACC"):
+        sim.step(1600)
+    # validate probes its start and the reduced orbit at a quarter, half and three quarters
+    # of the run: over 40 periods from p = 0.5 the orbit reaches the states 1600 cannot hold,
+    # and the run ends without a warning
+    r = knives.validate(preset("fig10i"), "damper", knife_k=1000.0, p0=0.5, periods=40)
+    assert r["steps_per_period"] == 4800 and r["periods"] == 40
+
+
+def test_stable_steps_gives_up_with_one_line_naming_the_flag(monkeypatch):
+    monkeypatch.setattr(knives, "MAX_AUTO_STEPS", 3200)
+    with pytest.raises(
+        ValueError, match=r"unstable at every step count up to 3200.*steps_per_period"
+    ):
+        knives.stable_steps(
+            preset("fig10i"), knife="damper", starts=[(0.5, 0.0)], settings={"k": 1e10}
+        )

@@ -1,0 +1,565 @@
+"""Robust test points of the chaos comparison, and the reduced model's own sensitivity.
+
+A physical knife edge (:mod:`.knives`) has a small systematic error, and on a chaotic
+attractor a small error acts like a small change of the parameters.  Where the attractor
+is fragile (Fig 10g sits 0.06 % above a periodic window in ``mu``) such a change moves the
+statistics past any fixed target through no fault of the knife.  This module gives the
+comparison of :func:`.statistics.validate_statistics` a scale of its own:
+
+* :func:`robust`: a point is a robust test point when its attractor is chaotic at every
+  sample of a +-1 % Latin-hypercube neighbourhood of the parameters
+  (:func:`.scrutiny.neighbourhood`'s rule; parameters that are zero stay zero) and the
+  largest Lyapunov exponent (:func:`.chaos.lyapunov_batch`, the variational equations of
+  eq 14) varies over the neighbourhood by less than its sampling error in the comparison
+  (the standard error of :func:`.statistics.reduced_statistics` over the comparison's
+  segments).
+* :func:`band`: the reduced model's statistics (exponent, RMS ``p``, RMS ``q``, the
+  random walk's ``sigma**2`` of Fig 7, and the energy distance of the section clouds)
+  at ``x (1 +- 1 %)`` of each non-zero parameter, from the comparison's own segment
+  starts and lengths, as shifts from the unperturbed values: the spread a +-1 % change
+  of one parameter causes, seen through the comparison's sampling noise.
+* :func:`response`: the same statistics' slopes per 1 % of each parameter, from long
+  runs (the sampling noise small against the slope).
+* :func:`equivalent_change`: the smallest change of one parameter whose slopes reproduce
+  a knife's shifts (a weighted least-squares fit per parameter, chi-squared against the
+  shifts' standard errors).
+* :func:`judge` and :func:`knife_verdict`: a knife passes a point when each shift lies
+  inside the band and its energy distance is within twice the noise floor, on two
+  independent sets of segments (:func:`.statistics.segment_starts`' ``segment_set``),
+  which must agree.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import _io, chaos, kernels
+from . import executor as _executor
+from . import statistics as _stats
+from .errors import ArgumentError
+from .params import PARAM_NAMES, SleighParams, in_range
+
+__all__ = [
+    "STATS",
+    "REL",
+    "TEST_POINTS",
+    "robust",
+    "band",
+    "response",
+    "equivalent_change",
+    "judge",
+    "knife_verdict",
+]
+
+#: The statistics compared (keys of :func:`.statistics.reduced_statistics`).
+STATS = ("lyap", "p_rms", "q_rms", "sigma2")
+#: The neighbourhood's and the band's relative change of each parameter.
+REL = 0.01
+#: Samples of :func:`robust`'s neighbourhood.
+SAMPLES = 64
+#: Periods of each sample's exponent in :func:`robust` (after 1000 of transient).
+ROBUST_PERIODS = 16000
+#: An exponent above this is chaos (the Fig 10 script's threshold).
+CHAOS_MIN = 0.01
+#: chi-squared at which a one-parameter change still reproduces the shifts (95 % for the
+#: three degrees of freedom of four statistics less one fitted change).
+CHI2_OK = 7.81
+#: A knife passes when its energy distance is at most this times the noise floor.
+FLOOR_FACTOR = 2.0
+
+
+@dataclass(frozen=True)
+class TestPoint:
+    """A point of the chaos comparison.
+
+    Attributes
+    ----------
+    preset : str
+        Its :data:`.params.PRESETS` name.
+    start : tuple of float
+        ``(p0, q0)`` of the reduced transient that finds the attractor.
+    note : str
+        Why this point.
+    """
+
+    preset: str
+    start: tuple[float, float]
+    note: str
+
+
+#: The robust test points (:func:`robust`'s numbers in the README) and Fig 10g, kept as the
+#: paper's panel with its fragility measured.
+TEST_POINTS = {
+    "robust8": TestPoint(
+        "robust8",
+        (0.5, 0.0),
+        "the Fig 8 chart's chaotic point nearest Fig 10g that stays chaotic at every sample "
+        "of its +-1 % neighbourhood",
+    ),
+    "fig11a": TestPoint("fig11a", (5.0, 0.0), "Fig 11a: frictionless, fat attractor"),
+    "fig11c": TestPoint("fig11c", (5.0, 0.0), "Fig 11c: frictionless, thin attractor"),
+    "fig10g": TestPoint("fig10g", (0.5, 0.0), "Fig 10g: the paper's panel, fragile"),
+}
+
+
+def _check_rel(rel: float, name: str = "rel") -> float:
+    if not (isinstance(rel, (int, float)) and 0 < rel <= 0.1):
+        raise ArgumentError(name, f"{{arg}} must satisfy 0 < {{arg}} <= 0.1, got {rel!r}")
+    return float(rel)
+
+
+def _perturbed(params: SleighParams, rel: float) -> list[tuple[str, float, SleighParams]]:
+    """``(name, sign, params)`` for each non-zero parameter at ``x (1 + sign rel)`` (a
+    change that leaves a parameter's range is left out)."""
+    base = params.as_dict()
+    out = []
+    for n in PARAM_NAMES:
+        if base[n] == 0:
+            continue
+        for sign in (-1.0, 1.0):
+            v = base[n] * (1 + sign * rel)
+            if in_range(n, v):
+                out.append((n, sign, SleighParams(**dict(base, **{n: v}))))
+    return out
+
+
+@dataclass(frozen=True)
+class _ExponentTask:
+    packed: np.ndarray  # (9, B)
+    p0: float
+    q0: float
+    transient: int
+    periods: int
+
+    def __call__(self) -> dict:
+        B = self.packed.shape[1]
+        r = chaos.lyapunov_batch(
+            self.packed,
+            np.full(B, self.p0),
+            np.full(B, self.q0),
+            transient=self.transient,
+            periods=self.periods,
+            batches=10,
+        )
+        return {"exponents": r["exponents"][0], "stderr": r["stderr"][0]}
+
+
+def _run(task):
+    return task()
+
+
+def robust(
+    params: SleighParams,
+    *,
+    start: tuple[float, float],
+    radius: float = REL,
+    samples: int = SAMPLES,
+    seed: int = 0,
+    periods: int = ROBUST_PERIODS,
+    transient: int = 1000,
+    test_periods: int = 2000,
+    segments: int = _stats.SEGMENTS,
+    workers: int | None = None,
+) -> dict:
+    """Is ``params`` a robust chaotic test point?
+
+    Parameters
+    ----------
+    params : SleighParams
+    start : (float, float)
+        ``(p0, q0)`` of every sample's transient.
+    radius : float
+        Relative half-width of the neighbourhood (``0 < radius <= 0.1``).
+    samples, seed : int
+        The Latin hypercube (:func:`.scrutiny.neighbourhood`).
+    periods, transient : int
+        Each sample's exponent: ``transient`` periods, then ``periods`` averaged.
+    test_periods, segments : int
+        The comparison whose sampling error the spread is held against.
+    workers : int, optional
+        Processes (default: all cores); the numbers do not depend on it.
+
+    Returns
+    -------
+    dict
+        ``exponent`` (the point's), ``exponents``, ``stderr`` (samples + 2 d,: the
+        hypercube's samples, then each of the d non-zero parameters at ``x (1 - radius)``
+        and ``x (1 + radius)``), ``min``, ``spread`` (the standard deviation over the
+        hypercube, less in quadrature the samples' mean standard error; ``spread_raw``
+        without), ``range`` (max - min over all), ``test_stderr``
+        (the exponent's standard error in the comparison), ``chaotic_everywhere``
+        (every sample's exponent above :data:`CHAOS_MIN` and three of its standard
+        errors), ``steady`` (``spread < test_stderr``), ``robust`` (both),
+        ``perturbed``, ``radius``, ``samples``, ``seed``.
+    """
+    from . import claims, scrutiny
+
+    radius = _check_rel(radius, "radius")
+    p0, q0 = (float(v) for v in start)
+    base = params.as_dict()
+    zero = tuple(n for n in PARAM_NAMES if base[n] == 0)
+    c = claims.Claim(
+        name="robust",
+        figure="",
+        text="",
+        point=base,
+        test=_noop_test,
+        fixed=zero,
+        start=(p0, q0),
+    )
+    nb = scrutiny.neighbourhood(c, radius=radius, samples=samples, seed=seed, starts=1)
+    axes = _perturbed(params, radius)  # the one-parameter extremes, beside the hypercube
+    prms = [params] + [SleighParams(**p) for p in nb["points"]] + [a[2] for a in axes]
+    packed = kernels.pack_batch(prms)
+    chunks = max(1, min(int(workers or os.cpu_count() or 1), 8))
+    cols = np.array_split(np.arange(len(prms)), chunks)
+    tasks = {
+        i: _ExponentTask(packed[:, c_], p0, q0, int(transient), int(periods))
+        for i, c_ in enumerate(cols)
+    }
+    got: dict = {}
+    with _executor.executor(workers=workers) as ex:
+        _executor.run_chunks(ex, _run, tasks, lambda i, r: got.__setitem__(i, r))
+    E = np.concatenate([got[i]["exponents"] for i in range(len(cols))])
+    SE = np.concatenate([got[i]["stderr"] for i in range(len(cols))])
+    starts = _stats.segment_starts(params, p0, q0, transient=200, segments=segments)
+    test = _stats.reduced_statistics(
+        params, starts[:segments], int(test_periods) // segments, window=20
+    )
+    e, se = E[1:], SE[1:]
+    chaotic = bool(np.all((e > CHAOS_MIN) & (e > 3 * se)))
+    raw = float(e[:samples].std(ddof=1))
+    # less the samples' own sampling noise: the spread the parameters cause
+    spread = math.sqrt(max(raw**2 - float(np.mean(se[:samples] ** 2)), 0.0))
+    return {
+        "exponent": float(E[0]),
+        "exponent_stderr": float(SE[0]),
+        "exponents": e,
+        "stderr": se,
+        "min": float(e.min()),
+        "spread": spread,
+        "spread_raw": raw,
+        "range": float(e.max() - e.min()),
+        "test_stderr": test["lyap_stderr"],
+        "chaotic_everywhere": chaotic,
+        "steady": spread < test["lyap_stderr"],
+        "robust": chaotic and spread < test["lyap_stderr"],
+        "perturbed": nb["perturbed"],
+        "axes": [(n, sign) for n, sign, _ in axes],
+        "radius": radius,
+        "samples": samples,
+        "seed": seed,
+    }
+
+
+def _noop_test(prms, starts):  # robust() only draws the neighbourhood of a claim
+    raise NotImplementedError  # pragma: no cover
+
+
+def _row(st: dict, nominal: dict) -> dict:
+    return {k: float(st[k] - nominal[k]) for k in STATS}
+
+
+def band(
+    params: SleighParams,
+    *,
+    p0: float = 0.5,
+    q0: float = 0.0,
+    periods: int = 2000,
+    transient: int = 200,
+    segments: int = _stats.SEGMENTS,
+    window: int = 20,
+    segment_set: int = 0,
+    rel: float = REL,
+) -> dict:
+    """The reduced model's own spread under +-``rel`` changes of each parameter.
+
+    The segments are :func:`.statistics.validate_statistics`' (the same starts and
+    lengths for the same arguments), so the band holds the comparison's sampling noise as
+    a knife's shift does.
+
+    Returns
+    -------
+    dict
+        ``nominal`` (the unperturbed statistics: :data:`STATS` and ``energy_distance_floor``),
+        ``shifts`` (list of ``{"param", "sign", STATS..., "energy_distance"}``), ``band``
+        (per statistic the largest ``|shift|``, and the largest energy distance),
+        ``rel``, ``periods``, ``segments``, ``segment_set``.
+    """
+    rel = _check_rel(rel)
+    per_seg = int(periods) // int(segments)
+    starts = _stats.segment_starts(
+        params, p0, q0, transient=transient, segments=segments, segment_set=segment_set
+    )
+    nom = _stats.reduced_statistics(params, starts[:segments], per_seg, window=window)
+    rows = []
+    for n, sign, prm in _perturbed(params, rel):
+        st = _stats.reduced_statistics(prm, starts[:segments], per_seg, window=window)
+        r = {"param": n, "sign": sign, **_row(st, nom)}
+        r["energy_distance"] = _stats.energy_distance(st["cloud"], nom["cloud"], nom["scale"])
+        rows.append(r)
+    keys = (*STATS, "energy_distance")
+    return {
+        "nominal": {k: nom[k] for k in STATS},
+        "shifts": rows,
+        "band": {k: max(abs(r[k]) for r in rows) for k in keys},
+        "rel": rel,
+        "periods": per_seg * int(segments),
+        "segments": int(segments),
+        "segment_set": int(segment_set),
+    }
+
+
+#: The changes (in units of ``rel``) at which :func:`response` runs each parameter.
+RESPONSE_STEPS = (-1.0, -0.5, 0.0, 0.5, 1.0)
+
+
+def response(
+    params: SleighParams,
+    *,
+    p0: float = 0.5,
+    q0: float = 0.0,
+    periods: int = 32000,
+    segments: int = 16,
+    transient: int = 200,
+    window: int = 20,
+    rel: float = REL,
+) -> dict:
+    """Slopes of the statistics per 1 % change of each non-zero parameter.
+
+    Each parameter runs at ``x (1 + t rel)`` for ``t`` in :data:`RESPONSE_STEPS` (long
+    runs from common starts); the slope is the least-squares line through them, and the
+    ``roughness`` the scatter about it (a chaotic attractor's statistics are not smooth
+    in the parameters: this scatter, not only the sampling error, limits how well a shift
+    names a parameter).
+
+    Returns
+    -------
+    dict
+        ``slopes`` and ``roughness``: ``{param: {stat: ...}}`` (slope per 1 %; scatter in
+        the statistic's units); ``stderr``: the unperturbed run's standard errors
+        (``{stat: ...}``); ``nominal``.
+    """
+    rel = _check_rel(rel)
+    per_seg = int(periods) // int(segments)
+    starts = _stats.segment_starts(params, p0, q0, transient=transient, segments=segments)
+    nom = _stats.reduced_statistics(params, starts[:segments], per_seg, window=window)
+    base = params.as_dict()
+    slopes, rough = {}, {}
+    for n in PARAM_NAMES:
+        if base[n] == 0:
+            continue
+        ts, ys = [], []
+        for t in RESPONSE_STEPS:
+            v = base[n] * (1 + t * rel)
+            if not in_range(n, v):
+                continue
+            st = (
+                nom
+                if t == 0
+                else _stats.reduced_statistics(
+                    SleighParams(**dict(base, **{n: v})), starts[:segments], per_seg, window=window
+                )
+            )
+            ts.append(100 * t * rel)
+            ys.append([st[k] for k in STATS])
+        if len(ts) < 3:
+            continue
+        T, Y = np.array(ts), np.array(ys)
+        A = np.column_stack([np.ones_like(T), T])
+        coef, *_ = np.linalg.lstsq(A, Y, rcond=None)
+        res = Y - A @ coef
+        sd = np.sqrt((res**2).sum(axis=0) / (len(T) - 2))
+        slopes[n] = {k: float(coef[1, i]) for i, k in enumerate(STATS)}
+        rough[n] = {k: float(sd[i]) for i, k in enumerate(STATS)}
+    return {
+        "slopes": slopes,
+        "roughness": rough,
+        "stderr": {k: nom[f"{k}_stderr"] for k in STATS},
+        "nominal": {k: nom[k] for k in STATS},
+    }
+
+
+def equivalent_change(
+    shift: dict, error: dict, slopes: dict, roughness: dict | None = None
+) -> dict:
+    """The smallest change of one parameter that reproduces a knife's shifts.
+
+    For each parameter the change ``d`` (in %) minimising
+    ``chi2 = sum_k ((shift_k - d * slope_k) / e_k)**2`` over :data:`STATS`, with
+    ``e_k**2 = error_k**2 + roughness_k**2``; among the
+    parameters whose ``chi2 <= CHI2_OK`` the one with the smallest ``|d|``, otherwise the
+    one with the smallest ``chi2`` (``reproduces`` False).
+
+    Parameters
+    ----------
+    shift, error : dict
+        Per statistic of :data:`STATS`: the knife's shift from the reduced model and its
+        standard error.
+    slopes, roughness : dict
+        :func:`response`'s ``slopes`` and ``roughness`` (none: smooth).
+
+    Returns
+    -------
+    dict
+        ``param``, ``percent`` (the change), ``percent_stderr``, ``chi2``, ``reproduces``,
+        and ``fits``: every parameter's ``{"percent", "percent_stderr", "chi2"}``.
+    """
+    s = np.array([shift[k] for k in STATS], float)
+    e = np.array([error[k] for k in STATS], float)
+    if not (np.isfinite(s).all() and np.isfinite(e).all() and (e > 0).all()):
+        raise ValueError("shift and error must be finite and the errors positive")
+    fits = {}
+    for n, sl in slopes.items():
+        g = np.array([sl[k] for k in STATS], float)
+        r = np.array([(roughness or {}).get(n, {}).get(k, 0.0) for k in STATS], float)
+        w = 1.0 / (e**2 + r**2)
+        gg = float((w * g * g).sum())
+        d = float((w * g * s).sum()) / gg if gg > 0 else 0.0
+        fits[n] = {
+            "percent": d,
+            "percent_stderr": 1 / math.sqrt(gg) if gg > 0 else math.inf,
+            "chi2": float((w * (s - d * g) ** 2).sum()),
+        }
+    ok = [n for n in fits if fits[n]["chi2"] <= CHI2_OK]
+    best = (
+        min(ok, key=lambda n: abs(fits[n]["percent"]))
+        if ok
+        else min(fits, key=lambda n: fits[n]["chi2"])
+    )
+    return {"param": best, **fits[best], "reproduces": bool(ok), "fits": fits}
+
+
+def _shift_and_error(stats: dict) -> tuple[dict, dict]:
+    """A :func:`.statistics.validate_statistics` result's shifts and their errors."""
+    shift, err = {}, {}
+    for k in STATS:
+        shift[k] = float(stats[f"{k}_fullbody"] - stats[f"{k}_reduced"])
+        se = ("lyap_fullbody_stderr", "lyap_reduced_stderr") if k == "lyap" else None
+        a, b = se or (f"{k}_fullbody_stderr", f"{k}_reduced_stderr")
+        err[k] = float(math.hypot(stats[a], stats[b]))
+    return shift, err
+
+
+def judge(stats: dict, bnd: dict) -> dict:
+    """One segment set's verdict: each shift inside the band, the energy distance within
+    :data:`FLOOR_FACTOR` times the floor.
+
+    Parameters
+    ----------
+    stats : dict
+        :func:`.statistics.validate_statistics`' result.
+    bnd : dict
+        :func:`band` of the same point and segments.
+
+    Returns
+    -------
+    dict
+        ``shift``, ``error`` and ``inside`` (per statistic), ``band``, ``energy_distance``,
+        ``energy_distance_floor``, ``energy_ok``, ``passes``.
+    """
+    if stats["segment_set"] != bnd["segment_set"] or stats["periods"] != bnd["periods"]:
+        raise ValueError("the band must come from the same segments as the statistics")
+    shift, err = _shift_and_error(stats)
+    inside = {k: abs(shift[k]) <= bnd["band"][k] for k in STATS}
+    energy_ok = stats["energy_distance"] <= FLOOR_FACTOR * stats["energy_distance_floor"]
+    return {
+        "shift": shift,
+        "error": err,
+        "inside": inside,
+        "band": bnd["band"],
+        "energy_distance": stats["energy_distance"],
+        "energy_distance_floor": stats["energy_distance_floor"],
+        "energy_ok": bool(energy_ok),
+        "passes": bool(all(inside.values()) and energy_ok),
+    }
+
+
+def knife_verdict(
+    params: SleighParams,
+    *,
+    knife: str,
+    knife_k: float | None = None,
+    steps_per_period: int = 1600,
+    p0: float = 0.5,
+    q0: float = 0.0,
+    periods: int = 2000,
+    transient: int = 200,
+    sets: int = 2,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    out: str | None = None,
+    quiet: bool = True,
+    command: str = "",
+) -> dict:
+    """A knife at a point, against the reduced model's own sensitivity.
+
+    Runs :func:`.statistics.validate_statistics` on ``sets`` independent segment sets, the
+    :func:`band` of each, and the :func:`equivalent_change` of the sets' mean shift.
+
+    Parameters
+    ----------
+    out : str, optional
+        A ``.json`` result; each set's statistics are kept beside it
+        (``out[:-5] + f".set{j}.json"``, resumable as :func:`.statistics.validate_statistics`).
+
+    Returns
+    -------
+    dict
+        ``sets`` (each :func:`judge`'s dict and its ``statistics``), ``agree`` (the sets'
+        verdicts agree), ``passes`` (every set passes), ``equivalent``
+        (:func:`equivalent_change`), ``response``, ``knife``, ``steps_per_period``,
+        ``params``.
+    """
+    from . import store
+
+    sets = kernels.check_count(sets, 1, "sets")
+    path = None if out is None else store.check_out(out, suffix=".json", what="verdict")
+    judged = []
+    for j in range(sets):
+        st = _stats.validate_statistics(
+            params,
+            p0=p0,
+            q0=q0,
+            periods=periods,
+            transient=transient,
+            steps_per_period=steps_per_period,
+            segment_set=j,
+            workers=workers,
+            scheduler=scheduler,
+            knife=knife,
+            knife_k=knife_k,
+            quiet=quiet,
+            out=None if path is None else f"{path[:-5]}.set{j}.json",
+            command=command,
+        )
+        bnd = band(params, p0=p0, q0=q0, periods=periods, transient=transient, segment_set=j)
+        judged.append({**judge(st, bnd), "statistics": st})
+    resp = response(params, p0=p0, q0=q0)
+    shift = {k: float(np.mean([s["shift"][k] for s in judged])) for k in STATS}
+    err = {k: float(np.sqrt(np.mean([s["error"][k] ** 2 for s in judged]) / sets)) for k in STATS}
+    res = {
+        "sets": judged,
+        "agree": len({s["passes"] for s in judged}) == 1,
+        "passes": all(s["passes"] for s in judged),
+        "shift": shift,
+        "error": err,
+        "equivalent": equivalent_change(shift, err, resp["slopes"], resp["roughness"]),
+        "response": resp,
+        "knife": knife,
+        "knife_k": knife_k,
+        "steps_per_period": int(steps_per_period),
+        "params": params.as_dict(),
+        "command": command,
+    }
+    if path is not None:
+        _io.write_json(
+            path,
+            {k: v for k, v in res.items()},
+            default=lambda o: o.tolist() if hasattr(o, "tolist") else float(o),
+        )
+    return res
