@@ -234,6 +234,14 @@ for _letter, _mu in zip("abcdefghi", (0.75, 0.78, 0.81, 0.816, 0.825, 0.83, 0.89
         **_FIG8,
     )
 _add(
+    "robust8",
+    "A robust chaotic test point of the Fig 8 chart near Fig 10g: mu=0.93, nu1=0.30 "
+    "(chaotic at every sample of its +-1 % neighbourhood, where Fig 10g is not; "
+    "sleigh_mj.sensitivity.robust).",
+    mu=0.93,
+    **{**_FIG8, "nu1": 0.30},
+)
+_add(
     "fig11a",
     "Fig 11a: frictionless, fat attractor, mu=0.25, s=0.25 (from p=5, q=0).",
     mu=0.25,
