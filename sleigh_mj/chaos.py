@@ -494,7 +494,7 @@ REGIMES = {"warning": -2, "escape": -1, "chaotic": 0, "quasiperiodic": 17, "peri
 # not yet converged to CYCLE_TOL; "warning": a full-body (MuJoCo) run that MuJoCo
 # stopped (full-body charts only).
 
-#: Every regime code with its name, ``-2 .. 18`` (what result files store as
+#: Every regime code with its name, from -2 to 18 (what result files store as
 #: ``regime_names``).
 REGIME_NAMES = dict(
     sorted(

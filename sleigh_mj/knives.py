@@ -27,7 +27,9 @@ knife's callback, where installed, returns at once for these models):
   each step ends on ``eta = eps*sin(tau)`` (:func:`.fullbody.SleighModel`,
   ``knife_k``).  The skate and the wheel run with the yoke only: their forces come
   from the constraint solver, after the control callback, so a drive computed there
-  cannot be consistent with them.  The crank's rotational inertia, the crank's,
+  cannot be consistent with them.
+
+The crank's rotational inertia, the crank's,
 pin block's and wheel's masses are taken off the platform and the mass so that
 total mass, centre of mass and inertia about R are those of the
 :class:`SleighParams` (eqs 7-8); what cannot be compensated (the pin block's
