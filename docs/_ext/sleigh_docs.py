@@ -141,12 +141,21 @@ def _table(head: list[str], rows: list[list[str]]) -> str:
     return "\n".join(out) + "\n"
 
 
+#: why the MuJoCo full body narrows a parameter's range
+MUJOCO_NOTES = {
+    "mu": "the compiler needs every moving mass above `mjMINVAL`",
+    "I0": "the particle body carries an inertia of 1e-6",
+}
+
+
 def table_params() -> str:
     from sleigh_mj.params import MUJOCO_LIMITS, PARAM_NAMES, range_text
 
     rows = []
     for n in PARAM_NAMES:
         mj = f"`{range_text(n, MUJOCO_LIMITS)}`" if n in MUJOCO_LIMITS else "same"
+        if n in MUJOCO_NOTES:
+            mj += f" ({MUJOCO_NOTES[n]})"
         rows.append([f"`{n}`", f"`{range_text(n)}`", mj])
     return _table(["parameter", "range", "MuJoCo full body (`params.MUJOCO_LIMITS`)"], rows)
 
@@ -195,6 +204,12 @@ def table_exit() -> str:
     return _table(["failure type (the first row that matches)", "exit status"], rows)
 
 
+def _k_range(knife: str, lim: tuple[float, float]) -> str:
+    name = "k" if knife == "damper" else "friction"
+    low = "<" if knife == "damper" else "<="  # the damper's k is positive, a friction may be its least
+    return f"{lim[0]:g} {low} {name} <= {lim[1]:g}"
+
+
 def table_knives() -> str:
     from sleigh_mj.knives import DEFAULTS, KNIFE_K_LIMITS, SWEEPS
 
@@ -204,7 +219,7 @@ def table_knives() -> str:
             [
                 f"`{k}`",
                 ", ".join(f"{n}={v:g}" for n, v in s.items()),
-                f"{KNIFE_K_LIMITS[k][0]:g} .. {KNIFE_K_LIMITS[k][1]:g}",
+                _k_range(k, KNIFE_K_LIMITS[k]),
                 ", ".join(f"`{w}`" for w in SWEEPS[k]),
             ]
         )
