@@ -90,7 +90,8 @@ def page(modname: str, mods: list[str]) -> str:
         (own if where == modname else elsewhere).append((name, where))
     if own:
         lines += [".. autosummary::", "   :nosignatures:", ""]
-        lines += [f"   {n}" for n, _ in own]
+        # a type alias (a GenericAlias) has no signature for autosummary's table
+        lines += [f"   {n}" for n, _ in own if not isinstance(getattr(mod, n), types.GenericAlias)]
         lines.append("")
     if elsewhere:
         lines += [".. rubric:: Exported here, described in their own module", ""]
@@ -107,6 +108,12 @@ def page(modname: str, mods: list[str]) -> str:
             lines += [f".. autoclass:: {n}", "   :members:", ""]
         elif k == "function":
             lines += [f".. autofunction:: {n}", ""]
+        elif isinstance(obj, types.GenericAlias):  # autodoc cannot sign an alias: by hand
+            from sphinx.pycode import ModuleAnalyzer
+
+            doc = ModuleAnalyzer.for_module(modname).find_attr_docs().get(("", n), [])
+            lines += [f".. py:data:: {n}", f"   :value: {obj!r}", ""]
+            lines += [f"   {t}".rstrip() for t in doc] + [""]
         else:
             lines += [f".. autodata:: {n}", "   :no-value:", ""]
     return "\n".join(lines).rstrip() + "\n"
