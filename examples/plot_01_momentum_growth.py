@@ -33,7 +33,13 @@ print(f"full body against eq 12 over {PERIODS} periods: {err:.1e} relative")
 fig, ax = plt.subplots(figsize=(6.4, 4.0))
 ax.plot(tau, tr.poincare_p, lw=2.5, color="0.75", label="reduced, eq 12")
 ax.plot(fb["tau"][::2], fb["poincare_p"], "--", color="k", lw=1, label="MuJoCo full body")
-ax.plot(tau[:: max(1, PERIODS // 25)], p_avg[:: max(1, PERIODS // 25)], "o", ms=3, label="averaged, eq 18")
+ax.plot(
+    tau[:: max(1, PERIODS // 25)],
+    p_avg[:: max(1, PERIODS // 25)],
+    "o",
+    ms=3,
+    label="averaged, eq 18",
+)
 ax.axhline(averaging.steady_momentum(prm), ls=":", color="C3", label="steady level, eq 22")
 ax.set_xlabel(r"$\tau$")
 ax.set_ylabel(r"longitudinal momentum $p$ at $\tau = 2\pi n$")

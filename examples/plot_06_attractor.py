@@ -24,7 +24,14 @@ wheel = knives.simulate(prm, "wheel", p0=0.5, q0=0.0, periods=KNIFE_PERIODS)
 # %%
 fig, ax = plt.subplots(figsize=(6.0, 4.4))
 ax.plot(pts[:, 0], pts[:, 1], ".", ms=1.5, color="0.5", label="reduced model (ideal knife)")
-ax.plot(wheel["poincare_p"][5:], wheel["poincare_q"][5:], ".", ms=4, color="C3", label="MuJoCo, wheel knife")
+ax.plot(
+    wheel["poincare_p"][5:],
+    wheel["poincare_q"][5:],
+    ".",
+    ms=4,
+    color="C3",
+    label="MuJoCo, wheel knife",
+)
 ax.set_xlabel(r"$p$ at $\tau = 2\pi n$")
 ax.set_ylabel(r"$q$ at $\tau = 2\pi n$")
 ax.set_title("Fig 10g: the chaotic attractor")

@@ -26,6 +26,22 @@ import pytest
 
 PY = [sys.executable, "-m", "sleigh_mj.cli"]
 
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def doc_pages() -> list[Path]:
+    """The documentation's own Markdown sources: the README and ``docs/**/*.md``, without
+    the build's outputs (``_build``, ``_generated``, the gallery, the command pages)."""
+    docs = ROOT / "docs"
+    built = ("_build", "_generated", "auto_examples", "commands")
+    pages = [p for p in docs.rglob("*.md") if not set(p.relative_to(docs).parts) & set(built)]
+    return [ROOT / "README.md"] + sorted(pages)
+
+
+def docs_text() -> str:
+    """What the README and the guides state, whitespace collapsed to single spaces."""
+    return " ".join(" ".join(p.read_text().split()) for p in doc_pages())
+
 
 @pytest.fixture
 def interrupt_second_chunk(monkeypatch):

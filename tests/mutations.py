@@ -46,6 +46,8 @@ COPY = (
     "pyproject.toml",
     "README.md",
     "ARCHITECTURE.md",
+    "docs",
+    "examples",
 )
 MARKERS = "not slow and not golden"
 
@@ -531,7 +533,9 @@ def _copy(dst: str) -> None:
                 src,
                 os.path.join(dst, name),
                 copy_function=shutil.copy2,
-                ignore=shutil.ignore_patterns(".pytest_cache", "*.egg-info"),
+                ignore=shutil.ignore_patterns(
+                    ".pytest_cache", "*.egg-info", "_build", "auto_examples"
+                ),
             )
         else:
             shutil.copy2(src, os.path.join(dst, name))

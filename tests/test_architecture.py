@@ -147,7 +147,8 @@ def test_every_module_says_what_it_does(name):
 
 #: The number of exceptions when the table was written; the list may only shrink.
 MAX_COMPLEXITY_EXCEPTIONS = 13
-_LINT_DIRS = ("sleigh_mj", "tests", "analysis")  # what `ruff check` lints (.ci/run)
+# what `ruff check` lints (.ci/run)
+_LINT_DIRS = ("sleigh_mj", "tests", "analysis", "examples", "docs")
 _GENERATED = os.path.join("sleigh_mj", "kernels", "_generated.py")
 _NOQA_C901 = re.compile(r"#\s*noqa:[^#]*\bC901\b")
 
@@ -185,7 +186,8 @@ def _noqa_c901():
     """``{"path::qualname"}`` of the functions whose ``def`` line says ``# noqa: C901``."""
     marked, stray = set(), []
     for top in _LINT_DIRS:
-        for dp, _, files in os.walk(os.path.join(ROOT, top)):
+        for dp, dirs, files in os.walk(os.path.join(ROOT, top)):
+            dirs[:] = [d for d in dirs if d not in ("_build", "auto_examples")]  # the docs' build
             for f in sorted(files):
                 rel = os.path.relpath(os.path.join(dp, f), ROOT)
                 if not f.endswith(".py") or rel == _GENERATED:

@@ -1,28 +1,31 @@
-"""Every number the README states as measured, the test that checks it, and at what tolerance.
+"""Every number the documentation states as measured, the test that checks it, and at what tolerance.
 
 Each row: the claim (where it is stated), the test (``module::function``; ``[slow]`` runs
 only with ``-m slow``), the tolerance as asserted, and the value measured when the row was
 written.  A tolerance sits within 10x of the stated number (an error bound at most 10x the
 error, a value within 10x of its stated precision); a number that no test checks is not
-stated.  The test below checks that every test named here exists, so the table cannot point
-at a test that was renamed or removed.  Performance numbers (``bench``'s steps and periods a
-second, wall times) are measurements of the machine, not claims of the physics, and are not
-listed.
+stated.  The tests below check that every test named here exists, so the table cannot point
+at a test that was renamed or removed, and that every number a row's claim quotes (a decimal
+or a power of ten) is stated in the README or a Markdown page of ``docs/`` (the guides), so
+the table cannot quote a number the documentation no longer states.  Performance numbers
+(``bench``'s steps and periods a second, wall times) are measurements of the machine, not
+claims of the physics, and are not listed.
 
 =======================================================================  ==============================================================================  =========================  ==========================
-claim (README section)                                                   test                                                                            tolerance                  measured
+claim (as the README or a guide states it)                               test                                                                            tolerance                  measured
 =======================================================================  ==============================================================================  =========================  ==========================
 reduced one-period error on the attractors (Ranges and limits)           test_reduced::test_accuracy_against_dop853_reference                           4e-11 relative             2.3e-14 .. 3.6e-12
 JACOBIAN against central differences of eq 12                            test_reduced::test_jacobian_against_central_differences_of_the_rhs             3e-10 relative             3.6e-11
 Fig 2 reduced p: 0.24517 after 1000 periods, 0.24558 after 2000-3000     test_reduced::test_fig2_numerics_averaged_and_eq22_agree                        5e-6 absolute              0.245170, 0.245581
 eq 22's steady p 0.24770, 0.86 % above the numerics                      test_reduced::test_fig2_numerics_averaged_and_eq22_agree                        5e-6 absolute              0.247700
+report row fig02 (the README's example): eq 18 vs eq 12, 0.74 %          test_figures::test_report_numbers                                               < 2 %                      0.74 %
 eq 18 = the sympy-derived averaged equation                              test_derivation::test_averaged_rhs_is_the_derived_eq18                          1e-12 of the terms         2e-16
 eq 18 integrated = scipy on the derived equation, 1000 periods           test_derivation::test_integrated_eq18_against_scipy_on_the_derived_equation    1e-9 relative              1.6e-12 .. 1.5e-10
 eq 22's residual in eq 18 = the terms eq 21 neglects                     test_derivation::test_eq22_residual_is_the_neglected_terms_of_eq21             1e-9 relative              round-off
 full body vs reduced: every *_rel_err (validate)                         test_crossval::test_regular_regime_100_periods                                  5e-8                       3.9e-15 .. 5.0e-9
 full body vs reduced, Fig 5b/10g/11c/13b, strong friction                test_crossval::test_chaotic_and_other_regimes_short_horizon                     5e-8                       4.6e-11 .. 1.9e-9
 constraint residual <= 3.1e-10, drive residual <= 4.0e-10                test_crossval::test_regular_regime_100_periods                                  4e-9                       3.1e-10, 4.0e-10
-period-5 cycle at mu = 0.83: the same cycle to 5.2e-8                    test_statistics::test_periodic_window_same_cycle                                5e-7                       5.19e-8
+period-5 cycle at mu = 0.83: the same cycle to 5e-8                      test_statistics::test_periodic_window_same_cycle                                5e-7                       5.19e-8
 Fig 10g statistics on 50 common segments (exp., RMS p, q, sigma**2)      test_statistics::test_chaotic_attractor_fig10g_on_common_segments               2.4 %, 1 %, 1 %, 1 %       -0.24 %, +0.12 %, +0.48 %, +0.10 %
 Fig 10g statistics, energy distance on common segments                   test_statistics::test_chaotic_attractor_fig10g_on_common_segments               7e-4                       7.0e-5
 Fig 10g, 8000 periods: 0.913/0.889, 1.936/1.943, 0.4735/0.4764, s2       test_statistics::test_chaotic_attractor_fig10g_paper_size [slow]               1 % a value                as stated
@@ -32,6 +35,7 @@ exponents at Fig 10g/11a/11c = the map differentiated numerically        test_ch
 monodromy = scipy's variational equations with a numerical Jacobian      test_chaos::test_monodromy_against_scipy_variational_equations_with_a_numerical_jacobian  1e-9 relative   1e-11
 two-trajectory exponent = tangent exponent on the same orbit             test_chaos::test_largest_exponent_against_two_nearby_trajectories               1e-6 relative              1e-8
 Kaplan-Yorke 1.54 (Fig 11a), 1.17 (Fig 11c), the paper's                 test_chaos::test_kaplan_yorke_paper_values_fig11                                0.05, 0.02                 1.527, 1.165
+Fig 11c D_KY 1.1645 printed by lyapunov (the README's example)           test_chaos::test_kaplan_yorke_paper_values_fig11                                0.02                       1.165
 Fig 11a ensemble: L1 0.22907(75), L2 -0.4261(27), D_KY 1.5376(38), 32    test_ensemble::test_ensemble_spread_agrees_with_independent_runs_fig11a          the stated errors          as stated
 Fig 11a: spreads 0.0042/0.0142 (ensemble), 0.0040/0.0137 (8 runs)        test_ensemble::test_ensemble_spread_agrees_with_independent_runs_fig11a          10 %                       as stated
 Fig 11a: single runs' stderr 0.0016-0.0027 (six), 0.0048, 0.0066         test_ensemble::test_ensemble_spread_agrees_with_independent_runs_fig11a          20 %                       0.00158 .. 0.00657
@@ -46,7 +50,7 @@ damper order 1.0-1.5 between k = 30 and 300 (5.2e-4, 2.6e-5)             test_kn
 Fig 2, 2000 periods: steady p, p, F errors, slips, F/k, normal force     test_knives::test_fig2_steady_level_over_2000_periods [slow]                    5e-5 / 20 % / 2 %          as stated
 damper slip = F/k at Fig 2: 4.7e-3/1.5e-3 at 1600/6400, slip 1.02e-5     test_knives::test_damper_slip_equals_eq10a_force_over_k_at_fig2                 <= 1e-2; 20 %, 2 %, 5 %    4.70e-3, 1.51e-3, 1.021e-5
 damper F = -k times the slip to 1.1e-3; end axis adds u*w*h              test_knives::test_the_slip_is_read_on_the_axis_of_the_last_steps_start          3e-3; 1e-4                 1.1e-3; 2.7e-6
-contact slip -u*w*(tc/2-h): 0.02-0.03, 2.9-3.1, 13-15 h, tc 2-32 steps  test_knives::test_a_contacts_slip_is_its_time_constant_less_a_step              0.1, 0.2 abs; 10 %         0.019..0.032, 2.86..3.06, 13.2..15.0
+contact slip -u*w*(tc/2-h): 0.019-0.032, 2.9-3.1, 13-15 h, tc 2-32 stpstest_knives::test_a_contacts_slip_is_its_time_constant_less_a_step              0.1, 0.2 abs; 10 %         0.019..0.032, 2.86..3.06, 13.2..15.0
 realize damper (yoke): 9 errors, order 1.18 over 5 points, floor 2.1e-4  test_knives::test_realize_damper_table_at_fig2 [slow]                           20 %, 0.1                  as stated
 contacts: friction a capacity (wheel 2.6e-4), skate slip order 1.24    test_knives::test_realize_contacts_friction_is_a_capacity_and_solref_the_stiffness [slow]  20 %, 0.1     as stated
 exact drive: k = 10 and 100 at 1600 steps, 9.85e-3 and 9.60e-4           test_knives::test_damper_prescribed_converges_at_order_one                      20 %                       9.85e-3, 9.60e-4
@@ -60,7 +64,7 @@ skate with a cone too small (friction 0.1) lifts off at Fig 10g          test_kn
 skate at N = 4 stays down at Fig 10g; N = 1 3.8 %, 0.01 all, wheel 56 %  test_knives::test_skate_stays_down_at_fig10g_at_its_default_load                0 / 20 % / exact / 20 %    0, 0.0375, 1, 0.5625
 skate at N = 4, 2000 periods: never lifted (Fig 2, 10g), use 0.56        test_knives::test_skate_stays_down_over_2000_periods [slow]                     0, 0.02, |F| 1 %           0, 0.560, 25.7
 noslip: skate along-blade 1.3 x N and stops; wheel p moves 1e-8          test_knives::test_why_noslip_is_refused_measured_past_the_refusal               1-2 x N, 2e-3, 5e-8        1.33, -0.014, 1.06e-8
-skate's drag: 10-period p error 0.150/3.7e-2/3.7e-3/3e-4 at N; Fig 10g   test_knives::test_skate_drag_along_the_blade_grows_with_the_load                20 %                       0.150 .. 3.42e-4, 4.66e-5
+skate's drag: 10-period p error 0.150/3.75e-2/3.72e-3/3.42e-4; Fig 10g  test_knives::test_skate_drag_along_the_blade_grows_with_the_load                20 %                       0.150 .. 3.42e-4, 4.66e-5
 scrutiny: each claim's verdict at its caption point = the quick report's  test_figures::test_every_claim_of_the_report_is_a_claim_with_the_rows_verdict   exact                      41 of 41
 scrutiny shares of 64 (1 .. 0.11), fragile claims (scrutinize)           test_scrutiny::test_report_robustness_shares [slow]                            2 points of 64             as stated
 scrutiny Fig 11b: holds from mu 0.2621, s 0.7374 (0.018), D_KY 1.80      test_scrutiny::test_fig11b_holds_at_the_edge_of_the_chaotic_region             1e-3, 2e-3, 0.05           0.26207, 0.73743, 0.0178
@@ -92,3 +96,24 @@ def test_every_test_in_the_table_exists():
     assert len(named) >= 40
     missing = [f"{m}::{t}" for m, t in named if t not in _tests_in(m)]
     assert not missing, missing
+
+
+# a decimal (0.913, 1.2e-4) or a power of ten (5e-8), not a count or a figure's number
+_NUMBER = re.compile(r"(?<![\w.])(\d+\.\d+(?:e[-+]?\d+)?|\d+e[-+]?\d+)(?![\w.])")
+
+
+def test_every_number_a_claim_quotes_is_stated_in_the_docs():
+    from conftest import docs_text
+
+    text = docs_text()
+    rows = [r for r in __doc__.splitlines() if re.search(r"\btest_\w+::test_\w+", r)]
+    assert len(rows) >= 40
+    width = __doc__.split("\n=", 1)[1].split(" ", 1)[0].count("=") + 1  # the claim column
+    quoted = [(n, r[:width].strip()) for r in rows for n in _NUMBER.findall(r[:width])]
+    assert len(quoted) >= 60
+    unstated = [
+        (n, claim)
+        for n, claim in quoted
+        if not re.search(r"(?<![\w.])" + re.escape(n) + r"(?!\d)", text)
+    ]
+    assert not unstated, unstated

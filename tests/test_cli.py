@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import NO_MOUNT, PY, cli, files, refused, signal_when, tmpfs
+from conftest import NO_MOUNT, PY, cli, docs_text, files, refused, signal_when, tmpfs
 
 from sleigh_mj import SleighParams, _io, averaging, limits, preset, reduced
 from sleigh_mj.cli import main
@@ -325,7 +325,7 @@ def test_samples_message_and_readme_say_it_divides_the_steps(tmp_path, capsys):
     )
     assert code == 2 and len(err.strip().splitlines()) == 1
     assert "--samples must divide the 64 Runge-Kutta steps of a period (16, 32 or 64)" in err, err
-    assert "(16, 32 or 64 at 64 steps" in " ".join(README.read_text().split())
+    assert "(16, 32 or 64 at 64 steps" in docs_text()
     assert list(tmp_path.iterdir()) == []
 
 
@@ -333,7 +333,7 @@ def test_readme_cites_only_files_of_the_repository():
     import re
 
     root = README.parent
-    for name in set(re.findall(r"`([A-Z][A-Za-z_]*\.md)`", README.read_text())):
+    for name in set(re.findall(r"`([A-Z][A-Za-z_]*\.md)`", docs_text())):
         assert (root / name).exists(), name
 
 
@@ -370,7 +370,7 @@ def test_regime_codes_named_in_chart_help_and_readme():
     from sleigh_mj import chaos
 
     text = " ".join(_helps()["chart"].format_help().split())
-    readme = " ".join(README.read_text().split())
+    readme = docs_text()
     for code, name in chaos.REGIME_NAMES.items():
         if code > 1 and code <= chaos.MAX_PERIOD:
             continue  # period-k, named once as a range
@@ -1146,14 +1146,19 @@ def test_real_signal_inside_a_long_trajectory_with_eq10(tmp_path, sig, status, w
     assert files(tmp_path) == []
 
 
-# the README's tables are the code's
+# the documentation's tables are the code's: generated at build time (docs/_ext/sleigh_docs.py)
+# and included by the reliability guide
 
 
 def test_readme_tables_match_the_limits():
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "docs" / "_ext"))
+    import sleigh_docs
+
     from sleigh_mj.params import range_text
 
-    text = (Path(__file__).resolve().parents[1] / "README.md").read_text()
-    sec = text.split("## Ranges and limits", 1)[1].split("\n## ", 1)[0]
+    guide = (Path(__file__).resolve().parents[1] / "docs" / "guides" / "reliability.md").read_text()
+    assert "_generated/params.md" in guide and "_generated/limits.md" in guide
+    sec = sleigh_docs.table_params() + sleigh_docs.table_limits()
     rows = {m[0]: m[1:] for m in re.findall(r"^\| `(\w+)` \| `?([^|`]+)`? \| (.*?) \|$", sec, re.M)}
     for name in PARAM_NAMES:
         assert rows[name][0] == range_text(name)

@@ -428,14 +428,13 @@ def test_workers_are_checked_by_the_library(tmp_path):
 
 
 def test_missing_extra_hint_is_the_readmes(monkeypatch, tmp_path, capsys):
-    from pathlib import Path
+    from conftest import docs_text
 
     monkeypatch.setitem(sys.modules, "distributed", None)  # import fails
     rc = main(CHART + ["--scheduler", "local:2", "--out", str(tmp_path / "c.npz")])
     err = capsys.readouterr().err
     assert rc == 2 and "pip install -e '.[cluster]'" in err, err
-    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
-    assert "pip install -e '.[cluster]'" in readme
+    assert "pip install -e '.[cluster]'" in docs_text()
 
 
 @pytest.mark.parametrize("group", [False, True], ids=["process", "process-group"])

@@ -166,7 +166,7 @@ def test_bad_mujoco_gl_is_one_line_naming_it(tmp_path, cmd):
 
 
 def test_render_periods_may_be_a_fraction_on_the_command_line_and_in_the_readme(capsys):
-    from pathlib import Path
+    from conftest import docs_text
 
     from sleigh_mj.cli import build_parser, main
 
@@ -174,8 +174,7 @@ def test_render_periods_may_be_a_fraction_on_the_command_line_and_in_the_readme(
     assert args.periods == 0.25
     assert main(["render", "--periods", "-1", "--out", "v.mp4"]) == 2
     assert "--periods must be a finite number > 0" in capsys.readouterr().err
-    text = " ".join((Path(__file__).resolve().parents[1] / "README.md").read_text().split())
-    assert "for `render` any number `> 0` (fractions of a period)" in text
+    assert "for `render` any number `> 0` (fractions of a period)" in docs_text()
 
 
 def test_contact_force_arrow_fits_the_frame():

@@ -29,7 +29,9 @@ def public_modules() -> list[str]:
 
     names = ["sleigh_mj"]
     names += [f"sleigh_mj.{m.name}" for m in pkgutil.iter_modules(sleigh_mj.__path__)]
-    names += [f"sleigh_mj.kernels.{m.name}" for m in pkgutil.iter_modules(sleigh_mj.kernels.__path__)]
+    names += [
+        f"sleigh_mj.kernels.{m.name}" for m in pkgutil.iter_modules(sleigh_mj.kernels.__path__)
+    ]
     return [n for n in names if not n.rsplit(".", 1)[-1].startswith("_")]
 
 

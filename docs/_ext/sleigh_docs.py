@@ -206,7 +206,8 @@ def table_exit() -> str:
 
 def _k_range(knife: str, lim: tuple[float, float]) -> str:
     name = "k" if knife == "damper" else "friction"
-    low = "<" if knife == "damper" else "<="  # the damper's k is positive, a friction may be its least
+    # the damper's k is positive; a friction may be its least value
+    low = "<" if knife == "damper" else "<="
     return f"{lim[0]:g} {low} {name} <= {lim[1]:g}"
 
 
@@ -224,7 +225,12 @@ def table_knives() -> str:
             ]
         )
     return _table(
-        ["knife", "recommended settings (`knives.DEFAULTS`)", "`--knife-k` range", "`realize --sweep`"],
+        [
+            "knife",
+            "recommended settings (`knives.DEFAULTS`)",
+            "`--knife-k` range",
+            "`realize --sweep`",
+        ],
         rows,
     )
 
