@@ -8,6 +8,7 @@ of R drawn on the floor, and its last frame is read back and shown beside the mo
 overlay prints. Full size: 2 periods at 320 x 240 (a few seconds).
 """
 
+import math
 import os
 import tempfile
 
@@ -28,20 +29,22 @@ with tempfile.TemporaryDirectory() as tmp:
     )
     frame = imageio.mimread(path)[-1]
 print(f"{info['frames']} frames, {info['seconds']:.1f} s of video, backend {info['backend']}")
-fb = crossval.simulate_fullbody(prm, p0=0.1, q0=0.1, periods=max(1, round(PERIODS)), samples=16)
+fb = crossval.simulate_fullbody(prm, p0=0.1, q0=0.1, periods=math.ceil(PERIODS), samples=16)
+shown = fb["tau"] <= 2 * math.pi * PERIODS + 1e-9  # the span the video covers
 
 # %%
 fig, (a0, a1) = plt.subplots(1, 2, figsize=(9.5, 3.6), gridspec_kw={"width_ratios": [1.3, 1]})
 a0.imshow(frame)
-a0.plot([], [], color="w", label="the sleigh seen from above")
+a0.plot([], [], color="yellow", label="path of R on the floor")
 a0.set_xlabel("pixel")
 a0.set_ylabel("pixel")
-a0.set_title(f"last frame, tau = {2 * 3.14159 * PERIODS:.2f}")
+a0.set_title(f"last frame, after {PERIODS:g} periods (camera: top)")
 a0.legend(loc="lower left", fontsize=7)
-a1.plot(fb["tau"], fb["p"], label="p")
-a1.plot(fb["tau"], fb["q"], label="q")
+a1.plot(fb["tau"][shown], fb["p"][shown], label="p")
+a1.plot(fb["tau"][shown], fb["q"][shown], label="q")
 a1.set_xlabel(r"$\tau$")
 a1.set_ylabel("momenta (MuJoCo full body)")
 a1.set_title("the run the video shows")
 a1.legend()
+fig.tight_layout()
 plt.show()
