@@ -5,7 +5,7 @@ Fig 2: momentum growth, full body over reduced
 From rest, the oscillating mass drives the sleigh forward; friction stops the growth at the
 level of eq 22. The MuJoCo full body (a platform, a slide-driven mass, the knife edge as a
 velocity equality) runs beside the reduced equation (eq 12) from the same state, and the
-averaged equation (eq 18) follows both. Full size: 1000 periods (about 10 s).
+averaged equation (eq 18) follows both. Full size: 1000 periods (about 8 s).
 """
 
 import os

@@ -5,7 +5,7 @@ A Lyapunov chart
 The largest Lyapunov exponent of the stroboscopic map over two parameters, around Fig 10g:
 ``mu`` against the friction ``nu1``. Positive values (warm colours) are chaos, negative ones
 regular attractors; the paper's Fig 8b draws the same chart at 300 x 300 points. Full size:
-40 x 40 points of 300 + 300 periods (about 10 s on one core).
+40 x 40 points of 300 + 300 periods (about 4 s on one core).
 """
 
 import os

@@ -5,7 +5,7 @@ A basin chart
 Which attractor each start reaches. At Fig 10d the map has two asymmetric chaotic attractors,
 mirror images under eq 9's symmetry; a chart over the starts ``(p0, q0)`` labels each start
 by the attractor it ends on (:func:`sleigh_mj.chaos.identify_attractors`). Full size: 40 x 40
-starts of 300 + 300 periods (about 20 s on one core).
+starts of 300 + 300 periods (about 5 s on one core).
 """
 
 import os

@@ -6,7 +6,7 @@ A physical knife edge: a lateral damper at R (force ``-k*v_lat``) instead of the
 constraint, the mass driven by a Scotch yoke. As ``k`` grows the sleigh converges to the
 nonholonomic one, roughly like ``1/k`` (Eldering 2016), down to the floor of the time step.
 Each point is ``knives.validate`` at Fig 2 from rest. Full size: 20 periods at 7 values of
-``k`` (about 20 s).
+``k`` (about 3 s).
 """
 
 import os

@@ -7,7 +7,7 @@ the reduced model draws it (the ideal knife), with the points of a MuJoCo sleigh
 is a skate: a blade touching the floor with anisotropic friction, at its default normal load
 of 4, whose friction cone holds Fig 10g's reaction force. Point by point the two orbits part
 within a few periods (chaos), but both fill the same cloud. Full size: 3000 reduced periods,
-400 skate periods (about 20 s).
+400 skate periods (about 13 s).
 """
 
 import os
