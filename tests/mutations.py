@@ -48,6 +48,9 @@ COPY = (
     "ARCHITECTURE.md",
     "docs",
     "examples",
+    "CITATION.cff",  # tests/test_docs.py reads these three
+    ".gitignore",
+    ".ci",
 )
 MARKERS = "not slow and not golden"
 
