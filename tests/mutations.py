@@ -46,6 +46,11 @@ COPY = (
     "pyproject.toml",
     "README.md",
     "ARCHITECTURE.md",
+    "docs",
+    "examples",
+    "CITATION.cff",  # tests/test_docs.py reads these three
+    ".gitignore",
+    ".ci",
 )
 MARKERS = "not slow and not golden"
 
@@ -531,7 +536,9 @@ def _copy(dst: str) -> None:
                 src,
                 os.path.join(dst, name),
                 copy_function=shutil.copy2,
-                ignore=shutil.ignore_patterns(".pytest_cache", "*.egg-info"),
+                ignore=shutil.ignore_patterns(
+                    ".pytest_cache", "*.egg-info", "_build", "auto_examples"
+                ),
             )
         else:
             shutil.copy2(src, os.path.join(dst, name))
