@@ -96,6 +96,8 @@ ARG_FLAGS: dict[str | tuple[str | None, str], str] = {
     "radius": "--radius",
     "at": "--at",
     "list": "--list",
+    "segment_set": "--segment-set",
+    "sets": "--sets",
     ("chart", "x"): "--x",
     ("chart", "y"): "--y",
     ("lyapunov", "spread"): "--start-spread",  # chaos.lyapunov_ensemble(spread=)
@@ -385,9 +387,59 @@ def _check_compared_steps(args) -> None:
         )
 
 
+def _validate_sensitivity(args):
+    from . import knives, sensitivity
+
+    knives.check_knife(args.knife, args.drive, args.knife_k)
+    res = sensitivity.knife_verdict(
+        params_from(args),
+        knife=args.knife,
+        knife_k=args.knife_k,
+        drive=args.drive,
+        steps_per_period=args.steps_per_period,
+        p0=args.p0,
+        q0=args.q0,
+        periods=args.periods,
+        transient=args.transient,
+        sets=args.sets,
+        workers=args.workers,
+        scheduler=args.scheduler,
+        out=args.out,
+        quiet=args.json,
+        command=args.command_line,
+    )
+    if args.json:
+        emit(
+            {k: v for k, v in res.items() if k != "sets"}
+            | {"sets": [{k: v for k, v in s.items() if k != "statistics"} for s in res["sets"]]}
+        )
+    else:
+        print(sensitivity.summary(res))
+
+
+def cmd_robust(args):
+    from . import sensitivity
+
+    r = sensitivity.robust(
+        params_from(args),
+        start=(args.p0, args.q0),
+        radius=args.radius,
+        samples=args.samples,
+        seed=args.seed,
+        workers=args.workers,
+    )
+    if args.json:
+        emit(r)
+    else:
+        print(sensitivity.robust_summary(r))
+
+
 def cmd_validate(args):
     from . import crossval
 
+    if args.statistics and args.sensitivity:
+        _validate_sensitivity(args)
+        return
     if args.statistics:
         from . import knives, statistics
 
@@ -402,6 +454,7 @@ def cmd_validate(args):
             workers=args.workers,
             scheduler=args.scheduler,
             steps_per_period=args.steps_per_period,
+            segment_set=args.segment_set,
             quiet=args.json,
             knife=args.knife,
             knife_k=args.knife_k,
@@ -1131,6 +1184,26 @@ def build_parser() -> argparse.ArgumentParser:
         help="with --statistics: result .json (resumable: finished segments beside it)",
     )
     p.add_argument(
+        "--segment-set",
+        type=_int_range("segment-set", 0, 1000),
+        default=0,
+        help="with --statistics: which set of segment starts (sets start on disjoint "
+        "stretches of the reduced attractor)",
+    )
+    p.add_argument(
+        "--sensitivity",
+        action="store_true",
+        help="with --statistics: judge the knife against the reduced model's own spread "
+        "under +-1 %% changes of each parameter, on --sets segment sets, with the "
+        "equivalent parameter change",
+    )
+    p.add_argument(
+        "--sets",
+        type=_int_range("sets", 1, 16),
+        default=2,
+        help="with --sensitivity: independent segment sets that must agree",
+    )
+    p.add_argument(
         "--knife", default="ideal", help="ideal (exact multiplier), damper, skate, wheel"
     )
     p.add_argument(
@@ -1439,6 +1512,26 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_scrutinize)
 
+    p = sub.add_parser("robust", help="is a point a robust chaotic test point?")
+    add_param_flags(p)
+    _state_flags(p, p0=0.5)
+    p.add_argument(
+        "--radius",
+        type=_positive("radius", 0.1, "R"),
+        default=0.01,
+        help="relative radius of the neighbourhood (a parameter that is 0 stays 0)",
+    )
+    p.add_argument(
+        "--samples",
+        type=_int_range("samples", 2, 100000),
+        default=64,
+        help="Latin-hypercube points",
+    )
+    p.add_argument("--seed", type=_int_range("seed", 0, 2**63 - 1), default=0)
+    _executor_flags(p)
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=cmd_robust)
+
     p = sub.add_parser("bench", help="throughput benchmarks (ratios within one run)")
     add_param_flags(p)
     p.add_argument("--quick", action="store_true", help="short timings (for tests)")
@@ -1460,8 +1553,15 @@ _MODE_FLAGS = (
     (
         "validate",
         lambda a: not a.statistics,
-        ("transient", "workers", "scheduler", "out"),
+        ("transient", "workers", "scheduler", "out", "segment_set", "sensitivity"),
         "--statistics",
+    ),
+    ("validate", lambda a: not a.sensitivity, ("sets",), "--sensitivity"),
+    (
+        "validate",
+        lambda a: a.sensitivity,
+        ("segment_set",),
+        "--statistics alone (--sensitivity runs sets 0, 1, ...)",
     ),
     ("chart", lambda a: a.engine == "reduced", ("steps_per_period", "threads"), "--engine mujoco"),
     ("simulate", lambda a: a.engine == "reduced", ("steps_per_period",), "--engine mujoco"),

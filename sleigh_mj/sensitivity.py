@@ -53,6 +53,8 @@ __all__ = [
     "equivalent_change",
     "judge",
     "knife_verdict",
+    "summary",
+    "robust_summary",
 ]
 
 #: The statistics compared (keys of :func:`.statistics.reduced_statistics`).
@@ -314,6 +316,8 @@ def band(
     }
 
 
+#: :func:`knife_verdict`'s response runs this many times the comparison's periods.
+RESPONSE_FACTOR = 16
 #: The changes (in units of ``rel``) at which :func:`response` runs each parameter.
 RESPONSE_STEPS = (-1.0, -0.5, 0.0, 0.5, 1.0)
 
@@ -484,7 +488,8 @@ def knife_verdict(
     *,
     knife: str,
     knife_k: float | None = None,
-    steps_per_period: int = 1600,
+    drive: str | None = None,
+    steps_per_period: int | None = None,
     p0: float = 0.5,
     q0: float = 0.0,
     periods: int = 2000,
@@ -499,10 +504,18 @@ def knife_verdict(
     """A knife at a point, against the reduced model's own sensitivity.
 
     Runs :func:`.statistics.validate_statistics` on ``sets`` independent segment sets, the
-    :func:`band` of each, and the :func:`equivalent_change` of the sets' mean shift.
+    :func:`band` of each, and the :func:`equivalent_change` of the sets' mean shift (the
+    :func:`response` over :data:`RESPONSE_FACTOR` times ``periods``).
 
     Parameters
     ----------
+    params : SleighParams
+    knife, knife_k, drive, p0, q0, periods, transient, workers, scheduler
+        As :func:`.statistics.validate_statistics`.
+    steps_per_period : int, optional
+        Default: set 0's automatic choice, then the same for every set.
+    sets : int
+        Independent segment sets (``segment_set`` 0 .. sets - 1).
     out : str, optional
         A ``.json`` result; each set's statistics are kept beside it
         (``out[:-5] + f".set{j}.json"``, resumable as :func:`.statistics.validate_statistics`).
@@ -533,13 +546,15 @@ def knife_verdict(
             scheduler=scheduler,
             knife=knife,
             knife_k=knife_k,
+            drive=drive,
             quiet=quiet,
             out=None if path is None else f"{path[:-5]}.set{j}.json",
             command=command,
         )
+        steps_per_period = st["steps_per_period"]
         bnd = band(params, p0=p0, q0=q0, periods=periods, transient=transient, segment_set=j)
         judged.append({**judge(st, bnd), "statistics": st})
-    resp = response(params, p0=p0, q0=q0)
+    resp = response(params, p0=p0, q0=q0, periods=RESPONSE_FACTOR * periods, transient=transient)
     shift = {k: float(np.mean([s["shift"][k] for s in judged])) for k in STATS}
     err = {k: float(np.sqrt(np.mean([s["error"][k] ** 2 for s in judged]) / sets)) for k in STATS}
     res = {
@@ -552,7 +567,7 @@ def knife_verdict(
         "response": resp,
         "knife": knife,
         "knife_k": knife_k,
-        "steps_per_period": int(steps_per_period),
+        "steps_per_period": int(judged[0]["statistics"]["steps_per_period"]),
         "params": params.as_dict(),
         "command": command,
     }
@@ -563,3 +578,58 @@ def knife_verdict(
             default=lambda o: o.tolist() if hasattr(o, "tolist") else float(o),
         )
     return res
+
+
+_LABELS = {"lyap": "exponent", "p_rms": "RMS p", "q_rms": "RMS q", "sigma2": "sigma^2"}
+
+
+def robust_summary(r: dict) -> str:
+    """A short human-readable report of :func:`robust`."""
+    verdict = "robust" if r["robust"] else "not robust"
+    why = []
+    if not r["chaotic_everywhere"]:
+        why.append(f"not chaotic everywhere (smallest exponent {r['min']:.3g})")
+    if not r["steady"]:
+        why.append(
+            f"the exponent's spread {r['spread']:.3g} exceeds its sampling error "
+            f"{r['test_stderr']:.3g} in the comparison"
+        )
+    n = len(r["exponents"])
+    return "\n".join(
+        [
+            f"{verdict}: exponent {r['exponent']:.4g} +- {r['exponent_stderr']:.2g} at the point; "
+            f"over {n} samples of its +-{r['radius']:.0%} neighbourhood (Latin hypercube of "
+            f"{r['samples']}, seed {r['seed']}, and each of {', '.join(r['perturbed'])} at its "
+            f"two extremes) min {r['min']:.4g}, spread {r['spread']:.3g}, range {r['range']:.3g}",
+            *(f"  {w}" for w in why),
+        ]
+    )
+
+
+def summary(res: dict) -> str:
+    """A short human-readable report of :func:`knife_verdict`."""
+    rows = [
+        f"{res['knife']} at {res['steps_per_period']} steps a period: "
+        + ("passes" if res["passes"] else "fails")
+        + f" against the reduced model's +-{REL:.0%} band on {len(res['sets'])} segment sets"
+        + ("" if res["agree"] else " (the sets disagree: no pass reported)")
+    ]
+    for j, s in enumerate(res["sets"]):
+        cells = ", ".join(
+            f"{_LABELS[k]} {s['shift'][k]:+.3g} ({'in' if s['inside'][k] else 'OUT'} "
+            f"+-{s['band'][k]:.3g})"
+            for k in STATS
+        )
+        rows.append(
+            f"  set {j}: {cells}; energy distance {s['energy_distance']:.3g} "
+            f"(floor {s['energy_distance_floor']:.3g}, "
+            f"{'ok' if s['energy_ok'] else 'OVER'} 2x)"
+        )
+    eq = res["equivalent"]
+    rows.append(
+        f"  equivalent parameter change: {eq['param']} {eq['percent']:+.2f} % "
+        f"+- {eq['percent_stderr']:.2f} (chi2 {eq['chi2']:.2f}"
+        + ("" if eq["reproduces"] else f"; no one-parameter change reproduces it within {CHI2_OK}")
+        + ")"
+    )
+    return "\n".join(rows)

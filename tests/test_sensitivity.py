@@ -1,0 +1,181 @@
+"""Robust test points, the reduced model's sensitivity band, the equivalent parameter change."""
+
+import json
+
+import numpy as np
+import pytest
+
+from sleigh_mj import preset
+from sleigh_mj import sensitivity as sn
+from sleigh_mj import statistics as st
+from sleigh_mj.cli import main
+
+SLOPES = {  # made-up slopes per 1 % (exponent, RMS p, RMS q, sigma^2)
+    "mu": {"lyap": 0.03, "p_rms": 0.03, "q_rms": 0.01, "sigma2": -40.0},
+    "eps": {"lyap": -0.02, "p_rms": 0.04, "q_rms": 0.0, "sigma2": 10.0},
+    "s": {"lyap": 0.0, "p_rms": -0.03, "q_rms": 0.0, "sigma2": 25.0},
+}
+ERR = {"lyap": 0.01, "p_rms": 0.003, "q_rms": 0.002, "sigma2": 2.0}
+
+
+def test_equivalent_change_recovers_a_linear_shift():
+    # the shift of mu +0.5 % exactly: mu at 0.5 % with chi2 0; eps and s do not reproduce it
+    shift = {k: 0.5 * v for k, v in SLOPES["mu"].items()}
+    eq = sn.equivalent_change(shift, ERR, SLOPES)
+    assert eq["param"] == "mu" and eq["reproduces"]
+    assert eq["percent"] == pytest.approx(0.5, rel=1e-12) and eq["chi2"] == pytest.approx(
+        0, abs=1e-20
+    )
+    w = 1 / np.array([ERR[k] for k in sn.STATS]) ** 2
+    g = np.array([SLOPES["mu"][k] for k in sn.STATS])
+    assert eq["percent_stderr"] == pytest.approx(1 / np.sqrt((w * g * g).sum()), rel=1e-12)
+    assert eq["fits"]["eps"]["chi2"] > sn.CHI2_OK and eq["fits"]["s"]["chi2"] > sn.CHI2_OK
+    # a parameter twice as sensitive in the same direction reproduces it with half the change:
+    # the smallest change is the equivalent one
+    two = dict(SLOPES, nu1={k: 2 * v for k, v in SLOPES["mu"].items()})
+    eq = sn.equivalent_change(shift, ERR, two)
+    assert eq["param"] == "nu1" and eq["percent"] == pytest.approx(0.25, rel=1e-12)
+    # a shift no one-parameter change reproduces: the best fit, flagged
+    odd = {"lyap": 0.5, "p_rms": -0.5, "q_rms": 0.3, "sigma2": 300.0}
+    eq = sn.equivalent_change(odd, ERR, SLOPES)
+    assert not eq["reproduces"] and eq["chi2"] == min(f["chi2"] for f in eq["fits"].values())
+    # roughness widens the errors: a rough statistic weighs less
+    rough = {n: {k: 10 * ERR[k] if k == "lyap" else 0.0 for k in sn.STATS} for n in SLOPES}
+    shift2 = dict(shift, lyap=shift["lyap"] + 0.05)  # 5 sigma off in the exponent alone
+    assert sn.equivalent_change(shift2, ERR, SLOPES)["fits"]["mu"]["chi2"] > 20
+    assert sn.equivalent_change(shift2, ERR, SLOPES, rough)["fits"]["mu"]["chi2"] < 1
+    with pytest.raises(ValueError, match="errors positive"):
+        sn.equivalent_change(shift, dict(ERR, lyap=0.0), SLOPES)
+
+
+def test_equivalent_parameter_search_recovers_a_known_change():
+    # the reduced model at mu (1 +- 0.5 %) on segment set 1, compared with the reduced model at
+    # mu on the same starts as if it were a knife: the fit along mu gives the change within
+    # 0.25 % (about 2 standard errors; measured +0.53 +- 0.13 and -0.36 +- 0.12), and the
+    # equivalent change (the smallest that reproduces the shift; at robust8 mu, eps and s are
+    # nearly collinear) is as large: 0.25-1 %
+    prm = preset("robust8")
+    resp = sn.response(prm, periods=16000, segments=16)
+    assert set(resp["slopes"]) == {"mu", "I0", "s", "eps", "nu1", "nu3"}  # a = 0 stays 0
+    starts = st.segment_starts(prm, 0.5, 0.0, transient=200, segments=16, segment_set=1)[:16]
+    nom = st.reduced_statistics(prm, starts, 2000, window=20)
+    for f in (1.005, 0.995):
+        kn = st.reduced_statistics(prm.replace(mu=prm.mu * f), starts, 2000, window=20)
+        shift = {k: kn[k] - nom[k] for k in sn.STATS}
+        err = {k: float(np.hypot(kn[f"{k}_stderr"], nom[f"{k}_stderr"])) for k in sn.STATS}
+        eq = sn.equivalent_change(shift, err, resp["slopes"], resp["roughness"])
+        mu = eq["fits"]["mu"]
+        assert mu["percent"] == pytest.approx(100 * (f - 1), abs=0.25) and mu["chi2"] <= sn.CHI2_OK
+        assert eq["reproduces"] and 0.25 <= abs(eq["percent"]) <= 1.0
+        assert np.sign(eq["percent"]) * np.sign(eq["fits"][eq["param"]]["percent"]) > 0
+
+
+def test_robust_point_is_chaotic_at_every_sample_and_fig10g_is_not():
+    # robust8 (Fig 8's chart, mu 0.93, nu1 0.30): chaotic at each of 16 Latin-hypercube
+    # samples of its +-1 % neighbourhood and at the 12 one-parameter extremes; Fig 10g has
+    # periodic samples (its window at mu 0.8889-0.8895 lies 0.06 % below it)
+    r = sn.robust(preset("robust8"), start=(0.5, 0.0), samples=16, periods=4000, workers=2)
+    assert r["chaotic_everywhere"] and len(r["exponents"]) == 16 + 12
+    assert r["min"] > 0.3 and r["axes"][:2] == [("mu", -1.0), ("mu", 1.0)]
+    assert "a" not in r["perturbed"]  # a = 0 stays 0
+    g = sn.robust(preset("fig10g"), start=(0.5, 0.0), samples=16, periods=4000, workers=2)
+    assert not g["chaotic_everywhere"] and not g["robust"] and g["min"] < 0
+    # the same neighbourhood and numbers whatever the workers
+    r1 = sn.robust(preset("robust8"), start=(0.5, 0.0), samples=16, periods=4000, workers=1)
+    np.testing.assert_array_equal(r1["exponents"], r["exponents"])
+
+
+def test_fig11c_is_robust_and_fig11a_is_not():
+    # Fig 11c (frictionless, thin): chaotic everywhere, the exponent's spread over the
+    # neighbourhood (0.0045-0.0075 over seeds 0-2 at 32 and 64 samples) below its sampling
+    # error in the 2000-period comparison (0.0097).  Fig 11a: some samples reach an attractor
+    # with a negative exponent (-0.14 at seed 0, 32 samples)
+    c = sn.robust(preset("fig11c"), start=(5.0, 0.0), samples=32, workers=2)
+    assert c["robust"] and c["spread"] < c["test_stderr"] and c["min"] > 0.8
+    a = sn.robust(preset("fig11a"), start=(5.0, 0.0), samples=32, workers=2)
+    assert not a["chaotic_everywhere"] and a["min"] < 0
+
+
+def test_band_is_the_spread_of_one_parameter_changes_on_the_comparisons_segments():
+    prm = preset("robust8")
+    b = sn.band(prm, periods=160, segments=8)
+    starts = st.segment_starts(prm, 0.5, 0.0, transient=200, segments=8)[:8]
+    nom = st.reduced_statistics(prm, starts, 20, window=20)
+    assert b["nominal"] == {k: nom[k] for k in sn.STATS}
+    assert {(r["param"], r["sign"]) for r in b["shifts"]} == {
+        (n, s) for n in ("mu", "I0", "s", "eps", "nu1", "nu3") for s in (-1.0, 1.0)
+    }
+    up = next(r for r in b["shifts"] if (r["param"], r["sign"]) == ("mu", 1.0))
+    at = st.reduced_statistics(prm.replace(mu=prm.mu * 1.01), starts, 20, window=20)
+    assert up["p_rms"] == pytest.approx(at["p_rms"] - nom["p_rms"], rel=1e-12)
+    for k in (*sn.STATS, "energy_distance"):
+        assert b["band"][k] == max(abs(r[k]) for r in b["shifts"])
+    with pytest.raises(ValueError, match="rel must satisfy 0 < rel <= 0.1"):
+        sn.band(prm, rel=0.5)
+
+
+def _stats(shift, *, ed=0.01, floor=0.01, se=0.01):
+    out = {"segment_set": 0, "periods": 2000, "energy_distance": ed, "energy_distance_floor": floor}
+    for k in sn.STATS:
+        out[f"{k}_reduced"] = 1.0
+        out[f"{k}_fullbody"] = 1.0 + shift.get(k, 0.0)
+        for e in ("fullbody", "reduced"):
+            out[f"{k}_{e}_stderr" if k != "lyap" else f"lyap_{e}_stderr"] = se
+    return out
+
+
+def test_judge_passes_inside_the_band_with_the_energy_distance_under_twice_the_floor():
+    bnd = {
+        "segment_set": 0,
+        "periods": 2000,
+        "band": {k: 0.1 for k in (*sn.STATS, "energy_distance")},
+    }
+    assert sn.judge(_stats({"p_rms": 0.09}), bnd)["passes"]
+    j = sn.judge(_stats({"p_rms": 0.11}), bnd)
+    assert not j["passes"] and not j["inside"]["p_rms"] and j["inside"]["lyap"]
+    assert not sn.judge(_stats({}, ed=0.021, floor=0.01), bnd)["passes"]
+    assert sn.judge(_stats({}, ed=0.0199, floor=0.01), bnd)["passes"]
+    assert sn.judge(_stats({}), bnd)["error"]["lyap"] == pytest.approx(np.hypot(0.01, 0.01))
+    with pytest.raises(ValueError, match="same segments"):
+        sn.judge(_stats({}), dict(bnd, segment_set=1))
+
+
+def test_ideal_knife_passes_on_two_sets_through_the_cli(tmp_path, capsys):
+    # the exact multiplier is the reduced model to 1e-9: its shifts are the comparison's
+    # sampling noise, inside the band of +-1 % changes, on both sets
+    out = tmp_path / "v.json"
+    argv = ["validate", "--statistics", "--sensitivity", "--preset", "robust8", "--p0", "0.5"]
+    assert main([*argv, "--periods", "160", "--workers", "2", "--out", str(out), "--json"]) == 0
+    res = json.loads(capsys.readouterr().out)
+    assert res["passes"] and res["agree"] and len(res["sets"]) == 2
+    assert (
+        res["steps_per_period"] == 1600 and res["equivalent"]["param"] in res["response"]["slopes"]
+    )
+    saved = json.loads(out.read_text())
+    assert saved["passes"] and saved["command"].startswith("sleigh-mj validate")
+    assert (tmp_path / "v.set0.json").exists() and (tmp_path / "v.set1.json").exists()
+
+
+@pytest.mark.parametrize(
+    "argv, msg",
+    [
+        (["validate", "--statistics", "--sensitivity", "--sets", "0"], "--sets"),
+        (["validate", "--statistics", "--sets", "3"], "--sets is used only with --sensitivity"),
+        (
+            ["validate", "--statistics", "--sensitivity", "--segment-set", "1"],
+            "--segment-set is used only with --statistics alone",
+        ),
+        (["validate", "--segment-set", "1"], "--segment-set is used only with --statistics"),
+        (["robust", "--radius", "0.5"], "--radius"),
+    ],
+)
+def test_bad_input_is_one_line_naming_the_flag(argv, msg, capsys):
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and msg in err[0], err
+
+
+def test_cli_robust_json(capsys):
+    assert main(["robust", "--preset", "fig11c", "--p0", "5", "--samples", "8", "--json"]) == 0
+    r = json.loads(capsys.readouterr().out)
+    assert r["chaotic_everywhere"] and len(r["exponents"]) == 8 + 2 * 5 and r["radius"] == 0.01
