@@ -1,14 +1,20 @@
-"""Physical knife edges: convergence as they stiffen, Fig 2's p(tau), Fig 10g's Poincare cloud.
+"""Physical knife edges: convergence as they stiffen, Fig 2's p(tau), Fig 10g's Poincare cloud,
+and the chaos comparison at the robust test points.
 
 Each realization of :mod:`sleigh_mj.knives` (lateral damper, skate, wheel; all with the
 Scotch-yoke drive) against the reduced model: error against stiffness (log-log, with the
-1/k slope of Eldering's theorem drawn in), the momentum growth of Fig 2, and the
-stroboscopic cloud of Fig 10g.
+1/k slope of Eldering's theorem drawn in), the momentum growth of Fig 2, the
+stroboscopic cloud of Fig 10g, and at each test point of :data:`sleigh_mj.sensitivity.TEST_POINTS`
+the attractor statistics judged against the reduced model's own spread under +-1 % parameter
+changes (:func:`sleigh_mj.sensitivity.knife_verdict`: two segment sets, the equivalent
+parameter change), one row per realization and point.
 """
+
+import os
 
 import numpy as np
 
-from sleigh_mj import knives, preset, reduced
+from sleigh_mj import knives, preset, reduced, sensitivity
 from sleigh_mj.figkit import row, save, style, verdict
 
 KNIVES = ["damper", "skate", "wheel"]
@@ -26,6 +32,9 @@ FIG10_SETTINGS = {
     "skate": dict(friction=1e4, steps_per_period=4000),
     "wheel": dict(friction=1e3, steps_per_period=4000),
 }
+# the chaos comparison: periods of each segment set (8 segments), at each test point
+VERDICT_PERIODS = 2000
+VERDICT_POINTS = ["robust8", "fig11c", "fig10g"]
 QUICK = dict(
     SWEEPS={
         "damper": "k:10:1000:3",
@@ -36,6 +45,7 @@ QUICK = dict(
     FIG2_PERIODS=20,
     FIG10_TRANSIENT=50,
     FIG10_PERIODS=20,
+    VERDICT_PERIODS=80,
 )
 
 
@@ -156,7 +166,73 @@ def main(out_dir, *, quick=False, workers=None):
     ax.set_ylabel("p")
     ax.set_title(f"Fig 10g: {n10} periods on the attractor")
     ax.legend(fontsize=8)
+    nv = QUICK["VERDICT_PERIODS"] if quick else VERDICT_PERIODS
+    rows += [
+        verdict_row(kn, pt, nv, out_dir, quick, workers) for pt in VERDICT_POINTS for kn in KNIVES
+    ]
     return {"png": save(fig, out_dir, "realizations"), "rows": rows}
+
+
+def verdict_row(kn, point, periods, out_dir, quick, workers):
+    """One realization at one test point against the reduced model's +-1 % band."""
+    tp = sensitivity.TEST_POINTS[point]
+    prm = preset(tp.preset)
+    os.makedirs(os.path.join(out_dir, "verdicts"), exist_ok=True)
+    what = f"{kn} at {point}: attractor statistics inside the reduced model's +-1 % band"
+    cond = f"{point} from p={tp.start[0]:g}, q={tp.start[1]:g}, {periods} periods a set"
+    try:
+        r = sensitivity.knife_verdict(
+            prm,
+            knife=kn,
+            p0=tp.start[0],
+            q0=tp.start[1],
+            periods=periods,
+            workers=workers,
+            out=os.path.join(out_dir, "verdicts", f"{kn}_{point}.json"),
+        )
+    except knives.MuJoCoWarning as e:
+        return row(
+            "realizations",
+            what,
+            tp.note,
+            "",
+            verdict(False),
+            fullbody=f"unstable: {e}",
+            conditions=cond,
+        )
+    s0 = r["sets"][0]["statistics"]
+    eq = r["equivalent"]
+    out = "; ".join(
+        f"set {j}: "
+        + ", ".join(
+            f"{k} {s['shift'][k]:+.3g} ({'in' if s['inside'][k] else 'out'} +-{s['band'][k]:.2g})"
+            for k in sensitivity.STATS
+        )
+        + f", energy {s['energy_distance']:.3g} (floor {s['energy_distance_floor']:.2g})"
+        for j, s in enumerate(r["sets"])
+    )
+    out += f"; equivalent change {eq['param']} {eq['percent']:+.2f} % (chi2 {eq['chi2']:.1f})"
+    if s0.get("knife_verdict") not in (None, "holds"):
+        out += f"; the knife {s0['knife_verdict']}"
+    if quick:
+        v = "inconclusive at quick resolution"
+        out += f" ({periods} periods a set cannot resolve the band)"
+    elif not r["agree"]:
+        v = "inconclusive"
+        out += " (the two sets disagree)"
+    else:
+        v = verdict(r["passes"], differs=True)
+    return row(
+        "realizations",
+        what,
+        tp.note,
+        f"exponent {s0['lyap_reduced']:.3f}, RMS p {s0['p_rms_reduced']:.3f}, "
+        f"RMS q {s0['q_rms_reduced']:.3f}",
+        v,
+        fullbody=out,
+        conditions=cond + f", {r['steps_per_period']} steps a period, {s0['knife_settings']}",
+        value=float(r["passes"]),
+    )
 
 
 if __name__ == "__main__":

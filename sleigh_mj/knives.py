@@ -124,14 +124,30 @@ MODEL_FILES = {
 #: off there; its dry drag along the blade, ``1e-5 * load``, makes Fig 2's steady ``p`` 16 %
 #: low (README).
 DEFAULTS: dict[str, dict] = {
-    "damper": dict(k=1000.0, steps_per_period=1600),
+    "damper": dict(k=1000.0, steps_per_period=1600, servo=200.0, yoke_solref=0.008),
     "skate": dict(
-        friction=10.0, solref=0.008, impratio=1.0, noslip=0, load=4.0, steps_per_period=1600
+        friction=10.0,
+        solref=0.008,
+        impratio=1.0,
+        noslip=0,
+        load=4.0,
+        steps_per_period=1600,
+        servo=200.0,
+        yoke_solref=0.008,
     ),
     "wheel": dict(
-        friction=10.0, solref=0.008, impratio=1.0, noslip=0, load=0.1, steps_per_period=1600
+        friction=10.0,
+        solref=0.008,
+        impratio=1.0,
+        noslip=0,
+        load=0.1,
+        steps_per_period=1600,
+        servo=200.0,
+        yoke_solref=0.008,
     ),
 }
+#: The settings of the Scotch-yoke drive (every physical knife on ``drive="yoke"``).
+YOKE_SETTINGS = ("servo", "yoke_solref")
 #: A contact is counted as sliding when its lateral friction uses this share of the cone.
 SATURATION = 0.99
 #: Why each contact knife runs without MuJoCo's noslip post-solver (``noslip`` must be 0).
@@ -156,7 +172,7 @@ CRANK_MASS = 1e-6
 FOLLOWER_MASS = 1e-5
 WHEEL_MASS = 1e-4
 WHEEL_RADIUS = 0.05
-SERVO_OMEGA = 200.0  # the servo's natural frequency: kp = I_c*SERVO_OMEGA**2
+SERVO_OMEGA = 200.0  # the servo's natural frequency (the setting servo): kp = I_c*servo**2
 
 
 def _inner(x: float, up: bool) -> float:
@@ -360,6 +376,10 @@ class NativeModel:
     load : float, keyword-only
         Normal load ``N`` (gravity on the total mass 1).  The skate's dry drag along the
         blade is ``1e-5*N`` (MuJoCo's minimum friction coefficient ``mjMINMU``).
+    servo : float, keyword-only
+        The crank servo's natural frequency (critically damped; default 200).
+    yoke_solref : float, keyword-only
+        The Scotch yoke's pin constraint time constant (damping ratio 1; default 0.008).
     steps_per_period : int, keyword-only
         ``implicit`` steps per period of the drive.
     scene : bool, keyword-only
@@ -385,6 +405,8 @@ class NativeModel:
         noslip: int | None = None,
         load: float | None = None,
         steps_per_period: int | None = None,
+        servo: float | None = None,
+        yoke_solref: float | None = None,
         scene: bool = False,
     ):
         if knife not in MODEL_FILES:
@@ -402,6 +424,8 @@ class NativeModel:
             ("noslip", noslip),
             ("load", load),
             ("steps_per_period", steps_per_period),
+            ("servo", servo),
+            ("yoke_solref", yoke_solref),
         ):
             if v is not None:
                 st[name] = v
@@ -411,6 +435,8 @@ class NativeModel:
                 "steps_per_period", f"{{arg}} must be >= 16, got {st['steps_per_period']!r}"
             )
         st["steps_per_period"] = int(st["steps_per_period"])
+        _positive("servo", st["servo"])
+        _positive("yoke_solref", st["yoke_solref"])
         if knife == "damper":
             check_knife(knife, None, st["k"])  # the range of KNIFE_K_LIMITS
         else:
@@ -492,7 +518,9 @@ class NativeModel:
         for j in ("x", "y"):
             spec.joint(j).damping = [prm.nu1, 0.0, 0.0]
         spec.joint("phi").damping = [prm.nu3, 0.0, 0.0]
-        kp, kv = ic * SERVO_OMEGA**2, 2 * ic * SERVO_OMEGA  # critically damped
+        om = st["servo"]
+        kp, kv = ic * om**2, 2 * ic * om  # critically damped
+        spec.equality("yoke").solref = [st["yoke_solref"], 1.0]
         servo, damp = spec.actuator("crank"), spec.actuator("crank_damper")
         servo.gainprm[0], servo.biasprm[1] = kp, -kp
         damp.gainprm[0], damp.biasprm[2] = kv, -kv
@@ -866,6 +894,11 @@ def make_sim(
                 ("drive", "knife"),
                 "{arg0} prescribed with {arg1} damper cannot be rendered: use {arg0} yoke",
             )
+        for n in YOKE_SETTINGS:  # the exact drive has no yoke: its defaults pass, others not
+            if n in settings and settings.pop(n) != DEFAULTS["damper"][n]:
+                raise ArgumentError(
+                    (n, "drive"), "{arg0} is a setting of the Scotch yoke: use {arg1} yoke"
+                )
         sim = DamperSim(damper_model(params, steps_per_period=steps_per_period, **settings))
     else:
         sim = YOKE_SIMS[knife](

@@ -47,6 +47,8 @@ LIBRARY_ONLY = {
     "impratio",
     "load",
     "noslip",
+    "servo",
+    "yoke_solref",
 }
 
 #: Call sites whose argument name is a variable, and the names it takes there.
@@ -61,9 +63,18 @@ VARIABLE_NAMES = {
     ("limits.py", "_refuse"): set(),  # the callers' names= literals, scanned
     ("limits.py", "check_run"): set(),  # passes its names= on to check_work
     ("fullbody.py", "check_params"): set(PARAM_NAMES),  # the MuJoCo model's narrower ranges
-    ("knives.py", "_positive"): {"steps_per_period", "solref", "impratio", "load", "noslip"},
+    ("knives.py", "_positive"): {
+        "steps_per_period",
+        "solref",
+        "impratio",
+        "load",
+        "noslip",
+        "servo",
+        "yoke_solref",
+    },
     ("knives.py", "_native_misfit"): {"I0", "a", "s"},  # the lengths and inertia that fit
     ("sensitivity.py", "_check_rel"): {"rel", "radius"},
+    ("knives.py", "make_sim"): {"servo", "yoke_solref"},  # knives.YOKE_SETTINGS
     ("knives.py", "check_run"): {"periods"},  # its default; no caller passes names=
     ("simulation.py", "_check_steps"): set(),  # the callers' names= literals, scanned
     ("_io.py", "check_writable"): {"out", "png", "out_dir"},  # the callers' names
