@@ -308,18 +308,29 @@ def _k_name(knife: str) -> str:
     return "k" if knife == "damper" else "friction"
 
 
-def settings_for(knife: str, knife_k: float | None = None) -> dict:
-    """The recommended settings of a physical knife (:data:`DEFAULTS`, README), less the steps
-    per period, with ``knife_k`` (damping ``k`` of the damper, friction of a contact) applied.
+def settings_for(knife: str, knife_k: float | None = None, given: dict | None = None) -> dict:
+    """The recommended settings of a physical knife (:data:`DEFAULTS`), less the steps per
+    period, with ``given`` (other settings by name) and ``knife_k`` (damping ``k`` of the
+    damper, friction of a contact) applied.
 
-    Returns ``{}`` for ``ideal``.  Raises ArgumentError as :func:`check_knife`.
+    Returns ``{}`` for ``ideal``.  Raises ArgumentError as :func:`check_knife`, and naming
+    ``settings`` for a name the knife does not have.
     """
     check_knife(knife, None, knife_k)
     if knife == "ideal":
+        if given:
+            raise ArgumentError("settings", "{arg} need a physical knife (damper, skate or wheel)")
         return {}
     st = {n: v for n, v in DEFAULTS[knife].items() if n != "steps_per_period"}
+    unknown = sorted(set(given or {}) - set(st))
+    if unknown:
+        raise ArgumentError(
+            "settings",
+            f"{{arg}} of the {knife} are {', '.join(sorted(st))}; got {', '.join(unknown)}",
+        )
+    st.update(given or {})
     if knife_k is not None:
-        st["k" if knife == "damper" else "friction"] = float(knife_k)
+        st[_k_name(knife)] = float(knife_k)
     return st
 
 

@@ -489,6 +489,7 @@ def knife_verdict(
     knife: str,
     knife_k: float | None = None,
     drive: str | None = None,
+    settings: dict | None = None,
     steps_per_period: int | None = None,
     p0: float = 0.5,
     q0: float = 0.0,
@@ -510,7 +511,7 @@ def knife_verdict(
     Parameters
     ----------
     params : SleighParams
-    knife, knife_k, drive, p0, q0, periods, transient, workers, scheduler
+    knife, knife_k, drive, settings, p0, q0, periods, transient, workers, scheduler
         As :func:`.statistics.validate_statistics`.
     steps_per_period : int, optional
         Default: set 0's automatic choice, then the same for every set.
@@ -547,6 +548,7 @@ def knife_verdict(
             knife=knife,
             knife_k=knife_k,
             drive=drive,
+            settings=settings,
             quiet=quiet,
             out=None if path is None else f"{path[:-5]}.set{j}.json",
             command=command,
@@ -567,6 +569,7 @@ def knife_verdict(
         "response": resp,
         "knife": knife,
         "knife_k": knife_k,
+        "knife_settings": judged[0]["statistics"]["knife_settings"],
         "steps_per_period": int(judged[0]["statistics"]["steps_per_period"]),
         "params": params.as_dict(),
         "command": command,

@@ -370,6 +370,7 @@ def validate_statistics(
     knife: str = "ideal",
     knife_k: float | None = None,
     drive: str | None = None,
+    settings: dict | None = None,
     out: str | None = None,
     command: str = "",
 ) -> dict:
@@ -404,6 +405,9 @@ def validate_statistics(
         ``prescribed`` (the exact drive: ``ideal``, and ``damper`` on
         ``models/sleigh_damper.xml``) or ``yoke`` (the Scotch yoke, the physical knives'
         default).
+    settings : dict, optional
+        A physical knife's other settings (:class:`.knives.NativeModel`'s keywords:
+        ``load``, ``solref``, ``servo``, ...) over its recommended ones.
     scheduler : str, optional
         Run the segments on a Dask cluster (see :func:`executor.executor`).
     out : str, optional
@@ -429,7 +433,8 @@ def validate_statistics(
     from . import crossval, fullbody, knives
 
     drive = knives.check_knife(knife, drive, knife_k)
-    settings = knives.settings_for(knife, knife_k)  # the recommended ones, knife_k applied
+    # the recommended ones, knife_k and the given ones applied
+    settings = knives.settings_for(knife, knife_k, settings)
     periods = kernels.check_count(periods, 1, "periods")
     transient = kernels.check_count(transient, 0, "transient")
     segments = kernels.check_count(segments, 1, "segments")

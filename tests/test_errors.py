@@ -49,6 +49,7 @@ LIBRARY_ONLY = {
     "noslip",
     "servo",
     "yoke_solref",
+    "settings",  # statistics/sensitivity: a knife's settings by name (the CLI: --knife-k)
 }
 
 #: Call sites whose argument name is a variable, and the names it takes there.
