@@ -32,9 +32,12 @@ FIG10_SETTINGS = {
     "skate": dict(friction=1e4, steps_per_period=4000),
     "wheel": dict(friction=1e3, steps_per_period=4000),
 }
-# the chaos comparison: periods of each segment set (8 segments), at each test point
+# the chaos comparison: periods of each segment set (8 segments), at each test point; the
+# wheel at the skate's load (its default N = 0.1 holds 1 across the axle: off the floor at
+# the chaos points)
 VERDICT_PERIODS = 2000
 VERDICT_POINTS = ["robust8", "fig11c", "fig10g"]
+VERDICT_SETTINGS = {"wheel": dict(load=4.0)}
 QUICK = dict(
     SWEEPS={
         "damper": "k:10:1000:3",
@@ -45,7 +48,8 @@ QUICK = dict(
     FIG2_PERIODS=20,
     FIG10_TRANSIENT=50,
     FIG10_PERIODS=20,
-    VERDICT_PERIODS=80,
+    VERDICT_PERIODS=40,
+    VERDICT_POINTS=["robust8"],
 )
 
 
@@ -184,6 +188,7 @@ def verdict_row(kn, point, periods, out_dir, quick, workers):
         r = sensitivity.knife_verdict(
             prm,
             knife=kn,
+            settings=VERDICT_SETTINGS.get(kn),
             p0=tp.start[0],
             q0=tp.start[1],
             periods=periods,

@@ -65,6 +65,11 @@ skate at N = 4 stays down at Fig 10g; N = 1 3.8 %, 0.01 all, wheel 56 %  test_kn
 skate at N = 4, 2000 periods: never lifted (Fig 2, 10g), use 0.56        test_knives::test_skate_stays_down_over_2000_periods [slow]                     0, 0.02, |F| 1 %           0, 0.560, 25.7
 noslip: skate along-blade 1.3 x N and stops; wheel p moves 1e-8          test_knives::test_why_noslip_is_refused_measured_past_the_refusal               1-2 x N, 2e-3, 5e-8        1.33, -0.014, 1.06e-8
 skate's drag: 10-period p error 0.150/3.75e-2/3.72e-3/3.42e-4; Fig 10g  test_knives::test_skate_drag_along_the_blade_grows_with_the_load                20 %                       0.150 .. 3.42e-4, 4.66e-5
+damper k = 1000 at Fig 10i: 1600 steps stop, auto 4800 (1920 holds)      test_knives::test_default_steps_suit_the_damper_at_the_point                    exact                      4800
+robust8: chaotic at every sample (16 + 12 extremes); Fig 10g is not      test_sensitivity::test_robust_point_is_chaotic_at_every_sample_and_fig10g_is_not  min > 0.3; min < 0        0.557; -2.28
+Fig 11c robust (spread 0.0065 < 0.0097), Fig 11a not (-0.14)             test_sensitivity::test_fig11c_is_robust_and_fig11a_is_not                       spread < stderr; < 0       0.0045-0.0075; -0.14
+equivalent change: mu +-0.5 % recovered as +0.53 / -0.36 %               test_sensitivity::test_equivalent_parameter_search_recovers_a_known_change      0.25 %                     +0.53, -0.36
+the exact multiplier passes the band on both segment sets                test_sensitivity::test_ideal_knife_passes_on_two_sets_through_the_cli           pass                       pass
 scrutiny: each claim's verdict at its caption point = the quick report's  test_figures::test_every_claim_of_the_report_is_a_claim_with_the_rows_verdict   exact                      41 of 41
 scrutiny shares of 64 (1 .. 0.11), fragile claims (scrutinize)           test_scrutiny::test_report_robustness_shares [slow]                            2 points of 64             as stated
 scrutiny Fig 11b: holds from mu 0.2621, s 0.7374 (0.018), D_KY 1.80      test_scrutiny::test_fig11b_holds_at_the_edge_of_the_chaotic_region             1e-3, 2e-3, 0.05           0.26207, 0.73743, 0.0178

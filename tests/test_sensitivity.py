@@ -179,3 +179,20 @@ def test_cli_robust_json(capsys):
     assert main(["robust", "--preset", "fig11c", "--p0", "5", "--samples", "8", "--json"]) == 0
     r = json.loads(capsys.readouterr().out)
     assert r["chaotic_everywhere"] and len(r["exponents"]) == 8 + 2 * 5 and r["radius"] == 0.01
+
+
+@pytest.mark.slow
+def test_damper_verdicts_over_2000_periods():
+    # the damper at its recommended k = 1000 (the knives guide's table): at Fig 11c (1600
+    # steps) every shift inside the band and the energy distance under twice the floor on both
+    # sets; at robust8 (4800 steps, chosen by the probe) the energy distance is 34 and 72 times
+    # the floor and the sets' RMS q shifts leave the band
+    tp = sn.TEST_POINTS["fig11c"]
+    r = sn.knife_verdict(
+        preset("fig11c"), knife="damper", p0=tp.start[0], q0=tp.start[1], workers=2
+    )
+    assert r["passes"] and r["agree"] and r["steps_per_period"] == 1600
+    r = sn.knife_verdict(preset("robust8"), knife="damper", workers=2)
+    assert not r["passes"] and r["agree"] and r["steps_per_period"] == 4800
+    for s in r["sets"]:
+        assert s["energy_distance"] > 10 * s["energy_distance_floor"] and not s["inside"]["q_rms"]
