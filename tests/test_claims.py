@@ -66,6 +66,7 @@ skate at N = 4, 2000 periods: never lifted (Fig 2, 10g), use 0.56        test_kn
 noslip: skate along-blade 1.3 x N and stops; wheel p moves 1e-8          test_knives::test_why_noslip_is_refused_measured_past_the_refusal               1-2 x N, 2e-3, 5e-8        1.33, -0.014, 1.06e-8
 skate's drag: 10-period p error 0.150/3.75e-2/3.72e-3/3.42e-4; Fig 10g  test_knives::test_skate_drag_along_the_blade_grows_with_the_load                20 %                       0.150 .. 3.42e-4, 4.66e-5
 damper k = 1000 at Fig 10i: 1600 steps stop, auto 4800 (1920 holds)      test_knives::test_default_steps_suit_the_damper_at_the_point                    exact                      4800
+contacts at 2h, Fig 10g: 0.254, 0.125, 0.0637 / 0.274, 0.139, 0.0717     test_knives::test_contact_knives_converge_at_first_order_in_the_step_at_a_time_constant_of_2h  5 %, order 0.9-1.1         as stated
 robust8: chaotic at every sample (16 + 12 extremes); Fig 10g is not      test_sensitivity::test_robust_point_is_chaotic_at_every_sample_and_fig10g_is_not  min > 0.3; min < 0        0.557; -2.28
 Fig 11c robust (spread 0.0065 < 0.0097), Fig 11a not (-0.14)             test_sensitivity::test_fig11c_is_robust_and_fig11a_is_not                       spread < stderr; < 0       0.0045-0.0075; -0.14
 equivalent change: mu +-0.5 % recovered as +0.53 / -0.36 %               test_sensitivity::test_equivalent_parameter_search_recovers_a_known_change      0.25 %                     +0.53, -0.36

@@ -987,3 +987,31 @@ def test_stable_steps_gives_up_with_one_line_naming_the_flag(monkeypatch):
         knives.stable_steps(
             preset("fig10i"), knife="damper", starts=[(0.5, 0.0)], settings={"k": 1e10}
         )
+
+
+def test_contact_knives_converge_at_first_order_in_the_step_at_a_time_constant_of_2h():
+    # Fig 10g, 5 periods from p = 0.5: with the contact's and the yoke pin's time constants
+    # both at 2h (MuJoCo's floor), the skate's and the wheel's momentum errors fall at first
+    # order in h (measured 0.254, 0.125, 0.0637 and 0.274, 0.139, 0.0717 at 1600, 3200,
+    # 6400 steps; on to 5.7e-3 and 7.4e-3 at 51200).  With the yoke at its default 0.008 the
+    # yoke is the floor (order 0.6-0.7 over 1600-51200)
+    g = preset("fig10g")
+    for knife, errs in (("skate", (0.254, 0.125, 0.0637)), ("wheel", (0.274, 0.139, 0.0717))):
+        got = []
+        for n in (1600, 3200, 6400):
+            h = 2 * math.pi / n
+            r = knives.validate(
+                g,
+                knife,
+                p0=0.5,
+                periods=5,
+                steps_per_period=n,
+                solref=2 * h,
+                yoke_solref=2 * h,
+                load=4.0,
+            )
+            assert r["lifted_off_fraction"] == 0 and r["friction_saturated_fraction"] == 0
+            got.append(r["p_rel_err"])
+        np.testing.assert_allclose(got, errs, rtol=0.05)
+        order = math.log(got[0] / got[2]) / math.log(4)
+        assert 0.9 <= order <= 1.1, (knife, order)
