@@ -427,6 +427,7 @@ def cmd_robust(args):
         samples=args.samples,
         seed=args.seed,
         workers=args.workers,
+        scheduler=args.scheduler,
     )
     if args.json:
         emit(r)

@@ -166,6 +166,7 @@ def robust(
     test_periods: int = 2000,
     segments: int = _stats.SEGMENTS,
     workers: int | None = None,
+    scheduler: str | None = None,
 ) -> dict:
     """Is ``params`` a robust chaotic test point?
 
@@ -184,6 +185,8 @@ def robust(
         The comparison whose sampling error the spread is held against.
     workers : int, optional
         Processes (default: all cores); the numbers do not depend on it.
+    scheduler : str, optional
+        Run the chunks on a Dask cluster (see :func:`.executor.executor`).
 
     Returns
     -------
@@ -224,7 +227,8 @@ def robust(
         for i, c_ in enumerate(cols)
     }
     got: dict = {}
-    with _executor.executor(workers=workers) as ex:
+    _executor.check_scheduler(scheduler)
+    with _executor.executor(workers=workers, scheduler=scheduler) as ex:
         _executor.run_chunks(ex, _run, tasks, lambda i, r: got.__setitem__(i, r))
     E = np.concatenate([got[i]["exponents"] for i in range(len(cols))])
     SE = np.concatenate([got[i]["stderr"] for i in range(len(cols))])
