@@ -3,6 +3,12 @@
 The scripts import this module, never the runner :mod:`sleigh_mj.figures`, so the
 runner can load them by path without a loop: :mod:`sleigh_mj.figures` imports
 ``figkit`` and the scripts, the scripts import ``figkit`` and the public API.
+
+A row's verdict is one of :data:`VERDICTS`: :func:`verdict` gives the three that decide
+(``reproduced``, ``differs``, ``not reproduced``); a claim that a script's ``--quick``
+settings cannot decide (too few periods, too coarse a grid) gets
+:data:`INCONCLUSIVE` through ``row(..., inconclusive=reason)``, which keeps the reason
+and the verdict the quick numbers alone would give, and the report counts it apart.
 """
 
 from __future__ import annotations
@@ -11,7 +17,24 @@ import os
 
 from .params import PARAM_SYMBOLS
 
-__all__ = ["style", "save", "SYMBOL", "row", "verdict", "PROVENANCE"]
+__all__ = [
+    "style",
+    "save",
+    "SYMBOL",
+    "row",
+    "verdict",
+    "PROVENANCE",
+    "INCONCLUSIVE",
+    "DECIDED",
+    "VERDICTS",
+]
+
+#: The verdict of a claim that the ``--quick`` settings cannot decide (``row(inconclusive=)``).
+INCONCLUSIVE = "inconclusive at quick resolution"
+#: The verdicts that decide a claim (:func:`verdict`'s).
+DECIDED = ("reproduced", "differs", "not reproduced")
+#: Every verdict a report row can have, in the reports' order.
+VERDICTS = DECIDED + (INCONCLUSIVE,)
 
 #: Axis symbols: the parameters' (:data:`sleigh_mj.params.PARAM_SYMBOLS`) and the state's.
 SYMBOL = {
@@ -81,15 +104,56 @@ def row(
     fullbody: str = "",
     conditions: str = "",
     value: float | None = None,
+    inconclusive: str = "",
 ) -> dict:
-    """One row of the reproduction report (``value``: the number tests check)."""
+    """One row of the reproduction report.
+
+    Parameters
+    ----------
+    figure, claim, paper, computed, fullbody, conditions : str
+        The report's cells: the script's name, the paper's claim, the paper's value,
+        the reduced model's value, the full body's (empty: none) and the parameters
+        and initial conditions.
+    verdict : str
+        What the numbers computed give, one of :data:`DECIDED` (see :func:`verdict`).
+    value : float, optional
+        The number the tests check.
+    inconclusive : str
+        Empty (the default) where the run decides the claim. Otherwise why the run's
+        settings cannot decide it (only ever passed in ``--quick``, e.g.
+        ``"a 5-period sweep leaves 1 point above MuJoCo's floor; the full run fits
+        9"``): the row's verdict becomes :data:`INCONCLUSIVE`, its ``reason`` this text
+        and its ``quick_verdict`` the ``verdict`` given.
+
+    Returns
+    -------
+    dict
+        The keys above, plus ``reason`` and ``quick_verdict`` (empty where decided).
+
+    Raises
+    ------
+    ValueError
+        ``verdict`` not one of :data:`DECIDED`, or ``inconclusive`` not a string.
+    """
+    if verdict not in DECIDED:
+        raise ValueError(
+            f"verdict must be one of {', '.join(DECIDED)} (an undecided claim passes "
+            f"inconclusive=REASON), got {verdict!r}"
+        )
+    if not isinstance(inconclusive, str):
+        raise ValueError(
+            f"inconclusive must be the reason (a string; empty: decided), got {inconclusive!r}"
+        )
+    reason = inconclusive.strip()
     return {
         "figure": figure,
         "claim": claim,
         "paper": paper,
         "computed": computed,
         "fullbody": fullbody,
-        "verdict": verdict,
+        "verdict": INCONCLUSIVE if reason else verdict,
         "conditions": conditions,
         "value": value,
+        "reason": reason,
+        "quick_verdict": verdict if reason else "",
     }

@@ -5,9 +5,14 @@ and a ``main(out_dir, *, quick=False, workers=None)`` that writes its PNG into
 ``out_dir`` and returns the rows of the report it can fill: one per quantitative
 claim of the paper, with the paper's value, the computed value, the full-body
 value where there is one, and a verdict (``reproduced``, ``differs`` or ``not
-reproduced``).  This module finds the scripts, runs them and writes
-``reproduction_report.md``; the scripts' own helpers (style, saving, rows) are in
-:mod:`sleigh_mj.figkit`, which the scripts import instead of this runner.
+reproduced``; in ``--quick``, ``inconclusive at quick resolution`` with its reason where
+the quick settings cannot decide the claim: :func:`sleigh_mj.figkit.row`).  This module
+finds the scripts, runs them and writes ``reproduction_report.md`` and, from the same
+rows and header, ``reproduction_report.html`` (:mod:`sleigh_mj.report_html`: the figures
+beside their claims, verdicts coloured and filterable, links to the ``.npz`` results);
+both count the inconclusive rows apart from the decided ones.  The scripts' own helpers
+(style, saving, rows) are in :mod:`sleigh_mj.figkit`, which the scripts import instead of
+this runner.
 """
 
 from __future__ import annotations
@@ -16,6 +21,8 @@ import contextlib
 import datetime
 import importlib.util
 import os
+import re
+import shlex
 import time
 
 from . import figkit
@@ -67,7 +74,7 @@ def run_figures(
     command: str = "",
     scrutiny: bool = False,
 ) -> dict:
-    """Run the figure scripts and write ``out_dir/reproduction_report.md``.
+    """Run the figure scripts and write ``out_dir/reproduction_report.md`` and ``.html``.
 
     With ``scrutiny`` every claim of the figures run is also scrutinized
     (:func:`sleigh_mj.scrutiny.scrutinize`, its result in ``out_dir/scrutiny/NAME.json``,
@@ -82,20 +89,21 @@ def run_figures(
     Returns
     -------
     dict
-        ``pngs`` (paths), ``rows`` (the report's rows), ``report`` (its path),
-        ``seconds`` (per figure, and ``scrutiny``), ``scrutiny`` (claim name -> result;
+        ``pngs`` (paths), ``rows`` (the report's rows), ``report`` (the Markdown's
+        path), ``html`` (the page's path), ``seconds`` (per figure, and ``scrutiny``), ``scrutiny`` (claim name -> result;
         empty without ``scrutiny``).
     """
     from . import _io
     from . import executor as _executor
 
     _io.check_writable(out_dir, "out_dir", directory=True)
-    if os.path.isdir(os.path.join(out_dir, "reproduction_report.md")):  # before any figure
-        raise ArgumentError(
-            "out_dir",
-            f"{{arg}} {os.fspath(out_dir)!r}: reproduction_report.md "
-            "there is a folder; remove it or choose another {arg}",
-        )
+    for report_name in ("reproduction_report.md", "reproduction_report.html"):
+        if os.path.isdir(os.path.join(out_dir, report_name)):  # before any figure
+            raise ArgumentError(
+                "out_dir",
+                f"{{arg}} {os.fspath(out_dir)!r}: {report_name} "
+                "there is a folder; remove it or choose another {arg}",
+            )
     names = list(only) if only else FIGURES + EXTRAS
     for n in names:
         if n not in FIGURES + EXTRAS:
@@ -127,8 +135,17 @@ def run_figures(
         else:
             found = {}
     report = os.path.join(out_dir, "reproduction_report.md")
-    _write_report(report, rows, secs, quick=quick, command=command, scrutiny=found)
-    return {"pngs": pngs, "rows": rows, "report": report, "seconds": secs, "scrutiny": found}
+    header = _write_report(report, rows, secs, quick=quick, command=command, scrutiny=found)
+    page = os.path.join(out_dir, "reproduction_report.html")
+    _write_html(page, rows, header, names=names, out_dir=out_dir, quick=quick, scrutiny=found)
+    return {
+        "pngs": pngs,
+        "rows": rows,
+        "report": report,
+        "html": page,
+        "seconds": secs,
+        "scrutiny": found,
+    }
 
 
 #: Latin-hypercube points of each claim's neighbourhood in the report (``quick``: 16).
@@ -188,37 +205,70 @@ def _scrutiny_cells(row, found) -> list[str]:
     return [share, frag, " / ".join(where) or "-"]
 
 
-def _write_report(path, rows, secs, *, quick, command, scrutiny=None):
-    counts = {}
-    for r in rows:
-        counts[r["verdict"]] = counts.get(r["verdict"], 0) + 1
+def _counts(rows) -> tuple[dict, list]:
+    """The decided verdicts' counts (in :data:`figkit.DECIDED`'s order, zeros left out) and
+    the rows inconclusive at quick resolution, which the reports list apart."""
+    counts = {v: sum(r["verdict"] == v for r in rows) for v in figkit.DECIDED}
+    apart = [r for r in rows if r["verdict"] == figkit.INCONCLUSIVE]
+    return {k: v for k, v in counts.items() if v}, apart
+
+
+def _header(rows, secs, *, quick, command, made, scrutiny) -> list[str]:
+    """The reports' header lines (Markdown inline code as backticks; the HTML strips them)."""
+    counts, apart = _counts(rows)
+    decided = len(rows) - len(apart)
     lines = [
-        "# Reproduction report",
-        "",
-        "Bizyaev, Borisov, Kuznetsov: *The Chaplygin sleigh with friction moving due to "
-        "periodic oscillations of an internal mass*, checked by sleigh-mj.",
-        "",
-        f"- made: {datetime.datetime.now().isoformat(timespec='seconds')}",
-        f"- command: `{command}`",
-        f"- resolution: {'quick (coarse grids, short runs)' if quick else 'paper quality'}",
-        "- verdicts: " + ", ".join(f"{k}: {v}" for k, v in sorted(counts.items())),
-        "- time per figure: " + ", ".join(f"{k} {v:.0f} s" for k, v in secs.items()),
-        "",
+        f"made: {made}",
+        f"command: `{command}`",
+        f"resolution: {'quick (coarse grids, short runs)' if quick else 'paper quality'}",
+        "verdicts: "
+        + (", ".join(f"{k}: {v}" for k, v in counts.items()) or "none")
+        + f" ({decided} of {len(rows)} rows decided)",
     ]
+    if apart:
+        lines.append(
+            f"{figkit.INCONCLUSIVE}: {len(apart)}, not counted above (the quick settings "
+            "cannot decide them; the full run does): "
+            + "; ".join(f"{r['figure']} {r['claim']!r}: {r['reason']}" for r in apart)
+        )
+    lines.append("time per figure: " + ", ".join(f"{k} {v:.0f} s" for k, v in secs.items()))
+    if scrutiny:
+        first = next(iter(scrutiny.values()))["settings"]
+        lines.append(
+            "scrutiny: each claim's test on a Latin hypercube of "
+            f"{first['samples']} points within {first['radius']:.0%} of its parameters "
+            "(0.01 where a parameter is 0); robustness: the share with the same verdict, "
+            "+- its binomial error; fragile: holds but flips on more than a third; for "
+            "failing claims the nearest point where the claim holds and the misprint "
+            "hypotheses (`sleigh-mj scrutinize --claim NAME`; results in `scrutiny/`)"
+        )
+    return lines
+
+
+def _verdict_md(r) -> str:
+    cell = f"**{r['verdict']}**"
+    if r.get("reason"):
+        cell += f": {r['reason']} (the quick numbers alone: {r['quick_verdict']})"
+    return cell
+
+
+_TITLE = "Reproduction report"
+_PAPER = (
+    "Bizyaev, Borisov, Kuznetsov: *The Chaplygin sleigh with friction moving due to "
+    "periodic oscillations of an internal mass*, checked by sleigh-mj."
+)
+
+
+def _write_report(path, rows, secs, *, quick, command, scrutiny=None, made=None):
+    """Write the Markdown report at ``path``; returns its header lines (for the HTML page)."""
+    made = made or datetime.datetime.now().isoformat(timespec="seconds")
+    header = _header(rows, secs, quick=quick, command=command, made=made, scrutiny=scrutiny)
+    lines = [f"# {_TITLE}", "", _PAPER, ""] + [f"- {x}" for x in header] + [""]
     head = (
         "| figure | claim | paper | computed (reduced model) | full body (MuJoCo) | "
         "verdict | parameters, initial conditions |"
     )
     if scrutiny:
-        first = next(iter(scrutiny.values()))["settings"]
-        lines[-1:-1] = [
-            "- scrutiny: each claim's test on a Latin hypercube of "
-            f"{first['samples']} points within {first['radius']:.0%} of its parameters "
-            "(0.01 where a parameter is 0); robustness: the share with the same verdict, "
-            "+- its binomial error; fragile: holds but flips on more than a third; for "
-            "failing claims the nearest point where the claim holds and the misprint "
-            "hypotheses (`sleigh-mj scrutinize --claim NAME`; results in `scrutiny/`)",
-        ]
         head += " robustness | fragile | where a failing claim holds |"
     lines += [head, "|" + " --- |" * (head.count("|") - 1)]
     for r in rows:
@@ -228,7 +278,7 @@ def _write_report(path, rows, secs, *, quick, command, scrutiny=None):
             r["paper"],
             r["computed"],
             r["fullbody"] or "-",
-            f"**{r['verdict']}**",
+            _verdict_md(r),
             r["conditions"],
         ]
         if scrutiny:
@@ -240,3 +290,60 @@ def _write_report(path, rows, secs, *, quick, command, scrutiny=None):
     from . import _io
 
     _io.write_text(path, "\n".join(lines))
+    return header
+
+
+def _files_of(out_dir, name, ext) -> list[str]:
+    """The files ``NAME*.EXT`` a script wrote in ``out_dir`` (``fig08a.png``,
+    ``fig11b_basins.npz``; not ``fig1`` for ``fig10``), its own first."""
+    pat = re.compile(re.escape(name) + r"(?![0-9])[^/\\]*\." + ext + "$")
+    found = sorted(f for f in os.listdir(out_dir) if pat.match(f))
+    return sorted(found, key=lambda f: f != f"{name}.{ext}")
+
+
+def _row_commands(r, *, quick, out_dir, by_row) -> list[str]:
+    """The commands that redo a row (its script) and check it (its claims)."""
+    cmd = f"sleigh-mj figures --only {r['figure']}" + (" --quick" if quick else "")
+    out = [f"{cmd} --out-dir {shlex.quote(os.fspath(out_dir))}"]
+    out += [f"sleigh-mj scrutinize --claim {c}" for c in by_row.get((r["figure"], r["claim"]), [])]
+    return out
+
+
+def _write_html(path, rows, header, *, names, out_dir, quick, scrutiny=None):
+    """Write ``reproduction_report.html`` from the same rows and header as the Markdown."""
+    from . import _io, claims, report_html
+
+    by_row: dict = {}
+    for c in claims.CLAIMS.values():
+        by_row.setdefault((c.figure, c.text), []).append(c.name)
+    sections = [
+        {
+            "name": n,
+            "images": _files_of(out_dir, n, "png"),
+            "results": _files_of(out_dir, n, "npz"),
+        }
+        for n in names
+    ]
+    links = []
+    for r in rows:
+        mine = by_row.get((r["figure"], r["claim"]), []) if scrutiny else []
+        links.append(
+            [
+                f"scrutiny/{c}.json"
+                for c in mine
+                if os.path.isfile(os.path.join(out_dir, "scrutiny", f"{c}.json"))
+            ]
+        )
+    counts, apart = _counts(rows)
+    text = report_html.render(
+        rows,
+        title=_TITLE,
+        lines=[_PAPER.replace("*", "")] + [x.replace("`", "") for x in header],
+        sections=sections,
+        counts=counts,
+        inconclusive=len(apart),
+        scrutiny_cells=[_scrutiny_cells(r, scrutiny) for r in rows] if scrutiny else None,
+        commands=[_row_commands(r, quick=quick, out_dir=out_dir, by_row=by_row) for r in rows],
+        links=links,
+    )
+    _io.write_text(path, text)
