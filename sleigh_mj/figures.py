@@ -28,7 +28,7 @@ import time
 from . import figkit
 from .errors import ArgumentError
 
-__all__ = ["FIGURES", "EXTRAS", "run_figures", "analysis_dir"]
+__all__ = ["FIGURES", "EXTRAS", "run_figures", "write_reports", "analysis_dir"]
 
 
 FIGURES = [f"fig{n:02d}" for n in range(2, 14)]
@@ -134,10 +134,9 @@ def run_figures(
             secs["scrutiny"] = time.perf_counter() - t
         else:
             found = {}
-    report = os.path.join(out_dir, "reproduction_report.md")
-    header = _write_report(report, rows, secs, quick=quick, command=command, scrutiny=found)
-    page = os.path.join(out_dir, "reproduction_report.html")
-    _write_html(page, rows, header, names=names, out_dir=out_dir, quick=quick, scrutiny=found)
+    report, page = write_reports(
+        out_dir, rows, secs, names=names, quick=quick, command=command, scrutiny=found
+    )
     return {
         "pngs": pngs,
         "rows": rows,
@@ -146,6 +145,44 @@ def run_figures(
         "seconds": secs,
         "scrutiny": found,
     }
+
+
+def write_reports(
+    out_dir, rows, secs, *, names, quick: bool, command: str = "", scrutiny=None
+) -> tuple[str, str]:
+    """Write ``reproduction_report.md`` and ``reproduction_report.html`` into ``out_dir``.
+
+    Both from the same rows and header lines: the verdict counts (the rows inconclusive
+    at quick resolution listed apart, with their reasons), the command, the times.
+
+    Parameters
+    ----------
+    out_dir : str
+        The folder the scripts wrote their PNGs and ``.npz`` results into; the page
+        links them relative to itself.
+    rows : list of dict
+        The scripts' rows (:func:`sleigh_mj.figkit.row`).
+    secs : dict
+        Seconds per script (and ``scrutiny``).
+    names : list of str
+        The scripts run, in order: one section of the page each.
+    quick : bool
+        The run's resolution.
+    command : str
+        The command line that made the run.
+    scrutiny : dict, optional
+        Claim name -> :func:`sleigh_mj.scrutiny.scrutinize` result: three more columns.
+
+    Returns
+    -------
+    tuple of str
+        The Markdown's and the page's paths.
+    """
+    report = os.path.join(out_dir, "reproduction_report.md")
+    header = _write_report(report, rows, secs, quick=quick, command=command, scrutiny=scrutiny)
+    page = os.path.join(out_dir, "reproduction_report.html")
+    _write_html(page, rows, header, names=names, out_dir=out_dir, quick=quick, scrutiny=scrutiny)
+    return report, page
 
 
 #: Latin-hypercube points of each claim's neighbourhood in the report (``quick``: 16).

@@ -7,6 +7,7 @@ import re
 import numpy as np
 import pytest
 
+from sleigh_mj import figkit
 from sleigh_mj.cli import main
 from sleigh_mj.figures import FIGURES
 
@@ -35,8 +36,40 @@ def test_all_twelve_pngs_and_the_report(quick_run):
     table = [ln for ln in rep.splitlines() if re.match(r"^\| (fig\d\d|realizations) \|", ln)]
     assert len(table) == len(res["rows"]) >= 20
     for r in res["rows"]:
-        assert r["verdict"] in ("reproduced", "differs", "not reproduced")
+        assert r["verdict"] in figkit.VERDICTS
         assert r["paper"] and r["computed"] and r["conditions"]
+    # the page beside it: the same rows, a section per script with its PNGs, no network
+    page = (out / "reproduction_report.html").read_text()
+    assert res["html"] == str(out / "reproduction_report.html")
+    assert page.count('<tr class="claim"') == len(table)
+    for name in FIGURES:
+        assert f'<section class="figure" id="{name}">' in page and f'src="{name}.png"' in page
+    assert 'href="fig11b_basins.npz"' in page and 'src="fig11b_basins.png"' in page
+    assert 'src="http' not in page and 'href="http' not in page
+
+
+def test_quick_inconclusive_rows_have_a_reason_and_are_counted_apart(quick_run):
+    """The quick run marks the claims its settings cannot decide, each with its reason and
+    the verdict its numbers alone give; the header counts them apart from the decided."""
+    out, res = quick_run
+    apart = [r for r in res["rows"] if r["verdict"] == figkit.INCONCLUSIVE]
+    assert apart, "the quick run has claims it cannot decide (README)"
+    lines = (out / "reproduction_report.md").read_text().splitlines()
+    decided = [r for r in res["rows"] if r["verdict"] != figkit.INCONCLUSIVE]
+    counts = {v: sum(r["verdict"] == v for r in decided) for v in figkit.DECIDED}
+    line = next(ln for ln in lines if ln.startswith("- verdicts: "))
+    assert line == "- verdicts: " + ", ".join(
+        f"{k}: {v}" for k, v in counts.items() if v
+    ) + f" ({len(decided)} of {len(res['rows'])} rows decided)"
+    line = next(ln for ln in lines if ln.startswith(f"- {figkit.INCONCLUSIVE}: "))
+    assert line.startswith(f"- {figkit.INCONCLUSIVE}: {len(apart)}, not counted above")
+    page = (out / "reproduction_report.html").read_text()
+    assert f'<span class="n">{len(apart)}</span> {figkit.INCONCLUSIVE}</label></span>' in page
+    for r in apart:
+        assert len(r["reason"]) > 20 and r["reason"] in line, r
+        assert r["quick_verdict"] in figkit.DECIDED and r["quick_verdict"] != "reproduced", r
+    for r in decided:
+        assert r["reason"] == "" and r["quick_verdict"] == ""
 
 
 def test_report_numbers(quick_run):
@@ -107,8 +140,9 @@ def test_cli_figures_only_and_bad_name(tmp_path, capsys):
 
 def test_every_claim_of_the_report_is_a_claim_with_the_rows_verdict(quick_run):
     """The claims' tests (sleigh_mj.claims) at their caption points give the quick report's
-    verdicts, row by row: a row is reproduced when all its claims hold, and otherwise has the
-    verdict of the claims that fail; every row of the paper's figures has a claim."""
+    verdicts, row by row (for a row inconclusive at quick resolution, the verdict of its
+    quick numbers alone): a row is reproduced when all its claims hold, and otherwise has
+    the verdict of the claims that fail; every row of the paper's figures has a claim."""
     from sleigh_mj import claims, scrutiny
 
     _, res = quick_run
@@ -120,11 +154,13 @@ def test_every_claim_of_the_report_is_a_claim_with_the_rows_verdict(quick_run):
     for r in paper_rows:
         mine = by_row[(r["figure"], r["claim"])]
         holds = {c.name: bool(scrutiny.evaluate(c, [c.point], workers=1)[0][0]) for c in mine}
-        if r["verdict"] == "reproduced":
+        # an inconclusive row: the claims give the verdict of its quick numbers alone
+        quick = r["quick_verdict"] or r["verdict"]
+        if quick == "reproduced":
             assert all(holds.values()), (r["claim"], holds)
         else:
             failing = [c for c in mine if not holds[c.name]]
-            assert failing and all(c.verdict(False) == r["verdict"] for c in failing), r["claim"]
+            assert failing and all(c.verdict(False) == quick for c in failing), r["claim"]
 
 
 def test_figures_scrutiny_adds_three_columns(tmp_path, capsys):
@@ -137,6 +173,12 @@ def test_figures_scrutiny_adds_three_columns(tmp_path, capsys):
     assert head.endswith("| robustness | fragile | where a failing claim holds |")
     rows = [line for line in lines if line.startswith("| fig04")]
     assert len(rows) == 2
+    page = (tmp_path / "reproduction_report.html").read_text()
+    for col in ("robustness", "fragile", "where a failing claim holds"):
+        assert f"<th>{col}</th>" in page
+    cells = re.findall(r"<td>(\d+% \+- \d+% of 16)</td><td>(yes|no)</td><td>-</td></tr>", page)
+    assert len(cells) == 2 and page.count('<tr class="claim"') == 2
+    assert 'href="scrutiny/fig04-mass.json"' in page
     for line in rows:
         cells = [c.strip() for c in line.strip("|").split(" | ")]
         assert len(cells) == 10 and re.fullmatch(r"\d+% \+- \d+% of 16", cells[7]), cells[7:]
