@@ -90,8 +90,8 @@ def run_figures(
     -------
     dict
         ``pngs`` (paths), ``rows`` (the report's rows), ``report`` (the Markdown's
-        path), ``html`` (the page's path), ``seconds`` (per figure, and ``scrutiny``), ``scrutiny`` (claim name -> result;
-        empty without ``scrutiny``).
+        path), ``html`` (the page's path), ``seconds`` (per figure, and
+        ``scrutiny``), ``scrutiny`` (claim name -> result; empty without ``scrutiny``).
     """
     from . import _io
     from . import executor as _executor

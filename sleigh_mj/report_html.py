@@ -123,6 +123,66 @@ def _verdict_cell(row) -> str:
     return out
 
 
+def _badge(verdict: str, k: int) -> str:
+    return (
+        f'<label class="count {VERDICT_CLASS[verdict]}" title="show or hide these rows">'
+        f'<input type="checkbox" value="{_e(verdict)}" checked>'
+        f'<span class="n">{k}</span> {_e(verdict)}</label>'
+    )
+
+
+def _counts_html(counts, inconclusive: int) -> str:
+    """The counts at the top, each a filter: the decided, then the inconclusive apart."""
+    out = '<div class="counts" id="counts">' + "".join(_badge(v, k) for v, k in counts.items())
+    if inconclusive:
+        out += (
+            '<span class="apart">not counted among the decided: '
+            + _badge(INCONCLUSIVE, inconclusive)
+            + "</span>"
+        )
+    return out + "</div>"
+
+
+def _row_html(r, commands, links, scrutiny_cells) -> str:
+    """One claim's table row (``data-verdict`` for the filter)."""
+    params = _e(r["conditions"])
+    for j, c in enumerate(commands):
+        params += f"<br>{'redo' if j == 0 else 'check'}: <code>{_e(c)}</code>"
+    for f in links:
+        params += f'<br><a href="{_href(f)}">{_e(f)}</a>'
+    cells = [_e(r["claim"]), _e(r["paper"]), _e(r["computed"]), _e(r["fullbody"] or "-")]
+    tds = "".join(f"<td>{c}</td>" for c in cells)
+    tds += f"<td>{_verdict_cell(r)}</td>" + f'<td class="params">{params}</td>'
+    if scrutiny_cells is not None:
+        tds += "".join(f"<td>{_e(c)}</td>" for c in scrutiny_cells)
+    return f'<tr class="claim" data-verdict="{_e(r["verdict"])}">{tds}</tr>'
+
+
+def _section_html(sec, head, trs) -> list[str]:
+    """A script's section: its figures and results on the left, its claims' table beside."""
+    out = [f'<section class="figure" id="{_e(sec["name"])}">', '<div class="images">']
+    out.append(f"<h2>{_e(sec['name'])}</h2>")
+    for img in sec["images"]:
+        h = _href(img)
+        out.append(f'<a href="{h}"><img src="{h}" alt="{_e(img)}" loading="lazy"></a>')
+    if sec["results"]:
+        out.append(
+            '<div class="files">results: '
+            + ", ".join(f'<a href="{_href(f)}">{_e(f)}</a>' for f in sec["results"])
+            + "</div>"
+        )
+    out += ["</div>", "<div>"]
+    if trs:
+        out.append('<table class="verdicts">')
+        out.append("<tr>" + "".join(f"<th>{_e(h)}</th>" for h in head) + "</tr>")
+        out += trs
+        out.append("</table>")
+    else:
+        out.append("<p>No report rows: a figure only.</p>")
+    out += ["</div>", "</section>"]
+    return out
+
+
 def render(
     rows,
     *,
@@ -191,25 +251,7 @@ def render(
         "<body>",
         f"<h1>{_e(title)}</h1>",
         '<ul class="meta">' + "".join(f"<li>{_e(x)}</li>" for x in lines) + "</ul>",
-        '<div class="counts" id="counts">',
-    ]
-
-    def badge(verdict, k, extra=""):
-        return (
-            f'<label class="count {VERDICT_CLASS[verdict]}{extra}" title="show or hide these rows">'
-            f'<input type="checkbox" value="{_e(verdict)}" checked>'
-            f'<span class="n">{k}</span> {_e(verdict)}</label>'
-        )
-
-    out += [badge(v, k) for v, k in counts.items()]
-    if inconclusive:
-        out.append(
-            '<span class="apart">not counted among the decided: '
-            + badge(INCONCLUSIVE, inconclusive)
-            + "</span>"
-        )
-    out += [
-        "</div>",
+        _counts_html(counts, inconclusive),
         '<div class="filter"><input type="search" id="filter-text" '
         'placeholder="filter rows by any text" aria-label="filter rows">'
         f' showing <span id="shown">{n}</span> of {n} rows</div>',
@@ -219,46 +261,16 @@ def render(
     if scrutiny_cells is not None:
         head += ["robustness", "fragile", "where a failing claim holds"]
     for sec in sections:
-        mine = [i for i, r in enumerate(rows) if r["figure"] == sec["name"]]
-        out.append(f'<section class="figure" id="{_e(sec["name"])}">')
-        out.append('<div class="images">')
-        out.append(f"<h2>{_e(sec['name'])}</h2>")
-        for img in sec["images"]:
-            h = _href(img)
-            out.append(f'<a href="{h}"><img src="{h}" alt="{_e(img)}" loading="lazy"></a>')
-        if sec["results"]:
-            out.append(
-                '<div class="files">results: '
-                + ", ".join(f'<a href="{_href(f)}">{_e(f)}</a>' for f in sec["results"])
-                + "</div>"
+        trs = [
+            _row_html(
+                r,
+                commands[i] if commands else [],
+                links[i] if links else [],
+                scrutiny_cells[i] if scrutiny_cells is not None else None,
             )
-        out.append("</div>")
-        out.append("<div>")
-        if mine:
-            out.append('<table class="verdicts">')
-            out.append("<tr>" + "".join(f"<th>{_e(h)}</th>" for h in head) + "</tr>")
-            for i in mine:
-                r = rows[i]
-                params = _e(r["conditions"])
-                for j, c in enumerate(commands[i] if commands else []):
-                    params += f"<br>{'redo' if j == 0 else 'check'}: <code>{_e(c)}</code>"
-                for f in (links[i] if links else []):
-                    params += f'<br><a href="{_href(f)}">{_e(f)}</a>'
-                cells = [
-                    _e(r["claim"]),
-                    _e(r["paper"]),
-                    _e(r["computed"]),
-                    _e(r["fullbody"] or "-"),
-                    _verdict_cell(r),
-                ]
-                tds = "".join(f"<td>{c}</td>" for c in cells) + f'<td class="params">{params}</td>'
-                if scrutiny_cells is not None:
-                    tds += "".join(f"<td>{_e(c)}</td>" for c in scrutiny_cells[i])
-                out.append(f'<tr class="claim" data-verdict="{_e(r["verdict"])}">{tds}</tr>')
-            out.append("</table>")
-        else:
-            out.append("<p>No report rows: a figure only.</p>")
-        out.append("</div>")
-        out.append("</section>")
+            for i, r in enumerate(rows)
+            if r["figure"] == sec["name"]
+        ]
+        out += _section_html(sec, head, trs)
     out += [f"<script>{_SCRIPT}</script>", "</body>", "</html>", ""]
     return "\n".join(out)

@@ -58,9 +58,12 @@ def test_quick_inconclusive_rows_have_a_reason_and_are_counted_apart(quick_run):
     decided = [r for r in res["rows"] if r["verdict"] != figkit.INCONCLUSIVE]
     counts = {v: sum(r["verdict"] == v for r in decided) for v in figkit.DECIDED}
     line = next(ln for ln in lines if ln.startswith("- verdicts: "))
-    assert line == "- verdicts: " + ", ".join(
-        f"{k}: {v}" for k, v in counts.items() if v
-    ) + f" ({len(decided)} of {len(res['rows'])} rows decided)"
+    assert (
+        line
+        == "- verdicts: "
+        + ", ".join(f"{k}: {v}" for k, v in counts.items() if v)
+        + f" ({len(decided)} of {len(res['rows'])} rows decided)"
+    )
     line = next(ln for ln in lines if ln.startswith(f"- {figkit.INCONCLUSIVE}: "))
     assert line.startswith(f"- {figkit.INCONCLUSIVE}: {len(apart)}, not counted above")
     page = (out / "reproduction_report.html").read_text()

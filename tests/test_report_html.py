@@ -78,7 +78,7 @@ def test_the_page_and_the_markdown_have_the_same_rows_and_counts(report):
         ("2", figkit.INCONCLUSIVE),
     ]
     apart = re.search(r'<span class="apart">(.*?)</label></span>', text).group(1)
-    assert f"<span class=\"n\">2</span> {figkit.INCONCLUSIVE}" in apart and "v-inconclusive" in apart
+    assert f'<span class="n">2</span> {figkit.INCONCLUSIVE}' in apart and "v-inconclusive" in apart
     # each row: its verdict as data and as a coloured badge, its parameters, its commands
     for r in rows:
         assert f'data-verdict="{r["verdict"]}"' in text
