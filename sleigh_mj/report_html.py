@@ -53,7 +53,7 @@ section.figure.empty { display: none; }
 table { border-collapse: collapse; width: 100%; }
 th, td { border: 1px solid #d0d7de; padding: .3em .4em; vertical-align: top; text-align: left; }
 th { background: #f6f8fa; font-size: 12px; }
-td.params { font-size: 12px; max-width: 22em; overflow-wrap: anywhere; }
+td.params { font-size: 12px; min-width: 16em; max-width: 26em; overflow-wrap: anywhere; }
 tr.claim.hidden { display: none; }
 .verdict { font-weight: 600; white-space: nowrap; padding: .1em .4em; border-radius: .3em; }
 .reason { font-size: 12px; margin-top: .3em; }
