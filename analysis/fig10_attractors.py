@@ -16,6 +16,12 @@ STARTS, SPREAD, ENS_TRANSIENT = 16, 0.01, 200
 PAPER_CHAOTIC = dict(a=False, b=False, c=False, d=True, e=True, f=False, g=True, h=True, i=True)
 PAPER_SYMMETRIC = dict(d=False, e=True, g=True, h=False, i=True)
 QUICK = dict(TRANSIENT=1000, POINTS=600, LYAP=2000, CURVE=20, STARTS=8)
+# symmetric when the mirrored tau = pi section is within 5 floors (+ 1e-3) of the tau = 0
+# one; a floor (the tau = 0 section's two halves apart) above 10 x that 1e-3 means the
+# section does not sample one distribution yet, so a "symmetric" there decides nothing
+# (quick: Fig 10e's 600 points have floor 0.031; the full run's 2000 points 0.0009, and
+# they find (e) asymmetric at distance 0.0055)
+FLOOR_DECIDES = 1e-2
 
 
 def main(out_dir, *, quick=False, workers=None):
@@ -26,7 +32,7 @@ def main(out_dir, *, quick=False, workers=None):
     )
     plt = style()
     fig, axs = plt.subplots(3, 3, figsize=(10, 9))
-    signs_ok, sym_ok, found, errs = [], [], {}, {}
+    signs_ok, sym_ok, found, errs, undecided = [], [], {}, {}, []
     for ax, k in zip(axs.ravel(), PANELS):
         prm = preset(f"fig10{k}")
         st = reduced.poincare_map(prm, *START, c["TRANSIENT"])[-1]
@@ -75,6 +81,8 @@ def main(out_dir, *, quick=False, workers=None):
             sym = d_sym < 5 * d_floor + 1e-3
             sym_ok.append(sym == PAPER_SYMMETRIC[k])
             found[k] = found[k] + (sym, d_sym, d_floor)
+            if sym and d_floor > FLOOR_DECIDES:
+                undecided.append(k)
     axs[0, 0].legend(loc="best", fontsize=7)
     fig.suptitle(
         "Fig 10: $I_0=0.15, \\nu_1=0.35, \\nu_3=0.1, \\varepsilon=1, a=0, s=0.1$", fontsize=9
@@ -112,8 +120,18 @@ def main(out_dir, *, quick=False, workers=None):
                 for k in PAPER_SYMMETRIC
             ),
             verdict(all(sym_ok), differs=True),
-            conditions="sections at tau = 0 and tau = pi",
+            conditions=f"sections at tau = 0 and tau = pi, {c['POINTS']} periods each after "
+            f"{c['TRANSIENT']} from {START}",
             value=float(np.mean(sym_ok)),
+            # a panel that fails decides the row; else one whose floor is too high leaves it open
+            inconclusive=(
+                f"the tau = 0 section's halves of {', '.join(f'({k})' for k in undecided)} "
+                f"differ by {', '.join(f'{found[k][4]:.2g}' for k in undecided)} "
+                f"(floor above {FLOOR_DECIDES:g}): {c['POINTS']} periods do not yet sample "
+                "the attractor, so its symmetry is not decided; the full run's 2000 do"
+                if quick and undecided and all(sym_ok)
+                else ""
+            ),
         ),
     ]
     return {"png": png, "rows": rows}
