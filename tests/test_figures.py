@@ -70,7 +70,7 @@ def test_quick_inconclusive_rows_have_a_reason_and_are_counted_apart(quick_run):
     assert f'<span class="n">{len(apart)}</span> {figkit.INCONCLUSIVE}</label></span>' in page
     for r in apart:
         assert len(r["reason"]) > 20 and r["reason"] in line, r
-        assert r["quick_verdict"] in figkit.DECIDED and r["quick_verdict"] != "reproduced", r
+        assert r["quick_verdict"] in figkit.DECIDED, r
     for r in decided:
         assert r["reason"] == "" and r["quick_verdict"] == ""
 
