@@ -135,7 +135,7 @@ def run_figures(
         else:
             found = {}
     report, page = write_reports(
-        out_dir, rows, secs, names=names, quick=quick, command=command, scrutiny=found
+        out_dir, rows, secs, scripts=names, quick=quick, command=command, scrutiny=found
     )
     return {
         "pngs": pngs,
@@ -148,7 +148,7 @@ def run_figures(
 
 
 def write_reports(
-    out_dir, rows, secs, *, names, quick: bool, command: str = "", scrutiny=None
+    out_dir, rows, secs, *, scripts, quick: bool, command: str = "", scrutiny=None
 ) -> tuple[str, str]:
     """Write ``reproduction_report.md`` and ``reproduction_report.html`` into ``out_dir``.
 
@@ -164,7 +164,7 @@ def write_reports(
         The scripts' rows (:func:`sleigh_mj.figkit.row`).
     secs : dict
         Seconds per script (and ``scrutiny``).
-    names : list of str
+    scripts : list of str
         The scripts run, in order: one section of the page each.
     quick : bool
         The run's resolution.
@@ -181,7 +181,9 @@ def write_reports(
     report = os.path.join(out_dir, "reproduction_report.md")
     header = _write_report(report, rows, secs, quick=quick, command=command, scrutiny=scrutiny)
     page = os.path.join(out_dir, "reproduction_report.html")
-    _write_html(page, rows, header, names=names, out_dir=out_dir, quick=quick, scrutiny=scrutiny)
+    _write_html(
+        page, rows, header, scripts=scripts, out_dir=out_dir, quick=quick, scrutiny=scrutiny
+    )
     return report, page
 
 
@@ -346,7 +348,7 @@ def _row_commands(r, *, quick, out_dir, by_row) -> list[str]:
     return out
 
 
-def _write_html(path, rows, header, *, names, out_dir, quick, scrutiny=None):
+def _write_html(path, rows, header, *, scripts, out_dir, quick, scrutiny=None):
     """Write ``reproduction_report.html`` from the same rows and header as the Markdown."""
     from . import _io, claims, report_html
 
@@ -359,7 +361,7 @@ def _write_html(path, rows, header, *, names, out_dir, quick, scrutiny=None):
             "images": _files_of(out_dir, n, "png"),
             "results": _files_of(out_dir, n, "npz"),
         }
-        for n in names
+        for n in scripts
     ]
     links = []
     for r in rows:

@@ -54,7 +54,7 @@ def report(tmp_path):
         str(tmp_path),
         rows,
         {"fig02": 1.0, "fig05": 2.0, "realizations": 3.0},
-        names=["fig02", "fig05", "realizations"],
+        scripts=["fig02", "fig05", "realizations"],
         quick=True,
         command="sleigh-mj figures --quick --out-dir x",
     )
