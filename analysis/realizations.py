@@ -87,6 +87,13 @@ def main(out_dir, *, quick=False, workers=None):
                     f"floor {r['floor']:.1e}",
                     conditions=f"fig2 from rest, {sp} periods, {sweeps[kn]}",
                     value=r["order"],
+                    inconclusive=(
+                        f"{sp} periods at {len(v)} stiffnesses leave {r['order_points']} "
+                        "point(s) more than 3x above MuJoCo's floor: no slope to fit (the full "
+                        f"run: {SWEEPS[kn]}, {SWEEP_PERIODS} periods)"
+                        if quick and not np.isfinite(r["order"])
+                        else ""
+                    ),
                 )
             )
     ax.set_xlabel("stiffness: k (damper), 1/contact time constant (skate, wheel)")
@@ -130,6 +137,15 @@ def main(out_dir, *, quick=False, workers=None):
     cloud = reduced.poincare_map(g, *start, n10)[1:]
     ax.plot(cloud[:, 1], cloud[:, 0], "k.", ms=3, label="reduced")
     rr = np.sqrt((cloud**2).mean(axis=0))
+    # what quick's n10 periods resolve: the reduced cloud's own RMS over 100 windows of n10
+    spread = np.zeros(2)
+    if quick:
+        win = reduced.poincare_map(g, *cloud[-1], 100 * n10)[1:].reshape(100, n10, 2)
+        spread = np.sqrt((win**2).mean(axis=1)).std(axis=0) / rr
+
+    def cloud_verdict(rel):
+        return verdict(bool((rel <= 0.02).all()), differs=bool((rel <= 0.1).all()))
+
     for kn in KNIVES:
         try:
             out = knives.simulate(
@@ -158,12 +174,22 @@ def main(out_dir, *, quick=False, workers=None):
                 f"{kn}: Fig 10g attractor (RMS p, q of the cloud)",
                 "chaotic attractor",
                 f"RMS p, q {rr[0]:.3f}, {rr[1]:.3f}",
-                verdict(bool((rel <= 0.02).all()), differs=bool((rel <= 0.1).all())),
+                cloud_verdict(rel),
                 fullbody=f"{rk[0]:.3f}, {rk[1]:.3f} ({rel[0]:+.1%}, {rel[1]:+.1%}); "
                 f"drive error {np.abs(out['eta_error']).max():.2g}",
                 conditions=f"fig10g, {n10} periods after {tr10} from p=0.5, q=0, "
                 f"{FIG10_SETTINGS[kn]}",
                 value=float(rel.max()),
+                # undecided where the verdict changes within two window spreads of rel
+                inconclusive=(
+                    f"the reduced model's own RMS p, q over {n10}-period windows vary by "
+                    f"{spread[0]:.0%}, {spread[1]:.0%} (100 windows): the verdict changes "
+                    f"within two of them (the full run: {FIG10_PERIODS} periods)"
+                    if quick
+                    and cloud_verdict(np.maximum(rel - 2 * spread, 0))
+                    != cloud_verdict(rel + 2 * spread)
+                    else ""
+                ),
             )
         )
     ax.set_xlabel("q")
@@ -219,24 +245,25 @@ def verdict_row(kn, point, periods, out_dir, quick, workers):
     out += f"; equivalent change {eq['param']} {eq['percent']:+.2f} % (chi2 {eq['chi2']:.1f})"
     if s0.get("knife_verdict") not in (None, "holds"):
         out += f"; the knife {s0['knife_verdict']}"
-    if quick:
-        v = "inconclusive at quick resolution"
-        out += f" ({periods} periods a set cannot resolve the band)"
-    elif not r["agree"]:
-        v = "inconclusive"
-        out += " (the two sets disagree)"
-    else:
-        v = verdict(r["passes"], differs=True)
+    if not r["agree"]:
+        out += "; the two sets disagree: no pass reported"
+    why = (
+        f"{periods} periods a set ({periods // 8} a segment) leave the band and the floor "
+        f"to the sampling noise (the full run: {VERDICT_PERIODS})"
+        if quick
+        else ""
+    )
     return row(
         "realizations",
         what,
         tp.note,
         f"exponent {s0['lyap_reduced']:.3f}, RMS p {s0['p_rms_reduced']:.3f}, "
         f"RMS q {s0['q_rms_reduced']:.3f}",
-        v,
+        verdict(r["passes"] and r["agree"], differs=True),
         fullbody=out,
         conditions=cond + f", {r['steps_per_period']} steps a period, {s0['knife_settings']}",
         value=float(r["passes"]),
+        inconclusive=why,
     )
 
 

@@ -126,6 +126,14 @@ def test_report_numbers(quick_run):
         assert ferr <= 1.0
         cloud = _row(res, "realizations", f"{kn}: Fig 10g")
         assert 0 <= cloud["value"] < 0.5, cloud  # RMS p, q of the cloud: the same size
+        # the chaos comparison at the robust point: one row a knife, against the band, with
+        # the settings used; 40 periods a set cannot decide it
+        band = _row(res, "realizations", f"{kn} at robust8: attractor statistics")
+        assert (
+            band["verdict"] == "inconclusive at quick resolution" and "40 periods" in band["reason"]
+        )
+        assert "equivalent change" in band["fullbody"] and "steps a period" in band["conditions"]
+        assert ("'load': 4.0" in band["conditions"]) == (kn != "damper")
     # Fig 10: every panel's regular/chaotic character as the paper describes
     assert _row(res, "fig10", "Lyapunov exponents")["value"] == 1.0
 
