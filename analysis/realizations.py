@@ -197,9 +197,8 @@ def main(out_dir, *, quick=False, workers=None):
     ax.set_title(f"Fig 10g: {n10} periods on the attractor")
     ax.legend(fontsize=8)
     nv = QUICK["VERDICT_PERIODS"] if quick else VERDICT_PERIODS
-    rows += [
-        verdict_row(kn, pt, nv, out_dir, quick, workers) for pt in VERDICT_POINTS for kn in KNIVES
-    ]
+    pts = QUICK["VERDICT_POINTS"] if quick else VERDICT_POINTS
+    rows += [verdict_row(kn, pt, nv, out_dir, quick, workers) for pt in pts for kn in KNIVES]
     return {"png": save(fig, out_dir, "realizations"), "rows": rows}
 
 
