@@ -449,7 +449,7 @@ def _shift_and_error(stats: dict) -> tuple[dict, dict]:
         shift[k] = float(stats[f"{k}_fullbody"] - stats[f"{k}_reduced"])
         se = ("lyap_fullbody_stderr", "lyap_reduced_stderr") if k == "lyap" else None
         a, b = se or (f"{k}_fullbody_stderr", f"{k}_reduced_stderr")
-        err[k] = float(math.hypot(stats[a], stats[b]))
+        err[k] = float(math.hypot(*(math.nan if stats[n] is None else stats[n] for n in (a, b))))
     return shift, err
 
 

@@ -423,7 +423,8 @@ def validate_statistics(
     dict
         ``lyap_fullbody``, ``lyap_reduced``, ``p_rms_*``, ``q_rms_*``, ``p_mean_*``,
         ``q_mean_*`` (``*`` = ``fullbody`` / ``reduced``), their standard errors over the
-        segments ``p_rms_*_stderr``, ``q_rms_*_stderr``, ``sigma2_*_stderr``, ``energy_distance``,
+        segments ``p_rms_*_stderr``, ``q_rms_*_stderr``, ``sigma2_*_stderr`` (None where the
+        segments give none), ``energy_distance``,
         ``energy_distance_floor``, ``sigma2_*``, ``ks_angle_p`` (full body),
         ``ks_angle_p_reduced``, ``ks_rayleigh_p_*``, ``cycle_distance`` (for periodic
         attractors: how far apart the two engines' cycles are), ``regime``,
@@ -552,7 +553,8 @@ def validate_statistics(
         "q_mean_fullbody": float(F[:, 1].mean()),
         "q_mean_reduced": float(R[:, 1].mean()),
         **{
-            f"{k}_{e}_stderr": d[f"{k}_stderr"]
+            # None where too few segments or windows give none (as JSON writes it)
+            f"{k}_{e}_stderr": d[f"{k}_stderr"] if math.isfinite(d[f"{k}_stderr"]) else None
             for k in _SE
             for e, d in (("fullbody", fb), ("reduced", red))
         },
