@@ -90,6 +90,7 @@ T_MOD = "tests/test_model.py"
 T_CON = "tests/test_constraint.py"
 T_SCR = "tests/test_scrutiny.py"
 T_FIG = "tests/test_figures.py"
+T_SEN = "tests/test_sensitivity.py"
 SCR = "sleigh_mj/scrutiny.py"
 
 MUTATIONS: tuple[Mutation, ...] = (
@@ -365,8 +366,8 @@ MUTATIONS: tuple[Mutation, ...] = (
         "statistics_cloud",
         "statistics: the full-body p-cloud scaled by 1.03",
         "sleigh_mj/statistics.py",
-        "F = np.vstack([f[1:, :2] for f in full])",
-        "F = np.vstack([f[1:, :2] for f in full]) * [1.03, 1.0]",
+        'F, R, R2 = fb["cloud"], red["cloud"], floors[0]',
+        'F, R, R2 = fb["cloud"] * [1.03, 1.0], red["cloud"], floors[0]',
         first=(f"{T_ST}::test_chaotic_attractor_fig10g_on_common_segments",),
     ),
     _m(
@@ -524,6 +525,45 @@ MUTATIONS: tuple[Mutation, ...] = (
         "chaotic = np.nan_to_num(L1, nan=-np.inf) > 0.01",
         "chaotic = np.nan_to_num(L1, nan=-np.inf) > -0.2",
         first=(f"{T_FIG}::test_every_claim_of_the_report_is_a_claim_with_the_rows_verdict",),
+    ),
+    # --- the sensitivity band, the equivalent change, the knives' drive settings --------
+    _m(
+        "band_change",
+        "sensitivity: the band's parameters at x (1 +- rel/10), not x (1 +- rel)",
+        "sleigh_mj/sensitivity.py",
+        "v = base[n] * (1 + sign * rel)",
+        "v = base[n] * (1 + sign * rel / 10)",
+        first=(
+            f"{T_SEN}::test_band_is_the_spread_of_one_parameter_changes_on_the_comparisons_segments",
+        ),
+    ),
+    _m(
+        "equivalent_fit",
+        "sensitivity: the least-squares change halved",
+        "sleigh_mj/sensitivity.py",
+        "d = float((w * g * s).sum()) / gg if gg > 0 else 0.0",
+        "d = float((w * g * s).sum()) / (2 * gg) if gg > 0 else 0.0",
+        first=(f"{T_SEN}::test_equivalent_change_recovers_a_linear_shift",),
+    ),
+    _m(
+        "energy_floor_factor",
+        "sensitivity: a pass allows 20x the energy distance's floor, not 2x",
+        "sleigh_mj/sensitivity.py",
+        "FLOOR_FACTOR = 2.0",
+        "FLOOR_FACTOR = 20.0",
+        first=(
+            f"{T_SEN}::test_judge_passes_inside_the_band_with_the_energy_distance_under_twice_the_floor",
+        ),
+    ),
+    _m(
+        "yoke_solref_ignored",
+        "knives: the yoke pin's time constant left at 0.008 whatever yoke_solref says",
+        "sleigh_mj/knives.py",
+        'spec.equality("yoke").solref = [st["yoke_solref"], 1.0]',
+        'spec.equality("yoke").solref = [0.008, 1.0]',
+        first=(
+            f"{T_KN}::test_contact_knives_converge_at_first_order_in_the_step_at_a_time_constant_of_2h",
+        ),
     ),
 )
 
