@@ -981,10 +981,12 @@ def cmd_figures(args):
             }
         )
     else:
-        print(
-            f"wrote {len(res['pngs'])} figures and {res['report']}: "
-            + ", ".join(f"{v} {k}" for k, v in sorted(counts.items()))
-        )
+        from .figkit import DECIDED, INCONCLUSIVE
+
+        line = ", ".join(f"{counts[k]} {k}" for k in DECIDED if k in counts)
+        if counts.get(INCONCLUSIVE):
+            line += f"; {counts[INCONCLUSIVE]} {INCONCLUSIVE} (counted apart)"
+        print(f"wrote {len(res['pngs'])} figures and {res['report']} (and its .html): {line}")
 
 
 def _parse_at(text):
