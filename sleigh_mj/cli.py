@@ -1091,6 +1091,19 @@ def _executor_flags(p, what="processes"):
     )
 
 
+def _neighbourhood_flags(p, radius: float, most: float, what: str) -> None:
+    """``--radius`` (default ``radius``, at most ``most``), ``--samples``, ``--seed``: a
+    Latin-hypercube neighbourhood (``scrutinize``, ``robust``)."""
+    p.add_argument("--radius", type=_positive("radius", most, "R"), default=radius, help=what)
+    p.add_argument(
+        "--samples",
+        type=_int_range("samples", 2, 100000),
+        default=64,
+        help="Latin-hypercube points",
+    )
+    p.add_argument("--seed", type=_int_range("seed", 0, 2**63 - 1), default=0)
+
+
 def _regime_text() -> str:
     from .chaos import MAX_PERIOD, REGIME_NAMES
 
@@ -1477,19 +1490,12 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("scrutinize", help="a claim's robustness, and where a failing claim holds")
     p.add_argument("--claim", type=_text("claim"), default=None, help="the claim (see --list)")
     p.add_argument("--list", action="store_true", help="list the claims by name")
-    p.add_argument(
-        "--radius",
-        type=_positive("radius", 0.5, "R"),
-        default=0.02,
-        help="relative radius of the neighbourhood (absolute 0.01 for a parameter that is 0)",
+    _neighbourhood_flags(
+        p,
+        0.02,
+        0.5,
+        "relative radius of the neighbourhood (absolute 0.01 for a parameter that is 0)",
     )
-    p.add_argument(
-        "--samples",
-        type=_int_range("samples", 2, 100000),
-        default=64,
-        help="Latin-hypercube points",
-    )
-    p.add_argument("--seed", type=_int_range("seed", 0, 2**63 - 1), default=0)
     p.add_argument(
         "--starts",
         type=_int_range("starts", 1, 64),
@@ -1518,19 +1524,9 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("robust", help="is a point a robust chaotic test point?")
     add_param_flags(p)
     _state_flags(p, p0=0.5)
-    p.add_argument(
-        "--radius",
-        type=_positive("radius", 0.1, "R"),
-        default=0.01,
-        help="relative radius of the neighbourhood (a parameter that is 0 stays 0)",
+    _neighbourhood_flags(
+        p, 0.01, 0.1, "relative radius of the neighbourhood (a parameter that is 0 stays 0)"
     )
-    p.add_argument(
-        "--samples",
-        type=_int_range("samples", 2, 100000),
-        default=64,
-        help="Latin-hypercube points",
-    )
-    p.add_argument("--seed", type=_int_range("seed", 0, 2**63 - 1), default=0)
     _executor_flags(p)
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_robust)
