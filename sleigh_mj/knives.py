@@ -118,6 +118,17 @@ MODEL_FILES = {
     "skate": "sleigh_skate.xml",
     "wheel": "sleigh_wheel.xml",
 }
+# the skate's and the wheel's common settings (DEFAULTS)
+_CONTACT = dict(
+    friction=10.0,
+    solref=0.008,
+    impratio=1.0,
+    noslip=0,
+    load=4.0,
+    steps_per_period=1600,
+    servo=200.0,
+    yoke_solref=0.008,
+)
 #: Recommended settings (README): lateral damping ``k``; lateral / isotropic friction;
 #: steps per period.  The skate's normal load 4 lets its cone hold ``friction * load = 40``
 #: across the blade, above Fig 10g's largest ``|F|`` (26), so that it never slides nor lifts
@@ -125,26 +136,8 @@ MODEL_FILES = {
 #: low (README).
 DEFAULTS: dict[str, dict] = {
     "damper": dict(k=1000.0, steps_per_period=1600, servo=200.0, yoke_solref=0.008),
-    "skate": dict(
-        friction=10.0,
-        solref=0.008,
-        impratio=1.0,
-        noslip=0,
-        load=4.0,
-        steps_per_period=1600,
-        servo=200.0,
-        yoke_solref=0.008,
-    ),
-    "wheel": dict(
-        friction=10.0,
-        solref=0.008,
-        impratio=1.0,
-        noslip=0,
-        load=0.1,
-        steps_per_period=1600,
-        servo=200.0,
-        yoke_solref=0.008,
-    ),
+    "skate": dict(_CONTACT),
+    "wheel": dict(_CONTACT, load=0.1),
 }
 #: The settings of the Scotch-yoke drive (every physical knife on ``drive="yoke"``).
 YOKE_SETTINGS = ("servo", "yoke_solref")
@@ -893,7 +886,7 @@ def make_sim(
     """
     drive = check_knife(knife, drive, knife_k)
     if knife_k is not None:
-        settings["k" if knife == "damper" else "friction"] = knife_k
+        settings[_k_name(knife)] = knife_k
     if knife == "ideal":
         if settings:
             raise ArgumentError("knife_k", "{arg} needs a physical knife (damper, skate or wheel)")
@@ -1186,11 +1179,15 @@ def stable_steps(
     return base if n == base else int(160 * math.ceil(PROBE_MARGIN * n / 160))
 
 
-def probe_states(params: SleighParams, p0: float, q0: float, periods: int) -> list:
+def probe_states(params: SleighParams, p0: float, q0: float, periods: int, trajectory=None) -> list:
     """States a run of ``periods`` from ``(p0, q0)`` passes, for :func:`stable_steps`: its
     start and the reduced orbit at a quarter, half and three quarters of the run (at
-    ``tau = 0``).  A list of ``(p, q)``."""
-    pts = reduced.poincare_map(params, p0, q0, max(int(periods), 1), on_escape="truncate")
+    ``tau = 0``; from ``trajectory``'s strobe points, a :func:`.reduced.trajectory` of that
+    run, where the caller has one).  A list of ``(p, q)``."""
+    if trajectory is not None:
+        pts = np.column_stack([trajectory.poincare_p, trajectory.poincare_q])
+    else:
+        pts = reduced.poincare_map(params, p0, q0, max(int(periods), 1), on_escape="truncate")
     idx = sorted({0, *(len(pts) * f // 4 for f in (1, 2, 3))})
     return [(float(pts[i][0]), float(pts[i][1])) for i in idx if i < len(pts)]
 
@@ -1224,7 +1221,7 @@ def default_steps(
     return stable_steps(
         params,
         knife=knife,
-        starts=probe_states(params, p0, q0, periods),
+        starts=probe_states(params, p0, q0, periods, trajectory),
         drive=drive,
         settings=settings,
     )
