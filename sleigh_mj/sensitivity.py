@@ -232,10 +232,7 @@ def robust(
         _executor.run_chunks(ex, _run, tasks, lambda i, r: got.__setitem__(i, r))
     E = np.concatenate([got[i]["exponents"] for i in range(len(cols))])
     SE = np.concatenate([got[i]["stderr"] for i in range(len(cols))])
-    starts = _stats.segment_starts(params, p0, q0, transient=200, segments=segments)
-    test = _stats.reduced_statistics(
-        params, starts[:segments], int(test_periods) // segments, window=20
-    )
+    test = _on_segments(params, p0, q0, test_periods, segments, 200, 20, 0)[0](params)
     e, se = E[1:], SE[1:]
     chaotic = bool(np.all((e > CHAOS_MIN) & (e > 3 * se)))
     raw = float(e[:samples].std(ddof=1))
@@ -264,6 +261,16 @@ def robust(
 
 def _noop_test(prms, starts):  # robust() only draws the neighbourhood of a claim
     raise NotImplementedError  # pragma: no cover
+
+
+def _on_segments(params, p0, q0, periods, segments, transient, window, segment_set):
+    """The comparison's segments (:func:`.statistics.segment_starts` of ``params``):
+    ``(on, periods a segment)``, ``on(prm)`` the reduced statistics of ``prm`` on them."""
+    per_seg = int(periods) // int(segments)
+    starts = _stats.segment_starts(
+        params, p0, q0, transient=transient, segments=segments, segment_set=segment_set
+    )[:segments]
+    return (lambda prm: _stats.reduced_statistics(prm, starts, per_seg, window=window)), per_seg
 
 
 def _row(st: dict, nominal: dict) -> dict:
@@ -297,14 +304,11 @@ def band(
         ``rel``, ``periods``, ``segments``, ``segment_set``.
     """
     rel = _check_rel(rel)
-    per_seg = int(periods) // int(segments)
-    starts = _stats.segment_starts(
-        params, p0, q0, transient=transient, segments=segments, segment_set=segment_set
-    )
-    nom = _stats.reduced_statistics(params, starts[:segments], per_seg, window=window)
+    on, per_seg = _on_segments(params, p0, q0, periods, segments, transient, window, segment_set)
+    nom = on(params)
     rows = []
     for n, sign, prm in _perturbed(params, rel):
-        st = _stats.reduced_statistics(prm, starts[:segments], per_seg, window=window)
+        st = on(prm)
         r = {"param": n, "sign": sign, **_row(st, nom)}
         r["energy_distance"] = _stats.energy_distance(st["cloud"], nom["cloud"], nom["scale"])
         rows.append(r)
@@ -353,9 +357,8 @@ def response(
         (``{stat: ...}``); ``nominal``.
     """
     rel = _check_rel(rel)
-    per_seg = int(periods) // int(segments)
-    starts = _stats.segment_starts(params, p0, q0, transient=transient, segments=segments)
-    nom = _stats.reduced_statistics(params, starts[:segments], per_seg, window=window)
+    on, _ = _on_segments(params, p0, q0, periods, segments, transient, window, 0)
+    nom = on(params)
     base = params.as_dict()
     slopes, rough = {}, {}
     for n in PARAM_NAMES:
@@ -366,13 +369,7 @@ def response(
             v = base[n] * (1 + t * rel)
             if not in_range(n, v):
                 continue
-            st = (
-                nom
-                if t == 0
-                else _stats.reduced_statistics(
-                    SleighParams(**dict(base, **{n: v})), starts[:segments], per_seg, window=window
-                )
-            )
+            st = nom if t == 0 else on(SleighParams(**dict(base, **{n: v})))
             ts.append(100 * t * rel)
             ys.append([st[k] for k in STATS])
         if len(ts) < 3:
@@ -447,9 +444,8 @@ def _shift_and_error(stats: dict) -> tuple[dict, dict]:
     shift, err = {}, {}
     for k in STATS:
         shift[k] = float(stats[f"{k}_fullbody"] - stats[f"{k}_reduced"])
-        se = ("lyap_fullbody_stderr", "lyap_reduced_stderr") if k == "lyap" else None
-        a, b = se or (f"{k}_fullbody_stderr", f"{k}_reduced_stderr")
-        err[k] = float(math.hypot(*(math.nan if stats[n] is None else stats[n] for n in (a, b))))
+        se = (stats[f"{k}_{e}_stderr"] for e in ("fullbody", "reduced"))
+        err[k] = float(math.hypot(*(math.nan if v is None else v for v in se)))
     return shift, err
 
 
@@ -581,7 +577,7 @@ def knife_verdict(
     if path is not None:
         _io.write_json(
             path,
-            {k: v for k, v in res.items()},
+            res,
             default=lambda o: o.tolist() if hasattr(o, "tolist") else float(o),
         )
     return res

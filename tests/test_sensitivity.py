@@ -120,7 +120,7 @@ def _stats(shift, *, ed=0.01, floor=0.01, se=0.01):
         out[f"{k}_reduced"] = 1.0
         out[f"{k}_fullbody"] = 1.0 + shift.get(k, 0.0)
         for e in ("fullbody", "reduced"):
-            out[f"{k}_{e}_stderr" if k != "lyap" else f"lyap_{e}_stderr"] = se
+            out[f"{k}_{e}_stderr"] = se
     return out
 
 
