@@ -98,6 +98,7 @@ ARG_FLAGS: dict[str | tuple[str | None, str], str] = {
     "list": "--list",
     "segment_set": "--segment-set",
     "sets": "--sets",
+    "settings": "--knife-set",
     ("chart", "x"): "--x",
     ("chart", "y"): "--y",
     ("lyapunov", "spread"): "--start-spread",  # chaos.lyapunov_ensemble(spread=)
@@ -387,15 +388,46 @@ def _check_compared_steps(args) -> None:
         )
 
 
-def _validate_sensitivity(args):
-    from . import knives, sensitivity
+def _knife_set(args) -> dict:
+    """``--knife-set solref=5e-4,load=4`` -> {"solref": 5e-4, "load": 4.0}, its names checked
+    against the knife's settings (:func:`.knives.settings_for`)."""
+    from . import knives
 
     knives.check_knife(args.knife, args.drive, args.knife_k)
+    if args.knife_set is None:
+        return {}
+    given = {}
+    for item in args.knife_set.split(","):
+        name, eq, value = (t.strip() for t in item.partition("="))
+        try:
+            v = float(value) if eq and name else math.nan
+        except ValueError:
+            v = math.nan
+        if not math.isfinite(v):
+            raise ArgumentError(
+                "settings", f"{{arg}} must be NAME=NUMBER pairs separated by commas; got {item!r}"
+            )
+        given[name] = v
+    if args.knife_k is not None and knives.K_NAMES.get(args.knife) in given:
+        raise ArgumentError(
+            ("settings", "knife_k"),
+            f"{{arg0}} and {{arg1}} both set the {args.knife}'s {knives.K_NAMES[args.knife]}: "
+            "give one",
+        )
+    knives.settings_for(args.knife, args.knife_k, given)
+    return given
+
+
+def _validate_sensitivity(args):
+    from . import sensitivity
+
+    settings = _knife_set(args)
     res = sensitivity.knife_verdict(
         params_from(args),
         knife=args.knife,
         knife_k=args.knife_k,
         drive=args.drive,
+        settings=settings,
         steps_per_period=args.steps_per_period,
         p0=args.p0,
         q0=args.q0,
@@ -441,10 +473,10 @@ def cmd_validate(args):
     if args.statistics and args.sensitivity:
         _validate_sensitivity(args)
         return
+    settings = _knife_set(args)
     if args.statistics:
-        from . import knives, statistics
+        from . import statistics
 
-        knives.check_knife(args.knife, args.drive, args.knife_k)
         prm = params_from(args)
         out = statistics.validate_statistics(
             prm,
@@ -460,6 +492,7 @@ def cmd_validate(args):
             knife=args.knife,
             knife_k=args.knife_k,
             drive=args.drive,
+            settings=settings,
             out=args.out,
             command=args.command_line,
         )
@@ -480,6 +513,7 @@ def cmd_validate(args):
         knife=args.knife,
         knife_k=args.knife_k,
         drive=args.drive,
+        **settings,
     )
     if args.json:
         emit(out)
@@ -1233,6 +1267,14 @@ def build_parser() -> argparse.ArgumentParser:
         default=None,
         help="prescribed (exact; --knife ideal or damper) or yoke (physical knives' default)",
     )
+    p.add_argument(
+        "--knife-set",
+        type=_text("knife-set"),
+        default=None,
+        metavar="NAME=V,...",
+        help="a physical knife's other settings by name (knives.DEFAULTS: solref, "
+        "yoke_solref, servo, load, impratio; e.g. solref=4.9e-4,yoke_solref=4.9e-4)",
+    )
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_validate)
 
@@ -1672,10 +1714,20 @@ def _flag_table() -> dict:
 _OPTIONS: dict = {}
 
 
+def _knife_set_names() -> set:
+    """The settings ``--knife-set`` names (every physical knife's, less the steps)."""
+    from . import knives
+
+    return {n for st in knives.DEFAULTS.values() for n in st} - {"steps_per_period"}
+
+
 def flag_of(command: str | None, arg: str) -> str | None:
     """The flag that gives the Python argument ``arg`` in ``command`` (:data:`ARG_FLAGS`),
     or None where the command has no such flag."""
     flag = ARG_FLAGS.get((command, arg)) or ARG_FLAGS.get(arg)
+    if flag is None and arg in _knife_set_names():  # a setting by name: --knife-set solref
+        flag = ARG_FLAGS["settings"]
+        return f"{flag} {arg}" if flag in _flag_table().get(command, ()) else None
     return flag if flag in _flag_table().get(command, ()) else None
 
 

@@ -83,6 +83,7 @@ __all__ = [
     "parse_sweep",
     "fit_order",
     "DEFAULTS",
+    "K_NAMES",
     "SATURATION",
     "REALIZE_CASES",
     "realize_point",
@@ -139,6 +140,9 @@ DEFAULTS: dict[str, dict] = {
     "skate": dict(_CONTACT),
     "wheel": dict(_CONTACT, load=0.1),
 }
+#: The setting each physical knife's ``knife_k`` gives: the damper's ``k``, a contact's
+#: friction.
+K_NAMES = {"damper": "k", "skate": "friction", "wheel": "friction"}
 #: The settings of the Scotch-yoke drive (every physical knife on ``drive="yoke"``).
 YOKE_SETTINGS = ("servo", "yoke_solref")
 #: A contact is counted as sliding when its lateral friction uses this share of the cone.
@@ -298,7 +302,7 @@ def check_knife(knife: str, drive: str | None = None, knife_k: float | None = No
 
 
 def _k_name(knife: str) -> str:
-    return "k" if knife == "damper" else "friction"
+    return K_NAMES[knife]
 
 
 def settings_for(knife: str, knife_k: float | None = None, given: dict | None = None) -> dict:
@@ -312,14 +316,16 @@ def settings_for(knife: str, knife_k: float | None = None, given: dict | None = 
     check_knife(knife, None, knife_k)
     if knife == "ideal":
         if given:
-            raise ArgumentError("settings", "{arg} need a physical knife (damper, skate or wheel)")
+            raise ArgumentError(
+                "settings", "{arg}: only a physical knife (damper, skate or wheel) has settings"
+            )
         return {}
     st = {n: v for n, v in DEFAULTS[knife].items() if n != "steps_per_period"}
     unknown = sorted(set(given or {}) - set(st))
     if unknown:
         raise ArgumentError(
             "settings",
-            f"{{arg}} of the {knife} are {', '.join(sorted(st))}; got {', '.join(unknown)}",
+            f"{{arg}}: the {knife}'s are {', '.join(sorted(st))}; got {', '.join(unknown)}",
         )
     st.update(given or {})
     if knife_k is not None:

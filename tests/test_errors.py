@@ -42,14 +42,14 @@ LIBRARY_ONLY = {
     "warm",
     "on_warning",  # estimator.pair_lyapunov: set by its callers
     "rel",  # sensitivity.band/response: the CLI keeps the +-1 % of the verdict
-    # a native knife's contact settings (realize's --sweep checks its own range)
+    # a native knife's settings by name: validate's --knife-set NAME (cli.flag_of), realize's
+    # --sweep checks its own range
     "solref",
     "impratio",
     "load",
     "noslip",
     "servo",
     "yoke_solref",
-    "settings",  # statistics/sensitivity: a knife's settings by name (the CLI: --knife-k)
 }
 
 #: Call sites whose argument name is a variable, and the names it takes there.

@@ -929,6 +929,47 @@ def test_noslip_sweep_is_refused_for_the_skate_on_one_line(capsys):
     assert "Traceback" not in cap.err
 
 
+def test_validate_takes_a_knifes_settings_by_name(capsys):
+    # --knife-set gives validate the settings the library takes by name: the same numbers as
+    # knives.validate with them, and the settings it ran with in its JSON
+    from sleigh_mj.cli import main
+
+    argv = ["validate", "--knife", "wheel", "--knife-set", "load=4, solref=0.004"]
+    assert main([*argv, "--periods", "2", "--json"]) == 0
+    got = json.loads(capsys.readouterr().out)
+    want = knives.validate(FIG2, "wheel", periods=2, load=4.0, solref=0.004)
+    assert got["settings"]["load"] == 4.0 and got["settings"]["solref"] == 0.004
+    assert got["p_rel_err"] == want["p_rel_err"] and got["F_rel_err"] == want["F_rel_err"]
+
+
+@pytest.mark.parametrize(
+    "args,says",
+    [
+        (["--knife-set", "load=4"], "--knife-set: only a physical knife"),
+        (["--knife", "damper", "--knife-set", "load=4"], "--knife-set: the damper's are k, "),
+        (["--knife", "skate", "--knife-set", "solref"], "--knife-set must be NAME=NUMBER"),
+        (["--knife", "skate", "--knife-set", "solref=nan"], "--knife-set must be NAME=NUMBER"),
+        (["--knife", "skate", "--knife-set", "solref=-1"], "--knife-set solref must be finite"),
+        (["--knife", "skate", "--knife-set", "noslip=5"], "--knife-set noslip must be 0 for"),
+        (["--knife", "wheel", "--knife-set", "friction=3", "--knife-k", "2"], "give one"),
+        (["--knife", "damper", "--knife-set", "servo=0", "--statistics"], "--knife-set servo"),
+    ],
+)
+def test_bad_knife_settings_are_one_line_naming_the_flag(tmp_path, capsys, args, says):
+    from sleigh_mj.cli import main
+
+    out = tmp_path / "v.json"
+    argv = ["validate", *args, "--periods", "16"]
+    if "--statistics" in args:
+        argv += ["--out", str(out)]
+    assert main(argv) == 2
+    cap = capsys.readouterr()
+    lines = cap.err.strip().splitlines()
+    assert len(lines) == 1 and cap.out == "" and "Traceback" not in cap.err, cap.err
+    assert says in lines[0], lines[0]
+    assert not list(tmp_path.iterdir())
+
+
 def test_realize_order_is_against_the_stiffness_for_every_knife(capsys):
     # a contact's solref is a time constant, its stiffness 1/solref: a contact's order is
     # positive where the error falls as it stiffens (the skate's printed "order -0.976");
