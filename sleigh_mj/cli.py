@@ -390,7 +390,8 @@ def _check_compared_steps(args) -> None:
 
 def _knife_set(args) -> dict:
     """``--knife-set solref=5e-4,load=4`` -> {"solref": 5e-4, "load": 4.0}, its names checked
-    against the knife's settings (:func:`.knives.settings_for`)."""
+    against the knife's settings (:func:`.knives.settings_for`); a value ``2h`` is two steps,
+    ``2 * 2 pi / --steps-per-period``."""
     from . import knives
 
     knives.check_knife(args.knife, args.drive, args.knife_k)
@@ -399,13 +400,21 @@ def _knife_set(args) -> dict:
     given = {}
     for item in args.knife_set.split(","):
         name, eq, value = (t.strip() for t in item.partition("="))
+        steps = re.fullmatch(r"(\d+(?:\.\d*)?)h", value)
+        if steps and args.steps_per_period is None:
+            raise ArgumentError(
+                ("settings", "steps_per_period"),
+                f"{{arg0}} {name}={value} is in steps: give {{arg1}}",
+            )
         try:
-            v = float(value) if eq and name else math.nan
+            v = float(value) if not steps else float(steps[1]) * 2 * math.pi / args.steps_per_period
         except ValueError:
             v = math.nan
-        if not math.isfinite(v):
+        if not (eq and name and math.isfinite(v)):
             raise ArgumentError(
-                "settings", f"{{arg}} must be NAME=NUMBER pairs separated by commas; got {item!r}"
+                "settings",
+                f"{{arg}} must be NAME=VALUE pairs separated by commas, VALUE a number or a "
+                f"number of steps (2h); got {item!r}",
             )
         given[name] = v
     if args.knife_k is not None and knives.K_NAMES.get(args.knife) in given:
@@ -1273,7 +1282,8 @@ def build_parser() -> argparse.ArgumentParser:
         default=None,
         metavar="NAME=V,...",
         help="a physical knife's other settings by name (knives.DEFAULTS: solref, "
-        "yoke_solref, servo, load, impratio; e.g. solref=4.9e-4,yoke_solref=4.9e-4)",
+        "yoke_solref, servo, load, impratio), a time constant also in steps: "
+        "solref=2h,yoke_solref=2h is two steps of --steps-per-period",
     )
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_validate)

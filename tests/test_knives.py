@@ -940,6 +940,11 @@ def test_validate_takes_a_knifes_settings_by_name(capsys):
     want = knives.validate(FIG2, "wheel", periods=2, load=4.0, solref=0.004)
     assert got["settings"]["load"] == 4.0 and got["settings"]["solref"] == 0.004
     assert got["p_rel_err"] == want["p_rel_err"] and got["F_rel_err"] == want["F_rel_err"]
+    # a time constant in steps: 2h is two steps of 2 pi / steps_per_period
+    argv = ["validate", "--knife", "skate", "--knife-set", "solref=2h,yoke_solref=2.5h"]
+    assert main([*argv, "--steps-per-period", "3200", "--periods", "1", "--json"]) == 0
+    got = json.loads(capsys.readouterr().out)["settings"]
+    assert got["solref"] == 4 * np.pi / 3200 and got["yoke_solref"] == 5 * np.pi / 3200
 
 
 @pytest.mark.parametrize(
@@ -947,11 +952,13 @@ def test_validate_takes_a_knifes_settings_by_name(capsys):
     [
         (["--knife-set", "load=4"], "--knife-set: only a physical knife"),
         (["--knife", "damper", "--knife-set", "load=4"], "--knife-set: the damper's are k, "),
-        (["--knife", "skate", "--knife-set", "solref"], "--knife-set must be NAME=NUMBER"),
-        (["--knife", "skate", "--knife-set", "solref=nan"], "--knife-set must be NAME=NUMBER"),
+        (["--knife", "skate", "--knife-set", "solref"], "--knife-set must be NAME=VALUE"),
+        (["--knife", "skate", "--knife-set", "solref=nan"], "--knife-set must be NAME=VALUE"),
         (["--knife", "skate", "--knife-set", "solref=-1"], "--knife-set solref must be finite"),
         (["--knife", "skate", "--knife-set", "noslip=5"], "--knife-set noslip must be 0 for"),
         (["--knife", "wheel", "--knife-set", "friction=3", "--knife-k", "2"], "give one"),
+        (["--knife", "wheel", "--knife-set", "solref=2h"], "is in steps: give --steps-per-"),
+        (["--knife", "wheel", "--knife-set", "solref=2x"], "a number of steps (2h); got"),
         (["--knife", "damper", "--knife-set", "servo=0", "--statistics"], "--knife-set servo"),
     ],
 )
