@@ -10,8 +10,10 @@ sleigh_mj.kernels.codegen``).  The copy's test suite then runs as the default ru
 without the ``golden`` bit-pattern tests (``-m "not slow and not golden"``), stopping at the
 first failure: first the tests named in the mutation's ``first`` (the quickest to notice it),
 then, if they all pass, the whole suite.  A mutation is *killed* when a test fails; one that
-survives is a missing test.  Before the mutations the same suite runs once on an unmutated
-copy, so that a kill is never a failure the code already had.
+survives is a missing test.  Beside the mutations, as one of the jobs, the same suite runs
+once on an unmutated copy (or only the mutations' first tests, ``--baseline first``); if it
+fails, no kill counts and the exit status is 2, so that a kill is never a failure the code
+already had.
 
 Usage::
 
@@ -89,7 +91,6 @@ T_DER = "tests/test_derivation.py"
 T_MOD = "tests/test_model.py"
 T_CON = "tests/test_constraint.py"
 T_SCR = "tests/test_scrutiny.py"
-T_FIG = "tests/test_figures.py"
 T_SEN = "tests/test_sensitivity.py"
 SCR = "sleigh_mj/scrutiny.py"
 
@@ -524,7 +525,7 @@ MUTATIONS: tuple[Mutation, ...] = (
         "sleigh_mj/_claims_growth.py",
         "chaotic = np.nan_to_num(L1, nan=-np.inf) > 0.01",
         "chaotic = np.nan_to_num(L1, nan=-np.inf) > -0.2",
-        first=(f"{T_FIG}::test_every_claim_of_the_report_is_a_claim_with_the_rows_verdict",),
+        first=(f"{T_SCR}::test_the_search_results_command_reproduces_its_row",),
     ),
     # --- the sensitivity band, the equivalent change, the knives' drive settings --------
     _m(
@@ -717,19 +718,14 @@ def main(argv=None) -> int:  # noqa: C901
         print(f"mutations: --jobs must satisfy 1 <= jobs <= 64, got {a.jobs}", file=sys.stderr)
         return 2
     t0 = time.time()
-    if a.baseline != "none":
-        code, out = baseline(muts, whole=a.baseline == "suite")
-        if code != 0:
-            print(
-                f"mutations: the unmutated copy fails its tests ({_failed(out)}):\n" + out[-2000:],
-                file=sys.stderr,
-            )
-            return 2
-        what = "the suite passes" if a.baseline == "suite" else "the first tests pass"
-        print(f"baseline: {what} unmutated ({time.time() - t0:.0f} s)", flush=True)
     results = []
     try:
         with ThreadPoolExecutor(max_workers=a.jobs) as ex:
+            # the unmutated copy's check takes one job beside the mutations, not a step
+            # before them; its failure voids every kill, so it is read before the verdict
+            base = None
+            if a.baseline != "none":
+                base = ex.submit(baseline, muts, whole=a.baseline == "suite")
             for r in ex.map(lambda m: run_one(m, keep=a.keep), muts):
                 results.append(r)
                 mark = "killed  " if r["killed"] else ("ERROR   " if r.get("error") else "SURVIVED")
@@ -737,6 +733,17 @@ def main(argv=None) -> int:  # noqa: C901
                     f"{mark} {r['name']:24s} {r['seconds']:6.1f} s  {r['stage']:5s} {r['by']}",
                     flush=True,
                 )
+            if base is not None:
+                code, out = base.result()
+                if code != 0:
+                    print(
+                        f"mutations: the unmutated copy fails its tests ({_failed(out)}), "
+                        "so no kill above counts:\n" + out[-2000:],
+                        file=sys.stderr,
+                    )
+                    return 2
+                what = "the suite passes" if a.baseline == "suite" else "the first tests pass"
+                print(f"baseline: {what} unmutated", flush=True)
     except LookupError as e:
         print(f"mutations: {e}", file=sys.stderr)
         return 2
