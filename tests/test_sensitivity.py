@@ -199,24 +199,42 @@ def test_damper_verdicts_over_2000_periods():
 
 
 #: The knives guide's settings that pass at robust8 and Fig 11c (2000 periods on each of two
-#: sets, contact and yoke time constants at two steps): knife, point, steps a period,
-#: settings, and each set's energy distance in units of its floor as measured.
+#: sets; "2h", a time constant of two steps, the floor): knife, drive (None: the yoke),
+#: point, steps a period, settings, and each set's energy distance in units of its floor as
+#: measured.
 PASSING = [
-    ("wheel", "fig11c", 1600, {"load": 4.0}, (1.1, 0.5)),
-    ("wheel", "robust8", 25600, {"load": 4.0, "solref": "2h", "yoke_solref": "2h"}, (1.26, 0.96)),
+    ("wheel", None, "fig11c", 1600, {"load": 4.0}, (1.1, 0.5)),
+    (
+        "wheel",
+        None,
+        "robust8",
+        25600,
+        {"load": 4.0, "solref": "2h", "yoke_solref": "2h"},
+        (1.26, 0.96),
+    ),
+    (
+        "skate",
+        None,
+        "fig11c",
+        12800,
+        {"load": 1.0, "solref": "2h", "yoke_solref": "2h"},
+        (0.60, 0.32),
+    ),
+    ("damper", "prescribed", "robust8", 51200, {"k": 1e5}, (0.84, 0.86)),
 ]
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("knife, point, steps, settings, energy", PASSING)
-def test_the_settings_that_pass_at_the_test_points(knife, point, steps, settings, energy):
+@pytest.mark.parametrize("knife, drive, point, steps, settings, energy", PASSING)
+def test_the_settings_that_pass_at_the_test_points(knife, drive, point, steps, settings, energy):
     # each row: every shift inside the band and the energy distance under twice the floor, on
     # both sets, the energies within 30 % of the measured ones (Fig 11c from p = 5)
-    h2 = 4 * np.pi / steps  # two steps: the contacts' and the yoke's time constant floor
+    h2 = 4 * np.pi / steps
     tp = sn.TEST_POINTS[point]
     r = sn.knife_verdict(
         preset(point),
         knife=knife,
+        drive=drive,
         settings={k: (h2 if v == "2h" else v) for k, v in settings.items()},
         steps_per_period=steps,
         p0=tp.start[0],
