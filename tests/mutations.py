@@ -684,7 +684,39 @@ def baseline(mutations, *, whole: bool) -> tuple[int, str]:
         shutil.rmtree(dst, ignore_errors=True)
 
 
-def main(argv=None) -> int:  # noqa: C901
+def _selected(a) -> list | None:
+    """The mutations ``--only`` names (all without it); ``None``, with one line on stderr,
+    for an unknown name or ``--jobs`` out of range."""
+    muts = list(MUTATIONS)
+    if a.only:
+        unknown = sorted(set(a.only) - {m.name for m in muts})
+        if unknown:
+            print(f"mutations: --only: unknown {', '.join(unknown)}", file=sys.stderr)
+            return None
+        muts = [m for m in muts if m.name in a.only]
+    if not 1 <= a.jobs <= 64:
+        print(f"mutations: --jobs must satisfy 1 <= jobs <= 64, got {a.jobs}", file=sys.stderr)
+        return None
+    return muts
+
+
+def _baseline_passed(base, whole: bool) -> bool:
+    """Wait for the unmutated copy's check; print its verdict (its failure on stderr, with the
+    tail of its output: no kill counts then)."""
+    code, out = base.result()
+    if code != 0:
+        print(
+            f"mutations: the unmutated copy fails its tests ({_failed(out)}), "
+            "so no kill above counts:\n" + out[-2000:],
+            file=sys.stderr,
+        )
+        return False
+    what = "the suite passes" if whole else "the first tests pass"
+    print(f"baseline: {what} unmutated", flush=True)
+    return True
+
+
+def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument(
         "--jobs",
@@ -703,19 +735,12 @@ def main(argv=None) -> int:  # noqa: C901
         "the mutations' first tests, or nothing",
     )
     a = ap.parse_args(argv)
-    muts = list(MUTATIONS)
     if a.list:
-        for m in muts:
+        for m in MUTATIONS:
             print(f"{m.name:24s} {m.what}")
         return 0
-    if a.only:
-        unknown = sorted(set(a.only) - {m.name for m in muts})
-        if unknown:
-            print(f"mutations: --only: unknown {', '.join(unknown)}", file=sys.stderr)
-            return 2
-        muts = [m for m in muts if m.name in a.only]
-    if not 1 <= a.jobs <= 64:
-        print(f"mutations: --jobs must satisfy 1 <= jobs <= 64, got {a.jobs}", file=sys.stderr)
+    muts = _selected(a)
+    if muts is None:
         return 2
     t0 = time.time()
     results = []
@@ -733,17 +758,8 @@ def main(argv=None) -> int:  # noqa: C901
                     f"{mark} {r['name']:24s} {r['seconds']:6.1f} s  {r['stage']:5s} {r['by']}",
                     flush=True,
                 )
-            if base is not None:
-                code, out = base.result()
-                if code != 0:
-                    print(
-                        f"mutations: the unmutated copy fails its tests ({_failed(out)}), "
-                        "so no kill above counts:\n" + out[-2000:],
-                        file=sys.stderr,
-                    )
-                    return 2
-                what = "the suite passes" if a.baseline == "suite" else "the first tests pass"
-                print(f"baseline: {what} unmutated", flush=True)
+            if base is not None and not _baseline_passed(base, a.baseline == "suite"):
+                return 2
     except LookupError as e:
         print(f"mutations: {e}", file=sys.stderr)
         return 2
