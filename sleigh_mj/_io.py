@@ -145,6 +145,18 @@ def check_writable(
     return p
 
 
+def mujoco_version() -> str:
+    """The installed MuJoCo's version (``"4.2.0"``), read from the package's metadata
+    without importing it; ``"not installed"`` where it is absent.  Every result file names
+    it (``mujoco_version``), as every JSON line the command line prints does."""
+    from importlib import metadata
+
+    try:
+        return metadata.version("mujoco")
+    except metadata.PackageNotFoundError:
+        return "not installed"
+
+
 def command_line(argv=None) -> str:
     """The command line that made this process's output, shell-quoted."""
     argv = sys.argv if argv is None else argv
@@ -254,6 +266,7 @@ def save_npz(path, arrays: dict, *, params=None, command: str | None = None, met
     extra = {
         "params_json": np.array(json.dumps(params or {})),
         "command": np.array(command if command is not None else command_line()),
+        "mujoco_version": np.array(mujoco_version()),
         "meta_json": np.array(json.dumps(meta or {})),
     }
     data = {k: np.asarray(v) for k, v in arrays.items()}
@@ -299,6 +312,8 @@ def load_npz(path) -> dict:
     out["params"] = json.loads(str(out.pop("params_json", "{}")))
     out["meta"] = json.loads(str(out.pop("meta_json", "{}")))
     out["command"] = str(out.get("command", ""))
+    if "mujoco_version" in out:
+        out["mujoco_version"] = str(out["mujoco_version"])
     return out
 
 

@@ -252,6 +252,9 @@ def _clean(o):
 
 
 def emit(obj: dict) -> None:
+    """Print ``obj`` as one line of strict JSON, with the MuJoCo version it ran on."""
+    if isinstance(obj, dict) and "mujoco_version" not in obj:
+        obj = {**obj, "mujoco_version": _io.mujoco_version()}
     print(json.dumps(_clean(obj), default=_json_default))
 
 

@@ -25,7 +25,7 @@ import re
 import shlex
 import time
 
-from . import figkit
+from . import _io, figkit
 from .errors import ArgumentError
 
 __all__ = ["FIGURES", "EXTRAS", "run_figures", "write_reports", "analysis_dir"]
@@ -259,6 +259,7 @@ def _header(rows, secs, *, quick, command, made, scrutiny) -> list[str]:
     lines = [
         f"made: {made}",
         f"command: `{command}`",
+        f"MuJoCo: {_io.mujoco_version()}",
         f"resolution: {'quick (coarse grids, short runs)' if quick else 'paper quality'}",
         "verdicts: "
         + (", ".join(f"{k}: {v}" for k, v in counts.items()) or "none")

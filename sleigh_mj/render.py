@@ -385,7 +385,15 @@ def render_video(  # noqa: C901
         output_params=[
             "-metadata",
             "comment="
-            + json.dumps({"params": params.as_dict(), "p0": p0, "q0": q0, "command": command}),
+            + json.dumps(
+                {
+                    "params": params.as_dict(),
+                    "p0": p0,
+                    "q0": q0,
+                    "command": command,
+                    "mujoco_version": _io.mujoco_version(),
+                }
+            ),
         ],
     )
     try:

@@ -859,6 +859,7 @@ def scrutinize(
         res["settings"] = settings
         res["digest"] = digest
         res["command"] = command
+        res["mujoco_version"] = _io.mujoco_version()
         res["seconds"] = time.perf_counter() - t0
         if out is not None:
             _io.write_json(os.fspath(out), res, indent=1, default=float)

@@ -573,6 +573,7 @@ def knife_verdict(
         "steps_per_period": int(judged[0]["statistics"]["steps_per_period"]),
         "params": params.as_dict(),
         "command": command,
+        "mujoco_version": _io.mujoco_version(),
     }
     if path is not None:
         _io.write_json(

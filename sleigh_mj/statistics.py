@@ -615,6 +615,7 @@ def validate_statistics(
             walk_r_reduced=wr["r"],
             walk_theta_reduced=wr["theta"],
         )
+    out["mujoco_version"] = _io.mujoco_version()
     if path is not None:  # the segments' provenance, then the file; the parts go
         out["executor_runs"] = runs
         _io.write_json(

@@ -463,6 +463,7 @@ def record_run(
             "chunks": int(total),
             "started": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
             "command": command or "",
+            "mujoco_version": _io.mujoco_version(),
         }
     ]
     _io.write_json(path, runs, indent=1)
