@@ -101,6 +101,10 @@ __all__ = [
     "stable_steps",
     "probe_states",
     "RealizeTask",
+    "NOSLIP_MUJOCO",
+    "SKATE_NOSLIP",
+    "NOSLIP_MAX",
+    "noslip_refusal",
 ]
 
 #: Knife-edge realizations (``ideal`` is :mod:`.fullbody`'s exact multiplier).
@@ -119,6 +123,18 @@ MODEL_FILES = {
     "skate": "sleigh_skate.xml",
     "wheel": "sleigh_wheel.xml",
 }
+#: The first MuJoCo whose noslip post-solver keeps an elliptic cone's forces inside the cone
+#: (4.2.0: "Fixed the elliptic cone friction solver in PGS and noslip returning forces far
+#: outside the cone for badly scaled contacts").  The skate's cone (1e-5 along the blade, 10
+#: across) is such a contact.
+NOSLIP_MUJOCO = (4, 2)
+#: The MuJoCo this process runs (major, minor).
+MUJOCO = tuple(int(x) for x in mujoco.__version__.split(".")[:2])
+#: The skate's noslip iterations: 1 where MuJoCo's noslip is fixed (docs/guides/knives.md,
+#: "MuJoCo versions"), else 0 (the unconverged legacy contact).
+SKATE_NOSLIP = 1 if MUJOCO >= NOSLIP_MUJOCO else 0
+#: The most noslip iterations a setting may ask for.
+NOSLIP_MAX = 1000
 # the skate's and the wheel's common settings (DEFAULTS)
 _CONTACT = dict(
     friction=10.0,
@@ -137,7 +153,7 @@ _CONTACT = dict(
 #: low (README).
 DEFAULTS: dict[str, dict] = {
     "damper": dict(k=1000.0, steps_per_period=1600, servo=200.0, yoke_solref=0.008),
-    "skate": dict(_CONTACT),
+    "skate": dict(_CONTACT, noslip=SKATE_NOSLIP),
     "wheel": dict(_CONTACT, load=0.1),
 }
 #: The setting each physical knife's ``knife_k`` gives: the damper's ``k``, a contact's
@@ -147,18 +163,30 @@ K_NAMES = {"damper": "k", "skate": "friction", "wheel": "friction"}
 YOKE_SETTINGS = ("servo", "yoke_solref")
 #: A contact is counted as sliding when its lateral friction uses this share of the cone.
 SATURATION = 0.99
-#: Why each contact knife runs without MuJoCo's noslip post-solver (``noslip`` must be 0).
-#: Measured at Fig 10g over 5 periods from p = 0.5, q = 0, noslip 5, 20, 100: the skate's
-#: first step returns an along-blade force of 5.16 against a normal force of 3.89 (the cone
-#: allows 1e-5 of it) and p falls from 0.5 to -0.014; the wheel's p error moves from 0.28107
-#: to 0.28094 (Fig 2, 20 periods: 3.7629e-5 to 3.7618e-5), the same at every count.
+#: Why a contact knife runs without MuJoCo's noslip post-solver (``noslip`` must be 0):
+#: the wheel always, the skate before MuJoCo 4.2 (:data:`NOSLIP_MUJOCO`); the numbers are in
+#: docs/guides/knives.md ("MuJoCo versions").
 NOSLIP_REFUSED = {
-    "skate": "MuJoCo's noslip post-solver returns an along-blade force far outside the "
-    "blade's 1e-5 friction cone (1.3 times the normal force, in the first step at Fig 10g) "
-    "and the sleigh stops",
     "wheel": "MuJoCo's noslip post-solver changes the wheel's errors by under 0.1 % (Fig 2, "
     "Fig 10g): it does not help",
 }
+#: Why the skate's noslip needs MuJoCo 4.2 (:data:`NOSLIP_MUJOCO`).
+NOSLIP_OLD = (
+    "before MuJoCo 4.2 the noslip post-solver returns an along-blade force far outside the "
+    "blade's 1e-5 friction cone (1.3 times the normal force, in the first step at Fig 10g) "
+    "and the sleigh stops"
+)
+
+
+def noslip_refusal(knife: str) -> str | None:
+    """Why ``knife`` may not run MuJoCo's noslip post-solver here, or None where it may (the
+    skate on MuJoCo >= 4.2)."""
+    if knife in NOSLIP_REFUSED:
+        return NOSLIP_REFUSED[knife]
+    if knife == "skate" and MUJOCO < NOSLIP_MUJOCO:
+        return f"{NOSLIP_OLD}; this is MuJoCo {mujoco.__version__} (upgrade to 4.2 or newer)"
+    return None
+
 
 #: A knife "holds" only if its sleigh follows the reduced model: ``p_rel_err`` at most this
 #: (a sleigh that does not move at all has 1; the damper at ``k = 1`` has 0.23 at Fig 2).
@@ -333,6 +361,24 @@ def settings_for(knife: str, knife_k: float | None = None, given: dict | None = 
     return st
 
 
+def _noslip(knife: str, v) -> int:
+    """``v`` as the knife's noslip iterations: 0 where :func:`noslip_refusal` gives a reason,
+    else an integer ``0 <= v <= NOSLIP_MAX``; an :class:`ArgumentError` naming ``noslip``."""
+    why = noslip_refusal(knife)
+    integral = isinstance(v, numbers.Real) and not isinstance(v, bool) and float(v).is_integer()
+    if why is not None:
+        if not (integral and v == 0):
+            raise ArgumentError("noslip", f"{{arg}} must be 0 for the {knife}: {why}; got {v!r}")
+        return 0
+    if not (integral and 0 <= v <= NOSLIP_MAX):
+        raise ArgumentError(
+            "noslip",
+            f"{{arg}} must be an integer with 0 <= noslip <= {NOSLIP_MAX} for the {knife}; "
+            f"got {v!r}",
+        )
+    return int(v)
+
+
 def _positive(name, v, integer=False, zero=False, hi=None):
     """``v`` if it is a finite number > 0 (``zero``: >= 0; ``integer``; ``<= hi``), else an
     :class:`ArgumentError` naming the setting ``name``."""
@@ -381,8 +427,10 @@ class NativeModel:
     impratio : float, keyword-only
         Ratio of frictional to normal constraint impedance (elliptic cones).
     noslip : int, keyword-only
-        ``noslip_iterations`` of MuJoCo's post-solver: 0 only, anything else is refused
-        with the reason (:data:`NOSLIP_REFUSED`).
+        ``noslip_iterations`` of MuJoCo's post-solver.  The skate: 1 by default on MuJoCo
+        >= 4.2 (:data:`SKATE_NOSLIP`), an integer from 0 to :data:`NOSLIP_MAX`; before 4.2
+        0 only.  The wheel: 0 only.  A refused value names the reason
+        (:func:`noslip_refusal`).
     load : float, keyword-only
         Normal load ``N`` (gravity on the total mass 1).  The skate's dry drag along the
         blade is ``1e-5*N`` (MuJoCo's minimum friction coefficient ``mjMINMU``).
@@ -454,13 +502,7 @@ class NativeModel:
             _positive("solref", st["solref"])
             _positive("impratio", st["impratio"])
             _positive("load", st["load"])
-            v = st["noslip"]
-            if isinstance(v, bool) or not (isinstance(v, numbers.Real) and v == 0):
-                raise ArgumentError(
-                    "noslip",
-                    f"{{arg}} must be 0 for the {knife}: {NOSLIP_REFUSED[knife]}; got {v!r}",
-                )
-            st["noslip"] = 0
+            st["noslip"] = _noslip(knife, st["noslip"])
         self.params, self.knife, self.settings = params, knife, st
         self.steps_per_period = st["steps_per_period"]
         name = MODEL_FILES[knife]  # scene: models/scene_<model>.xml includes it, lights, cameras
@@ -1336,7 +1378,7 @@ def parse_sweep(knife: str, text: str) -> tuple[str, np.ndarray]:
     ------
     ValueError
         Unknown name for that knife (``noslip`` with the reason it is refused,
-        :data:`NOSLIP_REFUSED`), a bound <= 0 or ``N < 2``.
+        :func:`noslip_refusal`), a bound <= 0 or ``N < 2``.
     """
     if knife not in SWEEPS:
         raise ArgumentError(
@@ -1347,10 +1389,10 @@ def parse_sweep(knife: str, text: str) -> tuple[str, np.ndarray]:
     if len(parts) != 4:
         raise ArgumentError("sweep", f"{{arg}} must be NAME:LO:HI:N, got {text!r}")
     name = parts[0]
-    if name == "noslip" and knife in NOSLIP_REFUSED:
+    if name == "noslip" and noslip_refusal(knife):
         raise ArgumentError(
             "sweep",
-            f"{{arg}} noslip is refused for the {knife}: {NOSLIP_REFUSED[knife]}; got {text!r}",
+            f"{{arg}} noslip is refused for the {knife}: {noslip_refusal(knife)}; got {text!r}",
         )
     if name not in SWEEPS[knife]:
         raise ArgumentError(
@@ -1632,6 +1674,7 @@ def realize(  # noqa: C901
             "floor": floor,
             "cases": spec,
             "command": command,
+            "mujoco_version": _io.mujoco_version(),
         }
         if out is not None:
             # like a chart: the finished file keeps every run's executor, the parts go

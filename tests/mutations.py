@@ -462,6 +462,14 @@ MUTATIONS: tuple[Mutation, ...] = (
         '[f, f, 0, 0, 0] if self.knife == "skate"',
         first=(f"{T_KN}::test_fig2_twenty_periods_at_the_recommended_settings",),
     ),
+    _m(
+        "skate_noslip_off",
+        "the skate without MuJoCo 4.2's noslip (its force back to the solver's noise)",
+        KN,
+        "SKATE_NOSLIP = 1 if MUJOCO >= NOSLIP_MUJOCO else 0",
+        "SKATE_NOSLIP = 0",
+        first=(f"{T_KN}::test_the_skate_with_noslip_holds_fig2s_force_to_2_percent",),
+    ),
     # --- the momenta read from MuJoCo (cross-validation) ------------------------------
     _m(
         "momentum_lever_arm",

@@ -61,9 +61,12 @@ exact drive at Fig 10g, 5 periods: 0.20, 0.099, 0.065                    test_kn
 exact drive at Fig 10g, 2000 periods, k = 1e5, 48000 steps              test_knives::test_damper_prescribed_at_fig10g_statistics [slow]                 2 % a value                as stated
 wheel at Fig 10g, 8 x 2 periods: exponent -25 %, RMS p -3.7 %            test_knives::test_statistics_on_a_physical_knife                               35 %, 6 %                  -25 %, -3.7 %
 skate with a cone too small (friction 0.1) lifts off at Fig 10g          test_knives::test_statistics_report_a_blade_that_lifts_off_at_fig10g            > 1/2 lifted, < 1/4 RMS p  0.94 lifted, 0.17 x
-skate at N = 4 stays down at Fig 10g; N = 1 3.8 %, 0.01 all, wheel 56 %  test_knives::test_skate_stays_down_at_fig10g_at_its_default_load                0 / 20 % / exact / 20 %    0, 0.0375, 1, 0.5625
+skate at N = 4 stays down at Fig 10g; wheel off the floor 56 %           test_knives::test_skate_stays_down_at_fig10g_at_its_default_load                0 / 20 %                   0, 0.5625
+lighter skate at Fig 10g: N = 1 2.8-4.7 %, N = 0.01 98.8-100 %           test_knives::test_a_lighter_skate_lifts_off_at_fig10g_over_shifted_starts       range, median 25 %         0.028-0.047, 0.9875-1
+skate on MuJoCo 4.2 (noslip 1): Fig 2 F error 0.0107, slip 1.57e-7       test_knives::test_the_skate_with_noslip_holds_fig2s_force_to_2_percent          2 %, 10 %                  0.01069, 1.57e-7
+skate before 4.2 (no noslip): Fig 2 F error 0.064-0.36                   test_knives::test_the_skates_force_before_mujoco_4_2_is_noise                   0.03-0.6, median           0.064-0.36
 skate at N = 4, 2000 periods: never lifted (Fig 2, 10g), use 0.56        test_knives::test_skate_stays_down_over_2000_periods [slow]                     0, 0.02, |F| 1 %           0, 0.560, 25.7
-noslip: skate along-blade 1.3 x N and stops; wheel p moves 1e-8          test_knives::test_why_noslip_is_refused_measured_past_the_refusal               1-2 x N, 2e-3, 5e-8        1.33, -0.014, 1.06e-8
+noslip: skate along-blade 1.3 x N and stops; wheel p moves 1e-8          test_knives::test_noslip_before_mujoco_4_2_stops_the_skate               1-2 x N, 2e-3, 5e-8        1.33, -0.014, 1.06e-8
 skate's drag: 10-period p error 0.150/3.75e-2/3.72e-3/3.42e-4; Fig 10g  test_knives::test_skate_drag_along_the_blade_grows_with_the_load                20 %                       0.150 .. 3.42e-4, 4.66e-5
 damper k = 1000 at Fig 10i: 1600 steps stop, auto 4800 (1920 holds)      test_knives::test_default_steps_suit_the_damper_at_the_point                    exact                      4800
 contacts at 2h, Fig 10g: 0.254, 0.125, 0.0637 / 0.274, 0.139, 0.0717     test_knives::test_contact_knives_converge_at_first_order_in_the_step_at_a_time_constant_of_2h  5 %, order 0.9-1.1         as stated

@@ -13,6 +13,7 @@ from sleigh_mj import crossval, errors, fullbody, knives, reduced
 from sleigh_mj.params import SleighParams, preset
 
 FIG2 = SleighParams()
+NEW_NOSLIP = knives.MUJOCO >= knives.NOSLIP_MUJOCO  # MuJoCo 4.2's fixed noslip (the skate's)
 
 
 @pytest.mark.parametrize("knife", ["damper", "skate", "wheel"])
@@ -236,27 +237,42 @@ def test_statistics_report_a_blade_that_lifts_off_at_fig10g():
     assert out["p_rms_fullbody"] < 0.25 * out["p_rms_reduced"]
 
 
+#: Starts shifted by k*1e-13 (k = 0..4): a contact's sliding and lift-off are decided by
+#: MuJoCo's solver rounding as much as by the physics, so a test of them checks the spread
+#: over these starts (median and range), measured on MuJoCo 4.0.1, 4.1.0 and 4.2.0.
+SHIFTS = [k * 1e-13 for k in range(5)]
+
+
 def test_skate_stays_down_at_fig10g_at_its_default_load():
     # the default normal load N = 4 holds friction * N = 40 across the blade, above Fig 10g's
     # largest |F| (25.7 over 2000 periods of the reduced orbit): no lift-off, no sliding
     # (measured over 3 periods from p = 0.5: normal force >= 3.999998, cone use <= 0.40;
-    # 2000 periods: 0 lifted, use <= 0.56).  The old N = 0.01 is off the floor in every sample
-    # after the first of the same run.
+    # 2000 periods: 0 lifted, use <= 0.56).
     assert knives.DEFAULTS["skate"]["load"] == 4.0
     r = knives.validate(preset("fig10g"), "skate", p0=0.5, periods=3)
     assert r["lifted_off_fraction"] == 0.0 and not r["lifted_off"] and not r["sliding"]
     assert r["normal_force_min"] == pytest.approx(4.0, rel=1e-4)
     assert 0.2 < r["friction_use_max"] < 0.6 and r["knife_verdict"] == "holds"
-    # over 20 periods N = 1 slides and is off the floor in 3.75 % of the samples, N = 0.01
-    # in every one
-    one = knives.validate(preset("fig10g"), "skate", p0=0.5, periods=20, load=1.0)
-    assert one["lifted_off_fraction"] == pytest.approx(0.0375, rel=0.2) and one["sliding"]
-    old = knives.validate(preset("fig10g"), "skate", p0=0.5, periods=20, load=0.01)
-    assert old["lifted_off_fraction"] == 1.0 and old["lifted_off"]
-    # the wheel's default cone (friction 10 at N = 0.1) holds 1: off the floor in 56 % of the
-    # samples of 5 periods from p = 0.5
+    # the wheel's default cone (friction 10 at N = 0.1) holds 1: off the floor in 52-56 % of
+    # the samples of 5 periods from p = 0.5 (5 shifted starts, every version)
     w = knives.validate(preset("fig10g"), "wheel", p0=0.5, periods=5)
     assert w["lifted_off_fraction"] == pytest.approx(0.5625, rel=0.2) and w["sliding"]
+
+
+@pytest.mark.parametrize("load, median, lo, hi", [(1.0, 0.0375, 0.02, 0.06), (0.01, 1.0, 0.98, 1)])
+def test_a_lighter_skate_lifts_off_at_fig10g_over_shifted_starts(load, median, lo, hi):
+    # over 20 periods from p = 0.5 the skate at N = 1 slides and is off the floor in 2.8-4.7 %
+    # of the samples (median 3.4-4.1 % by version), at N = 0.01 in 98.8-100 % (5 starts
+    # shifted by 1e-13, MuJoCo 4.0.1, 4.1.0, 4.2.0; one start alone is 1.0 on 4.0.1, 0.997 on
+    # 4.2.0)
+    runs = [
+        knives.validate(preset("fig10g"), "skate", p0=0.5 + d, periods=20, load=load)
+        for d in SHIFTS
+    ]
+    lifted = [r["lifted_off_fraction"] for r in runs]
+    assert all(lo <= x <= hi for x in lifted), lifted
+    assert float(np.median(lifted)) == pytest.approx(median, rel=0.25), lifted
+    assert all(r["lifted_off"] and (r["sliding"] or load < 1) for r in runs)
 
 
 @pytest.mark.slow
@@ -279,6 +295,7 @@ def test_skate_stays_down_over_2000_periods(preset_name, p0):
 # --- the damper with the exact drive (models/sleigh_damper.xml) ---------------------------
 
 
+@pytest.mark.validation
 def test_damper_prescribed_converges_at_order_one():
     """Eldering's 1/k: Fig 2 from rest, 100 periods, 1600 implicit steps; k = 10 and 100 are
     both above the time step's floor (1.8e-4, reached from k ~ 3000).  Measured: p errors
@@ -339,25 +356,44 @@ def test_damper_drive_uses_the_integrators_own_matrix(integrator):
     "knife, p_err, q_err, F_err",
     [
         ("damper", 1.58e-5, 1.05e-2, 4.75e-3),
-        ("skate", 1.56e-1, 1.61e-1, 1.00e-1),
+        ("skate", 1.56e-1, 1.61e-1, 1.07e-2 if NEW_NOSLIP else None),
         ("wheel", 3.76e-5, 1.05e-2, 2.07e-4),
     ],
 )
 def test_fig2_twenty_periods_at_the_recommended_settings(knife, p_err, q_err, F_err):
     # Fig 2 from rest, 20 periods, each knife at its default settings (1600 implicit steps,
-    # the yoke): the measured errors, within 20 % (q's 1 % is the yoke's: the exact drive
-    # reads q to 2e-3, below; the skate's 16 % is its dry drag along the blade, 1e-5*N at
-    # N = 4, test_skate_drag_along_the_blade_grows_with_the_load)
+    # the yoke): the measured errors, within 20 %, the same to 1e-6 of them from 5 starts
+    # shifted by 1e-13 (q's 1 % is the yoke's: the exact drive reads q to 2e-3, below; the
+    # skate's 16 % is its dry drag along the blade, 1e-5*N at N = 4,
+    # test_skate_drag_along_the_blade_grows_with_the_load).  The skate's F before MuJoCo 4.2
+    # (no noslip) is its solver's noise: test_the_skates_force_before_mujoco_4_2_is_noise
     r = knives.validate(FIG2, knife, periods=20)
     assert r["knife_verdict"] == "holds"
     assert r["p_rel_err"] == pytest.approx(p_err, rel=0.2)
     assert r["q_rel_err"] == pytest.approx(q_err, rel=0.2)
-    assert r["F_rel_err"] == pytest.approx(F_err, rel=0.2)
+    if F_err is not None:
+        assert r["F_rel_err"] == pytest.approx(F_err, rel=0.2)
+
+
+@pytest.mark.skipif(NEW_NOSLIP, reason=f"MuJoCo {mujoco.__version__} has the fixed noslip")
+def test_the_skates_force_before_mujoco_4_2_is_noise():
+    """Without noslip (before MuJoCo 4.2) the skate's along-blade friction sits on the edge of
+    its cone (1e-5 along, 10 across): its F error at Fig 2 (20 periods) is 0.064-0.36 from 5
+    starts shifted by 1e-13 (median 0.10 on 4.0.1, 0.12 on 4.1.0), while p's error is the
+    same to 1e-5 of it."""
+    runs = [knives.validate(FIG2, "skate", p0=d, periods=20) for d in SHIFTS]
+    F = [r["F_rel_err"] for r in runs]
+    assert all(0.03 <= f <= 0.6 for f in F), F
+    assert 0.05 <= float(np.median(F)) <= 0.25, F
+    assert max(F) / min(F) > 1.2, F  # the scatter is there
+    p = [r["p_rel_err"] for r in runs]
+    assert max(p) - min(p) <= 1e-5 * max(p) and p[0] == pytest.approx(0.156, rel=0.02), p
 
 
 # --- where the slip is read ----------------------------------------------------------------
 
 
+@pytest.mark.validation
 @pytest.mark.parametrize(
     "drive, steps, consistency, end_axis",
     [
@@ -447,6 +483,7 @@ def test_a_contacts_slip_is_its_time_constant_less_a_step(knife, prm, p0):
     assert c[2] == pytest.approx(14.1, rel=0.1), c
 
 
+@pytest.mark.validation
 def test_damper_error_against_k():
     # the damper's p error against k, Fig 2, 20 periods (README's table): 1/k and faster above
     # the step's floor (1.6e-5 at 1600 steps, reached at k ~ 1000; 1e-5 at 6400); and the
@@ -496,6 +533,7 @@ def test_damper_prescribed_at_fig10g_falls_with_k():
         assert g == pytest.approx(w, rel=0.2), got
 
 
+@pytest.mark.validation
 def test_damper_prescribed_q_error_is_first_order_in_the_step():
     # the exact drive's eta' is the secant over the step, so q is read with an error first
     # order in h: q_rel_err 2.04e-3 and 8.12e-4 at 1600 and 4000 steps (Fig 2, 100 periods,
@@ -575,8 +613,13 @@ def test_damper_prescribed_table_at_fig2(steps, want, order, npts):
     "knife, settings, p_steady, p_err, F_err, slip, end_axis, normal",
     [
         ("damper", {}, 0.24531, 1.1e-3, 5.5e-3, 1.17e-5, 5.53e-5, None),
-        ("skate", {}, 0.20609, 1.6e-1, 8.3e-2, 9.12e-6, 3.89e-5, 4.00),  # N = 4: its drag
-        ("skate", {"load": 0.01}, 0.24529, 1.2e-3, 4.8e-3, 1.53e-6, 4.62e-5, 0.0100),
+        # N = 4: its drag; from MuJoCo 4.2 with noslip (the end axis not measured there)
+        ("skate", {}, 0.20609, 1.6e-1, 7.5e-2, 1.3e-6, None, 4.00)
+        if NEW_NOSLIP
+        else ("skate", {}, 0.20609, 1.6e-1, 8.3e-2, 9.12e-6, 3.89e-5, 4.00),
+        ("skate", {"load": 0.01}, 0.24529, 1.2e-3, 1.0e-3, 1.53e-6, None, 0.0100)
+        if NEW_NOSLIP
+        else ("skate", {"load": 0.01}, 0.24529, 1.2e-3, 4.8e-3, 1.53e-6, 4.62e-5, 0.0100),
         ("wheel", {}, 0.24536, 8.8e-4, 1.0e-3, 8.87e-7, 4.86e-5, 0.100),
     ],
 )
@@ -589,7 +632,8 @@ def test_fig2_steady_level_over_2000_periods(
     20 %, the smallest normal force within 2 %, never saturated."""
     r = knives.validate(FIG2, knife, periods=2000, **settings)
     assert r["slip_speed_max"] == pytest.approx(slip, rel=0.2)
-    assert r["slip_end_axis_max"] == pytest.approx(end_axis, rel=0.2)
+    if end_axis is not None:
+        assert r["slip_end_axis_max"] == pytest.approx(end_axis, rel=0.2)
     if knife == "damper":
         assert r["slip_force_consistency"] == pytest.approx(4.57e-3, rel=0.2)
     if normal is not None:
@@ -732,11 +776,13 @@ def test_native_model_out_of_reach_names_the_flags_that_cause_it():
 
 def test_native_settings_and_drive_refused_in_the_librarys_words():
     with pytest.raises(
-        ValueError, match=r"^noslip must be 0 for the skate: .*; got 1000000000000$"
+        ValueError,
+        match=r"^noslip must be (0 for the skate: .*|an integer with 0 <= noslip <= 1000 for "
+        r"the skate); got 1000000000000$",
     ):
         knives.NativeModel(FIG2, "skate", noslip=10**12)
-    with pytest.raises(ValueError, match=r"^sweep noslip is refused for the skate: "):
-        knives.parse_sweep("skate", "noslip:1:1e12:3")
+    with pytest.raises(ValueError, match=r"^sweep noslip is refused for the wheel: "):
+        knives.parse_sweep("wheel", "noslip:1:1e12:3")
     with pytest.raises(ValueError, match=r"^drive must be one of prescribed, yoke; got 'bogus'"):
         knives.simulate(FIG2, "damper", drive="bogus", periods=1)
     with pytest.raises(ValueError, match=r"^knife must be one of damper, skate, wheel"):
@@ -876,29 +922,70 @@ def test_a_sleigh_that_does_not_follow_is_never_said_to_hold(monkeypatch):
     assert r["knife_verdict"].startswith("does not follow the reduced model (p error 1 > 0.5)")
 
 
-@pytest.mark.parametrize("knife", ["skate", "wheel"])
 @pytest.mark.parametrize("value", [1, 5, 100, 2.5, -1, math.nan, True, "5"])
-def test_noslip_is_refused_for_the_contact_knives_with_the_reason(knife, value):
-    # the skate: MuJoCo's noslip post-solver returns an along-blade force of 1.3 times the
-    # normal force (the cone allows 1e-5 of it) and the sleigh stops (Fig 10g, p = 0.5:
-    # p = -0.014 after one step, noslip 5, 20 or 100); the wheel: it changes the errors by
-    # under 0.1 % (measured 0.03-0.05 %), so it is not offered either
-    why = {"skate": "far outside the blade's 1e-5 friction cone", "wheel": "does not help"}
-    with pytest.raises(ValueError, match=rf"^noslip must be 0 for the {knife}: .*{why[knife]}"):
-        knives.make_sim(FIG2, knife=knife, noslip=value)
+def test_noslip_is_refused_for_the_wheel_with_the_reason(value):
+    # it changes the wheel's errors by under 0.1 % (measured 0.03-0.05 %) on every version
+    with pytest.raises(ValueError, match=r"^noslip must be 0 for the wheel: .*does not help"):
+        knives.make_sim(FIG2, knife="wheel", noslip=value)
     for zero in (0, 0.0, np.int64(0)):  # the default, given explicitly, still runs
-        assert knives.NativeModel(FIG2, knife, noslip=zero).model.opt.noslip_iterations == 0
+        assert knives.NativeModel(FIG2, "wheel", noslip=zero).model.opt.noslip_iterations == 0
 
 
-def test_why_noslip_is_refused_measured_past_the_refusal():
-    # the post-solver switched on in the compiled model itself (the library refuses it):
-    # the skate, Fig 10g from p = 0.5, noslip 5: in the first step the force along the blade
-    # is 5.16 against a normal force of 3.89 (the cone allows 1e-5 of it) and p falls from
-    # 0.5 to -0.014; without it the force along the blade is nil and p is 0.4975.  The wheel,
-    # Fig 2, 20 periods: p moves by 1e-8 of its largest value (measured 1.06e-8)
+@pytest.mark.skipif(NEW_NOSLIP, reason=f"MuJoCo {mujoco.__version__} has the fixed noslip")
+@pytest.mark.parametrize("value", [1, 5, 100, 2.5, -1, math.nan, True, "5"])
+def test_the_skates_noslip_is_refused_before_mujoco_4_2_naming_the_version(value):
+    # before 4.2 the post-solver returns an along-blade force of 1.3 times the normal force
+    # (the cone allows 1e-5 of it) and the sleigh stops (Fig 10g, p = 0.5: p = -0.014 after
+    # one step, noslip 5, 20 or 100; test_noslip_before_mujoco_4_2_stops_the_skate)
+    assert knives.DEFAULTS["skate"]["noslip"] == knives.SKATE_NOSLIP == 0
+    with pytest.raises(
+        ValueError,
+        match=rf"^noslip must be 0 for the skate: before MuJoCo 4.2 .*far outside the blade's "
+        rf"1e-5 friction cone.*; this is MuJoCo {re.escape(mujoco.__version__)} \(upgrade",
+    ):
+        knives.make_sim(FIG2, knife="skate", noslip=value)
+    assert knives.NativeModel(FIG2, "skate", noslip=0).model.opt.noslip_iterations == 0
+
+
+@pytest.mark.skipif(not NEW_NOSLIP, reason=f"MuJoCo {mujoco.__version__} is before 4.2")
+def test_the_skate_runs_noslip_from_mujoco_4_2():
+    assert knives.DEFAULTS["skate"]["noslip"] == knives.SKATE_NOSLIP == 1
+    assert knives.NativeModel(FIG2, "skate").model.opt.noslip_iterations == 1
+    assert knives.NativeModel(FIG2, "skate", noslip=5.0).model.opt.noslip_iterations == 5
+    assert knives.NativeModel(FIG2, "skate", noslip=0).model.opt.noslip_iterations == 0
+    for bad in (-1, 2.5, math.nan, True, "5", knives.NOSLIP_MAX + 1):
+        with pytest.raises(
+            ValueError, match=r"^noslip must be an integer with 0 <= noslip <= 1000 for the skate"
+        ):
+            knives.NativeModel(FIG2, "skate", noslip=bad)
+
+
+@pytest.mark.skipif(not NEW_NOSLIP, reason=f"MuJoCo {mujoco.__version__} is before 4.2")
+@pytest.mark.parametrize("k", range(5))
+def test_the_skate_with_noslip_holds_fig2s_force_to_2_percent(k):
+    """Fig 2 from rest (shifted by k*1e-13), 20 periods, the skate's defaults on MuJoCo 4.2
+    (noslip 1): F error 0.01069, slip 1.57e-7, the same for every start (measured; without
+    noslip 0.10-0.27 and about 1e-5, scattered by the start's rounding); p's 15.6 % is the dry
+    drag along the blade, 1e-5*N, on every version."""
+    r = knives.validate(FIG2, "skate", p0=k * 1e-13, periods=20)
+    assert r["settings"]["noslip"] == 1 and r["knife_verdict"] == "holds"
+    assert r["F_rel_err"] < 0.02
+    assert r["F_rel_err"] == pytest.approx(0.01069, rel=0.02)
+    assert r["slip_speed_max"] == pytest.approx(1.57e-7, rel=0.1)
+    assert r["p_rel_err"] == pytest.approx(0.156, rel=0.02)
+
+
+def test_noslip_before_mujoco_4_2_stops_the_skate():
+    # the post-solver switched on in the compiled model itself: the skate, Fig 10g from
+    # p = 0.5, noslip 5, first step.  Before 4.2 the force along the blade is 5.16 against a
+    # normal force of 3.89 (the cone allows 1e-5 of it) and p falls from 0.5 to -0.014; from
+    # 4.2 on, and without noslip on every version, it stays in the cone and p is 0.4975.  The
+    # wheel, Fig 2, 20 periods: p moves by 1e-8 of its largest value (measured 1.06e-8)
     g = preset("fig10g")
-    for ns, want_p, ratio in ((0, 0.4975, (0.0, 1e-5)), (5, -0.014, (1.0, 2.0))):
-        sm = knives.NativeModel(g, "skate")
+    stops = (-0.014, (1.0, 2.0))
+    holds = (0.4975, (0.0, 1.01e-5))
+    for ns, (want_p, ratio) in ((0, holds), (5, holds if NEW_NOSLIP else stops)):
+        sm = knives.NativeModel(g, "skate", noslip=0)
         sm.model.opt.noslip_iterations = ns
         sim = knives.NativeSim(sm, p0=0.5)
         sim.step(1)
@@ -915,17 +1002,18 @@ def test_why_noslip_is_refused_measured_past_the_refusal():
     assert 0 < moved < 5e-8, moved
 
 
-def test_noslip_sweep_is_refused_for_the_skate_on_one_line(capsys):
+def test_a_refused_noslip_sweep_is_one_line(capsys):
     from sleigh_mj.cli import main
 
-    with pytest.raises(ValueError, match=r"^sweep noslip is refused for the skate: .* stops"):
-        knives.parse_sweep("skate", "noslip:5:100:3")
-    argv = ["realize", "--knife", "skate", "--sweep", "noslip:5:100:3", "--preset", "fig10g"]
+    knife = "skate" if not NEW_NOSLIP else "wheel"
+    with pytest.raises(ValueError, match=rf"^sweep noslip is refused for the {knife}: "):
+        knives.parse_sweep(knife, "noslip:5:100:3")
+    argv = ["realize", "--knife", knife, "--sweep", "noslip:5:100:3", "--preset", "fig10g"]
     assert main([*argv, "--periods", "1", "--json"]) == 2
     cap = capsys.readouterr()
     lines = cap.err.strip().splitlines()
     assert len(lines) == 1 and cap.out == "", cap.err
-    assert "--sweep noslip is refused for the skate" in lines[0] and "cone" in lines[0]
+    assert f"--sweep noslip is refused for the {knife}" in lines[0]
     assert "Traceback" not in cap.err
 
 
@@ -955,7 +1043,8 @@ def test_validate_takes_a_knifes_settings_by_name(capsys):
         (["--knife", "skate", "--knife-set", "solref"], "--knife-set must be NAME=VALUE"),
         (["--knife", "skate", "--knife-set", "solref=nan"], "--knife-set must be NAME=VALUE"),
         (["--knife", "skate", "--knife-set", "solref=-1"], "--knife-set solref must be finite"),
-        (["--knife", "skate", "--knife-set", "noslip=5"], "--knife-set noslip must be 0 for"),
+        (["--knife", "wheel", "--knife-set", "noslip=5"], "--knife-set noslip must be 0 for"),
+        (["--knife", "skate", "--knife-set", "noslip=2.5"], "--knife-set noslip must be "),
         (["--knife", "wheel", "--knife-set", "friction=3", "--knife-k", "2"], "give one"),
         (["--knife", "wheel", "--knife-set", "solref=2h"], "is in steps: give --steps-per-"),
         (["--knife", "wheel", "--knife-set", "solref=2x"], "a number of steps (2h); got"),
