@@ -14,7 +14,9 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 
 
 import contextlib
+import ctypes.util
 import re
+import shutil
 import signal
 import subprocess
 import sys
@@ -41,6 +43,142 @@ def doc_pages() -> list[Path]:
 def docs_text() -> str:
     """What the README and the guides state, whitespace collapsed to single spaces."""
     return " ".join(" ".join(p.read_text().split()) for p in doc_pages())
+
+
+# --- system packages: skip with the package named, or fail where CI requires them ------
+
+#: Set (to 1) by ``.ci/run``, which installs the system packages: a test that would skip
+#: for want of one fails instead, so that CI never passes on a skipped test.
+REQUIRE_SYSTEM = os.environ.get("SLEIGH_MJ_REQUIRE_SYSTEM", "") not in ("", "0")
+
+#: The Debian package that provides each system library or program the tests use.
+SYSTEM_PACKAGES = {
+    "osmesa": ("libosmesa6", lambda: ctypes.util.find_library("OSMesa")),
+    "egl": ("libegl1", lambda: ctypes.util.find_library("EGL")),
+    "chromium": (
+        "chromium",
+        lambda: next(
+            (
+                shutil.which(b)
+                for b in ("chromium", "chromium-browser", "google-chrome", "chrome")
+                if shutil.which(b)
+            ),
+            None,
+        ),
+    ),
+}
+
+
+def needs_system(what: str):
+    """What ``SYSTEM_PACKAGES[what]`` finds (a path or library name); where it is absent,
+    skip the test with one line naming the Debian package, or fail under
+    ``SLEIGH_MJ_REQUIRE_SYSTEM=1`` (``.ci/run``)."""
+    package, find = SYSTEM_PACKAGES[what]
+    found = find()
+    if found:
+        return found
+    why = f"needs Debian's {package} (apt-get install {package}), which is not installed"
+    if REQUIRE_SYSTEM:
+        pytest.fail(f"{why}; SLEIGH_MJ_REQUIRE_SYSTEM is set, so this may not skip")
+    pytest.skip(why)
+
+
+# --- perturbed starts (tests/perturbed.py runs the contact-knife tests under these) -----
+
+#: ``SLEIGH_MJ_PERTURB=k`` shifts every physical knife's start ``p0`` by ``k * 1e-13``
+#: (:class:`sleigh_mj.knives.NativeSim`), so that a test of a contact knife can be checked to
+#: pin physics, not the rounding of one start (``tests/perturbed.py``).
+PERTURB = float(os.environ.get("SLEIGH_MJ_PERTURB", "0") or 0)
+
+
+@pytest.fixture(autouse=True, scope="session")
+def _perturbed_starts():
+    if not PERTURB:
+        yield
+        return
+    from sleigh_mj import knives
+
+    real = knives.NativeSim.set_state
+
+    def shifted(self, *, p0, **kw):
+        return real(self, p0=p0 + PERTURB * 1e-13, **kw)
+
+    knives.NativeSim.set_state = shifted
+    try:
+        yield
+    finally:
+        knives.NativeSim.set_state = real
+
+
+# --- the default tier's time budget ---------------------------------------------------
+
+#: The default tier (``python -m pytest -q``, the README's command) must finish within
+#: ``SUITE_CAP_S`` seconds on 2 cores, and no test's set-up or call may take longer than
+#: ``TEST_CAP_S``: longer runs belong to the ``validation`` tier.  Enforced here where the
+#: default marker expression is in force; ``SLEIGH_MJ_TIME_CAPS=off`` lifts both (a loaded
+#: machine, a debugger).
+SUITE_CAP_S = 240.0
+TEST_CAP_S = 10.0
+DEFAULT_TIER = "not slow and not validation"
+_CAPS_OFF = os.environ.get("SLEIGH_MJ_TIME_CAPS", "").lower() in ("off", "0", "no")
+_T0 = time.monotonic()
+
+
+def _capped(config) -> bool:
+    return not _CAPS_OFF and config.getoption("markexpr", "") == DEFAULT_TIER
+
+
+def _warm_up():
+    """One tiny call of each compiled path: the reduced map and trajectories, the tangent
+    kernel, the ideal knife's callback and a physical knife's model."""
+    from sleigh_mj import SleighParams, chaos, crossval, knives, reduced
+
+    prm = SleighParams()
+    reduced.trajectory(prm, 0.0, 0.0, 1, samples=4)
+    chaos.lyapunov(prm, 0.5, 0.0, periods=2, transient=0)
+    crossval.validate(prm, periods=1)
+    knives.validate(prm, "damper", drive="prescribed", periods=1)
+
+
+def pytest_sessionstart(session):
+    """Compile the numba kernels once before the first test, so that no test's time holds
+    the compilation (it is counted in the suite's time)."""
+    global _T0
+    _T0 = time.monotonic()
+    if _capped(session.config):
+        _warm_up()
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_makereport(item, call):
+    outcome = yield
+    rep = outcome.get_result()
+    if (
+        rep.when in ("setup", "call")
+        and rep.passed
+        and _capped(item.config)
+        and call.duration > TEST_CAP_S
+    ):
+        rep.outcome = "failed"
+        rep.longrepr = (
+            f"{rep.when} took {call.duration:.1f} s, over the default tier's cap of "
+            f"{TEST_CAP_S:g} s a test: mark it validation (or make it smaller); "
+            "SLEIGH_MJ_TIME_CAPS=off lifts the cap"
+        )
+
+
+def pytest_sessionfinish(session, exitstatus):
+    took = time.monotonic() - _T0
+    if _capped(session.config) and took > SUITE_CAP_S and exitstatus == 0:
+        tr = session.config.pluginmanager.get_plugin("terminalreporter")
+        if tr is not None:
+            tr.write_line(
+                f"the default tier took {took:.0f} s, over its cap of {SUITE_CAP_S:g} s on "
+                "2 cores: move the longest tests to the validation tier "
+                "(SLEIGH_MJ_TIME_CAPS=off lifts the cap)",
+                red=True,
+            )
+        session.exitstatus = pytest.ExitCode.TESTS_FAILED
 
 
 @pytest.fixture

@@ -12,6 +12,7 @@ from sleigh_mj import SleighParams, chaos, charts, kernels, preset, reduced
 from sleigh_mj.cli import main
 
 
+@pytest.mark.validation
 def test_fixed_point_exponents_are_log_multipliers():
     prm = preset("fig10a")  # attractive fixed point of the map (Fig 10a)
     r = chaos.lyapunov(prm, 0.5, 0.0, transient=1000, periods=500)
@@ -169,6 +170,7 @@ def test_largest_exponent_against_two_nearby_trajectories():
     assert logs / N == pytest.approx(r.exponents[0], rel=1e-6)
 
 
+@pytest.mark.validation
 def test_tangent_lanes_bit_identical_to_single_orbits_and_to_monodromy_products():
     # 11 orbits = one full chunk of the vectorised kernel and a partial one, mixed
     # parameters, one escaping (s = 0 grows without bound): each lane must give exactly

@@ -143,6 +143,7 @@ def test_escape_is_a_clear_error(tmp_path, capsys):
     assert not f.exists()
 
 
+@pytest.mark.validation
 def test_bench_quick_json(capsys):
     code, out, _ = run(["bench", "--quick", "--json"], capsys)
     js = json.loads(out)
@@ -718,6 +719,7 @@ def test_only_the_flags_a_sub_command_uses_and_no_empty_values(tmp_path, capfd, 
     assert files(tmp_path) == []
 
 
+@pytest.mark.validation
 def test_presets_one_and_derive_latex_json(capfd):
     """Row 10: ``presets --preset`` lists that one; ``derive --latex --json`` is one JSON
     object with the LaTeX in it."""

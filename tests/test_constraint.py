@@ -146,6 +146,7 @@ def test_native_multithreaded_rollout_keeps_the_constraint():
         assert np.array_equal(state[i, -1], s)
 
 
+@pytest.mark.validation
 def test_the_callback_is_compiled_where_a_model_needs_it_not_on_import():
     # compiling the cfunc takes about 1.5 s: importing the full body (and the physical knives,
     # which run with the yoke and need no callback) does not compile it; building a model with

@@ -83,6 +83,7 @@ def test_parametric_growth_saturates_off_the_centre_line():
     assert np.abs(lin[:, 0]).max() > 100 * bound
 
 
+@pytest.mark.validation
 def test_long_run_has_no_mujoco_warnings():
     # 1000 periods (400k RK4 steps) of the Fig 2 regime: stepping raises on any warning
     full = crossval.simulate_fullbody(SleighParams(), p0=0.0, q0=0.0, periods=1000, samples=2)

@@ -9,6 +9,7 @@ from sleigh_mj import derivation as dv
 from sleigh_mj.cli import main
 
 
+@pytest.mark.validation
 def test_every_step_agrees_with_the_paper_and_the_package():
     out = dv.check()
     for k in (
@@ -32,6 +33,7 @@ def test_the_comparison_can_fail():
     assert not dv._zero_at_points(d["F"] - wrong)
 
 
+@pytest.mark.validation
 def test_normalisation_finding_is_reported():
     # the paper's nu1 = c1/m makes eq 7 hold only for Omega = 1
     notes = dv.check()["notes"]
@@ -48,6 +50,7 @@ def test_momenta_are_derivatives_of_T():
     assert sp.expand(P - dv.derive()["P"]) == 0
 
 
+@pytest.mark.validation
 def test_cli_derive(capsys):
     assert main(["derive", "--check", "--json"]) == 0
     js = json.loads(capsys.readouterr().out)

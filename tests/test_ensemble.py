@@ -11,6 +11,7 @@ from sleigh_mj import chaos, charts, kernels, limits, preset, reduced
 from sleigh_mj.cli import main
 
 
+@pytest.mark.validation
 def test_ensemble_spread_agrees_with_independent_runs_fig11a():
     # Target: the per-start spread the ensemble reports (stderr_between * sqrt(N)) agrees
     # within a factor 1.5 with the spread of 8 independent single-start runs of the same
@@ -559,6 +560,7 @@ def _synthetic_orbits(rng, B, M=64, *, centres=6, spread=1.0):
     return tails, codes, ex, se, escaped
 
 
+@pytest.mark.validation
 def test_candidate_search_gives_the_labels_of_testing_every_attractor():
     """identify_attractors finds its candidates through an index of boxes instead of
     testing every earlier attractor of the regime; the labels and attractors are the same
@@ -587,6 +589,7 @@ def test_candidate_search_gives_the_labels_of_testing_every_attractor():
         assert len(new[1]) >= 2, name
 
 
+@pytest.mark.validation
 def test_labelling_20000_orbits_on_many_attractors_is_near_linear(monkeypatch):
     """20000 orbits on 5000 attractors (fixed points and small clouds on a lattice): the
     rule used to test each orbit against every earlier attractor of its regime (about 2e7

@@ -98,6 +98,7 @@ def test_environment_variable_names_the_scheduler(cluster, tmp_path, monkeypatch
         assert json.loads(str(z["meta_json"]))["executor_runs"][0]["scheduler"] == address
 
 
+@pytest.mark.validation
 def test_orbit_diagram_and_statistics_on_dask_are_identical(cluster):
     address, _ = cluster
     vary = ("mu", 0.8, 0.84, 40)  # 40 values: two chunks of exponents
@@ -129,6 +130,7 @@ def long_ref(tmp_path_factory):
     )
 
 
+@pytest.mark.validation
 def test_killed_worker_loses_nothing(cluster, long_ref, tmp_path):
     address, client = cluster
     args, kw, ref = LONG, LONG_KW, long_ref
@@ -152,6 +154,7 @@ def test_killed_worker_loses_nothing(cluster, long_ref, tmp_path):
     assert pid not in _worker_pids(client)
 
 
+@pytest.mark.validation
 def test_killed_client_resumes_from_its_parts(cluster, long_ref, tmp_path):
     address, _ = cluster
     spec = [
@@ -437,6 +440,7 @@ def test_missing_extra_hint_is_the_readmes(monkeypatch, tmp_path, capsys):
     assert "pip install -e '.[cluster]'" in docs_text()
 
 
+@pytest.mark.validation
 @pytest.mark.parametrize("group", [False, True], ids=["process", "process-group"])
 def test_ctrl_c_ends_a_dask_run_at_once(tmp_path, group):
     # a real SIGINT (as Ctrl-C) to a chart on a local Dask cluster once a chunk is done, to

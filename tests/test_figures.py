@@ -27,6 +27,7 @@ def _row(res, figure, start):
     return rows[0]
 
 
+@pytest.mark.validation
 def test_all_twelve_pngs_and_the_report(quick_run):
     out, res = quick_run
     for name in FIGURES:
@@ -48,6 +49,7 @@ def test_all_twelve_pngs_and_the_report(quick_run):
     assert 'src="http' not in page and 'href="http' not in page
 
 
+@pytest.mark.validation
 def test_quick_inconclusive_rows_have_a_reason_and_are_counted_apart(quick_run):
     """The quick run marks the claims its settings cannot decide, each with its reason and
     the verdict its numbers alone give; the header counts them apart from the decided."""
@@ -75,6 +77,7 @@ def test_quick_inconclusive_rows_have_a_reason_and_are_counted_apart(quick_run):
         assert r["reason"] == "" and r["quick_verdict"] == ""
 
 
+@pytest.mark.validation
 def test_report_numbers(quick_run):
     out, res = quick_run
     # Fig 2: eq 18 within 2 % of the numerics after 1000 periods; eq 22 level
@@ -149,6 +152,7 @@ def test_cli_figures_only_and_bad_name(tmp_path, capsys):
     assert "--only" in capsys.readouterr().err
 
 
+@pytest.mark.validation
 def test_every_claim_of_the_report_is_a_claim_with_the_rows_verdict(quick_run):
     """The claims' tests (sleigh_mj.claims) at their caption points give the quick report's
     verdicts, row by row (for a row inconclusive at quick resolution, the verdict of its
@@ -174,6 +178,7 @@ def test_every_claim_of_the_report_is_a_claim_with_the_rows_verdict(quick_run):
             assert failing and all(c.verdict(False) == quick for c in failing), r["claim"]
 
 
+@pytest.mark.validation
 def test_figures_scrutiny_adds_three_columns(tmp_path, capsys):
     argv = ["figures", "--only", "fig04", "--quick", "--scrutiny", "--out-dir", str(tmp_path)]
     assert main(argv + ["--json"]) == 0

@@ -5,6 +5,7 @@ import math
 import re
 
 import numpy as np
+import pytest
 
 from sleigh_mj import chaos, charts, fullbody_charts, knives
 from sleigh_mj.cli import main
@@ -17,6 +18,7 @@ def _same(a, b):
         assert np.array_equal(a[k], b[k], equal_nan=True), k
 
 
+@pytest.mark.validation
 def test_fullbody_chart_of_a_few_points_runs_and_is_deterministic(tmp_path):
     # 9 points = 2 chunks of FULLBODY_CHUNK: one process, two processes, two rollout threads
     args = ("regime", preset("fig10g"), ("mu", 0.85, 0.93, 3), ("nu1", 0.3, 0.4, 3))
@@ -35,6 +37,7 @@ def test_fullbody_chart_of_a_few_points_runs_and_is_deterministic(tmp_path):
     assert meta["steps_per_period"] == 400
 
 
+@pytest.mark.validation
 def test_engines_agree_on_regime_and_exponent_sign(tmp_path):
     # nu1 = 0.35 across Fig 10: a fixed point (mu 0.80), a period-5 cycle (0.83), chaos
     args = ("regime", preset("fig10g"), ("mu", 0.80, 0.89, 4), ("nu1", 0.35, 0.35, 1))
@@ -50,6 +53,7 @@ def test_engines_agree_on_regime_and_exponent_sign(tmp_path):
     assert np.array_equal(np.sign(fb["L1"][clear]), np.sign(red["L1"][clear]))
 
 
+@pytest.mark.validation
 def test_fullbody_chart_exponents_agree_with_the_reduced_chart(tmp_path):
     # 3 x 3 chaotic points around Fig 10g, both charts from (1.0, 0.2) and aligned from the
     # first period (transient 2 < WARM), 10 measured periods: the MuJoCo orbit follows the
@@ -149,6 +153,7 @@ def test_cli_fullbody_chart_and_its_bad_input(tmp_path, capsys):
         assert not bad.exists() and not (tmp_path / "bad.npz.parts").exists()
 
 
+@pytest.mark.validation
 def test_physical_knife_charts_are_deterministic_and_record_their_settings(tmp_path):
     # damper (implicit, 1600 steps a period) at two chaotic points; skate (a contact) at one:
     # twice the same, 1 and 2 rollout threads the same, the knife's settings in the file
@@ -176,6 +181,7 @@ def test_physical_knife_charts_are_deterministic_and_record_their_settings(tmp_p
     assert not np.array_equal(other["L1"], one["L1"])
 
 
+@pytest.mark.validation
 def test_damper_chart_exponent_sign_agrees_with_the_reduced_chart(tmp_path):
     # Fig 10g's neighbourhood, mu 0.89, nu1 0.35: chaos on the reduced chart (L1 ~ 0.9); the
     # damper's exponent from the pair renormalised in the full state has the same sign

@@ -111,6 +111,7 @@ def test_accuracy_against_dop853_reference(prm, start):
     assert err < 4e-11
 
 
+@pytest.mark.validation
 def test_strong_friction_gets_more_steps_and_stays_accurate():
     # nu1 = nu3 = 30 (decay rate rho = 190): 64 fixed steps blow up (h*rho = 18.7, beyond
     # DOP853's stability interval 6.39) and would be reported as an escape; steps_for

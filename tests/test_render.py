@@ -24,8 +24,10 @@ def _red_centroid(img):
     return np.array([xs.mean(), ys.mean()]) if len(xs) > 20 else None
 
 
+@pytest.mark.validation
 @pytest.mark.parametrize("backend", ["egl", "osmesa"])
 def test_render_clip_with_each_backend(tmp_path, backend):
+    needs_system(backend)  # Debian's libegl1 or libosmesa6
     out = tmp_path / f"clip_{backend}.mp4"
     env = {**os.environ, "MUJOCO_GL": backend, "PYOPENGL_PLATFORM": backend}
     r = subprocess.run(
@@ -127,6 +129,7 @@ def test_render_bad_input(tmp_path, capsys):
     assert not list(tmp_path.iterdir())
 
 
+@pytest.mark.validation
 def test_missing_backend_is_one_clear_line(tmp_path):
     env = {**os.environ, "MUJOCO_GL": "osmesa", "PYOPENGL_PLATFORM": "osmesa"}
     r = subprocess.run(
@@ -228,7 +231,17 @@ def test_knife_scene_renders_with_the_shared_view_and_the_same_physics(tmp_path)
 
 # --- hostile input (moved from test_hostile_input.py) ---
 
-from conftest import NO_MOUNT, PY, cli, files, refused, sigterm_when, tmpfs  # noqa: E402
+from conftest import (  # noqa: E402
+    NO_MOUNT,
+    PY,
+    REQUIRE_SYSTEM,
+    cli,
+    files,
+    needs_system,
+    refused,
+    sigterm_when,
+    tmpfs,
+)
 
 
 def _render_ok():
@@ -250,7 +263,10 @@ def _render_ok():
             )
         return None
     except Exception as e:  # no GL backend here
-        return f"offscreen rendering unavailable: {type(e).__name__}: {e}"
+        why = f"offscreen rendering unavailable: {type(e).__name__}: {e}"
+        if REQUIRE_SYSTEM:  # .ci/run installs Debian's libegl1: this may not skip there
+            pytest.fail(f"{why}; SLEIGH_MJ_REQUIRE_SYSTEM is set, so this may not skip")
+        return why
 
 
 @pytest.mark.skipif(NO_MOUNT is not None, reason=str(NO_MOUNT))
@@ -293,6 +309,7 @@ def test_render_into_a_full_disk_is_an_error(capfd, monkeypatch):
         assert files(d) == before
 
 
+@pytest.mark.validation
 def test_sigterm_during_render_removes_its_temporary_files(tmp_path):
     """Row 14: SIGTERM while a video is being written is status 143 and one line, and no
     temporary file stays."""

@@ -6,21 +6,20 @@ console errors, the inline filter working), no network fetches, and the verdict
 The page is built from a small synthetic report through the runner's own writer
 (:func:`sleigh_mj.figures.write_reports`), so the browser test takes seconds; the quick
 run's page is checked in ``test_figures.py``. The browser test skips, with the reason,
-only where no Chromium binary is found (``.ci/run`` installs Debian's ``chromium``).
+only where Debian's ``chromium`` is not installed (``.ci/run`` installs it, and fails if
+the test skips there).
 """
 
 import html
 import os
 import re
-import shutil
 import subprocess
 
 import numpy as np
 import pytest
+from conftest import needs_system
 
 from sleigh_mj import figkit, figures
-
-BROWSERS = ("chromium", "chromium-browser", "google-chrome", "chrome")
 
 
 def _rows():
@@ -154,14 +153,7 @@ def test_the_page_refuses_a_row_without_a_section_and_absolute_links(tmp_path):
 
 
 def _chromium():
-    for b in BROWSERS:
-        path = shutil.which(b)
-        if path:
-            return path
-    pytest.skip(
-        "no Chromium binary (" + ", ".join(BROWSERS) + ") on PATH: `apt-get install chromium` "
-        "(.ci/run installs it where it runs as root with apt-get)"
-    )
+    return needs_system("chromium")  # Debian's chromium (.ci/run installs it)
 
 
 def _browse(browser, tmp_path, url, *extra):

@@ -382,6 +382,7 @@ def test_report_robustness_shares():
         assert r["fragile"] == (name in FRAGILE), name
 
 
+@pytest.mark.validation
 def test_fig11b_holds_at_the_edge_of_the_chaotic_region():
     r = scrutiny.scrutinize("fig11b-ky", workers=2)
     nh = r["nearest_holding"]
@@ -394,6 +395,7 @@ def test_fig11b_holds_at_the_edge_of_the_chaotic_region():
     assert len(r["hypotheses"]) == 21
 
 
+@pytest.mark.validation
 def test_fig7_open_parameter_gives_the_papers_sigma2():
     c = claims.claim("fig07-sigma2")
     r = scrutiny.open_parameter(c, workers=2, **scrutiny._open_of(c))

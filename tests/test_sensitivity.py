@@ -48,6 +48,7 @@ def test_equivalent_change_recovers_a_linear_shift():
         sn.equivalent_change(shift, dict(ERR, lyap=0.0), SLOPES)
 
 
+@pytest.mark.validation
 def test_equivalent_parameter_search_recovers_a_known_change():
     # the reduced model at mu (1 +- 0.5 %) on segment set 1, compared with the reduced model at
     # mu on the same starts as if it were a knife: the fit along mu gives the change within
@@ -85,6 +86,7 @@ def test_robust_point_is_chaotic_at_every_sample_and_fig10g_is_not():
     np.testing.assert_array_equal(r1["exponents"], r["exponents"])
 
 
+@pytest.mark.validation
 def test_fig11c_is_robust_and_fig11a_is_not():
     # Fig 11c (frictionless, thin): chaotic everywhere, the exponent's spread over the
     # neighbourhood (0.0045-0.0075 over seeds 0-2 at 32 and 64 samples) below its sampling
@@ -140,6 +142,7 @@ def test_judge_passes_inside_the_band_with_the_energy_distance_under_twice_the_f
         sn.judge(_stats({}), dict(bnd, segment_set=1))
 
 
+@pytest.mark.validation
 def test_ideal_knife_passes_on_two_sets_through_the_cli(tmp_path, capsys):
     # the exact multiplier is the reduced model to 1e-9: its shifts are the comparison's
     # sampling noise, inside the band of +-1 % changes, on both sets

@@ -36,6 +36,7 @@ def test_random_walk_statistics_on_a_known_walk():
     assert st.random_walk(drift[:, 0], drift[:, 1], 20)["ks_angle_p"] < 1e-6
 
 
+@pytest.mark.validation
 def test_chaotic_attractor_fig10g_on_common_segments():
     """Fig 10g, 50 segments of 16 periods started on the reduced attractor (800 periods per
     engine): on segments this short the full body stays close to the reduced orbit from the
