@@ -131,13 +131,30 @@ def _capped(config) -> bool:
 def _warm_up():
     """One tiny call of each compiled path: the reduced map and trajectories, the tangent
     kernel, the ideal knife's callback and a physical knife's model."""
-    from sleigh_mj import SleighParams, chaos, crossval, knives, reduced
+    import numpy as np
 
+    from sleigh_mj import SleighParams, averaging, chaos, crossval, knives, reduced
+
+    # the eight-lane tangent kernel and the map, the longest to compile (about 35 s on a
+    # clean clone), compile into numba's cache in a second process on the second core
+    child = subprocess.Popen([sys.executable, "-c", _OTHER_CORE], cwd=ROOT)
     prm = SleighParams()
     reduced.trajectory(prm, 0.0, 0.0, 1, samples=4)
+    averaging.integrate_averaged(prm, np.linspace(0.0, 6.0, 3))
     chaos.lyapunov(prm, 0.5, 0.0, periods=2, transient=0)
+    chaos.lyapunov_batch([prm], 0.5, 0.0, periods=2, transient=0, batches=2)
     crossval.validate(prm, periods=1)
     knives.validate(prm, "damper", drive="prescribed", periods=1)
+    child.wait()
+    chaos.lyapunov_batch([prm] * 9, 0.5, 0.0, periods=2, transient=60, batches=2)
+    reduced.poincare_map(prm, 0.5, 0.0, 2)
+
+
+_OTHER_CORE = (
+    "from sleigh_mj import SleighParams as P, chaos, reduced; "
+    "reduced.poincare_map(P(), 0.5, 0.0, 2); "
+    "chaos.lyapunov_batch([P()] * 8, 0.5, 0.0, periods=2, transient=60, batches=2)"
+)
 
 
 def pytest_sessionstart(session):

@@ -23,7 +23,8 @@ def test_fixed_point_exponents_are_log_multipliers():
 
 def test_sum_of_exponents_is_the_mean_divergence():
     for name, p0 in (("fig10g", 0.5), ("fig11c", 5.0), ("fig13b", 0.5)):
-        r = chaos.lyapunov(preset(name), p0, 0.0, transient=500, periods=2000)
+        # Liouville: log|det| of the tangent map is the divergence's integral at any length
+        r = chaos.lyapunov(preset(name), p0, 0.0, transient=100, periods=400)
         assert r.exponents.sum() == pytest.approx(r.divergence, abs=1e-9)
 
 

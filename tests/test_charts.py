@@ -327,6 +327,7 @@ def test_chart_in_use_is_refused_naming_the_process(tmp_path, capfd):
     assert files(tmp_path) == ["conc.npz"]
 
 
+@pytest.mark.validation
 def test_two_identical_charts_at_once_second_refused_first_stops_clean(tmp_path):
     """Row 8: the second of two identical runs is refused, naming the first; the first,
     stopped by SIGTERM, leaves its finished parts and no temporary file or lock."""
@@ -414,6 +415,7 @@ def test_damaged_manifest_is_one_line_saying_what_to_do(tmp_path, capfd, interru
         assert files(tmp_path) == before
 
 
+@pytest.mark.validation
 def test_sigterm_during_chart_keeps_finished_parts(tmp_path):
     """Row 14: SIGTERM during a chart is status 143 and one line; the finished parts and the
     manifest stay, no temporary file, lock or chart."""

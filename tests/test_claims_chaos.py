@@ -208,6 +208,7 @@ def _three(name):
     return [p, first, p.replace(**{free[1]: getattr(p, free[1]) * 0.99})]
 
 
+@pytest.mark.validation
 @pytest.mark.parametrize("name", list(QUICK))
 def test_outcome_does_not_depend_on_the_batch(name):
     d = BY_NAME[name]

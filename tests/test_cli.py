@@ -1080,6 +1080,7 @@ def _handler_then(sig, seconds, caught):
     return ready
 
 
+@pytest.mark.validation
 @pytest.mark.parametrize(
     "sig, status, words",
     [
@@ -1120,6 +1121,7 @@ def test_real_signal_inside_a_long_kernel_run(tmp_path, sig, status, words, argv
     assert files(tmp_path) == []
 
 
+@pytest.mark.validation
 @pytest.mark.parametrize(
     "sig, status, words, argv",
     [

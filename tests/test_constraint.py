@@ -32,6 +32,7 @@ def _run(prm, p0, q0, n_samples, per):
     return np.array(rows)
 
 
+@pytest.mark.validation
 def test_multiplier_is_the_reaction_force_eq10a():
     # parametric regime (Fig 6b) and a regular one: F from MuJoCo's multiplier against
     # eq 10a evaluated on MuJoCo's own state

@@ -23,6 +23,7 @@ def _assert_agree(r):
     assert r["drive_residual_max"] <= RES
 
 
+@pytest.mark.validation
 def test_regular_regime_100_periods():
     prm = SleighParams(mu=0.2, I0=1, a=1, s=3, eps=0.3, nu1=0.001, nu3=0)
     r = crossval.validate(prm, p0=0.0, q0=0.0, periods=100)
@@ -58,6 +59,7 @@ def test_strong_friction_steps_keep_rk4_stable():
     _assert_agree(crossval.validate(prm, p0=0.5, q0=0.1, periods=1))
 
 
+@pytest.mark.validation
 def test_parametric_growth_rate_is_the_monodromy_multiplier():
     # s = 0 (D = 0): the reduced system is linear (eq 23); MuJoCo's momentum must grow by
     # the dominant multiplier of eq 25 per period.
@@ -70,6 +72,7 @@ def test_parametric_growth_rate_is_the_monodromy_multiplier():
     assert np.abs(ratio - lam[0].real).max() < 1e-6 * abs(lam[0])
 
 
+@pytest.mark.validation
 def test_parametric_growth_saturates_off_the_centre_line():
     # s = 0.01 (Fig 5c): the same start stays bounded, as in the reduced model
     prm = preset("fig5c")

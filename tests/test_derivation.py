@@ -77,6 +77,7 @@ def _eq18_numeric():
     return lambda p, prm: f(p, *prm.as_tuple(), prm.D, prm.J)
 
 
+@pytest.mark.validation
 def test_averaged_rhs_is_the_derived_eq18():
     # averaging.averaged_rhs against the sympy-derived eq 18 at random points and
     # parameters (nu3 included): the same rational function, agreement to round-off
@@ -103,6 +104,7 @@ def test_averaged_rhs_is_the_derived_eq18():
         assert abs(averaging.averaged_rhs(p, prm) - ref) <= 1e-12 * scale
 
 
+@pytest.mark.validation
 def test_integrated_eq18_against_scipy_on_the_derived_equation():
     # the compiled RK4 of eq 18 (its own copy of the formula) against scipy's DOP853 on the
     # sympy-derived right-hand side, from rest over 1000 periods: measured 1.6e-12 (Fig 2)

@@ -50,6 +50,7 @@ def _same(a, b):
         assert np.array_equal(a[k], b[k], equal_nan=True), k
 
 
+@pytest.mark.validation
 def test_chart_on_dask_equals_local_pool_bit_for_bit(cluster, tmp_path):
     address, _ = cluster
     one = charts.chart(*ARGS, out=str(tmp_path / "one.npz"), workers=1, **KW)

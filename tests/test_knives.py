@@ -221,6 +221,7 @@ def test_statistics_on_a_physical_knife():
     assert o["p_rms_fullbody"] == pytest.approx(o["p_rms_reduced"], rel=0.06)
 
 
+@pytest.mark.validation
 def test_statistics_report_a_blade_that_lifts_off_at_fig10g():
     # a skate whose cone holds far less than Fig 10g's |F| (up to 26): lateral friction 0.1
     # at N = 4 holds 0.4; it slides, lifts off, and the statistics say so instead of
@@ -259,6 +260,7 @@ def test_skate_stays_down_at_fig10g_at_its_default_load():
     assert w["lifted_off_fraction"] == pytest.approx(0.5625, rel=0.2) and w["sliding"]
 
 
+@pytest.mark.validation
 @pytest.mark.parametrize("load, median, lo, hi", [(1.0, 0.0375, 0.02, 0.06), (0.01, 1.0, 0.98, 1)])
 def test_a_lighter_skate_lifts_off_at_fig10g_over_shifted_starts(load, median, lo, hi):
     # over 20 periods from p = 0.5 the skate at N = 1 slides and is off the floor in 2.8-4.7 %
@@ -467,6 +469,7 @@ def _slip_per_turn(knife, prm, p0, solref):
     return float(slip @ uw / (uw @ uw)) / sim.model.opt.timestep
 
 
+@pytest.mark.validation
 @pytest.mark.parametrize(
     "knife, prm, p0",
     [("wheel", FIG2, 0.3), ("wheel", preset("fig10g"), 0.5), ("skate", FIG2, 0.3)],
@@ -727,6 +730,7 @@ def test_renormalise_scales_the_full_state_separation():
     np.testing.assert_allclose(np.subtract(B.momenta(), A.momenta()), 0.25 * dpq, rtol=1e-4)
 
 
+@pytest.mark.validation
 def test_skate_drag_along_the_blade_grows_with_the_load():
     # MuJoCo's minimum friction 1e-5 along the blade drags with 1e-5 of the normal load: the
     # skate's p error after 10 periods at Fig 2 is 0.150, 3.75e-2, 3.72e-3 and 3.42e-4 at
@@ -960,6 +964,7 @@ def test_the_skate_runs_noslip_from_mujoco_4_2():
             knives.NativeModel(FIG2, "skate", noslip=bad)
 
 
+@pytest.mark.validation
 @pytest.mark.skipif(not NEW_NOSLIP, reason=f"MuJoCo {mujoco.__version__} is before 4.2")
 @pytest.mark.parametrize("k", range(5))
 def test_the_skate_with_noslip_holds_fig2s_force_to_2_percent(k):
@@ -1086,6 +1091,7 @@ def test_realize_order_is_against_the_stiffness_for_every_knife(capsys):
     assert len([ln for ln in out.splitlines() if ln.startswith("    k=")]) == 4
 
 
+@pytest.mark.validation
 def test_default_steps_suit_the_damper_at_the_point():
     # the damper with k = 1000 holds its recommended 1600 steps a period at Fig 2 but not at
     # Fig 10i (MuJoCo's bad-acceleration warning within a period from 5 of the 8 segment
@@ -1124,6 +1130,36 @@ def test_stable_steps_gives_up_with_one_line_naming_the_flag(monkeypatch):
         knives.stable_steps(
             preset("fig10i"), knife="damper", starts=[(0.5, 0.0)], settings={"k": 1e10}
         )
+
+
+@pytest.mark.validation
+def test_at_robust8_the_skates_floor_is_the_cranks_servo_not_its_contact():
+    """robust8, 5 periods from the reduced attractor (300 periods from p = 0.5), the skate at
+    N = 4 with solref = yoke_solref = 2h at 25600 steps: p error 0.0777 with the crank servo
+    at its default frequency 200 (its lag 7.6e-3 rad; 0.0769 at 51200 steps: the floor), the
+    same digits without noslip; 0.0069 with the servo at 3200 (lag 3e-5), and 0.0036 at
+    51200 steps (first order again).  Measured on MuJoCo 4.2.0."""
+    prm = preset("robust8")
+    pm = reduced.poincare_map(prm, 0.5, 0.0, 300)
+    n = 25600
+    kw = dict(
+        p0=float(pm[-1, 0]),
+        q0=float(pm[-1, 1]),
+        periods=5,
+        steps_per_period=n,
+        solref=4 * math.pi / n,
+        yoke_solref=4 * math.pi / n,
+        load=4.0,
+    )
+    slow = knives.validate(prm, "skate", **kw)
+    assert slow["p_rel_err"] == pytest.approx(0.0777, rel=0.1)
+    assert slow["crank_lag_max"] == pytest.approx(7.6e-3, rel=0.1)
+    fast = knives.validate(prm, "skate", servo=3200.0, **kw)
+    assert fast["p_rel_err"] == pytest.approx(0.0069, rel=0.2)
+    assert fast["crank_lag_max"] < 1e-4
+    if NEW_NOSLIP:  # the along-blade conditioning plays no part here
+        off = knives.validate(prm, "skate", noslip=0, **kw)
+        assert off["p_rel_err"] == pytest.approx(slow["p_rel_err"], rel=1e-3)
 
 
 def test_contact_knives_converge_at_first_order_in_the_step_at_a_time_constant_of_2h():

@@ -173,6 +173,7 @@ def test_eq22_root_and_asymptotic_laws():
     assert abs(averaging.averaged_rhs(p, prm)) < 5e-3 * prm.nu1 * p
 
 
+@pytest.mark.validation
 def test_frictionless_growth_is_tau_one_third():
     # nu1 = nu3 = 0, small eps: eq 18 integrates to D**2*p**3/3 + J**2*p = c*tau with
     # c = mu**2*s*eps**2*(D*s - J)/2, so p ~ tau**(1/3) once the cubic term dominates.

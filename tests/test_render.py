@@ -269,6 +269,7 @@ def _render_ok():
         return why
 
 
+@pytest.mark.validation
 @pytest.mark.skipif(NO_MOUNT is not None, reason=str(NO_MOUNT))
 def test_render_into_a_full_disk_is_an_error(capfd, monkeypatch):
     """Row 2: ffmpeg's failure to write (a full disk past the free-space check) is exit 1,

@@ -101,6 +101,7 @@ def test_a_chaos_claims_starts_begin_with_the_caption_start():
     assert scrutiny.neighbourhood(synthetic(), samples=8)["starts"].shape == (8, 1, 2)
 
 
+@pytest.mark.validation
 def test_the_numbers_do_not_depend_on_the_workers():
     one = scrutiny.scrutinize("fig05b-chaotic", search=False, workers=1)
     two = scrutiny.scrutinize("fig05b-chaotic", search=False, workers=2)
@@ -187,6 +188,7 @@ def test_search_is_deterministic_and_resumes_after_an_interruption(tmp_path):
     assert CALLS["n"] == 0
 
 
+@pytest.mark.validation
 def test_the_search_results_command_reproduces_its_row(capfd):
     r = scrutiny.scrutinize("fig05b-chaotic", workers=1)
     nh = r["nearest_holding"]

@@ -71,6 +71,7 @@ def test_equivalent_parameter_search_recovers_a_known_change():
         assert np.sign(eq["percent"]) * np.sign(eq["fits"][eq["param"]]["percent"]) > 0
 
 
+@pytest.mark.validation
 def test_robust_point_is_chaotic_at_every_sample_and_fig10g_is_not():
     # robust8 (Fig 8's chart, mu 0.93, nu1 0.30): chaotic at each of 16 Latin-hypercube
     # samples of its +-1 % neighbourhood and at the 12 one-parameter extremes; Fig 10g has

@@ -57,6 +57,7 @@ def test_chaotic_attractor_fig10g_on_common_segments():
     assert out["ks_angle_p"] > 1e-3  # no preferred direction (Fig 7)
 
 
+@pytest.mark.validation
 def test_periodic_window_same_cycle():
     out = st.validate_statistics(preset("fig10f"), periods=160, transient=1500, workers=2)
     assert out["regime"].startswith("period") or out["regime"] == "fixed point"
@@ -66,6 +67,7 @@ def test_periodic_window_same_cycle():
     assert out["lyap_fullbody"] == pytest.approx(out["lyap_reduced"], abs=1e-3)
 
 
+@pytest.mark.validation
 def test_workers_do_not_change_numbers():
     a = st.validate_statistics(preset("fig13b"), periods=128, workers=1, steps_per_period=400)
     b = st.validate_statistics(preset("fig13b"), periods=128, workers=2, steps_per_period=400)

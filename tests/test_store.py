@@ -428,6 +428,7 @@ def test_the_atomic_writer_gives_the_umask_mode_and_a_unique_name(tmp_path, monk
 # --- two identical runs at once ---------------------------------------------------------
 
 
+@pytest.mark.validation
 def test_two_runs_lock(tmp_path, capfd):
     """The second of two identical studies is refused while the first runs, naming it; the
     first, stopped by SIGTERM, keeps its manifest and leaves no temporary file or lock."""
