@@ -251,9 +251,10 @@ def _clean(o):
     return o
 
 
-def emit(obj: dict) -> None:
-    """Print ``obj`` as one line of strict JSON, with the MuJoCo version it ran on."""
-    if isinstance(obj, dict) and "mujoco_version" not in obj:
+def emit(obj: dict, *, provenance: bool = True) -> None:
+    """Print ``obj`` as one line of strict JSON, with the MuJoCo version it ran on
+    (``mujoco_version``; not for a listing keyed by name, ``provenance=False``)."""
+    if provenance and isinstance(obj, dict) and "mujoco_version" not in obj:
         obj = {**obj, "mujoco_version": _io.mujoco_version()}
     print(json.dumps(_clean(obj), default=_json_default))
 
@@ -280,7 +281,7 @@ def cmd_presets(args):
         for name in names
     }
     if args.json:
-        emit(rows)
+        emit(rows, provenance=False)  # the presets by name: no run, no MuJoCo
         return
     head = "".join(f"{n:>8}" for n in PARAM_NAMES)
     print(f"{'preset':<8}{head}  description")
@@ -400,10 +401,18 @@ def _knife_set(args) -> dict:
     knives.check_knife(args.knife, args.drive, args.knife_k)
     if args.knife_set is None:
         return {}
-    given = {}
+    given: dict[str, float] = {}
     for item in args.knife_set.split(","):
         name, eq, value = (t.strip() for t in item.partition("="))
+        if name in given:
+            raise ArgumentError("settings", f"{{arg}} {name} is given twice; got {item!r}")
         steps = re.fullmatch(r"(\d+(?:\.\d*)?)h", value)
+        if steps and name not in knives.TIME_CONSTANTS:
+            raise ArgumentError(
+                "settings",
+                f"{{arg}} {name}={value}: only a time constant "
+                f"({', '.join(knives.TIME_CONSTANTS)}) is given in steps",
+            )
         if steps and args.steps_per_period is None:
             raise ArgumentError(
                 ("settings", "steps_per_period"),

@@ -105,6 +105,8 @@ __all__ = [
     "SKATE_NOSLIP",
     "NOSLIP_MAX",
     "noslip_refusal",
+    "SETTING_LIMITS",
+    "TIME_CONSTANTS",
 ]
 
 #: Knife-edge realizations (``ideal`` is :mod:`.fullbody`'s exact multiplier).
@@ -135,6 +137,21 @@ MUJOCO = tuple(int(x) for x in mujoco.__version__.split(".")[:2])
 SKATE_NOSLIP = 1 if MUJOCO >= NOSLIP_MUJOCO else 0
 #: The most noslip iterations a setting may ask for.
 NOSLIP_MAX = 1000
+#: The largest value each of the physical knives' other settings may take (each must be > 0):
+#: the normal load ``N`` (gravity on the total mass 1), the contact's and the yoke's time
+#: constants (10 is 1.6 periods of the drive), the elliptic cone's impedance ratio and the
+#: crank servo's natural frequency.  Beyond them a setting has no meaning for the sleigh (and
+#: a load of 1e300 aborts inside MuJoCo).
+SETTING_LIMITS = {
+    "load": 1e4,
+    "solref": 10.0,
+    "yoke_solref": 10.0,
+    "impratio": 1e4,
+    "servo": 1e5,
+}
+#: The settings that are time constants: the command line's ``--knife-set NAME=2h`` (two
+#: steps) is offered for these alone.
+TIME_CONSTANTS = ("solref", "yoke_solref")
 # the skate's and the wheel's common settings (DEFAULTS)
 _CONTACT = dict(
     friction=10.0,
@@ -493,15 +510,15 @@ class NativeModel:
                 "steps_per_period", f"{{arg}} must be >= 16, got {st['steps_per_period']!r}"
             )
         st["steps_per_period"] = int(st["steps_per_period"])
-        _positive("servo", st["servo"])
-        _positive("yoke_solref", st["yoke_solref"])
+        _positive("servo", st["servo"], hi=SETTING_LIMITS["servo"])
+        _positive("yoke_solref", st["yoke_solref"], hi=SETTING_LIMITS["yoke_solref"])
         if knife == "damper":
             check_knife(knife, None, st["k"])  # the range of KNIFE_K_LIMITS
         else:
             check_knife(knife, None, st["friction"])
-            _positive("solref", st["solref"])
-            _positive("impratio", st["impratio"])
-            _positive("load", st["load"])
+            _positive("solref", st["solref"], hi=SETTING_LIMITS["solref"])
+            _positive("impratio", st["impratio"], hi=SETTING_LIMITS["impratio"])
+            _positive("load", st["load"], hi=SETTING_LIMITS["load"])
             st["noslip"] = _noslip(knife, st["noslip"])
         self.params, self.knife, self.settings = params, knife, st
         self.steps_per_period = st["steps_per_period"]

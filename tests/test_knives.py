@@ -1047,13 +1047,36 @@ def test_validate_takes_a_knifes_settings_by_name(capsys):
         (["--knife", "damper", "--knife-set", "load=4"], "--knife-set: the damper's are k, "),
         (["--knife", "skate", "--knife-set", "solref"], "--knife-set must be NAME=VALUE"),
         (["--knife", "skate", "--knife-set", "solref=nan"], "--knife-set must be NAME=VALUE"),
-        (["--knife", "skate", "--knife-set", "solref=-1"], "--knife-set solref must be finite"),
+        (
+            ["--knife", "skate", "--knife-set", "solref=-1"],
+            "--knife-set solref must be a number in",
+        ),
         (["--knife", "wheel", "--knife-set", "noslip=5"], "--knife-set noslip must be 0 for"),
         (["--knife", "skate", "--knife-set", "noslip=2.5"], "--knife-set noslip must be "),
         (["--knife", "wheel", "--knife-set", "friction=3", "--knife-k", "2"], "give one"),
         (["--knife", "wheel", "--knife-set", "solref=2h"], "is in steps: give --steps-per-"),
         (["--knife", "wheel", "--knife-set", "solref=2x"], "a number of steps (2h); got"),
         (["--knife", "damper", "--knife-set", "servo=0", "--statistics"], "--knife-set servo"),
+        # hardening, third round: duplicates, steps for what is not a time constant, values
+        # outside any meaning (load=1e300 aborted inside MuJoCo)
+        (["--knife", "damper", "--knife-set", "k=1000,k=5"], "--knife-set k is given twice"),
+        (
+            ["--knife", "skate", "--knife-set", "load=2h", "--steps-per-period", "1600"],
+            "--knife-set load=2h: only a time constant (solref, yoke_solref) is given in steps",
+        ),
+        (
+            ["--knife", "skate", "--knife-set", "impratio=2h", "--steps-per-period", "1600"],
+            "--knife-set impratio=2h: only a time constant",
+        ),
+        (
+            ["--knife", "skate", "--knife-set", "load=1e300"],
+            "--knife-set load must be a number in (0, 10000], got 1e+300",
+        ),
+        (
+            ["--knife", "wheel", "--knife-set", "solref=1e10"],
+            "--knife-set solref must be a number in (0, 10], got 10000000000.0",
+        ),
+        (["--knife", "wheel", "--knife-set", "servo=1e6"], "--knife-set servo must be a number in"),
     ],
 )
 def test_bad_knife_settings_are_one_line_naming_the_flag(tmp_path, capsys, args, says):
@@ -1069,6 +1092,20 @@ def test_bad_knife_settings_are_one_line_naming_the_flag(tmp_path, capsys, args,
     assert len(lines) == 1 and cap.out == "" and "Traceback" not in cap.err, cap.err
     assert says in lines[0], lines[0]
     assert not list(tmp_path.iterdir())
+
+
+def test_each_setting_at_its_bound_computes_and_beyond_it_is_refused():
+    # knives.SETTING_LIMITS: at the bound the model compiles and steps (MuJoCo may call the
+    # run unstable, one line; it does not abort), beyond it the library says the range
+    for name, hi in knives.SETTING_LIMITS.items():
+        knife = "damper" if name in ("servo", "yoke_solref") else "skate"
+        sim = knives.make_sim(FIG2, knife=knife, **{name: hi})
+        try:
+            sim.step(4)
+        except errors.SimulationError as e:
+            assert "unstable" in str(e), e
+        with pytest.raises(ValueError, match=rf"^{name} must be a number in \(0, {hi:g}\]"):
+            knives.make_sim(FIG2, knife=knife, **{name: hi * 1.001})
 
 
 def test_realize_order_is_against_the_stiffness_for_every_knife(capsys):
