@@ -183,6 +183,7 @@ def _browse(browser, tmp_path, url, *extra):
     return res.stdout, console
 
 
+@pytest.mark.validation  # Chromium's start alone is 5-9 s, near the default tier's cap
 def test_the_page_renders_in_headless_chromium(report, tmp_path):
     browser = _chromium()
     out, rows, md, page = report
