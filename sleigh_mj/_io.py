@@ -20,6 +20,7 @@ room for the result.
 from __future__ import annotations
 
 import contextlib
+import functools
 import json
 import os
 import shlex
@@ -145,6 +146,7 @@ def check_writable(
     return p
 
 
+@functools.lru_cache(maxsize=1)
 def mujoco_version() -> str:
     """The installed MuJoCo's version (``"4.2.0"``), read from the package's metadata
     without importing it; ``"not installed"`` where it is absent.  Every result file names

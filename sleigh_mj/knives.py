@@ -1406,10 +1406,10 @@ def parse_sweep(knife: str, text: str) -> tuple[str, np.ndarray]:
     if len(parts) != 4:
         raise ArgumentError("sweep", f"{{arg}} must be NAME:LO:HI:N, got {text!r}")
     name = parts[0]
-    if name == "noslip" and noslip_refusal(knife):
+    why = noslip_refusal(knife) if name == "noslip" else None
+    if why:
         raise ArgumentError(
-            "sweep",
-            f"{{arg}} noslip is refused for the {knife}: {noslip_refusal(knife)}; got {text!r}",
+            "sweep", f"{{arg}} noslip is refused for the {knife}: {why}; got {text!r}"
         )
     if name not in SWEEPS[knife]:
         raise ArgumentError(

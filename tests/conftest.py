@@ -51,20 +51,15 @@ def docs_text() -> str:
 #: for want of one fails instead, so that CI never passes on a skipped test.
 REQUIRE_SYSTEM = os.environ.get("SLEIGH_MJ_REQUIRE_SYSTEM", "") not in ("", "0")
 
+#: The names a Chromium binary goes by.
+BROWSERS = ("chromium", "chromium-browser", "google-chrome", "chrome")
 #: The Debian package that provides each system library or program the tests use.
 SYSTEM_PACKAGES = {
     "osmesa": ("libosmesa6", lambda: ctypes.util.find_library("OSMesa")),
     "egl": ("libegl1", lambda: ctypes.util.find_library("EGL")),
     "chromium": (
         "chromium",
-        lambda: next(
-            (
-                shutil.which(b)
-                for b in ("chromium", "chromium-browser", "google-chrome", "chrome")
-                if shutil.which(b)
-            ),
-            None,
-        ),
+        lambda: next(filter(None, map(shutil.which, BROWSERS)), None),
     ),
 }
 
@@ -119,13 +114,18 @@ def _perturbed_starts():
 #: machine, a debugger).
 SUITE_CAP_S = 240.0
 TEST_CAP_S = 10.0
-DEFAULT_TIER = "not slow and not validation"
 _CAPS_OFF = os.environ.get("SLEIGH_MJ_TIME_CAPS", "").lower() in ("off", "0", "no")
 _T0 = time.monotonic()
 
 
+def _default_tier(config) -> str:
+    """The marker expression of pyproject.toml's ``addopts`` (``-m '...'``): the default tier."""
+    args = config.getini("addopts")  # already split, as a shell would
+    return next((b for a, b in zip(args, args[1:]) if a == "-m"), "")
+
+
 def _capped(config) -> bool:
-    return not _CAPS_OFF and config.getoption("markexpr", "") == DEFAULT_TIER
+    return not _CAPS_OFF and config.getoption("markexpr", "") == _default_tier(config)
 
 
 def _warm_up():

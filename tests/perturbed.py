@@ -55,11 +55,12 @@ def contact_tests() -> list[str]:
     return ids
 
 
-def run(k: int, extra: list[str]) -> tuple[int, str, float]:
+def run(k: int, tests: list[str]) -> tuple[int, str, float]:
+    """The pytest run of ``tests`` (node ids and further arguments) from the start shifted
+    by ``k * 1e-13``: ``(status, output, seconds)``."""
     t = time.perf_counter()
     env = {**os.environ, "SLEIGH_MJ_PERTURB": str(k), "SLEIGH_MJ_TIME_CAPS": "off"}
-    cmd = [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "-m", MARKERS]
-    cmd += [*contact_tests(), *extra]
+    cmd = [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "-m", MARKERS, *tests]
     r = subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True)
     return r.returncode, r.stdout + r.stderr, time.perf_counter() - t
 
@@ -72,8 +73,9 @@ def main(argv=None) -> int:
     a = ap.parse_args(argv)
     if a.starts < 1 or a.jobs < 1:
         ap.error("--starts and --jobs must be >= 1")
+    tests = [*contact_tests(), *a.pytest_args]
     with ThreadPoolExecutor(a.jobs) as pool:
-        done = list(pool.map(lambda k: (k, *run(k, a.pytest_args)), range(1, a.starts + 1)))
+        done = list(pool.map(lambda k: (k, *run(k, tests)), range(1, a.starts + 1)))
     passed = 0
     for k, code, out, secs in done:
         tail = [ln for ln in out.strip().splitlines() if ln.strip()][-1:] or ["(no output)"]

@@ -55,18 +55,9 @@ def test_validate_json_and_result_files_name_the_mujoco_version(tmp_path, capsys
 
 
 @pytest.mark.validation
-def test_pip_keeps_the_installed_mujoco(tmp_path):
+def test_pip_keeps_the_installed_mujoco():
     """``pip install --dry-run -e .`` in this environment would install no other MuJoCo
     (skips where the package index cannot be reached)."""
-    r = subprocess.run(
-        [sys.executable, "-m", "pip", "install", "--dry-run", "--no-deps", "-e", str(ROOT)],
-        capture_output=True,
-        text=True,
-        timeout=300,
-        env={**os.environ, "PIP_DISABLE_PIP_VERSION_CHECK": "1"},
-    )
-    if r.returncode:
-        pytest.skip(f"pip could not resolve here: {r.stderr.strip().splitlines()[-1:]}")
     r = subprocess.run(
         [
             sys.executable,
@@ -83,6 +74,7 @@ def test_pip_keeps_the_installed_mujoco(tmp_path):
         capture_output=True,
         text=True,
         timeout=300,
+        env={**os.environ, "PIP_DISABLE_PIP_VERSION_CHECK": "1"},
     )
     if r.returncode:
         pytest.skip(f"pip could not resolve here: {r.stderr.strip().splitlines()[-1:]}")
