@@ -1,5 +1,7 @@
 """Fig 11: Lyapunov chart of the frictionless system on (mu, s) and phase portraits (a)-(c)."""
 
+import math
+
 import numpy as np
 
 from sleigh_mj import SleighParams, chaos, charts, kernels, preset, reduced
@@ -189,21 +191,27 @@ def main(out_dir, *, quick=False, workers=None):
         )
         L, se = ens["exponents"], ens["stderr"]
         ky, se_ky = ens["kaplan_yorke"], ens["kaplan_yorke_stderr_between"]
+        ky_text = "none" if ky is None else f"{ky:.2f}"  # no converged chaos: no dimension
         axp.set_title(
             f"({name[-1]}) $\\mu={prm.mu:g}, s={prm.s:g}$\n$\\Lambda$ = "
-            f"{L[0]:.3f}, {L[1]:.3f}; $D_{{KY}}$ = {ky:.2f}"
+            f"{L[0]:.3f}, {L[1]:.3f}; $D_{{KY}}$ = {ky_text}"
         )
         axp.set_xlabel(r"$p$")
         axp.set_ylabel(r"$q$")
         err = se_ky if np.isfinite(se_ky) else 0.0
-        good = abs(ky - PAPER_KY[name]) < max(0.05, 2 * err)
+        good = ky is not None and abs(ky - PAPER_KY[name]) < max(0.05, 2 * err)
         others = [a for a in ens["attractors"][1:]]
         rows.append(
             row(
                 "fig11",
                 f"Kaplan-Yorke dimension, Fig 11{name[-1]}",
                 f"{PAPER_KY[name]}",
-                f"{ky:.3f} +- {err:.3f} (ensemble of {ens['starts']} starts, {ens['members']} on "
+                (
+                    f"{ky:.3f} +- {err:.3f}"
+                    if ky is not None
+                    else f"none ({ens['kaplan_yorke_reason']})"
+                )
+                + f" (ensemble of {ens['starts']} starts, {ens['members']} on "
                 f"the main attractor ({ens['regime']}); +- is the between-start error, "
                 f"std/sqrt(n); within-orbit batch means give {ens['kaplan_yorke_stderr_within']:.3f}"
                 f"; exponents {L[0]:.4f} +- {se[0]:.4f}, {L[1]:.4f} +- {se[1]:.4f}, per-start "
@@ -219,12 +227,12 @@ def main(out_dir, *, quick=False, workers=None):
                     if L[0] > 0
                     else "; from p = 5, q = 0 the starts go to a regular (non-chaotic) attractor"
                 ),
-                verdict(good, differs=ky > 0),
+                verdict(good, differs=ky is not None and ky > 0),
                 conditions=f"{name}: {prm.as_dict()}, "
                 f"{ens['starts']} starts within {ens['start_spread']} in p and q of the point "
                 f"reached from (p, q) = {START} after 1000 periods, each 1000 + {c['KY_PERIODS']} "
                 f"periods (chaos.lyapunov_ensemble, seed 0)",
-                value=ky,
+                value=math.nan if ky is None else ky,
             )
         )
         if L[0] <= 0:

@@ -1,5 +1,7 @@
 """Fig 13: the thin attractor at mu = 0.6, s = 0.2 for nu1 = 0, 0.05, 0.1; exponents, D_KY."""
 
+import math
+
 import numpy as np
 
 from sleigh_mj import chaos, preset, reduced
@@ -9,6 +11,11 @@ PRESETS = ["fig13a", "fig13b", "fig13c"]  # nu1 = 0, 0.05, 0.1
 START = (0.5, 0.0)
 TRANSIENT, POINTS, LYAP = 1000, 20000, 50000
 QUICK = dict(POINTS=3000, LYAP=20000)
+
+
+def _ky(ly) -> str:
+    """D_KY of a converged chaos, or "none" (the convergence rule found none)."""
+    return "none" if ly.kaplan_yorke is None else f"{ly.kaplan_yorke:.3f}"
 
 
 def main(out_dir, *, quick=False, workers=None):
@@ -27,18 +34,16 @@ def main(out_dir, *, quick=False, workers=None):
         ax.text(
             0.02,
             0.02,
-            f"$\\Lambda$ = {ly.exponents[0]:.3f}, {ly.exponents[1]:.3f}\n"
-            f"$D_{{KY}}$ = {ly.kaplan_yorke:.3f}",
+            f"$\\Lambda$ = {ly.exponents[0]:.3f}, {ly.exponents[1]:.3f}\n$D_{{KY}}$ = {_ky(ly)}",
             transform=ax.transAxes,
             fontsize=8,
             va="bottom",
         )
         ax.set_xlabel(r"$p$")
         ax.set_ylabel(r"$q$")
-        kys.append(ly.kaplan_yorke)
+        kys.append(math.nan if ly.kaplan_yorke is None else ly.kaplan_yorke)
         txt.append(
-            f"nu1 = {prm.nu1:g}: {ly.exponents[0]:.3f}, {ly.exponents[1]:.3f}, "
-            f"D_KY = {ly.kaplan_yorke:.3f}"
+            f"nu1 = {prm.nu1:g}: {ly.exponents[0]:.3f}, {ly.exponents[1]:.3f}, D_KY = {_ky(ly)}"
         )
     fig.suptitle(
         "Fig 13: stroboscopic attractors, $\\varepsilon=1, a=0.5, I_0=0.05, s=0.2, "
@@ -46,14 +51,14 @@ def main(out_dir, *, quick=False, workers=None):
         fontsize=9,
     )
     png = save(fig, out_dir, "fig13")
-    spread = float(np.max(kys) - np.min(kys))
+    spread = float(np.max(kys) - np.min(kys))  # NaN where a level has no dimension
     rows = [
         row(
             "fig13",
             "the Kaplan-Yorke dimension hardly changes with friction",
             "almost unchanged (values only in the missing figure)",
             "; ".join(txt) + f"; spread {spread:.3f}",
-            verdict(spread < 0.1 and min(kys) > 1, differs=True),
+            verdict(bool(spread < 0.1 and min(kys) > 1), differs=True),
             conditions=f"presets {PRESETS}, from {START} after {TRANSIENT} periods",
             value=spread,
         )

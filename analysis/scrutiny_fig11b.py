@@ -57,20 +57,23 @@ def main(out_dir, *, quick=False, workers=None):
         periods=periods,
         workers=workers,
     )
-    L1, L2 = ch["L1"], ch["L2"]
-    # D_KY of a 2-d map (L1 + L2 < 0): 1 + L1/|L2| where L1 is positive beyond the
-    # tolerance of a zero exponent, else 0 (a regular attractor)
-    ky = np.where(L1 > chaos.ZERO_EXPONENT_TOL, 1 + L1 / np.abs(L2), 0.0)
-    ky = np.ma.masked_invalid(np.where(ch["escaped"], np.nan, ky))
+    L1, L2, v = ch["L1"], ch["L2"], ch["verdict"]
+    # D_KY of a 2-d map (L1 + L2 < 0): 1 + L1/|L2| where the convergence rule finds a
+    # converged chaos, 0 where it finds none (a cycle, a contracting or quasi-periodic
+    # orbit), blank where it is undecided or the orbit escaped
+    ky = np.where(v == chaos.REGIMES["chaotic"], 1 + L1 / np.abs(L2), 0.0)
+    blank = ch["escaped"] | (v == chaos.REGIMES["undecided"])
+    ky = np.ma.masked_invalid(np.where(blank, np.nan, ky))
     plt = style()
     fig, ax = plt.subplots(figsize=(7.2, 5.4))
     im = ax.pcolormesh(ch["x"], ch["y"], ky, cmap="viridis", shading="nearest", vmin=0, vmax=2)
-    fig.colorbar(im, ax=ax, label=r"$D_{KY}$ from $p=5, q=0$ (0: regular)")
+    fig.colorbar(im, ax=ax, label=r"$D_{KY}$ from $p=5, q=0$ (0: no chaos; blank: undecided)")
     near = np.abs(ky.filled(np.nan) - PAPER_KY) < TOL
     if near.any():
         ax.contour(ch["x"], ch["y"], near.astype(float), levels=[0.5], colors="w", linewidths=1)
     ax.plot([], [], "w-", label=rf"$|D_{{KY}} - {PAPER_KY}| < {TOL}$ (one start)")
-    ax.plot(p0["mu"], p0["s"], "rX", ms=11, label=f"caption (b): D_KY = {res['value']:.2f}")
+    caption = "none" if res["value"] is None or np.isnan(res["value"]) else f"{res['value']:.2f}"
+    ax.plot(p0["mu"], p0["s"], "rX", ms=11, label=f"caption (b): D_KY = {caption}")
     if nh and nh["params"]:
         ax.plot(
             p1["mu"],

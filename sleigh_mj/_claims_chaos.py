@@ -81,10 +81,11 @@ def _steps(packed: np.ndarray) -> np.ndarray:
 
 
 def _lyapunov(packed, p0, q0, *, transient, periods, batches=10, tails=False, steps=None):
-    """:func:`chaos.lyapunov_batch` (and :func:`chaos.attractor_tails`) over columns run at
-    their own step counts (``steps`` (N,), default each column's): one call per distinct
-    count.  Returns ``exponents``, ``stderr`` (2, N), ``p``, ``q`` (N,), ``escaped`` (N,)
-    and, with ``tails``, ``tails`` (ATTRACTOR_TAIL, 2, N)."""
+    """:func:`chaos.lyapunov_verdicts` (and :func:`chaos.attractor_tails`) over columns run
+    at their own step counts (``steps`` (N,), default each column's): one call per distinct
+    count.  Returns ``exponents``, ``stderr`` (2, N), ``p``, ``q`` (N,), ``escaped`` (N,),
+    the convergence rule's ``verdict``, ``converged`` and ``ky`` (N,) (``D_KY`` of a
+    converged chaos, NaN elsewhere) and, with ``tails``, ``tails`` (ATTRACTOR_TAIL, 2, N)."""
     N = packed.shape[1]
     p0 = np.broadcast_to(np.asarray(p0, float), (N,))
     q0 = np.broadcast_to(np.asarray(q0, float), (N,))
@@ -95,12 +96,15 @@ def _lyapunov(packed, p0, q0, *, transient, periods, batches=10, tails=False, st
         "p": np.full(N, np.nan),
         "q": np.full(N, np.nan),
         "escaped": np.ones(N, bool),
+        "verdict": np.full(N, chaos.REGIMES["escape"], np.int16),
+        "converged": np.zeros(N, bool),
+        "ky": np.full(N, np.nan),
     }
     if tails:
         out["tails"] = np.full((chaos.ATTRACTOR_TAIL, 2, N), np.nan)
     for s in np.unique(steps):
         c = np.flatnonzero(steps == s)
-        r = chaos.lyapunov_batch(
+        r = chaos.lyapunov_verdicts(
             packed[:, c],
             p0[c],
             q0[c],
@@ -112,6 +116,8 @@ def _lyapunov(packed, p0, q0, *, transient, periods, batches=10, tails=False, st
         out["exponents"][:, c] = r["exponents"]
         out["stderr"][:, c] = r["stderr"]
         out["p"][c], out["q"][c] = r["p"], r["q"]
+        out["verdict"][c], out["converged"][c] = r["verdict"], r["converged"]
+        out["ky"][c] = r["kaplan_yorke"]
         esc = ~r["alive"]
         if tails:
             t, alive = chaos.attractor_tails(packed[:, c], r["p"], r["q"], steps=int(s))
@@ -153,25 +159,35 @@ def _ensembles(prms, starts, *, transient, periods) -> dict:
         tails=True,
     )
     E, SE, T, esc = r["exponents"], r["stderr"], r["tails"], r["escaped"]
-    out = {
+    out: dict = {
         "exponents": np.full((2, B), np.nan),
         "ky": np.full(B, np.nan),
         "ky_between": np.full(B, np.nan),
         "members": np.zeros(B, np.int64),
+        "regime": ["escape"] * B,
+        "converged": np.zeros(B, bool),
     }
+    codes = chaos.classify_batch(T, E, esc, r["verdict"])
     for b in range(B):
         c = slice(b * S, (b + 1) * S)
-        labels, _ = chaos.identify_attractors(T[:, :, c], E[:, c], SE[:, c], esc[c])
+        labels, atts = chaos.identify_attractors(
+            T[:, :, c], E[:, c], SE[:, c], esc[c], codes=codes[c]
+        )
         m = np.flatnonzero(labels == 0)
         if m.size == 0:
             continue
         e = E[:, c][:, m]
         mean = e.mean(axis=1)
         out["exponents"][:, b] = mean
-        out["ky"][b] = chaos.kaplan_yorke(mean)
-        if m.size > 1:
-            kys = np.array([chaos.kaplan_yorke(e[:, i]) for i in range(m.size)])
-            out["ky_between"][b] = kys.std(ddof=1) / math.sqrt(m.size)
+        out["regime"][b] = atts[0]["regime"]
+        conv = bool(r["converged"][c][m].all()) or atts[0]["period"] > 0
+        out["converged"][b] = conv
+        # D_KY only of a converged chaos (the convergence rule), NaN elsewhere
+        if atts[0]["regime"] == "chaotic" and conv:
+            out["ky"][b] = chaos.kaplan_yorke(mean)
+            if m.size > 1:
+                kys = np.array([chaos.kaplan_yorke(e[:, i]) for i in range(m.size)])
+                out["ky_between"][b] = kys.std(ddof=1) / math.sqrt(m.size)
         out["members"][b] = m.size
     return out
 
@@ -216,7 +232,9 @@ def fig08_regimes(prms, starts):
         steps=steps,
     )
     pts, alive = _poincare(packed, r["p"], r["q"], periods=chaos.CLASSIFY_TAIL - 1, steps=steps)
-    codes = chaos.classify_batch(pts, r["exponents"], r["escaped"] | ~alive).reshape(len(prms), G)
+    codes = chaos.classify_batch(pts, r["exponents"], r["escaped"] | ~alive, r["verdict"]).reshape(
+        len(prms), G
+    )
     L1 = r["exponents"][0].reshape(len(prms), G)
     chaos_frac = (codes == 0).mean(axis=1)
     periodic = ((codes >= 1) & (codes <= 16)).mean(axis=1)
@@ -454,9 +472,12 @@ def fig11a_ky(prms, starts):
     Each start runs 2000 periods of transient and 5000 averaged; the attractor most starts
     reach (ties: the caption's start's) gives the mean exponents and ``D_KY`` of that mean
     (:func:`chaos.lyapunov_ensemble`'s rule), with ``err`` the members' between-start
-    error ``std(D_i)/sqrt(n)`` (0 for one member).  Holds when ``|D_KY - 1.54| <
-    max(0.05, 2 * err)`` (the script's criterion).  Value: ``D_KY`` (0 for a regular
-    attractor, NaN if every start escaped).
+    error ``std(D_i)/sqrt(n)`` (0 for one member).  ``D_KY`` is a number only where that
+    attractor is a converged chaos (every member's :func:`chaos.lyapunov_verdicts` verdict:
+    a quasi-periodic curve's exponents both vanish, and their ratio is noise).  Holds when
+    ``|D_KY - 1.54| < max(0.05, 2 * err)`` (the script's criterion).  Value: ``D_KY``
+    (NaN where it is not a converged chaos: a cycle, a quasi-periodic curve, an undecided
+    exponent, or every start escaped).
     """
     return _fig11_ky(prms, starts, PAPER_KY["a"])
 
@@ -510,7 +531,7 @@ def fig11b_basins(prms, starts):
         tails=True,
         steps=steps,
     )
-    codes = chaos.classify_batch(r["tails"], r["exponents"], r["escaped"])
+    codes = chaos.classify_batch(r["tails"], r["exponents"], r["escaped"], r["verdict"])
     escaped = codes == chaos.REGIMES["escape"]
     off = np.zeros(B * G, bool)
     any_chaotic = np.zeros(B, bool)
@@ -538,7 +559,7 @@ def fig11b_basins(prms, starts):
             tails=True,
             steps=steps[k],
         )
-        codes2 = chaos.classify_batch(r2["tails"], r2["exponents"], r2["escaped"])
+        codes2 = chaos.classify_batch(r2["tails"], r2["exponents"], r2["escaped"], r2["verdict"])
         np.add.at(still, k // G, codes2 == chaos.REGIMES["chaotic"])
     return any_chaotic & (still > 0), still / G
 
@@ -617,7 +638,8 @@ def fig13_ky(prms, starts):
     from an ensemble of the starts (1000 periods of transient, 2000 averaged; the attractor
     most starts reach, ties the caption's start's, as :func:`fig11a_ky`).  Holds when the
     spread (largest minus smallest) is below 0.1 and every dimension exceeds 1 (the
-    script's criterion).  Value: the spread (NaN if a level escaped).
+    script's criterion).  Value: the spread (NaN where a level is not a converged chaos:
+    its dimension is then no number, :func:`fig11a_ky`).
     """
     prms, st = _check(prms, starts)
     levels = [p.replace(nu1=f * p.nu1) for p in prms for f in (0.0, 0.5, 1.0)]

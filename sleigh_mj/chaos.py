@@ -41,7 +41,13 @@ __all__ = [
     "multipliers",
     "lyapunov",
     "lyapunov_batch",
+    "lyapunov_verdicts",
     "LyapunovResult",
+    "VERDICT_REASONS",
+    "VERDICT_Z",
+    "SMALL_EXPONENT",
+    "ZERO_RESOLUTION",
+    "CONFIRM_FACTOR",
     "kaplan_yorke",
     "classify",
     "Regime",
@@ -233,6 +239,21 @@ class LyapunovResult:
     escaped : bool
         True if the orbit left every bounded region (exponents then NaN).
     periods : int
+    regime : str
+        The convergence rule's verdict (:func:`lyapunov_verdicts`): ``"chaotic"``,
+        ``"quasiperiodic"``, ``"periodic"`` (contracting), ``"undecided"`` or
+        ``"escape"``.
+    converged : bool
+    reason : str
+        :data:`VERDICT_REASONS`' text.
+    L1, L1_stderr : float
+        The estimate the verdict rests on, and its error.
+    checked_periods : int
+        Periods the verdict read (``periods`` or ``4 * periods``).
+    half_step : bool
+        The verdict was checked at half the step.
+    verdict_exponents : ndarray, shape (2,)
+        The exponents of the run the verdict read.
     """
 
     exponents: np.ndarray
@@ -243,10 +264,124 @@ class LyapunovResult:
     final_state: np.ndarray
     escaped: bool
     periods: int
+    regime: str = "undecided"
+    converged: bool = False
+    reason: str = ""
+    L1: float = math.nan
+    L1_stderr: float = math.nan
+    checked_periods: int = 0
+    half_step: bool = False
+    verdict_exponents: np.ndarray = dataclasses.field(default_factory=lambda: np.full(2, np.nan))
 
     @property
-    def kaplan_yorke(self) -> float:
-        return kaplan_yorke(self.exponents)
+    def kaplan_yorke(self) -> float | None:
+        """``D_KY`` of :attr:`verdict_exponents` where the verdict is a converged chaos
+        (:func:`lyapunov_verdicts`), else None (:attr:`kaplan_yorke_reason` says why)."""
+        if self.regime == "chaotic" and self.converged:
+            return kaplan_yorke(self.verdict_exponents)
+        return None
+
+    @property
+    def kaplan_yorke_reason(self) -> str:
+        """Why :attr:`kaplan_yorke` is None ("" where it is a number)."""
+        if self.regime == "chaotic" and self.converged:
+            return ""
+        if self.regime in ("chaotic", "undecided"):
+            return f"L1 is not a converged positive number: {self.reason}"
+        return f"no chaos: the orbit is {self.regime}"
+
+
+#: Errors by which the convergence rule's exponent must clear zero (one-sided, 3 sigma).
+VERDICT_Z = 3.0
+#: Blocks of a run the rule reads: the first quarter against the rest.
+CHECK_BLOCKS = 16
+#: A positive ``L1`` below this is near zero: the rule checks it over a run
+#: :data:`CONFIRM_FACTOR` times as long and at half the step.
+SMALL_EXPONENT = 0.05
+#: ``L1`` within :data:`VERDICT_Z` errors of zero, with that bound below this, is zero: the
+#: orbit is quasi-periodic (an invariant curve; "an exponent above 0.01 is chaos" is the
+#: resolution every verdict here is stated to).
+ZERO_RESOLUTION = 0.01
+#: The rule's longer run: ``CONFIRM_FACTOR * T`` periods in all (``3 T`` more).
+CONFIRM_FACTOR = 4
+#: Why an exponent was or was not decided (``reason`` codes of :func:`lyapunov_batch` and
+#: :func:`lyapunov_verdicts`).
+VERDICT_REASONS = {
+    0: "converged",
+    1: "pending: L1 near zero or unsettled, to be checked over 4T and at half the step",
+    2: "L1 still changing: its estimates over the first T and over T..4T differ by more "
+    "than 3 errors",
+    3: "L1 not resolved from zero: within 3 errors of zero, but the errors exceed the 0.01 "
+    "resolution (run longer)",
+    4: "escaped",
+    5: "too short: fewer than 8 periods",
+}
+
+
+def _blocks_verdict(blk: np.ndarray, at: np.ndarray, alive: np.ndarray) -> dict:
+    """The convergence rule on one run's blocks (stage 1 of :func:`lyapunov_verdicts`).
+
+    ``blk`` (n, B): the largest exponent's running log sums after ``at`` (n,) periods.
+    The run's first quarter gives ``L1_early``; the rest gives ``L1_late``, the intercept
+    of ``L1(T) = a + b/T`` through ``T/4`` and ``T`` (a quasi-periodic orbit's log sums
+    stay bounded, so there ``L1(T)`` falls like ``1/T`` and the intercept is zero).  Its
+    error is the blocks' batch means, inflated by the largest ratio of the errors of
+    merged blocks (pairs, triples) to the single blocks' (the orbit's long correlations).
+    """
+    B = blk.shape[1]
+    n = len(at)
+    out = {
+        "L1": np.full(B, np.nan),
+        "L1_stderr": np.full(B, np.nan),
+        "L1_early": np.full(B, np.nan),
+        "L1_late": np.full(B, np.nan),
+        "verdict": np.full(B, REGIMES["escape"], np.int16),
+        "reason": np.full(B, 4, np.int16),
+        "converged": np.zeros(B, bool),
+    }
+    if n < 8:
+        out["verdict"][alive] = REGIMES["undecided"]
+        out["reason"][alive] = 5
+        return out
+    S = np.vstack([np.zeros((1, B)), blk])
+    t = np.concatenate([[0.0], at])
+    means = np.diff(S, axis=0) / np.diff(t)[:, None]
+    q = n // 4
+    late = means[q:]
+    nl = len(late)
+    with np.errstate(invalid="ignore", over="ignore"):
+        a = (S[-1] - S[q]) / (t[-1] - t[q])
+        e = S[q] / t[q]
+        sd = late.std(axis=0, ddof=1)
+        se1 = sd / math.sqrt(nl)
+        f = np.ones(B)
+        for k in (2, 3):
+            m = nl // k
+            if m >= 2:
+                merged = late[: m * k].reshape(m, k, B).mean(axis=1)
+                sek = merged.std(axis=0, ddof=1) / math.sqrt(m)
+                f = np.fmax(f, np.where(se1 > 0, sek / np.where(se1 > 0, se1, 1.0), 1.0))
+        se_a = f * se1
+        se_e = f * sd / math.sqrt(q)
+        z = VERDICT_Z
+        stable = np.abs(e - a) <= z * np.hypot(se_e, se_a)
+        chaotic = alive & (a > z * se_a) & (a >= SMALL_EXPONENT) & stable
+        contracting = alive & (a < -z * se_a) & (a < 0)
+        zero = alive & (np.abs(a) <= z * se_a) & (z * se_a <= ZERO_RESOLUTION)
+    pending = alive & ~(chaotic | contracting | zero)
+    out.update(L1=np.where(alive, a, np.nan), L1_stderr=np.where(alive, se_a, np.nan))
+    out["L1_early"] = np.where(alive, e, np.nan)
+    out["L1_late"] = out["L1"].copy()
+    out["verdict"][chaotic] = REGIMES["chaotic"]
+    out["verdict"][contracting] = REGIMES["periodic"]
+    out["verdict"][zero] = REGIMES["quasiperiodic"]
+    out["verdict"][pending] = REGIMES["undecided"]
+    out["reason"][alive] = 0
+    out["reason"][pending] = 1
+    out["converged"] = chaotic | contracting | zero
+    out["L1_whole"] = np.where(alive, S[-1] / t[-1], np.nan)
+    out["L1_whole_stderr"] = np.where(alive, f * sd / math.sqrt(n), np.nan)
+    return out
 
 
 def lyapunov_batch(
@@ -321,6 +456,10 @@ def lyapunov_batch(
     # run from mark to mark (batch ends and history points): each period is complete in
     # itself (Gram-Schmidt at its end), so the numbers are those of one call
     ends = set(range(per_batch, periods + 1, per_batch))
+    # the convergence rule's blocks (:func:`_blocks_verdict`): marks only, so the numbers
+    # do not change with them
+    nblk = min(CHECK_BLOCKS, periods)
+    blk_at = sorted({(i * periods) // nblk for i in range(1, nblk + 1)})
     picks = (
         set(
             np.unique(
@@ -331,13 +470,16 @@ def lyapunov_batch(
         else set()
     )
     none = np.empty((0, 3, B))
-    done, end_logs, hist, hist_at = 0, [], [], []
-    for m in sorted(ends | picks):
+    done, end_logs, hist, hist_at, blk_logs = 0, [], [], [], []
+    blk_set = set(blk_at)
+    for m in sorted(ends | picks | blk_set):
         for seg in limits.segments(m - done, B):
             K.tangent_pz(p, z, T, alive, seg, tS, tC, tI, prms, logs, none)
         done = m
         if m in ends:
             end_logs.append(logs[:2].copy())
+        if m in blk_set:
+            blk_logs.append(logs[:2].copy())
         if m in picks:
             hist.append(logs.copy())
             hist_at.append(m)
@@ -355,6 +497,9 @@ def lyapunov_batch(
     se = np.take_along_axis(se, order, axis=0)
     exps[:, ~alive] = np.nan
     se[:, ~alive] = np.nan
+    # the first exponent's running sums at the blocks' ends, in the order of ``exps``
+    blk = np.take_along_axis(np.array(blk_logs), order[None, :1, :], axis=1)[:, 0, :]
+    chk = _blocks_verdict(blk, np.array(blk_at, dtype=np.float64), alive)
     out = {
         "exponents": exps,
         "stderr": se,
@@ -364,11 +509,145 @@ def lyapunov_batch(
         "alive": alive,
         "tangent_failed": failed,
         "periods": periods,
+        "steps": int(b.steps),
+        **chk,
     }
     if history:
         out["hist"] = np.array(hist).reshape(len(hist), 3, B)
         out["hist_at"] = np.array(hist_at, dtype=np.int64)
     return out
+
+
+def lyapunov_verdicts(
+    prms,
+    p0,
+    q0,
+    *,
+    transient: int = 1000,
+    periods: int = 1000,
+    batches: int = 10,
+    steps: int | None = None,
+    tau0: float = 0.0,
+    history: bool = False,
+) -> dict:
+    """Lyapunov spectra of a batch of orbits with the convergence rule's verdict on each.
+
+    A finite-time exponent is a claim about an infinite-time limit, so an orbit is called
+    chaotic only where its largest exponent is a converged positive number:
+
+    1. **One run** (:func:`lyapunov_batch`, ``T = periods``): ``L1_early`` over the first
+       quarter and ``L1_late`` over the rest (the intercept of ``L1(T) = a + b/T``:
+       a quasi-periodic orbit's log sums stay bounded, so its ``L1(T)`` falls like
+       ``1/T`` and the intercept is zero), with batch-means errors inflated by the
+       merged blocks' (long correlations).  *Chaotic*: ``L1_late`` above
+       :data:`VERDICT_Z` errors and :data:`SMALL_EXPONENT`, and the two estimates within
+       3 combined errors.  *Contracting* (``"periodic"`` when no cycle is resolved):
+       below minus 3 errors.  *Quasi-periodic*: within 3 errors of zero, with 3 errors
+       below :data:`ZERO_RESOLUTION`.
+    2. **The rest** (near zero, unsettled or unresolved) continue for ``3 T`` periods
+       more (from where the run ended, 50 periods of tangent alignment first); where
+       that estimate is positive and below :data:`SMALL_EXPONENT` the same ``3 T``
+       also run at half the step (twice ``steps``), whose value is kept with the
+       difference added to its error in quadrature.  The verdict is then chaotic when
+       the estimate clears 3 errors and agrees with the first run's ``L1`` within 3
+       combined errors (stable under a run 4 times as long), contracting or
+       quasi-periodic as above, and otherwise *undecided*, with the reason
+       (:data:`VERDICT_REASONS`).
+
+    Parameters
+    ----------
+    prms, p0, q0, transient, periods, batches, steps, tau0, history
+        As :func:`lyapunov_batch` (``periods`` is ``T``).
+
+    Returns
+    -------
+    dict
+        :func:`lyapunov_batch`'s entries (its ``exponents`` and ``stderr`` are those of the
+        ``T`` periods asked), and per orbit (B,): ``verdict`` (a :data:`REGIMES` code:
+        chaotic, quasiperiodic, periodic (contracting), undecided or escape),
+        ``converged`` (bool), ``reason`` (a :data:`VERDICT_REASONS` code), ``L1`` and
+        ``L1_stderr`` (the estimate the verdict rests on and its error), ``L1_early``,
+        ``L1_late``, ``checked_periods`` (periods the verdict read: ``T`` or ``4 T``) and
+        ``half_step`` (bool: checked at half the step), ``verdict_exponents`` (2, B)
+        (those of the run the verdict read: the ``3 T`` continuation where there was one,
+        at half the step where it ran), and ``kaplan_yorke`` (B,): the dimension of
+        ``verdict_exponents`` where the verdict is a converged chaos, NaN elsewhere.
+    """
+    r = lyapunov_batch(
+        prms,
+        p0,
+        q0,
+        transient=transient,
+        periods=periods,
+        batches=batches,
+        steps=steps,
+        tau0=tau0,
+        history=history,
+    )
+    B = r["alive"].size
+    T = int(r["periods"])
+    r["checked_periods"] = np.where(r["alive"], T, 0).astype(np.int64)
+    r["half_step"] = np.zeros(B, bool)
+    r["verdict_exponents"] = r["exponents"].copy()
+    pend = np.flatnonzero(r["verdict"] == REGIMES["undecided"])
+    pend = pend[r["reason"][pend] == 1]
+    if pend.size:
+        _confirm(r, prms, pend, T, tau0)
+    ky = np.full(B, np.nan)
+    for b in np.flatnonzero((r["verdict"] == REGIMES["chaotic"]) & r["converged"]):
+        ky[b] = kaplan_yorke(r["verdict_exponents"][:, b])
+    r["kaplan_yorke"] = ky
+    return r
+
+
+def _confirm(r: dict, prms, cols: np.ndarray, T: int, tau0: float) -> None:
+    """Stage 2 of :func:`lyapunov_verdicts`, in place on ``r`` for columns ``cols``."""
+    packed = K.check_prms(prms)[:, cols]
+    steps = int(r["steps"])
+    more = (CONFIRM_FACTOR - 1) * T
+    p, q = r["p"][cols], r["q"][cols]
+    c = lyapunov_batch(packed, p, q, transient=50, periods=more, steps=steps, tau0=tau0)
+    val, err = c["L1_whole"].copy(), c["L1_whole_stderr"].copy()
+    exps = c["exponents"].copy()
+    alive = c["alive"].copy()
+    small = alive & (val > VERDICT_Z * err) & (val < SMALL_EXPONENT)
+    if small.any():
+        k = np.flatnonzero(small)
+        h = lyapunov_batch(
+            packed[:, k], p[k], q[k], transient=50, periods=more, steps=2 * steps, tau0=tau0
+        )
+        ok = h["alive"]
+        d = np.abs(h["L1_whole"] - val[k])
+        val[k] = np.where(ok, h["L1_whole"], val[k])
+        exps[:, k] = np.where(ok, h["exponents"], exps[:, k])
+        err[k] = np.where(ok, np.hypot(h["L1_whole_stderr"], d), err[k])
+        alive[k] &= ok
+        r["half_step"][cols[k]] = ok
+    z = VERDICT_Z
+    first, first_se = r["L1_whole"][cols], r["L1_whole_stderr"][cols]
+    with np.errstate(invalid="ignore"):
+        stable = np.abs(first - val) <= z * np.hypot(first_se, err)
+        pos = alive & (val > z * err)
+        chaotic = pos & stable
+        changing = pos & ~stable
+        contracting = alive & (val < -z * err)
+        zero = alive & ~pos & ~contracting & (z * err <= ZERO_RESOLUTION)
+    unresolved = alive & ~(pos | contracting | zero)
+    v = np.full(cols.size, REGIMES["escape"], np.int16)
+    why = np.full(cols.size, 4, np.int16)
+    v[chaotic], why[chaotic] = REGIMES["chaotic"], 0
+    v[contracting], why[contracting] = REGIMES["periodic"], 0
+    v[zero], why[zero] = REGIMES["quasiperiodic"], 0
+    v[changing], why[changing] = REGIMES["undecided"], 2
+    v[unresolved], why[unresolved] = REGIMES["undecided"], 3
+    r["verdict"][cols] = v
+    r["reason"][cols] = why
+    r["converged"][cols] = chaotic | contracting | zero
+    r["L1"][cols] = np.where(alive, val, np.nan)
+    r["L1_stderr"][cols] = np.where(alive, err, np.nan)
+    r["L1_late"][cols] = np.where(alive, val, np.nan)
+    r["checked_periods"][cols] = np.where(alive, CONFIRM_FACTOR * T, T)
+    r["verdict_exponents"][:, cols] = np.where(alive, exps, np.nan)
 
 
 def lyapunov(
@@ -401,7 +680,9 @@ def lyapunov(
     Returns
     -------
     LyapunovResult
-        Exponents in descending order.
+        Exponents in descending order, with the convergence rule's verdict
+        (:func:`lyapunov_verdicts`: ``regime``, ``converged``, ``reason``; ``kaplan_yorke``
+        is None unless the verdict is a converged chaos).
 
     Raises
     ------
@@ -411,7 +692,7 @@ def lyapunov(
     """
     transient = K.check_count(transient, 0, "transient")
     periods = K.check_count(periods, 1, "periods")
-    r = lyapunov_batch(
+    r = lyapunov_verdicts(
         K.pack(params)[:, None],
         float(p0),
         float(q0),
@@ -432,7 +713,16 @@ def lyapunov(
     if not r["alive"][0]:
         nan2 = np.full(2, np.nan)
         return LyapunovResult(
-            nan2, nan2, np.empty((0, 2)), np.empty(0, int), math.nan, np.array([p, q]), True, n
+            nan2,
+            nan2,
+            np.empty((0, 2)),
+            np.empty(0, int),
+            math.nan,
+            np.array([p, q]),
+            True,
+            n,
+            regime="escape",
+            reason=VERDICT_REASONS[4],
         )
     k = r["hist_at"]
     running = -np.sort(-(r["hist"][:, :2, 0] / k[:, None]), axis=1)  # each row L1 >= L2
@@ -445,6 +735,14 @@ def lyapunov(
         final_state=np.array([p, q]),
         escaped=False,
         periods=n,
+        regime=REGIME_NAMES[int(r["verdict"][0])],
+        converged=bool(r["converged"][0]),
+        reason=VERDICT_REASONS[int(r["reason"][0])],
+        L1=float(r["L1"][0]),
+        L1_stderr=float(r["L1_stderr"][0]),
+        checked_periods=int(r["checked_periods"][0]),
+        half_step=bool(r["half_step"][0]),
+        verdict_exponents=r["verdict_exponents"][:, 0].copy(),
     )
 
 
@@ -488,7 +786,14 @@ MAX_PERIOD = 16
 CLASSIFY_TAIL = 2 * MAX_PERIOD + 2
 
 #: Regime codes used in charts (``regime`` arrays hold these integers).
-REGIMES = {"warning": -2, "escape": -1, "chaotic": 0, "quasiperiodic": 17, "periodic": 18}
+REGIMES = {
+    "warning": -2,
+    "escape": -1,
+    "chaotic": 0,
+    "quasiperiodic": 17,
+    "periodic": 18,
+    "undecided": 19,
+}
 # Codes 1..16: period-k cycle (1 = fixed point).  REGIMES maps the rest; "periodic" is a
 # contracting orbit (L1 < 0) whose cycle was not resolved: longer than max_period, or
 # not yet converged to CYCLE_TOL; "warning": a full-body (MuJoCo) run that MuJoCo
@@ -541,7 +846,12 @@ ZERO_EXPONENT_TOL = 2e-3
 
 
 def classify(
-    orbit: np.ndarray, exponents=None, *, max_period: int = MAX_PERIOD, escaped: bool = False
+    orbit: np.ndarray,
+    exponents=None,
+    *,
+    max_period: int = MAX_PERIOD,
+    escaped: bool = False,
+    verdict: int | None = None,
 ) -> Regime:
     """Classify an orbit of the map (after its transient).
 
@@ -560,14 +870,19 @@ def classify(
         Longest cycle looked for.
     escaped : bool
         The orbit escaped (unbounded growth).
+    verdict : int, optional
+        The convergence rule's regime code for the orbit (:func:`lyapunov_verdicts`'
+        ``verdict``): where given, a non-periodic orbit takes it (chaotic,
+        quasiperiodic, periodic, undecided or escape) instead of the threshold on
+        ``L1``.
 
     Returns
     -------
     Regime
         A period-``k`` cycle when every point returns within ``CYCLE_TOL``
         (relative to ``1 + max|orbit|``) after ``k`` iterations, the smallest
-        such ``k``; otherwise quasi-periodic or chaotic by ``L1``; without
-        exponents, non-periodic orbits are called chaotic.
+        such ``k``; otherwise the verdict, or quasi-periodic or chaotic by ``L1``;
+        without either, non-periodic orbits are called chaotic.
     """
     if (
         escaped
@@ -581,6 +896,11 @@ def classify(
     for k in range(1, max_period + 1):
         if np.abs(tail[k:] - tail[:-k]).max() <= CYCLE_TOL * scale:
             return Regime("fixed point" if k == 1 else f"period-{k}", k, k)
+    if verdict is not None:
+        v = int(verdict)
+        if v not in (-1, 0, 17, 18, 19):
+            raise ArgumentError("verdict", f"{{arg}} must be a verdict's regime code, got {v}")
+        return Regime(REGIME_NAMES[v], 0, v)
     if exponents is not None:
         L1 = float(np.max(exponents))
         if L1 <= -ZERO_EXPONENT_TOL:  # both exponents negative: contracting, not chaos
@@ -749,14 +1069,23 @@ def attractor_tails(prms: np.ndarray, p, q, *, steps: int | None = None) -> tupl
     return pts, alive & ~bad & np.isfinite(pts).all(axis=(0, 1))
 
 
-def classify_batch(tails: np.ndarray, exponents: np.ndarray, escaped: np.ndarray) -> np.ndarray:
+def classify_batch(
+    tails: np.ndarray,
+    exponents: np.ndarray,
+    escaped: np.ndarray,
+    verdicts: np.ndarray | None = None,
+) -> np.ndarray:
     """:func:`classify` of each orbit of a batch: regime codes, shape (B,).
 
-    ``tails`` (M, 2, B), ``exponents`` (2, B), ``escaped`` (B,)."""
+    ``tails`` (M, 2, B), ``exponents`` (2, B), ``escaped`` (B,), ``verdicts`` (B,)
+    (:func:`lyapunov_verdicts`' codes, optional)."""
     B = tails.shape[2]
     codes = np.empty(B, np.int16)
     for b in range(B):
-        codes[b] = classify(tails[:, :, b], exponents[:, b], escaped=bool(escaped[b])).code
+        v = None if verdicts is None else int(verdicts[b])
+        codes[b] = classify(
+            tails[:, :, b], exponents[:, b], escaped=bool(escaped[b]), verdict=v
+        ).code
     return codes
 
 
@@ -1062,7 +1391,9 @@ def lyapunov_ensemble(
     dict
         ``exponents`` (2,) the members' mean (``L1 >= L2``), ``stderr``,
         ``stderr_within``, ``stderr_between`` (2,), ``kaplan_yorke`` (of the mean
-        exponents), ``kaplan_yorke_stderr`` (the larger of the between-start error
+        exponents where the main attractor is a converged chaos by
+        :func:`lyapunov_verdicts`' rule, else None, ``kaplan_yorke_reason`` saying why),
+        ``kaplan_yorke_stderr`` (the larger of the between-start error
         ``std(D_i)/sqrt(n)`` and the within error propagated to first order),
         ``kaplan_yorke_stderr_between``, ``kaplan_yorke_stderr_within``,
         ``regime``, ``divergence``, ``final_state`` (2,) (of the first member),
@@ -1120,7 +1451,7 @@ def lyapunov_ensemble(
     off[0] = 0.0
     st = centre[None, :] + off
     prms = np.repeat(prm[:, None], starts, axis=1)
-    r = lyapunov_batch(
+    r = lyapunov_verdicts(
         prms,
         st[:, 0],
         st[:, 1],
@@ -1132,9 +1463,15 @@ def lyapunov_ensemble(
     )
     tails, alive_t = attractor_tails(prms, r["p"], r["q"], steps=steps)
     escaped = ~(r["alive"] & alive_t)
-    labels, atts = identify_attractors(tails, r["exponents"], r["stderr"], escaped)
+    codes = classify_batch(tails, r["exponents"], escaped, r["verdict"])
+    labels, atts = identify_attractors(tails, r["exponents"], r["stderr"], escaped, codes=codes)
     E, SE = r["exponents"], r["stderr"]
-    ky = np.array([kaplan_yorke(E[:, b]) for b in range(starts)])
+    # D_KY only of a converged chaos (the convergence rule); None elsewhere
+    ky = np.where(
+        codes == REGIMES["chaotic"],
+        [kaplan_yorke(E[:, b]) for b in range(starts)],
+        np.nan,
+    )
     per = []
     for b in range(starts):
         reg = atts[labels[b]]["regime"] if labels[b] >= 0 else "escape"
@@ -1143,7 +1480,7 @@ def lyapunov_ensemble(
                 "start": st[b],
                 "exponents": E[:, b],
                 "stderr": SE[:, b],
-                "kaplan_yorke": ky[b],
+                "kaplan_yorke": None if math.isnan(ky[b]) else float(ky[b]),
                 "regime": reg,
                 "final_state": np.array([r["p"][b], r["q"][b]]),
                 "escaped": bool(escaped[b]),
@@ -1172,10 +1509,11 @@ def lyapunov_ensemble(
             stderr=nan2,
             stderr_within=nan2,
             stderr_between=nan2,
-            kaplan_yorke=math.nan,
+            kaplan_yorke=None,
             kaplan_yorke_stderr=math.nan,
             kaplan_yorke_stderr_between=math.nan,
             kaplan_yorke_stderr_within=math.nan,
+            kaplan_yorke_reason="every start escaped",
             regime="escape",
             divergence=math.nan,
             members=0,
@@ -1186,9 +1524,13 @@ def lyapunov_ensemble(
     mean = E[:, m].mean(axis=1)
     within = np.sqrt((SE[:, m] ** 2).mean(axis=1) / n)
     between = E[:, m].std(axis=1, ddof=1) / math.sqrt(n) if n > 1 else nan2
-    ky_mean = kaplan_yorke(mean)
-    ky_b = float(ky[m].std(ddof=1) / math.sqrt(n)) if n > 1 else math.nan
-    ky_w = _ky_error(mean, within)
+    chaotic = atts[0]["regime"] == "chaotic"
+    ky_mean = kaplan_yorke(mean) if chaotic else None
+    ky_b = float(ky[m].std(ddof=1) / math.sqrt(n)) if n > 1 and chaotic else math.nan
+    ky_w = _ky_error(mean, within) if chaotic else math.nan
+    why = {"undecided": "L1 is not a converged positive number"}.get(
+        atts[0]["regime"], f"no chaos: the main attractor is {atts[0]['regime']}"
+    )
     k = r["hist_at"]
     running = -np.sort(-(r["hist"][:, :2, m] / k[:, None, None]), axis=1).mean(axis=2)
     out.update(
@@ -1197,6 +1539,7 @@ def lyapunov_ensemble(
         stderr_between=between,
         stderr=np.fmax(within, between),
         kaplan_yorke=ky_mean,
+        kaplan_yorke_reason="" if chaotic else why,
         kaplan_yorke_stderr=float(np.fmax(ky_w, ky_b)),
         kaplan_yorke_stderr_between=ky_b,
         kaplan_yorke_stderr_within=ky_w,

@@ -263,7 +263,7 @@ def orbit_diagram(
     vals = _values(vary)
     P = np.full((n, keep), np.nan)
     Q = np.full((n, keep), np.nan)
-    ex = np.full((n, 2), np.nan)
+    ex = np.full((n, 3), np.nan)  # L1, L2 and the verdict's code
     asym = np.full(n, np.nan)
     escaped = np.zeros(n, bool)
     prm_at = [params.replace(**{name: float(v)}) for v in vals]
@@ -368,7 +368,7 @@ def _diagram_exponent_chunks(pool, st, ok, packed, P, Q, ex, periods, steps, qui
     total = len(tasks)
     for j in list(tasks):
         m = min(CHUNK, ok.size - j * CHUNK)
-        part = st.load(j + 1, _shapes({"exponents": (2, m)}))
+        part = st.load(j + 1, _shapes({"exponents": (3, m)}))
         if part is not None:
             ex[ok[j * CHUNK : (j + 1) * CHUNK]] = part["exponents"].T
             del tasks[j]
@@ -411,13 +411,15 @@ def _diagram_result(vals, P, Q, ex, asym, escaped, lyap_periods) -> dict:
     ok = np.flatnonzero(~escaped)
     for i in ok:
         regime[i] = chaos.classify(
-            np.column_stack([P[i], Q[i]]), ex[i] if lyap_periods > 0 else None
+            np.column_stack([P[i], Q[i]]),
+            ex[i, :2] if lyap_periods > 0 else None,
+            verdict=int(ex[i, 2]) if lyap_periods > 0 else None,
         ).code
     return {
         "values": vals,
         "p": P,
         "q": Q,
-        "exponents": ex,
+        "exponents": ex[:, :2],
         "asymmetry": asym,
         "regime": regime,
         "escaped": escaped,
@@ -460,11 +462,14 @@ class FullbodyChartTask:
 
 
 def _diagram_exponents(task: DiagramTask):
-    """Exponents of one chunk of an orbit diagram (:class:`DiagramTask`)."""
+    """Exponents of one chunk of an orbit diagram (:class:`DiagramTask`) with the
+    convergence rule's verdicts (:func:`chaos.lyapunov_verdicts`): (3, B), ``L1``,
+    ``L2`` and the verdict's regime code."""
     # z = q at tau = 0
-    return chaos.lyapunov_batch(
+    r = chaos.lyapunov_verdicts(
         task.prms, task.p, task.q, transient=0, periods=task.periods, batches=5, steps=task.steps
-    )["exponents"]
+    )
+    return np.vstack([r["exponents"], r["verdict"][None, :].astype(np.float64)])
 
 
 # --- charts --------------------------------------------------------------------------
@@ -484,16 +489,17 @@ def _chunk_work(task: ChartTask):
         out["unstable"] = mods[0] > 1.0 + chaos.UNSTABLE_TOL
         out["finite"] = m["finite"]  # a non-finite matrix is neither stable nor unstable
         return out
-    r = chaos.lyapunov_batch(
+    r = chaos.lyapunov_verdicts(
         prms, p0, q0, transient=opts["transient"], periods=opts["periods"], batches=5, steps=steps
     )
     out["exponents"] = r["exponents"]
+    out["verdict"] = r["verdict"]
     out["stderr"] = r["stderr"]
     out["escaped"] = ~r["alive"]
     if kind == "basins":
         tails, alive = chaos.attractor_tails(prms, r["p"], r["q"], steps=steps)
         escaped = ~(alive & r["alive"])
-        codes = chaos.classify_batch(tails, r["exponents"], escaped)
+        codes = chaos.classify_batch(tails, r["exponents"], escaped, r["verdict"])
         out["stderr"] = r["stderr"]
         out["regime"] = codes
         out["escaped"] = codes == chaos.REGIMES["escape"]
@@ -507,7 +513,10 @@ def _chunk_work(task: ChartTask):
         for b in range(B):
             orbit = pts[:, :, b]
             codes[b] = chaos.classify(
-                orbit, r["exponents"][:, b], escaped=not (alive[b] and r["alive"][b])
+                orbit,
+                r["exponents"][:, b],
+                escaped=not (alive[b] and r["alive"][b]),
+                verdict=int(r["verdict"][b]),
             ).code
         out["regime"] = codes
         out["escaped"] = codes == chaos.REGIMES["escape"]
@@ -907,6 +916,8 @@ def _assemble(kind, engine, chunks, xs, ys, shape) -> dict:
             res["warned"] = np.concatenate([c["warned"] for c in chunks]).reshape(shape)
         if kind in ("regime", "basins"):
             res["regime"] = np.concatenate([c["regime"] for c in chunks]).reshape(shape)
+        if all("verdict" in c for c in chunks):  # the reduced engine's convergence rule
+            res["verdict"] = np.concatenate([c["verdict"] for c in chunks]).reshape(shape)
     return res
 
 
@@ -1046,24 +1057,21 @@ def plot_chart(  # noqa: C901
             chaos.REGIMES["chaotic"]: "chaos",
             chaos.REGIMES["quasiperiodic"]: "quasi-periodic",
             chaos.REGIMES["periodic"]: "periodic (k > 16 or unconverged)",
+            chaos.REGIMES["undecided"]: "undecided (L1 not converged)",
         }
         present = sorted(set(np.unique(codes).tolist()))
         colors = plt.get_cmap("tab20")
         cmap_list, names = [], []
+        fixed_colours = {
+            chaos.REGIMES["warning"]: (0.8, 0.1, 0.1, 1),
+            chaos.REGIMES["escape"]: (0.35, 0.35, 0.35, 1),
+            chaos.REGIMES["chaotic"]: (1, 1, 1, 1),
+            chaos.REGIMES["quasiperiodic"]: (0.95, 0.85, 0.3, 1),
+            chaos.REGIMES["periodic"]: (0.6, 0.8, 0.6, 1),
+            chaos.REGIMES["undecided"]: (0.75, 0.6, 0.85, 1),
+        }
         for c in present:
-            if c == chaos.REGIMES["warning"]:
-                col = (0.8, 0.1, 0.1, 1)
-            elif c == -1:
-                col = (0.35, 0.35, 0.35, 1)
-            elif c == 0:
-                col = (1, 1, 1, 1)
-            elif c == 17:
-                col = (0.95, 0.85, 0.3, 1)
-            elif c == chaos.REGIMES["periodic"]:
-                col = (0.6, 0.8, 0.6, 1)
-            else:
-                col = colors((c - 1) % 20)
-            cmap_list.append(col)
+            cmap_list.append(fixed_colours.get(c, colors((c - 1) % 20)))
             names.append(labels.get(c, "fixed point" if c == 1 else f"period {c}"))
         idx = np.searchsorted(present, codes)
         cmap = ListedColormap(cmap_list)

@@ -94,6 +94,7 @@ ARG_FLAGS: dict[str | tuple[str | None, str], str] = {
     "out_dir": "--out-dir",
     "claim": "--claim",
     "radius": "--radius",
+    "level": "--level",
     "at": "--at",
     "list": "--list",
     "segment_set": "--segment-set",
@@ -204,6 +205,20 @@ def _positive(name, hi=None, symbol="x"):
             rng = "> 0" if hi is None else f"with 0 < {symbol} <= {hi:g}"
             raise argparse.ArgumentTypeError(
                 f"--{name} must be a finite number {rng}, got {text!r}"
+            )
+        return v
+
+    return conv
+
+
+def _open_unit(name):
+    """A number with 0 < x < 1."""
+
+    def conv(text):
+        v = _number(name)(text)
+        if not (math.isfinite(v) and 0 < v < 1):
+            raise argparse.ArgumentTypeError(
+                f"--{name} must be a number with 0 < {name.upper()} < 1, got {text!r}"
             )
         return v
 
@@ -479,6 +494,7 @@ def cmd_robust(args):
         radius=args.radius,
         samples=args.samples,
         seed=args.seed,
+        level=args.level,
         workers=args.workers,
         scheduler=args.scheduler,
     )
@@ -697,6 +713,7 @@ def cmd_lyapunov_ensemble(args, prm):
             "stderr_within",
             "stderr_between",
             "kaplan_yorke",
+            "kaplan_yorke_reason",
             "kaplan_yorke_stderr",
             "kaplan_yorke_stderr_between",
             "kaplan_yorke_stderr_within",
@@ -732,8 +749,12 @@ def cmd_lyapunov_ensemble(args, prm):
         f"{L[1]:.5f} +- {se[1]:.1e} (per period; between starts "
         f"{r['stderr_between'][0]:.1e}, {r['stderr_between'][1]:.1e}; within "
         f"{r['stderr_within'][0]:.1e}, {r['stderr_within'][1]:.1e}); Kaplan-Yorke "
-        f"dimension {r['kaplan_yorke']:.4f} +- {r['kaplan_yorke_stderr']:.4f}; regime: "
-        f"{r['regime']}"
+        + (
+            f"dimension {r['kaplan_yorke']:.4f} +- {r['kaplan_yorke_stderr']:.4f}"
+            if r["kaplan_yorke"] is not None
+            else f"dimension none ({r['kaplan_yorke_reason']})"
+        )
+        + f"; regime: {r['regime']}"
     )
     for i, a in enumerate(r["attractors"]):
         print(f"  attractor {i + 1}: {a['label']}, {a['count']} of {r['starts']} starts")
@@ -752,12 +773,26 @@ def cmd_lyapunov(args):
         tail = reduced.poincare_map(
             prm, *r.final_state, chaos.CLASSIFY_TAIL - 1, on_escape="truncate"
         )
-        regime = chaos.classify(tail, r.exponents, escaped=len(tail) < chaos.CLASSIFY_TAIL)
+        regime = chaos.classify(
+            tail,
+            r.exponents,
+            escaped=len(tail) < chaos.CLASSIFY_TAIL,
+            verdict=chaos.REGIMES[r.regime],
+        )
+    # a resolved cycle is converged whatever L1's run said
+    converged = r.converged or 1 <= regime.code <= chaos.MAX_PERIOD
     out = {
         "exponents": r.exponents,
         "stderr": r.stderr,
         "kaplan_yorke": r.kaplan_yorke,
+        "kaplan_yorke_reason": r.kaplan_yorke_reason,
         "regime": regime.kind,
+        "converged": converged,
+        "verdict_reason": "converged" if converged else r.reason,
+        "L1": r.L1,
+        "L1_stderr": r.L1_stderr,
+        "checked_periods": r.checked_periods,
+        "half_step": r.half_step,
         "final_state": r.final_state,
         "divergence": r.divergence,
         "transient": args.transient,
@@ -773,10 +808,16 @@ def cmd_lyapunov(args):
     elif r.escaped:
         print("the orbit escaped (unbounded growth): no exponents")
     else:
+        ky = "none" if r.kaplan_yorke is None else f"{r.kaplan_yorke:.4f}"
+        how = f"L1 {r.L1:.5f} +- {r.L1_stderr:.1e} over {r.checked_periods} periods" + (
+            ", checked at half the step" if r.half_step else ""
+        )
         print(
             f"Lyapunov exponents of the map: {r.exponents[0]:.5f} +- {r.stderr[0]:.1e}, "
             f"{r.exponents[1]:.5f} +- {r.stderr[1]:.1e} (per period); Kaplan-Yorke "
-            f"dimension {r.kaplan_yorke:.4f}; regime: {regime.kind}"
+            f"dimension {ky}; regime: {regime.kind}"
+            + ("" if converged else f" ({r.reason})")
+            + f"; decided on {how}"
         )
 
 
@@ -922,24 +963,28 @@ def cmd_chart(args):  # noqa: C901
 def _chart_counts(res, kind) -> dict:
     """Points of a Lyapunov or regime chart by category: ``chaotic``, ``regular``,
     ``escaped`` and ``warned`` (a MuJoCo run stopped by a warning); ``{}`` for other kinds.
-    A regime chart counts its codes (chaotic: 0); a Lyapunov chart its largest exponent
-    (chaotic above :data:`chaos.ZERO_EXPONENT_TOL`)."""
+    A regime chart counts its codes (chaotic: 0); a reduced Lyapunov chart its convergence
+    rule's verdicts (:func:`chaos.lyapunov_verdicts`; ``undecided`` beside the others); a
+    full-body one its largest exponent (chaotic above :data:`chaos.ZERO_EXPONENT_TOL`)."""
     from . import chaos
 
     if kind not in ("regime", "lyapunov"):
         return {}
     warned = np.asarray(res.get("warned", np.zeros(np.shape(res["escaped"]), bool)))
     escaped = np.asarray(res["escaped"]) & ~warned
-    if kind == "regime":
-        codes = np.asarray(res["regime"])
+    undecided = np.zeros(np.shape(escaped), bool)
+    if kind == "regime" or "verdict" in res:
+        codes = np.asarray(res["regime"] if kind == "regime" else res["verdict"])
         chaotic = codes == chaos.REGIMES["chaotic"]
+        undecided = codes == chaos.REGIMES["undecided"]
     else:
         L1 = np.asarray(res["L1"])
         chaotic = np.isfinite(L1) & (L1 > chaos.ZERO_EXPONENT_TOL) & ~escaped & ~warned
-    regular = ~(chaotic | escaped | warned)
+    regular = ~(chaotic | undecided | escaped | warned)
     return {
         "chaotic": int(chaotic.sum()),
         "regular": int(regular.sum()),
+        "undecided": int(undecided.sum()),
         "escaped": int(escaped.sum()),
         "warned": int(warned.sum()),
     }
@@ -1146,15 +1191,15 @@ def _executor_flags(p, what="processes"):
     )
 
 
-def _neighbourhood_flags(p, radius: float, most: float, what: str) -> None:
-    """``--radius`` (default ``radius``, at most ``most``), ``--samples``, ``--seed``: a
-    Latin-hypercube neighbourhood (``scrutinize``, ``robust``)."""
+def _neighbourhood_flags(p, radius: float, most: float, what: str, samples: int = 64) -> None:
+    """``--radius`` (default ``radius``, at most ``most``), ``--samples`` (default
+    ``samples``), ``--seed``: a Latin-hypercube neighbourhood (``scrutinize``, ``robust``)."""
     p.add_argument("--radius", type=_positive("radius", most, "R"), default=radius, help=what)
     p.add_argument(
         "--samples",
         type=_int_range("samples", 2, 100000),
-        default=64,
-        help="Latin-hypercube points",
+        default=samples,
+        help=f"Latin-hypercube points (default {samples})",
     )
     p.add_argument("--seed", type=_int_range("seed", 0, 2**63 - 1), default=0)
 
@@ -1585,11 +1630,26 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_scrutinize)
 
-    p = sub.add_parser("robust", help="is a point a robust chaotic test point?")
+    p = sub.add_parser(
+        "robust",
+        help="how much of a point's neighbourhood is not chaotic (the share, its 95 % bound)",
+    )
     add_param_flags(p)
     _state_flags(p, p0=0.5)
     _neighbourhood_flags(
-        p, 0.01, 0.1, "relative radius of the neighbourhood (a parameter that is 0 stays 0)"
+        p,
+        0.01,
+        0.1,
+        "relative radius of the neighbourhood (a parameter that is 0 stays 0)",
+        samples=300,
+    )
+    p.add_argument(
+        "--level",
+        type=_open_unit("level"),
+        default=0.01,
+        help="robust when the one-sided 95 %% upper bound of the non-chaotic share is below "
+        "LEVEL (0 < LEVEL < 1, default 0.01)",
+        metavar="LEVEL",
     )
     _executor_flags(p)
     p.add_argument("--json", action="store_true")

@@ -235,9 +235,10 @@ for _letter, _mu in zip("abcdefghi", (0.75, 0.78, 0.81, 0.816, 0.825, 0.83, 0.89
     )
 _add(
     "robust8",
-    "A robust chaotic test point of the Fig 8 chart near Fig 10g: mu=0.93, nu1=0.30 "
-    "(chaotic at every sample of its +-1 % neighbourhood, where Fig 10g is not; "
-    "sleigh_mj.sensitivity.robust).",
+    "The knife verdicts' friction test point, on the Fig 8 chart near Fig 10g: mu=0.93, "
+    "nu1=0.30. Chaotic itself; not robust at the 1 % level: `sleigh-mj robust` finds 4 of "
+    "300 samples of its +-1 % neighbourhood not chaotic (1.3 %, 95 % upper bound 3.0 %; "
+    "periodic windows of period 18, 21 and 342), where Fig 10g has 19 (6.3 %).",
     mu=0.93,
     **{**_FIG8, "nu1": 0.30},
 )

@@ -6,13 +6,13 @@ is fragile (Fig 10g sits 0.06 % above a periodic window in ``mu``) such a change
 statistics past any fixed target through no fault of the knife.  This module gives the
 comparison of :func:`.statistics.validate_statistics` a scale of its own:
 
-* :func:`robust`: a point is a robust test point when its attractor is chaotic at every
-  sample of a +-1 % Latin-hypercube neighbourhood of the parameters
-  (:func:`.scrutiny.neighbourhood`'s rule; parameters that are zero stay zero) and the
-  largest Lyapunov exponent (:func:`.chaos.lyapunov_batch`, the variational equations of
-  eq 14) varies over the neighbourhood by less than its sampling error in the comparison
-  (the standard error of :func:`.statistics.reduced_statistics` over the comparison's
-  segments).
+* :func:`robust`: the share of a +-1 % Latin-hypercube neighbourhood of the parameters
+  (:func:`.scrutiny.neighbourhood`'s rule; parameters that are zero stay zero) that is not
+  chaotic, each sample decided by :func:`.chaos.lyapunov_verdicts` (the convergence rule on
+  the variational equations of eq 14) after two transients, with the share's one-sided
+  95 % binomial upper bound (:func:`share_bound`); a point is robust when the bound is
+  below a level (1 %).  Beside it, whether the exponent varies over the chaotic samples by
+  less than its sampling error in the comparison (``steady``).
 * :func:`band`: the reduced model's statistics (exponent, RMS ``p``, RMS ``q``, the
   random walk's ``sigma**2`` of Fig 7, and the energy distance of the section clouds)
   at ``x (1 +- 1 %)`` of each non-zero parameter, from the comparison's own segment
@@ -32,12 +32,11 @@ comparison of :func:`.statistics.validate_statistics` a scale of its own:
 from __future__ import annotations
 
 import math
-import os
 from dataclasses import dataclass
 
 import numpy as np
 
-from . import _io, chaos, kernels
+from . import _io, chaos, kernels, reduced
 from . import executor as _executor
 from . import statistics as _stats
 from .errors import ArgumentError
@@ -48,6 +47,7 @@ __all__ = [
     "REL",
     "TEST_POINTS",
     "robust",
+    "share_bound",
     "band",
     "response",
     "equivalent_change",
@@ -61,12 +61,6 @@ __all__ = [
 STATS = ("lyap", "p_rms", "q_rms", "sigma2")
 #: The neighbourhood's and the band's relative change of each parameter.
 REL = 0.01
-#: Samples of :func:`robust`'s neighbourhood.
-SAMPLES = 64
-#: Periods of each sample's exponent in :func:`robust` (after 1000 of transient).
-ROBUST_PERIODS = 16000
-#: An exponent above this is chaos (the Fig 10 script's threshold).
-CHAOS_MIN = 0.01
 #: chi-squared at which a one-parameter change still reproduces the shifts (95 % for the
 #: three degrees of freedom of four statistics less one fitted change).
 CHI2_OK = 7.81
@@ -93,18 +87,26 @@ class TestPoint:
     note: str
 
 
-#: The robust test points (:func:`robust`'s numbers in the README) and Fig 10g, kept as the
-#: paper's panel with its fragility measured.
+#: The knife verdicts' test points, each with :func:`robust`'s measured non-chaotic share
+#: of its +-1 % neighbourhood (300 samples, seed 0; the knives guide's table).
 TEST_POINTS = {
     "robust8": TestPoint(
         "robust8",
         (0.5, 0.0),
-        "the Fig 8 chart's chaotic point nearest Fig 10g that stays chaotic at every sample "
-        "of its +-1 % neighbourhood",
+        "the friction point on the Fig 8 chart near Fig 10g: 4 of 300 samples not chaotic "
+        "(1.3 %, bound 3.0 %): not robust at 1 %",
     ),
-    "fig11a": TestPoint("fig11a", (5.0, 0.0), "Fig 11a: frictionless, fat attractor"),
-    "fig11c": TestPoint("fig11c", (5.0, 0.0), "Fig 11c: frictionless, thin attractor"),
-    "fig10g": TestPoint("fig10g", (0.5, 0.0), "Fig 10g: the paper's panel, fragile"),
+    "fig11a": TestPoint(
+        "fig11a", (5.0, 0.0), "Fig 11a: frictionless, fat attractor; 4 of 300 not chaotic"
+    ),
+    "fig11c": TestPoint(
+        "fig11c",
+        (5.0, 0.0),
+        "Fig 11c: frictionless, thin attractor; 0 of 300 not chaotic (bound 0.99 %): robust",
+    ),
+    "fig10g": TestPoint(
+        "fig10g", (0.5, 0.0), "Fig 10g: the paper's panel, fragile; 19 of 300 not chaotic"
+    ),
 }
 
 
@@ -131,6 +133,8 @@ def _perturbed(params: SleighParams, rel: float) -> list[tuple[str, float, Sleig
 
 @dataclass(frozen=True)
 class _ExponentTask:
+    """A chunk of :func:`robust`'s samples: each sample's verdict after two transients."""
+
     packed: np.ndarray  # (9, B)
     p0: float
     q0: float
@@ -139,19 +143,93 @@ class _ExponentTask:
 
     def __call__(self) -> dict:
         B = self.packed.shape[1]
-        r = chaos.lyapunov_batch(
+        # first transient, then the averaged periods; the second transient is the first's
+        # plus those periods, and the same periods again from there
+        a = chaos.lyapunov_verdicts(
             self.packed,
             np.full(B, self.p0),
             np.full(B, self.q0),
             transient=self.transient,
             periods=self.periods,
-            batches=10,
         )
-        return {"exponents": r["exponents"][0], "stderr": r["stderr"][0]}
+        b = chaos.lyapunov_verdicts(self.packed, a["p"], a["q"], transient=50, periods=self.periods)
+        tails, alive = reduced.poincare_batch(
+            self.packed, b["p"], b["q"], periods=chaos.CLASSIFY_TAIL - 1
+        )
+        esc = ~(b["alive"] & alive)
+        codes = [
+            chaos.classify_batch(tails, r["exponents"], esc | ~r["alive"], r["verdict"])
+            for r in (a, b)
+        ]
+        return {
+            "exponents": a["exponents"][0],
+            "stderr": a["stderr"][0],
+            "L1": np.vstack([a["L1"], b["L1"]]),
+            "L1_stderr": np.vstack([a["L1_stderr"], b["L1_stderr"]]),
+            "codes": np.vstack(codes),
+            "end": np.vstack([b["p"], b["q"]]),
+        }
 
 
 def _run(task):
     return task()
+
+
+#: :func:`robust`'s one-sided confidence of the non-chaotic share's upper bound.
+CONFIDENCE = 0.95
+#: :func:`robust`'s default level: a point is robust when the upper bound of its
+#: neighbourhood's non-chaotic share is below it.
+LEVEL = 0.01
+#: :func:`robust`'s samples: zero non-chaotic samples of 300 bound the share by 0.99 %
+#: (``1 - 0.05**(1/300)``), so the default can resolve :data:`LEVEL`.
+SAMPLES = 300
+#: Periods averaged by each sample's verdicts, after each of the two transients.
+ROBUST_PERIODS = 2000
+#: Longest cycle :func:`robust` looks for at a non-chaotic sample (a weakly contracting
+#: orbit of the friction chart can be a cycle of period 18 or 21, beyond the charts' 16).
+WINDOW_MAX_PERIOD = 512
+
+
+def _period(prm: SleighParams, p: float, q: float) -> int:
+    """The period of the cycle at ``(p, q)`` (up to :data:`WINDOW_MAX_PERIOD`), 0 if none."""
+    pts = reduced.poincare_map(prm, p, q, 2 * WINDOW_MAX_PERIOD + 1, on_escape="truncate")
+    if len(pts) < 2 * WINDOW_MAX_PERIOD + 2:
+        return 0
+    return chaos.classify(pts, max_period=WINDOW_MAX_PERIOD).period
+
+
+def share_bound(k: int, n: int, *, confidence: float = CONFIDENCE) -> float:
+    """One-sided upper confidence bound of a binomial share: ``k`` of ``n`` samples.
+
+    The exact (Clopper-Pearson) bound: the share ``p`` at which ``P(X <= k) = 1 -
+    confidence`` for ``X ~ Binomial(n, p)``, i.e. the ``confidence`` quantile of
+    ``Beta(k + 1, n - k)``; ``1 - (1 - confidence)**(1/n)`` (about ``3/n`` at 95 %) for
+    ``k = 0``, and 1 for ``k = n``.
+
+    Raises
+    ------
+    ArgumentError
+        Unless ``0 <= k <= n``, ``n >= 1`` and ``0 < confidence < 1``.
+    """
+    if isinstance(n, bool) or not isinstance(n, int | np.integer) or n < 1:
+        raise ArgumentError("n", f"{{arg}} must be an integer >= 1, got {n!r}")
+    if isinstance(k, bool) or not isinstance(k, int | np.integer) or not 0 <= k <= n:
+        raise ArgumentError("k", f"{{arg}} must be an integer in 0..n = {n}, got {k!r}")
+    if not (isinstance(confidence, int | float) and 0 < confidence < 1):
+        raise ArgumentError(
+            "confidence", f"{{arg}} must satisfy 0 < confidence < 1, got {confidence!r}"
+        )
+    if k == n:
+        return 1.0
+    from scipy.stats import beta
+
+    return float(beta.ppf(confidence, k + 1, n - k))
+
+
+def _check_level(level) -> float:
+    if not (isinstance(level, int | float) and math.isfinite(level) and 0 < level < 1):
+        raise ArgumentError("level", f"{{arg}} must satisfy 0 < level < 1, got {level!r}")
+    return float(level)
 
 
 def robust(
@@ -163,12 +241,33 @@ def robust(
     seed: int = 0,
     periods: int = ROBUST_PERIODS,
     transient: int = 1000,
+    level: float = LEVEL,
     test_periods: int = 2000,
     segments: int = _stats.SEGMENTS,
     workers: int | None = None,
     scheduler: str | None = None,
 ) -> dict:
-    """Is ``params`` a robust chaotic test point?
+    """How much of a point's neighbourhood is not chaotic, with its confidence.
+
+    Each of ``samples`` Latin-hypercube samples of the ``+-radius`` box
+    (:func:`.scrutiny.neighbourhood`, uniform: every stratum of every parameter once;
+    parameters that are zero stay zero) runs from ``start``: ``transient`` periods, then
+    :func:`.chaos.lyapunov_verdicts` over ``periods`` (the convergence rule, checked over
+    4 times as long where it is near zero), then 50 + ``periods`` more, the second
+    transient (``transient + periods``) checked the same way.  A sample is chaotic only
+    where both verdicts are a converged chaos (a chaotic transient that ends within the
+    second transient is not); otherwise it is non-chaotic: a cycle, a contracting or
+    quasi-periodic orbit, an undecided exponent, or an escape, and its cycle, if it is
+    one, is looked for up to period :data:`WINDOW_MAX_PERIOD` (a periodic window's period
+    and parameters are reported).  The share of non-chaotic samples bounds
+    the box's non-chaotic volume by :func:`share_bound` (one-sided 95 %); the point is
+    *robust* when that bound is below ``level``.
+
+    The same is reported at each non-zero parameter's two extremes (``x (1 +- radius)``,
+    not counted in the share: they are not uniform samples), and the spread of the
+    exponent over the samples against its sampling error in the comparison
+    (:func:`.statistics.reduced_statistics` over ``segments`` segments of
+    ``test_periods``): ``steady``.
 
     Parameters
     ----------
@@ -180,7 +279,9 @@ def robust(
     samples, seed : int
         The Latin hypercube (:func:`.scrutiny.neighbourhood`).
     periods, transient : int
-        Each sample's exponent: ``transient`` periods, then ``periods`` averaged.
+        Each verdict's periods, and the first transient.
+    level : float
+        Robust when the bound is below it (``0 < level < 1``, default 1 %).
     test_periods, segments : int
         The comparison whose sampling error the spread is held against.
     workers : int, optional
@@ -191,19 +292,25 @@ def robust(
     Returns
     -------
     dict
-        ``exponent`` (the point's), ``exponents``, ``stderr`` (samples + 2 d,: the
-        hypercube's samples, then each of the d non-zero parameters at ``x (1 - radius)``
-        and ``x (1 + radius)``), ``min``, ``spread`` (the standard deviation over the
-        hypercube, less in quadrature the samples' mean standard error; ``spread_raw``
-        without), ``range`` (max - min over all), ``test_stderr``
-        (the exponent's standard error in the comparison), ``chaotic_everywhere``
-        (every sample's exponent above :data:`CHAOS_MIN` and three of its standard
-        errors), ``steady`` (``spread < test_stderr``), ``robust`` (both),
-        ``perturbed``, ``radius``, ``samples``, ``seed``.
+        ``samples`` (n), ``nonchaotic`` (count), ``nonchaotic_share``,
+        ``nonchaotic_upper95`` (:func:`share_bound`), ``level``, ``robust`` (bound <
+        level), ``periodic`` (the non-chaotic samples that are cycles, up to period
+        :data:`WINDOW_MAX_PERIOD`: ``params``, ``period``, ``L1``, ``sample``),
+        ``nonchaotic_samples`` (every non-chaotic one: ``params``, ``regime`` after each
+        transient, ``L1`` after each, ``period`` or 0), ``undecided`` (count),
+        ``transients`` (the two lengths), ``periods``, ``axes`` and ``axes_regimes`` (the
+        extremes and their regimes), ``exponent``, ``exponent_stderr`` (the point's),
+        ``exponents``, ``stderr`` (samples + 2 d, after the first transient), ``min``,
+        ``spread`` (the exponent's standard deviation over the chaotic samples less in
+        quadrature their mean standard error; ``spread_raw`` without), ``range``, ``test_stderr``, ``steady``
+        (``spread < test_stderr``), ``perturbed``, ``radius``, ``seed``, ``confidence``.
     """
     from . import claims, scrutiny
 
     radius = _check_rel(radius, "radius")
+    level = _check_level(level)
+    periods = kernels.check_count(periods, 8, "periods")
+    transient = kernels.check_count(transient, 0, "transient")
     p0, q0 = (float(v) for v in start)
     base = params.as_dict()
     zero = tuple(n for n in PARAM_NAMES if base[n] == 0)
@@ -220,8 +327,8 @@ def robust(
     axes = _perturbed(params, radius)  # the one-parameter extremes, beside the hypercube
     prms = [params] + [SleighParams(**p) for p in nb["points"]] + [a[2] for a in axes]
     packed = kernels.pack_batch(prms)
-    chunks = max(1, min(int(workers or os.cpu_count() or 1), 8))
-    cols = np.array_split(np.arange(len(prms)), chunks)
+    # fixed chunks (not one per worker): the numbers do not depend on the workers
+    cols = [np.arange(i, min(i + 32, len(prms))) for i in range(0, len(prms), 32)]
     tasks = {
         i: _ExponentTask(packed[:, c_], p0, q0, int(transient), int(periods))
         for i, c_ in enumerate(cols)
@@ -230,15 +337,53 @@ def robust(
     _executor.check_scheduler(scheduler)
     with _executor.executor(workers=workers, scheduler=scheduler) as ex:
         _executor.run_chunks(ex, _run, tasks, lambda i, r: got.__setitem__(i, r))
-    E = np.concatenate([got[i]["exponents"] for i in range(len(cols))])
-    SE = np.concatenate([got[i]["stderr"] for i in range(len(cols))])
+
+    def cat(k, axis=0):
+        return np.concatenate([got[i][k] for i in range(len(cols))], axis=axis)
+
+    E, SE, L, codes = cat("exponents"), cat("stderr"), cat("L1", 1), cat("codes", 1)
+    end = cat("end", 1)
+    chaotic = (codes == chaos.REGIMES["chaotic"]).all(axis=0)
     test = _on_segments(params, p0, q0, test_periods, segments, 200, 20, 0)[0](params)
+    hyp = np.arange(1, samples + 1)
+    non = hyp[~chaotic[hyp]]
+    k = int(non.size)
+    periodic, nonchaotic = [], []
+    for i in non:
+        regs = [chaos.REGIME_NAMES[int(v)] for v in codes[:, i]]
+        row = {"sample": int(i - 1), "params": prms[i].as_dict(), "regime": regs, "L1": L[:, i]}
+        nonchaotic.append(row)
+        period = _period(prms[i], float(end[0, i]), float(end[1, i]))
+        row["period"] = period
+        if period:
+            periodic.append({**row, "period": period, "L1": float(L[-1, i])})
     e, se = E[1:], SE[1:]
-    chaotic = bool(np.all((e > CHAOS_MIN) & (e > 3 * se)))
-    raw = float(e[:samples].std(ddof=1))
-    # less the samples' own sampling noise: the spread the parameters cause
-    spread = math.sqrt(max(raw**2 - float(np.mean(se[:samples] ** 2)), 0.0))
+    # over the chaotic samples (a window's negative exponents are counted in the share),
+    # less their own sampling noise: the spread the parameters cause to the chaos
+    ch = chaotic[hyp]
+    raw = float(e[:samples][ch].std(ddof=1)) if ch.sum() > 1 else math.nan
+    spread = math.sqrt(max(raw**2 - float(np.mean(se[:samples][ch] ** 2)), 0.0))
+    bound = share_bound(k, samples)
+    undecided = int((codes[:, hyp] == chaos.REGIMES["undecided"]).any(axis=0).sum())
     return {
+        "samples": int(samples),
+        "nonchaotic": k,
+        "nonchaotic_share": k / samples,
+        "nonchaotic_upper95": bound,
+        "level": level,
+        "confidence": CONFIDENCE,
+        "robust": bound < level,
+        "periodic": periodic,
+        "nonchaotic_samples": nonchaotic,
+        "undecided": undecided,
+        "transients": [int(transient), int(transient) + int(periods) + 50],
+        "periods": int(periods),
+        "point_regime": [chaos.REGIME_NAMES[int(v)] for v in codes[:, 0]],
+        "axes": [(n, sign) for n, sign, _ in axes],
+        "axes_regimes": [
+            [chaos.REGIME_NAMES[int(v)] for v in codes[:, samples + 1 + j]]
+            for j in range(len(axes))
+        ],
         "exponent": float(E[0]),
         "exponent_stderr": float(SE[0]),
         "exponents": e,
@@ -248,13 +393,9 @@ def robust(
         "spread_raw": raw,
         "range": float(e.max() - e.min()),
         "test_stderr": test["lyap_stderr"],
-        "chaotic_everywhere": chaotic,
         "steady": spread < test["lyap_stderr"],
-        "robust": chaotic and spread < test["lyap_stderr"],
         "perturbed": nb["perturbed"],
-        "axes": [(n, sign) for n, sign, _ in axes],
         "radius": radius,
-        "samples": samples,
         "seed": seed,
     }
 
@@ -589,25 +730,39 @@ _LABELS = {"lyap": "exponent", "p_rms": "RMS p", "q_rms": "RMS q", "sigma2": "si
 
 def robust_summary(r: dict) -> str:
     """A short human-readable report of :func:`robust`."""
+    n, k = r["samples"], r["nonchaotic"]
     verdict = "robust" if r["robust"] else "not robust"
-    why = []
-    if not r["chaotic_everywhere"]:
-        why.append(f"not chaotic everywhere (smallest exponent {r['min']:.3g})")
-    if not r["steady"]:
-        why.append(
-            f"the exponent's spread {r['spread']:.3g} exceeds its sampling error "
-            f"{r['test_stderr']:.3g} in the comparison"
+    rows = [
+        f"{verdict} at level {r['level']:.2%}: {k} of {n} samples of the +-{r['radius']:.0%} "
+        f"neighbourhood not chaotic ({r['nonchaotic_share']:.2%}; one-sided "
+        f"{r['confidence']:.0%} upper bound {r['nonchaotic_upper95']:.2%}), each decided by "
+        f"the convergence rule after transients of {r['transients'][0]} and "
+        f"{r['transients'][1]} periods ({r['periods']} periods each; Latin hypercube, seed "
+        f"{r['seed']})",
+        f"  the point: {' then '.join(r['point_regime'])}, exponent {r['exponent']:.4g} "
+        f"+- {r['exponent_stderr']:.2g}; over the samples min {r['min']:.4g}, spread "
+        f"{r['spread']:.3g} ("
+        + ("below" if r["steady"] else "above")
+        + f" its sampling error {r['test_stderr']:.3g} in the comparison)",
+    ]
+    for p in r["periodic"]:
+        at = ", ".join(f"{n} {p['params'][n]:.6g}" for n in r["perturbed"])
+        rows.append(f"  period-{p['period']} window: {at} (L1 {p['L1']:.3g})")
+    others = [
+        x
+        for x in r["nonchaotic_samples"]
+        if x["sample"] not in {p["sample"] for p in r["periodic"]}
+    ]
+    for x in others:
+        at = ", ".join(f"{n} {x['params'][n]:.6g}" for n in r["perturbed"])
+        rows.append(f"  {' then '.join(x['regime'])}: {at}")
+    bad = [(a, g) for a, g in zip(r["axes"], r["axes_regimes"]) if "chaotic" not in g[-1:]]
+    for (name, sign), g in bad:
+        rows.append(
+            f"  {name} x (1 {'+' if sign > 0 else '-'} {r['radius']:.0%}): {' then '.join(g)}"
+            " (an extreme, not counted in the share)"
         )
-    n = len(r["exponents"])
-    return "\n".join(
-        [
-            f"{verdict}: exponent {r['exponent']:.4g} +- {r['exponent_stderr']:.2g} at the point; "
-            f"over {n} samples of its +-{r['radius']:.0%} neighbourhood (Latin hypercube of "
-            f"{r['samples']}, seed {r['seed']}, and each of {', '.join(r['perturbed'])} at its "
-            f"two extremes) min {r['min']:.4g}, spread {r['spread']:.3g}, range {r['range']:.3g}",
-            *(f"  {w}" for w in why),
-        ]
-    )
+    return "\n".join(rows)
 
 
 def summary(res: dict) -> str:

@@ -91,6 +91,7 @@ T_DER = "tests/test_derivation.py"
 T_MOD = "tests/test_model.py"
 T_CON = "tests/test_constraint.py"
 T_SCR = "tests/test_scrutiny.py"
+T_SENS = "tests/test_sensitivity.py"
 T_SEN = "tests/test_sensitivity.py"
 SCR = "sleigh_mj/scrutiny.py"
 
@@ -395,6 +396,47 @@ MUTATIONS: tuple[Mutation, ...] = (
         "return 1.0 + L1 / abs(L2)",
         "return 1.0 + L1 / abs(L1 + L2)",
         first=(f"{T_CHAOS}::test_kaplan_yorke_conventions",),
+    ),
+    # --- the convergence rule and the robustness bound ----------------------------------
+    _m(
+        "verdict_whole_run",
+        "convergence rule: the intercept read as the whole run's mean (no 1/T check)",
+        "sleigh_mj/chaos.py",
+        "a = (S[-1] - S[q]) / (t[-1] - t[q])",
+        "a = S[-1] / t[-1]",
+        first=(f"{T_CHAOS}::test_the_rule_reads_the_intercept_of_L1_against_1_over_T",),
+    ),
+    _m(
+        "verdict_no_stability",
+        "convergence rule: a positive L1 is chaos without agreeing with the first quarter",
+        "sleigh_mj/chaos.py",
+        "stable = np.abs(e - a) <= z * np.hypot(se_e, se_a)",
+        "stable = np.isfinite(a)",
+        first=(f"{T_CHAOS}::test_the_rule_reads_the_intercept_of_L1_against_1_over_T",),
+    ),
+    _m(
+        "verdict_no_half_step",
+        "convergence rule: the half-step check's difference left out of the error",
+        "sleigh_mj/chaos.py",
+        'err[k] = np.where(ok, np.hypot(h["L1_whole_stderr"], d), err[k])',
+        'err[k] = np.where(ok, h["L1_whole_stderr"], err[k])',
+        first=(f"{T_CHAOS}::test_a_small_exponent_is_checked_over_4T_and_at_half_the_step",),
+    ),
+    _m(
+        "verdict_loose_zero",
+        "convergence rule: quasi-periodic at any error (zero resolution ignored)",
+        "sleigh_mj/chaos.py",
+        "zero = alive & ~pos & ~contracting & (z * err <= ZERO_RESOLUTION)",
+        "zero = alive & ~pos & ~contracting",
+        first=(f"{T_CHAOS}::test_a_small_exponent_is_checked_over_4T_and_at_half_the_step",),
+    ),
+    _m(
+        "share_bound_two_sided",
+        "robust: the 95 % bound taken two-sided (the 97.5 % quantile)",
+        "sleigh_mj/sensitivity.py",
+        "return float(beta.ppf(confidence, k + 1, n - k))",
+        "return float(beta.ppf(1 - (1 - confidence) / 2, k + 1, n - k))",
+        first=(f"{T_SENS}::test_share_bound_is_the_one_sided_binomial_bound",),
     ),
     # --- eq 7, eq 10 and the change of variables before eq 12 --------------------------
     _m(

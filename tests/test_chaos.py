@@ -18,7 +18,7 @@ def test_fixed_point_exponents_are_log_multipliers():
     r = chaos.lyapunov(prm, 0.5, 0.0, transient=1000, periods=500)
     m = chaos.monodromy(prm, *r.final_state)
     assert np.allclose(r.exponents, np.log(np.abs(m["multipliers"])), atol=1e-9)
-    assert r.kaplan_yorke == 0.0
+    assert r.regime == "periodic" and r.converged and r.kaplan_yorke is None  # no chaos: no D_KY
 
 
 def test_sum_of_exponents_is_the_mean_divergence():
@@ -711,3 +711,81 @@ def test_long_runs_keep_a_thinned_history_and_stream():
     assert np.allclose(short.exponents, r.history[i], rtol=0, atol=1e-15)
     full = reduced.poincare_map(preset("fig2"), 0.0, 0.0, 500)
     assert np.array_equal(reduced.final_point(preset("fig2"), 0.0, 0.0, 500), full[-1])
+
+
+# --- the convergence rule (lyapunov_verdicts) ------------------------------------------
+
+#: An invariant curve near Fig 11b (the point scrutinize once took for its holding point):
+#: p within +-0.07, q in 0-0.05, both exponents vanishing like 1/T.
+QP_CURVE = dict(mu=0.26207, s=0.73743)
+
+
+def test_a_quasi_periodic_curve_is_not_chaos_and_has_no_dimension():
+    prm = preset("fig11b").replace(**QP_CURVE)
+    r = chaos.lyapunov(prm, 5.0, 0.0, transient=2000, periods=5000)
+    # the finite-time exponent is positive (0.0024 over 5000 periods), the old threshold's
+    # "chaotic" (above 0.002); the rule reads the log sums' growth after the first quarter
+    assert r.exponents[0] > chaos.ZERO_EXPONENT_TOL
+    assert r.regime == "quasiperiodic" and r.converged
+    assert abs(r.L1) <= chaos.VERDICT_Z * r.L1_stderr <= chaos.ZERO_RESOLUTION
+    assert r.kaplan_yorke is None and "quasiperiodic" in r.kaplan_yorke_reason
+    # from 8 starts too: no dimension, the reason given
+    e = chaos.lyapunov_ensemble(prm, 5.0, 0.0, starts=8, transient=2000, periods=5000)
+    assert e["regime"] == "quasiperiodic" and e["kaplan_yorke"] is None
+    assert "quasiperiodic" in e["kaplan_yorke_reason"]
+
+
+def test_a_chaotic_attractor_stays_chaotic_with_its_dimension():
+    r = chaos.lyapunov(preset("fig11c"), 5.0, 0.0, transient=1000, periods=2000)
+    assert r.regime == "chaotic" and r.converged and r.checked_periods == 2000
+    assert r.kaplan_yorke == pytest.approx(1.165, abs=0.01) and r.kaplan_yorke_reason == ""
+    assert r.L1 == pytest.approx(r.exponents[0], abs=3 * r.stderr[0] + 0.02)
+
+
+def test_a_small_exponent_is_checked_over_4T_and_at_half_the_step():
+    # Fig 11b's mu 0.29, s 0.74 from (5, 0): L1 near 0.02 (an independent RK4 reads 0.024;
+    # chaos.lyapunov gave 0.016 at 64 steps over 40000 periods, 0.020 at 256)
+    prm = preset("fig11b").replace(mu=0.29, s=0.74)
+    r = chaos.lyapunov_verdicts(kernels.pack(prm)[:, None], 5.0, 0.0, transient=1000, periods=1000)
+    assert r["checked_periods"][0] == 4000 and r["half_step"][0]
+    assert r["verdict"][0] == chaos.REGIMES["chaotic"] and r["converged"][0]
+    assert 0.015 < r["L1"][0] < 0.03 and r["L1_stderr"][0] < r["L1"][0] / 3
+    # the error carries the step's difference (the half-step run redone here, from where the
+    # first run ended): above the run's own error, by the difference in quadrature
+    c = chaos.lyapunov_batch(
+        kernels.pack(prm)[:, None], r["p"], r["q"], transient=50, periods=3000, steps=2 * r["steps"]
+    )
+    assert r["L1"][0] == c["L1_whole"][0] and r["L1_stderr"][0] > c["L1_whole_stderr"][0]
+    # a shorter run does not resolve it from zero: undecided, with the reason
+    s = chaos.lyapunov_verdicts(kernels.pack(prm)[:, None], 5.0, 0.0, transient=1000, periods=200)
+    assert s["verdict"][0] == chaos.REGIMES["undecided"] and not s["converged"][0]
+    assert s["reason"][0] in (2, 3) and np.isnan(s["kaplan_yorke"][0])
+
+
+def test_a_run_too_short_for_the_rule_is_undecided_not_a_guess():
+    r = chaos.lyapunov(preset("fig11c"), 5.0, 0.0, transient=100, periods=5, batches=5)
+    assert r.regime == "undecided" and "too short" in r.reason and r.kaplan_yorke is None
+
+
+def test_the_rule_reads_the_intercept_of_L1_against_1_over_T():
+    # blocks whose log sums stay bounded (an invariant curve) and blocks that grow linearly
+    # (chaos, 0.3 a period with unit noise), built by hand: the first is zero, the second
+    # chaotic, a third decaying like 5/T plus 0.3 chaotic but unsettled in its first quarter
+    rng = np.random.default_rng(0)
+    at = np.arange(1, 17) * 250.0
+    bounded = 5.0 + 2.0 * np.sin(at / 97.0)
+    chaotic = 0.3 * at + np.cumsum(rng.normal(0, np.sqrt(250.0), 16))
+    # and a third that is still until T/4, then grows at 0.3: not yet settled, so pending
+    late = np.where(at <= 1000, 0.0, 0.3 * (at - 1000))
+    out = chaos._blocks_verdict(
+        np.column_stack([bounded, chaotic, late + np.cumsum(rng.normal(0, 1, 16))]),
+        at,
+        np.array([True, True, True]),
+    )
+    U = chaos.REGIMES["undecided"]
+    assert out["verdict"].tolist() == [chaos.REGIMES["quasiperiodic"], chaos.REGIMES["chaotic"], U]
+    assert out["reason"][2] == 1 and out["L1"][2] > 0.25 and not out["converged"][2]
+    assert abs(out["L1"][0]) < 1e-3
+    assert abs(out["L1"][1] - 0.3) <= 3 * out["L1_stderr"][1] < 0.1
+    # the first quarter's L1 is 5/1000 = 0.005 above the intercept: the 1/T signature
+    assert out["L1_early"][0] > out["L1"][0]

@@ -71,13 +71,17 @@ noslip: skate along-blade 1.3 x N and stops; wheel p moves 1e-8          test_kn
 skate's drag: 10-period p error 0.150/3.75e-2/3.72e-3/3.42e-4; Fig 10g  test_knives::test_skate_drag_along_the_blade_grows_with_the_load                20 %                       0.150 .. 3.42e-4, 4.66e-5
 damper k = 1000 at Fig 10i: 1600 steps stop, auto 4800 (1920 holds)      test_knives::test_default_steps_suit_the_damper_at_the_point                    exact                      4800
 contacts at 2h, Fig 10g: 0.254, 0.125, 0.0637 / 0.274, 0.139, 0.0717     test_knives::test_contact_knives_converge_at_first_order_in_the_step_at_a_time_constant_of_2h  5 %, order 0.9-1.1         as stated
-robust8: chaotic at every sample (16 + 12 extremes); Fig 10g is not      test_sensitivity::test_robust_point_is_chaotic_at_every_sample_and_fig10g_is_not  min > 0.3; min < 0        0.557; -2.28
-Fig 11c robust (spread 0.0065 < 0.0097), Fig 11a not (-0.14)             test_sensitivity::test_fig11c_is_robust_and_fig11a_is_not                       spread < stderr; < 0       0.0045-0.0075; -0.14
+invariant curve near Fig 11b: L1 0.0024, L1_late 0.0003 +- 0.0014        test_chaos::test_a_quasi_periodic_curve_is_not_chaos_and_has_no_dimension       > 0.002; 3 errors < 0.01   0.0024; 0.0003 +- 0.0014
+edge of chaos mu 0.29, s 0.74: L1 0.022 +- 0.0035 over 4000, half step   test_chaos::test_a_small_exponent_is_checked_over_4T_and_at_half_the_step       0.015 .. 0.03              0.0216 +- 0.0035
+Fig 11c under the rule: chaotic, D_KY 1.165                              test_chaos::test_a_chaotic_attractor_stays_chaotic_with_its_dimension           0.01                       1.1647
+robust8: 4 of 300 not chaotic, bound 3.0 %; Fig 11c 0, 0.99 %            test_sensitivity::test_robust_reports_the_nonchaotic_share_with_its_bound       exact counts; 5e-4         4, 0.0303; 0, 0.0099
+Fig 10g 19 of 300 not chaotic, Fig 11a 4 (period 35)                     test_sensitivity::test_fig10g_and_fig11a_have_periodic_windows_in_their_boxes   exact counts               19; 4
+0 of 300 bounds the share by 0.99 % (one-sided 95 %)                     test_sensitivity::test_share_bound_is_the_one_sided_binomial_bound              1e-9 relative              0.00994
 equivalent change: mu +-0.5 % recovered as +0.53 / -0.36 %               test_sensitivity::test_equivalent_parameter_search_recovers_a_known_change      0.25 %                     +0.53, -0.36
 the exact multiplier passes the band on both segment sets                test_sensitivity::test_ideal_knife_passes_on_two_sets_through_the_cli           pass                       pass
 scrutiny: each claim's verdict at its caption point = the quick report's  test_figures::test_every_claim_of_the_report_is_a_claim_with_the_rows_verdict   exact                      41 of 41
 scrutiny shares of 64 (1 .. 0.11), fragile claims (scrutinize)           test_scrutiny::test_report_robustness_shares [slow]                            2 points of 64             as stated
-scrutiny Fig 11b: holds from mu 0.2621, s 0.7374 (0.018), D_KY 1.80      test_scrutiny::test_fig11b_holds_at_the_edge_of_the_chaotic_region             1e-3, 2e-3, 0.05           0.26207, 0.73743, 0.0178
+scrutiny Fig 11b: holds from mu 0.2552, s 0.7267 (0.024), D_KY 1.82      test_scrutiny::test_fig11b_holds_at_the_edge_of_the_chaotic_region              1e-3, 3e-3, 0.05           0.25517, 0.72666, 0.024
 scrutiny Fig 11b: share 0.98, misprints s = 0.65 and s = 0.5 hold        test_scrutiny::test_fig11b_holds_at_the_edge_of_the_chaotic_region             2 points of 64, exact      0.984
 scrutiny Fig 5b: holds from s = 0.00629 (0.26), share 0.83, Fig 5c's s   test_scrutiny::test_the_search_results_command_reproduces_its_row              1e-4, 0.02, 2 of 64        0.0062918, 0.262, 0.828
 scrutiny Fig 7: s = 0.00316 +- 0.00032 gives sigma**2 = 5.3e5            test_scrutiny::test_fig7_open_parameter_gives_the_papers_sigma2                3e-4, stderr 1e-4..1e-3   0.00316, 0.00032

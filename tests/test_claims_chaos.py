@@ -49,7 +49,8 @@ QUICK = {
     "fig10h-symmetry": ("reproduced", None, None),
     "fig10i-symmetry": ("reproduced", None, None),
     "fig11a-ky": ("reproduced", 1.527, 0.05),
-    "fig11b-ky": ("not reproduced", 0.0, 0.0),  # (5, 0) reaches a fixed point
+    # (5, 0) reaches a fixed point: no converged chaos, so no D_KY (NaN)
+    "fig11b-ky": ("not reproduced", math.nan, 0.0),
     "fig11b-basins": ("not reproduced", 0.0, 0.0),  # no start still chaotic
     "fig11c-ky": ("reproduced", 1.165, 0.005),
     "fig12-friction": ("reproduced", 0.08, 0.05),
@@ -122,7 +123,9 @@ def test_at_the_caption_point_the_quick_reports_verdict_and_value(name):
     assert holds.shape == value.shape == (1,) and holds.dtype == bool
     verdict, quick, tol = QUICK[name]
     assert c.verdict(bool(holds[0])) == verdict
-    if quick is not None:
+    if quick is not None and math.isnan(quick):
+        assert math.isnan(value[0]), value[0]
+    elif quick is not None:
         assert abs(value[0] - quick) <= tol, value[0]
 
 
@@ -154,9 +157,12 @@ def test_fig10_symmetry_ratio_against_an_independent_computation(panel):
 
 def test_fig11_ky_claims_can_fail_and_hold():
     a, b, c = (preset(f"fig11{k}") for k in "abc")
-    # 11a's dimension 1.54 at 11b's point: (5, 0) reaches a fixed point there, D_KY = 0
+    # 11a's dimension 1.54 at 11b's point: (5, 0) reaches a fixed point there, no D_KY
     holds, value = _run("fig11a-ky", [b])
-    assert not holds[0] and value[0] == 0.0
+    assert not holds[0] and math.isnan(value[0])
+    # ... nor at the quasi-periodic curve scrutinize once took for 11b's holding point
+    holds, value = _run("fig11b-ky", [b.replace(mu=0.26207, s=0.73743)])
+    assert not holds[0] and math.isnan(value[0])
     # 11c's thin 1.17 at 11a's fat attractor (1.50 from one start)
     holds, value = _run("fig11c-ky", [a])
     assert not holds[0] and abs(value[0] - 1.5) < 0.05
@@ -183,7 +189,8 @@ def test_fig10_panels_can_fail():
 def test_other_claims_can_fail():
     # Fig 8 at eps = 0.5: no chaos in the window; Fig 9's onset at nu1 = 0.37 is 0.7793;
     # Fig 12 with nu1 = 0.01 keeps the fat attractors' chaos; Fig 13 at mu = 0.588: a
-    # friction level reaches a regular attractor; Fig 11b's basins at 11a's chaotic sea
+    # friction level reaches a regular attractor (no converged chaos there: no D_KY, so no
+    # spread); Fig 11b's basins at 11a's chaotic sea
     holds, _ = _run("fig08-regimes", [preset("fig8").replace(eps=0.5)])
     assert not holds[0]
     holds, value = _run("fig09-symmetry-loss", [preset("fig9").replace(nu1=0.37)])
@@ -191,7 +198,7 @@ def test_other_claims_can_fail():
     holds, value = _run("fig12-friction", [preset("fig12c").replace(nu1=0.01)])
     assert not holds[0] and value[0] > 0.5
     holds, value = _run("fig13-ky", [preset("fig13c").replace(mu=0.588)])
-    assert not holds[0] and value[0] > 1
+    assert not holds[0] and math.isnan(value[0])
     holds, value = _run("fig11b-basins", [preset("fig11a")])
     assert holds[0] and value[0] > 0.1
 

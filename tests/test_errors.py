@@ -50,6 +50,9 @@ LIBRARY_ONLY = {
     "noslip",
     "servo",
     "yoke_solref",
+    "verdict",  # chaos.classify: the callers pass lyapunov_verdicts' codes
+    "k",  # sensitivity.share_bound(k, n): robust passes its counts
+    "confidence",  # sensitivity.share_bound: robust keeps its 95 %
 }
 
 #: Call sites whose argument name is a variable, and the names it takes there.

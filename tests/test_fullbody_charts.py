@@ -255,7 +255,10 @@ def test_cli_chart_prints_the_counts_of_each_category(tmp_path, capsys):
         extra = ["--engine", engine] + (["--steps-per-period", "200"] if engine == "mujoco" else [])
         assert main(base + extra + ["--out", str(tmp_path / f"{engine}.npz")]) == 0
         out = capsys.readouterr().out
-        m = re.search(r"points: (\d+) chaotic, (\d+) regular, (\d+) escaped, (\d+) warned", out)
+        m = re.search(
+            r"points: (\d+) chaotic, (\d+) regular, (\d+) undecided, (\d+) escaped, (\d+) warned",
+            out,
+        )
         assert m and sum(map(int, m.groups())) == 2, out
         assert main(base + extra + ["--out", str(tmp_path / f"{engine}2.npz"), "--json"]) == 0
         js = json.loads(capsys.readouterr().out)
@@ -311,7 +314,10 @@ def test_short_fullbody_regime_chart_classifies_the_orbit(tmp_path, capsys):
         workers=1,
     )
     assert not escaped.any() and (regime != chaos.REGIMES["escape"]).all()
-    assert regime.tolist() == red["regime"].tolist() == [[chaos.REGIMES["periodic"]] * 2]
+    # the full body by its exponent's sign; the reduced model by the convergence rule, which
+    # 5 periods cannot satisfy (fewer than 8: undecided, never a guess)
+    assert regime.tolist() == [[chaos.REGIMES["periodic"]] * 2]
+    assert red["regime"].tolist() == [[chaos.REGIMES["undecided"]] * 2]
     assert np.isfinite(L1).all()
     assert fullbody_charts.run_periods("regime", 2, 2) == (7, 34)
     assert fullbody_charts.run_periods("lyapunov", 2, 2) == (7, 7)

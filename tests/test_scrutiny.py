@@ -368,7 +368,7 @@ SHARES = {
     "fig10h-symmetry": 0.11,
     "fig10i-symmetry": 0.92,
     "fig11a-ky": 0.41,
-    "fig11b-ky": 0.98,
+    "fig11b-ky": 1.0,  # 0.98 before the convergence rule
     "fig11b-basins": 0.97,
     "fig13-ky": 0.48,
 }
@@ -388,10 +388,13 @@ def test_report_robustness_shares():
 def test_fig11b_holds_at_the_edge_of_the_chaotic_region():
     r = scrutiny.scrutinize("fig11b-ky", workers=2)
     nh = r["nearest_holding"]
-    assert r["verdict"] == "not reproduced" and r["value"] == 0.0  # a fixed point
-    assert abs(r["robustness"]["share"] - 0.98) <= 2 / 64
-    assert abs(nh["params"]["mu"] - 0.2621) < 1e-3 and abs(nh["params"]["s"] - 0.7374) < 1e-3
-    assert abs(nh["distance"] - 0.018) < 2e-3 and abs(nh["value"] - 1.80) < 0.05
+    # a fixed point: no converged chaos, so no D_KY
+    assert r["verdict"] == "not reproduced" and (r["value"] is None or math.isnan(r["value"]))
+    assert abs(r["robustness"]["share"] - 1.0) <= 2 / 64
+    # the convergence rule passes over the invariant curve at mu 0.2621, s 0.7374 (D_KY 1.80
+    # there was a ratio of two vanishing exponents)
+    assert abs(nh["params"]["mu"] - 0.2552) < 1e-3 and abs(nh["params"]["s"] - 0.7267) < 1e-3
+    assert abs(nh["distance"] - 0.024) < 3e-3 and abs(nh["value"] - 1.82) < 0.05
     good = [h["change"] for h in r["hypotheses"] if h["verdict"] == "reproduced"]
     assert good == ["s = 0.75 -> 0.65 (digit 7 -> 6)", "s = 0.75 -> 0.5 (the tick below)"]
     assert len(r["hypotheses"]) == 21

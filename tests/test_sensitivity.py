@@ -1,6 +1,7 @@
 """Robust test points, the reduced model's sensitivity band, the equivalent parameter change."""
 
 import json
+import math
 
 import numpy as np
 import pytest
@@ -72,31 +73,84 @@ def test_equivalent_parameter_search_recovers_a_known_change():
 
 
 @pytest.mark.validation
-def test_robust_point_is_chaotic_at_every_sample_and_fig10g_is_not():
-    # robust8 (Fig 8's chart, mu 0.93, nu1 0.30): chaotic at each of 16 Latin-hypercube
-    # samples of its +-1 % neighbourhood and at the 12 one-parameter extremes; Fig 10g has
-    # periodic samples (its window at mu 0.8889-0.8895 lies 0.06 % below it)
-    r = sn.robust(preset("robust8"), start=(0.5, 0.0), samples=16, periods=4000, workers=2)
-    assert r["chaotic_everywhere"] and len(r["exponents"]) == 16 + 12
-    assert r["min"] > 0.3 and r["axes"][:2] == [("mu", -1.0), ("mu", 1.0)]
-    assert "a" not in r["perturbed"]  # a = 0 stays 0
-    g = sn.robust(preset("fig10g"), start=(0.5, 0.0), samples=16, periods=4000, workers=2)
-    assert not g["chaotic_everywhere"] and not g["robust"] and g["min"] < 0
-    # the same neighbourhood and numbers whatever the workers
-    r1 = sn.robust(preset("robust8"), start=(0.5, 0.0), samples=16, periods=4000, workers=1)
-    np.testing.assert_array_equal(r1["exponents"], r["exponents"])
+def test_robust_reports_the_nonchaotic_share_with_its_bound():
+    # robust8 (Fig 8's chart, mu 0.93, nu1 0.30) at 300 samples: 4 are not chaotic (1.3 %,
+    # upper bound 3.0 %: not robust at 1 %), periodic windows of period 18, 21 and 342;
+    # Fig 11c: 0 of 300, bound 0.99 %, robust; the knives guide's table
+    r = sn.robust(preset("robust8"), start=(0.5, 0.0), workers=2)
+    assert r["samples"] == 300 and r["nonchaotic"] == 4 and not r["robust"]
+    assert (
+        r["nonchaotic_upper95"]
+        == pytest.approx(sn.share_bound(4, 300))
+        == pytest.approx(0.0303, abs=5e-4)
+    )
+    assert sorted(p["period"] for p in r["periodic"]) == [18, 18, 21, 342]
+    assert all(p["L1"] < 0 for p in r["periodic"]) and r["point_regime"] == ["chaotic"] * 2
+    assert "a" not in r["perturbed"] and r["axes"][:2] == [("mu", -1.0), ("mu", 1.0)]
+    c = sn.robust(preset("fig11c"), start=(5.0, 0.0), workers=2)
+    assert c["nonchaotic"] == 0 and c["robust"] and c["nonchaotic_upper95"] < 0.01
+    assert c["steady"] and c["min"] > 0.8
+    # the same numbers whatever the workers
+    r1 = sn.robust(preset("robust8"), start=(0.5, 0.0), samples=32, workers=1)
+    r2 = sn.robust(preset("robust8"), start=(0.5, 0.0), samples=32, workers=2)
+    np.testing.assert_array_equal(r1["exponents"], r2["exponents"])
+    assert r1["nonchaotic"] == r2["nonchaotic"]
 
 
 @pytest.mark.validation
-def test_fig11c_is_robust_and_fig11a_is_not():
-    # Fig 11c (frictionless, thin): chaotic everywhere, the exponent's spread over the
-    # neighbourhood (0.0045-0.0075 over seeds 0-2 at 32 and 64 samples) below its sampling
-    # error in the 2000-period comparison (0.0097).  Fig 11a: some samples reach an attractor
-    # with a negative exponent (-0.14 at seed 0, 32 samples)
-    c = sn.robust(preset("fig11c"), start=(5.0, 0.0), samples=32, workers=2)
-    assert c["robust"] and c["spread"] < c["test_stderr"] and c["min"] > 0.8
-    a = sn.robust(preset("fig11a"), start=(5.0, 0.0), samples=32, workers=2)
-    assert not a["chaotic_everywhere"] and a["min"] < 0
+def test_fig10g_and_fig11a_have_periodic_windows_in_their_boxes():
+    # Fig 10g: 19 of 300 samples not chaotic (its window at mu 0.8889-0.8895 lies 0.06 %
+    # below it); Fig 11a: 4 of 300 (a period-35 cycle among them)
+    g = sn.robust(preset("fig10g"), start=(0.5, 0.0), workers=2)
+    assert g["nonchaotic"] == 19 and not g["robust"] and g["min"] < 0
+    a = sn.robust(preset("fig11a"), start=(5.0, 0.0), workers=2)
+    assert a["nonchaotic"] == 4 and 35 in [p["period"] for p in a["periodic"]]
+
+
+def test_share_bound_is_the_one_sided_binomial_bound():
+    # an independent route: the share p at which P(X <= k) = 5 % for X ~ Binomial(n, p)
+    from scipy.optimize import brentq
+    from scipy.stats import binom
+
+    for k, n in ((0, 300), (1, 300), (4, 300), (7, 1000), (19, 300), (0, 2)):
+        b = sn.share_bound(k, n)
+        want = brentq(lambda p: binom.cdf(k, n, p) - 0.05, 1e-12, 1 - 1e-12, xtol=1e-14)
+        assert b == pytest.approx(want, rel=1e-9), (k, n)
+    assert sn.share_bound(0, 300) == pytest.approx(1 - 0.05 ** (1 / 300))
+    assert sn.share_bound(0, 300) < 3 / 300
+    assert sn.share_bound(5, 5) == 1.0
+    for bad, msg in (((-1, 5), "k must be"), ((6, 5), "k must be"), ((0, 0), "n must be")):
+        with pytest.raises(ValueError, match=msg):
+            sn.share_bound(*bad)
+    with pytest.raises(ValueError, match="confidence must satisfy"):
+        sn.share_bound(0, 5, confidence=1.0)
+
+
+def test_a_planted_periodic_window_is_measured_within_its_error():
+    # robust's sampler (scrutiny.neighbourhood's Latin hypercube over the +-1 % box) and its
+    # bound, on a window of known share planted in the box: mu in its top 20 % and s in its
+    # bottom 10 %, 2 % of the box; measured within 3 binomial errors
+    from sleigh_mj import claims, scrutiny
+
+    base = preset("robust8").as_dict()
+    c = claims.Claim(
+        name="planted", figure="", text="", point=base, test=None, fixed=("a",), start=(0.5, 0)
+    )
+    share = 0.2 * 0.1
+    for seed in range(3):
+        nb = scrutiny.neighbourhood(c, radius=0.01, samples=3000, seed=seed, starts=1)
+        u = nb["u"][:, nb["perturbed"].index("mu")], nb["u"][:, nb["perturbed"].index("s")]
+        inside = (u[0] > 0.6) & (u[1] < -0.8)
+        n, k = len(inside), int(inside.sum())
+        assert abs(k / n - share) <= 3 * math.sqrt(share * (1 - share) / n), (seed, k)
+        # the planted window's points are where the box says: mu above x0 (1 + 0.6 %)
+        mus = np.array([p["mu"] for p in nb["points"]])[inside]
+        assert (mus > base["mu"] * (1 + 0.006) - 1e-12).all()
+
+
+def test_robust_refuses_a_level_outside_0_1():
+    with pytest.raises(ValueError, match="level must satisfy 0 < level < 1"):
+        sn.robust(preset("fig11c"), start=(5.0, 0.0), samples=4, level=1.0)
 
 
 def test_band_is_the_spread_of_one_parameter_changes_on_the_comparisons_segments():
@@ -171,6 +225,7 @@ def test_ideal_knife_passes_on_two_sets_through_the_cli(tmp_path, capsys):
         ),
         (["validate", "--segment-set", "1"], "--segment-set is used only with --statistics"),
         (["robust", "--radius", "0.5"], "--radius"),
+        (["robust", "--level", "1"], "--level must be a number with 0 < LEVEL < 1"),
     ],
 )
 def test_bad_input_is_one_line_naming_the_flag(argv, msg, capsys):
@@ -180,9 +235,16 @@ def test_bad_input_is_one_line_naming_the_flag(argv, msg, capsys):
 
 
 def test_cli_robust_json(capsys):
-    assert main(["robust", "--preset", "fig11c", "--p0", "5", "--samples", "8", "--json"]) == 0
+    argv = ["robust", "--preset", "fig11c", "--p0", "5", "--samples", "8", "--json"]
+    assert main([*argv, "--level", "0.5"]) == 0
     r = json.loads(capsys.readouterr().out)
-    assert r["chaotic_everywhere"] and len(r["exponents"]) == 8 + 2 * 5 and r["radius"] == 0.01
+    for k in ("samples", "nonchaotic", "nonchaotic_share", "nonchaotic_upper95", "level"):
+        assert isinstance(r[k], int | float), k
+    assert r["samples"] == 8 and r["nonchaotic"] == 0 and r["level"] == 0.5
+    # 0 of 8 bound the share by 1 - 0.05**(1/8) = 31 %: robust at 50 %, not at the 1 % default
+    assert r["nonchaotic_upper95"] == pytest.approx(1 - 0.05 ** (1 / 8)) and r["robust"] is True
+    assert r["periodic"] == [] and len(r["exponents"]) == 8 + 2 * 5 and r["radius"] == 0.01
+    assert main(argv) == 0 and json.loads(capsys.readouterr().out)["robust"] is False
 
 
 @pytest.mark.slow
