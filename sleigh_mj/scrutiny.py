@@ -435,7 +435,9 @@ def nearest_holding(
         holding chart points it belongs to, in the chart that found it: ``points``, ``of``,
         ``bounds`` per axis), ``chart`` (the coarse chart: ``axes``, ``x`` per axis,
         ``holds`` nested, ``value`` flat), ``refined`` (each finer chart's ``box``,
-        ``points``, ``holding``), ``bisections``.
+        ``points``, ``holding``), ``bisections``, and ``edge``: the holding region's edge
+        in the coarse chart as a line of points (:func:`_edge`: along the first axis, the
+        holding point nearest the caption point at each value; ``[]`` where none holds).
     """
     c = claims.claim(c) if isinstance(c, str) else c
     if not c.axes:
@@ -465,9 +467,11 @@ def nearest_holding(
         "chart": chart,
         "refined": [],
         "bisections": 0,
+        "edge": [],
     }
     if not holds.any():
         return res
+    res["edge"] = _edge(c, xs, holds.reshape((n,) * d), scale)
     best = _nearest(c, pts, holds, value, xs, scale)
     best = _refine(c, best, n, scale, res["refined"], workers, st, bar)
     member, bounds = best["member"], best["bounds"]
@@ -504,6 +508,32 @@ def nearest_holding(
         bisections=step,
     )
     return res
+
+
+def _edge(c, xs, H, scale) -> list[dict]:
+    """The holding region's edge in the coarse chart, as a line of points: along the first
+    axis, at each of its values where some point holds, the holding point nearest the
+    caption point (in the axes scaled by their ranges; for one axis, the holding points
+    next to a failing one).  A claim that holds across a chart from some boundary on (Fig
+    11b's chaos) so gives the boundary across the chart, not one point of it."""
+    names = [a[0] for a in c.axes]
+    if H.ndim == 1:
+        ks = [
+            k
+            for k in np.flatnonzero(H)
+            if (k > 0 and not H[k - 1]) or (k + 1 < H.size and not H[k + 1])
+        ]
+        return [{names[0]: float(xs[0][k])} for k in ks]
+    out = []
+    for i, x in enumerate(xs[0]):
+        col = H[i].reshape(-1) if H.ndim == 2 else None
+        if col is None or not col.any():
+            continue
+        ys = xs[1][np.flatnonzero(col)]
+        y0 = c.point[names[1]]
+        y = float(ys[np.argmin(np.abs(ys - y0))])
+        out.append({names[0]: float(x), names[1]: y})
+    return out
 
 
 def _refine(c, best, n, scale, log, workers, st, bar) -> dict:
@@ -966,10 +996,18 @@ def holding_text(res: dict) -> str:
     names = list(nh["per_parameter"])
     reg = nh["region"]
     bounds = ", ".join(f"{n} {lo:.4g}-{hi:.4g}" for n, (lo, hi) in reg["bounds"].items())
+    edge = nh.get("edge") or []
+    line = ""
+    if len(edge) > 1:
+        first, last = edge[0], edge[-1]
+        line = (
+            f"; the holding region's edge across the chart: {len(edge)} points from "
+            f"{_at(first, list(first))} to {_at(last, list(last))}"
+        )
     return (
         f"holds from {_at(nh['params'], names)} at distance {nh['distance']:.3g} "
         f"(the nearest point of the region {bounds}, {reg['points']} of {reg['of']} chart "
-        f"points; `{nh['command']}`)"
+        f"points; `{nh['command']}`){line}"
     )
 
 

@@ -116,19 +116,28 @@ def _check_rel(rel: float, name: str = "rel") -> float:
     return float(rel)
 
 
-def _perturbed(params: SleighParams, rel: float) -> list[tuple[str, float, SleighParams]]:
-    """``(name, sign, params)`` for each non-zero parameter at ``x (1 + sign rel)`` (a
-    change that leaves a parameter's range is left out)."""
+def _perturbed(
+    params: SleighParams, rel: float, fractions=(1.0,)
+) -> list[tuple[str, float, SleighParams]]:
+    """``(name, sign, params)`` for each non-zero parameter at ``x (1 + sign f rel)``, ``f``
+    in ``fractions`` (``sign`` is then ``+-f``; a change that leaves a parameter's range is
+    left out)."""
     base = params.as_dict()
     out = []
     for n in PARAM_NAMES:
         if base[n] == 0:
             continue
-        for sign in (-1.0, 1.0):
-            v = base[n] * (1 + sign * rel)
-            if in_range(n, v):
-                out.append((n, sign, SleighParams(**dict(base, **{n: v}))))
+        for f in fractions:
+            for sign in (-f, f):
+                v = base[n] * (1 + sign * rel)
+                if in_range(n, v):
+                    out.append((n, sign, SleighParams(**dict(base, **{n: v}))))
     return out
+
+
+#: The band's changes, in units of ``rel``: both sides of each parameter at half and at the
+#: whole ``rel`` (a response that is not monotonic can be largest inside the interval).
+BAND_FRACTIONS = (0.5, 1.0)
 
 
 @dataclass(frozen=True)
@@ -409,7 +418,13 @@ def _on_segments(params, p0, q0, periods, segments, transient, window, segment_s
     ``(on, periods a segment)``, ``on(prm)`` the reduced statistics of ``prm`` on them."""
     per_seg = int(periods) // int(segments)
     starts = _stats.segment_starts(
-        params, p0, q0, transient=transient, segments=segments, segment_set=segment_set
+        params,
+        p0,
+        q0,
+        transient=transient,
+        segments=segments,
+        length=per_seg,
+        segment_set=segment_set,
     )[:segments]
     return (lambda prm: _stats.reduced_statistics(prm, starts, per_seg, window=window)), per_seg
 
@@ -430,7 +445,8 @@ def band(
     segment_set: int = 0,
     rel: float = REL,
 ) -> dict:
-    """The reduced model's own spread under +-``rel`` changes of each parameter.
+    """The reduced model's own spread under changes of each parameter by +-``rel`` and
+    +-``rel``/2 (:data:`BAND_FRACTIONS`).
 
     The segments are :func:`.statistics.validate_statistics`' (the same starts and
     lengths for the same arguments), so the band holds the comparison's sampling noise as
@@ -440,7 +456,8 @@ def band(
     -------
     dict
         ``nominal`` (the unperturbed statistics: :data:`STATS` and ``energy_distance_floor``),
-        ``shifts`` (list of ``{"param", "sign", STATS..., "energy_distance"}``), ``band``
+        ``shifts`` (list of ``{"param", "sign", STATS..., "energy_distance"}``; ``sign`` is
+        the change in units of ``rel``: +-0.5 and +-1), ``band``
         (per statistic the largest ``|shift|``, and the largest energy distance),
         ``rel``, ``periods``, ``segments``, ``segment_set``.
     """
@@ -448,7 +465,7 @@ def band(
     on, per_seg = _on_segments(params, p0, q0, periods, segments, transient, window, segment_set)
     nom = on(params)
     rows = []
-    for n, sign, prm in _perturbed(params, rel):
+    for n, sign, prm in _perturbed(params, rel, BAND_FRACTIONS):
         st = on(prm)
         r = {"param": n, "sign": sign, **_row(st, nom)}
         r["energy_distance"] = _stats.energy_distance(st["cloud"], nom["cloud"], nom["scale"])
@@ -494,14 +511,20 @@ def response(
     -------
     dict
         ``slopes`` and ``roughness``: ``{param: {stat: ...}}`` (slope per 1 %; scatter in
-        the statistic's units); ``stderr``: the unperturbed run's standard errors
-        (``{stat: ...}``); ``nominal``.
+        the statistic's units); ``values``: ``{param: {"percent": [...], stat: [...]}}``
+        the statistics at each change; ``monotonic``: ``{param: {stat: bool}}`` (False
+        where the statistic rises and falls along the parameter, each step by more than
+        :data:`MONOTONIC_Z` errors: ``+-1 %`` can then both lower it); ``stderr``: the
+        unperturbed run's standard errors (``{stat: ...}``); ``nominal``.
     """
     rel = _check_rel(rel)
     on, _ = _on_segments(params, p0, q0, periods, segments, transient, window, 0)
     nom = on(params)
     base = params.as_dict()
-    slopes, rough = {}, {}
+    slopes: dict = {}
+    rough: dict = {}
+    values: dict = {}
+    mono: dict = {}
     for n in PARAM_NAMES:
         if base[n] == 0:
             continue
@@ -522,16 +545,40 @@ def response(
         sd = np.sqrt((res**2).sum(axis=0) / (len(T) - 2))
         slopes[n] = {k: float(coef[1, i]) for i, k in enumerate(STATS)}
         rough[n] = {k: float(sd[i]) for i, k in enumerate(STATS)}
+        values[n] = {"percent": T.tolist(), **{k: Y[:, i].tolist() for i, k in enumerate(STATS)}}
+        mono[n] = {
+            k: _monotonic(Y[:, i], MONOTONIC_Z * math.sqrt(2) * nom[f"{k}_stderr"])
+            for i, k in enumerate(STATS)
+        }
     return {
         "slopes": slopes,
         "roughness": rough,
+        "values": values,
+        "monotonic": mono,
         "stderr": {k: nom[f"{k}_stderr"] for k in STATS},
         "nominal": {k: nom[k] for k in STATS},
     }
 
 
+#: Two successive changes of a statistic along a parameter are of opposite sign (the
+#: response is not monotonic) when both exceed this many of their errors.
+MONOTONIC_Z = 2.0
+
+
+def _monotonic(y, tol: float) -> bool:
+    """``y`` (at increasing changes) never rises and falls by more than ``tol`` each."""
+    d = np.diff(np.asarray(y, float))
+    if not math.isfinite(tol):
+        tol = 0.0
+    return not ((d > tol).any() and (d < -tol).any())
+
+
 def equivalent_change(
-    shift: dict, error: dict, slopes: dict, roughness: dict | None = None
+    shift: dict,
+    error: dict,
+    slopes: dict,
+    roughness: dict | None = None,
+    monotonic: dict | None = None,
 ) -> dict:
     """The smallest change of one parameter that reproduces a knife's shifts.
 
@@ -546,14 +593,19 @@ def equivalent_change(
     shift, error : dict
         Per statistic of :data:`STATS`: the knife's shift from the reduced model and its
         standard error.
-    slopes, roughness : dict
-        :func:`response`'s ``slopes`` and ``roughness`` (none: smooth).
+    slopes, roughness, monotonic : dict
+        :func:`response`'s ``slopes``, ``roughness`` (none: smooth) and ``monotonic``
+        (none: not checked).
 
     Returns
     -------
     dict
         ``param``, ``percent`` (the change), ``percent_stderr``, ``chi2``, ``reproduces``,
-        and ``fits``: every parameter's ``{"percent", "percent_stderr", "chi2"}``.
+        ``unique`` (one parameter reproduces and its response is monotonic: only then is
+        the change one number), ``reproducing`` (the parameters with ``chi2 <= CHI2_OK``),
+        ``range`` (their changes' smallest and largest, or None), ``not_monotonic`` (those
+        of them, or the best, whose response is not monotonic in some statistic), and
+        ``fits``: every parameter's ``{"percent", "percent_stderr", "chi2"}``.
     """
     s = np.array([shift[k] for k in STATS], float)
     e = np.array([error[k] for k in STATS], float)
@@ -577,7 +629,21 @@ def equivalent_change(
         if ok
         else min(fits, key=lambda n: fits[n]["chi2"])
     )
-    return {"param": best, **fits[best], "reproduces": bool(ok), "fits": fits}
+    # a single number only where one parameter reproduces the shifts and its response is
+    # monotonic in every statistic; otherwise the range of the changes that reproduce
+    bent = sorted(n for n in (ok or [best]) if monotonic and not all(monotonic.get(n, {}).values()))
+    unique = len(ok) == 1 and not bent
+    span = [fits[n]["percent"] for n in ok]
+    return {
+        "param": best,
+        **fits[best],
+        "reproduces": bool(ok),
+        "unique": unique,
+        "reproducing": sorted(ok),
+        "range": [min(span), max(span)] if span else None,
+        "not_monotonic": bent,
+        "fits": fits,
+    }
 
 
 def _shift_and_error(stats: dict) -> tuple[dict, dict]:
@@ -706,7 +772,9 @@ def knife_verdict(
         "passes": all(s["passes"] for s in judged),
         "shift": shift,
         "error": err,
-        "equivalent": equivalent_change(shift, err, resp["slopes"], resp["roughness"]),
+        "equivalent": equivalent_change(
+            shift, err, resp["slopes"], resp["roughness"], resp["monotonic"]
+        ),
         "response": resp,
         "knife": knife,
         "knife_k": knife_k,
@@ -785,10 +853,23 @@ def summary(res: dict) -> str:
             f"{'ok' if s['energy_ok'] else 'OVER'} 2x)"
         )
     eq = res["equivalent"]
-    rows.append(
-        f"  equivalent parameter change: {eq['param']} {eq['percent']:+.2f} % "
-        f"+- {eq['percent_stderr']:.2f} (chi2 {eq['chi2']:.2f}"
-        + ("" if eq["reproduces"] else f"; no one-parameter change reproduces it within {CHI2_OK}")
-        + ")"
-    )
+    if eq.get("unique", True) or not eq["reproduces"]:
+        rows.append(
+            f"  equivalent parameter change: {eq['param']} {eq['percent']:+.2f} % "
+            f"+- {eq['percent_stderr']:.2f} (chi2 {eq['chi2']:.2f}"
+            + (
+                ""
+                if eq["reproduces"]
+                else f"; no one-parameter change reproduces it within {CHI2_OK}"
+            )
+            + ")"
+        )
+    else:
+        each = ", ".join(f"{n} {eq['fits'][n]['percent']:+.2f} %" for n in eq["reproducing"])
+        bent = eq.get("not_monotonic") or []
+        rows.append(
+            f"  equivalent parameter change: not unique ({each}; range "
+            f"{eq['range'][0]:+.2f} to {eq['range'][1]:+.2f} %)"
+            + (f"; not monotonic along {', '.join(bent)}" if bent else "")
+        )
     return "\n".join(rows)

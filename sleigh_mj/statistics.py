@@ -206,7 +206,9 @@ def same_cycle(a: np.ndarray, b: np.ndarray) -> float:
 _SE = ("p_rms", "q_rms", "sigma2")
 #: Independent reduced runs for the energy distance's noise floor.
 NFLOOR = 4
-#: Periods between two segments' starts along the reduced attractor.
+#: Periods of the reduced orbit left out between the end of one segment and the start of
+#: the next (a decorrelation gap: the section's autocorrelation at the test points has
+#: fallen below 0.05 after a few periods).
 START_GAP = 37
 
 
@@ -217,14 +219,23 @@ def segment_starts(
     *,
     transient: int,
     segments: int,
+    length: int,
     segment_set: int = 0,
 ) -> np.ndarray:
     """Starts of :func:`validate_statistics`' segments: points of the reduced attractor.
 
-    The reduced model runs ``transient`` periods from ``(p0, q0)``, then the starts are
-    taken :data:`START_GAP` periods apart: ``segments`` for the engines and
-    ``NFLOOR * segments`` more for the energy distance's noise floor.  Set ``j`` takes the
-    ``j``-th such stretch of the attractor (set 0 the first), so sets never share a start.
+    The reduced model runs ``transient`` periods from ``(p0, q0)``; from there the starts
+    are taken ``length + START_GAP`` periods apart along that one orbit, so each segment
+    (``length`` periods from its start) ends :data:`START_GAP` periods before the next
+    begins and no two segments share a period of the reduced orbit: ``segments`` for the
+    engines, then ``NFLOOR * segments`` for the energy distance's noise floor.  Set ``j``
+    takes the ``j``-th such stretch (set 0 the first), so the segments of different sets,
+    and the floor's, are disjoint stretches too.
+
+    Parameters
+    ----------
+    length : int
+        Periods of each segment (``>= 1``).
 
     Returns
     -------
@@ -236,12 +247,14 @@ def segment_starts(
     reduced.DivergenceError
         When the orbit escapes during the transient.
     """
+    length = kernels.check_count(length, 1, "length")
     n = (1 + NFLOOR) * segments
+    step = length + START_GAP
     start = reduced.poincare_map(params, p0, q0, transient, on_escape="truncate")
     if len(start) < transient + 1:
         raise reduced.DivergenceError("the orbit escapes: no attractor to take statistics of")
-    along = reduced.poincare_map(params, *start[-1], START_GAP * n * (segment_set + 1))  # type: ignore[call-arg]  # *ndarray: (p, q)
-    return along[::START_GAP][segment_set * n : (segment_set + 1) * n]
+    along = reduced.poincare_map(params, *start[-1], step * n * (segment_set + 1))  # type: ignore[call-arg]  # *ndarray: (p, q)
+    return along[::step][segment_set * n : (segment_set + 1) * n]
 
 
 def cloud_statistics(segs, *, window: int) -> dict:
@@ -259,7 +272,9 @@ def cloud_statistics(segs, *, window: int) -> dict:
     dict
         ``cloud`` (n, 2) the section points (starts left out), ``p_rms``, ``q_rms``,
         ``p_mean``, ``q_mean``, ``sigma2`` and their standard errors over the segments
-        (``*_stderr``; NaN for one segment), ``walk`` (:func:`random_walk`'s dict, the
+        (``*_stderr``; NaN for one segment: for the RMS and the means the larger of the
+        segments' error, ``*_stderr_segments``, and a batch-means one over
+        :data:`SUBBLOCKS` blocks of each segment, ``*_stderr_batch``), ``walk`` (:func:`random_walk`'s dict, the
         windows of every segment pooled).
     """
     segs = [np.asarray(x, float) for x in segs]
@@ -285,7 +300,66 @@ def cloud_statistics(segs, *, window: int) -> dict:
     n = len(segs)
     for k, v in per.items():
         out[f"{k}_stderr"] = float(np.std(v, ddof=1) / math.sqrt(n)) if n > 1 else math.nan
+    # the check of those errors: batch means over SUBBLOCKS blocks of each segment, in orbit
+    # order, at batch sizes 1, 2 and SUBBLOCKS blocks (the largest: the autocorrelation
+    # within a segment taken into account); the reported error is the larger of the two
+    blk = _subblock_means(segs)
+    for k, (m, f) in blk.items():
+        be = _batch_means_stderr(m) * f
+        out[f"{k}_stderr_batch"] = be
+        se = out[f"{k}_stderr"]
+        out[f"{k}_stderr_segments"] = se
+        if math.isfinite(be) and math.isfinite(se):
+            out[f"{k}_stderr"] = max(se, be)
     return out
+
+
+#: Blocks of each segment for the batch-means check of :func:`cloud_statistics`' errors.
+SUBBLOCKS = 5
+
+
+def _subblock_means(segs) -> dict:
+    """Per statistic, the blocks' means (segments, SUBBLOCKS) of the quantity whose mean it
+    is (``p**2`` for RMS ``p``) and the factor from that mean's error to the statistic's
+    (``1 / (2 rms)`` for an RMS, the delta method; 1 for a mean)."""
+    out: dict = {}
+    pts = [x[1:, :2] for x in segs]
+    if min(len(x) for x in pts) < SUBBLOCKS:
+        return out
+    for k, col, sq in (
+        ("p_rms", 0, True),
+        ("q_rms", 1, True),
+        ("p_mean", 0, False),
+        ("q_mean", 1, False),
+    ):
+        m = np.array(
+            [
+                [(b**2 if sq else b).mean() for b in np.array_split(x[:, col], SUBBLOCKS)]
+                for x in pts
+            ]
+        )
+        if sq:
+            rms = math.sqrt(float(np.mean([(x[:, col] ** 2).mean() for x in pts])))
+            f = 1.0 / (2.0 * rms) if rms > 0 else math.nan
+        else:
+            f = 1.0
+        out[k] = (m, f)
+    return out
+
+
+def _batch_means_stderr(m: np.ndarray) -> float:
+    """Batch-means error of the mean of blocks ``m`` (segments, b): the largest over batch
+    sizes 1, 2 and b blocks (merged within a segment), NaN for fewer than 2 batches."""
+    S, b = m.shape
+    best = math.nan
+    for size in sorted({1, 2, b}):
+        k = b // size
+        if k < 1 or S * k < 2:
+            continue
+        batches = m[:, : k * size].reshape(S, k, size).mean(axis=2).ravel()
+        se = float(batches.std(ddof=1) / math.sqrt(batches.size))
+        best = se if math.isnan(best) else max(best, se)
+    return best
 
 
 def reduced_statistics(
@@ -308,7 +382,8 @@ def reduced_statistics(
     dict
         :func:`cloud_statistics`' keys, and ``lyap`` (the largest Lyapunov exponent from the
         variational equations, the segments' mean), ``lyap_stderr``, ``lyap_segments``,
-        ``scale`` (the cloud's standard deviations, the energy distance's unit),
+        ``verdict`` (the convergence rule's regime code: chaotic when every segment's
+        verdict is, else the first other one), ``scale`` (the cloud's standard deviations, the energy distance's unit),
         ``segments_pqxy`` (the segments), ``window`` (the one used).
     """
     starts = np.asarray(starts, float)
@@ -319,16 +394,19 @@ def reduced_statistics(
     # of periods (lyapunov_batch rounds its periods up to a multiple of the batch count)
     # (one batch: the numbers of chaos.lyapunov run on each segment alone)
     nbatch = next((b for b in (5, 4, 3, 2) if periods % b == 0), periods)
-    lr = list(
-        chaos.lyapunov_batch(
-            np.repeat(kernels.pack(params)[:, None], segments, axis=1),
-            starts[:, 0],
-            starts[:, 1],
-            transient=0,
-            periods=periods,
-            batches=nbatch,
-        )["exponents"][0]
+    ly = chaos.lyapunov_verdicts(
+        np.repeat(kernels.pack(params)[:, None], segments, axis=1),
+        starts[:, 0],
+        starts[:, 1],
+        transient=0,
+        periods=periods,
+        batches=nbatch,
     )
+    lr = list(ly["exponents"][0])
+    # the segments' chaos by the convergence rule: chaotic when every segment is
+    verdicts = ly["verdict"]
+    bad = verdicts[verdicts != chaos.REGIMES["chaotic"]]
+    verdict = int(bad[0]) if bad.size else chaos.REGIMES["chaotic"]
     out = cloud_statistics(red, window=window)
     scale = out["cloud"].std(axis=0)
     scale[scale == 0] = 1.0
@@ -336,6 +414,7 @@ def reduced_statistics(
         lyap=float(np.mean(lr)),
         lyap_stderr=float(np.std(lr, ddof=1) / math.sqrt(segments)) if segments > 1 else math.nan,
         lyap_segments=lr,
+        verdict=verdict,
         scale=scale,
         segments_pqxy=red,
         window=window,
@@ -455,7 +534,13 @@ def validate_statistics(
     path = None if out is None else store.check_out(out, suffix=".json", what="statistics run")
     per_seg = periods // segments
     starts = segment_starts(
-        params, p0, q0, transient=transient, segments=segments, segment_set=segment_set
+        params,
+        p0,
+        q0,
+        transient=transient,
+        segments=segments,
+        length=per_seg,
+        segment_set=segment_set,
     )
     steps_per_period = steps_per_period or _default_steps(
         params, knife, drive, settings, starts[:segments]
@@ -538,7 +623,7 @@ def validate_statistics(
     wf, wr = fb["walk"], red["walk"]
     tail_f = full[0][-chaos.CLASSIFY_TAIL :, :2]
     tail_r = red["segments_pqxy"][0][-chaos.CLASSIFY_TAIL :, :2]
-    regime = chaos.classify(tail_r, [float(np.mean(lr)), -1.0])
+    regime = chaos.classify(tail_r, [float(np.mean(lr)), -1.0], verdict=red["verdict"])
     out = {
         "lyap_fullbody": float(np.mean(lf)),
         "lyap_fullbody_stderr": float(np.std(lf, ddof=1) / math.sqrt(segments)),

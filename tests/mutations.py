@@ -431,6 +431,24 @@ MUTATIONS: tuple[Mutation, ...] = (
         first=(f"{T_CHAOS}::test_a_small_exponent_is_checked_over_4T_and_at_half_the_step",),
     ),
     _m(
+        "segments_overlap",
+        "statistics: segment starts START_GAP apart whatever the segments' length (overlap)",
+        "sleigh_mj/statistics.py",
+        "step = length + START_GAP",
+        "step = START_GAP",
+        first=(f"{T_ST}::test_no_two_segments_share_a_period_of_the_reduced_orbit",),
+    ),
+    _m(
+        "segment_errors_unchecked",
+        "statistics: the batch-means check of the segments' errors left out",
+        "sleigh_mj/statistics.py",
+        'out[f"{k}_stderr"] = max(se, be)',
+        'out[f"{k}_stderr"] = se',
+        first=(
+            f"{T_ST}::test_cloud_errors_take_the_batch_means_where_the_segments_understate_them",
+        ),
+    ),
+    _m(
         "share_bound_two_sided",
         "robust: the 95 % bound taken two-sided (the 97.5 % quantile)",
         "sleigh_mj/sensitivity.py",

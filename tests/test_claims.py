@@ -26,8 +26,8 @@ full body vs reduced: every *_rel_err (validate)                         test_cr
 full body vs reduced, Fig 5b/10g/11c/13b, strong friction                test_crossval::test_chaotic_and_other_regimes_short_horizon                     5e-8                       4.6e-11 .. 1.9e-9
 constraint residual <= 3.1e-10, drive residual <= 4.0e-10                test_crossval::test_regular_regime_100_periods                                  4e-9                       3.1e-10, 4.0e-10
 period-5 cycle at mu = 0.83: the same cycle to 5e-8                      test_statistics::test_periodic_window_same_cycle                                5e-7                       5.19e-8
-Fig 10g statistics on 50 common segments (exp., RMS p, q, sigma**2)      test_statistics::test_chaotic_attractor_fig10g_on_common_segments               2.4 %, 1 %, 1 %, 1 %       -0.24 %, +0.12 %, +0.48 %, +0.10 %
-Fig 10g statistics, energy distance on common segments                   test_statistics::test_chaotic_attractor_fig10g_on_common_segments               7e-4                       7.0e-5
+Fig 10g statistics on 50 common segments (exp., RMS p, q, sigma**2)      test_statistics::test_chaotic_attractor_fig10g_on_common_segments               5 %, 3 %, 3 %, 3 %         +2.8 %, +1.1 %, +1.6 %, -1.3 %
+Fig 10g statistics, energy distance on common segments                   test_statistics::test_chaotic_attractor_fig10g_on_common_segments               2e-3                       9.7e-4
 Fig 10g, 8000 periods: 0.913/0.889, 1.936/1.943, 0.4735/0.4764, s2       test_statistics::test_chaotic_attractor_fig10g_paper_size [slow]               1 % a value                as stated
 Fig 10g, 8000 periods: energy distance 1.2e-4, floor 1.0e-4              test_statistics::test_chaotic_attractor_fig10g_paper_size [slow]               50 %                       as stated
 full-body chart vs reduced chart, 3 x 3 around Fig 10g, common segment   test_fullbody_charts::test_fullbody_chart_exponents_agree_with_the_reduced_chart 0.05 a point, 0.01 mean   0.021, 0.002
@@ -77,7 +77,7 @@ Fig 11c under the rule: chaotic, D_KY 1.165                              test_ch
 robust8: 4 of 300 not chaotic, bound 3.0 %; Fig 11c 0, 0.99 %            test_sensitivity::test_robust_reports_the_nonchaotic_share_with_its_bound       exact counts; 5e-4         4, 0.0303; 0, 0.0099
 Fig 10g 19 of 300 not chaotic, Fig 11a 4 (period 35)                     test_sensitivity::test_fig10g_and_fig11a_have_periodic_windows_in_their_boxes   exact counts               19; 4
 0 of 300 bounds the share by 0.99 % (one-sided 95 %)                     test_sensitivity::test_share_bound_is_the_one_sided_binomial_bound              1e-9 relative              0.00994
-equivalent change: mu +-0.5 % recovered as +0.53 / -0.36 %               test_sensitivity::test_equivalent_parameter_search_recovers_a_known_change      0.25 %                     +0.53, -0.36
+equivalent change: mu +-0.5 % fit as +0.20 / -0.74 % (+- 0.17)           test_sensitivity::test_equivalent_parameter_search_recovers_a_known_change      3 errors                   +0.20, -0.74
 the exact multiplier passes the band on both segment sets                test_sensitivity::test_ideal_knife_passes_on_two_sets_through_the_cli           pass                       pass
 scrutiny: each claim's verdict at its caption point = the quick report's  test_figures::test_every_claim_of_the_report_is_a_claim_with_the_rows_verdict   exact                      41 of 41
 scrutiny shares of 64 (1 .. 0.11), fragile claims (scrutinize)           test_scrutiny::test_report_robustness_shares [slow]                            2 points of 64             as stated

@@ -53,6 +53,7 @@ LIBRARY_ONLY = {
     "verdict",  # chaos.classify: the callers pass lyapunov_verdicts' codes
     "k",  # sensitivity.share_bound(k, n): robust passes its counts
     "confidence",  # sensitivity.share_bound: robust keeps its 95 %
+    "length",  # statistics.segment_starts: validate passes --periods / 8
 }
 
 #: Call sites whose argument name is a variable, and the names it takes there.

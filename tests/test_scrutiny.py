@@ -395,6 +395,10 @@ def test_fig11b_holds_at_the_edge_of_the_chaotic_region():
     # there was a ratio of two vanishing exponents)
     assert abs(nh["params"]["mu"] - 0.2552) < 1e-3 and abs(nh["params"]["s"] - 0.7267) < 1e-3
     assert abs(nh["distance"] - 0.024) < 3e-3 and abs(nh["value"] - 1.82) < 0.05
+    # the region's edge as a line across the chart, not only its nearest point
+    edge = nh["edge"]
+    assert len(edge) >= 2 and all(set(e) == {"mu", "s"} for e in edge)
+    assert "the holding region's edge across the chart" in scrutiny.holding_text(r)
     good = [h["change"] for h in r["hypotheses"] if h["verdict"] == "reproduced"]
     assert good == ["s = 0.75 -> 0.65 (digit 7 -> 6)", "s = 0.75 -> 0.5 (the tick below)"]
     assert len(r["hypotheses"]) == 21
@@ -443,3 +447,24 @@ def test_nearest_holding_points_of_fig3_fig7_and_fig11b_basins():
         {"s": 0.25},  # Fig 11a's
     ]
     assert len(r["hypotheses"]) == 21
+
+
+def test_the_edge_is_a_line_of_the_holding_points_nearest_the_caption():
+    # a chart over Fig 11's plane where the claim holds below the line s = 0.3 + 0.4 mu: at
+    # each mu the edge is the holding s nearest the caption's s = 0.75 (the line itself)
+    c = claims.claim("fig11b-ky")
+    (_, m0, m1), (_, s0, s1) = c.axes
+    xs = [np.linspace(m0, m1, 12), np.linspace(s0, s1, 9)]
+    H = xs[1][None, :] <= 0.3 + 0.4 * xs[0][:, None]
+    edge = scrutiny._edge(c, xs, H, None)
+    assert [e["mu"] for e in edge] == [float(x) for x in xs[0] if H[list(xs[0]).index(x)].any()]
+    for e in edge:
+        below = xs[1][xs[1] <= 0.3 + 0.4 * e["mu"]]
+        assert e["s"] == float(below.max())
+    # one axis: the holding points next to a failing one
+    c1 = claims.claim("fig07-sigma2")
+    x = [np.linspace(c1.axes[0][1], c1.axes[0][2], 10)]
+    h = np.array([0, 0, 1, 1, 1, 0, 0, 1, 1, 1], bool)
+    assert [e[c1.axes[0][0]] for e in scrutiny._edge(c1, x, h, None)] == [
+        float(x[0][k]) for k in (2, 4, 7)
+    ]

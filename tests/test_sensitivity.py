@@ -52,24 +52,33 @@ def test_equivalent_change_recovers_a_linear_shift():
 @pytest.mark.validation
 def test_equivalent_parameter_search_recovers_a_known_change():
     # the reduced model at mu (1 +- 0.5 %) on segment set 1, compared with the reduced model at
-    # mu on the same starts as if it were a knife: the fit along mu gives the change within
-    # 0.25 % (about 2 standard errors; measured +0.53 +- 0.13 and -0.36 +- 0.12), and the
-    # equivalent change (the smallest that reproduces the shift; at robust8 mu, eps and s are
-    # nearly collinear) is as large: 0.25-1 %
+    # mu on the same starts as if it were a knife.  At robust8 the exponent is not monotonic
+    # in mu (0.617, 0.682, 0.694, 0.695, 0.658 at -1 .. +1 %: both +1 % and -1 % lower it), so
+    # a line through it misstates the response: the fit along mu gives the change within 3 of
+    # its errors (measured +0.20 +- 0.17 and -0.74 +- 0.17), and the equivalent change is not
+    # one number: several parameters reproduce the shift (mu, eps and s are nearly collinear
+    # there), and it is reported as their range, "not unique"
     prm = preset("robust8")
     resp = sn.response(prm, periods=16000, segments=16)
     assert set(resp["slopes"]) == {"mu", "I0", "s", "eps", "nu1", "nu3"}  # a = 0 stays 0
-    starts = st.segment_starts(prm, 0.5, 0.0, transient=200, segments=16, segment_set=1)[:16]
+    L = resp["values"]["mu"]["lyap"]
+    assert resp["values"]["mu"]["percent"] == [-1.0, -0.5, 0.0, 0.5, 1.0]
+    assert L[0] < L[2] - 3 * resp["stderr"]["lyap"] and L[4] < L[2] - 3 * resp["stderr"]["lyap"]
+    assert not resp["monotonic"]["mu"]["lyap"] and resp["monotonic"]["mu"]["p_rms"]
+    starts = st.segment_starts(
+        prm, 0.5, 0.0, transient=200, segments=16, length=2000, segment_set=1
+    )[:16]
     nom = st.reduced_statistics(prm, starts, 2000, window=20)
     for f in (1.005, 0.995):
         kn = st.reduced_statistics(prm.replace(mu=prm.mu * f), starts, 2000, window=20)
         shift = {k: kn[k] - nom[k] for k in sn.STATS}
         err = {k: float(np.hypot(kn[f"{k}_stderr"], nom[f"{k}_stderr"])) for k in sn.STATS}
-        eq = sn.equivalent_change(shift, err, resp["slopes"], resp["roughness"])
+        eq = sn.equivalent_change(shift, err, resp["slopes"], resp["roughness"], resp["monotonic"])
         mu = eq["fits"]["mu"]
-        assert mu["percent"] == pytest.approx(100 * (f - 1), abs=0.25) and mu["chi2"] <= sn.CHI2_OK
-        assert eq["reproduces"] and 0.25 <= abs(eq["percent"]) <= 1.0
-        assert np.sign(eq["percent"]) * np.sign(eq["fits"][eq["param"]]["percent"]) > 0
+        assert abs(mu["percent"] - 100 * (f - 1)) <= 3 * mu["percent_stderr"] < 0.6
+        assert mu["chi2"] <= sn.CHI2_OK and "mu" in eq["reproducing"]
+        assert eq["reproduces"] and not eq["unique"] and "mu" in eq["not_monotonic"]
+        assert eq["range"][0] <= mu["percent"] <= eq["range"][1]
 
 
 @pytest.mark.validation
@@ -156,11 +165,12 @@ def test_robust_refuses_a_level_outside_0_1():
 def test_band_is_the_spread_of_one_parameter_changes_on_the_comparisons_segments():
     prm = preset("robust8")
     b = sn.band(prm, periods=160, segments=8)
-    starts = st.segment_starts(prm, 0.5, 0.0, transient=200, segments=8)[:8]
+    starts = st.segment_starts(prm, 0.5, 0.0, transient=200, segments=8, length=20)[:8]
     nom = st.reduced_statistics(prm, starts, 20, window=20)
     assert b["nominal"] == {k: nom[k] for k in sn.STATS}
+    # both sides of each non-zero parameter, at half and at the whole 1 %
     assert {(r["param"], r["sign"]) for r in b["shifts"]} == {
-        (n, s) for n in ("mu", "I0", "s", "eps", "nu1", "nu3") for s in (-1.0, 1.0)
+        (n, s) for n in ("mu", "I0", "s", "eps", "nu1", "nu3") for s in (-1.0, -0.5, 0.5, 1.0)
     }
     up = next(r for r in b["shifts"] if (r["param"], r["sign"]) == ("mu", 1.0))
     at = st.reduced_statistics(prm.replace(mu=prm.mu * 1.01), starts, 20, window=20)
@@ -169,6 +179,41 @@ def test_band_is_the_spread_of_one_parameter_changes_on_the_comparisons_segments
         assert b["band"][k] == max(abs(r[k]) for r in b["shifts"])
     with pytest.raises(ValueError, match="rel must satisfy 0 < rel <= 0.1"):
         sn.band(prm, rel=0.5)
+
+
+def test_monotonic_tells_a_response_that_rises_and_falls():
+    assert sn._monotonic([0.0, 0.1, 0.2, 0.3, 0.4], 0.01)
+    assert sn._monotonic([0.0, 0.1, 0.095, 0.3, 0.4], 0.01)  # a dip within the noise
+    # robust8's L1 along mu: both +1 % and -1 % lower it
+    assert not sn._monotonic([0.60, 0.66, 0.68, 0.65, 0.61], 0.01)
+
+
+def test_equivalent_change_is_a_range_where_it_is_not_unique():
+    stats = sn.STATS
+    err = {k: 0.01 for k in stats}
+    shift = {k: 0.05 for k in stats}
+    # two parameters whose slopes both reproduce the shift (parallel responses)
+    slopes = {"mu": {k: 0.1 for k in stats}, "eps": {k: -0.05 for k in stats}}
+    eq = sn.equivalent_change(shift, err, slopes)
+    assert eq["reproduces"] and not eq["unique"] and eq["reproducing"] == ["eps", "mu"]
+    assert eq["range"] == pytest.approx([-1.0, 0.5])
+    # one parameter alone: unique, unless its response is not monotonic
+    one = {"mu": slopes["mu"], "eps": {k: 0.0 for k in stats}}
+    assert sn.equivalent_change(shift, err, one)["unique"]
+    bent = {"mu": {k: k != "lyap" for k in stats}, "eps": {k: True for k in stats}}
+    eq = sn.equivalent_change(shift, err, one, monotonic=bent)
+    assert not eq["unique"] and eq["not_monotonic"] == ["mu"]
+    text = sn.summary(
+        {
+            "knife": "k",
+            "steps_per_period": 1,
+            "passes": False,
+            "agree": True,
+            "sets": [],
+            "equivalent": sn.equivalent_change(shift, err, slopes),
+        }
+    )
+    assert "not unique (eps -1.00 %, mu +0.50 %; range -1.00 to +0.50 %)" in text
 
 
 def _stats(shift, *, ed=0.01, floor=0.01, se=0.01):

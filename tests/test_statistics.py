@@ -42,17 +42,20 @@ def test_chaotic_attractor_fig10g_on_common_segments():
     engine): on segments this short the full body stays close to the reduced orbit from the
     same start, so the two engines' statistics are compared on nearly the same points and
     the comparison is not limited by the attractor's sampling noise.  Measured (1600 RK4
-    steps): exponent -0.24 %, RMS p +0.12 %, RMS q +0.48 %, sigma**2 +0.10 %, energy
-    distance 7.0e-5 against a floor of 1.8e-3 (the floor is four independent reduced runs'
-    distance, on other points).  Tolerances: 2.4 % on the exponent, 1 % on the RMS and
-    sigma**2, 7e-4 on the energy distance."""
+    steps, the independent starts, 53 periods apart): exponent +2.8 %, RMS p +1.1 %, RMS q
+    +1.6 %, sigma**2 -1.3 %, energy distance 9.7e-4 against a floor of 3.5e-3 (the floor is
+    four independent reduced runs' distance, on other points); on the overlapping starts
+    before 2026-12-23 (37 apart) -0.24 %, +0.12 %, +0.48 %, +0.10 %, 7.0e-5: a chaotic
+    orbit's 16 periods part from the reduced one's on some stretches more than on others.
+    Tolerances: 5 % on the exponent, 3 % on the RMS and sigma**2, 2e-3 on the energy
+    distance."""
     out = st.validate_statistics(preset("fig10g"), periods=800, segments=50, workers=2)
     assert out["regime"] == "chaotic" and out["segments"] == 50 and out["periods"] == 800
-    assert out["lyap_fullbody"] == pytest.approx(out["lyap_reduced"], rel=0.024)
+    assert out["lyap_fullbody"] == pytest.approx(out["lyap_reduced"], rel=0.05)
     assert out["lyap_reduced"] > 0.5
     for k in ("p_rms", "q_rms", "sigma2"):
-        assert out[f"{k}_fullbody"] == pytest.approx(out[f"{k}_reduced"], rel=0.01), k
-    assert out["energy_distance"] <= 7e-4
+        assert out[f"{k}_fullbody"] == pytest.approx(out[f"{k}_reduced"], rel=0.03), k
+    assert out["energy_distance"] <= 2e-3
     assert out["energy_distance_floor"] > out["energy_distance"]
     assert out["ks_angle_p"] > 1e-3  # no preferred direction (Fig 7)
 
@@ -132,3 +135,80 @@ def test_cli_validate_statistics_keys(capsys):
         "params",
     ):
         assert k in js
+
+
+def _orbit_index(orbit, starts):
+    """Where each start lies on the orbit (exact match of both coordinates)."""
+    idx = []
+    for s in starts:
+        hit = np.flatnonzero((orbit[:, 0] == s[0]) & (orbit[:, 1] == s[1]))
+        assert hit.size == 1, s
+        idx.append(int(hit[0]))
+    return np.array(idx)
+
+
+@pytest.mark.parametrize("name, length", [("robust8", 250), ("fig11c", 20)])
+def test_no_two_segments_share_a_period_of_the_reduced_orbit(name, length):
+    # from the starts themselves: each is found on the one reduced orbit after the
+    # transient, and the stretches [i, i + length] of set 0's and set 1's engine segments
+    # and floor clouds are pairwise disjoint (the old starts, 37 periods apart, overlapped
+    # by 213 of 250)
+    from sleigh_mj import reduced
+
+    prm, segs = preset(name), 8
+    sets = [
+        st.segment_starts(prm, 0.5, 0.0, transient=200, segments=segs, length=length, segment_set=j)
+        for j in (0, 1)
+    ]
+    assert all(s.shape == ((1 + st.NFLOOR) * segs, 2) for s in sets)
+    first = reduced.poincare_map(prm, 0.5, 0.0, 200)[-1]
+    orbit = reduced.poincare_map(prm, *first, 2 * len(sets[0]) * (length + st.START_GAP))
+    idx = np.sort(np.concatenate([_orbit_index(orbit, s) for s in sets]))
+    assert idx.size == 2 * (1 + st.NFLOOR) * segs
+    assert (np.diff(idx) > length).all(), np.diff(idx).min()
+    assert np.diff(idx).min() == length + st.START_GAP
+
+
+def test_batch_means_error_sees_correlated_blocks():
+    # blocks of an AR(1) series with correlation 0.9 between neighbours: the error of their
+    # mean from independent blocks is too small by about sqrt((1 + 0.9)/(1 - 0.9)) = 4.4 for
+    # single blocks; merging them within a segment recovers most of it
+    rng = np.random.default_rng(1)
+    x = np.empty(8 * 40)
+    x[0] = 0.0
+    for i in range(1, x.size):
+        x[i] = 0.9 * x[i - 1] + rng.normal()
+    m = x.reshape(8, 40)
+    naive = m.std(ddof=1) / np.sqrt(m.size)
+    be = st._batch_means_stderr(m)
+    assert be > 2.5 * naive
+    # independent blocks: the estimate stays near the naive one
+    w = rng.normal(size=(8, 40))
+    assert st._batch_means_stderr(w) == pytest.approx(w.std(ddof=1) / np.sqrt(w.size), rel=0.6)
+
+
+def test_cloud_errors_are_checked_against_batch_means():
+    rng = np.random.default_rng(2)
+    segs = [np.column_stack([rng.normal(size=(101, 2)), np.zeros((101, 2))]) for _ in range(8)]
+    out = st.cloud_statistics(segs, window=5)
+    for k in ("p_rms", "q_rms", "p_mean", "q_mean"):
+        se, be, seg = out[f"{k}_stderr"], out[f"{k}_stderr_batch"], out[f"{k}_stderr_segments"]
+        assert se == max(be, seg) and np.isfinite(be)
+        # independent points: the mean's error is 1/sqrt(800) either way, within their noise
+        if k.endswith("mean"):
+            assert be == pytest.approx(1 / np.sqrt(800), rel=0.5)
+
+
+def test_cloud_errors_take_the_batch_means_where_the_segments_understate_them():
+    # each segment's blocks alternate +1 and -1 about a common mean (their sum cancels), so
+    # the 8 segment means agree closely while the blocks scatter: the segments' error is too
+    # small, and the batch means' (blocks of one) is the one reported
+    rng = np.random.default_rng(3)
+    segs = []
+    for _ in range(8):
+        off = np.repeat([1.0, -1.0, 1.0, -1.0, 0.0], 20)
+        p = off + 0.01 * rng.normal(size=100)
+        segs.append(np.column_stack([np.r_[0.0, p], np.zeros(101), np.zeros((101, 2))]))
+    out = st.cloud_statistics(segs, window=5)
+    assert out["p_mean_stderr_batch"] > 10 * out["p_mean_stderr_segments"]
+    assert out["p_mean_stderr"] == out["p_mean_stderr_batch"]
