@@ -18,7 +18,9 @@ TOL = 0.05  # the claim's tolerance on D_KY (the larger of 0.05 and twice its er
 GRID = (80, 80)  # (mu, s)
 TRANSIENT, PERIODS = 1000, 1000
 PAD = 0.3  # the window: the two points' box, widened by this share (at least 0.1 wide)
-QUICK = dict(GRID=(24, 24), TRANSIENT=300, PERIODS=300, SAMPLES=16)
+# the quick run's nearest-holding search: 8 x 8 charts (the full run's 16 x 16; near the
+# edge of chaos the convergence rule runs 4 times as long, so the search costs most)
+QUICK = dict(GRID=(24, 24), TRANSIENT=300, PERIODS=300, SAMPLES=16, SEARCH_GRID=8)
 
 
 def _window(a, b, lo, hi):
@@ -38,6 +40,7 @@ def main(out_dir, *, quick=False, workers=None):
         samples=QUICK["SAMPLES"] if quick else scrutiny.SAMPLES,
         out=f"{out_dir}/scrutiny/{CLAIM}.json",
         workers=workers,
+        grid=QUICK["SEARCH_GRID"] if quick else None,
     )
     nh = res["nearest_holding"]
     (mu_name, mu_lo, mu_hi), (s_name, s_lo, s_hi) = c.axes

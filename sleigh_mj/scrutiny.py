@@ -794,6 +794,7 @@ def scrutinize(
     workers: int | None = None,
     command: str = "",
     quiet: bool = True,
+    grid: int | None = None,
 ) -> dict:
     """Scrutinize one claim: its verdict, robustness and, if it fails, where it holds.
 
@@ -806,6 +807,9 @@ def scrutinize(
     search : bool
         For a claim that does not hold: the nearest-holding search, the misprint
         hypotheses and (Fig 7) the open parameter's scan.
+    grid : int, optional
+        Points per axis of the search's charts (:func:`nearest_holding`; 3..64, default
+        its own choice): the quick figures' smaller search.
     at : dict, optional
         Evaluate the claim at these parameter values instead of the caption's (the
         command a search result gives); then only the verdict is computed.
@@ -839,6 +843,10 @@ def scrutinize(
         "starts": starts,
         "search": bool(search),
     }
+    if grid is not None:
+        if isinstance(grid, bool) or not isinstance(grid, int) or not 3 <= grid <= 64:
+            raise ArgumentError("grid", f"{{arg}} must be an integer in 3..64, got {grid!r}")
+        settings["grid"] = grid
     signature = {"claim": c.name, "point": point, **settings, "claims_code": _claims_code()}
     digest = store.digest_of(signature)
     if out is not None and not at:
@@ -885,7 +893,7 @@ def scrutinize(
             res["robustness"].update(perturbed=rob["perturbed"], half_width=rob["half_width"])
             res["fragile"] = rob["fragile"]
             if search and not holds0:
-                _failing(c, res, workers=workers, st=st, bar=bar)
+                _failing(c, res, workers=workers, st=st, bar=bar, grid=grid)
         res["settings"] = settings
         res["digest"] = digest
         res["command"] = command
@@ -921,9 +929,11 @@ def _finished(out, digest: str) -> dict | None:
     return old if isinstance(old, dict) and old.get("digest") == digest else None
 
 
-def _failing(c, res, *, workers, st, bar) -> None:
+def _failing(c, res, *, workers, st, bar, grid=None) -> None:
     if c.axes:
-        res["nearest_holding"] = nearest_holding(c, workers=workers, holds0=False, st=st, bar=bar)
+        res["nearest_holding"] = nearest_holding(
+            c, grid=grid, workers=workers, holds0=False, st=st, bar=bar
+        )
     hyps = misprints(c)
     pts = [{**c.point, **h["params"]} for h in hyps]
     if pts:

@@ -54,6 +54,7 @@ LIBRARY_ONLY = {
     "k",  # sensitivity.share_bound(k, n): robust passes its counts
     "confidence",  # sensitivity.share_bound: robust keeps its 95 %
     "length",  # statistics.segment_starts: validate passes --periods / 8
+    "grid",  # scrutiny.scrutinize: the quick figures' smaller search
 }
 
 #: Call sites whose argument name is a variable, and the names it takes there.
