@@ -159,13 +159,11 @@ def _ensembles(prms, starts, *, transient, periods) -> dict:
         tails=True,
     )
     E, SE, T, esc = r["exponents"], r["stderr"], r["tails"], r["escaped"]
-    out: dict = {
+    out = {
         "exponents": np.full((2, B), np.nan),
         "ky": np.full(B, np.nan),
         "ky_between": np.full(B, np.nan),
         "members": np.zeros(B, np.int64),
-        "regime": ["escape"] * B,
-        "converged": np.zeros(B, bool),
     }
     codes = chaos.classify_batch(T, E, esc, r["verdict"])
     for b in range(B):
@@ -179,9 +177,7 @@ def _ensembles(prms, starts, *, transient, periods) -> dict:
         e = E[:, c][:, m]
         mean = e.mean(axis=1)
         out["exponents"][:, b] = mean
-        out["regime"][b] = atts[0]["regime"]
         conv = bool(r["converged"][c][m].all()) or atts[0]["period"] > 0
-        out["converged"][b] = conv
         # D_KY only of a converged chaos (the convergence rule), NaN elsewhere
         if atts[0]["regime"] == "chaotic" and conv:
             out["ky"][b] = chaos.kaplan_yorke(mean)

@@ -366,7 +366,7 @@ def _blocks_verdict(blk: np.ndarray, at: np.ndarray, alive: np.ndarray) -> dict:
         z = VERDICT_Z
         stable = np.abs(e - a) <= z * np.hypot(se_e, se_a)
         chaotic = alive & (a > z * se_a) & (a >= SMALL_EXPONENT) & stable
-        contracting = alive & (a < -z * se_a) & (a < 0)
+        contracting = alive & (a < -z * se_a)
         zero = alive & (np.abs(a) <= z * se_a) & (z * se_a <= ZERO_RESOLUTION)
     pending = alive & ~(chaotic | contracting | zero)
     out.update(L1=np.where(alive, a, np.nan), L1_stderr=np.where(alive, se_a, np.nan))
@@ -840,6 +840,11 @@ class Regime:
     code: int
 
 
+#: The regime codes a verdict of :func:`lyapunov_verdicts` can take.
+_VERDICT_CODES = frozenset(
+    REGIMES[k] for k in ("escape", "chaotic", "quasiperiodic", "periodic", "undecided")
+)
+
 #: Tolerances of :func:`classify`, relative to the orbit's size.
 CYCLE_TOL = 1e-6
 ZERO_EXPONENT_TOL = 2e-3
@@ -898,7 +903,7 @@ def classify(
             return Regime("fixed point" if k == 1 else f"period-{k}", k, k)
     if verdict is not None:
         v = int(verdict)
-        if v not in (-1, 0, 17, 18, 19):
+        if v not in _VERDICT_CODES:
             raise ArgumentError("verdict", f"{{arg}} must be a verdict's regime code, got {v}")
         return Regime(REGIME_NAMES[v], 0, v)
     if exponents is not None:

@@ -471,7 +471,7 @@ def nearest_holding(
     }
     if not holds.any():
         return res
-    res["edge"] = _edge(c, xs, holds.reshape((n,) * d), scale)
+    res["edge"] = _edge(c, xs, holds.reshape((n,) * d))
     best = _nearest(c, pts, holds, value, xs, scale)
     best = _refine(c, best, n, scale, res["refined"], workers, st, bar)
     member, bounds = best["member"], best["bounds"]
@@ -510,11 +510,11 @@ def nearest_holding(
     return res
 
 
-def _edge(c, xs, H, scale) -> list[dict]:
+def _edge(c, xs, H) -> list[dict]:
     """The holding region's edge in the coarse chart, as a line of points: along the first
-    axis, at each of its values where some point holds, the holding point nearest the
-    caption point (in the axes scaled by their ranges; for one axis, the holding points
-    next to a failing one).  A claim that holds across a chart from some boundary on (Fig
+    axis, at each of its values where some point holds, the holding point whose second
+    coordinate is nearest the caption point's (for one axis, the holding points next to a
+    failing one).  A claim that holds across a chart from some boundary on (Fig
     11b's chaos) so gives the boundary across the chart, not one point of it."""
     names = [a[0] for a in c.axes]
     if H.ndim == 1:
@@ -525,14 +525,12 @@ def _edge(c, xs, H, scale) -> list[dict]:
         ]
         return [{names[0]: float(xs[0][k])} for k in ks]
     out = []
+    y0 = c.point[names[1]]
     for i, x in enumerate(xs[0]):
-        col = H[i].reshape(-1) if H.ndim == 2 else None
-        if col is None or not col.any():
+        if not H[i].any():
             continue
-        ys = xs[1][np.flatnonzero(col)]
-        y0 = c.point[names[1]]
-        y = float(ys[np.argmin(np.abs(ys - y0))])
-        out.append({names[0]: float(x), names[1]: y})
+        ys = xs[1][np.flatnonzero(H[i])]
+        out.append({names[0]: float(x), names[1]: float(ys[np.argmin(np.abs(ys - y0))])})
     return out
 
 

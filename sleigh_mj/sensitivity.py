@@ -816,11 +816,8 @@ def robust_summary(r: dict) -> str:
     for p in r["periodic"]:
         at = ", ".join(f"{n} {p['params'][n]:.6g}" for n in r["perturbed"])
         rows.append(f"  period-{p['period']} window: {at} (L1 {p['L1']:.3g})")
-    others = [
-        x
-        for x in r["nonchaotic_samples"]
-        if x["sample"] not in {p["sample"] for p in r["periodic"]}
-    ]
+    cycles = {p["sample"] for p in r["periodic"]}
+    others = [x for x in r["nonchaotic_samples"] if x["sample"] not in cycles]
     for x in others:
         at = ", ".join(f"{n} {x['params'][n]:.6g}" for n in r["perturbed"])
         rows.append(f"  {' then '.join(x['regime'])}: {at}")

@@ -456,7 +456,7 @@ def test_the_edge_is_a_line_of_the_holding_points_nearest_the_caption():
     (_, m0, m1), (_, s0, s1) = c.axes
     xs = [np.linspace(m0, m1, 12), np.linspace(s0, s1, 9)]
     H = xs[1][None, :] <= 0.3 + 0.4 * xs[0][:, None]
-    edge = scrutiny._edge(c, xs, H, None)
+    edge = scrutiny._edge(c, xs, H)
     assert [e["mu"] for e in edge] == [float(x) for x in xs[0] if H[list(xs[0]).index(x)].any()]
     for e in edge:
         below = xs[1][xs[1] <= 0.3 + 0.4 * e["mu"]]
@@ -465,6 +465,6 @@ def test_the_edge_is_a_line_of_the_holding_points_nearest_the_caption():
     c1 = claims.claim("fig07-sigma2")
     x = [np.linspace(c1.axes[0][1], c1.axes[0][2], 10)]
     h = np.array([0, 0, 1, 1, 1, 0, 0, 1, 1, 1], bool)
-    assert [e[c1.axes[0][0]] for e in scrutiny._edge(c1, x, h, None)] == [
+    assert [e[c1.axes[0][0]] for e in scrutiny._edge(c1, x, h)] == [
         float(x[0][k]) for k in (2, 4, 7)
     ]
