@@ -422,7 +422,8 @@ def lyapunov_batch(
     -------
     dict of ndarray
         ``exponents`` (2, B) in descending order (``L1 >= L2``), ``stderr`` (2, B)
-        (in the same order), ``divergence`` (B,), ``p, q`` (B,) at the end, ``alive``
+        (in the same order), ``batch_exponents`` (batches, 2, B) (each batch's, in the
+        same order: the means ``stderr`` is the error of), ``divergence`` (B,), ``p, q`` (B,) at the end, ``alive``
         (B,), ``tangent_failed`` (B,), ``periods`` (int) and, with ``history``,
         ``hist`` (k, 3, B) running sums of the logs (in the kernel's Gram-Schmidt order)
         after ``hist_at`` (k,) periods, at most :data:`HISTORY_POINTS` log-spaced periods
@@ -495,14 +496,17 @@ def lyapunov_batch(
     order = np.argsort(-np.where(np.isfinite(exps), exps, 0.0), axis=0, kind="stable")
     exps = np.take_along_axis(exps, order, axis=0)
     se = np.take_along_axis(se, order, axis=0)
+    means = np.take_along_axis(means, order[None], axis=1)
     exps[:, ~alive] = np.nan
     se[:, ~alive] = np.nan
+    means[:, :, ~alive] = np.nan
     # the first exponent's running sums at the blocks' ends, in the order of ``exps``
     blk = np.take_along_axis(np.array(blk_logs), order[None, :1, :], axis=1)[:, 0, :]
     chk = _blocks_verdict(blk, np.array(blk_at, dtype=np.float64), alive)
     out = {
         "exponents": exps,
         "stderr": se,
+        "batch_exponents": means,
         "divergence": np.where(alive, logs[2] / periods, np.nan),
         "p": p,
         "q": b.q(),

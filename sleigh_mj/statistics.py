@@ -157,7 +157,9 @@ def fullbody_segment(task: SegmentTask) -> dict:
     -------
     dict
         ``pqxy`` (periods + 1, 4): the strobed ``p, q, x, y`` of the reference run;
-        ``logs``: the summed ``log(d/d0)``; for a contact knife also ``use`` and ``ncon``
+        ``logs``: the summed ``log(d/d0)``; ``batch_logs`` (:data:`SUBBLOCKS`,): its
+        sums over consecutive blocks (one block where ``periods`` is no multiple of
+        :data:`SUBBLOCKS`); for a contact knife also ``use`` and ``ncon``
         (periods,): the share of the lateral friction cone in use and the number of
         contacts, once a period.
     """
@@ -184,8 +186,9 @@ def fullbody_segment(task: SegmentTask) -> dict:
         if a.contact_knife:
             _, _, use[k], ncon[k] = a.contact()
 
-    r = pair_lyapunov([A], periods=periods, d0=D0, observe=observe)
-    res = {"pqxy": out, "logs": float(r["logs"][0])}
+    nb = SUBBLOCKS if periods % SUBBLOCKS == 0 else 1
+    r = pair_lyapunov([A], periods=periods, batches=nb, d0=D0, observe=observe)
+    res = {"pqxy": out, "logs": float(r["logs"][0]), "batch_logs": r["batch_logs"][:, 0]}
     if A.contact_knife:
         res.update(use=use, ncon=ncon)
     return res
@@ -272,10 +275,11 @@ def cloud_statistics(segs, *, window: int) -> dict:
     dict
         ``cloud`` (n, 2) the section points (starts left out), ``p_rms``, ``q_rms``,
         ``p_mean``, ``q_mean``, ``sigma2`` and their standard errors over the segments
-        (``*_stderr``; NaN for one segment: for the RMS and the means the larger of the
-        segments' error, ``*_stderr_segments``, and a batch-means one over
-        :data:`SUBBLOCKS` blocks of each segment, ``*_stderr_batch``), ``walk`` (:func:`random_walk`'s dict, the
-        windows of every segment pooled).
+        (``*_stderr``; NaN for one segment: the larger of the segments' error,
+        ``*_stderr_segments``, and a batch-means one over :data:`SUBBLOCKS` blocks of each
+        segment, ``*_stderr_batch``; ``sigma2``'s blocks are of windows, NaN with fewer
+        than :data:`SUBBLOCKS` windows a segment), ``walk`` (:func:`random_walk`'s dict,
+        the windows of every segment pooled).
     """
     segs = [np.asarray(x, float) for x in segs]
     C = np.vstack([x[1:, :2] for x in segs])
@@ -303,9 +307,10 @@ def cloud_statistics(segs, *, window: int) -> dict:
     # the check of those errors: batch means over SUBBLOCKS blocks of each segment, in orbit
     # order, at batch sizes 1, 2 and SUBBLOCKS blocks (the largest: the autocorrelation
     # within a segment taken into account); the reported error is the larger of the two
-    blk = _subblock_means(segs)
-    for k, (m, f) in blk.items():
-        be = _batch_means_stderr(m) * f
+    # (sigma2's blocks are of windows: none where a segment has fewer than SUBBLOCKS)
+    blk = _subblock_means(segs, window)
+    for k in per:
+        be = _batch_means_stderr(blk[k][0]) * blk[k][1] if k in blk else math.nan
         out[f"{k}_stderr_batch"] = be
         se = out[f"{k}_stderr"]
         out[f"{k}_stderr_segments"] = se
@@ -318,14 +323,36 @@ def cloud_statistics(segs, *, window: int) -> dict:
 SUBBLOCKS = 5
 
 
-def _subblock_means(segs) -> dict:
+def _checked_stderr(v, blocks: np.ndarray) -> float:
+    """The segments' error of the mean of ``v`` (segments,), or the batch-means one of its
+    ``blocks`` (segments, b) where that is larger (NaN for one segment)."""
+    if len(v) < 2:
+        return math.nan
+    se = float(np.std(v, ddof=1) / math.sqrt(len(v)))
+    be = _batch_means_stderr(blocks) if blocks.shape[1] > 1 else math.nan
+    return max(se, be) if math.isfinite(be) else se
+
+
+def _subblock_means(segs, window=None) -> dict:
     """Per statistic, the blocks' means (segments, SUBBLOCKS) of the quantity whose mean it
-    is (``p**2`` for RMS ``p``) and the factor from that mean's error to the statistic's
-    (``1 / (2 rms)`` for an RMS, the delta method; 1 for a mean)."""
+    is (``p**2`` for RMS ``p``, half a window's squared displacement for ``sigma2`` given
+    the ``window``) and the factor from that mean's error to the statistic's (``1 / (2
+    rms)`` for an RMS, the delta method; 1 for a mean)."""
     out: dict = {}
     pts = [x[1:, :2] for x in segs]
     if min(len(x) for x in pts) < SUBBLOCKS:
         return out
+    if window is not None:
+        # sigma2: each window's squared displacement about the pooled mean, halved (the
+        # mean of which is sigma2 but for the ddof), in blocks of consecutive windows
+        d = [np.diff(x[::window, 2:], axis=0) for x in segs]
+        if min(len(a) for a in d) >= SUBBLOCKS:
+            c = np.concatenate(d).mean(axis=0)
+            w = [0.5 * ((a - c) ** 2).sum(axis=1) for a in d]
+            out["sigma2"] = (
+                np.array([[b.mean() for b in np.array_split(x, SUBBLOCKS)] for x in w]),
+                1.0,
+            )
     for k, col, sq in (
         ("p_rms", 0, True),
         ("q_rms", 1, True),
@@ -381,7 +408,9 @@ def reduced_statistics(
     -------
     dict
         :func:`cloud_statistics`' keys, and ``lyap`` (the largest Lyapunov exponent from the
-        variational equations, the segments' mean), ``lyap_stderr``, ``lyap_segments``,
+        variational equations, the segments' mean), ``lyap_stderr`` (the larger of
+        ``lyap_stderr_segments`` and ``lyap_stderr_batch``, batch means over each segment's
+        batches), ``lyap_segments``,
         ``verdict`` (the convergence rule's regime code: chaotic when every segment's
         verdict is, else the first other one), ``scale`` (the cloud's standard deviations, the energy distance's unit),
         ``segments_pqxy`` (the segments), ``window`` (the one used).
@@ -403,6 +432,9 @@ def reduced_statistics(
         batches=nbatch,
     )
     lr = list(ly["exponents"][0])
+    lr_se = float(np.std(lr, ddof=1) / math.sqrt(segments)) if segments > 1 else math.nan
+    # checked, as the cloud's errors are, by batch means over the segments' batches
+    lr_be = _batch_means_stderr(ly["batch_exponents"][:, 0, :].T)
     # the segments' chaos by the convergence rule: chaotic when every segment is
     verdicts = ly["verdict"]
     bad = verdicts[verdicts != chaos.REGIMES["chaotic"]]
@@ -412,7 +444,9 @@ def reduced_statistics(
     scale[scale == 0] = 1.0
     out.update(
         lyap=float(np.mean(lr)),
-        lyap_stderr=float(np.std(lr, ddof=1) / math.sqrt(segments)) if segments > 1 else math.nan,
+        lyap_stderr=max(lr_se, lr_be) if math.isfinite(lr_be) else lr_se,
+        lyap_stderr_segments=lr_se,
+        lyap_stderr_batch=lr_be,
         lyap_segments=lr,
         verdict=verdict,
         scale=scale,
@@ -578,6 +612,8 @@ def validate_statistics(
     def check(i, r):  # a segment of per_seg periods
         if r["pqxy"].shape != (per_seg + 1, 4) or r["logs"].shape != ():
             raise ValueError(f"its p, q, x, y are {r['pqxy'].shape}, not {(per_seg + 1, 4)}")
+        if r.get("batch_logs") is None or r["batch_logs"].ndim != 1:
+            raise ValueError("it holds no batch sums of its exponent (an older version's)")
 
     got: dict = {}
     # the executor opens first: a bad or unreachable scheduler leaves nothing behind
@@ -617,6 +653,7 @@ def validate_statistics(
     ]
     lr = red["lyap_segments"]
     lf = [r["logs"] / per_seg for r in results]
+    lf_blocks = np.array([r["batch_logs"] * (r["batch_logs"].size / per_seg) for r in results])
     fb = cloud_statistics(full, window=red["window"])
     F, R, R2 = fb["cloud"], red["cloud"], floors[0]
     scale = red["scale"]
@@ -626,9 +663,9 @@ def validate_statistics(
     regime = chaos.classify(tail_r, [float(np.mean(lr)), -1.0], verdict=red["verdict"])
     out = {
         "lyap_fullbody": float(np.mean(lf)),
-        "lyap_fullbody_stderr": float(np.std(lf, ddof=1) / math.sqrt(segments)),
+        "lyap_fullbody_stderr": _checked_stderr(lf, lf_blocks),
         "lyap_reduced": float(np.mean(lr)),
-        "lyap_reduced_stderr": float(np.std(lr, ddof=1) / math.sqrt(segments)),
+        "lyap_reduced_stderr": red["lyap_stderr"],
         "p_rms_fullbody": float(np.sqrt((F[:, 0] ** 2).mean())),
         "p_rms_reduced": float(np.sqrt((R[:, 0] ** 2).mean())),
         "q_rms_fullbody": float(np.sqrt((F[:, 1] ** 2).mean())),

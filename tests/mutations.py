@@ -439,6 +439,24 @@ MUTATIONS: tuple[Mutation, ...] = (
         first=(f"{T_ST}::test_no_two_segments_share_a_period_of_the_reduced_orbit",),
     ),
     _m(
+        "exponent_errors_unchecked",
+        "statistics: the exponent's error from the segments alone, no batch-means check",
+        "sleigh_mj/statistics.py",
+        "return max(se, be) if math.isfinite(be) else se",
+        "return se",
+        first=(
+            f"{T_ST}::test_exponent_error_takes_the_batch_means_where_the_segments_understate_it",
+        ),
+    ),
+    _m(
+        "sigma2_blocks_halved",
+        "statistics: sigma2's batch-means check on half the windows' squared displacement",
+        "sleigh_mj/statistics.py",
+        "w = [0.5 * ((a - c) ** 2).sum(axis=1) for a in d]",
+        "w = [0.25 * ((a - c) ** 2).sum(axis=1) for a in d]",
+        first=(f"{T_ST}::test_sigma2_error_is_checked_by_batch_means_of_windows",),
+    ),
+    _m(
         "segment_errors_unchecked",
         "statistics: the batch-means check of the segments' errors left out",
         "sleigh_mj/statistics.py",

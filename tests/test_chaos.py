@@ -186,10 +186,20 @@ def test_tangent_lanes_bit_identical_to_single_orbits_and_to_monodromy_products(
     for b in range(11):
         one = chaos.lyapunov_batch(prms[:, b : b + 1], p0[b : b + 1], z0[b : b + 1], **kw)
         assert one["alive"][0] == r["alive"][b]
-        for key in ("exponents", "stderr", "divergence", "p", "q"):
+        for key in ("exponents", "stderr", "divergence", "p", "q", "batch_exponents"):
             np.testing.assert_array_equal(one[key][..., 0], r[key][..., b])
         # (escaped orbits: the sums frozen from the period of escape to the end)
         np.testing.assert_array_equal(one["hist"][:, :, 0], r["hist"][:, :, b])
+    # the batches' exponents are those the exponent and its error are the mean and the
+    # standard error of (in the same descending order)
+    B = r["batch_exponents"]
+    assert B.shape == (5, 2, 11)
+    ok = r["alive"]
+    np.testing.assert_allclose(B.mean(axis=0)[:, ok], r["exponents"][:, ok], rtol=1e-12)
+    np.testing.assert_allclose(
+        B.std(axis=0, ddof=1)[:, ok] / np.sqrt(5), r["stderr"][:, ok], rtol=1e-12
+    )
+    assert np.isnan(B[:, :, ~ok]).all()
     # independent path: product of one-period monodromy matrices along the orbit (the
     # generic single-orbit stepper over the tangent right-hand side, QR once a period)
     # gives the same exponents

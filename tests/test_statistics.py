@@ -212,3 +212,38 @@ def test_cloud_errors_take_the_batch_means_where_the_segments_understate_them():
     out = st.cloud_statistics(segs, window=5)
     assert out["p_mean_stderr_batch"] > 10 * out["p_mean_stderr_segments"]
     assert out["p_mean_stderr"] == out["p_mean_stderr_batch"]
+
+
+def test_sigma2_error_is_checked_by_batch_means_of_windows():
+    # a random walk of independent Gaussian steps of variance v per component: over windows
+    # of 5 steps dx, dy ~ N(0, 5 v), so half a window's squared displacement is sigma2 times
+    # an Exp(1) variable, and the error of sigma2 over 8 x 20 windows is sigma2 / sqrt(160)
+    rng = np.random.default_rng(4)
+    v = 0.3
+    segs = []
+    for _ in range(8):
+        xy = np.vstack([np.zeros(2), np.cumsum(rng.normal(scale=np.sqrt(v), size=(100, 2)), 0)])
+        segs.append(np.column_stack([rng.normal(size=(101, 2)), xy]))
+    out = st.cloud_statistics(segs, window=5)
+    assert out["sigma2"] == pytest.approx(5 * v, rel=0.25)
+    be = out["sigma2_stderr_batch"]
+    assert be == pytest.approx(5 * v / np.sqrt(160), rel=0.4)
+    assert out["sigma2_stderr"] == max(be, out["sigma2_stderr_segments"])
+    # fewer windows a segment than blocks: no batch check, the segments' error stands
+    short = st.cloud_statistics(segs, window=25)
+    assert np.isnan(short["sigma2_stderr_batch"])
+    assert short["sigma2_stderr"] == short["sigma2_stderr_segments"]
+
+
+def test_exponent_error_takes_the_batch_means_where_the_segments_understate_it():
+    # segments whose batch exponents alternate about a common mean agree closely as wholes:
+    # the batch means' error is the one reported; independent batches leave the segments'
+    blocks = np.tile([1.0, -1.0, 1.0, -1.0, 0.0], (8, 1)) + 0.5
+    v = blocks.mean(axis=1) + 1e-3 * np.arange(8)
+    se = float(np.std(v, ddof=1) / np.sqrt(8))
+    got = st._checked_stderr(v, blocks)
+    assert got == st._batch_means_stderr(blocks) and got > 100 * se
+    rng = np.random.default_rng(5)
+    b = rng.normal(size=(8, 5))
+    assert st._checked_stderr(b.mean(axis=1), b) == pytest.approx(1 / np.sqrt(40), rel=0.6)
+    assert st._checked_stderr(v[:1], blocks[:1]) != st._checked_stderr(v[:1], blocks[:1])  # NaN
