@@ -12,7 +12,7 @@ of folder, ``OUT.parts/`` beside their output ``OUT``, through :class:`SweepStor
 * ``manifest.json``: the *signature* of the sweep (everything that changes its numbers:
   the command, the parameters, the grid or sweep, the knife and its settings, the drive,
   the periods, the steps, the cases or preset, and the code: :func:`code_version`, a hash
-  of the compiled kernels' source, and MuJoCo's version where MuJoCo runs) and its
+  of the package's sources and models, and MuJoCo's version where MuJoCo runs) and its
   ``digest`` (16 hex digits of its SHA-256).  A rerun whose digest differs is refused
   with one line saying to remove the folder or choose another ``OUT``, before any work:
   studies are never mixed.  A manifest that cannot be read is refused the same way,
@@ -71,12 +71,27 @@ _CODE: list[str] = []
 
 
 def code_version() -> str:
-    """16 hex digits of the SHA-256 of ``kernels/_generated.py``: the compiled kernels'
-    code, which every sweep's numbers depend on (regenerating them changes it)."""
+    """16 hex digits of the SHA-256 of the code and the models every sweep's numbers can
+    depend on: each ``.py`` file of the package (the kernels, the knives, the statistics,
+    ...) and each file of ``models/`` (the MJCF files and their parts), names and contents
+    in sorted order, read once a process.  Any change to them (a ``git pull``, an edited
+    knife or model) so makes an unfinished sweep's parts foreign: a resume is refused
+    rather than mix old and new numbers."""
     if not _CODE:
-        path = os.path.join(os.path.dirname(os.path.abspath(__file__)), "kernels", "_generated.py")
-        with open(path, "rb") as f:
-            _CODE.append(hashlib.sha256(f.read()).hexdigest()[:16])
+        pkg = os.path.dirname(os.path.abspath(__file__))
+        h = hashlib.sha256()
+        for top, keep in ((pkg, (".py",)), (os.path.join(os.path.dirname(pkg), "models"), None)):
+            files = []
+            for folder, dirs, names in os.walk(top):
+                dirs[:] = sorted(d for d in dirs if d != "__pycache__")
+                files += [
+                    os.path.join(folder, n) for n in names if keep is None or n.endswith(keep)
+                ]
+            for path in sorted(files):
+                h.update(os.path.relpath(path, os.path.dirname(pkg)).encode() + b"\0")
+                with open(path, "rb") as f:
+                    h.update(f.read() + b"\0")
+        _CODE.append(h.hexdigest()[:16])
     return _CODE[0]
 
 
@@ -345,10 +360,17 @@ class SweepStore:
         ):
             self._accept.add(None)  # its parts, written before parts had a digest
             return
+        why = (
+            "made by other code (sleigh_mj's sources or models have changed since)"
+            if old.get("code") not in (None, self.signature["code"])
+            and {k: v for k, v in old.items() if k not in ("digest", "code")}
+            == {k: v for k, v in self.signature.items() if k != "code"}
+            else "made with other arguments"
+        )
         raise ArgumentError(
             self.name,
             f"{{arg}} {self.out!r} has an unfinished {self.what} "
-            f"made with other arguments (in {self.parts}); remove that folder "
+            f"{why} (in {self.parts}); remove that folder "
             "or choose another {arg}",
         )
 

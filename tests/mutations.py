@@ -439,6 +439,14 @@ MUTATIONS: tuple[Mutation, ...] = (
         first=(f"{T_ST}::test_no_two_segments_share_a_period_of_the_reduced_orbit",),
     ),
     _m(
+        "kernel_cache_unkeyed",
+        "kernels: numba's caches keyed on each function's own file (a changed rhs runs stale)",
+        "sleigh_mj/kernels/_cache.py",
+        "classes[:] = [*_LOCATORS, *(c for c in classes if c not in _LOCATORS)]",
+        "pass",
+        first=("tests/test_reduced.py::test_a_changed_kernel_source_never_runs_stale_cached_code",),
+    ),
+    _m(
         "exponent_errors_unchecked",
         "statistics: the exponent's error from the segments alone, no batch-means check",
         "sleigh_mj/statistics.py",

@@ -2,7 +2,11 @@
 
 import json
 import math
+import os
 import re
+import shutil
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -691,3 +695,61 @@ def test_batch_shapes_and_values_checked_before_compiled_code():
         chaos.lyapunov_batch(np.full((9, 1), "x"), [0], [0])
     with pytest.raises(ValueError, match=r"prms must be finite"):
         reduced.poincare_batch(np.full((9, 1), np.nan), [0], [0], periods=5)
+
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+_STALE_PROBE = """
+import numpy as np
+from sleigh_mj.kernels import stepper
+rng = np.random.default_rng(0)
+tS, tC, tI = (rng.uniform(0.1, 1.0, (8, 12)) for _ in range(3))
+prm = rng.uniform(0.1, 0.9, 12)
+
+def run(f):
+    y = np.array([0.3, 0.2])
+    f(y, 0, 3, tS, tC, tI, prm, 0, np.zeros((12, 2)), np.zeros(2), 1e9)
+    return float(y[0])
+
+print(repr(run(stepper.advance)), repr(run(stepper.advance.py_func)))
+"""
+
+
+@pytest.mark.validation  # (two cold compiles of advance: 5-10 s)
+def test_a_changed_kernel_source_never_runs_stale_cached_code(tmp_path):
+    # stepper.advance is cached by numba and calls the generated rhs; numba keys a cache on
+    # the function's own file, so after _generated.py changes its cached machine code would
+    # run the old rhs.  The package's locators key it on every compiled source: in a copy
+    # of the package, compile and cache advance, change rhs, and the cached advance must
+    # give the new rhs's numbers (those of advance's Python source over the new rhs)
+    pkg = tmp_path / "sleigh_mj"
+    shutil.copytree(
+        os.path.join(ROOT, "sleigh_mj"), pkg, ignore=shutil.ignore_patterns("__pycache__")
+    )
+    env = {**os.environ, "PYTHONPATH": str(tmp_path)}
+    env.pop("NUMBA_CACHE_DIR", None)
+    env.pop("NUMBA_DISABLE_JIT", None)
+
+    def probe():
+        out = subprocess.run(
+            [sys.executable, "-c", _STALE_PROBE],
+            env=env,
+            cwd=tmp_path,
+            capture_output=True,
+            text=True,
+            timeout=120,
+        )
+        assert out.returncode == 0, out.stderr
+        return [float(v) for v in out.stdout.split()]
+
+    jit1, py1 = probe()
+    assert jit1 == pytest.approx(py1, rel=1e-12)
+    assert list((pkg / "kernels" / "__pycache__").glob("stepper.advance-*.nbi"))
+    gen = pkg / "kernels" / "_generated.py"
+    src = gen.read_text()
+    line = "    dy[0] = (D * w + me * C) * w - nu1 * u\n"
+    assert src.count(line) == 1
+    gen.write_text(src.replace(line, "    dy[0] = 2.0 * ((D * w + me * C) * w - nu1 * u)\n"))
+    jit2, py2 = probe()
+    assert py2 != pytest.approx(py1, rel=1e-6)  # the change matters
+    assert jit2 == pytest.approx(py2, rel=1e-12)  # and the cached advance sees it

@@ -501,9 +501,61 @@ def test_the_digest_covers_the_kernels_code(tmp_path, monkeypatch):
     assert b.signature["code"] == "another-kernel" and a.digest != b.digest
     with a:
         pass
-    with pytest.raises(ValueError, match="unfinished chart made with other arguments"):
+    with pytest.raises(ValueError, match="unfinished chart made by other code"):
         b.open()
     assert not os.path.exists(b.parts + "/lock")
+
+
+_RESUME_PROBE = """
+import sys
+from sleigh_mj import store
+from sleigh_mj.errors import ArgumentError
+st = store.SweepStore(sys.argv[1], {"command": "validate --statistics", "knife": "skate"},
+                      what="statistics run")
+try:
+    st.open()
+except ArgumentError as e:
+    print("refused:", e)
+else:
+    st.close()
+    print("opened", store.code_version())
+"""
+
+
+def test_a_resume_after_the_code_or_a_model_changed_is_refused(tmp_path):
+    # the digest covers every source and model file: in a copy of the package and its
+    # models, an unfinished study is refused, naming the code, once a knife's code or a
+    # model file has changed, and resumes again once the file is as it was
+    import shutil
+
+    root = Path(__file__).resolve().parents[1]
+    ign = shutil.ignore_patterns("__pycache__")
+    shutil.copytree(root / "sleigh_mj", tmp_path / "sleigh_mj", ignore=ign)
+    shutil.copytree(root / "models", tmp_path / "models", ignore=ign)
+    out = str(tmp_path / "run.json")
+
+    def probe():
+        r = subprocess.run(
+            [sys.executable, "-c", _RESUME_PROBE, out],
+            env={**os.environ, "PYTHONPATH": str(tmp_path)},
+            cwd=tmp_path,
+            capture_output=True,
+            text=True,
+            timeout=60,
+        )
+        assert r.returncode == 0, r.stderr
+        return r.stdout.strip()
+
+    first = probe()
+    assert first.startswith("opened ")
+    for edit, note in (("sleigh_mj/knives.py", "# edited"), ("models/sleigh_skate.xml", "<!---->")):
+        f = tmp_path / edit
+        text = f.read_text()
+        f.write_text(text + "\n" + note + "\n")
+        again = probe()
+        assert again.startswith("refused:") and "made by other code" in again, again
+        f.write_text(text)
+    assert probe() == first  # the same code resumes
 
 
 ARGS = ("lyapunov", preset("fig8"), ("mu", 0.8, 0.85, 5), ("nu1", 0.3, 0.4, 7))

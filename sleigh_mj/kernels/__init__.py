@@ -12,9 +12,12 @@
 * :mod:`.stepper`: the single-orbit stepper and the stage tables of a batch.
 
 Everything else in the package (``reduced``, ``chaos``, ``charts``, ...) reaches the
-numerics through the names exported here.
+numerics through the names exported here.  :mod:`._cache` is imported first: the cached
+functions' numba caches are keyed on all their sources together, so that a changed
+kernel never runs stale machine code.
 """
 
+from . import _cache  # noqa: F401  # (first: before any cached function is decorated)
 from ._generated import (
     MODE_CONF,
     MODE_PZ,

@@ -495,9 +495,8 @@ PATH = os.path.join(os.path.dirname(os.path.abspath(__file__)), "_generated.py")
 def clear_numba_cache() -> list[str]:
     """Remove the package's numba caches (``__pycache__/*.nbi``, ``*.nbc``).
 
-    numba keys a cached function on its own file only: ``stepper.advance`` and
-    ``stepper._trajectory`` call the generated ``rhs``, and after ``_generated.py`` changes
-    their cached machine code would still run the old one.  Returns the removed paths.
+    (Not needed for correctness: the caches are keyed on every compiled source together,
+    :mod:`._cache`; this frees the disk of the stale ones.)  Returns the removed paths.
     """
     top = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
     gone = []
