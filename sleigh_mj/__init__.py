@@ -69,7 +69,19 @@ _LAZY = {
 }
 
 
+def _submodules() -> list[str]:
+    """The package's public submodules (every module or subpackage not named ``_...``)."""
+    import pkgutil
+
+    return sorted(m.name for m in pkgutil.iter_modules(__path__) if not m.name.startswith("_"))
+
+
 def __getattr__(name):
-    if name in _LAZY:
+    # every public submodule on first use (``sleigh_mj.knives``), not only those of __all__
+    if name in _LAZY or (not name.startswith("_") and name in _submodules()):
         return importlib.import_module(f"{__name__}.{name}")
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted({*globals(), *_submodules()})

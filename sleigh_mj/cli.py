@@ -1310,7 +1310,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--sensitivity",
         action="store_true",
         help="with --statistics: judge the knife against the reduced model's own spread "
-        "under +-1 %% changes of each parameter, on --sets segment sets, with the "
+        "under +-0.5 %% and +-1 %% changes of each parameter, on --sets segment sets, with the "
         "equivalent parameter change",
     )
     p.add_argument(

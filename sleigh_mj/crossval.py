@@ -18,7 +18,7 @@ from . import knives, reduced
 from .errors import ArgumentError
 from .fullbody import SleighModel, SleighSim, check_params
 from .params import SleighParams
-from .simulation import H_RHO_MAX, HW_MAX, auto_steps, check_fullbody_run, sample
+from .simulation import HW_MAX, RK4_H_RHO_MAX, auto_steps, check_fullbody_run, sample
 
 __all__ = [
     "simulate_fullbody",
@@ -27,7 +27,7 @@ __all__ = [
     "check_fullbody_run",
     "default_steps",
     "HW_MAX",
-    "H_RHO_MAX",
+    "RK4_H_RHO_MAX",
 ]
 
 

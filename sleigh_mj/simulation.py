@@ -51,7 +51,7 @@ __all__ = [
     "auto_steps",
     "check_fullbody_run",
     "HW_MAX",
-    "H_RHO_MAX",
+    "RK4_H_RHO_MAX",
 ]
 
 #: Every ``(knife, drive)`` pair :func:`.knives.make_sim` builds.
@@ -131,8 +131,9 @@ def check_health(d, *, advice: str, ignore=()) -> None:
 #: Largest ``h*|w|`` (timestep times angular speed) allowed by :func:`auto_steps`.
 HW_MAX = 0.005
 
-#: Largest ``h*rho`` (timestep times the friction's decay rate) allowed by :func:`auto_steps`.
-H_RHO_MAX = 0.05
+#: Largest ``h*rho`` (timestep times the friction's decay rate) allowed by :func:`auto_steps`
+#: for MuJoCo's RK4 (the reduced kernels' DOP853 has its own, ``kernels.H_RHO_MAX``).
+RK4_H_RHO_MAX = 0.05
 
 
 def auto_steps(
@@ -155,7 +156,7 @@ def auto_steps(
     ``max |w|``, and the step is chosen so that ``h*max|w| <= HW_MAX``.  The
     drive's own RK4 error grows like ``eps*h**4`` (measured 1.3e-9 at ``eps = 1``
     and 400 steps), so the step is also kept below the one that gives 5e-10.  Strong
-    friction makes the equations stiff: ``h*rho <= H_RHO_MAX`` too, ``rho`` the
+    friction makes the equations stiff: ``h*rho <= RK4_H_RHO_MAX`` too, ``rho`` the
     friction's decay rate (:func:`sleigh_mj.kernels.damping_rate`; every preset has ``rho <= 1.71``,
     which needs fewer than 400 steps; at ``nu1 = nu3 = 30``, 24000).
 
@@ -175,7 +176,7 @@ def auto_steps(
     """
     rho = float(kernels.damping_rate(params))
     _check_steps(
-        max(2 * math.pi * rho / H_RHO_MAX, 400 * (params.eps * 2.63) ** 0.25),
+        max(2 * math.pi * rho / RK4_H_RHO_MAX, 400 * (params.eps * 2.63) ** 0.25),
         f"friction decay rate {rho:.3g}; lower {{arg1}} or {{arg2}}",
         names=("steps_per_period", "nu1", "nu3"),
     )
@@ -185,7 +186,7 @@ def auto_steps(
     need = max(
         2 * math.pi * wmax / HW_MAX,
         400 * (params.eps * 2.63) ** 0.25,
-        2 * math.pi * rho / H_RHO_MAX,
+        2 * math.pi * rho / RK4_H_RHO_MAX,
         minimum,
     )
     _check_steps(

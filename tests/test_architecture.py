@@ -254,3 +254,32 @@ def test_complexity_table_matches_ruff():
     assert set(found) == set(listed), sorted(set(found) ^ set(listed))
     grew = {k: (listed[k], v) for k, v in found.items() if v > listed[k]}
     assert not grew, f"more complex than the table says (table, now): {grew}"
+
+
+def test_every_public_submodule_is_reachable_from_the_package():
+    # ``import sleigh_mj`` stays light (its submodules load on first use), and every public
+    # submodule is an attribute of it (``sleigh_mj.knives``), not an AttributeError
+    code = (
+        "import sys, sleigh_mj\n"
+        "assert 'mujoco' not in sys.modules, 'import sleigh_mj imported mujoco'\n"
+        "names = [n for n in dir(sleigh_mj) if n in sleigh_mj._submodules()]\n"
+        "for n in names:\n"
+        "    assert getattr(sleigh_mj, n).__name__ == 'sleigh_mj.' + n, n\n"
+        "print(len(names))\n"
+        "try:\n"
+        "    sleigh_mj.no_such_module\n"
+        "except AttributeError as e:\n"
+        "    print(e)\n"
+    )
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT)
+    assert r.returncode == 0, r.stderr
+    n, msg = r.stdout.strip().splitlines()
+    public = {
+        f[:-3] if f.endswith(".py") else f
+        for f in os.listdir(PKG)
+        if not f.startswith("_")
+        and (f.endswith(".py") or os.path.isdir(os.path.join(PKG, f, "")))
+        and f != "__pycache__"
+    }
+    assert int(n) == len(public - {"__pycache__"}) and "knives" in public
+    assert msg == "module 'sleigh_mj' has no attribute 'no_such_module'"

@@ -55,7 +55,7 @@ def test_strong_friction_steps_keep_rk4_stable():
     assert crossval.auto_steps(prm, 0.5, 0.1, 1) == 24000
     # for every preset the friction needs fewer than the 400-step minimum: unchanged
     rho = max(float(kernels.damping_rate(p)) for p in PRESETS.values())
-    assert 2 * np.pi * rho / crossval.H_RHO_MAX < 400
+    assert 2 * np.pi * rho / crossval.RK4_H_RHO_MAX < 400
     _assert_agree(crossval.validate(prm, p0=0.5, q0=0.1, periods=1))
 
 
