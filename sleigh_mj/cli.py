@@ -1101,6 +1101,8 @@ def _parse_at(text):
                 f"{{arg}} must be NAME=VALUE pairs separated by commas, NAME one of "
                 f"{', '.join(PARAM_NAMES)}; got {item!r}",
             )
+        if name in out:
+            raise ArgumentError("at", f"{{arg}} gives {name} twice ({text!r}); give it once")
         try:
             out[name] = float(value)
         except ValueError:

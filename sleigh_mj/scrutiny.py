@@ -857,8 +857,9 @@ def scrutinize(
         if out is not None
         else store.NoStore()
     )
+    first = _moved_point(c, point, at) if at else None
     with st, _io.progress(0, desc=f"scrutinize {c.name}", quiet=quiet) as bar:
-        h, v = evaluate(c, [point], st=st, base=_PARTS["point"])
+        h, v = first or evaluate(c, [point], st=st, base=_PARTS["point"])
         holds0 = bool(h[0])
         res: dict[str, Any] = {
             "claim": c.name,
@@ -915,6 +916,16 @@ def _moved(c: claims.Claim, at: dict) -> claims.Claim:
     except ArgumentError as e:
         raise ArgumentError("at", "{arg}: " + str(e)) from None
     return dataclasses.replace(c, point=point)
+
+
+def _moved_point(c: claims.Claim, point: dict, at: dict) -> tuple:
+    """The claim's test at the moved point; a point where it cannot run (friction that
+    needs more steps than the limit, as ``lyapunov`` refuses it) is refused, before any
+    file is written."""
+    h, v, errs = evaluate(c, [point], with_errors=True)
+    if errs[0]:
+        raise ArgumentError("at", f"{{arg}} {_at(point, at)}: {errs[0]}")
+    return h, v
 
 
 def _finished(out, digest: str) -> dict | None:

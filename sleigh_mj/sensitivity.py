@@ -32,6 +32,7 @@ comparison of :func:`.statistics.validate_statistics` a scale of its own:
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass
 
 import numpy as np
@@ -725,8 +726,11 @@ def knife_verdict(
     sets : int
         Independent segment sets (``segment_set`` 0 .. sets - 1).
     out : str, optional
-        A ``.json`` result; each set's statistics are kept beside it
-        (``out[:-5] + f".set{j}.json"``, resumable as :func:`.statistics.validate_statistics`).
+        A ``.json`` result; each set's statistics are written beside it
+        (``out[:-5] + f".set{j}.json"``).  Resumable: the finished sets and the running
+        set's segments are kept in ``out + ".parts/"`` (:class:`.store.SweepStore`, under
+        a digest of every argument: another study into an unfinished ``out`` is refused
+        with one line naming ``out``).
 
     Returns
     -------
@@ -740,29 +744,65 @@ def knife_verdict(
 
     sets = kernels.check_count(sets, 1, "sets")
     path = None if out is None else store.check_out(out, suffix=".json", what="verdict")
-    judged = []
-    for j in range(sets):
-        st = _stats.validate_statistics(
-            params,
-            p0=p0,
-            q0=q0,
-            periods=periods,
-            transient=transient,
-            steps_per_period=steps_per_period,
-            segment_set=j,
-            workers=workers,
-            scheduler=scheduler,
-            knife=knife,
-            knife_k=knife_k,
-            drive=drive,
-            settings=settings,
-            quiet=quiet,
-            out=None if path is None else f"{path[:-5]}.set{j}.json",
-            command=command,
+    # the verdict keeps its finished sets in its own parts folder, under a digest of all
+    # its arguments: a foreign study into an unfinished ``out`` (a plain statistics run,
+    # another knife) is refused before any work, and a finished set is not run again
+    vst: store.SweepStore | store.NoStore = store.NoStore()
+    if path is not None:
+        import mujoco
+
+        vst = store.SweepStore(
+            path,
+            {
+                "command": "validate --statistics --sensitivity",
+                "params": params.as_dict(),
+                "p0": float(p0),
+                "q0": float(q0),
+                "periods": int(periods),
+                "transient": int(transient),
+                "steps_per_period": steps_per_period,
+                "sets": sets,
+                "knife": knife,
+                "knife_k": knife_k,
+                "drive": drive,
+                "settings": settings,
+                "mujoco": mujoco.__version__,
+            },
+            what="verdict",
+            part="set{:d}.json",
         )
-        steps_per_period = st["steps_per_period"]
-        bnd = band(params, p0=p0, q0=q0, periods=periods, transient=transient, segment_set=j)
-        judged.append({**judge(st, bnd), "statistics": st})
+    judged = []
+    with vst:
+        finished = vst.done(sets, _check_set)
+        for j in range(sets):
+            st = finished.get(j)
+            if st is None:
+                st = _jsonable(
+                    _stats.validate_statistics(
+                        params,
+                        p0=p0,
+                        q0=q0,
+                        periods=periods,
+                        transient=transient,
+                        steps_per_period=steps_per_period,
+                        segment_set=j,
+                        workers=workers,
+                        scheduler=scheduler,
+                        knife=knife,
+                        knife_k=knife_k,
+                        drive=drive,
+                        settings=settings,
+                        quiet=quiet,
+                        out=None
+                        if path is None
+                        else os.path.join(path + ".parts", f"statistics{j}.json"),
+                        command=command,
+                    )
+                )
+                vst.save(j, st)
+            steps_per_period = st["steps_per_period"]
+            bnd = band(params, p0=p0, q0=q0, periods=periods, transient=transient, segment_set=j)
+            judged.append({**judge(st, bnd), "statistics": st})
     resp = response(params, p0=p0, q0=q0, periods=RESPONSE_FACTOR * periods, transient=transient)
     shift = {k: float(np.mean([s["shift"][k] for s in judged])) for k in STATS}
     err = {k: float(np.sqrt(np.mean([s["error"][k] ** 2 for s in judged]) / sets)) for k in STATS}
@@ -785,12 +825,29 @@ def knife_verdict(
         "mujoco_version": _io.mujoco_version(),
     }
     if path is not None:
-        _io.write_json(
-            path,
-            res,
-            default=lambda o: o.tolist() if hasattr(o, "tolist") else float(o),
-        )
+        for j, s in enumerate(judged):  # each set's statistics beside the verdict
+            _io.write_json(f"{path[:-5]}.set{j}.json", s["statistics"], default=_plain)
+        _io.write_json(path, res, default=_plain)
+        vst.finish()
     return res
+
+
+def _plain(o):
+    return o.tolist() if hasattr(o, "tolist") else float(o)
+
+
+def _jsonable(d: dict) -> dict:
+    """``d`` as its JSON file holds it (arrays as lists), so that a set read back from the
+    verdict's parts is the set as it was computed."""
+    import json
+
+    return json.loads(json.dumps(d, default=_plain))
+
+
+def _check_set(i, part) -> None:
+    missing = [k for k in ("steps_per_period", "segment_set", "energy_distance") if k not in part]
+    if missing or part["segment_set"] != i:
+        raise ValueError(f"not set {i}'s statistics (missing {missing or 'its segment_set'})")
 
 
 _LABELS = {"lyap": "exponent", "p_rms": "RMS p", "q_rms": "RMS q", "sigma2": "sigma^2"}

@@ -566,6 +566,8 @@ def validate_statistics(
 
     # (``out`` names the result file until the result dict, below, takes the name)
     path = None if out is None else store.check_out(out, suffix=".json", what="statistics run")
+    # another study's unfinished parts (a verdict's) are refused before the probe
+    store.refuse_other_command(path, "validate --statistics", what="statistics run")
     per_seg = periods // segments
     starts = segment_starts(
         params,

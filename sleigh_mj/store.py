@@ -56,6 +56,7 @@ __all__ = [
     "SweepStore",
     "NoStore",
     "check_out",
+    "refuse_other_command",
     "code_version",
     "digest_of",
     "take_lock",
@@ -128,6 +129,34 @@ def check_out(
             "or choose another {arg}",
         )
     return os.fspath(out)
+
+
+def refuse_other_command(out, command: str, *, what: str, name: str = "out") -> None:
+    """Refuse, before any work, an ``out`` whose unfinished parts belong to another kind of
+    study (their manifest's ``command`` is not ``command``): the cheap first half of
+    :class:`SweepStore`'s manifest check, for sweeps whose full signature is known only
+    after some work (a probe of the step).  Nothing to check for ``out`` None.
+
+    Raises
+    ------
+    ArgumentError
+        One line naming ``name``, the folder and the study it holds.
+    """
+    if out is None:
+        return
+    path = os.path.join(os.fspath(out) + ".parts", "manifest.json")
+    try:
+        with open(path) as f:
+            old = json.load(f)
+    except (OSError, ValueError):  # none, or damaged: SweepStore says so in its own words
+        return
+    if isinstance(old, dict) and old.get("command", command) != command:
+        raise ArgumentError(
+            name,
+            f"{{arg}} {os.fspath(out)!r} has an unfinished {what} made with other "
+            f"arguments (a {old['command']!r} study, in {os.fspath(out)}.parts); remove "
+            "that folder or choose another {arg}",
+        )
 
 
 # --- the lock ------------------------------------------------------------------------

@@ -92,7 +92,6 @@ T_MOD = "tests/test_model.py"
 T_CON = "tests/test_constraint.py"
 T_SCR = "tests/test_scrutiny.py"
 T_SENS = "tests/test_sensitivity.py"
-T_SEN = "tests/test_sensitivity.py"
 SCR = "sleigh_mj/scrutiny.py"
 
 MUTATIONS: tuple[Mutation, ...] = (
@@ -439,6 +438,14 @@ MUTATIONS: tuple[Mutation, ...] = (
         first=(f"{T_ST}::test_no_two_segments_share_a_period_of_the_reduced_orbit",),
     ),
     _m(
+        "verdict_without_store",
+        "sensitivity: a verdict's --out keeps no parts of its own (a foreign study mixes in)",
+        "sleigh_mj/sensitivity.py",
+        "    if path is not None:\n        import mujoco\n",
+        "    if False:\n        import mujoco\n",
+        first=(f"{T_SENS}::test_a_verdict_resumes_its_finished_sets_and_refuses_a_foreign_study",),
+    ),
+    _m(
         "kernel_cache_unkeyed",
         "kernels: numba's caches keyed on each function's own file (a changed rhs runs stale)",
         "sleigh_mj/kernels/_cache.py",
@@ -629,7 +636,7 @@ MUTATIONS: tuple[Mutation, ...] = (
         "v = base[n] * (1 + sign * rel)",
         "v = base[n] * (1 + sign * rel / 10)",
         first=(
-            f"{T_SEN}::test_band_is_the_spread_of_one_parameter_changes_on_the_comparisons_segments",
+            f"{T_SENS}::test_band_is_the_spread_of_one_parameter_changes_on_the_comparisons_segments",
         ),
     ),
     _m(
@@ -638,7 +645,7 @@ MUTATIONS: tuple[Mutation, ...] = (
         "sleigh_mj/sensitivity.py",
         "d = float((w * g * s).sum()) / gg if gg > 0 else 0.0",
         "d = float((w * g * s).sum()) / (2 * gg) if gg > 0 else 0.0",
-        first=(f"{T_SEN}::test_equivalent_change_recovers_a_linear_shift",),
+        first=(f"{T_SENS}::test_equivalent_change_recovers_a_linear_shift",),
     ),
     _m(
         "energy_floor_factor",
@@ -647,7 +654,7 @@ MUTATIONS: tuple[Mutation, ...] = (
         "FLOOR_FACTOR = 2.0",
         "FLOOR_FACTOR = 20.0",
         first=(
-            f"{T_SEN}::test_judge_passes_inside_the_band_with_the_energy_distance_under_twice_the_floor",
+            f"{T_SENS}::test_judge_passes_inside_the_band_with_the_energy_distance_under_twice_the_floor",
         ),
     ),
     _m(

@@ -329,11 +329,18 @@ def test_cli_scrutinize(tmp_path, capfd):
         (["--claim", "fig04-mass", "--samples", "1"], "--samples must be an integer in 2..100000"),
         (["--claim", "fig04-mass", "--at", "mu"], "--at must be NAME=VALUE pairs"),
         (["--claim", "fig04-mass", "--at", "mu=2"], "--at: mu must satisfy 0 < mu < 1"),
+        (["--claim", "fig04-mass", "--at", "mu=0.3,mu=0.4"], "--at gives mu twice"),
         (["--claim", "fig04-mass", "--out", str(tmp_path / "x.txt")], "--out"),
+        # a point inside the parameters' ranges where the claim's test cannot run (the
+        # lyapunov command refuses the same friction): refused, not "not reproduced"
+        (
+            ["--claim", "fig11b-ky", "--at", "nu1=1e5", "--out", str(tmp_path / "y.json")],
+            "--at nu1 = 100000: nu1/nu3: friction this strong",
+        ),
     ]:
         code, out, err = cli(["scrutinize", *argv], capfd)
         assert code == 2 and msg in err and len(err.strip().splitlines()) == 1, (argv, err)
-    assert not (tmp_path / "x.txt").exists()
+    assert not (tmp_path / "x.txt").exists() and not list(tmp_path.glob("y.json*"))
 
 
 # --- the numbers the README states ---------------------------------------------------

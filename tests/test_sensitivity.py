@@ -2,6 +2,7 @@
 
 import json
 import math
+import os
 
 import numpy as np
 import pytest
@@ -356,3 +357,77 @@ def test_the_settings_that_pass_at_the_test_points(knife, drive, point, steps, s
     for s, want in zip(r["sets"], energy):
         ratio = s["energy_distance"] / s["energy_distance_floor"]
         assert ratio == pytest.approx(want, rel=0.3), (ratio, want)
+
+
+def _fake_verdict_parts(monkeypatch, calls, stop_at=None):
+    """knife_verdict with its statistics, band and response replaced by stand-ins: what is
+    tested is which sets run and which files are refused, not the numbers."""
+
+    def fake_statistics(params, *, segment_set, out, **kw):
+        if segment_set == stop_at:
+            raise KeyboardInterrupt
+        calls.append((kw["knife"], segment_set))
+        with open(out, "w") as f:  # the statistics run's own result file
+            f.write("{}")
+        return {
+            "steps_per_period": 1600,
+            "segment_set": segment_set,
+            "energy_distance": 0.1,
+            "knife_settings": {},
+        }
+
+    monkeypatch.setattr(sn._stats, "validate_statistics", fake_statistics)
+    monkeypatch.setattr(sn, "band", lambda *a, segment_set, **k: {"segment_set": segment_set})
+    monkeypatch.setattr(
+        sn,
+        "judge",
+        lambda s, b: {
+            "passes": True,
+            "shift": dict.fromkeys(sn.STATS, 0.0),
+            "error": dict.fromkeys(sn.STATS, 1.0),
+        },
+    )
+    monkeypatch.setattr(
+        sn, "response", lambda *a, **k: {"slopes": {}, "roughness": {}, "monotonic": {}}
+    )
+    monkeypatch.setattr(sn, "equivalent_change", lambda *a: {})
+
+
+def test_a_verdict_resumes_its_finished_sets_and_refuses_a_foreign_study(tmp_path, monkeypatch):
+    from sleigh_mj.errors import ArgumentError
+
+    prm, out = preset("robust8"), str(tmp_path / "v.json")
+    calls: list = []
+    _fake_verdict_parts(monkeypatch, calls, stop_at=1)
+    with pytest.raises(KeyboardInterrupt):  # stopped in set 1: set 0 is kept
+        sn.knife_verdict(prm, knife="damper", out=out)
+    assert calls == [("damper", 0)] and os.path.exists(out + ".parts/set0.json")
+    # another knife, or a plain statistics run, into the unfinished out: refused, one line
+    # naming out, before any work
+    with pytest.raises(ArgumentError, match="unfinished verdict made with other arguments"):
+        sn.knife_verdict(prm, knife="wheel", out=out)
+    monkeypatch.undo()
+    with pytest.raises(ArgumentError, match="unfinished statistics run") as e:
+        st.validate_statistics(prm, periods=160, out=out)
+    assert e.value.arg == "out" and "\n" not in str(e.value)
+    assert "a 'validate --statistics --sensitivity' study" in str(e.value)
+    assert calls == [("damper", 0)] and not os.path.exists(out)
+    # the same verdict resumes: set 0 from its part, set 1 run; the folder goes, the sets'
+    # statistics and the verdict stay
+    _fake_verdict_parts(monkeypatch, calls)
+    res = sn.knife_verdict(prm, knife="damper", out=out)
+    assert calls == [("damper", 0), ("damper", 1)] and res["passes"]
+    assert sorted(os.listdir(tmp_path)) == ["v.json", "v.set0.json", "v.set1.json"]
+    assert json.load(open(tmp_path / "v.set0.json"))["segment_set"] == 0
+
+
+def test_a_plain_statistics_run_in_progress_refuses_a_verdict_into_its_out(tmp_path):
+    from sleigh_mj import store
+    from sleigh_mj.errors import ArgumentError
+
+    out = str(tmp_path / "mix.json")
+    with store.SweepStore(out, {"command": "validate --statistics"}, what="statistics run"):
+        pass  # an interrupted statistics run leaves its parts folder
+    with pytest.raises(ArgumentError, match="unfinished verdict made with other arguments"):
+        sn.knife_verdict(preset("fig11c"), knife="damper", p0=5.0, out=out)
+    assert sorted(os.listdir(tmp_path)) == ["mix.json.parts"]
