@@ -1688,6 +1688,18 @@ _MODE_FLAGS = (
         ("segment_set",),
         "--statistics alone (--sensitivity runs sets 0, 1, ...)",
     ),
+    (
+        "scrutinize",
+        lambda a: a.list,
+        ("radius", "samples", "seed", "starts", "search", "at", "workers", "scheduler", "out"),
+        "--claim NAME (--list only lists the claims)",
+    ),
+    (
+        "scrutinize",
+        lambda a: a.at is not None,
+        ("radius", "samples", "seed", "starts", "search"),
+        "the robustness run (with --at only the verdict at the point runs)",
+    ),
     ("chart", lambda a: a.engine == "reduced", ("steps_per_period", "threads"), "--engine mujoco"),
     ("simulate", lambda a: a.engine == "reduced", ("steps_per_period",), "--engine mujoco"),
 )

@@ -330,6 +330,14 @@ def test_cli_scrutinize(tmp_path, capfd):
         (["--claim", "fig04-mass", "--at", "mu"], "--at must be NAME=VALUE pairs"),
         (["--claim", "fig04-mass", "--at", "mu=2"], "--at: mu must satisfy 0 < mu < 1"),
         (["--claim", "fig04-mass", "--at", "mu=0.3,mu=0.4"], "--at gives mu twice"),
+        # flags the mode does not use
+        (["--list", "--samples", "4"], "--samples is used only with --claim NAME"),
+        (["--list", "--out", "l.json", "--scheduler", "local:2"], "--scheduler, --out are"),
+        (["--claim", "fig04-mass", "--at", "mu=0.2", "--samples", "4"], "--samples is used"),
+        (
+            ["--claim", "fig04-mass", "--at", "mu=0.2", "--no-search"],
+            "--no-search is used only with the robustness run",
+        ),
         (["--claim", "fig04-mass", "--out", str(tmp_path / "x.txt")], "--out"),
         # a point inside the parameters' ranges where the claim's test cannot run (the
         # lyapunov command refuses the same friction): refused, not "not reproduced"
