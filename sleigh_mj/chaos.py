@@ -89,6 +89,12 @@ def eq24_params(prms: np.ndarray) -> np.ndarray:
     ndarray, the shape of ``prms`` (a copy)
     """
     out = np.array(prms, dtype=np.float64)
+    if out.ndim not in (1, 2) or out.shape[0] != K.NPRM:
+        raise ArgumentError(
+            "prms",
+            f"{{arg}} must be packed parameters of shape ({K.NPRM},) or ({K.NPRM}, B) "
+            f"(kernels.pack), got shape {out.shape}",
+        )
     out[K.D] = 0.0
     out[K.S] = 0.0
     return out
@@ -696,10 +702,11 @@ def lyapunov(
     """
     transient = K.check_count(transient, 0, "transient")
     periods = K.check_count(periods, 1, "periods")
+    p0, q0 = K.check_finite(p0, "p0"), K.check_finite(q0, "q0")
     r = lyapunov_verdicts(
         K.pack(params)[:, None],
-        float(p0),
-        float(q0),
+        p0,
+        q0,
         transient=transient,
         periods=periods,
         batches=batches,
@@ -1414,9 +1421,11 @@ def lyapunov_ensemble(
         ``escaped``, ``attractor``: index or None) and ``attractors`` (as
         :func:`identify_attractors` returns them).
     """
-    starts, transient, periods = int(starts), int(transient), int(periods)
-    if starts < 1:
-        raise ArgumentError("starts", f"{{arg}} must be an integer >= 1, got {starts}")
+    starts = K.check_count(starts, 1, "starts")
+    transient = K.check_count(transient, 0, "transient")
+    periods = K.check_count(periods, 2, "periods")
+    seed = K.check_count(seed, 0, "seed")
+    p0, q0 = K.check_finite(p0, "p0"), K.check_finite(q0, "q0")
     if not (math.isfinite(spread) and 0.0 <= spread <= MAX_START_SPREAD) or (
         starts > 1 and spread <= 0.0
     ):
@@ -1428,10 +1437,6 @@ def lyapunov_ensemble(
         raise ArgumentError(
             "origin", f"{{arg}} must be one of {', '.join(ENSEMBLE_ORIGINS)}, got {origin!r}"
         )
-    if transient < 0:
-        raise ArgumentError("transient", f"{{arg}} must be >= 0, got {transient}")
-    if periods < 2:
-        raise ArgumentError("periods", f"{{arg}} must be >= 2, got {periods}")
     prm = K.pack(params)
     steps = K.resolve_steps(steps, prm)
     # the whole run before any of it: the centre's transient, every start's transient,
@@ -1455,7 +1460,7 @@ def lyapunov_ensemble(
                 f"no attractor point to centre the starts on (use --start-from given)"
             )
         centre = end[:, 0].copy()
-    rng = np.random.default_rng(int(seed))
+    rng = np.random.default_rng(seed)
     off = rng.uniform(-spread, spread, size=(starts, 2))
     off[0] = 0.0
     st = centre[None, :] + off

@@ -751,7 +751,7 @@ def chart(  # noqa: C901
             points,
             labelled=kind == "basins",
         )  # at least
-    store.check_out(out, what="chart")
+    store.check_out(out, suffix=".npz", what="chart")
     xs, ys = _values(x), _values(y)
     X, Y = np.meshgrid(xs, ys)
     fx, fy = X.ravel(), Y.ravel()

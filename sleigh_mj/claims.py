@@ -136,15 +136,20 @@ def claim_names() -> list[str]:
     return list(CLAIMS)
 
 
-def claim(name: str) -> Claim:
-    """The claim called ``name``.
+def claim(name: str | Claim) -> Claim:
+    """The claim called ``name`` (a :class:`Claim` is returned as it is).
 
     Raises
     ------
     ArgumentError
-        An unknown name; the message lists the names (``scrutinize --list``).
+        An unknown name, or neither a name nor a claim; the message lists the names
+        (``scrutinize --list``).
     """
+    if isinstance(name, Claim):
+        return name
     try:
+        if not isinstance(name, str):
+            raise KeyError(name)
         return CLAIMS[name]
     except KeyError:
         raise ArgumentError(

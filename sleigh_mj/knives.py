@@ -1274,6 +1274,7 @@ def default_steps(
     knife (from the run itself, a multiple of ``multiple``, by default of
     ``lcm(80, samples)``); for a physical knife its recommended ones (:data:`DEFAULTS`),
     raised by :func:`stable_steps` where they are unstable at the run's states."""
+    check_knife(knife, drive)
     if knife == "ideal":
         return auto_steps(
             params,

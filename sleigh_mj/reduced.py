@@ -106,9 +106,12 @@ def rhs_z(tau: float, y, params: SleighParams) -> np.ndarray:
     prm = K.pack(params)
     # the compiled single-orbit rhs (the same arithmetic as K.flow, tested), so that
     # reference integrations through scipy run at compiled speed
-    S = math.sin(tau)
+    y = np.asarray(y, dtype=np.float64)
+    if y.shape != (2,):
+        raise ArgumentError("y", f"{{arg}} must be [p, z], shape (2,), got shape {y.shape}")
+    S = math.sin(K.check_finite(tau, "tau"))
     dy = np.empty(2)
-    K.rhs(S, math.cos(tau), K.inverse(S, prm), np.asarray(y, dtype=np.float64), dy, prm, K.MODE_PZ)
+    K.rhs(S, math.cos(tau), K.inverse(S, prm), y, dy, prm, K.MODE_PZ)
     return dy
 
 
@@ -262,6 +265,7 @@ def poincare_map(
         ``[p_k, q_k]`` for ``k = 0..n`` (fewer rows if truncated).
     """
     n = K.check_count(n, 0, "n")
+    p0, q0 = K.check_finite(p0, "p0"), K.check_finite(q0, "q0")
     if on_escape not in ("raise", "truncate"):
         raise ArgumentError(
             "on_escape", f"{{arg}} must be 'raise' or 'truncate', got {on_escape!r}"
@@ -394,6 +398,7 @@ def trajectory(
         If the trajectory escapes.
     """
     periods = K.check_count(periods, 1, "periods")
+    p0, q0 = K.check_finite(p0, "p0"), K.check_finite(q0, "q0")
     tau0 = K.check_tau0(tau0)
     steps = K.resolve_steps(steps, params)
     if int(samples) != samples or samples < 2 or samples % 2 or steps % samples:

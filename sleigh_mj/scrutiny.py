@@ -184,7 +184,7 @@ def evaluate(
     value : ndarray, shape (len(points),), NaN where the test gives none
     errors : list of (str or None), only ``with_errors``
     """
-    c = claims.claim(c) if isinstance(c, str) else c
+    c = claims.claim(c)
     points = [dict(p) for p in points]
     if starts is None:
         starts = _starts_of(c, len(points), None, 1)
@@ -282,7 +282,7 @@ def neighbourhood(
         ``perturbed`` (names), ``half_width`` (name -> h), ``u`` (samples, d) the
         hypercube's coordinates in [-1, 1].
     """
-    c = claims.claim(c) if isinstance(c, str) else c
+    c = claims.claim(c)
     _check(radius, zero_radius, samples, seed, starts)
     names = [n for n in PARAM_NAMES if n not in c.fixed]
     rng = np.random.default_rng(seed)
@@ -350,7 +350,7 @@ def robustness(
         ``per_parameter``: changes in units of the half-widths, and the test's ``value``),
         ``perturbed``, ``half_width``, ``fragile``.
     """
-    c = claims.claim(c) if isinstance(c, str) else c
+    c = claims.claim(c)
     nb = neighbourhood(
         c, radius=radius, zero_radius=zero_radius, samples=samples, seed=seed, starts=starts
     )
@@ -439,7 +439,7 @@ def nearest_holding(
         in the coarse chart as a line of points (:func:`_edge`: along the first axis, the
         holding point nearest the caption point at each value; ``[]`` where none holds).
     """
-    c = claims.claim(c) if isinstance(c, str) else c
+    c = claims.claim(c)
     if not c.axes:
         raise ArgumentError(
             "claim", f"{{arg}} {c.name}: its caption varies no parameter; nothing to search"
@@ -643,7 +643,7 @@ def misprints(c: claims.Claim | str) -> list[dict]:
     list of dict
         ``params`` (the changed parameters only), ``change`` (what was changed, in words).
     """
-    c = claims.claim(c) if isinstance(c, str) else c
+    c = claims.claim(c)
     out: list[dict] = []
     seen = {tuple(float(c.point[n]) for n in PARAM_NAMES)}
     for changes, text in _candidates(c):
@@ -717,7 +717,7 @@ def open_parameter(
         (bool, ``value`` inside ``plausible``), ``range``
         (``plausible``), ``scan`` (``x`` and ``value`` lists).
     """
-    c = claims.claim(c) if isinstance(c, str) else c
+    c = claims.claim(c)
     xs = np.geomspace(lo, hi, points)
     _, vals = evaluate(
         c, [{**c.point, name: float(x)} for x in xs], workers=workers, st=st, base=_PARTS["scan"]
@@ -825,7 +825,7 @@ def scrutinize(
         ``open_parameter`` (or None), ``settings``, ``digest`` (of the arguments and the
         claims' code), ``command``, ``seconds``.
     """
-    c = claims.claim(c) if isinstance(c, str) else c
+    c = claims.claim(c)
     _check(radius, zero_radius, samples, seed, starts)
     _executor.check_workers(workers)
     if at:

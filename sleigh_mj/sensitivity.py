@@ -321,6 +321,8 @@ def robust(
     level = _check_level(level)
     periods = kernels.check_count(periods, 8, "periods")
     transient = kernels.check_count(transient, 0, "transient")
+    segments = kernels.check_count(segments, 2, "segments")
+    test_periods = kernels.check_count(test_periods, 4 * segments, "test_periods")
     p0, q0 = (float(v) for v in start)
     base = params.as_dict()
     zero = tuple(n for n in PARAM_NAMES if base[n] == 0)

@@ -174,6 +174,8 @@ def auto_steps(
         If that is more than :data:`limits.MAX_MUJOCO_STEPS_PER_PERIOD` (checked for the
         friction before the reduced run, and again after it).
     """
+    minimum = kernels.check_count(minimum, 1, "minimum")
+    multiple = kernels.check_count(multiple, 1, "multiple")
     rho = float(kernels.damping_rate(params))
     _check_steps(
         max(2 * math.pi * rho / RK4_H_RHO_MAX, 400 * (params.eps * 2.63) ** 0.25),

@@ -317,10 +317,11 @@ def test_chart_workers_do_not_change_numbers_and_resume(
     assert np.array_equal(one["L1"], three["L1"], equal_nan=True)
     assert not os.path.exists(out + ".parts")
     with pytest.raises(ValueError, match="other arguments"):
-        os.makedirs(out + "x.parts")
-        with open(out + "x.parts/manifest.json", "w") as f:
+        other = out[:-4] + "-other.npz"
+        os.makedirs(other + ".parts")
+        with open(other + ".parts/manifest.json", "w") as f:
             json.dump({"digest": "0"}, f)
-        charts.chart(*args, out=out + "x", workers=1, **kw)
+        charts.chart(*args, out=other, workers=1, **kw)
 
 
 def test_chart_escape_is_its_own_category(tmp_path):
@@ -799,3 +800,33 @@ def test_the_rule_reads_the_intercept_of_L1_against_1_over_T():
     assert abs(out["L1"][1] - 0.3) <= 3 * out["L1_stderr"][1] < 0.1
     # the first quarter's L1 is 5/1000 = 0.005 above the intercept: the 1/T signature
     assert out["L1_early"][0] > out["L1"][0]
+
+
+@pytest.mark.parametrize(
+    "call, match",
+    [
+        (lambda P: chaos.lyapunov(P, math.nan, 0.0, periods=20), "p0 must be a finite number"),
+        (lambda P: chaos.lyapunov(P, 0.5, math.inf, periods=20), "q0 must be a finite number"),
+        (
+            lambda P: chaos.lyapunov_ensemble(P, 0.5, 0.0, starts=2.5, periods=20),
+            "starts must be an integer >= 1, got 2.5",
+        ),
+        (
+            lambda P: chaos.lyapunov_ensemble(P, 0.5, 0.0, starts=2, seed=1.5, periods=20),
+            "seed must be an integer >= 0, got 1.5",
+        ),
+        (
+            lambda P: chaos.lyapunov_ensemble(P, math.nan, 0.0, starts=2, periods=20),
+            "p0 must be a finite number",
+        ),
+        (
+            lambda P: chaos.eq24_params(np.zeros(3)),
+            r"prms must be packed parameters of shape \(9,\)",
+        ),
+    ],
+)
+def test_the_library_refuses_bad_starts_and_counts_naming_the_argument(call, match):
+    # a NaN start is no orbit (it gave NaN exponents silently), a count of 2.5 is no count
+    # (it ran 2); each is an ArgumentError (a ValueError) naming the Python argument
+    with pytest.raises(ValueError, match=match):
+        call(preset("fig10g"))

@@ -536,3 +536,19 @@ def test_library_value_errors_are_one_line(tmp_path):
             f()
         assert "\n" not in str(e.value) and "--" not in str(e.value)
     assert files(tmp_path) == []
+
+
+def test_chart_refuses_an_out_that_is_not_npz_before_any_work(tmp_path):
+    out = tmp_path / "c.txt"
+    with pytest.raises(ValueError, match="out must name a .npz file"):
+        charts.chart(
+            "lyapunov",
+            preset("fig8"),
+            ("mu", 0.8, 0.85, 3),
+            ("nu1", 0.3, 0.4, 3),
+            transient=5,
+            periods=10,
+            workers=1,
+            out=str(out),
+        )
+    assert list(tmp_path.iterdir()) == []

@@ -146,3 +146,15 @@ def test_simulate_mujoco_has_the_reduced_arrays_plus_drive_force(tmp_path, capsy
     assert np.array_equal(a["tau"], b["tau"])
     assert np.abs(a["p"] - b["p"]).max() < REL * np.abs(a["p"]).max()
     assert b["meta"]["engine"] == "mujoco" and b["meta"]["steps_per_period"] >= 400
+
+
+def test_auto_steps_and_default_steps_refuse_bad_arguments_by_name():
+    P = preset("fig10g")
+    with pytest.raises(ValueError, match="multiple must be an integer >= 1, got 0"):
+        crossval.auto_steps(P, 0.5, 0.0, 10, multiple=0)
+    with pytest.raises(ValueError, match="minimum must be an integer >= 1, got 0.5"):
+        crossval.auto_steps(P, 0.5, 0.0, 10, minimum=0.5)
+    from sleigh_mj import knives
+
+    with pytest.raises(ValueError, match="knife must be one of ideal, damper, skate, wheel"):
+        knives.default_steps(P, knife="bogus", p0=0.5, q0=0.0, periods=2)

@@ -24,6 +24,9 @@ PKG = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), 
 #: passes fixed values): they need no flag.
 LIBRARY_ONLY = {
     "y",
+    "minimum",  # crossval.auto_steps: the commands pass their own
+    "multiple",
+    "test_periods",  # sensitivity.robust: the CLI keeps its default 2000
     "zero_radius",  # scrutiny: the CLI keeps its default 0.01
     "on_escape",
     "prms",
@@ -62,6 +65,8 @@ VARIABLE_NAMES = {
     ("params.py", "_check"): set(PARAM_NAMES),
     ("kernels/policy.py", "check_steps"): {"steps"},  # the callers' literal names, scanned
     ("kernels/policy.py", "check_count"): set(),  # the callers' literal names, scanned
+    ("kernels/policy.py", "check_finite"): set(),  # the callers' literal names, scanned
+    ("store.py", "refuse_other_command"): {"out"},
     ("kernels/layout.py", "check_prms"): {"prms"},
     ("kernels/layout.py", "check_starts"): set(),  # the callers' name= literals, scanned
     ("chaos.py", "identify_attractors"): {"exponents", "stderr", "escaped", "codes"},
@@ -118,7 +123,7 @@ def _scan():  # noqa: C901
     """Every argument name the package's ArgumentErrors can carry: ``({name: [site]},
     {(file, function) of a call whose name is a variable})``."""
     names, variable = {}, set()
-    checks = {"check_count": 2, "check_steps": 1}  # position of the name argument
+    checks = {"check_count": 2, "check_steps": 1, "check_finite": 1}  # the name's position
     for dp, _, files in os.walk(PKG):
         for f in files:
             if not f.endswith(".py") or f == "_generated.py":
@@ -149,7 +154,13 @@ def _scan():  # noqa: C901
                         or (
                             k.arg == "name"
                             and callee
-                            in ("check_starts", "check_prms", "check_count", "check_steps")
+                            in (
+                                "check_starts",
+                                "check_prms",
+                                "check_count",
+                                "check_steps",
+                                "check_finite",
+                            )
                         )
                     ]
                     for arg in found:

@@ -753,3 +753,16 @@ def test_a_changed_kernel_source_never_runs_stale_cached_code(tmp_path):
     jit2, py2 = probe()
     assert py2 != pytest.approx(py1, rel=1e-6)  # the change matters
     assert jit2 == pytest.approx(py2, rel=1e-12)  # and the cached advance sees it
+
+
+@pytest.mark.parametrize(
+    "call, match",
+    [
+        (lambda P: reduced.rhs_z(0.0, np.zeros((2, 2)), P), r"y must be \[p, z\], shape \(2,\)"),
+        (lambda P: reduced.poincare_map(P, math.nan, 0.0, 10), "p0 must be a finite number"),
+        (lambda P: reduced.trajectory(P, 0.5, math.nan, 10), "q0 must be a finite number"),
+    ],
+)
+def test_reduced_refuses_a_bad_state_naming_the_argument(call, match):
+    with pytest.raises(ValueError, match=match):
+        call(preset("fig10g"))

@@ -483,3 +483,10 @@ def test_the_edge_is_a_line_of_the_holding_points_nearest_the_caption():
     assert [e[c1.axes[0][0]] for e in scrutiny._edge(c1, x, h)] == [
         float(x[0][k]) for k in (2, 4, 7)
     ]
+
+
+def test_scrutinize_refuses_what_is_not_a_claim():
+    from sleigh_mj import scrutiny
+
+    with pytest.raises(ValueError, match="claim must name a claim .* got 5"):
+        scrutiny.scrutinize(5)

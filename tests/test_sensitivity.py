@@ -431,3 +431,8 @@ def test_a_plain_statistics_run_in_progress_refuses_a_verdict_into_its_out(tmp_p
     with pytest.raises(ArgumentError, match="unfinished verdict made with other arguments"):
         sn.knife_verdict(preset("fig11c"), knife="damper", p0=5.0, out=out)
     assert sorted(os.listdir(tmp_path)) == ["mix.json.parts"]
+
+
+def test_robust_refuses_too_few_segments_by_name():
+    with pytest.raises(ValueError, match="segments must be an integer >= 2, got 0"):
+        sn.robust(preset("fig10g"), start=(0.5, 0.0), segments=0, samples=4)

@@ -28,6 +28,7 @@ __all__ = [
     "steps_for",
     "check_steps",
     "check_count",
+    "check_finite",
     "check_tau0",
     "resolve_steps",
 ]
@@ -150,6 +151,19 @@ def check_count(n, lo: int, name: str) -> int:
     if not ok:
         raise ArgumentError(_arg(name), f"{{arg}} must be an integer >= {lo}, got {n!r}")
     return int(n)
+
+
+def check_finite(v, name: str) -> float:
+    """``v`` as a float, or :class:`~sleigh_mj.errors.ArgumentError` naming the argument
+    ``name`` unless it is a finite real number (a start ``p0`` of NaN is no orbit)."""
+    try:
+        x = float(v)
+        ok = math.isfinite(x) and not isinstance(v, bool)
+    except (TypeError, ValueError, OverflowError):
+        ok = False
+    if not ok:
+        raise ArgumentError(_arg(name), f"{{arg}} must be a finite number, got {v!r}")
+    return x
 
 
 def resolve_steps(steps, params) -> int:
