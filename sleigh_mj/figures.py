@@ -110,6 +110,7 @@ def run_figures(
             raise ArgumentError(
                 "only", f"{{arg}} must name figures among {', '.join(FIGURES + EXTRAS)}, got {n!r}"
             )
+    _check_no_folder_in_the_way(out_dir, names)
     # the scheduler given, else SLEIGH_MJ_SCHEDULER (each named as such in its errors)
     sched = _executor.check_scheduler(scheduler)
     _executor.check_workers(workers)
@@ -189,6 +190,23 @@ def write_reports(
 
 #: Latin-hypercube points of each claim's neighbourhood in the report (``quick``: 16).
 SCRUTINY_SAMPLES = 64
+
+
+def _check_no_folder_in_the_way(out_dir, names) -> None:
+    """Refuse, before any figure, a folder where a selected script writes a file: a
+    ``NAME*.png`` (or ``.npz``, ``.json``) that is a directory in ``out_dir``."""
+    try:
+        entries = os.listdir(out_dir)
+    except OSError:  # (not there yet: nothing in the way)
+        return
+    for e in sorted(entries):
+        if e.endswith((".png", ".npz", ".json")) and any(e.startswith(n) for n in names):
+            if os.path.isdir(os.path.join(out_dir, e)):
+                raise ArgumentError(
+                    "out_dir",
+                    f"{{arg}} {os.fspath(out_dir)!r}: {e} there is a folder, where a figure "
+                    "writes its file; remove it or choose another {arg}",
+                )
 
 
 def _scrutinize(out_dir, names, *, quick, workers, command) -> dict:

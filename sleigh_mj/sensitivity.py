@@ -745,6 +745,13 @@ def knife_verdict(
     from . import store
 
     sets = kernels.check_count(sets, 1, "sets")
+    least = 3 * _stats.SEGMENTS  # each segment's sigma**2 needs 3 random-walk windows
+    if kernels.check_count(periods, 1, "periods") < least:
+        raise ArgumentError(
+            "periods",
+            f"{{arg}} must be at least {least} for a verdict (3 periods, the fewest random-walk "
+            f"windows a sigma**2 needs, in each of {_stats.SEGMENTS} segments), got {periods}",
+        )
     path = None if out is None else store.check_out(out, suffix=".json", what="verdict")
     # the verdict keeps its finished sets in its own parts folder, under a digest of all
     # its arguments: a foreign study into an unfinished ``out`` (a plain statistics run,

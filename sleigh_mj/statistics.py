@@ -214,6 +214,10 @@ NFLOOR = 4
 #: fallen below 0.05 after a few periods).
 START_GAP = 37
 
+#: How far (relative to ``max(1, |p|)``) the twin that checks the segments' orbit is an
+#: attractor starts from it (:func:`segment_starts`).
+TWIN_OFFSET = 1e-9
+
 
 def segment_starts(
     params: SleighParams,
@@ -248,7 +252,8 @@ def segment_starts(
     Raises
     ------
     reduced.DivergenceError
-        When the orbit escapes during the transient.
+        When the orbit escapes during the transient, or it is no attractor: a start
+        :data:`TWIN_OFFSET` off it escapes within the stretch.
     """
     length = kernels.check_count(length, 1, "length")
     n = (1 + NFLOOR) * segments
@@ -256,7 +261,21 @@ def segment_starts(
     start = reduced.poincare_map(params, p0, q0, transient, on_escape="truncate")
     if len(start) < transient + 1:
         raise reduced.DivergenceError("the orbit escapes: no attractor to take statistics of")
-    along = reduced.poincare_map(params, *start[-1], step * n * (segment_set + 1))  # type: ignore[call-arg]  # *ndarray: (p, q)
+    m = step * n * (segment_set + 1)
+    along = reduced.poincare_map(params, *start[-1], m)  # type: ignore[call-arg]  # *ndarray: (p, q)
+    # an attractor attracts: a start TWIN_OFFSET away stays bounded over the same stretch
+    # (an orbit that sits on an unstable fixed point, Fig 5a's s = 0 from p = q = 0, does
+    # not: any start off it grows without bound)
+    p, q = start[-1]
+    twin = reduced.poincare_map(
+        params, p + TWIN_OFFSET * max(1.0, abs(p)), q, m, on_escape="truncate"
+    )
+    if len(twin) < m + 1:
+        raise reduced.DivergenceError(
+            f"there is no attractor: the orbit from (p0, q0) = ({p0:g}, {q0:g}) stays on an "
+            f"unstable invariant set, and a start {TWIN_OFFSET:g} off it grows without bound "
+            f"(it escapes after {len(twin) - 1} periods); start elsewhere"
+        )
     return along[::step][segment_set * n : (segment_set + 1) * n]
 
 

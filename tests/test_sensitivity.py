@@ -264,6 +264,10 @@ def test_ideal_knife_passes_on_two_sets_through_the_cli(tmp_path, capsys):
     "argv, msg",
     [
         (["validate", "--statistics", "--sensitivity", "--sets", "0"], "--sets"),
+        (
+            ["validate", "--statistics", "--sensitivity", "--periods", "16"],
+            "--periods must be at least 24 for a verdict",
+        ),
         (["validate", "--statistics", "--sets", "3"], "--sets is used only with --sensitivity"),
         (
             ["validate", "--statistics", "--sensitivity", "--segment-set", "1"],

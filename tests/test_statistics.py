@@ -4,8 +4,9 @@ import json
 
 import numpy as np
 import pytest
+from conftest import cli
 
-from sleigh_mj import preset
+from sleigh_mj import preset, reduced
 from sleigh_mj import statistics as st
 from sleigh_mj.cli import main
 
@@ -247,3 +248,18 @@ def test_exponent_error_takes_the_batch_means_where_the_segments_understate_it()
     b = rng.normal(size=(8, 5))
     assert st._checked_stderr(b.mean(axis=1), b) == pytest.approx(1 / np.sqrt(40), rel=0.6)
     assert st._checked_stderr(v[:1], blocks[:1]) != st._checked_stderr(v[:1], blocks[:1])  # NaN
+
+
+def test_an_orbit_on_an_unstable_fixed_point_is_no_attractor(capfd):
+    # Fig 5a (s = 0) from p = q = 0 stays at 0 exactly, and its statistics compared
+    # "equal" (energy distance 0) although any start off it grows without bound: refused
+    # before any MuJoCo work, exit 1 with one line
+    with pytest.raises(reduced.DivergenceError, match="there is no attractor") as e:
+        st.segment_starts(preset("fig5a"), 0.0, 0.0, transient=2, segments=8, length=2)
+    assert "grows without bound (it escapes after" in str(e.value)
+    code, out, err = cli(
+        ["validate", "--statistics", "--preset", "fig5a", "--periods", "16", "--transient", "2"],
+        capfd,
+    )
+    assert code == 1 and out == "" and len(err.strip().splitlines()) == 1, err
+    assert "there is no attractor" in err

@@ -472,6 +472,13 @@ def test_two_runs_lock(tmp_path, capfd):
 # --- the figures' report ----------------------------------------------------------------
 
 
+def test_a_folder_where_a_figure_writes_is_refused_before_any_figure(tmp_path, capfd):
+    (tmp_path / "fig02.png").mkdir()  # fig02's own file
+    line = one_line(cli(["figures", "--only", "fig02", "--quick", "--out-dir", tmp_path], capfd))
+    assert "--out-dir" in line and "fig02.png there is a folder, where a figure" in line, line
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["fig02.png"]
+
+
 def test_report_folder(tmp_path, capfd):
     """A folder where the report goes: refused before any figure (exit 2); the writer
     itself, reached anyway, fails naming the report and leaves no temporary file."""
