@@ -13,8 +13,9 @@ The encoder's result is checked: a video that ffmpeg could not finish (disk
 full, folder removed) is an error (:class:`RenderError`), and neither it nor
 its temporary file is left behind.
 
-Headless by default: ``MUJOCO_GL`` is set to ``egl`` unless the caller set it
-(``osmesa`` works too) -- it must be set before MuJoCo is first imported.
+Headless by default: ``MUJOCO_GL`` is set to ``egl`` unless the caller set it to
+something (empty counts as unset; ``osmesa`` works too, ``glfw`` with a display) -- it
+must be set before MuJoCo is first imported.
 """
 
 from __future__ import annotations
@@ -24,8 +25,10 @@ import json
 import math
 import os
 import platform
+import warnings
 
-os.environ.setdefault("MUJOCO_GL", "egl")
+if not os.environ.get("MUJOCO_GL", "").strip():  # unset or empty: the headless default
+    os.environ["MUJOCO_GL"] = "egl"
 if os.environ["MUJOCO_GL"] in ("egl", "osmesa"):  # PyOpenGL must agree with MuJoCo
     os.environ["PYOPENGL_PLATFORM"] = os.environ["MUJOCO_GL"]
 
@@ -123,6 +126,19 @@ def check_backend(*, rendering: bool = True) -> str:
         f"MUJOCO_GL must be one of {', '.join(BACKENDS)} (egl and osmesa render "
         f"headless, glfw needs a display){off}, got {raw!r}"
     )
+
+
+def _check_display(gl: str) -> None:
+    """``MUJOCO_GL=glfw`` opens a window: refused, in one line, where there is no display."""
+    if (
+        gl.strip().lower() == "glfw"
+        and platform.system() == "Linux"
+        and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+    ):
+        raise RenderError(
+            "MUJOCO_GL=glfw needs a display, and neither DISPLAY nor WAYLAND_DISPLAY is set: "
+            "unset MUJOCO_GL (EGL renders headless) or set MUJOCO_GL=egl or osmesa"
+        )
 
 
 def _check_size(name, v):
@@ -333,6 +349,7 @@ def render_video(  # noqa: C901
         limit=limits.MAX_MUJOCO_STEPS,
         detail=f"{steps_per_period} a period",
     )
+    _check_display(os.environ.get("MUJOCO_GL", ""))  # before any work
     opt = mujoco.MjvOption()
     sim = make_sim(params, knife=knife, steps_per_period=steps_per_period, scene=True, p0=p0, q0=q0)
     sm = sim.sm
@@ -349,7 +366,9 @@ def render_video(  # noqa: C901
     m.vis.global_.offheight = max(m.vis.global_.offheight, height)
     gl = os.environ.get("MUJOCO_GL", "")
     try:
-        renderer = mujoco.Renderer(m, height, width, max_geom=4000)
+        with warnings.catch_warnings():  # (glfw warns on stderr before it fails: one line)
+            warnings.simplefilter("ignore")
+            renderer = mujoco.Renderer(m, height, width, max_geom=4000)
     except Exception as e:  # the GL libraries are missing or broken
         raise RenderError(
             _BACKEND_HELP.format(gl=gl or "unset") + f" ({type(e).__name__})"

@@ -340,3 +340,30 @@ def test_sigterm_during_render_removes_its_temporary_files(tmp_path):
     )
     refused((code, out, err), status=143, match=r"terminated \(SIGTERM\); temporary files removed")
     assert files(tmp_path) == []
+
+
+def _render_cli(tmp_path, env):
+    return subprocess.run(
+        [sys.executable, "-m", "sleigh_mj.cli", "render", "--periods", "0.1"]
+        + ["--width", "64", "--height", "48", "--out", str(tmp_path / "v.mp4")],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=120,
+    )
+
+
+@pytest.mark.validation  # (EGL's start and a clip: 6-13 s)
+def test_an_empty_mujoco_gl_means_the_headless_default(tmp_path):
+    needs_system("egl")  # Debian's libegl1
+    r = _render_cli(tmp_path, {**os.environ, "MUJOCO_GL": ""})
+    assert r.returncode == 0 and r.stderr == "", r.stderr
+    assert (tmp_path / "v.mp4").stat().st_size > 0
+
+
+def test_glfw_without_a_display_is_one_line(tmp_path):
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
+    r = _render_cli(tmp_path, {**env, "MUJOCO_GL": "glfw"})
+    assert r.returncode == 1 and r.stderr.count("\n") == 1, r.stderr
+    assert "MUJOCO_GL=glfw needs a display" in r.stderr and "libegl1" not in r.stderr
+    assert not list(tmp_path.iterdir())
