@@ -1764,6 +1764,9 @@ def _main(parser, argv) -> int:
     command = argv[0] if argv and not argv[0].startswith("-") else None
     try:
         args = parser.parse_args(argv)
+        _RUN["resumable"] = getattr(args, "out", None) is not None and (
+            command in _RESUMABLE and (command != "validate" or args.statistics)
+        )
         args.command_line = _io.command_line(["sleigh-mj"] + argv)
         _refuse_unused(args, argv)
         if args.func in (
@@ -1869,10 +1872,7 @@ EXIT_STATUS = (
     (
         _io.Terminated,
         143,
-        lambda e, name, cmd: (
-            f"{name}: terminated (SIGTERM); temporary "
-            "files removed, finished work is kept, rerun to resume"
-        ),
+        lambda e, name, cmd: f"{name}: terminated (SIGTERM); temporary files removed{_kept(cmd)}",
     ),
     (
         BrokenProcessPool,
@@ -1885,7 +1885,7 @@ EXIT_STATUS = (
     (
         KeyboardInterrupt,
         130,
-        lambda e, name, cmd: f"{name}: interrupted; finished work is kept, rerun to resume",
+        lambda e, name, cmd: f"{name}: interrupted{_kept(cmd).replace(',', ';', 1)}",
     ),
     (
         MemoryError,
@@ -1895,6 +1895,21 @@ EXIT_STATUS = (
     (BrokenPipeError, 0, lambda e, name, cmd: None),  # stdout closed early: not a failure
     (OSError, 1, _cannot_write),  # errors.WriteError and the OSError of a failed write
 )
+
+
+#: The commands whose ``--out`` keeps finished work for a rerun to resume (``validate``
+#: with ``--statistics``).
+_RESUMABLE = ("chart", "orbit-diagram", "realize", "validate", "scrutinize")
+_RUN = {"resumable": False}
+
+
+def _kept(cmd) -> str:
+    """What an interrupted run leaves: resumable work, the figures written, or nothing."""
+    if _RUN["resumable"]:
+        return ", finished work is kept, rerun to resume"
+    if cmd == "figures":
+        return ", the figures finished so far are kept (a rerun makes them again)"
+    return ", no result written (this run keeps no partial work)"
 
 
 def _exit_row(e: BaseException):

@@ -1177,3 +1177,34 @@ def test_readme_tables_match_the_limits():
     ):
         assert float(rows[key][0]) == getattr(limits, key), key
     assert rows["MAX_BYTES"][0] == limits.size_text(limits.MAX_BYTES).replace(".0", "")
+
+
+@pytest.mark.parametrize(
+    "argv, patch, line",
+    [
+        (["robust", "--preset", "robust8"], "sleigh_mj.sensitivity.robust", "no result written"),
+        (
+            ["chart", "--kind", "lyapunov", "--x", "mu:0.8:0.9:3", "--y", "nu1:0.3:0.4:3"]
+            + ["--out", "c.npz"],
+            "sleigh_mj.charts.chart",
+            "finished work is kept, rerun to resume",
+        ),
+        (
+            ["validate", "--statistics", "--preset", "fig11c", "--p0", "5", "--out", "v.json"],
+            "sleigh_mj.statistics.validate_statistics",
+            "finished work is kept, rerun to resume",
+        ),
+        (["validate", "--preset", "fig2"], "sleigh_mj.crossval.validate", "no result written"),
+    ],
+)
+def test_an_interrupted_run_says_what_it_keeps(argv, patch, line, capsys, monkeypatch, tmp_path):
+    # "finished work is kept, rerun to resume" only where a rerun does resume (an --out
+    # with parts); robust has no --out
+    def stop(*a, **k):
+        raise KeyboardInterrupt
+
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(patch, stop)
+    code, out, err = run(argv, capsys)
+    assert code == 130 and err.count("\n") == 1 and "interrupted; " in err, err
+    assert line in err, err
