@@ -20,6 +20,7 @@ room for the result.
 from __future__ import annotations
 
 import contextlib
+import errno
 import functools
 import json
 import os
@@ -115,6 +116,7 @@ def check_writable(
     if suffix and not p.endswith(suffix):
         raise ArgumentError(name, f"{{arg}} must name a {suffix} file, got {p!r}")
     ap = os.path.abspath(p)
+    _check_links(ap, p, name, directory)
     if directory:
         if os.path.exists(ap) and not os.path.isdir(ap):
             raise ArgumentError(name, f"{{arg}} {p!r} is a file, not a folder")
@@ -144,6 +146,31 @@ def check_writable(
             f"the output needs about {size_text(need)}",
         )
     return p
+
+
+def _check_links(ap: str, p: str, name: str, directory: bool) -> None:
+    """Refuse a path through a symbolic link that leads nowhere (:func:`check_writable`)."""
+    # a symbolic link that leads nowhere (a loop, or a target that is gone) on the way, or
+    # a looping one or a folder's dangling one here: writing through it fails with a
+    # misleading "File exists" (a file's dangling link is replaced by the file)
+    up = ap
+    while up != os.path.dirname(up):
+        if os.path.islink(up) and not os.path.exists(up) and (up != ap or directory or _loops(up)):
+            where = "" if up == ap else f": {up!r} on its way"
+            raise ArgumentError(
+                name,
+                f"{{arg}} {p!r}{where} is a symbolic link that leads nowhere (a loop, or "
+                "its target is gone); name another path",
+            )
+        up = os.path.dirname(up)
+
+
+def _loops(path: str) -> bool:
+    try:
+        os.stat(path)
+    except OSError as e:
+        return e.errno == errno.ELOOP
+    return False
 
 
 @functools.lru_cache(maxsize=1)

@@ -107,6 +107,9 @@ ARG_FLAGS: dict[str | tuple[str | None, str], str] = {
     ("momentum", "n"): "--periods",  # reduced.final_point(n=periods)
     ("momentum", "tau"): "--periods",  # averaging.integrate_averaged(tau=[2 pi periods])
     ("realize", "knife_k"): "--sweep",  # its k or friction points: knives.NativeModel
+    # figures writes every file into --out-dir (a script's chart or PNG names its out, png)
+    ("figures", "out"): "--out-dir",
+    ("figures", "png"): "--out-dir",
 }
 
 #: Samples a period that ``validate`` and ``realize`` compare at (``crossval.validate``'s

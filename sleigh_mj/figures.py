@@ -105,23 +105,27 @@ def run_figures(
                 "there is a folder; remove it or choose another {arg}",
             )
     names = list(only) if only else FIGURES + EXTRAS
-    for n in names:
+    for i, n in enumerate(names):
         if n not in FIGURES + EXTRAS:
             raise ArgumentError(
                 "only", f"{{arg}} must name figures among {', '.join(FIGURES + EXTRAS)}, got {n!r}"
             )
+        if n in names[:i]:
+            raise ArgumentError("only", f"{{arg}} names {n} twice; name each figure once")
     _check_no_folder_in_the_way(out_dir, names)
     # the scheduler given, else SLEIGH_MJ_SCHEDULER (each named as such in its errors)
     sched = _executor.check_scheduler(scheduler)
     _executor.check_workers(workers)
     mods = {n: _load(n) for n in names}
-    os.makedirs(out_dir, exist_ok=True)
     figkit.PROVENANCE["Description"] = f"made by: {command}" + (" (quick)" if quick else "")
     rows, pngs, secs = [], [], {}
+    started = time.time()  # the page shows the files this run wrote, not older ones
     with (
         _executor.session(scheduler=scheduler) if sched else contextlib.nullcontext(),
         _io.progress(len(names), desc="figures", quiet=quiet) as bar,
     ):
+        # (made once the scheduler has answered: a refused one leaves no empty folder)
+        os.makedirs(out_dir, exist_ok=True)
         for n in names:
             t = time.perf_counter()
             res = mods[n].main(out_dir, quick=quick, workers=workers)
@@ -136,7 +140,14 @@ def run_figures(
         else:
             found = {}
     report, page = write_reports(
-        out_dir, rows, secs, scripts=names, quick=quick, command=command, scrutiny=found
+        out_dir,
+        rows,
+        secs,
+        scripts=names,
+        quick=quick,
+        command=command,
+        scrutiny=found,
+        since=started,
     )
     return {
         "pngs": pngs,
@@ -149,7 +160,15 @@ def run_figures(
 
 
 def write_reports(
-    out_dir, rows, secs, *, scripts, quick: bool, command: str = "", scrutiny=None
+    out_dir,
+    rows,
+    secs,
+    *,
+    scripts,
+    quick: bool,
+    command: str = "",
+    scrutiny=None,
+    since: float | None = None,
 ) -> tuple[str, str]:
     """Write ``reproduction_report.md`` and ``reproduction_report.html`` into ``out_dir``.
 
@@ -173,6 +192,9 @@ def write_reports(
         The command line that made the run.
     scrutiny : dict, optional
         Claim name -> :func:`sleigh_mj.scrutiny.scrutinize` result: three more columns.
+    since : float, optional
+        A time (``time.time()``): the page shows only the files written since (a stray
+        ``fig02_old.png`` in the folder is no figure of the run).
 
     Returns
     -------
@@ -183,7 +205,14 @@ def write_reports(
     header = _write_report(report, rows, secs, quick=quick, command=command, scrutiny=scrutiny)
     page = os.path.join(out_dir, "reproduction_report.html")
     _write_html(
-        page, rows, header, scripts=scripts, out_dir=out_dir, quick=quick, scrutiny=scrutiny
+        page,
+        rows,
+        header,
+        scripts=scripts,
+        out_dir=out_dir,
+        quick=quick,
+        scrutiny=scrutiny,
+        since=since,
     )
     return report, page
 
@@ -270,13 +299,24 @@ def _counts(rows) -> tuple[dict, list]:
     return {k: v for k, v in counts.items() if v}, apart
 
 
-def _header(rows, secs, *, quick, command, made, scrutiny) -> list[str]:
-    """The reports' header lines (Markdown inline code as backticks; the HTML strips them)."""
+def _md_code(text: str) -> str:
+    """``text`` as one CommonMark code span, whatever backticks it holds: fenced by one
+    more backtick than its longest run (padded where it starts or ends with one), so that
+    no part of it is read as Markdown or HTML."""
+    longest = max((len(m) for m in re.findall(r"`+", text)), default=0)
+    fence = "`" * (longest + 1)
+    pad = " " if text.startswith("`") or text.endswith("`") else ""
+    return f"{fence}{pad}{text}{pad}{fence}"
+
+
+def _header(rows, secs, *, quick, command, made, scrutiny, code=_md_code) -> list[str]:
+    """The reports' header lines, inline code through ``code`` (the Markdown's code spans;
+    the page passes the text as it is)."""
     counts, apart = _counts(rows)
     decided = len(rows) - len(apart)
     lines = [
         f"made: {made}",
-        f"command: `{command}`",
+        f"command: {code(command)}",
         f"MuJoCo: {_io.mujoco_version()}",
         f"resolution: {'quick (coarse grids, short runs)' if quick else 'paper quality'}",
         "verdicts: "
@@ -298,7 +338,8 @@ def _header(rows, secs, *, quick, command, made, scrutiny) -> list[str]:
             "(0.01 where a parameter is 0); robustness: the share with the same verdict, "
             "+- its binomial error; fragile: holds but flips on more than a third; for "
             "failing claims the nearest point where the claim holds and the misprint "
-            "hypotheses (`sleigh-mj scrutinize --claim NAME`; results in `scrutiny/`)"
+            f"hypotheses ({code('sleigh-mj scrutinize --claim NAME')}; results in "
+            f"{code('scrutiny/')})"
         )
     return lines
 
@@ -318,9 +359,11 @@ _PAPER = (
 
 
 def _write_report(path, rows, secs, *, quick, command, scrutiny=None, made=None):
-    """Write the Markdown report at ``path``; returns its header lines (for the HTML page)."""
+    """Write the Markdown report at ``path``; returns its header lines as plain text (for
+    the HTML page)."""
     made = made or datetime.datetime.now().isoformat(timespec="seconds")
-    header = _header(rows, secs, quick=quick, command=command, made=made, scrutiny=scrutiny)
+    kw = dict(quick=quick, command=command, made=made, scrutiny=scrutiny)
+    header = _header(rows, secs, **kw)
     lines = [f"# {_TITLE}", "", _PAPER, ""] + [f"- {x}" for x in header] + [""]
     head = (
         "| figure | claim | paper | computed (reduced model) | full body (MuJoCo) | "
@@ -348,14 +391,20 @@ def _write_report(path, rows, secs, *, quick, command, scrutiny=None, made=None)
     from . import _io
 
     _io.write_text(path, "\n".join(lines))
-    return header
+    return _header(rows, secs, **kw, code=str)
 
 
-def _files_of(out_dir, name, ext) -> list[str]:
+def _files_of(out_dir, name, ext, since=None) -> list[str]:
     """The files ``NAME*.EXT`` a script wrote in ``out_dir`` (``fig08a.png``,
-    ``fig11b_basins.npz``; not ``fig1`` for ``fig10``), its own first."""
+    ``fig11b_basins.npz``; not ``fig1`` for ``fig10``), its own first; with ``since``,
+    only those modified since."""
     pat = re.compile(re.escape(name) + r"(?![0-9])[^/\\]*\." + ext + "$")
-    found = sorted(f for f in os.listdir(out_dir) if pat.match(f))
+    found = sorted(
+        f
+        for f in os.listdir(out_dir)
+        if pat.match(f)
+        and (since is None or os.path.getmtime(os.path.join(out_dir, f)) >= since - 1.0)
+    )
     return sorted(found, key=lambda f: f != f"{name}.{ext}")
 
 
@@ -367,7 +416,7 @@ def _row_commands(r, *, quick, out_dir, by_row) -> list[str]:
     return out
 
 
-def _write_html(path, rows, header, *, scripts, out_dir, quick, scrutiny=None):
+def _write_html(path, rows, header, *, scripts, out_dir, quick, scrutiny=None, since=None):
     """Write ``reproduction_report.html`` from the same rows and header as the Markdown."""
     from . import _io, claims, report_html
 
@@ -377,8 +426,8 @@ def _write_html(path, rows, header, *, scripts, out_dir, quick, scrutiny=None):
     sections = [
         {
             "name": n,
-            "images": _files_of(out_dir, n, "png"),
-            "results": _files_of(out_dir, n, "npz"),
+            "images": _files_of(out_dir, n, "png", since),
+            "results": _files_of(out_dir, n, "npz", since),
         }
         for n in scripts
     ]
@@ -396,7 +445,7 @@ def _write_html(path, rows, header, *, scripts, out_dir, quick, scrutiny=None):
     text = report_html.render(
         rows,
         title=_TITLE,
-        lines=[_PAPER.replace("*", "")] + [x.replace("`", "") for x in header],
+        lines=[_PAPER.replace("*", "")] + list(header),
         sections=sections,
         counts=counts,
         inconclusive=len(apart),

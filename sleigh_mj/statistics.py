@@ -770,10 +770,28 @@ def validate_statistics(
 
 def summary(out: dict) -> str:
     """A short human-readable report of :func:`validate_statistics`."""
+    knife = out.get("knife", "ideal")
+    how = (
+        "the ideal knife, RK4"
+        if knife == "ideal"
+        else f"the {knife} knife, drive {out.get('drive')}, implicit"
+    )
     rows = [
         f"attractor statistics, {out['periods']} periods per engine in {out['segments']} "
-        f"segments (MuJoCo RK4 {out['steps_per_period']} steps/period); regime: {out['regime']}"
+        f"segments (MuJoCo, {how}, {out['steps_per_period']} steps/period); "
+        f"regime: {out['regime']}"
     ]
+    if out.get("knife_settings"):
+        rows.append(
+            "  knife settings: "
+            + ", ".join(f"{k}={v:g}" for k, v in sorted(out["knife_settings"].items()))
+        )
+    if "knife_verdict" in out:  # a contact knife: whether it held
+        rows.append(
+            f"  the knife {out['knife_verdict']} (lateral friction saturated in "
+            f"{out['friction_saturated_fraction']:.1%} of the periods, off the floor in "
+            f"{out['lifted_off_fraction']:.1%})"
+        )
     for k, lab in (
         ("lyap", "largest Lyapunov exponent"),
         ("p_rms", "RMS p"),

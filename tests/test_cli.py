@@ -1208,3 +1208,14 @@ def test_an_interrupted_run_says_what_it_keeps(argv, patch, line, capsys, monkey
     code, out, err = run(argv, capsys)
     assert code == 130 and err.count("\n") == 1 and "interrupted; " in err, err
     assert line in err, err
+
+
+def test_figures_names_its_out_dir_for_a_scripts_output():
+    # a figure script's chart or PNG that cannot be written names its out or png: figures
+    # has neither flag, and says --out-dir (a full disk mid-run said "out")
+    from sleigh_mj import cli
+    from sleigh_mj.errors import ArgumentError
+
+    for arg in ("out", "png"):
+        e = ArgumentError(arg, "{arg} 'f/fig08.npz': only 3 KiB free in 'f'")
+        assert cli._message(e, "figures").startswith("--out-dir 'f/fig08.npz': only 3 KiB")

@@ -217,3 +217,44 @@ def test_the_page_renders_in_headless_chromium(report, tmp_path):
     assert hidden == 3 and re.search(rf'id="shown">{n - 3}<', dom)
     assert '<section class="figure" id="realizations">' not in dom  # all its rows hidden
     assert '<section class="figure empty" id="realizations">' in dom
+
+
+def test_a_backtick_in_the_command_stays_inside_its_code_span(tmp_path):
+    # an --out-dir with a backtick: the Markdown's code span is fenced longer than any run
+    # of backticks in it, so no part is read as Markdown or live HTML; the page shows the
+    # command as it was, escaped
+    cmd = "sleigh-mj figures --out-dir 'a`<img src=x onerror=alert(1)>`b'"
+    rows = [r for r in _rows() if r["figure"] == "fig02"]
+    md, page = figures.write_reports(
+        str(tmp_path), rows, {}, scripts=["fig02"], quick=True, command=cmd
+    )
+    line = next(x for x in open(md).read().splitlines() if x.startswith("- command:"))
+    assert line == f"- command: ``{cmd}``"
+    assert figures._md_code("`x`") == "`` `x` ``" and figures._md_code("a``b") == "```a``b```"
+    html = open(page).read()
+    assert "<img src=x" not in html and "&lt;img src=x onerror=alert(1)&gt;" in html
+    assert "a`&lt;img" in html  # the backtick kept, not stripped
+
+
+def test_the_page_shows_only_the_files_of_this_run(tmp_path):
+    import os
+    import time
+
+    plt = figkit.style()
+    for name in ("fig02", "fig02_old"):
+        fig, ax = plt.subplots(figsize=(3, 2))
+        ax.plot([0, 1], [0, 1])
+        figkit.save(fig, str(tmp_path), name)
+    old = time.time() - 3600
+    os.utime(tmp_path / "fig02_old.png", (old, old))  # a stray file of an earlier day
+    md, page = figures.write_reports(
+        str(tmp_path),
+        [r for r in _rows() if r["figure"] == "fig02"],
+        {},
+        scripts=["fig02"],
+        quick=True,
+        command="x",
+        since=time.time() - 60,
+    )
+    html = open(page).read()
+    assert "fig02.png" in html and "fig02_old.png" not in html

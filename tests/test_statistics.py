@@ -263,3 +263,38 @@ def test_an_orbit_on_an_unstable_fixed_point_is_no_attractor(capfd):
     )
     assert code == 1 and out == "" and len(err.strip().splitlines()) == 1, err
     assert "there is no attractor" in err
+
+
+def test_the_summary_names_the_knife_and_says_whether_it_held():
+    out = {
+        "periods": 2000,
+        "segments": 8,
+        "steps_per_period": 1600,
+        "regime": "chaotic",
+        "energy_distance": 1e-3,
+        "energy_distance_floor": 2e-3,
+        "energy_distance_floor_sd": 5e-4,
+        "ks_angle_p": 0.5,
+        "ks_angle_p_reduced": 0.4,
+        **{
+            f"{k}_{e}": 1.0
+            for k in ("lyap", "p_rms", "q_rms", "sigma2")
+            for e in ("fullbody", "reduced")
+        },
+    }
+    ideal = st.summary({**out, "knife": "ideal", "drive": "prescribed", "knife_settings": {}})
+    assert "the ideal knife, RK4, 1600 steps/period" in ideal and "knife settings" not in ideal
+    wheel = st.summary(
+        {
+            **out,
+            "knife": "wheel",
+            "drive": "yoke",
+            "knife_settings": {"load": 4.0, "friction": 10.0},
+            "knife_verdict": "holds",
+            "friction_saturated_fraction": 0.0,
+            "lifted_off_fraction": 0.0,
+        }
+    )
+    assert "the wheel knife, drive yoke, implicit, 1600 steps/period" in wheel
+    assert "knife settings: friction=10, load=4" in wheel
+    assert "the knife holds (lateral friction saturated in 0.0% of the periods" in wheel

@@ -479,6 +479,23 @@ def test_a_folder_where_a_figure_writes_is_refused_before_any_figure(tmp_path, c
     assert sorted(p.name for p in tmp_path.iterdir()) == ["fig02.png"]
 
 
+def test_figures_refuses_a_looping_link_a_figure_named_twice_and_leaves_nothing(
+    tmp_path, capfd, monkeypatch
+):
+    (tmp_path / "loop").symlink_to(tmp_path / "loop")
+    for out_dir in (tmp_path / "loop", tmp_path / "loop" / "f"):
+        line = one_line(cli(["figures", "--only", "fig02", "--quick", "--out-dir", out_dir], capfd))
+        assert "symbolic link that leads nowhere" in line and "--out-dir" in line, line
+    argv = ["figures", "--only", "fig02", "fig02", "--quick", "--out-dir", tmp_path / "f"]
+    assert "--only names fig02 twice" in one_line(cli(argv, capfd))
+    # a scheduler that does not answer: refused, and no empty output folder is left
+    argv = ["figures", "--only", "fig02", "--quick", "--out-dir", tmp_path / "g"]
+    monkeypatch.setenv("SLEIGH_MJ_CONNECT_TIMEOUT", "1")
+    line = one_line(cli([*argv, "--scheduler", "tcp://127.0.0.1:9"], capfd))
+    assert "--scheduler" in line, line
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["loop"]
+
+
 def test_report_folder(tmp_path, capfd):
     """A folder where the report goes: refused before any figure (exit 2); the writer
     itself, reached anyway, fails naming the report and leaves no temporary file."""
