@@ -59,6 +59,11 @@ ENV = "SLEIGH_MJ_SCHEDULER"
 #: environment variable ``SLEIGH_MJ_CONNECT_TIMEOUT`` overrides it).
 CONNECT_TIMEOUT = 10.0
 TIMEOUT_ENV = "SLEIGH_MJ_CONNECT_TIMEOUT"
+#: The longest connect timeout the variable may set (seconds).
+MAX_CONNECT_TIMEOUT = 600.0
+#: Seconds past the timeout after which a connection that has not answered is given up
+#: (the Client's own timeout does not hold against every listener).
+_CONNECT_GRACE = 5.0
 #: The ``scheduler`` recorded for the local process pool.
 LOCAL_POOL = "local-pool"
 #: Most local worker processes (``workers``, and the ``N`` of ``local:N``).
@@ -131,15 +136,20 @@ def parse_scheduler(text: str, *, source: str = "scheduler") -> tuple[str, int |
         For a malformed value, naming the forms allowed.
     """
     t = str(text).strip()
+    if any(c.isspace() for c in t):  # ("local: 2" read as local:2 before)
+        raise SchedulerError(
+            source,
+            f"{{arg}} must be local:N, tcp://HOST:PORT or HOST:PORT with no space in it, "
+            f"got {text!r}",
+        )
     form = (
         f"{{arg}} must be local:N with N in 1..{MAX_WORKERS}, tcp://HOST:PORT or "
         f"HOST:PORT (port 1..65535), got {text!r}"
     )
     if t.startswith("local:"):
-        try:
-            n = int(t[6:])
-        except ValueError:
-            raise SchedulerError(source, form) from None
+        if not t[6:].isdigit():  # (no sign, no space: int() would take "+2", " 2")
+            raise SchedulerError(source, form)
+        n = int(t[6:])
         if not 1 <= n <= MAX_WORKERS:
             raise SchedulerError(source, form)
         return "local", n
@@ -354,9 +364,11 @@ def _timeout(timeout):
         t = float(text)
     except ValueError:
         t = -1.0
-    if not t > 0:
+    if not 0 < t <= MAX_CONNECT_TIMEOUT:  # (inf and nan too)
         raise SchedulerError(
-            TIMEOUT_ENV, f"{{arg}} must be a positive number of seconds, got {text!r}"
+            TIMEOUT_ENV,
+            f"{{arg}} must be a number of seconds with 0 < T <= {MAX_CONNECT_TIMEOUT:g}, "
+            f"got {text!r}",
         )
     return t
 
@@ -366,10 +378,32 @@ def _connect(distributed, address, timeout, source="scheduler"):
     import gc
     import sys
 
-    try:
-        return distributed.Client(address, timeout=timeout, set_as_default=False)
-    except Exception as e:  # refused, timed out, or not a Dask scheduler at all
-        why = type(e).__name__
+    # the Client's own timeout does not hold against a listener that accepts and never
+    # speaks Dask (an HTTP server): it is given a thread and a hard deadline
+    box: dict = {}
+
+    def make():
+        try:
+            c = distributed.Client(address, timeout=timeout, set_as_default=False)
+        except Exception as e:  # refused, timed out, or not a Dask scheduler at all
+            box["error"] = e
+            return
+        with lock:
+            if box.get("late"):  # given up on: closed, not left connected
+                with contextlib.suppress(Exception):
+                    c.close()
+            else:
+                box["client"] = c
+
+    lock = threading.Lock()
+    th = threading.Thread(target=make, name="sleigh-mj-connect", daemon=True)
+    th.start()
+    th.join(timeout + _CONNECT_GRACE)
+    with lock:
+        if "client" in box:
+            return box["client"]
+        box["late"] = True
+    why = type(box["error"]).__name__ if "error" in box else "no answer in Dask's protocol"
     # the half-made client's finaliser would print its own failure; keep to one line
     hook, sys.unraisablehook = sys.unraisablehook, lambda *a: None
     try:

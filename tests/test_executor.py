@@ -216,6 +216,8 @@ def test_killed_client_resumes_from_its_parts(cluster, long_ref, tmp_path):
         ("local:two", "--scheduler must be local:N"),
         ("tcp://127.0.0.1:70000", "port 1..65535"),
         ("http://127.0.0.1:8786", "--scheduler must be"),
+        ("local: 2", "with no space in it"),
+        ("local:+2", "--scheduler must be local:N"),
     ],
 )
 def test_bad_scheduler_values_exit_2_with_one_line(value, words, tmp_path, capsys):
@@ -534,3 +536,43 @@ def _descendants(pid: int) -> list[int]:
             out.append(c)
             todo.append(c)
     return out
+
+
+@pytest.mark.parametrize("value", ["inf", "nan", "1e9", "0", "-1", "soon"])
+def test_a_bad_connect_timeout_is_refused_naming_the_variable(value, tmp_path, capsys, monkeypatch):
+    monkeypatch.setenv("SLEIGH_MJ_CONNECT_TIMEOUT", value)
+    out = tmp_path / "c.npz"
+    argv = ["chart", "--kind", "lyapunov", "--x", "mu:0.8:0.9:2", "--y", "nu1:0.3:0.4:2"]
+    rc = main([*argv, "--scheduler", "127.0.0.1:9", "--out", str(out)])
+    err = capsys.readouterr().err
+    assert rc == 2 and len(err.strip().splitlines()) == 1, err
+    assert "SLEIGH_MJ_CONNECT_TIMEOUT must be a number of seconds with 0 < T <= 600" in err
+    assert not list(tmp_path.iterdir())
+
+
+def test_a_listener_that_never_speaks_dask_is_given_up_on(tmp_path, capsys, monkeypatch):
+    # an HTTP server accepts the connection and waits for a request: Dask's own timeout
+    # did not hold (the run hung until killed); the connect is given a hard deadline
+    import http.server
+
+    srv = http.server.ThreadingHTTPServer(("127.0.0.1", 0), http.server.BaseHTTPRequestHandler)
+    srv.daemon_threads = True  # (a handler waits on Dask's bytes for a request line)
+    port = srv.server_address[1]
+    threading.Thread(target=srv.serve_forever, daemon=True).start()
+    from sleigh_mj import executor as ex
+
+    monkeypatch.setattr(ex, "_CONNECT_GRACE", 0.5)
+    monkeypatch.setenv("SLEIGH_MJ_CONNECT_TIMEOUT", "1")
+    out = tmp_path / "c.npz"
+    argv = ["chart", "--kind", "lyapunov", "--x", "mu:0.8:0.9:2", "--y", "nu1:0.3:0.4:2"]
+    t = time.perf_counter()
+    try:
+        rc = main([*argv, "--scheduler", f"127.0.0.1:{port}", "--out", str(out)])
+    finally:
+        srv.shutdown()
+        srv.server_close()
+    took = time.perf_counter() - t
+    err = capsys.readouterr().err
+    assert rc == 2 and len(err.strip().splitlines()) == 1 and took < 8, (err, took)
+    assert f"tcp://127.0.0.1:{port}: no Dask scheduler answered within 1 s" in err
+    assert not list(tmp_path.iterdir())
