@@ -89,6 +89,7 @@ VARIABLE_NAMES = {
     ("knives.py", "check_run"): {"periods"},  # its default; no caller passes names=
     ("simulation.py", "_check_steps"): set(),  # the callers' names= literals, scanned
     ("_io.py", "check_writable"): {"out", "png", "out_dir"},  # the callers' names
+    ("_io.py", "_check_links"): {"out", "png", "out_dir"},  # check_writable's name
     ("store.py", "check_out"): {"out"},  # its name= default; no caller passes another
     ("store.py", "_take_lock"): {"out"},
     ("store.py", "_manifest"): {"out"},
