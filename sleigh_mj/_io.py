@@ -58,6 +58,23 @@ class Terminated(KeyboardInterrupt):
     """SIGTERM, raised like an interrupt so that every temporary file is removed."""
 
 
+#: The signal the command line received (``SIGINT``, ``SIGTERM``), if any: an interrupt
+#: raised where Python ignores exceptions (a finaliser, a weakref callback) is otherwise
+#: lost, and the run would go on and exit 0.
+SIGNALLED: list[int] = []
+
+
+def raise_if_signalled() -> None:
+    """Raise the interrupt of a signal received earlier whose exception was lost (once:
+    the record is cleared)."""
+    if SIGNALLED:
+        import signal
+
+        first = SIGNALLED[0]
+        SIGNALLED.clear()
+        raise Terminated() if first == signal.SIGTERM else KeyboardInterrupt()
+
+
 def worker_init() -> None:
     """Initializer of worker processes: SIGTERM kills them (the parent, which handles it,
     terminates the pool) and SIGINT is left to the parent (no traceback from each worker)."""

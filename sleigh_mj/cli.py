@@ -1742,24 +1742,39 @@ def _refuse_unused(args, argv) -> None:
 
 
 def _on_sigterm(signum, frame):
+    _io.SIGNALLED.append(signum)
     raise _io.Terminated()
 
 
-def main(argv=None) -> int:
+def _late_signal(signum, frame):
+    _io.SIGNALLED.append(signum)
+
+
+def _on_sigint(signum, frame):
+    _io.SIGNALLED.append(signum)
+    raise KeyboardInterrupt
+
+
+def main(argv=None, *, console: bool = False) -> int:
     parser = build_parser()
     argv = sys.argv[1:] if argv is None else list(argv)
     # SIGTERM like SIGINT: the exception unwinds every writer, which removes its
-    # temporary file (only in the main thread: signal handlers cannot be set elsewhere)
-    old = None
-    try:
-        old = signal.signal(signal.SIGTERM, _on_sigterm)
-    except ValueError:
-        pass
+    # temporary file (only in the main thread: signal handlers cannot be set elsewhere);
+    # both are recorded, so that one whose exception Python swallowed (raised in a
+    # finaliser) still ends the run at its next chunk, or at its end, with its status
+    old = {}
+    _io.SIGNALLED.clear()
+    for sig, handler in ((signal.SIGTERM, _on_sigterm), (signal.SIGINT, _on_sigint)):
+        try:
+            old[sig] = signal.signal(sig, handler)
+        except ValueError:
+            pass
     try:
         return _main(parser, argv)
     finally:
-        if old is not None:
-            signal.signal(signal.SIGTERM, old)
+        for sig, h in old.items():  # (the program's exit: signals are only recorded)
+            signal.signal(sig, _late_signal if console else h)
+        _io.SIGNALLED.clear()  # (a library call after this run starts with none)
 
 
 def _main(parser, argv) -> int:
@@ -1785,6 +1800,7 @@ def _main(parser, argv) -> int:
         if getattr(args, "func", None) is cmd_validate and args.periods is None:
             args.periods = 2000 if args.statistics else 100
         args.func(args)
+        _io.raise_if_signalled()  # a signal whose interrupt was lost: not a success
     except SystemExit as e:  # --version, --help: printed, status 0
         return e.code if isinstance(e.code, int) else 0
     except BaseException as e:
@@ -1939,5 +1955,14 @@ def _one_line_text(text: str, e) -> str:
     return " ".join(lines[0].split()) if lines else type(e).__name__
 
 
+def console() -> None:  # pragma: no cover  (the console script, and python -m)
+    """The ``sleigh-mj`` program: :func:`main`, then exit with its status.  Once the
+    command has ended, a late signal (one still pending from the end of the run) is
+    recorded, not raised: the command's status and line are already given, and an
+    interrupt in the interpreter's exit would print a traceback and change the status."""
+    code = main(console=True)
+    sys.exit(code)
+
+
 if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())
+    console()

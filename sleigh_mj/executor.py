@@ -244,10 +244,15 @@ class SweepExecutor(cf.Executor):
                 if self._owner
                 else []
             )
-            self.shutdown(wait=False, cancel_futures=True)
-            for pr in procs:
-                with contextlib.suppress(Exception):
-                    pr.terminate()
+            manager = getattr(self._inner, "_executor_manager_thread", None)
+            with _quiet_pool_manager(manager):
+                self.shutdown(wait=False, cancel_futures=True)
+                for pr in procs:
+                    with contextlib.suppress(Exception):
+                        pr.terminate()
+                for pr in procs:  # no orphan left behind
+                    with contextlib.suppress(Exception):
+                        pr.join(timeout=5)
         return False
 
     def view(self) -> SweepExecutor:
@@ -260,6 +265,29 @@ class SweepExecutor(cf.Executor):
             owner=False,
             address=self.address,
         )
+
+
+@contextlib.contextmanager
+def _quiet_pool_manager(manager: threading.Thread | None):
+    """While a local pool is stopped under a signal: its manager thread, finding its
+    workers gone, sets an error on futures already cancelled, which Python 3.11 raises
+    there as ``InvalidStateError`` and prints as an 11-line traceback in the middle of
+    the command's one line.  That one error of that thread is not printed; the thread is
+    waited for (up to 5 s) before the hook is put back."""
+    old = threading.excepthook
+
+    def hook(args):
+        if not (args.thread is manager and issubclass(args.exc_type, cf.InvalidStateError)):
+            old(args)
+
+    threading.excepthook = hook
+    try:
+        yield
+    finally:
+        if manager is not None:
+            manager.join(timeout=5)
+        if manager is None or not manager.is_alive():
+            threading.excepthook = old
 
 
 _CURRENT: list[SweepExecutor] = []
@@ -291,6 +319,11 @@ def _distributed(source="scheduler"):
     return distributed
 
 
+def _defer_signal(signum, frame) -> None:
+    """Record a signal that arrives while a LocalCluster starts (raised after it)."""
+    _io.SIGNALLED.append(signum)
+
+
 def _dask_executor(kind, value, timeout, source="scheduler"):
     distributed = _distributed(source)
     import logging
@@ -298,11 +331,18 @@ def _dask_executor(kind, value, timeout, source="scheduler"):
     closers = []
     try:
         if kind == "local":
-            # the workers start with SIGINT ignored: a terminal's Ctrl-C reaches the whole
-            # process group, and the client, not each worker, ends the run (a worker's
-            # KeyboardInterrupt was a traceback on the user's terminal)
+            # a signal while the cluster starts is recorded, not raised inside Dask's start
+            # (an AssertionError traceback), nor ignored (it was lost, and the run went on
+            # to exit 0); it is raised once the cluster is up, which then closes cleanly.
+            # The workers then ignore SIGINT (_io.worker_init): a terminal's Ctrl-C
+            # reaches the whole process group, and the client, not each worker, ends the
+            # run (a worker's KeyboardInterrupt was a traceback on the user's terminal)
             main = threading.current_thread() is threading.main_thread()
-            prev = signal.signal(signal.SIGINT, signal.SIG_IGN) if main else None
+            prev = (
+                {s: signal.signal(s, _defer_signal) for s in (signal.SIGINT, signal.SIGTERM)}
+                if main
+                else {}
+            )
             try:
                 cluster = distributed.LocalCluster(
                     n_workers=value,
@@ -312,6 +352,7 @@ def _dask_executor(kind, value, timeout, source="scheduler"):
                     silence_logs=logging.CRITICAL,
                 )
             except Exception as e:  # e.g. workers that cannot re-import a stdin __main__
+                _io.raise_if_signalled()  # (a start that a signal broke: the signal's status)
                 raise SchedulerError(
                     source,
                     f"{_name(source, f'local:{value}')}: the "
@@ -319,10 +360,15 @@ def _dask_executor(kind, value, timeout, source="scheduler"):
                     f"{e})",
                 ) from None
             finally:
-                if main:
-                    signal.signal(signal.SIGINT, prev)
+                for s, h in prev.items():
+                    signal.signal(s, h)
             closers.append(cluster.close)
             client = distributed.Client(cluster, timeout=timeout, set_as_default=False)
+            closers.append(client.close)
+            with contextlib.suppress(Exception):  # (best effort: each worker's own thread)
+                client.run(_io.worker_init)
+            _io.raise_if_signalled()
+            closers.pop()
             name = f"local:{value}"
         else:
             client = _connect(distributed, value, timeout, source)
@@ -499,6 +545,7 @@ def run_chunks(ex: cf.Executor, fn, tasks: dict, done, *, bar=None) -> None:
             done(i, fn(t))
             if bar is not None:
                 bar.update()
+            _io.raise_if_signalled()
         return
     futs = {ex.submit(fn, t): i for i, t in tasks.items()}
     try:
@@ -506,6 +553,7 @@ def run_chunks(ex: cf.Executor, fn, tasks: dict, done, *, bar=None) -> None:
             done(futs[f], f.result())
             if bar is not None:
                 bar.update()
+            _io.raise_if_signalled()  # an interrupt a finaliser swallowed stops it here
     except BaseException:
         for f in futs:
             f.cancel()

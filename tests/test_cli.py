@@ -1219,3 +1219,33 @@ def test_figures_names_its_out_dir_for_a_scripts_output():
     for arg in ("out", "png"):
         e = ArgumentError(arg, "{arg} 'f/fig08.npz': only 3 KiB free in 'f'")
         assert cli._message(e, "figures").startswith("--out-dir 'f/fig08.npz': only 3 KiB")
+
+
+def test_a_signal_whose_interrupt_was_swallowed_still_ends_the_run(capsys, monkeypatch, tmp_path):
+    # SIGINT raised inside a finaliser or a weakref callback is printed and ignored by
+    # Python, and the run went on to exit 0 (figures, a cluster starting): the signal is
+    # recorded, the next chunk stops on it, and the run exits 130 with its one line
+    import signal
+
+    from sleigh_mj import _io, charts
+    from sleigh_mj import executor as ex
+
+    seen = []
+
+    def swallowed(*a, **k):
+        try:  # as a finaliser does: the handler's exception is lost
+            signal.raise_signal(signal.SIGINT)
+        except KeyboardInterrupt:
+            pass
+        seen.append(list(_io.SIGNALLED))
+        ex.run_chunks(ex.executor(workers=1), lambda t: t, {0: 1, 1: 2}, lambda i, r: None)
+        seen.append("ran on")
+
+    monkeypatch.setattr(charts, "chart", swallowed)
+    monkeypatch.chdir(tmp_path)
+    argv = ["chart", "--kind", "lyapunov", "--x", "mu:0.8:0.9:3", "--y", "nu1:0.3:0.4:3"]
+    code, out, err = run([*argv, "--out", "c.npz"], capsys)
+    assert seen == [[signal.SIGINT]] and code == 130, (seen, err)
+    assert err.count("\n") == 1 and "interrupted; finished work is kept" in err
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # put back
+    assert _io.SIGNALLED == []  # and nothing left to stop a later library call

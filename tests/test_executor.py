@@ -576,3 +576,62 @@ def test_a_listener_that_never_speaks_dask_is_given_up_on(tmp_path, capsys, monk
     assert rc == 2 and len(err.strip().splitlines()) == 1 and took < 8, (err, took)
     assert f"tcp://127.0.0.1:{port}: no Dask scheduler answered within 1 s" in err
     assert not list(tmp_path.iterdir())
+
+
+def _signal_run(tmp_path, argv, sig, after):
+    """``sleigh-mj ARGV`` in a subprocess, ``sig`` sent after ``after`` seconds: its status,
+    stderr, and the processes it had started that are still alive 10 s later."""
+
+    def default_sigint():
+        signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+    p = subprocess.Popen(
+        [sys.executable, "-m", "sleigh_mj.cli", *argv],
+        cwd=tmp_path,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        preexec_fn=default_sigint,
+    )
+    try:
+        time.sleep(after)
+        kids = _descendants(p.pid)
+        p.send_signal(sig)
+        _, err = p.communicate(timeout=90)
+    finally:
+        p.kill()
+    t = time.time()
+    while time.time() - t < 10 and [k for k in kids if os.path.exists(f"/proc/{k}")]:
+        time.sleep(0.1)
+    alive = [
+        k
+        for k in kids
+        if os.path.exists(f"/proc/{k}")
+        and open(f"/proc/{k}/stat").read().split(")")[-1].split()[0] != "Z"
+    ]
+    return p.returncode, err, alive
+
+
+@pytest.mark.validation
+@pytest.mark.parametrize("sig, status", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+def test_a_signal_to_a_run_on_a_process_pool_is_one_line(tmp_path, sig, status):
+    # scrutinize on 2 workers: the pool's manager thread used to print an 11-line
+    # InvalidStateError traceback after the one line
+    argv = ["scrutinize", "--claim", "fig11b-ky", "--samples", "4", "--workers", "2"]
+    code, err, alive = _signal_run(tmp_path, [*argv, "--out", "s.json"], sig, 10)
+    assert code == status and len(err.strip().splitlines()) == 1, err
+    assert "Traceback" not in err and not alive, (err, alive)
+
+
+@pytest.mark.validation
+@pytest.mark.parametrize("after", [3, 5])
+@pytest.mark.parametrize("sig, status", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+def test_a_signal_while_a_local_cluster_starts_is_not_lost(tmp_path, sig, status, after):
+    # SIGINT while a LocalCluster started was ignored (the run finished and exited 0), and
+    # SIGTERM broke Dask's start (an AssertionError traceback): each now ends the run with
+    # its status and one line, the cluster closed
+    pytest.importorskip("distributed")
+    argv = ["robust", "--preset", "robust8", "--samples", "64", "--scheduler", "local:2"]
+    code, err, alive = _signal_run(tmp_path, argv, sig, after)
+    assert code == status and len(err.strip().splitlines()) == 1, err
+    assert "Traceback" not in err and not alive, (err, alive)
