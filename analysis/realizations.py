@@ -36,7 +36,7 @@ FIG10_SETTINGS = {
 # wheel at the skate's load (its default N = 0.1 holds 1 across the axle: off the floor at
 # the chaos points)
 VERDICT_PERIODS = 2000
-VERDICT_POINTS = ["robust8", "fig11c", "fig10g"]
+VERDICT_POINTS = ["knife8", "fig11c", "fig10g"]
 VERDICT_SETTINGS = {"wheel": dict(load=4.0)}
 QUICK = dict(
     SWEEPS={
@@ -49,7 +49,7 @@ QUICK = dict(
     FIG10_TRANSIENT=50,
     FIG10_PERIODS=20,
     VERDICT_PERIODS=40,
-    VERDICT_POINTS=["robust8"],
+    VERDICT_POINTS=["knife8"],
 )
 
 

@@ -46,7 +46,15 @@ from .charts import CHART_KINDS
 from .errors import ArgumentError, ModelError, RenderError, SimulationError
 from .executor import MAX_WORKERS
 from .limits import MAX_FRAMES
-from .params import PARAM_NAMES, PARAM_RANGES, PRESET_NOTES, PRESETS, SleighParams, preset
+from .params import (
+    PARAM_NAMES,
+    PARAM_RANGES,
+    PRESET_ALIASES,
+    PRESET_NOTES,
+    PRESETS,
+    SleighParams,
+    preset,
+)
 
 __all__ = ["main"]
 
@@ -286,7 +294,7 @@ def _out_path(path, suffix, name="out", nbytes=0):
 
 
 def cmd_presets(args):
-    names = list(PRESETS) if args.preset is None else [args.preset]
+    names = list(PRESETS) if args.preset is None else [PRESET_ALIASES.get(args.preset, args.preset)]
     for n in names:
         preset(n)  # an unknown name: one line naming --preset and the choices
     rows = {

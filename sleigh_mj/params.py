@@ -16,6 +16,7 @@ from .errors import ArgumentError
 __all__ = [
     "SleighParams",
     "PRESETS",
+    "PRESET_ALIASES",
     "PRESET_NOTES",
     "preset",
     "PARAM_NAMES",
@@ -234,9 +235,10 @@ for _letter, _mu in zip("abcdefghi", (0.75, 0.78, 0.81, 0.816, 0.825, 0.83, 0.89
         **_FIG8,
     )
 _add(
-    "robust8",
+    "knife8",
     "The knife verdicts' friction test point, on the Fig 8 chart near Fig 10g: mu=0.93, "
-    "nu1=0.30. Chaotic itself; not robust at the 1 % level: `sleigh-mj robust` finds 4 of "
+    "nu1=0.30 (called robust8 until 2026-12-24, which is still accepted). Chaotic itself; "
+    "not robust at the 1 % level: `sleigh-mj robust` finds 4 of "
     "300 samples of its +-1 % neighbourhood not chaotic (1.3 %, 95 % upper bound 3.0 %; "
     "periodic windows of period 18, 21 and 342), where Fig 10g has 19 (6.3 %).",
     mu=0.93,
@@ -286,8 +288,13 @@ for _letter, _nu1 in zip("abc", (0.0, 0.05, 0.1)):
     )
 
 
+#: Old names of presets, still accepted by :func:`preset` (not listed): ``robust8`` was
+#: named for a robustness that ``sleigh-mj robust`` does not find at the 1 % level.
+PRESET_ALIASES = {"robust8": "knife8"}
+
+
 def preset(name: str) -> SleighParams:
-    """Return the named preset.
+    """Return the named preset (an old name of :data:`PRESET_ALIASES` too).
 
     Raises
     ------
@@ -296,7 +303,7 @@ def preset(name: str) -> SleighParams:
         the allowed names.
     """
     try:
-        return PRESETS[name]
+        return PRESETS[PRESET_ALIASES.get(name, name)]
     except KeyError:
         raise ArgumentError(
             "name", f"{{arg}} must be one of {', '.join(PRESETS)}; got {name!r}"

@@ -91,8 +91,8 @@ class TestPoint:
 #: The knife verdicts' test points, each with :func:`robust`'s measured non-chaotic share
 #: of its +-1 % neighbourhood (300 samples, seed 0; the knives guide's table).
 TEST_POINTS = {
-    "robust8": TestPoint(
-        "robust8",
+    "knife8": TestPoint(
+        "knife8",
         (0.5, 0.0),
         "the friction point on the Fig 8 chart near Fig 10g: 4 of 300 samples not chaotic "
         "(1.3 %, bound 3.0 %): not robust at 1 %",

@@ -65,7 +65,7 @@ skate at N = 4 stays down at Fig 10g; wheel off the floor 56 %           test_kn
 lighter skate at Fig 10g: N = 1 2.8-4.7 %, N = 0.01 98.8-100 %           test_knives::test_a_lighter_skate_lifts_off_at_fig10g_over_shifted_starts       range, median 25 %         0.028-0.047, 0.9875-1
 skate on MuJoCo 4.2 (noslip 1): Fig 2 F error 0.0107, slip 1.57e-7       test_knives::test_the_skate_with_noslip_holds_fig2s_force_to_2_percent          2 %, 10 %                  0.01069, 1.57e-7
 skate before 4.2 (no noslip): Fig 2 F error 0.064-0.36                   test_knives::test_the_skates_force_before_mujoco_4_2_is_noise                   0.03-0.6, median           0.064-0.36
-skate at robust8: floor 0.0777 the servo's (lag 7.6e-3), 0.0069 at 3200  test_knives::test_at_robust8_the_skates_floor_is_the_cranks_servo_not_its_contact  10 %, 20 %                 0.0777, 7.6e-3, 0.0069
+skate at knife8: floor 0.0777 the servo's (lag 7.6e-3), 0.0069 at 3200  test_knives::test_at_knife8_the_skates_floor_is_the_cranks_servo_not_its_contact  10 %, 20 %                 0.0777, 7.6e-3, 0.0069
 skate at N = 4, 2000 periods: never lifted (Fig 2, 10g), use 0.56        test_knives::test_skate_stays_down_over_2000_periods [slow]                     0, 0.02, |F| 1 %           0, 0.560, 25.7
 noslip: skate along-blade 1.3 x N and stops; wheel p moves 1e-8          test_knives::test_noslip_before_mujoco_4_2_stops_the_skate               1-2 x N, 2e-3, 5e-8        1.33, -0.014, 1.06e-8
 skate's drag: 10-period p error 0.150/3.75e-2/3.72e-3/3.42e-4; Fig 10g  test_knives::test_skate_drag_along_the_blade_grows_with_the_load                20 %                       0.150 .. 3.42e-4, 4.66e-5
@@ -74,7 +74,7 @@ contacts at 2h, Fig 10g: 0.254, 0.125, 0.0637 / 0.274, 0.139, 0.0717     test_kn
 invariant curve near Fig 11b: L1 0.0024, L1_late 0.0003 +- 0.0014        test_chaos::test_a_quasi_periodic_curve_is_not_chaos_and_has_no_dimension       > 0.002; 3 errors < 0.01   0.0024; 0.0003 +- 0.0014
 edge of chaos mu 0.29, s 0.74: L1 0.022 +- 0.0035 over 4000, half step   test_chaos::test_a_small_exponent_is_checked_over_4T_and_at_half_the_step       0.015 .. 0.03              0.0216 +- 0.0035
 Fig 11c under the rule: chaotic, D_KY 1.165                              test_chaos::test_a_chaotic_attractor_stays_chaotic_with_its_dimension           0.01                       1.1647
-robust8: 4 of 300 not chaotic, bound 3.0 %; Fig 11c 0, 0.99 %            test_sensitivity::test_robust_reports_the_nonchaotic_share_with_its_bound       exact counts; 5e-4         4, 0.0303; 0, 0.0099
+knife8: 4 of 300 not chaotic, bound 3.0 %; Fig 11c 0, 0.99 %            test_sensitivity::test_robust_reports_the_nonchaotic_share_with_its_bound       exact counts; 5e-4         4, 0.0303; 0, 0.0099
 Fig 10g 19 of 300 not chaotic, Fig 11a 4 (period 35)                     test_sensitivity::test_fig10g_and_fig11a_have_periodic_windows_in_their_boxes   exact counts               19; 4
 0 of 300 bounds the share by 0.99 % (one-sided 95 %)                     test_sensitivity::test_share_bound_is_the_one_sided_binomial_bound              1e-9 relative              0.00994
 equivalent change: mu +-0.5 % fit as +0.20 / -0.74 % (+- 0.17)           test_sensitivity::test_equivalent_parameter_search_recovers_a_known_change      3 errors                   +0.20, -0.74

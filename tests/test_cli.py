@@ -1182,7 +1182,7 @@ def test_readme_tables_match_the_limits():
 @pytest.mark.parametrize(
     "argv, patch, line",
     [
-        (["robust", "--preset", "robust8"], "sleigh_mj.sensitivity.robust", "no result written"),
+        (["robust", "--preset", "knife8"], "sleigh_mj.sensitivity.robust", "no result written"),
         (
             ["chart", "--kind", "lyapunov", "--x", "mu:0.8:0.9:3", "--y", "nu1:0.3:0.4:3"]
             + ["--out", "c.npz"],

@@ -631,7 +631,7 @@ def test_a_signal_while_a_local_cluster_starts_is_not_lost(tmp_path, sig, status
     # SIGTERM broke Dask's start (an AssertionError traceback): each now ends the run with
     # its status and one line, the cluster closed
     pytest.importorskip("distributed")
-    argv = ["robust", "--preset", "robust8", "--samples", "64", "--scheduler", "local:2"]
+    argv = ["robust", "--preset", "knife8", "--samples", "64", "--scheduler", "local:2"]
     code, err, alive = _signal_run(tmp_path, argv, sig, after)
     assert code == status and len(err.strip().splitlines()) == 1, err
     assert "Traceback" not in err and not alive, (err, alive)

@@ -131,7 +131,7 @@ def test_report_numbers(quick_run):
         assert 0 <= cloud["value"] < 0.5, cloud  # RMS p, q of the cloud: the same size
         # the chaos comparison at the robust point: one row a knife, against the band, with
         # the settings used; 40 periods a set cannot decide it
-        band = _row(res, "realizations", f"{kn} at robust8: attractor statistics")
+        band = _row(res, "realizations", f"{kn} at knife8: attractor statistics")
         assert (
             band["verdict"] == "inconclusive at quick resolution" and "40 periods" in band["reason"]
         )

@@ -1175,13 +1175,13 @@ def test_stable_steps_gives_up_with_one_line_naming_the_flag(monkeypatch):
 
 
 @pytest.mark.validation
-def test_at_robust8_the_skates_floor_is_the_cranks_servo_not_its_contact():
-    """robust8, 5 periods from the reduced attractor (300 periods from p = 0.5), the skate at
+def test_at_knife8_the_skates_floor_is_the_cranks_servo_not_its_contact():
+    """knife8, 5 periods from the reduced attractor (300 periods from p = 0.5), the skate at
     N = 4 with solref = yoke_solref = 2h at 25600 steps: p error 0.0777 with the crank servo
     at its default frequency 200 (its lag 7.6e-3 rad; 0.0769 at 51200 steps: the floor), the
     same digits without noslip; 0.0069 with the servo at 3200 (lag 3e-5), and 0.0036 at
     51200 steps (first order again).  Measured on MuJoCo 4.2.0."""
-    prm = preset("robust8")
+    prm = preset("knife8")
     pm = reduced.poincare_map(prm, 0.5, 0.0, 300)
     n = 25600
     kw = dict(

@@ -53,13 +53,13 @@ def test_equivalent_change_recovers_a_linear_shift():
 @pytest.mark.validation
 def test_equivalent_parameter_search_recovers_a_known_change():
     # the reduced model at mu (1 +- 0.5 %) on segment set 1, compared with the reduced model at
-    # mu on the same starts as if it were a knife.  At robust8 the exponent is not monotonic
+    # mu on the same starts as if it were a knife.  At knife8 the exponent is not monotonic
     # in mu (0.617, 0.682, 0.694, 0.695, 0.658 at -1 .. +1 %: both +1 % and -1 % lower it), so
     # a line through it misstates the response: the fit along mu gives the change within 3 of
     # its errors (measured +0.20 +- 0.17 and -0.74 +- 0.17), and the equivalent change is not
     # one number: several parameters reproduce the shift (mu, eps and s are nearly collinear
     # there), and it is reported as their range, "not unique"
-    prm = preset("robust8")
+    prm = preset("knife8")
     resp = sn.response(prm, periods=16000, segments=16)
     assert set(resp["slopes"]) == {"mu", "I0", "s", "eps", "nu1", "nu3"}  # a = 0 stays 0
     L = resp["values"]["mu"]["lyap"]
@@ -84,10 +84,10 @@ def test_equivalent_parameter_search_recovers_a_known_change():
 
 @pytest.mark.validation
 def test_robust_reports_the_nonchaotic_share_with_its_bound():
-    # robust8 (Fig 8's chart, mu 0.93, nu1 0.30) at 300 samples: 4 are not chaotic (1.3 %,
+    # knife8 (Fig 8's chart, mu 0.93, nu1 0.30) at 300 samples: 4 are not chaotic (1.3 %,
     # upper bound 3.0 %: not robust at 1 %), periodic windows of period 18, 21 and 342;
     # Fig 11c: 0 of 300, bound 0.99 %, robust; the knives guide's table
-    r = sn.robust(preset("robust8"), start=(0.5, 0.0), workers=2)
+    r = sn.robust(preset("knife8"), start=(0.5, 0.0), workers=2)
     assert r["samples"] == 300 and r["nonchaotic"] == 4 and not r["robust"]
     assert (
         r["nonchaotic_upper95"]
@@ -101,8 +101,8 @@ def test_robust_reports_the_nonchaotic_share_with_its_bound():
     assert c["nonchaotic"] == 0 and c["robust"] and c["nonchaotic_upper95"] < 0.01
     assert c["steady"] and c["min"] > 0.8
     # the same numbers whatever the workers
-    r1 = sn.robust(preset("robust8"), start=(0.5, 0.0), samples=32, workers=1)
-    r2 = sn.robust(preset("robust8"), start=(0.5, 0.0), samples=32, workers=2)
+    r1 = sn.robust(preset("knife8"), start=(0.5, 0.0), samples=32, workers=1)
+    r2 = sn.robust(preset("knife8"), start=(0.5, 0.0), samples=32, workers=2)
     np.testing.assert_array_equal(r1["exponents"], r2["exponents"])
     assert r1["nonchaotic"] == r2["nonchaotic"]
 
@@ -142,7 +142,7 @@ def test_a_planted_periodic_window_is_measured_within_its_error():
     # bottom 10 %, 2 % of the box; measured within 3 binomial errors
     from sleigh_mj import claims, scrutiny
 
-    base = preset("robust8").as_dict()
+    base = preset("knife8").as_dict()
     c = claims.Claim(
         name="planted", figure="", text="", point=base, test=None, fixed=("a",), start=(0.5, 0)
     )
@@ -164,7 +164,7 @@ def test_robust_refuses_a_level_outside_0_1():
 
 
 def test_band_is_the_spread_of_one_parameter_changes_on_the_comparisons_segments():
-    prm = preset("robust8")
+    prm = preset("knife8")
     b = sn.band(prm, periods=160, segments=8)
     starts = st.segment_starts(prm, 0.5, 0.0, transient=200, segments=8, length=20)[:8]
     nom = st.reduced_statistics(prm, starts, 20, window=20)
@@ -185,7 +185,7 @@ def test_band_is_the_spread_of_one_parameter_changes_on_the_comparisons_segments
 def test_monotonic_tells_a_response_that_rises_and_falls():
     assert sn._monotonic([0.0, 0.1, 0.2, 0.3, 0.4], 0.01)
     assert sn._monotonic([0.0, 0.1, 0.095, 0.3, 0.4], 0.01)  # a dip within the noise
-    # robust8's L1 along mu: both +1 % and -1 % lower it
+    # knife8's L1 along mu: both +1 % and -1 % lower it
     assert not sn._monotonic([0.60, 0.66, 0.68, 0.65, 0.61], 0.01)
 
 
@@ -248,7 +248,7 @@ def test_ideal_knife_passes_on_two_sets_through_the_cli(tmp_path, capsys):
     # the exact multiplier is the reduced model to 1e-9: its shifts are the comparison's
     # sampling noise, inside the band of +-1 % changes, on both sets
     out = tmp_path / "v.json"
-    argv = ["validate", "--statistics", "--sensitivity", "--preset", "robust8", "--p0", "0.5"]
+    argv = ["validate", "--statistics", "--sensitivity", "--preset", "knife8", "--p0", "0.5"]
     assert main([*argv, "--periods", "160", "--workers", "2", "--out", str(out), "--json"]) == 0
     res = json.loads(capsys.readouterr().out)
     assert res["passes"] and res["agree"] and len(res["sets"]) == 2
@@ -301,20 +301,20 @@ def test_cli_robust_json(capsys):
 def test_damper_verdicts_over_2000_periods():
     # the damper at its recommended k = 1000 (the knives guide's table): at Fig 11c (1600
     # steps) every shift inside the band and the energy distance under twice the floor on both
-    # sets; at robust8 (4800 steps, chosen by the probe) the energy distance is 34 and 72 times
+    # sets; at knife8 (4800 steps, chosen by the probe) the energy distance is 34 and 72 times
     # the floor and the sets' RMS q shifts leave the band
     tp = sn.TEST_POINTS["fig11c"]
     r = sn.knife_verdict(
         preset("fig11c"), knife="damper", p0=tp.start[0], q0=tp.start[1], workers=2
     )
     assert r["passes"] and r["agree"] and r["steps_per_period"] == 1600
-    r = sn.knife_verdict(preset("robust8"), knife="damper", workers=2)
+    r = sn.knife_verdict(preset("knife8"), knife="damper", workers=2)
     assert not r["passes"] and r["agree"] and r["steps_per_period"] == 4800
     for s in r["sets"]:
         assert s["energy_distance"] > 10 * s["energy_distance_floor"] and not s["inside"]["q_rms"]
 
 
-#: The knives guide's settings that pass at robust8 and Fig 11c (2000 periods on each of two
+#: The knives guide's settings that pass at knife8 and Fig 11c (2000 periods on each of two
 #: sets; "2h", a time constant of two steps, the floor): knife, drive (None: the yoke),
 #: point, steps a period, settings, and each set's energy distance in units of its floor as
 #: measured.
@@ -323,7 +323,7 @@ PASSING = [
     (
         "wheel",
         None,
-        "robust8",
+        "knife8",
         25600,
         {"load": 4.0, "solref": "2h", "yoke_solref": "2h"},
         (1.26, 0.96),
@@ -336,7 +336,7 @@ PASSING = [
         {"load": 1.0, "solref": "2h", "yoke_solref": "2h"},
         (0.60, 0.32),
     ),
-    ("damper", "prescribed", "robust8", 51200, {"k": 1e5}, (0.84, 0.86)),
+    ("damper", "prescribed", "knife8", 51200, {"k": 1e5}, (0.84, 0.86)),
 ]
 
 
@@ -400,7 +400,7 @@ def _fake_verdict_parts(monkeypatch, calls, stop_at=None):
 def test_a_verdict_resumes_its_finished_sets_and_refuses_a_foreign_study(tmp_path, monkeypatch):
     from sleigh_mj.errors import ArgumentError
 
-    prm, out = preset("robust8"), str(tmp_path / "v.json")
+    prm, out = preset("knife8"), str(tmp_path / "v.json")
     calls: list = []
     _fake_verdict_parts(monkeypatch, calls, stop_at=1)
     with pytest.raises(KeyboardInterrupt):  # stopped in set 1: set 0 is kept
@@ -440,3 +440,14 @@ def test_a_plain_statistics_run_in_progress_refuses_a_verdict_into_its_out(tmp_p
 def test_robust_refuses_too_few_segments_by_name():
     with pytest.raises(ValueError, match="segments must be an integer >= 2, got 0"):
         sn.robust(preset("fig10g"), start=(0.5, 0.0), segments=0, samples=4)
+
+
+def test_the_knife_verdicts_point_is_not_called_robust():
+    # the preset the knife verdicts use was called robust8 while `robust` finds it not
+    # robust at the 1 % level; its name and description now say what the tool measures,
+    # and the old name is still accepted (not listed)
+    from sleigh_mj.params import PRESET_NOTES, PRESETS
+
+    assert preset("robust8") == preset("knife8") and "robust8" not in PRESETS
+    note = PRESET_NOTES["knife8"]
+    assert "not robust at the 1 % level" in note and "4 of 300" in note

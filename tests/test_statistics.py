@@ -148,7 +148,7 @@ def _orbit_index(orbit, starts):
     return np.array(idx)
 
 
-@pytest.mark.parametrize("name, length", [("robust8", 250), ("fig11c", 20)])
+@pytest.mark.parametrize("name, length", [("knife8", 250), ("fig11c", 20)])
 def test_no_two_segments_share_a_period_of_the_reduced_orbit(name, length):
     # from the starts themselves: each is found on the one reduced orbit after the
     # transient, and the stretches [i, i + length] of set 0's and set 1's engine segments
