@@ -53,7 +53,11 @@ def main(out_dir, *, quick=False, workers=None):
             "parametric instability needs a large oscillating mass",
             "acceleration only when mu is large enough",
             "smallest unstable mu: "
-            + ", ".join(f"{mu_min.get(v, float('nan')):.3f} (nu3={v:g})" for v in NU3_LEVELS),
+            + ", ".join(
+                (f"{mu_min[v]:.3f}" if v in mu_min else f"none up to mu = {MU_RANGE[1]:g}")
+                + f" (nu3={v:g})"
+                for v in NU3_LEVELS
+            ),
             verdict(bool(mu_min) and min(mu_min.values()) > 0.5, differs=True),
             conditions=f"{BASE.as_dict()}, nu1 in {NU1_RANGE}, grid {nx} x {ny}",
             value=min(mu_min.values()) if mu_min else None,

@@ -71,7 +71,8 @@ def main(out_dir, *, quick=False, workers=None):
         e = np.array([p["p_rel_err"] for p in r["points"]])
         solref = r["sweep"]["name"] == "solref"
         x, order = (1 / v if solref else v), r["order"]  # realize fits against 1/solref
-        ax.loglog(x, e, "o-", label=f"{kn} ({'1/solref' if solref else 'k'}), order {order:.2f}")
+        fit = f"order {order:.2f}" if np.isfinite(order) else "no order (too few points)"
+        ax.loglog(x, e, "o-", label=f"{kn} ({'1/solref' if solref else 'k'}), {fit}")
         if kn == "damper":
             ax.loglog(v, e[0] * v[0] / v, "k--", lw=0.8, label="1/k")
             rows.append(
@@ -83,8 +84,12 @@ def main(out_dir, *, quick=False, workers=None):
                     verdict(
                         0.8 <= r["order"] <= 1.2 if np.isfinite(r["order"]) else None, differs=True
                     ),
-                    fullbody=f"order {r['order']:.2f} over {r['order_points']} points, "
-                    f"floor {r['floor']:.1e}",
+                    fullbody=(
+                        f"order {r['order']:.2f} over {r['order_points']} points"
+                        if np.isfinite(r["order"])
+                        else f"no order: {r['order_points']} point(s) above the floor"
+                    )
+                    + f", floor {r['floor']:.1e}",
                     conditions=f"fig2 from rest, {sp} periods, {sweeps[kn]}",
                     value=r["order"],
                     inconclusive=(

@@ -39,6 +39,10 @@ def test_all_twelve_pngs_and_the_report(quick_run):
     for r in res["rows"]:
         assert r["verdict"] in figkit.VERDICTS
         assert r["paper"] and r["computed"] and r["conditions"]
+        # no "nan" shown to the reader (Fig 4's "smallest unstable mu ... nan", a
+        # realization's "order nan over 1 points"): it says what there is instead
+        for cell in ("computed", "fullbody"):
+            assert not re.search(r"\bnan\b", r[cell] or "", re.I), (r["figure"], r[cell])
     # the page beside it: the same rows, a section per script with its PNGs, no network
     page = (out / "reproduction_report.html").read_text()
     assert res["html"] == str(out / "reproduction_report.html")
