@@ -587,13 +587,23 @@ def cmd_validate(args):
         max(out[k] for k in ("p_rel_err", "q_rel_err", "F_rel_err", "xy_rel_err")) <= 1e-6
         and max(out["constraint_residual_max"], out["drive_residual_max"]) <= 1e-9
     )
-    print(
-        "  verdict: "
-        + (
-            "agree (errors <= 1e-6, residuals <= 1e-9)"
-            if ok
-            else "DIFFER beyond 1e-6 / 1e-9; see the numbers above"
-        )
+    print("  verdict: " + ("agree (errors <= 1e-6, residuals <= 1e-9)" if ok else _differ(out)))
+
+
+def _differ(out) -> str:
+    """The verdict line where the runs differ: where they parted and whether chaos parts
+    them (then the attractors' statistics are the comparison to make)."""
+    at, L1 = out.get("separation_period"), out.get("lyapunov_reduced")
+    if at is None or L1 is None or L1 <= 0.0 or out["drive_residual_max"] > 1e-9:
+        return "DIFFER beyond 1e-6 / 1e-9; see the numbers above"
+    return (
+        f"the runs part by chaos, not by the derivation: they agree to "
+        f"{out['agreement_before_separation']:.1e} over the first {at / 2:.3g} periods, "
+        f"p or q first differs by more than 1e-6 at period {at:g}, and the reduced "
+        f"model's largest exponent is "
+        f"{L1:.3g} a period (a Lyapunov time of {1 / L1:.3g} periods: rounding errors grow "
+        "past 1e-6 within tens of periods); compare the attractors instead: "
+        "validate --statistics"
     )
 
 

@@ -1385,8 +1385,47 @@ def validate(
         p0=float(p0),
         q0=float(q0),
         params=params.as_dict(),
+        **_separation(full, red, params, p0, q0, periods, samples),
     )
     return out
+
+
+#: The relative deviation of p or q beyond which the two runs count as separated.
+SEPARATION = 1e-6
+
+
+def _separation(full, red, params, p0, q0, periods, samples) -> dict:
+    """Where the two runs part: ``separation_period`` (the first sample where ``p`` or
+    ``q`` differs from the reduced run by more than :data:`SEPARATION` of its largest
+    value, in periods; None where they never do), ``agreement_before_separation`` (the
+    largest such deviation over the first half of the time before it, or over the whole
+    run where they never part) and, where they part,
+    ``lyapunov_reduced``: the reduced model's largest exponent from the same start
+    (:func:`.chaos.lyapunov` over the run, at most 400 periods), whose chaos parts any two
+    runs that differ by rounding (None where the orbit escapes)."""
+    dev = np.maximum(
+        np.abs(full["p"] - red.p) / max(float(np.abs(red.p).max()), 1e-300),
+        np.abs(full["q"] - red.q) / max(float(np.abs(red.q).max()), 1e-300),
+    )
+    beyond = np.flatnonzero(dev > SEPARATION)
+    if not beyond.size:
+        return {
+            "separation_period": None,
+            "agreement_before_separation": float(dev.max()),
+            "lyapunov_reduced": None,
+        }
+    from . import chaos
+
+    try:
+        ly = chaos.lyapunov(params, p0, q0, transient=0, periods=max(20, min(int(periods), 400)))
+        L1 = float(ly.exponents[0]) if np.isfinite(ly.exponents[0]) else None
+    except reduced.DivergenceError:
+        L1 = None
+    return {
+        "separation_period": float(beyond[0] / samples),
+        "agreement_before_separation": float(dev[: beyond[0] // 2 + 1].max()),
+        "lyapunov_reduced": L1,
+    }
 
 
 def parse_sweep(knife: str, text: str) -> tuple[str, np.ndarray]:

@@ -158,3 +158,30 @@ def test_auto_steps_and_default_steps_refuse_bad_arguments_by_name():
 
     with pytest.raises(ValueError, match="knife must be one of ideal, damper, skate, wheel"):
         knives.default_steps(P, knife="bogus", p0=0.5, q0=0.0, periods=2)
+
+
+def test_the_separation_of_two_runs_is_located_and_a_chaotic_one_explained():
+    # synthetic runs that differ by 1e-10 growing by e per period (16 samples a period):
+    # they part past 1e-6 at period ln(1e4) = 9.2; the verdict then explains the chaos
+    from types import SimpleNamespace
+
+    from sleigh_mj import cli, knives
+
+    t = np.arange(16 * 20 + 1) / 16
+    p_red = np.cos(t) + 2.0
+    full = {"p": p_red + 1e-10 * np.exp(t) * np.abs(p_red).max(), "q": np.ones_like(t)}
+    red = SimpleNamespace(p=p_red, q=np.ones_like(t))
+    sep = knives._separation(full, red, preset("fig10g"), 0.5, 0.0, 20, 16)
+    assert sep["separation_period"] == pytest.approx(np.log(1e4), abs=1 / 16 + 0.02)
+    assert sep["agreement_before_separation"] < 1e-7 and sep["lyapunov_reduced"] > 0.5
+    out = {**sep, "drive_residual_max": 1e-11}
+    line = cli._differ(out)
+    assert "part by chaos" in line and "validate --statistics" in line
+    assert f"at period {sep['separation_period']:g}" in line
+    assert cli._differ({**out, "lyapunov_reduced": -0.1}).startswith("DIFFER")
+    same = knives._separation({"p": p_red, "q": red.q}, red, preset("fig2"), 0.0, 0.0, 20, 16)
+    assert same == {
+        "separation_period": None,
+        "agreement_before_separation": 0.0,
+        "lyapunov_reduced": None,
+    }
