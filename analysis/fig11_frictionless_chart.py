@@ -212,9 +212,14 @@ def main(out_dir, *, quick=False, workers=None):
                     else f"none ({ens['kaplan_yorke_reason']})"
                 )
                 + f" (ensemble of {ens['starts']} starts, {ens['members']} on "
-                f"the main attractor ({ens['regime']}); +- is the between-start error, "
-                f"std/sqrt(n); within-orbit batch means give {ens['kaplan_yorke_stderr_within']:.3f}"
-                f"; exponents {L[0]:.4f} +- {se[0]:.4f}, {L[1]:.4f} +- {se[1]:.4f}, per-start "
+                f"the main attractor ({ens['regime']})"
+                + (
+                    "; +- is the between-start error, std/sqrt(n); within-orbit batch means "
+                    f"give {ens['kaplan_yorke_stderr_within']:.3f}"
+                    if ky is not None
+                    else ""
+                )
+                + f"; exponents {L[0]:.4f} +- {se[0]:.4f}, {L[1]:.4f} +- {se[1]:.4f}, per-start "
                 f"spread of L1 {ens['stderr_between'][0] * np.sqrt(ens['members']):.4f})"
                 + (f"; {ens['escaped']} starts escaped" if ens["escaped"] else "")
                 + (
