@@ -43,7 +43,7 @@ from . import executor as _executor
 from . import render as _render  # (sets MUJOCO_GL=egl unless set: headless)
 from .chaos import ENSEMBLE_ORIGINS, MAX_START_SPREAD
 from .charts import CHART_KINDS
-from .errors import ArgumentError, ModelError, RenderError, SimulationError
+from .errors import ArgumentError, ModelError, RenderError, SimulationError, WorkersLost
 from .executor import MAX_WORKERS
 from .limits import MAX_FRAMES
 from .params import (
@@ -1800,6 +1800,7 @@ def _main(parser, argv) -> int:
     command = argv[0] if argv and not argv[0].startswith("-") else None
     try:
         args = parser.parse_args(argv)
+        _executor.QUIET_DASK_LOGS = True  # (one line: Dask's own logs are not the user's)
         _RUN["resumable"] = getattr(args, "out", None) is not None and (
             command in _RESUMABLE and (command != "validate" or args.statistics)
         )
@@ -1905,6 +1906,7 @@ EXIT_STATUS = (
     (ValueError, 2, _said),  # older library texts naming the flag
     (SimulationError, 1, _failed),  # an escaping orbit, MuJoCo instability, ConstraintLost
     (RenderError, 1, _failed),
+    (WorkersLost, 1, lambda e, name, cmd: f"{name}: error: {e}{_kept(cmd)}"),
     (ModelError, 1, _failed),  # a model the code cannot run as configured
     (
         _io.Terminated,

@@ -19,6 +19,8 @@ type                       raised when
                            programming error of the caller, not bad input
 :class:`RenderError`       no usable OpenGL backend, or the video encoder failed
 :class:`WriteError`        an output could not be written at the end of a run (an ``OSError``)
+:class:`WorkersLost`       a Dask scheduler or its workers went away in the middle of a run
+                           (its chunks cancelled under it; the finished ones are kept)
 =========================  ==================================================================
 
 The command line (:mod:`sleigh_mj.cli`) alone maps Python arguments to flags and these
@@ -39,6 +41,7 @@ __all__ = [
     "ModelError",
     "RenderError",
     "WriteError",
+    "WorkersLost",
 ]
 
 
@@ -127,3 +130,10 @@ class WriteError(OSError):
     """An output file could not be written at the end of a run (disk full, folder gone);
     no partial file is left.  An ``OSError``: ``errno``, ``strerror`` and ``filename`` as
     for the error that caused it."""
+
+
+class WorkersLost(RuntimeError):
+    """The executor lost its Dask scheduler or workers in the middle of a run: the chunks
+    still running were cancelled under it (a ``concurrent.futures.CancelledError`` that this
+    package did not ask for).  The chunks finished before are kept where the run keeps
+    parts."""

@@ -34,7 +34,7 @@ import signal
 import threading
 
 from . import _io
-from .errors import ArgumentError
+from .errors import ArgumentError, WorkersLost
 
 __all__ = [
     "executor",
@@ -319,6 +319,25 @@ def _distributed(source="scheduler"):
     return distributed
 
 
+#: Silence Dask's and tornado's loggers while a Dask executor runs (the command line sets
+#: it: a lost scheduler's reconnect attempts are logged as tracebacks, and the command owes
+#: its user one line; a library caller keeps Dask's logs).
+QUIET_DASK_LOGS = False
+
+
+def _quiet_dask_logs() -> None:
+    """Dask's, tornado's and asyncio's loggers off (Dask's config gives its child loggers
+    levels of their own, so each is set)."""
+    import logging
+
+    names = [n for n in logging.root.manager.loggerDict if n.split(".")[0] in _NOISY]
+    for log in [*_NOISY, *names]:
+        logging.getLogger(log).setLevel(logging.CRITICAL + 1)
+
+
+_NOISY = ("distributed", "tornado", "asyncio")
+
+
 def _defer_signal(signum, frame) -> None:
     """Record a signal that arrives while a LocalCluster starts (raised after it)."""
     _io.SIGNALLED.append(signum)
@@ -327,6 +346,9 @@ def _defer_signal(signum, frame) -> None:
 def _dask_executor(kind, value, timeout, source="scheduler"):
     distributed = _distributed(source)
     import logging
+
+    if QUIET_DASK_LOGS:
+        _quiet_dask_logs()
 
     closers = []
     try:
@@ -550,7 +572,14 @@ def run_chunks(ex: cf.Executor, fn, tasks: dict, done, *, bar=None) -> None:
     futs = {ex.submit(fn, t): i for i, t in tasks.items()}
     try:
         for f in cf.as_completed(futs):
-            done(futs[f], f.result())
+            try:
+                r = f.result()
+            except cf.CancelledError:  # not asked for here: the cluster went away
+                raise WorkersLost(
+                    f"the executor ({getattr(ex, 'scheduler', 'a pool')}) lost its scheduler "
+                    "or workers in the middle of the run: its running chunks were cancelled"
+                ) from None
+            done(futs[f], r)
             if bar is not None:
                 bar.update()
             _io.raise_if_signalled()  # an interrupt a finaliser swallowed stops it here

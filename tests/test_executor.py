@@ -635,3 +635,38 @@ def test_a_signal_while_a_local_cluster_starts_is_not_lost(tmp_path, sig, status
     code, err, alive = _signal_run(tmp_path, argv, sig, after)
     assert code == status and len(err.strip().splitlines()) == 1, err
     assert "Traceback" not in err and not alive, (err, alive)
+
+
+def test_chunks_cancelled_under_the_run_are_a_lost_cluster_in_one_line(
+    tmp_path, capsys, monkeypatch
+):
+    # a Dask scheduler killed mid-run cancels the running chunks: the CancelledError was a
+    # 51-line traceback (no row of the exit table); it is WorkersLost, exit 1, one line
+    import concurrent.futures as cf
+
+    from sleigh_mj import charts
+    from sleigh_mj import executor as ex
+    from sleigh_mj.errors import WorkersLost
+
+    class Lost(cf.Executor):
+        scheduler = "tcp://127.0.0.1:8786"
+
+        def submit(self, fn, /, *a, **k):
+            f = cf.Future()
+            f.cancel()  # as the client does when its scheduler goes away
+            f.set_running_or_notify_cancel()
+            return f
+
+    with pytest.raises(WorkersLost, match="lost its scheduler or workers"):
+        ex.run_chunks(Lost(), lambda t: t, {0: 1, 1: 2}, lambda i, r: None)
+
+    def lost(*a, **k):
+        raise WorkersLost("the executor (tcp://127.0.0.1:8786) lost its scheduler")
+
+    monkeypatch.setattr(charts, "chart", lost)
+    out = tmp_path / "c.npz"
+    rc = main(CHART + ["--out", str(out)])
+    err = capsys.readouterr().err
+    assert rc == 1 and len(err.strip().splitlines()) == 1 and "Traceback" not in err, err
+    assert "error: the executor (tcp://127.0.0.1:8786) lost its scheduler" in err
+    assert "finished work is kept, rerun to resume" in err
