@@ -508,16 +508,21 @@ def test_ctrl_c_ends_a_dask_run_at_once(tmp_path, group):
     left = sorted(os.listdir(parts))
     assert "manifest.json" in left and any(f.startswith("chunk") for f in left), left
     assert not (tmp_path / "c.npz").exists()
-    t = time.time()
-    while time.time() - t < 10 and [w for w in workers if os.path.exists(f"/proc/{w}")]:
-        time.sleep(0.1)
-    alive = [
-        w
-        for w in workers
-        if os.path.exists(f"/proc/{w}")
-        and open(f"/proc/{w}/stat").read().split(")")[-1].split()[0] != "Z"
-    ]
+    alive = _still_alive(workers)
     assert not alive, alive
+
+
+def _still_alive(pids, wait: float = 10.0) -> list[int]:
+    """Those of ``pids`` still running (not zombies) after up to ``wait`` seconds."""
+    t = time.time()
+    while time.time() - t < wait and [k for k in pids if os.path.exists(f"/proc/{k}")]:
+        time.sleep(0.1)
+    return [
+        k
+        for k in pids
+        if os.path.exists(f"/proc/{k}")
+        and open(f"/proc/{k}/stat").read().split(")")[-1].split()[0] != "Z"
+    ]
 
 
 def _descendants(pid: int) -> list[int]:
@@ -600,16 +605,7 @@ def _signal_run(tmp_path, argv, sig, after):
         _, err = p.communicate(timeout=90)
     finally:
         p.kill()
-    t = time.time()
-    while time.time() - t < 10 and [k for k in kids if os.path.exists(f"/proc/{k}")]:
-        time.sleep(0.1)
-    alive = [
-        k
-        for k in kids
-        if os.path.exists(f"/proc/{k}")
-        and open(f"/proc/{k}/stat").read().split(")")[-1].split()[0] != "Z"
-    ]
-    return p.returncode, err, alive
+    return p.returncode, err, _still_alive(kids)
 
 
 @pytest.mark.validation
