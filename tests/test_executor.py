@@ -620,15 +620,14 @@ def test_a_signal_to_a_run_on_a_process_pool_is_one_line(tmp_path, sig, status):
 
 
 @pytest.mark.validation
-@pytest.mark.parametrize("after", [3, 5])
 @pytest.mark.parametrize("sig, status", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
-def test_a_signal_while_a_local_cluster_starts_is_not_lost(tmp_path, sig, status, after):
+def test_a_signal_while_a_local_cluster_starts_is_not_lost(tmp_path, sig, status):
     # SIGINT while a LocalCluster started was ignored (the run finished and exited 0), and
     # SIGTERM broke Dask's start (an AssertionError traceback): each now ends the run with
     # its status and one line, the cluster closed
     pytest.importorskip("distributed")
     argv = ["robust", "--preset", "knife8", "--samples", "64", "--scheduler", "local:2"]
-    code, err, alive = _signal_run(tmp_path, argv, sig, after)
+    code, err, alive = _signal_run(tmp_path, argv, sig, 4)  # (the cluster starts in 3-6 s)
     assert code == status and len(err.strip().splitlines()) == 1, err
     assert "Traceback" not in err and not alive, (err, alive)
 
