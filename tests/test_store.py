@@ -546,6 +546,7 @@ else:
 """
 
 
+@pytest.mark.validation  # (four fresh interpreters importing the package: 6-10 s)
 def test_a_resume_after_the_code_or_a_model_changed_is_refused(tmp_path):
     # the digest covers every source and model file: in a copy of the package and its
     # models, an unfinished study is refused, naming the code, once a knife's code or a
