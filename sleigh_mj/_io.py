@@ -64,6 +64,12 @@ class Terminated(KeyboardInterrupt):
 SIGNALLED: list[int] = []
 
 
+def record_signal(signum, frame) -> None:
+    """A signal handler that only records the signal in :data:`SIGNALLED` (raised later by
+    :func:`raise_if_signalled`: while a LocalCluster starts, or once a command has ended)."""
+    SIGNALLED.append(signum)
+
+
 def raise_if_signalled() -> None:
     """Raise the interrupt of a signal received earlier whose exception was lost (once:
     the record is cleared)."""

@@ -1764,10 +1764,6 @@ def _on_sigterm(signum, frame):
     raise _io.Terminated()
 
 
-def _late_signal(signum, frame):
-    _io.SIGNALLED.append(signum)
-
-
 def _on_sigint(signum, frame):
     _io.SIGNALLED.append(signum)
     raise KeyboardInterrupt
@@ -1791,7 +1787,7 @@ def main(argv=None, *, console: bool = False) -> int:
         return _main(parser, argv)
     finally:
         for sig, h in old.items():  # (the program's exit: signals are only recorded)
-            signal.signal(sig, _late_signal if console else h)
+            signal.signal(sig, _io.record_signal if console else h)
         _io.SIGNALLED.clear()  # (a library call after this run starts with none)
 
 

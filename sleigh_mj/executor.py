@@ -237,8 +237,7 @@ class SweepExecutor(cf.Executor):
             if self.is_dask and self._owner:
                 # the client's streams close under chunks still running: Dask and tornado
                 # log each as a traceback, which is not the one line the user is owed
-                for name in ("distributed", "tornado", "asyncio"):
-                    logging.getLogger(name).setLevel(logging.CRITICAL + 1)
+                _quiet_dask_logs()
             procs = (
                 list((getattr(self._inner, "_processes", None) or {}).values())
                 if self._owner
@@ -328,8 +327,6 @@ QUIET_DASK_LOGS = False
 def _quiet_dask_logs() -> None:
     """Dask's, tornado's and asyncio's loggers off (Dask's config gives its child loggers
     levels of their own, so each is set)."""
-    import logging
-
     names = [n for n in logging.root.manager.loggerDict if n.split(".")[0] in _NOISY]
     for log in [*_NOISY, *names]:
         logging.getLogger(log).setLevel(logging.CRITICAL + 1)
@@ -338,15 +335,8 @@ def _quiet_dask_logs() -> None:
 _NOISY = ("distributed", "tornado", "asyncio")
 
 
-def _defer_signal(signum, frame) -> None:
-    """Record a signal that arrives while a LocalCluster starts (raised after it)."""
-    _io.SIGNALLED.append(signum)
-
-
 def _dask_executor(kind, value, timeout, source="scheduler"):
     distributed = _distributed(source)
-    import logging
-
     if QUIET_DASK_LOGS:
         _quiet_dask_logs()
 
@@ -361,7 +351,7 @@ def _dask_executor(kind, value, timeout, source="scheduler"):
             # run (a worker's KeyboardInterrupt was a traceback on the user's terminal)
             main = threading.current_thread() is threading.main_thread()
             prev = (
-                {s: signal.signal(s, _defer_signal) for s in (signal.SIGINT, signal.SIGTERM)}
+                {s: signal.signal(s, _io.record_signal) for s in (signal.SIGINT, signal.SIGTERM)}
                 if main
                 else {}
             )
