@@ -288,6 +288,11 @@ def write_text(path, text: str) -> str:
     return write_atomic(path, lambda fh: fh.write(data))
 
 
+def plain(o):
+    """``json.dumps``' ``default`` for NumPy values: arrays as lists, scalars as floats."""
+    return o.tolist() if hasattr(o, "tolist") else float(o)
+
+
 def write_json(path, obj, **dump_kw) -> str:
     """Write ``obj`` as JSON to ``path`` with :func:`write_atomic` (``dump_kw`` to
     :func:`json.dumps`); the text is made before the file is opened."""

@@ -835,14 +835,10 @@ def knife_verdict(
     }
     if path is not None:
         for j, s in enumerate(judged):  # each set's statistics beside the verdict
-            _io.write_json(f"{path[:-5]}.set{j}.json", s["statistics"], default=_plain)
-        _io.write_json(path, res, default=_plain)
+            _io.write_json(f"{path[:-5]}.set{j}.json", s["statistics"], default=_io.plain)
+        _io.write_json(path, res, default=_io.plain)
         vst.finish()
     return res
-
-
-def _plain(o):
-    return o.tolist() if hasattr(o, "tolist") else float(o)
 
 
 def _jsonable(d: dict) -> dict:
@@ -850,7 +846,7 @@ def _jsonable(d: dict) -> dict:
     verdict's parts is the set as it was computed."""
     import json
 
-    return json.loads(json.dumps(d, default=_plain))
+    return json.loads(json.dumps(d, default=_io.plain))
 
 
 def _check_set(i, part) -> None:

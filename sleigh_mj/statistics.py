@@ -761,9 +761,7 @@ def validate_statistics(
     out["mujoco_version"] = _io.mujoco_version()
     if path is not None:  # the segments' provenance, then the file; the parts go
         out["executor_runs"] = runs
-        _io.write_json(
-            path, out, default=lambda o: o.tolist() if hasattr(o, "tolist") else float(o)
-        )
+        _io.write_json(path, out, default=_io.plain)
         st.finish()
     return out
 
