@@ -97,13 +97,6 @@ def run_figures(
     from . import executor as _executor
 
     _io.check_writable(out_dir, "out_dir", directory=True)
-    for report_name in ("reproduction_report.md", "reproduction_report.html"):
-        if os.path.isdir(os.path.join(out_dir, report_name)):  # before any figure
-            raise ArgumentError(
-                "out_dir",
-                f"{{arg}} {os.fspath(out_dir)!r}: {report_name} "
-                "there is a folder; remove it or choose another {arg}",
-            )
     names = list(only) if only else FIGURES + EXTRAS
     for i, n in enumerate(names):
         if n not in FIGURES + EXTRAS:
@@ -222,20 +215,21 @@ SCRUTINY_SAMPLES = 64
 
 
 def _check_no_folder_in_the_way(out_dir, names) -> None:
-    """Refuse, before any figure, a folder where a selected script writes a file: a
-    ``NAME*.png`` (or ``.npz``, ``.json``) that is a directory in ``out_dir``."""
-    try:
-        entries = os.listdir(out_dir)
-    except OSError:  # (not there yet: nothing in the way)
+    """Refuse, before any figure, a folder where the run writes a file: the reports, or a
+    selected script's ``NAME*.png`` (``.npz``, ``.json``: :func:`_files_of`'s names)."""
+    if not os.path.isdir(out_dir):  # (not there yet: nothing in the way)
         return
-    for e in sorted(entries):
-        if e.endswith((".png", ".npz", ".json")) and any(e.startswith(n) for n in names):
-            if os.path.isdir(os.path.join(out_dir, e)):
-                raise ArgumentError(
-                    "out_dir",
-                    f"{{arg}} {os.fspath(out_dir)!r}: {e} there is a folder, where a figure "
-                    "writes its file; remove it or choose another {arg}",
-                )
+    mine = ["reproduction_report.md", "reproduction_report.html"] + [
+        f for n in names for ext in ("png", "npz", "json") for f in _files_of(out_dir, n, ext)
+    ]
+    for e in mine:
+        if os.path.isdir(os.path.join(out_dir, e)):
+            what = "the report" if e.startswith("reproduction_report") else "a figure"
+            raise ArgumentError(
+                "out_dir",
+                f"{{arg}} {os.fspath(out_dir)!r}: {e} there is a folder, where {what} "
+                "writes its file; remove it or choose another {arg}",
+            )
 
 
 def _scrutinize(out_dir, names, *, quick, workers, command) -> dict:
