@@ -1385,7 +1385,7 @@ def validate(
         p0=float(p0),
         q0=float(q0),
         params=params.as_dict(),
-        **_separation(full, red, params, p0, q0, periods, samples),
+        **_separation(full, red, params, p0, q0, periods, samples, exponent=knife == "ideal"),
     )
     return out
 
@@ -1394,7 +1394,7 @@ def validate(
 SEPARATION = 1e-6
 
 
-def _separation(full, red, params, p0, q0, periods, samples) -> dict:
+def _separation(full, red, params, p0, q0, periods, samples, *, exponent=True) -> dict:
     """Where the two runs part: ``separation_period`` (the first sample where ``p`` or
     ``q`` differs from the reduced run by more than :data:`SEPARATION` of its largest
     value, in periods; None where they never do), ``agreement_before_separation`` (the
@@ -1402,7 +1402,9 @@ def _separation(full, red, params, p0, q0, periods, samples) -> dict:
     run where they never part) and, where they part,
     ``lyapunov_reduced``: the reduced model's largest exponent from the same start
     (:func:`.chaos.lyapunov` over the run, at most 400 periods), whose chaos parts any two
-    runs that differ by rounding (None where the orbit escapes)."""
+    runs that differ by rounding (None where the orbit escapes, and without ``exponent``:
+    a physical knife's runs part by its own error, and ``realize`` runs this at every
+    point of its sweep)."""
     dev = np.maximum(
         np.abs(full["p"] - red.p) / max(float(np.abs(red.p).max()), 1e-300),
         np.abs(full["q"] - red.q) / max(float(np.abs(red.q).max()), 1e-300),
@@ -1416,11 +1418,14 @@ def _separation(full, red, params, p0, q0, periods, samples) -> dict:
         }
     from . import chaos
 
-    try:
-        ly = chaos.lyapunov(params, p0, q0, transient=0, periods=max(20, min(int(periods), 400)))
-        L1 = float(ly.exponents[0]) if np.isfinite(ly.exponents[0]) else None
-    except reduced.DivergenceError:
-        L1 = None
+    L1 = None
+    if exponent:
+        try:
+            n = max(20, min(int(periods), 400))
+            ly = chaos.lyapunov(params, p0, q0, transient=0, periods=n)
+            L1 = float(ly.exponents[0]) if np.isfinite(ly.exponents[0]) else None
+        except reduced.DivergenceError:
+            pass
     return {
         "separation_period": float(beyond[0] / samples),
         "agreement_before_separation": float(dev[: beyond[0] // 2 + 1].max()),
