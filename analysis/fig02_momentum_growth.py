@@ -3,7 +3,7 @@
 import numpy as np
 
 from sleigh_mj import SleighParams, averaging, crossval, reduced
-from sleigh_mj.figkit import row, save, style, verdict
+from sleigh_mj.report.figkit import row, save, style, verdict
 
 BASE = dict(I0=1.0, a=1.0, eps=0.3, nu1=0.001, nu3=0.0)
 CASES = [(3.0, 0.2), (4.0, 0.2), (4.0, 0.3), (3.0, 0.1)]  # (s, mu), all satisfy conditions 19

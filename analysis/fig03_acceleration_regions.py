@@ -3,7 +3,7 @@
 import numpy as np
 
 from sleigh_mj import SleighParams, averaging, kernels, reduced
-from sleigh_mj.figkit import row, save, style, verdict
+from sleigh_mj.report.figkit import row, save, style, verdict
 
 BASE = dict(I0=1.0, a=1.0, eps=0.3, nu1=0.001, nu3=0.0)
 S_RANGE, MU_RANGE = (-1.0, 6.0), (0.01, 0.99)

@@ -3,7 +3,7 @@
 import numpy as np
 
 from sleigh_mj import chaos, charts, preset
-from sleigh_mj.figkit import row, save, style, verdict
+from sleigh_mj.report.figkit import row, save, style, verdict
 
 BASE = preset("fig4")  # a = s = 0: D = 0 and J = I0 = 0.15, eps = 1
 NU3_LEVELS = [0.0, 0.1, 0.2, 0.4]

@@ -3,7 +3,7 @@
 import numpy as np
 
 from sleigh_mj import chaos, crossval, preset, reduced
-from sleigh_mj.figkit import row, save, style, verdict
+from sleigh_mj.report.figkit import row, save, style, verdict
 
 CASES = ["fig5a", "fig5b", "fig5c"]  # s = 0, 0.0011, 0.01 (see `sleigh-mj presets`)
 START = (0.1, 0.1)

@@ -3,7 +3,7 @@
 import numpy as np
 
 from sleigh_mj import crossval, kernels, preset, reduced
-from sleigh_mj.figkit import row, save, style, verdict
+from sleigh_mj.report.figkit import row, save, style, verdict
 
 CASES = ["fig6a", "fig6b"]
 START = (0.1, 0.1)

@@ -2,8 +2,9 @@
 
 import numpy as np
 
-from sleigh_mj import crossval, preset, reduced, statistics
-from sleigh_mj.figkit import row, save, style, verdict
+from sleigh_mj import crossval, preset, reduced
+from sleigh_mj.chaos import measures
+from sleigh_mj.report.figkit import row, save, style, verdict
 
 PRESET = "fig5c"  # the paper's Fig 5c parameters (its s is our choice, see `sleigh-mj presets`)
 WINDOW = 1000  # N, periods per window
@@ -33,7 +34,7 @@ def main(out_dir, *, quick=False, workers=None):
     prm = preset(PRESET)
     tr = reduced.trajectory(prm, 0.0, 0.0, N * K + 200, samples=2)
     x, y = tr.x[::2][200:], tr.y[::2][200:]
-    rw = statistics.random_walk(x, y, N)
+    rw = measures.random_walk(x, y, N)
     fb = crossval.simulate_fullbody(
         prm, p0=0.0, q0=0.0, periods=n_mj, samples=2, steps_per_period=MUJOCO_STEPS
     )
@@ -66,7 +67,7 @@ def main(out_dir, *, quick=False, workers=None):
     fig.suptitle(f"Fig 7: random walk, {PRESET} ({prm.as_dict()})", fontsize=8)
     png = save(fig, out_dir, "fig07")
     s2_1000 = rw["sigma2"] * 1000 / N  # diffusive scaling when N differs from 1000
-    mj = statistics.random_walk(fb["x"][::2], fb["y"][::2], max(1, n_mj // 8))
+    mj = measures.random_walk(fb["x"][::2], fb["y"][::2], max(1, n_mj // 8))
     rows = [
         row(
             "fig07",

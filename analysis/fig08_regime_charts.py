@@ -3,7 +3,7 @@
 import numpy as np
 
 from sleigh_mj import charts, preset
-from sleigh_mj.figkit import row, verdict
+from sleigh_mj.report.figkit import row, verdict
 
 PRESET = "fig8"  # I0=0.15, nu3=0.1, eps=1, a=0, s=0.1
 MU_RANGE, NU1_RANGE = (0.7, 0.99), (0.1, 0.6)

@@ -3,7 +3,7 @@
 import numpy as np
 
 from sleigh_mj import charts, preset
-from sleigh_mj.figkit import row, verdict
+from sleigh_mj.report.figkit import row, verdict
 
 PRESET = "fig9"  # I0=0.15, nu3=0.1, eps=1, a=0, s=0.1, nu1=0.35
 MU_RANGE = (0.74, 0.93)

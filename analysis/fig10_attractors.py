@@ -3,7 +3,7 @@
 import numpy as np
 
 from sleigh_mj import chaos, preset, reduced, statistics
-from sleigh_mj.figkit import row, save, style, verdict
+from sleigh_mj.report.figkit import row, save, style, verdict
 
 PANELS = "abcdefghi"  # presets fig10a..fig10i: mu = 0.75 ... 0.92
 START = (0.5, 0.0)

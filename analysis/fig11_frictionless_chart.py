@@ -5,7 +5,7 @@ import math
 import numpy as np
 
 from sleigh_mj import SleighParams, chaos, charts, kernels, preset, reduced
-from sleigh_mj.figkit import row, save, style, verdict
+from sleigh_mj.report.figkit import row, save, style, verdict
 
 BASE = dict(eps=1.0, a=0.5, I0=0.05, nu1=0.0, nu3=0.0)
 MU_RANGE, S_RANGE = (0.02, 0.98), (0.0, 1.0)

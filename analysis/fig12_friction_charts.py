@@ -3,7 +3,7 @@
 import numpy as np
 
 from sleigh_mj import SleighParams, charts
-from sleigh_mj.figkit import row, save, style, verdict
+from sleigh_mj.report.figkit import row, save, style, verdict
 
 BASE = dict(eps=1.0, a=0.5, I0=0.05, nu3=0.0)
 NU1 = [0.0, 0.05, 0.1]

@@ -5,7 +5,7 @@ import math
 import numpy as np
 
 from sleigh_mj import chaos, preset, reduced
-from sleigh_mj.figkit import row, save, style, verdict
+from sleigh_mj.report.figkit import row, save, style, verdict
 
 PRESETS = ["fig13a", "fig13b", "fig13c"]  # nu1 = 0, 0.05, 0.1
 START = (0.5, 0.0)

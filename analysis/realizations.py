@@ -1,12 +1,12 @@
 """Physical knife edges: convergence as they stiffen, Fig 2's p(tau), Fig 10g's Poincare cloud,
 and the chaos comparison at the robust test points.
 
-Each realization of :mod:`sleigh_mj.knives` (lateral damper, skate, wheel; all with the
+Each realization of :mod:`sleigh_mj.fullbody.knives` (lateral damper, skate, wheel; all with the
 Scotch-yoke drive) against the reduced model: error against stiffness (log-log, with the
 1/k slope of Eldering's theorem drawn in), the momentum growth of Fig 2, the
-stroboscopic cloud of Fig 10g, and at each test point of :data:`sleigh_mj.sensitivity.TEST_POINTS`
+stroboscopic cloud of Fig 10g, and at each test point of :data:`sleigh_mj.claims.sensitivity.TEST_POINTS`
 the attractor statistics judged against the reduced model's own spread under +-1 % parameter
-changes (:func:`sleigh_mj.sensitivity.knife_verdict`: two segment sets, the equivalent
+changes (:func:`sleigh_mj.claims.sensitivity.knife_verdict`: two segment sets, the equivalent
 parameter change), one row per realization and point.
 """
 
@@ -15,7 +15,7 @@ import os
 import numpy as np
 
 from sleigh_mj import knives, preset, reduced, sensitivity
-from sleigh_mj.figkit import row, save, style, verdict
+from sleigh_mj.report.figkit import row, save, style, verdict
 
 KNIVES = ["damper", "skate", "wheel"]
 # the contacts' stiffness is their time constant (friction is a capacity: README)

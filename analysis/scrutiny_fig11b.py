@@ -10,7 +10,7 @@ point, at a resolution that resolves the boundary, with both points marked.
 import numpy as np
 
 from sleigh_mj import chaos, charts, claims, scrutiny
-from sleigh_mj.figkit import save, style
+from sleigh_mj.report.figkit import save, style
 
 CLAIM = "fig11b-ky"
 PAPER_KY = 1.84

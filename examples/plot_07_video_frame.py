@@ -2,7 +2,7 @@
 A frame of a rendered video
 ===========================
 
-``sleigh_mj.render`` renders the full-body run offscreen (EGL or OSMesa, no display) and
+``sleigh_mj.fullbody.render`` renders the full-body run offscreen (EGL or OSMesa, no display) and
 encodes an MP4. Here a short video of the Fig 5c point is rendered from above with the path
 of R drawn on the floor, and its last frame is read back and shown beside the momenta the
 overlay prints. Full size: 2 periods at 320 x 240 (about 6 s).

@@ -29,8 +29,9 @@ stays light and rendering can still choose its OpenGL backend.
 
 import importlib
 
-from . import averaging, kernels, reduced
+from . import reduced
 from .params import PRESETS, SleighParams, preset
+from .reduced import averaging, kernels
 
 __all__ = [
     "SleighParams",
@@ -53,19 +54,29 @@ __all__ = [
 ]
 __version__ = "0.1.0"
 
-_LAZY = {
-    "chaos",
-    "charts",
-    "fullbody",
-    "crossval",
-    "statistics",
-    "claims",
-    "scrutiny",
-    "render",
-    "derivation",
-    "figures",
-    "figkit",
-    "bench",
+#: The short names of the public modules (``sleigh_mj.knives`` is
+#: ``sleigh_mj.fullbody.knives``), as the docs and scripts import them.
+ALIASES = {
+    "chaos": "chaos",
+    "charts": "chaos.charts",
+    "fullbody": "fullbody",
+    "simulation": "fullbody.simulation",
+    "knives": "fullbody.knives",
+    "crossval": "fullbody.crossval",
+    "estimator": "fullbody.estimator",
+    "statistics": "fullbody.statistics",
+    "render": "fullbody.render",
+    "claims": "claims",
+    "scrutiny": "claims.scrutiny",
+    "sensitivity": "claims.sensitivity",
+    "derivation": "reduced.derivation",
+    "figures": "report.figures",
+    "figkit": "report.figkit",
+    "executor": "runtime.executor",
+    "store": "runtime.store",
+    "limits": "runtime.limits",
+    "bench": "bench",
+    "cli": "cli",
 }
 
 
@@ -77,11 +88,13 @@ def _submodules() -> list[str]:
 
 
 def __getattr__(name):
-    # every public submodule on first use (``sleigh_mj.knives``), not only those of __all__
-    if name in _LAZY or (not name.startswith("_") and name in _submodules()):
+    # every public submodule on first use (``sleigh_mj.fullbody.knives``), not only those of __all__
+    if name in ALIASES:
+        return importlib.import_module(f"{__name__}.{ALIASES[name]}")
+    if not name.startswith("_") and name in _submodules():
         return importlib.import_module(f"{__name__}.{name}")
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def __dir__():
-    return sorted({*globals(), *_submodules()})
+    return sorted({*globals(), *_submodules(), *ALIASES})

@@ -15,8 +15,9 @@ import time
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from . import kernels, reduced
 from .params import SleighParams
+from .reduced import kernels
+from .reduced import model as reduced
 
 __all__ = ["bench_reduced", "bench_dask", "bench_rollout", "bench_fullbody_point", "bench_ensemble"]
 
@@ -125,8 +126,8 @@ def bench_mujoco(params: SleighParams, *, steps: int = 200000) -> dict:
     """
     import mujoco
 
-    from .fullbody import install_constraint, uninstall_constraint
-    from .knives import make_sim
+    from .fullbody.ideal import install_constraint, uninstall_constraint
+    from .fullbody.knives import make_sim
 
     sim = make_sim(params, steps_per_period=400, p0=0.5, q0=0.05)
     m, d = sim.model, sim.data
@@ -164,8 +165,8 @@ def bench_knives(params: SleighParams, *, steps: int = 100000) -> dict:
     """
     import mujoco
 
-    from .fullbody import install_constraint, uninstall_constraint
-    from .knives import make_sim
+    from .fullbody.ideal import install_constraint, uninstall_constraint
+    from .fullbody.knives import make_sim
 
     sim = make_sim(params, steps_per_period=400, p0=0.5, q0=0.05)
     uninstall_constraint()
@@ -306,7 +307,7 @@ def bench_chart(
     import os
     import tempfile
 
-    from . import charts
+    from .chaos import charts
 
     workers = os.cpu_count() or 1
     x = ("mu", max(params.mu - 0.05, 0.01), min(params.mu + 0.05, 0.99), nx)
@@ -359,7 +360,7 @@ def bench_basins(
     import os
     import tempfile
 
-    from . import charts
+    from .chaos import charts
 
     workers = os.cpu_count() or 1
     work = nx * ny * (transient + periods)
@@ -454,7 +455,8 @@ def bench_dask(
     import os
     import tempfile
 
-    from . import charts, executor
+    from .chaos import charts
+    from .runtime import executor
 
     try:
         import distributed  # noqa: F401
@@ -530,7 +532,7 @@ def bench_rollout(
     import mujoco
     from mujoco import rollout
 
-    from . import fullbody_charts
+    from .fullbody import charts as fullbody_charts
 
     models, starts = [], []
     for i in range(points):
@@ -581,8 +583,8 @@ def bench_fullbody_point(
     physical ``knife`` (its recommended settings and steps a period) the keys end in
     ``_<knife>``.
     """
-    from . import fullbody_charts as fc
-    from . import knives
+    from .fullbody import charts as fc
+    from .fullbody import knives
 
     pts = [params.replace(mu=min(0.99, params.mu + 0.002 * i)).as_dict() for i in range(points)]
     opts = dict(
@@ -616,7 +618,7 @@ def bench_render(params: SleighParams, *, frames: int = 60) -> dict:
     import os
     import tempfile
 
-    from . import render
+    from .fullbody import render
 
     if os.environ.get("MUJOCO_GL", "egl") != "egl":
         return {"render_fps": None, "render_note": "MUJOCO_GL is not egl"}
@@ -644,11 +646,12 @@ def bench_render(params: SleighParams, *, frames: int = 60) -> dict:
 def bench_scrutiny(*, points: int = 8) -> dict:
     """The cost of the report's robustness (``figures --scrutiny``): every claim's test at
     ``points`` points of its neighbourhood, on one core, projected to the default
-    :data:`~sleigh_mj.scrutiny.SAMPLES` points a claim on all cores (the chunks of a claim
+    :data:`~sleigh_mj.claims.scrutiny.SAMPLES` points a claim on all cores (the chunks of a claim
     run in parallel)."""
     import os
 
-    from . import claims, scrutiny
+    from .claims import registry as claims
+    from .claims import scrutiny
 
     claims.clear_caches()  # Fig 7's three claims share a walk: time it once
     per_point = 0.0

@@ -9,7 +9,7 @@ flag.  A failure during a run raises a type of its own, never a ``ValueError``:
 type                       raised when
 =========================  ==================================================================
 :class:`ArgumentError`     an argument is out of its range, or a run asked for is beyond the
-                           limits of :mod:`sleigh_mj.limits` (a ``ValueError``)
+                           limits of :mod:`sleigh_mj.runtime.limits` (a ``ValueError``)
 :class:`SimulationError`   a run fails: an orbit of the reduced model escapes
                            (:class:`DivergenceError`); the MuJoCo layer's own
                            ``fullbody.MuJoCoWarning`` (instability) and its

@@ -47,7 +47,7 @@ PARAM_SYMBOLS = {
 #: paper's units (the figures use values of order 1), so ``J``, ``J**2`` and ``D**3`` stay
 #: far from overflow; ``I0 >= 1e-6`` keeps ``J`` (``>= I0``) away from underflow; frictions
 #: within 1e6 (stiffness beyond what the step policy allows is refused by
-#: :func:`sleigh_mj.kernels.steps_for`).  The README's table is this one.
+#: :func:`sleigh_mj.reduced.kernels.steps_for`).  The README's table is this one.
 PARAM_LIMITS = {
     "mu": (0.0, 1.0, True, True),
     "I0": (1e-6, 1e6, False, False),

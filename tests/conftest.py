@@ -81,7 +81,7 @@ def needs_system(what: str):
 # --- perturbed starts (tests/perturbed.py runs the contact-knife tests under these) -----
 
 #: ``SLEIGH_MJ_PERTURB=k`` shifts every physical knife's start ``p0`` by ``k * 1e-13``
-#: (:class:`sleigh_mj.knives.NativeSim`), so that a test of a contact knife can be checked to
+#: (:class:`sleigh_mj.fullbody.knives.NativeSim`), so that a test of a contact knife can be checked to
 #: pin physics, not the rounding of one start (``tests/perturbed.py``).
 PERTURB = float(os.environ.get("SLEIGH_MJ_PERTURB", "0") or 0)
 

@@ -6,7 +6,7 @@ renormalisation of the two-trajectory exponent, Kaplan-Yorke, the exponent's tim
 momenta read from MuJoCo, ...).  It is applied to a temporary copy of the project (the
 package, its models, tests and figure scripts, with their compiled numba caches); mutations
 of ``kernels/eq12.py`` regenerate the kernels in the copy (``python -m
-sleigh_mj.kernels.codegen``).  The copy's test suite then runs as the default run does but
+sleigh_mj.reduced.kernels.codegen``).  The copy's test suite then runs as the default run does but
 without the ``golden`` bit-pattern tests (``-m "not slow and not golden"``), stopping at the
 first failure: first the tests named in the mutation's ``first`` (the quickest to notice it),
 then, if they all pass, the whole suite.  A mutation is *killed* when a test fails; one that
@@ -75,12 +75,12 @@ def _m(name, what, path, old, new, *, first=(), regen=None, more=()):
     return Mutation(name, what, edits, tuple(first), regen)
 
 
-EQ12 = "sleigh_mj/kernels/eq12.py"
-FB = "sleigh_mj/fullbody.py"
-KN = "sleigh_mj/knives.py"
-SIM = "sleigh_mj/simulation.py"
-EST = "sleigh_mj/estimator.py"
-AV = "sleigh_mj/averaging.py"
+EQ12 = "sleigh_mj/reduced/kernels/eq12.py"
+FB = "sleigh_mj/fullbody/ideal.py"
+KN = "sleigh_mj/fullbody/knives.py"
+SIM = "sleigh_mj/fullbody/simulation.py"
+EST = "sleigh_mj/fullbody/estimator.py"
+AV = "sleigh_mj/reduced/averaging.py"
 T_RED = "tests/test_reduced.py"
 T_CHAOS = "tests/test_chaos.py"
 T_CV = "tests/test_crossval.py"
@@ -92,7 +92,7 @@ T_MOD = "tests/test_model.py"
 T_CON = "tests/test_constraint.py"
 T_SCR = "tests/test_scrutiny.py"
 T_SENS = "tests/test_sensitivity.py"
-SCR = "sleigh_mj/scrutiny.py"
+SCR = "sleigh_mj/claims/scrutiny.py"
 
 MUTATIONS: tuple[Mutation, ...] = (
     # --- eq 8: the velocities from (p, z) ---------------------------------------------
@@ -350,7 +350,7 @@ MUTATIONS: tuple[Mutation, ...] = (
     _m(
         "chart_exponent_scale",
         "full-body charts: the exponent scaled by 0.8",
-        "sleigh_mj/fullbody_charts.py",
+        "sleigh_mj/fullbody/charts.py",
         "L1 = np.where(alive, logs / periods, np.nan)",
         "L1 = np.where(alive, 0.8 * logs / periods, np.nan)",
         first=(f"{T_FBC}::test_fullbody_chart_exponents_agree_with_the_reduced_chart",),
@@ -358,7 +358,7 @@ MUTATIONS: tuple[Mutation, ...] = (
     _m(
         "chart_time_unit",
         "full-body charts: the exponent per unit tau (2*pi per period)",
-        "sleigh_mj/fullbody_charts.py",
+        "sleigh_mj/fullbody/charts.py",
         "L1 = np.where(alive, logs / periods, np.nan)",
         "L1 = np.where(alive, logs / (2 * math.pi * periods), np.nan)",
         first=(f"{T_FBC}::test_fullbody_chart_exponents_agree_with_the_reduced_chart",),
@@ -366,7 +366,7 @@ MUTATIONS: tuple[Mutation, ...] = (
     _m(
         "statistics_cloud",
         "statistics: the full-body p-cloud scaled by 1.03",
-        "sleigh_mj/statistics.py",
+        "sleigh_mj/fullbody/statistics.py",
         'F, R, R2 = fb["cloud"], red["cloud"], floors[0]',
         'F, R, R2 = fb["cloud"] * [1.03, 1.0], red["cloud"], floors[0]',
         first=(f"{T_ST}::test_chaotic_attractor_fig10g_on_common_segments",),
@@ -374,7 +374,7 @@ MUTATIONS: tuple[Mutation, ...] = (
     _m(
         "statistics_time_unit",
         "statistics: the full-body exponent per unit tau",
-        "sleigh_mj/statistics.py",
+        "sleigh_mj/fullbody/statistics.py",
         'lf = [r["logs"] / per_seg for r in results]',
         'lf = [r["logs"] / (2 * math.pi * per_seg) for r in results]',
         first=(f"{T_ST}::test_chaotic_attractor_fig10g_on_common_segments",),
@@ -383,7 +383,7 @@ MUTATIONS: tuple[Mutation, ...] = (
     _m(
         "lyapunov_time_unit",
         "chaos: exponents per unit tau (2*pi per period)",
-        "sleigh_mj/chaos.py",
+        "sleigh_mj/chaos/exponents.py",
         "exps = logs[:2] / periods",
         "exps = logs[:2] / (2 * np.pi * periods)",
         first=(f"{T_CHAOS}::test_fixed_point_exponents_are_log_multipliers",),
@@ -391,7 +391,7 @@ MUTATIONS: tuple[Mutation, ...] = (
     _m(
         "kaplan_yorke",
         "Kaplan-Yorke: 1 + L1/|L2| read as 1 + L1/|L1 + L2|",
-        "sleigh_mj/chaos.py",
+        "sleigh_mj/chaos/exponents.py",
         "return 1.0 + L1 / abs(L2)",
         "return 1.0 + L1 / abs(L1 + L2)",
         first=(f"{T_CHAOS}::test_kaplan_yorke_conventions",),
@@ -400,7 +400,7 @@ MUTATIONS: tuple[Mutation, ...] = (
     _m(
         "verdict_whole_run",
         "convergence rule: the intercept read as the whole run's mean (no 1/T check)",
-        "sleigh_mj/chaos.py",
+        "sleigh_mj/chaos/exponents.py",
         "a = (S[-1] - S[q]) / (t[-1] - t[q])",
         "a = S[-1] / t[-1]",
         first=(f"{T_CHAOS}::test_the_rule_reads_the_intercept_of_L1_against_1_over_T",),
@@ -408,7 +408,7 @@ MUTATIONS: tuple[Mutation, ...] = (
     _m(
         "verdict_no_stability",
         "convergence rule: a positive L1 is chaos without agreeing with the first quarter",
-        "sleigh_mj/chaos.py",
+        "sleigh_mj/chaos/exponents.py",
         "stable = np.abs(e - a) <= z * np.hypot(se_e, se_a)",
         "stable = np.isfinite(a)",
         first=(f"{T_CHAOS}::test_the_rule_reads_the_intercept_of_L1_against_1_over_T",),
@@ -416,7 +416,7 @@ MUTATIONS: tuple[Mutation, ...] = (
     _m(
         "verdict_no_half_step",
         "convergence rule: the half-step check's difference left out of the error",
-        "sleigh_mj/chaos.py",
+        "sleigh_mj/chaos/exponents.py",
         'err[k] = np.where(ok, np.hypot(h["L1_whole_stderr"], d), err[k])',
         'err[k] = np.where(ok, h["L1_whole_stderr"], err[k])',
         first=(f"{T_CHAOS}::test_a_small_exponent_is_checked_over_4T_and_at_half_the_step",),
@@ -424,7 +424,7 @@ MUTATIONS: tuple[Mutation, ...] = (
     _m(
         "verdict_loose_zero",
         "convergence rule: quasi-periodic at any error (zero resolution ignored)",
-        "sleigh_mj/chaos.py",
+        "sleigh_mj/chaos/exponents.py",
         "zero = alive & ~pos & ~contracting & (z * err <= ZERO_RESOLUTION)",
         "zero = alive & ~pos & ~contracting",
         first=(f"{T_CHAOS}::test_a_small_exponent_is_checked_over_4T_and_at_half_the_step",),
@@ -432,7 +432,7 @@ MUTATIONS: tuple[Mutation, ...] = (
     _m(
         "segments_overlap",
         "statistics: segment starts START_GAP apart whatever the segments' length (overlap)",
-        "sleigh_mj/statistics.py",
+        "sleigh_mj/fullbody/statistics.py",
         "step = length + START_GAP",
         "step = START_GAP",
         first=(f"{T_ST}::test_no_two_segments_share_a_period_of_the_reduced_orbit",),
@@ -440,7 +440,7 @@ MUTATIONS: tuple[Mutation, ...] = (
     _m(
         "verdict_without_store",
         "sensitivity: a verdict's --out keeps no parts of its own (a foreign study mixes in)",
-        "sleigh_mj/sensitivity.py",
+        "sleigh_mj/claims/sensitivity.py",
         "    if path is not None:\n        import mujoco\n",
         "    if False:\n        import mujoco\n",
         first=(f"{T_SENS}::test_a_verdict_resumes_its_finished_sets_and_refuses_a_foreign_study",),
@@ -448,7 +448,7 @@ MUTATIONS: tuple[Mutation, ...] = (
     _m(
         "kernel_cache_unkeyed",
         "kernels: numba's caches keyed on each function's own file (a changed rhs runs stale)",
-        "sleigh_mj/kernels/_cache.py",
+        "sleigh_mj/reduced/kernels/_cache.py",
         "classes[:] = [*_LOCATORS, *(c for c in classes if c not in _LOCATORS)]",
         "pass",
         first=("tests/test_reduced.py::test_a_changed_kernel_source_never_runs_stale_cached_code",),
@@ -456,7 +456,7 @@ MUTATIONS: tuple[Mutation, ...] = (
     _m(
         "exponent_errors_unchecked",
         "statistics: the exponent's error from the segments alone, no batch-means check",
-        "sleigh_mj/statistics.py",
+        "sleigh_mj/chaos/measures.py",
         "return max(se, be) if math.isfinite(be) else se",
         "return se",
         first=(
@@ -466,7 +466,7 @@ MUTATIONS: tuple[Mutation, ...] = (
     _m(
         "sigma2_blocks_halved",
         "statistics: sigma2's batch-means check on half the windows' squared displacement",
-        "sleigh_mj/statistics.py",
+        "sleigh_mj/chaos/measures.py",
         "w = [0.5 * ((a - c) ** 2).sum(axis=1) for a in d]",
         "w = [0.25 * ((a - c) ** 2).sum(axis=1) for a in d]",
         first=(f"{T_ST}::test_sigma2_error_is_checked_by_batch_means_of_windows",),
@@ -474,7 +474,7 @@ MUTATIONS: tuple[Mutation, ...] = (
     _m(
         "segment_errors_unchecked",
         "statistics: the batch-means check of the segments' errors left out",
-        "sleigh_mj/statistics.py",
+        "sleigh_mj/chaos/measures.py",
         'out[f"{k}_stderr"] = max(se, be)',
         'out[f"{k}_stderr"] = se',
         first=(
@@ -484,7 +484,7 @@ MUTATIONS: tuple[Mutation, ...] = (
     _m(
         "share_bound_two_sided",
         "robust: the 95 % bound taken two-sided (the 97.5 % quantile)",
-        "sleigh_mj/sensitivity.py",
+        "sleigh_mj/claims/sensitivity.py",
         "return float(beta.ppf(confidence, k + 1, n - k))",
         "return float(beta.ppf(1 - (1 - confidence) / 2, k + 1, n - k))",
         first=(f"{T_SENS}::test_share_bound_is_the_one_sided_binomial_bound",),
@@ -526,7 +526,7 @@ MUTATIONS: tuple[Mutation, ...] = (
     _m(
         "energy_distance",
         "energy distance 1.9*E|X-Y| - ...",
-        "sleigh_mj/statistics.py",
+        "sleigh_mj/chaos/measures.py",
         "return float(2 * cdist(X, Y).mean() - cdist(X, X).mean() - cdist(Y, Y).mean())",
         "return float(1.9 * cdist(X, Y).mean() - cdist(X, X).mean() - cdist(Y, Y).mean())",
         first=(f"{T_ST}::test_energy_distance_properties",),
@@ -534,7 +534,7 @@ MUTATIONS: tuple[Mutation, ...] = (
     _m(
         "random_walk_sigma2",
         "random walk: sigma**2 = 0.45*(var dx + var dy)",
-        "sleigh_mj/statistics.py",
+        "sleigh_mj/chaos/measures.py",
         "s2 = 0.5 * (dx.var(ddof=1) + dy.var(ddof=1))",
         "s2 = 0.45 * (dx.var(ddof=1) + dy.var(ddof=1))",
         first=(f"{T_ST}::test_random_walk_statistics_on_a_known_walk",),
@@ -623,7 +623,7 @@ MUTATIONS: tuple[Mutation, ...] = (
     _m(
         "claim_chaos_threshold",
         "Fig 5's chaos claims: L1 > -0.2 counts as chaotic",
-        "sleigh_mj/_claims_growth.py",
+        "sleigh_mj/claims/_growth.py",
         "chaotic = np.nan_to_num(L1, nan=-np.inf) > 0.01",
         "chaotic = np.nan_to_num(L1, nan=-np.inf) > -0.2",
         first=(f"{T_SCR}::test_the_search_results_command_reproduces_its_row",),
@@ -632,7 +632,7 @@ MUTATIONS: tuple[Mutation, ...] = (
     _m(
         "band_change",
         "sensitivity: the band's parameters at x (1 +- rel/10), not x (1 +- rel)",
-        "sleigh_mj/sensitivity.py",
+        "sleigh_mj/claims/sensitivity.py",
         "v = base[n] * (1 + sign * rel)",
         "v = base[n] * (1 + sign * rel / 10)",
         first=(
@@ -642,7 +642,7 @@ MUTATIONS: tuple[Mutation, ...] = (
     _m(
         "equivalent_fit",
         "sensitivity: the least-squares change halved",
-        "sleigh_mj/sensitivity.py",
+        "sleigh_mj/claims/sensitivity.py",
         "d = float((w * g * s).sum()) / gg if gg > 0 else 0.0",
         "d = float((w * g * s).sum()) / (2 * gg) if gg > 0 else 0.0",
         first=(f"{T_SENS}::test_equivalent_change_recovers_a_linear_shift",),
@@ -650,7 +650,7 @@ MUTATIONS: tuple[Mutation, ...] = (
     _m(
         "energy_floor_factor",
         "sensitivity: a pass allows 20x the energy distance's floor, not 2x",
-        "sleigh_mj/sensitivity.py",
+        "sleigh_mj/claims/sensitivity.py",
         "FLOOR_FACTOR = 2.0",
         "FLOOR_FACTOR = 20.0",
         first=(
@@ -660,7 +660,7 @@ MUTATIONS: tuple[Mutation, ...] = (
     _m(
         "yoke_solref_ignored",
         "knives: the yoke pin's time constant left at 0.008 whatever yoke_solref says",
-        "sleigh_mj/knives.py",
+        "sleigh_mj/fullbody/knives.py",
         'spec.equality("yoke").solref = [st["yoke_solref"], 1.0]',
         'spec.equality("yoke").solref = [0.008, 1.0]',
         first=(
@@ -736,7 +736,7 @@ def run_one(m: Mutation, *, keep: bool = False) -> dict:
         _apply(dst, m)
         if m.regen:
             p = subprocess.run(
-                [sys.executable, "-m", "sleigh_mj.kernels.codegen"],
+                [sys.executable, "-m", "sleigh_mj.reduced.kernels.codegen"],
                 cwd=dst,
                 env=_env(dst),
                 capture_output=True,

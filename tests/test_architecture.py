@@ -81,6 +81,144 @@ def test_no_import_cycles():
     assert not cycles, "import cycles: " + "; ".join(" -> ".join(c) for c in cycles)
 
 
+#: The layers, bottom up, and what each may import (its own modules too): a layer
+#: imports only layers before it.  ``sleigh_mj`` itself (its ``__init__``) reaches the
+#: public modules by their short names on first use and is not a layer.
+LAYERS = {
+    "errors": set(),
+    "params": {"errors"},
+    "runtime": {"errors"},
+    "reduced": {"errors", "params", "runtime"},
+    "chaos": {"errors", "params", "runtime", "reduced"},
+    "fullbody": {"errors", "params", "runtime", "reduced", "chaos"},
+    "claims": {"errors", "params", "runtime", "reduced", "chaos", "fullbody"},
+    "report": {"errors", "params", "runtime", "reduced", "chaos", "fullbody", "claims"},
+    "bench": {"errors", "params", "runtime", "reduced", "chaos", "fullbody", "claims"},
+    "cli": {
+        "errors",
+        "params",
+        "runtime",
+        "reduced",
+        "chaos",
+        "fullbody",
+        "claims",
+        "report",
+        "bench",
+    },
+}
+#: The imports by name (``importlib.import_module``) a module may make, and of what: the
+#: package's short names, and the one chart engine that chaos reads without importing.
+PLUGINS = {
+    "sleigh_mj": "every public module (ALIASES)",
+    "sleigh_mj.chaos.charts": {"sleigh_mj.fullbody.charts"},
+}
+#: Layers that never import MuJoCo, not even lazily.
+NO_MUJOCO = ("errors", "params", "runtime", "reduced", "chaos")
+
+
+def _layer(mod):
+    return mod.split(".")[1] if mod != "sleigh_mj" else None
+
+
+def test_every_module_belongs_to_a_declared_layer():
+    assert {_layer(m) for m in MODS if m != "sleigh_mj"} == set(LAYERS)
+    for i, (layer, allowed) in enumerate(LAYERS.items()):  # the table is an order
+        assert allowed <= set(list(LAYERS)[:i]), layer
+
+
+def test_layers_import_only_the_layers_below_them():
+    bad = []
+    for u, targets in _graph().items():
+        if u == "sleigh_mj":
+            continue
+        for v in targets:
+            if _layer(v) != _layer(u) and _layer(v) not in LAYERS[_layer(u)]:
+                bad.append(f"{u} -> {v}")
+    assert not bad, "imports against the layer table: " + "; ".join(sorted(bad))
+
+
+def _calls(path, name):
+    for node in ast.walk(ast.parse(open(path).read())):
+        if isinstance(node, ast.Call):
+            f = node.func
+            if (isinstance(f, ast.Attribute) and f.attr == name) or (
+                isinstance(f, ast.Name) and f.id == name
+            ):
+                yield node
+
+
+def test_imports_by_name_are_the_declared_plugins_only():
+    from sleigh_mj.chaos import charts
+
+    users = {m for m, path in MODS.items() if list(_calls(path, "import_module"))}
+    assert users == set(PLUGINS)
+    assert set(charts.ENGINE_MODULES.values()) == PLUGINS["sleigh_mj.chaos.charts"]
+    for target in charts.ENGINE_MODULES.values():  # the plugin really is a higher layer
+        assert _layer(target) not in LAYERS["chaos"] and target in MODS
+
+
+def test_the_lower_layers_never_import_mujoco():
+    bad = [
+        f"{m}: {t}"
+        for m, path in MODS.items()
+        if m != "sleigh_mj" and _layer(m) in NO_MUJOCO
+        for t, _ in _imports(m, path)
+        if t.split(".")[0] == "mujoco"
+    ]
+    assert not bad
+    # (at run time: test_only_render_touches_gl)
+
+
+_GL = ("OpenGL", "glfw", "mujoco.egl", "mujoco.osmesa", "mujoco.glfw", "mujoco.gl_context")
+
+
+def _sets_gl(path):
+    """Lines that write ``MUJOCO_GL`` or ``PYOPENGL_PLATFORM`` into the environment."""
+    for node in ast.walk(ast.parse(open(path).read())):
+        keys = []
+        if isinstance(node, ast.Assign):
+            keys = [t.slice for t in node.targets if isinstance(t, ast.Subscript)]
+        elif isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute):
+            if node.func.attr in ("setdefault", "putenv", "update") and node.args:
+                keys = [node.args[0]]
+        for k in keys:
+            if isinstance(k, ast.Constant) and k.value in ("MUJOCO_GL", "PYOPENGL_PLATFORM"):
+                yield node.lineno
+
+
+def test_only_render_touches_gl():
+    gl = {
+        m
+        for m, path in MODS.items()
+        if list(_sets_gl(path))
+        or any(t == g or t.startswith(g + ".") for t, _ in _imports(m, path) for g in _GL)
+    }
+    assert gl == {"sleigh_mj.fullbody.render"}
+    # and at run time, in one interpreter: the reduced model and the chaos tools load
+    # without MuJoCo; then everything else but render (and bench, which imports it), the
+    # command line included, leaves MUJOCO_GL as it was
+    low = sorted(m for m in MODS if _layer(m) in NO_MUJOCO and not m.endswith("codegen"))
+    others = sorted(
+        m
+        for m in MODS
+        if m not in ("sleigh_mj.fullbody.render", "sleigh_mj.bench")
+        and not m.endswith(("__main__", "codegen"))
+    )
+    code = (
+        "import importlib, os, sys\n"
+        f"for m in {low!r}: importlib.import_module(m)\n"
+        "print(sorted(m for m in sys.modules if m.split('.')[0] == 'mujoco'))\n"
+        f"for m in {others!r}: importlib.import_module(m)\n"
+        "print(os.environ.get('MUJOCO_GL'), 'sleigh_mj.fullbody.render' in sys.modules)"
+    )
+    env = {k: v for k, v in os.environ.items() if k not in ("MUJOCO_GL", "PYOPENGL_PLATFORM")}
+    out = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, env=env
+    )
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.splitlines() == ["[]", "None False"]
+
+
 def _sources():
     yield from MODS.values()
     for f in sorted(os.listdir(os.path.join(ROOT, "analysis"))):
@@ -100,7 +238,11 @@ def test_no_module_uses_another_modules_private_names(path):
             node.level or (node.module or "").startswith("sleigh_mj")
         ):
             for a in node.names:
-                if a.name.startswith("_") and not _is_module(node, a.name, path):
+                if (
+                    a.name.startswith("_")
+                    and not a.name.startswith("__")
+                    and not _is_module(node, a.name, path)
+                ):
                     bad.append(f"from {node.module} import {a.name}")
                 modnames.add(a.asname or a.name)
         elif isinstance(node, ast.Import):
@@ -134,7 +276,7 @@ def test_figure_scripts_do_not_import_the_runner():
     for f in os.listdir(os.path.join(ROOT, "analysis")):
         if f.endswith(".py"):
             for target, names in _imports("analysis." + f[:-3], os.path.join(ROOT, "analysis", f)):
-                assert target != "sleigh_mj.figures" and "figures" not in names, f
+                assert target != "sleigh_mj.report.figures" and "figures" not in names, f
 
 
 @pytest.mark.parametrize("name", sorted(MODS))
@@ -256,15 +398,27 @@ def test_complexity_table_matches_ruff():
     assert not grew, f"more complex than the table says (table, now): {grew}"
 
 
+def test_the_full_bodys_lazy_api_is_the_reference_models():
+    import sleigh_mj.fullbody as fb
+    from sleigh_mj.fullbody import ideal
+
+    assert fb.__all__ == ideal.__all__
+    assert all(getattr(fb, n) is getattr(ideal, n) for n in fb.__all__)
+
+
 def test_every_public_submodule_is_reachable_from_the_package():
-    # ``import sleigh_mj`` stays light (its submodules load on first use), and every public
-    # submodule is an attribute of it (``sleigh_mj.knives``), not an AttributeError
+    # ``import sleigh_mj`` stays light (its submodules load on first use); every public
+    # subpackage and module of the top is an attribute of it, and so is every short name
+    # of ALIASES (``sleigh_mj.knives`` is ``sleigh_mj.fullbody.knives``), not an
+    # AttributeError
     code = (
         "import sys, sleigh_mj\n"
         "assert 'mujoco' not in sys.modules, 'import sleigh_mj imported mujoco'\n"
         "names = [n for n in dir(sleigh_mj) if n in sleigh_mj._submodules()]\n"
         "for n in names:\n"
         "    assert getattr(sleigh_mj, n).__name__ == 'sleigh_mj.' + n, n\n"
+        "for n, m in sleigh_mj.ALIASES.items():\n"
+        "    assert n in dir(sleigh_mj) and getattr(sleigh_mj, n).__name__ == 'sleigh_mj.' + m, n\n"
         "print(len(names))\n"
         "try:\n"
         "    sleigh_mj.no_such_module\n"
@@ -278,8 +432,7 @@ def test_every_public_submodule_is_reachable_from_the_package():
         f[:-3] if f.endswith(".py") else f
         for f in os.listdir(PKG)
         if not f.startswith("_")
-        and (f.endswith(".py") or os.path.isdir(os.path.join(PKG, f, "")))
-        and f != "__pycache__"
+        and (f.endswith(".py") or os.path.isfile(os.path.join(PKG, f, "__init__.py")))
     }
-    assert int(n) == len(public - {"__pycache__"}) and "knives" in public
+    assert int(n) == len(public) and {"fullbody", "runtime", "cli"} <= public
     assert msg == "module 'sleigh_mj' has no attribute 'no_such_module'"

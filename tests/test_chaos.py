@@ -663,7 +663,7 @@ def test_kaplan_yorke_and_identify_attractors_refuse_bad_shapes():
 
 
 def test_result_files_with_regime_codes_name_them(tmp_path):
-    from sleigh_mj import _io
+    from sleigh_mj.runtime import io as _io
 
     names = chaos.REGIME_NAMES
     assert names[-1] == "escape" and names[0] == "chaotic" and names[1] == "fixed point"
@@ -788,7 +788,7 @@ def test_the_rule_reads_the_intercept_of_L1_against_1_over_T():
     chaotic = 0.3 * at + np.cumsum(rng.normal(0, np.sqrt(250.0), 16))
     # and a third that is still until T/4, then grows at 0.3: not yet settled, so pending
     late = np.where(at <= 1000, 0.0, 0.3 * (at - 1000))
-    out = chaos._blocks_verdict(
+    out = chaos.exponents._blocks_verdict(
         np.column_stack([bounded, chaotic, late + np.cumsum(rng.normal(0, 1, 16))]),
         at,
         np.array([True, True, True]),

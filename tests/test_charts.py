@@ -1,4 +1,4 @@
-"""Charts (``sleigh_mj.charts``): the grids, their checks and their pictures, and a chart's
+"""Charts (``sleigh_mj.chaos.charts``): the grids, their checks and their pictures, and a chart's
 parts under hostile use (a second run, a signal, damaged parts or manifest)."""
 
 import json
@@ -14,9 +14,10 @@ import numpy as np
 import pytest
 from conftest import PY, cli, files, refused, sigterm_when
 
-from sleigh_mj import SleighParams, _io, chaos, charts, kernels, preset, reduced
+from sleigh_mj import SleighParams, chaos, charts, kernels, preset, reduced
 from sleigh_mj.cli import main
 from sleigh_mj.errors import ArgumentError
+from sleigh_mj.runtime import io as _io
 
 
 def _drawn(monkeypatch):

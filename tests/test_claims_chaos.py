@@ -1,4 +1,4 @@
-"""The claims of Figs 8-13 (:mod:`sleigh_mj._claims_chaos`) as tests over parameter points.
+"""The claims of Figs 8-13 (:mod:`sleigh_mj.claims._chaos`) as tests over parameter points.
 
 Each claim at its caption point gives the verdict of its row in ``sleigh-mj figures
 --quick`` and a value within a stated tolerance of the quick figure's value (or of an
@@ -14,8 +14,9 @@ import re
 import numpy as np
 import pytest
 
-from sleigh_mj import _claims_chaos as cc
-from sleigh_mj import claims, preset, reduced, statistics
+from sleigh_mj import claims, preset, reduced
+from sleigh_mj.chaos import measures
+from sleigh_mj.claims import _chaos as cc
 from sleigh_mj.params import PARAM_NAMES, SleighParams
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -138,8 +139,8 @@ def _symmetry_ratio(prm):
     H = reduced.poincare_map(prm, h.p[1], h.q[1], cc.FIG10_POINTS - 1, tau0=math.pi)
     H = H * np.array([1.0, -1.0])
     scale, n = A.std(axis=0), len(A) // 2
-    d = statistics.energy_distance(A[:n], H[n:], scale)
-    floor = statistics.energy_distance(A[:n], A[n:], scale)
+    d = measures.energy_distance(A[:n], H[n:], scale)
+    floor = measures.energy_distance(A[:n], A[n:], scale)
     return d / (5 * floor + 1e-3)
 
 

@@ -15,9 +15,10 @@ import numpy as np
 import pytest
 from conftest import NO_MOUNT, PY, cli, docs_text, files, refused, signal_when, tmpfs
 
-from sleigh_mj import SleighParams, _io, averaging, limits, preset, reduced
+from sleigh_mj import SleighParams, averaging, limits, preset, reduced
 from sleigh_mj.cli import main
 from sleigh_mj.params import MUJOCO_LIMITS, PARAM_LIMITS, PARAM_NAMES
+from sleigh_mj.runtime import io as _io
 
 
 def run(args, capsys):
@@ -1182,19 +1183,27 @@ def test_readme_tables_match_the_limits():
 @pytest.mark.parametrize(
     "argv, patch, line",
     [
-        (["robust", "--preset", "knife8"], "sleigh_mj.sensitivity.robust", "no result written"),
+        (
+            ["robust", "--preset", "knife8"],
+            "sleigh_mj.claims.sensitivity.robust",
+            "no result written",
+        ),
         (
             ["chart", "--kind", "lyapunov", "--x", "mu:0.8:0.9:3", "--y", "nu1:0.3:0.4:3"]
             + ["--out", "c.npz"],
-            "sleigh_mj.charts.chart",
+            "sleigh_mj.chaos.charts.chart",
             "finished work is kept, rerun to resume",
         ),
         (
             ["validate", "--statistics", "--preset", "fig11c", "--p0", "5", "--out", "v.json"],
-            "sleigh_mj.statistics.validate_statistics",
+            "sleigh_mj.fullbody.statistics.validate_statistics",
             "finished work is kept, rerun to resume",
         ),
-        (["validate", "--preset", "fig2"], "sleigh_mj.crossval.validate", "no result written"),
+        (
+            ["validate", "--preset", "fig2"],
+            "sleigh_mj.fullbody.crossval.validate",
+            "no result written",
+        ),
     ],
 )
 def test_an_interrupted_run_says_what_it_keeps(argv, patch, line, capsys, monkeypatch, tmp_path):
@@ -1213,7 +1222,7 @@ def test_an_interrupted_run_says_what_it_keeps(argv, patch, line, capsys, monkey
 def test_figures_names_its_out_dir_for_a_scripts_output():
     # a figure script's chart or PNG that cannot be written names its out or png: figures
     # has neither flag, and says --out-dir (a full disk mid-run said "out")
-    from sleigh_mj import cli
+    from sleigh_mj.cli import app as cli
     from sleigh_mj.errors import ArgumentError
 
     for arg in ("out", "png"):
@@ -1227,8 +1236,9 @@ def test_a_signal_whose_interrupt_was_swallowed_still_ends_the_run(capsys, monke
     # recorded, the next chunk stops on it, and the run exits 130 with its one line
     import signal
 
-    from sleigh_mj import _io, charts
+    from sleigh_mj import charts
     from sleigh_mj import executor as ex
+    from sleigh_mj.runtime import io as _io
 
     seen = []
 

@@ -5,9 +5,10 @@ import json
 import numpy as np
 import pytest
 
-from sleigh_mj import SleighParams, _io, averaging, chaos, crossval, kernels, preset, reduced
+from sleigh_mj import SleighParams, averaging, chaos, crossval, kernels, preset, reduced
 from sleigh_mj.cli import main
 from sleigh_mj.params import PRESETS
+from sleigh_mj.runtime import io as _io
 
 # measured on the cases below: every *_rel_err 3.9e-15 .. 5.0e-9 (fig2, 100 periods: 5.0e-9),
 # constraint residual <= 3.1e-10, drive residual <= 4.0e-10 (README, "Does the derivation
@@ -165,7 +166,8 @@ def test_the_separation_of_two_runs_is_located_and_a_chaotic_one_explained():
     # they part past 1e-6 at period ln(1e4) = 9.2; the verdict then explains the chaos
     from types import SimpleNamespace
 
-    from sleigh_mj import cli, knives
+    from sleigh_mj import knives
+    from sleigh_mj.cli import app as cli
 
     t = np.arange(16 * 20 + 1) / 16
     p_red = np.cos(t) + 2.0

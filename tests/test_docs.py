@@ -37,10 +37,20 @@ def _page(mod: str) -> str:
 
 
 def test_the_public_modules_are_the_package_modules_without_an_underscore():
+    # from the files, not from pkgutil: every .py file or package whose path has no part
+    # starting with "_" below sleigh_mj (a package by its __init__)
+    pkg = ROOT / "sleigh_mj"
+    want = set()
+    for f in pkg.rglob("*.py"):
+        parts = f.relative_to(ROOT).with_suffix("").parts
+        if parts[-1] == "__init__":
+            parts = parts[:-1]
+        if "__pycache__" in parts or any(x.startswith("_") for x in parts[1:]):
+            continue
+        want.add(".".join(parts))
     mods = apigen.public_modules()
-    assert mods[0] == "sleigh_mj" and "sleigh_mj.kernels" in mods and "sleigh_mj.cli" in mods
-    assert not [m for m in mods if m.rsplit(".", 1)[-1].startswith("_")]
-    assert len(mods) >= 30  # 24 modules, the kernels package and its 6 modules (today 33)
+    assert mods[0] == "sleigh_mj" and set(mods) == want
+    assert {"sleigh_mj.reduced.kernels", "sleigh_mj.cli", "sleigh_mj.runtime.executor"} <= want
 
 
 @pytest.mark.parametrize("mod", apigen.public_modules())
@@ -62,7 +72,7 @@ def test_every_linked_name_is_described_in_its_home():
     for mod in apigen.public_modules():
         for name, target in LINKED.findall(_page(mod)):
             if target in apigen.public_modules():  # a module: its own page
-                assert importlib.import_module(mod).__dict__[name].__name__ == target
+                assert getattr(importlib.import_module(mod), name).__name__ == target
                 continue
             home, short = target.rsplit(".", 1)
             assert short == name, (mod, name, target)

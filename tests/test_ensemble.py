@@ -404,7 +404,7 @@ def _identify_before(  # noqa: C901
             if G["code"] != code:
                 continue
             if cyc is not None:
-                if chaos._same_cycle(cyc, G["points"]):
+                if chaos.attractors._same_cycle(cyc, G["points"]):
                     found = g
                     break
                 continue
@@ -465,7 +465,7 @@ def _identify_before(  # noqa: C901
             else np.full(2, np.nan)
         )
         cloud = np.concatenate(G["cloud"])
-        kind = chaos._kind(G["code"])
+        kind = chaos.attractors._kind(G["code"])
         if "points" in G:
             pts = G["points"]
             point = pts[np.lexsort((pts[:, 1], pts[:, 0]))[0]]
@@ -610,13 +610,13 @@ def test_labelling_20000_orbits_on_many_attractors_is_near_linear(monkeypatch):
     se = np.full((2, B), 0.01)
     calls = {"n": 0}
     for name in ("_same_cycle", "_median_distance"):
-        real = getattr(chaos, name)
+        real = getattr(chaos.attractors, name)
 
         def counted(*a, _real=real):
             calls["n"] += 1
             return _real(*a)
 
-        monkeypatch.setattr(chaos, name, counted)
+        monkeypatch.setattr(chaos.attractors, name, counted)
     labels, atts = chaos.identify_attractors(tails, ex, se, np.zeros(B, bool), codes=codes)
     assert G <= len(atts) <= G + 100 and (labels >= 0).all()
     # the rule's own count, at least: an orbit after the first G (which found the G
@@ -631,7 +631,7 @@ def test_box_index_candidates_hold_every_box_that_meets_the_query():
     # ten decades, sides within a factor 10 of each other as the widened boxes of
     # attractors (a key may own several; some boxes points), random query boxes and points
     rng = np.random.default_rng(4)
-    idx = chaos._BoxIndex()
+    idx = chaos.attractors._BoxIndex()
     boxes = []
     for key in range(400):
         for _ in range(rng.integers(1, 3)):

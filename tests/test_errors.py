@@ -13,7 +13,8 @@ import pickle
 
 import pytest
 
-from sleigh_mj import averaging, chaos, cli, errors, kernels, limits, reduced
+from sleigh_mj import averaging, chaos, errors, kernels, limits, reduced
+from sleigh_mj.cli import app as cli
 from sleigh_mj.cli import main
 from sleigh_mj.errors import ArgumentError
 from sleigh_mj.params import PARAM_NAMES, SleighParams, preset
@@ -63,18 +64,18 @@ LIBRARY_ONLY = {
 #: Call sites whose argument name is a variable, and the names it takes there.
 VARIABLE_NAMES = {
     ("params.py", "_check"): set(PARAM_NAMES),
-    ("kernels/policy.py", "check_steps"): {"steps"},  # the callers' literal names, scanned
-    ("kernels/policy.py", "check_count"): set(),  # the callers' literal names, scanned
-    ("kernels/policy.py", "check_finite"): set(),  # the callers' literal names, scanned
-    ("store.py", "refuse_other_command"): {"out"},
-    ("kernels/layout.py", "check_prms"): {"prms"},
-    ("kernels/layout.py", "check_starts"): set(),  # the callers' name= literals, scanned
-    ("chaos.py", "identify_attractors"): {"exponents", "stderr", "escaped", "codes"},
-    ("render.py", "_check_size"): {"width", "height"},
-    ("limits.py", "_refuse"): set(),  # the callers' names= literals, scanned
-    ("limits.py", "check_run"): set(),  # passes its names= on to check_work
-    ("fullbody.py", "check_params"): set(PARAM_NAMES),  # the MuJoCo model's narrower ranges
-    ("knives.py", "_positive"): {
+    ("reduced/kernels/policy.py", "check_steps"): {"steps"},  # the callers' literal names, scanned
+    ("reduced/kernels/policy.py", "check_count"): set(),  # the callers' literal names, scanned
+    ("reduced/kernels/policy.py", "check_finite"): set(),  # the callers' literal names, scanned
+    ("runtime/store.py", "refuse_other_command"): {"out"},
+    ("reduced/kernels/layout.py", "check_prms"): {"prms"},
+    ("reduced/kernels/layout.py", "check_starts"): set(),  # the callers' name= literals, scanned
+    ("chaos/attractors.py", "identify_attractors"): {"exponents", "stderr", "escaped", "codes"},
+    ("fullbody/render.py", "_check_size"): {"width", "height"},
+    ("runtime/limits.py", "_refuse"): set(),  # the callers' names= literals, scanned
+    ("runtime/limits.py", "check_run"): set(),  # passes its names= on to check_work
+    ("fullbody/ideal.py", "check_params"): set(PARAM_NAMES),  # the MuJoCo model's narrower ranges
+    ("fullbody/knives.py", "_positive"): {
         "steps_per_period",
         "solref",
         "impratio",
@@ -83,20 +84,21 @@ VARIABLE_NAMES = {
         "servo",
         "yoke_solref",
     },
-    ("knives.py", "_native_misfit"): {"I0", "a", "s"},  # the lengths and inertia that fit
-    ("sensitivity.py", "_check_rel"): {"rel", "radius"},
-    ("knives.py", "make_sim"): {"servo", "yoke_solref"},  # knives.YOKE_SETTINGS
-    ("knives.py", "check_run"): {"periods"},  # its default; no caller passes names=
-    ("simulation.py", "_check_steps"): set(),  # the callers' names= literals, scanned
-    ("_io.py", "check_writable"): {"out", "png", "out_dir"},  # the callers' names
-    ("_io.py", "_check_links"): {"out", "png", "out_dir"},  # check_writable's name
-    ("store.py", "check_out"): {"out"},  # its name= default; no caller passes another
-    ("store.py", "_take_lock"): {"out"},
-    ("store.py", "_manifest"): {"out"},
-    ("charts.py", "parse_range"): {"vary", "x", "y"},  # the range's argument (cli's literals)
-    ("charts.py", "_check_range"): {"vary", "x", "y"},
-    ("charts.py", "_within"): {"vary", "x", "y"} | set(PARAM_NAMES),  # a value's refusal quoted
-    ("charts.py", "_counts"): {
+    ("fullbody/knives.py", "_native_misfit"): {"I0", "a", "s"},  # the lengths and inertia that fit
+    ("claims/sensitivity.py", "_check_rel"): {"rel", "radius"},
+    ("fullbody/knives.py", "make_sim"): {"servo", "yoke_solref"},  # knives.YOKE_SETTINGS
+    ("fullbody/knives.py", "check_run"): {"periods"},  # its default; no caller passes names=
+    ("fullbody/simulation.py", "_check_steps"): set(),  # the callers' names= literals, scanned
+    ("runtime/io.py", "check_writable"): {"out", "png", "out_dir"},  # the callers' names
+    ("runtime/io.py", "_check_links"): {"out", "png", "out_dir"},  # check_writable's name
+    ("runtime/store.py", "check_out"): {"out"},  # its name= default; no caller passes another
+    ("runtime/store.py", "_take_lock"): {"out"},
+    ("runtime/store.py", "_manifest"): {"out"},
+    ("chaos/charts.py", "parse_range"): {"vary", "x", "y"},  # the range's argument (cli's literals)
+    ("chaos/charts.py", "_check_range"): {"vary", "x", "y"},
+    # a value's refusal quoted
+    ("chaos/charts.py", "_within"): {"vary", "x", "y"} | set(PARAM_NAMES),
+    ("chaos/charts.py", "_counts"): {
         "vary",
         "transient",
         "keep",
@@ -321,7 +323,7 @@ def _run(argv, capsys):
 def test_start_spread_refused_by_the_library_is_named_by_its_flag(monkeypatch, capsys):
     # the flag's own range is the library's; with the library's bound lowered the library
     # refuses, and the CLI names the flag the user gave
-    monkeypatch.setattr(chaos, "MAX_START_SPREAD", 0.05)
+    monkeypatch.setattr(chaos.attractors, "MAX_START_SPREAD", 0.05)
     code, out, err = _run(
         [
             "lyapunov",

@@ -9,7 +9,7 @@ import pytest
 
 from sleigh_mj import figkit
 from sleigh_mj.cli import main
-from sleigh_mj.figures import FIGURES
+from sleigh_mj.report.figures import FIGURES
 
 
 @pytest.fixture(scope="module")

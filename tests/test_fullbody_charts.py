@@ -7,8 +7,9 @@ import re
 import numpy as np
 import pytest
 
-from sleigh_mj import chaos, charts, fullbody_charts, knives
+from sleigh_mj import chaos, charts, knives
 from sleigh_mj.cli import main
+from sleigh_mj.fullbody import charts as fullbody_charts
 from sleigh_mj.params import preset
 
 

@@ -1,4 +1,4 @@
-"""Physical knife edges (sleigh_mj.knives, models/sleigh_native.xml, _skate, _wheel)."""
+"""Physical knife edges (sleigh_mj.fullbody.knives, models/sleigh_native.xml, _skate, _wheel)."""
 
 import json
 import math
@@ -1139,7 +1139,7 @@ def test_default_steps_suit_the_damper_at_the_point():
     # automatic choice probes the run's states, keeps 1600 where it holds, else takes the
     # first doubling that holds, times 1.5
     from sleigh_mj import statistics
-    from sleigh_mj.simulation import MuJoCoWarning
+    from sleigh_mj.fullbody.simulation import MuJoCoWarning
 
     def starts(name):
         return statistics.segment_starts(

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from sleigh_mj import SleighParams, knives, preset
-from sleigh_mj.fullbody import MODEL_DIR, PARTICLE_INERTIA, SleighModel
+from sleigh_mj.fullbody.ideal import MODEL_DIR, PARTICLE_INERTIA, SleighModel
 
 CASES = [
     SleighParams(),

@@ -13,7 +13,7 @@ from conftest import ROOT
 from packaging.requirements import Requirement
 from packaging.version import Version
 
-from sleigh_mj import _io
+from sleigh_mj.runtime import io as _io
 
 #: The oldest and the newest release measured (docs/guides/knives.md, "MuJoCo versions").
 OLDEST, NEWEST = "4.0.1", "4.2.0"

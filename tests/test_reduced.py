@@ -325,15 +325,15 @@ def test_every_caption_has_a_preset():
 def test_generated_kernels_are_current():
     # kernels/_generated.py is written by kernels/codegen.py from kernels/eq12.py; the
     # committed file must match it
-    from sleigh_mj.kernels import codegen
+    from sleigh_mj.reduced.kernels import codegen
 
     with open(codegen.PATH) as f:
         assert f.read() == codegen.source()
 
 
 def test_batch_is_bit_identical_to_single_orbits():
-    from sleigh_mj.kernels import pack, pack_batch
     from sleigh_mj.reduced import poincare_batch
+    from sleigh_mj.reduced.kernels import pack, pack_batch
 
     prms = [preset("fig10g"), preset("fig13b"), preset("fig2"), preset("fig11c")]
     P = pack_batch(prms)
@@ -343,7 +343,7 @@ def test_batch_is_bit_identical_to_single_orbits():
         assert np.array_equal(one[:, :, 0], pts[:, :, b])
 
 
-# Outputs of the kernels as they were before the numerics moved into sleigh_mj.kernels
+# Outputs of the kernels as they were before the numerics moved into sleigh_mj.reduced.kernels
 # (commit 5562e5b): the batched map after 30 periods (11 orbits, mixed presets), the
 # Lyapunov batch (20 + 40 periods, 4 batches) and a sampled trajectory.  The generated
 # kernels must keep giving these bits.
@@ -538,7 +538,7 @@ def test_trajectory_and_eq18_return_to_python_every_step_segment(monkeypatch):
     ``limits.STEP_SEGMENT`` Runge-Kutta steps, so that a signal is acted on within one; the
     numbers are bit for bit those of one uninterrupted loop (an escape included)."""
     from sleigh_mj import limits
-    from sleigh_mj.kernels import stepper
+    from sleigh_mj.reduced.kernels import stepper
 
     cases = [
         (REGULAR, 0.0, 0.0, 40, 16),
@@ -701,7 +701,7 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 _STALE_PROBE = """
 import numpy as np
-from sleigh_mj.kernels import stepper
+from sleigh_mj.reduced.kernels import stepper
 rng = np.random.default_rng(0)
 tS, tC, tI = (rng.uniform(0.1, 1.0, (8, 12)) for _ in range(3))
 prm = rng.uniform(0.1, 0.9, 12)

@@ -82,7 +82,7 @@ def test_render_clip_with_each_backend(tmp_path, backend):
 
 
 def test_rendering_does_not_change_the_physics(tmp_path):
-    from sleigh_mj.render import render_video
+    from sleigh_mj.fullbody.render import render_video
 
     prm = preset("fig5c")
     res = render_video(
@@ -109,7 +109,7 @@ def test_rendering_does_not_change_the_physics(tmp_path):
 
 
 def test_trail_is_bounded():
-    from sleigh_mj.render import Trail
+    from sleigh_mj.fullbody.render import Trail
 
     t = Trail(max_points=64)
     for i in range(100000):
@@ -200,7 +200,7 @@ def test_knife_scene_renders_with_the_shared_view_and_the_same_physics(tmp_path)
     # parts/view.xml: the scene's own `fixed` camera), and rendering leaves its physics as
     # the plain model's, to the bit
     from sleigh_mj import knives
-    from sleigh_mj.render import render_video
+    from sleigh_mj.fullbody.render import render_video
 
     prm = preset("fig2")
     res = render_video(
@@ -277,7 +277,7 @@ def test_render_into_a_full_disk_is_an_error(capfd, monkeypatch):
     why = _render_ok()
     if why:
         pytest.skip(why)
-    from sleigh_mj import _io
+    from sleigh_mj.runtime import io as _io
 
     with tmpfs("128k", leave=12 * 1024) as d:
         before = files(d)

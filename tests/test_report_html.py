@@ -4,7 +4,7 @@ console errors, the inline filter working), no network fetches, and the verdict
 ``inconclusive at quick resolution`` with its reason, counted apart from the decided ones.
 
 The page is built from a small synthetic report through the runner's own writer
-(:func:`sleigh_mj.figures.write_reports`), so the browser test takes seconds; the quick
+(:func:`sleigh_mj.report.figures.write_reports`), so the browser test takes seconds; the quick
 run's page is checked in ``test_figures.py``. The browser test skips, with the reason,
 only where Debian's ``chromium`` is not installed (``.ci/run`` installs it, and fails if
 the test skips there).
@@ -138,7 +138,7 @@ def test_row_refuses_an_undecided_verdict_without_its_reason():
 
 
 def test_the_page_refuses_a_row_without_a_section_and_absolute_links(tmp_path):
-    from sleigh_mj import report_html
+    from sleigh_mj.report import html as report_html
 
     rows = _rows()[:1]
     kw = dict(title="t", lines=[], counts={"reproduced": 1}, inconclusive=0)

@@ -426,10 +426,11 @@ def test_fig7_open_parameter_gives_the_papers_sigma2():
     assert abs(r["value"] - 0.00316) < 3e-4 and 1e-4 < r["stderr"] < 1e-3
     assert r["plausible"] is True and r["range"] == [0.0011, 0.1]
     # checked at the paper's N = 1000 directly (100 windows): the diffusive scaling holds
-    from sleigh_mj import preset, reduced, statistics
+    from sleigh_mj import preset, reduced
+    from sleigh_mj.chaos import measures
 
     tr = reduced.trajectory(preset("fig5c").replace(s=0.00316), 0, 0, 100200, samples=2)
-    rw = statistics.random_walk(tr.x[::2][200:], tr.y[::2][200:], 1000)
+    rw = measures.random_walk(tr.x[::2][200:], tr.y[::2][200:], 1000)
     assert abs(rw["sigma2"] - 4.55e5) < 1e4 and abs(rw["sigma2"] / 5.3e5 - 1) < 0.2
 
 

@@ -7,10 +7,10 @@ import numpy as np
 import pytest
 
 from sleigh_mj import errors, fullbody, knives
-from sleigh_mj.estimator import D0, pair_lyapunov
-from sleigh_mj.knives import make_sim
+from sleigh_mj.fullbody.estimator import D0, pair_lyapunov
+from sleigh_mj.fullbody.knives import make_sim
+from sleigh_mj.fullbody.simulation import REALIZATIONS, Simulation
 from sleigh_mj.params import preset
-from sleigh_mj.simulation import REALIZATIONS, Simulation
 
 FIG10G = preset("fig10g")
 

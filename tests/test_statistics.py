@@ -8,6 +8,7 @@ from conftest import cli
 
 from sleigh_mj import preset, reduced
 from sleigh_mj import statistics as st
+from sleigh_mj.chaos import measures
 from sleigh_mj.cli import main
 
 
@@ -16,25 +17,27 @@ def test_energy_distance_properties():
     X = rng.normal(size=(400, 2))
     Y = rng.normal(size=(400, 2))
     Z = rng.normal(size=(400, 2)) + [1.0, 0.0]
-    assert abs(st.energy_distance(X, Y)) < 0.05
-    assert st.energy_distance(X, Z) > 0.3
+    assert abs(measures.energy_distance(X, Y)) < 0.05
+    assert measures.energy_distance(X, Z) > 0.3
     # scaling both clouds by the same factors: same value as scaling the coordinates
     s = np.array([2.0, 0.5])
-    assert st.energy_distance(X * s, Z * s, s) == pytest.approx(st.energy_distance(X, Z))
+    assert measures.energy_distance(X * s, Z * s, s) == pytest.approx(
+        measures.energy_distance(X, Z)
+    )
 
 
 def test_random_walk_statistics_on_a_known_walk():
     rng = np.random.default_rng(1)
     steps = rng.normal(scale=0.7, size=(400000, 2))
     path = np.vstack([[0, 0], np.cumsum(steps, axis=0)])
-    rw = st.random_walk(path[:, 0], path[:, 1], 20)
+    rw = measures.random_walk(path[:, 0], path[:, 1], 20)
     # over 20 steps each component has variance 20 * 0.49; 20000 windows estimate it to
     # about 1 % (sqrt(1/20000) for the mean of two variances): 4 % here
     assert rw["sigma2"] == pytest.approx(20 * 0.49, rel=0.04)
     assert len(rw["r"]) == 20000
     assert rw["ks_rayleigh_p"] > 1e-3 and rw["ks_angle_p"] > 1e-3
     drift = path + np.arange(len(path))[:, None] * [0.5, 0.0]
-    assert st.random_walk(drift[:, 0], drift[:, 1], 20)["ks_angle_p"] < 1e-6
+    assert measures.random_walk(drift[:, 0], drift[:, 1], 20)["ks_angle_p"] < 1e-6
 
 
 @pytest.mark.validation
@@ -181,17 +184,17 @@ def test_batch_means_error_sees_correlated_blocks():
         x[i] = 0.9 * x[i - 1] + rng.normal()
     m = x.reshape(8, 40)
     naive = m.std(ddof=1) / np.sqrt(m.size)
-    be = st._batch_means_stderr(m)
+    be = measures.batch_means_stderr(m)
     assert be > 2.5 * naive
     # independent blocks: the estimate stays near the naive one
     w = rng.normal(size=(8, 40))
-    assert st._batch_means_stderr(w) == pytest.approx(w.std(ddof=1) / np.sqrt(w.size), rel=0.6)
+    assert measures.batch_means_stderr(w) == pytest.approx(w.std(ddof=1) / np.sqrt(w.size), rel=0.6)
 
 
 def test_cloud_errors_are_checked_against_batch_means():
     rng = np.random.default_rng(2)
     segs = [np.column_stack([rng.normal(size=(101, 2)), np.zeros((101, 2))]) for _ in range(8)]
-    out = st.cloud_statistics(segs, window=5)
+    out = measures.cloud_statistics(segs, window=5)
     for k in ("p_rms", "q_rms", "p_mean", "q_mean"):
         se, be, seg = out[f"{k}_stderr"], out[f"{k}_stderr_batch"], out[f"{k}_stderr_segments"]
         assert se == max(be, seg) and np.isfinite(be)
@@ -210,7 +213,7 @@ def test_cloud_errors_take_the_batch_means_where_the_segments_understate_them():
         off = np.repeat([1.0, -1.0, 1.0, -1.0, 0.0], 20)
         p = off + 0.01 * rng.normal(size=100)
         segs.append(np.column_stack([np.r_[0.0, p], np.zeros(101), np.zeros((101, 2))]))
-    out = st.cloud_statistics(segs, window=5)
+    out = measures.cloud_statistics(segs, window=5)
     assert out["p_mean_stderr_batch"] > 10 * out["p_mean_stderr_segments"]
     assert out["p_mean_stderr"] == out["p_mean_stderr_batch"]
 
@@ -225,13 +228,13 @@ def test_sigma2_error_is_checked_by_batch_means_of_windows():
     for _ in range(8):
         xy = np.vstack([np.zeros(2), np.cumsum(rng.normal(scale=np.sqrt(v), size=(100, 2)), 0)])
         segs.append(np.column_stack([rng.normal(size=(101, 2)), xy]))
-    out = st.cloud_statistics(segs, window=5)
+    out = measures.cloud_statistics(segs, window=5)
     assert out["sigma2"] == pytest.approx(5 * v, rel=0.25)
     be = out["sigma2_stderr_batch"]
     assert be == pytest.approx(5 * v / np.sqrt(160), rel=0.4)
     assert out["sigma2_stderr"] == max(be, out["sigma2_stderr_segments"])
     # fewer windows a segment than blocks: no batch check, the segments' error stands
-    short = st.cloud_statistics(segs, window=25)
+    short = measures.cloud_statistics(segs, window=25)
     assert np.isnan(short["sigma2_stderr_batch"])
     assert short["sigma2_stderr"] == short["sigma2_stderr_segments"]
 
@@ -242,12 +245,14 @@ def test_exponent_error_takes_the_batch_means_where_the_segments_understate_it()
     blocks = np.tile([1.0, -1.0, 1.0, -1.0, 0.0], (8, 1)) + 0.5
     v = blocks.mean(axis=1) + 1e-3 * np.arange(8)
     se = float(np.std(v, ddof=1) / np.sqrt(8))
-    got = st._checked_stderr(v, blocks)
-    assert got == st._batch_means_stderr(blocks) and got > 100 * se
+    got = measures.checked_stderr(v, blocks)
+    assert got == measures.batch_means_stderr(blocks) and got > 100 * se
     rng = np.random.default_rng(5)
     b = rng.normal(size=(8, 5))
-    assert st._checked_stderr(b.mean(axis=1), b) == pytest.approx(1 / np.sqrt(40), rel=0.6)
-    assert st._checked_stderr(v[:1], blocks[:1]) != st._checked_stderr(v[:1], blocks[:1])  # NaN
+    assert measures.checked_stderr(b.mean(axis=1), b) == pytest.approx(1 / np.sqrt(40), rel=0.6)
+    assert measures.checked_stderr(v[:1], blocks[:1]) != measures.checked_stderr(
+        v[:1], blocks[:1]
+    )  # NaN
 
 
 def test_an_orbit_on_an_unstable_fixed_point_is_no_attractor(capfd):

@@ -1,4 +1,4 @@
-"""The sweep store (``sleigh_mj.store``) and the one atomic writer, through ``realize`` (the
+"""The sweep store (``sleigh_mj.runtime.store``) and the one atomic writer, through ``realize`` (the
 study that used to keep its own checkpoints), the charts and the figures' report.
 
 Each case of the issue's list is a test, named by its case: a study rerun with another
@@ -24,10 +24,11 @@ import numpy as np
 import pytest
 from conftest import NO_MOUNT, tmpfs
 
-from sleigh_mj import _io, charts, knives, store
+from sleigh_mj import charts, knives, store
 from sleigh_mj.cli import main
 from sleigh_mj.errors import ArgumentError
 from sleigh_mj.params import preset
+from sleigh_mj.runtime import io as _io
 
 PY = [sys.executable, "-m", "sleigh_mj.cli"]
 STUDY = [
@@ -573,7 +574,10 @@ def test_a_resume_after_the_code_or_a_model_changed_is_refused(tmp_path):
 
     first = probe()
     assert first.startswith("opened ")
-    for edit, note in (("sleigh_mj/knives.py", "# edited"), ("models/sleigh_skate.xml", "<!---->")):
+    for edit, note in (
+        ("sleigh_mj/fullbody/knives.py", "# edited"),
+        ("models/sleigh_skate.xml", "<!---->"),
+    ):
         f = tmp_path / edit
         text = f.read_text()
         f.write_text(text + "\n" + note + "\n")

@@ -22,17 +22,16 @@ ROOT = DOCS.parent
 
 
 def public_modules() -> list[str]:
-    """``sleigh_mj``, its modules and the kernels' modules whose names do not start with ``_``
-    (the command line's ``cli`` included), in the order of the package's own ``__all__``."""
+    """``sleigh_mj`` and every module and subpackage below it whose own name and whose
+    packages' names do not start with ``_`` (the command line's ``cli`` included), in
+    alphabetical order of their dotted names."""
     import sleigh_mj
-    import sleigh_mj.kernels
 
     names = ["sleigh_mj"]
-    names += [f"sleigh_mj.{m.name}" for m in pkgutil.iter_modules(sleigh_mj.__path__)]
-    names += [
-        f"sleigh_mj.kernels.{m.name}" for m in pkgutil.iter_modules(sleigh_mj.kernels.__path__)
-    ]
-    return [n for n in names if not n.rsplit(".", 1)[-1].startswith("_")]
+    for m in pkgutil.walk_packages(sleigh_mj.__path__, "sleigh_mj."):
+        if not any(part.startswith("_") for part in m.name.split(".")[1:]):
+            names.append(m.name)
+    return sorted(names)
 
 
 def _defined_here(module: types.ModuleType) -> set[str]:
@@ -86,8 +85,12 @@ def page(modname: str, mods: list[str]) -> str:
     title = f"``{modname}``"
     lines = [title, "=" * len(title), "", f".. automodule:: {modname}", "   :no-members:", ""]
     lines += [f".. currentmodule:: {modname}", ""]
+    children = [m for m in mods if m.rsplit(".", 1)[0] == modname and m != modname]
+    if children:  # a package: its modules first
+        lines += [".. rubric:: Modules", ""]
+        lines += [f"- :mod:`{m}`" for m in children] + [""]
     own, elsewhere = [], []
-    for name in mod.__all__:
+    for name in getattr(mod, "__all__", ()):
         where = home(modname, name, mods)
         (own if where == modname else elsewhere).append((name, where))
     if own:
@@ -144,6 +147,8 @@ def main() -> None:
     mods = public_modules()
     out = DOCS / "api"
     out.mkdir(exist_ok=True)
+    for old in out.glob("sleigh_mj*.rst"):  # (a moved or removed module's page goes)
+        old.unlink()
     for m in mods:
         (out / f"{m}.rst").write_text(page(m, mods))
     (out / "index.rst").write_text(index(mods))

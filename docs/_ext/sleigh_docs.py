@@ -6,7 +6,7 @@ On ``builder-inited`` this writes
   argparse parser (:func:`sleigh_mj.cli.build_parser`): its usage, and every flag with its
   value, its default and its help, so that the pages follow the code;
 - ``docs/_generated/*.md``: the tables of parameter ranges (``params.PARAM_LIMITS``,
-  ``MUJOCO_LIMITS``), run limits (``sleigh_mj.limits``), presets (``params.PRESETS``),
+  ``MUJOCO_LIMITS``), run limits (``sleigh_mj.runtime.limits``), presets (``params.PRESETS``),
   regime codes (``chaos.REGIME_NAMES``), exit statuses (``cli.EXIT_STATUS``) and the
   physical knives' recommended settings (``knives.DEFAULTS``), included by the guides.
 
@@ -39,7 +39,7 @@ GUIDE = {
     "bench": ("guides/performance", "what each benchmark measures"),
 }
 
-#: what each run limit bounds (the values come from ``sleigh_mj.limits``)
+#: what each run limit bounds (the values come from ``sleigh_mj.runtime.limits``)
 LIMITS = {
     "MAX_STEPS": "Runge-Kutta steps a period of eq 12 (and of eq 18): the step policy's upper "
     "bound, a friction decay rate up to about 5200",
@@ -196,7 +196,7 @@ def table_regimes() -> str:
 
 
 def table_exit() -> str:
-    from sleigh_mj.cli import EXIT_STATUS
+    from sleigh_mj.cli.app import EXIT_STATUS
 
     rows = []
     for typ, status, _ in EXIT_STATUS:
@@ -212,7 +212,7 @@ def _k_range(knife: str, lim: tuple[float, float]) -> str:
 
 
 def table_knives() -> str:
-    from sleigh_mj.knives import DEFAULTS, KNIFE_K_LIMITS, SWEEPS
+    from sleigh_mj.fullbody.knives import DEFAULTS, KNIFE_K_LIMITS, SWEEPS
 
     rows = []
     for k, s in DEFAULTS.items():

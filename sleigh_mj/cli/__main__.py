@@ -1,0 +1,5 @@
+"""``python -m sleigh_mj.cli``: the console script."""
+
+from .app import console
+
+console()
