@@ -81,17 +81,17 @@ KN = "sleigh_mj/fullbody/knives.py"
 SIM = "sleigh_mj/fullbody/simulation.py"
 EST = "sleigh_mj/fullbody/estimator.py"
 AV = "sleigh_mj/reduced/averaging.py"
-T_RED = "tests/test_reduced.py"
-T_CHAOS = "tests/test_chaos.py"
-T_CV = "tests/test_crossval.py"
-T_KN = "tests/test_knives.py"
-T_ST = "tests/test_statistics.py"
-T_FBC = "tests/test_fullbody_charts.py"
-T_DER = "tests/test_derivation.py"
-T_MOD = "tests/test_model.py"
-T_CON = "tests/test_constraint.py"
-T_SCR = "tests/test_scrutiny.py"
-T_SENS = "tests/test_sensitivity.py"
+T_RED = "tests/reduced/test_reduced.py"
+T_CHAOS = "tests/chaos/test_chaos.py"
+T_CV = "tests/fullbody/test_crossval.py"
+T_KN = "tests/fullbody/test_knives.py"
+T_ST = "tests/fullbody/test_statistics.py"
+T_FBC = "tests/fullbody/test_fullbody_charts.py"
+T_DER = "tests/reduced/test_derivation.py"
+T_MOD = "tests/fullbody/test_model.py"
+T_CON = "tests/fullbody/test_constraint.py"
+T_SCR = "tests/claims/test_scrutiny.py"
+T_SENS = "tests/claims/test_sensitivity.py"
 SCR = "sleigh_mj/claims/scrutiny.py"
 
 MUTATIONS: tuple[Mutation, ...] = (
@@ -451,7 +451,9 @@ MUTATIONS: tuple[Mutation, ...] = (
         "sleigh_mj/reduced/kernels/_cache.py",
         "classes[:] = [*_LOCATORS, *(c for c in classes if c not in _LOCATORS)]",
         "pass",
-        first=("tests/test_reduced.py::test_a_changed_kernel_source_never_runs_stale_cached_code",),
+        first=(
+            "tests/reduced/test_reduced.py::test_a_changed_kernel_source_never_runs_stale_cached_code",
+        ),
     ),
     _m(
         "exponent_errors_unchecked",

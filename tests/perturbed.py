@@ -30,11 +30,11 @@ from concurrent.futures import ThreadPoolExecutor
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 #: The test modules that run the skate or the wheel.
 FILES = (
-    "tests/test_knives.py",
-    "tests/test_fullbody_charts.py",
-    "tests/test_simulation.py",
-    "tests/test_store.py",
-    "tests/test_render.py",
+    "tests/fullbody/test_knives.py",
+    "tests/fullbody/test_fullbody_charts.py",
+    "tests/fullbody/test_simulation.py",
+    "tests/runtime/test_store.py",
+    "tests/fullbody/test_render.py",
 )
 WORDS = ("skate", "wheel")
 MARKERS = "not slow"

@@ -100,7 +100,11 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 
 
 def _tests_in(module: str) -> set[str]:
-    with open(os.path.join(HERE, f"{module}.py")) as f:
+    # the table names a test module by its file name, wherever its layer's folder is
+    (path,) = [
+        os.path.join(d, f"{module}.py") for d, _, fs in os.walk(HERE) if f"{module}.py" in fs
+    ]
+    with open(path) as f:
         tree = ast.parse(f.read())
     return {n.name for n in tree.body if isinstance(n, ast.FunctionDef)}
 

@@ -67,7 +67,7 @@ class UsageError(Exception):
 #: The one table from a Python argument, as the library's :class:`ArgumentError` names it,
 #: to the command-line flag that gives it: ``name`` for every command that has the flag,
 #: ``(command, name)`` where one command gives the argument by another flag.  An argument a
-#: command has no flag for keeps its Python name in the message (tests/test_errors.py
+#: command has no flag for keeps its Python name in the message (tests/cli/test_errors.py
 #: checks that the library's names are all here or library-only).
 ARG_FLAGS: dict[str | tuple[str | None, str], str] = {
     **{n: f"--{n}" for n in PARAM_NAMES},  # SleighParams' fields

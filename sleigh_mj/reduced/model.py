@@ -24,7 +24,7 @@ steps, so the strobe instants are hit exactly, and ``sin``/``cos`` at the stage 
 are tabulated once per call.  The map runs in the batched kernels, vectorised across
 orbits and bit-identical to a batch of one.  Against scipy's adaptive DOP853 at
 ``rtol=1e-13`` the default reaches about 1e-13 relative per period on regular,
-chaotic and frictionless cases (see ``tests/test_reduced.py``).
+chaotic and frictionless cases (see ``tests/reduced/test_reduced.py``).
 """
 
 from __future__ import annotations

@@ -21,10 +21,10 @@ Generated, from the one description of eq 12 in :mod:`.eq12`, the layout of
   NumPy functions.
 
 No fast-math: every orbit's numbers are bit-identical whatever the batch size or
-its position in the batch (``tests/test_chaos.py``, ``tests/test_reduced.py``).
+its position in the batch (``tests/chaos/test_chaos.py``, ``tests/reduced/test_reduced.py``).
 
 Run ``python -m sleigh_mj.reduced.kernels.codegen`` to rewrite ``_generated.py``;
-``tests/test_reduced.py`` checks that the committed file is current.
+``tests/reduced/test_reduced.py`` checks that the committed file is current.
 """
 
 from __future__ import annotations

@@ -14,7 +14,7 @@ force of eq 10a and the configuration quadratures of eq 10.  Each entry is a pai
 and into the NumPy evaluators of ``_generated.py``, so the compiled map, the tangent
 dynamics, :func:`sleigh_mj.reduced.velocities` and :func:`sleigh_mj.reduced.reaction_force`
 all evaluate the same arithmetic, operation for operation.  To add a term to eq 12,
-edit it here and run ``python -m sleigh_mj.reduced.kernels.codegen``; ``tests/test_reduced.py``
+edit it here and run ``python -m sleigh_mj.reduced.kernels.codegen``; ``tests/reduced/test_reduced.py``
 fails until the generated file is current.  The order of the operations is part of
 the description: the kernels' bit-for-bit reproducibility depends on it.
 """

@@ -697,7 +697,7 @@ def test_batch_shapes_and_values_checked_before_compiled_code():
         reduced.poincare_batch(np.full((9, 1), np.nan), [0], [0], periods=5)
 
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 _STALE_PROBE = """
 import numpy as np

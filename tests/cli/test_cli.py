@@ -311,7 +311,7 @@ def test_a_file_in_the_way_of_the_chart_parts_is_exit_2(tmp_path, capsys):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["c.npz.parts"]
 
 
-README = __import__("pathlib").Path(__file__).resolve().parents[1] / "README.md"
+README = __import__("pathlib").Path(__file__).resolve().parents[2] / "README.md"
 
 
 def test_version_prints_and_exits_0(capsys):
@@ -1156,12 +1156,12 @@ def test_real_signal_inside_a_long_trajectory_with_eq10(tmp_path, sig, status, w
 
 
 def test_readme_tables_match_the_limits():
-    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "docs" / "_ext"))
+    sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "docs" / "_ext"))
     import sleigh_docs
 
     from sleigh_mj.params import range_text
 
-    guide = (Path(__file__).resolve().parents[1] / "docs" / "guides" / "reliability.md").read_text()
+    guide = (Path(__file__).resolve().parents[2] / "docs" / "guides" / "reliability.md").read_text()
     assert "_generated/params.md" in guide and "_generated/limits.md" in guide
     sec = sleigh_docs.table_params() + sleigh_docs.table_limits()
     rows = {m[0]: m[1:] for m in re.findall(r"^\| `(\w+)` \| `?([^|`]+)`? \| (.*?) \|$", sec, re.M)}

@@ -554,7 +554,7 @@ def test_a_resume_after_the_code_or_a_model_changed_is_refused(tmp_path):
     # model file has changed, and resumes again once the file is as it was
     import shutil
 
-    root = Path(__file__).resolve().parents[1]
+    root = Path(__file__).resolve().parents[2]
     ign = shutil.ignore_patterns("__pycache__")
     shutil.copytree(root / "sleigh_mj", tmp_path / "sleigh_mj", ignore=ign)
     shutil.copytree(root / "models", tmp_path / "models", ignore=ign)

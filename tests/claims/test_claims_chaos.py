@@ -20,7 +20,7 @@ from sleigh_mj.claims import _chaos as cc
 from sleigh_mj.params import PARAM_NAMES, SleighParams
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-ANALYSIS = os.path.join(HERE, os.pardir, "analysis")
+ANALYSIS = os.path.join(HERE, os.pardir, os.pardir, "analysis")
 
 BY_NAME = {d["name"]: d for d in cc.CLAIMS}
 

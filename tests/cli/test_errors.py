@@ -19,7 +19,9 @@ from sleigh_mj.cli import main
 from sleigh_mj.errors import ArgumentError
 from sleigh_mj.params import PARAM_NAMES, SleighParams, preset
 
-PKG = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "sleigh_mj")
+PKG = os.path.join(
+    os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))), "sleigh_mj"
+)
 
 #: Arguments the library names that no command gives (the CLI never passes them, or
 #: passes fixed values): they need no flag.
