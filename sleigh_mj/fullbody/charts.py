@@ -30,11 +30,8 @@ Categories, never colours of the exponent map:
   the platform turning by more than :data:`TURN_PER_STEP` radians a step.  A
   growing orbit reaches the second first: past it MuJoCo's fixed RK4 step no longer
   resolves the rotation, and the run settles on a spurious cycle instead of
-  growing (measured at Fig 5a with ``s = 0``: ``p`` stalled at 38.9, the platform
-  turning 0.49 rad a step at 400 steps a period, where the reduced orbit grows past
-  1e8).  Bounded attractors stay well below it: across Fig 10g's neighbourhood
-  ``|w| <= 12`` on the reduced attractor, 0.094 rad a step at the default 800
-  steps a period;
+  growing, while bounded attractors stay well below it (docs/guides/chaos.md,
+  "Full-body charts: --engine mujoco");
 * ``mujoco warning`` (regime code -2, ``warned`` True): MuJoCo stopped the run
   (a warning such as a bad ``qacc``; :func:`mujoco.rollout` then freezes the
   trajectory, seen as its time falling short) or the state is not finite.

@@ -698,8 +698,7 @@ class NativeSim(Simulation):
 
         With ``fresh=False`` the vertical slide (contact settling) is kept as it is; with
         ``fresh=True`` it starts at 0, the contact touching but not loaded (the load builds up
-        within a contact time constant; starting from a pre-settled height made the skate's
-        first-period force error 3x larger, measured).
+        within a contact time constant; docs/guides/knives.md, "Choices in the code", says why).
         """
         eps = self.params.eps
         d, qj, vj = self.data, self._q, self._v
@@ -745,10 +744,8 @@ class DamperYokeSim(NativeSim):
         (:func:`damper_force`)."""
         # -k*v_lat with v_R at the step's end and the lateral axis of the last step's start
         # (the mean of the axes at the second-to-last step's start and at the end: the
-        # implicit step's force is exactly -k times the slip on that axis).  The platform
-        # turns by w*h in a step, which adds -+k*u*w*h on the axis at the end or at the
-        # second-to-last step's start (measured at Fig 2, k = 1000, 20 periods: F error
-        # +0.59 and -0.59 of max |F|; on the mean: see README)
+        # implicit step's force is exactly -k times the slip on that axis; the other axes'
+        # errors: docs/guides/knives.md, "Choices in the code")
         F = damper_force(self.model, self.data, self._site, self.sm.ids["knife"], self._e_start)
         return F, math.nan, math.nan, 0
 

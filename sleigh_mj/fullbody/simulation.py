@@ -482,8 +482,8 @@ class Simulation:
         ``ref``'s, then ``mj_forward``.  In the full state rather than from ``(p, q)``: a
         physical knife's state is not eq 8's (yoke crank, vertical slide, wheel spin, the
         soft knife's lateral slip), and rebuilding the copy from ``(p, q)`` would put it on
-        the ideal constraint manifold, off the soft one the reference run is on (measured at
-        Fig 10g: exponent 9.1 against 0.93).
+        the ideal constraint manifold, off the soft one the reference run is on
+        (docs/guides/knives.md, "Choices in the code").
         """
         self._e_last = None  # no step led here: slip() reads the axis now
         self.align(ref)
@@ -497,8 +497,7 @@ class Simulation:
         Done before :meth:`renormalise` scales the separation: in a contracting regime the
         scale ``d0/d`` exceeds 1 every period, and position and heading differences
         (neutral directions, which ``(p, q)`` does not see) would grow without bound and
-        turn the world-frame velocities apart (measured in the periodic window of
-        Fig 10g: exponent -0.22 against the reduced -0.913; aligned: -0.9124).
+        turn the world-frame velocities apart (docs/guides/knives.md, "Choices in the code").
         """
         dphi = self._q["phi"][0] - ref._q["phi"][0]
         if dphi:
