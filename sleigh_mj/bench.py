@@ -165,6 +165,7 @@ def bench_knives(params: SleighParams, *, steps: int = 100000) -> dict:
     """
     import mujoco
 
+    from .fullbody import knives
     from .fullbody.ideal import install_constraint, uninstall_constraint
     from .fullbody.knives import make_sim
 
@@ -176,7 +177,7 @@ def bench_knives(params: SleighParams, *, steps: int = 100000) -> dict:
         mujoco.mj_step(sim.model, sim.data, nstep=steps)
         bare = steps / (time.perf_counter() - t)
         out = {}
-        for kn in ("damper", "skate", "wheel"):
+        for kn in knives.YOKE_SIMS:
             ns = make_sim(params, knife=kn, drive="yoke")
             mujoco.mj_step(ns.model, ns.data, nstep=1000)
             t = time.perf_counter()
@@ -605,7 +606,7 @@ def bench_fullbody_point(
     t0 = time.perf_counter()
     fc.chunk("lyapunov", pts, opts)
     per_run = (time.perf_counter() - t0) / points / runs(periods, periods)
-    end = "" if knife == "ideal" else f"_{knife}"
+    end = f"_{knife}" if knives.knife_class(knife).physical else ""
     return {
         f"fullbody_chart_point_s{end}": per_run * runs(transient, averaged),
         f"fullbody_chart_point_s_500_500{end}": per_run * runs(500, 500),

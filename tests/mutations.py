@@ -553,8 +553,8 @@ MUTATIONS: tuple[Mutation, ...] = (
         "skate_isotropic",
         "the skate's friction isotropic (the blade's 1e-5 lost)",
         KN,
-        '[mujoco.mjMINMU, f, 0, 0, 0] if self.knife == "skate"',
-        '[f, f, 0, 0, 0] if self.knife == "skate"',
+        "return [mujoco.mjMINMU, f, 0, 0, 0]",
+        "return [f, f, 0, 0, 0]",
         first=(f"{T_KN}::test_fig2_twenty_periods_at_the_recommended_settings",),
     ),
     _m(

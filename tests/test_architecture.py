@@ -436,3 +436,49 @@ def test_every_public_submodule_is_reachable_from_the_package():
     }
     assert int(n) == len(public) and {"fullbody", "runtime", "cli"} <= public
     assert msg == "module 'sleigh_mj' has no attribute 'no_such_module'"
+
+
+_KNIFE_NAMES = {"ideal", "damper", "skate", "wheel"}
+
+
+def _knife_branches(path):
+    """Comparisons with a knife's name, lookups by it and loops over knives named in the
+    source, outside a class body: what the registry's classes answer instead."""
+    tree = ast.parse(open(path).read())
+    classes = [(n.lineno, n.end_lineno) for n in ast.walk(tree) if isinstance(n, ast.ClassDef)]
+
+    def names(nodes):
+        for c in nodes:
+            for e in c.elts if isinstance(c, (ast.Tuple, ast.List, ast.Set)) else [c]:
+                if isinstance(e, ast.Constant) and e.value in _KNIFE_NAMES:
+                    yield e.value
+
+    for n in ast.walk(tree):
+        found = []
+        if isinstance(n, ast.Compare):
+            found = list(names([n.left, *n.comparators]))
+        elif isinstance(n, ast.Subscript):
+            found = list(names([n.slice]))
+        elif isinstance(n, (ast.For, ast.comprehension)):
+            found = list(names([n.iter]))
+        if found and not any(a <= n.lineno <= b for a, b in classes):
+            yield f"{os.path.relpath(path, ROOT)}:{n.lineno}: {ast.unparse(n).splitlines()[0]}"
+
+
+def test_no_knife_name_branch_outside_the_realizations():
+    # the registry (fullbody.knives.REALIZATIONS) holds each knife's facts on its class;
+    # nothing branches on a knife's name (the reduced engine's one knife is a named
+    # constant, chaos.charts.REDUCED_KNIFE)
+    found = [b for m, path in MODS.items() for b in _knife_branches(path)]
+    assert found == [], found
+    # the scan sees what it looks for
+    probe = os.path.join(ROOT, "tests", "test_architecture.py")
+    assert len(list(_knife_branches(probe))) == 0
+    code = 'if knife == "skate":\n    x = DEFAULTS["damper"]\nfor k in ("wheel",):\n    pass\n'
+    tmp = os.path.join(ROOT, "tests", ".knife_probe.py")
+    try:
+        with open(tmp, "w") as f:
+            f.write(code)
+        assert len(list(_knife_branches(tmp))) == 3
+    finally:
+        os.remove(tmp)

@@ -73,6 +73,9 @@ FULLBODY_CHUNK = 8
 #: package never imports it itself (``tests/test_architecture.py``'s ``PLUGINS``).
 ENGINE_MODULES = {"mujoco": "sleigh_mj.fullbody.charts"}
 ENGINES = ("reduced", *ENGINE_MODULES)
+#: The knife edge of the reduced model, its only one (a chart with another needs a full-body
+#: engine).
+REDUCED_KNIFE = "ideal"
 
 
 def _engine(name: str):
@@ -572,7 +575,7 @@ def _fullbody_chunk_work(task: FullbodyChartTask):
 def _check_knife(engine: str, knife: str, knife_k) -> None:
     """The knife a full-body engine checks (naming the argument and the allowed knives);
     the reduced engine's ideal knife needs no check."""
-    if engine != "reduced" or knife != "ideal" or knife_k is not None:
+    if engine != "reduced" or knife != REDUCED_KNIFE or knife_k is not None:
         _engine("mujoco" if engine == "reduced" else engine).check_knife(knife, knife_k)
 
 
@@ -674,7 +677,7 @@ def chart(  # noqa: C901
             "engine", f"{{arg}} must be one of {', '.join(ENGINES)}, got {engine!r}"
         )
     _check_knife(engine, knife, knife_k)
-    if engine == "reduced" and knife != "ideal":
+    if engine == "reduced" and knife != REDUCED_KNIFE:
         raise ArgumentError(
             ("knife", "engine"),
             f"{{arg0}} {knife} needs {{arg1}} mujoco (the "
@@ -760,8 +763,9 @@ def chart(  # noqa: C901
                 detail=f"{spp} a period, {points:.3g} points",
             )
         opts.update(steps_per_period=spp, knife=knife)
-        if knife != "ideal":  # (keeps the digests of unfinished ideal charts valid)
-            opts["knife_settings"] = eng.knife_settings(knife, knife_k)
+        settings = eng.knife_settings(knife, knife_k)
+        if settings:  # (none for the ideal knife: the digests of its unfinished charts hold)
+            opts["knife_settings"] = settings
     else:
         _counts(
             label,

@@ -51,6 +51,7 @@ from ..params import SleighParams
 from ..reduced import kernels
 from . import knives
 from .estimator import D0, pair_lyapunov
+from .ideal import SleighSim
 from .knives import make_sim
 from .simulation import Simulation
 
@@ -80,10 +81,10 @@ VERSION = mujoco.__version__
 #: Knife edges a full-body chart can use ('ideal': the velocity constraint of
 #: :mod:`fullbody`, RK4; the physical knives of :mod:`knives`, implicit).
 KNIVES = knives.KNIVES
-#: RK4 steps per period of a full-body chart with the ideal knife (see the README for the
-#: measured effect); a physical knife's default is its recommended
-#: ``knives.DEFAULTS[knife]["steps_per_period"]``.
-DEFAULT_STEPS_PER_PERIOD = 800
+#: RK4 steps per period of a full-body chart with the ideal knife (its class's
+#: ``steps_by_use["chart"]``; the README has the measured effect); a physical knife's
+#: default is its recommended ``knives.DEFAULTS[knife]["steps_per_period"]``.
+DEFAULT_STEPS_PER_PERIOD = SleighSim.steps_by_use["chart"]
 #: Batches for the standard error of the exponent (as the reduced charts use).
 BATCHES = 5
 #: Strobe points classified for the regime (cycles up to 16).
@@ -141,10 +142,10 @@ def steps_for_knife(
     the reduced orbit of ``periods`` periods is unstable at any of ``points`` (a sequence
     of :class:`SleighParams`, e.g. the chart's corners and centre); the largest over them.
     """
-    knives.check_knife(knife)
-    if knife == "ideal":
-        return DEFAULT_STEPS_PER_PERIOD
-    base = int(knives.DEFAULTS[knife]["steps_per_period"])
+    cls = knives.knife_class(knife)
+    if cls.steps_by_use is not None:
+        return cls.steps_by_use["chart"]
+    base = int(cls.defaults["steps_per_period"])
     return max(
         [base]
         + [

@@ -44,6 +44,8 @@ import glob
 import math
 import os
 import threading
+from collections.abc import Mapping
+from types import MappingProxyType
 
 import mujoco
 import numba as nb
@@ -634,6 +636,30 @@ class SleighSim(Simulation):
 
     knife, drive = "ideal", "prescribed"
     force_from_start = True
+    model_file = "sleigh.xml"
+    physical = False
+    defaults: Mapping[str, float] = MappingProxyType({"steps_per_period": 400})
+    steps_by_use: Mapping[str, int] = MappingProxyType(
+        {"run": 400, "chart": 800, "statistics": 1600}
+    )
+    drive_refusals: Mapping[str, str] = MappingProxyType(
+        {"yoke": "{arg0} yoke needs a physical knife ({arg1} damper, skate or wheel)"}
+    )
+
+    @classmethod
+    def build(cls, params, *, steps_per_period=None, scene=False, **settings) -> Simulation:
+        """The reference model at ``params`` (:class:`SleighModel`), ``defaults``' steps
+        where none are given.
+
+        Raises
+        ------
+        ArgumentError
+            A setting given: the ideal knife has none.
+        """
+        if settings:
+            raise ArgumentError("knife_k", "{arg} needs a physical knife (damper, skate or wheel)")
+        spp = steps_per_period or cls.steps_by_use["run"]
+        return cls(SleighModel(params, steps_per_period=spp, scene=scene))
 
     def __init__(
         self,

@@ -48,7 +48,9 @@ from __future__ import annotations
 import math
 import numbers
 import os
+from collections.abc import Mapping
 from dataclasses import dataclass
+from types import MappingProxyType
 
 import mujoco
 import numpy as np
@@ -90,6 +92,8 @@ __all__ = [
     "WheelSim",
     "damper_model",
     "YOKE_SIMS",
+    "REALIZATIONS",
+    "knife_class",
     "make_sim",
     "summarize",
     "default_steps",
@@ -104,22 +108,6 @@ __all__ = [
     "TIME_CONSTANTS",
 ]
 
-#: Knife-edge realizations (``ideal`` is :mod:`.fullbody`'s exact multiplier).
-KNIVES = ("ideal", "damper", "skate", "wheel")
-#: Drive realizations.
-DRIVES = ("prescribed", "yoke")
-#: Sweepable stiffness parameters of each physical knife.
-SWEEPS = {
-    "damper": ("k",),
-    "skate": ("friction", "solref", "impratio"),
-    "wheel": ("friction", "solref"),
-}
-#: The MJCF file of each physical knife.
-MODEL_FILES = {
-    "damper": "sleigh_native.xml",
-    "skate": "sleigh_skate.xml",
-    "wheel": "sleigh_wheel.xml",
-}
 #: The first MuJoCo whose noslip post-solver keeps an elliptic cone's forces inside the cone
 #: (4.2.0: "Fixed the elliptic cone friction solver in PGS and noslip returning forces far
 #: outside the cone for badly scaled contacts").  The skate's cone (1e-5 along the blade, 10
@@ -158,30 +146,10 @@ _CONTACT = dict(
     servo=200.0,
     yoke_solref=0.008,
 )
-#: Recommended settings (README): lateral damping ``k``; lateral / isotropic friction;
-#: steps per period.  The skate's normal load 4 lets its cone hold ``friction * load = 40``
-#: across the blade, above Fig 10g's largest ``|F|`` (26), so that it never slides nor lifts
-#: off there; its dry drag along the blade, ``1e-5 * load``, makes Fig 2's steady ``p`` 16 %
-#: low (README).
-DEFAULTS: dict[str, dict] = {
-    "damper": dict(k=1000.0, steps_per_period=1600, servo=200.0, yoke_solref=0.008),
-    "skate": dict(_CONTACT, noslip=SKATE_NOSLIP),
-    "wheel": dict(_CONTACT, load=0.1),
-}
-#: The setting each physical knife's ``knife_k`` gives: the damper's ``k``, a contact's
-#: friction.
-K_NAMES = {"damper": "k", "skate": "friction", "wheel": "friction"}
 #: The settings of the Scotch-yoke drive (every physical knife on ``drive="yoke"``).
 YOKE_SETTINGS = ("servo", "yoke_solref")
 #: A contact is counted as sliding when its lateral friction uses this share of the cone.
 SATURATION = 0.99
-#: Why a contact knife runs without MuJoCo's noslip post-solver (``noslip`` must be 0):
-#: the wheel always, the skate before MuJoCo 4.2 (:data:`NOSLIP_MUJOCO`); the numbers are in
-#: docs/guides/knives.md ("MuJoCo versions").
-NOSLIP_REFUSED = {
-    "wheel": "MuJoCo's noslip post-solver changes the wheel's errors by under 0.1 % (Fig 2, "
-    "Fig 10g): it does not help",
-}
 #: Why the skate's noslip needs MuJoCo 4.2 (:data:`NOSLIP_MUJOCO`).
 NOSLIP_OLD = (
     "before MuJoCo 4.2 the noslip post-solver returns an along-blade force far outside the "
@@ -192,12 +160,8 @@ NOSLIP_OLD = (
 
 def noslip_refusal(knife: str) -> str | None:
     """Why ``knife`` may not run MuJoCo's noslip post-solver here, or None where it may (the
-    skate on MuJoCo >= 4.2)."""
-    if knife in NOSLIP_REFUSED:
-        return NOSLIP_REFUSED[knife]
-    if knife == "skate" and MUJOCO < NOSLIP_MUJOCO:
-        return f"{NOSLIP_OLD}; this is MuJoCo {mujoco.__version__} (upgrade to 4.2 or newer)"
-    return None
+    skate on MuJoCo >= 4.2): its class's :meth:`~.simulation.Simulation.noslip_refusal`."""
+    return _KNIFE[knife].noslip_refusal()
 
 
 #: A knife "holds" only if its sleigh follows the reduced model: ``p_rel_err`` at most this
@@ -286,19 +250,6 @@ def _native_misfit(knife: str, prm: SleighParams, mw: float, iw: float) -> Argum
     )
 
 
-#: ``knife_k`` of each physical knife: the damper's ``k`` and a contact's friction
-#: coefficient, ``(lo, hi)`` with ``lo < k <= hi`` for the damper (any ``k > 0``; up to 1e12
-#: the exact drive's matrix ``M - h*qDeriv`` stays far from overflow, at 1e308 its solve
-#: divides by inf) and ``lo <= f <= hi`` for the contacts (MuJoCo clamps a friction
-#: coefficient below ``mjMINMU``; above 1e6 the cone's anisotropy is beyond what the solver
-#: resolves at tolerance 1e-15).
-KNIFE_K_LIMITS = {
-    "damper": (0.0, 1e12),
-    "skate": (mujoco.mjMINMU, 1e6),
-    "wheel": (mujoco.mjMINMU, 1e6),
-}
-
-
 def check_knife(knife: str, drive: str | None = None, knife_k: float | None = None) -> str:
     """Validate a ``(knife, drive, knife_k)`` choice; return the drive (defaulted).
 
@@ -309,31 +260,18 @@ def check_knife(knife: str, drive: str | None = None, knife_k: float | None = No
     """
     if knife not in KNIVES:
         raise ArgumentError("knife", f"{{arg}} must be one of {', '.join(KNIVES)}; got {knife!r}")
+    cls = _KNIFE[knife]
     if drive is None:
-        drive = "prescribed" if knife == "ideal" else "yoke"
+        drive = cls.drive
     if drive not in DRIVES:
         raise ArgumentError("drive", f"{{arg}} must be one of {', '.join(DRIVES)}; got {drive!r}")
-    if knife == "ideal" and drive != "prescribed":
-        raise ArgumentError(
-            ("drive", "knife"), "{arg0} yoke needs a physical knife ({arg1} damper, skate or wheel)"
-        )
-    if knife in ("skate", "wheel") and drive != "yoke":
-        raise ArgumentError(
-            ("drive", "knife"),
-            f"{{arg0}} prescribed works with {{arg1}} ideal "
-            f"or damper, not {knife}: its contact force is known only after "
-            "MuJoCo's constraint solver, after the drive is computed (use "
-            "{arg0} yoke)",
-        )
+    if (knife, drive) not in REALIZATIONS:
+        raise ArgumentError(("drive", "knife"), cls.drive_refusals[drive])
     if knife_k is not None:
-        if knife == "ideal":
+        if not cls.physical:
             raise ArgumentError("knife_k", "{arg} needs a physical knife (damper, skate or wheel)")
-        lo, hi = KNIFE_K_LIMITS[knife]
-        if knife == "damper":
-            ok, rng = lo < knife_k <= hi, f"{lo:g} < k <= {hi:g} (the damping k)"
-        else:
-            ok, rng = lo <= knife_k <= hi, f"{lo:g} <= friction <= {hi:g}"
-        if not (isinstance(knife_k, (int, float)) and math.isfinite(knife_k) and ok):
+        rng = cls.check_k(knife_k)
+        if rng is not None:
             raise ArgumentError(
                 ("knife_k", "knife"),
                 f"{{arg0}} must be finite and satisfy {rng} for {{arg1}} {knife}, got {knife_k!r}",
@@ -342,7 +280,7 @@ def check_knife(knife: str, drive: str | None = None, knife_k: float | None = No
 
 
 def _k_name(knife: str) -> str:
-    return K_NAMES[knife]
+    return str(_KNIFE[knife].k_name)
 
 
 def settings_for(knife: str, knife_k: float | None = None, given: dict | None = None) -> dict:
@@ -354,7 +292,7 @@ def settings_for(knife: str, knife_k: float | None = None, given: dict | None = 
     ``settings`` for a name the knife does not have.
     """
     check_knife(knife, None, knife_k)
-    if knife == "ideal":
+    if not _KNIFE[knife].physical:
         if given:
             raise ArgumentError(
                 "settings", "{arg}: only a physical knife (damper, skate or wheel) has settings"
@@ -485,7 +423,8 @@ class NativeModel:
                 f"{{arg}} must be one of {', '.join(MODEL_FILES)} for "
                 f"a native model; got {knife!r}",
             )
-        st = dict(DEFAULTS[knife])
+        cls = YOKE_SIMS[knife]
+        st: dict = dict(cls.defaults)
         for name, v in (
             ("k", k),
             ("friction", friction),
@@ -507,7 +446,7 @@ class NativeModel:
         st["steps_per_period"] = int(st["steps_per_period"])
         _positive("servo", st["servo"], hi=SETTING_LIMITS["servo"])
         _positive("yoke_solref", st["yoke_solref"], hi=SETTING_LIMITS["yoke_solref"])
-        if knife == "damper":
+        if not cls.contact_knife:
             check_knife(knife, None, st["k"])  # the range of KNIFE_K_LIMITS
         else:
             check_knife(knife, None, st["friction"])
@@ -515,7 +454,7 @@ class NativeModel:
             _positive("impratio", st["impratio"], hi=SETTING_LIMITS["impratio"])
             _positive("load", st["load"], hi=SETTING_LIMITS["load"])
             st["noslip"] = _noslip(knife, st["noslip"])
-        self.params, self.knife, self.settings = params, knife, st
+        self.params, self.knife, self.settings, self.sim_class = params, knife, st, cls
         self.steps_per_period = st["steps_per_period"]
         name = MODEL_FILES[knife]  # scene: models/scene_<model>.xml includes it, lights, cameras
         self.spec = mujoco.MjSpec.from_file(
@@ -532,7 +471,7 @@ class NativeModel:
             "crank": m.body("crank").id,
             "servo": m.actuator("crank").id,
         }
-        if knife == "damper":
+        if not cls.contact_knife:
             self.ids["knife"] = m.actuator("knife").id
 
     def _apply(self, spec, prm: SleighParams) -> None:
@@ -540,7 +479,7 @@ class NativeModel:
         spec.option.timestep = 2 * math.pi / st["steps_per_period"]
         mu, a, s, eps = prm.mu, prm.a, prm.s, prm.eps
         ic = self.crank_inertia = min(CRANK_INERTIA, prm.I0 / 2)
-        mw = WHEEL_MASS if self.knife == "wheel" else 0.0
+        mw = self.sim_class.wheel_mass
         iw = 0.4 * mw * WHEEL_RADIUS**2
         mp = 1.0 - mu - CRANK_MASS - mw
         cp = ((1.0 - mu) * a - CRANK_MASS * s) / mp
@@ -588,7 +527,7 @@ class NativeModel:
         servo, damp = spec.actuator("crank"), spec.actuator("crank_damper")
         servo.gainprm[0], servo.biasprm[1] = kp, -kp
         damp.gainprm[0], damp.biasprm[2] = kv, -kv
-        if self.knife == "damper":
+        if not self.sim_class.contact_knife:
             act = spec.actuator("knife")
             act.gainprm[0], act.biasprm[2] = st["k"], -st["k"]
         else:
@@ -597,11 +536,9 @@ class NativeModel:
             spec.option.noslip_iterations = st["noslip"]
             pair = spec.pair(self.knife)
             f = st["friction"]
-            pair.friction = (
-                [mujoco.mjMINMU, f, 0, 0, 0] if self.knife == "skate" else [f, f, 0, 0, 0]
-            )
+            pair.friction = self.sim_class.pair_friction(f)
             pair.solref = [st["solref"], 1.0]
-        if self.knife == "wheel":
+        if mw:
             w = spec.body("wheel")
             w.mass, w.inertia = mw, [iw] * 3
         lo, hi = min(0.0, a, s) - 0.4, max(0.0, a, s) + 0.4
@@ -657,6 +594,24 @@ class NativeSim(Simulation):
 
     drive = "yoke"
     advice = "raise --steps-per-period or soften the knife"
+    #: The mass of the knife's own rolling part (the wheel's), taken off the platform.
+    wheel_mass = 0.0
+
+    @classmethod
+    def pair_friction(cls, f: float) -> list:
+        """A contact knife's ``<pair>`` friction for the setting ``friction = f``."""
+        raise NotImplementedError(f"{cls.__name__} has no contact")
+
+    @classmethod
+    def build(cls, params, *, steps_per_period=None, scene=False, **settings) -> Simulation:
+        """The knife's native model at ``params`` (:class:`NativeModel`: its settings,
+        :attr:`defaults` where not given) and its simulation."""
+        return cls(
+            NativeModel(
+                params, cls.knife, steps_per_period=steps_per_period, scene=scene, **settings
+            )
+        )
+
     ignore = (mujoco.mjtWarning.mjWARN_CONTACTFULL,)
 
     def __new__(cls, model=None, **kw):
@@ -734,10 +689,45 @@ class NativeSim(Simulation):
         return self.crank() - self.tau
 
 
-class DamperYokeSim(NativeSim):
-    """The native lateral damper with the yoke (``models/sleigh_native.xml``)."""
+class _DamperKnife:
+    """The lateral damper's facts, shared by its two drives (:class:`DamperYokeSim`,
+    :class:`DamperSim`)."""
 
     knife = "damper"
+    physical = True
+    #: Recommended settings (README): the lateral damping ``k``, the steps per period; the
+    #: yoke's servo and pin time constant.
+    defaults: Mapping[str, float] = MappingProxyType(
+        dict(k=1000.0, steps_per_period=1600, servo=200.0, yoke_solref=0.008)
+    )
+    sweeps: tuple[str, ...] = ("k",)
+    k_name: str | None = "k"
+    #: ``knife_k``'s range ``(lo, hi)``, ``lo < k <= hi``: any ``k > 0``; up to 1e12 the exact
+    #: drive's matrix ``M - h*qDeriv`` stays far from overflow, at 1e308 its solve divides by
+    #: inf.
+    k_limits: tuple[float, float] | None = (0.0, 1e12)
+    drive_refusals: Mapping[str, str] = MappingProxyType({})
+
+    @classmethod
+    def check_k(cls, k) -> str | None:
+        lo, hi = _DamperKnife.k_limits or (0.0, 0.0)
+        ok = isinstance(k, (int, float)) and math.isfinite(k) and lo < k <= hi
+        return None if ok else f"{lo:g} < k <= {hi:g} (the damping k)"
+
+
+#: Why a contact knife is not built with the exact drive (``{arg0}``: the drive, ``{arg1}``:
+#: the knife; ``{knife}`` filled in by each class).
+_CONTACT_PRESCRIBED = (
+    "{{arg0}} prescribed works with {{arg1}} ideal or damper, not {knife}: its contact force "
+    "is known only after MuJoCo's constraint solver, after the drive is computed (use "
+    "{{arg0}} yoke)"
+)
+
+
+class DamperYokeSim(_DamperKnife, NativeSim):
+    """The native lateral damper with the yoke (``models/sleigh_native.xml``)."""
+
+    model_file = "sleigh_native.xml"
 
     def contact(self) -> tuple[float, float, float, int]:
         """``(F, nan, nan, 0)``: the damper's lateral force over the last step
@@ -755,6 +745,38 @@ class SkateSim(NativeSim):
 
     knife = "skate"
     contact_knife = True
+    model_file = "sleigh_skate.xml"
+    #: Recommended settings (README).  The normal load 4 lets the cone hold
+    #: ``friction * load = 40`` across the blade, above Fig 10g's largest ``|F|`` (26), so
+    #: that it never slides nor lifts off there; its dry drag along the blade, ``1e-5 *
+    #: load``, makes Fig 2's steady ``p`` 16 % low (README).
+    defaults = MappingProxyType(dict(_CONTACT, noslip=SKATE_NOSLIP))
+    sweeps: tuple[str, ...] = ("friction", "solref", "impratio")
+    k_name = "friction"
+    #: ``knife_k``'s range ``(lo, hi)``, ``lo <= f <= hi``: MuJoCo clamps a friction
+    #: coefficient below ``mjMINMU``; above 1e6 the cone's anisotropy is beyond what the
+    #: solver resolves at tolerance 1e-15.
+    k_limits = (mujoco.mjMINMU, 1e6)
+    drive_refusals = MappingProxyType({"prescribed": _CONTACT_PRESCRIBED.format(knife="skate")})
+
+    @classmethod
+    def check_k(cls, k) -> str | None:
+        lo, hi = cls.k_limits or (0.0, 0.0)
+        ok = isinstance(k, (int, float)) and math.isfinite(k) and lo <= k <= hi
+        return None if ok else f"{lo:g} <= friction <= {hi:g}"
+
+    @classmethod
+    def pair_friction(cls, f: float) -> list:
+        """Lateral ``f``, along the blade MuJoCo's minimum ``mjMINMU``."""
+        return [mujoco.mjMINMU, f, 0, 0, 0]
+
+    @classmethod
+    def noslip_refusal(cls) -> str | None:
+        """Before MuJoCo 4.2 (:data:`NOSLIP_MUJOCO`) the noslip post-solver leaves the
+        skate's cone (docs/guides/knives.md, "MuJoCo versions")."""
+        if MUJOCO < NOSLIP_MUJOCO:
+            return f"{NOSLIP_OLD}; this is MuJoCo {mujoco.__version__} (upgrade to 4.2 or newer)"
+        return None
 
     def _cone_use(self, f6, c) -> float:
         """The share of the lateral friction in use: ``|f_lat| / mu_lat``, per unit normal."""
@@ -783,6 +805,24 @@ class WheelSim(SkateSim):
     (``models/sleigh_wheel.xml``), isotropic friction."""
 
     knife = "wheel"
+    model_file = "sleigh_wheel.xml"
+    wheel_mass = WHEEL_MASS
+    defaults = MappingProxyType(dict(_CONTACT, load=0.1))
+    sweeps = ("friction", "solref")
+    drive_refusals = MappingProxyType({"prescribed": _CONTACT_PRESCRIBED.format(knife="wheel")})
+
+    @classmethod
+    def pair_friction(cls, f: float) -> list:
+        """Isotropic ``f``."""
+        return [f, f, 0, 0, 0]
+
+    @classmethod
+    def noslip_refusal(cls) -> str | None:
+        """Always (docs/guides/knives.md, "MuJoCo versions")."""
+        return (
+            "MuJoCo's noslip post-solver changes the wheel's errors by under 0.1 % (Fig 2, "
+            "Fig 10g): it does not help"
+        )
 
     def _cone_use(self, f6, c) -> float:
         return math.hypot(f6[1], f6[2]) / c.friction[0]
@@ -790,10 +830,6 @@ class WheelSim(SkateSim):
     def _velocity_change(self, du: float) -> None:
         """Rolling: the wheel's spin follows R's longitudinal speed."""
         self._v["spin"][0] += du / WHEEL_RADIUS
-
-
-#: The simulation class of each physical knife with the yoke.
-YOKE_SIMS = {"damper": DamperYokeSim, "skate": SkateSim, "wheel": WheelSim}
 
 
 def damper_model(
@@ -807,7 +843,7 @@ def damper_model(
     ValueError
         ``k`` out of :data:`KNIFE_K_LIMITS`, fewer than 16 steps a period.
     """
-    st = dict(DEFAULTS["damper"])
+    st = dict(_DamperKnife.defaults)
     if k is not None:
         st["k"] = k
     if steps_per_period is not None:
@@ -821,15 +857,38 @@ def damper_model(
     return SleighModel(params, steps_per_period=int(st["steps_per_period"]), knife_k=float(st["k"]))
 
 
-class DamperSim(SleighSim):
+class DamperSim(_DamperKnife, SleighSim):
     """The damper with the exact drive: one simulation of :func:`damper_model`'s model.
 
     The drive force comes from the compiled callback's second branch (``_damper_drive``:
     the implicit integrator's own matrix), so each step ends on ``eta = eps*sin(tau)``.
     """
 
-    knife = "damper"
     force_from_start = False
+    model_file = "sleigh_damper.xml"
+    default_drive = False
+
+    @classmethod
+    def build(cls, params, *, steps_per_period=None, scene=False, **settings) -> Simulation:
+        """The damper with the exact drive at ``params`` (:func:`damper_model`).
+
+        Raises
+        ------
+        ArgumentError
+            ``scene`` (the model has no scene to render), a yoke setting other than its
+            default.
+        """
+        if scene:
+            raise ArgumentError(
+                ("drive", "knife"),
+                "{arg0} prescribed with {arg1} damper cannot be rendered: use {arg0} yoke",
+            )
+        for n in YOKE_SETTINGS:  # the exact drive has no yoke: its defaults pass, others not
+            if n in settings and settings.pop(n) != cls.defaults[n]:
+                raise ArgumentError(
+                    (n, "drive"), "{arg0} is a setting of the Scotch yoke: use {arg1} yoke"
+                )
+        return cls(damper_model(params, steps_per_period=steps_per_period, **settings))
 
     def _check_step(self) -> None:
         """The callback installed, and an implicit integrator (the drive is solved for it).
@@ -891,6 +950,50 @@ def damper_force(m, d, site: int, act: int, e_start) -> float:
     return -float(m.actuator_gainprm[act, 0]) * float(v[3:] @ e_mid)
 
 
+#: The realizations: ``(knife, drive)`` to its simulation class, the one table the knives'
+#: facts are read from (each class carries its model file, defaults, sweeps, ``knife_k``
+#: and its range, its refusals and its builder; as scipy's ``METHODS`` maps a name to an
+#: ``OdeSolver`` class).  The tables below are views of it.
+REALIZATIONS: dict[tuple[str, str], type[Simulation]] = {
+    (c.knife, c.drive): c for c in (SleighSim, DamperSim, DamperYokeSim, SkateSim, WheelSim)
+}
+#: Each knife's class with its default drive.
+_KNIFE = {c.knife: c for c in REALIZATIONS.values() if c.default_drive}
+#: Knife-edge realizations (``ideal`` is :mod:`.ideal`'s exact multiplier).
+KNIVES = tuple(_KNIFE)
+#: Drive realizations.
+DRIVES = tuple(dict.fromkeys(d for _, d in REALIZATIONS))
+_PHYSICAL = [k for k, c in _KNIFE.items() if c.physical]
+#: Sweepable stiffness parameters of each physical knife.
+SWEEPS = {k: _KNIFE[k].sweeps for k in _PHYSICAL}
+#: The MJCF file of each physical knife (with the yoke).
+MODEL_FILES = {k: c.model_file for (k, d), c in REALIZATIONS.items() if d == "yoke"}
+#: Recommended settings of each physical knife (its class's ``defaults``; README).
+DEFAULTS: dict[str, dict] = {k: dict(_KNIFE[k].defaults) for k in _PHYSICAL}
+#: The setting each physical knife's ``knife_k`` gives: the damper's ``k``, a contact's
+#: friction.
+K_NAMES = {k: _KNIFE[k].k_name for k in _PHYSICAL}
+#: ``knife_k``'s range ``(lo, hi)`` of each physical knife (its class's ``k_limits``).
+KNIFE_K_LIMITS = {k: _KNIFE[k].k_limits for k in _PHYSICAL}
+#: The simulation class of each physical knife with the yoke.
+YOKE_SIMS: dict[str, type[NativeSim]] = {
+    k: c for (k, _), c in REALIZATIONS.items() if issubclass(c, NativeSim)
+}
+
+
+def knife_class(knife: str) -> type[Simulation]:
+    """The class of ``knife`` with its default drive (:data:`REALIZATIONS`), whose
+    attributes hold the knife's facts.
+
+    Raises
+    ------
+    ArgumentError
+        An unknown knife, naming ``knife``.
+    """
+    check_knife(knife)
+    return _KNIFE[knife]
+
+
 def make_sim(
     params: SleighParams,
     *,
@@ -942,29 +1045,10 @@ def make_sim(
         range, parameters the MuJoCo model cannot hold.
     """
     drive = check_knife(knife, drive, knife_k)
+    cls = REALIZATIONS[(knife, drive)]
     if knife_k is not None:
-        settings[_k_name(knife)] = knife_k
-    if knife == "ideal":
-        if settings:
-            raise ArgumentError("knife_k", "{arg} needs a physical knife (damper, skate or wheel)")
-        sm = SleighModel(params, steps_per_period=steps_per_period or 400, scene=scene)
-        sim: Simulation = SleighSim(sm)
-    elif drive == "prescribed":
-        if scene:
-            raise ArgumentError(
-                ("drive", "knife"),
-                "{arg0} prescribed with {arg1} damper cannot be rendered: use {arg0} yoke",
-            )
-        for n in YOKE_SETTINGS:  # the exact drive has no yoke: its defaults pass, others not
-            if n in settings and settings.pop(n) != DEFAULTS["damper"][n]:
-                raise ArgumentError(
-                    (n, "drive"), "{arg0} is a setting of the Scotch yoke: use {arg1} yoke"
-                )
-        sim = DamperSim(damper_model(params, steps_per_period=steps_per_period, **settings))
-    else:
-        sim = YOKE_SIMS[knife](
-            NativeModel(params, knife, steps_per_period=steps_per_period, scene=scene, **settings)
-        )
+        settings[str(cls.k_name)] = knife_k
+    sim = cls.build(params, steps_per_period=steps_per_period, scene=scene, **settings)
     sim.set_state(p0=p0, q0=q0, tau0=tau0, x0=x0, y0=y0, phi0=phi0)
     return sim
 
@@ -1028,7 +1112,7 @@ def simulate(
         (
             model.steps_per_period
             if model
-            else settings.get("steps_per_period") or DEFAULTS[knife]["steps_per_period"]
+            else int(settings.get("steps_per_period") or DEFAULTS[knife]["steps_per_period"])
         ),
     )
     if model is not None:
@@ -1267,7 +1351,7 @@ def default_steps(
     ``lcm(80, samples)``); for a physical knife its recommended ones (:data:`DEFAULTS`),
     raised by :func:`stable_steps` where they are unstable at the run's states."""
     check_knife(knife, drive)
-    if knife == "ideal":
+    if not _KNIFE[knife].physical:
         return auto_steps(
             params,
             p0,
@@ -1367,7 +1451,7 @@ def validate(
         red,
         contact=sim.contact_knife,
         force_from_start=sim.force_from_start,
-        k=sim.settings["k"] if knife == "damper" else None,
+        k=sim.settings.get("k"),
     )
     out.update(
         knife=knife,
@@ -1377,7 +1461,7 @@ def validate(
         p0=float(p0),
         q0=float(q0),
         params=params.as_dict(),
-        **_separation(full, red, params, p0, q0, periods, samples, exponent=knife == "ideal"),
+        **_separation(full, red, params, p0, q0, periods, samples, exponent=not sim.physical),
     )
     return out
 

@@ -31,6 +31,8 @@ from __future__ import annotations
 import contextlib
 import math
 import time
+from collections.abc import Mapping
+from types import MappingProxyType
 
 import mujoco
 import numpy as np
@@ -45,7 +47,6 @@ from ..runtime import limits
 __all__ = [
     "Simulation",
     "renormalise",
-    "REALIZATIONS",
     "sample",
     "SAMPLE_KEYS",
     "MuJoCoWarning",
@@ -57,14 +58,6 @@ __all__ = [
     "RK4_H_RHO_MAX",
 ]
 
-#: Every ``(knife, drive)`` pair :func:`.knives.make_sim` builds.
-REALIZATIONS = (
-    ("ideal", "prescribed"),
-    ("damper", "prescribed"),
-    ("damper", "yoke"),
-    ("skate", "yoke"),
-    ("wheel", "yoke"),
-)
 
 _FULL = mujoco.mjtState.mjSTATE_FULLPHYSICS
 
@@ -284,6 +277,28 @@ class Simulation:
 
     knife: str = ""
     drive: str = ""
+    # --- the realization's facts, read through the registry (:data:`.knives.REALIZATIONS`)
+    # in place of tables keyed by the knife's name
+    #: Its MJCF file under ``models/``.
+    model_file: str = ""
+    #: A physical knife (False: the ideal knife, the exact multiplier).
+    physical: bool = True
+    #: This class's drive is the knife's default.
+    default_drive: bool = True
+    #: Recommended settings, ``steps_per_period`` included.
+    defaults: Mapping[str, float] = MappingProxyType({})
+    #: The settings :func:`.knives.realize` may sweep.
+    sweeps: tuple[str, ...] = ()
+    #: The setting ``knife_k`` gives (None: the knife has none), and its range ``(lo, hi)``.
+    k_name: str | None = None
+    k_limits: tuple[float, float] | None = None
+    #: Why a drive this knife is not built with is refused, by drive (``{arg0}`` names the
+    #: drive, ``{arg1}`` the knife).
+    drive_refusals: Mapping[str, str] = MappingProxyType({})
+    #: The ideal knife's steps per period by use (``run``: a simulation, ``chart``: a
+    #: full-body chart point, ``statistics``: a statistics segment); a physical knife's are
+    #: its ``defaults``' raised where a probe is unstable (:func:`.knives.stable_steps`).
+    steps_by_use: Mapping[str, int] | None = None
     contact_knife: bool = False
     #: The reaction force is there from the first sample (an exact multiplier) rather than
     #: built up over the first step (a physical knife): whether ``F`` is compared from it.
@@ -316,6 +331,26 @@ class Simulation:
     @property
     def settings(self) -> dict:
         return dict(getattr(self.sm, "settings", {}))
+
+    @classmethod
+    def check_k(cls, k: float) -> str | None:
+        """The range ``knife_k`` must satisfy for this knife, as text, where ``k`` is outside
+        it (None: inside, or the knife has no ``knife_k``)."""
+        return None
+
+    @classmethod
+    def noslip_refusal(cls) -> str | None:
+        """Why this knife may not run MuJoCo's noslip post-solver here (None: it may, or it
+        has no contact)."""
+        return None
+
+    @classmethod
+    def build(
+        cls, params: SleighParams, *, steps_per_period: int | None, scene: bool, **settings
+    ) -> Simulation:
+        """This realization's model and simulation at ``params`` (:func:`.knives.make_sim`
+        sets its state)."""
+        raise NotImplementedError(f"{cls.__name__} has no model builder")
 
     def set_state(
         self,
@@ -429,7 +464,7 @@ class Simulation:
         :meth:`lateral_slip`; so it is for the ideal knife, whose multiplier holds the
         velocity on the end's axis (its slip there is its residual, below 1e-9).
         """
-        if self._e_last is None or self.knife == "ideal":
+        if self._e_last is None or not self.physical:
             return self.lateral_slip()
         v = np.zeros(6)
         mujoco.mj_objectVelocity(self.model, self.data, mujoco.mjtObj.mjOBJ_SITE, self._site, v, 0)

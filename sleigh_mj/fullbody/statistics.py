@@ -284,11 +284,13 @@ def reduced_statistics(
 
 
 def _default_steps(params, knife, drive, settings, starts) -> int:
-    """1600 for the ideal knife; a physical knife's stable ones from the segments' starts."""
+    """The ideal knife's ``statistics`` steps (``steps_by_use``); a physical knife's stable
+    ones from the segments' starts."""
     from . import knives
 
-    if knife == "ideal":
-        return 1600
+    cls = knives.knife_class(knife)
+    if cls.steps_by_use is not None:
+        return cls.steps_by_use["statistics"]
     return knives.stable_steps(params, knife=knife, starts=starts, drive=drive, settings=settings)
 
 
@@ -577,11 +579,13 @@ def validate_statistics(
 
 def summary(out: dict) -> str:
     """A short human-readable report of :func:`validate_statistics`."""
-    knife = out.get("knife", "ideal")
+    from . import knives
+
+    knife = out.get("knife", knives.KNIVES[0])
     how = (
-        "the ideal knife, RK4"
-        if knife == "ideal"
-        else f"the {knife} knife, drive {out.get('drive')}, implicit"
+        f"the {knife} knife, drive {out.get('drive')}, implicit"
+        if knives.knife_class(knife).physical
+        else f"the {knife} knife, RK4"
     )
     rows = [
         f"attractor statistics, {out['periods']} periods per engine in {out['segments']} "

@@ -88,7 +88,7 @@ VARIABLE_NAMES = {
     },
     ("fullbody/knives.py", "_native_misfit"): {"I0", "a", "s"},  # the lengths and inertia that fit
     ("claims/sensitivity.py", "_check_rel"): {"rel", "radius"},
-    ("fullbody/knives.py", "make_sim"): {"servo", "yoke_solref"},  # knives.YOKE_SETTINGS
+    ("fullbody/knives.py", "build"): {"servo", "yoke_solref"},  # DamperSim.build: YOKE_SETTINGS
     ("fullbody/knives.py", "check_run"): {"periods"},  # its default; no caller passes names=
     ("fullbody/simulation.py", "_check_steps"): set(),  # the callers' names= literals, scanned
     ("runtime/io.py", "check_writable"): {"out", "png", "out_dir"},  # the callers' names

@@ -1,6 +1,7 @@
 """The simulation type: one interface for every (knife, drive), one factory, one estimator."""
 
 import math
+import os
 
 import mujoco
 import numpy as np
@@ -8,8 +9,8 @@ import pytest
 
 from sleigh_mj import errors, fullbody, knives
 from sleigh_mj.fullbody.estimator import D0, pair_lyapunov
-from sleigh_mj.fullbody.knives import make_sim
-from sleigh_mj.fullbody.simulation import REALIZATIONS, Simulation
+from sleigh_mj.fullbody.knives import REALIZATIONS, make_sim
+from sleigh_mj.fullbody.simulation import Simulation
 from sleigh_mj.params import preset
 
 FIG10G = preset("fig10g")
@@ -154,3 +155,37 @@ def test_the_damper_step_refuses_an_explicit_integrator():
     with pytest.raises(errors.ModelError, match="implicit"):
         sim.step(1)
     assert isinstance(sim, knives.DamperSim)
+
+
+def test_the_registry_holds_each_realizations_facts():
+    # every class of the registry carries what the tables used to say: its model file, its
+    # defaults (the steps included), its knife_k and range, its sweeps and refusals
+    from sleigh_mj.fullbody.ideal import MODEL_DIR
+
+    assert list(knives.REALIZATIONS) == [
+        ("ideal", "prescribed"),
+        ("damper", "prescribed"),
+        ("damper", "yoke"),
+        ("skate", "yoke"),
+        ("wheel", "yoke"),
+    ]
+    for (knife, drive), cls in knives.REALIZATIONS.items():
+        assert (cls.knife, cls.drive) == (knife, drive)
+        assert os.path.isfile(os.path.join(MODEL_DIR, cls.model_file)), cls
+        assert cls.defaults["steps_per_period"] >= 16
+        if cls.physical:
+            assert cls.k_name in cls.defaults and set(cls.sweeps) <= set(cls.defaults)
+            lo, hi = cls.k_limits
+            assert cls.check_k(cls.defaults[cls.k_name]) is None
+            assert cls.check_k(2 * hi) is not None and cls.check_k(float("nan")) is not None
+        else:
+            assert cls.k_name is None and set(cls.steps_by_use) == {"run", "chart", "statistics"}
+        for other in knives.DRIVES:
+            if (knife, other) not in knives.REALIZATIONS:  # refused, with the class's reason
+                with pytest.raises(ValueError, match="drive"):
+                    knives.check_knife(knife, other)
+    # one class a knife is its default, and make_sim is a lookup of the registry
+    assert [c.knife for c in knives.REALIZATIONS.values() if c.default_drive] == list(knives.KNIVES)
+    assert knives.DEFAULTS == {k: dict(knives.knife_class(k).defaults) for k in knives.KNIVES[1:]}
+    sim = knives.make_sim(preset("fig2"), knife="damper", drive="prescribed")
+    assert type(sim) is knives.REALIZATIONS[("damper", "prescribed")]
