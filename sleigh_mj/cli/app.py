@@ -148,11 +148,50 @@ class _HelpFormatter(argparse.HelpFormatter):
         return text
 
 
+class _Recorded:
+    """Mixin of an option's action: the flag that set it is recorded in the namespace's
+    ``given_flags`` (``{dest: its longest option string}``), so what was given on the line is
+    known from the one parse (a default never calls the action)."""
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        super().__call__(parser, namespace, values, option_string)
+        if option_string is not None:
+            given = getattr(namespace, "given_flags", None)
+            if given is None:
+                given = {}
+                namespace.given_flags = given
+            given[self.dest] = max(self.option_strings, key=len)
+
+
+_RECORDED: dict = {}
+
+
+def _record(action: argparse.Action) -> argparse.Action:
+    """``action``, made to record its flag when given (its class with :class:`_Recorded`)."""
+    if action.option_strings and action.dest != "help":
+        cls = type(action)
+        if cls not in _RECORDED:
+            _RECORDED[cls] = type(f"Recorded{cls.__name__}", (_Recorded, cls), {})
+        action.__class__ = _RECORDED[cls]
+    return action
+
+
 class _Parser(argparse.ArgumentParser):
     def __init__(self, *a, **kw):
         kw.setdefault("formatter_class", _HelpFormatter)
         super().__init__(*a, **kw)
         self._negative_number_matcher = _NEGATIVE
+
+    def add_argument(self, *args, **kwargs):
+        """argparse's, the option's action recording its flag (:class:`_Recorded`)."""
+        return _record(super().add_argument(*args, **kwargs))
+
+    def add_argument_group(self, *args, **kwargs):
+        """argparse's, its options recording their flags too."""
+        group = super().add_argument_group(*args, **kwargs)
+        add = group.add_argument
+        group.add_argument = lambda *a, **kw: _record(add(*a, **kw))
+        return group
 
     def error(self, message):  # one line, status 2, no usage dump
         raise UsageError(f"{self.prog}: {message}")
@@ -567,7 +606,9 @@ def cmd_validate(args):
     if args.json:
         emit(out)
         return
-    if out["knife"] != "ideal":
+    from ..fullbody import knives
+
+    if knives.knife_class(out["knife"]).physical:
         _print_knife(out)
         return
     print(
@@ -1732,29 +1773,12 @@ _MODE_FLAGS = (
 )
 
 
-def _given_flags(argv) -> dict:
-    """The flags given explicitly on the command line: ``{dest: option}``.
-
-    The line is parsed again by a parser whose flags have no defaults, so what is set
-    was given (a default never is); abbreviations resolve as in the real parse."""
-    parser = build_parser()
-    options = {}
-    subs = [a for a in parser._actions if isinstance(a, argparse._SubParsersAction)]
-    for sub in subs[0].choices.values():
-        for a in sub._actions:
-            if a.option_strings and a.dest != "help":
-                a.default = argparse.SUPPRESS
-                options[a.dest] = max(a.option_strings, key=len)
-    ns = parser.parse_args(argv)
-    return {d: options[d] for d in vars(ns) if d in options}
-
-
-def _refuse_unused(args, argv) -> None:
+def _refuse_unused(args) -> None:
     """Refuse, before any work, flags that the chosen mode of the sub-command ignores."""
     rules = [r for r in _MODE_FLAGS if r[0] == args.command and r[1](args)]
     if not rules:
         return
-    given = _given_flags(argv)
+    given = getattr(args, "given_flags", {})
     for cmd, _, dests, needs in rules:
         bad = [given[d] for d in dests if d in given]
         if bad:
@@ -1807,7 +1831,7 @@ def _main(parser, argv) -> int:
             command in _RESUMABLE and (command != "validate" or args.statistics)
         )
         args.command_line = _io.command_line(["sleigh-mj"] + argv)
-        _refuse_unused(args, argv)
+        _refuse_unused(args)
         if args.func in (
             cmd_simulate,
             cmd_validate,
