@@ -32,7 +32,9 @@ import os
 import re
 import signal
 import sys
+from collections.abc import Callable
 from concurrent.futures.process import BrokenProcessPool
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -459,50 +461,16 @@ def _check_compared_steps(args) -> None:
 
 
 def _knife_set(args) -> dict:
-    """``--knife-set solref=5e-4,load=4`` -> {"solref": 5e-4, "load": 4.0}, its names checked
-    against the knife's settings (:func:`.knives.settings_for`); a value ``2h`` is two steps,
-    ``2 * 2 pi / --steps-per-period``."""
+    """``--knife-set``'s settings (:func:`.knives.parse_settings`)."""
     from ..fullbody import knives
 
-    knives.check_knife(args.knife, args.drive, args.knife_k)
-    if args.knife_set is None:
-        return {}
-    given: dict[str, float] = {}
-    for item in args.knife_set.split(","):
-        name, eq, value = (t.strip() for t in item.partition("="))
-        if name in given:
-            raise ArgumentError("settings", f"{{arg}} {name} is given twice; got {item!r}")
-        steps = re.fullmatch(r"(\d+(?:\.\d*)?)h", value)
-        if steps and name not in knives.TIME_CONSTANTS:
-            raise ArgumentError(
-                "settings",
-                f"{{arg}} {name}={value}: only a time constant "
-                f"({', '.join(knives.TIME_CONSTANTS)}) is given in steps",
-            )
-        if steps and args.steps_per_period is None:
-            raise ArgumentError(
-                ("settings", "steps_per_period"),
-                f"{{arg0}} {name}={value} is in steps: give {{arg1}}",
-            )
-        try:
-            v = float(value) if not steps else float(steps[1]) * 2 * math.pi / args.steps_per_period
-        except ValueError:
-            v = math.nan
-        if not (eq and name and math.isfinite(v)):
-            raise ArgumentError(
-                "settings",
-                f"{{arg}} must be NAME=VALUE pairs separated by commas, VALUE a number or a "
-                f"number of steps (2h); got {item!r}",
-            )
-        given[name] = v
-    if args.knife_k is not None and knives.K_NAMES.get(args.knife) in given:
-        raise ArgumentError(
-            ("settings", "knife_k"),
-            f"{{arg0}} and {{arg1}} both set the {args.knife}'s {knives.K_NAMES[args.knife]}: "
-            "give one",
-        )
-    knives.settings_for(args.knife, args.knife_k, given)
-    return given
+    return knives.parse_settings(
+        args.knife_set,
+        knife=args.knife,
+        drive=args.drive,
+        knife_k=args.knife_k,
+        steps_per_period=args.steps_per_period,
+    )
 
 
 def _validate_sensitivity(args):
@@ -625,28 +593,7 @@ def cmd_validate(args):
         print(f"  {label:<42} relative error {out[k]:.2e}")
     print(f"  {'knife edge: largest lateral speed of R':<42} {out['constraint_residual_max']:.2e}")
     print(f"  {'drive: largest |eta - eps sin tau|':<42} {out['drive_residual_max']:.2e}")
-    ok = (
-        max(out[k] for k in ("p_rel_err", "q_rel_err", "F_rel_err", "xy_rel_err")) <= 1e-6
-        and max(out["constraint_residual_max"], out["drive_residual_max"]) <= 1e-9
-    )
-    print("  verdict: " + ("agree (errors <= 1e-6, residuals <= 1e-9)" if ok else _differ(out)))
-
-
-def _differ(out) -> str:
-    """The verdict line where the runs differ: where they parted and whether chaos parts
-    them (then the attractors' statistics are the comparison to make)."""
-    at, L1 = out.get("separation_period"), out.get("lyapunov_reduced")
-    if at is None or L1 is None or L1 <= 0.0 or out["drive_residual_max"] > 1e-9:
-        return "DIFFER beyond 1e-6 / 1e-9; see the numbers above"
-    return (
-        f"the runs part by chaos, not by the derivation: they agree to "
-        f"{out['agreement_before_separation']:.1e} over the first {at / 2:.3g} periods, "
-        f"p or q first differs by more than 1e-6 at period {at:g}, and the reduced "
-        f"model's largest exponent is "
-        f"{L1:.3g} a period (a Lyapunov time of {1 / L1:.3g} periods: rounding errors grow "
-        "past 1e-6 within tens of periods); compare the attractors instead: "
-        "validate --statistics"
-    )
+    print("  verdict: " + crossval.verdict(out))
 
 
 def _print_knife(out):
@@ -1284,23 +1231,12 @@ def _regime_text() -> str:
 _REGIME_TEXT = _regime_text()
 
 
-def build_parser() -> argparse.ArgumentParser:
-    from ..fullbody.render import CAMERAS  # (render sets MUJOCO_GL=egl unless set: headless)
-
-    top = _Parser(
-        prog="sleigh-mj",
-        description="Chaplygin sleigh with friction and an "
-        "oscillating internal mass: MuJoCo against the paper's reduced equations.",
-    )
-    top.add_argument("--version", action="version", version=f"sleigh-mj {sleigh_mj.__version__}")
-    sub = top.add_subparsers(dest="command", parser_class=_Parser, required=True)
-
-    p = sub.add_parser("presets", help="list the named parameter sets")
+def _args_presets(p: argparse.ArgumentParser) -> None:
     p.add_argument("--preset", type=_text("preset"), help="only this one")
     p.add_argument("--json", action="store_true")
-    p.set_defaults(func=cmd_presets)
 
-    p = sub.add_parser("simulate", help="integrate one trajectory and write it to .npz")
+
+def _args_simulate(p: argparse.ArgumentParser) -> None:
     add_param_flags(p)
     _state_flags(p)
     p.add_argument(
@@ -1325,17 +1261,17 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--out", type=_text("out"), required=True, help="output .npz")
     p.add_argument("--json", action="store_true")
-    p.set_defaults(func=cmd_simulate)
 
-    p = sub.add_parser("momentum", help="momentum growth from rest: numerics, eq 18, eq 22")
+
+def _args_momentum(p: argparse.ArgumentParser) -> None:
     add_param_flags(p)
     p.add_argument(
         "--periods", type=_int_range("periods", 1), default=1000, help="periods from rest"
     )
     p.add_argument("--json", action="store_true")
-    p.set_defaults(func=cmd_momentum)
 
-    p = sub.add_parser("validate", help="MuJoCo full body against the reduced model")
+
+def _args_validate(p: argparse.ArgumentParser) -> None:
     add_param_flags(p)
     _state_flags(p)
     p.add_argument(
@@ -1413,9 +1349,9 @@ def build_parser() -> argparse.ArgumentParser:
         "solref=2h,yoke_solref=2h is two steps of --steps-per-period",
     )
     p.add_argument("--json", action="store_true")
-    p.set_defaults(func=cmd_validate)
 
-    p = sub.add_parser("realize", help="convergence of a physical knife edge as it stiffens")
+
+def _args_realize(p: argparse.ArgumentParser) -> None:
     add_param_flags(p)
     p.add_argument("--knife", required=True, help="damper, skate or wheel")
     p.add_argument(
@@ -1447,9 +1383,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default=None, help="result .json (resumable: parts beside it)")
     _executor_flags(p, "processes, one sweep point each")
     p.add_argument("--json", action="store_true")
-    p.set_defaults(func=cmd_realize)
 
-    p = sub.add_parser("lyapunov", help="Lyapunov spectrum of the stroboscopic map")
+
+def _args_lyapunov(p: argparse.ArgumentParser) -> None:
     add_param_flags(p)
     _state_flags(p)
     p.add_argument(
@@ -1485,9 +1421,9 @@ def build_parser() -> argparse.ArgumentParser:
         help="seed of the start offsets (default 0)",
     )
     p.add_argument("--json", action="store_true")
-    p.set_defaults(func=cmd_lyapunov)
 
-    p = sub.add_parser("monodromy", help="monodromy matrix over one period (eqs 24-25)")
+
+def _args_monodromy(p: argparse.ArgumentParser) -> None:
     add_param_flags(p)
     _state_flags(p)
     p.add_argument(
@@ -1496,9 +1432,9 @@ def build_parser() -> argparse.ArgumentParser:
         help="the homogeneous system of eq 24 (D = 0, no forcing) whatever D, s",
     )
     p.add_argument("--json", action="store_true")
-    p.set_defaults(func=cmd_monodromy)
 
-    p = sub.add_parser("orbit-diagram", help="q on the attractor against one parameter")
+
+def _args_orbit_diagram(p: argparse.ArgumentParser) -> None:
     add_param_flags(p)
     _state_flags(p)
     p.add_argument("--vary", type=_text("vary"), required=True, help="NAME:START:STOP:COUNT")
@@ -1524,9 +1460,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", type=_text("out"), required=True)
     p.add_argument("--png", type=_text("png"))
     p.add_argument("--json", action="store_true")
-    p.set_defaults(func=cmd_orbit_diagram)
 
-    p = sub.add_parser("chart", help="chart over two parameters (resumable, all cores)")
+
+def _args_chart(p: argparse.ArgumentParser) -> None:
     add_param_flags(p)
     _state_flags(p)
     p.add_argument(
@@ -1596,15 +1532,17 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", type=_text("out"), required=True)
     p.add_argument("--png", type=_text("png"))
     p.add_argument("--json", action="store_true")
-    p.set_defaults(func=cmd_chart)
 
-    p = sub.add_parser("derive", help="independent symbolic derivation of the equations")
+
+def _args_derive(p: argparse.ArgumentParser) -> None:
     p.add_argument("--check", action="store_true", help="compare each step with the paper")
     p.add_argument("--latex", action="store_true", help="print the derived equations")
     p.add_argument("--json", action="store_true")
-    p.set_defaults(func=cmd_derive)
 
-    p = sub.add_parser("render", help="offscreen MP4 video of the full-body run")
+
+def _args_render(p: argparse.ArgumentParser) -> None:
+    from ..fullbody.render import CAMERAS  # (render sets MUJOCO_GL=egl unless set)
+
     add_param_flags(p)
     _state_flags(p)
     p.add_argument(
@@ -1648,9 +1586,9 @@ def build_parser() -> argparse.ArgumentParser:
         help="ideal, or a physical knife (damper, skate, wheel: contacts drawn)",
     )
     p.add_argument("--json", action="store_true")
-    p.set_defaults(func=cmd_render)
 
-    p = sub.add_parser("figures", help="the paper's figures 2-13 and the reproduction report")
+
+def _args_figures(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--only", nargs="+", type=_text("only"), metavar="figNN", help="only these figures"
     )
@@ -1664,9 +1602,9 @@ def build_parser() -> argparse.ArgumentParser:
     _executor_flags(p)
     p.add_argument("--out-dir", type=_text("out-dir"), required=True)
     p.add_argument("--json", action="store_true")
-    p.set_defaults(func=cmd_figures)
 
-    p = sub.add_parser("scrutinize", help="a claim's robustness, and where a failing claim holds")
+
+def _args_scrutinize(p: argparse.ArgumentParser) -> None:
     p.add_argument("--claim", type=_text("claim"), default=None, help="the claim (see --list)")
     p.add_argument("--list", action="store_true", help="list the claims by name")
     _neighbourhood_flags(
@@ -1698,12 +1636,9 @@ def build_parser() -> argparse.ArgumentParser:
     _executor_flags(p)
     p.add_argument("--out", type=_text("out"), default=None, help="result .json (resumable)")
     p.add_argument("--json", action="store_true")
-    p.set_defaults(func=cmd_scrutinize)
 
-    p = sub.add_parser(
-        "robust",
-        help="how much of a point's neighbourhood is not chaotic (the share, its 95 % bound)",
-    )
+
+def _args_robust(p: argparse.ArgumentParser) -> None:
     add_param_flags(p)
     _state_flags(p, p0=0.5)
     _neighbourhood_flags(
@@ -1723,14 +1658,106 @@ def build_parser() -> argparse.ArgumentParser:
     )
     _executor_flags(p)
     p.add_argument("--json", action="store_true")
-    p.set_defaults(func=cmd_robust)
 
-    p = sub.add_parser("bench", help="throughput benchmarks (ratios within one run)")
+
+def _args_bench(p: argparse.ArgumentParser) -> None:
     add_param_flags(p)
     p.add_argument("--quick", action="store_true", help="short timings (for tests)")
     p.add_argument("--json", action="store_true")
-    p.set_defaults(func=cmd_bench)
 
+
+@dataclass(frozen=True)
+class Command:
+    """One sub-command: its help, its arguments (a function that adds them to its parser),
+    its runner, and whether it runs MuJoCo (whose ``MUJOCO_GL`` is then checked before
+    MuJoCo is imported; ``renders``: and whether it renders)."""
+
+    help: str
+    arguments: Callable[[argparse.ArgumentParser], None]
+    run: Callable[[argparse.Namespace], None]
+    needs_mujoco: bool = False
+    renders: bool = False
+    parser_options: dict = field(default_factory=dict)
+
+
+#: The command table: every sub-command of ``sleigh-mj``, in the order of its help.
+COMMANDS: dict[str, Command] = {
+    "presets": Command("list the named parameter sets", _args_presets, cmd_presets),
+    "simulate": Command(
+        "integrate one trajectory and write it to .npz",
+        _args_simulate,
+        cmd_simulate,
+        needs_mujoco=True,
+    ),
+    "momentum": Command(
+        "momentum growth from rest: numerics, eq 18, eq 22", _args_momentum, cmd_momentum
+    ),
+    "validate": Command(
+        "MuJoCo full body against the reduced model",
+        _args_validate,
+        cmd_validate,
+        needs_mujoco=True,
+    ),
+    "realize": Command(
+        "convergence of a physical knife edge as it stiffens",
+        _args_realize,
+        cmd_realize,
+        needs_mujoco=True,
+    ),
+    "lyapunov": Command("Lyapunov spectrum of the stroboscopic map", _args_lyapunov, cmd_lyapunov),
+    "monodromy": Command(
+        "monodromy matrix over one period (eqs 24-25)", _args_monodromy, cmd_monodromy
+    ),
+    "orbit-diagram": Command(
+        "q on the attractor against one parameter", _args_orbit_diagram, cmd_orbit_diagram
+    ),
+    "chart": Command(
+        "chart over two parameters (resumable, all cores)",
+        _args_chart,
+        cmd_chart,
+        needs_mujoco=True,
+    ),
+    "derive": Command("independent symbolic derivation of the equations", _args_derive, cmd_derive),
+    "render": Command(
+        "offscreen MP4 video of the full-body run",
+        _args_render,
+        cmd_render,
+        needs_mujoco=True,
+        renders=True,
+    ),
+    "figures": Command(
+        "the paper's figures 2-13 and the reproduction report",
+        _args_figures,
+        cmd_figures,
+        needs_mujoco=True,
+    ),
+    "scrutinize": Command(
+        "a claim's robustness, and where a failing claim holds", _args_scrutinize, cmd_scrutinize
+    ),
+    "robust": Command(
+        "how much of a point's neighbourhood is not chaotic (the share, its 95 % bound)",
+        _args_robust,
+        cmd_robust,
+    ),
+    "bench": Command(
+        "throughput benchmarks (ratios within one run)", _args_bench, cmd_bench, needs_mujoco=True
+    ),
+}
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The ``sleigh-mj`` parser, one sub-parser a command of :data:`COMMANDS`."""
+    top = _Parser(
+        prog="sleigh-mj",
+        description="Chaplygin sleigh with friction and an "
+        "oscillating internal mass: MuJoCo against the paper's reduced equations.",
+    )
+    top.add_argument("--version", action="version", version=f"sleigh-mj {sleigh_mj.__version__}")
+    sub = top.add_subparsers(dest="command", parser_class=_Parser, required=True)
+    for name, c in COMMANDS.items():
+        p = sub.add_parser(name, help=c.help, **c.parser_options)
+        c.arguments(p)
+        p.set_defaults(func=c.run)
     return top
 
 
@@ -1832,18 +1859,11 @@ def _main(parser, argv) -> int:
         )
         args.command_line = _io.command_line(["sleigh-mj"] + argv)
         _refuse_unused(args)
-        if args.func in (
-            cmd_simulate,
-            cmd_validate,
-            cmd_realize,
-            cmd_chart,
-            cmd_render,
-            cmd_figures,
-            cmd_bench,
-        ):  # MuJoCo refuses a bad MUJOCO_GL at import; render sets egl where unset
+        c = COMMANDS[args.command]
+        if c.needs_mujoco:  # MuJoCo refuses a bad MUJOCO_GL at import; render sets egl where unset
             from ..fullbody import render as _render
 
-            _render.check_backend(rendering=args.func is cmd_render)
+            _render.check_backend(rendering=c.renders)
         if getattr(args, "func", None) is cmd_validate and args.periods is None:
             args.periods = 2000 if args.statistics else 100
         args.func(args)

@@ -22,6 +22,9 @@ from .ideal import SleighModel, SleighSim, check_params
 from .simulation import HW_MAX, RK4_H_RHO_MAX, auto_steps, check_fullbody_run, sample
 
 __all__ = [
+    "verdict",
+    "AGREE_REL_ERR",
+    "AGREE_RESIDUAL",
     "simulate_fullbody",
     "validate",
     "auto_steps",
@@ -145,4 +148,50 @@ def validate(
         knife_k=knife_k,
         drive=drive,
         **settings,
+    )
+
+
+#: The ideal knife's run agrees with the reduced model when p, q, F and the path of R are
+#: within this relative error ...
+AGREE_REL_ERR = 1e-6
+#: ... and the knife's and the drive's residuals within this (the compiled callback's).
+AGREE_RESIDUAL = 1e-9
+
+
+def _e(x: float) -> str:
+    return f"{x:.0e}".replace("e-0", "e-")  # 1e-6, as the docs write it
+
+
+def verdict(out: dict) -> str:
+    """The verdict line of an ideal knife's :func:`validate`: ``agree`` within
+    :data:`AGREE_REL_ERR` and :data:`AGREE_RESIDUAL`; else where the runs parted and whether
+    chaos parts them (then the attractors' statistics are the comparison to make:
+    ``validate --statistics``), or ``DIFFER``.
+
+    Parameters
+    ----------
+    out : dict
+        :func:`validate`'s result (its ``*_rel_err``, ``constraint_residual_max``,
+        ``drive_residual_max``, ``separation_period``, ``agreement_before_separation`` and
+        ``lyapunov_reduced``).
+
+    Returns
+    -------
+    str
+    """
+    errs = max(out[k] for k in ("p_rel_err", "q_rel_err", "F_rel_err", "xy_rel_err"))
+    res = max(out.get("constraint_residual_max", 0.0), out["drive_residual_max"])
+    if errs <= AGREE_REL_ERR and res <= AGREE_RESIDUAL:
+        return f"agree (errors <= {_e(AGREE_REL_ERR)}, residuals <= {_e(AGREE_RESIDUAL)})"
+    at, L1 = out.get("separation_period"), out.get("lyapunov_reduced")
+    if at is None or L1 is None or L1 <= 0.0 or out["drive_residual_max"] > AGREE_RESIDUAL:
+        return f"DIFFER beyond {_e(AGREE_REL_ERR)} / {_e(AGREE_RESIDUAL)}; see the numbers above"
+    return (
+        f"the runs part by chaos, not by the derivation: they agree to "
+        f"{out['agreement_before_separation']:.1e} over the first {at / 2:.3g} periods, "
+        f"p or q first differs by more than {_e(AGREE_REL_ERR)} at period {at:g}, and the "
+        f"reduced model's largest exponent is "
+        f"{L1:.3g} a period (a Lyapunov time of {1 / L1:.3g} periods: rounding errors grow "
+        f"past {_e(AGREE_REL_ERR)} within tens of periods); compare the attractors instead: "
+        "validate --statistics"
     )

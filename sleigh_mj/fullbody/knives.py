@@ -48,6 +48,7 @@ from __future__ import annotations
 import math
 import numbers
 import os
+import re
 from collections.abc import Mapping
 from dataclasses import dataclass
 from types import MappingProxyType
@@ -92,6 +93,7 @@ __all__ = [
     "WheelSim",
     "damper_model",
     "YOKE_SIMS",
+    "parse_settings",
     "REALIZATIONS",
     "knife_class",
     "make_sim",
@@ -309,6 +311,86 @@ def settings_for(knife: str, knife_k: float | None = None, given: dict | None = 
     if knife_k is not None:
         st[_k_name(knife)] = float(knife_k)
     return st
+
+
+def parse_settings(
+    text: str | None,
+    *,
+    knife: str,
+    drive: str | None = None,
+    knife_k: float | None = None,
+    steps_per_period: int | None = None,
+) -> dict:
+    """A knife's settings from their text: ``"solref=5e-4,load=4"`` -> ``{"solref": 5e-4,
+    "load": 4.0}`` (the command line's ``--knife-set``).
+
+    A time constant (:data:`TIME_CONSTANTS`) may be given in steps: ``2h`` is two steps,
+    ``2 * 2 pi / steps_per_period``.  The names are checked against the knife's settings
+    (:func:`settings_for`).
+
+    Parameters
+    ----------
+    text : str or None
+        ``NAME=VALUE`` pairs separated by commas; None: no settings.
+    knife, drive, knife_k
+        As :func:`check_knife`; ``knife_k`` and a setting of the same name are refused.
+    steps_per_period : int, optional
+        The run's steps, needed for a value in steps.
+
+    Returns
+    -------
+    dict
+        ``{name: float}``.
+
+    Raises
+    ------
+    ArgumentError
+        Naming ``settings`` (and ``steps_per_period`` or ``knife_k`` where they are the
+        cause).
+    """
+    check_knife(knife, drive, knife_k)
+    if text is None:
+        return {}
+    given: dict[str, float] = {}
+    for item in text.split(","):
+        name, eq, value = (t.strip() for t in item.partition("="))
+        if name in given:
+            raise ArgumentError("settings", f"{{arg}} {name} is given twice; got {item!r}")
+        steps = re.fullmatch(r"(\d+(?:\.\d*)?)h", value)
+        if steps and name not in TIME_CONSTANTS:
+            raise ArgumentError(
+                "settings",
+                f"{{arg}} {name}={value}: only a time constant "
+                f"({', '.join(TIME_CONSTANTS)}) is given in steps",
+            )
+        if steps and steps_per_period is None:
+            raise ArgumentError(
+                ("settings", "steps_per_period"),
+                f"{{arg0}} {name}={value} is in steps: give {{arg1}}",
+            )
+        try:
+            v = (
+                float(steps[1]) * 2 * math.pi / steps_per_period
+                if steps and steps_per_period
+                else float(value)
+            )
+        except ValueError:
+            v = math.nan
+        if not (eq and name and math.isfinite(v)):
+            raise ArgumentError(
+                "settings",
+                f"{{arg}} must be NAME=VALUE pairs separated by commas, VALUE a number or a "
+                f"number of steps (2h); got {item!r}",
+            )
+        given[name] = v
+    k_name = _KNIFE[knife].k_name
+    if knife_k is not None and k_name in given:
+        raise ArgumentError(
+            ("settings", "knife_k"),
+            f"{{arg0}} and {{arg1}} both set the {knife}'s {k_name}: give one",
+        )
+    settings_for(knife, knife_k, given)
+    return given
 
 
 def _noslip(knife: str, v) -> int:

@@ -1259,3 +1259,26 @@ def test_a_signal_whose_interrupt_was_swallowed_still_ends_the_run(capsys, monke
     assert err.count("\n") == 1 and "interrupted; finished work is kept" in err
     assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # put back
     assert _io.SIGNALLED == []  # and nothing left to stop a later library call
+
+
+def test_the_command_table_is_the_parser_and_light_commands_load_no_mujoco():
+    import argparse
+
+    from sleigh_mj.cli import app
+
+    p = app.build_parser()
+    (sub,) = [a for a in p._actions if isinstance(a, argparse._SubParsersAction)]
+    assert list(sub.choices) == list(app.COMMANDS)
+    for name, c in app.COMMANDS.items():
+        assert sub.choices[name].get_default("func") is c.run, name
+    assert {n for n, c in app.COMMANDS.items() if c.renders} == {"render"}
+    # a command the table marks as needing no MuJoCo runs without importing it
+    code = (
+        "import sys; from sleigh_mj.cli import main; "
+        "main(['momentum', '--preset', 'fig2', '--periods', '20', '--json']); "
+        "print('mujoco' in sys.modules)"
+    )
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.strip().splitlines()[-1] == "False"
+    assert not app.COMMANDS["momentum"].needs_mujoco

@@ -428,6 +428,14 @@ class _Lost(RuntimeError):
     pass
 
 
+def _patch_run(monkeypatch, command, run):
+    """The command table's runner of ``command`` replaced by ``run``, for this test."""
+    import dataclasses
+
+    c = dataclasses.replace(cli.COMMANDS[command], run=run)
+    monkeypatch.setitem(cli.COMMANDS, command, c)
+
+
 @pytest.mark.parametrize(
     "exc,status,line",
     [
@@ -474,7 +482,7 @@ def test_exit_status_by_type(monkeypatch, capsys, exc, status, line):
     def fail(args):
         raise exc
 
-    monkeypatch.setattr(cli, "cmd_lyapunov", fail)
+    _patch_run(monkeypatch, "lyapunov", fail)
     code, out, err = _run(["lyapunov", "--json"], capsys)
     assert (code, err) == (status, line + "\n")
 
@@ -486,12 +494,12 @@ def test_mujoco_instability_exits_1_and_a_bug_keeps_its_traceback(monkeypatch, c
         fullbody.MuJoCoWarning("MuJoCo warning mjWARN_BADQACC"),
         fullbody.ConstraintLost("the knife edge is off"),
     ):
-        monkeypatch.setattr(cli, "cmd_monodromy", lambda args, exc=exc: (_ for _ in ()).throw(exc))
+        _patch_run(monkeypatch, "monodromy", lambda args, exc=exc: (_ for _ in ()).throw(exc))
         code, _, err = _run(["monodromy"], capsys)
         assert (
             code == 1 and err.startswith("sleigh-mj monodromy: error: ") and err.count("\n") == 1
         ), err
-    monkeypatch.setattr(cli, "cmd_monodromy", lambda args: (_ for _ in ()).throw(_Lost("bug")))
+    _patch_run(monkeypatch, "monodromy", lambda args: (_ for _ in ()).throw(_Lost("bug")))
     with pytest.raises(_Lost):
         main(["monodromy"])
 

@@ -166,8 +166,7 @@ def test_the_separation_of_two_runs_is_located_and_a_chaotic_one_explained():
     # they part past 1e-6 at period ln(1e4) = 9.2; the verdict then explains the chaos
     from types import SimpleNamespace
 
-    from sleigh_mj import knives
-    from sleigh_mj.cli import app as cli
+    from sleigh_mj import crossval, knives
 
     t = np.arange(16 * 20 + 1) / 16
     p_red = np.cos(t) + 2.0
@@ -176,11 +175,16 @@ def test_the_separation_of_two_runs_is_located_and_a_chaotic_one_explained():
     sep = knives._separation(full, red, preset("fig10g"), 0.5, 0.0, 20, 16)
     assert sep["separation_period"] == pytest.approx(np.log(1e4), abs=1 / 16 + 0.02)
     assert sep["agreement_before_separation"] < 1e-7 and sep["lyapunov_reduced"] > 0.5
-    out = {**sep, "drive_residual_max": 1e-11}
-    line = cli._differ(out)
+    out = {**sep, "drive_residual_max": 1e-11, "constraint_residual_max": 1e-12}
+    out.update({k: 1e-3 for k in ("p_rel_err", "q_rel_err", "F_rel_err", "xy_rel_err")})
+    line = crossval.verdict(out)
     assert "part by chaos" in line and "validate --statistics" in line
     assert f"at period {sep['separation_period']:g}" in line
-    assert cli._differ({**out, "lyapunov_reduced": -0.1}).startswith("DIFFER")
+    assert crossval.verdict({**out, "lyapunov_reduced": -0.1}).startswith("DIFFER")
+    small = {k: 1e-8 for k in ("p_rel_err", "q_rel_err", "F_rel_err", "xy_rel_err")}
+    assert crossval.verdict({**out, **small}).startswith(
+        "agree (errors <= 1e-6, residuals <= 1e-9)"
+    )
     same = knives._separation({"p": p_red, "q": red.q}, red, preset("fig2"), 0.0, 0.0, 20, 16)
     assert same == {
         "separation_period": None,

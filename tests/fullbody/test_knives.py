@@ -1230,3 +1230,21 @@ def test_contact_knives_converge_at_first_order_in_the_step_at_a_time_constant_o
         np.testing.assert_allclose(got, errs, rtol=0.05)
         order = math.log(got[0] / got[2]) / math.log(4)
         assert 0.9 <= order <= 1.1, (knife, order)
+
+
+def test_parse_settings_reads_values_and_steps_and_refuses_by_name():
+    # the command line's --knife-set, in the library: a time constant in steps is
+    # 2 * 2 pi / N; names are the knife's; knife_k and its setting are not both given
+    got = knives.parse_settings("solref=2h, load=4", knife="skate", steps_per_period=6400)
+    assert got == {"solref": pytest.approx(4 * math.pi / 6400, rel=1e-15), "load": 4.0}
+    assert knives.parse_settings(None, knife="wheel") == {}
+    for text, kw, match in (
+        ("load=2h", {"steps_per_period": 1600}, "only a time constant"),
+        ("solref=2h", {}, "is in steps: give"),
+        ("load=4,load=5", {}, "given twice"),
+        ("load", {}, "NAME=VALUE pairs"),
+        ("friction=3", {"knife_k": 2.0}, "both set the skate's friction"),
+        ("bogus=1", {}, "the skate's are"),
+    ):
+        with pytest.raises(ValueError, match=match):
+            knives.parse_settings(text, knife="skate", **kw)
