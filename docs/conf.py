@@ -50,6 +50,10 @@ autodoc_mock_imports: list[str] = []
 numpydoc_show_class_members = False
 numpydoc_class_members_toctree = False
 numpydoc_xref_param_type = False
+# numpydoc's validation of the public API's docstrings: every object has one, its
+# Parameters name its real arguments in "name : type" form, and the Returns and Yields
+# sections are there and well formed (a warning fails the build under -W)
+numpydoc_validation_checks = {"GL08", "PR02", "PR10", "YD01", "RT02", "RT04", "PR08"}
 
 html_theme = "pydata_sphinx_theme"
 html_title = f"sleigh-mj {release}"

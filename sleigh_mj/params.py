@@ -110,7 +110,7 @@ class SleighParams:
     a : float
         Distance from the knife point R to the platform's centre of mass C along xi.
     s : float
-        xi coordinate of the line along which the mass oscillates.
+        The xi coordinate of the line along which the mass oscillates.
     eps : float
         Oscillation amplitude, ``eta_p = eps*sin(tau)``, ``>= 0``.
     nu1 : float

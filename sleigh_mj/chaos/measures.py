@@ -70,6 +70,18 @@ def random_walk(x: np.ndarray, y: np.ndarray, window: int) -> dict:
 
 
 def walk_increments(dx, dy) -> dict:
+    """The statistics of a walk's increments (:func:`random_walk`'s, from the steps).
+
+    Parameters
+    ----------
+    dx, dy : ndarray, shape (n,)
+        The steps along x and y.
+
+    Returns
+    -------
+    dict
+        As :func:`random_walk`.
+    """
     r, th = np.hypot(dx, dy), np.arctan2(dy, dx)
     if len(dx) < 3:
         return {

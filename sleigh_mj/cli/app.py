@@ -293,6 +293,18 @@ def params_from(args) -> SleighParams:
     return base.replace(**changes) if changes else base
 
 
+def _periods_flag(p, *, least=1, default=None, required=False, help=None):
+    """``--periods``, a whole number of periods ``>= least`` (render's, fractions allowed,
+    is its own)."""
+    p.add_argument(
+        "--periods",
+        type=_int_range("periods", least),
+        default=default,
+        required=required,
+        help=help,
+    )
+
+
 def _state_flags(p, p0=0.0, q0=0.0):
     p.add_argument("--p0", type=_finite("p0"), default=p0, help="initial momentum p")
     p.add_argument("--q0", type=_finite("q0"), default=q0, help="initial angular momentum q")
@@ -1245,7 +1257,7 @@ def _args_simulate(p: argparse.ArgumentParser) -> None:
         default="reduced",
         help="reduced: eqs 7-12; mujoco: the full body",
     )
-    p.add_argument("--periods", type=_int_range("periods", 1), required=True)
+    _periods_flag(p, required=True)
     p.add_argument(
         "--samples",
         type=_int_range("samples", 16),
@@ -1265,21 +1277,14 @@ def _args_simulate(p: argparse.ArgumentParser) -> None:
 
 def _args_momentum(p: argparse.ArgumentParser) -> None:
     add_param_flags(p)
-    p.add_argument(
-        "--periods", type=_int_range("periods", 1), default=1000, help="periods from rest"
-    )
+    _periods_flag(p, default=1000, help="periods from rest")
     p.add_argument("--json", action="store_true")
 
 
 def _args_validate(p: argparse.ArgumentParser) -> None:
     add_param_flags(p)
     _state_flags(p)
-    p.add_argument(
-        "--periods",
-        type=_int_range("periods", 1),
-        default=None,
-        help="periods (default 100; 2000 with --statistics)",
-    )
+    _periods_flag(p, help="periods (default 100; 2000 with --statistics)")
     p.add_argument(
         "--steps-per-period",
         type=_int_range("steps-per-period", 16),
@@ -1362,12 +1367,7 @@ def _args_realize(p: argparse.ArgumentParser) -> None:
         "against the stiffness (1/solref for solref, the value otherwise), "
         "positive where the error falls as the knife stiffens",
     )
-    p.add_argument(
-        "--periods",
-        type=_int_range("periods", 1),
-        default=None,
-        help="periods of the run (default 100 at Fig 2, 5 at Fig 10g)",
-    )
+    _periods_flag(p, help="periods of the run (default 100 at Fig 2, 5 at Fig 10g)")
     p.add_argument(
         "--drive",
         default=None,
@@ -1391,9 +1391,7 @@ def _args_lyapunov(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--transient", type=_int_range("transient", 0), default=1000, help="periods discarded first"
     )
-    p.add_argument(
-        "--periods", type=_int_range("periods", 2), default=10000, help="periods averaged (>= 2)"
-    )
+    _periods_flag(p, least=2, default=10000, help="periods averaged (>= 2)")
     p.add_argument(
         "--starts",
         type=_int_range("starts", 1, 100000),
@@ -1489,12 +1487,7 @@ def _args_chart(p: argparse.ArgumentParser) -> None:
         default=1000,
         help="periods discarded at each point",
     )
-    p.add_argument(
-        "--periods",
-        type=_int_range("periods", 2),
-        default=1000,
-        help="periods averaged at each point (>= 2)",
-    )
+    _periods_flag(p, least=2, default=1000, help="periods averaged at each point (>= 2)")
     _executor_flags(p)
     p.add_argument(
         "--engine",
@@ -1827,6 +1820,20 @@ def _on_sigint(signum, frame):
 
 
 def main(argv=None, *, console: bool = False) -> int:
+    """Run ``sleigh-mj`` with the arguments ``argv`` (default: the process's).
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The arguments after the program's name.
+    console : bool, keyword-only
+        Run as the console script (a signal after the command's end is recorded, not raised).
+
+    Returns
+    -------
+    int
+        The exit status (:data:`EXIT_STATUS`).
+    """
     parser = build_parser()
     argv = sys.argv[1:] if argv is None else list(argv)
     # SIGTERM like SIGINT: the exception unwinds every writer, which removes its

@@ -670,8 +670,8 @@ class NativeSim(Simulation):
     Parameters
     ----------
     model : NativeModel
-    p0, q0, tau0, x0, y0, phi0 : float, keyword-only
-        As :class:`.fullbody.SleighSim`: momenta at phase ``tau0`` through eq 8.
+        The compiled model; the state is set by :meth:`set_state` (momenta at phase
+        ``tau0`` through eq 8, as :class:`.ideal.SleighSim`).
     """
 
     drive = "yoke"
@@ -1660,7 +1660,7 @@ def fit_order(values, errors, *, floor_factor: float = 3.0) -> tuple[float, int,
     Returns
     -------
     order : float
-        nan when fewer than two points are left.
+        NaN when fewer than two points are left.
     used : int
     floor : float
     """

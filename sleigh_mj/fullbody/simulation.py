@@ -88,6 +88,10 @@ def mujoco_warnings():
     records the text (which carries MuJoCo's own ``Time = ...``), and :func:`check_health`
     puts the first such text into its one-line :class:`MuJoCoWarning`.  The previous
     handler is restored on leaving; the texts are cleared on entering.
+
+    Yields
+    ------
+    None
     """
     if _capture_depth[0]:  # nested: the outer context keeps the texts
         _capture_depth[0] += 1

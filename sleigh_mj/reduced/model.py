@@ -73,7 +73,10 @@ def velocities(tau, p, q, params: SleighParams):
 
     Returns
     -------
-    u, w : ndarray, the broadcast shape
+    u : ndarray
+        The longitudinal speed of R, of the inputs' broadcast shape.
+    w : ndarray
+        The angular velocity, of the same shape.
     """
     u, w = _flow(tau, p, q, params)[:2]
     return u, w

@@ -531,7 +531,13 @@ def session(
     *, workers: int | None = None, scheduler: str | None = None, timeout: float | None = None
 ):
     """Open one executor for several sweeps (e.g. the figures): sweeps started inside
-    without a scheduler of their own use it, so a ``LocalCluster`` starts once."""
+    without a scheduler of their own use it, so a ``LocalCluster`` starts once.
+
+    Yields
+    ------
+    SweepExecutor
+        The session's executor, shut down on leaving.
+    """
     ex = executor(workers=workers, scheduler=scheduler, timeout=timeout)
     with _lock:
         _CURRENT.append(ex)

@@ -294,6 +294,8 @@ class SweepStore:
         The digest a manifest written before the store had (no ``code`` entry), accepted
         with its parts that have no digest.
 
+    Notes
+    -----
     Use it as a context manager (:meth:`open` on entry, :meth:`close` on exit); call
     :meth:`finish` once the result is written.
     """

@@ -38,7 +38,12 @@ def tables(tau0: float, steps: int, prm: np.ndarray):
 
     Returns
     -------
-    tS, tC, tI : ndarray, shape (steps, 12)
+    tS : ndarray
+        Shape (steps, 12): the sines at the stage nodes.
+    tC : ndarray
+        Shape (steps, 12): the cosines.
+    tI : ndarray
+        Shape (steps, 12): the inverse of ``J + mu*(1-mu)*eps**2*sin**2``.
     """
     return gen.tables(float(tau0), int(steps), prm, _C)
 
