@@ -264,6 +264,35 @@ def _on_init(app) -> None:
     generate(Path(app.srcdir))
 
 
+#: Modules whose every public function and class documents every parameter and return
+#: (numpydoc's PR01 and RT01, beyond conf.py's checks for the whole API): a module joins
+#: once it passes.
+FULLY_DOCUMENTED = ("sleigh_mj.fullbody.knives",)
+
+
+def _check_fully_documented(app) -> None:
+    """Warn (an error under -W) for each PR01 or RT01 of :data:`FULLY_DOCUMENTED`."""
+    import importlib
+    import inspect
+
+    from numpydoc.validate import validate
+    from sphinx.util import logging
+
+    log = logging.getLogger(__name__)
+    for mod in FULLY_DOCUMENTED:
+        m = importlib.import_module(mod)
+        for name in m.__all__:
+            obj = getattr(m, name)
+            if getattr(obj, "__module__", None) != mod or not (
+                inspect.isfunction(obj) or inspect.isclass(obj)
+            ):
+                continue
+            for code, msg in validate(f"{mod}.{name}")["errors"]:
+                if code in ("PR01", "RT01"):
+                    log.warning(f"[numpydoc] {mod}.{name}: {code} {msg}")
+
+
 def setup(app):
     app.connect("builder-inited", _on_init)
+    app.connect("builder-inited", _check_fully_documented)
     return {"parallel_read_safe": True, "parallel_write_safe": True}

@@ -161,8 +161,18 @@ NOSLIP_OLD = (
 
 
 def noslip_refusal(knife: str) -> str | None:
-    """Why ``knife`` may not run MuJoCo's noslip post-solver here, or None where it may (the
-    skate on MuJoCo >= 4.2): its class's :meth:`~.simulation.Simulation.noslip_refusal`."""
+    """Why ``knife`` may not run MuJoCo's noslip post-solver here (its class's
+    :meth:`~.simulation.Simulation.noslip_refusal`).
+
+    Parameters
+    ----------
+    knife : str
+
+    Returns
+    -------
+    str or None
+        None where it may (the skate on MuJoCo >= 4.2).
+    """
     return _KNIFE[knife].noslip_refusal()
 
 
@@ -255,6 +265,19 @@ def _native_misfit(knife: str, prm: SleighParams, mw: float, iw: float) -> Argum
 def check_knife(knife: str, drive: str | None = None, knife_k: float | None = None) -> str:
     """Validate a ``(knife, drive, knife_k)`` choice; return the drive (defaulted).
 
+    Parameters
+    ----------
+    knife : str
+    drive : str, optional
+        Default: the knife's (:data:`REALIZATIONS`).
+    knife_k : float, optional
+        Checked against the knife's range.
+
+    Returns
+    -------
+    str
+        The drive.
+
     Raises
     ------
     ArgumentError
@@ -290,8 +313,22 @@ def settings_for(knife: str, knife_k: float | None = None, given: dict | None = 
     period, with ``given`` (other settings by name) and ``knife_k`` (damping ``k`` of the
     damper, friction of a contact) applied.
 
-    Returns ``{}`` for ``ideal``.  Raises ArgumentError as :func:`check_knife`, and naming
-    ``settings`` for a name the knife does not have.
+    Parameters
+    ----------
+    knife : str
+    knife_k : float, optional
+    given : dict, optional
+        Other settings by name.
+
+    Returns
+    -------
+    dict
+        ``{}`` for ``ideal``.
+
+    Raises
+    ------
+    ArgumentError
+        As :func:`check_knife`, and naming ``settings`` for a name the knife does not have.
     """
     check_knife(knife, None, knife_k)
     if not _KNIFE[knife].physical:
@@ -670,8 +707,10 @@ class NativeSim(Simulation):
     Parameters
     ----------
     model : NativeModel
-        The compiled model; the state is set by :meth:`set_state` (momenta at phase
-        ``tau0`` through eq 8, as :class:`.ideal.SleighSim`).
+        The compiled model.
+    p0, q0, tau0, x0, y0, phi0 : float, keyword-only
+        The start (:meth:`set_state`): momenta at phase ``tau0`` through eq 8, as
+        :class:`.ideal.SleighSim`.
     """
 
     drive = "yoke"
@@ -696,7 +735,7 @@ class NativeSim(Simulation):
 
     ignore = (mujoco.mjtWarning.mjWARN_CONTACTFULL,)
 
-    def __new__(cls, model=None, **kw):
+    def __new__(cls, model=None, *, p0=0.0, q0=0.0, tau0=0.0, x0=0.0, y0=0.0, phi0=0.0):
         if cls is NativeSim:
             if not isinstance(model, NativeModel):
                 raise TypeError(
@@ -807,7 +846,14 @@ _CONTACT_PRESCRIBED = (
 
 
 class DamperYokeSim(_DamperKnife, NativeSim):
-    """The native lateral damper with the yoke (``models/sleigh_native.xml``)."""
+    """The native lateral damper with the yoke (``models/sleigh_native.xml``).
+
+    Parameters
+    ----------
+    model : NativeModel
+    p0, q0, tau0, x0, y0, phi0 : float, keyword-only
+        The start, as :class:`NativeSim`.
+    """
 
     model_file = "sleigh_native.xml"
 
@@ -823,7 +869,14 @@ class DamperYokeSim(_DamperKnife, NativeSim):
 
 
 class SkateSim(NativeSim):
-    """The skate: a tilted capsule on the floor, lateral friction (``models/sleigh_skate.xml``)."""
+    """The skate: a tilted capsule on the floor, lateral friction (``models/sleigh_skate.xml``).
+
+    Parameters
+    ----------
+    model : NativeModel
+    p0, q0, tau0, x0, y0, phi0 : float, keyword-only
+        The start, as :class:`NativeSim`.
+    """
 
     knife = "skate"
     contact_knife = True
@@ -884,7 +937,14 @@ class SkateSim(NativeSim):
 
 class WheelSim(SkateSim):
     """The wheel: a sphere rolling on an axle along the lateral axis
-    (``models/sleigh_wheel.xml``), isotropic friction."""
+    (``models/sleigh_wheel.xml``), isotropic friction.
+
+    Parameters
+    ----------
+    model : NativeModel
+    p0, q0, tau0, x0, y0, phi0 : float, keyword-only
+        The start, as :class:`NativeSim`.
+    """
 
     knife = "wheel"
     model_file = "sleigh_wheel.xml"
@@ -920,6 +980,17 @@ def damper_model(
     """The damper with the exact drive: :class:`.fullbody.SleighModel` with ``knife_k``
     (``models/sleigh_damper.xml``), at the recommended settings where not given.
 
+    Parameters
+    ----------
+    params : SleighParams
+    k : float, optional, keyword-only
+        The lateral damping.
+    steps_per_period : int, optional, keyword-only
+
+    Returns
+    -------
+    SleighModel
+
     Raises
     ------
     ValueError
@@ -944,6 +1015,12 @@ class DamperSim(_DamperKnife, SleighSim):
 
     The drive force comes from the compiled callback's second branch (``_damper_drive``:
     the implicit integrator's own matrix), so each step ends on ``eta = eps*sin(tau)``.
+
+    Parameters
+    ----------
+    model : SleighModel
+    p0, q0, tau0, x0, y0, phi0 : float, keyword-only
+        The start, as :class:`.ideal.SleighSim`.
     """
 
     force_from_start = False
@@ -1067,6 +1144,14 @@ def knife_class(knife: str) -> type[Simulation]:
     """The class of ``knife`` with its default drive (:data:`REALIZATIONS`), whose
     attributes hold the knife's facts.
 
+    Parameters
+    ----------
+    knife : str
+
+    Returns
+    -------
+    type
+
     Raises
     ------
     ArgumentError
@@ -1158,6 +1243,8 @@ def simulate(
         Momenta from which it starts at ``tau = 0``.
     periods, samples : int
         Length, and samples per period (must divide the steps per period).
+    quiet : bool
+        No progress bar.
     model : NativeModel, optional
         Reuse a compiled model (``drive="yoke"`` only).
     drive : {"yoke", "prescribed"}
@@ -1215,8 +1302,13 @@ def simulate(
 def check_run(periods, samples: int = 16, steps_per_period: int = 1600, *, names="periods") -> int:
     """Refuse a native run beyond :mod:`.limits` (MuJoCo steps, sampled memory), in O(1).
 
-    ``names``: the argument(s) that set the periods, named in the refusal (an
-    :class:`ArgumentError`).
+    Parameters
+    ----------
+    periods, samples, steps_per_period : int
+        The run.
+    names : str or tuple of str, keyword-only
+        The argument(s) that set the periods, named in the refusal (an
+        :class:`ArgumentError`).
 
     Returns
     -------
@@ -1247,10 +1339,24 @@ def summarize(
     """The comparison keys of one full-body run (:func:`.simulation.sample`) against the
     reduced trajectory ``red``.
 
-    ``contact``: the knife is a contact (normal force and friction cone are reported);
-    ``force_from_start``: the reaction force is compared from the first sample (an exact
-    multiplier) rather than the second (a physical knife's force builds up in the first
-    step); ``k``: the damper's gain, for ``slip_force_consistency``.
+    Parameters
+    ----------
+    full : dict
+        :func:`.simulation.sample`'s columns.
+    red : Trajectory
+        The reduced run at the same samples.
+    contact : bool, keyword-only
+        The knife is a contact (normal force and friction cone are reported).
+    force_from_start : bool, keyword-only
+        The reaction force is compared from the first sample (an exact multiplier) rather
+        than the second (a physical knife's force builds up in the first step).
+    k : float, optional, keyword-only
+        The damper's gain, for ``slip_force_consistency``.
+
+    Returns
+    -------
+    dict
+        The keys below and the errors of :func:`validate`.
 
     The slip keys: ``slip_speed_max``, ``slip_speed_rms`` of the physical slip (the sample's
     ``slip``: R's velocity on the lateral axis at the start of the last step,
@@ -1406,7 +1512,20 @@ def probe_states(params: SleighParams, p0: float, q0: float, periods: int, traje
     """States a run of ``periods`` from ``(p0, q0)`` passes, for :func:`stable_steps`: its
     start and the reduced orbit at a quarter, half and three quarters of the run (at
     ``tau = 0``; from ``trajectory``'s strobe points, a :func:`.reduced.trajectory` of that
-    run, where the caller has one).  A list of ``(p, q)``."""
+    run, where the caller has one).
+
+    Parameters
+    ----------
+    params : SleighParams
+    p0, q0 : float
+    periods : int
+    trajectory : Trajectory, optional
+
+    Returns
+    -------
+    list of tuple
+        ``(p, q)`` each.
+    """
     if trajectory is not None:
         pts = np.column_stack([trajectory.poincare_p, trajectory.poincare_q])
     else:
@@ -1431,7 +1550,25 @@ def default_steps(
     """Steps per period of a run when none are given: :func:`auto_steps` for the ideal
     knife (from the run itself, a multiple of ``multiple``, by default of
     ``lcm(80, samples)``); for a physical knife its recommended ones (:data:`DEFAULTS`),
-    raised by :func:`stable_steps` where they are unstable at the run's states."""
+    raised by :func:`stable_steps` where they are unstable at the run's states.
+
+    Parameters
+    ----------
+    params : SleighParams
+    knife : str, keyword-only
+    p0, q0 : float, keyword-only
+    periods, samples : int, keyword-only
+        The run.
+    trajectory : Trajectory, optional, keyword-only
+        The run's reduced trajectory, where the caller has one.
+    multiple : int, optional, keyword-only
+    drive : str, optional, keyword-only
+    settings : dict, optional, keyword-only
+
+    Returns
+    -------
+    int
+    """
     check_knife(knife, drive)
     if not _KNIFE[knife].physical:
         return auto_steps(
@@ -1467,11 +1604,27 @@ def validate(
 ) -> dict:
     """Run the full body and the reduced model from the same state and compare them.
 
-    ``knife`` and ``drive`` pick the realization (:func:`.knives.make_sim`: the
-    ``ideal`` knife, the exact multiplier, or the physical ``damper``, ``skate``,
-    ``wheel`` of :mod:`.knives`, with ``knife_k`` their damping or friction and
-    ``settings`` their other settings; the drive ``prescribed`` for ``ideal``; ``yoke``,
-    the default, or for ``damper`` also ``prescribed``).
+    Parameters
+    ----------
+    params : SleighParams
+    knife : {"ideal", "damper", "skate", "wheel"}
+        The realization with ``drive`` (:func:`make_sim`): the exact multiplier, or a
+        physical knife.
+    p0, q0 : float, keyword-only
+        The start, at ``tau = 0``.
+    periods, samples : int, keyword-only
+        Length, and samples a period.
+    steps_per_period : int, optional, keyword-only
+        Default :func:`default_steps`.
+    quiet : bool, keyword-only
+        No progress bar.
+    knife_k : float, optional, keyword-only
+        A physical knife's damping or friction.
+    drive : {"prescribed", "yoke"}, optional, keyword-only
+        ``prescribed`` for ``ideal``; ``yoke``, the default, or for ``damper`` also
+        ``prescribed``.
+    **settings
+        A physical knife's other settings.
 
     Returns
     -------
@@ -1594,6 +1747,18 @@ def _separation(full, red, params, p0, q0, periods, samples, *, exponent=True) -
 def parse_sweep(knife: str, text: str) -> tuple[str, np.ndarray]:
     """``NAME:LO:HI:N`` -> ``(name, values)`` on a log grid.
 
+    Parameters
+    ----------
+    knife : str
+        The knife whose settings (:data:`SWEEPS`) may be swept.
+    text : str
+        ``NAME:LO:HI:N``.
+
+    Returns
+    -------
+    name : str
+    values : ndarray, shape (N,)
+
     Raises
     ------
     ValueError
@@ -1657,6 +1822,12 @@ def fit_order(values, errors, *, floor_factor: float = 3.0) -> tuple[float, int,
     The floor is the smallest error of the sweep; points within ``floor_factor`` of it
     are left out (they have reached MuJoCo's own error, the time step's).
 
+    Parameters
+    ----------
+    values, errors : array_like, shape (n,)
+        The swept values and their errors.
+    floor_factor : float, keyword-only
+
     Returns
     -------
     order : float
@@ -1681,7 +1852,7 @@ def fit_order(values, errors, *, floor_factor: float = 3.0) -> tuple[float, int,
 class RealizeTask:
     """One point of :func:`realize`, a chunk of the sweep executor (picklable).
 
-    Attributes
+    Parameters
     ----------
     knife : str
         ``damper``, ``skate`` or ``wheel``.
@@ -1712,7 +1883,17 @@ class RealizeTask:
 
 def realize_point(task: RealizeTask) -> dict:
     """One point of :func:`realize`: every case of ``task`` run with the knife's setting
-    ``task.key = task.value``."""
+    ``task.key = task.value``.
+
+    Parameters
+    ----------
+    task : RealizeTask
+
+    Returns
+    -------
+    dict
+        The point's keys (:func:`realize`'s ``points``).
+    """
     knife, key, v, cases = task.knife, task.key, task.value, task.cases
     drive, spp = task.drive, task.steps_per_period
     pt = {"value": float(v), "drive": drive, "steps": spp}
@@ -1780,6 +1961,28 @@ def realize(  # noqa: C901
     ``drive`` is ``yoke`` (default) or ``prescribed`` (damper only);
     ``steps_per_period`` fixes the steps of every point (default: the knife's
     recommended steps, or more where the platform turns fast).
+
+    Parameters
+    ----------
+    knife : {"damper", "skate", "wheel"}
+    sweep : str
+        ``NAME:LO:HI:N`` (:func:`parse_sweep`).
+    params : SleighParams, optional, keyword-only
+        One case instead of the two default ones.
+    periods : int, optional, keyword-only
+        Every case's length (default its own).
+    out : str, optional, keyword-only
+        The ``.json`` result, resumable.
+    quiet : bool, keyword-only
+        No progress bar.
+    command : str, keyword-only
+        The command line stored with the result.
+    workers : int, optional, keyword-only
+        Local processes.
+    scheduler : str, optional, keyword-only
+        A Dask scheduler.
+    drive : {"yoke", "prescribed"}, optional, keyword-only
+    steps_per_period : int, optional, keyword-only
 
     Returns
     -------
