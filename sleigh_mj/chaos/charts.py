@@ -50,6 +50,7 @@ from ..runtime import io as _io
 from ..runtime import limits, store
 
 __all__ = [
+    "counts",
     "orbit_diagram",
     "chart",
     "basins",
@@ -864,6 +865,47 @@ def chart(  # noqa: C901
         res.update(extra)
     st.finish()
     return res
+
+
+def counts(res: dict, kind: str) -> dict:
+    """Points of a Lyapunov or regime chart by category: ``chaotic``, ``regular``,
+    ``escaped`` and ``warned`` (a MuJoCo run stopped by a warning); ``{}`` for other kinds.
+    A regime chart counts its codes (chaotic: 0); a reduced Lyapunov chart its convergence
+    rule's verdicts (:func:`chaos.lyapunov_verdicts`; ``undecided`` beside the others); a
+    full-body one its largest exponent (chaotic above :data:`chaos.ZERO_EXPONENT_TOL`).
+
+    Parameters
+    ----------
+    res : dict
+        :func:`chart`'s result.
+    kind : str
+        The chart's kind.
+
+    Returns
+    -------
+    dict
+        ``{category: number of points}``.
+    """
+    if kind not in ("regime", "lyapunov"):
+        return {}
+    warned = np.asarray(res.get("warned", np.zeros(np.shape(res["escaped"]), bool)))
+    escaped = np.asarray(res["escaped"]) & ~warned
+    undecided = np.zeros(np.shape(escaped), bool)
+    if kind == "regime" or "verdict" in res:
+        codes = np.asarray(res["regime"] if kind == "regime" else res["verdict"])
+        chaotic = codes == chaos.REGIMES["chaotic"]
+        undecided = codes == chaos.REGIMES["undecided"]
+    else:
+        L1 = np.asarray(res["L1"])
+        chaotic = np.isfinite(L1) & (L1 > chaos.ZERO_EXPONENT_TOL) & ~escaped & ~warned
+    regular = ~(chaotic | undecided | escaped | warned)
+    return {
+        "chaotic": int(chaotic.sum()),
+        "regular": int(regular.sum()),
+        "undecided": int(undecided.sum()),
+        "escaped": int(escaped.sum()),
+        "warned": int(warned.sum()),
+    }
 
 
 _PART_KEYS = {

@@ -969,7 +969,7 @@ def cmd_chart(args):  # noqa: C901
         summary["attractors"] = [_attractor_summary(a) for a in res["attractors"]]
     if "warned" in res:
         summary["warned"] = int(res["warned"].sum())
-    counts = _chart_counts(res, args.kind)
+    counts = charts.counts(res, args.kind)
     if counts:
         summary["counts"] = counts
     if args.json:
@@ -980,36 +980,6 @@ def cmd_chart(args):  # noqa: C901
             print("  points: " + ", ".join(f"{v} {k}" for k, v in counts.items()))
         for k, v in summary.get("basin_fractions", {}).items():
             print(f"  {100 * v:6.2f} %  {k}")
-
-
-def _chart_counts(res, kind) -> dict:
-    """Points of a Lyapunov or regime chart by category: ``chaotic``, ``regular``,
-    ``escaped`` and ``warned`` (a MuJoCo run stopped by a warning); ``{}`` for other kinds.
-    A regime chart counts its codes (chaotic: 0); a reduced Lyapunov chart its convergence
-    rule's verdicts (:func:`chaos.lyapunov_verdicts`; ``undecided`` beside the others); a
-    full-body one its largest exponent (chaotic above :data:`chaos.ZERO_EXPONENT_TOL`)."""
-    from .. import chaos
-
-    if kind not in ("regime", "lyapunov"):
-        return {}
-    warned = np.asarray(res.get("warned", np.zeros(np.shape(res["escaped"]), bool)))
-    escaped = np.asarray(res["escaped"]) & ~warned
-    undecided = np.zeros(np.shape(escaped), bool)
-    if kind == "regime" or "verdict" in res:
-        codes = np.asarray(res["regime"] if kind == "regime" else res["verdict"])
-        chaotic = codes == chaos.REGIMES["chaotic"]
-        undecided = codes == chaos.REGIMES["undecided"]
-    else:
-        L1 = np.asarray(res["L1"])
-        chaotic = np.isfinite(L1) & (L1 > chaos.ZERO_EXPONENT_TOL) & ~escaped & ~warned
-    regular = ~(chaotic | undecided | escaped | warned)
-    return {
-        "chaotic": int(chaotic.sum()),
-        "regular": int(regular.sum()),
-        "undecided": int(undecided.sum()),
-        "escaped": int(escaped.sum()),
-        "warned": int(warned.sum()),
-    }
 
 
 def cmd_derive(args):

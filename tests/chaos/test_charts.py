@@ -553,3 +553,26 @@ def test_chart_refuses_an_out_that_is_not_npz_before_any_work(tmp_path):
             out=str(out),
         )
     assert list(tmp_path.iterdir()) == []
+
+
+def test_chart_counts_sort_every_point_into_one_category():
+    # a full-body lyapunov chart: the exponent decides (above ZERO_EXPONENT_TOL), a
+    # warned point is warned even where it also escaped; a regime chart reads its codes
+    tol = chaos.ZERO_EXPONENT_TOL
+    res = {
+        "L1": np.array([2 * tol, tol / 2, np.nan, 0.5, -0.1]),
+        "escaped": np.array([False, False, True, True, False]),
+        "warned": np.array([False, False, False, True, False]),
+    }
+    got = charts.counts(res, "lyapunov")
+    assert got == {"chaotic": 1, "regular": 2, "undecided": 0, "escaped": 1, "warned": 1}
+    codes = np.array([chaos.REGIMES["chaotic"], 1, chaos.REGIMES["undecided"], -1])
+    reg = {"regime": codes, "escaped": codes == -1}
+    assert charts.counts(reg, "regime") == {
+        "chaotic": 1,
+        "regular": 1,
+        "undecided": 1,
+        "escaped": 1,
+        "warned": 0,
+    }
+    assert charts.counts(reg, "basins") == {}
