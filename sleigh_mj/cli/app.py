@@ -12,14 +12,14 @@ SIGTERM with 143, temporary files removed.  Negative numbers, ``-inf`` and
 ``-nan`` are taken as values (``--a -inf`` is then refused by the range).
 
 Errors (:mod:`sleigh_mj.errors`): the library names its Python arguments, never flags.
-This module alone translates: :data:`ARG_FLAGS` is the one table from a Python argument
-(per command where one argument has another flag, e.g. ``spread`` -> ``--start-spread``
-in ``lyapunov``) to its flag, and an :class:`~sleigh_mj.errors.ArgumentError` is printed
-with its arguments written as those flags (an argument the command has no flag for keeps
-its Python name); a ``ValueError`` whose text names flags itself (older library texts
-start with ``--flag``) is printed as it is.  :data:`EXIT_STATUS` is the one table from
-the type of a failure to the exit status (2 bad input, 1 runtime failure, 130/143 the
-signals) and the form of its line.
+This module alone translates: an argument ``name`` is the flag ``--name`` where the
+command has it, and :data:`ARG_FLAGS` holds the renames (per command where one argument
+has another flag, e.g. ``spread`` -> ``--start-spread`` in ``lyapunov``); an
+:class:`~sleigh_mj.errors.ArgumentError` is printed with its arguments written as those
+flags (an argument the command has no flag for keeps its Python name); a ``ValueError``
+whose text names flags itself (older library texts start with ``--flag``) is printed as it
+is.  :data:`EXIT_STATUS` is the one table from the type of a failure to the exit status (2
+bad input, 1 runtime failure, 130/143 the signals) and the form of its line.
 """
 
 from __future__ import annotations
@@ -66,53 +66,16 @@ class UsageError(Exception):
     """Bad command-line input: exit status 2, one line."""
 
 
-#: The one table from a Python argument, as the library's :class:`ArgumentError` names it,
-#: to the command-line flag that gives it: ``name`` for every command that has the flag,
-#: ``(command, name)`` where one command gives the argument by another flag.  An argument a
-#: command has no flag for keeps its Python name in the message (tests/cli/test_errors.py
-#: checks that the library's names are all here or library-only).
+#: The flags whose names are not their Python arguments'.  A flag's destination is the
+#: library's keyword, so an argument the library's :class:`ArgumentError` names is given by
+#: ``--name`` (underscores written as dashes) wherever the command has that flag; this table
+#: keeps the renames only: ``name`` for every command, ``(command, name)`` where one command
+#: gives the argument by another flag.  An argument a command has no flag for keeps its
+#: Python name in the message (tests/cli/test_errors.py checks that the library's names are
+#: all flags, renames or library-only).
 ARG_FLAGS: dict[str | tuple[str | None, str], str] = {
-    **{n: f"--{n}" for n in PARAM_NAMES},  # SleighParams' fields
     "name": "--preset",  # params.preset(name)
-    "p0": "--p0",
-    "q0": "--q0",
-    "periods": "--periods",
-    "transient": "--transient",
-    "samples": "--samples",
-    "steps_per_period": "--steps-per-period",
-    "starts": "--starts",
-    "seed": "--seed",
-    "keep": "--keep",
-    "lyap_periods": "--lyap-periods",
-    "threads": "--threads",
-    "workers": "--workers",
-    "scheduler": "--scheduler",
-    "knife": "--knife",
-    "knife_k": "--knife-k",
-    "drive": "--drive",
-    "sweep": "--sweep",
-    "vary": "--vary",
-    "kind": "--kind",
-    "engine": "--engine",
-    "fps": "--fps",
-    "frames_per_period": "--frames-per-period",
-    "width": "--width",
-    "height": "--height",
-    "camera": "--camera",
-    "out": "--out",
-    "png": "--png",
-    "only": "--only",
-    "out_dir": "--out-dir",
-    "claim": "--claim",
-    "radius": "--radius",
-    "level": "--level",
-    "at": "--at",
-    "list": "--list",
-    "segment_set": "--segment-set",
-    "sets": "--sets",
     "settings": "--knife-set",
-    ("chart", "x"): "--x",
-    ("chart", "y"): "--y",
     ("lyapunov", "spread"): "--start-spread",  # chaos.lyapunov_ensemble(spread=)
     ("lyapunov", "origin"): "--start-from",  # chaos.lyapunov_ensemble(origin=)
     ("momentum", "n"): "--periods",  # reduced.final_point(n=periods)
@@ -1884,12 +1847,15 @@ def _knife_set_names() -> set:
 
 
 def flag_of(command: str | None, arg: str) -> str | None:
-    """The flag that gives the Python argument ``arg`` in ``command`` (:data:`ARG_FLAGS`),
-    or None where the command has no such flag."""
+    """The flag that gives the Python argument ``arg`` in ``command``: its rename
+    (:data:`ARG_FLAGS`), ``--knife-set NAME`` for a knife's setting, else ``--arg``
+    (underscores as dashes); None where the command has no such flag."""
     flag = ARG_FLAGS.get((command, arg)) or ARG_FLAGS.get(arg)
     if flag is None and arg in _knife_set_names():  # a setting by name: --knife-set solref
         flag = ARG_FLAGS["settings"]
         return f"{flag} {arg}" if flag in _flag_table().get(command, ()) else None
+    if flag is None:
+        flag = "--" + arg.replace("_", "-")
     return flag if flag in _flag_table().get(command, ()) else None
 
 

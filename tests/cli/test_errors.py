@@ -5,6 +5,7 @@ maps them to flags (``cli.ARG_FLAGS``) and failure types to exit statuses
 (``cli.EXIT_STATUS``: 2 bad input, 1 a failure during the run).
 """
 
+import argparse
 import ast
 import inspect
 import json
@@ -25,6 +26,10 @@ PKG = os.path.join(
 
 #: Arguments the library names that no command gives (the CLI never passes them, or
 #: passes fixed values): they need no flag.
+#: Flags whose destination is not their name (a flag's dest is its library keyword): a
+#: negation, ``--no-search`` for ``search=False``.
+RENAMED_DESTS = {"search"}
+
 LIBRARY_ONLY = {
     "y",
     "minimum",  # crossval.auto_steps: the commands pass their own
@@ -206,9 +211,20 @@ def test_the_flag_table_covers_every_argument_the_library_names():
         "lyap_periods",
         "steps_per_period",
     } <= set(names)
-    mapped = {k if isinstance(k, str) else k[1] for k in cli.ARG_FLAGS}
+    # a flag's destination is its library keyword: every name is a flag's dest somewhere,
+    # a rename of ARG_FLAGS, or library-only
+    parser = cli.build_parser()
+    (sub,) = [a for a in parser._actions if isinstance(a, argparse._SubParsersAction)]
+    dests = {a.dest for p in sub.choices.values() for a in p._actions if a.option_strings}
+    assert {"periods", "steps_per_period", "knife_k", "segment_set"} <= dests
+    for p in sub.choices.values():  # and the flag is the dest's name, or a rename
+        for a in p._actions:
+            if a.option_strings and a.dest not in ("help", "version"):
+                flag = "--" + a.dest.replace("_", "-")
+                assert flag in a.option_strings or a.dest in RENAMED_DESTS, (a.dest, a)
+    mapped = dests | {k if isinstance(k, str) else k[1] for k in cli.ARG_FLAGS}
     missing = {n: sites for n, sites in names.items() if n not in mapped and n not in LIBRARY_ONLY}
-    assert not missing, f"arguments with no flag in cli.ARG_FLAGS: {missing}"
+    assert not missing, f"arguments with no flag, in no rename of cli.ARG_FLAGS: {missing}"
     # one list or the other (``y`` is reduced.rhs's state and, in ``chart``, an axis)
     assert not LIBRARY_ONLY & {k for k in cli.ARG_FLAGS if isinstance(k, str)}
 
