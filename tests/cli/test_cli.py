@@ -1282,3 +1282,20 @@ def test_the_command_table_is_the_parser_and_light_commands_load_no_mujoco():
     assert r.returncode == 0, r.stderr
     assert r.stdout.strip().splitlines()[-1] == "False"
     assert not app.COMMANDS["momentum"].needs_mujoco
+
+
+def test_help_prints_for_the_program_and_every_command(capsys):
+    # argparse %-formats the help texts: a bare "%" in one breaks --help
+    from sleigh_mj.cli import app
+
+    for argv in (["--help"], *([name, "--help"] for name in app.COMMANDS)):
+        assert main(argv) == 0, argv
+        out = capsys.readouterr().out
+        assert out.startswith("usage: sleigh-mj"), argv
+    assert "95 % bound" in main_help_text()
+
+
+def main_help_text() -> str:
+    from sleigh_mj.cli import build_parser
+
+    return build_parser().format_help()

@@ -16,7 +16,7 @@ import pytest
 
 from sleigh_mj import averaging, chaos, errors, kernels, limits, reduced
 from sleigh_mj.cli import app as cli
-from sleigh_mj.cli import main
+from sleigh_mj.cli import commands, main
 from sleigh_mj.errors import ArgumentError
 from sleigh_mj.params import PARAM_NAMES, SleighParams, preset
 
@@ -381,7 +381,7 @@ def test_the_compared_samples_are_the_libraries_defaults():
     from sleigh_mj import crossval, knives
 
     for fn in (crossval.validate, knives.validate):
-        assert inspect.signature(fn).parameters["samples"].default == cli.VALIDATE_SAMPLES
+        assert inspect.signature(fn).parameters["samples"].default == commands.VALIDATE_SAMPLES
 
 
 def test_a_quoted_argument_error_is_named_by_its_flag(tmp_path, capsys):
@@ -448,8 +448,8 @@ def _patch_run(monkeypatch, command, run):
     """The command table's runner of ``command`` replaced by ``run``, for this test."""
     import dataclasses
 
-    c = dataclasses.replace(cli.COMMANDS[command], run=run)
-    monkeypatch.setitem(cli.COMMANDS, command, c)
+    c = dataclasses.replace(commands.COMMANDS[command], run=run)
+    monkeypatch.setitem(commands.COMMANDS, command, c)
 
 
 @pytest.mark.parametrize(
