@@ -267,7 +267,16 @@ def _on_init(app) -> None:
 #: Modules whose every public function and class documents every parameter and return
 #: (numpydoc's PR01 and RT01, beyond conf.py's checks for the whole API): a module joins
 #: once it passes.
-FULLY_DOCUMENTED = ("sleigh_mj.fullbody.knives",)
+FULLY_DOCUMENTED = (
+    "sleigh_mj.fullbody.charts",
+    "sleigh_mj.fullbody.crossval",
+    "sleigh_mj.fullbody.estimator",
+    "sleigh_mj.fullbody.ideal",
+    "sleigh_mj.fullbody.knives",
+    "sleigh_mj.fullbody.render",
+    "sleigh_mj.fullbody.simulation",
+    "sleigh_mj.fullbody.statistics",
+)
 
 
 def _check_fully_documented(app) -> None:

@@ -101,6 +101,11 @@ WARM = 50
 def check_knife(knife: str, knife_k: float | None = None) -> None:
     """Validate a chart's ``knife`` and ``knife_k`` (:func:`.knives.check_knife`).
 
+    Parameters
+    ----------
+    knife : str
+    knife_k : float, optional
+
     Raises
     ------
     ArgumentError
@@ -110,17 +115,38 @@ def check_knife(knife: str, knife_k: float | None = None) -> None:
 
 
 def knife_settings(knife: str, knife_k: float | None = None) -> dict:
-    """The settings a chart's ``knife`` runs with (:func:`.knives.settings_for`; ``{}`` for
-    the ideal knife)."""
+    """The settings a chart's ``knife`` runs with (:func:`.knives.settings_for`).
+
+    Parameters
+    ----------
+    knife : str
+    knife_k : float, optional
+
+    Returns
+    -------
+    dict
+        ``{}`` for the ideal knife.
+    """
     return knives.settings_for(knife, knife_k)
 
 
 def run_periods(kind: str, transient: int, periods: int) -> tuple[int, int]:
     """Periods of a chunk's runs: ``(total, reference)``.
 
-    ``total`` is ``transient`` plus ``periods`` rounded up to a multiple of
-    :data:`BATCHES` (the pair runs that long); the reference run ``A`` of a ``regime``
-    chunk runs at least :data:`TAIL` periods, the points its regime is classified from.
+    Parameters
+    ----------
+    kind : str
+        The chart's kind.
+    transient, periods : int
+
+    Returns
+    -------
+    total : int
+        ``transient`` plus ``periods`` rounded up to a multiple of :data:`BATCHES` (the
+        pair runs that long).
+    reference : int
+        The reference run ``A``'s: of a ``regime`` chunk at least :data:`TAIL` periods, the
+        points its regime is classified from.
     """
     total = int(transient) + -(-int(periods) // BATCHES) * BATCHES
     return total, max(total, TAIL) if kind == "regime" else total
@@ -139,8 +165,21 @@ def steps_for_knife(
 
     The ideal knife: :data:`DEFAULT_STEPS_PER_PERIOD`.  A physical knife: its recommended
     ones, raised by :func:`.knives.stable_steps` where a probe from ``(p0, q0)`` and along
-    the reduced orbit of ``periods`` periods is unstable at any of ``points`` (a sequence
-    of :class:`SleighParams`, e.g. the chart's corners and centre); the largest over them.
+    the reduced orbit of ``periods`` periods is unstable at any of ``points``; the largest
+    over them.
+
+    Parameters
+    ----------
+    knife : str
+    points : sequence of SleighParams, keyword-only
+        E.g. the chart's corners and centre.
+    p0, q0 : float, keyword-only
+    periods : int, keyword-only
+    settings : dict, optional, keyword-only
+
+    Returns
+    -------
+    int
     """
     cls = knives.knife_class(knife)
     if cls.steps_by_use is not None:
@@ -183,6 +222,10 @@ def build_sim(
     p0, q0 : float
         Start at ``tau = 0``.
 
+    Returns
+    -------
+    Simulation
+
     Raises
     ------
     ValueError
@@ -200,7 +243,19 @@ def build_model(
     knife: str = "ideal",
     settings: dict | None = None,
 ):
-    """The compiled model of one grid point (:func:`build_sim`'s)."""
+    """The compiled model of one grid point (:func:`build_sim`'s).
+
+    Parameters
+    ----------
+    params : SleighParams
+    steps_per_period : int, keyword-only
+    knife : str, keyword-only
+    settings : dict, optional, keyword-only
+
+    Returns
+    -------
+    SleighModel or NativeModel
+    """
     return build_sim(params, steps_per_period=steps_per_period, knife=knife, settings=settings).sm
 
 
@@ -208,7 +263,7 @@ def build_model(
 class ChunkOptions:
     """What every point of a full-body chart chunk shares.
 
-    Attributes
+    Parameters
     ----------
     p0, q0 : float
         Start of every orbit at ``tau = 0``.

@@ -135,7 +135,26 @@ def validate(
 ) -> dict:
     """Run the full body and the reduced model from the same state and compare them: the
     realization's run (:func:`knives.make_sim`, ``knife`` and ``drive``) through
-    :func:`knives.validate`, whose keys it returns."""
+    :func:`knives.validate`.
+
+    Parameters
+    ----------
+    params : SleighParams
+    p0, q0 : float, keyword-only
+    periods, samples : int, keyword-only
+    steps_per_period : int, optional, keyword-only
+    quiet : bool, keyword-only
+    knife : str, keyword-only
+    knife_k : float, optional, keyword-only
+    drive : str, optional, keyword-only
+    **settings
+        As :func:`knives.validate`.
+
+    Returns
+    -------
+    dict
+        :func:`knives.validate`'s keys; :func:`verdict` reads them.
+    """
     return knives.validate(
         params,
         knife,

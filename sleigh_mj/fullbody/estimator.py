@@ -131,6 +131,8 @@ def pair_lyapunov(  # noqa: C901
     stepper : {"sequential", "rollout"}
         Step each run natively in turn, or all runs of a period in one ``mujoco.rollout``
         (``threads`` threads).
+    threads : int
+        ``mujoco.rollout``'s threads (the numbers do not depend on it).
     on_warning : {"raise", "flag"}
         A MuJoCo warning raises :class:`.fullbody.MuJoCoWarning` or marks the pair
         ``warned`` (and stops it).  ``rollout`` always flags.

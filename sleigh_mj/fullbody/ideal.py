@@ -459,6 +459,10 @@ def check_params(params: SleighParams) -> None:
     """Refuse parameters the MuJoCo model cannot hold (:data:`params.MUJOCO_LIMITS`: its
     compiler needs every moving mass above ``mjMINVAL``), before any work.
 
+    Parameters
+    ----------
+    params : SleighParams
+
     Raises
     ------
     ValueError

@@ -78,6 +78,10 @@ class Trail:
 
     Keeps at most ``max_points`` points: when full, every second point is dropped
     and the sampling stride doubles, so the whole path stays drawn, more coarsely.
+
+    Parameters
+    ----------
+    max_points : int
     """
 
     def __init__(self, max_points: int = 1024):
@@ -234,6 +238,16 @@ def force_scale(model, params, p0: float, q0: float, periods: float, load: float
     whichever is larger) is drawn :data:`FORCE_ARROW` of the model's extent long (MuJoCo
     draws a force ``f`` as ``f * map.force / stat.meanmass``).
 
+    Parameters
+    ----------
+    model : mujoco.MjModel
+    params : SleighParams
+    p0, q0 : float
+        The run's start.
+    periods : float
+    load : float
+        The normal load.
+
     Returns
     -------
     float
@@ -299,6 +313,8 @@ def render_video(  # noqa: C901
         (``damper``, ``skate``, ``wheel``, with the Scotch yoke, at their recommended
         settings); for ``skate`` and ``wheel`` the contact points and forces are drawn
         (MuJoCo's ``mjVIS_CONTACTPOINT`` and ``mjVIS_CONTACTFORCE``).
+    quiet : bool
+        No progress bar.
 
     Returns
     -------

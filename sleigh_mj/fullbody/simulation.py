@@ -113,9 +113,18 @@ def mujoco_warnings():
 
 def check_health(d, *, advice: str, ignore=()) -> None:
     """Raise :class:`MuJoCoWarning` if MuJoCo warned (other than ``ignore``) or the state of
-    ``d`` (an ``mjData``) is not finite; ``advice`` says what to change.  Where MuJoCo's own
-    text was kept (:func:`mujoco_warnings`) the message quotes it, with the time of the
-    warning (MuJoCo resets the state after an instability, so ``d.time`` is later)."""
+    ``d`` is not finite.  Where MuJoCo's own text was kept (:func:`mujoco_warnings`) the
+    message quotes it, with the time of the warning (MuJoCo resets the state after an
+    instability, so ``d.time`` is later).
+
+    Parameters
+    ----------
+    d : mujoco.MjData
+    advice : str, keyword-only
+        What to change, in the message.
+    ignore : tuple of mujoco.mjtWarning, keyword-only
+        Warnings that are not failures (a contact knife's full contact buffer).
+    """
     for i, w in enumerate(d.warning):
         if w.number > 0 and mujoco.mjtWarning(i) not in ignore:
             name = mujoco.mjtWarning(i).name
@@ -150,18 +159,23 @@ def auto_steps(
     """RK4 steps per period for the full body, from the platform's angular speed.
 
     MuJoCo integrates world-frame velocities, which turn with the platform, so
-    RK4's error scales with ``(h*w)**4`` (measured: 400 steps give 1e-5 over 5
-    periods at Fig 10g, where ``|w|`` reaches 6.7, against 2e-9 at Fig 2, where it
-    stays below 0.07).  The reduced model is run first (it is cheap) to find
-    ``max |w|``, and the step is chosen so that ``h*max|w| <= HW_MAX``.  The
-    drive's own RK4 error grows like ``eps*h**4`` (measured 1.3e-9 at ``eps = 1``
-    and 400 steps), so the step is also kept below the one that gives 5e-10.  Strong
-    friction makes the equations stiff: ``h*rho <= RK4_H_RHO_MAX`` too, ``rho`` the
-    friction's decay rate (:func:`sleigh_mj.reduced.kernels.damping_rate`; every preset has ``rho <= 1.71``,
-    which needs fewer than 400 steps; at ``nu1 = nu3 = 30``, 24000).
+    RK4's error scales with ``(h*w)**4``.  The reduced model is run first (it is cheap) to
+    find ``max |w|``, and the step is chosen so that ``h*max|w| <= HW_MAX``.  The drive's
+    own RK4 error grows like ``eps*h**4``, so the step is also kept below the one that gives
+    5e-10.  Strong friction makes the equations stiff: ``h*rho <= RK4_H_RHO_MAX`` too,
+    ``rho`` the friction's decay rate (:func:`sleigh_mj.reduced.kernels.damping_rate`).  The
+    measurements behind the rule: docs/guides/knives.md, "Choices in the code".
 
-    ``trajectory``, if given, is that reduced run (16 samples per period) and is
-    not computed again.
+    Parameters
+    ----------
+    params : SleighParams
+    p0, q0 : float
+        The run's start.
+    periods : int
+    tau0 : float, keyword-only
+    minimum, multiple : int, keyword-only
+    trajectory : Trajectory, optional, keyword-only
+        That reduced run (16 samples per period), not computed again.
 
     Returns
     -------
@@ -213,6 +227,16 @@ def _check_steps(need, why, *, names):
 
 def check_fullbody_run(periods, samples, steps_per_period=None):
     """Refuse a full-body run beyond the limits, before any work (O(1)).
+
+    Parameters
+    ----------
+    periods, samples : int
+    steps_per_period : int, optional
+
+    Returns
+    -------
+    tuple of int
+        ``(periods, samples)``.
 
     Raises
     ------
@@ -632,6 +656,10 @@ def sample(
     sim : Simulation
     periods, samples : int
         ``samples`` must divide ``sim.steps_per_period``.
+    quiet : bool
+        No progress bar.
+    desc : str, optional
+        The progress bar's label.
 
     Returns
     -------

@@ -68,7 +68,7 @@ D0 = 1e-6  # the separation of the pair (estimator.D0)
 class SegmentTask:
     """One full-body segment of :func:`validate_statistics` (a chunk of the sweep executor).
 
-    Attributes
+    Parameters
     ----------
     params : dict
         :meth:`SleighParams.as_dict`.
@@ -95,6 +95,10 @@ def fullbody_segment(task: SegmentTask) -> dict:
     """One full-body segment: a reference and a perturbed run of the task's realization,
     renormalised every period in the full state (:func:`.estimator.pair_lyapunov`, the
     sequential stepper; a MuJoCo warning stops the command).
+
+    Parameters
+    ----------
+    task : SegmentTask
 
     Returns
     -------
@@ -178,8 +182,17 @@ def segment_starts(
 
     Parameters
     ----------
+    params : SleighParams
+    p0, q0 : float
+        The reduced orbit's start.
+    transient : int
+        Periods before the first start.
+    segments : int
+        Starts a set.
     length : int
         Periods of each segment (``>= 1``).
+    segment_set : int
+        Which set (sets and the floor's clouds come from disjoint stretches).
 
     Returns
     -------
@@ -359,6 +372,10 @@ def validate_statistics(
         written, so a rerun resumes; the result then has ``executor_runs``.
     command : str
         The command line, recorded with each run.
+    quiet : bool
+        No progress bar.
+    keep_clouds : bool
+        Keep the clouds and histograms in the result.
 
     Returns
     -------
@@ -578,7 +595,17 @@ def validate_statistics(
 
 
 def summary(out: dict) -> str:
-    """A short human-readable report of :func:`validate_statistics`."""
+    """A short human-readable report of :func:`validate_statistics`.
+
+    Parameters
+    ----------
+    out : dict
+        Its result.
+
+    Returns
+    -------
+    str
+    """
     from . import knives
 
     knife = out.get("knife", knives.KNIVES[0])
