@@ -24,8 +24,8 @@ prm = preset("fig2")
 err = []
 for k in KS:
     out = knives.validate(prm, "damper", periods=PERIODS, knife_k=k)
-    err.append(out["p_rel_err"])
-    print(f"k = {k:7g}: p_rel_err {out['p_rel_err']:.2e}, verdict: {out['knife_verdict']}")
+    err.append(out.p_rel_err)
+    print(f"k = {k:7g}: p_rel_err {out.p_rel_err:.2e}, verdict: {out.knife_verdict}")
 
 # %%
 ks = np.array(KS)

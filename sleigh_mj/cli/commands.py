@@ -314,7 +314,7 @@ def cmd_validate(args):
         return
     _check_compared_steps(args)
     prm = params_from(args)
-    out = crossval.validate(
+    res = crossval.validate(
         prm,
         p0=args.p0,
         q0=args.q0,
@@ -326,6 +326,7 @@ def cmd_validate(args):
         drive=args.drive,
         **settings,
     )
+    out = res.to_dict()
     if args.json:
         emit(out)
         return
@@ -348,7 +349,7 @@ def cmd_validate(args):
         print(f"  {label:<42} relative error {out[k]:.2e}")
     print(f"  {'knife edge: largest lateral speed of R':<42} {out['constraint_residual_max']:.2e}")
     print(f"  {'drive: largest |eta - eps sin tau|':<42} {out['drive_residual_max']:.2e}")
-    print("  verdict: " + crossval.verdict(out))
+    print("  verdict: " + crossval.verdict(res))
 
 
 def _print_knife(out):

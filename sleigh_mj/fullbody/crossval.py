@@ -19,9 +19,11 @@ from ..params import SleighParams
 from ..reduced import model as reduced
 from . import knives
 from .ideal import SleighModel, SleighSim, check_params
+from .knives import Comparison
 from .simulation import HW_MAX, RK4_H_RHO_MAX, auto_steps, check_fullbody_run, sample
 
 __all__ = [
+    "Comparison",
     "verdict",
     "AGREE_REL_ERR",
     "AGREE_RESIDUAL",
@@ -132,7 +134,7 @@ def validate(
     knife_k: float | None = None,
     drive: str | None = None,
     **settings,
-) -> dict:
+) -> Comparison:
     """Run the full body and the reduced model from the same state and compare them: the
     realization's run (:func:`knives.make_sim`, ``knife`` and ``drive``) through
     :func:`knives.validate`.
@@ -152,8 +154,8 @@ def validate(
 
     Returns
     -------
-    dict
-        :func:`knives.validate`'s keys; :func:`verdict` reads them.
+    Comparison
+        :func:`knives.validate`'s; :func:`verdict` reads the ideal knife's.
     """
     return knives.validate(
         params,
@@ -181,7 +183,7 @@ def _e(x: float) -> str:
     return f"{x:.0e}".replace("e-0", "e-")  # 1e-6, as the docs write it
 
 
-def verdict(out: dict) -> str:
+def verdict(out: Comparison) -> str:
     """The verdict line of an ideal knife's :func:`validate`: ``agree`` within
     :data:`AGREE_REL_ERR` and :data:`AGREE_RESIDUAL`; else where the runs parted and whether
     chaos parts them (then the attractors' statistics are the comparison to make:
@@ -189,7 +191,7 @@ def verdict(out: dict) -> str:
 
     Parameters
     ----------
-    out : dict
+    out : Comparison
         :func:`validate`'s result (its ``*_rel_err``, ``constraint_residual_max``,
         ``drive_residual_max``, ``separation_period``, ``agreement_before_separation`` and
         ``lyapunov_reduced``).
@@ -198,16 +200,16 @@ def verdict(out: dict) -> str:
     -------
     str
     """
-    errs = max(out[k] for k in ("p_rel_err", "q_rel_err", "F_rel_err", "xy_rel_err"))
-    res = max(out.get("constraint_residual_max", 0.0), out["drive_residual_max"])
+    errs = max(out.p_rel_err, out.q_rel_err, out.F_rel_err, out.xy_rel_err)
+    res = max(out.constraint_residual_max, out.drive_residual_max)
     if errs <= AGREE_REL_ERR and res <= AGREE_RESIDUAL:
         return f"agree (errors <= {_e(AGREE_REL_ERR)}, residuals <= {_e(AGREE_RESIDUAL)})"
-    at, L1 = out.get("separation_period"), out.get("lyapunov_reduced")
-    if at is None or L1 is None or L1 <= 0.0 or out["drive_residual_max"] > AGREE_RESIDUAL:
+    at, L1 = out.separation_period, out.lyapunov_reduced
+    if at is None or L1 is None or L1 <= 0.0 or out.drive_residual_max > AGREE_RESIDUAL:
         return f"DIFFER beyond {_e(AGREE_REL_ERR)} / {_e(AGREE_RESIDUAL)}; see the numbers above"
     return (
         f"the runs part by chaos, not by the derivation: they agree to "
-        f"{out['agreement_before_separation']:.1e} over the first {at / 2:.3g} periods, "
+        f"{out.agreement_before_separation:.1e} over the first {at / 2:.3g} periods, "
         f"p or q first differs by more than {_e(AGREE_REL_ERR)} at period {at:g}, and the "
         f"reduced model's largest exponent is "
         f"{L1:.3g} a period (a Lyapunov time of {1 / L1:.3g} periods: rounding errors grow "

@@ -45,6 +45,7 @@ use.  States are set from ``(p, q)`` by eq 8.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import numbers
 import os
@@ -98,6 +99,7 @@ __all__ = [
     "knife_class",
     "make_sim",
     "summarize",
+    "Comparison",
     "default_steps",
     "stable_steps",
     "probe_states",
@@ -1428,6 +1430,123 @@ def summarize(
     return out
 
 
+@dataclass(frozen=True)
+class Comparison:
+    """One full-body run against the reduced model from the same state (:func:`validate`).
+
+    The relative errors are the largest absolute difference over the run divided by the
+    largest magnitude of that quantity in the reduced run.  :meth:`to_dict` gives the
+    JSON of ``validate --json``; :func:`.crossval.verdict` reads the ideal knife's.
+
+    Parameters
+    ----------
+    p_rel_err, q_rel_err, F_rel_err, xy_rel_err : float
+        The errors of ``p``, ``q``, the knife's reaction force (eq 10a's; from the second
+        sample on for a physical knife, whose force builds up in the first step) and the
+        path of R.
+    p_end, p_end_reduced : float
+        ``p`` at the end of the run, full body and reduced model.
+    p_steady, p_steady_reduced : float
+        The strobed ``p`` averaged over the last tenth of the run (the steady level at
+        Fig 2), full body and reduced model.
+    slip_speed_max, slip_speed_rms : float
+        The physical slip: R's velocity on the knife's lateral axis at the start of the
+        last step (:meth:`.simulation.Simulation.slip`).
+    slip_end_axis_max : float
+        The same on the axis at the step's end, which adds about ``u*w*h``.
+    slip_force_consistency : float or None
+        Damper only (else None): ``max|slip + F_ref/k| / max|F_ref/k|``, ``F_ref`` eq 10a's
+        force along the reduced run (:func:`summarize`).
+    constraint_residual_max : float
+        The largest lateral speed of R on the knife's axis at the step's end.
+    drive_residual_max : float
+        The largest ``|eta - eps*sin(tau)|``.
+    crank_lag_max : float
+        The largest lag of the yoke's crank behind the drive (0 for a prescribed drive).
+    normal_force_min, friction_saturated_fraction, friction_use_max : float or None
+        Contacts only (else None): the smallest normal force, the share of the samples
+        with the lateral friction saturated (use ``>=`` :data:`SATURATION`) and the
+        largest use of the friction cone, after the first step.
+    steps_per_period : int
+        MuJoCo's steps a period.
+    mujoco_steps_per_s : float
+        Steps over the seconds spent stepping.
+    lifted_off_fraction : float or None
+        Contacts only: the share of the samples after the first with the blade off the
+        floor (no contact, or a normal force ``<= 0``).
+    lifted_off, sliding : bool
+        The blade left the floor / the lateral friction saturated somewhere.
+    knife_verdict : str
+        ``"holds"``, or how the knife fails (follows not, slides, lifts off).
+    knife, drive : str
+        The realization (:data:`REALIZATIONS`).
+    settings : dict
+        The realization's settings as used (:attr:`.simulation.Simulation.settings`).
+    periods : int
+        Length of the run.
+    p0, q0 : float
+        The start, at ``tau = 0``.
+    params : dict
+        :meth:`SleighParams.as_dict`.
+    separation_period : float or None
+        The first sample, in periods, where ``p`` or ``q`` differs from the reduced run by
+        more than :data:`SEPARATION` of its largest value (None where they never do).
+    agreement_before_separation : float
+        The largest such deviation over the first half of the time before it (the whole
+        run where they never part).
+    lyapunov_reduced : float or None
+        Where the runs part, the reduced model's largest exponent from the same start
+        (ideal knife only; None otherwise or where the orbit escapes).
+    """
+
+    p_rel_err: float
+    q_rel_err: float
+    F_rel_err: float
+    xy_rel_err: float
+    p_end: float
+    p_end_reduced: float
+    p_steady: float
+    p_steady_reduced: float
+    slip_speed_max: float
+    slip_speed_rms: float
+    slip_end_axis_max: float
+    slip_force_consistency: float | None
+    constraint_residual_max: float
+    drive_residual_max: float
+    crank_lag_max: float
+    normal_force_min: float | None
+    friction_saturated_fraction: float | None
+    friction_use_max: float | None
+    steps_per_period: int
+    mujoco_steps_per_s: float
+    lifted_off_fraction: float | None
+    lifted_off: bool
+    sliding: bool
+    knife_verdict: str
+    knife: str
+    drive: str
+    settings: dict
+    periods: int
+    p0: float
+    q0: float
+    params: dict
+    separation_period: float | None
+    agreement_before_separation: float
+    lyapunov_reduced: float | None
+
+    def to_dict(self) -> dict:
+        """The keys and values, for the JSON (``validate --json``).
+
+        Returns
+        -------
+        dict
+            Every field by name (a copy: ``settings`` and ``params`` are copied too).
+        """
+        out = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+        out["settings"], out["params"] = dict(self.settings), dict(self.params)
+        return out
+
+
 #: The automatic step choice of a physical knife (:func:`stable_steps`): probes of this many
 #: periods from each probe state.
 PROBE_PERIODS = 2
@@ -1601,7 +1720,7 @@ def validate(
     knife_k: float | None = None,
     drive: str | None = None,
     **settings,
-) -> dict:
+) -> Comparison:
     """Run the full body and the reduced model from the same state and compare them.
 
     Parameters
@@ -1628,22 +1747,10 @@ def validate(
 
     Returns
     -------
-    dict
-        ``p_rel_err, q_rel_err, F_rel_err, xy_rel_err`` (largest absolute
-        difference over the run divided by the largest magnitude of that
-        quantity in the reduced run), ``constraint_residual_max`` (largest
-        lateral speed of R on the knife's axis at the step's end), ``drive_residual_max`` (largest
-        ``|eta - eps*sin(tau)|``), ``periods``, ``p0``, ``q0``,
-        ``steps_per_period`` (MuJoCo's steps per period; by default
-        :func:`default_steps`) and ``params``; also ``knife``, ``drive``,
-        ``settings``, ``slip_speed_max``, ``slip_speed_rms`` (the physical slip, on the axis
-        at the last step's start), ``slip_end_axis_max``, ``slip_force_consistency`` (damper
-        only, else None; :func:`summarize`),
-        ``normal_force_min``, ``friction_saturated_fraction``, ``friction_use_max``
-        (contacts only, else None), ``lifted_off``, ``lifted_off_fraction`` (the share of
-        the samples off the floor; contacts only), ``sliding``, ``knife_verdict``,
-        ``crank_lag_max``, ``p_end``, ``p_steady`` (and their ``_reduced``) and
-        ``mujoco_steps_per_s`` (steps over the seconds spent stepping).
+    Comparison
+        The errors against the reduced model, the residuals, the slip and the contact's
+        numbers, the knife's verdict and where the two runs part; ``steps_per_period`` is
+        by default :func:`default_steps`.
     """
     periods, samples = check_fullbody_run(periods, samples, steps_per_period)
     check_params(params)
@@ -1698,7 +1805,7 @@ def validate(
         params=params.as_dict(),
         **_separation(full, red, params, p0, q0, periods, samples, exponent=not sim.physical),
     )
-    return out
+    return Comparison(**out)
 
 
 #: The relative deviation of p or q beyond which the two runs count as separated.
@@ -1913,7 +2020,7 @@ def realize_point(task: RealizeTask) -> dict:
         settings["steps_per_period"] = steps
         try:
             r = validate(prm, knife, p0=p0, q0=q0, periods=per, drive=drive, **settings)
-            res: dict = {k: r[k] for k in _POINT_KEYS}
+            res: dict = {k: getattr(r, k) for k in _POINT_KEYS}
         except MuJoCoWarning as e:
             res = {k: math.nan for k in _POINT_KEYS}
             res["knife_verdict"] = f"unstable: {e}"

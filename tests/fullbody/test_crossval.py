@@ -1,5 +1,6 @@
 """Cross-validation: MuJoCo full body against the reduced model, with stated tolerances."""
 
+import dataclasses
 import json
 
 import numpy as np
@@ -19,9 +20,9 @@ RES = 4e-9
 
 def _assert_agree(r):
     for k in ("p_rel_err", "q_rel_err", "F_rel_err", "xy_rel_err"):
-        assert r[k] <= REL, (k, r[k])
-    assert r["constraint_residual_max"] <= RES
-    assert r["drive_residual_max"] <= RES
+        assert getattr(r, k) <= REL, (k, getattr(r, k))
+    assert r.constraint_residual_max <= RES
+    assert r.drive_residual_max <= RES
 
 
 @pytest.mark.validation
@@ -32,8 +33,8 @@ def test_regular_regime_100_periods():
     # and not smaller than measured by more than 10x (1.9e-9 .. 5.0e-9; residuals 3.5e-13,
     # 4.0e-10): an error that reads zero is a broken comparison, not a perfect one
     for k in ("p_rel_err", "q_rel_err", "F_rel_err", "xy_rel_err"):
-        assert r[k] >= 1.9e-10, (k, r[k])
-    assert r["drive_residual_max"] >= 4e-11 and r["constraint_residual_max"] >= 3.5e-14
+        assert getattr(r, k) >= 1.9e-10, (k, getattr(r, k))
+    assert r.drive_residual_max >= 4e-11 and r.constraint_residual_max >= 3.5e-14
 
 
 @pytest.mark.parametrize(
@@ -112,6 +113,11 @@ def test_validate_cli_json_keys(capsys):
     ):
         assert k in out
     assert out["params"] == preset("fig13b").as_dict()
+    # the JSON is the library's Comparison, key for key and number for number
+    want = crossval.validate(preset("fig13b"), p0=1.0, periods=3)
+    assert set(out) == {f.name for f in dataclasses.fields(want)} | {"mujoco_version"}
+    assert out["p_rel_err"] == want.p_rel_err and out["F_rel_err"] == want.F_rel_err
+    assert crossval.Comparison(**want.to_dict()) == want
 
 
 def test_validate_default_prints_summary(capsys):
@@ -175,14 +181,20 @@ def test_the_separation_of_two_runs_is_located_and_a_chaotic_one_explained():
     sep = knives._separation(full, red, preset("fig10g"), 0.5, 0.0, 20, 16)
     assert sep["separation_period"] == pytest.approx(np.log(1e4), abs=1 / 16 + 0.02)
     assert sep["agreement_before_separation"] < 1e-7 and sep["lyapunov_reduced"] > 0.5
-    out = {**sep, "drive_residual_max": 1e-11, "constraint_residual_max": 1e-12}
-    out.update({k: 1e-3 for k in ("p_rel_err", "q_rel_err", "F_rel_err", "xy_rel_err")})
+    big = {k: 1e-3 for k in ("p_rel_err", "q_rel_err", "F_rel_err", "xy_rel_err")}
+    out = dataclasses.replace(
+        crossval.validate(preset("fig2"), periods=1),
+        **sep,
+        **big,
+        drive_residual_max=1e-11,
+        constraint_residual_max=1e-12,
+    )
     line = crossval.verdict(out)
     assert "part by chaos" in line and "validate --statistics" in line
     assert f"at period {sep['separation_period']:g}" in line
-    assert crossval.verdict({**out, "lyapunov_reduced": -0.1}).startswith("DIFFER")
+    assert crossval.verdict(dataclasses.replace(out, lyapunov_reduced=-0.1)).startswith("DIFFER")
     small = {k: 1e-8 for k in ("p_rel_err", "q_rel_err", "F_rel_err", "xy_rel_err")}
-    assert crossval.verdict({**out, **small}).startswith(
+    assert crossval.verdict(dataclasses.replace(out, **small)).startswith(
         "agree (errors <= 1e-6, residuals <= 1e-9)"
     )
     same = knives._separation({"p": p_red, "q": red.q}, red, preset("fig2"), 0.0, 0.0, 20, 16)

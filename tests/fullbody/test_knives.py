@@ -76,7 +76,7 @@ def test_damper_converges_at_first_order():
     (1.23-1.28 between k = 30 and 1000 over 20 periods).
     """
     e = [
-        knives.validate(FIG2, "damper", periods=10, knife_k=k, steps_per_period=6400)["p_rel_err"]
+        knives.validate(FIG2, "damper", periods=10, knife_k=k, steps_per_period=6400).p_rel_err
         for k in (30, 300)
     ]
     order = math.log10(e[0] / e[1])
@@ -87,14 +87,14 @@ def test_damper_converges_at_first_order():
 
 def test_wheel_holds_and_skate_with_small_friction_slides():
     w = knives.validate(FIG2, "wheel", periods=5)
-    assert w["knife_verdict"] == "holds" and not w["sliding"] and not w["lifted_off"]
-    assert w["normal_force_min"] > 0.05 and w["friction_saturated_fraction"] == 0.0
-    assert w["p_rel_err"] < 1e-3 and w["F_rel_err"] < 1e-2
+    assert w.knife_verdict == "holds" and not w.sliding and not w.lifted_off
+    assert w.normal_force_min > 0.05 and w.friction_saturated_fraction == 0.0
+    assert w.p_rel_err < 1e-3 and w.F_rel_err < 1e-2
     # the skate's cone holds friction * N = 0.004 at N = 4, below Fig 2's largest |F| (0.0117):
     # measured saturated in 98.8 % of the samples, p error 0.65, never off the floor
     s = knives.validate(FIG2, "skate", periods=5, knife_k=0.001)
-    assert s["sliding"] and s["friction_saturated_fraction"] > 0.9 and s["p_rel_err"] > 0.3
-    assert "slides" in s["knife_verdict"] and s["lifted_off_fraction"] == 0.0
+    assert s.sliding and s.friction_saturated_fraction > 0.9 and s.p_rel_err > 0.3
+    assert "slides" in s.knife_verdict and s.lifted_off_fraction == 0.0
 
 
 def test_repeated_runs_bit_identical():
@@ -118,15 +118,15 @@ def test_validate_keys_for_ideal_and_physical():
         "steps_per_period",
         "mujoco_steps_per_s",
     ):
-        assert k in out
-    assert out["knife"] == "ideal" and out["drive"] == "prescribed"
+        assert k in out.to_dict()
+    assert out.knife == "ideal" and out.drive == "prescribed"
     # the ideal knife's multiplier holds the velocity on the end's axis: its slip is its
     # residual, and there is no damper to compare F/k with
-    assert out["slip_speed_max"] == out["slip_end_axis_max"] == out["constraint_residual_max"]
-    assert out["slip_force_consistency"] is None
+    assert out.slip_speed_max == out.slip_end_axis_max == out.constraint_residual_max
+    assert out.slip_force_consistency is None
     out = crossval.validate(FIG2, periods=2, knife="damper", knife_k=1000)
-    assert out["drive"] == "yoke" and out["settings"]["k"] == 1000
-    assert out["slip_force_consistency"] is not None
+    assert out.drive == "yoke" and out.settings["k"] == 1000
+    assert out.slip_force_consistency is not None
 
 
 def test_realize_resumes_and_fits_order(tmp_path, monkeypatch):
@@ -253,13 +253,13 @@ def test_skate_stays_down_at_fig10g_at_its_default_load():
     # 2000 periods: 0 lifted, use <= 0.56).
     assert knives.DEFAULTS["skate"]["load"] == 4.0
     r = knives.validate(preset("fig10g"), "skate", p0=0.5, periods=3)
-    assert r["lifted_off_fraction"] == 0.0 and not r["lifted_off"] and not r["sliding"]
-    assert r["normal_force_min"] == pytest.approx(4.0, rel=1e-4)
-    assert 0.2 < r["friction_use_max"] < 0.6 and r["knife_verdict"] == "holds"
+    assert r.lifted_off_fraction == 0.0 and not r.lifted_off and not r.sliding
+    assert r.normal_force_min == pytest.approx(4.0, rel=1e-4)
+    assert 0.2 < r.friction_use_max < 0.6 and r.knife_verdict == "holds"
     # the wheel's default cone (friction 10 at N = 0.1) holds 1: off the floor in 52-56 % of
     # the samples of 5 periods from p = 0.5 (5 shifted starts, every version)
     w = knives.validate(preset("fig10g"), "wheel", p0=0.5, periods=5)
-    assert w["lifted_off_fraction"] == pytest.approx(0.5625, rel=0.2) and w["sliding"]
+    assert w.lifted_off_fraction == pytest.approx(0.5625, rel=0.2) and w.sliding
 
 
 @pytest.mark.validation
@@ -273,10 +273,10 @@ def test_a_lighter_skate_lifts_off_at_fig10g_over_shifted_starts(load, median, l
         knives.validate(preset("fig10g"), "skate", p0=0.5 + d, periods=20, load=load)
         for d in SHIFTS
     ]
-    lifted = [r["lifted_off_fraction"] for r in runs]
+    lifted = [r.lifted_off_fraction for r in runs]
     assert all(lo <= x <= hi for x in lifted), lifted
     assert float(np.median(lifted)) == pytest.approx(median, rel=0.25), lifted
-    assert all(r["lifted_off"] and (r["sliding"] or load < 1) for r in runs)
+    assert all(r.lifted_off and (r.sliding or load < 1) for r in runs)
 
 
 @pytest.mark.slow
@@ -288,10 +288,10 @@ def test_skate_stays_down_over_2000_periods(preset_name, p0):
     reaches 25.7, which the cone of 40 holds."""
     prm = preset(preset_name)
     r = knives.validate(prm, "skate", p0=p0, periods=2000)
-    assert r["lifted_off_fraction"] == 0.0 and not r["lifted_off"] and not r["sliding"]
-    assert r["normal_force_min"] >= 3.995
+    assert r.lifted_off_fraction == 0.0 and not r.lifted_off and not r.sliding
+    assert r.normal_force_min >= 3.995
     if preset_name == "fig10g":
-        assert r["friction_use_max"] == pytest.approx(0.56, abs=0.02)
+        assert r.friction_use_max == pytest.approx(0.56, abs=0.02)
         red = reduced.trajectory(prm, p0, 0.0, 2000, samples=16)
         assert np.abs(red.F).max() == pytest.approx(25.7, rel=0.01)
 
@@ -308,7 +308,7 @@ def test_damper_prescribed_converges_at_order_one():
         knives.validate(FIG2, "damper", drive="prescribed", knife_k=k, periods=100)
         for k in (10.0, 100.0)
     ]
-    assert all(r["drive"] == "prescribed" and r["knife_verdict"] == "holds" for r in e)
+    assert all(r.drive == "prescribed" and r.knife_verdict == "holds" for r in e)
     order = math.log10(e[0]["p_rel_err"] / e[1]["p_rel_err"])
     assert 0.9 <= order <= 1.12, order
     # the levels of the README's table (prescribed, 1600 steps), within 20 %
@@ -330,7 +330,7 @@ def test_damper_prescribed_drive_is_exact_and_runs_repeat_bit_identically():
     # every step ends on eta = eps*sin(tau): at the ideal drive's level (3.9e-10 over 20
     # periods, RK4) or below (measured 3e-19)
     res = np.abs(a["eta_error"]).max()
-    assert res <= max(ideal["drive_residual_max"], 1e-15)
+    assert res <= max(ideal.drive_residual_max, 1e-15)
     assert res <= 3e-18
 
 
@@ -372,11 +372,11 @@ def test_fig2_twenty_periods_at_the_recommended_settings(knife, p_err, q_err, F_
     # test_skate_drag_along_the_blade_grows_with_the_load).  The skate's F before MuJoCo 4.2
     # (no noslip) is its solver's noise: test_the_skates_force_before_mujoco_4_2_is_noise
     r = knives.validate(FIG2, knife, periods=20)
-    assert r["knife_verdict"] == "holds"
-    assert r["p_rel_err"] == pytest.approx(p_err, rel=0.2)
-    assert r["q_rel_err"] == pytest.approx(q_err, rel=0.2)
+    assert r.knife_verdict == "holds"
+    assert r.p_rel_err == pytest.approx(p_err, rel=0.2)
+    assert r.q_rel_err == pytest.approx(q_err, rel=0.2)
     if F_err is not None:
-        assert r["F_rel_err"] == pytest.approx(F_err, rel=0.2)
+        assert r.F_rel_err == pytest.approx(F_err, rel=0.2)
 
 
 @pytest.mark.skipif(NEW_NOSLIP, reason=f"MuJoCo {mujoco.__version__} has the fixed noslip")
@@ -386,11 +386,11 @@ def test_the_skates_force_before_mujoco_4_2_is_noise():
     starts shifted by 1e-13 (median 0.10 on 4.0.1, 0.12 on 4.1.0), while p's error is the
     same to 1e-5 of it."""
     runs = [knives.validate(FIG2, "skate", p0=d, periods=20) for d in SHIFTS]
-    F = [r["F_rel_err"] for r in runs]
+    F = [r.F_rel_err for r in runs]
     assert all(0.03 <= f <= 0.6 for f in F), F
     assert 0.05 <= float(np.median(F)) <= 0.25, F
     assert max(F) / min(F) > 1.2, F  # the scatter is there
-    p = [r["p_rel_err"] for r in runs]
+    p = [r.p_rel_err for r in runs]
     assert max(p) - min(p) <= 1e-5 * max(p) and p[0] == pytest.approx(0.156, rel=0.02), p
 
 
@@ -412,12 +412,12 @@ def test_damper_slip_equals_eq10a_force_over_k_at_fig2(drive, steps, consistency
     1600 steps (both drives), 1.51e-3 at 6400; the slip up to 1.021e-5 = max|F|/k, against
     2.79e-5 and 1.33e-5 on the axis at the step's end (which adds about u*w*h)."""
     r = knives.validate(FIG2, "damper", drive=drive, periods=100, steps_per_period=steps)
-    assert r["slip_force_consistency"] <= 1e-2
-    assert r["slip_force_consistency"] == pytest.approx(consistency, rel=0.2)
-    assert r["slip_speed_max"] == pytest.approx(1.021e-5, rel=0.02)
-    assert r["slip_end_axis_max"] == pytest.approx(end_axis, rel=0.05)
+    assert r.slip_force_consistency <= 1e-2
+    assert r.slip_force_consistency == pytest.approx(consistency, rel=0.2)
+    assert r.slip_speed_max == pytest.approx(1.021e-5, rel=0.02)
+    assert r.slip_end_axis_max == pytest.approx(end_axis, rel=0.05)
     # the knife is not the ideal one: its residual is the end-axis reading
-    assert r["constraint_residual_max"] == r["slip_end_axis_max"]
+    assert r.constraint_residual_max == r.slip_end_axis_max
 
 
 def test_the_slip_is_read_on_the_axis_of_the_last_steps_start():
@@ -507,16 +507,14 @@ def test_damper_error_against_k():
         (3000, 6400): 1.13e-5,
     }
     got = {
-        (k, n): knives.validate(FIG2, "damper", periods=20, knife_k=k, steps_per_period=n)[
-            "p_rel_err"
-        ]
+        (k, n): knives.validate(FIG2, "damper", periods=20, knife_k=k, steps_per_period=n).p_rel_err
         for k, n in table
     }
     for key, v in table.items():
         assert got[key] == pytest.approx(v, rel=0.2), (key, got)
     for n, v in ((1600, 2.77e-4), (4000, 1.53e-4)):
         r = knives.validate(FIG2, "damper", periods=100, knife_k=1000, steps_per_period=n)
-        assert r["p_rel_err"] == pytest.approx(v, rel=0.2), (n, r["p_rel_err"])
+        assert r.p_rel_err == pytest.approx(v, rel=0.2), (n, r.p_rel_err)
 
 
 def test_damper_prescribed_at_fig10g_falls_with_k():
@@ -531,7 +529,7 @@ def test_damper_prescribed_at_fig10g_falls_with_k():
             periods=5,
             knife_k=k,
             steps_per_period=9920,
-        )["p_rel_err"]
+        ).p_rel_err
         for k in (1000.0, 3162.0, 10000.0)
     ]
     for g, w in zip(got, (0.20, 0.099, 0.065)):
@@ -551,7 +549,7 @@ def test_damper_prescribed_q_error_is_first_order_in_the_step():
     ]
     assert r[0]["q_rel_err"] == pytest.approx(2.04e-3, rel=0.2)
     assert r[1]["q_rel_err"] == pytest.approx(8.12e-4, rel=0.2)
-    assert max(x["drive_residual_max"] for x in r) <= 3e-18
+    assert max(x.drive_residual_max for x in r) <= 3e-18
 
 
 # --- long runs behind the README's tables (slow: run with -m slow) ------------------------
@@ -636,19 +634,19 @@ def test_fig2_steady_level_over_2000_periods(
     the step-start axis, and on the end axis; the damper's slip against F/k, 4.57e-3) within
     20 %, the smallest normal force within 2 %, never saturated."""
     r = knives.validate(FIG2, knife, periods=2000, **settings)
-    assert r["slip_speed_max"] == pytest.approx(slip, rel=0.2)
+    assert r.slip_speed_max == pytest.approx(slip, rel=0.2)
     if end_axis is not None:
-        assert r["slip_end_axis_max"] == pytest.approx(end_axis, rel=0.2)
+        assert r.slip_end_axis_max == pytest.approx(end_axis, rel=0.2)
     if knife == "damper":
-        assert r["slip_force_consistency"] == pytest.approx(4.57e-3, rel=0.2)
+        assert r.slip_force_consistency == pytest.approx(4.57e-3, rel=0.2)
     if normal is not None:
-        assert r["normal_force_min"] == pytest.approx(normal, rel=0.02)
-        assert r["friction_saturated_fraction"] == 0.0
-    assert r["knife_verdict"] == "holds"
-    assert r["p_steady"] == pytest.approx(p_steady, abs=5e-5)
-    assert r["p_steady_reduced"] == pytest.approx(0.24558, abs=5e-5)
-    assert r["p_rel_err"] == pytest.approx(p_err, rel=0.2)
-    assert r["F_rel_err"] == pytest.approx(F_err, rel=0.2)
+        assert r.normal_force_min == pytest.approx(normal, rel=0.02)
+        assert r.friction_saturated_fraction == 0.0
+    assert r.knife_verdict == "holds"
+    assert r.p_steady == pytest.approx(p_steady, abs=5e-5)
+    assert r.p_steady_reduced == pytest.approx(0.24558, abs=5e-5)
+    assert r.p_rel_err == pytest.approx(p_err, rel=0.2)
+    assert r.F_rel_err == pytest.approx(F_err, rel=0.2)
 
 
 @pytest.mark.slow
@@ -742,7 +740,7 @@ def test_skate_drag_along_the_blade_grows_with_the_load():
     # 7.7e-4 there (N = 0.1: 8.4e-4; the drag opposes it)
     for load, e in ((4.0, 0.150), (1.0, 3.75e-2), (0.1, 3.72e-3), (0.01, 3.42e-4)):
         r = knives.validate(FIG2, "skate", periods=10, load=load)
-        assert r["p_rel_err"] == pytest.approx(e, rel=0.2), (load, r["p_rel_err"])
+        assert r.p_rel_err == pytest.approx(e, rel=0.2), (load, r.p_rel_err)
     g = preset("fig10g")
     p3, p4 = (knives.simulate(g, "skate", p0=0.5, periods=1, load=n)["p"] for n in (3.0, 4.0))
     shift = np.abs(p4 - p3).max() / np.abs(p3).max()  # per unit of load
@@ -751,7 +749,7 @@ def test_skate_drag_along_the_blade_grows_with_the_load():
     red = reduced.trajectory(g, 0.5, 0.0, 1, samples=16)
     own = np.abs(p4 - red.p).max() / np.abs(red.p).max()
     assert own == pytest.approx(7.7e-4, rel=0.2) and 4 * shift < 0.3 * own, (shift, own)
-    light = knives.validate(g, "skate", p0=0.5, periods=1, load=0.1)["p_rel_err"]
+    light = knives.validate(g, "skate", p0=0.5, periods=1, load=0.1).p_rel_err
     assert light == pytest.approx(8.4e-4, rel=0.2) and light > own  # the drag opposes it
 
 
@@ -857,7 +855,7 @@ def test_knife_k_at_its_bounds_computes():
     ):
         drive = "prescribed" if knife == "damper" else "yoke"
         r = knives.validate(FIG2, knife, drive=drive, knife_k=k, periods=1)
-        assert math.isfinite(r["p_rel_err"]), (knife, k)
+        assert math.isfinite(r.p_rel_err), (knife, k)
 
 
 def test_no_exception_escapes_the_compiled_callback(capfd):
@@ -914,7 +912,7 @@ def test_a_sleigh_that_does_not_follow_is_never_said_to_hold(monkeypatch):
     # is far beyond what the solver resolves "held" with p_rel_err 28.7 (1e8; refused now), so
     # a sleigh that stays at rest is made here by stopping its drive: p error 1, never "holds"
     r = knives.validate(FIG2, "skate", periods=2)
-    assert r["knife_verdict"] == "holds" and r["p_rel_err"] <= knives.FOLLOW_TOL
+    assert r.knife_verdict == "holds" and r.p_rel_err <= knives.FOLLOW_TOL
     real = knives.sample  # the sampled run validate compares
 
     def frozen(*a, **kw):
@@ -924,8 +922,8 @@ def test_a_sleigh_that_does_not_follow_is_never_said_to_hold(monkeypatch):
 
     monkeypatch.setattr(knives, "sample", frozen)
     r = knives.validate(FIG2, "skate", periods=2)
-    assert r["p_rel_err"] == pytest.approx(1.0)
-    assert r["knife_verdict"].startswith("does not follow the reduced model (p error 1 > 0.5)")
+    assert r.p_rel_err == pytest.approx(1.0)
+    assert r.knife_verdict.startswith("does not follow the reduced model (p error 1 > 0.5)")
 
 
 @pytest.mark.parametrize("value", [1, 5, 100, 2.5, -1, math.nan, True, "5"])
@@ -975,11 +973,11 @@ def test_the_skate_with_noslip_holds_fig2s_force_to_2_percent(k):
     noslip 0.10-0.27 and about 1e-5, scattered by the start's rounding); p's 15.6 % is the dry
     drag along the blade, 1e-5*N, on every version."""
     r = knives.validate(FIG2, "skate", p0=k * 1e-13, periods=20)
-    assert r["settings"]["noslip"] == 1 and r["knife_verdict"] == "holds"
-    assert r["F_rel_err"] < 0.02
-    assert r["F_rel_err"] == pytest.approx(0.01069, rel=0.02)
-    assert r["slip_speed_max"] == pytest.approx(1.57e-7, rel=0.1)
-    assert r["p_rel_err"] == pytest.approx(0.156, rel=0.02)
+    assert r.settings["noslip"] == 1 and r.knife_verdict == "holds"
+    assert r.F_rel_err < 0.02
+    assert r.F_rel_err == pytest.approx(0.01069, rel=0.02)
+    assert r.slip_speed_max == pytest.approx(1.57e-7, rel=0.1)
+    assert r.p_rel_err == pytest.approx(0.156, rel=0.02)
 
 
 def test_noslip_before_mujoco_4_2_stops_the_skate():
@@ -1034,7 +1032,7 @@ def test_validate_takes_a_knifes_settings_by_name(capsys):
     got = json.loads(capsys.readouterr().out)
     want = knives.validate(FIG2, "wheel", periods=2, load=4.0, solref=0.004)
     assert got["settings"]["load"] == 4.0 and got["settings"]["solref"] == 0.004
-    assert got["p_rel_err"] == want["p_rel_err"] and got["F_rel_err"] == want["F_rel_err"]
+    assert got["p_rel_err"] == want.p_rel_err and got["F_rel_err"] == want.F_rel_err
     # a time constant in steps: 2h is two steps of 2 pi / steps_per_period
     argv = ["validate", "--knife", "skate", "--knife-set", "solref=2h,yoke_solref=2.5h"]
     assert main([*argv, "--steps-per-period", "3200", "--periods", "1", "--json"]) == 0
@@ -1161,7 +1159,7 @@ def test_default_steps_suit_the_damper_at_the_point():
     # of the run: over 40 periods from p = 0.5 the orbit reaches the states 1600 cannot hold,
     # and the run ends without a warning
     r = knives.validate(preset("fig10i"), "damper", knife_k=1000.0, p0=0.5, periods=40)
-    assert r["steps_per_period"] == 4800 and r["periods"] == 40
+    assert r.steps_per_period == 4800 and r.periods == 40
 
 
 def test_stable_steps_gives_up_with_one_line_naming_the_flag(monkeypatch):
@@ -1194,14 +1192,14 @@ def test_at_knife8_the_skates_floor_is_the_cranks_servo_not_its_contact():
         load=4.0,
     )
     slow = knives.validate(prm, "skate", **kw)
-    assert slow["p_rel_err"] == pytest.approx(0.0777, rel=0.1)
-    assert slow["crank_lag_max"] == pytest.approx(7.6e-3, rel=0.1)
+    assert slow.p_rel_err == pytest.approx(0.0777, rel=0.1)
+    assert slow.crank_lag_max == pytest.approx(7.6e-3, rel=0.1)
     fast = knives.validate(prm, "skate", servo=3200.0, **kw)
-    assert fast["p_rel_err"] == pytest.approx(0.0069, rel=0.2)
-    assert fast["crank_lag_max"] < 1e-4
+    assert fast.p_rel_err == pytest.approx(0.0069, rel=0.2)
+    assert fast.crank_lag_max < 1e-4
     if NEW_NOSLIP:  # the along-blade conditioning plays no part here
         off = knives.validate(prm, "skate", noslip=0, **kw)
-        assert off["p_rel_err"] == pytest.approx(slow["p_rel_err"], rel=1e-3)
+        assert off.p_rel_err == pytest.approx(slow.p_rel_err, rel=1e-3)
 
 
 def test_contact_knives_converge_at_first_order_in_the_step_at_a_time_constant_of_2h():
@@ -1225,8 +1223,8 @@ def test_contact_knives_converge_at_first_order_in_the_step_at_a_time_constant_o
                 yoke_solref=2 * h,
                 load=4.0,
             )
-            assert r["lifted_off_fraction"] == 0 and r["friction_saturated_fraction"] == 0
-            got.append(r["p_rel_err"])
+            assert r.lifted_off_fraction == 0 and r.friction_saturated_fraction == 0
+            got.append(r.p_rel_err)
         np.testing.assert_allclose(got, errs, rtol=0.05)
         order = math.log(got[0] / got[2]) / math.log(4)
         assert 0.9 <= order <= 1.1, (knife, order)
