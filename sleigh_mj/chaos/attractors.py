@@ -12,6 +12,7 @@ orbits by regime, location and exponents.  Basin charts over starts
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -25,6 +26,8 @@ from .exponents import MAX_PERIOD, REGIMES, classify, kaplan_yorke, lyapunov_ver
 
 __all__ = [
     "lyapunov_ensemble",
+    "EnsembleResult",
+    "ATTRACTOR_KEYS",
     "identify_attractors",
     "attractor_tails",
     "classify_batch",
@@ -448,6 +451,133 @@ ENSEMBLE_ORIGINS = ("attractor", "given")
 MAX_START_SPREAD = float(K.P_ESCAPE)
 
 
+#: The keys of an attractor in :meth:`EnsembleResult.to_dict` (of
+#: :func:`identify_attractors`' dict: its description, not its bookkeeping).
+ATTRACTOR_KEYS = (
+    "label",
+    "regime",
+    "period",
+    "count",
+    "share",
+    "exponents",
+    "exponents_spread",
+    "point",
+    "points",
+    "centre",
+    "extent",
+)
+
+
+@dataclasses.dataclass(frozen=True)
+class EnsembleResult:
+    """Lyapunov spectrum from an ensemble of starts (:func:`lyapunov_ensemble`).
+
+    The headline numbers are those of the attractor most starts reach (``attractors[0]``,
+    its ``members`` orbits); :meth:`to_dict` gives the JSON of ``lyapunov --starts N
+    --json``.
+
+    Parameters
+    ----------
+    exponents : ndarray, shape (2,)
+        The members' mean, ``L1 >= L2`` (NaN where every start escaped).
+    stderr, stderr_within, stderr_between : ndarray, shape (2,)
+        The error of the mean: the larger of the members' batch-means error
+        ``sqrt(mean(stderr_i**2)/n)`` and their spread ``std(L_i, ddof=1)/sqrt(n)`` (NaN
+        for ``n < 2``).
+    kaplan_yorke : float or None
+        ``D_KY`` of the mean exponents where the main attractor is a converged chaos
+        (:func:`.exponents.lyapunov_verdicts`' rule), else None.
+    kaplan_yorke_reason : str
+        Why ``kaplan_yorke`` is None (``""`` where it is a number).
+    kaplan_yorke_stderr, kaplan_yorke_stderr_between, kaplan_yorke_stderr_within : float
+        The larger of the between-start error ``std(D_i)/sqrt(n)`` and the within error
+        propagated to first order, and the two (NaN without a dimension).
+    regime : str
+        The main attractor's regime (``"escape"`` where every start escaped).
+    final_state : ndarray, shape (2,)
+        ``[p, q]`` at the end of the first member's run.
+    divergence : float
+        The members' mean integrated divergence a period (``L1 + L2``).
+    transient, periods : int
+        Periods discarded, and averaged (rounded up to a multiple of the batches).
+    starts : int
+        Orbits ``N``.
+    start_spread : float
+        ``R``, the largest offset of a start in ``p`` and in ``q``.
+    origin : {"attractor", "given"}
+        Where the starts are centred.
+    centre : ndarray, shape (2,)
+        The centre of the starts.
+    seed : int
+        Seed of the offsets.
+    members : int
+        Orbits ``n`` on the main attractor.
+    escaped : int
+        Orbits that escaped.
+    escaped_starts : list of int
+        Their indices.
+    history : ndarray, shape (k, 3)
+        ``[periods, L1, L2]``: the running means over the members.
+    per_start : list of dict
+        ``N`` dicts: ``start`` (2,), ``exponents`` (2,), ``stderr`` (2,),
+        ``kaplan_yorke``, ``regime``, ``final_state`` (2,), ``escaped``, ``attractor``
+        (index into ``attractors`` or None).
+    attractors : list of dict
+        :func:`identify_attractors`' attractors, the most visited first.
+    p0, q0 : float
+        The given start.
+    steps : int
+        Runge-Kutta steps a period.
+    params : dict
+        :meth:`SleighParams.as_dict`.
+    """
+
+    exponents: np.ndarray
+    stderr: np.ndarray
+    stderr_within: np.ndarray
+    stderr_between: np.ndarray
+    kaplan_yorke: float | None
+    kaplan_yorke_reason: str
+    kaplan_yorke_stderr: float
+    kaplan_yorke_stderr_between: float
+    kaplan_yorke_stderr_within: float
+    regime: str
+    final_state: np.ndarray
+    divergence: float
+    transient: int
+    periods: int
+    starts: int
+    start_spread: float
+    origin: str
+    centre: np.ndarray
+    seed: int
+    members: int
+    escaped: int
+    escaped_starts: list
+    history: np.ndarray
+    per_start: list
+    attractors: list
+    p0: float
+    q0: float
+    steps: int
+    params: dict
+
+    def to_dict(self) -> dict:
+        """The JSON's keys and values (``lyapunov --starts N --json``).
+
+        Returns
+        -------
+        dict
+            Every field by name; ``history`` as ``[periods, L1, L2]`` lists and each
+            attractor by its :data:`ATTRACTOR_KEYS`.
+        """
+        out = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+        out["history"] = [[int(n), float(a), float(b)] for n, a, b in self.history]
+        out["attractors"] = [{k: a[k] for k in ATTRACTOR_KEYS} for a in self.attractors]
+        out["params"] = dict(self.params)
+        return out
+
+
 def _ky_error(L, se):
     """First-order error of ``1 + L1/|L2|`` from independent errors ``se`` of ``L``."""
     L1, L2 = L
@@ -469,7 +599,7 @@ def lyapunov_ensemble(
     batches: int = 10,
     steps: int | None = None,
     seed: int = 0,
-) -> dict:
+) -> EnsembleResult:
     """Lyapunov spectrum from an ensemble of starts, with between-start error bars.
 
     ``starts`` orbits run together in the vectorised kernel (:func:`lyapunov_batch`).
@@ -514,22 +644,9 @@ def lyapunov_ensemble(
 
     Returns
     -------
-    dict
-        ``exponents`` (2,) the members' mean (``L1 >= L2``), ``stderr``,
-        ``stderr_within``, ``stderr_between`` (2,), ``kaplan_yorke`` (of the mean
-        exponents where the main attractor is a converged chaos by
-        :func:`lyapunov_verdicts`' rule, else None, ``kaplan_yorke_reason`` saying why),
-        ``kaplan_yorke_stderr`` (the larger of the between-start error
-        ``std(D_i)/sqrt(n)`` and the within error propagated to first order),
-        ``kaplan_yorke_stderr_between``, ``kaplan_yorke_stderr_within``,
-        ``regime``, ``divergence``, ``final_state`` (2,) (of the first member),
-        ``history`` (k, 3) ``[periods, L1, L2]`` running means over the members,
-        ``members`` (``n``), ``starts`` (``N``), ``start_spread``, ``origin``,
-        ``centre`` (2,), ``seed``, ``periods``, ``escaped`` (count),
-        ``escaped_starts`` (their indices), ``per_start`` (``N`` dicts: ``start``,
-        ``exponents``, ``stderr``, ``kaplan_yorke``, ``regime``, ``final_state``,
-        ``escaped``, ``attractor``: index or None) and ``attractors`` (as
-        :func:`identify_attractors` returns them).
+    EnsembleResult
+        The main attractor's mean exponents and their errors, its dimension, every
+        start's numbers and the attractors found.
     """
     starts = K.check_count(starts, 1, "starts")
     transient = K.check_count(transient, 0, "transient")
@@ -613,6 +730,10 @@ def lyapunov_ensemble(
         )
     nan2 = np.full(2, np.nan)
     out = {
+        "p0": p0,
+        "q0": q0,
+        "steps": int(steps),
+        "params": params.as_dict(),
         "starts": starts,
         "start_spread": float(spread),
         "origin": origin,
@@ -644,7 +765,7 @@ def lyapunov_ensemble(
             final_state=np.array([r["p"][0], r["q"][0]]),
             history=np.empty((0, 3)),
         )
-        return out
+        return EnsembleResult(**out)
     mean = E[:, m].mean(axis=1)
     within = np.sqrt((SE[:, m] ** 2).mean(axis=1) / n)
     between = E[:, m].std(axis=1, ddof=1) / math.sqrt(n) if n > 1 else nan2
@@ -673,4 +794,4 @@ def lyapunov_ensemble(
         final_state=np.array([r["p"][m[0]], r["q"][m[0]]]),
         history=np.column_stack([k, running]),
     )
-    return out
+    return EnsembleResult(**out)

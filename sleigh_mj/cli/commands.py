@@ -438,25 +438,6 @@ def cmd_realize(args):
             )
 
 
-def _attractor_summary(a):
-    return {
-        k: a[k]
-        for k in (
-            "label",
-            "regime",
-            "period",
-            "count",
-            "share",
-            "exponents",
-            "exponents_spread",
-            "point",
-            "points",
-            "centre",
-            "extent",
-        )
-    }
-
-
 def cmd_lyapunov_ensemble(args, prm):
     from .. import chaos
 
@@ -471,59 +452,29 @@ def cmd_lyapunov_ensemble(args, prm):
         periods=args.periods,
         seed=args.seed,
     )
-    out = {
-        k: r[k]
-        for k in (
-            "exponents",
-            "stderr",
-            "stderr_within",
-            "stderr_between",
-            "kaplan_yorke",
-            "kaplan_yorke_reason",
-            "kaplan_yorke_stderr",
-            "kaplan_yorke_stderr_between",
-            "kaplan_yorke_stderr_within",
-            "regime",
-            "final_state",
-            "divergence",
-            "transient",
-            "periods",
-            "starts",
-            "start_spread",
-            "origin",
-            "centre",
-            "seed",
-            "members",
-            "escaped",
-            "escaped_starts",
-        )
-    }
-    out["history"] = [[int(n), float(a), float(b)] for n, a, b in r["history"]]
-    out["per_start"] = r["per_start"]
-    out["attractors"] = [_attractor_summary(a) for a in r["attractors"]]
-    out.update(p0=args.p0, q0=args.q0, steps=kernels.steps_for(prm), params=prm.as_dict())
+    out = r.to_dict()
     if args.json:
         emit(out)
         return
-    if r["members"] == 0:
-        print(f"all {r['starts']} orbits escaped (unbounded growth): no exponents")
+    if r.members == 0:
+        print(f"all {r.starts} orbits escaped (unbounded growth): no exponents")
         return
-    L, se = r["exponents"], r["stderr"]
+    L, se = r.exponents, r.stderr
     print(
-        f"Lyapunov exponents of the map from {r['starts']} starts ({r['members']} on the "
-        f"main attractor, {r['escaped']} escaped): {L[0]:.5f} +- {se[0]:.1e}, "
+        f"Lyapunov exponents of the map from {r.starts} starts ({r.members} on the "
+        f"main attractor, {r.escaped} escaped): {L[0]:.5f} +- {se[0]:.1e}, "
         f"{L[1]:.5f} +- {se[1]:.1e} (per period; between starts "
-        f"{r['stderr_between'][0]:.1e}, {r['stderr_between'][1]:.1e}; within "
-        f"{r['stderr_within'][0]:.1e}, {r['stderr_within'][1]:.1e}); Kaplan-Yorke "
+        f"{r.stderr_between[0]:.1e}, {r.stderr_between[1]:.1e}; within "
+        f"{r.stderr_within[0]:.1e}, {r.stderr_within[1]:.1e}); Kaplan-Yorke "
         + (
-            f"dimension {r['kaplan_yorke']:.4f} +- {r['kaplan_yorke_stderr']:.4f}"
-            if r["kaplan_yorke"] is not None
-            else f"dimension none ({r['kaplan_yorke_reason']})"
+            f"dimension {r.kaplan_yorke:.4f} +- {r.kaplan_yorke_stderr:.4f}"
+            if r.kaplan_yorke is not None
+            else f"dimension none ({r.kaplan_yorke_reason})"
         )
-        + f"; regime: {r['regime']}"
+        + f"; regime: {r.regime}"
     )
-    for i, a in enumerate(r["attractors"]):
-        print(f"  attractor {i + 1}: {a['label']}, {a['count']} of {r['starts']} starts")
+    for i, a in enumerate(r.attractors):
+        print(f"  attractor {i + 1}: {a['label']}, {a['count']} of {r.starts} starts")
 
 
 def cmd_lyapunov(args):
@@ -658,7 +609,7 @@ def cmd_orbit_diagram(args):
 
 
 def cmd_chart(args):  # noqa: C901
-    from ..chaos import charts
+    from ..chaos import ATTRACTOR_KEYS, charts
 
     prm = params_from(args)
     x = charts.parse_range(args.x, "x")
@@ -710,7 +661,7 @@ def cmd_chart(args):  # noqa: C901
         summary["non_finite"] = int((~res["finite"]).sum())
     if args.kind == "basins":
         summary["basin_fractions"] = res["basin_fractions"]
-        summary["attractors"] = [_attractor_summary(a) for a in res["attractors"]]
+        summary["attractors"] = [{k: a[k] for k in ATTRACTOR_KEYS} for a in res["attractors"]]
     if "warned" in res:
         summary["warned"] = int(res["warned"].sum())
     counts = charts.counts(res, args.kind)

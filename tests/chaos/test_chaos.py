@@ -639,7 +639,7 @@ def test_start_spread_is_bounded_so_the_offsets_cannot_overflow(capsys):
     r = chaos.lyapunov_ensemble(
         prm, starts=2, spread=1e8, origin="given", transient=0, periods=2
     )  # the upper end runs (its offset start escapes)
-    assert r["starts"] == 2
+    assert r.starts == 2
 
 
 def test_kaplan_yorke_and_identify_attractors_refuse_bad_shapes():
@@ -742,8 +742,8 @@ def test_a_quasi_periodic_curve_is_not_chaos_and_has_no_dimension():
     assert r.kaplan_yorke is None and "quasiperiodic" in r.kaplan_yorke_reason
     # from 8 starts too: no dimension, the reason given
     e = chaos.lyapunov_ensemble(prm, 5.0, 0.0, starts=8, transient=2000, periods=5000)
-    assert e["regime"] == "quasiperiodic" and e["kaplan_yorke"] is None
-    assert "quasiperiodic" in e["kaplan_yorke_reason"]
+    assert e.regime == "quasiperiodic" and e.kaplan_yorke is None
+    assert "quasiperiodic" in e.kaplan_yorke_reason
 
 
 def test_a_chaotic_attractor_stays_chaotic_with_its_dimension():

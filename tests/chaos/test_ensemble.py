@@ -1,5 +1,6 @@
 """Ensembles of starts (lyapunov --starts) and basin charts (chart --kind basins), issue 14."""
 
+import dataclasses
 import json
 import math
 import os
@@ -19,8 +20,8 @@ def test_ensemble_spread_agrees_with_independent_runs_fig11a():
     prm = preset("fig11a")
     n, periods = 32, 20000
     e = chaos.lyapunov_ensemble(prm, 5.0, 0.0, starts=n, transient=1000, periods=periods)
-    assert e["escaped"] == 0 and e["regime"] == "chaotic"
-    m = e["members"]
+    assert e.escaped == 0 and e.regime == "chaotic"
+    m = e.members
     assert m >= 24  # nearly all on the one chaotic attractor
     runs = [
         chaos.lyapunov(prm, p0, 0.0, transient=1000, periods=periods)
@@ -34,24 +35,22 @@ def test_ensemble_spread_agrees_with_independent_runs_fig11a():
     assert max(se_own) == pytest.approx(0.0066, rel=0.2)
     assert sorted(se_own)[5:7] == pytest.approx([0.0027, 0.0048], rel=0.2)
     spread_singles = singles.std(axis=0, ddof=1)
-    spread_ens = e["stderr_between"] * math.sqrt(m)
+    spread_ens = e.stderr_between * math.sqrt(m)
     ratio = spread_ens / spread_singles
     assert ((1 / 1.5 <= ratio) & (ratio <= 1.5)).all(), (spread_ens, spread_singles)
     # and the means agree within their combined errors; the paper's 1.54 is inside 3 errors
     se_singles = spread_singles / math.sqrt(8)
-    assert (
-        np.abs(e["exponents"] - singles.mean(axis=0)) <= 3 * np.hypot(e["stderr"], se_singles)
-    ).all()
-    assert abs(e["kaplan_yorke"] - 1.54) <= 3 * e["kaplan_yorke_stderr"] + 0.01
+    assert (np.abs(e.exponents - singles.mean(axis=0)) <= 3 * np.hypot(e.stderr, se_singles)).all()
+    assert abs(e.kaplan_yorke - 1.54) <= 3 * e.kaplan_yorke_stderr + 0.01
     # the README's numbers for this run (`lyapunov --preset fig11a --p0 5 --starts 32
     # --transient 1000 --periods 20000`), each within its stated error or 10 % of a spread
     assert m == 32
-    assert e["exponents"][0] == pytest.approx(0.22907, abs=0.00075)
-    assert e["exponents"][1] == pytest.approx(-0.4261, abs=0.0027)
-    assert e["kaplan_yorke"] == pytest.approx(1.5376, abs=0.0038)
+    assert e.exponents[0] == pytest.approx(0.22907, abs=0.00075)
+    assert e.exponents[1] == pytest.approx(-0.4261, abs=0.0027)
+    assert e.kaplan_yorke == pytest.approx(1.5376, abs=0.0038)
     assert spread_ens == pytest.approx([0.0042, 0.0142], rel=0.1)
     assert spread_singles == pytest.approx([0.0040, 0.0137], rel=0.1)
-    se1 = np.array([s["stderr"][0] for s in e["per_start"]])
+    se1 = np.array([s["stderr"][0] for s in e.per_start])
     assert np.median(se1) == pytest.approx(0.0026, rel=0.2)
     assert se1.max() == pytest.approx(0.017, rel=0.2)
     assert np.sqrt((se1**2).mean()) == pytest.approx(0.0043, rel=0.2)
@@ -62,40 +61,55 @@ def test_ensemble_statistics_follow_their_definitions():
     e = chaos.lyapunov_ensemble(
         prm, 5.0, 0.0, starts=12, spread=0.2, transient=300, periods=600, batches=10, seed=3
     )
-    mem = [s for s in e["per_start"] if s["attractor"] == 0]
+    mem = [s for s in e.per_start if s["attractor"] == 0]
     E = np.array([s["exponents"] for s in mem])
     SE = np.array([s["stderr"] for s in mem])
     k = len(mem)
-    assert e["members"] == k
-    np.testing.assert_allclose(e["exponents"], E.mean(axis=0), rtol=1e-14)
-    np.testing.assert_allclose(
-        e["stderr_between"], E.std(axis=0, ddof=1) / math.sqrt(k), rtol=1e-12
-    )
-    np.testing.assert_allclose(e["stderr_within"], np.sqrt((SE**2).mean(axis=0) / k), rtol=1e-12)
-    np.testing.assert_array_equal(e["stderr"], np.maximum(e["stderr_within"], e["stderr_between"]))
+    assert e.members == k
+    np.testing.assert_allclose(e.exponents, E.mean(axis=0), rtol=1e-14)
+    np.testing.assert_allclose(e.stderr_between, E.std(axis=0, ddof=1) / math.sqrt(k), rtol=1e-12)
+    np.testing.assert_allclose(e.stderr_within, np.sqrt((SE**2).mean(axis=0) / k), rtol=1e-12)
+    np.testing.assert_array_equal(e.stderr, np.maximum(e.stderr_within, e.stderr_between))
     ky = np.array([chaos.kaplan_yorke(x) for x in E])
-    assert e["kaplan_yorke_stderr_between"] == pytest.approx(ky.std(ddof=1) / math.sqrt(k))
-    assert e["kaplan_yorke_stderr"] >= e["kaplan_yorke_stderr_between"]
-    assert e["kaplan_yorke"] == chaos.kaplan_yorke(e["exponents"])
+    assert e.kaplan_yorke_stderr_between == pytest.approx(ky.std(ddof=1) / math.sqrt(k))
+    assert e.kaplan_yorke_stderr >= e.kaplan_yorke_stderr_between
+    assert e.kaplan_yorke == chaos.kaplan_yorke(e.exponents)
     # starts: the attractor point after the transient, offsets up to R, the first exact
     centre = reduced.poincare_map(prm, 5.0, 0.0, 300)[-1]
-    np.testing.assert_allclose(e["centre"], centre, rtol=1e-12)
-    st = np.array([s["start"] for s in e["per_start"]])
-    np.testing.assert_array_equal(st[0], e["centre"])
-    assert (np.abs(st - e["centre"]) <= 0.2).all() and np.abs(st[1:] - e["centre"]).min() > 0
+    np.testing.assert_allclose(e.centre, centre, rtol=1e-12)
+    st = np.array([s["start"] for s in e.per_start])
+    np.testing.assert_array_equal(st[0], e.centre)
+    assert (np.abs(st - e.centre) <= 0.2).all() and np.abs(st[1:] - e.centre).min() > 0
     # each start's numbers are those of its orbit run alone; fixed seed: same numbers
     one = chaos.lyapunov(prm, *st[5], transient=300, periods=600)
-    np.testing.assert_array_equal(one.exponents, e["per_start"][5]["exponents"])
+    np.testing.assert_array_equal(one.exponents, e.per_start[5]["exponents"])
     again = chaos.lyapunov_ensemble(
         prm, 5.0, 0.0, starts=12, spread=0.2, transient=300, periods=600, seed=3
     )
-    np.testing.assert_array_equal(again["exponents"], e["exponents"])
+    np.testing.assert_array_equal(again.exponents, e.exponents)
     other = chaos.lyapunov_ensemble(
         prm, 5.0, 0.0, starts=12, spread=0.2, transient=300, periods=600, seed=4
     )
-    assert not np.array_equal(other["exponents"], e["exponents"])
+    assert not np.array_equal(other.exponents, e.exponents)
     g = chaos.lyapunov_ensemble(prm, 5.0, 0.0, starts=3, origin="given", transient=300, periods=600)
-    np.testing.assert_array_equal(g["per_start"][0]["start"], [5.0, 0.0])
+    np.testing.assert_array_equal(g.per_start[0]["start"], [5.0, 0.0])
+
+
+def test_the_ensembles_json_is_the_librarys_result(capsys):
+    # lyapunov --starts N --json prints EnsembleResult.to_dict(): every field, the history
+    # as [periods, L1, L2] rows, each attractor by its ATTRACTOR_KEYS, the same numbers
+    prm = preset("fig11a")
+    e = chaos.lyapunov_ensemble(prm, 5.0, 0.0, starts=3, transient=20, periods=40, seed=2)
+    d = e.to_dict()
+    assert list(d) == [f.name for f in dataclasses.fields(e)]
+    assert d["params"] == prm.as_dict() and d["steps"] == kernels.steps_for(prm)
+    assert d["history"][-1] == [40, *e.history[-1, 1:]]
+    assert all(list(a) == list(chaos.ATTRACTOR_KEYS) for a in d["attractors"])
+    argv = ["lyapunov", "--preset", "fig11a", "--p0", "5", "--starts", "3", "--seed", "2"]
+    assert main([*argv, "--transient", "20", "--periods", "40", "--json"]) == 0
+    js = json.loads(capsys.readouterr().out)
+    assert set(js) == set(d) | {"mujoco_version"}
+    assert js["exponents"] == e.exponents.tolist() and js["members"] == e.members
 
 
 def test_ensemble_finds_the_two_coexisting_asymmetric_attractors_fig10d():
@@ -104,25 +118,25 @@ def test_ensemble_finds_the_two_coexisting_asymmetric_attractors_fig10d():
     # apart and averages only the main one
     prm = preset("fig10d")
     e = chaos.lyapunov_ensemble(prm, 0.5, 0.0, starts=32, transient=1000, periods=3000)
-    atts = e["attractors"]
+    atts = e.attractors
     assert len(atts) == 2 and all(a["regime"] == "chaotic" for a in atts)
     assert sum(a["count"] for a in atts) == 32 and sum(a["share"] for a in atts) == 1.0
     assert atts[0]["count"] == atts[1]["count"] == 16  # the README's 16/16 split
     assert np.hypot(*(atts[0]["centre"] - atts[1]["centre"])) > 0.3
     # same exponents within errors: the mirror images of one another
     assert abs(atts[0]["exponents"][0] - atts[1]["exponents"][0]) < 0.02
-    mem = [s["exponents"] for s in e["per_start"] if s["attractor"] == 0]
-    np.testing.assert_allclose(e["exponents"], np.mean(mem, axis=0), rtol=1e-14)
-    assert e["members"] == atts[0]["count"]
+    mem = [s["exponents"] for s in e.per_start if s["attractor"] == 0]
+    np.testing.assert_allclose(e.exponents, np.mean(mem, axis=0), rtol=1e-14)
+    assert e.members == atts[0]["count"]
 
 
 def test_escaped_orbits_are_counted_and_named_not_averaged():
     e = chaos.lyapunov_ensemble(
         preset("fig5a"), 0.1, 0.1, starts=5, origin="given", transient=100, periods=50
     )  # s = 0: unbounded growth
-    assert e["escaped"] == 5 and e["escaped_starts"] == [0, 1, 2, 3, 4]
-    assert e["members"] == 0 and e["regime"] == "escape" and np.isnan(e["exponents"]).all()
-    assert all(s["escaped"] and s["attractor"] is None for s in e["per_start"])
+    assert e.escaped == 5 and e.escaped_starts == [0, 1, 2, 3, 4]
+    assert e.members == 0 and e.regime == "escape" and np.isnan(e.exponents).all()
+    assert all(s["escaped"] and s["attractor"] is None for s in e.per_start)
     with pytest.raises(reduced.DivergenceError, match="escaped during the transient"):
         chaos.lyapunov_ensemble(
             preset("fig5a"), 0.1, 0.1, starts=5, transient=200, periods=50
