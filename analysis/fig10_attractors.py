@@ -50,16 +50,16 @@ def main(out_dir, *, quick=False, workers=None):
             periods=c["LYAP"],
         )
         ly = chaos.LyapunovResult(
-            ens["exponents"],
-            ens["stderr"],
+            ens.exponents,
+            ens.stderr,
             np.empty((0, 2)),
             np.empty(0, int),
-            ens["divergence"],
-            ens["final_state"],
-            ens["members"] == 0,
-            ens["periods"],
+            ens.divergence,
+            ens.final_state,
+            ens.members == 0,
+            ens.periods,
         )
-        found_att = len(ens["attractors"])
+        found_att = len(ens.attractors)
         ax.plot(tr.p, tr.q, color="#7fc8f8", lw=0.5, label="continuous time")
         ax.plot(A[:, 0], A[:, 1], ".", color="r", ms=1.5, label=r"section $\tau=2\pi n$")
         ax.set_title(
@@ -69,7 +69,7 @@ def main(out_dir, *, quick=False, workers=None):
         ax.set_ylabel(r"$q$")
         chaotic = ly.exponents[0] > 0.01
         found[k] = (ly.exponents, chaotic)
-        errs[k] = (ly.stderr, found_att, ens["members"])
+        errs[k] = (ly.stderr, found_att, ens.members)
         signs_ok.append(chaotic == PAPER_CHAOTIC[k])
         if k in PAPER_SYMMETRIC:
             # symmetric: the mirrored tau = pi section has the tau = 0 section's distribution;

@@ -189,8 +189,8 @@ def main(out_dir, *, quick=False, workers=None):
         ens = chaos.lyapunov_ensemble(
             prm, *START, starts=c["KY_STARTS"], transient=1000, periods=c["KY_PERIODS"]
         )
-        L, se = ens["exponents"], ens["stderr"]
-        ky, se_ky = ens["kaplan_yorke"], ens["kaplan_yorke_stderr_between"]
+        L, se = ens.exponents, ens.stderr
+        ky, se_ky = ens.kaplan_yorke, ens.kaplan_yorke_stderr_between
         ky_text = "none" if ky is None else f"{ky:.2f}"  # no converged chaos: no dimension
         axp.set_title(
             f"({name[-1]}) $\\mu={prm.mu:g}, s={prm.s:g}$\n$\\Lambda$ = "
@@ -200,7 +200,7 @@ def main(out_dir, *, quick=False, workers=None):
         axp.set_ylabel(r"$q$")
         err = se_ky if np.isfinite(se_ky) else 0.0
         good = ky is not None and abs(ky - PAPER_KY[name]) < max(0.05, 2 * err)
-        others = [a for a in ens["attractors"][1:]]
+        others = [a for a in ens.attractors[1:]]
         rows.append(
             row(
                 "fig11",
@@ -209,19 +209,19 @@ def main(out_dir, *, quick=False, workers=None):
                 (
                     f"{ky:.3f} +- {err:.3f}"
                     if ky is not None
-                    else f"none ({ens['kaplan_yorke_reason']})"
+                    else f"none ({ens.kaplan_yorke_reason})"
                 )
-                + f" (ensemble of {ens['starts']} starts, {ens['members']} on "
-                f"the main attractor ({ens['regime']})"
+                + f" (ensemble of {ens.starts} starts, {ens.members} on "
+                f"the main attractor ({ens.regime})"
                 + (
                     "; +- is the between-start error, std/sqrt(n); within-orbit batch means "
-                    f"give {ens['kaplan_yorke_stderr_within']:.3f}"
+                    f"give {ens.kaplan_yorke_stderr_within:.3f}"
                     if ky is not None
                     else ""
                 )
                 + f"; exponents {L[0]:.4f} +- {se[0]:.4f}, {L[1]:.4f} +- {se[1]:.4f}, per-start "
-                f"spread of L1 {ens['stderr_between'][0] * np.sqrt(ens['members']):.4f})"
-                + (f"; {ens['escaped']} starts escaped" if ens["escaped"] else "")
+                f"spread of L1 {ens.stderr_between[0] * np.sqrt(ens.members):.4f})"
+                + (f"; {ens.escaped} starts escaped" if ens.escaped else "")
                 + (
                     "".join(
                         f"; {a['count']} starts on another attractor: {a['label']}" for a in others
@@ -234,7 +234,7 @@ def main(out_dir, *, quick=False, workers=None):
                 ),
                 verdict(good, differs=ky is not None and ky > 0),
                 conditions=f"{name}: {prm.as_dict()}, "
-                f"{ens['starts']} starts within {ens['start_spread']} in p and q of the point "
+                f"{ens.starts} starts within {ens.start_spread} in p and q of the point "
                 f"reached from (p, q) = {START} after 1000 periods, each 1000 + {c['KY_PERIODS']} "
                 f"periods (chaos.lyapunov_ensemble, seed 0)",
                 value=math.nan if ky is None else ky,

@@ -253,6 +253,18 @@ class LyapunovResult:
         The verdict was checked at half the step.
     verdict_exponents : ndarray, shape (2,)
         The exponents of the run the verdict read.
+    kind : str
+        The orbit's regime with its cycle resolved (:func:`classify` of
+        :data:`CLASSIFY_TAIL` points from ``final_state``): ``"fixed point"``,
+        ``"period-k"``, else ``regime``'s name (``""`` where not classified).
+    transient : int
+        Periods discarded first.
+    p0, q0 : float
+        The start.
+    steps : int
+        Runge-Kutta steps a period (0 where not recorded).
+    params : dict
+        :meth:`SleighParams.as_dict` (empty where not recorded).
     """
 
     exponents: np.ndarray
@@ -271,6 +283,57 @@ class LyapunovResult:
     checked_periods: int = 0
     half_step: bool = False
     verdict_exponents: np.ndarray = dataclasses.field(default_factory=lambda: np.full(2, np.nan))
+    kind: str = ""
+    transient: int = 0
+    p0: float = math.nan
+    q0: float = math.nan
+    steps: int = 0
+    params: dict = dataclasses.field(default_factory=dict)
+
+    @property
+    def settled(self) -> bool:
+        """The verdict is converged, or the orbit's cycle is resolved (:attr:`kind` a
+        fixed point or ``period-k``): a resolved cycle is converged whatever ``L1``'s run
+        said."""
+        return self.converged or self.kind == "fixed point" or self.kind.startswith("period-")
+
+    def to_dict(self) -> dict:
+        """The JSON's keys and values (``lyapunov --json``).
+
+        Returns
+        -------
+        dict
+            ``exponents``, ``stderr``, ``kaplan_yorke``, ``kaplan_yorke_reason``,
+            ``regime`` (:attr:`kind`, the cycle resolved), ``converged``
+            (:attr:`settled`), ``verdict_reason`` (``"converged"`` or :attr:`reason`),
+            ``L1``, ``L1_stderr``, ``checked_periods``, ``half_step``, ``final_state``,
+            ``divergence``, ``transient``, ``periods``, ``history`` (``[periods, L1, L2]``
+            rows), ``p0``, ``q0``, ``steps`` and ``params``.
+        """
+        return {
+            "exponents": self.exponents,
+            "stderr": self.stderr,
+            "kaplan_yorke": self.kaplan_yorke,
+            "kaplan_yorke_reason": self.kaplan_yorke_reason,
+            "regime": self.kind or self.regime,
+            "converged": self.settled,
+            "verdict_reason": "converged" if self.settled else self.reason,
+            "L1": self.L1,
+            "L1_stderr": self.L1_stderr,
+            "checked_periods": self.checked_periods,
+            "half_step": self.half_step,
+            "final_state": self.final_state,
+            "divergence": self.divergence,
+            "transient": self.transient,
+            "periods": self.periods,
+            "history": [
+                [int(n), float(a), float(b)] for n, (a, b) in zip(self.periods_at, self.history)
+            ],
+            "p0": self.p0,
+            "q0": self.q0,
+            "steps": self.steps,
+            "params": dict(self.params),
+        }
 
     @property
     def kaplan_yorke(self) -> float | None:
@@ -714,6 +777,13 @@ def lyapunov(
             f"the tangent dynamics overflowed (non-finite exponents) while the orbit stayed "
             f"bounded at (p, q) = ({p:g}, {q:g}): no exponents (parameters too stiff?)"
         )
+    run: dict = {
+        "transient": transient,
+        "p0": p0,
+        "q0": q0,
+        "steps": int(K.resolve_steps(steps, K.pack(params))),
+        "params": params.as_dict(),
+    }
     if not r["alive"][0]:
         nan2 = np.full(2, np.nan)
         return LyapunovResult(
@@ -727,9 +797,21 @@ def lyapunov(
             n,
             regime="escape",
             reason=VERDICT_REASONS[4],
+            kind="escape",
+            **run,
         )
     k = r["hist_at"]
     running = -np.sort(-(r["hist"][:, :2, 0] / k[:, None]), axis=1)  # each row L1 >= L2
+    # the orbit's regime with its cycle resolved: CLASSIFY_TAIL points from where it ended
+    tail = reduced.poincare_map(
+        params, p, q, CLASSIFY_TAIL - 1, tau0=tau0, steps=steps, on_escape="truncate"
+    )
+    kind = classify(
+        tail,
+        r["exponents"][:, 0],
+        escaped=len(tail) < CLASSIFY_TAIL,
+        verdict=int(r["verdict"][0]),
+    ).kind
     return LyapunovResult(
         exponents=r["exponents"][:, 0],
         stderr=r["stderr"][:, 0],
@@ -747,6 +829,8 @@ def lyapunov(
         checked_periods=int(r["checked_periods"][0]),
         half_step=bool(r["half_step"][0]),
         verdict_exponents=r["verdict_exponents"][:, 0].copy(),
+        kind=kind,
+        **run,
     )
 
 

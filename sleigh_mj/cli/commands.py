@@ -484,42 +484,7 @@ def cmd_lyapunov(args):
     if args.starts is not None:
         return cmd_lyapunov_ensemble(args, prm)
     r = chaos.lyapunov(prm, args.p0, args.q0, transient=args.transient, periods=args.periods)
-    if r.escaped:
-        regime = chaos.Regime("escape", 0, chaos.REGIMES["escape"])
-    else:
-        tail = reduced.poincare_map(
-            prm, *r.final_state, chaos.CLASSIFY_TAIL - 1, on_escape="truncate"
-        )
-        regime = chaos.classify(
-            tail,
-            r.exponents,
-            escaped=len(tail) < chaos.CLASSIFY_TAIL,
-            verdict=chaos.REGIMES[r.regime],
-        )
-    # a resolved cycle is converged whatever L1's run said
-    converged = r.converged or 1 <= regime.code <= chaos.MAX_PERIOD
-    out = {
-        "exponents": r.exponents,
-        "stderr": r.stderr,
-        "kaplan_yorke": r.kaplan_yorke,
-        "kaplan_yorke_reason": r.kaplan_yorke_reason,
-        "regime": regime.kind,
-        "converged": converged,
-        "verdict_reason": "converged" if converged else r.reason,
-        "L1": r.L1,
-        "L1_stderr": r.L1_stderr,
-        "checked_periods": r.checked_periods,
-        "half_step": r.half_step,
-        "final_state": r.final_state,
-        "divergence": r.divergence,
-        "transient": args.transient,
-        "periods": r.periods,
-        "history": [[int(n), float(a), float(b)] for n, (a, b) in zip(r.periods_at, r.history)],
-        "p0": args.p0,
-        "q0": args.q0,
-        "steps": kernels.steps_for(prm),
-        "params": prm.as_dict(),
-    }
+    out = r.to_dict()
     if args.json:
         emit(out)
     elif r.escaped:
@@ -532,8 +497,8 @@ def cmd_lyapunov(args):
         print(
             f"Lyapunov exponents of the map: {r.exponents[0]:.5f} +- {r.stderr[0]:.1e}, "
             f"{r.exponents[1]:.5f} +- {r.stderr[1]:.1e} (per period); Kaplan-Yorke "
-            f"dimension {ky}; regime: {regime.kind}"
-            + ("" if converged else f" ({r.reason})")
+            f"dimension {ky}; regime: {r.kind}"
+            + ("" if r.settled else f" ({r.reason})")
             + f"; decided on {how}"
         )
 

@@ -746,6 +746,28 @@ def test_a_quasi_periodic_curve_is_not_chaos_and_has_no_dimension():
     assert "quasiperiodic" in e.kaplan_yorke_reason
 
 
+def test_a_single_runs_json_is_the_librarys_result_with_its_cycle_resolved(capsys):
+    # Fig 10a contracts to a fixed point: the convergence rule says "periodic" (L1 < 0,
+    # no cycle resolved by the rule), the result's kind resolves it from CLASSIFY_TAIL
+    # points, and lyapunov --json prints LyapunovResult.to_dict(), number for number
+    r = chaos.lyapunov(preset("fig10a"), 0.5, 0.0, transient=200, periods=200)
+    assert r.regime == "periodic" and r.kind == "fixed point" and r.settled
+    d = r.to_dict()
+    assert d["regime"] == "fixed point" and d["converged"] and d["verdict_reason"] == "converged"
+    assert d["params"] == preset("fig10a").as_dict() and d["steps"] == kernels.steps_for(
+        preset("fig10a")
+    )
+    assert d["history"][-1] == [200, *r.history[-1]]
+    argv = ["lyapunov", "--preset", "fig10a", "--p0", "0.5", "--transient", "200"]
+    assert main([*argv, "--periods", "200", "--json"]) == 0
+    js = json.loads(capsys.readouterr().out)
+    assert set(js) == set(d) | {"mujoco_version"}
+    assert js["exponents"] == r.exponents.tolist() and js["regime"] == "fixed point"
+    # an escaped orbit is its own kind, and never settled
+    e = chaos.lyapunov(preset("fig5a"), 0.1, 0.1, transient=0, periods=200)
+    assert e.escaped and e.kind == "escape" and not e.settled
+
+
 def test_a_chaotic_attractor_stays_chaotic_with_its_dimension():
     r = chaos.lyapunov(preset("fig11c"), 5.0, 0.0, transient=1000, periods=2000)
     assert r.regime == "chaotic" and r.converged and r.checked_periods == 2000
