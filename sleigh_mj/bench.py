@@ -67,6 +67,17 @@ def bench_reduced(
     largest one-period error over 10 points of the orbit, against DOP853 at
     ``rtol=1e-13``, relative to the size of the state.
 
+    Parameters
+    ----------
+    params : SleighParams
+    p0, q0 : float
+        The start of the 200 periods that lead onto the attractor.
+    scipy_periods : int
+        Periods timed of ``solve_ivp``.
+    reduced_periods : int
+        Periods timed of this package's one orbit; the batch of 32 runs
+        ``max(1, reduced_periods // 8)`` periods.
+
     Returns
     -------
     dict
@@ -415,6 +426,19 @@ def bench_ensemble(
     second of :func:`chaos.lyapunov_ensemble` at ``small`` and ``large`` starts, one core),
     ``ensemble_starts_small``/``_large`` (the sizes) and ``ensemble_scaling`` (the time a
     start at ``large`` over that at ``small``: 1 for a cost linear in the starts).
+
+    Parameters
+    ----------
+    params : SleighParams
+    small, large : int
+        The two numbers of starts, each from ``p0 = 5, q0 = 0``.
+    transient, periods : int
+        Each run's transient and averaged periods.
+
+    Returns
+    -------
+    dict
+        The keys above (processor time, not wall time).
     """
     from . import chaos
 
@@ -452,6 +476,27 @@ def bench_dask(
     counts.  Returns ``chart_dask_local_periods_per_s``, ``chart_pool_periods_per_s``,
     ``chart_dask_local_efficiency`` (the first over the second; target >= 0.85) and
     ``chart_dask_identical`` (the two charts' arrays equal bit for bit).
+
+    Parameters
+    ----------
+    params : SleighParams
+        The chart's centre: ``mu`` over ``mu +- 0.05`` (within ``[0.01, 0.99]``), ``nu1``
+        over ``[nu1, nu1 + 0.1]``.
+    nx, ny : int
+        The chart's points along ``mu`` and ``nu1``.
+    transient, periods : int
+        Each point's transient and averaged periods.
+    workers : int
+        Processes of the pool and workers of the cluster (``local:<workers>``).
+    repeats : int
+        Timed runs of each.
+
+    Returns
+    -------
+    dict
+        The keys above, with ``chart_dask_workers`` and ``chart_dask_grid``; where
+        ``dask[distributed]`` is not installed, ``chart_dask_local_periods_per_s`` None and
+        ``chart_dask_note``.
     """
     import os
     import tempfile
@@ -529,6 +574,23 @@ def bench_rollout(
     each, as :func:`fullbody_charts.chunk` runs them.  Returns
     ``mujoco_rollout_steps_per_s_1thread``, ``..._2threads`` and
     ``mujoco_rollout_threads_speedup`` (target >= 1.7 on two free cores).
+
+    Parameters
+    ----------
+    params : SleighParams
+        The first point; point ``i`` has ``mu + 0.002*i`` (at most 0.99).
+    points : int
+        Grid points, each a pair of trajectories.
+    periods : int
+        Timed rollouts of one period each.
+    steps_per_period : int
+        RK4 steps a period.
+
+    Returns
+    -------
+    dict
+        The keys above and ``mujoco_rollout_identical`` (the final states on 1 and 2 threads
+        equal bit for bit).
     """
     import mujoco
     from mujoco import rollout
@@ -583,6 +645,24 @@ def bench_fullbody_point(
     (at Fig 10g's 500 + 500) and ``fullbody_period_run_s`` (one period of one run); with a
     physical ``knife`` (its recommended settings and steps a period) the keys end in
     ``_<knife>``.
+
+    Parameters
+    ----------
+    params : SleighParams
+        The first point; point ``i`` has ``mu + 0.002*i`` (at most 0.99).
+    points : int
+        Points of the timed chunk.
+    periods : int
+        The chunk's transient and its averaged periods (each).
+    transient, averaged : int
+        The chart's periods the time is scaled to (``fullbody_chart_point_s``).
+    knife : str
+        The knife (:data:`.fullbody.charts.KNIVES`).
+
+    Returns
+    -------
+    dict
+        The three keys above, in seconds.
     """
     from .fullbody import charts as fc
     from .fullbody import knives

@@ -60,13 +60,38 @@ PARAM_LIMITS = {
 
 
 def range_text(name: str, limits=None) -> str:
-    """The allowed range of a parameter as text, e.g. ``"1e-06 <= I0 <= 1e+06"``."""
+    """The allowed range of a parameter as text, e.g. ``"1e-06 <= I0 <= 1e+06"``.
+
+    Parameters
+    ----------
+    name : str
+        A key of ``limits``.
+    limits : dict, optional
+        ``{name: (low, high, low_open, high_open)}``; default :data:`PARAM_LIMITS`.
+
+    Returns
+    -------
+    str
+    """
     lo, hi, lo_open, hi_open = (limits or PARAM_LIMITS)[name]
     return f"{lo:g} {'<' if lo_open else '<='} {name} {'<' if hi_open else '<='} {hi:g}"
 
 
 def in_range(name: str, v: float, limits=None) -> bool:
-    """Whether ``v`` is finite and inside the range of ``name`` (:data:`PARAM_LIMITS`)."""
+    """Whether ``v`` is finite and inside the range of ``name`` (:data:`PARAM_LIMITS`).
+
+    Parameters
+    ----------
+    name : str
+        A key of ``limits``.
+    v : float
+    limits : dict, optional
+        As :func:`range_text`; default :data:`PARAM_LIMITS`.
+
+    Returns
+    -------
+    bool
+    """
     lo, hi, lo_open, hi_open = (limits or PARAM_LIMITS)[name]
     return (
         math.isfinite(v) and (v > lo if lo_open else v >= lo) and (v < hi if hi_open else v <= hi)
@@ -295,6 +320,15 @@ PRESET_ALIASES = {"robust8": "knife8"}
 
 def preset(name: str) -> SleighParams:
     """Return the named preset (an old name of :data:`PRESET_ALIASES` too).
+
+    Parameters
+    ----------
+    name : str
+        A key of :data:`PRESETS` or of :data:`PRESET_ALIASES`.
+
+    Returns
+    -------
+    SleighParams
 
     Raises
     ------

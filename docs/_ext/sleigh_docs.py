@@ -268,6 +268,15 @@ def _on_init(app) -> None:
 #: (numpydoc's PR01 and RT01, beyond conf.py's checks for the whole API): a module joins
 #: once it passes.
 FULLY_DOCUMENTED = (
+    "sleigh_mj.bench",
+    "sleigh_mj.chaos.charts",
+    "sleigh_mj.chaos.measures",
+    "sleigh_mj.claims.registry",
+    "sleigh_mj.claims.scrutiny",
+    "sleigh_mj.claims.sensitivity",
+    "sleigh_mj.cli.app",
+    "sleigh_mj.cli.args",
+    "sleigh_mj.errors",
     "sleigh_mj.fullbody.charts",
     "sleigh_mj.fullbody.crossval",
     "sleigh_mj.fullbody.estimator",
@@ -276,6 +285,21 @@ FULLY_DOCUMENTED = (
     "sleigh_mj.fullbody.render",
     "sleigh_mj.fullbody.simulation",
     "sleigh_mj.fullbody.statistics",
+    "sleigh_mj.params",
+    "sleigh_mj.reduced.averaging",
+    "sleigh_mj.reduced.derivation",
+    "sleigh_mj.reduced.kernels.codegen",
+    "sleigh_mj.reduced.kernels.layout",
+    "sleigh_mj.reduced.kernels.policy",
+    "sleigh_mj.reduced.kernels.stepper",
+    "sleigh_mj.reduced.model",
+    "sleigh_mj.report.figkit",
+    "sleigh_mj.report.figures",
+    "sleigh_mj.report.html",
+    "sleigh_mj.runtime.executor",
+    "sleigh_mj.runtime.io",
+    "sleigh_mj.runtime.limits",
+    "sleigh_mj.runtime.store",
 )
 
 

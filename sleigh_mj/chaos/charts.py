@@ -107,6 +107,11 @@ def parse_range(text: str, name: str) -> tuple[str, float, float, int]:
         The argument the range is given for (``"vary"``, ``"x"``, ``"y"``), named in a
         refusal.
 
+    Returns
+    -------
+    tuple of (str, float, float, int)
+        ``(NAME, START, STOP, COUNT)``.
+
     Raises
     ------
     ArgumentError
@@ -246,6 +251,8 @@ def orbit_diagram(
     workers, scheduler
         Where the exponents' chunks run (see :func:`chart`); the continuation
         itself is sequential.
+    quiet : bool
+        No progress bars (they are shown only where stderr is a terminal).
     out : str, optional
         Write the diagram there (``.npz``, checked before any work) and keep the work
         in a sweep store (:class:`.store.SweepStore`, ``out + ".parts"``): the
@@ -652,6 +659,11 @@ def chart(  # noqa: C901
         :data:`sleigh_mj.fullbody.charts.DEFAULT_STEPS_PER_PERIOD`).
     threads : int
         Rollout threads inside each full-body chunk (the numbers do not depend on it).
+    quiet : bool
+        No progress bar (it is shown only where stderr is a terminal).
+    command : str, optional
+        The command line stored in ``out`` and in ``parts/runs.json`` (default: this
+        process's).
 
     Returns
     -------
@@ -1045,6 +1057,14 @@ def basins(
         ``(start, stop, count)`` of the horizontal (``p0``) and vertical (``q0``) axes.
     out : str
         The ``.npz`` (resumable as in :func:`chart`).
+    transient, periods : int
+        Periods discarded, and averaged for the exponents.
+    workers : int, optional
+        Local processes (default: all cores).
+    quiet : bool
+        No progress bar (as :func:`chart`).
+    command : str, optional
+        The command line stored in ``out`` (as :func:`chart`).
 
     Returns
     -------
@@ -1082,7 +1102,28 @@ def plot_chart(  # noqa: C901
 ):
     """Write a chart as a PNG: labelled axes, colour bar or legend, escape as its own colour.
 
-    ``description`` (e.g. the command line) goes into the PNG's metadata."""
+    Parameters
+    ----------
+    res : dict
+        The chart (:func:`chart`, or its ``.npz`` read by :func:`.io.load_npz`).
+    kind : {"lyapunov", "regime", "instability", "basins"}
+        What is drawn: ``L1`` (escapes and MuJoCo warnings in colours of their own), the
+        regime codes, the log of the largest multiplier with its border ``|lambda| = 1``,
+        or the basins.
+    x_name, y_name : str
+        The axes' parameters (``p0``/``q0`` included), for the axis labels.
+    path : str
+        The PNG to write (its folder is created).
+    title : str
+        Drawn above the chart where not empty.
+    description : str
+        Goes into the PNG's metadata (e.g. the command line).
+
+    Returns
+    -------
+    str
+        ``path``.
+    """
     import matplotlib
 
     matplotlib.use("Agg")
@@ -1285,7 +1326,27 @@ def _plot_basins(ax, res, ext):
 
 
 def plot_orbit_diagram(res: dict, *, name: str, path: str, title: str = "", description: str = ""):
-    """Write an orbit diagram with the exponents below it as a PNG."""
+    """Write an orbit diagram with the exponents below it as a PNG.
+
+    Parameters
+    ----------
+    res : dict
+        The diagram (:func:`orbit_diagram`, or its ``.npz``): ``values``, ``q``,
+        ``exponents``, ``escaped``.
+    name : str
+        The varied parameter, for the axis label.
+    path : str
+        The PNG to write (its folder is created).
+    title : str
+        Drawn above the diagram where not empty.
+    description : str
+        Goes into the PNG's metadata (e.g. the command line).
+
+    Returns
+    -------
+    str
+        ``path``.
+    """
     import matplotlib
 
     matplotlib.use("Agg")

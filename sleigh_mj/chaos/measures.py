@@ -39,6 +39,12 @@ def energy_distance(X: np.ndarray, Y: np.ndarray, scale=None) -> float:
     X, Y : ndarray, shape (n, d) and (m, d)
     scale : array_like, shape (d,), optional
         Coordinates are divided by it first (e.g. the reference cloud's std).
+
+    Returns
+    -------
+    float
+        The distance (the V-statistic: each mean over all pairs, a point with itself
+        included).
     """
     X = np.asarray(X, float)
     Y = np.asarray(Y, float)
@@ -107,7 +113,18 @@ def walk_increments(dx, dy) -> dict:
 
 
 def same_cycle(a: np.ndarray, b: np.ndarray) -> float:
-    """Largest distance from a point of cloud ``a`` to the nearest point of ``b`` (and back)."""
+    """Largest distance from a point of cloud ``a`` to the nearest point of ``b`` (and back).
+
+    Parameters
+    ----------
+    a, b : ndarray, shape (n, d) and (m, d)
+        The two clouds.
+
+    Returns
+    -------
+    float
+        The symmetric Hausdorff distance of the two clouds.
+    """
     d = cdist(a, b)
     return float(max(d.min(axis=1).max(), d.min(axis=0).max()))
 
@@ -179,7 +196,22 @@ SUBBLOCKS = 5
 
 def checked_stderr(v, blocks: np.ndarray) -> float:
     """The segments' error of the mean of ``v`` (segments,), or the batch-means one of its
-    ``blocks`` (segments, b) where that is larger (NaN for one segment)."""
+    ``blocks`` (segments, b) where that is larger (NaN for one segment).
+
+    Parameters
+    ----------
+    v : array_like, shape (S,)
+        One value a segment.
+    blocks : ndarray, shape (S, b)
+        The blocks' means of each segment (:func:`subblock_means`); with ``b = 1`` the
+        segments' error alone.
+
+    Returns
+    -------
+    float
+        ``std(v, ddof=1) / sqrt(S)``, or :func:`batch_means_stderr` of ``blocks`` where
+        finite and larger; NaN for ``S < 2``.
+    """
     if len(v) < 2:
         return math.nan
     se = float(np.std(v, ddof=1) / math.sqrt(len(v)))
@@ -191,7 +223,23 @@ def subblock_means(segs, window=None) -> dict:
     """Per statistic, the blocks' means (segments, SUBBLOCKS) of the quantity whose mean it
     is (``p**2`` for RMS ``p``, half a window's squared displacement for ``sigma2`` given
     the ``window``) and the factor from that mean's error to the statistic's (``1 / (2
-    rms)`` for an RMS, the delta method; 1 for a mean)."""
+    rms)`` for an RMS, the delta method; 1 for a mean).
+
+    Parameters
+    ----------
+    segs : sequence of ndarray, shape (periods + 1, 4)
+        As :func:`cloud_statistics` (the start of each left out).
+    window : int, optional
+        Periods per random-walk window; None: no ``sigma2``.
+
+    Returns
+    -------
+    dict
+        ``{name: (means, factor)}`` for ``p_rms``, ``q_rms``, ``p_mean``, ``q_mean`` and,
+        where every segment has at least :data:`SUBBLOCKS` windows, ``sigma2``; ``means``
+        an ndarray, shape (segments, SUBBLOCKS), ``factor`` a float (NaN for an RMS of 0).
+        Empty where a segment has fewer than :data:`SUBBLOCKS` points.
+    """
     out: dict = {}
     pts = [x[1:, :2] for x in segs]
     if min(len(x) for x in pts) < SUBBLOCKS:
@@ -230,7 +278,19 @@ def subblock_means(segs, window=None) -> dict:
 
 def batch_means_stderr(m: np.ndarray) -> float:
     """Batch-means error of the mean of blocks ``m`` (segments, b): the largest over batch
-    sizes 1, 2 and b blocks (merged within a segment), NaN for fewer than 2 batches."""
+    sizes 1, 2 and b blocks (merged within a segment), NaN for fewer than 2 batches.
+
+    Parameters
+    ----------
+    m : ndarray, shape (S, b)
+        The blocks' means of each of ``S`` segments.
+
+    Returns
+    -------
+    float
+        The largest ``std(batches, ddof=1) / sqrt(number of batches)`` over the batch
+        sizes (the blocks past a whole number of batches dropped); NaN where ``S * b < 2``.
+    """
     S, b = m.shape
     best = math.nan
     for size in sorted({1, 2, b}):

@@ -133,12 +133,27 @@ CLAIMS: dict[str, Claim] = _build()
 
 
 def claim_names() -> list[str]:
-    """The claims' names, in report order."""
+    """The claims' names, in report order.
+
+    Returns
+    -------
+    list of str
+        The keys of :data:`CLAIMS`.
+    """
     return list(CLAIMS)
 
 
 def claim(name: str | Claim) -> Claim:
     """The claim called ``name`` (a :class:`Claim` is returned as it is).
+
+    Parameters
+    ----------
+    name : str or Claim
+        A key of :data:`CLAIMS`, or a claim.
+
+    Returns
+    -------
+    Claim
 
     Raises
     ------

@@ -177,8 +177,17 @@ def evaluate(
         Parameter dicts (all seven parameters).
     starts : ndarray, shape (len(points), S, 2), optional
         Default: the caption's start at every point.
+    workers : int, optional
+        Processes of the executor (:func:`.executor.executor`); with 1, or one chunk to
+        compute, the chunks run in this process.
     st : SweepStore, optional
         Parts ``base + i`` for chunk ``i`` (found ones are not recomputed).
+    base : int
+        The part number of the first chunk.
+    bar : tqdm, optional
+        A progress bar, advanced by one for each chunk computed.
+    with_errors : bool
+        Also return each point's error text.
 
     Returns
     -------
@@ -277,12 +286,33 @@ def neighbourhood(
     ``numpy.random.default_rng(seed)``; a value outside the parameter's range is reflected
     into it.
 
+    Parameters
+    ----------
+    c : Claim or str
+    radius : float
+        Relative half-width, ``0 < radius <= 0.5``.
+    zero_radius : float
+        Absolute half-width of a parameter that is 0 at the point, ``0 < zero_radius <= 1``.
+    samples : int
+        Points, 2 to 100000.
+    seed : int
+        The generator's seed, ``0 <= seed < 2**63``.
+    starts : int
+        Starts per point of a chaos claim, 1 to 64: the caption's start, then starts
+        within 0.1 of it (scaled by ``max(1, |p|)`` in ``p``); other claims get the
+        caption's start alone.
+
     Returns
     -------
     dict
         ``points`` (list of ``samples`` dicts), ``starts`` (samples, S, 2),
         ``perturbed`` (names), ``half_width`` (name -> h), ``u`` (samples, d) the
         hypercube's coordinates in [-1, 1].
+
+    Raises
+    ------
+    ArgumentError
+        Naming the first argument out of its range.
     """
     c = claims.claim(c)
     _check(radius, zero_radius, samples, seed, starts)
@@ -340,8 +370,14 @@ def robustness(
     c : Claim or str
     radius, zero_radius, samples, seed, starts
         The neighbourhood (:func:`neighbourhood`).
+    workers : int, optional
+        As :func:`evaluate`.
     holds0 : bool, optional
-        The outcome at the point, if already known.
+        The outcome at the point, if already known (else evaluated, part 0 of ``st``).
+    st : SweepStore, optional
+        Where the chunks are kept (:func:`evaluate`).
+    bar : tqdm, optional
+        A progress bar, advanced by one for each chunk of the neighbourhood computed.
 
     Returns
     -------
@@ -428,6 +464,23 @@ def nearest_holding(
     segment from the caption point to the nearest holding point, until the bracket is
     shorter than ``tol`` (in the axes scaled by their ranges).
 
+    Parameters
+    ----------
+    c : Claim or str
+    grid : int, optional
+        Points per axis of each chart.
+    tol : float
+        The bisection's tolerance, in units of the axes' ranges.
+    workers : int, optional
+        As :func:`evaluate`.
+    holds0 : bool, optional
+        The outcome at the caption point, if already known (else evaluated); where it
+        holds there is no bisection and the caption point is the answer.
+    st : SweepStore, optional
+        Where the charts' chunks and the bisection's steps are kept.
+    bar : tqdm, optional
+        A progress bar, advanced by one for each chunk of the charts computed.
+
     Returns
     -------
     dict
@@ -440,6 +493,11 @@ def nearest_holding(
         ``points``, ``holding``), ``bisections``, and ``edge``: the holding region's edge
         in the coarse chart as a line of points (:func:`_edge`: along the first axis, the
         holding point nearest the caption point at each value; ``[]`` where none holds).
+
+    Raises
+    ------
+    ArgumentError
+        Naming ``claim`` where its caption varies no parameter (no ``axes``).
     """
     c = claims.claim(c)
     if not c.axes:
@@ -640,6 +698,10 @@ def misprints(c: claims.Claim | str) -> list[dict]:
     panel's values.  Variants outside a parameter's range, or equal to the caption point, or to an
     earlier variant, are left out.
 
+    Parameters
+    ----------
+    c : Claim or str
+
     Returns
     -------
     list of dict
@@ -710,6 +772,24 @@ def open_parameter(
     residuals, its standard error.  The value may cross ``target`` more than once (it
     need not be monotonic): every crossing is listed, and the one nearest the caption's
     value (in ``log x``) is the answer.
+
+    Parameters
+    ----------
+    c : Claim or str
+    target : float
+        The claim's value sought (> 0; the paper's number).
+    name : str
+        The open parameter.
+    lo, hi : float
+        The scan's ends (log-spaced between them).
+    plausible : tuple of float
+        ``(lo, hi)``: the values the caption allows.
+    points : int
+        Values scanned.
+    workers : int, optional
+        As :func:`evaluate`.
+    st : SweepStore, optional
+        Where the scan's chunks are kept.
 
     Returns
     -------
@@ -817,15 +897,23 @@ def scrutinize(
         A ``.json`` file for the result (written atomically); its parts in
         ``out + ".parts"`` make the run resumable, and a finished result made with the
         same arguments (its ``digest``) is returned as it is.
+    workers : int, optional
+        As :func:`evaluate`.
+    command : str
+        Stored in the result's ``command``.
+    quiet : bool
+        No progress bar (it is shown only where stderr is a terminal).
 
     Returns
     -------
     dict
         ``claim``, ``figure``, ``text``, ``verdict``, ``value``, ``params``, ``robustness``
-        (:func:`robustness`), ``fragile``, ``nearest_holding`` (:func:`nearest_holding`, or
-        None), ``hypotheses`` (``params``, ``change``, ``verdict``, ``value``, ``command``),
-        ``open_parameter`` (or None), ``settings``, ``digest`` (of the arguments and the
-        claims' code), ``command``, ``seconds``.
+        (:func:`robustness`'s ``share``, ``stderr``, ``samples``, ``flip_nearest``,
+        ``perturbed``, ``half_width``), ``fragile`` (both None with ``at``),
+        ``nearest_holding`` (:func:`nearest_holding`, or None), ``hypotheses``
+        (``params``, ``change``, ``verdict``, ``value``, ``command``), ``open_parameter``
+        (or None), ``settings``, ``digest`` (of the arguments and the claims' code),
+        ``command``, ``mujoco_version``, ``seconds``.
     """
     c = claims.claim(c)
     _check(radius, zero_radius, samples, seed, starts)

@@ -219,6 +219,20 @@ def share_bound(k: int, n: int, *, confidence: float = CONFIDENCE) -> float:
     ``Beta(k + 1, n - k)``; ``1 - (1 - confidence)**(1/n)`` (about ``3/n`` at 95 %) for
     ``k = 0``, and 1 for ``k = n``.
 
+    Parameters
+    ----------
+    k : int
+        The samples counted.
+    n : int
+        The samples in all.
+    confidence : float
+        The bound's one-sided confidence.
+
+    Returns
+    -------
+    float
+        The upper bound of the share.
+
     Raises
     ------
     ArgumentError
@@ -459,10 +473,28 @@ def band(
     lengths for the same arguments), so the band holds the comparison's sampling noise as
     a knife's shift does.
 
+    Parameters
+    ----------
+    params : SleighParams
+    p0, q0 : float
+        Start of the reduced transient that finds the attractor.
+    periods : int
+        Periods in all, split over ``segments`` (each ``periods // segments``).
+    transient : int
+        Periods of the reduced model before the first segment.
+    segments : int
+        Segments.
+    window : int
+        Periods per random-walk window.
+    segment_set : int
+        Which set of segment starts (:func:`.statistics.segment_starts`).
+    rel : float
+        The relative change, ``0 < rel <= 0.1``.
+
     Returns
     -------
     dict
-        ``nominal`` (the unperturbed statistics: :data:`STATS` and ``energy_distance_floor``),
+        ``nominal`` (the unperturbed statistics, :data:`STATS`),
         ``shifts`` (list of ``{"param", "sign", STATS..., "energy_distance"}``; ``sign`` is
         the change in units of ``rel``: +-0.5 and +-1), ``band``
         (per statistic the largest ``|shift|``, and the largest energy distance),
@@ -513,6 +545,23 @@ def response(
     ``roughness`` the scatter about it (a chaotic attractor's statistics are not smooth
     in the parameters: this scatter, not only the sampling error, limits how well a shift
     names a parameter).
+
+    Parameters
+    ----------
+    params : SleighParams
+    p0, q0 : float
+        Start of the reduced transient that finds the attractor.
+    periods : int
+        Periods of each run in all, split over ``segments`` (segment set 0 of
+        :func:`.statistics.segment_starts`, common to every run).
+    segments : int
+        Segments of each run.
+    transient : int
+        Periods of the reduced model before the first segment.
+    window : int
+        Periods per random-walk window.
+    rel : float
+        The relative change at ``t = 1``, ``0 < rel <= 0.1``.
 
     Returns
     -------
@@ -737,14 +786,19 @@ def knife_verdict(
         set's segments are kept in ``out + ".parts/"`` (:class:`.store.SweepStore`, under
         a digest of every argument: another study into an unfinished ``out`` is refused
         with one line naming ``out``).
+    quiet : bool
+        No progress bars (as :func:`.statistics.validate_statistics`).
+    command : str
+        The command line, recorded with each run and in the result.
 
     Returns
     -------
     dict
         ``sets`` (each :func:`judge`'s dict and its ``statistics``), ``agree`` (the sets'
-        verdicts agree), ``passes`` (every set passes), ``equivalent``
-        (:func:`equivalent_change`), ``response``, ``knife``, ``steps_per_period``,
-        ``params``.
+        verdicts agree), ``passes`` (every set passes), ``shift`` and ``error`` (the sets'
+        mean shift and its error), ``equivalent`` (:func:`equivalent_change`),
+        ``response``, ``knife``, ``knife_k``, ``knife_settings``, ``steps_per_period``,
+        ``params``, ``command``, ``mujoco_version``.
     """
     from ..runtime import store
 
@@ -863,7 +917,19 @@ _LABELS = {"lyap": "exponent", "p_rms": "RMS p", "q_rms": "RMS q", "sigma2": "si
 
 
 def robust_summary(r: dict) -> str:
-    """A short human-readable report of :func:`robust`."""
+    """A short human-readable report of :func:`robust`.
+
+    Parameters
+    ----------
+    r : dict
+        :func:`robust`'s result.
+
+    Returns
+    -------
+    str
+        Lines: the verdict and the share, the point and the spread, then each periodic
+        window, each other non-chaotic sample and each extreme that does not end chaotic.
+    """
     n, k = r["samples"], r["nonchaotic"]
     verdict = "robust" if r["robust"] else "not robust"
     rows = [
@@ -897,7 +963,19 @@ def robust_summary(r: dict) -> str:
 
 
 def summary(res: dict) -> str:
-    """A short human-readable report of :func:`knife_verdict`."""
+    """A short human-readable report of :func:`knife_verdict`.
+
+    Parameters
+    ----------
+    res : dict
+        :func:`knife_verdict`'s result.
+
+    Returns
+    -------
+    str
+        Lines: the verdict, each set's shifts against the band and its energy distance,
+        and the equivalent parameter change.
+    """
     rows = [
         f"{res['knife']} at {res['steps_per_period']} steps a period: "
         + ("passes" if res["passes"] else "fails")

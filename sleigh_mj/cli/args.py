@@ -91,7 +91,16 @@ def record_flag(action: argparse.Action) -> argparse.Action:
 
 class Parser(argparse.ArgumentParser):
     """argparse's parser, its errors one line (:class:`UsageError`), negative numbers taken
-    as values, and every option recording the flag that set it (``given_flags``)."""
+    as values, and every option recording the flag that set it (``given_flags``).
+
+    Parameters
+    ----------
+    *a
+        Positional arguments of :class:`argparse.ArgumentParser`.
+    **kw
+        Its keywords; ``formatter_class`` defaults to a formatter that adds each flag's
+        default to its help.
+    """
 
     def __init__(self, *a, **kw):
         kw.setdefault("formatter_class", HelpFormatter)
@@ -114,7 +123,19 @@ class Parser(argparse.ArgumentParser):
 
 
 def nonempty(name):
-    """A string flag that must not be empty."""
+    """A string flag that must not be empty.
+
+    Parameters
+    ----------
+    name : str
+        The flag, without ``--``, named in the refusal.
+
+    Returns
+    -------
+    callable
+        ``conv(text)``: ``text`` itself where it is not empty or blank; otherwise an
+        :class:`argparse.ArgumentTypeError`.
+    """
 
     def conv(text):
         if text.strip() == "":
@@ -125,7 +146,19 @@ def nonempty(name):
 
 
 def number(name):
-    """A float, refused in one line naming ``--name``."""
+    """A float, refused in one line naming ``--name``.
+
+    Parameters
+    ----------
+    name : str
+        The flag, without ``--``, named in the refusal.
+
+    Returns
+    -------
+    callable
+        ``conv(text)``: ``float(text)`` (``inf`` and ``nan`` included); otherwise an
+        :class:`argparse.ArgumentTypeError`.
+    """
 
     def conv(text):
         try:
@@ -138,7 +171,23 @@ def number(name):
 
 
 def int_range(name, lo, hi=None):
-    """An integer ``lo <= n <= hi``, refused in one line naming ``--name``."""
+    """An integer ``lo <= n <= hi``, refused in one line naming ``--name``.
+
+    Parameters
+    ----------
+    name : str
+        The flag, without ``--``, named in the refusal.
+    lo : int
+        The least value.
+    hi : int, optional
+        The largest value (None: no bound).
+
+    Returns
+    -------
+    callable
+        ``conv(text)``: the integer (``1e6`` is one too); otherwise an
+        :class:`argparse.ArgumentTypeError`.
+    """
 
     def conv(text):
         try:
@@ -158,7 +207,19 @@ def int_range(name, lo, hi=None):
 
 
 def finite(name):
-    """A finite float, refused in one line naming ``--name``."""
+    """A finite float, refused in one line naming ``--name``.
+
+    Parameters
+    ----------
+    name : str
+        The flag, without ``--``, named in the refusal.
+
+    Returns
+    -------
+    callable
+        ``conv(text)``: ``float(text)``, finite; otherwise an
+        :class:`argparse.ArgumentTypeError`.
+    """
 
     def conv(text):
         v = number(name)(text)
@@ -170,7 +231,23 @@ def finite(name):
 
 
 def positive(name, hi=None, symbol="x"):
-    """A finite number > 0 (and <= ``hi`` when given)."""
+    """A finite number > 0 (and <= ``hi`` when given).
+
+    Parameters
+    ----------
+    name : str
+        The flag, without ``--``, named in the refusal.
+    hi : float, optional
+        The largest value (None: no bound).
+    symbol : str
+        The value's symbol in the refusal's range (``0 < R <= 0.5``).
+
+    Returns
+    -------
+    callable
+        ``conv(text)``: ``float(text)``; otherwise an
+        :class:`argparse.ArgumentTypeError`.
+    """
 
     def conv(text):
         v = number(name)(text)
@@ -185,7 +262,19 @@ def positive(name, hi=None, symbol="x"):
 
 
 def open_unit(name):
-    """A number with 0 < x < 1."""
+    """A number with 0 < x < 1.
+
+    Parameters
+    ----------
+    name : str
+        The flag, without ``--``, named in the refusal.
+
+    Returns
+    -------
+    callable
+        ``conv(text)``: ``float(text)``; otherwise an
+        :class:`argparse.ArgumentTypeError`.
+    """
 
     def conv(text):
         v = number(name)(text)
@@ -199,7 +288,13 @@ def open_unit(name):
 
 
 def add_param_flags(p: argparse.ArgumentParser) -> None:
-    """``--preset`` and the seven parameter flags (they override the preset)."""
+    """``--preset`` and the seven parameter flags (they override the preset).
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        The parser they are added to, as one group.
+    """
     g = p.add_argument_group("parameters (override --preset)")
     g.add_argument(
         "--preset", type=nonempty("preset"), help="named parameter set (see `sleigh-mj presets`)"
@@ -209,7 +304,23 @@ def add_param_flags(p: argparse.ArgumentParser) -> None:
 
 
 def params_from(args) -> SleighParams:
-    """The :class:`SleighParams` of ``--preset`` and the parameter flags given."""
+    """The :class:`SleighParams` of ``--preset`` and the parameter flags given.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed line (:func:`add_param_flags`' flags).
+
+    Returns
+    -------
+    SleighParams
+        The preset (default :class:`SleighParams`) with the flags given replaced.
+
+    Raises
+    ------
+    ArgumentError
+        An unknown preset, or a value out of its range.
+    """
     base = preset(args.preset) if args.preset is not None else SleighParams()
     changes = {n: getattr(args, n) for n in PARAM_NAMES if getattr(args, n) is not None}
     return base.replace(**changes) if changes else base
@@ -217,7 +328,18 @@ def params_from(args) -> SleighParams:
 
 def periods_flag(p, *, least=1, default=None, required=False, help=None):
     """``--periods``, a whole number of periods ``>= least`` (render's, fractions allowed,
-    is its own)."""
+    is its own).
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+    least : int
+        The fewest periods.
+    default : int, optional
+    required : bool
+    help : str, optional
+        As :meth:`argparse.ArgumentParser.add_argument`.
+    """
     p.add_argument(
         "--periods",
         type=int_range("periods", least),
@@ -228,13 +350,28 @@ def periods_flag(p, *, least=1, default=None, required=False, help=None):
 
 
 def state_flags(p, p0=0.0, q0=0.0):
-    """``--p0`` and ``--q0``, the start (defaults ``p0``, ``q0``)."""
+    """``--p0`` and ``--q0``, the start (defaults ``p0``, ``q0``).
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+    p0, q0 : float
+        The flags' defaults.
+    """
     p.add_argument("--p0", type=finite("p0"), default=p0, help="initial momentum p")
     p.add_argument("--q0", type=finite("q0"), default=q0, help="initial angular momentum q")
 
 
 def executor_flags(p, what="processes"):
-    """``--workers`` and ``--scheduler`` (``what``: the workers' help)."""
+    """``--workers`` and ``--scheduler`` (``what``: the workers' help).
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+    what : str
+        What the workers are, in ``--workers``' help (``"local {what} (default: all
+        cores)"``).
+    """
     p.add_argument(
         "--workers",
         type=int_range("workers", 1, MAX_WORKERS),
@@ -255,7 +392,20 @@ def executor_flags(p, what="processes"):
 
 def neighbourhood_flags(p, radius: float, most: float, what: str, samples: int = 64) -> None:
     """``--radius`` (default ``radius``, at most ``most``), ``--samples`` (default
-    ``samples``), ``--seed``: a Latin-hypercube neighbourhood (``scrutinize``, ``robust``)."""
+    ``samples``), ``--seed``: a Latin-hypercube neighbourhood (``scrutinize``, ``robust``).
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+    radius : float
+        ``--radius``' default.
+    most : float
+        Its largest value.
+    what : str
+        Its help.
+    samples : int
+        ``--samples``' default.
+    """
     p.add_argument("--radius", type=positive("radius", most, "R"), default=radius, help=what)
     p.add_argument(
         "--samples",

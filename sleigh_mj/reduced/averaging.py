@@ -49,6 +49,10 @@ def averaged_rate(params: SleighParams) -> float:
     ``p = -nu3/D`` (the Lorentzian ``J**2 + (D*p + nu3)**2``); ``f'`` is evaluated in
     closed form on 401 points over ``+-64 J/|D|`` around it, and at ``p = 0``.
 
+    Parameters
+    ----------
+    params : SleighParams
+
     Returns
     -------
     float
@@ -79,6 +83,17 @@ def averaged_rate(params: SleighParams) -> float:
 def averaged_steps(params: SleighParams) -> int:
     """RK4 steps a period for eq 18: 16, or ``16*k`` where friction makes it stiff.
 
+    ``k`` is the least with ``h*rho <= H_RHO_MAX``, ``rho`` the larger of eq 12's decay
+    rate and :func:`averaged_rate`.
+
+    Parameters
+    ----------
+    params : SleighParams
+
+    Returns
+    -------
+    int
+
     Raises
     ------
     ArgumentError
@@ -103,6 +118,7 @@ def averaged_rhs(p, params: SleighParams):
     Parameters
     ----------
     p : float or ndarray
+    params : SleighParams
 
     Returns
     -------
@@ -165,9 +181,12 @@ def integrate_averaged(params: SleighParams, tau, p0: float = 0.0) -> np.ndarray
 
     Parameters
     ----------
+    params : SleighParams
     tau : array_like, shape (m,)
         Non-negative, increasing times; each must be a multiple of ``2*pi/16``
         (as on the grids of :func:`trajectory`), otherwise the nearest is used.
+    p0 : float
+        ``p`` at ``tau = 0``.
 
     Returns
     -------
@@ -215,7 +234,17 @@ def integrate_averaged(params: SleighParams, tau, p0: float = 0.0) -> np.ndarray
 
 
 def accelerating(params: SleighParams) -> bool:
-    """Conditions 19: ``D > 0`` and ``s*(D*s - J) > 0``."""
+    """Conditions 19: ``D > 0`` and ``s*(D*s - J) > 0``.
+
+    Parameters
+    ----------
+    params : SleighParams
+
+    Returns
+    -------
+    bool
+        Whether both hold.
+    """
     return bool(params.D > 0 and params.s * (params.D * params.s - params.J) > 0)
 
 
@@ -224,6 +253,15 @@ def steady_momentum(params: SleighParams) -> float:
 
     ``K = mu**2*eps**2*s*(D*s - J)/2``.  The cubic is monotonic, so the root is
     unique; it is computed in closed form (Cardano) and polished by Newton.
+
+    Parameters
+    ----------
+    params : SleighParams
+
+    Returns
+    -------
+    float
+        The root (``K / (nu1 J**2)`` where ``D = 0``).
 
     Raises
     ------
@@ -262,12 +300,17 @@ def steady_momentum(params: SleighParams) -> float:
 def steady_asymptotes(params: SleighParams) -> dict[str, float]:
     """The two asymptotic laws of eq 22 and their crossover.
 
+    Parameters
+    ----------
+    params : SleighParams
+
     Returns
     -------
     dict
         ``p_linear`` (``nu1**-1`` law, ``J**2`` term dominant), ``p_cuberoot``
         (``nu1**(-1/3)`` law, ``D**2`` term dominant) and ``nu1_crossover``
-        ``= mu**2*eps**2*s*(D*s - J)*D/J**3``.
+        ``= mu**2*eps**2*s*(D*s - J)*D/J**3``; a law is ``inf`` where ``nu1 = 0`` (and
+        ``p_cuberoot`` where ``D = 0``).
     """
     K = 0.5 * params.mu**2 * params.eps**2 * params.s * (params.D * params.s - params.J)
     nu1 = params.nu1

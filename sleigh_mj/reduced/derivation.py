@@ -69,6 +69,20 @@ def derive(*, literal_nu: bool = False) -> dict:
     ``nu1 = c1/(m*Omega)`` and ``nu3 = c3/(m*Omega)`` make eq 7 free of ``Omega``;
     with ``literal_nu=True`` the paper's definitions ``nu1 = c1/m``, ``nu3 = c3/m``
     are used instead (then eq 7 holds only for ``Omega = 1``, the units of the paper).
+
+    Parameters
+    ----------
+    literal_nu : bool
+        Use the paper's definitions of ``nu1`` and ``nu3``.
+
+    Returns
+    -------
+    dict
+        SymPy expressions: ``T`` (kinetic energy), ``R`` (Rayleigh function), ``P``,
+        ``M`` (eq 4's momenta at ``u2 = 0``), ``Pdot``, ``Mdot`` (eq 3), ``lambda`` (the
+        multiplier, from eq 3's second equation), ``p``, ``q`` (the dimensionless
+        momenta), ``pdot``, ``qdot`` (eq 7), ``F`` (the reaction, eq 10a), ``uw`` (eq 8
+        solved for ``u, w``: a dict) and ``zdot`` (eq 12).
     """
     T = kinetic_energy()
     R = rayleigh()
@@ -416,7 +430,13 @@ def check() -> dict:
 
 
 def latex() -> str:
-    """The derived equations in LaTeX, one per line, labelled with the paper's numbers."""
+    """The derived equations in LaTeX, one per line, labelled with the paper's numbers.
+
+    Returns
+    -------
+    str
+        For each of eqs 4, 5, 7, 8, 10a, 12 and 18, a line ``% eq N`` and the equation.
+    """
     d = derive()
     sol = d["uw"]
     pr = printed()

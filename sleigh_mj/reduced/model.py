@@ -70,6 +70,7 @@ def velocities(tau, p, q, params: SleighParams):
     ----------
     tau, p, q : float or ndarray, broadcastable
         Phase and momenta.
+    params : SleighParams
 
     Returns
     -------
@@ -83,12 +84,36 @@ def velocities(tau, p, q, params: SleighParams):
 
 
 def pq_to_z(tau, p, q, params: SleighParams):
-    """``z = q + p*mu*eps*sin(tau)`` (the change of variables before eq 12)."""
+    """``z = q + p*mu*eps*sin(tau)`` (the change of variables before eq 12).
+
+    Parameters
+    ----------
+    tau, p, q : float or ndarray, broadcastable
+        Phase and momenta.
+    params : SleighParams
+
+    Returns
+    -------
+    float or ndarray
+        ``z``, of the inputs' broadcast shape.
+    """
     return K.z_of_q(np.sin(tau), p, q, K.pack(params))
 
 
 def z_to_pq(tau, p, z, params: SleighParams):
-    """``q = z - p*mu*eps*sin(tau)``; inverse of :func:`pq_to_z`."""
+    """``q = z - p*mu*eps*sin(tau)``; inverse of :func:`pq_to_z`.
+
+    Parameters
+    ----------
+    tau, p, z : float or ndarray, broadcastable
+        Phase, ``p`` and eq 12's ``z``.
+    params : SleighParams
+
+    Returns
+    -------
+    float or ndarray
+        ``q``, of the inputs' broadcast shape.
+    """
     return K.q_of_z(np.sin(tau), p, z, K.pack(params))
 
 
@@ -100,11 +125,17 @@ def rhs_z(tau: float, y, params: SleighParams) -> np.ndarray:
     tau : float
     y : array_like, shape (2,)
         ``[p, z]``.
+    params : SleighParams
 
     Returns
     -------
     ndarray, shape (2,)
         ``[dp/dtau, dz/dtau]``.
+
+    Raises
+    ------
+    ArgumentError
+        Unless ``y`` has shape (2,) and ``tau`` is finite.
     """
     prm = K.pack(params)
     # the compiled single-orbit rhs (the same arithmetic as K.flow, tested), so that
@@ -120,7 +151,20 @@ def rhs_z(tau: float, y, params: SleighParams) -> np.ndarray:
 
 def sample_counts(steps: int, least: int = 16) -> str:
     """The sample counts a period of ``steps`` steps allows, as text: its even divisors
-    ``>= least`` (``"16, 32 or 64"`` at 64 steps; the first six, then "...")."""
+    ``>= least`` (``"16, 32 or 64"`` at 64 steps; the first six, then "...").
+
+    Parameters
+    ----------
+    steps : int
+        Runge-Kutta steps a period.
+    least : int
+        The fewest samples.
+
+    Returns
+    -------
+    str
+        The counts, or ``"none >= least"`` where there is none.
+    """
     ok = [n for n in range(max(2, least), int(steps) + 1, 2) if steps % n == 0]
     if not ok:
         return f"none >= {least}"
@@ -137,6 +181,7 @@ def rhs_pq(tau: float, y, params: SleighParams) -> np.ndarray:
     tau : float
     y : array_like, shape (2,)
         ``[p, q]``.
+    params : SleighParams
 
     Returns
     -------
@@ -169,6 +214,7 @@ def reaction_force(tau, p, q, params: SleighParams):
     Parameters
     ----------
     tau, p, q : float or ndarray, broadcastable
+    params : SleighParams
 
     Returns
     -------
@@ -307,6 +353,18 @@ def final_point(
     """The map's ``n``-th point only (:func:`poincare_map`'s last row, the same numbers),
     streamed: memory does not grow with ``n``.
 
+    Parameters
+    ----------
+    params : SleighParams
+    p0, q0 : float
+        State at ``tau = tau0``.
+    n : int
+        Number of periods (``>= 0``).
+    tau0 : float
+        Phase of the strobe.
+    steps : int, optional
+        Runge-Kutta steps per period; default :func:`sleigh_mj.reduced.kernels.steps_for`.
+
     Returns
     -------
     ndarray, shape (2,)
@@ -335,7 +393,7 @@ def final_point(
 class Trajectory:
     """A reduced-model trajectory on a dense grid.
 
-    Attributes
+    Parameters
     ----------
     tau, p, q, x, y, phi, F : ndarray, shape (m,)
         Phase, momenta, position of R, heading and reaction force (eq 10a).

@@ -49,7 +49,13 @@ SYMBOL = {
 
 
 def style():
-    """The figures' common matplotlib style (headless Agg backend)."""
+    """The figures' common matplotlib style (headless Agg backend).
+
+    Returns
+    -------
+    module
+        :mod:`matplotlib.pyplot`, its ``rcParams`` updated.
+    """
     import matplotlib
 
     matplotlib.use("Agg")
@@ -76,7 +82,21 @@ PROVENANCE = {"Description": ""}
 
 
 def save(fig, out_dir: str, name: str) -> str:
-    """Save ``fig`` as ``out_dir/name.png`` atomically (with :data:`PROVENANCE`) and close it."""
+    """Save ``fig`` as ``out_dir/name.png`` atomically (with :data:`PROVENANCE`) and close it.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+    out_dir : str
+        The folder (created if missing).
+    name : str
+        The file's name without ``.png``.
+
+    Returns
+    -------
+    str
+        The path written.
+    """
     from ..runtime import io as _io
 
     return _io.save_png(
@@ -88,7 +108,20 @@ def save(fig, out_dir: str, name: str) -> str:
 
 
 def verdict(ok: bool | None, *, differs: bool = False) -> str:
-    """``reproduced`` if ``ok``; else ``differs`` (numbers given) or ``not reproduced``."""
+    """``reproduced`` if ``ok``; else ``differs`` (numbers given) or ``not reproduced``.
+
+    Parameters
+    ----------
+    ok : bool or None
+        Whether the claim holds (None counts as False).
+    differs : bool
+        The numbers are there but differ from the paper's.
+
+    Returns
+    -------
+    str
+        One of :data:`DECIDED`.
+    """
     if ok:
         return "reproduced"
     return "differs" if differs else "not reproduced"

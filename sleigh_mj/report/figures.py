@@ -38,7 +38,18 @@ EXTRAS = ["realizations", "scrutiny_fig11b"]
 
 
 def analysis_dir() -> str:
-    """The ``analysis/`` folder of the source checkout."""
+    """The ``analysis/`` folder of the source checkout.
+
+    Returns
+    -------
+    str
+        ``analysis/`` beside the package's folder.
+
+    Raises
+    ------
+    ValueError
+        Where there is none (the package not installed from a source checkout).
+    """
     d = os.path.join(
         os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))), "analysis"
     )
@@ -88,6 +99,27 @@ def run_figures(
     ``workers`` and ``scheduler`` say where the figures' sweeps run (see
     :func:`executor.executor`); with a scheduler (or ``SLEIGH_MJ_SCHEDULER``) one
     Dask client (and ``LocalCluster`` for ``local:N``) serves every figure.
+
+    Parameters
+    ----------
+    out_dir : str
+        The folder for the PNGs, results and reports (checked before any work, created
+        once the scheduler has answered).
+    only : sequence of str, optional
+        The scripts to run, each once, among :data:`FIGURES` and :data:`EXTRAS`
+        (default: all, figures first).
+    quick : bool
+        The scripts' quick settings (coarse grids, short runs).
+    workers : int, optional
+        Local processes for the scripts and the scrutiny.
+    scheduler : str, optional
+        A Dask scheduler (default ``SLEIGH_MJ_SCHEDULER``, else the local pool).
+    quiet : bool
+        No progress bar (it is shown only where stderr is a terminal).
+    command : str
+        The command line, in the PNGs' metadata, the reports and the scrutiny results.
+    scrutiny : bool
+        Scrutinize the claims of the figures run.
 
     Returns
     -------

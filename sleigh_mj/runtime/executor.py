@@ -83,11 +83,28 @@ class SchedulerError(ArgumentError):
 
     An :class:`ArgumentError` naming ``scheduler``, or :data:`ENV` (or
     :data:`TIMEOUT_ENV`) where the value came from the environment: a variable keeps its
-    own name on the command line too."""
+    own name on the command line too.
+
+    Parameters
+    ----------
+    arg : str
+        ``"scheduler"``, :data:`ENV` or :data:`TIMEOUT_ENV`.
+    template : str
+        The message, as :class:`ArgumentError`'s.
+    """
 
 
 def check_workers(workers) -> int | None:
     """``workers`` as an int (None stays None: all cores).
+
+    Parameters
+    ----------
+    workers : int or None
+        An integral float (``2.0``) is taken too; a bool is not.
+
+    Returns
+    -------
+    int or None
 
     Raises
     ------
@@ -173,6 +190,24 @@ class _Inline(cf.Executor):
 
 class SweepExecutor(cf.Executor):
     """The executor of a sweep, with its provenance.
+
+    Parameters
+    ----------
+    inner : concurrent.futures.Executor
+        The executor the chunks are submitted to.
+    scheduler : str
+        As the attribute.
+    workers : int
+        As the attribute.
+    threads : int
+        As the attribute.
+    closers : sequence of callable
+        Called, last first and each error ignored, once ``inner`` is shut down (a Dask
+        client's and cluster's ``close``).
+    owner : bool
+        False: :meth:`shutdown` leaves ``inner`` and the closers alone (:meth:`view`).
+    address : str, optional
+        As the attribute.
 
     Attributes
     ----------
@@ -297,8 +332,23 @@ def check_scheduler(scheduler: str | None = None) -> tuple[str, str] | None:
     """The scheduler a sweep will use, checked before any work: ``(value, source)``.
 
     ``scheduler`` if given (``source`` ``"scheduler"``), else ``SLEIGH_MJ_SCHEDULER``
-    (``source`` :data:`ENV`), else None (the local pool).  Raises
-    :class:`SchedulerError` naming whichever was malformed.
+    (``source`` :data:`ENV`), else None (the local pool).
+
+    Parameters
+    ----------
+    scheduler : str, optional
+        As :func:`executor`.
+
+    Returns
+    -------
+    tuple of str, or None
+        ``(value, source)``; None where neither is set (an empty variable counts as
+        unset).
+
+    Raises
+    ------
+    SchedulerError
+        Naming whichever was malformed (:func:`parse_scheduler`).
     """
     source = "scheduler"
     if scheduler is None:
@@ -533,6 +583,11 @@ def session(
     """Open one executor for several sweeps (e.g. the figures): sweeps started inside
     without a scheduler of their own use it, so a ``LocalCluster`` starts once.
 
+    Parameters
+    ----------
+    workers, scheduler, timeout
+        As :func:`executor`.
+
     Yields
     ------
     SweepExecutor
@@ -555,6 +610,26 @@ def run_chunks(ex: cf.Executor, fn, tasks: dict, done, *, bar=None) -> None:
     Results are handed over in the order they finish (each chunk is written on its
     own, so the order does not matter); the first failure cancels the rest and is
     raised.
+
+    Parameters
+    ----------
+    ex : concurrent.futures.Executor
+        Where the chunks run; with one worker (an inline executor) they run here, in the
+        order of ``tasks``.
+    fn : callable
+        ``fn(task)``, picklable for a pool or a cluster.
+    tasks : dict
+        ``{i: task}``.
+    done : callable
+        ``done(i, result)``, called in this process.
+    bar : tqdm, optional
+        A progress bar, advanced by one for each chunk done.
+
+    Raises
+    ------
+    WorkersLost
+        Where a chunk was cancelled without being asked (the cluster's scheduler or
+        workers went away).
     """
     if not tasks:
         return
@@ -592,7 +667,25 @@ def record_run(
     (:func:`.store.record_run`, which the sweep store's parts folders use).
 
     Each run: ``scheduler``, ``workers``, ``threads_per_worker``, ``chunks_todo``,
-    ``chunks``, ``started`` (UTC, ISO 8601), ``command``.
+    ``chunks``, ``started`` (UTC, ISO 8601), ``command``, ``mujoco_version``.
+
+    Parameters
+    ----------
+    parts : str
+        The parts folder.
+    ex : SweepExecutor
+        The run's executor (its :meth:`~SweepExecutor.provenance`).
+    todo : int
+        Chunks this run computes.
+    total : int
+        Chunks of the sweep.
+    command : str, optional
+        The command line (default: empty).
+
+    Returns
+    -------
+    list of dict
+        Every run recorded, this one last.
     """
     from . import store
 

@@ -91,12 +91,29 @@ def worker_init() -> None:
 
 
 def note(text: str) -> None:
-    """One line on stderr about something done on the user's behalf (e.g. a part recomputed)."""
+    """One line on stderr about something done on the user's behalf (e.g. a part recomputed).
+
+    Parameters
+    ----------
+    text : str
+        Printed after ``sleigh-mj: note:``.
+    """
     print(f"sleigh-mj: note: {text}", file=sys.stderr)
 
 
 def free_bytes(folder: str) -> int:
-    """Bytes available to this user in the filesystem of ``folder``."""
+    """Bytes available to this user in the filesystem of ``folder``.
+
+    Parameters
+    ----------
+    folder : str
+        An existing path (:func:`os.statvfs`).
+
+    Returns
+    -------
+    int
+        ``f_bavail * f_frsize``.
+    """
     st = os.statvfs(folder)
     return st.f_bavail * st.f_frsize
 
@@ -210,7 +227,18 @@ def mujoco_version() -> str:
 
 
 def command_line(argv=None) -> str:
-    """The command line that made this process's output, shell-quoted."""
+    """The command line that made this process's output, shell-quoted.
+
+    Parameters
+    ----------
+    argv : sequence of str, optional
+        The arguments, the program's name first (default :data:`sys.argv`); the name is
+        written ``sleigh-mj``.
+
+    Returns
+    -------
+    str
+    """
     argv = sys.argv if argv is None else argv
     return " ".join(shlex.quote(a) for a in ["sleigh-mj"] + list(argv[1:]))
 
@@ -283,7 +311,18 @@ def write_atomic(path, write) -> str:
 
 
 def write_text(path, text: str) -> str:
-    """Write ``text`` (UTF-8) to ``path`` with :func:`write_atomic`."""
+    """Write ``text`` (UTF-8) to ``path`` with :func:`write_atomic`.
+
+    Parameters
+    ----------
+    path : str or PathLike
+    text : str
+
+    Returns
+    -------
+    str
+        ``path``.
+    """
     data = text.encode("utf-8")
     return write_atomic(path, lambda fh: fh.write(data))
 
@@ -295,7 +334,21 @@ def plain(o):
 
 def write_json(path, obj, **dump_kw) -> str:
     """Write ``obj`` as JSON to ``path`` with :func:`write_atomic` (``dump_kw`` to
-    :func:`json.dumps`); the text is made before the file is opened."""
+    :func:`json.dumps`); the text is made before the file is opened.
+
+    Parameters
+    ----------
+    path : str or PathLike
+    obj : object
+        JSON-serialisable (with ``dump_kw``'s ``default``, if any).
+    **dump_kw
+        Keywords of :func:`json.dumps`.
+
+    Returns
+    -------
+    str
+        ``path``.
+    """
     return write_text(path, json.dumps(obj, **dump_kw))
 
 
@@ -339,6 +392,21 @@ def save_png(fig, path, *, description: str = "", **savefig_kw) -> str:
     """Write a matplotlib figure as a PNG atomically (creating its folder) and close it.
 
     ``description`` (e.g. the command line) goes into the PNG's metadata.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        Closed afterwards, whether the write succeeds or not.
+    path : str or PathLike
+    description : str
+        The metadata's ``Description`` (its ``Software`` is ``sleigh-mj``).
+    **savefig_kw
+        Further keywords of :meth:`matplotlib.figure.Figure.savefig`.
+
+    Returns
+    -------
+    str
+        ``path``.
     """
     import matplotlib.pyplot as plt
 
@@ -363,7 +431,20 @@ def _umask() -> int:
 
 
 def load_npz(path) -> dict:
-    """Read a result file: arrays plus decoded ``params``, ``command`` and ``meta``."""
+    """Read a result file: arrays plus decoded ``params``, ``command`` and ``meta``.
+
+    Parameters
+    ----------
+    path : str or PathLike
+        A ``.npz`` written by :func:`save_npz` (read without pickles).
+
+    Returns
+    -------
+    dict
+        Every array by name, but ``params`` (a dict, from ``params_json``), ``meta`` (a
+        dict, from ``meta_json``), ``command`` (str) and ``mujoco_version`` (str, where
+        stored); ``{}`` and ``""`` for those missing.
+    """
     with np.load(path, allow_pickle=False) as f:
         out = {k: f[k] for k in f.files}
     out["params"] = json.loads(str(out.pop("params_json", "{}")))
@@ -375,7 +456,22 @@ def load_npz(path) -> dict:
 
 
 def progress(total: int, *, desc: str = "", quiet: bool = False):
-    """A progress bar on stderr, silent when ``quiet`` or stderr is not a terminal."""
+    """A progress bar on stderr, silent when ``quiet`` or stderr is not a terminal.
+
+    Parameters
+    ----------
+    total : int
+        Steps of the bar.
+    desc : str
+        Its label.
+    quiet : bool
+        No bar.
+
+    Returns
+    -------
+    tqdm.tqdm
+        The bar (a context manager; disabled where silent), not left on screen when done.
+    """
     from tqdm import tqdm
 
     disable = quiet or not sys.stderr.isatty()

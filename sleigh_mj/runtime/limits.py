@@ -57,7 +57,18 @@ STEP_SEGMENT = 2**19
 
 
 def size_text(nbytes: float) -> str:
-    """``nbytes`` as text with a binary unit, e.g. ``"15 TiB"``."""
+    """``nbytes`` as text with a binary unit, e.g. ``"15 TiB"``.
+
+    Parameters
+    ----------
+    nbytes : float
+
+    Returns
+    -------
+    str
+        The value to three significant digits (``.3g``) in the first unit in which it is
+        below 1024, ``EiB`` at most (``"512 B"``, ``"1.5 KiB"``).
+    """
     v = float(nbytes)
     for unit in ("B", "KiB", "MiB", "GiB", "TiB", "PiB", "EiB"):
         if v < 1024 or unit == "EiB":
@@ -99,6 +110,8 @@ def check_work(
         ``("transient", "periods")`` or ``"transient/periods"``); default ``"periods"``.
     what : str
         The unit of work.
+    limit : float
+        The most work allowed (default :data:`MAX_RK_STEPS`).
     detail : str
         How the estimate is made up, e.g. ``"64 steps a period"``.
     flags : str, optional
@@ -124,7 +137,25 @@ def check_memory(
     nbytes: float, *, names=None, limit: float = MAX_BYTES, flags: str | None = None
 ) -> None:
     """Refuse a run that would hold more than ``limit`` bytes (same message form and
-    arguments as :func:`check_work`)."""
+    arguments as :func:`check_work`).
+
+    Parameters
+    ----------
+    nbytes : float
+        The estimate.
+    names : str or tuple of str, optional
+        As :func:`check_work`.
+    limit : float
+        The most bytes allowed (default :data:`MAX_BYTES`).
+    flags : str, optional
+        As :func:`check_work`.
+
+    Raises
+    ------
+    ArgumentError
+        ``"{names}: the run needs SIZE of memory, more than the limit LIMIT; lower
+        {names}"`` (a plain ``ValueError`` with ``flags``).
+    """
     if not float(nbytes) <= limit:
         _refuse(
             names,
@@ -145,7 +176,28 @@ def check_run(
     """Refuse a run of eq 12 of more than :data:`MAX_RK_STEPS` Runge-Kutta steps
     (``periods*steps*orbits``, and :data:`LABEL_STEPS` an orbit where the orbits are then
     ``labelled`` by their attractors); ``names`` (default ``"periods"``) and ``flags`` as
-    for :func:`check_work`."""
+    for :func:`check_work`.
+
+    Parameters
+    ----------
+    periods : float
+        Periods of each orbit.
+    steps : int
+        Runge-Kutta steps a period.
+    orbits : float
+        Orbits.
+    names : str or tuple of str, optional
+        As :func:`check_work`.
+    labelled : bool
+        The orbits are then labelled by their attractors (:data:`LABEL_STEPS` each).
+    flags : str, optional
+        As :func:`check_work`.
+
+    Raises
+    ------
+    ArgumentError
+        As :func:`check_work`.
+    """
     total = float(periods) * steps * orbits + (float(LABEL_STEPS) * orbits if labelled else 0.0)
     check_work(
         total,
@@ -168,12 +220,40 @@ def _pieces(n: int, seg: int):
 
 def segments(n: int, orbits: int = 1):
     """Split ``n`` periods of ``orbits`` orbits into pieces of at most :data:`SEGMENT`
-    orbit-periods (at least 16 periods each); yields the lengths (none for ``n = 0``)."""
+    orbit-periods (at least 16 periods each); yields the lengths (none for ``n = 0``).
+
+    Parameters
+    ----------
+    n : int
+        Periods.
+    orbits : int
+        Orbits advanced together.
+
+    Returns
+    -------
+    iterator of int
+        The pieces' periods, all ``max(16, SEGMENT // orbits)`` but the last; their sum
+        is ``n``.
+    """
     return _pieces(n, max(16, SEGMENT // max(1, int(orbits))))
 
 
 def step_segments(n: int, steps: int):
     """Split ``n`` periods of one orbit at ``steps`` Runge-Kutta steps a period into pieces
     of at most :data:`STEP_SEGMENT` steps (at least one period each); yields the lengths
-    (none for ``n = 0``)."""
+    (none for ``n = 0``).
+
+    Parameters
+    ----------
+    n : int
+        Periods.
+    steps : int
+        Runge-Kutta steps a period.
+
+    Returns
+    -------
+    iterator of int
+        The pieces' periods, all ``max(1, STEP_SEGMENT // steps)`` but the last; their
+        sum is ``n``.
+    """
     return _pieces(n, max(1, STEP_SEGMENT // max(1, int(steps))))

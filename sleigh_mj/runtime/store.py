@@ -77,7 +77,13 @@ def code_version() -> str:
     ...) and each file of ``models/`` (the MJCF files and their parts), names and contents
     in sorted order, read once a process.  Any change to them (a ``git pull``, an edited
     knife or model) so makes an unfinished sweep's parts foreign: a resume is refused
-    rather than mix old and new numbers."""
+    rather than mix old and new numbers.
+
+    Returns
+    -------
+    str
+        The 16 hex digits.
+    """
     if not _CODE:
         pkg = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
         h = hashlib.sha256()
@@ -97,7 +103,17 @@ def code_version() -> str:
 
 
 def digest_of(signature: dict) -> str:
-    """16 hex digits of the SHA-256 of ``signature`` as sorted JSON."""
+    """16 hex digits of the SHA-256 of ``signature`` as sorted JSON.
+
+    Parameters
+    ----------
+    signature : dict
+        JSON-ready.
+
+    Returns
+    -------
+    str
+    """
     return hashlib.sha256(json.dumps(signature, sort_keys=True).encode()).hexdigest()[:16]
 
 
@@ -108,6 +124,19 @@ def check_out(
 
     :func:`._io.check_writable` (not empty, not a folder, the ``suffix``, a writable
     folder with room), and ``OUT.parts`` not a file.
+
+    Parameters
+    ----------
+    out : str or PathLike
+        The sweep's output file.
+    name : str
+        The argument that gave ``out``, named in a refusal.
+    suffix : str, optional
+        The required ending (``".npz"``).
+    nbytes : float
+        Estimated size of the output (:func:`._io.check_writable`).
+    what : str
+        What the refusal calls the sweep.
 
     Returns
     -------
@@ -137,6 +166,17 @@ def refuse_other_command(out, command: str, *, what: str, name: str = "out") -> 
     :class:`SweepStore`'s manifest check, for sweeps whose full signature is known only
     after some work (a probe of the step).  Nothing to check for ``out`` None.
 
+    Parameters
+    ----------
+    out : str or PathLike or None
+        The sweep's output file.
+    command : str
+        The study's ``command`` in its signature.
+    what : str
+        What the refusal calls the sweep.
+    name : str
+        The argument that gave ``out``.
+
     Raises
     ------
     ArgumentError
@@ -164,6 +204,17 @@ def refuse_other_command(out, command: str, *, what: str, name: str = "out") -> 
 
 def take_lock(parts: str, out, name: str = "out") -> str:
     """Take the lock file of a parts folder (creating the folder), holding this process's id.
+
+    A lock whose process has ended (or one that cannot be read) is taken over.
+
+    Parameters
+    ----------
+    parts : str
+        The parts folder; the lock is ``parts/lock``.
+    out : str or PathLike
+        The sweep's output file, quoted in a refusal.
+    name : str
+        The argument that gave ``out``.
 
     Returns
     -------
@@ -237,7 +288,19 @@ def _alive(pid: int) -> bool:
 
 
 def release_lock(path: str, *, force: bool = False) -> None:
-    """Remove the lock at ``path`` if this process holds it (or ``force``)."""
+    """Remove the lock at ``path`` if this process holds it (or ``force``).
+
+    Parameters
+    ----------
+    path : str
+        The lock file (:func:`take_lock`'s).
+    force : bool
+        Remove it whoever holds it.
+
+    Notes
+    -----
+    A lock that is gone or cannot be read or removed is left as it is, silently.
+    """
     try:
         if not force:
             with open(path) as f:
@@ -253,7 +316,13 @@ def release_lock(path: str, *, force: bool = False) -> None:
 
 class NoStore(contextlib.nullcontext):
     """A sweep without an output file: :class:`SweepStore`'s calls, keeping nothing (no
-    part is ever found, saved, or recorded)."""
+    part is ever found, saved, or recorded).
+
+    Parameters
+    ----------
+    enter_result : object, optional
+        What its ``with`` gives (:class:`contextlib.nullcontext`'s; default None).
+    """
 
     runs: list = []
 
@@ -502,7 +571,30 @@ class SweepStore:
 def record_run(
     parts: str, ex, *, todo: int, total: int, command: str | None = None, runs: list | None = None
 ) -> list:
-    """Append ``ex``'s provenance to ``parts/runs.json`` (atomically); returns all runs."""
+    """Append ``ex``'s provenance to ``parts/runs.json`` (atomically); returns all runs.
+
+    Parameters
+    ----------
+    parts : str
+        The parts folder.
+    ex : SweepExecutor
+        The run's executor (:meth:`.executor.SweepExecutor.provenance`).
+    todo : int
+        Chunks this run computes.
+    total : int
+        Chunks of the sweep.
+    command : str, optional
+        The command line (default: empty).
+    runs : list of dict, optional
+        The runs recorded so far (default: those of ``parts/runs.json``, none where it is
+        absent).
+
+    Returns
+    -------
+    list of dict
+        ``runs`` and this run: ``ex``'s provenance, ``chunks_todo``, ``chunks``,
+        ``started`` (UTC, ISO 8601), ``command``, ``mujoco_version``.
+    """
     path = os.path.join(parts, "runs.json")
     if runs is None:
         runs = []

@@ -473,7 +473,14 @@ def q_of_z(S, p, z, prm):
 
 
 def source() -> str:
-    """The text of ``_generated.py``."""
+    """The text of ``_generated.py``.
+
+    Returns
+    -------
+    str
+        The header, then the generated tables, right-hand side, map, tangent kernels
+        (:data:`LANES` lanes and one) and their dispatch, and the NumPy forms.
+    """
     assert NPRM == 9
     return (
         HEADER
@@ -496,7 +503,13 @@ def clear_numba_cache() -> list[str]:
     """Remove the package's numba caches (``__pycache__/*.nbi``, ``*.nbc``).
 
     (Not needed for correctness: the caches are keyed on every compiled source together,
-    :mod:`._cache`; this frees the disk of the stale ones.)  Returns the removed paths.
+    :mod:`._cache`; this frees the disk of the stale ones.)  Every ``__pycache__`` under
+    :mod:`sleigh_mj.reduced`, where the cached kernels are, is cleared.
+
+    Returns
+    -------
+    list of str
+        The removed paths.
     """
     top = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
     gone = []

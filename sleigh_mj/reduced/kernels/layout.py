@@ -43,6 +43,10 @@ MU, I0, A, S, EPS, NU1, NU3, D, J = range(NPRM)
 def pack(params: SleighParams) -> np.ndarray:
     """Pack one parameter set for the kernels.
 
+    Parameters
+    ----------
+    params : SleighParams
+
     Returns
     -------
     ndarray, shape (9,)
@@ -75,11 +79,14 @@ def check_prms(prms, *, name: str = "prms") -> np.ndarray:
     ----------
     prms : array_like, shape (9, B), or sequence of SleighParams
         Packed parameters (:func:`pack_batch`), one column per orbit.
+    name : str
+        The argument named in a refusal.
 
     Returns
     -------
     ndarray, shape (9, B), float64, C-contiguous
-        A copy the kernels may read without bounds checks.
+        An array the kernels may read without bounds checks: ``prms`` itself where it
+        already is one (:func:`numpy.ascontiguousarray`), else a copy.
 
     Raises
     ------
@@ -115,10 +122,17 @@ def check_starts(x, B: int, *, name: str) -> np.ndarray:
         A scalar is repeated for every orbit.
     B : int
         Orbits in the batch.
+    name : str
+        The argument named in a refusal.
 
     Returns
     -------
     ndarray, shape (B,), float64 (a fresh copy, safe to advance in place)
+
+    Raises
+    ------
+    ArgumentError
+        If ``x`` is not real, or not a scalar or of shape ``(B,)`` (naming ``name``).
     """
     a = np.asarray(x)
     if a.dtype.kind not in "fiu":

@@ -121,7 +121,24 @@ def _arg(name: str) -> str:
 
 def check_steps(steps, name: str = "steps") -> int:
     """``steps`` as an int, or :class:`~sleigh_mj.errors.ArgumentError` naming the argument
-    ``name`` unless it is an integer in ``4..MAX_STEPS``."""
+    ``name`` unless it is an integer in ``4..MAX_STEPS``.
+
+    Parameters
+    ----------
+    steps : int
+        Runge-Kutta steps a period.
+    name : str
+        The argument named in a refusal (``-`` read as ``_``).
+
+    Returns
+    -------
+    int
+
+    Raises
+    ------
+    ArgumentError
+        Unless ``steps`` is an integer in ``4..MAX_STEPS``.
+    """
     try:
         ok = int(steps) == steps and 4 <= steps <= MAX_STEPS
     except (TypeError, ValueError, OverflowError):
@@ -135,7 +152,24 @@ def check_steps(steps, name: str = "steps") -> int:
 
 def check_tau0(tau0) -> float:
     """``tau0`` as a float, or :class:`~sleigh_mj.errors.ArgumentError` naming ``tau0``
-    unless it is finite."""
+    unless it is finite.
+
+    Parameters
+    ----------
+    tau0 : float
+        The start time.
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    ArgumentError
+        If ``tau0`` is not finite.
+    TypeError
+        If it is not a real number (from :func:`math.isfinite`).
+    """
     if not math.isfinite(tau0):
         raise ArgumentError("tau0", f"{{arg}} must be a finite number, got {tau0!r}")
     return float(tau0)
@@ -143,7 +177,26 @@ def check_tau0(tau0) -> float:
 
 def check_count(n, lo: int, name: str) -> int:
     """``n`` as an int, or :class:`~sleigh_mj.errors.ArgumentError` naming the argument
-    ``name`` (``-`` read as ``_``) unless it is an integer >= ``lo``."""
+    ``name`` (``-`` read as ``_``) unless it is an integer >= ``lo``.
+
+    Parameters
+    ----------
+    n : int
+        The count.
+    lo : int
+        Its least value.
+    name : str
+        The argument named in a refusal.
+
+    Returns
+    -------
+    int
+
+    Raises
+    ------
+    ArgumentError
+        Unless ``n`` is an integer >= ``lo``.
+    """
     try:
         ok = int(n) == n and n >= lo
     except (TypeError, ValueError, OverflowError):
@@ -155,7 +208,23 @@ def check_count(n, lo: int, name: str) -> int:
 
 def check_finite(v, name: str) -> float:
     """``v`` as a float, or :class:`~sleigh_mj.errors.ArgumentError` naming the argument
-    ``name`` unless it is a finite real number (a start ``p0`` of NaN is no orbit)."""
+    ``name`` unless it is a finite real number (a start ``p0`` of NaN is no orbit).
+
+    Parameters
+    ----------
+    v : float
+    name : str
+        The argument named in a refusal (``-`` read as ``_``).
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    ArgumentError
+        Unless ``v`` is a finite real number (a bool is refused).
+    """
     try:
         x = float(v)
         ok = math.isfinite(x) and not isinstance(v, bool)
@@ -167,5 +236,22 @@ def check_finite(v, name: str) -> float:
 
 
 def resolve_steps(steps, params) -> int:
-    """``steps`` checked, or :func:`steps_for` of ``params`` when it is None."""
+    """``steps`` checked, or :func:`steps_for` of ``params`` when it is None.
+
+    Parameters
+    ----------
+    steps : int or None
+        Runge-Kutta steps a period (:func:`check_steps`).
+    params : SleighParams or ndarray, shape (9,) or (9, B)
+        As :func:`steps_for`.
+
+    Returns
+    -------
+    int
+
+    Raises
+    ------
+    ArgumentError
+        As :func:`check_steps` or :func:`steps_for`.
+    """
     return steps_for(params) if steps is None else check_steps(steps)

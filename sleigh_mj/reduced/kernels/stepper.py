@@ -34,6 +34,11 @@ def tables(tau0: float, steps: int, prm: np.ndarray):
 
     Parameters
     ----------
+    tau0 : float
+        The period's start: the nodes are at ``tau0 + (k + c_i) h``, ``h = 2 pi / steps``,
+        for step ``k`` and the tableau's node ``c_i``.
+    steps : int
+        Runge-Kutta steps a period.
     prm : ndarray, shape (9,)
 
     Returns
@@ -55,6 +60,17 @@ def stage_tables(prms: np.ndarray, tau0: float, steps: int):
     ----------
     prms : ndarray, shape (9, B)
         Packed parameters, already checked (:func:`~.layout.check_prms`).
+    tau0 : float
+        The period's start (as :func:`tables`).
+    steps : int
+        Runge-Kutta steps a period.
+
+    Returns
+    -------
+    tS, tC : ndarray, shape (steps, 12)
+        The sines and cosines at the stage nodes (common to the batch).
+    tI : ndarray, shape (steps, 12, B)
+        Each orbit's inverse of ``J + mu*(1-mu)*eps**2*sin**2``.
     """
     Bn = prms.shape[1]
     tI = np.empty((steps, NST, Bn))
@@ -71,13 +87,17 @@ def stage_tables(prms: np.ndarray, tau0: float, steps: int):
 class Batch:
     """Checked inputs of a batch, ready for ``map_pz`` and ``tangent_pz``.
 
-    Attributes
+    Parameters
     ----------
     prms : ndarray, shape (9, B)
+        Packed parameters (:func:`~.layout.check_prms`).
     p, z : ndarray, shape (B,)
         Fresh copies of the starts (``z`` of eq 12), which the kernels advance in place.
     alive : ndarray of bool, shape (B,)
+        The orbits not escaped (:func:`prepare`: the starts whose ``p`` and ``z`` are
+        finite).
     steps : int
+        Runge-Kutta steps a period.
     S : float
         ``sin(tau0)``, for :func:`q` (``z`` back to ``q``).
     tS, tC, tI : ndarray
@@ -196,6 +216,14 @@ def trajectory_conf(
     ----------
     y0 : ndarray, shape (5,)
         ``[p, z, x, y, phi]`` at ``tau0``.
+    periods : int
+        Periods run.
+    samples : int
+        Samples a period (a divisor of ``steps``).
+    tau0 : float
+        The start time.
+    steps : int
+        Runge-Kutta steps a period.
     prm : ndarray, shape (9,)
 
     Returns
