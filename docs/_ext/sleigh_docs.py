@@ -264,47 +264,26 @@ def _on_init(app) -> None:
     generate(Path(app.srcdir))
 
 
-#: Modules whose every public function and class documents every parameter and return
-#: (numpydoc's PR01 and RT01, beyond conf.py's checks for the whole API): a module joins
-#: once it passes.
-FULLY_DOCUMENTED = (
-    "sleigh_mj.bench",
-    "sleigh_mj.chaos.charts",
-    "sleigh_mj.chaos.measures",
-    "sleigh_mj.claims.registry",
-    "sleigh_mj.claims.scrutiny",
-    "sleigh_mj.claims.sensitivity",
-    "sleigh_mj.cli.app",
-    "sleigh_mj.cli.args",
-    "sleigh_mj.errors",
-    "sleigh_mj.fullbody.charts",
-    "sleigh_mj.fullbody.crossval",
-    "sleigh_mj.fullbody.estimator",
-    "sleigh_mj.fullbody.ideal",
-    "sleigh_mj.fullbody.knives",
-    "sleigh_mj.fullbody.render",
-    "sleigh_mj.fullbody.simulation",
-    "sleigh_mj.fullbody.statistics",
-    "sleigh_mj.params",
-    "sleigh_mj.reduced.averaging",
-    "sleigh_mj.reduced.derivation",
-    "sleigh_mj.reduced.kernels.codegen",
-    "sleigh_mj.reduced.kernels.layout",
-    "sleigh_mj.reduced.kernels.policy",
-    "sleigh_mj.reduced.kernels.stepper",
-    "sleigh_mj.reduced.model",
-    "sleigh_mj.report.figkit",
-    "sleigh_mj.report.figures",
-    "sleigh_mj.report.html",
-    "sleigh_mj.runtime.executor",
-    "sleigh_mj.runtime.io",
-    "sleigh_mj.runtime.limits",
-    "sleigh_mj.runtime.store",
-)
+def fully_documented() -> list[str]:
+    """The modules whose every public function and class must document every parameter
+    and return (numpydoc's PR01 and RT01, beyond conf.py's checks for the whole API): every
+    public module (:func:`apigen.public_modules`).  A module's own objects are held
+    (those its ``__all__`` names and whose ``__module__`` it is); the compiled kernels of
+    ``reduced/kernels/_generated.py`` are numba dispatchers, generated with one-line
+    docstrings, and are not.
+
+    Returns
+    -------
+    list of str
+        Dotted module names.
+    """
+    import apigen
+
+    return apigen.public_modules()
 
 
 def _check_fully_documented(app) -> None:
-    """Warn (an error under -W) for each PR01 or RT01 of :data:`FULLY_DOCUMENTED`."""
+    """Warn (an error under -W) for each PR01 or RT01 of :func:`fully_documented`."""
     import importlib
     import inspect
 
@@ -312,9 +291,9 @@ def _check_fully_documented(app) -> None:
     from sphinx.util import logging
 
     log = logging.getLogger(__name__)
-    for mod in FULLY_DOCUMENTED:
+    for mod in fully_documented():
         m = importlib.import_module(mod)
-        for name in m.__all__:
+        for name in getattr(m, "__all__", ()):
             obj = getattr(m, name)
             if getattr(obj, "__module__", None) != mod or not (
                 inspect.isfunction(obj) or inspect.isclass(obj)

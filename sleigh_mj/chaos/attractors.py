@@ -166,8 +166,12 @@ def attractor_tails(prms: np.ndarray, p, q, *, steps: int | None = None) -> tupl
     Parameters
     ----------
     prms : ndarray, shape (9, B)
+        Packed parameters (:func:`sleigh_mj.reduced.kernels.pack_batch`).
     p, q : ndarray, shape (B,)
         Where the orbits are (``z = q`` at ``tau = 0``).
+    steps : int, optional, keyword-only
+        Runge-Kutta steps a period, one count for the batch; default
+        :func:`sleigh_mj.reduced.kernels.steps_for`.
 
     Returns
     -------
@@ -204,10 +208,24 @@ def classify_batch(
     escaped: np.ndarray,
     verdicts: np.ndarray | None = None,
 ) -> np.ndarray:
-    """:func:`classify` of each orbit of a batch: regime codes, shape (B,).
+    """:func:`classify` of each orbit of a batch.
 
-    ``tails`` (M, 2, B), ``exponents`` (2, B), ``escaped`` (B,), ``verdicts`` (B,)
-    (:func:`lyapunov_verdicts`' codes, optional)."""
+    Parameters
+    ----------
+    tails : ndarray, shape (M, 2, B)
+        Successive strobe points of each orbit (:func:`attractor_tails`).
+    exponents : ndarray, shape (2, B)
+        Each orbit's exponents.
+    escaped : ndarray of bool, shape (B,)
+        The orbits that escaped.
+    verdicts : ndarray of int, shape (B,), optional
+        :func:`lyapunov_verdicts`' regime codes: a non-periodic orbit takes its own.
+
+    Returns
+    -------
+    ndarray of int16, shape (B,)
+        Regime codes (:data:`REGIMES`; ``k`` for a period-``k`` cycle).
+    """
     B = tails.shape[2]
     codes = np.empty(B, np.int16)
     for b in range(B):

@@ -102,6 +102,8 @@ def monodromy_batch(prms, p0=0.0, q0=0.0, *, tau0: float = 0.0, steps: int | Non
         Packed parameters (use :func:`eq24_params` for eq 24).
     p0, q0 : float or array_like, shape (B,)
         Points at ``tau0`` where the map is linearised.
+    tau0 : float
+        The phase of the drive at the start (the map strobes at ``tau0 + 2*pi*n``).
     steps : int, optional
         Runge-Kutta steps per period; default :func:`sleigh_mj.reduced.kernels.steps_for`.
 
@@ -153,6 +155,18 @@ def monodromy(
     system is forced (periodic in ``tau``), so both multipliers are genuine: none
     is a "flow direction" to discard.  ``steps`` defaults to
     :func:`sleigh_mj.reduced.kernels.steps_for`.
+
+    Parameters
+    ----------
+    params : SleighParams
+    p, q : float
+        The point at ``tau0`` where the map is linearised (ignored with ``eq24``).
+    tau0 : float, keyword-only
+        The phase of the drive at the start (the map strobes at ``tau0 + 2*pi*n``).
+    steps : int, optional, keyword-only
+        Runge-Kutta steps a period.
+    eq24 : bool, keyword-only
+        The homogeneous system of eq 24 (Fig 4's matrix) instead of the map's Jacobian.
 
     Returns
     -------
@@ -222,7 +236,7 @@ def multipliers(M: np.ndarray, log_det: float) -> np.ndarray:
 class LyapunovResult:
     """Lyapunov spectrum of the stroboscopic map.
 
-    Attributes
+    Parameters
     ----------
     exponents : ndarray, shape (2,)
         ``L1 >= L2``, per period of the map.
@@ -479,6 +493,10 @@ def lyapunov_batch(
     steps : int, optional
         Runge-Kutta steps per period, the same for the whole batch; default
         :func:`sleigh_mj.reduced.kernels.steps_for` of the batch.
+    tau0 : float
+        The phase of the drive at the start (the map strobes at ``tau0 + 2*pi*n``).
+    history : bool
+        Keep the running sums at up to :data:`HISTORY_POINTS` log-spaced periods.
 
     Returns
     -------
@@ -742,6 +760,8 @@ def lyapunov(
         Batches for the batch-means standard error (at least 2).
     steps : int, optional
         Runge-Kutta steps per period; default :func:`sleigh_mj.reduced.kernels.steps_for`.
+    tau0 : float
+        The phase of the drive at the start (the map strobes at ``tau0 + 2*pi*n``).
 
     Returns
     -------
@@ -844,6 +864,16 @@ def kaplan_yorke(exponents) -> float:
     ``L1 = 0``), and ``2`` (the map's dimension, never more) when ``L1 + L2 >= 0`` (no
     contraction of area); NaN for NaN exponents (escape).
 
+    Parameters
+    ----------
+    exponents : array_like, shape (2,)
+        The two exponents, in any order.
+
+    Returns
+    -------
+    float
+        ``D_KY``, in ``[0, 2]`` (NaN for NaN exponents).
+
     Raises
     ------
     ArgumentError
@@ -902,7 +932,13 @@ REGIME_NAMES = dict(
 
 def regime_names_json() -> str:
     """:data:`REGIME_NAMES` as a JSON object (code as text -> name), the ``regime_names``
-    entry of every result file that stores regime codes."""
+    entry of every result file that stores regime codes.
+
+    Returns
+    -------
+    str
+        The JSON text.
+    """
     import json
 
     return json.dumps({str(k): v for k, v in REGIME_NAMES.items()})
@@ -912,7 +948,7 @@ def regime_names_json() -> str:
 class Regime:
     """Classification of an attractor of the map.
 
-    Attributes
+    Parameters
     ----------
     kind : str
         ``"fixed point"``, ``"period-k"``, ``"periodic"`` (contracting, cycle not

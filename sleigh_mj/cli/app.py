@@ -62,7 +62,13 @@ ARG_FLAGS: dict[str | tuple[str | None, str], str] = {
 
 
 def build_parser() -> argparse.ArgumentParser:
-    """The ``sleigh-mj`` parser, one sub-parser a command of :data:`COMMANDS`."""
+    """The ``sleigh-mj`` parser, one sub-parser a command of :data:`COMMANDS`.
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        The top-level parser (:class:`.args.Parser`: its errors are one line).
+    """
     top = Parser(
         prog="sleigh-mj",
         description="Chaplygin sleigh with friction and an "

@@ -78,8 +78,15 @@ def _clean(o):
 
 
 def emit(obj: dict, *, provenance: bool = True) -> None:
-    """Print ``obj`` as one line of strict JSON, with the MuJoCo version it ran on
-    (``mujoco_version``; not for a listing keyed by name, ``provenance=False``)."""
+    """Print ``obj`` as one line of strict JSON, with the MuJoCo version it ran on.
+
+    Parameters
+    ----------
+    obj : dict
+        The result: arrays are written as lists, non-finite numbers as null.
+    provenance : bool, keyword-only
+        Add ``mujoco_version`` (not for a listing keyed by name).
+    """
     if provenance and isinstance(obj, dict) and "mujoco_version" not in obj:
         obj = {**obj, "mujoco_version": _io.mujoco_version()}
     print(json.dumps(_clean(obj), default=_json_default))
@@ -1247,9 +1254,23 @@ def _args_bench(p: argparse.ArgumentParser) -> None:
 
 @dataclass(frozen=True)
 class Command:
-    """One sub-command: its help, its arguments (a function that adds them to its parser),
-    its runner, and whether it runs MuJoCo (whose ``MUJOCO_GL`` is then checked before
-    MuJoCo is imported; ``renders``: and whether it renders)."""
+    """One sub-command of ``sleigh-mj`` (a row of :data:`COMMANDS`).
+
+    Parameters
+    ----------
+    help : str
+        The one line of ``sleigh-mj --help``.
+    arguments : callable
+        ``arguments(parser)`` adds the command's flags to its parser.
+    run : callable
+        ``run(args)`` runs it on the parsed namespace.
+    needs_mujoco : bool
+        It runs MuJoCo: ``MUJOCO_GL`` is checked before MuJoCo is imported.
+    renders : bool
+        It renders (offscreen, :mod:`sleigh_mj.fullbody.render`).
+    parser_options : dict
+        Further keywords of its parser (``add_parser``); none by default.
+    """
 
     help: str
     arguments: Callable[[argparse.ArgumentParser], None]
