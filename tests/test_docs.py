@@ -214,3 +214,50 @@ def test_the_citation_names_the_paper_and_eldering():
     for words in ("Nonlinear Dynamics 95 (2019) 699-714", "arXiv:1807.06340", "Eldering"):
         assert words in text, words
     assert "Regular and Chaotic Dynamics 21(4) (2016)" in text
+
+
+def _code_imports(tree: ast.AST) -> list[tuple[str, str | None]]:
+    """``(module, name)`` of every ``from sleigh_mj... import name`` and ``(module, None)``
+    of every ``import sleigh_mj...`` in a parsed source."""
+    out: list[tuple[str, str | None]] = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ImportFrom) and (node.module or "").startswith("sleigh_mj"):
+            out += [(node.module, a.name) for a in node.names]
+        elif isinstance(node, ast.Import):
+            out += [(a.name, None) for a in node.names if a.name.startswith("sleigh_mj")]
+    return out
+
+
+def _resolves(dotted: str) -> bool:
+    """``sleigh_mj.a.b.c`` names a module or an attribute reachable from one."""
+    parts = dotted.split(".")
+    for i in range(len(parts), 0, -1):
+        try:
+            obj = importlib.import_module(".".join(parts[:i]))
+        except ImportError:
+            continue
+        for name in parts[i:]:
+            if not hasattr(obj, name):
+                return False
+            obj = getattr(obj, name)
+        return True
+    return False
+
+
+def test_every_import_path_in_the_docs_examples_and_analysis_works():
+    # the statements of the examples, analysis/ and the Python blocks of the docs, and every
+    # dotted sleigh_mj.* name the docs write, import or resolve where they say
+    sources = {p: p.read_text() for p in [*ROOT.glob("examples/*.py"), *ROOT.glob("analysis/*.py")]}
+    for page in [*doc_pages(), ROOT / "ARCHITECTURE.md"]:
+        text = page.read_text()
+        for i, block in enumerate(re.findall(r"```python\n(.*?)```", text, re.S)):
+            sources[Path(f"{page.name}[{i}]")] = block
+        for dotted in set(re.findall(r"\bsleigh_mj(?:\.[A-Za-z_]\w*)+", text)):
+            assert _resolves(dotted), (page.name, dotted)
+    checked = 0
+    for path, src in sources.items():
+        for mod, name in _code_imports(ast.parse(src)):
+            m = importlib.import_module(mod)
+            assert name is None or hasattr(m, name), (path.name, f"from {mod} import {name}")
+            checked += 1
+    assert checked > 100  # 120 in the examples and analysis/ alone (2026-12-24)
