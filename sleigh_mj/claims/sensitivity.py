@@ -703,7 +703,8 @@ def equivalent_change(
 
 
 def _shift_and_error(stats: dict) -> tuple[dict, dict]:
-    """A :func:`.statistics.validate_statistics` result's shifts and their errors."""
+    """A :func:`.statistics.validate_statistics` result's shifts and their errors (its
+    JSON, :meth:`.statistics.Statistics.to_dict`)."""
     shift, err = {}, {}
     for k in STATS:
         shift[k] = float(stats[f"{k}_fullbody"] - stats[f"{k}_reduced"])
@@ -719,7 +720,8 @@ def judge(stats: dict, bnd: dict) -> dict:
     Parameters
     ----------
     stats : dict
-        :func:`.statistics.validate_statistics`' result.
+        :func:`.statistics.validate_statistics`' result as its JSON (``to_dict()``, or
+        the file a verdict's set was saved to).
     bnd : dict
         :func:`band` of the same point and segments.
 
@@ -864,7 +866,7 @@ def knife_verdict(
                         if path is None
                         else os.path.join(path + ".parts", f"statistics{j}.json"),
                         command=command,
-                    )
+                    ).to_dict()
                 )
                 vst.save(j, st)
             steps_per_period = st["steps_per_period"]

@@ -315,7 +315,7 @@ def cmd_validate(args):
             command=args.command_line,
         )
         if args.json:
-            emit(out)
+            emit(out.to_dict())
         else:
             print(statistics.summary(out))
         return

@@ -53,6 +53,7 @@ from ..runtime import limits
 
 __all__ = [
     "validate_statistics",
+    "Statistics",
     "segment_starts",
     "reduced_statistics",
     "fullbody_segment",
@@ -296,6 +297,153 @@ def reduced_statistics(
     return out
 
 
+#: The keys of a contact knife in :class:`Statistics` (None for the others).
+CONTACT_KEYS = (
+    "friction_saturated_fraction",
+    "friction_use_max",
+    "lifted_off_fraction",
+    "sliding",
+    "lifted_off",
+    "knife_verdict",
+)
+
+
+@dataclass(frozen=True)
+class Statistics:
+    """The full body's attractor against the reduced model's (:func:`validate_statistics`).
+
+    ``*`` is ``fullbody`` or ``reduced``; the standard errors are over the segments (None
+    where too few segments or windows give one).  :meth:`to_dict` is the JSON of
+    ``validate --statistics --json`` and of the ``--out`` file.
+
+    Parameters
+    ----------
+    lyap_fullbody, lyap_fullbody_stderr, lyap_reduced, lyap_reduced_stderr : float
+        The largest Lyapunov exponent a period, the segments' mean, and its error.
+    p_rms_fullbody, p_rms_reduced, q_rms_fullbody, q_rms_reduced : float
+        RMS ``p`` and ``q`` over the strobed clouds.
+    p_mean_fullbody, p_mean_reduced, q_mean_fullbody, q_mean_reduced : float
+        Their means.
+    p_rms_fullbody_stderr, p_rms_reduced_stderr : float or None
+        The errors of RMS ``p``.
+    q_rms_fullbody_stderr, q_rms_reduced_stderr : float or None
+        The errors of RMS ``q``.
+    sigma2_fullbody_stderr, sigma2_reduced_stderr : float or None
+        The errors of ``sigma**2``.
+    energy_distance, energy_distance_floor, energy_distance_floor_sd : float
+        The energy distance between the two clouds (scaled), and the mean and standard
+        deviation of that of :data:`NFLOOR` independent reduced clouds (the noise floor).
+    sigma2_fullbody, sigma2_reduced : float
+        ``sigma**2`` of the random walk of R.
+    ks_angle_p, ks_angle_p_reduced : float
+        Kolmogorov-Smirnov p-values of uniform walk angles (full body, reduced).
+    ks_rayleigh_p_fullbody, ks_rayleigh_p_reduced : float
+        The same for Rayleigh-distributed step lengths.
+    cycle_distance : float or None
+        For a periodic attractor, how far apart the two engines' cycles are.
+    regime : str
+        The reduced attractor's regime (:func:`sleigh_mj.chaos.classify`).
+    window : int
+        Periods a step of the walk.
+    periods, segment_set, segments, steps_per_period : int
+        Periods per engine, the independent set of starts, segments, MuJoCo steps a
+        period.
+    params : dict
+        :meth:`SleighParams.as_dict`.
+    knife, drive : str
+        The realization.
+    knife_settings : dict
+        Its settings as used.
+    friction_saturated_fraction, friction_use_max, lifted_off_fraction : float or None
+        Contacts only: the share of the periods with the lateral friction saturated, the
+        largest use of the cone, the share with no contact.
+    sliding, lifted_off : bool or None
+        Contacts only: whether it slid, whether it left the floor.
+    knife_verdict : str or None
+        Contacts only: ``"holds"`` or how the blade failed.
+    clouds : dict or None
+        With ``keep_clouds``: ``cloud_*`` (n, 2), ``cloud_reduced2``, the histograms
+        ``hist_{p,q}_edges``, ``hist_{p,q}_*``, ``path_fullbody``, ``walk_{r,theta}_*``.
+    mujoco_version : str
+        The MuJoCo the full body ran on.
+    executor_runs : list or None
+        With ``out``: each run's provenance (:meth:`.runtime.store.SweepStore.record_run`).
+    """
+
+    lyap_fullbody: float
+    lyap_fullbody_stderr: float
+    lyap_reduced: float
+    lyap_reduced_stderr: float
+    p_rms_fullbody: float
+    p_rms_reduced: float
+    q_rms_fullbody: float
+    q_rms_reduced: float
+    p_mean_fullbody: float
+    p_mean_reduced: float
+    q_mean_fullbody: float
+    q_mean_reduced: float
+    p_rms_fullbody_stderr: float | None
+    p_rms_reduced_stderr: float | None
+    q_rms_fullbody_stderr: float | None
+    q_rms_reduced_stderr: float | None
+    sigma2_fullbody_stderr: float | None
+    sigma2_reduced_stderr: float | None
+    energy_distance: float
+    energy_distance_floor: float
+    energy_distance_floor_sd: float
+    sigma2_fullbody: float
+    sigma2_reduced: float
+    ks_angle_p: float
+    ks_angle_p_reduced: float
+    ks_rayleigh_p_fullbody: float
+    ks_rayleigh_p_reduced: float
+    cycle_distance: float | None
+    regime: str
+    window: int
+    periods: int
+    segment_set: int
+    segments: int
+    steps_per_period: int
+    params: dict
+    knife: str
+    drive: str
+    knife_settings: dict
+    friction_saturated_fraction: float | None = None
+    friction_use_max: float | None = None
+    lifted_off_fraction: float | None = None
+    sliding: bool | None = None
+    lifted_off: bool | None = None
+    knife_verdict: str | None = None
+    clouds: dict | None = None
+    mujoco_version: str = ""
+    executor_runs: list | None = None
+
+    @property
+    def contact(self) -> bool:
+        """The knife is a contact (its :data:`CONTACT_KEYS` are numbers)."""
+        return self.knife_verdict is not None
+
+    def to_dict(self) -> dict:
+        """The JSON's keys and values.
+
+        Returns
+        -------
+        dict
+            Every field by name, but the contact's keys only for a contact knife, the
+            clouds' keys (flat) only with ``keep_clouds`` and ``executor_runs`` only with
+            ``out``.
+        """
+        skip = {"clouds", "executor_runs", *(() if self.contact else CONTACT_KEYS)}
+        out = {
+            f.name: getattr(self, f.name) for f in dataclasses.fields(self) if f.name not in skip
+        }
+        out["params"], out["knife_settings"] = dict(self.params), dict(self.knife_settings)
+        out.update(self.clouds or {})
+        if self.executor_runs is not None:
+            out["executor_runs"] = self.executor_runs
+        return out
+
+
 def _default_steps(params, knife, drive, settings, starts) -> int:
     """The ideal knife's ``statistics`` steps (``steps_by_use``); a physical knife's stable
     ones from the segments' starts."""
@@ -328,7 +476,7 @@ def validate_statistics(
     settings: dict | None = None,
     out: str | None = None,
     command: str = "",
-) -> dict:
+) -> Statistics:
     """Compare the attractor statistics of both engines.
 
     Parameters
@@ -379,15 +527,10 @@ def validate_statistics(
 
     Returns
     -------
-    dict
-        ``lyap_fullbody``, ``lyap_reduced``, ``p_rms_*``, ``q_rms_*``, ``p_mean_*``,
-        ``q_mean_*`` (``*`` = ``fullbody`` / ``reduced``), their standard errors over the
-        segments ``p_rms_*_stderr``, ``q_rms_*_stderr``, ``sigma2_*_stderr`` (None where the
-        segments give none), ``energy_distance``,
-        ``energy_distance_floor``, ``sigma2_*``, ``ks_angle_p`` (full body),
-        ``ks_angle_p_reduced``, ``ks_rayleigh_p_*``, ``cycle_distance`` (for periodic
-        attractors: how far apart the two engines' cycles are), ``regime``,
-        ``periods``, ``segments``, ``steps_per_period``, ``params``; with
+    Statistics
+        The two attractors' exponents, RMS and means with their errors over the
+        segments, the energy distance against its noise floor, the random walk's
+        statistics, the regime and the run; for a contact knife whether it held; with
         ``keep_clouds`` also the clouds and histograms.
     """
     from . import crossval, knives
@@ -411,7 +554,6 @@ def validate_statistics(
     limits.check_memory(16.0 * (transient + 1), names="transient")
     from ..runtime import store
 
-    # (``out`` names the result file until the result dict, below, takes the name)
     path = None if out is None else store.check_out(out, suffix=".json", what="statistics run")
     # another study's unfinished parts (a verdict's) are refused before the probe
     store.refuse_other_command(path, "validate --statistics", what="statistics run")
@@ -510,7 +652,7 @@ def validate_statistics(
     tail_f = full[0][-chaos.CLASSIFY_TAIL :, :2]
     tail_r = red["segments_pqxy"][0][-chaos.CLASSIFY_TAIL :, :2]
     regime = chaos.classify(tail_r, [float(np.mean(lr)), -1.0], verdict=red["verdict"])
-    out = {
+    d: dict = {
         "lyap_fullbody": float(np.mean(lf)),
         "lyap_fullbody_stderr": checked_stderr(lf, lf_blocks),
         "lyap_reduced": float(np.mean(lr)),
@@ -557,7 +699,7 @@ def validate_statistics(
         use = np.concatenate([r["use"] for r in results])
         ncon = np.concatenate([r["ncon"] for r in results])
         sat = float((use >= knives.SATURATION).mean())
-        out.update(
+        d.update(
             friction_saturated_fraction=sat,
             friction_use_max=float(np.nanmax(use)),
             lifted_off_fraction=float((ncon == 0).mean()),
@@ -566,11 +708,11 @@ def validate_statistics(
         )
         bad = [f"slides (lateral friction saturated in {sat:.1%} of the periods)"] if sat else []
         bad += [f"lifts off ({(ncon == 0).mean():.1%} of the periods)"] if (ncon == 0).any() else []
-        out["knife_verdict"] = "; ".join(bad) if bad else "holds"
+        d["knife_verdict"] = "; ".join(bad) if bad else "holds"
     if keep_clouds:
         edges_p = np.histogram_bin_edges(np.concatenate([F[:, 0], R[:, 0]]), 40)
         edges_q = np.histogram_bin_edges(np.concatenate([F[:, 1], R[:, 1]]), 40)
-        out.update(
+        d["clouds"] = dict(
             cloud_fullbody=F,
             cloud_reduced=R,
             cloud_reduced2=R2,
@@ -586,27 +728,31 @@ def validate_statistics(
             walk_r_reduced=wr["r"],
             walk_theta_reduced=wr["theta"],
         )
-    out["mujoco_version"] = _io.mujoco_version()
-    if path is not None:  # the segments' provenance, then the file; the parts go
-        out["executor_runs"] = runs
-        _io.write_json(path, out, default=_io.plain)
+    d["mujoco_version"] = _io.mujoco_version()
+    # with a file: the segments' provenance, then the file; the parts go
+    res = Statistics(**d, executor_runs=None if path is None else runs)
+    if path is not None:
+        _io.write_json(path, res.to_dict(), default=_io.plain)
         st.finish()
-    return out
+    return res
 
 
-def summary(out: dict) -> str:
+def summary(res: Statistics | dict) -> str:
     """A short human-readable report of :func:`validate_statistics`.
 
     Parameters
     ----------
-    out : dict
-        Its result.
+    res : Statistics or dict
+        Its result, or the result's JSON (:meth:`Statistics.to_dict`, e.g. a saved
+        ``--out`` file read back).
 
     Returns
     -------
     str
     """
     from . import knives
+
+    out = res.to_dict() if isinstance(res, Statistics) else res
 
     knife = out.get("knife", knives.KNIVES[0])
     how = (

@@ -3,6 +3,7 @@
 import json
 import math
 import os
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -373,12 +374,14 @@ def _fake_verdict_parts(monkeypatch, calls, stop_at=None):
         calls.append((kw["knife"], segment_set))
         with open(out, "w") as f:  # the statistics run's own result file
             f.write("{}")
-        return {
-            "steps_per_period": 1600,
-            "segment_set": segment_set,
-            "energy_distance": 0.1,
-            "knife_settings": {},
-        }
+        return SimpleNamespace(
+            to_dict=lambda: {
+                "steps_per_period": 1600,
+                "segment_set": segment_set,
+                "energy_distance": 0.1,
+                "knife_settings": {},
+            }
+        )
 
     monkeypatch.setattr(sn._stats, "validate_statistics", fake_statistics)
     monkeypatch.setattr(sn, "band", lambda *a, segment_set, **k: {"segment_set": segment_set})

@@ -213,14 +213,14 @@ def test_statistics_on_a_physical_knife():
     o = statistics.validate_statistics(
         preset("fig10g"), periods=16, transient=50, workers=1, knife="wheel", knife_k=1000
     )
-    assert o["knife"] == "wheel" and o["drive"] == "yoke"
+    assert o.knife == "wheel" and o.drive == "yoke"
     # on the same 8 segments of 2 periods the reduced model gives 0.190 and the wheel 0.665
     # (an exponent over 2 periods is mostly the tangent's alignment; on the overlapping
     # starts before 2026-12-23: 0.548 and 0.409), RMS p +1.3 % (-3.7 % there); rebuilding
     # the perturbed run from (p, q) gave 9.1 (measured): the exponent is of the dynamics'
     # size, within 1 of the reduced model's
-    assert abs(o["lyap_fullbody"] - o["lyap_reduced"]) < 1.0
-    assert o["p_rms_fullbody"] == pytest.approx(o["p_rms_reduced"], rel=0.06)
+    assert abs(o.lyap_fullbody - o.lyap_reduced) < 1.0
+    assert o.p_rms_fullbody == pytest.approx(o.p_rms_reduced, rel=0.06)
 
 
 @pytest.mark.validation
@@ -235,9 +235,9 @@ def test_statistics_report_a_blade_that_lifts_off_at_fig10g():
     out = statistics.validate_statistics(
         preset("fig10g"), periods=80, transient=50, workers=1, knife="skate", knife_k=0.1
     )
-    assert out["lifted_off"] and out["lifted_off_fraction"] > 0.5
-    assert out["knife_verdict"].startswith("slides") and "lifts off" in out["knife_verdict"]
-    assert out["p_rms_fullbody"] < 0.25 * out["p_rms_reduced"]
+    assert out.lifted_off and out.lifted_off_fraction > 0.5
+    assert out.knife_verdict.startswith("slides") and "lifts off" in out.knife_verdict
+    assert out.p_rms_fullbody < 0.25 * out.p_rms_reduced
 
 
 #: Starts shifted by k*1e-13 (k = 0..4): a contact's sliding and lift-off are decided by
@@ -703,12 +703,12 @@ def test_damper_prescribed_at_fig10g_statistics():
         ("q_rms", 0.472, 0.470),
         ("sigma2", 181.4, 152.3),
     ):
-        assert o[f"{k}_fullbody"] == pytest.approx(fb, rel=0.02), k
-        assert o[f"{k}_reduced"] == pytest.approx(red, rel=0.02), k
-    assert o["energy_distance"] == pytest.approx(6.8e-4, rel=0.2)
-    assert o["energy_distance_floor"] == pytest.approx(1.05e-3, rel=0.2)
+        assert getattr(o, f"{k}_fullbody") == pytest.approx(fb, rel=0.02), k
+        assert getattr(o, f"{k}_reduced") == pytest.approx(red, rel=0.02), k
+    assert o.energy_distance == pytest.approx(6.8e-4, rel=0.2)
+    assert o.energy_distance_floor == pytest.approx(1.05e-3, rel=0.2)
     for k in ("p_rms", "q_rms"):
-        assert abs(o[f"{k}_fullbody"] / o[f"{k}_reduced"] - 1) <= 0.02
+        assert abs(getattr(o, f"{k}_fullbody") / getattr(o, f"{k}_reduced") - 1) <= 0.02
 
 
 def test_renormalise_scales_the_full_state_separation():

@@ -54,31 +54,33 @@ def test_chaotic_attractor_fig10g_on_common_segments():
     Tolerances: 5 % on the exponent, 3 % on the RMS and sigma**2, 2e-3 on the energy
     distance."""
     out = st.validate_statistics(preset("fig10g"), periods=800, segments=50, workers=2)
-    assert out["regime"] == "chaotic" and out["segments"] == 50 and out["periods"] == 800
-    assert out["lyap_fullbody"] == pytest.approx(out["lyap_reduced"], rel=0.05)
-    assert out["lyap_reduced"] > 0.5
+    assert out.regime == "chaotic" and out.segments == 50 and out.periods == 800
+    assert out.lyap_fullbody == pytest.approx(out.lyap_reduced, rel=0.05)
+    assert out.lyap_reduced > 0.5
     for k in ("p_rms", "q_rms", "sigma2"):
-        assert out[f"{k}_fullbody"] == pytest.approx(out[f"{k}_reduced"], rel=0.03), k
-    assert out["energy_distance"] <= 2e-3
-    assert out["energy_distance_floor"] > out["energy_distance"]
-    assert out["ks_angle_p"] > 1e-3  # no preferred direction (Fig 7)
+        assert getattr(out, f"{k}_fullbody") == pytest.approx(
+            getattr(out, f"{k}_reduced"), rel=0.03
+        ), k
+    assert out.energy_distance <= 2e-3
+    assert out.energy_distance_floor > out.energy_distance
+    assert out.ks_angle_p > 1e-3  # no preferred direction (Fig 7)
 
 
 @pytest.mark.validation
 def test_periodic_window_same_cycle():
     out = st.validate_statistics(preset("fig10f"), periods=160, transient=1500, workers=2)
-    assert out["regime"].startswith("period") or out["regime"] == "fixed point"
+    assert out.regime.startswith("period") or out.regime == "fixed point"
     # measured: the same period-5 cycle to 5.2e-8; exponents -0.91244 and -0.91292
-    assert out["regime"] == "period-5"
-    assert out["cycle_distance"] < 5e-7
-    assert out["lyap_fullbody"] == pytest.approx(out["lyap_reduced"], abs=1e-3)
+    assert out.regime == "period-5"
+    assert out.cycle_distance < 5e-7
+    assert out.lyap_fullbody == pytest.approx(out.lyap_reduced, abs=1e-3)
 
 
 @pytest.mark.validation
 def test_workers_do_not_change_numbers():
     a = st.validate_statistics(preset("fig13b"), periods=128, workers=1, steps_per_period=400)
     b = st.validate_statistics(preset("fig13b"), periods=128, workers=2, steps_per_period=400)
-    assert all(np.isfinite(v) for v in a.values() if isinstance(v, float))
+    assert all(np.isfinite(v) for v in a.to_dict().values() if isinstance(v, float))
     assert a == b
 
 
@@ -95,13 +97,15 @@ def test_chaotic_attractor_fig10g_paper_size():
         ("q_rms", 0.4735, 0.4764),
         ("sigma2", 146.9, 145.4),
     ):
-        assert out[f"{k}_fullbody"] == pytest.approx(fb, rel=0.01), k
-        assert out[f"{k}_reduced"] == pytest.approx(red, rel=0.01), k
-    assert out["lyap_fullbody"] == pytest.approx(out["lyap_reduced"], rel=0.05)
+        assert getattr(out, f"{k}_fullbody") == pytest.approx(fb, rel=0.01), k
+        assert getattr(out, f"{k}_reduced") == pytest.approx(red, rel=0.01), k
+    assert out.lyap_fullbody == pytest.approx(out.lyap_reduced, rel=0.05)
     for k in ("p_rms", "q_rms", "sigma2"):
-        assert out[f"{k}_fullbody"] == pytest.approx(out[f"{k}_reduced"], rel=0.02)
-    assert out["energy_distance"] == pytest.approx(1.2e-4, rel=0.5)
-    assert out["energy_distance_floor"] == pytest.approx(1.0e-4, rel=0.5)
+        assert getattr(out, f"{k}_fullbody") == pytest.approx(
+            getattr(out, f"{k}_reduced"), rel=0.02
+        )
+    assert out.energy_distance == pytest.approx(1.2e-4, rel=0.5)
+    assert out.energy_distance_floor == pytest.approx(1.0e-4, rel=0.5)
 
 
 def test_cli_validate_statistics_keys(capsys):
