@@ -66,6 +66,7 @@ ALIASES = {
     "estimator": "fullbody.estimator",
     "statistics": "fullbody.statistics",
     "render": "fullbody.render",
+    "user": "fullbody.user",
     "claims": "claims",
     "scrutiny": "claims.scrutiny",
     "sensitivity": "claims.sensitivity",

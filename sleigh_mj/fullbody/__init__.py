@@ -6,8 +6,8 @@ compiled callback imposes exactly, and its API is this package's (loaded on firs
 physical realizations (damper, skate, wheel, yoke) and the factory; :mod:`.crossval`
 point-by-point validation; :mod:`.estimator` the two-trajectory exponent;
 :mod:`.statistics` the attractor statistics against the reduced model;
-:mod:`.charts` full-body chart points; :mod:`.render` offscreen video, the only module
-that touches OpenGL.
+:mod:`.charts` full-body chart points; :mod:`.user` a user's own MJCF sleigh read as the
+paper's; :mod:`.render` offscreen video, the only module that touches OpenGL.
 """
 
 #: The reference model's API (:mod:`.ideal`'s ``__all__``; tests/test_architecture.py checks

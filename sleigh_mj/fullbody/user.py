@@ -1,0 +1,529 @@
+"""A user's own MJCF sleigh: the paper's parameters read from the compiled model.
+
+:func:`from_mjcf` compiles a model file and identifies the parts of the Chaplygin sleigh
+with an oscillating internal mass in it: the platform (the body that two slides and a
+hinge about the floor's normal carry in the plane), the knife point R and the knife's
+axis (a site on the platform and one of its axes), and the moving mass (the body on the
+slide the user names).  It returns the paper's seven parameters (eqs 1-3; ``D`` and ``J``
+of eq 8 follow) in stated units, with a table of where each number was read.
+
+The units are the model's own, made dimensionless as the paper's (DESIGN.md "Units and
+parameters"): mass is the total mass ``M`` of the moving system, time is ``1/omega``
+(``omega`` the drive's angular frequency), length is the model's length unit.  So
+
+* ``mu = m / M`` (``m`` the moving mass, its body and everything rigid with it);
+* ``I0`` = the platform's central moment of inertia about the floor's normal plus the
+  moving mass's own central one, over ``M`` (the reduced model's particle has none of
+  its own, so it is counted with the platform, as ``models/sleigh.xml`` does);
+* ``a``: the platform's centre of mass along the knife's axis from R; ``s``: the slide
+  line's offset along that axis from R; ``eps``: the drive's amplitude;
+* ``nu1 = c1 / (M*omega)`` from the slides' damping ``c1`` (a force ``-c1 v_R`` at R
+  where the hinge is at R), ``nu3 = c3 / (M*omega)`` from the hinge's.
+
+What is not the paper's system is refused (:class:`~sleigh_mj.errors.ArgumentError`, one
+line naming the element and the number): a slide not perpendicular to the knife's axis,
+a centre of mass or a slide's zero off that axis, a joint axis out of the plane, damping
+that does not act at R (or is not isotropic), other joint properties the reduced model
+has no term for (stiffness, armature, friction loss), moving bodies with no place in the
+reduced model, massive bodies that carry only some of the planar joints, and a knife
+site that is not on the platform.  A free joint is refused too: give the platform two
+slides and a hinge.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from ..errors import ArgumentError
+from ..params import SleighParams
+
+__all__ = ["UserSleigh", "from_mjcf", "ANGLE_TOL", "LENGTH_TOL"]
+
+#: Largest angle (radians) by which an axis may miss its direction (perpendicular to the
+#: knife, along the floor's normal, in the floor's plane) before the model is refused.
+ANGLE_TOL = 1e-9
+#: Largest distance, relative to the model's size (the largest of 1 and the distances from
+#: R to the centres of mass), by which a point may miss the knife's axis or R.
+LENGTH_TOL = 1e-9
+
+_SLIDE, _HINGE, _FREE, _BALL = (
+    int(mujoco.mjtJoint.mjJNT_SLIDE),
+    int(mujoco.mjtJoint.mjJNT_HINGE),
+    int(mujoco.mjtJoint.mjJNT_FREE),
+    int(mujoco.mjtJoint.mjJNT_BALL),
+)
+_NORMAL = np.array([0.0, 0.0, 1.0])  # the floor's normal: the world's z
+
+
+@dataclass(frozen=True)
+class UserSleigh:
+    """A user's model read as the paper's sleigh (:func:`from_mjcf`).
+
+    Parameters
+    ----------
+    params : SleighParams
+        The paper's parameters in the units below.
+    units : dict
+        ``mass`` (kg or the model's unit: ``M``), ``time`` (``1/omega``) and ``length``
+        (1: the model's unit), each a number in the model's units.
+    read_from : list of dict
+        One row a quantity: ``quantity``, ``element`` (what it was read from, e.g.
+        ``"body 'base' (mass 2, inertia about the normal 0.3)"``) and ``value``.
+    names : dict
+        The parts identified: ``platform``, ``slides`` (two joint names), ``hinge``,
+        ``knife_site``, ``mass_joint``, ``mass_body``, ``rigid`` (the platform's bodies).
+    knife_point : ndarray, shape (3,)
+        R in the world at the model's reference configuration (``qpos0``).
+    knife_axis : ndarray, shape (3,)
+        The knife's axis (``xi``) in the world, a unit vector in the floor's plane.
+    path : str
+        The model file.
+    """
+
+    params: SleighParams
+    units: dict
+    read_from: list
+    names: dict
+    knife_point: np.ndarray
+    knife_axis: np.ndarray
+    path: str = ""
+
+    def to_dict(self) -> dict:
+        """The JSON's keys and values.
+
+        Returns
+        -------
+        dict
+            ``params`` (the seven), ``units``, ``read_from``, ``names``, ``knife_point``,
+            ``knife_axis`` and ``path``.
+        """
+        return {
+            "params": self.params.as_dict(),
+            "units": dict(self.units),
+            "read_from": [dict(r) for r in self.read_from],
+            "names": dict(self.names),
+            "knife_point": self.knife_point.tolist(),
+            "knife_axis": self.knife_axis.tolist(),
+            "path": self.path,
+        }
+
+
+def _name(model, obj, i) -> str:
+    return mujoco.mj_id2name(model, obj, i) or f"#{i}"
+
+
+def _id(model, obj, name: str, arg: str, what: str) -> int:
+    i = mujoco.mj_name2id(model, obj, name)
+    if i < 0:
+        raise ArgumentError(arg, f"{{arg}} {name!r}: the model has no {what} of that name")
+    return i
+
+
+def _deg(x: float) -> str:
+    return f"{math.degrees(x):.6g} degrees"
+
+
+def _angle(u, v) -> float:
+    """The angle between two directions (unit vectors), in [0, pi]."""
+    return float(math.atan2(np.linalg.norm(np.cross(u, v)), float(np.dot(u, v))))
+
+
+def _chain(model, body: int) -> list[int]:
+    """The bodies from the world's first child down to ``body``."""
+    out = []
+    while body > 0:
+        out.append(body)
+        body = int(model.body_parentid[body])
+    return out[::-1]
+
+
+def _joints(model, body: int) -> list[int]:
+    n, a = int(model.body_jntnum[body]), int(model.body_jntadr[body])
+    return list(range(a, a + n)) if n > 0 else []
+
+
+def _children(model, body: int) -> list[int]:
+    return [b for b in range(1, model.nbody) if int(model.body_parentid[b]) == body and b != body]
+
+
+def _rigid_subtree(model, body: int, stop: int) -> tuple[list[int], list[int]]:
+    """The bodies rigidly attached to ``body`` (no joint between), and the first bodies
+    below it that have joints (``stop``, the mass's body, excluded from both)."""
+    rigid, jointed, todo = [body], [], list(_children(model, body))
+    while todo:
+        b = todo.pop(0)
+        if b == stop:
+            continue
+        if int(model.body_jntnum[b]) > 0:
+            jointed.append(b)
+            continue
+        rigid.append(b)
+        todo += _children(model, b)
+    return rigid, jointed
+
+
+def _inertia_about(model, data, bodies, point, normal) -> float:
+    """The moment of inertia of ``bodies`` about the axis ``normal`` through ``point``."""
+    total = 0.0
+    for b in bodies:
+        R = data.ximat[b].reshape(3, 3)
+        n_local = R.T @ normal
+        total += float(n_local @ (model.body_inertia[b] * n_local))
+        r = data.xipos[b] - point
+        r_perp = r - np.dot(r, normal) * normal
+        total += float(model.body_mass[b]) * float(r_perp @ r_perp)
+    return total
+
+
+def _centre(model, data, bodies) -> tuple[float, np.ndarray]:
+    m = float(sum(model.body_mass[b] for b in bodies))
+    if m <= 0:
+        return 0.0, np.zeros(3)
+    return m, np.sum([model.body_mass[b] * data.xipos[b] for b in bodies], axis=0) / m
+
+
+def _check_positive(v, name: str) -> float:
+    try:
+        x = float(v)
+    except (TypeError, ValueError):
+        raise ArgumentError(name, f"{{arg}} must be a finite number > 0, got {v!r}") from None
+    if not (math.isfinite(x) and x > 0):
+        raise ArgumentError(name, f"{{arg}} must be a finite number > 0, got {v!r}")
+    return x
+
+
+def from_mjcf(
+    path: str | os.PathLike,
+    *,
+    knife_site: str,
+    mass_joint: str,
+    eps: float,
+    omega: float,
+    platform: str | None = None,
+    knife_axis: tuple[float, float, float] = (1.0, 0.0, 0.0),
+) -> UserSleigh:
+    """Read the paper's parameters from a user's MJCF sleigh.
+
+    Parameters
+    ----------
+    path : str or PathLike
+        The model file (MJCF; its includes relative to it).
+    knife_site : str, keyword-only
+        The site at the knife point R, on the platform.
+    mass_joint : str, keyword-only
+        The slide that carries the moving mass across the platform.
+    eps : float, keyword-only
+        The drive's amplitude, in the model's length unit (``eta = eps*sin(omega*t)``).
+    omega : float, keyword-only
+        The drive's angular frequency, in the model's inverse time unit.
+    platform : str, optional, keyword-only
+        The platform's body; by default the nearest body at or above the knife's site
+        that has joints.
+    knife_axis : sequence of 3 float, keyword-only
+        The knife's direction (``xi``) in the site's frame (default its x axis).
+
+    Returns
+    -------
+    UserSleigh
+        The parameters, their units and where each was read.
+
+    Raises
+    ------
+    ArgumentError
+        A ``ValueError`` naming the argument (``path``, ``knife_site``, ``mass_joint``,
+        ``platform``, ``eps``, ``omega``, ``knife_axis``) for a name the model lacks or a
+        model that is not the paper's system, with the element and the number.
+    """
+    eps = _check_positive(eps, "eps")
+    omega = _check_positive(omega, "omega")
+    path = os.fspath(path)
+    model, data = _compile(path)
+    site = _id(model, mujoco.mjtObj.mjOBJ_SITE, knife_site, "knife_site", "site")
+    mj = _id(model, mujoco.mjtObj.mjOBJ_JOINT, mass_joint, "mass_joint", "joint")
+    if int(model.jnt_type[mj]) != _SLIDE:
+        raise ArgumentError("mass_joint", f"{{arg}} {mass_joint!r} is not a slide")
+    P = _find_platform(model, mj, platform, mass_joint)
+    planar, slides, hinge = _planar_joints(model, data, P)
+    rigid, moving = _bodies(model, P, mj, path, mass_joint)
+    if int(model.site_bodyid[site]) not in rigid:
+        raise ArgumentError(
+            "knife_site",
+            f"{{arg}} {knife_site!r} is on body {_bn(model, int(model.site_bodyid[site]))!r}, "
+            f"not on the platform {_bn(model, P)!r} (or a body rigid with it)",
+        )
+    R, k = data.site_xpos[site].copy(), _knife_axis(data, site, knife_site, knife_axis)
+    _check_perpendicular(data, mj, k, mass_joint)
+    mp, C = _centre(model, data, rigid)
+    m, X = _centre(model, data, moving)
+    size = max(1.0, float(np.linalg.norm(C - R)), float(np.linalg.norm(X - R)))
+    _check_on_axis(model, P, mass_joint, path, R, k, (mp, C), (m, X), size)
+    c1, c3 = _damping(model, data, P, (planar, slides, hinge, mj), R, size, (path, knife_site))
+    M = mp + m
+    Jp = _inertia_about(model, data, rigid, C, _NORMAL)
+    Jm = _inertia_about(model, data, moving, X, _NORMAL)
+    a, s_ = float(np.dot(C - R, k)), float(np.dot(X - R, k))
+    prm = SleighParams(
+        mu=m / M,
+        I0=(Jp + Jm) / M,
+        a=a,
+        s=s_,
+        eps=eps,
+        nu1=c1 / (M * omega),
+        nu3=c3 / (M * omega),
+    )
+    rb = ", ".join(repr(_bn(model, b)) for b in rigid)
+    mb = ", ".join(repr(_bn(model, b)) for b in moving)
+    sl = f"{_jn(model, slides[0])!r}, {_jn(model, slides[1])!r}"
+    rows = [
+        ("M", f"bodies {rb} and {mb}", M),
+        ("mu", f"moving mass {m:.9g} (bodies {mb}) / M", prm.mu),
+        ("I0", f"platform about its centre {Jp:.9g} + moving mass's own {Jm:.9g}, / M", prm.I0),
+        ("a", f"platform's centre of mass from site {knife_site!r}", a),
+        ("s", f"the moving mass at the zero of {mass_joint!r} from the site", s_),
+        ("eps", "given", eps),
+        ("nu1", f"damping {c1:.9g} of slides {sl} / (M*omega)", prm.nu1),
+        ("nu3", f"damping {c3:.9g} of hinge {_jn(model, hinge)!r} / (M*omega)", prm.nu3),
+    ]
+    return UserSleigh(
+        params=prm,
+        units={"mass": M, "time": 1.0 / omega, "length": 1.0},
+        read_from=[{"quantity": q, "element": e, "value": v} for q, e, v in rows],
+        names={
+            "platform": _bn(model, P),
+            "slides": [_jn(model, j) for j in slides],
+            "hinge": _jn(model, hinge),
+            "knife_site": knife_site,
+            "mass_joint": mass_joint,
+            "mass_body": _bn(model, int(model.jnt_bodyid[mj])),
+            "rigid": [_bn(model, b) for b in rigid],
+        },
+        knife_point=R,
+        knife_axis=k,
+        path=path,
+    )
+
+
+def _bn(model, b: int) -> str:
+    return _name(model, mujoco.mjtObj.mjOBJ_BODY, b)
+
+
+def _jn(model, j: int) -> str:
+    return _name(model, mujoco.mjtObj.mjOBJ_JOINT, j)
+
+
+def _compile(path: str):
+    try:
+        model = mujoco.MjModel.from_xml_path(path)
+    except (ValueError, FileNotFoundError) as e:  # MuJoCo's parse or compile error
+        first = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
+        raise ArgumentError("path", f"{{arg}} {path!r} does not compile: {first}") from None
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)  # the reference configuration qpos0
+    return model, data
+
+
+def _find_platform(model, mj: int, platform: str | None, mass_joint: str) -> int:
+    """The platform: given, or the nearest body with joints at or above the one that
+    carries the moving mass's body."""
+    if platform is not None:
+        return _id(model, mujoco.mjtObj.mjOBJ_BODY, platform, "platform", "body")
+    P = int(model.body_parentid[int(model.jnt_bodyid[mj])])
+    while P > 0 and int(model.body_jntnum[P]) == 0:
+        P = int(model.body_parentid[P])
+    if P == 0:
+        raise ArgumentError(
+            "mass_joint",
+            f"{{arg}} {mass_joint!r}: no body above its body has joints, so nothing carries "
+            "a platform (give platform=)",
+        )
+    return P
+
+
+def _planar_joints(model, data, P: int) -> tuple[list[int], list[int], int]:
+    """The joints from the world down to the platform: two slides in the floor's plane,
+    perpendicular, then a hinge about its normal; bodies that carry only some of them
+    massless."""
+    pname = _bn(model, P)
+    chain = _chain(model, P)
+    planar = [j for b in chain for j in _joints(model, b)]
+    for j in planar:
+        if int(model.jnt_type[j]) in (_FREE, _BALL):
+            kind = "free" if int(model.jnt_type[j]) == _FREE else "ball"
+            raise ArgumentError(
+                "platform",
+                f"{{arg}} {pname!r} moves on the {kind} joint {_jn(model, j)!r}: give it two "
+                "slides and a hinge about the floor's normal (planar motion)",
+            )
+    slides = [j for j in planar if int(model.jnt_type[j]) == _SLIDE]
+    hinges = [j for j in planar if int(model.jnt_type[j]) == _HINGE]
+    if len(slides) != 2 or len(hinges) != 1:
+        raise ArgumentError(
+            "platform",
+            f"{{arg}} {pname!r} is carried by {len(slides)} slides and {len(hinges)} hinges "
+            "from the world down: the sleigh needs two slides and one hinge",
+        )
+    hinge = hinges[0]
+    if planar[-1] != hinge:
+        raise ArgumentError(
+            "platform",
+            f"{{arg}} {pname!r}: the hinge {_jn(model, hinge)!r} comes before a slide (MuJoCo "
+            "applies joints in order): the slides must carry the hinge",
+        )
+    for b in chain[:-1]:
+        if model.body_mass[b] > 0:
+            raise ArgumentError(
+                "platform",
+                f"{{arg}} {pname!r}: body {_bn(model, b)!r} carries only some of the planar "
+                f"joints and has mass {float(model.body_mass[b]):.6g}: move its mass to the "
+                "platform",
+            )
+    _check_axes(model, data, pname, slides, hinge)
+    return planar, slides, hinge
+
+
+def _check_axes(model, data, pname: str, slides: list[int], hinge: int) -> None:
+    h = data.xaxis[hinge] / np.linalg.norm(data.xaxis[hinge])
+    tilt = min(_angle(h, _NORMAL), _angle(-h, _NORMAL))
+    if tilt > ANGLE_TOL:
+        raise ArgumentError(
+            "platform",
+            f"{{arg}} {pname!r}: the hinge {_jn(model, hinge)!r} is {_deg(tilt)} off the "
+            "floor's normal (the world's z): the motion is not planar",
+        )
+    axes = [data.xaxis[j] / np.linalg.norm(data.xaxis[j]) for j in slides]
+    for j, ax in zip(slides, axes):
+        off = abs(math.pi / 2 - _angle(ax, _NORMAL))
+        if off > ANGLE_TOL:
+            raise ArgumentError(
+                "platform",
+                f"{{arg}} {pname!r}: the slide {_jn(model, j)!r} is {_deg(off)} out of the "
+                "floor's plane: the motion is not planar",
+            )
+    skew = abs(math.pi / 2 - _angle(*axes))
+    if skew > ANGLE_TOL:
+        raise ArgumentError(
+            "platform",
+            f"{{arg}} {pname!r}: the slides {_jn(model, slides[0])!r} and "
+            f"{_jn(model, slides[1])!r} are {_deg(skew)} off perpendicular: their damping "
+            "would not be isotropic",
+        )
+
+
+def _bodies(model, P: int, mj: int, path: str, mass_joint: str) -> tuple[list[int], list[int]]:
+    """The platform's rigid bodies and the moving mass's; any other moving body refused."""
+    mb = int(model.jnt_bodyid[mj])
+    rigid, jointed = _rigid_subtree(model, P, stop=mb)
+    if int(model.body_parentid[mb]) not in rigid or _joints(model, mb) != [mj]:
+        raise ArgumentError(
+            "mass_joint",
+            f"{{arg}} {mass_joint!r} moves body {_bn(model, mb)!r}, which is not carried by "
+            f"the platform {_bn(model, P)!r} on that slide alone",
+        )
+    moving, m_jointed = _rigid_subtree(model, mb, stop=-1)
+    for b in [*jointed, *m_jointed]:
+        names = ", ".join(repr(_jn(model, j)) for j in _joints(model, b))
+        raise ArgumentError(
+            "path",
+            f"{{arg}} {path!r}: body {_bn(model, b)!r} moves on its own joints ({names}, "
+            f"mass {float(model.body_subtreemass[b]):.6g}): the reduced model has no place "
+            "for it",
+        )
+    return rigid, moving
+
+
+def _knife_axis(data, site: int, knife_site: str, knife_axis) -> np.ndarray:
+    try:
+        v = np.asarray(knife_axis, dtype=float).reshape(3)
+    except (TypeError, ValueError):
+        raise ArgumentError(
+            "knife_axis", f"{{arg}} must be 3 numbers, got {knife_axis!r}"
+        ) from None
+    if not (np.isfinite(v).all() and np.linalg.norm(v) > 0):
+        raise ArgumentError(
+            "knife_axis", f"{{arg}} must be a nonzero direction, got {knife_axis!r}"
+        )
+    k = data.site_xmat[site].reshape(3, 3) @ (v / np.linalg.norm(v))
+    off = abs(math.pi / 2 - _angle(k, _NORMAL))
+    if off > ANGLE_TOL:
+        raise ArgumentError(
+            "knife_axis",
+            f"{{arg}}: the knife's axis at site {knife_site!r} is {_deg(off)} out of the "
+            "floor's plane",
+        )
+    return k
+
+
+def _check_perpendicular(data, mj: int, k, mass_joint: str) -> None:
+    e = data.xaxis[mj] / np.linalg.norm(data.xaxis[mj])
+    off = abs(math.pi / 2 - _angle(e, k))
+    if off > ANGLE_TOL:
+        raise ArgumentError(
+            "mass_joint",
+            f"{{arg}} {mass_joint!r} is {_deg(off)} off perpendicular to the knife's axis",
+        )
+
+
+def _check_on_axis(model, P, mass_joint, path, R, k, platform, moving, size) -> None:
+    (mp, C), (m, X) = platform, moving
+    if m <= 0 or mp <= 0:
+        raise ArgumentError(
+            "path",
+            f"{{arg}} {path!r}: the platform's mass is {mp:.6g} and the moving mass's "
+            f"{m:.6g}: both must be > 0",
+        )
+    n = np.cross(_NORMAL, k)  # the lateral axis eta
+    lat = float(np.dot(C - R, n))
+    if abs(lat) > LENGTH_TOL * size:
+        raise ArgumentError(
+            "platform",
+            f"{{arg}} {_bn(model, P)!r}: its centre of mass is {lat:.6g} off the knife's axis",
+        )
+    lat = float(np.dot(X - R, n))
+    if abs(lat) > LENGTH_TOL * size:
+        raise ArgumentError(
+            "mass_joint",
+            f"{{arg}} {mass_joint!r}: the moving mass at the slide's zero is {lat:.6g} off "
+            "the knife's axis",
+        )
+
+
+def _damping(model, data, P, joints, R, size, names) -> tuple[float, float]:
+    """The slides' damping ``c1`` (equal, acting at R) and the hinge's ``c3``; no other
+    joint term the reduced model lacks."""
+    planar, slides, hinge, mj = joints
+    (model_path, knife_site), pname = names, _bn(model, P)
+    for j in [*planar, mj]:
+        d = int(model.jnt_dofadr[j])
+        for what, v in (
+            ("stiffness", float(model.jnt_stiffness[j])),
+            ("armature", float(model.dof_armature[d])),
+            ("frictionloss", float(model.dof_frictionloss[d])),
+            ("damping", float(model.dof_damping[d]) if j == mj else 0.0),
+        ):
+            if v != 0.0:
+                raise ArgumentError(
+                    "path",
+                    f"{{arg}} {model_path!r}: joint {_jn(model, j)!r} has {what} {v:.6g}: the reduced model "
+                    "has no term for it",
+                )
+    c1s = [float(model.dof_damping[int(model.jnt_dofadr[j])]) for j in slides]
+    if c1s[0] != c1s[1]:
+        raise ArgumentError(
+            "platform",
+            f"{{arg}} {pname!r}: the slides' damping differs ({_jn(model, slides[0])!r} {c1s[0]:.6g}, "
+            f"{_jn(model, slides[1])!r} {c1s[1]:.6g}): the paper's friction at R is isotropic",
+        )
+    anchor = data.xanchor[hinge]
+    miss = float(np.linalg.norm((anchor - R) - np.dot(anchor - R, _NORMAL) * _NORMAL))
+    if c1s[0] != 0.0 and miss > LENGTH_TOL * size:
+        raise ArgumentError(
+            "platform",
+            f"{{arg}} {pname!r}: the slides' damping acts at the hinge {_jn(model, hinge)!r}, "
+            f"{miss:.6g} from the knife site {knife_site!r}: put the hinge at R",
+        )
+    return c1s[0], float(model.dof_damping[int(model.jnt_dofadr[hinge])])

@@ -1,0 +1,199 @@
+"""A user's own MJCF sleigh read as the paper's (sleigh_mj.fullbody.user.from_mjcf): the
+parameters from the compiled model against the numbers the model was written with, and
+every refusal naming its element and number."""
+
+import math
+
+import numpy as np
+import pytest
+
+from sleigh_mj import SleighParams
+from sleigh_mj.fullbody import user
+from sleigh_mj.fullbody.ideal import MODEL_DIR
+
+#: The user's model: SI units, total mass 2.5 kg, omega = pi, the Fig 2 geometry with its
+#: lengths halved (a = 0.5 m, s = 1.5 m, eps = 0.15 m, I0 = 1/4 of Fig 2's), its own names,
+#: turned 90 degrees in the world and off the origin, a sphere (radius 0.1 m, 0.5 kg) as
+#: the moving mass with its own inertia 2/5 m r^2 = 0.002 kg m^2.
+M, MASS, OMEGA, R_BALL = 2.5, 0.5, math.pi, 0.1
+J_BALL = 0.4 * MASS * R_BALL**2
+I0, NU1, NU3 = 0.25, 0.001, 0.002  # I0 in M m^2 / M; nu1, nu3 in M*omega
+WANT = SleighParams(mu=MASS / M, I0=I0, a=0.5, s=1.5, eps=0.15, nu1=NU1, nu3=NU3)
+
+SI = """<mujoco model="my_sleigh">
+  <compiler angle="degree"/>
+  <option gravity="0 0 -9.81"/>
+  <worldbody>
+    <body name="base" pos="{x0} {y0} 0.05" euler="0 0 {turn}">
+      <joint name="sled_x" type="slide" axis="{ax}" damping="{c1}"/>
+      <joint name="sled_y" type="slide" axis="{ay}" damping="{c1}"/>
+      <joint name="yaw" type="hinge" axis="0 0 1" pos="{hinge}" damping="{c3}"/>
+      <site name="blade_tip" pos="0 0 0"/>
+      <inertial pos="0.5 {lat} 0" mass="{mp}" diaginertia="0.4 0.4 {Jp}"/>
+      <body name="bob" pos="1.5 {bob_lat} 0.1">
+        <joint name="shuttle" type="slide" axis="{shuttle}"/>
+        <geom type="sphere" size="{r}" mass="{m}"/>
+        {bob_extra}
+      </body>
+      {extra}
+    </body>
+  </worldbody>
+</mujoco>
+"""
+
+
+def _write(tmp_path, name="my.xml", **kw):
+    v = dict(
+        x0=2.0,
+        y0=-1.0,
+        turn=90,
+        ax="1 0 0",
+        ay="0 1 0",
+        c1=NU1 * M * OMEGA,
+        c3=NU3 * M * OMEGA,
+        hinge="0 0 0",
+        lat=0,
+        mp=M - MASS,
+        Jp=I0 * M - J_BALL,
+        bob_lat=0,
+        shuttle="0 1 0",
+        r=R_BALL,
+        m=MASS,
+        extra="",
+        bob_extra="",
+    )
+    v.update(kw)
+    p = tmp_path / name
+    p.write_text(SI.format(**v))
+    return p
+
+
+def _read(path, **kw):
+    args = dict(knife_site="blade_tip", mass_joint="shuttle", eps=0.15, omega=OMEGA)
+    args.update(kw)
+    return user.from_mjcf(path, **args)
+
+
+def test_an_si_model_in_its_own_names_gives_the_parameters_it_was_written_with(tmp_path):
+    u = _read(_write(tmp_path))
+    for k, want in WANT.as_dict().items():
+        assert getattr(u.params, k) == pytest.approx(want, abs=1e-9), k
+    assert u.units == pytest.approx({"mass": M, "time": 1 / OMEGA, "length": 1.0})
+    assert u.names["platform"] == "base" and u.names["slides"] == ["sled_x", "sled_y"]
+    assert u.names["hinge"] == "yaw" and u.names["mass_body"] == "bob"
+    # R where the site is, the knife's axis the platform's x turned 90 degrees: world y
+    np.testing.assert_allclose(u.knife_point, [2.0, -1.0, 0.05], atol=1e-12)
+    np.testing.assert_allclose(u.knife_axis, [0.0, 1.0, 0.0], atol=1e-12)
+    rows = {r["quantity"]: r for r in u.read_from}
+    assert set(rows) == {"M", "mu", "I0", "a", "s", "eps", "nu1", "nu3"}
+    assert "'bob'" in rows["mu"]["element"] and "'yaw'" in rows["nu3"]["element"]
+    assert u.to_dict()["params"] == u.params.as_dict()
+
+
+def test_a_moved_and_turned_copy_reads_the_same(tmp_path):
+    a = _read(_write(tmp_path, "a.xml"))
+    b = _read(_write(tmp_path, "b.xml", x0=-7.5, y0=3.25, turn=-37))
+    for k in WANT.as_dict():
+        assert getattr(b.params, k) == pytest.approx(getattr(a.params, k), abs=1e-12), k
+
+
+def test_the_projects_own_model_reads_as_its_parameters():
+    # models/sleigh.xml is written at the Fig 2 point: SleighParams() (eps as given)
+    u = user.from_mjcf(
+        f"{MODEL_DIR}/sleigh.xml", knife_site="knife", mass_joint="eta", eps=0.3, omega=1.0
+    )
+    for k, want in SleighParams().as_dict().items():
+        assert getattr(u.params, k) == pytest.approx(want, abs=1e-12), k
+
+
+@pytest.mark.parametrize(
+    "kw,read,says",
+    [
+        (
+            {"shuttle": f"{math.sin(math.radians(30))} {math.cos(math.radians(30))} 0"},
+            {},
+            r"^mass_joint 'shuttle' is 30 degrees off perpendicular to the knife's axis$",
+        ),
+        ({"lat": 0.1}, {}, r"^platform 'base': its centre of mass is 0.1 off the knife's axis$"),
+        (
+            {"bob_lat": 0.2},
+            {},
+            r"^mass_joint 'shuttle': the moving mass at the slide's zero is 0.2",
+        ),
+        ({}, {"mass_joint": "yaw"}, r"^mass_joint 'yaw' is not a slide$"),
+        ({}, {"mass_joint": "nope"}, r"^mass_joint 'nope': the model has no joint of that name$"),
+        ({}, {"knife_site": "nope"}, r"^knife_site 'nope': the model has no site of that name$"),
+        (
+            {"hinge": "0.2 0 0"},
+            {},
+            r"^platform 'base': the slides' damping acts at the hinge 'yaw', 0.2 from the knife",
+        ),
+        (
+            {"ay": "0.1 1 0"},
+            {},
+            r"^platform 'base': the slides 'sled_x' and 'sled_y' are 5.71059 degrees off perp",
+        ),
+        (
+            {
+                "extra": '<body name="flap" pos="1 0 0"><joint name="flip" type="hinge"/>'
+                '<geom type="box" size="0.1 0.1 0.1" mass="0.3"/></body>'
+            },
+            {},
+            r"body 'flap' moves on its own joints \('flip', mass 0.3\): the reduced model has no",
+        ),
+        (
+            {"bob_extra": '<site name="tip3"/>'},
+            {"knife_site": "tip3"},
+            r"^knife_site 'tip3' is on body 'bob', not on the platform 'base'",
+        ),
+        (
+            {
+                "extra": '<body name="hanger" pos="1 0 0"><joint name="swing" type="slide"/>'
+                '<geom type="box" size="0.1 0.1 0.1" mass="0.1"/></body>'
+            },
+            {},
+            r"body 'hanger' moves on its own joints \('swing', mass 0.1\): the reduced model",
+        ),
+        (  # a site on a body rigid with the platform, away from the hinge
+            {"extra": '<body name="pod" pos="1 0 0"><site name="tip2"/></body>'},
+            {"knife_site": "tip2"},
+            r"^platform 'base': the slides' damping acts at the hinge 'yaw', 1 from the knife "
+            r"site 'tip2': put the hinge at R$",
+        ),
+        ({}, {"eps": -1}, r"^eps must be a finite number > 0, got -1$"),
+        ({}, {"omega": math.inf}, r"^omega must be a finite number > 0, got inf$"),
+    ],
+)
+def test_what_is_not_the_papers_sleigh_is_refused_naming_the_element(tmp_path, kw, read, says):
+    with pytest.raises(ValueError, match=says) as e:
+        _read(_write(tmp_path, **kw), **read)
+    assert "\n" not in str(e.value)
+
+
+def test_a_free_joint_a_tilted_hinge_and_a_massive_carrier_are_refused(tmp_path):
+    free = tmp_path / "free.xml"
+    free.write_text(
+        '<mujoco><worldbody><body name="base"><freejoint name="loose"/><site name="t"/>'
+        '<geom type="box" size="1 .2 .1" mass="2"/><body name="bob" pos="1 0 0">'
+        '<joint name="sh" type="slide" axis="0 1 0"/><geom type="sphere" size=".1" mass=".5"/>'
+        "</body></body></worldbody></mujoco>"
+    )
+    with pytest.raises(ValueError, match=r"^platform 'base' moves on the free joint 'loose'"):
+        user.from_mjcf(free, knife_site="t", mass_joint="sh", eps=0.1, omega=1.0)
+    with pytest.raises(ValueError, match=r"the hinge 'yaw' is 5.71059 degrees off the floor"):
+        text = _write(tmp_path).read_text().replace('axis="0 0 1" pos', 'axis="0 0.1 1" pos')
+        (tmp_path / "tilt.xml").write_text(text)
+        _read(tmp_path / "tilt.xml")
+    carrier = tmp_path / "carrier.xml"
+    carrier.write_text(
+        '<mujoco><worldbody><body name="cart"><joint name="x" type="slide" axis="1 0 0"/>'
+        '<geom type="box" size=".1 .1 .1" mass="1"/><body name="base">'
+        '<joint name="y" type="slide" axis="0 1 0"/><joint name="h" type="hinge" axis="0 0 1"/>'
+        '<site name="t"/><geom type="box" size="1 .2 .1" pos="0.5 0 0" mass="2"/>'
+        '<body name="bob" pos="1 0 0"><joint name="sh" type="slide" axis="0 1 0"/>'
+        '<geom type="sphere" size=".1" mass=".5"/></body></body></body></worldbody></mujoco>'
+    )
+    with pytest.raises(ValueError, match=r"body 'cart' carries only some of the planar joints"):
+        user.from_mjcf(carrier, knife_site="t", mass_joint="sh", eps=0.1, omega=1.0)
+    with pytest.raises(ValueError, match=r"^path '.*nope.xml' does not compile"):
+        user.from_mjcf(tmp_path / "nope.xml", knife_site="t", mass_joint="sh", eps=0.1, omega=1)
