@@ -766,3 +766,11 @@ def test_a_changed_kernel_source_never_runs_stale_cached_code(tmp_path):
 def test_reduced_refuses_a_bad_state_naming_the_argument(call, match):
     with pytest.raises(ValueError, match=match):
         call(preset("fig10g"))
+
+
+def test_a_start_time_that_is_not_a_finite_number_is_refused_naming_tau0():
+    # a NaN, an infinity, a string or None: one ValueError naming tau0, never a TypeError
+    prm = SleighParams()
+    for bad in (math.nan, math.inf, "x", None):
+        with pytest.raises(ValueError, match=r"^tau0 must be a finite number, got "):
+            reduced.poincare_map(prm, 0.4, 0.2, 2, tau0=bad)

@@ -166,11 +166,13 @@ def check_tau0(tau0) -> float:
     Raises
     ------
     ArgumentError
-        If ``tau0`` is not finite.
-    TypeError
-        If it is not a real number (from :func:`math.isfinite`).
+        If ``tau0`` is not a finite real number (a string or None included).
     """
-    if not math.isfinite(tau0):
+    try:
+        ok = math.isfinite(tau0)
+    except TypeError:
+        ok = False
+    if not ok:
         raise ArgumentError("tau0", f"{{arg}} must be a finite number, got {tau0!r}")
     return float(tau0)
 
