@@ -74,7 +74,7 @@ class UserSleigh:
     read_from : list of dict
         One row a quantity: ``quantity``, ``element`` (what it was read from, e.g.
         ``"body 'base' (mass 2, inertia about the normal 0.3)"``) and ``value``.
-    names : dict
+    parts : dict
         The parts identified: ``platform``, ``slides`` (two joint names), ``hinge``,
         ``knife_site``, ``mass_joint``, ``mass_body``, ``rigid`` (the platform's bodies).
     knife_point : ndarray, shape (3,)
@@ -88,7 +88,7 @@ class UserSleigh:
     params: SleighParams
     units: dict
     read_from: list
-    names: dict
+    parts: dict
     knife_point: np.ndarray
     knife_axis: np.ndarray
     path: str = ""
@@ -99,14 +99,14 @@ class UserSleigh:
         Returns
         -------
         dict
-            ``params`` (the seven), ``units``, ``read_from``, ``names``, ``knife_point``,
+            ``params`` (the seven), ``units``, ``read_from``, ``parts``, ``knife_point``,
             ``knife_axis`` and ``path``.
         """
         return {
             "params": self.params.as_dict(),
             "units": dict(self.units),
             "read_from": [dict(r) for r in self.read_from],
-            "names": dict(self.names),
+            "parts": dict(self.parts),
             "knife_point": self.knife_point.tolist(),
             "knife_axis": self.knife_axis.tolist(),
             "path": self.path,
@@ -293,7 +293,7 @@ def from_mjcf(
         params=prm,
         units={"mass": M, "time": 1.0 / omega, "length": 1.0},
         read_from=[{"quantity": q, "element": e, "value": v} for q, e, v in rows],
-        names={
+        parts={
             "platform": _bn(model, P),
             "slides": [_jn(model, j) for j in slides],
             "hinge": _jn(model, hinge),

@@ -32,6 +32,13 @@ RENAMED_DESTS = {"search"}
 
 LIBRARY_ONLY = {
     "y",
+    # user.from_mjcf: a Python API today (no command reads a user's model)
+    "path",
+    "knife_site",
+    "mass_joint",
+    "platform",
+    "omega",
+    "knife_axis",
     "minimum",  # crossval.auto_steps: the commands pass their own
     "multiple",
     "test_periods",  # sensitivity.robust: the CLI keeps its default 2000
@@ -100,6 +107,8 @@ VARIABLE_NAMES = {
     ("runtime/io.py", "_check_links"): {"out", "png", "out_dir"},  # check_writable's name
     ("runtime/store.py", "check_out"): {"out"},  # its name= default; no caller passes another
     ("runtime/store.py", "_take_lock"): {"out"},
+    ("fullbody/user.py", "_id"): {"knife_site", "mass_joint", "platform"},  # its callers'
+    ("fullbody/user.py", "_check_positive"): {"eps", "omega"},  # its callers'
     ("runtime/store.py", "_manifest"): {"out"},
     ("chaos/charts.py", "parse_range"): {"vary", "x", "y"},  # the range's argument (cli's literals)
     ("chaos/charts.py", "_check_range"): {"vary", "x", "y"},

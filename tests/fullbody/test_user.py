@@ -79,8 +79,8 @@ def test_an_si_model_in_its_own_names_gives_the_parameters_it_was_written_with(t
     for k, want in WANT.as_dict().items():
         assert getattr(u.params, k) == pytest.approx(want, abs=1e-9), k
     assert u.units == pytest.approx({"mass": M, "time": 1 / OMEGA, "length": 1.0})
-    assert u.names["platform"] == "base" and u.names["slides"] == ["sled_x", "sled_y"]
-    assert u.names["hinge"] == "yaw" and u.names["mass_body"] == "bob"
+    assert u.parts["platform"] == "base" and u.parts["slides"] == ["sled_x", "sled_y"]
+    assert u.parts["hinge"] == "yaw" and u.parts["mass_body"] == "bob"
     # R where the site is, the knife's axis the platform's x turned 90 degrees: world y
     np.testing.assert_allclose(u.knife_point, [2.0, -1.0, 0.05], atol=1e-12)
     np.testing.assert_allclose(u.knife_axis, [0.0, 1.0, 0.0], atol=1e-12)
