@@ -91,6 +91,7 @@ scrutiny Fig 3: holds from nu1 0.00113, eps 0.296 (0.014); nu1 = 0.002   test_sc
 scrutiny Fig 11b basins: mu 0.2561, s 0.7352 (0.016), 7 of 21 misprints  test_scrutiny::test_nearest_holding_points_of_fig3_fig7_and_fig11b_basins [slow]  1e-3, 2e-3, exact       0.25611, 0.73516, 0.0161
 your model: an SI sleigh's parameters as written, to 1e-9                test_user::test_an_si_model_in_its_own_names_gives_the_parameters_it_was_written_with  1e-9 absolute              round-off
 your model: a moved and turned copy reads the same, to 1e-12             test_user::test_a_moved_and_turned_copy_reads_the_same                          1e-12 absolute             round-off
+your model: the wheel, skate, native models read as Fig 2, I0 1e-9 above  test_user::test_the_physical_knives_models_read_with_their_parts_listed         1.1e-9; 1e-3 of the 1e-9   1.0e-9
 =======================================================================  ==============================================================================  =========================  ==========================
 """
 

@@ -28,6 +28,14 @@ has no term for (stiffness, armature, friction loss), moving bodies with no plac
 reduced model, massive bodies that carry only some of the planar joints, and a knife
 site that is not on the platform.  A free joint is refused too: give the platform two
 slides and a hinge.
+
+A knife's or a drive's own moving parts are not refused but counted, as the project's
+own realizations (:class:`.knives.NativeModel`) count theirs, and listed: a contact's
+slide along the floor's normal; a wheel (a hinge in the plane through its centre of
+mass, its inertia about the normal the same at every angle) and a crank (a hinge about
+the normal through its centre of mass), both with the platform; a Scotch yoke's pin
+block (a slide along the knife's axis inside the moving mass) with the moving mass, on
+its slide line.
 """
 
 from __future__ import annotations
@@ -42,7 +50,7 @@ import numpy as np
 from ..errors import ArgumentError
 from ..params import SleighParams
 
-__all__ = ["UserSleigh", "from_mjcf", "ANGLE_TOL", "LENGTH_TOL"]
+__all__ = ["UserSleigh", "from_mjcf", "ANGLE_TOL", "LENGTH_TOL", "MECHANISM"]
 
 #: Largest angle (radians) by which an axis may miss its direction (perpendicular to the
 #: knife, along the floor's normal, in the floor's plane) before the model is refused.
@@ -76,7 +84,11 @@ class UserSleigh:
         ``"body 'base' (mass 2, inertia about the normal 0.3)"``) and ``value``.
     parts : dict
         The parts identified: ``platform``, ``slides`` (two joint names), ``hinge``,
-        ``knife_site``, ``mass_joint``, ``mass_body``, ``rigid`` (the platform's bodies).
+        ``knife_site``, ``mass_joint``, ``mass_body``, ``rigid`` (the platform's bodies),
+        ``vertical_slide`` (a contact's slide along the floor's normal, or None) and
+        ``mechanism``: a knife's or a drive's moving parts (:data:`MECHANISM`), each
+        ``part``, ``body``, ``joint``, ``mass``, ``inertia`` (its own about the normal)
+        and how it is ``counted``.
     knife_point : ndarray, shape (3,)
         R in the world at the model's reference configuration (``qpos0``).
     knife_axis : ndarray, shape (3,)
@@ -167,24 +179,51 @@ def _rigid_subtree(model, body: int, stop: int) -> tuple[list[int], list[int]]:
     return rigid, jointed
 
 
-def _inertia_about(model, data, bodies, point, normal) -> float:
-    """The moment of inertia of ``bodies`` about the axis ``normal`` through ``point``."""
+def _inertia_about(model, data, bodies, point, normal, at=None) -> float:
+    """The moment of inertia of ``bodies`` about the axis ``normal`` through ``point``
+    (a body's centre of mass at ``at[b]`` where given)."""
+    at = at or {}
     total = 0.0
     for b in bodies:
         R = data.ximat[b].reshape(3, 3)
         n_local = R.T @ normal
         total += float(n_local @ (model.body_inertia[b] * n_local))
-        r = data.xipos[b] - point
+        r = at.get(b, data.xipos[b]) - point
         r_perp = r - np.dot(r, normal) * normal
         total += float(model.body_mass[b]) * float(r_perp @ r_perp)
     return total
 
 
-def _centre(model, data, bodies) -> tuple[float, np.ndarray]:
+def _centre(model, data, bodies, at=None) -> tuple[float, np.ndarray]:
+    at = at or {}
     m = float(sum(model.body_mass[b] for b in bodies))
     if m <= 0:
         return 0.0, np.zeros(3)
-    return m, np.sum([model.body_mass[b] * data.xipos[b] for b in bodies], axis=0) / m
+    xs = [model.body_mass[b] * at.get(b, data.xipos[b]) for b in bodies]
+    return m, np.sum(xs, axis=0) / m
+
+
+def _on_slide_line(model, data, moving, mb: int, k) -> dict:
+    """The moving mass's mechanism bodies (those below its own body that move on joints of
+    their own, :func:`_mechanism`) placed on the slide line: at the mass body's position
+    along the knife's axis (a follower's travel along it is the mechanism's, about the
+    mass's)."""
+    out = {}
+    for b in moving:
+        if b == mb or not _moves_in(model, b, mb):
+            continue
+        x = data.xipos[b]
+        out[b] = x - float(np.dot(x - data.xipos[mb], k)) * k
+    return out
+
+
+def _moves_in(model, b: int, top: int) -> bool:
+    """``b`` has a joint between itself and ``top`` (an ancestor)."""
+    while b != top and b > 0:
+        if int(model.body_jntnum[b]) > 0:
+            return True
+        b = int(model.body_parentid[b])
+    return False
 
 
 def _check_positive(v, name: str) -> float:
@@ -248,8 +287,8 @@ def from_mjcf(
     if int(model.jnt_type[mj]) != _SLIDE:
         raise ArgumentError("mass_joint", f"{{arg}} {mass_joint!r} is not a slide")
     P = _find_platform(model, mj, platform, mass_joint)
-    planar, slides, hinge = _planar_joints(model, data, P)
-    rigid, moving = _bodies(model, P, mj, path, mass_joint)
+    planar, slides, hinge, vertical = _planar_joints(model, data, P)
+    rigid, moving, parts = _bodies(model, data, P, mj, path, mass_joint)
     if int(model.site_bodyid[site]) not in rigid:
         raise ArgumentError(
             "knife_site",
@@ -259,13 +298,17 @@ def from_mjcf(
     R, k = data.site_xpos[site].copy(), _knife_axis(data, site, knife_site, knife_axis)
     _check_perpendicular(data, mj, k, mass_joint)
     mp, C = _centre(model, data, rigid)
-    m, X = _centre(model, data, moving)
+    # a mechanism's body inside the moving mass (a yoke's follower) counts at the slide line
+    on_line = _on_slide_line(model, data, moving, int(model.jnt_bodyid[mj]), k)
+    m, X = _centre(model, data, moving, on_line)
     size = max(1.0, float(np.linalg.norm(C - R)), float(np.linalg.norm(X - R)))
     _check_on_axis(model, P, mass_joint, path, R, k, (mp, C), (m, X), size)
-    c1, c3 = _damping(model, data, P, (planar, slides, hinge, mj), R, size, (path, knife_site))
+    c1, c3 = _damping(
+        model, data, P, (planar + vertical, slides, hinge, mj), R, size, (path, knife_site)
+    )
     M = mp + m
     Jp = _inertia_about(model, data, rigid, C, _NORMAL)
-    Jm = _inertia_about(model, data, moving, X, _NORMAL)
+    Jm = _inertia_about(model, data, moving, X, _NORMAL, on_line)
     a, s_ = float(np.dot(C - R, k)), float(np.dot(X - R, k))
     prm = SleighParams(
         mu=m / M,
@@ -301,6 +344,8 @@ def from_mjcf(
             "mass_joint": mass_joint,
             "mass_body": _bn(model, int(model.jnt_bodyid[mj])),
             "rigid": [_bn(model, b) for b in rigid],
+            "vertical_slide": _jn(model, vertical[0]) if vertical else None,
+            "mechanism": parts,
         },
         knife_point=R,
         knife_axis=k,
@@ -344,10 +389,10 @@ def _find_platform(model, mj: int, platform: str | None, mass_joint: str) -> int
     return P
 
 
-def _planar_joints(model, data, P: int) -> tuple[list[int], list[int], int]:
+def _planar_joints(model, data, P: int) -> tuple[list[int], list[int], int, list[int]]:
     """The joints from the world down to the platform: two slides in the floor's plane,
-    perpendicular, then a hinge about its normal; bodies that carry only some of them
-    massless."""
+    perpendicular, then a hinge about its normal, and at most one slide along the normal
+    (a contact's); bodies that carry only some of them massless."""
     pname = _bn(model, P)
     chain = _chain(model, P)
     planar = [j for b in chain for j in _joints(model, b)]
@@ -359,13 +404,17 @@ def _planar_joints(model, data, P: int) -> tuple[list[int], list[int], int]:
                 f"{{arg}} {pname!r} moves on the {kind} joint {_jn(model, j)!r}: give it two "
                 "slides and a hinge about the floor's normal (planar motion)",
             )
+    vertical = [j for j in planar if int(model.jnt_type[j]) == _SLIDE and _along_normal(data, j)]
+    planar = [j for j in planar if j not in vertical]
     slides = [j for j in planar if int(model.jnt_type[j]) == _SLIDE]
     hinges = [j for j in planar if int(model.jnt_type[j]) == _HINGE]
-    if len(slides) != 2 or len(hinges) != 1:
+    if len(vertical) > 1 or len(slides) != 2 or len(hinges) != 1:
         raise ArgumentError(
             "platform",
-            f"{{arg}} {pname!r} is carried by {len(slides)} slides and {len(hinges)} hinges "
-            "from the world down: the sleigh needs two slides and one hinge",
+            f"{{arg}} {pname!r} is carried by {len(slides)} slides in the plane, "
+            f"{len(vertical)} along its normal and {len(hinges)} hinges from the world down: "
+            "the sleigh needs two slides and one hinge (and at most one slide along the "
+            "normal, a contact's)",
         )
     hinge = hinges[0]
     if planar[-1] != hinge:
@@ -383,7 +432,12 @@ def _planar_joints(model, data, P: int) -> tuple[list[int], list[int], int]:
                 "platform",
             )
     _check_axes(model, data, pname, slides, hinge)
-    return planar, slides, hinge
+    return planar, slides, hinge, vertical
+
+
+def _along_normal(data, j: int) -> bool:
+    ax = data.xaxis[j] / np.linalg.norm(data.xaxis[j])
+    return min(_angle(ax, _NORMAL), _angle(-ax, _NORMAL)) <= ANGLE_TOL
 
 
 def _check_axes(model, data, pname: str, slides: list[int], hinge: int) -> None:
@@ -414,8 +468,9 @@ def _check_axes(model, data, pname: str, slides: list[int], hinge: int) -> None:
         )
 
 
-def _bodies(model, P: int, mj: int, path: str, mass_joint: str) -> tuple[list[int], list[int]]:
-    """The platform's rigid bodies and the moving mass's; any other moving body refused."""
+def _bodies(model, data, P: int, mj: int, path: str, mass_joint: str) -> tuple:
+    """The platform's bodies, the moving mass's, and the mechanism parts counted with them
+    (:func:`_mechanism`); any other moving body refused."""
     mb = int(model.jnt_bodyid[mj])
     rigid, jointed = _rigid_subtree(model, P, stop=mb)
     if int(model.body_parentid[mb]) not in rigid or _joints(model, mb) != [mj]:
@@ -425,15 +480,85 @@ def _bodies(model, P: int, mj: int, path: str, mass_joint: str) -> tuple[list[in
             f"the platform {_bn(model, P)!r} on that slide alone",
         )
     moving, m_jointed = _rigid_subtree(model, mb, stop=-1)
-    for b in [*jointed, *m_jointed]:
-        names = ", ".join(repr(_jn(model, j)) for j in _joints(model, b))
-        raise ArgumentError(
-            "path",
-            f"{{arg}} {path!r}: body {_bn(model, b)!r} moves on its own joints ({names}, "
-            f"mass {float(model.body_subtreemass[b]):.6g}): the reduced model has no place "
-            "for it",
-        )
-    return rigid, moving
+    parts = []
+    k = None
+    for group, where in ((jointed, rigid), (m_jointed, moving)):
+        for b in group:
+            if k is None:  # the slide's direction stands for the lateral axis here
+                e = data.xaxis[mj] / np.linalg.norm(data.xaxis[mj])
+                k = np.cross(e, _NORMAL)
+            kind = _mechanism(model, data, b, k, inside_mass=where is moving)
+            names = ", ".join(repr(_jn(model, j)) for j in _joints(model, b))
+            if kind is None:
+                raise ArgumentError(
+                    "path",
+                    f"{{arg}} {path!r}: body {_bn(model, b)!r} moves on its own joints "
+                    f"({names}, mass {float(model.body_subtreemass[b]):.6g}): the reduced "
+                    "model has no place for it",
+                )
+            sub, _ = _rigid_subtree(model, b, stop=-1)
+            where += sub
+            parts.append(
+                {
+                    "part": kind,
+                    "body": _bn(model, b),
+                    "joint": _jn(model, _joints(model, b)[0]),
+                    "mass": float(sum(model.body_mass[x] for x in sub)),
+                    "inertia": _inertia_about(model, data, sub, data.subtree_com[b], _NORMAL),
+                    "counted": "with the moving mass, on its slide line"
+                    if where is moving
+                    else "with the platform",
+                }
+            )
+    return rigid, moving, parts
+
+
+#: What a mechanism part is, by its one joint (:func:`_mechanism`).
+MECHANISM = {
+    "wheel": "a hinge in the floor's plane through the body's centre of mass, its inertia "
+    "about the floor's normal the same at every angle (a knife's wheel)",
+    "crank": "a hinge about the floor's normal through the body's centre of mass (a drive's crank)",
+    "follower": "a slide along the knife's axis inside the moving mass (a Scotch yoke's pin block)",
+}
+
+
+def _mechanism(model, data, b: int, k, *, inside_mass: bool) -> str | None:
+    """The kind of a knife's or a drive's part (:data:`MECHANISM`), or None: one joint,
+    nothing moving below it, and a motion that leaves the sleigh's mass distribution in the
+    plane as it was."""
+    js = _joints(model, b)
+    sub, below = _rigid_subtree(model, b, stop=-1)
+    if len(js) != 1 or below:
+        return None
+    j, t = js[0], int(model.jnt_type[js[0]])
+    ax = data.xaxis[j] / np.linalg.norm(data.xaxis[j])
+    if t == _SLIDE:
+        along = min(_angle(ax, k), _angle(-ax, k)) <= ANGLE_TOL
+        return "follower" if inside_mass and along else None
+    if t != _HINGE or inside_mass:
+        return None
+    com, anchor = data.subtree_com[b], data.xanchor[j]
+    r = com - anchor
+    off = float(np.linalg.norm(r - np.dot(r, ax) * ax))
+    if off > LENGTH_TOL * max(1.0, float(np.linalg.norm(r))):
+        return None
+    if _along_normal(data, j):
+        return "crank"
+    if abs(math.pi / 2 - _angle(ax, _NORMAL)) > ANGLE_TOL:
+        return None
+    # a wheel: its subtree's inertia about its centre, isotropic across the axle
+    I = np.zeros((3, 3))
+    for x in sub:
+        R = data.ximat[x].reshape(3, 3)
+        d = data.xipos[x] - com
+        I += R @ np.diag(model.body_inertia[x]) @ R.T
+        I += model.body_mass[x] * (np.dot(d, d) * np.eye(3) - np.outer(d, d))
+    u = np.cross(ax, _NORMAL)
+    u /= np.linalg.norm(u)
+    a_, b_, c_ = float(_NORMAL @ I @ _NORMAL), float(u @ I @ u), float(u @ I @ _NORMAL)
+    if abs(a_ - b_) > 1e-12 * max(1.0, a_) or abs(c_) > 1e-12 * max(1.0, a_):
+        return None
+    return "wheel"
 
 
 def _knife_axis(data, site: int, knife_site: str, knife_axis) -> np.ndarray:

@@ -104,6 +104,77 @@ def test_the_projects_own_model_reads_as_its_parameters():
     )
     for k, want in SleighParams().as_dict().items():
         assert getattr(u.params, k) == pytest.approx(want, abs=1e-12), k
+    assert u.parts["mechanism"] == [] and u.parts["vertical_slide"] is None
+
+
+@pytest.mark.parametrize(
+    "name,mechanism",
+    [
+        ("sleigh_wheel.xml", ["wheel", "crank", "follower"]),
+        ("sleigh_skate.xml", ["crank", "follower"]),
+        ("sleigh_native.xml", ["crank", "follower"]),
+    ],
+)
+def test_the_physical_knives_models_read_with_their_parts_listed(name, mechanism):
+    # the wheel, the yoke's crank and pin block counted as the project's own realizations
+    # count them (knives.NativeModel): the wheel and the crank with the platform, the pin
+    # block with the moving mass on its slide line.  I0 reads 1e-9 above Fig 2's: the pin
+    # block's own inertia, which NativeModel leaves out; a reads the file's 12 decimals.
+    u = user.from_mjcf(
+        f"{MODEL_DIR}/{name}", knife_site="knife", mass_joint="eta", eps=0.3, omega=1.0
+    )
+    for k, want in SleighParams().as_dict().items():
+        assert getattr(u.params, k) == pytest.approx(want, abs=1.1e-9), k
+    assert u.params.I0 - 1.0 == pytest.approx(1e-9, rel=1e-3)
+    assert [p["part"] for p in u.parts["mechanism"]] == mechanism
+    masses = {p["part"]: p["mass"] for p in u.parts["mechanism"]}
+    assert masses["crank"] == 1e-6 and masses["follower"] == 1e-5
+    if "wheel" in masses:
+        assert masses["wheel"] == 1e-4
+    assert u.parts["vertical_slide"] == (None if name == "sleigh_native.xml" else "z")
+
+
+@pytest.mark.parametrize(
+    "extra,says",
+    [
+        (  # a crank whose centre of mass is off its hinge: its motion moves the mass
+            '<body name="crank" pos="1 0 0"><joint name="turn" type="hinge"/>'
+            '<geom type="box" size="0.1 0.1 0.1" pos="0.2 0 0" mass="0.01"/></body>',
+            "body 'crank' moves on its own joints",
+        ),
+        (  # a wheel whose inertia about the normal changes as it turns
+            '<body name="wheel" pos="0 0 0"><joint name="spin" type="hinge" axis="0 1 0"/>'
+            '<inertial pos="0 0 0" mass="0.01" diaginertia="1e-4 2e-4 3e-4"/></body>',
+            "body 'wheel' moves on its own joints",
+        ),
+    ],
+)
+def test_a_mechanism_that_moves_the_mass_distribution_is_refused(tmp_path, extra, says):
+    with pytest.raises(ValueError, match=says):
+        _read(_write(tmp_path, extra=extra))
+
+
+def test_a_symmetric_wheel_and_a_balanced_crank_are_counted_with_the_platform(tmp_path):
+    extra = (
+        '<body name="wheel" pos="0 0 0"><joint name="spin" type="hinge" axis="0 1 0"/>'
+        '<geom type="sphere" size="0.05" mass="0.02"/></body>'
+        '<body name="crank" pos="1.5 0 0.2"><joint name="turn" type="hinge"/>'
+        '<inertial pos="0 0 0" mass="0.01" diaginertia="1e-3 1e-3 2e-3"/></body>'
+    )
+    base = _read(_write(tmp_path, "a.xml"))
+    u = _read(_write(tmp_path, "b.xml", extra=extra))
+    M2 = M + 0.03
+    # the wheel at R and the crank at 1.5 m along the knife: the platform's centre moves,
+    # and its inertia gains the parts' own and their parallel-axis terms
+    mp = M - MASS
+    a = (mp * 0.5 + 0.01 * 1.5) / (mp + 0.03)
+    Jw = 0.4 * 0.02 * 0.05**2
+    Jp = (I0 * M - J_BALL) + mp * (0.5 - a) ** 2 + Jw + 0.02 * a**2 + 2e-3 + 0.01 * (1.5 - a) ** 2
+    assert u.params.mu == pytest.approx(MASS / M2, abs=1e-12)
+    assert u.params.a == pytest.approx(a, abs=1e-12)
+    assert u.params.I0 == pytest.approx((Jp + J_BALL) / M2, abs=1e-12)
+    assert u.params.s == pytest.approx(base.params.s, abs=1e-12)
+    assert [p["part"] for p in u.parts["mechanism"]] == ["wheel", "crank"]
 
 
 @pytest.mark.parametrize(
@@ -136,7 +207,7 @@ def test_the_projects_own_model_reads_as_its_parameters():
         (
             {
                 "extra": '<body name="flap" pos="1 0 0"><joint name="flip" type="hinge"/>'
-                '<geom type="box" size="0.1 0.1 0.1" mass="0.3"/></body>'
+                '<geom type="box" size="0.1 0.1 0.1" pos="0.3 0 0" mass="0.3"/></body>'
             },
             {},
             r"body 'flap' moves on its own joints \('flip', mass 0.3\): the reduced model has no",
