@@ -92,6 +92,8 @@ scrutiny Fig 11b basins: mu 0.2561, s 0.7352 (0.016), 7 of 21 misprints  test_sc
 your model: an SI sleigh's parameters as written, to 1e-9                test_user::test_an_si_model_in_its_own_names_gives_the_parameters_it_was_written_with  1e-9 absolute              round-off
 your model: a moved and turned copy reads the same, to 1e-12             test_user::test_a_moved_and_turned_copy_reads_the_same                          1e-12 absolute             round-off
 your model: the wheel, skate, native models read as Fig 2, I0 1e-9 above  test_user::test_the_physical_knives_models_read_with_their_parts_listed         1.1e-9; 1e-3 of the 1e-9   1.0e-9
+your model, exact knife: eq 12 to 2.6e-8 from rest, 7.1e-10 from 0.5, 0.1  test_user::test_the_users_model_with_the_exact_knife_agrees_with_the_reduced_model  2e-7                       2.6e-8, 7.1e-10
+your model, exact knife: sleigh_wheel.xml, sleigh_native.xml to 1.4e-10  test_user::test_the_projects_physical_models_with_the_exact_knife_agree         1.4e-9                     1.4e-10
 =======================================================================  ==============================================================================  =========================  ==========================
 """
 

@@ -497,6 +497,12 @@ class SleighModel:
         ``implicitfast``, with the drive still exact (computed with implicitfast's own
         matrix, see :func:`_damper_drive`); ``steps_per_period`` are then
         ``implicit`` steps.
+    spec : mujoco.MjSpec, optional, keyword-only
+        A spec already in the reference model's form (its bodies ``platform`` and
+        ``mass``, joints ``x``, ``y``, ``phi``, ``eta``, site and actuators ``knife``,
+        actuator ``drive``, the numeric ``sleigh_constraint`` first), in the paper's
+        units, written by :func:`.user.exact_model`; it is compiled as it is (only the
+        timestep set).
 
     Attributes
     ----------
@@ -512,6 +518,7 @@ class SleighModel:
         scene: bool = False,
         constrained: bool = True,
         knife_k: float | None = None,
+        spec: mujoco.MjSpec | None = None,
     ):
         if int(steps_per_period) != steps_per_period or steps_per_period < 8:
             raise ArgumentError(
@@ -531,13 +538,24 @@ class SleighModel:
             if knife_k is None
             else {"k": self.knife_k, "steps_per_period": self.steps_per_period}
         )
-        self.spec = mujoco.MjSpec.from_file(
-            os.path.join(
-                MODEL_DIR,
-                "scene.xml" if scene else "sleigh.xml" if knife_k is None else "sleigh_damper.xml",
+        if spec is not None:  # a model already in the reference's form (user.exact_model)
+            if knife_k is not None or scene:
+                raise ValueError("spec= takes the ideal knife without a scene")
+            check_params(params)
+            self.spec = spec
+            self.spec.option.timestep = 2 * math.pi / self.steps_per_period
+        else:
+            self.spec = mujoco.MjSpec.from_file(
+                os.path.join(
+                    MODEL_DIR,
+                    "scene.xml"
+                    if scene
+                    else "sleigh.xml"
+                    if knife_k is None
+                    else "sleigh_damper.xml",
+                )
             )
-        )
-        self._apply(self.spec, params)
+            self._apply(self.spec, params)
         if self.knife_k is not None:
             act = self.spec.actuator("knife")
             act.gainprm[0], act.biasprm[2] = self.knife_k, -self.knife_k

@@ -29,6 +29,10 @@ reduced model, massive bodies that carry only some of the planar joints, and a k
 site that is not on the platform.  A free joint is refused too: give the platform two
 slides and a hinge.
 
+:func:`exact_model` then runs the user's own bodies with the project's exact knife and
+drive (the reference's compiled callback, added to an edited copy of their spec), so
+that :func:`.crossval.simulate_fullbody` compares them with eq 12 at the parameters read.
+
 A knife's or a drive's own moving parts are not refused but counted, as the project's
 own realizations (:class:`.knives.NativeModel`) count theirs, and listed: a contact's
 slide along the floor's normal; a wheel (a hinge in the plane through its centre of
@@ -50,7 +54,7 @@ import numpy as np
 from ..errors import ArgumentError
 from ..params import SleighParams
 
-__all__ = ["UserSleigh", "from_mjcf", "ANGLE_TOL", "LENGTH_TOL", "MECHANISM"]
+__all__ = ["UserSleigh", "from_mjcf", "exact_model", "ANGLE_TOL", "LENGTH_TOL", "MECHANISM"]
 
 #: Largest angle (radians) by which an axis may miss its direction (perpendicular to the
 #: knife, along the floor's normal, in the floor's plane) before the model is refused.
@@ -652,3 +656,154 @@ def _damping(model, data, P, joints, R, size, names) -> tuple[float, float]:
             f"{miss:.6g} from the knife site {knife_site!r}: put the hinge at R",
         )
     return c1s[0], float(model.dof_damping[int(model.jnt_dofadr[hinge])])
+
+
+def _rotation(data, body: int) -> np.ndarray:
+    return data.xmat[body].reshape(3, 3)
+
+
+def exact_model(u: UserSleigh, *, steps_per_period: int = 400):
+    """The user's model with the project's exact knife and drive: a :class:`.ideal.SleighModel`
+    that :class:`.ideal.SleighSim` and :func:`.crossval.simulate_fullbody` run.
+
+    The user's spec (not their file) is edited into the reference model's form, in the
+    paper's units: every body's mass and inertia over ``M`` (their own distribution, as
+    compiled), the slides' and the hinge's damping over ``M*omega``, time in ``1/omega``;
+    the sleigh placed with R at the origin and the knife along the world's x at ``qpos0``
+    (eqs 7-12 do not depend on the position or the heading), its two slides along the
+    world's x and y and its hinge at R (the same motions); the joints, bodies and site
+    named as the reference's (``x``, ``y``, ``phi``, ``eta``, ``platform``, ``mass``,
+    ``knife``); the mechanism's joints and a contact's vertical slide welded (they are
+    counted as rigid, :data:`MECHANISM`); the user's actuators, equalities, contacts,
+    gravity, keyframes and custom numerics taken out; and the velocity-equality knife at R
+    and the exact drive of the mass added, through the compiled callback of
+    ``models/sleigh.xml``.
+
+    Parameters
+    ----------
+    u : UserSleigh
+        :func:`from_mjcf`'s reading of the model.
+    steps_per_period : int, keyword-only
+        RK4 steps a period of the drive.
+
+    Returns
+    -------
+    SleighModel
+        At ``u.params``.
+    """
+    from .ideal import SleighModel
+
+    model = mujoco.MjModel.from_xml_path(u.path)
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    spec = mujoco.MjSpec.from_file(u.path)
+    spec.compile()  # the elements' ids
+    frame = _placed(spec, model, data, u)
+    _scaled_inertia(spec, model, u.units["mass"])
+    # a pin block welded where it is counted: on the moving mass's slide line
+    mb = model.body(u.parts["mass_body"]).id
+    for part in u.parts["mechanism"]:
+        if part["part"] == "follower":
+            b = model.body(part["body"]).id
+            d = float(np.dot(data.xipos[b] - data.xipos[mb], u.knife_axis))
+            parent = int(model.body_parentid[b])
+            body = spec.body(part["body"])
+            body.pos = body.pos - d * (_rotation(data, parent).T @ u.knife_axis)
+    _joints_as_reference(spec, model, u, frame)
+    _reference_parts(spec, u, frame)
+    return SleighModel(u.params, steps_per_period=steps_per_period, spec=spec)
+
+
+def _placed(spec, model, data, u: UserSleigh) -> tuple[dict, dict]:
+    """Move the top bodies so that R is at the origin and the knife along the world's x;
+    each body's rotation and origin in that frame at ``qpos0``."""
+    k = u.knife_axis
+    turn = math.atan2(k[1], k[0])
+    c, s = math.cos(-turn), math.sin(-turn)
+    Rz = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    world = {b.id: Rz @ _rotation(data, b.id) for b in spec.bodies if b.id > 0}
+    origin = {b.id: Rz @ (data.xpos[b.id] - u.knife_point) for b in spec.bodies if b.id > 0}
+    for b in spec.bodies:
+        if b.id > 0 and model.body_parentid[b.id] == 0:
+            q = np.zeros(4)
+            mujoco.mju_mat2Quat(q, world[b.id].ravel())
+            b.pos, b.quat = origin[b.id], q
+    return world, origin
+
+
+def _scaled_inertia(spec, model, M: float) -> None:
+    """Every body's mass and inertia as compiled, over ``M``; the geoms massless."""
+    spec.compiler.inertiafromgeom = mujoco.mjtInertiaFromGeom.mjINERTIAFROMGEOM_FALSE
+    for b in spec.bodies:
+        if b.id <= 0:
+            continue
+        b.explicitinertial = True
+        b.mass = float(model.body_mass[b.id]) / M
+        b.ipos, b.iquat = model.body_ipos[b.id].copy(), model.body_iquat[b.id].copy()
+        b.inertia = model.body_inertia[b.id] / M
+        b.fullinertia = [math.nan] * 6
+
+
+def _joints_as_reference(spec, model, u: UserSleigh, frame) -> None:
+    """The sleigh's joints renamed and set as the reference's (slides along x and y, the
+    hinge at R about z, the mass's slide along y, damping over ``M*omega``); the rest
+    welded."""
+    world, origin = frame
+    names, unit = u.parts, u.units["mass"] / u.units["time"]
+    jid = {j.name: j for j in spec.joints}
+    keep = {*names["slides"], names["hinge"], names["mass_joint"]}
+    for j in list(spec.joints):
+        if j.name not in keep:
+            spec.delete(j)
+
+    def body_of(name):
+        return int(model.jnt_bodyid[model.joint(name).id])
+
+    for target, name, axis in zip(("x", "y"), names["slides"], np.eye(3)[:2]):
+        j = jid[name]
+        j.axis, j.name = world[body_of(name)].T @ axis, target
+        j.damping = [j.damping[0] / unit, 0.0, 0.0]
+    hj, hb = jid[names["hinge"]], body_of(names["hinge"])
+    hj.axis, hj.pos = world[hb].T @ _NORMAL, world[hb].T @ -origin[hb]
+    hj.name, hj.damping = "phi", [hj.damping[0] / unit, 0.0, 0.0]
+    ej = jid[names["mass_joint"]]
+    ej.axis = world[body_of(names["mass_joint"])].T @ np.eye(3)[1]
+    ej.name, ej.damping = "eta", [0.0, 0.0, 0.0]
+
+
+def _reference_parts(spec, u: UserSleigh, frame) -> None:
+    """Bodies named as the reference's, its site, actuators and the callback's numeric;
+    the user's actuators, equalities, contacts, keyframes and numerics out."""
+    world, origin = frame
+    plat, mass = spec.body(u.parts["platform"]), spec.body(u.parts["mass_body"])
+    for b in spec.bodies:
+        if b.name in ("platform", "mass") and b.id not in (plat.id, mass.id):
+            b.name = f"user_{b.name}"
+    plat.name, mass.name = "platform", "mass"
+    for site in spec.sites:
+        if site.name == "knife":
+            site.name = "user_knife"
+    for el in (
+        *spec.actuators,
+        *spec.equalities,
+        *spec.keys,
+        *spec.numerics,
+        *spec.pairs,
+        *spec.excludes,
+        *spec.tendons,
+    ):
+        spec.delete(el)
+    q = np.zeros(4)
+    mujoco.mju_mat2Quat(q, world[plat.id].T.ravel())
+    plat.add_site(name="knife", pos=world[plat.id].T @ -origin[plat.id], quat=q)
+    spec.add_numeric(name="sleigh_constraint", size=12)
+    knife = spec.add_actuator(name="knife", target="knife")
+    knife.trntype, knife.gear = mujoco.mjtTrn.mjTRN_SITE, [0, 1, 0, 0, 0, 0]
+    drive = spec.add_actuator(name="drive", target="eta")
+    drive.trntype = mujoco.mjtTrn.mjTRN_JOINT
+    for a in (knife, drive):
+        a.ctrllimited, a.forcelimited = 0, 0
+    spec.nuserdata = 12 * 4
+    spec.option.gravity = [0.0, 0.0, 0.0]
+    spec.option.integrator = mujoco.mjtIntegrator.mjINT_RK4
+    spec.option.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONTACT)

@@ -2,6 +2,7 @@
 parameters from the compiled model against the numbers the model was written with, and
 every refusal naming its element and number."""
 
+import dataclasses
 import math
 
 import numpy as np
@@ -268,3 +269,49 @@ def test_a_free_joint_a_tilted_hinge_and_a_massive_carrier_are_refused(tmp_path)
         user.from_mjcf(carrier, knife_site="t", mass_joint="sh", eps=0.1, omega=1.0)
     with pytest.raises(ValueError, match=r"^path '.*nope.xml' does not compile"):
         user.from_mjcf(tmp_path / "nope.xml", knife_site="t", mass_joint="sh", eps=0.1, omega=1)
+
+
+def _agreement(u, p0=0.5, q0=0.1, periods=20):
+    from sleigh_mj import reduced
+    from sleigh_mj.fullbody import crossval
+
+    em = user.exact_model(u)
+    full = crossval.simulate_fullbody(u.params, p0=p0, q0=q0, periods=periods, model=em)
+    red = reduced.trajectory(u.params, p0, q0, periods, samples=16)
+    return {
+        k: float(np.abs(full[k] - getattr(red, k)).max() / np.abs(getattr(red, k)).max())
+        for k in ("p", "q", "F", "x", "y")
+    }
+
+
+def test_the_users_model_with_the_exact_knife_agrees_with_the_reduced_model(tmp_path):
+    # the user's own bodies and inertias (as compiled, over M), turned and moved into the
+    # reference's frame, with the velocity-equality knife at their site and the exact
+    # drive: p, q, F and the path of R agree with eq 12 at the parameters read, over 20
+    # periods (measured: at most 2.6e-8 from rest, the path's y; 7.1e-10 from p = 0.5,
+    # q = 0.1, F's); a copy moved and turned agrees to the same digits
+    for name, kw in (("a.xml", {}), ("b.xml", dict(x0=-7.5, y0=3.25, turn=-37))):
+        u = _read(_write(tmp_path, name, **kw))
+        for p0, q0 in ((0.0, 0.0), (0.5, 0.1)):
+            errs = _agreement(u, p0, q0)
+            assert max(errs.values()) <= 2e-7, (name, p0, errs)
+    # the check sees the inertia read: the same model read with a wrong I0 disagrees
+    wrong = dataclasses.replace(u, params=u.params.replace(I0=u.params.I0 * 1.01))
+    from sleigh_mj import reduced
+    from sleigh_mj.fullbody import crossval
+
+    em = user.exact_model(u)
+    full = crossval.simulate_fullbody(wrong.params, p0=0.5, q0=0.1, periods=20, model=em)
+    red = reduced.trajectory(wrong.params, 0.5, 0.1, 20, samples=16)
+    assert np.abs(full["q"] - red.q).max() / np.abs(red.q).max() > 1e-4
+
+
+@pytest.mark.parametrize("name", ["sleigh_wheel.xml", "sleigh_native.xml"])
+def test_the_projects_physical_models_with_the_exact_knife_agree(name):
+    # the wheel's and the yoke's parts welded where they are counted: as close as the
+    # reference model itself (measured 1.4e-10, q's, from p = 0.5, q = 0.1)
+    u = user.from_mjcf(
+        f"{MODEL_DIR}/{name}", knife_site="knife", mass_joint="eta", eps=0.3, omega=1.0
+    )
+    errs = _agreement(u)
+    assert max(errs.values()) <= 1.4e-9, errs
