@@ -58,6 +58,7 @@ ARG_FLAGS: dict[str | tuple[str | None, str], str] = {
     # figures writes every file into --out-dir (a script's chart or PNG names its out, png)
     ("figures", "out"): "--out-dir",
     ("figures", "png"): "--out-dir",
+    ("check", "path"): "MODEL",  # user.from_mjcf(path)
 }
 
 
@@ -224,11 +225,13 @@ def _main(parser, argv) -> int:
 
 
 def _flag_table() -> dict:
-    """``{command: set of its option strings}`` (built once)."""
+    """``{command: set of its option strings and its positionals' metavars}`` (built once)."""
     if not _OPTIONS:
         sub = next(a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction))
         for cmd, p in sub.choices.items():
-            _OPTIONS[cmd] = {o for a in p._actions for o in a.option_strings}
+            _OPTIONS[cmd] = {o for a in p._actions for o in a.option_strings} | {
+                a.metavar for a in p._actions if not a.option_strings and a.metavar
+            }
     return _OPTIONS
 
 

@@ -649,6 +649,56 @@ def cmd_chart(args):  # noqa: C901
             print(f"  {100 * v:6.2f} %  {k}")
 
 
+def cmd_check(args):
+    from ..fullbody import crossval, user
+
+    u = user.from_mjcf(
+        args.path,
+        knife_site=args.knife_site,
+        mass_joint=args.mass_joint,
+        eps=args.eps,
+        omega=args.omega,
+        platform=args.platform,
+    )
+    res = user.validate(
+        u,
+        p0=args.p0,
+        q0=args.q0,
+        periods=args.periods,
+        steps_per_period=args.steps_per_period,
+        quiet=args.json,
+    )
+    verdict = crossval.verdict(res)
+    if args.json:
+        emit({**res.to_dict(), **u.to_dict(), "verdict": verdict})
+        return
+    un = u.units
+    print(
+        f"{args.path} read as the Chaplygin sleigh (units: mass {un['mass']:.6g}, time "
+        f"{un['time']:.6g}, length {un['length']:g} of the model's)"
+    )
+    for r in u.read_from:
+        print(f"  {r['quantity']:<4} {r['value']:<14.9g} {r['element']}")
+    for part in u.parts["mechanism"]:
+        print(
+            f"  part {part['part']} {part['body']!r} (joint {part['joint']!r}, mass "
+            f"{part['mass']:.3g}): counted {part['counted']}"
+        )
+    print(
+        f"with the exact knife at {args.knife_site!r} and the exact drive of "
+        f"{args.mass_joint!r}, {res.periods} periods from p0={res.p0:g}, q0={res.q0:g} "
+        f"(RK4, {res.steps_per_period} steps/period):"
+    )
+    for k, label in (
+        ("p_rel_err", "momentum p (eq 4 vs eq 12)"),
+        ("q_rel_err", "angular momentum q"),
+        ("F_rel_err", "knife reaction F (multiplier vs eq 10a)"),
+        ("xy_rel_err", "path of R (joints vs eq 10)"),
+    ):
+        print(f"  {label:<42} relative error {getattr(res, k):.2e}")
+    print("  verdict: " + verdict)
+
+
 def cmd_derive(args):
     from ..reduced import derivation
 
@@ -871,6 +921,49 @@ def _args_simulate(p: argparse.ArgumentParser) -> None:
 def _args_momentum(p: argparse.ArgumentParser) -> None:
     add_param_flags(p)
     periods_flag(p, default=1000, help="periods from rest")
+    p.add_argument("--json", action="store_true")
+
+
+def _args_check(p: argparse.ArgumentParser) -> None:
+    p.add_argument("path", metavar="MODEL", help="the MJCF file of your sleigh")
+    p.add_argument(
+        "--knife-site",
+        required=True,
+        type=nonempty("knife-site"),
+        help="the site at the knife point R",
+    )
+    p.add_argument(
+        "--mass-joint",
+        required=True,
+        type=nonempty("mass-joint"),
+        help="the slide of the moving mass across the platform",
+    )
+    p.add_argument(
+        "--eps",
+        required=True,
+        type=positive("eps"),
+        help="the drive's amplitude, in the model's length unit",
+    )
+    p.add_argument(
+        "--omega",
+        required=True,
+        type=positive("omega"),
+        help="the drive's angular frequency, in the model's inverse time unit",
+    )
+    p.add_argument(
+        "--platform",
+        type=nonempty("platform"),
+        default=None,
+        help="the platform's body (default: found from the mass's slide)",
+    )
+    state_flags(p)
+    periods_flag(p, default=20, help="periods (default 20)")
+    p.add_argument(
+        "--steps-per-period",
+        type=int_range("steps-per-period", 16),
+        default=None,
+        help="RK4 steps per period (default: chosen from the run, >= 400)",
+    )
     p.add_argument("--json", action="store_true")
 
 
@@ -1296,6 +1389,12 @@ COMMANDS: dict[str, Command] = {
         "MuJoCo full body against the reduced model",
         _args_validate,
         cmd_validate,
+        needs_mujoco=True,
+    ),
+    "check": Command(
+        "your own MJCF sleigh: its parameters, and its bodies with the exact knife",
+        _args_check,
+        cmd_check,
         needs_mujoco=True,
     ),
     "realize": Command(

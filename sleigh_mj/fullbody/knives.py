@@ -100,6 +100,7 @@ __all__ = [
     "make_sim",
     "summarize",
     "Comparison",
+    "separation",
     "default_steps",
     "stable_steps",
     "probe_states",
@@ -1803,7 +1804,7 @@ def validate(
         p0=float(p0),
         q0=float(q0),
         params=params.as_dict(),
-        **_separation(full, red, params, p0, q0, periods, samples, exponent=not sim.physical),
+        **separation(full, red, params, p0, q0, periods, samples, exponent=not sim.physical),
     )
     return Comparison(**out)
 
@@ -1812,7 +1813,7 @@ def validate(
 SEPARATION = 1e-6
 
 
-def _separation(full, red, params, p0, q0, periods, samples, *, exponent=True) -> dict:
+def separation(full, red, params, p0, q0, periods, samples, *, exponent=True) -> dict:
     """Where the two runs part: ``separation_period`` (the first sample where ``p`` or
     ``q`` differs from the reduced run by more than :data:`SEPARATION` of its largest
     value, in periods; None where they never do), ``agreement_before_separation`` (the
@@ -1822,7 +1823,27 @@ def _separation(full, red, params, p0, q0, periods, samples, *, exponent=True) -
     (:func:`.chaos.lyapunov` over the run, at most 400 periods), whose chaos parts any two
     runs that differ by rounding (None where the orbit escapes, and without ``exponent``:
     a physical knife's runs part by its own error, and ``realize`` runs this at every
-    point of its sweep)."""
+    point of its sweep).
+
+    Parameters
+    ----------
+    full : dict
+        The full body's samples (:func:`.simulation.sample`).
+    red : Trajectory
+        The reduced run at the same samples.
+    params : SleighParams
+    p0, q0 : float
+        The start.
+    periods, samples : int
+        The run.
+    exponent : bool, keyword-only
+        Compute ``lyapunov_reduced`` where the runs part.
+
+    Returns
+    -------
+    dict
+        ``separation_period``, ``agreement_before_separation``, ``lyapunov_reduced``.
+    """
     dev = np.maximum(
         np.abs(full["p"] - red.p) / max(float(np.abs(red.p).max()), 1e-300),
         np.abs(full["q"] - red.q) / max(float(np.abs(red.q).max()), 1e-300),

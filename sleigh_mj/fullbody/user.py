@@ -31,7 +31,8 @@ slides and a hinge.
 
 :func:`exact_model` then runs the user's own bodies with the project's exact knife and
 drive (the reference's compiled callback, added to an edited copy of their spec), so
-that :func:`.crossval.simulate_fullbody` compares them with eq 12 at the parameters read.
+that :func:`validate` compares them with eq 12 at the parameters read (p, q, the knife's
+force of eq 10a and the path of R, as :func:`.crossval.validate` does for the reference).
 
 A knife's or a drive's own moving parts are not refused but counted, as the project's
 own realizations (:class:`.knives.NativeModel`) count theirs, and listed: a contact's
@@ -54,7 +55,15 @@ import numpy as np
 from ..errors import ArgumentError
 from ..params import SleighParams
 
-__all__ = ["UserSleigh", "from_mjcf", "exact_model", "ANGLE_TOL", "LENGTH_TOL", "MECHANISM"]
+__all__ = [
+    "UserSleigh",
+    "from_mjcf",
+    "exact_model",
+    "validate",
+    "ANGLE_TOL",
+    "LENGTH_TOL",
+    "MECHANISM",
+]
 
 #: Largest angle (radians) by which an axis may miss its direction (perpendicular to the
 #: knife, along the floor's normal, in the floor's plane) before the model is refused.
@@ -807,3 +816,67 @@ def _reference_parts(spec, u: UserSleigh, frame) -> None:
     spec.option.gravity = [0.0, 0.0, 0.0]
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_RK4
     spec.option.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
+
+
+def validate(
+    u: UserSleigh,
+    *,
+    p0: float = 0.0,
+    q0: float = 0.0,
+    periods: int = 20,
+    samples: int = 16,
+    steps_per_period: int | None = None,
+    quiet: bool = True,
+):
+    """The user's bodies with the exact knife and drive (:func:`exact_model`) against the
+    reduced model at the parameters read, from the same state.
+
+    Parameters
+    ----------
+    u : UserSleigh
+        :func:`from_mjcf`'s reading.
+    p0, q0 : float, keyword-only
+        The start at ``tau = 0``, in the paper's units.
+    periods, samples : int, keyword-only
+        Length, and samples a period.
+    steps_per_period : int, optional, keyword-only
+        RK4 steps a period; by default :func:`.simulation.auto_steps`.
+    quiet : bool, keyword-only
+        No progress bar.
+
+    Returns
+    -------
+    Comparison
+        As :func:`.crossval.validate`'s for the ideal knife (``knife`` ``"ideal"``,
+        ``drive`` ``"prescribed"``), :func:`.crossval.verdict` reads it.
+    """
+    from ..reduced import model as reduced
+    from . import knives
+    from .ideal import SleighSim
+    from .simulation import auto_steps, check_fullbody_run, sample
+
+    prm = u.params
+    periods, samples = check_fullbody_run(periods, samples, steps_per_period)
+    if steps_per_period is None:
+        steps_per_period = auto_steps(prm, p0, q0, periods, multiple=math.lcm(80, int(samples)))
+    check_fullbody_run(periods, samples, steps_per_period)
+    if steps_per_period % samples:
+        raise ArgumentError(
+            ("samples", "steps_per_period"),
+            f"{{arg0}} must divide {{arg1}}={steps_per_period}, got {samples}",
+        )
+    red = reduced.trajectory(prm, p0, q0, periods, samples=samples)
+    sim = SleighSim(exact_model(u, steps_per_period=steps_per_period), p0=p0, q0=q0)
+    full = sample(sim, periods=periods, samples=samples, quiet=quiet, desc="mujoco")
+    out = knives.summarize(full, red, contact=False, force_from_start=True)
+    out.update(
+        knife="ideal",
+        drive="prescribed",
+        settings={},
+        periods=int(periods),
+        p0=float(p0),
+        q0=float(q0),
+        params=prm.as_dict(),
+        **knives.separation(full, red, prm, p0, q0, periods, samples),
+    )
+    return knives.Comparison(**out)

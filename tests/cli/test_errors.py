@@ -32,13 +32,7 @@ RENAMED_DESTS = {"search"}
 
 LIBRARY_ONLY = {
     "y",
-    # user.from_mjcf: a Python API today (no command reads a user's model)
-    "path",
-    "knife_site",
-    "mass_joint",
-    "platform",
-    "omega",
-    "knife_axis",
+    "knife_axis",  # user.from_mjcf: check keeps the site's x axis
     "minimum",  # crossval.auto_steps: the commands pass their own
     "multiple",
     "test_periods",  # sensitivity.robust: the CLI keeps its default 2000

@@ -178,7 +178,7 @@ def test_the_separation_of_two_runs_is_located_and_a_chaotic_one_explained():
     p_red = np.cos(t) + 2.0
     full = {"p": p_red + 1e-10 * np.exp(t) * np.abs(p_red).max(), "q": np.ones_like(t)}
     red = SimpleNamespace(p=p_red, q=np.ones_like(t))
-    sep = knives._separation(full, red, preset("fig10g"), 0.5, 0.0, 20, 16)
+    sep = knives.separation(full, red, preset("fig10g"), 0.5, 0.0, 20, 16)
     assert sep["separation_period"] == pytest.approx(np.log(1e4), abs=1 / 16 + 0.02)
     assert sep["agreement_before_separation"] < 1e-7 and sep["lyapunov_reduced"] > 0.5
     big = {k: 1e-3 for k in ("p_rel_err", "q_rel_err", "F_rel_err", "xy_rel_err")}
@@ -197,7 +197,7 @@ def test_the_separation_of_two_runs_is_located_and_a_chaotic_one_explained():
     assert crossval.verdict(dataclasses.replace(out, **small)).startswith(
         "agree (errors <= 1e-6, residuals <= 1e-9)"
     )
-    same = knives._separation({"p": p_red, "q": red.q}, red, preset("fig2"), 0.0, 0.0, 20, 16)
+    same = knives.separation({"p": p_red, "q": red.q}, red, preset("fig2"), 0.0, 0.0, 20, 16)
     assert same == {
         "separation_period": None,
         "agreement_before_separation": 0.0,

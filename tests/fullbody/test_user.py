@@ -315,3 +315,34 @@ def test_the_projects_physical_models_with_the_exact_knife_agree(name):
     )
     errs = _agreement(u)
     assert max(errs.values()) <= 1.4e-9, errs
+
+
+def test_the_check_command_prints_the_reading_and_the_verdict(tmp_path, capsys):
+    import json
+
+    from sleigh_mj.cli import main
+
+    path = _write(tmp_path)
+    argv = ["check", str(path), "--knife-site", "blade_tip", "--mass-joint", "shuttle"]
+    argv += ["--eps", "0.15", "--omega", repr(OMEGA), "--periods", "5"]
+    assert main(argv) == 0
+    out = capsys.readouterr().out
+    assert "read as the Chaplygin sleigh" in out and "'sled_x', 'sled_y'" in out
+    assert "verdict: agree (errors <= 1e-6, residuals <= 1e-9)" in out
+    assert main([*argv, "--json"]) == 0
+    js = json.loads(capsys.readouterr().out)
+    for k in ("params", "units", "read_from", "p_rel_err", "q_rel_err", "F_rel_err"):
+        assert k in js, k
+    assert js["verdict"].startswith("agree") and "mujoco_version" in js
+    assert js["params"] == pytest.approx(WANT.as_dict(), abs=1e-9)
+    assert max(js[k] for k in ("p_rel_err", "q_rel_err", "F_rel_err", "xy_rel_err")) <= 2e-7
+    # refusals: exit 2, one line, the arguments as the command's flags
+    bad = _write(tmp_path, "bad.xml", lat=0.1)
+    assert main(["check", str(bad), *argv[2:]]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--platform 'base': its centre of mass is 0.1 off" in err
+    assert main(["check", str(tmp_path / "nope.xml"), *argv[2:]]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "MODEL '" in err and "does not compile" in err
+    assert main([*argv[:2], "--knife-site", "nope", *argv[4:]]) == 2
+    assert "--knife-site 'nope': the model has no site of that name" in capsys.readouterr().err
