@@ -94,6 +94,8 @@ LAYERS = {
     "claims": {"errors", "params", "runtime", "reduced", "chaos", "fullbody"},
     "report": {"errors", "params", "runtime", "reduced", "chaos", "fullbody", "claims"},
     "bench": {"errors", "params", "runtime", "reduced", "chaos", "fullbody", "claims"},
+    "testing": {"errors", "params", "runtime", "reduced", "chaos", "fullbody"},
+    "_pytest_plugin": {"testing"},
     "cli": {
         "errors",
         "params",

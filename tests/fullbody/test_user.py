@@ -346,3 +346,19 @@ def test_the_check_command_prints_the_reading_and_the_verdict(tmp_path, capsys):
     assert err.count("\n") == 1 and "MODEL '" in err and "does not compile" in err
     assert main([*argv[:2], "--knife-site", "nope", *argv[4:]]) == 2
     assert "--knife-site 'nope': the model has no site of that name" in capsys.readouterr().err
+
+
+def test_the_testing_api_passes_a_sleigh_and_names_what_parts(tmp_path, sleigh_agrees):
+    from sleigh_mj.testing import assert_agrees
+
+    assert sleigh_agrees is assert_agrees  # the plugin's fixture
+    path = _write(tmp_path)
+    kw = dict(knife_site="blade_tip", mass_joint="shuttle", eps=0.15, omega=OMEGA, periods=5)
+    res = assert_agrees(path, rtol=2e-7, params=WANT, **kw)
+    assert res.p_rel_err <= 2e-7
+    # a reading off the meant parameters: the parameter, its value and the tolerance
+    with pytest.raises(AssertionError, match=r"^I0 reads 0\.25\d* from .* not 0\.3 within 1e-09$"):
+        assert_agrees(path, params=WANT.replace(I0=0.3), **kw)
+    # a run that parts: the quantity, its error and the tolerance
+    with pytest.raises(AssertionError, match=r"^p_rel_err \S+ > rtol 1e-12: the momentum p"):
+        assert_agrees(path, rtol=1e-12, **kw)
