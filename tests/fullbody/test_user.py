@@ -362,3 +362,13 @@ def test_the_testing_api_passes_a_sleigh_and_names_what_parts(tmp_path, sleigh_a
     # a run that parts: the quantity, its error and the tolerance
     with pytest.raises(AssertionError, match=r"^p_rel_err \S+ > rtol 1e-12: the momentum p"):
         assert_agrees(path, rtol=1e-12, **kw)
+
+
+def test_the_example_model_is_the_test_sleigh():
+    # examples/models/my_sleigh.xml (the guide's and the gallery's) reads as the SI sleigh
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[2] / "examples" / "models" / "my_sleigh.xml"
+    u = _read(path)
+    for k, want in WANT.as_dict().items():
+        assert getattr(u.params, k) == pytest.approx(want, abs=1e-9), k
