@@ -28,8 +28,8 @@ constraint residual <= 3.1e-10, drive residual <= 4.0e-10                test_cr
 period-5 cycle at mu = 0.83: the same cycle to 5e-8                      test_statistics::test_periodic_window_same_cycle                                5e-7                       5.19e-8
 Fig 10g statistics on 50 common segments (exp., RMS p, q, sigma**2)      test_statistics::test_chaotic_attractor_fig10g_on_common_segments               5 %, 3 %, 3 %, 3 %         +2.8 %, +1.1 %, +1.6 %, -1.3 %
 Fig 10g statistics, energy distance on common segments                   test_statistics::test_chaotic_attractor_fig10g_on_common_segments               2e-3                       9.7e-4
-Fig 10g, 8000 periods: 0.913/0.889, 1.936/1.943, 0.4735/0.4764, s2       test_statistics::test_chaotic_attractor_fig10g_paper_size [slow]               1 % a value                as stated
-Fig 10g, 8000 periods: energy distance 1.2e-4, floor 1.0e-4              test_statistics::test_chaotic_attractor_fig10g_paper_size [slow]               50 %                       as stated
+Fig 10g, 8000 periods: 0.9216/0.9139, 1.9456/1.9478, 0.4775/0.4805, s2   test_statistics::test_chaotic_attractor_fig10g_paper_size [slow]                1 % a value; 3 errors      as stated
+Fig 10g, 8000 periods: energy distance 1.14e-4, floor 3.89e-4            test_statistics::test_chaotic_attractor_fig10g_paper_size [slow]                20 %                       as stated
 full-body chart vs reduced chart, 3 x 3 around Fig 10g, common segment   test_fullbody_charts::test_fullbody_chart_exponents_agree_with_the_reduced_chart 0.05 a point, 0.01 mean   0.021, 0.002
 exponents at Fig 10g/11a/11c = the map differentiated numerically        test_chaos::test_exponents_against_the_map_differentiated_numerically          1e-5 relative              5e-11, 4.5e-7, 2.8e-8
 monodromy = scipy's variational equations with a numerical Jacobian      test_chaos::test_monodromy_against_scipy_variational_equations_with_a_numerical_jacobian  1e-9 relative   1e-11

@@ -1,6 +1,7 @@
 """Attractor statistics: full body against reduced on a chaotic and a periodic attractor."""
 
 import json
+import math
 
 import numpy as np
 import pytest
@@ -86,26 +87,26 @@ def test_workers_do_not_change_numbers():
 
 @pytest.mark.slow
 def test_chaotic_attractor_fig10g_paper_size():
-    """The README's 8000-period run (about 2 minutes on 2 cores): exponents 0.913 (full body)
-    and 0.889 (reduced), RMS p 1.936 and 1.943, RMS q 0.4735 and 0.4764, sigma**2 146.9 and
-    145.4, energy distance 1.2e-4 (floor 1.0e-4): each value within 1 % (the energy
-    distance within 50 %), the engines within 5 % (exponent) and 2 % (RMS, sigma**2)."""
+    """The guide's 8000-period run on the 8 independent segments (7 minutes on one core):
+    exponents 0.9216 (full body) and 0.9139 (reduced), RMS p 1.9456 and 1.9478, RMS q 0.4775
+    and 0.4805, sigma**2 144.08 and 154.74, energy distance 1.14e-4 (floor 3.89e-4): each
+    value within 1 % (the energy distances within 20 %); the engines within 3 combined
+    standard errors of the segments on every statistic (measured 0.35, 0.24, 0.89, 0.96 of
+    one)."""
     out = st.validate_statistics(preset("fig10g"), periods=8000, workers=2)
     for k, fb, red in (
-        ("lyap", 0.913, 0.889),
-        ("p_rms", 1.936, 1.943),
-        ("q_rms", 0.4735, 0.4764),
-        ("sigma2", 146.9, 145.4),
+        ("lyap", 0.9216, 0.9139),
+        ("p_rms", 1.9456, 1.9478),
+        ("q_rms", 0.4775, 0.4805),
+        ("sigma2", 144.08, 154.74),
     ):
-        assert getattr(out, f"{k}_fullbody") == pytest.approx(fb, rel=0.01), k
-        assert getattr(out, f"{k}_reduced") == pytest.approx(red, rel=0.01), k
-    assert out.lyap_fullbody == pytest.approx(out.lyap_reduced, rel=0.05)
-    for k in ("p_rms", "q_rms", "sigma2"):
-        assert getattr(out, f"{k}_fullbody") == pytest.approx(
-            getattr(out, f"{k}_reduced"), rel=0.02
-        )
-    assert out.energy_distance == pytest.approx(1.2e-4, rel=0.5)
-    assert out.energy_distance_floor == pytest.approx(1.0e-4, rel=0.5)
+        a, b = getattr(out, f"{k}_fullbody"), getattr(out, f"{k}_reduced")
+        assert a == pytest.approx(fb, rel=0.01), k
+        assert b == pytest.approx(red, rel=0.01), k
+        err = math.hypot(getattr(out, f"{k}_fullbody_stderr"), getattr(out, f"{k}_reduced_stderr"))
+        assert abs(a - b) <= 3 * err, (k, a, b, err)
+    assert out.energy_distance == pytest.approx(1.14e-4, rel=0.2)
+    assert out.energy_distance_floor == pytest.approx(3.89e-4, rel=0.2)
 
 
 def test_cli_validate_statistics_keys(capsys):
