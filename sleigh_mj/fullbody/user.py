@@ -24,7 +24,8 @@ What is not the paper's system is refused (:class:`~sleigh_mj.errors.ArgumentErr
 line naming the element and the number): a slide not perpendicular to the knife's axis,
 a centre of mass or a slide's zero off that axis, a joint axis out of the plane, damping
 that does not act at R (or is not isotropic), other joint properties the reduced model
-has no term for (stiffness, armature, friction loss), moving bodies with no place in the
+has no term for (stiffness, armature, friction loss, limits on the planar joints, a mass's
+slide limited inside the drive's travel), moving bodies with no place in the
 reduced model, massive bodies that carry only some of the planar joints, and a knife
 site that is not on the platform.  A free joint is refused too: give the platform two
 slides and a hinge.
@@ -319,6 +320,7 @@ def from_mjcf(
     c1, c3 = _damping(
         model, data, P, (planar + vertical, slides, hinge, mj), R, size, (path, knife_site)
     )
+    _check_limits(model, planar + vertical, mj, eps, path)
     M = mp + m
     Jp = _inertia_about(model, data, rigid, C, _NORMAL)
     Jm = _inertia_about(model, data, moving, X, _NORMAL, on_line)
@@ -628,6 +630,27 @@ def _check_on_axis(model, P, mass_joint, path, R, k, platform, moving, size) -> 
             f"{{arg}} {mass_joint!r}: the moving mass at the slide's zero is {lat:.6g} off "
             "the knife's axis",
         )
+
+
+def _check_limits(model, planar, mj: int, eps: float, path: str) -> None:
+    """The planar joints unlimited; the mass's slide, where limited, free over the drive's
+    ``[-eps, eps]``."""
+    for j in planar:
+        if model.jnt_limited[j]:
+            lo, hi = model.jnt_range[j]
+            raise ArgumentError(
+                "path",
+                f"{{arg}} {path!r}: joint {_jn(model, j)!r} is limited to [{lo:.6g}, {hi:.6g}]: "
+                "the sleigh's planar motion has no limits",
+            )
+    if model.jnt_limited[mj]:
+        lo, hi = (float(x) for x in model.jnt_range[mj])
+        if not (lo <= -eps and eps <= hi):
+            raise ArgumentError(
+                "eps",
+                f"{{arg}} {eps:.6g}: the slide {_jn(model, mj)!r} is limited to "
+                f"[{lo:.6g}, {hi:.6g}], which does not hold the drive's [-eps, eps]",
+            )
 
 
 def _damping(model, data, P, joints, R, size, names) -> tuple[float, float]:

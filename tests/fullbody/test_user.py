@@ -232,6 +232,16 @@ def test_a_symmetric_wheel_and_a_balanced_crank_are_counted_with_the_platform(tm
             r"^platform 'base': the slides' damping acts at the hinge 'yaw', 1 from the knife "
             r"site 'tip2': put the hinge at R$",
         ),
+        (
+            {"shuttle": '0 1 0" range="-0.1 0.1" limited="true'},
+            {},
+            r"^eps 0.15: the slide 'shuttle' is limited to \[-0.1, 0.1\], which does not hold",
+        ),
+        (
+            {"hinge": '0 0 0" range="-90 90" limited="true'},
+            {},
+            r"joint 'yaw' is limited to \[-1.5708, 1.5708\]: the sleigh's planar motion has",
+        ),
         ({}, {"eps": -1}, r"^eps must be a finite number > 0, got -1$"),
         ({}, {"omega": math.inf}, r"^omega must be a finite number > 0, got inf$"),
     ],
