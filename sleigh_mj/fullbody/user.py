@@ -380,7 +380,8 @@ def _compile(path: str):
     try:
         model = mujoco.MjModel.from_xml_path(path)
     except (ValueError, FileNotFoundError) as e:  # MuJoCo's parse or compile error
-        first = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
+        lines = [x.strip() for x in str(e).splitlines() if x.strip()]
+        first = " ".join(lines[:2]) if lines else type(e).__name__  # MuJoCo's error and its place
         raise ArgumentError("path", f"{{arg}} {path!r} does not compile: {first}") from None
     data = mujoco.MjData(model)
     mujoco.mj_forward(model, data)  # the reference configuration qpos0
@@ -397,9 +398,9 @@ def _find_platform(model, mj: int, platform: str | None, mass_joint: str) -> int
         P = int(model.body_parentid[P])
     if P == 0:
         raise ArgumentError(
-            "mass_joint",
-            f"{{arg}} {mass_joint!r}: no body above its body has joints, so nothing carries "
-            "a platform (give platform=)",
+            ("mass_joint", "platform"),
+            f"{{arg0}} {mass_joint!r}: no body above its body has joints, so nothing carries "
+            "a platform (give {arg1})",
         )
     return P
 
