@@ -93,6 +93,8 @@ T_CON = "tests/fullbody/test_constraint.py"
 T_SCR = "tests/claims/test_scrutiny.py"
 T_SENS = "tests/claims/test_sensitivity.py"
 SCR = "sleigh_mj/claims/scrutiny.py"
+USER = "sleigh_mj/fullbody/user.py"
+T_USER = "tests/fullbody/test_user.py"
 
 MUTATIONS: tuple[Mutation, ...] = (
     # --- eq 8: the velocities from (p, z) ---------------------------------------------
@@ -667,6 +669,37 @@ MUTATIONS: tuple[Mutation, ...] = (
         'spec.equality("yoke").solref = [0.008, 1.0]',
         first=(
             f"{T_KN}::test_contact_knives_converge_at_first_order_in_the_step_at_a_time_constant_of_2h",
+        ),
+    ),
+    # --- a user's model read as the sleigh (fullbody/user.py) -------------------------
+    _m(
+        "user_I0_without_the_mass",
+        "user: I0 without the moving mass's own inertia",
+        USER,
+        "I0=(Jp + Jm) / M,",
+        "I0=Jp / M,",
+        first=(
+            f"{T_USER}::test_an_si_model_in_its_own_names_gives_the_parameters_it_was_written_with",
+        ),
+    ),
+    _m(
+        "user_nu1_without_omega",
+        "user: nu1 = c1/M, the time unit left out",
+        USER,
+        "nu1=c1 / (M * omega),",
+        "nu1=c1 / M,",
+        first=(
+            f"{T_USER}::test_an_si_model_in_its_own_names_gives_the_parameters_it_was_written_with",
+        ),
+    ),
+    _m(
+        "user_exact_unscaled_damping",
+        "user.exact_model: the slides' damping not divided by M*omega",
+        USER,
+        "        j.damping = [j.damping[0] / unit, 0.0, 0.0]",
+        "        j.damping = [j.damping[0], 0.0, 0.0]",
+        first=(
+            f"{T_USER}::test_the_users_model_with_the_exact_knife_agrees_with_the_reduced_model",
         ),
     ),
 )
