@@ -58,7 +58,7 @@ exact drive table (1600, 4000, 16000 steps) and its orders               test_kn
 exact drive: drive residual 3e-19                                        test_knives::test_damper_prescribed_drive_is_exact_and_runs_repeat_bit_identically  3e-18              3e-19
 exact drive: q error 2.0e-3 / 8.1e-4 at 1600 / 4000 steps                test_knives::test_damper_prescribed_q_error_is_first_order_in_the_step          20 %                       2.04e-3, 8.12e-4
 exact drive at Fig 10g, 5 periods: 0.20, 0.099, 0.065                    test_knives::test_damper_prescribed_at_fig10g_falls_with_k                      20 %                       as stated
-exact drive at Fig 10g, 2000 periods, k = 1e5, 48000 steps              test_knives::test_damper_prescribed_at_fig10g_statistics [slow]                 2 % a value                as stated
+exact drive at Fig 10g, 2000 periods, k = 1e5: 0.9303/0.8949, s2 219.0   test_knives::test_damper_prescribed_at_fig10g_statistics [slow]                 2 % a value; 2, 3 errors   as stated
 wheel at Fig 10g, 8 x 2 periods: exponent -25 %, RMS p -3.7 %            test_knives::test_statistics_on_a_physical_knife                               35 %, 6 %                  -25 %, -3.7 %
 skate with a cone too small (friction 0.1) lifts off at Fig 10g          test_knives::test_statistics_report_a_blade_that_lifts_off_at_fig10g            > 1/2 lifted, < 1/4 RMS p  0.94 lifted, 0.17 x
 skate at N = 4 stays down at Fig 10g; wheel off the floor 56 %           test_knives::test_skate_stays_down_at_fig10g_at_its_default_load                0 / 20 %                   0, 0.5625

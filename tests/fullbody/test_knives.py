@@ -309,14 +309,14 @@ def test_damper_prescribed_converges_at_order_one():
         for k in (10.0, 100.0)
     ]
     assert all(r.drive == "prescribed" and r.knife_verdict == "holds" for r in e)
-    order = math.log10(e[0]["p_rel_err"] / e[1]["p_rel_err"])
+    order = math.log10(e[0].p_rel_err / e[1].p_rel_err)
     assert 0.9 <= order <= 1.12, order
     # the levels of the README's table (prescribed, 1600 steps), within 20 %
-    assert e[0]["p_rel_err"] == pytest.approx(9.85e-3, rel=0.2)
-    assert e[1]["p_rel_err"] == pytest.approx(9.60e-4, rel=0.2)
+    assert e[0].p_rel_err == pytest.approx(9.85e-3, rel=0.2)
+    assert e[1].p_rel_err == pytest.approx(9.60e-4, rel=0.2)
     # the slip falls like 1/k too (measured 1.024e-3, 1.021e-4; on the end axis 1.03e-3,
     # 1.12e-4, which the platform's turn u*w*h keeps from falling as fast)
-    assert 0.9 <= math.log10(e[0]["slip_speed_max"] / e[1]["slip_speed_max"]) <= 1.1
+    assert 0.9 <= math.log10(e[0].slip_speed_max / e[1].slip_speed_max) <= 1.1
 
 
 def test_damper_prescribed_drive_is_exact_and_runs_repeat_bit_identically():
@@ -547,8 +547,8 @@ def test_damper_prescribed_q_error_is_first_order_in_the_step():
         )
         for n in (1600, 4000)
     ]
-    assert r[0]["q_rel_err"] == pytest.approx(2.04e-3, rel=0.2)
-    assert r[1]["q_rel_err"] == pytest.approx(8.12e-4, rel=0.2)
+    assert r[0].q_rel_err == pytest.approx(2.04e-3, rel=0.2)
+    assert r[1].q_rel_err == pytest.approx(8.12e-4, rel=0.2)
     assert max(x.drive_residual_max for x in r) <= 3e-18
 
 
@@ -682,10 +682,12 @@ def test_realize_contacts_friction_is_a_capacity_and_solref_the_stiffness():
 @pytest.mark.slow
 def test_damper_prescribed_at_fig10g_statistics():
     """`validate --statistics --preset fig10g --knife damper --drive prescribed --knife-k
-    100000 --steps-per-period 48000 --periods 2000` (about 9 minutes on 2 cores): the README's
-    numbers (exponent 0.920 against the reduced 0.832, RMS p 1.936 and 1.923, RMS q 0.472 and
-    0.470, sigma**2 181 and 152, energy distance 6.8e-4, floor 1.1e-3), each value within 2 %
-    (the energy distance within 20 %): the RMS within 2 % of the reduced model's, the exponent not within 5 %."""
+    100000 --steps-per-period 48000 --periods 2000` on the 8 independent segments (17 minutes
+    on one core): the knives guide's numbers (exponent 0.9303 against the reduced 0.8949, RMS
+    p 1.9451 and 1.9290, RMS q 0.4763 and 0.4715, sigma**2 219.0 and 125.2, energy distance
+    9.21e-4, floor 7.14e-4), each value within 2 % (the energy distances within 20 %): the
+    exponent and the RMS within 2 combined errors of the reduced model's (measured 1.05,
+    0.83, 0.60), sigma**2 not within 3 (measured 4.2)."""
     from sleigh_mj import statistics
 
     o = statistics.validate_statistics(
@@ -698,17 +700,23 @@ def test_damper_prescribed_at_fig10g_statistics():
         workers=2,
     )
     for k, fb, red in (
-        ("lyap", 0.920, 0.832),
-        ("p_rms", 1.936, 1.923),
-        ("q_rms", 0.472, 0.470),
-        ("sigma2", 181.4, 152.3),
+        ("lyap", 0.9303, 0.8949),
+        ("p_rms", 1.9451, 1.9290),
+        ("q_rms", 0.4763, 0.4715),
+        ("sigma2", 219.03, 125.20),
     ):
         assert getattr(o, f"{k}_fullbody") == pytest.approx(fb, rel=0.02), k
         assert getattr(o, f"{k}_reduced") == pytest.approx(red, rel=0.02), k
-    assert o.energy_distance == pytest.approx(6.8e-4, rel=0.2)
-    assert o.energy_distance_floor == pytest.approx(1.05e-3, rel=0.2)
-    for k in ("p_rms", "q_rms"):
-        assert abs(getattr(o, f"{k}_fullbody") / getattr(o, f"{k}_reduced") - 1) <= 0.02
+    assert o.energy_distance == pytest.approx(9.21e-4, rel=0.2)
+    assert o.energy_distance_floor == pytest.approx(7.14e-4, rel=0.2)
+
+    def z(k):
+        a, b = getattr(o, f"{k}_fullbody"), getattr(o, f"{k}_reduced")
+        return abs(a - b) / math.hypot(
+            getattr(o, f"{k}_fullbody_stderr"), getattr(o, f"{k}_reduced_stderr")
+        )
+
+    assert all(z(k) <= 2 for k in ("lyap", "p_rms", "q_rms")) and z("sigma2") > 3
 
 
 def test_renormalise_scales_the_full_state_separation():
