@@ -156,7 +156,7 @@ def test_the_callback_is_compiled_where_a_model_needs_it_not_on_import():
     import sys
 
     code = (
-        "import sleigh_mj.fullbody as f, sleigh_mj.fullbody.knives as k\n"
+        "import sleigh_mj.fullbody.ideal as f, sleigh_mj.fullbody.knives as k\n"
         "from sleigh_mj import SleighParams\n"
         "k.NativeSim(k.NativeModel(SleighParams(), 'damper')).step(10)\n"
         "print(len(f._compiled))\n"
