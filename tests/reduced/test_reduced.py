@@ -744,8 +744,8 @@ def test_a_changed_kernel_source_never_runs_stale_cached_code(tmp_path):
 
     jit1, py1 = probe()
     assert jit1 == pytest.approx(py1, rel=1e-12)
-    assert list((pkg / "kernels" / "__pycache__").glob("stepper.advance-*.nbi"))
-    gen = pkg / "kernels" / "_generated.py"
+    assert list((pkg / "reduced" / "kernels" / "__pycache__").glob("stepper.advance-*.nbi"))
+    gen = pkg / "reduced" / "kernels" / "_generated.py"
     src = gen.read_text()
     line = "    dy[0] = (D * w + me * C) * w - nu1 * u\n"
     assert src.count(line) == 1
