@@ -347,16 +347,24 @@ def cmd_validate(args):
         f"p0={out['p0']:g}, q0={out['q0']:g} (RK4, {out['steps_per_period']} steps/period)"
     )
     print("  parameters: " + ", ".join(f"{k}={v:g}" for k, v in out["params"].items()))
-    for k, label in (
-        ("p_rel_err", "momentum p (eq 4 vs eq 12)"),
-        ("q_rel_err", "angular momentum q"),
-        ("F_rel_err", "knife reaction F (multiplier vs eq 10a)"),
-        ("xy_rel_err", "path of R (joints vs eq 10)"),
-    ):
-        print(f"  {label:<42} relative error {out[k]:.2e}")
+    _print_errors(out)
     print(f"  {'knife edge: largest lateral speed of R':<42} {out['constraint_residual_max']:.2e}")
     print(f"  {'drive: largest |eta - eps sin tau|':<42} {out['drive_residual_max']:.2e}")
     print("  verdict: " + crossval.verdict(res))
+
+
+#: The ideal knife's comparison as ``validate`` and ``check`` print it.
+ERROR_LABELS = (
+    ("p_rel_err", "momentum p (eq 4 vs eq 12)"),
+    ("q_rel_err", "angular momentum q"),
+    ("F_rel_err", "knife reaction F (multiplier vs eq 10a)"),
+    ("xy_rel_err", "path of R (joints vs eq 10)"),
+)
+
+
+def _print_errors(out: dict) -> None:
+    for k, label in ERROR_LABELS:
+        print(f"  {label:<42} relative error {out[k]:.2e}")
 
 
 def _print_knife(out):
@@ -689,13 +697,7 @@ def cmd_check(args):
         f"{args.mass_joint!r}, {res.periods} periods from p0={res.p0:g}, q0={res.q0:g} "
         f"(RK4, {res.steps_per_period} steps/period):"
     )
-    for k, label in (
-        ("p_rel_err", "momentum p (eq 4 vs eq 12)"),
-        ("q_rel_err", "angular momentum q"),
-        ("F_rel_err", "knife reaction F (multiplier vs eq 10a)"),
-        ("xy_rel_err", "path of R (joints vs eq 10)"),
-    ):
-        print(f"  {label:<42} relative error {getattr(res, k):.2e}")
+    _print_errors(res.to_dict())
     print("  verdict: " + verdict)
 
 

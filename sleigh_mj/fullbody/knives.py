@@ -100,6 +100,7 @@ __all__ = [
     "make_sim",
     "summarize",
     "Comparison",
+    "compare",
     "separation",
     "default_steps",
     "stable_steps",
@@ -1788,7 +1789,58 @@ def validate(
             ("samples", "steps_per_period"),
             f"{{arg0}} must divide {{arg1}}={sim.steps_per_period}, got {samples}",
         )
-    full = sample(sim, periods=periods, samples=samples, quiet=quiet)
+    return compare(
+        sim,
+        red,
+        knife=knife,
+        drive=drive,
+        p0=p0,
+        q0=q0,
+        periods=periods,
+        samples=samples,
+        quiet=quiet,
+    )
+
+
+def compare(
+    sim: Simulation,
+    red,
+    *,
+    knife: str,
+    drive: str,
+    p0: float,
+    q0: float,
+    periods: int,
+    samples: int,
+    quiet: bool = True,
+    desc: str | None = None,
+) -> Comparison:
+    """Run ``sim`` from its start and compare it with the reduced run ``red`` from the same
+    state: :func:`summarize` and :func:`separation` of the sampled run.
+
+    Parameters
+    ----------
+    sim : Simulation
+        A realization set at ``(p0, q0)``, ``tau = 0``.
+    red : Trajectory
+        The reduced run at the same samples.
+    knife, drive : str
+        The realization's names, as the result reports them.
+    p0, q0 : float, keyword-only
+        The start.
+    periods, samples : int, keyword-only
+        The run.
+    quiet : bool, keyword-only
+        No progress bar.
+    desc : str, optional, keyword-only
+        The progress bar's label.
+
+    Returns
+    -------
+    Comparison
+    """
+    params = sim.params
+    full = sample(sim, periods=periods, samples=samples, quiet=quiet, desc=desc)
     out = summarize(
         full,
         red,

@@ -726,11 +726,10 @@ def exact_model(u: UserSleigh, *, steps_per_period: int = 400):
     """
     from .ideal import SleighModel
 
-    model = mujoco.MjModel.from_xml_path(u.path)
+    spec = mujoco.MjSpec.from_file(u.path)
+    model = spec.compile()  # the user's model as compiled, and the spec elements' ids
     data = mujoco.MjData(model)
     mujoco.mj_forward(model, data)
-    spec = mujoco.MjSpec.from_file(u.path)
-    spec.compile()  # the elements' ids
     frame = _placed(spec, model, data, u)
     _scaled_inertia(spec, model, u.units["mass"])
     # a pin block welded where it is counted: on the moving mass's slide line
@@ -877,7 +876,7 @@ def validate(
     from ..reduced import model as reduced
     from . import knives
     from .ideal import SleighSim
-    from .simulation import auto_steps, check_fullbody_run, sample
+    from .simulation import auto_steps, check_fullbody_run
 
     prm = u.params
     periods, samples = check_fullbody_run(periods, samples, steps_per_period)
@@ -891,16 +890,15 @@ def validate(
         )
     red = reduced.trajectory(prm, p0, q0, periods, samples=samples)
     sim = SleighSim(exact_model(u, steps_per_period=steps_per_period), p0=p0, q0=q0)
-    full = sample(sim, periods=periods, samples=samples, quiet=quiet, desc="mujoco")
-    out = knives.summarize(full, red, contact=False, force_from_start=True)
-    out.update(
+    return knives.compare(
+        sim,
+        red,
         knife="ideal",
         drive="prescribed",
-        settings={},
-        periods=int(periods),
-        p0=float(p0),
-        q0=float(q0),
-        params=prm.as_dict(),
-        **knives.separation(full, red, prm, p0, q0, periods, samples),
+        p0=p0,
+        q0=q0,
+        periods=periods,
+        samples=samples,
+        quiet=quiet,
+        desc="mujoco",
     )
-    return knives.Comparison(**out)

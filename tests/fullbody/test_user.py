@@ -2,7 +2,6 @@
 parameters from the compiled model against the numbers the model was written with, and
 every refusal naming its element and number."""
 
-import dataclasses
 import math
 
 import numpy as np
@@ -281,13 +280,15 @@ def test_a_free_joint_a_tilted_hinge_and_a_massive_carrier_are_refused(tmp_path)
         user.from_mjcf(tmp_path / "nope.xml", knife_site="t", mass_joint="sh", eps=0.1, omega=1)
 
 
-def _agreement(u, p0=0.5, q0=0.1, periods=20):
+def _agreement(u, p0=0.5, q0=0.1, periods=20, params=None):
+    """u's bodies with the exact knife against eq 12 at ``params`` (default: those read)."""
     from sleigh_mj import reduced
     from sleigh_mj.fullbody import crossval
 
+    params = params or u.params
     em = user.exact_model(u)
-    full = crossval.simulate_fullbody(u.params, p0=p0, q0=q0, periods=periods, model=em)
-    red = reduced.trajectory(u.params, p0, q0, periods, samples=16)
+    full = crossval.simulate_fullbody(params, p0=p0, q0=q0, periods=periods, model=em)
+    red = reduced.trajectory(params, p0, q0, periods, samples=16)
     return {
         k: float(np.abs(full[k] - getattr(red, k)).max() / np.abs(getattr(red, k)).max())
         for k in ("p", "q", "F", "x", "y")
@@ -306,14 +307,8 @@ def test_the_users_model_with_the_exact_knife_agrees_with_the_reduced_model(tmp_
             errs = _agreement(u, p0, q0)
             assert max(errs.values()) <= 2e-7, (name, p0, errs)
     # the check sees the inertia read: the same model read with a wrong I0 disagrees
-    wrong = dataclasses.replace(u, params=u.params.replace(I0=u.params.I0 * 1.01))
-    from sleigh_mj import reduced
-    from sleigh_mj.fullbody import crossval
-
-    em = user.exact_model(u)
-    full = crossval.simulate_fullbody(wrong.params, p0=0.5, q0=0.1, periods=20, model=em)
-    red = reduced.trajectory(wrong.params, 0.5, 0.1, 20, samples=16)
-    assert np.abs(full["q"] - red.q).max() / np.abs(red.q).max() > 1e-4
+    wrong = u.params.replace(I0=u.params.I0 * 1.01)
+    assert _agreement(u, 0.5, 0.1, params=wrong)["q"] > 1e-4
 
 
 @pytest.mark.parametrize("name", ["sleigh_wheel.xml", "sleigh_native.xml"])
