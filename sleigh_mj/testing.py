@@ -47,6 +47,9 @@ def assert_agrees(
     rtol: float = 1e-6,
     params: SleighParams | None = None,
     atol: float = 1e-9,
+    knife: str = "exact",
+    drive: str = "exact",
+    steps_per_period: int | None = None,
 ):
     """Assert that a user's MJCF sleigh realizes the reduced model.
 
@@ -66,6 +69,11 @@ def assert_agrees(
         The parameters the model is meant to have: each read one within ``atol``.
     atol : float, keyword-only
         The reading's tolerance, with ``params``.
+    knife, drive : str, keyword-only
+        As :func:`.fullbody.user.user_model`: the model's own knife (``"model"``) or
+        servo (``"actuator:NAME"``) is then what ``rtol`` bounds.
+    steps_per_period : int, optional, keyword-only
+        As :func:`.fullbody.user.validate`.
 
     Returns
     -------
@@ -75,7 +83,8 @@ def assert_agrees(
     Raises
     ------
     AssertionError
-        Naming the parameter or the quantity, its value or error, and the tolerance.
+        Naming the parameter or the quantity, its value or error, and the tolerance (or
+        how the model's own knife failed: slid or lifted off).
     ValueError
         A model that is not the paper's sleigh (:func:`.fullbody.user.from_mjcf`).
     """
@@ -92,7 +101,17 @@ def assert_agrees(
                 raise AssertionError(
                     f"{name} reads {got!r} from {where}, not {want!r} within {atol:g}"
                 )
-    res = user.validate(u, p0=p0, q0=q0, periods=periods)
+    res = user.validate(
+        u,
+        p0=p0,
+        q0=q0,
+        periods=periods,
+        knife=knife,
+        drive=drive,
+        steps_per_period=steps_per_period,
+    )
+    if knife == "model" and res.knife_verdict != "holds":
+        raise AssertionError(f"the knife of {where} {res.knife_verdict}")
     for key, what in QUANTITIES.items():
         err = getattr(res, key)
         if not err <= rtol:  # NaN included

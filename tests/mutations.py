@@ -702,6 +702,46 @@ MUTATIONS: tuple[Mutation, ...] = (
             f"{T_USER}::test_the_users_model_with_the_exact_knife_agrees_with_the_reduced_model",
         ),
     ),
+    _m(
+        "user_servo_force_ignored",
+        "ideal callback: the exact knife's multiplier leaves out the user's servo force",
+        FB,
+        "    ud[6 * nv + iev] += g * fs",
+        "    ud[6 * nv + iev] += 0.0 * fs",
+        first=(f"{T_USER}::test_a_servo_lags_as_a_critically_damped_second_order_system",),
+    ),
+    _m(
+        "user_own_solref_unscaled",
+        "user: the own knife's contact time constants left in the model's time",
+        USER,
+        "    return [r0 * omega, r1] if r0 > 0 else [r0 / omega**2, r1 / omega]",
+        "    return [r0, r1]",
+        first=(f"{T_USER}::test_the_models_own_contact_knife_in_any_units",),
+    ),
+    _m(
+        "user_own_gravity_unscaled",
+        "user: the own knife's gravity over omega, not omega**2",
+        USER,
+        "    spec.option.gravity = np.asarray(spec.option.gravity) / om**2",
+        "    spec.option.gravity = np.asarray(spec.option.gravity) / om",
+        first=(f"{T_USER}::test_the_models_own_contact_knife_in_any_units",),
+    ),
+    _m(
+        "user_servo_kv_unscaled",
+        "user: an actuator's velocity gain over M*omega**2 (as a force's), not M*omega",
+        USER,
+        "    scale = np.array([1 / Fs, 1 / Fs, 1 / (M * om)] + [1.0] * 7)",
+        "    scale = np.array([1 / Fs, 1 / Fs, 1 / Fs] + [1.0] * 7)",
+        first=(f"{T_USER}::test_a_servo_lags_as_a_critically_damped_second_order_system",),
+    ),
+    _m(
+        "user_damper_force_end_axis",
+        "user: the own damper's force read on the step's end axis (off by k*u*w*h)",
+        USER,
+        "            F += damper_force(m, d, self._site, k, self._e_start) - float(d.actuator_force[k])",
+        "            F += 0.0",
+        first=(f"{T_USER}::test_the_example_model_with_its_own_knife_and_servo",),
+    ),
 )
 
 

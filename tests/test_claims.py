@@ -94,6 +94,12 @@ your model: a moved and turned copy reads the same, to 1e-12             test_us
 your model: the wheel, skate, native models read as Fig 2, I0 1e-9 above  test_user::test_the_physical_knives_models_read_with_their_parts_listed         1.1e-9; 1e-3 of the 1e-9   1.0e-9
 your model, exact knife: eq 12 to 2.6e-8 from rest, 7.1e-10 from 0.5, 0.1  test_user::test_the_users_model_with_the_exact_knife_agrees_with_the_reduced_model  2e-7                       2.6e-8, 7.1e-10
 your model, exact knife: sleigh_wheel.xml, sleigh_native.xml to 1.4e-10  test_user::test_the_projects_physical_models_with_the_exact_knife_agree         1.4e-9                     1.4e-10
+your model, exact knife: a platform on a free joint, 7.1e-10             test_user::test_a_platform_on_a_free_joint_is_held_planar                       7e-9                       7.1e-10
+your model, own damper: slip 2.31e-4, 2.31e-5, 2.31e-6 at k = 100..10000  test_user::test_the_models_own_damper_converges_as_the_projects_own           2 %; 1 % of the project's  as stated
+your model, own damper: q, F errors within 7 %, 0.6 % of the project's    test_user::test_the_models_own_damper_converges_as_the_projects_own           10 %, 1 %                  as stated
+your model, own damper: p error 1.8e-4, 2.2e-5, 1.0e-5, falling with k    test_user::test_the_models_own_damper_converges_as_the_projects_own           falling 5x, 1.8x           as stated
+your model, servo lag: the closed form to 0.14 %, 1e-4; p 3.6e-4, 1.1e-4  test_user::test_a_servo_lags_as_a_critically_damped_second_order_system       1.4 %; falling 2.5x        as stated
+your model, damper and servo: lag 3.0e-3, F 1.1e-2 over 20 periods        test_user::test_the_example_model_with_its_own_knife_and_servo                  0.1 %, 10 %                3.0e-3, 1.12e-2
 =======================================================================  ==============================================================================  =========================  ==========================
 """
 

@@ -69,7 +69,7 @@ REL = 0.01
 #: three degrees of freedom of four statistics less one fitted change).
 CHI2_OK = 7.81
 #: A knife passes when its energy distance is at most this times the noise floor.
-FLOOR_FACTOR = 2.0
+FLOOR_FACTOR = _stats.FLOOR_FACTOR
 
 
 @dataclass(frozen=True)

@@ -101,6 +101,12 @@ _MODE_FLAGS = (
     ),
     ("validate", lambda a: not a.sensitivity, ("sets",), "--sensitivity"),
     (
+        "check",
+        lambda a: not a.statistics,
+        ("transient", "workers", "scheduler", "out", "segment_set"),
+        "--statistics",
+    ),
+    (
         "validate",
         lambda a: a.sensitivity,
         ("segment_set",),
@@ -192,7 +198,7 @@ def _main(parser, argv) -> int:
         args = parser.parse_args(argv)
         _executor.QUIET_DASK_LOGS = True  # (one line: Dask's own logs are not the user's)
         _RUN["resumable"] = getattr(args, "out", None) is not None and (
-            command in _RESUMABLE and (command != "validate" or args.statistics)
+            command in _RESUMABLE and (command not in ("validate", "check") or args.statistics)
         )
         args.command_line = _io.command_line(["sleigh-mj"] + argv)
         _refuse_unused(args)
@@ -201,8 +207,8 @@ def _main(parser, argv) -> int:
             from ..fullbody import render as _render
 
             _render.check_backend(rendering=c.renders)
-        if args.command == "validate" and args.periods is None:
-            args.periods = 2000 if args.statistics else 100
+        if args.command in ("validate", "check") and args.periods is None:
+            args.periods = 2000 if args.statistics else 100 if args.command == "validate" else 20
         args.func(args)
         _io.raise_if_signalled()  # a signal whose interrupt was lost: not a success
     except SystemExit as e:  # --version, --help: printed, status 0
@@ -327,7 +333,7 @@ EXIT_STATUS = (
 
 #: The commands whose ``--out`` keeps finished work for a rerun to resume (``validate``
 #: with ``--statistics``).
-_RESUMABLE = ("chart", "orbit-diagram", "realize", "validate", "scrutinize")
+_RESUMABLE = ("chart", "orbit-diagram", "realize", "validate", "check", "scrutinize")
 
 _RUN = {"resumable": False}
 

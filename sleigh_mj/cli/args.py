@@ -390,6 +390,40 @@ def executor_flags(p, what="processes"):
     )
 
 
+def statistics_flags(p) -> None:
+    """``--statistics`` and the flags of its run: ``--transient``, ``--workers``,
+    ``--scheduler``, ``--out`` and ``--segment-set`` (``validate``, ``check``).
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+    """
+    p.add_argument(
+        "--statistics",
+        action="store_true",
+        help="compare attractor statistics instead of trajectories",
+    )
+    p.add_argument(
+        "--transient",
+        type=int_range("transient", 0),
+        default=200,
+        help="periods discarded before statistics (with --statistics)",
+    )
+    executor_flags(p, "processes for --statistics")
+    p.add_argument(
+        "--out",
+        default=None,
+        help="with --statistics: result .json (resumable: finished segments beside it)",
+    )
+    p.add_argument(
+        "--segment-set",
+        type=int_range("segment-set", 0, 1000),
+        default=0,
+        help="with --statistics: which set of segment starts (sets start on disjoint "
+        "stretches of the reduced attractor)",
+    )
+
+
 def neighbourhood_flags(p, radius: float, most: float, what: str, samples: int = 64) -> None:
     """``--radius`` (default ``radius``, at most ``most``), ``--samples`` (default
     ``samples``), ``--seed``: a Latin-hypercube neighbourhood (``scrutinize``, ``robust``).

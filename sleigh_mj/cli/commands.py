@@ -42,6 +42,7 @@ from .args import (
     periods_flag,
     positive,
     state_flags,
+    statistics_flags,
 )
 
 __all__ = [
@@ -658,7 +659,7 @@ def cmd_chart(args):  # noqa: C901
 
 
 def cmd_check(args):
-    from ..fullbody import crossval, user
+    from ..fullbody import user
 
     u = user.from_mjcf(
         args.path,
@@ -668,18 +669,95 @@ def cmd_check(args):
         omega=args.omega,
         platform=args.platform,
     )
+    if args.statistics:
+        from ..fullbody import statistics
+
+        st = user.statistics(
+            u,
+            knife=args.knife,
+            drive=args.drive,
+            p0=args.p0,
+            q0=args.q0,
+            periods=args.periods,
+            transient=args.transient,
+            steps_per_period=args.steps_per_period,
+            segment_set=args.segment_set,
+            workers=args.workers,
+            scheduler=args.scheduler,
+            out=args.out,
+            command=args.command_line,
+            quiet=args.json,
+        )
+        verdict = statistics.verdict(st)
+        if args.json:
+            emit({**st.to_dict(), **u.to_dict(), "verdict": verdict})
+            return
+        _print_reading(args, u)
+        print(statistics.summary(st))
+        print("  verdict: " + verdict)
+        return
     res = user.validate(
         u,
         p0=args.p0,
         q0=args.q0,
         periods=args.periods,
         steps_per_period=args.steps_per_period,
+        knife=args.knife,
+        drive=args.drive,
         quiet=args.json,
     )
-    verdict = crossval.verdict(res)
+    verdict = _check_verdict(res, args.knife)
     if args.json:
         emit({**res.to_dict(), **u.to_dict(), "verdict": verdict})
         return
+    _print_reading(args, u)
+    knife = (
+        f"the exact knife at {args.knife_site!r}"
+        if args.knife == "exact"
+        else "the model's own knife"
+    )
+    drive = (
+        f"the exact drive of {args.mass_joint!r}"
+        if args.drive == "exact"
+        else f"its actuator {args.drive[9:]!r} given eta = eps*sin(omega*t)"
+    )
+    print(
+        f"with {knife} and {drive}, {res.periods} periods from p0={res.p0:g}, q0={res.q0:g} "
+        f"({res.steps_per_period} steps/period):"
+    )
+    out = res.to_dict()
+    _print_errors(out)
+    print(f"  {'knife: largest lateral speed of R':<42} {out['slip_speed_max']:.2e}")
+    if out.get("normal_force_min") is not None:
+        print(
+            f"  {'knife: normal force':<42} min {out['normal_force_min']:.3g}; lateral "
+            f"friction saturated in {out['friction_saturated_fraction']:.1%} of samples"
+        )
+    print(f"  {'drive: largest |eta - eps sin tau|':<42} {out['drive_residual_max']:.2e}")
+    print("  verdict: " + verdict)
+
+
+def _check_verdict(res, knife: str) -> str:
+    """The exact knife and drive's :func:`.crossval.verdict`; else whether the model's own
+    knife held, how far its servo lags and the largest error they make."""
+    from ..fullbody import crossval
+
+    if knife == "exact" and res.drive == "exact":
+        return crossval.verdict(res)
+    errs = max(res.p_rel_err, res.q_rel_err, res.F_rel_err, res.xy_rel_err)
+    parts = [f"the model's knife {res.knife_verdict}"] if knife == "model" else []
+    if res.drive != "exact":
+        parts.append(
+            f"its servo misses eta = eps*sin(omega*t) by up to {res.drive_residual_max:.2g}"
+        )
+    return (
+        "; ".join(parts) + f"; the largest relative error against eq 12 is {errs:.2g} (a "
+        "physical part's error, falling as it stiffens; over long runs compare the "
+        "attractors: --statistics)"
+    )
+
+
+def _print_reading(args, u) -> None:
     un = u.units
     print(
         f"{args.path} read as the Chaplygin sleigh (units: mass {un['mass']:.6g}, time "
@@ -692,13 +770,6 @@ def cmd_check(args):
             f"  part {part['part']} {part['body']!r} (joint {part['joint']!r}, mass "
             f"{part['mass']:.3g}): counted {part['counted']}"
         )
-    print(
-        f"with the exact knife at {args.knife_site!r} and the exact drive of "
-        f"{args.mass_joint!r}, {res.periods} periods from p0={res.p0:g}, q0={res.q0:g} "
-        f"(RK4, {res.steps_per_period} steps/period):"
-    )
-    _print_errors(res.to_dict())
-    print("  verdict: " + verdict)
 
 
 def cmd_derive(args):
@@ -958,15 +1029,48 @@ def _args_check(p: argparse.ArgumentParser) -> None:
         default=None,
         help="the platform's body (default: found from the mass's slide)",
     )
+    p.add_argument(
+        "--knife",
+        choices=user_knives(),
+        default="exact",
+        help="exact: the project's velocity-equality knife at the site; model: the model's "
+        "own (its contact, wheel or damper actuator) (default exact)",
+    )
+    p.add_argument(
+        "--drive",
+        type=drive_flag,
+        default="exact",
+        metavar="exact|actuator:NAME",
+        help="exact: eta = eps*sin(omega*t) prescribed; actuator:NAME: the model's actuator "
+        "NAME on the mass's slide, given that control (default exact)",
+    )
     state_flags(p)
-    periods_flag(p, default=20, help="periods (default 20)")
+    periods_flag(p, help="periods (default 20; 2000 with --statistics)")
     p.add_argument(
         "--steps-per-period",
         type=int_range("steps-per-period", 16),
         default=None,
-        help="RK4 steps per period (default: chosen from the run, >= 400)",
+        help="steps per period (default: chosen from the run, >= 400 for the exact knife, "
+        "1600 with --statistics; the model's own timestep for its own knife)",
     )
+    statistics_flags(p)
     p.add_argument("--json", action="store_true")
+
+
+def user_knives() -> tuple:
+    """``check --knife``'s choices (:data:`.fullbody.user.KNIVES`, without importing
+    MuJoCo)."""
+    return ("exact", "model")
+
+
+def drive_flag(text: str) -> str:
+    """``check --drive``: ``exact`` or ``actuator:NAME``."""
+    if text == "exact" or (text.startswith("actuator:") and text[9:].strip()):
+        return text
+    raise argparse.ArgumentTypeError(
+        f"--drive must be exact or actuator:NAME (the model's actuator on the mass's slide), "
+        f"got {text!r}"
+    )
 
 
 def _args_validate(p: argparse.ArgumentParser) -> None:
@@ -981,30 +1085,7 @@ def _args_validate(p: argparse.ArgumentParser) -> None:
         "knife, 1600 with --statistics; a physical knife's recommended ones, raised where a "
         "probe of the run's states is unstable)",
     )
-    p.add_argument(
-        "--statistics",
-        action="store_true",
-        help="compare attractor statistics instead of trajectories",
-    )
-    p.add_argument(
-        "--transient",
-        type=int_range("transient", 0),
-        default=200,
-        help="periods discarded before statistics (with --statistics)",
-    )
-    executor_flags(p, "processes for --statistics")
-    p.add_argument(
-        "--out",
-        default=None,
-        help="with --statistics: result .json (resumable: finished segments beside it)",
-    )
-    p.add_argument(
-        "--segment-set",
-        type=int_range("segment-set", 0, 1000),
-        default=0,
-        help="with --statistics: which set of segment starts (sets start on disjoint "
-        "stretches of the reduced attractor)",
-    )
+    statistics_flags(p)
     p.add_argument(
         "--sensitivity",
         action="store_true",
@@ -1394,7 +1475,7 @@ COMMANDS: dict[str, Command] = {
         needs_mujoco=True,
     ),
     "check": Command(
-        "your own MJCF sleigh: its parameters, and its bodies with the exact knife",
+        "your own MJCF sleigh: its parameters, and its bodies with the exact knife or its own",
         _args_check,
         cmd_check,
         needs_mujoco=True,

@@ -16,6 +16,10 @@ forward evaluation (so at every RK4 stage):
   ``G1 = e_eta^T Jp(knife)`` from MuJoCo's site Jacobian;
 * the drive, ``eta = eps*sin(tau)``: ``G2 qvel = eps*cos(tau)``.
 
+(A user's model may instead drive ``eta`` by its own servo: the callback then sets the
+servo's control to ``eps*sin(tau)`` and holds the knife alone, counting the servo's force;
+or, with the model's own knife, only sets that control; :mod:`.user`.)
+
 They are imposed at acceleration level with stabilisation (``G1 qacc =
 -dG1/dt qvel - beta*G1 qvel`` and a critically damped correction of ``eta``),
 from MuJoCo's own factorised mass matrix (``mj_solveM``), bias force
@@ -84,6 +88,8 @@ DRIVE_OMEGA_C = 1.0  # larger gains raise the RK4 error of the corrected eta (me
 # Layout of the `sleigh_constraint` custom numeric.
 _MAGIC = 7105.1917  # marks a model whose constraint is live
 _MAGIC_DAMPER = 7105.2917  # ... a model with a native lateral damper: the drive only
+_MAGIC_SERVO = 7105.3917  # ... the exact knife, the drive by a servo actuator on eta
+_MAGIC_CONTROL = 7105.4917  # ... the model's own knife: only the servo's control eps*sin
 (
     _C_MAGIC,
     _C_EPS,
@@ -99,6 +105,12 @@ _MAGIC_DAMPER = 7105.2917  # ... a model with a native lateral damper: the drive
     _C_NV,
 ) = range(12)
 _NCONST = 12
+# the servo's actuator (gain, bias and force range, as compiled) after them, for the two
+# servo branches (:data:`_MAGIC_SERVO`, :data:`_MAGIC_CONTROL`; their numeric has 20 entries)
+(_C_SERVO_G, _C_SERVO_B0, _C_SERVO_B1, _C_SERVO_B2, _C_SERVO_GEAR, _C_SERVO_FLO, _C_SERVO_FHI) = (
+    range(12, 19)
+)
+_NCONST_SERVO = 20
 
 
 class ConstraintLost(MuJoCoWarning):
@@ -171,6 +183,7 @@ _M_NV, _M_NNUM, _M_NUMADR, _M_NUMDATA = (
     _OM["numeric_data"],
 )
 _M_NUD = _OM["nuserdata"]
+_M_NU = _OM["nu"]
 _M_GAIN, _M_BIASP, _M_TSTEP, _M_INTEG = (
     _OM["actuator_gainprm"],
     _OM["actuator_biasprm"],
@@ -230,7 +243,7 @@ def _damper_drive(m, d, c):  # noqa: C901
         return
     qpos = nb.carray(_f64p(nb.carray(_i64p(d + _D_QPOS), 1)[0]), nv + 1)
     qvel = nb.carray(_f64p(nb.carray(_i64p(d + _D_QVEL), 1)[0]), nv)
-    ctrl = nb.carray(_f64p(nb.carray(_i64p(d + _D_CTRL), 1)[0]), 2)
+    ctrl = nb.carray(_f64p(nb.carray(_i64p(d + _D_CTRL), 1)[0]), nb.carray(_i64p(m + _M_NU), 1)[0])
     bias = nb.carray(_f64p(nb.carray(_i64p(d + _D_BIAS), 1)[0]), nv)
     pasv = nb.carray(_f64p(nb.carray(_i64p(d + _D_PASS), 1)[0]), nv)
     appl = nb.carray(_f64p(nb.carray(_i64p(d + _D_APPL), 1)[0]), nv)
@@ -309,17 +322,53 @@ def _constraint_body(m, d):
         return
     adr = nb.carray(_i32p(nb.carray(_i64p(m + _M_NUMADR), 1)[0]), 1)[0]
     c = nb.carray(_f64p(nb.carray(_i64p(m + _M_NUMDATA), 1)[0] + 8 * adr), _NCONST)
-    if c[_C_MAGIC] == _MAGIC_DAMPER:
+    magic = c[_C_MAGIC]
+    if magic == _MAGIC_DAMPER:
         _damper_drive(m, d, c)
         return
-    if c[_C_MAGIC] != _MAGIC:
-        return
+    if magic == _MAGIC_CONTROL or magic == _MAGIC_SERVO:
+        c = nb.carray(_f64p(nb.carray(_i64p(m + _M_NUMDATA), 1)[0] + 8 * adr), _NCONST_SERVO)
+        nu = nb.carray(_i64p(m + _M_NU), 1)[0]
+        ctrl = nb.carray(_f64p(nb.carray(_i64p(d + _D_CTRL), 1)[0]), nu)
+        tau = nb.carray(_f64p(d + _D_TIME), 1)[0]
+        ctrl[int(c[_C_ACT_DRIVE])] = c[_C_EPS] * math.sin(c[_C_OMEGA] * tau)
+    if magic == _MAGIC or magic == _MAGIC_SERVO:
+        _ideal_knife(m, d, c, magic == _MAGIC_SERVO)
+
+
+@nb.njit(nogil=True, error_model="numpy")
+def _servo_knife(m, d, c, ud, udp, nv, qpos, qvel, ctrl, b1) -> None:
+    """The exact knife beside the user's servo: the servo's force, as mj_fwdActuation will
+    compute it (clamped to its force range), added to ``f``; one multiplier."""
+    ieq, iev = int(c[_C_ETA_Q]), int(c[_C_ETA_V])
+    g = c[_C_SERVO_GEAR]
+    fs = (
+        c[_C_SERVO_G] * ctrl[int(c[_C_ACT_DRIVE])]
+        + c[_C_SERVO_B0]
+        + c[_C_SERVO_B1] * g * qpos[ieq]
+        + c[_C_SERVO_B2] * g * qvel[iev]
+    )
+    fs = min(max(fs, c[_C_SERVO_FLO]), c[_C_SERVO_FHI])
+    ud[6 * nv + iev] += g * fs
+    _mj_solveM(m, d, udp + 8 * 9 * nv, udp + 8 * 6 * nv, 2)
+    a11 = 0.0
+    g1f = 0.0
+    for j in range(nv):
+        a11 += ud[7 * nv + j] * ud[10 * nv + j]
+        g1f += ud[7 * nv + j] * ud[9 * nv + j]
+    ctrl[int(c[_C_ACT_KNIFE])] = (b1 - g1f) / a11
+
+
+@nb.njit(nogil=True, error_model="numpy")
+def _ideal_knife(m, d, c, servo) -> None:
+    """The exact knife and drive (or, with ``servo``, the knife beside the user's servo)."""
     nv = nb.carray(_i64p(m + _M_NV), 1)[0]
     if nv != c[_C_NV] or nb.carray(_i64p(m + _M_NUD), 1)[0] < 12 * nv:
         return
     qpos = nb.carray(_f64p(nb.carray(_i64p(d + _D_QPOS), 1)[0]), nv + 1)
     qvel = nb.carray(_f64p(nb.carray(_i64p(d + _D_QVEL), 1)[0]), nv)
-    ctrl = nb.carray(_f64p(nb.carray(_i64p(d + _D_CTRL), 1)[0]), 2)
+    nu = nb.carray(_i64p(m + _M_NU), 1)[0]
+    ctrl = nb.carray(_f64p(nb.carray(_i64p(d + _D_CTRL), 1)[0]), nu)
     bias = nb.carray(_f64p(nb.carray(_i64p(d + _D_BIAS), 1)[0]), nv)
     pasv = nb.carray(_f64p(nb.carray(_i64p(d + _D_PASS), 1)[0]), nv)
     appl = nb.carray(_f64p(nb.carray(_i64p(d + _D_APPL), 1)[0]), nv)
@@ -369,6 +418,9 @@ def _constraint_body(m, d):
         ud[7 * nv + j] = ey0 * ud[j] + ey1 * ud[nv + j] + ey2 * ud[2 * nv + j]
         ud[8 * nv + j] = 0.0
     ud[8 * nv + iev] = 1.0
+    if servo:  # the drive is the servo's force
+        _servo_knife(m, d, c, ud, udp, nv, qpos, qvel, ctrl, b1)
+        return
     _mj_solveM(m, d, udp + 8 * 9 * nv, udp + 8 * 6 * nv, 3)
     a11 = 0.0
     a12 = 0.0
@@ -477,6 +529,70 @@ def check_params(params: SleighParams) -> None:
             )
 
 
+def _check_model_args(steps_per_period, scene, knife_k, spec, servo) -> None:
+    """:class:`SleighModel`'s arguments checked, before any work."""
+    if int(steps_per_period) != steps_per_period or steps_per_period < 8:
+        raise ArgumentError(
+            "steps_per_period", f"{{arg}} must be an integer >= 8, got {steps_per_period!r}"
+        )
+    if knife_k is not None and not (math.isfinite(knife_k) and knife_k > 0):
+        raise ArgumentError(
+            "knife_k", f"{{arg}} must be finite and > 0 (damping k), got {knife_k!r}"
+        )
+    if knife_k is not None and scene:
+        raise ValueError("scene=True needs the ideal knife (knife_k=None)")
+    if servo and (spec is None or knife_k is not None):
+        raise ValueError("servo=True takes a spec= with the ideal knife")
+    if spec is not None and scene:
+        raise ValueError("spec= takes no scene")
+
+
+def _magic(constrained: bool, servo: bool, knife_k) -> float:
+    """The callback's branch for a model: none, the exact knife and drive, the knife beside
+    a servo, the damper's drive."""
+    if not constrained:
+        return 0.0
+    if servo:
+        return _MAGIC_SERVO
+    return _MAGIC if knife_k is None else _MAGIC_DAMPER
+
+
+def control_constants(m, act: int, eps: float) -> np.ndarray:
+    """The callback's constants for a model whose own knife runs beside its own servo: only
+    ``ctrl[act] = eps*sin(tau)`` is set (the ``sleigh_constraint`` numeric's 20 entries,
+    :mod:`.user`'s :class:`~.user.UserKnifeModel`).
+
+    Parameters
+    ----------
+    m : mujoco.MjModel
+    act : int
+        The servo actuator.
+    eps : float
+        The drive's amplitude.
+
+    Returns
+    -------
+    ndarray, shape (20,)
+    """
+    c = np.zeros(_NCONST_SERVO)
+    c[_C_MAGIC], c[_C_EPS], c[_C_OMEGA] = _MAGIC_CONTROL, eps, 1.0
+    _servo_params(m, act, c)
+    return c
+
+
+def _servo_params(m, act: int, c) -> None:
+    """Copy actuator ``act``'s gain, bias, gear and force range (as compiled in ``m``) into
+    the servo entries of the callback's constants ``c`` (:data:`_NCONST_SERVO`), its index
+    into the drive's; ``c`` in place."""
+    c[_C_ACT_DRIVE] = act
+    c[_C_SERVO_G] = m.actuator_gainprm[act, 0]
+    c[_C_SERVO_B0], c[_C_SERVO_B1], c[_C_SERVO_B2] = m.actuator_biasprm[act, :3]
+    c[_C_SERVO_GEAR] = m.actuator_gear[act, 0]
+    limited = bool(m.actuator_forcelimited[act])
+    lo, hi = m.actuator_forcerange[act] if limited else (-math.inf, math.inf)
+    c[_C_SERVO_FLO], c[_C_SERVO_FHI] = lo, hi
+
+
 class SleighModel:
     """The compiled MJCF model of the sleigh for one :class:`SleighParams`.
 
@@ -502,7 +618,13 @@ class SleighModel:
         ``mass``, joints ``x``, ``y``, ``phi``, ``eta``, site and actuators ``knife``,
         actuator ``drive``, the numeric ``sleigh_constraint`` first), in the paper's
         units, written by :func:`.user.exact_model`; it is compiled as it is (only the
-        timestep set).
+        timestep set).  With ``knife_k`` its ``knife`` actuator is a lateral damper of
+        that damping and its integrator implicit (:func:`.user.user_model`).
+    servo : bool, keyword-only
+        With ``spec``: the ``drive`` actuator is the model's own servo on ``eta`` (fixed
+        gain, affine or no bias, no activation), given ``ctrl = eps*sin(tau)`` by the
+        callback, which then holds only the knife (its multiplier counts the servo's
+        force as MuJoCo will compute it, clamped to its force range).
 
     Attributes
     ----------
@@ -519,17 +641,9 @@ class SleighModel:
         constrained: bool = True,
         knife_k: float | None = None,
         spec: mujoco.MjSpec | None = None,
+        servo: bool = False,
     ):
-        if int(steps_per_period) != steps_per_period or steps_per_period < 8:
-            raise ArgumentError(
-                "steps_per_period", f"{{arg}} must be an integer >= 8, got {steps_per_period!r}"
-            )
-        if knife_k is not None and not (math.isfinite(knife_k) and knife_k > 0):
-            raise ArgumentError(
-                "knife_k", f"{{arg}} must be finite and > 0 (damping k), got {knife_k!r}"
-            )
-        if knife_k is not None and scene:
-            raise ValueError("scene=True needs the ideal knife (knife_k=None)")
+        _check_model_args(steps_per_period, scene, knife_k, spec, servo)
         self.params = params
         self.knife_k = None if knife_k is None else float(knife_k)
         self.steps_per_period = int(steps_per_period)
@@ -538,9 +652,7 @@ class SleighModel:
             if knife_k is None
             else {"k": self.knife_k, "steps_per_period": self.steps_per_period}
         )
-        if spec is not None:  # a model already in the reference's form (user.exact_model)
-            if knife_k is not None or scene:
-                raise ValueError("spec= takes the ideal knife without a scene")
+        if spec is not None:  # a model already in the reference's form (user.user_model)
             check_params(params)
             self.spec = spec
             self.spec.option.timestep = 2 * math.pi / self.steps_per_period
@@ -556,7 +668,7 @@ class SleighModel:
                 )
             )
             self._apply(self.spec, params)
-        if self.knife_k is not None:
+        if self.knife_k is not None and spec is None:
             act = self.spec.actuator("knife")
             act.gainprm[0], act.biasprm[2] = self.knife_k, -self.knife_k
         try:
@@ -576,8 +688,9 @@ class SleighModel:
         }
         self.qpos_adr = {j: int(m.joint(j).qposadr[0]) for j in ("x", "y", "phi", "eta")}
         self.dof_adr = {j: int(m.joint(j).dofadr[0]) for j in ("x", "y", "phi", "eta")}
-        c = np.zeros(_NCONST)
-        c[_C_MAGIC] = 0.0 if not constrained else _MAGIC if knife_k is None else _MAGIC_DAMPER
+        n = _NCONST_SERVO if servo else _NCONST
+        c = np.zeros(n)
+        c[_C_MAGIC] = _magic(constrained, servo, knife_k)
         c[_C_EPS] = params.eps
         c[_C_BETA] = KNIFE_BETA
         c[_C_KP] = DRIVE_OMEGA_C**2
@@ -589,14 +702,16 @@ class SleighModel:
         c[_C_ETA_V] = self.dof_adr["eta"]
         c[_C_OMEGA] = 1.0
         c[_C_NV] = m.nv
+        if servo:
+            _servo_params(m, self.ids["drive"], c)
         nid = m.numeric("sleigh_constraint").id
-        if nid != 0 or m.numeric_size[0] != _NCONST:
+        if nid != 0 or m.numeric_size[0] != n:
             raise ValueError(
                 "models/sleigh.xml: `sleigh_constraint` must be the first custom "
-                f"numeric, of size {_NCONST}"
+                f"numeric, of size {n}"
             )
         a = m.numeric_adr[0]
-        m.numeric_data[a : a + _NCONST] = c
+        m.numeric_data[a : a + n] = c
         self.constrained = constrained
         if constrained:
             install_constraint()

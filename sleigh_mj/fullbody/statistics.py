@@ -30,6 +30,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import os
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -80,6 +81,11 @@ class SegmentTask:
         The realization (:func:`.knives.make_sim`).
     settings : dict
         A physical knife's settings (``k``, ``friction``, ...).
+    model : dict, optional
+        A user's model as recorded: :func:`.user.from_mjcf`'s arguments and its file's
+        ``sha256``.
+    factory : callable, optional
+        Its simulation's builder (:func:`.user.statistics`).
     """
 
     params: dict
@@ -90,6 +96,12 @@ class SegmentTask:
     knife: str = "ideal"
     drive: str = "prescribed"
     settings: dict = field(default_factory=dict)
+    #: A user's own model, as recorded (:func:`.user.statistics`: its reading's
+    #: arguments and its file's ``sha256``); None: the project's.
+    model: dict | None = None
+    #: Its simulation's builder, ``factory(steps_per_period=, p0=, q0=)`` (picklable; not
+    #: part of the task's digest, which ``model`` stands for).
+    factory: Callable | None = None
 
 
 def fullbody_segment(task: SegmentTask) -> dict:
@@ -114,15 +126,18 @@ def fullbody_segment(task: SegmentTask) -> dict:
     from .estimator import pair_lyapunov
     from .knives import make_sim
 
-    A = make_sim(
-        SleighParams(**task.params),
-        knife=task.knife,
-        drive=task.drive,
-        steps_per_period=task.steps_per_period,
-        p0=task.p0,
-        q0=task.q0,
-        **task.settings,
-    )
+    if task.factory is not None:
+        A = task.factory(steps_per_period=task.steps_per_period, p0=task.p0, q0=task.q0)
+    else:
+        A = make_sim(
+            SleighParams(**task.params),
+            knife=task.knife,
+            drive=task.drive,
+            steps_per_period=task.steps_per_period,
+            p0=task.p0,
+            q0=task.q0,
+            **task.settings,
+        )
     periods = int(task.periods)
     out = np.empty((periods + 1, 4))
     out[0] = (*A.momenta(), *A.position()[:2])
@@ -444,6 +459,70 @@ class Statistics:
         return out
 
 
+#: The engines' attractors agree (:func:`verdict`) when the energy distance is at most
+#: this times its noise floor.
+FLOOR_FACTOR = 2.0
+#: ... and exponent, RMS ``p``, RMS ``q`` and ``sigma**2`` within this many combined errors.
+AGREE_Z = 3.0
+
+
+def verdict(res: Statistics | dict) -> str:
+    """The verdict line of :func:`validate_statistics`: the engines' attractors agree when
+    the largest exponent, RMS ``p``, RMS ``q`` and ``sigma**2`` each lie within
+    :data:`AGREE_Z` combined standard errors of the segments and the energy distance is at
+    most :data:`FLOOR_FACTOR` times its noise floor; else which do not (a knife that slid
+    or lifted off is named first).
+
+    Parameters
+    ----------
+    res : Statistics or dict
+        Its result or its JSON.
+
+    Returns
+    -------
+    str
+    """
+    out = res.to_dict() if isinstance(res, Statistics) else res
+    bad = []
+    if out.get("knife_verdict") not in (None, "holds"):
+        bad.append(f"the knife {out['knife_verdict']}")
+    for k, lab in (
+        ("lyap", "exponent"),
+        ("p_rms", "RMS p"),
+        ("q_rms", "RMS q"),
+        ("sigma2", "sigma**2"),
+    ):
+        a, b = out[f"{k}_fullbody"], out[f"{k}_reduced"]
+        ea, eb = out.get(f"{k}_fullbody_stderr"), out.get(f"{k}_reduced_stderr")
+        if ea is None or eb is None or not (math.isfinite(ea) and math.isfinite(eb)):
+            continue  # too few segments for an error: not judged
+        z = abs(a - b) / math.hypot(ea, eb) if ea or eb else math.inf * abs(a - b)
+        if not z <= AGREE_Z:
+            bad.append(f"{lab} {a:.4g} against {b:.4g} ({z:.1f} combined errors)")
+    ratio = out["energy_distance"] / out["energy_distance_floor"]
+    if not ratio <= FLOOR_FACTOR:
+        bad.append(f"energy distance {ratio:.2g} times its noise floor")
+    if bad:
+        return "DIFFER: " + "; ".join(bad)
+    return (
+        f"agree (exponent, RMS p, RMS q and sigma**2 within {AGREE_Z:g} combined errors, "
+        f"energy distance {ratio:.2g} times its noise floor, at most {FLOOR_FACTOR:g})"
+    )
+
+
+def _realization(knife, knife_k, drive, settings, factory, model, steps) -> tuple:
+    """The drive and the settings checked: a project's knife's (its recommended settings,
+    ``knife_k`` and the given ones applied), or a user's model's (recorded as given)."""
+    from . import knives
+
+    if factory is None:
+        drive = knives.check_knife(knife, drive, knife_k)
+        return drive, knives.settings_for(knife, knife_k, settings)
+    if steps is None or model is None:
+        raise ValueError("factory= needs model= and steps_per_period= (user.statistics)")
+    return drive, {}
+
+
 def _default_steps(params, knife, drive, settings, starts) -> int:
     """The ideal knife's ``statistics`` steps (``steps_by_use``); a physical knife's stable
     ones from the segments' starts."""
@@ -476,6 +555,8 @@ def validate_statistics(
     settings: dict | None = None,
     out: str | None = None,
     command: str = "",
+    model: dict | None = None,
+    factory: Callable | None = None,
 ) -> Statistics:
     """Compare the attractor statistics of both engines.
 
@@ -520,6 +601,11 @@ def validate_statistics(
         written, so a rerun resumes; the result then has ``executor_runs``.
     command : str
         The command line, recorded with each run.
+    model, factory : dict, callable, optional
+        A user's own model (:func:`.user.statistics` gives both): its record (stored with
+        the result and in the resumable parts' digest) and its simulation's builder,
+        ``factory(steps_per_period=, p0=, q0=)``; ``knife``, ``drive`` are then only
+        recorded, ``params`` are those read and ``steps_per_period`` must be given.
     quiet : bool
         No progress bar.
     keep_clouds : bool
@@ -536,9 +622,9 @@ def validate_statistics(
     from . import crossval, knives
     from . import ideal as fullbody
 
-    drive = knives.check_knife(knife, drive, knife_k)
-    # the recommended ones, knife_k and the given ones applied
-    settings = knives.settings_for(knife, knife_k, settings)
+    drive, settings = _realization(
+        knife, knife_k, drive, settings, factory, model, steps_per_period
+    )
     periods = kernels.check_count(periods, 1, "periods")
     transient = kernels.check_count(transient, 0, "transient")
     segments = kernels.check_count(segments, 1, "segments")
@@ -581,6 +667,8 @@ def validate_statistics(
             knife,
             drive,
             settings,
+            model,
+            factory,
         )
         for s in starts[:segments]
     ]
@@ -593,7 +681,14 @@ def validate_statistics(
             path,
             {
                 "command": "validate --statistics",
-                "tasks": [dataclasses.asdict(t) for t in fb_tasks],
+                "tasks": [
+                    {
+                        f.name: getattr(t, f.name)
+                        for f in dataclasses.fields(t)
+                        if f.name != "factory"
+                    }
+                    for t in fb_tasks
+                ],
                 "mujoco": mujoco.__version__,
             },
             what="statistics run",
@@ -755,11 +850,15 @@ def summary(res: Statistics | dict) -> str:
     out = res.to_dict() if isinstance(res, Statistics) else res
 
     knife = out.get("knife", knives.KNIVES[0])
-    how = (
-        f"the {knife} knife, drive {out.get('drive')}, implicit"
-        if knives.knife_class(knife).physical
-        else f"the {knife} knife, RK4"
-    )
+    if knife in knives.KNIVES:
+        how = (
+            f"the {knife} knife, drive {out.get('drive')}, implicit"
+            if knives.knife_class(knife).physical
+            else f"the {knife} knife, RK4"
+        )
+    else:  # a user's model (user.statistics): its knife and drive as given
+        which = "the exact knife" if knife == "exact" else "the model's own knife"
+        how = f"{which}, drive {out.get('drive')}"
     rows = [
         f"attractor statistics, {out['periods']} periods per engine in {out['segments']} "
         f"segments (MuJoCo, {how}, {out['steps_per_period']} steps/period); "

@@ -27,8 +27,9 @@ that does not act at R (or is not isotropic), other joint properties the reduced
 has no term for (stiffness, armature, friction loss, limits on the planar joints, a mass's
 slide limited inside the drive's travel), moving bodies with no place in the
 reduced model, massive bodies that carry only some of the planar joints, and a knife
-site that is not on the platform.  A free joint is refused too: give the platform two
-slides and a hinge.
+site that is not on the platform.  A platform on a free joint alone is held planar: level
+at its reference pose, gravity (if any) along the floor's normal, its translations in the
+plane and its yaw kept and its tilts held at zero (the reduced model has none).
 
 :func:`exact_model` then runs the user's own bodies with the project's exact knife and
 drive (the reference's compiled callback, added to an edited copy of their spec), so
@@ -48,23 +49,37 @@ from __future__ import annotations
 
 import math
 import os
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import mujoco
 import numpy as np
 
 from ..errors import ArgumentError
 from ..params import SleighParams
+from .simulation import Simulation
 
 __all__ = [
     "UserSleigh",
+    "UserKnifeModel",
+    "UserKnifeSim",
     "from_mjcf",
     "exact_model",
+    "user_model",
+    "user_sim",
+    "default_steps",
+    "check_knife",
+    "check_drive",
     "validate",
+    "statistics",
+    "read",
+    "KNIVES",
     "ANGLE_TOL",
     "LENGTH_TOL",
     "MECHANISM",
 ]
+
+#: ``knife``: the project's exact knife at the user's site, or the model's own.
+KNIVES = ("exact", "model")
 
 #: Largest angle (radians) by which an axis may miss its direction (perpendicular to the
 #: knife, along the floor's normal, in the floor's plane) before the model is refused.
@@ -99,8 +114,10 @@ class UserSleigh:
     parts : dict
         The parts identified: ``platform``, ``slides`` (two joint names), ``hinge``,
         ``knife_site``, ``mass_joint``, ``mass_body``, ``rigid`` (the platform's bodies),
-        ``vertical_slide`` (a contact's slide along the floor's normal, or None) and
-        ``mechanism``: a knife's or a drive's moving parts (:data:`MECHANISM`), each
+        ``vertical_slide`` (a contact's slide along the floor's normal, or None), ``free``
+        (the platform's free joint, held planar: its translations in the plane and its
+        yaw kept, its tilts held at zero; then ``slides`` and ``hinge`` name it; None
+        without) and ``mechanism``: a knife's or a drive's moving parts (:data:`MECHANISM`), each
         ``part``, ``body``, ``joint``, ``mass``, ``inertia`` (its own about the normal)
         and how it is ``counted``.
     knife_point : ndarray, shape (3,)
@@ -109,6 +126,8 @@ class UserSleigh:
         The knife's axis (``xi``) in the world, a unit vector in the floor's plane.
     path : str
         The model file.
+    arguments : dict
+        :func:`from_mjcf`'s arguments (``path`` included), to read it again (:func:`read`).
     """
 
     params: SleighParams
@@ -118,6 +137,7 @@ class UserSleigh:
     knife_point: np.ndarray
     knife_axis: np.ndarray
     path: str = ""
+    arguments: dict = field(default_factory=dict)
 
     def to_dict(self) -> dict:
         """The JSON's keys and values.
@@ -336,7 +356,17 @@ def from_mjcf(
     )
     rb = ", ".join(repr(_bn(model, b)) for b in rigid)
     mb = ", ".join(repr(_bn(model, b)) for b in moving)
-    sl = f"{_jn(model, slides[0])!r}, {_jn(model, slides[1])!r}"
+    free = _is_free(model, hinge)
+    sl = (
+        f"the free joint {_jn(model, hinge)!r} (x, y; held planar)"
+        if free
+        else f"slides {_jn(model, slides[0])!r}, {_jn(model, slides[1])!r}"
+    )
+    hn = (
+        f"the free joint {_jn(model, hinge)!r} (yaw; held planar)"
+        if free
+        else f"hinge {_jn(model, hinge)!r}"
+    )
     rows = [
         ("M", f"bodies {rb} and {mb}", M),
         ("mu", f"moving mass {m:.9g} (bodies {mb}) / M", prm.mu),
@@ -344,8 +374,8 @@ def from_mjcf(
         ("a", f"platform's centre of mass from site {knife_site!r}", a),
         ("s", f"the moving mass at the zero of {mass_joint!r} from the site", s_),
         ("eps", "given", eps),
-        ("nu1", f"damping {c1:.9g} of slides {sl} / (M*omega)", prm.nu1),
-        ("nu3", f"damping {c3:.9g} of hinge {_jn(model, hinge)!r} / (M*omega)", prm.nu3),
+        ("nu1", f"damping {c1:.9g} of {sl} / (M*omega)", prm.nu1),
+        ("nu3", f"damping {c3:.9g} of {hn} / (M*omega)", prm.nu3),
     ]
     return UserSleigh(
         params=prm,
@@ -360,12 +390,54 @@ def from_mjcf(
             "mass_body": _bn(model, int(model.jnt_bodyid[mj])),
             "rigid": [_bn(model, b) for b in rigid],
             "vertical_slide": _jn(model, vertical[0]) if vertical else None,
+            "free": _jn(model, hinge) if free else None,
             "mechanism": parts,
         },
         knife_point=R,
         knife_axis=k,
         path=path,
+        arguments=dict(
+            path=path,
+            knife_site=knife_site,
+            mass_joint=mass_joint,
+            eps=eps,
+            omega=omega,
+            platform=platform,
+            knife_axis=[float(x) for x in knife_axis],
+        ),
     )
+
+
+def read(arguments: dict) -> UserSleigh:
+    """:func:`from_mjcf` again from its recorded ``arguments`` (:attr:`UserSleigh.arguments`,
+    a ``sha256`` of the file beside them checked where there is one).
+
+    Parameters
+    ----------
+    arguments : dict
+
+    Returns
+    -------
+    UserSleigh
+
+    Raises
+    ------
+    ArgumentError
+        Naming ``path`` where the file changed since (its ``sha256`` differs).
+    """
+    args = {k: v for k, v in arguments.items() if k != "sha256"}
+    if "sha256" in arguments and _sha256(args["path"]) != arguments["sha256"]:
+        raise ArgumentError(
+            "path", f"{{arg}} {args['path']!r} changed while it was run; run it again"
+        )
+    return from_mjcf(args.pop("path"), **args)
+
+
+def _sha256(path: str) -> str:
+    import hashlib
+
+    with open(path, "rb") as f:
+        return hashlib.sha256(f.read()).hexdigest()
 
 
 def _bn(model, b: int) -> str:
@@ -412,13 +484,17 @@ def _planar_joints(model, data, P: int) -> tuple[list[int], list[int], int, list
     pname = _bn(model, P)
     chain = _chain(model, P)
     planar = [j for b in chain for j in _joints(model, b)]
+    if len(planar) == 1 and int(model.jnt_type[planar[0]]) == _FREE:
+        _check_free(model, data, P, planar[0])
+        return planar, [planar[0]] * 2, planar[0], []
     for j in planar:
         if int(model.jnt_type[j]) in (_FREE, _BALL):
             kind = "free" if int(model.jnt_type[j]) == _FREE else "ball"
             raise ArgumentError(
                 "platform",
-                f"{{arg}} {pname!r} moves on the {kind} joint {_jn(model, j)!r}: give it two "
-                "slides and a hinge about the floor's normal (planar motion)",
+                f"{{arg}} {pname!r} moves on the {kind} joint {_jn(model, j)!r} with other "
+                "joints: give it a free joint alone (held planar) or two slides and a hinge "
+                "about the floor's normal",
             )
     vertical = [j for j in planar if int(model.jnt_type[j]) == _SLIDE and _along_normal(data, j)]
     planar = [j for j in planar if j not in vertical]
@@ -449,6 +525,31 @@ def _planar_joints(model, data, P: int) -> tuple[list[int], list[int], int, list
             )
     _check_axes(model, data, pname, slides, hinge)
     return planar, slides, hinge, vertical
+
+
+def _check_free(model, data, P: int, j: int) -> None:
+    """A free joint held planar: the platform level at its reference pose (its z along the
+    floor's normal) and gravity, if any, along that normal."""
+    pname = _bn(model, P)
+    tilt = _angle(data.xmat[P].reshape(3, 3)[:, 2], _NORMAL)
+    if tilt > ANGLE_TOL:
+        raise ArgumentError(
+            "platform",
+            f"{{arg}} {pname!r} on the free joint {_jn(model, j)!r} is tilted {_deg(tilt)} off "
+            "the floor's plane at its reference pose: level it (the joint is held planar)",
+        )
+    g = np.asarray(model.opt.gravity, float)
+    if np.linalg.norm(g) > 0 and _angle(-g, _NORMAL) > ANGLE_TOL:
+        raise ArgumentError(
+            "platform",
+            f"{{arg}} {pname!r} on the free joint {_jn(model, j)!r}: gravity "
+            f"{g.tolist()} is {_deg(_angle(-g, _NORMAL))} off the floor's normal: the motion "
+            "is not planar",
+        )
+
+
+def _is_free(model, j: int) -> bool:
+    return int(model.jnt_type[j]) == _FREE
 
 
 def _along_normal(data, j: int) -> bool:
@@ -530,6 +631,9 @@ def _bodies(model, data, P: int, mj: int, path: str, mass_joint: str) -> tuple:
 
 
 #: What a mechanism part is, by its one joint (:func:`_mechanism`).
+#: The mechanism part a knife's wheel is (a kind of :data:`MECHANISM`, not the knife's name).
+_WHEEL = "wheel"
+
 MECHANISM = {
     "wheel": "a hinge in the floor's plane through the body's centre of mass, its inertia "
     "about the floor's normal the same at every angle (a knife's wheel)",
@@ -659,36 +763,50 @@ def _damping(model, data, P, joints, R, size, names) -> tuple[float, float]:
     joint term the reduced model lacks."""
     planar, slides, hinge, mj = joints
     (model_path, knife_site), pname = names, _bn(model, P)
+    free = _is_free(model, hinge)
     for j in [*planar, mj]:
-        d = int(model.jnt_dofadr[j])
-        for what, v in (
-            ("stiffness", float(model.jnt_stiffness[j])),
-            ("armature", float(model.dof_armature[d])),
-            ("frictionloss", float(model.dof_frictionloss[d])),
-            ("damping", float(model.dof_damping[d]) if j == mj else 0.0),
-        ):
-            if v != 0.0:
-                raise ArgumentError(
-                    "path",
-                    f"{{arg}} {model_path!r}: joint {_jn(model, j)!r} has {what} {v:.6g}: the reduced model "
-                    "has no term for it",
-                )
-    c1s = [float(model.dof_damping[int(model.jnt_dofadr[j])]) for j in slides]
+        n = 6 if _is_free(model, j) else 1
+        for d in range(int(model.jnt_dofadr[j]), int(model.jnt_dofadr[j]) + n):
+            for what, v in (
+                ("stiffness", float(model.jnt_stiffness[j])),
+                ("armature", float(model.dof_armature[d])),
+                ("frictionloss", float(model.dof_frictionloss[d])),
+                ("damping", float(model.dof_damping[d]) if j == mj else 0.0),
+            ):
+                if v != 0.0:
+                    raise ArgumentError(
+                        "path",
+                        f"{{arg}} {model_path!r}: joint {_jn(model, j)!r} has {what} {v:.6g}: "
+                        "the reduced model has no term for it",
+                    )
+    if free:  # its translations' damping acts at the body's origin, its yaw's about it
+        d0 = int(model.jnt_dofadr[hinge])
+        c1s = [float(model.dof_damping[d0]), float(model.dof_damping[d0 + 1])]
+        c3 = float(model.dof_damping[d0 + 5])
+        anchor = data.xpos[P]
+    else:
+        c1s = [float(model.dof_damping[int(model.jnt_dofadr[j])]) for j in slides]
+        c3 = float(model.dof_damping[int(model.jnt_dofadr[hinge])])
+        anchor = data.xanchor[hinge]
     if c1s[0] != c1s[1]:
         raise ArgumentError(
             "platform",
             f"{{arg}} {pname!r}: the slides' damping differs ({_jn(model, slides[0])!r} {c1s[0]:.6g}, "
             f"{_jn(model, slides[1])!r} {c1s[1]:.6g}): the paper's friction at R is isotropic",
         )
-    anchor = data.xanchor[hinge]
     miss = float(np.linalg.norm((anchor - R) - np.dot(anchor - R, _NORMAL) * _NORMAL))
     if c1s[0] != 0.0 and miss > LENGTH_TOL * size:
+        where = (
+            f"the origin of the free joint {_jn(model, hinge)!r}'s body"
+            if free
+            else f"the hinge {_jn(model, hinge)!r}"
+        )
         raise ArgumentError(
             "platform",
-            f"{{arg}} {pname!r}: the slides' damping acts at the hinge {_jn(model, hinge)!r}, "
-            f"{miss:.6g} from the knife site {knife_site!r}: put the hinge at R",
+            f"{{arg}} {pname!r}: the slides' damping acts at {where}, {miss:.6g} from the "
+            f"knife site {knife_site!r}: put {'the body origin' if free else 'the hinge'} at R",
         )
-    return c1s[0], float(model.dof_damping[int(model.jnt_dofadr[hinge])])
+    return c1s[0], c3
 
 
 def _rotation(data, body: int) -> np.ndarray:
@@ -697,20 +815,8 @@ def _rotation(data, body: int) -> np.ndarray:
 
 def exact_model(u: UserSleigh, *, steps_per_period: int = 400):
     """The user's model with the project's exact knife and drive: a :class:`.ideal.SleighModel`
-    that :class:`.ideal.SleighSim` and :func:`.crossval.simulate_fullbody` run.
-
-    The user's spec (not their file) is edited into the reference model's form, in the
-    paper's units: every body's mass and inertia over ``M`` (their own distribution, as
-    compiled), the slides' and the hinge's damping over ``M*omega``, time in ``1/omega``;
-    the sleigh placed with R at the origin and the knife along the world's x at ``qpos0``
-    (eqs 7-12 do not depend on the position or the heading), its two slides along the
-    world's x and y and its hinge at R (the same motions); the joints, bodies and site
-    named as the reference's (``x``, ``y``, ``phi``, ``eta``, ``platform``, ``mass``,
-    ``knife``); the mechanism's joints and a contact's vertical slide welded (they are
-    counted as rigid, :data:`MECHANISM`); the user's actuators, equalities, contacts,
-    gravity, keyframes and custom numerics taken out; and the velocity-equality knife at R
-    and the exact drive of the mass added, through the compiled callback of
-    ``models/sleigh.xml``.
+    that :class:`.ideal.SleighSim` and :func:`.crossval.simulate_fullbody` run
+    (:func:`user_model` with ``knife="exact", drive="exact"``).
 
     Parameters
     ----------
@@ -724,12 +830,122 @@ def exact_model(u: UserSleigh, *, steps_per_period: int = 400):
     SleighModel
         At ``u.params``.
     """
+    return user_model(u, knife="exact", drive="exact", steps_per_period=steps_per_period)
+
+
+def check_drive(drive: str) -> str | None:
+    """The actuator ``drive`` names (``"actuator:NAME"``), None for ``"exact"``.
+
+    Parameters
+    ----------
+    drive : str
+
+    Returns
+    -------
+    str or None
+
+    Raises
+    ------
+    ArgumentError
+        Naming ``drive`` for any other value.
+    """
+    if drive == "exact":
+        return None
+    if isinstance(drive, str) and drive.startswith("actuator:") and drive[9:].strip():
+        return drive[9:]
+    raise ArgumentError(
+        "drive",
+        f"{{arg}} must be exact or actuator:NAME (the model's actuator on the mass's slide), "
+        f"got {drive!r}",
+    )
+
+
+def check_knife(knife: str) -> str:
+    """``knife`` checked: one of :data:`KNIVES`.
+
+    Parameters
+    ----------
+    knife : str
+
+    Returns
+    -------
+    str
+
+    Raises
+    ------
+    ArgumentError
+        Naming ``knife``.
+    """
+    if knife not in KNIVES:
+        raise ArgumentError("knife", f"{{arg}} must be one of {', '.join(KNIVES)}, got {knife!r}")
+    return knife
+
+
+def user_model(
+    u: UserSleigh, *, knife: str = "exact", drive: str = "exact", steps_per_period: int = 400
+):
+    """The user's model made ready to run against eq 12, with the project's exact knife or
+    the model's own, and the exact drive or the model's own servo.
+
+    The user's spec (not their file) is edited into the reference model's form, in the
+    paper's units: every body's mass and inertia over ``M`` (their own distribution, as
+    compiled), the slides' and the hinge's damping over ``M*omega``, time in ``1/omega``;
+    the sleigh placed with R at the origin and the knife along the world's x at ``qpos0``
+    (eqs 7-12 do not depend on the position or the heading), its two slides along the
+    world's x and y and its hinge at R (the same motions); the joints, bodies and site
+    named as the reference's (``x``, ``y``, ``phi``, ``eta``, ``platform``, ``mass``,
+    ``knife``); keyframes, sensors and custom numerics taken out.
+
+    * ``knife="exact"``: the mechanism's joints and a contact's vertical slide welded (they
+      are counted as rigid, :data:`MECHANISM`), the user's other actuators, equalities,
+      contacts and gravity taken out, and the velocity-equality knife at R added, through
+      the compiled callback of ``models/sleigh.xml``.
+    * ``knife="model"``: the model's own knife kept (its contacts, a wheel's hinge and a
+      contact's vertical slide, a damper actuator, equalities, gravity, its integrator and
+      solver options), its physics scaled to the paper's units (:func:`_scale_own`): a
+      time constant times ``omega``, a force over ``M*omega**2``, a damping over
+      ``M*omega``; a drive's crank and follower welded as above.
+    * ``drive="exact"``: ``eta = eps*sin(tau)`` by the callback (with the model's own knife
+      only where it is a lateral damper at R, under an implicit integrator:
+      :func:`.ideal._damper_drive`, as ``models/sleigh_damper.xml``).
+    * ``drive="actuator:NAME"``: the model's own actuator on the mass's slide, given
+      ``ctrl = eps*sin(tau)`` by the callback, so that its lag shows; with the exact knife
+      the multiplier counts the servo's force.
+
+    Parameters
+    ----------
+    u : UserSleigh
+        :func:`from_mjcf`'s reading of the model.
+    knife : str, keyword-only
+        :data:`KNIVES`.
+    drive : str, keyword-only
+        ``"exact"`` or ``"actuator:NAME"``.
+    steps_per_period : int, keyword-only
+        Steps a period of the drive (the timestep ``2*pi/steps_per_period``).
+
+    Returns
+    -------
+    SleighModel or UserKnifeModel
+        At ``u.params``: a :class:`.ideal.SleighModel` for the exact knife and for the
+        own damper with the exact drive, else a :class:`UserKnifeModel`.
+
+    Raises
+    ------
+    ArgumentError
+        Naming ``knife`` or ``drive`` where the model cannot run so (the element and why).
+    """
     from .ideal import SleighModel
 
+    own = check_knife(knife) == "model"
+    servo = check_drive(drive)
     spec = mujoco.MjSpec.from_file(u.path)
     model = spec.compile()  # the user's model as compiled, and the spec elements' ids
     data = mujoco.MjData(model)
     mujoco.mj_forward(model, data)
+    if servo is not None:
+        _check_servo(model, u, servo, own=own)
+    if own:
+        _check_own(spec, model, u, servo)
     frame = _placed(spec, model, data, u)
     _scaled_inertia(spec, model, u.units["mass"])
     # a pin block welded where it is counted: on the moving mass's slide line
@@ -741,14 +957,271 @@ def exact_model(u: UserSleigh, *, steps_per_period: int = 400):
             parent = int(model.body_parentid[b])
             body = spec.body(part["body"])
             body.pos = body.pos - d * (_rotation(data, parent).T @ u.knife_axis)
-    _joints_as_reference(spec, model, u, frame)
-    _reference_parts(spec, u, frame)
-    return SleighModel(u.params, steps_per_period=steps_per_period, spec=spec)
+    kept = _knife_joints(u) if own else set()
+    _joints_as_reference(spec, model, u, frame, kept, own=own)
+    if own:
+        _scale_own(spec, u, kept)
+    elif servo is not None:
+        _scale_actuator(spec.actuator(servo), u.units["mass"], 1.0 / u.units["time"])
+    k = _reference_parts(spec, model, u, frame, own=own, servo=servo)
+    ctrl0 = {
+        model.actuator(i).name: float(c)
+        for i, c in enumerate(_ctrl0(model))
+        if model.actuator(i).name
+    }
+    if not own:
+        return SleighModel(
+            u.params, steps_per_period=steps_per_period, spec=spec, servo=servo is not None
+        )
+    if servo is None:
+        return SleighModel(u.params, steps_per_period=steps_per_period, spec=spec, knife_k=k)
+    return UserKnifeModel(u.params, spec, steps_per_period=steps_per_period, ctrl0=ctrl0)
+
+
+def _knife_joints(u: UserSleigh) -> set:
+    """The joints of the model's own knife: a contact's vertical slide, a wheel's hinge."""
+    out = {p["joint"] for p in u.parts["mechanism"] if p["part"] == _WHEEL}
+    if u.parts["vertical_slide"]:
+        out.add(u.parts["vertical_slide"])
+    return out
+
+
+_DYN_OK = {int(mujoco.mjtDyn.mjDYN_NONE), int(mujoco.mjtDyn.mjDYN_FILTER)}
+_DYN_OK.add(int(mujoco.mjtDyn.mjDYN_FILTEREXACT))
+_GAIN_OK = {int(mujoco.mjtGain.mjGAIN_FIXED), int(mujoco.mjtGain.mjGAIN_AFFINE)}
+_BIAS_OK = {int(mujoco.mjtBias.mjBIAS_NONE), int(mujoco.mjtBias.mjBIAS_AFFINE)}
+
+
+def _on_mass_joint(model, a: int, u: UserSleigh) -> bool:
+    return int(model.actuator_trntype[a]) == int(mujoco.mjtTrn.mjTRN_JOINT) and int(
+        model.actuator_trnid[a, 0]
+    ) == int(model.joint(u.parts["mass_joint"]).id)
+
+
+def _check_servo(model, u: UserSleigh, name: str, *, own: bool) -> None:
+    """Refuse a drive actuator the run cannot give ``ctrl = eps*sin(tau)`` to."""
+    names = [model.actuator(i).name for i in range(model.nu)]
+    if name not in names:
+        raise ArgumentError(
+            "drive",
+            f"{{arg}} actuator:{name}: {u.path} has no actuator {name!r} (its actuators: "
+            f"{', '.join(repr(n) for n in names) or 'none'})",
+        )
+    a = names.index(name)
+    mj = u.parts["mass_joint"]
+    if not _on_mass_joint(model, a, u):
+        raise ArgumentError(
+            "drive",
+            f"{{arg}} actuator:{name}: it does not act on the mass's slide {mj!r} alone (a "
+            "joint transmission on that slide is needed)",
+        )
+    dyn, gain, bias = (
+        int(model.actuator_dyntype[a]),
+        int(model.actuator_gaintype[a]),
+        int(model.actuator_biastype[a]),
+    )
+    exact_ok = dyn == int(mujoco.mjtDyn.mjDYN_NONE) and gain == _GAIN_FIXED and bias in _BIAS_OK
+    if not own and not exact_ok:
+        raise ArgumentError(
+            ("drive", "knife"),
+            f"{{arg0}} actuator:{name}: with {{arg1}} exact the servo must have a fixed gain, "
+            "an affine or no bias and no activation dynamics (the knife's multiplier counts "
+            "its force); use {arg1} model",
+        )
+    eps = u.params.eps
+    if model.actuator_ctrllimited[a]:
+        lo, hi = model.actuator_ctrlrange[a]
+        if not (lo <= -eps and eps <= hi):
+            raise ArgumentError(
+                "drive",
+                f"{{arg}} actuator:{name}: its ctrlrange [{lo:g}, {hi:g}] does not hold the "
+                f"drive's +-eps = +-{eps:g}",
+            )
+
+
+_GAIN_FIXED = int(mujoco.mjtGain.mjGAIN_FIXED)
+
+
+def _check_own(spec, model, u: UserSleigh, servo: str | None) -> None:
+    """Refuse what ``knife="model"`` cannot carry to the paper's units or run, naming it."""
+    o = model.opt
+    for name, v in (("density", o.density), ("viscosity", o.viscosity)):
+        if v:
+            raise ArgumentError(
+                "knife",
+                f"{{arg}} model: option {name} = {v:g} in {u.path}; the reduced model has no "
+                "fluid forces (set it to 0)",
+            )
+    if np.any(o.wind):
+        raise ArgumentError(
+            "knife",
+            f"{{arg}} model: option wind in {u.path}; the reduced model has no fluid forces",
+        )
+    if model.ntendon:
+        raise ArgumentError(
+            "knife",
+            f"{{arg}} model: {u.path} has {model.ntendon} tendons; the knife model has no term "
+            "for them (take them out)",
+        )
+    for a in range(model.nu):
+        name = model.actuator(a).name or f"#{a}"
+        if _on_mass_joint(model, a, u) and model.actuator(a).name != servo:
+            continue  # the user's drive, not used here (taken out)
+        bad = (
+            int(model.actuator_dyntype[a]) not in _DYN_OK
+            or int(model.actuator_gaintype[a]) not in _GAIN_OK
+            or int(model.actuator_biastype[a]) not in _BIAS_OK
+        )
+        sa = list(spec.actuators)[a]
+        extra = sa is not None and (
+            sa.delay or np.any(sa.damping[1:]) or np.any(sa.velrange) or np.any(sa.ffrange)
+        )
+        if bad or extra:
+            raise ArgumentError(
+                "knife",
+                f"{{arg}} model: actuator {name!r} has dynamics, a gain or a bias that cannot "
+                "be carried to the paper's units (fixed or affine gain and bias, no or filter "
+                "dynamics, no delay are)",
+            )
+    if servo is None and not _one_damper(model, u):
+        raise ArgumentError(
+            ("drive", "knife"),
+            "{arg0} exact with {arg1} model needs the knife to be one lateral damper "
+            "actuator at R (a site transmission at the knife's site, a force across the "
+            "knife, -c times its velocity at the first keyframe's control) under an "
+            "implicit integrator: a contact's "
+            "force is known only after MuJoCo's constraint solver, after the drive is "
+            "computed; give {arg0} actuator:NAME",
+        )
+
+
+def _one_damper(model, u: UserSleigh) -> bool:
+    """The model's actuators (less its drives) are one lateral damper at R, under an
+    implicit integrator."""
+    acts = [a for a in range(model.nu) if not _on_mass_joint(model, a, u)]
+    return (
+        len(acts) == 1
+        and model.opt.integrator
+        in (mujoco.mjtIntegrator.mjINT_IMPLICIT, mujoco.mjtIntegrator.mjINT_IMPLICITFAST)
+        and _lateral_damper(model, u, acts[0])
+    )
+
+
+def _the_damper(model, u: UserSleigh) -> int | None:
+    """The one lateral damper at R among the model's knife actuators (None: none, or more)."""
+    acts = [
+        a
+        for a in range(model.nu)
+        if not _on_mass_joint(model, a, u) and _lateral_damper(model, u, a)
+    ]
+    return acts[0] if len(acts) == 1 else None
+
+
+def _lateral_damper(model, u: UserSleigh, a: int) -> bool:
+    """Actuator ``a`` is a damper at R across the knife (:func:`_damping_of`)."""
+    if (
+        int(model.actuator_trntype[a]) != int(mujoco.mjtTrn.mjTRN_SITE)
+        or _damping_of(model, a) <= 0
+    ):
+        return False
+    site = model.site(u.parts["knife_site"]).id
+    if int(model.actuator_trnid[a, 0]) != site or int(model.actuator_trnid[a, 1]) != -1:
+        return False
+    g = model.actuator_gear[a]
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    f = data.site_xmat[site].reshape(3, 3) @ g[:3]  # the force's direction in the world
+    lateral = np.cross(_NORMAL, u.knife_axis)
+    n = float(np.linalg.norm(f))
+    return (
+        n > 0
+        and not np.any(g[3:])
+        and _angle(f / n, lateral if f @ lateral > 0 else -lateral) <= 1e-6
+        and int(model.actuator_dyntype[a]) == int(mujoco.mjtDyn.mjDYN_NONE)
+    )
+
+
+def _ctrl0(model) -> np.ndarray:
+    """The controls the model's own knife holds: its first keyframe's (zero without one)."""
+    return model.key_ctrl[0].copy() if model.nkey else np.zeros(model.nu)
+
+
+def _damping_of(model, a: int) -> float:
+    """The damping ``c`` of actuator ``a`` as a pure damper, ``force = -c*velocity`` at its
+    control :func:`_ctrl0` (a bias ``(0, 0, -c)`` with no gain at that control, or MuJoCo's
+    ``damper``: an affine gain ``(0, 0, -c/ctrl)`` with no bias), times ``|gear|**2``; 0 where
+    it is none of these."""
+    ctrl = float(_ctrl0(model)[a])
+    g, b = model.actuator_gainprm[a], model.actuator_biasprm[a]
+    gt, bt = int(model.actuator_gaintype[a]), int(model.actuator_biastype[a])
+    gear2 = float(np.dot(model.actuator_gear[a, :3], model.actuator_gear[a, :3]))
+    affine_bias = bt == int(mujoco.mjtBias.mjBIAS_AFFINE)
+    if (
+        affine_bias
+        and b[0] == 0
+        and b[1] == 0
+        and b[2] < 0
+        and (g[0] * ctrl == 0 or gt != _GAIN_FIXED)
+    ):
+        if gt == _GAIN_FIXED or not np.any(g[:3]):
+            return -float(b[2]) * gear2
+    if bt == int(mujoco.mjtBias.mjBIAS_NONE) and gt == int(mujoco.mjtGain.mjGAIN_AFFINE):
+        if g[0] == 0 and g[1] == 0 and g[2] * ctrl < 0:
+            return -float(g[2]) * ctrl * gear2
+    return 0.0
+
+
+def _scale_solref(ref, omega: float) -> list:
+    """A ``solref`` in the paper's time: ``(timeconst*omega, dampratio)``, or the direct
+    form's ``(-stiffness/omega**2, -damping/omega)``."""
+    r0, r1 = float(ref[0]), float(ref[1])
+    return [r0 * omega, r1] if r0 > 0 else [r0 / omega**2, r1 / omega]
+
+
+def _scale_own(spec, u: UserSleigh, kept: set) -> None:
+    """The model's own knife in the paper's units (length kept): a time constant times
+    ``omega``, a force over ``M*omega**2``, a damping over ``M*omega``, an inertia over
+    ``M``, gravity over ``omega**2``."""
+    M, om = u.units["mass"], 1.0 / u.units["time"]
+    Fs = M * om**2
+    spec.option.gravity = np.asarray(spec.option.gravity) / om**2
+    spec.option.o_solref = _scale_solref(spec.option.o_solref, om)
+    for g in spec.geoms:
+        g.solref = _scale_solref(g.solref, om)
+    for p in spec.pairs:
+        p.solref = _scale_solref(p.solref, om)
+        p.solreffriction = _scale_solref(p.solreffriction, om)
+    for e in spec.equalities:
+        e.solref = _scale_solref(e.solref, om)
+    for j in spec.joints:
+        if j.name in kept:
+            j.damping = [j.damping[0] / (M * om), 0.0, 0.0]
+            j.armature, j.frictionloss = j.armature / M, j.frictionloss / Fs
+            j.stiffness = [j.stiffness[0] / Fs, 0.0, 0.0]
+            j.solref_limit = _scale_solref(j.solref_limit, om)
+            j.solref_friction = _scale_solref(j.solref_friction, om)
+    for a in spec.actuators:
+        _scale_actuator(a, M, om)
+
+
+def _scale_actuator(a, M: float, om: float) -> None:
+    """An actuator in the paper's units: its force over ``M*omega**2`` (its control, a
+    length or nothing, kept), a velocity term over ``M*omega``, a filter's time times
+    ``omega``."""
+    Fs = M * om**2
+    scale = np.array([1 / Fs, 1 / Fs, 1 / (M * om)] + [1.0] * 7)
+    a.gainprm = np.asarray(a.gainprm) * scale
+    a.biasprm = np.asarray(a.biasprm) * scale
+    a.forcerange = np.asarray(a.forcerange) / Fs
+    a.damping = [a.damping[0] / (M * om), 0.0, 0.0]
+    a.armature = a.armature / M
+    if int(a.dyntype) != int(mujoco.mjtDyn.mjDYN_NONE):
+        a.dynprm = [a.dynprm[0] * om, *list(a.dynprm)[1:]]
 
 
 def _placed(spec, model, data, u: UserSleigh) -> tuple[dict, dict]:
-    """Move the top bodies so that R is at the origin and the knife along the world's x;
-    each body's rotation and origin in that frame at ``qpos0``."""
+    """Move the top bodies so that R is over the origin (at its height) and the knife along
+    the world's x; each body's rotation and its origin from R in that frame at ``qpos0``."""
     k = u.knife_axis
     turn = math.atan2(k[1], k[0])
     c, s = math.cos(-turn), math.sin(-turn)
@@ -759,7 +1232,10 @@ def _placed(spec, model, data, u: UserSleigh) -> tuple[dict, dict]:
         if b.id > 0 and model.body_parentid[b.id] == 0:
             q = np.zeros(4)
             mujoco.mju_mat2Quat(q, world[b.id].ravel())
-            b.pos, b.quat = origin[b.id], q
+            # R over the origin in the plane, its height kept (the floor's stays)
+            b.pos, b.quat = origin[b.id] + float(u.knife_point @ _NORMAL) * _NORMAL, q
+            # the quaternion, not an euler, axisangle or xyaxes written in the file
+            b.alt.type = mujoco.mjtOrientation.mjORIENTATION_QUAT
     return world, origin
 
 
@@ -776,69 +1252,448 @@ def _scaled_inertia(spec, model, M: float) -> None:
         b.fullinertia = [math.nan] * 6
 
 
-def _joints_as_reference(spec, model, u: UserSleigh, frame) -> None:
+def _free_as_planar(spec, model, u: UserSleigh, frame, kept) -> None:
+    """The platform's free joint held planar: replaced by the slides ``x``, ``y`` along
+    the world's axes and the hinge ``phi`` about the normal at R, with its damping over
+    ``M*omega``; with the model's own knife (``kept`` not None) and gravity, a slide
+    ``user_z`` along the normal under them (its damping along z, scaled with the knife's
+    joints), so that a contact carries the load."""
+    world, origin = frame
+    name = u.parts["free"]
+    jid = model.joint(name).id
+    P = int(model.jnt_bodyid[jid])
+    body = spec.body(_bn(model, P))
+    d0 = int(model.jnt_dofadr[jid])
+    damp = model.dof_damping[d0 : d0 + 6] / (u.units["mass"] / u.units["time"])
+    spec.delete(spec.joint(name))
+    Rt = world[P].T
+    new = []
+    if kept is not None and np.any(model.opt.gravity):
+        new.append(("user_z", mujoco.mjtJoint.mjJNT_SLIDE, _NORMAL, model.dof_damping[d0 + 2]))
+        kept.add("user_z")
+    new += [
+        ("x", mujoco.mjtJoint.mjJNT_SLIDE, np.eye(3)[0], damp[0]),
+        ("y", mujoco.mjtJoint.mjJNT_SLIDE, np.eye(3)[1], damp[1]),
+        ("phi", mujoco.mjtJoint.mjJNT_HINGE, _NORMAL, damp[5]),
+    ]
+    for jn, kind, axis, c in new:
+        j = body.add_joint(name=jn, type=kind, axis=Rt @ axis)
+        j.damping = [float(c), 0.0, 0.0]
+        if kind == mujoco.mjtJoint.mjJNT_HINGE:
+            j.pos = Rt @ -origin[P]
+
+
+def _joints_as_reference(spec, model, u: UserSleigh, frame, kept: set, *, own: bool) -> None:
     """The sleigh's joints renamed and set as the reference's (slides along x and y, the
     hinge at R about z, the mass's slide along y, damping over ``M*omega``); the rest
-    welded."""
+    welded, but for ``kept`` (the model's own knife's: renamed ``user_*`` where they
+    have a reference joint's name)."""
     world, origin = frame
     names, unit = u.parts, u.units["mass"] / u.units["time"]
-    jid = {j.name: j for j in spec.joints}
-    keep = {*names["slides"], names["hinge"], names["mass_joint"]}
+    free = names.get("free")
     for j in list(spec.joints):
-        if j.name not in keep:
+        if j.name in kept:
+            if j.name in ("x", "y", "phi", "eta"):
+                j.name = f"user_{j.name}"
+        elif j.name != free and j.name not in {
+            *names["slides"],
+            names["hinge"],
+            names["mass_joint"],
+        }:
             spec.delete(j)
+    if free:
+        _free_as_planar(spec, model, u, frame, kept if own else None)
+    jid = {j.name: j for j in spec.joints}
 
     def body_of(name):
         return int(model.jnt_bodyid[model.joint(name).id])
 
-    for target, name, axis in zip(("x", "y"), names["slides"], np.eye(3)[:2]):
-        j = jid[name]
-        j.axis, j.name = world[body_of(name)].T @ axis, target
-        j.damping = [j.damping[0] / unit, 0.0, 0.0]
-    hj, hb = jid[names["hinge"]], body_of(names["hinge"])
-    hj.axis, hj.pos = world[hb].T @ _NORMAL, world[hb].T @ -origin[hb]
-    hj.name, hj.damping = "phi", [hj.damping[0] / unit, 0.0, 0.0]
+    if not free:
+        for target, name, axis in zip(("x", "y"), names["slides"], np.eye(3)[:2]):
+            j = jid[name]
+            j.axis, j.name = world[body_of(name)].T @ axis, target
+            j.damping = [j.damping[0] / unit, 0.0, 0.0]
+        hj, hb = jid[names["hinge"]], body_of(names["hinge"])
+        hj.axis, hj.pos = world[hb].T @ _NORMAL, world[hb].T @ -origin[hb]
+        hj.name, hj.damping = "phi", [hj.damping[0] / unit, 0.0, 0.0]
     ej = jid[names["mass_joint"]]
     ej.axis = world[body_of(names["mass_joint"])].T @ np.eye(3)[1]
     ej.name, ej.damping = "eta", [0.0, 0.0, 0.0]
 
 
-def _reference_parts(spec, u: UserSleigh, frame) -> None:
-    """Bodies named as the reference's, its site, actuators and the callback's numeric;
-    the user's actuators, equalities, contacts, keyframes and numerics out."""
+def _reference_parts(spec, model, u: UserSleigh, frame, *, own: bool, servo: str | None):
+    """Bodies named as the reference's, its site, actuators and the callback's numeric; the
+    user's keyframes, sensors and numerics out, and for the exact knife their actuators,
+    equalities, contacts and gravity.  Returns the own damper's scaled ``k`` where the
+    model's own knife has one (else None)."""
     world, origin = frame
+    _renamed(spec, u)
+    ours = _pruned(spec, model, u, own=own, servo=servo)
+    pid = int(model.body(u.parts["platform"]).id)  # (the spec's ids go with its edits)
+    q = np.zeros(4)
+    mujoco.mju_mat2Quat(q, world[pid].T.ravel())
+    spec.body("platform").add_site(name="knife", pos=world[pid].T @ -origin[pid], quat=q)
+    spec.add_numeric(name="sleigh_constraint", size=20 if servo is not None else 12)
+    k = _knife_actuator(spec, model, u, ours, own=own, servo=servo)
+    if servo is None:
+        drive = spec.add_actuator(name="drive", target="eta")
+        drive.trntype = mujoco.mjtTrn.mjTRN_JOINT
+        drive.ctrllimited, drive.forcelimited = 0, 0
+    else:
+        sa = ours["drive"]
+        sa.name, sa.target = "drive", "eta"
+    nv = int(model.nv)
+    spec.nuserdata = max(12 * nv, nv * nv + 5 * nv)
+    if not own:
+        spec.option.gravity = [0.0, 0.0, 0.0]
+        spec.option.integrator = mujoco.mjtIntegrator.mjINT_RK4
+        spec.option.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
+    return k
+
+
+def _renamed(spec, u: UserSleigh) -> None:
+    """The platform and the moving mass named ``platform`` and ``mass``, the user's bodies
+    and site of the reference's names renamed ``user_*``."""
     plat, mass = spec.body(u.parts["platform"]), spec.body(u.parts["mass_body"])
     for b in spec.bodies:
-        if b.name in ("platform", "mass") and b.id not in (plat.id, mass.id):
+        if b.name in ("platform", "mass") and b.name not in (
+            u.parts["platform"],
+            u.parts["mass_body"],
+        ):
             b.name = f"user_{b.name}"
     plat.name, mass.name = "platform", "mass"
     for site in spec.sites:
         if site.name == "knife":
             site.name = "user_knife"
-    for el in (
-        *spec.actuators,
-        *spec.equalities,
-        *spec.keys,
-        *spec.numerics,
-        *spec.pairs,
-        *spec.excludes,
-        *spec.tendons,
-    ):
+
+
+def _pruned(spec, model, u: UserSleigh, *, own: bool, servo: str | None) -> dict:
+    """The user's keyframes, sensors, numerics, tendons and the actuators not kept taken
+    out (for the exact knife their equalities and contact pairs too); the kept actuators by
+    the names they will have (:func:`_own_actuators`), the user's of the reference's
+    names renamed ``user_*``."""
+    gone = [*spec.keys, *spec.numerics, *spec.sensors, *spec.tendons]
+    if not own:
+        gone += [*spec.equalities, *spec.pairs, *spec.excludes]
+    index = _own_actuators(spec, model, u, own=own, servo=servo)
+    acts = list(spec.actuators)  # in the compiled model's order (the spec's ids go with edits)
+    gone += [a for i, a in enumerate(acts) if i not in set(index.values())]
+    ours = {name: acts[i] for name, i in index.items()}
+    for el in gone:
         spec.delete(el)
-    q = np.zeros(4)
-    mujoco.mju_mat2Quat(q, world[plat.id].T.ravel())
-    plat.add_site(name="knife", pos=world[plat.id].T @ -origin[plat.id], quat=q)
-    spec.add_numeric(name="sleigh_constraint", size=12)
-    knife = spec.add_actuator(name="knife", target="knife")
-    knife.trntype, knife.gear = mujoco.mjtTrn.mjTRN_SITE, [0, 1, 0, 0, 0, 0]
-    drive = spec.add_actuator(name="drive", target="eta")
-    drive.trntype = mujoco.mjtTrn.mjTRN_JOINT
-    for a in (knife, drive):
-        a.ctrllimited, a.forcelimited = 0, 0
-    spec.nuserdata = 12 * 4
-    spec.option.gravity = [0.0, 0.0, 0.0]
-    spec.option.integrator = mujoco.mjtIntegrator.mjINT_RK4
-    spec.option.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
+    for a in spec.actuators:
+        if a.name in ("knife", "drive") and ours.get(a.name) is None:
+            a.name = f"user_{a.name}"
+        if a.trntype == mujoco.mjtTrn.mjTRN_SITE and a.target == "knife":
+            a.target = "user_knife"
+    return ours
+
+
+def _knife_actuator(spec, model, u: UserSleigh, ours: dict, *, own: bool, servo) -> float | None:
+    """The exact knife's actuator ``knife`` at the reference's site; or the model's own
+    lateral damper moved onto that site as ``knife`` (the same force, read on the step's
+    axis by :func:`.knives.damper_force`), its damping in the paper's units returned."""
+    if not own:
+        knife = spec.add_actuator(name="knife", target="knife")
+        knife.trntype, knife.gear = mujoco.mjtTrn.mjTRN_SITE, [0, 1, 0, 0, 0, 0]
+        knife.ctrllimited, knife.forcelimited = 0, 0
+        return None
+    a = _the_damper(model, u)
+    if a is None:
+        return None
+    k = _damping_of(model, a) / (u.units["mass"] / u.units["time"])
+    damper = ours["knife"] if servo is None else ours[model.actuator(a).name or f"user_actuator{a}"]
+    damper.name, damper.target = "knife", "knife"
+    damper.gear = [0, 1, 0, 0, 0, 0]
+    damper.gaintype, damper.gainprm = mujoco.mjtGain.mjGAIN_FIXED, [k] + [0.0] * 9
+    damper.biastype, damper.biasprm = mujoco.mjtBias.mjBIAS_AFFINE, [0, 0, -k] + [0.0] * 7
+    damper.ctrllimited, damper.forcelimited = 0, 0
+    damper.damping, damper.armature = [0.0, 0.0, 0.0], 0.0
+    return k
+
+
+def _own_actuators(spec, model, u: UserSleigh, *, own: bool, servo: str | None) -> dict:
+    """The user's actuators kept, by the name they will have (``drive``: the servo;
+    ``knife``: the own damper where the drive is exact; the own knife's others under their
+    names), to their index."""
+    out: dict = {}
+    for i in range(model.nu):
+        name = model.actuator(i).name
+        if servo is not None and name == servo:
+            out["drive"] = i
+        elif own and not _on_mass_joint(model, i, u):
+            out["knife" if servo is None else name or f"user_actuator{i}"] = i
+    return out
+
+
+class UserKnifeModel:
+    """A user's model with its own knife, its own servo driving ``eta``
+    (:func:`user_model`'s ``knife="model"``, ``drive="actuator:NAME"``), compiled; the
+    callback only gives the servo ``ctrl = eps*sin(tau)``.
+
+    Parameters
+    ----------
+    params : SleighParams
+    spec : mujoco.MjSpec
+        In the reference's form (:func:`user_model`), its servo named ``drive``.
+    steps_per_period : int, keyword-only
+        Steps a period of the model's own integrator.
+    ctrl0 : dict, optional, keyword-only
+        The own knife's actuators' controls, held through the run (by name: the model's
+        first keyframe's, :func:`user_model`).
+
+    Attributes
+    ----------
+    model : mujoco.MjModel
+    params : SleighParams
+    steps_per_period : int
+    settings : dict
+        ``steps_per_period``.
+    """
+
+    def __init__(
+        self, params: SleighParams, spec, *, steps_per_period: int, ctrl0: dict | None = None
+    ):
+        from . import ideal
+
+        if int(steps_per_period) != steps_per_period or steps_per_period < 8:
+            raise ArgumentError(
+                "steps_per_period", f"{{arg}} must be an integer >= 8, got {steps_per_period!r}"
+            )
+        ideal.check_params(params)
+        self.params, self.spec = params, spec
+        self.steps_per_period = int(steps_per_period)
+        self.settings = {"steps_per_period": self.steps_per_period}
+        spec.option.timestep = 2 * math.pi / self.steps_per_period
+        try:
+            self.model = m = spec.compile()
+        except ValueError as e:
+            first = (str(e).strip().splitlines() or [""])[0]
+            raise ArgumentError(
+                "knife", f"{{arg}} model: the edited model does not compile: {first}"
+            ) from None
+        self.ids = {"drive": m.actuator("drive").id}
+        if mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, "knife") >= 0:
+            self.ids["knife"] = m.actuator("knife").id
+        # the own knife's controls, held (its first keyframe's), by the names kept
+        self.ctrl0 = np.zeros(m.nu)
+        for name, v in (ctrl0 or {}).items():
+            i = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, name)
+            if i >= 0 and i != self.ids["drive"]:
+                self.ctrl0[i] = v
+        c = ideal.control_constants(m, self.ids["drive"], params.eps)
+        a = m.numeric_adr[m.numeric("sleigh_constraint").id]
+        m.numeric_data[a : a + c.size] = c
+        self.constrained = True
+        ideal.install_constraint()
+
+
+class UserKnifeSim(Simulation):
+    """A user's own knife with their own servo on ``eta``: one simulation of a
+    :class:`UserKnifeModel`.
+
+    The start sets the platform by eq 8 (:meth:`set_state`), a wheel spinning so that its
+    lowest point (on the floor's plane) does not slide along the knife, and a contact's
+    vertical slide at the model's reference position.  ``contact()`` reads the knife's
+    lateral force as the constraint and actuator forces on the world-frame slides ``x``,
+    ``y`` (the floor, a damper; the servo acts on ``eta`` alone).
+
+    Parameters
+    ----------
+    model : UserKnifeModel
+    p0, q0 : float, keyword-only
+        The start at ``tau = 0``.
+    """
+
+    knife = "model"
+    drive = "actuator"
+    physical = True
+    advice = "raise --steps-per-period or soften the model's knife"
+    ignore = (mujoco.mjtWarning.mjWARN_CONTACTFULL,)
+
+    def __init__(self, model: UserKnifeModel, *, p0: float = 0.0, q0: float = 0.0):
+        super().__init__(model)
+        m = self.model
+        # a contact knife: contacts on, and a pair or a world geom that collides
+        self.contact_knife = not (
+            m.opt.disableflags & int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
+        ) and bool(
+            m.npair
+            or any(
+                m.geom_contype[g] or m.geom_conaffinity[g]
+                for g in range(m.ngeom)
+                if m.geom_bodyid[g] == 0
+            )
+        )
+        self._wheels = self._wheel_factors()
+        self.set_state(p0=p0, q0=q0)
+
+    def _wheel_factors(self) -> list:
+        """Per wheel hinge: its velocity address and the spin per unit of R's speed that
+        keeps its lowest point from sliding along the knife (on the floor's plane, the
+        lowest plane in the world's body)."""
+        m, d = self.model, mujoco.MjData(self.model)
+        mujoco.mj_forward(m, d)
+        planes = [
+            float(d.geom_xpos[g][2])
+            for g in range(m.ngeom)
+            if m.geom_bodyid[g] == 0 and m.geom_type[g] == mujoco.mjtGeom.mjGEOM_PLANE
+        ]
+        floor = min(planes) if planes else 0.0
+        out = []
+        for j in range(m.njnt):
+            if int(m.jnt_type[j]) != _HINGE or m.joint(j).name in ("phi",):
+                continue
+            a, c = d.xaxis[j], d.xanchor[j]
+            arm = np.cross(a, np.array([c[0], c[1], floor]) - c) @ np.array([1.0, 0.0, 0.0])
+            if abs(arm) > 1e-12:
+                out.append((int(m.jnt_dofadr[j]), -1.0 / arm))
+        return out
+
+    def set_state(
+        self,
+        *,
+        p0: float,
+        q0: float,
+        tau0: float = 0.0,
+        x0: float = 0.0,
+        y0: float = 0.0,
+        phi0: float = 0.0,
+    ) -> None:
+        """Set the state from ``(p0, q0)`` at phase ``tau0`` through eq 8 (the wheels
+        rolling, the rest at the model's reference position and at rest)."""
+        mujoco.mj_resetData(self.model, self.data)
+        self._e_start = None
+        u, _ = self._set_platform(p0=p0, q0=q0, tau0=tau0, x0=x0, y0=y0, phi0=phi0)
+        self._velocity_change(u)
+        self.data.ctrl[:] = self.sm.ctrl0
+        mujoco.mj_forward(self.model, self.data)
+
+    def _velocity_change(self, du: float) -> None:
+        for adr, f in self._wheels:
+            self.data.qvel[adr] += f * du
+
+    def contact(self) -> tuple[float, float, float, int]:
+        """``(F, N, use, n)``: the knife's lateral force on the platform, the contacts'
+        normal force, the largest share of a friction cone in use, the number of
+        contacts (``N``, ``use`` NaN without contacts)."""
+        from .knives import damper_force
+
+        d, m = self.data, self.model
+        e = d.site_xmat[self._site].reshape(3, 3)[:, 1]
+        fx, fy = (
+            float(d.joint(j).qfrc_constraint[0] + d.joint(j).qfrc_actuator[0]) for j in ("x", "y")
+        )
+        F = fx * e[0] + fy * e[1]
+        if "knife" in self.sm.ids:  # the damper's force on the axis its step held
+            k = self.sm.ids["knife"]
+            F += damper_force(m, d, self._site, k, self._e_start) - float(d.actuator_force[k])
+        if not self.contact_knife:
+            return F, math.nan, math.nan, 0
+        N, use = 0.0, 0.0
+        f6 = np.zeros(6)
+        for i in range(d.ncon):
+            mujoco.mj_contactForce(m, d, i, f6)
+            N += max(f6[0], 0.0)
+            c = d.contact[i]
+            if f6[0] > 0 and c.dim >= 3:
+                # the share of the friction across the knife in use: its lateral force over
+                # the cone's reach across it (an elliptic cone's, axes t1, t2 of the frame)
+                t1, t2 = c.frame[3:6], c.frame[6:9]
+                lat = abs((f6[1] * t1 + f6[2] * t2) @ e)
+                mu = max(c.friction[0], mujoco.mjMINMU), max(c.friction[1], mujoco.mjMINMU)
+                reach = 1.0 / math.hypot((e @ t1) / mu[0], (e @ t2) / mu[1])
+                use = max(use, lat / (reach * f6[0]))
+        return F, N, use, int(d.ncon)
+
+    def drive_force(self) -> float:
+        """The servo's force on the moving mass."""
+        return float(self.data.actuator_force[self.sm.ids["drive"]])
+
+    def drive_residual(self) -> float:
+        """``eta - eps*sin(tau)``: the servo's lag (and its error)."""
+        return self.eta() - self.params.eps * math.sin(self.tau)
+
+
+def user_sim(
+    u: UserSleigh,
+    *,
+    knife: str = "exact",
+    drive: str = "exact",
+    steps_per_period: int,
+    p0: float = 0.0,
+    q0: float = 0.0,
+) -> Simulation:
+    """The simulation of :func:`user_model`'s model, set at ``(p0, q0)``, ``tau = 0``.
+
+    Parameters
+    ----------
+    u : UserSleigh
+    knife, drive : str, keyword-only
+        As :func:`user_model`.
+    steps_per_period : int, keyword-only
+    p0, q0 : float, keyword-only
+
+    Returns
+    -------
+    Simulation
+        :class:`.ideal.SleighSim` (the exact knife), :class:`.knives.DamperSim` (the own
+        damper, the exact drive) or :class:`UserKnifeSim`.
+    """
+    from .ideal import SleighSim
+    from .knives import DamperSim
+
+    sm = user_model(u, knife=knife, drive=drive, steps_per_period=steps_per_period)
+    if isinstance(sm, UserKnifeModel):
+        return UserKnifeSim(sm, p0=p0, q0=q0)
+    cls = SleighSim if sm.knife_k is None else DamperSim
+    sim = cls(sm, p0=p0, q0=q0)
+    if drive != "exact":  # the servo's force builds up over its first steps, as a knife's
+        sim.drive, sim.force_from_start = "actuator", False
+    if knife == "model":
+        sim.knife = "model"
+    return sim
+
+
+def default_steps(
+    u: UserSleigh, *, knife: str, drive: str, p0: float, q0: float, periods: int, multiple: int
+) -> int:
+    """The steps a period where none are given: RK4's automatic count for the exact knife
+    (raised for a stiff servo: ``h`` times its frequency ``sqrt(kp/mu)`` below 1/2, and its
+    damping ``h*kv/mu`` below 1), the model's own timestep for its own knife; a multiple
+    of ``multiple`` at or above it.
+
+    Parameters
+    ----------
+    u : UserSleigh
+    knife, drive : str, keyword-only
+    p0, q0 : float, keyword-only
+    periods, multiple : int, keyword-only
+
+    Returns
+    -------
+    int
+    """
+    from .simulation import auto_steps
+
+    servo = check_drive(drive)
+    own = check_knife(knife) == "model"
+    model, _ = _compile(u.path)
+    if servo is not None:
+        _check_servo(model, u, servo, own=own)
+    if own:
+        need = 2 * math.pi * u.units["time"] / model.opt.timestep
+        return int(multiple * math.ceil(need / multiple - 1e-9))
+    n = auto_steps(u.params, p0, q0, periods, multiple=multiple)
+    if servo is not None:
+        a = model.actuator(servo).id
+        M, om = u.units["mass"], 1.0 / u.units["time"]
+        kp = -model.actuator_biasprm[a, 1] / (M * om**2)
+        kv = -model.actuator_biasprm[a, 2] / (M * om)
+        mu = u.params.mu
+        need = max(4 * math.pi * math.sqrt(max(kp, 0.0) / mu), 2 * math.pi * max(kv, 0.0) / mu)
+        n = max(n, int(multiple * math.ceil(need / multiple)))
+    return n
 
 
 def validate(
@@ -849,10 +1704,13 @@ def validate(
     periods: int = 20,
     samples: int = 16,
     steps_per_period: int | None = None,
+    knife: str = "exact",
+    drive: str = "exact",
     quiet: bool = True,
 ):
-    """The user's bodies with the exact knife and drive (:func:`exact_model`) against the
-    reduced model at the parameters read, from the same state.
+    """The user's bodies, with the exact knife or their own and the exact drive or their
+    own servo (:func:`user_model`), against the reduced model at the parameters read,
+    from the same state.
 
     Parameters
     ----------
@@ -863,25 +1721,38 @@ def validate(
     periods, samples : int, keyword-only
         Length, and samples a period.
     steps_per_period : int, optional, keyword-only
-        RK4 steps a period; by default :func:`.simulation.auto_steps`.
+        Steps a period; by default :func:`default_steps`.
+    knife, drive : str, keyword-only
+        As :func:`user_model`: ``"exact"`` or ``"model"``; ``"exact"`` or
+        ``"actuator:NAME"``.
     quiet : bool, keyword-only
         No progress bar.
 
     Returns
     -------
     Comparison
-        As :func:`.crossval.validate`'s for the ideal knife (``knife`` ``"ideal"``,
-        ``drive`` ``"prescribed"``), :func:`.crossval.verdict` reads it.
+        As :func:`.crossval.validate`'s, its ``knife`` and ``drive`` as given;
+        :func:`.crossval.verdict` reads the exact knife and drive's, ``knife_verdict``
+        says whether the own knife held, ``drive_residual_max`` how far a servo lags.
     """
     from ..reduced import model as reduced
     from . import knives
-    from .ideal import SleighSim
-    from .simulation import auto_steps, check_fullbody_run
+    from .simulation import check_fullbody_run
 
     prm = u.params
+    check_knife(knife)
+    check_drive(drive)
     periods, samples = check_fullbody_run(periods, samples, steps_per_period)
     if steps_per_period is None:
-        steps_per_period = auto_steps(prm, p0, q0, periods, multiple=math.lcm(80, int(samples)))
+        steps_per_period = default_steps(
+            u,
+            knife=knife,
+            drive=drive,
+            p0=p0,
+            q0=q0,
+            periods=periods,
+            multiple=math.lcm(80, int(samples)),
+        )
     check_fullbody_run(periods, samples, steps_per_period)
     if steps_per_period % samples:
         raise ArgumentError(
@@ -889,16 +1760,90 @@ def validate(
             f"{{arg0}} must divide {{arg1}}={steps_per_period}, got {samples}",
         )
     red = reduced.trajectory(prm, p0, q0, periods, samples=samples)
-    sim = SleighSim(exact_model(u, steps_per_period=steps_per_period), p0=p0, q0=q0)
+    sim = user_sim(u, knife=knife, drive=drive, steps_per_period=steps_per_period, p0=p0, q0=q0)
     return knives.compare(
         sim,
         red,
-        knife="ideal",
-        drive="prescribed",
+        knife=knife,
+        drive=drive,
         p0=p0,
         q0=q0,
         periods=periods,
         samples=samples,
         quiet=quiet,
         desc="mujoco",
+    )
+
+
+def statistics(
+    u: UserSleigh,
+    *,
+    knife: str = "exact",
+    drive: str = "exact",
+    p0: float = 0.5,
+    q0: float = 0.0,
+    periods: int = 2000,
+    transient: int = 200,
+    steps_per_period: int | None = None,
+    segment_set: int = 0,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    out: str | None = None,
+    command: str = "",
+    quiet: bool = True,
+):
+    """The attractor statistics of the user's model (:func:`user_model`'s, ``knife`` and
+    ``drive``) against the reduced model's at the parameters read:
+    :func:`.statistics.validate_statistics` on independent segments, its verdict
+    :func:`.statistics.verdict`.
+
+    Parameters
+    ----------
+    u : UserSleigh
+    knife, drive : str, keyword-only
+        As :func:`user_model`.
+    p0, q0, periods, transient, steps_per_period, segment_set, workers, scheduler, out
+        As :func:`.statistics.validate_statistics` (``steps_per_period`` by default
+        1600 for the exact knife and drive, else :func:`default_steps`).
+    command, quiet
+        As :func:`.statistics.validate_statistics`.
+
+    Returns
+    -------
+    Statistics
+        With ``knife`` and ``drive`` as given and ``params`` those read; a file ``out``
+        also records the model's arguments and its file's ``sha256``, and a rerun
+        resumes only with the same file.
+    """
+    import functools
+
+    from . import statistics as _stats
+    from .ideal import SleighSim
+
+    check_knife(knife)
+    check_drive(drive)
+    if steps_per_period is None:
+        steps_per_period = (
+            SleighSim.steps_by_use["statistics"]
+            if knife == drive == "exact"
+            else default_steps(u, knife=knife, drive=drive, p0=p0, q0=q0, periods=1, multiple=16)
+        )
+    model = {**u.arguments, "sha256": _sha256(u.path), "knife": knife, "drive": drive}
+    return _stats.validate_statistics(
+        u.params,
+        p0=p0,
+        q0=q0,
+        periods=periods,
+        transient=transient,
+        steps_per_period=steps_per_period,
+        segment_set=segment_set,
+        workers=workers,
+        scheduler=scheduler,
+        knife=knife,
+        drive=drive,
+        out=out,
+        command=command,
+        quiet=quiet,
+        model=model,
+        factory=functools.partial(user_sim, u, knife=knife, drive=drive),
     )

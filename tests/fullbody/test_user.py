@@ -22,7 +22,7 @@ WANT = SleighParams(mu=MASS / M, I0=I0, a=0.5, s=1.5, eps=0.15, nu1=NU1, nu3=NU3
 
 SI = """<mujoco model="my_sleigh">
   <compiler angle="degree"/>
-  <option gravity="0 0 -9.81"/>
+  <option gravity="0 0 -9.81"{option}/>
   <worldbody>
     <body name="base" pos="{x0} {y0} 0.05" euler="0 0 {turn}">
       <joint name="sled_x" type="slide" axis="{ax}" damping="{c1}"/>
@@ -38,6 +38,7 @@ SI = """<mujoco model="my_sleigh">
       {extra}
     </body>
   </worldbody>
+  {top}
 </mujoco>
 """
 
@@ -61,6 +62,8 @@ def _write(tmp_path, name="my.xml", **kw):
         m=MASS,
         extra="",
         bob_extra="",
+        option="",
+        top="",
     )
     v.update(kw)
     p = tmp_path / name
@@ -251,15 +254,58 @@ def test_what_is_not_the_papers_sleigh_is_refused_naming_the_element(tmp_path, k
     assert "\n" not in str(e.value)
 
 
-def test_a_free_joint_a_tilted_hinge_and_a_massive_carrier_are_refused(tmp_path):
+#: The SI sleigh on a free joint: its damping on every one of its six directions.
+FREE = '<joint name="root" type="free" damping="{c}"/>'
+
+
+def _free(tmp_path, name="free.xml", c=NU1 * M * OMEGA, **kw):
+    text = _write(tmp_path, name, **kw).read_text()
+    head, rest = text.split('<joint name="sled_x"', 1)
+    tail = rest.split("/>", 3)[3]  # the two slides and the hinge
+    (tmp_path / name).write_text(head + FREE.format(c=c) + tail)
+    return tmp_path / name
+
+
+def test_a_platform_on_a_free_joint_is_held_planar(tmp_path):
+    # its x, y damping read as nu1 at R (the body's origin), its yaw's as nu3 (a free
+    # joint has one damping for its six directions, so nu1 = nu3 here); its tilts held at
+    # zero: with the exact knife it agrees with eq 12 as the planar joints do (measured
+    # 7.1e-10, F's, over 20 periods from p = 0.5, q = 0.1)
+    u = _read(_free(tmp_path))
+    assert u.parts["free"] == "root" and u.parts["hinge"] == "root"
+    assert u.params.as_dict() == pytest.approx(WANT.replace(nu3=NU1).as_dict(), abs=1e-9)
+    assert "free joint 'root' (x, y; held planar)" in u.read_from[-2]["element"]
+    errs = _agreement(u)
+    assert max(errs.values()) <= 7e-9, errs
+    # a tilted body, gravity off the normal, a free joint with others: refused
+    with pytest.raises(ValueError, match=r"^platform 'base' on the free joint 'root' is tilted 5"):
+        text = _free(tmp_path).read_text().replace('euler="0 0 90"', 'euler="5 0 90"')
+        (tmp_path / "tilt.xml").write_text(text)
+        _read(tmp_path / "tilt.xml")
+    with pytest.raises(ValueError, match=r"gravity \[1.0, 0.0, -9.81\] is 5.82"):
+        text = _free(tmp_path).read_text().replace('gravity="0 0 -9.81"', 'gravity="1 0 -9.81"')
+        (tmp_path / "g.xml").write_text(text)
+        _read(tmp_path / "g.xml")
+    with pytest.raises(ValueError, match=r"damping acts at the origin of the free joint 'root'"):
+        # the body's origin off R: its translations' damping does not act at the knife
+        text = _free(tmp_path).read_text().replace('<site name="blade_tip" pos="0 0 0"/>', "")
+        text = text.replace(
+            '<inertial pos="0.5', '<site name="blade_tip" pos="0.1 0 0"/><inertial pos="0.5'
+        )
+        (tmp_path / "off.xml").write_text(text)
+        _read(tmp_path / "off.xml")
+
+
+def test_a_tilted_hinge_and_a_massive_carrier_are_refused(tmp_path):
     free = tmp_path / "free.xml"
     free.write_text(
-        '<mujoco><worldbody><body name="base"><freejoint name="loose"/><site name="t"/>'
+        '<mujoco><worldbody><body name="cart"><freejoint name="loose"/><geom size=".1" mass="1"/>'
+        '<body name="base"><joint name="extra" type="hinge" axis="0 0 1"/><site name="t"/>'
         '<geom type="box" size="1 .2 .1" mass="2"/><body name="bob" pos="1 0 0">'
         '<joint name="sh" type="slide" axis="0 1 0"/><geom type="sphere" size=".1" mass=".5"/>'
-        "</body></body></worldbody></mujoco>"
+        "</body></body></body></worldbody></mujoco>"
     )
-    with pytest.raises(ValueError, match=r"^platform 'base' moves on the free joint 'loose'"):
+    with pytest.raises(ValueError, match=r"^platform 'base' moves on the free joint 'loose' with"):
         user.from_mjcf(free, knife_site="t", mass_joint="sh", eps=0.1, omega=1.0)
     with pytest.raises(ValueError, match=r"the hinge 'yaw' is 5.71059 degrees off the floor"):
         text = _write(tmp_path).read_text().replace('axis="0 0 1" pos', 'axis="0 0.1 1" pos')
@@ -377,3 +423,305 @@ def test_the_example_model_is_the_test_sleigh():
     u = _read(path)
     for k, want in WANT.as_dict().items():
         assert getattr(u.params, k) == pytest.approx(want, abs=1e-9), k
+
+
+# --- the model's own knife and its own servo -------------------------------------------
+
+
+def _damper(k: float) -> str:
+    """A lateral damper at R of damping ``k`` (paper units: ``k*M*omega`` in SI), MuJoCo's
+    ``damper`` at control 1 (the keyframe's)."""
+    return (
+        f'<damper name="side" site="blade_tip" gear="0 1 0 0 0 0" kv="{k * M * OMEGA!r}" '
+        'ctrlrange="0 1"/>'
+    )
+
+
+def _servo(kp: float, name: str = "servo", extra: str = "") -> str:
+    """A critically damped position servo on the shuttle, natural frequency ``sqrt(kp)``
+    in the paper's time (``kp*m*omega**2`` in SI)."""
+    return (
+        f'<position name="{name}" joint="shuttle" kp="{kp * MASS * OMEGA**2!r}" '
+        f'kv="{2 * math.sqrt(kp) * MASS * OMEGA!r}" {extra}/>'
+    )
+
+
+def _with(tmp_path, name, *actuators, ctrl=None, **kw):
+    top = "<actuator>" + "".join(actuators) + "</actuator>"
+    if ctrl is not None:
+        top += f'<keyframe><key ctrl="{ctrl}"/></keyframe>'
+    return _read(_write(tmp_path, name, option=' integrator="implicitfast"', top=top, **kw))
+
+
+def test_the_models_own_damper_converges_as_the_projects_own(tmp_path):
+    # --knife model with a lateral damper actuator at R and the exact drive: over 10 periods
+    # from p = 0.5, q = 0.1 at 6400 implicit steps, its slip falls like 1/k (2.31e-4,
+    # 2.31e-5, 2.31e-6 at k = 100, 1000, 10000; the same digits as models/sleigh_damper.xml
+    # at the parameters read), its q and F errors are the project's damper's (measured
+    # within 7 % and 0.6 %) and its p error falls with k (1.8e-4, 2.2e-5, 1.0e-5)
+    from sleigh_mj.fullbody import knives
+
+    p = []
+    for k in (100.0, 1000.0, 10000.0):
+        u = _with(tmp_path, f"d{k:g}.xml", _damper(k), ctrl="1")
+        run = dict(p0=0.5, q0=0.1, periods=10, steps_per_period=6400)
+        r = user.validate(u, knife="model", drive="exact", **run)
+        ref = knives.validate(u.params, "damper", drive="prescribed", knife_k=k, **run)
+        assert r.knife == "model" and r.knife_verdict == "holds"
+        assert r.slip_speed_max == pytest.approx(ref.slip_speed_max, rel=1e-2)
+        assert r.slip_speed_max * k == pytest.approx(0.0231, rel=2e-2)
+        assert r.q_rel_err == pytest.approx(ref.q_rel_err, rel=0.1)
+        assert r.F_rel_err == pytest.approx(ref.F_rel_err, rel=0.01)
+        assert r.drive_residual_max <= 1e-12  # the exact drive, with the damper's matrix
+        p.append(r.p_rel_err)
+    assert p[0] > 5 * p[1] and p[1] > 1.8 * p[2], p
+
+
+def test_a_servo_lags_as_a_critically_damped_second_order_system(tmp_path):
+    # --drive actuator:servo with the exact knife: the servo tracks eps*sin(tau) with the
+    # lag of its closed form, eps*sqrt(1 + 4 wn**2)/(1 + wn**2) at the drive's frequency
+    # (measured within 0.14 % at wn = 31.6, 1e-4 at 100); the sleigh's errors fall with it
+    # (p 3.6e-4, 1.1e-4)
+    errs = []
+    for kp in (1e3, 1e4):
+        u = _with(tmp_path, f"s{kp:g}.xml", _servo(kp))
+        r = user.validate(u, drive="actuator:servo", p0=0.5, q0=0.1, periods=10)
+        wn = math.sqrt(kp)
+        assert r.drive_residual_max == pytest.approx(
+            0.15 * math.sqrt(1 + 4 * wn**2) / (1 + wn**2), rel=1.4e-2
+        )
+        assert r.constraint_residual_max <= 1e-8  # the exact knife holds (measured 3.1e-9)
+        errs.append(r.p_rel_err)
+    assert errs[0] > 2.5 * errs[1], errs
+    # its own knife with its own servo: the damper's and the servo's errors together
+    u = _with(tmp_path, "both.xml", _damper(1000.0), _servo(1e4), ctrl="1 0")
+    r = user.validate(u, knife="model", drive="actuator:servo", p0=0.5, q0=0.1, periods=10)
+    assert r.knife_verdict == "holds" and r.drive_residual_max == pytest.approx(3e-3, rel=1e-2)
+    assert 1e-5 < r.p_rel_err < 1e-3
+
+
+@pytest.mark.parametrize(
+    "acts, knife, drive, says",
+    [
+        ((), "exact", "actuator:nope", r"has no actuator 'nope' \(its actuators: none\)"),
+        (
+            ('<motor name="push" site="blade_tip" gear="0 1 0 0 0 0"/>',),
+            "exact",
+            "actuator:push",
+            r"does not act on the mass's slide 'shuttle' alone",
+        ),
+        (
+            (_servo(1e4, extra='ctrlrange="-0.1 0.1"'),),
+            "exact",
+            "actuator:servo",
+            r"ctrlrange \[-0.1, 0.1\] does not hold the drive's \+-eps = \+-0.15",
+        ),
+        (
+            (_servo(1e4, extra='timeconst="0.01"'),),
+            "exact",
+            "actuator:servo",
+            r"with knife exact the servo must have a fixed gain",
+        ),
+        ((_servo(1e4),), "model", "exact", r"needs the knife to be one lateral damper"),
+        ((), "blunt", "exact", r"^knife must be one of exact, model, got 'blunt'$"),
+        ((), "exact", "servo", r"^drive must be exact or actuator:NAME"),
+    ],
+)
+def test_a_drive_or_knife_the_run_cannot_use_is_refused(tmp_path, acts, knife, drive, says):
+    u = _with(tmp_path, "r.xml", *acts) if acts else _read(_write(tmp_path))
+    with pytest.raises(ValueError, match=says) as e:
+        user.validate(u, knife=knife, drive=drive, periods=2)
+    assert "\n" not in str(e.value)
+
+
+def test_a_free_joint_with_its_own_knife_keeps_a_vertical_slide(tmp_path):
+    # with the model's own knife and gravity the free joint keeps its vertical motion (a
+    # slide under the planar joints) and is held planar otherwise; no contact here, so the
+    # body falls freely and the planar run is the damper's
+    path = _free(
+        tmp_path,
+        "fk.xml",
+        option=' integrator="implicitfast"',
+        top=("<actuator>" + _damper(1000.0) + "</actuator><keyframe><key ctrl='1'/></keyframe>"),
+    )
+    u = _read(path)
+    m = user.user_model(u, knife="model", steps_per_period=1600).model
+    assert [m.joint(i).name for i in range(m.njnt)] == ["user_z", "x", "y", "phi", "eta"]
+    r = user.validate(u, knife="model", p0=0.5, q0=0.1, periods=5, steps_per_period=1600)
+    assert r.slip_speed_max * 1000 == pytest.approx(0.0231, rel=0.1) and r.p_rel_err < 1e-3
+
+
+def test_the_statistics_of_a_users_model_and_its_file_guarded(tmp_path):
+    # the exact knife and drive: the engines' attractors agree to rounding (Fig 2's point
+    # is a cycle; 64 periods in 8 segments), and the result resumes only with the same file
+    from sleigh_mj.fullbody import statistics
+
+    path = _write(tmp_path)
+    u = _read(path)
+    out = tmp_path / "st.json"
+    kw = dict(periods=32, transient=20, workers=1, p0=0.5, out=str(out))
+    res = user.statistics(u, **kw)
+    assert res.knife == "exact" and res.steps_per_period == 1600
+    assert res.energy_distance <= 1e-9 * res.energy_distance_floor
+    assert statistics.verdict(res).startswith("agree")
+    assert abs(res.lyap_fullbody - res.lyap_reduced) <= 1e-9
+    again = user.statistics(u, **kw)  # the file written: the same numbers again
+    assert again.lyap_fullbody == res.lyap_fullbody
+    path.write_text(path.read_text().replace("</mujoco>", "<!-- edited --></mujoco>"))
+    with pytest.raises(ValueError, match=r"changed while it was run"):
+        user.read({**u.arguments, "sha256": "0" * 64})
+
+
+def test_the_testing_api_bounds_the_models_own_knife_and_servo(tmp_path):
+    from sleigh_mj.testing import assert_agrees
+
+    path = _write(
+        tmp_path,
+        option=' integrator="implicitfast"',
+        top="<actuator>" + _damper(1000.0) + _servo(1e4) + "</actuator>"
+        "<keyframe><key ctrl='1 0'/></keyframe>",
+    )
+    kw = dict(knife_site="blade_tip", mass_joint="shuttle", eps=0.15, omega=OMEGA, periods=5)
+    kw.update(knife="model", drive="actuator:servo", p0=0.5, q0=0.1, steps_per_period=1600)
+    res = assert_agrees(path, rtol=0.05, **kw)  # measured: F 1.1e-2 over 20 periods
+    assert res.knife == "model" and res.drive == "actuator:servo"
+    with pytest.raises(AssertionError, match=r"^p_rel_err \S+ > rtol 0.0001: the momentum"):
+        assert_agrees(path, rtol=1e-4, **kw)
+
+
+def test_the_check_command_runs_the_models_own_knife_and_statistics(tmp_path, capsys):
+    import json
+
+    from sleigh_mj.cli import main
+
+    path = _write(
+        tmp_path,
+        option=' integrator="implicitfast"',
+        top="<actuator>" + _damper(1000.0) + _servo(1e4) + "</actuator>"
+        "<keyframe><key ctrl='1 0'/></keyframe>",
+    )
+    argv = ["check", str(path), "--knife-site", "blade_tip", "--mass-joint", "shuttle"]
+    argv += ["--eps", "0.15", "--omega", repr(OMEGA), "--p0", "0.5", "--q0", "0.1"]
+    own = ["--knife", "model", "--drive", "actuator:servo", "--steps-per-period", "1600"]
+    assert main([*argv, *own, "--periods", "5", "--json"]) == 0
+    js = json.loads(capsys.readouterr().out)
+    assert js["knife"] == "model" and js["drive"] == "actuator:servo"
+    assert js["verdict"].startswith("the model's knife holds; its servo misses")
+    assert js["drive_residual_max"] == pytest.approx(3e-3, rel=1e-2)
+    assert main([*argv, *own, "--periods", "5"]) == 0
+    out = capsys.readouterr().out
+    assert "with the model's own knife and its actuator 'servo'" in out
+    assert "drive: largest |eta - eps sin tau|" in out
+    # --statistics: the attractors, with their verdict (the cycle of Fig 2's point)
+    st = [*argv, "--statistics", "--periods", "32", "--transient", "20", "--workers", "1"]
+    assert main([*st, "--json"]) == 0
+    js = json.loads(capsys.readouterr().out)
+    assert js["verdict"].startswith("agree") and js["params"]["mu"] == pytest.approx(0.2)
+    assert js["energy_distance"] <= 1e-9 * js["energy_distance_floor"]
+    # flags of one mode refused in the other; a drive that is not an actuator
+    assert main([*argv, "--out", str(tmp_path / "x.json")]) == 2
+    assert "--out is used only with --statistics" in capsys.readouterr().err
+    assert main([*argv, "--drive", "servo"]) == 2
+    assert "--drive must be exact or actuator:NAME" in capsys.readouterr().err
+    # the exact drive with the model's own damper at control 0 (no keyframe): no damper
+    bare = _write(
+        tmp_path,
+        "bare.xml",
+        option=' integrator="implicitfast"',
+        top="<actuator>" + _damper(1000.0) + "</actuator>",
+    )
+    assert main([argv[0], str(bare), *argv[2:], "--knife", "model"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--drive exact with --knife model needs" in err
+
+
+def test_the_example_model_with_its_own_knife_and_servo():
+    # examples/models/my_sleigh_servo.xml (the guide's command): the SI sleigh with its
+    # damper (k = 1000) and its servo (wn = 100) at 1600 implicit steps, its own timestep;
+    # over 20 periods from p = 0.5, q = 0.1 the servo lags by 3.0e-3 (the closed form) and
+    # F parts by 1.1e-2
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[2] / "examples" / "models" / "my_sleigh_servo.xml"
+    u = _read(path)
+    assert u.params.as_dict() == pytest.approx(WANT.as_dict(), abs=1e-9)
+    r = user.validate(u, knife="model", drive="actuator:servo", p0=0.5, q0=0.1, periods=20)
+    assert r.steps_per_period == 1600 and r.knife_verdict == "holds"
+    assert r.drive_residual_max == pytest.approx(0.15 * math.sqrt(40001) / 10001, rel=1e-3)
+    assert r.F_rel_err == pytest.approx(1.1e-2, rel=0.1)
+
+
+#: A skate of the user's own, written in units of mass ``a`` kg and time ``b`` s (the SI
+#: sleigh's numbers carried over): a tilted capsule at R on an ice plane, lateral friction
+#: 10 and 1e-5 along the blade, pressed by gravity on a vertical slide, driven by a
+#: position servo of natural frequency 31.6 (in ``1/omega``).
+SKATE = """<mujoco model="skate_sleigh">
+  <option gravity="0 0 {g!r}" integrator="implicit" cone="elliptic" tolerance="1e-15"
+    iterations="1000" timestep="{dt!r}"/>
+  <worldbody>
+    <geom name="ice" type="plane" size="20 20 0.1"/>
+    <body name="base" pos="2 -1 0.05" euler="0 0 90">
+      <joint name="sled_x" type="slide" axis="1 0 0" damping="{c1!r}"/>
+      <joint name="sled_y" type="slide" axis="0 1 0" damping="{c1!r}"/>
+      <joint name="lift" type="slide" axis="0 0 1"/>
+      <joint name="yaw" type="hinge" axis="0 0 1" damping="{c3!r}"/>
+      <site name="blade_tip"/>
+      <inertial pos="0.5 0 0" mass="{mp!r}" diaginertia="{Jp!r} {Jp!r} {Jp!r}"/>
+      <geom name="blade" type="capsule" fromto="0 0 -0.02 -0.35 0 0.1" size="0.03" mass="0"/>
+      <body name="bob" pos="1.5 0 0.1">
+        <joint name="shuttle" type="slide" axis="0 1 0"/>
+        <geom type="sphere" size="0.1" mass="{m!r}" contype="0" conaffinity="0"/>
+      </body>
+    </body>
+  </worldbody>
+  <contact>
+    <pair geom1="blade" geom2="ice" condim="3" friction="1e-5 10 0 0 0" solref="{tc!r} 1"/>
+  </contact>
+  <actuator>
+    <position name="servo" joint="shuttle" kp="{kp!r}" kv="{kv!r}"/>
+  </actuator>
+</mujoco>
+"""
+
+
+def _skate(tmp_path, name, a=1.0, b=1.0, wn=31.6, steps=1600):
+    om, Mt, m = OMEGA / b, M * a, MASS * a
+    v = dict(
+        g=-9.81 / b**2,
+        dt=2 * math.pi / om / steps,
+        c1=NU1 * Mt * om,
+        c3=NU3 * Mt * om,
+        mp=Mt - m,
+        Jp=I0 * Mt - 0.4 * m * R_BALL**2,
+        m=m,
+        tc=0.02 * b,
+        kp=wn**2 * m * om**2,
+        kv=2 * wn * m * om,
+    )
+    (tmp_path / name).write_text(SKATE.format(**v))
+    return user.from_mjcf(
+        tmp_path / name, knife_site="blade_tip", mass_joint="shuttle", eps=0.15, omega=om
+    )
+
+
+def test_the_models_own_contact_knife_in_any_units(tmp_path):
+    # its own skate and servo, 5 periods from p = 0.5, q = 0.1 at its own 1600 implicit
+    # steps: the blade holds (never off the ice, its lateral friction at most 7 % of its
+    # reach at the start), the normal force is the weight g/omega**2 = 9.81/pi**2 in the
+    # paper's units (mass M), and the errors against eq 12 are the contact's and the
+    # servo's (measured p 1.12e-3, F 4.7e-2); the same skate written in units of 4 kg and
+    # 3 s (every mass, time constant, gain, damping and gravity carried over) runs the
+    # same dimensionless numbers (measured equal to 10 digits)
+    runs = []
+    for a, b in ((1.0, 1.0), (4.0, 3.0)):
+        u = _skate(tmp_path, f"skate{a:g}.xml", a, b)
+        assert u.parts["vertical_slide"] == "lift"
+        assert u.params.as_dict() == pytest.approx(WANT.as_dict(), abs=1e-9)
+        r = user.validate(u, knife="model", drive="actuator:servo", p0=0.5, q0=0.1, periods=5)
+        assert r.steps_per_period == 1600 and r.knife_verdict == "holds"
+        assert r.normal_force_min == pytest.approx(9.81 / math.pi**2, rel=1e-3)
+        assert r.friction_use_max < 0.1
+        assert r.p_rel_err < 2e-3 and r.F_rel_err < 0.1
+        runs.append(r)
+    for k in ("p_rel_err", "q_rel_err", "F_rel_err", "slip_speed_max", "drive_residual_max"):
+        assert getattr(runs[1], k) == pytest.approx(getattr(runs[0], k), rel=1e-8), k
