@@ -668,6 +668,7 @@ def cmd_check(args):
         eps=args.eps,
         omega=args.omega,
         platform=args.platform,
+        knife_axis=args.knife_axis,
     )
     if args.statistics:
         from ..fullbody import statistics
@@ -1030,6 +1031,13 @@ def _args_check(p: argparse.ArgumentParser) -> None:
         help="the platform's body (default: found from the mass's slide)",
     )
     p.add_argument(
+        "--knife-axis",
+        type=axis_flag,
+        default=(1.0, 0.0, 0.0),
+        metavar="X,Y,Z",
+        help="the knife's direction in the site's frame (default 1,0,0: its x axis)",
+    )
+    p.add_argument(
         "--knife",
         choices=user_knives(),
         default="exact",
@@ -1061,6 +1069,19 @@ def user_knives() -> tuple:
     """``check --knife``'s choices (:data:`.fullbody.user.KNIVES`, without importing
     MuJoCo)."""
     return ("exact", "model")
+
+
+def axis_flag(text: str) -> tuple:
+    """``check --knife-axis``: three finite numbers, not all zero, ``X,Y,Z``."""
+    try:
+        v = tuple(float(x) for x in text.split(","))
+    except ValueError:
+        v = ()
+    if len(v) != 3 or not all(math.isfinite(x) for x in v) or not any(v):
+        raise argparse.ArgumentTypeError(
+            f"--knife-axis must be three finite numbers X,Y,Z, not all 0, got {text!r}"
+        )
+    return v
 
 
 def drive_flag(text: str) -> str:

@@ -32,7 +32,6 @@ RENAMED_DESTS = {"search"}
 
 LIBRARY_ONLY = {
     "y",
-    "knife_axis",  # user.from_mjcf: check keeps the site's x axis
     "minimum",  # crossval.auto_steps: the commands pass their own
     "multiple",
     "test_periods",  # sensitivity.robust: the CLI keeps its default 2000

@@ -725,3 +725,28 @@ def test_the_models_own_contact_knife_in_any_units(tmp_path):
         runs.append(r)
     for k in ("p_rel_err", "q_rel_err", "F_rel_err", "slip_speed_max", "drive_residual_max"):
         assert getattr(runs[1], k) == pytest.approx(getattr(runs[0], k), rel=1e-8), k
+
+
+def test_the_check_command_takes_the_knifes_axis(tmp_path, capsys):
+    # a site turned 90 degrees about the normal: its y axis is the knife (--knife-axis
+    # 0,1,0), and the reading is the SI sleigh's
+    from sleigh_mj.cli import main
+
+    path = _write(tmp_path)
+    path.write_text(
+        path.read_text().replace(
+            '<site name="blade_tip" pos="0 0 0"/>',
+            '<site name="blade_tip" pos="0 0 0" euler="0 0 -90"/>',
+        )
+    )
+    argv = ["check", str(path), "--knife-site", "blade_tip", "--mass-joint", "shuttle"]
+    argv += ["--eps", "0.15", "--omega", repr(OMEGA), "--periods", "2", "--json"]
+    assert main([*argv, "--knife-axis", "0,1,0"]) == 0
+    import json
+
+    js = json.loads(capsys.readouterr().out)
+    assert js["params"] == pytest.approx(WANT.as_dict(), abs=1e-9)
+    assert main(argv) == 2  # the site's x axis is now across the knife: the slide along it
+    assert "--mass-joint 'shuttle' is 90 degrees off perpendicular" in capsys.readouterr().err
+    assert main([*argv, "--knife-axis", "0,0"]) == 2
+    assert "--knife-axis must be three finite numbers X,Y,Z" in capsys.readouterr().err
