@@ -81,7 +81,8 @@ equivalent change: mu +-0.5 % fit as +0.20 / -0.74 % (+- 0.17)           test_se
 the exact multiplier passes the band on both segment sets                test_sensitivity::test_ideal_knife_passes_on_two_sets_through_the_cli           pass                       pass
 scrutiny: each claim's verdict at its caption point = the quick report's  test_figures::test_every_claim_of_the_report_is_a_claim_with_the_rows_verdict   exact                      41 of 41
 scrutiny shares of 64 (1 .. 0.11), fragile claims (scrutinize)           test_scrutiny::test_report_robustness_shares [slow]                            2 points of 64             as stated
-scrutiny Fig 11b: holds from mu 0.2552, s 0.7267 (0.024), D_KY 1.82      test_scrutiny::test_fig11b_holds_at_the_edge_of_the_chaotic_region              1e-3, 3e-3, 0.05           0.25517, 0.72666, 0.024
+scrutiny Fig 11b: holds from mu 0.2159, s 0.6152 (0.139), D_KY 1.85      test_scrutiny::test_fig11b_holds_at_the_edge_of_the_chaotic_region              1e-3, 3e-3, 0.05           0.21586, 0.61523, 0.139
+scrutiny Fig 11b: mu 0.2552, s 0.7267 holds over 5000 periods only        test_scrutiny::test_fig11b_holds_at_the_edge_of_the_chaotic_region              1e-3                       0.25517, 0.72666
 scrutiny Fig 11b: share 0.98, misprints s = 0.65 and s = 0.5 hold        test_scrutiny::test_fig11b_holds_at_the_edge_of_the_chaotic_region             2 points of 64, exact      0.984
 scrutiny Fig 5b: holds from s = 0.00629 (0.26), share 0.83, Fig 5c's s   test_scrutiny::test_the_search_results_command_reproduces_its_row              1e-4, 0.02, 2 of 64        0.0062918, 0.262, 0.828
 scrutiny Fig 7: s = 0.00316 +- 0.00032 gives sigma**2 = 5.3e5            test_scrutiny::test_fig7_open_parameter_gives_the_papers_sigma2                3e-4, stderr 1e-4..1e-3   0.00316, 0.00032

@@ -455,9 +455,13 @@ PAPER_KY = {"a": 1.54, "b": 1.84, "c": 1.17}
 FIG11_TRANSIENT, FIG11_PERIODS = 2000, 5000
 
 
-def _fig11_ky(prms, starts, paper: float):
+#: The confirming run of the Fig 11 dimensions (:attr:`Claim.confirm`): 4 times the periods.
+FIG11_CONFIRM = 4
+
+
+def _fig11_ky(prms, starts, paper: float, periods: int = FIG11_PERIODS):
     prms, st = _check(prms, starts)
-    ens = _ensembles(prms, st, transient=FIG11_TRANSIENT, periods=FIG11_PERIODS)
+    ens = _ensembles(prms, st, transient=FIG11_TRANSIENT, periods=periods)
     ky, err = ens["ky"], ens["ky_between"]
     err = np.where(np.isfinite(err), err, 0.0)
     return np.abs(ky - paper) < np.maximum(0.05, 2 * err), ky
@@ -487,6 +491,21 @@ def fig11b_ky(prms, starts):
 def fig11c_ky(prms, starts):
     """Fig 11c: Kaplan-Yorke dimension 1.17 (as :func:`fig11a_ky`, against 1.17)."""
     return _fig11_ky(prms, starts, PAPER_KY["c"])
+
+
+def fig11a_ky_long(prms, starts):
+    """:func:`fig11a_ky` over :data:`FIG11_CONFIRM` times the periods (its confirmation)."""
+    return _fig11_ky(prms, starts, PAPER_KY["a"], FIG11_CONFIRM * FIG11_PERIODS)
+
+
+def fig11b_ky_long(prms, starts):
+    """:func:`fig11b_ky` over :data:`FIG11_CONFIRM` times the periods (its confirmation)."""
+    return _fig11_ky(prms, starts, PAPER_KY["b"], FIG11_CONFIRM * FIG11_PERIODS)
+
+
+def fig11c_ky_long(prms, starts):
+    """:func:`fig11c_ky` over :data:`FIG11_CONFIRM` times the periods (its confirmation)."""
+    return _fig11_ky(prms, starts, PAPER_KY["c"], FIG11_CONFIRM * FIG11_PERIODS)
 
 
 #: The basin chart's starts (``fig11_frictionless_chart.BASIN_P0``, ``BASIN_Q0``) on
@@ -767,7 +786,11 @@ def _claims() -> list[dict]:
                 cost=0.035,
             )
         )
-    for k, test in (("a", fig11a_ky), ("b", fig11b_ky), ("c", fig11c_ky)):
+    for k, test, long in (
+        ("a", fig11a_ky, fig11a_ky_long),
+        ("b", fig11b_ky, fig11b_ky_long),
+        ("c", fig11c_ky, fig11c_ky_long),
+    ):
         out.append(
             dict(
                 name=f"fig11{k}-ky",
@@ -775,6 +798,7 @@ def _claims() -> list[dict]:
                 text=f"Kaplan-Yorke dimension, Fig 11{k}",
                 point=preset(f"fig11{k}").as_dict(),
                 test=test,
+                confirm=long,
                 # the script's differs is ky > 0: "differs" where a chaotic attractor has
                 # another dimension; at 11b, where (5, 0) reaches a fixed point, not reproduced
                 differs=k != "b",

@@ -75,6 +75,11 @@ class Claim:
         ``point`` (the "panel exchange" hypothesis).
     cost : float
         Rough seconds of one test point on one core (for chunking).
+    confirm : callable, optional
+        The same test over a run 4 times as long (``test``'s signature): a point the
+        nearest-holding search accepts must pass it too, so that a claim about a
+        finite-time exponent holds where its quantity is stable under the longer run
+        (issue 33's rule 1); None where the test has no run length.
     """
 
     name: str
@@ -90,6 +95,7 @@ class Claim:
     ticks: dict = dataclasses.field(default_factory=dict)
     panels: dict = dataclasses.field(default_factory=dict)
     cost: float = 0.01
+    confirm: Callable[..., Outcome] | None = None
 
     def __post_init__(self) -> None:
         missing = [n for n in PARAM_NAMES if n not in self.point]

@@ -95,6 +95,8 @@ SCAN_POINTS = 32
 _PARTS = {"point": 0, "sample": 1000, "chart": 100000, "bisect": 200000, "hyp": 300000}
 _PARTS["scan"] = 400000
 _PARTS["refine"] = 20000  # refinement charts: chart + level * refine
+_PARTS["confirm"] = 500000  # the confirming run's steps (Claim.confirm)
+_PARTS["hyp_confirm"] = 600000  # ... at the hypotheses that hold
 
 
 # --- the work: one chunk of points through a claim's test ----------------------------
@@ -462,7 +464,11 @@ def nearest_holding(
     :data:`REFINE` charts as fine over the box around the caption point that the nearest
     holding point found so far spans, while they find a nearer one; then bisection on the
     segment from the caption point to the nearest holding point, until the bracket is
-    shorter than ``tol`` (in the axes scaled by their ranges).
+    shorter than ``tol`` (in the axes scaled by their ranges).  A claim with a confirming
+    run (:attr:`Claim.confirm`: the test over 4 times the periods) accepts the point only
+    where that run holds too; where it does not, the search goes on to the nearest
+    holding chart point both runs hold at and bisects towards it (:func:`_confirmed`), so
+    that a dimension is reported only where it is stable under the longer run.
 
     Parameters
     ----------
@@ -492,7 +498,12 @@ def nearest_holding(
         ``holds`` nested, ``value`` flat), ``refined`` (each finer chart's ``box``,
         ``points``, ``holding``), ``bisections``, and ``edge``: the holding region's edge
         in the coarse chart as a line of points (:func:`_edge`: along the first axis, the
-        holding point nearest the caption point at each value; ``[]`` where none holds).
+        holding point nearest the caption point at each value; ``[]`` where none holds);
+        ``confirmed`` (True where the confirming run holds at ``params``, False where it
+        holds nowhere on the segment, then ``verdict`` ``"not confirmed"`` and ``params``
+        None; None for a claim without one), ``confirm_steps`` (its runs) and
+        ``unconfirmed`` (the bisection's point where the longer run failed there, else
+        None).
 
     Raises
     ------
@@ -528,6 +539,9 @@ def nearest_holding(
         "refined": [],
         "bisections": 0,
         "edge": [],
+        "confirmed": None,
+        "confirm_steps": 0,
+        "unconfirmed": None,
     }
     if not holds.any():
         return res
@@ -556,6 +570,13 @@ def nearest_holding(
         else:
             a = m
     found = at(b)
+    conf = None
+    if c.confirm is not None:
+        conf = _confirm_search(c, found, (pts, holds, xs), scale, tol, st, res)
+        if conf["params"] is None:
+            return res
+        found, best_val = conf["params"], conf["value"]
+        member, bounds = conf["region"] or (member, bounds)
     dist, per = _scaled(found, c.point, scale)
     res.update(
         params=found,
@@ -566,8 +587,77 @@ def nearest_holding(
         command=command_at(c, found),
         region={"points": int(member.sum()), "of": int(member.size), "bounds": bounds},
         bisections=step,
+        confirmed=None if conf is None else True,
+        confirm_steps=0 if conf is None else conf["steps"],
     )
     return res
+
+
+def _confirm_search(c, found, chart, scale, tol, st, res) -> dict:
+    """:func:`_confirmed` over the coarse chart's holding points, nearest first; ``res``
+    gets ``unconfirmed`` and, where none is confirmed, ``verdict`` ``"not confirmed"``."""
+    pts, holds, _ = chart
+    order = np.argsort([_scaled(p, c.point, scale)[0] for p in pts])
+    conf = _confirmed(c, found, [pts[i] for i in order if holds[i]], scale, tol, st)
+    res["unconfirmed"] = None if conf["params"] == found else found
+    if conf["params"] is None:  # no holding point tried is stable under the longer run
+        res.update(verdict="not confirmed", confirmed=False, confirm_steps=conf["steps"])
+    # the region of the chart point it was found towards (None: the search's own)
+    t = conf["target"]
+    conf["region"] = None if t is None else _region(c, holds, chart[2], pts.index(t))
+    return conf
+
+
+#: Holding chart points the confirming run tries, nearest first, where the search's own
+#: point fails it.
+CONFIRM_CANDIDATES = 8
+
+
+def _confirmed(c, found: dict, candidates: list, scale: dict, tol: float, st) -> dict:
+    """The search's point checked by the claim's confirming run (:attr:`Claim.confirm`, 4
+    times as long): a point is confirmed where the claim's test and that run both hold.
+    Where the point is not, the holding chart points are tried nearest first (up to
+    :data:`CONFIRM_CANDIDATES`), and from the first one confirmed, bisection on the
+    segment from the caption point to it, on both runs, for the nearest point along it
+    that both hold at.  Returns ``params`` (None: no candidate is confirmed), ``value``
+    (the longer run's), ``steps`` (the points checked) and ``target`` (the chart point
+    bisected towards; None where the search's own point was confirmed)."""
+    long = dataclasses.replace(c, test=c.confirm, confirm=None)
+    steps = 0
+
+    def holds(p):  # the claim's test and its longer run both hold there
+        nonlocal steps
+        base = _PARTS["confirm"] + 2 * steps
+        steps += 1
+        if not evaluate(c, [p], st=st, base=base)[0][0]:
+            return False, math.nan
+        h, v = evaluate(long, [p], st=st, base=base + 1)
+        return bool(h[0]), v[0]
+
+    ok, val = holds(found)
+    if ok:
+        return {"params": found, "value": val, "steps": steps, "target": None}
+    for target in candidates[:CONFIRM_CANDIDATES]:
+        ok, best = holds(target)
+        if ok:
+            break
+    else:
+        return {"params": None, "value": None, "steps": steps, "target": None}
+    names = list(scale)
+
+    def at(t):
+        return {**c.point, **{n: c.point[n] + t * (target[n] - c.point[n]) for n in names}}
+
+    span = _scaled(target, c.point, scale)[0]
+    lo, hi = 0.0, 1.0  # fails (the longer run) at the caption point, holds at the target
+    while (hi - lo) * span > tol:
+        m = (lo + hi) / 2
+        ok, v = holds(at(m))
+        if ok:
+            hi, best = m, v
+        else:
+            lo = m
+    return {"params": at(hi), "value": best, "steps": steps, "target": target}
 
 
 def _edge(c, xs, H) -> list[dict]:
@@ -630,18 +720,9 @@ def _search_chart(c, box, n, workers, st, base, bar):
 
 def _nearest(c, pts, holds, value, xs, scale) -> dict:
     """The holding chart point nearest the caption point, and its connected region."""
-    from scipy import ndimage
-
-    names = [a[0] for a in c.axes]
     dists = [_scaled(p, c.point, scale)[0] for p in pts]
     k = min(np.flatnonzero(holds), key=lambda i: dists[i])
-    H = holds.reshape(tuple(len(x) for x in xs))
-    labels, _ = ndimage.label(H)
-    member = labels == labels.flat[k]
-    idx = np.nonzero(member)
-    bounds = {
-        nm: [float(xs[j][idx[j].min()]), float(xs[j][idx[j].max()])] for j, nm in enumerate(names)
-    }
+    member, bounds = _region(c, holds, xs, int(k))
     return {
         "params": pts[k],
         "distance": dists[k],
@@ -649,6 +730,22 @@ def _nearest(c, pts, holds, value, xs, scale) -> dict:
         "member": member,
         "bounds": bounds,
     }
+
+
+def _region(c, holds, xs, k: int) -> tuple:
+    """The connected set of holding chart points that point ``k`` belongs to, and its
+    bounds per axis."""
+    from scipy import ndimage
+
+    names = [a[0] for a in c.axes]
+    H = holds.reshape(tuple(len(x) for x in xs))
+    labels, _ = ndimage.label(H)
+    member = labels == labels.flat[k]
+    idx = np.nonzero(member)
+    bounds = {
+        nm: [float(xs[j][idx[j].min()]), float(xs[j][idx[j].max()])] for j, nm in enumerate(names)
+    }
+    return member, bounds
 
 
 # --- misprint hypotheses -------------------------------------------------------------
@@ -1028,6 +1125,27 @@ def _finished(out, digest: str) -> dict | None:
     return old if isinstance(old, dict) and old.get("digest") == digest else None
 
 
+def _confirm_hypotheses(c, hyps, pts, holds, st) -> None:
+    """A holding hypothesis of a claim with a confirming run (:attr:`Claim.confirm`) is
+    ``reproduced`` only where that run holds too (its ``confirmed``), else its verdict
+    says that it held over the shorter run only."""
+    if c.confirm is None:
+        return
+    long = dataclasses.replace(c, test=c.confirm, confirm=None)
+    idx = [i for i, ok in enumerate(holds) if ok]
+    if not idx:
+        return
+    lh, lv = evaluate(long, [pts[i] for i in idx], st=st, base=_PARTS["hyp_confirm"])
+    for i, ok, val in zip(idx, lh, lv):
+        hyps[i]["confirmed"] = bool(ok)
+        if ok:
+            hyps[i]["value"] = _num(val)
+        else:
+            hyps[i]["verdict"] = (
+                f"{c.verdict(False)} (held over the claim's run, not over one 4 times as long)"
+            )
+
+
 def _failing(c, res, *, workers, st, bar, grid=None) -> None:
     if c.axes:
         res["nearest_holding"] = nearest_holding(
@@ -1040,6 +1158,7 @@ def _failing(c, res, *, workers, st, bar, grid=None) -> None:
         for h, p, ok, val, err in zip(hyps, pts, hh, hv, he):
             verdict = c.verdict(bool(ok)) if err is None else f"undefined: {err}"
             h.update(verdict=verdict, value=_num(val), command=command_at(c, p))
+        _confirm_hypotheses(c, hyps, pts, hh, st)
     res["hypotheses"] = hyps
     spec = _open_of(c)
     if spec is not None:
@@ -1101,6 +1220,11 @@ def holding_text(res: dict) -> str:
     if nh["params"] is None:
         ax = ", ".join(f"{a[0]} {a[1]:g}-{a[2]:g}" for a in nh["chart"]["axes"])
         n = len(nh["chart"]["x"][0])
+        if nh.get("confirmed") is False:
+            return (
+                f"holds on the {n}-point-per-axis chart over {ax}, but at no point of the "
+                "segment to the nearest one under a run 4 times as long"
+            )
         return f"holds nowhere on the {n}-point-per-axis chart over {ax}"
     names = list(nh["per_parameter"])
     reg = nh["region"]
@@ -1112,6 +1236,11 @@ def holding_text(res: dict) -> str:
         line = (
             f"; the holding region's edge across the chart: {len(edge)} points from "
             f"{_at(first, list(first))} to {_at(last, list(last))}"
+        )
+    if nh.get("confirmed"):
+        un = nh.get("unconfirmed")
+        line += "; stable under a run 4 times as long" + (
+            f" (nearer, {_at(un, names)} holds only over the shorter run)" if un else ""
         )
     return (
         f"holds from {_at(nh['params'], names)} at distance {nh['distance']:.3g} "

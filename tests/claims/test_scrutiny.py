@@ -31,6 +31,17 @@ def below_line(prms, starts):
     return v <= 0.8, v
 
 
+def below_04(prms, starts):
+    """Holds where mu <= 0.4 (value: 10 mu): below_half's run, 4 times as long."""
+    mu = np.array([g.mu for g in prms])
+    return mu <= 0.4, 10 * mu
+
+
+def nowhere(prms, starts):
+    """Holds nowhere (value: NaN)."""
+    return np.zeros(len(prms), bool), np.full(len(prms), np.nan)
+
+
 CALLS = {"n": 0, "stop": None}
 
 
@@ -206,6 +217,39 @@ def test_the_search_results_command_reproduces_its_row(capfd):
     assert [h["change"] for h in r["hypotheses"] if h["verdict"] == "reproduced"] == [
         "the values of fig5c (s = 0.01)"
     ]
+
+
+def test_the_search_accepts_only_a_point_its_longer_run_confirms():
+    # the short run holds for mu <= 0.5, the run 4 times as long only for mu <= 0.4 (an
+    # exponent that does not survive the longer run): from the caption's mu = 0.6 the
+    # search goes on past 0.5 to 0.4, reports that value, and names the point it passed
+    c = synthetic(mu=0.6, confirm=below_04)
+    nh = scrutiny.nearest_holding(c, grid=9, workers=1)
+    assert nh["confirmed"] is True and nh["verdict"] == "reproduced"
+    assert abs(nh["params"]["mu"] - 0.4) <= 2 * scrutiny.SEARCH_TOL * 0.96
+    assert nh["value"] == pytest.approx(10 * nh["params"]["mu"])
+    assert abs(nh["unconfirmed"]["mu"] - 0.5) <= 2 * scrutiny.SEARCH_TOL * 0.96
+    assert nh["confirm_steps"] >= 3
+    assert "stable under a run 4 times as long (nearer, mu = 0.5" in scrutiny.holding_text(
+        {"nearest_holding": nh}
+    )
+    # confirmed at once where the longer run agrees; and none where it holds nowhere
+    assert (
+        scrutiny.nearest_holding(synthetic(mu=0.3, confirm=below_04), grid=9)["unconfirmed"] is None
+    )
+    nh = scrutiny.nearest_holding(synthetic(mu=0.6, confirm=nowhere), grid=9, workers=1)
+    assert nh["params"] is None and nh["confirmed"] is False
+    assert nh["verdict"] == "not confirmed"
+    assert "under a run 4 times as long" in scrutiny.holding_text({"nearest_holding": nh})
+    # a claim without a confirming run: as before
+    nh = scrutiny.nearest_holding(synthetic(mu=0.6), grid=9, workers=1)
+    assert nh["confirmed"] is None and abs(nh["params"]["mu"] - 0.5) <= 2e-3
+    # a misprint hypothesis that holds over the claim's run only is not reproduced
+    c = synthetic(mu=0.6, confirm=below_04, ticks={"mu": (0.35, 0.6)})
+    hyps = {h["change"]: h for h in scrutiny.scrutinize(c, workers=1)["hypotheses"]}
+    short, both = hyps["mu = 0.6 -> 0.5 (digit 6 -> 5)"], hyps["mu = 0.6 -> 0.35 (the tick below)"]
+    assert short["confirmed"] is False and short["verdict"].startswith("not reproduced (held over")
+    assert both["confirmed"] is True and both["verdict"] == "reproduced" and both["value"] == 3.5
 
 
 def test_the_misprint_generator_lists_the_documented_variants():
@@ -407,15 +451,21 @@ def test_fig11b_holds_at_the_edge_of_the_chaotic_region():
     assert r["verdict"] == "not reproduced" and (r["value"] is None or math.isnan(r["value"]))
     assert abs(r["robustness"]["share"] - 1.0) <= 2 / 64
     # the convergence rule passes over the invariant curve at mu 0.2621, s 0.7374 (D_KY 1.80
-    # there was a ratio of two vanishing exponents)
-    assert abs(nh["params"]["mu"] - 0.2552) < 1e-3 and abs(nh["params"]["s"] - 0.7267) < 1e-3
-    assert abs(nh["distance"] - 0.024) < 3e-3 and abs(nh["value"] - 1.82) < 0.05
+    # there was a ratio of two vanishing exponents); the nearer point mu 0.2552, s 0.7267
+    # holds over the claim's 5000 periods but not over 20000, so the search goes on to
+    # the nearest point both hold at, D_KY 1.85 over 20000
+    assert abs(nh["params"]["mu"] - 0.2159) < 1e-3 and abs(nh["params"]["s"] - 0.6152) < 1e-3
+    assert abs(nh["distance"] - 0.139) < 3e-3 and abs(nh["value"] - 1.85) < 0.05
+    assert nh["confirmed"] is True
+    un = nh["unconfirmed"]
+    assert abs(un["mu"] - 0.2552) < 1e-3 and abs(un["s"] - 0.7267) < 1e-3
     # the region's edge as a line across the chart, not only its nearest point
     edge = nh["edge"]
     assert len(edge) >= 2 and all(set(e) == {"mu", "s"} for e in edge)
     assert "the holding region's edge across the chart" in scrutiny.holding_text(r)
     good = [h["change"] for h in r["hypotheses"] if h["verdict"] == "reproduced"]
     assert good == ["s = 0.75 -> 0.65 (digit 7 -> 6)", "s = 0.75 -> 0.5 (the tick below)"]
+    assert all(h["confirmed"] for h in r["hypotheses"] if h["verdict"] == "reproduced")
     assert len(r["hypotheses"]) == 21
 
 
