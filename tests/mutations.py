@@ -735,6 +735,14 @@ MUTATIONS: tuple[Mutation, ...] = (
         first=(f"{T_USER}::test_a_servo_lags_as_a_critically_damped_second_order_system",),
     ),
     _m(
+        "user_wheel_spins_backwards",
+        "user: the own wheel started spinning against its rolling",
+        USER,
+        "                out.append((int(m.jnt_dofadr[j]), -1.0 / arm))",
+        "                out.append((int(m.jnt_dofadr[j]), 1.0 / arm))",
+        first=(f"{T_USER}::test_the_models_own_wheel_starts_rolling_and_holds",),
+    ),
+    _m(
         "user_damper_force_end_axis",
         "user: the own damper's force read on the step's end axis (off by k*u*w*h)",
         USER,

@@ -750,3 +750,41 @@ def test_the_check_command_takes_the_knifes_axis(tmp_path, capsys):
     assert "--mass-joint 'shuttle' is 90 degrees off perpendicular" in capsys.readouterr().err
     assert main([*argv, "--knife-axis", "0,0"]) == 2
     assert "--knife-axis must be three finite numbers X,Y,Z" in capsys.readouterr().err
+
+
+def test_the_models_own_wheel_starts_rolling_and_holds(tmp_path):
+    # the skate's capsule replaced by a wheel: a sphere of radius 0.05 m and 0.01 kg on an
+    # axle across the knife at R, isotropic friction 10 (counted with the platform: I0 and
+    # a read with it); the run starts with the wheel rolling (its spin u/r = 0.5/0.05 = 10)
+    # and the wheel holds over 5 periods (measured p 6.0e-4, F 4.8e-2)
+    wheel = SKATE.replace(
+        '      <geom name="blade" type="capsule" fromto="0 0 -0.02 -0.35 0 0.1" size="0.03" '
+        'mass="0"/>',
+        '      <body name="hub"><joint name="axle" type="hinge" axis="0 1 0"/>'
+        '<geom name="blade" type="sphere" size="0.05" mass="0.01"/></body>',
+    ).replace('friction="1e-5 10 0 0 0"', 'friction="10 10 0 0 0"')
+    mw, jw = 0.01, 0.4 * 0.01 * 0.05**2
+    v = dict(
+        g=-9.81,
+        dt=2 / 1600,
+        c1=NU1 * M * OMEGA,
+        c3=NU3 * M * OMEGA,
+        mp=M - MASS - mw,
+        Jp=I0 * M - 0.4 * MASS * R_BALL**2 - jw,
+        m=MASS,
+        tc=0.02,
+        kp=31.6**2 * MASS * OMEGA**2,
+        kv=2 * 31.6 * MASS * OMEGA,
+    )
+    (tmp_path / "wheel.xml").write_text(wheel.format(**v))
+    u = user.from_mjcf(
+        tmp_path / "wheel.xml", knife_site="blade_tip", mass_joint="shuttle", eps=0.15, omega=OMEGA
+    )
+    assert [p["part"] for p in u.parts["mechanism"]] == ["wheel"]
+    # the wheel's mass at R: the platform's centre of mass moves to 0.5 * 1.99 / 2.0
+    assert u.params.a == pytest.approx(0.5 * (M - MASS - mw) / (M - MASS), abs=1e-9)
+    sim = user.user_sim(u, knife="model", drive="actuator:servo", steps_per_period=1600, p0=0.5)
+    assert float(sim.data.joint("axle").qvel[0]) == pytest.approx(0.5 / 0.05, rel=1e-9)
+    r = user.validate(u, knife="model", drive="actuator:servo", p0=0.5, q0=0.1, periods=5)
+    assert r.knife_verdict == "holds" and r.p_rel_err < 2e-3 and r.F_rel_err < 0.1
+    assert r.normal_force_min == pytest.approx(9.81 / math.pi**2, rel=1e-2)
