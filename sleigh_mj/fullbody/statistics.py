@@ -459,6 +459,13 @@ class Statistics:
         return out
 
 
+#: The statistics both engines are compared on: key to (short label, the summary's label).
+COMPARED = {
+    "lyap": ("exponent", "largest Lyapunov exponent"),
+    "p_rms": ("RMS p", "RMS p"),
+    "q_rms": ("RMS q", "RMS q"),
+    "sigma2": ("sigma**2", "random-walk sigma^2"),
+}
 #: The engines' attractors agree (:func:`verdict`) when the energy distance is at most
 #: this times its noise floor.
 FLOOR_FACTOR = 2.0
@@ -486,12 +493,7 @@ def verdict(res: Statistics | dict) -> str:
     bad = []
     if out.get("knife_verdict") not in (None, "holds"):
         bad.append(f"the knife {out['knife_verdict']}")
-    for k, lab in (
-        ("lyap", "exponent"),
-        ("p_rms", "RMS p"),
-        ("q_rms", "RMS q"),
-        ("sigma2", "sigma**2"),
-    ):
+    for k, (lab, _) in COMPARED.items():
         a, b = out[f"{k}_fullbody"], out[f"{k}_reduced"]
         ea, eb = out.get(f"{k}_fullbody_stderr"), out.get(f"{k}_reduced_stderr")
         if ea is None or eb is None or not (math.isfinite(ea) and math.isfinite(eb)):
@@ -875,12 +877,7 @@ def summary(res: Statistics | dict) -> str:
             f"{out['friction_saturated_fraction']:.1%} of the periods, off the floor in "
             f"{out['lifted_off_fraction']:.1%})"
         )
-    for k, lab in (
-        ("lyap", "largest Lyapunov exponent"),
-        ("p_rms", "RMS p"),
-        ("q_rms", "RMS q"),
-        ("sigma2", "random-walk sigma^2"),
-    ):
+    for k, (_, lab) in COMPARED.items():
         a, b = out[f"{k}_fullbody"], out[f"{k}_reduced"]
         rel = abs(a - b) / abs(b) if b else math.nan
         rows.append(f"  {lab:<28} full body {a: .5g}   reduced {b: .5g}   (rel. diff {rel:.1%})")
