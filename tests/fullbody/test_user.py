@@ -711,7 +711,8 @@ def test_the_models_own_contact_knife_in_any_units(tmp_path):
     # paper's units (mass M), and the errors against eq 12 are the contact's and the
     # servo's (measured p 1.12e-3, F 4.7e-2); the same skate written in units of 4 kg and
     # 3 s (every mass, time constant, gain, damping and gravity carried over) runs the
-    # same dimensionless numbers (measured equal to 10 digits)
+    # same dimensionless numbers (measured: equal to 10 digits on MuJoCo 4.2.0, within
+    # 1.6e-5 on 4.0.1, whose contact solver stops a little apart in the two units)
     runs = []
     for a, b in ((1.0, 1.0), (4.0, 3.0)):
         u = _skate(tmp_path, f"skate{a:g}.xml", a, b)
@@ -724,7 +725,7 @@ def test_the_models_own_contact_knife_in_any_units(tmp_path):
         assert r.p_rel_err < 2e-3 and r.F_rel_err < 0.1
         runs.append(r)
     for k in ("p_rel_err", "q_rel_err", "F_rel_err", "slip_speed_max", "drive_residual_max"):
-        assert getattr(runs[1], k) == pytest.approx(getattr(runs[0], k), rel=1e-8), k
+        assert getattr(runs[1], k) == pytest.approx(getattr(runs[0], k), rel=1e-4), k
 
 
 def test_the_check_command_takes_the_knifes_axis(tmp_path, capsys):
