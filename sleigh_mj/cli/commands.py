@@ -363,8 +363,10 @@ ERROR_LABELS = (
 )
 
 
-def _print_errors(out: dict) -> None:
+def _print_errors(out: dict, *, own_knife: bool = False) -> None:
     for k, label in ERROR_LABELS:
+        if own_knife:  # a physical knife's force is its contact's or actuator's, not a multiplier
+            label = label.replace("multiplier", "its force")
         print(f"  {label:<42} relative error {out[k]:.2e}")
 
 
@@ -727,7 +729,7 @@ def cmd_check(args):
         f"({res.steps_per_period} steps/period):"
     )
     out = res.to_dict()
-    _print_errors(out)
+    _print_errors(out, own_knife=args.knife == "model")
     print(f"  {'knife: largest lateral speed of R':<42} {out['slip_speed_max']:.2e}")
     if out.get("normal_force_min") is not None:
         print(

@@ -612,6 +612,7 @@ def test_the_check_command_runs_the_models_own_knife_and_statistics(tmp_path, ca
     out = capsys.readouterr().out
     assert "with the model's own knife and its actuator 'servo'" in out
     assert "drive: largest |eta - eps sin tau|" in out
+    assert "knife reaction F (its force vs eq 10a)" in out  # the damper's, not a multiplier
     # --statistics: the attractors, with their verdict (the cycle of Fig 2's point)
     st = [*argv, "--statistics", "--periods", "32", "--transient", "20", "--workers", "1"]
     assert main([*st, "--json"]) == 0
