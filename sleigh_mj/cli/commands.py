@@ -670,7 +670,7 @@ def cmd_check(args):
         eps=args.eps,
         omega=args.omega,
         platform=args.platform,
-        knife_axis=args.knife_axis,
+        **({} if args.knife_axis is None else {"knife_axis": args.knife_axis}),
     )
     if args.statistics:
         from ..fullbody import statistics
@@ -1035,9 +1035,8 @@ def _args_check(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--knife-axis",
         type=axis_flag,
-        default=(1.0, 0.0, 0.0),
         metavar="X,Y,Z",
-        help="the knife's direction in the site's frame (default 1,0,0: its x axis)",
+        help="the knife's direction in the site's frame (default: the site's x axis, 1,0,0)",
     )
     p.add_argument(
         "--knife",
