@@ -653,8 +653,8 @@ MUTATIONS: tuple[Mutation, ...] = (
     ),
     _m(
         "energy_floor_factor",
-        "sensitivity: a pass allows 20x the energy distance's floor, not 2x",
-        "sleigh_mj/claims/sensitivity.py",
+        "statistics: a pass allows 20x the energy distance's floor, not 2x (sensitivity reads it)",
+        "sleigh_mj/fullbody/statistics.py",
         "FLOOR_FACTOR = 2.0",
         "FLOOR_FACTOR = 20.0",
         first=(
