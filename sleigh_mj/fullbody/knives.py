@@ -63,7 +63,15 @@ from ..reduced import model as reduced
 from ..runtime import io as _io
 from ..runtime import limits
 from .ideal import MODEL_DIR, PARTICLE_INERTIA, MuJoCoWarning, SleighModel, SleighSim, check_params
-from .simulation import HW_MAX, Simulation, auto_steps, check_fullbody_run, renormalise, sample
+from .simulation import (
+    HW_MAX,
+    Simulation,
+    auto_steps,
+    check_fullbody_run,
+    check_samples_divide,
+    renormalise,
+    sample,
+)
 
 __all__ = [
     "KNIVES",
@@ -1292,11 +1300,7 @@ def simulate(
         sim = NativeSim(model, p0=p0, q0=q0)
     else:
         sim = make_sim(params, knife=knife, drive=drive, p0=p0, q0=q0, **settings)
-    if samples < 2 or sim.steps_per_period % samples:
-        raise ArgumentError(
-            ("samples", "steps_per_period"),
-            f"{{arg0}} must divide {{arg1}}={sim.steps_per_period}, got {samples}",
-        )
+    check_samples_divide(samples, sim.steps_per_period)
     desc = f"mujoco {knife}" + ("+prescribed" if drive == "prescribed" else "")
     cols = sample(sim, periods=periods, samples=samples, quiet=quiet, desc=desc)
     cols["settings"] = sim.settings
@@ -1784,11 +1788,7 @@ def validate(
         q0=q0,
         **settings,
     )
-    if samples < 2 or sim.steps_per_period % samples:
-        raise ArgumentError(
-            ("samples", "steps_per_period"),
-            f"{{arg0}} must divide {{arg1}}={sim.steps_per_period}, got {samples}",
-        )
+    check_samples_divide(samples, sim.steps_per_period)
     return compare(
         sim,
         red,

@@ -54,6 +54,7 @@ __all__ = [
     "check_health",
     "auto_steps",
     "check_fullbody_run",
+    "check_samples_divide",
     "HW_MAX",
     "RK4_H_RHO_MAX",
 ]
@@ -274,6 +275,26 @@ def check_fullbody_run(periods, samples, steps_per_period=None):
     # eleven sampled columns, and the reduced run beside them
     limits.check_memory(8.0 * 25 * (float(periods) * samples + 1), names="periods")
     return periods, samples
+
+
+def check_samples_divide(samples: int, steps_per_period: int) -> None:
+    """Refuse ``samples`` a period that do not divide a run's steps a period.
+
+    Parameters
+    ----------
+    samples, steps_per_period : int
+
+    Raises
+    ------
+    ArgumentError
+        Naming ``samples`` and ``steps_per_period`` where ``samples < 2`` or does not
+        divide ``steps_per_period``.
+    """
+    if samples < 2 or steps_per_period % samples:
+        raise ArgumentError(
+            ("samples", "steps_per_period"),
+            f"{{arg0}} must divide {{arg1}}={steps_per_period}, got {samples}",
+        )
 
 
 class Simulation:

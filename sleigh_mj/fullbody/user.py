@@ -1737,7 +1737,7 @@ def validate(
     """
     from ..reduced import model as reduced
     from . import knives
-    from .simulation import check_fullbody_run
+    from .simulation import check_fullbody_run, check_samples_divide
 
     prm = u.params
     check_knife(knife)
@@ -1754,11 +1754,7 @@ def validate(
             multiple=math.lcm(80, int(samples)),
         )
     check_fullbody_run(periods, samples, steps_per_period)
-    if steps_per_period % samples:
-        raise ArgumentError(
-            ("samples", "steps_per_period"),
-            f"{{arg0}} must divide {{arg1}}={steps_per_period}, got {samples}",
-        )
+    check_samples_divide(samples, steps_per_period)
     red = reduced.trajectory(prm, p0, q0, periods, samples=samples)
     sim = user_sim(u, knife=knife, drive=drive, steps_per_period=steps_per_period, p0=p0, q0=q0)
     return knives.compare(
