@@ -354,20 +354,19 @@ def cmd_validate(args):
     print("  verdict: " + crossval.verdict(res))
 
 
-#: The ideal knife's comparison as ``validate`` and ``check`` print it.
+#: The comparison as ``validate`` and ``check`` print it; ``{force}`` is what gives F (the
+#: exact knife's multiplier, or a physical knife's own force: its contact's or actuator's).
 ERROR_LABELS = (
     ("p_rel_err", "momentum p (eq 4 vs eq 12)"),
     ("q_rel_err", "angular momentum q"),
-    ("F_rel_err", "knife reaction F (multiplier vs eq 10a)"),
+    ("F_rel_err", "knife reaction F ({force} vs eq 10a)"),
     ("xy_rel_err", "path of R (joints vs eq 10)"),
 )
 
 
-def _print_errors(out: dict, *, own_knife: bool = False) -> None:
+def _print_errors(out: dict, *, force: str = "multiplier") -> None:
     for k, label in ERROR_LABELS:
-        if own_knife:  # a physical knife's force is its contact's or actuator's, not a multiplier
-            label = label.replace("multiplier", "its force")
-        print(f"  {label:<42} relative error {out[k]:.2e}")
+        print(f"  {label.format(force=force):<42} relative error {out[k]:.2e}")
 
 
 def _print_knife(out):
@@ -729,7 +728,7 @@ def cmd_check(args):
         f"({res.steps_per_period} steps/period):"
     )
     out = res.to_dict()
-    _print_errors(out, own_knife=args.knife == "model")
+    _print_errors(out, force="its force" if args.knife == "model" else "multiplier")
     print(f"  {'knife: largest lateral speed of R':<42} {out['slip_speed_max']:.2e}")
     if out.get("normal_force_min") is not None:
         print(
